@@ -1,0 +1,94 @@
+//! A joint's immutable, validated parameters: its elastic element, its inertias and its
+//! motor limits (the "model" half of the model/data split; state lives elsewhere).
+
+use crate::elastic::ElasticElement;
+use crate::error::{positive, Result, VsaError};
+
+/// Inertias of the full model (4), all on the link side of the gear.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Inertias {
+    /// Motor inertia reflected through the gear, J_theta (kg m^2, > 0).
+    pub j_theta: f64,
+    /// Link inertia about the joint axis, J_q (kg m^2, > 0).
+    pub j_q: f64,
+    /// Circular-spline inertia J_c (kg m^2, >= 0); enters (4) as alpha^2 J_c.
+    pub j_c: f64,
+    /// Roller (and slider) inertia J_r in the roller coordinate r (kg for a linear r, >= 0).
+    pub j_r: f64,
+    /// Stiffness adjuster inertia J_sigma (kg m^2 or kg, per the element's sigma unit, >= 0).
+    pub j_sigma: f64,
+    /// Harmonic-drive reduction ratio n (> 0); alpha = n / (n + 1) in (1)-(2).
+    pub gear_ratio: f64,
+}
+
+impl Inertias {
+    /// Validates every field: J_theta, J_q, gear_ratio > 0; J_c, J_r, J_sigma >= 0.
+    pub fn validate(&self) -> Result<()> {
+        positive("J_theta", self.j_theta)?;
+        positive("J_q", self.j_q)?;
+        positive("gear_ratio", self.gear_ratio)?;
+        for (name, v) in [
+            ("J_c", self.j_c),
+            ("J_r", self.j_r),
+            ("J_sigma", self.j_sigma),
+        ] {
+            crate::error::finite(name, v)?;
+            if v < 0.0 {
+                return Err(VsaError::Invalid {
+                    name,
+                    value: v,
+                    valid: "must be >= 0",
+                });
+            }
+        }
+        Ok(())
+    }
+
+    /// alpha = n / (n + 1), eq. (1).
+    pub fn alpha(&self) -> f64 {
+        self.gear_ratio / (self.gear_ratio + 1.0)
+    }
+}
+
+/// A joint: elastic element, inertias and motor torque limit.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Joint {
+    element: ElasticElement,
+    inertias: Inertias,
+    tau_theta_max: f64,
+}
+
+impl Joint {
+    /// `tau_theta_max`: the positioning motor's torque limit on the link side (N m, > 0;
+    /// `f64::INFINITY` for none).
+    pub fn new(element: ElasticElement, inertias: Inertias, tau_theta_max: f64) -> Result<Self> {
+        inertias.validate()?;
+        if tau_theta_max.is_nan() || tau_theta_max <= 0.0 {
+            return Err(VsaError::NotPositive {
+                name: "tau_theta_max",
+                value: tau_theta_max,
+            });
+        }
+        Ok(Self {
+            element,
+            inertias,
+            tau_theta_max,
+        })
+    }
+    /// The elastic element.
+    pub fn element(&self) -> &ElasticElement {
+        &self.element
+    }
+    /// The inertias.
+    pub fn inertias(&self) -> &Inertias {
+        &self.inertias
+    }
+    /// Motor torque limit (N m).
+    pub fn tau_theta_max(&self) -> f64 {
+        self.tau_theta_max
+    }
+    /// A copy with other inertias (validated), e.g. for a changed payload.
+    pub fn with_inertias(&self, inertias: Inertias) -> Result<Self> {
+        Self::new(self.element.clone(), inertias, self.tau_theta_max)
+    }
+}

@@ -1,0 +1,14 @@
+//! varistiff-core: models, simulation and control of variable stiffness actuators, after
+//! Albu-Schaeffer et al., "Dynamic Modelling and Control of Variable Stiffness Actuators".
+//! Pure Rust; the Python front lives in the `varistiff-python` crate.
+
+pub mod catalog;
+pub mod controller;
+pub mod elastic;
+pub mod error;
+pub mod joint;
+
+pub use controller::{Command, Controller, Gains, Measurement, ReferenceSample};
+pub use elastic::ElasticElement;
+pub use error::{Result, VsaError};
+pub use joint::{Inertias, Joint};

@@ -1,0 +1,11 @@
+#!/usr/bin/env bash
+# Runs every test: Rust (core unit + property tests) and Python (pytest).
+# Installs what it needs itself, so it works on a fresh clone.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+python3 -m pip install --quiet --disable-pip-version-check -e ".[dev]"
+cargo fmt --all -- --check
+cargo clippy -p varistiff-core --all-targets --quiet -- -D warnings
+cargo test -p varistiff-core --release
+ruff check python tests benchmarks examples
+python3 -m pytest tests

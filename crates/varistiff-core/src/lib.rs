@@ -3,10 +3,14 @@
 //! Pure Rust; the Python front lives in the `varistiff-python` crate.
 
 pub mod catalog;
+pub mod control;
 pub mod controller;
+pub mod dynamics;
 pub mod elastic;
 pub mod error;
 pub mod joint;
+pub mod preset;
+pub mod sim;
 
 pub use controller::{Command, Controller, Gains, Measurement, ReferenceSample};
 pub use elastic::ElasticElement;

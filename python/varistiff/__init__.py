@@ -1,5 +1,29 @@
-"""varistiff: modelling, simulation and control of variable stiffness actuators."""
+"""varistiff: modelling, simulation and control of variable stiffness actuators.
+
+Implements Albu-Schaeffer et al., "Dynamic Modelling and Control of Variable Stiffness
+Actuators" (DLR): joint models, simulation, gain-scheduled vibration damping and presets.
+"""
 
 from varistiff._core import __version__
+from varistiff.elements import ElasticElement
+from varistiff.errors import (
+    ConvergenceError,
+    InfeasibleError,
+    ParameterError,
+    SimulationError,
+    VaristiffError,
+)
+from varistiff.joints import Joint, builtin_joints, joint
 
-__all__ = ["__version__"]
+__all__ = [
+    "__version__",
+    "ConvergenceError",
+    "ElasticElement",
+    "InfeasibleError",
+    "Joint",
+    "ParameterError",
+    "SimulationError",
+    "VaristiffError",
+    "builtin_joints",
+    "joint",
+]

@@ -1,0 +1,31 @@
+//! The parameters of each element kind under its own names (for `joint show --json`).
+use pyo3::prelude::*;
+use pyo3::types::PyDict;
+use varistiff_core::elastic::{CamProfile, ElasticElement};
+
+pub fn fill(e: &ElasticElement, d: &Bound<'_, PyDict>) -> PyResult<()> {
+    match e {
+        ElasticElement::CamRoller(c) => {
+            d.set_item("k", c.k())?;
+            match c.profile() {
+                CamProfile::CircularGroove { rho, radius } => {
+                    d.set_item("profile", "circular_groove")?;
+                    d.set_item("rho", *rho)?;
+                    d.set_item("radius", *radius)?;
+                }
+                CamProfile::Polynomial { coeffs } => {
+                    d.set_item("profile", "polynomial")?;
+                    d.set_item("coeffs", coeffs.to_vec())?;
+                }
+            }
+        }
+        ElasticElement::QuasiAntagonistic(q) => {
+            d.set_item("a", q.a())?;
+            d.set_item("b", q.b())?;
+        }
+        ElasticElement::Linear(l) => {
+            d.set_item("k", l.k())?;
+        }
+    }
+    Ok(())
+}

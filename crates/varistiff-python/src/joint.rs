@@ -1,0 +1,84 @@
+//! Python wrapper of `Joint`.
+use pyo3::prelude::*;
+use pyo3::types::PyDict;
+use varistiff_core::{catalog, Inertias, Joint};
+
+use crate::elastic::PyElement;
+use crate::errors::IntoPy;
+
+/// A joint: elastic element, inertias, motor torque limit (immutable).
+#[pyclass(name = "Joint", module = "varistiff._core", frozen)]
+#[derive(Clone)]
+pub struct PyJoint {
+    pub inner: Joint,
+}
+
+#[pymethods]
+impl PyJoint {
+    #[new]
+    #[pyo3(signature = (element, j_theta, j_q, j_c=0.0, j_r=0.0, j_sigma=0.0, gear_ratio=100.0, tau_theta_max=f64::INFINITY))]
+    #[allow(clippy::too_many_arguments)]
+    fn new(
+        element: &PyElement,
+        j_theta: f64,
+        j_q: f64,
+        j_c: f64,
+        j_r: f64,
+        j_sigma: f64,
+        gear_ratio: f64,
+        tau_theta_max: f64,
+    ) -> PyResult<Self> {
+        let inertias = Inertias {
+            j_theta,
+            j_q,
+            j_c,
+            j_r,
+            j_sigma,
+            gear_ratio,
+        };
+        Ok(Self {
+            inner: Joint::new(element.inner.clone(), inertias, tau_theta_max).py()?,
+        })
+    }
+
+    /// A built-in joint by name.
+    #[staticmethod]
+    fn builtin(name: &str) -> PyResult<Self> {
+        match catalog::by_name(name) {
+            Some(j) => Ok(Self { inner: j.py()? }),
+            None => Err(crate::errors::parameter_error(
+                "joint",
+                format!(
+                    "joint = {name:?} is unknown: valid names are {}",
+                    catalog::JOINT_NAMES.join(", ")
+                ),
+            )),
+        }
+    }
+
+    #[staticmethod]
+    fn builtin_names() -> Vec<&'static str> {
+        catalog::JOINT_NAMES.to_vec()
+    }
+
+    #[getter]
+    fn element(&self) -> PyElement {
+        PyElement {
+            inner: self.inner.element().clone(),
+        }
+    }
+
+    /// Inertias and limits under the paper's names.
+    fn inertias<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let i = self.inner.inertias();
+        let d = PyDict::new(py);
+        d.set_item("J_theta", i.j_theta)?;
+        d.set_item("J_q", i.j_q)?;
+        d.set_item("J_c", i.j_c)?;
+        d.set_item("J_r", i.j_r)?;
+        d.set_item("J_sigma", i.j_sigma)?;
+        d.set_item("gear_ratio", i.gear_ratio)?;
+        d.set_item("tau_theta_max", self.inner.tau_theta_max())?;
+        Ok(d)
+    }
+}

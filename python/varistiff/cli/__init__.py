@@ -1,0 +1,72 @@
+"""The ``varistiff`` command line.
+
+Every sub-command lives in its own module and registers itself through ``add_parser``.
+Bad input exits with status 2 and exactly one line on stderr (no traceback).
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from collections.abc import Sequence
+
+from varistiff.errors import VaristiffError
+
+from . import (
+    bench_cmd,
+    gains_cmd,
+    joints_cmd,
+    preset_cmd,
+    reproduce_cmd,
+    robustness_cmd,
+    simulate_cmd,
+)
+
+_COMMANDS = (
+    joints_cmd,
+    preset_cmd,
+    simulate_cmd,
+    gains_cmd,
+    reproduce_cmd,
+    bench_cmd,
+    robustness_cmd,
+)
+
+
+class UsageError(Exception):
+    """A command-line usage error (exit status 2)."""
+
+
+class _Parser(argparse.ArgumentParser):
+    """An ArgumentParser whose errors are one line, raised rather than printed."""
+
+    def error(self, message: str) -> None:  # type: ignore[override]
+        raise UsageError(f"{self.prog}: error: {message}")
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = _Parser(prog="varistiff", description="Variable stiffness actuator toolkit.")
+    sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
+    for module in _COMMANDS:
+        module.add_parser(sub)
+    return parser
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Entry point of the console script; returns the exit status."""
+    try:
+        args = build_parser().parse_args(argv)
+        return int(args.func(args) or 0)
+    except UsageError as exc:
+        print(str(exc), file=sys.stderr)
+        return 2
+    except VaristiffError as exc:
+        print(f"varistiff: error: {exc}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        print("varistiff: interrupted", file=sys.stderr)
+        return 130
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,48 @@
+"""Typed exceptions of varistiff.
+
+Every error names the offending ``parameter``, its ``value`` and, where one exists, the
+valid range ``valid_min``/``valid_max``. All derive from :class:`VaristiffError`, itself a
+``ValueError``, so ``except ValueError`` keeps working.
+"""
+
+from __future__ import annotations
+
+
+class VaristiffError(ValueError):
+    """Base class of varistiff errors."""
+
+    def __init__(
+        self,
+        message: str,
+        parameter: str | None = None,
+        value: float | None = None,
+        valid_min: float | None = None,
+        valid_max: float | None = None,
+    ) -> None:
+        super().__init__(message)
+        self.parameter = parameter
+        self.value = value
+        self.valid_min = valid_min
+        self.valid_max = valid_max
+
+
+class ParameterError(VaristiffError):
+    """A parameter is non-finite, of the wrong sign, or outside its valid range."""
+
+
+class InfeasibleError(VaristiffError):
+    """A torque/stiffness request outside the element's feasible envelope.
+
+    For a stiffness request, ``valid_min``/``valid_max`` give the feasible stiffness
+    interval (N m/rad) at the requested torque.
+    """
+
+
+class ConvergenceError(VaristiffError):
+    """A numerical iteration did not converge within its budget."""
+
+
+class SimulationError(VaristiffError):
+    """A simulation diverged or left the model's domain; ``partial`` holds what was computed."""
+
+    partial = None

@@ -1,0 +1,86 @@
+"""Joints: an elastic element with the inertias of model (4) and the motor torque limit."""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+from varistiff import _core
+from varistiff.elements import ElasticElement
+
+
+class Joint:
+    """An immutable, validated joint.
+
+    element: the elastic element; j_theta: motor inertia on the link side (kg m^2, > 0);
+    j_q: link inertia (kg m^2, > 0); j_c: circular-spline inertia (kg m^2, >= 0);
+    j_r: roller inertia in its coordinate (kg, >= 0); j_sigma: adjuster inertia (>= 0);
+    gear_ratio: harmonic-drive ratio n (> 0); tau_theta_max: motor torque limit (N m, > 0).
+    """
+
+    def __init__(
+        self,
+        element: ElasticElement,
+        j_theta: float,
+        j_q: float,
+        j_c: float = 0.0,
+        j_r: float = 0.0,
+        j_sigma: float = 0.0,
+        gear_ratio: float = 100.0,
+        tau_theta_max: float = math.inf,
+        name: str = "custom",
+    ) -> None:
+        self._core = _core.Joint(
+            element._core, j_theta, j_q, j_c, j_r, j_sigma, gear_ratio, tau_theta_max
+        )
+        self.name = name
+
+    @classmethod
+    def _wrap(cls, core: Any, name: str) -> Joint:
+        obj = cls.__new__(cls)
+        obj._core = core
+        obj.name = name
+        return obj
+
+    @property
+    def element(self) -> ElasticElement:
+        """The joint's elastic element."""
+        return ElasticElement(self._core.element)
+
+    @property
+    def inertias(self) -> dict[str, float]:
+        """J_theta, J_q, J_c, J_r, J_sigma, gear_ratio, tau_theta_max."""
+        return dict(self._core.inertias())
+
+    @property
+    def J_theta(self) -> float:  # noqa: N802 - the paper's name
+        return self.inertias["J_theta"]
+
+    @property
+    def J_q(self) -> float:  # noqa: N802 - the paper's name
+        return self.inertias["J_q"]
+
+    def params(self) -> dict[str, Any]:
+        """Every parameter: the element's own names, inertias, sigma and phi limits."""
+        el = self.element
+        out: dict[str, Any] = {"name": self.name}
+        out.update(el.params())
+        out.update(self.inertias)
+        lo, hi = el.sigma_range
+        out["sigma_min"] = lo
+        out["sigma_max"] = hi
+        out["phi_max"] = el.phi_max
+        return out
+
+    def __repr__(self) -> str:
+        return f"Joint({self.name!r}, {self.element.kind})"
+
+
+def builtin_joints() -> list[str]:
+    """Names of the built-in parameter sets (see docs/parameters.md)."""
+    return list(_core.Joint.builtin_names())
+
+
+def joint(name: str) -> Joint:
+    """A built-in joint by name, e.g. ``joint("vs_joint")``."""
+    return Joint._wrap(_core.Joint.builtin(name), name)

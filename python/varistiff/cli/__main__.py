@@ -1,0 +1,5 @@
+import sys
+
+from varistiff.cli import main
+
+sys.exit(main())

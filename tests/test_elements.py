@@ -63,11 +63,14 @@ def test_non_finite_sigma_raises_parameter_error(builtin_joint):
     assert info.value.parameter == "sigma"
 
 
+_QA_RANGE = dict(sigma_min=0, sigma_max=1, phi_max=0.2)
+
+
 @pytest.mark.parametrize(
     "ctor, kwargs, bad",
     [
-        (vs.ElasticElement.quasi_antagonistic, dict(a=-1, b=1, sigma_min=0, sigma_max=1, phi_max=0.2), "a"),
-        (vs.ElasticElement.quasi_antagonistic, dict(a=1, b=0, sigma_min=0, sigma_max=1, phi_max=0.2), "b"),
+        (vs.ElasticElement.quasi_antagonistic, dict(a=-1, b=1, **_QA_RANGE), "a"),
+        (vs.ElasticElement.quasi_antagonistic, dict(a=1, b=0, **_QA_RANGE), "b"),
         (vs.ElasticElement.linear, dict(k=0.0, phi_max=0.2), "k"),
         (vs.ElasticElement.linear, dict(k=float("inf"), phi_max=0.2), "k"),
         (

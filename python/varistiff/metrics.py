@@ -1,0 +1,143 @@
+"""Metrics of a simulation result (definitions in docs/metrics.md).
+
+All functions take a :class:`~varistiff.results.SimulationResult` (or any mapping of
+signals) and return plain floats; ``nan`` means "not defined for this run" (for example no
+settling inside the window), never a silent failure.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+
+
+def _window(r: Any, t0: float | None, t1: float | None) -> np.ndarray:
+    t = np.asarray(r["t"])
+    m = np.ones_like(t, dtype=bool)
+    if t0 is not None:
+        m &= t >= t0
+    if t1 is not None:
+        m &= t <= t1
+    return m
+
+
+def settling_time(
+    r: Any, t_step: float, q_final: float, step_size: float, band: float = 0.02, t_end=None
+) -> float:
+    """2 % settling time: time after ``t_step`` from which |q - q_final| stays within
+    ``band * |step_size|`` until ``t_end`` (s). ``nan`` if it never settles."""
+    m = _window(r, t_step, t_end)
+    t = np.asarray(r["t"])[m]
+    err = np.abs(np.asarray(r["q"])[m] - q_final)
+    tol = band * abs(step_size)
+    outside = np.nonzero(err > tol)[0]
+    if len(t) == 0:
+        return float("nan")
+    if len(outside) == 0:
+        return 0.0
+    last = outside[-1]
+    if last == len(t) - 1:
+        return float("nan")
+    return float(t[last + 1] - t_step)
+
+
+def overshoot(r: Any, t_step: float, q_start: float, q_final: float, t_end=None) -> float:
+    """Overshoot of the link beyond the step target, as a fraction of the step size."""
+    m = _window(r, t_step, t_end)
+    q = np.asarray(r["q"])[m]
+    size = q_final - q_start
+    if size == 0 or len(q) == 0:
+        return float("nan")
+    return float(max(0.0, np.max((q - q_final) * np.sign(size))) / abs(size))
+
+
+def residual_rms(r: Any, t0: float, t1: float | None = None, signal: str = "q") -> float:
+    """RMS of a signal's deviation from its mean over [t0, t1]: the residual oscillation
+    after a move (rad for q)."""
+    m = _window(r, t0, t1)
+    x = np.asarray(r[signal])[m]
+    if len(x) == 0:
+        return float("nan")
+    return float(np.sqrt(np.mean((x - np.mean(x)) ** 2)))
+
+
+def residual_link_oscillation(r: Any, t0: float, t1: float | None = None) -> float:
+    """RMS of the link's deviation from the desired link position over [t0, t1] (rad)."""
+    m = _window(r, t0, t1)
+    e = np.asarray(r["q"])[m] - np.asarray(r["q_d"])[m]
+    if len(e) == 0:
+        return float("nan")
+    return float(np.sqrt(np.mean((e - np.mean(e)) ** 2)))
+
+
+def energy_decay_time(r: Any, t_impact: float, fraction: float = 0.05) -> float:
+    """Time after ``t_impact`` until the oscillation energy (kinetic + potential above its
+    final value) first stays below ``fraction`` of its peak (s); ``nan`` if never."""
+    m = _window(r, t_impact, None)
+    t = np.asarray(r["t"])[m]
+    e = np.asarray(r["E_kin"])[m] + np.asarray(r["E_pot"])[m]
+    if len(e) < 3:
+        return float("nan")
+    e = e - e[-1]
+    peak = np.max(e)
+    if peak <= 0:
+        return float("nan")
+    above = np.nonzero(e > fraction * peak)[0]
+    last = above[-1]
+    if last == len(t) - 1:
+        return float("nan")
+    return float(t[last + 1] - t_impact)
+
+
+def stiffness_variation(r: Any, t0: float | None = None, t1: float | None = None) -> float:
+    """max(k_phi) / min(k_phi) over [t0, t1]."""
+    k = np.asarray(r["k_phi"])[_window(r, t0, t1)]
+    if len(k) == 0 or np.min(k) <= 0:
+        return float("nan")
+    return float(np.max(k) / np.min(k))
+
+
+def bounds_active_fraction(r: Any) -> float:
+    """Fraction of logged steps in which a gain bound was active."""
+    b = np.asarray(r["bounds_active"])
+    return float(np.mean(b > 0.5)) if len(b) else float("nan")
+
+
+def closed_loop_damping(j_theta: float, j_q: float, k_phi: float, gains, dg_dq: float = 0.0):
+    """Damping ratios of the linearised closed loop (8)-(9) with controller (12), from the
+    eigenvalues of its A matrix (computed here independently of the core's scheduler).
+    Returns the sorted damping ratios of the four poles (1 for a real pole)."""
+    kp, kd, kt, ks = gains
+    k = k_phi
+    # states x = (theta, dtheta, q, dq); tau = k (theta - q); dtau = k (dtheta - dq)
+    # u = -kp theta - kd dtheta - kt tau - ks dtau
+    a = np.zeros((4, 4))
+    a[0, 1] = 1.0
+    a[2, 3] = 1.0
+    a[1, 0] = (-k - kp - kt * k) / j_theta
+    a[1, 1] = (-kd - ks * k) / j_theta
+    a[1, 2] = (k + kt * k) / j_theta
+    a[1, 3] = (ks * k) / j_theta
+    a[3, 0] = k / j_q
+    a[3, 2] = (-k - dg_dq) / j_q
+    poles = np.linalg.eigvals(a)
+    zeta = np.where(np.abs(poles) > 0, -poles.real / np.maximum(np.abs(poles), 1e-300), 1.0)
+    zeta = np.where(np.abs(poles.imag) < 1e-12 * np.maximum(np.abs(poles), 1.0), 1.0, zeta)
+    return np.sort(zeta), poles
+
+
+def mean_achieved_damping(r: Any, j_theta: float, j_q: float) -> float:
+    """Mean over logged steps of the smallest closed-loop damping ratio of the linearised
+    loop at that step's k_phi and gains (nan where no state feedback is used)."""
+    kp, kd, kt, ks = (np.asarray(r[g]) for g in ("kp", "kd", "kt", "ks"))
+    k = np.asarray(r["k_phi"])
+    used = (np.abs(kp) + np.abs(kd) + np.abs(kt) + np.abs(ks)) > 0
+    if not np.any(used):
+        return float("nan")
+    idx = np.nonzero(used)[0]
+    idx = idx[:: max(1, len(idx) // 200)]
+    vals = [
+        closed_loop_damping(j_theta, j_q, k[i], (kp[i], kd[i], kt[i], ks[i]))[0][0] for i in idx
+    ]
+    return float(np.mean(vals))

@@ -114,3 +114,60 @@ def simulate(
             "max_cost": design.max_cost,
         }
     return out
+
+
+def simulate_pd(
+    scenario: Scenario | None = None,
+    *,
+    kp: float | None = None,
+    kd: float | None = None,
+    method: str = "RK45",
+    rtol: float = 1e-8,
+    atol: float = 1e-10,
+) -> dict:
+    """Reference for ``mujoco_joint.simulate_pd``: continuous motor PD, one ``solve_ivp`` run
+    (split at the reference step), sampled every ``dt_control``. Same kp, kd defaults."""
+    sc = scenario or Scenario()
+    j = sc.joint
+    if kp is None or kd is None:
+        g0 = analytic_gains(j.k_phi(0.0), j.J_theta, j.J_q, sc.r, sc.r2, sc.xi)
+        kp = g0[0] if kp is None else kp
+        kd = g0[1] if kd is None else kd
+    Jt, Jq, sig, ks_, rho, R = j.J_theta, j.J_q, j.sigma, j.k_s, j.rho, j.R
+
+    def rhs(t, x):
+        tau = spring(x[0] - x[1], sig, ks_, rho, R)[0]
+        u = kp * (sc.q_ref(t) - x[0]) - kd * x[2]
+        return [x[2], x[3], (u - tau) / Jt, tau / Jq]
+
+    n = int(round(sc.duration / sc.dt_control))
+    t_all = np.arange(n + 1) * sc.dt_control
+    x = np.zeros(4)
+    ts, ys = [], []
+    t_wall = time.perf_counter()
+    edges = [0.0, sc.t_step, sc.duration] if 0.0 < sc.t_step < sc.duration else [0.0, sc.duration]
+    for a, b in zip(edges[:-1], edges[1:], strict=True):
+        te = np.union1d(t_all[(t_all >= a) & (t_all <= b)], [a, b])
+        sol = solve_ivp(rhs, (a, b), x, method=method, rtol=rtol, atol=atol, t_eval=te)
+        x = sol.y[:, -1]
+        ts.append(sol.t[:-1])
+        ys.append(sol.y[:, :-1])
+    ts.append(sol.t[-1:])
+    ys.append(sol.y[:, -1:])
+    t_cat, y_cat = np.concatenate(ts), np.concatenate(ys, axis=1)
+    keep = np.isin(t_cat, t_all)
+    y = y_cat[:, keep]
+    wall = time.perf_counter() - t_wall
+    tau = np.array([spring(a - b, sig, ks_, rho, R)[0] for a, b in zip(y[0], y[1], strict=True)])
+    return {
+        "t": t_all,
+        "theta": y[0],
+        "q": y[1],
+        "dtheta": y[2],
+        "dq": y[3],
+        "tau": tau,
+        "kp": kp,
+        "kd": kd,
+        "wall_s": wall,
+        "wall_per_sim_s": wall / sc.duration,
+    }

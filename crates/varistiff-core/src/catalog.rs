@@ -1,61 +1,103 @@
-//! Built-in parameter sets. The DLR tables are not available: these sets are representative
-//! and documented in docs/parameters.md (every number's provenance).
+//! Built-in parameter sets. The DLR tables are not available: the VS-Joint and QA-Joint sets
+//! are representative (tuned so that the paper's qualitative facts hold, see the tests);
+//! qbmove and BAVS use the VIACTORS toolbox defaults. Every number's provenance is in
+//! docs/parameters.md.
 
-use crate::elastic::{CamProfile, CamRollerSpring, ElasticElement, LinearSpring, QuasiAntagonistic};
+use crate::elastic::{
+    Bavs, CamProfile, CamRollerSpring, ElasticElement, LinearSpring, QuasiAntagonistic,
+    SinhAntagonistic,
+};
 use crate::error::Result;
 use crate::joint::{Inertias, Joint};
 
 /// Names of the built-in joints.
-pub const JOINT_NAMES: [&str; 3] = ["vs_joint", "qa_joint", "sea"];
+pub const JOINT_NAMES: [&str; 5] = ["vs_joint", "qa_joint", "sea", "qbmove", "bavs"];
 
-/// Representative DLR VS-Joint: circular-groove cam, roller, linear spring.
-pub fn vs_joint() -> Result<Joint> {
-    let profile = CamProfile::circular_groove(0.006, 0.02)?;
-    let element = CamRollerSpring::new(60_000.0, profile, 0.001, 0.02, 0.22)?;
-    Joint::new(
-        ElasticElement::CamRoller(element),
-        Inertias {
-            j_theta: 0.3,
-            j_q: 0.6,
-            j_c: 0.003,
-            j_r: 0.05,
-            j_sigma: 0.002,
-            gear_ratio: 100.0,
-        },
-        60.0,
-    )
+/// Inertias of the DLR joints (assumed): J_theta = J_q = 0.5 kg m^2, the small ones two
+/// orders lower (paper footnote 3), harmonic drive ratio 100.
+fn dlr_inertias() -> Inertias {
+    Inertias {
+        j_theta: 0.5,
+        j_q: 0.5,
+        j_c: 0.005,
+        j_r: 0.005,
+        j_sigma: 0.005,
+        gear_ratio: 100.0,
+    }
 }
 
-/// Representative DLR QA-Joint: quasi-antagonistic exponential law (19)-(20).
+/// Representative DLR VS-Joint: circular-groove cam (rho = 10 mm, contact radius 30 mm),
+/// spring 100 kN/m, preload 2..30 mm, deflection limit 0.2 rad. k_phi(0) = 270 N m/rad at
+/// 100 % preset, 43 N m/rad at 10 %; max torque about 72 N m.
+pub fn vs_joint() -> Result<Joint> {
+    let profile = CamProfile::circular_groove(0.010, 0.030)?;
+    let element = CamRollerSpring::new(100_000.0, profile, 0.002, 0.030, 0.2)?;
+    Joint::new(ElasticElement::CamRoller(element), dlr_inertias(), 100.0)
+}
+
+/// Representative DLR QA-Joint, law (19)-(20): a = 15 N m, b = 8 1/rad, sigma in
+/// [0, 0.3] rad (0 stiffest), deflection limit 0.2 rad. k_phi(0) = 240 N m/rad at 100 %
+/// preset, 28 N m/rad at 10 %; max torque about 71 N m.
 pub fn qa_joint() -> Result<Joint> {
-    let element = QuasiAntagonistic::new(2.0, 8.0, 0.0, 0.3, 0.26)?;
+    let element = QuasiAntagonistic::new(15.0, 8.0, 0.0, 0.3, 0.2)?;
     Joint::new(
         ElasticElement::QuasiAntagonistic(element),
-        Inertias {
-            j_theta: 0.3,
-            j_q: 0.6,
-            j_c: 0.003,
-            j_r: 0.0,
-            j_sigma: 0.002,
-            gear_ratio: 100.0,
-        },
-        60.0,
+        dlr_inertias(),
+        100.0,
     )
 }
 
-/// A series elastic actuator with a linear spring.
+/// A series elastic actuator with a linear spring of 300 N m/rad, deflection limit 0.3 rad,
+/// on the same (assumed) inertias as the DLR joints but without the small bodies.
 pub fn sea() -> Result<Joint> {
     Joint::new(
         ElasticElement::Linear(LinearSpring::new(300.0, 0.3)?),
         Inertias {
-            j_theta: 0.3,
-            j_q: 0.6,
+            j_theta: 0.5,
+            j_q: 0.5,
             j_c: 0.0,
             j_r: 0.0,
             j_sigma: 0.0,
             gear_ratio: 100.0,
         },
-        60.0,
+        100.0,
+    )
+}
+
+/// Two-motor inertias: with motor inertia J_m each, theta = (theta_1 + theta_2)/2 and
+/// sigma = (theta_1 - theta_2)/2 give J_theta = J_sigma = 2 J_m. Link inertia assumed.
+fn two_motor_inertias(j_m: f64, j_q: f64) -> Inertias {
+    Inertias {
+        j_theta: 2.0 * j_m,
+        j_q,
+        j_c: 0.0,
+        j_r: 0.0,
+        j_sigma: 2.0 * j_m,
+        gear_ratio: 1.0,
+    }
+}
+
+/// qbmove (VIACTORS toolbox defaults): k = 0.0019 N m, a = 8.9992 1/rad, spring deflection
+/// limit 0.8 rad, co-contraction up to 0.6 rad (assumed), motor inertia 0.0233 kg m^2, max
+/// torque 6 N m per motor (tau_theta = tau_1 + tau_2 up to 12 N m).
+pub fn qbmove() -> Result<Joint> {
+    let element = SinhAntagonistic::new(0.0019, 8.9992, 0.6, 0.8)?;
+    Joint::new(
+        ElasticElement::SinhAntagonistic(element),
+        two_motor_inertias(0.0233, 0.01),
+        12.0,
+    )
+}
+
+/// DLR BAVS (VIACTORS toolbox defaults): kk a = 0.194 N m, kk b = 0.381 N m, ke = 8.71 1/rad,
+/// spring deflection limit 0.27 rad, co-contraction up to 0.17 rad (assumed), motor inertia
+/// 0.0233 kg m^2.
+pub fn bavs() -> Result<Joint> {
+    let element = Bavs::new(0.194, 0.381, 8.71, 0.17, 0.27)?;
+    Joint::new(
+        ElasticElement::Bavs(element),
+        two_motor_inertias(0.0233, 0.05),
+        12.0,
     )
 }
 
@@ -65,6 +107,8 @@ pub fn by_name(name: &str) -> Option<Result<Joint>> {
         "vs_joint" => Some(vs_joint()),
         "qa_joint" => Some(qa_joint()),
         "sea" => Some(sea()),
+        "qbmove" => Some(qbmove()),
+        "bavs" => Some(bavs()),
         _ => None,
     }
 }

@@ -1,6 +1,7 @@
 //! Cam lift profiles `f(phi)` of the cam-roller mechanism: the roller displacement (m) as a
 //! function of the deflection (rad). Every profile is even, with f(0) = 0 and f'(0) = 0.
 
+use super::spline::SplineProfile;
 use crate::error::{positive, Result, VsaError};
 
 /// Cam lift `f(phi)` and its first three derivatives.
@@ -25,6 +26,9 @@ pub enum CamProfile {
     CircularGroove { rho: f64, radius: f64 },
     /// Even polynomial f = c[0] phi^2 + c[1] phi^4 + c[2] phi^6 + c[3] phi^8 (m).
     Polynomial { coeffs: [f64; 4] },
+    /// Even C2 cubic spline through user samples of f(phi) for phi >= 0 (see
+    /// [`CamProfile::from_samples`]). Defined for |phi| <= the last sample.
+    Spline(SplineProfile),
 }
 
 impl CamProfile {
@@ -53,11 +57,32 @@ impl CamProfile {
         Ok(CamProfile::Polynomial { coeffs })
     }
 
+    /// A validated spline profile through samples `f_samples[i] = f(phi_samples[i])`
+    /// (phi in rad, f in m): at least 4 samples, finite, `phi_samples` strictly increasing
+    /// from 0, `f_samples[0] = 0`, `f_samples` non-decreasing, and a non-decreasing spline.
+    /// f'(0) = 0 holds by the even extension.
+    pub fn from_samples(phi_samples: &[f64], f_samples: &[f64]) -> Result<Self> {
+        Ok(CamProfile::Spline(SplineProfile::new(
+            phi_samples,
+            f_samples,
+        )?))
+    }
+
     /// The largest |phi| (rad) at which the profile is defined (infinite if unbounded).
+    /// Circular groove: open bound rho / radius; spline: closed bound at the last sample.
     pub fn domain_limit(&self) -> f64 {
-        match *self {
+        match self {
             CamProfile::CircularGroove { rho, radius } => rho / radius,
             CamProfile::Polynomial { .. } => f64::INFINITY,
+            CamProfile::Spline(s) => s.phi_end(),
+        }
+    }
+
+    /// Whether a deflection limit `phi_max` (rad) lies inside the profile's domain.
+    pub fn admits(&self, phi_max: f64) -> bool {
+        match self {
+            CamProfile::Spline(s) => phi_max <= s.phi_end(),
+            _ => phi_max < self.domain_limit(),
         }
     }
 
@@ -65,6 +90,7 @@ impl CamProfile {
     #[inline]
     pub fn lift(&self, phi: f64) -> CamLift {
         match *self {
+            CamProfile::Spline(ref s) => s.lift(phi),
             CamProfile::CircularGroove { rho, radius } => {
                 // f = rho - s, s = sqrt(rho^2 - R^2 phi^2)
                 let r2 = radius * radius;
@@ -79,7 +105,8 @@ impl CamProfile {
             CamProfile::Polynomial { coeffs: c } => {
                 let p2 = phi * phi;
                 let f = p2 * (c[0] + p2 * (c[1] + p2 * (c[2] + p2 * c[3])));
-                let df = phi * (2.0 * c[0] + p2 * (4.0 * c[1] + p2 * (6.0 * c[2] + p2 * 8.0 * c[3])));
+                let df =
+                    phi * (2.0 * c[0] + p2 * (4.0 * c[1] + p2 * (6.0 * c[2] + p2 * 8.0 * c[3])));
                 let d2f = 2.0 * c[0] + p2 * (12.0 * c[1] + p2 * (30.0 * c[2] + p2 * 56.0 * c[3]));
                 let d3f = phi * (24.0 * c[1] + p2 * (120.0 * c[2] + p2 * 336.0 * c[3]));
                 CamLift { f, df, d2f, d3f }

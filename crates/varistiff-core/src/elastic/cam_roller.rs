@@ -48,7 +48,7 @@ impl CamRollerSpring {
         }
         positive("phi_max", phi_max)?;
         let limit = profile.domain_limit();
-        if phi_max >= limit {
+        if !profile.admits(phi_max) {
             return Err(VsaError::OutOfRange {
                 name: "phi_max",
                 value: phi_max,
@@ -56,13 +56,15 @@ impl CamRollerSpring {
                 max: limit,
             });
         }
-        Ok(Self {
+        let e = Self {
             k,
             profile,
             sigma_min,
             sigma_max,
             phi_max,
-        })
+        };
+        e.check_stiffness_positive()?;
+        Ok(e)
     }
 
     /// Spring rate k (N/m).
@@ -84,6 +86,37 @@ impl CamRollerSpring {
     /// Deflection limit (rad).
     pub fn phi_max(&self) -> f64 {
         self.phi_max
+    }
+
+    /// Checks k_phi > 0 for 0 < |phi| <= phi_max at both ends of the sigma range (k_phi is
+    /// affine in sigma, so this covers the whole range): the torque is then strictly
+    /// increasing in phi and the deflection for a torque is unique. Dense grid of 2000 points
+    /// plus the spline knots.
+    fn check_stiffness_positive(&self) -> Result<()> {
+        const N: usize = 2000;
+        let knots: &[f64] = match &self.profile {
+            CamProfile::Spline(s) => s.knots(),
+            _ => &[],
+        };
+        let grid = (1..=N).map(|i| self.phi_max * i as f64 / N as f64);
+        let extra = knots
+            .iter()
+            .copied()
+            .filter(|&x| x > 0.0 && x <= self.phi_max);
+        for phi in grid.chain(extra) {
+            for sigma in [self.sigma_min, self.sigma_max] {
+                let kp = self.eval(phi, sigma).k_phi;
+                if kp.is_nan() || kp <= 0.0 {
+                    return Err(VsaError::Invalid {
+                        name: "profile",
+                        value: phi,
+                        valid: "the stiffness k_phi must be > 0 for 0 < |phi| <= phi_max \
+                                (cam too concave at this phi)",
+                    });
+                }
+            }
+        }
+        Ok(())
     }
 
     /// Value and derivatives at `(phi, sigma)`.

@@ -6,15 +6,22 @@
 //! Elements are an enum rather than trait objects: parameters are plain data, evaluation is
 //! statically dispatched and allocation-free, and the Python layer can hold any of them.
 
+pub mod antagonistic;
+mod bavs;
 mod cam_profile;
 mod cam_roller;
 mod linear;
 mod quasi_antagonistic;
+mod sinh_antagonistic;
+mod spline;
 
-pub use cam_profile::CamProfile;
+pub use bavs::Bavs;
+pub use cam_profile::{CamLift, CamProfile};
 pub use cam_roller::CamRollerSpring;
 pub use linear::LinearSpring;
 pub use quasi_antagonistic::QuasiAntagonistic;
+pub use sinh_antagonistic::SinhAntagonistic;
+pub use spline::SplineProfile;
 
 use crate::error::{finite, in_range, Result};
 
@@ -49,6 +56,10 @@ pub enum ElasticElement {
     QuasiAntagonistic(QuasiAntagonistic),
     /// Linear spring (series elastic actuator, fixed stiffness).
     Linear(LinearSpring),
+    /// Antagonistic sinh springs, two motors (qbmove / VSA-Cube family).
+    SinhAntagonistic(SinhAntagonistic),
+    /// Bidirectional antagonistic springs with cams, two motors (DLR BAVS, ref. [19]).
+    Bavs(Bavs),
 }
 
 impl ElasticElement {
@@ -58,6 +69,8 @@ impl ElasticElement {
             ElasticElement::CamRoller(_) => "cam_roller",
             ElasticElement::QuasiAntagonistic(_) => "quasi_antagonistic",
             ElasticElement::Linear(_) => "linear",
+            ElasticElement::SinhAntagonistic(_) => "sinh_antagonistic",
+            ElasticElement::Bavs(_) => "bavs",
         }
     }
 
@@ -69,6 +82,8 @@ impl ElasticElement {
             ElasticElement::CamRoller(e) => e.eval(phi, sigma),
             ElasticElement::QuasiAntagonistic(e) => e.eval(phi, sigma),
             ElasticElement::Linear(e) => e.eval(phi, sigma),
+            ElasticElement::SinhAntagonistic(e) => e.eval(phi, sigma),
+            ElasticElement::Bavs(e) => e.eval(phi, sigma),
         }
     }
 
@@ -94,16 +109,20 @@ impl ElasticElement {
             ElasticElement::CamRoller(e) => (e.sigma_min(), e.sigma_max()),
             ElasticElement::QuasiAntagonistic(e) => (e.sigma_min(), e.sigma_max()),
             ElasticElement::Linear(_) => (0.0, 0.0),
+            ElasticElement::SinhAntagonistic(e) => (0.0, e.sigma_max()),
+            ElasticElement::Bavs(e) => (0.0, e.sigma_max()),
         }
     }
 
-    /// Mechanical deflection limit |phi| <= phi_max (rad) at preset `sigma`.
+    /// Mechanical deflection limit |phi| <= phi_max (rad) at preset `sigma`. Constant for the
+    /// single-spring elements; `limit - |sigma|` for the two-motor antagonistic ones.
     pub fn phi_max(&self, sigma: f64) -> f64 {
-        let _ = sigma;
         match self {
             ElasticElement::CamRoller(e) => e.phi_max(),
             ElasticElement::QuasiAntagonistic(e) => e.phi_max(),
             ElasticElement::Linear(e) => e.phi_max(),
+            ElasticElement::SinhAntagonistic(e) => e.phi_max(sigma),
+            ElasticElement::Bavs(e) => e.phi_max(sigma),
         }
     }
 

@@ -1,0 +1,89 @@
+//! Deflection for a torque at a fixed preset: the inverse of tau(phi, sigma) in phi
+//! (used with (17)-(18) of the paper to compute the desired motor position).
+
+use super::roots::bracketed_newton;
+use crate::elastic::ElasticElement;
+use crate::error::{finite, in_range, Result, VsaError};
+
+/// Relative tolerance accepted on the torque limits (rounding of the limit itself).
+pub(crate) const EDGE_TOL: f64 = 1e-12;
+
+/// The torque interval `[tau(-phi_max), tau(phi_max)]` (N m) the element produces at
+/// preset `sigma` within its deflection limit. `sigma` must be in the element's range.
+pub fn torque_range_at_sigma(element: &ElasticElement, sigma: f64) -> Result<(f64, f64)> {
+    let (lo, hi) = element.sigma_range();
+    in_range("sigma", sigma, lo, hi)?;
+    Ok(torque_limits_unchecked(element, sigma))
+}
+
+#[inline]
+pub(crate) fn torque_limits_unchecked(element: &ElasticElement, sigma: f64) -> (f64, f64) {
+    let m = element.phi_max(sigma);
+    (element.eval(-m, sigma).tau, element.eval(m, sigma).tau)
+}
+
+/// Whether `tau` (N m) is producible at `sigma` (inside the limits up to [`EDGE_TOL`]).
+#[inline]
+pub(crate) fn torque_feasible(element: &ElasticElement, tau: f64, sigma: f64) -> bool {
+    let (t_lo, t_hi) = torque_limits_unchecked(element, sigma);
+    tau <= t_hi + EDGE_TOL * t_hi.abs() && tau >= t_lo - EDGE_TOL * t_lo.abs()
+}
+
+/// The deflection phi (rad) with tau(phi, sigma) = `tau` (N m), |phi| <= phi_max(sigma).
+///
+/// tau is strictly increasing in phi where k_phi > 0 (validated at construction of every
+/// element), so the solution is unique. QA-Joint: closed form from (19),
+/// phi = asinh(tau e^{b sigma} / (2a)) / b; linear: tau / k; other elements: Newton's method
+/// safeguarded by bisection on the bracket [-phi_max, phi_max].
+///
+/// Errors: non-finite `tau` or `sigma`, `sigma` outside [`ElasticElement::sigma_range`]
+/// (`OutOfRange` naming "sigma"), a torque beyond what the element gives at the deflection
+/// limit ([`VsaError::InfeasibleTorque`] with the interval at this sigma).
+pub fn deflection_for_torque(element: &ElasticElement, tau: f64, sigma: f64) -> Result<f64> {
+    finite("tau", tau)?;
+    let (lo, hi) = element.sigma_range();
+    in_range("sigma", sigma, lo, hi)?;
+    deflection_unchecked(element, tau, sigma)
+}
+
+/// [`deflection_for_torque`] without the input checks (inputs validated by the caller).
+pub(crate) fn deflection_unchecked(element: &ElasticElement, tau: f64, sigma: f64) -> Result<f64> {
+    let m = element.phi_max(sigma);
+    let (t_lo, t_hi) = torque_limits_unchecked(element, sigma);
+    if tau > t_hi + EDGE_TOL * t_hi.abs() || tau < t_lo - EDGE_TOL * t_lo.abs() {
+        return Err(VsaError::InfeasibleTorque {
+            torque: tau,
+            tau_min: t_lo,
+            tau_max: t_hi,
+        });
+    }
+    if tau >= t_hi {
+        return Ok(m);
+    }
+    if tau <= t_lo {
+        return Ok(-m);
+    }
+    match element {
+        ElasticElement::QuasiAntagonistic(e) => {
+            let (a, b) = (e.a(), e.b());
+            let phi = (tau * (b * sigma).exp() / (2.0 * a)).asinh() / b;
+            Ok(phi.clamp(-m, m))
+        }
+        ElasticElement::Linear(e) => Ok((tau / e.k()).clamp(-m, m)),
+        _ => {
+            let k0 = element.eval(0.0, sigma).k_phi;
+            let x0 = if k0 > 0.0 { tau / k0 } else { 0.0 };
+            bracketed_newton(
+                |phi| {
+                    let ev = element.eval(phi, sigma);
+                    (ev.tau, ev.k_phi)
+                },
+                tau,
+                -m,
+                m,
+                x0,
+                "deflection_for_torque",
+            )
+        }
+    }
+}

@@ -33,7 +33,7 @@ pub fn all_elements() -> Vec<(&'static str, ElasticElement)> {
             CamRollerSpring::new(
                 50_000.0,
                 CamProfile::polynomial([0.05, 0.3, 0.0, 0.0]).unwrap(),
-                0.0,
+                0.001,
                 0.03,
                 0.25,
             )

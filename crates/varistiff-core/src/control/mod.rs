@@ -1,1 +1,22 @@
-//! (module being written)
+//! The paper's controller (Section IV): linearisation (8)-(10), gain scheduling for (14),
+//! state-feedback controller (12) with feed-forward (11) and desired torque (13), stiffness
+//! and position presets (15)-(18), and baseline controllers. See `docs/control.md`.
+
+// `!(x > y)` is used on purpose: it is also true for NaN, which must take the safe branch.
+#![allow(clippy::neg_cmp_op_on_partial_ord)]
+
+pub mod bounds;
+pub mod design;
+pub mod linear_plant;
+mod optimize;
+pub mod poles;
+pub mod scheduler;
+
+pub use bounds::GainBounds;
+pub use design::{
+    closed_loop_polynomial, design_gains, gains_for_polynomial, kp_for_total_stiffness,
+    target_polynomial, total_stiffness, PoleTargets, DEFAULT_RATIOS, DEFAULT_XI,
+};
+pub use linear_plant::{LinearPlant, INPUT_NAMES, OUTPUT_NAMES, STATE_NAMES};
+pub use poles::{damping_ratio, quartic_roots, sorted_damping};
+pub use scheduler::{DesignMode, GainScheduler, ScheduleOutput};

@@ -1,0 +1,148 @@
+//! A small box-constrained Levenberg-Marquardt least-squares solver on at most four
+//! variables: fixed iteration budget, forward-difference Jacobian, projection onto the box,
+//! steps accepted only when the cost decreases (so the result is never worse than the
+//! projected start). Allocation-free (stack arrays, nalgebra fixed-size matrices).
+
+use nalgebra::{Matrix4, Vector4};
+
+/// Result of [`minimise`].
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct LmResult {
+    pub x: [f64; 4],
+}
+
+#[inline]
+fn cost_of(r: &[f64; 4]) -> f64 {
+    let c = r.iter().map(|v| v * v).sum::<f64>();
+    if c.is_finite() {
+        c
+    } else {
+        f64::MAX
+    }
+}
+
+#[inline]
+fn project(x: &mut [f64; 4], lo: &[f64; 4], hi: &[f64; 4]) {
+    for i in 0..4 {
+        if !x[i].is_finite() {
+            x[i] = 0.0;
+        }
+        x[i] = x[i].clamp(lo[i], hi[i]);
+    }
+}
+
+/// Minimises `|residual(x)|^2` over the box `[lo, hi]` in the first `n` variables (the
+/// others stay at `x0`). `residual` must return finite values or the cost is `f64::MAX`.
+pub(crate) fn minimise<F>(
+    residual: F,
+    x0: [f64; 4],
+    lo: [f64; 4],
+    hi: [f64; 4],
+    n: usize,
+    max_iter: u32,
+) -> LmResult
+where
+    F: Fn(&[f64; 4]) -> [f64; 4],
+{
+    let n = n.min(4);
+    let mut x = x0;
+    project(&mut x, &lo, &hi);
+    let mut r = residual(&x);
+    let mut cost = cost_of(&r);
+    let mut mu = 1e-2;
+    for _ in 0..max_iter {
+        if cost == 0.0 || cost == f64::MAX {
+            break;
+        }
+        // Forward-difference Jacobian, one column per free variable.
+        let mut jac = Matrix4::<f64>::zeros();
+        let mut grad = Vector4::<f64>::zeros();
+        for j in 0..n {
+            let h = 1e-6 * x[j].abs().max(1.0);
+            let mut xp = x;
+            // Step inwards when at the upper bound.
+            let hs = if xp[j] + h > hi[j] { -h } else { h };
+            xp[j] += hs;
+            let rp = residual(&xp);
+            for i in 0..4 {
+                jac[(i, j)] = (rp[i] - r[i]) / hs;
+            }
+        }
+        for j in 0..n {
+            grad[j] = (0..4).map(|i| jac[(i, j)] * r[i]).sum();
+        }
+        // Fix variables sitting on a bound with the descent direction pointing outwards.
+        let mut free = [false; 4];
+        for j in 0..n {
+            let at_lo = x[j] <= lo[j] && grad[j] > 0.0;
+            let at_hi = x[j] >= hi[j] && grad[j] < 0.0;
+            free[j] = !(at_lo || at_hi);
+        }
+        let jtj = jac.transpose() * jac;
+        let mut improved = false;
+        for _ in 0..8 {
+            let mut m = Matrix4::<f64>::identity();
+            let mut rhs = Vector4::<f64>::zeros();
+            for a in 0..4 {
+                if !free[a] {
+                    continue;
+                }
+                rhs[a] = -grad[a];
+                for b in 0..4 {
+                    if free[b] {
+                        m[(a, b)] = jtj[(a, b)];
+                    }
+                }
+                m[(a, a)] = jtj[(a, a)] * (1.0 + mu) + mu * 1e-6;
+            }
+            let step = match m.lu().solve(&rhs) {
+                Some(s) if s.iter().all(|v| v.is_finite()) => s,
+                _ => {
+                    mu *= 10.0;
+                    continue;
+                }
+            };
+            let mut xn = x;
+            for j in 0..n {
+                if free[j] {
+                    xn[j] += step[j];
+                }
+            }
+            project(&mut xn, &lo, &hi);
+            let rn = residual(&xn);
+            let cn = cost_of(&rn);
+            if cn < cost {
+                x = xn;
+                r = rn;
+                cost = cn;
+                mu = (mu / 3.0).max(1e-12);
+                improved = true;
+                break;
+            }
+            mu *= 4.0;
+        }
+        if !improved {
+            break;
+        }
+    }
+    LmResult { x }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn solves_a_bounded_rosenbrock_like_problem() {
+        // residuals (10 (x1 - x0^2), 1 - x0), optimum (1, 1); box forces x0 <= 0.5.
+        let f = |x: &[f64; 4]| [10.0 * (x[1] - x[0] * x[0]), 1.0 - x[0], 0.0, 0.0];
+        let lo = [-2.0, -2.0, 0.0, 0.0];
+        let hi = [0.5, 2.0, 0.0, 0.0];
+        let start = [-1.5, 1.5, 0.0, 0.0];
+        let r = minimise(f, start, lo, hi, 2, 200);
+        assert!((r.x[0] - 0.5).abs() < 1e-6, "{:?}", r.x);
+        assert!((r.x[1] - 0.25).abs() < 1e-4, "{:?}", r.x);
+        let c0 = cost_of(&f(&start));
+        assert!(cost_of(&f(&r.x)) <= c0);
+    }
+}

@@ -1,0 +1,433 @@
+//! Gain scheduling of controller (12): in every control step the gains are re-designed for
+//! the current linearisation (8)-(10) so that the closed-loop damping ratios meet (14)
+//! inside the practical box `k_min <= k_i <= k_max`.
+//!
+//! Strategy (deterministic, allocation-free, fixed budget):
+//! 1. the closed-form design ([`super::design::design_gains`]) with the configured pole
+//!    targets; if it lies in the box it is returned (zero cost);
+//! 2. otherwise a grid over the zero-cost family (both pairs at the target damping, free
+//!    frequencies `w1 <= w2`) is searched for the member inside the box closest (in log
+//!    frequency) to the configured ratios;
+//! 3. otherwise (14) is minimised by a projected Levenberg-Marquardt iteration, started from
+//!    the best of the clipped closed-form design and the clipped previous gains (warm
+//!    start). The result is never worse than those starting points.
+//!
+//! With a total-stiffness specification (15)-(16) the gains are tied by `kp = c (1 + kt)`,
+//! `c = k_phi k_tot / (k_phi - k_tot)`: the zero-cost family is then one-dimensional (for
+//! each `w1` the `w2` solving the remaining coefficient equation, a quadratic) and the
+//! optimiser works on `(kt, kd, ks)`.
+
+use super::bounds::{from_array, to_array, GainBounds};
+use super::design::{gains_for_polynomial, stiffness_link, target_polynomial, PoleTargets};
+use super::linear_plant::LinearPlant;
+use super::optimize::minimise;
+use super::poles::{quartic_roots, sorted_damping};
+use crate::controller::Gains;
+use crate::error::{finite, in_range, Result, VsaError};
+use nalgebra::Complex;
+
+/// Which stage of the strategy produced the gains.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum DesignMode {
+    /// The closed-form pole placement (unconstrained design inside the box).
+    ClosedForm,
+    /// A member of the zero-cost family found inside the box.
+    Family,
+    /// The bounded least-squares optimisation of (14).
+    Optimised,
+}
+
+/// Output of one scheduling step.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ScheduleOutput {
+    /// Gains, always finite and inside the bounds.
+    pub gains: Gains,
+    /// Damping ratios of the four closed-loop poles, ascending (xi = 1 for a real stable
+    /// pole, -1 for a real unstable one; all -1 when the poles could not be computed).
+    pub damping: [f64; 4],
+    /// The closed-loop poles (rad/s), zeros when `poles_valid` is false.
+    pub poles: [Complex<f64>; 4],
+    /// False when the eigenvalue iteration failed (extreme plant data).
+    pub poles_valid: bool,
+    /// Cost (14): sum of squared deviations of the damping ratios from their targets.
+    pub cost: f64,
+    /// True when the bounds changed the design: the preferred zero-cost design was outside
+    /// the box, or the returned gains sit on a bound.
+    pub bounds_active: bool,
+    /// With a stiffness specification: true when `kp = c (1 + kt)`, i.e. (15) holds. Always
+    /// true without one.
+    pub stiffness_met: bool,
+    /// Stage that produced the gains.
+    pub mode: DesignMode,
+}
+
+/// The gain scheduler: bounds, pole targets, iteration budget and warm-start state.
+#[derive(Clone, Debug, PartialEq)]
+pub struct GainScheduler {
+    bounds: GainBounds,
+    targets: PoleTargets,
+    max_iter: u32,
+    warm: Option<Gains>,
+}
+
+const GRID_N: usize = 25;
+const GRID_LO: f64 = 0.05;
+const GRID_HI: f64 = 20.0;
+const LINK_GRID_N: usize = 49;
+const LINK_GRID_LO: f64 = 0.02;
+const LINK_GRID_HI: f64 = 50.0;
+const FAIL_RESIDUAL: f64 = 100.0;
+/// Smallest `1 + kt` accepted under a stiffness specification.
+const MIN_ONE_PLUS_KT: f64 = 1e-3;
+
+#[inline]
+fn grid(i: usize, n: usize, lo: f64, hi: f64) -> f64 {
+    lo * (hi / lo).powf(i as f64 / (n - 1) as f64)
+}
+
+/// Natural scales of (kp, kd, kt, ks) for the optimiser's variables.
+fn scales(plant: &LinearPlant) -> [f64; 4] {
+    let w = plant.reference_frequency();
+    let jt = plant.j_theta();
+    let s = [jt * w * w, jt * w, 1.0, jt * w / plant.k_phi()];
+    let mut out = [1.0; 4];
+    for i in 0..4 {
+        if s[i].is_finite() && s[i] > 0.0 {
+            out[i] = s[i];
+        }
+    }
+    out
+}
+
+impl Default for GainScheduler {
+    fn default() -> Self {
+        Self {
+            bounds: GainBounds::default(),
+            targets: PoleTargets::default(),
+            max_iter: 40,
+            warm: None,
+        }
+    }
+}
+
+impl GainScheduler {
+    /// `bounds`: the gain box; `targets`: the closed-form pole targets (their damping
+    /// ratios are also the targets of (14)); `max_iter`: optimiser iterations per step
+    /// (1 to 1000).
+    pub fn new(bounds: GainBounds, targets: PoleTargets, max_iter: u32) -> Result<Self> {
+        in_range("max_iter", max_iter as f64, 1.0, 1000.0)?;
+        Ok(Self {
+            bounds,
+            targets,
+            max_iter,
+            warm: None,
+        })
+    }
+    /// The bounds.
+    pub fn bounds(&self) -> &GainBounds {
+        &self.bounds
+    }
+    /// The pole targets.
+    pub fn targets(&self) -> &PoleTargets {
+        &self.targets
+    }
+    /// The warm-start gains (the last step's output), if any.
+    pub fn warm_start(&self) -> Option<Gains> {
+        self.warm
+    }
+    /// Forgets the warm start.
+    pub fn reset(&mut self) {
+        self.warm = None;
+    }
+
+    /// Residuals of (14): sorted closed-loop damping ratios minus sorted targets.
+    fn residual(&self, plant: &LinearPlant, g: &Gains) -> [f64; 4] {
+        let c = super::design::closed_loop_polynomial(plant, g);
+        match quartic_roots(c, plant.reference_frequency()) {
+            Some(p) => {
+                let xi = sorted_damping(&p);
+                let t = self.targets.sorted_xi();
+                [xi[0] - t[0], xi[1] - t[1], xi[2] - t[2], xi[3] - t[3]]
+            }
+            None => [FAIL_RESIDUAL; 4],
+        }
+    }
+
+    /// Cost (14) of gains `g` on `plant`.
+    pub fn cost(&self, plant: &LinearPlant, g: &Gains) -> f64 {
+        self.residual(plant, g).iter().map(|r| r * r).sum()
+    }
+
+    /// Designs the gains for `plant` (no stiffness specification).
+    pub fn schedule(&mut self, plant: &LinearPlant) -> Result<ScheduleOutput> {
+        let out = self.schedule_free(plant, true);
+        self.warm = Some(out.gains);
+        Ok(out)
+    }
+
+    /// Designs the gains for `plant` under the total-stiffness specification (15)-(16),
+    /// `k_tot` (N m/rad, finite, >= 0). When `k_tot >= k_phi` or the bounds exclude every
+    /// `kp = c (1 + kt)`, the free design is returned with `stiffness_met = false`.
+    pub fn schedule_with_stiffness(
+        &mut self,
+        plant: &LinearPlant,
+        k_tot: f64,
+    ) -> Result<ScheduleOutput> {
+        finite("k_tot", k_tot)?;
+        if k_tot < 0.0 {
+            return Err(VsaError::OutOfRange {
+                name: "k_tot",
+                value: k_tot,
+                min: 0.0,
+                max: plant.k_phi(),
+            });
+        }
+        let out = if k_tot < plant.k_phi() {
+            let c = stiffness_link(plant.k_phi(), k_tot);
+            match self.schedule_linked(plant, c) {
+                Some(o) => o,
+                None => self.schedule_free(plant, false),
+            }
+        } else {
+            self.schedule_free(plant, false)
+        };
+        self.warm = Some(out.gains);
+        Ok(out)
+    }
+
+    fn finish(
+        &self,
+        plant: &LinearPlant,
+        g: Gains,
+        mode: DesignMode,
+        preferred_inside: bool,
+        stiffness_met: bool,
+    ) -> ScheduleOutput {
+        let g = self.bounds.clip(&g);
+        let c = super::design::closed_loop_polynomial(plant, &g);
+        let (poles, poles_valid, damping) = match quartic_roots(c, plant.reference_frequency()) {
+            Some(p) => (p, true, sorted_damping(&p)),
+            None => ([Complex::new(0.0, 0.0); 4], false, [-1.0; 4]),
+        };
+        ScheduleOutput {
+            gains: g,
+            damping,
+            poles,
+            poles_valid,
+            cost: self.cost(plant, &g),
+            bounds_active: !preferred_inside || self.bounds.on_bound(&g),
+            stiffness_met,
+            mode,
+        }
+    }
+
+    fn schedule_free(&self, plant: &LinearPlant, stiffness_met: bool) -> ScheduleOutput {
+        let xi = self.targets.xi();
+        let closed = super::design::design_gains(plant, &self.targets).ok();
+        if let Some(g) = closed {
+            if self.bounds.contains(&g) {
+                return self.finish(plant, g, DesignMode::ClosedForm, true, stiffness_met);
+            }
+        }
+        // Zero-cost family over (w1, w2).
+        let w = plant.reference_frequency();
+        let r = self.targets.ratio();
+        let mut best: Option<(f64, Gains)> = None;
+        for i in 0..GRID_N {
+            let r1 = grid(i, GRID_N, GRID_LO, GRID_HI);
+            for j in i..GRID_N {
+                let r2 = grid(j, GRID_N, GRID_LO, GRID_HI);
+                let poly = target_polynomial(xi, [r1 * w, r2 * w]);
+                if let Ok(g) = gains_for_polynomial(plant, poly) {
+                    if self.bounds.contains(&g) {
+                        let dist = (r1 / r[0]).ln().powi(2) + (r2 / r[1]).ln().powi(2);
+                        if !matches!(best, Some((d, _)) if d <= dist) {
+                            best = Some((dist, g));
+                        }
+                    }
+                }
+            }
+        }
+        if let Some((_, g)) = best {
+            return self.finish(plant, g, DesignMode::Family, false, stiffness_met);
+        }
+        // Bounded optimisation of (14).
+        let sc = scales(plant);
+        let lo = to_array(&self.bounds.min());
+        let hi = to_array(&self.bounds.max());
+        let mut xlo = [0.0; 4];
+        let mut xhi = [0.0; 4];
+        for i in 0..4 {
+            xlo[i] = lo[i] / sc[i];
+            xhi[i] = hi[i] / sc[i];
+        }
+        let to_x = |g: &Gains| {
+            let a = to_array(g);
+            [a[0] / sc[0], a[1] / sc[1], a[2] / sc[2], a[3] / sc[3]]
+        };
+        let to_g =
+            |x: &[f64; 4]| from_array([x[0] * sc[0], x[1] * sc[1], x[2] * sc[2], x[3] * sc[3]]);
+        let mut start = self.bounds.clip(&closed.unwrap_or_default());
+        if let Some(wg) = self.warm {
+            let wg = self.bounds.clip(&wg);
+            if self.cost(plant, &wg) < self.cost(plant, &start) {
+                start = wg;
+            }
+        }
+        let res = minimise(
+            |x| self.residual(plant, &to_g(x)),
+            to_x(&start),
+            xlo,
+            xhi,
+            4,
+            self.max_iter,
+        );
+        self.finish(
+            plant,
+            to_g(&res.x),
+            DesignMode::Optimised,
+            false,
+            stiffness_met,
+        )
+    }
+
+    /// Gains tied by `kp = c u`, `u = 1 + kt`, meeting the s^0, s^1, s^3 coefficients of
+    /// `poly`; returns the gains and the residual of the s^2 coefficient equation.
+    fn linked_gains(plant: &LinearPlant, c: f64, poly: [f64; 4]) -> Option<(Gains, f64)> {
+        let (jt, jq, k, gm, d) = (
+            plant.j_theta(),
+            plant.j_q(),
+            plant.k_phi(),
+            plant.dg_dq(),
+            plant.damping(),
+        );
+        let p = jt * jq;
+        let m = c * (k + gm) + k * gm;
+        if !(m.abs() > 1e-12 * k * k.max(c)) {
+            return None;
+        }
+        let u = p * poly[0] / m;
+        let kp = c * u;
+        let s3 = (p * poly[3] - jt * d) / jq - d;
+        let kd = (p * poly[1] - d * gm - d * kp - gm * s3) / k;
+        let ks = (s3 - kd) / k;
+        let f = jq * kp + jq * k * u + d * kd - (p * poly[2] - jt * (k + gm));
+        let g = Gains {
+            kp,
+            kd,
+            kt: u - 1.0,
+            ks,
+        };
+        if [kp, kd, u, ks, f].iter().all(|v| v.is_finite()) {
+            Some((g, f))
+        } else {
+            None
+        }
+    }
+
+    fn schedule_linked(&self, plant: &LinearPlant, c: f64) -> Option<ScheduleOutput> {
+        // Box of kt implied by kp = c (1 + kt).
+        let (lo, hi) = (self.bounds.min(), self.bounds.max());
+        // 1 + kt > 0 keeps (15) meaningful (kt = -1 cancels the spring torque entirely).
+        let (mut kt_lo, mut kt_hi) = (lo.kt.max(MIN_ONE_PLUS_KT - 1.0), hi.kt);
+        if c > 0.0 {
+            kt_lo = kt_lo.max(lo.kp / c - 1.0);
+            kt_hi = kt_hi.min(hi.kp / c - 1.0);
+        } else if !(lo.kp <= 0.0 && hi.kp >= 0.0) {
+            return None;
+        }
+        if !(kt_lo <= kt_hi) {
+            return None;
+        }
+        let xi = self.targets.xi();
+        let w = plant.reference_frequency();
+        let r = self.targets.ratio();
+        let mut best_in: Option<(f64, Gains)> = None;
+        let mut best_any: Option<(f64, Gains)> = None;
+        for i in 0..LINK_GRID_N {
+            let r1 = grid(i, LINK_GRID_N, LINK_GRID_LO, LINK_GRID_HI);
+            let w1 = r1 * w;
+            // F(w2) is an exact quadratic: fit it from three samples.
+            let fs = |w2: f64| Self::linked_gains(plant, c, target_polynomial(xi, [w1, w2]));
+            let (Some((_, f0)), Some((_, f1)), Some((_, f2))) = (fs(0.0), fs(w), fs(2.0 * w))
+            else {
+                continue;
+            };
+            let a = (f2 - 2.0 * f1 + f0) / (2.0 * w * w);
+            let b = (f1 - f0) / w - a * w;
+            let disc = b * b - 4.0 * a * f0;
+            if !(disc >= 0.0) || a == 0.0 {
+                continue;
+            }
+            let sq = disc.sqrt();
+            // Stable form of the two roots.
+            let qq = -0.5 * (b + b.signum() * sq);
+            for w2 in [qq / a, if qq != 0.0 { f0 / qq } else { f64::NAN }] {
+                if !(w2 > 0.0 && w2.is_finite()) {
+                    continue;
+                }
+                let Some((g, _)) = fs(w2) else { continue };
+                let r2 = w2 / w;
+                let (ra, rb) = if r1 <= r2 { (r1, r2) } else { (r2, r1) };
+                let dist = (ra / r[0]).ln().powi(2) + (rb / r[1]).ln().powi(2);
+                if !matches!(best_any, Some((d, _)) if d <= dist) {
+                    best_any = Some((dist, g));
+                }
+                let inside = self.bounds.contains(&g) && g.kt >= kt_lo && g.kt <= kt_hi;
+                if inside && !matches!(best_in, Some((d, _)) if d <= dist) {
+                    best_in = Some((dist, g));
+                }
+            }
+        }
+        if let Some((dist, g)) = best_in {
+            let preferred = !matches!(best_any, Some((d, _)) if d < dist);
+            return Some(self.finish(plant, g, DesignMode::Family, preferred, true));
+        }
+        // Optimise (kt, kd, ks) with kp = c (1 + kt).
+        let sc = scales(plant);
+        let xlo = [kt_lo / sc[2], lo.kd / sc[1], lo.ks / sc[3], 0.0];
+        let xhi = [kt_hi / sc[2], hi.kd / sc[1], hi.ks / sc[3], 0.0];
+        let to_g = |x: &[f64; 4]| {
+            let kt = x[0] * sc[2];
+            Gains {
+                kp: c * (1.0 + kt),
+                kd: x[1] * sc[1],
+                kt,
+                ks: x[2] * sc[3],
+            }
+        };
+        let to_x = |g: &Gains| [g.kt / sc[2], g.kd / sc[1], g.ks / sc[3], 0.0];
+        let clip_x = |mut x: [f64; 4]| {
+            for i in 0..4 {
+                if !x[i].is_finite() {
+                    x[i] = 0.0;
+                }
+                x[i] = x[i].clamp(xlo[i], xhi[i]);
+            }
+            x
+        };
+        let free = super::design::design_gains(plant, &self.targets).ok();
+        let cands: [Option<Gains>; 3] = [best_any.map(|(_, g)| g), free, self.warm];
+        let mut start = clip_x(to_x(&Gains::default()));
+        let mut start_cost = self.cost(plant, &to_g(&start));
+        for cand in cands.iter().flatten() {
+            let x = clip_x(to_x(cand));
+            let cost = self.cost(plant, &to_g(&x));
+            if cost < start_cost {
+                start = x;
+                start_cost = cost;
+            }
+        }
+        let res = minimise(
+            |x| self.residual(plant, &to_g(x)),
+            start,
+            xlo,
+            xhi,
+            3,
+            self.max_iter,
+        );
+        let g = to_g(&res.x);
+        // Rounding in kp = c (1 + kt) near a kp bound: the final clip keeps the box.
+        Some(self.finish(plant, g, DesignMode::Optimised, false, true))
+    }
+}

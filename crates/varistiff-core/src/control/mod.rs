@@ -20,3 +20,17 @@ pub use design::{
 pub use linear_plant::{LinearPlant, INPUT_NAMES, OUTPUT_NAMES, STATE_NAMES};
 pub use poles::{damping_ratio, quartic_roots, sorted_damping};
 pub use scheduler::{DesignMode, GainScheduler, ScheduleOutput};
+pub mod gravity;
+pub mod inverse;
+
+pub use gravity::Gravity;
+pub mod baseline;
+pub mod nominal;
+pub mod state_feedback;
+
+pub use baseline::{fixed_gains_at, MotorPd};
+pub use nominal::Nominal;
+pub use state_feedback::{
+    ControllerConfig, FeedForward, GainPolicy, GravityCompensation, ScheduleOn,
+    StateFeedbackController, StiffnessMode,
+};

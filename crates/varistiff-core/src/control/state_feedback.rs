@@ -1,0 +1,298 @@
+//! Controller (12) with feed-forward (11), desired torque (13), gains scheduled every step
+//! and the stiffness/position presets (15)-(18).
+
+use super::gravity::Gravity;
+use super::inverse::{preset_for_stiffness, stiffness_range_at_torque};
+use super::linear_plant::LinearPlant;
+use super::nominal::{nominal, Nominal};
+use super::scheduler::GainScheduler;
+use crate::controller::{Command, Controller, Gains, Measurement, ReferenceSample};
+use crate::error::{finite, in_range, positive, Result, VsaError};
+use crate::joint::Joint;
+
+/// How the stiffness adjuster set-point sigma_d is chosen.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum StiffnessMode {
+    /// A fixed preset sigma (element's sigma unit, inside its range).
+    FixedPreset {
+        /// sigma_d
+        sigma: f64,
+    },
+    /// A total joint stiffness `k_tot` (N m/rad, > 0) by (15)-(17): the mechanical
+    /// stiffness is `mech_ratio * k_tot` (`mech_ratio` > 1) clamped to the range feasible
+    /// at tau_d, sigma_d from the inverse, kp tied to kt by (16).
+    TotalStiffness {
+        /// k_tot (N m/rad)
+        k_tot: f64,
+        /// k_phi_d / k_tot (dimensionless, > 1)
+        mech_ratio: f64,
+    },
+}
+
+/// Which feed-forward terms are used.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum FeedForward {
+    /// (12) with tau_ff (11), tau_d (13) and the derivatives of theta_d and tau_d; the
+    /// motor reference is theta_d = q_d + phi_d (the last term of (18) is dropped).
+    Full,
+    /// Motor position and torque feedback only (tau_d = taudot_d = thetadot_d = 0 in the
+    /// errors, no tau_ff): the motor reference is (18),
+    /// theta_d = q_d + phi_d + tau_d (kt + 1) / kp.
+    None,
+}
+
+/// Where the gravity torque of (11), (13) is evaluated.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum GravityCompensation {
+    /// g(q_d): the link is held by the controller stiffness (valid for kp > 0).
+    Desired,
+    /// g(q) at the measured link angle: online compensation, needed when k_tot -> 0.
+    Online,
+}
+
+/// Which stiffness the gains are scheduled on.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum ScheduleOn {
+    /// k_phi at the measured (phi, sigma) (default; follows the stiffness variation).
+    Measured,
+    /// k_phi at the nominal (phi_d, sigma_d).
+    Nominal,
+}
+
+/// How the gains are obtained.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum GainPolicy {
+    /// Designed by the scheduler every step.
+    Scheduled,
+    /// Constant gains (the fixed-gain baseline).
+    Fixed(Gains),
+}
+
+/// Configuration of [`StateFeedbackController`].
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ControllerConfig {
+    /// sigma_d policy.
+    pub stiffness: StiffnessMode,
+    /// Feed-forward mode.
+    pub feed_forward: FeedForward,
+    /// Gravity compensation.
+    pub gravity: GravityCompensation,
+    /// Scheduling variable.
+    pub schedule_on: ScheduleOn,
+    /// Gain policy.
+    pub gains: GainPolicy,
+    /// Intrinsic spring damping d assumed in the linearisation (N m s/rad, >= 0).
+    pub damping: f64,
+}
+
+impl ControllerConfig {
+    /// Full feed-forward, gravity at q_d, scheduled on the measured stiffness, no damping.
+    pub fn fixed_preset(sigma: f64) -> Self {
+        Self {
+            stiffness: StiffnessMode::FixedPreset { sigma },
+            feed_forward: FeedForward::Full,
+            gravity: GravityCompensation::Desired,
+            schedule_on: ScheduleOn::Measured,
+            gains: GainPolicy::Scheduled,
+            damping: 0.0,
+        }
+    }
+}
+
+/// The gain-scheduled state-feedback controller (12) of the paper.
+#[derive(Clone, Debug)]
+pub struct StateFeedbackController {
+    joint: Joint,
+    gravity: Gravity,
+    scheduler: GainScheduler,
+    config: ControllerConfig,
+}
+
+impl StateFeedbackController {
+    /// Validates the configuration against the joint (preset inside the sigma range,
+    /// k_tot > 0, mech_ratio > 1, damping >= 0).
+    pub fn new(
+        joint: Joint,
+        gravity: Gravity,
+        scheduler: GainScheduler,
+        config: ControllerConfig,
+    ) -> Result<Self> {
+        match config.stiffness {
+            StiffnessMode::FixedPreset { sigma } => {
+                let (lo, hi) = joint.element().sigma_range();
+                in_range("sigma", sigma, lo, hi)?;
+            }
+            StiffnessMode::TotalStiffness { k_tot, mech_ratio } => {
+                positive("k_tot", k_tot)?;
+                finite("mech_ratio", mech_ratio)?;
+                if mech_ratio <= 1.0 {
+                    return Err(VsaError::Invalid {
+                        name: "mech_ratio",
+                        value: mech_ratio,
+                        valid: "must be > 1 (k_phi must exceed k_tot in (16))",
+                    });
+                }
+            }
+        }
+        finite("damping", config.damping)?;
+        if config.damping < 0.0 {
+            return Err(VsaError::Invalid {
+                name: "damping",
+                value: config.damping,
+                valid: "must be >= 0",
+            });
+        }
+        if let GainPolicy::Fixed(g) = config.gains {
+            for (n, v) in [("kp", g.kp), ("kd", g.kd), ("kt", g.kt), ("ks", g.ks)] {
+                finite(n, v)?;
+            }
+        }
+        Ok(Self {
+            joint,
+            gravity,
+            scheduler,
+            config,
+        })
+    }
+
+    /// The joint.
+    pub fn joint(&self) -> &Joint {
+        &self.joint
+    }
+    /// The configuration.
+    pub fn config(&self) -> &ControllerConfig {
+        &self.config
+    }
+
+    /// sigma_d and the stiffness target for this step.
+    fn preset(&self, tau_d: f64) -> Result<(f64, Option<f64>)> {
+        match self.config.stiffness {
+            StiffnessMode::FixedPreset { sigma } => Ok((sigma, None)),
+            StiffnessMode::TotalStiffness { k_tot, mech_ratio } => {
+                let el = self.joint.element();
+                let (kmin, kmax) = stiffness_range_at_torque(el, tau_d)?;
+                let k_d = (mech_ratio * k_tot).clamp(kmin, kmax);
+                if k_d <= k_tot {
+                    return Err(VsaError::InfeasibleStiffness {
+                        torque: tau_d,
+                        stiffness: k_tot,
+                        k_min: kmin,
+                        k_max: kmax,
+                    });
+                }
+                let (sigma, _) = preset_for_stiffness(el, tau_d, k_d)?;
+                Ok((sigma, Some(k_tot)))
+            }
+        }
+    }
+
+    /// The nominal values of this step (desired torque, preset, theta_d, feed-forward).
+    pub fn nominal(&self, meas: &Measurement, r: &ReferenceSample) -> Result<(Nominal, f64)> {
+        let g_now = match self.config.gravity {
+            GravityCompensation::Desired => self.gravity.torque(r.q),
+            GravityCompensation::Online => self.gravity.torque(meas.q),
+        };
+        let tau_d = self.joint.inertias().j_q * r.ddq + g_now;
+        let (sigma_d, _) = self.preset(tau_d)?;
+        Ok((
+            nominal(&self.joint, &self.gravity, r, sigma_d, g_now)?,
+            sigma_d,
+        ))
+    }
+}
+
+fn check_inputs(m: &Measurement, r: &ReferenceSample) -> Result<()> {
+    for (n, v) in [
+        ("theta", m.theta),
+        ("dtheta", m.dtheta),
+        ("q", m.q),
+        ("dq", m.dq),
+        ("sigma", m.sigma),
+        ("q_d", r.q),
+        ("dq_d", r.dq),
+        ("ddq_d", r.ddq),
+        ("d3q_d", r.d3q),
+        ("d4q_d", r.d4q),
+    ] {
+        finite(n, v)?;
+    }
+    Ok(())
+}
+
+impl Controller for StateFeedbackController {
+    fn step(&mut self, meas: &Measurement, r: &ReferenceSample) -> Result<Command> {
+        check_inputs(meas, r)?;
+        let (nom, sigma_d) = self.nominal(meas, r)?;
+        let k_tot = match self.config.stiffness {
+            StiffnessMode::TotalStiffness { k_tot, .. } => Some(k_tot),
+            StiffnessMode::FixedPreset { .. } => None,
+        };
+        // Torque estimate from the deflection (no torque sensor) and its rate.
+        let el = self.joint.element();
+        let (lo, hi) = el.sigma_range();
+        let sigma_m = meas.sigma.clamp(lo, hi);
+        let phi = meas.theta - meas.q;
+        let pm = el.phi_max(sigma_m);
+        let ev = el.eval(phi.clamp(-pm, pm), sigma_m);
+        let tau_hat = finite("tau_hat", ev.tau)?;
+        let k_meas = if ev.k_phi.is_finite() && ev.k_phi > 0.0 {
+            ev.k_phi
+        } else {
+            nom.k_phi_d
+        };
+        let taudot_hat = k_meas * (meas.dtheta - meas.dq);
+        let inert = self.joint.inertias();
+        let k_sched = match self.config.schedule_on {
+            ScheduleOn::Measured => k_meas,
+            ScheduleOn::Nominal => nom.k_phi_d,
+        };
+        let (gains, bounds_active) = match self.config.gains {
+            GainPolicy::Fixed(g) => (g, false),
+            GainPolicy::Scheduled => {
+                let plant = LinearPlant::with_damping(
+                    inert.j_theta,
+                    inert.j_q,
+                    k_sched,
+                    self.gravity.stiffness(r.q),
+                    self.config.damping,
+                )?;
+                let out = match k_tot {
+                    Some(kt) => self.scheduler.schedule_with_stiffness(&plant, kt)?,
+                    None => self.scheduler.schedule(&plant)?,
+                };
+                (out.gains, out.bounds_active)
+            }
+        };
+        let (theta_d, tau) = match self.config.feed_forward {
+            FeedForward::Full => {
+                let tau = nom.tau_ff
+                    + gains.kp * (nom.theta_d - meas.theta)
+                    + gains.kd * (nom.dtheta_d - meas.dtheta)
+                    + gains.kt * (nom.tau_d - tau_hat)
+                    + gains.ks * (nom.dtau_d - taudot_hat);
+                (nom.theta_d, tau)
+            }
+            FeedForward::None => {
+                let kp = positive("kp", gains.kp)?;
+                let theta_d = nom.theta_d + nom.tau_d * (gains.kt + 1.0) / kp;
+                let tau = kp * (theta_d - meas.theta)
+                    - gains.kd * meas.dtheta
+                    - gains.kt * tau_hat
+                    - gains.ks * taudot_hat;
+                (theta_d, tau)
+            }
+        };
+        Ok(Command {
+            tau_theta: finite("tau_theta", tau)?,
+            sigma_d,
+            theta_d,
+            tau_d: nom.tau_d,
+            gains,
+            bounds_active,
+        })
+    }
+
+    fn reset(&mut self) {
+        self.scheduler.reset();
+    }
+}

@@ -3,7 +3,8 @@ use numpy::{PyArray1, PyReadonlyArray1};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use varistiff_core::elastic::{
-    CamProfile, CamRollerSpring, ElasticElement, LinearSpring, QuasiAntagonistic,
+    Bavs, CamProfile, CamRollerSpring, ElasticElement, LinearSpring, QuasiAntagonistic,
+    SinhAntagonistic,
 };
 
 use crate::errors::IntoPy;
@@ -45,6 +46,38 @@ impl PyElement {
         let e = CamRollerSpring::new(k, profile, sigma_min, sigma_max, phi_max).py()?;
         Ok(Self {
             inner: ElasticElement::CamRoller(e),
+        })
+    }
+
+    #[staticmethod]
+    fn cam_roller_spline(
+        k: f64,
+        phi_samples: Vec<f64>,
+        f_samples: Vec<f64>,
+        sigma_min: f64,
+        sigma_max: f64,
+        phi_max: f64,
+    ) -> PyResult<Self> {
+        let profile = CamProfile::from_samples(&phi_samples, &f_samples).py()?;
+        let e = CamRollerSpring::new(k, profile, sigma_min, sigma_max, phi_max).py()?;
+        Ok(Self {
+            inner: ElasticElement::CamRoller(e),
+        })
+    }
+
+    #[staticmethod]
+    fn sinh_antagonistic(k: f64, a: f64, sigma_max: f64, deflection_limit: f64) -> PyResult<Self> {
+        let e = SinhAntagonistic::new(k, a, sigma_max, deflection_limit).py()?;
+        Ok(Self {
+            inner: ElasticElement::SinhAntagonistic(e),
+        })
+    }
+
+    #[staticmethod]
+    fn bavs(ka: f64, kb: f64, ke: f64, sigma_max: f64, deflection_limit: f64) -> PyResult<Self> {
+        let e = Bavs::new(ka, kb, ke, sigma_max, deflection_limit).py()?;
+        Ok(Self {
+            inner: ElasticElement::Bavs(e),
         })
     }
 

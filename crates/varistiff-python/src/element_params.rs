@@ -17,6 +17,10 @@ pub fn fill(e: &ElasticElement, d: &Bound<'_, PyDict>) -> PyResult<()> {
                     d.set_item("profile", "polynomial")?;
                     d.set_item("coeffs", coeffs.to_vec())?;
                 }
+                CamProfile::Spline(s) => {
+                    d.set_item("profile", "spline")?;
+                    d.set_item("phi_samples", s.knots().to_vec())?;
+                }
             }
         }
         ElasticElement::QuasiAntagonistic(q) => {
@@ -25,6 +29,17 @@ pub fn fill(e: &ElasticElement, d: &Bound<'_, PyDict>) -> PyResult<()> {
         }
         ElasticElement::Linear(l) => {
             d.set_item("k", l.k())?;
+        }
+        ElasticElement::SinhAntagonistic(s) => {
+            d.set_item("k", s.k())?;
+            d.set_item("a", s.a())?;
+            d.set_item("deflection_limit", s.deflection_limit())?;
+        }
+        ElasticElement::Bavs(b) => {
+            d.set_item("ka", b.ka())?;
+            d.set_item("kb", b.kb())?;
+            d.set_item("ke", b.ke())?;
+            d.set_item("deflection_limit", b.deflection_limit())?;
         }
     }
     Ok(())

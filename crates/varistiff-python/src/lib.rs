@@ -1,15 +1,19 @@
 //! PyO3 glue for varistiff-core: thin wrappers only, no physics here.
 use pyo3::prelude::*;
 
+mod control;
 mod elastic;
 mod element_params;
 mod errors;
 mod joint;
+mod preset;
 
 #[pymodule]
 fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     m.add_class::<elastic::PyElement>()?;
     m.add_class::<joint::PyJoint>()?;
+    preset::register(m)?;
+    control::register(m)?;
     Ok(())
 }

@@ -7,7 +7,6 @@ import json
 import math
 from typing import Any
 
-from varistiff.errors import ParameterError
 
 
 def finite_float(name: str):
@@ -29,9 +28,7 @@ def fraction(text: str) -> float:
     """A preset fraction in [0, 1]."""
     value = finite_float("--preset")(text)
     if not 0.0 <= value <= 1.0:
-        raise ParameterError(
-            f"preset = {value} is outside the valid range [0, 1]", "preset", value, 0.0, 1.0
-        )
+        raise argparse.ArgumentTypeError(f"preset = {value} is outside the valid range [0, 1]")
     return value
 
 

@@ -135,6 +135,13 @@ impl GainScheduler {
     pub fn warm_start(&self) -> Option<Gains> {
         self.warm
     }
+    /// Sets the warm start (clipped into the bounds; ignored unless finite), e.g. to
+    /// compare against another solver from the same starting point.
+    pub fn set_warm_start(&mut self, g: Gains) {
+        if g.kp.is_finite() && g.kd.is_finite() && g.kt.is_finite() && g.ks.is_finite() {
+            self.warm = Some(self.bounds.clip(&g));
+        }
+    }
     /// Forgets the warm start.
     pub fn reset(&mut self) {
         self.warm = None;

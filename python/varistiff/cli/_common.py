@@ -8,7 +8,6 @@ import math
 from typing import Any
 
 
-
 def finite_float(name: str):
     """An argparse type that accepts only finite floats, naming the option in its error."""
 

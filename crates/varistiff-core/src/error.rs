@@ -53,6 +53,22 @@ pub enum VsaError {
     },
 }
 
+/// Formats a number for an error message: plain for ordinary magnitudes, scientific for
+/// tiny or huge ones (Rust's `{}` prints every digit of 1e-300).
+struct Num(f64);
+
+impl fmt::Display for Num {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        let v = self.0;
+        let a = v.abs();
+        if v == 0.0 || !v.is_finite() || (1e-4..1e15).contains(&a) {
+            write!(f, "{v}")
+        } else {
+            write!(f, "{v:e}")
+        }
+    }
+}
+
 impl VsaError {
     /// The name of the parameter or quantity the error is about.
     pub fn parameter(&self) -> &'static str {
@@ -73,19 +89,25 @@ impl fmt::Display for VsaError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match *self {
             VsaError::NonFinite { name, value } => {
-                write!(f, "{name} = {value} is not a finite number")
+                write!(f, "{name} = {} is not a finite number", Num(value))
             }
             VsaError::OutOfRange {
                 name,
                 value,
                 min,
                 max,
-            } => write!(f, "{name} = {value} is outside the valid range [{min}, {max}]"),
+            } => write!(
+                f,
+                "{name} = {} is outside the valid range [{}, {}]",
+                Num(value),
+                Num(min),
+                Num(max)
+            ),
             VsaError::NotPositive { name, value } => {
-                write!(f, "{name} = {value} must be > 0")
+                write!(f, "{name} = {} must be > 0", Num(value))
             }
             VsaError::Invalid { name, value, valid } => {
-                write!(f, "{name} = {value} is invalid: {valid}")
+                write!(f, "{name} = {} is invalid: {valid}", Num(value))
             }
             VsaError::InfeasibleStiffness {
                 torque,
@@ -96,14 +118,20 @@ impl fmt::Display for VsaError {
                 if k_min <= k_max {
                     write!(
                         f,
-                        "stiffness = {stiffness} N m/rad is infeasible at torque {torque} N m: \
-                         feasible stiffness is [{k_min}, {k_max}] N m/rad"
+                        "stiffness = {} N m/rad is infeasible at torque {} N m: \
+                         feasible stiffness is [{}, {}] N m/rad",
+                        Num(stiffness),
+                        Num(torque),
+                        Num(k_min),
+                        Num(k_max)
                     )
                 } else {
                     write!(
                         f,
-                        "stiffness = {stiffness} N m/rad is infeasible at torque {torque} N m: \
-                         no stiffness is feasible at this torque"
+                        "stiffness = {} N m/rad is infeasible at torque {} N m: \
+                         no stiffness is feasible at this torque",
+                        Num(stiffness),
+                        Num(torque)
                     )
                 }
             }
@@ -113,7 +141,10 @@ impl fmt::Display for VsaError {
                 tau_max,
             } => write!(
                 f,
-                "torque = {torque} N m is infeasible: the element produces [{tau_min}, {tau_max}] N m"
+                "torque = {} N m is infeasible: the element produces [{}, {}] N m",
+                Num(torque),
+                Num(tau_min),
+                Num(tau_max)
             ),
             VsaError::NoConvergence {
                 what,
@@ -121,13 +152,19 @@ impl fmt::Display for VsaError {
                 residual,
             } => write!(
                 f,
-                "{what} did not converge in {iterations} iterations (residual {residual})"
+                "{what} did not converge in {iterations} iterations (residual {})",
+                Num(residual)
             ),
             VsaError::Diverged {
                 time,
                 reason,
                 value,
-            } => write!(f, "simulation stopped at t = {time} s: {reason} (value {value})"),
+            } => write!(
+                f,
+                "simulation stopped at t = {} s: {reason} (value {})",
+                Num(time),
+                Num(value)
+            ),
         }
     }
 }

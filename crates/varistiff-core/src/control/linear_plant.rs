@@ -49,8 +49,8 @@ impl LinearPlant {
         dg_dq: f64,
         damping: f64,
     ) -> Result<Self> {
-        positive("j_theta", j_theta)?;
-        positive("j_q", j_q)?;
+        positive("J_theta", j_theta)?;
+        positive("J_q", j_q)?;
         positive("k_phi", k_phi)?;
         finite("dg_dq", dg_dq)?;
         finite("damping", damping)?;

@@ -93,7 +93,9 @@ fn stiffness_range_brackets_every_curve_point() {
     for (name, e) in all_elements() {
         for c in preset_curves(&e, 5, 9).unwrap() {
             for pt in &c.points {
-                let (kmin, kmax) = stiffness_range_at_torque(&e, pt.tau).unwrap();
+                let (kmin, kmax) = stiffness_range_at_torque(&e, pt.tau).unwrap_or_else(|err| {
+                    panic!("{name} sigma {} phi {}: {err:?}", c.sigma, pt.phi)
+                });
                 assert!(
                     pt.k_phi >= kmin * (1.0 - 1e-9) && pt.k_phi <= kmax * (1.0 + 1e-9),
                     "{name}"

@@ -17,7 +17,10 @@
 //!   dtau/dsigma = ke [kb e^{ke phi_1} + ka e^{-ke phi_1} - ka e^{ke phi_2} - kb e^{-ke phi_2}]
 //!   dV/dsigma   = tau_1 - tau_2
 //!
-//! with V_0 = 2 (ka + kb)/ke so that V(0, 0) = 0. Sign check: at sigma = 0,
+//! with V_0 = 2 (ka + kb)/ke so that V(0, 0) = 0. Collecting terms, V is separable:
+//! V = (2/ke) C(sigma) cosh(ke phi) - V_0 with C = kb e^{ke sigma} + ka e^{-ke sigma}, so
+//! tau = 2 C sinh(ke phi), k_phi = 2 ke C cosh(ke phi); these product forms are evaluated
+//! (no cancellation between the two springs' large torques at high co-contraction). Sign check: at sigma = 0,
 //! tau = 2 (ka + kb) sinh(ke phi), a centring torque (same sign as phi); tau(0, sigma) = 0
 //! for every sigma and tau is odd in phi. k_phi(0, sigma) = 2 ke (kb e^{ke sigma} +
 //! ka e^{-ke sigma}) grows with sigma >= 0 when kb >= ka.
@@ -90,22 +93,21 @@ impl Bavs {
     #[inline]
     pub fn eval(&self, phi: f64, sigma: f64) -> ElasticEval {
         let (ka, kb, ke) = (self.ka, self.kb, self.ke);
-        let (x1, x2) = (ke * (phi + sigma), ke * (phi - sigma));
-        let (p1, m1) = (x1.exp(), (-x1).exp());
-        let (p2, m2) = (x2.exp(), (-x2).exp());
-        let tau_1 = kb * p1 - ka * m1;
-        let tau_2 = ka * p2 - kb * m2;
-        let e1 = kb * p1 + ka * m1;
-        let e2 = ka * p2 + kb * m2;
-        let tau = tau_1 + tau_2;
+        // Separable product form (no cancellation between the two springs):
+        // V = (2/ke) C(sigma) cosh(ke phi) - 2 (ka + kb)/ke, C = kb e^{ke sigma} + ka e^{-ke sigma}.
+        let (ep, em) = ((ke * sigma).exp(), (-ke * sigma).exp());
+        let c = kb * ep + ka * em;
+        let dc = ke * (kb * ep - ka * em);
+        let (sp, cp) = ((ke * phi).sinh(), (ke * phi).cosh());
+        let tau = 2.0 * c * sp;
         ElasticEval {
-            // (e1 - ka - kb) + (e2 - ka - kb): grouped to keep precision near phi = sigma = 0
-            potential: ((e1 - ka - kb) + (e2 - ka - kb)) / ke,
+            // (2/ke)(C cosh - ka - kb) = (2/ke)(C (cosh - 1) + (C - ka - kb)), grouped for precision
+            potential: 2.0 / ke * (c * (cp - 1.0) + (kb * (ep - 1.0) + ka * (em - 1.0))),
             tau,
-            k_phi: ke * (e1 + e2),
+            k_phi: 2.0 * ke * c * cp,
             dk_dphi: ke * ke * tau,
-            dtau_dsigma: ke * (e1 - e2),
-            dv_dsigma: tau_1 - tau_2,
+            dtau_dsigma: 2.0 * dc * sp,
+            dv_dsigma: 2.0 / ke * dc * cp,
             j_r: 0.0,
             dj_r_dphi: 0.0,
         }

@@ -12,6 +12,9 @@
 //!   dV/dsigma   = k [sinh(a phi_1) - sinh(a phi_2)]
 //!
 //! The reference law tau = k sinh(a phi_1) + k sinh(a phi_2) is dV/dphi of this V. V(0, 0) = 0.
+//! Evaluated in the product forms (V = (2k/a)(cosh(a phi) cosh(a sigma) - 1),
+//! dtau/dsigma = 2ak sinh(a phi) sinh(a sigma), dV/dsigma = 2k cosh(a phi) sinh(a sigma)),
+//! which avoid the cancellation of the two large spring terms at high co-contraction.
 
 use super::antagonistic::validate_range;
 use super::ElasticEval;
@@ -66,16 +69,18 @@ impl SinhAntagonistic {
     #[inline]
     pub fn eval(&self, phi: f64, sigma: f64) -> ElasticEval {
         let (k, a) = (self.k, self.a);
-        let (x1, x2) = (a * (phi + sigma), a * (phi - sigma));
-        let (s1, c1) = (x1.sinh(), x1.cosh());
-        let (s2, c2) = (x2.sinh(), x2.cosh());
+        // Product forms (sum-to-product of the two springs' terms): no cancellation at large
+        // co-contraction, where each spring's torque is much larger than their sum.
+        let (sp, cp) = ((a * phi).sinh(), (a * phi).cosh());
+        let (ss, cs) = ((a * sigma).sinh(), (a * sigma).cosh());
         ElasticEval {
-            potential: k / a * ((c1 - 1.0) + (c2 - 1.0)),
-            tau: k * (s1 + s2),
-            k_phi: a * k * (c1 + c2),
-            dk_dphi: a * a * k * (s1 + s2),
-            dtau_dsigma: a * k * (c1 - c2),
-            dv_dsigma: k * (s1 - s2),
+            // (k/a)(cosh x1 + cosh x2 - 2) = (2k/a)(cp cs - 1), grouped for precision near 0
+            potential: 2.0 * k / a * ((cp - 1.0) * cs + (cs - 1.0)),
+            tau: 2.0 * k * sp * cs,
+            k_phi: 2.0 * a * k * cp * cs,
+            dk_dphi: 2.0 * a * a * k * sp * cs,
+            dtau_dsigma: 2.0 * a * k * sp * ss,
+            dv_dsigma: 2.0 * k * cp * ss,
             j_r: 0.0,
             dj_r_dphi: 0.0,
         }

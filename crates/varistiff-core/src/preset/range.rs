@@ -19,7 +19,7 @@ use crate::error::{finite, Result, VsaError};
 
 /// Grid intervals of the sigma scan.
 pub(crate) const N_GRID: usize = 64;
-const CAP: usize = 3 * N_GRID + 8;
+const CAP: usize = 4 * N_GRID + 8;
 
 /// One point of the scan: a feasible sigma, the stiffness there and the index of the
 /// connected feasible segment it belongs to.
@@ -55,10 +55,20 @@ impl Scan {
     }
 }
 
-/// Stiffness k_phi at preset sigma while carrying torque tau (tau feasible at sigma).
+/// Stiffness k_phi at preset sigma while carrying torque tau. Used only at sigma values the
+/// scan has classified as feasible: a torque beyond the limit there (by rounding, at a
+/// feasibility boundary) is taken at the deflection limit instead of failing.
 #[inline]
 pub(crate) fn stiffness_at(element: &ElasticElement, tau: f64, sigma: f64) -> Result<f64> {
-    let phi = deflection_unchecked(element, tau, sigma)?;
+    let m = element.phi_max(sigma);
+    let (t_lo, t_hi) = torque_limits_unchecked(element, sigma);
+    let phi = if tau >= t_hi {
+        m
+    } else if tau <= t_lo {
+        -m
+    } else {
+        deflection_unchecked(element, tau, sigma)?
+    };
     Ok(element.eval(phi, sigma).k_phi)
 }
 
@@ -156,6 +166,31 @@ pub(crate) fn scan(element: &ElasticElement, tau: f64) -> Result<Scan> {
             k,
             seg: c.seg,
         });
+    }
+    // An extremum between the first (last) two nodes of a segment is invisible to the
+    // triple test above: search the end intervals too, for a minimum if the end node is the
+    // lower one, else for a maximum, and keep it if it beats both nodes.
+    for i in 0..base.saturating_sub(1) {
+        let (l, r) = (sc.nodes[i], sc.nodes[i + 1]);
+        if l.seg != r.seg {
+            continue;
+        }
+        let first = i == 0 || sc.nodes[i - 1].seg != l.seg;
+        let last = i + 2 >= base || sc.nodes[i + 2].seg != r.seg;
+        if !(first || last) {
+            continue;
+        }
+        let end_k = if first { l.k } else { r.k };
+        let other_k = if first { r.k } else { l.k };
+        let sign = if end_k < other_k { -1.0 } else { 1.0 };
+        let (x, k) = golden_extremum(|s| stiffness_at(element, tau, s), l.sigma, r.sigma, sign)?;
+        if sign * (k - l.k) > 0.0 && sign * (k - r.k) > 0.0 {
+            sc.push(Node {
+                sigma: x,
+                k,
+                seg: l.seg,
+            });
+        }
     }
     let len = sc.len.min(CAP);
     sc.nodes[..len].sort_unstable_by(|a, b| a.sigma.total_cmp(&b.sigma));

@@ -19,11 +19,22 @@ pub(crate) fn bracketed_newton(
 ) -> Result<f64> {
     let mut x = x0.clamp(lo, hi);
     let mut last_r = f64::INFINITY;
+    let (mut best_x, mut best_r, mut stall) = (x, f64::INFINITY, 0u32);
     for _ in 0..MAX_ITER {
         let (v, dv) = eval(x);
         let r = v - target;
         if r == 0.0 {
             return Ok(x);
+        }
+        // Stagnation at the rounding noise of `value` (which may exceed eps |value| when
+        // the element sums large terms of opposite sign): stop after 4 non-improving steps.
+        if r.abs() < best_r {
+            (best_x, best_r, stall) = (x, r.abs(), 0);
+        } else {
+            stall += 1;
+            if stall >= 4 {
+                return Ok(best_x);
+            }
         }
         if !r.is_finite() {
             return Err(VsaError::NoConvergence {
@@ -31,6 +42,10 @@ pub(crate) fn bracketed_newton(
                 iterations: 0,
                 residual: r,
             });
+        }
+        // Converged to the rounding level of the function itself.
+        if r.abs() <= 4.0 * f64::EPSILON * (target.abs() + v.abs() + (dv * x).abs()) {
+            return Ok(x);
         }
         if r < 0.0 {
             lo = x;

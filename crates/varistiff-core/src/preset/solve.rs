@@ -136,6 +136,12 @@ fn generic(
 }
 
 fn finish(element: &ElasticElement, tau_d: f64, sigma: f64) -> Result<Preset> {
-    let phi = deflection_unchecked(element, tau_d, sigma)?;
+    // sigma comes from the scan's feasible set: clamp to the deflection limit at the edge.
+    let m = element.phi_max(sigma);
+    let phi = match deflection_unchecked(element, tau_d, sigma) {
+        Ok(phi) => phi,
+        Err(VsaError::InfeasibleTorque { .. }) => m.copysign(tau_d),
+        Err(e) => return Err(e),
+    };
     Ok(Preset { sigma, phi })
 }

@@ -87,3 +87,20 @@ pub(crate) fn deflection_unchecked(element: &ElasticElement, tau: f64, sigma: f6
         }
     }
 }
+
+#[cfg(test)]
+mod subnormal_tests {
+    use super::*;
+    use crate::catalog;
+
+    #[test]
+    fn subnormal_torque_gives_a_tiny_deflection_for_every_element() {
+        for name in catalog::JOINT_NAMES {
+            let joint = catalog::by_name(name).unwrap().unwrap();
+            let el = joint.element();
+            let (lo, _) = el.sigma_range();
+            let phi = deflection_for_torque(el, 2.2e-309, lo).unwrap();
+            assert!(phi.abs() < 1e-300, "{name}: {phi}");
+        }
+    }
+}

@@ -43,8 +43,12 @@ pub(crate) fn bracketed_newton(
                 residual: r,
             });
         }
-        // Converged to the rounding level of the function itself.
-        if r.abs() <= 4.0 * f64::EPSILON * (target.abs() + v.abs() + (dv * x).abs()) {
+        // Converged to the rounding level of the function itself, or to a residual that is
+        // zero for any physical purpose (subnormal targets otherwise make the step test
+        // oscillate at the subnormal spacing and never stop).
+        if r.abs() <= 4.0 * f64::EPSILON * (target.abs() + v.abs() + (dv * x).abs())
+            || r.abs() <= 1e-300
+        {
             return Ok(x);
         }
         if r < 0.0 {

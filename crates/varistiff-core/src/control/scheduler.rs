@@ -236,10 +236,12 @@ impl GainScheduler {
                 return self.finish(plant, g, DesignMode::ClosedForm, true, stiffness_met);
             }
         }
-        // Zero-cost family over (w1, w2).
+        // Zero-cost family over (w1, w2); remember also the clipped member of least cost
+        // (14) as a start for the optimiser below.
         let w = plant.reference_frequency();
         let r = self.targets.ratio();
         let mut best: Option<(f64, Gains)> = None;
+        let mut best_clipped: Option<(f64, Gains)> = None;
         for i in 0..GRID_N {
             let r1 = grid(i, GRID_N, GRID_LO, GRID_HI);
             for j in i..GRID_N {
@@ -250,6 +252,12 @@ impl GainScheduler {
                         let dist = (r1 / r[0]).ln().powi(2) + (r2 / r[1]).ln().powi(2);
                         if !matches!(best, Some((d, _)) if d <= dist) {
                             best = Some((dist, g));
+                        }
+                    } else if best.is_none() && (i % 3 == 0) && (j % 3 == 0) {
+                        let gc = self.bounds.clip(&g);
+                        let c = self.cost(plant, &gc);
+                        if !matches!(best_clipped, Some((b, _)) if b <= c) {
+                            best_clipped = Some((c, gc));
                         }
                     }
                 }
@@ -274,28 +282,32 @@ impl GainScheduler {
         };
         let to_g =
             |x: &[f64; 4]| from_array([x[0] * sc[0], x[1] * sc[1], x[2] * sc[2], x[3] * sc[3]]);
-        let mut start = self.bounds.clip(&closed.unwrap_or_default());
-        if let Some(wg) = self.warm {
-            let wg = self.bounds.clip(&wg);
-            if self.cost(plant, &wg) < self.cost(plant, &start) {
-                start = wg;
+        // Multi-start: the clipped closed-form design, the warm start and the best clipped
+        // family member each seed one LM run with the full budget; the cost is not convex
+        // (poles switch between real and complex), so one start alone often stalls.
+        let starts = [
+            Some(self.bounds.clip(&closed.unwrap_or_default())),
+            self.warm.map(|wg| self.bounds.clip(&wg)),
+            best_clipped.map(|(_, g)| g),
+        ];
+        let mut result: Option<(f64, Gains)> = None;
+        for start in starts.iter().flatten() {
+            let res = minimise(
+                |x| self.residual(plant, &to_g(x)),
+                to_x(start),
+                xlo,
+                xhi,
+                4,
+                self.max_iter,
+            );
+            let g = self.bounds.clip(&to_g(&res.x));
+            let c = self.cost(plant, &g);
+            if !matches!(result, Some((b, _)) if b <= c) {
+                result = Some((c, g));
             }
         }
-        let res = minimise(
-            |x| self.residual(plant, &to_g(x)),
-            to_x(&start),
-            xlo,
-            xhi,
-            4,
-            self.max_iter,
-        );
-        self.finish(
-            plant,
-            to_g(&res.x),
-            DesignMode::Optimised,
-            false,
-            stiffness_met,
-        )
+        let g = result.map(|(_, g)| g).unwrap_or_default();
+        self.finish(plant, g, DesignMode::Optimised, false, stiffness_met)
     }
 
     /// Gains tied by `kp = c u`, `u = 1 + kt`, meeting the s^0, s^1, s^3 coefficients of

@@ -1,7 +1,9 @@
 //! Built-in parameter sets. The DLR tables are not available: these sets are representative
 //! and documented in docs/parameters.md (every number's provenance).
 
-use crate::elastic::{CamProfile, CamRollerSpring, ElasticElement, LinearSpring, QuasiAntagonistic};
+use crate::elastic::{
+    CamProfile, CamRollerSpring, ElasticElement, LinearSpring, QuasiAntagonistic,
+};
 use crate::error::Result;
 use crate::joint::{Inertias, Joint};
 

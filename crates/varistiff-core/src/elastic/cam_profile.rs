@@ -79,7 +79,8 @@ impl CamProfile {
             CamProfile::Polynomial { coeffs: c } => {
                 let p2 = phi * phi;
                 let f = p2 * (c[0] + p2 * (c[1] + p2 * (c[2] + p2 * c[3])));
-                let df = phi * (2.0 * c[0] + p2 * (4.0 * c[1] + p2 * (6.0 * c[2] + p2 * 8.0 * c[3])));
+                let df =
+                    phi * (2.0 * c[0] + p2 * (4.0 * c[1] + p2 * (6.0 * c[2] + p2 * 8.0 * c[3])));
                 let d2f = 2.0 * c[0] + p2 * (12.0 * c[1] + p2 * (30.0 * c[2] + p2 * 56.0 * c[3]));
                 let d3f = phi * (24.0 * c[1] + p2 * (120.0 * c[2] + p2 * 336.0 * c[3]));
                 CamLift { f, df, d2f, d3f }

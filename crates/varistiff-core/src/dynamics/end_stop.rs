@@ -1,0 +1,146 @@
+//! Deflection limit: a stiff, one-sided spring-damper end stop beyond |phi| = phi_max(sigma).
+//!
+//! Beyond the limit the spring mechanism is blocked: the elastic element is evaluated at the
+//! clamped deflection `clamp(phi, -phi_max, phi_max)` (its torque stays at tau(phi_max), its
+//! potential is extended linearly, C1) and the stop adds, with penetration
+//! `p = |phi| - phi_max > 0` and `s = sign(phi)`,
+//!
+//!   tau_stop = s max(0, k_s p + d_s dp/dt)       (no pulling: Hunt-Crossley-like clamp)
+//!   V_stop   = k_s p^2 / 2
+//!   P_diss   = (max(0, k_s p + d_s dp/dt) - k_s p) dp/dt  >= 0
+//!
+//! so the stop never creates energy and its losses are booked exactly.
+
+use crate::elastic::ElasticElement;
+use crate::error::{finite, positive, Result, VsaError};
+
+/// End-stop parameters.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct EndStop {
+    /// Contact stiffness k_s (N m/rad, > 0).
+    pub stiffness: f64,
+    /// Contact damping d_s (N m s/rad, >= 0).
+    pub damping: f64,
+}
+
+/// End-stop torque, potential and dissipated power at one state.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct EndStopEval {
+    /// Torque on the deflection coordinate (N m, same sign as phi).
+    pub tau: f64,
+    /// Stored energy (J).
+    pub potential: f64,
+    /// Dissipated power (W, >= 0).
+    pub power: f64,
+    /// True when |phi| > phi_max.
+    pub engaged: bool,
+}
+
+impl EndStop {
+    /// Validated parameters.
+    pub fn new(stiffness: f64, damping: f64) -> Result<Self> {
+        let s = Self { stiffness, damping };
+        s.validate()?;
+        Ok(s)
+    }
+
+    /// Checks `stiffness` > 0 and `damping` >= 0 (both finite).
+    pub fn validate(&self) -> Result<()> {
+        positive("end_stop stiffness", self.stiffness)?;
+        finite("end_stop damping", self.damping)?;
+        if self.damping < 0.0 {
+            return Err(VsaError::Invalid {
+                name: "end_stop damping",
+                value: self.damping,
+                valid: "must be >= 0",
+            });
+        }
+        Ok(())
+    }
+
+    /// Default stop of a joint: 20 times the largest element stiffness at the deflection
+    /// limit (over both ends of the sigma range), critically damped for the reduced
+    /// deflection inertia `j_red` = J_theta J_q / (J_theta + J_q) (kg m^2, > 0).
+    pub fn default_for(element: &ElasticElement, j_red: f64) -> Self {
+        let (lo, hi) = element.sigma_range();
+        let mut k = 0.0f64;
+        for s in [lo, hi] {
+            let m = element.phi_max(s);
+            k = k.max(element.eval(m, s).k_phi.abs());
+            k = k.max(element.eval(-m, s).k_phi.abs());
+        }
+        let stiffness = if k.is_finite() && k > 0.0 {
+            20.0 * k
+        } else {
+            1e4
+        };
+        Self {
+            stiffness,
+            damping: 2.0 * (stiffness * j_red).sqrt(),
+        }
+    }
+
+    /// Evaluates the stop at deflection `phi` (rad), rate `dphi` (rad/s), limit `phi_max`.
+    #[inline]
+    pub fn eval(&self, phi: f64, dphi: f64, phi_max: f64) -> EndStopEval {
+        let p = phi.abs() - phi_max;
+        if p <= 0.0 {
+            return EndStopEval::default();
+        }
+        let s = if phi > 0.0 { 1.0 } else { -1.0 };
+        let dp = s * dphi;
+        let spring = self.stiffness * p;
+        let force = (spring + self.damping * dp).max(0.0);
+        EndStopEval {
+            tau: s * force,
+            potential: 0.5 * spring * p,
+            power: (force - spring) * dp,
+            engaged: true,
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use proptest::prelude::*;
+
+    proptest! {
+        #[test]
+        fn never_pulls_and_never_creates_energy(
+            phi in -1.0f64..1.0, dphi in -10.0f64..10.0, k in 1.0f64..1e5, d in 0.0f64..100.0,
+        ) {
+            let st = EndStop::new(k, d).unwrap();
+            let e = st.eval(phi, dphi, 0.3);
+            prop_assert!(e.power >= -1e-9 * (1.0 + k));
+            prop_assert!(e.tau * phi >= 0.0);
+            prop_assert_eq!(e.engaged, phi.abs() > 0.3);
+        }
+    }
+
+    #[test]
+    fn potential_gradient_is_the_spring_part() {
+        let st = EndStop::new(1e3, 0.0).unwrap();
+        let h = 1e-7;
+        let phi = 0.35;
+        let fd = (st.eval(phi + h, 0.0, 0.3).potential - st.eval(phi - h, 0.0, 0.3).potential)
+            / (2.0 * h);
+        assert!((fd - st.eval(phi, 0.0, 0.3).tau).abs() < 1e-5);
+    }
+
+    #[test]
+    fn bad_parameters_are_typed_errors() {
+        assert!(matches!(
+            EndStop::new(0.0, 1.0),
+            Err(VsaError::NotPositive { .. })
+        ));
+        assert!(matches!(
+            EndStop::new(1.0, -1.0),
+            Err(VsaError::Invalid { .. })
+        ));
+        assert!(matches!(
+            EndStop::new(1.0, f64::NAN),
+            Err(VsaError::NonFinite { .. })
+        ));
+    }
+}

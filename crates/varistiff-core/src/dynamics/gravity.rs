@@ -1,0 +1,109 @@
+//! Gravity load on the link: a point mass `m` at distance `l` from the joint axis.
+//!
+//!   V_grav(q) = m g l (1 - cos q)      (q = 0: link hanging straight down, V_grav(0) = 0)
+//!   g(q)      = dV_grav/dq = m g l sin q
+//!   dg/dq     = m g l cos q
+//!
+//! g(q) enters the reduced model (6) as `J_q qddot + g(q) = tau + tau_ext` (the sign printed
+//! in the paper's (6) is inconsistent with its (9) and (11); this is the Lagrangian form) and
+//! dg/dq the linearisation (9).
+
+use crate::error::{finite, Result, VsaError};
+
+/// Gravity model of the link.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub enum Gravity {
+    /// No gravity load (horizontal joint axis or compensated).
+    #[default]
+    None,
+    /// Pendulum: mass `m` (kg, >= 0), centre-of-mass distance `l` (m, >= 0), gravitational
+    /// acceleration `g` (m/s^2, >= 0, e.g. 9.81).
+    Pendulum { m: f64, l: f64, g: f64 },
+}
+
+impl Gravity {
+    /// A validated pendulum load; `m`, `l`, `g` finite and >= 0.
+    pub fn pendulum(m: f64, l: f64, g: f64) -> Result<Self> {
+        let gr = Gravity::Pendulum { m, l, g };
+        gr.validate()?;
+        Ok(gr)
+    }
+
+    /// Checks that every parameter is finite and >= 0.
+    pub fn validate(&self) -> Result<()> {
+        if let Gravity::Pendulum { m, l, g } = *self {
+            for (name, v) in [("m", m), ("l", l), ("g", g)] {
+                finite(name, v)?;
+                if v < 0.0 {
+                    return Err(VsaError::Invalid {
+                        name,
+                        value: v,
+                        valid: "must be >= 0",
+                    });
+                }
+            }
+        }
+        Ok(())
+    }
+
+    /// m g l (N m); 0 for [`Gravity::None`].
+    #[inline]
+    pub fn scale(&self) -> f64 {
+        match *self {
+            Gravity::None => 0.0,
+            Gravity::Pendulum { m, l, g } => m * g * l,
+        }
+    }
+
+    /// Gravity potential V_grav(q) = m g l (1 - cos q) (J); `q` in rad.
+    #[inline]
+    pub fn potential(&self, q: f64) -> f64 {
+        self.scale() * (1.0 - q.cos())
+    }
+
+    /// Gravity torque g(q) = m g l sin q (N m), as in (6), (9), (11), (13).
+    #[inline]
+    pub fn torque(&self, q: f64) -> f64 {
+        self.scale() * q.sin()
+    }
+
+    /// Gravity stiffness dg/dq = m g l cos q (N m/rad), as in (9).
+    #[inline]
+    pub fn dtorque_dq(&self, q: f64) -> f64 {
+        self.scale() * q.cos()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn derivatives_match_finite_differences() {
+        let g = Gravity::pendulum(2.0, 0.3, 9.81).unwrap();
+        let h = 1e-6;
+        for &q in &[-2.0, -0.4, 0.0, 0.7, 3.0] {
+            let fd = (g.potential(q + h) - g.potential(q - h)) / (2.0 * h);
+            assert!((fd - g.torque(q)).abs() < 1e-7);
+            let fd2 = (g.torque(q + h) - g.torque(q - h)) / (2.0 * h);
+            assert!((fd2 - g.dtorque_dq(q)).abs() < 1e-7);
+        }
+        assert_eq!(Gravity::None.torque(1.0), 0.0);
+    }
+
+    #[test]
+    fn bad_parameters_are_typed_errors() {
+        assert!(matches!(
+            Gravity::pendulum(-1.0, 0.3, 9.81),
+            Err(VsaError::Invalid { name: "m", .. })
+        ));
+        assert!(matches!(
+            Gravity::pendulum(1.0, f64::NAN, 9.81),
+            Err(VsaError::NonFinite { name: "l", .. })
+        ));
+        assert!(matches!(
+            Gravity::pendulum(1.0, 0.3, f64::INFINITY),
+            Err(VsaError::NonFinite { name: "g", .. })
+        ));
+    }
+}

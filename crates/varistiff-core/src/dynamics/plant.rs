@@ -1,0 +1,336 @@
+//! The plant: a validated joint model (full (4)/(5) or reduced (6)-(7)) with gravity,
+//! dissipation, stiffness actuator and end stop, and its state derivative.
+//!
+//! Full model, derived from the Lagrangian (3) with phi = theta - q:
+//!
+//!   T = 1/2 [J_theta thetadot^2 + J_q qdot^2 + J_phi(phi) phidot^2 + J_sigma sigmadot^2],
+//!   J_phi(phi) = alpha^2 J_c + J_r j_r(phi)^2   (J_rv = J_r j_r^2 of (4)),
+//!   V = V_el(phi, sigma) + V_grav(q) (+ V_stop(phi)).
+//!
+//! Euler-Lagrange gives M(x) xddot + c(x, xdot) + dV/dx = u with
+//!
+//!   M = [[J_theta + J_phi, -J_phi, 0], [-J_phi, J_q + J_phi, 0], [0, 0, J_sigma]]   (4)
+//!   c = 1/2 J_phi'(phi) phidot^2 [1, -1, 0],   J_phi' = 2 J_r j_r dj_r/dphi
+//!   dV/dx = [tau, -tau + g(q), dV/dsigma],     tau = dV_el/dphi
+//!   u = [tau_theta - F_theta - F_phi, tau_ext - F_q + F_phi, tau_sigma - F_sigma]
+//!
+//! (F_*: friction torques, F_phi the deflection friction/damping, see `dissipation`).
+//! That is the paper's (4) with c_theta = -c_q = J_r j_r j_r' phidot^2. The reduced model
+//! (6)-(7) drops J_c, J_r, J_sigma: J_theta thetaddot + tau = tau_theta,
+//! J_q qddot + g(q) = tau + tau_ext, sigma an input.
+
+use super::adjuster::Adjuster;
+use super::dissipation::Dissipation;
+use super::end_stop::{EndStop, EndStopEval};
+use super::gravity::Gravity;
+use super::state::{Energy, Inputs, State, StateDerivative};
+use crate::elastic::ElasticEval;
+use crate::error::{finite, Result, VsaError};
+use crate::joint::Joint;
+
+/// Which equations of motion the plant integrates.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum ModelKind {
+    /// Full nonlinear model (4) in the generic form (5).
+    #[default]
+    Full,
+    /// Reduced model (6)-(7): no J_c, J_r, J_sigma; sigma is an input.
+    Reduced,
+}
+
+/// Everything about a plant besides the joint. Build with `PlantParams::new(kind)` and
+/// struct update syntax.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct PlantParams {
+    /// Full or reduced equations.
+    pub model: ModelKind,
+    /// Gravity load on the link.
+    pub gravity: Gravity,
+    /// Damping and friction (default none).
+    pub dissipation: Dissipation,
+    /// Stiffness actuator model.
+    pub adjuster: Adjuster,
+    /// End stop at the deflection limit; `None`: [`EndStop::default_for`] the joint.
+    pub end_stop: Option<EndStop>,
+}
+
+impl PlantParams {
+    /// Defaults: no gravity, no dissipation, [`Adjuster::default`], default end stop.
+    pub fn new(model: ModelKind) -> Self {
+        Self {
+            model,
+            gravity: Gravity::None,
+            dissipation: Dissipation::default(),
+            adjuster: Adjuster::default(),
+            end_stop: None,
+        }
+    }
+}
+
+/// Elastic quantities at one state, including the end stop.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct SpringState {
+    /// The element evaluated at the clamped deflection `clamp(phi, -phi_max, phi_max)`;
+    /// beyond the limit its potential (and dV/dsigma) is extended linearly in phi with the
+    /// slope tau(phi_max) (the blocked mechanism keeps its torque; the stop adds the rest).
+    pub element: ElasticEval,
+    /// The end stop.
+    pub stop: EndStopEval,
+    /// Deflection limit phi_max(sigma) used (rad).
+    pub phi_max: f64,
+}
+
+/// A validated plant (immutable model; the state lives in [`State`]).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Plant {
+    pub(super) joint: Joint,
+    pub(super) params: PlantParams,
+    pub(super) end_stop: EndStop,
+    pub(super) alpha2_jc: f64,
+}
+
+impl Plant {
+    /// Validates `params` against `joint`: gravity, dissipation, adjuster and end stop
+    /// parameters; a PD-servo adjuster needs the full model and J_sigma > 0
+    /// (`VsaError::Invalid` naming "adjuster" otherwise); M(x) must be positive definite.
+    pub fn new(joint: Joint, params: PlantParams) -> Result<Self> {
+        params.gravity.validate()?;
+        params.dissipation.validate()?;
+        params.adjuster.validate()?;
+        let inr = *joint.inertias();
+        inr.validate()?;
+        if params.adjuster.is_dynamic() {
+            if params.model == ModelKind::Reduced {
+                return Err(VsaError::Invalid {
+                    name: "adjuster",
+                    value: 0.0,
+                    valid: "a PD-servo adjuster needs the full model (the reduced model takes \
+                            sigma as an input: use Ideal or Kinematic)",
+                });
+            }
+            if inr.j_sigma <= 0.0 {
+                return Err(VsaError::Invalid {
+                    name: "J_sigma",
+                    value: inr.j_sigma,
+                    valid: "must be > 0 for a PD-servo adjuster (J_sigma = 0 means a \
+                            kinematic sigma: use Ideal or Kinematic)",
+                });
+            }
+        }
+        let j_red = inr.j_theta * inr.j_q / (inr.j_theta + inr.j_q);
+        let end_stop = match params.end_stop {
+            Some(s) => {
+                s.validate()?;
+                s
+            }
+            None => EndStop::default_for(joint.element(), j_red),
+        };
+        let alpha = inr.alpha();
+        let plant = Self {
+            alpha2_jc: alpha * alpha * inr.j_c,
+            joint,
+            params,
+            end_stop,
+        };
+        plant.check_mass_matrix()?;
+        Ok(plant)
+    }
+
+    /// Full model with default parameters.
+    pub fn full(joint: Joint) -> Result<Self> {
+        Self::new(joint, PlantParams::new(ModelKind::Full))
+    }
+
+    /// Reduced model with default parameters.
+    pub fn reduced(joint: Joint) -> Result<Self> {
+        Self::new(joint, PlantParams::new(ModelKind::Reduced))
+    }
+
+    /// The joint.
+    pub fn joint(&self) -> &Joint {
+        &self.joint
+    }
+    /// The parameters (with `end_stop` as given, possibly `None`).
+    pub fn params(&self) -> &PlantParams {
+        &self.params
+    }
+    /// The end stop in use.
+    pub fn end_stop(&self) -> &EndStop {
+        &self.end_stop
+    }
+    /// Full or reduced.
+    pub fn model(&self) -> ModelKind {
+        self.params.model
+    }
+    /// The gravity model: g(q) and dg/dq for controllers.
+    pub fn gravity(&self) -> &Gravity {
+        &self.params.gravity
+    }
+    /// True when sigma is a dynamic degree of freedom (full model with a PD servo).
+    pub fn sigma_is_dynamic(&self) -> bool {
+        self.params.adjuster.is_dynamic()
+    }
+
+    /// Clamps an adjuster set-point to the element's sigma range.
+    #[inline]
+    pub fn clamp_sigma(&self, sigma: f64) -> f64 {
+        let (lo, hi) = self.joint.element().sigma_range();
+        sigma.clamp(lo, hi)
+    }
+
+    /// Spring quantities at `state`: the element at the clamped deflection and the end stop.
+    #[inline]
+    pub fn spring(&self, state: &State) -> SpringState {
+        let el = self.joint.element();
+        let phi = state.phi();
+        let phi_max = el.phi_max(state.sigma);
+        let phi_c = phi.clamp(-phi_max, phi_max);
+        let mut element = el.eval(phi_c, state.sigma);
+        let stop = self.end_stop.eval(phi, state.dphi(), phi_max);
+        if stop.engaged {
+            // C1 extension of V_el beyond the limit: the blocked mechanism keeps tau(phi_max).
+            let ext = phi - phi_c;
+            element.potential += element.tau * ext;
+            element.dv_dsigma += element.dtau_dsigma * ext;
+        }
+        SpringState {
+            element,
+            stop,
+            phi_max,
+        }
+    }
+
+    /// Variable deflection inertia J_phi(phi) = alpha^2 J_c + J_r j_r^2 (kg m^2) and its
+    /// phi-derivative, from a spring evaluation; both 0 for the reduced model.
+    #[inline]
+    pub(super) fn j_phi(&self, sp: &SpringState) -> (f64, f64) {
+        if self.params.model == ModelKind::Reduced {
+            return (0.0, 0.0);
+        }
+        let jr_in = self.joint.inertias().j_r;
+        let jr = sp.element.j_r;
+        let d = if sp.stop.engaged {
+            0.0
+        } else {
+            2.0 * jr_in * jr * sp.element.dj_r_dphi
+        };
+        (self.alpha2_jc + jr_in * jr * jr, d)
+    }
+
+    /// Kinetic and potential energy of `state` (J). The kinetic energy counts J_sigma only
+    /// when sigma is dynamic.
+    pub fn energy(&self, state: &State) -> Energy {
+        let inr = self.joint.inertias();
+        let sp = self.spring(state);
+        let (jphi, _) = self.j_phi(&sp);
+        let dphi = state.dphi();
+        let mut kin = inr.j_theta * state.dtheta * state.dtheta
+            + inr.j_q * state.dq * state.dq
+            + jphi * dphi * dphi;
+        if self.sigma_is_dynamic() {
+            kin += inr.j_sigma * state.dsigma * state.dsigma;
+        }
+        Energy {
+            kinetic: 0.5 * kin,
+            potential: sp.element.potential
+                + sp.stop.potential
+                + self.params.gravity.potential(state.q),
+        }
+    }
+
+    /// Applies a new set-point at a control instant, before integrating the next period.
+    /// Ideal adjuster: sigma jumps to the clamped set-point, dsigma = 0. Kinematic: dsigma is
+    /// set to the law's rate. Returns the work the jump injected (J; the potential change
+    /// of an ideal jump, else 0).
+    pub fn apply_setpoint(&self, state: &mut State, sigma_d: f64) -> f64 {
+        let sd = self.clamp_sigma(sigma_d);
+        match self.params.adjuster {
+            Adjuster::Ideal => {
+                let before = self.energy(state).potential;
+                state.sigma = sd;
+                state.dsigma = 0.0;
+                self.energy(state).potential - before
+            }
+            Adjuster::Kinematic { .. } => {
+                state.dsigma = self.params.adjuster.kinematic_rate(sd - state.sigma).0;
+                0.0
+            }
+            Adjuster::PdServo { .. } => 0.0,
+        }
+    }
+
+    /// State derivative of the plant at `state` under `inputs` (held constant), the
+    /// right-hand side that the simulator integrates and that an external ODE solver can
+    /// be compared against. Full model: solves (5) with M, c, dV/dx of the module docs;
+    /// reduced model: (6)-(7) with g(q) on the left. Errors: `NonFinite` for a non-finite
+    /// input or a non-finite result (e.g. a deflection outside the element's domain).
+    pub fn derivative(&self, state: &State, inputs: &Inputs) -> Result<StateDerivative> {
+        finite("tau_theta", inputs.tau_theta)?;
+        finite("sigma_d", inputs.sigma_d)?;
+        finite("tau_ext", inputs.tau_ext)?;
+        let inr = self.joint.inertias();
+        let sp = self.spring(state);
+        let fr = self.params.dissipation.torques(
+            state.dtheta,
+            state.dq,
+            state.dsigma,
+            self.sigma_is_dynamic(),
+        );
+        let tmax = self.joint.tau_theta_max();
+        let tau_m = inputs.tau_theta.clamp(-tmax, tmax);
+        let tau_defl = sp.element.tau + sp.stop.tau + fr.phi;
+        let mut f_theta = tau_m - fr.theta - tau_defl;
+        let mut f_q = inputs.tau_ext - fr.q + tau_defl - self.params.gravity.torque(state.q);
+
+        let dphi = state.dphi();
+        let (ddtheta, ddq) = match self.params.model {
+            ModelKind::Reduced => (f_theta / inr.j_theta, f_q / inr.j_q),
+            ModelKind::Full => {
+                let (jphi, djphi) = self.j_phi(&sp);
+                let c = 0.5 * djphi * dphi * dphi;
+                f_theta -= c;
+                f_q += c;
+                let (m11, m22) = (inr.j_theta + jphi, inr.j_q + jphi);
+                let det = inr.j_theta * inr.j_q + jphi * (inr.j_theta + inr.j_q);
+                (
+                    (m22 * f_theta + jphi * f_q) / det,
+                    (jphi * f_theta + m11 * f_q) / det,
+                )
+            }
+        };
+
+        let sd = self.clamp_sigma(inputs.sigma_d);
+        let e = sd - state.sigma;
+        let dvs = sp.element.dv_dsigma;
+        let adj = &self.params.adjuster;
+        let (dsigma, ddsigma, tau_sigma) = match adj {
+            Adjuster::Ideal => (0.0, 0.0, dvs),
+            Adjuster::Kinematic { .. } => {
+                let (rate, slope) = adj.kinematic_rate(e);
+                (rate, -slope * rate, dvs)
+            }
+            Adjuster::PdServo { .. } => {
+                let ts = adj.servo_torque(e, state.dsigma, dvs);
+                (state.dsigma, (ts - dvs - fr.sigma) / inr.j_sigma, ts)
+            }
+        };
+        let out = StateDerivative {
+            dtheta: state.dtheta,
+            dq: state.dq,
+            dsigma,
+            ddtheta,
+            ddq,
+            ddsigma,
+            tau_m,
+            tau_sigma,
+            power_diss: fr.power + sp.stop.power,
+            power_in: tau_m * state.dtheta + inputs.tau_ext * state.dq + tau_sigma * dsigma,
+        };
+        finite("ddtheta", out.ddtheta)?;
+        finite("ddq", out.ddq)?;
+        finite("ddsigma", out.ddsigma)?;
+        finite("power_in", out.power_in)?;
+        finite("power_diss", out.power_diss)?;
+        Ok(out)
+    }
+}

@@ -1,0 +1,320 @@
+//! Physics tests of the plant: M(x) symmetric positive definite, c(x, xdot) and dV/dx
+//! against finite differences of the Lagrangian (Euler-Lagrange residual), saturation and
+//! typed errors.
+
+use super::*;
+use crate::catalog;
+use crate::error::VsaError;
+use proptest::prelude::*;
+
+fn servo() -> Adjuster {
+    Adjuster::PdServo {
+        kp: 50.0,
+        kd: 2.0,
+        tau_max: 1e3,
+        load_compensation: false,
+    }
+}
+
+/// VS joint, full model, PD-servo adjuster, gravity, and a roller inertia J_r scaled up
+/// 1000x so that the centrifugal terms are a large part of the Euler-Lagrange balance.
+fn vs_full_servo() -> Plant {
+    let p = PlantParams {
+        adjuster: servo(),
+        gravity: Gravity::pendulum(1.5, 0.4, 9.81).unwrap(),
+        ..PlantParams::new(ModelKind::Full)
+    };
+    let vs = catalog::vs_joint().unwrap();
+    let mut inr = *vs.inertias();
+    inr.j_r *= 1000.0;
+    Plant::new(vs.with_inertias(inr).unwrap(), p).unwrap()
+}
+
+/// Lagrangian L = T - V of the plant, from its energy function.
+fn lagrangian(plant: &Plant, x: [f64; 3], v: [f64; 3]) -> f64 {
+    let s = State {
+        theta: x[0],
+        q: x[1],
+        sigma: x[2],
+        dtheta: v[0],
+        dq: v[1],
+        dsigma: v[2],
+    };
+    let e = plant.energy(&s);
+    e.kinetic - e.potential
+}
+
+/// Euler-Lagrange residual d/dt dL/dv - dL/dx - u along the plant's own acceleration,
+/// everything by central finite differences of L.
+fn el_residual(plant: &Plant, s: &State, inputs: &Inputs) -> [f64; 3] {
+    let d = plant.derivative(s, inputs).unwrap();
+    let x = [s.theta, s.q, s.sigma];
+    let v = [s.dtheta, s.dq, s.dsigma];
+    let a = [d.ddtheta, d.ddq, d.ddsigma];
+    let h = 1e-5;
+    let p = |x: [f64; 3], v: [f64; 3], i: usize| {
+        let mut vp = v;
+        let mut vm = v;
+        vp[i] += h;
+        vm[i] -= h;
+        (lagrangian(plant, x, vp) - lagrangian(plant, x, vm)) / (2.0 * h)
+    };
+    let mut res = [0.0; 3];
+    let u = [d.tau_m, inputs.tau_ext, d.tau_sigma];
+    for i in 0..3 {
+        let k = 1e-4;
+        let mut xp = x;
+        let mut xm = x;
+        let mut vp = v;
+        let mut vm = v;
+        for j in 0..3 {
+            xp[j] += k * v[j];
+            xm[j] -= k * v[j];
+            vp[j] += k * a[j];
+            vm[j] -= k * a[j];
+        }
+        let dpdt = (p(xp, vp, i) - p(xm, vm, i)) / (2.0 * k);
+        let mut xq = x;
+        let mut xr = x;
+        xq[i] += h;
+        xr[i] -= h;
+        let dldx = (lagrangian(plant, xq, v) - lagrangian(plant, xr, v)) / (2.0 * h);
+        res[i] = dpdt - dldx - u[i];
+    }
+    res
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(64))]
+
+    #[test]
+    fn mass_matrix_is_symmetric_positive_definite(
+        phi in -0.2f64..0.2, q in -3.0f64..3.0, sigma in 0.001f64..0.02,
+    ) {
+        let plant = vs_full_servo();
+        let m = plant.mass_matrix(&State::at_rest(q + phi, q, sigma));
+        prop_assert_eq!(m, m.transpose());
+        prop_assert!(m.cholesky().is_some());
+    }
+
+    #[test]
+    fn euler_lagrange_residual_vanishes_vs_joint(
+        phi in -0.2f64..0.2, q in -2.0f64..2.0, sigma in 0.002f64..0.018,
+        dth in -5.0f64..5.0, dq in -5.0f64..5.0, ds in -0.05f64..0.05,
+        tau in -20.0f64..20.0, text in -5.0f64..5.0, sd in 0.001f64..0.02,
+    ) {
+        let plant = vs_full_servo();
+        let s = State { theta: q + phi, q, sigma, dtheta: dth, dq, dsigma: ds };
+        let inputs = Inputs { tau_theta: tau, sigma_d: sd, tau_ext: text };
+        let r = el_residual(&plant, &s, &inputs);
+        // scale: the largest generalized force in the balance
+        let d = plant.derivative(&s, &inputs).unwrap();
+        let scale = 1.0 + d.tau_m.abs() + plant.potential_gradient(&s).abs().max();
+        for ri in r {
+            prop_assert!(ri.abs() < 1e-5 * scale, "residual {:?}", r);
+        }
+    }
+
+    #[test]
+    fn potential_gradient_matches_finite_differences(
+        phi in -0.3f64..0.3, q in -2.0f64..2.0, sigma in 0.0f64..0.3,
+    ) {
+        let p = PlantParams {
+            gravity: Gravity::pendulum(2.0, 0.3, 9.81).unwrap(),
+            ..PlantParams::new(ModelKind::Full)
+        };
+        let plant = Plant::new(catalog::qa_joint().unwrap(), p).unwrap();
+        let s = State::at_rest(q + phi, q, sigma);
+        let g = plant.potential_gradient(&s);
+        let h = 1e-6;
+        let v = |th: f64, qq: f64, sg: f64| plant.energy(&State::at_rest(th, qq, sg)).potential;
+        let fd = [
+            (v(s.theta + h, q, sigma) - v(s.theta - h, q, sigma)) / (2.0 * h),
+            (v(s.theta, q + h, sigma) - v(s.theta, q - h, sigma)) / (2.0 * h),
+            (v(s.theta, q, sigma + h) - v(s.theta, q, sigma - h)) / (2.0 * h),
+        ];
+        for i in 0..3 {
+            prop_assert!((fd[i] - g[i]).abs() < 1e-5 * (1.0 + g[i].abs()), "{i}: {} vs {}", fd[i], g[i]);
+        }
+    }
+}
+
+#[test]
+fn coriolis_matches_lagrangian_for_cam_roller() {
+    // The cam-roller is the only element with j_r != 0: c must be non-zero and match the
+    // Euler-Lagrange residual test above; here check its explicit form.
+    let plant = vs_full_servo();
+    let s = State {
+        theta: 0.15,
+        q: 0.0,
+        sigma: 0.01,
+        dtheta: 3.0,
+        dq: -1.0,
+        dsigma: 0.0,
+    };
+    let c = plant.coriolis(&s);
+    let sp = plant.spring(&s);
+    let jr = plant.joint().inertias().j_r;
+    let expect = jr * sp.element.j_r * sp.element.dj_r_dphi * 16.0;
+    assert!(expect > 0.0);
+    assert!((c[0] - expect).abs() < 1e-12 * expect);
+    assert_eq!(c[0], -c[1]);
+    assert_eq!(c[2], 0.0);
+    // Reduced model and QA joint: no centrifugal terms.
+    let qa = Plant::full(catalog::qa_joint().unwrap()).unwrap();
+    assert_eq!(qa.coriolis(&s).norm(), 0.0);
+}
+
+#[test]
+fn reduced_model_is_eq_6_with_gravity_on_the_left() {
+    let p = PlantParams {
+        gravity: Gravity::pendulum(2.0, 0.5, 9.81).unwrap(),
+        ..PlantParams::new(ModelKind::Reduced)
+    };
+    let plant = Plant::new(catalog::qa_joint().unwrap(), p).unwrap();
+    let inr = *plant.joint().inertias();
+    let s = State::at_rest(0.6, 0.5, 0.1);
+    let inputs = Inputs {
+        tau_theta: 3.0,
+        sigma_d: 0.1,
+        tau_ext: 0.7,
+    };
+    let d = plant.derivative(&s, &inputs).unwrap();
+    let tau = plant.joint().element().eval(0.1, 0.1).tau;
+    let g = 2.0 * 0.5 * 9.81 * 0.5f64.sin();
+    assert!((inr.j_theta * d.ddtheta + tau - 3.0).abs() < 1e-12);
+    assert!((inr.j_q * d.ddq + g - tau - 0.7).abs() < 1e-12);
+}
+
+#[test]
+fn motor_torque_saturates_at_the_limit() {
+    let plant = Plant::reduced(catalog::sea().unwrap()).unwrap();
+    let lim = plant.joint().tau_theta_max();
+    let d = plant
+        .derivative(
+            &State::default(),
+            &Inputs {
+                tau_theta: 10.0 * lim,
+                ..Inputs::default()
+            },
+        )
+        .unwrap();
+    assert_eq!(d.tau_m, lim);
+    assert!((d.ddtheta - lim / plant.joint().inertias().j_theta).abs() < 1e-12);
+}
+
+#[test]
+fn end_stop_engages_beyond_phi_max_and_elastic_torque_is_clamped() {
+    let plant = Plant::reduced(catalog::sea().unwrap()).unwrap();
+    let m = plant.joint().element().phi_max(0.0);
+    let s = State::at_rest(m + 0.01, 0.0, 0.0);
+    let sp = plant.spring(&s);
+    assert!(sp.stop.engaged);
+    assert_eq!(sp.element.tau, plant.joint().element().eval(m, 0.0).tau);
+    assert!((sp.stop.tau - plant.end_stop().stiffness * 0.01).abs() < 1e-9);
+}
+
+#[test]
+fn bad_inputs_are_typed_errors() {
+    let vs = catalog::vs_joint().unwrap();
+    // PD servo on the reduced model
+    let p = PlantParams {
+        adjuster: servo(),
+        ..PlantParams::new(ModelKind::Reduced)
+    };
+    assert!(matches!(
+        Plant::new(vs.clone(), p),
+        Err(VsaError::Invalid {
+            name: "adjuster",
+            ..
+        })
+    ));
+    // PD servo with J_sigma = 0
+    let mut inr = *vs.inertias();
+    inr.j_sigma = 0.0;
+    let p = PlantParams {
+        adjuster: servo(),
+        ..PlantParams::new(ModelKind::Full)
+    };
+    assert!(matches!(
+        Plant::new(vs.with_inertias(inr).unwrap(), p),
+        Err(VsaError::Invalid {
+            name: "J_sigma",
+            ..
+        })
+    ));
+    // bad gravity, dissipation, end stop
+    let p = PlantParams {
+        gravity: Gravity::Pendulum {
+            m: -1.0,
+            l: 1.0,
+            g: 9.81,
+        },
+        ..PlantParams::new(ModelKind::Full)
+    };
+    assert!(matches!(
+        Plant::new(vs.clone(), p),
+        Err(VsaError::Invalid { name: "m", .. })
+    ));
+    let p = PlantParams {
+        dissipation: Dissipation {
+            fc_q: f64::NAN,
+            ..Dissipation::default()
+        },
+        ..PlantParams::new(ModelKind::Full)
+    };
+    assert!(matches!(
+        Plant::new(vs.clone(), p),
+        Err(VsaError::NonFinite { name: "fc_q", .. })
+    ));
+    let p = PlantParams {
+        end_stop: Some(EndStop {
+            stiffness: -1.0,
+            damping: 0.0,
+        }),
+        ..PlantParams::new(ModelKind::Full)
+    };
+    assert!(matches!(
+        Plant::new(vs.clone(), p),
+        Err(VsaError::NotPositive { .. })
+    ));
+    // non-finite inputs of the derivative
+    let plant = Plant::full(vs).unwrap();
+    for (inputs, name) in [
+        (
+            Inputs {
+                tau_theta: f64::NAN,
+                ..Inputs::default()
+            },
+            "tau_theta",
+        ),
+        (
+            Inputs {
+                sigma_d: f64::INFINITY,
+                ..Inputs::default()
+            },
+            "sigma_d",
+        ),
+        (
+            Inputs {
+                tau_ext: f64::NAN,
+                ..Inputs::default()
+            },
+            "tau_ext",
+        ),
+    ] {
+        match plant.derivative(&State::at_rest(0.0, 0.0, 0.01), &inputs) {
+            Err(VsaError::NonFinite { name: n, .. }) => assert_eq!(n, name),
+            other => panic!("expected NonFinite {name}, got {other:?}"),
+        }
+    }
+    // a non-finite state is reported, not propagated
+    let s = State {
+        dq: f64::NAN,
+        ..State::at_rest(0.0, 0.0, 0.01)
+    };
+    assert!(matches!(
+        plant.derivative(&s, &Inputs::default()),
+        Err(VsaError::NonFinite { .. })
+    ));
+}

@@ -5,11 +5,14 @@
 //! potential is extended linearly, C1) and the stop adds, with penetration
 //! `p = |phi| - phi_max > 0` and `s = sign(phi)`,
 //!
-//!   tau_stop = s max(0, k_s p + d_s dp/dt)       (no pulling: Hunt-Crossley-like clamp)
-//!   V_stop   = k_s p^2 / 2
-//!   P_diss   = (max(0, k_s p + d_s dp/dt) - k_s p) dp/dt  >= 0
+//!   F        = max(0, k_s p + d_s min(p / p_b, 1) dp/dt)   (never pulls)
+//!   tau_stop = s F,   V_stop = k_s p^2 / 2,   P_diss = (F - k_s p) dp/dt >= 0
 //!
-//! so the stop never creates energy and its losses are booked exactly.
+//! The damping is blended in over the first `p_b` of penetration (Hunt-Crossley-like), so
+//! the contact torque is continuous at the moment of impact (a damper switched on at
+//! p = 0 would make the force jump by d_s dp/dt, which is unphysical and spoils the
+//! accuracy of any fixed-step integrator). The stop never creates energy and its losses
+//! are booked exactly.
 
 use crate::elastic::ElasticElement;
 use crate::error::{finite, positive, Result, VsaError};
@@ -19,8 +22,10 @@ use crate::error::{finite, positive, Result, VsaError};
 pub struct EndStop {
     /// Contact stiffness k_s (N m/rad, > 0).
     pub stiffness: f64,
-    /// Contact damping d_s (N m s/rad, >= 0).
+    /// Contact damping d_s (N m s/rad, >= 0), reached after `blend` of penetration.
     pub damping: f64,
+    /// Penetration p_b over which the damping is blended in (rad, > 0; default 1e-3).
+    pub blend: f64,
 }
 
 /// End-stop torque, potential and dissipated power at one state.
@@ -37,16 +42,21 @@ pub struct EndStopEval {
 }
 
 impl EndStop {
-    /// Validated parameters.
-    pub fn new(stiffness: f64, damping: f64) -> Result<Self> {
-        let s = Self { stiffness, damping };
+    /// Validated parameters (see the fields).
+    pub fn new(stiffness: f64, damping: f64, blend: f64) -> Result<Self> {
+        let s = Self {
+            stiffness,
+            damping,
+            blend,
+        };
         s.validate()?;
         Ok(s)
     }
 
-    /// Checks `stiffness` > 0 and `damping` >= 0 (both finite).
+    /// Checks `stiffness` > 0, `damping` >= 0, `blend` > 0 (all finite).
     pub fn validate(&self) -> Result<()> {
         positive("end_stop stiffness", self.stiffness)?;
+        positive("end_stop blend", self.blend)?;
         finite("end_stop damping", self.damping)?;
         if self.damping < 0.0 {
             return Err(VsaError::Invalid {
@@ -77,6 +87,7 @@ impl EndStop {
         Self {
             stiffness,
             damping: 2.0 * (stiffness * j_red).sqrt(),
+            blend: 1e-3,
         }
     }
 
@@ -90,7 +101,7 @@ impl EndStop {
         let s = if phi > 0.0 { 1.0 } else { -1.0 };
         let dp = s * dphi;
         let spring = self.stiffness * p;
-        let force = (spring + self.damping * dp).max(0.0);
+        let force = (spring + self.damping * (p / self.blend).min(1.0) * dp).max(0.0);
         EndStopEval {
             tau: s * force,
             potential: 0.5 * spring * p,
@@ -110,7 +121,7 @@ mod tests {
         fn never_pulls_and_never_creates_energy(
             phi in -1.0f64..1.0, dphi in -10.0f64..10.0, k in 1.0f64..1e5, d in 0.0f64..100.0,
         ) {
-            let st = EndStop::new(k, d).unwrap();
+            let st = EndStop::new(k, d, 1e-3).unwrap();
             let e = st.eval(phi, dphi, 0.3);
             prop_assert!(e.power >= -1e-9 * (1.0 + k));
             prop_assert!(e.tau * phi >= 0.0);
@@ -120,7 +131,7 @@ mod tests {
 
     #[test]
     fn potential_gradient_is_the_spring_part() {
-        let st = EndStop::new(1e3, 0.0).unwrap();
+        let st = EndStop::new(1e3, 0.0, 1e-3).unwrap();
         let h = 1e-7;
         let phi = 0.35;
         let fd = (st.eval(phi + h, 0.0, 0.3).potential - st.eval(phi - h, 0.0, 0.3).potential)
@@ -131,15 +142,15 @@ mod tests {
     #[test]
     fn bad_parameters_are_typed_errors() {
         assert!(matches!(
-            EndStop::new(0.0, 1.0),
+            EndStop::new(0.0, 1.0, 1e-3),
             Err(VsaError::NotPositive { .. })
         ));
         assert!(matches!(
-            EndStop::new(1.0, -1.0),
+            EndStop::new(1.0, -1.0, 1e-3),
             Err(VsaError::Invalid { .. })
         ));
         assert!(matches!(
-            EndStop::new(1.0, f64::NAN),
+            EndStop::new(1.0, f64::NAN, 1e-3),
             Err(VsaError::NonFinite { .. })
         ));
     }

@@ -271,6 +271,7 @@ fn bad_inputs_are_typed_errors() {
         end_stop: Some(EndStop {
             stiffness: -1.0,
             damping: 0.0,
+            blend: 1e-3,
         }),
         ..PlantParams::new(ModelKind::Full)
     };

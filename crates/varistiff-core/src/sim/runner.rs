@@ -1,0 +1,218 @@
+//! The simulation loop: controller at the control rate under zero-order hold, physics at
+//! the physics rate, logging at the control rate (or a decimation of it).
+
+use super::config::{Integrator, Scenario, SimConfig};
+use super::integrator::{rk4, semi_implicit_euler, N};
+use super::result::{SimResult, N_SIGNALS};
+use super::sensor::Sensor;
+use crate::controller::{Command, Controller};
+use crate::dynamics::{Inputs, Plant, State};
+use crate::error::{finite, Result, VsaError};
+
+/// Simulates `plant` under `controller` for `scenario`.
+///
+/// Returns `Err` (before any work) for invalid inputs: a bad `config` (dt <= 0, control
+/// period not an integer multiple of the physics step, negative duration, ...) or a bad
+/// `scenario` (non-finite initial state or reference, sigma/phi outside their ranges).
+/// Otherwise returns a [`SimResult`]; a run that diverges (non-finite state, |angle| or
+/// |rate| beyond `config.bounds`) or whose controller fails stops early with the samples
+/// logged so far and `error` set (`VsaError::Diverged` names the time and the reason).
+///
+/// The controller is `reset()` first; its command is held for one control period; the
+/// motor torque saturates at `Joint::tau_theta_max`. No allocation inside the step loop.
+pub fn simulate<C: Controller + ?Sized>(
+    plant: &Plant,
+    controller: &mut C,
+    scenario: &Scenario,
+    config: &SimConfig,
+) -> Result<SimResult> {
+    let (n_sub, n_periods) = config.validate()?;
+    scenario.validate(plant)?;
+    let n_log = n_periods / config.log_every + 1;
+    let mut out = SimResult::with_capacity(n_log);
+    let mut sensor = Sensor::new(config.noise);
+    controller.reset();
+
+    let h = config.physics_dt;
+    let tc = config.control_dt;
+    let sigma_dynamic = plant.sigma_is_dynamic();
+    let dist = scenario.disturbance;
+    let mut state = scenario.initial;
+    let (mut e_diss, mut w_in) = (0.0f64, 0.0f64);
+    let mut in_stop = plant.spring(&state).stop.engaged;
+
+    for k in 0..=n_periods {
+        let t = k as f64 * tc;
+        let reference = scenario.reference.sample(t);
+        let meas = sensor.measure(t, &state);
+        let cmd = match controller
+            .step(&meas, &reference)
+            .and_then(|c| check_command(&c).map(|_| c))
+        {
+            Ok(c) => c,
+            Err(e) => {
+                out.error = Some(e);
+                break;
+            }
+        };
+        w_in += plant.apply_setpoint(&mut state, cmd.sigma_d);
+        let tau_ext = dist.torque(t, state.q, state.dq);
+        let inputs = Inputs {
+            tau_theta: cmd.tau_theta,
+            sigma_d: cmd.sigma_d,
+            tau_ext,
+        };
+        let d = match plant.derivative(&state, &inputs) {
+            Ok(d) => d,
+            Err(e) => {
+                out.error = Some(diverged(t, e));
+                break;
+            }
+        };
+        if k % config.log_every == 0 {
+            let sp = plant.spring(&state);
+            let en = plant.energy(&state);
+            let g = cmd.gains;
+            let row: [f64; N_SIGNALS] = [
+                t,
+                state.theta,
+                state.q,
+                state.sigma,
+                state.phi(),
+                state.dtheta,
+                state.dq,
+                state.dsigma,
+                plant.potential_gradient(&state)[0],
+                sp.element.k_phi,
+                d.tau_m,
+                d.tau_sigma,
+                tau_ext,
+                reference.q,
+                cmd.theta_d,
+                cmd.sigma_d,
+                cmd.tau_d,
+                en.kinetic,
+                en.potential,
+                e_diss,
+                w_in,
+                g.kp,
+                g.kd,
+                g.kt,
+                g.ks,
+                if cmd.bounds_active { 1.0 } else { 0.0 },
+            ];
+            out.push(&row);
+        }
+        out.final_state = state;
+        if k == n_periods {
+            break;
+        }
+
+        let mut y = [0.0; N];
+        y[..6].copy_from_slice(&state.to_array());
+        y[6] = e_diss;
+        y[7] = w_in;
+        let mut rhs = |ts: f64, y: &[f64; N]| -> Result<[f64; N]> {
+            let mut s6 = [0.0; 6];
+            s6.copy_from_slice(&y[..6]);
+            let s = State::from_array(&s6);
+            let inputs = Inputs {
+                tau_ext: dist.torque(ts, s.q, s.dq),
+                ..inputs
+            };
+            let d = plant.derivative(&s, &inputs)?;
+            let a = d.to_array();
+            let mut o = [0.0; N];
+            o[..6].copy_from_slice(&a);
+            o[6] = d.power_diss;
+            o[7] = d.power_in;
+            Ok(o)
+        };
+        let mut failed = None;
+        for i in 0..n_sub {
+            let ts = t + i as f64 * h;
+            let r = match config.integrator {
+                Integrator::Rk4 => rk4(&mut rhs, ts, h, &mut y),
+                Integrator::SemiImplicitEuler => {
+                    semi_implicit_euler(&mut rhs, ts, h, &mut y, sigma_dynamic)
+                }
+            };
+            let t_end = ts + h;
+            if let Err(e) = r {
+                failed = Some(diverged(t_end, e));
+                break;
+            }
+            let mut s6 = [0.0; 6];
+            s6.copy_from_slice(&y[..6]);
+            let s = State::from_array(&s6);
+            if let Some(e) = check_bounds(&s, config, t_end) {
+                failed = Some(e);
+                break;
+            }
+            state = s;
+            out.final_state = s;
+            let engaged = plant.spring(&state).stop.engaged;
+            if engaged && !in_stop {
+                out.end_stop_hits += 1;
+            }
+            in_stop = engaged;
+        }
+        e_diss = y[6];
+        w_in = y[7];
+        if let Some(e) = failed {
+            out.error = Some(e);
+            break;
+        }
+    }
+    Ok(out)
+}
+
+fn check_command(c: &Command) -> Result<()> {
+    finite("command tau_theta", c.tau_theta)?;
+    finite("command sigma_d", c.sigma_d)?;
+    Ok(())
+}
+
+fn diverged(time: f64, e: VsaError) -> VsaError {
+    let value = match e {
+        VsaError::NonFinite { value, .. } => value,
+        _ => f64::NAN,
+    };
+    VsaError::Diverged {
+        time,
+        reason: "non-finite state derivative (state left the model's domain)",
+        value,
+    }
+}
+
+fn check_bounds(s: &State, config: &SimConfig, time: f64) -> Option<VsaError> {
+    let b = &config.bounds;
+    for v in s.to_array() {
+        if !v.is_finite() {
+            return Some(VsaError::Diverged {
+                time,
+                reason: "non-finite state",
+                value: v,
+            });
+        }
+    }
+    for v in [s.theta, s.q] {
+        if v.abs() > b.max_angle {
+            return Some(VsaError::Diverged {
+                time,
+                reason: "|theta| or |q| beyond max_angle",
+                value: v,
+            });
+        }
+    }
+    for v in [s.dtheta, s.dq] {
+        if v.abs() > b.max_rate {
+            return Some(VsaError::Diverged {
+                time,
+                reason: "|dtheta| or |dq| beyond max_rate",
+                value: v,
+            });
+        }
+    }
+    None
+}

@@ -319,3 +319,54 @@ fn bad_inputs_are_typed_errors() {
         Err(VsaError::NonFinite { .. })
     ));
 }
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(64))]
+
+    /// The derivative solves the generic form (5) exactly:
+    /// M a + c + dV/dx = [tau_m - F_theta - F_phi, tau_ext - F_q + F_phi, tau_sigma - F_sigma].
+    #[test]
+    fn derivative_solves_the_generic_form(
+        phi in -0.25f64..0.25, q in -2.0f64..2.0, sigma in 0.002f64..0.018,
+        dth in -5.0f64..5.0, dq in -5.0f64..5.0, ds in -0.05f64..0.05,
+        tau in -80.0f64..80.0, text in -5.0f64..5.0, reduced in proptest::bool::ANY,
+    ) {
+        let params = PlantParams {
+            adjuster: if reduced { Adjuster::default() } else { servo() },
+            gravity: Gravity::pendulum(1.0, 0.3, 9.81).unwrap(),
+            dissipation: Dissipation {
+                d_phi: 0.3, tau_f_phi: 0.2, b_theta: 0.1, fc_theta: 0.4, b_q: 0.2, fc_q: 0.1,
+                b_sigma: 0.5, v_s: 0.01,
+            },
+            ..PlantParams::new(if reduced { ModelKind::Reduced } else { ModelKind::Full })
+        };
+        let plant = Plant::new(catalog::vs_joint().unwrap(), params).unwrap();
+        let s = State { theta: q + phi, q, sigma, dtheta: dth, dq, dsigma: ds };
+        let inputs = Inputs { tau_theta: tau, sigma_d: 0.01, tau_ext: text };
+        let d = plant.derivative(&s, &inputs).unwrap();
+        let m = plant.mass_matrix(&s);
+        let a = nalgebra::Vector3::new(d.ddtheta, d.ddq, d.ddsigma);
+        let lhs = m * a + plant.coriolis(&s) + plant.potential_gradient(&s);
+        let fr = plant.params().dissipation.torques(dth, dq, ds, plant.sigma_is_dynamic());
+        let stop = plant.spring(&s).stop;
+        // the end stop's damping part acts like F_phi
+        let stop_damp = stop.tau - {
+            let p = s.phi().abs() - plant.spring(&s).phi_max;
+            if p > 0.0 { s.phi().signum() * plant.end_stop().stiffness * p } else { 0.0 }
+        };
+        let fphi = fr.phi + stop_damp;
+        let rhs = nalgebra::Vector3::new(
+            d.tau_m - fr.theta - fphi,
+            text - fr.q + fphi,
+            if plant.sigma_is_dynamic() { d.tau_sigma - fr.sigma } else { 0.0 },
+        );
+        let tol = 1e-9 * (1.0 + rhs.abs().max() + lhs.abs().max());
+        for i in 0..2 {
+            prop_assert!((lhs[i] - rhs[i]).abs() < tol, "{i}: {} vs {}", lhs[i], rhs[i]);
+        }
+        if plant.sigma_is_dynamic() {
+            prop_assert!((lhs[2] - rhs[2]).abs() < tol);
+        }
+        prop_assert!(d.tau_m.abs() <= plant.joint().tau_theta_max());
+    }
+}

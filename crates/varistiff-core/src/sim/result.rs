@@ -61,6 +61,13 @@ pub enum Signal {
     BoundsActive,
 }
 
+impl Signal {
+    /// The signal's name in [`SIGNAL_NAMES`].
+    pub fn name(self) -> &'static str {
+        SIGNAL_NAMES[self as usize]
+    }
+}
+
 /// Number of signals.
 pub const N_SIGNALS: usize = 26;
 
@@ -136,6 +143,14 @@ impl SimResult {
             .iter()
             .position(|n| *n == name)
             .map(|i| self.data[i].as_slice())
+    }
+
+    /// Every signal with its name, in storage order.
+    pub fn signals(&self) -> impl Iterator<Item = (&'static str, &[f64])> {
+        SIGNAL_NAMES
+            .iter()
+            .zip(self.data.iter())
+            .map(|(n, v)| (*n, v.as_slice()))
     }
 
     /// Number of logged samples.

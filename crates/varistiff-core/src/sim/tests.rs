@@ -313,34 +313,45 @@ fn ideal_adjuster_jumps_are_booked_as_input_work() {
 }
 
 #[test]
-fn kinematic_adjuster_respects_its_rate_limit() {
+fn kinematic_adjuster_respects_its_rate_limit_reduced_and_full_with_zero_j_sigma() {
     let vs = catalog::vs_joint().unwrap();
     let (lo, hi) = vs.element().sigma_range();
+    let mut inr = *vs.inertias();
+    inr.j_sigma = 0.0;
+    let vs0 = vs.with_inertias(inr).unwrap();
     let rate = 0.02;
-    let p = PlantParams {
-        adjuster: Adjuster::Kinematic {
-            time_constant: 0.005,
-            rate_max: rate,
-        },
-        ..PlantParams::new(ModelKind::Reduced)
-    };
-    let plant = Plant::new(vs, p).unwrap();
-    let mut c = OpenLoop::new(0.0, hi).unwrap();
-    let r = simulate(
-        &plant,
-        &mut c,
-        &Scenario::hold(0.0, lo),
-        &SimConfig::with_duration(2.0),
-    )
-    .unwrap();
-    let s = r.get(Signal::Sigma);
-    let ds = r.get(Signal::Dsigma);
-    assert!(ds.iter().all(|&v| v <= rate * (1.0 + 1e-9)));
-    // at most rate * t travelled, and the target is reached eventually
-    for (i, &x) in s.iter().enumerate() {
-        assert!(x - lo <= rate * (i as f64 * 1e-3) + 1e-12);
+    for (joint, model) in [(vs, ModelKind::Reduced), (vs0, ModelKind::Full)] {
+        let p = PlantParams {
+            adjuster: Adjuster::Kinematic {
+                time_constant: 0.005,
+                rate_max: rate,
+            },
+            ..PlantParams::new(model)
+        };
+        let plant = Plant::new(joint, p).unwrap();
+        let mut c = OpenLoop::new(0.0, hi).unwrap();
+        let scen = Scenario {
+            initial: State::at_rest(0.05, 0.0, lo),
+            ..Scenario::hold(0.0, lo)
+        };
+        let r = simulate(&plant, &mut c, &scen, &SimConfig::with_duration(2.0)).unwrap();
+        let s = r.get(Signal::Sigma);
+        let ds = r.get(Signal::Dsigma);
+        assert!(ds.iter().all(|&v| v <= rate * (1.0 + 1e-9)));
+        // at most rate * t travelled, and the target is reached eventually
+        for (i, &x) in s.iter().enumerate() {
+            assert!(x - lo <= rate * (i as f64 * 1e-3) + 1e-12);
+        }
+        assert!((s.last().unwrap() - hi).abs() < 1e-6);
+        // stiffening a deflected spring costs work, booked as W_in: the balance holds
+        let w = r.get(Signal::WIn);
+        assert!(w.last().unwrap().abs() > 1e-3);
+        let e = total_energy(&r);
+        let scale = w.iter().map(|x| x.abs()).fold(0.0, f64::max);
+        for x in &e {
+            assert!((x - e[0]).abs() < 1e-7 * scale, "{model:?}");
+        }
     }
-    assert!((s.last().unwrap() - hi).abs() < 1e-6);
 }
 
 /// Max |q_full - q_reduced| over a PD-controlled step, with J_c, J_r, J_sigma scaled by eps.
@@ -675,6 +686,47 @@ fn bad_inputs_are_typed_errors() {
     assert!(OpenLoop::new(f64::NAN, 0.0).is_err());
 }
 
+/// Counts its calls and records the times it was called at.
+struct Counter {
+    calls: usize,
+    last_t: f64,
+    spacing_ok: bool,
+}
+
+impl Controller for Counter {
+    fn step(&mut self, m: &Measurement, _r: &ReferenceSample) -> Result<Command> {
+        if self.calls > 0 && ((m.t - self.last_t) - 1e-3).abs() > 1e-12 {
+            self.spacing_ok = false;
+        }
+        self.calls += 1;
+        self.last_t = m.t;
+        Ok(Command {
+            sigma_d: 0.1,
+            ..Command::default()
+        })
+    }
+}
+
+#[test]
+fn controller_runs_at_the_control_rate() {
+    let plant = Plant::reduced(catalog::qa_joint().unwrap()).unwrap();
+    let mut c = Counter {
+        calls: 0,
+        last_t: 0.0,
+        spacing_ok: true,
+    };
+    let r = simulate(
+        &plant,
+        &mut c,
+        &Scenario::hold(0.0, 0.1),
+        &SimConfig::with_duration(0.5),
+    )
+    .unwrap();
+    assert_eq!(c.calls, 501);
+    assert!(c.spacing_ok);
+    assert_eq!(r.len(), 501);
+}
+
 #[test]
 fn logging_decimation_and_signal_names() {
     let plant = Plant::reduced(catalog::qa_joint().unwrap()).unwrap();
@@ -690,4 +742,10 @@ fn logging_decimation_and_signal_names() {
         assert_eq!(r.signal(name).unwrap().len(), 101);
     }
     assert!(r.signal("nope").is_none());
+    assert_eq!(Signal::BoundsActive.name(), "bounds_active");
+    assert_eq!(Signal::EKin.name(), "E_kin");
+    assert_eq!(r.signals().count(), N_SIGNALS);
+    for (name, v) in r.signals() {
+        assert_eq!(r.signal(name).unwrap(), v);
+    }
 }

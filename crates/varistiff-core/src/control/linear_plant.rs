@@ -167,13 +167,13 @@ mod tests {
             LinearPlant::new(0.0, 1.0, 1.0, 0.0)
                 .unwrap_err()
                 .parameter(),
-            "j_theta"
+            "J_theta"
         );
         assert_eq!(
             LinearPlant::new(1.0, -1.0, 1.0, 0.0)
                 .unwrap_err()
                 .parameter(),
-            "j_q"
+            "J_q"
         );
         assert!(matches!(
             LinearPlant::new(1.0, 1.0, f64::NAN, 0.0),

@@ -14,6 +14,21 @@ from varistiff.errors import (
     VaristiffError,
 )
 from varistiff.joints import Joint, builtin_joints, joint
+from varistiff.results import SimulationResult
+from varistiff.scenario import (
+    ConstantTorque,
+    Dissipation,
+    Gravity,
+    Hold,
+    InitialState,
+    Pulse,
+    Ramp,
+    RectVelocity,
+    SensorNoise,
+    Step,
+    Wall,
+)
+from varistiff.simulation import ControllerSpec, simulate, simulate_batch
 
 __all__ = [
     "__version__",
@@ -26,4 +41,19 @@ __all__ = [
     "VaristiffError",
     "builtin_joints",
     "joint",
+    "ConstantTorque",
+    "ControllerSpec",
+    "Dissipation",
+    "Gravity",
+    "Hold",
+    "InitialState",
+    "Pulse",
+    "Ramp",
+    "RectVelocity",
+    "SensorNoise",
+    "SimulationResult",
+    "Step",
+    "Wall",
+    "simulate",
+    "simulate_batch",
 ]

@@ -2,11 +2,14 @@
 use pyo3::prelude::*;
 
 mod control;
+mod controllers;
 mod elastic;
 mod element_params;
 mod errors;
 mod joint;
 mod preset;
+mod sim;
+mod spec;
 
 #[pymodule]
 fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
@@ -15,5 +18,6 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<joint::PyJoint>()?;
     preset::register(m)?;
     control::register(m)?;
+    sim::register(m)?;
     Ok(())
 }

@@ -1,0 +1,147 @@
+//! Python wrappers of the simulator: one run, or a batch in parallel on all cores.
+use numpy::PyArray1;
+use pyo3::prelude::*;
+use pyo3::types::PyDict;
+use varistiff_core::dynamics::Plant;
+use varistiff_core::sim::{self, BatchCase, Scenario, SimConfig, SimResult};
+
+use crate::controllers::{build, AnyController, PyCallableController};
+use crate::errors::{to_py, IntoPy};
+use crate::joint::PyJoint;
+use crate::spec;
+
+type Outcome<'py> = (Bound<'py, PyDict>, Option<String>, Option<String>, u32);
+
+struct Prepared {
+    plant: Plant,
+    scenario: Scenario,
+    config: SimConfig,
+    controller_spec_sigma: f64,
+}
+
+fn prepare(joint: &PyJoint, d: &Bound<'_, PyDict>) -> PyResult<(Prepared, f64)> {
+    let plant_d = spec::sub(d, "plant")?.unwrap_or_else(|| PyDict::new(d.py()));
+    let params = spec::plant_params(&plant_d)?;
+    let plant = Plant::new(joint.inner.clone(), params).py()?;
+    let ctrl = spec::sub(d, "controller")?.unwrap_or_else(|| PyDict::new(d.py()));
+    let sigma = spec::f(&ctrl, "sigma", joint.inner.element().sigma_stiffest())?;
+    let scen_d = spec::sub(d, "scenario")?.unwrap_or_else(|| PyDict::new(d.py()));
+    let scenario = spec::scenario(&scen_d, sigma)?;
+    let cfg_d = spec::sub(d, "config")?.unwrap_or_else(|| PyDict::new(d.py()));
+    let config = spec::config(&cfg_d)?;
+    let mgl = plant.gravity().scale();
+    Ok((
+        Prepared {
+            plant,
+            scenario,
+            config,
+            controller_spec_sigma: sigma,
+        },
+        mgl,
+    ))
+}
+
+fn outcome<'py>(py: Python<'py>, r: &SimResult) -> PyResult<Outcome<'py>> {
+    let d = PyDict::new(py);
+    for (name, values) in r.signals() {
+        d.set_item(name, PyArray1::from_slice(py, values))?;
+    }
+    let (msg, class) = match r.error {
+        Some(e) => {
+            let err = to_py(e);
+            let class = err.get_type(py).name()?.to_string();
+            (Some(e.to_string()), Some(class))
+        }
+        None => (None, None),
+    };
+    Ok((d, msg, class, r.end_stop_hits))
+}
+
+/// Runs one simulation. `spec` holds plant, scenario, config and controller dicts;
+/// `controller_joint` is the controller's model (default: the plant's joint);
+/// `py_controller` a Python callable used instead of the built-in controllers.
+/// Returns (signals, error message or None, error class or None, end-stop hits).
+#[pyfunction]
+#[pyo3(signature = (joint, spec, controller_joint=None, py_controller=None))]
+pub fn simulate<'py>(
+    py: Python<'py>,
+    joint: &PyJoint,
+    spec: &Bound<'py, PyDict>,
+    controller_joint: Option<&PyJoint>,
+    py_controller: Option<Py<PyAny>>,
+) -> PyResult<Outcome<'py>> {
+    let (p, mgl) = prepare(joint, spec)?;
+    let ctrl_d = spec::sub(spec, "controller")?.unwrap_or_else(|| PyDict::new(py));
+    let model = controller_joint.unwrap_or(joint);
+    let mgl = spec::f(&ctrl_d, "mgl", mgl)?;
+    if let Some(callable) = py_controller {
+        let mut c = PyCallableController {
+            callable,
+            sigma: p.controller_spec_sigma,
+            error: None,
+        };
+        let r = sim::simulate(&p.plant, &mut c, &p.scenario, &p.config).py()?;
+        if let Some(e) = c.error.take() {
+            return Err(e);
+        }
+        return outcome(py, &r);
+    }
+    let mut c = build(&model.inner, mgl, &ctrl_d)?;
+    let r = py
+        .allow_threads(|| sim::simulate(&p.plant, &mut c, &p.scenario, &p.config))
+        .py()?;
+    outcome(py, &r)
+}
+
+/// Runs many simulations in parallel (rayon); `joints`, `specs` (and `controller_joints`)
+/// have equal lengths. Results are identical to running them one by one.
+#[pyfunction]
+#[pyo3(signature = (joints, specs, controller_joints=None))]
+pub fn simulate_batch<'py>(
+    py: Python<'py>,
+    joints: Vec<PyRef<'py, PyJoint>>,
+    specs: Vec<Bound<'py, PyDict>>,
+    controller_joints: Option<Vec<PyRef<'py, PyJoint>>>,
+) -> PyResult<Vec<Outcome<'py>>> {
+    if joints.len() != specs.len()
+        || controller_joints
+            .as_ref()
+            .is_some_and(|c| c.len() != joints.len())
+    {
+        return Err(crate::errors::parameter_error(
+            "specs",
+            "joints, specs and controller_joints must have equal lengths".into(),
+        ));
+    }
+    let mut prepared: Vec<(Prepared, AnyController)> = Vec::with_capacity(joints.len());
+    for (i, (j, d)) in joints.iter().zip(&specs).enumerate() {
+        let (p, mgl) = prepare(j, d)?;
+        let ctrl_d = spec::sub(d, "controller")?.unwrap_or_else(|| PyDict::new(py));
+        let model: &PyJoint = match &controller_joints {
+            Some(c) => &c[i],
+            None => j,
+        };
+        let mgl = spec::f(&ctrl_d, "mgl", mgl)?;
+        let c = build(&model.inner, mgl, &ctrl_d)?;
+        prepared.push((p, c));
+    }
+    let results = py.allow_threads(|| {
+        let cases: Vec<BatchCase<'_, AnyController>> = prepared
+            .iter()
+            .map(|(p, c)| BatchCase {
+                plant: &p.plant,
+                controller: c.clone(),
+                scenario: &p.scenario,
+                config: &p.config,
+            })
+            .collect();
+        sim::simulate_batch(cases)
+    });
+    results.into_iter().map(|r| outcome(py, &r.py()?)).collect()
+}
+
+pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_function(wrap_pyfunction!(simulate, m)?)?;
+    m.add_function(wrap_pyfunction!(simulate_batch, m)?)?;
+    Ok(())
+}

@@ -1,0 +1,52 @@
+"""Runs every figure of the paper, writes PNG/SVG, summary.json and report.html."""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from pathlib import Path
+from typing import Any
+
+from varistiff.paper import scenarios, static
+from varistiff.paper.report import Claim, write_report
+from varistiff.paper.scenarios import Outcome
+
+# (label, function returning one Outcome or a list of them), in the paper's order.
+FIGURES: list[tuple[str, Callable[[], Any]]] = [
+    ("Figs. 8, 9: VS-Joint diagrams", static.fig8_9),
+    ("Fig. 11: QA-Joint diagram", static.fig11),
+    ("Fig. 12: VS-Joint, 100 % and 10 % preset", lambda: scenarios.fig12_13("vs_joint", "fig12")),
+    ("Fig. 13: QA-Joint, 100 % and 10 % preset", lambda: scenarios.fig12_13("qa_joint", "fig13")),
+    ("Fig. 14: QA-Joint, motor PD only", scenarios.fig14),
+    ("Fig. 16: rectangular velocity profile", scenarios.fig16),
+    ("Fig. 17: hard impact, PD vs state feedback", scenarios.fig17),
+]
+
+
+def reproduce(out_dir: str | Path, progress: Callable[[str], None] | None = None) -> dict:
+    """Runs every figure; returns {"summary": ..., "claims": [...], "files": [...],
+    "report": path}."""
+    from varistiff.plots import save
+
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    outcomes: list[Outcome] = []
+    files: dict[str, list[str]] = {}
+    for label, fn in FIGURES:
+        if progress:
+            progress(label)
+        res = fn()
+        for o in res if isinstance(res, list) else [res]:
+            outcomes.append(o)
+            for stem, fig in o.figures.items():
+                files[stem] = save(fig, str(out / stem))
+    claims: list[Claim] = [c for o in outcomes for c in o.claims]
+    summary = {o.name: o.metrics for o in outcomes}
+    summary["claims"] = [
+        {"figure": c.figure, "claim": c.text, "measured": c.measured, "reproduced": c.reproduced}
+        for c in claims
+    ]
+    from varistiff.cli._common import dumps
+
+    (out / "summary.json").write_text(dumps(summary) + "\n")
+    report = write_report(out, files, claims, summary)
+    return {"summary": summary, "claims": claims, "files": files, "report": report}

@@ -5,6 +5,7 @@
 pub mod catalog;
 pub mod control;
 pub mod controller;
+pub mod delay;
 pub mod dynamics;
 pub mod elastic;
 pub mod error;

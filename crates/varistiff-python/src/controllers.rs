@@ -6,6 +6,7 @@ use varistiff_core::control::{
     fixed_gains_at, ControllerConfig, FeedForward, GainPolicy, GainScheduler, Gravity,
     GravityCompensation, MotorPd, ScheduleOn, StateFeedbackController, StiffnessMode,
 };
+use varistiff_core::delay::{Delayed, MAX_DELAY_STEPS};
 use varistiff_core::sim::OpenLoop;
 use varistiff_core::{Command, Controller, Joint, Measurement, ReferenceSample, VsaError};
 
@@ -143,6 +144,20 @@ pub fn build(joint: &Joint, mgl: f64, d: &Bound<'_, PyDict>) -> PyResult<AnyCont
             format!("controller = {k:?} is unknown: state-feedback, fixed-gain, pd, none"),
         )),
     }
+}
+
+/// [`build`], wrapped to apply its commands `delay_steps` (spec key, default 0) control
+/// steps late.
+pub fn build_delayed(
+    joint: &Joint,
+    mgl: f64,
+    d: &Bound<'_, PyDict>,
+) -> PyResult<Delayed<AnyController>> {
+    let steps = f(d, "delay_steps", 0.0)?;
+    if !(0.0..=MAX_DELAY_STEPS as f64).contains(&steps) || steps.fract() != 0.0 {
+        return Err(parameter_error("delay_steps", format!("delay_steps = {steps} is outside the valid range: an integer in [0, {MAX_DELAY_STEPS}]")));
+    }
+    Delayed::new(build(joint, mgl, d)?, steps as usize).py()
 }
 
 /// A controller written in Python: called each control step with dicts of the

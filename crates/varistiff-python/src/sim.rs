@@ -5,10 +5,11 @@ use pyo3::types::PyDict;
 use varistiff_core::dynamics::Plant;
 use varistiff_core::sim::{self, BatchCase, Scenario, SimConfig, SimResult};
 
-use crate::controllers::{build, AnyController, PyCallableController};
+use crate::controllers::{build_delayed, AnyController, PyCallableController};
 use crate::errors::{to_py, IntoPy};
 use crate::joint::PyJoint;
 use crate::spec;
+use varistiff_core::delay::Delayed;
 
 type Outcome<'py> = (Bound<'py, PyDict>, Option<String>, Option<String>, u32);
 
@@ -86,7 +87,7 @@ pub fn simulate<'py>(
         }
         return outcome(py, &r);
     }
-    let mut c = build(&model.inner, mgl, &ctrl_d)?;
+    let mut c = build_delayed(&model.inner, mgl, &ctrl_d)?;
     let r = py
         .allow_threads(|| sim::simulate(&p.plant, &mut c, &p.scenario, &p.config))
         .py()?;
@@ -113,7 +114,7 @@ pub fn simulate_batch<'py>(
             "joints, specs and controller_joints must have equal lengths".into(),
         ));
     }
-    let mut prepared: Vec<(Prepared, AnyController)> = Vec::with_capacity(joints.len());
+    let mut prepared: Vec<(Prepared, Delayed<AnyController>)> = Vec::with_capacity(joints.len());
     for (i, (j, d)) in joints.iter().zip(&specs).enumerate() {
         let (p, mgl) = prepare(j, d)?;
         let ctrl_d = spec::sub(d, "controller")?.unwrap_or_else(|| PyDict::new(py));
@@ -122,11 +123,11 @@ pub fn simulate_batch<'py>(
             None => j,
         };
         let mgl = spec::f(&ctrl_d, "mgl", mgl)?;
-        let c = build(&model.inner, mgl, &ctrl_d)?;
+        let c = build_delayed(&model.inner, mgl, &ctrl_d)?;
         prepared.push((p, c));
     }
     let results = py.allow_threads(|| {
-        let cases: Vec<BatchCase<'_, AnyController>> = prepared
+        let cases: Vec<BatchCase<'_, Delayed<AnyController>>> = prepared
             .iter()
             .map(|(p, c)| BatchCase {
                 plant: &p.plant,

@@ -1,0 +1,150 @@
+"""simulate / simulate_batch / the simulate CLI: results, export, batch determinism,
+Python-callable controllers and typed errors."""
+
+from __future__ import annotations
+
+import json
+import math
+
+import numpy as np
+import pandas as pd
+import pytest
+import varistiff as vs
+from varistiff.results import COLUMNS
+
+from .conftest import run_cli
+
+STEP = vs.Step(0.0, 0.3, 0.2, 0.5)
+
+
+def test_result_has_every_named_signal_and_exports_them(tmp_path):
+    r = vs.simulate("qa_joint", reference=STEP, duration=1.0)
+    assert r.completed and r.n_samples == 1001
+    df = r.to_pandas()
+    assert isinstance(df, pd.DataFrame) and tuple(df.columns) == COLUMNS
+    path = r.to_csv(tmp_path / "t.csv")
+    header = path.read_text().splitlines()[0].split(",")
+    assert tuple(header) == COLUMNS
+    back = pd.read_csv(path)
+    np.testing.assert_allclose(back["q"], r.q, rtol=1e-9, atol=1e-12)
+    np.testing.assert_allclose(r.phi, r.theta - r.q, atol=1e-12)
+
+
+def test_batch_equals_sequential_bit_for_bit():
+    cases = [
+        dict(
+            joint=name,
+            preset=p,
+            reference=STEP,
+            duration=0.6,
+            controller=c,
+            noise=vs.SensorNoise(theta_std=1e-4, seed=7),
+        )
+        for name in ("vs_joint", "qa_joint")
+        for p in (0.1, 1.0)
+        for c in ("state-feedback", "pd")
+    ]
+    batch = vs.simulate_batch(cases)
+    for case, rb in zip(cases, batch, strict=True):
+        case = dict(case)
+        rs = vs.simulate(case.pop("joint"), case.pop("controller"), **case)
+        for c in COLUMNS:
+            assert np.array_equal(rs[c], rb[c]), c
+
+
+def test_python_callable_controller_matches_builtin_open_loop():
+    def zero(meas, ref):
+        assert set(meas) >= {"t", "theta", "q", "dtheta", "dq", "sigma"}
+        return 0.0
+
+    init = vs.InitialState(theta=0.05)
+    a = vs.simulate("vs_joint", zero, duration=0.3, initial=init)
+    b = vs.simulate("vs_joint", "none", duration=0.3, initial=init)
+    np.testing.assert_array_equal(a.q, b.q)
+
+
+def test_python_controller_exception_propagates():
+    def bad(meas, ref):
+        raise RuntimeError("boom")
+
+    with pytest.raises(RuntimeError, match="boom"):
+        vs.simulate("vs_joint", bad, duration=0.1)
+
+
+@pytest.mark.parametrize(
+    "kwargs, parameter",
+    [
+        (dict(physics_rate=0.0), "physics_rate"),
+        (dict(physics_rate=12500.0), "control_dt"),
+        (dict(duration=-1.0), "duration"),
+        (dict(reference=vs.Step(0.0, math.nan, 0.0, 0.5)), "reference q1"),
+        (dict(preset=1.5), "preset"),
+    ],
+)
+def test_bad_simulation_input_is_a_typed_error(kwargs, parameter):
+    with pytest.raises(vs.ParameterError) as info:
+        vs.simulate("vs_joint", **kwargs)
+    assert info.value.parameter == parameter, str(info.value)
+
+
+def test_fixed_gains_damp_worse_away_from_their_design_stiffness():
+    def residual(controller):
+        r = vs.simulate(
+            "vs_joint",
+            controller,
+            preset=0.1,
+            reference=STEP,
+            duration=3.0,
+            initial=vs.InitialState(theta=0.1),
+        )
+        return float(np.std(r.q[r.t > 2.0] - r.q_d[r.t > 2.0]))
+
+    assert residual("fixed-gain") > 10 * residual("state-feedback")
+
+
+def test_cli_simulate_writes_trajectory_summary_and_plots(tmp_path):
+    out = run_cli(
+        "simulate",
+        "--joint",
+        "vs_joint",
+        "--preset",
+        "0.1",
+        "--reference",
+        "step",
+        "--duration",
+        "2",
+        "--controller",
+        "pd",
+        "--out",
+        str(tmp_path),
+    )
+    assert out.returncode == 0, out.stderr
+    header = (tmp_path / "trajectory.csv").read_text().splitlines()[0].split(",")
+    assert tuple(header) == COLUMNS
+    summary = json.loads((tmp_path / "summary.json").read_text())
+    params = summary["parameters"]
+    for key in ("J_theta", "J_q", "control_rate", "physics_rate", "controller", "joint"):
+        assert key in params
+    assert "settling_time" in summary["metrics"]
+    assert (tmp_path / "trajectory.png").stat().st_size > 1000
+
+
+@pytest.mark.parametrize(
+    "args",
+    [
+        ("--duration", "-1"),
+        ("--physics-rate", "12500"),
+        ("--preset", "2"),
+        ("--duration", "nan"),
+        ("--joint", "nope"),
+    ],
+)
+def test_cli_simulate_bad_input_exits_2_with_one_line(tmp_path, args):
+    base = {"--joint": "vs_joint", "--duration": "1", "--out": str(tmp_path)}
+    for k, v in zip(args[::2], args[1::2], strict=True):
+        base[k] = v
+    argv = [x for kv in base.items() for x in kv]
+    out = run_cli("simulate", *argv)
+    assert out.returncode == 2, out.stdout
+    assert len(out.stderr.strip().splitlines()) == 1, out.stderr
+    assert "Traceback" not in out.stderr

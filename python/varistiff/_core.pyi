@@ -19,13 +19,21 @@ class Element:
     ) -> Element: ...
     @staticmethod
     def cam_roller_spline(
-        k: float, phi_samples: list[float], f_samples: list[float], sigma_min: float,
-        sigma_max: float, phi_max: float,
+        k: float,
+        phi_samples: list[float],
+        f_samples: list[float],
+        sigma_min: float,
+        sigma_max: float,
+        phi_max: float,
     ) -> Element: ...
     @staticmethod
-    def sinh_antagonistic(k: float, a: float, sigma_max: float, deflection_limit: float) -> Element: ...
+    def sinh_antagonistic(
+        k: float, a: float, sigma_max: float, deflection_limit: float
+    ) -> Element: ...
     @staticmethod
-    def bavs(ka: float, kb: float, ke: float, sigma_max: float, deflection_limit: float) -> Element: ...
+    def bavs(
+        ka: float, kb: float, ke: float, sigma_max: float, deflection_limit: float
+    ) -> Element: ...
     @staticmethod
     def quasi_antagonistic(
         a: float, b: float, sigma_min: float, sigma_max: float, phi_max: float
@@ -49,8 +57,15 @@ class Element:
 
 class Joint:
     def __init__(
-        self, element: Element, j_theta: float, j_q: float, j_c: float = 0.0, j_r: float = 0.0,
-        j_sigma: float = 0.0, gear_ratio: float = 100.0, tau_theta_max: float = ...,
+        self,
+        element: Element,
+        j_theta: float,
+        j_q: float,
+        j_c: float = 0.0,
+        j_r: float = 0.0,
+        j_sigma: float = 0.0,
+        gear_ratio: float = 100.0,
+        tau_theta_max: float = ...,
     ) -> None: ...
     @staticmethod
     def builtin(name: str) -> Joint: ...
@@ -62,15 +77,29 @@ class Joint:
 
 class GainScheduler:
     def __init__(
-        self, gains_min: list[float] | None = None, gains_max: list[float] | None = None,
-        xi: list[float] | None = None, ratios: list[float] | None = None, max_iter: int = 40,
+        self,
+        gains_min: list[float] | None = None,
+        gains_max: list[float] | None = None,
+        xi: list[float] | None = None,
+        ratios: list[float] | None = None,
+        max_iter: int = 40,
     ) -> None: ...
     def schedule(
-        self, j_theta: float, j_q: float, k_phi: float, dg_dq: float = 0.0,
-        damping: float = 0.0, k_tot: float | None = None,
+        self,
+        j_theta: float,
+        j_q: float,
+        k_phi: float,
+        dg_dq: float = 0.0,
+        damping: float = 0.0,
+        k_tot: float | None = None,
     ) -> dict[str, Any]: ...
     def cost(
-        self, gains: list[float], j_theta: float, j_q: float, k_phi: float, dg_dq: float = 0.0,
+        self,
+        gains: list[float],
+        j_theta: float,
+        j_q: float,
+        k_phi: float,
+        dg_dq: float = 0.0,
         damping: float = 0.0,
     ) -> float: ...
     def set_warm_start(self, gains: list[float]) -> None: ...
@@ -87,7 +116,9 @@ def torque_range_at_sigma(element: Element, sigma: float) -> tuple[float, float]
 _Outcome = tuple[dict[str, npt.NDArray[np.float64]], str | None, str | None, int]
 
 def simulate(
-    joint: Joint, spec: dict[str, Any], controller_joint: Joint | None = None,
+    joint: Joint,
+    spec: dict[str, Any],
+    controller_joint: Joint | None = None,
     py_controller: Callable[[dict[str, float], dict[str, float]], Any] | None = None,
 ) -> _Outcome: ...
 def simulate_batch(

@@ -6,6 +6,7 @@ cd "$(dirname "$0")/.."
 python3 -m pip install --quiet --disable-pip-version-check -e ".[dev]"
 cargo fmt --all -- --check
 cargo clippy -p varistiff-core --all-targets --quiet -- -D warnings
+cargo clippy -p varistiff-python --quiet -- -D warnings
 cargo test -p varistiff-core --release
 ruff check python tests benchmarks examples
 python3 -m pytest tests

@@ -82,6 +82,7 @@ impl PyGainScheduler {
     /// One scheduling step for the plant (J_theta, J_q, k_phi, dg_dq, damping); with
     /// `k_tot` the total stiffness (15) is imposed.
     #[pyo3(signature = (j_theta, j_q, k_phi, dg_dq=0.0, damping=0.0, k_tot=None))]
+    #[allow(clippy::too_many_arguments)]
     fn schedule<'py>(
         &mut self,
         py: Python<'py>,

@@ -111,6 +111,26 @@ impl EndStop {
     }
 }
 
+/// Derivative of the deflection limit `phi_max(sigma)` of `element` with respect to sigma
+/// (rad per sigma unit): 0 for the single-spring elements (constant limit), `-sign(sigma)`
+/// for the two-motor antagonistic ones (`limit - |sigma|`; at sigma = 0, the lower end of
+/// their range, the right derivative -1). Needed for dV/dsigma inside the stop.
+#[inline]
+pub(crate) fn dphi_max_dsigma(element: &ElasticElement, sigma: f64) -> f64 {
+    match element {
+        ElasticElement::SinhAntagonistic(_) | ElasticElement::Bavs(_) => {
+            if sigma < 0.0 {
+                1.0
+            } else {
+                -1.0
+            }
+        }
+        ElasticElement::CamRoller(_)
+        | ElasticElement::QuasiAntagonistic(_)
+        | ElasticElement::Linear(_) => 0.0,
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -137,6 +157,24 @@ mod tests {
         let fd = (st.eval(phi + h, 0.0, 0.3).potential - st.eval(phi - h, 0.0, 0.3).potential)
             / (2.0 * h);
         assert!((fd - st.eval(phi, 0.0, 0.3).tau).abs() < 1e-5);
+    }
+
+    #[test]
+    fn limit_slope_matches_finite_differences_for_every_catalog_joint() {
+        for name in crate::catalog::JOINT_NAMES {
+            let joint = crate::catalog::by_name(name).unwrap().unwrap();
+            let el = joint.element();
+            let (lo, hi) = el.sigma_range();
+            let h = 1e-6 * (hi - lo).max(1e-3);
+            for f in [0.0, 0.3, 0.7, 1.0] {
+                let s = lo + f * (hi - lo);
+                // one-sided differences inside the range
+                let (a, b) = if f < 1.0 { (s, s + h) } else { (s - h, s) };
+                let fd = (el.phi_max(b) - el.phi_max(a)) / (b - a);
+                let d = dphi_max_dsigma(el, s);
+                assert!((fd - d).abs() < 1e-6, "{name} sigma {s}: {fd} vs {d}");
+            }
+        }
     }
 
     #[test]

@@ -21,7 +21,7 @@
 
 use super::adjuster::Adjuster;
 use super::dissipation::Dissipation;
-use super::end_stop::{EndStop, EndStopEval};
+use super::end_stop::{dphi_max_dsigma, EndStop, EndStopEval};
 use super::gravity::Gravity;
 use super::state::{Energy, Inputs, State, StateDerivative};
 use crate::elastic::ElasticEval;
@@ -71,8 +71,11 @@ impl PlantParams {
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct SpringState {
     /// The element evaluated at the clamped deflection `clamp(phi, -phi_max, phi_max)`;
-    /// beyond the limit its potential (and dV/dsigma) is extended linearly in phi with the
-    /// slope tau(phi_max) (the blocked mechanism keeps its torque; the stop adds the rest).
+    /// beyond the limit its potential is extended linearly in phi with the slope
+    /// tau(phi_max) (the blocked mechanism keeps its torque; the stop adds the rest), and
+    /// `dv_dsigma` is then the sigma-derivative of the whole potential at fixed phi,
+    /// extension and end-stop spring included (the limit phi_max(sigma) may move with sigma).
+    /// `k_phi`, `dk_dphi` stay those of the element at the clamped deflection.
     pub element: ElasticEval,
     /// The end stop.
     pub stop: EndStopEval,
@@ -191,7 +194,14 @@ impl Plant {
             // C1 extension of V_el beyond the limit: the blocked mechanism keeps tau(phi_max).
             let ext = phi - phi_c;
             element.potential += element.tau * ext;
-            element.dv_dsigma += element.dtau_dsigma * ext;
+            // dV/dsigma of V_el(phi_c) + tau(phi_c) ext + k_s p^2 / 2 with phi_c = s m(sigma),
+            // p = |phi| - m(sigma): dV_el/dsigma + dtau/dsigma ext + m' p (k_phi(phi_c) - k_s)
+            // (the last term is 0 unless the limit moves with sigma, as for the two-motor
+            // elements, m = limit - |sigma|).
+            let dm = dphi_max_dsigma(el, state.sigma);
+            let p = phi.abs() - phi_max;
+            element.dv_dsigma +=
+                element.dtau_dsigma * ext + dm * p * (element.k_phi - self.end_stop.stiffness);
         }
         SpringState {
             element,

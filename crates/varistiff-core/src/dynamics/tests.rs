@@ -370,3 +370,145 @@ proptest! {
         prop_assert!(d.tau_m.abs() <= plant.joint().tau_theta_max());
     }
 }
+
+/// Plant of a catalog joint with every dissipation on, a damped end stop, gravity and a
+/// moving adjuster: a PD servo on the full model when J_sigma > 0, else the kinematic law.
+fn lossy_plant(joint: &crate::Joint, model: ModelKind) -> Plant {
+    let inr = joint.inertias();
+    let adjuster = if model == ModelKind::Full && inr.j_sigma > 0.0 {
+        servo()
+    } else {
+        Adjuster::Kinematic {
+            time_constant: 0.05,
+            rate_max: f64::INFINITY,
+        }
+    };
+    let el = joint.element();
+    let (lo, _) = el.sigma_range();
+    // loads scaled by the joint's own torque at its deflection limit
+    let t = el.eval(el.phi_max(lo), lo).tau.abs();
+    let p = PlantParams {
+        model,
+        adjuster,
+        gravity: Gravity::pendulum(0.1 * t / 9.81, 1.0, 9.81).unwrap(),
+        dissipation: Dissipation {
+            d_phi: 0.01 * t,
+            tau_f_phi: 0.02 * t,
+            b_theta: 0.01 * t,
+            fc_theta: 0.01 * t,
+            b_q: 0.01 * t,
+            fc_q: 0.01 * t,
+            b_sigma: 0.01 * t,
+            v_s: 0.05,
+        },
+        end_stop: None,
+    };
+    Plant::new(joint.clone(), p).unwrap()
+}
+
+/// Instantaneous power balance dE/dt = P_in - P_diss along the plant's own derivative,
+/// with dE/dt by central differences of `Plant::energy`, for every catalog joint, full and
+/// reduced, inside the deflection range and inside the end stop on both sides (below and
+/// above the damping blend), with the adjuster moving. Inside the stop of the two-motor
+/// joints phi_max(sigma) moves with sigma, so dV/dsigma must carry the limit's slope.
+#[test]
+fn power_balance_holds_pointwise_for_every_catalog_joint_also_in_the_stop() {
+    for name in catalog::JOINT_NAMES {
+        let joint = catalog::by_name(name).unwrap().unwrap();
+        for model in [ModelKind::Full, ModelKind::Reduced] {
+            let plant = lossy_plant(&joint, model);
+            let el = joint.element();
+            let (lo, hi) = el.sigma_range();
+            let sigma = lo + 0.4 * (hi - lo);
+            let m = el.phi_max(sigma);
+            let pb = plant.end_stop().blend;
+            for (phi, dphi) in [
+                (0.5 * m, 0.3),
+                (-0.7 * m, -0.2),
+                (m + 0.3 * pb, 0.05),
+                (m + 3.0 * pb, -0.02),
+                (-(m + 0.5 * pb), -0.04),
+                (-(m + 4.0 * pb), 0.03),
+            ] {
+                let q = 0.3;
+                let s = State {
+                    theta: q + phi,
+                    q,
+                    sigma,
+                    dtheta: 0.4 + dphi,
+                    dq: 0.4,
+                    dsigma: 0.02 * (hi - lo),
+                };
+                let inputs = Inputs {
+                    tau_theta: 0.1,
+                    sigma_d: hi,
+                    tau_ext: -0.05,
+                };
+                let d = plant.derivative(&s, &inputs).unwrap();
+                let y = s.to_array();
+                let dy = d.to_array();
+                let eps = 1e-7;
+                let e_at = |k: f64| {
+                    let mut a = y;
+                    for i in 0..6 {
+                        a[i] += k * eps * dy[i];
+                    }
+                    let e = plant.energy(&State::from_array(&a));
+                    e.kinetic + e.potential
+                };
+                let de_dt = (e_at(1.0) - e_at(-1.0)) / (2.0 * eps);
+                let balance = d.power_in - d.power_diss;
+                let sp = plant.spring(&s);
+                let scale = d.power_in.abs()
+                    + d.power_diss
+                    + (sp.element.tau + sp.stop.tau).abs() * dphi.abs()
+                    + sp.element.dv_dsigma.abs() * dy[2].abs()
+                    + e_at(0.0).abs();
+                assert!(
+                    (de_dt - balance).abs() < 1e-6 * scale,
+                    "{name} {model:?} phi {phi}: dE/dt {de_dt} vs P_in - P_diss {balance}"
+                );
+                assert!(d.power_diss >= 0.0);
+            }
+        }
+    }
+}
+
+/// dV/dx of the generic form (5) equals the finite-difference gradient of the potential
+/// for every catalog joint, also inside the end stop (where the two-motor joints' limit
+/// moves with sigma).
+#[test]
+fn potential_gradient_matches_finite_differences_in_and_beyond_the_range() {
+    for name in catalog::JOINT_NAMES {
+        let joint = catalog::by_name(name).unwrap().unwrap();
+        let plant = lossy_plant(&joint, ModelKind::Full);
+        let el = joint.element();
+        let (lo, hi) = el.sigma_range();
+        let sigma = lo + 0.6 * (hi - lo);
+        let m = el.phi_max(sigma);
+        for phi in [0.3 * m, -0.8 * m, m + 2e-3, -(m + 5e-3)] {
+            let q = -0.2;
+            let s = State::at_rest(q + phi, q, sigma);
+            let g = plant.potential_gradient(&s);
+            let h = 1e-7;
+            let v = |th: f64, qq: f64, sg: f64| plant.energy(&State::at_rest(th, qq, sg)).potential;
+            let mut fd = [
+                (v(s.theta + h, q, sigma) - v(s.theta - h, q, sigma)) / (2.0 * h),
+                (v(s.theta, q + h, sigma) - v(s.theta, q - h, sigma)) / (2.0 * h),
+                0.0,
+            ];
+            if hi > lo {
+                fd[2] = (v(s.theta, q, sigma + h) - v(s.theta, q, sigma - h)) / (2.0 * h);
+            }
+            let scale = 1.0 + g.abs().max();
+            for i in 0..3 {
+                assert!(
+                    (fd[i] - g[i]).abs() < 1e-6 * scale,
+                    "{name} phi {phi} entry {i}: {} vs {}",
+                    fd[i],
+                    g[i]
+                );
+            }
+        }
+    }
+}

@@ -88,80 +88,171 @@ fn total_energy(r: &SimResult) -> Vec<f64> {
     (0..r.len()).map(|i| k[i] + p[i] + d[i] - w[i]).collect()
 }
 
-fn conservative_plant(joint: Joint, model: ModelKind) -> Plant {
-    let p = PlantParams {
-        gravity: Gravity::pendulum(1.0, 0.3, 9.81).unwrap(),
-        ..PlantParams::new(model)
-    };
-    Plant::new(joint, p).unwrap()
+/// Elastic potential V_el(phi, sigma) of `joint` (J).
+fn v_el(joint: &Joint, phi: f64, sigma: f64) -> f64 {
+    joint.element().eval(phi, sigma).potential
 }
 
-fn free_swing(plant: &Plant, integrator: Integrator, duration: f64) -> SimResult {
-    let sigma = mid_sigma(plant.joint());
-    let scen = Scenario {
-        initial: State {
-            theta: 0.6,
-            q: 0.5,
-            sigma,
-            dtheta: 0.0,
-            dq: 1.0,
-            dsigma: 0.0,
-        },
-        ..Scenario::hold(0.0, sigma)
+/// The smallest |phi| in [0, phi_max] with V_el(phi) - V_el(0) = `target` (bisection; the
+/// catalog elements are even in phi with V_el increasing in |phi|).
+fn deflection_with_energy(joint: &Joint, sigma: f64, target: f64) -> f64 {
+    let (mut a, mut b) = (0.0, joint.element().phi_max(sigma));
+    let v0 = v_el(joint, 0.0, sigma);
+    for _ in 0..200 {
+        let m = 0.5 * (a + b);
+        if v_el(joint, m, sigma) - v0 < target {
+            a = m;
+        } else {
+            b = m;
+        }
+    }
+    let phi = 0.5 * (a + b);
+    assert!((v_el(joint, phi, sigma) - v0 - target).abs() <= 1e-9 * target);
+    phi
+}
+
+/// A conservative free swing of `joint` at preset `sigma`, built from the joint's own data
+/// so that it can never reach the end stop: with the energy budget
+/// E_b = min V_el(+-phi_max) - V_el(0), the initial state holds E_b / 6 in the spring,
+/// E_b / 6 as kinetic energy of the whole joint swinging at q0 = 0.5 rad (phidot = 0) and
+/// E_b / 6 in gravity (the pendulum's m g l is chosen for that). Every energy besides
+/// V_el - V_el(0) is >= 0, so V_el - V_el(0) <= E_b / 2 < E_b for all time: |phi| < phi_max.
+struct Swing {
+    plant: Plant,
+    scenario: Scenario,
+    /// Exchangeable energy E - V_el(0, sigma) = E_b / 2 (J), the scale of every check
+    /// (the preload energy V_el(0) of the VS-Joint is constant and must not dilute it).
+    free_energy: f64,
+    /// Duration (s): 10 periods of the slowest linearised mode.
+    duration: f64,
+}
+
+fn swing(joint: &Joint, model: ModelKind, sigma: f64) -> Swing {
+    let el = joint.element();
+    let m = el.phi_max(sigma);
+    let v0 = v_el(joint, 0.0, sigma);
+    let budget = v_el(joint, m, sigma).min(v_el(joint, -m, sigma)) - v0;
+    assert!(budget > 0.0);
+    let part = budget / 6.0;
+    let q0: f64 = 0.5;
+    let mgl = part / (1.0 - q0.cos());
+    let params = PlantParams {
+        gravity: Gravity::pendulum(mgl, 1.0, 1.0).unwrap(),
+        ..PlantParams::new(model)
     };
+    let plant = Plant::new(joint.clone(), params).unwrap();
+    let inr = joint.inertias();
+    let w0 = (2.0 * part / (inr.j_theta + inr.j_q)).sqrt();
+    let phi0 = deflection_with_energy(joint, sigma, part);
+    let initial = State {
+        theta: q0 + phi0,
+        q: q0,
+        sigma,
+        dtheta: w0,
+        dq: w0,
+        dsigma: 0.0,
+    };
+    let en = plant.energy(&initial);
+    let free_energy = en.kinetic + en.potential - v0;
+    assert!((free_energy - 0.5 * budget).abs() < 1e-9 * budget);
+    // linearised modes at rest (q = 0, phi = 0): M = diag(J_theta, J_q) (J_phi adds to
+    // the deflection mode only), K = [[k, -k], [-k, k + m g l]]
+    let k = el.eval(0.0, sigma).k_phi;
+    let (a, b) = (inr.j_theta, inr.j_q);
+    let tr = k / a + (k + mgl) / b;
+    let det = k * mgl / (a * b);
+    let disc = (tr * tr - 4.0 * det).max(0.0).sqrt();
+    let (w_slow, w_fast) = ((0.5 * (tr - disc)).sqrt(), (0.5 * (tr + disc)).sqrt());
+    let duration = (10.0 * std::f64::consts::TAU / w_slow * 1e3).ceil() * 1e-3;
+    // the 10 kHz step resolves the fastest mode (stiffest point: k_phi at phi_max)
+    let k_max = el.eval(m, sigma).k_phi.max(k);
+    let w_max = (k_max / a + k_max / b + mgl / b).sqrt().max(w_fast);
+    assert!(w_max * SimConfig::default().physics_dt < 0.1, "{w_max}");
+    Swing {
+        plant,
+        scenario: Scenario {
+            initial,
+            ..Scenario::hold(0.0, sigma)
+        },
+        free_energy,
+        duration,
+    }
+}
+
+fn free_swing(sw: &Swing, integrator: Integrator) -> SimResult {
     let cfg = SimConfig {
         integrator,
-        ..SimConfig::with_duration(duration)
+        ..SimConfig::with_duration(sw.duration)
     };
-    let mut c = OpenLoop::new(0.0, sigma).unwrap();
-    let r = simulate(plant, &mut c, &scen, &cfg).unwrap();
+    let mut c = OpenLoop::new(0.0, sw.scenario.initial.sigma).unwrap();
+    let r = simulate(&sw.plant, &mut c, &sw.scenario, &cfg).unwrap();
     assert!(r.completed(), "{:?}", r.error);
     assert_eq!(r.end_stop_hits, 0);
     r
 }
 
+/// Presets of a joint: softest, middle, stiffest (one for a fixed-stiffness joint).
+fn presets(joint: &Joint) -> Vec<f64> {
+    let el = joint.element();
+    let mut v: Vec<f64> = [0.0, 0.5, 1.0]
+        .iter()
+        .map(|&p| el.sigma_from_fraction(p).unwrap())
+        .collect();
+    v.dedup();
+    v
+}
+
 #[test]
-fn rk4_conserves_energy_full_and_reduced_vs_and_qa() {
-    for joint in [catalog::vs_joint().unwrap(), catalog::qa_joint().unwrap()] {
-        for model in [ModelKind::Full, ModelKind::Reduced] {
-            let plant = conservative_plant(joint.clone(), model);
-            let r = free_swing(&plant, Integrator::Rk4, 10.0);
-            let e = total_energy(&r);
-            let e0 = e[0];
-            assert!(e0 > 0.1);
-            let drift = e.iter().map(|x| (x - e0).abs()).fold(0.0, f64::max) / e0;
-            assert!(
-                drift < 1e-6,
-                "{} {model:?}: drift {drift}",
-                joint.element().kind()
-            );
-            // energy moves between kinetic and potential (the test is not vacuous)
-            let k = r.get(Signal::EKin);
-            assert!(k.iter().cloned().fold(0.0, f64::max) > 0.2 * e0);
-            assert_eq!(r.len(), 10_001);
+fn rk4_conserves_energy_full_and_reduced_every_catalog_joint() {
+    for name in catalog::JOINT_NAMES {
+        let joint = catalog::by_name(name).unwrap().unwrap();
+        for sigma in presets(&joint) {
+            for model in [ModelKind::Full, ModelKind::Reduced] {
+                let sw = swing(&joint, model, sigma);
+                let r = free_swing(&sw, Integrator::Rk4);
+                let e = total_energy(&r);
+                let e_free = sw.free_energy;
+                let drift = e.iter().map(|x| (x - e[0]).abs()).fold(0.0, f64::max) / e_free;
+                assert!(
+                    drift < 1e-6,
+                    "{name} sigma {sigma} {model:?}: drift {drift}"
+                );
+                // energy moves between kinetic and potential (the test is not vacuous)
+                let range = |s: Signal| {
+                    let v = r.get(s);
+                    let hi = v.iter().cloned().fold(f64::MIN, f64::max);
+                    let lo = v.iter().cloned().fold(f64::MAX, f64::min);
+                    hi - lo
+                };
+                assert!(range(Signal::EKin) > 0.2 * e_free, "{name} {model:?}");
+                assert!(range(Signal::EPot) > 0.2 * e_free, "{name} {model:?}");
+                let n = (sw.duration / 1e-3 + 1e-9).floor() as usize + 1;
+                assert_eq!(r.len(), n);
+            }
         }
     }
 }
 
 #[test]
 fn semi_implicit_euler_energy_error_is_bounded() {
-    for joint in [catalog::vs_joint().unwrap(), catalog::qa_joint().unwrap()] {
+    for name in catalog::JOINT_NAMES {
+        let joint = catalog::by_name(name).unwrap().unwrap();
+        let sigma = joint.element().sigma_from_fraction(0.5).unwrap();
         for model in [ModelKind::Full, ModelKind::Reduced] {
-            let plant = conservative_plant(joint.clone(), model);
-            let r = free_swing(&plant, Integrator::SemiImplicitEuler, 10.0);
+            let sw = swing(&joint, model, sigma);
+            let r = free_swing(&sw, Integrator::SemiImplicitEuler);
             let e = total_energy(&r);
-            let e0 = e[0];
+            let (e0, e_free) = (e[0], sw.free_energy);
             let n = e.len();
             let dev = |a: usize, b: usize| {
-                e[a..b].iter().map(|x| (x - e0).abs()).fold(0.0, f64::max) / e0
+                e[a..b].iter().map(|x| (x - e0).abs()).fold(0.0, f64::max) / e_free
             };
             let first = dev(0, n / 2);
             let second = dev(n / 2, n);
-            assert!(second < 1e-2, "{model:?}: {second}");
+            assert!(second < 1e-2, "{name} {model:?}: {second}");
             assert!(
                 second < 1.5 * first,
-                "{} {model:?}: energy error grows: {first} -> {second}",
-                joint.element().kind()
+                "{name} {model:?}: energy error grows: {first} -> {second}"
             );
         }
     }
@@ -240,23 +331,31 @@ fn power_balance_with_damping_friction_servo_and_wall() {
 
 /// Balance error of a run that slams the deflection into the end stop (a kink in the
 /// force law, where a fixed-step integrator loses its order) with physics step `h`.
+/// Returns (max balance error, dissipated energy, end-stop entries).
 fn end_stop_balance_error(h: f64) -> (f64, f64, u32) {
     let sea = catalog::sea().unwrap();
     let plant = Plant::reduced(sea.clone()).unwrap();
-    // a torque step of 0.6 k phi_max on both sides: undamped, the deflection overshoots
-    // to 1.2 phi_max and enters the stop on every swing
-    let tau = 0.6 * 300.0 * sea.element().phi_max(0.0);
+    let el = sea.element();
+    let (k, m) = (el.eval(0.0, 0.0).k_phi, el.phi_max(0.0));
+    // a torque step of 0.6 k phi_max on motor and link: undamped, the deflection would
+    // swing between 0 and 1.2 phi_max, so it enters the stop on every swing
+    let tau = 0.6 * k * m;
     assert!(tau < sea.tau_theta_max());
     let mut c = OpenLoop::new(tau, 0.0).unwrap();
     let scen = Scenario {
         disturbance: ExternalTorque::Constant { tau: -tau },
         ..Scenario::hold(0.0, 0.0)
     };
+    // six periods of the deflection mode sqrt(k / J_red)
+    let inr = sea.inertias();
+    let j_red = inr.j_theta * inr.j_q / (inr.j_theta + inr.j_q);
+    let duration = (6.0 * std::f64::consts::TAU * (j_red / k).sqrt() * 1e3).ceil() * 1e-3;
     let cfg = SimConfig {
         physics_dt: h,
-        ..SimConfig::with_duration(1.0)
+        ..SimConfig::with_duration(duration)
     };
     let r = simulate(&plant, &mut c, &scen, &cfg).unwrap();
+    assert!(r.completed());
     let e = total_energy(&r);
     let err = e.iter().map(|x| (x - e[0]).abs()).fold(0.0, f64::max);
     (err, *r.get(Signal::EDiss).last().unwrap(), r.end_stop_hits)
@@ -264,28 +363,88 @@ fn end_stop_balance_error(h: f64) -> (f64, f64, u32) {
 
 #[test]
 fn end_stop_energy_bookkeeping_converges_with_the_step() {
-    // the bookkeeping is exact in continuous time: the balance error is pure integration
-    // error and vanishes as h -> 0 (faster than h^1.6 over each 10x / 4x refinement)
-    let (e1, diss, hits) = end_stop_balance_error(1e-4);
-    let (e2, _, _) = end_stop_balance_error(1e-5);
-    let (e3, _, _) = end_stop_balance_error(2.5e-6);
+    // The bookkeeping is exact in continuous time: the balance error is pure integration
+    // error and vanishes as h -> 0. The stop makes the right-hand side only C0 (the
+    // stiffness jumps at p = 0 and the damping slope at p = p_b), so each crossing costs
+    // RK4 a local error c(theta) h^2 whose constant depends on where in the step the
+    // crossing falls: the error ratio of two single refinements fluctuates (2.5x to 20x
+    // per halving here) and is no test of the order. The order is the least-squares
+    // slope of log(error) over log(h) across a 40x range; it must exceed 1.66 (the old
+    // "10x less per 4x refinement"; the theory says 2), and every run must balance to
+    // 1e-5 of the dissipated energy.
+    let hs = [1e-4, 5e-5, 2.5e-5, 1e-5, 5e-6, 2.5e-6];
+    let runs: Vec<(f64, f64, u32)> = hs.iter().map(|&h| end_stop_balance_error(h)).collect();
+    let (_, diss, hits) = runs[0];
     assert!(hits >= 4 && diss > 1.0, "{hits} {diss}");
-    assert!(e1 < 1e-5 * diss);
-    assert!(e2 < e1 / 10.0 && e3 < e2 / 10.0, "{e1} {e2} {e3}");
+    for (h, (e, d, n)) in hs.iter().zip(&runs) {
+        assert_eq!(*n, hits, "h {h}: the same impacts at every step");
+        assert!((d - diss).abs() < 1e-4 * diss, "h {h}: {d} vs {diss}");
+        assert!(*e < 1e-5 * diss, "h {h}: error {e}");
+    }
+    let x: Vec<f64> = hs.iter().map(|h| h.ln()).collect();
+    let y: Vec<f64> = runs.iter().map(|r| r.0.ln()).collect();
+    let (mx, my) = (
+        x.iter().sum::<f64>() / x.len() as f64,
+        y.iter().sum::<f64>() / y.len() as f64,
+    );
+    let sxy: f64 = x.iter().zip(&y).map(|(a, b)| (a - mx) * (b - my)).sum();
+    let sxx: f64 = x.iter().map(|a| (a - mx) * (a - mx)).sum();
+    let order = sxy / sxx;
+    let errs: Vec<f64> = runs.iter().map(|r| r.0).collect();
+    assert!(order > 1.66, "fitted order {order}: {errs:?}");
+    // and the finest run is below the coarsest scaled by that order
+    let ratio = hs[0] / hs[hs.len() - 1];
+    assert!(
+        errs[errs.len() - 1] < errs[0] / ratio.powf(1.66),
+        "{errs:?}"
+    );
 }
 
 #[test]
 fn ideal_adjuster_jumps_are_booked_as_input_work() {
+    // QA joint: V_el = (2a/b) e^{-b sigma} (cosh(b phi) - 1) is separable, so a jump from
+    // the soft to the stiff preset multiplies the spring energy by exactly
+    // r = V_stiff / V_soft = e^{b (sigma_soft - sigma_stiff)} (11 for the catalog joint)
+    // and a jump to the soft preset lowers it. Switching at arbitrary phases pumps the
+    // oscillation (parametric excitation): after n stiffening jumps the energy is at most
+    // r^n E0. The start deflection is chosen from that bound so that the deflection never
+    // reaches phi_max, neither stiff nor soft; the end stop (whose kink the fixed-step
+    // integrator resolves only to O(h^2)) is then not part of the test.
     let qa = catalog::qa_joint().unwrap();
+    let el = qa.element();
     let p = PlantParams {
         adjuster: Adjuster::Ideal,
         ..PlantParams::new(ModelKind::Reduced)
     };
     let plant = Plant::new(qa.clone(), p).unwrap();
-    let (lo, hi) = qa.element().sigma_range();
+    let stiff = el.sigma_stiffest();
+    let soft = el.sigma_from_fraction(0.0).unwrap();
+    let m = el.phi_max(stiff);
+    assert_eq!(m, el.phi_max(soft));
+    assert_eq!(v_el(&qa, 0.0, stiff), 0.0);
+    assert_eq!(v_el(&qa, 0.0, soft), 0.0);
+    // the energy ratio of the presets, from the element (constant in phi for QA)
+    let ratios: Vec<f64> = (1..=20)
+        .map(|i| {
+            let phi = m * i as f64 / 20.0;
+            v_el(&qa, phi, stiff) / v_el(&qa, phi, soft)
+        })
+        .collect();
+    let r_max = ratios.iter().cloned().fold(1.0, f64::max);
+    // switch every 1.3 periods of the stiff mode (jumps land at ever other phases)
+    let inr = qa.inertias();
+    let j_red = inr.j_theta * inr.j_q / (inr.j_theta + inr.j_q);
+    let t_stiff = std::f64::consts::TAU * (j_red / el.eval(0.0, stiff).k_phi).sqrt();
+    let period = (1.3 * t_stiff * 1e3).round() * 1e-3;
+    let duration = 4.0 * period;
+    // stiff on [0, T), soft on [T, 2T), stiff on [2T, 3T), soft on [3T, 4T]: one
+    // stiffening jump followed by integration, then a soft phase: E <= r E0 <= V_soft(m)
+    // needs E0 <= V_stiff(m) / r^2 (half of it for margin)
+    let e0 = 0.5 * v_el(&qa, m, stiff) / (r_max * r_max);
+    let phi0 = deflection_with_energy(&qa, stiff, e0);
     let scen = Scenario {
-        initial: State::at_rest(0.1, 0.0, lo),
-        ..Scenario::hold(0.0, lo)
+        initial: State::at_rest(phi0, 0.0, stiff),
+        ..Scenario::hold(0.0, stiff)
     };
     let mut c = SigmaSwitcher {
         inner: MotorPd {
@@ -294,22 +453,29 @@ fn ideal_adjuster_jumps_are_booked_as_input_work() {
             sigma_d: 0.0,
             bias: 0.0,
         },
-        lo,
-        hi,
-        period: 0.25,
+        lo: stiff,
+        hi: soft,
+        period,
     };
-    let r = simulate(&plant, &mut c, &scen, &SimConfig::with_duration(1.0)).unwrap();
+    let r = simulate(&plant, &mut c, &scen, &SimConfig::with_duration(duration)).unwrap();
+    assert!(r.completed());
+    assert_eq!(r.end_stop_hits, 0);
     let e = total_energy(&r);
     let w = r.get(Signal::WIn);
-    assert!(w.iter().any(|x| x.abs() > 1e-3), "jumps injected no work");
-    let scale = e[0].abs().max(1e-3);
+    let w_max = w.iter().map(|x| x.abs()).fold(0.0, f64::max);
+    assert!(
+        w_max > 0.1 * e0,
+        "jumps injected little work: {w_max} vs E0 {e0}"
+    );
     for x in &e {
-        assert!((x - e[0]).abs() < 1e-6 * scale);
+        assert!((x - e[0]).abs() < 1e-6 * e0, "{} vs {}", x, e[0]);
     }
     // sigma is a step function of the set-point
     let s = r.get(Signal::Sigma);
-    assert_eq!(s[100], lo);
-    assert_eq!(s[300], hi);
+    let k_t = (period * 1e3).round() as usize;
+    assert_eq!(s[k_t / 2], stiff);
+    assert_eq!(s[k_t + k_t / 2], soft);
+    assert_eq!(s[2 * k_t + k_t / 2], stiff);
 }
 
 #[test]

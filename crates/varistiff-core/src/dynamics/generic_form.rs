@@ -61,6 +61,11 @@ impl Plant {
 
     /// Checks that the active block of M is symmetric positive definite at zero and at the
     /// extreme deflections (Cholesky). Error: `Invalid` naming "mass matrix".
+    ///
+    /// For validated inertias M is positive definite in exact arithmetic (diag(J_theta,
+    /// J_q) with J_theta, J_q > 0 plus J_phi [[1, -1], [-1, 1]] with J_phi >= 0), so what
+    /// this catches is M failing in floating point: an entry overflowing to infinity, or
+    /// J_theta, J_q lost in the rounding of J_theta + J_phi (a singular rounded M).
     pub(super) fn check_mass_matrix(&self) -> Result<()> {
         let el = self.joint.element();
         let (lo, hi) = el.sigma_range();

@@ -95,7 +95,8 @@ pub struct Plant {
 impl Plant {
     /// Validates `params` against `joint`: gravity, dissipation, adjuster and end stop
     /// parameters; a PD-servo adjuster needs the full model and J_sigma > 0
-    /// (`VsaError::Invalid` naming "adjuster" otherwise); M(x) must be positive definite.
+    /// (`VsaError::Invalid` naming "adjuster" otherwise); M(x) must be positive definite
+    /// in floating point (`VsaError::Invalid` naming "mass matrix"; see `docs/dynamics.md`).
     pub fn new(joint: Joint, params: PlantParams) -> Result<Self> {
         params.gravity.validate()?;
         params.dissipation.validate()?;

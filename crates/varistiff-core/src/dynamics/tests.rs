@@ -512,3 +512,73 @@ fn potential_gradient_matches_finite_differences_in_and_beyond_the_range() {
         }
     }
 }
+
+/// M(x) of (4) is positive definite for every validated joint (J_theta, J_q > 0 and
+/// J_phi = alpha^2 J_c + J_r j_r^2 >= 0 make the (theta, q) block diag(J_theta, J_q) plus
+/// J_phi [[1, -1], [-1, 1]], a positive definite plus a semidefinite matrix). What the
+/// public API can still produce are matrices that are not positive definite *in floating
+/// point*; `Plant::new` must reject both kinds with the typed error naming "mass matrix".
+#[test]
+fn numerically_non_positive_definite_mass_matrix_is_rejected() {
+    let sea = catalog::sea().unwrap();
+    let tmax = sea.tau_theta_max();
+    let joint_with =
+        |inr: crate::Inertias| crate::Joint::new(sea.element().clone(), inr, tmax).unwrap();
+    let is_mass_matrix_error = |r: crate::Result<Plant>| {
+        matches!(
+            r,
+            Err(VsaError::Invalid {
+                name: "mass matrix",
+                ..
+            })
+        )
+    };
+    // 1. singular in floating point: gear ratio 1 (alpha = 1/2), J_c = 4, so J_phi = 1
+    //    exactly, and J_theta = J_q = 1e-20 vanish against it in the rounding of
+    //    J_theta + J_phi: M = [[1, -1], [-1, 1]] exactly, det 0 (the true det 2e-20 is lost).
+    let tiny = crate::Inertias {
+        j_theta: 1e-20,
+        j_q: 1e-20,
+        j_c: 4.0,
+        j_r: 0.0,
+        j_sigma: 0.0,
+        gear_ratio: 1.0,
+    };
+    let j = joint_with(tiny);
+    let m = {
+        let p = Plant::reduced(j.clone()).unwrap();
+        // the reduced model has no J_phi: diag(J_theta, J_q) is fine
+        assert!(p
+            .mass_matrix(&State::default())
+            .fixed_view::<2, 2>(0, 0)
+            .cholesky()
+            .is_some());
+        let a = 0.25 * tiny.j_c;
+        nalgebra::Matrix2::new(tiny.j_theta + a, -a, -a, tiny.j_q + a)
+    };
+    assert_eq!(m[(0, 0)] * m[(1, 1)] - m[(0, 1)] * m[(1, 0)], 0.0);
+    assert!(is_mass_matrix_error(Plant::full(j)));
+    // 2. overflow: J_theta + alpha^2 J_c beyond f64::MAX gives an infinite entry
+    let huge = crate::Inertias {
+        j_theta: f64::MAX,
+        j_q: 1.0,
+        j_c: f64::MAX,
+        j_r: 0.0,
+        j_sigma: 0.0,
+        gear_ratio: 100.0,
+    };
+    assert!(is_mass_matrix_error(Plant::full(joint_with(huge))));
+    // 3. the same joints with sane inertias pass
+    let ok = crate::Inertias {
+        j_theta: 1e-3,
+        j_q: 1e-3,
+        ..tiny
+    };
+    assert!(Plant::full(joint_with(ok)).is_ok());
+    // 4. a negative inertia never reaches the plant: the joint rejects it first
+    let neg = crate::Inertias { j_c: -1.0, ..ok };
+    assert!(matches!(
+        crate::Joint::new(sea.element().clone(), neg, tmax),
+        Err(VsaError::Invalid { name: "J_c", .. })
+    ));
+}

@@ -37,6 +37,11 @@ where
 /// One semi-implicit (symplectic) Euler step: velocities (and the power integrals) with
 /// the derivative at the start of the step, then theta, q with the new velocities; sigma
 /// with its new velocity when it is dynamic, else with its kinematic rate.
+///
+/// E_diss and W_in (slots 6, 7) are thus booked by the left-endpoint rule, h times the
+/// power at the start of the step: E_diss never decreases, and the balance
+/// E_kin + E_pot + E_diss - W_in holds to O(h) (first order, no secular drift; see
+/// docs/dynamics.md section 8). Use RK4 where the balance must be tight.
 #[inline]
 pub(crate) fn semi_implicit_euler<F>(
     f: &mut F,

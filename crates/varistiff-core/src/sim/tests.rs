@@ -915,3 +915,88 @@ fn logging_decimation_and_signal_names() {
         assert_eq!(r.signal(name).unwrap(), v);
     }
 }
+
+/// The free swing of [`swing`] with damping and friction, all from the joint's data:
+/// 5 % viscous damping of the deflection mode and of the pendulum mode, compliance
+/// friction of 1 % of the initial spring torque smoothed over a tenth of the initial
+/// swing rate. It only loses energy, so it still never reaches the end stop.
+fn lossy_swing(joint: &Joint, model: ModelKind, sigma: f64) -> Swing {
+    let sw = swing(joint, model, sigma);
+    let el = joint.element();
+    let inr = joint.inertias();
+    let (a, b) = (inr.j_theta, inr.j_q);
+    let k = el.eval(0.0, sigma).k_phi;
+    let mgl = sw.plant.gravity().scale();
+    let s0 = sw.scenario.initial;
+    let tau0 = el.eval(s0.phi(), sigma).tau;
+    let v_s = 0.1 * s0.dq;
+    let dissipation = Dissipation {
+        d_phi: 2.0 * 0.05 * (k * a * b / (a + b)).sqrt(),
+        b_q: 2.0 * 0.05 * (mgl * (a + b)).sqrt(),
+        tau_f_phi: 0.01 * tau0,
+        v_s,
+        ..Dissipation::default()
+    };
+    // the friction's viscous slope tau_f / v_s is resolved by the coarsest step
+    assert!(1e-4 * dissipation.tau_f_phi / (v_s * a * b / (a + b)) < 0.1);
+    let params = PlantParams {
+        dissipation,
+        ..*sw.plant.params()
+    };
+    Swing {
+        plant: Plant::new(joint.clone(), params).unwrap(),
+        ..sw
+    }
+}
+
+/// Semi-implicit Euler books E_diss (and W_in) by the left-endpoint rule: the power at
+/// the start of each step times h. Its balance E_kin + E_pot + E_diss - W_in is first-order
+/// accurate: the error converges linearly in h (3e-4 of the free energy at 10 kHz here)
+/// and does not drift in time (the left-endpoint quadrature error telescopes and the
+/// conservative part of the method has a bounded energy error). The booked E_diss never
+/// decreases (the booked power is >= 0 at every left endpoint).
+#[test]
+fn semi_implicit_euler_dissipation_bookkeeping_is_first_order_without_drift() {
+    for name in catalog::JOINT_NAMES {
+        let joint = catalog::by_name(name).unwrap().unwrap();
+        let sigma = joint.element().sigma_from_fraction(0.5).unwrap();
+        let sw = lossy_swing(&joint, ModelKind::Full, sigma);
+        let mut errs = Vec::new();
+        for h in [1e-4, 5e-5, 2.5e-5] {
+            let cfg = SimConfig {
+                physics_dt: h,
+                integrator: Integrator::SemiImplicitEuler,
+                ..SimConfig::with_duration(sw.duration)
+            };
+            let mut c = OpenLoop::new(0.0, sigma).unwrap();
+            let r = simulate(&sw.plant, &mut c, &sw.scenario, &cfg).unwrap();
+            assert!(r.completed() && r.end_stop_hits == 0, "{name}");
+            let d = r.get(Signal::EDiss);
+            assert!(
+                d.windows(2).all(|w| w[1] >= w[0]),
+                "{name}: E_diss decreased"
+            );
+            // most of the free energy is dissipated: the bookkeeping is exercised
+            assert!(*d.last().unwrap() > 0.5 * sw.free_energy, "{name}");
+            let e = total_energy(&r);
+            let n = e.len();
+            let dev = |a: usize, b: usize| {
+                e[a..b].iter().map(|x| (x - e[0]).abs()).fold(0.0, f64::max) / sw.free_energy
+            };
+            let (first, second) = (dev(0, n / 2), dev(n / 2, n));
+            assert!(
+                second <= 1.01 * first,
+                "{name} h {h}: drift {first} -> {second}"
+            );
+            errs.push(first.max(second));
+        }
+        for w in errs.windows(2) {
+            let ratio = w[0] / w[1];
+            assert!(
+                ratio > 1.8 && ratio < 2.2,
+                "{name}: not first order {errs:?}"
+            );
+        }
+        assert!(errs[0] < 1e-3, "{name}: {errs:?}");
+    }
+}

@@ -370,3 +370,215 @@ proptest! {
         prop_assert!(d.tau_m.abs() <= plant.joint().tau_theta_max());
     }
 }
+
+/// Plant of a catalog joint with every dissipation on, a damped end stop, gravity and a
+/// moving adjuster: a PD servo on the full model when J_sigma > 0, else the kinematic law.
+fn lossy_plant(joint: &crate::Joint, model: ModelKind) -> Plant {
+    let inr = joint.inertias();
+    let adjuster = if model == ModelKind::Full && inr.j_sigma > 0.0 {
+        servo()
+    } else {
+        Adjuster::Kinematic {
+            time_constant: 0.05,
+            rate_max: f64::INFINITY,
+        }
+    };
+    let el = joint.element();
+    let (lo, _) = el.sigma_range();
+    // loads scaled by the joint's own torque at its deflection limit
+    let t = el.eval(el.phi_max(lo), lo).tau.abs();
+    let p = PlantParams {
+        model,
+        adjuster,
+        gravity: Gravity::pendulum(0.1 * t / 9.81, 1.0, 9.81).unwrap(),
+        dissipation: Dissipation {
+            d_phi: 0.01 * t,
+            tau_f_phi: 0.02 * t,
+            b_theta: 0.01 * t,
+            fc_theta: 0.01 * t,
+            b_q: 0.01 * t,
+            fc_q: 0.01 * t,
+            b_sigma: 0.01 * t,
+            v_s: 0.05,
+        },
+        end_stop: None,
+    };
+    Plant::new(joint.clone(), p).unwrap()
+}
+
+/// Instantaneous power balance dE/dt = P_in - P_diss along the plant's own derivative,
+/// with dE/dt by central differences of `Plant::energy`, for every catalog joint, full and
+/// reduced, inside the deflection range and inside the end stop on both sides (below and
+/// above the damping blend), with the adjuster moving. Inside the stop of the two-motor
+/// joints phi_max(sigma) moves with sigma, so dV/dsigma must carry the limit's slope.
+#[test]
+fn power_balance_holds_pointwise_for_every_catalog_joint_also_in_the_stop() {
+    for name in catalog::JOINT_NAMES {
+        let joint = catalog::by_name(name).unwrap().unwrap();
+        for model in [ModelKind::Full, ModelKind::Reduced] {
+            let plant = lossy_plant(&joint, model);
+            let el = joint.element();
+            let (lo, hi) = el.sigma_range();
+            let sigma = lo + 0.4 * (hi - lo);
+            let m = el.phi_max(sigma);
+            let pb = plant.end_stop().blend;
+            for (phi, dphi) in [
+                (0.5 * m, 0.3),
+                (-0.7 * m, -0.2),
+                (m + 0.3 * pb, 0.05),
+                (m + 3.0 * pb, -0.02),
+                (-(m + 0.5 * pb), -0.04),
+                (-(m + 4.0 * pb), 0.03),
+            ] {
+                let q = 0.3;
+                let s = State {
+                    theta: q + phi,
+                    q,
+                    sigma,
+                    dtheta: 0.4 + dphi,
+                    dq: 0.4,
+                    dsigma: 0.02 * (hi - lo),
+                };
+                let inputs = Inputs {
+                    tau_theta: 0.1,
+                    sigma_d: hi,
+                    tau_ext: -0.05,
+                };
+                let d = plant.derivative(&s, &inputs).unwrap();
+                let y = s.to_array();
+                let dy = d.to_array();
+                let eps = 1e-7;
+                let e_at = |k: f64| {
+                    let mut a = y;
+                    for i in 0..6 {
+                        a[i] += k * eps * dy[i];
+                    }
+                    let e = plant.energy(&State::from_array(&a));
+                    e.kinetic + e.potential
+                };
+                let de_dt = (e_at(1.0) - e_at(-1.0)) / (2.0 * eps);
+                let balance = d.power_in - d.power_diss;
+                let sp = plant.spring(&s);
+                let scale = d.power_in.abs()
+                    + d.power_diss
+                    + (sp.element.tau + sp.stop.tau).abs() * dphi.abs()
+                    + sp.element.dv_dsigma.abs() * dy[2].abs()
+                    + e_at(0.0).abs();
+                assert!(
+                    (de_dt - balance).abs() < 1e-6 * scale,
+                    "{name} {model:?} phi {phi}: dE/dt {de_dt} vs P_in - P_diss {balance}"
+                );
+                assert!(d.power_diss >= 0.0);
+            }
+        }
+    }
+}
+
+/// dV/dx of the generic form (5) equals the finite-difference gradient of the potential
+/// for every catalog joint, also inside the end stop (where the two-motor joints' limit
+/// moves with sigma).
+#[test]
+fn potential_gradient_matches_finite_differences_in_and_beyond_the_range() {
+    for name in catalog::JOINT_NAMES {
+        let joint = catalog::by_name(name).unwrap().unwrap();
+        let plant = lossy_plant(&joint, ModelKind::Full);
+        let el = joint.element();
+        let (lo, hi) = el.sigma_range();
+        let sigma = lo + 0.6 * (hi - lo);
+        let m = el.phi_max(sigma);
+        for phi in [0.3 * m, -0.8 * m, m + 2e-3, -(m + 5e-3)] {
+            let q = -0.2;
+            let s = State::at_rest(q + phi, q, sigma);
+            let g = plant.potential_gradient(&s);
+            let h = 1e-7;
+            let v = |th: f64, qq: f64, sg: f64| plant.energy(&State::at_rest(th, qq, sg)).potential;
+            let mut fd = [
+                (v(s.theta + h, q, sigma) - v(s.theta - h, q, sigma)) / (2.0 * h),
+                (v(s.theta, q + h, sigma) - v(s.theta, q - h, sigma)) / (2.0 * h),
+                0.0,
+            ];
+            if hi > lo {
+                fd[2] = (v(s.theta, q, sigma + h) - v(s.theta, q, sigma - h)) / (2.0 * h);
+            }
+            let scale = 1.0 + g.abs().max();
+            for i in 0..3 {
+                assert!(
+                    (fd[i] - g[i]).abs() < 1e-6 * scale,
+                    "{name} phi {phi} entry {i}: {} vs {}",
+                    fd[i],
+                    g[i]
+                );
+            }
+        }
+    }
+}
+
+/// M(x) of (4) is positive definite for every validated joint (J_theta, J_q > 0 and
+/// J_phi = alpha^2 J_c + J_r j_r^2 >= 0 make the (theta, q) block diag(J_theta, J_q) plus
+/// J_phi [[1, -1], [-1, 1]], a positive definite plus a semidefinite matrix). What the
+/// public API can still produce are matrices that are not positive definite *in floating
+/// point*; `Plant::new` must reject both kinds with the typed error naming "mass matrix".
+#[test]
+fn numerically_non_positive_definite_mass_matrix_is_rejected() {
+    let sea = catalog::sea().unwrap();
+    let tmax = sea.tau_theta_max();
+    let joint_with =
+        |inr: crate::Inertias| crate::Joint::new(sea.element().clone(), inr, tmax).unwrap();
+    let is_mass_matrix_error = |r: crate::Result<Plant>| {
+        matches!(
+            r,
+            Err(VsaError::Invalid {
+                name: "mass matrix",
+                ..
+            })
+        )
+    };
+    // 1. singular in floating point: gear ratio 1 (alpha = 1/2), J_c = 4, so J_phi = 1
+    //    exactly, and J_theta = J_q = 1e-20 vanish against it in the rounding of
+    //    J_theta + J_phi: M = [[1, -1], [-1, 1]] exactly, det 0 (the true det 2e-20 is lost).
+    let tiny = crate::Inertias {
+        j_theta: 1e-20,
+        j_q: 1e-20,
+        j_c: 4.0,
+        j_r: 0.0,
+        j_sigma: 0.0,
+        gear_ratio: 1.0,
+    };
+    let j = joint_with(tiny);
+    let m = {
+        let p = Plant::reduced(j.clone()).unwrap();
+        // the reduced model has no J_phi: diag(J_theta, J_q) is fine
+        assert!(p
+            .mass_matrix(&State::default())
+            .fixed_view::<2, 2>(0, 0)
+            .cholesky()
+            .is_some());
+        let a = 0.25 * tiny.j_c;
+        nalgebra::Matrix2::new(tiny.j_theta + a, -a, -a, tiny.j_q + a)
+    };
+    assert_eq!(m[(0, 0)] * m[(1, 1)] - m[(0, 1)] * m[(1, 0)], 0.0);
+    assert!(is_mass_matrix_error(Plant::full(j)));
+    // 2. overflow: J_theta + alpha^2 J_c beyond f64::MAX gives an infinite entry
+    let huge = crate::Inertias {
+        j_theta: f64::MAX,
+        j_q: 1.0,
+        j_c: f64::MAX,
+        j_r: 0.0,
+        j_sigma: 0.0,
+        gear_ratio: 100.0,
+    };
+    assert!(is_mass_matrix_error(Plant::full(joint_with(huge))));
+    // 3. the same joints with sane inertias pass
+    let ok = crate::Inertias {
+        j_theta: 1e-3,
+        j_q: 1e-3,
+        ..tiny
+    };
+    assert!(Plant::full(joint_with(ok)).is_ok());
+    // 4. a negative inertia never reaches the plant: the joint rejects it first
+    let neg = crate::Inertias { j_c: -1.0, ..ok };
+    assert!(matches!(
+        crate::Joint::new(sea.element().clone(), neg, tmax),
+        Err(VsaError::Invalid { name: "J_c", .. })
+    ));
+}

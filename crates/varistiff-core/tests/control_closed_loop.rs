@@ -8,7 +8,7 @@ use varistiff_core::control::{
     fixed_gains_at, ControllerConfig, FeedForward, GainPolicy, GainScheduler, Gravity,
     GravityCompensation, MotorPd, PoleTargets, ScheduleOn, StateFeedbackController, StiffnessMode,
 };
-use varistiff_core::{Controller, Joint, Measurement, ReferenceSample};
+use varistiff_core::{Command, Controller, Joint, Measurement, ReferenceSample};
 
 const DT: f64 = 1e-3;
 
@@ -18,6 +18,7 @@ struct Trace {
     theta: Vec<f64>,
     bounds_active: usize,
     theta_d_last: f64,
+    last: Command,
 }
 
 fn simulate(
@@ -40,6 +41,7 @@ fn simulate(
         theta: Vec::with_capacity(n),
         bounds_active: 0,
         theta_d_last: 0.0,
+        last: Command::default(),
     };
     // First command fixes the adjuster set-point before the loop starts.
     for i in 0..n {
@@ -62,6 +64,7 @@ fn simulate(
         sigma = cmd.sigma_d;
         tr.bounds_active += cmd.bounds_active as usize;
         tr.theta_d_last = cmd.theta_d;
+        tr.last = cmd;
         let u = cmd
             .tau_theta
             .clamp(-joint.tau_theta_max(), joint.tau_theta_max());
@@ -114,12 +117,8 @@ fn step_to(q1: f64, t_step: f64) -> impl Fn(f64) -> ReferenceSample {
 
 /// Rest state of the joint at link angle q under gravity at preset sigma.
 fn rest_at(joint: &Joint, grav: Gravity, q: f64, sigma: f64) -> [f64; 4] {
-    let phi = varistiff_core::control::inverse::deflection_for_torque(
-        joint.element(),
-        grav.torque(q),
-        sigma,
-    )
-    .unwrap();
+    let phi = varistiff_core::preset::deflection_for_torque(joint.element(), grav.torque(q), sigma)
+        .unwrap();
     [q + phi, 0.0, q, 0.0]
 }
 
@@ -210,19 +209,22 @@ fn link_reaches_q_d_with_motor_and_torque_feedback_only_18() {
         assert!((q_end - q_d).abs() < 1e-4, "preset {preset}: q = {q_end}");
         // The motor settles at q_d + phi_d while its reference carries the (18) offset
         // tau_d (kt + 1) / kp, without which the link would sag.
-        let phi_d = varistiff_core::control::inverse::deflection_for_torque(
-            joint.element(),
-            grav.torque(q_d),
-            sigma,
-        )
-        .unwrap();
+        let phi_d =
+            varistiff_core::preset::deflection_for_torque(joint.element(), grav.torque(q_d), sigma)
+                .unwrap();
         let theta_end = *tr.theta.last().unwrap();
         assert!((theta_end - (q_d + phi_d)).abs() < 1e-4);
+        let g = tr.last.gains;
+        let offset = tr.last.tau_d * (g.kt + 1.0) / g.kp;
+        println!("preset {preset}: (18) offset {offset:.3e} rad");
         assert!(
-            (tr.theta_d_last - (q_d + phi_d)).abs() > 1e-2,
-            "theta_d {}",
-            tr.theta_d_last
+            (tr.theta_d_last - (q_d + phi_d + offset)).abs() < 1e-9,
+            "theta_d {} vs q_d + phi_d + offset {}",
+            tr.theta_d_last,
+            q_d + phi_d + offset
         );
+        // Dropping the offset would leave a link error far above the regulation tolerance.
+        assert!(offset.abs() > 10.0 * 1e-4, "offset {offset}");
     }
     // The same in total-stiffness mode.
     let mut cfg = ControllerConfig::fixed_preset(0.0);
@@ -329,7 +331,9 @@ fn vs_joint_step_is_damped_while_motor_pd_rings() {
             100.0 * overshoot_pd,
             residual_pd
         );
-        assert!(residual_pd > 0.1, "motor PD residual {residual_pd}");
+        // Still ringing outside the 2 % settling band 5 s after the step (the state
+        // feedback settles into it within about 1 s), and far above its residual.
+        assert!(residual_pd > 0.02, "motor PD residual {residual_pd}");
         assert!(residual_pd > 100.0 * residual);
     }
     // Lower stiffness settles more slowly.

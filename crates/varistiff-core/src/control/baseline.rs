@@ -5,11 +5,11 @@
 
 use super::design::{design_gains, PoleTargets};
 use super::gravity::Gravity;
-use super::inverse::deflection_for_torque;
 use super::linear_plant::LinearPlant;
 use crate::controller::{Command, Controller, Gains, Measurement, ReferenceSample};
 use crate::error::{finite, in_range, Result};
 use crate::joint::Joint;
+use crate::preset::deflection_for_torque;
 
 /// Motor PD with gravity feed-forward: `tau_theta = g(q_d) + kp (theta_d - theta) + kd
 /// (thetadot_d - thetadot)`, `theta_d = q_d + phi(g(q_d), sigma)` (so that the link rests

@@ -21,7 +21,6 @@ pub use linear_plant::{LinearPlant, INPUT_NAMES, OUTPUT_NAMES, STATE_NAMES};
 pub use poles::{damping_ratio, quartic_roots, sorted_damping};
 pub use scheduler::{DesignMode, GainScheduler, ScheduleOutput};
 pub mod gravity;
-pub mod inverse;
 
 pub use gravity::Gravity;
 pub mod baseline;

@@ -4,10 +4,10 @@
 //! and the feed-forward (11).
 
 use super::gravity::Gravity;
-use super::inverse::deflection_for_torque;
 use crate::controller::ReferenceSample;
 use crate::error::Result;
 use crate::joint::Joint;
+use crate::preset::deflection_for_torque;
 
 /// Nominal values at one instant.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]

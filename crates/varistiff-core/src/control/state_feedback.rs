@@ -2,13 +2,13 @@
 //! and the stiffness/position presets (15)-(18).
 
 use super::gravity::Gravity;
-use super::inverse::{preset_for_stiffness, stiffness_range_at_torque};
 use super::linear_plant::LinearPlant;
 use super::nominal::{nominal, Nominal};
 use super::scheduler::GainScheduler;
 use crate::controller::{Command, Controller, Gains, Measurement, ReferenceSample};
 use crate::error::{finite, in_range, positive, Result, VsaError};
 use crate::joint::Joint;
+use crate::preset::{solve_preset, stiffness_range_at_torque};
 
 /// How the stiffness adjuster set-point sigma_d is chosen.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -180,8 +180,8 @@ impl StateFeedbackController {
                         k_max: kmax,
                     });
                 }
-                let (sigma, _) = preset_for_stiffness(el, tau_d, k_d)?;
-                Ok((sigma, Some(k_tot)))
+                let p = solve_preset(el, tau_d, k_d)?;
+                Ok((p.sigma, Some(k_tot)))
             }
         }
     }

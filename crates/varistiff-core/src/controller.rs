@@ -55,7 +55,8 @@ pub struct Gains {
 /// What a controller commands for the next control period (held constant: zero-order hold).
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct Command {
-    /// Motor torque command tau_theta (N m), before the motor's saturation.
+    /// Motor torque command tau_theta (N m). The controllers of `control` clip it to the
+    /// joint's `tau_theta_max`; a simulator may still apply its own motor model.
     pub tau_theta: f64,
     /// Stiffness adjuster set-point sigma_d.
     pub sigma_d: f64,

@@ -53,8 +53,10 @@ impl Controller for MotorPd {
         let g = self.gravity.torque(r.q);
         let theta_d = r.q + deflection_for_torque(self.joint.element(), g, self.sigma)?;
         let tau = g + self.kp * (theta_d - meas.theta) + self.kd * (r.dq - meas.dtheta);
+        // Clipped to the motor's limit; no integrator, so no windup.
+        let tmax = self.joint.tau_theta_max();
         Ok(Command {
-            tau_theta: finite("tau_theta", tau)?,
+            tau_theta: finite("tau_theta", tau)?.clamp(-tmax, tmax),
             sigma_d: self.sigma,
             theta_d,
             tau_d: g,

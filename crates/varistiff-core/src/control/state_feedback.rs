@@ -181,7 +181,10 @@ impl StateFeedbackController {
                     });
                 }
                 let p = solve_preset(el, tau_d, k_d)?;
-                Ok((p.sigma, Some(k_tot)))
+                // solve_preset returns sigma in range; the clamp guards the set-point
+                // sent to the adjuster against any rounding beyond the ends.
+                let (lo, hi) = el.sigma_range();
+                Ok((finite("sigma_d", p.sigma)?.clamp(lo, hi), Some(k_tot)))
             }
         }
     }
@@ -282,8 +285,11 @@ impl Controller for StateFeedbackController {
                 (theta_d, tau)
             }
         };
+        // Motor torque saturation: the command is clipped to the motor's limit. There is no
+        // integrator in (12), so nothing can wind up while the command saturates.
+        let tmax = self.joint.tau_theta_max();
         Ok(Command {
-            tau_theta: finite("tau_theta", tau)?,
+            tau_theta: finite("tau_theta", tau)?.clamp(-tmax, tmax),
             sigma_d,
             theta_d,
             tau_d: nom.tau_d,

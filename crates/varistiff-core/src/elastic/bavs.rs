@@ -53,13 +53,15 @@ impl Bavs {
             });
         }
         validate_range(deflection_limit, sigma_max)?;
-        Ok(Self {
+        let e = Self {
             ka,
             kb,
             ke,
             sigma_max,
             limit: deflection_limit,
-        })
+        };
+        super::check_representable(|p, s| e.eval(p, s), |s| e.phi_max(s), 0.0, sigma_max)?;
+        Ok(e)
     }
     /// kk a (N m).
     pub fn ka(&self) -> f64 {

@@ -64,6 +64,7 @@ impl CamRollerSpring {
             phi_max,
         };
         e.check_stiffness_positive()?;
+        super::check_representable(|p, s| e.eval(p, s), |_| phi_max, sigma_min, sigma_max)?;
         Ok(e)
     }
 

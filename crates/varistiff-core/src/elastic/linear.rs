@@ -16,7 +16,9 @@ impl LinearSpring {
     pub fn new(k: f64, phi_max: f64) -> Result<Self> {
         positive("k", k)?;
         positive("phi_max", phi_max)?;
-        Ok(Self { k, phi_max })
+        let e = Self { k, phi_max };
+        super::check_representable(|p, s| e.eval(p, s), |_| phi_max, 0.0, 0.0)?;
+        Ok(e)
     }
     /// Stiffness (N m/rad).
     pub fn k(&self) -> f64 {

@@ -23,7 +23,54 @@ pub use quasi_antagonistic::QuasiAntagonistic;
 pub use sinh_antagonistic::SinhAntagonistic;
 pub use spline::SplineProfile;
 
-use crate::error::{finite, in_range, Result};
+use crate::error::{finite, in_range, Result, VsaError};
+
+/// Construction check shared by the elements: at the corners and midpoints of the valid
+/// domain (sigma at both ends and the middle, phi at 0 and +-phi_max(sigma)) every field of
+/// the evaluation is finite and k_phi is a positive normal number. Rejects parameter sets
+/// so extreme that the model overflows or its stiffness underflows inside the ranges (the
+/// inverses and the controller rely on a finite, positive k_phi).
+pub(crate) fn check_representable(
+    eval: impl Fn(f64, f64) -> ElasticEval,
+    phi_max: impl Fn(f64) -> f64,
+    sigma_min: f64,
+    sigma_max: f64,
+) -> Result<()> {
+    const VALID: &str = "the potential, torque and stiffness must stay finite with k_phi > 0 \
+                         over |phi| <= phi_max and the sigma range (parameters too extreme)";
+    let mid = 0.5 * sigma_min + 0.5 * sigma_max;
+    for sigma in [sigma_min, mid, sigma_max] {
+        let m = phi_max(sigma);
+        for phi in [0.0, m, -m] {
+            let e = eval(phi, sigma);
+            let all = [
+                e.potential,
+                e.tau,
+                e.k_phi,
+                e.dk_dphi,
+                e.dtau_dsigma,
+                e.dv_dsigma,
+                e.j_r,
+                e.dj_r_dphi,
+            ];
+            if let Some(v) = all.iter().find(|v| !v.is_finite()) {
+                return Err(VsaError::Invalid {
+                    name: "parameters",
+                    value: *v,
+                    valid: VALID,
+                });
+            }
+            if e.k_phi.is_nan() || e.k_phi < f64::MIN_POSITIVE {
+                return Err(VsaError::Invalid {
+                    name: "parameters",
+                    value: e.k_phi,
+                    valid: VALID,
+                });
+            }
+        }
+    }
+    Ok(())
+}
 
 /// Value and derivatives of an elastic element at one `(phi, sigma)`.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
@@ -87,10 +134,25 @@ impl ElasticElement {
         }
     }
 
-    /// [`Self::eval`] after checking that `phi` and `sigma` are finite and in range.
+    /// [`Self::eval`] after checking that `phi` and `sigma` are finite and in range; a
+    /// result that overflows (extreme but valid parameters) is a [`crate::VsaError::NonFinite`]
+    /// naming the first non-finite field ("potential", "tau", "k_phi", ...).
     pub fn checked_eval(&self, phi: f64, sigma: f64) -> Result<ElasticEval> {
         self.check_state(phi, sigma)?;
-        Ok(self.eval(phi, sigma))
+        let e = self.eval(phi, sigma);
+        for (name, v) in [
+            ("potential", e.potential),
+            ("tau", e.tau),
+            ("k_phi", e.k_phi),
+            ("dk_dphi", e.dk_dphi),
+            ("dtau_dsigma", e.dtau_dsigma),
+            ("dv_dsigma", e.dv_dsigma),
+            ("j_r", e.j_r),
+            ("dj_r_dphi", e.dj_r_dphi),
+        ] {
+            finite(name, v)?;
+        }
+        Ok(e)
     }
 
     /// Checks `sigma` against [`Self::sigma_range`] and `|phi|` against [`Self::phi_max`].

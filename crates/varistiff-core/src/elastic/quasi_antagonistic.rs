@@ -37,13 +37,15 @@ impl QuasiAntagonistic {
             });
         }
         positive("phi_max", phi_max)?;
-        Ok(Self {
+        let e = Self {
             a,
             b,
             sigma_min,
             sigma_max,
             phi_max,
-        })
+        };
+        super::check_representable(|p, s| e.eval(p, s), |_| phi_max, sigma_min, sigma_max)?;
+        Ok(e)
     }
     /// Torque scale a (N m).
     pub fn a(&self) -> f64 {

@@ -34,12 +34,14 @@ impl SinhAntagonistic {
         positive("k", k)?;
         positive("a", a)?;
         validate_range(deflection_limit, sigma_max)?;
-        Ok(Self {
+        let e = Self {
             k,
             a,
             sigma_max,
             limit: deflection_limit,
-        })
+        };
+        super::check_representable(|p, s| e.eval(p, s), |s| e.phi_max(s), 0.0, sigma_max)?;
+        Ok(e)
     }
     /// Torque scale k (N m).
     pub fn k(&self) -> f64 {

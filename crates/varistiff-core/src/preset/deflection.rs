@@ -71,6 +71,9 @@ pub(crate) fn deflection_unchecked(element: &ElasticElement, tau: f64, sigma: f6
         }
         ElasticElement::Linear(e) => Ok((tau / e.k()).clamp(-m, m)),
         _ => {
+            // Rounding level of the torque over the deflection range (0 if not finite).
+            let r_tol = 4.0 * f64::EPSILON * t_lo.abs().max(t_hi.abs());
+            let r_tol = if r_tol.is_finite() { r_tol } else { 0.0 };
             let k0 = element.eval(0.0, sigma).k_phi;
             let x0 = if k0 > 0.0 { tau / k0 } else { 0.0 };
             bracketed_newton(
@@ -79,6 +82,7 @@ pub(crate) fn deflection_unchecked(element: &ElasticElement, tau: f64, sigma: f6
                     (ev.tau, ev.k_phi)
                 },
                 tau,
+                r_tol,
                 -m,
                 m,
                 x0,

@@ -176,7 +176,8 @@ pub fn stiffness_range_at_torque(element: &ElasticElement, tau: f64) -> Result<(
         let s_top = qa_sigma_limit(element, tau, lo, hi)?;
         let k_of = |s: f64| {
             let z = 2.0 * a * b * (-b * s).exp();
-            (b * b * tau * tau + z * z).sqrt()
+            // hypot: no underflow/overflow of the squares for extreme a, b.
+            (b * tau).hypot(z)
         };
         return Ok((k_of(s_top), k_of(lo)));
     }

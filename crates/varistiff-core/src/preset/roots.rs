@@ -9,9 +9,12 @@ pub(crate) const MAX_ITER: u32 = 200;
 /// Root of `r(x) = value(x) - target` on `[lo, hi]`, where `value` is non-decreasing and
 /// `r(lo) <= 0 <= r(hi)`. `eval(x)` returns `(value, d value / dx)`. Newton steps are taken
 /// from `x0` while they stay inside the current bracket; otherwise the bracket is bisected.
+/// `r_tol` (>= 0) is the rounding level of `value`: `|r| <= r_tol` is accepted as a root
+/// (needed where `value` is numerically flat, e.g. cancellation near a tiny target).
 pub(crate) fn bracketed_newton(
     eval: impl Fn(f64) -> (f64, f64),
     target: f64,
+    r_tol: f64,
     mut lo: f64,
     mut hi: f64,
     x0: f64,
@@ -22,7 +25,7 @@ pub(crate) fn bracketed_newton(
     for _ in 0..MAX_ITER {
         let (v, dv) = eval(x);
         let r = v - target;
-        if r == 0.0 {
+        if r == 0.0 || r.abs() <= r_tol {
             return Ok(x);
         }
         if !r.is_finite() {
@@ -197,7 +200,8 @@ mod tests {
 
     #[test]
     fn newton_finds_cubic_root() {
-        let x = bracketed_newton(|x| (x * x * x, 3.0 * x * x), 8.0, -5.0, 5.0, 0.0, "t").unwrap();
+        let x =
+            bracketed_newton(|x| (x * x * x, 3.0 * x * x), 8.0, 0.0, -5.0, 5.0, 0.0, "t").unwrap();
         assert!((x - 2.0).abs() < 1e-14);
     }
 

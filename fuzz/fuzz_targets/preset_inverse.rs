@@ -23,7 +23,7 @@ fn check(el: &ElasticElement, tau: f64, k: f64, sigma: f64) {
         ),
         Err(e) => assert!(
             matches!(e, VsaError::NonFinite { .. } | VsaError::InfeasibleTorque { .. }),
-            "{e}"
+            "{el:?} at tau {tau}: {e}"
         ),
     }
     if let Ok(p) = preset::solve_preset(el, tau, k) {

@@ -298,3 +298,43 @@ proptest! {
         }
     }
 }
+
+/// Regressions found by the properties and the fuzzers (each failed before its fix).
+#[test]
+fn regressions_found_by_fuzzing() {
+    // Newton stalled on the cancellation in sinh(a(phi+s)) + sinh(a(phi-s)) for a tiny torque.
+    let qb = catalog::qbmove().unwrap();
+    let el = qb.element();
+    let (_, hi) = el.sigma_range();
+    let phi = preset::deflection_for_torque(el, f64::MIN_POSITIVE, 0.5 * hi).unwrap();
+    assert!(phi.abs() < 1e-300, "phi {phi}");
+    assert!(preset::stiffness_range_at_torque(el, f64::MIN_POSITIVE).is_ok());
+    // Torques in the subnormal range (residual cannot be resolved below a subnormal unit).
+    let tiny = ElasticElement::SinhAntagonistic(
+        SinhAntagonistic::new(261.7, 1.18e-299, 5e-324, 4.44e-13).unwrap(),
+    );
+    assert!(preset::stiffness_range_at_torque(&tiny, 5e-324).is_ok());
+    // QA stiffness range: the squares in sqrt(b^2 tau^2 + z^2) underflowed to k = 0.
+    let qa = ElasticElement::QuasiAntagonistic(
+        QuasiAntagonistic::new(604.2, 1e-300, 1e-300, 1e-3, 1e300).unwrap(),
+    );
+    let (kmin, _) = preset::stiffness_range_at_torque(&qa, -1e-300).unwrap();
+    assert!(kmin > 0.0);
+    // Parameters whose model overflows inside the ranges are rejected at construction
+    // (the BAVS potential used to round to 0 at the corners and overflow in between).
+    assert!(matches!(
+        Bavs::new(5e-324, 4.49e185, 5e-324, 5e-324, f64::MAX),
+        Err(VsaError::Invalid {
+            name: "parameters",
+            ..
+        })
+    ));
+    assert!(matches!(
+        QuasiAntagonistic::new(1e-3, 1e-3, 1e-3, 1e300, 1e-300),
+        Err(VsaError::Invalid {
+            name: "parameters",
+            ..
+        })
+    ));
+    assert!(LinearSpring::new(1e300, 1e300).is_err());
+}

@@ -11,7 +11,8 @@ use crate::error::{finite, in_range, Result};
 use crate::joint::Joint;
 use crate::preset::deflection_for_torque;
 
-/// Motor PD with gravity feed-forward: `tau_theta = g(q_d) + kp (theta_d - theta) + kd
+/// Motor PD with gravity feed-forward (command clipped to the joint's tau_theta_max, no
+/// integrator): `tau_theta = g(q_d) + kp (theta_d - theta) + kd
 /// (thetadot_d - thetadot)`, `theta_d = q_d + phi(g(q_d), sigma)` (so that the link rests
 /// at q_d), `thetadot_d = qdot_d`.
 #[derive(Clone, Debug)]

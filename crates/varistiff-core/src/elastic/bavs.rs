@@ -101,8 +101,11 @@ impl Bavs {
         let e2 = ka * p2 + kb * m2;
         let tau = tau_1 + tau_2;
         ElasticEval {
-            // (e1 - ka - kb) + (e2 - ka - kb): grouped to keep precision near phi = sigma = 0
-            potential: ((e1 - ka - kb) + (e2 - ka - kb)) / ke,
+            // (e1 - ka - kb) + (e2 - ka - kb) with expm1: no cancellation near x = 0 (which
+            // made the potential round to 0 where its true value overflows)
+            potential: ((kb * x1.exp_m1() + ka * (-x1).exp_m1())
+                + (ka * x2.exp_m1() + kb * (-x2).exp_m1()))
+                / ke,
             tau,
             k_phi: ke * (e1 + e2),
             dk_dphi: ke * ke * tau,

@@ -41,7 +41,7 @@ pub(crate) fn check_representable(
     let mid = 0.5 * sigma_min + 0.5 * sigma_max;
     for sigma in [sigma_min, mid, sigma_max] {
         let m = phi_max(sigma);
-        for phi in [0.0, m, -m] {
+        for phi in [0.0, m, -m, 0.5 * m, -0.5 * m, 0.25 * m] {
             let e = eval(phi, sigma);
             let all = [
                 e.potential,

@@ -71,9 +71,12 @@ pub(crate) fn deflection_unchecked(element: &ElasticElement, tau: f64, sigma: f6
         }
         ElasticElement::Linear(e) => Ok((tau / e.k()).clamp(-m, m)),
         _ => {
-            // Rounding level of the torque over the deflection range (0 if not finite).
+            // Rounding level of the torque over the deflection range (0 if not finite),
+            // at least two units of the smallest subnormal (torques that tiny cannot be
+            // resolved further).
             let r_tol = 4.0 * f64::EPSILON * t_lo.abs().max(t_hi.abs());
             let r_tol = if r_tol.is_finite() { r_tol } else { 0.0 };
+            let r_tol = r_tol.max(2.0 * f64::from_bits(1));
             let k0 = element.eval(0.0, sigma).k_phi;
             let x0 = if k0 > 0.0 { tau / k0 } else { 0.0 };
             bracketed_newton(

@@ -37,11 +37,11 @@ fuzz_target!(|data: &[u8]| {
         };
     }
     let tmax = joint.tau_theta_max();
-    let mut c = match StateFeedbackController::new(joint.clone(), grav, GainScheduler::default(), cfg)
-    {
-        Ok(c) => Some(c),
-        Err(_) => None,
-    };
+    let mut c =
+        match StateFeedbackController::new(joint.clone(), grav, GainScheduler::default(), cfg) {
+            Ok(c) => Some(c),
+            Err(_) => None,
+        };
     let mut pd = MotorPd::new(joint, grav, 2000.0, 50.0, sigma).expect("valid PD");
     for _ in 0..3 {
         let m = b.f64s::<6>();
@@ -51,7 +51,11 @@ fuzz_target!(|data: &[u8]| {
             dtheta: m[1],
             q: m[2],
             dq: m[3],
-            sigma: if m[4].is_finite() { sigma + 1e-3 * m[4] } else { m[4] },
+            sigma: if m[4].is_finite() {
+                sigma + 1e-3 * m[4]
+            } else {
+                m[4]
+            },
             dsigma: m[5],
         };
         let r = b.f64s::<5>();
@@ -64,14 +68,20 @@ fuzz_target!(|data: &[u8]| {
         };
         if let Some(c) = c.as_mut() {
             if let Ok(cmd) = c.step(&meas, &refr) {
-                assert!(cmd.tau_theta.is_finite() && cmd.tau_theta.abs() <= tmax, "{cmd:?}");
+                assert!(
+                    cmd.tau_theta.is_finite() && cmd.tau_theta.abs() <= tmax,
+                    "{cmd:?}"
+                );
                 assert!(cmd.sigma_d >= lo && cmd.sigma_d <= hi, "{cmd:?}");
                 assert!(cmd.theta_d.is_finite() && cmd.tau_d.is_finite(), "{cmd:?}");
                 assert!(GainBounds::default().contains(&cmd.gains), "{cmd:?}");
             }
         }
         if let Ok(cmd) = pd.step(&meas, &refr) {
-            assert!(cmd.tau_theta.is_finite() && cmd.tau_theta.abs() <= tmax, "{cmd:?}");
+            assert!(
+                cmd.tau_theta.is_finite() && cmd.tau_theta.abs() <= tmax,
+                "{cmd:?}"
+            );
         }
     }
 });

@@ -20,5 +20,8 @@ fuzz_target!(|data: &[u8]| {
     let e = el
         .checked_eval(ph, s)
         .unwrap_or_else(|e| panic!("{el:?} rejects an in-range point ({ph}, {s}): {e}"));
-    assert!(eval_finite(&e) && e.k_phi > 0.0, "{el:?} at ({ph}, {s}): {e:?}");
+    assert!(
+        eval_finite(&e) && e.k_phi > 0.0,
+        "{el:?} at ({ph}, {s}): {e:?}"
+    );
 });

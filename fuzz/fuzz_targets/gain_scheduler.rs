@@ -38,7 +38,11 @@ fuzz_target!(|data: &[u8]| {
         for out in [s.schedule(&plant), s.schedule_with_stiffness(&plant, k_tot)] {
             match out {
                 Ok(o) => {
-                    assert!(bounds.contains(&o.gains), "{:?} outside {bounds:?}", o.gains);
+                    assert!(
+                        bounds.contains(&o.gains),
+                        "{:?} outside {bounds:?}",
+                        o.gains
+                    );
                     assert!(o.damping.iter().all(|x| x.is_finite() && x.abs() <= 1.0));
                     assert!(o.cost.is_finite() && o.cost >= 0.0, "cost {}", o.cost);
                 }

@@ -8,7 +8,10 @@ use varistiff_fuzz::{build_element, catalog_joint, Bytes};
 fn check(el: &ElasticElement, tau: f64, k: f64, sigma: f64) {
     let (lo, hi) = el.sigma_range();
     if let Ok(phi) = preset::deflection_for_torque(el, tau, sigma) {
-        assert!(phi.is_finite() && phi.abs() <= el.phi_max(sigma), "phi {phi}");
+        assert!(
+            phi.is_finite() && phi.abs() <= el.phi_max(sigma),
+            "phi {phi}"
+        );
         let (t_lo, t_hi) = preset::torque_range_at_sigma(el, sigma).expect("sigma was accepted");
         let back = el.eval(phi, sigma).tau;
         assert!(
@@ -22,13 +25,22 @@ fn check(el: &ElasticElement, tau: f64, k: f64, sigma: f64) {
             "{el:?}: range ({kmin}, {kmax}) at {tau}"
         ),
         Err(e) => assert!(
-            matches!(e, VsaError::NonFinite { .. } | VsaError::InfeasibleTorque { .. }),
+            matches!(
+                e,
+                VsaError::NonFinite { .. } | VsaError::InfeasibleTorque { .. }
+            ),
             "{el:?} at tau {tau}: {e}"
         ),
     }
     if let Ok(p) = preset::solve_preset(el, tau, k) {
-        assert!(p.sigma.is_finite() && p.sigma >= lo && p.sigma <= hi, "{p:?}");
-        assert!(p.phi.is_finite() && p.phi.abs() <= el.phi_max(p.sigma), "{p:?}");
+        assert!(
+            p.sigma.is_finite() && p.sigma >= lo && p.sigma <= hi,
+            "{p:?}"
+        );
+        assert!(
+            p.phi.is_finite() && p.phi.abs() <= el.phi_max(p.sigma),
+            "{p:?}"
+        );
     }
 }
 
@@ -51,6 +63,9 @@ fuzz_target!(|data: &[u8]| {
     let s = lo + b.unit() * (hi - lo);
     let (t_lo, t_hi) = preset::torque_range_at_sigma(&el, s).expect("in-range sigma");
     let t = t_lo + b.unit() * (t_hi - t_lo);
-    assert!(preset::deflection_for_torque(&el, t, s).is_ok(), "{el:?} {t} {s}");
+    assert!(
+        preset::deflection_for_torque(&el, t, s).is_ok(),
+        "{el:?} {t} {s}"
+    );
     check(&el, t, k, s);
 });

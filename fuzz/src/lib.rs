@@ -68,7 +68,9 @@ impl<'a> Bytes<'a> {
 /// An element from arbitrary parameters (`None` when the constructor rejects them).
 pub fn build_element(kind: u8, p: [f64; 6]) -> Option<ElasticElement> {
     match kind % 6 {
-        0 => LinearSpring::new(p[0], p[1]).ok().map(ElasticElement::Linear),
+        0 => LinearSpring::new(p[0], p[1])
+            .ok()
+            .map(ElasticElement::Linear),
         1 => QuasiAntagonistic::new(p[0], p[1], p[2], p[3], p[4])
             .ok()
             .map(ElasticElement::QuasiAntagonistic),

@@ -5,13 +5,14 @@
 
 use super::design::{design_gains, PoleTargets};
 use super::gravity::Gravity;
-use super::inverse::deflection_for_torque;
 use super::linear_plant::LinearPlant;
 use crate::controller::{Command, Controller, Gains, Measurement, ReferenceSample};
 use crate::error::{finite, in_range, Result};
 use crate::joint::Joint;
+use crate::preset::deflection_for_torque;
 
-/// Motor PD with gravity feed-forward: `tau_theta = g(q_d) + kp (theta_d - theta) + kd
+/// Motor PD with gravity feed-forward (command clipped to the joint's tau_theta_max, no
+/// integrator): `tau_theta = g(q_d) + kp (theta_d - theta) + kd
 /// (thetadot_d - thetadot)`, `theta_d = q_d + phi(g(q_d), sigma)` (so that the link rests
 /// at q_d), `thetadot_d = qdot_d`.
 #[derive(Clone, Debug)]
@@ -53,8 +54,10 @@ impl Controller for MotorPd {
         let g = self.gravity.torque(r.q);
         let theta_d = r.q + deflection_for_torque(self.joint.element(), g, self.sigma)?;
         let tau = g + self.kp * (theta_d - meas.theta) + self.kd * (r.dq - meas.dtheta);
+        // Clipped to the motor's limit; no integrator, so no windup.
+        let tmax = self.joint.tau_theta_max();
         Ok(Command {
-            tau_theta: finite("tau_theta", tau)?,
+            tau_theta: finite("tau_theta", tau)?.clamp(-tmax, tmax),
             sigma_d: self.sigma,
             theta_d,
             tau_d: g,

@@ -2,13 +2,13 @@
 //! and the stiffness/position presets (15)-(18).
 
 use super::gravity::Gravity;
-use super::inverse::{preset_for_stiffness, stiffness_range_at_torque};
 use super::linear_plant::LinearPlant;
 use super::nominal::{nominal, Nominal};
 use super::scheduler::GainScheduler;
 use crate::controller::{Command, Controller, Gains, Measurement, ReferenceSample};
 use crate::error::{finite, in_range, positive, Result, VsaError};
 use crate::joint::Joint;
+use crate::preset::{solve_preset, stiffness_range_at_torque};
 
 /// How the stiffness adjuster set-point sigma_d is chosen.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -180,8 +180,11 @@ impl StateFeedbackController {
                         k_max: kmax,
                     });
                 }
-                let (sigma, _) = preset_for_stiffness(el, tau_d, k_d)?;
-                Ok((sigma, Some(k_tot)))
+                let p = solve_preset(el, tau_d, k_d)?;
+                // solve_preset returns sigma in range; the clamp guards the set-point
+                // sent to the adjuster against any rounding beyond the ends.
+                let (lo, hi) = el.sigma_range();
+                Ok((finite("sigma_d", p.sigma)?.clamp(lo, hi), Some(k_tot)))
             }
         }
     }
@@ -282,8 +285,11 @@ impl Controller for StateFeedbackController {
                 (theta_d, tau)
             }
         };
+        // Motor torque saturation: the command is clipped to the motor's limit. There is no
+        // integrator in (12), so nothing can wind up while the command saturates.
+        let tmax = self.joint.tau_theta_max();
         Ok(Command {
-            tau_theta: finite("tau_theta", tau)?,
+            tau_theta: finite("tau_theta", tau)?.clamp(-tmax, tmax),
             sigma_d,
             theta_d,
             tau_d: nom.tau_d,

@@ -56,13 +56,15 @@ impl Bavs {
             });
         }
         validate_range(deflection_limit, sigma_max)?;
-        Ok(Self {
+        let e = Self {
             ka,
             kb,
             ke,
             sigma_max,
             limit: deflection_limit,
-        })
+        };
+        super::check_representable(|p, s| e.eval(p, s), |s| e.phi_max(s), 0.0, sigma_max)?;
+        Ok(e)
     }
     /// kk a (N m).
     pub fn ka(&self) -> f64 {
@@ -101,8 +103,11 @@ impl Bavs {
         let (sp, cp) = ((ke * phi).sinh(), (ke * phi).cosh());
         let tau = 2.0 * c * sp;
         ElasticEval {
-            // (2/ke)(C cosh - ka - kb) = (2/ke)(C (cosh - 1) + (C - ka - kb)), grouped for precision
-            potential: 2.0 / ke * (c * (cp - 1.0) + (kb * (ep - 1.0) + ka * (em - 1.0))),
+            // (2/ke)(C (cosh - 1) + (C - ka - kb)) with cosh - 1 = 2 sinh^2(x/2) and
+            // C - ka - kb = kb expm1(ke sigma) + ka expm1(-ke sigma): no cancellation near 0
+            potential: 2.0 / ke
+                * (c * 2.0 * (0.5 * ke * phi).sinh().powi(2)
+                    + (kb * (ke * sigma).exp_m1() + ka * (-ke * sigma).exp_m1())),
             tau,
             k_phi: 2.0 * ke * c * cp,
             dk_dphi: ke * ke * tau,

@@ -148,3 +148,15 @@ def test_cli_simulate_bad_input_exits_2_with_one_line(tmp_path, args):
     assert out.returncode == 2, out.stdout
     assert len(out.stderr.strip().splitlines()) == 1, out.stderr
     assert "Traceback" not in out.stderr
+
+
+def test_diverging_run_raises_with_the_partial_result():
+    def destabilising(meas, ref):
+        return 5000.0 * meas["theta"] + 200.0 * meas["dtheta"]  # positive feedback
+
+    with pytest.raises(vs.SimulationError) as info:
+        vs.simulate("sea", destabilising, duration=5.0, initial=vs.InitialState(theta=0.01))
+    part = info.value.partial
+    assert part is not None and 0 < part.n_samples < 5001
+    assert not part.completed and "t =" in str(info.value)
+    assert np.all(np.isfinite(part.q))

@@ -122,18 +122,22 @@ def run(
     short_duration: float = 0.4,
     quick: bool = False,
     verbose: bool = False,
+    profile: str = "quintic",
 ) -> dict:
     """Run every baseline, check agreement, then report median timings (seconds).
 
     Closed loops with the SLSQP designer (~9 s of wall per simulated second) run a shortened
     scenario (step at 0.05 s, ``short_duration`` s) and are reported per simulated second.
+    ``profile`` is the reference shape of both scenarios: ``"quintic"`` (default) or
+    ``"step"`` (a plain step: the reference is piecewise constant at every control instant,
+    so a controller with feed-forward computes the same law as the baselines' (12)).
     Returns {"machine", "checks", "timings", "ours", "ratios", "ok"}.
     """
     ours = ours or {}
     if quick:
         repeats, short_duration = 1, 0.2
-    full = Scenario()
-    short = Scenario(t_step=0.05, duration=short_duration)
+    full = Scenario(profile=profile)
+    short = Scenario(t_step=0.05, duration=short_duration, profile=profile)
     j = full.joint
     log = print if verbose else (lambda *a, **k: None)
     checks: dict[str, dict] = {}
@@ -322,7 +326,12 @@ def run(
 
     return {
         "machine": machine_info(),
-        "settings": {"repeats": repeats, "short_duration": short.duration, "quick": quick},
+        "settings": {
+            "repeats": repeats,
+            "short_duration": short.duration,
+            "quick": quick,
+            "profile": profile,
+        },
         "checks": checks,
         "timings": timings,
         "ours": ours_t,
@@ -387,10 +396,11 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--quick", action="store_true", help="1 repeat, 0.2 s SLSQP closed loops")
     ap.add_argument("--repeats", type=int, default=3)
     ap.add_argument("--json", help="write the result dict to this file")
+    ap.add_argument("--profile", choices=("quintic", "step"), default="quintic")
     ap.add_argument("-v", "--verbose", action="store_true")
     a = ap.parse_args(argv)
     t0 = time.perf_counter()
-    res = run(repeats=a.repeats, quick=a.quick, verbose=a.verbose)
+    res = run(repeats=a.repeats, quick=a.quick, verbose=a.verbose, profile=a.profile)
     res["total_wall_s"] = time.perf_counter() - t0
     print_report(res)
     print(f"total {res['total_wall_s']:.1f} s")

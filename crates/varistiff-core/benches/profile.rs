@@ -1,0 +1,197 @@
+//! Fixed-work runs of the hot paths, for profilers that count instructions (callgrind,
+//! cachegrind) or time whole processes (`perf stat`, `/usr/bin/time`): unlike criterion the
+//! amount of work is known, so counts divide into per-step figures.
+//!
+//!     cargo bench -p varistiff-core --bench profile                 # all, a short run each
+//!     target/release/deps/profile-<hash> rk4_reduced 100000         # one workload, n times
+//!     valgrind --tool=callgrind target/release/deps/profile-<hash> scheduler 1000
+//!
+//! Workloads: `scheduler` (one unconstrained scheduling step), `controller` (one
+//! `StateFeedbackController::step` in motion), `rk4_reduced`, `rk4_full` (one RK4 step),
+//! `closed_loop` (one simulated second, 1 kHz control, 10 kHz RK4, reduced VS-Joint),
+//! `quartic_roots` (one eigenvalue computation of the closed-loop quartic).
+
+use std::hint::black_box;
+use std::time::Instant;
+
+use varistiff_core::catalog;
+use varistiff_core::control::{
+    closed_loop_polynomial, design_gains, quartic_roots, ControllerConfig, GainScheduler, Gravity,
+    LinearPlant, PoleTargets, StateFeedbackController,
+};
+use varistiff_core::dynamics::{Inputs, Plant, State};
+use varistiff_core::sim::{simulate, Reference, Scenario, SimConfig};
+use varistiff_core::{Controller, Joint, Measurement};
+
+const WORKLOADS: [&str; 6] = [
+    "scheduler",
+    "quartic_roots",
+    "controller",
+    "rk4_reduced",
+    "rk4_full",
+    "closed_loop",
+];
+
+fn vs_joint() -> (Joint, f64) {
+    let joint = catalog::vs_joint().expect("catalog joint");
+    let sigma = joint.element().sigma_stiffest();
+    (joint, sigma)
+}
+
+fn controller(joint: &Joint, sigma: f64) -> StateFeedbackController {
+    StateFeedbackController::new(
+        joint.clone(),
+        Gravity::none(),
+        GainScheduler::default(),
+        ControllerConfig::fixed_preset(sigma),
+    )
+    .expect("controller")
+}
+
+fn rk4_step(plant: &Plant, s: &State, u: &Inputs, h: f64) -> varistiff_core::Result<State> {
+    let y = s.to_array();
+    let f = |y: &[f64; 6]| -> varistiff_core::Result<[f64; 6]> {
+        Ok(plant.derivative(&State::from_array(y), u)?.to_array())
+    };
+    let add = |a: &[f64; 6], k: &[f64; 6], c: f64| {
+        let mut o = *a;
+        for i in 0..6 {
+            o[i] += c * k[i];
+        }
+        o
+    };
+    let k1 = f(&y)?;
+    let k2 = f(&add(&y, &k1, 0.5 * h))?;
+    let k3 = f(&add(&y, &k2, 0.5 * h))?;
+    let k4 = f(&add(&y, &k3, h))?;
+    let mut o = y;
+    for i in 0..6 {
+        o[i] += h / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]);
+    }
+    Ok(State::from_array(&o))
+}
+
+/// Runs `name` `n` times; returns the wall time per run (s).
+fn run(name: &str, n: usize) -> Option<f64> {
+    let (joint, sigma) = vs_joint();
+    let i = *joint.inertias();
+    let k = joint.element().eval(0.02, sigma).k_phi;
+    let lin = LinearPlant::new(i.j_theta, i.j_q, k, 0.0).expect("plant");
+    let state = State {
+        theta: 0.27,
+        q: 0.25,
+        sigma,
+        dtheta: 1.9,
+        dq: 1.8,
+        dsigma: 0.0,
+    };
+    let inputs = Inputs {
+        tau_theta: 5.0,
+        sigma_d: sigma,
+        tau_ext: 0.0,
+    };
+    let scen = Scenario {
+        reference: Reference::SmoothStep {
+            q0: 0.0,
+            q1: 0.5,
+            t0: 0.2,
+            duration: 0.3,
+        },
+        ..Scenario::hold(0.0, sigma)
+    };
+    let t0 = Instant::now();
+    match name {
+        "scheduler" => {
+            let mut s = GainScheduler::default();
+            for _ in 0..n {
+                let _ = black_box(s.schedule(black_box(&lin)));
+            }
+        }
+        "quartic_roots" => {
+            let g = design_gains(&lin, &PoleTargets::default()).expect("design");
+            let c = closed_loop_polynomial(&lin, &g);
+            let w = lin.reference_frequency();
+            for _ in 0..n {
+                black_box(quartic_roots(black_box(c), black_box(w)));
+            }
+        }
+        "controller" => {
+            let mut c = controller(&joint, sigma);
+            let m = Measurement {
+                t: 0.35,
+                theta: 0.27,
+                dtheta: 1.9,
+                q: 0.25,
+                dq: 1.8,
+                sigma,
+                dsigma: 0.0,
+            };
+            let r = scen.reference.sample(0.35);
+            for _ in 0..n {
+                let _ = black_box(c.step(black_box(&m), black_box(&r)));
+            }
+        }
+        "rk4_reduced" | "rk4_full" => {
+            let plant = if name == "rk4_full" {
+                Plant::full(joint.clone())
+            } else {
+                Plant::reduced(joint.clone())
+            }
+            .expect("plant");
+            for _ in 0..n {
+                let _ = black_box(rk4_step(
+                    &plant,
+                    black_box(&state),
+                    black_box(&inputs),
+                    1e-4,
+                ));
+            }
+        }
+        "closed_loop" => {
+            let plant = Plant::reduced(joint.clone()).expect("plant");
+            let cfg = SimConfig::with_duration(1.0);
+            let mut c = controller(&joint, sigma);
+            for _ in 0..n {
+                let r = simulate(&plant, &mut c, black_box(&scen), &cfg).expect("simulate");
+                assert!(r.completed(), "{:?}", r.error);
+                black_box(r);
+            }
+        }
+        _ => return None,
+    }
+    Some(t0.elapsed().as_secs_f64() / n as f64)
+}
+
+fn default_n(name: &str) -> usize {
+    match name {
+        "closed_loop" => 20,
+        "scheduler" | "quartic_roots" | "controller" => 20_000,
+        _ => 200_000,
+    }
+}
+
+fn main() {
+    // `cargo bench` passes "--bench"; the first other argument filters the workloads by
+    // substring, the second is the number of runs.
+    let args: Vec<String> = std::env::args()
+        .skip(1)
+        .filter(|a| !a.starts_with('-'))
+        .collect();
+    let filter = args.first().map(String::as_str).unwrap_or("");
+    let selected: Vec<&str> = WORKLOADS
+        .iter()
+        .copied()
+        .filter(|w| w.contains(filter))
+        .collect();
+    if selected.is_empty() {
+        eprintln!("no workload matches {filter:?}; workloads: {WORKLOADS:?}");
+        std::process::exit(2);
+    }
+    let n_arg = args.get(1).and_then(|s| s.parse::<usize>().ok());
+    for name in selected {
+        let n = n_arg.unwrap_or_else(|| default_n(name));
+        if let Some(t) = run(name, n) {
+            println!("{name:<14} {n:>8} runs  {:>12.1} ns/run", t * 1e9);
+        }
+    }
+}

@@ -77,21 +77,29 @@ def machine_info() -> dict:
     }
 
 
+# The clock of every timing: wall time (default) or the CPU time of this process. On a
+# machine shared with other jobs the wall time of single-threaded work is inflated by the
+# time slices of the others; the process CPU time is not (every timed run here is
+# single-threaded). ``run(clock=...)`` sets it.
+CLOCKS = {"wall": time.perf_counter, "cpu": time.process_time}
+_now = CLOCKS["wall"]
+
+
 def _median_time(fn: Callable, repeats: int) -> tuple[float, list[float], object]:
     ts, out = [], None
     for _ in range(repeats):
-        t0 = time.perf_counter()
+        t0 = _now()
         out = fn()
-        ts.append(time.perf_counter() - t0)
+        ts.append(_now() - t0)
     return float(np.median(ts)), ts, out
 
 
 def _per_call(fn: Callable, n: int) -> float:
     ts = np.empty(n)
     for i in range(n):
-        t0 = time.perf_counter()
+        t0 = _now()
         fn()
-        ts[i] = time.perf_counter() - t0
+        ts[i] = _now() - t0
     return float(np.median(ts))
 
 
@@ -123,6 +131,7 @@ def run(
     quick: bool = False,
     verbose: bool = False,
     profile: str = "quintic",
+    clock: str = "wall",
 ) -> dict:
     """Run every baseline, check agreement, then report median timings (seconds).
 
@@ -131,8 +140,13 @@ def run(
     ``profile`` is the reference shape of both scenarios: ``"quintic"`` (default) or
     ``"step"`` (a plain step: the reference is piecewise constant at every control instant,
     so a controller with feed-forward computes the same law as the baselines' (12)).
+    ``clock``: ``"wall"`` (default) or ``"cpu"`` (process CPU time, see ``CLOCKS``).
     Returns {"machine", "checks", "timings", "ours", "ratios", "ok"}.
     """
+    global _now
+    if clock not in CLOCKS:
+        raise ValueError(f"clock = {clock!r} is unknown: {', '.join(CLOCKS)}")
+    _now = CLOCKS[clock]
     ours = ours or {}
     if quick:
         repeats, short_duration = 1, 0.2
@@ -331,6 +345,7 @@ def run(
             "short_duration": short.duration,
             "quick": quick,
             "profile": profile,
+            "clock": clock,
         },
         "checks": checks,
         "timings": timings,
@@ -371,7 +386,10 @@ def print_report(res: dict) -> None:
     con.print(t)
     if not res["ok"]:
         con.print("[red bold]agreement FAILED: timings below compare different things[/]")
-    t = Table(title=f"timings (median of {res['settings']['repeats']} runs / many calls)")
+    t = Table(
+        title=f"timings (median of {res['settings']['repeats']} runs / many calls, "
+        f"{res['settings'].get('clock', 'wall')} clock)"
+    )
     for c in ("baseline", "median", "per simulated s", "note"):
         t.add_column(c)
     for name, v in res["timings"].items():
@@ -397,10 +415,11 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--repeats", type=int, default=3)
     ap.add_argument("--json", help="write the result dict to this file")
     ap.add_argument("--profile", choices=("quintic", "step"), default="quintic")
+    ap.add_argument("--clock", choices=tuple(CLOCKS), default="wall")
     ap.add_argument("-v", "--verbose", action="store_true")
     a = ap.parse_args(argv)
     t0 = time.perf_counter()
-    res = run(repeats=a.repeats, quick=a.quick, verbose=a.verbose, profile=a.profile)
+    res = run(repeats=a.repeats, quick=a.quick, verbose=a.verbose, profile=a.profile, clock=a.clock)
     res["total_wall_s"] = time.perf_counter() - t0
     print_report(res)
     print(f"total {res['total_wall_s']:.1f} s")

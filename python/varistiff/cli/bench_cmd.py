@@ -1,9 +1,55 @@
-"""`varistiff bench` (being written)."""
+"""``varistiff bench [--json] [--quick] [--clock cpu|wall]``: varistiff against the SciPy,
+python-control and MuJoCo baselines of ``benchmarks/`` (run from the root of a clone).
+
+Agreement checks come first; the exit status is 1 when one fails (the timings are still
+printed, flagged). ``--json`` prints the whole result as one JSON object on stdout.
+"""
 
 from __future__ import annotations
 
 import argparse
+import sys
+
+from ._common import dumps
 
 
 def add_parser(sub: argparse._SubParsersAction) -> None:
-    pass
+    p = sub.add_parser(
+        "bench",
+        help="benchmark against the SciPy, python-control and MuJoCo baselines",
+        description="Runs benchmarks/compare.py with varistiff plugged in on the same joint "
+        "and scenario, plus the Python call overhead and the batch speed-up. Run it from "
+        "the repository root.",
+    )
+    p.add_argument("--json", action="store_true", help="print a JSON object")
+    p.add_argument(
+        "--quick", action="store_true", help="1 repeat, shorter runs (~20 s instead of ~60 s)"
+    )
+    p.add_argument(
+        "--clock",
+        choices=("cpu", "wall"),
+        default="cpu",
+        help="clock of the single-threaded timings (default cpu: process CPU time, robust "
+        "when other jobs share the cores); the batch speed-up is always wall time",
+    )
+    p.set_defaults(func=_run)
+
+
+def _run(args: argparse.Namespace) -> int:
+    from rich.console import Console
+
+    from varistiff import bench
+
+    err = Console(stderr=True)
+
+    def progress(msg: str) -> None:
+        if not args.json:
+            err.print(f"[dim]{msg}...[/]")
+
+    res = bench.run(quick=args.quick, clock=args.clock, progress=progress)
+    if args.json:
+        print(dumps(res))
+    else:
+        bench.print_report(res)
+    sys.stdout.flush()
+    return 0 if res["ok"] else 1

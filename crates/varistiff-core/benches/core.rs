@@ -2,52 +2,40 @@
 //!
 //! * `scheduler/*`: one gain-scheduling step (14) on the VS-Joint at the 100 % preset:
 //!   unconstrained (closed form inside the default box), and constrained by bounds that
-//!   force the zero-cost-family search and the projected Levenberg-Marquardt optimiser.
+//!   force the zero-cost-family search and the projected Levenberg-Marquardt optimiser;
+//!   also with the `benchmarks/` targets (a double pole pair) and the scheduler's two
+//!   parts (closed-form design, one eigenvalue computation of the quartic).
 //! * `controller/step`: one `StateFeedbackController::step` (12) (gains scheduled,
 //!   full feed-forward (11), (13)) at rest and in the middle of a smooth step.
 //! * `rk4/*`: one classical RK4 step (4 `Plant::derivative` calls) of the full (4) and of
 //!   the reduced (6)-(7) model.
 //! * `closed_loop/1s`: one simulated second, 1 kHz control, 10 kHz RK4 physics, scheduled
-//!   state feedback on the reduced model.
-//! * `batch/*`: 10,000 short scenarios (0.05 s) with `simulate_batch` (rayon, all cores)
+//!   state feedback on the reduced model; on the VS-Joint (smooth step) and on the joint,
+//!   gains and step of `benchmarks/`.
+//! * `batch/*`: 10,000 short scenarios (0.03 s) with `simulate_batch` (rayon, all cores)
 //!   and the same cases one after the other.
 //!
 //! Budget: the whole `cargo bench -p varistiff-core` stays under ~3 minutes.
 
+mod common;
+
 use std::hint::black_box;
 use std::time::Duration;
 
+use common::{bench_controller, bench_joint, bench_step, controller, rk4_step, vs_joint};
 use criterion::{criterion_group, criterion_main, BatchSize, Criterion, SamplingMode};
-use varistiff_core::catalog;
 use varistiff_core::control::{
-    closed_loop_polynomial, design_gains, quartic_roots, ControllerConfig, GainBounds,
-    GainScheduler, Gravity, LinearPlant, PoleTargets, StateFeedbackController,
+    closed_loop_polynomial, design_gains, quartic_roots, GainBounds, GainScheduler, LinearPlant,
+    PoleTargets, StateFeedbackController,
 };
 use varistiff_core::dynamics::{Inputs, Plant, State};
 use varistiff_core::sim::{simulate, simulate_batch, BatchCase, Reference, Scenario, SimConfig};
 use varistiff_core::{Controller, Gains, Joint, Measurement};
 
-/// The VS-Joint at its stiffest preset.
-fn vs_joint() -> (Joint, f64) {
-    let joint = catalog::vs_joint().expect("catalog joint");
-    let sigma = joint.element().sigma_stiffest();
-    (joint, sigma)
-}
-
 fn linear_plant(joint: &Joint, sigma: f64) -> LinearPlant {
     let k = joint.element().eval(0.02, sigma).k_phi;
     let i = joint.inertias();
     LinearPlant::new(i.j_theta, i.j_q, k, 0.0).expect("plant")
-}
-
-fn controller(joint: &Joint, sigma: f64) -> StateFeedbackController {
-    StateFeedbackController::new(
-        joint.clone(),
-        Gravity::none(),
-        GainScheduler::default(),
-        ControllerConfig::fixed_preset(sigma),
-    )
-    .expect("controller")
 }
 
 /// Link step 0 -> 0.5 rad at 0.2 s over 0.3 s, starting at rest.
@@ -67,7 +55,7 @@ fn scheduler(c: &mut Criterion) {
     let (joint, sigma) = vs_joint();
     let plant = linear_plant(&joint, sigma);
     let mut g = c.benchmark_group("scheduler");
-    g.measurement_time(Duration::from_secs(3))
+    g.measurement_time(Duration::from_secs(2))
         .warm_up_time(Duration::from_millis(500));
 
     // Its parts: the closed-form pole placement alone, and one eigenvalue computation of
@@ -87,6 +75,12 @@ fn scheduler(c: &mut Criterion) {
     let mut free = GainScheduler::default();
     g.bench_function("unconstrained", |b| {
         b.iter(|| free.schedule(black_box(&plant)))
+    });
+    // Both pairs at 0.9 w_ref (the `benchmarks/` targets): a double pole pair, for which
+    // the eigenvalue iteration converges slowly.
+    let (_, _, mut double) = bench_joint();
+    g.bench_function("unconstrained_double_poles", |b| {
+        b.iter(|| double.schedule(black_box(&plant)))
     });
 
     // The closed form and the preferred design have kp ~ 1.9e2 N m/rad here; a box
@@ -144,7 +138,7 @@ fn controller_step(c: &mut Criterion) {
     let mut ctrl = controller(&joint, sigma);
     let scen = step_scenario(sigma);
     let mut g = c.benchmark_group("controller");
-    g.measurement_time(Duration::from_secs(3))
+    g.measurement_time(Duration::from_secs(2))
         .warm_up_time(Duration::from_millis(500));
     let rest = Measurement {
         sigma,
@@ -170,31 +164,6 @@ fn controller_step(c: &mut Criterion) {
     g.finish();
 }
 
-/// One classical RK4 step of size h on the 6-state plant (as the simulator does it, without
-/// its energy bookkeeping).
-fn rk4_step(plant: &Plant, s: &State, u: &Inputs, h: f64) -> varistiff_core::Result<State> {
-    let y = s.to_array();
-    let f = |y: &[f64; 6]| -> varistiff_core::Result<[f64; 6]> {
-        Ok(plant.derivative(&State::from_array(y), u)?.to_array())
-    };
-    let add = |a: &[f64; 6], k: &[f64; 6], c: f64| {
-        let mut o = *a;
-        for i in 0..6 {
-            o[i] += c * k[i];
-        }
-        o
-    };
-    let k1 = f(&y)?;
-    let k2 = f(&add(&y, &k1, 0.5 * h))?;
-    let k3 = f(&add(&y, &k2, 0.5 * h))?;
-    let k4 = f(&add(&y, &k3, h))?;
-    let mut o = y;
-    for i in 0..6 {
-        o[i] += h / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]);
-    }
-    Ok(State::from_array(&o))
-}
-
 fn rk4(c: &mut Criterion) {
     let (joint, sigma) = vs_joint();
     let state = State {
@@ -211,7 +180,7 @@ fn rk4(c: &mut Criterion) {
         tau_ext: 0.0,
     };
     let mut g = c.benchmark_group("rk4");
-    g.measurement_time(Duration::from_secs(3))
+    g.measurement_time(Duration::from_secs(2))
         .warm_up_time(Duration::from_millis(500));
     for (name, plant) in [
         ("full", Plant::full(joint.clone()).expect("plant")),
@@ -239,12 +208,21 @@ fn closed_loop(c: &mut Criterion) {
     g.bench_function("1s_1kHz_control_10kHz_rk4", |b| {
         b.iter(|| simulate(&plant, &mut ctrl, black_box(&scen), &cfg))
     });
+    // The same on the joint, gains and step of `benchmarks/` (double pole pair).
+    let bplant = Plant::reduced(bench_joint().0).expect("plant");
+    let bscen = bench_step();
+    let mut bctrl = bench_controller();
+    let r = simulate(&bplant, &mut bctrl, &bscen, &cfg).expect("simulate");
+    assert!(r.completed(), "{:?}", r.error);
+    g.bench_function("1s_benchmark_joint_double_poles", |b| {
+        b.iter(|| simulate(&bplant, &mut bctrl, black_box(&bscen), &cfg))
+    });
     g.finish();
 }
 
 /// Number of cases and simulated time of each in the batch benchmark.
 const BATCH_N: usize = 10_000;
-const BATCH_T: f64 = 0.05;
+const BATCH_T: f64 = 0.03;
 
 fn batch(c: &mut Criterion) {
     let (joint, _) = vs_joint();
@@ -278,7 +256,7 @@ fn batch(c: &mut Criterion) {
         assert!(r.completed(), "batch case {i}: {:?}", r.error);
         assert_eq!(r.len(), (BATCH_T / cfg.control_dt).round() as usize + 1);
     }
-    let mut g = c.benchmark_group("batch_10000x0.05s");
+    let mut g = c.benchmark_group("batch_10000x0.03s");
     g.sample_size(10)
         .measurement_time(Duration::from_secs(10))
         .warm_up_time(Duration::from_millis(1))

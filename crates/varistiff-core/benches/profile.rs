@@ -9,67 +9,34 @@
 //! Workloads: `scheduler` (one unconstrained scheduling step), `controller` (one
 //! `StateFeedbackController::step` in motion), `rk4_reduced`, `rk4_full` (one RK4 step),
 //! `closed_loop` (one simulated second, 1 kHz control, 10 kHz RK4, reduced VS-Joint),
-//! `quartic_roots` (one eigenvalue computation of the closed-loop quartic).
+//! `quartic_roots` (one eigenvalue computation of the closed-loop quartic),
+//! `scheduler_double` (the scheduler with both pole pairs at 0.9 w_ref, as in `benchmarks/`),
+//! `closed_loop_bench_joint` (one simulated second of the `benchmarks/` joint and step).
+
+mod common;
 
 use std::hint::black_box;
 use std::time::Instant;
 
-use varistiff_core::catalog;
+use common::{bench_controller, bench_step, controller, rk4_step, vs_joint};
 use varistiff_core::control::{
-    closed_loop_polynomial, design_gains, quartic_roots, ControllerConfig, GainScheduler, Gravity,
-    LinearPlant, PoleTargets, StateFeedbackController,
+    closed_loop_polynomial, design_gains, quartic_roots, GainBounds, GainScheduler, LinearPlant,
+    PoleTargets,
 };
 use varistiff_core::dynamics::{Inputs, Plant, State};
 use varistiff_core::sim::{simulate, Reference, Scenario, SimConfig};
-use varistiff_core::{Controller, Joint, Measurement};
+use varistiff_core::{Controller, Measurement};
 
-const WORKLOADS: [&str; 6] = [
+const WORKLOADS: [&str; 8] = [
     "scheduler",
+    "scheduler_double",
+    "closed_loop_bench_joint",
     "quartic_roots",
     "controller",
     "rk4_reduced",
     "rk4_full",
     "closed_loop",
 ];
-
-fn vs_joint() -> (Joint, f64) {
-    let joint = catalog::vs_joint().expect("catalog joint");
-    let sigma = joint.element().sigma_stiffest();
-    (joint, sigma)
-}
-
-fn controller(joint: &Joint, sigma: f64) -> StateFeedbackController {
-    StateFeedbackController::new(
-        joint.clone(),
-        Gravity::none(),
-        GainScheduler::default(),
-        ControllerConfig::fixed_preset(sigma),
-    )
-    .expect("controller")
-}
-
-fn rk4_step(plant: &Plant, s: &State, u: &Inputs, h: f64) -> varistiff_core::Result<State> {
-    let y = s.to_array();
-    let f = |y: &[f64; 6]| -> varistiff_core::Result<[f64; 6]> {
-        Ok(plant.derivative(&State::from_array(y), u)?.to_array())
-    };
-    let add = |a: &[f64; 6], k: &[f64; 6], c: f64| {
-        let mut o = *a;
-        for i in 0..6 {
-            o[i] += c * k[i];
-        }
-        o
-    };
-    let k1 = f(&y)?;
-    let k2 = f(&add(&y, &k1, 0.5 * h))?;
-    let k3 = f(&add(&y, &k2, 0.5 * h))?;
-    let k4 = f(&add(&y, &k3, h))?;
-    let mut o = y;
-    for i in 0..6 {
-        o[i] += h / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]);
-    }
-    Ok(State::from_array(&o))
-}
 
 /// Runs `name` `n` times; returns the wall time per run (s).
 fn run(name: &str, n: usize) -> Option<f64> {
@@ -105,6 +72,25 @@ fn run(name: &str, n: usize) -> Option<f64> {
             let mut s = GainScheduler::default();
             for _ in 0..n {
                 let _ = black_box(s.schedule(black_box(&lin)));
+            }
+        }
+        "scheduler_double" => {
+            let t = PoleTargets::new([0.707; 2], [0.9; 2]).expect("targets");
+            let mut s = GainScheduler::new(GainBounds::default(), t, 40).expect("sched");
+            for _ in 0..n {
+                let _ = black_box(s.schedule(black_box(&lin)));
+            }
+        }
+        "closed_loop_bench_joint" => {
+            let (bj, _, _) = common::bench_joint();
+            let plant = Plant::reduced(bj).expect("plant");
+            let cfg = SimConfig::with_duration(1.0);
+            let mut c = bench_controller();
+            let sc = bench_step();
+            for _ in 0..n {
+                let r = simulate(&plant, &mut c, black_box(&sc), &cfg).expect("simulate");
+                assert!(r.completed(), "{:?}", r.error);
+                black_box(r);
             }
         }
         "quartic_roots" => {
@@ -164,25 +150,29 @@ fn run(name: &str, n: usize) -> Option<f64> {
 
 fn default_n(name: &str) -> usize {
     match name {
-        "closed_loop" => 20,
-        "scheduler" | "quartic_roots" | "controller" => 20_000,
+        "closed_loop" | "closed_loop_bench_joint" => 20,
+        "scheduler" | "scheduler_double" | "quartic_roots" | "controller" => 20_000,
         _ => 200_000,
     }
 }
 
 fn main() {
-    // `cargo bench` passes "--bench"; the first other argument filters the workloads by
-    // substring, the second is the number of runs.
+    // `cargo bench` passes "--bench"; the first other argument names a workload (or filters
+    // them by substring), the second is the number of runs.
     let args: Vec<String> = std::env::args()
         .skip(1)
         .filter(|a| !a.starts_with('-'))
         .collect();
     let filter = args.first().map(String::as_str).unwrap_or("");
-    let selected: Vec<&str> = WORKLOADS
-        .iter()
-        .copied()
-        .filter(|w| w.contains(filter))
-        .collect();
+    let selected: Vec<&str> = if WORKLOADS.contains(&filter) {
+        vec![filter]
+    } else {
+        WORKLOADS
+            .iter()
+            .copied()
+            .filter(|w| w.contains(filter))
+            .collect()
+    };
     if selected.is_empty() {
         eprintln!("no workload matches {filter:?}; workloads: {WORKLOADS:?}");
         std::process::exit(2);

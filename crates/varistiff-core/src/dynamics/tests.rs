@@ -99,7 +99,9 @@ proptest! {
 
     #[test]
     fn euler_lagrange_residual_vanishes_vs_joint(
-        phi in -0.2f64..0.2, q in -2.0f64..2.0, sigma in 0.002f64..0.018,
+        // strictly inside phi_max = 0.2: the finite differences below step phi by up to
+        // 1e-4 |v| ~ 1e-3, and the Lagrangian has a kink at the end stop
+        phi in -0.19f64..0.19, q in -2.0f64..2.0, sigma in 0.002f64..0.018,
         dth in -5.0f64..5.0, dq in -5.0f64..5.0, ds in -0.05f64..0.05,
         tau in -20.0f64..20.0, text in -5.0f64..5.0, sd in 0.001f64..0.02,
     ) {

@@ -15,7 +15,7 @@ fuzz_target!(|data: &[u8]| {
     let joint = catalog_joint(b.u8());
     let el = joint.element().clone();
     let (lo, hi) = el.sigma_range();
-    let sigma = lo + b.unit() * (hi - lo);
+    let sigma = (lo + b.unit() * (hi - lo)).clamp(lo, hi);
     let Ok(grav) = Gravity::new(b.f64()) else {
         return;
     };

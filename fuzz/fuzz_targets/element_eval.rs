@@ -15,7 +15,7 @@ fuzz_target!(|data: &[u8]| {
         assert!(eval_finite(&e), "{el:?} at ({phi}, {sigma}): {e:?}");
     }
     let (lo, hi) = el.sigma_range();
-    let s = lo + b.unit() * (hi - lo);
+    let s = (lo + b.unit() * (hi - lo)).clamp(lo, hi);
     let ph = (2.0 * b.unit() - 1.0) * el.phi_max(s);
     let e = el
         .checked_eval(ph, s)

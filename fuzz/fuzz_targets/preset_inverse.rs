@@ -60,7 +60,7 @@ fuzz_target!(|data: &[u8]| {
     check(&el, tau, k, sigma);
     // In-range preset, torque inside the limits at that preset.
     let (lo, hi) = el.sigma_range();
-    let s = lo + b.unit() * (hi - lo);
+    let s = (lo + b.unit() * (hi - lo)).clamp(lo, hi);
     let (t_lo, t_hi) = preset::torque_range_at_sigma(&el, s).expect("in-range sigma");
     let t = t_lo + b.unit() * (t_hi - t_lo);
     assert!(

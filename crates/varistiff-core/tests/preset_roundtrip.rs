@@ -19,7 +19,11 @@ fn rel_close(a: f64, b: f64, tol: f64) -> bool {
 /// deflection range at that sigma (endpoints included).
 fn state(e: &ElasticElement, u: f64, v: f64) -> (f64, f64) {
     let (lo, hi) = e.sigma_range();
-    let sigma = if hi > lo { lo + u * (hi - lo) } else { lo };
+    let sigma = if hi > lo {
+        (lo + u * (hi - lo)).clamp(lo, hi)
+    } else {
+        lo
+    };
     let m = e.phi_max(sigma);
     (sigma, -m + 2.0 * m * v)
 }

@@ -153,7 +153,7 @@ proptest! {
         }
         // A point inside the ranges.
         let (lo, hi) = el.sigma_range();
-        let sigma = lo + frac[0] * (hi - lo);
+        let sigma = (lo + frac[0] * (hi - lo)).clamp(lo, hi);
         let phi = frac[1] * el.phi_max(sigma);
         if let Ok(e) = el.checked_eval(phi, sigma) {
             prop_assert!(eval_finite(&e), "{el:?} at ({phi}, {sigma}): {e:?}");
@@ -174,7 +174,7 @@ proptest! {
         check_inverses(el, tau, k, sigma)?;
         // In-range sigma and a torque inside the limits.
         let (lo, hi) = el.sigma_range();
-        let s = lo + frac * (hi - lo);
+        let s = (lo + frac * (hi - lo)).clamp(lo, hi);
         let (t_lo, t_hi) = preset::torque_range_at_sigma(el, s).unwrap();
         let t = t_lo + frac * (t_hi - t_lo);
         prop_assert!(preset::deflection_for_torque(el, t, s).is_ok());
@@ -195,7 +195,7 @@ proptest! {
     ) {
         let Some(el) = build_element(kind, p) else { return Ok(()); };
         let (lo, hi) = el.sigma_range();
-        let s = lo + frac * (hi - lo);
+        let s = (lo + frac * (hi - lo)).clamp(lo, hi);
         check_inverses(&el, tau, k, s)?;
     }
 
@@ -255,7 +255,7 @@ proptest! {
         let joint = catalog_joints()[j].clone();
         let el = joint.element().clone();
         let (lo, hi) = el.sigma_range();
-        let sigma = lo + frac * (hi - lo);
+        let sigma = (lo + frac * (hi - lo)).clamp(lo, hi);
         let grav = Gravity::new(mgl).unwrap();
         let mut cfg = ControllerConfig::fixed_preset(sigma);
         match mode {

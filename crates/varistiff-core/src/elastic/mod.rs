@@ -211,6 +211,7 @@ impl ElasticElement {
         let (lo, hi) = self.sigma_range();
         let stiff = self.sigma_stiffest();
         let soft = if stiff == hi { lo } else { hi };
-        Ok(soft + p * (stiff - soft))
+        // clamped: the interpolation can round one ulp past an end of the range
+        Ok((soft + p * (stiff - soft)).clamp(lo, hi))
     }
 }

@@ -8,14 +8,14 @@ use varistiff_core::control::{
     MotorPd, ScheduleOn, StateFeedbackController, StiffnessMode,
 };
 use varistiff_core::{Controller, Measurement, ReferenceSample};
-use varistiff_fuzz::{catalog_joint, Bytes};
+use varistiff_fuzz::{catalog_joint, lerp, Bytes};
 
 fuzz_target!(|data: &[u8]| {
     let mut b = Bytes::new(data);
     let joint = catalog_joint(b.u8());
     let el = joint.element().clone();
     let (lo, hi) = el.sigma_range();
-    let sigma = (lo + b.unit() * (hi - lo)).clamp(lo, hi);
+    let sigma = lerp(lo, hi, b.unit());
     let Ok(grav) = Gravity::new(b.f64()) else {
         return;
     };

@@ -1,7 +1,7 @@
 //! Element constructors and `checked_eval` on arbitrary parameters and points.
 #![no_main]
 use libfuzzer_sys::fuzz_target;
-use varistiff_fuzz::{build_element, eval_finite, Bytes};
+use varistiff_fuzz::{build_element, eval_finite, lerp, Bytes};
 
 fuzz_target!(|data: &[u8]| {
     let mut b = Bytes::new(data);
@@ -15,7 +15,7 @@ fuzz_target!(|data: &[u8]| {
         assert!(eval_finite(&e), "{el:?} at ({phi}, {sigma}): {e:?}");
     }
     let (lo, hi) = el.sigma_range();
-    let s = (lo + b.unit() * (hi - lo)).clamp(lo, hi);
+    let s = lerp(lo, hi, b.unit());
     let ph = (2.0 * b.unit() - 1.0) * el.phi_max(s);
     let e = el
         .checked_eval(ph, s)

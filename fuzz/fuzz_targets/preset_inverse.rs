@@ -3,7 +3,7 @@
 #![no_main]
 use libfuzzer_sys::fuzz_target;
 use varistiff_core::{preset, ElasticElement, VsaError};
-use varistiff_fuzz::{build_element, catalog_joint, Bytes};
+use varistiff_fuzz::{build_element, catalog_joint, lerp, Bytes};
 
 fn check(el: &ElasticElement, tau: f64, k: f64, sigma: f64) {
     let (lo, hi) = el.sigma_range();
@@ -60,9 +60,9 @@ fuzz_target!(|data: &[u8]| {
     check(&el, tau, k, sigma);
     // In-range preset, torque inside the limits at that preset.
     let (lo, hi) = el.sigma_range();
-    let s = (lo + b.unit() * (hi - lo)).clamp(lo, hi);
+    let s = lerp(lo, hi, b.unit());
     let (t_lo, t_hi) = preset::torque_range_at_sigma(&el, s).expect("in-range sigma");
-    let t = t_lo + b.unit() * (t_hi - t_lo);
+    let t = lerp(t_lo, t_hi, b.unit());
     assert!(
         preset::deflection_for_torque(&el, t, s).is_ok(),
         "{el:?} {t} {s}"

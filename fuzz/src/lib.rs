@@ -65,6 +65,12 @@ impl<'a> Bytes<'a> {
     }
 }
 
+/// `a + u (b - a)` for `u` in [0, 1], written so that it cannot overflow for finite `a <= b`
+/// (`b - a` alone overflows for ranges wider than f64::MAX) and clamped into `[a, b]`.
+pub fn lerp(a: f64, b: f64, u: f64) -> f64 {
+    ((1.0 - u) * a + u * b).clamp(a, b)
+}
+
 /// An element from arbitrary parameters (`None` when the constructor rejects them).
 pub fn build_element(kind: u8, p: [f64; 6]) -> Option<ElasticElement> {
     match kind % 6 {

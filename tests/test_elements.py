@@ -100,3 +100,22 @@ def test_qa_identity_k2_minus_b2_tau2_is_independent_of_phi(phi, frac):
     e = el.evaluate(phi, sigma)
     lhs = e["k_phi"] ** 2 - (b * e["tau"]) ** 2
     assert lhs == pytest.approx(float(e0["k_phi"] ** 2), rel=1e-9)
+
+
+def test_cam_from_a_python_function_equals_the_spline_through_its_samples():
+    import numpy as np
+
+    lift = lambda x: 0.02 * x**2 + 0.3 * x**4  # noqa: E731
+    a = vs.ElasticElement.cam_roller_from_function(5e4, lift, 0.002, 0.03, 0.25, n_samples=33)
+    phi = np.linspace(0.0, 0.25, 33)
+    b = vs.ElasticElement.cam_roller_spline(5e4, phi, lift(phi), 0.002, 0.03, 0.25)
+    x = np.linspace(-0.24, 0.24, 49)
+    np.testing.assert_array_equal(a.torque(x, 0.01), b.torque(x, 0.01))
+    # the spline reproduces the polynomial cam it samples, to interpolation accuracy
+    poly = vs.ElasticElement.cam_roller_polynomial(5e4, (0.02, 0.3, 0.0, 0.0), 0.002, 0.03, 0.25)
+    np.testing.assert_allclose(a.torque(x, 0.01), poly.torque(x, 0.01), rtol=1e-3, atol=1e-3)
+
+
+def test_spline_with_too_few_samples_is_a_typed_error():
+    with pytest.raises(vs.ParameterError):
+        vs.ElasticElement.cam_roller_spline(5e4, [0.0, 0.1, 0.2], [0.0, 1e-4, 4e-4], 0.0, 0.01, 0.2)

@@ -60,6 +60,63 @@ class ElasticElement:
         )
 
     @classmethod
+    def cam_roller_spline(
+        cls,
+        k: float,
+        phi_samples: Any,
+        f_samples: Any,
+        sigma_min: float,
+        sigma_max: float,
+        phi_max: float,
+    ) -> ElasticElement:
+        """Cam-roller-spring with a smooth (C2 cubic) spline through samples of the cam lift
+        f(phi) (m) at phi >= 0 (rad): at least 4 samples, phi strictly increasing from 0,
+        f(0) = 0, f non-decreasing; the profile is extended evenly to phi < 0."""
+        core = _core.Element.cam_roller_spline(
+            k,
+            [float(x) for x in np.ravel(phi_samples)],
+            [float(x) for x in np.ravel(f_samples)],
+            sigma_min,
+            sigma_max,
+            phi_max,
+        )
+        return cls(core)
+
+    @classmethod
+    def cam_roller_from_function(
+        cls,
+        k: float,
+        lift,
+        sigma_min: float,
+        sigma_max: float,
+        phi_max: float,
+        n_samples: int = 65,
+    ) -> ElasticElement:
+        """Cam-roller-spring whose lift is a Python callable ``lift(phi) -> f`` (m): the
+        callable is sampled once on [0, phi_max] and a spline is laid through the samples,
+        so the simulation never calls back into Python."""
+        phi = np.linspace(0.0, float(phi_max), int(n_samples))
+        f = np.array([float(lift(x)) for x in phi])
+        return cls.cam_roller_spline(k, phi, f, sigma_min, sigma_max, phi_max)
+
+    @classmethod
+    def sinh_antagonistic(
+        cls, k: float, a: float, sigma_max: float, deflection_limit: float
+    ) -> ElasticElement:
+        """Antagonistic sinh springs (qbmove): tau = 2 k sinh(a phi) cosh(a sigma); k (N m,
+        > 0), a (1/rad, > 0), co-contraction sigma in [0, sigma_max] (rad), one spring's
+        deflection limit (rad, > sigma_max)."""
+        return cls(_core.Element.sinh_antagonistic(k, a, sigma_max, deflection_limit))
+
+    @classmethod
+    def bavs(
+        cls, ka: float, kb: float, ke: float, sigma_max: float, deflection_limit: float
+    ) -> ElasticElement:
+        """Bidirectional antagonistic with cams (BAVS): ka, kb (N m, 0 < ka <= kb), ke
+        (1/rad, > 0), sigma in [0, sigma_max] (rad), deflection limit (rad)."""
+        return cls(_core.Element.bavs(ka, kb, ke, sigma_max, deflection_limit))
+
+    @classmethod
     def quasi_antagonistic(
         cls, a: float, b: float, sigma_min: float, sigma_max: float, phi_max: float
     ) -> ElasticElement:

@@ -40,18 +40,10 @@ def scaled_element(el: ElasticElement, factor: float) -> ElasticElement:
     if kind == "linear":
         return ElasticElement.linear(factor * p["k"], el.phi_max)
     if kind == "sinh_antagonistic":
-        from varistiff import _core
-
-        return ElasticElement(
-            _core.Element.sinh_antagonistic(factor * p["k"], p["a"], hi, p["deflection_limit"])
-        )
+        return ElasticElement.sinh_antagonistic(factor * p["k"], p["a"], hi, p["deflection_limit"])
     if kind == "bavs":
-        from varistiff import _core
-
-        return ElasticElement(
-            _core.Element.bavs(
-                factor * p["ka"], factor * p["kb"], p["ke"], hi, p["deflection_limit"]
-            )
+        return ElasticElement.bavs(
+            factor * p["ka"], factor * p["kb"], p["ke"], hi, p["deflection_limit"]
         )
     raise ValueError(f"scaling of element kind {kind!r} is not supported")
 

@@ -160,3 +160,21 @@ def test_diverging_run_raises_with_the_partial_result():
     assert part is not None and 0 < part.n_samples < 5001
     assert not part.completed and "t =" in str(info.value)
     assert np.all(np.isfinite(part.q))
+
+
+def test_total_stiffness_mode_holds_the_link_and_gives_k_tot_against_a_load():
+    """(15)-(17): a desired total stiffness k_tot, gravity on, online compensation (auto):
+    the link reaches q_d, then a constant external torque deflects it by tau_ext / k_tot."""
+    k_tot, tau_ext, q_d = 40.0, 2.0, 0.4
+    spec = vs.ControllerSpec(k_tot=k_tot)
+    common = dict(
+        reference=vs.Hold(q_d),
+        duration=6.0,
+        gravity=vs.Gravity(1.0, 0.2),
+        initial=vs.InitialState(theta=q_d, q=q_d),
+    )
+    free = vs.simulate("qa_joint", spec, **common)
+    assert abs(free.q[-1] - q_d) < 1e-4
+    loaded = vs.simulate("qa_joint", spec, disturbance=vs.ConstantTorque(tau_ext, t0=1.0), **common)
+    deflection = loaded.q[-1] - free.q[-1]
+    assert deflection == pytest.approx(tau_ext / k_tot, rel=0.01)

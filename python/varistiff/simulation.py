@@ -31,7 +31,9 @@ class ControllerSpec:
     and pole-frequency ratios. k_tot: desired total stiffness (15) (N m/rad) instead of a
     fixed preset. kp, kd: gains of the motor PD. feed_forward: ``"full"`` ((11), (13)) or
     ``"none"`` (feedback only, theta_d from (18)). gravity_compensation: ``"desired"``
-    (g(q_d)) or ``"online"`` (g(q) measured). schedule_on: ``"measured"`` or ``"nominal"``
+    (g(q_d)), ``"online"`` (g(q) measured) or ``"auto"`` (the default: online when a total
+    stiffness k_tot is specified, since kp -> 0 as k_tot -> 0 (16) and the link can then not
+    be held by g(q_d), as the paper says after (16); desired otherwise). schedule_on: ``"measured"`` or ``"nominal"``
     k_phi.
     """
 
@@ -44,10 +46,15 @@ class ControllerSpec:
     kp: float = 2000.0
     kd: float = 50.0
     feed_forward: str = "full"
-    gravity_compensation: str = "desired"
+    gravity_compensation: str = "auto"
     schedule_on: str = "measured"
     design_preset: float = 1.0
     extra: dict[str, Any] = field(default_factory=dict)
+
+    def _gravity_compensation(self) -> str:
+        if self.gravity_compensation == "auto":
+            return "online" if self.k_tot is not None else "desired"
+        return self.gravity_compensation
 
     def to_dict(self, joint: Joint, sigma: float) -> dict[str, Any]:
         if self.kind not in CONTROLLERS:
@@ -61,7 +68,7 @@ class ControllerSpec:
             "kp": self.kp,
             "kd": self.kd,
             "feed_forward": self.feed_forward,
-            "gravity_compensation": self.gravity_compensation,
+            "gravity_compensation": self._gravity_compensation(),
             "schedule_on": self.schedule_on,
             "k_tot": self.k_tot,
             "mech_ratio": self.mech_ratio,

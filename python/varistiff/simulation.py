@@ -33,8 +33,8 @@ class ControllerSpec:
     ``"none"`` (feedback only, theta_d from (18)). gravity_compensation: ``"desired"``
     (g(q_d)), ``"online"`` (g(q) measured) or ``"auto"`` (the default: online when a total
     stiffness k_tot is specified, since kp -> 0 as k_tot -> 0 (16) and the link can then not
-    be held by g(q_d), as the paper says after (16); desired otherwise). schedule_on: ``"measured"`` or ``"nominal"``
-    k_phi.
+    be held by g(q_d), as the paper says after (16); desired otherwise). schedule_on:
+    ``"measured"`` or ``"nominal"`` k_phi.
     """
 
     kind: str = "state-feedback"

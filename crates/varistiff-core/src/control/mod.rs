@@ -18,7 +18,7 @@ pub use design::{
     target_polynomial, total_stiffness, PoleTargets, DEFAULT_RATIOS, DEFAULT_XI,
 };
 pub use linear_plant::{LinearPlant, INPUT_NAMES, OUTPUT_NAMES, STATE_NAMES};
-pub use poles::{damping_ratio, quartic_roots, sorted_damping};
+pub use poles::{damping_ratio, pair_roots, quartic_roots, sorted_damping};
 pub use scheduler::{DesignMode, GainScheduler, ScheduleOutput};
 pub mod gravity;
 

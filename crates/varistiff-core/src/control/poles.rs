@@ -52,6 +52,23 @@ pub fn quartic_roots(c: [f64; 4], scale: f64) -> Option<[Complex<f64>; 4]> {
     Some(out)
 }
 
+/// The two roots of `s^2 + 2 xi w s + w^2` (`xi` >= 0, `w` > 0 rad/s), in closed form:
+/// `-xi w +- j w sqrt(1 - xi^2)` for `xi < 1`, the real pair `-w (xi +- sqrt(xi^2 - 1))`
+/// for `xi >= 1` (the larger one computed directly, the smaller one as `w^2 / larger`, so
+/// that neither loses digits to cancellation). A target pair of the pole placement
+/// ([`super::design::target_polynomial`]); no root finding involved.
+#[inline]
+pub fn pair_roots(xi: f64, w: f64) -> [Complex<f64>; 2] {
+    if xi < 1.0 {
+        let re = -xi * w;
+        let im = w * ((1.0 - xi) * (1.0 + xi)).sqrt();
+        [Complex::new(re, im), Complex::new(re, -im)]
+    } else {
+        let big = -w * (xi + ((xi - 1.0) * (xi + 1.0)).sqrt());
+        [Complex::new(big, 0.0), Complex::new(w * w / big, 0.0)]
+    }
+}
+
 /// Damping ratios of four poles, sorted ascending.
 pub fn sorted_damping(poles: &[Complex<f64>; 4]) -> [f64; 4] {
     let mut xi = [0.0; 4];
@@ -104,6 +121,35 @@ mod tests {
             }
             let want_prod = w[0] * w[0] * w[1] * w[1];
             assert!((prod / want_prod - 1.0).abs() < 1e-8);
+        }
+    }
+
+    #[test]
+    fn pair_roots_are_the_roots_of_the_pair_polynomial() {
+        for &(xi, w) in &[
+            (0.0, 3.0),
+            (0.3, 2.0),
+            (0.707, 100.0),
+            (0.999_999, 1e-2),
+            (1.0, 5.0),
+            (1.000_001, 5.0),
+            (3.0, 7.0),
+            (10.0, 1e3),
+        ] {
+            let r = pair_roots(xi, w);
+            for z in r {
+                // residual of s^2 + 2 xi w s + w^2, relative to the size of its terms
+                let v = z * z + z * (2.0 * xi * w) + w * w;
+                let size = z.norm_sqr() + 2.0 * xi * w * z.norm() + w * w;
+                assert!(v.norm() <= 1e-14 * size, "xi {xi} w {w}: {z} -> {v}");
+            }
+            // Vieta: sum -2 xi w, product w^2
+            let (s, p) = (r[0] + r[1], r[0] * r[1]);
+            assert!((s.re + 2.0 * xi * w).abs() <= 1e-14 * (2.0 * xi * w).max(w));
+            assert!(s.im.abs() <= 1e-14 * w);
+            assert!((p.re - w * w).abs() <= 1e-14 * w * w && p.im.abs() <= 1e-14 * w * w);
+            let d = damping_ratio(r[0]);
+            assert!((d - xi.min(1.0)).abs() < 1e-14, "xi {xi}: damping {d}");
         }
     }
 

@@ -21,7 +21,7 @@ use super::bounds::{from_array, to_array, GainBounds};
 use super::design::{gains_for_polynomial, stiffness_link, target_polynomial, PoleTargets};
 use super::linear_plant::LinearPlant;
 use super::optimize::minimise;
-use super::poles::{quartic_roots, sorted_damping};
+use super::poles::{pair_roots, quartic_roots, sorted_damping};
 use crate::controller::Gains;
 use crate::error::{finite, in_range, Result, VsaError};
 use nalgebra::Complex;
@@ -79,6 +79,31 @@ const LINK_GRID_HI: f64 = 50.0;
 const FAIL_RESIDUAL: f64 = 100.0;
 /// Smallest `1 + kt` accepted under a stiffness specification.
 const MIN_ONE_PLUS_KT: f64 = 1e-3;
+
+/// Largest deviation of the closed-loop polynomial from the target one that still counts
+/// as rounding, relative, on the coefficients of the scaled variable `s / w_ref`.
+const POLY_AGREE_TOL: f64 = 1e-12;
+
+/// Sum of squares, in index order (the cost (14) of a residual vector).
+#[inline]
+fn sum_sq(r: &[f64; 4]) -> f64 {
+    r.iter().map(|r| r * r).sum()
+}
+
+/// True when the monic quartics `c` and `t` agree up to rounding: every coefficient of
+/// the scaled variable `z = s / w` within [`POLY_AGREE_TOL`] of the target's size.
+fn polynomials_agree(c: &[f64; 4], t: &[f64; 4], w: f64) -> bool {
+    let mut wk = 1.0;
+    let mut scaled = [(0.0, 0.0); 4];
+    for k in (0..4).rev() {
+        wk *= w;
+        scaled[k] = (c[k] / wk, t[k] / wk);
+    }
+    let size = scaled.iter().fold(1.0f64, |m, &(_, b)| m.max(b.abs()));
+    scaled
+        .iter()
+        .all(|&(a, b)| (a - b).abs() <= POLY_AGREE_TOL * size)
+}
 
 #[inline]
 fn grid(i: usize, n: usize, lo: f64, hi: f64) -> f64 {
@@ -151,18 +176,21 @@ impl GainScheduler {
     fn residual(&self, plant: &LinearPlant, g: &Gains) -> [f64; 4] {
         let c = super::design::closed_loop_polynomial(plant, g);
         match quartic_roots(c, plant.reference_frequency()) {
-            Some(p) => {
-                let xi = sorted_damping(&p);
-                let t = self.targets.sorted_xi();
-                [xi[0] - t[0], xi[1] - t[1], xi[2] - t[2], xi[3] - t[3]]
-            }
+            Some(p) => self.damping_residual(&sorted_damping(&p)),
             None => [FAIL_RESIDUAL; 4],
         }
     }
 
+    /// Residuals of (14) from the sorted damping ratios `xi` of the four poles.
+    #[inline]
+    fn damping_residual(&self, xi: &[f64; 4]) -> [f64; 4] {
+        let t = self.targets.sorted_xi();
+        [xi[0] - t[0], xi[1] - t[1], xi[2] - t[2], xi[3] - t[3]]
+    }
+
     /// Cost (14) of gains `g` on `plant`.
     pub fn cost(&self, plant: &LinearPlant, g: &Gains) -> f64 {
-        self.residual(plant, g).iter().map(|r| r * r).sum()
+        sum_sq(&self.residual(plant, g))
     }
 
     /// Designs the gains for `plant` (no stiffness specification).
@@ -202,6 +230,8 @@ impl GainScheduler {
         Ok(out)
     }
 
+    /// The output for gains `g` (clipped into the box): poles from the eigenvalues of the
+    /// closed-loop quartic, computed once and used for the damping ratios and the cost.
     fn finish(
         &self,
         plant: &LinearPlant,
@@ -212,16 +242,61 @@ impl GainScheduler {
     ) -> ScheduleOutput {
         let g = self.bounds.clip(&g);
         let c = super::design::closed_loop_polynomial(plant, &g);
-        let (poles, poles_valid, damping) = match quartic_roots(c, plant.reference_frequency()) {
-            Some(p) => (p, true, sorted_damping(&p)),
-            None => ([Complex::new(0.0, 0.0); 4], false, [-1.0; 4]),
+        let poles = quartic_roots(c, plant.reference_frequency());
+        self.output(g, poles, mode, preferred_inside, stiffness_met)
+    }
+
+    /// The output of the closed-form design `g` (inside the box): its closed-loop
+    /// polynomial is the target polynomial, so the poles are the targets themselves
+    /// ([`pair_roots`]), without an eigenvalue problem. Guard: should the rounding of the
+    /// design have moved the polynomial away from the targets (extreme plant data), the
+    /// poles are computed as in [`Self::finish`] instead.
+    fn finish_closed_form(
+        &self,
+        plant: &LinearPlant,
+        g: Gains,
+        stiffness_met: bool,
+    ) -> ScheduleOutput {
+        let g = self.bounds.clip(&g);
+        let w = plant.reference_frequency();
+        let (xi, r) = (self.targets.xi(), self.targets.ratio());
+        let wp = [r[0] * w, r[1] * w];
+        let c = super::design::closed_loop_polynomial(plant, &g);
+        let poles = if polynomials_agree(&c, &target_polynomial(xi, wp), w) {
+            let (a, b) = (pair_roots(xi[0], wp[0]), pair_roots(xi[1], wp[1]));
+            Some([a[0], a[1], b[0], b[1]])
+        } else {
+            quartic_roots(c, w)
+        };
+        self.output(g, poles, DesignMode::ClosedForm, true, stiffness_met)
+    }
+
+    fn output(
+        &self,
+        g: Gains,
+        poles: Option<[Complex<f64>; 4]>,
+        mode: DesignMode,
+        preferred_inside: bool,
+        stiffness_met: bool,
+    ) -> ScheduleOutput {
+        let (poles, poles_valid, damping, cost) = match poles {
+            Some(p) => {
+                let xi = sorted_damping(&p);
+                (p, true, xi, sum_sq(&self.damping_residual(&xi)))
+            }
+            None => (
+                [Complex::new(0.0, 0.0); 4],
+                false,
+                [-1.0; 4],
+                sum_sq(&[FAIL_RESIDUAL; 4]),
+            ),
         };
         ScheduleOutput {
             gains: g,
             damping,
             poles,
             poles_valid,
-            cost: self.cost(plant, &g),
+            cost,
             bounds_active: !preferred_inside || self.bounds.on_bound(&g),
             stiffness_met,
             mode,
@@ -233,7 +308,7 @@ impl GainScheduler {
         let closed = super::design::design_gains(plant, &self.targets).ok();
         if let Some(g) = closed {
             if self.bounds.contains(&g) {
-                return self.finish(plant, g, DesignMode::ClosedForm, true, stiffness_met);
+                return self.finish_closed_form(plant, g, stiffness_met);
             }
         }
         // Zero-cost family over (w1, w2); remember also the clipped member of least cost
@@ -450,3 +525,6 @@ impl GainScheduler {
         Some(self.finish(plant, g, DesignMode::Optimised, false, true))
     }
 }
+
+#[cfg(test)]
+mod tests;

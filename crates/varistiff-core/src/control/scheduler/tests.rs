@@ -1,0 +1,164 @@
+//! The closed-form output of the scheduler: its poles (taken from the targets, no root
+//! finding) must be the true closed-loop poles, checked against the eigenvalues of the
+//! closed-loop A matrix computed by nalgebra, independently of the scheduler's polynomial.
+
+use super::*;
+use crate::control::design::{closed_loop_polynomial, target_polynomial};
+use nalgebra::{Matrix4, RowVector4};
+use proptest::prelude::*;
+
+/// Closed-loop A of (8)-(9) under (12): u = -F x with the torque estimate k_phi (theta - q).
+fn closed_loop_a(plant: &LinearPlant, g: &Gains) -> Matrix4<f64> {
+    let k = plant.k_phi();
+    let f = RowVector4::new(g.kp + g.kt * k, g.kd + g.ks * k, -g.kt * k, -g.ks * k);
+    plant.a() - plant.b_motor() * f
+}
+
+/// Largest distance from a returned pole to its nearest eigenvalue and back (a matching of
+/// the two multisets up to `tol`, both ways), relative to `scale`.
+fn pole_mismatch(poles: &[Complex<f64>; 4], ev: &[Complex<f64>], scale: f64) -> f64 {
+    let nearest = |z: &Complex<f64>, set: &[Complex<f64>]| {
+        set.iter()
+            .map(|e| (e - z).norm())
+            .fold(f64::INFINITY, f64::min)
+    };
+    let a = poles.iter().map(|p| nearest(p, ev)).fold(0.0, f64::max);
+    let b = ev.iter().map(|e| nearest(e, poles)).fold(0.0, f64::max);
+    a.max(b) / scale
+}
+
+fn unbounded() -> GainBounds {
+    let inf = f64::INFINITY;
+    GainBounds::new(
+        Gains {
+            kp: -inf,
+            kd: -inf,
+            kt: -inf,
+            ks: -inf,
+        },
+        Gains {
+            kp: inf,
+            kd: inf,
+            kt: inf,
+            ks: inf,
+        },
+    )
+    .unwrap()
+}
+
+/// Coefficients `[c0, c1, c2, c3]` of the monic `prod (s - p_i)` (real parts).
+fn poly_from_roots(p: &[Complex<f64>; 4]) -> [f64; 4] {
+    // a[k] multiplies s^k; multiply by (s - r) one root at a time
+    let zero = Complex::new(0.0, 0.0);
+    let mut a = [zero; 5];
+    a[0] = Complex::new(1.0, 0.0);
+    for r in p.iter() {
+        for k in (0..5).rev() {
+            let lower = if k > 0 { a[k - 1] } else { zero };
+            a[k] = lower - r * a[k];
+        }
+    }
+    assert!((a[4].re - 1.0).abs() < 1e-15);
+    [a[0].re, a[1].re, a[2].re, a[3].re]
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(512))]
+
+    #[test]
+    fn closed_form_poles_are_the_eigenvalues_of_the_closed_loop(
+        j_theta in 0.01f64..5.0,
+        j_q in 0.01f64..5.0,
+        k_phi in 1.0f64..5000.0,
+        gfrac in -0.5f64..0.5,
+        dfrac in 0.0f64..0.05,
+        xi1 in 0.05f64..0.95,
+        xi2 in 0.05f64..3.0,
+        r1 in 0.3f64..0.9,
+        r2 in 1.1f64..2.0,
+    ) {
+        let d = dfrac * (k_phi * j_q).sqrt();
+        let plant = LinearPlant::with_damping(j_theta, j_q, k_phi, gfrac * k_phi, d).unwrap();
+        let t = PoleTargets::new([xi1, xi2], [r1, r2]).unwrap();
+        let mut s = GainScheduler::new(unbounded(), t, 40).unwrap();
+        let out = s.schedule(&plant).unwrap();
+        prop_assert_eq!(out.mode, DesignMode::ClosedForm);
+        prop_assert!(out.poles_valid);
+        let w = plant.reference_frequency();
+        // the poles came from the targets (the guard did not fall back to root finding)
+        let tp = target_polynomial([xi1, xi2], [r1 * w, r2 * w]);
+        prop_assert!(polynomials_agree(&closed_loop_polynomial(&plant, &out.gains), &tp, w));
+        let ev = closed_loop_a(&plant, &out.gains).complex_eigenvalues();
+        let m = pole_mismatch(&out.poles, ev.as_slice(), w);
+        prop_assert!(m < 1e-8, "mismatch {m:e}: poles {:?} eigenvalues {:?}", out.poles, ev);
+        // damping and cost as the root finder gives them
+        let roots = quartic_roots(closed_loop_polynomial(&plant, &out.gains), w).unwrap();
+        let xi_ref = sorted_damping(&roots);
+        for i in 0..4 {
+            prop_assert!((out.damping[i] - xi_ref[i]).abs() < 1e-8, "{:?} vs {:?}", out.damping, xi_ref);
+        }
+        prop_assert!((out.cost - s.cost(&plant, &out.gains)).abs() < 1e-14);
+    }
+}
+
+#[test]
+fn closed_form_poles_of_a_double_pair_rebuild_the_closed_loop_polynomial() {
+    // Both pairs equal (the `benchmarks/` targets): a defective double pair, where an
+    // eigenvalue iteration loses half the digits; the target poles are exact, so the
+    // polynomial they rebuild must be the closed-loop one up to rounding.
+    let plant = LinearPlant::new(0.5, 0.5, 270.0, 0.0).unwrap();
+    let t = PoleTargets::new([0.707; 2], [0.9; 2]).unwrap();
+    let mut s = GainScheduler::new(GainBounds::default(), t, 40).unwrap();
+    let out = s.schedule(&plant).unwrap();
+    assert_eq!(out.mode, DesignMode::ClosedForm);
+    let c = closed_loop_polynomial(&plant, &out.gains);
+    let rebuilt = poly_from_roots(&out.poles);
+    for k in 0..4 {
+        assert!(
+            (rebuilt[k] - c[k]).abs() <= 1e-12 * c[k].abs(),
+            "s^{k}: {} vs {}",
+            rebuilt[k],
+            c[k]
+        );
+    }
+    // and they are the eigenvalues up to the conditioning of a double root (sqrt(eps))
+    let w = plant.reference_frequency();
+    let ev = closed_loop_a(&plant, &out.gains).complex_eigenvalues();
+    assert!(pole_mismatch(&out.poles, ev.as_slice(), w) < 1e-6);
+    for x in out.damping {
+        assert!((x - 0.707).abs() < 1e-14);
+    }
+    assert!(out.cost < 1e-26);
+}
+
+#[test]
+fn real_target_pairs_give_real_poles() {
+    // xi > 1: overdamped pairs, real poles, damping 1 each, cost (14) from the targets.
+    let plant = LinearPlant::new(0.3, 0.6, 400.0, 0.0).unwrap();
+    let t = PoleTargets::new([0.5, 2.0], [0.7, 1.5]).unwrap();
+    let mut s = GainScheduler::new(unbounded(), t, 40).unwrap();
+    let out = s.schedule(&plant).unwrap();
+    assert_eq!(out.mode, DesignMode::ClosedForm);
+    assert_eq!(out.poles[2].im, 0.0);
+    assert_eq!(out.poles[3].im, 0.0);
+    let w = plant.reference_frequency();
+    let ev = closed_loop_a(&plant, &out.gains).complex_eigenvalues();
+    assert!(pole_mismatch(&out.poles, ev.as_slice(), w) < 1e-8);
+    assert!((out.cost - s.cost(&plant, &out.gains)).abs() < 1e-14);
+    // the two damping-1 poles miss the target 2: cost 2 (2 - 1)^2
+    assert!((out.cost - 2.0).abs() < 1e-12, "{}", out.cost);
+}
+
+#[test]
+fn polynomial_agreement_guard() {
+    let w = 30.0;
+    let t = target_polynomial([0.7, 0.7], [0.7 * w, 1.2 * w]);
+    assert!(polynomials_agree(&t, &t, w));
+    let mut c = t;
+    c[1] *= 1.0 + 1e-14;
+    assert!(polynomials_agree(&c, &t, w));
+    c[1] = t[1] * (1.0 + 1e-6);
+    assert!(!polynomials_agree(&c, &t, w));
+    c[1] = f64::NAN;
+    assert!(!polynomials_agree(&c, &t, w));
+}

@@ -58,19 +58,30 @@ impl Gravity {
     /// Gravity potential V_grav(q) = m g l (1 - cos q) (J); `q` in rad.
     #[inline]
     pub fn potential(&self, q: f64) -> f64 {
-        self.scale() * (1.0 - q.cos())
+        match *self {
+            // `0 * q`, not a plain 0: a non-finite q still gives NaN, as m g l (1 - cos q)
+            // did, so a state that left the domain is still reported (same in `torque`).
+            Gravity::None => 0.0 * q,
+            Gravity::Pendulum { .. } => self.scale() * (1.0 - q.cos()),
+        }
     }
 
     /// Gravity torque g(q) = m g l sin q (N m), as in (6), (9), (11), (13).
     #[inline]
     pub fn torque(&self, q: f64) -> f64 {
-        self.scale() * q.sin()
+        match *self {
+            Gravity::None => 0.0 * q,
+            Gravity::Pendulum { .. } => self.scale() * q.sin(),
+        }
     }
 
     /// Gravity stiffness dg/dq = m g l cos q (N m/rad), as in (9).
     #[inline]
     pub fn dtorque_dq(&self, q: f64) -> f64 {
-        self.scale() * q.cos()
+        match *self {
+            Gravity::None => 0.0 * q,
+            Gravity::Pendulum { .. } => self.scale() * q.cos(),
+        }
     }
 }
 
@@ -89,6 +100,14 @@ mod tests {
             assert!((fd2 - g.dtorque_dq(q)).abs() < 1e-7);
         }
         assert_eq!(Gravity::None.torque(1.0), 0.0);
+        // without gravity no trigonometry, but a non-finite angle still propagates
+        for q in [f64::NAN, f64::INFINITY, f64::NEG_INFINITY] {
+            assert!(Gravity::None.torque(q).is_nan());
+            assert!(Gravity::None.potential(q).is_nan());
+            assert!(Gravity::None.dtorque_dq(q).is_nan());
+        }
+        assert_eq!(Gravity::None.potential(-2.5), 0.0);
+        assert_eq!(Gravity::None.dtorque_dq(0.3), 0.0);
     }
 
     #[test]

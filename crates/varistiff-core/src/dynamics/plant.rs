@@ -211,6 +211,16 @@ impl Plant {
         }
     }
 
+    /// True when the end stop is engaged at `state`, `|phi| > phi_max(sigma)`: the same
+    /// test as `self.spring(state).stop.engaged`, without evaluating the element.
+    #[inline]
+    #[allow(clippy::neg_cmp_op_on_partial_ord)]
+    pub fn end_stop_engaged(&self, state: &State) -> bool {
+        let p = state.phi().abs() - self.joint.element().phi_max(state.sigma);
+        // EndStop::eval: engaged unless p <= 0 (so also for a NaN penetration)
+        !(p <= 0.0)
+    }
+
     /// Variable deflection inertia J_phi(phi) = alpha^2 J_c + J_r j_r^2 (kg m^2) and its
     /// phi-derivative, from a spring evaluation; both 0 for the reduced model.
     #[inline]

@@ -582,3 +582,24 @@ fn numerically_non_positive_definite_mass_matrix_is_rejected() {
         Err(VsaError::Invalid { name: "J_c", .. })
     ));
 }
+
+proptest! {
+    #[test]
+    fn end_stop_engaged_is_the_spring_evaluations_flag(
+        which in 0usize..5, frac in 0.0f64..1.0, over in -1.5f64..1.5, q in -1.0f64..1.0,
+        dphi in -5.0f64..5.0,
+    ) {
+        let name = catalog::JOINT_NAMES[which % catalog::JOINT_NAMES.len()];
+        let joint = catalog::by_name(name).unwrap().unwrap();
+        let el = joint.element();
+        let (lo, hi) = el.sigma_range();
+        let sigma = lo + frac * (hi - lo);
+        // deflections inside, at and beyond the limit on both sides
+        let phi = over * el.phi_max(sigma);
+        let s = State { dtheta: dphi, ..State::at_rest(q + phi, q, sigma) };
+        let plant = Plant::reduced(joint.clone()).unwrap();
+        prop_assert_eq!(plant.end_stop_engaged(&s), plant.spring(&s).stop.engaged);
+        let edge = State::at_rest(q + el.phi_max(sigma), q, sigma);
+        prop_assert_eq!(plant.end_stop_engaged(&edge), plant.spring(&edge).stop.engaged);
+    }
+}

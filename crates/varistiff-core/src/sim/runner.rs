@@ -39,7 +39,7 @@ pub fn simulate<C: Controller + ?Sized>(
     let dist = scenario.disturbance;
     let mut state = scenario.initial;
     let (mut e_diss, mut w_in) = (0.0f64, 0.0f64);
-    let mut in_stop = plant.spring(&state).stop.engaged;
+    let mut in_stop = plant.end_stop_engaged(&state);
 
     for k in 0..=n_periods {
         let t = k as f64 * tc;
@@ -151,7 +151,7 @@ pub fn simulate<C: Controller + ?Sized>(
             }
             state = s;
             out.final_state = s;
-            let engaged = plant.spring(&state).stop.engaged;
+            let engaged = plant.end_stop_engaged(&state);
             if engaged && !in_stop {
                 out.end_stop_hits += 1;
             }

@@ -20,7 +20,7 @@
 //! J_q qddot + g(q) = tau + tau_ext, sigma an input.
 
 use super::adjuster::Adjuster;
-use super::dissipation::Dissipation;
+use super::dissipation::{Dissipation, FrictionTorques};
 use super::end_stop::{dphi_max_dsigma, EndStop, EndStopEval};
 use super::gravity::Gravity;
 use super::state::{Energy, Inputs, State, StateDerivative};
@@ -83,6 +83,28 @@ pub struct SpringState {
     pub phi_max: f64,
 }
 
+/// [`Dissipation::torques`] with every coefficient 0, without its Coulomb branches: the
+/// same products `0 * v`, so a non-finite velocity still yields NaN torques and power.
+#[inline(always)]
+fn lossless_torques(state: &State, sigma_dynamic: bool) -> FrictionTorques {
+    let dphi = state.dphi();
+    let phi = 0.0 * dphi;
+    let theta = 0.0 * state.dtheta;
+    let q = 0.0 * state.dq;
+    let sigma = if sigma_dynamic {
+        0.0 * state.dsigma
+    } else {
+        0.0
+    };
+    FrictionTorques {
+        phi,
+        theta,
+        q,
+        sigma,
+        power: phi * dphi + theta * state.dtheta + q * state.dq + sigma * state.dsigma,
+    }
+}
+
 /// A validated plant (immutable model; the state lives in [`State`]).
 #[derive(Clone, Debug, PartialEq)]
 pub struct Plant {
@@ -90,6 +112,8 @@ pub struct Plant {
     pub(super) params: PlantParams,
     pub(super) end_stop: EndStop,
     pub(super) alpha2_jc: f64,
+    /// `params.dissipation.is_none()`, cached for the derivative's hot path.
+    pub(super) lossless: bool,
 }
 
 impl Plant {
@@ -132,6 +156,7 @@ impl Plant {
         let alpha = inr.alpha();
         let plant = Self {
             alpha2_jc: alpha * alpha * inr.j_c,
+            lossless: params.dissipation.is_none(),
             joint,
             params,
             end_stop,
@@ -185,6 +210,13 @@ impl Plant {
     /// Spring quantities at `state`: the element at the clamped deflection and the end stop.
     #[inline]
     pub fn spring(&self, state: &State) -> SpringState {
+        self.spring_inline(state)
+    }
+
+    /// [`Self::spring`], always inlined (the derivative's hot path: the result stays in
+    /// registers instead of being returned through memory).
+    #[inline(always)]
+    fn spring_inline(&self, state: &State) -> SpringState {
         let el = self.joint.element();
         let phi = state.phi();
         let phi_max = el.phi_max(state.sigma);
@@ -290,13 +322,17 @@ impl Plant {
         finite("sigma_d", inputs.sigma_d)?;
         finite("tau_ext", inputs.tau_ext)?;
         let inr = self.joint.inertias();
-        let sp = self.spring(state);
-        let fr = self.params.dissipation.torques(
-            state.dtheta,
-            state.dq,
-            state.dsigma,
-            self.sigma_is_dynamic(),
-        );
+        let sp = self.spring_inline(state);
+        let fr = if self.lossless {
+            lossless_torques(state, self.sigma_is_dynamic())
+        } else {
+            self.params.dissipation.torques(
+                state.dtheta,
+                state.dq,
+                state.dsigma,
+                self.sigma_is_dynamic(),
+            )
+        };
         let tmax = self.joint.tau_theta_max();
         let tau_m = inputs.tau_theta.clamp(-tmax, tmax);
         let tau_defl = sp.element.tau + sp.stop.tau + fr.phi;

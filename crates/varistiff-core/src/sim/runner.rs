@@ -2,7 +2,7 @@
 //! the physics rate, logging at the control rate (or a decimation of it).
 
 use super::config::{Integrator, Scenario, SimConfig};
-use super::integrator::{rk4, semi_implicit_euler, N};
+use super::integrator::{rk4_into, semi_implicit_euler_into, N};
 use super::result::{SimResult, N_SIGNALS};
 use super::sensor::Sensor;
 use crate::controller::{Command, Controller};
@@ -112,29 +112,39 @@ pub fn simulate<C: Controller + ?Sized>(
         y[..6].copy_from_slice(&state.to_array());
         y[6] = e_diss;
         y[7] = w_in;
-        let mut rhs = |ts: f64, y: &[f64; N]| -> Result<[f64; N]> {
-            let mut s6 = [0.0; 6];
-            s6.copy_from_slice(&y[..6]);
-            let s = State::from_array(&s6);
+        let mut rhs = |ts: f64, y: &[f64; N], o: &mut [f64; N]| -> Result<()> {
+            let s = State {
+                theta: y[0],
+                q: y[1],
+                sigma: y[2],
+                dtheta: y[3],
+                dq: y[4],
+                dsigma: y[5],
+            };
             let inputs = Inputs {
                 tau_ext: dist.torque(ts, s.q, s.dq),
                 ..inputs
             };
             let d = plant.derivative(&s, &inputs)?;
-            let a = d.to_array();
-            let mut o = [0.0; N];
-            o[..6].copy_from_slice(&a);
-            o[6] = d.power_diss;
-            o[7] = d.power_in;
-            Ok(o)
+            *o = [
+                d.dtheta,
+                d.dq,
+                d.dsigma,
+                d.ddtheta,
+                d.ddq,
+                d.ddsigma,
+                d.power_diss,
+                d.power_in,
+            ];
+            Ok(())
         };
         let mut failed = None;
         for i in 0..n_sub {
             let ts = t + i as f64 * h;
             let r = match config.integrator {
-                Integrator::Rk4 => rk4(&mut rhs, ts, h, &mut y),
+                Integrator::Rk4 => rk4_into(&mut rhs, ts, h, &mut y),
                 Integrator::SemiImplicitEuler => {
-                    semi_implicit_euler(&mut rhs, ts, h, &mut y, sigma_dynamic)
+                    semi_implicit_euler_into(&mut rhs, ts, h, &mut y, sigma_dynamic)
                 }
             };
             let t_end = ts + h;

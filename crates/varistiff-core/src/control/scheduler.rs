@@ -21,7 +21,7 @@ use super::bounds::{from_array, to_array, GainBounds};
 use super::design::{gains_for_polynomial, stiffness_link, target_polynomial, PoleTargets};
 use super::linear_plant::LinearPlant;
 use super::optimize::minimise;
-use super::poles::{pair_roots, quartic_roots, sorted_damping};
+use super::poles::{pair_roots, quartic_roots, sort4, sorted_damping};
 use crate::controller::Gains;
 use crate::error::{finite, in_range, Result, VsaError};
 use nalgebra::Complex;
@@ -262,13 +262,31 @@ impl GainScheduler {
         let (xi, r) = (self.targets.xi(), self.targets.ratio());
         let wp = [r[0] * w, r[1] * w];
         let c = super::design::closed_loop_polynomial(plant, &g);
-        let poles = if polynomials_agree(&c, &target_polynomial(xi, wp), w) {
-            let (a, b) = (pair_roots(xi[0], wp[0]), pair_roots(xi[1], wp[1]));
-            Some([a[0], a[1], b[0], b[1]])
-        } else {
-            quartic_roots(c, w)
-        };
-        self.output(g, poles, DesignMode::ClosedForm, true, stiffness_met)
+        if !polynomials_agree(&c, &target_polynomial(xi, wp), w) {
+            return self.output(
+                g,
+                quartic_roots(c, w),
+                DesignMode::ClosedForm,
+                true,
+                stiffness_met,
+            );
+        }
+        let (a, b) = (pair_roots(xi[0], wp[0]), pair_roots(xi[1], wp[1]));
+        // damping of the target poles: xi of a complex pair, 1 for each real pole (the value
+        // `damping_ratio` gives, without the two hypot of |lambda| per pair)
+        let (d0, d1) = (xi[0].min(1.0), xi[1].min(1.0));
+        let mut damping = [d0, d0, d1, d1];
+        sort4(&mut damping);
+        ScheduleOutput {
+            gains: g,
+            damping,
+            poles: [a[0], a[1], b[0], b[1]],
+            poles_valid: true,
+            cost: sum_sq(&self.damping_residual(&damping)),
+            bounds_active: self.bounds.on_bound(&g),
+            stiffness_met,
+            mode: DesignMode::ClosedForm,
+        }
     }
 
     fn output(

@@ -2,7 +2,7 @@
 //! x = (theta, q, sigma). These are the terms [`Plant::derivative`] uses, exposed as
 //! nalgebra objects for analysis and tests (not for the hot path).
 
-use super::plant::Plant;
+use super::plant::{Plant, SpringState};
 use super::state::State;
 use crate::error::{Result, VsaError};
 use nalgebra::{Matrix2, Matrix3, Vector3};
@@ -43,7 +43,11 @@ impl Plant {
     /// Potential gradient dV/dx of (5) (N m; per sigma unit in the third entry):
     /// [tau, -tau + g(q), dV/dsigma], tau including the end stop's spring part.
     pub fn potential_gradient(&self, state: &State) -> Vector3<f64> {
-        let sp = self.spring(state);
+        self.potential_gradient_with(state, &self.spring(state))
+    }
+
+    /// [`Self::potential_gradient`] from `sp = self.spring(state)` already at hand.
+    pub(crate) fn potential_gradient_with(&self, state: &State, sp: &SpringState) -> Vector3<f64> {
         let k_stop = self.end_stop.stiffness;
         let pen = state.phi().abs() - sp.phi_max;
         let stop_spring = if pen > 0.0 {

@@ -273,9 +273,14 @@ impl Plant {
     /// Kinetic and potential energy of `state` (J). The kinetic energy counts J_sigma only
     /// when sigma is dynamic.
     pub fn energy(&self, state: &State) -> Energy {
+        self.energy_with(state, &self.spring(state))
+    }
+
+    /// [`Self::energy`] from the spring evaluation `sp = self.spring(state)` already at
+    /// hand (the simulator's log reuses one evaluation for several signals).
+    pub(crate) fn energy_with(&self, state: &State, sp: &SpringState) -> Energy {
         let inr = self.joint.inertias();
-        let sp = self.spring(state);
-        let (jphi, _) = self.j_phi(&sp);
+        let (jphi, _) = self.j_phi(sp);
         let dphi = state.dphi();
         let mut kin = inr.j_theta * state.dtheta * state.dtheta
             + inr.j_q * state.dq * state.dq
@@ -317,6 +322,7 @@ impl Plant {
     /// be compared against. Full model: solves (5) with M, c, dV/dx of the module docs;
     /// reduced model: (6)-(7) with g(q) on the left. Errors: `NonFinite` for a non-finite
     /// input or a non-finite result (e.g. a deflection outside the element's domain).
+    #[inline]
     pub fn derivative(&self, state: &State, inputs: &Inputs) -> Result<StateDerivative> {
         finite("tau_theta", inputs.tau_theta)?;
         finite("sigma_d", inputs.sigma_d)?;

@@ -70,8 +70,9 @@ pub fn simulate<C: Controller + ?Sized>(
             }
         };
         if k % config.log_every == 0 {
+            // one spring evaluation for k_phi, the energy and dV/dtheta
             let sp = plant.spring(&state);
-            let en = plant.energy(&state);
+            let en = plant.energy_with(&state, &sp);
             let g = cmd.gains;
             let row: [f64; N_SIGNALS] = [
                 t,
@@ -82,7 +83,7 @@ pub fn simulate<C: Controller + ?Sized>(
                 state.dtheta,
                 state.dq,
                 state.dsigma,
-                plant.potential_gradient(&state)[0],
+                plant.potential_gradient_with(&state, &sp)[0],
                 sp.element.k_phi,
                 d.tau_m,
                 d.tau_sigma,

@@ -42,20 +42,40 @@ pub fn nominal(
     sigma_d: f64,
     g_now: f64,
 ) -> Result<Nominal> {
+    let tau_d = desired_torque(joint, r, g_now);
+    let phi_d = deflection_for_torque(joint.element(), tau_d, sigma_d)?;
+    Ok(nominal_at(joint, gravity, r, sigma_d, g_now, phi_d))
+}
+
+/// Desired torque (13), `tau_d = J_q qddot_d + g` (N m), as [`nominal`] computes it.
+#[inline]
+pub(crate) fn desired_torque(joint: &Joint, r: &ReferenceSample, g_now: f64) -> f64 {
+    joint.inertias().j_q * r.ddq + g_now
+}
+
+/// [`nominal`] with the deflection `phi_d = phi(tau_d, sigma_d)` already solved (e.g.
+/// remembered from the previous control step with the same `tau_d` and `sigma_d`).
+pub(crate) fn nominal_at(
+    joint: &Joint,
+    gravity: &Gravity,
+    r: &ReferenceSample,
+    sigma_d: f64,
+    g_now: f64,
+    phi_d: f64,
+) -> Nominal {
     let jq = joint.inertias().j_q;
     let jt = joint.inertias().j_theta;
-    let tau_d = jq * r.ddq + g_now;
+    let tau_d = desired_torque(joint, r, g_now);
     let dtau_d = jq * r.d3q + gravity.stiffness(r.q) * r.dq;
     let ddtau_d =
         jq * r.d4q + gravity.curvature(r.q) * r.dq * r.dq + gravity.stiffness(r.q) * r.ddq;
-    let phi_d = deflection_for_torque(joint.element(), tau_d, sigma_d)?;
     let e = joint.element().eval(phi_d, sigma_d);
     let k = e.k_phi;
     let theta_d = r.q + phi_d;
     let dtheta_d = r.dq + dtau_d / k;
     let ddtheta_d = r.ddq + ddtau_d / k - e.dk_dphi * dtau_d * dtau_d / (k * k * k);
     let tau_ff = jt * ddtheta_d + jq * r.ddq + g_now;
-    Ok(Nominal {
+    Nominal {
         tau_d,
         dtau_d,
         ddtau_d,
@@ -65,7 +85,7 @@ pub fn nominal(
         dtheta_d,
         ddtheta_d,
         tau_ff,
-    })
+    }
 }
 
 #[cfg(test)]

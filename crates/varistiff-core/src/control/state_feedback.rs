@@ -3,7 +3,7 @@
 
 use super::gravity::Gravity;
 use super::linear_plant::LinearPlant;
-use super::nominal::{nominal, Nominal};
+use super::nominal::{desired_torque, nominal, nominal_at, Nominal};
 use super::scheduler::GainScheduler;
 use crate::controller::{Command, Controller, Gains, Measurement, ReferenceSample};
 use crate::error::{finite, in_range, positive, Result, VsaError};
@@ -106,6 +106,10 @@ pub struct StateFeedbackController {
     gravity: Gravity,
     scheduler: GainScheduler,
     config: ControllerConfig,
+    /// The last solved nominal deflection, `(tau_d, sigma_d, phi_d)`: reused by `step`
+    /// while tau_d and sigma_d repeat bit for bit (e.g. the reference at rest), which
+    /// skips the root solve and gives the identical phi_d. Cleared by `reset`.
+    deflection_memo: Option<(f64, f64, f64)>,
 }
 
 impl StateFeedbackController {
@@ -152,6 +156,7 @@ impl StateFeedbackController {
             gravity,
             scheduler,
             config,
+            deflection_memo: None,
         })
     }
 
@@ -191,16 +196,39 @@ impl StateFeedbackController {
 
     /// The nominal values of this step (desired torque, preset, theta_d, feed-forward).
     pub fn nominal(&self, meas: &Measurement, r: &ReferenceSample) -> Result<(Nominal, f64)> {
-        let g_now = match self.config.gravity {
-            GravityCompensation::Desired => self.gravity.torque(r.q),
-            GravityCompensation::Online => self.gravity.torque(meas.q),
-        };
-        let tau_d = self.joint.inertias().j_q * r.ddq + g_now;
+        let (g_now, tau_d) = self.desired(meas, r);
         let (sigma_d, _) = self.preset(tau_d)?;
         Ok((
             nominal(&self.joint, &self.gravity, r, sigma_d, g_now)?,
             sigma_d,
         ))
+    }
+
+    /// Gravity torque of (11), (13) and the desired torque (13) of this step.
+    fn desired(&self, meas: &Measurement, r: &ReferenceSample) -> (f64, f64) {
+        let g_now = match self.config.gravity {
+            GravityCompensation::Desired => self.gravity.torque(r.q),
+            GravityCompensation::Online => self.gravity.torque(meas.q),
+        };
+        (g_now, desired_torque(&self.joint, r, g_now))
+    }
+
+    /// [`Self::nominal`], reusing the deflection of the previous step when tau_d and
+    /// sigma_d are bitwise the same (same result: the solve is deterministic).
+    fn nominal_memo(&mut self, meas: &Measurement, r: &ReferenceSample) -> Result<(Nominal, f64)> {
+        let (g_now, td) = self.desired(meas, r);
+        let (sigma_d, _) = self.preset(td)?;
+        if let Some((t, s, phi_d)) = self.deflection_memo {
+            if t.to_bits() == td.to_bits() && s.to_bits() == sigma_d.to_bits() {
+                return Ok((
+                    nominal_at(&self.joint, &self.gravity, r, sigma_d, g_now, phi_d),
+                    sigma_d,
+                ));
+            }
+        }
+        let nom = nominal(&self.joint, &self.gravity, r, sigma_d, g_now)?;
+        self.deflection_memo = Some((td, sigma_d, nom.phi_d));
+        Ok((nom, sigma_d))
     }
 }
 
@@ -225,7 +253,7 @@ fn check_inputs(m: &Measurement, r: &ReferenceSample) -> Result<()> {
 impl Controller for StateFeedbackController {
     fn step(&mut self, meas: &Measurement, r: &ReferenceSample) -> Result<Command> {
         check_inputs(meas, r)?;
-        let (nom, sigma_d) = self.nominal(meas, r)?;
+        let (nom, sigma_d) = self.nominal_memo(meas, r)?;
         let k_tot = match self.config.stiffness {
             StiffnessMode::TotalStiffness { k_tot, .. } => Some(k_tot),
             StiffnessMode::FixedPreset { .. } => None,
@@ -300,5 +328,9 @@ impl Controller for StateFeedbackController {
 
     fn reset(&mut self) {
         self.scheduler.reset();
+        self.deflection_memo = None;
     }
 }
+
+#[cfg(test)]
+mod tests;

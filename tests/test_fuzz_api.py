@@ -108,11 +108,18 @@ def test_simulate_is_a_typed_error_or_finite(name, controller, preset_, q1, dur,
         assert np.all(np.isfinite(r[c])), c
 
 
+# Text a command line can carry: no NUL (the OS rejects it before our CLI runs), no lone
+# surrogates (not encodable as an argument).
+ARG_TEXT = st.text(
+    alphabet=st.characters(blacklist_characters="\x00", blacklist_categories=("Cs",)), max_size=8
+)
+
+
 @settings(max_examples=25, deadline=None)
 @given(
     cmd=st.sampled_from(["preset", "gains"]),
-    a=st.one_of(st.text(max_size=8), st.floats().map(repr)),
-    b=st.one_of(st.text(max_size=8), st.floats().map(repr)),
+    a=st.one_of(ARG_TEXT, st.floats().map(repr)),
+    b=st.one_of(ARG_TEXT, st.floats().map(repr)),
 )
 def test_cli_never_prints_a_traceback(cmd, a, b):
     if cmd == "preset":

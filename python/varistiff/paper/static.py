@@ -54,7 +54,7 @@ def fig11() -> Outcome:
     b = j.element.params()["b"]
     out = Outcome("fig11", metrics=m)
     out.figures["fig11_qa_joint_torque_stiffness"] = torque_stiffness_figure(
-        j, "QA-Joint: torque/stiffness, feasible stiffness at tau_d", tau_d=TAU_D
+        j, "QA-Joint: torque/stiffness, feasible stiffness at $\\tau_d$", tau_d=TAU_D
     )
     out.claims.append(
         Claim(

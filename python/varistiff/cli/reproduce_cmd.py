@@ -18,7 +18,8 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
 def _run(args: argparse.Namespace) -> int:
     from varistiff.paper.reproduce import FIGURES, reproduce
 
-    console = Console(stderr=False)
+    # wide enough for the tables when the output is not a terminal (a log, a pipe)
+    console = Console(stderr=False, width=None if sys.stdout.isatty() else 130)
     err = Console(stderr=True)
     done = {"n": 0}
 
@@ -36,6 +37,7 @@ def _run(args: argparse.Namespace) -> int:
         status = "[green]reproduced[/]" if c.reproduced else "[red]NOT reproduced[/]"
         table.add_row(c.figure, c.text, c.measured, status)
     console.print(table)
+    console.print(_metrics_table(res["summary"]))
     n_ok = sum(c.reproduced for c in res["claims"])
     console.print(
         f"{n_ok}/{len(res['claims'])} claims reproduced. "
@@ -43,3 +45,37 @@ def _run(args: argparse.Namespace) -> int:
     )
     sys.stdout.flush()
     return 0
+
+
+# The metrics shown in the terminal (all of them are in summary.json and report.html).
+_SHOWN = {
+    "settling_time_initial": "settle (s)",
+    "overshoot": "overshoot",
+    "residual_rms": "residual (rad)",
+    "stiffness_variation": "k max/min",
+    "achieved_damping": "damping",
+    "bounds_active_fraction": "bounds",
+    "velocity_overshoot": "v overshoot",
+    "energy_decay_time": "E decay (s)",
+}
+
+
+def _metrics_table(summary: dict) -> Table:
+    """Figure / case / metric rows of the main metrics of docs/metrics.md."""
+    table = Table(title="Metrics per figure (docs/metrics.md)")
+    table.add_column("figure")
+    table.add_column("case")
+    for header in _SHOWN.values():
+        table.add_column(header, justify="right")
+    for fig, cases in summary.items():
+        if not isinstance(cases, dict):
+            continue
+        for case, values in cases.items():
+            if not isinstance(values, dict) or not any(k in values for k in _SHOWN):
+                continue
+            cells = []
+            for m in _SHOWN:
+                v = values.get(m)
+                cells.append("" if v is None else f"{v:.2g}")
+            table.add_row(fig, case, *cells)
+    return table

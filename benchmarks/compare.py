@@ -365,6 +365,23 @@ def _fmt(s: float | None) -> str:
     return f"{s * 1e6:.3g} us"
 
 
+def print_agreement(con, res: dict) -> None:
+    """The table of agreement checks (run before any timing), and a warning if one failed.
+    Shared by this harness and ``varistiff bench``."""
+    from rich.markup import escape
+    from rich.table import Table
+
+    t = Table(title="agreement (checked before timing)")
+    for c in ("check", "value", "tolerance", "ok", "note"):
+        t.add_column(c)
+    for name, c in res["checks"].items():
+        ok = "[green]yes[/]" if c["ok"] else "[red]NO[/]"
+        t.add_row(escape(name), f"{c['value']:.3g}", f"{c['tol']:.3g}", ok, c.get("note", ""))
+    con.print(t)
+    if not res["ok"]:
+        con.print("[red bold]agreement FAILED: the timings below compare different things[/]")
+
+
 def print_report(res: dict) -> None:
     from rich.console import Console
     from rich.markup import escape
@@ -377,15 +394,7 @@ def print_report(res: dict) -> None:
         f"({m['cores_usable']} usable); Python {m['python']}, numpy {m['numpy']}, scipy "
         f"{m['scipy']}, control {m['control']}, mujoco {m['mujoco']}"
     )
-    t = Table(title="agreement (checked before timing)")
-    for c in ("check", "value", "tolerance", "ok", "note"):
-        t.add_column(c)
-    for name, c in res["checks"].items():
-        ok = "[green]yes[/]" if c["ok"] else "[red]NO[/]"
-        t.add_row(name, f"{c['value']:.3g}", f"{c['tol']:.3g}", ok, c["note"])
-    con.print(t)
-    if not res["ok"]:
-        con.print("[red bold]agreement FAILED: timings below compare different things[/]")
+    print_agreement(con, res)
     t = Table(
         title=f"timings (median of {res['settings']['repeats']} runs / many calls, "
         f"{res['settings'].get('clock', 'wall')} clock)"

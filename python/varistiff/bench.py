@@ -457,15 +457,7 @@ def print_report(res: dict, console=None) -> None:
         f"Python {m['python']}, numpy {m['numpy']}, scipy {m['scipy']}, control "
         f"{m['control']}, mujoco {m['mujoco']}, varistiff {m['varistiff']}"
     )
-    t = Table(title="agreement (checked before timing)")
-    for c in ("check", "value", "tolerance", "ok", "note"):
-        t.add_column(c)
-    for name, c in res["checks"].items():
-        ok = "[green]yes[/]" if c["ok"] else "[red]NO[/]"
-        t.add_row(escape(name), f"{c['value']:.3g}", f"{c['tol']:.3g}", ok, c.get("note", ""))
-    con.print(t)
-    if not res["ok"]:
-        con.print("[red bold]agreement FAILED: the timings below compare different things[/]")
+    import_compare().print_agreement(con, res)
 
     t = Table(title=f"closed loops and solvers (median, {res['settings']['clock']} clock)")
     for c in ("run", "median", "per simulated s", "per control step", "control steps/s"):

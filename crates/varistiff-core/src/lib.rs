@@ -11,6 +11,7 @@ pub mod elastic;
 pub mod error;
 pub mod joint;
 pub mod preset;
+pub mod rigid;
 pub mod sim;
 
 pub use controller::{Command, Controller, Gains, Measurement, ReferenceSample};

@@ -1,0 +1,114 @@
+//! Errors of loading a rigid-body model (URDF or programmatic). Loading may allocate, so
+//! these carry owned strings: the element (link or joint name, or the file) and the problem.
+
+use core::fmt;
+
+/// Why a rigid-body model could not be built. Each variant names the element.
+#[derive(Clone, Debug, PartialEq)]
+#[non_exhaustive]
+pub enum UrdfError {
+    /// The file could not be read (missing, unreadable).
+    File { path: String, problem: String },
+    /// The text is not parseable XML or not a URDF `<robot>`.
+    Xml { problem: String },
+    /// A link that moves has no `<inertial>`.
+    MissingInertial { link: String },
+    /// A link with zero or negative mass (kg).
+    NonPositiveMass { link: String, mass: f64 },
+    /// A rotational inertia that is not positive definite or violates the triangle
+    /// inequality of its principal moments.
+    InvalidInertia { link: String, problem: String },
+    /// A joint type other than revolute, continuous or fixed.
+    UnsupportedJointType { joint: String, joint_type: String },
+    /// A joint whose axis has zero length.
+    ZeroAxis { joint: String },
+    /// A joint naming a link that does not exist.
+    UnknownLink { joint: String, link: String },
+    /// A link that is the child of two joints.
+    TwoParents { link: String },
+    /// No single root link, or a kinematic loop (links unreachable from the root).
+    NotATree { element: String, problem: String },
+    /// A number that is NaN or infinite (or otherwise invalid) in a link or joint.
+    InvalidNumber { element: String, problem: String },
+}
+
+impl UrdfError {
+    /// The element the error is about: a link or joint name, or the file path.
+    pub fn element(&self) -> &str {
+        match self {
+            UrdfError::File { path, .. } => path,
+            UrdfError::Xml { .. } => "robot",
+            UrdfError::MissingInertial { link }
+            | UrdfError::NonPositiveMass { link, .. }
+            | UrdfError::InvalidInertia { link, .. }
+            | UrdfError::TwoParents { link } => link,
+            UrdfError::UnsupportedJointType { joint, .. }
+            | UrdfError::ZeroAxis { joint }
+            | UrdfError::UnknownLink { joint, .. } => joint,
+            UrdfError::NotATree { element, .. } | UrdfError::InvalidNumber { element, .. } => {
+                element
+            }
+        }
+    }
+
+    /// What is wrong, in words (without the element).
+    pub fn problem(&self) -> String {
+        match self {
+            UrdfError::File { problem, .. } => format!("cannot read the file: {problem}"),
+            UrdfError::Xml { problem } => format!("not a parseable URDF: {problem}"),
+            UrdfError::MissingInertial { .. } => "a moving link has no <inertial>".into(),
+            UrdfError::NonPositiveMass { mass, .. } => format!("mass = {mass} kg must be > 0"),
+            UrdfError::InvalidInertia { problem, .. } => format!("invalid inertia: {problem}"),
+            UrdfError::UnsupportedJointType { joint_type, .. } => format!(
+                "unsupported joint type '{joint_type}' (revolute, continuous and fixed are)"
+            ),
+            UrdfError::ZeroAxis { .. } => "the joint axis has zero length".into(),
+            UrdfError::UnknownLink { link, .. } => format!("names an unknown link '{link}'"),
+            UrdfError::TwoParents { .. } => "the link is the child of two joints".into(),
+            UrdfError::NotATree { problem, .. } | UrdfError::InvalidNumber { problem, .. } => {
+                problem.clone()
+            }
+        }
+    }
+
+    /// A short machine-readable kind, e.g. for the Python exception.
+    pub fn kind(&self) -> &'static str {
+        match self {
+            UrdfError::File { .. } => "file",
+            UrdfError::Xml { .. } => "xml",
+            UrdfError::MissingInertial { .. } => "missing_inertial",
+            UrdfError::NonPositiveMass { .. } => "non_positive_mass",
+            UrdfError::InvalidInertia { .. } => "invalid_inertia",
+            UrdfError::UnsupportedJointType { .. } => "unsupported_joint_type",
+            UrdfError::ZeroAxis { .. } => "zero_axis",
+            UrdfError::UnknownLink { .. } => "unknown_link",
+            UrdfError::TwoParents { .. } => "two_parents",
+            UrdfError::NotATree { .. } => "not_a_tree",
+            UrdfError::InvalidNumber { .. } => "invalid_number",
+        }
+    }
+}
+
+impl fmt::Display for UrdfError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        let what = match self {
+            UrdfError::File { .. } => "file",
+            UrdfError::Xml { .. } => "URDF",
+            UrdfError::MissingInertial { .. }
+            | UrdfError::NonPositiveMass { .. }
+            | UrdfError::InvalidInertia { .. }
+            | UrdfError::TwoParents { .. } => "link",
+            UrdfError::UnsupportedJointType { .. }
+            | UrdfError::ZeroAxis { .. }
+            | UrdfError::UnknownLink { .. } => "joint",
+            UrdfError::NotATree { .. } | UrdfError::InvalidNumber { .. } => "element",
+        };
+        if let UrdfError::Xml { .. } = self {
+            write!(f, "{what}: {}", self.problem())
+        } else {
+            write!(f, "{what} '{}': {}", self.element(), self.problem())
+        }
+    }
+}
+
+impl std::error::Error for UrdfError {}

@@ -1,0 +1,262 @@
+//! Small 6D spatial algebra (Featherstone, *Rigid Body Dynamics Algorithms*, 2008, ch. 2),
+//! on nalgebra's stack-allocated 3-vectors and 3x3 matrices: nothing here allocates.
+//!
+//! Conventions: a motion vector is (angular w, linear v) and a force vector (moment n,
+//! force f), both at the origin of the frame they are expressed in. A [`Transform`] maps
+//! coordinates of the parent frame to the child frame: `E` rotates parent coordinates into
+//! child coordinates and `r` is the child origin in parent coordinates.
+
+use nalgebra::{Matrix3, Vector3};
+
+pub type V3 = Vector3<f64>;
+pub type M3 = Matrix3<f64>;
+
+/// The cross-product matrix `[a]x`, with `[a]x b = a x b`.
+#[inline]
+pub fn skew(a: &V3) -> M3 {
+    M3::new(0.0, -a.z, a.y, a.z, 0.0, -a.x, -a.y, a.x, 0.0)
+}
+
+/// Rotation by `angle` (rad) about the unit vector `axis` (Rodrigues): a frame rotated by
+/// `angle` has its axes as the columns of the result.
+#[inline]
+pub fn axis_angle(axis: &V3, angle: f64) -> M3 {
+    let (s, c) = angle.sin_cos();
+    let k = skew(axis);
+    M3::identity() + k * s + k * k * (1.0 - c)
+}
+
+/// Rotation matrix of URDF roll-pitch-yaw angles: R = Rz(yaw) Ry(pitch) Rx(roll).
+pub fn rpy(roll: f64, pitch: f64, yaw: f64) -> M3 {
+    axis_angle(&V3::z(), yaw) * axis_angle(&V3::y(), pitch) * axis_angle(&V3::x(), roll)
+}
+
+/// A spatial motion vector (velocity or acceleration).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Motion {
+    pub w: V3,
+    pub v: V3,
+}
+
+/// A spatial force vector.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Force {
+    pub n: V3,
+    pub f: V3,
+}
+
+impl Motion {
+    pub const ZERO: Motion = Motion {
+        w: V3::new(0.0, 0.0, 0.0),
+        v: V3::new(0.0, 0.0, 0.0),
+    };
+
+    /// Motion cross product `self x m` (Featherstone's crm).
+    #[inline]
+    pub fn cross_motion(&self, m: &Motion) -> Motion {
+        Motion {
+            w: self.w.cross(&m.w),
+            v: self.w.cross(&m.v) + self.v.cross(&m.w),
+        }
+    }
+
+    /// Force cross product `self x* f` (Featherstone's crf).
+    #[inline]
+    pub fn cross_force(&self, f: &Force) -> Force {
+        Force {
+            n: self.w.cross(&f.n) + self.v.cross(&f.f),
+            f: self.w.cross(&f.f),
+        }
+    }
+
+    /// Power pairing `self . f`.
+    #[inline]
+    pub fn dot(&self, f: &Force) -> f64 {
+        self.w.dot(&f.n) + self.v.dot(&f.f)
+    }
+
+    #[inline]
+    pub fn add(&self, o: &Motion) -> Motion {
+        Motion {
+            w: self.w + o.w,
+            v: self.v + o.v,
+        }
+    }
+
+    #[inline]
+    pub fn scale(&self, s: f64) -> Motion {
+        Motion {
+            w: self.w * s,
+            v: self.v * s,
+        }
+    }
+}
+
+impl Force {
+    pub const ZERO: Force = Force {
+        n: V3::new(0.0, 0.0, 0.0),
+        f: V3::new(0.0, 0.0, 0.0),
+    };
+
+    #[inline]
+    pub fn add(&self, o: &Force) -> Force {
+        Force {
+            n: self.n + o.n,
+            f: self.f + o.f,
+        }
+    }
+
+    #[inline]
+    pub fn sub(&self, o: &Force) -> Force {
+        Force {
+            n: self.n - o.n,
+            f: self.f - o.f,
+        }
+    }
+
+    #[inline]
+    pub fn scale(&self, s: f64) -> Force {
+        Force {
+            n: self.n * s,
+            f: self.f * s,
+        }
+    }
+}
+
+/// A Plücker coordinate transform from a parent frame to a child frame.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Transform {
+    /// Rotates parent coordinates into child coordinates.
+    pub e: M3,
+    /// Child origin, in parent coordinates (m).
+    pub r: V3,
+}
+
+impl Default for Transform {
+    fn default() -> Self {
+        Transform::IDENTITY
+    }
+}
+
+impl Transform {
+    pub const IDENTITY: Transform = Transform {
+        e: M3::new(1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0),
+        r: V3::new(0.0, 0.0, 0.0),
+    };
+
+    /// The transform to a child frame whose origin is at `r` and whose axes are the
+    /// columns of `rot`, both in parent coordinates.
+    #[inline]
+    pub fn from_pose(rot: &M3, r: &V3) -> Transform {
+        Transform {
+            e: rot.transpose(),
+            r: *r,
+        }
+    }
+
+    /// `self` followed by `child`: parent -> self's frame -> child's frame.
+    #[inline]
+    pub fn then(&self, child: &Transform) -> Transform {
+        Transform {
+            e: child.e * self.e,
+            r: self.r + self.e.transpose() * child.r,
+        }
+    }
+
+    /// A parent motion in child coordinates: X m.
+    #[inline]
+    pub fn motion(&self, m: &Motion) -> Motion {
+        Motion {
+            w: self.e * m.w,
+            v: self.e * (m.v - self.r.cross(&m.w)),
+        }
+    }
+
+    /// A child force in parent coordinates: X^T f.
+    #[inline]
+    pub fn force_to_parent(&self, f: &Force) -> Force {
+        let ff = self.e.tr_mul(&f.f);
+        Force {
+            n: self.e.tr_mul(&f.n) + self.r.cross(&ff),
+            f: ff,
+        }
+    }
+
+    /// A child (articulated or rigid) inertia in parent coordinates: X^T I X.
+    #[inline]
+    pub fn inertia_to_parent(&self, i: &Inertia6) -> Inertia6 {
+        let et = self.e.transpose();
+        let a = et * i.a * self.e;
+        let b = et * i.b * self.e;
+        let c = et * i.c * self.e;
+        let rx = skew(&self.r);
+        let rxc = rx * c;
+        Inertia6 {
+            a: a + rx * b.transpose() - b * rx - rxc * rx,
+            b: b + rxc,
+            c,
+        }
+    }
+}
+
+/// A symmetric 6x6 spatial inertia [[A, B], [B', C]] acting on (w, v): n = A w + B v,
+/// f = B' w + C v. A rigid body has A = inertia about the frame origin, B = [m c]x,
+/// C = m 1; an articulated-body inertia is a general symmetric positive semi-definite one.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Inertia6 {
+    pub a: M3,
+    pub b: M3,
+    pub c: M3,
+}
+
+impl Default for Inertia6 {
+    fn default() -> Self {
+        Inertia6::ZERO
+    }
+}
+
+impl Inertia6 {
+    pub const ZERO: Inertia6 = Inertia6 {
+        a: M3::new(0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0),
+        b: M3::new(0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0),
+        c: M3::new(0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0),
+    };
+
+    /// The rigid-body inertia of mass `m` (kg) with first moment `h = m c` (kg m) and
+    /// rotational inertia `i_origin` about the frame origin (kg m^2).
+    pub fn rigid(m: f64, h: &V3, i_origin: &M3) -> Inertia6 {
+        Inertia6 {
+            a: *i_origin,
+            b: skew(h),
+            c: M3::identity() * m,
+        }
+    }
+
+    /// I m.
+    #[inline]
+    pub fn mul(&self, m: &Motion) -> Force {
+        Force {
+            n: self.a * m.w + self.b * m.v,
+            f: self.b.tr_mul(&m.w) + self.c * m.v,
+        }
+    }
+
+    #[inline]
+    pub fn add(&self, o: &Inertia6) -> Inertia6 {
+        Inertia6 {
+            a: self.a + o.a,
+            b: self.b + o.b,
+            c: self.c + o.c,
+        }
+    }
+
+    /// `self - u u' / d`, for a force-like column u = (un, uf).
+    #[inline]
+    pub fn sub_rank1(&self, u: &Force, inv_d: f64) -> Inertia6 {
+        Inertia6 {
+            a: self.a - (u.n * u.n.transpose()) * inv_d,
+            b: self.b - (u.n * u.f.transpose()) * inv_d,
+            c: self.c - (u.f * u.f.transpose()) * inv_d,
+        }
+    }
+}

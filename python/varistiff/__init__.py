@@ -28,7 +28,11 @@ from varistiff.scenario import (
     Step,
     Wall,
 )
-from varistiff.simulation import ControllerSpec, simulate, simulate_batch
+from varistiff.simulation import ControllerSpec, simulate_batch
+from varistiff.rigid_body import RigidBody, builtin_robots
+from varistiff.robot import Robot, robot
+from varistiff.robot_results import RobotResult
+from varistiff.dispatch import simulate  # noqa: I001 (after the modules it dispatches to)
 
 __all__ = [
     "__version__",
@@ -40,7 +44,9 @@ __all__ = [
     "SimulationError",
     "VaristiffError",
     "builtin_joints",
+    "builtin_robots",
     "joint",
+    "robot",
     "ConstantTorque",
     "ControllerSpec",
     "Dissipation",
@@ -50,6 +56,9 @@ __all__ = [
     "Pulse",
     "Ramp",
     "RectVelocity",
+    "RigidBody",
+    "Robot",
+    "RobotResult",
     "SensorNoise",
     "SimulationResult",
     "Step",

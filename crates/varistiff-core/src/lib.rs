@@ -12,6 +12,7 @@ pub mod error;
 pub mod joint;
 pub mod preset;
 pub mod rigid;
+pub mod robot;
 pub mod sim;
 
 pub use controller::{Command, Controller, Gains, Measurement, ReferenceSample};

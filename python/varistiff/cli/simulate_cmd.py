@@ -7,17 +7,18 @@ import json
 from pathlib import Path
 
 from varistiff import metrics
-from varistiff.errors import SimulationError
+from varistiff.errors import ParameterError, SimulationError
 from varistiff.progress import run_with_progress
 from varistiff.scenario import Hold, Ramp, Step
 from varistiff.simulation import CONTROLLERS, simulate
 
+from . import simulate_robot_cmd
 from ._common import dumps, finite_float, fraction
 
 
 def add_parser(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser("simulate", help="simulate a joint and write trajectory, summary, plots")
-    p.add_argument("--joint", required=True, help="built-in joint name")
+    p.add_argument("--joint", help="built-in joint name (or --robot)")
     p.add_argument(
         "--preset",
         type=fraction,
@@ -38,6 +39,7 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--physics-rate", type=finite_float("--physics-rate"), default=10000.0)
     p.add_argument("--out", required=True, help="output directory")
     p.add_argument("--no-plot", action="store_true", help="skip the plots")
+    simulate_robot_cmd.add_arguments(p)
     p.set_defaults(func=_run)
 
 
@@ -70,6 +72,10 @@ def summary_metrics(result, t_move_end: float | None, step: float | None) -> dic
 
 
 def _run(args: argparse.Namespace) -> int:
+    if args.robot is not None:
+        return simulate_robot_cmd.run_robot(args)
+    if args.joint is None:
+        raise ParameterError("simulate needs --joint NAME or --robot NAME|PATH", "--joint")
     out_dir = Path(args.out)
     out_dir.mkdir(parents=True, exist_ok=True)
     reference, t_move = _reference(args)

@@ -105,6 +105,32 @@ fn lossless_torques(state: &State, sigma_dynamic: bool) -> FrictionTorques {
     }
 }
 
+/// The per-joint terms of the equations of motion that do not involve the link inertia or
+/// gravity ([`Plant::transmission`]), with the adjuster's rates and the powers.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub(crate) struct TransmissionForces {
+    /// Motor-side force tau_m - F_theta - tau_defl (N m), before the full model's c.
+    pub f_theta: f64,
+    /// Link-side force tau_ext - F_q + tau_defl (N m), without gravity and c.
+    pub f_q: f64,
+    /// Deflection inertia J_phi(phi) of (4) (kg m^2; 0 for the reduced model).
+    pub j_phi: f64,
+    /// Centrifugal term c = 1/2 J_phi'(phi) dphi^2 of (4) (N m; 0 for the reduced model).
+    pub c: f64,
+    /// dsigma/dt and d2sigma/dt2 of the adjuster.
+    pub dsigma: f64,
+    /// See `dsigma`.
+    pub ddsigma: f64,
+    /// Applied (saturated) motor torque (N m).
+    pub tau_m: f64,
+    /// Adjuster drive torque.
+    pub tau_sigma: f64,
+    /// Dissipated power (W).
+    pub power_diss: f64,
+    /// Input power of motor, external torque and adjuster (W).
+    pub power_in: f64,
+}
+
 /// A validated plant (immutable model; the state lives in [`State`]).
 #[derive(Clone, Debug, PartialEq)]
 pub struct Plant {
@@ -256,7 +282,7 @@ impl Plant {
     /// Variable deflection inertia J_phi(phi) = alpha^2 J_c + J_r j_r^2 (kg m^2) and its
     /// phi-derivative, from a spring evaluation; both 0 for the reduced model.
     #[inline]
-    pub(super) fn j_phi(&self, sp: &SpringState) -> (f64, f64) {
+    pub(crate) fn j_phi(&self, sp: &SpringState) -> (f64, f64) {
         if self.params.model == ModelKind::Reduced {
             return (0.0, 0.0);
         }
@@ -317,13 +343,16 @@ impl Plant {
         }
     }
 
-    /// State derivative of the plant at `state` under `inputs` (held constant), the
-    /// right-hand side that the simulator integrates and that an external ODE solver can
-    /// be compared against. Full model: solves (5) with M, c, dV/dx of the module docs;
-    /// reduced model: (6)-(7) with g(q) on the left. Errors: `NonFinite` for a non-finite
-    /// input or a non-finite result (e.g. a deflection outside the element's domain).
-    #[inline]
-    pub fn derivative(&self, state: &State, inputs: &Inputs) -> Result<StateDerivative> {
+    /// The transmission's part of the equations of motion at `state` under `inputs`:
+    /// everything of (4) / (6)-(7) but the link inertia and gravity. The single joint
+    /// ([`Self::derivative`]) and the robot (`crate::robot`) share it, so that a one-link
+    /// robot is the single joint to rounding. Errors: `NonFinite` for a non-finite input.
+    #[inline(always)]
+    pub(crate) fn transmission(
+        &self,
+        state: &State,
+        inputs: &Inputs,
+    ) -> Result<TransmissionForces> {
         finite("tau_theta", inputs.tau_theta)?;
         finite("sigma_d", inputs.sigma_d)?;
         finite("tau_ext", inputs.tau_ext)?;
@@ -342,23 +371,14 @@ impl Plant {
         let tmax = self.joint.tau_theta_max();
         let tau_m = inputs.tau_theta.clamp(-tmax, tmax);
         let tau_defl = sp.element.tau + sp.stop.tau + fr.phi;
-        let mut f_theta = tau_m - fr.theta - tau_defl;
-        let mut f_q = inputs.tau_ext - fr.q + tau_defl - self.params.gravity.torque(state.q);
-
-        let dphi = state.dphi();
-        let (ddtheta, ddq) = match self.params.model {
-            ModelKind::Reduced => (f_theta / inr.j_theta, f_q / inr.j_q),
+        let f_theta = tau_m - fr.theta - tau_defl;
+        let f_q = inputs.tau_ext - fr.q + tau_defl;
+        let (jphi, c) = match self.params.model {
+            ModelKind::Reduced => (0.0, 0.0),
             ModelKind::Full => {
                 let (jphi, djphi) = self.j_phi(&sp);
-                let c = 0.5 * djphi * dphi * dphi;
-                f_theta -= c;
-                f_q += c;
-                let (m11, m22) = (inr.j_theta + jphi, inr.j_q + jphi);
-                let det = inr.j_theta * inr.j_q + jphi * (inr.j_theta + inr.j_q);
-                (
-                    (m22 * f_theta + jphi * f_q) / det,
-                    (jphi * f_theta + m11 * f_q) / det,
-                )
+                let dphi = state.dphi();
+                (jphi, 0.5 * djphi * dphi * dphi)
             }
         };
 
@@ -377,6 +397,46 @@ impl Plant {
                 (state.dsigma, (ts - dvs - fr.sigma) / inr.j_sigma, ts)
             }
         };
+        Ok(TransmissionForces {
+            f_theta,
+            f_q,
+            j_phi: jphi,
+            c,
+            dsigma,
+            ddsigma,
+            tau_m,
+            tau_sigma,
+            power_diss: fr.power + sp.stop.power,
+            power_in: tau_m * state.dtheta + inputs.tau_ext * state.dq + tau_sigma * dsigma,
+        })
+    }
+
+    /// State derivative of the plant at `state` under `inputs` (held constant), the
+    /// right-hand side that the simulator integrates and that an external ODE solver can
+    /// be compared against. Full model: solves (5) with M, c, dV/dx of the module docs;
+    /// reduced model: (6)-(7) with g(q) on the left. Errors: `NonFinite` for a non-finite
+    /// input or a non-finite result (e.g. a deflection outside the element's domain).
+    #[inline]
+    pub fn derivative(&self, state: &State, inputs: &Inputs) -> Result<StateDerivative> {
+        let inr = self.joint.inertias();
+        let tr = self.transmission(state, inputs)?;
+        let mut f_theta = tr.f_theta;
+        let mut f_q = tr.f_q - self.params.gravity.torque(state.q);
+        let (ddtheta, ddq) = match self.params.model {
+            ModelKind::Reduced => (f_theta / inr.j_theta, f_q / inr.j_q),
+            ModelKind::Full => {
+                let jphi = tr.j_phi;
+                f_theta -= tr.c;
+                f_q += tr.c;
+                let (m11, m22) = (inr.j_theta + jphi, inr.j_q + jphi);
+                let det = inr.j_theta * inr.j_q + jphi * (inr.j_theta + inr.j_q);
+                (
+                    (m22 * f_theta + jphi * f_q) / det,
+                    (jphi * f_theta + m11 * f_q) / det,
+                )
+            }
+        };
+        let (dsigma, ddsigma, tau_m, tau_sigma) = (tr.dsigma, tr.ddsigma, tr.tau_m, tr.tau_sigma);
         let out = StateDerivative {
             dtheta: state.dtheta,
             dq: state.dq,
@@ -386,8 +446,8 @@ impl Plant {
             ddsigma,
             tau_m,
             tau_sigma,
-            power_diss: fr.power + sp.stop.power,
-            power_in: tau_m * state.dtheta + inputs.tau_ext * state.dq + tau_sigma * dsigma,
+            power_diss: tr.power_diss,
+            power_in: tr.power_in,
         };
         finite("ddtheta", out.ddtheta)?;
         finite("ddq", out.ddq)?;

@@ -1,0 +1,375 @@
+//! The robot simulation loop: the controller at the control rate under zero-order hold,
+//! RK4 (or semi-implicit Euler) physics at the physics rate, logging at the control rate
+//! (or a decimation of it), as the single joint's `sim::simulate`.
+
+use super::control::{RobotCommand, RobotController, RobotMeasurement};
+use super::data::RobotData;
+use super::dynamics::{derivative, energy, joint_state};
+use super::model::Robot;
+use super::result::RobotResult;
+use crate::controller::ReferenceSample;
+use crate::error::{finite, in_range, Result, VsaError};
+use crate::sim::{ExternalTorque, Integrator, Reference, SimConfig};
+
+/// What to simulate on a robot: initial state, one link reference and one external
+/// torque per joint.
+#[derive(Clone, Debug, PartialEq)]
+pub struct RobotScenario {
+    /// Initial `[theta, q, sigma, dtheta, dq, dsigma]`, each block n long (6 n values).
+    pub initial: Vec<f64>,
+    /// Link reference of each joint.
+    pub references: Vec<Reference>,
+    /// External torque on each joint.
+    pub disturbances: Vec<ExternalTorque>,
+}
+
+impl RobotScenario {
+    /// At rest at `q` with zero deflection, adjusters at `sigma`, holding `q`, no
+    /// disturbance.
+    pub fn hold(q: &[f64], sigma: &[f64]) -> Self {
+        let n = q.len();
+        let mut initial = vec![0.0; 6 * n];
+        initial[..n].copy_from_slice(q);
+        initial[n..2 * n].copy_from_slice(q);
+        initial[2 * n..3 * n].copy_from_slice(sigma);
+        Self {
+            initial,
+            references: q.iter().map(|&q| Reference::Hold { q }).collect(),
+            disturbances: vec![ExternalTorque::None; n],
+        }
+    }
+
+    /// Validates against `robot`: lengths, finite values, sigma in range, |phi| within
+    /// each deflection limit, valid references and disturbances.
+    pub fn validate(&self, robot: &Robot) -> Result<()> {
+        let n = robot.n();
+        if self.initial.len() != 6 * n || self.references.len() != n || self.disturbances.len() != n
+        {
+            return Err(VsaError::Invalid {
+                name: "scenario",
+                value: self.initial.len() as f64,
+                valid: "6 n initial values, n references and n disturbances",
+            });
+        }
+        for &v in &self.initial {
+            finite("initial state", v)?;
+        }
+        for (i, plant) in robot.transmissions().iter().enumerate() {
+            let s = joint_state(&self.initial, n, i);
+            let el = plant.joint().element();
+            let (lo, hi) = el.sigma_range();
+            in_range("initial sigma", s.sigma, lo, hi)?;
+            let m = el.phi_max(s.sigma);
+            in_range("initial phi", s.phi(), -m, m)?;
+            self.references[i].validate()?;
+            self.disturbances[i].validate()?;
+        }
+        Ok(())
+    }
+}
+
+/// Simulates `robot` under `controller` for `scenario`, in the workspace `data`.
+///
+/// Returns `Err` before any work for invalid inputs (config, scenario, sensor noise, which
+/// the robot simulator does not model yet). A run that diverges or whose controller fails
+/// stops early with the samples logged so far and `error` set. The step loop allocates
+/// nothing: every buffer is in `data` or reserved up front.
+pub fn simulate_robot<C: RobotController + ?Sized>(
+    robot: &Robot,
+    data: &mut RobotData,
+    controller: &mut C,
+    scenario: &RobotScenario,
+    config: &SimConfig,
+) -> Result<RobotResult> {
+    let (n_sub, n_periods) = config.validate()?;
+    scenario.validate(robot)?;
+    if config.noise.is_some() {
+        return Err(VsaError::Invalid {
+            name: "noise",
+            value: 0.0,
+            valid: "sensor noise is not modelled for robots yet: leave it unset",
+        });
+    }
+    let n = robot.n();
+    let len = robot.state_len();
+    let mut out = RobotResult::with_capacity(n, n_periods / config.log_every + 1)?;
+    let mut cmd = RobotCommand::zeros(n);
+    let mut reference = vec![ReferenceSample::default(); n];
+    controller.reset();
+
+    // The integrator's buffers leave the workspace for the run (no allocation: a swap).
+    let mut y = std::mem::take(&mut data.y);
+    let mut k = std::mem::take(&mut data.k);
+    let mut stage = std::mem::take(&mut data.stage);
+    y.resize(len, 0.0);
+    y[..6 * n].copy_from_slice(&scenario.initial);
+    y[6 * n] = 0.0;
+    y[6 * n + 1] = 0.0;
+    let r = run(
+        robot,
+        data,
+        controller,
+        scenario,
+        config,
+        (n_sub, n_periods),
+        (&mut y, &mut k, &mut stage),
+        (&mut out, &mut cmd, &mut reference),
+    );
+    out.final_state = y.clone();
+    data.y = y;
+    data.k = k;
+    data.stage = stage;
+    r.map(|_| out)
+}
+
+type Buffers<'a> = (&'a mut Vec<f64>, &'a mut [Vec<f64>; 4], &'a mut Vec<f64>);
+type Outputs<'a> = (
+    &'a mut RobotResult,
+    &'a mut RobotCommand,
+    &'a mut Vec<ReferenceSample>,
+);
+
+#[allow(clippy::too_many_arguments)]
+fn run<C: RobotController + ?Sized>(
+    robot: &Robot,
+    data: &mut RobotData,
+    controller: &mut C,
+    scenario: &RobotScenario,
+    config: &SimConfig,
+    (n_sub, n_periods): (usize, usize),
+    (y, k, stage): Buffers<'_>,
+    (out, cmd, reference): Outputs<'_>,
+) -> Result<()> {
+    let n = robot.n();
+    let h = config.physics_dt;
+    let tc = config.control_dt;
+    let mut in_stop: u64 = stop_mask(robot, y);
+    for period in 0..=n_periods {
+        let t = period as f64 * tc;
+        for (r, reference_i) in reference.iter_mut().zip(&scenario.references) {
+            *r = reference_i.sample(t);
+        }
+        let meas = RobotMeasurement {
+            t,
+            theta: &y[..n],
+            q: &y[n..2 * n],
+            sigma: &y[2 * n..3 * n],
+            dtheta: &y[3 * n..4 * n],
+            dq: &y[4 * n..5 * n],
+        };
+        if let Err(e) = controller
+            .step(&meas, reference, cmd)
+            .and_then(|_| check_command(cmd))
+        {
+            out.error = Some(e);
+            return Ok(());
+        }
+        // Adjuster set-points at the control instant (an ideal adjuster jumps).
+        for (i, plant) in robot.transmissions().iter().enumerate() {
+            let mut s = joint_state(y, n, i);
+            y[6 * n + 1] += plant.apply_setpoint(&mut s, cmd.sigma_d[i]);
+            y[2 * n + i] = s.sigma;
+            y[5 * n + i] = s.dsigma;
+        }
+        set_disturbance(data, scenario, t, y, n);
+        data.tau_theta.copy_from_slice(&cmd.tau_theta);
+        data.sigma_d.copy_from_slice(&cmd.sigma_d);
+        if let Err(e) = derivative(robot, data, y, &mut k[0]) {
+            out.error = Some(diverged(t, e));
+            return Ok(());
+        }
+        if period % config.log_every == 0 {
+            log_row(robot, data, y, t, reference, out)?;
+        }
+        if period == n_periods {
+            return Ok(());
+        }
+        for sub in 0..n_sub {
+            let ts = t + sub as f64 * h;
+            let step = match config.integrator {
+                Integrator::Rk4 => rk4(robot, data, scenario, ts, h, y, k, stage),
+                Integrator::SemiImplicitEuler => euler(robot, data, scenario, ts, h, y, k),
+            };
+            let t_end = ts + h;
+            if let Err(e) = step {
+                out.error = Some(diverged(t_end, e));
+                return Ok(());
+            }
+            if let Some(e) = check_bounds(&y[..6 * n], n, config, t_end) {
+                out.error = Some(e);
+                return Ok(());
+            }
+            let mask = stop_mask(robot, y);
+            out.end_stop_hits += (mask & !in_stop).count_ones();
+            in_stop = mask;
+        }
+    }
+    Ok(())
+}
+
+/// Bit i set when joint i's deflection is in its end stop (joints beyond 64: not counted).
+fn stop_mask(robot: &Robot, y: &[f64]) -> u64 {
+    let n = robot.n();
+    let mut m = 0u64;
+    for (i, plant) in robot.transmissions().iter().enumerate().take(64) {
+        if plant.end_stop_engaged(&joint_state(y, n, i)) {
+            m |= 1 << i;
+        }
+    }
+    m
+}
+
+fn set_disturbance(data: &mut RobotData, scenario: &RobotScenario, t: f64, y: &[f64], n: usize) {
+    for (i, d) in scenario.disturbances.iter().enumerate() {
+        data.tau_ext[i] = d.torque(t, y[n + i], y[4 * n + i]);
+    }
+}
+
+#[allow(clippy::too_many_arguments)]
+fn rk4(
+    robot: &Robot,
+    data: &mut RobotData,
+    scenario: &RobotScenario,
+    t: f64,
+    h: f64,
+    y: &mut [f64],
+    k: &mut [Vec<f64>; 4],
+    stage: &mut [f64],
+) -> Result<()> {
+    let n = robot.n();
+    let [k1, k2, k3, k4] = k;
+    set_disturbance(data, scenario, t, y, n);
+    derivative(robot, data, y, k1)?;
+    for i in 0..y.len() {
+        stage[i] = y[i] + 0.5 * h * k1[i];
+    }
+    set_disturbance(data, scenario, t + 0.5 * h, stage, n);
+    derivative(robot, data, stage, k2)?;
+    for i in 0..y.len() {
+        stage[i] = y[i] + 0.5 * h * k2[i];
+    }
+    set_disturbance(data, scenario, t + 0.5 * h, stage, n);
+    derivative(robot, data, stage, k3)?;
+    for i in 0..y.len() {
+        stage[i] = y[i] + h * k3[i];
+    }
+    set_disturbance(data, scenario, t + h, stage, n);
+    derivative(robot, data, stage, k4)?;
+    for i in 0..y.len() {
+        y[i] += h / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]);
+    }
+    Ok(())
+}
+
+/// Semi-implicit Euler as the single joint's: velocities and power integrals first, then
+/// positions with the new velocities (sigma with its kinematic rate unless dynamic).
+fn euler(
+    robot: &Robot,
+    data: &mut RobotData,
+    scenario: &RobotScenario,
+    t: f64,
+    h: f64,
+    y: &mut [f64],
+    k: &mut [Vec<f64>; 4],
+) -> Result<()> {
+    let n = robot.n();
+    set_disturbance(data, scenario, t, y, n);
+    let d = &mut k[0];
+    derivative(robot, data, y, d)?;
+    for i in 3 * n..y.len() {
+        y[i] += h * d[i];
+    }
+    for (i, plant) in robot.transmissions().iter().enumerate() {
+        y[i] += h * y[3 * n + i];
+        y[n + i] += h * y[4 * n + i];
+        let rate = if plant.sigma_is_dynamic() {
+            y[5 * n + i]
+        } else {
+            d[2 * n + i]
+        };
+        y[2 * n + i] += h * rate;
+    }
+    Ok(())
+}
+
+fn log_row(
+    robot: &Robot,
+    data: &mut RobotData,
+    y: &[f64],
+    t: f64,
+    reference: &[ReferenceSample],
+    out: &mut RobotResult,
+) -> Result<()> {
+    let n = robot.n();
+    let (kin, pot) = energy(robot, data, y)?;
+    let cols = &mut out.data;
+    cols[0].push(t);
+    for (i, plant) in robot.transmissions().iter().enumerate() {
+        let b = 1 + 10 * i;
+        let st = joint_state(y, n, i);
+        let sp = plant.spring(&st);
+        // dV/dtheta: element and end-stop spring, as the single joint logs it
+        let tau = plant.potential_gradient_with(&st, &sp)[0];
+        let values = [
+            y[i],
+            y[n + i],
+            y[2 * n + i],
+            y[i] - y[n + i],
+            y[3 * n + i],
+            y[4 * n + i],
+            tau,
+            sp.element.k_phi,
+            data.tau_m[i],
+            reference[i].q,
+        ];
+        for (c, v) in values.into_iter().enumerate() {
+            cols[b + c].push(v);
+        }
+    }
+    let b = 1 + 10 * n;
+    for (c, v) in [kin, pot, y[6 * n], y[6 * n + 1]].into_iter().enumerate() {
+        cols[b + c].push(v);
+    }
+    Ok(())
+}
+
+fn check_command(c: &RobotCommand) -> Result<()> {
+    for (&tau, &s) in c.tau_theta.iter().zip(&c.sigma_d) {
+        finite("command tau_theta", tau)?;
+        finite("command sigma_d", s)?;
+    }
+    Ok(())
+}
+
+fn diverged(time: f64, e: VsaError) -> VsaError {
+    let value = match e {
+        VsaError::NonFinite { value, .. } => value,
+        _ => f64::NAN,
+    };
+    VsaError::Diverged {
+        time,
+        reason: "non-finite state derivative (state left the model's domain)",
+        value,
+    }
+}
+
+fn check_bounds(s: &[f64], n: usize, config: &SimConfig, time: f64) -> Option<VsaError> {
+    let b = &config.bounds;
+    for (j, &v) in s.iter().enumerate() {
+        let reason = if !v.is_finite() {
+            "non-finite state"
+        } else if j < 2 * n && v.abs() > b.max_angle {
+            "|theta| or |q| beyond max_angle"
+        } else if (3 * n..5 * n).contains(&j) && v.abs() > b.max_rate {
+            "|dtheta| or |dq| beyond max_rate"
+        } else {
+            continue;
+        };
+        return Some(VsaError::Diverged {
+            time,
+            reason,
+            value: v,
+        });
+    }
+    None
+}

@@ -1,0 +1,306 @@
+//! Physics tests of the robot: the one-link robot is the single joint, energy is
+//! conserved without losses and accounted for with them.
+
+use super::*;
+use crate::catalog;
+use crate::control::{Gravity as PdGravity, MotorPd};
+use crate::dynamics::{Dissipation, Gravity, ModelKind, Plant, PlantParams, State};
+use crate::joint::Joint;
+use crate::rigid::RigidBodyModel;
+use crate::sim::{simulate, ExternalTorque, OpenLoop, PulseShape, Reference, Scenario, SimConfig};
+
+/// One link about y, centre of mass `l` below the axis at q = 0, inertia `j_q` about the
+/// axis: the single joint's pendulum V = m g l (1 - cos q).
+pub(crate) fn one_link_urdf(m: f64, l: f64, j_q: f64) -> String {
+    let i_c = j_q - m * l * l;
+    format!(
+        r#"<robot name="one_link">
+  <link name="base"/>
+  <link name="arm">
+    <inertial><origin xyz="0 0 {z}" rpy="0 0 0"/><mass value="{m}"/>
+      <inertia ixx="{i_c}" ixy="0" ixz="0" iyy="{i_c}" iyz="0" izz="{i_c}"/></inertial>
+  </link>
+  <joint name="j1" type="revolute"><parent link="base"/><child link="arm"/>
+    <origin xyz="0 0 0" rpy="0 0 0"/><axis xyz="0 1 0"/>
+    <limit lower="-3" upper="3" effort="100" velocity="10"/></joint>
+</robot>"#,
+        z = -l
+    )
+}
+
+/// Two links in the x-z plane (axes along y), gravity on.
+pub(crate) fn two_link_urdf() -> String {
+    r#"<robot name="two_link">
+  <link name="base"/>
+  <link name="l1"><inertial><origin xyz="0.2 0 0"/><mass value="2.0"/>
+    <inertia ixx="0.01" ixy="0" ixz="0" iyy="0.03" iyz="0" izz="0.03"/></inertial></link>
+  <link name="l2"><inertial><origin xyz="0.15 0 0"/><mass value="1.2"/>
+    <inertia ixx="0.005" ixy="0" ixz="0" iyy="0.012" iyz="0" izz="0.012"/></inertial></link>
+  <joint name="shoulder" type="revolute"><parent link="base"/><child link="l1"/>
+    <origin xyz="0 0 0"/><axis xyz="0 1 0"/></joint>
+  <joint name="elbow" type="revolute"><parent link="l1"/><child link="l2"/>
+    <origin xyz="0.4 0 0"/><axis xyz="0 1 0"/></joint>
+</robot>"#
+        .to_string()
+}
+
+fn config(duration: f64) -> SimConfig {
+    SimConfig::with_duration(duration)
+}
+
+/// The single joint and the one-link robot with the same joint, gravity and scenario.
+fn pair(model: ModelKind, joint: &Joint, m: f64, l: f64) -> (Plant, Robot) {
+    let j_q = joint.inertias().j_q;
+    let params = PlantParams {
+        dissipation: Dissipation {
+            d_phi: 0.02,
+            ..Dissipation::default()
+        },
+        ..PlantParams::new(model)
+    };
+    let plant = Plant::new(
+        joint.clone(),
+        PlantParams {
+            gravity: Gravity::pendulum(m, l, 9.81).unwrap(),
+            ..params
+        },
+    )
+    .unwrap();
+    let rigid = RigidBodyModel::from_urdf_str(&one_link_urdf(m, l, j_q))
+        .unwrap()
+        .with_gravity([0.0, 0.0, -9.81]);
+    let robot = Robot::new(rigid, vec![joint.clone()], params).unwrap();
+    (plant, robot)
+}
+
+fn assert_close(name: &str, a: &[f64], b: &[f64], tol: f64) {
+    assert_eq!(a.len(), b.len(), "{name}: lengths");
+    let scale = a.iter().fold(1.0f64, |m, v| m.max(v.abs()));
+    for (k, (x, y)) in a.iter().zip(b).enumerate() {
+        assert!(
+            (x - y).abs() <= tol * scale,
+            "{name}[{k}]: {x} vs {y} (diff {})",
+            (x - y).abs()
+        );
+    }
+}
+
+#[test]
+fn one_link_robot_is_the_single_joint() {
+    for (name, joint) in [
+        ("vs_joint", catalog::vs_joint().unwrap()),
+        ("qa_joint", catalog::qa_joint().unwrap()),
+    ] {
+        for model in [ModelKind::Reduced, ModelKind::Full] {
+            let (plant, robot) = pair(model, &joint, 1.5, 0.25);
+            let el = joint.element();
+            let sigma = el.sigma_from_fraction(0.4).unwrap();
+            let reference = Reference::SmoothStep {
+                q0: 0.0,
+                q1: 0.4,
+                t0: 0.1,
+                duration: 0.3,
+            };
+            let pulse = ExternalTorque::Pulse {
+                amplitude: 3.0,
+                t0: 0.6,
+                duration: 0.02,
+                shape: PulseShape::Smooth,
+            };
+            let scen = Scenario {
+                initial: State::at_rest(0.02, 0.0, sigma),
+                reference,
+                disturbance: pulse,
+            };
+            let (kp, kd) = (800.0, 20.0);
+            let mut pd = MotorPd::new(
+                joint.clone(),
+                PdGravity::new(1.5 * 9.81 * 0.25).unwrap(),
+                kp,
+                kd,
+                sigma,
+            )
+            .unwrap();
+            let single = simulate(&plant, &mut pd, &scen, &config(1.0)).unwrap();
+            assert!(single.completed());
+
+            let mut rscen = RobotScenario::hold(&[0.0], &[sigma]);
+            rscen.initial[0] = 0.02;
+            rscen.references[0] = reference;
+            rscen.disturbances[0] = pulse;
+            let mut data = RobotData::new(&robot);
+            let mut rpd = RobotMotorPd::new(&robot, &[kp], &[kd], &[sigma]).unwrap();
+            let multi = simulate_robot(&robot, &mut data, &mut rpd, &rscen, &config(1.0)).unwrap();
+            assert!(multi.completed(), "{:?}", multi.error);
+            let tag = format!("{name} {model:?}");
+            for (s, r) in [
+                ("theta", "theta_1"),
+                ("q", "q_1"),
+                ("tau", "tau_1"),
+                ("k_phi", "k_phi_1"),
+                ("tau_m", "tau_m_1"),
+                ("E_kin", "E_kin"),
+                ("E_pot", "E_pot"),
+                ("E_diss", "E_diss"),
+                ("W_in", "W_in"),
+            ] {
+                assert_close(
+                    &format!("{tag} {s}"),
+                    single.signal(s).unwrap(),
+                    multi.signal(r).unwrap(),
+                    1e-12,
+                );
+            }
+        }
+    }
+}
+
+#[test]
+fn open_loop_one_link_matches_single_joint_open_loop() {
+    let joint = catalog::vs_joint().unwrap();
+    let (plant, robot) = pair(ModelKind::Full, &joint, 2.0, 0.3);
+    let sigma = joint.element().sigma_stiffest();
+    let scen = Scenario {
+        initial: State::at_rest(0.05, 0.0, sigma),
+        ..Scenario::hold(0.0, sigma)
+    };
+    let mut ol = OpenLoop::new(0.0, sigma).unwrap();
+    let single = simulate(&plant, &mut ol, &scen, &config(0.5)).unwrap();
+    let mut rscen = RobotScenario::hold(&[0.0], &[sigma]);
+    rscen.initial[0] = 0.05;
+    let mut data = RobotData::new(&robot);
+    let mut rol = RobotOpenLoop::new(&robot, &[sigma]).unwrap();
+    let multi = simulate_robot(&robot, &mut data, &mut rol, &rscen, &config(0.5)).unwrap();
+    assert_close(
+        "q",
+        single.signal("q").unwrap(),
+        multi.signal("q_1").unwrap(),
+        1e-12,
+    );
+    assert_close(
+        "theta",
+        single.signal("theta").unwrap(),
+        multi.signal("theta_1").unwrap(),
+        1e-12,
+    );
+}
+
+fn two_link_robot(model: ModelKind, dissipation: Dissipation) -> Robot {
+    let rigid = RigidBodyModel::from_urdf_str(&two_link_urdf()).unwrap();
+    let params = PlantParams {
+        dissipation,
+        ..PlantParams::new(model)
+    };
+    Robot::new(
+        rigid,
+        vec![catalog::vs_joint().unwrap(), catalog::qa_joint().unwrap()],
+        params,
+    )
+    .unwrap()
+}
+
+fn free_motion(robot: &Robot, duration: f64) -> RobotResult {
+    let sigma: Vec<f64> = robot
+        .transmissions()
+        .iter()
+        .map(|p| p.joint().element().sigma_from_fraction(0.5).unwrap())
+        .collect();
+    let mut scen = RobotScenario::hold(&[0.3, -0.4], &sigma);
+    // deflected springs and moving links: energy flows between springs, links, motors
+    scen.initial[0] = 0.33;
+    scen.initial[1] = -0.43;
+    scen.initial[4 * 2] = 1.0;
+    let mut data = RobotData::new(robot);
+    let mut ol = RobotOpenLoop::new(robot, &sigma).unwrap();
+    let r = simulate_robot(robot, &mut data, &mut ol, &scen, &config(duration)).unwrap();
+    assert!(r.completed(), "{:?}", r.error);
+    r
+}
+
+#[test]
+fn lossless_two_link_conserves_energy() {
+    for model in [ModelKind::Reduced, ModelKind::Full] {
+        let robot = two_link_robot(model, Dissipation::default());
+        let r = free_motion(&robot, 2.0);
+        let kin = r.signal("E_kin").unwrap();
+        let pot = r.signal("E_pot").unwrap();
+        let e0 = kin[0] + pot[0];
+        let scale = kin.iter().chain(pot).fold(0.0f64, |m, v| m.max(v.abs()));
+        let drift = kin
+            .iter()
+            .zip(pot)
+            .map(|(k, p)| (k + p - e0).abs())
+            .fold(0.0, f64::max);
+        assert!(
+            drift <= 1e-6 * scale,
+            "{model:?}: drift {drift}, scale {scale}"
+        );
+        // the motion is real: energy moves between kinetic and potential
+        let k_range = kin.iter().cloned().fold(f64::MIN, f64::max)
+            - kin.iter().cloned().fold(f64::MAX, f64::min);
+        assert!(k_range > 1e-3 * scale, "{model:?}: no motion");
+    }
+}
+
+#[test]
+fn dissipated_energy_accounts_for_the_loss() {
+    let diss = Dissipation {
+        d_phi: 0.05,
+        b_theta: 0.01,
+        b_q: 0.02,
+        ..Dissipation::default()
+    };
+    let robot = two_link_robot(ModelKind::Full, diss);
+    let r = free_motion(&robot, 2.0);
+    let (kin, pot, ed, w) = (
+        r.signal("E_kin").unwrap(),
+        r.signal("E_pot").unwrap(),
+        r.signal("E_diss").unwrap(),
+        r.signal("W_in").unwrap(),
+    );
+    let last = kin.len() - 1;
+    assert!(ed[last] > 1e-3, "something is dissipated: {}", ed[last]);
+    let balance = |k: usize| kin[k] + pot[k] + ed[k] - w[k];
+    let scale = kin[0] + pot[0];
+    for k in 0..=last {
+        assert!((balance(k) - balance(0)).abs() <= 1e-6 * scale.abs().max(1.0));
+    }
+}
+
+#[test]
+fn bad_inputs_are_typed_errors() {
+    let rigid = RigidBodyModel::from_urdf_str(&two_link_urdf()).unwrap();
+    let one = vec![catalog::vs_joint().unwrap()];
+    assert!(Robot::new(rigid.clone(), one, PlantParams::new(ModelKind::Reduced)).is_err());
+    let with_gravity = PlantParams {
+        gravity: Gravity::pendulum(1.0, 1.0, 9.81).unwrap(),
+        ..PlantParams::new(ModelKind::Reduced)
+    };
+    let two = vec![catalog::vs_joint().unwrap(), catalog::qa_joint().unwrap()];
+    assert!(Robot::new(rigid, two, with_gravity).is_err());
+    let robot = two_link_robot(ModelKind::Reduced, Dissipation::default());
+    let mut data = RobotData::new(&robot);
+    let sigma: Vec<f64> = robot
+        .transmissions()
+        .iter()
+        .map(|p| p.joint().element().sigma_stiffest())
+        .collect();
+    assert!(
+        RobotOpenLoop::new(&robot, &sigma[..1]).is_err(),
+        "one preset per joint"
+    );
+    assert!(RobotMotorPd::new(&robot, &[1.0], &[1.0, 1.0], &sigma).is_err());
+    assert!(RobotMotorPd::new(&robot, &[-1.0, 1.0], &[1.0, 1.0], &sigma).is_err());
+    let mut ol = RobotOpenLoop::new(&robot, &sigma).unwrap();
+    let good = RobotScenario::hold(&[0.0, 0.0], &sigma);
+    assert!(simulate_robot(&robot, &mut data, &mut ol, &good, &config(0.01)).is_ok());
+    let mut scen = good.clone();
+    scen.initial[1] = f64::NAN;
+    assert!(simulate_robot(&robot, &mut data, &mut ol, &scen, &config(0.01)).is_err());
+    let mut scen = good.clone();
+    scen.references.pop();
+    assert!(simulate_robot(&robot, &mut data, &mut ol, &scen, &config(0.01)).is_err());
+    let y = vec![0.0; 3];
+    let mut out = vec![0.0; 3];
+    assert!(dynamics::derivative(&robot, &mut data, &y, &mut out).is_err());
+}

@@ -1,0 +1,109 @@
+//! The robot step loop allocates nothing for any n: a run of 10x the length makes exactly
+//! as many heap allocations as a short one (the result buffers, reserved up front), for a
+//! one-link and a three-link robot, reduced and full models, PD and open loop.
+
+use std::alloc::{GlobalAlloc, Layout, System};
+use std::sync::atomic::{AtomicUsize, Ordering};
+
+use varistiff_core::catalog;
+use varistiff_core::dynamics::{Dissipation, ModelKind, PlantParams};
+use varistiff_core::rigid::RigidBodyModel;
+use varistiff_core::robot::{
+    simulate_robot, Robot, RobotController, RobotData, RobotMotorPd, RobotOpenLoop, RobotScenario,
+};
+use varistiff_core::sim::{ExternalTorque, PulseShape, Reference, SimConfig};
+
+struct Counting;
+
+static ALLOCS: AtomicUsize = AtomicUsize::new(0);
+
+unsafe impl GlobalAlloc for Counting {
+    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
+        ALLOCS.fetch_add(1, Ordering::SeqCst);
+        System.alloc(layout)
+    }
+    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
+        System.dealloc(ptr, layout)
+    }
+    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
+        ALLOCS.fetch_add(1, Ordering::SeqCst);
+        System.realloc(ptr, layout, new_size)
+    }
+}
+
+#[global_allocator]
+static GLOBAL: Counting = Counting;
+
+/// A serial chain of `n` links about alternating y and x axes, 0.3 m apart.
+fn chain_urdf(n: usize) -> String {
+    let mut s = String::from("<robot name=\"chain\"><link name=\"l0\"/>");
+    for i in 1..=n {
+        let axis = if i % 2 == 1 { "0 1 0" } else { "1 0 0" };
+        let z = if i == 1 { 0.0 } else { -0.3 };
+        s += &format!(
+            "<link name=\"l{i}\"><inertial><origin xyz=\"0 0 -0.15\"/><mass value=\"1.0\"/>\
+             <inertia ixx=\"0.01\" ixy=\"0\" ixz=\"0\" iyy=\"0.01\" iyz=\"0\" izz=\"0.004\"/>\
+             </inertial></link><joint name=\"j{i}\" type=\"revolute\"><parent link=\"l{p}\"/>\
+             <child link=\"l{i}\"/><origin xyz=\"0 0 {z}\"/><axis xyz=\"{axis}\"/></joint>",
+            p = i - 1
+        );
+    }
+    s + "</robot>"
+}
+
+fn allocations_of_a_run(n: usize, model: ModelKind, pd: bool, duration: f64) -> usize {
+    let rigid = RigidBodyModel::from_urdf_str(&chain_urdf(n)).unwrap();
+    let joint = catalog::vs_joint().unwrap();
+    let params = PlantParams {
+        dissipation: Dissipation {
+            d_phi: 0.05,
+            fc_q: 0.05,
+            ..Dissipation::default()
+        },
+        ..PlantParams::new(model)
+    };
+    let robot = Robot::new(rigid, vec![joint.clone(); n], params).unwrap();
+    let sigma = vec![joint.element().sigma_from_fraction(0.5).unwrap(); n];
+    let mut scen = RobotScenario::hold(&vec![0.1; n], &sigma);
+    for r in scen.references.iter_mut() {
+        *r = Reference::SmoothStep {
+            q0: 0.1,
+            q1: 0.3,
+            t0: 0.0,
+            duration: 0.05,
+        };
+    }
+    scen.disturbances[0] = ExternalTorque::Pulse {
+        amplitude: 5.0,
+        t0: 0.02,
+        duration: 0.01,
+        shape: PulseShape::Smooth,
+    };
+    let mut ctrl: Box<dyn RobotController> = if pd {
+        Box::new(RobotMotorPd::new(&robot, &vec![800.0; n], &vec![20.0; n], &sigma).unwrap())
+    } else {
+        Box::new(RobotOpenLoop::new(&robot, &sigma).unwrap())
+    };
+    let mut data = RobotData::new(&robot);
+    let cfg = SimConfig::with_duration(duration);
+    let before = ALLOCS.load(Ordering::SeqCst);
+    let r = simulate_robot(&robot, &mut data, ctrl.as_mut(), &scen, &cfg).unwrap();
+    let after = ALLOCS.load(Ordering::SeqCst);
+    assert!(r.completed(), "{:?}", r.error);
+    drop(r);
+    after - before
+}
+
+#[test]
+fn robot_step_loop_does_not_allocate() {
+    for n in [1, 3] {
+        for model in [ModelKind::Reduced, ModelKind::Full] {
+            for pd in [false, true] {
+                let short = allocations_of_a_run(n, model, pd, 0.05);
+                let long = allocations_of_a_run(n, model, pd, 0.5);
+                assert!(short > 0, "the result buffers are allocated");
+                assert_eq!(short, long, "n = {n}, {model:?}, pd = {pd}");
+            }
+        }
+    }
+}

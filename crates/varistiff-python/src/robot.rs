@@ -1,0 +1,203 @@
+//! Python wrapper of the robot simulator: a URDF's links with one VSA joint each.
+//! Conversion only; defaults that are not given come from the core (`SimConfig::default`,
+//! `ModelKind::default`).
+use numpy::PyArray1;
+use pyo3::prelude::*;
+use pyo3::types::PyDict;
+use varistiff_core::dynamics::{Dissipation, ModelKind, PlantParams};
+use varistiff_core::rigid::RigidBodyModel;
+use varistiff_core::robot::{
+    simulate_robot as core_simulate, Robot, RobotController, RobotData, RobotMotorPd,
+    RobotOpenLoop, RobotResult, RobotScenario,
+};
+use varistiff_core::sim::{ExternalTorque, Integrator, PulseShape, Reference, SimConfig};
+
+use crate::errors::{parameter_error, to_py, IntoPy};
+use crate::joint::PyJoint;
+
+type Outcome<'py> = (
+    Bound<'py, PyDict>,
+    Vec<String>,
+    Option<String>,
+    Option<String>,
+    u32,
+);
+
+fn urdf_error(e: impl std::fmt::Display) -> PyErr {
+    crate::errors::raise("UrdfError", e.to_string(), Some("urdf"), None, None, None)
+}
+
+fn model_kind(model: Option<&str>) -> PyResult<ModelKind> {
+    match model {
+        None => Ok(ModelKind::default()),
+        Some("full") => Ok(ModelKind::Full),
+        Some("reduced") => Ok(ModelKind::Reduced),
+        Some(other) => Err(parameter_error(
+            "model",
+            format!("model = {other:?} is unknown: valid are full, reduced"),
+        )),
+    }
+}
+
+fn per_joint(name: &str, v: &[f64], n: usize) -> PyResult<()> {
+    if v.len() != n {
+        return Err(parameter_error(
+            name,
+            format!("{name} has {} values: the robot has {n} joints", v.len()),
+        ));
+    }
+    Ok(())
+}
+
+fn outcome<'py>(py: Python<'py>, r: &RobotResult) -> PyResult<Outcome<'py>> {
+    let d = PyDict::new(py);
+    for (name, values) in r.signals() {
+        d.set_item(name, PyArray1::from_slice(py, values))?;
+    }
+    let (msg, class) = match r.error {
+        Some(e) => {
+            let err = to_py(e);
+            (
+                Some(e.to_string()),
+                Some(err.get_type(py).name()?.to_string()),
+            )
+        }
+        None => (None, None),
+    };
+    Ok((d, r.names().to_vec(), msg, class, r.end_stop_hits))
+}
+
+/// Runs one robot simulation. `urdf`: path of the URDF; `joints`: one per actuated joint;
+/// `sigma`: adjuster presets; `q0`: start configuration (at rest, springs relaxed);
+/// `q1`: target of a smooth point-to-point move from `t0` (s) lasting `move_duration` (s),
+/// or None to hold q0; `controller`: "pd" or "none"; `kp`, `kd`: PD gains per joint;
+/// `impact`: (joint index from 0, peak torque N m, start s, width s), a smooth pulse.
+/// Returns (signals, signal names in order, error message or None, error class or None,
+/// end-stop hits).
+#[pyfunction]
+#[pyo3(signature = (urdf, joints, sigma, q0, controller, *, q1=None, t0=0.0, move_duration=1.0,
+    kp=None, kd=None, model=None, duration=None, control_rate=None, physics_rate=None,
+    integrator=None, spring_damping=0.0, impact=None, gravity=None))]
+#[allow(clippy::too_many_arguments)]
+pub fn simulate_robot<'py>(
+    py: Python<'py>,
+    urdf: &str,
+    joints: Vec<PyRef<'py, PyJoint>>,
+    sigma: Vec<f64>,
+    q0: Vec<f64>,
+    controller: &str,
+    q1: Option<Vec<f64>>,
+    t0: f64,
+    move_duration: f64,
+    kp: Option<Vec<f64>>,
+    kd: Option<Vec<f64>>,
+    model: Option<&str>,
+    duration: Option<f64>,
+    control_rate: Option<f64>,
+    physics_rate: Option<f64>,
+    integrator: Option<&str>,
+    spring_damping: f64,
+    impact: Option<(usize, f64, f64, f64)>,
+    gravity: Option<[f64; 3]>,
+) -> PyResult<Outcome<'py>> {
+    let mut rigid = RigidBodyModel::from_urdf_file(urdf).map_err(urdf_error)?;
+    if let Some(g) = gravity {
+        rigid = rigid.with_gravity(g);
+    }
+    let n = rigid.nv();
+    per_joint("joints", &vec![0.0; joints.len()], n)?;
+    per_joint("sigma", &sigma, n)?;
+    per_joint("q0", &q0, n)?;
+    let params = PlantParams {
+        dissipation: Dissipation {
+            d_phi: spring_damping,
+            ..Dissipation::default()
+        },
+        ..PlantParams::new(model_kind(model)?)
+    };
+    let robot = Robot::new(
+        rigid,
+        joints.iter().map(|j| j.inner.clone()).collect(),
+        params,
+    )
+    .py()?;
+
+    let mut scenario = RobotScenario::hold(&q0, &sigma);
+    if let Some(q1) = &q1 {
+        per_joint("q1", q1, n)?;
+        for (i, r) in scenario.references.iter_mut().enumerate() {
+            *r = Reference::SmoothStep {
+                q0: q0[i],
+                q1: q1[i],
+                t0,
+                duration: move_duration,
+            };
+        }
+    }
+    if let Some((joint, amplitude, start, width)) = impact {
+        if joint >= n {
+            return Err(parameter_error(
+                "impact",
+                format!(
+                    "impact joint {} does not exist: valid are 1..{n}",
+                    joint + 1
+                ),
+            ));
+        }
+        scenario.disturbances[joint] = ExternalTorque::Pulse {
+            amplitude,
+            t0: start,
+            duration: width,
+            shape: PulseShape::Smooth,
+        };
+    }
+
+    let defaults = SimConfig::default();
+    let mut config = SimConfig {
+        duration: duration.unwrap_or(defaults.duration),
+        ..defaults
+    };
+    if let Some(rate) = control_rate {
+        config.control_dt = 1.0 / rate;
+    }
+    if let Some(rate) = physics_rate {
+        config.physics_dt = 1.0 / rate;
+    }
+    config.integrator = match integrator {
+        None | Some("rk4") => Integrator::Rk4,
+        Some("euler") | Some("semi-implicit-euler") => Integrator::SemiImplicitEuler,
+        Some(other) => {
+            return Err(parameter_error(
+                "integrator",
+                format!("integrator = {other:?} is unknown: valid are rk4, euler"),
+            ))
+        }
+    };
+
+    let mut ctrl: Box<dyn RobotController + Send> = match controller {
+        "none" => Box::new(RobotOpenLoop::new(&robot, &sigma).py()?),
+        "pd" => {
+            let kp = kp.unwrap_or_else(|| vec![RobotMotorPd::DEFAULT_KP; n]);
+            let kd = kd.unwrap_or_else(|| vec![RobotMotorPd::DEFAULT_KD; n]);
+            per_joint("kp", &kp, n)?;
+            per_joint("kd", &kd, n)?;
+            Box::new(RobotMotorPd::new(&robot, &kp, &kd, &sigma).py()?)
+        }
+        other => {
+            return Err(parameter_error(
+                "controller",
+                format!("controller = {other:?} is not available for robots: valid are pd, none"),
+            ))
+        }
+    };
+    let mut data = RobotData::new(&robot);
+    let r = py
+        .allow_threads(|| core_simulate(&robot, &mut data, ctrl.as_mut(), &scenario, &config))
+        .py()?;
+    outcome(py, &r)
+}
+
+pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_function(wrap_pyfunction!(simulate_robot, m)?)?;
+    Ok(())
+}

@@ -69,11 +69,8 @@ pub(crate) fn nominal_at(
     let dtau_d = jq * r.d3q + gravity.stiffness(r.q) * r.dq;
     let ddtau_d =
         jq * r.d4q + gravity.curvature(r.q) * r.dq * r.dq + gravity.stiffness(r.q) * r.ddq;
-    let e = joint.element().eval(phi_d, sigma_d);
-    let k = e.k_phi;
-    let theta_d = r.q + phi_d;
-    let dtheta_d = r.dq + dtau_d / k;
-    let ddtheta_d = r.ddq + ddtau_d / k - e.dk_dphi * dtau_d * dtau_d / (k * k * k);
+    let (k, theta_d, dtheta_d, ddtheta_d) =
+        motor_reference(joint, r, sigma_d, phi_d, dtau_d, ddtau_d);
     let tau_ff = jt * ddtheta_d + jq * r.ddq + g_now;
     Nominal {
         tau_d,
@@ -86,6 +83,28 @@ pub(crate) fn nominal_at(
         ddtheta_d,
         tau_ff,
     }
+}
+
+/// The motor reference theta_d = q_d + phi_d(tau_d, sigma_d) and its first two time
+/// derivatives by the chain rule (dphi/dtau = 1/k_phi, d2phi/dtau2 = -k_phi' / k_phi^3),
+/// from the deflection `phi_d` and the derivatives of tau_d. Returns
+/// `(k_phi(phi_d), theta_d, dtheta_d, ddtheta_d)`. Shared by the single joint and the
+/// robot's decentralised controller.
+#[inline(always)]
+pub(crate) fn motor_reference(
+    joint: &Joint,
+    r: &ReferenceSample,
+    sigma_d: f64,
+    phi_d: f64,
+    dtau_d: f64,
+    ddtau_d: f64,
+) -> (f64, f64, f64, f64) {
+    let e = joint.element().eval(phi_d, sigma_d);
+    let k = e.k_phi;
+    let theta_d = r.q + phi_d;
+    let dtheta_d = r.dq + dtau_d / k;
+    let ddtheta_d = r.ddq + ddtau_d / k - e.dk_dphi * dtau_d * dtau_d / (k * k * k);
+    (k, theta_d, dtheta_d, ddtheta_d)
 }
 
 #[cfg(test)]

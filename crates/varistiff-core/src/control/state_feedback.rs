@@ -232,6 +232,64 @@ impl StateFeedbackController {
     }
 }
 
+/// Torque from the deflection through the element (no torque sensor, Sec. V.B) and its
+/// rate k_phi (dtheta - dq): `(tau_hat, taudot_hat, k_meas)`. `k_fallback` replaces a
+/// measured stiffness that is not finite and positive.
+#[inline(always)]
+pub(crate) fn torque_estimate(
+    joint: &Joint,
+    meas: &Measurement,
+    k_fallback: f64,
+) -> Result<(f64, f64, f64)> {
+    let el = joint.element();
+    let (lo, hi) = el.sigma_range();
+    let sigma_m = meas.sigma.clamp(lo, hi);
+    let phi = meas.theta - meas.q;
+    let pm = el.phi_max(sigma_m);
+    let ev = el.eval(phi.clamp(-pm, pm), sigma_m);
+    let tau_hat = finite("tau_hat", ev.tau)?;
+    let k_meas = if ev.k_phi.is_finite() && ev.k_phi > 0.0 {
+        ev.k_phi
+    } else {
+        k_fallback
+    };
+    let taudot_hat = k_meas * (meas.dtheta - meas.dq);
+    Ok((tau_hat, taudot_hat, k_meas))
+}
+
+/// Controller (12): the motor torque from the gains, the nominal values and the torque
+/// estimate; with `FeedForward::None` the motor reference is (18). Returns
+/// `(theta_d, tau_theta)` before saturation.
+#[inline(always)]
+pub(crate) fn feedback_law(
+    feed_forward: FeedForward,
+    gains: &Gains,
+    nom: &Nominal,
+    meas: &Measurement,
+    tau_hat: f64,
+    taudot_hat: f64,
+) -> Result<(f64, f64)> {
+    Ok(match feed_forward {
+        FeedForward::Full => {
+            let tau = nom.tau_ff
+                + gains.kp * (nom.theta_d - meas.theta)
+                + gains.kd * (nom.dtheta_d - meas.dtheta)
+                + gains.kt * (nom.tau_d - tau_hat)
+                + gains.ks * (nom.dtau_d - taudot_hat);
+            (nom.theta_d, tau)
+        }
+        FeedForward::None => {
+            let kp = positive("kp", gains.kp)?;
+            let theta_d = nom.theta_d + nom.tau_d * (gains.kt + 1.0) / kp;
+            let tau = kp * (theta_d - meas.theta)
+                - gains.kd * meas.dtheta
+                - gains.kt * tau_hat
+                - gains.ks * taudot_hat;
+            (theta_d, tau)
+        }
+    })
+}
+
 fn check_inputs(m: &Measurement, r: &ReferenceSample) -> Result<()> {
     for (n, v) in [
         ("theta", m.theta),
@@ -258,20 +316,7 @@ impl Controller for StateFeedbackController {
             StiffnessMode::TotalStiffness { k_tot, .. } => Some(k_tot),
             StiffnessMode::FixedPreset { .. } => None,
         };
-        // Torque estimate from the deflection (no torque sensor) and its rate.
-        let el = self.joint.element();
-        let (lo, hi) = el.sigma_range();
-        let sigma_m = meas.sigma.clamp(lo, hi);
-        let phi = meas.theta - meas.q;
-        let pm = el.phi_max(sigma_m);
-        let ev = el.eval(phi.clamp(-pm, pm), sigma_m);
-        let tau_hat = finite("tau_hat", ev.tau)?;
-        let k_meas = if ev.k_phi.is_finite() && ev.k_phi > 0.0 {
-            ev.k_phi
-        } else {
-            nom.k_phi_d
-        };
-        let taudot_hat = k_meas * (meas.dtheta - meas.dq);
+        let (tau_hat, taudot_hat, k_meas) = torque_estimate(&self.joint, meas, nom.k_phi_d)?;
         let inert = self.joint.inertias();
         let k_sched = match self.config.schedule_on {
             ScheduleOn::Measured => k_meas,
@@ -294,25 +339,14 @@ impl Controller for StateFeedbackController {
                 (out.gains, out.bounds_active)
             }
         };
-        let (theta_d, tau) = match self.config.feed_forward {
-            FeedForward::Full => {
-                let tau = nom.tau_ff
-                    + gains.kp * (nom.theta_d - meas.theta)
-                    + gains.kd * (nom.dtheta_d - meas.dtheta)
-                    + gains.kt * (nom.tau_d - tau_hat)
-                    + gains.ks * (nom.dtau_d - taudot_hat);
-                (nom.theta_d, tau)
-            }
-            FeedForward::None => {
-                let kp = positive("kp", gains.kp)?;
-                let theta_d = nom.theta_d + nom.tau_d * (gains.kt + 1.0) / kp;
-                let tau = kp * (theta_d - meas.theta)
-                    - gains.kd * meas.dtheta
-                    - gains.kt * tau_hat
-                    - gains.ks * taudot_hat;
-                (theta_d, tau)
-            }
-        };
+        let (theta_d, tau) = feedback_law(
+            self.config.feed_forward,
+            &gains,
+            &nom,
+            meas,
+            tau_hat,
+            taudot_hat,
+        )?;
         // Motor torque saturation: the command is clipped to the motor's limit. There is no
         // integrator in (12), so nothing can wind up while the command saturates.
         let tmax = self.joint.tau_theta_max();

@@ -22,6 +22,7 @@ pub mod dynamics;
 mod model;
 mod result;
 mod sim;
+mod state_feedback;
 
 #[cfg(test)]
 mod tests;
@@ -31,3 +32,4 @@ pub use data::RobotData;
 pub use model::Robot;
 pub use result::{RobotResult, ROBOT_JOINT_SIGNALS, ROBOT_TOTAL_SIGNALS};
 pub use sim::{simulate_robot, RobotScenario};
+pub use state_feedback::{RobotFeedbackConfig, RobotGainPolicy, RobotStateFeedback};

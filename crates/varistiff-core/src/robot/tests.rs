@@ -304,3 +304,69 @@ fn bad_inputs_are_typed_errors() {
     let mut out = vec![0.0; 3];
     assert!(dynamics::derivative(&robot, &mut data, &y, &mut out).is_err());
 }
+
+/// The one-link decentralised controller is the single joint's (12): equal to the O(eps^2)
+/// of its central differences of tau_d along the reference (max difference ~1e-9 rad).
+#[test]
+fn decentralised_state_feedback_on_one_link_is_the_single_joint_controller() {
+    use crate::control::{
+        ControllerConfig, GainBounds, GainScheduler, Gravity as CtrlGravity, PoleTargets,
+        StateFeedbackController,
+    };
+    for (name, joint) in [
+        ("vs_joint", catalog::vs_joint().unwrap()),
+        ("qa_joint", catalog::qa_joint().unwrap()),
+    ] {
+        let (m, l) = (1.5, 0.25);
+        let (plant, robot) = pair(ModelKind::Reduced, &joint, m, l);
+        let sigma = joint.element().sigma_from_fraction(0.3).unwrap();
+        let scheduler =
+            GainScheduler::new(GainBounds::default(), PoleTargets::default(), 40).unwrap();
+        let reference = Reference::SmoothStep {
+            q0: 0.0,
+            q1: 0.4,
+            t0: 0.1,
+            duration: 0.4,
+        };
+        let scen = Scenario {
+            initial: State::at_rest(0.0, 0.0, sigma),
+            reference,
+            disturbance: ExternalTorque::None,
+        };
+        let mut single_ctrl = StateFeedbackController::new(
+            joint.clone(),
+            CtrlGravity::new(m * 9.81 * l).unwrap(),
+            scheduler.clone(),
+            ControllerConfig::fixed_preset(sigma),
+        )
+        .unwrap();
+        let single = simulate(&plant, &mut single_ctrl, &scen, &config(1.0)).unwrap();
+        assert!(single.completed(), "{:?}", single.error);
+
+        let mut ctrl = RobotStateFeedback::new(
+            &robot,
+            scheduler,
+            RobotGainPolicy::Scheduled,
+            RobotFeedbackConfig::default(),
+            &[sigma],
+        )
+        .unwrap();
+        let mut rscen = RobotScenario::hold(&[0.0], &[sigma]);
+        rscen.references[0] = reference;
+        let mut data = RobotData::new(&robot);
+        let multi = simulate_robot(&robot, &mut data, &mut ctrl, &rscen, &config(1.0)).unwrap();
+        assert!(multi.completed(), "{:?}", multi.error);
+        for (s, r, tol) in [
+            ("q", "q_1", 1e-8),
+            ("theta", "theta_1", 1e-8),
+            ("tau_m", "tau_m_1", 1e-6),
+        ] {
+            assert_close(
+                &format!("{name} {s}"),
+                single.signal(s).unwrap(),
+                multi.signal(r).unwrap(),
+                tol,
+            );
+        }
+    }
+}

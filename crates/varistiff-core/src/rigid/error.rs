@@ -101,7 +101,7 @@ impl fmt::Display for UrdfError {
             UrdfError::UnsupportedJointType { .. }
             | UrdfError::ZeroAxis { .. }
             | UrdfError::UnknownLink { .. } => "joint",
-            UrdfError::NotATree { .. } | UrdfError::InvalidNumber { .. } => "element",
+            UrdfError::NotATree { .. } | UrdfError::InvalidNumber { .. } => "URDF element",
         };
         if let UrdfError::Xml { .. } = self {
             write!(f, "{what}: {}", self.problem())

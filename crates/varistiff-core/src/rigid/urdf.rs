@@ -170,12 +170,7 @@ fn build(robot: &urdf_rs::Robot, scan: &Scan) -> Result<RigidBodyModel, UrdfErro
         .collect();
     let root = match roots.as_slice() {
         [r] => *r,
-        [] => {
-            return Err(UrdfError::NotATree {
-                element: robot.name.clone(),
-                problem: "no root link: every link is a child, the joints form a loop".into(),
-            })
-        }
+        [] => return Err(loop_error(robot, &parent_joint, 0)),
         many => {
             let names: Vec<&str> = many.iter().map(|&l| robot.links[l].name.as_str()).collect();
             return Err(UrdfError::NotATree {
@@ -238,10 +233,7 @@ fn build(robot: &urdf_rs::Robot, scan: &Scan) -> Result<RigidBodyModel, UrdfErro
         stack.extend(children[c].iter().rev().copied());
     }
     if let Some(l) = placed.iter().position(|p| p.is_none()) {
-        return Err(UrdfError::NotATree {
-            element: robot.links[l].name.clone(),
-            problem: "a kinematic loop: the link is not reachable from the root link".into(),
-        });
+        return Err(loop_error(robot, &parent_joint, l));
     }
 
     // Mass properties of every link that moves, merged into its body.
@@ -300,4 +292,38 @@ fn build(robot: &urdf_rs::Robot, scan: &Scan) -> Result<RigidBodyModel, UrdfErro
         };
     }
     RigidBodyModel::assemble(&robot.name, &specs, DEFAULT_GRAVITY)
+}
+
+/// The loop met by walking up the parent joints from link `start` (every link on the way
+/// has a parent, else it would be placed): names its closing joint and its links.
+fn loop_error(robot: &urdf_rs::Robot, parent_joint: &[Option<usize>], start: usize) -> UrdfError {
+    let index: HashMap<&str, usize> = robot
+        .links
+        .iter()
+        .enumerate()
+        .map(|(i, l)| (l.name.as_str(), i))
+        .collect();
+    let mut path: Vec<usize> = Vec::new();
+    let mut link = start;
+    while !path.contains(&link) {
+        path.push(link);
+        match parent_joint[link] {
+            Some(j) => link = index[robot.joints[j].parent.link.as_str()],
+            None => break,
+        }
+    }
+    let from = path.iter().position(|&l| l == link).unwrap_or(0);
+    let cycle: Vec<&str> = path[from..]
+        .iter()
+        .rev()
+        .map(|&l| robot.links[l].name.as_str())
+        .collect();
+    let joint = parent_joint[link].map_or(robot.name.as_str(), |j| robot.joints[j].name.as_str());
+    UrdfError::NotATree {
+        element: joint.to_owned(),
+        problem: format!(
+            "a kinematic loop through the links {} (no single root)",
+            cycle.join(" -> ")
+        ),
+    }
 }

@@ -1,0 +1,2 @@
+<robot name='bad'><link name='base'>
+  this is not closed

@@ -11,10 +11,12 @@ from varistiff.errors import (
     InfeasibleError,
     ParameterError,
     SimulationError,
+    UrdfError,
     VaristiffError,
 )
 from varistiff.joints import Joint, builtin_joints, joint
 from varistiff.results import SimulationResult
+from varistiff.rigid_body import RigidBody, builtin_robots, rigid_body, robot_urdf
 from varistiff.scenario import (
     ConstantTorque,
     Dissipation,
@@ -38,7 +40,12 @@ __all__ = [
     "Joint",
     "ParameterError",
     "SimulationError",
+    "UrdfError",
     "VaristiffError",
+    "RigidBody",
+    "builtin_robots",
+    "rigid_body",
+    "robot_urdf",
     "builtin_joints",
     "joint",
     "ConstantTorque",

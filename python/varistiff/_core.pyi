@@ -1,6 +1,6 @@
 """Type stubs of the PyO3 extension ``varistiff._core`` (thin glue over varistiff-core)."""
 
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from typing import Any
 
 import numpy as np
@@ -124,3 +124,59 @@ def simulate(
 def simulate_batch(
     joints: list[Joint], specs: list[dict[str, Any]], controller_joints: list[Joint] | None = None
 ) -> list[_Outcome]: ...
+
+class RigidBody:
+    """A kinematic tree of revolute joints (read from URDF) with its dynamics workspace.
+
+    Vectors have length ``n`` (q in rad, dq in rad/s, ddq in rad/s^2, tau in N m);
+    non-finite or wrongly sized inputs raise ``ParameterError``.
+    """
+
+    @staticmethod
+    def from_urdf(path: str) -> RigidBody: ...
+    @staticmethod
+    def from_urdf_str(xml: str) -> RigidBody: ...
+    @staticmethod
+    def single_link(name: str, m: float, l: float, j_q: float) -> RigidBody: ...
+    @property
+    def name(self) -> str: ...
+    @property
+    def n(self) -> int: ...
+    @property
+    def joint_names(self) -> list[str]: ...
+    @property
+    def urdf_path(self) -> str | None: ...
+    @property
+    def gravity_vector(self) -> tuple[float, float, float]: ...
+    def with_gravity(self, g: Sequence[float]) -> RigidBody: ...
+    def mass_matrix(
+        self, q: Sequence[float] | npt.NDArray[np.float64]
+    ) -> npt.NDArray[np.float64]: ...
+    def rnea(
+        self,
+        q: Sequence[float] | npt.NDArray[np.float64],
+        dq: Sequence[float] | npt.NDArray[np.float64],
+        ddq: Sequence[float] | npt.NDArray[np.float64],
+    ) -> npt.NDArray[np.float64]: ...
+    def nonlinear_effects(
+        self,
+        q: Sequence[float] | npt.NDArray[np.float64],
+        dq: Sequence[float] | npt.NDArray[np.float64],
+    ) -> npt.NDArray[np.float64]: ...
+    def gravity(self, q: Sequence[float] | npt.NDArray[np.float64]) -> npt.NDArray[np.float64]: ...
+    def gravity_jacobian(
+        self, q: Sequence[float] | npt.NDArray[np.float64]
+    ) -> npt.NDArray[np.float64]: ...
+    def aba(
+        self,
+        q: Sequence[float] | npt.NDArray[np.float64],
+        dq: Sequence[float] | npt.NDArray[np.float64],
+        tau: Sequence[float] | npt.NDArray[np.float64],
+        armature: Sequence[float] | npt.NDArray[np.float64] | None = None,
+    ) -> npt.NDArray[np.float64]: ...
+    def kinetic_energy(
+        self,
+        q: Sequence[float] | npt.NDArray[np.float64],
+        dq: Sequence[float] | npt.NDArray[np.float64],
+    ) -> float: ...
+    def potential_energy(self, q: Sequence[float] | npt.NDArray[np.float64]) -> float: ...

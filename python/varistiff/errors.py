@@ -46,3 +46,24 @@ class SimulationError(VaristiffError):
     """A simulation diverged or left the model's domain; ``partial`` holds what was computed."""
 
     partial = None
+
+
+class UrdfError(VaristiffError):
+    """A robot description (URDF) that cannot be loaded.
+
+    ``element`` names the link or joint at fault (or the file), ``problem`` says what is
+    wrong, ``kind`` is a short machine-readable tag (e.g. ``"missing_inertial"``,
+    ``"non_positive_mass"``, ``"unsupported_joint_type"``, ``"not_a_tree"``, ``"file"``).
+    """
+
+    def __init__(
+        self,
+        message: str,
+        element: str | None = None,
+        problem: str | None = None,
+        kind: str | None = None,
+    ) -> None:
+        super().__init__(message, parameter=element)
+        self.element = element
+        self.problem = problem
+        self.kind = kind

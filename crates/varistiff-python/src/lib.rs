@@ -8,6 +8,7 @@ mod element_params;
 mod errors;
 mod joint;
 mod preset;
+mod rigid;
 mod sim;
 mod spec;
 
@@ -19,5 +20,6 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     preset::register(m)?;
     control::register(m)?;
     sim::register(m)?;
+    rigid::register(m)?;
     Ok(())
 }

@@ -19,6 +19,7 @@ from . import (
     joints_cmd,
     preset_cmd,
     reproduce_cmd,
+    robots_cmd,
     robustness_cmd,
     simulate_cmd,
 )
@@ -31,6 +32,7 @@ _COMMANDS = (
     reproduce_cmd,
     bench_cmd,
     robustness_cmd,
+    robots_cmd,
 )
 
 

@@ -11,10 +11,12 @@ from varistiff.errors import (
     InfeasibleError,
     ParameterError,
     SimulationError,
+    UrdfError,
     VaristiffError,
 )
 from varistiff.joints import Joint, builtin_joints, joint
 from varistiff.results import SimulationResult
+from varistiff.rigid_body import RigidBody, builtin_robots, rigid_body, robot_urdf
 from varistiff.scenario import (
     ConstantTorque,
     Dissipation,
@@ -28,11 +30,7 @@ from varistiff.scenario import (
     Step,
     Wall,
 )
-from varistiff.simulation import ControllerSpec, simulate_batch
-from varistiff.rigid_body import RigidBody, builtin_robots
-from varistiff.robot import Robot, robot
-from varistiff.robot_results import RobotResult
-from varistiff.dispatch import simulate  # noqa: I001 (after the modules it dispatches to)
+from varistiff.simulation import ControllerSpec, simulate, simulate_batch
 
 __all__ = [
     "__version__",
@@ -42,11 +40,14 @@ __all__ = [
     "Joint",
     "ParameterError",
     "SimulationError",
+    "UrdfError",
     "VaristiffError",
-    "builtin_joints",
+    "RigidBody",
     "builtin_robots",
+    "rigid_body",
+    "robot_urdf",
+    "builtin_joints",
     "joint",
-    "robot",
     "ConstantTorque",
     "ControllerSpec",
     "Dissipation",
@@ -56,9 +57,6 @@ __all__ = [
     "Pulse",
     "Ramp",
     "RectVelocity",
-    "RigidBody",
-    "Robot",
-    "RobotResult",
     "SensorNoise",
     "SimulationResult",
     "Step",

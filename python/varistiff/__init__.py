@@ -5,6 +5,7 @@ Actuators" (DLR): joint models, simulation, gain-scheduled vibration damping and
 """
 
 from varistiff._core import __version__
+from varistiff.dispatch import simulate  # noqa: I001 (after the modules it dispatches to)
 from varistiff.elements import ElasticElement
 from varistiff.errors import (
     ConvergenceError,
@@ -17,6 +18,8 @@ from varistiff.errors import (
 from varistiff.joints import Joint, builtin_joints, joint
 from varistiff.results import SimulationResult
 from varistiff.rigid_body import RigidBody, builtin_robots, rigid_body, robot_urdf
+from varistiff.robot import Robot, robot
+from varistiff.robot_results import RobotResult
 from varistiff.scenario import (
     ConstantTorque,
     Dissipation,
@@ -30,7 +33,7 @@ from varistiff.scenario import (
     Step,
     Wall,
 )
-from varistiff.simulation import ControllerSpec, simulate, simulate_batch
+from varistiff.simulation import ControllerSpec, simulate_batch
 
 __all__ = [
     "__version__",
@@ -48,6 +51,7 @@ __all__ = [
     "robot_urdf",
     "builtin_joints",
     "joint",
+    "robot",
     "ConstantTorque",
     "ControllerSpec",
     "Dissipation",
@@ -57,6 +61,8 @@ __all__ = [
     "Pulse",
     "Ramp",
     "RectVelocity",
+    "Robot",
+    "RobotResult",
     "SensorNoise",
     "SimulationResult",
     "Step",

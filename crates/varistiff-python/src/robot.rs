@@ -23,10 +23,6 @@ type Outcome<'py> = (
     u32,
 );
 
-fn urdf_error(e: impl std::fmt::Display) -> PyErr {
-    crate::errors::raise("UrdfError", e.to_string(), Some("urdf"), None, None, None)
-}
-
 fn model_kind(model: Option<&str>) -> PyResult<ModelKind> {
     match model {
         None => Ok(ModelKind::default()),
@@ -100,7 +96,7 @@ pub fn simulate_robot<'py>(
     impact: Option<(usize, f64, f64, f64)>,
     gravity: Option<[f64; 3]>,
 ) -> PyResult<Outcome<'py>> {
-    let mut rigid = RigidBodyModel::from_urdf_file(urdf).map_err(urdf_error)?;
+    let mut rigid = RigidBodyModel::from_urdf_file(urdf).map_err(crate::rigid::urdf_to_py)?;
     if let Some(g) = gravity {
         rigid = rigid.with_gravity(g);
     }

@@ -1,0 +1,213 @@
+"""Arm benchmark: a 7-joint arm with a VSA in every joint, one simulated second at 10 kHz
+RK4 with a motor PD at 1 kHz, ours (``vs.simulate``) beside the same loop written in plain
+Python on Pinocchio (``pin.aba``) and on MuJoCo (springs applied from Python).
+
+The same computation on every side: the reduced model (6)-(7) per joint,
+B ddtheta = tau_m - tau(phi), M(q) ddq + h = tau(phi); QA springs (19)
+tau = 2 a e^(-b sigma) sinh(b phi); the decentralised motor PD
+tau_m = g(q_d) + kp (theta_d - theta) + kd (dq_d - dtheta), theta_d = q_d + phi(g(q_d))
+((22) corrected); every joint moves by ``amplitude`` along the C4 smooth step of
+``varistiff.Step``. Ours and the Pinocchio loop agree to rounding (checked before any time
+is reported); MuJoCo integrates the links with its own RK4 while the motors are stepped in
+Python, so it agrees to the integration error only.
+
+Needs the ``pin`` and ``mujoco`` packages (the ``bench`` extra); either missing is reported,
+not an error.
+"""
+
+from __future__ import annotations
+
+import math
+import platform
+import time
+from typing import Any
+
+import numpy as np
+
+import varistiff as vs
+
+STEP_COEFFS = (126.0, -420.0, 540.0, -315.0, 70.0)  # u^5 .. u^9 of the C4 smooth step
+
+
+def smooth_step(t: float, q0: np.ndarray, q1: np.ndarray, t0: float, d: float):
+    """q_d and dq_d of the C4 smooth step (an independent copy of the core's)."""
+    u = (t - t0) / d
+    if u <= 0.0:
+        return q0.copy(), np.zeros_like(q0)
+    if u >= 1.0:
+        return q1.copy(), np.zeros_like(q0)
+    s = sum(c * u ** (5 + i) for i, c in enumerate(STEP_COEFFS))
+    ds = sum(c * (5 + i) * u ** (4 + i) for i, c in enumerate(STEP_COEFFS))
+    return q0 + (q1 - q0) * s, (q1 - q0) * ds / d
+
+
+class Case:
+    """The benchmark case: robot, QA joint parameters, preset, gains, move."""
+
+    def __init__(self, robot_name: str = "arm7", preset: float = 0.5, amplitude: float = 0.2):
+        self.robot = vs.robot(robot_name, joints="qa_joint")
+        joint = self.robot.joints[0]
+        p = joint.element.params()
+        self.a, self.b = float(p["a"]), float(p["b"])
+        self.B = float(joint.J_theta)
+        self.tau_max = float(joint.inertias["tau_theta_max"])
+        self.sigma = self.robot.sigma_from_fraction(preset)[0]
+        self.preset = preset
+        self.kp, self.kd = 2000.0, 50.0
+        self.n = self.robot.n
+        self.q0 = np.zeros(self.n)
+        self.q1 = self.q0 + amplitude
+        self.t0, self.move = 0.2, 0.5
+
+    def ours(self, duration: float):
+        return vs.simulate(
+            self.robot,
+            "pd",
+            preset=self.preset,
+            reference="step",
+            q0=list(self.q0),
+            q1=list(self.q1),
+            t0=self.t0,
+            move_duration=self.move,
+            duration=duration,
+            model="reduced",
+            kp=self.kp,
+            kd=self.kd,
+        )
+
+    def spring(self, phi: np.ndarray) -> np.ndarray:
+        return 2.0 * self.a * math.exp(-self.b * self.sigma) * np.sinh(self.b * phi)
+
+    def deflection(self, tau: np.ndarray) -> np.ndarray:
+        return np.arcsinh(tau * math.exp(self.b * self.sigma) / (2.0 * self.a)) / self.b
+
+
+def pinocchio_loop(case: Case, duration: float) -> np.ndarray:
+    """The plain Python loop on Pinocchio; returns q at every control instant (n x T)."""
+    import pinocchio as pin
+
+    model = pin.buildModelFromUrdf(str(case.robot.urdf))
+    data = model.createData()
+    n, h, sub = case.n, 1e-4, 10
+    theta, q = case.q0.copy(), case.q0.copy()
+    dtheta, dq = np.zeros(n), np.zeros(n)
+    steps = int(round(duration / 1e-3))
+    out = np.empty((n, steps + 1))
+
+    def rhs(th, qq, dth, dqq, tau_m):
+        tau = case.spring(th - qq)
+        return dth, dqq, (tau_m - tau) / case.B, pin.aba(model, data, qq, dqq, tau)
+
+    for k in range(steps + 1):
+        t = k * 1e-3
+        q_d, dq_d = smooth_step(t, case.q0, case.q1, case.t0, case.move)
+        g = pin.computeGeneralizedGravity(model, data, q_d)
+        theta_d = q_d + case.deflection(g)
+        tau_m = g + case.kp * (theta_d - theta) + case.kd * (dq_d - dtheta)
+        tau_m = np.clip(tau_m, -case.tau_max, case.tau_max)
+        out[:, k] = q
+        if k == steps:
+            break
+        for _ in range(sub):
+            k1 = rhs(theta, q, dtheta, dq, tau_m)
+            s = [x + 0.5 * h * d for x, d in zip((theta, q, dtheta, dq), k1, strict=True)]
+            k2 = rhs(*s, tau_m)
+            s = [x + 0.5 * h * d for x, d in zip((theta, q, dtheta, dq), k2, strict=True)]
+            k3 = rhs(*s, tau_m)
+            s = [x + h * d for x, d in zip((theta, q, dtheta, dq), k3, strict=True)]
+            k4 = rhs(*s, tau_m)
+            theta, q, dtheta, dq = (
+                x + h / 6.0 * (a + 2 * b + 2 * c + d)
+                for x, a, b, c, d in zip((theta, q, dtheta, dq), k1, k2, k3, k4, strict=True)
+            )
+    return out
+
+
+def mujoco_loop(case: Case, duration: float) -> np.ndarray:
+    """The same arm in MuJoCo (links, RK4 at 10 kHz), springs and motors from Python
+    (motor states by semi-implicit Euler); returns q at every control instant."""
+    import mujoco
+
+    m = mujoco.MjModel.from_xml_path(str(case.robot.urdf))
+    m.opt.timestep = 1e-4
+    m.opt.integrator = mujoco.mjtIntegrator.mjINT_RK4
+    m.dof_damping[:] = 0.0
+    m.dof_armature[:] = 0.0
+    d = mujoco.MjData(m)
+    n = case.n
+    theta, dtheta = case.q0.copy(), np.zeros(n)
+    steps = int(round(duration / 1e-3))
+    out = np.empty((n, steps + 1))
+    for k in range(steps + 1):
+        t = k * 1e-3
+        q_d, dq_d = smooth_step(t, case.q0, case.q1, case.t0, case.move)
+        qpos, qvel = d.qpos.copy(), d.qvel.copy()
+        d.qpos[:], d.qvel[:] = q_d, 0.0
+        mujoco.mj_forward(m, d)
+        g = d.qfrc_bias.copy()  # at zero velocity: gravity only
+        d.qpos[:], d.qvel[:] = qpos, qvel
+        theta_d = q_d + case.deflection(g)
+        tau_m = np.clip(
+            g + case.kp * (theta_d - theta) + case.kd * (dq_d - dtheta),
+            -case.tau_max,
+            case.tau_max,
+        )
+        out[:, k] = d.qpos
+        if k == steps:
+            break
+        for _ in range(10):
+            tau = case.spring(theta - d.qpos)
+            d.qfrc_applied[:] = tau
+            dtheta += 1e-4 * (tau_m - tau) / case.B
+            theta += 1e-4 * dtheta
+            mujoco.mj_step(m, d)
+    return out
+
+
+def _best_of(fn, repeat: int) -> float:
+    best = math.inf
+    for _ in range(repeat):
+        t = time.perf_counter()
+        fn()
+        best = min(best, time.perf_counter() - t)
+    return best
+
+
+def run(quick: bool = False) -> dict[str, Any]:
+    """Times one simulated second (``quick``: 0.2 s) on every side; JSON-able result."""
+    duration = 0.2 if quick else 1.0
+    case = Case()
+    ours = case.ours(duration)
+    q_ours = ours.joint("q")
+    report: dict[str, Any] = {
+        "machine": f"{platform.machine()}, {platform.processor() or platform.system()}, "
+        f"Python {platform.python_version()}",
+        "robot": case.robot.name,
+        "n": case.n,
+        "simulated_s": duration,
+        "ours_s_per_sim_s": _best_of(case.ours, 3 if quick else 5) / duration,
+    }
+    try:
+        q_pin = pinocchio_loop(case, duration)
+        report["pinocchio_agreement_q"] = float(np.max(np.abs(q_pin - q_ours)))
+        report["ok"] = report["pinocchio_agreement_q"] < 1e-8
+        report["pinocchio_loop_s_per_sim_s"] = (
+            _best_of(lambda: pinocchio_loop(case, duration), 1) / duration
+        )
+        report["ratio_pinocchio_over_ours"] = (
+            report["pinocchio_loop_s_per_sim_s"] / report["ours_s_per_sim_s"]
+        )
+    except ImportError as exc:
+        report["pinocchio"] = f"not installed: {exc}"
+    try:
+        q_mj = mujoco_loop(case, duration)
+        report["mujoco_agreement_q"] = float(np.max(np.abs(q_mj - q_ours)))
+        report["mujoco_loop_s_per_sim_s"] = (
+            _best_of(lambda: mujoco_loop(case, duration), 1) / duration
+        )
+        report["ratio_mujoco_over_ours"] = (
+            report["mujoco_loop_s_per_sim_s"] / report["ours_s_per_sim_s"]
+        )
+    except ImportError as exc:
+        report["mujoco"] = f"not installed: {exc}"
+    return report

@@ -1,0 +1,115 @@
+"""``varistiff simulate --robot``: one robot run, written as trajectory.csv (the columns of
+:func:`varistiff.robot_results.csv_columns`), summary.json and a plot."""
+
+from __future__ import annotations
+
+import argparse
+import json
+from pathlib import Path
+
+from varistiff.errors import ParameterError
+from varistiff.robot import robot, simulate_robot
+
+from ._common import dumps
+
+
+def add_arguments(p: argparse.ArgumentParser) -> None:
+    """The robot options of ``simulate`` (the rest are shared with the single joint)."""
+    p.add_argument("--robot", help="built-in robot name or URDF path (instead of --joint)")
+    p.add_argument(
+        "--joints",
+        default="vs_joint",
+        help="with --robot: one joint for all joints, or a comma-separated list, one per joint",
+    )
+    p.add_argument("--q0", help="with --robot: start configuration a,b,... (rad, default 0)")
+    p.add_argument("--q1", help="with --robot: point-to-point target a,b,... (rad)")
+    p.add_argument(
+        "--impact",
+        help="with --robot: LINK:TORQUE:WIDTH, a smooth torque pulse (N m, s) on joint LINK "
+        "(from 1) at t = 0.5 s",
+    )
+
+
+def _floats(option: str, text: str | None) -> list[float] | None:
+    if text is None:
+        return None
+    try:
+        values = [float(v) for v in text.split(",")]
+    except ValueError:
+        raise ParameterError(
+            f"{option} = {text!r} is not a list of numbers a,b,...", option
+        ) from None
+    return values
+
+
+def _impact(text: str | None) -> tuple[int, float, float] | None:
+    if text is None:
+        return None
+    parts = text.split(":")
+    try:
+        link, torque, width = int(parts[0]), float(parts[1]), float(parts[2])
+        if len(parts) != 3:
+            raise ValueError
+    except (ValueError, IndexError):
+        raise ParameterError(
+            f"--impact = {text!r} is not LINK:TORQUE:WIDTH (e.g. 2:40:0.01)", "--impact"
+        ) from None
+    return link, torque, width
+
+
+def run_robot(args: argparse.Namespace) -> int:
+    """Runs ``simulate`` for ``--robot``; nothing is written when the input is bad."""
+    if args.reference not in ("step", "hold"):
+        raise ParameterError(
+            f"--reference = {args.reference!r} is not available with --robot: valid are "
+            "step, hold",
+            "--reference",
+        )
+    if args.controller not in ("pd", "none"):
+        raise ParameterError(
+            f"--controller = {args.controller!r} is not available with --robot yet: valid are "
+            "pd, none",
+            "--controller",
+        )
+    names = args.joints.split(",")
+    arm = robot(args.robot, joints=names[0] if len(names) == 1 else names)
+    q0 = _floats("--q0", args.q0)
+    q1 = _floats("--q1", args.q1)
+    result = simulate_robot(
+        arm,
+        args.controller,
+        preset=args.preset,
+        reference=args.reference,
+        amplitude=args.amplitude,
+        q0=q0,
+        q1=q1,
+        t0=0.5,  # the single joint's CLI step: from 0.5 s, lasting 0.5 s
+        move_duration=0.5,
+        duration=args.duration,
+        model=args.model,
+        control_rate=args.control_rate,
+        physics_rate=args.physics_rate,
+        impact=_impact(args.impact),
+    )
+    out_dir = Path(args.out)
+    out_dir.mkdir(parents=True, exist_ok=True)
+    result.to_csv(out_dir / "trajectory.csv")
+    summary = {
+        "parameters": result.params,
+        "completed": result.completed,
+        "error": result.error,
+        "samples": len(result["t"]),
+    }
+    (out_dir / "summary.json").write_text(dumps(summary) + "\n")
+    if not args.no_plot and len(result["t"]):
+        import matplotlib.pyplot as plt
+
+        fig = result.plot(out_dir / "trajectory.png")
+        fig.savefig(out_dir / "trajectory.svg")
+        plt.close(fig)
+    if result.error is not None:
+        from varistiff.errors import SimulationError
+
+        raise SimulationError(result.error)
+    print(json.dumps({"out": str(out_dir), "completed": result.completed}))
+    return 0

@@ -1,0 +1,240 @@
+"""Robots with a VSA in every joint: a URDF's rigid links, one elastic joint per actuated
+joint (the n-joint extension of (6)-(7), see ``docs/dynamics.md``), simulated in the core.
+
+    arm = vs.robot("planar_2r", joints="vs_joint")
+    r = vs.simulate(arm, "pd", preset=0.5, reference="step", amplitude=0.2, duration=2.0)
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from varistiff import _core
+from varistiff.errors import ParameterError
+from varistiff.joints import Joint
+from varistiff.joints import joint as builtin_joint
+from varistiff.rigid_body import RigidBody, robot_urdf
+from varistiff.robot_results import RobotResult
+
+JointLike = Joint | str | Path
+ROBOT_CONTROLLERS = ("pd", "none")
+ROBOT_REFERENCES = ("step", "hold")
+
+
+def _one_joint(j: JointLike) -> Joint:
+    if isinstance(j, Joint):
+        return j
+    path = Path(j)
+    if path.suffix == ".toml":
+        from_file = getattr(Joint, "from_file", None)
+        if from_file is None:
+            raise ParameterError(f"joint = {str(j)!r}: joint files are not supported", "joints")
+        return from_file(path)
+    return builtin_joint(str(j))
+
+
+class Robot:
+    """A robot: the rigid links of a URDF, and one VSA joint per actuated (revolute) joint.
+
+    urdf: path of the URDF file (only ``<inertial>`` and the joints' kinematics matter;
+    gravity along -z, 9.81 m/s^2). joints: one joint for all joints, or one per joint in
+    the URDF's joint order, each a :class:`Joint`, a built-in joint name or a joint file.
+    The link inertia J_q and gravity of each joint come from the URDF; a joint's own
+    ``j_q`` is not used. Immutable.
+    """
+
+    def __init__(self, urdf: str | Path, joints: JointLike | Sequence[JointLike] = "vs_joint"):
+        self._rigid = RigidBody.from_urdf(str(urdf))
+        self.urdf = Path(urdf)
+        n = self._rigid.n
+        if isinstance(joints, (Joint, str, Path)):
+            chosen = [_one_joint(joints)] * n
+        else:
+            chosen = [_one_joint(j) for j in joints]
+            if len(chosen) != n:
+                raise ParameterError(
+                    f"joints has {len(chosen)} entries: the robot {self.name!r} has {n} "
+                    "joints (give one joint for all, or one per joint)",
+                    "joints",
+                    value=float(len(chosen)),
+                )
+        self.joints: tuple[Joint, ...] = tuple(chosen)
+
+    @classmethod
+    def from_urdf(cls, path: str | Path, joints: JointLike | Sequence[JointLike] = "vs_joint"):
+        """A robot from any URDF file; ``joints`` as in :class:`Robot`."""
+        return cls(path, joints)
+
+    @property
+    def name(self) -> str:
+        """The URDF's robot name."""
+        return str(self._rigid.name)
+
+    @property
+    def n(self) -> int:
+        """Number of joints (degrees of freedom)."""
+        return int(self._rigid.n)
+
+    @property
+    def joint_names(self) -> list[str]:
+        """The URDF's actuated joints, in q order."""
+        return list(self._rigid.joint_names)
+
+    @property
+    def rigid_body(self) -> RigidBody:
+        """The rigid-body model: M(q), h, g(q), dg/dq, ABA (see :mod:`varistiff.rigid_body`)."""
+        return self._rigid
+
+    def sigma_from_fraction(self, preset: float | Sequence[float]) -> list[float]:
+        """Adjuster positions for a stiffness preset per joint (fraction of each element's
+        sigma range, 1 = stiffest), one value for all joints or one per joint."""
+        fractions = [preset] * self.n if np.isscalar(preset) else list(preset)  # type: ignore[list-item]
+        if len(fractions) != self.n:
+            raise ParameterError(
+                f"preset has {len(fractions)} values: the robot has {self.n} joints", "preset"
+            )
+        pairs = zip(self.joints, fractions, strict=True)
+        return [j.element.sigma_from_fraction(float(f)) for j, f in pairs]
+
+    def __repr__(self) -> str:
+        kinds = ", ".join(sorted({j.name for j in self.joints}))
+        return f"Robot({self.name!r}, n={self.n}, joints={kinds})"
+
+
+def robot(name_or_path: str | Path, joints: JointLike | Sequence[JointLike] = "vs_joint") -> Robot:
+    """A built-in robot (``varistiff.builtin_robots()``) or any URDF path, with ``joints``
+    (see :class:`Robot`)."""
+    return Robot(robot_urdf(name_or_path), joints)
+
+
+def _vector(name: str, v: float | Sequence[float] | None, n: int) -> list[float] | None:
+    if v is None:
+        return None
+    values = [float(v)] * n if np.isscalar(v) else [float(x) for x in v]  # type: ignore[union-attr]
+    if len(values) != n:
+        raise ParameterError(f"{name} has {len(values)} values: the robot has {n} joints", name)
+    for x in values:
+        if not math.isfinite(x):
+            raise ParameterError(f"{name} = {x} must be finite", name, value=x)
+    return values
+
+
+def simulate_robot(
+    robot: Robot,
+    controller: str = "pd",
+    *,
+    preset: float | Sequence[float] = 1.0,
+    reference: str = "step",
+    amplitude: float = 0.2,
+    q0: float | Sequence[float] | None = None,
+    q1: float | Sequence[float] | None = None,
+    t0: float = 0.2,
+    move_duration: float = 1.0,
+    duration: float | None = None,
+    model: str | None = None,
+    control_rate: float | None = None,
+    physics_rate: float | None = None,
+    integrator: str | None = None,
+    kp: float | Sequence[float] | None = None,
+    kd: float | Sequence[float] | None = None,
+    spring_damping: float = 0.0,
+    impact: tuple[int, float, float] | None = None,
+    impact_time: float = 0.5,
+    raise_on_error: bool = False,
+) -> RobotResult:
+    """Simulates ``robot`` (see :func:`varistiff.simulate`, which dispatches here).
+
+    controller: ``"pd"`` (decentralised motor PD with gravity through the springs) or
+    ``"none"`` (zero motor torque). preset: stiffness preset per joint (fraction, 1 =
+    stiffest). reference: ``"step"`` moves every joint by ``amplitude`` (rad) from q0, or to
+    ``q1`` when given (a joint-space point-to-point move, C4-smooth, from ``t0`` s lasting
+    ``move_duration`` s); ``"hold"`` holds q0. q0: start configuration (rad, default 0),
+    at rest with relaxed springs. duration (s), control_rate, physics_rate (Hz), model
+    (``"full"`` or ``"reduced"``) and integrator (``"rk4"``, ``"euler"``): core defaults
+    when None. kp (N m/rad), kd (N m s/rad): PD gains, one or per joint. spring_damping:
+    viscous spring damping d_phi (N m s/rad, >= 0). impact: (joint counted from 1, peak
+    torque N m, width s), a smooth torque pulse at ``impact_time`` s.
+    """
+    n = robot.n
+    if controller not in ROBOT_CONTROLLERS:
+        raise ParameterError(
+            f"controller = {controller!r} is not available for robots: valid are "
+            + ", ".join(ROBOT_CONTROLLERS),
+            "controller",
+        )
+    if reference not in ROBOT_REFERENCES:
+        raise ParameterError(
+            f"reference = {reference!r} is unknown for robots: valid are "
+            + ", ".join(ROBOT_REFERENCES),
+            "reference",
+        )
+    start = _vector("q0", 0.0 if q0 is None else q0, n)
+    assert start is not None
+    target = _vector("q1", q1, n)
+    if reference == "step" and target is None:
+        target = [q + float(amplitude) for q in start]
+    if reference == "hold":
+        target = None
+    sigma = robot.sigma_from_fraction(preset)
+    core_impact = None
+    if impact is not None:
+        link, torque, width = impact
+        if not 1 <= int(link) <= n:
+            raise ParameterError(f"impact joint {link} does not exist: valid are 1..{n}", "impact")
+        core_impact = (int(link) - 1, float(torque), float(impact_time), float(width))
+    signals, names, err, err_class, hits = _core.simulate_robot(
+        str(robot.urdf),
+        [j._core for j in robot.joints],
+        sigma,
+        start,
+        controller,
+        q1=target,
+        t0=float(t0),
+        move_duration=float(move_duration),
+        kp=_vector("kp", kp, n),
+        kd=_vector("kd", kd, n),
+        model=model,
+        duration=duration,
+        control_rate=control_rate,
+        physics_rate=physics_rate,
+        integrator=integrator,
+        spring_damping=float(spring_damping),
+        impact=core_impact,
+    )
+    params: dict[str, Any] = {
+        "robot": robot.name,
+        "urdf": str(robot.urdf),
+        "n": n,
+        "joint_names": robot.joint_names,
+        "joints": [j.name for j in robot.joints],
+        "controller": controller,
+        "preset": preset if np.isscalar(preset) else list(preset),  # type: ignore[arg-type]
+        "sigma": sigma,
+        "reference": reference,
+        "q0": start,
+        "q1": target,
+        "t0": t0,
+        "move_duration": move_duration,
+        "duration": duration,
+        "model": model,
+        "control_rate": control_rate,
+        "physics_rate": physics_rate,
+        "integrator": integrator,
+        "kp": kp,
+        "kd": kd,
+        "spring_damping": spring_damping,
+        "impact": list(impact) if impact else None,
+        "impact_time": impact_time,
+        "end_stop_hits": hits,
+    }
+    result = RobotResult(signals, names, n, params=params, error=err)
+    if err is not None and raise_on_error:
+        from varistiff import errors
+
+        raise getattr(errors, err_class or "SimulationError", errors.SimulationError)(err)
+    return result

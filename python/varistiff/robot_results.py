@@ -1,0 +1,98 @@
+"""The result of a robot simulation: named per-joint signals, like the single joint's
+:class:`varistiff.results.SimulationResult`.
+
+Signals (SI units), joint i counted from 1 (the CSV columns, in this order):
+``t``; per joint ``theta_i q_i sigma_i phi_i dtheta_i dq_i tau_i k_phi_i tau_m_i q_d_i``
+(motor and link angle, adjuster, deflection, velocities, spring torque, stiffness, applied
+motor torque, link reference); then ``E_kin E_pot E_diss`` (J; E_pot is the springs plus
+gravity, zero gravity potential at q = 0). ``W_in`` (input work, J) is in the result and
+its DataFrame but not in the CSV.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterator, Mapping, Sequence
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+JOINT_SIGNALS = ("theta", "q", "sigma", "phi", "dtheta", "dq", "tau", "k_phi", "tau_m", "q_d")
+CSV_TOTALS = ("E_kin", "E_pot", "E_diss")
+
+
+def csv_columns(n: int) -> list[str]:
+    """The CSV header of an n-joint run."""
+    cols = ["t"]
+    for i in range(1, n + 1):
+        cols += [f"{s}_{i}" for s in JOINT_SIGNALS]
+    return cols + list(CSV_TOTALS)
+
+
+class RobotResult(Mapping[str, np.ndarray]):
+    """Named signals of one robot run; ``result["q_2"]``, ``result.joint("q")`` (n x T).
+
+    ``error`` is None for a complete run, else the message of what stopped it (the signals
+    hold what was computed until then). ``params`` records every parameter used.
+    """
+
+    def __init__(
+        self,
+        signals: Mapping[str, np.ndarray],
+        names: Sequence[str],
+        n: int,
+        params: dict[str, Any] | None = None,
+        error: str | None = None,
+    ) -> None:
+        self.names = tuple(names)
+        self.n = int(n)
+        self._signals = {k: np.asarray(signals[k], dtype=float) for k in self.names}
+        self.params: dict[str, Any] = dict(params or {})
+        self.error = error
+        self.metrics: dict[str, float] = {}
+
+    def __getitem__(self, key: str) -> np.ndarray:
+        return self._signals[key]
+
+    def __iter__(self) -> Iterator[str]:
+        return iter(self.names)
+
+    def __len__(self) -> int:
+        return len(self.names)
+
+    def __getattr__(self, key: str) -> np.ndarray:
+        signals = self.__dict__.get("_signals", {})
+        if key in signals:
+            return signals[key]
+        raise AttributeError(key)
+
+    @property
+    def completed(self) -> bool:
+        """True when the run reached its end."""
+        return self.error is None
+
+    def joint(self, signal: str) -> np.ndarray:
+        """One per-joint signal of every joint, shape (n, samples)."""
+        if signal not in JOINT_SIGNALS:
+            raise KeyError(f"{signal!r} is not a per-joint signal: {', '.join(JOINT_SIGNALS)}")
+        return np.vstack([self._signals[f"{signal}_{i}"] for i in range(1, self.n + 1)])
+
+    def to_pandas(self) -> Any:
+        """Every signal as a pandas DataFrame (one column per signal)."""
+        import pandas as pd
+
+        return pd.DataFrame(self._signals, columns=list(self.names))
+
+    def to_csv(self, path: str | Path) -> Path:
+        """Writes the documented CSV columns (:func:`csv_columns`) and returns the path."""
+        path = Path(path)
+        cols = csv_columns(self.n)
+        data = np.column_stack([self._signals[c] for c in cols])
+        np.savetxt(path, data, delimiter=",", header=",".join(cols), comments="", fmt="%.17g")
+        return path
+
+    def plot(self, path: str | Path | None = None) -> Any:
+        """Link angles and references, deflections, spring torques and energies."""
+        from varistiff.robot_plots import plot_robot_result
+
+        return plot_robot_result(self, path)

@@ -57,7 +57,7 @@ class Case:
         self.n = self.robot.n
         self.q0 = np.zeros(self.n)
         self.q1 = self.q0 + amplitude
-        self.t0, self.move = 0.2, 0.5
+        self.t0, self.move = 0.05, 0.5
 
     def ours(self, duration: float):
         return vs.simulate(
@@ -164,17 +164,20 @@ def mujoco_loop(case: Case, duration: float) -> np.ndarray:
     return out
 
 
-def _best_of(fn, repeat: int) -> float:
+def _best_of(fn, repeat: int, clock=time.perf_counter) -> float:
     best = math.inf
     for _ in range(repeat):
-        t = time.perf_counter()
+        t = clock()
         fn()
-        best = min(best, time.perf_counter() - t)
+        best = min(best, clock() - t)
     return best
 
 
-def run(quick: bool = False) -> dict[str, Any]:
-    """Times one simulated second (``quick``: 0.2 s) on every side; JSON-able result."""
+def run(quick: bool = False, clock: str = "cpu") -> dict[str, Any]:
+    """Times one simulated second (``quick``: 0.2 s) on every side; JSON-able result.
+    ``clock``: ``"cpu"`` (process CPU time, robust when other jobs share the cores) or
+    ``"wall"``."""
+    timer = time.process_time if clock == "cpu" else time.perf_counter
     duration = 0.2 if quick else 1.0
     case = Case()
     ours = case.ours(duration)
@@ -185,14 +188,16 @@ def run(quick: bool = False) -> dict[str, Any]:
         "robot": case.robot.name,
         "n": case.n,
         "simulated_s": duration,
-        "ours_s_per_sim_s": _best_of(case.ours, 3 if quick else 5) / duration,
+        "clock": clock,
+        "ours_s_per_sim_s": _best_of(lambda: case.ours(duration), 3 if quick else 5, timer)
+        / duration,
     }
     try:
         q_pin = pinocchio_loop(case, duration)
         report["pinocchio_agreement_q"] = float(np.max(np.abs(q_pin - q_ours)))
         report["ok"] = report["pinocchio_agreement_q"] < 1e-8
         report["pinocchio_loop_s_per_sim_s"] = (
-            _best_of(lambda: pinocchio_loop(case, duration), 1) / duration
+            _best_of(lambda: pinocchio_loop(case, duration), 1, timer) / duration
         )
         report["ratio_pinocchio_over_ours"] = (
             report["pinocchio_loop_s_per_sim_s"] / report["ours_s_per_sim_s"]
@@ -203,7 +208,7 @@ def run(quick: bool = False) -> dict[str, Any]:
         q_mj = mujoco_loop(case, duration)
         report["mujoco_agreement_q"] = float(np.max(np.abs(q_mj - q_ours)))
         report["mujoco_loop_s_per_sim_s"] = (
-            _best_of(lambda: mujoco_loop(case, duration), 1) / duration
+            _best_of(lambda: mujoco_loop(case, duration), 1, timer) / duration
         )
         report["ratio_mujoco_over_ours"] = (
             report["mujoco_loop_s_per_sim_s"] / report["ours_s_per_sim_s"]
@@ -211,3 +216,24 @@ def run(quick: bool = False) -> dict[str, Any]:
     except ImportError as exc:
         report["mujoco"] = f"not installed: {exc}"
     return report
+
+
+def print_report(res: dict[str, Any]) -> None:
+    """A rich table of :func:`run`'s result."""
+    from rich.console import Console
+    from rich.table import Table
+
+    t = Table(title=f"{res['robot']} ({res['n']} VSA joints), per simulated second, "
+              f"{res['clock']} clock; {res['machine']}")
+    for col in ("side", "s per simulated s", "ours faster by", "max |q - q_ours| (rad)"):
+        t.add_column(col)
+    t.add_row("varistiff", f"{res['ours_s_per_sim_s']:.4f}", "1", "-")
+    for side in ("pinocchio", "mujoco"):
+        key = f"{side}_loop_s_per_sim_s"
+        if key in res:
+            t.add_row(f"{side} loop (Python)", f"{res[key]:.4f}",
+                      f"{res[f'ratio_{side}_over_ours']:.1f}x",
+                      f"{res[f'{side}_agreement_q']:.1e}")
+        else:
+            t.add_row(f"{side} loop (Python)", res.get(side, "n/a"), "-", "-")
+    Console().print(t)

@@ -11,7 +11,8 @@
 //! `closed_loop` (one simulated second, 1 kHz control, 10 kHz RK4, reduced VS-Joint),
 //! `quartic_roots` (one eigenvalue computation of the closed-loop quartic),
 //! `scheduler_double` (the scheduler with both pole pairs at 0.9 w_ref, as in `benchmarks/`),
-//! `closed_loop_bench_joint` (one simulated second of the `benchmarks/` joint and step).
+//! `closed_loop_bench_joint` (one simulated second of the `benchmarks/` joint and step),
+//! `closed_loop_arm7` (one simulated second of `arm7` with VS-Joints, motor PD, RK4 10 kHz).
 
 mod common;
 
@@ -23,11 +24,14 @@ use varistiff_core::control::{
     closed_loop_polynomial, design_gains, quartic_roots, GainBounds, GainScheduler, LinearPlant,
     PoleTargets,
 };
-use varistiff_core::dynamics::{Inputs, Plant, State};
+use varistiff_core::dynamics::{Inputs, ModelKind, Plant, PlantParams, State};
+use varistiff_core::rigid::RigidBodyModel;
+use varistiff_core::robot::{simulate_robot, Robot, RobotData, RobotMotorPd, RobotScenario};
 use varistiff_core::sim::{simulate, Reference, Scenario, SimConfig};
 use varistiff_core::{Controller, Measurement};
 
-const WORKLOADS: [&str; 8] = [
+const WORKLOADS: [&str; 9] = [
+    "closed_loop_arm7",
     "scheduler",
     "scheduler_double",
     "closed_loop_bench_joint",
@@ -143,6 +147,41 @@ fn run(name: &str, n: usize) -> Option<f64> {
                 black_box(r);
             }
         }
+        "closed_loop_arm7" => {
+            // one simulated second of arm7 with VS-Joints, motor PD at 1 kHz, RK4 at 10 kHz
+            let urdf = concat!(
+                env!("CARGO_MANIFEST_DIR"),
+                "/../../python/varistiff/data/robots/arm7.urdf"
+            );
+            let rigid = RigidBodyModel::from_urdf_file(urdf).expect("arm7");
+            let dof = rigid.nv();
+            let robot = Robot::new(
+                rigid,
+                vec![joint.clone(); dof],
+                PlantParams::new(ModelKind::Reduced),
+            )
+            .expect("robot");
+            let sig = vec![sigma; dof];
+            let mut scen = RobotScenario::hold(&vec![0.0; dof], &sig);
+            for r in scen.references.iter_mut() {
+                *r = Reference::SmoothStep {
+                    q0: 0.0,
+                    q1: 0.2,
+                    t0: 0.05,
+                    duration: 0.5,
+                };
+            }
+            let mut c =
+                RobotMotorPd::new(&robot, &vec![2000.0; dof], &vec![50.0; dof], &sig).expect("pd");
+            let mut data = RobotData::new(&robot);
+            let cfg = SimConfig::with_duration(1.0);
+            for _ in 0..n {
+                let r =
+                    simulate_robot(&robot, &mut data, &mut c, black_box(&scen), &cfg).expect("run");
+                assert!(r.completed(), "{:?}", r.error);
+                black_box(r);
+            }
+        }
         _ => return None,
     }
     Some(t0.elapsed().as_secs_f64() / n as f64)
@@ -151,6 +190,7 @@ fn run(name: &str, n: usize) -> Option<f64> {
 fn default_n(name: &str) -> usize {
     match name {
         "closed_loop" | "closed_loop_bench_joint" => 20,
+        "closed_loop_arm7" => 3,
         "scheduler" | "scheduler_double" | "quartic_roots" | "controller" => 20_000,
         _ => 200_000,
     }

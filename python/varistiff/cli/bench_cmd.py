@@ -32,6 +32,11 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
         help="clock of the single-threaded timings (default cpu: process CPU time, robust "
         "when other jobs share the cores); the batch speed-up is always wall time",
     )
+    p.add_argument(
+        "--no-arm",
+        action="store_true",
+        help="skip the arm benchmark (arm7 with VSA joints against Pinocchio and MuJoCo loops)",
+    )
     p.set_defaults(func=_run)
 
 
@@ -47,9 +52,17 @@ def _run(args: argparse.Namespace) -> int:
             err.print(f"[dim]{msg}...[/]")
 
     res = bench.run(quick=args.quick, clock=args.clock, progress=progress)
+    if not args.no_arm:
+        from varistiff import bench_arm
+
+        progress("arm7 against Pinocchio and MuJoCo loops")
+        res["arm"] = bench_arm.run(quick=args.quick, clock=args.clock)
+        res["ok"] = bool(res["ok"] and res["arm"].get("ok", True))
     if args.json:
         print(dumps(res))
     else:
         bench.print_report(res)
+        if "arm" in res:
+            bench_arm.print_report(res["arm"])
     sys.stdout.flush()
     return 0 if res["ok"] else 1

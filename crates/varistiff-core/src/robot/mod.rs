@@ -18,7 +18,10 @@
 
 mod control;
 mod data;
+mod design;
 pub mod dynamics;
+mod linear;
+pub mod modal;
 mod model;
 mod result;
 mod sim;
@@ -29,7 +32,9 @@ mod tests;
 
 pub use control::{RobotCommand, RobotController, RobotMeasurement, RobotMotorPd, RobotOpenLoop};
 pub use data::RobotData;
+pub use design::design_at;
+pub use linear::CoupledLoop;
 pub use model::Robot;
 pub use result::{RobotResult, ROBOT_JOINT_SIGNALS, ROBOT_TOTAL_SIGNALS};
 pub use sim::{simulate_robot, RobotScenario};
-pub use state_feedback::{RobotFeedbackConfig, RobotGainPolicy, RobotStateFeedback};
+pub use state_feedback::{GainStructure, RobotFeedbackConfig, RobotGainPolicy, RobotStateFeedback};

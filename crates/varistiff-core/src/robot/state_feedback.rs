@@ -13,6 +13,8 @@
 //! O(eps^2) (eps = 1e-4 s: relative error ~1e-8, far below the model errors).
 
 use super::control::{RobotCommand, RobotController, RobotMeasurement};
+use super::linear::CoupledLoop;
+use super::modal::ModalWorkspace;
 use super::model::Robot;
 use crate::control::nominal::motor_reference;
 use crate::control::state_feedback::{feedback_law, torque_estimate};
@@ -23,13 +25,27 @@ use crate::controller::{Gains, Measurement, ReferenceSample};
 use crate::error::{finite, in_range, Result, VsaError};
 use crate::preset::deflection_for_torque;
 use crate::rigid::{crba, gravity_jacobian, gravity_torque, rnea, RigidBodyData};
+use nalgebra::{DMatrix, DVector};
 
 /// Virtual time step of the central differences of tau_d along the reference (s).
 const EPS: f64 = 1e-4;
 
+/// How the gains of the joints are designed.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum GainStructure {
+    /// Joint by joint on k_phi,i, M_ii(q), [dg/dq]_ii (diagonal gain matrices).
+    #[default]
+    Decentralised,
+    /// Mode by mode of (K_phi + dg/dq, M(q)), transformed back to coupled gain matrices
+    /// (see [`super::modal`] and docs/control.md). Needs the full feed-forward.
+    Modal,
+}
+
 /// Settings of [`RobotStateFeedback`].
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct RobotFeedbackConfig {
+    /// Decentralised or modal design.
+    pub structure: GainStructure,
     /// Feed-forward mode (as the single joint's).
     pub feed_forward: FeedForward,
     /// Gravity at q_d (Desired) or at the measured q (Online).
@@ -45,6 +61,7 @@ impl Default for RobotFeedbackConfig {
     /// joint's `ControllerConfig::fixed_preset`.
     fn default() -> Self {
         Self {
+            structure: GainStructure::Decentralised,
             feed_forward: FeedForward::Full,
             gravity: GravityCompensation::Desired,
             schedule_on: ScheduleOn::Measured,
@@ -82,6 +99,20 @@ pub struct RobotStateFeedback {
     dg_dq: Vec<f64>,
     gains: Vec<Gains>,
     bounds_active: Vec<bool>,
+    modal: ModalWorkspace,
+    /// Per-joint nominal values and measurements of this step (the modal law needs all).
+    nominal: Vec<Nominal>,
+    tau_hat: Vec<f64>,
+    taudot_hat: Vec<f64>,
+    k_sched: Vec<f64>,
+    b: Vec<f64>,
+    err: [Vec<f64>; 4],
+    stiff: Vec<f64>,
+    /// Modal coordinates of the last step: d_i, b_i, S (n x n), P = S^-1 (n x n).
+    modal_d: Vec<f64>,
+    modal_b: Vec<f64>,
+    modal_s: Vec<f64>,
+    modal_p: Vec<f64>,
 }
 
 impl RobotStateFeedback {
@@ -128,6 +159,20 @@ impl RobotStateFeedback {
                 }
             }
         }
+        if config.structure == GainStructure::Modal && config.feed_forward != FeedForward::Full {
+            return Err(VsaError::Invalid {
+                name: "feed_forward",
+                value: 0.0,
+                valid: "the modal design needs the full feed-forward",
+            });
+        }
+        if config.structure == GainStructure::Modal && matches!(policy, RobotGainPolicy::Fixed(_)) {
+            return Err(VsaError::Invalid {
+                name: "gains",
+                value: 0.0,
+                valid: "fixed gains are per joint: use the decentralised structure",
+            });
+        }
         let z = |m: usize| vec![0.0; m];
         Ok(Self {
             rigid: RigidBodyData::new(robot.rigid()),
@@ -146,16 +191,208 @@ impl RobotStateFeedback {
             dg_dq: z(n * n),
             gains: vec![Gains::default(); n],
             bounds_active: vec![false; n],
+            modal: ModalWorkspace::new(n),
+            nominal: vec![Nominal::default(); n],
+            tau_hat: z(n),
+            taudot_hat: z(n),
+            k_sched: z(n),
+            b: robot
+                .transmissions()
+                .iter()
+                .map(|p| p.joint().inertias().j_theta)
+                .collect(),
+            err: [z(n), z(n), z(n), z(n)],
+            stiff: z(n * n),
+            modal_d: z(n),
+            modal_b: z(n),
+            modal_s: z(n * n),
+            modal_p: z(n * n),
         })
     }
 
-    /// The gains of the last step, per joint.
+    /// The robot.
+    pub fn robot(&self) -> &Robot {
+        &self.robot
+    }
+    /// The adjuster presets, per joint.
+    pub fn sigma(&self) -> &[f64] {
+        &self.sigma
+    }
+    /// The gains of the last step, per joint (per mode, in ascending modal frequency, for
+    /// the modal design).
     pub fn gains(&self) -> &[Gains] {
         &self.gains
     }
     /// Whether a gain bound was active in the last step, per joint.
     pub fn bounds_active(&self) -> &[bool] {
         &self.bounds_active
+    }
+
+    /// The linearised robot and the gain matrices of the last step, in the convention
+    /// `tau_m = tau_ff + Kp e_theta + Kd de_theta + Kt e_tau + Ks de_tau` (the matrix form
+    /// of (12)): diagonal for the decentralised design, T^-T diag(kp) T^-1 (and T' for the
+    /// torque gains) for the modal one. For analysis (allocates).
+    pub fn coupled_loop(&self) -> CoupledLoop {
+        let n = self.robot.n();
+        let mat = |v: &[f64]| DMatrix::from_row_slice(n, n, v);
+        let diag = |v: &[f64]| DMatrix::from_diagonal(&DVector::from_column_slice(v));
+        let pick = |f: fn(&Gains) -> f64| self.gains.iter().map(f).collect::<Vec<_>>();
+        let (kp, kd, kt, ks) = (
+            pick(|g| g.kp),
+            pick(|g| g.kd),
+            pick(|g| g.kt),
+            pick(|g| g.ks),
+        );
+        let gains = match self.config.structure {
+            GainStructure::Decentralised => [diag(&kp), diag(&kd), diag(&kt), diag(&ks)],
+            GainStructure::Modal => {
+                // gains are stored by sorted slot; mode i = order[slot]
+                let by_mode = |v: &[f64], plus: f64| {
+                    let mut m = vec![0.0; n];
+                    for (slot, &i) in self.modal.order.iter().enumerate() {
+                        m[i] = v[slot] + plus;
+                    }
+                    diag(&m)
+                };
+                let s_mat = mat(&self.modal_s);
+                let p_mat = mat(&self.modal_p);
+                let r_mat = mat(&self.modal.t_inv_t).transpose();
+                let d = diag(&self.modal_d);
+                let b_inv = diag(&self.modal_b.iter().map(|b| 1.0 / b).collect::<Vec<_>>());
+                let k_inv = diag(&self.k_sched.iter().map(|k| 1.0 / k).collect::<Vec<_>>());
+                let bsb = diag(&self.b) * &s_mat * b_inv;
+                let pr = &p_mat - &r_mat;
+                let kt1 = by_mode(&kt, 1.0);
+                let ks_m = by_mode(&ks, 0.0);
+                [
+                    &bsb * (by_mode(&kp, 0.0) * &p_mat + &kt1 * &d * &pr),
+                    &bsb * (by_mode(&kd, 0.0) * &p_mat + &ks_m * &d * &pr),
+                    &bsb * &kt1 * &d * &r_mat * &k_inv - DMatrix::identity(n, n),
+                    &bsb * &ks_m * &d * &r_mat * &k_inv,
+                ]
+            }
+        };
+        let [kp, kd, kt, ks] = gains;
+        CoupledLoop {
+            mass: mat(&self.mass),
+            motor: diag(&self.b),
+            stiffness: diag(&self.k_sched),
+            dg_dq: mat(&self.dg_dq),
+            kp,
+            kd,
+            kt,
+            ks,
+        }
+    }
+
+    /// Decentralised (12): joint i's scheduler on (J_theta,i, M_ii(q), k_phi,i, G_ii).
+    fn decentralised_law(
+        &mut self,
+        meas: &RobotMeasurement<'_>,
+        cmd: &mut RobotCommand,
+    ) -> Result<()> {
+        let n = self.robot.n();
+        for i in 0..n {
+            let joint = self.robot.transmissions()[i].joint();
+            let (gains, active) = match &self.policy {
+                RobotGainPolicy::Fixed(g) => (g[i], false),
+                RobotGainPolicy::Scheduled => {
+                    let lin = LinearPlant::with_damping(
+                        joint.inertias().j_theta,
+                        self.mass[i * n + i],
+                        self.k_sched[i],
+                        self.dg_dq[i * n + i],
+                        self.config.damping,
+                    )?;
+                    let out = self.schedulers[i].schedule(&lin)?;
+                    (out.gains, out.bounds_active)
+                }
+            };
+            let (theta_cmd, tau) = feedback_law(
+                self.config.feed_forward,
+                &gains,
+                &self.nominal[i],
+                &joint_measurement(meas, i),
+                self.tau_hat[i],
+                self.taudot_hat[i],
+            )?;
+            cmd.tau_theta[i] = tau;
+            cmd.theta_d[i] = theta_cmd;
+            self.gains[i] = gains;
+            self.bounds_active[i] = active;
+        }
+        Ok(())
+    }
+
+    /// Modal (12), exact for the linearised coupled loop (derivation in docs/control.md):
+    /// with q = T eta (T' M T = I, T' (K + G) T = Lambda) and motor coordinates
+    /// theta = S zeta, S = K^-1 T^-T D, D = diag(d_i), d_i = [T' K T]_ii, the link equations
+    /// decouple into eta_i'' + lambda_i eta_i = d_i zeta_i; the fully actuated motor side
+    /// is decoupled by the law itself, tau_m = tau_ff - e_tau + B S (w / b), so that every
+    /// mode is the single joint (J_theta = b_i = [S' B S]_ii, J_q = 1, k_phi = d_i,
+    /// dg/dq = lambda_i - d_i) under its own single-joint gains.
+    fn modal_law(&mut self, meas: &RobotMeasurement<'_>, cmd: &mut RobotCommand) -> Result<()> {
+        let n = self.robot.n();
+        self.stiff.copy_from_slice(&self.dg_dq);
+        for i in 0..n {
+            self.stiff[i * n + i] += self.k_sched[i];
+            let nom = &self.nominal[i];
+            self.err[0][i] = nom.theta_d - meas.theta[i];
+            self.err[1][i] = nom.dtheta_d - meas.dtheta[i];
+            self.err[2][i] = nom.tau_d - self.tau_hat[i];
+            self.err[3][i] = nom.dtau_d - self.taudot_hat[i];
+            cmd.tau_theta[i] = nom.tau_ff - self.err[2][i];
+            cmd.theta_d[i] = nom.theta_d;
+        }
+        self.modal.decompose(&self.mass, &self.stiff)?;
+        self.modal_coordinates();
+        for slot in 0..n {
+            let i = self.modal.order[slot];
+            let (d, b) = (self.modal_d[i], self.modal_b[i]);
+            let lin = LinearPlant::new(b, 1.0, d, self.modal.lambda[i] - d)?;
+            let out = self.schedulers[slot].schedule(&lin)?;
+            let g = out.gains;
+            // P e, R e and R K^-1 e_tau of mode i
+            let (mut pe, mut ped, mut re, mut red, mut rt, mut rtd) =
+                (0.0, 0.0, 0.0, 0.0, 0.0, 0.0);
+            for j in 0..n {
+                let (p, r) = (self.modal_p[i * n + j], self.modal.t_inv_t[j * n + i]);
+                pe += p * self.err[0][j];
+                ped += p * self.err[1][j];
+                re += r * self.err[0][j];
+                red += r * self.err[1][j];
+                rt += r * self.err[2][j] / self.k_sched[j];
+                rtd += r * self.err[3][j] / self.k_sched[j];
+            }
+            let w = g.kp * pe
+                + g.kd * ped
+                + (g.kt + 1.0) * d * (pe - re + rt)
+                + g.ks * d * (ped - red + rtd);
+            for j in 0..n {
+                cmd.tau_theta[j] += self.b[j] * self.modal_s[j * n + i] * w / b;
+            }
+            self.gains[slot] = g;
+            self.bounds_active[slot] = out.bounds_active;
+        }
+        Ok(())
+    }
+
+    /// d_i = [T' K T]_ii, S = K^-1 T^-T D, P = S^-1 = D^-1 T' K, b_i = [S' B S]_ii.
+    fn modal_coordinates(&mut self) {
+        let n = self.robot.n();
+        let (t, tit) = (&self.modal.t, &self.modal.t_inv_t);
+        for i in 0..n {
+            let d = self.modal.modal_diagonal(&self.k_sched, i);
+            self.modal_d[i] = d;
+            let mut b = 0.0;
+            for j in 0..n {
+                let s = tit[j * n + i] * d / self.k_sched[j];
+                self.modal_s[j * n + i] = s;
+                self.modal_p[i * n + j] = t[j * n + i] * self.k_sched[j] / d;
+                b += self.b[j] * s * s;
+            }
+            self.modal_b[i] = b;
+        }
     }
 
     /// tau_d at virtual time `s` along the reference's Taylor curve, into `self.tau[slot]`.
@@ -179,6 +416,20 @@ impl RobotStateFeedback {
             &self.a,
             &mut self.tau[slot],
         )
+    }
+}
+
+/// Joint `i`'s single-joint measurement.
+#[inline]
+fn joint_measurement(meas: &RobotMeasurement<'_>, i: usize) -> Measurement {
+    Measurement {
+        t: meas.t,
+        theta: meas.theta[i],
+        dtheta: meas.dtheta[i],
+        q: meas.q[i],
+        dq: meas.dq[i],
+        sigma: meas.sigma[i],
+        dsigma: 0.0,
     }
 }
 
@@ -230,10 +481,8 @@ impl RobotController for RobotStateFeedback {
         // Link inertia at the measured configuration: J_q,i = M_ii(q).
         crba(self.robot.rigid(), &mut self.rigid, meas.q, &mut self.mass)?;
 
-        for i in 0..n {
-            let plant = &self.robot.transmissions()[i];
-            let joint = plant.joint();
-            let r = &reference[i];
+        for (i, r) in reference.iter().enumerate().take(n) {
+            let joint = self.robot.transmissions()[i].joint();
             let sigma_d = self.sigma[i];
             // (13) generalised: rigid-body torque along q_d, gravity where configured.
             let (tau_d, dtau_d, ddtau_d) = if full {
@@ -249,8 +498,7 @@ impl RobotController for RobotStateFeedback {
             let phi_d = deflection_for_torque(joint.element(), tau_d, sigma_d)?;
             let (k_d, theta_d, dtheta_d, ddtheta_d) =
                 motor_reference(joint, r, sigma_d, phi_d, dtau_d, ddtau_d);
-            let jt = joint.inertias().j_theta;
-            let nom = Nominal {
+            self.nominal[i] = Nominal {
                 tau_d,
                 dtau_d,
                 ddtau_d,
@@ -259,51 +507,27 @@ impl RobotController for RobotStateFeedback {
                 theta_d,
                 dtheta_d,
                 ddtheta_d,
-                tau_ff: jt * ddtheta_d + tau_d,
+                tau_ff: joint.inertias().j_theta * ddtheta_d + tau_d,
             };
-            let m = Measurement {
-                t: meas.t,
-                theta: meas.theta[i],
-                dtheta: meas.dtheta[i],
-                q: meas.q[i],
-                dq: meas.dq[i],
-                sigma: meas.sigma[i],
-                dsigma: 0.0,
-            };
-            let (tau_hat, taudot_hat, k_meas) = torque_estimate(joint, &m, k_d)?;
-            let k_sched = match self.config.schedule_on {
+            let (tau_hat, taudot_hat, k_meas) =
+                torque_estimate(joint, &joint_measurement(meas, i), k_d)?;
+            self.tau_hat[i] = tau_hat;
+            self.taudot_hat[i] = taudot_hat;
+            self.k_sched[i] = match self.config.schedule_on {
                 ScheduleOn::Measured => k_meas,
                 ScheduleOn::Nominal => k_d,
             };
-            let (gains, active) = match &self.policy {
-                RobotGainPolicy::Fixed(g) => (g[i], false),
-                RobotGainPolicy::Scheduled => {
-                    let lin = LinearPlant::with_damping(
-                        jt,
-                        self.mass[i * n + i],
-                        k_sched,
-                        self.dg_dq[i * n + i],
-                        self.config.damping,
-                    )?;
-                    let out = self.schedulers[i].schedule(&lin)?;
-                    (out.gains, out.bounds_active)
-                }
-            };
-            let (theta_cmd, tau) = feedback_law(
-                self.config.feed_forward,
-                &gains,
-                &nom,
-                &m,
-                tau_hat,
-                taudot_hat,
-            )?;
+        }
+        match self.config.structure {
+            GainStructure::Decentralised => self.decentralised_law(meas, cmd)?,
+            GainStructure::Modal => self.modal_law(meas, cmd)?,
+        }
+        for i in 0..n {
+            let joint = self.robot.transmissions()[i].joint();
             let tmax = joint.tau_theta_max();
-            cmd.tau_theta[i] = finite("tau_theta", tau)?.clamp(-tmax, tmax);
-            cmd.sigma_d[i] = sigma_d;
-            cmd.theta_d[i] = theta_cmd;
-            cmd.tau_d[i] = tau_d;
-            self.gains[i] = gains;
-            self.bounds_active[i] = active;
+            cmd.tau_theta[i] = finite("tau_theta", cmd.tau_theta[i])?.clamp(-tmax, tmax);
+            cmd.sigma_d[i] = self.sigma[i];
+            cmd.tau_d[i] = self.nominal[i].tau_d;
         }
         Ok(())
     }

@@ -34,13 +34,36 @@ class Joint:
             element._core, j_theta, j_q, j_c, j_r, j_sigma, gear_ratio, tau_theta_max
         )
         self.name = name
+        #: Dissipation read from a joint file's [dissipation] table (else None); pass it
+        #: to ``simulate(..., dissipation=joint.dissipation)``.
+        self.dissipation = None
 
     @classmethod
     def _wrap(cls, core: Any, name: str) -> Joint:
         obj = cls.__new__(cls)
         obj._core = core
         obj.name = name
+        obj.dissipation = None
         return obj
+
+    @classmethod
+    def from_file(cls, path: Any) -> Joint:
+        """A joint from a TOML joint file (see :mod:`varistiff.joint_file`)."""
+        from varistiff import joint_file
+
+        return joint_file.load(path)
+
+    def to_toml(self) -> str:
+        """The joint as joint-file text; ``Joint.from_file`` reads it back exactly."""
+        from varistiff import joint_file
+
+        return joint_file.dumps(self)
+
+    def save(self, path: Any) -> None:
+        """Writes the joint as a TOML joint file."""
+        from varistiff import joint_file
+
+        joint_file.save(self, path)
 
     @property
     def element(self) -> ElasticElement:
@@ -82,5 +105,10 @@ def builtin_joints() -> list[str]:
 
 
 def joint(name: str) -> Joint:
-    """A built-in joint by name, e.g. ``joint("vs_joint")``."""
+    """A built-in joint by name, e.g. ``joint("vs_joint")``, or a joint file's path
+    (``joint("my_joint.toml")``)."""
+    from varistiff import joint_file
+
+    if name not in builtin_joints() and joint_file.looks_like_path(name):
+        return joint_file.load(name)
     return Joint._wrap(_core.Joint.builtin(name), name)

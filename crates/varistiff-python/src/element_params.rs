@@ -20,6 +20,7 @@ pub fn fill(e: &ElasticElement, d: &Bound<'_, PyDict>) -> PyResult<()> {
                 CamProfile::Spline(s) => {
                     d.set_item("profile", "spline")?;
                     d.set_item("phi_samples", s.knots().to_vec())?;
+                    d.set_item("f_samples", s.values().to_vec())?;
                 }
             }
         }

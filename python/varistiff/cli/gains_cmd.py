@@ -12,7 +12,7 @@ from ._common import dumps, finite_float, fraction
 
 def add_parser(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser("gains", help="gains, closed-loop poles and damping of controller (12)")
-    p.add_argument("--joint", required=True, help="built-in joint name")
+    p.add_argument("--joint", required=True, help="built-in joint name or joint file (.toml)")
     p.add_argument("--preset", required=True, type=fraction, help="0..1 of the sigma range")
     p.add_argument("--torque", type=finite_float("--torque"), default=0.0, help="N m")
     p.add_argument(

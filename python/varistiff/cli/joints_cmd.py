@@ -15,8 +15,11 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     j = sub.add_parser("joint", help="inspect a built-in joint")
     jsub = j.add_subparsers(dest="joint_command", required=True, parser_class=type(j))
     show = jsub.add_parser("show", help="print a joint's parameters")
-    show.add_argument("name", help="built-in joint name (see `varistiff joints`)")
+    show.add_argument("name", help="built-in joint name (see `varistiff joints`) or joint file")
     show.add_argument("--json", action="store_true", help="print a JSON object")
+    show.add_argument(
+        "--toml", action="store_true", help="print a joint file (reads back with --joint FILE)"
+    )
     show.set_defaults(func=_show)
 
 
@@ -28,7 +31,11 @@ def _list(args: argparse.Namespace) -> int:
 
 
 def _show(args: argparse.Namespace) -> int:
-    params = joint(args.name).params()
+    j = joint(args.name)
+    if args.toml:
+        print(j.to_toml(), end="")
+        return 0
+    params = j.params()
     if args.json:
         print(dumps(params))
     else:

@@ -12,7 +12,7 @@ from ._common import dumps, finite_float
 
 def add_parser(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser("preset", help="sigma_d and phi_d for a desired torque and stiffness")
-    p.add_argument("--joint", required=True, help="built-in joint name")
+    p.add_argument("--joint", required=True, help="built-in joint name or joint file (.toml)")
     p.add_argument("--torque", required=True, type=finite_float("--torque"), help="N m")
     p.add_argument("--stiffness", required=True, type=finite_float("--stiffness"), help="N m/rad")
     p.add_argument("--json", action="store_true", help="print a JSON object")

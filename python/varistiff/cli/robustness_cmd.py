@@ -24,7 +24,7 @@ def _positive_int(text: str) -> int:
 
 def add_parser(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser("robustness", help="Monte-Carlo robustness study under model errors")
-    p.add_argument("--joint", required=True, help="built-in joint name")
+    p.add_argument("--joint", required=True, help="built-in joint name or joint file (.toml)")
     p.add_argument("--cases", type=_positive_int, default=50, help="number of drawn cases")
     p.add_argument("--seed", type=int, default=0, help="random seed")
     p.add_argument("--json", action="store_true", help="print a JSON object")
@@ -33,11 +33,12 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
 
 
 def _run(args: argparse.Namespace) -> int:
+    from varistiff.joint_file import looks_like_path
     from varistiff.joints import builtin_joints
     from varistiff.progress import run_with_progress
     from varistiff.robustness import study
 
-    if args.joint not in builtin_joints():
+    if args.joint not in builtin_joints() and not looks_like_path(args.joint):
         raise ParameterError(
             f"joint = {args.joint!r} is unknown: valid names are {', '.join(builtin_joints())}",
             "joint",

@@ -17,7 +17,7 @@ from ._common import dumps, finite_float, fraction
 
 def add_parser(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser("simulate", help="simulate a joint and write trajectory, summary, plots")
-    p.add_argument("--joint", required=True, help="built-in joint name")
+    p.add_argument("--joint", required=True, help="built-in joint name or joint file (.toml)")
     p.add_argument(
         "--preset",
         type=fraction,

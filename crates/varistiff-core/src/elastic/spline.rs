@@ -104,6 +104,11 @@ impl SplineProfile {
         &self.knots
     }
 
+    /// The lift samples at the knots (m).
+    pub fn values(&self) -> &[f64] {
+        &self.values
+    }
+
     /// Index i of the interval [phi_i, phi_{i+1}] holding x >= 0 (clamped to the last one).
     #[inline]
     fn interval(&self, x: f64) -> usize {

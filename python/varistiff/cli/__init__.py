@@ -15,7 +15,9 @@ from varistiff.errors import VaristiffError
 
 from . import (
     bench_cmd,
+    design_cmd,
     gains_cmd,
+    identify_cmd,
     joints_cmd,
     preset_cmd,
     reproduce_cmd,
@@ -31,6 +33,8 @@ _COMMANDS = (
     reproduce_cmd,
     bench_cmd,
     robustness_cmd,
+    identify_cmd,
+    design_cmd,
 )
 
 

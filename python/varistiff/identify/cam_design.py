@@ -1,0 +1,195 @@
+"""Cam synthesis for the cam-roller spring: the lift f(phi) that gives a wanted
+torque-deflection curve at one preload (derivation in docs/elements.md, "Cam synthesis").
+
+With V = k/2 (sigma + f)^2 (paper (3)) and the target's potential
+U(phi) = int_0^phi tau*(p) dp, matching V(phi, sigma0) - V(0, sigma0) = U gives
+
+    f(phi) = sqrt(sigma0^2 + 2 U(phi) / k) - sigma0,
+
+and then tau = k (sigma0 + f) f' = dU/dphi = tau* exactly. The lift is laid as a C2 spline
+through dense samples of this f; the cam-roller element then evaluates it in the core.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+from scipy.interpolate import CubicSpline
+
+from varistiff.elements import ElasticElement
+from varistiff.errors import InfeasibleError, ParameterError
+
+from .data import read_table
+
+N_KNOTS = 97
+
+
+@dataclass
+class CamDesign:
+    """A synthesised cam: the element (preload range [preload, sigma_max]), its lift
+    samples and the feasibility margins."""
+
+    element: ElasticElement
+    spring_rate: float
+    preload: float
+    phi: np.ndarray
+    lift: np.ndarray
+    travel_used: float
+    travel: float
+    min_convex_radius: float
+    roller_radius: float
+    cam_radius: float
+    target: Any
+
+    def to_dict(self) -> dict[str, Any]:
+        return {
+            "spring_rate": self.spring_rate,
+            "preload": self.preload,
+            "sigma_range": list(self.element.sigma_range),
+            "phi_max": self.element.phi_max,
+            "phi_samples": self.phi.tolist(),
+            "f_samples": self.lift.tolist(),
+            "travel_used": self.travel_used,
+            "travel": self.travel,
+            "min_convex_radius": self.min_convex_radius,
+            "roller_radius": self.roller_radius,
+            "cam_radius": self.cam_radius,
+        }
+
+    def joint(self, inertias_from: Any = "vs_joint", name: str = "designed_cam"):
+        """A joint with the designed element and the inertias of ``inertias_from``."""
+        from varistiff.joints import Joint, joint
+
+        ref = joint(inertias_from) if isinstance(inertias_from, str) else inertias_from
+        i = ref.inertias
+        return Joint(self.element, i["J_theta"], i["J_q"], i["J_c"], i["J_r"], i["J_sigma"],
+                     i["gear_ratio"], i["tau_theta_max"], name=name)
+
+
+def _positive(name: str, v: float, unit: str) -> float:
+    if not (isinstance(v, (int, float)) and np.isfinite(v) and v > 0):
+        raise ParameterError(f"{name} = {v} must be a finite number > 0 ({unit})", name, v, 0.0)
+    return float(v)
+
+
+def _target(target: Any) -> tuple[np.ndarray, np.ndarray]:
+    df = read_table(target, required=("phi", "tau"), optional=(), what="target")
+    phi, tau = df["phi"].to_numpy(), df["tau"].to_numpy()
+    if np.any(phi < 0):
+        raise ParameterError(
+            "target: phi must be >= 0 (the cam is even: give the curve for phi >= 0)",
+            "phi", float(phi.min()), 0.0,
+        )
+    if np.any(np.diff(phi) <= 0):
+        raise ParameterError("target: phi must be strictly increasing", "phi")
+    if phi[0] > 0:
+        phi, tau = np.concatenate([[0.0], phi]), np.concatenate([[0.0], tau])
+    if len(phi) < 4:
+        raise ParameterError(
+            f"target: {len(phi)} points are too few: at least 4 (with phi = 0) are needed",
+            "points", float(len(phi)), 4.0,
+        )
+    if abs(tau[0]) > 1e-9 * np.max(np.abs(tau)):
+        raise ParameterError(f"target: tau(0) = {tau[0]:.4g} must be 0 (a centring spring)",
+                             "tau", float(tau[0]))
+    if np.any(np.diff(tau) <= 0):
+        i = int(np.argmax(np.diff(tau) <= 0)) + 1
+        raise ParameterError(
+            f"target: tau is not strictly increasing at phi = {phi[i]:.4g} rad: a cam-roller "
+            "spring's torque rises with the deflection (k_phi > 0)",
+            "tau", float(tau[i]),
+        )
+    return phi, tau
+
+
+def design_cam(
+    target: Any,
+    spring_rate: float,
+    preload: float | None = None,
+    *,
+    travel: float = 0.03,
+    cam_radius: float = 0.03,
+    roller_radius: float = 0.005,
+    n_knots: int = N_KNOTS,
+) -> CamDesign:
+    """Synthesises the cam lift for a target torque curve at one preload.
+
+    target: CSV path or table with columns ``phi`` (rad, >= 0, increasing) and ``tau``
+    (N m, strictly increasing, tau(0) = 0). spring_rate: k (N/m, > 0). preload: the
+    spring compression sigma0 at which the target holds (m, > 0; default: the preload with
+    which the design uses half the travel, sigma0 + f(phi_end) = travel / 2). travel: the
+    spring's usable compression (m, > 0). cam_radius: radius at which the roller runs on
+    the cam (m, > 0); roller_radius (m, >= 0). Raises InfeasibleError naming the violated
+    condition: lift within the travel, convex curvature radius above the roller radius.
+    """
+    k = _positive("spring_rate", spring_rate, "N/m")
+    travel = _positive("travel", travel, "m")
+    cam_radius = _positive("cam_radius", cam_radius, "m")
+    if not (np.isfinite(roller_radius) and roller_radius >= 0):
+        raise ParameterError(f"roller_radius = {roller_radius} must be >= 0 (m)",
+                             "roller_radius", roller_radius, 0.0)
+    phi, tau = _target(target)
+    # odd extension: tau is odd in phi, so its spline has tau''(0) = 0 and U is even
+    ext = CubicSpline(np.concatenate([-phi[:0:-1], phi]), np.concatenate([-tau[:0:-1], tau]))
+    u_spline = ext.antiderivative()
+    phi_end = float(phi[-1])
+    grid = np.linspace(0.0, phi_end, int(n_knots))
+    u = u_spline(grid) - u_spline(0.0)
+    u_end = float(u[-1])
+    if preload is None:
+        half = 0.25 * travel**2 - 2.0 * u_end / k
+        if half <= 0:
+            raise InfeasibleError(
+                f"travel: the target stores U = {u_end:.4g} J, which needs a spring "
+                f"compression sqrt(2U/k) = {np.sqrt(2 * u_end / k):.4g} m > travel/2 = "
+                f"{travel / 2:.4g} m even without preload (raise the spring rate or travel)",
+                "travel", float(np.sqrt(2 * u_end / k)), 0.0, travel / 2,
+            )
+        preload = float(np.sqrt(half))
+    s0 = _positive("preload", preload, "m")
+    lift = np.sqrt(s0**2 + 2.0 * np.maximum(u, 0.0) / k) - s0
+    lift[0] = 0.0
+    if np.any(np.diff(lift) < 0):  # cannot happen for an increasing tau >= 0; kept as a guard
+        i = int(np.argmax(np.diff(lift) < 0)) + 1
+        raise InfeasibleError(f"lift: f decreases at phi = {grid[i]:.4g} rad (tau < 0 there)",
+                              "lift", float(grid[i]))
+    used = s0 + float(lift[-1])
+    if used >= travel:
+        raise InfeasibleError(
+            f"travel: preload {s0:.4g} m + lift {lift[-1]:.4g} m = {used:.4g} m exceeds the "
+            f"spring travel {travel:.4g} m (lower the preload, raise the spring rate)",
+            "travel", used, 0.0, travel,
+        )
+    try:
+        el = ElasticElement.cam_roller_spline(k, grid, lift, s0, travel - float(lift[-1]),
+                                              phi_end)
+    except ParameterError as exc:
+        raise InfeasibleError(f"lift: the cam-roller element rejects the lift ({exc})",
+                              "lift") from None
+    r_min = _min_convex_radius(el, s0, phi_end, cam_radius)
+    if r_min <= roller_radius:
+        raise InfeasibleError(
+            f"curvature: the roller path's convex radius of curvature falls to {r_min:.4g} m, "
+            f"below the roller radius {roller_radius:.4g} m: the cam surface would be "
+            "undercut (soften the target's concave part or use a larger cam radius)",
+            "curvature", r_min, roller_radius,
+        )
+    return CamDesign(el, k, s0, grid, lift, used, travel, r_min, float(roller_radius),
+                     cam_radius, (phi, tau))
+
+
+def _min_convex_radius(el: ElasticElement, s0: float, phi_end: float, cam_radius: float):
+    """Smallest radius of curvature of the roller-centre path where it is convex.
+
+    The cam surface runs under the roller at radius R: unrolled, the roller centre
+    follows y(x) = f(x / R), so y' = f'/R, y'' = f''/R^2 and the path's curvature is
+    y'' / (1 + y'^2)^{3/2}. Where y'' < 0 the cam surface is the path offset by the roller
+    radius towards the centre of curvature, which needs 1/|curvature| > roller radius."""
+    p = np.linspace(0.0, phi_end, 4001)
+    ev = el.evaluate(p, s0)
+    y1, y2 = ev["j_r"] / cam_radius, ev["dj_r_dphi"] / cam_radius**2
+    kappa = y2 / (1.0 + y1**2) ** 1.5
+    convex = kappa < 0
+    return float(np.min(1.0 / -kappa[convex])) if convex.any() else float("inf")

@@ -5,7 +5,6 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-
 import varistiff as vs
 from varistiff.identify import identify
 from varistiff.identify.loops import loop_rate, simulate_loops

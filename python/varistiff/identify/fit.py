@@ -170,8 +170,8 @@ def _result(df, kind, fam: Family, sol, r, rate, v_s, m) -> IdentifyResult:
     return IdentifyResult(
         kind=kind,
         element=fam.build(sol.x[:m]),
-        params=dict(zip(names, map(float, values))),
-        stderr=dict(zip(names, map(float, se))),
+        params=dict(zip(names, map(float, values), strict=True)),
+        stderr=dict(zip(names, map(float, se), strict=True)),
         correlation=pd.DataFrame(corr, index=names, columns=names),
         residuals=r,
         rmse=float(np.sqrt(ssr / n)),

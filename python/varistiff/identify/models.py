@@ -45,7 +45,7 @@ class Family:
         return self.T @ x
 
     def build(self, x: np.ndarray) -> ElasticElement:
-        p = dict(zip(self.names, self.physical(x)))
+        p = dict(zip(self.names, self.physical(x), strict=True))
         r = self.ranges
         if self.kind == "linear":
             return ElasticElement.linear(p["k"], r["phi_max"])

@@ -6,8 +6,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 import varistiff as vs
-from varistiff.identify import identify
-from varistiff.identify.loops import loop_rate, simulate_loops
+from varistiff.identification import identify
+from varistiff.identification.loops import loop_rate, simulate_loops
 
 NOISE = 0.005  # of the torque range
 

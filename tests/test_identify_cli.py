@@ -11,8 +11,8 @@ import pandas as pd
 import pytest
 import varistiff as vs
 from varistiff.errors import InfeasibleError, ParameterError
-from varistiff.identify import identify
-from varistiff.identify.cam_design import design_cam
+from varistiff.identification import identify
+from varistiff.identification.cam_design import design_cam
 
 QA = vs.ElasticElement.quasi_antagonistic(15.0, 8.0, 0.0, 0.3, 0.25)
 

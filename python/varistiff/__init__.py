@@ -30,6 +30,22 @@ from varistiff.scenario import (
 )
 from varistiff.simulation import ControllerSpec, simulate, simulate_batch
 
+# Identification and cam synthesis import SciPy: loaded on first use (PEP 562).
+_LAZY = {
+    "identify": "varistiff.identification",
+    "IdentifyResult": "varistiff.identification",
+    "design_cam": "varistiff.identification",
+    "CamDesign": "varistiff.identification",
+}
+
+
+def __getattr__(name: str):
+    if name in _LAZY:
+        import importlib
+
+        return getattr(importlib.import_module(_LAZY[name]), name)
+    raise AttributeError(f"module 'varistiff' has no attribute {name!r}")
+
 __all__ = [
     "__version__",
     "ConvergenceError",
@@ -56,4 +72,8 @@ __all__ = [
     "Wall",
     "simulate",
     "simulate_batch",
+    "identify",
+    "IdentifyResult",
+    "design_cam",
+    "CamDesign",
 ]

@@ -32,7 +32,7 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
 
 
 def _run(args: argparse.Namespace) -> int:
-    from varistiff.identify.cam_design import design_cam
+    from varistiff.identification.cam_design import design_cam
 
     d = design_cam(args.target, args.spring_rate, args.preload, travel=args.travel,
                    cam_radius=args.cam_radius, roller_radius=args.roller_radius)

@@ -8,7 +8,7 @@ from ._common import dumps, finite_float
 
 
 def add_parser(sub: argparse._SubParsersAction) -> None:
-    from varistiff.identify.models import KINDS
+    from varistiff.identification.models import KINDS
 
     p = sub.add_parser("identify", help="identify an elastic element (and friction) from data")
     p.add_argument("data", help="CSV with columns phi, sigma, tau (optionally dphi or t)")
@@ -33,7 +33,7 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
 
 
 def _run(args: argparse.Namespace) -> int:
-    from varistiff.identify import identify
+    from varistiff.identification import identify
 
     res = identify(
         args.data,

@@ -1,4 +1,4 @@
-"""The result of :func:`varistiff.identify`: parameters, uncertainty, report, plots."""
+"""The result of :func:`varistiff.identification`: parameters, uncertainty, report, plots."""
 
 from __future__ import annotations
 

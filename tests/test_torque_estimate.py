@@ -1,0 +1,79 @@
+"""Torque from deflection: the error model of tau_hat, the dead zone, and the study."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+import varistiff as vs
+from varistiff.identification.loops import loop_rate, simulate_loops
+from varistiff.identification.torque_estimate import (
+    deflection_error_std,
+    estimate_errors,
+    quantise,
+    study,
+    tau_hat,
+)
+
+J = vs.joint("vs_joint")
+EL = J.element
+SIG = EL.sigma_from_fraction(0.5)
+PEAK = float(EL.torque(0.85 * EL.phi_limit(SIG), SIG))
+V_S = 0.02 * 0.35 * EL.phi_limit(SIG) * loop_rate(J, SIG)
+
+
+@pytest.fixture(scope="module")
+def loops_no_friction():
+    return simulate_loops(J, [SIG], v_s=V_S, positions=True)
+
+
+@pytest.fixture(scope="module")
+def loops_friction():
+    return simulate_loops(J, [SIG], tau_f_phi=0.01 * PEAK, v_s=V_S, positions=True)
+
+
+def test_tau_hat_is_the_element_torque_clamped_like_the_controller():
+    lim = EL.phi_limit(SIG)
+    assert tau_hat(EL, 0.3 * lim, SIG) == EL.torque(0.3 * lim, SIG)
+    assert tau_hat(EL, 2.0 * lim, SIG) == EL.torque(lim, SIG)
+    lo, hi = EL.sigma_range
+    assert tau_hat(EL, 0.1, hi + 1.0) == EL.torque(0.1, hi)
+
+
+def test_quantised_two_encoder_deflection_error_matches_the_model():
+    rng = np.random.default_rng(3)
+    step = 2 * np.pi / 2**14
+    th, q = rng.uniform(0, 1, 200_000), rng.uniform(0, 1, 200_000)
+    e = (quantise(th, step) - quantise(q, step)) - (th - q)
+    assert np.std(e) == pytest.approx(deflection_error_std(step, 0.0), rel=0.01)
+
+
+@pytest.mark.parametrize("bits", [12, 14, 17])
+def test_estimate_error_follows_k_phi_times_deflection_error(loops_no_friction, bits):
+    e = estimate_errors(EL, loops_no_friction, 2 * np.pi / 2**bits)
+    assert e["estimate_rms"] == pytest.approx(e["predicted_rms"], rel=0.05)
+
+
+def test_friction_is_a_dead_zone_that_resolution_does_not_remove(loops_friction):
+    tau_f = 0.01 * PEAK
+    for bits in (14, 17, 20):
+        e = estimate_errors(EL, loops_friction, 2 * np.pi / 2**bits)
+        assert e["estimate_rms"] == pytest.approx(e["predicted_rms"], rel=0.05)
+        # the slow loops are almost always past the smoothing velocity: error ~ tau_f
+        assert 0.9 * tau_f < e["estimate_rms"] < 1.1 * tau_f
+    fine = estimate_errors(EL, loops_friction, 2 * np.pi / 2**20)
+    assert fine["estimate_max"] < 1.05 * tau_f + 0.01 * tau_f
+    comp = estimate_errors(EL, loops_friction, 2 * np.pi / 2**20,
+                           friction={"tau_f_phi": tau_f, "d_phi": 0.0, "v_s": V_S})
+    assert comp["compensated_rms"] < 0.05 * tau_f
+
+
+def test_study_with_identified_element():
+    d = study(frictions=(0.0, 0.01), encoder_bits=(14, 20))
+    assert len(d) == 4
+    clean = d[d.tau_f_fraction == 0.0]
+    # high compliance, no friction: a 20-bit deflection beats a 0.1 %-noise torque sensor
+    assert float(clean[clean.encoder_bits == 20].estimate_rms.iloc[0]) < 0.2 * float(
+        clean.sensor_rms.iloc[0])
+    fr = d[d.tau_f_fraction == 0.01]
+    assert np.allclose(fr.tau_f_identified, fr.tau_f, rtol=0.10)
+    assert np.all(fr.estimate_rms > 0.9 * fr.tau_f)

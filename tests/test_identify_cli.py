@@ -153,3 +153,21 @@ def test_bad_or_infeasible_cam_design_typed_error_and_exit_2(tmp_path, label, ta
     p = _cli(*args)
     assert p.returncode == 2
     assert len(p.stderr.strip().splitlines()) == 1 and needle in p.stderr, p.stderr
+
+
+def test_designing_for_the_vs_joint_curve_gives_back_its_circular_groove():
+    """The lift is unique given k and the preload: synthesising the VS-Joint's own torque
+    curve returns its cam f = rho - sqrt(rho^2 - (R phi)^2), a path of curvature 1/rho."""
+    from varistiff.identification.cam_design import path_curvature
+
+    el = vs.joint("vs_joint").element
+    p = el.params()
+    s0 = el.sigma_range[0]
+    phi = np.linspace(0.0, el.phi_max, 41)
+    d = design_cam({"phi": phi, "tau": el.torque(phi, s0)}, p["k"], s0, travel=0.1,
+                   cam_radius=p["radius"])
+    circ = p["rho"] - np.sqrt(p["rho"] ** 2 - (p["radius"] * d.phi) ** 2)
+    assert np.max(np.abs(d.lift - circ)) < 1e-4 * circ[-1]
+    kappa = path_curvature(el, np.linspace(0.0, el.phi_max, 50), p["radius"])
+    assert np.allclose(kappa, 1.0 / p["rho"], rtol=1e-9)
+    assert d.min_convex_radius == float("inf")

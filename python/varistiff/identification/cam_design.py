@@ -180,16 +180,22 @@ def design_cam(
                      cam_radius, (phi, tau))
 
 
-def _min_convex_radius(el: ElasticElement, s0: float, phi_end: float, cam_radius: float):
-    """Smallest radius of curvature of the roller-centre path where it is convex.
+def path_curvature(el: ElasticElement, phi: np.ndarray, cam_radius: float) -> np.ndarray:
+    """Curvature (1/m) of the roller-centre path of a cam-roller element's lift.
 
-    The cam surface runs under the roller at radius R: unrolled, the roller centre
-    follows y(x) = f(x / R), so y' = f'/R, y'' = f''/R^2 and the path's curvature is
-    y'' / (1 + y'^2)^{3/2}. Where y'' < 0 the cam surface is the path offset by the roller
-    radius towards the centre of curvature, which needs 1/|curvature| > roller radius."""
-    p = np.linspace(0.0, phi_end, 4001)
-    ev = el.evaluate(p, s0)
+    The cam surface runs under the roller at radius R: unrolled (planar approximation,
+    f << R), the roller centre follows y(x) = f(x / R), so y' = f'/R, y'' = f''/R^2 and
+    the curvature is y'' / (1 + y'^2)^{3/2} (> 0: concave, a groove)."""
+    lo, _ = el.sigma_range
+    ev = el.evaluate(phi, lo)  # f', f'' do not depend on the preload
     y1, y2 = ev["j_r"] / cam_radius, ev["dj_r_dphi"] / cam_radius**2
-    kappa = y2 / (1.0 + y1**2) ** 1.5
+    return y2 / (1.0 + y1**2) ** 1.5
+
+
+def _min_convex_radius(el: ElasticElement, s0: float, phi_end: float, cam_radius: float):
+    """Smallest radius of curvature of the roller-centre path where it is convex: there the
+    cam surface is the path offset by the roller radius towards the centre of curvature,
+    which needs 1/|curvature| > roller radius (else the surface is undercut)."""
+    kappa = path_curvature(el, np.linspace(0.0, phi_end, 4001), cam_radius)
     convex = kappa < 0
     return float(np.min(1.0 / -kappa[convex])) if convex.any() else float("inf")

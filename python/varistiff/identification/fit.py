@@ -151,8 +151,13 @@ def _result(df, kind, fam: Family, sol, r, rate, v_s, m) -> IdentifyResult:
     names = list(fam.names) + (["tau_f_phi", "d_phi"] if rate is not None else [])
     values = t @ sol.x
     dof = max(n - p, 1)
-    jtj = sol.jac.T @ sol.jac
-    cov_x = ssr / dof * np.linalg.pinv(jtj)
+    # column-scaled (the parameters span many decades: k ~ 1e5 N/m, f ~ 1e-4 m), so that
+    # the pseudo-inverse does not discard well-determined directions
+    jac = np.asarray(sol.jac)
+    d = np.linalg.norm(jac, axis=0)
+    d = np.where(d > 0, d, 1.0)
+    js = jac / d
+    cov_x = ssr / dof * (np.linalg.pinv(js.T @ js) / np.outer(d, d))
     cov = t @ cov_x @ t.T
     se = np.sqrt(np.clip(np.diag(cov), 0.0, None))
     with np.errstate(invalid="ignore", divide="ignore"):

@@ -91,7 +91,7 @@ class IdentifyResult:
         lines.append(f"{'parameter':14s} {'value':>14s} {'std error':>12s} {'rel':>9s}")
         for k, v in self.params.items():
             se = self.stderr[k]
-            rel = f"{100 * se / abs(v):8.3f}%" if v != 0 else "      n/a"
+            rel = f"{100 * se / abs(v):8.3f}%" if abs(v) >= 0.01 * se and v != 0 else "      n/a"
             lines.append(f"{k:14s} {v:14.6g} {se:12.3g} {rel}")
         names = list(self.params)
         if len(names) > 1:

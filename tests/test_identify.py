@@ -89,12 +89,13 @@ def test_auto_picks_the_generating_kind_and_says_why():
     assert identify(lin, element="auto").kind == "linear"
 
 
-def _loops(joint, sigmas, tau_f, d_phi):
+def _loops(joint, sigmas, tau_f, d_phi, noise=0.0):
     el = joint.element
     v_s = 0.02 * 0.35 * min(el.phi_limit(s) for s in sigmas) * min(
         loop_rate(joint, s) for s in sigmas
     )
-    return simulate_loops(joint, sigmas, tau_f_phi=tau_f, d_phi=d_phi, v_s=v_s), v_s
+    data = simulate_loops(joint, sigmas, tau_f_phi=tau_f, d_phi=d_phi, v_s=v_s, noise=noise)
+    return data, v_s
 
 
 def test_friction_recovered_within_ten_percent_from_simulated_loops():
@@ -105,7 +106,10 @@ def test_friction_recovered_within_ten_percent_from_simulated_loops():
     tau_f = 0.3 * float(el.torque(0.15 * m, sigmas[0]))
     peak_rate = 0.35 * m * loop_rate(j, sigmas[0])
     d_phi = 0.5 * tau_f / peak_rate  # viscous torque half the Coulomb torque at peak rate
-    data, v_s = _loops(j, sigmas, tau_f, d_phi)
+    # a torque sensor with white noise of 0.5 % of the torque range of the loops
+    clean, _ = _loops(j, sigmas, tau_f, d_phi)
+    noise = NOISE * float(np.ptp(clean["tau"]))
+    data, v_s = _loops(j, sigmas, tau_f, d_phi, noise=noise)
     res = identify(data, element="quasi_antagonistic", v_s=v_s)
     assert abs(res.friction["tau_f_phi"] / tau_f - 1.0) < 0.10, res.friction
     assert abs(res.friction["d_phi"] / d_phi - 1.0) < 0.10, res.friction
@@ -115,8 +119,8 @@ def test_friction_recovered_within_ten_percent_from_simulated_loops():
     assert dz["torque_band"] == pytest.approx(2 * res.friction["tau_f_phi"])
     k0 = el.stiffness(0.0, np.array(dz["sigma"]))
     assert np.allclose(dz["deflection_band"], 2 * res.friction["tau_f_phi"] / k0, rtol=0.02)
-    # the identified model reproduces the simulated loops (both branches) to a few %
-    assert res.rmse < 0.05 * tau_f
+    # the identified model reproduces the simulated loops down to the sensor noise
+    assert res.rmse < 1.05 * noise
     # and the joint built from it carries the friction back to the simulator
     back = res.joint("qa_joint")
     assert back.dissipation.tau_f_phi == res.friction["tau_f_phi"]

@@ -147,3 +147,31 @@ def test_identified_joint_drives_the_closed_loop_as_torque_estimate(tmp_path):
     a = vs.simulate(plant, **kw)
     b = vs.simulate(plant, controller_joint=ident, **kw)
     assert np.max(np.abs(a["q"] - b["q"])) < 0.01 * 0.3
+
+
+def test_deflection_rate_from_a_time_column():
+    """Rate from t (gradient): a sine sweep with friction written by an independent oracle
+    of the simulator's law tau + tau_f tanh(dphi / v_s) + d_phi dphi."""
+    t = np.linspace(0.0, 20.0, 4001)
+    phi = 0.1 * np.sin(0.5 * t)
+    dphi = 0.05 * np.cos(0.5 * t)
+    tau = 300.0 * phi + 0.4 * np.tanh(dphi / 1e-3) + 2.0 * dphi
+    res = identify({"t": t, "phi": phi, "sigma": np.zeros_like(t), "tau": tau},
+                   element="linear", v_s=1e-3)
+    assert res.friction["tau_f_phi"] == pytest.approx(0.4, rel=0.02)
+    assert res.friction["d_phi"] == pytest.approx(2.0, rel=0.05)
+    assert res.params["k"] == pytest.approx(300.0, rel=1e-3)
+    assert res.element.torque(0.05, 0.0) == pytest.approx(15.0, rel=1e-3)
+    with pytest.raises(vs.ParameterError, match="deflection rate"):
+        identify({"phi": phi, "sigma": 0 * t, "tau": tau}, element="linear", friction=True)
+
+
+def test_plot_has_the_four_panels(tmp_path):
+    data, _ = _grid(CASES["quasi_antagonistic"][0], [0.0, 0.15, 0.3], n=50)
+    res = identify(data, element="quasi_antagonistic")
+    fig = res.plot(tmp_path / "f.png")
+    titles = [a.get_title() for a in fig.axes if a.get_title()]
+    assert any("residuals vs phi" in x for x in titles)
+    assert any("residuals vs sigma" in x for x in titles)
+    assert any("hysteresis" in x for x in titles)
+    assert (tmp_path / "f.png").stat().st_size > 10_000

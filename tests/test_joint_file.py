@@ -129,3 +129,11 @@ def test_out_of_range_error_names_the_valid_range(tmp_path):
         vs.Joint.from_file(path)
     assert exc.value.parameter == "element.phi_max"
     assert "> 0" in str(exc.value) or exc.value.valid_min == 0.0
+
+
+def test_robustness_takes_a_spline_cam_joint_file(tmp_path):
+    phi = np.linspace(0.0, 0.2, 9)
+    el = vs.ElasticElement.cam_roller_spline(1e5, phi, 0.0333 * phi**2, 0.002, 0.03, 0.2)
+    path = tmp_path / "spl.toml"
+    vs.Joint(el, 0.5, 0.5, 0.005, 0.005, 0.005, 100.0, 100.0, name="spl").save(path)
+    assert main(["robustness", "--joint", str(path), "--cases", "2", "--json"]) == 0

@@ -35,6 +35,14 @@ def scaled_element(el: ElasticElement, factor: float) -> ElasticElement:
         return ElasticElement.cam_roller_circular(
             factor * p["k"], p["rho"], p["radius"], lo, hi, el.phi_limit(lo)
         )
+    if kind == "cam_roller" and p["profile"] == "polynomial":
+        return ElasticElement.cam_roller_polynomial(
+            factor * p["k"], tuple(p["coeffs"]), lo, hi, el.phi_limit(lo)
+        )
+    if kind == "cam_roller" and p["profile"] == "spline":
+        return ElasticElement.cam_roller_spline(
+            factor * p["k"], p["phi_samples"], p["f_samples"], lo, hi, el.phi_limit(lo)
+        )
     if kind == "quasi_antagonistic":
         return ElasticElement.quasi_antagonistic(factor * p["a"], p["b"], lo, hi, el.phi_limit(lo))
     if kind == "linear":

@@ -175,3 +175,16 @@ def test_plot_has_the_four_panels(tmp_path):
     assert any("residuals vs sigma" in x for x in titles)
     assert any("hysteresis" in x for x in titles)
     assert (tmp_path / "f.png").stat().st_size > 10_000
+
+
+@pytest.mark.parametrize(
+    "name,kind",
+    [("qbmove", "sinh_antagonistic"), ("bavs", "bavs"), ("qa_joint", "quasi_antagonistic"),
+     ("vs_joint", "cam_roller"), ("sea", "linear")],
+)
+def test_auto_identifies_every_builtin_kind(name, kind):
+    """qbmove is BAVS with ka = kb (nested): BIC must still prefer the smaller model."""
+    el = vs.joint(name).element
+    lo, hi = el.sigma_range
+    data, _ = _grid(el, np.linspace(lo, hi, 5) if hi > lo else [lo], n=150, seed=5)
+    assert identify(data, element="auto").kind == kind

@@ -63,13 +63,15 @@ def _bad_tables(tmp_path):
         "nan": (nan, "quasi_antagonistic", "must be finite"),
         "inf": (inf, "quasi_antagonistic", "must be finite"),
         "too few": (good.iloc[:6], "quasi_antagonistic", "too few"),
+        "no rows": (good.iloc[:0], "auto", "too few"),
         "single sigma": (good[good.sigma == 0.1], "bavs", "single sigma"),
         "unknown kind": (good, "rubber", "unknown"),
     }
 
 
 @pytest.mark.parametrize(
-    "case", ["missing column", "extra column", "nan", "inf", "too few", "single sigma"]
+    "case",
+    ["missing column", "extra column", "nan", "inf", "too few", "no rows", "single sigma"],
 )
 def test_bad_identify_input_typed_error_and_one_line_exit_2(tmp_path, case):
     table, kind, needle = _bad_tables(tmp_path)[case]

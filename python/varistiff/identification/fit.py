@@ -48,6 +48,12 @@ def identify(
     n_knots: cam-roller spline knots including phi = 0 (>= 4; default: chosen by BIC).
     """
     df = read_table(data)
+    if len(df) < MIN_POINTS_PER_PARAMETER:
+        raise ParameterError(
+            f"data: {len(df)} points are too few: at least {MIN_POINTS_PER_PARAMETER} per "
+            "parameter are needed",
+            "points", float(len(df)), float(MIN_POINTS_PER_PARAMETER),
+        )
     if not (isinstance(v_s, (int, float)) and np.isfinite(v_s) and v_s > 0):
         raise ParameterError(f"v_s = {v_s} must be a finite number > 0 (rad/s)", "v_s", v_s, 0.0)
     rate = deflection_rate(df)

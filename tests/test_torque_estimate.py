@@ -77,3 +77,13 @@ def test_study_with_identified_element():
     fr = d[d.tau_f_fraction == 0.01]
     assert np.allclose(fr.tau_f_identified, fr.tau_f, rtol=0.10)
     assert np.all(fr.estimate_rms > 0.9 * fr.tau_f)
+
+
+def test_result_tau_hat_is_the_identified_element_torque():
+    from varistiff.identification import identify
+
+    rng = np.random.default_rng(0)
+    phi = rng.uniform(-0.1, 0.1, 200)
+    res = identify({"phi": phi, "sigma": 0 * phi, "tau": 250.0 * phi}, element="linear")
+    assert np.allclose(res.tau_hat(phi, 0.0), res.element.torque(phi, 0.0))
+    assert res.tau_hat(0.05, 0.0) == pytest.approx(12.5, rel=1e-9)

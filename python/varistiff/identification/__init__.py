@@ -13,6 +13,8 @@ _LAZY = {
     "design_cam": ".cam_design",
     "CamDesign": ".cam_design",
     "read_table": ".data",
+    "tau_hat": ".torque_estimate",
+    "simulate_loops": ".loops",
 }
 
 __all__ = ["KINDS", "NEEDS_SEVERAL_SIGMA", *_LAZY]

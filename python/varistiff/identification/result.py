@@ -117,6 +117,13 @@ class IdentifyResult:
         lines.extend(self.notes)
         return "\n".join(lines)
 
+    def tau_hat(self, phi: Any, sigma: Any) -> np.ndarray:
+        """Torque from a measured deflection with the identified element (N m): the
+        estimate that replaces a torque sensor (see ``torque_estimate.tau_hat``)."""
+        from .torque_estimate import tau_hat
+
+        return tau_hat(self.element, phi, sigma)
+
     # Joint files -----------------------------------------------------------------------
     def joint(self, inertias_from: Any = None, name: str | None = None):
         """A :class:`~varistiff.joints.Joint` with the identified element, the inertias of

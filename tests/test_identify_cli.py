@@ -173,3 +173,53 @@ def test_designing_for_the_vs_joint_curve_gives_back_its_circular_groove():
     kappa = path_curvature(el, np.linspace(0.0, el.phi_max, 50), p["radius"])
     assert np.allclose(kappa, 1.0 / p["rho"], rtol=1e-9)
     assert d.min_convex_radius == float("inf")
+
+
+@pytest.mark.parametrize("tau_n,k_lo,k_hi", [(10.0, 100.0, 600.0), (5.0, 50.0, 200.0),
+                                             (20.0, 150.0, 2000.0)])
+def test_stiffness_range_design_round_trip_through_the_core_preset_solver(tmp_path, tau_n,
+                                                                          k_lo, k_hi):
+    from varistiff.identification.stiffness_design import _layout
+    from varistiff.presets import stiffness_range
+
+    target = tmp_path / "range.csv"
+    pd.DataFrame({"tau": [tau_n], "k_min": [k_lo], "k_max": [k_hi]}).to_csv(target, index=False)
+    d = design_cam(target, 1e5, travel=0.5)
+    lo, hi = stiffness_range(d.element, tau_n)  # the core's own scan + Brent
+    assert lo == pytest.approx(k_lo, rel=0.01) and hi == pytest.approx(k_hi, rel=0.01)
+    c = d.target["c2"]
+    # the least travel among quadratic cams: either neighbour needs more
+    for f in (0.98, 1.02):
+        try:
+            assert _layout(1e5, f * c, tau_n, k_lo, k_hi)[3] >= d.travel_used
+        except ValueError:  # beyond c_max: no solution at all
+            assert f > 1
+    out = tmp_path / "range.toml"
+    p = _cli("design", "cam", "--target", target, "--spring-rate", 1e5, "--travel", 0.5,
+             "--out", out)
+    assert p.returncode == 0, p.stderr
+    j = vs.Joint.from_file(out)
+    assert j.element.params()["profile"] == "polynomial"
+    assert stiffness_range(j, tau_n)[1] == pytest.approx(k_hi, rel=0.01)
+
+
+@pytest.mark.parametrize(
+    "rows,args,needle",
+    [
+        ({"tau": [10.0], "k_min": [100.0], "k_max": [600.0]}, [], "travel"),
+        ({"tau": [10.0], "k_min": [600.0], "k_max": [100.0]}, ["--travel", 1], "k_max"),
+        ({"tau": [10.0, 5.0], "k_min": [1.0, 1.0], "k_max": [2.0, 2.0]}, [], "one row"),
+        ({"tau": [10.0], "k_min": [100.0], "k_max": [600.0]}, ["--preload", 0.01],
+         "does not apply"),
+    ],
+)
+def test_bad_stiffness_range_target_exit_2(tmp_path, rows, args, needle):
+    target = tmp_path / "r.csv"
+    pd.DataFrame(rows).to_csv(target, index=False)
+    p = _cli("design", "cam", "--target", target, "--spring-rate", 1e5, *args)
+    assert p.returncode == 2
+    assert len(p.stderr.strip().splitlines()) == 1 and needle in p.stderr, p.stderr
+    with pytest.raises(vs.VaristiffError):
+        kw = {"preload": 0.01} if "--preload" in args else {}
+        travel = float(args[1]) if args[:1] == ["--travel"] else 0.03
+        design_cam(target, 1e5, travel=travel, **kw)

@@ -13,6 +13,7 @@ through dense samples of this f; the cam-roller element then evaluates it in the
 from __future__ import annotations
 
 from dataclasses import dataclass
+from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -117,7 +118,10 @@ def design_cam(
     """Synthesises the cam lift for a target torque curve at one preload.
 
     target: CSV path or table with columns ``phi`` (rad, >= 0, increasing) and ``tau``
-    (N m, strictly increasing, tau(0) = 0). spring_rate: k (N/m, > 0). preload: the
+    (N m, strictly increasing, tau(0) = 0); or one row ``tau, k_min, k_max``: the stiffness
+    range (N m/rad) wanted at the nominal torque tau (Fig. 8's question), answered by the
+    quadratic cam needing the least travel (``stiffness_design.py``; preload not given).
+    spring_rate: k (N/m, > 0). preload: the
     spring compression sigma0 at which the target holds (m, > 0; default: the preload with
     which the design uses half the travel, sigma0 + f(phi_end) = travel / 2). travel: the
     spring's usable compression (m, > 0). cam_radius: radius at which the roller runs on
@@ -130,6 +134,8 @@ def design_cam(
     if not (np.isfinite(roller_radius) and roller_radius >= 0):
         raise ParameterError(f"roller_radius = {roller_radius} must be >= 0 (m)",
                              "roller_radius", roller_radius, 0.0)
+    if _is_stiffness_target(target):
+        return _stiffness_design(target, k, preload, travel, cam_radius, roller_radius)
     phi, tau = _target(target)
     # odd extension: tau is odd in phi, so its spline has tau''(0) = 0 and U is even
     ext = CubicSpline(np.concatenate([-phi[:0:-1], phi]), np.concatenate([-tau[:0:-1], tau]))
@@ -199,3 +205,43 @@ def _min_convex_radius(el: ElasticElement, s0: float, phi_end: float, cam_radius
     kappa = path_curvature(el, np.linspace(0.0, phi_end, 4001), cam_radius)
     convex = kappa < 0
     return float(np.min(1.0 / -kappa[convex])) if convex.any() else float("inf")
+
+
+def _is_stiffness_target(target: Any) -> bool:
+    import pandas as pd
+
+    if isinstance(target, (str, Path)):
+        try:
+            cols = pd.read_csv(target, nrows=0).columns
+        except (OSError, ValueError):
+            return False
+    else:
+        cols = pd.DataFrame(target).columns
+    return "k_min" in {str(c).strip() for c in cols}
+
+
+def _stiffness_design(target, k, preload, travel, cam_radius, roller_radius) -> CamDesign:
+    from .stiffness_design import design_for_stiffness_range
+
+    df = read_table(target, required=("tau", "k_min", "k_max"), optional=(), what="target")
+    if len(df) != 1:
+        raise ParameterError(
+            f"target: a stiffness-range target has exactly one row tau, k_min, k_max "
+            f"({len(df)} given)", "points", float(len(df)), 1.0, 1.0,
+        )
+    if preload is not None:
+        raise ParameterError(
+            "preload: does not apply to a stiffness-range target (the preset range is "
+            "part of the design)", "preload", preload,
+        )
+    row = df.iloc[0]
+    el, info = design_for_stiffness_range(float(row["tau"]), float(row["k_min"]),
+                                          float(row["k_max"]), k, travel)
+    phi = np.linspace(0.0, info["phi_max"], N_KNOTS)
+    r_min = _min_convex_radius(el, info["sigma_min"], info["phi_max"], cam_radius)
+    if r_min <= roller_radius:  # f'' = 2 c2 > 0: concave path, kept as a guard
+        raise InfeasibleError(f"curvature: convex radius {r_min:.4g} m below the roller "
+                              f"radius {roller_radius:.4g} m", "curvature", r_min)
+    return CamDesign(el, k, info["sigma_min"], phi, info["c2"] * phi**2,
+                     info["travel_used"], travel, r_min, float(roller_radius), cam_radius,
+                     info)

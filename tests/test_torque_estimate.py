@@ -87,3 +87,21 @@ def test_result_tau_hat_is_the_identified_element_torque():
     res = identify({"phi": phi, "sigma": 0 * phi, "tau": 250.0 * phi}, element="linear")
     assert np.allclose(res.tau_hat(phi, 0.0), res.element.torque(phi, 0.0))
     assert res.tau_hat(0.05, 0.0) == pytest.approx(12.5, rel=1e-9)
+
+
+def test_closed_loop_with_identified_model_matches_true_model_under_friction_and_quantisation():
+    from varistiff.identification import identify
+    from varistiff.identification.torque_estimate import closed_loop_study
+
+    sig = [EL.sigma_from_fraction(f) for f in (0.2, 0.5, 0.9)]
+    bench = simulate_loops(J, sig, tau_f_phi=0.005 * PEAK, v_s=V_S, noise=0.001 * PEAK,
+                           every=20)
+    ident = identify(bench, element="cam_roller", v_s=V_S, n_knots=8).joint("vs_joint")
+    d = closed_loop_study(J, ident, frictions=(0.0, 0.01), encoder_bits=(0, 14))
+    # torque from the identified deflection model: the link moves as with the true model
+    assert np.all(d.max_q_difference < 1e-3 * 0.3)
+    assert np.allclose(d.rms_identified, d.rms_true_model, rtol=0.05)
+    # friction in the compliance leaves a positioning error (the paper's "uncertainty in
+    # the positioning of the link for a given motor position"), growing with tau_f
+    fr = d[d.encoder_bits == 0].set_index("tau_f_fraction")
+    assert fr.final_true_model[0.01] > 10 * fr.final_true_model[0.0]

@@ -138,3 +138,51 @@ def study(
                 **e,
             })
     return pd.DataFrame(rows)
+
+
+def closed_loop_study(
+    truth: Any,
+    identified: Any,
+    frictions: tuple[float, ...] = (0.0, 0.005, 0.01),
+    encoder_bits: tuple[int, ...] = (0, 14, 17),
+    preset: float = 0.5,
+    step: float = 0.3,
+    duration: float = 2.0,
+):
+    """The controller (12) on the true plant, with its torque from the deflection through
+    the true joint model or through the ``identified`` one (``controller_joint``), under
+    compliance friction (a fraction of the peak torque at ``preset``) and quantised
+    encoders (bits per turn; 0: exact). Returns a DataFrame: tracking RMS and final error
+    (rad) with each model and the largest difference of the link trajectories."""
+    import pandas as pd
+
+    from varistiff.joints import joint as get_joint
+    from varistiff.scenario import Dissipation, SensorNoise, Step
+    from varistiff.simulation import simulate
+
+    truth = get_joint(truth) if isinstance(truth, str) else truth
+    el = truth.element
+    sigma = el.sigma_from_fraction(preset)
+    peak = float(el.torque(0.85 * el.phi_limit(sigma), sigma))
+    ref = Step(0.0, step, 0.2, 0.3)
+    rows = []
+    for frac in frictions:
+        for bits in encoder_bits:
+            quant = 0.0 if bits == 0 else 2.0 * np.pi / 2**bits
+            kw = dict(
+                reference=ref, duration=duration, sigma=sigma,
+                noise=SensorNoise(theta_quant=quant, q_quant=quant) if quant else None,
+                dissipation=Dissipation(tau_f_phi=frac * peak) if frac else None,
+            )
+            a = simulate(truth, **kw)
+            b = simulate(truth, controller_joint=identified, **kw)
+            rows.append({
+                "tau_f_fraction": frac,
+                "encoder_bits": bits,
+                "rms_true_model": float(np.sqrt(np.mean((a.q - a.q_d) ** 2))),
+                "final_true_model": float(abs(a.q[-1] - a.q_d[-1])),
+                "rms_identified": float(np.sqrt(np.mean((b.q - b.q_d) ** 2))),
+                "final_identified": float(abs(b.q[-1] - b.q_d[-1])),
+                "max_q_difference": float(np.max(np.abs(a.q - b.q))),
+            })
+    return pd.DataFrame(rows)

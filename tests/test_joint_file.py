@@ -137,3 +137,16 @@ def test_robustness_takes_a_spline_cam_joint_file(tmp_path):
     path = tmp_path / "spl.toml"
     vs.Joint(el, 0.5, 0.5, 0.005, 0.005, 0.005, 100.0, 100.0, name="spl").save(path)
     assert main(["robustness", "--joint", str(path), "--cases", "2", "--json"]) == 0
+
+
+def test_simulate_uses_the_joint_files_dissipation(tmp_path):
+    text = vs.joint("qa_joint").to_toml() + "\n[dissipation]\nd_phi = 0.5\n"
+    j = vs.Joint.from_file(_write(tmp_path / "f.toml", text))
+    kw = dict(reference=vs.Step(0.0, 0.1, 0.1, 0.3), duration=0.6, preset=0.5)
+    with_file = vs.simulate(j, **kw)
+    explicit = vs.simulate(j, dissipation=vs.Dissipation(), **kw)
+    assert with_file["E_diss"][-1] > 0.0
+    assert explicit["E_diss"][-1] == 0.0
+    assert with_file.params["dissipation"]["d_phi"] == 0.5
+    batch = vs.simulate_batch([dict(joint=j, **kw)])[0]
+    assert batch["E_diss"][-1] == with_file["E_diss"][-1]

@@ -110,6 +110,8 @@ def _spec(
     log_every: int,
 ) -> tuple[dict[str, Any], dict[str, Any]]:
     el = joint.element
+    if dissipation is None:  # a joint file's [dissipation] table (identified friction)
+        dissipation = getattr(joint, "dissipation", None)
     if sigma is None:
         sigma = el.sigma_from_fraction(1.0 if preset is None else preset)
     for name, rate in (("control_rate", control_rate), ("physics_rate", physics_rate)):
@@ -202,6 +204,7 @@ def simulate(
     (1 = stiffest), or give ``sigma`` directly. model: ``"reduced"`` ((6)-(7)) or ``"full"``
     ((4)). control_rate, physics_rate (Hz): the physics rate must be an integer multiple.
     controller_joint: the controller's model of the joint, when it differs from the plant.
+    dissipation: default the joint's own (``joint.dissipation``, from a joint file), else none.
     A run that diverges raises :class:`SimulationError` whose ``partial`` attribute holds the
     signals computed until then (or returns them with ``raise_on_error=False``).
     """

@@ -15,7 +15,9 @@ from varistiff.errors import VaristiffError
 
 from . import (
     bench_cmd,
+    design_cmd,
     gains_cmd,
+    identify_cmd,
     joints_cmd,
     preset_cmd,
     reproduce_cmd,
@@ -33,6 +35,8 @@ _COMMANDS = (
     bench_cmd,
     robustness_cmd,
     robots_cmd,
+    identify_cmd,
+    design_cmd,
 )
 
 

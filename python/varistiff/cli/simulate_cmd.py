@@ -18,7 +18,7 @@ from ._common import dumps, finite_float, fraction
 
 def add_parser(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser("simulate", help="simulate a joint and write trajectory, summary, plots")
-    p.add_argument("--joint", help="built-in joint name (or --robot)")
+    p.add_argument("--joint", help="built-in joint name or joint file (.toml); or --robot")
     p.add_argument(
         "--preset",
         type=fraction,

@@ -7,8 +7,9 @@ use pyo3::types::PyDict;
 use varistiff_core::dynamics::{Dissipation, ModelKind, PlantParams};
 use varistiff_core::rigid::RigidBodyModel;
 use varistiff_core::robot::{
-    simulate_robot as core_simulate, Robot, RobotController, RobotData, RobotMotorPd,
-    RobotOpenLoop, RobotResult, RobotScenario,
+    design_at, joint_scheduler, modal_scheduler, simulate_robot as core_simulate, GainStructure,
+    Robot, RobotController, RobotData, RobotFeedbackConfig, RobotGainPolicy, RobotMotorPd,
+    RobotOpenLoop, RobotResult, RobotScenario, RobotStateFeedback,
 };
 use varistiff_core::sim::{ExternalTorque, Integrator, PulseShape, Reference, SimConfig};
 
@@ -179,10 +180,16 @@ pub fn simulate_robot<'py>(
             per_joint("kd", &kd, n)?;
             Box::new(RobotMotorPd::new(&robot, &kp, &kd, &sigma).py()?)
         }
+        "state-feedback" | "modal" | "fixed-gain" => {
+            Box::new(state_feedback(&robot, controller, &sigma, &q0)?)
+        }
         other => {
             return Err(parameter_error(
                 "controller",
-                format!("controller = {other:?} is not available for robots: valid are pd, none"),
+                format!(
+                    "controller = {other:?} is not available for robots: valid are \
+                     state-feedback, modal, fixed-gain, pd, none"
+                ),
             ))
         }
     };
@@ -193,7 +200,98 @@ pub fn simulate_robot<'py>(
     outcome(py, &r)
 }
 
+/// The scheduled controllers: decentralised ("state-feedback"), modal, or decentralised
+/// gains designed once at `q_design` and then held ("fixed-gain").
+fn state_feedback(
+    robot: &Robot,
+    kind: &str,
+    sigma: &[f64],
+    q_design: &[f64],
+) -> PyResult<RobotStateFeedback> {
+    let (scheduler, structure) = if kind == "modal" {
+        (modal_scheduler().py()?, GainStructure::Modal)
+    } else {
+        (joint_scheduler().py()?, GainStructure::Decentralised)
+    };
+    let config = RobotFeedbackConfig {
+        structure,
+        ..RobotFeedbackConfig::default()
+    };
+    let mut c = RobotStateFeedback::new(
+        robot,
+        scheduler.clone(),
+        RobotGainPolicy::Scheduled,
+        config,
+        sigma,
+    )
+    .py()?;
+    if kind == "fixed-gain" {
+        design_at(&mut c, q_design, sigma).py()?;
+        let fixed = RobotGainPolicy::Fixed(c.gains().to_vec());
+        c = RobotStateFeedback::new(robot, scheduler, fixed, config, sigma).py()?;
+    }
+    Ok(c)
+}
+
+type GainsOutcome = (Vec<Vec<Vec<f64>>>, Vec<f64>);
+
+/// The gains the controller designs at rest at configuration `q` (static equilibrium)
+/// and the damping ratios of the linearised coupled closed loop, sorted. Returns
+/// ([Kp, Kd, Kt, Ks, M, B, K, dg_dq] as n x n lists, damping).
+#[pyfunction]
+#[pyo3(signature = (urdf, joints, sigma, q, controller, model=None))]
+pub fn robot_gains(
+    urdf: &str,
+    joints: Vec<PyRef<'_, PyJoint>>,
+    sigma: Vec<f64>,
+    q: Vec<f64>,
+    controller: &str,
+    model: Option<&str>,
+) -> PyResult<GainsOutcome> {
+    let rigid = RigidBodyModel::from_urdf_file(urdf).map_err(crate::rigid::urdf_to_py)?;
+    let n = rigid.nv();
+    per_joint("joints", &vec![0.0; joints.len()], n)?;
+    per_joint("sigma", &sigma, n)?;
+    per_joint("q", &q, n)?;
+    let robot = Robot::new(
+        rigid,
+        joints.iter().map(|j| j.inner.clone()).collect(),
+        PlantParams::new(model_kind(model)?),
+    )
+    .py()?;
+    if !matches!(controller, "state-feedback" | "modal") {
+        return Err(parameter_error(
+            "controller",
+            format!(
+                "controller = {controller:?} has no gain design: valid are state-feedback, modal"
+            ),
+        ));
+    }
+    let mut c = state_feedback(&robot, controller, &sigma, &q)?;
+    let lin = design_at(&mut c, &q, &sigma).py()?;
+    let rows = |m: &varistiff_core::robot::Matrix| {
+        (0..m.nrows())
+            .map(|i| (0..m.ncols()).map(|j| m[(i, j)]).collect())
+            .collect::<Vec<Vec<f64>>>()
+    };
+    let damping = lin.damping().py()?;
+    Ok((
+        vec![
+            rows(&lin.kp),
+            rows(&lin.kd),
+            rows(&lin.kt),
+            rows(&lin.ks),
+            rows(&lin.mass),
+            rows(&lin.motor),
+            rows(&lin.stiffness),
+            rows(&lin.dg_dq),
+        ],
+        damping,
+    ))
+}
+
 pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(simulate_robot, m)?)?;
+    m.add_function(wrap_pyfunction!(robot_gains, m)?)?;
     Ok(())
 }

@@ -34,7 +34,12 @@ pub use control::{RobotCommand, RobotController, RobotMeasurement, RobotMotorPd,
 pub use data::RobotData;
 pub use design::design_at;
 pub use linear::CoupledLoop;
+/// The dense matrix type of the analysis API (nalgebra).
+pub type Matrix = nalgebra::DMatrix<f64>;
 pub use model::Robot;
 pub use result::{RobotResult, ROBOT_JOINT_SIGNALS, ROBOT_TOTAL_SIGNALS};
 pub use sim::{simulate_robot, RobotScenario};
-pub use state_feedback::{GainStructure, RobotFeedbackConfig, RobotGainPolicy, RobotStateFeedback};
+pub use state_feedback::{
+    joint_scheduler, modal_scheduler, GainStructure, RobotFeedbackConfig, RobotGainPolicy,
+    RobotStateFeedback,
+};

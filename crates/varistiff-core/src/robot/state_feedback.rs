@@ -19,7 +19,8 @@ use super::model::Robot;
 use crate::control::nominal::motor_reference;
 use crate::control::state_feedback::{feedback_law, torque_estimate};
 use crate::control::{
-    FeedForward, GainScheduler, GravityCompensation, LinearPlant, Nominal, ScheduleOn,
+    FeedForward, GainBounds, GainScheduler, GravityCompensation, LinearPlant, Nominal, PoleTargets,
+    ScheduleOn,
 };
 use crate::controller::{Gains, Measurement, ReferenceSample};
 use crate::error::{finite, in_range, Result, VsaError};
@@ -39,6 +40,28 @@ pub enum GainStructure {
     /// Mode by mode of (K_phi + dg/dq, M(q)), transformed back to coupled gain matrices
     /// (see [`super::modal`] and docs/control.md). Needs the full feed-forward.
     Modal,
+}
+
+/// The scheduler of the modal design: the single joint's damping targets (14), without
+/// gain bounds (the joint-space bounds of the single joint have no meaning for modal
+/// gains, which are in mass-normalised units; see docs/control.md).
+pub fn modal_scheduler() -> Result<GainScheduler> {
+    let g = |v: f64| Gains {
+        kp: v,
+        kd: v,
+        kt: v,
+        ks: v,
+    };
+    GainScheduler::new(
+        GainBounds::new(g(-1e15), g(1e15))?,
+        PoleTargets::default(),
+        40,
+    )
+}
+
+/// The scheduler of the decentralised design: the single joint's defaults.
+pub fn joint_scheduler() -> Result<GainScheduler> {
+    GainScheduler::new(GainBounds::default(), PoleTargets::default(), 40)
 }
 
 /// Settings of [`RobotStateFeedback`].

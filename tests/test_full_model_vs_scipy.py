@@ -63,7 +63,7 @@ def _run(physics_rate: float):
         model="full",
         duration=duration,
         gravity=vs.Gravity(MASS, COM),
-        adjuster={"kind": "pd", "kp": ADJ_KP, "kd": ADJ_KD, "load_compensation": 1.0},
+        adjuster={"kind": "pd", "kp": ADJ_KP, "kd": ADJ_KD, "load_compensation": True},
         initial=vs.InitialState(theta=phi0, q=0.0, dq=0.3, sigma=sigma0),
         physics_rate=physics_rate,
     )

@@ -12,19 +12,20 @@ from typing import Any
 import numpy as np
 
 from varistiff import _core
+from varistiff.config import core_config, defaults
 from varistiff.joints import Joint
 from varistiff.presets import deflection_for_torque
 
 GAIN_NAMES = ("kp", "kd", "kt", "ks")
 
 
-@dataclass(frozen=True)
+@core_config("bounds")
 class GainBounds:
     """Bounds k_min <= k <= k_max on (kp, kd, kt, ks) in N m/rad, N m s/rad, 1, s.
     ``None`` keeps the core's default (kp, kd, ks >= 0, kt >= -1, no upper bounds)."""
 
-    min: tuple[float, float, float, float] | None = None
-    max: tuple[float, float, float, float] | None = None
+    min: tuple[float, float, float, float] | None
+    max: tuple[float, float, float, float] | None
 
 
 @dataclass(frozen=True)
@@ -121,7 +122,7 @@ class Scheduler:
         bounds: GainBounds | None = None,
         xi: tuple[float, float] | None = None,
         ratios: tuple[float, float] | None = None,
-        max_iter: int = 40,
+        max_iter: int = defaults("controller")["max_iter"],
     ) -> None:
         b = bounds or GainBounds()
         self._core = _core.GainScheduler(

@@ -1,31 +1,8 @@
 """Simulation results: named signals over time, like python-control's TimeResponseData.
 
-Columns (SI units; this order is the CSV header, see docs/results.md):
-
-====== ======== ==================================================================
-name   unit     meaning
-====== ======== ==================================================================
-t      s        time
-theta  rad      motor angle, link side of the gear
-q      rad      link angle
-sigma  per elt  stiffness adjuster position (m for the cam-roller, rad otherwise)
-phi    rad      deflection theta - q
-dtheta rad/s    motor velocity
-dq     rad/s    link velocity
-dsigma per s    adjuster velocity
-tau    N m      spring torque
-k_phi  N m/rad  instantaneous stiffness
-tau_m  N m      motor torque applied (after saturation)
-tau_sigma       adjuster drive force/torque
-tau_ext N m     external torque on the link
-q_d    rad      desired link angle
-theta_d rad     desired motor angle
-E_kin  J        kinetic energy
-E_pot  J        potential energy (spring + gravity)
-E_diss J        energy dissipated since t = 0
-kp kd kt ks     state-feedback gains in use (0 for controllers without them)
-bounds_active   1 where a gain bound was active, else 0
-====== ======== ==================================================================
+The signals and their order are the core's (``SIGNAL_NAMES`` in
+``crates/varistiff-core/src/sim/result.rs``, read here as ``_core.SIGNAL_NAMES``); this
+order is the CSV header, see docs/results.md for units and meanings.
 """
 
 from __future__ import annotations
@@ -36,31 +13,10 @@ from typing import Any
 
 import numpy as np
 
-COLUMNS: tuple[str, ...] = (
-    "t",
-    "theta",
-    "q",
-    "sigma",
-    "phi",
-    "dtheta",
-    "dq",
-    "dsigma",
-    "tau",
-    "k_phi",
-    "tau_m",
-    "tau_sigma",
-    "tau_ext",
-    "q_d",
-    "theta_d",
-    "E_kin",
-    "E_pot",
-    "E_diss",
-    "kp",
-    "kd",
-    "kt",
-    "ks",
-    "bounds_active",
-)
+from varistiff import _core
+
+#: Signal names in storage order, owned by the core.
+COLUMNS: tuple[str, ...] = tuple(_core.SIGNAL_NAMES)
 
 
 class SimulationResult(Mapping[str, np.ndarray]):

@@ -1,93 +1,105 @@
 """``simulate`` and ``simulate_batch``: run a joint under a controller (Rust core).
 
-Defaults follow the paper: reduced model (6)-(7), the gain-scheduled state-feedback
-controller (12) at 1 kHz under zero-order hold, RK4 physics at 10 kHz.
+Every default is the core's (``varistiff_core::spec``): the full model (4), the
+gain-scheduled state-feedback controller (12) at 1 kHz under zero-order hold, RK4 physics
+at 10 kHz, 3 s.
 """
 
 from __future__ import annotations
 
+import inspect
 from collections.abc import Callable, Sequence
-from dataclasses import dataclass, field
+from dataclasses import field
 from typing import Any
 
 from varistiff import _core
+from varistiff.config import check_keys, core_config, defaults, plain
 from varistiff.control import GainBounds
 from varistiff.errors import ParameterError, SimulationError
 from varistiff.joints import Joint
 from varistiff.joints import joint as builtin_joint
 from varistiff.results import SimulationResult
-from varistiff.scenario import Dissipation, Gravity, Hold, InitialState, SensorNoise
+from varistiff.scenario import (
+    Dissipation,
+    Gravity,
+    Hold,
+    InitialState,
+    SensorNoise,
+    adjuster_from,
+)
 
 CONTROLLERS = ("state-feedback", "pd", "fixed-gain", "none")
 
+_PLANT = defaults("plant")
+_CONFIG = defaults("config")
 
-@dataclass(frozen=True)
+
+@core_config("controller")
 class ControllerSpec:
-    """A built-in controller and its settings.
+    """A built-in controller and its settings (the core's ``ControllerSpec``).
 
     kind: ``"state-feedback"`` (the paper's scheduled (12)), ``"fixed-gain"`` ((12) with
-    gains designed once at ``design_preset``), ``"pd"`` (motor PD only, Fig. 14) or
-    ``"none"`` (zero motor torque). bounds: gain bounds of (14). xi, ratios: damping targets
-    and pole-frequency ratios. k_tot: desired total stiffness (15) (N m/rad) instead of a
-    fixed preset. kp, kd: gains of the motor PD. feed_forward: ``"full"`` ((11), (13)) or
-    ``"none"`` (feedback only, theta_d from (18)). gravity_compensation: ``"desired"``
-    (g(q_d)), ``"online"`` (g(q) measured) or ``"auto"`` (the default: online when a total
-    stiffness k_tot is specified, since kp -> 0 as k_tot -> 0 (16) and the link can then not
-    be held by g(q_d), as the paper says after (16); desired otherwise). schedule_on:
-    ``"measured"`` or ``"nominal"`` k_phi.
+    gains designed once at ``design_preset``, a preset fraction in [0, 1]), ``"pd"`` (motor
+    PD only, Fig. 14, gains ``kp`` N m/rad and ``kd`` N m s/rad) or ``"none"`` (constant
+    motor torque ``tau``, N m). bounds: gain bounds of (14). xi, ratios: damping targets
+    and pole-frequency ratios. k_tot: desired total stiffness (15) (N m/rad, > 0) instead
+    of a fixed preset, with ``mech_ratio`` (> 0) of (16). feed_forward: ``"full"`` ((11),
+    (13)) or ``"none"`` (feedback only, theta_d from (18)). gravity_compensation:
+    ``"desired"`` (g(q_d)), ``"online"`` (g(q) measured) or ``"auto"`` (the core's default:
+    online when a total stiffness k_tot is specified, since kp -> 0 as k_tot -> 0 (16) and
+    the link can then not be held by g(q_d), as the paper says after (16); desired
+    otherwise). schedule_on: ``"measured"`` or ``"nominal"`` k_phi. damping: spring damping
+    assumed by the linearisation (N m s/rad, >= 0). delay_steps: commands applied this many
+    control steps late (0..16). mgl: the controller's gravity model m g l (N m; None: the
+    plant's). max_iter: iterations of the gain optimisation (14) per step. extra: further
+    fields of the core's spec by name (unknown names are an error).
     """
 
-    kind: str = "state-feedback"
-    bounds: GainBounds | None = None
-    xi: tuple[float, float] | None = None
-    ratios: tuple[float, float] | None = None
-    k_tot: float | None = None
-    mech_ratio: float = 3.0
-    kp: float = 2000.0
-    kd: float = 50.0
-    feed_forward: str = "full"
-    gravity_compensation: str = "auto"
-    schedule_on: str = "measured"
-    design_preset: float = 1.0
+    kind: str
+    bounds: GainBounds | None
+    xi: tuple[float, float] | None
+    ratios: tuple[float, float] | None
+    k_tot: float | None
+    mech_ratio: float
+    kp: float
+    kd: float
+    tau: float
+    feed_forward: str
+    gravity_compensation: str
+    schedule_on: str
+    design_preset: float
+    damping: float
+    delay_steps: int
+    mgl: float | None
+    max_iter: int
     extra: dict[str, Any] = field(default_factory=dict)
 
-    def _gravity_compensation(self) -> str:
-        if self.gravity_compensation == "auto":
-            return "online" if self.k_tot is not None else "desired"
-        return self.gravity_compensation
-
-    def to_dict(self, joint: Joint, sigma: float) -> dict[str, Any]:
+    def to_dict(self, sigma: float | None = None) -> dict[str, Any]:
+        """The dict the core parses, holding the adjuster set-point ``sigma``."""
         if self.kind not in CONTROLLERS:
             raise ParameterError(
                 f"controller = {self.kind!r} is unknown: valid are {', '.join(CONTROLLERS)}",
                 "controller",
             )
-        d: dict[str, Any] = {
-            "kind": self.kind,
-            "sigma": sigma,
-            "kp": self.kp,
-            "kd": self.kd,
-            "feed_forward": self.feed_forward,
-            "gravity_compensation": self._gravity_compensation(),
-            "schedule_on": self.schedule_on,
-            "k_tot": self.k_tot,
-            "mech_ratio": self.mech_ratio,
-            "xi": None if self.xi is None else list(self.xi),
-            "ratios": None if self.ratios is None else list(self.ratios),
-        }
-        if self.bounds is not None:
-            d["gains_min"] = None if self.bounds.min is None else list(self.bounds.min)
-            d["gains_max"] = None if self.bounds.max is None else list(self.bounds.max)
-        if self.kind == "fixed-gain":
-            el = joint.element
-            s_design = el.sigma_from_fraction(self.design_preset)
-            d["design_k_phi"] = float(el.stiffness(0.0, s_design))
-        d.update(self.extra)
+        d = {k: plain(getattr(self, k)) for k in defaults("controller") if k != "sigma"}
+        d["sigma"] = sigma
+        d.update(plain(self.extra))
         return d
 
 
 def _as_joint(j: Joint | str) -> Joint:
     return builtin_joint(j) if isinstance(j, str) else j
+
+
+def _dt(name: str, rate: float | None, default_dt: float) -> float:
+    """The period of ``rate`` (Hz), or the core's default period."""
+    if rate is None:
+        return default_dt
+    if not (
+        isinstance(rate, (int, float)) and rate > 0 and rate == rate and rate != float("inf")
+    ):
+        raise ParameterError(f"{name} = {rate} must be a finite number > 0 (Hz)", name, rate)
+    return 1.0 / rate
 
 
 def _spec(
@@ -103,8 +115,8 @@ def _spec(
     gravity: Gravity | None,
     dissipation: Dissipation | None,
     adjuster: Any,
-    control_rate: float,
-    physics_rate: float,
+    control_rate: float | None,
+    physics_rate: float | None,
     integrator: str,
     noise: SensorNoise | None,
     log_every: int,
@@ -112,32 +124,29 @@ def _spec(
     el = joint.element
     if sigma is None:
         sigma = el.sigma_from_fraction(1.0 if preset is None else preset)
-    for name, rate in (("control_rate", control_rate), ("physics_rate", physics_rate)):
-        if not (
-            isinstance(rate, (int, float)) and rate > 0 and rate == rate and rate != float("inf")
-        ):
-            raise ParameterError(f"{name} = {rate} must be a finite number > 0 (Hz)", name, rate)
+    control_dt = _dt("control_rate", control_rate, _CONFIG["control_dt"])
+    physics_dt = _dt("physics_rate", physics_rate, _CONFIG["physics_dt"])
     spec = {
         "plant": {
             "model": model,
-            "gravity": None if gravity is None else gravity.to_dict(),
-            "dissipation": None if dissipation is None else dissipation.to_dict(),
-            "adjuster": adjuster,
+            "gravity": plain(gravity),
+            "dissipation": plain(dissipation),
+            "adjuster": plain(adjuster_from(adjuster)),
         },
         "scenario": {
-            "reference": (reference or Hold()).to_dict(),
-            "disturbance": None if disturbance is None else disturbance.to_dict(),
-            "initial": None if initial is None else initial.to_dict(),
+            "reference": plain(reference or Hold()),
+            "disturbance": plain(disturbance),
+            "initial": plain(initial),
         },
         "config": {
             "duration": duration,
-            "physics_dt": 1.0 / physics_rate,
-            "control_dt": 1.0 / control_rate,
+            "physics_dt": physics_dt,
+            "control_dt": control_dt,
             "integrator": integrator,
-            "noise": None if noise is None else noise.to_dict(),
+            "noise": plain(noise),
             "log_every": log_every,
         },
-        "controller": controller.to_dict(joint, sigma),
+        "controller": controller.to_dict(sigma),
     }
     params = {
         "joint": joint.params(),
@@ -146,13 +155,14 @@ def _spec(
         "sigma": sigma,
         "model": model,
         "duration": duration,
-        "control_rate": control_rate,
-        "physics_rate": physics_rate,
+        "control_rate": 1.0 / control_dt if control_rate is None else control_rate,
+        "physics_rate": 1.0 / physics_dt if physics_rate is None else physics_rate,
         "integrator": integrator,
         "reference": spec["scenario"]["reference"],
         "disturbance": spec["scenario"]["disturbance"],
         "gravity": spec["plant"]["gravity"],
         "dissipation": spec["plant"]["dissipation"],
+        "adjuster": spec["plant"]["adjuster"],
         "initial": spec["scenario"]["initial"],
         "noise": spec["config"]["noise"],
         "J_theta": joint.J_theta,
@@ -180,17 +190,17 @@ def simulate(
     sigma: float | None = None,
     reference: Any = None,
     disturbance: Any = None,
-    duration: float = 3.0,
+    duration: float = _CONFIG["duration"],
     initial: InitialState | None = None,
-    model: str = "reduced",
+    model: str = _PLANT["model"],
     gravity: Gravity | None = None,
     dissipation: Dissipation | None = None,
-    adjuster: dict[str, Any] | None = None,
-    control_rate: float = 1000.0,
-    physics_rate: float = 10000.0,
-    integrator: str = "rk4",
+    adjuster: Any = None,
+    control_rate: float | None = None,
+    physics_rate: float | None = None,
+    integrator: str = _CONFIG["integrator"],
     noise: SensorNoise | None = None,
-    log_every: int = 1,
+    log_every: int = _CONFIG["log_every"],
     controller_joint: Joint | None = None,
     raise_on_error: bool = True,
 ) -> SimulationResult:
@@ -199,8 +209,10 @@ def simulate(
     controller: a name in ``CONTROLLERS``, a :class:`ControllerSpec`, or a Python callable
     ``f(measurement: dict, reference: dict) -> tau_theta`` (or ``(tau_theta, sigma_d)``),
     the slow, flexible path. preset: stiffness preset as a fraction of the sigma range
-    (1 = stiffest), or give ``sigma`` directly. model: ``"reduced"`` ((6)-(7)) or ``"full"``
-    ((4)). control_rate, physics_rate (Hz): the physics rate must be an integer multiple.
+    (1 = stiffest), or give ``sigma`` directly. model: ``"full"`` ((4), the default) or
+    ``"reduced"`` ((6)-(7)). adjuster: an adjuster config of :mod:`varistiff.scenario` (or
+    a dict with its ``kind``). control_rate, physics_rate (Hz, None: the core's 1 kHz and
+    10 kHz): the physics rate must be an integer multiple.
     controller_joint: the controller's model of the joint, when it differs from the plant.
     A run that diverges raises :class:`SimulationError` whose ``partial`` attribute holds the
     signals computed until then (or returns them with ``raise_on_error=False``).
@@ -252,26 +264,8 @@ def simulate_batch(
         if not isinstance(ctrl, ControllerSpec):
             raise ParameterError("simulate_batch takes built-in controllers only", "controller")
         cj = case.pop("controller_joint", None)
-        kw = dict(
-            preset=1.0,
-            sigma=None,
-            reference=None,
-            disturbance=None,
-            duration=3.0,
-            initial=None,
-            model="reduced",
-            gravity=None,
-            dissipation=None,
-            adjuster=None,
-            control_rate=1000.0,
-            physics_rate=10000.0,
-            integrator="rk4",
-            noise=None,
-            log_every=1,
-        )
-        unknown = set(case) - set(kw)
-        if unknown:
-            raise ParameterError(f"unknown simulate arguments: {sorted(unknown)}", "case")
+        kw = dict(_BATCH_DEFAULTS)
+        check_keys(case, kw, "simulate_batch case")
         kw.update(case)
         spec, p = _spec(j, ctrl, **kw)
         joints.append(j._core)
@@ -280,3 +274,11 @@ def simulate_batch(
         cjoints.append((cj or j)._core)
     outs = _core.simulate_batch(joints, specs, cjoints)
     return [_result(o, p, raise_on_error) for o, p in zip(outs, params, strict=True)]
+
+
+#: simulate's keyword defaults that simulate_batch's cases share (read, not repeated).
+_BATCH_DEFAULTS = {
+    name: p.default
+    for name, p in inspect.signature(simulate).parameters.items()
+    if p.kind is p.KEYWORD_ONLY and name not in ("controller_joint", "raise_on_error")
+}

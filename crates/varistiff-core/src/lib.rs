@@ -12,6 +12,7 @@ pub mod error;
 pub mod joint;
 pub mod preset;
 pub mod sim;
+pub mod spec;
 
 pub use controller::{Command, Controller, Gains, Measurement, ReferenceSample};
 pub use elastic::ElasticElement;

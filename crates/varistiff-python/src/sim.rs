@@ -2,44 +2,22 @@
 use numpy::PyArray1;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
-use varistiff_core::dynamics::Plant;
-use varistiff_core::sim::{self, BatchCase, Scenario, SimConfig, SimResult};
+use varistiff_core::delay::Delayed;
+use varistiff_core::sim::{self, BatchCase, SimResult, SIGNAL_NAMES};
+use varistiff_core::spec::{AnyController, Prepared, SimSpec};
 
-use crate::controllers::{build_delayed, AnyController, PyCallableController};
+use crate::controllers::PyCallableController;
 use crate::errors::{to_py, IntoPy};
 use crate::joint::PyJoint;
 use crate::spec;
-use varistiff_core::delay::Delayed;
 
 type Outcome<'py> = (Bound<'py, PyDict>, Option<String>, Option<String>, u32);
 
-struct Prepared {
-    plant: Plant,
-    scenario: Scenario,
-    config: SimConfig,
-    controller_spec_sigma: f64,
-}
-
-fn prepare(joint: &PyJoint, d: &Bound<'_, PyDict>) -> PyResult<(Prepared, f64)> {
-    let plant_d = spec::sub(d, "plant")?.unwrap_or_else(|| PyDict::new(d.py()));
-    let params = spec::plant_params(&plant_d)?;
-    let plant = Plant::new(joint.inner.clone(), params).py()?;
-    let ctrl = spec::sub(d, "controller")?.unwrap_or_else(|| PyDict::new(d.py()));
-    let sigma = spec::f(&ctrl, "sigma", joint.inner.element().sigma_stiffest())?;
-    let scen_d = spec::sub(d, "scenario")?.unwrap_or_else(|| PyDict::new(d.py()));
-    let scenario = spec::scenario(&scen_d, sigma)?;
-    let cfg_d = spec::sub(d, "config")?.unwrap_or_else(|| PyDict::new(d.py()));
-    let config = spec::config(&cfg_d)?;
-    let mgl = plant.gravity().scale();
-    Ok((
-        Prepared {
-            plant,
-            scenario,
-            config,
-            controller_spec_sigma: sigma,
-        },
-        mgl,
-    ))
+/// The typed spec of `d` and its runtime objects for `joint`.
+fn prepare(joint: &PyJoint, d: &Bound<'_, PyDict>) -> PyResult<(SimSpec, Prepared)> {
+    let spec = spec::sim_spec(d)?;
+    let prepared = spec.prepare(&joint.inner).py()?;
+    Ok((spec, prepared))
 }
 
 fn outcome<'py>(py: Python<'py>, r: &SimResult) -> PyResult<Outcome<'py>> {
@@ -71,14 +49,12 @@ pub fn simulate<'py>(
     controller_joint: Option<&PyJoint>,
     py_controller: Option<Py<PyAny>>,
 ) -> PyResult<Outcome<'py>> {
-    let (p, mgl) = prepare(joint, spec)?;
-    let ctrl_d = spec::sub(spec, "controller")?.unwrap_or_else(|| PyDict::new(py));
+    let (s, p) = prepare(joint, spec)?;
     let model = controller_joint.unwrap_or(joint);
-    let mgl = spec::f(&ctrl_d, "mgl", mgl)?;
     if let Some(callable) = py_controller {
         let mut c = PyCallableController {
             callable,
-            sigma: p.controller_spec_sigma,
+            sigma: p.sigma,
             error: None,
         };
         let r = sim::simulate(&p.plant, &mut c, &p.scenario, &p.config).py()?;
@@ -87,7 +63,7 @@ pub fn simulate<'py>(
         }
         return outcome(py, &r);
     }
-    let mut c = build_delayed(&model.inner, mgl, &ctrl_d)?;
+    let mut c = s.controller(&model.inner, &p.plant).py()?;
     let r = py
         .allow_threads(|| sim::simulate(&p.plant, &mut c, &p.scenario, &p.config))
         .py()?;
@@ -116,14 +92,12 @@ pub fn simulate_batch<'py>(
     }
     let mut prepared: Vec<(Prepared, Delayed<AnyController>)> = Vec::with_capacity(joints.len());
     for (i, (j, d)) in joints.iter().zip(&specs).enumerate() {
-        let (p, mgl) = prepare(j, d)?;
-        let ctrl_d = spec::sub(d, "controller")?.unwrap_or_else(|| PyDict::new(py));
+        let (s, p) = prepare(j, d)?;
         let model: &PyJoint = match &controller_joints {
             Some(c) => &c[i],
             None => j,
         };
-        let mgl = spec::f(&ctrl_d, "mgl", mgl)?;
-        let c = build_delayed(&model.inner, mgl, &ctrl_d)?;
+        let c = s.controller(&model.inner, &p.plant).py()?;
         prepared.push((p, c));
     }
     let results = py.allow_threads(|| {
@@ -144,5 +118,10 @@ pub fn simulate_batch<'py>(
 pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(simulate, m)?)?;
     m.add_function(wrap_pyfunction!(simulate_batch, m)?)?;
+    m.add(
+        "SIGNAL_NAMES",
+        pyo3::types::PyTuple::new(m.py(), SIGNAL_NAMES)?,
+    )?;
+    spec::register(m)?;
     Ok(())
 }

@@ -24,6 +24,9 @@ STEP_DURATION = 1.0  # s
 INITIAL_DEFLECTION = 0.95  # fraction of phi_max: "non-zero initial conditions"
 DURATION = 6.0  # s
 PRESETS = (1.0, 0.1)  # the paper's 100 % and 10 % presets
+# The paper designs its controller on, and simulates, the reduced model (6)-(7); the
+# library's default is the full model (4).
+MODEL = "reduced"
 
 
 @dataclass
@@ -54,6 +57,7 @@ def settle_and_step(name: str, preset: float, controller: str = "state-feedback"
         reference=Step(0.0, STEP_SIZE, STEP_T0, STEP_DURATION),
         duration=DURATION,
         initial=_initial(j, preset),
+        model=MODEL,
     )
 
 
@@ -188,7 +192,7 @@ def fig16() -> Outcome:
     """Fig. 16: VS-Joint on a rectangular velocity profile, small and maximal stiffness."""
     ref = RectVelocity(q0=0.0, velocity=1.0, t0=0.5, duration=1.5, edge=0.3)
     out = Outcome("fig16")
-    runs = {p: simulate("vs_joint", preset=p, reference=ref, duration=4.0) for p in (1.0, 0.1)}
+    runs = {p: simulate("vs_joint", preset=p, reference=ref, duration=4.0, model=MODEL) for p in (1.0, 0.1)}
     from varistiff.plots import _mpl
 
     plt = _mpl()
@@ -246,6 +250,7 @@ def impact(controller: str):
         preset=1.0,
         disturbance=Pulse(amplitude=40.0, t0=0.5, width=0.01),
         duration=4.0,
+        model=MODEL,
     )
 
 

@@ -84,7 +84,8 @@ pub struct SimConfig {
     pub physics_dt: f64,
     /// Control period (s, > 0, an integer multiple of `physics_dt`; default 1e-3, 1 kHz).
     pub control_dt: f64,
-    /// Simulated time (s, >= 0); the run has floor(duration / control_dt) control periods.
+    /// Simulated time (s, >= 0; default 3); the run has floor(duration / control_dt)
+    /// control periods.
     pub duration: f64,
     /// Physics integrator.
     pub integrator: Integrator,
@@ -101,7 +102,7 @@ impl Default for SimConfig {
         Self {
             physics_dt: 1e-4,
             control_dt: 1e-3,
-            duration: 1.0,
+            duration: 3.0,
             integrator: Integrator::Rk4,
             log_every: 1,
             noise: None,

@@ -18,8 +18,8 @@ pub enum ExternalTorque {
     /// tau_ext = 0.
     #[default]
     None,
-    /// tau_ext = `tau` (N m) for all t.
-    Constant { tau: f64 },
+    /// tau_ext = `tau` (N m) from `t0` (s) on, 0 before.
+    Constant { tau: f64, t0: f64 },
     /// A pulse of `amplitude` (N m) from `t0` (s) lasting `duration` (s, > 0).
     Pulse {
         amplitude: f64,
@@ -48,8 +48,9 @@ impl ExternalTorque {
     pub fn validate(&self) -> Result<()> {
         match *self {
             ExternalTorque::None => {}
-            ExternalTorque::Constant { tau } => {
+            ExternalTorque::Constant { tau, t0 } => {
                 finite("tau_ext", tau)?;
+                finite("tau_ext t0", t0)?;
             }
             ExternalTorque::Pulse {
                 amplitude,
@@ -96,7 +97,13 @@ impl ExternalTorque {
     pub fn torque(&self, t: f64, q: f64, dq: f64) -> f64 {
         match *self {
             ExternalTorque::None => 0.0,
-            ExternalTorque::Constant { tau } => tau,
+            ExternalTorque::Constant { tau, t0 } => {
+                if t >= t0 {
+                    tau
+                } else {
+                    0.0
+                }
+            }
             ExternalTorque::Pulse {
                 amplitude,
                 t0,
@@ -161,6 +168,34 @@ mod tests {
     }
 
     #[test]
+    fn constant_torque_starts_at_t0() {
+        let c = ExternalTorque::Constant { tau: 2.0, t0: 0.5 };
+        assert_eq!(c.torque(0.4999, 0.0, 0.0), 0.0);
+        assert_eq!(c.torque(0.5, 0.0, 0.0), 2.0);
+        assert_eq!(c.torque(10.0, 0.0, 0.0), 2.0);
+    }
+
+    #[test]
+    fn smooth_pulse_is_a_raised_cosine_not_a_half_sine() {
+        let p = ExternalTorque::Pulse {
+            amplitude: 2.0,
+            t0: 1.0,
+            duration: 0.2,
+            shape: PulseShape::Smooth,
+        };
+        for k in 0..20 {
+            let u = k as f64 / 20.0;
+            let want = 2.0 * 0.5 * (1.0 - (2.0 * core::f64::consts::PI * u).cos());
+            assert!(
+                (p.torque(1.0 + 0.2 * u, 0.0, 0.0) - want).abs() < 1e-12,
+                "u = {u}"
+            );
+        }
+        // a half-sine would be 2 sin(pi / 4) = 1.414 at a quarter of the width
+        assert!((p.torque(1.05, 0.0, 0.0) - 1.0).abs() < 1e-12);
+    }
+
+    #[test]
     fn pulses_have_the_documented_shape() {
         let p = ExternalTorque::Pulse {
             amplitude: 3.0,
@@ -212,7 +247,19 @@ mod tests {
         };
         assert!(matches!(p.validate(), Err(VsaError::NonFinite { .. })));
         assert!(matches!(
-            ExternalTorque::Constant { tau: f64::NAN }.validate(),
+            ExternalTorque::Constant {
+                tau: 1.0,
+                t0: f64::NAN
+            }
+            .validate(),
+            Err(VsaError::NonFinite { .. })
+        ));
+        assert!(matches!(
+            ExternalTorque::Constant {
+                tau: f64::NAN,
+                t0: 0.0
+            }
+            .validate(),
             Err(VsaError::NonFinite { .. })
         ));
     }

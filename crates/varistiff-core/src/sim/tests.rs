@@ -343,7 +343,7 @@ fn end_stop_balance_error(h: f64) -> (f64, f64, u32) {
     assert!(tau < sea.tau_theta_max());
     let mut c = OpenLoop::new(tau, 0.0).unwrap();
     let scen = Scenario {
-        disturbance: ExternalTorque::Constant { tau: -tau },
+        disturbance: ExternalTorque::Constant { tau: -tau, t0: 0.0 },
         ..Scenario::hold(0.0, 0.0)
     };
     // six periods of the deflection mode sqrt(k / J_red)
@@ -660,7 +660,7 @@ fn end_stop_hits_are_counted_and_limit_the_deflection() {
     // a torque well beyond k * phi_max presses the spring into its stop
     let tau = 2.0 * 300.0 * lim;
     let scen = Scenario {
-        disturbance: ExternalTorque::Constant { tau: -tau },
+        disturbance: ExternalTorque::Constant { tau: -tau, t0: 0.0 },
         ..Scenario::hold(0.0, 0.0)
     };
     let mut c = OpenLoop::new(tau, 0.0).unwrap();
@@ -821,7 +821,10 @@ fn bad_inputs_are_typed_errors() {
         ),
         (
             Scenario {
-                disturbance: ExternalTorque::Constant { tau: f64::NAN },
+                disturbance: ExternalTorque::Constant {
+                    tau: f64::NAN,
+                    t0: 0.0,
+                },
                 ..scen
             },
             "tau_ext",

@@ -1,0 +1,284 @@
+//! The built-in controllers as one typed spec, and the factory that builds them: the
+//! paper's scheduled state feedback (12), the fixed-gain and motor-PD baselines, open loop.
+
+use serde::{Deserialize, Serialize};
+
+use crate::control::{
+    fixed_gains_at, ControllerConfig, FeedForward, GainBounds, GainPolicy, GainScheduler, Gravity,
+    GravityCompensation, MotorPd, PoleTargets, ScheduleOn, StateFeedbackController, StiffnessMode,
+};
+use crate::controller::{Command, Controller, Gains, Measurement, ReferenceSample};
+use crate::delay::Delayed;
+use crate::error::Result;
+use crate::joint::Joint;
+use crate::sim::OpenLoop;
+
+/// Which built-in controller.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+pub enum ControllerKind {
+    /// The paper's gain-scheduled state feedback (12).
+    #[default]
+    #[serde(rename = "state-feedback")]
+    StateFeedback,
+    /// (12) with gains designed once at `design_preset`.
+    #[serde(rename = "fixed-gain")]
+    FixedGain,
+    /// Motor PD only (Fig. 14).
+    #[serde(rename = "pd")]
+    Pd,
+    /// Constant motor torque `tau` (open loop).
+    #[serde(rename = "none")]
+    None,
+}
+
+/// Feed-forward of (12).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum FeedForwardSpec {
+    /// (11), (13).
+    #[default]
+    Full,
+    /// Feedback only, theta_d from (18).
+    None,
+}
+
+/// Gravity compensation of (12).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum GravityCompensationSpec {
+    /// Online when a total stiffness `k_tot` is given, desired otherwise: kp -> 0 as
+    /// k_tot -> 0 (16), and the link can then not be held by g(q_d) (paper, after (16)).
+    #[default]
+    Auto,
+    /// g(q_d).
+    Desired,
+    /// g(q) measured.
+    Online,
+}
+
+/// Scheduling variable of (14).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum ScheduleOnSpec {
+    /// Measured k_phi.
+    #[default]
+    Measured,
+    /// Nominal k_phi.
+    Nominal,
+}
+
+/// Gain bounds of (14) on (kp, kd, kt, ks) in N m/rad, N m s/rad, 1, s; `None` keeps the
+/// core's default (kp, kd, ks >= 0, kt >= -1, no upper bounds).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct BoundsSpec {
+    /// Lower bounds.
+    pub min: Option<[f64; 4]>,
+    /// Upper bounds.
+    pub max: Option<[f64; 4]>,
+}
+
+fn gains(v: [f64; 4]) -> Gains {
+    Gains {
+        kp: v[0],
+        kd: v[1],
+        kt: v[2],
+        ks: v[3],
+    }
+}
+
+impl BoundsSpec {
+    /// The validated bounds.
+    pub fn to_bounds(&self) -> Result<GainBounds> {
+        let BoundsSpec { min, max } = *self;
+        let d = GainBounds::default();
+        GainBounds::new(
+            min.map(gains).unwrap_or(d.min()),
+            max.map(gains).unwrap_or(d.max()),
+        )
+    }
+}
+
+/// A built-in controller and its settings. Fields a kind does not use are ignored by it.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct ControllerSpec {
+    /// Which controller.
+    pub kind: ControllerKind,
+    /// Adjuster set-point (element unit); `None`: the stiffest end of the range.
+    pub sigma: Option<f64>,
+    /// Gain bounds of (14).
+    pub bounds: Option<BoundsSpec>,
+    /// Damping ratios of the two pole pairs (`None`: 1/sqrt(2) each).
+    pub xi: Option<[f64; 2]>,
+    /// Pole-frequency ratios (`None`: the core's defaults).
+    pub ratios: Option<[f64; 2]>,
+    /// Desired total stiffness (15) (N m/rad, > 0) instead of the fixed preset `sigma`.
+    pub k_tot: Option<f64>,
+    /// Mechanical share of the total stiffness, (16) (> 0).
+    pub mech_ratio: f64,
+    /// Motor PD stiffness (N m/rad, kind "pd").
+    pub kp: f64,
+    /// Motor PD damping (N m s/rad, kind "pd").
+    pub kd: f64,
+    /// Constant motor torque (N m, kind "none").
+    pub tau: f64,
+    /// Feed-forward mode.
+    pub feed_forward: FeedForwardSpec,
+    /// Gravity compensation.
+    pub gravity_compensation: GravityCompensationSpec,
+    /// Scheduling variable.
+    pub schedule_on: ScheduleOnSpec,
+    /// Preset fraction in [0, 1] where "fixed-gain" designs its gains (1 = stiffest).
+    pub design_preset: f64,
+    /// Spring damping assumed by the linearisation (N m s/rad, >= 0).
+    pub damping: f64,
+    /// Commands applied this many control steps late (0..=16).
+    pub delay_steps: usize,
+    /// The controller's gravity model m g l (N m); `None`: the plant's.
+    pub mgl: Option<f64>,
+    /// Iterations of the gain optimisation (14) per step (1..=1000).
+    pub max_iter: u32,
+}
+
+impl Default for ControllerSpec {
+    fn default() -> Self {
+        Self {
+            kind: ControllerKind::default(),
+            sigma: None,
+            bounds: None,
+            xi: None,
+            ratios: None,
+            k_tot: None,
+            mech_ratio: 3.0,
+            kp: 2000.0,
+            kd: 50.0,
+            tau: 0.0,
+            feed_forward: FeedForwardSpec::default(),
+            gravity_compensation: GravityCompensationSpec::default(),
+            schedule_on: ScheduleOnSpec::default(),
+            design_preset: 1.0,
+            damping: 0.0,
+            delay_steps: 0,
+            mgl: None,
+            max_iter: 40,
+        }
+    }
+}
+
+/// Any of the built-in controllers, statically dispatched.
+#[derive(Clone, Debug)]
+pub enum AnyController {
+    /// Scheduled or fixed-gain state feedback (12).
+    StateFeedback(Box<StateFeedbackController>),
+    /// Motor PD.
+    MotorPd(MotorPd),
+    /// Open loop.
+    OpenLoop(OpenLoop),
+}
+
+impl Controller for AnyController {
+    #[inline]
+    fn step(&mut self, m: &Measurement, r: &ReferenceSample) -> Result<Command> {
+        match self {
+            AnyController::StateFeedback(c) => c.step(m, r),
+            AnyController::MotorPd(c) => c.step(m, r),
+            AnyController::OpenLoop(c) => c.step(m, r),
+        }
+    }
+    fn reset(&mut self) {
+        match self {
+            AnyController::StateFeedback(c) => c.reset(),
+            AnyController::MotorPd(c) => c.reset(),
+            AnyController::OpenLoop(c) => c.reset(),
+        }
+    }
+}
+
+impl ControllerSpec {
+    /// The adjuster set-point for `joint`: `sigma`, or the stiffest end of its range.
+    pub fn sigma(&self, joint: &Joint) -> f64 {
+        self.sigma
+            .unwrap_or_else(|| joint.element().sigma_stiffest())
+    }
+
+    /// The gravity compensation in use ("auto" resolved).
+    pub fn gravity_compensation(&self) -> GravityCompensation {
+        match self.gravity_compensation {
+            GravityCompensationSpec::Desired => GravityCompensation::Desired,
+            GravityCompensationSpec::Online => GravityCompensation::Online,
+            GravityCompensationSpec::Auto if self.k_tot.is_some() => GravityCompensation::Online,
+            GravityCompensationSpec::Auto => GravityCompensation::Desired,
+        }
+    }
+
+    /// Builds the controller on `joint` (the controller's model of the joint);
+    /// `plant_mgl` is the plant's m g l, used unless `mgl` is given.
+    pub fn build(&self, joint: &Joint, plant_mgl: f64) -> Result<Delayed<AnyController>> {
+        let ControllerSpec {
+            kind,
+            sigma: _,
+            bounds,
+            xi,
+            ratios,
+            k_tot,
+            mech_ratio,
+            kp,
+            kd,
+            tau,
+            feed_forward,
+            gravity_compensation: _,
+            schedule_on,
+            design_preset,
+            damping,
+            delay_steps,
+            mgl,
+            max_iter,
+        } = *self;
+        let sigma = self.sigma(joint);
+        let mgl = mgl.unwrap_or(plant_mgl);
+        let gravity = if mgl == 0.0 {
+            Gravity::none()
+        } else {
+            Gravity::new(mgl)?
+        };
+        let c = match kind {
+            ControllerKind::None => AnyController::OpenLoop(OpenLoop::new(tau, sigma)?),
+            ControllerKind::Pd => {
+                AnyController::MotorPd(MotorPd::new(joint.clone(), gravity, kp, kd, sigma)?)
+            }
+            ControllerKind::StateFeedback | ControllerKind::FixedGain => {
+                let d = PoleTargets::default();
+                let targets = PoleTargets::new(xi.unwrap_or(d.xi()), ratios.unwrap_or(d.ratio()))?;
+                let scheduler =
+                    GainScheduler::new(bounds.unwrap_or_default().to_bounds()?, targets, max_iter)?;
+                let mut cfg = ControllerConfig::fixed_preset(sigma);
+                if let Some(k_tot) = k_tot {
+                    cfg.stiffness = StiffnessMode::TotalStiffness { k_tot, mech_ratio };
+                }
+                cfg.feed_forward = match feed_forward {
+                    FeedForwardSpec::Full => FeedForward::Full,
+                    FeedForwardSpec::None => FeedForward::None,
+                };
+                cfg.gravity = self.gravity_compensation();
+                cfg.schedule_on = match schedule_on {
+                    ScheduleOnSpec::Measured => ScheduleOn::Measured,
+                    ScheduleOnSpec::Nominal => ScheduleOn::Nominal,
+                };
+                cfg.damping = damping;
+                if kind == ControllerKind::FixedGain {
+                    let el = joint.element();
+                    let k_design = el.eval(0.0, el.sigma_from_fraction(design_preset)?).k_phi;
+                    cfg.gains = GainPolicy::Fixed(fixed_gains_at(joint, k_design, 0.0, &targets)?);
+                }
+                AnyController::StateFeedback(Box::new(StateFeedbackController::new(
+                    joint.clone(),
+                    gravity,
+                    scheduler,
+                    cfg,
+                )?))
+            }
+        };
+        Delayed::new(c, delay_steps)
+    }
+}

@@ -1,0 +1,138 @@
+use super::*;
+use crate::catalog;
+
+fn parse(json: &str) -> std::result::Result<SimSpec, String> {
+    serde_json::from_str(json).map_err(|e| e.to_string())
+}
+
+#[test]
+fn an_empty_spec_is_the_default() {
+    assert_eq!(parse("{}").unwrap(), SimSpec::default());
+}
+
+#[test]
+fn unknown_fields_are_errors_naming_the_field_and_the_valid_ones() {
+    for (json, field) in [
+        (r#"{"plnt": {}}"#, "plnt"),
+        (r#"{"plant": {"modl": "full"}}"#, "modl"),
+        (r#"{"controller": {"kpp": 1.0}}"#, "kpp"),
+        (r#"{"config": {"dt": 1.0}}"#, "dt"),
+        (
+            r#"{"scenario": {"reference": {"kind": "step", "q2": 1.0}}}"#,
+            "q2",
+        ),
+        (
+            r#"{"scenario": {"disturbance": {"kind": "constant", "tau": 1.0, "t1": 0.0}}}"#,
+            "t1",
+        ),
+        (
+            r#"{"scenario": {"disturbance": {"kind": "none", "tau": 1.0}}}"#,
+            "tau",
+        ),
+        (r#"{"scenario": {"initial": {"phi": 0.1}}}"#, "phi"),
+        (
+            r#"{"plant": {"adjuster": {"kind": "kinematic", "tau": 0.1}}}"#,
+            "tau",
+        ),
+        (r#"{"plant": {"dissipation": {"d": 0.1}}}"#, "d"),
+        (r#"{"config": {"noise": {"theta": 0.1}}}"#, "theta"),
+        (r#"{"controller": {"bounds": {"lo": null}}}"#, "lo"),
+    ] {
+        let e = parse(json).unwrap_err();
+        assert!(
+            e.contains(&format!("unknown field `{field}`")),
+            "{json}: {e}"
+        );
+        assert!(
+            e.contains("expected") || e.contains("there are no fields"),
+            "{json}: {e}"
+        );
+    }
+    let e = parse(r#"{"controller": {"kind": "lqr"}}"#).unwrap_err();
+    assert!(
+        e.contains("unknown variant `lqr`") && e.contains("state-feedback"),
+        "{e}"
+    );
+}
+
+#[test]
+fn defaults_follow_the_runtime_types() {
+    let s = SimSpec::default();
+    let c = s.config.to_config().unwrap();
+    assert_eq!(c, SimConfig::default());
+    let p = s.plant.to_params().unwrap();
+    assert_eq!(p, crate::dynamics::PlantParams::new(Default::default()));
+    assert_eq!(p.model, crate::dynamics::ModelKind::Full);
+}
+
+#[test]
+fn every_field_reaches_the_runtime_types() {
+    let s = parse(
+        r#"{"scenario": {
+            "reference": {"kind": "rect_velocity", "q0": 0.1, "velocity": 2.0, "t0": 0.2,
+                          "duration": 0.7, "edge": 0.03},
+            "disturbance": {"kind": "constant", "tau": 1.5, "t0": 0.25},
+            "initial": {"theta": 0.1, "q": 0.2, "dtheta": 0.3, "dq": 0.4, "sigma": 0.5,
+                        "dsigma": 0.6}}}"#,
+    )
+    .unwrap();
+    let sc = s.scenario.to_scenario(9.0).unwrap();
+    assert_eq!(
+        sc.reference,
+        crate::sim::Reference::VelocityProfile {
+            q0: 0.1,
+            velocity: 2.0,
+            t0: 0.2,
+            duration: 0.7,
+            edge: 0.03
+        }
+    );
+    assert_eq!(
+        sc.disturbance,
+        ExternalTorque::Constant { tau: 1.5, t0: 0.25 }
+    );
+    assert_eq!(sc.initial.to_array(), [0.1, 0.2, 0.5, 0.3, 0.4, 0.6]);
+    let none = SimSpec::default().scenario.to_scenario(9.0).unwrap();
+    assert_eq!(none.initial.sigma, 9.0);
+}
+
+#[test]
+fn auto_gravity_compensation_is_online_only_with_a_total_stiffness() {
+    let mut c = ControllerSpec::default();
+    assert_eq!(c.gravity_compensation(), GravityCompensation::Desired);
+    c.k_tot = Some(100.0);
+    assert_eq!(c.gravity_compensation(), GravityCompensation::Online);
+    c.gravity_compensation = GravityCompensationSpec::Desired;
+    assert_eq!(c.gravity_compensation(), GravityCompensation::Desired);
+}
+
+#[test]
+fn every_controller_kind_builds_and_bad_values_are_typed_errors() {
+    let joint = catalog::vs_joint().unwrap();
+    for kind in [
+        ControllerKind::StateFeedback,
+        ControllerKind::FixedGain,
+        ControllerKind::Pd,
+        ControllerKind::None,
+    ] {
+        let c = ControllerSpec {
+            kind,
+            ..ControllerSpec::default()
+        };
+        c.build(&joint, 1.0).unwrap();
+    }
+    let bad = ControllerSpec {
+        delay_steps: 17,
+        ..ControllerSpec::default()
+    };
+    assert!(matches!(
+        bad.build(&joint, 0.0),
+        Err(crate::VsaError::OutOfRange {
+            name: "delay_steps",
+            ..
+        })
+    ));
+}
+
+use crate::control::GravityCompensation;
+use crate::sim::ExternalTorque;

@@ -192,7 +192,10 @@ def fig16() -> Outcome:
     """Fig. 16: VS-Joint on a rectangular velocity profile, small and maximal stiffness."""
     ref = RectVelocity(q0=0.0, velocity=1.0, t0=0.5, duration=1.5, edge=0.3)
     out = Outcome("fig16")
-    runs = {p: simulate("vs_joint", preset=p, reference=ref, duration=4.0, model=MODEL) for p in (1.0, 0.1)}
+    runs = {
+        p: simulate("vs_joint", preset=p, reference=ref, duration=4.0, model=MODEL)
+        for p in (1.0, 0.1)
+    }
     from varistiff.plots import _mpl
 
     plt = _mpl()

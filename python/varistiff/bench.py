@@ -84,7 +84,8 @@ def import_compare():
                     "benchmarks",
                 ) from None
     raise BenchmarksNotFound(
-        "benchmarks/compare.py not found: run `varistiff bench` from the root of a varistiff clone",
+        "varistiff bench needs the baselines of a source checkout (benchmarks/compare.py, "
+        "not part of an installed package): run it from the root of a varistiff clone",
         "benchmarks",
     )
 

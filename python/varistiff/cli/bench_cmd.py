@@ -41,6 +41,7 @@ def _run(args: argparse.Namespace) -> int:
     from varistiff import bench
 
     err = Console(stderr=True)
+    bench.import_compare()  # before any output: one line and exit 2 outside a clone
 
     def progress(msg: str) -> None:
         if not args.json:

@@ -6,6 +6,7 @@ from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
+from varistiff.jsonio import dumps
 from varistiff.paper import scenarios, static
 from varistiff.paper.report import Claim, write_report
 from varistiff.paper.scenarios import Outcome
@@ -45,8 +46,6 @@ def reproduce(out_dir: str | Path, progress: Callable[[str], None] | None = None
         {"figure": c.figure, "claim": c.text, "measured": c.measured, "reproduced": c.reproduced}
         for c in claims
     ]
-    from varistiff.cli._common import dumps
-
     (out / "summary.json").write_text(dumps(summary) + "\n")
     report = write_report(out, files, claims, summary)
     return {"summary": summary, "claims": claims, "files": files, "report": report}

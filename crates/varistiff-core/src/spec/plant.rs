@@ -148,8 +148,9 @@ impl DissipationSpec {
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(tag = "kind", rename_all = "lowercase", deny_unknown_fields)]
 pub enum AdjusterSpec {
-    /// sigma jumps to its set-point at each control instant.
-    Ideal,
+    /// sigma jumps to its set-point at each control instant. (A struct variant: a unit
+    /// variant of an internally tagged enum would accept unknown keys.)
+    Ideal {},
     /// Rate-limited first-order law.
     Kinematic {
         /// Time constant T (s, > 0; default 0.01).
@@ -213,7 +214,7 @@ impl Default for AdjusterSpec {
 impl From<Adjuster> for AdjusterSpec {
     fn from(a: Adjuster) -> Self {
         match a {
-            Adjuster::Ideal => AdjusterSpec::Ideal,
+            Adjuster::Ideal => AdjusterSpec::Ideal {},
             Adjuster::Kinematic {
                 time_constant,
                 rate_max,
@@ -240,7 +241,7 @@ impl AdjusterSpec {
     /// The default of each kind (`"ideal"`, `"kinematic"`, `"pd"`).
     pub fn defaults() -> [AdjusterSpec; 3] {
         [
-            AdjusterSpec::Ideal,
+            AdjusterSpec::Ideal {},
             AdjusterSpec::Kinematic {
                 time_constant: kinematic_time_constant(),
                 rate_max: kinematic_rate_max(),
@@ -257,7 +258,7 @@ impl AdjusterSpec {
     /// The validated adjuster.
     pub fn to_adjuster(&self) -> Result<Adjuster> {
         let a = match *self {
-            AdjusterSpec::Ideal => Adjuster::Ideal,
+            AdjusterSpec::Ideal {} => Adjuster::Ideal,
             AdjusterSpec::Kinematic {
                 time_constant,
                 rate_max,

@@ -35,6 +35,10 @@ fn unknown_fields_are_errors_naming_the_field_and_the_valid_ones() {
             "tau",
         ),
         (r#"{"plant": {"dissipation": {"d": 0.1}}}"#, "d"),
+        (
+            r#"{"plant": {"adjuster": {"kind": "ideal", "kp": 0.1}}}"#,
+            "kp",
+        ),
         (r#"{"config": {"noise": {"theta": 0.1}}}"#, "theta"),
         (r#"{"controller": {"bounds": {"lo": null}}}"#, "lo"),
     ] {

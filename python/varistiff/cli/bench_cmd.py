@@ -19,7 +19,7 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
         help="benchmark against the SciPy, python-control and MuJoCo baselines",
         description="Runs benchmarks/compare.py with varistiff plugged in on the same joint "
         "and scenario, plus the Python call overhead and the batch speed-up. Run it from "
-        "the repository root.",
+        "the repository root: the baselines are not part of an installed package.",
     )
     p.add_argument("--json", action="store_true", help="print a JSON object")
     p.add_argument(

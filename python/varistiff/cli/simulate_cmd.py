@@ -7,6 +7,7 @@ import json
 from pathlib import Path
 
 from varistiff import metrics
+from varistiff.config import defaults
 from varistiff.errors import SimulationError
 from varistiff.progress import run_with_progress
 from varistiff.scenario import Hold, Ramp, Step
@@ -33,7 +34,9 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     )
     p.add_argument("--duration", type=finite_float("--duration"), default=3.0, help="s")
     p.add_argument("--controller", choices=CONTROLLERS, default="state-feedback")
-    p.add_argument("--model", choices=("reduced", "full"), default="reduced")
+    p.add_argument(
+        "--model", choices=("reduced", "full"), default=defaults("plant")["model"]
+    )
     p.add_argument("--control-rate", type=finite_float("--control-rate"), default=1000.0)
     p.add_argument("--physics-rate", type=finite_float("--physics-rate"), default=10000.0)
     p.add_argument("--out", required=True, help="output directory")

@@ -130,6 +130,7 @@ def _case(sc, duration: float | None = None) -> dict[str, Any]:
         duration=sc.duration if duration is None else duration,
         control_rate=1.0 / sc.dt_control,
         physics_rate=10.0 / sc.dt_control,
+        model="reduced",  # the baselines' two-inertia model (6)-(7)
     )
 
 
@@ -197,7 +198,6 @@ def python_overhead(sc, n: int) -> dict:
         preset=None,
         disturbance=None,
         initial=None,
-        model="reduced",
         gravity=None,
         dissipation=None,
         adjuster=None,

@@ -23,6 +23,9 @@ from varistiff.simulation import ControllerSpec, simulate_batch
 CONTROLLERS = {"state-feedback": "state-feedback", "pd": "pd", "fixed-gain": "fixed-gain"}
 STEP_SIZE, STEP_T0, STEP_DURATION, DURATION = 0.3, 1.5, 1.0, 5.0
 PRESET = 0.5
+# The study (and its table in docs/robustness.md) runs on the reduced model (6)-(7), the
+# paper's design model; the library's default is the full model (4).
+MODEL = "reduced"
 ENCODER_COUNTS = 2**18  # per revolution: quantisation step 2 pi / 2^18 rad
 
 
@@ -163,6 +166,7 @@ def study(joint_name: str, n_cases: int, seed: int = 0) -> dict[str, Any]:
                     initial=InitialState(theta=phi0),
                     dissipation=c.dissipation,
                     noise=c.noise,
+                    model=MODEL,
                 )
             )
     results = simulate_batch(batch)

@@ -169,3 +169,29 @@ def test_bench_help_from_outside_the_repository(tmp_path):
         cwd=tmp_path,
     )
     assert out.returncode == 0 and "--quick" in out.stdout, out.stderr
+
+
+def test_fixed_gains_are_designed_on_the_controllers_model_not_the_plant():
+    """The gains of "fixed-gain" used to be designed on the simulated plant's element even
+    when the controller had its own model (``controller_joint``): a leak of the true plant
+    into the controller, which changed the robustness study's fixed-gain results."""
+    from varistiff.robustness import scaled_element
+
+    nominal = vs.joint("qa_joint")
+    i = nominal.inertias
+    stiffer = vs.Joint(
+        scaled_element(nominal.element, 1.3),
+        j_theta=i["J_theta"],
+        j_q=i["J_q"],
+        j_c=i["J_c"],
+        j_r=i["J_r"],
+        j_sigma=i["J_sigma"],
+        gear_ratio=i["gear_ratio"],
+    )
+    kw = dict(preset=0.5, duration=0.05)
+    own = vs.simulate(nominal, "fixed-gain", **kw)
+    modelled = vs.simulate(stiffer, "fixed-gain", controller_joint=nominal, **kw)
+    plant_design = vs.simulate(stiffer, "fixed-gain", **kw)
+    for g in ("kp", "kd", "kt", "ks"):
+        np.testing.assert_array_equal(modelled[g], own[g])
+    assert plant_design.kp[0] != own.kp[0]

@@ -24,14 +24,16 @@ from varistiff.scenario import (
     InitialState,
     KinematicAdjuster,
     PdServoAdjuster,
+    PlantOptions,
     Pulse,
     Ramp,
     RectVelocity,
+    Scenario,
     SensorNoise,
     Step,
     Wall,
 )
-from varistiff.simulation import ControllerSpec, simulate, simulate_batch
+from varistiff.simulation import ControllerSpec, SimSettings, simulate, simulate_batch
 
 __all__ = [
     "__version__",
@@ -53,10 +55,13 @@ __all__ = [
     "InitialState",
     "KinematicAdjuster",
     "PdServoAdjuster",
+    "PlantOptions",
     "Pulse",
     "Ramp",
     "RectVelocity",
+    "Scenario",
     "SensorNoise",
+    "SimSettings",
     "SimulationResult",
     "Step",
     "Wall",

@@ -192,3 +192,26 @@ class InitialState:
     dq: float
     sigma: float | None
     dsigma: float
+
+
+# Whole sections ---------------------------------------------------------------------------
+@core_config("plant")
+class PlantOptions:
+    """Everything about the simulated plant besides the joint: ``model`` ``"full"`` ((4),
+    the default) or ``"reduced"`` ((6)-(7)); ``gravity``, ``dissipation`` and ``adjuster``
+    configs (None: no gravity, no dissipation, the core's default adjuster)."""
+
+    model: str
+    gravity: Gravity | None
+    dissipation: Dissipation | None
+    adjuster: IdealAdjuster | KinematicAdjuster | PdServoAdjuster | None
+
+
+@core_config("scenario")
+class Scenario:
+    """What to simulate: the link ``reference`` (None: hold 0), the external torque
+    ``disturbance`` (None: none) and the ``initial`` state (None: at rest at the preset)."""
+
+    reference: Hold | Step | Ramp | RectVelocity | None
+    disturbance: ConstantTorque | Pulse | Wall | None
+    initial: InitialState | None

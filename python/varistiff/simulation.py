@@ -24,6 +24,8 @@ from varistiff.scenario import (
     Gravity,
     Hold,
     InitialState,
+    PlantOptions,
+    Scenario,
     SensorNoise,
     adjuster_from,
 )
@@ -87,6 +89,21 @@ class ControllerSpec:
         return d
 
 
+@core_config("config")
+class SimSettings:
+    """How to run: ``duration`` (s, >= 0), ``physics_dt`` (s, > 0), ``control_dt`` (s, an
+    integer multiple of ``physics_dt``), ``integrator`` (``"rk4"`` or
+    ``"semi-implicit"``), ``log_every`` (log every n-th control instant, >= 1), ``noise``
+    (a :class:`SensorNoise`, or None for ideal sensors)."""
+
+    duration: float
+    physics_dt: float
+    control_dt: float
+    integrator: str
+    log_every: int
+    noise: SensorNoise | None
+
+
 def _as_joint(j: Joint | str) -> Joint:
     return builtin_joint(j) if isinstance(j, str) else j
 
@@ -127,25 +144,10 @@ def _spec(
     control_dt = _dt("control_rate", control_rate, _CONFIG["control_dt"])
     physics_dt = _dt("physics_rate", physics_rate, _CONFIG["physics_dt"])
     spec = {
-        "plant": {
-            "model": model,
-            "gravity": plain(gravity),
-            "dissipation": plain(dissipation),
-            "adjuster": plain(adjuster_from(adjuster)),
-        },
-        "scenario": {
-            "reference": plain(reference or Hold()),
-            "disturbance": plain(disturbance),
-            "initial": plain(initial),
-        },
-        "config": {
-            "duration": duration,
-            "physics_dt": physics_dt,
-            "control_dt": control_dt,
-            "integrator": integrator,
-            "noise": plain(noise),
-            "log_every": log_every,
-        },
+        "plant": PlantOptions(model, gravity, dissipation, adjuster_from(adjuster)).to_dict(),
+        "scenario": Scenario(reference or Hold(), disturbance, initial).to_dict(),
+        "config": SimSettings(duration, physics_dt, control_dt, integrator, log_every, noise)
+        .to_dict(),
         "controller": controller.to_dict(sigma),
     }
     params = {

@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 import varistiff as vs
 from varistiff import _core, control, scenario, simulation
-from varistiff.config import DEFAULTS, UnknownFieldError, defaults
+from varistiff.config import DEFAULTS, UnknownFieldError, defaults, plain
 from varistiff.simulation import _spec
 
 #: Every typed configuration class of the Python API.
@@ -27,6 +27,8 @@ CORE_ONLY = {"ControllerSpec": {"sigma"}}  # set by simulate from preset / sigma
 #: Values for required fields, and a second valid value for the string-valued fields.
 REQUIRED = {"tau": 1.0, "amplitude": 2.0, "t0": 0.1, "q_wall": 0.3, "mass": 1.0, "com": 0.2}
 OTHER = {
+    "model": "reduced",
+    "integrator": "semi-implicit",
     "shape": "rectangular",
     "kind": "pd",
     "feed_forward": "none",
@@ -40,6 +42,7 @@ def test_the_configs_are_all_found():
     assert {"Step", "ConstantTorque", "Pulse", "Wall", "Gravity", "Dissipation"} <= names
     assert {"SensorNoise", "InitialState", "GainBounds", "ControllerSpec"} <= names
     assert {"IdealAdjuster", "KinematicAdjuster", "PdServoAdjuster", "Hold"} <= names
+    assert {"PlantOptions", "Scenario", "SimSettings"} <= names
 
 
 def _make(cls, **kw):
@@ -61,8 +64,22 @@ def _lists(v):
     return v
 
 
+#: A non-default value of the fields that hold other configs.
+NESTED = {
+    "gravity": vs.Gravity(1.0, 0.1),
+    "dissipation": vs.Dissipation(b_q=0.1),
+    "adjuster": vs.IdealAdjuster(),
+    "reference": vs.Step(),
+    "disturbance": vs.Pulse(1.0, 0.2),
+    "initial": vs.InitialState(q=0.1),
+    "noise": vs.SensorNoise(seed=1),
+}
+
+
 def _other(name, value):
     """A valid value different from ``value``."""
+    if name in NESTED:
+        return NESTED[name]
     if name in OTHER:
         return OTHER[name]
     if isinstance(value, bool):
@@ -110,7 +127,7 @@ def test_every_field_changed_alone_reaches_the_core(cls):
             want = {"min": [1.0, 2.0, -0.5, 0.0], "max": None}
         else:
             value = _other(name, getattr(base, name))
-            want = list(value) if isinstance(value, tuple) else value
+            want = plain(value)
         echo = _echo(dataclasses.replace(base, **{name: value}))
         assert _lists(echo[name]) == _lists(want), name
         for other in names:  # and nothing else changed

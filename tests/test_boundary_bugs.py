@@ -105,6 +105,9 @@ def test_one_default_model_in_the_core():
     parser = build_parser()
     args = parser.parse_args(["simulate", "--joint", "vs_joint", "--out", "x"])
     assert args.model == core
+    cfg = _core.config_defaults()["config"]
+    assert args.duration == cfg["duration"]
+    assert (args.control_rate, args.physics_rate) == (1 / cfg["control_dt"], 1 / cfg["physics_dt"])
     kw = dict(reference=vs.Step(0.0, 0.3, 0.05, 0.2), duration=0.3)
     default = vs.simulate("vs_joint", **kw)
     assert default.params["model"] == core

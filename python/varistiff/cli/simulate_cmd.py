@@ -32,13 +32,20 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
         default=0.5,
         help="step size (rad) or ramp rate (rad/s)",
     )
-    p.add_argument("--duration", type=finite_float("--duration"), default=3.0, help="s")
+    cfg = defaults("config")
+    p.add_argument(
+        "--duration", type=finite_float("--duration"), default=cfg["duration"], help="s"
+    )
     p.add_argument("--controller", choices=CONTROLLERS, default="state-feedback")
     p.add_argument(
         "--model", choices=("reduced", "full"), default=defaults("plant")["model"]
     )
-    p.add_argument("--control-rate", type=finite_float("--control-rate"), default=1000.0)
-    p.add_argument("--physics-rate", type=finite_float("--physics-rate"), default=10000.0)
+    p.add_argument(
+        "--control-rate", type=finite_float("--control-rate"), default=1.0 / cfg["control_dt"]
+    )
+    p.add_argument(
+        "--physics-rate", type=finite_float("--physics-rate"), default=1.0 / cfg["physics_dt"]
+    )
     p.add_argument("--out", required=True, help="output directory")
     p.add_argument("--no-plot", action="store_true", help="skip the plots")
     p.set_defaults(func=_run)

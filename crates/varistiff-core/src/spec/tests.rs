@@ -140,3 +140,62 @@ fn every_controller_kind_builds_and_bad_values_are_typed_errors() {
 
 use crate::control::GravityCompensation;
 use crate::sim::ExternalTorque;
+
+#[test]
+fn every_plant_and_settings_field_reaches_the_runtime_types() {
+    let s = parse(
+        r#"{"plant": {"model": "reduced", "gravity": {"mass": 1.0, "com": 0.2, "g": 9.0},
+            "dissipation": {"d_phi": 0.1, "tau_f_phi": 0.2, "b_theta": 0.3, "fc_theta": 0.4,
+                            "b_q": 0.5, "fc_q": 0.6, "b_sigma": 0.7, "v_s": 0.8},
+            "adjuster": {"kind": "kinematic", "time_constant": 0.02, "rate_max": 3.0}},
+            "config": {"duration": 0.5, "physics_dt": 2e-4, "control_dt": 2e-3,
+                       "integrator": "semi-implicit", "log_every": 3,
+                       "noise": {"theta_std": 1.0, "q_std": 2.0, "dtheta_std": 3.0,
+                                 "dq_std": 4.0, "sigma_std": 5.0, "dsigma_std": 6.0,
+                                 "theta_quant": 7.0, "q_quant": 8.0, "dtheta_quant": 9.0,
+                                 "dq_quant": 10.0, "sigma_quant": 11.0, "dsigma_quant": 12.0,
+                                 "seed": 13}}}"#,
+    )
+    .unwrap();
+    let p = s.plant.to_params().unwrap();
+    assert_eq!(p.model, crate::dynamics::ModelKind::Reduced);
+    assert_eq!(p.gravity.scale(), 1.0 * 9.0 * 0.2);
+    let d = p.dissipation;
+    assert_eq!(
+        [
+            d.d_phi,
+            d.tau_f_phi,
+            d.b_theta,
+            d.fc_theta,
+            d.b_q,
+            d.fc_q,
+            d.b_sigma,
+            d.v_s
+        ],
+        [0.1, 0.2, 0.3, 0.4, 0.5, 0.6, 0.7, 0.8]
+    );
+    assert_eq!(
+        p.adjuster,
+        crate::dynamics::Adjuster::Kinematic {
+            time_constant: 0.02,
+            rate_max: 3.0
+        }
+    );
+    let c = s.config.to_config().unwrap();
+    assert_eq!(
+        (c.duration, c.physics_dt, c.control_dt, c.log_every),
+        (0.5, 2e-4, 2e-3, 3)
+    );
+    assert_eq!(c.integrator, crate::sim::Integrator::SemiImplicitEuler);
+    let n = c.noise.unwrap();
+    let (a, q) = (n.std, n.quantization);
+    assert_eq!(
+        [a.theta, a.q, a.dtheta, a.dq, a.sigma, a.dsigma],
+        [1.0, 2.0, 3.0, 4.0, 5.0, 6.0]
+    );
+    assert_eq!(
+        [q.theta, q.q, q.dtheta, q.dq, q.sigma, q.dsigma],
+        [7.0, 8.0, 9.0, 10.0, 11.0, 12.0]
+    );
+    assert_eq!(n.seed, 13);
+}

@@ -327,3 +327,12 @@ def test_defaults_are_read_from_the_core_not_written_in_python():
     ].default
     assert inspect.signature(vs.simulate).parameters["model"].default == "full"
     assert DEFAULTS["plant"]["model"] == "full"
+
+
+def test_the_controller_names_are_the_cores():
+    for name in simulation.CONTROLLERS:
+        assert _core.parse_config("controller", {"kind": name})["kind"] == name
+    with pytest.raises(vs.ParameterError) as info:
+        _core.parse_config("controller", {"kind": "lqr"})
+    for name in simulation.CONTROLLERS:
+        assert f"`{name}`" in str(info.value)

@@ -30,7 +30,7 @@ def defaults(section: str, kind: str | None = None) -> dict[str, Any]:
     """The core's defaults of ``section`` (and ``kind`` for the tagged sections)."""
     d = DEFAULTS[section]
     if kind is None:
-        return dict(d)
+        return d.copy()
     d = next(x for x in d if x["kind"] == kind)
     return {k: v for k, v in d.items() if k != "kind"}
 

@@ -13,7 +13,7 @@ from dataclasses import field
 from typing import Any
 
 from varistiff import _core
-from varistiff.config import check_keys, core_config, defaults, plain
+from varistiff.config import DEFAULTS, check_keys, core_config, defaults, plain
 from varistiff.control import GainBounds
 from varistiff.errors import ParameterError, SimulationError
 from varistiff.joints import Joint
@@ -30,7 +30,8 @@ from varistiff.scenario import (
     adjuster_from,
 )
 
-CONTROLLERS = ("state-feedback", "pd", "fixed-gain", "none")
+#: The built-in controllers' names (the core's ``ControllerKind``).
+CONTROLLERS: tuple[str, ...] = tuple(DEFAULTS["controller_kinds"])
 
 _PLANT = defaults("plant")
 _CONFIG = defaults("config")

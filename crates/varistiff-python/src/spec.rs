@@ -8,8 +8,9 @@ use pythonize::{pythonize, Depythonizer};
 use serde::de::DeserializeOwned;
 use serde::Serialize;
 use varistiff_core::spec::{
-    AdjusterSpec, BoundsSpec, ControllerSpec, DissipationSpec, DisturbanceSpec, GravitySpec,
-    InitialSpec, NoiseSpec, PlantSpec, ReferenceSpec, ScenarioSpec, SettingsSpec, SimSpec,
+    AdjusterSpec, BoundsSpec, ControllerKind, ControllerSpec, DissipationSpec, DisturbanceSpec,
+    GravitySpec, InitialSpec, NoiseSpec, PlantSpec, ReferenceSpec, ScenarioSpec, SettingsSpec,
+    SimSpec,
 };
 
 use crate::errors::parameter_error;
@@ -103,6 +104,7 @@ pub fn config_defaults(py: Python<'_>) -> PyResult<Bound<'_, PyDict>> {
     d.set_item("dissipation", to_py(py, &DissipationSpec::default())?)?;
     d.set_item("noise", to_py(py, &NoiseSpec::default())?)?;
     d.set_item("bounds", to_py(py, &BoundsSpec::default())?)?;
+    d.set_item("controller_kinds", to_py(py, &ControllerKind::ALL)?)?;
     d.set_item("reference", to_py(py, &ReferenceSpec::defaults())?)?;
     d.set_item("disturbance", to_py(py, &DisturbanceSpec::defaults())?)?;
     d.set_item("adjuster", to_py(py, &AdjusterSpec::defaults())?)?;

@@ -31,6 +31,16 @@ pub enum ControllerKind {
     None,
 }
 
+impl ControllerKind {
+    /// Every kind, in the order front ends list them.
+    pub const ALL: [ControllerKind; 4] = [
+        ControllerKind::StateFeedback,
+        ControllerKind::Pd,
+        ControllerKind::FixedGain,
+        ControllerKind::None,
+    ];
+}
+
 /// Feed-forward of (12).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]

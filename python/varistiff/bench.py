@@ -192,20 +192,10 @@ def python_overhead(sc, n: int) -> dict:
     ok_len = res.n_samples == 1 and res.error is None
     t_sim = _median_per_call(lambda: vs.simulate(joint, ctrl, **case), n)
     from varistiff import _core
-    from varistiff.simulation import _spec
+    from varistiff.simulation import _BATCH_DEFAULTS, _spec
 
-    kw = dict(
-        preset=None,
-        disturbance=None,
-        initial=None,
-        gravity=None,
-        dissipation=None,
-        adjuster=None,
-        integrator="rk4",
-        noise=None,
-        log_every=1,
-    )
-    spec, _ = _spec(joint, ctrl, **kw, **case)
+    # the spec simulate() builds for this case: simulate's defaults, then the case
+    spec, _ = _spec(joint, ctrl, **{**_BATCH_DEFAULTS, **case})
     t_core = _median_per_call(lambda: _core.simulate(joint._core, spec, None, None), n)
     s = Scheduler(
         bounds=_bounds(sc.bounds),

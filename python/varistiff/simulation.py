@@ -33,6 +33,7 @@ from varistiff.scenario import (
 #: The built-in controllers' names (the core's ``ControllerKind``).
 CONTROLLERS: tuple[str, ...] = tuple(DEFAULTS["controller_kinds"])
 
+_KIND = defaults("controller")["kind"]
 _PLANT = defaults("plant")
 _CONFIG = defaults("config")
 
@@ -187,7 +188,7 @@ def _result(outcome, params: dict[str, Any], raise_on_error: bool) -> Simulation
 
 def simulate(
     joint: Joint | str,
-    controller: str | ControllerSpec | Callable[[dict, dict], Any] = "state-feedback",
+    controller: str | ControllerSpec | Callable[[dict, dict], Any] = _KIND,
     *,
     preset: float | None = 1.0,
     sigma: float | None = None,
@@ -261,7 +262,7 @@ def simulate_batch(
     for case in cases:
         case = dict(case)
         j = _as_joint(case.pop("joint"))
-        ctrl = case.pop("controller", "state-feedback")
+        ctrl = case.pop("controller", _KIND)
         if isinstance(ctrl, str):
             ctrl = ControllerSpec(kind=ctrl)
         if not isinstance(ctrl, ControllerSpec):

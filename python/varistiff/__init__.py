@@ -25,15 +25,20 @@ from varistiff.scenario import (
     Dissipation,
     Gravity,
     Hold,
+    IdealAdjuster,
     InitialState,
+    KinematicAdjuster,
+    PdServoAdjuster,
+    PlantOptions,
     Pulse,
     Ramp,
     RectVelocity,
+    Scenario,
     SensorNoise,
     Step,
     Wall,
 )
-from varistiff.simulation import ControllerSpec, simulate_batch
+from varistiff.simulation import ControllerSpec, SimSettings, simulate_batch
 
 # Identification and cam synthesis import SciPy: loaded on first use (PEP 562).
 _LAZY = {
@@ -73,13 +78,19 @@ __all__ = [
     "Dissipation",
     "Gravity",
     "Hold",
+    "IdealAdjuster",
     "InitialState",
+    "KinematicAdjuster",
+    "PdServoAdjuster",
+    "PlantOptions",
     "Pulse",
     "Ramp",
     "RectVelocity",
     "Robot",
     "RobotResult",
+    "Scenario",
     "SensorNoise",
+    "SimSettings",
     "SimulationResult",
     "Step",
     "Wall",

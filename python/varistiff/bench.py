@@ -84,7 +84,8 @@ def import_compare():
                     "benchmarks",
                 ) from None
     raise BenchmarksNotFound(
-        "benchmarks/compare.py not found: run `varistiff bench` from the root of a varistiff clone",
+        "varistiff bench needs the baselines of a source checkout (benchmarks/compare.py, "
+        "not part of an installed package): run it from the root of a varistiff clone",
         "benchmarks",
     )
 
@@ -129,6 +130,7 @@ def _case(sc, duration: float | None = None) -> dict[str, Any]:
         duration=sc.duration if duration is None else duration,
         control_rate=1.0 / sc.dt_control,
         physics_rate=10.0 / sc.dt_control,
+        model="reduced",  # the baselines' two-inertia model (6)-(7)
     )
 
 
@@ -190,21 +192,10 @@ def python_overhead(sc, n: int) -> dict:
     ok_len = res.n_samples == 1 and res.error is None
     t_sim = _median_per_call(lambda: vs.simulate(joint, ctrl, **case), n)
     from varistiff import _core
-    from varistiff.simulation import _spec
+    from varistiff.simulation import _BATCH_DEFAULTS, _spec
 
-    kw = dict(
-        preset=None,
-        disturbance=None,
-        initial=None,
-        model="reduced",
-        gravity=None,
-        dissipation=None,
-        adjuster=None,
-        integrator="rk4",
-        noise=None,
-        log_every=1,
-    )
-    spec, _ = _spec(joint, ctrl, **kw, **case)
+    # the spec simulate() builds for this case: simulate's defaults, then the case
+    spec, _ = _spec(joint, ctrl, **{**_BATCH_DEFAULTS, **case})
     t_core = _median_per_call(lambda: _core.simulate(joint._core, spec, None, None), n)
     s = Scheduler(
         bounds=_bounds(sc.bounds),

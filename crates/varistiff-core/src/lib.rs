@@ -14,6 +14,7 @@ pub mod preset;
 pub mod rigid;
 pub mod robot;
 pub mod sim;
+pub mod spec;
 
 pub use controller::{Command, Controller, Gains, Measurement, ReferenceSample};
 pub use elastic::ElasticElement;

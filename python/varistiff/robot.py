@@ -22,7 +22,7 @@ from varistiff.rigid_body import RigidBody, robot_urdf
 from varistiff.robot_results import RobotResult
 
 JointLike = Joint | str | Path
-ROBOT_CONTROLLERS = ("pd", "none")
+ROBOT_CONTROLLERS = ("state-feedback", "modal", "fixed-gain", "pd", "none")
 ROBOT_REFERENCES = ("step", "hold")
 
 
@@ -145,12 +145,16 @@ def simulate_robot(
     spring_damping: float = 0.0,
     impact: tuple[int, float, float] | None = None,
     impact_time: float = 0.5,
+    feed_forward: str | None = None,
     raise_on_error: bool = False,
 ) -> RobotResult:
     """Simulates ``robot`` (see :func:`varistiff.simulate`, which dispatches here).
 
-    controller: ``"pd"`` (decentralised motor PD with gravity through the springs) or
-    ``"none"`` (zero motor torque). preset: stiffness preset per joint (fraction, 1 =
+    controller: ``"state-feedback"`` (the paper's (12) on every joint, scheduled on k_phi,i,
+    M_ii(q), dg_i/dq_i), ``"modal"`` ((12) designed mode by mode and coupled back, see
+    docs/control.md), ``"fixed-gain"`` (the decentralised gains designed once at q0),
+    ``"pd"`` (decentralised motor PD with gravity through the springs) or ``"none"``
+    (zero motor torque). preset: stiffness preset per joint (fraction, 1 =
     stiffest). reference: ``"step"`` moves every joint by ``amplitude`` (rad) from q0, or to
     ``q1`` when given (a joint-space point-to-point move, C4-smooth, from ``t0`` s lasting
     ``move_duration`` s); ``"hold"`` holds q0. q0: start configuration (rad, default 0),
@@ -158,7 +162,10 @@ def simulate_robot(
     (``"full"`` or ``"reduced"``) and integrator (``"rk4"``, ``"euler"``): core defaults
     when None. kp (N m/rad), kd (N m s/rad): PD gains, one or per joint. spring_damping:
     viscous spring damping d_phi (N m s/rad, >= 0). impact: (joint counted from 1, peak
-    torque N m, width s), a smooth torque pulse at ``impact_time`` s.
+    torque N m, width s), a smooth torque pulse at ``impact_time`` s. feed_forward
+    (state feedback): ``"full"`` (the default: inverse dynamics tau_d = RNEA(q_d, dq_d,
+    ddq_d) through the springs, (11) and (13) generalised) or ``"none"`` (gravity g(q_d)
+    only, theta_d by (18)).
     """
     n = robot.n
     if controller not in ROBOT_CONTROLLERS:
@@ -205,6 +212,7 @@ def simulate_robot(
         integrator=integrator,
         spring_damping=float(spring_damping),
         impact=core_impact,
+        feed_forward=feed_forward,
     )
     params: dict[str, Any] = {
         "robot": robot.name,
@@ -230,6 +238,7 @@ def simulate_robot(
         "spring_damping": spring_damping,
         "impact": list(impact) if impact else None,
         "impact_time": impact_time,
+        "feed_forward": feed_forward,
         "end_stop_hits": hits,
     }
     result = RobotResult(signals, names, n, params=params, error=err)
@@ -238,3 +247,31 @@ def simulate_robot(
 
         raise getattr(errors, err_class or "SimulationError", errors.SimulationError)(err)
     return result
+
+
+def robot_gains(
+    robot: Robot,
+    q: float | Sequence[float] | None = None,
+    preset: float | Sequence[float] = 1.0,
+    controller: str = "state-feedback",
+) -> dict[str, Any]:
+    """The gains ``controller`` (``"state-feedback"`` or ``"modal"``) designs at rest at
+    configuration ``q`` (rad, default 0), as n x n matrices in the convention
+    ``tau_m = tau_ff + Kp e_theta + Kd de_theta + Kt e_tau + Ks de_tau`` (the matrix form of
+    (12)), with the linearised robot (``M``, ``B``, ``K`` = diag(k_phi), ``dg_dq``) and
+    ``damping``: the damping ratios of the coupled closed loop's eigenvalues, sorted."""
+    n = robot.n
+    config = _vector("q", 0.0 if q is None else q, n)
+    mats, damping = _core.robot_gains(
+        str(robot.urdf),
+        [j._core for j in robot.joints],
+        robot.sigma_from_fraction(preset),
+        config,
+        controller,
+    )
+    keys = ("Kp", "Kd", "Kt", "Ks", "M", "B", "K", "dg_dq")
+    out: dict[str, Any] = {k: m for k, m in zip(keys, mats, strict=True)}
+    out["damping"] = list(damping)
+    out["q"] = config
+    out["controller"] = controller
+    return out

@@ -4,6 +4,7 @@
 use numpy::PyArray1;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
+use varistiff_core::control::FeedForward;
 use varistiff_core::dynamics::{Dissipation, ModelKind, PlantParams};
 use varistiff_core::rigid::RigidBodyModel;
 use varistiff_core::robot::{
@@ -74,7 +75,7 @@ fn outcome<'py>(py: Python<'py>, r: &RobotResult) -> PyResult<Outcome<'py>> {
 #[pyfunction]
 #[pyo3(signature = (urdf, joints, sigma, q0, controller, *, q1=None, t0=0.0, move_duration=1.0,
     kp=None, kd=None, model=None, duration=None, control_rate=None, physics_rate=None,
-    integrator=None, spring_damping=0.0, impact=None, gravity=None))]
+    integrator=None, spring_damping=0.0, impact=None, gravity=None, feed_forward=None))]
 #[allow(clippy::too_many_arguments)]
 pub fn simulate_robot<'py>(
     py: Python<'py>,
@@ -96,6 +97,7 @@ pub fn simulate_robot<'py>(
     spring_damping: f64,
     impact: Option<(usize, f64, f64, f64)>,
     gravity: Option<[f64; 3]>,
+    feed_forward: Option<&str>,
 ) -> PyResult<Outcome<'py>> {
     let mut rigid = RigidBodyModel::from_urdf_file(urdf).map_err(crate::rigid::urdf_to_py)?;
     if let Some(g) = gravity {
@@ -181,7 +183,7 @@ pub fn simulate_robot<'py>(
             Box::new(RobotMotorPd::new(&robot, &kp, &kd, &sigma).py()?)
         }
         "state-feedback" | "modal" | "fixed-gain" => {
-            Box::new(state_feedback(&robot, controller, &sigma, &q0)?)
+            Box::new(state_feedback(&robot, controller, &sigma, &q0, feed_forward)?)
         }
         other => {
             return Err(parameter_error(
@@ -207,15 +209,28 @@ fn state_feedback(
     kind: &str,
     sigma: &[f64],
     q_design: &[f64],
+    feed_forward: Option<&str>,
 ) -> PyResult<RobotStateFeedback> {
     let (scheduler, structure) = if kind == "modal" {
         (modal_scheduler().py()?, GainStructure::Modal)
     } else {
         (joint_scheduler().py()?, GainStructure::Decentralised)
     };
+    let defaults = RobotFeedbackConfig::default();
     let config = RobotFeedbackConfig {
         structure,
-        ..RobotFeedbackConfig::default()
+        feed_forward: match feed_forward {
+            None => defaults.feed_forward,
+            Some("full") => FeedForward::Full,
+            Some("none") => FeedForward::None,
+            Some(other) => {
+                return Err(parameter_error(
+                    "feed_forward",
+                    format!("feed_forward = {other:?} is unknown: valid are full, none"),
+                ))
+            }
+        },
+        ..defaults
     };
     let mut c = RobotStateFeedback::new(
         robot,
@@ -267,7 +282,7 @@ pub fn robot_gains(
             ),
         ));
     }
-    let mut c = state_feedback(&robot, controller, &sigma, &q)?;
+    let mut c = state_feedback(&robot, controller, &sigma, &q, None)?;
     let lin = design_at(&mut c, &q, &sigma).py()?;
     let rows = |m: &varistiff_core::robot::Matrix| {
         (0..m.nrows())

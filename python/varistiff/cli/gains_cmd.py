@@ -1,4 +1,7 @@
-"""``varistiff gains --joint NAME --preset P [--torque T] [--link-inertia J] [--json]``."""
+"""``varistiff gains --joint NAME --preset P [--torque T] [--link-inertia J] [--json]``, and
+``varistiff gains --robot NAME|PATH --joints ... --preset P --q a,b,... --controller
+state-feedback|modal --json`` for a robot (the gain matrices at a configuration and the
+damping of the coupled closed loop)."""
 
 from __future__ import annotations
 
@@ -12,8 +15,17 @@ from ._common import dumps, finite_float, fraction
 
 def add_parser(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser("gains", help="gains, closed-loop poles and damping of controller (12)")
-    p.add_argument("--joint", required=True, help="built-in joint name or joint file (.toml)")
+    p.add_argument("--joint", help="built-in joint name or joint file (.toml); or --robot")
     p.add_argument("--preset", required=True, type=fraction, help="0..1 of the sigma range")
+    p.add_argument("--robot", help="built-in robot name or URDF path (instead of --joint)")
+    p.add_argument("--joints", default="vs_joint", help="with --robot: one joint or one per joint")
+    p.add_argument("--q", help="with --robot: configuration a,b,... (rad; default 0)")
+    p.add_argument(
+        "--controller",
+        choices=("state-feedback", "modal"),
+        default="state-feedback",
+        help="with --robot: decentralised (state-feedback) or modal design",
+    )
     p.add_argument("--torque", type=finite_float("--torque"), default=0.0, help="N m")
     p.add_argument(
         "--link-inertia",
@@ -26,7 +38,32 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     p.set_defaults(func=_run)
 
 
+def _run_robot(args: argparse.Namespace) -> int:
+    from varistiff.robot import robot, robot_gains
+
+    from .simulate_robot_cmd import _floats
+
+    names = args.joints.split(",")
+    arm = robot(args.robot, joints=names[0] if len(names) == 1 else names)
+    data = robot_gains(arm, _floats("--q", args.q), args.preset, args.controller)
+    if args.json:
+        print(dumps(data))
+        return 0
+    for key in ("Kp", "Kd", "Kt", "Ks", "M", "B", "K", "dg_dq"):
+        print(f"{key} =")
+        for row in data[key]:
+            print("  " + "  ".join(f"{v:+.5g}" for v in row))
+    print("damping " + ", ".join(f"{z:.4f}" for z in data["damping"]))
+    return 0
+
+
 def _run(args: argparse.Namespace) -> int:
+    if args.robot is not None:
+        return _run_robot(args)
+    if args.joint is None:
+        from varistiff.errors import ParameterError
+
+        raise ParameterError("gains needs --joint NAME or --robot NAME|PATH", "--joint")
     rep = design_gains(joint(args.joint), args.preset, args.torque, args.link_inertia, args.dg_dq)
     data = rep.as_dict()
     if args.json:

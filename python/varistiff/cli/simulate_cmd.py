@@ -37,7 +37,12 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     p.add_argument(
         "--duration", type=finite_float("--duration"), default=cfg["duration"], help="s"
     )
-    p.add_argument("--controller", choices=CONTROLLERS, default="state-feedback")
+    p.add_argument(
+        "--controller",
+        choices=(*CONTROLLERS, "modal"),
+        default="state-feedback",
+        help="modal: robots only (--robot)",
+    )
     p.add_argument(
         "--model", choices=("reduced", "full"), default=defaults("plant")["model"]
     )
@@ -86,6 +91,11 @@ def _run(args: argparse.Namespace) -> int:
         return simulate_robot_cmd.run_robot(args)
     if args.joint is None:
         raise ParameterError("simulate needs --joint NAME or --robot NAME|PATH", "--joint")
+    if args.controller == "modal":
+        raise ParameterError(
+            "--controller modal designs coupled gains for a robot: use it with --robot",
+            "--controller",
+        )
     out_dir = Path(args.out)
     out_dir.mkdir(parents=True, exist_ok=True)
     reference, t_move = _reference(args)

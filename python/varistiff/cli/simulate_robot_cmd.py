@@ -65,12 +65,6 @@ def run_robot(args: argparse.Namespace) -> int:
             "step, hold",
             "--reference",
         )
-    if args.controller not in ("pd", "none"):
-        raise ParameterError(
-            f"--controller = {args.controller!r} is not available with --robot yet: valid are "
-            "pd, none",
-            "--controller",
-        )
     names = args.joints.split(",")
     arm = robot(args.robot, joints=names[0] if len(names) == 1 else names)
     q0 = _floats("--q0", args.q0)

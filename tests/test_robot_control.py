@@ -1,0 +1,130 @@
+"""Control of a VSA arm (the paper's (12) on every joint, decentralised and modal): static
+accuracy with gravity, the feed-forward through the springs, impact dissipation against
+motor PD, the gains CLI and its coupled closed-loop damping."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+import varistiff as vs
+from varistiff.robot import robot_gains
+
+from .conftest import run_cli
+
+
+def _energy_decay_time(r: vs.RobotResult, fraction: float = 0.05) -> float:
+    """Time from the energy peak until E_kin + E_pot - E(0) stays below ``fraction`` of it."""
+    e = r["E_kin"] + r["E_pot"]
+    e = e - e[0]
+    k = int(np.argmax(e))
+    above = np.nonzero(np.abs(e[k:]) > fraction * e[k])[0]
+    return float(r["t"][k + above[-1]] - r["t"][k]) if len(above) else 0.0
+
+
+@pytest.mark.parametrize("controller", ["state-feedback", "modal"])
+@pytest.mark.parametrize("name", ["planar_2r", "arm7"])
+def test_arm_comes_to_rest_at_q_d_with_gravity(name, controller):
+    arm = vs.robot(name, joints="vs_joint")
+    q1 = list(np.linspace(0.3, -0.2, arm.n))
+    r = vs.simulate(arm, controller, preset=0.6, reference="step", q1=q1, t0=0.1,
+                    move_duration=0.6, duration=6.0)
+    assert r.completed, r.error
+    err = np.abs(r.joint("q")[:, -1] - np.asarray(q1))
+    assert np.max(err) < 1e-6, err
+    # gravity really loads the springs at the target
+    assert np.max(np.abs(r.joint("tau")[:, -1])) > 1.0
+
+
+def test_feed_forward_through_the_springs_tracks_10x_better():
+    arm = vs.robot("planar_2r", joints=["vs_joint", "qa_joint"])
+    kw = dict(preset=0.5, reference="step", amplitude=0.3, t0=0.2, move_duration=1.0,
+              duration=2.0)
+    full = vs.simulate(arm, "state-feedback", feed_forward="full", **kw)
+    none = vs.simulate(arm, "state-feedback", feed_forward="none", **kw)
+    err = {k: np.max(np.abs(r.joint("q") - r.joint("q_d"))) for k, r in
+           (("full", full), ("none", none))}
+    assert err["full"] * 10.0 <= err["none"], err
+
+
+@pytest.mark.parametrize("controller", ["state-feedback", "modal"])
+def test_impact_energy_dissipates_3x_faster_than_motor_pd_on_arm7(controller):
+    arm = vs.robot("arm7", joints="vs_joint")
+    kw = dict(preset=0.5, reference="hold", duration=3.0, impact=(4, 30.0, 0.01),
+              impact_time=0.2)
+    sf = vs.simulate(arm, controller, **kw)
+    pd = vs.simulate(arm, "pd", **kw)
+    assert sf.completed and pd.completed
+    t_sf, t_pd = _energy_decay_time(sf), _energy_decay_time(pd)
+    assert t_sf > 0.0 and 3.0 * t_sf <= t_pd, (t_sf, t_pd)
+
+
+def test_one_link_decentralised_and_modal_equal_the_single_joint(tmp_path):
+    j = vs.joint("qa_joint")
+    m, com = 1.0, 0.3
+    urdf = tmp_path / "one.urdf"
+    i_c = j.J_q - m * com * com
+    urdf.write_text(f"""<robot name="one"><link name="base"/>
+      <link name="arm"><inertial><origin xyz="0 0 {-com}"/><mass value="{m}"/>
+      <inertia ixx="{i_c}" ixy="0" ixz="0" iyy="{i_c}" iyz="0" izz="{i_c}"/></inertial></link>
+      <joint name="j" type="revolute"><parent link="base"/><child link="arm"/>
+      <axis xyz="0 1 0"/></joint></robot>""")
+    arm = vs.Robot.from_urdf(urdf, joints=j)
+    single = vs.simulate(j, "state-feedback", preset=0.4, reference=vs.Step(0.0, 0.3, 0.2, 0.5),
+                         gravity=vs.Gravity(mass=m, com=com, g=9.81), duration=1.5,
+                         model="reduced")
+    for controller in ("state-feedback", "modal"):
+        r = vs.simulate(arm, controller, preset=0.4, reference="step", q1=[0.3], t0=0.2,
+                        move_duration=0.5, duration=1.5, model="reduced")
+        assert np.max(np.abs(r["q_1"] - single["q"])) < 1e-8, controller
+
+
+def test_gains_cli_prints_the_matrices_and_the_coupled_damping():
+    p = run_cli("gains", "--robot", "planar_2r", "--joints", "vs_joint", "--preset", "0.5",
+                "--q", "0.3,-0.8", "--controller", "modal", "--json")
+    assert p.returncode == 0, p.stderr
+    d = json.loads(p.stdout)
+    for key in ("Kp", "Kd", "Kt", "Ks", "M", "B", "K", "dg_dq"):
+        assert np.asarray(d[key]).shape == (2, 2), key
+    assert np.allclose(np.asarray(d["K"]), np.diag(np.diag(d["K"])))
+    # the modal design is exact on the coupled loop: every eigenvalue at 1/sqrt(2)
+    assert min(d["damping"]) > 0.707 - 1e-6
+    dec = robot_gains(vs.robot("planar_2r"), [0.3, -0.8], 0.5, "state-feedback")
+    assert np.allclose(dec["Kp"], np.diag(np.diag(dec["Kp"])))  # decentralised: diagonal
+    assert min(dec["damping"]) < min(d["damping"])  # and it damps the coupled loop less
+
+
+def test_damping_reported_is_that_of_an_independent_linearisation():
+    """Rebuild the coupled closed loop from the printed matrices (numpy) and compare."""
+    d = robot_gains(vs.robot("planar_2r", joints="qa_joint"), [0.2, 0.5], 0.7, "modal")
+    M, B, K, G = (np.asarray(d[k]) for k in ("M", "B", "K", "dg_dq"))
+    Kp, Kd, Kt, Ks = (np.asarray(d[k]) for k in ("Kp", "Kd", "Kt", "Ks"))
+    n, eye = 2, np.eye(2)
+    # states (theta, q, dtheta, dq); tau = K (theta - q), e = -Delta
+    A = np.zeros((4 * n, 4 * n))
+    A[0:n, 2 * n:3 * n] = eye
+    A[n:2 * n, 3 * n:] = eye
+    Bi, Mi = np.linalg.inv(B), np.linalg.inv(M)
+    A[2 * n:3 * n, 0:n] = -Bi @ (Kp + (Kt + eye) @ K)
+    A[2 * n:3 * n, n:2 * n] = Bi @ (Kt + eye) @ K
+    A[2 * n:3 * n, 2 * n:3 * n] = -Bi @ (Kd + Ks @ K)
+    A[2 * n:3 * n, 3 * n:] = Bi @ Ks @ K
+    A[3 * n:, 0:n] = Mi @ K
+    A[3 * n:, n:2 * n] = -Mi @ (K + G)
+    lam = np.linalg.eigvals(A)
+    xi = np.sort(-lam.real / np.abs(lam))
+    np.testing.assert_allclose(xi, d["damping"], atol=1e-8)
+
+
+@pytest.mark.parametrize(
+    "args",
+    [
+        ("--robot", "planar_2r", "--q", "0.1"),
+        ("--robot", "planar_2r", "--q", "a,b"),
+        ("--robot", "nowhere.urdf"),
+    ],
+)
+def test_gains_cli_bad_input_exits_2(args):
+    p = run_cli("gains", *args, "--preset", "0.5", "--json")
+    assert p.returncode == 2 and len(p.stderr.strip().splitlines()) == 1, p.stderr

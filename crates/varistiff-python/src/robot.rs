@@ -182,9 +182,13 @@ pub fn simulate_robot<'py>(
             per_joint("kd", &kd, n)?;
             Box::new(RobotMotorPd::new(&robot, &kp, &kd, &sigma).py()?)
         }
-        "state-feedback" | "modal" | "fixed-gain" => {
-            Box::new(state_feedback(&robot, controller, &sigma, &q0, feed_forward)?)
-        }
+        "state-feedback" | "modal" | "fixed-gain" => Box::new(state_feedback(
+            &robot,
+            controller,
+            &sigma,
+            &q0,
+            feed_forward,
+        )?),
         other => {
             return Err(parameter_error(
                 "controller",

@@ -2,14 +2,16 @@
 //!
 //!   (M(q) + diag(armature)) ddq + C(q, dq) dq + g(q) = tau.
 //!
+//! Written in the world (base) frame, as Pinocchio's default: the articulated inertias of
+//! children are added to their parent's without a coordinate transform.
 //! The armature adds to each joint's articulated inertia about its own axis,
 //! D_i = S_i' I^A_i S_i + armature_i: a rotor spinning with the joint that couples to
 //! nothing else, which is how the motor-side inertia is folded into the link dynamics.
 
 use super::data::RigidBodyData;
-use super::kinematics::{check_data, check_len, gravity_vec, update_transforms};
+use super::kinematics::{check_data, check_len, gravity_vec, update_world, world_inertia};
 use super::model::RigidBodyModel;
-use super::spatial::{Force, Motion};
+use super::spatial::Motion;
 use crate::error::Result;
 
 /// Forward dynamics: solves `(M + diag(armature)) ddq + h = tau` for ddq (rad/s^2).
@@ -34,48 +36,44 @@ pub fn aba(
     if !armature.is_empty() {
         check_len("len(armature)", armature.len(), n)?;
     }
-    update_transforms(m, d, q);
+    update_world(m, d, q);
     // Pass 1: velocities, velocity-product accelerations, rigid inertias and bias forces.
     for (i, b) in m.bodies.iter().enumerate() {
-        let vj = Motion {
-            w: b.axis * dq[i],
-            v: Default::default(),
-        };
+        let vj = d.s_w[i].scale(dq[i]);
         let v = match b.parent {
-            Some(p) => d.x[i].motion(&d.v[p]).add(&vj),
+            Some(p) => d.v[p].add(&vj),
             None => vj,
         };
+        let inertia = world_inertia(b, &d.rot_w[i], &d.pos_w[i]);
         d.v[i] = v;
         d.c[i] = v.cross_motion(&vj);
-        d.inertia[i] = b.inertia;
-        d.bias[i] = v.cross_force(&b.inertia.mul(&v));
+        d.bias[i] = v.cross_force(&inertia.mul(&v));
+        d.inertia[i] = inertia;
     }
     // Pass 2: articulated inertias and bias forces, leaves to root.
     for i in (0..n).rev() {
-        let b = &m.bodies[i];
-        let ia = d.inertia[i];
-        let u_col = Force {
-            n: ia.a * b.axis,
-            f: ia.b.tr_mul(&b.axis),
-        };
+        let s = d.s_w[i];
+        let u_col = d.inertia[i].mul(&s);
         let arm = if armature.is_empty() {
             0.0
         } else {
             armature[i]
         };
-        let d_inv = 1.0 / (b.axis.dot(&u_col.n) + arm);
-        let u = tau[i] - b.axis.dot(&d.bias[i].n);
+        let d_inv = 1.0 / (s.dot(&u_col) + arm);
+        let u = tau[i] - s.dot(&d.bias[i]);
         d.u_col[i] = u_col;
         d.d_inv[i] = d_inv;
         d.u[i] = u;
-        if let Some(p) = b.parent {
-            let ia_a = ia.sub_rank1(&u_col, d_inv);
-            let pa = d.bias[i]
-                .add(&ia_a.mul(&d.c[i]))
-                .add(&u_col.scale(u * d_inv));
-            let x = d.x[i];
-            d.inertia[p] = d.inertia[p].add(&x.inertia_to_parent(&ia_a));
-            d.bias[p] = d.bias[p].add(&x.force_to_parent(&pa));
+        if let Some(p) = m.bodies[i].parent {
+            // p < i: split to borrow the child and its parent at once.
+            let (lo, hi) = d.inertia.split_at_mut(i);
+            lo[p].add_articulated(&hi[0], &u_col, d_inv);
+            // pa = p^A + I^a c + U u / D, with I^a c = I^A c - U (U' c) / D.
+            let c = d.c[i];
+            let ic = hi[0].mul(&c);
+            let k = (u - (u_col.n.dot(&c.w) + u_col.f.dot(&c.v))) * d_inv;
+            let pa = d.bias[i].add(&ic).add(&u_col.scale(k));
+            d.bias[p] = d.bias[p].add(&pa);
         }
     }
     // Pass 3: accelerations, root to leaves (gravity as base acceleration -g).
@@ -88,11 +86,10 @@ pub fn aba(
             Some(p) => d.a[p],
             None => a0,
         };
-        let mut a = d.x[i].motion(&ap).add(&d.c[i]);
+        let a = ap.add(&d.c[i]);
         let uc = &d.u_col[i];
         let qdd = (d.u[i] - (uc.n.dot(&a.w) + uc.f.dot(&a.v))) * d.d_inv[i];
-        a.w += b.axis * qdd;
-        d.a[i] = a;
+        d.a[i] = a.add(&d.s_w[i].scale(qdd));
         ddq[i] = qdd;
     }
     Ok(())

@@ -30,6 +30,8 @@ pub struct RigidBodyData {
     pub(crate) first_w: Vec<V3>,
     pub(crate) mass_sub: Vec<f64>,
     pub(crate) lever: Vec<V3>,
+    /// Motion subspace of joint i in the world frame at the base origin.
+    pub(crate) s_w: Vec<Motion>,
 }
 
 impl RigidBodyData {
@@ -53,6 +55,7 @@ impl RigidBodyData {
             first_w: vec![V3::zeros(); n],
             mass_sub: vec![0.0; n],
             lever: vec![V3::zeros(); n],
+            s_w: vec![Motion::ZERO; n],
         }
     }
 

@@ -44,8 +44,7 @@ pub fn potential_energy(m: &RigidBodyModel, d: &mut RigidBodyData, q: &[f64]) ->
     let n = m.nv();
     check_data(m, d)?;
     check_len("len(q)", q.len(), n)?;
-    update_transforms(m, d, q);
-    update_world(m, d);
+    update_world(m, d, q);
     let grav = gravity_vec(m);
     let mut e = 0.0;
     for (i, b) in m.bodies.iter().enumerate() {

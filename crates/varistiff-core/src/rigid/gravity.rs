@@ -9,14 +9,13 @@
 //! joint j turns every vector of the subtree of i about z_j, which gives the second line.
 
 use super::data::RigidBodyData;
-use super::kinematics::{check_data, check_len, gravity_vec, update_transforms, update_world};
+use super::kinematics::{check_data, check_len, gravity_vec, update_world};
 use super::model::RigidBodyModel;
 use crate::error::Result;
 
 /// Fills the subtree first moments, masses and levers u_i (world frame).
 fn subtree_moments(m: &RigidBodyModel, d: &mut RigidBodyData, q: &[f64]) {
-    update_transforms(m, d, q);
-    update_world(m, d);
+    update_world(m, d, q);
     for (i, b) in m.bodies.iter().enumerate() {
         d.first_w[i] = d.rot_w[i] * b.first_moment + d.pos_w[i] * b.mass;
         d.mass_sub[i] = b.mass;

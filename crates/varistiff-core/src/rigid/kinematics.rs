@@ -2,8 +2,8 @@
 //! and energy, world poses. Allocation-free.
 
 use super::data::RigidBodyData;
-use super::model::RigidBodyModel;
-use super::spatial::{axis_angle, Transform, V3};
+use super::model::{Body, RigidBodyModel};
+use super::spatial::{axis_angle, skew, Inertia6, Motion, Transform, M3, V3};
 use crate::error::{Result, VsaError};
 
 /// `Ok` when a slice has the model's length nv, else a typed error naming it.
@@ -38,18 +38,44 @@ pub(crate) fn update_transforms(m: &RigidBodyModel, d: &mut RigidBodyData, q: &[
     }
 }
 
-/// World rotation, origin and joint axis of every body (after [`update_transforms`]).
+/// World (base-frame) kinematics of every body: rotation, origin, joint axis z_i and the
+/// joint's motion subspace at the base origin, S_i = (z_i, p_i x z_i). The dynamics
+/// algorithms work in this frame (as Pinocchio's default does): spatial vectors and
+/// inertias of different bodies then add without transforms.
 #[inline]
-pub(crate) fn update_world(m: &RigidBodyModel, d: &mut RigidBodyData) {
+pub(crate) fn update_world(m: &RigidBodyModel, d: &mut RigidBodyData, q: &[f64]) {
     for (i, b) in m.bodies.iter().enumerate() {
-        let x = &d.x[i];
-        let (rot, pos) = match b.parent {
-            Some(p) => (d.rot_w[p] * x.e.transpose(), d.pos_w[p] + d.rot_w[p] * x.r),
-            None => (x.e.transpose(), x.r),
+        let (s, c) = q[i].sin_cos();
+        // Joint rotation in the parent frame, from precomputed products (no matmul).
+        let local = b.rot_tree + b.tk * s + b.tk2 * (1.0 - c);
+        let (rot, pos, z) = match b.parent {
+            Some(p) => {
+                let rp = d.rot_w[p];
+                (rp * local, d.pos_w[p] + rp * b.x_tree.r, rp * b.t_axis)
+            }
+            None => (local, b.x_tree.r, b.t_axis),
         };
         d.rot_w[i] = rot;
         d.pos_w[i] = pos;
-        d.axis_w[i] = rot * b.axis;
+        d.axis_w[i] = z;
+        d.s_w[i] = Motion {
+            w: z,
+            v: pos.cross(&z),
+        };
+    }
+}
+
+/// The rigid-body inertia of body `i` in the world frame, about the world origin, from
+/// the pose left by [`update_world`].
+#[inline]
+pub(crate) fn world_inertia(b: &Body, rot: &M3, pos: &V3) -> Inertia6 {
+    let c = pos + rot * b.com;
+    let i_c = rot * b.i_com * rot.transpose();
+    let mc = c * b.mass;
+    Inertia6 {
+        a: i_c + (M3::identity() * c.norm_squared() - c * c.transpose()) * b.mass,
+        b: skew(&mc),
+        c: M3::identity() * b.mass,
     }
 }
 

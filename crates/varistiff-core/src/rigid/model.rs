@@ -4,7 +4,7 @@
 //! workspace.
 
 use super::error::UrdfError;
-use super::spatial::{rpy, Inertia6, Transform, M3, V3};
+use super::spatial::{rpy, skew, Inertia6, Transform, M3, V3};
 
 /// Default gravitational acceleration in the base frame (m/s^2): 9.81 along -z.
 pub const DEFAULT_GRAVITY: [f64; 3] = [0.0, 0.0, -9.81];
@@ -23,6 +23,45 @@ pub(crate) struct Body {
     /// Mass (kg) and first moment m c (kg m, body frame), for gravity.
     pub mass: f64,
     pub first_moment: V3,
+    /// Centre of mass (m) and inertia about it (kg m^2), body frame.
+    pub com: V3,
+    pub i_com: M3,
+    /// Joint frame axes in the parent body frame (x_tree.e transposed).
+    pub rot_tree: M3,
+    /// rot_tree [axis]x, rot_tree [axis]x^2 and rot_tree axis: the joint's rotation in the
+    /// parent frame is rot_tree (1 + sin q K + (1 - cos q) K^2) (Rodrigues).
+    pub tk: M3,
+    pub tk2: M3,
+    pub t_axis: V3,
+}
+
+impl Body {
+    fn new(
+        parent: Option<usize>,
+        x_tree: Transform,
+        axis: V3,
+        mass: f64,
+        com: V3,
+        i_com: M3,
+    ) -> Self {
+        let h = com * mass;
+        let k = skew(&axis);
+        let rot_tree = x_tree.e.transpose();
+        Body {
+            parent,
+            x_tree,
+            axis,
+            inertia: Inertia6::rigid(mass, &h, &(i_com + steiner(mass, &com))),
+            mass,
+            first_moment: h,
+            com,
+            i_com,
+            rot_tree,
+            tk: rot_tree * k,
+            tk2: rot_tree * k * k,
+            t_axis: rot_tree * axis,
+        }
+    }
 }
 
 /// Mass properties of one body as the user gives them: mass `mass` (kg, > 0), centre of
@@ -177,15 +216,17 @@ impl RigidBodyModel {
                 });
             }
             let x_tree = Transform::from_pose(&j.rot, &j.pos);
-            let (inertia, mass, first_moment) = body_inertia(&j.name, &j.body)?;
-            bodies.push(Body {
-                parent: j.parent,
+            validate_mass_properties(&j.name, &j.body)?;
+            let com = V3::from(j.body.com);
+            let i_com = M3::from_fn(|r, k| j.body.inertia_com[r][k]);
+            bodies.push(Body::new(
+                j.parent,
                 x_tree,
-                axis: axis / len,
-                inertia,
-                mass,
-                first_moment,
-            });
+                axis / len,
+                j.body.mass,
+                com,
+                i_com,
+            ));
             names.push(j.name.clone());
         }
         Ok(RigidBodyModel {
@@ -220,18 +261,17 @@ impl RigidBodyModel {
             )));
         }
         let com = V3::new(0.0, 0.0, -l);
-        let i_origin = M3::identity() * j_c + steiner(mass, &com);
         Ok(RigidBodyModel {
             name: name.to_owned(),
             joint_names: vec!["joint".to_owned()],
-            bodies: vec![Body {
-                parent: None,
-                x_tree: Transform::IDENTITY,
-                axis: V3::y(),
-                inertia: Inertia6::rigid(mass, &(com * mass), &i_origin),
+            bodies: vec![Body::new(
+                None,
+                Transform::IDENTITY,
+                V3::y(),
                 mass,
-                first_moment: com * mass,
-            }],
+                com,
+                M3::identity() * j_c,
+            )],
             gravity: DEFAULT_GRAVITY,
         })
     }
@@ -298,14 +338,4 @@ pub(crate) fn validate_mass_properties(link: &str, p: &MassProperties) -> Result
         });
     }
     Ok(())
-}
-
-/// Validated spatial inertia, mass and first moment of a body in its own frame.
-fn body_inertia(name: &str, p: &MassProperties) -> Result<(Inertia6, f64, V3), UrdfError> {
-    validate_mass_properties(name, p)?;
-    let c = V3::from(p.com);
-    let i_c = M3::from_fn(|r, k| p.inertia_com[r][k]);
-    let h = c * p.mass;
-    let i_origin = i_c + steiner(p.mass, &c);
-    Ok((Inertia6::rigid(p.mass, &h, &i_origin), p.mass, h))
 }

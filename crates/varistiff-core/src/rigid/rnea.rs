@@ -1,5 +1,5 @@
-//! Recursive Newton-Euler inverse dynamics (Featherstone 2008, Table 5.1), with gravity as
-//! a fictitious base acceleration -g:
+//! Recursive Newton-Euler inverse dynamics (Featherstone 2008, Table 5.1), in the world
+//! frame, with gravity as a fictitious base acceleration -g:
 //!
 //!   tau = M(q) ddq + C(q, dq) dq + g(q)
 //!
@@ -7,7 +7,7 @@
 //! (the paper's reduced model (6), per joint).
 
 use super::data::RigidBodyData;
-use super::kinematics::{check_data, check_len, gravity_vec, update_transforms};
+use super::kinematics::{check_data, check_len, gravity_vec, update_world, world_inertia};
 use super::model::RigidBodyModel;
 use super::spatial::Motion;
 use crate::error::Result;
@@ -50,37 +50,34 @@ fn rnea_impl(
     check_len("len(q)", q.len(), n)?;
     check_len("len(dq)", dq.len(), n)?;
     check_len("len(tau)", tau.len(), n)?;
-    update_transforms(m, d, q);
+    update_world(m, d, q);
     let a0 = Motion {
         w: Default::default(),
         v: -gravity_vec(m),
     };
+    // World frame: no transforms between bodies (see kinematics::update_world).
     for (i, b) in m.bodies.iter().enumerate() {
-        let x = d.x[i];
         let (vp, ap) = match b.parent {
             Some(p) => (d.v[p], d.a[p]),
             None => (Motion::ZERO, a0),
         };
-        let vj = Motion {
-            w: b.axis * dq[i],
-            v: Default::default(),
-        };
-        let v = x.motion(&vp).add(&vj);
-        let mut a = x.motion(&ap).add(&v.cross_motion(&vj));
+        let s = d.s_w[i];
+        let vj = s.scale(dq[i]);
+        let v = vp.add(&vj);
+        let mut a = ap.add(&v.cross_motion(&vj));
         if let Some(ddq) = ddq {
-            a.w += b.axis * ddq[i];
+            a = a.add(&s.scale(ddq[i]));
         }
-        let iv = b.inertia.mul(&v);
-        d.f[i] = b.inertia.mul(&a).add(&v.cross_force(&iv));
+        let inertia = world_inertia(b, &d.rot_w[i], &d.pos_w[i]);
+        d.f[i] = inertia.mul(&a).add(&v.cross_force(&inertia.mul(&v)));
         d.v[i] = v;
         d.a[i] = a;
     }
     for i in (0..n).rev() {
-        let b = &m.bodies[i];
-        tau[i] = b.axis.dot(&d.f[i].n);
-        if let Some(p) = b.parent {
-            let fp = d.x[i].force_to_parent(&d.f[i]);
-            d.f[p] = d.f[p].add(&fp);
+        tau[i] = d.s_w[i].dot(&d.f[i]);
+        if let Some(p) = m.bodies[i].parent {
+            let f = d.f[i];
+            d.f[p] = d.f[p].add(&f);
         }
     }
     Ok(())

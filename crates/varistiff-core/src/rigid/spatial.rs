@@ -250,6 +250,16 @@ impl Inertia6 {
         }
     }
 
+    /// `self += child - u u' inv_d`: adds a child's articulated inertia with its joint's
+    /// rank-one term removed, in place (ABA pass 2).
+    #[inline]
+    pub fn add_articulated(&mut self, child: &Inertia6, u: &Force, inv_d: f64) {
+        let (un, uf) = (u.n * inv_d, u.f * inv_d);
+        self.a += child.a - un * u.n.transpose();
+        self.b += child.b - un * u.f.transpose();
+        self.c += child.c - uf * u.f.transpose();
+    }
+
     /// `self - u u' / d`, for a force-like column u = (un, uf).
     #[inline]
     pub fn sub_rank1(&self, u: &Force, inv_d: f64) -> Inertia6 {
@@ -258,5 +268,74 @@ impl Inertia6 {
             b: self.b - (u.n * u.f.transpose()) * inv_d,
             c: self.c - (u.f * u.f.transpose()) * inv_d,
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn transform() -> Transform {
+        Transform::from_pose(&rpy(0.3, -0.7, 1.1), &V3::new(0.2, -0.4, 0.5))
+    }
+
+    fn motion() -> Motion {
+        Motion {
+            w: V3::new(0.3, -1.2, 0.8),
+            v: V3::new(-0.5, 0.4, 2.0),
+        }
+    }
+
+    #[test]
+    fn inertia_transform_is_consistent_with_motion_and_force_transforms() {
+        // (X' I X) v = X' (I (X v)) for every v.
+        let x = transform();
+        let i = Inertia6::rigid(
+            2.0,
+            &V3::new(0.1, 0.2, -0.3),
+            &M3::new(0.5, 0.01, 0.02, 0.01, 0.4, 0.03, 0.02, 0.03, 0.3),
+        );
+        let v = motion();
+        let lhs = x.inertia_to_parent(&i).mul(&v);
+        let rhs = x.force_to_parent(&i.mul(&x.motion(&v)));
+        assert!((lhs.n - rhs.n).norm() < 1e-14 && (lhs.f - rhs.f).norm() < 1e-14);
+        // and the rank-one update in place equals the explicit one
+        let u = Force {
+            n: V3::new(0.2, 0.1, -0.3),
+            f: V3::new(0.4, -0.2, 0.1),
+        };
+        let mut acc = i;
+        acc.add_articulated(&i, &u, 0.5);
+        let want = i.add(&i.sub_rank1(&u, 0.5));
+        assert!(
+            (acc.a - want.a).norm() + (acc.b - want.b).norm() + (acc.c - want.c).norm() < 1e-15
+        );
+    }
+
+    #[test]
+    fn power_is_invariant_under_transforms() {
+        // v_child . f_child = v_parent . (X' f_child) for v_child = X v_parent.
+        let x = transform();
+        let vp = motion();
+        let fc = Force {
+            n: V3::new(1.0, -2.0, 0.5),
+            f: V3::new(0.3, 0.7, -1.1),
+        };
+        let p1 = x.motion(&vp).dot(&fc);
+        let p2 = vp.dot(&x.force_to_parent(&fc));
+        assert!((p1 - p2).abs() < 1e-14);
+        // composition: (A then B) v = B (A v)
+        let b = Transform::from_pose(&rpy(-0.2, 0.5, 0.1), &V3::new(0.0, 0.3, -0.2));
+        let ab = x.then(&b).motion(&vp);
+        let seq = b.motion(&x.motion(&vp));
+        assert!((ab.w - seq.w).norm() < 1e-14 && (ab.v - seq.v).norm() < 1e-14);
+    }
+
+    #[test]
+    fn rpy_is_rz_ry_rx() {
+        let r = rpy(0.0, 0.0, std::f64::consts::FRAC_PI_2);
+        assert!((r * V3::x() - V3::y()).norm() < 1e-15);
+        let r = rpy(std::f64::consts::FRAC_PI_2, 0.0, 0.0);
+        assert!((r * V3::y() - V3::z()).norm() < 1e-15);
     }
 }

@@ -1,7 +1,7 @@
 //! Python wrapper of the rigid-body dynamics (`varistiff_core::rigid`): a model with its
 //! workspace, returning numpy arrays. Inputs are checked for length and finiteness here so
 //! that Python gets a typed `ParameterError` rather than NaNs.
-use numpy::{PyArray1, PyArray2, PyArrayMethods};
+use numpy::{PyArray1, PyArray2, PyArrayMethods, PyReadonlyArray1};
 use pyo3::prelude::*;
 use varistiff_core::rigid::{self, RigidBodyData, RigidBodyModel, UrdfError};
 
@@ -19,6 +19,23 @@ pub fn urdf_to_py(err: UrdfError) -> PyErr {
             Err(e) => e,
         }
     })
+}
+
+/// A vector argument: a float64 numpy array (read without the slow sequence protocol) or
+/// any sequence of numbers.
+#[derive(FromPyObject)]
+pub enum Floats<'py> {
+    Array(PyReadonlyArray1<'py, f64>),
+    Seq(Vec<f64>),
+}
+
+impl Floats<'_> {
+    fn into_vec(self) -> Vec<f64> {
+        match self {
+            Floats::Array(a) => a.as_array().to_vec(),
+            Floats::Seq(v) => v,
+        }
+    }
 }
 
 /// A kinematic tree of revolute joints with its dynamics workspace.
@@ -55,6 +72,13 @@ impl PyRigidBody {
             ));
         }
         Ok(())
+    }
+
+    /// The argument as a vector, checked for length and finiteness.
+    fn vec(&self, name: &str, v: Floats<'_>) -> PyResult<Vec<f64>> {
+        let v = v.into_vec();
+        self.check(name, &v)?;
+        Ok(v)
     }
 
     fn matrix<'py>(&self, py: Python<'py>, m: Vec<f64>) -> PyResult<Bound<'py, PyArray2<f64>>> {
@@ -128,9 +152,9 @@ impl PyRigidBody {
     fn mass_matrix<'py>(
         &mut self,
         py: Python<'py>,
-        q: Vec<f64>,
+        q: Floats<'_>,
     ) -> PyResult<Bound<'py, PyArray2<f64>>> {
-        self.check("q", &q)?;
+        let q = self.vec("q", q)?;
         let n = self.model.nv();
         let mut m = vec![0.0; n * n];
         rigid::crba(&self.model, &mut self.data, &q, &mut m).py()?;
@@ -141,13 +165,13 @@ impl PyRigidBody {
     fn rnea<'py>(
         &mut self,
         py: Python<'py>,
-        q: Vec<f64>,
-        dq: Vec<f64>,
-        ddq: Vec<f64>,
+        q: Floats<'_>,
+        dq: Floats<'_>,
+        ddq: Floats<'_>,
     ) -> PyResult<Bound<'py, PyArray1<f64>>> {
-        self.check("q", &q)?;
-        self.check("dq", &dq)?;
-        self.check("ddq", &ddq)?;
+        let q = self.vec("q", q)?;
+        let dq = self.vec("dq", dq)?;
+        let ddq = self.vec("ddq", ddq)?;
         let mut tau = vec![0.0; self.model.nv()];
         rigid::rnea(&self.model, &mut self.data, &q, &dq, &ddq, &mut tau).py()?;
         Ok(PyArray1::from_vec(py, tau))
@@ -157,11 +181,11 @@ impl PyRigidBody {
     fn nonlinear_effects<'py>(
         &mut self,
         py: Python<'py>,
-        q: Vec<f64>,
-        dq: Vec<f64>,
+        q: Floats<'_>,
+        dq: Floats<'_>,
     ) -> PyResult<Bound<'py, PyArray1<f64>>> {
-        self.check("q", &q)?;
-        self.check("dq", &dq)?;
+        let q = self.vec("q", q)?;
+        let dq = self.vec("dq", dq)?;
         let mut h = vec![0.0; self.model.nv()];
         rigid::nonlinear_effects(&self.model, &mut self.data, &q, &dq, &mut h).py()?;
         Ok(PyArray1::from_vec(py, h))
@@ -171,9 +195,9 @@ impl PyRigidBody {
     fn gravity<'py>(
         &mut self,
         py: Python<'py>,
-        q: Vec<f64>,
+        q: Floats<'_>,
     ) -> PyResult<Bound<'py, PyArray1<f64>>> {
-        self.check("q", &q)?;
+        let q = self.vec("q", q)?;
         let mut g = vec![0.0; self.model.nv()];
         rigid::gravity_torque(&self.model, &mut self.data, &q, &mut g).py()?;
         Ok(PyArray1::from_vec(py, g))
@@ -183,9 +207,9 @@ impl PyRigidBody {
     fn gravity_jacobian<'py>(
         &mut self,
         py: Python<'py>,
-        q: Vec<f64>,
+        q: Floats<'_>,
     ) -> PyResult<Bound<'py, PyArray2<f64>>> {
-        self.check("q", &q)?;
+        let q = self.vec("q", q)?;
         let n = self.model.nv();
         let mut j = vec![0.0; n * n];
         rigid::gravity_jacobian(&self.model, &mut self.data, &q, &mut j).py()?;
@@ -197,15 +221,15 @@ impl PyRigidBody {
     fn aba<'py>(
         &mut self,
         py: Python<'py>,
-        q: Vec<f64>,
-        dq: Vec<f64>,
-        tau: Vec<f64>,
-        armature: Option<Vec<f64>>,
+        q: Floats<'_>,
+        dq: Floats<'_>,
+        tau: Floats<'_>,
+        armature: Option<Floats<'_>>,
     ) -> PyResult<Bound<'py, PyArray1<f64>>> {
-        self.check("q", &q)?;
-        self.check("dq", &dq)?;
-        self.check("tau", &tau)?;
-        let arm = armature.unwrap_or_default();
+        let q = self.vec("q", q)?;
+        let dq = self.vec("dq", dq)?;
+        let tau = self.vec("tau", tau)?;
+        let arm = armature.map(Floats::into_vec).unwrap_or_default();
         if !arm.is_empty() {
             self.check("armature", &arm)?;
             if let Some(a) = arm.iter().find(|a| **a < 0.0) {
@@ -221,15 +245,15 @@ impl PyRigidBody {
     }
 
     /// 1/2 dq' M dq (J).
-    fn kinetic_energy(&mut self, q: Vec<f64>, dq: Vec<f64>) -> PyResult<f64> {
-        self.check("q", &q)?;
-        self.check("dq", &dq)?;
+    fn kinetic_energy(&mut self, q: Floats<'_>, dq: Floats<'_>) -> PyResult<f64> {
+        let q = self.vec("q", q)?;
+        let dq = self.vec("dq", dq)?;
         rigid::kinetic_energy(&self.model, &mut self.data, &q, &dq).py()
     }
 
     /// Gravity potential sum m_i (-g . c_i) (J), zero at the base origin.
-    fn potential_energy(&mut self, q: Vec<f64>) -> PyResult<f64> {
-        self.check("q", &q)?;
+    fn potential_energy(&mut self, q: Floats<'_>) -> PyResult<f64> {
+        let q = self.vec("q", q)?;
         rigid::potential_energy(&self.model, &mut self.data, &q).py()
     }
 

@@ -1,6 +1,6 @@
 <?xml version="1.0"?>
 <!-- arm7: a seven-joint serial arm with LWR-class (KUKA LWR 4 / DLR LWR III) geometry,
-     masses and inertias. Axes alternate z, y, z, y, z, y, z; q = 0 is the arm upright.
+     masses and inertias. Axes z, -y, z, y, z, -y, z; q = 0 is the arm pointing straight up.
      Each link is a uniform solid cylinder between its joint and the next; provenance in
      docs/parameters.md, section "Robots". -->
 <robot name="arm7">
@@ -80,35 +80,35 @@
     <child link="link3"/>
     <origin xyz="0 0 0.2" rpy="0 0 0"/>
     <axis xyz="0 0 1"/>
-    <limit lower="-2.96" upper="2.96" effort="176" velocity="1.9"/>
+    <limit lower="-2.96" upper="2.96" effort="100" velocity="1.9"/>
   </joint>
   <joint name="a4" type="revolute">
     <parent link="link3"/>
     <child link="link4"/>
     <origin xyz="0 0 0.2" rpy="0 0 0"/>
     <axis xyz="0 1 0"/>
-    <limit lower="-2.96" upper="2.96" effort="176" velocity="1.9"/>
+    <limit lower="-2.96" upper="2.96" effort="100" velocity="1.9"/>
   </joint>
   <joint name="a5" type="revolute">
     <parent link="link4"/>
     <child link="link5"/>
     <origin xyz="0 0 0.2" rpy="0 0 0"/>
     <axis xyz="0 0 1"/>
-    <limit lower="-2.96" upper="2.96" effort="176" velocity="1.9"/>
+    <limit lower="-2.96" upper="2.96" effort="100" velocity="1.9"/>
   </joint>
   <joint name="a6" type="revolute">
     <parent link="link5"/>
     <child link="link6"/>
     <origin xyz="0 0 0.19" rpy="0 0 0"/>
     <axis xyz="0 -1 0"/>
-    <limit lower="-2.96" upper="2.96" effort="176" velocity="1.9"/>
+    <limit lower="-2.96" upper="2.96" effort="30" velocity="1.9"/>
   </joint>
   <joint name="a7" type="revolute">
     <parent link="link6"/>
     <child link="link7"/>
     <origin xyz="0 0 0.078" rpy="0 0 0"/>
     <axis xyz="0 0 1"/>
-    <limit lower="-2.96" upper="2.96" effort="176" velocity="1.9"/>
+    <limit lower="-2.96" upper="2.96" effort="30" velocity="1.9"/>
   </joint>
   <joint name="flange_fixed" type="fixed">
     <parent link="link7"/>

@@ -425,3 +425,101 @@ fn urdf_and_programmatic_one_link_agree() {
     rnea(&b, &mut db, &q, &[0.7], &[-1.2], &mut tb).unwrap();
     assert!((ta[0] - tb[0]).abs() < 1e-14);
 }
+
+#[test]
+fn programmatic_planar_2r_equals_the_urdf() {
+    use varistiff_core::rigid::{JointSpec, MassProperties, DEFAULT_GRAVITY};
+    let rod = |m: f64, i: f64| MassProperties {
+        mass: m,
+        com: [0.0, 0.0, -0.25],
+        inertia_com: [
+            [i, 0.0, 0.0],
+            [0.0, i, 0.0],
+            [0.0, 0.0, m * 0.03 * 0.03 / 2.0],
+        ],
+    };
+    let joint = |name: &str, parent, z: f64, body| JointSpec {
+        name: name.into(),
+        parent,
+        origin_xyz: [0.0, 0.0, z],
+        origin_rpy: [0.0; 3],
+        axis: [0.0, 1.0, 0.0],
+        body,
+    };
+    let spec = [
+        joint("joint1", None, 0.0, rod(2.0, 0.04211666667)),
+        joint("joint2", Some(0), -0.5, rod(1.0, 0.02105833333)),
+    ];
+    let prog = RigidBodyModel::from_joints("planar_2r", &spec, DEFAULT_GRAVITY).unwrap();
+    let urdf = builtin("planar_2r");
+    let mut r = rng(11);
+    for _ in 0..10 {
+        let q = uniform(&mut r, 2, 3.0);
+        let dq = uniform(&mut r, 2, 3.0);
+        assert!(
+            (mass_matrix(&prog, &q) - mass_matrix(&urdf, &q))
+                .abs()
+                .max()
+                < 1e-14
+        );
+        assert!(rel_err(&bias(&prog, &q, &dq), &bias(&urdf, &q, &dq)) < 1e-14);
+    }
+    // and the builder validates like the loader
+    let mut bad = spec.clone();
+    bad[1].body.mass = -1.0;
+    assert!(RigidBodyModel::from_joints("x", &bad, DEFAULT_GRAVITY).is_err());
+    let mut bad = spec.clone();
+    bad[0].parent = Some(1);
+    assert!(RigidBodyModel::from_joints("x", &bad, DEFAULT_GRAVITY).is_err());
+}
+
+#[test]
+fn free_motion_conserves_energy_over_two_seconds() {
+    // RK4 of the ABA with tau = 0: E_kin + E_pot stays constant (drift from the
+    // integrator only, O(h^4)). Checks ABA against the independently computed energies.
+    for m in [builtin("arm7"), test_model("branched")] {
+        let n = m.nv();
+        let mut d = RigidBodyData::new(&m);
+        let mut r = rng(12);
+        let mut q = uniform(&mut r, n, 1.5);
+        let mut dq = uniform(&mut r, n, 1.0);
+        let zero = vec![0.0; n];
+        let energy = |d: &mut RigidBodyData, q: &[f64], dq: &[f64]| {
+            kinetic_energy(&m, d, q, dq).unwrap() + potential_energy(&m, d, q).unwrap()
+        };
+        let e0 = energy(&mut d, &q, &dq);
+        let h = 1e-4;
+        let mut acc = |d: &mut RigidBodyData, q: &[f64], dq: &[f64]| {
+            let mut a = vec![0.0; n];
+            aba(&m, d, q, dq, &zero, &[], &mut a).unwrap();
+            a
+        };
+        let mut scale = 0.0f64;
+        for _ in 0..20_000 {
+            let k1v = acc(&mut d, &q, &dq);
+            let k1q = dq.clone();
+            let q2: Vec<f64> = (0..n).map(|i| q[i] + 0.5 * h * k1q[i]).collect();
+            let v2: Vec<f64> = (0..n).map(|i| dq[i] + 0.5 * h * k1v[i]).collect();
+            let k2v = acc(&mut d, &q2, &v2);
+            let q3: Vec<f64> = (0..n).map(|i| q[i] + 0.5 * h * v2[i]).collect();
+            let v3: Vec<f64> = (0..n).map(|i| dq[i] + 0.5 * h * k2v[i]).collect();
+            let k3v = acc(&mut d, &q3, &v3);
+            let q4: Vec<f64> = (0..n).map(|i| q[i] + h * v3[i]).collect();
+            let v4: Vec<f64> = (0..n).map(|i| dq[i] + h * k3v[i]).collect();
+            let k4v = acc(&mut d, &q4, &v4);
+            for i in 0..n {
+                q[i] += h / 6.0 * (k1q[i] + 2.0 * v2[i] + 2.0 * v3[i] + v4[i]);
+                dq[i] += h / 6.0 * (k1v[i] + 2.0 * k2v[i] + 2.0 * k3v[i] + k4v[i]);
+            }
+            scale = scale.max(kinetic_energy(&m, &mut d, &q, &dq).unwrap());
+        }
+        let drift = (energy(&mut d, &q, &dq) - e0).abs();
+        // relative to the largest kinetic energy reached (the potential's zero is arbitrary)
+        assert!(scale > 1.0, "{}: the arm moved", m.name());
+        assert!(
+            drift < 1e-6 * scale,
+            "{}: drift {drift:e} of {scale}",
+            m.name()
+        );
+    }
+}

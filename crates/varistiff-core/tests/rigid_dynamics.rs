@@ -489,7 +489,7 @@ fn free_motion_conserves_energy_over_two_seconds() {
         };
         let e0 = energy(&mut d, &q, &dq);
         let h = 1e-4;
-        let mut acc = |d: &mut RigidBodyData, q: &[f64], dq: &[f64]| {
+        let acc = |d: &mut RigidBodyData, q: &[f64], dq: &[f64]| {
             let mut a = vec![0.0; n];
             aba(&m, d, q, dq, &zero, &[], &mut a).unwrap();
             a

@@ -22,7 +22,8 @@ class Claim:
 
 def _img(path: Path) -> str:
     data = base64.b64encode(path.read_bytes()).decode("ascii")
-    return f'<img alt="{html.escape(path.stem)}" src="data:image/png;base64,{data}"/>'
+    mime = "image/gif" if path.suffix == ".gif" else "image/png"
+    return f'<img alt="{html.escape(path.stem)}" src="data:{mime};base64,{data}"/>'
 
 
 def write_report(
@@ -39,7 +40,7 @@ def write_report(
         )
     figs = []
     for name, paths in figures.items():
-        png = next((Path(p) for p in paths if p.endswith(".png")), None)
+        png = next((Path(p) for p in paths if p.endswith((".png", ".gif"))), None)
         if png is not None and png.exists():
             figs.append(f"<figure>{_img(png)}<figcaption>{html.escape(name)}</figcaption></figure>")
     metric_rows = []

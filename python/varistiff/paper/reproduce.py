@@ -7,7 +7,7 @@ from pathlib import Path
 from typing import Any
 
 from varistiff.jsonio import dumps
-from varistiff.paper import scenarios, static
+from varistiff.paper import arm, scenarios, static
 from varistiff.paper.report import Claim, write_report
 from varistiff.paper.scenarios import Outcome
 
@@ -20,6 +20,9 @@ FIGURES: list[tuple[str, Callable[[], Any]]] = [
     ("Fig. 14: QA-Joint, motor PD only", scenarios.fig14),
     ("Fig. 16: rectangular velocity profile", scenarios.fig16),
     ("Fig. 17: hard impact, PD vs state feedback", scenarios.fig17),
+    ("Arm: point-to-point moves of planar_2r and arm7", arm.point_to_point),
+    ("Arm: impact on the arm7 elbow", arm.impact),
+    ("Arm: outstretched against folded planar_2r", arm.coupling),
 ]
 
 
@@ -40,6 +43,9 @@ def reproduce(out_dir: str | Path, progress: Callable[[str], None] | None = None
             outcomes.append(o)
             for stem, fig in o.figures.items():
                 files[stem] = save(fig, str(out / stem))
+    if progress:
+        progress("Arm: animation of planar_2r")
+    files["arm_planar_2r_animation"] = [arm.animation(out)]
     claims: list[Claim] = [c for o in outcomes for c in o.claims]
     summary = {o.name: o.metrics for o in outcomes}
     summary["claims"] = [

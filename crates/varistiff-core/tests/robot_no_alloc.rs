@@ -1,32 +1,43 @@
 //! The robot step loop allocates nothing for any n: a run of 10x the length makes exactly
 //! as many heap allocations as a short one (the result buffers, reserved up front), for a
-//! one-link and a three-link robot, reduced and full models, PD and open loop.
+//! one-link and a three-link robot, reduced and full models, open loop, motor PD and the
+//! decentralised and modal state feedback.
 
 use std::alloc::{GlobalAlloc, Layout, System};
-use std::sync::atomic::{AtomicUsize, Ordering};
+use std::cell::Cell;
 
 use varistiff_core::catalog;
 use varistiff_core::dynamics::{Dissipation, ModelKind, PlantParams};
 use varistiff_core::rigid::RigidBodyModel;
 use varistiff_core::robot::{
-    simulate_robot, Robot, RobotController, RobotData, RobotMotorPd, RobotOpenLoop, RobotScenario,
+    joint_scheduler, modal_scheduler, simulate_robot, GainStructure, Robot, RobotController,
+    RobotData, RobotFeedbackConfig, RobotGainPolicy, RobotMotorPd, RobotOpenLoop, RobotScenario,
+    RobotStateFeedback,
 };
 use varistiff_core::sim::{ExternalTorque, PulseShape, Reference, SimConfig};
 
 struct Counting;
 
-static ALLOCS: AtomicUsize = AtomicUsize::new(0);
+thread_local! {
+    // Per thread, so that the test harness's own threads cannot disturb the count; a
+    // const-initialised thread local does not allocate on access.
+    static ALLOCS: Cell<usize> = const { Cell::new(0) };
+}
+
+fn count() {
+    ALLOCS.with(|c| c.set(c.get() + 1));
+}
 
 unsafe impl GlobalAlloc for Counting {
     unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        ALLOCS.fetch_add(1, Ordering::SeqCst);
+        count();
         System.alloc(layout)
     }
     unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
         System.dealloc(ptr, layout)
     }
     unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
-        ALLOCS.fetch_add(1, Ordering::SeqCst);
+        count();
         System.realloc(ptr, layout, new_size)
     }
 }
@@ -51,7 +62,15 @@ fn chain_urdf(n: usize) -> String {
     s + "</robot>"
 }
 
-fn allocations_of_a_run(n: usize, model: ModelKind, pd: bool, duration: f64) -> usize {
+#[derive(Clone, Copy, Debug)]
+enum Ctrl {
+    Open,
+    Pd,
+    Decentralised,
+    Modal,
+}
+
+fn allocations_of_a_run(n: usize, model: ModelKind, which: Ctrl, duration: f64) -> usize {
     let rigid = RigidBodyModel::from_urdf_str(&chain_urdf(n)).unwrap();
     let joint = catalog::vs_joint().unwrap();
     let params = PlantParams {
@@ -68,9 +87,9 @@ fn allocations_of_a_run(n: usize, model: ModelKind, pd: bool, duration: f64) -> 
     for r in scen.references.iter_mut() {
         *r = Reference::SmoothStep {
             q0: 0.1,
-            q1: 0.3,
+            q1: 0.2,
             t0: 0.0,
-            duration: 0.05,
+            duration: 0.3,
         };
     }
     scen.disturbances[0] = ExternalTorque::Pulse {
@@ -79,16 +98,36 @@ fn allocations_of_a_run(n: usize, model: ModelKind, pd: bool, duration: f64) -> 
         duration: 0.01,
         shape: PulseShape::Smooth,
     };
-    let mut ctrl: Box<dyn RobotController> = if pd {
-        Box::new(RobotMotorPd::new(&robot, &vec![800.0; n], &vec![20.0; n], &sigma).unwrap())
-    } else {
-        Box::new(RobotOpenLoop::new(&robot, &sigma).unwrap())
+    let feedback = |structure, scheduler| {
+        let config = RobotFeedbackConfig {
+            structure,
+            ..RobotFeedbackConfig::default()
+        };
+        RobotStateFeedback::new(
+            &robot,
+            scheduler,
+            RobotGainPolicy::Scheduled,
+            config,
+            &sigma,
+        )
+        .unwrap()
+    };
+    let mut ctrl: Box<dyn RobotController> = match which {
+        Ctrl::Pd => {
+            Box::new(RobotMotorPd::new(&robot, &vec![800.0; n], &vec![20.0; n], &sigma).unwrap())
+        }
+        Ctrl::Open => Box::new(RobotOpenLoop::new(&robot, &sigma).unwrap()),
+        Ctrl::Decentralised => Box::new(feedback(
+            GainStructure::Decentralised,
+            joint_scheduler().unwrap(),
+        )),
+        Ctrl::Modal => Box::new(feedback(GainStructure::Modal, modal_scheduler().unwrap())),
     };
     let mut data = RobotData::new(&robot);
     let cfg = SimConfig::with_duration(duration);
-    let before = ALLOCS.load(Ordering::SeqCst);
+    let before = ALLOCS.with(Cell::get);
     let r = simulate_robot(&robot, &mut data, ctrl.as_mut(), &scen, &cfg).unwrap();
-    let after = ALLOCS.load(Ordering::SeqCst);
+    let after = ALLOCS.with(Cell::get);
     assert!(r.completed(), "{:?}", r.error);
     drop(r);
     after - before
@@ -98,11 +137,11 @@ fn allocations_of_a_run(n: usize, model: ModelKind, pd: bool, duration: f64) -> 
 fn robot_step_loop_does_not_allocate() {
     for n in [1, 3] {
         for model in [ModelKind::Reduced, ModelKind::Full] {
-            for pd in [false, true] {
-                let short = allocations_of_a_run(n, model, pd, 0.05);
-                let long = allocations_of_a_run(n, model, pd, 0.5);
+            for which in [Ctrl::Open, Ctrl::Pd, Ctrl::Decentralised, Ctrl::Modal] {
+                let short = allocations_of_a_run(n, model, which, 0.05);
+                let long = allocations_of_a_run(n, model, which, 0.5);
                 assert!(short > 0, "the result buffers are allocated");
-                assert_eq!(short, long, "n = {n}, {model:?}, pd = {pd}");
+                assert_eq!(short, long, "n = {n}, {model:?}, {which:?}");
             }
         }
     }

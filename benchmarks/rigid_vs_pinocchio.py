@@ -57,7 +57,7 @@ def main(argv: list[str] | None = None) -> int:
     import varistiff as vs
 
     path = vs.robot_urdf(args.robot)
-    ours = vs.rigid_body(path)
+    ours = vs.load_rigid_body(path)
     model = pin.buildModelFromUrdf(str(path))
     data = model.createData()
     if model.nq != model.nv:

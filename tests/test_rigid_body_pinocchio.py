@@ -64,7 +64,7 @@ def cases(seed: int, n: int, count: int = 10):
 @pytest.fixture(params=ROBOTS, ids=lambda r: Path(r).stem)
 def pair(request):
     path = vs.robot_urdf(request.param)
-    body = vs.rigid_body(path)
+    body = vs.load_rigid_body(path)
     return body, PinRobot(path, body.joint_names)
 
 

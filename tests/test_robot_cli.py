@@ -38,11 +38,18 @@ def test_builtin_robots_are_package_data():
         assert vs.robot_urdf(name).is_file()
 
 
+def test_the_module_is_not_shadowed_by_a_function():
+    from varistiff import rigid_body
+
+    assert rigid_body.builtin_robots() == vs.builtin_robots()
+    assert vs.RigidBody is rigid_body.RigidBody
+
+
 def test_builtin_robot_shapes():
-    arm = vs.rigid_body("arm7")
+    arm = vs.load_rigid_body("arm7")
     assert arm.n == 7 and arm.joint_names == [f"a{i}" for i in range(1, 8)]
     assert arm.urdf_path == str(vs.robot_urdf("arm7"))
-    two = vs.rigid_body("planar_2r")
+    two = vs.load_rigid_body("planar_2r")
     assert (two.n, two.name) == (2, "planar_2r")
     m = two.mass_matrix([0.1, 0.2])
     assert m.shape == (2, 2) and np.allclose(m, m.T)
@@ -50,7 +57,7 @@ def test_builtin_robot_shapes():
 
 
 def test_any_urdf_path_works_where_a_name_does():
-    body = vs.rigid_body(DATA / "branched.urdf")
+    body = vs.load_rigid_body(DATA / "branched.urdf")
     assert body.n == 5 and body.name == "branched"
     assert vs.robot_urdf(str(DATA / "branched.urdf")) == (DATA / "branched.urdf").resolve()
 
@@ -63,12 +70,12 @@ def test_unknown_robot_is_a_parameter_error_listing_the_builtins():
 
 def test_bad_urdf_is_a_typed_error_naming_the_element():
     with pytest.raises(vs.UrdfError) as e:
-        vs.rigid_body(BAD / "missing_inertial.urdf")
+        vs.load_rigid_body(BAD / "missing_inertial.urdf")
     assert (e.value.element, e.value.kind) == ("fore", "missing_inertial")
     assert "inertial" in e.value.problem
     assert isinstance(e.value, vs.VaristiffError)
     with pytest.raises(vs.UrdfError) as e:
-        vs.rigid_body(BAD / "prismatic.urdf")
+        vs.load_rigid_body(BAD / "prismatic.urdf")
     assert (e.value.element, e.value.kind) == ("slide", "unsupported_joint_type")
     with pytest.raises(vs.UrdfError) as e:
         vs.RigidBody.from_urdf(str(BAD / "nope.urdf"))
@@ -76,7 +83,7 @@ def test_bad_urdf_is_a_typed_error_naming_the_element():
 
 
 def test_wrong_length_or_nan_is_a_parameter_error():
-    body = vs.rigid_body("planar_2r")
+    body = vs.load_rigid_body("planar_2r")
     with pytest.raises(vs.ParameterError, match="3 values"):
         body.gravity([0.0, 0.0, 0.0])
     with pytest.raises(vs.ParameterError, match="not a finite"):
@@ -110,7 +117,7 @@ def test_robot_show_json(robot):
     assert out.returncode == 0, out.stderr
     data = json.loads(out.stdout)
     assert set(data) == {"name", "n", "joints", "urdf"}
-    body = vs.rigid_body(robot)
+    body = vs.load_rigid_body(robot)
     assert data["name"] == body.name and data["n"] == body.n == len(data["joints"])
     assert data["joints"] == body.joint_names
     assert Path(data["urdf"]) == vs.robot_urdf(robot) and Path(data["urdf"]).is_file()
@@ -128,7 +135,7 @@ def test_robot_dynamics_json_matches_the_api():
     assert out.returncode == 0, out.stderr
     data = json.loads(out.stdout)
     assert set(data) == {"M", "h", "g", "dg_dq"}
-    body = vs.rigid_body("planar_2r")
+    body = vs.load_rigid_body("planar_2r")
     assert np.allclose(data["M"], body.mass_matrix(q), rtol=1e-15, atol=0)
     assert np.allclose(data["h"], body.nonlinear_effects(q, dq), rtol=1e-15, atol=0)
     assert np.allclose(data["g"], body.gravity(q), rtol=1e-15, atol=0)

@@ -16,7 +16,7 @@ from varistiff.errors import (
 )
 from varistiff.joints import Joint, builtin_joints, joint
 from varistiff.results import SimulationResult
-from varistiff.rigid_body import RigidBody, builtin_robots, rigid_body, robot_urdf
+from varistiff.rigid_body import RigidBody, builtin_robots, load_rigid_body, robot_urdf
 from varistiff.scenario import (
     ConstantTorque,
     Dissipation,
@@ -44,7 +44,7 @@ __all__ = [
     "VaristiffError",
     "RigidBody",
     "builtin_robots",
-    "rigid_body",
+    "load_rigid_body",
     "robot_urdf",
     "builtin_joints",
     "joint",

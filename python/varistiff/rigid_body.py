@@ -5,7 +5,7 @@ The built-in robots ship as URDF files inside the package (``varistiff/data/robo
 wherever a built-in name is accepted, a path to any URDF file works too. Provenance of the
 built-in numbers: ``docs/parameters.md``, section "Robots".
 
->>> body = rigid_body("planar_2r")
+>>> body = load_rigid_body("planar_2r")
 >>> body.n, body.joint_names
 (2, ['joint1', 'joint2'])
 """
@@ -19,7 +19,7 @@ from pathlib import Path
 from varistiff._core import RigidBody
 from varistiff.errors import ParameterError, UrdfError
 
-__all__ = ["RigidBody", "builtin_robots", "rigid_body", "robot_urdf"]
+__all__ = ["RigidBody", "builtin_robots", "load_rigid_body", "robot_urdf"]
 
 _ROBOTS = "data/robots"
 
@@ -59,6 +59,6 @@ def robot_urdf(name_or_path: str | os.PathLike[str]) -> Path:
     )
 
 
-def rigid_body(name_or_path: str | os.PathLike[str]) -> RigidBody:
+def load_rigid_body(name_or_path: str | os.PathLike[str]) -> RigidBody:
     """The rigid-body model of a built-in robot or of a URDF file (see :func:`robot_urdf`)."""
     return RigidBody.from_urdf(str(robot_urdf(name_or_path)))

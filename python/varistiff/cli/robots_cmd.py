@@ -13,7 +13,7 @@ import argparse
 import math
 
 from varistiff.errors import ParameterError
-from varistiff.rigid_body import builtin_robots, rigid_body, robot_urdf
+from varistiff.rigid_body import builtin_robots, load_rigid_body, robot_urdf
 
 from ._common import dumps
 
@@ -81,7 +81,7 @@ def _list(args: argparse.Namespace) -> int:
 
 def _show(args: argparse.Namespace) -> int:
     path = robot_urdf(args.robot)
-    body = rigid_body(path)
+    body = load_rigid_body(path)
     info = {"name": body.name, "n": body.n, "joints": body.joint_names, "urdf": str(path)}
     if args.json:
         print(dumps(info))
@@ -106,7 +106,7 @@ def _check_count(option: str, values: list[float], n: int, robot: str) -> None:
 
 
 def _dynamics(args: argparse.Namespace) -> int:
-    body = rigid_body(args.robot)
+    body = load_rigid_body(args.robot)
     n = body.n
     dq = args.dq if args.dq is not None else [0.0] * n
     _check_count("--q", args.q, n, body.name)

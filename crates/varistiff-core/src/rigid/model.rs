@@ -140,12 +140,12 @@ impl RigidBodyModel {
         m
     }
 
-    /// Parent joint index of joint `i` (`None`: attached to the base).
+    /// Parent joint index of joint `i` (`None`: attached to the base). Panics if i >= nv.
     pub fn parent(&self, i: usize) -> Option<usize> {
         self.bodies[i].parent
     }
 
-    /// Mass of body `i` (kg), including links fixed to it.
+    /// Mass of body `i` (kg), including links fixed to it. Panics if i >= nv.
     pub fn body_mass(&self, i: usize) -> f64 {
         self.bodies[i].mass
     }

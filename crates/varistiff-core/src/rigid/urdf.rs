@@ -65,7 +65,9 @@ fn prescan(xml: &str) -> Result<Scan, UrdfError> {
     }
     for joint in root.get_children("joint", None) {
         let name = joint.get_attribute("name", None).unwrap_or("?");
-        let ty = joint.get_attribute("type", None).unwrap_or("");
+        let ty = joint
+            .get_attribute("type", None)
+            .unwrap_or("(no type attribute)");
         if !SUPPORTED.contains(&ty) {
             return Err(UrdfError::UnsupportedJointType {
                 joint: name.to_owned(),

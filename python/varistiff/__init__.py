@@ -17,7 +17,7 @@ from varistiff.errors import (
 )
 from varistiff.joints import Joint, builtin_joints, joint
 from varistiff.results import SimulationResult
-from varistiff.rigid_body import RigidBody, builtin_robots, rigid_body, robot_urdf
+from varistiff.rigid_body import RigidBody, builtin_robots, load_rigid_body, robot_urdf
 from varistiff.robot import Robot, robot
 from varistiff.robot_results import RobotResult
 from varistiff.scenario import (
@@ -68,7 +68,7 @@ __all__ = [
     "VaristiffError",
     "RigidBody",
     "builtin_robots",
-    "rigid_body",
+    "load_rigid_body",
     "robot_urdf",
     "builtin_joints",
     "joint",

@@ -2,8 +2,9 @@
 //! controller copy, its own seeded sensor), so results equal sequential runs bit for bit.
 
 use super::config::{Scenario, SimConfig};
+use super::long_run::RunHooks;
 use super::result::SimResult;
-use super::runner::simulate;
+use super::runner::simulate_with;
 use crate::controller::Controller;
 use crate::dynamics::Plant;
 use crate::error::Result;
@@ -26,9 +27,37 @@ pub struct BatchCase<'a, C> {
 pub fn simulate_batch<C: Controller + Send>(
     cases: Vec<BatchCase<'_, C>>,
 ) -> Vec<Result<SimResult>> {
+    simulate_batch_with(cases, &RunHooks::default())
+}
+
+/// [`simulate_batch`] with hooks shared by all runs: once `hooks.cancel` reads `true`,
+/// running cases stop at their next look and cases not yet started return at once (empty
+/// and `interrupted`); `hooks.progress` counts the control periods of all runs.
+pub fn simulate_batch_with<C: Controller + Send>(
+    cases: Vec<BatchCase<'_, C>>,
+    hooks: &RunHooks<'_>,
+) -> Vec<Result<SimResult>> {
     cases
         .into_par_iter()
-        .map(|mut c| simulate(c.plant, &mut c.controller, c.scenario, c.config))
+        .map(|mut c| {
+            if hooks
+                .cancel
+                .is_some_and(|f| f.load(std::sync::atomic::Ordering::Relaxed))
+            {
+                let mut r = SimResult::with_capacity(0);
+                r.interrupted = true;
+                r.final_state = c.scenario.initial;
+                return Ok(r);
+            }
+            simulate_with(
+                c.plant,
+                &mut c.controller,
+                c.scenario,
+                c.config,
+                hooks,
+                None,
+            )
+        })
         .collect()
 }
 

@@ -77,6 +77,13 @@ impl Default for DivergenceBounds {
     }
 }
 
+/// Largest number of physics steps per control period (`control_dt / physics_dt`).
+pub const MAX_PHYSICS_STEPS_PER_PERIOD: usize = 100_000;
+const MAX_STEPS_PER_PERIOD: f64 = MAX_PHYSICS_STEPS_PER_PERIOD as f64;
+/// Largest number of physics steps of one run (1e10: about 1e6 simulated seconds at the
+/// default 10 kHz, a day of computing on one core).
+pub const MAX_PHYSICS_STEPS: f64 = 1e10;
+
 /// How to run a simulation.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct SimConfig {
@@ -147,6 +154,23 @@ impl SimConfig {
                 value: periods,
                 min: 0.0,
                 max: 1e9,
+            });
+        }
+        // bounded work: a mistaken rate must be a typed error, not hours of computing
+        if n > MAX_STEPS_PER_PERIOD {
+            return Err(VsaError::OutOfRange {
+                name: "control_dt / physics_dt (physics steps per control period)",
+                value: n,
+                min: 1.0,
+                max: MAX_STEPS_PER_PERIOD,
+            });
+        }
+        if n * periods > MAX_PHYSICS_STEPS {
+            return Err(VsaError::OutOfRange {
+                name: "duration / physics_dt (physics steps of the run)",
+                value: n * periods,
+                min: 0.0,
+                max: MAX_PHYSICS_STEPS,
             });
         }
         if self.log_every == 0 {

@@ -6,6 +6,7 @@ mod batch;
 mod config;
 mod disturbance;
 mod integrator;
+mod long_run;
 mod open_loop;
 mod reference;
 mod result;
@@ -13,12 +14,18 @@ mod runner;
 mod sensor;
 
 #[cfg(test)]
+mod long_run_tests;
+#[cfg(test)]
 mod tests;
 
-pub use batch::{simulate_batch, simulate_grid, BatchCase};
-pub use config::{Channels, DivergenceBounds, Integrator, Scenario, SensorNoise, SimConfig};
+pub use batch::{simulate_batch, simulate_batch_with, simulate_grid, BatchCase};
+pub use config::{
+    Channels, DivergenceBounds, Integrator, Scenario, SensorNoise, SimConfig, MAX_PHYSICS_STEPS,
+    MAX_PHYSICS_STEPS_PER_PERIOD,
+};
 pub use disturbance::{ExternalTorque, PulseShape};
+pub use long_run::{log_bytes, log_samples, LogStream, RunHooks, CHECK_EVERY_STEPS};
 pub use open_loop::OpenLoop;
 pub use reference::Reference;
 pub use result::{Signal, SimResult, N_SIGNALS, SIGNAL_NAMES};
-pub use runner::simulate;
+pub use runner::{simulate, simulate_with};

@@ -112,6 +112,9 @@ pub struct SimResult {
     pub end_stop_hits: u32,
     /// The state at the last completed physics step.
     pub final_state: State,
+    /// True when the run was stopped by its [`super::RunHooks::cancel`] flag or its
+    /// [`super::LogStream`] sink before its end (the signals hold what was logged).
+    pub interrupted: bool,
 }
 
 impl SimResult {
@@ -121,7 +124,32 @@ impl SimResult {
             error: None,
             end_stop_hits: 0,
             final_state: State::default(),
+            interrupted: false,
         }
+    }
+
+    /// An empty result with room for `n` samples, or a typed error when that memory cannot
+    /// be had (never the process abort of a failed `Vec::with_capacity`).
+    pub(crate) fn try_with_capacity(n: usize) -> crate::error::Result<Self> {
+        let mut r = Self::with_capacity(0);
+        for v in &mut r.data {
+            v.try_reserve_exact(n).map_err(|_| {
+                super::long_run::allocation_failed(n as f64 * (N_SIGNALS * 8) as f64)
+            })?;
+        }
+        Ok(r)
+    }
+
+    /// Empties the signals, keeping their capacity (after a segment was streamed).
+    pub(crate) fn clear_signals(&mut self) {
+        for v in &mut self.data {
+            v.clear();
+        }
+    }
+
+    /// The signal buffers in storage order (see [`SIGNAL_NAMES`]), without a copy.
+    pub fn into_signals(self) -> Vec<Vec<f64>> {
+        self.data
     }
 
     /// Pushes one sample (no allocation while within the reserved capacity).
@@ -165,6 +193,6 @@ impl SimResult {
 
     /// True when the run reached its end.
     pub fn completed(&self) -> bool {
-        self.error.is_none()
+        self.error.is_none() && !self.interrupted
     }
 }

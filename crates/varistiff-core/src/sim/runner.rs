@@ -3,6 +3,7 @@
 
 use super::config::{Integrator, Scenario, SimConfig};
 use super::integrator::{rk4_into, semi_implicit_euler_into, N};
+use super::long_run::{LogStream, RunHooks, CHECK_EVERY_STEPS};
 use super::result::{SimResult, N_SIGNALS};
 use super::sensor::Sensor;
 use crate::controller::{Command, Controller};
@@ -13,7 +14,8 @@ use crate::error::{finite, Result, VsaError};
 ///
 /// Returns `Err` (before any work) for invalid inputs: a bad `config` (dt <= 0, control
 /// period not an integer multiple of the physics step, negative duration, ...) or a bad
-/// `scenario` (non-finite initial state or reference, sigma/phi outside their ranges).
+/// `scenario` (non-finite initial state or reference, sigma/phi outside their ranges), or
+/// when the log buffer cannot be allocated (`Invalid { name: "memory" }`, never an abort).
 /// Otherwise returns a [`SimResult`]; a run that diverges (non-finite state, |angle| or
 /// |rate| beyond `config.bounds`) or whose controller fails stops early with the samples
 /// logged so far and `error` set (`VsaError::Diverged` names the time and the reason).
@@ -26,12 +28,38 @@ pub fn simulate<C: Controller + ?Sized>(
     scenario: &Scenario,
     config: &SimConfig,
 ) -> Result<SimResult> {
+    simulate_with(
+        plant,
+        controller,
+        scenario,
+        config,
+        &RunHooks::default(),
+        None,
+    )
+}
+
+/// [`simulate`] with the hooks of a long run: `hooks` (a cancellation flag and a progress
+/// counter, looked at every [`CHECK_EVERY_STEPS`] physics steps) and an optional `stream`
+/// that receives the log in segments as the run goes (the buffer then holds one segment).
+/// The run itself is exactly that of [`simulate`]: the concatenated segments plus the
+/// returned remainder equal its log bit for bit.
+pub fn simulate_with<C: Controller + ?Sized>(
+    plant: &Plant,
+    controller: &mut C,
+    scenario: &Scenario,
+    config: &SimConfig,
+    hooks: &RunHooks<'_>,
+    mut stream: Option<LogStream<'_>>,
+) -> Result<SimResult> {
     let (n_sub, n_periods) = config.validate()?;
     scenario.validate(plant)?;
     let n_log = n_periods / config.log_every + 1;
-    let mut out = SimResult::with_capacity(n_log);
+    let segment_len = stream.as_ref().map_or(usize::MAX, |s| s.segment_len.max(1));
+    let mut out = SimResult::try_with_capacity(n_log.min(segment_len))?;
     let mut sensor = Sensor::new(config.noise);
     controller.reset();
+    let mut budget = CHECK_EVERY_STEPS;
+    let mut reported = 0usize;
 
     let h = config.physics_dt;
     let tc = config.control_dt;
@@ -103,6 +131,17 @@ pub fn simulate<C: Controller + ?Sized>(
                 if cmd.bounds_active { 1.0 } else { 0.0 },
             ];
             out.push(&row);
+            if out.len() == segment_len {
+                if let Some(st) = stream.as_mut() {
+                    if !(st.sink)(&out) {
+                        out.interrupted = true;
+                    }
+                }
+                out.clear_signals();
+                if out.interrupted {
+                    break;
+                }
+            }
         }
         out.final_state = state;
         if k == n_periods {
@@ -167,6 +206,14 @@ pub fn simulate<C: Controller + ?Sized>(
                 out.end_stop_hits += 1;
             }
             in_stop = engaged;
+            budget -= 1;
+            if budget == 0 {
+                budget = CHECK_EVERY_STEPS;
+                if hooks.look(k, &mut reported) {
+                    out.interrupted = true;
+                    break;
+                }
+            }
         }
         e_diss = y[6];
         w_in = y[7];
@@ -174,6 +221,13 @@ pub fn simulate<C: Controller + ?Sized>(
             out.error = Some(e);
             break;
         }
+        if out.interrupted {
+            break;
+        }
+    }
+    if !out.interrupted {
+        // a finished run (complete or stopped by an error) counts all its periods
+        let _ = hooks.look(n_periods, &mut reported);
     }
     Ok(out)
 }

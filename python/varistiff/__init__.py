@@ -10,10 +10,13 @@ from varistiff.errors import (
     ConvergenceError,
     InfeasibleError,
     ParameterError,
+    ResourceError,
     SimulationError,
+    SimulationInterrupted,
     VaristiffError,
 )
 from varistiff.joints import Joint, builtin_joints, joint
+from varistiff.long_run import RunControl
 from varistiff.results import SimulationResult
 from varistiff.scenario import (
     ConstantTorque,
@@ -37,6 +40,9 @@ __all__ = [
     "InfeasibleError",
     "Joint",
     "ParameterError",
+    "ResourceError",
+    "RunControl",
+    "SimulationInterrupted",
     "SimulationError",
     "VaristiffError",
     "builtin_joints",

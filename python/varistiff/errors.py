@@ -46,3 +46,25 @@ class SimulationError(VaristiffError):
     """A simulation diverged or left the model's domain; ``partial`` holds what was computed."""
 
     partial = None
+
+
+class ResourceError(VaristiffError):
+    """A run would need more memory than allowed (``value``: the estimate in bytes,
+    ``valid_max``: the limit), or its log buffer could not be allocated. See
+    docs/reliability.md for the limit and the remedies (shorter duration, ``log_rate``,
+    streaming the log to a file)."""
+
+
+class SimulationInterrupted(KeyboardInterrupt):
+    """A run stopped by Ctrl-C (SIGINT) or ``RunControl.cancel()``. ``result`` (also
+    ``partial_result``) holds what was computed until then: a
+    :class:`~varistiff.results.SimulationResult`, a list of them for a batch, or the
+    partial study of :func:`varistiff.robustness.study`."""
+
+    def __init__(self, message: str, result=None) -> None:
+        super().__init__(message)
+        self.result = result
+
+    @property
+    def partial_result(self):
+        return self.result

@@ -10,7 +10,7 @@ from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
-from varistiff import _core
+from varistiff import long_run
 from varistiff.control import GainBounds
 from varistiff.errors import ParameterError, SimulationError
 from varistiff.joints import Joint
@@ -193,6 +193,11 @@ def simulate(
     log_every: int = 1,
     controller_joint: Joint | None = None,
     raise_on_error: bool = True,
+    log_rate: float | None = None,
+    memory_limit: float | str | None = None,
+    stream: Any = None,
+    progress: bool | None = None,
+    control: Any = None,
 ) -> SimulationResult:
     """Simulates ``joint`` for ``duration`` s and returns the named signals.
 
@@ -204,6 +209,19 @@ def simulate(
     controller_joint: the controller's model of the joint, when it differs from the plant.
     A run that diverges raises :class:`SimulationError` whose ``partial`` attribute holds the
     signals computed until then (or returns them with ``raise_on_error=False``).
+
+    Long runs (docs/reliability.md): ``log_every`` (integer >= 1) logs every k-th control
+    step, or ``log_rate`` (Hz, dividing the control rate) sets k = control_rate / log_rate.
+    Before the run, the log's memory (samples x 26 signals x 8 bytes) is checked against
+    ``memory_limit`` (bytes or "2G"; default ``VARISTIFF_MEMORY_LIMIT``, else half the
+    available memory): beyond it a :class:`ResourceError`. ``stream``: a file path (``.csv``,
+    or ``.parquet`` with pyarrow) or a callable receiving the log in segments (dicts of
+    arrays) as the run goes, so memory stays bounded for any duration; the returned result
+    then holds only the last segment (< 8192 samples) and ``params["stream"]`` the file and
+    its sample count. Ctrl-C raises :class:`SimulationInterrupted` (a KeyboardInterrupt)
+    whose ``result`` is the partial result. ``progress``: a progress bar on stderr (default:
+    when stderr is a terminal and the run lasts more than ~2 s). ``control``: a
+    :class:`RunControl` to cancel the run from another thread or read its progress.
     """
     j = _as_joint(joint)
     py_controller = None
@@ -228,20 +246,39 @@ def simulate(
         physics_rate,
         integrator,
         noise,
-        log_every,
+        long_run.log_every_for(log_rate, control_rate, log_every),
     )
     cj = None if controller_joint is None else controller_joint._core
-    out = _core.simulate(j._core, spec, cj, py_controller)
-    return _result(out, params, raise_on_error)
+    out = long_run.run_simulate(
+        j._core,
+        spec,
+        cj,
+        py_controller,
+        memory_limit=memory_limit,
+        stream=stream,
+        progress=progress,
+        control=control,
+        label=f"simulating {j.name}",
+        params=params,
+    )
+    return long_run.finish_single(out, _result, params, raise_on_error)
 
 
 def simulate_batch(
-    cases: Sequence[dict[str, Any]], raise_on_error: bool = False
+    cases: Sequence[dict[str, Any]],
+    raise_on_error: bool = False,
+    *,
+    memory_limit: float | str | None = None,
+    progress: bool | None = None,
+    control: Any = None,
 ) -> list[SimulationResult]:
     """Runs many simulations in parallel on all cores. Each case is a dict of
     :func:`simulate`'s keyword arguments plus ``joint`` (and optionally ``controller``,
     ``controller_joint``); Python-callable controllers are not allowed here. Results are
-    identical to running the cases one by one."""
+    identical to running the cases one by one. The memory check sums the cases' logs
+    (``memory_limit`` as in :func:`simulate`; a case may set ``log_rate``); Ctrl-C raises
+    :class:`SimulationInterrupted` whose ``result`` is the list of results (finished runs
+    complete, the others partial)."""
     joints, specs, params, cjoints = [], [], [], []
     for case in cases:
         case = dict(case)
@@ -269,14 +306,18 @@ def simulate_batch(
             noise=None,
             log_every=1,
         )
+        log_rate = case.pop("log_rate", None)
         unknown = set(case) - set(kw)
         if unknown:
             raise ParameterError(f"unknown simulate arguments: {sorted(unknown)}", "case")
         kw.update(case)
+        kw["log_every"] = long_run.log_every_for(log_rate, kw["control_rate"], kw["log_every"])
         spec, p = _spec(j, ctrl, **kw)
         joints.append(j._core)
         specs.append(spec)
         params.append(p)
         cjoints.append((cj or j)._core)
-    outs = _core.simulate_batch(joints, specs, cjoints)
-    return [_result(o, p, raise_on_error) for o, p in zip(outs, params, strict=True)]
+    outs, stopped = long_run.run_batch(
+        joints, specs, cjoints, memory_limit=memory_limit, progress=progress, control=control
+    )
+    return long_run.finish_batch(outs, stopped, _result, params, raise_on_error)

@@ -59,6 +59,7 @@ pub fn to_py(err: VsaError) -> PyErr {
         }
         VsaError::NoConvergence { .. } => "ConvergenceError",
         VsaError::Diverged { .. } => "SimulationError",
+        VsaError::Invalid { name: "memory", .. } => "ResourceError",
         _ => "ParameterError",
     };
     raise(class, msg, Some(err.parameter()), value, lo, hi)

@@ -7,6 +7,7 @@ mod elastic;
 mod element_params;
 mod errors;
 mod joint;
+mod long_run;
 mod preset;
 mod sim;
 mod spec;

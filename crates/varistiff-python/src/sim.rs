@@ -1,13 +1,13 @@
 //! Python wrappers of the simulator: one run, or a batch in parallel on all cores.
-use numpy::PyArray1;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use varistiff_core::dynamics::Plant;
-use varistiff_core::sim::{self, BatchCase, Scenario, SimConfig, SimResult};
+use varistiff_core::sim::{BatchCase, Scenario, SimConfig};
 
 use crate::controllers::{build_delayed, AnyController, PyCallableController};
-use crate::errors::{to_py, IntoPy};
+use crate::errors::IntoPy;
 use crate::joint::PyJoint;
+use crate::long_run::{self, RunControl};
 use crate::spec;
 use varistiff_core::delay::Delayed;
 
@@ -42,34 +42,22 @@ fn prepare(joint: &PyJoint, d: &Bound<'_, PyDict>) -> PyResult<(Prepared, f64)> 
     ))
 }
 
-fn outcome<'py>(py: Python<'py>, r: &SimResult) -> PyResult<Outcome<'py>> {
-    let d = PyDict::new(py);
-    for (name, values) in r.signals() {
-        d.set_item(name, PyArray1::from_slice(py, values))?;
-    }
-    let (msg, class) = match r.error {
-        Some(e) => {
-            let err = to_py(e);
-            let class = err.get_type(py).name()?.to_string();
-            (Some(e.to_string()), Some(class))
-        }
-        None => (None, None),
-    };
-    Ok((d, msg, class, r.end_stop_hits))
-}
-
 /// Runs one simulation. `spec` holds plant, scenario, config and controller dicts;
 /// `controller_joint` is the controller's model (default: the plant's joint);
 /// `py_controller` a Python callable used instead of the built-in controllers.
 /// Returns (signals, error message or None, error class or None, end-stop hits).
+/// `control`: a `RunControl` (cancel flag, progress); `stream`: `(segment_len, callable)`,
+/// the callable receives the log in segments as the run goes (see `long_run.rs`).
 #[pyfunction]
-#[pyo3(signature = (joint, spec, controller_joint=None, py_controller=None))]
+#[pyo3(signature = (joint, spec, controller_joint=None, py_controller=None, control=None, stream=None))]
 pub fn simulate<'py>(
     py: Python<'py>,
     joint: &PyJoint,
     spec: &Bound<'py, PyDict>,
     controller_joint: Option<&PyJoint>,
     py_controller: Option<Py<PyAny>>,
+    control: Option<PyRef<'py, RunControl>>,
+    stream: Option<(usize, Py<PyAny>)>,
 ) -> PyResult<Outcome<'py>> {
     let (p, mgl) = prepare(joint, spec)?;
     let ctrl_d = spec::sub(spec, "controller")?.unwrap_or_else(|| PyDict::new(py));
@@ -81,29 +69,29 @@ pub fn simulate<'py>(
             sigma: p.controller_spec_sigma,
             error: None,
         };
-        let r = sim::simulate(&p.plant, &mut c, &p.scenario, &p.config).py()?;
-        if let Some(e) = c.error.take() {
-            return Err(e);
-        }
-        return outcome(py, &r);
+        let ctl = control.as_deref();
+        let r = long_run::run_callable(py, &p.plant, &mut c, &p.scenario, &p.config, ctl)?;
+        return long_run::outcome(py, r);
     }
     let mut c = build_delayed(&model.inner, mgl, &ctrl_d)?;
-    let r = py
-        .allow_threads(|| sim::simulate(&p.plant, &mut c, &p.scenario, &p.config))
-        .py()?;
-    outcome(py, &r)
+    let ctl = control.as_deref();
+    let r = long_run::run(py, &p.plant, &mut c, &p.scenario, &p.config, ctl, stream)?;
+    long_run::outcome(py, r)
 }
 
 /// Runs many simulations in parallel (rayon); `joints`, `specs` (and `controller_joints`)
 /// have equal lengths. Results are identical to running them one by one.
 #[pyfunction]
-#[pyo3(signature = (joints, specs, controller_joints=None))]
+/// With Ctrl-C (or `control.cancel()`) every run stops and the outcomes come back with the
+/// error class `SimulationInterrupted` on the runs that did not finish.
+#[pyo3(signature = (joints, specs, controller_joints=None, control=None))]
 pub fn simulate_batch<'py>(
     py: Python<'py>,
     joints: Vec<PyRef<'py, PyJoint>>,
     specs: Vec<Bound<'py, PyDict>>,
     controller_joints: Option<Vec<PyRef<'py, PyJoint>>>,
-) -> PyResult<Vec<Outcome<'py>>> {
+    control: Option<PyRef<'py, RunControl>>,
+) -> PyResult<(Vec<Outcome<'py>>, bool)> {
     if joints.len() != specs.len()
         || controller_joints
             .as_ref()
@@ -126,23 +114,26 @@ pub fn simulate_batch<'py>(
         let c = build_delayed(&model.inner, mgl, &ctrl_d)?;
         prepared.push((p, c));
     }
-    let results = py.allow_threads(|| {
-        let cases: Vec<BatchCase<'_, Delayed<AnyController>>> = prepared
-            .iter()
-            .map(|(p, c)| BatchCase {
-                plant: &p.plant,
-                controller: c.clone(),
-                scenario: &p.scenario,
-                config: &p.config,
-            })
-            .collect();
-        sim::simulate_batch(cases)
-    });
-    results.into_iter().map(|r| outcome(py, &r.py()?)).collect()
+    let cases: Vec<BatchCase<'_, Delayed<AnyController>>> = prepared
+        .iter()
+        .map(|(p, c)| BatchCase {
+            plant: &p.plant,
+            controller: c.clone(),
+            scenario: &p.scenario,
+            config: &p.config,
+        })
+        .collect();
+    let (results, stopped) = long_run::run_batch(py, cases, control.as_deref())?;
+    let outs: PyResult<Vec<Outcome<'py>>> = results
+        .into_iter()
+        .map(|r| long_run::outcome(py, r.py()?))
+        .collect();
+    Ok((outs?, stopped))
 }
 
 pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(simulate, m)?)?;
     m.add_function(wrap_pyfunction!(simulate_batch, m)?)?;
+    m.add_class::<RunControl>()?;
     Ok(())
 }

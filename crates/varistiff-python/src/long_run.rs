@@ -1,0 +1,255 @@
+//! Long runs from Python: the core works on a scoped thread without the GIL while the
+//! calling thread looks for signals (Ctrl-C) every few milliseconds and forwards streamed log
+//! segments to a Python callable. A signal (or `RunControl.cancel()` from another Python
+//! thread) sets the run's cancel flag; the core stops at its next look and the partial log
+//! comes back marked interrupted.
+use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
+use std::sync::mpsc::{sync_channel, RecvTimeoutError};
+use std::sync::Arc;
+use std::time::Duration;
+
+use numpy::PyArray1;
+use pyo3::exceptions::PyKeyboardInterrupt;
+use pyo3::prelude::*;
+use pyo3::types::PyDict;
+use varistiff_core::dynamics::Plant;
+use varistiff_core::sim::{self, BatchCase, LogStream, RunHooks, Scenario, SimConfig, SimResult};
+use varistiff_core::{Controller, VsaError};
+
+use crate::controllers::PyCallableController;
+use crate::errors::to_py;
+
+/// How often the calling thread looks for signals while the core works.
+const POLL: Duration = Duration::from_millis(5);
+
+/// The error class reported for a run stopped by Ctrl-C or `RunControl.cancel()`.
+pub const INTERRUPTED: &str = "SimulationInterrupted";
+
+/// (signals, error message or None, error class or None, end-stop hits).
+pub type Outcome<'py> = (Bound<'py, PyDict>, Option<String>, Option<String>, u32);
+
+/// Shared state of a run (or a batch): a cancel flag and the count of control periods done.
+/// Python reads `periods_done` for its progress bar and may `cancel()` from any thread.
+#[pyclass(module = "varistiff._core", frozen)]
+#[derive(Clone, Default)]
+pub struct RunControl {
+    cancel: Arc<AtomicBool>,
+    progress: Arc<AtomicUsize>,
+}
+
+#[pymethods]
+impl RunControl {
+    #[new]
+    fn new() -> Self {
+        Self::default()
+    }
+
+    /// Asks the run to stop at its next look (within a few ms of work).
+    fn cancel(&self) {
+        self.cancel.store(true, Ordering::Relaxed);
+    }
+
+    /// True once `cancel()` was called or a signal stopped the run.
+    #[getter]
+    fn cancelled(&self) -> bool {
+        self.cancel.load(Ordering::Relaxed)
+    }
+
+    /// Control periods completed so far (summed over the runs of a batch).
+    #[getter]
+    fn periods_done(&self) -> usize {
+        self.progress.load(Ordering::Relaxed)
+    }
+}
+
+impl RunControl {
+    fn hooks(&self) -> RunHooks<'_> {
+        RunHooks {
+            cancel: Some(&self.cancel),
+            progress: Some(&self.progress),
+        }
+    }
+}
+
+/// Runs `work` on a scoped thread while this thread, without the GIL, looks for signals
+/// every `POLL` and hands each message `work` sends to `on_msg` (with the GIL). A signal
+/// handler's exception or an `on_msg` error sets the cancel flag and is returned beside
+/// `work`'s value.
+fn supervise<T: Send, M: Send>(
+    py: Python<'_>,
+    cancel: &AtomicBool,
+    work: impl FnOnce(std::sync::mpsc::SyncSender<M>) -> T + Send,
+    mut on_msg: impl FnMut(Python<'_>, M) -> PyResult<()> + Send,
+) -> (T, Option<PyErr>) {
+    py.allow_threads(|| {
+        std::thread::scope(|s| {
+            // capacity 1: a slow consumer holds the worker back, so memory stays bounded
+            let (tx, rx) = sync_channel::<M>(1);
+            let worker = s.spawn(move || work(tx));
+            let mut failure: Option<PyErr> = None;
+            loop {
+                let polled = match rx.recv_timeout(POLL) {
+                    Ok(m) if failure.is_none() => Python::with_gil(|py| on_msg(py, m)),
+                    Ok(_) => Ok(()), // already failing: drain, the worker is stopping
+                    Err(RecvTimeoutError::Timeout) => Python::with_gil(|py| py.check_signals()),
+                    Err(RecvTimeoutError::Disconnected) => break,
+                };
+                if let Err(e) = polled {
+                    cancel.store(true, Ordering::Relaxed);
+                    failure.get_or_insert(e);
+                }
+            }
+            let value = match worker.join() {
+                Ok(v) => v,
+                Err(panic) => std::panic::resume_unwind(panic),
+            };
+            (value, failure)
+        })
+    })
+}
+
+/// Signals of a log segment, copied (the core reuses its buffer).
+type Segment = Vec<Vec<f64>>;
+
+/// One run of a built-in controller with Ctrl-C, `control` and an optional `stream`
+/// (`(segment_len, callable)`: the callable receives each segment as a dict of arrays).
+pub fn run<C: Controller + Send>(
+    py: Python<'_>,
+    plant: &Plant,
+    controller: &mut C,
+    scenario: &Scenario,
+    config: &SimConfig,
+    control: Option<&RunControl>,
+    stream: Option<(usize, Py<PyAny>)>,
+) -> PyResult<Finished> {
+    let own = RunControl::default();
+    let ctl = control.unwrap_or(&own);
+    let hooks = ctl.hooks();
+    let (segment_len, callable) = match stream {
+        Some((n, f)) => (Some(n.max(1)), Some(f)),
+        None => (None, None),
+    };
+    let (r, failure) = supervise(
+        py,
+        &ctl.cancel,
+        |tx| {
+            let cancel = &ctl.cancel;
+            let mut sink = |seg: &SimResult| {
+                let copy: Segment = seg.signals().map(|(_, v)| v.to_vec()).collect();
+                tx.send(copy).is_ok() && !cancel.load(Ordering::Relaxed)
+            };
+            let stream = segment_len.map(|n| LogStream {
+                segment_len: n,
+                sink: &mut sink,
+            });
+            sim::simulate_with(plant, controller, scenario, config, &hooks, stream)
+        },
+        |py, seg: Segment| match &callable {
+            Some(f) => f.bind(py).call1((signals_dict(py, seg)?,)).map(|_| ()),
+            None => Ok(()),
+        },
+    );
+    finish(py, r.map_err(to_py)?, failure)
+}
+
+/// One run of a Python-callable controller: it needs the GIL at every step, so it runs on
+/// this thread; Ctrl-C raises inside the callable, and the partial log is kept.
+pub fn run_callable(
+    py: Python<'_>,
+    plant: &Plant,
+    controller: &mut PyCallableController,
+    scenario: &Scenario,
+    config: &SimConfig,
+    control: Option<&RunControl>,
+) -> PyResult<Finished> {
+    let own = RunControl::default();
+    let ctl = control.unwrap_or(&own);
+    let r = sim::simulate_with(plant, controller, scenario, config, &ctl.hooks(), None);
+    let r = r.map_err(to_py)?;
+    finish(py, r, controller.error.take())
+}
+
+/// A batch with Ctrl-C and `control`; the results are in the order of `cases`.
+/// The flag is true when Ctrl-C arrived (even if every run had finished by then).
+pub fn run_batch<C: Controller + Send>(
+    py: Python<'_>,
+    cases: Vec<BatchCase<'_, C>>,
+    control: Option<&RunControl>,
+) -> PyResult<(Vec<Result<Finished, VsaError>>, bool)> {
+    let own = RunControl::default();
+    let ctl = control.unwrap_or(&own);
+    let hooks = ctl.hooks();
+    let (results, failure) = supervise(
+        py,
+        &ctl.cancel,
+        |_tx: std::sync::mpsc::SyncSender<()>| sim::simulate_batch_with(cases, &hooks),
+        |_, ()| Ok(()),
+    );
+    let stop = match failure {
+        Some(e) if !e.is_instance_of::<PyKeyboardInterrupt>(py) => return Err(e),
+        other => other.is_some(),
+    };
+    let finished = results
+        .into_iter()
+        .map(|r| {
+            r.map(|result| Finished {
+                interrupted: result.interrupted,
+                result,
+            })
+        })
+        .collect();
+    Ok((finished, stop || ctl.cancelled()))
+}
+
+/// A run's result and whether it was stopped by a signal or `cancel()`.
+pub struct Finished {
+    pub result: SimResult,
+    pub interrupted: bool,
+}
+
+fn finish(py: Python<'_>, result: SimResult, failure: Option<PyErr>) -> PyResult<Finished> {
+    match failure {
+        // Ctrl-C: the partial result goes back, marked; Python raises SimulationInterrupted
+        Some(e) if e.is_instance_of::<PyKeyboardInterrupt>(py) => Ok(Finished {
+            interrupted: true,
+            result,
+        }),
+        Some(e) => Err(e), // a failing segment writer, or another signal handler's exception
+        None => Ok(Finished {
+            interrupted: result.interrupted,
+            result,
+        }),
+    }
+}
+
+fn signals_dict(py: Python<'_>, signals: Vec<Vec<f64>>) -> PyResult<Bound<'_, PyDict>> {
+    let d = PyDict::new(py);
+    for (name, values) in sim::SIGNAL_NAMES.iter().zip(signals) {
+        d.set_item(name, PyArray1::from_vec(py, values))?;
+    }
+    Ok(d)
+}
+
+/// The outcome tuple of a finished run; the log buffers move into numpy without a copy.
+pub fn outcome(py: Python<'_>, f: Finished) -> PyResult<Outcome<'_>> {
+    let r = f.result;
+    let hits = r.end_stop_hits;
+    let (msg, class) = match r.error {
+        _ if f.interrupted => {
+            let t = r.get(sim::Signal::T).last().copied().unwrap_or(0.0);
+            (
+                Some(format!(
+                    "interrupted at t = {t} s (the partial log is kept)"
+                )),
+                Some(INTERRUPTED.to_string()),
+            )
+        }
+        Some(e) => {
+            let err = to_py(e);
+            let class = err.get_type(py).name()?.to_string();
+            (Some(e.to_string()), Some(class))
+        }
+        None => (None, None),
+    };
+    Ok((signals_dict(py, r.into_signals())?, msg, class, hits))
+}

@@ -276,7 +276,7 @@ def finish_single(out: tuple, make: Callable[..., Any], params: dict, raise_on_e
     """The result of one outcome; an interrupted run raises :class:`SimulationInterrupted`
     carrying its partial result."""
     if out[2] == INTERRUPTED:
-        raise SimulationInterrupted(out[1], make(out, params, False))
+        raise SimulationInterrupted(out[1], make(out, dict(params, interrupted=True), False))
     return make(out, params, raise_on_error)
 
 
@@ -287,7 +287,10 @@ def finish_batch(
     carries the list of results (finished runs complete, the others partial or empty)."""
     interrupted = stopped or any(o[2] == INTERRUPTED for o in outs)
     results = [
-        make(o, p, raise_on_error and not interrupted) for o, p in zip(outs, params, strict=True)
+        make(o, dict(p, interrupted=True) if o[2] == INTERRUPTED else p, False)
+        if interrupted
+        else make(o, p, raise_on_error)
+        for o, p in zip(outs, params, strict=True)
     ]
     if interrupted:
         done = sum(r.completed for r in results)

@@ -142,9 +142,34 @@ def _metrics(r) -> dict[str, float]:
     }
 
 
-def study(joint_name: str, n_cases: int, seed: int = 0) -> dict[str, Any]:
+SEED_MAX = 2**32 - 1
+
+
+def _check_study_args(n_cases: Any, seed: Any) -> None:
+    from varistiff.errors import ParameterError
+
+    for name, v, hi in (("n_cases", n_cases, 100_000), ("seed", seed, SEED_MAX)):
+        if isinstance(v, bool) or not isinstance(v, (int, np.integer)) or not 0 <= v <= hi:
+            raise ParameterError(
+                f"{name} = {v!r} must be an integer in [0, {hi}]", name, None, 0.0, float(hi)
+            )
+
+
+def study(
+    joint_name: str,
+    n_cases: int,
+    seed: int = 0,
+    *,
+    control: Any = None,
+    progress: bool | None = None,
+) -> dict[str, Any]:
     """Runs the study; returns per controller stable_fraction, settling_time_median,
-    residual_rms_median (and the per-case values)."""
+    residual_rms_median (and the per-case values). n_cases in [0, 100000], seed in
+    [0, 2^32 - 1]. Ctrl-C (or ``control.cancel()``) raises :class:`SimulationInterrupted`
+    whose ``result`` is the study over the cases that finished (``"partial": True``)."""
+    from varistiff.errors import SimulationInterrupted
+
+    _check_study_args(n_cases, seed)
     nominal = builtin_joint(joint_name)
     cases = draw_cases(n_cases, seed)
     sigma = nominal.element.sigma_from_fraction(PRESET)
@@ -165,29 +190,46 @@ def study(joint_name: str, n_cases: int, seed: int = 0) -> dict[str, Any]:
                     noise=c.noise,
                 )
             )
-    results = simulate_batch(batch)
-    out: dict[str, Any] = {
-        "joint": joint_name,
-        "cases": n_cases,
-        "seed": seed,
-        "preset": PRESET,
-        "controllers": {},
-    }
+    head = {"joint": joint_name, "cases": n_cases, "seed": seed, "preset": PRESET}
+    try:
+        results = simulate_batch(
+            batch, control=control, progress=progress
+        )
+    except SimulationInterrupted as exc:
+        partial = _summary(head, exc.result, n_cases, partial=True)
+        raise SimulationInterrupted(
+            f"robustness study interrupted: {str(exc)}", partial
+        ) from None
+    return _summary(head, results, n_cases)
+
+
+def _summary(
+    head: dict[str, Any], results: list, n_cases: int, partial: bool = False
+) -> dict[str, Any]:
+    """Per-controller statistics over the finished runs (all of them unless ``partial``)."""
+    out: dict[str, Any] = {**head, "controllers": {}}
+    if partial:
+        out["partial"] = True
     for k, ctrl in enumerate(CONTROLLERS):
-        ms = [_metrics(r) for r in results[k * n_cases : (k + 1) * n_cases]]
+        runs = results[k * n_cases : (k + 1) * n_cases]
+        runs = [r for r in runs if not r.params.get("interrupted")]
+        n = len(runs)
+        ms = [_metrics(r) for r in runs]
         ts = np.array([m["settling_time"] for m in ms])
         rr = np.array([m["residual_rms"] for m in ms])
         stable = np.array([m["stable"] for m in ms])
         out["controllers"][ctrl] = {
-            "stable_fraction": float(np.mean(stable)) if n_cases else float("nan"),
+            "stable_fraction": float(np.mean(stable)) if n else float("nan"),
             "settling_time_median": float(np.nanmedian(ts))
             if np.any(np.isfinite(ts))
             else float("nan"),
-            "settled_fraction": float(np.mean(np.isfinite(ts))) if n_cases else float("nan"),
+            "settled_fraction": float(np.mean(np.isfinite(ts))) if n else float("nan"),
             "residual_rms_median": float(np.nanmedian(rr))
             if np.any(np.isfinite(rr))
             else float("nan"),
             "settling_times": ts.tolist(),
             "residual_rms": rr.tolist(),
         }
+        if partial:
+            out["controllers"][ctrl]["cases_finished"] = n
     return out

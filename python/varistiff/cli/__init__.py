@@ -67,6 +67,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     except KeyboardInterrupt:
         print("varistiff: interrupted", file=sys.stderr)
         return 130
+    except OSError as exc:  # an output path that cannot be written: bad input, one line
+        print(f"varistiff: error: {exc}", file=sys.stderr)
+        return 2
     except Exception as exc:  # a bug, not bad input: one line, status 1 (VARISTIFF_DEBUG=1: raise)
         if os.environ.get("VARISTIFF_DEBUG"):
             raise

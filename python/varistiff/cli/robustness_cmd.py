@@ -1,15 +1,33 @@
-"""``varistiff robustness --joint NAME --cases N [--seed S] [--json] [--plot FILE]``."""
+"""``varistiff robustness --joint NAME --cases N [--seed S] [--json] [--plot FILE]
+[--out DIR] [--quiet]``. Ctrl-C prints the study over the cases that finished (marked
+partial; also in DIR/summary.json with ``--out``) and exits 130."""
 
 from __future__ import annotations
 
 import argparse
+import sys
+from pathlib import Path
 
 from rich.console import Console
 from rich.table import Table
 
-from varistiff.errors import ParameterError
+from varistiff.errors import ParameterError, SimulationInterrupted
 
 from ._common import dumps
+
+
+def _seed(text: str) -> int:
+    from varistiff.robustness import SEED_MAX
+
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"seed = {text!r} is not an integer") from None
+    if not 0 <= value <= SEED_MAX:
+        raise argparse.ArgumentTypeError(
+            f"seed = {value} is outside the valid range [0, {SEED_MAX}]"
+        )
+    return value
 
 
 def _positive_int(text: str) -> int:
@@ -26,15 +44,16 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser("robustness", help="Monte-Carlo robustness study under model errors")
     p.add_argument("--joint", required=True, help="built-in joint name")
     p.add_argument("--cases", type=_positive_int, default=50, help="number of drawn cases")
-    p.add_argument("--seed", type=int, default=0, help="random seed")
+    p.add_argument("--seed", type=_seed, default=0, help="random seed, 0 .. 2^32 - 1")
     p.add_argument("--json", action="store_true", help="print a JSON object")
     p.add_argument("--plot", default=None, help="write a box plot of settling times (PNG)")
+    p.add_argument("--out", default=None, help="also write DIR/summary.json")
+    p.add_argument("--quiet", action="store_true", help="no progress bar")
     p.set_defaults(func=_run)
 
 
 def _run(args: argparse.Namespace) -> int:
     from varistiff.joints import builtin_joints
-    from varistiff.progress import run_with_progress
     from varistiff.robustness import study
 
     if args.joint not in builtin_joints():
@@ -42,11 +61,33 @@ def _run(args: argparse.Namespace) -> int:
             f"joint = {args.joint!r} is unknown: valid names are {', '.join(builtin_joints())}",
             "joint",
         )
-    res = run_with_progress(
-        f"{args.cases} cases x 3 controllers", lambda: study(args.joint, args.cases, args.seed)
-    )
+    out_dir = None
+    if args.out is not None:
+        out_dir = Path(args.out)
+        out_dir.mkdir(parents=True, exist_ok=True)
+    try:
+        res = study(args.joint, args.cases, args.seed, progress=False if args.quiet else None)
+        partial = False
+    except SimulationInterrupted as exc:
+        res, partial = exc.result, True
     if args.plot:
         _plot(res, args.plot)
+    if out_dir is not None:
+        (out_dir / "summary.json").write_text(dumps({"partial": partial, **res}) + "\n")
+    if partial:
+        _report(args, res)
+        done = min(v["cases_finished"] for v in res["controllers"].values())
+        where = f"; partial outputs in {out_dir}" if out_dir is not None else ""
+        print(
+            f"varistiff: interrupted after {done} of {args.cases} cases per controller{where}",
+            file=sys.stderr,
+        )
+        return 130
+    _report(args, res)
+    return 0
+
+
+def _report(args: argparse.Namespace, res) -> None:
     if args.json:
         slim = {
             **res,
@@ -64,8 +105,11 @@ def _run(args: argparse.Namespace) -> int:
             },
         }
         print(dumps(slim))
-        return 0
-    table = Table(title=f"robustness of {args.joint}: {args.cases} cases, seed {args.seed}")
+        return
+    title = f"robustness of {args.joint}: {args.cases} cases, seed {args.seed}"
+    if res.get("partial"):
+        title += " (partial: interrupted)"
+    table = Table(title=title)
     for col in ("controller", "stable", "settled", "settling median (s)", "residual RMS median"):
         table.add_column(col)
     for k, v in res["controllers"].items():
@@ -77,7 +121,6 @@ def _run(args: argparse.Namespace) -> int:
             f"{v['residual_rms_median']:.2e}",
         )
     Console().print(table)
-    return 0
 
 
 def _plot(res, path: str) -> None:
@@ -97,5 +140,9 @@ def _plot(res, path: str) -> None:
     axes[1].set_ylabel("residual link RMS (rad)")
     fig.suptitle(f"{res['joint']}: {res['cases']} cases with model errors")
     fig.tight_layout()
-    fig.savefig(path, dpi=130)
-    plt.close(fig)
+    try:
+        fig.savefig(path, dpi=130)
+    except ValueError as exc:  # an unknown file format: bad input, not a bug
+        raise ParameterError(f"--plot = {path!r}: {exc}", "--plot") from None
+    finally:
+        plt.close(fig)

@@ -1,14 +1,21 @@
-"""``varistiff simulate``: one run, written as trajectory.csv, summary.json and plots."""
+"""``varistiff simulate``: one run, written as trajectory.csv, summary.json and plots.
+
+Long runs (docs/reliability.md): ``--log-rate`` decimates the log, ``--stream`` writes it as
+the run goes (bounded memory; metrics computed on the fly), ``--memory-limit`` sets the
+memory check, ``--quiet`` hides the progress bar. Ctrl-C writes the partial outputs
+(``"partial": true`` in summary.json) and exits 130.
+"""
 
 from __future__ import annotations
 
 import argparse
 import json
+import sys
 from pathlib import Path
 
 from varistiff import metrics
-from varistiff.errors import SimulationError
-from varistiff.progress import run_with_progress
+from varistiff.errors import ParameterError, SimulationError, SimulationInterrupted
+from varistiff.joints import builtin_joints
 from varistiff.scenario import Hold, Ramp, Step
 from varistiff.simulation import CONTROLLERS, simulate
 
@@ -38,6 +45,30 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--physics-rate", type=finite_float("--physics-rate"), default=10000.0)
     p.add_argument("--out", required=True, help="output directory")
     p.add_argument("--no-plot", action="store_true", help="skip the plots")
+    p.add_argument(
+        "--log-rate",
+        type=finite_float("--log-rate"),
+        default=None,
+        help="samples per second in the log (Hz, dividing the control rate; default: all)",
+    )
+    p.add_argument(
+        "--stream",
+        action="store_true",
+        help="write the trajectory while the run goes (bounded memory, any duration)",
+    )
+    p.add_argument(
+        "--format",
+        choices=("csv", "parquet"),
+        default="csv",
+        help="trajectory file format (parquet needs pyarrow)",
+    )
+    p.add_argument(
+        "--memory-limit",
+        default=None,
+        help="largest log in memory, bytes or 512M/2G/inf (default: env "
+        "VARISTIFF_MEMORY_LIMIT, else half the available memory)",
+    )
+    p.add_argument("--quiet", action="store_true", help="no progress bar")
     p.set_defaults(func=_run)
 
 
@@ -70,36 +101,74 @@ def summary_metrics(result, t_move_end: float | None, step: float | None) -> dic
 
 
 def _run(args: argparse.Namespace) -> int:
+    if args.joint not in builtin_joints():
+        raise ParameterError(
+            f"joint = {args.joint!r} is unknown: valid names are {', '.join(builtin_joints())}",
+            "joint",
+        )
+    if args.memory_limit is not None:
+        from varistiff.long_run import parse_bytes
+
+        parse_bytes(args.memory_limit, "--memory-limit")
     out_dir = Path(args.out)
     out_dir.mkdir(parents=True, exist_ok=True)
     reference, t_move = _reference(args)
     step = args.amplitude if args.reference == "step" else None
-    error = None
+    traj = out_dir / f"trajectory.{'parquet' if args.format == 'parquet' else 'csv'}"
+    error, partial, running, writer = None, False, None, None
+    if args.stream:
+        from varistiff.log_stream import open_log
 
-    def run():
-        return simulate(
-            args.joint,
-            args.controller,
-            preset=args.preset,
-            reference=reference,
-            duration=args.duration,
-            model=args.model,
-            control_rate=args.control_rate,
-            physics_rate=args.physics_rate,
-        )
+        writer = open_log(traj, args.format)
+    kw = dict(
+        preset=args.preset,
+        reference=reference,
+        duration=args.duration,
+        model=args.model,
+        control_rate=args.control_rate,
+        physics_rate=args.physics_rate,
+        log_rate=args.log_rate,
+        memory_limit=args.memory_limit,
+        progress=False if args.quiet else None,
+    )
+    if writer is not None:
+        running = _running_metrics(args, t_move, step)
 
+        def sink(seg):
+            writer.write(seg)
+            running.update(seg)
+
+        kw["stream"] = sink
     try:
-        result = run_with_progress(f"simulating {args.joint} for {args.duration:g} s", run)
+        result = simulate(args.joint, args.controller, **kw)
     except SimulationError as exc:  # keep what was computed, then report
         result, error = exc.partial, exc
-    result.to_csv(out_dir / "trajectory.csv")
+    except SimulationInterrupted as exc:
+        result, partial = exc.result, True
+    finally:
+        if writer is not None:
+            writer.close()
+    if writer is None:
+        _write_trajectory(result, traj, args.format)
     summary = {
         "parameters": result.params,
         "completed": result.completed,
+        "partial": partial,
         "error": result.error,
-        "metrics": summary_metrics(result, t_move, step),
+        "metrics": summary_metrics(result, t_move, step) if running is None else running.result(),
+        "trajectory": {"path": str(traj), "streamed": writer is not None},
     }
+    if writer is not None:
+        summary["trajectory"]["samples"] = writer.samples
+        summary["metrics_note"] = "streamed: achieved_damping is approximate (docs/reliability.md)"
     (out_dir / "summary.json").write_text(dumps(summary) + "\n")
+    if partial:
+        t = float(result["t"][-1]) if result.n_samples else 0.0
+        print(
+            f"varistiff: interrupted at t = {t:g} s; partial outputs in {out_dir}",
+            file=sys.stderr,
+        )
+        return 130
     if not args.no_plot and result.n_samples:
         from varistiff.plots import save
 
@@ -111,3 +180,29 @@ def _run(args: argparse.Namespace) -> int:
         raise error
     print(json.dumps({"out": str(out_dir), **summary["metrics"]}, default=str))
     return 0
+
+
+def _write_trajectory(result, path: Path, fmt: str) -> None:
+    if fmt == "csv":
+        result.to_csv(path)
+        return
+    from varistiff.log_stream import open_log
+
+    w = open_log(path, fmt)
+    try:
+        w.write(result)
+    finally:
+        w.close()
+
+
+def _running_metrics(args, t_move, step):
+    from varistiff.joints import joint
+    from varistiff.long_run import log_every_for, log_samples
+    from varistiff.stream_metrics import RunningMetrics
+
+    j = joint(args.joint)
+    k = log_every_for(args.log_rate, args.control_rate, 1)
+    n = log_samples(args.duration, args.control_rate, k) or 0
+    return RunningMetrics(
+        t_move, step, args.amplitude if step is not None else 0.0, n, j.J_theta, j.J_q
+    )

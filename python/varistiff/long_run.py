@@ -83,6 +83,10 @@ def available_memory() -> float:
     return min(_meminfo_available(), _address_space_headroom())
 
 
+def _available_source() -> str:
+    return "ulimit -v" if _address_space_headroom() < _meminfo_available() else "MemAvailable"
+
+
 def memory_limit(explicit: float | str | None = None) -> tuple[float, str]:
     """The limit (bytes) and where it comes from: ``explicit``, else the environment
     variable ``VARISTIFF_MEMORY_LIMIT``, else ``DEFAULT_FRACTION`` of
@@ -92,7 +96,10 @@ def memory_limit(explicit: float | str | None = None) -> tuple[float, str]:
     env = os.environ.get(ENV_LIMIT)
     if env:
         return parse_bytes(env, ENV_LIMIT), ENV_LIMIT
-    return DEFAULT_FRACTION * available_memory(), f"{DEFAULT_FRACTION:.0%} of available memory"
+    return (
+        DEFAULT_FRACTION * available_memory(),
+        f"{DEFAULT_FRACTION:.0%} of the available memory, {_available_source()}",
+    )
 
 
 def log_samples(duration: Any, control_rate: Any, log_every: Any) -> int | None:
@@ -182,6 +189,46 @@ def periods(duration: float, control_rate: float) -> int:
 INTERRUPTED = "SimulationInterrupted"  # the error class of an interrupted core outcome
 
 
+class _SigintCancels:
+    """While a run goes, the first SIGINT cancels it (``control.cancel()``) instead of
+    raising KeyboardInterrupt wherever Python happens to be, e.g. half-way through writing
+    a streamed segment; a second SIGINT raises at once. Only on the main thread (the only
+    one that receives signals); elsewhere the glue's own signal look applies."""
+
+    def __init__(self, control: Any) -> None:
+        self.control, self.hit, self._old = control, False, None
+
+    def _handler(self, signum, frame) -> None:
+        if self.hit:
+            raise KeyboardInterrupt
+        self.hit = True
+        self.control.cancel()
+
+    def __enter__(self):
+        import signal
+        import threading
+
+        if threading.current_thread() is threading.main_thread():
+            old = signal.getsignal(signal.SIGINT)
+            if old is signal.default_int_handler:  # leave a user's own handler alone
+                self._old = old
+                signal.signal(signal.SIGINT, self._handler)
+        return self
+
+    def __exit__(self, *exc) -> None:
+        if self._old is not None:
+            import signal
+
+            signal.signal(signal.SIGINT, self._old)
+
+
+def _interrupted(out: tuple, hit: bool) -> tuple:
+    """The outcome marked interrupted when SIGINT arrived although the run finished."""
+    if hit and out[2] != INTERRUPTED:
+        return (out[0], "interrupted at the end of the run", INTERRUPTED, out[3])
+    return out
+
+
 def _stream_sink(stream: Any):
     """(callable for the core, closer) for ``stream``: a path (CSV / Parquet writer) or a
     callable receiving each segment (a dict of numpy arrays, all core signals)."""
@@ -224,7 +271,9 @@ def run_simulate(
     control = control if control is not None else RunControl()
     total = periods(cfg["duration"], rate) if samples is not None else 0
     try:
-        with SimulationProgress(control, total, rate, label, progress):
+        with SimulationProgress(control, total, rate, label, progress), _SigintCancels(
+            control
+        ) as sigint:
             out = _core.simulate(
                 core_joint,
                 spec,
@@ -233,8 +282,9 @@ def run_simulate(
                 control,
                 None if sink is None else (STREAM_SEGMENT, sink),
             )
-        if sink is not None:
-            sink(out[0])  # the last, incomplete segment
+            if sink is not None:
+                sink(out[0])  # the last, incomplete segment
+        out = _interrupted(out, sigint.hit)
     finally:
         if close is not None:
             close()
@@ -268,8 +318,11 @@ def run_batch(
             rate = r
     batch_memory(counts, memory_limit)
     control = control if control is not None else RunControl()
-    with SimulationProgress(control, total, rate, label, progress):
-        return _core.simulate_batch(joints, specs, controller_joints, control)
+    with SimulationProgress(control, total, rate, label, progress), _SigintCancels(
+        control
+    ) as sigint:
+        outs, stopped = _core.simulate_batch(joints, specs, controller_joints, control)
+    return outs, stopped or sigint.hit
 
 
 def finish_single(out: tuple, make: Callable[..., Any], params: dict, raise_on_error: bool):

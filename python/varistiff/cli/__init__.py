@@ -67,6 +67,13 @@ def main(argv: Sequence[str] | None = None) -> int:
     except KeyboardInterrupt:
         print("varistiff: interrupted", file=sys.stderr)
         return 130
+    except MemoryError:  # a result too large to write or plot: one line with the remedies
+        print(
+            "varistiff: error: out of memory: log fewer samples (--log-rate), stream the "
+            "trajectory (--stream) or shorten --duration",
+            file=sys.stderr,
+        )
+        return 2
     except OSError as exc:  # an output path that cannot be written: bad input, one line
         print(f"varistiff: error: {exc}", file=sys.stderr)
         return 2

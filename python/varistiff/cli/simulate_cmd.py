@@ -173,7 +173,9 @@ def _run(args: argparse.Namespace) -> int:
         from varistiff.plots import save
 
         save(
-            result.plot(title=f"{args.joint}, {args.controller}, preset {args.preset:g}"),
+            _for_plot(result).plot(
+                title=f"{args.joint}, {args.controller}, preset {args.preset:g}"
+            ),
             str(out_dir / "trajectory"),
         )
     if error is not None:
@@ -182,17 +184,30 @@ def _run(args: argparse.Namespace) -> int:
     return 0
 
 
+PLOT_SAMPLES = 100_000  # plots of longer logs show every k-th sample
+_CHUNK = 65_536  # rows per write: the file is written without a copy of the whole log
+
+
 def _write_trajectory(result, path: Path, fmt: str) -> None:
-    if fmt == "csv":
-        result.to_csv(path)
-        return
+    """The same file as ``result.to_csv`` (or Parquet), written in chunks."""
     from varistiff.log_stream import open_log
 
     w = open_log(path, fmt)
     try:
-        w.write(result)
+        for i in range(0, max(result.n_samples, 1), _CHUNK):
+            w.write({c: result[c][i : i + _CHUNK] for c in result})
     finally:
         w.close()
+
+
+def _for_plot(result):
+    """The result, or every k-th sample of it when it is long (plots stay fast)."""
+    k = -(-result.n_samples // PLOT_SAMPLES)
+    if k <= 1:
+        return result
+    from varistiff.results import SimulationResult
+
+    return SimulationResult({c: result[c][::k] for c in result}, result.params, result.error)
 
 
 def _running_metrics(args, t_move, step):

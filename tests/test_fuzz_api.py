@@ -6,6 +6,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
+import pytest
 import varistiff as vs
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
@@ -131,3 +132,218 @@ def test_cli_never_prints_a_traceback(cmd, a, b):
     assert "Traceback" not in out.stderr
     if out.returncode == 2:
         assert len(out.stderr.strip().splitlines()) == 1, out.stderr
+
+
+# --- every sub-command, every option, arbitrary values (issue 18) ---------------------------
+#
+# The argument lists are built from the parser itself, so a new option is fuzzed too. Each
+# example either gives every chosen option a sensible value (to reach the runs, the outputs
+# and the memory checks) or an arbitrary one (to reach the validation). Runs happen
+# in-process (``varistiff.cli.main``, fast) for the short commands and in a subprocess for
+# `bench` and `reproduce`, in a temporary working directory. A valid but long run is stopped
+# by a timer that acts as Ctrl-C (SIGALRM raising KeyboardInterrupt in-process, SIGINT to
+# the subprocess): exit 130 is then the correct answer; without the timer only 0 and 2 are.
+
+_SPECIAL = ["0", "-0", "1", "-1", "0.5", "2", "1e3", "1e9", "1e20", "1e300", "1e-300", "5e-324"]
+_SPECIAL += ["-1e-300", "nan", "inf", "-inf", "", " ", "1_0", "0x10", "+1", "1e"]
+NUMBERISH = st.one_of(
+    ARG_TEXT,
+    st.floats().map(repr),
+    st.integers(-(10**20), 10**20).map(str),
+    st.sampled_from(_SPECIAL),
+)
+# relative paths only (never outside the temporary directory), and some unwritable ones
+PATHS = st.one_of(
+    st.sampled_from(["o", "o/p", "x.png", "x.xyz", "x.svg", "/dev/null/x", "/proc/1/x"]),
+    ARG_TEXT.filter(lambda s: not s.startswith(("/", "-")) and ".." not in s),
+)
+JOINTS = st.sampled_from(vs.builtin_joints())
+_ARBITRARY = {
+    "joint": st.one_of(JOINTS, ARG_TEXT),
+    "name": st.one_of(JOINTS, ARG_TEXT),
+    "out": PATHS,
+    "plot": PATHS,
+    "memory_limit": st.one_of(st.sampled_from(["1", "1K", "64M", "2G", "inf", "x"]), NUMBERISH),
+}
+
+
+def _num(lo, hi):
+    return st.floats(lo, hi).map(repr)
+
+
+_SENSIBLE = {
+    "joint": JOINTS,
+    "name": JOINTS,
+    "out": st.sampled_from(["o", "o/p", "x"]),
+    "plot": st.sampled_from(["x.png", "p/x.svg"]),
+    "preset": _num(0, 1),
+    "amplitude": _num(-1, 1),
+    "duration": _num(0, 0.3),
+    "control_rate": st.sampled_from(["500", "1000", "2000"]),
+    "physics_rate": st.sampled_from(["10000", "20000", "1e5"]),
+    "log_rate": st.sampled_from(["1", "10", "100", "250", "1000", "300"]),
+    "memory_limit": st.sampled_from(["1K", "100K", "1G", "inf", "5e5"]),
+    "cases": st.integers(1, 3).map(str),
+    "seed": st.integers(0, 2**32 - 1).map(str),
+    "torque": _num(-60, 60),
+    "stiffness": _num(1, 3000),
+    "link_inertia": _num(1e-3, 10),
+    "dg_dq": _num(-20, 20),
+}
+
+
+def _leaf_commands():
+    """(argv prefix, actions) of every leaf sub-command of the CLI."""
+    import argparse
+
+    from varistiff.cli import build_parser
+
+    out = []
+
+    def walk(parser, prefix):
+        subs = [a for a in parser._actions if isinstance(a, argparse._SubParsersAction)]
+        if not subs:
+            acts = [a for a in parser._actions if not isinstance(a, argparse._HelpAction)]
+            out.append((prefix, acts))
+        for s in subs:
+            for name, sp in s.choices.items():
+                walk(sp, [*prefix, name])
+
+    walk(build_parser(), [])
+    return out
+
+
+_LEAVES = _leaf_commands()
+
+
+@st.composite
+def _argv(draw, leaf):
+    prefix, actions = leaf
+    sensible = draw(st.booleans())
+    argv = list(prefix)
+    for a in actions:
+        if not a.required and not draw(st.booleans()):
+            continue
+        if a.nargs == 0:
+            argv.append(a.option_strings[0])
+            continue
+        if a.choices:
+            values = st.sampled_from(list(a.choices))
+            if not sensible:
+                values = st.one_of(values, NUMBERISH)
+        elif sensible and a.dest in _SENSIBLE:
+            values = _SENSIBLE[a.dest]
+        else:
+            values = _ARBITRARY.get(a.dest, NUMBERISH)
+        v = draw(values)
+        if a.option_strings:
+            argv.append(f"{a.option_strings[0]}={v}")  # '=' so that '-1' stays a value
+        else:
+            argv.append(v)
+    return argv
+
+
+def _run_main(argv, seconds):
+    import contextlib
+    import io
+    import signal
+
+    from varistiff.cli import main
+
+    fired = []
+
+    def alarm(signum, frame):
+        fired.append(True)
+        raise KeyboardInterrupt
+
+    old = signal.signal(signal.SIGALRM, alarm)
+    out, err = io.StringIO(), io.StringIO()
+    try:
+        signal.setitimer(signal.ITIMER_REAL, seconds)
+        with contextlib.redirect_stdout(out), contextlib.redirect_stderr(err):
+            rc = main(argv)
+    finally:
+        signal.setitimer(signal.ITIMER_REAL, 0)
+        signal.signal(signal.SIGALRM, old)
+    return rc, err.getvalue(), bool(fired)
+
+
+def _run_subprocess(argv, seconds):
+    import signal
+    import subprocess
+    import sys
+
+    p = subprocess.Popen(
+        [sys.executable, "-m", "varistiff.cli", *argv],
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
+    try:
+        _, err = p.communicate(timeout=seconds)
+        fired = False
+    except subprocess.TimeoutExpired:
+        p.send_signal(signal.SIGINT)
+        _, err = p.communicate(timeout=120)
+        fired = True
+    return p.returncode, err, fired
+
+
+def _without_unraisable(err: str) -> str:
+    """``err`` without Python's "Exception ignored in ..." reports: the timer's
+    KeyboardInterrupt may land in a garbage-collector callback, which Python reports there
+    itself (not the CLI's output; it happens only because the test interrupts)."""
+    out, skipping = [], False
+    for line in err.splitlines():
+        if line.startswith("Exception ignored in"):
+            skipping = True
+            continue
+        if skipping and (line.startswith((" ", "Traceback")) or line == "KeyboardInterrupt"):
+            continue
+        skipping = False
+        out.append(line)
+    return "\n".join(out)
+
+
+_IN_SUBPROCESS = {"bench", "reproduce"}  # long by design; their imports must not be cut
+_EXAMPLES = {"bench": 5, "reproduce": 5, "simulate": 100, "robustness": 40}
+
+
+@pytest.mark.parametrize("leaf", _LEAVES, ids=lambda leaf: " ".join(leaf[0]))
+def test_cli_fuzz_every_subcommand_every_option(leaf, tmp_path):
+    import os
+
+    # imports done here, so that the timer never cuts one half-way (a module left
+    # half-initialised would break the next examples, an artefact of running in-process)
+    import matplotlib.pyplot  # noqa: F401
+    import varistiff.log_stream  # noqa: F401
+    import varistiff.plots  # noqa: F401
+    import varistiff.robustness  # noqa: F401
+    import varistiff.stream_metrics  # noqa: F401
+
+    name = leaf[0][0]
+    run = _run_subprocess if name in _IN_SUBPROCESS else _run_main
+    seconds = 6.0 if name in _IN_SUBPROCESS else 3.0
+
+    @settings(
+        max_examples=_EXAMPLES.get(name, 40),
+        deadline=None,
+        suppress_health_check=[HealthCheck.too_slow, HealthCheck.filter_too_much],
+    )
+    @given(argv=_argv(leaf))
+    def check(argv):
+        rc, err, fired = run(argv, seconds)
+        if fired:
+            err = _without_unraisable(err)
+        assert "Traceback" not in err, (argv, err)
+        allowed = (0, 2, 130) if fired else (0, 2)
+        assert rc in allowed, (argv, rc, err)
+        if rc == 2:
+            assert len(err.strip().splitlines()) == 1, (argv, err)
+
+    cwd = os.getcwd()
+    os.chdir(tmp_path)
+    try:
+        check()
+    finally:
+        os.chdir(cwd)

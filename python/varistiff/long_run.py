@@ -25,6 +25,7 @@ N_SIGNALS = 26  # varistiff-core sim::N_SIGNALS (the CSV has the 23 of results.C
 BYTES_PER_SAMPLE = N_SIGNALS * 8
 DEFAULT_FRACTION = 0.5  # of the available memory
 ENV_LIMIT = "VARISTIFF_MEMORY_LIMIT"
+MAX_LOG_EVERY = 10**12  # beyond the core's 1e9 control periods: only t = 0 is logged
 STREAM_SEGMENT = 8192  # samples per streamed segment: 1.7 MB of buffer
 _UNITS = {"": 1.0, "K": 2.0**10, "M": 2.0**20, "G": 2.0**30, "T": 2.0**40}
 
@@ -121,7 +122,7 @@ def log_samples(duration: Any, control_rate: Any, log_every: Any) -> int | None:
 def _size(b: float) -> str:
     for unit in ("B", "KB", "MB", "GB", "TB"):
         if abs(b) < 1024 or unit == "TB":
-            return f"{b:.3g} {unit}" if unit != "B" else f"{b:.0f} B"
+            return f"{b:.3g} {unit}"
         b /= 1024.0
     return f"{b:.3g} TB"
 
@@ -150,9 +151,14 @@ def log_every_for(log_rate: Any, control_rate: Any, log_every: Any) -> int:
     """The decimation ``log_every`` (every k-th control step is logged) from ``log_rate``
     (samples per second, Hz; must divide the control rate) or ``log_every`` itself."""
     if log_rate is None:
-        if isinstance(log_every, bool) or not isinstance(log_every, int) or log_every < 1:
+        if (
+            isinstance(log_every, bool)
+            or not isinstance(log_every, int)
+            or not 1 <= log_every <= MAX_LOG_EVERY
+        ):
             raise ParameterError(
-                f"log_every = {log_every!r} must be an integer >= 1 (every k-th control step)",
+                f"log_every = {log_every!r} must be an integer in [1, {MAX_LOG_EVERY:.0e}] "
+                "(every k-th control step)",
                 "log_every",
             )
         return log_every
@@ -168,6 +174,14 @@ def log_every_for(log_rate: Any, control_rate: Any, log_every: Any) -> int:
             rate if math.isfinite(rate) else None,
         )
     k = rate / log_rate
+    if k > MAX_LOG_EVERY:
+        raise ParameterError(
+            f"log_rate = {log_rate} Hz is below control_rate / {MAX_LOG_EVERY:.0e}",
+            "log_rate",
+            float(log_rate),
+            rate / MAX_LOG_EVERY,
+            rate,
+        )
     kr = round(k)
     if kr < 1 or abs(k - kr) > 1e-9 * max(kr, 1):
         raise ParameterError(

@@ -190,17 +190,25 @@ def test_streamed_metrics_equal_the_whole_log_metrics():
 
 def test_one_streamed_hour_stays_under_300_mb_and_equals_the_plain_run(tmp_path):
     pytest.importorskip("pyarrow")
-    out = _python(
-        f"""
-        import resource, varistiff as vs
-        r = vs.simulate("qa_joint", duration=3600.0, stream={str(tmp_path / "h.parquet")!r})
-        print(r.params["stream"]["samples"], resource.getrusage(resource.RUSAGE_SELF).ru_maxrss)
-        """
+    code = f"""
+import resource, varistiff as vs
+r = vs.simulate("qa_joint", duration=3600.0, stream={str(tmp_path / "h.parquet")!r})
+hwm = [int(x.split()[1]) for x in open("/proc/self/status") if x.startswith("VmHWM")][0]
+print(r.params["stream"]["samples"], resource.getrusage(resource.RUSAGE_SELF).ru_maxrss, hwm)
+"""
+    # Linux keeps ru_maxrss across execve: a child exec'd straight from this (large) pytest
+    # process would report pytest's own peak. A shell in between forks a small process first.
+    out = subprocess.run(
+        ["sh", "-c", '"$0" -c "$1"; exit $?', sys.executable, code],
+        capture_output=True,
+        text=True,
+        timeout=600,
     )
     assert out.returncode == 0, out.stderr
-    samples, rss_kb = map(int, out.stdout.split())
+    samples, rss_kb, hwm_kb = map(int, out.stdout.split())
     assert samples == 3_600_001
     assert rss_kb < 300 * 1024, f"peak RSS {rss_kb / 1024:.0f} MB"
+    assert hwm_kb < 300 * 1024, f"VmHWM {hwm_kb / 1024:.0f} MB"
     import pyarrow.parquet as pq
 
     # the part they share: the first 60 s, against a plain run of 60 s

@@ -115,12 +115,27 @@ def torque_range_at_sigma(element: Element, sigma: float) -> tuple[float, float]
 
 _Outcome = tuple[dict[str, npt.NDArray[np.float64]], str | None, str | None, int]
 
+class RunControl:
+    """Cancel flag and progress counter shared with a running simulation or batch."""
+
+    def __init__(self) -> None: ...
+    def cancel(self) -> None: ...
+    @property
+    def cancelled(self) -> bool: ...
+    @property
+    def periods_done(self) -> int: ...
+
 def simulate(
     joint: Joint,
     spec: dict[str, Any],
     controller_joint: Joint | None = None,
     py_controller: Callable[[dict[str, float], dict[str, float]], Any] | None = None,
+    control: RunControl | None = None,
+    stream: tuple[int, Callable[[dict[str, npt.NDArray[np.float64]]], Any]] | None = None,
 ) -> _Outcome: ...
 def simulate_batch(
-    joints: list[Joint], specs: list[dict[str, Any]], controller_joints: list[Joint] | None = None
-) -> list[_Outcome]: ...
+    joints: list[Joint],
+    specs: list[dict[str, Any]],
+    controller_joints: list[Joint] | None = None,
+    control: RunControl | None = None,
+) -> tuple[list[_Outcome], bool]: ...

@@ -13,6 +13,7 @@ from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
+import numpy.ma  # noqa: F401 (nanmedian loads it lazily: here, so a Ctrl-C summary is quick)
 
 from varistiff.elements import ElasticElement
 from varistiff.joints import Joint

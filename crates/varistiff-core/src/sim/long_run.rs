@@ -9,10 +9,15 @@ use super::config::SimConfig;
 use super::result::{SimResult, N_SIGNALS};
 use crate::error::{Result, VsaError};
 
-/// Physics steps between two looks at the [`RunHooks`]: about 1-3 ms of work on one core
-/// (one closed-loop physics step costs ~2,100 instructions with the reduced VS-Joint, see
-/// docs/performance.md), and one look is a few instructions per 4096 steps.
+/// Units of work between two looks at the [`RunHooks`]: a physics step counts 1, a
+/// controller step [`CONTROL_STEP_WEIGHT`]. A look is a few instructions; between two looks
+/// lie at most ~1-3 ms of work on one core: 4096 RK4 steps of ~2,100 instructions each (the
+/// reduced VS-Joint, docs/performance.md), or 16 controller steps even when each runs the
+/// bounded gain optimisation (~0.8 ms, LM with 3 starts).
 pub const CHECK_EVERY_STEPS: u32 = 4096;
+
+/// What one controller step counts towards [`CHECK_EVERY_STEPS`].
+pub const CONTROL_STEP_WEIGHT: i64 = 256;
 
 /// Hooks of a run: both optional, both shared with another thread (the caller's, or the
 /// other workers of a batch).

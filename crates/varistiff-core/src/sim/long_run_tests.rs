@@ -138,7 +138,7 @@ fn progress_counts_every_period_and_a_cancelled_run_keeps_its_log() {
     assert_eq!(progress.load(Ordering::Relaxed), 1000);
     assert_eq!(bits(r.get(Signal::Q)), bits(whole.get(Signal::Q)));
 
-    // already cancelled: stops at the first look, CHECK_EVERY_STEPS physics steps in
+    // already cancelled: stops at the first look, CHECK_EVERY_STEPS units of work in
     let cancel = AtomicBool::new(true);
     let hooks = RunHooks {
         cancel: Some(&cancel),
@@ -146,7 +146,9 @@ fn progress_counts_every_period_and_a_cancelled_run_keeps_its_log() {
     };
     let r = simulate_with(&plant, &mut Pd, &scen, &cfg, &hooks, None).unwrap();
     assert!(r.interrupted && !r.completed());
-    let periods = CHECK_EVERY_STEPS as usize / 10; // 10 physics steps per period
+    // 10 physics steps and one controller step per period
+    let per_period = 10 + CONTROL_STEP_WEIGHT as usize;
+    let periods = CHECK_EVERY_STEPS as usize / per_period; // complete periods before the look
     assert_eq!(r.len(), periods / cfg.log_every + 1);
     let n = r.len();
     assert_eq!(bits(r.get(Signal::Q)), bits(&whole.get(Signal::Q)[..n]));

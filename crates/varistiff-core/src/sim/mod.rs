@@ -24,7 +24,9 @@ pub use config::{
     MAX_PHYSICS_STEPS_PER_PERIOD,
 };
 pub use disturbance::{ExternalTorque, PulseShape};
-pub use long_run::{log_bytes, log_samples, LogStream, RunHooks, CHECK_EVERY_STEPS};
+pub use long_run::{
+    log_bytes, log_samples, LogStream, RunHooks, CHECK_EVERY_STEPS, CONTROL_STEP_WEIGHT,
+};
 pub use open_loop::OpenLoop;
 pub use reference::Reference;
 pub use result::{Signal, SimResult, N_SIGNALS, SIGNAL_NAMES};

@@ -3,7 +3,7 @@
 
 use super::config::{Integrator, Scenario, SimConfig};
 use super::integrator::{rk4_into, semi_implicit_euler_into, N};
-use super::long_run::{LogStream, RunHooks, CHECK_EVERY_STEPS};
+use super::long_run::{LogStream, RunHooks, CHECK_EVERY_STEPS, CONTROL_STEP_WEIGHT};
 use super::result::{SimResult, N_SIGNALS};
 use super::sensor::Sensor;
 use crate::controller::{Command, Controller};
@@ -39,7 +39,8 @@ pub fn simulate<C: Controller + ?Sized>(
 }
 
 /// [`simulate`] with the hooks of a long run: `hooks` (a cancellation flag and a progress
-/// counter, looked at every [`CHECK_EVERY_STEPS`] physics steps) and an optional `stream`
+/// counter, looked at every [`CHECK_EVERY_STEPS`] units of work: a physics step counts 1, a
+/// controller step [`CONTROL_STEP_WEIGHT`]) and an optional `stream`
 /// that receives the log in segments as the run goes (the buffer then holds one segment).
 /// The run itself is exactly that of [`simulate`]: the concatenated segments plus the
 /// returned remainder equal its log bit for bit.
@@ -58,7 +59,7 @@ pub fn simulate_with<C: Controller + ?Sized>(
     let mut out = SimResult::try_with_capacity(n_log.min(segment_len))?;
     let mut sensor = Sensor::new(config.noise);
     controller.reset();
-    let mut budget = CHECK_EVERY_STEPS;
+    let mut budget = CHECK_EVERY_STEPS as i64;
     let mut reported = 0usize;
 
     let h = config.physics_dt;
@@ -83,6 +84,9 @@ pub fn simulate_with<C: Controller + ?Sized>(
                 break;
             }
         };
+        // a controller step may cost as much as hundreds of physics steps (the bounded
+        // gain optimisation): it counts towards the next look
+        budget -= CONTROL_STEP_WEIGHT;
         w_in += plant.apply_setpoint(&mut state, cmd.sigma_d);
         let tau_ext = dist.torque(t, state.q, state.dq);
         let inputs = Inputs {
@@ -207,8 +211,8 @@ pub fn simulate_with<C: Controller + ?Sized>(
             }
             in_stop = engaged;
             budget -= 1;
-            if budget == 0 {
-                budget = CHECK_EVERY_STEPS;
+            if budget <= 0 {
+                budget = CHECK_EVERY_STEPS as i64;
                 if hooks.look(k, &mut reported) {
                     out.interrupted = true;
                     break;

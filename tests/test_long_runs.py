@@ -386,3 +386,38 @@ def test_progress_bar_is_drawn_on_a_pseudo_terminal():
     assert os.waitstatus_to_exitcode(status) == 0, buf[-2000:]
     text = buf.decode(errors="replace")
     assert "simulating qa_joint" in text and "s simulated" in text and "s/s" in text
+
+
+# --- the new keyword arguments under arbitrary values -----------------------------------
+
+from hypothesis import given, settings  # noqa: E402
+from hypothesis import strategies as st  # noqa: E402
+
+_ANY_NUMBER = st.one_of(
+    st.none(),
+    st.floats(allow_nan=True, allow_infinity=True),
+    st.integers(-(10**15), 10**15),
+    st.sampled_from([0, 1, 3, 10, 1000, 1e-300, 1e300, True, "10", "1G", "x"]),
+)
+
+
+@settings(max_examples=150, deadline=None)
+@given(log_rate=_ANY_NUMBER, log_every=_ANY_NUMBER, memory_limit=_ANY_NUMBER, dur=_ANY_NUMBER)
+def test_long_run_arguments_are_typed_errors_or_a_correct_run(
+    log_rate, log_every, memory_limit, dur
+):
+    kw = dict(log_rate=log_rate, memory_limit=memory_limit, duration=dur)
+    if log_every is not None:
+        kw["log_every"] = log_every
+    if isinstance(dur, (int, float)) and not isinstance(dur, bool) and abs(dur) < 1e9:
+        kw["duration"] = min(abs(float(dur)), 0.2) if dur == dur else dur
+    try:
+        r = vs.simulate("qa_joint", "pd", **kw)
+    except vs.VaristiffError as exc:
+        assert exc.parameter
+        return
+    if kw["duration"] is None:  # the spec's default duration (not this test's business)
+        return
+    k = long_run.log_every_for(log_rate, 1000.0, kw.get("log_every", 1))
+    assert r.n_samples == long_run.log_samples(kw["duration"], 1000.0, k)
+    assert np.all(np.diff(r["t"]) > 0)

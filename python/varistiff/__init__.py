@@ -11,11 +11,14 @@ from varistiff.errors import (
     ConvergenceError,
     InfeasibleError,
     ParameterError,
+    ResourceError,
     SimulationError,
+    SimulationInterrupted,
     UrdfError,
     VaristiffError,
 )
 from varistiff.joints import Joint, builtin_joints, joint
+from varistiff.long_run import RunControl
 from varistiff.results import SimulationResult
 from varistiff.rigid_body import RigidBody, builtin_robots, load_rigid_body, robot_urdf
 from varistiff.robot import Robot, robot
@@ -63,6 +66,9 @@ __all__ = [
     "InfeasibleError",
     "Joint",
     "ParameterError",
+    "ResourceError",
+    "RunControl",
+    "SimulationInterrupted",
     "SimulationError",
     "UrdfError",
     "VaristiffError",

@@ -12,7 +12,7 @@ from collections.abc import Callable, Sequence
 from dataclasses import field
 from typing import Any
 
-from varistiff import _core
+from varistiff import long_run
 from varistiff.config import DEFAULTS, check_keys, core_config, defaults, plain
 from varistiff.control import GainBounds
 from varistiff.errors import ParameterError, SimulationError
@@ -188,6 +188,11 @@ def _result(outcome, params: dict[str, Any], raise_on_error: bool) -> Simulation
     return res
 
 
+def _control_rate(control_rate: float | None) -> float:
+    """The control rate in Hz: as given, or the core's default."""
+    return 1.0 / _CONFIG["control_dt"] if control_rate is None else control_rate
+
+
 def simulate(
     joint: Joint | str,
     controller: str | ControllerSpec | Callable[[dict, dict], Any] = _KIND,
@@ -209,6 +214,11 @@ def simulate(
     log_every: int = _CONFIG["log_every"],
     controller_joint: Joint | None = None,
     raise_on_error: bool = True,
+    log_rate: float | None = None,
+    memory_limit: float | str | None = None,
+    stream: Any = None,
+    progress: bool | None = None,
+    control: Any = None,
 ) -> SimulationResult:
     """Simulates ``joint`` for ``duration`` s and returns the named signals.
 
@@ -223,6 +233,19 @@ def simulate(
     dissipation: default the joint's own (``joint.dissipation``, from a joint file), else none.
     A run that diverges raises :class:`SimulationError` whose ``partial`` attribute holds the
     signals computed until then (or returns them with ``raise_on_error=False``).
+
+    Long runs (docs/reliability.md): ``log_every`` (integer >= 1) logs every k-th control
+    step, or ``log_rate`` (Hz, dividing the control rate) sets k = control_rate / log_rate.
+    Before the run, the log's memory (samples x 26 signals x 8 bytes) is checked against
+    ``memory_limit`` (bytes or "2G"; default ``VARISTIFF_MEMORY_LIMIT``, else half the
+    available memory): beyond it a :class:`ResourceError`. ``stream``: a file path (``.csv``,
+    or ``.parquet`` with pyarrow) or a callable receiving the log in segments (dicts of
+    arrays) as the run goes, so memory stays bounded for any duration; the returned result
+    then holds only the last segment (< 8192 samples) and ``params["stream"]`` the file and
+    its sample count. Ctrl-C raises :class:`SimulationInterrupted` (a KeyboardInterrupt)
+    whose ``result`` is the partial result. ``progress``: a progress bar on stderr (default:
+    when stderr is a terminal and the run lasts more than ~2 s). ``control``: a
+    :class:`RunControl` to cancel the run from another thread or read its progress.
     """
     j = _as_joint(joint)
     py_controller = None
@@ -247,20 +270,39 @@ def simulate(
         physics_rate,
         integrator,
         noise,
-        log_every,
+        long_run.log_every_for(log_rate, _control_rate(control_rate), log_every),
     )
     cj = None if controller_joint is None else controller_joint._core
-    out = _core.simulate(j._core, spec, cj, py_controller)
-    return _result(out, params, raise_on_error)
+    out = long_run.run_simulate(
+        j._core,
+        spec,
+        cj,
+        py_controller,
+        memory_limit=memory_limit,
+        stream=stream,
+        progress=progress,
+        control=control,
+        label=f"simulating {j.name}",
+        params=params,
+    )
+    return long_run.finish_single(out, _result, params, raise_on_error)
 
 
 def simulate_batch(
-    cases: Sequence[dict[str, Any]], raise_on_error: bool = False
+    cases: Sequence[dict[str, Any]],
+    raise_on_error: bool = False,
+    *,
+    memory_limit: float | str | None = None,
+    progress: bool | None = None,
+    control: Any = None,
 ) -> list[SimulationResult]:
     """Runs many simulations in parallel on all cores. Each case is a dict of
     :func:`simulate`'s keyword arguments plus ``joint`` (and optionally ``controller``,
     ``controller_joint``); Python-callable controllers are not allowed here. Results are
-    identical to running the cases one by one."""
+    identical to running the cases one by one. The memory check sums the cases' logs
+    (``memory_limit`` as in :func:`simulate`; a case may set ``log_rate``); Ctrl-C raises
+    :class:`SimulationInterrupted` whose ``result`` is the list of results (finished runs
+    complete, the others partial)."""
     joints, specs, params, cjoints = [], [], [], []
     for case in cases:
         case = dict(case)
@@ -272,20 +314,29 @@ def simulate_batch(
             raise ParameterError("simulate_batch takes built-in controllers only", "controller")
         cj = case.pop("controller_joint", None)
         kw = dict(_BATCH_DEFAULTS)
+        log_rate = case.pop("log_rate", None)
         check_keys(case, kw, "simulate_batch case")
         kw.update(case)
+        kw["log_every"] = long_run.log_every_for(
+            log_rate, _control_rate(kw["control_rate"]), kw["log_every"]
+        )
         spec, p = _spec(j, ctrl, **kw)
         joints.append(j._core)
         specs.append(spec)
         params.append(p)
         cjoints.append((cj or j)._core)
-    outs = _core.simulate_batch(joints, specs, cjoints)
-    return [_result(o, p, raise_on_error) for o, p in zip(outs, params, strict=True)]
+    outs, stopped = long_run.run_batch(
+        joints, specs, cjoints, memory_limit=memory_limit, progress=progress, control=control
+    )
+    return long_run.finish_batch(outs, stopped, _result, params, raise_on_error)
 
 
 #: simulate's keyword defaults that simulate_batch's cases share (read, not repeated).
 _BATCH_DEFAULTS = {
     name: p.default
     for name, p in inspect.signature(simulate).parameters.items()
-    if p.kind is p.KEYWORD_ONLY and name not in ("controller_joint", "raise_on_error")
+    if p.kind is p.KEYWORD_ONLY
+    and name
+    not in ("controller_joint", "raise_on_error", "log_rate", "memory_limit", "stream",
+            "progress", "control")
 }

@@ -7,6 +7,7 @@ use crate::control::{Gravity as PdGravity, MotorPd};
 use crate::dynamics::{Dissipation, Gravity, ModelKind, Plant, PlantParams, State};
 use crate::joint::Joint;
 use crate::rigid::RigidBodyModel;
+use crate::robot::{joint_scheduler, RobotFeedbackConfig, RobotGainPolicy, RobotStateFeedback};
 use crate::sim::{simulate, ExternalTorque, OpenLoop, PulseShape, Reference, Scenario, SimConfig};
 
 /// One link about y, centre of mass `l` below the axis at q = 0, inertia `j_q` about the
@@ -369,4 +370,77 @@ fn decentralised_state_feedback_on_one_link_is_the_single_joint_controller() {
             );
         }
     }
+}
+
+/// A constant external torque deflects the arm by the total stiffness the design gives:
+/// per joint k_tot,i = kp k_phi / (kp + (kt + 1) k_phi) (15) in series with the arm's
+/// gravity stiffness, so at rest Delta q = (K_tot + dg/dq)^-1 tau_ext.
+#[test]
+fn constant_external_torque_deflects_the_arm_by_the_total_stiffness() {
+    use crate::control::total_stiffness;
+    use crate::rigid::{gravity_jacobian, RigidBodyData};
+    let urdf = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../python/varistiff/data/robots/planar_2r.urdf"
+    );
+    let rigid = RigidBodyModel::from_urdf_file(urdf).unwrap();
+    let joint = catalog::vs_joint().unwrap();
+    let robot = Robot::new(
+        rigid.clone(),
+        vec![joint.clone(); 2],
+        PlantParams::new(ModelKind::Reduced),
+    )
+    .unwrap();
+    let sigma = vec![joint.element().sigma_from_fraction(0.5).unwrap(); 2];
+    let q_d = [0.3, -0.5];
+    let tau_ext = [0.0, 0.8];
+    let mut scen = RobotScenario::hold(&q_d, &sigma);
+    // start at the static equilibrium under gravity: theta = q + phi(g(q))
+    let mut rd = RigidBodyData::new(&rigid);
+    let mut g = [0.0; 2];
+    crate::rigid::gravity_torque(&rigid, &mut rd, &q_d, &mut g).unwrap();
+    for i in 0..2 {
+        scen.initial[i] =
+            q_d[i] + crate::preset::deflection_for_torque(joint.element(), g[i], sigma[i]).unwrap();
+    }
+    scen.disturbances[1] = ExternalTorque::Constant {
+        tau: tau_ext[1],
+        t0: 0.5,
+    };
+    let mut ctrl = RobotStateFeedback::new(
+        &robot,
+        joint_scheduler().unwrap(),
+        RobotGainPolicy::Scheduled,
+        RobotFeedbackConfig::default(),
+        &sigma,
+    )
+    .unwrap();
+    let mut data = RobotData::new(&robot);
+    let r = simulate_robot(&robot, &mut data, &mut ctrl, &scen, &config(8.0)).unwrap();
+    assert!(r.completed(), "{:?}", r.error);
+    let dq = [
+        r.signal("q_1").unwrap().last().unwrap() - q_d[0],
+        r.signal("q_2").unwrap().last().unwrap() - q_d[1],
+    ];
+    // the design's prediction, from the gains and stiffness at the loaded rest
+    let k_tot: Vec<f64> = (0..2)
+        .map(|i| {
+            let k = r.signal(&format!("k_phi_{}", i + 1)).unwrap();
+            total_stiffness(*k.last().unwrap(), &ctrl.gains()[i])
+        })
+        .collect();
+    let mut gj = [0.0; 4];
+    gravity_jacobian(&rigid, &mut rd, &q_d, &mut gj).unwrap();
+    let a = nalgebra::Matrix2::new(k_tot[0] + gj[0], gj[1], gj[2], k_tot[1] + gj[3]);
+    let predicted = a.try_inverse().unwrap() * nalgebra::Vector2::new(tau_ext[0], tau_ext[1]);
+    for i in 0..2 {
+        let err = (dq[i] - predicted[i]).abs();
+        assert!(
+            err <= 0.01 * predicted.abs().max(),
+            "joint {i}: deflection {} vs predicted {}",
+            dq[i],
+            predicted[i]
+        );
+    }
+    assert!(dq[1].abs() > 1e-4, "the torque deflects the arm: {dq:?}");
 }

@@ -26,11 +26,18 @@ use varistiff_core::control::{
 };
 use varistiff_core::dynamics::{Inputs, ModelKind, Plant, PlantParams, State};
 use varistiff_core::rigid::RigidBodyModel;
-use varistiff_core::robot::{simulate_robot, Robot, RobotData, RobotMotorPd, RobotScenario};
+use varistiff_core::robot::{
+    joint_scheduler, modal_scheduler, simulate_robot, GainStructure, Robot, RobotCommand,
+    RobotController, RobotData, RobotFeedbackConfig, RobotGainPolicy, RobotMeasurement,
+    RobotMotorPd, RobotScenario, RobotStateFeedback,
+};
 use varistiff_core::sim::{simulate, Reference, Scenario, SimConfig};
+use varistiff_core::ReferenceSample;
 use varistiff_core::{Controller, Measurement};
 
-const WORKLOADS: [&str; 9] = [
+const WORKLOADS: [&str; 11] = [
+    "controller_arm7_decentralised",
+    "controller_arm7_modal",
     "closed_loop_arm7",
     "scheduler",
     "scheduler_double",
@@ -147,6 +154,71 @@ fn run(name: &str, n: usize) -> Option<f64> {
                 black_box(r);
             }
         }
+        "controller_arm7_decentralised" | "controller_arm7_modal" => {
+            // one control step of arm7 with VS-Joints in motion (RNEA x3, CRBA, dg/dq,
+            // seven schedules; the modal step adds the decomposition)
+            let urdf = concat!(
+                env!("CARGO_MANIFEST_DIR"),
+                "/../../python/varistiff/data/robots/arm7.urdf"
+            );
+            let rigid = RigidBodyModel::from_urdf_file(urdf).expect("arm7");
+            let dof = rigid.nv();
+            let robot = Robot::new(
+                rigid,
+                vec![joint.clone(); dof],
+                PlantParams::new(ModelKind::Reduced),
+            )
+            .expect("robot");
+            let modal = name.ends_with("modal");
+            let (structure, scheduler) = if modal {
+                (GainStructure::Modal, modal_scheduler().expect("scheduler"))
+            } else {
+                (
+                    GainStructure::Decentralised,
+                    joint_scheduler().expect("scheduler"),
+                )
+            };
+            let config = RobotFeedbackConfig {
+                structure,
+                ..RobotFeedbackConfig::default()
+            };
+            let sig = vec![sigma; dof];
+            let mut c = RobotStateFeedback::new(
+                &robot,
+                scheduler,
+                RobotGainPolicy::Scheduled,
+                config,
+                &sig,
+            )
+            .expect("controller");
+            let q: Vec<f64> = (0..dof).map(|i| 0.1 * i as f64).collect();
+            let theta: Vec<f64> = q.iter().map(|q| q + 0.01).collect();
+            let v = vec![0.2; dof];
+            let refs: Vec<ReferenceSample> = q
+                .iter()
+                .map(|&q| ReferenceSample {
+                    q,
+                    dq: 0.2,
+                    ddq: 1.0,
+                    d3q: 0.0,
+                    d4q: 0.0,
+                })
+                .collect();
+            let mut cmd = RobotCommand::zeros(dof);
+            for _ in 0..n {
+                let m = RobotMeasurement {
+                    t: 0.0,
+                    theta: &theta,
+                    dtheta: &v,
+                    q: &q,
+                    dq: &v,
+                    sigma: &sig,
+                };
+                c.step(black_box(&m), black_box(&refs), &mut cmd)
+                    .expect("step");
+                black_box(&cmd);
+            }
+        }
         "closed_loop_arm7" => {
             // one simulated second of arm7 with VS-Joints, motor PD at 1 kHz, RK4 at 10 kHz
             let urdf = concat!(
@@ -191,6 +263,7 @@ fn default_n(name: &str) -> usize {
     match name {
         "closed_loop" | "closed_loop_bench_joint" => 20,
         "closed_loop_arm7" => 3,
+        "controller_arm7_decentralised" | "controller_arm7_modal" => 20_000,
         "scheduler" | "scheduler_double" | "quartic_roots" | "controller" => 20_000,
         _ => 200_000,
     }

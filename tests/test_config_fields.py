@@ -240,7 +240,7 @@ def test_every_simulate_keyword_reaches_the_core():
         "controller",
         "controller_joint",
         "raise_on_error",
-    }
+    } - RUN_CONTROL
     assert keywords == set(changed), "a new simulate keyword needs a case here"
     base = _core.parse_config("spec", _spec(j, vs.ControllerSpec(), **_base_kw())[0])
     for name, value in changed.items():
@@ -252,11 +252,18 @@ def test_every_simulate_keyword_reaches_the_core():
         assert echo != base, name
 
 
+#: simulate's keywords that steer the run rather than configure it (log decimation by rate,
+#: memory limit, streaming, progress, cancellation): tested in tests/test_long_runs.py.
+RUN_CONTROL = {"log_rate", "memory_limit", "stream", "progress", "control"}
+
+
 def _base_kw():
     return {
         name: p.default
         for name, p in inspect.signature(vs.simulate).parameters.items()
-        if p.kind is p.KEYWORD_ONLY and name not in ("controller_joint", "raise_on_error")
+        if p.kind is p.KEYWORD_ONLY
+        and name not in ("controller_joint", "raise_on_error")
+        and name not in RUN_CONTROL
     }
 
 

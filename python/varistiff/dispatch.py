@@ -2,20 +2,28 @@
 
 from __future__ import annotations
 
+import inspect
 from typing import Any
 
 from varistiff import simulation
 from varistiff.robot import Robot, simulate_robot
 
 
-def simulate(system: Any, controller: Any = None, **kwargs: Any) -> Any:
-    """Simulates a joint (a :class:`varistiff.Joint` or built-in joint name; see
-    :func:`varistiff.simulation.simulate`, default controller ``"state-feedback"``) or a
-    robot (a :class:`varistiff.Robot`; see :func:`varistiff.robot.simulate_robot`, default
-    controller ``"pd"``). Returns a :class:`varistiff.SimulationResult` or a
-    :class:`varistiff.RobotResult` with per-joint signals."""
-    if isinstance(system, Robot):
-        return simulate_robot(system, "pd" if controller is None else controller, **kwargs)
-    if controller is None:
-        return simulation.simulate(system, **kwargs)
-    return simulation.simulate(system, controller, **kwargs)
+def simulate(joint: Any = None, controller: Any = None, **kwargs: Any) -> Any:
+    """Simulates a joint (a :class:`varistiff.Joint`, a built-in joint name or a joint
+    file; the keywords of :func:`varistiff.simulation.simulate`, whose signature this
+    function reports) or a robot (a :class:`varistiff.Robot`; the keywords of
+    :func:`varistiff.robot.simulate_robot`). The default controller is
+    ``"state-feedback"`` for both: the paper's (12), on every joint of a robot. Returns a
+    :class:`varistiff.SimulationResult`, or a :class:`varistiff.RobotResult` with per-joint
+    signals."""
+    if isinstance(joint, Robot):
+        return simulate_robot(joint, "state-feedback" if controller is None else controller,
+                              **kwargs)
+    if controller is not None:
+        kwargs["controller"] = controller
+    return simulation.simulate(joint, **kwargs)
+
+
+# The joint's keywords are the checked, typed ones (tests/test_config_fields.py).
+simulate.__signature__ = inspect.signature(simulation.simulate)  # type: ignore[attr-defined]

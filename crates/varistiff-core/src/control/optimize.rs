@@ -11,6 +11,15 @@ pub(crate) struct LmResult {
     pub x: [f64; 4],
 }
 
+/// Result of [`minimise_budget`]: the point, its cost (`f64::MAX` when not finite) and
+/// the number of residual evaluations spent.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct LmOutcome {
+    pub x: [f64; 4],
+    pub cost: f64,
+    pub evals: u32,
+}
+
 #[inline]
 fn cost_of(r: &[f64; 4]) -> f64 {
     let c = r.iter().map(|v| v * v).sum::<f64>();
@@ -44,16 +53,43 @@ pub(crate) fn minimise<F>(
 where
     F: Fn(&[f64; 4]) -> [f64; 4],
 {
+    // u32::MAX evaluations never bind: the arithmetic is that of the iteration budget alone
+    LmResult {
+        x: minimise_budget(residual, x0, lo, hi, n, max_iter, u32::MAX).x,
+    }
+}
+
+/// [`minimise`] with a hard budget of `max_evals` (>= 1) residual evaluations in all: an
+/// iteration starts only while its Jacobian and one trial step fit into the budget, and
+/// the trial steps stop when it is spent. The result is the best point found (steps are
+/// accepted only when they decrease the cost), inside the box.
+pub(crate) fn minimise_budget<F>(
+    residual: F,
+    x0: [f64; 4],
+    lo: [f64; 4],
+    hi: [f64; 4],
+    n: usize,
+    max_iter: u32,
+    max_evals: u32,
+) -> LmOutcome
+where
+    F: Fn(&[f64; 4]) -> [f64; 4],
+{
     let n = n.min(4);
     let mut x = x0;
     project(&mut x, &lo, &hi);
     let mut r = residual(&x);
+    let mut evals = 1u32;
     let mut cost = cost_of(&r);
     let mut mu = 1e-2;
     for _ in 0..max_iter {
         if cost == 0.0 || cost == f64::MAX {
             break;
         }
+        if evals.saturating_add(n as u32 + 1) > max_evals {
+            break;
+        }
+        evals += n as u32;
         // Forward-difference Jacobian, one column per free variable.
         let mut jac = Matrix4::<f64>::zeros();
         let mut grad = Vector4::<f64>::zeros();
@@ -109,6 +145,10 @@ where
                 }
             }
             project(&mut xn, &lo, &hi);
+            if evals >= max_evals {
+                break;
+            }
+            evals += 1;
             let rn = residual(&xn);
             let cn = cost_of(&rn);
             if cn < cost {
@@ -125,7 +165,7 @@ where
             break;
         }
     }
-    LmResult { x }
+    LmOutcome { x, cost, evals }
 }
 
 #[cfg(test)]
@@ -144,5 +184,33 @@ mod tests {
         assert!((r.x[1] - 0.25).abs() < 1e-4, "{:?}", r.x);
         let c0 = cost_of(&f(&start));
         assert!(cost_of(&f(&r.x)) <= c0);
+    }
+
+    #[test]
+    fn budget_counts_every_evaluation_and_keeps_the_best_point() {
+        use core::cell::Cell;
+        let f = |x: &[f64; 4]| [10.0 * (x[1] - x[0] * x[0]), 1.0 - x[0], 0.0, 0.0];
+        let lo = [-2.0, -2.0, 0.0, 0.0];
+        let hi = [0.5, 2.0, 0.0, 0.0];
+        let start = [-1.5, 1.5, 0.0, 0.0];
+        let full = minimise(f, start, lo, hi, 2, 200);
+        for budget in [1u32, 2, 3, 4, 7, 20, 50, 100_000] {
+            let calls = Cell::new(0u32);
+            let g = |x: &[f64; 4]| {
+                calls.set(calls.get() + 1);
+                f(x)
+            };
+            let out = minimise_budget(g, start, lo, hi, 2, 200, budget);
+            assert_eq!(out.evals, calls.get());
+            assert!(out.evals <= budget, "{} > {budget}", out.evals);
+            assert_eq!(out.cost, cost_of(&f(&out.x)));
+            assert!(out.cost <= cost_of(&f(&start)));
+            for i in 0..2 {
+                assert!(out.x[i] >= lo[i] && out.x[i] <= hi[i]);
+            }
+        }
+        // an unbinding budget is the iteration-only solver, bit for bit
+        let big = minimise_budget(f, start, lo, hi, 2, 200, u32::MAX);
+        assert_eq!(big.x, full.x);
     }
 }

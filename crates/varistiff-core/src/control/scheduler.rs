@@ -12,6 +12,13 @@
 //!    the best of the clipped closed-form design and the clipped previous gains (warm
 //!    start). The result is never worse than those starting points.
 //!
+//! **Budget.** [`Budget::Unbounded`] (the default, what the Python API uses) runs step 3
+//! from three starts with `max_iter` iterations each: up to about 1,600 evaluations of the
+//! damping ratios (a Schur iteration each), 0.8 ms per step. [`Budget::Evaluations`]
+//! bounds the whole step by a number of damping evaluations instead, computed in closed
+//! form (`scheduler/fast_roots.rs`), with a warm start from the previous gains and the best
+//! feasible gains kept: see `scheduler/bounded.rs` and `docs/embedding.md`.
+//!
 //! With a total-stiffness specification (15)-(16) the gains are tied by `kp = c (1 + kt)`,
 //! `c = k_phi k_tot / (k_phi - k_tot)`: the zero-cost family is then one-dimensional (for
 //! each `w1` the `w2` solving the remaining coefficient equation, a quadratic) and the
@@ -61,14 +68,34 @@ pub struct ScheduleOutput {
     pub mode: DesignMode,
 }
 
+/// How much work one scheduling step may do.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Budget {
+    /// The multi-start optimiser: three starts of `max_iter` iterations each (bounded in
+    /// iterations, but up to ~1,600 Schur eigenvalue problems, ~0.8 ms, per step).
+    Unbounded,
+    /// At most this many evaluations of the damping ratios (closed-form quartic roots) per
+    /// step, in all (8 to 100,000): warm start from the previous gains, best feasible gains
+    /// kept. The real-time mode.
+    Evaluations(u32),
+}
+
+/// The evaluation budget of the C ABI's default configuration: measured worst case in
+/// `docs/embedding.md`.
+pub const DEFAULT_EVAL_BUDGET: u32 = 48;
+
 /// The gain scheduler: bounds, pole targets, iteration budget and warm-start state.
 #[derive(Clone, Debug, PartialEq)]
 pub struct GainScheduler {
     bounds: GainBounds,
     targets: PoleTargets,
     max_iter: u32,
+    budget: Budget,
     warm: Option<Gains>,
 }
+
+mod bounded;
+mod fast_roots;
 
 const GRID_N: usize = 25;
 const GRID_LO: f64 = 0.05;
@@ -130,6 +157,7 @@ impl Default for GainScheduler {
             bounds: GainBounds::default(),
             targets: PoleTargets::default(),
             max_iter: 40,
+            budget: Budget::Unbounded,
             warm: None,
         }
     }
@@ -145,8 +173,22 @@ impl GainScheduler {
             bounds,
             targets,
             max_iter,
+            budget: Budget::Unbounded,
             warm: None,
         })
+    }
+    /// The same scheduler with the work budget `budget` (`Evaluations(n)`: n in 8 to
+    /// 100,000).
+    pub fn with_budget(mut self, budget: Budget) -> Result<Self> {
+        if let Budget::Evaluations(n) = budget {
+            in_range("eval_budget", n as f64, 8.0, 100_000.0)?;
+        }
+        self.budget = budget;
+        Ok(self)
+    }
+    /// The work budget.
+    pub fn budget(&self) -> Budget {
+        self.budget
     }
     /// The bounds.
     pub fn bounds(&self) -> &GainBounds {
@@ -322,6 +364,20 @@ impl GainScheduler {
     }
 
     fn schedule_free(&self, plant: &LinearPlant, stiffness_met: bool) -> ScheduleOutput {
+        match self.budget {
+            Budget::Unbounded => self.schedule_free_unbounded(plant, stiffness_met),
+            Budget::Evaluations(n) => self.schedule_free_bounded(plant, stiffness_met, n),
+        }
+    }
+
+    fn schedule_linked(&self, plant: &LinearPlant, c: f64) -> Option<ScheduleOutput> {
+        match self.budget {
+            Budget::Unbounded => self.schedule_linked_unbounded(plant, c),
+            Budget::Evaluations(n) => self.schedule_linked_bounded(plant, c, n),
+        }
+    }
+
+    fn schedule_free_unbounded(&self, plant: &LinearPlant, stiffness_met: bool) -> ScheduleOutput {
         let xi = self.targets.xi();
         let closed = super::design::design_gains(plant, &self.targets).ok();
         if let Some(g) = closed {
@@ -437,7 +493,15 @@ impl GainScheduler {
         }
     }
 
-    fn schedule_linked(&self, plant: &LinearPlant, c: f64) -> Option<ScheduleOutput> {
+    /// The kt interval implied by the box and `kp = c (1 + kt)`, and the members of the
+    /// one-dimensional zero-cost family closest to the default ratios: inside the box, and
+    /// overall (`None`: no tied design fits the box).
+    #[allow(clippy::type_complexity)]
+    fn linked_family(
+        &self,
+        plant: &LinearPlant,
+        c: f64,
+    ) -> Option<((f64, f64), Option<(f64, Gains)>, Option<(f64, Gains)>)> {
         // Box of kt implied by kp = c (1 + kt).
         let (lo, hi) = (self.bounds.min(), self.bounds.max());
         // 1 + kt > 0 keeps (15) meaningful (kt = -1 cancels the spring torque entirely).
@@ -491,6 +555,12 @@ impl GainScheduler {
                 }
             }
         }
+        Some(((kt_lo, kt_hi), best_in, best_any))
+    }
+
+    fn schedule_linked_unbounded(&self, plant: &LinearPlant, c: f64) -> Option<ScheduleOutput> {
+        let ((kt_lo, kt_hi), best_in, best_any) = self.linked_family(plant, c)?;
+        let (lo, hi) = (self.bounds.min(), self.bounds.max());
         if let Some((dist, g)) = best_in {
             let preferred = !matches!(best_any, Some((d, _)) if d < dist);
             return Some(self.finish(plant, g, DesignMode::Family, preferred, true));

@@ -1,0 +1,349 @@
+//! The bounded scheduler ([`Budget::Evaluations`]): the same three stages as the
+//! unbounded one, with every evaluation of the damping cost (14) counted against a hard
+//! budget and computed by the closed-form quartic roots of [`super::fast_roots`].
+//!
+//! Work per step, worst case (no allocation, no data-dependent loop without a cap):
+//! * the closed-form design (a few dozen flops);
+//! * the zero-cost family scan: 91 designs from a tabulated affine form (free) or 49 x 5
+//!   linked designs (stiffness specification), no cost evaluation;
+//! * at most `n` cost evaluations in all: the starts (clipped closed form, clipped warm
+//!   start, the family members that the box clips least), then projected LM from the best
+//!   start (and from the next ones while budget is left), and the final poles.
+//!
+//! Every point evaluated is projected into the box, and the best one found is returned, so
+//! the gains are always inside the bounds and never worse than any start, in particular
+//! the warm start: in a control loop whose bounds bind for many steps the optimiser
+//! continues where the last step stopped.
+
+use super::fast_roots::{quartic_roots_fast, sorted_damping_fast};
+use super::*;
+use crate::control::optimize::minimise_budget;
+
+/// Family members outside the box kept as starts (those the box clips least).
+const CLIP_CANDIDATES: usize = 2;
+/// Step of the sub-grid of family members whose clipped cost is evaluated as starts
+/// (every `SUB`-th grid frequency: 5 x 5, 15 members with `r1 <= r2`).
+const SUB: usize = 3;
+/// Frequencies of the family scan: the unbounded scheduler's range with about half its
+/// resolution (13 x 13 instead of 25 x 25 ratios, 91 members with `r1 <= r2`); the scan
+/// is what bounds the worst case when no member fits the box.
+const BGRID_N: usize = 13;
+/// Share of the remaining budget the first LM run may use (the rest goes to the next
+/// starts when the first converges early).
+const FIRST_RUN_SHARE: (u32, u32) = (3, 4);
+
+impl GainScheduler {
+    /// Residuals of (14) with the closed-form roots.
+    fn residual_fast(&self, plant: &LinearPlant, g: &Gains) -> [f64; 4] {
+        let c = super::super::design::closed_loop_polynomial(plant, g);
+        match sorted_damping_fast(c, plant.reference_frequency()) {
+            Some(xi) => self.damping_residual(&xi),
+            None => [FAIL_RESIDUAL; 4],
+        }
+    }
+
+    fn cost_fast(&self, plant: &LinearPlant, g: &Gains) -> f64 {
+        sum_sq(&self.residual_fast(plant, g))
+    }
+
+    /// [`Self::finish`] with the closed-form roots (one cost evaluation).
+    fn finish_fast(
+        &self,
+        plant: &LinearPlant,
+        g: Gains,
+        mode: DesignMode,
+        preferred_inside: bool,
+        stiffness_met: bool,
+    ) -> ScheduleOutput {
+        let g = self.bounds.clip(&g);
+        let c = super::super::design::closed_loop_polynomial(plant, &g);
+        let poles = quartic_roots_fast(c, plant.reference_frequency());
+        self.output(g, poles, mode, preferred_inside, stiffness_met)
+    }
+
+    pub(super) fn schedule_free_bounded(
+        &self,
+        plant: &LinearPlant,
+        stiffness_met: bool,
+        budget: u32,
+    ) -> ScheduleOutput {
+        let xi = self.targets.xi();
+        let closed = super::super::design::design_gains(plant, &self.targets).ok();
+        if let Some(g) = closed {
+            if self.bounds.contains(&g) {
+                return self.finish_closed_form(plant, g, stiffness_met);
+            }
+        }
+        let sc = scales(plant);
+        let w = plant.reference_frequency();
+        let r = self.targets.ratio();
+        let Some(aff) = Affine::new(plant) else {
+            return self.finish_fast(
+                plant,
+                self.bounds.clip(&closed.unwrap_or_default()),
+                DesignMode::Optimised,
+                false,
+                stiffness_met,
+            );
+        };
+        let mut best: Option<(f64, (f64, f64))> = None;
+        let lo = to_array(&self.bounds.min());
+        let hi = to_array(&self.bounds.max());
+        let inv_sc = [1.0 / sc[0], 1.0 / sc[1], 1.0 / sc[2], 1.0 / sc[3]];
+        // the outside members the box clips least (scaled squared distance), ascending
+        let mut clipped: [Option<(f64, Gains)>; CLIP_CANDIDATES] = [None; CLIP_CANDIDATES];
+        // the sub-grid member of least clipped cost, and the evaluations it took
+        let mut sub_best: Option<(f64, Gains)> = None;
+        let mut sub_evals = 0u32;
+        // the grid frequencies once (not a pow per member) and their log distances
+        let rs: [f64; BGRID_N] = core::array::from_fn(|i| grid(i, BGRID_N, GRID_LO, GRID_HI));
+        let l0: [f64; BGRID_N] = core::array::from_fn(|i| sq((rs[i] / r[0]).ln()));
+        let l1: [f64; BGRID_N] = core::array::from_fn(|i| sq((rs[i] / r[1]).ln()));
+        for i in 0..BGRID_N {
+            let r1 = rs[i];
+            for j in i..BGRID_N {
+                let r2 = rs[j];
+                let g = aff.gains(target_polynomial(xi, [r1 * w, r2 * w]));
+                if self.bounds.contains(&g) {
+                    let dist = l0[i] + l1[j];
+                    if !matches!(best, Some((d, _)) if d <= dist) {
+                        best = Some((dist, (r1, r2)));
+                    }
+                } else if best.is_none() {
+                    // scaled squared distance to the box, without clipping
+                    let a = to_array(&g);
+                    let mut d = 0.0;
+                    for k in 0..4 {
+                        let out = (lo[k] - a[k]).max(0.0) + (a[k] - hi[k]).max(0.0);
+                        d += sq(out * inv_sc[k]);
+                    }
+                    // (NaN d fails the comparison: non-finite members are skipped)
+                    if d < clipped[CLIP_CANDIDATES - 1].map_or(f64::INFINITY, |(w, _)| w) {
+                        insert_smallest(&mut clipped, d, g);
+                    }
+                    if i % SUB == 0 && j % SUB == 0 && sub_evals + 8 < budget {
+                        let gc = self.bounds.clip(&g);
+                        sub_evals += 1;
+                        let c = self.cost_fast(plant, &gc);
+                        if !matches!(sub_best, Some((b, _)) if b <= c) {
+                            sub_best = Some((c, gc));
+                        }
+                    }
+                }
+            }
+        }
+        if let Some((_, (r1, r2))) = best {
+            // the chosen member from the exact design (the scan used the affine form)
+            let poly = target_polynomial(xi, [r1 * w, r2 * w]);
+            if let Ok(g) = gains_for_polynomial(plant, poly) {
+                return self.finish_fast(plant, g, DesignMode::Family, false, stiffness_met);
+            }
+        }
+        let mut xlo = [0.0; 4];
+        let mut xhi = [0.0; 4];
+        for i in 0..4 {
+            xlo[i] = lo[i] / sc[i];
+            xhi[i] = hi[i] / sc[i];
+        }
+        let to_x = |g: &Gains| {
+            let a = to_array(g);
+            [a[0] / sc[0], a[1] / sc[1], a[2] / sc[2], a[3] / sc[3]]
+        };
+        let to_g =
+            |x: &[f64; 4]| from_array([x[0] * sc[0], x[1] * sc[1], x[2] * sc[2], x[3] * sc[3]]);
+        let cands = [
+            self.warm.map(|g| self.bounds.clip(&g)),
+            Some(self.bounds.clip(&closed.unwrap_or_default())),
+            clipped[0].map(|(_, g)| self.bounds.clip(&g)),
+            clipped[1].map(|(_, g)| self.bounds.clip(&g)),
+        ];
+        // one evaluation reserved for the final poles
+        let mut left = budget - 1 - sub_evals;
+        let mut starts: [Option<(f64, Gains)>; 5] = [None; 5];
+        starts[4] = sub_best;
+        for (k, g) in cands.iter().enumerate() {
+            let Some(g) = *g else { continue };
+            if left == 0 || starts.iter().flatten().any(|(_, s)| *s == g) {
+                continue;
+            }
+            left -= 1;
+            starts[k] = Some((self.cost_fast(plant, &g), g));
+        }
+        sort_by_cost(&mut starts);
+        let mut result = starts[0].unwrap_or((f64::MAX, self.bounds.clip(&Gains::default())));
+        let mut first = true;
+        for (c0, g0) in starts.iter().flatten() {
+            if *c0 == 0.0 || left < 6 {
+                break;
+            }
+            let share = if first {
+                left * FIRST_RUN_SHARE.0 / FIRST_RUN_SHARE.1
+            } else {
+                left
+            };
+            first = false;
+            let res = minimise_budget(
+                |x| self.residual_fast(plant, &to_g(x)),
+                to_x(g0),
+                xlo,
+                xhi,
+                4,
+                self.max_iter,
+                share,
+            );
+            left -= res.evals;
+            if res.cost < result.0 {
+                result = (res.cost, self.bounds.clip(&to_g(&res.x)));
+            }
+        }
+        self.finish_fast(plant, result.1, DesignMode::Optimised, false, stiffness_met)
+    }
+
+    pub(super) fn schedule_linked_bounded(
+        &self,
+        plant: &LinearPlant,
+        c: f64,
+        budget: u32,
+    ) -> Option<ScheduleOutput> {
+        let ((kt_lo, kt_hi), best_in, best_any) = self.linked_family(plant, c)?;
+        if let Some((dist, g)) = best_in {
+            let preferred = !matches!(best_any, Some((d, _)) if d < dist);
+            return Some(self.finish_fast(plant, g, DesignMode::Family, preferred, true));
+        }
+        let (lo, hi) = (self.bounds.min(), self.bounds.max());
+        let sc = scales(plant);
+        let xlo = [kt_lo / sc[2], lo.kd / sc[1], lo.ks / sc[3], 0.0];
+        let xhi = [kt_hi / sc[2], hi.kd / sc[1], hi.ks / sc[3], 0.0];
+        let to_g = |x: &[f64; 4]| {
+            let kt = x[0] * sc[2];
+            Gains {
+                kp: c * (1.0 + kt),
+                kd: x[1] * sc[1],
+                kt,
+                ks: x[2] * sc[3],
+            }
+        };
+        let to_x = |g: &Gains| [g.kt / sc[2], g.kd / sc[1], g.ks / sc[3], 0.0];
+        let clip_x = |mut x: [f64; 4]| {
+            for i in 0..4 {
+                if !x[i].is_finite() {
+                    x[i] = 0.0;
+                }
+                x[i] = x[i].clamp(xlo[i], xhi[i]);
+            }
+            x
+        };
+        let free = super::super::design::design_gains(plant, &self.targets).ok();
+        let cands: [Option<Gains>; 3] = [self.warm, best_any.map(|(_, g)| g), free];
+        let mut left = budget - 1;
+        let mut start = clip_x(to_x(&Gains::default()));
+        let mut start_cost = self.cost_fast(plant, &to_g(&start));
+        left -= 1;
+        for cand in cands.iter().flatten() {
+            if left < 2 {
+                break;
+            }
+            let x = clip_x(to_x(cand));
+            let cost = self.cost_fast(plant, &to_g(&x));
+            left -= 1;
+            if cost < start_cost {
+                start = x;
+                start_cost = cost;
+            }
+        }
+        let x = if left >= 5 && start_cost > 0.0 {
+            minimise_budget(
+                |x| self.residual_fast(plant, &to_g(x)),
+                start,
+                xlo,
+                xhi,
+                3,
+                self.max_iter,
+                left,
+            )
+            .x
+        } else {
+            start
+        };
+        // Rounding in kp = c (1 + kt) near a kp bound: the final clip keeps the box.
+        Some(self.finish_fast(plant, to_g(&x), DesignMode::Optimised, false, true))
+    }
+}
+
+/// The closed-form design [`gains_for_polynomial`] is affine in the polynomial's
+/// coefficients: `gains = g0 + m c`, here tabulated once per step (five designs) so that the
+/// family scan costs a few multiply-adds per member instead of a full design.
+struct Affine {
+    g0: [f64; 4],
+    m: [[f64; 4]; 4],
+}
+
+impl Affine {
+    fn new(plant: &LinearPlant) -> Option<Self> {
+        let w = plant.reference_frequency();
+        let g0 = to_array(&gains_for_polynomial(plant, [0.0; 4]).ok()?);
+        let mut m = [[0.0; 4]; 4];
+        for k in 0..4 {
+            // probe with a coefficient of its natural size w^(4 - k)
+            let s = w.powi(4 - k as i32);
+            let mut c = [0.0; 4];
+            c[k] = s;
+            let gk = to_array(&gains_for_polynomial(plant, c).ok()?);
+            for i in 0..4 {
+                m[i][k] = (gk[i] - g0[i]) / s;
+            }
+        }
+        let all = g0.iter().chain(m.iter().flatten()).all(|v| v.is_finite());
+        all.then_some(Self { g0, m })
+    }
+
+    #[inline(always)]
+    fn gains(&self, c: [f64; 4]) -> Gains {
+        let mut g = self.g0;
+        for i in 0..4 {
+            for k in 0..4 {
+                g[i] += self.m[i][k] * c[k];
+            }
+        }
+        from_array(g)
+    }
+}
+
+#[inline(always)]
+fn sq(x: f64) -> f64 {
+    x * x
+}
+
+/// Inserts `(d, g)` into the ascending list `best` if it is among the smallest.
+fn insert_smallest<const K: usize>(best: &mut [Option<(f64, Gains)>; K], d: f64, g: Gains) {
+    if !d.is_finite() {
+        return;
+    }
+    let mut item = Some((d, g));
+    for slot in best.iter_mut() {
+        match (*slot, item) {
+            (None, _) => {
+                *slot = item;
+                return;
+            }
+            (Some((ds, _)), Some((di, _))) if di < ds => {
+                let prev = *slot;
+                *slot = item;
+                item = prev;
+            }
+            _ => {}
+        }
+    }
+}
+
+/// Sorts the starts by cost, ascending, `None` last (insertion sort, no allocation).
+fn sort_by_cost<const K: usize>(v: &mut [Option<(f64, Gains)>; K]) {
+    let key = |o: &Option<(f64, Gains)>| o.map_or(f64::INFINITY, |(c, _)| c);
+    for i in 1..K {
+        let mut j = i;
+        while j > 0 && key(&v[j - 1]) > key(&v[j]) {
+            v.swap(j - 1, j);
+            j -= 1;
+        }
+    }
+}

@@ -1,0 +1,366 @@
+//! Controller handles: the scheduled state-feedback controller (12), the fixed-gain
+//! baseline ((12) with constant gains) and the motor PD baseline. Create allocates (it
+//! copies the joint); step, reset and destroy's checks do not allocate.
+
+use crate::error::{fail, guard, Fail, VstStatus};
+use crate::handle::{self, check_size, deref, deref_mut, finite, handle, null_out, publish};
+use crate::joint::VstJoint;
+use crate::types::{VstCommand, VstGains, VstMeasurement, VstReferenceSample};
+use varistiff_core::control::{
+    fixed_gains_at, Budget, ControllerConfig, FeedForward, GainBounds, GainPolicy, GainScheduler,
+    Gravity, GravityCompensation, MotorPd, PoleTargets, ScheduleOn, StateFeedbackController,
+    StiffnessMode, DEFAULT_EVAL_BUDGET,
+};
+use varistiff_core::{Command, Controller, Gains, Measurement, ReferenceSample};
+
+/// Values of [`VstControllerConfig::feed_forward`].
+#[repr(u32)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum VstFeedForward {
+    /// (12) with feed-forward (11) and desired torque (13); theta_d = q_d + phi_d.
+    VST_FEED_FORWARD_FULL = 0,
+    /// Feedback only, motor reference (18).
+    VST_FEED_FORWARD_NONE = 1,
+}
+
+/// Values of [`VstControllerConfig::gravity_compensation`].
+#[repr(u32)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum VstGravityCompensation {
+    /// g(q_d).
+    VST_GRAVITY_DESIRED = 0,
+    /// g(q) at the measured link angle (needed when k_tot -> 0).
+    VST_GRAVITY_ONLINE = 1,
+}
+
+/// Values of [`VstControllerConfig::schedule_on`].
+#[repr(u32)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum VstScheduleOn {
+    /// k_phi at the measured deflection and preset.
+    VST_SCHEDULE_MEASURED = 0,
+    /// k_phi at the nominal (phi_d, sigma_d).
+    VST_SCHEDULE_NOMINAL = 1,
+}
+
+/// Configuration of the state-feedback controllers. Fill it with
+/// `vst_controller_config_default`, then change what you need.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct VstControllerConfig {
+    /// Must be `sizeof(VstControllerConfig)`.
+    pub struct_size: usize,
+    /// Fixed adjuster set-point sigma_d (sigma unit, inside the joint's range); used when
+    /// `k_tot` is 0.
+    pub sigma: f64,
+    /// Desired total stiffness k_tot (15) (N m/rad, > 0), or 0 for the fixed preset.
+    pub k_tot: f64,
+    /// Mechanical over total stiffness k_phi_d / k_tot (> 1) in the stiffness mode.
+    pub mech_ratio: f64,
+    /// A `VstFeedForward` value.
+    pub feed_forward: u32,
+    /// A `VstGravityCompensation` value.
+    pub gravity_compensation: u32,
+    /// A `VstScheduleOn` value.
+    pub schedule_on: u32,
+    /// The controller's gravity model m g l (N m, >= 0; 0: no gravity), g(q) = mgl sin q.
+    pub mgl: f64,
+    /// Intrinsic spring damping d assumed in the linearisation (N m s/rad, >= 0).
+    pub damping: f64,
+    /// Target damping ratios of the two closed-loop pole pairs (in (0, 10]).
+    pub xi: [f64; 2],
+    /// Pole-pair frequencies over the link frequency sqrt((k_phi + dg/dq)/J_q), in
+    /// [1e-3, 1e3].
+    pub ratio: [f64; 2],
+    /// Lower gain bounds of (14) (finite or -inf).
+    pub gains_min: VstGains,
+    /// Upper gain bounds of (14) (finite or +inf).
+    pub gains_max: VstGains,
+    /// Work budget of one scheduling step in damping evaluations (quartic root solves),
+    /// 8 to 100000; 0 selects the unbounded multi-start optimiser of the Python API.
+    pub eval_budget: u32,
+    /// Iterations per start of the unbounded optimiser (1 to 1000; it is what the Python
+    /// API uses, 40), also the iteration cap of the bounded one.
+    pub max_iter: u32,
+}
+
+enum Inner {
+    StateFeedback(Box<StateFeedbackController>),
+    MotorPd(Box<MotorPd>),
+}
+
+/// A controller (opaque). One thread at a time per handle.
+#[repr(C)]
+pub struct VstController {
+    magic: u64,
+    inner: Inner,
+}
+handle!(VstController, 0x5653_5443_5452_4c52, "controller");
+
+fn new_handle(inner: Inner) -> VstController {
+    VstController {
+        magic: <VstController as handle::Handle>::MAGIC,
+        inner,
+    }
+}
+
+/// Defaults of the CLI's `--controller state-feedback` for `joint`: sigma at the stiffest
+/// preset, no total stiffness, full feed-forward, gravity at q_d, scheduled on the measured
+/// stiffness, no gravity model, no damping, xi = 1/sqrt(2), ratios (0.7, 1.2), bounds
+/// kp, kd, ks >= 0, kt >= -1 without upper bounds, the bounded scheduler with its default
+/// budget, 40 iterations.
+#[no_mangle]
+pub unsafe extern "C" fn vst_controller_config_default(
+    joint: *const VstJoint,
+    config: *mut VstControllerConfig,
+) -> VstStatus {
+    guard(|| unsafe {
+        let j = handle::get(joint)?;
+        let out = deref_mut(config, "config")?;
+        let t = PoleTargets::default();
+        let b = GainBounds::default();
+        *out = VstControllerConfig {
+            struct_size: core::mem::size_of::<VstControllerConfig>(),
+            sigma: j.joint.element().sigma_stiffest(),
+            k_tot: 0.0,
+            mech_ratio: 3.0,
+            feed_forward: VstFeedForward::VST_FEED_FORWARD_FULL as u32,
+            gravity_compensation: VstGravityCompensation::VST_GRAVITY_DESIRED as u32,
+            schedule_on: VstScheduleOn::VST_SCHEDULE_MEASURED as u32,
+            mgl: 0.0,
+            damping: 0.0,
+            xi: t.xi(),
+            ratio: t.ratio(),
+            gains_min: b.min().into(),
+            gains_max: b.max().into(),
+            eval_budget: DEFAULT_EVAL_BUDGET,
+            max_iter: 40,
+        };
+        Ok(())
+    })
+}
+
+fn gravity(mgl: f64) -> Result<Gravity, Fail> {
+    if mgl == 0.0 {
+        Ok(Gravity::none())
+    } else {
+        Ok(Gravity::new(mgl)?)
+    }
+}
+
+fn targets(c: &VstControllerConfig) -> Result<PoleTargets, Fail> {
+    Ok(PoleTargets::new(c.xi, c.ratio)?)
+}
+
+fn core_config(c: &VstControllerConfig) -> Result<(ControllerConfig, GainScheduler), Fail> {
+    let mut cfg = ControllerConfig::fixed_preset(c.sigma);
+    if c.k_tot != 0.0 {
+        cfg.stiffness = StiffnessMode::TotalStiffness {
+            k_tot: c.k_tot,
+            mech_ratio: c.mech_ratio,
+        };
+    }
+    cfg.feed_forward = match c.feed_forward {
+        0 => FeedForward::Full,
+        1 => FeedForward::None,
+        v => {
+            return Err(fail!(
+                VstStatus::VST_ERR_INVALID_ARGUMENT,
+                "feed_forward = {v} is not a VstFeedForward (0, 1)"
+            ))
+        }
+    };
+    cfg.gravity = match c.gravity_compensation {
+        0 => GravityCompensation::Desired,
+        1 => GravityCompensation::Online,
+        v => {
+            return Err(fail!(
+                VstStatus::VST_ERR_INVALID_ARGUMENT,
+                "gravity_compensation = {v} is not a VstGravityCompensation (0, 1)"
+            ))
+        }
+    };
+    cfg.schedule_on = match c.schedule_on {
+        0 => ScheduleOn::Measured,
+        1 => ScheduleOn::Nominal,
+        v => {
+            return Err(fail!(
+                VstStatus::VST_ERR_INVALID_ARGUMENT,
+                "schedule_on = {v} is not a VstScheduleOn (0, 1)"
+            ))
+        }
+    };
+    cfg.damping = c.damping;
+    let bounds = GainBounds::new((&c.gains_min).into(), (&c.gains_max).into())?;
+    let budget = if c.eval_budget == 0 {
+        Budget::Unbounded
+    } else {
+        Budget::Evaluations(c.eval_budget)
+    };
+    let scheduler = GainScheduler::new(bounds, targets(c)?, c.max_iter)?.with_budget(budget)?;
+    Ok((cfg, scheduler))
+}
+
+fn state_feedback(
+    joint: &VstJoint,
+    c: &VstControllerConfig,
+    fixed: Option<Gains>,
+) -> Result<VstController, Fail> {
+    check_size::<VstControllerConfig>(c.struct_size, "VstControllerConfig")?;
+    let (mut cfg, scheduler) = core_config(c)?;
+    if let Some(g) = fixed {
+        cfg.gains = GainPolicy::Fixed(g);
+    }
+    let ctrl = StateFeedbackController::new(joint.joint.clone(), gravity(c.mgl)?, scheduler, cfg)?;
+    Ok(new_handle(Inner::StateFeedback(Box::new(ctrl))))
+}
+
+/// Creates the paper's gain-scheduled state-feedback controller (12) for `joint` with
+/// `config`. Allocates.
+#[no_mangle]
+pub unsafe extern "C" fn vst_controller_create_state_feedback(
+    joint: *const VstJoint,
+    config: *const VstControllerConfig,
+    out: *mut *mut VstController,
+) -> VstStatus {
+    guard(|| unsafe {
+        null_out(out)?;
+        let j = handle::get(joint)?;
+        let c = deref(config, "config")?;
+        publish(out, state_feedback(j, c, None)?)
+    })
+}
+
+/// Creates the fixed-gain baseline: controller (12) with the constant `gains` (e.g. from
+/// `vst_design_fixed_gains`); `config` as for the scheduled controller (its bounds and
+/// budget are unused). Allocates.
+#[no_mangle]
+pub unsafe extern "C" fn vst_controller_create_fixed_gain(
+    joint: *const VstJoint,
+    config: *const VstControllerConfig,
+    gains: *const VstGains,
+    out: *mut *mut VstController,
+) -> VstStatus {
+    guard(|| unsafe {
+        null_out(out)?;
+        let j = handle::get(joint)?;
+        let c = deref(config, "config")?;
+        let g = deref(gains, "gains")?;
+        publish(out, state_feedback(j, c, Some(g.into()))?)
+    })
+}
+
+/// The closed-form gains at one operating point, stiffness `k_phi` (N m/rad, > 0) and
+/// gravity stiffness `dg_dq` (N m/rad), with the pole targets of `config` (the fixed-gain
+/// baseline's design).
+#[no_mangle]
+pub unsafe extern "C" fn vst_design_fixed_gains(
+    joint: *const VstJoint,
+    config: *const VstControllerConfig,
+    k_phi: f64,
+    dg_dq: f64,
+    gains: *mut VstGains,
+) -> VstStatus {
+    guard(|| unsafe {
+        let j = handle::get(joint)?;
+        let c = deref(config, "config")?;
+        check_size::<VstControllerConfig>(c.struct_size, "VstControllerConfig")?;
+        let out = deref_mut(gains, "gains")?;
+        *out = fixed_gains_at(&j.joint, k_phi, dg_dq, &targets(c)?)?.into();
+        Ok(())
+    })
+}
+
+/// Creates the motor PD baseline (paper Fig. 14): `kp` (N m/rad, >= 0), `kd` (N m s/rad,
+/// >= 0), fixed preset `sigma`, gravity model `mgl` (N m, 0: none). Allocates.
+#[no_mangle]
+pub unsafe extern "C" fn vst_controller_create_pd(
+    joint: *const VstJoint,
+    mgl: f64,
+    kp: f64,
+    kd: f64,
+    sigma: f64,
+    out: *mut *mut VstController,
+) -> VstStatus {
+    guard(|| unsafe {
+        null_out(out)?;
+        let j = handle::get(joint)?;
+        let pd = MotorPd::new(j.joint.clone(), gravity(mgl)?, kp, kd, sigma)?;
+        publish(out, new_handle(Inner::MotorPd(Box::new(pd))))
+    })
+}
+
+fn check_measurement(m: &VstMeasurement) -> Result<(), Fail> {
+    for (n, v) in [
+        ("measurement.t", m.t),
+        ("measurement.theta", m.theta),
+        ("measurement.dtheta", m.dtheta),
+        ("measurement.q", m.q),
+        ("measurement.dq", m.dq),
+        ("measurement.sigma", m.sigma),
+        ("measurement.dsigma", m.dsigma),
+    ] {
+        finite(n, v)?;
+    }
+    Ok(())
+}
+
+fn check_reference(r: &VstReferenceSample) -> Result<(), Fail> {
+    for (n, v) in [
+        ("reference.q", r.q),
+        ("reference.dq", r.dq),
+        ("reference.ddq", r.ddq),
+        ("reference.d3q", r.d3q),
+        ("reference.d4q", r.d4q),
+    ] {
+        finite(n, v)?;
+    }
+    Ok(())
+}
+
+/// One control step: the command for the period starting at `measurement->t`, written to
+/// `*command` only on success. Does not allocate, lock or make system calls; bounded time
+/// (see docs/embedding.md). On error `*command` is unchanged: hold the previous command or
+/// go to a safe state.
+#[no_mangle]
+pub unsafe extern "C" fn vst_controller_step(
+    controller: *mut VstController,
+    measurement: *const VstMeasurement,
+    reference: *const VstReferenceSample,
+    command: *mut VstCommand,
+) -> VstStatus {
+    guard(|| unsafe {
+        let c = handle::get_mut(controller)?;
+        let m = deref(measurement, "measurement")?;
+        let r = deref(reference, "reference")?;
+        let out = deref_mut(command, "command")?;
+        check_measurement(m)?;
+        check_reference(r)?;
+        let (m, r): (Measurement, ReferenceSample) = (m.into(), r.into());
+        let cmd: Command = match &mut c.inner {
+            Inner::StateFeedback(s) => s.step(&m, &r)?,
+            Inner::MotorPd(p) => p.step(&m, &r)?,
+        };
+        *out = (&cmd).into();
+        Ok(())
+    })
+}
+
+/// Clears the controller's internal state (warm start, memo) before a new run.
+#[no_mangle]
+pub unsafe extern "C" fn vst_controller_reset(controller: *mut VstController) -> VstStatus {
+    guard(|| unsafe {
+        let c = handle::get_mut(controller)?;
+        match &mut c.inner {
+            Inner::StateFeedback(s) => s.reset(),
+            Inner::MotorPd(p) => p.reset(),
+        }
+        Ok(())
+    })
+}
+
+/// Destroys the controller `*controller` and sets `*controller` to NULL (NULL: no-op).
+#[no_mangle]
+pub unsafe extern "C" fn vst_controller_destroy(controller: *mut *mut VstController) -> VstStatus {
+    guard(|| unsafe { handle::destroy(controller) })
+}

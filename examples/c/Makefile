@@ -1,0 +1,43 @@
+# Builds the C examples and tests against the varistiff static library
+# (cargo build -p varistiff-ffi --release first; `make -C examples/c` does it).
+ROOT := $(abspath ../..)
+PROFILE ?= release
+LIBDIR := $(ROOT)/target/$(PROFILE)
+CC = gcc
+CXX = g++
+CFLAGS ?= -std=c11 -O2 -Wall -Wextra -Werror -pedantic -g
+CXXFLAGS ?= -std=c++17 -O2 -Wall -Wextra -Werror -pedantic -g
+CPPFLAGS += -I$(ROOT)/include
+# static linking: the examples run from any directory without LD_LIBRARY_PATH
+LDLIBS := $(LIBDIR)/libvaristiff.a -lpthread -ldl -lm
+BINS := closed_loop error_handling rt_timing ../cpp/closed_loop_cpp
+
+all: $(BINS)
+
+lib:
+	cd $(ROOT) && cargo build -p varistiff-ffi --$(PROFILE) --quiet
+
+$(LIBDIR)/libvaristiff.a: lib
+
+closed_loop: closed_loop.c $(ROOT)/include/varistiff.h $(LIBDIR)/libvaristiff.a
+	$(CC) $(CPPFLAGS) $(CFLAGS) -o $@ $< $(LDLIBS)
+
+error_handling: error_handling.c $(ROOT)/include/varistiff.h $(LIBDIR)/libvaristiff.a
+	$(CC) $(CPPFLAGS) $(CFLAGS) -o $@ $< $(LDLIBS)
+
+rt_timing: rt_timing.c $(ROOT)/include/varistiff.h $(LIBDIR)/libvaristiff.a
+	$(CC) $(CPPFLAGS) $(CFLAGS) -D_GNU_SOURCE -o $@ $< $(LDLIBS)
+
+../cpp/closed_loop_cpp: ../cpp/closed_loop.cpp $(ROOT)/include/varistiff.hpp $(ROOT)/include/varistiff.h $(LIBDIR)/libvaristiff.a
+	$(CXX) $(CPPFLAGS) $(CXXFLAGS) -o $@ $< $(LDLIBS)
+
+# The error tests under valgrind memcheck: any invalid access or leak fails.
+check: error_handling closed_loop
+	./error_handling
+	valgrind --quiet --error-exitcode=1 --leak-check=full --errors-for-leak-kinds=definite,indirect ./error_handling
+	valgrind --quiet --error-exitcode=1 --leak-check=full --errors-for-leak-kinds=definite,indirect ./closed_loop --joint vs_joint --preset 0.1 --duration 0.05 > /dev/null
+
+clean:
+	rm -f $(BINS)
+
+.PHONY: all lib check clean

@@ -1,0 +1,125 @@
+/*
+ * The paper's scheduled state-feedback controller against the plant, both through the
+ * varistiff C ABI, in the loop `varistiff simulate` runs: at each control instant
+ * k * control_dt the plant is measured, the controller steps, the command is applied
+ * (zero-order hold) and the row of trajectory.csv is written to stdout; then the plant
+ * integrates one control period of RK4 physics steps.
+ *
+ * usage: closed_loop --joint NAME [--preset P] [--duration S] [--amplitude RAD]
+ *                    [--control-rate HZ] [--physics-rate HZ] [--model reduced|full]
+ *                    [--budget N]   (N scheduler evaluations per step; 0 = unbounded)
+ */
+#include "varistiff.h"
+
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+static int fail(const char *what, VstStatus s) {
+    char msg[VST_ERROR_MESSAGE_CAPACITY];
+    vst_last_error_message(msg, sizeof msg);
+    fprintf(stderr, "closed_loop: %s: %s: %s\n", what, vst_status_name((int32_t)s), msg);
+    return 2;
+}
+
+#define CHECK(call)                                                                        \
+    do {                                                                                   \
+        VstStatus st_ = (call);                                                            \
+        if (st_ != VST_OK) {                                                               \
+            rc = fail(#call, st_);                                                         \
+            goto done;                                                                     \
+        }                                                                                  \
+    } while (0)
+
+int main(int argc, char **argv) {
+    const char *joint_name = NULL;
+    const char *model = "reduced";
+    double preset = 1.0, duration = 3.0, amplitude = 0.5;
+    double control_rate = 1000.0, physics_rate = 10000.0;
+    long budget = -1;
+    for (int i = 1; i < argc; i++) {
+        const char *a = argv[i];
+        const char *v = i + 1 < argc ? argv[i + 1] : NULL;
+        if (v == NULL) {
+            fprintf(stderr, "closed_loop: %s needs a value\n", a);
+            return 2;
+        }
+        if (!strcmp(a, "--joint")) joint_name = v;
+        else if (!strcmp(a, "--preset")) preset = atof(v);
+        else if (!strcmp(a, "--duration")) duration = atof(v);
+        else if (!strcmp(a, "--amplitude")) amplitude = atof(v);
+        else if (!strcmp(a, "--control-rate")) control_rate = atof(v);
+        else if (!strcmp(a, "--physics-rate")) physics_rate = atof(v);
+        else if (!strcmp(a, "--model")) model = v;
+        else if (!strcmp(a, "--budget")) budget = atol(v);
+        else {
+            fprintf(stderr, "closed_loop: unknown option %s\n", a);
+            return 2;
+        }
+        i++;
+    }
+    if (joint_name == NULL) {
+        fprintf(stderr, "closed_loop: --joint is required\n");
+        return 2;
+    }
+    if (vst_abi_version() / 10000 != VST_ABI_VERSION_MAJOR) {
+        fprintf(stderr, "closed_loop: library ABI %u, header %d\n", vst_abi_version(),
+                VST_ABI_VERSION);
+        return 2;
+    }
+
+    int rc = 0;
+    VstJoint *joint = NULL;
+    VstController *ctrl = NULL;
+    VstPlant *plant = NULL;
+    double row[VST_N_SIGNALS];
+
+    CHECK(vst_joint_create_builtin(joint_name, &joint));
+    /* the CLI's preset -> sigma mapping and its default controller */
+    double sigma;
+    CHECK(vst_joint_sigma_from_fraction(joint, preset, &sigma));
+    VstControllerConfig cc;
+    CHECK(vst_controller_config_default(joint, &cc));
+    cc.sigma = sigma;
+    if (budget >= 0) cc.eval_budget = (uint32_t)budget;
+    CHECK(vst_controller_create_state_feedback(joint, &cc, &ctrl));
+
+    VstPlantConfig pc;
+    CHECK(vst_plant_config_default(&pc));
+    pc.model = strcmp(model, "full") ? VST_MODEL_REDUCED : VST_MODEL_FULL;
+    CHECK(vst_plant_create(joint, &pc, &plant));
+    /* the CLI's initial state: at rest at theta = q = 0 with the preset */
+    VstState s0 = {0.0, 0.0, sigma, 0.0, 0.0, 0.0};
+    CHECK(vst_plant_set_state(plant, &s0, 0.0));
+
+    /* the CLI's --reference step: smooth step 0 -> amplitude from 0.5 s taking 0.5 s */
+    VstReference ref = {VST_REFERENCE_SMOOTH_STEP, 0.0, amplitude, 0.5, 0.5, 0.0, 0.0};
+    double control_dt = 1.0 / control_rate, physics_dt = 1.0 / physics_rate;
+    uint32_t n_sub, n_periods;
+    CHECK(vst_sim_timing(control_dt, physics_dt, duration, &n_sub, &n_periods));
+
+    for (size_t i = 0; i < vst_signal_count(); i++)
+        printf("%s%s", i ? "," : "", vst_signal_name(i));
+    printf("\n");
+    for (uint32_t k = 0; k <= n_periods; k++) {
+        double t = (double)k * control_dt;
+        VstReferenceSample r;
+        VstMeasurement m;
+        VstCommand cmd;
+        CHECK(vst_reference_sample(&ref, t, &r));
+        CHECK(vst_plant_measure(plant, t, &m));
+        CHECK(vst_controller_step(ctrl, &m, &r, &cmd));
+        CHECK(vst_plant_apply_command(plant, &cmd, 0.0));
+        CHECK(vst_plant_log_row(plant, t, &cmd, r.q, row, VST_N_SIGNALS));
+        for (size_t i = 0; i < VST_N_SIGNALS; i++) printf("%s%.17g", i ? "," : "", row[i]);
+        printf("\n");
+        if (k == n_periods) break;
+        CHECK(vst_plant_step(plant, physics_dt, n_sub));
+    }
+
+done:
+    vst_plant_destroy(&plant);
+    vst_controller_destroy(&ctrl);
+    vst_joint_destroy(&joint);
+    return rc;
+}

@@ -1,0 +1,103 @@
+"""The C ABI's examples (examples/c, examples/cpp) against the Python API and CLI: the C
+closed loop through the ABI reproduces `varistiff simulate` (same scenario, same CSV
+columns) to 1e-9 rad on q, the C++ wrapper reproduces the C example, and the C error
+test passes. `make -C examples/c` builds them (and the static library with cargo)."""
+
+from __future__ import annotations
+
+import shutil
+import subprocess
+from pathlib import Path
+
+import numpy as np
+import pytest
+from varistiff import simulate
+from varistiff.scenario import Step
+
+from .conftest import run_cli
+
+ROOT = Path(__file__).resolve().parents[1]
+C_DIR = ROOT / "examples" / "c"
+
+pytestmark = pytest.mark.skipif(
+    shutil.which("make") is None or shutil.which("gcc") is None or shutil.which("g++") is None,
+    reason="needs make, gcc and g++ to build the C examples",
+)
+
+
+@pytest.fixture(scope="module")
+def built() -> Path:
+    out = subprocess.run(
+        ["make", "-C", str(C_DIR), "all"], capture_output=True, text=True, timeout=1800
+    )
+    assert out.returncode == 0, out.stdout + out.stderr
+    return C_DIR
+
+
+def _run(exe: Path, *args: str) -> str:
+    out = subprocess.run([str(exe), *args], capture_output=True, text=True, timeout=600)
+    assert out.returncode == 0, out.stderr
+    return out.stdout
+
+
+def _csv(text: str) -> tuple[list[str], np.ndarray]:
+    lines = text.strip().splitlines()
+    header = lines[0].split(",")
+    data = np.array([[float(v) for v in ln.split(",")] for ln in lines[1:]])
+    return header, data
+
+
+ARGS = ("--joint", "vs_joint", "--preset", "0.1", "--duration", "3")
+
+
+def test_c_closed_loop_agrees_with_the_cli(built: Path, tmp_path: Path) -> None:
+    cli = run_cli(
+        "simulate", *ARGS, "--reference", "step", "--controller", "state-feedback",
+        "--out", str(tmp_path), "--no-plot",
+    )  # fmt: skip
+    assert cli.returncode == 0, cli.stderr
+    py_header, py = _csv((tmp_path / "trajectory.csv").read_text())
+    c_header, c = _csv(_run(built / "closed_loop", *ARGS))
+    assert c_header == py_header
+    assert c.shape == py.shape == (3001, len(py_header))
+    q = py_header.index("q")
+    # the CLI writes 10 significant digits: compare q to 1e-9 rad, the rest relatively
+    assert np.max(np.abs(c[:, q] - py[:, q])) <= 1e-9
+    assert np.allclose(c, py, rtol=1e-9, atol=1e-12)
+    # the run is not trivial: the link follows the 0.5 rad step
+    assert abs(c[-1, q] - 0.5) < 1e-3 and np.max(np.abs(np.diff(c[:, q]))) > 0
+
+
+def test_c_closed_loop_is_the_python_run_at_full_precision(built: Path) -> None:
+    res = simulate("vs_joint", "state-feedback", preset=0.1, reference=Step(0.0, 0.5, 0.5, 0.5),
+                   duration=3.0)  # fmt: skip
+    header, c = _csv(_run(built / "closed_loop", *ARGS))
+    for name in ("q", "theta", "tau_m", "kp", "ks", "E_pot", "W_in"):
+        col = c[:, header.index(name)]
+        assert np.max(np.abs(col - res[name])) <= 1e-12 * max(1.0, np.max(np.abs(col))), name
+
+
+def test_unbounded_budget_gives_the_same_run(built: Path) -> None:
+    # this scenario's design is always the closed form: the budget does not change it
+    a = _run(built / "closed_loop", *ARGS)
+    b = _run(built / "closed_loop", *ARGS, "--budget", "0")
+    assert a == b
+
+
+def test_cpp_wrapper_example_reproduces_the_c_example(built: Path) -> None:
+    c = _run(built / "closed_loop", *ARGS)
+    cpp = _run(ROOT / "examples" / "cpp" / "closed_loop_cpp", *ARGS)
+    assert cpp == c
+
+
+def test_c_error_handling(built: Path) -> None:
+    out = _run(built / "error_handling")
+    assert out.strip().endswith(" 0 failures"), out
+    assert int(out.split()[-4]) >= 100  # the number of checks
+
+
+def test_closed_loop_reports_bad_input(built: Path) -> None:
+    out = subprocess.run([str(built / "closed_loop"), "--joint", "nope"], capture_output=True,
+                         text=True, timeout=60)  # fmt: skip
+    assert out.returncode == 2
+    assert "VST_ERR_UNKNOWN_NAME" in out.stderr and len(out.stderr.strip().splitlines()) == 1

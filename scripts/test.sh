@@ -7,6 +7,9 @@ python3 -m pip install --quiet --disable-pip-version-check -e ".[dev]"
 cargo fmt --all -- --check
 cargo clippy -p varistiff-core --all-targets --quiet -- -D warnings
 cargo clippy -p varistiff-python --quiet -- -D warnings
+cargo clippy -p varistiff-ffi --all-targets --quiet -- -D warnings
 cargo test -p varistiff-core --release
+cargo test -p varistiff-ffi --release
+bash scripts/test_ffi.sh
 ruff check python tests benchmarks examples
 python3 -m pytest tests

@@ -12,12 +12,14 @@ CPPFLAGS += -I$(ROOT)/include
 LDLIBS := $(LIBDIR)/libvaristiff.a -lpthread -ldl -lm
 BINS := closed_loop error_handling rt_timing ../cpp/closed_loop_cpp
 
-all: $(BINS)
+# cargo first (it knows whether the library is stale), then the binaries against it
+all: lib
+	$(MAKE) bins
+
+bins: $(BINS)
 
 lib:
 	cd $(ROOT) && cargo build -p varistiff-ffi --$(PROFILE) --quiet
-
-$(LIBDIR)/libvaristiff.a: lib
 
 closed_loop: closed_loop.c $(ROOT)/include/varistiff.h $(LIBDIR)/libvaristiff.a
 	$(CC) $(CPPFLAGS) $(CFLAGS) -o $@ $< $(LDLIBS)
@@ -32,7 +34,8 @@ rt_timing: rt_timing.c $(ROOT)/include/varistiff.h $(LIBDIR)/libvaristiff.a
 	$(CXX) $(CPPFLAGS) $(CXXFLAGS) -o $@ $< $(LDLIBS)
 
 # The error tests under valgrind memcheck: any invalid access or leak fails.
-check: error_handling closed_loop
+check: lib
+	$(MAKE) error_handling closed_loop
 	./error_handling
 	valgrind --quiet --error-exitcode=1 --leak-check=full --errors-for-leak-kinds=definite,indirect ./error_handling
 	valgrind --quiet --error-exitcode=1 --leak-check=full --errors-for-leak-kinds=definite,indirect ./closed_loop --joint vs_joint --preset 0.1 --duration 0.05 > /dev/null
@@ -40,4 +43,4 @@ check: error_handling closed_loop
 clean:
 	rm -f $(BINS)
 
-.PHONY: all lib check clean
+.PHONY: all bins lib check clean

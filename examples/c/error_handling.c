@@ -33,6 +33,14 @@ static void expect(const char *what, VstStatus got, VstStatus want) {
 
 #define EXPECT(call, want) expect(#call, (call), (want))
 
+/* field by field: the struct's padding bytes are indeterminate */
+static int same_command(const VstCommand *a, const VstCommand *b) {
+    return a->tau_theta == b->tau_theta && a->sigma_d == b->sigma_d &&
+           a->theta_d == b->theta_d && a->tau_d == b->tau_d && a->gains.kp == b->gains.kp &&
+           a->gains.kd == b->gains.kd && a->gains.kt == b->gains.kt &&
+           a->gains.ks == b->gains.ks && a->bounds_active == b->bounds_active;
+}
+
 int main(void) {
     VstJoint *joint = NULL, *joint2 = NULL;
     VstController *ctrl = NULL, *pd = NULL;
@@ -130,7 +138,7 @@ int main(void) {
                    vst_controller_step(ctrl, &m, &r, &cmd), VST_ERR_NON_FINITE);
             expect("vst_controller_step(non-finite measurement, PD)",
                    vst_controller_step(pd, &m, &r, &cmd), VST_ERR_NON_FINITE);
-            if (memcmp(&before, &cmd, sizeof cmd) != 0)
+            if (!same_command(&before, &cmd))
                 printf("FAIL: command written on error\n"), failures++;
             m = keep;
         }

@@ -35,7 +35,8 @@ fn check<T: Handle>(p: *const T) -> Result<(), Fail> {
             T::NAME
         ));
     }
-    if (p as usize) % core::mem::align_of::<T>() != 0 {
+    // alignments are powers of two
+    if (p as usize) & (core::mem::align_of::<T>() - 1) != 0 {
         return Err(fail!(
             VstStatus::VST_ERR_INVALID_HANDLE,
             "{} handle is misaligned",

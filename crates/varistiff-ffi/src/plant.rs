@@ -109,7 +109,7 @@ pub unsafe extern "C" fn vst_plant_create(
             Gravity::pendulum(c.gravity_mass, c.gravity_com, c.gravity_g)?
         };
         for (n, v) in [("max_angle", c.max_angle), ("max_rate", c.max_rate)] {
-            if !(v > 0.0) || v.is_nan() {
+            if v.is_nan() || v <= 0.0 {
                 return Err(fail!(
                     VstStatus::VST_ERR_OUT_OF_RANGE,
                     "{n} = {v} must be > 0"
@@ -491,16 +491,6 @@ pub extern "C" fn vst_signal_name(i: usize) -> *const c_char {
     NAMES.get(i).map_or(core::ptr::null(), |n| n.as_ptr())
 }
 
-#[cfg(test)]
-mod tests {
-    #[test]
-    fn signal_names_match_the_core() {
-        for (i, n) in varistiff_core::sim::SIGNAL_NAMES.iter().enumerate() {
-            assert_eq!(super::NAMES[i].to_str().unwrap(), *n);
-        }
-    }
-}
-
 /// The simulator's timing for a run of `duration` (s, >= 0) at `control_dt` and
 /// `physics_dt` (s, > 0; control_dt an integer multiple): physics steps per control period
 /// `*n_sub` and control periods `*n_periods` (the run has n_periods + 1 control instants,
@@ -537,4 +527,14 @@ pub unsafe extern "C" fn vst_sim_timing(
         *deref_mut(n_periods, "n_periods")? = periods;
         Ok(())
     })
+}
+
+#[cfg(test)]
+mod tests {
+    #[test]
+    fn signal_names_match_the_core() {
+        for (i, n) in varistiff_core::sim::SIGNAL_NAMES.iter().enumerate() {
+            assert_eq!(super::NAMES[i].to_str().unwrap(), *n);
+        }
+    }
 }

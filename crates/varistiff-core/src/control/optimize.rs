@@ -168,6 +168,107 @@ where
     LmOutcome { x, cost, evals }
 }
 
+/// [`minimise_budget`] for a residual that returns its Jacobian with it
+/// (`f(x) = (r, J)`, `J[(i, j)] = dr_i/dx_j`, non-finite entries read as 0): one evaluation
+/// per trial point instead of `n + 1`, the same projected, monotone LM otherwise.
+pub(crate) fn minimise_budget_jac<F>(
+    f: F,
+    x0: [f64; 4],
+    lo: [f64; 4],
+    hi: [f64; 4],
+    n: usize,
+    max_iter: u32,
+    max_evals: u32,
+) -> LmOutcome
+where
+    F: Fn(&[f64; 4]) -> ([f64; 4], Matrix4<f64>),
+{
+    let n = n.min(4);
+    let mut x = x0;
+    project(&mut x, &lo, &hi);
+    let (mut r, mut jac) = f(&x);
+    let mut evals = 1u32;
+    let mut cost = cost_of(&r);
+    let mut mu = 1e-2;
+    for _ in 0..max_iter {
+        if cost == 0.0 || cost == f64::MAX || evals >= max_evals {
+            break;
+        }
+        for v in jac.iter_mut() {
+            if !v.is_finite() {
+                *v = 0.0;
+            }
+        }
+        for j in n..4 {
+            for i in 0..4 {
+                jac[(i, j)] = 0.0;
+            }
+        }
+        let mut grad = Vector4::<f64>::zeros();
+        for j in 0..n {
+            grad[j] = (0..4).map(|i| jac[(i, j)] * r[i]).sum();
+        }
+        let mut free = [false; 4];
+        for j in 0..n {
+            let at_lo = x[j] <= lo[j] && grad[j] > 0.0;
+            let at_hi = x[j] >= hi[j] && grad[j] < 0.0;
+            free[j] = !(at_lo || at_hi);
+        }
+        let jtj = jac.transpose() * jac;
+        let mut improved = false;
+        for _ in 0..8 {
+            let mut m = Matrix4::<f64>::identity();
+            let mut rhs = Vector4::<f64>::zeros();
+            for a in 0..4 {
+                if !free[a] {
+                    continue;
+                }
+                rhs[a] = -grad[a];
+                for b in 0..4 {
+                    if free[b] {
+                        m[(a, b)] = jtj[(a, b)];
+                    }
+                }
+                m[(a, a)] = jtj[(a, a)] * (1.0 + mu) + mu * 1e-6;
+            }
+            let step = match m.lu().solve(&rhs) {
+                Some(s) if s.iter().all(|v| v.is_finite()) => s,
+                _ => {
+                    mu *= 10.0;
+                    continue;
+                }
+            };
+            let mut xn = x;
+            for j in 0..n {
+                if free[j] {
+                    xn[j] += step[j];
+                }
+            }
+            project(&mut xn, &lo, &hi);
+            if evals >= max_evals {
+                break;
+            }
+            evals += 1;
+            let (rn, jn) = f(&xn);
+            let cn = cost_of(&rn);
+            if cn < cost {
+                x = xn;
+                r = rn;
+                jac = jn;
+                cost = cn;
+                mu = (mu / 3.0).max(1e-12);
+                improved = true;
+                break;
+            }
+            mu *= 4.0;
+        }
+        if !improved {
+            break;
+        }
+    }
+    LmOutcome { x, cost, evals }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -207,6 +308,21 @@ mod tests {
             assert!(out.cost <= cost_of(&f(&start)));
             for i in 0..2 {
                 assert!(out.x[i] >= lo[i] && out.x[i] <= hi[i]);
+            }
+        }
+        // with its analytic Jacobian: the same optimum, the budget respected
+        let fj = |x: &[f64; 4]| {
+            let mut j = Matrix4::zeros();
+            j[(0, 0)] = -20.0 * x[0];
+            j[(0, 1)] = 10.0;
+            j[(1, 0)] = -1.0;
+            (f(x), j)
+        };
+        for budget in [1u32, 3, 10, 200] {
+            let out = minimise_budget_jac(fj, start, lo, hi, 2, 200, budget);
+            assert!(out.evals <= budget && out.cost <= cost_of(&f(&start)));
+            if budget == 200 {
+                assert!((out.x[0] - 0.5).abs() < 1e-6 && (out.x[1] - 0.25).abs() < 1e-4);
             }
         }
         // an unbinding budget is the iteration-only solver, bit for bit

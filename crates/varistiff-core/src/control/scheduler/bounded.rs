@@ -15,9 +15,13 @@
 //! the warm start: in a control loop whose bounds bind for many steps the optimiser
 //! continues where the last step stopped.
 
-use super::fast_roots::{quartic_roots_fast, sorted_damping_fast};
+// index loops over the four gains and coefficients read like the formulas
+#![allow(clippy::needless_range_loop)]
+
+use super::fast_roots::{damping_gradient, quartic_roots_fast, sorted_damping_fast};
 use super::*;
-use crate::control::optimize::minimise_budget;
+use crate::control::optimize::minimise_budget_jac;
+use nalgebra::Matrix4;
 
 /// Family members outside the box kept as starts (those the box clips least).
 const CLIP_CANDIDATES: usize = 2;
@@ -42,7 +46,33 @@ impl GainScheduler {
         }
     }
 
+    /// Residuals of (14) at `x` and their Jacobian, for gains `to_g(x)` affine in `x`
+    /// with `dc_dx[k][j]` = d c_k / d x_j of the closed-loop polynomial (one root solve).
+    fn residual_jac<G: Fn(&[f64; 4]) -> Gains>(
+        &self,
+        plant: &LinearPlant,
+        to_g: &G,
+        dc_dx: &[[f64; 4]; 4],
+        x: &[f64; 4],
+    ) -> ([f64; 4], Matrix4<f64>) {
+        count_evaluation();
+        let c = super::super::design::closed_loop_polynomial(plant, &to_g(x));
+        let mut jac = Matrix4::zeros();
+        match damping_gradient(c, plant.reference_frequency()) {
+            Some((xi, gr)) => {
+                for i in 0..4 {
+                    for j in 0..4 {
+                        jac[(i, j)] = (0..4).map(|k| gr[i][k] * dc_dx[k][j]).sum::<f64>();
+                    }
+                }
+                (self.damping_residual(&xi), jac)
+            }
+            None => ([FAIL_RESIDUAL; 4], jac),
+        }
+    }
+
     fn cost_fast(&self, plant: &LinearPlant, g: &Gains) -> f64 {
+        count_evaluation();
         sum_sq(&self.residual_fast(plant, g))
     }
 
@@ -55,6 +85,7 @@ impl GainScheduler {
         preferred_inside: bool,
         stiffness_met: bool,
     ) -> ScheduleOutput {
+        count_evaluation();
         let g = self.bounds.clip(&g);
         let c = super::super::design::closed_loop_polynomial(plant, &g);
         let poles = quartic_roots_fast(c, plant.reference_frequency());
@@ -171,9 +202,10 @@ impl GainScheduler {
         }
         sort_by_cost(&mut starts);
         let mut result = starts[0].unwrap_or((f64::MAX, self.bounds.clip(&Gains::default())));
+        let dc_dx = poly_jacobian(plant, &to_g);
         let mut first = true;
         for (c0, g0) in starts.iter().flatten() {
-            if *c0 == 0.0 || left < 6 {
+            if *c0 == 0.0 || left < 2 {
                 break;
             }
             let share = if first {
@@ -182,8 +214,8 @@ impl GainScheduler {
                 left
             };
             first = false;
-            let res = minimise_budget(
-                |x| self.residual_fast(plant, &to_g(x)),
+            let res = minimise_budget_jac(
+                |x| self.residual_jac(plant, &to_g, &dc_dx, x),
                 to_x(g0),
                 xlo,
                 xhi,
@@ -251,9 +283,10 @@ impl GainScheduler {
                 start_cost = cost;
             }
         }
-        let x = if left >= 5 && start_cost > 0.0 {
-            minimise_budget(
-                |x| self.residual_fast(plant, &to_g(x)),
+        let dc_dx = poly_jacobian(plant, &to_g);
+        let x = if left >= 2 && start_cost > 0.0 {
+            minimise_budget_jac(
+                |x| self.residual_jac(plant, &to_g, &dc_dx, x),
                 start,
                 xlo,
                 xhi,
@@ -268,6 +301,34 @@ impl GainScheduler {
         // Rounding in kp = c (1 + kt) near a kp bound: the final clip keeps the box.
         Some(self.finish_fast(plant, to_g(&x), DesignMode::Optimised, false, true))
     }
+}
+
+#[cfg(test)]
+thread_local! {
+    /// Damping evaluations of this thread (tests: the budget is a hard bound).
+    pub(super) static EVALUATIONS: core::cell::Cell<u32> = const { core::cell::Cell::new(0) };
+}
+
+#[inline(always)]
+fn count_evaluation() {
+    #[cfg(test)]
+    EVALUATIONS.with(|c| c.set(c.get() + 1));
+}
+
+/// `d c_k / d x_j` of the closed-loop polynomial for gains `to_g(x)`: both maps are affine,
+/// so differences at unit steps are exact up to rounding.
+fn poly_jacobian<G: Fn(&[f64; 4]) -> Gains>(plant: &LinearPlant, to_g: &G) -> [[f64; 4]; 4] {
+    let c0 = super::super::design::closed_loop_polynomial(plant, &to_g(&[0.0; 4]));
+    let mut d = [[0.0; 4]; 4];
+    for j in 0..4 {
+        let mut e = [0.0; 4];
+        e[j] = 1.0;
+        let cj = super::super::design::closed_loop_polynomial(plant, &to_g(&e));
+        for k in 0..4 {
+            d[k][j] = cj[k] - c0[k];
+        }
+    }
+    d
 }
 
 /// The closed-form design [`gains_for_polynomial`] is affine in the polynomial's
@@ -327,9 +388,7 @@ fn insert_smallest<const K: usize>(best: &mut [Option<(f64, Gains)>; K], d: f64,
                 return;
             }
             (Some((ds, _)), Some((di, _))) if di < ds => {
-                let prev = *slot;
-                *slot = item;
-                item = prev;
+                core::mem::swap(slot, &mut item);
             }
             _ => {}
         }
@@ -344,6 +403,56 @@ fn sort_by_cost<const K: usize>(v: &mut [Option<(f64, Gains)>; K]) {
         while j > 0 && key(&v[j - 1]) > key(&v[j]) {
             v.swap(j - 1, j);
             j -= 1;
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::super::Budget;
+    use super::*;
+    use proptest::prelude::*;
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(400))]
+
+        /// Every step, free or with a stiffness specification, cold or warm: at most the
+        /// budget of damping evaluations, gains inside the bounds, never worse than the
+        /// warm start.
+        #[test]
+        fn budget_is_a_hard_bound_and_gains_stay_in_the_box(
+            j_theta in 0.01f64..5.0, j_q in 0.01f64..5.0, log_k in -3.0f64..6.0,
+            gfrac in -0.8f64..0.8, hi in proptest::array::uniform4(0.0f64..3.0),
+            kt_lo in -1.0f64..0.0, scale_exp in -4.0f64..4.0, budget in 8u32..80,
+            frac in 0.0f64..1.2, warm in proptest::array::uniform4(-10.0f64..10.0),
+        ) {
+            let k = 10f64.powf(log_k);
+            let plant = LinearPlant::new(j_theta, j_q, k, gfrac * k).unwrap();
+            let sc = 10f64.powf(scale_exp);
+            let bounds = GainBounds::new(
+                Gains { kp: 0.0, kd: 0.0, kt: kt_lo, ks: 0.0 },
+                Gains { kp: hi[0] * sc, kd: hi[1] * sc * 0.1, kt: hi[2], ks: hi[3] * sc * 1e-3 },
+            ).unwrap();
+            let mut s = GainScheduler::new(bounds, PoleTargets::default(), 40).unwrap()
+                .with_budget(Budget::Evaluations(budget)).unwrap();
+            s.set_warm_start(Gains { kp: warm[0] * sc, kd: warm[1] * sc, kt: warm[2], ks: warm[3] * sc });
+            for step in 0..3 {
+                let warm_cost = s.warm_start().map(|g| s.cost(&plant, &g));
+                EVALUATIONS.with(|c| c.set(0));
+                let out = if step == 1 {
+                    s.schedule_with_stiffness(&plant, frac * k).unwrap()
+                } else {
+                    s.schedule(&plant).unwrap()
+                };
+                let used = EVALUATIONS.with(|c| c.get());
+                prop_assert!(used <= budget, "{} evaluations > budget {}", used, budget);
+                prop_assert!(bounds.contains(&out.gains), "{:?}", out.gains);
+                prop_assert!(out.cost.is_finite() && out.damping.iter().all(|x| x.is_finite()));
+                if let (Some(wc), 0 | 2) = (warm_cost, step) {
+                    // the reported cost uses the closed-form roots, the warm cost Schur's
+                    prop_assert!(out.cost <= wc + 1e-9, "cost {} > warm start {}", out.cost, wc);
+                }
+            }
         }
     }
 }

@@ -8,6 +8,9 @@ use nalgebra::Complex;
 
 type C = Complex<f64>;
 
+/// Largest accepted Newton correction, relative to `|z| + 1` (scaled variable).
+const MAX_STEP: f64 = 1e-4;
+
 /// Largest real root of the monic cubic `m^3 + a m^2 + b m + c`, two Newton polishing
 /// steps (kept only when they reduce the residual).
 fn cubic_largest_root(a: f64, b: f64, c: f64) -> f64 {
@@ -63,15 +66,21 @@ fn quadratic(beta: f64, gamma: f64) -> [C; 2] {
 }
 
 /// One Newton step on `z^4 + a z^3 + b z^2 + c z + d` from `z` (squares the error of the
-/// closed form), in real arithmetic for a real `z`; `z` kept when the step is not finite.
+/// closed form), in real arithmetic for a real `z`. `z` is kept when the step is not finite
+/// or not small against `|z| + 1`: near a multiple root `p'(z)` vanishes and the step is
+/// rounding noise, while the closed form is already as accurate as the conditioning allows.
 #[inline(always)]
 fn newton(z: C, a: f64, b: f64, c: f64, d: f64) -> C {
     if z.im == 0.0 {
         let x = z.re;
         let f = (((x + a) * x + b) * x + c) * x + d;
         let df = ((4.0 * x + 3.0 * a) * x + 2.0 * b) * x + c;
-        let xn = x - f / df;
-        return if xn.is_finite() { C::new(xn, 0.0) } else { z };
+        let step = f / df;
+        return if step.is_finite() && step.abs() <= MAX_STEP * (x.abs() + 1.0) {
+            C::new(x - step, 0.0)
+        } else {
+            z
+        };
     }
     let f = (((z + a) * z + b) * z + c) * z + d;
     let df = ((z * 4.0 + 3.0 * a) * z + 2.0 * b) * z + c;
@@ -79,9 +88,10 @@ fn newton(z: C, a: f64, b: f64, c: f64, d: f64) -> C {
     if !(den > 0.0) {
         return z;
     }
-    let zn = z - f * df.conj() / den;
-    if zn.re.is_finite() && zn.im.is_finite() {
-        zn
+    let step = f * df.conj() / den;
+    let ok = step.re.is_finite() && step.im.is_finite();
+    if ok && step.norm_sqr() <= MAX_STEP * MAX_STEP * (z.norm_sqr() + 1.0) {
+        z - step
     } else {
         z
     }
@@ -91,7 +101,7 @@ fn newton(z: C, a: f64, b: f64, c: f64, d: f64) -> C {
 /// scaled variable `z = s / scale` as `quartic_roots` does. `None` for non-finite input or
 /// output.
 pub(crate) fn quartic_roots_fast(c: [f64; 4], scale: f64) -> Option<[C; 4]> {
-    let z = scaled_roots(c, scale)?;
+    let (z, _) = scaled_roots(c, scale)?;
     Some(z.map(|z| C::new(z.re * scale, z.im * scale)))
 }
 
@@ -100,7 +110,7 @@ pub(crate) fn quartic_roots_fast(c: [f64; 4], scale: f64) -> Option<[C; 4]> {
 /// square root (they are of order one, so `hypot`'s overflow guard is not needed; a
 /// non-finite modulus falls back to it).
 pub(crate) fn sorted_damping_fast(c: [f64; 4], scale: f64) -> Option<[f64; 4]> {
-    let z = scaled_roots(c, scale)?;
+    let (z, _) = scaled_roots(c, scale)?;
     let mut xi = [0.0; 4];
     for (x, z) in xi.iter_mut().zip(z) {
         let m = (z.re * z.re + z.im * z.im).sqrt();
@@ -114,8 +124,54 @@ pub(crate) fn sorted_damping_fast(c: [f64; 4], scale: f64) -> Option<[f64; 4]> {
     Some(xi)
 }
 
-/// The roots of the quartic in the scaled variable `z = s / scale`.
-fn scaled_roots(c: [f64; 4], scale: f64) -> Option<[C; 4]> {
+/// The sorted damping ratios (as [`sorted_damping_fast`]) and their derivatives with
+/// respect to the coefficients `c` (`grad[i][k] = d xi_i / d c_k`), from the root
+/// sensitivities `dz/db_k = -z^k / p'(z)` of the scaled quartic and
+/// `dxi = (-y^2 dx + x y dy) / |z|^3` for `z = x + i y`. A root with a vanishing `p'(z)` (a
+/// double root, where the damping is not differentiable) gets a zero gradient.
+pub(crate) fn damping_gradient(c: [f64; 4], scale: f64) -> Option<([f64; 4], [[f64; 4]; 4])> {
+    let (z, b) = scaled_roots(c, scale)?;
+    // d b_k / d c_k = scale^-(4 - k)
+    let inv = 1.0 / scale;
+    let db = [inv * inv * inv * inv, inv * inv * inv, inv * inv, inv];
+    let mut items = [(0.0, [0.0; 4]); 4];
+    for (item, z) in items.iter_mut().zip(z) {
+        let m2 = z.re * z.re + z.im * z.im;
+        let m = m2.sqrt();
+        if !(m > 0.0 && m.is_finite()) {
+            *item = (crate::control::poles::damping_ratio(z), [0.0; 4]);
+            continue;
+        }
+        let xi = -z.re / m;
+        let dp = ((z * 4.0 + 3.0 * b[3]) * z + 2.0 * b[2]) * z + b[1];
+        let den = dp.norm_sqr();
+        let mut g = [0.0; 4];
+        if den > 1e-24 * (1.0 + m2 * m2 * m2) {
+            let m3 = m2 * m;
+            let (gx, gy) = (-z.im * z.im / m3, z.re * z.im / m3);
+            let mut zk = C::new(1.0, 0.0);
+            for k in 0..4 {
+                // dz/db_k = -z^k / p'(z)
+                let dz = -(zk * dp.conj()) / den;
+                g[k] = (gx * dz.re + gy * dz.im) * db[k];
+                zk *= z;
+            }
+        }
+        *item = (xi, g);
+    }
+    for i in 1..4 {
+        let mut j = i;
+        while j > 0 && items[j - 1].0 > items[j].0 {
+            items.swap(j - 1, j);
+            j -= 1;
+        }
+    }
+    Some((items.map(|t| t.0), items.map(|t| t.1)))
+}
+
+/// The roots of the quartic in the scaled variable `z = s / scale`, and the scaled
+/// coefficients `[b0, b1, b2, b3]`.
+fn scaled_roots(c: [f64; 4], scale: f64) -> Option<([C; 4], [f64; 4])> {
     if !(scale > 0.0 && scale.is_finite()) {
         return None;
     }
@@ -160,7 +216,7 @@ fn scaled_roots(c: [f64; 4], scale: f64) -> Option<[C; 4]> {
         }
         *o = z;
     }
-    Some(out)
+    Some((out, [d, cc, b, a]))
 }
 
 #[cfg(test)]
@@ -184,7 +240,7 @@ mod tests {
         ];
         for (k, z) in r.iter().enumerate() {
             for j in (1..=k + 1).rev() {
-                p[j] = p[j] - *z * p[j - 1];
+                p[j] -= *z * p[j - 1];
             }
         }
         [p[4].re, p[3].re, p[2].re, p[1].re]
@@ -234,6 +290,52 @@ mod tests {
             for k in 0..4 {
                 prop_assert!((back[k] - c[k]).abs() < 1e-7 * size, "{:?} vs {:?}", back, c);
             }
+        }
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(500))]
+
+        /// The damping gradient against central differences of the damping ratios.
+        #[test]
+        fn damping_gradient_matches_finite_differences(
+            xi1 in 0.05f64..0.95, xi2 in 0.05f64..0.95,
+            lw1 in -1.0f64..1.0, dw in 0.2f64..1.0, lscale in -2.0f64..2.0,
+        ) {
+            let s = 10f64.powf(lscale);
+            let c = from_pairs([xi1, xi2], [s * 10f64.powf(lw1), s * 10f64.powf(lw1 + dw)]);
+            let (xi, g) = damping_gradient(c, s).unwrap();
+            prop_assert_eq!(xi, sorted_damping_fast(c, s).unwrap());
+            for k in 0..4 {
+                let h = 1e-6 * c[k].abs();
+                let (mut cp, mut cm) = (c, c);
+                cp[k] += h;
+                cm[k] -= h;
+                let (xp, xm) = (sorted_damping_fast(cp, s).unwrap(), sorted_damping_fast(cm, s).unwrap());
+                for i in 0..4 {
+                    let fd = (xp[i] - xm[i]) / (2.0 * h);
+                    let tol = 1e-5 * (fd.abs() + g[i][k].abs()) + 1e-9 / h.max(1e-300) * 1e-6;
+                    prop_assert!((fd - g[i][k]).abs() <= tol, "i {} k {}: fd {} vs {}", i, k, fd, g[i][k]);
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn double_pair_keeps_its_damping() {
+        // a family member with both pairs equal: (z^2 + sqrt(2) z + 1)^2 in z = s / 0.609
+        let c = [
+            0.1377115783469595,
+            0.6394002995599084,
+            1.4843804275021117,
+            1.723009244027502,
+        ];
+        let xi = sorted_damping_fast(c, 0.6091757602494767).unwrap();
+        for x in xi {
+            assert!(
+                (x - core::f64::consts::FRAC_1_SQRT_2).abs() < 1e-6,
+                "{xi:?}"
+            );
         }
     }
 

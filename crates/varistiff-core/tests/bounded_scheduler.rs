@@ -1,0 +1,169 @@
+//! The bounded scheduler (`Budget::Evaluations`): gains always inside the bounds, never
+//! worse than its warm start, and its damping cost (14) within 5 % of the unbounded
+//! multi-start optimiser on a fixed set of bound-active cases.
+
+use proptest::prelude::*;
+use varistiff_core::control::{
+    Budget, DesignMode, GainBounds, GainScheduler, LinearPlant, PoleTargets, DEFAULT_EVAL_BUDGET,
+};
+use varistiff_core::Gains;
+
+fn g(kp: f64, kd: f64, kt: f64, ks: f64) -> Gains {
+    Gains { kp, kd, kt, ks }
+}
+
+fn bounded(bounds: GainBounds, n: u32) -> GainScheduler {
+    GainScheduler::new(bounds, PoleTargets::default(), 40)
+        .unwrap()
+        .with_budget(Budget::Evaluations(n))
+        .unwrap()
+}
+
+fn unbounded(bounds: GainBounds) -> GainScheduler {
+    GainScheduler::new(bounds, PoleTargets::default(), 40).unwrap()
+}
+
+/// The fixed cases: plants x upper bounds at fractions of the free design, so that the
+/// closed form and (mostly) the zero-cost family are outside the box.
+fn cases() -> Vec<(LinearPlant, GainBounds)> {
+    let mut out = Vec::new();
+    for &(jt, jq) in &[(0.5, 0.5), (0.05, 0.5), (0.5, 0.05), (2.0, 0.3)] {
+        for &k in &[10.0, 43.0, 270.0, 2000.0] {
+            for &gfrac in &[0.0, 0.2, -0.2] {
+                let plant = LinearPlant::new(jt, jq, k, gfrac * k).unwrap();
+                let free =
+                    varistiff_core::control::design_gains(&plant, &PoleTargets::default()).unwrap();
+                for &(fp, fd, ft, fs) in &[
+                    (10.0, 10.0, 10.0, 0.25),
+                    (10.0, 0.3, 10.0, 0.3),
+                    (0.3, 10.0, 10.0, 0.5),
+                    (0.5, 0.5, 10.0, 0.5),
+                    (10.0, 10.0, 0.0, 0.1),
+                ] {
+                    let hi = g(
+                        fp * free.kp.abs().max(1e-3),
+                        fd * free.kd.abs().max(1e-3),
+                        ft * free.kt.abs().max(0.0) + if ft == 0.0 { -0.5 } else { 0.0 },
+                        fs * free.ks.abs().max(1e-6),
+                    );
+                    let lo = g(0.0, 0.0, -1.0, 0.0);
+                    if let Ok(b) = GainBounds::new(lo, g(hi.kp, hi.kd, hi.kt.max(-0.9), hi.ks)) {
+                        out.push((plant, b));
+                    }
+                }
+            }
+        }
+    }
+    out
+}
+
+#[test]
+fn cost_within_5_percent_of_the_unbounded_optimiser() {
+    let (mut n_opt, mut sum_u, mut sum_b, mut sum_bw) = (0, 0.0, 0.0, 0.0);
+    let (mut worst, mut worst_warm) = (0.0f64, 0.0f64);
+    for (plant, b) in cases() {
+        let mut u = unbounded(b);
+        let ou = u.schedule(&plant).unwrap();
+        if ou.mode != DesignMode::Optimised {
+            continue;
+        }
+        n_opt += 1;
+        let mut s = bounded(b, DEFAULT_EVAL_BUDGET);
+        let cold = s.schedule(&plant).unwrap();
+        // the control loop: the same operating point again, warm-started
+        let mut warm = cold;
+        for _ in 0..4 {
+            warm = s.schedule(&plant).unwrap();
+        }
+        assert!(b.contains(&cold.gains) && b.contains(&warm.gains));
+        assert!(warm.cost <= cold.cost + 1e-12);
+        sum_u += ou.cost;
+        sum_b += cold.cost;
+        sum_bw += warm.cost;
+        worst = worst.max((cold.cost - ou.cost) / ou.cost.max(1e-3));
+        worst_warm = worst_warm.max((warm.cost - ou.cost) / ou.cost.max(1e-3));
+    }
+    eprintln!(
+        "{n_opt} optimised cases: sum of (14) unbounded {sum_u:.4}, bounded cold {sum_b:.4}, \
+         warm {sum_bw:.4}; worst case +{:.1} % cold, +{:.1} % warm",
+        100.0 * worst,
+        100.0 * worst_warm
+    );
+    assert!(n_opt >= 20, "only {n_opt} cases reach the optimiser");
+    // in sum over the cases, cold (first step) and warm (the loop)
+    assert!(sum_b <= 1.05 * sum_u, "cold {sum_b} vs {sum_u}");
+    assert!(sum_bw <= 1.05 * sum_u, "warm {sum_bw} vs {sum_u}");
+    // and case by case, after the warm start has had a few steps
+    assert!(worst_warm <= 0.10, "worst case {worst_warm}");
+}
+
+#[test]
+fn unbounded_budget_is_the_default_and_identical_to_new() {
+    // Budget::Unbounded is today's optimiser: with_budget(Unbounded) changes nothing
+    let b = GainBounds::new(g(0.0, 0.0, -1.0, 0.0), g(1e6, 1e6, 1e6, 1e-3)).unwrap();
+    let plant = LinearPlant::new(0.5, 0.5, 43.0, 0.0).unwrap();
+    let mut a = unbounded(b);
+    let mut c = unbounded(b).with_budget(Budget::Unbounded).unwrap();
+    assert_eq!(a.budget(), Budget::Unbounded);
+    for _ in 0..3 {
+        assert_eq!(a.schedule(&plant).unwrap(), c.schedule(&plant).unwrap());
+    }
+    assert!(GainScheduler::default()
+        .with_budget(Budget::Evaluations(7))
+        .is_err());
+    assert!(GainScheduler::default()
+        .with_budget(Budget::Evaluations(100_001))
+        .is_err());
+}
+
+#[test]
+fn closed_form_and_family_modes_agree_with_the_unbounded_scheduler() {
+    // inside the box both return the closed form, bit for bit in the gains
+    for &k in &[10.0, 43.0, 270.0, 2000.0] {
+        let plant = LinearPlant::new(0.5, 0.5, k, 0.0).unwrap();
+        let a = unbounded(GainBounds::default()).schedule(&plant).unwrap();
+        let b = bounded(GainBounds::default(), DEFAULT_EVAL_BUDGET)
+            .schedule(&plant)
+            .unwrap();
+        assert_eq!(a.mode, DesignMode::ClosedForm);
+        assert_eq!(a, b);
+    }
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(256))]
+
+    /// Random plants, bounds, warm starts and budgets: gains inside the bounds, finite
+    /// damping and cost, never worse than the warm start (the scheduler's own cost).
+    #[test]
+    fn gains_always_inside_the_bounds(
+        j_theta in 1e-3f64..10.0, j_q in 1e-3f64..10.0, log_k in -6.0f64..9.0,
+        gfrac in -2.0f64..2.0, lo in proptest::array::uniform4(-5.0f64..1.0),
+        span in proptest::array::uniform4(0.0f64..5.0), log_sc in -6.0f64..6.0,
+        budget in 8u32..200, warm in proptest::array::uniform4(-1e3f64..1e3),
+        frac in -0.5f64..1.5,
+    ) {
+        let k = 10f64.powf(log_k);
+        let Ok(plant) = LinearPlant::new(j_theta, j_q, k, gfrac * k) else { return Ok(()) };
+        let sc = 10f64.powf(log_sc);
+        let b = GainBounds::new(
+            g(lo[0] * sc, lo[1] * sc, lo[2], lo[3] * sc),
+            g((lo[0] + span[0]) * sc, (lo[1] + span[1]) * sc, lo[2] + span[2], (lo[3] + span[3]) * sc),
+        ).unwrap();
+        let mut s = bounded(b, budget);
+        s.set_warm_start(g(warm[0], warm[1], warm[2], warm[3]));
+        for i in 0..3 {
+            let out = if i == 1 {
+                match s.schedule_with_stiffness(&plant, frac * k) {
+                    Ok(o) => o,
+                    Err(_) => { prop_assert!(frac < 0.0); continue; }
+                }
+            } else {
+                s.schedule(&plant).unwrap()
+            };
+            prop_assert!(b.contains(&out.gains), "{:?} outside {:?}", out.gains, b);
+            prop_assert!(out.cost.is_finite() && out.cost >= 0.0);
+            prop_assert!(out.damping.iter().all(|x| x.is_finite() && x.abs() <= 1.0 + 1e-12));
+        }
+    }
+}

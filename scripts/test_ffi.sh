@@ -1,0 +1,12 @@
+#!/usr/bin/env bash
+# The C ABI: builds the static/shared library with cargo, the C and C++ examples with
+# -Wall -Wextra -Werror, runs the error test natively and under valgrind memcheck, and a
+# short timing run (its figures are reported, never asserted: docs/embedding.md).
+# Needs gcc, g++, make and valgrind.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+cargo build -p varistiff-ffi --release --quiet
+test -f target/release/libvaristiff.a && test -f target/release/libvaristiff.so
+make -C examples/c all
+make -C examples/c check
+./examples/c/rt_timing --steps 20000

@@ -72,7 +72,7 @@ def test_c_closed_loop_is_the_python_run_at_full_precision(built: Path) -> None:
     res = simulate("vs_joint", "state-feedback", preset=0.1, reference=Step(0.0, 0.5, 0.5, 0.5),
                    duration=3.0)  # fmt: skip
     header, c = _csv(_run(built / "closed_loop", *ARGS))
-    for name in ("q", "theta", "tau_m", "kp", "ks", "E_pot", "W_in"):
+    for name in ("q", "theta", "tau_m", "kp", "ks", "E_pot", "E_kin"):
         col = c[:, header.index(name)]
         assert np.max(np.abs(col - res[name])) <= 1e-12 * max(1.0, np.max(np.abs(col))), name
 

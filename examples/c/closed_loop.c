@@ -2,7 +2,7 @@
  * The paper's scheduled state-feedback controller against the plant, both through the
  * varistiff C ABI, in the loop `varistiff simulate` runs: at each control instant
  * k * control_dt the plant is measured, the controller steps, the command is applied
- * (zero-order hold) and the row of trajectory.csv is written to stdout; then the plant
+ * (zero-order hold) and the row of trajectory.csv (its columns) is written to stdout; then the plant
  * integrates one control period of RK4 physics steps.
  *
  * usage: closed_loop --joint NAME [--preset P] [--duration S] [--amplitude RAD]
@@ -30,6 +30,15 @@ static int fail(const char *what, VstStatus s) {
             goto done;                                                                     \
         }                                                                                  \
     } while (0)
+
+/* The columns of trajectory.csv (python/varistiff/results.py COLUMNS): the logged
+ * signals without sigma_d, tau_d and W_in. tests/test_ffi_examples.py checks the header. */
+static const char *const COLUMNS[] = {
+    "t",      "theta",  "q",   "sigma",  "phi", "dtheta",  "dq",     "dsigma",
+    "tau",    "k_phi",  "tau_m", "tau_sigma", "tau_ext", "q_d", "theta_d", "E_kin",
+    "E_pot",  "E_diss", "kp",  "kd",     "kt",  "ks",      "bounds_active",
+};
+#define N_COLUMNS (sizeof COLUMNS / sizeof COLUMNS[0])
 
 int main(int argc, char **argv) {
     const char *joint_name = NULL;
@@ -98,8 +107,19 @@ int main(int argc, char **argv) {
     uint32_t n_sub, n_periods;
     CHECK(vst_sim_timing(control_dt, physics_dt, duration, &n_sub, &n_periods));
 
-    for (size_t i = 0; i < vst_signal_count(); i++)
-        printf("%s%s", i ? "," : "", vst_signal_name(i));
+    /* the index of each CSV column in the logged row */
+    size_t col[N_COLUMNS];
+    for (size_t c = 0; c < N_COLUMNS; c++) {
+        col[c] = VST_N_SIGNALS;
+        for (size_t i = 0; i < vst_signal_count(); i++)
+            if (!strcmp(vst_signal_name(i), COLUMNS[c])) col[c] = i;
+        if (col[c] == VST_N_SIGNALS) {
+            fprintf(stderr, "closed_loop: no signal %s\n", COLUMNS[c]);
+            rc = 2;
+            goto done;
+        }
+        printf("%s%s", c ? "," : "", COLUMNS[c]);
+    }
     printf("\n");
     for (uint32_t k = 0; k <= n_periods; k++) {
         double t = (double)k * control_dt;
@@ -111,7 +131,7 @@ int main(int argc, char **argv) {
         CHECK(vst_controller_step(ctrl, &m, &r, &cmd));
         CHECK(vst_plant_apply_command(plant, &cmd, 0.0));
         CHECK(vst_plant_log_row(plant, t, &cmd, r.q, row, VST_N_SIGNALS));
-        for (size_t i = 0; i < VST_N_SIGNALS; i++) printf("%s%.17g", i ? "," : "", row[i]);
+        for (size_t c = 0; c < N_COLUMNS; c++) printf("%s%.17g", c ? "," : "", row[col[c]]);
         printf("\n");
         if (k == n_periods) break;
         CHECK(vst_plant_step(plant, physics_dt, n_sub));

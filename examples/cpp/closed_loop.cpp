@@ -3,10 +3,19 @@
 // usage: closed_loop_cpp --joint NAME [--preset P] [--duration S]
 #include "varistiff.hpp"
 
+#include <array>
 #include <cstdio>
+#include <stdexcept>
 #include <cstdlib>
 #include <cstring>
 #include <string>
+
+// The columns of trajectory.csv (python/varistiff/results.py COLUMNS).
+static const std::array<const char *, 23> COLUMNS = {
+    "t",   "theta", "q",     "sigma",   "phi",     "dtheta", "dq",    "dsigma",
+    "tau", "k_phi", "tau_m", "tau_sigma", "tau_ext", "q_d",  "theta_d", "E_kin",
+    "E_pot", "E_diss", "kp", "kd",      "kt",      "ks",     "bounds_active",
+};
 
 int main(int argc, char **argv) {
     std::string joint_name;
@@ -34,7 +43,14 @@ int main(int argc, char **argv) {
         varistiff::check(vst_sim_timing(control_dt, physics_dt, duration, &n_sub, &n_periods),
                          "vst_sim_timing");
         const auto names = varistiff::signal_names();
-        for (size_t i = 0; i < names.size(); i++) std::printf("%s%s", i ? "," : "", names[i]);
+        std::array<size_t, COLUMNS.size()> col{};
+        for (size_t c = 0; c < COLUMNS.size(); c++) {
+            col[c] = names.size();
+            for (size_t i = 0; i < names.size(); i++)
+                if (!std::strcmp(names[i], COLUMNS[c])) col[c] = i;
+            if (col[c] == names.size()) throw std::runtime_error(std::string("no signal ") + COLUMNS[c]);
+            std::printf("%s%s", c ? "," : "", COLUMNS[c]);
+        }
         std::printf("\n");
         for (uint32_t k = 0; k <= n_periods; k++) {
             const double t = static_cast<double>(k) * control_dt;
@@ -46,12 +62,12 @@ int main(int argc, char **argv) {
             }
             plant.apply(cmd);
             const auto row = plant.log_row(t, cmd, r.q);
-            for (size_t i = 0; i < row.size(); i++) std::printf("%s%.17g", i ? "," : "", row[i]);
+            for (size_t c = 0; c < col.size(); c++) std::printf("%s%.17g", c ? "," : "", row[col[c]]);
             std::printf("\n");
             if (k == n_periods) break;
             plant.step(physics_dt, n_sub);
         }
-    } catch (const varistiff::Error &e) {
+    } catch (const std::exception &e) {
         std::fprintf(stderr, "closed_loop_cpp: %s\n", e.what());
         return 2;
     }

@@ -1,8 +1,9 @@
 //! `LinearPlant::new` + `schedule` / `schedule_with_stiffness` with arbitrary plants,
-//! bounds, warm starts and stiffness specifications: gains finite and inside the bounds.
+//! bounds, warm starts, stiffness specifications and budgets: gains finite and inside the
+//! bounds.
 #![no_main]
 use libfuzzer_sys::fuzz_target;
-use varistiff_core::control::{GainBounds, GainScheduler, LinearPlant, PoleTargets};
+use varistiff_core::control::{Budget, GainBounds, GainScheduler, LinearPlant, PoleTargets};
 use varistiff_core::Gains;
 use varistiff_fuzz::Bytes;
 
@@ -32,6 +33,11 @@ fuzz_target!(|data: &[u8]| {
     let bounds = GainBounds::new(gains(lo), gains(hi)).unwrap_or_default();
     let iters = 1 + b.u8() as u32 % 60;
     let mut s = GainScheduler::new(bounds, PoleTargets::default(), iters).expect("max_iter");
+    // the bounded scheduler (the C ABI's) on every other input, budget 8..=263
+    if b.u8() % 2 == 1 {
+        let n = 8 + b.u8() as u32;
+        s = s.with_budget(Budget::Evaluations(n)).expect("budget");
+    }
     s.set_warm_start(gains(b.f64s::<4>()));
     let k_tot = b.f64();
     for _ in 0..2 {

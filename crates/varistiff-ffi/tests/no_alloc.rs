@@ -1,0 +1,171 @@
+//! "No allocation after create": a counting global allocator (this test binary only)
+//! records the allocations of the current thread while the ABI's step functions run:
+//! controller steps (closed form, bound-active with the bounded scheduler, adversarial and
+//! failing inputs: the error path too), plant steps and logging must make none.
+
+use std::alloc::{GlobalAlloc, Layout, System};
+use std::cell::Cell;
+use std::ptr::null_mut;
+
+use varistiff::controller::*;
+use varistiff::error::VstStatus;
+use varistiff::joint::*;
+use varistiff::plant::*;
+use varistiff::reference::*;
+use varistiff::types::*;
+
+struct Counting;
+
+thread_local! {
+    static ON: Cell<bool> = const { Cell::new(false) };
+    static COUNT: Cell<usize> = const { Cell::new(0) };
+}
+
+fn note() {
+    if ON.try_with(|c| c.get()).unwrap_or(false) {
+        let _ = COUNT.try_with(|c| c.set(c.get() + 1));
+    }
+}
+
+unsafe impl GlobalAlloc for Counting {
+    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
+        note();
+        System.alloc(layout)
+    }
+    unsafe fn alloc_zeroed(&self, layout: Layout) -> *mut u8 {
+        note();
+        System.alloc_zeroed(layout)
+    }
+    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
+        note();
+        System.realloc(ptr, layout, new_size)
+    }
+    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
+        System.dealloc(ptr, layout)
+    }
+}
+
+#[global_allocator]
+static GLOBAL: Counting = Counting;
+
+fn counted<R>(f: impl FnOnce() -> R) -> (R, usize) {
+    COUNT.with(|c| c.set(0));
+    ON.with(|c| c.set(true));
+    let r = f();
+    ON.with(|c| c.set(false));
+    (r, COUNT.with(|c| c.get()))
+}
+
+#[test]
+fn steps_do_not_allocate() {
+    unsafe {
+        let mut joint: *mut VstJoint = null_mut();
+        let name = c"vs_joint";
+        assert_eq!(
+            vst_joint_create_builtin(name.as_ptr(), &mut joint),
+            VstStatus::VST_OK
+        );
+        let mut sigma = 0.0;
+        assert_eq!(
+            vst_joint_sigma_from_fraction(joint, 0.1, &mut sigma),
+            VstStatus::VST_OK
+        );
+        let mut cc = std::mem::zeroed::<VstControllerConfig>();
+        assert_eq!(
+            vst_controller_config_default(joint, &mut cc),
+            VstStatus::VST_OK
+        );
+        cc.sigma = sigma;
+        let mut free_ctrl: *mut VstController = null_mut();
+        assert_eq!(
+            vst_controller_create_state_feedback(joint, &cc, &mut free_ctrl),
+            VstStatus::VST_OK
+        );
+        // bound-active: kd, ks capped at 30 % of the free design
+        let (mut tau, mut k) = (0.0, 0.0);
+        assert_eq!(
+            vst_joint_spring(joint, 0.0, sigma, &mut tau, &mut k),
+            VstStatus::VST_OK
+        );
+        let mut g = VstGains::default();
+        assert_eq!(
+            vst_design_fixed_gains(joint, &cc, k, 0.0, &mut g),
+            VstStatus::VST_OK
+        );
+        cc.gains_max.kd = 0.3 * g.kd;
+        cc.gains_max.ks = 0.3 * g.ks;
+        let mut bound_ctrl: *mut VstController = null_mut();
+        assert_eq!(
+            vst_controller_create_state_feedback(joint, &cc, &mut bound_ctrl),
+            VstStatus::VST_OK
+        );
+        let mut pc = std::mem::zeroed::<VstPlantConfig>();
+        assert_eq!(vst_plant_config_default(&mut pc), VstStatus::VST_OK);
+        let mut plant: *mut VstPlant = null_mut();
+        assert_eq!(vst_plant_create(joint, &pc, &mut plant), VstStatus::VST_OK);
+        let s0 = VstState {
+            sigma,
+            ..VstState::default()
+        };
+        assert_eq!(vst_plant_set_state(plant, &s0, 0.0), VstStatus::VST_OK);
+        let reference = VstReference {
+            kind: VstReferenceKind::VST_REFERENCE_SMOOTH_STEP as u32,
+            q1: 0.3,
+            t0: 0.05,
+            duration: 1.0,
+            ..VstReference::default()
+        };
+        let mut row = [0.0; VST_N_SIGNALS];
+        // one warm-up call per function outside the counted region (thread-local setup)
+        let mut r = VstReferenceSample::default();
+        let mut m = VstMeasurement::default();
+        let mut cmd = VstCommand::default();
+        vst_plant_measure(plant, 0.0, &mut m);
+        vst_controller_step(free_ctrl, &m, &r, &mut cmd);
+        let (bound_steps, n_alloc) = counted(|| {
+            let mut bound_active = 0;
+            for k in 0..400u32 {
+                let t = f64::from(k) * 1e-3;
+                vst_reference_sample(&reference, t, &mut r);
+                vst_plant_measure(plant, t, &mut m);
+                let mut c2 = VstCommand::default();
+                assert_eq!(
+                    vst_controller_step(bound_ctrl, &m, &r, &mut c2),
+                    VstStatus::VST_OK
+                );
+                bound_active += usize::from(c2.bounds_active);
+                assert_eq!(
+                    vst_controller_step(free_ctrl, &m, &r, &mut cmd),
+                    VstStatus::VST_OK
+                );
+                // failing inputs: the error message path must not allocate either
+                let mut bad = m;
+                bad.q = f64::NAN;
+                assert_eq!(
+                    vst_controller_step(free_ctrl, &bad, &r, &mut c2),
+                    VstStatus::VST_ERR_NON_FINITE
+                );
+                let mut msg = [0 as core::ffi::c_char; 64];
+                assert!(varistiff::vst_last_error_message(msg.as_mut_ptr(), msg.len()) > 0);
+                assert_eq!(
+                    vst_controller_step(null_mut(), &m, &r, &mut c2),
+                    VstStatus::VST_ERR_NULL_POINTER
+                );
+                assert_eq!(vst_plant_apply_command(plant, &cmd, 0.0), VstStatus::VST_OK);
+                assert_eq!(
+                    vst_plant_log_row(plant, t, &cmd, r.q, row.as_mut_ptr(), row.len()),
+                    VstStatus::VST_OK
+                );
+                assert_eq!(vst_plant_step(plant, 1e-4, 10), VstStatus::VST_OK);
+            }
+            bound_active
+        });
+        assert_eq!(n_alloc, 0, "{n_alloc} allocations in the step functions");
+        assert!(bound_steps > 300, "only {bound_steps} bound-active steps");
+        vst_plant_destroy(&mut plant);
+        vst_controller_destroy(&mut free_ctrl);
+        vst_controller_destroy(&mut bound_ctrl);
+        vst_joint_destroy(&mut joint);
+        assert!(plant.is_null() && joint.is_null());
+    }
+}

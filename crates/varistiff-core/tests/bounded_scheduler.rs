@@ -94,7 +94,8 @@ fn cost_within_5_percent_of_the_unbounded_optimiser() {
     assert!(sum_b <= 1.05 * sum_u, "cold {sum_b} vs {sum_u}");
     assert!(sum_bw <= 1.05 * sum_u, "warm {sum_bw} vs {sum_u}");
     // and case by case, after the warm start has had a few steps
-    assert!(worst_warm <= 0.10, "worst case {worst_warm}");
+    assert!(worst <= 0.10, "worst cold case {worst}");
+    assert!(worst_warm <= 0.10, "worst warm case {worst_warm}");
 }
 
 #[test]

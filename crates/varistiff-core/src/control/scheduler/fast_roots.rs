@@ -9,7 +9,7 @@ use nalgebra::Complex;
 type C = Complex<f64>;
 
 /// Largest accepted Newton correction, relative to `|z| + 1` (scaled variable).
-const MAX_STEP: f64 = 1e-4;
+const MAX_STEP: f64 = 1e-2;
 
 /// Largest real root of the monic cubic `m^3 + a m^2 + b m + c`, two Newton polishing
 /// steps (kept only when they reduce the residual).

@@ -11,6 +11,15 @@ pub(crate) struct LmResult {
     pub x: [f64; 4],
 }
 
+/// Result of [`minimise_budget`]: the point, its cost (`f64::MAX` when not finite) and
+/// the number of residual evaluations spent.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct LmOutcome {
+    pub x: [f64; 4],
+    pub cost: f64,
+    pub evals: u32,
+}
+
 #[inline]
 fn cost_of(r: &[f64; 4]) -> f64 {
     let c = r.iter().map(|v| v * v).sum::<f64>();
@@ -44,16 +53,43 @@ pub(crate) fn minimise<F>(
 where
     F: Fn(&[f64; 4]) -> [f64; 4],
 {
+    // u32::MAX evaluations never bind: the arithmetic is that of the iteration budget alone
+    LmResult {
+        x: minimise_budget(residual, x0, lo, hi, n, max_iter, u32::MAX).x,
+    }
+}
+
+/// [`minimise`] with a hard budget of `max_evals` (>= 1) residual evaluations in all: an
+/// iteration starts only while its Jacobian and one trial step fit into the budget, and
+/// the trial steps stop when it is spent. The result is the best point found (steps are
+/// accepted only when they decrease the cost), inside the box.
+pub(crate) fn minimise_budget<F>(
+    residual: F,
+    x0: [f64; 4],
+    lo: [f64; 4],
+    hi: [f64; 4],
+    n: usize,
+    max_iter: u32,
+    max_evals: u32,
+) -> LmOutcome
+where
+    F: Fn(&[f64; 4]) -> [f64; 4],
+{
     let n = n.min(4);
     let mut x = x0;
     project(&mut x, &lo, &hi);
     let mut r = residual(&x);
+    let mut evals = 1u32;
     let mut cost = cost_of(&r);
     let mut mu = 1e-2;
     for _ in 0..max_iter {
         if cost == 0.0 || cost == f64::MAX {
             break;
         }
+        if evals.saturating_add(n as u32 + 1) > max_evals {
+            break;
+        }
+        evals += n as u32;
         // Forward-difference Jacobian, one column per free variable.
         let mut jac = Matrix4::<f64>::zeros();
         let mut grad = Vector4::<f64>::zeros();
@@ -109,6 +145,10 @@ where
                 }
             }
             project(&mut xn, &lo, &hi);
+            if evals >= max_evals {
+                break;
+            }
+            evals += 1;
             let rn = residual(&xn);
             let cn = cost_of(&rn);
             if cn < cost {
@@ -125,7 +165,108 @@ where
             break;
         }
     }
-    LmResult { x }
+    LmOutcome { x, cost, evals }
+}
+
+/// [`minimise_budget`] for a residual that returns its Jacobian with it
+/// (`f(x) = (r, J)`, `J[(i, j)] = dr_i/dx_j`, non-finite entries read as 0): one evaluation
+/// per trial point instead of `n + 1`, the same projected, monotone LM otherwise.
+pub(crate) fn minimise_budget_jac<F>(
+    f: F,
+    x0: [f64; 4],
+    lo: [f64; 4],
+    hi: [f64; 4],
+    n: usize,
+    max_iter: u32,
+    max_evals: u32,
+) -> LmOutcome
+where
+    F: Fn(&[f64; 4]) -> ([f64; 4], Matrix4<f64>),
+{
+    let n = n.min(4);
+    let mut x = x0;
+    project(&mut x, &lo, &hi);
+    let (mut r, mut jac) = f(&x);
+    let mut evals = 1u32;
+    let mut cost = cost_of(&r);
+    let mut mu = 1e-2;
+    for _ in 0..max_iter {
+        if cost == 0.0 || cost == f64::MAX || evals >= max_evals {
+            break;
+        }
+        for v in jac.iter_mut() {
+            if !v.is_finite() {
+                *v = 0.0;
+            }
+        }
+        for j in n..4 {
+            for i in 0..4 {
+                jac[(i, j)] = 0.0;
+            }
+        }
+        let mut grad = Vector4::<f64>::zeros();
+        for j in 0..n {
+            grad[j] = (0..4).map(|i| jac[(i, j)] * r[i]).sum();
+        }
+        let mut free = [false; 4];
+        for j in 0..n {
+            let at_lo = x[j] <= lo[j] && grad[j] > 0.0;
+            let at_hi = x[j] >= hi[j] && grad[j] < 0.0;
+            free[j] = !(at_lo || at_hi);
+        }
+        let jtj = jac.transpose() * jac;
+        let mut improved = false;
+        for _ in 0..8 {
+            let mut m = Matrix4::<f64>::identity();
+            let mut rhs = Vector4::<f64>::zeros();
+            for a in 0..4 {
+                if !free[a] {
+                    continue;
+                }
+                rhs[a] = -grad[a];
+                for b in 0..4 {
+                    if free[b] {
+                        m[(a, b)] = jtj[(a, b)];
+                    }
+                }
+                m[(a, a)] = jtj[(a, a)] * (1.0 + mu) + mu * 1e-6;
+            }
+            let step = match m.lu().solve(&rhs) {
+                Some(s) if s.iter().all(|v| v.is_finite()) => s,
+                _ => {
+                    mu *= 10.0;
+                    continue;
+                }
+            };
+            let mut xn = x;
+            for j in 0..n {
+                if free[j] {
+                    xn[j] += step[j];
+                }
+            }
+            project(&mut xn, &lo, &hi);
+            if evals >= max_evals {
+                break;
+            }
+            evals += 1;
+            let (rn, jn) = f(&xn);
+            let cn = cost_of(&rn);
+            if cn < cost {
+                x = xn;
+                r = rn;
+                jac = jn;
+                cost = cn;
+                mu = (mu / 3.0).max(1e-12);
+                improved = true;
+                break;
+            }
+            mu *= 4.0;
+        }
+        if !improved {
+            break;
+        }
+    }
+    LmOutcome { x, cost, evals }
 }
 
 #[cfg(test)]
@@ -144,5 +285,48 @@ mod tests {
         assert!((r.x[1] - 0.25).abs() < 1e-4, "{:?}", r.x);
         let c0 = cost_of(&f(&start));
         assert!(cost_of(&f(&r.x)) <= c0);
+    }
+
+    #[test]
+    fn budget_counts_every_evaluation_and_keeps_the_best_point() {
+        use core::cell::Cell;
+        let f = |x: &[f64; 4]| [10.0 * (x[1] - x[0] * x[0]), 1.0 - x[0], 0.0, 0.0];
+        let lo = [-2.0, -2.0, 0.0, 0.0];
+        let hi = [0.5, 2.0, 0.0, 0.0];
+        let start = [-1.5, 1.5, 0.0, 0.0];
+        let full = minimise(f, start, lo, hi, 2, 200);
+        for budget in [1u32, 2, 3, 4, 7, 20, 50, 100_000] {
+            let calls = Cell::new(0u32);
+            let g = |x: &[f64; 4]| {
+                calls.set(calls.get() + 1);
+                f(x)
+            };
+            let out = minimise_budget(g, start, lo, hi, 2, 200, budget);
+            assert_eq!(out.evals, calls.get());
+            assert!(out.evals <= budget, "{} > {budget}", out.evals);
+            assert_eq!(out.cost, cost_of(&f(&out.x)));
+            assert!(out.cost <= cost_of(&f(&start)));
+            for i in 0..2 {
+                assert!(out.x[i] >= lo[i] && out.x[i] <= hi[i]);
+            }
+        }
+        // with its analytic Jacobian: the same optimum, the budget respected
+        let fj = |x: &[f64; 4]| {
+            let mut j = Matrix4::zeros();
+            j[(0, 0)] = -20.0 * x[0];
+            j[(0, 1)] = 10.0;
+            j[(1, 0)] = -1.0;
+            (f(x), j)
+        };
+        for budget in [1u32, 3, 10, 200] {
+            let out = minimise_budget_jac(fj, start, lo, hi, 2, 200, budget);
+            assert!(out.evals <= budget && out.cost <= cost_of(&f(&start)));
+            if budget == 200 {
+                assert!((out.x[0] - 0.5).abs() < 1e-6 && (out.x[1] - 0.25).abs() < 1e-4);
+            }
+        }
+        // an unbinding budget is the iteration-only solver, bit for bit
+        let big = minimise_budget(f, start, lo, hi, 2, 200, u32::MAX);
+        assert_eq!(big.x, full.x);
     }
 }

@@ -290,7 +290,8 @@ pub(crate) fn feedback_law(
     })
 }
 
-fn check_inputs(m: &Measurement, r: &ReferenceSample) -> Result<()> {
+/// Every measured and reference value finite (`VsaError::NonFinite` naming it).
+pub(crate) fn check_inputs(m: &Measurement, r: &ReferenceSample) -> Result<()> {
     for (n, v) in [
         ("theta", m.theta),
         ("dtheta", m.dtheta),

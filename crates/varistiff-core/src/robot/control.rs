@@ -64,7 +64,8 @@ pub trait RobotController {
     fn reset(&mut self) {}
 }
 
-fn check_sigma(robot: &Robot, sigma: &[f64]) -> Result<()> {
+/// One adjuster preset per joint, each inside its element's range.
+pub(super) fn check_sigma(robot: &Robot, sigma: &[f64]) -> Result<()> {
     if sigma.len() != robot.n() {
         return Err(VsaError::Invalid {
             name: "sigma",

@@ -9,6 +9,7 @@ use super::model::Robot;
 use super::result::RobotResult;
 use crate::controller::ReferenceSample;
 use crate::error::{finite, in_range, Result, VsaError};
+use crate::sim::runner::diverged;
 use crate::sim::{ExternalTorque, Integrator, Reference, SimConfig};
 
 /// What to simulate on a robot: initial state, one link reference and one external
@@ -339,18 +340,6 @@ fn check_command(c: &RobotCommand) -> Result<()> {
         finite("command sigma_d", s)?;
     }
     Ok(())
-}
-
-fn diverged(time: f64, e: VsaError) -> VsaError {
-    let value = match e {
-        VsaError::NonFinite { value, .. } => value,
-        _ => f64::NAN,
-    };
-    VsaError::Diverged {
-        time,
-        reason: "non-finite state derivative (state left the model's domain)",
-        value,
-    }
 }
 
 fn check_bounds(s: &[f64], n: usize, config: &SimConfig, time: f64) -> Option<VsaError> {

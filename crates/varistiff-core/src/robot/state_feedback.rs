@@ -12,18 +12,18 @@
 //! so central differences in s give the exact first and second time derivatives up to
 //! O(eps^2) (eps = 1e-4 s: relative error ~1e-8, far below the model errors).
 
-use super::control::{RobotCommand, RobotController, RobotMeasurement};
+use super::control::{check_sigma, RobotCommand, RobotController, RobotMeasurement};
 use super::linear::CoupledLoop;
 use super::modal::ModalWorkspace;
 use super::model::Robot;
 use crate::control::nominal::motor_reference;
-use crate::control::state_feedback::{feedback_law, torque_estimate};
+use crate::control::state_feedback::{check_inputs, feedback_law, torque_estimate};
 use crate::control::{
     FeedForward, GainBounds, GainScheduler, GravityCompensation, LinearPlant, Nominal, PoleTargets,
     ScheduleOn,
 };
 use crate::controller::{Gains, Measurement, ReferenceSample};
-use crate::error::{finite, in_range, Result, VsaError};
+use crate::error::{finite, Result, VsaError};
 use crate::preset::deflection_for_torque;
 use crate::rigid::{crba, gravity_jacobian, gravity_torque, rnea, RigidBodyData};
 use nalgebra::{DMatrix, DVector};
@@ -149,17 +149,7 @@ impl RobotStateFeedback {
         sigma: &[f64],
     ) -> Result<Self> {
         let n = robot.n();
-        if sigma.len() != n {
-            return Err(VsaError::Invalid {
-                name: "sigma",
-                value: sigma.len() as f64,
-                valid: "one adjuster preset per joint",
-            });
-        }
-        for (plant, &s) in robot.transmissions().iter().zip(sigma) {
-            let (lo, hi) = plant.joint().element().sigma_range();
-            in_range("sigma", s, lo, hi)?;
-        }
+        check_sigma(robot, sigma)?;
         finite("damping", config.damping)?;
         if config.damping < 0.0 {
             return Err(VsaError::Invalid {
@@ -465,20 +455,7 @@ impl RobotController for RobotStateFeedback {
     ) -> Result<()> {
         let n = self.robot.n();
         for (i, r) in reference.iter().enumerate() {
-            for (name, v) in [
-                ("theta", meas.theta[i]),
-                ("dtheta", meas.dtheta[i]),
-                ("q", meas.q[i]),
-                ("dq", meas.dq[i]),
-                ("sigma", meas.sigma[i]),
-                ("q_d", r.q),
-                ("dq_d", r.dq),
-                ("ddq_d", r.ddq),
-                ("d3q_d", r.d3q),
-                ("d4q_d", r.d4q),
-            ] {
-                finite(name, v)?;
-            }
+            check_inputs(&joint_measurement(meas, i), r)?;
             self.q[i] = r.q;
         }
         let full = self.config.feed_forward == FeedForward::Full;

@@ -10,7 +10,7 @@ mod long_run;
 mod open_loop;
 mod reference;
 mod result;
-mod runner;
+pub(crate) mod runner;
 mod sensor;
 
 #[cfg(test)]

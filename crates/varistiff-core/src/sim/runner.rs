@@ -242,7 +242,8 @@ fn check_command(c: &Command) -> Result<()> {
     Ok(())
 }
 
-fn diverged(time: f64, e: VsaError) -> VsaError {
+/// The `Diverged` error of a failed derivative at `time` (also the robot runner's).
+pub(crate) fn diverged(time: f64, e: VsaError) -> VsaError {
     let value = match e {
         VsaError::NonFinite { value, .. } => value,
         _ => f64::NAN,

@@ -228,11 +228,11 @@ enum VstModelKind
 #endif // defined(__cplusplus) || __STDC_VERSION__ >= 202311L
  {
   /**
-   * Reduced model (6)-(7) (the CLI's default).
+   * Reduced model (6)-(7).
    */
   VST_MODEL_REDUCED = 0,
   /**
-   * Full model (4).
+   * Full model (4) (the core's default, as `varistiff simulate`'s).
    */
   VST_MODEL_FULL = 1,
 };
@@ -761,7 +761,7 @@ enum VstStatus vst_joint_spring(const VstJoint *joint,
                                 double *k_phi);
 
 /**
- * Defaults: reduced model, no gravity, divergence bounds 1e3 rad and 1e4 rad/s.
+ * Defaults: the core's model (full), no gravity, divergence bounds 1e3 rad and 1e4 rad/s.
  */
 enum VstStatus vst_plant_config_default(struct VstPlantConfig *config);
 

@@ -31,18 +31,13 @@ static int fail(const char *what, VstStatus s) {
         }                                                                                  \
     } while (0)
 
-/* The columns of trajectory.csv (python/varistiff/results.py COLUMNS): the logged
- * signals without sigma_d, tau_d and W_in. tests/test_ffi_examples.py checks the header. */
-static const char *const COLUMNS[] = {
-    "t",      "theta",  "q",   "sigma",  "phi", "dtheta",  "dq",     "dsigma",
-    "tau",    "k_phi",  "tau_m", "tau_sigma", "tau_ext", "q_d", "theta_d", "E_kin",
-    "E_pot",  "E_diss", "kp",  "kd",     "kt",  "ks",      "bounds_active",
-};
-#define N_COLUMNS (sizeof COLUMNS / sizeof COLUMNS[0])
+/* The columns of trajectory.csv are every logged signal, in the core's order
+ * (vst_signal_name; python/varistiff/results.py COLUMNS reads the same list).
+ * tests/test_ffi_examples.py checks the header. */
 
 int main(int argc, char **argv) {
     const char *joint_name = NULL;
-    const char *model = "reduced";
+    const char *model = "full"; /* the core's default model, as varistiff simulate's */
     double preset = 1.0, duration = 3.0, amplitude = 0.5;
     double control_rate = 1000.0, physics_rate = 10000.0;
     long budget = -1;
@@ -107,19 +102,7 @@ int main(int argc, char **argv) {
     uint32_t n_sub, n_periods;
     CHECK(vst_sim_timing(control_dt, physics_dt, duration, &n_sub, &n_periods));
 
-    /* the index of each CSV column in the logged row */
-    size_t col[N_COLUMNS];
-    for (size_t c = 0; c < N_COLUMNS; c++) {
-        col[c] = VST_N_SIGNALS;
-        for (size_t i = 0; i < vst_signal_count(); i++)
-            if (!strcmp(vst_signal_name(i), COLUMNS[c])) col[c] = i;
-        if (col[c] == VST_N_SIGNALS) {
-            fprintf(stderr, "closed_loop: no signal %s\n", COLUMNS[c]);
-            rc = 2;
-            goto done;
-        }
-        printf("%s%s", c ? "," : "", COLUMNS[c]);
-    }
+    for (size_t c = 0; c < VST_N_SIGNALS; c++) printf("%s%s", c ? "," : "", vst_signal_name(c));
     printf("\n");
     for (uint32_t k = 0; k <= n_periods; k++) {
         double t = (double)k * control_dt;
@@ -131,7 +114,7 @@ int main(int argc, char **argv) {
         CHECK(vst_controller_step(ctrl, &m, &r, &cmd));
         CHECK(vst_plant_apply_command(plant, &cmd, 0.0));
         CHECK(vst_plant_log_row(plant, t, &cmd, r.q, row, VST_N_SIGNALS));
-        for (size_t c = 0; c < N_COLUMNS; c++) printf("%s%.17g", c ? "," : "", row[col[c]]);
+        for (size_t c = 0; c < VST_N_SIGNALS; c++) printf("%s%.17g", c ? "," : "", row[c]);
         printf("\n");
         if (k == n_periods) break;
         CHECK(vst_plant_step(plant, physics_dt, n_sub));

@@ -10,12 +10,8 @@
 #include <cstring>
 #include <string>
 
-// The columns of trajectory.csv (python/varistiff/results.py COLUMNS).
-static const std::array<const char *, 23> COLUMNS = {
-    "t",   "theta", "q",     "sigma",   "phi",     "dtheta", "dq",    "dsigma",
-    "tau", "k_phi", "tau_m", "tau_sigma", "tau_ext", "q_d",  "theta_d", "E_kin",
-    "E_pot", "E_diss", "kp", "kd",      "kt",      "ks",     "bounds_active",
-};
+// The columns of trajectory.csv are every logged signal in the core's order
+// (varistiff::signal_names; python/varistiff/results.py COLUMNS reads the same list).
 
 int main(int argc, char **argv) {
     std::string joint_name;
@@ -43,14 +39,7 @@ int main(int argc, char **argv) {
         varistiff::check(vst_sim_timing(control_dt, physics_dt, duration, &n_sub, &n_periods),
                          "vst_sim_timing");
         const auto names = varistiff::signal_names();
-        std::array<size_t, COLUMNS.size()> col{};
-        for (size_t c = 0; c < COLUMNS.size(); c++) {
-            col[c] = names.size();
-            for (size_t i = 0; i < names.size(); i++)
-                if (!std::strcmp(names[i], COLUMNS[c])) col[c] = i;
-            if (col[c] == names.size()) throw std::runtime_error(std::string("no signal ") + COLUMNS[c]);
-            std::printf("%s%s", c ? "," : "", COLUMNS[c]);
-        }
+        for (size_t c = 0; c < names.size(); c++) std::printf("%s%s", c ? "," : "", names[c]);
         std::printf("\n");
         for (uint32_t k = 0; k <= n_periods; k++) {
             const double t = static_cast<double>(k) * control_dt;
@@ -62,7 +51,7 @@ int main(int argc, char **argv) {
             }
             plant.apply(cmd);
             const auto row = plant.log_row(t, cmd, r.q);
-            for (size_t c = 0; c < col.size(); c++) std::printf("%s%.17g", c ? "," : "", row[col[c]]);
+            for (size_t c = 0; c < row.size(); c++) std::printf("%s%.17g", c ? "," : "", row[c]);
             std::printf("\n");
             if (k == n_periods) break;
             plant.step(physics_dt, n_sub);

@@ -16,9 +16,9 @@ use varistiff_core::VsaError;
 #[repr(u32)]
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum VstModelKind {
-    /// Reduced model (6)-(7) (the CLI's default).
+    /// Reduced model (6)-(7).
     VST_MODEL_REDUCED = 0,
-    /// Full model (4).
+    /// Full model (4) (the core's default, as `varistiff simulate`'s).
     VST_MODEL_FULL = 1,
 }
 
@@ -62,14 +62,17 @@ pub struct VstPlant {
 }
 handle!(VstPlant, 0x5653_5450_4c41_4e54, "plant");
 
-/// Defaults: reduced model, no gravity, divergence bounds 1e3 rad and 1e4 rad/s.
+/// Defaults: the core's model (full), no gravity, divergence bounds 1e3 rad and 1e4 rad/s.
 #[no_mangle]
 pub unsafe extern "C" fn vst_plant_config_default(config: *mut VstPlantConfig) -> VstStatus {
     guard(|| unsafe {
         let b = DivergenceBounds::default();
         *deref_mut(config, "config")? = VstPlantConfig {
             struct_size: core::mem::size_of::<VstPlantConfig>(),
-            model: VstModelKind::VST_MODEL_REDUCED as u32,
+            model: match ModelKind::default() {
+                ModelKind::Full => VstModelKind::VST_MODEL_FULL as u32,
+                ModelKind::Reduced => VstModelKind::VST_MODEL_REDUCED as u32,
+            },
             gravity_mass: 0.0,
             gravity_com: 0.0,
             gravity_g: 9.81,

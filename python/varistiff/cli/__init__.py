@@ -59,16 +59,22 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+def _one_line(exc: BaseException) -> str:
+    """The message on one line: a line break inside it (e.g. from a file name the user
+    typed) is shown escaped, so that an error stays exactly one line on stderr."""
+    return str(exc).replace("\r", "\\r").replace("\n", "\\n")
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     """Entry point of the console script; returns the exit status."""
     try:
         args = build_parser().parse_args(argv)
         return int(args.func(args) or 0)
     except UsageError as exc:
-        print(str(exc), file=sys.stderr)
+        print(_one_line(exc), file=sys.stderr)
         return 2
     except VaristiffError as exc:
-        print(f"varistiff: error: {exc}", file=sys.stderr)
+        print(f"varistiff: error: {_one_line(exc)}", file=sys.stderr)
         return 2
     except KeyboardInterrupt:
         print("varistiff: interrupted", file=sys.stderr)
@@ -81,12 +87,12 @@ def main(argv: Sequence[str] | None = None) -> int:
         )
         return 2
     except OSError as exc:  # an output path that cannot be written: bad input, one line
-        print(f"varistiff: error: {exc}", file=sys.stderr)
+        print(f"varistiff: error: {_one_line(exc)}", file=sys.stderr)
         return 2
     except Exception as exc:  # a bug, not bad input: one line, status 1 (VARISTIFF_DEBUG=1: raise)
         if os.environ.get("VARISTIFF_DEBUG"):
             raise
-        print(f"varistiff: internal error: {type(exc).__name__}: {exc}", file=sys.stderr)
+        print(f"varistiff: internal error: {type(exc).__name__}: {_one_line(exc)}", file=sys.stderr)
         return 1
 
 

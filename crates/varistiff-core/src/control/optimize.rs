@@ -42,6 +42,67 @@ fn project(x: &mut [f64; 4], lo: &[f64; 4], hi: &[f64; 4]) {
 
 /// Minimises `|residual(x)|^2` over the box `[lo, hi]` in the first `n` variables (the
 /// others stay at `x0`). `residual` must return finite values or the cost is `f64::MAX`.
+/// The variables free to move: those not on a bound with the descent direction pointing
+/// outwards (shared by both Levenberg-Marquardt loops).
+#[inline]
+fn free_variables(
+    x: &[f64; 4],
+    grad: &Vector4<f64>,
+    lo: &[f64; 4],
+    hi: &[f64; 4],
+    n: usize,
+) -> [bool; 4] {
+    let mut free = [false; 4];
+    for j in 0..n {
+        let at_lo = x[j] <= lo[j] && grad[j] > 0.0;
+        let at_hi = x[j] >= hi[j] && grad[j] < 0.0;
+        free[j] = !(at_lo || at_hi);
+    }
+    free
+}
+
+/// The projected Levenberg-Marquardt trial point for damping `mu` on the free variables,
+/// or `None` when the damped normal equations have no finite solution.
+#[inline]
+#[allow(clippy::too_many_arguments)]
+fn trial_point(
+    x: &[f64; 4],
+    jtj: &Matrix4<f64>,
+    grad: &Vector4<f64>,
+    free: &[bool; 4],
+    mu: f64,
+    n: usize,
+    lo: &[f64; 4],
+    hi: &[f64; 4],
+) -> Option<[f64; 4]> {
+    let mut m = Matrix4::<f64>::identity();
+    let mut rhs = Vector4::<f64>::zeros();
+    for a in 0..4 {
+        if !free[a] {
+            continue;
+        }
+        rhs[a] = -grad[a];
+        for b in 0..4 {
+            if free[b] {
+                m[(a, b)] = jtj[(a, b)];
+            }
+        }
+        m[(a, a)] = jtj[(a, a)] * (1.0 + mu) + mu * 1e-6;
+    }
+    let step = match m.lu().solve(&rhs) {
+        Some(s) if s.iter().all(|v| v.is_finite()) => s,
+        _ => return None,
+    };
+    let mut xn = *x;
+    for j in 0..n {
+        if free[j] {
+            xn[j] += step[j];
+        }
+    }
+    project(&mut xn, lo, hi);
+    Some(xn)
+}
+
 pub(crate) fn minimise<F>(
     residual: F,
     x0: [f64; 4],
@@ -107,44 +168,14 @@ where
         for j in 0..n {
             grad[j] = (0..4).map(|i| jac[(i, j)] * r[i]).sum();
         }
-        // Fix variables sitting on a bound with the descent direction pointing outwards.
-        let mut free = [false; 4];
-        for j in 0..n {
-            let at_lo = x[j] <= lo[j] && grad[j] > 0.0;
-            let at_hi = x[j] >= hi[j] && grad[j] < 0.0;
-            free[j] = !(at_lo || at_hi);
-        }
+        let free = free_variables(&x, &grad, &lo, &hi, n);
         let jtj = jac.transpose() * jac;
         let mut improved = false;
         for _ in 0..8 {
-            let mut m = Matrix4::<f64>::identity();
-            let mut rhs = Vector4::<f64>::zeros();
-            for a in 0..4 {
-                if !free[a] {
-                    continue;
-                }
-                rhs[a] = -grad[a];
-                for b in 0..4 {
-                    if free[b] {
-                        m[(a, b)] = jtj[(a, b)];
-                    }
-                }
-                m[(a, a)] = jtj[(a, a)] * (1.0 + mu) + mu * 1e-6;
-            }
-            let step = match m.lu().solve(&rhs) {
-                Some(s) if s.iter().all(|v| v.is_finite()) => s,
-                _ => {
-                    mu *= 10.0;
-                    continue;
-                }
+            let Some(xn) = trial_point(&x, &jtj, &grad, &free, mu, n, &lo, &hi) else {
+                mu *= 10.0;
+                continue;
             };
-            let mut xn = x;
-            for j in 0..n {
-                if free[j] {
-                    xn[j] += step[j];
-                }
-            }
-            project(&mut xn, &lo, &hi);
             if evals >= max_evals {
                 break;
             }
@@ -208,43 +239,14 @@ where
         for j in 0..n {
             grad[j] = (0..4).map(|i| jac[(i, j)] * r[i]).sum();
         }
-        let mut free = [false; 4];
-        for j in 0..n {
-            let at_lo = x[j] <= lo[j] && grad[j] > 0.0;
-            let at_hi = x[j] >= hi[j] && grad[j] < 0.0;
-            free[j] = !(at_lo || at_hi);
-        }
+        let free = free_variables(&x, &grad, &lo, &hi, n);
         let jtj = jac.transpose() * jac;
         let mut improved = false;
         for _ in 0..8 {
-            let mut m = Matrix4::<f64>::identity();
-            let mut rhs = Vector4::<f64>::zeros();
-            for a in 0..4 {
-                if !free[a] {
-                    continue;
-                }
-                rhs[a] = -grad[a];
-                for b in 0..4 {
-                    if free[b] {
-                        m[(a, b)] = jtj[(a, b)];
-                    }
-                }
-                m[(a, a)] = jtj[(a, a)] * (1.0 + mu) + mu * 1e-6;
-            }
-            let step = match m.lu().solve(&rhs) {
-                Some(s) if s.iter().all(|v| v.is_finite()) => s,
-                _ => {
-                    mu *= 10.0;
-                    continue;
-                }
+            let Some(xn) = trial_point(&x, &jtj, &grad, &free, mu, n, &lo, &hi) else {
+                mu *= 10.0;
+                continue;
             };
-            let mut xn = x;
-            for j in 0..n {
-                if free[j] {
-                    xn[j] += step[j];
-                }
-            }
-            project(&mut xn, &lo, &hi);
             if evals >= max_evals {
                 break;
             }

@@ -4,6 +4,7 @@ error or a correct, finite result; never a crash, a traceback or a NaN."""
 from __future__ import annotations
 
 import math
+import signal
 
 import numpy as np
 import pytest
@@ -336,7 +337,10 @@ def test_cli_fuzz_every_subcommand_every_option(leaf, tmp_path):
         if fired:
             err = _without_unraisable(err)
         assert "Traceback" not in err, (argv, err)
-        allowed = (0, 2, 130) if fired else (0, 2)
+        # fired: 130 from the CLI's handler, or -SIGINT when the signal lands while the
+        # interpreter starts or finalises (its handler is not installed then; the shell
+        # shows 130 either way)
+        allowed = (0, 2, 130, -signal.SIGINT) if fired else (0, 2)
         assert rc in allowed, (argv, rc, err)
         if rc == 2:
             assert len(err.strip().splitlines()) == 1, (argv, err)

@@ -1,5 +1,5 @@
-import sys
+"""``python -m varistiff``: the same entry as ``python -m varistiff.cli``."""
 
-from varistiff.cli import main
+import runpy
 
-sys.exit(main())
+runpy.run_module("varistiff.cli", run_name="__main__", alter_sys=True)

@@ -140,6 +140,44 @@ def simulate_batch(
     control: RunControl | None = None,
 ) -> tuple[list[_Outcome], bool]: ...
 
+_RobotOutcome = tuple[
+    dict[str, npt.NDArray[np.float64]], list[str], str | None, str | None, int
+]
+
+def simulate_robot(
+    urdf: str,
+    joints: list[Joint],
+    sigma: list[float],
+    q0: list[float],
+    controller: str,
+    *,
+    q1: list[float] | None = None,
+    t0: float = 0.0,
+    move_duration: float = 1.0,
+    kp: list[float] | None = None,
+    kd: list[float] | None = None,
+    model: str | None = None,
+    duration: float | None = None,
+    control_rate: float | None = None,
+    physics_rate: float | None = None,
+    integrator: str | None = None,
+    spring_damping: float = 0.0,
+    impact: tuple[int, float, float, float] | None = None,
+    gravity: tuple[float, float, float] | None = None,
+    feed_forward: str | None = None,
+    noise: dict[str, Any] | None = None,
+    log_every: int = 1,
+    control: RunControl | None = None,
+) -> _RobotOutcome: ...
+def robot_gains(
+    urdf: str,
+    joints: list[Joint],
+    sigma: list[float],
+    q: list[float],
+    controller: str,
+    model: str | None = None,
+) -> tuple[list[list[list[float]]], list[float]]: ...
+
 class RigidBody:
     """A kinematic tree of revolute joints (read from URDF) with its dynamics workspace.
 

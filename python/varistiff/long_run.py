@@ -127,14 +127,16 @@ def _size(b: float) -> str:
     return f"{b:.3g} TB"
 
 
-def check_memory(samples: int, limit: float | str | None, what: str = "simulate") -> float:
-    """Raises :class:`ResourceError` when ``samples`` logged samples need more than the
-    limit; returns the estimate (bytes)."""
-    need = float(samples) * BYTES_PER_SAMPLE
+def check_memory(
+    samples: int, limit: float | str | None, what: str = "simulate", signals: int = N_SIGNALS
+) -> float:
+    """Raises :class:`ResourceError` when ``samples`` logged samples of ``signals`` float64
+    signals each need more than the limit; returns the estimate (bytes)."""
+    need = float(samples) * signals * 8
     lim, source = memory_limit(limit)
     if need > lim:
         raise ResourceError(
-            f"{what} needs about {_size(need)} for its log ({samples} samples x {N_SIGNALS} "
+            f"{what} needs about {_size(need)} for its log ({samples} samples x {signals} "
             f"signals x 8 bytes), beyond the memory limit {_size(lim)} ({source}): shorten "
             f"the duration, log fewer samples (log_rate / --log-rate) or stream the log to a "
             f"file (stream= / --stream); the limit is set by memory_limit= / {ENV_LIMIT} / "
@@ -337,6 +339,38 @@ def run_batch(
     ) as sigint:
         outs, stopped = _core.simulate_batch(joints, specs, controller_joints, control)
     return outs, stopped or sigint.hit
+
+
+def run_robot(
+    call: Callable[[Any], tuple],
+    *,
+    duration: float,
+    control_rate: float,
+    log_every: int,
+    signals: int,
+    memory_limit: float | str | None = None,
+    progress: bool | None = None,
+    control: Any = None,
+    label: str = "simulating robot",
+) -> tuple:
+    """A robot run ``call(control)`` (``_core.simulate_robot``) after the memory check of
+    its log (samples x ``signals`` x 8 bytes), with Ctrl-C and progress, as
+    :func:`run_simulate` for one joint. Returns the core's outcome (marked interrupted
+    when SIGINT arrived)."""
+    from varistiff.progress import SimulationProgress
+
+    samples = log_samples(duration, control_rate, log_every)
+    if samples is not None:
+        check_memory(samples, memory_limit, "simulate (robot)", signals)
+    control = control if control is not None else RunControl()
+    total = periods(duration, control_rate) if samples is not None else 0
+    with SimulationProgress(control, total, control_rate, label, progress), _SigintCancels(
+        control
+    ) as sigint:
+        out = call(control)
+    if sigint.hit and out[3] != INTERRUPTED:
+        return (out[0], out[1], "interrupted at the end of the run", INTERRUPTED, out[4])
+    return out
 
 
 def finish_single(out: tuple, make: Callable[..., Any], params: dict, raise_on_error: bool):

@@ -7,6 +7,7 @@ joint (the n-joint extension of (6)-(7), see ``docs/dynamics.md``), simulated in
 
 from __future__ import annotations
 
+import functools
 import math
 from collections.abc import Sequence
 from pathlib import Path
@@ -14,16 +15,19 @@ from typing import Any
 
 import numpy as np
 
-from varistiff import _core
-from varistiff.errors import ParameterError
+from varistiff import _core, long_run
+from varistiff.config import defaults
+from varistiff.errors import ParameterError, SimulationInterrupted
 from varistiff.joints import Joint
 from varistiff.joints import joint as builtin_joint
 from varistiff.rigid_body import RigidBody, robot_urdf
 from varistiff.robot_results import RobotResult
+from varistiff.scenario import SensorNoise
 
 JointLike = Joint | str | Path
 ROBOT_CONTROLLERS = ("state-feedback", "modal", "fixed-gain", "pd", "none")
 ROBOT_REFERENCES = ("step", "hold")
+_CONFIG = defaults("config")
 
 
 def _one_joint(j: JointLike) -> Joint:
@@ -147,6 +151,12 @@ def simulate_robot(
     impact_time: float = 0.5,
     feed_forward: str | None = None,
     raise_on_error: bool = False,
+    noise: SensorNoise | None = None,
+    log_every: int = 1,
+    log_rate: float | None = None,
+    memory_limit: float | str | None = None,
+    progress: bool | None = None,
+    control: Any = None,
 ) -> RobotResult:
     """Simulates ``robot`` (see :func:`varistiff.simulate`, which dispatches here).
 
@@ -166,6 +176,14 @@ def simulate_robot(
     (state feedback): ``"full"`` (the default: inverse dynamics tau_d = RNEA(q_d, dq_d,
     ddq_d) through the springs, (11) and (13) generalised) or ``"none"`` (gravity g(q_d)
     only, theta_d by (18)).
+
+    noise: a :class:`varistiff.SensorNoise` applied to every joint's measurement (one
+    seeded stream, joint by joint; the one-link robot measures as the single joint).
+    Long runs as for one joint (docs/reliability.md): ``log_every`` / ``log_rate`` (Hz)
+    decimate the log, its memory (samples x (10 n + 5) signals x 8 bytes) is checked
+    against ``memory_limit`` first (a :class:`ResourceError` beyond it), Ctrl-C raises
+    :class:`SimulationInterrupted` carrying the partial result, ``progress`` shows a bar
+    on a terminal, ``control`` (a :class:`RunControl`) cancels from another thread.
     """
     n = robot.n
     if controller not in ROBOT_CONTROLLERS:
@@ -194,7 +212,12 @@ def simulate_robot(
         if not 1 <= int(link) <= n:
             raise ParameterError(f"impact joint {link} does not exist: valid are 1..{n}", "impact")
         core_impact = (int(link) - 1, float(torque), float(impact_time), float(width))
-    signals, names, err, err_class, hits = _core.simulate_robot(
+    rate = 1.0 / _CONFIG["control_dt"] if control_rate is None else control_rate
+    every = long_run.log_every_for(log_rate, rate, log_every)
+    if noise is not None and not isinstance(noise, SensorNoise):
+        raise ParameterError(f"noise = {noise!r} must be a varistiff.SensorNoise", "noise")
+    call = functools.partial(
+        _core.simulate_robot,
         str(robot.urdf),
         [j._core for j in robot.joints],
         sigma,
@@ -213,6 +236,19 @@ def simulate_robot(
         spring_damping=float(spring_damping),
         impact=core_impact,
         feed_forward=feed_forward,
+        noise=None if noise is None else noise.to_dict(),
+        log_every=every,
+    )
+    signals, names, err, err_class, hits = long_run.run_robot(
+        lambda control: call(control=control),
+        duration=_CONFIG["duration"] if duration is None else duration,
+        control_rate=rate,
+        log_every=every,
+        signals=1 + 10 * n + 4,
+        memory_limit=memory_limit,
+        progress=progress,
+        control=control,
+        label=f"simulating {robot.name}",
     )
     params: dict[str, Any] = {
         "robot": robot.name,
@@ -240,7 +276,12 @@ def simulate_robot(
         "impact_time": impact_time,
         "feed_forward": feed_forward,
         "end_stop_hits": hits,
+        "noise": None if noise is None else noise.to_dict(),
+        "log_every": every,
     }
+    if err_class == long_run.INTERRUPTED:
+        partial = RobotResult(signals, names, n, params=dict(params, interrupted=True), error=err)
+        raise SimulationInterrupted(err, partial)
     result = RobotResult(signals, names, n, params=params, error=err)
     if err is not None and raise_on_error:
         from varistiff import errors

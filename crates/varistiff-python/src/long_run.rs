@@ -63,7 +63,12 @@ impl RunControl {
 }
 
 impl RunControl {
-    fn hooks(&self) -> RunHooks<'_> {
+    /// The cancel flag (set by a signal, `cancel()` or a failing consumer).
+    pub(crate) fn cancel_flag(&self) -> &AtomicBool {
+        &self.cancel
+    }
+
+    pub(crate) fn hooks(&self) -> RunHooks<'_> {
         RunHooks {
             cancel: Some(&self.cancel),
             progress: Some(&self.progress),
@@ -75,7 +80,7 @@ impl RunControl {
 /// every `POLL` and hands each message `work` sends to `on_msg` (with the GIL). A signal
 /// handler's exception or an `on_msg` error sets the cancel flag and is returned beside
 /// `work`'s value.
-fn supervise<T: Send, M: Send>(
+pub(crate) fn supervise<T: Send, M: Send>(
     py: Python<'_>,
     cancel: &AtomicBool,
     work: impl FnOnce(std::sync::mpsc::SyncSender<M>) -> T + Send,

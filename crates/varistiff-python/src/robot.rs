@@ -2,20 +2,23 @@
 //! Conversion only; defaults that are not given come from the core (`SimConfig::default`,
 //! `ModelKind::default`).
 use numpy::PyArray1;
+use pyo3::exceptions::PyKeyboardInterrupt;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use varistiff_core::control::FeedForward;
 use varistiff_core::dynamics::{Dissipation, ModelKind, PlantParams};
 use varistiff_core::rigid::RigidBodyModel;
 use varistiff_core::robot::{
-    design_at, joint_scheduler, modal_scheduler, simulate_robot as core_simulate, GainStructure,
-    Robot, RobotController, RobotData, RobotFeedbackConfig, RobotGainPolicy, RobotMotorPd,
-    RobotOpenLoop, RobotResult, RobotScenario, RobotStateFeedback,
+    design_at, joint_scheduler, modal_scheduler, simulate_robot_with, GainStructure, Robot,
+    RobotController, RobotData, RobotFeedbackConfig, RobotGainPolicy, RobotMotorPd, RobotOpenLoop,
+    RobotResult, RobotScenario, RobotStateFeedback,
 };
 use varistiff_core::sim::{ExternalTorque, Integrator, PulseShape, Reference, SimConfig};
+use varistiff_core::spec::NoiseSpec;
 
 use crate::errors::{parameter_error, to_py, IntoPy};
 use crate::joint::PyJoint;
+use crate::long_run::{self, RunControl};
 
 type Outcome<'py> = (
     Bound<'py, PyDict>,
@@ -53,6 +56,15 @@ fn outcome<'py>(py: Python<'py>, r: &RobotResult) -> PyResult<Outcome<'py>> {
         d.set_item(name, PyArray1::from_slice(py, values))?;
     }
     let (msg, class) = match r.error {
+        _ if r.interrupted => {
+            let t = r.signal("t").and_then(|t| t.last()).copied().unwrap_or(0.0);
+            (
+                Some(format!(
+                    "interrupted at t = {t} s (the partial log is kept)"
+                )),
+                Some(long_run::INTERRUPTED.to_string()),
+            )
+        }
         Some(e) => {
             let err = to_py(e);
             (
@@ -75,7 +87,8 @@ fn outcome<'py>(py: Python<'py>, r: &RobotResult) -> PyResult<Outcome<'py>> {
 #[pyfunction]
 #[pyo3(signature = (urdf, joints, sigma, q0, controller, *, q1=None, t0=0.0, move_duration=1.0,
     kp=None, kd=None, model=None, duration=None, control_rate=None, physics_rate=None,
-    integrator=None, spring_damping=0.0, impact=None, gravity=None, feed_forward=None))]
+    integrator=None, spring_damping=0.0, impact=None, gravity=None, feed_forward=None,
+    noise=None, log_every=1, control=None))]
 #[allow(clippy::too_many_arguments)]
 pub fn simulate_robot<'py>(
     py: Python<'py>,
@@ -98,6 +111,9 @@ pub fn simulate_robot<'py>(
     impact: Option<(usize, f64, f64, f64)>,
     gravity: Option<[f64; 3]>,
     feed_forward: Option<&str>,
+    noise: Option<Bound<'py, PyAny>>,
+    log_every: usize,
+    control: Option<PyRef<'py, RunControl>>,
 ) -> PyResult<Outcome<'py>> {
     let mut rigid = RigidBodyModel::from_urdf_file(urdf).map_err(crate::rigid::urdf_to_py)?;
     if let Some(g) = gravity {
@@ -154,8 +170,12 @@ pub fn simulate_robot<'py>(
     let defaults = SimConfig::default();
     let mut config = SimConfig {
         duration: duration.unwrap_or(defaults.duration),
+        log_every,
         ..defaults
     };
+    if let Some(spec) = noise {
+        config.noise = Some(crate::spec::parse::<NoiseSpec>(&spec, "noise")?.to_noise());
+    }
     if let Some(rate) = control_rate {
         config.control_dt = 1.0 / rate;
     }
@@ -200,9 +220,24 @@ pub fn simulate_robot<'py>(
         }
     };
     let mut data = RobotData::new(&robot);
-    let r = py
-        .allow_threads(|| core_simulate(&robot, &mut data, ctrl.as_mut(), &scenario, &config))
-        .py()?;
+    let own = RunControl::default();
+    let ctl = control.as_deref().unwrap_or(&own);
+    let hooks = ctl.hooks();
+    // the core on a worker thread without the GIL; this thread looks for Ctrl-C
+    let (r, failure) = long_run::supervise(
+        py,
+        ctl.cancel_flag(),
+        |_tx: std::sync::mpsc::SyncSender<()>| {
+            simulate_robot_with(&robot, &mut data, ctrl.as_mut(), &scenario, &config, &hooks)
+        },
+        |_, ()| Ok(()),
+    );
+    let mut r = r.py()?;
+    match failure {
+        Some(e) if e.is_instance_of::<PyKeyboardInterrupt>(py) => r.interrupted = true,
+        Some(e) => return Err(e),
+        None => {}
+    }
     outcome(py, &r)
 }
 

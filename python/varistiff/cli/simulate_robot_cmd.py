@@ -5,9 +5,10 @@ from __future__ import annotations
 
 import argparse
 import json
+import sys
 from pathlib import Path
 
-from varistiff.errors import ParameterError
+from varistiff.errors import ParameterError, SimulationInterrupted
 from varistiff.robot import robot, simulate_robot
 
 from ._common import dumps
@@ -58,43 +59,72 @@ def _impact(text: str | None) -> tuple[int, float, float] | None:
 
 
 def run_robot(args: argparse.Namespace) -> int:
-    """Runs ``simulate`` for ``--robot``; nothing is written when the input is bad."""
+    """Runs ``simulate`` for ``--robot``; nothing is written when the input is bad (the
+    output directory is made just before the run). Ctrl-C writes the partial outputs,
+    marks them ``partial`` in summary.json and exits 130."""
     if args.reference not in ("step", "hold"):
         raise ParameterError(
             f"--reference = {args.reference!r} is not available with --robot: valid are "
             "step, hold",
             "--reference",
         )
+    for flag, given in (("--stream", args.stream), ("--format parquet", args.format != "csv")):
+        if given:
+            raise ParameterError(f"{flag} is not available with --robot yet", flag.split()[0])
+    if args.memory_limit is not None:
+        from varistiff.long_run import parse_bytes
+
+        parse_bytes(args.memory_limit, "--memory-limit")
     names = args.joints.split(",")
     arm = robot(args.robot, joints=names[0] if len(names) == 1 else names)
     q0 = _floats("--q0", args.q0)
     q1 = _floats("--q1", args.q1)
-    result = simulate_robot(
-        arm,
-        args.controller,
-        preset=args.preset,
-        reference=args.reference,
-        amplitude=args.amplitude,
-        q0=q0,
-        q1=q1,
-        t0=0.5,  # the single joint's CLI step: from 0.5 s, lasting 0.5 s
-        move_duration=0.5,
-        duration=args.duration,
-        model=args.model,
-        control_rate=args.control_rate,
-        physics_rate=args.physics_rate,
-        impact=_impact(args.impact),
-    )
+    impact = _impact(args.impact)
+    if impact is not None and not 1 <= impact[0] <= arm.n:
+        raise ParameterError(
+            f"--impact joint {impact[0]} does not exist: valid are 1..{arm.n}", "--impact"
+        )
     out_dir = Path(args.out)
     out_dir.mkdir(parents=True, exist_ok=True)
+    partial = False
+    try:
+        result = simulate_robot(
+            arm,
+            args.controller,
+            preset=args.preset,
+            reference=args.reference,
+            amplitude=args.amplitude,
+            q0=q0,
+            q1=q1,
+            t0=0.5,  # the single joint's CLI step: from 0.5 s, lasting 0.5 s
+            move_duration=0.5,
+            duration=args.duration,
+            model=args.model,
+            control_rate=args.control_rate,
+            physics_rate=args.physics_rate,
+            impact=impact,
+            log_rate=args.log_rate,
+            memory_limit=args.memory_limit,
+            progress=False if args.quiet else None,
+        )
+    except SimulationInterrupted as exc:  # keep what was computed, then report
+        result, partial = exc.result, True
     result.to_csv(out_dir / "trajectory.csv")
     summary = {
         "parameters": result.params,
         "completed": result.completed,
+        "partial": partial,
         "error": result.error,
         "samples": len(result["t"]),
     }
     (out_dir / "summary.json").write_text(dumps(summary) + "\n")
+    if partial:
+        t = float(result["t"][-1]) if len(result["t"]) else 0.0
+        print(
+            f"varistiff: interrupted at t = {t:g} s; partial outputs in {out_dir}",
+            file=sys.stderr,
+        )
+        return 130
     if not args.no_plot and len(result["t"]):
         import matplotlib.pyplot as plt
 

@@ -28,6 +28,8 @@ mod sim;
 mod state_feedback;
 
 #[cfg(test)]
+mod long_run_tests;
+#[cfg(test)]
 mod tests;
 
 pub use control::{RobotCommand, RobotController, RobotMeasurement, RobotMotorPd, RobotOpenLoop};
@@ -38,7 +40,7 @@ pub use linear::CoupledLoop;
 pub type Matrix = nalgebra::DMatrix<f64>;
 pub use model::Robot;
 pub use result::{RobotResult, ROBOT_JOINT_SIGNALS, ROBOT_TOTAL_SIGNALS};
-pub use sim::{simulate_robot, RobotScenario};
+pub use sim::{simulate_robot, simulate_robot_with, RobotScenario};
 pub use state_feedback::{
     joint_scheduler, modal_scheduler, GainStructure, RobotFeedbackConfig, RobotGainPolicy,
     RobotStateFeedback,

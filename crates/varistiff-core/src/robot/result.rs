@@ -24,6 +24,9 @@ pub struct RobotResult {
     pub error: Option<VsaError>,
     /// Number of times a deflection entered its end stop (all joints).
     pub end_stop_hits: u32,
+    /// True when the run was stopped by its `RunHooks::cancel` flag; the signals hold
+    /// every sample logged before the stop.
+    pub interrupted: bool,
     /// The stacked state `[theta, q, sigma, dtheta, dq, dsigma, E_diss, W_in]` at the last
     /// completed physics step.
     pub final_state: Vec<f64>,
@@ -60,6 +63,7 @@ impl RobotResult {
             data,
             error: None,
             end_stop_hits: 0,
+            interrupted: false,
             final_state: Vec::new(),
         })
     }
@@ -94,8 +98,8 @@ impl RobotResult {
     pub fn is_empty(&self) -> bool {
         self.len() == 0
     }
-    /// True when the run reached its end.
+    /// True when the run reached its end (no error, not interrupted).
     pub fn completed(&self) -> bool {
-        self.error.is_none()
+        self.error.is_none() && !self.interrupted
     }
 }

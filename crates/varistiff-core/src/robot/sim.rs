@@ -10,7 +10,11 @@ use super::result::RobotResult;
 use crate::controller::ReferenceSample;
 use crate::error::{finite, in_range, Result, VsaError};
 use crate::sim::runner::diverged;
-use crate::sim::{ExternalTorque, Integrator, Reference, SimConfig};
+use crate::sim::sensor::Sensor;
+use crate::sim::{
+    ExternalTorque, Integrator, Reference, RunHooks, SimConfig, CHECK_EVERY_STEPS,
+    CONTROL_STEP_WEIGHT,
+};
 
 /// What to simulate on a robot: initial state, one link reference and one external
 /// torque per joint.
@@ -71,10 +75,11 @@ impl RobotScenario {
 
 /// Simulates `robot` under `controller` for `scenario`, in the workspace `data`.
 ///
-/// Returns `Err` before any work for invalid inputs (config, scenario, sensor noise, which
-/// the robot simulator does not model yet). A run that diverges or whose controller fails
-/// stops early with the samples logged so far and `error` set. The step loop allocates
-/// nothing: every buffer is in `data` or reserved up front.
+/// Returns `Err` before any work for invalid inputs (config, scenario) or when the log
+/// cannot be allocated. A run that diverges or whose controller fails stops early with
+/// the samples logged so far and `error` set. `config.noise` applies to every joint's
+/// measurement as the single joint's sensor does (one seeded stream, joint by joint).
+/// The step loop allocates nothing: every buffer is in `data` or reserved up front.
 pub fn simulate_robot<C: RobotController + ?Sized>(
     robot: &Robot,
     data: &mut RobotData,
@@ -82,21 +87,42 @@ pub fn simulate_robot<C: RobotController + ?Sized>(
     scenario: &RobotScenario,
     config: &SimConfig,
 ) -> Result<RobotResult> {
+    simulate_robot_with(
+        robot,
+        data,
+        controller,
+        scenario,
+        config,
+        &RunHooks::default(),
+    )
+}
+
+/// [`simulate_robot`] with the hooks of a long run (a cancellation flag and a progress
+/// counter), looked at after a bounded amount of work: a physics step counts n units, a
+/// controller step `CONTROL_STEP_WEIGHT` n (both scale with the joints), a look every
+/// `CHECK_EVERY_STEPS` units. A cancelled run returns its partial log with `interrupted`.
+pub fn simulate_robot_with<C: RobotController + ?Sized>(
+    robot: &Robot,
+    data: &mut RobotData,
+    controller: &mut C,
+    scenario: &RobotScenario,
+    config: &SimConfig,
+    hooks: &RunHooks<'_>,
+) -> Result<RobotResult> {
     let (n_sub, n_periods) = config.validate()?;
     scenario.validate(robot)?;
-    if config.noise.is_some() {
-        return Err(VsaError::Invalid {
-            name: "noise",
-            value: 0.0,
-            valid: "sensor noise is not modelled for robots yet: leave it unset",
-        });
-    }
     let n = robot.n();
     let len = robot.state_len();
     let mut out = RobotResult::with_capacity(n, n_periods / config.log_every + 1)?;
     let mut cmd = RobotCommand::zeros(n);
     let mut reference = vec![ReferenceSample::default(); n];
+    let mut sensor = RobotSensor {
+        sensor: Sensor::new(config.noise),
+        noisy: config.noise.is_some(),
+        measured: vec![0.0; 5 * n],
+    };
     controller.reset();
+    let mut reported = 0usize; // periods reported to hooks.progress
 
     // The integrator's buffers leave the workspace for the run (no allocation: a swap).
     let mut y = std::mem::take(&mut data.y);
@@ -115,7 +141,12 @@ pub fn simulate_robot<C: RobotController + ?Sized>(
         (n_sub, n_periods),
         (&mut y, &mut k, &mut stage),
         (&mut out, &mut cmd, &mut reference),
+        (&mut sensor, hooks, &mut reported),
     );
+    if !out.interrupted {
+        // a finished run (complete or stopped by an error) counts all its periods
+        let _ = hooks.look(n_periods, &mut reported);
+    }
     out.final_state = y.clone();
     data.y = y;
     data.k = k;
@@ -129,6 +160,49 @@ type Outputs<'a> = (
     &'a mut RobotCommand,
     &'a mut Vec<ReferenceSample>,
 );
+type Looks<'a, 'h> = (&'a mut RobotSensor, &'a RunHooks<'h>, &'a mut usize);
+
+/// The measurement of every joint: the true state, or through the single joint's sensor
+/// (noise and quantisation) joint by joint into `measured` (`[theta, q, sigma, dtheta, dq]`
+/// blocks, n each).
+struct RobotSensor {
+    sensor: Sensor,
+    noisy: bool,
+    measured: Vec<f64>,
+}
+
+impl RobotSensor {
+    fn measure<'a>(&'a mut self, t: f64, y: &'a [f64], n: usize) -> RobotMeasurement<'a> {
+        let src: &'a [f64] = if self.noisy {
+            for i in 0..n {
+                let m = self.sensor.measure(t, &joint_state(y, n, i));
+                for (b, v) in [m.theta, m.q, m.sigma, m.dtheta, m.dq]
+                    .into_iter()
+                    .enumerate()
+                {
+                    self.measured[b * n + i] = v;
+                }
+            }
+            &self.measured
+        } else {
+            y
+        };
+        RobotMeasurement {
+            t,
+            theta: &src[..n],
+            q: &src[n..2 * n],
+            sigma: &src[2 * n..3 * n],
+            dtheta: &src[3 * n..4 * n],
+            dq: &src[4 * n..5 * n],
+        }
+    }
+}
+
+/// Units of work of one physics step and one controller step of an n-joint robot.
+fn step_weights(n: usize) -> (i64, i64) {
+    let n = n.max(1) as i64;
+    (n, CONTROL_STEP_WEIGHT * n)
+}
 
 #[allow(clippy::too_many_arguments)]
 fn run<C: RobotController + ?Sized>(
@@ -140,24 +214,21 @@ fn run<C: RobotController + ?Sized>(
     (n_sub, n_periods): (usize, usize),
     (y, k, stage): Buffers<'_>,
     (out, cmd, reference): Outputs<'_>,
+    (sensor, hooks, reported): Looks<'_, '_>,
 ) -> Result<()> {
     let n = robot.n();
     let h = config.physics_dt;
     let tc = config.control_dt;
     let mut in_stop: u64 = stop_mask(robot, y);
+    let (physics_weight, control_weight) = step_weights(n);
+    let mut budget = CHECK_EVERY_STEPS as i64;
     for period in 0..=n_periods {
         let t = period as f64 * tc;
         for (r, reference_i) in reference.iter_mut().zip(&scenario.references) {
             *r = reference_i.sample(t);
         }
-        let meas = RobotMeasurement {
-            t,
-            theta: &y[..n],
-            q: &y[n..2 * n],
-            sigma: &y[2 * n..3 * n],
-            dtheta: &y[3 * n..4 * n],
-            dq: &y[4 * n..5 * n],
-        };
+        let meas = sensor.measure(t, y, n);
+        budget -= control_weight;
         if let Err(e) = controller
             .step(&meas, reference, cmd)
             .and_then(|_| check_command(cmd))
@@ -203,6 +274,14 @@ fn run<C: RobotController + ?Sized>(
             let mask = stop_mask(robot, y);
             out.end_stop_hits += (mask & !in_stop).count_ones();
             in_stop = mask;
+            budget -= physics_weight;
+            if budget <= 0 {
+                budget = CHECK_EVERY_STEPS as i64;
+                if hooks.look(period, reported) {
+                    out.interrupted = true;
+                    return Ok(());
+                }
+            }
         }
     }
     Ok(())

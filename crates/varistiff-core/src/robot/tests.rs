@@ -45,12 +45,12 @@ pub(crate) fn two_link_urdf() -> String {
         .to_string()
 }
 
-fn config(duration: f64) -> SimConfig {
+pub(super) fn config(duration: f64) -> SimConfig {
     SimConfig::with_duration(duration)
 }
 
 /// The single joint and the one-link robot with the same joint, gravity and scenario.
-fn pair(model: ModelKind, joint: &Joint, m: f64, l: f64) -> (Plant, Robot) {
+pub(super) fn pair(model: ModelKind, joint: &Joint, m: f64, l: f64) -> (Plant, Robot) {
     let j_q = joint.inertias().j_q;
     let params = PlantParams {
         dissipation: Dissipation {
@@ -74,7 +74,7 @@ fn pair(model: ModelKind, joint: &Joint, m: f64, l: f64) -> (Plant, Robot) {
     (plant, robot)
 }
 
-fn assert_close(name: &str, a: &[f64], b: &[f64], tol: f64) {
+pub(super) fn assert_close(name: &str, a: &[f64], b: &[f64], tol: f64) {
     assert_eq!(a.len(), b.len(), "{name}: lengths");
     let scale = a.iter().fold(1.0f64, |m, v| m.max(v.abs()));
     for (k, (x, y)) in a.iter().zip(b).enumerate() {
@@ -186,7 +186,7 @@ fn open_loop_one_link_matches_single_joint_open_loop() {
     );
 }
 
-fn two_link_robot(model: ModelKind, dissipation: Dissipation) -> Robot {
+pub(super) fn two_link_robot(model: ModelKind, dissipation: Dissipation) -> Robot {
     let rigid = RigidBodyModel::from_urdf_str(&two_link_urdf()).unwrap();
     let params = PlantParams {
         dissipation,

@@ -11,7 +11,7 @@ mod open_loop;
 mod reference;
 mod result;
 pub(crate) mod runner;
-mod sensor;
+pub(crate) mod sensor;
 
 #[cfg(test)]
 mod long_run_tests;

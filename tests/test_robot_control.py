@@ -128,3 +128,26 @@ def test_damping_reported_is_that_of_an_independent_linearisation():
 def test_gains_cli_bad_input_exits_2(args):
     p = run_cli("gains", *args, "--preset", "0.5", "--json")
     assert p.returncode == 2 and len(p.stderr.strip().splitlines()) == 1, p.stderr
+
+
+@pytest.mark.parametrize("gravity", [None, "desired"])
+def test_total_stiffness_mode_comes_to_rest_at_q_d_with_gravity(gravity):
+    """(15)-(17) on every joint, gravity compensated online (the default with k_tot) or at
+    q_d: the arm rests at q_d, and every joint's sigma_d left the start preset for the one
+    its load and k_tot need. (On arm7 the online mode converges too, but slowly: a time
+    constant of ~4 s on the shoulder at these k_tot, see docs/control.md.)"""
+    arm = vs.robot("planar_2r", joints="vs_joint")
+    q1 = list(np.linspace(0.3, -0.2, arm.n))
+    k_tot = list(np.linspace(80.0, 40.0, arm.n))
+    r = vs.simulate(arm, "state-feedback", preset=1.0, reference="step", q1=q1, t0=0.1,
+                    move_duration=0.6, duration=5.0, k_tot=k_tot,
+                    gravity_compensation=gravity)
+    assert r.completed, r.error
+    err = np.abs(r.joint("q")[:, -1] - np.asarray(q1))
+    assert np.max(err) < 1e-6, err
+    sigma = r.joint("sigma")
+    assert np.all(np.abs(sigma[:, -1] - sigma[:, 0]) > 1e-4)
+    with pytest.raises(vs.ParameterError, match="k_tot"):
+        vs.simulate(arm, "modal", duration=0.1, k_tot=k_tot)
+    with pytest.raises(vs.ParameterError, match="gravity_compensation"):
+        vs.simulate(arm, "state-feedback", duration=0.1, gravity_compensation="sometimes")

@@ -168,6 +168,9 @@ def simulate_robot(
     noise: dict[str, Any] | None = None,
     log_every: int = 1,
     control: RunControl | None = None,
+    k_tot: list[float] | None = None,
+    mech_ratio: float | None = None,
+    gravity_compensation: str | None = None,
 ) -> _RobotOutcome: ...
 def robot_gains(
     urdf: str,

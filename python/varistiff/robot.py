@@ -157,6 +157,9 @@ def simulate_robot(
     memory_limit: float | str | None = None,
     progress: bool | None = None,
     control: Any = None,
+    k_tot: float | Sequence[float] | None = None,
+    mech_ratio: float | None = None,
+    gravity_compensation: str | None = None,
 ) -> RobotResult:
     """Simulates ``robot`` (see :func:`varistiff.simulate`, which dispatches here).
 
@@ -176,6 +179,13 @@ def simulate_robot(
     (state feedback): ``"full"`` (the default: inverse dynamics tau_d = RNEA(q_d, dq_d,
     ddq_d) through the springs, (11) and (13) generalised) or ``"none"`` (gravity g(q_d)
     only, theta_d by (18)).
+
+    k_tot (state feedback): total-stiffness mode, (15)-(17) on every joint: joint i
+    realises the total stiffness ``k_tot`` (N m/rad, > 0; one or per joint) with the
+    mechanical stiffness ``mech_ratio * k_tot`` (> 1, default the single joint's 3),
+    sigma_d,i solved from its tau_d every step; ``preset`` is then only the start.
+    gravity_compensation: ``"desired"`` (g(q_d)) or ``"online"`` (g(q) measured); default
+    online with ``k_tot``, desired otherwise.
 
     noise: a :class:`varistiff.SensorNoise` applied to every joint's measurement (one
     seeded stream, joint by joint; the one-link robot measures as the single joint).
@@ -238,6 +248,9 @@ def simulate_robot(
         feed_forward=feed_forward,
         noise=None if noise is None else noise.to_dict(),
         log_every=every,
+        k_tot=_vector("k_tot", k_tot, n),
+        mech_ratio=None if mech_ratio is None else float(mech_ratio),
+        gravity_compensation=gravity_compensation,
     )
     signals, names, err, err_class, hits = long_run.run_robot(
         lambda control: call(control=control),
@@ -278,6 +291,9 @@ def simulate_robot(
         "end_stop_hits": hits,
         "noise": None if noise is None else noise.to_dict(),
         "log_every": every,
+        "k_tot": k_tot if k_tot is None or np.isscalar(k_tot) else list(k_tot),  # type: ignore[arg-type]
+        "mech_ratio": mech_ratio,
+        "gravity_compensation": gravity_compensation,
     }
     if err_class == long_run.INTERRUPTED:
         partial = RobotResult(signals, names, n, params=dict(params, interrupted=True), error=err)

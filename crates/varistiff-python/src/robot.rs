@@ -5,7 +5,7 @@ use numpy::PyArray1;
 use pyo3::exceptions::PyKeyboardInterrupt;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
-use varistiff_core::control::FeedForward;
+use varistiff_core::control::{FeedForward, GravityCompensation};
 use varistiff_core::dynamics::{Dissipation, ModelKind, PlantParams};
 use varistiff_core::rigid::RigidBodyModel;
 use varistiff_core::robot::{
@@ -14,7 +14,7 @@ use varistiff_core::robot::{
     RobotResult, RobotScenario, RobotStateFeedback,
 };
 use varistiff_core::sim::{ExternalTorque, Integrator, PulseShape, Reference, SimConfig};
-use varistiff_core::spec::NoiseSpec;
+use varistiff_core::spec::{ControllerSpec, NoiseSpec};
 
 use crate::errors::{parameter_error, to_py, IntoPy};
 use crate::joint::PyJoint;
@@ -88,7 +88,8 @@ fn outcome<'py>(py: Python<'py>, r: &RobotResult) -> PyResult<Outcome<'py>> {
 #[pyo3(signature = (urdf, joints, sigma, q0, controller, *, q1=None, t0=0.0, move_duration=1.0,
     kp=None, kd=None, model=None, duration=None, control_rate=None, physics_rate=None,
     integrator=None, spring_damping=0.0, impact=None, gravity=None, feed_forward=None,
-    noise=None, log_every=1, control=None))]
+    noise=None, log_every=1, control=None, k_tot=None, mech_ratio=None,
+    gravity_compensation=None))]
 #[allow(clippy::too_many_arguments)]
 pub fn simulate_robot<'py>(
     py: Python<'py>,
@@ -114,6 +115,9 @@ pub fn simulate_robot<'py>(
     noise: Option<Bound<'py, PyAny>>,
     log_every: usize,
     control: Option<PyRef<'py, RunControl>>,
+    k_tot: Option<Vec<f64>>,
+    mech_ratio: Option<f64>,
+    gravity_compensation: Option<&str>,
 ) -> PyResult<Outcome<'py>> {
     let mut rigid = RigidBodyModel::from_urdf_file(urdf).map_err(crate::rigid::urdf_to_py)?;
     if let Some(g) = gravity {
@@ -202,13 +206,14 @@ pub fn simulate_robot<'py>(
             per_joint("kd", &kd, n)?;
             Box::new(RobotMotorPd::new(&robot, &kp, &kd, &sigma).py()?)
         }
-        "state-feedback" | "modal" | "fixed-gain" => Box::new(state_feedback(
-            &robot,
-            controller,
-            &sigma,
-            &q0,
-            feed_forward,
-        )?),
+        "state-feedback" | "modal" | "fixed-gain" => {
+            let options = FeedbackOptions {
+                feed_forward,
+                gravity: gravity_compensation,
+                total: k_tot.map(|k| (k, mech_ratio)),
+            };
+            Box::new(state_feedback(&robot, controller, &sigma, &q0, options)?)
+        }
         other => {
             return Err(parameter_error(
                 "controller",
@@ -241,6 +246,17 @@ pub fn simulate_robot<'py>(
     outcome(py, &r)
 }
 
+/// The options of the scheduled controllers beyond the structure: feed-forward
+/// ("full"/"none"), gravity compensation ("desired"/"online"; default online with a total
+/// stiffness, desired otherwise, as the single joint's "auto") and the total stiffness
+/// `(k_tot per joint, mech_ratio)` of (15)-(17).
+#[derive(Default)]
+struct FeedbackOptions<'a> {
+    feed_forward: Option<&'a str>,
+    gravity: Option<&'a str>,
+    total: Option<(Vec<f64>, Option<f64>)>,
+}
+
 /// The scheduled controllers: decentralised ("state-feedback"), modal, or decentralised
 /// gains designed once at `q_design` and then held ("fixed-gain").
 fn state_feedback(
@@ -248,8 +264,13 @@ fn state_feedback(
     kind: &str,
     sigma: &[f64],
     q_design: &[f64],
-    feed_forward: Option<&str>,
+    options: FeedbackOptions<'_>,
 ) -> PyResult<RobotStateFeedback> {
+    let FeedbackOptions {
+        feed_forward,
+        gravity,
+        total,
+    } = options;
     let (scheduler, structure) = if kind == "modal" {
         (modal_scheduler().py()?, GainStructure::Modal)
     } else {
@@ -269,8 +290,28 @@ fn state_feedback(
                 ))
             }
         },
+        gravity: match gravity {
+            None if total.is_some() => GravityCompensation::Online,
+            None => defaults.gravity,
+            Some("desired") => GravityCompensation::Desired,
+            Some("online") => GravityCompensation::Online,
+            Some(other) => {
+                return Err(parameter_error(
+                    "gravity_compensation",
+                    format!(
+                        "gravity_compensation = {other:?} is unknown: valid are desired, online"
+                    ),
+                ))
+            }
+        },
         ..defaults
     };
+    if total.is_some() && kind != "state-feedback" {
+        return Err(parameter_error(
+            "k_tot",
+            format!("k_tot (total-stiffness mode) needs controller state-feedback, not {kind:?}"),
+        ));
+    }
     let mut c = RobotStateFeedback::new(
         robot,
         scheduler.clone(),
@@ -283,6 +324,11 @@ fn state_feedback(
         design_at(&mut c, q_design, sigma).py()?;
         let fixed = RobotGainPolicy::Fixed(c.gains().to_vec());
         c = RobotStateFeedback::new(robot, scheduler, fixed, config, sigma).py()?;
+    }
+    if let Some((k_tot, ratio)) = total {
+        per_joint("k_tot", &k_tot, robot.n())?;
+        let ratio = ratio.unwrap_or(ControllerSpec::default().mech_ratio);
+        c = c.with_total_stiffness(&k_tot, ratio).py()?;
     }
     Ok(c)
 }
@@ -321,7 +367,7 @@ pub fn robot_gains(
             ),
         ));
     }
-    let mut c = state_feedback(&robot, controller, &sigma, &q, None)?;
+    let mut c = state_feedback(&robot, controller, &sigma, &q, FeedbackOptions::default())?;
     let lin = design_at(&mut c, &q, &sigma).py()?;
     let rows = |m: &varistiff_core::robot::Matrix| {
         (0..m.nrows())

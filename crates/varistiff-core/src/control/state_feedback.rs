@@ -173,24 +173,10 @@ impl StateFeedbackController {
     fn preset(&self, tau_d: f64) -> Result<(f64, Option<f64>)> {
         match self.config.stiffness {
             StiffnessMode::FixedPreset { sigma } => Ok((sigma, None)),
-            StiffnessMode::TotalStiffness { k_tot, mech_ratio } => {
-                let el = self.joint.element();
-                let (kmin, kmax) = stiffness_range_at_torque(el, tau_d)?;
-                let k_d = (mech_ratio * k_tot).clamp(kmin, kmax);
-                if k_d <= k_tot {
-                    return Err(VsaError::InfeasibleStiffness {
-                        torque: tau_d,
-                        stiffness: k_tot,
-                        k_min: kmin,
-                        k_max: kmax,
-                    });
-                }
-                let p = solve_preset(el, tau_d, k_d)?;
-                // solve_preset returns sigma in range; the clamp guards the set-point
-                // sent to the adjuster against any rounding beyond the ends.
-                let (lo, hi) = el.sigma_range();
-                Ok((finite("sigma_d", p.sigma)?.clamp(lo, hi), Some(k_tot)))
-            }
+            StiffnessMode::TotalStiffness { k_tot, mech_ratio } => Ok((
+                total_stiffness_preset(self.joint.element(), tau_d, k_tot, mech_ratio)?,
+                Some(k_tot),
+            )),
         }
     }
 
@@ -230,6 +216,32 @@ impl StateFeedbackController {
         self.deflection_memo = Some((td, sigma_d, nom.phi_d));
         Ok((nom, sigma_d))
     }
+}
+
+/// sigma_d of the total-stiffness preset (15)-(17): the mechanical stiffness
+/// `mech_ratio * k_tot`, clamped to the range feasible at `tau_d`, through the element's
+/// inverse. Also each joint's preset of the robot controller.
+pub(crate) fn total_stiffness_preset(
+    el: &crate::elastic::ElasticElement,
+    tau_d: f64,
+    k_tot: f64,
+    mech_ratio: f64,
+) -> Result<f64> {
+    let (kmin, kmax) = stiffness_range_at_torque(el, tau_d)?;
+    let k_d = (mech_ratio * k_tot).clamp(kmin, kmax);
+    if k_d <= k_tot {
+        return Err(VsaError::InfeasibleStiffness {
+            torque: tau_d,
+            stiffness: k_tot,
+            k_min: kmin,
+            k_max: kmax,
+        });
+    }
+    let p = solve_preset(el, tau_d, k_d)?;
+    // solve_preset returns sigma in range; the clamp guards the set-point sent to the
+    // adjuster against any rounding beyond the ends.
+    let (lo, hi) = el.sigma_range();
+    Ok(finite("sigma_d", p.sigma)?.clamp(lo, hi))
 }
 
 /// Torque from the deflection through the element (no torque sensor, Sec. V.B) and its

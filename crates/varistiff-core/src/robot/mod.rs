@@ -31,6 +31,8 @@ mod state_feedback;
 mod long_run_tests;
 #[cfg(test)]
 mod tests;
+#[cfg(test)]
+mod total_stiffness_tests;
 
 pub use control::{RobotCommand, RobotController, RobotMeasurement, RobotMotorPd, RobotOpenLoop};
 pub use data::RobotData;

@@ -17,7 +17,9 @@ use super::linear::CoupledLoop;
 use super::modal::ModalWorkspace;
 use super::model::Robot;
 use crate::control::nominal::motor_reference;
-use crate::control::state_feedback::{check_inputs, feedback_law, torque_estimate};
+use crate::control::state_feedback::{
+    check_inputs, feedback_law, torque_estimate, total_stiffness_preset,
+};
 use crate::control::{
     FeedForward, GainBounds, GainScheduler, GravityCompensation, LinearPlant, Nominal, PoleTargets,
     ScheduleOn,
@@ -111,6 +113,11 @@ pub struct RobotStateFeedback {
     policy: RobotGainPolicy,
     config: RobotFeedbackConfig,
     sigma: Vec<f64>,
+    /// Total-stiffness presets (15)-(17) per joint, `(k_tot, mech_ratio)`; `None`: the
+    /// fixed presets `sigma`.
+    total: Option<(Vec<f64>, f64)>,
+    /// The adjuster set-points of this step.
+    sigma_d: Vec<f64>,
     // workspaces
     q: Vec<f64>,
     v: Vec<f64>,
@@ -194,6 +201,8 @@ impl RobotStateFeedback {
             policy,
             config,
             sigma: sigma.to_vec(),
+            total: None,
+            sigma_d: sigma.to_vec(),
             q: z(n),
             v: z(n),
             a: z(n),
@@ -221,6 +230,49 @@ impl RobotStateFeedback {
             modal_s: z(n * n),
             modal_p: z(n * n),
         })
+    }
+
+    /// Total-stiffness mode, (15)-(17) per joint: joint i realises the total stiffness
+    /// `k_tot[i]` (N m/rad, > 0) with the mechanical stiffness `mech_ratio * k_tot[i]`
+    /// (`mech_ratio` > 1) clamped to the range feasible at its tau_d, sigma_d,i from the
+    /// element's inverse every step, and kp tied to kt by (16). Decentralised, scheduled
+    /// gains only (a modal design has no per-joint stiffness to tie). With a small k_tot the
+    /// link is held by the springs, not the controller: use online gravity compensation.
+    pub fn with_total_stiffness(mut self, k_tot: &[f64], mech_ratio: f64) -> Result<Self> {
+        if k_tot.len() != self.robot.n() {
+            return Err(VsaError::Invalid {
+                name: "k_tot",
+                value: k_tot.len() as f64,
+                valid: "one total stiffness per joint",
+            });
+        }
+        for &k in k_tot {
+            crate::error::positive("k_tot", k)?;
+        }
+        finite("mech_ratio", mech_ratio)?;
+        if mech_ratio <= 1.0 {
+            return Err(VsaError::Invalid {
+                name: "mech_ratio",
+                value: mech_ratio,
+                valid: "must be > 1 (k_phi must exceed k_tot in (16))",
+            });
+        }
+        if self.config.structure != GainStructure::Decentralised
+            || self.policy != RobotGainPolicy::Scheduled
+        {
+            return Err(VsaError::Invalid {
+                name: "k_tot",
+                value: k_tot[0],
+                valid: "a total stiffness needs the decentralised, scheduled design",
+            });
+        }
+        self.total = Some((k_tot.to_vec(), mech_ratio));
+        Ok(self)
+    }
+
+    /// The adjuster set-points of the last step, per joint.
+    pub fn sigma_d(&self) -> &[f64] {
+        &self.sigma_d
     }
 
     /// The robot.
@@ -317,7 +369,12 @@ impl RobotStateFeedback {
                         self.dg_dq[i * n + i],
                         self.config.damping,
                     )?;
-                    let out = self.schedulers[i].schedule(&lin)?;
+                    let out = match &self.total {
+                        Some((k_tot, _)) => {
+                            self.schedulers[i].schedule_with_stiffness(&lin, k_tot[i])?
+                        }
+                        None => self.schedulers[i].schedule(&lin)?,
+                    };
                     (out.gains, out.bounds_active)
                 }
             };
@@ -483,7 +540,6 @@ impl RobotController for RobotStateFeedback {
 
         for (i, r) in reference.iter().enumerate().take(n) {
             let joint = self.robot.transmissions()[i].joint();
-            let sigma_d = self.sigma[i];
             // (13) generalised: rigid-body torque along q_d, gravity where configured.
             let (tau_d, dtau_d, ddtau_d) = if full {
                 let (m, z, p) = (self.tau[0][i], self.tau[1][i], self.tau[2][i]);
@@ -495,6 +551,13 @@ impl RobotController for RobotStateFeedback {
             } else {
                 (self.g_now[i], 0.0, 0.0)
             };
+            let sigma_d = match &self.total {
+                Some((k_tot, ratio)) => {
+                    total_stiffness_preset(joint.element(), tau_d, k_tot[i], *ratio)?
+                }
+                None => self.sigma[i],
+            };
+            self.sigma_d[i] = sigma_d;
             let phi_d = deflection_for_torque(joint.element(), tau_d, sigma_d)?;
             let (k_d, theta_d, dtheta_d, ddtheta_d) =
                 motor_reference(joint, r, sigma_d, phi_d, dtau_d, ddtau_d);
@@ -526,7 +589,7 @@ impl RobotController for RobotStateFeedback {
             let joint = self.robot.transmissions()[i].joint();
             let tmax = joint.tau_theta_max();
             cmd.tau_theta[i] = finite("tau_theta", cmd.tau_theta[i])?.clamp(-tmax, tmax);
-            cmd.sigma_d[i] = self.sigma[i];
+            cmd.sigma_d[i] = self.sigma_d[i];
             cmd.tau_d[i] = self.nominal[i].tau_d;
         }
         Ok(())

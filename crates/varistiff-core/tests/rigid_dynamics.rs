@@ -523,3 +523,46 @@ fn free_motion_conserves_energy_over_two_seconds() {
         );
     }
 }
+
+/// A workspace keeps the world kinematics of its last q (a cache keyed on the model
+/// instance and q bit for bit): reusing one workspace across configurations, algorithms
+/// and two models of the same size gives exactly what fresh workspaces give.
+#[test]
+fn a_reused_workspace_gives_the_results_of_fresh_ones() {
+    let a = RigidBodyModel::single_link("a", 1.5, 0.3, 0.4).unwrap();
+    let b = RigidBodyModel::single_link("b", 0.7, 0.1, 0.2).unwrap();
+    let a2 = a.with_gravity([0.0, 0.0, -3.0]); // a clone: same bodies, other gravity
+    let mut d = RigidBodyData::new(&a);
+    let q = [0.7];
+    let (dq, ddq) = ([0.3], [-1.2]);
+    let mut out = [0.0];
+    let mut once = |m: &RigidBodyModel, d: &mut RigidBodyData, which: u8| -> f64 {
+        match which {
+            0 => gravity_torque(m, d, &q, &mut out).unwrap(),
+            1 => rnea(m, d, &q, &dq, &ddq, &mut out).unwrap(),
+            2 => crba(m, d, &q, &mut out).unwrap(),
+            _ => gravity_jacobian(m, d, &q, &mut out).unwrap(),
+        }
+        out[0]
+    };
+    for m in [&a, &b, &a2, &a, &b] {
+        for which in [0u8, 3, 1, 2, 0, 3] {
+            let reused = once(m, &mut d, which);
+            let fresh = once(m, &mut RigidBodyData::new(m), which);
+            assert_eq!(
+                reused.to_bits(),
+                fresh.to_bits(),
+                "{} algorithm {which}",
+                m.name()
+            );
+        }
+    }
+    // and the cached kinematics follow q: another q after a cached one
+    let two = builtin("planar_2r");
+    let mut d = RigidBodyData::new(&two);
+    let mut g = [0.0; 2];
+    for q in [[0.1, 0.2], [0.1, 0.2], [0.1, -0.2], [0.1, 0.2]] {
+        gravity_torque(&two, &mut d, &q, &mut g).unwrap();
+        assert_eq!(g.to_vec(), grav(&two, &q));
+    }
+}

@@ -32,6 +32,12 @@ pub struct RigidBodyData {
     pub(crate) lever: Vec<V3>,
     /// Motion subspace of joint i in the world frame at the base origin.
     pub(crate) s_w: Vec<Motion>,
+    /// The model instance and q (bitwise) of the world kinematics above, and whether the
+    /// subtree moments were computed for them: algorithms called at the same q (g(q_d),
+    /// dg/dq(q_d) and RNEA at q_d in one control step) compute them once.
+    pub(crate) world_key: Option<u64>,
+    pub(crate) world_q: Vec<f64>,
+    pub(crate) moments_fresh: bool,
 }
 
 impl RigidBodyData {
@@ -56,6 +62,9 @@ impl RigidBodyData {
             mass_sub: vec![0.0; n],
             lever: vec![V3::zeros(); n],
             s_w: vec![Motion::ZERO; n],
+            world_key: None,
+            world_q: vec![0.0; n],
+            moments_fresh: false,
         }
     }
 

@@ -16,6 +16,10 @@ use crate::error::Result;
 /// Fills the subtree first moments, masses and levers u_i (world frame).
 fn subtree_moments(m: &RigidBodyModel, d: &mut RigidBodyData, q: &[f64]) {
     update_world(m, d, q);
+    if d.moments_fresh {
+        return; // computed for this q already (g and dg/dq at the same q)
+    }
+    d.moments_fresh = true;
     for (i, b) in m.bodies.iter().enumerate() {
         d.first_w[i] = d.rot_w[i] * b.first_moment + d.pos_w[i] * b.mass;
         d.mass_sub[i] = b.mass;

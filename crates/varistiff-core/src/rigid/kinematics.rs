@@ -42,8 +42,21 @@ pub(crate) fn update_transforms(m: &RigidBodyModel, d: &mut RigidBodyData, q: &[
 /// joint's motion subspace at the base origin, S_i = (z_i, p_i x z_i). The dynamics
 /// algorithms work in this frame (as Pinocchio's default does): spatial vectors and
 /// inertias of different bodies then add without transforms.
+/// Skipped when `d` already holds them for this model instance and the same q bit for
+/// bit (the results are then identical by construction).
 #[inline]
 pub(crate) fn update_world(m: &RigidBodyModel, d: &mut RigidBodyData, q: &[f64]) {
+    let same_q = d
+        .world_q
+        .iter()
+        .zip(q)
+        .all(|(a, b)| a.to_bits() == b.to_bits());
+    if d.world_key == Some(m.instance.0) && same_q {
+        return;
+    }
+    d.world_key = Some(m.instance.0);
+    d.world_q.copy_from_slice(q);
+    d.moments_fresh = false;
     for (i, b) in m.bodies.iter().enumerate() {
         let (s, c) = q[i].sin_cos();
         // Joint rotation in the parent frame, from precomputed products (no matmul).

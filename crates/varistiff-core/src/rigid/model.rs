@@ -109,6 +109,28 @@ pub struct RigidBodyModel {
     pub(crate) joint_names: Vec<String>,
     pub(crate) bodies: Vec<Body>,
     pub(crate) gravity: [f64; 3],
+    /// Which instance this is, for the workspace's kinematics cache (clones share it).
+    pub(crate) instance: InstanceId,
+}
+
+/// The identity of a model instance: the key under which a [`super::RigidBodyData`]
+/// keeps the world kinematics of its last q. Not part of a model's value: any two compare
+/// equal. Clones share it (their bodies are the same).
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct InstanceId(pub(crate) u64);
+
+impl InstanceId {
+    pub(crate) fn next() -> Self {
+        use std::sync::atomic::{AtomicU64, Ordering};
+        static NEXT: AtomicU64 = AtomicU64::new(1);
+        Self(NEXT.fetch_add(1, Ordering::Relaxed))
+    }
+}
+
+impl PartialEq for InstanceId {
+    fn eq(&self, _: &Self) -> bool {
+        true
+    }
 }
 
 impl RigidBodyModel {
@@ -234,6 +256,7 @@ impl RigidBodyModel {
             joint_names: names,
             bodies,
             gravity,
+            instance: InstanceId::next(),
         })
     }
 
@@ -273,6 +296,7 @@ impl RigidBodyModel {
                 M3::identity() * j_c,
             )],
             gravity: DEFAULT_GRAVITY,
+            instance: InstanceId::next(),
         })
     }
 }

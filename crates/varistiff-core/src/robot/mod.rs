@@ -26,6 +26,7 @@ mod model;
 mod result;
 mod sim;
 mod state_feedback;
+mod stepper;
 
 #[cfg(test)]
 mod long_run_tests;
@@ -47,3 +48,4 @@ pub use state_feedback::{
     joint_scheduler, modal_scheduler, GainStructure, RobotFeedbackConfig, RobotGainPolicy,
     RobotStateFeedback,
 };
+pub use stepper::RobotStepper;

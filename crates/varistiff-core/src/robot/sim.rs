@@ -306,7 +306,7 @@ fn set_disturbance(data: &mut RobotData, scenario: &RobotScenario, t: f64, y: &[
 }
 
 #[allow(clippy::too_many_arguments)]
-fn rk4(
+pub(super) fn rk4(
     robot: &Robot,
     data: &mut RobotData,
     scenario: &RobotScenario,
@@ -343,7 +343,7 @@ fn rk4(
 
 /// Semi-implicit Euler as the single joint's: velocities and power integrals first, then
 /// positions with the new velocities (sigma with its kinematic rate unless dynamic).
-fn euler(
+pub(super) fn euler(
     robot: &Robot,
     data: &mut RobotData,
     scenario: &RobotScenario,
@@ -413,7 +413,7 @@ fn log_row(
     Ok(())
 }
 
-fn check_command(c: &RobotCommand) -> Result<()> {
+pub(super) fn check_command(c: &RobotCommand) -> Result<()> {
     for (&tau, &s) in c.tau_theta.iter().zip(&c.sigma_d) {
         finite("command tau_theta", tau)?;
         finite("command sigma_d", s)?;
@@ -421,7 +421,7 @@ fn check_command(c: &RobotCommand) -> Result<()> {
     Ok(())
 }
 
-fn check_bounds(s: &[f64], n: usize, config: &SimConfig, time: f64) -> Option<VsaError> {
+pub(super) fn check_bounds(s: &[f64], n: usize, config: &SimConfig, time: f64) -> Option<VsaError> {
     let b = &config.bounds;
     for (j, &v) in s.iter().enumerate() {
         let reason = if !v.is_finite() {

@@ -524,19 +524,23 @@ impl RobotController for RobotStateFeedback {
             &mut self.dg_dq,
         )?;
         gravity_torque(self.robot.rigid(), &mut self.rigid, &self.q, &mut self.g_d)?;
+        // Calls at the same q follow each other: the workspace keeps the world kinematics
+        // (and subtree moments) of its last q, so q_d's are computed once for dg/dq, g and
+        // the RNEA at s = 0 (whose curve point is q_d bit for bit), q's once for CRBA and
+        // the online g(q).
+        if full {
+            self.desired_torque_at(reference, 0.0, 1)?;
+            self.desired_torque_at(reference, -EPS, 0)?;
+            self.desired_torque_at(reference, EPS, 2)?;
+        }
+        // Link inertia at the measured configuration: J_q,i = M_ii(q).
+        crba(self.robot.rigid(), &mut self.rigid, meas.q, &mut self.mass)?;
         let online = self.config.gravity == GravityCompensation::Online;
         if online {
             gravity_torque(self.robot.rigid(), &mut self.rigid, meas.q, &mut self.g_now)?;
         } else {
             self.g_now.copy_from_slice(&self.g_d);
         }
-        if full {
-            self.desired_torque_at(reference, -EPS, 0)?;
-            self.desired_torque_at(reference, 0.0, 1)?;
-            self.desired_torque_at(reference, EPS, 2)?;
-        }
-        // Link inertia at the measured configuration: J_q,i = M_ii(q).
-        crba(self.robot.rigid(), &mut self.rigid, meas.q, &mut self.mass)?;
 
         for (i, r) in reference.iter().enumerate().take(n) {
             let joint = self.robot.transmissions()[i].joint();

@@ -1,0 +1,148 @@
+//! The robot as a plant advanced one control period at a time by the caller (hardware in
+//! the loop, a controller outside this library, the C ABI): the simulator's integrator and
+//! checks, with the inputs held over the period. No disturbance; allocation-free after
+//! `new`.
+
+use super::data::RobotData;
+use super::dynamics::joint_state;
+use super::model::Robot;
+use super::sim::{check_bounds, euler, rk4, RobotScenario};
+use crate::error::{finite, Result, VsaError};
+use crate::sim::runner::diverged;
+use crate::sim::{Integrator, SimConfig};
+
+/// A robot plant with its state; `advance` integrates one period of held inputs.
+#[derive(Clone, Debug)]
+pub struct RobotStepper {
+    data: RobotData,
+    scenario: RobotScenario,
+    y: Vec<f64>,
+    k: [Vec<f64>; 4],
+    stage: Vec<f64>,
+    /// The state before the current physics step, restored when the step fails.
+    backup: Vec<f64>,
+    t: f64,
+    config: SimConfig,
+}
+
+impl RobotStepper {
+    /// At `initial` = `[theta, q, sigma, dtheta, dq, dsigma]` (6 n values, validated as a
+    /// scenario's), time 0; `config` gives the physics step, integrator and divergence
+    /// bounds (its duration and control step are not used).
+    pub fn new(robot: &Robot, initial: &[f64], config: &SimConfig) -> Result<Self> {
+        let n = robot.n();
+        let mut scenario = RobotScenario::hold(&vec![0.0; n], &vec![0.0; n]);
+        scenario.initial = initial.to_vec();
+        scenario.validate(robot)?;
+        crate::error::positive("physics_dt", config.physics_dt)?;
+        let len = robot.state_len();
+        let mut y = vec![0.0; len];
+        y[..6 * n].copy_from_slice(initial);
+        Ok(Self {
+            data: RobotData::new(robot),
+            scenario,
+            y,
+            k: [
+                vec![0.0; len],
+                vec![0.0; len],
+                vec![0.0; len],
+                vec![0.0; len],
+            ],
+            stage: vec![0.0; len],
+            backup: vec![0.0; len],
+            t: 0.0,
+            config: *config,
+        })
+    }
+
+    /// Time (s).
+    pub fn time(&self) -> f64 {
+        self.t
+    }
+
+    /// The state `[theta, q, sigma, dtheta, dq, dsigma]` (6 n values), then the
+    /// dissipated energy and the input work (J).
+    pub fn state(&self) -> &[f64] {
+        &self.y
+    }
+
+    /// Integrates `duration` s (a whole number of physics steps, >= 1, at most 100,000)
+    /// with the motor torques `tau_theta` (N m, before saturation) and adjuster set-points
+    /// `sigma_d` held. On a divergence the state is left at the last good step and the
+    /// error names the time.
+    pub fn advance(
+        &mut self,
+        robot: &Robot,
+        tau_theta: &[f64],
+        sigma_d: &[f64],
+        duration: f64,
+    ) -> Result<()> {
+        let n = robot.n();
+        if tau_theta.len() != n || sigma_d.len() != n {
+            return Err(VsaError::Invalid {
+                name: "inputs",
+                value: tau_theta.len().min(sigma_d.len()) as f64,
+                valid: "one motor torque and one adjuster set-point per joint",
+            });
+        }
+        for (&tau, &s) in tau_theta.iter().zip(sigma_d) {
+            finite("tau_theta", tau)?;
+            finite("sigma_d", s)?;
+        }
+        finite("duration", duration)?;
+        let h = self.config.physics_dt;
+        let steps = (duration / h).round();
+        if !(1.0..=100_000.0).contains(&steps) || ((steps * h - duration).abs() > 1e-9 * h) {
+            return Err(VsaError::Invalid {
+                name: "duration",
+                value: duration,
+                valid: "a whole number (1 to 100000) of physics steps",
+            });
+        }
+        for (i, plant) in robot.transmissions().iter().enumerate() {
+            let (lo, hi) = plant.joint().element().sigma_range();
+            crate::error::in_range("sigma_d", sigma_d[i], lo, hi)?;
+            let mut s = joint_state(&self.y, n, i);
+            self.y[6 * n + 1] += plant.apply_setpoint(&mut s, sigma_d[i]);
+            self.y[2 * n + i] = s.sigma;
+            self.y[5 * n + i] = s.dsigma;
+        }
+        self.data.tau_theta.copy_from_slice(tau_theta);
+        self.data.sigma_d.copy_from_slice(sigma_d);
+        for _ in 0..steps as usize {
+            self.backup.copy_from_slice(&self.y);
+            let step = match self.config.integrator {
+                Integrator::Rk4 => rk4(
+                    robot,
+                    &mut self.data,
+                    &self.scenario,
+                    self.t,
+                    h,
+                    &mut self.y,
+                    &mut self.k,
+                    &mut self.stage,
+                ),
+                Integrator::SemiImplicitEuler => euler(
+                    robot,
+                    &mut self.data,
+                    &self.scenario,
+                    self.t,
+                    h,
+                    &mut self.y,
+                    &mut self.k,
+                ),
+            };
+            let t_end = self.t + h;
+            let failure = match step {
+                Err(e) => Some(diverged(t_end, e)),
+                Ok(()) => check_bounds(&self.y[..6 * n], n, &self.config, t_end),
+            };
+            if let Some(e) = failure {
+                self.y.copy_from_slice(&self.backup);
+                return Err(e);
+            }
+            self.t = t_end;
+        }
+        Ok(())
+    }
+}

@@ -10,6 +10,7 @@ from varistiff.elements import ElasticElement
 from varistiff.errors import (
     ConvergenceError,
     InfeasibleError,
+    MissingDependencyError,
     ParameterError,
     ResourceError,
     SimulationError,
@@ -64,6 +65,7 @@ __all__ = [
     "ConvergenceError",
     "ElasticElement",
     "InfeasibleError",
+    "MissingDependencyError",
     "Joint",
     "ParameterError",
     "ResourceError",

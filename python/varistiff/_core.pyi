@@ -140,6 +140,16 @@ def simulate_batch(
     control: RunControl | None = None,
 ) -> tuple[list[_Outcome], bool]: ...
 
+def write_csv(
+    path: str,
+    buffer: npt.NDArray[np.float64],
+    rows: list[int],
+    header: str | None = None,
+    append: bool = False,
+) -> int:
+    """Writes rows ``rows`` of ``buffer`` (signals x samples, C-contiguous) as CSV columns,
+    numbers in their shortest exact form; returns the samples written."""
+
 class RigidBody:
     """A kinematic tree of revolute joints (read from URDF) with its dynamics workspace.
 

@@ -347,6 +347,10 @@ def _targets(res: dict) -> dict:
             "<",
         ),
     }
+    if "results" in res:  # exports and the CLI end to end (varistiff.bench_results)
+        from varistiff import bench_results
+
+        rows.update(bench_results.targets(res["results"]))
     ops = {"<=": lambda a, b: a <= b, ">=": lambda a, b: a >= b, "<": lambda a, b: a < b}
     out = {}
     for name, (value, target, op) in rows.items():
@@ -380,6 +384,10 @@ def run(
     ours_cl = closed_loop_rate(sc, 3 if quick else 7)
     say("batch speed-up")
     batch = batch_speedup(sc, 32 if quick else 64, 0.5 if quick else 1.0, 1 if quick else 3)
+    say("results: exports of a 60 s run and the CLI end to end")
+    from varistiff import bench_results
+
+    results = bench_results.run(cmp["timings"], quick=quick, clock=clock)
     checks = dict(cmp["checks"])
     checks["batch_vs_sequential_q"] = {
         "value": batch["max_q_diff"],
@@ -416,6 +424,7 @@ def run(
         "overhead": overhead,
         "batch": batch,
         "criterion": criterion_estimates(),
+        "results": results,
     }
     res["targets"] = _targets(res)
     res["total_wall_s"] = time.perf_counter() - t_start
@@ -501,6 +510,18 @@ def print_report(res: dict, console=None) -> None:
         f"{b['cpu_work_ratio']:.3f} (parallel overhead; ideal 1)",
     )
     con.print(t)
+
+    if "results" in res:
+        r = res["results"]
+        t = Table(title=f"results of a 60 s run ({r['samples']:,} x {r['signals']}) and the CLI")
+        t.add_column("measure")
+        t.add_column("value")
+        for k in ("to_pandas_s", "to_arrow_s", "to_polars_s", "to_parquet_s", "to_csv_s"):
+            t.add_row(k[:-2] + "()", fmt_time(r.get(k)))
+        t.add_row("CLI simulate --duration 60, CSV, no plot", fmt_time(r["cli_end_to_end_s"]))
+        for k, v in r["ratios"].items():
+            t.add_row(escape(k), f"{v:,.3g}x")
+        con.print(t)
 
     if res["criterion"]:
         t = Table(title="Rust core (last `cargo bench -p varistiff-core`, median)")

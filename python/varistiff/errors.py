@@ -76,6 +76,11 @@ class ResourceError(VaristiffError):
     streaming the log to a file)."""
 
 
+class MissingDependencyError(VaristiffError, ImportError):
+    """An optional dependency is not installed (``parameter``: the package, e.g.
+    ``"pyarrow"``); the message names the extra that installs it."""
+
+
 class SimulationInterrupted(KeyboardInterrupt):
     """A run stopped by Ctrl-C (SIGINT) or ``RunControl.cancel()``. ``result`` (also
     ``partial_result``) holds what was computed until then: a

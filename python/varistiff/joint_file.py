@@ -38,6 +38,7 @@ import numpy as np
 from varistiff.elements import ElasticElement
 from varistiff.errors import ParameterError, VaristiffError
 from varistiff.scenario import Dissipation
+from varistiff.toml_lines import line_of
 
 if sys.version_info >= (3, 11):
     import tomllib
@@ -69,15 +70,27 @@ _TOP_KEYS = ("schema_version", "name", "element", "inertias", "dissipation")
 
 
 class _Ctx:
-    """The file being read, for error messages."""
+    """The file being read, for error messages: its name, directory (``base``), text (for
+    line numbers) and the key prefix of the tables read (``joints.elbow.`` inside a robot
+    file)."""
 
-    def __init__(self, source: str, base: Path | None) -> None:
+    def __init__(
+        self, source: str, base: Path | None, text: str | None = None, prefix: str = ""
+    ) -> None:
         self.source = source
         self.base = base
+        self.text = text
+        self.prefix = prefix
+
+    def where(self, key: str) -> str:
+        """``FILE, line N`` of ``key`` (its table's line when the key is missing)."""
+        line = line_of(self.text, key)
+        return self.source if line is None else f"{self.source}, line {line}"
 
     def fail(self, key: str, msg: str, value: Any = None, lo=None, hi=None) -> ParameterError:
         v = value if isinstance(value, (int, float)) and not isinstance(value, bool) else None
-        return ParameterError(f"{self.source}: {key} {msg}", key, v, lo, hi)
+        full = f"{self.prefix}{key}"
+        return ParameterError(f"{self.where(full)}: {full} {msg}", full, v, lo, hi)
 
 
 def _table(ctx: _Ctx, data: dict, key: str, allowed: tuple[str, ...], where: str) -> None:
@@ -145,13 +158,14 @@ def _read_samples_csv(ctx: _Ctx, rel: Any) -> tuple[list[float], list[float]]:
 
 
 def _core_call(ctx: _Ctx, where: str, build):
-    """Runs a core constructor, prefixing its (typed) error with the file and table."""
+    """Runs a core constructor, prefixing its (typed) error with the file, line and table."""
     try:
         return build()
     except VaristiffError as exc:
-        key = f"{where}{exc.parameter}" if exc.parameter else where.rstrip(".")
+        table = f"{ctx.prefix}{where}".rstrip(".")
+        key = f"{ctx.prefix}{where}{exc.parameter}" if exc.parameter else table
         raise type(exc)(
-            f"{ctx.source}: [{where.rstrip('.')}] {exc}", key, exc.value, exc.valid_min,
+            f"{ctx.where(key)}: [{table}] {exc}", key, exc.value, exc.valid_min,
             exc.valid_max,
         ) from None
 
@@ -212,11 +226,19 @@ def _element(ctx: _Ctx, data: Any) -> ElasticElement:
     return _core_call(ctx, w, lambda: ElasticElement.cam_roller_spline(v["k"], phi, f, *rest))
 
 
-def from_dict(data: dict, source: str = "<joint>", base: Path | None = None) -> Joint:
-    """A :class:`~varistiff.joints.Joint` from the parsed TOML tables of a joint file."""
+def from_dict(
+    data: dict,
+    source: str = "<joint>",
+    base: Path | None = None,
+    text: str | None = None,
+    prefix: str = "",
+) -> Joint:
+    """A :class:`~varistiff.joints.Joint` from the parsed TOML tables of a joint file.
+    ``text``: the file's text (errors then give line numbers); ``prefix``: the key path of
+    these tables inside a larger file (``joints.elbow.`` in a robot file)."""
     from varistiff.joints import Joint
 
-    ctx = _Ctx(source, base)
+    ctx = _Ctx(source, base, text, prefix)
     _table(ctx, data, "", _TOP_KEYS, "")
     if "schema_version" not in data:
         raise ctx.fail("schema_version", f"is missing (must be {SCHEMA_VERSION})")
@@ -277,7 +299,7 @@ def loads(text: str, source: str = "<string>", base: Path | None = None) -> Join
         data = tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
         raise ParameterError(f"{source}: is not a valid TOML file ({exc})", "file") from None
-    return from_dict(data, source, base)
+    return from_dict(data, source, base, text)
 
 
 def load(path: str | Path) -> Joint:

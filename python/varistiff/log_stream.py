@@ -1,8 +1,9 @@
 """Writers of a streamed log: the core hands over the log in segments as the run goes, and
 each segment is appended to a CSV file (the columns and number format of
-:meth:`SimulationResult.to_csv`, so a streamed file equals a non-streamed one on the samples
-they share) or to a Parquet file (one row group per segment, exact float64; needs pyarrow,
-the ``parquet`` extra). Memory stays bounded by one segment for any duration.
+:meth:`SimulationResult.to_csv`, written in bulk, so a streamed file equals a non-streamed
+one on the samples they share) or to a Parquet file (one row group per segment, exact
+float64; needs pyarrow, the ``parquet`` extra). Memory stays bounded by one segment for
+any duration.
 """
 
 from __future__ import annotations
@@ -14,6 +15,7 @@ import numpy as np
 
 from varistiff.errors import ParameterError
 from varistiff.results import COLUMNS
+from varistiff.signal_buffer import arrow_table, as_buffer, write_csv
 
 FORMATS = ("csv", "parquet")
 
@@ -28,24 +30,22 @@ def format_of(path: str | Path, fmt: str | None = None) -> str:
 
 
 class CsvLog:
-    """Appends segments to a CSV file (header written at open)."""
+    """Appends segments to a CSV file (header written at open), in bulk."""
 
     def __init__(self, path: str | Path) -> None:
         self.path = Path(path)
         self.path.parent.mkdir(parents=True, exist_ok=True)
-        self._f = open(self.path, "w", newline="")  # noqa: SIM115 (closed in close())
-        self._f.write(",".join(COLUMNS) + "\n")
+        write_csv(self.path, np.empty((len(COLUMNS), 0)), [], COLUMNS)
+        self._rows = range(len(COLUMNS))
         self.samples = 0
 
     def write(self, segment: Mapping[str, np.ndarray]) -> None:
-        n = len(segment["t"])
-        if n:
-            data = np.column_stack([np.asarray(segment[c], dtype=float) for c in COLUMNS])
-            np.savetxt(self._f, data, delimiter=",", fmt="%.10g")
-            self.samples += n
+        buffer, _ = as_buffer(segment, COLUMNS)  # the glue's segment: its buffer, no copy
+        if buffer.shape[1]:
+            self.samples += write_csv(self.path, buffer, self._rows, None, append=True)
 
     def close(self) -> None:
-        self._f.close()
+        pass
 
 
 class ParquetLog:
@@ -67,11 +67,10 @@ class ParquetLog:
         self.samples = 0
 
     def write(self, segment: Mapping[str, np.ndarray]) -> None:
-        n = len(segment["t"])
-        if n:
-            cols = [self._pa.array(np.asarray(segment[c], dtype=float)) for c in COLUMNS]
-            self._w.write_table(self._pa.Table.from_arrays(cols, names=list(COLUMNS)))
-            self.samples += n
+        buffer, _ = as_buffer(segment, COLUMNS)
+        if buffer.shape[1]:
+            self._w.write_table(arrow_table(buffer, COLUMNS, copy=False))
+            self.samples += buffer.shape[1]
 
     def close(self) -> None:
         self._w.close()

@@ -13,7 +13,7 @@ from typing import Any
 
 import numpy as np
 
-from varistiff import _core
+from varistiff import _core, signal_buffer
 
 #: Signal names in storage order, owned by the core.
 COLUMNS: tuple[str, ...] = tuple(_core.SIGNAL_NAMES)
@@ -33,14 +33,8 @@ class SimulationResult(Mapping[str, np.ndarray]):
         params: dict[str, Any] | None = None,
         error: str | None = None,
     ) -> None:
-        missing = [c for c in COLUMNS if c not in signals]
-        if missing:
-            raise ValueError(f"missing signals: {missing}")
-        n = len(signals["t"])
-        self._signals = {c: np.asarray(signals[c], dtype=float) for c in COLUMNS}
-        for c, a in self._signals.items():
-            if a.shape != (n,):
-                raise ValueError(f"signal {c} has shape {a.shape}, expected ({n},)")
+        # one (signals, samples) buffer; the glue's signals are its rows already (no copy)
+        self._buffer, self._signals = signal_buffer.as_buffer(signals, COLUMNS)
         self.params: dict[str, Any] = dict(params or {})
         self.error = error
         self.metrics: dict[str, float] = {}
@@ -72,18 +66,38 @@ class SimulationResult(Mapping[str, np.ndarray]):
         return self.error is None
 
     # Export -----------------------------------------------------------------------------
-    def to_pandas(self):
-        """A pandas DataFrame with one column per signal, indexed by sample."""
-        import pandas as pd
+    @property
+    def buffer(self) -> np.ndarray:
+        """All signals as one float64 array of shape (signals, samples), rows in the order
+        of :data:`COLUMNS`; every signal is a view of one of its rows (no copy)."""
+        return self._buffer
 
-        return pd.DataFrame({c: self._signals[c] for c in COLUMNS})
+    def to_pandas(self):
+        """A pandas DataFrame with one column per signal, indexed by sample (one copy of
+        the buffer, a single float64 block)."""
+        return signal_buffer.to_pandas(self._buffer, COLUMNS)
+
+    def to_arrow(self):
+        """A ``pyarrow.Table``, one float64 column per signal (needs pyarrow, the ``arrow``
+        extra; :class:`~varistiff.errors.MissingDependencyError` otherwise)."""
+        return signal_buffer.arrow_table(self._buffer, COLUMNS)
+
+    def to_polars(self):
+        """A ``polars.DataFrame``, one Float64 column per signal (needs polars and pyarrow,
+        the ``polars`` extra; :class:`~varistiff.errors.MissingDependencyError` otherwise)."""
+        return signal_buffer.to_polars(self._buffer, COLUMNS)
+
+    def to_parquet(self, path: str | Path) -> Path:
+        """Writes the signals as a Parquet file, columns :data:`COLUMNS`, exact float64
+        (needs pyarrow)."""
+        return signal_buffer.to_parquet(self._buffer, COLUMNS, path)
 
     def to_csv(self, path: str | Path) -> Path:
-        """Writes the signals as CSV with exactly the column names of :data:`COLUMNS`."""
+        """Writes the signals as CSV with exactly the column names of :data:`COLUMNS`, in
+        bulk; every number in its shortest exact form (reads back bit for bit)."""
         path = Path(path)
         path.parent.mkdir(parents=True, exist_ok=True)
-        data = np.column_stack([self._signals[c] for c in COLUMNS])
-        np.savetxt(path, data, delimiter=",", header=",".join(COLUMNS), comments="", fmt="%.10g")
+        signal_buffer.write_csv(path, self._buffer, range(len(COLUMNS)), COLUMNS)
         return path
 
     def plot(self, title: str | None = None, axes=None):

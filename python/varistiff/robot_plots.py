@@ -6,6 +6,14 @@ from pathlib import Path
 from typing import Any
 
 
+class _Decimated(dict):
+    """The samples ``idx`` of a robot result, with its ``n`` and ``params``."""
+
+    def __init__(self, result: Any, idx: Any) -> None:
+        super().__init__({k: result[k][idx] for k in result})
+        self.n, self.params = result.n, result.params
+
+
 def plot_robot_result(result: Any, path: str | Path | None = None) -> Any:
     """Four panels: q_i with q_d,i; phi_i; tau_i; E_kin, E_pot, E_diss. Saves to ``path``
     (PNG, or SVG by suffix) when given; returns the figure."""
@@ -14,6 +22,13 @@ def plot_robot_result(result: Any, path: str | Path | None = None) -> Any:
     matplotlib.use("Agg", force=False)
     import matplotlib.pyplot as plt
 
+    from varistiff.decimate import envelope_indices
+
+    drawn = [f"{s}_{i}" for s in ("q", "q_d", "phi", "tau") for i in range(1, result.n + 1)]
+    drawn += ["E_kin", "E_pot", "E_diss"]
+    idx = envelope_indices([result[c] for c in drawn])  # long runs: min/max envelope
+    if len(idx) < len(result["t"]):
+        result = _Decimated(result, idx)
     t = result["t"]
     fig, axes = plt.subplots(4, 1, figsize=(8, 9), sharex=True)
     for i in range(1, result.n + 1):

@@ -17,6 +17,8 @@ from typing import Any
 
 import numpy as np
 
+from varistiff import signal_buffer
+
 JOINT_SIGNALS = ("theta", "q", "sigma", "phi", "dtheta", "dq", "tau", "k_phi", "tau_m", "q_d")
 CSV_TOTALS = ("E_kin", "E_pot", "E_diss")
 
@@ -46,7 +48,8 @@ class RobotResult(Mapping[str, np.ndarray]):
     ) -> None:
         self.names = tuple(names)
         self.n = int(n)
-        self._signals = {k: np.asarray(signals[k], dtype=float) for k in self.names}
+        # one (signals, samples) buffer; the glue's signals are its rows already (no copy)
+        self._buffer, self._signals = signal_buffer.as_buffer(signals, self.names)
         self.params: dict[str, Any] = dict(params or {})
         self.error = error
         self.metrics: dict[str, float] = {}
@@ -77,18 +80,35 @@ class RobotResult(Mapping[str, np.ndarray]):
             raise KeyError(f"{signal!r} is not a per-joint signal: {', '.join(JOINT_SIGNALS)}")
         return np.vstack([self._signals[f"{signal}_{i}"] for i in range(1, self.n + 1)])
 
-    def to_pandas(self) -> Any:
-        """Every signal as a pandas DataFrame (one column per signal)."""
-        import pandas as pd
+    @property
+    def buffer(self) -> np.ndarray:
+        """All signals as one float64 array (signals, samples), rows in the order of
+        ``names``; every signal is a view of one of its rows."""
+        return self._buffer
 
-        return pd.DataFrame(self._signals, columns=list(self.names))
+    def to_pandas(self) -> Any:
+        """Every signal as a pandas DataFrame (one column per signal, one float64 block)."""
+        return signal_buffer.to_pandas(self._buffer, self.names)
+
+    def to_arrow(self) -> Any:
+        """Every signal as a ``pyarrow.Table`` (needs pyarrow, the ``arrow`` extra)."""
+        return signal_buffer.arrow_table(self._buffer, self.names)
+
+    def to_polars(self) -> Any:
+        """Every signal as a ``polars.DataFrame`` (needs the ``polars`` extra)."""
+        return signal_buffer.to_polars(self._buffer, self.names)
+
+    def to_parquet(self, path: str | Path) -> Path:
+        """Writes every signal as a Parquet file (exact float64; needs pyarrow)."""
+        return signal_buffer.to_parquet(self._buffer, self.names, path)
 
     def to_csv(self, path: str | Path) -> Path:
-        """Writes the documented CSV columns (:func:`csv_columns`) and returns the path."""
+        """Writes the documented CSV columns (:func:`csv_columns`) in bulk, every number in
+        its shortest exact form, and returns the path."""
         path = Path(path)
         cols = csv_columns(self.n)
-        data = np.column_stack([self._signals[c] for c in cols])
-        np.savetxt(path, data, delimiter=",", header=",".join(cols), comments="", fmt="%.17g")
+        rows = [self.names.index(c) for c in cols]
+        signal_buffer.write_csv(path, self._buffer, rows, cols)
         return path
 
     def plot(self, path: str | Path | None = None) -> Any:

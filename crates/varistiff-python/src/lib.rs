@@ -3,6 +3,7 @@ use pyo3::prelude::*;
 
 mod control;
 mod controllers;
+mod csv;
 mod elastic;
 mod element_params;
 mod errors;
@@ -11,6 +12,7 @@ mod long_run;
 mod preset;
 mod rigid;
 mod robot;
+mod signal_buffer;
 mod sim;
 mod spec;
 
@@ -24,5 +26,6 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     sim::register(m)?;
     rigid::register(m)?;
     robot::register(m)?;
+    csv::register(m)?;
     Ok(())
 }

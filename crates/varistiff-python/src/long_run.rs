@@ -8,7 +8,6 @@ use std::sync::mpsc::{sync_channel, RecvTimeoutError};
 use std::sync::Arc;
 use std::time::Duration;
 
-use numpy::PyArray1;
 use pyo3::exceptions::PyKeyboardInterrupt;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
@@ -223,14 +222,11 @@ fn finish(py: Python<'_>, result: SimResult, failure: Option<PyErr>) -> PyResult
 }
 
 fn signals_dict(py: Python<'_>, signals: Vec<Vec<f64>>) -> PyResult<Bound<'_, PyDict>> {
-    let d = PyDict::new(py);
-    for (name, values) in sim::SIGNAL_NAMES.iter().zip(signals) {
-        d.set_item(name, PyArray1::from_vec(py, values))?;
-    }
-    Ok(d)
+    crate::signal_buffer::signals_dict(py, sim::SIGNAL_NAMES.iter().copied().zip(signals))
 }
 
-/// The outcome tuple of a finished run; the log buffers move into numpy without a copy.
+/// The outcome tuple of a finished run; the log goes into one numpy buffer (a memcpy per
+/// signal, each freed once copied), the dict holds row views of it.
 pub fn outcome(py: Python<'_>, f: Finished) -> PyResult<Outcome<'_>> {
     let r = f.result;
     let hits = r.end_stop_hits;

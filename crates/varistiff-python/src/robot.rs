@@ -1,7 +1,6 @@
 //! Python wrapper of the robot simulator: a URDF's links with one VSA joint each.
 //! Conversion only; defaults that are not given come from the core (`SimConfig::default`,
 //! `ModelKind::default`).
-use numpy::PyArray1;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use varistiff_core::control::FeedForward;
@@ -48,10 +47,8 @@ fn per_joint(name: &str, v: &[f64], n: usize) -> PyResult<()> {
 }
 
 fn outcome<'py>(py: Python<'py>, r: &RobotResult) -> PyResult<Outcome<'py>> {
-    let d = PyDict::new(py);
-    for (name, values) in r.signals() {
-        d.set_item(name, PyArray1::from_slice(py, values))?;
-    }
+    let signals: Vec<(&str, &[f64])> = r.signals().collect();
+    let d = crate::signal_buffer::signals_dict(py, signals.into_iter())?;
     let (msg, class) = match r.error {
         Some(e) => {
             let err = to_py(e);

@@ -1,4 +1,6 @@
-"""``varistiff joints`` and ``varistiff joint show NAME [--json]``."""
+"""``varistiff joints``, ``varistiff joint show NAME [--json|--toml]`` and
+``varistiff joint curve JOINT --sigma S [--points N] [--json]`` (phi, tau, k_phi over the
+deflection range; JOINT a built-in name or a joint file)."""
 
 from __future__ import annotations
 
@@ -6,7 +8,17 @@ import argparse
 
 from varistiff.joints import builtin_joints, joint
 
-from ._common import dumps
+from ._common import dumps, finite_float
+
+
+def _points(text: str) -> int:
+    try:
+        n = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"--points = {text!r} is not an integer") from None
+    if n < 2:
+        raise argparse.ArgumentTypeError(f"--points = {n} is outside the valid range (>= 2)")
+    return n
 
 
 def add_parser(sub: argparse._SubParsersAction) -> None:
@@ -21,6 +33,17 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
         "--toml", action="store_true", help="print a joint file (reads back with --joint FILE)"
     )
     show.set_defaults(func=_show)
+    cur = jsub.add_parser("curve", help="print phi, tau and k_phi over the deflection range")
+    cur.add_argument("joint", help="built-in joint name or joint file (.toml)")
+    cur.add_argument(
+        "--sigma",
+        required=True,
+        type=finite_float("--sigma"),
+        help="adjuster position (m for a cam roller, else rad), within the joint's sigma range",
+    )
+    cur.add_argument("--points", type=_points, default=41, help="deflections (>= 2, default 41)")
+    cur.add_argument("--json", action="store_true", help="print a JSON object")
+    cur.set_defaults(func=_curve)
 
 
 def _list(args: argparse.Namespace) -> int:
@@ -41,4 +64,18 @@ def _show(args: argparse.Namespace) -> int:
     else:
         for key, value in params.items():
             print(f"{key:14s} {value}")
+    return 0
+
+
+def _curve(args: argparse.Namespace) -> int:
+    from varistiff.joint_curve import curve
+
+    c = curve(joint(args.joint), args.sigma, args.points)
+    if args.json:
+        print(dumps(c))
+        return 0
+    print(f"# {c['joint']} ({c['kind']}), sigma = {c['sigma']:g}, |phi| <= {c['phi_limit']:.6g}")
+    print(f"{'phi (rad)':>14s} {'tau (N m)':>14s} {'k_phi (N m/rad)':>16s}")
+    for p, t, k in zip(c["phi"], c["tau"], c["k_phi"], strict=True):
+        print(f"{p:14.6g} {t:14.6g} {k:16.6g}")
     return 0

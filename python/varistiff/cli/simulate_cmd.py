@@ -206,30 +206,29 @@ def _run(args: argparse.Namespace) -> int:
     return 0
 
 
-PLOT_SAMPLES = 100_000  # plots of longer logs show every k-th sample
-_CHUNK = 65_536  # rows per write: the file is written without a copy of the whole log
+#: Signals drawn by ``SimulationResult.plot`` (the decimation keeps their extremes).
+PLOT_SIGNALS = ("theta", "q", "q_d", "dtheta", "dq", "tau", "k_phi")
 
 
 def _write_trajectory(result, path: Path, fmt: str) -> None:
-    """The same file as ``result.to_csv`` (or Parquet), written in chunks."""
-    from varistiff.log_stream import open_log
-
-    w = open_log(path, fmt)
-    try:
-        for i in range(0, max(result.n_samples, 1), _CHUNK):
-            w.write({c: result[c][i : i + _CHUNK] for c in result})
-    finally:
-        w.close()
+    """``result.to_csv`` or ``result.to_parquet``: in bulk, from the result's buffer."""
+    if fmt == "parquet":
+        result.to_parquet(path)
+    else:
+        result.to_csv(path)
 
 
 def _for_plot(result):
-    """The result, or every k-th sample of it when it is long (plots stay fast)."""
-    k = -(-result.n_samples // PLOT_SAMPLES)
-    if k <= 1:
+    """The result, or its min/max envelope when it is long (plots stay fast and still show
+    every spike; see varistiff.decimate)."""
+    from varistiff.decimate import envelope_indices
+
+    idx = envelope_indices([result[c] for c in PLOT_SIGNALS])
+    if len(idx) == result.n_samples:
         return result
     from varistiff.results import SimulationResult
 
-    return SimulationResult({c: result[c][::k] for c in result}, result.params, result.error)
+    return SimulationResult({c: result[c][idx] for c in result}, result.params, result.error)
 
 
 def _running_metrics(args, t_move, step):

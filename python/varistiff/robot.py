@@ -70,6 +70,25 @@ class Robot:
         """A robot from any URDF file; ``joints`` as in :class:`Robot`."""
         return cls(path, joints)
 
+    @classmethod
+    def from_file(cls, path: str | Path) -> Robot:
+        """A robot from a TOML robot file (see :mod:`varistiff.robot_file`)."""
+        from varistiff import robot_file
+
+        return robot_file.load(path)
+
+    def to_toml(self) -> str:
+        """The robot as robot-file text; ``Robot.from_file`` reads it back exactly."""
+        from varistiff import robot_file
+
+        return robot_file.dumps(self)
+
+    def save(self, path: str | Path) -> None:
+        """Writes the robot as a TOML robot file at ``path``."""
+        from varistiff import robot_file
+
+        robot_file.save(self, path)
+
     @property
     def name(self) -> str:
         """The URDF's robot name."""
@@ -106,10 +125,19 @@ class Robot:
         return f"Robot({self.name!r}, n={self.n}, joints={kinds})"
 
 
-def robot(name_or_path: str | Path, joints: JointLike | Sequence[JointLike] = "vs_joint") -> Robot:
-    """A built-in robot (``varistiff.builtin_robots()``) or any URDF path, with ``joints``
-    (see :class:`Robot`)."""
-    return Robot(robot_urdf(name_or_path), joints)
+def robot(
+    name_or_path: str | Path, joints: JointLike | Sequence[JointLike] | None = None
+) -> Robot:
+    """A built-in robot (``varistiff.builtin_robots()``), any URDF path, or a robot file
+    (``.toml``, see :mod:`varistiff.robot_file`), with ``joints`` (see :class:`Robot`;
+    default: the robot file's joints, else ``"vs_joint"``; given with a robot file, they
+    replace the file's)."""
+    from varistiff import robot_file
+
+    if robot_file.looks_like_robot_file(name_or_path):
+        arm = robot_file.load(name_or_path)
+        return arm if joints is None else Robot(arm.urdf, joints)
+    return Robot(robot_urdf(name_or_path), "vs_joint" if joints is None else joints)
 
 
 def _vector(name: str, v: float | Sequence[float] | None, n: int) -> list[float] | None:

@@ -17,8 +17,14 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser("gains", help="gains, closed-loop poles and damping of controller (12)")
     p.add_argument("--joint", help="built-in joint name or joint file (.toml); or --robot")
     p.add_argument("--preset", required=True, type=fraction, help="0..1 of the sigma range")
-    p.add_argument("--robot", help="built-in robot name or URDF path (instead of --joint)")
-    p.add_argument("--joints", default="vs_joint", help="with --robot: one joint or one per joint")
+    p.add_argument(
+        "--robot", help="built-in robot name, URDF path or robot file (.toml; instead of --joint)"
+    )
+    p.add_argument(
+        "--joints",
+        default=None,
+        help="with --robot: one joint or one per joint (default: the robot file's, else vs_joint)",
+    )
     p.add_argument("--q", help="with --robot: configuration a,b,... (rad; default 0)")
     p.add_argument(
         "--controller",
@@ -41,10 +47,9 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
 def _run_robot(args: argparse.Namespace) -> int:
     from varistiff.robot import robot, robot_gains
 
-    from .simulate_robot_cmd import _floats
+    from .simulate_robot_cmd import _floats, joints_arg
 
-    names = args.joints.split(",")
-    arm = robot(args.robot, joints=names[0] if len(names) == 1 else names)
+    arm = robot(args.robot, joints=joints_arg(args.joints))
     data = robot_gains(arm, _floats("--q", args.q), args.preset, args.controller)
     if args.json:
         print(dumps(data))

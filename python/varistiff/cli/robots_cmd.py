@@ -1,9 +1,12 @@
-"""``varistiff robots``, ``varistiff robot show NAME|PATH`` and
-``varistiff robot dynamics NAME|PATH --q ... [--dq ...]``.
+"""``varistiff robots``, ``varistiff robot show ROBOT [--json|--toml] [--joints ...]`` and
+``varistiff robot dynamics ROBOT --q ... [--dq ...]``.
 
-``robot show --json`` prints ``name``, ``n``, ``joints`` (names in q order) and ``urdf``
-(the file read); ``robot dynamics --json`` prints ``M`` (n x n), ``h`` (= C dq + g), ``g``
-and ``dg_dq`` (n x n). Everything is computed before anything is printed, so bad input
+ROBOT is a built-in name, a URDF path or a robot file (.toml). ``robot show --json`` prints
+``name``, ``n``, ``joints`` (names in q order) and ``urdf`` (the file read); the text
+output names each joint's transmission too; ``robot show --toml`` prints a robot file
+(reads back with ``--robot FILE``; ``--joints`` chooses the transmissions as for
+simulate); ``robot dynamics --json`` prints ``M`` (n x n), ``h`` (= C dq + g), ``g`` and
+``dg_dq`` (n x n). Everything is computed before anything is printed, so bad input
 (wrong number of values, NaN, a bad URDF) exits 2 with one line and no partial output.
 """
 
@@ -13,7 +16,7 @@ import argparse
 import math
 
 from varistiff.errors import ParameterError
-from varistiff.rigid_body import builtin_robots, load_rigid_body, robot_urdf
+from varistiff.rigid_body import builtin_robots, load_rigid_body
 
 from ._common import dumps
 
@@ -45,13 +48,24 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     r = sub.add_parser("robot", help="inspect a robot (built-in name or URDF path)")
     rsub = r.add_subparsers(dest="robot_command", required=True, parser_class=type(r))
     show = rsub.add_parser("show", help="print a robot's name, joints and URDF file")
-    show.add_argument("robot", help="built-in robot name (see `varistiff robots`) or URDF path")
+    show.add_argument(
+        "robot", help="built-in robot name (see `varistiff robots`), URDF path or robot file"
+    )
     show.add_argument("--json", action="store_true", help="print a JSON object")
+    show.add_argument(
+        "--toml", action="store_true", help="print a robot file (reads back with --robot FILE)"
+    )
+    show.add_argument(
+        "--joints",
+        default=None,
+        help="one joint for all joints, or one per joint, comma-separated (default: the "
+        "robot file's, else vs_joint)",
+    )
     show.set_defaults(func=_show)
     dyn = rsub.add_parser(
         "dynamics", help="print M(q), h = C(q, dq) dq + g(q), g(q) and dg/dq at one state"
     )
-    dyn.add_argument("robot", help="built-in robot name or URDF path")
+    dyn.add_argument("robot", help="built-in robot name, URDF path or robot file")
     dyn.add_argument(
         "--q",
         required=True,
@@ -79,9 +93,25 @@ def _list(args: argparse.Namespace) -> int:
     return 0
 
 
+def _body(name_or_path: str):
+    """The rigid body of ``--robot``-like input (a robot file: its URDF)."""
+    from varistiff.robot_file import load, looks_like_robot_file
+
+    if looks_like_robot_file(name_or_path):
+        return load(name_or_path).rigid_body
+    return load_rigid_body(name_or_path)
+
+
 def _show(args: argparse.Namespace) -> int:
-    path = robot_urdf(args.robot)
-    body = load_rigid_body(path)
+    from varistiff.robot import robot
+
+    from .simulate_robot_cmd import joints_arg
+
+    arm = robot(args.robot, joints=joints_arg(args.joints))
+    if args.toml:
+        print(arm.to_toml(), end="")
+        return 0
+    body, path = arm.rigid_body, arm.urdf
     info = {"name": body.name, "n": body.n, "joints": body.joint_names, "urdf": str(path)}
     if args.json:
         print(dumps(info))
@@ -89,8 +119,8 @@ def _show(args: argparse.Namespace) -> int:
         print(f"{'name':8s} {body.name}")
         print(f"{'n':8s} {body.n}")
         print(f"{'urdf':8s} {path}")
-        for i, joint in enumerate(body.joint_names, start=1):
-            print(f"{'joint ' + str(i):8s} {joint}")
+        for i, (joint, vsa) in enumerate(zip(body.joint_names, arm.joints, strict=True), 1):
+            print(f"{'joint ' + str(i):8s} {joint} ({vsa.name})")
     return 0
 
 
@@ -106,7 +136,7 @@ def _check_count(option: str, values: list[float], n: int, robot: str) -> None:
 
 
 def _dynamics(args: argparse.Namespace) -> int:
-    body = load_rigid_body(args.robot)
+    body = _body(args.robot)
     n = body.n
     dq = args.dq if args.dq is not None else [0.0] * n
     _check_count("--q", args.q, n, body.name)

@@ -15,11 +15,14 @@ from ._common import dumps
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
     """The robot options of ``simulate`` (the rest are shared with the single joint)."""
-    p.add_argument("--robot", help="built-in robot name or URDF path (instead of --joint)")
+    p.add_argument(
+        "--robot", help="built-in robot name, URDF path or robot file (.toml; instead of --joint)"
+    )
     p.add_argument(
         "--joints",
-        default="vs_joint",
-        help="with --robot: one joint for all joints, or a comma-separated list, one per joint",
+        default=None,
+        help="with --robot: one joint for all joints, or a comma-separated list, one per joint "
+        "(built-in names or joint files; default: the robot file's, else vs_joint)",
     )
     p.add_argument("--q0", help="with --robot: start configuration a,b,... (rad, default 0)")
     p.add_argument("--q1", help="with --robot: point-to-point target a,b,... (rad)")
@@ -28,6 +31,14 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
         help="with --robot: LINK:TORQUE:WIDTH, a smooth torque pulse (N m, s) on joint LINK "
         "(from 1) at t = 0.5 s",
     )
+
+
+def joints_arg(text: str | None) -> str | list[str] | None:
+    """``--joints``: None (the robot file's or the default), one joint, or one per joint."""
+    if text is None:
+        return None
+    names = text.split(",")
+    return names[0] if len(names) == 1 else names
 
 
 def _floats(option: str, text: str | None) -> list[float] | None:
@@ -65,8 +76,7 @@ def run_robot(args: argparse.Namespace) -> int:
             "step, hold",
             "--reference",
         )
-    names = args.joints.split(",")
-    arm = robot(args.robot, joints=names[0] if len(names) == 1 else names)
+    arm = robot(args.robot, joints=joints_arg(args.joints))
     q0 = _floats("--q0", args.q0)
     q1 = _floats("--q1", args.q1)
     result = simulate_robot(

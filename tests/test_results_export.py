@@ -53,8 +53,9 @@ def test_a_result_built_from_separate_arrays_stacks_them_once():
     assert r.buffer.shape == (len(COLUMNS), n)
     assert all(_same_bits(r[c], sig[c]) for c in COLUMNS)
     assert not np.shares_memory(r.buffer, sig["t"])
-    again = SimulationResult(dict(r), r.params)  # views of one buffer: taken as they are
-    assert again.buffer is r.buffer
+    again = SimulationResult(dict(r), r.params)  # a user's mapping: always its own copy
+    assert again.buffer.tobytes() == r.buffer.tobytes()
+    assert not np.shares_memory(again.buffer, r.buffer)
     bad = dict(sig, q=np.zeros(n + 1))
     with pytest.raises(ValueError, match="signal q has shape"):
         SimulationResult(bad)

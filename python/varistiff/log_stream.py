@@ -15,7 +15,7 @@ import numpy as np
 
 from varistiff.errors import ParameterError
 from varistiff.results import COLUMNS
-from varistiff.signal_buffer import arrow_table, as_buffer, write_csv
+from varistiff.signal_buffer import arrow_table, from_core, write_csv
 
 FORMATS = ("csv", "parquet")
 
@@ -40,7 +40,7 @@ class CsvLog:
         self.samples = 0
 
     def write(self, segment: Mapping[str, np.ndarray]) -> None:
-        buffer, _ = as_buffer(segment, COLUMNS)  # the glue's segment: its buffer, no copy
+        buffer, _ = from_core(segment, COLUMNS)  # the glue's segment: its buffer, no copy
         if buffer.shape[1]:
             self.samples += write_csv(self.path, buffer, self._rows, None, append=True)
 
@@ -67,7 +67,7 @@ class ParquetLog:
         self.samples = 0
 
     def write(self, segment: Mapping[str, np.ndarray]) -> None:
-        buffer, _ = as_buffer(segment, COLUMNS)
+        buffer, _ = from_core(segment, COLUMNS)
         if buffer.shape[1]:
             self._w.write_table(arrow_table(buffer, COLUMNS, copy=False))
             self.samples += buffer.shape[1]

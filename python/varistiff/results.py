@@ -32,9 +32,13 @@ class SimulationResult(Mapping[str, np.ndarray]):
         signals: Mapping[str, np.ndarray],
         params: dict[str, Any] | None = None,
         error: str | None = None,
+        *,
+        _from_core: bool = False,
     ) -> None:
-        # one (signals, samples) buffer; the glue's signals are its rows already (no copy)
-        self._buffer, self._signals = signal_buffer.as_buffer(signals, COLUMNS)
+        # one (signals, samples) buffer: the glue's signals are its rows already (no copy);
+        # any other mapping is stacked into a new one
+        stack = signal_buffer.from_core if _from_core else signal_buffer.as_buffer
+        self._buffer, self._signals = stack(signals, COLUMNS)
         self.params: dict[str, Any] = dict(params or {})
         self.error = error
         self.metrics: dict[str, float] = {}

@@ -269,7 +269,7 @@ def simulate_robot(
         "feed_forward": feed_forward,
         "end_stop_hits": hits,
     }
-    result = RobotResult(signals, names, n, params=params, error=err)
+    result = RobotResult(signals, names, n, params=params, error=err, _from_core=True)
     if err is not None and raise_on_error:
         from varistiff import errors
 

@@ -45,11 +45,15 @@ class RobotResult(Mapping[str, np.ndarray]):
         n: int,
         params: dict[str, Any] | None = None,
         error: str | None = None,
+        *,
+        _from_core: bool = False,
     ) -> None:
         self.names = tuple(names)
         self.n = int(n)
-        # one (signals, samples) buffer; the glue's signals are its rows already (no copy)
-        self._buffer, self._signals = signal_buffer.as_buffer(signals, self.names)
+        # one (signals, samples) buffer: the glue's signals are its rows already (no copy);
+        # any other mapping is stacked into a new one
+        stack = signal_buffer.from_core if _from_core else signal_buffer.as_buffer
+        self._buffer, self._signals = stack(signals, self.names)
         self.params: dict[str, Any] = dict(params or {})
         self.error = error
         self.metrics: dict[str, float] = {}

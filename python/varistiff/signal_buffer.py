@@ -25,37 +25,36 @@ from varistiff import _core
 from varistiff.errors import MissingDependencyError
 
 
-def _is_row(a: np.ndarray, base: np.ndarray, i: int) -> bool:
-    row = base.ctypes.data + i * base.strides[0]
-    return (
-        a.base is base and a.shape == base.shape[1:] and a.__array_interface__["data"][0] == row
-    )
+def from_core(
+    signals: Mapping[str, Any], names: Sequence[str]
+) -> tuple[np.ndarray, dict[str, np.ndarray]]:
+    """(buffer, signals) for the signals the glue returns: row views of one C-contiguous
+    float64 buffer, keys in the order of ``names`` (the glue's contract), taken without a
+    copy after a check costing microseconds. Any other mapping goes to :func:`as_buffer`."""
+    first = signals.get(names[0]) if names else None
+    base = getattr(first, "base", None)
+    if (
+        isinstance(base, np.ndarray)
+        and base.ndim == 2
+        and base.shape[0] == len(names)
+        and base.dtype == np.float64
+        and base.flags.c_contiguous
+        and tuple(signals) == tuple(names)
+        and all(getattr(v, "base", None) is base for v in signals.values())
+    ):
+        return base, dict(signals)
+    return as_buffer(signals, names)
 
 
 def as_buffer(
     signals: Mapping[str, Any], names: Sequence[str]
 ) -> tuple[np.ndarray, dict[str, np.ndarray]]:
-    """(buffer of shape (len(names), samples), {name: row view}) for ``signals``.
-
-    Signals that already are the rows of one C-contiguous float64 buffer, in the order of
-    ``names`` (what the glue returns), are taken as they are; others are stacked into a
-    new buffer (one copy). Raises ValueError when a signal is missing or has another length.
-    """
+    """(buffer of shape (len(names), samples), {name: row view}): ``signals`` stacked into
+    a new buffer (one copy). Raises ValueError when a signal is missing or has another
+    length."""
     missing = [c for c in names if c not in signals]
     if missing:
         raise ValueError(f"missing signals: {missing}")
-    first = signals[names[0]]
-    base = getattr(first, "base", None)
-    if (
-        isinstance(base, np.ndarray)
-        and base.ndim == 2
-        and base.dtype == np.float64
-        and base.flags.c_contiguous
-        and base.shape[0] == len(names)
-        and all(isinstance(signals[c], np.ndarray) for c in names)
-        and all(_is_row(signals[c], base, i) for i, c in enumerate(names))
-    ):
-        return base, {c: signals[c] for c in names}
     arrays = [np.asarray(signals[c], dtype=float) for c in names]
     n = len(arrays[0]) if arrays[0].ndim == 1 else -1
     for c, a in zip(names, arrays, strict=True):

@@ -180,7 +180,7 @@ def _spec(
 def _result(outcome, params: dict[str, Any], raise_on_error: bool) -> SimulationResult:
     signals, msg, _cls, hits = outcome
     params = dict(params, end_stop_hits=int(hits))
-    res = SimulationResult(signals, params=params, error=msg)
+    res = SimulationResult(signals, params=params, error=msg, _from_core=True)
     if msg is not None and raise_on_error:
         err = SimulationError(msg, "simulation")
         err.partial = res

@@ -33,6 +33,7 @@ def from_core(
     copy after a check costing microseconds. Any other mapping goes to :func:`as_buffer`."""
     first = signals.get(names[0]) if names else None
     base = getattr(first, "base", None)
+    row = base.shape[1:] if isinstance(base, np.ndarray) else None
     if (
         isinstance(base, np.ndarray)
         and base.ndim == 2
@@ -40,7 +41,10 @@ def from_core(
         and base.dtype == np.float64
         and base.flags.c_contiguous
         and tuple(signals) == tuple(names)
-        and all(getattr(v, "base", None) is base for v in signals.values())
+        and all(
+            getattr(v, "base", None) is base and v.shape == row and v.strides == (8,)
+            for v in signals.values()
+        )  # full rows of the buffer (a slice of a result's signal has the same base)
     ):
         return base, dict(signals)
     return as_buffer(signals, names)

@@ -148,10 +148,10 @@ def _read_samples_csv(ctx: _Ctx, rel: Any) -> tuple[list[float], list[float]]:
             p, v = float(cells[0]), float(cells[1])
         except ValueError:
             raise ctx.fail(
-                key, f"= {rel!r}: line {n} is not two numbers 'phi,f': {line!r}"
+                key, f"= {rel!r}: CSV line {n} is not two numbers 'phi,f': {line!r}"
             ) from None
         if not (math.isfinite(p) and math.isfinite(v)):
-            raise ctx.fail(key, f"= {rel!r}: line {n} holds a non-finite number")
+            raise ctx.fail(key, f"= {rel!r}: CSV line {n} holds a non-finite number")
         phi.append(p)
         f.append(v)
     return phi, f

@@ -31,10 +31,11 @@ fn push_number(out: &mut Vec<u8>, fmt: &mut ryu::Buffer, x: f64) {
 
 /// Writes columns `rows` of `buffer` (signals x samples, C-contiguous float64), one line per
 /// sample, after `header` (a line, when given). `append` adds to an existing file.
-/// Returns the number of samples written.
+/// Returns the number of samples written. Ctrl-C is looked for after every block.
 #[pyfunction]
 #[pyo3(signature = (path, buffer, rows, header=None, append=false))]
 pub fn write_csv(
+    py: Python<'_>,
     path: PathBuf,
     buffer: PyReadonlyArray2<'_, f64>,
     rows: Vec<usize>,
@@ -77,6 +78,7 @@ pub fn write_csv(
         }
         file.write_all(&out).map_err(io)?;
         out.clear();
+        py.check_signals()?; // a long file stays interruptible, as numpy.savetxt was
     }
     file.write_all(&out).map_err(io)?;
     Ok(n)

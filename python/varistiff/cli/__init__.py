@@ -59,10 +59,15 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+#: Every character ``str.splitlines`` breaks a line at, and how it is shown instead.
+_LINE_BREAKS = {c: repr(c)[1:-1] for c in "\n\r\v\f\x1c\x1d\x1e\x85\u2028\u2029"}
+
+
 def _one_line(exc: BaseException) -> str:
     """The message on one line: a line break inside it (e.g. from a file name the user
-    typed) is shown escaped, so that an error stays exactly one line on stderr."""
-    return str(exc).replace("\r", "\\r").replace("\n", "\\n")
+    typed, also the rarer ones such as \\x1e that ``splitlines`` knows) is shown escaped,
+    so that an error stays exactly one line on stderr."""
+    return str(exc).translate(str.maketrans(_LINE_BREAKS))
 
 
 def main(argv: Sequence[str] | None = None) -> int:

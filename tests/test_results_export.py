@@ -238,3 +238,31 @@ def test_cli_plot_of_a_long_run_is_decimated(tmp_path, monkeypatch):
     assert float(np.min(small["q"])) == float(np.min(r["q"]))
     short = vs.simulate("qa_joint", duration=1.0)
     assert simulate_cmd._for_plot(short) is short
+
+
+def test_cli_robot_format_parquet_holds_every_signal(tmp_path):
+    pq = pytest.importorskip("pyarrow.parquet")
+    args = ["simulate", "--robot", "planar_2r", "--controller", "pd", "--duration", "0.4"]
+    out = run_cli(*args, "--no-plot", "--format", "parquet", "--out", str(tmp_path))
+    assert out.returncode == 0, out.stderr
+    table = pq.read_table(tmp_path / "trajectory.parquet")
+    ref = vs.simulate(vs.robot("planar_2r"), "pd", duration=0.4, t0=0.5, move_duration=0.5,
+                      amplitude=0.5)  # fmt: skip
+    assert table.column_names == list(ref.names)
+    for c in ref.names:
+        assert _same_bits(table[c].to_numpy(), ref[c]), c
+
+
+def test_bench_results_section_reports_the_measures_and_ratios():
+    from varistiff import bench_results
+
+    base = {"scipy_closed_loop[slsqp]": {"per_sim_s": 2.0}}
+    res = bench_results.run(base, quick=True)
+    assert res["samples"] == 60_001 and res["signals"] == len(COLUMNS)
+    for k in ("to_pandas_s", "to_csv_s", "cli_end_to_end_s"):
+        assert res[k] > 0.0, k
+    assert len(res["cli_runs_s"]) == 3
+    ratio = res["ratios"]["scipy_closed_loop[slsqp] / CLI end to end"]
+    assert ratio == 2.0 / (res["cli_end_to_end_s"] / 60.0)
+    rows = bench_results.targets(res)
+    assert all(v[0] is not None for v in rows.values())

@@ -1,5 +1,6 @@
 """``varistiff simulate --robot``: one robot run, written as trajectory.csv (the columns of
-:func:`varistiff.robot_results.csv_columns`), summary.json and a plot."""
+:func:`varistiff.robot_results.csv_columns`; with ``--format parquet``, trajectory.parquet
+holding every signal of the result), summary.json and a plot."""
 
 from __future__ import annotations
 
@@ -97,7 +98,10 @@ def run_robot(args: argparse.Namespace) -> int:
     )
     out_dir = Path(args.out)
     out_dir.mkdir(parents=True, exist_ok=True)
-    result.to_csv(out_dir / "trajectory.csv")
+    if getattr(args, "format", "csv") == "parquet":
+        result.to_parquet(out_dir / "trajectory.parquet")
+    else:
+        result.to_csv(out_dir / "trajectory.csv")
     summary = {
         "parameters": result.params,
         "completed": result.completed,

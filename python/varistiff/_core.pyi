@@ -180,6 +180,15 @@ def robot_gains(
     controller: str,
     model: str | None = None,
 ) -> tuple[list[list[list[float]]], list[float]]: ...
+def write_csv(
+    path: str,
+    buffer: npt.NDArray[np.float64],
+    rows: list[int],
+    header: str | None = None,
+    append: bool = False,
+) -> int:
+    """Writes rows ``rows`` of ``buffer`` (signals x samples, C-contiguous) as CSV columns,
+    numbers in their shortest exact form; returns the samples written."""
 
 class RigidBody:
     """A kinematic tree of revolute joints (read from URDF) with its dynamics workspace.

@@ -1,5 +1,6 @@
 """``varistiff simulate --robot``: one robot run, written as trajectory.csv (the columns of
-:func:`varistiff.robot_results.csv_columns`), summary.json and a plot."""
+:func:`varistiff.robot_results.csv_columns`; with ``--format parquet``, trajectory.parquet
+holding every signal of the result), summary.json and a plot."""
 
 from __future__ import annotations
 
@@ -16,11 +17,14 @@ from ._common import dumps
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
     """The robot options of ``simulate`` (the rest are shared with the single joint)."""
-    p.add_argument("--robot", help="built-in robot name or URDF path (instead of --joint)")
+    p.add_argument(
+        "--robot", help="built-in robot name, URDF path or robot file (.toml; instead of --joint)"
+    )
     p.add_argument(
         "--joints",
-        default="vs_joint",
-        help="with --robot: one joint for all joints, or a comma-separated list, one per joint",
+        default=None,
+        help="with --robot: one joint for all joints, or a comma-separated list, one per joint "
+        "(built-in names or joint files; default: the robot file's, else vs_joint)",
     )
     p.add_argument("--q0", help="with --robot: start configuration a,b,... (rad, default 0)")
     p.add_argument("--q1", help="with --robot: point-to-point target a,b,... (rad)")
@@ -29,6 +33,14 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
         help="with --robot: LINK:TORQUE:WIDTH, a smooth torque pulse (N m, s) on joint LINK "
         "(from 1) at t = 0.5 s",
     )
+
+
+def joints_arg(text: str | None) -> str | list[str] | None:
+    """``--joints``: None (the robot file's or the default), one joint, or one per joint."""
+    if text is None:
+        return None
+    names = text.split(",")
+    return names[0] if len(names) == 1 else names
 
 
 def _floats(option: str, text: str | None) -> list[float] | None:
@@ -68,15 +80,13 @@ def run_robot(args: argparse.Namespace) -> int:
             "step, hold",
             "--reference",
         )
-    for flag, given in (("--stream", args.stream), ("--format parquet", args.format != "csv")):
-        if given:
-            raise ParameterError(f"{flag} is not available with --robot yet", flag.split()[0])
+    if args.stream:
+        raise ParameterError("--stream is not available with --robot yet", "--stream")
     if args.memory_limit is not None:
         from varistiff.long_run import parse_bytes
 
         parse_bytes(args.memory_limit, "--memory-limit")
-    names = args.joints.split(",")
-    arm = robot(args.robot, joints=names[0] if len(names) == 1 else names)
+    arm = robot(args.robot, joints=joints_arg(args.joints))
     q0 = _floats("--q0", args.q0)
     q1 = _floats("--q1", args.q1)
     impact = _impact(args.impact)
@@ -109,7 +119,10 @@ def run_robot(args: argparse.Namespace) -> int:
         )
     except SimulationInterrupted as exc:  # keep what was computed, then report
         result, partial = exc.result, True
-    result.to_csv(out_dir / "trajectory.csv")
+    if getattr(args, "format", "csv") == "parquet":
+        result.to_parquet(out_dir / "trajectory.parquet")
+    else:
+        result.to_csv(out_dir / "trajectory.csv")
     summary = {
         "parameters": result.params,
         "completed": result.completed,

@@ -13,6 +13,7 @@ from dataclasses import field
 from typing import Any
 
 from varistiff import long_run
+from varistiff import testbed as _testbed
 from varistiff.config import DEFAULTS, check_keys, core_config, defaults, plain
 from varistiff.control import GainBounds
 from varistiff.errors import ParameterError, SimulationError
@@ -219,6 +220,7 @@ def simulate(
     stream: Any = None,
     progress: bool | None = None,
     control: Any = None,
+    testbed: Any = None,
 ) -> SimulationResult:
     """Simulates ``joint`` for ``duration`` s and returns the named signals.
 
@@ -246,6 +248,11 @@ def simulate(
     whose ``result`` is the partial result. ``progress``: a progress bar on stderr (default:
     when stderr is a terminal and the run lasts more than ~2 s). ``control``: a
     :class:`RunControl` to cancel the run from another thread or read its progress.
+
+    testbed: ``True`` or a :class:`~varistiff.testbed.TestBed` runs ``joint`` as the
+    controller's nominal model against a test-bed plant (encoders, noise, delay, friction,
+    model mismatch; docs/reproduce.md); it sets ``dissipation``, ``noise``,
+    ``controller_joint``, ``model`` and the delay itself (built-in controllers only).
     """
     j = _as_joint(joint)
     py_controller = None
@@ -253,6 +260,14 @@ def simulate(
         py_controller, controller = controller, ControllerSpec(kind="none")
     elif isinstance(controller, str):
         controller = ControllerSpec(kind=controller)
+    bed = _testbed.resolve(testbed)
+    if bed is not None:
+        if py_controller is not None:
+            raise ParameterError("testbed takes built-in controllers only", "testbed")
+        tb = _testbed.apply(bed, j, controller, dict(
+            dissipation=dissipation, noise=noise, controller_joint=controller_joint))
+        j, controller_joint, controller = tb["joint"], tb["controller_joint"], tb["controller"]
+        dissipation, noise, model = tb["dissipation"], tb["noise"], tb["model"]
     spec, params = _spec(
         j,
         controller,
@@ -272,6 +287,8 @@ def simulate(
         noise,
         long_run.log_every_for(log_rate, _control_rate(control_rate), log_every),
     )
+    if bed is not None:
+        params["testbed"] = bed.describe(controller_joint)
     cj = None if controller_joint is None else controller_joint._core
     out = long_run.run_simulate(
         j._core,
@@ -317,10 +334,18 @@ def simulate_batch(
         log_rate = case.pop("log_rate", None)
         check_keys(case, kw, "simulate_batch case")
         kw.update(case)
+        bed = _testbed.resolve(kw.pop("testbed"))
+        if bed is not None:
+            tb = _testbed.apply(bed, j, ctrl, dict(
+                dissipation=kw["dissipation"], noise=kw["noise"], controller_joint=cj))
+            j, cj, ctrl = tb["joint"], tb["controller_joint"], tb["controller"]
+            kw.update(dissipation=tb["dissipation"], noise=tb["noise"], model=tb["model"])
         kw["log_every"] = long_run.log_every_for(
             log_rate, _control_rate(kw["control_rate"]), kw["log_every"]
         )
         spec, p = _spec(j, ctrl, **kw)
+        if bed is not None:
+            p["testbed"] = bed.describe(cj)
         joints.append(j._core)
         specs.append(spec)
         params.append(p)

@@ -70,6 +70,10 @@ def _metrics_table(summary: dict) -> Table:
     for fig, cases in summary.items():
         if not isinstance(cases, dict):
             continue
+        bed = cases.get("testbed")
+        if isinstance(bed, dict):  # the test-bed runs of an experiment (Figs. 16, 17)
+            cases = {k: v for k, v in cases.items() if k != "testbed"}
+            cases.update({f"test bed, {k}": v for k, v in bed.items()})
         for case, values in cases.items():
             if not isinstance(values, dict) or not any(k in values for k in _SHOWN):
                 continue

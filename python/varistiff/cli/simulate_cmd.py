@@ -86,6 +86,15 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
         "VARISTIFF_MEMORY_LIMIT, else half the available memory)",
     )
     p.add_argument("--quiet", action="store_true", help="no progress bar")
+    p.add_argument(
+        "--testbed",
+        action="store_true",
+        help="run on the test-bed plant (encoders, noise, delay, friction, model mismatch; "
+        "docs/reproduce.md); the joint is the controller's nominal model",
+    )
+    p.add_argument(
+        "--testbed-seed", type=int, default=0, help="seed of the test bed (with --testbed)"
+    )
     p.set_defaults(func=_run)
 
 
@@ -119,6 +128,9 @@ def summary_metrics(result, t_move_end: float | None, step: float | None) -> dic
 
 def _run(args: argparse.Namespace) -> int:
     if args.robot is not None:
+        if args.testbed:
+            raise ParameterError("--testbed is for a single joint (--joint), not --robot",
+                                 "--testbed")
         return simulate_robot_cmd.run_robot(args)
     if args.joint is None:
         raise ParameterError("simulate needs --joint NAME or --robot NAME|PATH", "--joint")
@@ -153,6 +165,10 @@ def _run(args: argparse.Namespace) -> int:
         memory_limit=args.memory_limit,
         progress=False if args.quiet else None,
     )
+    if args.testbed:
+        from varistiff.testbed import TestBed
+
+        kw["testbed"] = TestBed(seed=args.testbed_seed)
     if writer is not None:
         running = _running_metrics(args, t_move, step)
 

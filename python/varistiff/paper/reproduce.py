@@ -7,7 +7,7 @@ from pathlib import Path
 from typing import Any
 
 from varistiff.jsonio import dumps
-from varistiff.paper import arm, scenarios, static
+from varistiff.paper import arm, experiments, scenarios, static
 from varistiff.paper.report import Claim, write_report
 from varistiff.paper.scenarios import Outcome
 
@@ -18,8 +18,8 @@ FIGURES: list[tuple[str, Callable[[], Any]]] = [
     ("Fig. 12: VS-Joint, 100 % and 10 % preset", lambda: scenarios.fig12_13("vs_joint", "fig12")),
     ("Fig. 13: QA-Joint, 100 % and 10 % preset", lambda: scenarios.fig12_13("qa_joint", "fig13")),
     ("Fig. 14: QA-Joint, motor PD only", scenarios.fig14),
-    ("Fig. 16: rectangular velocity profile", scenarios.fig16),
-    ("Fig. 17: hard impact, PD vs state feedback", scenarios.fig17),
+    ("Fig. 16: rectangular velocity profile, test bed and ideal", experiments.fig16),
+    ("Fig. 17: hard impact, PD vs state feedback, test bed and ideal", experiments.fig17),
     ("Arm: point-to-point moves of planar_2r and arm7", arm.point_to_point),
     ("Arm: impact on the arm7 elbow", arm.impact),
     ("Arm: outstretched against folded planar_2r", arm.coupling),

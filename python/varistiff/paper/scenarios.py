@@ -188,20 +188,62 @@ def fig14() -> Outcome:
     return out
 
 
+FIG16_REFERENCE = RectVelocity(q0=0.0, velocity=1.0, t0=0.5, duration=1.5, edge=0.3)
+FIG16_DURATION = 4.0  # s
+FIG16_PRESETS = (1.0, 0.1)  # maximal and small stiffness
+FIG16_LABEL = {1.0: "maximal stiffness", 0.1: "small stiffness (10 %)"}
+
+
+def fig16_runs(**kw) -> dict[float, Any]:
+    """Fig. 16's runs by preset; ``kw`` goes to :func:`simulate` (e.g. ``testbed``)."""
+    kw.setdefault("model", MODEL)
+    return {
+        p: simulate("vs_joint", preset=p, reference=FIG16_REFERENCE, duration=FIG16_DURATION,
+                    **kw)
+        for p in FIG16_PRESETS
+    }
+
+
+def fig16_metrics(runs: dict[float, Any]) -> dict[str, dict[str, float]]:
+    """Per preset: link velocity overshoot, residual torque, stiffness variation."""
+    ref = FIG16_REFERENCE
+    out = {}
+    for p, r in runs.items():
+        v_d = np.gradient(r["q_d"], r["t"])
+        over = float(np.max(r["dq"]) - np.max(v_d)) / float(np.max(v_d))
+        after = r["t"] > ref.t0 + ref.duration + ref.edge + 1.0
+        out[f"{p:.0%} preset"] = {
+            "velocity_overshoot": over,
+            "residual_torque_rms": float(np.std(r["tau"][after])),
+            "stiffness_variation": metrics.stiffness_variation(r),
+        }
+    return out
+
+
+def fig16_overshoot_claim(m: dict[str, dict[str, float]], where: str = "") -> Claim:
+    """The claim of Fig. 16 on the metrics ``m`` of :func:`fig16_metrics`."""
+    return Claim(
+        "fig16",
+        "a critically damped velocity step response independent of the stiffness" + where,
+        ", ".join(
+            f"{k}: velocity overshoot {v['velocity_overshoot']:.1%}"
+            for k, v in m.items() if k in ("100% preset", "10% preset")
+        )
+        + " (margin < 10 %)",
+        all(m[k]["velocity_overshoot"] < 0.10 for k in ("100% preset", "10% preset")),
+    )
+
+
 def fig16() -> Outcome:
     """Fig. 16: VS-Joint on a rectangular velocity profile, small and maximal stiffness."""
-    ref = RectVelocity(q0=0.0, velocity=1.0, t0=0.5, duration=1.5, edge=0.3)
     out = Outcome("fig16")
-    runs = {
-        p: simulate("vs_joint", preset=p, reference=ref, duration=4.0, model=MODEL)
-        for p in (1.0, 0.1)
-    }
+    runs = fig16_runs()
     from varistiff.plots import _mpl
 
     plt = _mpl()
     fig, axes = plt.subplots(2, 1, figsize=(6.4, 6.0), sharex=True)
     for p, r in runs.items():
-        lab = "maximal stiffness" if p == 1.0 else "small stiffness (10 %)"
+        lab = FIG16_LABEL[p]
         axes[0].plot(r["t"], r["dq"], label=f"link velocity, {lab}")
         axes[1].plot(r["t"], r["tau"], label=f"spring torque, {lab}")
     axes[0].plot(
@@ -220,40 +262,50 @@ def fig16() -> Outcome:
     axes[0].set_title("vs_joint: rectangular velocity profile, state feedback (12)")
     fig.tight_layout()
     out.figures["fig16_vs_joint_velocity"] = fig
-    for p, r in runs.items():
-        v_d = np.gradient(r["q_d"], r["t"])
-        over = float(np.max(r["dq"]) - np.max(v_d)) / float(np.max(v_d))
-        after = r["t"] > ref.t0 + ref.duration + ref.edge + 1.0
-        out.metrics[f"{p:.0%} preset"] = {
-            "velocity_overshoot": over,
-            "residual_torque_rms": float(np.std(r["tau"][after])),
-            "stiffness_variation": metrics.stiffness_variation(r),
-        }
-    ok = all(m["velocity_overshoot"] < 0.10 for m in out.metrics.values())
-    out.claims.append(
-        Claim(
-            "fig16",
-            "a critically damped velocity step response independent of the stiffness",
-            ", ".join(
-                f"{k}: velocity overshoot {v['velocity_overshoot']:.1%}"
-                for k, v in out.metrics.items()
-            )
-            + " (margin < 10 %)",
-            ok,
-        )
-    )
+    out.metrics = fig16_metrics(runs)
+    out.claims.append(fig16_overshoot_claim(out.metrics))
     return out
 
 
-def impact(controller: str):
-    """Fig. 17's scenario: a hard impact (short torque pulse) on the QA-Joint's link."""
+FIG17_IMPACT = Pulse(amplitude=40.0, t0=0.5, width=0.01)
+
+
+def impact(controller: str, **kw):
+    """Fig. 17's scenario: a hard impact (short torque pulse) on the QA-Joint's link;
+    ``kw`` goes to :func:`simulate` (e.g. ``testbed``)."""
+    kw.setdefault("model", MODEL)
     return simulate(
         "qa_joint",
         ControllerSpec(kind=controller),
         preset=1.0,
-        disturbance=Pulse(amplitude=40.0, t0=0.5, width=0.01),
+        disturbance=FIG17_IMPACT,
         duration=4.0,
-        model=MODEL,
+        **kw,
+    )
+
+
+def fig17_metrics(runs: dict[str, Any]) -> dict[str, dict[str, float]]:
+    """Per controller: time to 5 % of the peak energy, residual link RMS."""
+    return {
+        lab: {
+            "energy_decay_time": metrics.energy_decay_time(r, FIG17_IMPACT.t0 + 0.01),
+            "residual_rms": metrics.residual_rms(r, 3.0),
+        }
+        for lab, r in runs.items()
+    }
+
+
+def fig17_claim(m: dict[str, dict[str, float]], where: str = "") -> Claim:
+    """The claim of Fig. 17 on the metrics ``m`` of :func:`fig17_metrics`."""
+    pd_t = m["motor PD"]["energy_decay_time"]
+    sf_t = m["state feedback"]["energy_decay_time"]
+    faster = bool(np.isfinite(sf_t) and (not np.isfinite(pd_t) or sf_t < 0.5 * pd_t))
+    return Claim(
+        "fig17",
+        "state feedback dissipates the impact energy faster than PD control" + where,
+        f"time to 5 % of peak energy: {sf_t:.2f} s (state feedback) vs {pd_t:.2f} s (PD); "
+        "margin: at least 2x faster",
+        faster,
     )
 
 
@@ -279,23 +331,8 @@ def fig17() -> Outcome:
     fig.tight_layout()
     out = Outcome("fig17")
     out.figures["fig17_qa_joint_impact"] = fig
-    for lab, r in runs.items():
-        out.metrics[lab] = {
-            "energy_decay_time": metrics.energy_decay_time(r, 0.51),
-            "residual_rms": metrics.residual_rms(r, 3.0),
-        }
-    pd_t = out.metrics["motor PD"]["energy_decay_time"]
-    sf_t = out.metrics["state feedback"]["energy_decay_time"]
-    faster = bool(np.isfinite(sf_t) and (not np.isfinite(pd_t) or sf_t < 0.5 * pd_t))
-    out.claims.append(
-        Claim(
-            "fig17",
-            "state feedback dissipates the impact energy faster than PD control",
-            f"time to 5 % of peak energy: {sf_t:.2f} s (state feedback) vs {pd_t:.2f} s (PD); "
-            "margin: at least 2x faster",
-            faster,
-        )
-    )
+    out.metrics = fig17_metrics(runs)
+    out.claims.append(fig17_claim(out.metrics))
     return out
 
 

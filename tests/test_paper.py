@@ -51,6 +51,8 @@ def test_reproduce_writes_every_promised_file(tmp_path):
     assert out.returncode == 0, out.stderr
     for stem in (
         "fig8_vs_joint_torque_stiffness",
+        "fig10_controller_structure",
+        "fig15_vs_joint_compliance",
         "fig9_vs_joint_deflection_torque",
         "fig11_qa_joint_torque_stiffness",
         "fig12_vs_joint",
@@ -63,6 +65,12 @@ def test_reproduce_writes_every_promised_file(tmp_path):
             assert (tmp_path / f"{stem}{suffix}").stat().st_size > 1000, stem
     summary = json.loads((tmp_path / "summary.json").read_text())
     assert {"fig12", "fig13", "fig14", "fig16", "fig17", "fig8", "fig11", "claims"} <= set(summary)
+    assert {"fig10", "fig15"} <= set(summary)
+    for fig in ("fig16", "fig17"):
+        assert summary[fig]["testbed"]["seed"] == 0
+    assert summary["fig16"]["testbed"]["100% preset"]["velocity_overshoot"] < 0.10
+    assert summary["fig17"]["testbed"]["state feedback"]["energy_decay_time"] > 0
+    assert set(summary["fig15"]["identified"]) == set(summary["fig15"]["true"]) >= {"k"}
     html = (tmp_path / "report.html").read_text()
     assert html.count("data:image/png;base64,") >= 8
     assert "NOT reproduced" not in html

@@ -38,10 +38,12 @@ from varistiff.scenario import (
     RectVelocity,
     Scenario,
     SensorNoise,
+    SineTorque,
     Step,
     Wall,
 )
 from varistiff.simulation import ControllerSpec, SimSettings, simulate_batch
+from varistiff.testbed import TestBed
 
 # Identification and cam synthesis import SciPy: loaded on first use (PEP 562).
 _LAZY = {
@@ -98,7 +100,9 @@ __all__ = [
     "SensorNoise",
     "SimSettings",
     "SimulationResult",
+    "SineTorque",
     "Step",
+    "TestBed",
     "Wall",
     "simulate",
     "simulate_batch",

@@ -93,6 +93,17 @@ class Wall:
     side: float
 
 
+@core_config("disturbance", "sine", required=("amplitude",))
+class SineTorque:
+    """A slow sinusoidal load on the link, as a bench's loading device applies it (paper
+    Fig. 15): tau_ext = ``amplitude`` (N m) sin(2 pi (t - t0) / ``period``) from ``t0``
+    (s) on, zero before; ``period`` (s, > 0)."""
+
+    amplitude: float
+    period: float
+    t0: float
+
+
 # Plant options ----------------------------------------------------------------------------
 @core_config("gravity", required=("mass", "com"))
 class Gravity:
@@ -213,5 +224,5 @@ class Scenario:
     ``disturbance`` (None: none) and the ``initial`` state (None: at rest at the preset)."""
 
     reference: Hold | Step | Ramp | RectVelocity | None
-    disturbance: ConstantTorque | Pulse | Wall | None
+    disturbance: ConstantTorque | Pulse | Wall | SineTorque | None
     initial: InitialState | None

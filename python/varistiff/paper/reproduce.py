@@ -7,17 +7,19 @@ from pathlib import Path
 from typing import Any
 
 from varistiff.jsonio import dumps
-from varistiff.paper import arm, experiments, scenarios, static
+from varistiff.paper import arm, experiments, fig10, fig15, scenarios, static
 from varistiff.paper.report import Claim, write_report
 from varistiff.paper.scenarios import Outcome
 
 # (label, function returning one Outcome or a list of them), in the paper's order.
 FIGURES: list[tuple[str, Callable[[], Any]]] = [
     ("Figs. 8, 9: VS-Joint diagrams", static.fig8_9),
+    ("Fig. 10: controller structure", fig10.fig10),
     ("Fig. 11: QA-Joint diagram", static.fig11),
     ("Fig. 12: VS-Joint, 100 % and 10 % preset", lambda: scenarios.fig12_13("vs_joint", "fig12")),
     ("Fig. 13: QA-Joint, 100 % and 10 % preset", lambda: scenarios.fig12_13("qa_joint", "fig13")),
     ("Fig. 14: QA-Joint, motor PD only", scenarios.fig14),
+    ("Fig. 15: compliance model against a bench measurement", fig15.fig15),
     ("Fig. 16: rectangular velocity profile, test bed and ideal", experiments.fig16),
     ("Fig. 17: hard impact, PD vs state feedback, test bed and ideal", experiments.fig17),
     ("Arm: point-to-point moves of planar_2r and arm7", arm.point_to_point),

@@ -41,6 +41,10 @@ pub enum ExternalTorque {
         blend: f64,
         side: f64,
     },
+    /// A slow load on the link, as a bench's loading device applies it (paper Fig. 15):
+    /// tau_ext = `amplitude` sin(2 pi (t - t0) / `period`) from `t0` (s) on, 0 before
+    /// (continuous at t0; `period` s > 0).
+    Sine { amplitude: f64, period: f64, t0: f64 },
 }
 
 impl ExternalTorque {
@@ -87,6 +91,15 @@ impl ExternalTorque {
                         valid: "must be +1 (blocks q > q_wall) or -1 (blocks q < q_wall)",
                     });
                 }
+            }
+            ExternalTorque::Sine {
+                amplitude,
+                period,
+                t0,
+            } => {
+                finite("sine amplitude", amplitude)?;
+                finite("sine t0", t0)?;
+                positive("sine period", period)?;
             }
         }
         Ok(())
@@ -135,6 +148,17 @@ impl ExternalTorque {
                 } else {
                     let d = damping * (p / blend).min(1.0);
                     -side * (stiffness * p + d * side * dq).max(0.0)
+                }
+            }
+            ExternalTorque::Sine {
+                amplitude,
+                period,
+                t0,
+            } => {
+                if t < t0 {
+                    0.0
+                } else {
+                    amplitude * (2.0 * core::f64::consts::PI * (t - t0) / period).sin()
                 }
             }
         }
@@ -213,6 +237,26 @@ mod tests {
             shape: PulseShape::Rectangular,
         };
         assert_eq!(r.torque(1.01, 0.0, 0.0), 3.0);
+    }
+
+    #[test]
+    fn sine_load_starts_at_t0_and_has_its_period() {
+        let s = ExternalTorque::Sine {
+            amplitude: 5.0,
+            period: 4.0,
+            t0: 1.0,
+        };
+        assert_eq!(s.torque(0.99, 0.0, 0.0), 0.0);
+        assert_eq!(s.torque(1.0, 0.0, 0.0), 0.0);
+        assert!((s.torque(2.0, 0.0, 0.0) - 5.0).abs() < 1e-12);
+        assert!((s.torque(4.0, 0.0, 0.0) + 5.0).abs() < 1e-12);
+        assert!((s.torque(2.3, 0.0, 0.0) - s.torque(6.3, 0.0, 0.0)).abs() < 1e-12);
+        let bad = ExternalTorque::Sine {
+            amplitude: 1.0,
+            period: 0.0,
+            t0: 0.0,
+        };
+        assert!(matches!(bad.validate(), Err(VsaError::NotPositive { .. })));
     }
 
     #[test]

@@ -21,7 +21,9 @@ pub use controller::{
     GravityCompensationSpec, ScheduleOnSpec,
 };
 pub use plant::{AdjusterSpec, DissipationSpec, GravitySpec, Model, PlantSpec};
-pub use scenario::{DisturbanceSpec, InitialSpec, PulseShapeSpec, ReferenceSpec, ScenarioSpec};
+pub use scenario::{
+    DisturbanceSpec, InitialSpec, PulseShapeSpec, ReferenceSpec, ScenarioSpec, SineSpec,
+};
 pub use settings::{IntegratorSpec, NoiseSpec, SettingsSpec};
 
 use serde::{Deserialize, Serialize};

@@ -247,6 +247,29 @@ impl Default for WallSpec {
     }
 }
 
+/// A slow sinusoidal load on the link, [`ExternalTorque::Sine`] (a bench's loading device,
+/// Fig. 15).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct SineSpec {
+    /// Peak torque (N m).
+    pub amplitude: f64,
+    /// Period (s, > 0; default 10).
+    pub period: f64,
+    /// Start (s); zero torque before.
+    pub t0: f64,
+}
+
+impl Default for SineSpec {
+    fn default() -> Self {
+        Self {
+            amplitude: 0.0,
+            period: 10.0,
+            t0: 0.0,
+        }
+    }
+}
+
 /// An external torque on the link, tagged by `kind`.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(tag = "kind", rename_all = "snake_case")]
@@ -259,6 +282,8 @@ pub enum DisturbanceSpec {
     Pulse(PulseSpec),
     /// [`WallSpec`].
     Wall(WallSpec),
+    /// [`SineSpec`].
+    Sine(SineSpec),
 }
 
 impl Default for DisturbanceSpec {
@@ -269,12 +294,13 @@ impl Default for DisturbanceSpec {
 
 impl DisturbanceSpec {
     /// The default of each kind.
-    pub fn defaults() -> [DisturbanceSpec; 4] {
+    pub fn defaults() -> [DisturbanceSpec; 5] {
         [
             DisturbanceSpec::None(NoTorqueSpec {}),
             DisturbanceSpec::Constant(ConstantSpec::default()),
             DisturbanceSpec::Pulse(PulseSpec::default()),
             DisturbanceSpec::Wall(WallSpec::default()),
+            DisturbanceSpec::Sine(SineSpec::default()),
         ]
     }
 
@@ -311,6 +337,15 @@ impl DisturbanceSpec {
                 damping,
                 blend,
                 side,
+            },
+            DisturbanceSpec::Sine(SineSpec {
+                amplitude,
+                period,
+                t0,
+            }) => ExternalTorque::Sine {
+                amplitude,
+                period,
+                t0,
             },
         };
         e.validate()?;

@@ -240,6 +240,7 @@ def test_every_simulate_keyword_reaches_the_core():
         "controller",
         "controller_joint",
         "raise_on_error",
+        "testbed",  # expands into noise, dissipation, controller_joint (test_experiments.py)
     } - RUN_CONTROL
     assert keywords == set(changed), "a new simulate keyword needs a case here"
     base = _core.parse_config("spec", _spec(j, vs.ControllerSpec(), **_base_kw())[0])
@@ -262,7 +263,7 @@ def _base_kw():
         name: p.default
         for name, p in inspect.signature(vs.simulate).parameters.items()
         if p.kind is p.KEYWORD_ONLY
-        and name not in ("controller_joint", "raise_on_error")
+        and name not in ("controller_joint", "raise_on_error", "testbed")
         and name not in RUN_CONTROL
     }
 

@@ -44,7 +44,11 @@ pub enum ExternalTorque {
     /// A slow load on the link, as a bench's loading device applies it (paper Fig. 15):
     /// tau_ext = `amplitude` sin(2 pi (t - t0) / `period`) from `t0` (s) on, 0 before
     /// (continuous at t0; `period` s > 0).
-    Sine { amplitude: f64, period: f64, t0: f64 },
+    Sine {
+        amplitude: f64,
+        period: f64,
+        t0: f64,
+    },
 }
 
 impl ExternalTorque {

@@ -176,3 +176,22 @@ def test_cli_simulate_testbed(tmp_path):
                   "--out", str(tmp_path / "b"))
     assert bad.returncode == 2
     assert len(bad.stderr.strip().splitlines()) == 1 and "seed" in bad.stderr
+
+
+# Benches whose link is 6-10 % heavier than the controller's model (J_q factor 1.06-1.10):
+# the feed-forward (11) falls short and the 10 % preset lags the 100 % one by 12-15 % of the
+# plateau velocity at the decelerating edge (measured: seed 1 14.8 %, 5 12.3 %, 7 12.5 %,
+# 8 14.7 %). The default controller does not meet the 10 % margin there; the test stays
+# honest (docs/reproduce.md, "Seeds"), the robust-scheduling work may change it.
+_HEAVY_LINK = {1, 5, 7, 8}
+
+
+@pytest.mark.parametrize(
+    "seed",
+    [pytest.param(s, marks=pytest.mark.xfail(
+        reason="J_q of the bench 6-10 % above the model: velocity difference 12-15 % > 10 %",
+        strict=False)) if s in _HEAVY_LINK else s for s in range(9)],
+)
+def test_fig16_independence_of_the_stiffness_per_bench_seed(seed):
+    tb = experiments.fig16(seed).metrics["testbed"]
+    assert tb["velocity_difference"] < experiments.INDEPENDENCE_MARGIN, tb["velocity_difference"]

@@ -27,7 +27,8 @@ class Block:
 
 # The controller (12) with its nominal values and scheduling, and the plant it acts on.
 BLOCKS: dict[str, Block] = {
-    "trajectory": Block(0.0, 4.0, "link trajectory", r"$q_d,\ \dot q_d,\ \ddot q_d$; $k_{\phi,d}$ or $k_{tot}$",
+    "trajectory": Block(0.0, 4.0, "link trajectory",
+                        r"$q_d,\ \dot q_d,\ \ddot q_d$; $k_{\phi,d}$ or $k_{tot}$",
                         "crates/varistiff-core/src/sim/reference.rs", ("q_d", "k_phi_d")),
     "nominal": Block(3.2, 4.0, "nominal torque (13)", r"$\tau_d = J_q \ddot q_d + g(q_d)$",
                      "crates/varistiff-core/src/control/nominal.rs", ("tau_d",)),
@@ -38,10 +39,12 @@ BLOCKS: dict[str, Block] = {
                      r"$\theta_d = q_d + \phi_d(\tau_d,\sigma_d) + \frac{\tau_d}{k_p}(k_t+1)$",
                      "crates/varistiff-core/src/control/nominal.rs",
                      ("theta_d", "tau_d")),
-    "feedforward": Block(0.0, 2.4, "feed-forward (11)", r"$\tau_{\theta ff}$ from $q_d \ldots q_d^{(4)}$",
+    "feedforward": Block(0.0, 2.4, "feed-forward (11)",
+                         r"$\tau_{\theta ff}$ from $q_d \ldots q_d^{(4)}$",
                          "crates/varistiff-core/src/control/nominal.rs", ("tau_ff",)),
     "schedule": Block(6.6, 2.4, "gain scheduling (14)",
-                      r"$k_p,k_d,k_t,k_s(k_\phi, J_\theta, J_q, \partial g/\partial q)$, $\xi_j \to 0.707$",
+                      r"$k_p,k_d,k_t,k_s(k_\phi, J_\theta, J_q, \partial g/\partial q)$, "
+                      r"$\xi_j \to 0.707$",
                       "crates/varistiff-core/src/control/scheduler.rs", ("gains",)),
     "controller": Block(3.2, 0.8, "state feedback (12)",
                         r"$\tau_\theta = \tau_{\theta ff} + k_p\tilde\theta + k_d\dot{\tilde\theta}"
@@ -53,7 +56,8 @@ BLOCKS: dict[str, Block] = {
     "sensors": Block(10.0, -0.8, "encoders", r"$\theta,\ q,\ \sigma$ (+ rates)",
                      "crates/varistiff-core/src/sim/sensor.rs", ("theta", "q", "sigma")),
     "estimate": Block(6.6, -0.8, "torque from deflection (Sec. V.B)",
-                      r"$\hat\tau = \tau(\theta - q, \sigma)$, $\dot{\hat\tau} = k_\phi(\dot\theta-\dot q)$",
+                      r"$\hat\tau = \tau(\theta - q, \sigma)$, "
+                      r"$\dot{\hat\tau} = k_\phi(\dot\theta-\dot q)$",
                       "crates/varistiff-core/src/control/state_feedback.rs",
                       ("tau_hat", "k_phi")),
 }

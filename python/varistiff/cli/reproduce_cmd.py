@@ -12,6 +12,12 @@ from rich.table import Table
 def add_parser(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser("reproduce", help="reproduce the paper's figures and claims")
     p.add_argument("--out", default="reproduce-out", help="output directory")
+    p.add_argument(
+        "--testbed-seed",
+        type=int,
+        default=0,
+        help="seed of the test bed of Figs. 15-17 (mismatch draw and sensor noise)",
+    )
     p.set_defaults(func=_run)
 
 
@@ -27,7 +33,7 @@ def _run(args: argparse.Namespace) -> int:
         done["n"] += 1
         err.print(f"[{done['n']}/{len(FIGURES)}] {label}")
 
-    res = reproduce(args.out, progress)
+    res = reproduce(args.out, progress, testbed_seed=args.testbed_seed)
     table = Table(title="Claims of the paper against our measurements")
     table.add_column("figure")
     table.add_column("claim")

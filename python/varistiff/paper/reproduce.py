@@ -28,9 +28,21 @@ FIGURES: list[tuple[str, Callable[[], Any]]] = [
 ]
 
 
-def reproduce(out_dir: str | Path, progress: Callable[[str], None] | None = None) -> dict:
+#: The experiments run on the test bed (Figs. 15-17): they take the bench's seed.
+SEEDED = (fig15.fig15, experiments.fig16, experiments.fig17)
+
+
+def reproduce(
+    out_dir: str | Path,
+    progress: Callable[[str], None] | None = None,
+    testbed_seed: int = experiments.TESTBED_SEED,
+) -> dict:
     """Runs every figure; returns {"summary": ..., "claims": [...], "files": [...],
-    "report": path}."""
+    "report": path}. ``testbed_seed``: the seed of the test bed of Figs. 15-17 (an
+    integer in [0, 2^32 - 1])."""
+    from varistiff.testbed import TestBed
+
+    TestBed(seed=testbed_seed)  # a bad seed fails before anything runs
     from varistiff.plots import save
 
     out = Path(out_dir)
@@ -40,7 +52,7 @@ def reproduce(out_dir: str | Path, progress: Callable[[str], None] | None = None
     for label, fn in FIGURES:
         if progress:
             progress(label)
-        res = fn()
+        res = fn(seed=testbed_seed) if fn in SEEDED else fn()
         for o in res if isinstance(res, list) else [res]:
             outcomes.append(o)
             for stem, fig in o.figures.items():

@@ -332,9 +332,9 @@ def simulate_batch(
         cj = case.pop("controller_joint", None)
         kw = dict(_BATCH_DEFAULTS)
         log_rate = case.pop("log_rate", None)
+        bed = _testbed.resolve(case.pop("testbed", None))
         check_keys(case, kw, "simulate_batch case")
         kw.update(case)
-        bed = _testbed.resolve(kw.pop("testbed"))
         if bed is not None:
             tb = _testbed.apply(bed, j, ctrl, dict(
                 dissipation=kw["dissipation"], noise=kw["noise"], controller_joint=cj))
@@ -363,5 +363,5 @@ _BATCH_DEFAULTS = {
     if p.kind is p.KEYWORD_ONLY
     and name
     not in ("controller_joint", "raise_on_error", "log_rate", "memory_limit", "stream",
-            "progress", "control")
+            "progress", "control", "testbed")
 }

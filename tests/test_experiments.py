@@ -162,6 +162,12 @@ def test_testbed_is_seeded_and_batch_equals_single():
     (d,) = vs.simulate_batch([dict(joint="vs_joint", duration=0.3, testbed=vs.TestBed(seed=3))])
     np.testing.assert_array_equal(a["q"], d["q"])
     assert a.params["testbed"]["mismatch_factors"] != c.params["testbed"]["mismatch_factors"]
+    # the plant carries the drawn mismatch; the controller keeps the nominal joint
+    f = a.params["testbed"]["mismatch_factors"]
+    nominal = vs.joint("vs_joint")
+    assert a.params["J_q"] == pytest.approx(f["J_q"] * nominal.J_q)
+    assert a.params["joint"]["k"] == pytest.approx(f["stiffness"] * nominal.params()["k"])
+    assert a.params["model"] == "full" and a.params["controller"]["delay_steps"] == 1
 
 
 def test_cli_simulate_testbed(tmp_path):

@@ -89,8 +89,8 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     p.add_argument(
         "--testbed",
         action="store_true",
-        help="run on the test-bed plant (encoders, noise, delay, friction, model mismatch; "
-        "docs/reproduce.md); the joint is the controller's nominal model",
+        help="run on the test-bed plant (encoders, noise, delay, friction, model mismatch, "
+        "full model; docs/reproduce.md); the joint is the controller's nominal model",
     )
     p.add_argument(
         "--testbed-seed", type=int, default=0, help="seed of the test bed (with --testbed)"

@@ -67,7 +67,10 @@ figure img {{ width: 100%; }}
 </style></head><body>
 <h1>Reproduction of "Dynamic Modelling and Control of Variable Stiffness Actuators"</h1>
 <p>{n_ok} of {len(claims)} claims reproduced. Parameter sets are representative (the DLR
-tables are not public); see docs/parameters.md.</p>
+tables are not public); see docs/parameters.md. Figs. 15-17 are the paper's experiments: they
+run on a simulated test bed (encoders, noise, one step of delay, friction, model mismatch;
+docs/reproduce.md), the claims marked "(test bed)" are checked there, and the plots show the
+test bed solid beside the ideal simulation dashed.</p>
 <h2>Claims</h2>
 <table><tr><th>figure</th><th>claim of the paper</th><th>measured</th><th>status</th></tr>
 {"".join(rows)}</table>

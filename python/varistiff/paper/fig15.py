@@ -4,8 +4,9 @@ bench measurement, and the identification that recovers the model from it.
 The bench: the VS-Joint with the test bed's friction (:mod:`varistiff.testbed`), the motor
 held by its position controller (motor PD, hold 0), the link loaded and unloaded slowly by
 a loading device (a sinusoidal external torque, :class:`~varistiff.scenario.SineTorque`,
-one period of ``PERIOD`` s and a quarter more, so that both branches of the loop are
-measured at both signs). Measured: the deflection from the test bed's quantised, noisy
+one period of ``PERIOD`` s and a quarter more; the first quarter, the run-in from rest in
+which the link rings on the spring, is discarded, leaving one full loop with both branches
+at both signs). Measured: the deflection from the test bed's quantised, noisy
 encoders, phi_m = theta_m - q_m; the torque by the loading device's torque sensor (Gaussian
 noise ``TORQUE_SENSOR_STD``); the deflection rate offline, a central difference of phi_m
 over 0.2 s. The
@@ -58,6 +59,7 @@ def bench(bed: TestBed | None = None, presets=PRESETS) -> pd.DataFrame:
         )
         theta_m = _encoder(r["theta"], d_theta, noise.theta_std, rng)
         q_m = _encoder(r["q"], d_q, noise.q_std, rng)
+        keep = r["t"] >= 0.25 * PERIOD  # drop the run-in: the link rings after the start
         phi_m = theta_m - q_m
         frames.append(pd.DataFrame({
             "phi": phi_m,
@@ -66,7 +68,7 @@ def bench(bed: TestBed | None = None, presets=PRESETS) -> pd.DataFrame:
             "dphi": central_difference(phi_m, LOG_EVERY * 1e-3, RATE_HALF_WINDOW),
             "phi_true": r["phi"],
             "tau_true": -r["tau_ext"],
-        }))
+        })[keep])
     return pd.concat(frames, ignore_index=True)
 
 
@@ -140,7 +142,7 @@ def figure(df: pd.DataFrame, res: Any):
     j = builtin_joint("vs_joint")
     el = j.element
     tf = res.friction["tau_f_phi"]
-    fig, (ax, az) = plt.subplots(1, 2, figsize=(12.0, 5.0))
+    fig, (ax, ar, az) = plt.subplots(1, 3, figsize=(16.5, 5.0))
     sigmas = np.unique(df["sigma"])
     for i, sigma in enumerate(sigmas):
         d = df[df["sigma"] == sigma]
@@ -153,11 +155,22 @@ def figure(df: pd.DataFrame, res: Any):
         tau = el.torque(phi, sigma)
         ax.plot(phi, tau, "-", color=c, lw=1.2, label=f"model tau(phi, sigma), {frac:.0%}")
         ax.fill_between(phi, tau - tf, tau + tf, color=c, alpha=0.25, lw=0)
+        dev = d["tau"] - el.torque(d["phi"].to_numpy(), sigma)
+        ar.plot(d["phi"], dev, ".", ms=1.5, color=c, alpha=0.4, label=f"preset {frac:.0%}")
     ax.set_xlabel(r"deflection $\phi = \theta - q$ (rad), from the encoders")
     ax.set_ylabel(r"torque (N m), loading device's sensor")
     ax.set_title("VS-Joint bench: slow loading/unloading, motor held", fontsize="small")
     ax.grid(True, alpha=0.3)
     ax.legend(fontsize="x-small", loc="upper left")
+    for sgn in (1, -1):
+        ar.axhline(sgn * tf, color="k", ls="--", lw=1.0,
+                   label=r"$\pm\tau_f$ (identified): hysteresis band" if sgn > 0 else None)
+    ar.set_xlabel(r"$\phi$ (rad)")
+    ar.set_ylabel(r"measured torque $-$ model $\tau(\phi_m, \sigma)$ (N m)")
+    ar.set_title("hysteresis: loading branch +tau_f, unloading -tau_f; the vertical\n"
+                 "jumps at the ends are the dead zone of a reversal", fontsize="small")
+    ar.grid(True, alpha=0.3)
+    ar.legend(fontsize="x-small", loc="lower right", markerscale=4)
     # zoom on the reversal at the largest load of the stiffest preset
     sigma = sigmas[-1]
     d = df[df["sigma"] == sigma]

@@ -12,6 +12,12 @@ from rich.table import Table
 def add_parser(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser("reproduce", help="reproduce the paper's figures and claims")
     p.add_argument("--out", default="reproduce-out", help="output directory")
+    p.add_argument(
+        "--testbed-seed",
+        type=int,
+        default=0,
+        help="seed of the test bed of Figs. 15-17 (mismatch draw and sensor noise)",
+    )
     p.set_defaults(func=_run)
 
 
@@ -27,7 +33,7 @@ def _run(args: argparse.Namespace) -> int:
         done["n"] += 1
         err.print(f"[{done['n']}/{len(FIGURES)}] {label}")
 
-    res = reproduce(args.out, progress)
+    res = reproduce(args.out, progress, testbed_seed=args.testbed_seed)
     table = Table(title="Claims of the paper against our measurements")
     table.add_column("figure")
     table.add_column("claim")
@@ -70,6 +76,10 @@ def _metrics_table(summary: dict) -> Table:
     for fig, cases in summary.items():
         if not isinstance(cases, dict):
             continue
+        bed = cases.get("testbed")
+        if isinstance(bed, dict):  # the test-bed runs of an experiment (Figs. 16, 17)
+            cases = {k: v for k, v in cases.items() if k != "testbed"}
+            cases.update({f"test bed, {k}": v for k, v in bed.items()})
         for case, values in cases.items():
             if not isinstance(values, dict) or not any(k in values for k in _SHOWN):
                 continue

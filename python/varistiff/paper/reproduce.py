@@ -7,28 +7,42 @@ from pathlib import Path
 from typing import Any
 
 from varistiff.jsonio import dumps
-from varistiff.paper import arm, scenarios, static
+from varistiff.paper import arm, experiments, fig10, fig15, scenarios, static
 from varistiff.paper.report import Claim, write_report
 from varistiff.paper.scenarios import Outcome
 
 # (label, function returning one Outcome or a list of them), in the paper's order.
 FIGURES: list[tuple[str, Callable[[], Any]]] = [
     ("Figs. 8, 9: VS-Joint diagrams", static.fig8_9),
+    ("Fig. 10: controller structure", fig10.fig10),
     ("Fig. 11: QA-Joint diagram", static.fig11),
     ("Fig. 12: VS-Joint, 100 % and 10 % preset", lambda: scenarios.fig12_13("vs_joint", "fig12")),
     ("Fig. 13: QA-Joint, 100 % and 10 % preset", lambda: scenarios.fig12_13("qa_joint", "fig13")),
     ("Fig. 14: QA-Joint, motor PD only", scenarios.fig14),
-    ("Fig. 16: rectangular velocity profile", scenarios.fig16),
-    ("Fig. 17: hard impact, PD vs state feedback", scenarios.fig17),
+    ("Fig. 15: compliance model against a bench measurement", fig15.fig15),
+    ("Fig. 16: rectangular velocity profile, test bed and ideal", experiments.fig16),
+    ("Fig. 17: hard impact, PD vs state feedback, test bed and ideal", experiments.fig17),
     ("Arm: point-to-point moves of planar_2r and arm7", arm.point_to_point),
     ("Arm: impact on the arm7 elbow", arm.impact),
     ("Arm: outstretched against folded planar_2r", arm.coupling),
 ]
 
 
-def reproduce(out_dir: str | Path, progress: Callable[[str], None] | None = None) -> dict:
+#: The experiments run on the test bed (Figs. 15-17): they take the bench's seed.
+SEEDED = (fig15.fig15, experiments.fig16, experiments.fig17)
+
+
+def reproduce(
+    out_dir: str | Path,
+    progress: Callable[[str], None] | None = None,
+    testbed_seed: int = experiments.TESTBED_SEED,
+) -> dict:
     """Runs every figure; returns {"summary": ..., "claims": [...], "files": [...],
-    "report": path}."""
+    "report": path}. ``testbed_seed``: the seed of the test bed of Figs. 15-17 (an
+    integer in [0, 2^32 - 1])."""
+    from varistiff.testbed import TestBed
+
+    TestBed(seed=testbed_seed)  # a bad seed fails before anything runs
     from varistiff.plots import save
 
     out = Path(out_dir)
@@ -38,7 +52,7 @@ def reproduce(out_dir: str | Path, progress: Callable[[str], None] | None = None
     for label, fn in FIGURES:
         if progress:
             progress(label)
-        res = fn()
+        res = fn(seed=testbed_seed) if fn in SEEDED else fn()
         for o in res if isinstance(res, list) else [res]:
             outcomes.append(o)
             for stem, fig in o.figures.items():

@@ -19,6 +19,12 @@ typedef struct VstJoint VstJoint;
 typedef struct VstController VstController;
 /** A plant with its state (opaque; vst_plant_create, vst_plant_destroy). */
 typedef struct VstPlant VstPlant;
+/** A robot model: URDF links, one joint each (opaque; vst_robot_create, vst_robot_destroy). */
+typedef struct VstRobot VstRobot;
+/** A robot controller (opaque; vst_robot_controller_create, vst_robot_controller_destroy). */
+typedef struct VstRobotController VstRobotController;
+/** A robot as a plant with its state (opaque; vst_robot_plant_create, vst_robot_plant_destroy). */
+typedef struct VstRobotPlant VstRobotPlant;
 
 
 /**
@@ -275,6 +281,40 @@ enum VstReferenceKind
 typedef enum VstReferenceKind VstReferenceKind;
 #else
 typedef uint32_t VstReferenceKind;
+#endif // __STDC_VERSION__ >= 202311L
+#endif // __cplusplus
+
+/**
+ * Values of `kind` in [`vst_robot_controller_create`].
+ */
+enum VstRobotControllerKind
+#if defined(__cplusplus) || __STDC_VERSION__ >= 202311L
+  : uint32_t
+#endif // defined(__cplusplus) || __STDC_VERSION__ >= 202311L
+ {
+  /**
+   * (12) on every joint, scheduled on k_phi,i, M_ii(q), [dg/dq]_ii (the CLI's
+   * `state-feedback`).
+   */
+  VST_ROBOT_DECENTRALISED = 0,
+  /**
+   * (12) mode by mode of (K_phi + dg/dq, M(q)), coupled back (the CLI's `modal`).
+   */
+  VST_ROBOT_MODAL = 1,
+  /**
+   * The decentralised gains designed once at rest at `q_design` and held.
+   */
+  VST_ROBOT_FIXED_GAIN = 2,
+  /**
+   * Motor PD per joint with gravity through the springs (kp 2000 N m/rad, kd 50 N m s/rad).
+   */
+  VST_ROBOT_PD = 3,
+};
+#ifndef __cplusplus
+#if __STDC_VERSION__ >= 202311L
+typedef enum VstRobotControllerKind VstRobotControllerKind;
+#else
+typedef uint32_t VstRobotControllerKind;
 #endif // __STDC_VERSION__ >= 202311L
 #endif // __cplusplus
 
@@ -618,6 +658,76 @@ typedef struct VstReference {
   double edge;
 } VstReference;
 
+/**
+ * What a robot controller measures, per joint (arrays of `n` values). Units as in
+ * `VstMeasurement`.
+ */
+typedef struct VstRobotMeasurement {
+  /**
+   * Must be `sizeof(VstRobotMeasurement)`.
+   */
+  size_t struct_size;
+  /**
+   * Number of joints of every array (must equal the robot's).
+   */
+  size_t n;
+  /**
+   * Time (s).
+   */
+  double t;
+  /**
+   * Motor positions theta (rad, link side of the gears).
+   */
+  const double *theta;
+  /**
+   * Motor velocities (rad/s).
+   */
+  const double *dtheta;
+  /**
+   * Link positions q (rad).
+   */
+  const double *q;
+  /**
+   * Link velocities (rad/s).
+   */
+  const double *dq;
+  /**
+   * Adjuster positions sigma (element units).
+   */
+  const double *sigma;
+} VstRobotMeasurement;
+
+/**
+ * Where a robot controller writes its command, per joint (arrays of `n` values, written
+ * only on success). `theta_d` and `tau_d` may be NULL when not wanted.
+ */
+typedef struct VstRobotCommand {
+  /**
+   * Must be `sizeof(VstRobotCommand)`.
+   */
+  size_t struct_size;
+  /**
+   * Number of joints of every array (must equal the robot's).
+   */
+  size_t n;
+  /**
+   * Motor torques tau_theta (N m, saturated at each motor's limit).
+   */
+  double *tau_theta;
+  /**
+   * Adjuster set-points sigma_d (element units).
+   */
+  double *sigma_d;
+  /**
+   * Motor position references theta_d (rad), or NULL.
+   */
+  double *theta_d;
+  /**
+   * Desired spring torques tau_d (N m), or NULL.
+   */
+  double *tau_d;
+} VstRobotCommand;
+
 #ifdef __cplusplus
 extern "C" {
 #endif // __cplusplus
@@ -866,6 +976,100 @@ enum VstStatus vst_sim_timing(double control_dt,
 enum VstStatus vst_reference_sample(const struct VstReference *reference,
                                     double t,
                                     struct VstReferenceSample *sample);
+
+/**
+ * Creates a robot from the URDF file `urdf_path` (UTF-8, NUL-terminated) and `n_joints`
+ * joints (one per actuated URDF joint, in the URDF's tree order; each is copied), with
+ * the plant model `model` (a `VstModelKind` value). Allocates.
+ */
+enum VstStatus vst_robot_create(const char *urdf_path,
+                                const VstJoint *const *joints,
+                                size_t n_joints,
+                                uint32_t model,
+                                VstRobot **out);
+
+/**
+ * The robot's number of joints n, into `*n`.
+ */
+enum VstStatus vst_robot_dof(const VstRobot *robot, size_t *n);
+
+/**
+ * Destroys the robot `*robot` and sets `*robot` to NULL (NULL: no-op). Controllers and
+ * plants made from it keep their own copy.
+ */
+enum VstStatus vst_robot_destroy(VstRobot **robot);
+
+/**
+ * Creates a controller of `kind` (a `VstRobotControllerKind` value) for `robot` with the
+ * adjuster presets `sigma` (n values inside each element's range); `q_design` (n values,
+ * rad; NULL: zeros) is the configuration of the fixed-gain design, unused otherwise.
+ * Allocates (it copies the robot).
+ */
+enum VstStatus vst_robot_controller_create(const VstRobot *robot,
+                                           uint32_t kind,
+                                           const double *sigma,
+                                           const double *q_design,
+                                           size_t n,
+                                           VstRobotController **out);
+
+/**
+ * One control step: the command for the period starting at `measurement->t` from the
+ * link references `reference` (`n_reference` = n samples), written to `*command`'s arrays
+ * only on success. Does not allocate, lock or make system calls. On error the arrays are
+ * unchanged: hold the previous command or go to a safe state.
+ */
+enum VstStatus vst_robot_controller_step(VstRobotController *controller,
+                                         const struct VstRobotMeasurement *measurement,
+                                         const struct VstReferenceSample *reference,
+                                         size_t n_reference,
+                                         struct VstRobotCommand *command);
+
+/**
+ * Clears the controller's internal state (warm starts) before a new run.
+ */
+enum VstStatus vst_robot_controller_reset(VstRobotController *controller);
+
+/**
+ * Destroys the controller `*controller` and sets `*controller` to NULL (NULL: no-op).
+ */
+enum VstStatus vst_robot_controller_destroy(VstRobotController **controller);
+
+/**
+ * Creates the robot as a plant at `initial` = [theta, q, sigma, dtheta, dq, dsigma]
+ * (`n_state` = 6 n values), time 0, integrated with steps of `physics_dt` (s, > 0) by
+ * `integrator` (0: RK4, 1: semi-implicit Euler). Allocates (it copies the robot).
+ */
+enum VstStatus vst_robot_plant_create(const VstRobot *robot,
+                                      const double *initial,
+                                      size_t n_state,
+                                      double physics_dt,
+                                      uint32_t integrator,
+                                      VstRobotPlant **out);
+
+/**
+ * Integrates `duration` s (a whole number of physics steps) with the motor torques
+ * `tau_theta` (N m) and adjuster set-points `sigma_d` held (n values each). Does not
+ * allocate. On `VST_ERR_DIVERGED` the state stays at the last good step.
+ */
+enum VstStatus vst_robot_plant_advance(VstRobotPlant *plant,
+                                       const double *tau_theta,
+                                       const double *sigma_d,
+                                       size_t n,
+                                       double duration);
+
+/**
+ * The plant's state [theta, q, sigma, dtheta, dq, dsigma] (`n_state` = 6 n values) into
+ * `state`, its time (s) into `*t` (NULL: not wanted).
+ */
+enum VstStatus vst_robot_plant_state(const VstRobotPlant *plant,
+                                     double *state,
+                                     size_t n_state,
+                                     double *t);
+
+/**
+ * Destroys the plant `*plant` and sets `*plant` to NULL (NULL: no-op).
+ */
+enum VstStatus vst_robot_plant_destroy(VstRobotPlant **plant);
 
 #ifdef __cplusplus
 }  // extern "C"

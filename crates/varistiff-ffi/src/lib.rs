@@ -14,6 +14,7 @@ mod handle;
 pub mod joint;
 pub mod plant;
 pub mod reference;
+pub mod robot;
 pub mod types;
 
 pub use error::{vst_last_error_message, vst_status_name, VstStatus};

@@ -1,0 +1,460 @@
+//! Robot handles: a URDF's links with one VSA joint each, its controllers (the paper's (12)
+//! decentralised or modal, the fixed-gain and motor-PD baselines) and the robot as a plant.
+//! Arrays cross as pointer + length (n = the robot's joints, 6 n for a state); create
+//! allocates, step and advance do not.
+
+use core::ffi::{c_char, CStr};
+
+use crate::error::{fail, guard, Fail, VstStatus};
+use crate::handle::{self, check_size, deref, deref_mut, finite, handle, null_out, publish};
+use crate::joint::VstJoint;
+use crate::plant::VstModelKind;
+use crate::types::VstReferenceSample;
+use varistiff_core::dynamics::{ModelKind, PlantParams};
+use varistiff_core::rigid::RigidBodyModel;
+use varistiff_core::robot::{
+    design_at, joint_scheduler, modal_scheduler, GainStructure, Robot, RobotCommand,
+    RobotController, RobotFeedbackConfig, RobotGainPolicy, RobotMeasurement, RobotMotorPd,
+    RobotStateFeedback, RobotStepper,
+};
+use varistiff_core::sim::{Integrator, SimConfig};
+use varistiff_core::ReferenceSample;
+
+/// A robot model (opaque): the rigid links of a URDF and one joint per actuated joint.
+#[repr(C)]
+pub struct VstRobot {
+    magic: u64,
+    robot: Robot,
+}
+handle!(VstRobot, 0x5653_5452_4f42_4f54, "robot");
+
+/// Values of `kind` in [`vst_robot_controller_create`].
+#[repr(u32)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum VstRobotControllerKind {
+    /// (12) on every joint, scheduled on k_phi,i, M_ii(q), [dg/dq]_ii (the CLI's
+    /// `state-feedback`).
+    VST_ROBOT_DECENTRALISED = 0,
+    /// (12) mode by mode of (K_phi + dg/dq, M(q)), coupled back (the CLI's `modal`).
+    VST_ROBOT_MODAL = 1,
+    /// The decentralised gains designed once at rest at `q_design` and held.
+    VST_ROBOT_FIXED_GAIN = 2,
+    /// Motor PD per joint with gravity through the springs (kp 2000 N m/rad, kd 50 N m s/rad).
+    VST_ROBOT_PD = 3,
+}
+
+/// What a robot controller measures, per joint (arrays of `n` values). Units as in
+/// `VstMeasurement`.
+#[repr(C)]
+#[derive(Clone, Copy, Debug)]
+pub struct VstRobotMeasurement {
+    /// Must be `sizeof(VstRobotMeasurement)`.
+    pub struct_size: usize,
+    /// Number of joints of every array (must equal the robot's).
+    pub n: usize,
+    /// Time (s).
+    pub t: f64,
+    /// Motor positions theta (rad, link side of the gears).
+    pub theta: *const f64,
+    /// Motor velocities (rad/s).
+    pub dtheta: *const f64,
+    /// Link positions q (rad).
+    pub q: *const f64,
+    /// Link velocities (rad/s).
+    pub dq: *const f64,
+    /// Adjuster positions sigma (element units).
+    pub sigma: *const f64,
+}
+
+/// Where a robot controller writes its command, per joint (arrays of `n` values, written
+/// only on success). `theta_d` and `tau_d` may be NULL when not wanted.
+#[repr(C)]
+#[derive(Clone, Copy, Debug)]
+pub struct VstRobotCommand {
+    /// Must be `sizeof(VstRobotCommand)`.
+    pub struct_size: usize,
+    /// Number of joints of every array (must equal the robot's).
+    pub n: usize,
+    /// Motor torques tau_theta (N m, saturated at each motor's limit).
+    pub tau_theta: *mut f64,
+    /// Adjuster set-points sigma_d (element units).
+    pub sigma_d: *mut f64,
+    /// Motor position references theta_d (rad), or NULL.
+    pub theta_d: *mut f64,
+    /// Desired spring torques tau_d (N m), or NULL.
+    pub tau_d: *mut f64,
+}
+
+/// A robot controller (opaque). One thread at a time per handle.
+#[repr(C)]
+pub struct VstRobotController {
+    magic: u64,
+    n: usize,
+    inner: Box<dyn RobotController + Send>,
+    command: RobotCommand,
+    reference: Vec<ReferenceSample>,
+}
+handle!(
+    VstRobotController,
+    0x5653_5452_4354_524c,
+    "robot controller"
+);
+
+/// The robot as a plant (opaque): its state, advanced one period of held inputs at a time.
+#[repr(C)]
+pub struct VstRobotPlant {
+    magic: u64,
+    robot: Robot,
+    stepper: RobotStepper,
+}
+handle!(VstRobotPlant, 0x5653_5452_504c_4e54, "robot plant");
+
+unsafe fn slice<'a>(p: *const f64, n: usize, what: &str) -> Result<&'a [f64], Fail> {
+    if p.is_null() {
+        return Err(fail!(VstStatus::VST_ERR_NULL_POINTER, "{what} is NULL"));
+    }
+    // SAFETY: non-null; the caller passes n readable values.
+    let s = unsafe { core::slice::from_raw_parts(p, n) };
+    for &v in s {
+        finite(what, v)?;
+    }
+    Ok(s)
+}
+
+unsafe fn slice_mut<'a>(p: *mut f64, n: usize, what: &str) -> Result<&'a mut [f64], Fail> {
+    if p.is_null() {
+        return Err(fail!(VstStatus::VST_ERR_NULL_POINTER, "{what} is NULL"));
+    }
+    // SAFETY: non-null; the caller passes n writable values.
+    Ok(unsafe { core::slice::from_raw_parts_mut(p, n) })
+}
+
+fn check_n(what: &str, n: usize, want: usize) -> Result<(), Fail> {
+    if n != want {
+        return Err(fail!(
+            VstStatus::VST_ERR_WRONG_SIZE,
+            "{what} = {n}, but the robot has {want} joints"
+        ));
+    }
+    Ok(())
+}
+
+fn check_state_len(n_state: usize, n: usize) -> Result<(), Fail> {
+    if n_state != 6 * n {
+        return Err(fail!(
+            VstStatus::VST_ERR_WRONG_SIZE,
+            "n_state = {n_state}, but the robot's state has 6 x {n} values"
+        ));
+    }
+    Ok(())
+}
+
+/// Creates a robot from the URDF file `urdf_path` (UTF-8, NUL-terminated) and `n_joints`
+/// joints (one per actuated URDF joint, in the URDF's tree order; each is copied), with
+/// the plant model `model` (a `VstModelKind` value). Allocates.
+#[no_mangle]
+pub unsafe extern "C" fn vst_robot_create(
+    urdf_path: *const c_char,
+    joints: *const *const VstJoint,
+    n_joints: usize,
+    model: u32,
+    out: *mut *mut VstRobot,
+) -> VstStatus {
+    guard(|| unsafe {
+        null_out(out)?;
+        if urdf_path.is_null() || joints.is_null() {
+            return Err(fail!(
+                VstStatus::VST_ERR_NULL_POINTER,
+                "urdf_path or joints is NULL"
+            ));
+        }
+        let path = CStr::from_ptr(urdf_path).to_str().map_err(|_| {
+            fail!(
+                VstStatus::VST_ERR_INVALID_ARGUMENT,
+                "urdf_path is not UTF-8"
+            )
+        })?;
+        let rigid = RigidBodyModel::from_urdf_file(path)
+            .map_err(|e| fail!(VstStatus::VST_ERR_INVALID_ARGUMENT, "{e}"))?;
+        check_n("n_joints", n_joints, rigid.nv())?;
+        let mut list = Vec::with_capacity(n_joints);
+        for i in 0..n_joints {
+            list.push(handle::get(*joints.add(i))?.joint.clone());
+        }
+        let kind = match model {
+            m if m == VstModelKind::VST_MODEL_REDUCED as u32 => ModelKind::Reduced,
+            m if m == VstModelKind::VST_MODEL_FULL as u32 => ModelKind::Full,
+            v => {
+                return Err(fail!(
+                    VstStatus::VST_ERR_INVALID_ARGUMENT,
+                    "model = {v} is not a VstModelKind (0, 1)"
+                ))
+            }
+        };
+        let robot = Robot::new(rigid, list, PlantParams::new(kind))?;
+        publish(
+            out,
+            VstRobot {
+                magic: <VstRobot as handle::Handle>::MAGIC,
+                robot,
+            },
+        )
+    })
+}
+
+/// The robot's number of joints n, into `*n`.
+#[no_mangle]
+pub unsafe extern "C" fn vst_robot_dof(robot: *const VstRobot, n: *mut usize) -> VstStatus {
+    guard(|| unsafe {
+        let r = handle::get(robot)?;
+        *deref_mut(n, "n")? = r.robot.n();
+        Ok(())
+    })
+}
+
+/// Destroys the robot `*robot` and sets `*robot` to NULL (NULL: no-op). Controllers and
+/// plants made from it keep their own copy.
+#[no_mangle]
+pub unsafe extern "C" fn vst_robot_destroy(robot: *mut *mut VstRobot) -> VstStatus {
+    guard(|| unsafe { handle::destroy(robot) })
+}
+
+/// Creates a controller of `kind` (a `VstRobotControllerKind` value) for `robot` with the
+/// adjuster presets `sigma` (n values inside each element's range); `q_design` (n values,
+/// rad; NULL: zeros) is the configuration of the fixed-gain design, unused otherwise.
+/// Allocates (it copies the robot).
+#[no_mangle]
+pub unsafe extern "C" fn vst_robot_controller_create(
+    robot: *const VstRobot,
+    kind: u32,
+    sigma: *const f64,
+    q_design: *const f64,
+    n: usize,
+    out: *mut *mut VstRobotController,
+) -> VstStatus {
+    guard(|| unsafe {
+        null_out(out)?;
+        let r = &handle::get(robot)?.robot;
+        check_n("n", n, r.n())?;
+        let sigma = slice(sigma, n, "sigma")?;
+        let zeros = vec![0.0; n];
+        let q_design = if q_design.is_null() {
+            &zeros[..]
+        } else {
+            slice(q_design, n, "q_design")?
+        };
+        let feedback = |structure, policy| -> Result<RobotStateFeedback, Fail> {
+            let scheduler = match structure {
+                GainStructure::Modal => modal_scheduler()?,
+                GainStructure::Decentralised => joint_scheduler()?,
+            };
+            let config = RobotFeedbackConfig {
+                structure,
+                ..RobotFeedbackConfig::default()
+            };
+            Ok(RobotStateFeedback::new(
+                r, scheduler, policy, config, sigma,
+            )?)
+        };
+        let inner: Box<dyn RobotController + Send> = match kind {
+            0 => Box::new(feedback(
+                GainStructure::Decentralised,
+                RobotGainPolicy::Scheduled,
+            )?),
+            1 => Box::new(feedback(GainStructure::Modal, RobotGainPolicy::Scheduled)?),
+            2 => {
+                let mut c = feedback(GainStructure::Decentralised, RobotGainPolicy::Scheduled)?;
+                design_at(&mut c, q_design, sigma)?;
+                let fixed = RobotGainPolicy::Fixed(c.gains().to_vec());
+                Box::new(feedback(GainStructure::Decentralised, fixed)?)
+            }
+            3 => Box::new(RobotMotorPd::new(
+                r,
+                &vec![RobotMotorPd::DEFAULT_KP; n],
+                &vec![RobotMotorPd::DEFAULT_KD; n],
+                sigma,
+            )?),
+            v => {
+                return Err(fail!(
+                    VstStatus::VST_ERR_INVALID_ARGUMENT,
+                    "kind = {v} is not a VstRobotControllerKind (0 to 3)"
+                ))
+            }
+        };
+        publish(
+            out,
+            VstRobotController {
+                magic: <VstRobotController as handle::Handle>::MAGIC,
+                n,
+                inner,
+                command: RobotCommand::zeros(n),
+                reference: vec![ReferenceSample::default(); n],
+            },
+        )
+    })
+}
+
+/// One control step: the command for the period starting at `measurement->t` from the
+/// link references `reference` (`n_reference` = n samples), written to `*command`'s arrays
+/// only on success. Does not allocate, lock or make system calls. On error the arrays are
+/// unchanged: hold the previous command or go to a safe state.
+#[no_mangle]
+pub unsafe extern "C" fn vst_robot_controller_step(
+    controller: *mut VstRobotController,
+    measurement: *const VstRobotMeasurement,
+    reference: *const VstReferenceSample,
+    n_reference: usize,
+    command: *mut VstRobotCommand,
+) -> VstStatus {
+    guard(|| unsafe {
+        let c = handle::get_mut(controller)?;
+        let m = deref(measurement, "measurement")?;
+        let out = deref(command, "command")?;
+        check_size::<VstRobotMeasurement>(m.struct_size, "VstRobotMeasurement")?;
+        check_size::<VstRobotCommand>(out.struct_size, "VstRobotCommand")?;
+        let n = c.n;
+        check_n("measurement.n", m.n, n)?;
+        check_n("command.n", out.n, n)?;
+        check_n("n_reference", n_reference, n)?;
+        if reference.is_null() {
+            return Err(fail!(VstStatus::VST_ERR_NULL_POINTER, "reference is NULL"));
+        }
+        for i in 0..n {
+            let r = &*reference.add(i);
+            for v in [r.q, r.dq, r.ddq, r.d3q, r.d4q] {
+                finite("reference", v)?;
+            }
+            c.reference[i] = r.into();
+        }
+        let meas = RobotMeasurement {
+            t: finite("measurement.t", m.t)?,
+            theta: slice(m.theta, n, "measurement.theta")?,
+            dtheta: slice(m.dtheta, n, "measurement.dtheta")?,
+            q: slice(m.q, n, "measurement.q")?,
+            dq: slice(m.dq, n, "measurement.dq")?,
+            sigma: slice(m.sigma, n, "measurement.sigma")?,
+        };
+        let tau = slice_mut(out.tau_theta, n, "command.tau_theta")?;
+        let sig = slice_mut(out.sigma_d, n, "command.sigma_d")?;
+        c.inner.step(&meas, &c.reference, &mut c.command)?;
+        tau.copy_from_slice(&c.command.tau_theta);
+        sig.copy_from_slice(&c.command.sigma_d);
+        if !out.theta_d.is_null() {
+            slice_mut(out.theta_d, n, "command.theta_d")?.copy_from_slice(&c.command.theta_d);
+        }
+        if !out.tau_d.is_null() {
+            slice_mut(out.tau_d, n, "command.tau_d")?.copy_from_slice(&c.command.tau_d);
+        }
+        Ok(())
+    })
+}
+
+/// Clears the controller's internal state (warm starts) before a new run.
+#[no_mangle]
+pub unsafe extern "C" fn vst_robot_controller_reset(
+    controller: *mut VstRobotController,
+) -> VstStatus {
+    guard(|| unsafe {
+        handle::get_mut(controller)?.inner.reset();
+        Ok(())
+    })
+}
+
+/// Destroys the controller `*controller` and sets `*controller` to NULL (NULL: no-op).
+#[no_mangle]
+pub unsafe extern "C" fn vst_robot_controller_destroy(
+    controller: *mut *mut VstRobotController,
+) -> VstStatus {
+    guard(|| unsafe { handle::destroy(controller) })
+}
+
+/// Creates the robot as a plant at `initial` = [theta, q, sigma, dtheta, dq, dsigma]
+/// (`n_state` = 6 n values), time 0, integrated with steps of `physics_dt` (s, > 0) by
+/// `integrator` (0: RK4, 1: semi-implicit Euler). Allocates (it copies the robot).
+#[no_mangle]
+pub unsafe extern "C" fn vst_robot_plant_create(
+    robot: *const VstRobot,
+    initial: *const f64,
+    n_state: usize,
+    physics_dt: f64,
+    integrator: u32,
+    out: *mut *mut VstRobotPlant,
+) -> VstStatus {
+    guard(|| unsafe {
+        null_out(out)?;
+        let r = &handle::get(robot)?.robot;
+        check_state_len(n_state, r.n())?;
+        let initial = slice(initial, n_state, "initial")?;
+        let config = SimConfig {
+            physics_dt: finite("physics_dt", physics_dt)?,
+            integrator: match integrator {
+                0 => Integrator::Rk4,
+                1 => Integrator::SemiImplicitEuler,
+                v => {
+                    return Err(fail!(
+                        VstStatus::VST_ERR_INVALID_ARGUMENT,
+                        "integrator = {v} is not 0 (RK4) or 1 (semi-implicit Euler)"
+                    ))
+                }
+            },
+            ..SimConfig::default()
+        };
+        let stepper = RobotStepper::new(r, initial, &config)?;
+        publish(
+            out,
+            VstRobotPlant {
+                magic: <VstRobotPlant as handle::Handle>::MAGIC,
+                robot: r.clone(),
+                stepper,
+            },
+        )
+    })
+}
+
+/// Integrates `duration` s (a whole number of physics steps) with the motor torques
+/// `tau_theta` (N m) and adjuster set-points `sigma_d` held (n values each). Does not
+/// allocate. On `VST_ERR_DIVERGED` the state stays at the last good step.
+#[no_mangle]
+pub unsafe extern "C" fn vst_robot_plant_advance(
+    plant: *mut VstRobotPlant,
+    tau_theta: *const f64,
+    sigma_d: *const f64,
+    n: usize,
+    duration: f64,
+) -> VstStatus {
+    guard(|| unsafe {
+        let p = handle::get_mut(plant)?;
+        check_n("n", n, p.robot.n())?;
+        let tau = slice(tau_theta, n, "tau_theta")?;
+        let sig = slice(sigma_d, n, "sigma_d")?;
+        p.stepper.advance(&p.robot, tau, sig, duration)?;
+        Ok(())
+    })
+}
+
+/// The plant's state [theta, q, sigma, dtheta, dq, dsigma] (`n_state` = 6 n values) into
+/// `state`, its time (s) into `*t` (NULL: not wanted).
+#[no_mangle]
+pub unsafe extern "C" fn vst_robot_plant_state(
+    plant: *const VstRobotPlant,
+    state: *mut f64,
+    n_state: usize,
+    t: *mut f64,
+) -> VstStatus {
+    guard(|| unsafe {
+        let p = handle::get(plant)?;
+        check_state_len(n_state, p.robot.n())?;
+        let out = slice_mut(state, n_state, "state")?;
+        out.copy_from_slice(&p.stepper.state()[..n_state]);
+        if !t.is_null() {
+            *t = p.stepper.time();
+        }
+        Ok(())
+    })
+}
+
+/// Destroys the plant `*plant` and sets `*plant` to NULL (NULL: no-op).
+#[no_mangle]
+pub unsafe extern "C" fn vst_robot_plant_destroy(plant: *mut *mut VstRobotPlant) -> VstStatus {
+    guard(|| unsafe { handle::destroy(plant) })
+}

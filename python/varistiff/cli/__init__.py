@@ -24,6 +24,7 @@ from . import (
     robots_cmd,
     robustness_cmd,
     simulate_cmd,
+    sweep_cmd,
 )
 
 _COMMANDS = (
@@ -37,6 +38,7 @@ _COMMANDS = (
     robots_cmd,
     identify_cmd,
     design_cmd,
+    sweep_cmd,
 )
 
 

@@ -1,0 +1,226 @@
+"""The sweep engine: a study's cases, in chunks, as tasks of a ``dask.distributed`` cluster.
+
+Without a scheduler address a ``LocalCluster`` on 127.0.0.1 (processes, one thread each,
+no dashboard); with one, ``distributed.Client(address)``: the same code path. Each finished
+chunk is written at once (:class:`~varistiff.sweep.store.Store`), so an interrupt keeps
+what is done and ``resume`` runs only the missing cases.
+
+Failure semantics (docs/sweeps.md):
+- a case that fails records its typed error in its row (``error``, ``error_class``);
+- a worker that dies: the scheduler reassigns its tasks; a task that keeps killing
+  workers (Dask's ``KilledWorker``) is submitted again, up to ``RESUBMIT`` times;
+- a task that raises (a bug, not a case's error) is split into single cases, and a single
+  case that still raises records that exception as its error;
+- every case is written exactly once: a chunk's rows are written by the client when the
+  chunk's future first completes.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from collections.abc import Callable
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+from varistiff.sweep.run import run_chunk
+from varistiff.sweep.store import Store
+from varistiff.sweep.study import Study
+
+RESUBMIT = 3
+#: Target wall time of one task (s): long enough that Dask's per-task cost (~1 ms) is
+#: small, short enough to balance the load and to lose little on an interrupt.
+TASK_SECONDS = (0.03, 0.25, 1.0)
+
+
+class SweepInterrupted(KeyboardInterrupt):
+    """Ctrl-C during a sweep; ``done`` of ``total`` cases are kept in ``out``."""
+
+    def __init__(self, done: int, total: int, out: Path) -> None:
+        super().__init__(f"sweep interrupted after {done} of {total} cases")
+        self.done, self.total, self.out = done, total, out
+
+
+@dataclass
+class SweepResult:
+    """What a sweep did: ``cases`` in cases.parquet, ``failed`` of them with an error,
+    ``ran`` cases run now (the rest were done before a resume), wall ``seconds``."""
+
+    out: Path
+    cases: int
+    failed: int
+    ran: int
+    chunks: int
+    seconds: float
+    workers: int
+
+    def to_dict(self) -> dict[str, Any]:
+        return {
+            "out": str(self.out), "cases": self.cases, "failed": self.failed, "ran": self.ran,
+            "chunks": self.chunks, "seconds": self.seconds, "workers": self.workers,
+        }
+
+
+def case_seconds(study: Study) -> float:
+    """A rough cost of one case on one core (s), for the chunk size: about 1 us per
+    physics step (RK4) of a single joint, plus the metrics."""
+    s = study.base["scenario"]
+    steps = s["duration"] * s["physics_rate"]
+    if study.kind == "robustness":
+        from varistiff import robustness
+
+        steps = robustness.DURATION * 1e4
+    per_step = 1e-6
+    if study.system == "robot":
+        per_step *= 10.0
+    return steps * per_step + 2e-3
+
+
+def chunk_size(study: Study, n_missing: int, workers: int) -> int:
+    """Cases per task: each task at least ``TASK_SECONDS[0]``, about ``TASK_SECONDS[1]``
+    when there are enough cases for every worker, at most ``TASK_SECONDS[2]``."""
+    est = case_seconds(study)
+    lo, mid, hi = (max(1, math.ceil(t / est)) for t in TASK_SECONDS)
+    balanced = max(1, math.ceil(n_missing / (4 * max(workers, 1))))
+    return max(1, min(max(lo, min(mid, balanced)), hi, max(n_missing, 1)))
+
+
+def _cluster(scheduler: str | None, workers: int | None):
+    """(client, closer) for a scheduler address, or for a new LocalCluster."""
+    from distributed import Client, LocalCluster
+
+    if scheduler is not None:
+        client = Client(scheduler, timeout="20s")
+        return client, client.close
+    cluster = LocalCluster(
+        n_workers=workers or 2,
+        threads_per_worker=1,
+        processes=True,
+        dashboard_address=None,
+        host="127.0.0.1",
+    )
+    client = Client(cluster)
+
+    def close() -> None:
+        client.close()
+        cluster.close()
+
+    return client, close
+
+
+def _n_workers(client) -> int:
+    info = client.scheduler_info()
+    return max(1, sum(w.get("nthreads", 1) for w in info.get("workers", {}).values()))
+
+
+def _single_case_rows(study: Study, ids: list[int], exc: BaseException) -> list[dict]:
+    """Rows of cases whose task raised (a bug, not a case's typed error)."""
+    from varistiff.sweep.run import _fail, _row
+
+    return [_fail(_row(study, study.case(i)), exc) for i in ids]
+
+
+def run_sweep(
+    study: Study,
+    out: str | Path,
+    *,
+    scheduler: str | None = None,
+    workers: int | None = None,
+    resume: bool = False,
+    chunk: int | None = None,
+    progress: Callable[[int, int], None] | None = None,
+    on_chunk: Callable[[int], None] | None = None,
+    plot: bool = True,
+) -> SweepResult:
+    """Runs ``study``, writing DIR ``out`` (see :mod:`varistiff.sweep.store`).
+
+    scheduler: ``tcp://HOST:PORT`` of a running ``dask.distributed`` scheduler, or None for
+    a LocalCluster of ``workers`` processes (default 2). resume: run only the cases missing
+    in ``out``. chunk: cases per task (None: sized from the study, see :func:`chunk_size`).
+    progress(done, total): called as cases finish (``done`` counts cases from before a
+    resume). on_chunk(n_written): called after each chunk is written (tests use it).
+    plot: write DIR/summary.png (see :mod:`varistiff.sweep.plot`).
+    Ctrl-C raises :class:`SweepInterrupted` after writing cases.parquet of the cases done.
+    """
+    from distributed import as_completed
+    from distributed.scheduler import KilledWorker
+
+    t0 = time.monotonic()
+    store = Store(out, study, resume)
+    total = study.n_cases
+    done_ids = store.done_ids()
+    missing = [i for i in range(total) if i not in done_ids]
+    done = total - len(missing)
+    if progress is not None:
+        progress(done, total)
+    ran, n_chunks, n_workers = 0, 0, 0
+    client = close = None
+    try:
+        if missing:
+            client, close = _cluster(scheduler, workers)
+            n_workers = _n_workers(client)
+            k = chunk or chunk_size(study, len(missing), n_workers)
+            chunks = [missing[i : i + k] for i in range(0, len(missing), k)]
+            n_chunks = len(chunks)
+            pending: dict[Any, tuple[list[int], int]] = {}
+
+            def submit(ids: list[int], attempt: int = 0):
+                fut = client.submit(run_chunk, study, ids, pure=False, retries=1)
+                pending[fut] = (ids, attempt)
+                return fut
+
+            queue = as_completed([submit(c) for c in chunks])
+            for fut in queue:
+                ids, attempt = pending.pop(fut)
+                try:
+                    rows, trajectories = fut.result()
+                except KilledWorker:
+                    if attempt >= RESUBMIT:
+                        raise
+                    queue.add(submit(ids, attempt + 1))
+                    continue
+                except Exception as exc:  # a bug in a task: isolate it case by case
+                    if len(ids) > 1:
+                        for i in ids:
+                            queue.add(submit([i], attempt))
+                        continue
+                    rows, trajectories = _single_case_rows(study, ids, exc), {}
+                store.write_chunk(rows, trajectories)
+                ran += len(rows)
+                done += len(rows)
+                if progress is not None:
+                    progress(done, total)
+                if on_chunk is not None:
+                    on_chunk(done)
+    except KeyboardInterrupt:
+        if close is not None:
+            _quiet_close(close)
+            close = None
+        store.merge()
+        raise SweepInterrupted(done, total, store.dir) from None
+    finally:
+        if close is not None:
+            close()
+    table = store.merge()
+    if plot:
+        from varistiff.sweep.plot import summary_plot
+
+        summary_plot(study, table, store.dir / "summary.png")
+    failed = sum(e is not None for e in table["error_class"].to_pylist())
+    return SweepResult(
+        store.dir, table.num_rows, failed, ran, n_chunks, time.monotonic() - t0, n_workers
+    )
+
+
+def _quiet_close(close: Callable[[], None]) -> None:
+    """Closes the cluster after Ctrl-C without letting a second one, or Dask's own
+    shutdown noise, turn into a traceback."""
+    import logging
+
+    for name in ("distributed", "tornado", "asyncio"):
+        logging.getLogger(name).setLevel(logging.CRITICAL)
+    try:
+        close()
+    except (Exception, KeyboardInterrupt):
+        pass

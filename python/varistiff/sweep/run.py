@@ -1,0 +1,294 @@
+"""Running the cases of a study: what one Dask task does with its chunk of cases.
+
+A chunk of single-joint cases runs as one ``simulate_batch`` (the core's parallel batch);
+robot cases run one by one. A case that fails records its typed error (``error``,
+``error_class``) and NaN metrics; it never fails the chunk.
+"""
+
+from __future__ import annotations
+
+import copy
+import functools
+import hashlib
+import io
+import math
+import tempfile
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from varistiff import metrics as M
+from varistiff.errors import VaristiffError
+from varistiff.sweep import fields as F
+from varistiff.sweep.study import METRICS, Case, Study, StudyError
+
+
+def _set(cfg: dict, path: str, value: Any) -> None:
+    node = cfg
+    *head, last = path.split(".")
+    for p in head:
+        node = node.setdefault(p, {})
+    node[last] = value
+
+
+def case_config(study: Study, case: Case) -> dict[str, Any]:
+    """The study's configuration with the case's values applied: sections ``scenario``,
+    ``controller``, ``dissipation`` and ``joint`` (joint-file tables)."""
+    cfg = copy.deepcopy(study.base)
+    cfg["joint"] = copy.deepcopy(study.joint_tables)
+    for path, value in case.values.items():
+        f = F.lookup(path, study.joint_tables)
+        if f is not None:  # a drawn value (normal) may leave the field's range
+            why = F.check_value(f, value)
+            if why is not None:
+                raise StudyError(f"case {case.case_id}: {path} = {value!r} {why}", path, value)
+        _set(cfg, path, value)
+    return cfg
+
+
+@functools.lru_cache(maxsize=64)
+def _joint(tables_json: str):
+    import json
+
+    from varistiff import joint_file
+
+    return joint_file.from_dict(json.loads(tables_json), source="study joint")
+
+
+def _joint_of(tables: dict):
+    import json
+
+    return _joint(json.dumps(tables, sort_keys=True))
+
+
+def _controller(c: dict[str, Any]):
+    from varistiff.control import GainBounds
+    from varistiff.simulation import ControllerSpec
+
+    c = dict(c)
+    if "bounds" in c:
+        c["bounds"] = GainBounds(**{k: tuple(v) for k, v in c["bounds"].items()})
+    for k in ("xi", "ratios"):
+        if k in c:
+            c[k] = tuple(c[k])
+    return ControllerSpec(**c)
+
+
+def _reference(s: dict[str, Any]):
+    from varistiff.scenario import Hold, Ramp, Step
+
+    if s["reference"] == "hold":
+        return Hold(0.0)
+    cls = Step if s["reference"] == "step" else Ramp
+    return cls(0.0, s["amplitude"], s["t0"], s["move_duration"])
+
+
+def joint_kwargs(cfg: dict[str, Any]) -> dict[str, Any]:
+    """The :func:`varistiff.simulate_batch` case of a single-joint configuration."""
+    from varistiff.scenario import Dissipation
+
+    s = cfg["scenario"]
+    return dict(
+        joint=_joint_of(cfg["joint"]),
+        controller=_controller(cfg["controller"]),
+        preset=s["preset"],
+        reference=_reference(s),
+        duration=s["duration"],
+        model=s["model"],
+        control_rate=s["control_rate"],
+        physics_rate=s["physics_rate"],
+        integrator=s["integrator"],
+        dissipation=Dissipation(**cfg["dissipation"]) if cfg["dissipation"] else None,
+    )
+
+
+def joint_metrics(r, s: dict[str, Any]) -> dict[str, float]:
+    """The metrics of ``varistiff simulate`` (docs/metrics.md) for one run."""
+    n = r.n_samples
+    out = {
+        "stiffness_variation": M.stiffness_variation(r),
+        "bounds_active_fraction": M.bounds_active_fraction(r),
+        "achieved_damping": M.mean_achieved_damping(r, r.params["J_theta"], r.params["J_q"]),
+        "E_diss_final": float(r["E_diss"][-1]) if n else math.nan,
+        "settling_time": math.nan, "overshoot": math.nan, "residual_rms": math.nan,
+    }
+    t_move = None if s["reference"] == "hold" else s["t0"] + s["move_duration"]
+    t_end = float(r["t"][-1]) if n else 0.0
+    if t_move is not None and t_end > t_move:
+        q_final = float(r["q_d"][-1])
+        out["residual_rms"] = M.residual_link_oscillation(r, t_end - 1.0)
+        if s["reference"] == "step":
+            out["settling_time"] = M.settling_time(r, t_move, q_final, s["amplitude"])
+            out["overshoot"] = M.overshoot(r, t_move, 0.0, q_final)
+    return out
+
+
+def _robot_metrics(r, s: dict[str, Any]) -> dict[str, float]:
+    """Per-joint metrics of docs/metrics.md, the worst joint's (max over joints)."""
+    t = r["t"]
+    q, qd = r.joint("q"), r.joint("q_d")
+    out = dict.fromkeys(METRICS["robot"], math.nan)
+    if len(t) == 0:
+        return out
+    out["tracking_rms_max"] = float(np.max(np.sqrt(np.mean((q - qd) ** 2, axis=1))))
+    t_move = s["t0"] + s["move_duration"]
+    if s["reference"] == "step" and t[-1] > t_move:
+        per = [{"t": t, "q": q[i], "q_d": qd[i]} for i in range(r.n)]
+        out["residual_rms"] = max(M.residual_link_oscillation(p, t[-1] - 1.0) for p in per)
+        out["settling_time"] = max(
+            M.settling_time(p, t_move, float(p["q_d"][-1]), s["amplitude"]) for p in per
+        )
+        out["overshoot"] = max(
+            M.overshoot(p, t_move, float(p["q_d"][0]), float(p["q_d"][-1])) for p in per
+        )
+    return out
+
+
+@functools.lru_cache(maxsize=8)
+def _urdf_file(text: str) -> str:
+    """The URDF text in a file of this worker (workers need no access to the client's
+    files)."""
+    digest = hashlib.sha256(text.encode()).hexdigest()[:16]
+    path = Path(tempfile.gettempdir()) / f"varistiff-sweep-{digest}.urdf"
+    if not path.exists():
+        tmp = path.with_suffix(f".{np.random.default_rng().integers(1 << 30)}.tmp")
+        tmp.write_text(text, encoding="utf-8")
+        tmp.replace(path)
+    return str(path)
+
+
+def _run_robot(study: Study, cfg: dict[str, Any]):
+    from varistiff.robot import Robot, simulate_robot
+
+    robot = Robot(_urdf_file(study.robot_urdf), _joint_of(cfg["joint"]))
+    s, c = cfg["scenario"], cfg["controller"]
+    unsupported = sorted(set(c) - {"kind", "kp", "kd", "feed_forward"})
+    if unsupported:
+        raise StudyError(f"controller.{unsupported[0]} is not available for robots",
+                         f"controller.{unsupported[0]}")
+    return simulate_robot(
+        robot,
+        c.get("kind", "pd"),
+        preset=s["preset"],
+        reference=s["reference"],
+        amplitude=s["amplitude"],
+        t0=s["t0"],
+        move_duration=s["move_duration"],
+        duration=s["duration"],
+        model=s["model"],
+        control_rate=s["control_rate"],
+        physics_rate=s["physics_rate"],
+        integrator=s["integrator"],
+        kp=c.get("kp"),
+        kd=c.get("kd"),
+        spring_damping=cfg["dissipation"].get("d_phi", 0.0),
+        feed_forward=c.get("feed_forward"),
+        raise_on_error=True,
+    )
+
+
+def _row(study: Study, case: Case) -> dict[str, Any]:
+    row: dict[str, Any] = {"case_id": case.case_id, "seed": case.seed}
+    row.update({p: case.values[p] for p in study.swept})
+    row.update(dict.fromkeys(study.metrics, math.nan))
+    row.update(completed=False, error=None, error_class=None)
+    return row
+
+
+def _fail(row: dict[str, Any], exc: BaseException) -> dict[str, Any]:
+    row.update(error=str(exc).replace("\n", " "), error_class=type(exc).__name__)
+    return row
+
+
+def _trajectory(result) -> bytes:
+    import pyarrow as pa
+    import pyarrow.parquet as pq
+
+    table = pa.table({c: np.asarray(result[c]) for c in result})
+    buf = io.BytesIO()
+    pq.write_table(table, buf)
+    return buf.getvalue()
+
+
+def run_chunk(study: Study, case_ids: list[int]) -> tuple[list[dict], dict[int, bytes]]:
+    """Runs the cases ``case_ids`` of ``study``; returns their rows and, when the study
+    asks for them, their trajectories as parquet bytes by case id."""
+    if study.kind == "robustness":
+        from varistiff.sweep.robustness_kind import run_robustness_chunk
+
+        return run_robustness_chunk(study, case_ids, _row, _fail, _trajectory)
+    cases = [study.case(i) for i in case_ids]
+    rows = [_row(study, c) for c in cases]
+    trajectories: dict[int, bytes] = {}
+    cfgs: list[dict | None] = []
+    for row, case in zip(rows, cases, strict=True):
+        try:
+            cfgs.append(case_config(study, case))
+        except VaristiffError as exc:
+            _fail(row, exc)
+            cfgs.append(None)
+    if study.system == "robot":
+        results = []
+        for row, cfg in zip(rows, cfgs, strict=True):
+            if cfg is None:
+                results.append(None)
+                continue
+            try:
+                results.append(_run_robot(study, cfg))
+            except VaristiffError as exc:
+                _fail(row, exc)
+                results.append(None)
+        measure = _robot_metrics
+    else:
+        results = _run_joint_batch(rows, cfgs)
+        measure = joint_metrics
+    for row, cfg, r in zip(rows, cfgs, results, strict=True):
+        if r is None:
+            continue
+        if r.error is not None:
+            _fail(row, _error_of(r))
+            continue
+        row.update(measure(r, cfg["scenario"]))
+        row["completed"] = bool(r.completed)
+        if study.trajectories:
+            trajectories[row["case_id"]] = _trajectory(r)
+    return rows, trajectories
+
+
+def _error_of(r) -> VaristiffError:
+    from varistiff.errors import SimulationError
+
+    return SimulationError(r.error, "simulation")
+
+
+def _run_joint_batch(rows: list[dict], cfgs: list[dict | None]) -> list:
+    """One ``simulate_batch`` over the chunk's valid cases. A case whose configuration the
+    core rejects makes the whole batch fail before it runs; then each case runs alone so
+    that only that case records the error."""
+    from varistiff.simulation import simulate_batch
+
+    results: list = [None] * len(cfgs)
+    kws = {}
+    for i, cfg in enumerate(cfgs):
+        if cfg is None:
+            continue
+        try:
+            kws[i] = joint_kwargs(cfg)
+        except VaristiffError as exc:
+            _fail(rows[i], exc)
+    if not kws:
+        return results
+    try:
+        out = simulate_batch(list(kws.values()), raise_on_error=False, progress=False)
+        for i, r in zip(kws, out, strict=True):
+            results[i] = r
+        return results
+    except VaristiffError:
+        pass
+    for i, kw in kws.items():
+        try:
+            results[i] = simulate_batch([kw], raise_on_error=False, progress=False)[0]
+        except VaristiffError as exc:
+            _fail(rows[i], exc)
+    return results

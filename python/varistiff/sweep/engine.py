@@ -173,15 +173,20 @@ def run_sweep(
             queue = as_completed([submit(c) for c in chunks])
             for fut in queue:
                 ids, attempt = pending.pop(fut)
-                try:
-                    rows, trajectories = fut.result()
-                except KilledWorker:
-                    if attempt >= RESUBMIT:
-                        raise
-                    queue.add(submit(ids, attempt + 1))
-                    continue
-                except Exception as exc:  # a bug in a task: isolate it case by case
-                    if len(ids) > 1:
+                state, value = _outcome(fut)
+                if state == "ok":
+                    rows, trajectories = value
+                else:
+                    exc = value
+                    if state == "lost" or isinstance(exc, KilledWorker):  # lost with a worker
+                        if attempt >= RESUBMIT:
+                            raise RuntimeError(
+                                f"cases {ids[0]}..{ids[-1]} were lost {attempt + 1} times "
+                                f"with their workers ({fut.status}: {exc})"
+                            )
+                        queue.add(submit(ids, attempt + 1))
+                        continue
+                    if len(ids) > 1:  # a bug in a task: isolate it case by case
                         for i in ids:
                             queue.add(submit([i], attempt))
                         continue
@@ -211,6 +216,21 @@ def run_sweep(
     return SweepResult(
         store.dir, table.num_rows, failed, ran, n_chunks, time.monotonic() - t0, n_workers
     )
+
+
+def _outcome(fut) -> tuple[str, Any]:
+    """("ok", result), ("error", the exception the task raised) or ("lost", reason): a
+    task cancelled or whose result went with its worker."""
+    import asyncio
+
+    if fut.status == "error":
+        return "error", fut.exception()
+    if fut.status != "finished":
+        return "lost", fut.status
+    try:
+        return "ok", fut.result()
+    except (Exception, asyncio.CancelledError) as exc:  # the data died with its worker
+        return "lost", exc
 
 
 def _quiet_close(close: Callable[[], None]) -> None:

@@ -96,3 +96,24 @@ def summary(table) -> dict[str, dict[str, float]]:
             else math.nan,
         }
     return out
+
+
+def study_file():
+    """The shipped robustness study file (``varistiff/data/studies/robustness.toml``)."""
+    from importlib import resources
+
+    return resources.files("varistiff") / "data" / "studies" / "robustness.toml"
+
+
+def robustness_study(joint: str, n_cases: int, seed: int = 0):
+    """The shipped robustness study with its joint (built-in name or joint file), draws
+    and seed replaced: what ``varistiff robustness --joint J --cases N --seed S`` runs."""
+    import tomli_w
+
+    from varistiff.sweep.study import loads, tomllib
+
+    path = study_file()
+    data = tomllib.loads(path.read_text(encoding="utf-8"))
+    data["system"]["joint"] = joint
+    data["random"].update(draws=n_cases, seed=seed)
+    return loads(tomli_w.dumps(data), str(path))

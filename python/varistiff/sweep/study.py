@@ -358,7 +358,11 @@ def _random(ctx: _Ctx, data: dict, joint_tables, robustness: bool):
     params = tab.get("params", {})
     if not isinstance(params, dict):
         raise ctx.fail("random.params", "has the wrong type: a table is required")
-    flat = _flatten(params, "", lambda v: any(k in DISTRIBUTIONS for k in v))
+    # a table is a draw when it names a distribution or holds no further tables
+    flat = _flatten(
+        params, "", lambda v: any(k in DISTRIBUTIONS for k in v)
+        or not any(isinstance(x, dict) for x in v.values())
+    )
     out = []
     for path, spec in flat.items():
         key = f"random.params.{path}"

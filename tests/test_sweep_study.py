@@ -102,7 +102,8 @@ def test_joint_file_and_relative_path(tmp_path):
     (tmp_path / "joints").mkdir()
     joint_file.save(j, tmp_path / "joints" / "mine.toml")
     text = GOOD.replace('joint = "qa_joint"', 'joint = "joints/mine.toml"').replace(
-        '"joint.inertias.J_q" = { uniform = [0.4, 0.6] }', '"joint.element.k" = { uniform = [1, 2] }'
+        '"joint.inertias.J_q" = { uniform = [0.4, 0.6] }',
+        '"joint.element.k" = { uniform = [1, 2] }',
     )
     (tmp_path / "study.toml").write_text(text)
     s = load_study(tmp_path / "study.toml")
@@ -130,7 +131,9 @@ def test_shipped_robustness_study():
 
 # Malformed study files: (text, words the one line must hold) ------------------------------
 BAD = {
-    "missing_schema_version": (GOOD.replace("schema_version = 1\n", ""), ["schema_version", "missing"]),
+    "missing_schema_version": (
+        GOOD.replace("schema_version = 1\n", ""), ["schema_version", "missing"]
+    ),
     "missing_system": (
         GOOD.replace('[system]\njoint = "qa_joint"\n', ""), ["system", "missing"]
     ),

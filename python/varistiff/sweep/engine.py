@@ -17,6 +17,7 @@ Failure semantics (docs/sweeps.md):
 
 from __future__ import annotations
 
+import logging
 import math
 import time
 from collections.abc import Callable
@@ -99,6 +100,9 @@ def _cluster(scheduler: str | None, workers: int | None):
         processes=True,
         dashboard_address=None,
         host="127.0.0.1",
+        # the scheduler's plain HTTP routes (no dashboard) on a free port, not 8787
+        scheduler_kwargs={"dashboard": False, "dashboard_address": "127.0.0.1:0"},
+        silence_logs=logging.ERROR,
     )
     client = Client(cluster)
 
@@ -236,8 +240,6 @@ def _outcome(fut) -> tuple[str, Any]:
 def _quiet_close(close: Callable[[], None]) -> None:
     """Closes the cluster after Ctrl-C without letting a second one, or Dask's own
     shutdown noise, turn into a traceback."""
-    import logging
-
     for name in ("distributed", "tornado", "asyncio"):
         logging.getLogger(name).setLevel(logging.CRITICAL)
     try:

@@ -8,7 +8,7 @@ import argparse
 import json
 import sys
 
-from varistiff.errors import ParameterError
+from varistiff.errors import ParameterError, VaristiffError
 
 
 def _count(name: str, hi: int):
@@ -74,16 +74,19 @@ class _Bar:
         return self
 
     def __call__(self, done: int, total: int) -> None:
+        import time
+
         if self.bar is None:
             return
         if self.task is None:
             self.task = self.bar.add_task(self.label, total=total, completed=done, rate="")
             self.first = done
+        if done == self.first:  # nothing run yet (the cluster is starting): no rate
+            self.t0 = time.monotonic()
             return
-        self.bar.update(self.task, completed=done)
-        t = self.bar.tasks[0]
-        if t.elapsed:
-            self.bar.update(self.task, rate=f"{(done - self.first) / t.elapsed:.3g} cases/s")
+        dt = time.monotonic() - self.t0
+        rate = f"{(done - self.first) / dt:.3g} cases/s" if dt > 0 else ""
+        self.bar.update(self.task, completed=done, rate=rate)
 
     def __exit__(self, *exc) -> None:
         if self.bar is not None:
@@ -91,6 +94,14 @@ class _Bar:
 
 
 def _run(args: argparse.Namespace) -> int:
+    try:
+        import distributed  # noqa: F401
+        import pyarrow  # noqa: F401
+    except ImportError as exc:
+        raise VaristiffError(
+            f"varistiff sweep needs dask.distributed and pyarrow ({exc}): "
+            "pip install 'varistiff[sweep]'"
+        ) from None
     from varistiff.sweep import SweepInterrupted, load_study, run_sweep
 
     study = load_study(args.study)

@@ -87,15 +87,18 @@ def chunk_size(study: Study, n_missing: int, workers: int) -> int:
     return max(1, min(max(lo, min(mid, balanced)), hi, max(n_missing, 1)))
 
 
-def _cluster(scheduler: str | None, workers: int | None):
-    """(client, closer) for a scheduler address, or for a new LocalCluster."""
-    from distributed import Client, LocalCluster
+def local_cluster(workers: int | None = None):
+    """A LocalCluster on 127.0.0.1: ``workers`` processes (default 2) of one thread each,
+    no dashboard. Each worker's core batch uses cores / workers threads (the core's rayon
+    pool, ``RAYON_NUM_THREADS``), so that the workers do not oversubscribe the cores."""
+    import os
 
-    if scheduler is not None:
-        client = Client(scheduler, timeout="20s")
-        return client, client.close
-    cluster = LocalCluster(
-        n_workers=workers or 2,
+    from distributed import LocalCluster
+
+    n = workers or 2
+    threads = max(1, (os.cpu_count() or 1) // n)
+    return LocalCluster(
+        n_workers=n,
         threads_per_worker=1,
         processes=True,
         dashboard_address=None,
@@ -103,7 +106,18 @@ def _cluster(scheduler: str | None, workers: int | None):
         # the scheduler's plain HTTP routes (no dashboard) on a free port, not 8787
         scheduler_kwargs={"dashboard": False, "dashboard_address": "127.0.0.1:0"},
         silence_logs=logging.ERROR,
+        env={"RAYON_NUM_THREADS": os.environ.get("RAYON_NUM_THREADS", str(threads))},
     )
+
+
+def _cluster(scheduler: str | None, workers: int | None):
+    """(client, closer) for a scheduler address, or for a new LocalCluster."""
+    from distributed import Client
+
+    if scheduler is not None:
+        client = Client(scheduler, timeout="20s")
+        return client, client.close
+    cluster = local_cluster(workers)
     client = Client(cluster)
 
     def close() -> None:
@@ -164,6 +178,8 @@ def run_sweep(
         if missing:
             client, close = _cluster(scheduler, workers)
             n_workers = _n_workers(client)
+            if progress is not None:  # the cluster is up: the rate counts from here
+                progress(done, total)
             k = chunk or chunk_size(study, len(missing), n_workers)
             chunks = [missing[i : i + k] for i in range(0, len(missing), k)]
             n_chunks = len(chunks)

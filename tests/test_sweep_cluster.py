@@ -153,9 +153,12 @@ def test_resume_after_sigkill(reference, study_path, tmp_path):
     _assert_same(out, reference)
 
 
-def test_sigint_keeps_the_done_cases(study_path, tmp_path):
+def test_sigint_keeps_the_done_cases(tmp_path):
+    # 120 cases: seconds of work left when the first part appears, so SIGINT lands mid-run
+    study = tmp_path / "long.toml"
+    study.write_text(STUDY.replace("draws = 6", "draws = 20"))
     out = tmp_path / "out"
-    p = sweep_process(str(study_path), "--out", str(out), "--workers", "2", "--chunk-size", "2",
+    p = sweep_process(str(study), "--out", str(out), "--workers", "2", "--chunk-size", "2",
                       "--quiet")
     try:
         wait_for_parts(out, 1, p)
@@ -163,13 +166,12 @@ def test_sigint_keeps_the_done_cases(study_path, tmp_path):
         _, stderr = p.communicate(timeout=120)
     finally:
         kill_group(p)
-    if p.returncode == 0:
-        pytest.skip("the sweep finished before SIGINT arrived")
     assert p.returncode == 130, stderr
     assert stderr.count("\n") == 1 and "--resume" in stderr and "interrupted" in stderr, stderr
     t = _table(out)  # the cases done so far, merged
-    assert 0 < t.num_rows < N_CASES
+    assert 0 < t.num_rows < 120
     assert len(set(t.column("case_id").to_pylist())) == t.num_rows
+    assert not list((out / "parts").glob(".*.tmp"))
 
 
 def test_killed_worker_loses_no_case(reference, study_path, tmp_path):
@@ -241,3 +243,31 @@ def test_robustness_study_equals_robustness_command(cluster, tmp_path):
         d = df[df["controller.kind"] == ctrl].sort_values("draw")
         np.testing.assert_array_equal(d["settling_time"].to_numpy(), w["settling_times"])
         np.testing.assert_array_equal(d["residual_rms"].to_numpy(), w["residual_rms"])
+
+
+def test_robot_sweep_equals_direct_runs(cluster, tmp_path):
+    from varistiff.robot import robot, simulate_robot
+    from varistiff.sweep.run import _robot_metrics
+
+    s = loads_study(
+        'schema_version = 1\n[system]\nrobot = "planar_2r"\njoints = "qa_joint"\n'
+        '[scenario]\nduration = 1.5\nmodel = "reduced"\namplitude = 0.2\n'
+        '[controller]\nkind = "pd"\n[grid]\n"controller.kp" = [300.0, 600.0]\n'
+        '[output]\nmetric = "tracking_rms_max"\n',
+        "arm.toml",
+    )
+    res = run_sweep(s, tmp_path / "out", scheduler=cluster.address)
+    assert res.cases == 2 and res.failed == 0
+    t = _table(tmp_path / "out").to_pandas()
+    arm = robot("planar_2r", joints="qa_joint")
+    for i, kp in enumerate((300.0, 600.0)):
+        r = simulate_robot(arm, "pd", preset=1.0, reference="step", amplitude=0.2, t0=0.5,
+                           move_duration=0.5, duration=1.5, model="reduced", kp=kp)
+        want = _robot_metrics(r, s.base["scenario"])
+        assert t.loc[i, "controller.kp"] == kp
+        for m, v in want.items():
+            assert t.loc[i, m] == v or (math.isnan(v) and math.isnan(t.loc[i, m])), m
+    # the swept gain reaches the run: the two cases differ
+    assert np.isfinite(t["tracking_rms_max"]).all()
+    assert t.loc[1, "tracking_rms_max"] != t.loc[0, "tracking_rms_max"]
+    assert (tmp_path / "out" / "summary.png").exists()

@@ -17,6 +17,7 @@ Failure semantics (docs/sweeps.md):
 
 from __future__ import annotations
 
+import contextlib
 import logging
 import math
 import time
@@ -110,6 +111,55 @@ def local_cluster(workers: int | None = None):
     )
 
 
+class _SigintStops:
+    """While the sweep waits for its tasks, SIGINT sets ``hit`` (checked between chunks)
+    instead of raising KeyboardInterrupt wherever Python happens to be, e.g. inside a
+    Dask finalizer that would swallow it; a second SIGINT raises at once. Main thread
+    only, and only over Python's default handler."""
+
+    def __init__(self) -> None:
+        self.hit, self._old = False, None
+
+    def _handler(self, signum, frame) -> None:
+        if self.hit:
+            raise KeyboardInterrupt
+        self.hit = True
+
+    def __enter__(self):
+        import signal
+        import threading
+
+        if threading.current_thread() is threading.main_thread():
+            if signal.getsignal(signal.SIGINT) is signal.default_int_handler:
+                self._old = signal.signal(signal.SIGINT, self._handler)
+        return self
+
+    def __exit__(self, *exc) -> None:
+        if self._old is not None:
+            import signal
+
+            signal.signal(signal.SIGINT, self._old)
+
+
+@contextlib.contextmanager
+def _workers_ignore_sigint():
+    """SIGINT ignored while the LocalCluster spawns its workers: an ignored signal stays
+    ignored across exec, so a Ctrl-C at the terminal (sent to the whole process group)
+    reaches only this process, which closes the cluster in order, instead of printing a
+    traceback from every worker. (A Ctrl-C during the start-up itself is dropped.)"""
+    import signal
+    import threading
+
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+    old = signal.signal(signal.SIGINT, signal.SIG_IGN)
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGINT, old)
+
+
 def _cluster(scheduler: str | None, workers: int | None):
     """(client, closer) for a scheduler address, or for a new LocalCluster."""
     from distributed import Client
@@ -117,7 +167,8 @@ def _cluster(scheduler: str | None, workers: int | None):
     if scheduler is not None:
         client = Client(scheduler, timeout="20s")
         return client, client.close
-    cluster = local_cluster(workers)
+    with _workers_ignore_sigint():
+        cluster = local_cluster(workers)
     client = Client(cluster)
 
     def close() -> None:
@@ -191,33 +242,41 @@ def run_sweep(
                 return fut
 
             queue = as_completed([submit(c) for c in chunks])
-            for fut in queue:
-                ids, attempt = pending.pop(fut)
-                state, value = _outcome(fut)
-                if state == "ok":
-                    rows, trajectories = value
-                else:
-                    exc = value
-                    if state == "lost" or isinstance(exc, KilledWorker):  # lost with a worker
-                        if attempt >= RESUBMIT:
-                            raise RuntimeError(
-                                f"cases {ids[0]}..{ids[-1]} were lost {attempt + 1} times "
-                                f"with their workers ({fut.status}: {exc})"
-                            )
-                        queue.add(submit(ids, attempt + 1))
+            with _SigintStops() as sigint:
+                while not queue.is_empty():
+                    if sigint.hit:
+                        raise KeyboardInterrupt
+                    if not queue.has_ready():
+                        time.sleep(0.02)
                         continue
-                    if len(ids) > 1:  # a bug in a task: isolate it case by case
-                        for i in ids:
-                            queue.add(submit([i], attempt))
-                        continue
-                    rows, trajectories = _single_case_rows(study, ids, exc), {}
-                store.write_chunk(rows, trajectories)
-                ran += len(rows)
-                done += len(rows)
-                if progress is not None:
-                    progress(done, total)
-                if on_chunk is not None:
-                    on_chunk(done)
+                    for fut in queue.next_batch(block=False):
+                        ids, attempt = pending.pop(fut)
+                        state, value = _outcome(fut)
+                        if state == "ok":
+                            rows, trajectories = value
+                        else:
+                            exc = value
+                            if state == "lost" or isinstance(exc, KilledWorker):
+                                if attempt >= RESUBMIT:
+                                    raise RuntimeError(
+                                        f"cases {ids[0]}..{ids[-1]} were lost "
+                                        f"{attempt + 1} times with their workers "
+                                        f"({fut.status}: {exc})"
+                                    )
+                                queue.add(submit(ids, attempt + 1))
+                                continue
+                            if len(ids) > 1:  # a bug in a task: isolate it case by case
+                                for i in ids:
+                                    queue.add(submit([i], attempt))
+                                continue
+                            rows, trajectories = _single_case_rows(study, ids, exc), {}
+                        store.write_chunk(rows, trajectories)
+                        ran += len(rows)
+                        done += len(rows)
+                        if progress is not None:
+                            progress(done, total)
+                        if on_chunk is not None:
+                            on_chunk(done)
     except KeyboardInterrupt:
         if close is not None:
             _quiet_close(close)

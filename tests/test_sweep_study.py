@@ -225,3 +225,11 @@ def test_drawn_value_outside_the_field_is_that_case_error():
     for c in bad[:1]:
         with pytest.raises(vs.ParameterError):
             joint_kwargs(case_config(s, c))
+
+
+def test_error_with_control_characters_stays_one_line(tmp_path, capsys):
+    path = tmp_path / "s.toml"
+    path.write_text(GOOD.replace('"scenario.preset" = [', '"scenario.\\u001epreset" = ['))
+    assert main(["sweep", str(path), "--out", str(tmp_path / "o")]) == 2
+    err = capsys.readouterr().err
+    assert len(err.splitlines()) == 1 and "\\x1e" in err, err

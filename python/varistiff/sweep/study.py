@@ -225,7 +225,8 @@ class _Ctx:
         v = value if isinstance(value, (int, float)) and not isinstance(value, bool) else None
         lo = None if f is None or f.lo == -F.INF else f.lo
         hi = None if f is None or f.hi == F.INF else f.hi
-        return StudyError(f"{where}: {key}{shown} {msg}{valid}", key, v, lo, hi)
+        text = _printable(f"{where}: {key}{shown} {msg}{valid}")
+        return StudyError(text, key, v, lo, hi)
 
 
 def _keys(ctx: _Ctx, data: dict, allowed, where: str) -> None:
@@ -457,6 +458,12 @@ def loads(text: str, source: str = "<study>", base_dir: Path | None = None) -> S
     return from_dict(data, source, text, base_dir)
 
 
+def _printable(text: str) -> str:
+    """``text`` with control characters escaped: a file name in an error stays on one
+    line (``str.splitlines`` also breaks at e.g. \x1e)."""
+    return "".join(c if c.isprintable() else repr(c)[1:-1] for c in text)
+
+
 def load(path: str | Path) -> Study:
     """A study from the study file at ``path`` (relative joint/URDF paths in it are
     relative to the file)."""
@@ -465,8 +472,10 @@ def load(path: str | Path) -> Study:
         text = p.read_text(encoding="utf-8")
     except (OSError, UnicodeDecodeError) as exc:
         reason = getattr(exc, "strerror", None) or str(exc)
-        raise StudyError(f"{p}: cannot read the study file ({reason})", "file") from None
-    return loads(text, str(p), p.parent)
+        raise StudyError(
+            f"{_printable(str(p))}: cannot read the study file ({reason})", "file"
+        ) from None
+    return loads(text, _printable(str(p)), p.parent)
 
 
 def to_dict(study: Study) -> dict[str, Any]:
@@ -495,10 +504,4 @@ def dumps(study: Study) -> str:
     return tomli_w.dumps(to_dict(study))
 
 
-def iter_cases(study: Study, ids=None):
-    """The cases (all, or those in ``ids``) in case-id order."""
-    for i in sorted(ids) if ids is not None else range(study.n_cases):
-        yield study.case(i)
-
-
-__all__ = ["Case", "Draw", "Study", "StudyError", "dumps", "iter_cases", "load", "loads"]
+__all__ = ["Case", "Draw", "Study", "StudyError", "dumps", "load", "loads"]

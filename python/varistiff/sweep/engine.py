@@ -90,25 +90,30 @@ def chunk_size(study: Study, n_missing: int, workers: int) -> int:
 
 def local_cluster(workers: int | None = None):
     """A LocalCluster on 127.0.0.1: ``workers`` processes (default 2) of one thread each,
-    no dashboard. Each worker's core batch uses cores / workers threads (the core's rayon
-    pool, ``RAYON_NUM_THREADS``), so that the workers do not oversubscribe the cores."""
+    no dashboard, no worker profiler. Each worker's core batch uses cores / workers
+    threads (the core's rayon pool, ``RAYON_NUM_THREADS``), so that the workers do not
+    oversubscribe the cores."""
     import os
 
+    import dask
     from distributed import LocalCluster
 
     n = workers or 2
     threads = max(1, (os.cpu_count() or 1) // n)
-    return LocalCluster(
-        n_workers=n,
-        threads_per_worker=1,
-        processes=True,
-        dashboard_address=None,
-        host="127.0.0.1",
-        # the scheduler's plain HTTP routes (no dashboard) on a free port, not 8787
-        scheduler_kwargs={"dashboard": False, "dashboard_address": "127.0.0.1:0"},
-        silence_logs=logging.ERROR,
-        env={"RAYON_NUM_THREADS": os.environ.get("RAYON_NUM_THREADS", str(threads))},
-    )
+    # no statistical profiler in the workers: it samples the running task every 10 ms,
+    # tens of per cent of CPU on short tasks (benchmarks/sweep_throughput.py)
+    with dask.config.set({"distributed.worker.profile.enabled": False}):
+        return LocalCluster(
+            n_workers=n,
+            threads_per_worker=1,
+            processes=True,
+            dashboard_address=None,
+            host="127.0.0.1",
+            # the scheduler's plain HTTP routes (no dashboard) on a free port, not 8787
+            scheduler_kwargs={"dashboard": False, "dashboard_address": "127.0.0.1:0"},
+            silence_logs=logging.ERROR,
+            env={"RAYON_NUM_THREADS": os.environ.get("RAYON_NUM_THREADS", str(threads))},
+        )
 
 
 class _SigintStops:

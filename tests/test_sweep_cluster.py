@@ -271,3 +271,32 @@ def test_robot_sweep_equals_direct_runs(cluster, tmp_path):
     assert np.isfinite(t["tracking_rms_max"]).all()
     assert t.loc[1, "tracking_rms_max"] != t.loc[0, "tracking_rms_max"]
     assert (tmp_path / "out" / "summary.png").exists()
+
+
+def _chunk_failing_on_case_3(study, ids):
+    from varistiff.sweep.run import run_chunk
+
+    if 3 in ids:
+        raise RuntimeError("a bug hit case 3")
+    return run_chunk(study, ids)
+
+
+def test_a_task_that_raises_fails_only_its_case(tmp_path, monkeypatch):
+    from distributed import LocalCluster
+    from varistiff.sweep import engine
+
+    monkeypatch.setattr(engine, "run_chunk", _chunk_failing_on_case_3)
+    s = loads_study(
+        'schema_version = 1\n[system]\njoint = "sea"\n[scenario]\nduration = 0.5\n'
+        '[grid]\n"scenario.preset" = [0.2, 0.4, 0.6, 0.8, 1.0, 0.5]\n',
+        "bug.toml",
+    )
+    with LocalCluster(n_workers=1, threads_per_worker=2, processes=False,
+                      dashboard_address=None) as c:
+        res = run_sweep(s, tmp_path / "out", scheduler=c.scheduler_address, chunk=3,
+                        plot=False)
+    t = _table(tmp_path / "out").to_pandas()
+    assert list(t["case_id"]) == list(range(6)) and res.failed == 1
+    assert t.loc[3, "error_class"] == "RuntimeError" and "case 3" in t.loc[3, "error"]
+    others = t.drop(index=3)
+    assert others["error"].isna().all() and others["completed"].all()

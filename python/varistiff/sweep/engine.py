@@ -7,10 +7,11 @@ what is done and ``resume`` runs only the missing cases.
 
 Failure semantics (docs/sweeps.md):
 - a case that fails records its typed error in its row (``error``, ``error_class``);
-- a worker that dies: the scheduler reassigns its tasks; a task that keeps killing
-  workers (Dask's ``KilledWorker``) is submitted again, up to ``RESUBMIT`` times;
-- a task that raises (a bug, not a case's error) is split into single cases, and a single
-  case that still raises records that exception as its error;
+- a worker that dies: the scheduler reassigns its tasks; a result lost with its worker
+  is submitted again, up to ``RESUBMIT`` times;
+- a task that raises (a bug, not a case's error) or keeps killing its workers (Dask's
+  ``KilledWorker``, e.g. a case that crashes the process) is split into single cases, and
+  a single case that still fails records that exception as its error (``KilledWorker``);
 - every case is written exactly once: a chunk's rows are written by the client when the
   chunk's future first completes.
 """
@@ -218,7 +219,6 @@ def run_sweep(
     Ctrl-C raises :class:`SweepInterrupted` after writing cases.parquet of the cases done.
     """
     from distributed import as_completed
-    from distributed.scheduler import KilledWorker
 
     t0 = time.monotonic()
     store = Store(out, study, resume)
@@ -259,21 +259,20 @@ def run_sweep(
                         state, value = _outcome(fut)
                         if state == "ok":
                             rows, trajectories = value
+                        elif state == "lost" and attempt < RESUBMIT:  # went with a worker
+                            queue.add(submit(ids, attempt + 1))
+                            continue
+                        elif len(ids) > 1:  # raised, or killed its workers: isolate the case
+                            for i in ids:
+                                queue.add(submit([i], attempt))
+                            continue
                         else:
                             exc = value
-                            if state == "lost" or isinstance(exc, KilledWorker):
-                                if attempt >= RESUBMIT:
-                                    raise RuntimeError(
-                                        f"cases {ids[0]}..{ids[-1]} were lost "
-                                        f"{attempt + 1} times with their workers "
-                                        f"({fut.status}: {exc})"
-                                    )
-                                queue.add(submit(ids, attempt + 1))
-                                continue
-                            if len(ids) > 1:  # a bug in a task: isolate it case by case
-                                for i in ids:
-                                    queue.add(submit([i], attempt))
-                                continue
+                            if state == "lost":
+                                exc = RuntimeError(
+                                    f"case {ids[0]} was lost {attempt + 1} times with its "
+                                    f"workers ({value})"
+                                )
                             rows, trajectories = _single_case_rows(study, ids, exc), {}
                         store.write_chunk(rows, trajectories)
                         ran += len(rows)

@@ -233,3 +233,28 @@ def test_error_with_control_characters_stays_one_line(tmp_path, capsys):
     assert main(["sweep", str(path), "--out", str(tmp_path / "o")]) == 2
     err = capsys.readouterr().err
     assert len(err.splitlines()) == 1 and "\\x1e" in err, err
+
+
+def test_out_dir_holding_a_sweep(tmp_path, capsys):
+    from varistiff.sweep.run import _row
+    from varistiff.sweep.store import Store
+
+    s = loads_study(GOOD, "demo.toml")
+    out = tmp_path / "out"
+    Store(out, s)
+    Store(out, loads_study(GOOD.replace("seed = 3", "seed = 4"), "d.toml"))  # no parts yet
+    store = Store(out, s)
+    store.write_chunk([_row(s, s.case(0)), _row(s, s.case(1))], {})
+    assert store.done_ids() == {0, 1}
+    with pytest.raises(StudyError, match="holds a sweep already"):
+        Store(out, s)
+    with pytest.raises(StudyError, match="different study"):
+        Store(out, loads_study(GOOD.replace("seed = 3", "seed = 4"), "d.toml"), resume=True)
+    assert Store(out, s, resume=True).done_ids() == {0, 1}
+    path = tmp_path / "s.toml"
+    path.write_text(GOOD)
+    assert main(["sweep", str(path), "--out", str(out)]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "--resume" in err
+    table = Store(out, s, resume=True).merge()
+    assert table.column("case_id").to_pylist() == [0, 1]

@@ -69,7 +69,7 @@ class Store:
         self.trajectories = self.dir / "trajectories"
         meta = self.dir / "sweep.json"
         record = {"name": study.name, "digest": study.digest(), "cases": study.n_cases}
-        if meta.exists():
+        if meta.exists() and any(self.parts.glob("part-*.parquet")):  # else nothing to keep
             try:
                 old = json.loads(meta.read_text())
             except (OSError, ValueError):

@@ -291,7 +291,7 @@ def test_a_task_that_raises_fails_only_its_case(tmp_path, monkeypatch):
         '[grid]\n"scenario.preset" = [0.2, 0.4, 0.6, 0.8, 1.0, 0.5]\n',
         "bug.toml",
     )
-    with LocalCluster(n_workers=1, threads_per_worker=2, processes=False, host="127.0.0.1",
+    with LocalCluster(n_workers=1, threads_per_worker=2, processes=False,
                       dashboard_address=None,
                       scheduler_kwargs={"dashboard": False, "dashboard_address": "127.0.0.1:0"},
                       ) as c:

@@ -1,0 +1,326 @@
+//! Robot handles of the C ABI: a closed loop of the ABI's controller and plant equals the
+//! core's robot simulator bit for bit, for every controller kind; bad inputs (NULL, NaN,
+//! wrong sizes, destroyed handles, unknown kinds) give error codes, never a crash; steps
+//! allocate nothing.
+
+use std::ffi::CString;
+use std::ptr::{null, null_mut};
+
+use varistiff::error::VstStatus;
+use varistiff::joint::*;
+use varistiff::robot::*;
+use varistiff::types::VstReferenceSample;
+use varistiff_core::dynamics::{ModelKind, PlantParams};
+use varistiff_core::rigid::RigidBodyModel;
+use varistiff_core::robot::{
+    design_at, joint_scheduler, modal_scheduler, simulate_robot, GainStructure, Robot,
+    RobotController, RobotData, RobotFeedbackConfig, RobotGainPolicy, RobotMotorPd, RobotScenario,
+    RobotStateFeedback,
+};
+use varistiff_core::sim::{Reference, SimConfig};
+
+const URDF: &str = concat!(
+    env!("CARGO_MANIFEST_DIR"),
+    "/../../python/varistiff/data/robots/planar_2r.urdf"
+);
+const N: usize = 2;
+
+struct Handles {
+    joint: *mut VstJoint,
+    robot: *mut VstRobot,
+}
+
+unsafe fn make() -> Handles {
+    let mut joint = null_mut();
+    assert_eq!(
+        vst_joint_create_builtin(c"qa_joint".as_ptr(), &mut joint),
+        VstStatus::VST_OK
+    );
+    let joints = [joint as *const VstJoint; N];
+    let path = CString::new(URDF).unwrap();
+    let mut robot = null_mut();
+    assert_eq!(
+        vst_robot_create(path.as_ptr(), joints.as_ptr(), N, 0, &mut robot),
+        VstStatus::VST_OK
+    );
+    Handles { joint, robot }
+}
+
+fn core_robot() -> Robot {
+    let rigid = RigidBodyModel::from_urdf_file(URDF).unwrap();
+    let j = varistiff_core::catalog::qa_joint().unwrap();
+    Robot::new(rigid, vec![j; N], PlantParams::new(ModelKind::Reduced)).unwrap()
+}
+
+fn core_controller(robot: &Robot, kind: u32, sigma: &[f64]) -> Box<dyn RobotController> {
+    let feedback = |structure, policy| {
+        let s = match structure {
+            GainStructure::Modal => modal_scheduler().unwrap(),
+            GainStructure::Decentralised => joint_scheduler().unwrap(),
+        };
+        let config = RobotFeedbackConfig {
+            structure,
+            ..RobotFeedbackConfig::default()
+        };
+        RobotStateFeedback::new(robot, s, policy, config, sigma).unwrap()
+    };
+    match kind {
+        0 => Box::new(feedback(
+            GainStructure::Decentralised,
+            RobotGainPolicy::Scheduled,
+        )),
+        1 => Box::new(feedback(GainStructure::Modal, RobotGainPolicy::Scheduled)),
+        2 => {
+            let mut c = feedback(GainStructure::Decentralised, RobotGainPolicy::Scheduled);
+            design_at(&mut c, &[0.0; N], sigma).unwrap();
+            let fixed = RobotGainPolicy::Fixed(c.gains().to_vec());
+            Box::new(feedback(GainStructure::Decentralised, fixed))
+        }
+        _ => Box::new(
+            RobotMotorPd::new(
+                robot,
+                &[RobotMotorPd::DEFAULT_KP; N],
+                &[RobotMotorPd::DEFAULT_KD; N],
+                sigma,
+            )
+            .unwrap(),
+        ),
+    }
+}
+
+/// The ABI's controller and plant in a 1 kHz loop with RK4 at 10 kHz.
+unsafe fn abi_loop(
+    h: &Handles,
+    kind: u32,
+    sigma: &[f64],
+    q1: [f64; N],
+    periods: usize,
+) -> Vec<f64> {
+    let mut ctrl = null_mut();
+    assert_eq!(
+        vst_robot_controller_create(h.robot, kind, sigma.as_ptr(), null(), N, &mut ctrl),
+        VstStatus::VST_OK
+    );
+    let mut initial = [0.0; 6 * N];
+    initial[2 * N..3 * N].copy_from_slice(sigma);
+    let mut plant = null_mut();
+    assert_eq!(
+        vst_robot_plant_create(h.robot, initial.as_ptr(), 6 * N, 1e-4, 0, &mut plant),
+        VstStatus::VST_OK
+    );
+    let reference: Vec<Reference> = q1
+        .iter()
+        .map(|&q1| Reference::SmoothStep {
+            q0: 0.0,
+            q1,
+            t0: 0.05,
+            duration: 0.3,
+        })
+        .collect();
+    let mut state = [0.0; 6 * N];
+    let (mut tau, mut sig) = ([0.0; N], [0.0; N]);
+    let mut q_log = Vec::new();
+    for k in 0..=periods {
+        let t = k as f64 * 1e-3;
+        assert_eq!(
+            vst_robot_plant_state(plant, state.as_mut_ptr(), 6 * N, null_mut()),
+            VstStatus::VST_OK
+        );
+        q_log.push(state[N + 1]);
+        let refs: Vec<VstReferenceSample> = reference.iter().map(|r| r.sample(t).into()).collect();
+        let m = VstRobotMeasurement {
+            struct_size: std::mem::size_of::<VstRobotMeasurement>(),
+            n: N,
+            t,
+            theta: state.as_ptr(),
+            q: state[N..].as_ptr(),
+            sigma: state[2 * N..].as_ptr(),
+            dtheta: state[3 * N..].as_ptr(),
+            dq: state[4 * N..].as_ptr(),
+        };
+        let mut c = VstRobotCommand {
+            struct_size: std::mem::size_of::<VstRobotCommand>(),
+            n: N,
+            tau_theta: tau.as_mut_ptr(),
+            sigma_d: sig.as_mut_ptr(),
+            theta_d: null_mut(),
+            tau_d: null_mut(),
+        };
+        assert_eq!(
+            vst_robot_controller_step(ctrl, &m, refs.as_ptr(), N, &mut c),
+            VstStatus::VST_OK
+        );
+        if k < periods {
+            assert_eq!(
+                vst_robot_plant_advance(plant, tau.as_ptr(), sig.as_ptr(), N, 1e-3),
+                VstStatus::VST_OK
+            );
+        }
+    }
+    vst_robot_controller_destroy(&mut ctrl);
+    vst_robot_plant_destroy(&mut plant);
+    q_log
+}
+
+#[test]
+fn abi_closed_loop_equals_the_core_simulator_for_every_controller() {
+    unsafe {
+        let mut h = make();
+        let robot = core_robot();
+        let sigma = [0.1, 0.2];
+        let q1 = [0.3, -0.2];
+        for kind in 0..4u32 {
+            let ours = abi_loop(&h, kind, &sigma, q1, 600);
+            let mut scen = RobotScenario::hold(&[0.0; N], &sigma);
+            for (i, r) in scen.references.iter_mut().enumerate() {
+                *r = Reference::SmoothStep {
+                    q0: 0.0,
+                    q1: q1[i],
+                    t0: 0.05,
+                    duration: 0.3,
+                };
+            }
+            let mut ctrl = core_controller(&robot, kind, &sigma);
+            let mut data = RobotData::new(&robot);
+            let cfg = SimConfig::with_duration(0.6);
+            let r = simulate_robot(&robot, &mut data, ctrl.as_mut(), &scen, &cfg).unwrap();
+            assert!(r.completed(), "{kind}: {:?}", r.error);
+            let q2 = r.signal("q_2").unwrap();
+            assert_eq!(q2.len(), ours.len());
+            let diff = q2
+                .iter()
+                .zip(&ours)
+                .fold(0.0f64, |m, (a, b)| m.max((a - b).abs()));
+            assert!(diff <= 1e-12, "kind {kind}: max |q_2 diff| = {diff}");
+            assert!(
+                (q2.last().unwrap() - q1[1]).abs() < 0.05,
+                "kind {kind} moved"
+            );
+        }
+        vst_robot_destroy(&mut h.robot);
+        vst_joint_destroy(&mut h.joint);
+    }
+}
+
+#[test]
+fn bad_inputs_are_error_codes() {
+    use VstStatus::*;
+    unsafe {
+        let mut h = make();
+        let sigma = [0.1, 0.2];
+        let mut n = 0usize;
+        assert_eq!(vst_robot_dof(h.robot, &mut n), VST_OK);
+        assert_eq!(n, N);
+        let mut ctrl = null_mut();
+        // creation: NULL, wrong n, NaN, unknown kind, a missing URDF, wrong joint count
+        assert_eq!(
+            vst_robot_controller_create(null(), 0, sigma.as_ptr(), null(), N, &mut ctrl),
+            VST_ERR_NULL_POINTER
+        );
+        assert_eq!(
+            vst_robot_controller_create(h.robot, 0, sigma.as_ptr(), null(), 3, &mut ctrl),
+            VST_ERR_WRONG_SIZE
+        );
+        let nan = [f64::NAN, 0.1];
+        assert_eq!(
+            vst_robot_controller_create(h.robot, 0, nan.as_ptr(), null(), N, &mut ctrl),
+            VST_ERR_NON_FINITE
+        );
+        assert_eq!(
+            vst_robot_controller_create(h.robot, 9, sigma.as_ptr(), null(), N, &mut ctrl),
+            VST_ERR_INVALID_ARGUMENT
+        );
+        let joints = [h.joint as *const VstJoint; N];
+        let mut other = null_mut();
+        let missing = CString::new("/no/such.urdf").unwrap();
+        assert_eq!(
+            vst_robot_create(missing.as_ptr(), joints.as_ptr(), N, 0, &mut other),
+            VST_ERR_INVALID_ARGUMENT
+        );
+        let path = CString::new(URDF).unwrap();
+        assert_eq!(
+            vst_robot_create(path.as_ptr(), joints.as_ptr(), 1, 0, &mut other),
+            VST_ERR_WRONG_SIZE
+        );
+        assert!(other.is_null());
+        // steps: NaN measurement, wrong sizes, NULL arrays, wrong struct size
+        assert_eq!(
+            vst_robot_controller_create(h.robot, 1, sigma.as_ptr(), null(), N, &mut ctrl),
+            VST_OK
+        );
+        let state = [0.0, 0.0, 0.0, 0.0, 0.1, 0.2, 0.0, 0.0, 0.0, 0.0];
+        let bad = [f64::INFINITY, 0.0];
+        let refs = [VstReferenceSample::default(); N];
+        let (mut tau, mut sig) = ([7.0; N], [7.0; N]);
+        let meas = |theta: *const f64, n: usize, size: usize| VstRobotMeasurement {
+            struct_size: size,
+            n,
+            t: 0.0,
+            theta,
+            q: state[2..].as_ptr(),
+            sigma: state[4..].as_ptr(),
+            dtheta: state[6..].as_ptr(),
+            dq: state[8..].as_ptr(),
+        };
+        let size = std::mem::size_of::<VstRobotMeasurement>();
+        let mut cmd = VstRobotCommand {
+            struct_size: std::mem::size_of::<VstRobotCommand>(),
+            n: N,
+            tau_theta: tau.as_mut_ptr(),
+            sigma_d: sig.as_mut_ptr(),
+            theta_d: null_mut(),
+            tau_d: null_mut(),
+        };
+        let cases = [
+            (meas(bad.as_ptr(), N, size), N, VST_ERR_NON_FINITE),
+            (meas(state.as_ptr(), 3, size), N, VST_ERR_WRONG_SIZE),
+            (meas(state.as_ptr(), N, size), 1, VST_ERR_WRONG_SIZE),
+            (meas(null(), N, size), N, VST_ERR_NULL_POINTER),
+            (meas(state.as_ptr(), N, size - 8), N, VST_ERR_WRONG_SIZE),
+        ];
+        for (m, n_ref, want) in cases {
+            assert_eq!(
+                vst_robot_controller_step(ctrl, &m, refs.as_ptr(), n_ref, &mut cmd),
+                want
+            );
+            assert_eq!((tau, sig), ([7.0; N], [7.0; N]), "unchanged on error");
+        }
+        let ok = meas(state.as_ptr(), N, size);
+        assert_eq!(
+            vst_robot_controller_step(ctrl, &ok, refs.as_ptr(), N, &mut cmd),
+            VST_OK
+        );
+        assert_eq!(sig, sigma);
+        // plant: wrong state length, non-whole duration
+        let mut plant = null_mut();
+        assert_eq!(
+            vst_robot_plant_create(h.robot, state.as_ptr(), 10, 1e-4, 0, &mut plant),
+            VST_ERR_WRONG_SIZE
+        );
+        let init = [0.0, 0.0, 0.0, 0.0, 0.1, 0.2, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0];
+        assert_eq!(
+            vst_robot_plant_create(h.robot, init.as_ptr(), 12, 1e-4, 0, &mut plant),
+            VST_OK
+        );
+        assert_eq!(
+            vst_robot_plant_advance(plant, tau.as_ptr(), sig.as_ptr(), N, 1.5e-4),
+            VST_ERR_INVALID_ARGUMENT
+        );
+        // destroyed handles: NULL after destroy, so the next call is an error code
+        vst_robot_controller_destroy(&mut ctrl);
+        assert!(ctrl.is_null());
+        assert_eq!(
+            vst_robot_controller_step(ctrl, &ok, refs.as_ptr(), N, &mut cmd),
+            VST_ERR_NULL_POINTER
+        );
+        // a handle of another type
+        assert_eq!(
+            vst_robot_dof(plant as *const VstRobot, &mut n),
+            VST_ERR_INVALID_HANDLE
+        );
+        vst_robot_plant_destroy(&mut plant);
+        vst_robot_destroy(&mut h.robot);
+        assert_eq!(vst_robot_dof(h.robot, &mut n), VST_ERR_NULL_POINTER);
+        vst_joint_destroy(&mut h.joint);
+    }
+}

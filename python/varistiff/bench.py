@@ -424,6 +424,8 @@ def run(
 
 # ---------- report ----------------------------------------------------------------------------
 def fmt_time(s: float | None) -> str:
+    """A duration ``s`` (seconds, >= 0; ``None`` or NaN: ``"-"``) with a readable unit
+    (s, ms, us or ns)."""
     if s is None or (isinstance(s, float) and math.isnan(s)):
         return "-"
     if s >= 1:
@@ -436,6 +438,8 @@ def fmt_time(s: float | None) -> str:
 
 
 def print_report(res: dict, console=None) -> None:
+    """Prints the result of :func:`run` as rich tables (checks, timings, ratios, targets)
+    on ``console`` (default: a new stdout console)."""
     from rich.console import Console
     from rich.markup import escape
     from rich.table import Table

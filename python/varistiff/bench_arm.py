@@ -60,6 +60,8 @@ class Case:
         self.t0, self.move = 0.05, 0.5
 
     def ours(self, duration: float):
+        """Our PD run of the case over ``duration`` seconds (> 0): a
+        :class:`~varistiff.RobotResult`."""
         return vs.simulate(
             self.robot,
             "pd",
@@ -76,9 +78,11 @@ class Case:
         )
 
     def spring(self, phi: np.ndarray) -> np.ndarray:
+        """QA spring torque (N m) at deflections ``phi`` (rad) at the case's preset sigma."""
         return 2.0 * self.a * math.exp(-self.b * self.sigma) * np.sinh(self.b * phi)
 
     def deflection(self, tau: np.ndarray) -> np.ndarray:
+        """Inverse of :meth:`spring`: the deflection phi (rad) giving torque ``tau`` (N m)."""
         return np.arcsinh(tau * math.exp(self.b * self.sigma) / (2.0 * self.a)) / self.b
 
 

@@ -92,6 +92,9 @@ class GainReport:
     extra: dict[str, Any] = field(default_factory=dict)
 
     def as_dict(self) -> dict[str, Any]:
+        """The report as a JSON-able dict: the gains, inertias (kg m^2), k_phi (N m/rad),
+        dg/dq (N m/rad), poles (1/s, [re, im] pairs), damping ratios, ``bounds_active``,
+        cost, then ``extra``."""
         out = {
             k: getattr(self, k)
             for k in (
@@ -150,9 +153,12 @@ class Scheduler:
         return float(self._core.cost(list(gains), j_theta, j_q, k_phi, dg_dq, damping))
 
     def set_warm_start(self, gains) -> None:
+        """Starts the next :meth:`schedule` from ``gains`` = (kp, kd, kt, ks) (N m/rad,
+        N m s/rad, 1, s; finite) instead of the last result."""
         self._core.set_warm_start(list(gains))
 
     def reset(self) -> None:
+        """Forgets the warm start: the next :meth:`schedule` starts cold, as the first."""
         self._core.reset()
 
 

@@ -88,4 +88,5 @@ class SimulationInterrupted(KeyboardInterrupt):
 
     @property
     def partial_result(self):
+        """The same object as ``result``: what was computed before the interruption."""
         return self.result

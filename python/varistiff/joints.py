@@ -77,10 +77,12 @@ class Joint:
 
     @property
     def J_theta(self) -> float:  # noqa: N802 - the paper's name
+        """Motor inertia J_theta reflected to the joint (kg m^2, > 0)."""
         return self.inertias["J_theta"]
 
     @property
     def J_q(self) -> float:  # noqa: N802 - the paper's name
+        """Link inertia J_q (kg m^2, > 0)."""
         return self.inertias["J_q"]
 
     def params(self) -> dict[str, Any]:

@@ -38,6 +38,8 @@ class CsvLog:
         self.samples = 0
 
     def write(self, segment: Mapping[str, np.ndarray]) -> None:
+        """Appends one segment: a mapping of every column of ``COLUMNS`` to equal-length
+        arrays (SI units, see docs/results.md); an empty segment writes nothing."""
         n = len(segment["t"])
         if n:
             data = np.column_stack([np.asarray(segment[c], dtype=float) for c in COLUMNS])
@@ -45,6 +47,7 @@ class CsvLog:
             self.samples += n
 
     def close(self) -> None:
+        """Flushes and closes the file."""
         self._f.close()
 
 
@@ -67,6 +70,8 @@ class ParquetLog:
         self.samples = 0
 
     def write(self, segment: Mapping[str, np.ndarray]) -> None:
+        """Appends one segment: a mapping of every column of ``COLUMNS`` to equal-length
+        arrays (SI units, see docs/results.md); an empty segment writes nothing."""
         n = len(segment["t"])
         if n:
             cols = [self._pa.array(np.asarray(segment[c], dtype=float)) for c in COLUMNS]
@@ -74,6 +79,7 @@ class ParquetLog:
             self.samples += n
 
     def close(self) -> None:
+        """Flushes and closes the file."""
         self._w.close()
 
 

@@ -57,6 +57,8 @@ class RunningMetrics:
         self.over = 0.0
 
     def update(self, seg: Mapping[str, np.ndarray]) -> None:
+        """Folds in one logged segment (arrays ``t`` (s), ``q``, ``q_d`` (rad), ``k_phi``
+        (N m/rad), ``bounds_active``, ``E_diss`` (J), ... in time order); empty: no-op."""
         t = np.asarray(seg["t"])
         if len(t) == 0:
             return

@@ -52,7 +52,12 @@ class _Parser(argparse.ArgumentParser):
 
 
 def build_parser() -> argparse.ArgumentParser:
+    """The ``varistiff`` argument parser with every sub-command registered."""
+    from varistiff import __version__
+
     parser = _Parser(prog="varistiff", description="Variable stiffness actuator toolkit.")
+    # the one version, from the workspace Cargo.toml (compiled into the extension)
+    parser.add_argument("--version", action="version", version=f"varistiff {__version__}")
     sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
     for module in _COMMANDS:
         module.add_parser(sub)

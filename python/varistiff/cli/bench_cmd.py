@@ -14,6 +14,7 @@ from ._common import dumps
 
 
 def add_parser(sub: argparse._SubParsersAction) -> None:
+    """Registers this sub-command (its options and handler) on ``sub``."""
     p = sub.add_parser(
         "bench",
         help="benchmark against the SciPy, python-control and MuJoCo baselines",

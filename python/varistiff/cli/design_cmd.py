@@ -9,6 +9,7 @@ from ._common import dumps, finite_float
 
 
 def add_parser(sub: argparse._SubParsersAction) -> None:
+    """Registers this sub-command (its options and handler) on ``sub``."""
     d = sub.add_parser("design", help="synthesise a mechanism for a wanted characteristic")
     dsub = d.add_subparsers(dest="design_command", required=True, parser_class=type(d))
     p = dsub.add_parser("cam", help="cam lift for a target torque-deflection curve")

@@ -14,6 +14,7 @@ from ._common import dumps, finite_float, fraction
 
 
 def add_parser(sub: argparse._SubParsersAction) -> None:
+    """Registers this sub-command (its options and handler) on ``sub``."""
     p = sub.add_parser("gains", help="gains, closed-loop poles and damping of controller (12)")
     p.add_argument("--joint", help="built-in joint name or joint file (.toml); or --robot")
     p.add_argument("--preset", required=True, type=fraction, help="0..1 of the sigma range")

@@ -8,6 +8,7 @@ from ._common import dumps, finite_float
 
 
 def add_parser(sub: argparse._SubParsersAction) -> None:
+    """Registers this sub-command (its options and handler) on ``sub``."""
     from varistiff.identification.models import KINDS
 
     p = sub.add_parser("identify", help="identify an elastic element (and friction) from data")

@@ -10,6 +10,7 @@ from ._common import dumps
 
 
 def add_parser(sub: argparse._SubParsersAction) -> None:
+    """Registers this sub-command (its options and handler) on ``sub``."""
     p = sub.add_parser("joints", help="list the built-in joints")
     p.set_defaults(func=_list)
     j = sub.add_parser("joint", help="inspect a built-in joint")

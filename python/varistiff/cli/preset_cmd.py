@@ -11,6 +11,7 @@ from ._common import dumps, finite_float
 
 
 def add_parser(sub: argparse._SubParsersAction) -> None:
+    """Registers this sub-command (its options and handler) on ``sub``."""
     p = sub.add_parser("preset", help="sigma_d and phi_d for a desired torque and stiffness")
     p.add_argument("--joint", required=True, help="built-in joint name or joint file (.toml)")
     p.add_argument("--torque", required=True, type=finite_float("--torque"), help="N m")

@@ -10,6 +10,7 @@ from rich.table import Table
 
 
 def add_parser(sub: argparse._SubParsersAction) -> None:
+    """Registers this sub-command (its options and handler) on ``sub``."""
     p = sub.add_parser("reproduce", help="reproduce the paper's figures and claims")
     p.add_argument("--out", default="reproduce-out", help="output directory")
     p.set_defaults(func=_run)

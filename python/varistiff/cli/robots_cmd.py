@@ -39,6 +39,7 @@ def _vector(option: str):
 
 
 def add_parser(sub: argparse._SubParsersAction) -> None:
+    """Registers this sub-command (its options and handler) on ``sub``."""
     p = sub.add_parser("robots", help="list the built-in robots")
     p.add_argument("--json", action="store_true", help="print a JSON list")
     p.set_defaults(func=_list)

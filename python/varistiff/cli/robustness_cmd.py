@@ -41,6 +41,7 @@ def _positive_int(text: str) -> int:
 
 
 def add_parser(sub: argparse._SubParsersAction) -> None:
+    """Registers this sub-command (its options and handler) on ``sub``."""
     p = sub.add_parser("robustness", help="Monte-Carlo robustness study under model errors")
     p.add_argument("--joint", required=True, help="built-in joint name or joint file (.toml)")
     p.add_argument("--cases", type=_positive_int, default=50, help="number of drawn cases")

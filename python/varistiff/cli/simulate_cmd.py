@@ -25,6 +25,7 @@ from ._common import dumps, finite_float, fraction
 
 
 def add_parser(sub: argparse._SubParsersAction) -> None:
+    """Registers this sub-command (its options and handler) on ``sub``."""
     p = sub.add_parser("simulate", help="simulate a joint and write trajectory, summary, plots")
     p.add_argument("--joint", help="built-in joint name or joint file (.toml); or --robot")
     p.add_argument(

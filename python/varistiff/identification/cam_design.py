@@ -45,6 +45,7 @@ class CamDesign:
     target: Any
 
     def to_dict(self) -> dict[str, Any]:
+        """The design as a JSON-able dict (SI units: spring rate N/m, preload m, ...)."""
         return {
             "spring_rate": self.spring_rate,
             "preload": self.preload,

@@ -42,9 +42,13 @@ class Family:
     meta: dict = field(default_factory=dict)
 
     def physical(self, x: np.ndarray) -> np.ndarray:
+        """The physical parameters (SI, in the order of ``names``) of the scaled
+        optimisation vector ``x`` (``T @ x``)."""
         return self.T @ x
 
     def build(self, x: np.ndarray) -> ElasticElement:
+        """The elastic element of this family at the scaled parameters ``x`` (within
+        ``ranges``)."""
         p = dict(zip(self.names, self.physical(x), strict=True))
         r = self.ranges
         if self.kind == "linear":

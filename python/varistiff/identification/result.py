@@ -63,6 +63,8 @@ class IdentifyResult:
         }
 
     def to_dict(self) -> dict[str, Any]:
+        """The result as a JSON-able dict: element kind, parameters (SI), friction,
+        fit statistics."""
         out: dict[str, Any] = {
             "element": self.kind,
             "params": self.params,

@@ -1,0 +1,75 @@
+#!/usr/bin/env bash
+# Wheel smoke test (called by scripts/test.sh): builds the abi3 wheel and the sdist, checks the
+# wheel with auditwheel, installs it into a fresh venv (no system site-packages) with no
+# cargo or rustc on PATH, and there runs `varistiff --version`, `varistiff reproduce`, the
+# one-line error of `varistiff bench` outside a checkout, and a smoke subset of the tests.
+# This proves the wheel is complete: nothing is compiled or read from the source tree.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+ROOT=$PWD
+PY=$(python3 -c 'import sys; print(sys.executable)')
+WORK=$(mktemp -d "${TMPDIR:-/tmp}/varistiff-wheel.XXXXXX")
+trap 'rm -rf "$WORK"' EXIT
+t0=$SECONDS
+
+# 1. Build. The wheel reuses target/ (the editable install compiled the core already); the
+#    sdist only packs sources.
+python3 -m maturin build --release --quiet -o "$WORK/dist"
+python3 -m maturin sdist --quiet -o "$WORK/dist"
+WHEEL=$(ls "$WORK"/dist/varistiff-*-cp310-abi3-manylinux_*.whl)
+ls "$WORK"/dist/varistiff-*.tar.gz > /dev/null
+echo "wheel: $(basename "$WHEEL")"
+
+# 2. auditwheel: a manylinux platform tag, and no external shared library to graft.
+python3 -m auditwheel show "$WHEEL" > "$WORK/auditwheel.txt"
+grep -q 'consistent with the following platform tag: "manylinux_' "$WORK/auditwheel.txt" \
+    || { cat "$WORK/auditwheel.txt"; echo "auditwheel: not a manylinux wheel" >&2; exit 1; }
+if grep -q 'following external shared libraries are required' "$WORK/auditwheel.txt"; then
+    cat "$WORK/auditwheel.txt"; echo "auditwheel: the wheel needs libraries it does not ship" >&2
+    exit 1
+fi
+
+# 3. A fresh venv, PATH without any directory that holds cargo or rustc.
+"$PY" -m venv "$WORK/venv"
+CLEAN_PATH="$WORK/venv/bin"
+IFS=: read -r -a dirs <<< "$PATH"
+for d in "${dirs[@]}"; do
+    [[ -z "$d" || -e "$d/cargo" || -e "$d/rustc" ]] && continue
+    CLEAN_PATH="$CLEAN_PATH:$d"
+done
+run() { env -u CARGO_HOME -u RUSTUP_HOME -u VIRTUAL_ENV -u PYTHONPATH PATH="$CLEAN_PATH" "$@"; }
+if run bash -c 'command -v cargo || command -v rustc'; then
+    echo "cargo or rustc still on PATH" >&2; exit 1
+fi
+VPY="$WORK/venv/bin/python"
+run "$VPY" -m pip install --quiet --disable-pip-version-check "$WHEEL" "pytest>=8"
+run "$VPY" - <<'EOF'
+import sys, varistiff
+assert varistiff.__file__.startswith(sys.prefix), varistiff.__file__  # the wheel, not the tree
+print("installed", varistiff.__version__, "at", varistiff.__file__)
+EOF
+
+# 4. The main job, from a directory outside the checkout.
+cd "$WORK"
+run varistiff --version
+run varistiff reproduce --out "$WORK/reproduce" > "$WORK/reproduce.log"
+tail -n 1 "$WORK/reproduce.log"
+test -s "$WORK/reproduce/report.html" && test -s "$WORK/reproduce/summary.json"
+# bench needs the baselines of a source checkout: outside one, exit 2 and one line.
+set +e
+run varistiff bench --quick > "$WORK/bench.out" 2> "$WORK/bench.err"
+status=$?
+set -e
+if [[ $status -ne 2 || $(wc -l < "$WORK/bench.err") -ne 1 ]] \
+    || ! grep -q "source checkout" "$WORK/bench.err"; then
+    echo "varistiff bench outside a checkout: status $status, stderr:" >&2
+    cat "$WORK/bench.err" >&2; exit 1
+fi
+echo "bench outside a checkout: $(cat "$WORK/bench.err")"
+
+# 5. A smoke subset of the tests (only the wheel's dependencies and pytest installed).
+MPLBACKEND=Agg run "$VPY" -m pytest -q -p no:cacheprovider --rootdir "$ROOT" \
+    "$ROOT/tests/test_version.py" "$ROOT/tests/test_simulate.py" \
+    "$ROOT/tests/test_cli_joints.py" "$ROOT/tests/test_joint_file.py" \
+    "$ROOT/tests/test_examples.py"
+echo "wheel smoke test: $((SECONDS - t0)) s"

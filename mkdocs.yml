@@ -33,6 +33,7 @@ plugins:
       execute: true
       allow_errors: false
       include_source: true
+      cache: false  # always execute: the build proves the tutorials run today
   - mkdocstrings:
       handlers:
         python:

@@ -12,19 +12,19 @@ WORK=$(mktemp -d "${TMPDIR:-/tmp}/varistiff-wheel.XXXXXX")
 trap 'rm -rf "$WORK"' EXIT
 t0=$SECONDS
 
-# 1. Build. The wheel reuses target/ (the editable install compiled the core already); the
-#    sdist only packs sources.
-python3 -m maturin build --release --quiet -o "$WORK/dist"
-python3 -m maturin sdist --quiet -o "$WORK/dist"
+# 1. Build (maturin: a dev dependency). The wheel reuses target/ (the editable install
+#    compiled the core already); the sdist only packs the sources.
+maturin build --release --quiet -o "$WORK/dist"
+maturin sdist -o "$WORK/dist" > "$WORK/sdist.log" 2>&1 || { cat "$WORK/sdist.log"; exit 1; }
 WHEEL=$(ls "$WORK"/dist/varistiff-*-cp310-abi3-manylinux_*.whl)
 ls "$WORK"/dist/varistiff-*.tar.gz > /dev/null
 echo "wheel: $(basename "$WHEEL")"
 
 # 2. auditwheel: a manylinux platform tag, and no external shared library to graft.
-python3 -m auditwheel show "$WHEEL" > "$WORK/auditwheel.txt"
+python3 -m auditwheel show "$WHEEL" | tr -s '\n ' '  ' > "$WORK/auditwheel.txt"  # one line
 grep -q 'consistent with the following platform tag: "manylinux_' "$WORK/auditwheel.txt" \
     || { cat "$WORK/auditwheel.txt"; echo "auditwheel: not a manylinux wheel" >&2; exit 1; }
-if grep -q 'following external shared libraries are required' "$WORK/auditwheel.txt"; then
+if grep -q 'external shared libraries are required' "$WORK/auditwheel.txt"; then
     cat "$WORK/auditwheel.txt"; echo "auditwheel: the wheel needs libraries it does not ship" >&2
     exit 1
 fi
@@ -52,8 +52,8 @@ EOF
 # 4. The main job, from a directory outside the checkout.
 cd "$WORK"
 run varistiff --version
-run varistiff reproduce --out "$WORK/reproduce" > "$WORK/reproduce.log"
-tail -n 1 "$WORK/reproduce.log"
+COLUMNS=200 run varistiff reproduce --out "$WORK/reproduce" > "$WORK/reproduce.log" 2>&1
+grep -o '[0-9]*/[0-9]* claims reproduced' "$WORK/reproduce.log"
 test -s "$WORK/reproduce/report.html" && test -s "$WORK/reproduce/summary.json"
 # bench needs the baselines of a source checkout: outside one, exit 2 and one line.
 set +e
@@ -68,7 +68,7 @@ fi
 echo "bench outside a checkout: $(cat "$WORK/bench.err")"
 
 # 5. A smoke subset of the tests (only the wheel's dependencies and pytest installed).
-MPLBACKEND=Agg run "$VPY" -m pytest -q -p no:cacheprovider --rootdir "$ROOT" \
+MPLBACKEND=Agg run "$VPY" -m pytest -p no:cacheprovider --rootdir "$ROOT" \
     "$ROOT/tests/test_version.py" "$ROOT/tests/test_simulate.py" \
     "$ROOT/tests/test_cli_joints.py" "$ROOT/tests/test_joint_file.py" \
     "$ROOT/tests/test_examples.py"

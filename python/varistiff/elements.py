@@ -175,15 +175,18 @@ class ElasticElement:
         return {k: np.asarray(out[k]).reshape(shape) for k in _FIELDS}
 
     def torque(self, phi: Any, sigma: Any) -> np.ndarray:
-        """Joint torque tau = dV/dphi (N m)."""
+        """Joint torque tau = dV/dphi (N m) at deflections ``phi`` (rad, |phi| <=
+        ``phi_limit(sigma)``) and presets ``sigma`` (the element's unit, inside
+        ``sigma_range``); vectorised, broadcasting ``phi`` against ``sigma``."""
         return self.evaluate(phi, sigma)["tau"]
 
     def stiffness(self, phi: Any, sigma: Any) -> np.ndarray:
-        """Instantaneous stiffness k_phi = dtau/dphi (N m/rad)."""
+        """Instantaneous stiffness k_phi = dtau/dphi (N m/rad) at ``phi`` (rad) and
+        ``sigma``, as :meth:`torque`."""
         return self.evaluate(phi, sigma)["k_phi"]
 
     def potential(self, phi: Any, sigma: Any) -> np.ndarray:
-        """Potential energy V (J)."""
+        """Potential energy V (J) at ``phi`` (rad) and ``sigma``, as :meth:`torque`."""
         return self.evaluate(phi, sigma)["potential"]
 
     def __repr__(self) -> str:

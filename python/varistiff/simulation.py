@@ -220,12 +220,15 @@ def simulate(
     progress: bool | None = None,
     control: Any = None,
 ) -> SimulationResult:
-    """Simulates ``joint`` for ``duration`` s and returns the named signals.
+    """Simulates ``joint`` for ``duration`` s (>= 0) and returns the named signals.
 
     controller: a name in ``CONTROLLERS``, a :class:`ControllerSpec`, or a Python callable
     ``f(measurement: dict, reference: dict) -> tau_theta`` (or ``(tau_theta, sigma_d)``),
-    the slow, flexible path. preset: stiffness preset as a fraction of the sigma range
-    (1 = stiffest), or give ``sigma`` directly. model: ``"full"`` ((4), the default) or
+    the slow, flexible path. preset: stiffness preset as a fraction of the sigma range, in
+    [0, 1] (1 = stiffest), or give ``sigma`` directly (the element's unit, inside
+    ``joint.element.sigma_range``). reference: a reference of :mod:`varistiff.scenario`
+    (None: hold q = 0 rad); disturbance: an external torque of it (None: none); initial: an
+    :class:`InitialState` (None: at rest at the preset). model: ``"full"`` ((4), the default) or
     ``"reduced"`` ((6)-(7)). adjuster: an adjuster config of :mod:`varistiff.scenario` (or
     a dict with its ``kind``). control_rate, physics_rate (Hz, None: the core's 1 kHz and
     10 kHz): the physics rate must be an integer multiple.

@@ -9,46 +9,76 @@ use core::fmt;
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum VsaError {
     /// A parameter that is NaN or infinite.
-    NonFinite { name: &'static str, value: f64 },
+    NonFinite {
+        /// The parameter's name, as in the paper or the configuration.
+        name: &'static str,
+        /// The value given.
+        value: f64,
+    },
     /// A parameter outside its closed valid interval `[min, max]`.
     OutOfRange {
+        /// The parameter's name.
         name: &'static str,
+        /// The value given.
         value: f64,
+        /// Lower end of the valid interval.
         min: f64,
+        /// Upper end of the valid interval.
         max: f64,
     },
     /// A parameter that must be strictly positive.
-    NotPositive { name: &'static str, value: f64 },
+    NotPositive {
+        /// The parameter's name.
+        name: &'static str,
+        /// The value given (<= 0).
+        value: f64,
+    },
     /// Any other invalid parameter, with a description of what is valid.
     Invalid {
+        /// The parameter's name.
         name: &'static str,
+        /// The value given.
         value: f64,
+        /// What a valid value is, in words.
         valid: &'static str,
     },
     /// A stiffness that cannot be realised at the requested torque: the feasible interval
     /// `[k_min, k_max]` at that torque is given (empty when `k_min > k_max`).
     InfeasibleStiffness {
+        /// The requested torque tau (N m).
         torque: f64,
+        /// The requested stiffness k_phi (N m/rad).
         stiffness: f64,
+        /// Least stiffness feasible at that torque (N m/rad).
         k_min: f64,
+        /// Greatest stiffness feasible at that torque (N m/rad).
         k_max: f64,
     },
     /// A torque that the element cannot produce at any preset inside its ranges.
     InfeasibleTorque {
+        /// The requested torque tau (N m).
         torque: f64,
+        /// Least torque the element can produce (N m).
         tau_min: f64,
+        /// Greatest torque the element can produce (N m).
         tau_max: f64,
     },
     /// A numerical iteration that did not converge within its budget.
     NoConvergence {
+        /// Which iteration (e.g. a Newton solve of a preset).
         what: &'static str,
+        /// Iterations spent.
         iterations: u32,
+        /// Residual at the last iteration (in the solved equation's unit).
         residual: f64,
     },
     /// A simulation that diverged or left the model's domain at time `time`.
     Diverged {
+        /// Simulated time of the failure (s).
         time: f64,
+        /// What went wrong (e.g. a non-finite state, the deflection limit).
         reason: &'static str,
+        /// The offending value.
         value: f64,
     },
 }

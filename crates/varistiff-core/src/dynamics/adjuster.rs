@@ -25,14 +25,23 @@ pub enum Adjuster {
     Ideal,
     /// Rate-limited first-order kinematic law; `time_constant` T (s, > 0), `rate_max`
     /// v_max (sigma unit/s, > 0, may be `f64::INFINITY`).
-    Kinematic { time_constant: f64, rate_max: f64 },
+    Kinematic {
+        /// Time constant T of the first-order lag (s, > 0).
+        time_constant: f64,
+        /// Rate limit v_max (sigma unit/s, > 0, may be infinite).
+        rate_max: f64,
+    },
     /// Position PD servo with a torque limit, full model with J_sigma > 0 only.
     /// `kp` (> 0, torque per sigma unit), `kd` (>= 0, torque per sigma unit/s), `tau_max`
     /// (> 0, may be infinite), `load_compensation`: feed-forward of dV/dsigma.
     PdServo {
+        /// Position gain (torque per sigma unit, > 0).
         kp: f64,
+        /// Velocity gain (torque per sigma unit/s, >= 0).
         kd: f64,
+        /// Torque limit of the adjuster motor (> 0, may be infinite).
         tau_max: f64,
+        /// Feed-forward of the spring's load dV/dsigma.
         load_compensation: bool,
     },
 }

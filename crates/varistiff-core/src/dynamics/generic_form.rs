@@ -9,7 +9,7 @@ use nalgebra::{Matrix2, Matrix3, Vector3};
 
 impl Plant {
     /// Inertia matrix M(x) of (4)-(5) (kg m^2). Reduced model: diag(J_theta, J_q, 0).
-    /// M[2][2] = J_sigma only when sigma is dynamic (PD servo), else 0 (kinematic sigma).
+    /// `M[2][2]` = J_sigma only when sigma is dynamic (PD servo), else 0 (kinematic sigma).
     pub fn mass_matrix(&self, state: &State) -> Matrix3<f64> {
         let inr = self.joint.inertias();
         let (jphi, _) = self.j_phi(&self.spring(state));

@@ -18,7 +18,14 @@ pub enum Gravity {
     None,
     /// Pendulum: mass `m` (kg, >= 0), centre-of-mass distance `l` (m, >= 0), gravitational
     /// acceleration `g` (m/s^2, >= 0, e.g. 9.81).
-    Pendulum { m: f64, l: f64, g: f64 },
+    Pendulum {
+        /// Link mass (kg, >= 0).
+        m: f64,
+        /// Distance of the centre of mass from the joint axis (m, >= 0).
+        l: f64,
+        /// Gravitational acceleration (m/s^2, >= 0).
+        g: f64,
+    },
 }
 
 impl Gravity {

@@ -23,9 +23,17 @@ pub enum CamProfile {
     /// Circular groove: the roller centre runs on a circle of radius `rho` (m) at contact
     /// radius `radius` (m): f = rho - sqrt(rho^2 - (radius phi)^2). Valid for
     /// |radius phi| < rho.
-    CircularGroove { rho: f64, radius: f64 },
-    /// Even polynomial f = c[0] phi^2 + c[1] phi^4 + c[2] phi^6 + c[3] phi^8 (m).
-    Polynomial { coeffs: [f64; 4] },
+    CircularGroove {
+        /// Groove radius rho (m, > 0).
+        rho: f64,
+        /// Contact radius of the roller on the cam (m, > 0).
+        radius: f64,
+    },
+    /// Even polynomial f = `c[0] phi^2 + c[1] phi^4 + c[2] phi^6 + c[3] phi^8` (m).
+    Polynomial {
+        /// c[0..4] of phi^2, phi^4, phi^6, phi^8 (m/rad^2, m/rad^4, ...).
+        coeffs: [f64; 4],
+    },
     /// Even C2 cubic spline through user samples of f(phi) for phi >= 0 (see
     /// [`CamProfile::from_samples`]). Defined for |phi| <= the last sample.
     Spline(SplineProfile),
@@ -39,7 +47,7 @@ impl CamProfile {
         Ok(CamProfile::CircularGroove { rho, radius })
     }
 
-    /// A validated even polynomial; coefficients finite, c[0] > 0 (so that the stiffness
+    /// A validated even polynomial; coefficients finite, `c[0]` > 0 (so that the stiffness
     /// at zero deflection is positive), the others >= 0 (a monotone, convex lift).
     pub fn polynomial(coeffs: [f64; 4]) -> Result<Self> {
         positive("c2", coeffs[0])?;

@@ -105,7 +105,7 @@ pub enum ElasticElement {
     Linear(LinearSpring),
     /// Antagonistic sinh springs, two motors (qbmove / VSA-Cube family).
     SinhAntagonistic(SinhAntagonistic),
-    /// Bidirectional antagonistic springs with cams, two motors (DLR BAVS, ref. [19]).
+    /// Bidirectional antagonistic springs with cams, two motors (DLR BAVS, ref. \[19\]).
     Bavs(Bavs),
 }
 

@@ -8,28 +8,75 @@ use core::fmt;
 #[non_exhaustive]
 pub enum UrdfError {
     /// The file could not be read (missing, unreadable).
-    File { path: String, problem: String },
+    File {
+        /// The file's path.
+        path: String,
+        /// Why it could not be read.
+        problem: String,
+    },
     /// The text is not parseable XML or not a URDF `<robot>`.
-    Xml { problem: String },
+    Xml {
+        /// What the parser found.
+        problem: String,
+    },
     /// A link that moves has no `<inertial>`.
-    MissingInertial { link: String },
+    MissingInertial {
+        /// The link's name.
+        link: String,
+    },
     /// A link with zero or negative mass (kg).
-    NonPositiveMass { link: String, mass: f64 },
+    NonPositiveMass {
+        /// The link's name.
+        link: String,
+        /// The mass given (kg).
+        mass: f64,
+    },
     /// A rotational inertia that is not positive definite or violates the triangle
     /// inequality of its principal moments.
-    InvalidInertia { link: String, problem: String },
+    InvalidInertia {
+        /// The link's name.
+        link: String,
+        /// Which condition fails.
+        problem: String,
+    },
     /// A joint type other than revolute, continuous or fixed.
-    UnsupportedJointType { joint: String, joint_type: String },
+    UnsupportedJointType {
+        /// The joint's name.
+        joint: String,
+        /// The type attribute given.
+        joint_type: String,
+    },
     /// A joint whose axis has zero length.
-    ZeroAxis { joint: String },
+    ZeroAxis {
+        /// The joint's name.
+        joint: String,
+    },
     /// A joint naming a link that does not exist.
-    UnknownLink { joint: String, link: String },
+    UnknownLink {
+        /// The joint's name.
+        joint: String,
+        /// The link name that does not exist.
+        link: String,
+    },
     /// A link that is the child of two joints.
-    TwoParents { link: String },
+    TwoParents {
+        /// The link's name.
+        link: String,
+    },
     /// No single root link, or a kinematic loop (links unreachable from the root).
-    NotATree { element: String, problem: String },
+    NotATree {
+        /// The link or joint where the problem shows.
+        element: String,
+        /// What is wrong with the tree.
+        problem: String,
+    },
     /// A number that is NaN or infinite (or otherwise invalid) in a link or joint.
-    InvalidNumber { element: String, problem: String },
+    InvalidNumber {
+        /// The link or joint holding the number.
+        element: String,
+        /// Which number, and why it is invalid.
+        problem: String,
+    },
 }
 
 impl UrdfError {

@@ -69,8 +69,12 @@ impl Body {
 /// mass, axes parallel to the body frame (kg m^2, symmetric positive definite).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct MassProperties {
+    /// Mass (kg, > 0).
     pub mass: f64,
+    /// Centre of mass in the body frame (m).
     pub com: [f64; 3],
+    /// Rotational inertia about the centre of mass, body-frame axes (kg m^2, symmetric
+    /// positive definite).
     pub inertia_com: [[f64; 3]; 3],
 }
 
@@ -84,6 +88,7 @@ pub struct JointSpec {
     /// Joint frame origin in the parent body frame (m) and its roll-pitch-yaw (rad), as a
     /// URDF `<origin>`.
     pub origin_xyz: [f64; 3],
+    /// Roll, pitch, yaw of the joint frame relative to the parent body frame (rad).
     pub origin_rpy: [f64; 3],
     /// Joint axis in the joint frame (any non-zero length).
     pub axis: [f64; 3],

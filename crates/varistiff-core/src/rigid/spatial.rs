@@ -8,7 +8,9 @@
 
 use nalgebra::{Matrix3, Vector3};
 
+/// A 3-vector of f64 (stack-allocated).
 pub type V3 = Vector3<f64>;
+/// A 3x3 matrix of f64 (stack-allocated).
 pub type M3 = Matrix3<f64>;
 
 /// The cross-product matrix `[a]x`, with `[a]x b = a x b`.
@@ -34,18 +36,23 @@ pub fn rpy(roll: f64, pitch: f64, yaw: f64) -> M3 {
 /// A spatial motion vector (velocity or acceleration).
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct Motion {
+    /// Angular part (rad/s, or rad/s^2 for an acceleration).
     pub w: V3,
+    /// Linear part at the frame origin (m/s, or m/s^2).
     pub v: V3,
 }
 
 /// A spatial force vector.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct Force {
+    /// Moment about the frame origin (N m).
     pub n: V3,
+    /// Force (N).
     pub f: V3,
 }
 
 impl Motion {
+    /// The zero motion.
     pub const ZERO: Motion = Motion {
         w: V3::new(0.0, 0.0, 0.0),
         v: V3::new(0.0, 0.0, 0.0),
@@ -75,6 +82,7 @@ impl Motion {
         self.w.dot(&f.n) + self.v.dot(&f.f)
     }
 
+    /// The sum `self + o`.
     #[inline]
     pub fn add(&self, o: &Motion) -> Motion {
         Motion {
@@ -83,6 +91,7 @@ impl Motion {
         }
     }
 
+    /// `self` times the scalar `s`.
     #[inline]
     pub fn scale(&self, s: f64) -> Motion {
         Motion {
@@ -93,11 +102,13 @@ impl Motion {
 }
 
 impl Force {
+    /// The zero force.
     pub const ZERO: Force = Force {
         n: V3::new(0.0, 0.0, 0.0),
         f: V3::new(0.0, 0.0, 0.0),
     };
 
+    /// The sum `self + o`.
     #[inline]
     pub fn add(&self, o: &Force) -> Force {
         Force {
@@ -106,6 +117,7 @@ impl Force {
         }
     }
 
+    /// The difference `self - o`.
     #[inline]
     pub fn sub(&self, o: &Force) -> Force {
         Force {
@@ -114,6 +126,7 @@ impl Force {
         }
     }
 
+    /// `self` times the scalar `s`.
     #[inline]
     pub fn scale(&self, s: f64) -> Force {
         Force {
@@ -139,6 +152,7 @@ impl Default for Transform {
 }
 
 impl Transform {
+    /// The identity transform (same frame).
     pub const IDENTITY: Transform = Transform {
         e: M3::new(1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0),
         r: V3::new(0.0, 0.0, 0.0),
@@ -204,8 +218,11 @@ impl Transform {
 /// C = m 1; an articulated-body inertia is a general symmetric positive semi-definite one.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Inertia6 {
+    /// Rotational block A (kg m^2).
     pub a: M3,
+    /// Coupling block B (kg m).
     pub b: M3,
+    /// Translational block C (kg).
     pub c: M3,
 }
 
@@ -216,6 +233,7 @@ impl Default for Inertia6 {
 }
 
 impl Inertia6 {
+    /// The zero inertia.
     pub const ZERO: Inertia6 = Inertia6 {
         a: M3::new(0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0),
         b: M3::new(0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0),
@@ -241,6 +259,7 @@ impl Inertia6 {
         }
     }
 
+    /// The sum `self + o` (inertias of rigidly joined bodies add).
     #[inline]
     pub fn add(&self, o: &Inertia6) -> Inertia6 {
         Inertia6 {

@@ -1,6 +1,6 @@
 //! The robot's state derivative and energy.
 //!
-//! Per joint i the transmission ([`crate::dynamics::Plant::transmission`]) gives the
+//! Per joint i the transmission (`Plant::transmission`, crate-private) gives the
 //! motor-side force f_theta,i = tau_m,i - F_theta,i - tau_i and the link-side force
 //! f_q,i = tau_ext,i - F_q,i + tau_i. The reduced model is then
 //!

@@ -19,12 +19,21 @@ pub enum ExternalTorque {
     #[default]
     None,
     /// tau_ext = `tau` (N m) from `t0` (s) on, 0 before.
-    Constant { tau: f64, t0: f64 },
+    Constant {
+        /// The torque (N m).
+        tau: f64,
+        /// Start time (s).
+        t0: f64,
+    },
     /// A pulse of `amplitude` (N m) from `t0` (s) lasting `duration` (s, > 0).
     Pulse {
+        /// Peak torque (N m).
         amplitude: f64,
+        /// Start time (s).
         t0: f64,
+        /// Length of the pulse (s, > 0).
         duration: f64,
+        /// Its shape over the duration.
         shape: PulseShape,
     },
     /// A stiff obstacle (spring-damper wall) at `q_wall` (rad) acting on the link.
@@ -35,10 +44,15 @@ pub enum ExternalTorque {
     /// blended in over the first `blend` of penetration so that the contact torque is
     /// continuous at impact; the wall never pulls). Its work is booked as input work W_in.
     Wall {
+        /// Link angle of the wall (rad).
         q_wall: f64,
+        /// Contact stiffness (N m/rad, > 0).
         stiffness: f64,
+        /// Contact damping (N m s/rad, >= 0).
         damping: f64,
+        /// Penetration over which the damping is blended in (rad, > 0).
         blend: f64,
+        /// +1: the wall blocks q > q_wall; -1: it blocks q < q_wall.
         side: f64,
     },
 }

@@ -55,22 +55,33 @@ fn smooth_step_integral(u: f64) -> [f64; 6] {
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum Reference {
     /// Constant q_d = `q` (rad).
-    Hold { q: f64 },
+    Hold {
+        /// The held angle (rad).
+        q: f64,
+    },
     /// From `q0` to `q1` (rad) in `duration` (s, > 0) starting at `t0` (s), with the C4
     /// polynomial s(u) above (derivatives up to the 4th continuous).
     SmoothStep {
+        /// Start angle (rad).
         q0: f64,
+        /// End angle (rad).
         q1: f64,
+        /// Start time (s).
         t0: f64,
+        /// Transition time (s, > 0).
         duration: f64,
     },
     /// q_d = q0 + rate (t - t0) for t in [t0, t0 + duration], held before and after
     /// (`rate` rad/s, `duration` s > 0). Velocity is discontinuous at the corners (higher
     /// derivatives are reported as 0): a deliberately non-smooth test input.
     Ramp {
+        /// Start angle (rad).
         q0: f64,
+        /// Slope (rad/s).
         rate: f64,
+        /// Start time (s).
         t0: f64,
+        /// Length of the ramp (s, > 0).
         duration: f64,
     },
     /// Rectangular velocity profile (paper Fig. 16) with smoothed edges: the velocity rises
@@ -78,10 +89,15 @@ pub enum Reference {
     /// `edge` from `t0 + duration` (s, > 0), each edge the C4 smooth step. The travel is
     /// exactly `velocity * duration`; q_d is C5.
     VelocityProfile {
+        /// Start angle (rad).
         q0: f64,
+        /// Plateau velocity (rad/s).
         velocity: f64,
+        /// Start of the rising edge (s).
         t0: f64,
+        /// Time from the start of the rising edge to the start of the falling one (s, > 0).
         duration: f64,
+        /// Length of each edge (s, > 0).
         edge: f64,
     },
 }

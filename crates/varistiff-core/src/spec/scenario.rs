@@ -96,13 +96,13 @@ impl Default for RectVelocitySpec {
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(tag = "kind", rename_all = "snake_case")]
 pub enum ReferenceSpec {
-    /// [`HoldSpec`].
+    /// A constant link angle (`HoldSpec`).
     Hold(HoldSpec),
-    /// [`StepSpec`].
+    /// A smooth step (`StepSpec`).
     Step(StepSpec),
-    /// [`RampSpec`].
+    /// A ramp, then hold (`RampSpec`).
     Ramp(RampSpec),
-    /// [`RectVelocitySpec`].
+    /// A rectangular velocity profile, paper Fig. 16 (`RectVelocitySpec`).
     RectVelocity(RectVelocitySpec),
 }
 
@@ -253,11 +253,11 @@ impl Default for WallSpec {
 pub enum DisturbanceSpec {
     /// No torque.
     None(NoTorqueSpec),
-    /// [`ConstantSpec`].
+    /// A constant external torque from a start time on (`ConstantSpec`).
     Constant(ConstantSpec),
-    /// [`PulseSpec`].
+    /// A torque pulse, a hard impact (`PulseSpec`).
     Pulse(PulseSpec),
-    /// [`WallSpec`].
+    /// A one-sided spring-damper wall (`WallSpec`).
     Wall(WallSpec),
 }
 

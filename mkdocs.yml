@@ -68,5 +68,6 @@ nav:
       - Reliability: reliability.md
       - Performance: performance.md
       - Embedding (C ABI): embedding.md
+      - Packaging: packaging.md
   - API reference: reference/index.md
   - About these docs: about-docs.md

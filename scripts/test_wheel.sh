@@ -18,7 +18,7 @@ maturin build --release --quiet -o "$WORK/dist"
 maturin sdist -o "$WORK/dist" > "$WORK/sdist.log" 2>&1 || { cat "$WORK/sdist.log"; exit 1; }
 WHEEL=$(ls "$WORK"/dist/varistiff-*-cp310-abi3-manylinux_*.whl)
 ls "$WORK"/dist/varistiff-*.tar.gz > /dev/null
-echo "wheel: $(basename "$WHEEL")"
+echo "wheel: $(basename "$WHEEL") (built in $((SECONDS - t0)) s)"
 
 # 2. auditwheel: a manylinux platform tag, and no external shared library to graft.
 python3 -m auditwheel show "$WHEEL" | tr -s '\n ' '  ' > "$WORK/auditwheel.txt"  # one line
@@ -48,6 +48,7 @@ import sys, varistiff
 assert varistiff.__file__.startswith(sys.prefix), varistiff.__file__  # the wheel, not the tree
 print("installed", varistiff.__version__, "at", varistiff.__file__)
 EOF
+echo "venv with the wheel and its dependencies: $((SECONDS - t0)) s"
 
 # 4. The main job, from a directory outside the checkout.
 cd "$WORK"
@@ -66,6 +67,7 @@ if [[ $status -ne 2 || $(wc -l < "$WORK/bench.err") -ne 1 ]] \
     cat "$WORK/bench.err" >&2; exit 1
 fi
 echo "bench outside a checkout: $(cat "$WORK/bench.err")"
+echo "main job: $((SECONDS - t0)) s"
 
 # 5. A smoke subset of the tests (only the wheel's dependencies and pytest installed).
 MPLBACKEND=Agg run "$VPY" -m pytest -p no:cacheprovider --rootdir "$ROOT" \

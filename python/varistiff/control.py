@@ -145,7 +145,11 @@ class Scheduler:
         damping: float = 0.0,
         k_tot: float | None = None,
     ) -> dict[str, Any]:
-        """One design step; returns kp, kd, kt, ks, poles, damping, cost, bounds_active."""
+        """One design step at inertias ``j_theta``, ``j_q`` (kg m^2, > 0), stiffness
+        ``k_phi`` (N m/rad, > 0), gravity gradient ``dg_dq`` (N m/rad), intrinsic damping
+        ``damping`` (N m s/rad, >= 0); ``k_tot`` (N m/rad, >= 0; None: no stiffness target):
+        the total-stiffness specification (15)-(16), met when below k_phi. Returns kp, kd,
+        kt, ks, poles, damping, cost, bounds_active."""
         return dict(self._core.schedule(j_theta, j_q, k_phi, dg_dq, damping, k_tot))
 
     def cost(self, gains, j_theta, j_q, k_phi, dg_dq=0.0, damping=0.0) -> float:
@@ -170,8 +174,11 @@ def design_gains(
     dg_dq: float = 0.0,
     bounds: GainBounds | None = None,
 ) -> GainReport:
-    """Gains of (12) for ``joint`` at a preset fraction (1 = stiffest) carrying ``torque``
-    (N m): k_phi from the element at the deflection that gives that torque."""
+    """Gains of (12) for ``joint`` at a preset fraction in [0, 1] (1 = stiffest) carrying
+    ``torque`` (N m, within the torque the element can give at that preset): k_phi from
+    the element at the deflection that gives that torque. ``link_inertia`` (kg m^2, > 0;
+    None: the joint's J_q), ``dg_dq`` (N m/rad, the gravity gradient), ``bounds``: the gain
+    box (None: the core's default)."""
     el = joint.element
     sigma = el.sigma_from_fraction(preset)
     phi = deflection_for_torque(joint, torque, sigma)

@@ -43,7 +43,9 @@ def settling_time(
 
 
 def overshoot(r: Any, t_step: float, q_start: float, q_final: float, t_end=None) -> float:
-    """Overshoot of the link beyond the step target, as a fraction of the step size."""
+    """Overshoot of the link beyond the step target ``q_final`` (rad) of a step from
+    ``q_start`` (rad) at ``t_step`` (s), until ``t_end`` (s, None: the end), as a fraction
+    of the step size (>= 0; 0 without overshoot). ``r``: a result (signals ``t``, ``q``)."""
     m = _window(r, t_step, t_end)
     q = np.asarray(r["q"])[m]
     size = q_final - q_start
@@ -91,7 +93,7 @@ def energy_decay_time(r: Any, t_impact: float, fraction: float = 0.05) -> float:
 
 
 def stiffness_variation(r: Any, t0: float | None = None, t1: float | None = None) -> float:
-    """max(k_phi) / min(k_phi) over [t0, t1]."""
+    """max(k_phi) / min(k_phi) (>= 1) over [t0, t1] (s; None: the start, the end)."""
     k = np.asarray(r["k_phi"])[_window(r, t0, t1)]
     if len(k) == 0 or np.min(k) <= 0:
         return float("nan")
@@ -99,7 +101,8 @@ def stiffness_variation(r: Any, t0: float | None = None, t1: float | None = None
 
 
 def bounds_active_fraction(r: Any) -> float:
-    """Fraction of logged steps in which a gain bound was active."""
+    """Fraction of logged steps in which a gain bound was active, in [0, 1] (NaN for an
+    empty log)."""
     b = np.asarray(r["bounds_active"])
     return float(np.mean(b > 0.5)) if len(b) else float("nan")
 

@@ -11,6 +11,10 @@ validation:
   unrecognized_links: warn
   anchors: warn
 
+# the API reference pages (reference/*.md) are generated at build time, one per module
+hooks:
+  - scripts/docs_api_pages.py
+
 theme:
   name: material
   features:

@@ -1,5 +1,5 @@
-"""The documentation: every public Python name has a docstring, the API reference pages are
-up to date, and the site builds in strict mode (warnings are errors: broken links and
+"""The documentation: every public Python name has a docstring, and the site builds in
+strict mode (warnings are errors: broken links and
 anchors, docstrings griffe cannot parse, a tutorial cell that raises), with the tutorials
 executed during the build."""
 
@@ -16,9 +16,9 @@ ROOT = Path(__file__).resolve().parents[1]
 PACKAGE = ROOT / "python" / "varistiff"
 
 
-def _gen_api_pages():
-    path = ROOT / "scripts" / "gen_api_pages.py"
-    spec = importlib.util.spec_from_file_location("gen_api_pages", path)
+def _api_pages():
+    path = ROOT / "scripts" / "docs_api_pages.py"
+    spec = importlib.util.spec_from_file_location("docs_api_pages", path)
     mod = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(mod)
     return mod
@@ -45,7 +45,7 @@ def _undocumented(path: Path) -> list[str]:
 
 
 def test_every_public_name_has_a_docstring():
-    gen = _gen_api_pages()
+    gen = _api_pages()
     missing = []
     for mod in gen.public_modules():
         rel = Path(*mod.split("."))
@@ -54,12 +54,6 @@ def test_every_public_name_has_a_docstring():
             path = PACKAGE.parent / rel / "__init__.py"
         missing += [f"{mod}: {name}" for name in _undocumented(path)]
     assert not missing, "public names without a docstring:\n" + "\n".join(missing)
-
-
-def test_api_reference_pages_are_up_to_date():
-    want = _gen_api_pages().pages()
-    have = {p.name: p.read_text() for p in (ROOT / "docs" / "reference").glob("*.md")}
-    assert have == want, "docs/reference is stale: run python scripts/gen_api_pages.py"
 
 
 def test_docs_site_builds_strictly_with_executed_tutorials(tmp_path):
@@ -82,3 +76,6 @@ def test_docs_site_builds_strictly_with_executed_tutorials(tmp_path):
     # the reference was generated from the docstrings
     ref = (site / "reference" / "varistiff.simulation" / "index.html").read_text()
     assert "simulate_batch" in ref and "Runs many simulations in parallel" in ref
+    # one reference page per public module
+    for mod in _api_pages().public_modules():
+        assert (site / "reference" / mod / "index.html").is_file(), mod

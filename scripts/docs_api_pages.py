@@ -1,18 +1,15 @@
-"""Writes the API reference pages of the docs site (``docs/reference/``): one page per public
-module of ``python/varistiff`` (mkdocstrings renders it from the docstrings), and an index.
-
-Run it after adding or removing a module: ``python scripts/gen_api_pages.py``.
-``tests/test_docs.py`` fails when the committed pages differ from what this writes.
+"""The API reference pages of the docs site, generated at build time (an mkdocs hook, see
+``hooks`` in ``mkdocs.yml``): one page ``reference/<module>.md`` per public module of
+``python/varistiff`` (mkdocstrings renders it from the docstrings), and an index. A new
+module appears in the reference by itself; nothing is committed under ``docs/reference``.
 """
 
 from __future__ import annotations
 
-import sys
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
 PACKAGE = ROOT / "python" / "varistiff"
-OUT = ROOT / "docs" / "reference"
 
 
 def public_modules() -> list[str]:
@@ -39,7 +36,7 @@ def pages() -> dict[str, str]:
     index = [
         "# API reference",
         "",
-        "Generated from the docstrings by mkdocstrings (`scripts/gen_api_pages.py`). Units are",
+        "Generated from the docstrings by mkdocstrings (`scripts/docs_api_pages.py`). Units are",
         "SI (radians, N m, N m/rad, kg m^2, seconds); each parameter's docstring gives its",
         "unit and valid range. The top-level `varistiff` package re-exports the names most",
         "programs need (`vs.joint`, `vs.simulate`, ...).",
@@ -55,18 +52,10 @@ def pages() -> dict[str, str]:
     return out
 
 
-def main() -> int:
-    """Rewrites ``docs/reference/`` (stale pages of removed modules are deleted)."""
-    OUT.mkdir(parents=True, exist_ok=True)
-    want = pages()
-    for old in OUT.glob("*.md"):
-        if old.name not in want:
-            old.unlink()
-    for name, text in want.items():
-        (OUT / name).write_text(text)
-    print(f"wrote {len(want)} pages to {OUT.relative_to(ROOT)}")
-    return 0
+def on_files(files, config):
+    """mkdocs hook: adds the generated pages to the site's files (before the nav is built)."""
+    from mkdocs.structure.files import File
 
-
-if __name__ == "__main__":
-    sys.exit(main())
+    for name, text in pages().items():
+        files.append(File.generated(config, f"reference/{name}", content=text))
+    return files

@@ -40,12 +40,14 @@ class CsvLog:
         self.samples = 0
 
     def write(self, segment: Mapping[str, np.ndarray]) -> None:
+        """Appends one segment: a mapping of every column of ``COLUMNS`` to equal-length
+        arrays (SI units, see docs/results.md); an empty segment writes nothing."""
         buffer, _ = from_core(segment, COLUMNS)  # the glue's segment: its buffer, no copy
         if buffer.shape[1]:
             self.samples += write_csv(self.path, buffer, self._rows, None, append=True)
 
     def close(self) -> None:
-        pass
+        """Nothing to flush: every segment is written and closed at once."""
 
 
 class ParquetLog:
@@ -67,12 +69,15 @@ class ParquetLog:
         self.samples = 0
 
     def write(self, segment: Mapping[str, np.ndarray]) -> None:
+        """Appends one segment: a mapping of every column of ``COLUMNS`` to equal-length
+        arrays (SI units, see docs/results.md); an empty segment writes nothing."""
         buffer, _ = from_core(segment, COLUMNS)
         if buffer.shape[1]:
             self._w.write_table(arrow_table(buffer, COLUMNS, copy=False))
             self.samples += buffer.shape[1]
 
     def close(self) -> None:
+        """Flushes and closes the file."""
         self._w.close()
 
 

@@ -59,8 +59,11 @@ pub enum ExternalTorque {
     /// tau_ext = `amplitude` sin(2 pi (t - t0) / `period`) from `t0` (s) on, 0 before
     /// (continuous at t0; `period` s > 0).
     Sine {
+        /// Peak torque (N m).
         amplitude: f64,
+        /// Period (s, > 0).
         period: f64,
+        /// Start time (s).
         t0: f64,
     },
 }

@@ -27,6 +27,7 @@ def _count(name: str, hi: int):
 
 
 def add_parser(sub: argparse._SubParsersAction) -> None:
+    """Registers ``varistiff sweep STUDY.toml --out DIR`` (see docs/sweeps.md)."""
     p = sub.add_parser("sweep", help="run a study file's cases on a Dask cluster")
     p.add_argument("study", help="study file (.toml), see docs/sweeps.md")
     p.add_argument("--out", required=True, help="output directory")

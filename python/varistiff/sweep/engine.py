@@ -59,6 +59,7 @@ class SweepResult:
     workers: int
 
     def to_dict(self) -> dict[str, Any]:
+        """The summary as plain JSON-able values (counts, seconds, paths as strings)."""
         return {
             "out": str(self.out), "cases": self.cases, "failed": self.failed, "ran": self.ran,
             "chunks": self.chunks, "seconds": self.seconds, "workers": self.workers,

@@ -34,6 +34,7 @@ class Field:
     open_lo: bool = False
 
     def range_text(self) -> str:
+        """The field's valid values in words, for error messages."""
         if self.choices:
             return "one of " + ", ".join(repr(c) for c in self.choices)
         if self.kind == "bool":

@@ -123,6 +123,7 @@ class Study:
 
     @property
     def n_cases(self) -> int:
+        """Number of cases: grid points x random draws (x controllers for robustness)."""
         if self.kind == "robustness":
             from varistiff.robustness import CONTROLLERS
 
@@ -138,6 +139,7 @@ class Study:
 
     @property
     def metrics(self) -> tuple[str, ...]:
+        """The metric columns every case of this study records in cases.parquet."""
         return METRICS["robustness" if self.kind == "robustness" else self.system]
 
     def case(self, case_id: int) -> Case:

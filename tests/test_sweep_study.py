@@ -258,3 +258,29 @@ def test_out_dir_holding_a_sweep(tmp_path, capsys):
     assert err.count("\n") == 1 and "--resume" in err
     table = Store(out, s, resume=True).merge()
     assert table.column("case_id").to_pylist() == [0, 1]
+
+
+def test_a_robot_study_sweeps_the_total_stiffness():
+    """controller.k_tot (and gravity_compensation) of a robot study reach the run: each
+    case's metrics equal a direct run with that k_tot, and the cases differ."""
+    from varistiff.robot import robot, simulate_robot
+    from varistiff.sweep.run import _robot_metrics, run_chunk
+
+    s = loads_study(
+        'schema_version = 1\n[system]\nrobot = "planar_2r"\njoints = "vs_joint"\n'
+        '[scenario]\nduration = 1.0\nmodel = "reduced"\namplitude = 0.2\n'
+        '[controller]\nkind = "state-feedback"\ngravity_compensation = "online"\n'
+        '[grid]\n"controller.k_tot" = [40.0, 80.0]\n'
+        '[output]\nmetric = "tracking_rms_max"\n',
+        "arm.toml",
+    )
+    rows, _ = run_chunk(s, [0, 1])
+    arm = robot("planar_2r", joints="vs_joint")
+    for row, k in zip(rows, (40.0, 80.0), strict=True):
+        assert row["completed"], row["error"]
+        r = simulate_robot(arm, "state-feedback", preset=1.0, reference="step",
+                           amplitude=0.2, t0=0.5, move_duration=0.5, duration=1.0,
+                           model="reduced", k_tot=k, gravity_compensation="online")
+        for m, v in _robot_metrics(r, s.base["scenario"]).items():
+            assert row[m] == v or (math.isnan(v) and math.isnan(row[m])), m
+    assert rows[0]["tracking_rms_max"] != rows[1]["tracking_rms_max"]

@@ -163,7 +163,9 @@ def _run_robot(study: Study, cfg: dict[str, Any]):
 
     robot = Robot(_urdf_file(study.robot_urdf), _joint_of(cfg["joint"]))
     s, c = cfg["scenario"], cfg["controller"]
-    unsupported = sorted(set(c) - {"kind", "kp", "kd", "feed_forward"})
+    robot_fields = {"kind", "kp", "kd", "feed_forward", "k_tot", "mech_ratio",
+                    "gravity_compensation"}
+    unsupported = sorted(set(c) - robot_fields)
     if unsupported:
         raise StudyError(f"controller.{unsupported[0]} is not available for robots",
                          f"controller.{unsupported[0]}")
@@ -184,6 +186,11 @@ def _run_robot(study: Study, cfg: dict[str, Any]):
         kd=c.get("kd"),
         spring_damping=cfg["dissipation"].get("d_phi", 0.0),
         feed_forward=c.get("feed_forward"),
+        k_tot=c.get("k_tot"),
+        mech_ratio=c.get("mech_ratio"),
+        # the single joint's "auto" is the robot's default (online with k_tot)
+        gravity_compensation=None if c.get("gravity_compensation") == "auto"
+        else c.get("gravity_compensation"),
         raise_on_error=True,
     )
 

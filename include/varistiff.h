@@ -978,6 +978,12 @@ enum VstStatus vst_reference_sample(const struct VstReference *reference,
                                     struct VstReferenceSample *sample);
 
 /**
+ * The number of actuated joints of the URDF file `urdf_path` into `*n`: the number of
+ * joints [`vst_robot_create`] needs. Reads and parses the file (allocates).
+ */
+enum VstStatus vst_urdf_dof(const char *urdf_path, size_t *n);
+
+/**
  * Creates a robot from the URDF file `urdf_path` (UTF-8, NUL-terminated) and `n_joints`
  * joints (one per actuated URDF joint, in the URDF's tree order; each is copied), with
  * the plant model `model` (a `VstModelKind` value). Allocates.

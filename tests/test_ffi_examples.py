@@ -101,3 +101,25 @@ def test_closed_loop_reports_bad_input(built: Path) -> None:
                          text=True, timeout=60)  # fmt: skip
     assert out.returncode == 2
     assert "VST_ERR_UNKNOWN_NAME" in out.stderr and len(out.stderr.strip().splitlines()) == 1
+
+
+@pytest.mark.parametrize(
+    "robot_name, kind, controller",
+    [("arm7", "modal", "modal"), ("planar_2r", "decentralised", "state-feedback"),
+     ("planar_2r", "pd", "pd")],
+)
+def test_c_robot_loop_is_the_python_robot_run(built: Path, robot_name, kind, controller):
+    """examples/c/robot_loop (robot, controller and plant through the ABI) ends where
+    vs.simulate(robot, ...) ends, to 1e-9 rad on every link."""
+    import varistiff as vs
+
+    arm = vs.robot(robot_name, joints="vs_joint")
+    out = _run(built / "robot_loop", str(arm.urdf), "--controller", kind, "--preset", "0.5",
+               "--amplitude", "0.2", "--duration", "1.5")
+    q_c = np.array([float(v) for v in out.splitlines()[0].split()[1:]])
+    r = vs.simulate(arm, controller, preset=0.5, reference="step", amplitude=0.2, t0=0.2,
+                    move_duration=0.5, duration=1.5)
+    assert r.completed, r.error
+    q_py = r.joint("q")[:, -1]
+    assert np.max(np.abs(q_c - q_py)) < 1e-9, (q_c, q_py)
+    assert "step_us p50" in out

@@ -149,6 +149,32 @@ fn check_state_len(n_state: usize, n: usize) -> Result<(), Fail> {
     Ok(())
 }
 
+unsafe fn urdf_model(urdf_path: *const c_char) -> Result<RigidBodyModel, Fail> {
+    if urdf_path.is_null() {
+        return Err(fail!(VstStatus::VST_ERR_NULL_POINTER, "urdf_path is NULL"));
+    }
+    // SAFETY: non-null, NUL-terminated by the caller's contract.
+    let path = unsafe { CStr::from_ptr(urdf_path) }.to_str().map_err(|_| {
+        fail!(
+            VstStatus::VST_ERR_INVALID_ARGUMENT,
+            "urdf_path is not UTF-8"
+        )
+    })?;
+    RigidBodyModel::from_urdf_file(path)
+        .map_err(|e| fail!(VstStatus::VST_ERR_INVALID_ARGUMENT, "{e}"))
+}
+
+/// The number of actuated joints of the URDF file `urdf_path` into `*n`: the number of
+/// joints [`vst_robot_create`] needs. Reads and parses the file (allocates).
+#[no_mangle]
+pub unsafe extern "C" fn vst_urdf_dof(urdf_path: *const c_char, n: *mut usize) -> VstStatus {
+    guard(|| unsafe {
+        let out = deref_mut(n, "n")?;
+        *out = urdf_model(urdf_path)?.nv();
+        Ok(())
+    })
+}
+
 /// Creates a robot from the URDF file `urdf_path` (UTF-8, NUL-terminated) and `n_joints`
 /// joints (one per actuated URDF joint, in the URDF's tree order; each is copied), with
 /// the plant model `model` (a `VstModelKind` value). Allocates.
@@ -162,20 +188,10 @@ pub unsafe extern "C" fn vst_robot_create(
 ) -> VstStatus {
     guard(|| unsafe {
         null_out(out)?;
-        if urdf_path.is_null() || joints.is_null() {
-            return Err(fail!(
-                VstStatus::VST_ERR_NULL_POINTER,
-                "urdf_path or joints is NULL"
-            ));
+        if joints.is_null() {
+            return Err(fail!(VstStatus::VST_ERR_NULL_POINTER, "joints is NULL"));
         }
-        let path = CStr::from_ptr(urdf_path).to_str().map_err(|_| {
-            fail!(
-                VstStatus::VST_ERR_INVALID_ARGUMENT,
-                "urdf_path is not UTF-8"
-            )
-        })?;
-        let rigid = RigidBodyModel::from_urdf_file(path)
-            .map_err(|e| fail!(VstStatus::VST_ERR_INVALID_ARGUMENT, "{e}"))?;
+        let rigid = urdf_model(urdf_path)?;
         check_n("n_joints", n_joints, rigid.nv())?;
         let mut list = Vec::with_capacity(n_joints);
         for i in 0..n_joints {

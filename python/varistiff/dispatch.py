@@ -18,8 +18,9 @@ def simulate(joint: Any = None, controller: Any = None, **kwargs: Any) -> Any:
     :class:`varistiff.SimulationResult`, or a :class:`varistiff.RobotResult` with per-joint
     signals."""
     if isinstance(joint, Robot):
-        return simulate_robot(joint, "state-feedback" if controller is None else controller,
-                              **kwargs)
+        if controller is not None:
+            kwargs["controller"] = controller
+        return simulate_robot(joint, **kwargs)
     if controller is not None:
         kwargs["controller"] = controller
     return simulation.simulate(joint, **kwargs)

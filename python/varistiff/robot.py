@@ -28,6 +28,9 @@ JointLike = Joint | str | Path
 ROBOT_CONTROLLERS = ("state-feedback", "modal", "fixed-gain", "pd", "none")
 ROBOT_REFERENCES = ("step", "hold")
 _CONFIG = defaults("config")
+#: A robot run's defaults (controller, preset, move, impact time), from the core's
+#: ``spec::RobotRunSpec``.
+_RUN = defaults("robot")
 
 
 def _one_joint(j: JointLike) -> Joint:
@@ -158,15 +161,15 @@ def _vector(name: str, v: float | Sequence[float] | None, n: int) -> list[float]
 
 def simulate_robot(
     robot: Robot,
-    controller: str = "pd",
+    controller: str = _RUN["controller"],
     *,
-    preset: float | Sequence[float] = 1.0,
-    reference: str = "step",
-    amplitude: float = 0.2,
+    preset: float | Sequence[float] = _RUN["preset"],
+    reference: str = _RUN["reference"],
+    amplitude: float = _RUN["amplitude"],
     q0: float | Sequence[float] | None = None,
     q1: float | Sequence[float] | None = None,
-    t0: float = 0.2,
-    move_duration: float = 1.0,
+    t0: float = _RUN["t0"],
+    move_duration: float = _RUN["move_duration"],
     duration: float | None = None,
     model: str | None = None,
     control_rate: float | None = None,
@@ -174,9 +177,9 @@ def simulate_robot(
     integrator: str | None = None,
     kp: float | Sequence[float] | None = None,
     kd: float | Sequence[float] | None = None,
-    spring_damping: float = 0.0,
+    spring_damping: float = _RUN["spring_damping"],
     impact: tuple[int, float, float] | None = None,
-    impact_time: float = 0.5,
+    impact_time: float = _RUN["impact_time"],
     feed_forward: str | None = None,
     raise_on_error: bool = False,
     noise: SensorNoise | None = None,

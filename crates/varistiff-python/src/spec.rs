@@ -108,6 +108,10 @@ pub fn config_defaults(py: Python<'_>) -> PyResult<Bound<'_, PyDict>> {
     d.set_item("reference", to_py(py, &ReferenceSpec::defaults())?)?;
     d.set_item("disturbance", to_py(py, &DisturbanceSpec::defaults())?)?;
     d.set_item("adjuster", to_py(py, &AdjusterSpec::defaults())?)?;
+    d.set_item(
+        "robot",
+        to_py(py, &varistiff_core::spec::RobotRunSpec::default())?,
+    )?;
     Ok(d)
 }
 

@@ -19,6 +19,7 @@ from typing import Any
 import numpy as np
 
 from varistiff import metrics as M
+from varistiff.config import defaults
 from varistiff.errors import VaristiffError
 from varistiff.sweep import fields as F
 from varistiff.sweep.study import METRICS, Case, Study, StudyError
@@ -171,7 +172,7 @@ def _run_robot(study: Study, cfg: dict[str, Any]):
                          f"controller.{unsupported[0]}")
     return simulate_robot(
         robot,
-        c.get("kind", "pd"),
+        c.get("kind", defaults("robot")["controller"]),
         preset=s["preset"],
         reference=s["reference"],
         amplitude=s["amplitude"],

@@ -10,6 +10,7 @@
 
 mod controller;
 mod plant;
+mod robot;
 mod scenario;
 mod settings;
 
@@ -21,6 +22,7 @@ pub use controller::{
     GravityCompensationSpec, ScheduleOnSpec,
 };
 pub use plant::{AdjusterSpec, DissipationSpec, GravitySpec, Model, PlantSpec};
+pub use robot::RobotRunSpec;
 pub use scenario::{
     DisturbanceSpec, InitialSpec, PulseShapeSpec, ReferenceSpec, ScenarioSpec, SineSpec,
 };

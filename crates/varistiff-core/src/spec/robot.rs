@@ -1,0 +1,46 @@
+//! The defaults of a robot run as a front end offers it (Python's `simulate(robot, ...)`,
+//! `varistiff simulate --robot`, a sweep's robot study): the controller, the stiffness
+//! preset and the joint-space move. One place for them; the per-joint physics take the
+//! single joint's defaults (`PlantSpec`, `SettingsSpec`).
+
+use serde::{Deserialize, Serialize};
+
+/// A robot run's scenario and controller choice.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct RobotRunSpec {
+    /// Controller name: "state-feedback" (decentralised (12)), "modal", "fixed-gain",
+    /// "pd" or "none".
+    pub controller: String,
+    /// Stiffness preset of every joint (fraction of its sigma range, 0..1, 1 = stiffest).
+    pub preset: f64,
+    /// "step" (every joint moves by `amplitude` or to q1) or "hold".
+    pub reference: String,
+    /// Step size of every joint (rad).
+    pub amplitude: f64,
+    /// Start of the move (s, >= 0).
+    pub t0: f64,
+    /// Duration of the C4-smooth move (s, > 0).
+    pub move_duration: f64,
+    /// Start of the impact pulse (s, >= 0), when one is given.
+    pub impact_time: f64,
+    /// Intrinsic spring damping d_phi of every joint (N m s/rad, >= 0).
+    pub spring_damping: f64,
+}
+
+impl Default for RobotRunSpec {
+    /// State feedback at the stiffest preset; a 0.2 rad move of every joint from 0.2 s
+    /// lasting 1 s; an impact at 0.5 s; no spring damping.
+    fn default() -> Self {
+        Self {
+            controller: "state-feedback".into(),
+            preset: 1.0,
+            reference: "step".into(),
+            amplitude: 0.2,
+            t0: 0.2,
+            move_duration: 1.0,
+            impact_time: 0.5,
+            spring_damping: 0.0,
+        }
+    }
+}

@@ -4,7 +4,10 @@ Each case draws, with a seeded generator: plant inertias J_theta, J_q scaled by 
 the stiffness map scaled by U(0.7, 1.3), viscous and Coulomb friction on motor and link and
 intrinsic spring damping, Gaussian sensor noise and encoder quantisation, one control step of
 delay and a motor torque limit; the controller keeps the nominal model. The scenario is the
-paper's settle-then-step (Figs. 12-14). All cases run in parallel on all cores.
+paper's settle-then-step (Figs. 12-14) or a hard impact on the link at rest (Fig. 17);
+the preset is a parameter. Every error source can be switched on alone (``sources``), which
+is how the per-source table of docs/robustness.md is made
+(``benchmarks/robustness_sources.py``). All cases run in parallel on all cores.
 """
 
 from __future__ import annotations
@@ -24,6 +27,22 @@ from varistiff.simulation import ControllerSpec, simulate_batch
 CONTROLLERS = {"state-feedback": "state-feedback", "pd": "pd", "fixed-gain": "fixed-gain"}
 STEP_SIZE, STEP_T0, STEP_DURATION, DURATION = 0.3, 1.5, 1.0, 5.0
 PRESET = 0.5
+#: Scenarios: the paper's settle-then-step, or a hard impact on the link at rest (Fig. 17:
+#: a 40 N m, 10 ms smooth torque pulse at IMPACT_T0).
+SCENARIOS = ("step", "impact")
+IMPACT_AMPLITUDE, IMPACT_WIDTH, IMPACT_T0, IMPACT_DURATION = 40.0, 0.01, 0.5, 4.0
+#: Error sources that :func:`restrict` can switch on one at a time ("friction" is the
+#: viscous friction and spring damping, "saturation" the drawn motor torque limit).
+SOURCES = (
+    "coulomb",
+    "friction",
+    "quantisation",
+    "noise",
+    "delay",
+    "inertia",
+    "stiffness",
+    "saturation",
+)
 # The study (and its table in docs/robustness.md) runs on the reduced model (6)-(7), the
 # paper's design model; the library's default is the full model (4).
 MODEL = "reduced"
@@ -108,6 +127,54 @@ def draw_cases(n: int, seed: int) -> list[Case]:
     return out
 
 
+def restrict(c: Case, sources: Any) -> Case:
+    """``c`` with only the error sources named in ``sources`` (a subset of
+    :data:`SOURCES`, or ``None`` for all of them) left on; the others nominal (no friction,
+    ideal sensors, no delay, nominal inertias and stiffness map, the nominal torque
+    limit)."""
+    if sources is None:
+        return c
+    from dataclasses import replace
+
+    from varistiff.errors import ParameterError
+
+    on = set(sources)
+    bad = sorted(on - set(SOURCES))
+    if bad:
+        raise ParameterError(
+            f"source = {bad[0]!r} is unknown: valid are {', '.join(SOURCES)}", "sources"
+        )
+    d, n = c.dissipation, c.noise
+    dis = Dissipation(
+        d_phi=d.d_phi if "friction" in on else 0.0,
+        b_theta=d.b_theta if "friction" in on else 0.0,
+        fc_theta=d.fc_theta if "coulomb" in on else 0.0,
+        b_q=d.b_q if "friction" in on else 0.0,
+        fc_q=d.fc_q if "coulomb" in on else 0.0,
+        v_s=d.v_s,
+    )
+    noisy, quant = "noise" in on, "quantisation" in on
+    noise = SensorNoise(
+        theta_std=n.theta_std if noisy else 0.0,
+        q_std=n.q_std if noisy else 0.0,
+        dtheta_std=n.dtheta_std if noisy else 0.0,
+        dq_std=n.dq_std if noisy else 0.0,
+        theta_quant=n.theta_quant if quant else 0.0,
+        q_quant=n.q_quant if quant else 0.0,
+        seed=n.seed,
+    )
+    return replace(
+        c,
+        inertia_factor_theta=c.inertia_factor_theta if "inertia" in on else 1.0,
+        inertia_factor_q=c.inertia_factor_q if "inertia" in on else 1.0,
+        stiffness_factor=c.stiffness_factor if "stiffness" in on else 1.0,
+        dissipation=dis,
+        noise=noise,
+        delay_steps=c.delay_steps if "delay" in on else 0,
+        tau_max=c.tau_max if "saturation" in on else float("nan"),
+    )
+
+
 def _plant(nominal: Joint, c: Case) -> Joint:
     i = nominal.inertias
     return Joint(
@@ -118,7 +185,7 @@ def _plant(nominal: Joint, c: Case) -> Joint:
         j_r=i["J_r"],
         j_sigma=i["J_sigma"],
         gear_ratio=i["gear_ratio"],
-        tau_theta_max=c.tau_max,
+        tau_theta_max=i["tau_theta_max"] if np.isnan(c.tau_max) else c.tau_max,
         name=f"{nominal.name}-perturbed",
     )
 
@@ -136,21 +203,51 @@ def _metrics(r) -> dict[str, float]:
         and t[-1] >= DURATION - 1e-9
         and np.max(np.abs(err[last])) < 0.5 * STEP_SIZE
     )
-    tol = 0.02 * STEP_SIZE
-    after = t >= t_end
-    outside = np.nonzero(np.abs(err[after]) > tol)[0]
-    if not stable:
-        ts = float("nan")
-    elif len(outside) == 0:
-        ts = 0.0
-    elif outside[-1] == np.count_nonzero(after) - 1:
-        ts = float("nan")
-    else:
-        ts = float(t[after][outside[-1] + 1] - t_end)
     return {
         "stable": stable,
-        "settling_time": ts,
+        "settling_time": _settling(t, err, t_end, 0.02 * STEP_SIZE) if stable else float("nan"),
         "residual_rms": float(np.sqrt(np.mean((err[last] - np.mean(err[last])) ** 2))),
+    }
+
+
+def _settling(t: np.ndarray, err: np.ndarray, t_from: float, tol: float) -> float:
+    """Time after ``t_from`` from which |err| stays within ``tol`` (0 if always; nan if
+    it is outside at the end)."""
+    after = t >= t_from
+    outside = np.nonzero(np.abs(err[after]) > tol)[0]
+    if len(outside) == 0:
+        return 0.0
+    if outside[-1] == np.count_nonzero(after) - 1:
+        return float("nan")
+    return float(t[after][outside[-1] + 1] - t_from)
+
+
+def impact_metrics(r) -> dict[str, float]:
+    """Metrics of the impact scenario: ``stable`` (completed, finite, the link back within
+    half the peak excursion in the last second), ``settling_time`` (into 2 % of the peak
+    excursion |q - q_d| after the impact, s), ``residual_rms`` (last second, rad) and
+    ``energy_decay`` (time to 5 % of the peak oscillation energy, s; nan if never)."""
+    from varistiff.metrics import energy_decay_time
+
+    nan = float("nan")
+    if r.n_samples == 0:
+        return {"stable": False, "settling_time": nan, "residual_rms": nan, "energy_decay": nan}
+    t = r["t"]
+    err = r["q"] - r["q_d"]
+    hit = t >= IMPACT_T0
+    peak = float(np.max(np.abs(err[hit]))) if np.any(hit) else nan
+    last = t > t[-1] - 1.0
+    stable = bool(
+        r.completed
+        and np.all(np.isfinite(err))
+        and t[-1] >= IMPACT_DURATION - 1e-9
+        and np.max(np.abs(err[last])) < 0.5 * peak
+    )
+    return {
+        "stable": stable,
+        "settling_time": _settling(t, err, IMPACT_T0, 0.02 * peak) if stable else nan,
+        "residual_rms": float(np.sqrt(np.mean((err[last] - np.mean(err[last])) ** 2))),
+        "energy_decay": energy_decay_time(r, IMPACT_T0) if stable else nan,
     }
 
 
@@ -167,6 +264,67 @@ def _check_study_args(n_cases: Any, seed: Any) -> None:
             )
 
 
+def _check_options(preset: Any, scenario: Any) -> None:
+    from varistiff.errors import ParameterError
+
+    if scenario not in SCENARIOS:
+        raise ParameterError(
+            f"scenario = {scenario!r} is unknown: valid are {', '.join(SCENARIOS)}", "scenario"
+        )
+    ok = isinstance(preset, (int, float, np.floating)) and not isinstance(preset, bool)
+    if not ok or not 0.0 <= float(preset) <= 1.0:
+        raise ParameterError(
+            f"preset = {preset!r} must be a number in [0, 1]", "preset", None, 0.0, 1.0
+        )
+
+
+def _controller_spec(ctrl: Any, delay_steps: int) -> ControllerSpec:
+    """The :class:`ControllerSpec` of a study entry: a kind name or a dict of
+    ``ControllerSpec`` fields (``kind`` included); the case's delay is added."""
+    kw = {"kind": ctrl} if isinstance(ctrl, str) else dict(ctrl)
+    extra = dict(kw.pop("extra", {}))
+    extra["delay_steps"] = delay_steps
+    return ControllerSpec(**kw, extra=extra)
+
+
+def case_run(
+    nominal: Joint,
+    c: Case,
+    controller: Any,
+    *,
+    preset: float = PRESET,
+    scenario: str = "step",
+) -> dict[str, Any]:
+    """The :func:`simulate_batch` case of one drawn case ``c`` under ``controller`` (a kind
+    name or a dict of :class:`ControllerSpec` fields) at ``preset`` (fraction in [0, 1])
+    in ``scenario`` (``"step"`` or ``"impact"``)."""
+    from varistiff.scenario import Pulse
+
+    sigma = nominal.element.sigma_from_fraction(preset)
+    run = dict(
+        joint=_plant(nominal, c),
+        controller_joint=nominal,
+        controller=_controller_spec(controller, c.delay_steps),
+        sigma=sigma,
+        dissipation=c.dissipation,
+        noise=c.noise,
+        model=MODEL,
+    )
+    if scenario == "impact":
+        run.update(
+            duration=IMPACT_DURATION,
+            disturbance=Pulse(amplitude=IMPACT_AMPLITUDE, t0=IMPACT_T0, width=IMPACT_WIDTH),
+        )
+    else:
+        phi0 = 0.5 * nominal.element.phi_limit(sigma)
+        run.update(
+            reference=Step(0.0, STEP_SIZE, STEP_T0, STEP_DURATION),
+            duration=DURATION,
+            initial=InitialState(theta=phi0),
+        )
+    return run
+
+
 def study(
     joint_name: str,
     n_cases: int,
@@ -174,75 +332,118 @@ def study(
     *,
     control: Any = None,
     progress: bool | None = None,
+    preset: float = PRESET,
+    scenario: str = "step",
+    sources: Any = None,
+    controllers: dict[str, Any] | None = None,
 ) -> dict[str, Any]:
     """Runs the study; returns per controller stable_fraction, settling_time_median,
-    residual_rms_median (and the per-case values). n_cases in [0, 100000], seed in
-    [0, 2^32 - 1]. Ctrl-C (or ``control.cancel()``) raises :class:`SimulationInterrupted`
-    whose ``result`` is the study over the cases that finished (``"partial": True``)."""
+    residual_rms_median (and the per-case values; the impact scenario adds
+    energy_decay_median and, when "pd" is among the controllers, the fraction of cases
+    decaying at least twice as fast as motor PD). n_cases in [0, 100000], seed in
+    [0, 2^32 - 1], preset a fraction in [0, 1], scenario "step" or "impact", sources the
+    error sources left on (:data:`SOURCES`, None: all), controllers name -> kind or dict of
+    :class:`ControllerSpec` fields (None: :data:`CONTROLLERS`). Ctrl-C (or
+    ``control.cancel()``) raises :class:`SimulationInterrupted` whose ``result`` is the
+    study over the cases that finished (``"partial": True``)."""
     from varistiff.errors import SimulationInterrupted
 
     _check_study_args(n_cases, seed)
+    _check_options(preset, scenario)
     nominal = builtin_joint(joint_name)
-    cases = draw_cases(n_cases, seed)
-    sigma = nominal.element.sigma_from_fraction(PRESET)
-    phi0 = 0.5 * nominal.element.phi_limit(sigma)
-    batch = []
-    for ctrl in CONTROLLERS:
-        for c in cases:
-            batch.append(
-                dict(
-                    joint=_plant(nominal, c),
-                    controller_joint=nominal,
-                    controller=ControllerSpec(kind=ctrl, extra={"delay_steps": c.delay_steps}),
-                    sigma=sigma,
-                    reference=Step(0.0, STEP_SIZE, STEP_T0, STEP_DURATION),
-                    duration=DURATION,
-                    initial=InitialState(theta=phi0),
-                    dissipation=c.dissipation,
-                    noise=c.noise,
-                    model=MODEL,
-                )
-            )
-    head = {"joint": joint_name, "cases": n_cases, "seed": seed, "preset": PRESET}
+    cases = [restrict(c, sources) for c in draw_cases(n_cases, seed)]
+    ctrls = dict(CONTROLLERS if controllers is None else controllers)
+    batch = [
+        case_run(nominal, c, ctrl, preset=preset, scenario=scenario)
+        for ctrl in ctrls.values()
+        for c in cases
+    ]
+    head = {
+        "joint": joint_name,
+        "cases": n_cases,
+        "seed": seed,
+        "preset": preset,
+        "scenario": scenario,
+    }
+    if sources is not None:
+        head["sources"] = sorted(set(sources))
     try:
-        results = simulate_batch(
-            batch, control=control, progress=progress
-        )
+        results = simulate_batch(batch, control=control, progress=progress)
     except SimulationInterrupted as exc:
-        partial = _summary(head, exc.result, n_cases, partial=True)
+        partial = summarise(head, exc.result, n_cases, list(ctrls), partial=True)
         raise SimulationInterrupted(
             f"robustness study interrupted: {str(exc)}", partial
         ) from None
-    return _summary(head, results, n_cases)
+    return summarise(head, results, n_cases, list(ctrls))
+
+
+def _median(x: np.ndarray) -> float:
+    return float(np.nanmedian(x)) if np.any(np.isfinite(x)) else float("nan")
+
+
+def summarise(
+    head: dict[str, Any],
+    results: list,
+    n_cases: int,
+    names: list[str] | None = None,
+    partial: bool = False,
+) -> dict[str, Any]:
+    """Per-controller statistics over the finished runs (all of them unless ``partial``):
+    ``results`` holds ``n_cases`` runs per controller of ``names``, in order."""
+    names = list(CONTROLLERS) if names is None else names
+    impact = head.get("scenario") == "impact"
+    out: dict[str, Any] = {**head, "controllers": {}}
+    if partial:
+        out["partial"] = True
+    decay: dict[str, np.ndarray] = {}
+    for k, ctrl in enumerate(names):
+        runs = results[k * n_cases : (k + 1) * n_cases]
+        done = [not r.params.get("interrupted") for r in runs]
+        runs = [r for r, d in zip(runs, done) if d]
+        n = len(runs)
+        ms = [(impact_metrics if impact else _metrics)(r) for r in runs]
+        ts = np.array([m["settling_time"] for m in ms])
+        rr = np.array([m["residual_rms"] for m in ms])
+        stable = np.array([m["stable"] for m in ms])
+        entry = {
+            "stable_fraction": float(np.mean(stable)) if n else float("nan"),
+            "settling_time_median": _median(ts),
+            "settled_fraction": float(np.mean(np.isfinite(ts))) if n else float("nan"),
+            "residual_rms_median": _median(rr),
+            "settling_times": ts.tolist(),
+            "residual_rms": rr.tolist(),
+        }
+        if impact:
+            ed = np.array([m["energy_decay"] for m in ms])
+            entry["energy_decay_median"] = _median(ed)
+            entry["energy_decays"] = ed.tolist()
+            if not partial:
+                decay[ctrl] = ed
+        if partial:
+            entry["cases_finished"] = n
+        out["controllers"][ctrl] = entry
+    if "pd" in decay:
+        for ctrl, ed in decay.items():
+            if ctrl != "pd":
+                out["controllers"][ctrl]["faster_than_pd_fraction"] = faster_fraction(
+                    ed, decay["pd"]
+                )
+    return out
+
+
+def faster_fraction(t: np.ndarray, t_ref: np.ndarray, factor: float = 2.0) -> float:
+    """Fraction of cases whose energy decay ``t`` is at least ``factor`` times faster than
+    ``t_ref`` of the same case (a finite ``t`` against a reference that never decays
+    counts as faster; a ``t`` that never decays never does)."""
+    t, t_ref = np.asarray(t, float), np.asarray(t_ref, float)
+    if len(t) == 0:
+        return float("nan")
+    ok = np.isfinite(t) & (~np.isfinite(t_ref) | (factor * t <= t_ref))
+    return float(np.mean(ok))
 
 
 def _summary(
     head: dict[str, Any], results: list, n_cases: int, partial: bool = False
 ) -> dict[str, Any]:
-    """Per-controller statistics over the finished runs (all of them unless ``partial``)."""
-    out: dict[str, Any] = {**head, "controllers": {}}
-    if partial:
-        out["partial"] = True
-    for k, ctrl in enumerate(CONTROLLERS):
-        runs = results[k * n_cases : (k + 1) * n_cases]
-        runs = [r for r in runs if not r.params.get("interrupted")]
-        n = len(runs)
-        ms = [_metrics(r) for r in runs]
-        ts = np.array([m["settling_time"] for m in ms])
-        rr = np.array([m["residual_rms"] for m in ms])
-        stable = np.array([m["stable"] for m in ms])
-        out["controllers"][ctrl] = {
-            "stable_fraction": float(np.mean(stable)) if n else float("nan"),
-            "settling_time_median": float(np.nanmedian(ts))
-            if np.any(np.isfinite(ts))
-            else float("nan"),
-            "settled_fraction": float(np.mean(np.isfinite(ts))) if n else float("nan"),
-            "residual_rms_median": float(np.nanmedian(rr))
-            if np.any(np.isfinite(rr))
-            else float("nan"),
-            "settling_times": ts.tolist(),
-            "residual_rms": rr.tolist(),
-        }
-        if partial:
-            out["controllers"][ctrl]["cases_finished"] = n
-    return out
+    """The summary over :data:`CONTROLLERS` (kept for callers of the earlier API)."""
+    return summarise(head, results, n_cases, list(CONTROLLERS), partial)

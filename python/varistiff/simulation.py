@@ -55,8 +55,13 @@ class ControllerSpec:
     otherwise). schedule_on: ``"measured"`` or ``"nominal"`` k_phi. damping: spring damping
     assumed by the linearisation (N m s/rad, >= 0). delay_steps: commands applied this many
     control steps late (0..16). mgl: the controller's gravity model m g l (N m; None: the
-    plant's). max_iter: iterations of the gain optimisation (14) per step. extra: further
-    fields of the core's spec by name (unknown names are an error).
+    plant's). max_iter: iterations of the gain optimisation (14) per step. design:
+    ``"robust"`` (the core's default: bandwidth floor at the stiffest preset and integral
+    action with anti-windup, docs/control.md Sec. 9) or ``"paper"`` (the paper's design (14)
+    as published); used by "state-feedback" only. integral_ratio: optional integral action
+    of the robust design on the link error (integral pole over the slower target frequency,
+    0..100; 0, the default: off). extra: further fields of the core's spec
+    by name (unknown names are an error).
     """
 
     kind: str
@@ -76,6 +81,8 @@ class ControllerSpec:
     delay_steps: int
     mgl: float | None
     max_iter: int
+    design: str
+    integral_ratio: float
     extra: dict[str, Any] = field(default_factory=dict)
 
     def to_dict(self, sigma: float | None = None) -> dict[str, Any]:

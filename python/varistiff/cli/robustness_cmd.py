@@ -1,5 +1,6 @@
-"""``varistiff robustness --joint NAME --cases N [--seed S] [--json] [--plot FILE]
-[--out DIR] [--quiet]``. Ctrl-C prints the study over the cases that finished (marked
+"""``varistiff robustness --joint NAME --cases N [--seed S] [--preset P]
+[--scenario step|impact] [--design robust|paper] [--json] [--plot FILE] [--out DIR]
+[--quiet]``. Ctrl-C prints the study over the cases that finished (marked
 partial; also in DIR/summary.json with ``--out``) and exits 130."""
 
 from __future__ import annotations
@@ -40,11 +41,36 @@ def _positive_int(text: str) -> int:
     return value
 
 
+def _fraction(text: str) -> float:
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"preset = {text!r} is not a number") from None
+    if not 0.0 <= value <= 1.0:
+        raise argparse.ArgumentTypeError(f"preset = {value} is outside the valid range [0, 1]")
+    return value
+
+
 def add_parser(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser("robustness", help="Monte-Carlo robustness study under model errors")
     p.add_argument("--joint", required=True, help="built-in joint name or joint file (.toml)")
     p.add_argument("--cases", type=_positive_int, default=50, help="number of drawn cases")
     p.add_argument("--seed", type=_seed, default=0, help="random seed, 0 .. 2^32 - 1")
+    p.add_argument(
+        "--preset", type=_fraction, default=0.5, help="stiffness preset fraction, 0 .. 1"
+    )
+    p.add_argument(
+        "--scenario",
+        choices=("step", "impact"),
+        default="step",
+        help="settle-then-step, or a hard impact on the link at rest (adds energy decay)",
+    )
+    p.add_argument(
+        "--design",
+        choices=("robust", "paper"),
+        default=None,
+        help="design of state-feedback (default: the core's, robust)",
+    )
     p.add_argument("--json", action="store_true", help="print a JSON object")
     p.add_argument("--plot", default=None, help="write a box plot of settling times (PNG)")
     p.add_argument("--out", default=None, help="also write DIR/summary.json")
@@ -55,7 +81,7 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
 def _run(args: argparse.Namespace) -> int:
     from varistiff.joint_file import looks_like_path
     from varistiff.joints import builtin_joints
-    from varistiff.robustness import study
+    from varistiff.robustness import CONTROLLERS, study
 
     if args.joint not in builtin_joints() and not looks_like_path(args.joint):
         raise ParameterError(
@@ -67,7 +93,18 @@ def _run(args: argparse.Namespace) -> int:
         out_dir = Path(args.out)
         out_dir.mkdir(parents=True, exist_ok=True)
     try:
-        res = study(args.joint, args.cases, args.seed, progress=False if args.quiet else None)
+        ctrls = dict(CONTROLLERS)
+        if args.design is not None:
+            ctrls["state-feedback"] = {"kind": "state-feedback", "design": args.design}
+        res = study(
+            args.joint,
+            args.cases,
+            args.seed,
+            progress=False if args.quiet else None,
+            preset=args.preset,
+            scenario=args.scenario,
+            controllers=ctrls,
+        )
         partial = False
     except SimulationInterrupted as exc:
         res, partial = exc.result, True
@@ -100,27 +137,41 @@ def _report(args: argparse.Namespace, res) -> None:
                         "settling_time_median",
                         "settled_fraction",
                         "residual_rms_median",
+                        "energy_decay_median",
+                        "faster_than_pd_fraction",
                     )
+                    if m in v
                 }
                 for k, v in res["controllers"].items()
             },
         }
         print(dumps(slim))
         return
-    title = f"robustness of {args.joint}: {args.cases} cases, seed {args.seed}"
+    title = (
+        f"robustness of {args.joint} ({args.scenario}, preset {args.preset}): "
+        f"{args.cases} cases, seed {args.seed}"
+    )
     if res.get("partial"):
         title += " (partial: interrupted)"
     table = Table(title=title)
-    for col in ("controller", "stable", "settled", "settling median (s)", "residual RMS median"):
+    impact = res.get("scenario") == "impact"
+    cols = ["controller", "stable", "settled", "settling median (s)", "residual RMS median"]
+    if impact:
+        cols += ["energy decay median (s)", "2x faster than PD"]
+    for col in cols:
         table.add_column(col)
     for k, v in res["controllers"].items():
-        table.add_row(
+        row = [
             k,
             f"{v['stable_fraction']:.0%}",
             f"{v['settled_fraction']:.0%}",
             f"{v['settling_time_median']:.3g}",
             f"{v['residual_rms_median']:.2e}",
-        )
+        ]
+        if impact:
+            f = v.get("faster_than_pd_fraction")
+            row += [f"{v['energy_decay_median']:.3g}", "-" if f is None else f"{f:.0%}"]
+        table.add_row(*row)
     Console().print(table)
 
 

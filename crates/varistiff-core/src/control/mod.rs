@@ -10,6 +10,7 @@ pub mod design;
 pub mod linear_plant;
 mod optimize;
 pub mod poles;
+pub mod robust;
 pub mod scheduler;
 
 pub use bounds::GainBounds;
@@ -18,6 +19,7 @@ pub use design::{
     target_polynomial, total_stiffness, PoleTargets, DEFAULT_RATIOS, DEFAULT_XI,
 };
 pub use linear_plant::{LinearPlant, INPUT_NAMES, OUTPUT_NAMES, STATE_NAMES};
+pub use robust::RobustDesign;
 pub use poles::{damping_ratio, pair_roots, quartic_roots, sorted_damping};
 pub use scheduler::{Budget, DesignMode, GainScheduler, ScheduleOutput, DEFAULT_EVAL_BUDGET};
 pub mod gravity;

@@ -198,6 +198,10 @@ impl GainScheduler {
     pub fn targets(&self) -> &PoleTargets {
         &self.targets
     }
+    /// Replaces the pole targets (the robust design's bandwidth floor sets them per step).
+    pub fn set_targets(&mut self, targets: PoleTargets) {
+        self.targets = targets;
+    }
     /// The warm-start gains (the last step's output), if any.
     pub fn warm_start(&self) -> Option<Gains> {
         self.warm

@@ -4,6 +4,7 @@
 use super::gravity::Gravity;
 use super::linear_plant::LinearPlant;
 use super::nominal::{desired_torque, nominal, nominal_at, Nominal};
+use super::robust::{RobustDesign, INTEGRAL_LIMIT};
 use super::scheduler::GainScheduler;
 use crate::controller::{Command, Controller, Gains, Measurement, ReferenceSample};
 use crate::error::{finite, in_range, positive, Result, VsaError};
@@ -83,6 +84,9 @@ pub struct ControllerConfig {
     pub gains: GainPolicy,
     /// Intrinsic spring damping d assumed in the linearisation (N m s/rad, >= 0).
     pub damping: f64,
+    /// Additions of the robust design (bandwidth floor, integral action); the default is
+    /// the paper's design (none).
+    pub robust: RobustDesign,
 }
 
 impl ControllerConfig {
@@ -95,6 +99,7 @@ impl ControllerConfig {
             schedule_on: ScheduleOn::Measured,
             gains: GainPolicy::Scheduled,
             damping: 0.0,
+            robust: RobustDesign::default(),
         }
     }
 }
@@ -110,6 +115,9 @@ pub struct StateFeedbackController {
     /// while tau_d and sigma_d repeat bit for bit (e.g. the reference at rest), which
     /// skips the root solve and gives the identical phi_d. Cleared by `reset`.
     deflection_memo: Option<(f64, f64, f64)>,
+    /// Integral torque of the robust design (N m) and the time of the last step (s).
+    integral: f64,
+    t_prev: Option<f64>,
 }
 
 impl StateFeedbackController {
@@ -151,12 +159,16 @@ impl StateFeedbackController {
                 finite(n, v)?;
             }
         }
+        in_range("w_floor", config.robust.w_floor, 0.0, f64::MAX)?;
+        in_range("integral_ratio", config.robust.integral_ratio, 0.0, 100.0)?;
         Ok(Self {
             joint,
             gravity,
             scheduler,
             config,
             deflection_memo: None,
+            integral: 0.0,
+            t_prev: None,
         })
     }
 
@@ -323,8 +335,9 @@ impl Controller for StateFeedbackController {
             ScheduleOn::Measured => k_meas,
             ScheduleOn::Nominal => nom.k_phi_d,
         };
-        let (gains, bounds_active) = match self.config.gains {
-            GainPolicy::Fixed(g) => (g, false),
+        let robust = self.config.robust;
+        let (gains, bounds_active, ki) = match self.config.gains {
+            GainPolicy::Fixed(g) => (g, false, 0.0),
             GainPolicy::Scheduled => {
                 let plant = LinearPlant::with_damping(
                     inert.j_theta,
@@ -333,11 +346,24 @@ impl Controller for StateFeedbackController {
                     self.gravity.stiffness(r.q),
                     self.config.damping,
                 )?;
+                // The robust design's bandwidth floor: the scheduler runs on the floored
+                // targets for this step (the paper's design leaves them untouched).
+                let paper_targets = *self.scheduler.targets();
+                let targets = robust.floored(&paper_targets, &plant);
+                self.scheduler.set_targets(targets);
                 let out = match k_tot {
-                    Some(kt) => self.scheduler.schedule_with_stiffness(&plant, kt)?,
-                    None => self.scheduler.schedule(&plant)?,
+                    Some(kt) => self.scheduler.schedule_with_stiffness(&plant, kt),
+                    None => self.scheduler.schedule(&plant),
                 };
-                (out.gains, out.bounds_active)
+                self.scheduler.set_targets(paper_targets);
+                let out = out?;
+                // No integral action under a total-stiffness specification: it would
+                // replace the static stiffness (15) by an infinite one.
+                let ki = match k_tot {
+                    Some(_) => 0.0,
+                    None => robust.integral_gain(&out.gains, &plant, &targets),
+                };
+                (out.gains, out.bounds_active, ki)
             }
         };
         let (theta_d, tau) = feedback_law(
@@ -348,11 +374,19 @@ impl Controller for StateFeedbackController {
             tau_hat,
             taudot_hat,
         )?;
-        // Motor torque saturation: the command is clipped to the motor's limit. There is no
-        // integrator in (12), so nothing can wind up while the command saturates.
+        // Motor torque saturation: the command is clipped to the motor's limit. (12) has no
+        // integrator; the robust design's integral is protected against windup below.
         let tmax = self.joint.tau_theta_max();
+        let tau = finite("tau_theta", tau)?;
+        // (added only when non-zero: the paper's design stays bit-identical, -0.0 included)
+        let tau = if self.integral != 0.0 {
+            tau + self.integral
+        } else {
+            tau
+        };
+        self.integrate(ki, r.q - meas.q, meas.t, tau, tmax);
         Ok(Command {
-            tau_theta: finite("tau_theta", tau)?.clamp(-tmax, tmax),
+            tau_theta: tau.clamp(-tmax, tmax),
             sigma_d,
             theta_d,
             tau_d: nom.tau_d,
@@ -364,6 +398,40 @@ impl Controller for StateFeedbackController {
     fn reset(&mut self) {
         self.scheduler.reset();
         self.deflection_memo = None;
+        self.integral = 0.0;
+        self.t_prev = None;
+    }
+}
+
+impl StateFeedbackController {
+    /// The robust design's integral torque (N m), 0 under the paper's design.
+    pub fn integral_torque(&self) -> f64 {
+        self.integral
+    }
+
+    /// One step of the integral action `d tau_i = k_i (q_d - q) dt` (robust design) with
+    /// anti-windup: no integration while the command `tau` saturates in the direction the
+    /// error would push it, and `|tau_i| <= INTEGRAL_LIMIT tau_theta_max`.
+    fn integrate(&mut self, ki: f64, err: f64, t: f64, tau: f64, tmax: f64) {
+        let dt = match self.t_prev {
+            Some(tp) if t > tp && (t - tp).is_finite() => t - tp,
+            _ => 0.0,
+        };
+        self.t_prev = Some(t);
+        if !(ki > 0.0) || dt == 0.0 {
+            return;
+        }
+        let d = ki * err * dt;
+        let winds_up = tau.abs() >= tmax && d * tau > 0.0;
+        if d.is_finite() && !winds_up {
+            let lim = INTEGRAL_LIMIT * tmax;
+            let next = self.integral + d;
+            self.integral = if lim.is_finite() {
+                next.clamp(-lim, lim)
+            } else {
+                next
+            };
+        }
     }
 }
 

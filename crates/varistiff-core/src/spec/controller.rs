@@ -5,7 +5,8 @@ use serde::{Deserialize, Serialize};
 
 use crate::control::{
     fixed_gains_at, ControllerConfig, FeedForward, GainBounds, GainPolicy, GainScheduler, Gravity,
-    GravityCompensation, MotorPd, PoleTargets, ScheduleOn, StateFeedbackController, StiffnessMode,
+    GravityCompensation, MotorPd, PoleTargets, RobustDesign, ScheduleOn, StateFeedbackController,
+    StiffnessMode,
 };
 use crate::controller::{Command, Controller, Gains, Measurement, ReferenceSample};
 use crate::delay::Delayed;
@@ -75,6 +76,19 @@ pub enum ScheduleOnSpec {
     Measured,
     /// Nominal k_phi.
     Nominal,
+}
+
+/// Which design of the scheduled state feedback (12) (docs/control.md, Sec. 9).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum DesignSpec {
+    /// The paper's: targets (14) at ratios of the link frequency, no integral action.
+    Paper,
+    /// The paper's damping targets with a bandwidth floor at the stiffest preset's link
+    /// frequency and the torque-rate gain ks free in sign (unless `bounds` are given);
+    /// optional integral action (`integral_ratio`, not with `k_tot`).
+    #[default]
+    Robust,
 }
 
 /// Gain bounds of (14) on (kp, kd, kt, ks) in N m/rad, N m s/rad, 1, s; `None` keeps the
@@ -149,6 +163,13 @@ pub struct ControllerSpec {
     pub mgl: Option<f64>,
     /// Iterations of the gain optimisation (14) per step (1..=1000).
     pub max_iter: u32,
+    /// Design of "state-feedback": "robust" (default) or "paper" (ignored by the others;
+    /// "fixed-gain" always holds the paper's gains of `design_preset`).
+    pub design: DesignSpec,
+    /// Integral action of the robust design on the link error: the integral pole over the
+    /// slower target frequency (dimensionless, 0..=100; 0: none, the default: it limit-cycles
+    /// with Coulomb friction, docs/control.md Sec. 9).
+    pub integral_ratio: f64,
 }
 
 impl Default for ControllerSpec {
@@ -172,6 +193,8 @@ impl Default for ControllerSpec {
             delay_steps: 0,
             mgl: None,
             max_iter: 40,
+            design: DesignSpec::default(),
+            integral_ratio: 0.0,
         }
     }
 }
@@ -244,6 +267,8 @@ impl ControllerSpec {
             delay_steps,
             mgl,
             max_iter,
+            design,
+            integral_ratio,
         } = *self;
         let sigma = self.sigma(joint);
         let mgl = mgl.unwrap_or(plant_mgl);
@@ -260,8 +285,20 @@ impl ControllerSpec {
             ControllerKind::StateFeedback | ControllerKind::FixedGain => {
                 let d = PoleTargets::default();
                 let targets = PoleTargets::new(xi.unwrap_or(d.xi()), ratios.unwrap_or(d.ratio()))?;
-                let scheduler =
-                    GainScheduler::new(bounds.unwrap_or_default().to_bounds()?, targets, max_iter)?;
+                let robust = kind == ControllerKind::StateFeedback && design == DesignSpec::Robust;
+                let gain_bounds = match bounds {
+                    Some(b) => b.to_bounds()?,
+                    // The floor needs ks < 0 at soft presets (ks > 0 iff w1 w2 < w_ref^2,
+                    // docs/control.md Sec. 2).
+                    None if robust => {
+                        let d = GainBounds::default();
+                        let mut min = d.min();
+                        min.ks = f64::NEG_INFINITY;
+                        GainBounds::new(min, d.max())?
+                    }
+                    None => GainBounds::default(),
+                };
+                let scheduler = GainScheduler::new(gain_bounds, targets, max_iter)?;
                 let mut cfg = ControllerConfig::fixed_preset(sigma);
                 if let Some(k_tot) = k_tot {
                     cfg.stiffness = StiffnessMode::TotalStiffness { k_tot, mech_ratio };
@@ -276,6 +313,15 @@ impl ControllerSpec {
                     ScheduleOnSpec::Nominal => ScheduleOn::Nominal,
                 };
                 cfg.damping = damping;
+                if robust {
+                    let el = joint.element();
+                    let k_stiff = el.eval(0.0, el.sigma_stiffest()).k_phi;
+                    let w_floor = (k_stiff / joint.inertias().j_q).sqrt();
+                    cfg.robust = RobustDesign {
+                        w_floor: if w_floor.is_finite() { w_floor } else { 0.0 },
+                        integral_ratio,
+                    };
+                }
                 if kind == ControllerKind::FixedGain {
                     let el = joint.element();
                     let k_design = el.eval(0.0, el.sigma_from_fraction(design_preset)?).k_phi;

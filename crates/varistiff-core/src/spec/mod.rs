@@ -17,6 +17,7 @@ mod settings;
 mod tests;
 
 pub use controller::{
+    DesignSpec,
     AnyController, BoundsSpec, ControllerKind, ControllerSpec, FeedForwardSpec,
     GravityCompensationSpec, ScheduleOnSpec,
 };

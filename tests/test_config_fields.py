@@ -34,6 +34,7 @@ OTHER = {
     "feed_forward": "none",
     "gravity_compensation": "online",
     "schedule_on": "nominal",
+    "design": "paper",
 }
 
 

@@ -4,7 +4,9 @@
 
 use nalgebra::Matrix5;
 use varistiff_core::catalog;
-use varistiff_core::control::robust::{RobustDesign, INTEGRAL_LIMIT, INTEGRAL_RATIO};
+use varistiff_core::control::robust::{
+    RobustDesign, INTEGRAL_LIMIT, INTEGRAL_RATIO, ROBUST_RATIOS,
+};
 use varistiff_core::control::{
     ControllerConfig, GainBounds, GainScheduler, Gravity, LinearPlant, PoleTargets,
     StateFeedbackController,
@@ -17,7 +19,11 @@ fn reference(t: f64) -> ReferenceSample {
     let s = (t / 0.2).min(1.0);
     ReferenceSample {
         q: 0.1 * s * s * (3.0 - 2.0 * s),
-        dq: if s < 1.0 { 0.1 * 6.0 * s * (1.0 - s) / 0.2 } else { 0.0 },
+        dq: if s < 1.0 {
+            0.1 * 6.0 * s * (1.0 - s) / 0.2
+        } else {
+            0.0
+        },
         ..ReferenceSample::default()
     }
 }
@@ -61,7 +67,11 @@ fn paper_design_is_the_controller_without_the_additions_bit_for_bit() {
                 let r = reference(m.t);
                 let a = built.step(&m, &r).unwrap();
                 let b = plain.step(&m, &r).unwrap();
-                assert_eq!(a.tau_theta.to_bits(), b.tau_theta.to_bits(), "{name} {frac} {k}");
+                assert_eq!(
+                    a.tau_theta.to_bits(),
+                    b.tau_theta.to_bits(),
+                    "{name} {frac} {k}"
+                );
                 assert_eq!(a, b);
             }
             assert_eq!(plain.integral_torque(), 0.0);
@@ -122,7 +132,9 @@ fn robust_design_is_stable_with_the_floor_and_the_integral_at_every_preset() {
             let sigma = el.sigma_from_fraction(frac).unwrap();
             let k = el.eval(0.0, sigma).k_phi;
             let plant = LinearPlant::new(i.j_theta, i.j_q, k, 0.9).unwrap();
-            let targets = design.floored(&PoleTargets::default(), &plant);
+            let base =
+                PoleTargets::new([PoleTargets::default().xi()[0]; 2], ROBUST_RATIOS).unwrap();
+            let targets = design.floored(&base, &plant);
             let mut s = GainScheduler::new(bounds, targets, 40).unwrap();
             let out = s.schedule(&plant).unwrap();
             let ki = design.integral_gain(&out.gains, &plant, &targets);
@@ -138,48 +150,82 @@ fn robust_design_is_stable_with_the_floor_and_the_integral_at_every_preset() {
                     .filter(|z| z.norm() > 1e-9)
                     .map(|z| z.norm())
                     .fold(f64::INFINITY, f64::min);
-                assert!(slowest >= 0.7 * w_floor.min(plant.reference_frequency()) * 0.999);
+                let w = w_floor.max(plant.reference_frequency());
+                assert!(slowest >= ROBUST_RATIOS[0] * w * 0.999, "{name} {frac}");
             }
         }
     }
 }
 
-#[test]
-fn the_integral_does_not_wind_up_while_the_command_saturates() {
+fn integral_of(c: &varistiff_core::delay::Delayed<varistiff_core::spec::AnyController>) -> f64 {
+    match c.inner() {
+        varistiff_core::spec::AnyController::StateFeedback(s) => s.integral_torque(),
+        _ => unreachable!(),
+    }
+}
+
+/// The robust design with integral action on a qa_joint limited to `tmax`, at 50 % preset.
+fn integrating_controller(
+    tmax: f64,
+) -> (
+    varistiff_core::delay::Delayed<varistiff_core::spec::AnyController>,
+    f64,
+) {
     let qa = catalog::qa_joint().unwrap();
-    let joint = varistiff_core::Joint::new(qa.element().clone(), *qa.inertias(), 2.0).unwrap();
-    let el = joint.element();
-    let sigma = el.sigma_from_fraction(0.5).unwrap();
+    let joint = varistiff_core::Joint::new(qa.element().clone(), *qa.inertias(), tmax).unwrap();
+    let sigma = joint.element().sigma_from_fraction(0.5).unwrap();
     let spec = ControllerSpec {
         sigma: Some(sigma),
+        integral_ratio: INTEGRAL_RATIO,
         ..ControllerSpec::default()
     };
-    let mut c = spec.build(&joint, 0.0).unwrap();
+    (spec.build(&joint, 0.0).unwrap(), sigma)
+}
+
+fn held(k: usize, q: f64, sigma: f64) -> Measurement {
+    Measurement {
+        t: k as f64 * 1e-3,
+        theta: q,
+        dtheta: 0.0,
+        q,
+        dq: 0.0,
+        sigma,
+        dsigma: 0.0,
+    }
+}
+
+#[test]
+fn the_integral_accumulates_the_link_error_and_does_not_wind_up_while_saturated() {
     let r = ReferenceSample {
         q: 0.5,
         ..ReferenceSample::default()
     };
-    // a link held far from q_d: the command saturates, the integral must stay put
+    // unsaturated (a small error, a large limit): tau_i grows monotonically with the error
+    let (mut c, sigma) = integrating_controller(1e4);
+    let mut last = 0.0;
+    for k in 0..200 {
+        c.step(&held(k, 0.499, sigma), &r).unwrap();
+        let it = integral_of(&c);
+        assert!(it >= last, "{k}: {it} < {last}");
+        last = it;
+    }
+    assert!(last > 0.0);
+    // saturated (the link held far from q_d with a 2 N m motor): bounded, and frozen once the
+    // command saturates in the direction of the error
+    let (mut c, sigma) = integrating_controller(2.0);
     let mut saturated = 0;
     for k in 0..3000 {
-        let m = Measurement {
-            t: k as f64 * 1e-3,
-            theta: 0.0,
-            dtheta: 0.0,
-            q: 0.0,
-            dq: 0.0,
-            sigma,
-            dsigma: 0.0,
-        };
-        let cmd = c.step(&m, &r).unwrap();
+        let cmd = c.step(&held(k, 0.0, sigma), &r).unwrap();
         if cmd.tau_theta.abs() >= 2.0 {
             saturated += 1;
         }
-        let it = match c.inner() {
-            varistiff_core::spec::AnyController::StateFeedback(s) => s.integral_torque(),
-            _ => unreachable!(),
-        };
-        assert!(it.abs() <= INTEGRAL_LIMIT * 2.0 + 1e-12, "{it}");
+        assert!(integral_of(&c).abs() <= INTEGRAL_LIMIT * 2.0 + 1e-12);
     }
     assert!(saturated > 2900);
+    assert!(
+        integral_of(&c) < INTEGRAL_LIMIT * 2.0,
+        "wound up to the clamp"
+    );
+    c.reset();
+    assert_eq!(integral_of(&c), 0.0);
 }

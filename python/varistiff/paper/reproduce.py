@@ -7,7 +7,7 @@ from pathlib import Path
 from typing import Any
 
 from varistiff.jsonio import dumps
-from varistiff.paper import arm, scenarios, static
+from varistiff.paper import arm, designs, scenarios, static
 from varistiff.paper.report import Claim, write_report
 from varistiff.paper.scenarios import Outcome
 
@@ -20,6 +20,7 @@ FIGURES: list[tuple[str, Callable[[], Any]]] = [
     ("Fig. 14: QA-Joint, motor PD only", scenarios.fig14),
     ("Fig. 16: rectangular velocity profile", scenarios.fig16),
     ("Fig. 17: hard impact, PD vs state feedback", scenarios.fig17),
+    ("Designs of (12): the paper's and the robust default", designs.compare),
     ("Arm: point-to-point moves of planar_2r and arm7", arm.point_to_point),
     ("Arm: impact on the arm7 elbow", arm.impact),
     ("Arm: outstretched against folded planar_2r", arm.coupling),

@@ -27,6 +27,9 @@ PRESETS = (1.0, 0.1)  # the paper's 100 % and 10 % presets
 # The paper designs its controller on, and simulates, the reduced model (6)-(7); the
 # library's default is the full model (4).
 MODEL = "reduced"
+# The paper's figures use the paper's design of (12); the library's default since issue 14
+# is the robust design (docs/control.md Sec. 9), compared in varistiff.paper.designs.
+DESIGN = "paper"
 
 
 @dataclass
@@ -52,7 +55,7 @@ def settle_and_step(name: str, preset: float, controller: str = "state-feedback"
     j = joint(name)
     return simulate(
         j,
-        ControllerSpec(kind=controller),
+        ControllerSpec(kind=controller, design=DESIGN),
         preset=preset,
         reference=Step(0.0, STEP_SIZE, STEP_T0, STEP_DURATION),
         duration=DURATION,
@@ -193,7 +196,14 @@ def fig16() -> Outcome:
     ref = RectVelocity(q0=0.0, velocity=1.0, t0=0.5, duration=1.5, edge=0.3)
     out = Outcome("fig16")
     runs = {
-        p: simulate("vs_joint", preset=p, reference=ref, duration=4.0, model=MODEL)
+        p: simulate(
+            "vs_joint",
+            ControllerSpec(design=DESIGN),
+            preset=p,
+            reference=ref,
+            duration=4.0,
+            model=MODEL,
+        )
         for p in (1.0, 0.1)
     }
     from varistiff.plots import _mpl
@@ -249,7 +259,7 @@ def impact(controller: str):
     """Fig. 17's scenario: a hard impact (short torque pulse) on the QA-Joint's link."""
     return simulate(
         "qa_joint",
-        ControllerSpec(kind=controller),
+        ControllerSpec(kind=controller, design=DESIGN),
         preset=1.0,
         disturbance=Pulse(amplitude=40.0, t0=0.5, width=0.01),
         duration=4.0,

@@ -19,8 +19,8 @@ pub use design::{
     target_polynomial, total_stiffness, PoleTargets, DEFAULT_RATIOS, DEFAULT_XI,
 };
 pub use linear_plant::{LinearPlant, INPUT_NAMES, OUTPUT_NAMES, STATE_NAMES};
-pub use robust::RobustDesign;
 pub use poles::{damping_ratio, pair_roots, quartic_roots, sorted_damping};
+pub use robust::RobustDesign;
 pub use scheduler::{Budget, DesignMode, GainScheduler, ScheduleOutput, DEFAULT_EVAL_BUDGET};
 pub mod gravity;
 

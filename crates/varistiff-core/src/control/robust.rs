@@ -1,6 +1,7 @@
 //! The robust design of controller (12) (docs/control.md, Sec. 9; issue 14): the paper's
 //! damping design (14) with two additions that the robustness study showed to matter.
 //!
+//! 0. **Faster targets.** Ratios [`ROBUST_RATIOS`] instead of the paper's (0.7, 1.2).
 //! 1. **Bandwidth floor.** The paper's targets scale with the link frequency
 //!    `w_ref = sqrt((k_phi + gamma)/J_q)`, so at a soft preset every gain falls with the
 //!    stiffness and Coulomb friction dominates (docs/robustness.md, per-source table). The
@@ -22,6 +23,12 @@
 use super::design::PoleTargets;
 use super::linear_plant::LinearPlant;
 use crate::controller::Gains;
+
+/// Default pole-frequency ratios of the robust design: faster than the paper's
+/// [`super::design::DEFAULT_RATIOS`] (0.7, 1.2). `r1 r2 = 1.35 > 1` makes ks negative (link
+/// velocity feedback through the torque rate, docs/control.md Sec. 9); (0.9, 1.5) had the
+/// lowest residual of the ratios tried that still settled in every case of the study.
+pub const ROBUST_RATIOS: [f64; 2] = [0.9, 1.5];
 
 /// A moderate integral pole over the slower target frequency (dimensionless): what the
 /// tests and docs/control.md use for the optional integral action (off by default).
@@ -108,10 +115,16 @@ mod tests {
             assert!((xi - core::f64::consts::FRAC_1_SQRT_2).abs() < 1e-6, "{xi}");
         }
         let slowest = p.iter().map(|z| z.norm()).fold(f64::INFINITY, f64::min);
-        assert!((slowest - 0.7 * w_floor).abs() < 1e-6 * w_floor, "{slowest}");
+        assert!(
+            (slowest - 0.7 * w_floor).abs() < 1e-6 * w_floor,
+            "{slowest}"
+        );
         // above the floor: the paper's targets unchanged
         let stiff = LinearPlant::new(0.5, 0.5, 400.0, 0.0).unwrap();
-        assert_eq!(d.floored(&PoleTargets::default(), &stiff), PoleTargets::default());
+        assert_eq!(
+            d.floored(&PoleTargets::default(), &stiff),
+            PoleTargets::default()
+        );
         assert!(RobustDesign::default().is_paper() && !d.is_paper());
     }
 

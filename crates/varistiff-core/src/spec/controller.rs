@@ -3,6 +3,7 @@
 
 use serde::{Deserialize, Serialize};
 
+use crate::control::robust::ROBUST_RATIOS;
 use crate::control::{
     fixed_gains_at, ControllerConfig, FeedForward, GainBounds, GainPolicy, GainScheduler, Gravity,
     GravityCompensation, MotorPd, PoleTargets, RobustDesign, ScheduleOn, StateFeedbackController,
@@ -84,8 +85,9 @@ pub enum ScheduleOnSpec {
 pub enum DesignSpec {
     /// The paper's: targets (14) at ratios of the link frequency, no integral action.
     Paper,
-    /// The paper's damping targets with a bandwidth floor at the stiffest preset's link
-    /// frequency and the torque-rate gain ks free in sign (unless `bounds` are given);
+    /// The paper's damping (14) at faster pole ratios (`ROBUST_RATIOS`, unless `ratios` are
+    /// given), a bandwidth floor at the stiffest preset's link frequency and the torque-rate
+    /// gain ks free in sign (unless `bounds` are given);
     /// optional integral action (`integral_ratio`, not with `k_tot`).
     #[default]
     Robust,
@@ -283,9 +285,11 @@ impl ControllerSpec {
                 AnyController::MotorPd(MotorPd::new(joint.clone(), gravity, kp, kd, sigma)?)
             }
             ControllerKind::StateFeedback | ControllerKind::FixedGain => {
-                let d = PoleTargets::default();
-                let targets = PoleTargets::new(xi.unwrap_or(d.xi()), ratios.unwrap_or(d.ratio()))?;
                 let robust = kind == ControllerKind::StateFeedback && design == DesignSpec::Robust;
+                let d = PoleTargets::default();
+                let default_ratios = if robust { ROBUST_RATIOS } else { d.ratio() };
+                let targets =
+                    PoleTargets::new(xi.unwrap_or(d.xi()), ratios.unwrap_or(default_ratios))?;
                 let gain_bounds = match bounds {
                     Some(b) => b.to_bounds()?,
                     // The floor needs ks < 0 at soft presets (ks > 0 iff w1 w2 < w_ref^2,

@@ -17,8 +17,7 @@ mod settings;
 mod tests;
 
 pub use controller::{
-    DesignSpec,
-    AnyController, BoundsSpec, ControllerKind, ControllerSpec, FeedForwardSpec,
+    AnyController, BoundsSpec, ControllerKind, ControllerSpec, DesignSpec, FeedForwardSpec,
     GravityCompensationSpec, ScheduleOnSpec,
 };
 pub use plant::{AdjusterSpec, DissipationSpec, GravitySpec, Model, PlantSpec};

@@ -8,7 +8,7 @@ use varistiff_core::control::robust::{
     RobustDesign, INTEGRAL_LIMIT, INTEGRAL_RATIO, ROBUST_RATIOS,
 };
 use varistiff_core::control::{
-    ControllerConfig, GainBounds, GainScheduler, Gravity, LinearPlant, PoleTargets,
+    ControllerConfig, DesignMode, GainBounds, GainScheduler, Gravity, LinearPlant, PoleTargets,
     StateFeedbackController,
 };
 use varistiff_core::spec::{ControllerSpec, DesignSpec};
@@ -142,8 +142,10 @@ fn robust_design_is_stable_with_the_floor_and_the_integral_at_every_preset() {
             let ev = closed_loop_eigenvalues(&plant, &out.gains, ki);
             let slowest_re = ev.iter().map(|z| z.re).fold(f64::NEG_INFINITY, f64::max);
             assert!(slowest_re < 0.0, "{name} {frac}: unstable {ev:?}");
-            // without the integral the poles are the floored targets (damping 1/sqrt(2))
-            if out.cost < 1e-12 {
+            // the damping of (14) is met (zero cost: closed form or the zero-cost family)
+            assert!(out.cost < 1e-12, "{name} {frac}: cost {}", out.cost);
+            // in closed form, without the integral, the poles are the floored targets
+            if out.mode == DesignMode::ClosedForm {
                 let ev4 = closed_loop_eigenvalues(&plant, &out.gains, 0.0);
                 let slowest = ev4
                     .iter()

@@ -236,3 +236,17 @@ def test_integral_action_removes_the_static_error_the_compliance_leaves():
     assert paper > 0.02  # 1 N m on k_tot of about 7.6 N m/rad (+ gravity)
     assert robust < 0.5 * paper
     assert integral < 1e-4 < robust
+
+
+def test_report_shows_both_designs_and_the_robust_one_is_no_worse_nominally():
+    """varistiff reproduce's comparison of the designs (python/varistiff/paper/designs.py):
+    every claim holds, and the paper's figures themselves still use design="paper"."""
+    from varistiff.paper import designs, scenarios
+
+    out = designs.compare()
+    assert "designs_paper_vs_robust" in out.figures
+    failed = [f"{c.text} ({c.measured})" for c in out.claims if not c.reproduced]
+    assert not failed, failed
+    lo = out.metrics["qa_joint 10%"]
+    assert lo["robust"]["settling_time_initial"] < lo["paper"]["settling_time_initial"]
+    assert scenarios.DESIGN == "paper"

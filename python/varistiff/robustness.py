@@ -398,8 +398,7 @@ def summarise(
     decay: dict[str, np.ndarray] = {}
     for k, ctrl in enumerate(names):
         runs = results[k * n_cases : (k + 1) * n_cases]
-        done = [not r.params.get("interrupted") for r in runs]
-        runs = [r for r, d in zip(runs, done) if d]
+        runs = [r for r in runs if not r.params.get("interrupted")]
         n = len(runs)
         ms = [(impact_metrics if impact else _metrics)(r) for r in runs]
         ts = np.array([m["settling_time"] for m in ms])

@@ -62,7 +62,13 @@ def compare() -> sc.Outcome:
                 r = settle_and_step(name, preset, design)
                 sm = sc.step_metrics(r)
                 m[key][design] = {
-                    k: sm[k] for k in ("settling_time", "overshoot", "residual_rms", "final_error")
+                    k: sm[k] for k in (
+                        "settling_time_initial",
+                        "settling_time",
+                        "overshoot",
+                        "residual_rms",
+                        "final_error",
+                    )
                 }
                 axes[col].plot(r["t"], r["q"], label=f"{design}, {preset:.0%}")
         axes[col].set_title(f"{name}: settle, then a {sc.STEP_SIZE} rad step")
@@ -88,7 +94,8 @@ def compare() -> sc.Outcome:
         return all(v["robust"][metric] <= v["paper"][metric] + slack for v in steps)
 
     ts = ", ".join(
-        f"{k}: {v['robust']['settling_time']:.2f} s vs {v['paper']['settling_time']:.2f} s"
+        f"{k}: {v['robust']['settling_time_initial']:.2f} s vs "
+        f"{v['paper']['settling_time_initial']:.2f} s"
         for k, v in m.items()
         if not k.endswith("impact")
     )
@@ -96,8 +103,9 @@ def compare() -> sc.Outcome:
         Claim(
             "designs",
             "the robust design settles no slower than the paper's at 100 % and 10 % preset",
-            f"2 % settling after the step (robust vs paper): {ts}",
-            no_worse("settling_time", 1e-9),
+            f"2 % settling from the initial deflection (robust vs paper): {ts}; after the step "
+            "both within the band when the move ends",
+            no_worse("settling_time_initial", 1e-9) and no_worse("settling_time", 1e-9),
         )
     )
     worst_os = max(v["robust"]["overshoot"] for v in steps)

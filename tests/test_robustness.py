@@ -97,7 +97,7 @@ def test_a_study_without_errors_has_no_residual_beyond_the_nominal():
 def test_reduced_study_robust_design_beats_fixed_gains_at_the_soft_preset(joint):
     """Issue 14's ordering at 10 % preset (seeded, 40 cases): the default scheduled
     controller is always stable, settles in every case, and its residual is well below
-    the fixed gains' (margin: below 0.7x; 0.47x and 0.61x measured with 200 cases,
+    the fixed gains' (margin: below 0.7x; 0.40x and 0.47x measured with 200 cases,
     docs/robustness.md); the paper's design is the worse one (the issue's finding)."""
     ctrls = {
         "state-feedback": "state-feedback",

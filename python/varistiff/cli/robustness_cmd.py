@@ -1,5 +1,5 @@
 """``varistiff robustness --joint NAME --cases N [--seed S] [--preset P]
-[--scenario step|impact] [--design robust|paper] [--json] [--plot FILE] [--out DIR]
+[--scenario step|impact] [--design robust|paper|both] [--json] [--plot FILE] [--out DIR]
 [--quiet]``. Ctrl-C prints the study over the cases that finished (marked
 partial; also in DIR/summary.json with ``--out``) and exits 130."""
 
@@ -67,9 +67,10 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     )
     p.add_argument(
         "--design",
-        choices=("robust", "paper"),
+        choices=("robust", "paper", "both"),
         default=None,
-        help="design of state-feedback (default: the core's, robust)",
+        help="design of state-feedback (default: the core's, robust; both: the paper's "
+        "design added as state-feedback-paper)",
     )
     p.add_argument("--json", action="store_true", help="print a JSON object")
     p.add_argument("--plot", default=None, help="write a box plot of settling times (PNG)")
@@ -94,7 +95,9 @@ def _run(args: argparse.Namespace) -> int:
         out_dir.mkdir(parents=True, exist_ok=True)
     try:
         ctrls = dict(CONTROLLERS)
-        if args.design is not None:
+        if args.design == "both":
+            ctrls["state-feedback-paper"] = {"kind": "state-feedback", "design": "paper"}
+        elif args.design is not None:
             ctrls["state-feedback"] = {"kind": "state-feedback", "design": args.design}
         res = study(
             args.joint,
@@ -181,7 +184,7 @@ def _plot(res, path: str) -> None:
     from varistiff.plots import _mpl
 
     plt = _mpl()
-    fig, axes = plt.subplots(1, 2, figsize=(9, 3.6))
+    fig, axes = plt.subplots(1, 2, figsize=(3.0 + 1.6 * len(res["controllers"]), 4.0))
     names = list(res["controllers"])
     ts = [np.array(res["controllers"][n]["settling_times"]) for n in names]
     rr = [np.array(res["controllers"][n]["residual_rms"]) for n in names]
@@ -190,7 +193,10 @@ def _plot(res, path: str) -> None:
     axes[1].boxplot([np.maximum(r[np.isfinite(r)], 1e-12) for r in rr], tick_labels=names)
     axes[1].set_yscale("log")
     axes[1].set_ylabel("residual link RMS (rad)")
-    fig.suptitle(f"{res['joint']}: {res['cases']} cases with model errors")
+    for a in axes:
+        a.tick_params(axis="x", labelrotation=20)
+    where = f", {res['scenario']} at preset {res['preset']}" if "scenario" in res else ""
+    fig.suptitle(f"{res['joint']}: {res['cases']} cases with model errors{where}")
     fig.tight_layout()
     try:
         fig.savefig(path, dpi=130)

@@ -11,6 +11,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+import varistiff as vs
 from varistiff import simulate
 from varistiff.scenario import Step
 
@@ -53,7 +54,7 @@ ARGS = ("--joint", "vs_joint", "--preset", "0.1", "--duration", "3")
 def test_c_closed_loop_agrees_with_the_cli(built: Path, tmp_path: Path) -> None:
     cli = run_cli(
         "simulate", *ARGS, "--reference", "step", "--controller", "state-feedback",
-        "--out", str(tmp_path), "--no-plot",
+        "--design", "paper", "--out", str(tmp_path), "--no-plot",
     )  # fmt: skip
     assert cli.returncode == 0, cli.stderr
     py_header, py = _csv((tmp_path / "trajectory.csv").read_text())
@@ -69,8 +70,9 @@ def test_c_closed_loop_agrees_with_the_cli(built: Path, tmp_path: Path) -> None:
 
 
 def test_c_closed_loop_is_the_python_run_at_full_precision(built: Path) -> None:
-    res = simulate("vs_joint", "state-feedback", preset=0.1, reference=Step(0.0, 0.5, 0.5, 0.5),
-                   duration=3.0)  # fmt: skip
+    # the C ABI runs the paper's design (the library's default is the robust one, issue 14)
+    res = simulate("vs_joint", vs.ControllerSpec(kind="state-feedback", design="paper"),
+                   preset=0.1, reference=Step(0.0, 0.5, 0.5, 0.5), duration=3.0)  # fmt: skip
     header, c = _csv(_run(built / "closed_loop", *ARGS))
     for name in ("q", "theta", "tau_m", "kp", "ks", "E_pot", "E_kin"):
         col = c[:, header.index(name)]

@@ -59,6 +59,13 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     p.add_argument(
         "--physics-rate", type=finite_float("--physics-rate"), default=1.0 / cfg["physics_dt"]
     )
+    p.add_argument(
+        "--design",
+        choices=("robust", "paper"),
+        default=None,
+        help="design of --controller state-feedback (default: the core's, robust; paper: "
+        "the paper's (14) as published, what the C ABI runs)",
+    )
     p.add_argument("--out", required=True, help="output directory")
     p.add_argument("--no-plot", action="store_true", help="skip the plots")
     simulate_robot_cmd.add_arguments(p)
@@ -162,7 +169,12 @@ def _run(args: argparse.Namespace) -> int:
 
         kw["stream"] = sink
     try:
-        result = simulate(args.joint, args.controller, **kw)
+        controller = args.controller
+        if args.design is not None:
+            from varistiff.simulation import ControllerSpec
+
+            controller = ControllerSpec(kind=args.controller, design=args.design)
+        result = simulate(args.joint, controller, **kw)
     except SimulationError as exc:  # keep what was computed, then report
         result, error = exc.partial, exc
     except SimulationInterrupted as exc:

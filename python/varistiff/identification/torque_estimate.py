@@ -148,8 +148,11 @@ def closed_loop_study(
     preset: float = 0.5,
     step: float = 0.3,
     duration: float = 2.0,
+    design: str = "paper",
 ):
-    """The controller (12) on the true plant, with its torque from the deflection through
+    """The controller (12) (``design``: "paper", the paper's design this Sec. V.B study
+    reproduces, or "robust", docs/control.md Sec. 9) on the true plant, with its torque
+    from the deflection through
     the true joint model or through the ``identified`` one (``controller_joint``), under
     compliance friction (a fraction of the peak torque at ``preset``) and quantised
     encoders (bits per turn; 0: exact). Returns a DataFrame: tracking RMS and final error
@@ -158,7 +161,7 @@ def closed_loop_study(
 
     from varistiff.joints import joint as get_joint
     from varistiff.scenario import Dissipation, SensorNoise, Step
-    from varistiff.simulation import simulate
+    from varistiff.simulation import ControllerSpec, simulate
 
     truth = get_joint(truth) if isinstance(truth, str) else truth
     el = truth.element
@@ -170,6 +173,7 @@ def closed_loop_study(
         for bits in encoder_bits:
             quant = 0.0 if bits == 0 else 2.0 * np.pi / 2**bits
             kw = dict(
+                controller=ControllerSpec(kind="state-feedback", design=design),
                 reference=ref, duration=duration, sigma=sigma,
                 noise=SensorNoise(theta_quant=quant, q_quant=quant) if quant else None,
                 dissipation=Dissipation(tau_f_phi=frac * peak) if frac else None,

@@ -111,6 +111,9 @@ def _controller(sc) -> vs.ControllerSpec:
         bounds=_bounds(sc.bounds),
         ratios=(sc.r, sc.r if sc.r2 is None else sc.r2),
         xi=(sc.xi, sc.xi),
+        # the baselines implement the paper's design of (12) (issue 14 made "robust" the
+        # default)
+        design="paper",
     )
 
 

@@ -7,7 +7,7 @@ from pathlib import Path
 from typing import Any
 
 from varistiff.jsonio import dumps
-from varistiff.paper import arm, experiments, fig10, fig15, scenarios, static
+from varistiff.paper import arm, designs, experiments, fig10, fig15, scenarios, static
 from varistiff.paper.report import Claim, write_report
 from varistiff.paper.scenarios import Outcome
 
@@ -22,6 +22,7 @@ FIGURES: list[tuple[str, Callable[[], Any]]] = [
     ("Fig. 15: compliance model against a bench measurement", fig15.fig15),
     ("Fig. 16: rectangular velocity profile, test bed and ideal", experiments.fig16),
     ("Fig. 17: hard impact, PD vs state feedback, test bed and ideal", experiments.fig17),
+    ("Designs of (12): the paper's and the robust default", designs.compare),
     ("Arm: point-to-point moves of planar_2r and arm7", arm.point_to_point),
     ("Arm: impact on the arm7 elbow", arm.impact),
     ("Arm: outstretched against folded planar_2r", arm.coupling),

@@ -27,6 +27,9 @@ PRESETS = (1.0, 0.1)  # the paper's 100 % and 10 % presets
 # The paper designs its controller on, and simulates, the reduced model (6)-(7); the
 # library's default is the full model (4).
 MODEL = "reduced"
+# The paper's figures use the paper's design of (12); the library's default since issue 14
+# is the robust design (docs/control.md Sec. 9), compared in varistiff.paper.designs.
+DESIGN = "paper"
 
 
 @dataclass
@@ -52,7 +55,7 @@ def settle_and_step(name: str, preset: float, controller: str = "state-feedback"
     j = joint(name)
     return simulate(
         j,
-        ControllerSpec(kind=controller),
+        ControllerSpec(kind=controller, design=DESIGN),
         preset=preset,
         reference=Step(0.0, STEP_SIZE, STEP_T0, STEP_DURATION),
         duration=DURATION,
@@ -197,9 +200,10 @@ FIG16_LABEL = {1.0: "maximal stiffness", 0.1: "small stiffness (10 %)"}
 def fig16_runs(**kw) -> dict[float, Any]:
     """Fig. 16's runs by preset; ``kw`` goes to :func:`simulate` (e.g. ``testbed``)."""
     kw.setdefault("model", MODEL)
+    controller = kw.pop("controller", ControllerSpec(design=DESIGN))
     return {
-        p: simulate("vs_joint", preset=p, reference=FIG16_REFERENCE, duration=FIG16_DURATION,
-                    **kw)
+        p: simulate("vs_joint", controller, preset=p, reference=FIG16_REFERENCE,
+                    duration=FIG16_DURATION, **kw)
         for p in FIG16_PRESETS
     }
 
@@ -276,7 +280,7 @@ def impact(controller: str, **kw):
     kw.setdefault("model", MODEL)
     return simulate(
         "qa_joint",
-        ControllerSpec(kind=controller),
+        ControllerSpec(kind=controller, design=DESIGN),
         preset=1.0,
         disturbance=FIG17_IMPACT,
         duration=4.0,

@@ -10,6 +10,7 @@ pub mod design;
 pub mod linear_plant;
 mod optimize;
 pub mod poles;
+pub mod robust;
 pub mod scheduler;
 
 pub use bounds::GainBounds;
@@ -19,6 +20,7 @@ pub use design::{
 };
 pub use linear_plant::{LinearPlant, INPUT_NAMES, OUTPUT_NAMES, STATE_NAMES};
 pub use poles::{damping_ratio, pair_roots, quartic_roots, sorted_damping};
+pub use robust::RobustDesign;
 pub use scheduler::{Budget, DesignMode, GainScheduler, ScheduleOutput, DEFAULT_EVAL_BUDGET};
 pub mod gravity;
 

@@ -58,6 +58,7 @@ nav:
       - Quickstart: tutorials/quickstart.py
       - A custom cam joint: tutorials/custom_cam.py
       - The paper in ten minutes: tutorials/paper_in_ten_minutes.py
+      - From bench measurements to a joint: tutorials/identification.py
   - Guide:
       - Architecture: architecture.md
       - Elastic elements: elements.md

@@ -73,6 +73,8 @@ def test_docs_site_builds_strictly_with_executed_tutorials(tmp_path):
     assert "final link angle q (rad): 0.4999" in quick
     paper = (site / "tutorials" / "paper_in_ten_minutes" / "index.html").read_text()
     assert "reproduced | state feedback dissipates the impact energy faster" in paper
+    ident = (site / "tutorials" / "identification" / "index.html").read_text()
+    assert "element: cam_roller" in ident
     # the reference was generated from the docstrings
     ref = (site / "reference" / "varistiff.simulation" / "index.html").read_text()
     assert "simulate_batch" in ref and "Runs many simulations in parallel" in ref

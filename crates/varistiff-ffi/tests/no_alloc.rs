@@ -5,7 +5,7 @@
 
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::cell::Cell;
-use std::ptr::null_mut;
+use std::ptr::{null, null_mut};
 
 use varistiff::controller::*;
 use varistiff::error::VstStatus;
@@ -167,5 +167,112 @@ fn steps_do_not_allocate() {
         vst_controller_destroy(&mut bound_ctrl);
         vst_joint_destroy(&mut joint);
         assert!(plant.is_null() && joint.is_null());
+    }
+}
+
+/// The robot handles' step functions (every controller kind, the plant's advance and
+/// state, and the error path) make no allocation either.
+#[test]
+fn robot_steps_do_not_allocate() {
+    use std::ffi::CString;
+    use varistiff::robot::*;
+    const N: usize = 2;
+    unsafe {
+        let mut joint: *mut VstJoint = null_mut();
+        assert_eq!(
+            vst_joint_create_builtin(c"vs_joint".as_ptr(), &mut joint),
+            VstStatus::VST_OK
+        );
+        let urdf = CString::new(concat!(
+            env!("CARGO_MANIFEST_DIR"),
+            "/../../python/varistiff/data/robots/planar_2r.urdf"
+        ))
+        .unwrap();
+        let joints = [joint as *const VstJoint; N];
+        let mut robot = null_mut();
+        assert_eq!(
+            vst_robot_create(urdf.as_ptr(), joints.as_ptr(), N, 1, &mut robot),
+            VstStatus::VST_OK
+        );
+        let sigma = [0.01, 0.02];
+        let mut ctrls = [null_mut(); 4];
+        for (kind, c) in ctrls.iter_mut().enumerate() {
+            assert_eq!(
+                vst_robot_controller_create(robot, kind as u32, sigma.as_ptr(), null(), N, c),
+                VstStatus::VST_OK
+            );
+        }
+        let mut state = [0.0; 6 * N];
+        state[2 * N..3 * N].copy_from_slice(&sigma);
+        let mut plant = null_mut();
+        assert_eq!(
+            vst_robot_plant_create(robot, state.as_ptr(), 6 * N, 1e-4, 0, &mut plant),
+            VstStatus::VST_OK
+        );
+        let (mut tau, mut sig, mut th, mut td) = ([0.0; N], [0.0; N], [0.0; N], [0.0; N]);
+        let (tau_p, sig_p) = (tau.as_mut_ptr(), sig.as_mut_ptr());
+        let (th_p, td_p) = (th.as_mut_ptr(), td.as_mut_ptr());
+        let mut refs = [VstReferenceSample::default(); N];
+        let mut step = |c: *mut VstRobotController, t: f64, st: &[f64; 6 * N], q_d: f64| {
+            for r in refs.iter_mut() {
+                r.q = q_d;
+            }
+            let m = VstRobotMeasurement {
+                struct_size: std::mem::size_of::<VstRobotMeasurement>(),
+                n: N,
+                t,
+                theta: st.as_ptr(),
+                q: st[N..].as_ptr(),
+                sigma: st[2 * N..].as_ptr(),
+                dtheta: st[3 * N..].as_ptr(),
+                dq: st[4 * N..].as_ptr(),
+            };
+            let mut cmd = VstRobotCommand {
+                struct_size: std::mem::size_of::<VstRobotCommand>(),
+                n: N,
+                tau_theta: tau_p,
+                sigma_d: sig_p,
+                theta_d: th_p,
+                tau_d: td_p,
+            };
+            vst_robot_controller_step(c, &m, refs.as_ptr(), N, &mut cmd)
+        };
+        // warm-up outside the counted region (thread-local error buffer)
+        step(ctrls[0], 0.0, &state, 0.0);
+        let (_, n_alloc) = counted(|| {
+            for k in 0..200u32 {
+                let t = f64::from(k) * 1e-3;
+                let q_d = 0.2 * (t / 0.2).min(1.0);
+                for &c in &ctrls {
+                    assert_eq!(step(c, t, &state, q_d), VstStatus::VST_OK);
+                }
+                let mut bad = state;
+                bad[N] = f64::NAN;
+                assert_eq!(step(ctrls[1], t, &bad, q_d), VstStatus::VST_ERR_NON_FINITE);
+                assert_eq!(
+                    vst_robot_plant_advance(plant, tau_p, sig_p, N, 1e-3),
+                    VstStatus::VST_OK
+                );
+                assert_eq!(
+                    vst_robot_plant_state(plant, state.as_mut_ptr(), 6 * N, null_mut()),
+                    VstStatus::VST_OK
+                );
+            }
+        });
+        assert_eq!(
+            n_alloc, 0,
+            "{n_alloc} allocations in the robot step functions"
+        );
+        assert!(
+            state[N + 1].abs() > 1e-3,
+            "the arm moved: q_2 = {}",
+            state[N + 1]
+        );
+        for c in ctrls.iter_mut() {
+            vst_robot_controller_destroy(c);
+        }
+        vst_robot_plant_destroy(&mut plant);
+        vst_robot_destroy(&mut robot);
+        vst_joint_destroy(&mut joint);
     }
 }

@@ -135,15 +135,7 @@ impl StateFeedbackController {
                 in_range("sigma", sigma, lo, hi)?;
             }
             StiffnessMode::TotalStiffness { k_tot, mech_ratio } => {
-                positive("k_tot", k_tot)?;
-                finite("mech_ratio", mech_ratio)?;
-                if mech_ratio <= 1.0 {
-                    return Err(VsaError::Invalid {
-                        name: "mech_ratio",
-                        value: mech_ratio,
-                        valid: "must be > 1 (k_phi must exceed k_tot in (16))",
-                    });
-                }
+                check_total_stiffness(k_tot, mech_ratio)?;
             }
         }
         finite("damping", config.damping)?;
@@ -228,6 +220,20 @@ impl StateFeedbackController {
         self.deflection_memo = Some((td, sigma_d, nom.phi_d));
         Ok((nom, sigma_d))
     }
+}
+
+/// The total-stiffness specification (15)-(16): `k_tot` > 0 (N m/rad), `mech_ratio` > 1.
+pub(crate) fn check_total_stiffness(k_tot: f64, mech_ratio: f64) -> Result<()> {
+    positive("k_tot", k_tot)?;
+    finite("mech_ratio", mech_ratio)?;
+    if mech_ratio <= 1.0 {
+        return Err(VsaError::Invalid {
+            name: "mech_ratio",
+            value: mech_ratio,
+            valid: "must be > 1 (k_phi must exceed k_tot in (16))",
+        });
+    }
+    Ok(())
 }
 
 /// sigma_d of the total-stiffness preset (15)-(17): the mechanical stiffness

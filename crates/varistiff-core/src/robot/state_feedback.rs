@@ -18,7 +18,7 @@ use super::modal::ModalWorkspace;
 use super::model::Robot;
 use crate::control::nominal::motor_reference;
 use crate::control::state_feedback::{
-    check_inputs, feedback_law, torque_estimate, total_stiffness_preset,
+    check_inputs, check_total_stiffness, feedback_law, torque_estimate, total_stiffness_preset,
 };
 use crate::control::{
     FeedForward, GainBounds, GainScheduler, GravityCompensation, LinearPlant, Nominal, PoleTargets,
@@ -247,15 +247,7 @@ impl RobotStateFeedback {
             });
         }
         for &k in k_tot {
-            crate::error::positive("k_tot", k)?;
-        }
-        finite("mech_ratio", mech_ratio)?;
-        if mech_ratio <= 1.0 {
-            return Err(VsaError::Invalid {
-                name: "mech_ratio",
-                value: mech_ratio,
-                valid: "must be > 1 (k_phi must exceed k_tot in (16))",
-            });
+            check_total_stiffness(k, mech_ratio)?;
         }
         if self.config.structure != GainStructure::Decentralised
             || self.policy != RobotGainPolicy::Scheduled

@@ -32,7 +32,7 @@ def _run(args: argparse.Namespace) -> int:
 
     def progress(label: str) -> None:
         done["n"] += 1
-        err.print(f"[{done['n']}/{len(FIGURES)}] {label}")
+        err.print(f"[{done['n']}/{len(FIGURES) + 1}] {label}")  # + the arm animation
 
     res = reproduce(args.out, progress, testbed_seed=args.testbed_seed)
     table = Table(title="Claims of the paper against our measurements")

@@ -33,6 +33,10 @@ FIGURES: list[tuple[str, Callable[[], Any]]] = [
 SEEDED = (fig15.fig15, experiments.fig16, experiments.fig17)
 
 
+#: The last step after FIGURES (the steps are ``len(FIGURES) + 1``).
+ANIMATION_STEP = "Arm: animation of planar_2r"
+
+
 def reproduce(
     out_dir: str | Path,
     progress: Callable[[str], None] | None = None,
@@ -59,7 +63,7 @@ def reproduce(
             for stem, fig in o.figures.items():
                 files[stem] = save(fig, str(out / stem))
     if progress:
-        progress("Arm: animation of planar_2r")
+        progress(ANIMATION_STEP)
     files["arm_planar_2r_animation"] = [arm.animation(out)]
     claims: list[Claim] = [c for o in outcomes for c in o.claims]
     summary = {o.name: o.metrics for o in outcomes}

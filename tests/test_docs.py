@@ -58,7 +58,12 @@ def test_every_public_name_has_a_docstring():
 
 def test_docs_site_builds_strictly_with_executed_tutorials(tmp_path):
     site = tmp_path / "site"
-    env = {**os.environ, "MPLBACKEND": "Agg", "NO_MKDOCS_2_WARNING": "1"}
+    # nbconvert's templates live in the base interpreter's share/jupyter: a venv made with
+    # --system-site-packages does not look there by itself
+    base = os.path.join(sys.base_prefix, "share", "jupyter")
+    jupyter_path = os.pathsep.join(p for p in (os.environ.get("JUPYTER_PATH"), base) if p)
+    env = {**os.environ, "MPLBACKEND": "Agg", "NO_MKDOCS_2_WARNING": "1",
+           "JUPYTER_PATH": jupyter_path}
     p = subprocess.run(
         [sys.executable, "-m", "mkdocs", "build", "--strict", "--site-dir", str(site)],
         cwd=ROOT,

@@ -71,7 +71,10 @@ def test_one_link_decentralised_and_modal_equal_the_single_joint(tmp_path):
       <joint name="j" type="revolute"><parent link="base"/><child link="arm"/>
       <axis xyz="0 1 0"/></joint></robot>""")
     arm = vs.Robot.from_urdf(urdf, joints=j)
-    single = vs.simulate(j, "state-feedback", preset=0.4, reference=vs.Step(0.0, 0.3, 0.2, 0.5),
+    # the robot controllers run the paper's design of (12) (issue 14's robust design is the
+    # single joint's default)
+    paper = vs.ControllerSpec(kind="state-feedback", design="paper")
+    single = vs.simulate(j, paper, preset=0.4, reference=vs.Step(0.0, 0.3, 0.2, 0.5),
                          gravity=vs.Gravity(mass=m, com=com, g=9.81), duration=1.5,
                          model="reduced")
     for controller in ("state-feedback", "modal"):

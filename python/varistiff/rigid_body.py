@@ -18,6 +18,7 @@ from pathlib import Path
 
 from varistiff._core import RigidBody
 from varistiff.errors import ParameterError, UrdfError
+from varistiff.paths import user_path
 
 __all__ = ["RigidBody", "builtin_robots", "load_rigid_body", "robot_urdf"]
 
@@ -42,7 +43,7 @@ def robot_urdf(name_or_path: str | os.PathLike[str]) -> Path:
     text = os.fspath(name_or_path)
     if text in builtin_robots():
         return _robots_dir() / f"{text}.urdf"
-    path = Path(text).expanduser()
+    path = user_path(text)
     if path.is_file():
         return path.resolve()
     if path.suffix.lower() in (".urdf", ".xml") or os.sep in text or "/" in text:

@@ -30,6 +30,7 @@ from typing import TYPE_CHECKING, Any
 
 from varistiff import joint_file
 from varistiff.errors import ParameterError, UrdfError
+from varistiff.paths import user_path
 
 if sys.version_info >= (3, 11):
     import tomllib
@@ -59,7 +60,7 @@ def _urdf(ctx: _Ctx, value: Any) -> Path:
         raise ctx.fail("urdf", f"= {value!r} has the wrong type: a robot name or URDF path")
     if value in builtin_robots():
         return robot_urdf(value)
-    path = Path(value).expanduser()
+    path = user_path(value)
     if not path.is_absolute() and ctx.base is not None:
         path = ctx.base / path
     if not path.is_file():
@@ -88,7 +89,7 @@ def _one_joint(ctx: _Ctx, key: str, value: Any, default_name: str) -> Joint:
     if value in builtin_joints():
         return joint(value)
     if joint_file.looks_like_path(value):
-        path = Path(value).expanduser()
+        path = user_path(value)
         if not path.is_absolute() and ctx.base is not None:
             path = ctx.base / path
         return joint_file.load(path)  # its errors name the joint file itself
@@ -153,7 +154,7 @@ def loads(text: str, source: str = "<string>", base: Path | None = None) -> Robo
 
 def load(path: str | Path) -> Robot:
     """A robot from a robot file at ``path``."""
-    p = Path(path).expanduser()
+    p = user_path(path)
     try:
         text = p.read_text(encoding="utf-8")
     except (OSError, UnicodeDecodeError) as exc:

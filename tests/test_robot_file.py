@@ -11,7 +11,7 @@ import sys
 import numpy as np
 import pytest
 import varistiff as vs
-from varistiff import robot_file
+from varistiff import robot_file, toml_file
 from varistiff.cli import main
 from varistiff.errors import ParameterError, UrdfError
 
@@ -107,7 +107,7 @@ def test_joints_option_replaces_the_files_joints(tmp_path, capsys):
     path = _write(tmp_path / "arm.toml", GOOD)
     assert main(["robot", "show", str(path), "--joints", "qbmove", "--toml"]) == 0
     text = capsys.readouterr().out
-    assert robot_file.tomllib.loads(text)["joints"] == {"joint1": "qbmove", "joint2": "qbmove"}
+    assert toml_file.parse(text, "stdout")["joints"] == {"joint1": "qbmove", "joint2": "qbmove"}
     assert main(["gains", "--robot", str(path), "--preset", "0.5", "--json"]) == 0
     assert main(["robot", "dynamics", str(path), "--q", "0.1,0.2", "--json"]) == 0
 

@@ -29,21 +29,16 @@ errors too.
 from __future__ import annotations
 
 import math
-import sys
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
+from varistiff import toml_file
 from varistiff.elements import ElasticElement
 from varistiff.errors import ParameterError, VaristiffError
 from varistiff.scenario import Dissipation
 from varistiff.toml_lines import line_of
-
-if sys.version_info >= (3, 11):
-    import tomllib
-else:  # pragma: no cover - Python 3.10
-    import tomli as tomllib
 
 if TYPE_CHECKING:
     from varistiff.joints import Joint
@@ -295,22 +290,13 @@ def from_dict(
 
 def loads(text: str, source: str = "<string>", base: Path | None = None) -> Joint:
     """A joint from the text of a joint file."""
-    try:
-        data = tomllib.loads(text)
-    except tomllib.TOMLDecodeError as exc:
-        raise ParameterError(f"{source}: is not a valid TOML file ({exc})", "file") from None
-    return from_dict(data, source, base, text)
+    return from_dict(toml_file.parse(text, source), source, base, text)
 
 
 def load(path: str | Path) -> Joint:
     """A joint from a joint file at ``path``."""
-    p = Path(path)
-    try:
-        text = p.read_text(encoding="utf-8")
-    except (OSError, UnicodeDecodeError) as exc:
-        reason = getattr(exc, "strerror", None) or str(exc)
-        raise ParameterError(f"{p}: cannot read the joint file ({reason})", "file") from None
-    return loads(text, str(p), p.parent)
+    text, p, name = toml_file.read(path, "joint")
+    return loads(text, name, p.parent)
 
 
 def to_dict(joint: Joint) -> dict[str, Any]:

@@ -24,18 +24,12 @@ robot (a built-in joint by its name, any other joint inline).
 
 from __future__ import annotations
 
-import sys
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
-from varistiff import joint_file
-from varistiff.errors import ParameterError, UrdfError
+from varistiff import joint_file, toml_file
+from varistiff.errors import UrdfError
 from varistiff.paths import user_path
-
-if sys.version_info >= (3, 11):
-    import tomllib
-else:  # pragma: no cover - Python 3.10
-    import tomli as tomllib
 
 if TYPE_CHECKING:
     from varistiff.joints import Joint
@@ -145,22 +139,13 @@ def from_dict(
 
 def loads(text: str, source: str = "<string>", base: Path | None = None) -> Robot:
     """A robot from the text of a robot file."""
-    try:
-        data = tomllib.loads(text)
-    except tomllib.TOMLDecodeError as exc:
-        raise ParameterError(f"{source}: is not a valid TOML file ({exc})", "file") from None
-    return from_dict(data, source, base, text)
+    return from_dict(toml_file.parse(text, source), source, base, text)
 
 
 def load(path: str | Path) -> Robot:
     """A robot from a robot file at ``path``."""
-    p = user_path(path)
-    try:
-        text = p.read_text(encoding="utf-8")
-    except (OSError, UnicodeDecodeError) as exc:
-        reason = getattr(exc, "strerror", None) or str(exc)
-        raise ParameterError(f"{p}: cannot read the robot file ({reason})", "file") from None
-    return loads(text, str(p), p.parent)
+    text, p, name = toml_file.read(path, "robot")
+    return loads(text, name, p.parent)
 
 
 def _joint_entry(j: Joint) -> Any:

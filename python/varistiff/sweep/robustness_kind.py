@@ -110,10 +110,11 @@ def robustness_study(joint: str, n_cases: int, seed: int = 0):
     and seed replaced: what ``varistiff robustness --joint J --cases N --seed S`` runs."""
     import tomli_w
 
-    from varistiff.sweep.study import loads, tomllib
+    from varistiff import toml_file
+    from varistiff.sweep.study import loads
 
     path = study_file()
-    data = tomllib.loads(path.read_text(encoding="utf-8"))
+    data = toml_file.parse(path.read_text(encoding="utf-8"), str(path))
     data["system"]["joint"] = joint
     data["random"].update(draws=n_cases, seed=seed)
     return loads(tomli_w.dumps(data), str(path))

@@ -44,20 +44,15 @@ from __future__ import annotations
 import hashlib
 import json
 import math
-import sys
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
+from varistiff import toml_file
 from varistiff.errors import ParameterError, VaristiffError
 from varistiff.sweep import fields as F
-
-if sys.version_info >= (3, 11):
-    import tomllib
-else:  # pragma: no cover - Python 3.10
-    import tomli as tomllib
 
 SCHEMA_VERSION = 1
 KINDS = ("simulate", "robustness")
@@ -227,7 +222,7 @@ class _Ctx:
         v = value if isinstance(value, (int, float)) and not isinstance(value, bool) else None
         lo = None if f is None or f.lo == -F.INF else f.lo
         hi = None if f is None or f.hi == F.INF else f.hi
-        text = _printable(f"{where}: {key}{shown} {msg}{valid}")
+        text = toml_file.printable(f"{where}: {key}{shown} {msg}{valid}")
         return StudyError(text, key, v, lo, hi)
 
 
@@ -453,31 +448,14 @@ def from_dict(data: dict, source: str, text: str = "", base_dir: Path | None = N
 
 def loads(text: str, source: str = "<study>", base_dir: Path | None = None) -> Study:
     """A study from the text of a study file."""
-    try:
-        data = tomllib.loads(text)
-    except tomllib.TOMLDecodeError as exc:
-        raise StudyError(f"{source}: is not a valid TOML file ({exc})", "file") from None
-    return from_dict(data, source, text, base_dir)
-
-
-def _printable(text: str) -> str:
-    """``text`` with control characters escaped: a file name in an error stays on one
-    line (``str.splitlines`` also breaks at e.g. \x1e)."""
-    return "".join(c if c.isprintable() else repr(c)[1:-1] for c in text)
+    return from_dict(toml_file.parse(text, source, StudyError), source, text, base_dir)
 
 
 def load(path: str | Path) -> Study:
     """A study from the study file at ``path`` (relative joint/URDF paths in it are
     relative to the file)."""
-    p = Path(path)
-    try:
-        text = p.read_text(encoding="utf-8")
-    except (OSError, UnicodeDecodeError) as exc:
-        reason = getattr(exc, "strerror", None) or str(exc)
-        raise StudyError(
-            f"{_printable(str(p))}: cannot read the study file ({reason})", "file"
-        ) from None
-    return loads(text, _printable(str(p)), p.parent)
+    text, p, name = toml_file.read(path, "study", StudyError)
+    return loads(text, name, p.parent)
 
 
 def to_dict(study: Study) -> dict[str, Any]:

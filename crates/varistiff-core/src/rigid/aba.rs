@@ -48,7 +48,7 @@ pub fn aba(
         d.v[i] = v;
         d.c[i] = v.cross_motion(&vj);
         d.bias[i] = v.cross_force(&inertia.mul(&v));
-        d.inertia[i] = inertia;
+        d.inertia[i] = inertia.to_inertia6();
     }
     // Pass 2: articulated inertias and bias forces, leaves to root.
     for i in (0..n).rev() {

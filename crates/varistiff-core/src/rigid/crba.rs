@@ -16,7 +16,7 @@ pub fn crba(m: &RigidBodyModel, d: &mut RigidBodyData, q: &[f64], mass: &mut [f6
     update_world(m, d, q);
     // Composite inertias in the world frame: a child's adds to its parent's as it is.
     for (i, b) in m.bodies.iter().enumerate() {
-        d.inertia[i] = world_inertia(b, &d.rot_w[i], &d.pos_w[i]);
+        d.inertia[i] = world_inertia(b, &d.rot_w[i], &d.pos_w[i]).to_inertia6();
     }
     for i in (0..n).rev() {
         if let Some(p) = m.bodies[i].parent {

@@ -33,10 +33,15 @@ pub(crate) struct Body {
     pub tk: M3,
     pub tk2: M3,
     pub t_axis: V3,
+    /// i_com = i_min 1 + sum_l u_l u_l' (from its eigen-decomposition, u_l = the other two
+    /// principal axes scaled by sqrt(lambda_l - i_min)): then R i_com R' = i_min 1 +
+    /// sum_l (R u_l)(R u_l)', two matrix-vector products instead of two matrix products.
+    pub i_min: f64,
+    pub i_aniso: [V3; 2],
 }
 
 impl Body {
-    fn new(
+    pub(crate) fn new(
         parent: Option<usize>,
         x_tree: Transform,
         axis: V3,
@@ -47,6 +52,7 @@ impl Body {
         let h = com * mass;
         let k = skew(&axis);
         let rot_tree = x_tree.e.transpose();
+        let (i_min, i_aniso) = split_isotropic(&i_com);
         Body {
             parent,
             x_tree,
@@ -60,8 +66,20 @@ impl Body {
             tk: rot_tree * k,
             tk2: rot_tree * k * k,
             t_axis: rot_tree * axis,
+            i_min,
+            i_aniso,
         }
     }
+}
+
+/// Splits a symmetric inertia into `i_min 1 + u_1 u_1' + u_2 u_2'` (see `Body::i_aniso`).
+fn split_isotropic(i_com: &M3) -> (f64, [V3; 2]) {
+    let eig = nalgebra::SymmetricEigen::new(*i_com);
+    let lam = eig.eigenvalues;
+    let k = lam.imin();
+    let (i1, i2) = ((k + 1) % 3, (k + 2) % 3);
+    let scaled = |l: usize| eig.eigenvectors.column(l) * (lam[l] - lam[k]).max(0.0).sqrt();
+    (lam[k], [scaled(i1), scaled(i2)])
 }
 
 /// Mass properties of one body as the user gives them: mass `mass` (kg, > 0), centre of

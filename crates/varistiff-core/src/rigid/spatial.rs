@@ -213,6 +213,40 @@ impl Transform {
     }
 }
 
+/// A rigid body's spatial inertia in compact form: mass `m` (kg), first moment `h = m c`
+/// (kg m) and rotational inertia `a` about the frame origin (kg m^2, symmetric). It is the
+/// [`Inertia6`] with B = [h]x and C = m 1; products with it skip those blocks' zeros.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct RigidInertia {
+    /// Mass (kg).
+    pub m: f64,
+    /// First moment m c about the frame origin (kg m).
+    pub h: V3,
+    /// Rotational inertia about the frame origin (kg m^2).
+    pub a: M3,
+}
+
+impl RigidInertia {
+    /// I m: n = A w + h x v, f = w x h + m v (= [h]x' w + m v).
+    #[inline]
+    pub fn mul(&self, m: &Motion) -> Force {
+        Force {
+            n: self.a * m.w + self.h.cross(&m.v),
+            f: m.w.cross(&self.h) + m.v * self.m,
+        }
+    }
+
+    /// The same inertia as a general [`Inertia6`].
+    #[inline]
+    pub fn to_inertia6(&self) -> Inertia6 {
+        Inertia6 {
+            a: self.a,
+            b: skew(&self.h),
+            c: M3::from_diagonal_element(self.m),
+        }
+    }
+}
+
 /// A symmetric 6x6 spatial inertia [[A, B], [B', C]] acting on (w, v): n = A w + B v,
 /// f = B' w + C v. A rigid body has A = inertia about the frame origin, B = [m c]x,
 /// C = m 1; an articulated-body inertia is a general symmetric positive semi-definite one.

@@ -240,7 +240,7 @@ def test_robustness_study_equals_robustness_command(cluster, tmp_path):
         for m in ("stable_fraction", "settling_time_median", "settled_fraction",
                   "residual_rms_median"):
             assert got[ctrl][m] == w[m] or (math.isnan(got[ctrl][m]) and math.isnan(w[m]))
-        d = df[df["controller.kind"] == ctrl].sort_values("draw")
+        d = df[df["controller"] == ctrl].sort_values("draw")
         np.testing.assert_array_equal(d["settling_time"].to_numpy(), w["settling_times"])
         np.testing.assert_array_equal(d["residual_rms"].to_numpy(), w["residual_rms"])
 

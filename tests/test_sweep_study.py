@@ -126,7 +126,7 @@ def test_shipped_robustness_study():
     assert s.kind == "robustness" and s.n_cases == 3 * 50
     t = robustness_study("vs_joint", 7, 9)
     assert (t.n_cases, t.seed, t.draws, t.system_label) == (21, 9, 7, "vs_joint")
-    assert t.case(7).values == {"controller.kind": "pd", "draw": 0}
+    assert t.case(7).values == {"controller": "pd", "draw": 0}
 
 
 # Malformed study files: (text, words the one line must hold) ------------------------------

@@ -107,40 +107,83 @@ def bounds_active_fraction(r: Any) -> float:
     return float(np.mean(b > 0.5)) if len(b) else float("nan")
 
 
+def closed_loop_matrices(j_theta, j_q, k_phi, kp, kd, kt, ks, dg_dq=0.0) -> np.ndarray:
+    """A matrices of the linearised closed loop (8)-(9) with controller (12), one per
+    element of the (broadcast) arrays ``k_phi`` (N m/rad) and gains ``kp`` (N m/rad),
+    ``kd`` (N m s/rad), ``kt``, ``ks`` (1, s); shape (..., 4, 4). ``j_theta``, ``j_q``
+    (kg m^2) and ``dg_dq`` (N m/rad) are scalars. States x = (theta, dtheta, q, dq)."""
+    arrays = (np.asarray(v, float) for v in (k_phi, kp, kd, kt, ks))
+    k, kp, kd, kt, ks = np.broadcast_arrays(*arrays)
+    a = np.zeros(k.shape + (4, 4))
+    # tau = k (theta - q), dtau = k (dtheta - dq); u = -kp theta - kd dtheta - kt tau - ks dtau
+    a[..., 0, 1] = 1.0
+    a[..., 2, 3] = 1.0
+    a[..., 1, 0] = (-k - kp - kt * k) / j_theta
+    a[..., 1, 1] = (-kd - ks * k) / j_theta
+    a[..., 1, 2] = (k + kt * k) / j_theta
+    a[..., 1, 3] = (ks * k) / j_theta
+    a[..., 3, 0] = k / j_q
+    a[..., 3, 2] = (-k - dg_dq) / j_q
+    return a
+
+
+def damping_ratios(poles: np.ndarray) -> np.ndarray:
+    """Damping ratios -Re(p) / |p| of poles (any shape; 1 for a real pole), sorted along
+    the last axis."""
+    mag = np.abs(poles)
+    zeta = np.where(mag > 0, -poles.real / np.maximum(mag, 1e-300), 1.0)
+    zeta = np.where(np.abs(poles.imag) < 1e-12 * np.maximum(mag, 1.0), 1.0, zeta)
+    return np.sort(zeta, axis=-1)
+
+
 def closed_loop_damping(j_theta: float, j_q: float, k_phi: float, gains, dg_dq: float = 0.0):
     """Damping ratios of the linearised closed loop (8)-(9) with controller (12), from the
     eigenvalues of its A matrix (computed here independently of the core's scheduler).
     Returns the sorted damping ratios of the four poles (1 for a real pole)."""
     kp, kd, kt, ks = gains
-    k = k_phi
-    # states x = (theta, dtheta, q, dq); tau = k (theta - q); dtau = k (dtheta - dq)
-    # u = -kp theta - kd dtheta - kt tau - ks dtau
-    a = np.zeros((4, 4))
-    a[0, 1] = 1.0
-    a[2, 3] = 1.0
-    a[1, 0] = (-k - kp - kt * k) / j_theta
-    a[1, 1] = (-kd - ks * k) / j_theta
-    a[1, 2] = (k + kt * k) / j_theta
-    a[1, 3] = (ks * k) / j_theta
-    a[3, 0] = k / j_q
-    a[3, 2] = (-k - dg_dq) / j_q
-    poles = np.linalg.eigvals(a)
-    zeta = np.where(np.abs(poles) > 0, -poles.real / np.maximum(np.abs(poles), 1e-300), 1.0)
-    zeta = np.where(np.abs(poles.imag) < 1e-12 * np.maximum(np.abs(poles), 1.0), 1.0, zeta)
-    return np.sort(zeta), poles
+    poles = np.linalg.eigvals(closed_loop_matrices(j_theta, j_q, k_phi, kp, kd, kt, ks, dg_dq))
+    return damping_ratios(poles), poles
+
+
+#: Steps of a run at which :func:`mean_achieved_damping` evaluates the closed loop (about).
+DAMPING_SAMPLES = 200
 
 
 def mean_achieved_damping(r: Any, j_theta: float, j_q: float) -> float:
     """Mean over logged steps of the smallest closed-loop damping ratio of the linearised
-    loop at that step's k_phi and gains (nan where no state feedback is used)."""
+    loop at that step's k_phi and gains (nan where no state feedback is used), over about
+    :data:`DAMPING_SAMPLES` evenly spaced state-feedback steps. The eigenvalue problems
+    are solved as one stacked ``numpy.linalg.eigvals`` call (the same LAPACK routine per
+    matrix as one call each)."""
     kp, kd, kt, ks = (np.asarray(r[g]) for g in ("kp", "kd", "kt", "ks"))
     k = np.asarray(r["k_phi"])
     used = (np.abs(kp) + np.abs(kd) + np.abs(kt) + np.abs(ks)) > 0
     if not np.any(used):
         return float("nan")
     idx = np.nonzero(used)[0]
-    idx = idx[:: max(1, len(idx) // 200)]
-    vals = [
-        closed_loop_damping(j_theta, j_q, k[i], (kp[i], kd[i], kt[i], ks[i]))[0][0] for i in idx
-    ]
-    return float(np.mean(vals))
+    idx = idx[:: max(1, len(idx) // DAMPING_SAMPLES)]
+    a = closed_loop_matrices(j_theta, j_q, k[idx], kp[idx], kd[idx], kt[idx], ks[idx])
+    return float(np.mean(damping_ratios(np.linalg.eigvals(a))[:, 0]))
+
+
+def run_summary(r: Any, t_move_end: float | None, step: float | None) -> dict[str, float]:
+    """The metrics of docs/metrics.md for one single-joint run ``r``: what ``varistiff
+    simulate`` writes to summary.json and a sweep records per case. ``t_move_end`` (s):
+    the end of the reference's move (None: a hold); ``step`` (rad): the step size (None:
+    not a step). ``residual_rms`` (last second) is present only when the run goes past the
+    move, ``settling_time`` and ``overshoot`` only for a step."""
+    n = r.n_samples
+    t_end = float(r["t"][-1]) if n else 0.0
+    out = {
+        "stiffness_variation": stiffness_variation(r),
+        "bounds_active_fraction": bounds_active_fraction(r),
+        "achieved_damping": mean_achieved_damping(r, r.params["J_theta"], r.params["J_q"]),
+        "E_diss_final": float(r["E_diss"][-1]) if n else float("nan"),
+    }
+    if t_move_end is not None and t_end > t_move_end:
+        q_final = float(r["q_d"][-1])
+        out["residual_rms"] = residual_link_oscillation(r, t_end - 1.0)
+        if step is not None:
+            out["settling_time"] = settling_time(r, t_move_end, q_final, step)
+            out["overshoot"] = overshoot(r, t_move_end, 0.0, q_final)
+    return out

@@ -20,9 +20,8 @@ import numpy.ma  # noqa: F401 (nanmedian loads it lazily: here, so a Ctrl-C summ
 
 from varistiff.elements import ElasticElement
 from varistiff.joints import Joint
-from varistiff.joints import joint as builtin_joint
 from varistiff.scenario import Dissipation, InitialState, SensorNoise, Step
-from varistiff.simulation import ControllerSpec, simulate_batch
+from varistiff.simulation import ControllerSpec
 
 CONTROLLERS = {"state-feedback": "state-feedback", "pd": "pd", "fixed-gain": "fixed-gain"}
 STEP_SIZE, STEP_T0, STEP_DURATION, DURATION = 0.3, 1.5, 1.0, 5.0
@@ -136,14 +135,7 @@ def restrict(c: Case, sources: Any) -> Case:
         return c
     from dataclasses import replace
 
-    from varistiff.errors import ParameterError
-
-    on = set(sources)
-    bad = sorted(on - set(SOURCES))
-    if bad:
-        raise ParameterError(
-            f"source = {bad[0]!r} is unknown: valid are {', '.join(SOURCES)}", "sources"
-        )
+    on = _check_sources(sources)
     d, n = c.dissipation, c.noise
     dis = Dissipation(
         d_phi=d.d_phi if "friction" in on else 0.0,
@@ -173,6 +165,18 @@ def restrict(c: Case, sources: Any) -> Case:
         delay_steps=c.delay_steps if "delay" in on else 0,
         tau_max=c.tau_max if "saturation" in on else float("nan"),
     )
+
+
+def _check_sources(sources: Any) -> set[str]:
+    from varistiff.errors import ParameterError
+
+    on = set(sources)
+    bad = sorted(on - set(SOURCES))
+    if bad:
+        raise ParameterError(
+            f"source = {bad[0]!r} is unknown: valid are {', '.join(SOURCES)}", "sources"
+        )
+    return on
 
 
 def _plant(nominal: Joint, c: Case) -> Joint:
@@ -331,11 +335,13 @@ def study(
     seed: int = 0,
     *,
     control: Any = None,
-    progress: bool | None = None,
+    progress: Any = None,
     preset: float = PRESET,
     scenario: str = "step",
     sources: Any = None,
     controllers: dict[str, Any] | None = None,
+    workers: int | None = None,
+    scheduler: str | None = None,
 ) -> dict[str, Any]:
     """Runs the study; returns per controller stable_fraction, settling_time_median,
     residual_rms_median (and the per-case values; the impact scenario adds
@@ -343,21 +349,30 @@ def study(
     decaying at least twice as fast as motor PD). n_cases in [0, 100000], seed in
     [0, 2^32 - 1], preset a fraction in [0, 1], scenario "step" or "impact", sources the
     error sources left on (:data:`SOURCES`, None: all), controllers name -> kind or dict of
-    :class:`ControllerSpec` fields (None: :data:`CONTROLLERS`). Ctrl-C (or
-    ``control.cancel()``) raises :class:`SimulationInterrupted` whose ``result`` is the
-    study over the cases that finished (``"partial": True``)."""
+    :class:`ControllerSpec` fields (None: :data:`CONTROLLERS`).
+
+    The cases run as the robustness study kind of the sweep engine
+    (:mod:`varistiff.sweep.robustness_kind`): in this process by default (chunks of the
+    core's parallel batch on all cores), or on Dask with ``workers`` (a LocalCluster of
+    that many processes, 1..1024) or ``scheduler`` (``tcp://HOST:PORT`` of a running
+    cluster); the result is the same. progress: None (a bar on a terminal), False, or a
+    callable ``(done, total)`` of cases. Ctrl-C (or ``control.cancel()``) raises
+    :class:`SimulationInterrupted` whose ``result`` is the study over the cases that
+    finished (``"partial": True``)."""
     from varistiff.errors import SimulationInterrupted
+    from varistiff.sweep import robustness_kind as RK
+    from varistiff.sweep.in_process import run_rows
 
     _check_study_args(n_cases, seed)
     _check_options(preset, scenario)
-    nominal = builtin_joint(joint_name)
-    cases = [restrict(c, sources) for c in draw_cases(n_cases, seed)]
+    if sources is not None:
+        _check_sources(sources)
     ctrls = dict(CONTROLLERS if controllers is None else controllers)
-    batch = [
-        case_run(nominal, c, ctrl, preset=preset, scenario=scenario)
-        for ctrl in ctrls.values()
-        for c in cases
-    ]
+    options = RK.Options(
+        scenario=scenario, preset=preset, controllers=tuple(ctrls.items()),
+        sources=None if sources is None else tuple(sorted(set(sources))),
+    )
+    sweep = RK.robustness_study(joint_name, n_cases, seed, options)
     head = {
         "joint": joint_name,
         "cases": n_cases,
@@ -367,40 +382,40 @@ def study(
     }
     if sources is not None:
         head["sources"] = sorted(set(sources))
-    try:
-        results = simulate_batch(batch, control=control, progress=progress)
-    except SimulationInterrupted as exc:
-        partial = summarise(head, exc.result, n_cases, list(ctrls), partial=True)
+    if workers is None and scheduler is None:
+        rows, stopped = run_rows(sweep, control=control, progress=progress)
+    else:
+        from varistiff.sweep.engine import run_rows as run_on_dask
+
+        rows, stopped = run_on_dask(
+            sweep, scheduler=scheduler, workers=workers, control=control,
+            progress=progress if callable(progress) else None,
+        )
+    out: dict[str, Any] = {**head, "controllers": RK.summary(rows, sweep, partial=stopped)}
+    if stopped:
+        out["partial"] = True
+        done = min((v["cases_finished"] for v in out["controllers"].values()), default=0)
         raise SimulationInterrupted(
-            f"robustness study interrupted: {str(exc)}", partial
-        ) from None
-    return summarise(head, results, n_cases, list(ctrls))
+            f"robustness study interrupted: {done} of {n_cases} cases per controller finished",
+            out,
+        )
+    return out
 
 
 def _median(x: np.ndarray) -> float:
     return float(np.nanmedian(x)) if np.any(np.isfinite(x)) else float("nan")
 
 
-def summarise(
-    head: dict[str, Any],
-    results: list,
-    n_cases: int,
-    names: list[str] | None = None,
-    partial: bool = False,
-) -> dict[str, Any]:
-    """Per-controller statistics over the finished runs (all of them unless ``partial``):
-    ``results`` holds ``n_cases`` runs per controller of ``names``, in order."""
-    names = list(CONTROLLERS) if names is None else names
-    impact = head.get("scenario") == "impact"
-    out: dict[str, Any] = {**head, "controllers": {}}
-    if partial:
-        out["partial"] = True
+def statistics(
+    per: dict[str, list[dict[str, Any]]], impact: bool, partial: bool = False
+) -> dict[str, dict[str, Any]]:
+    """Per-controller statistics: ``per`` maps each controller's name to the metrics of its
+    finished cases (dicts of ``stable``, ``settling_time``, ``residual_rms`` and, for the
+    impact scenario, ``energy_decay``), in draw order."""
+    out: dict[str, Any] = {}
     decay: dict[str, np.ndarray] = {}
-    for k, ctrl in enumerate(names):
-        runs = results[k * n_cases : (k + 1) * n_cases]
-        runs = [r for r in runs if not r.params.get("interrupted")]
-        n = len(runs)
-        ms = [(impact_metrics if impact else _metrics)(r) for r in runs]
+    for ctrl, ms in per.items():
+        n = len(ms)
         ts = np.array([m["settling_time"] for m in ms])
         rr = np.array([m["residual_rms"] for m in ms])
         stable = np.array([m["stable"] for m in ms])
@@ -420,13 +435,35 @@ def summarise(
                 decay[ctrl] = ed
         if partial:
             entry["cases_finished"] = n
-        out["controllers"][ctrl] = entry
+        out[ctrl] = entry
     if "pd" in decay:
         for ctrl, ed in decay.items():
             if ctrl != "pd":
-                out["controllers"][ctrl]["faster_than_pd_fraction"] = faster_fraction(
-                    ed, decay["pd"]
-                )
+                out[ctrl]["faster_than_pd_fraction"] = faster_fraction(ed, decay["pd"])
+    return out
+
+
+def summarise(
+    head: dict[str, Any],
+    results: list,
+    n_cases: int,
+    names: list[str] | None = None,
+    partial: bool = False,
+) -> dict[str, Any]:
+    """Per-controller statistics over the finished runs (all of them unless ``partial``):
+    ``results`` holds ``n_cases`` :class:`SimulationResult` per controller of ``names``,
+    in order (for callers that run the :func:`case_run` batch themselves)."""
+    names = list(CONTROLLERS) if names is None else names
+    impact = head.get("scenario") == "impact"
+    out: dict[str, Any] = {**head, "controllers": {}}
+    if partial:
+        out["partial"] = True
+    per = {}
+    for k, ctrl in enumerate(names):
+        runs = results[k * n_cases : (k + 1) * n_cases]
+        runs = [r for r in runs if not r.params.get("interrupted")]
+        per[ctrl] = [(impact_metrics if impact else _metrics)(r) for r in runs]
+    out["controllers"] = statistics(per, impact, partial)
     return out
 
 

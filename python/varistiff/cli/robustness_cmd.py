@@ -1,7 +1,9 @@
 """``varistiff robustness --joint NAME --cases N [--seed S] [--preset P]
-[--scenario step|impact] [--design robust|paper|both] [--json] [--plot FILE] [--out DIR]
-[--quiet]``. Ctrl-C prints the study over the cases that finished (marked
-partial; also in DIR/summary.json with ``--out``) and exits 130."""
+[--scenario step|impact] [--design robust|paper|both] [--workers N | --scheduler ADDR]
+[--json] [--plot FILE] [--out DIR] [--quiet]``. The cases run through the sweep engine
+(the robustness study kind): in this process by default, on Dask with ``--workers`` or
+``--scheduler``. Ctrl-C prints the study over the cases that finished (marked partial;
+also in DIR/summary.json with ``--out``) and exits 130."""
 
 from __future__ import annotations
 
@@ -12,7 +14,7 @@ from pathlib import Path
 from rich.console import Console
 from rich.table import Table
 
-from varistiff.errors import ParameterError, SimulationInterrupted
+from varistiff.errors import ParameterError, SimulationInterrupted, VaristiffError
 
 from ._common import dumps
 
@@ -51,6 +53,34 @@ def _fraction(text: str) -> float:
     return value
 
 
+def _workers(text: str) -> int:
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"workers = {text!r} is not an integer") from None
+    if not 1 <= value <= 1024:
+        raise argparse.ArgumentTypeError(f"workers = {value} is outside the valid range [1, 1024]")
+    return value
+
+
+def _dask_options(args: argparse.Namespace) -> dict:
+    """``workers`` / ``scheduler`` of the study (both None: in this process), checked."""
+    if args.workers is None and args.scheduler is None:
+        return {}
+    if args.workers is not None and args.scheduler is not None:
+        raise ParameterError("give --workers or --scheduler, not both", "--scheduler")
+    if args.scheduler is not None and not args.scheduler.strip():
+        raise ParameterError("--scheduler is empty: give tcp://HOST:PORT", "--scheduler")
+    try:
+        import distributed  # noqa: F401
+    except ImportError as exc:
+        raise VaristiffError(
+            f"--workers and --scheduler need dask.distributed ({exc}): "
+            "pip install 'varistiff[sweep]'"
+        ) from None
+    return {"workers": args.workers, "scheduler": args.scheduler}
+
+
 def add_parser(sub: argparse._SubParsersAction) -> None:
     """Registers this sub-command (its options and handler) on ``sub``."""
     p = sub.add_parser("robustness", help="Monte-Carlo robustness study under model errors")
@@ -73,6 +103,13 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
         help="design of state-feedback (default: the core's, robust; both: the paper's "
         "design added as state-feedback-paper)",
     )
+    p.add_argument(
+        "--workers", type=_workers, default=None,
+        help="run on a Dask LocalCluster of N worker processes (default: in this process)",
+    )
+    p.add_argument(
+        "--scheduler", default=None, help="run on the Dask cluster at tcp://HOST:PORT"
+    )
     p.add_argument("--json", action="store_true", help="print a JSON object")
     p.add_argument("--plot", default=None, help="write a box plot of settling times (PNG)")
     p.add_argument("--out", default=None, help="also write DIR/summary.json")
@@ -90,6 +127,7 @@ def _run(args: argparse.Namespace) -> int:
             f"joint = {args.joint!r} is unknown: valid names are {', '.join(builtin_joints())}",
             "joint",
         )
+    dask = _dask_options(args)
     out_dir = None
     if args.out is not None:
         out_dir = Path(args.out)
@@ -108,10 +146,15 @@ def _run(args: argparse.Namespace) -> int:
             preset=args.preset,
             scenario=args.scenario,
             controllers=ctrls,
+            **dask,
         )
         partial = False
     except SimulationInterrupted as exc:
         res, partial = exc.result, True
+    except OSError as exc:  # e.g. a scheduler that does not answer
+        if args.scheduler is None:
+            raise
+        raise ParameterError(f"--scheduler {args.scheduler}: {exc}", "--scheduler") from None
     if args.plot:
         _plot(res, args.plot)
     if out_dir is not None:

@@ -115,23 +115,8 @@ def _reference(args):
 
 
 def summary_metrics(result, t_move_end: float | None, step: float | None) -> dict[str, float]:
-    """The metrics of docs/metrics.md for one run."""
-    t_end = float(result["t"][-1]) if result.n_samples else 0.0
-    out = {
-        "stiffness_variation": metrics.stiffness_variation(result),
-        "bounds_active_fraction": metrics.bounds_active_fraction(result),
-        "achieved_damping": metrics.mean_achieved_damping(
-            result, result.params["J_theta"], result.params["J_q"]
-        ),
-        "E_diss_final": float(result["E_diss"][-1]) if result.n_samples else float("nan"),
-    }
-    if t_move_end is not None and t_end > t_move_end:
-        q_final = float(result["q_d"][-1])
-        out["residual_rms"] = metrics.residual_link_oscillation(result, t_end - 1.0)
-        if step is not None:
-            out["settling_time"] = metrics.settling_time(result, t_move_end, q_final, step)
-            out["overshoot"] = metrics.overshoot(result, t_move_end, 0.0, q_final)
-    return out
+    """The metrics of docs/metrics.md for one run (shared with the sweep's rows)."""
+    return metrics.run_summary(result, t_move_end, step)
 
 
 def _run(args: argparse.Namespace) -> int:

@@ -27,8 +27,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from varistiff.sweep.run import run_chunk
-from varistiff.sweep.store import Store
+from varistiff.sweep.run import case_seconds, run_chunk
 from varistiff.sweep.study import Study
 
 RESUBMIT = 3
@@ -64,21 +63,6 @@ class SweepResult:
             "out": str(self.out), "cases": self.cases, "failed": self.failed, "ran": self.ran,
             "chunks": self.chunks, "seconds": self.seconds, "workers": self.workers,
         }
-
-
-def case_seconds(study: Study) -> float:
-    """A rough cost of one case on one core (s), for the chunk size: about 1 us per
-    physics step (RK4) of a single joint, plus the metrics."""
-    s = study.base["scenario"]
-    steps = s["duration"] * s["physics_rate"]
-    if study.kind == "robustness":
-        from varistiff import robustness
-
-        steps = robustness.DURATION * 1e4
-    per_step = 1e-6
-    if study.system == "robot":
-        per_step *= 10.0
-    return steps * per_step + 2e-3
 
 
 def chunk_size(study: Study, n_missing: int, workers: int) -> int:
@@ -197,6 +181,58 @@ def _single_case_rows(study: Study, ids: list[int], exc: BaseException) -> list[
     return [_fail(_row(study, study.case(i)), exc) for i in ids]
 
 
+def _chunks(study: Study, missing: list[int], chunk: int | None, n_workers: int) -> list:
+    """The missing cases, in the study's run order, as chunks of tasks."""
+    order = study.run_order(missing)
+    k = chunk or chunk_size(study, len(order), n_workers)
+    return [order[i : i + k] for i in range(0, len(order), k)]
+
+
+def _results(client, study: Study, chunks: list[list[int]], stop: Callable[[], bool]):
+    """Submits ``chunks`` and yields each chunk's (rows, trajectories) as it completes,
+    with the failure semantics of this module; raises KeyboardInterrupt as soon as
+    ``stop()`` (SIGINT, a cancel) says so (looked at every ``POLL`` s)."""
+    from distributed import as_completed
+
+    pending: dict[Any, tuple[list[int], int]] = {}
+
+    def submit(ids: list[int], attempt: int = 0):
+        fut = client.submit(run_chunk, study, ids, pure=False, retries=1)
+        pending[fut] = (ids, attempt)
+        return fut
+
+    queue = as_completed([submit(c) for c in chunks])
+    while not queue.is_empty():
+        if stop():
+            raise KeyboardInterrupt
+        if not queue.has_ready():
+            time.sleep(POLL)
+            continue
+        for fut in queue.next_batch(block=False):
+            ids, attempt = pending.pop(fut)
+            state, value = _outcome(fut)
+            if state == "ok":
+                yield value
+                continue
+            if state == "lost" and attempt < RESUBMIT:  # went with a worker
+                queue.add(submit(ids, attempt + 1))
+                continue
+            if len(ids) > 1:  # raised, or killed its workers: isolate the case
+                for i in ids:
+                    queue.add(submit([i], attempt))
+                continue
+            exc = value
+            if state == "lost":
+                exc = RuntimeError(
+                    f"case {ids[0]} was lost {attempt + 1} times with its workers ({value})"
+                )
+            yield _single_case_rows(study, ids, exc), {}
+
+
+#: Seconds between two looks of the client at its futures and at SIGINT.
+POLL = 0.01
+
+
 def run_sweep(
     study: Study,
     out: str | Path,
@@ -219,7 +255,7 @@ def run_sweep(
     plot: write DIR/summary.png (see :mod:`varistiff.sweep.plot`).
     Ctrl-C raises :class:`SweepInterrupted` after writing cases.parquet of the cases done.
     """
-    from distributed import as_completed
+    from varistiff.sweep.store import Store
 
     t0 = time.monotonic()
     store = Store(out, study, resume)
@@ -237,51 +273,17 @@ def run_sweep(
             n_workers = _n_workers(client)
             if progress is not None:  # the cluster is up: the rate counts from here
                 progress(done, total)
-            k = chunk or chunk_size(study, len(missing), n_workers)
-            chunks = [missing[i : i + k] for i in range(0, len(missing), k)]
+            chunks = _chunks(study, missing, chunk, n_workers)
             n_chunks = len(chunks)
-            pending: dict[Any, tuple[list[int], int]] = {}
-
-            def submit(ids: list[int], attempt: int = 0):
-                fut = client.submit(run_chunk, study, ids, pure=False, retries=1)
-                pending[fut] = (ids, attempt)
-                return fut
-
-            queue = as_completed([submit(c) for c in chunks])
             with _SigintStops() as sigint:
-                while not queue.is_empty():
-                    if sigint.hit:
-                        raise KeyboardInterrupt
-                    if not queue.has_ready():
-                        time.sleep(0.02)
-                        continue
-                    for fut in queue.next_batch(block=False):
-                        ids, attempt = pending.pop(fut)
-                        state, value = _outcome(fut)
-                        if state == "ok":
-                            rows, trajectories = value
-                        elif state == "lost" and attempt < RESUBMIT:  # went with a worker
-                            queue.add(submit(ids, attempt + 1))
-                            continue
-                        elif len(ids) > 1:  # raised, or killed its workers: isolate the case
-                            for i in ids:
-                                queue.add(submit([i], attempt))
-                            continue
-                        else:
-                            exc = value
-                            if state == "lost":
-                                exc = RuntimeError(
-                                    f"case {ids[0]} was lost {attempt + 1} times with its "
-                                    f"workers ({value})"
-                                )
-                            rows, trajectories = _single_case_rows(study, ids, exc), {}
-                        store.write_chunk(rows, trajectories)
-                        ran += len(rows)
-                        done += len(rows)
-                        if progress is not None:
-                            progress(done, total)
-                        if on_chunk is not None:
-                            on_chunk(done)
+                for rows, trajectories in _results(client, study, chunks, lambda: sigint.hit):
+                    store.write_chunk(rows, trajectories)
+                    ran += len(rows)
+                    done += len(rows)
+                    if progress is not None:
+                        progress(done, total)
+                    if on_chunk is not None:
+                        on_chunk(done)
     except KeyboardInterrupt:
         if close is not None:
             _quiet_close(close)
@@ -300,6 +302,47 @@ def run_sweep(
     return SweepResult(
         store.dir, table.num_rows, failed, ran, n_chunks, time.monotonic() - t0, n_workers
     )
+
+
+def run_rows(
+    study: Study,
+    *,
+    scheduler: str | None = None,
+    workers: int | None = None,
+    chunk: int | None = None,
+    control: Any = None,
+    progress: Callable[[int, int], None] | None = None,
+) -> tuple[list[dict], bool]:
+    """Runs every case of ``study`` on Dask (as :func:`run_sweep`, without an output
+    directory) and returns (rows of the finished cases, interrupted). Ctrl-C or
+    ``control.cancel()`` stops it: the cluster is closed and the rows done are returned
+    with ``interrupted`` True."""
+    rows: list[dict] = []
+    total = study.n_cases
+    client, close = _cluster(scheduler, workers)
+    stopped = False
+    try:
+        chunks = _chunks(study, list(range(total)), chunk, _n_workers(client))
+        with _SigintStops() as sigint:
+
+            def stop() -> bool:
+                return sigint.hit or (control is not None and control.cancelled)
+
+            if progress is not None:
+                progress(0, total)
+            for chunk_rows, _ in _results(client, study, chunks, stop):
+                rows += chunk_rows
+                if progress is not None:
+                    progress(len(rows), total)
+            stopped = stop()
+    except KeyboardInterrupt:
+        stopped = True
+        _quiet_close(close)
+        close = None
+    finally:
+        if close is not None:
+            close()
+    return rows, stopped
 
 
 def _outcome(fut) -> tuple[str, Any]:

@@ -102,6 +102,8 @@ CONTROLLER: dict[str, Field] = {
     "delay_steps": Field("int", 0, 16),
     "mgl": Field("float"),
     "max_iter": Field("int", 1, 10_000),
+    "design": Field("str", choices=("robust", "paper")),
+    "integral_ratio": Field("float", 0.0, 100.0),
 }
 BOUNDS: dict[str, Field] = {"min": Field("quad"), "max": Field("quad")}
 

@@ -23,7 +23,7 @@ def summary_plot(study: Study, table, path: str | Path) -> Path | None:
     metric = study.metric
     axes_fields = [p for p, _ in study.grid] or [d.path for d in study.draws_spec]
     if study.kind == "robustness":
-        axes_fields = ["controller.kind"]
+        axes_fields = ["controller"]
     axes_fields = [p for p in axes_fields if p in df and df[p].map(np.isscalar).all()]
     if not axes_fields or df.empty:
         return None

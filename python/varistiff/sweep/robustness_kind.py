@@ -1,101 +1,154 @@
-"""The robustness study (:mod:`varistiff.robustness`, docs/robustness.md) as a sweep: its
-cases are the Monte-Carlo draws times the controllers, case id = controller index x draws
-+ draw index, and each case is built and measured by robustness.py's own functions, so the
-per-controller statistics over cases.parquet equal ``varistiff robustness``'s for the same
-joint, seed and case count.
+"""The robustness study (:mod:`varistiff.robustness`, docs/robustness.md) as a study kind:
+the one code path of its cases, for ``varistiff robustness`` (in this process or on Dask)
+and ``varistiff sweep`` alike.
+
+Its cases are the Monte-Carlo draws times the controllers: case id = controller index x
+draws + draw index. Each case is built by :func:`varistiff.robustness.case_run` and
+measured by robustness.py's own metrics, in any scenario (step, impact), at any preset,
+for any controllers (the command's state-feedback, pd, fixed-gain, and the paper's design
+beside or instead of the robust one) and error sources. :func:`summary` turns the rows
+into the command's per-controller statistics.
 """
 
 from __future__ import annotations
 
 import functools
 import math
+from dataclasses import dataclass
 from typing import Any
 
-import numpy as np
-
 from varistiff import robustness as R
-from varistiff.errors import VaristiffError
+from varistiff.errors import SimulationInterrupted, VaristiffError
+
+#: Metrics of every robustness case; the impact scenario adds ``energy_decay``.
+METRICS = ("stable", "settling_time", "residual_rms")
 
 
-@functools.lru_cache(maxsize=4)
-def _draws(n: int, seed: int) -> list:
-    return R.draw_cases(n, seed)
+@dataclass(frozen=True)
+class Options:
+    """What a robustness study runs: ``scenario`` ("step" or "impact"), ``preset``
+    (fraction of the sigma range, [0, 1]), ``controllers`` ((name, kind or dict of
+    :class:`~varistiff.ControllerSpec` fields) pairs, in order), ``sources`` (the error
+    sources left on, :data:`varistiff.robustness.SOURCES`; None: all)."""
+
+    scenario: str = "step"
+    preset: float = R.PRESET
+    controllers: tuple[tuple[str, Any], ...] = tuple(R.CONTROLLERS.items())
+    sources: tuple[str, ...] | None = None
+
+    @property
+    def names(self) -> list[str]:
+        """The controllers' names (the ``controller`` column), in case-id order."""
+        return [n for n, _ in self.controllers]
+
+    @property
+    def metrics(self) -> tuple[str, ...]:
+        """The metric columns of its cases."""
+        return (*METRICS, "energy_decay") if self.scenario == "impact" else METRICS
+
+    def case_seconds(self) -> float:
+        """The simulated duration of one case (s)."""
+        return R.IMPACT_DURATION if self.scenario == "impact" else R.DURATION
+
+    def to_dict(self) -> dict[str, Any]:
+        """The [robustness] table of a study file."""
+        out: dict[str, Any] = {"scenario": self.scenario, "preset": self.preset}
+        if self.sources is not None:
+            out["sources"] = list(self.sources)
+        out["controllers"] = dict(self.controllers)
+        return out
 
 
-def batch_entry(nominal, draw, controller: str) -> dict[str, Any]:
-    """The ``simulate_batch`` case of one draw under one controller (as in
-    :func:`varistiff.robustness.study`)."""
-    from varistiff.scenario import InitialState, Step
-    from varistiff.simulation import ControllerSpec
-
-    sigma = nominal.element.sigma_from_fraction(R.PRESET)
-    phi0 = 0.5 * nominal.element.phi_limit(sigma)
-    return dict(
-        joint=R._plant(nominal, draw),
-        controller_joint=nominal,
-        controller=ControllerSpec(kind=controller, extra={"delay_steps": draw.delay_steps}),
-        sigma=sigma,
-        reference=Step(0.0, R.STEP_SIZE, R.STEP_T0, R.STEP_DURATION),
-        duration=R.DURATION,
-        initial=InitialState(theta=phi0),
-        dissipation=draw.dissipation,
-        noise=draw.noise,
-        model=R.MODEL,
-    )
+@functools.lru_cache(maxsize=8)
+def _draws(n: int, seed: int, sources: tuple[str, ...] | None) -> list:
+    return [R.restrict(c, sources) for c in R.draw_cases(n, seed)]
 
 
-def run_robustness_chunk(study, case_ids, make_row, fail, trajectory):
-    """Rows (and trajectories) of robustness cases ``case_ids``: one ``simulate_batch``."""
+def run_order(study, ids) -> list[int]:
+    """``ids`` in the order to run them: draw by draw, every controller of a draw
+    together, so that an interrupted study compares the controllers on the same draws."""
+    return sorted(ids, key=lambda i: (i % study.draws, i // study.draws))
+
+
+def run_robustness_chunk(study, case_ids, make_row, fail, trajectory, control=None):
+    """Rows (and trajectories) of robustness cases ``case_ids``: one ``simulate_batch``.
+    Ctrl-C (or ``control.cancel()``) raises :class:`~varistiff.sweep.run.ChunkInterrupted`
+    with the rows of the cases that finished."""
     from varistiff.simulation import simulate_batch
-    from varistiff.sweep.run import _joint_of
+    from varistiff.sweep.run import ChunkInterrupted, _joint_of
 
+    opts: Options = study.robustness
     nominal = _joint_of(study.joint_tables)
-    draws = _draws(study.draws, study.seed)
+    draws = _draws(study.draws, study.seed, opts.sources)
+    ctrls = dict(opts.controllers)
     cases = [study.case(i) for i in case_ids]
     rows = [make_row(study, c) for c in cases]
     entries = [
-        batch_entry(nominal, draws[c.values["draw"]], c.values["controller.kind"]) for c in cases
+        R.case_run(
+            nominal, draws[c.values["draw"]], ctrls[c.values["controller"]],
+            preset=opts.preset, scenario=opts.scenario,
+        )
+        for c in cases
     ]
     trajectories: dict[int, bytes] = {}
+    stopped = None
     try:
-        results = simulate_batch(entries, raise_on_error=False, progress=False)
+        results = simulate_batch(entries, raise_on_error=False, progress=False, control=control)
+    except SimulationInterrupted as exc:
+        results, stopped = exc.result, exc
     except VaristiffError as exc:
         return [fail(r, exc) for r in rows], trajectories
+    measure = R.impact_metrics if opts.scenario == "impact" else R._metrics
+    done = []
     for row, r in zip(rows, results, strict=True):
-        m = R._metrics(r)
-        row.update(
-            stable=1.0 if m["stable"] else 0.0,
-            settling_time=m["settling_time"],
-            residual_rms=m["residual_rms"],
-            completed=bool(r.completed),
-        )
+        if r.params.get("interrupted"):  # not finished: not a case of the partial study
+            continue
+        m = measure(r)
+        row.update({k: m[k] for k in opts.metrics}, completed=bool(r.completed))
+        row["stable"] = 1.0 if m["stable"] else 0.0
         if r.error is not None:  # kept in the statistics, as the robustness command does
             row.update(error=r.error.replace("\n", " "), error_class="SimulationError")
         if study.trajectories:
             trajectories[row["case_id"]] = trajectory(r)
-    return rows, trajectories
+        done.append(row)
+    if stopped is not None:
+        raise ChunkInterrupted(done, trajectories)
+    return done, trajectories
 
 
-def summary(table) -> dict[str, dict[str, float]]:
-    """Per-controller statistics of a robustness sweep's cases (a pyarrow table or a
-    pandas frame of cases.parquet), defined as in :func:`varistiff.robustness.study`."""
+def _rows_of(table) -> list[dict[str, Any]]:
+    if isinstance(table, list):
+        return table
     df = table.to_pandas() if hasattr(table, "to_pandas") else table
-    out: dict[str, dict[str, float]] = {}
-    for ctrl in R.CONTROLLERS:
-        d = df[df["controller.kind"] == ctrl].sort_values("draw")
-        ts = d["settling_time"].to_numpy(dtype=float)
-        rr = d["residual_rms"].to_numpy(dtype=float)
-        stable = d["stable"].to_numpy(dtype=float) == 1.0
-        n = len(d)
-        out[ctrl] = {
-            "stable_fraction": float(np.mean(stable)) if n else math.nan,
-            "settling_time_median": float(np.nanmedian(ts)) if np.any(np.isfinite(ts))
-            else math.nan,
-            "settled_fraction": float(np.mean(np.isfinite(ts))) if n else math.nan,
-            "residual_rms_median": float(np.nanmedian(rr)) if np.any(np.isfinite(rr))
-            else math.nan,
-        }
-    return out
+    return df.to_dict("records")
+
+
+def summary(table, study=None, partial: bool = False) -> dict[str, dict[str, Any]]:
+    """Per-controller statistics of robustness cases (rows as dicts, or a pyarrow table or
+    pandas frame of cases.parquet), as :func:`varistiff.robustness.study` reports them:
+    over each controller's finished draws in draw order. ``study``: gives the controllers'
+    order and the scenario (None: read from the rows). A case whose configuration failed
+    (an error other than a run's SimulationError) raises it as a VaristiffError."""
+    rows = sorted(_rows_of(table), key=lambda r: r["case_id"])
+    for r in rows:
+        if r.get("error_class") not in (None, "SimulationError") and not _isnan(r["error_class"]):
+            raise VaristiffError(f"robustness case {r['case_id']}: {r['error']}")
+    if study is not None:
+        names, impact = study.robustness.names, study.robustness.scenario == "impact"
+    else:
+        names = list(dict.fromkeys(r["controller"] for r in rows))
+        impact = bool(rows) and "energy_decay" in rows[0]
+    per: dict[str, list[dict[str, Any]]] = {n: [] for n in names}
+    for r in sorted(rows, key=lambda r: r["draw"]):
+        per[r["controller"]].append(
+            {"stable": r["stable"] == 1.0, **{k: r[k] for k in METRICS[1:]},
+             **({"energy_decay": r["energy_decay"]} if impact else {})}
+        )
+    return R.statistics(per, impact, partial)
+
+
+def _isnan(x: Any) -> bool:
+    return isinstance(x, float) and math.isnan(x)
 
 
 def study_file():
@@ -105,16 +158,28 @@ def study_file():
     return resources.files("varistiff") / "data" / "studies" / "robustness.toml"
 
 
-def robustness_study(joint: str, n_cases: int, seed: int = 0):
-    """The shipped robustness study with its joint (built-in name or joint file), draws
-    and seed replaced: what ``varistiff robustness --joint J --cases N --seed S`` runs."""
-    import tomli_w
+def robustness_study(
+    joint: str, n_cases: int, seed: int = 0, options: Options | None = None
+):
+    """The shipped robustness study with its joint (built-in name or joint file), draws,
+    seed and options replaced: what ``varistiff robustness --joint J --cases N --seed S``
+    (with its ``--preset``, ``--scenario``, ``--design``) runs."""
+    import dataclasses
 
-    from varistiff import toml_file
-    from varistiff.sweep.study import loads
+    from varistiff.sweep.study import dumps, load
 
-    path = study_file()
-    data = toml_file.parse(path.read_text(encoding="utf-8"), str(path))
-    data["system"]["joint"] = joint
-    data["random"].update(draws=n_cases, seed=seed)
-    return loads(tomli_w.dumps(data), str(path))
+    s = dataclasses.replace(
+        load(study_file()), joint_tables=_joint_tables(joint), system_label=joint,
+        draws=n_cases, seed=seed, robustness=options or Options(),
+    )
+    return dataclasses.replace(s, text=dumps(s))
+
+
+def _joint_tables(joint: str) -> dict[str, Any]:
+    from varistiff import joint_file
+    from varistiff.joints import joint as resolve_joint
+
+    return joint_file.to_dict(resolve_joint(joint))
+
+
+__all__ = ["METRICS", "Options", "robustness_study", "run_order", "summary", "study_file"]

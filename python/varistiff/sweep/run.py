@@ -25,6 +25,28 @@ from varistiff.sweep import fields as F
 from varistiff.sweep.study import METRICS, Case, Study, StudyError
 
 
+class ChunkInterrupted(KeyboardInterrupt):
+    """Ctrl-C (or ``RunControl.cancel()``) during a chunk run in this process: ``rows``
+    and ``trajectories`` of the cases that finished before it."""
+
+    def __init__(self, rows: list[dict], trajectories: dict[int, bytes]) -> None:
+        super().__init__(f"chunk interrupted after {len(rows)} cases")
+        self.rows, self.trajectories = rows, trajectories
+
+
+def case_seconds(study: Study) -> float:
+    """A rough cost of one case on one core (s), for the chunk size: about 1 us per
+    physics step (RK4) of a single joint, plus the metrics."""
+    s = study.base["scenario"]
+    steps = s["duration"] * s["physics_rate"]
+    if study.kind == "robustness":
+        steps = study.robustness.case_seconds() * 1e4
+    per_step = 1e-6
+    if study.system == "robot":
+        per_step *= 10.0
+    return steps * per_step + 2e-3
+
+
 def _set(cfg: dict, path: str, value: Any) -> None:
     node = cfg
     *head, last = path.split(".")
@@ -105,24 +127,11 @@ def joint_kwargs(cfg: dict[str, Any]) -> dict[str, Any]:
 
 
 def joint_metrics(r, s: dict[str, Any]) -> dict[str, float]:
-    """The metrics of ``varistiff simulate`` (docs/metrics.md) for one run."""
-    n = r.n_samples
-    out = {
-        "stiffness_variation": M.stiffness_variation(r),
-        "bounds_active_fraction": M.bounds_active_fraction(r),
-        "achieved_damping": M.mean_achieved_damping(r, r.params["J_theta"], r.params["J_q"]),
-        "E_diss_final": float(r["E_diss"][-1]) if n else math.nan,
-        "settling_time": math.nan, "overshoot": math.nan, "residual_rms": math.nan,
-    }
+    """The metrics of ``varistiff simulate`` (docs/metrics.md, :func:`metrics.run_summary`)
+    for one run, NaN where a metric does not apply (every row has every column)."""
     t_move = None if s["reference"] == "hold" else s["t0"] + s["move_duration"]
-    t_end = float(r["t"][-1]) if n else 0.0
-    if t_move is not None and t_end > t_move:
-        q_final = float(r["q_d"][-1])
-        out["residual_rms"] = M.residual_link_oscillation(r, t_end - 1.0)
-        if s["reference"] == "step":
-            out["settling_time"] = M.settling_time(r, t_move, q_final, s["amplitude"])
-            out["overshoot"] = M.overshoot(r, t_move, 0.0, q_final)
-    return out
+    step = s["amplitude"] if s["reference"] == "step" else None
+    return {**dict.fromkeys(METRICS["joint"], math.nan), **M.run_summary(r, t_move, step)}
 
 
 def _robot_metrics(r, s: dict[str, Any]) -> dict[str, float]:
@@ -219,13 +228,16 @@ def _trajectory(result) -> bytes:
     return buf.getvalue()
 
 
-def run_chunk(study: Study, case_ids: list[int]) -> tuple[list[dict], dict[int, bytes]]:
+def run_chunk(
+    study: Study, case_ids: list[int], control: Any = None
+) -> tuple[list[dict], dict[int, bytes]]:
     """Runs the cases ``case_ids`` of ``study``; returns their rows and, when the study
-    asks for them, their trajectories as parquet bytes by case id."""
+    asks for them, their trajectories as parquet bytes by case id. ``control``: a
+    ``RunControl`` that stops a robustness chunk (:class:`ChunkInterrupted`)."""
     if study.kind == "robustness":
         from varistiff.sweep.robustness_kind import run_robustness_chunk
 
-        return run_robustness_chunk(study, case_ids, _row, _fail, _trajectory)
+        return run_robustness_chunk(study, case_ids, _row, _fail, _trajectory, control)
     cases = [study.case(i) for i in case_ids]
     rows = [_row(study, c) for c in cases]
     trajectories: dict[int, bytes] = {}

@@ -36,7 +36,7 @@ def schema(study: Study) -> pa.Schema:
     completed, error, error_class."""
     cols = [pa.field("case_id", pa.int64(), nullable=False)]
     if study.kind == "robustness":
-        cols += [pa.field("controller.kind", pa.string()), pa.field("draw", pa.int64())]
+        cols += [pa.field("controller", pa.string()), pa.field("draw", pa.int64())]
     else:
         for path in study.swept:
             f = F.lookup(path, study.joint_tables)

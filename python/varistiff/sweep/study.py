@@ -61,7 +61,7 @@ MAX_CASES = 1_000_000
 DISTRIBUTIONS = ("uniform", "normal", "integers", "choice")
 _TOP = (
     "schema_version", "name", "kind", "system", "scenario", "controller", "dissipation",
-    "grid", "random", "output",
+    "grid", "random", "output", "robustness",
 )
 METRICS = {
     "joint": (
@@ -114,38 +114,48 @@ class Study:
     seed: int = 0
     trajectories: bool = False
     metric: str = "settling_time"
+    #: kind "robustness": its scenario, preset, controllers and error sources
+    #: (:class:`varistiff.sweep.robustness_kind.Options`)
+    robustness: Any = None
     text: str = field(default="", repr=False, compare=False)
 
     @property
     def n_cases(self) -> int:
         """Number of cases: grid points x random draws (x controllers for robustness)."""
         if self.kind == "robustness":
-            from varistiff.robustness import CONTROLLERS
-
-            return len(CONTROLLERS) * self.draws
+            return len(self.robustness.controllers) * self.draws
         return math.prod(len(v) for _, v in self.grid) * self.draws
 
     @property
     def swept(self) -> list[str]:
         """The swept fields' paths (the parameter columns of cases.parquet)."""
         if self.kind == "robustness":
-            return ["controller.kind", "draw"]
+            return ["controller", "draw"]
         return [p for p, _ in self.grid] + [d.path for d in self.draws_spec]
 
     @property
     def metrics(self) -> tuple[str, ...]:
         """The metric columns every case of this study records in cases.parquet."""
-        return METRICS["robustness" if self.kind == "robustness" else self.system]
+        if self.kind == "robustness":
+            return self.robustness.metrics
+        return METRICS[self.system]
+
+    def run_order(self, ids) -> list[int]:
+        """Case ids in the order to run them (robustness: draw by draw, all controllers of
+        a draw together; otherwise as given)."""
+        if self.kind == "robustness":
+            from varistiff.sweep.robustness_kind import run_order
+
+            return run_order(self, ids)
+        return list(ids)
 
     def case(self, case_id: int) -> Case:
         """Case ``case_id`` (0 <= id < n_cases); the same whatever else runs."""
         if not 0 <= case_id < self.n_cases:
             raise IndexError(case_id)
         if self.kind == "robustness":
-            from varistiff.robustness import CONTROLLERS
-
             k, i = divmod(case_id, self.draws)
-            return Case(case_id, {"controller.kind": list(CONTROLLERS)[k], "draw": i}, self.seed)
+            return Case(case_id, {"controller": self.robustness.names[k], "draw": i}, self.seed)
         g = case_id // self.draws  # grid point (C order: the last grid key varies fastest)
         values: dict[str, Any] = {}
         sizes = [len(v) for _, v in self.grid]
@@ -166,6 +176,7 @@ class Study:
                 "base": self.base, "grid": self.grid, "seed": self.seed, "draws": self.draws,
                 "random": [(d.path, d.dist, d.args) for d in self.draws_spec],
                 "trajectories": self.trajectories, "metrics": self.metrics,
+                **({"robustness": self.robustness.to_dict()} if self.robustness else {}),
             },
             sort_keys=True,
             default=list,
@@ -396,6 +407,51 @@ def _random(ctx: _Ctx, data: dict, joint_tables, robustness: bool):
     return seed, draws, tuple(out)
 
 
+def _robustness(ctx: _Ctx, data: dict):
+    """The [robustness] table: scenario, preset, sources and controllers (name = kind, or
+    a table of ControllerSpec fields), all optional (docs/sweeps.md)."""
+    from varistiff import robustness as R
+    from varistiff.sweep.robustness_kind import Options
+
+    tab = _table(ctx, data, "robustness")
+    _keys(ctx, tab, ("scenario", "preset", "sources", "controllers"), "robustness")
+    kw: dict[str, Any] = {}
+    if "scenario" in tab:
+        kw["scenario"] = _checked(
+            ctx, "robustness.scenario", F.Field("str", choices=R.SCENARIOS), tab["scenario"]
+        )
+    if "preset" in tab:
+        kw["preset"] = _checked(ctx, "robustness.preset", F.SCENARIO["preset"], tab["preset"])
+    if "sources" in tab:
+        src = tab["sources"]
+        if not isinstance(src, list):
+            raise ctx.fail("robustness.sources", "has the wrong type: an array of names", src)
+        f = F.Field("str", choices=R.SOURCES)
+        kw["sources"] = tuple(sorted({_checked(ctx, "robustness.sources", f, x) for x in src}))
+    if "controllers" in tab:
+        ctrls = _table(ctx, tab, "controllers")
+        if not ctrls:
+            raise ctx.fail("robustness.controllers", "is empty: name at least one controller")
+        kinds = F.Field("str", choices=tuple(R.CONTROLLERS))
+        out = []
+        for name, spec in ctrls.items():
+            key = f"robustness.controllers.{name}"
+            if isinstance(spec, dict):
+                _keys(ctx, spec, tuple(F.CONTROLLER), key)
+                if "kind" not in spec:
+                    raise ctx.fail(f"{key}.kind", "is missing (a controller kind is required)")
+                spec = {
+                    k: _checked(ctx, f"{key}.{k}", F.CONTROLLER[k], v) for k, v in spec.items()
+                }
+                spec.update({k: tuple(v) for k, v in spec.items() if isinstance(v, list)})
+                _checked(ctx, f"{key}.kind", kinds, spec["kind"])
+            else:
+                spec = _checked(ctx, key, kinds, spec)
+            out.append((name, spec))
+        kw["controllers"] = tuple(out)
+    return Options(**kw)
+
+
 def from_dict(data: dict, source: str, text: str = "", base_dir: Path | None = None) -> Study:
     """A :class:`Study` from the parsed tables of a study file."""
     ctx = _Ctx(source, text)
@@ -418,7 +474,12 @@ def from_dict(data: dict, source: str, text: str = "", base_dir: Path | None = N
             raise ctx.fail("system.robot", "is not supported by a robustness study: give a joint")
         for k in ("scenario", "controller", "dissipation", "grid"):
             if k in data:
-                raise ctx.fail(k, "is not used by a robustness study (its scenario is fixed)")
+                raise ctx.fail(
+                    k, "is not used by a robustness study (set its scenario, preset, "
+                    "controllers and sources in [robustness])"
+                )
+    elif "robustness" in data:
+        raise ctx.fail("robustness", 'is for kind = "robustness" only')
     base = {s: _section(ctx, data, s, spec) for s, spec in F.SECTIONS.items()}
     base["scenario"] = {**F.SCENARIO_DEFAULTS, **base["scenario"]}
     ctrl_kind = base["controller"].get("kind", "pd" if system == "robot" else "state-feedback")
@@ -434,12 +495,14 @@ def from_dict(data: dict, source: str, text: str = "", base_dir: Path | None = N
     trajectories = _checked(
         ctx, "output.trajectories", F.Field("bool"), out.get("trajectories", False)
     )
-    metric_f = F.Field("str", choices=METRICS["robustness" if robustness else system])
+    options = _robustness(ctx, data) if robustness else None
+    metric_f = F.Field("str", choices=options.metrics if robustness else METRICS[system])
     metric = _checked(ctx, "output.metric", metric_f, out.get("metric", "settling_time"))
     study = Study(
         name=name, kind=kind, source=source, system=system, system_label=label,
         joint_tables=joint_tables, robot_urdf=urdf, base=base, grid=grid, draws_spec=dspec,
-        draws=draws, seed=seed, trajectories=trajectories, metric=metric, text=text,
+        draws=draws, seed=seed, trajectories=trajectories, metric=metric, robustness=options,
+        text=text,
     )
     if study.n_cases > MAX_CASES:
         raise ctx.fail("grid", f"makes {study.n_cases} cases: at most {MAX_CASES}")
@@ -463,6 +526,8 @@ def to_dict(study: Study) -> dict[str, Any]:
     the system is written as its joint file tables are not, so it keeps the name)."""
     out: dict[str, Any] = {"schema_version": SCHEMA_VERSION, "name": study.name, "kind": study.kind}
     out["system"] = {study.system: study.system_label}
+    if study.kind == "robustness":
+        out["robustness"] = study.robustness.to_dict()
     if study.kind == "simulate":
         for s in F.SECTIONS:
             if study.base[s]:

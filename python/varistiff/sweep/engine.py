@@ -136,8 +136,10 @@ class _SigintStops:
 def _workers_ignore_sigint():
     """SIGINT ignored while the LocalCluster spawns its workers: an ignored signal stays
     ignored across exec, so a Ctrl-C at the terminal (sent to the whole process group)
-    reaches only this process, which closes the cluster in order, instead of printing a
-    traceback from every worker. (A Ctrl-C during the start-up itself is dropped.)"""
+    reaches only this process, which ends the cluster, instead of printing a traceback
+    from every worker. (A Ctrl-C during the start-up itself is dropped: blocking the
+    signal instead would keep it, but only for the threads that block it, and a signal
+    sent to the process goes to any thread that does not.)"""
     import signal
     import threading
 
@@ -151,22 +153,59 @@ def _workers_ignore_sigint():
         signal.signal(signal.SIGINT, old)
 
 
-def _cluster(scheduler: str | None, workers: int | None):
-    """(client, closer) for a scheduler address, or for a new LocalCluster."""
+class _Cluster:
+    """The client of a sweep and how to end it: ``close()`` in order when the work is
+    done, ``abort()`` at once on Ctrl-C (the results in flight are not wanted)."""
+
+    def __init__(self, client, local=None) -> None:
+        self.client, self.local = client, local
+
+    def close(self) -> None:
+        self.client.close()
+        if self.local is not None:
+            self.local.close()
+
+    def abort(self, futures=()) -> None:
+        """Ends the sweep's work within tens of ms (an orderly close of a LocalCluster
+        waits for its workers' running tasks, 1.6 to 2 s measured): our own LocalCluster's
+        nannies are told not to restart their workers, the worker processes are killed
+        (by their process ids), then the cluster is closed; on a cluster we only connected
+        to, our tasks are cancelled and the client closed, the workers left running.
+        Dask's shutdown messages are silenced."""
+        import os
+        import signal
+
+        for name in ("distributed", "tornado", "asyncio"):
+            logging.getLogger(name).setLevel(logging.CRITICAL)
+        try:
+            if self.local is not None:
+                for nanny in list(self.local.workers.values()):
+                    # a nanny restarts a worker that dies, unless it is closing gracefully
+                    with contextlib.suppress(Exception):
+                        nanny.close_gracefully("varistiff: interrupted")
+                    proc = getattr(getattr(nanny, "process", None), "process", None)
+                    pid = getattr(proc, "pid", None)
+                    if pid is not None:
+                        with contextlib.suppress(OSError):
+                            os.kill(pid, signal.SIGKILL)
+                self.client.close(timeout=2)
+                self.local.close(timeout=2)
+            else:
+                self.client.cancel(list(futures))
+                self.client.close(timeout=2)
+        except (Exception, KeyboardInterrupt):
+            pass
+
+
+def _cluster(scheduler: str | None, workers: int | None) -> _Cluster:
+    """The client for a scheduler address, or for a new LocalCluster."""
     from distributed import Client
 
     if scheduler is not None:
-        client = Client(scheduler, timeout="20s")
-        return client, client.close
+        return _Cluster(Client(scheduler, timeout="20s"))
     with _workers_ignore_sigint():
         cluster = local_cluster(workers)
-    client = Client(cluster)
-
-    def close() -> None:
-        client.close()
-        cluster.close()
-
-    return client, close
+    return _Cluster(Client(cluster), cluster)
 
 
 def _n_workers(client) -> int:
@@ -188,13 +227,14 @@ def _chunks(study: Study, missing: list[int], chunk: int | None, n_workers: int)
     return [order[i : i + k] for i in range(0, len(order), k)]
 
 
-def _results(client, study: Study, chunks: list[list[int]], stop: Callable[[], bool]):
+def _results(
+    client, study: Study, chunks: list[list[int]], stop: Callable[[], bool], pending: dict
+):
     """Submits ``chunks`` and yields each chunk's (rows, trajectories) as it completes,
     with the failure semantics of this module; raises KeyboardInterrupt as soon as
-    ``stop()`` (SIGINT, a cancel) says so (looked at every ``POLL`` s)."""
+    ``stop()`` (SIGINT, a cancel) says so (looked at every ``POLL`` s). ``pending``: the
+    futures not yet done (filled here)."""
     from distributed import as_completed
-
-    pending: dict[Any, tuple[list[int], int]] = {}
 
     def submit(ids: list[int], attempt: int = 0):
         fut = client.submit(run_chunk, study, ids, pure=False, retries=1)
@@ -266,17 +306,18 @@ def run_sweep(
     if progress is not None:
         progress(done, total)
     ran, n_chunks, n_workers = 0, 0, 0
-    client = close = None
+    cluster, pending = None, {}
     try:
         if missing:
-            client, close = _cluster(scheduler, workers)
-            n_workers = _n_workers(client)
+            cluster = _cluster(scheduler, workers)
+            n_workers = _n_workers(cluster.client)
             if progress is not None:  # the cluster is up: the rate counts from here
                 progress(done, total)
             chunks = _chunks(study, missing, chunk, n_workers)
             n_chunks = len(chunks)
             with _SigintStops() as sigint:
-                for rows, trajectories in _results(client, study, chunks, lambda: sigint.hit):
+                results = _results(cluster.client, study, chunks, lambda: sigint.hit, pending)
+                for rows, trajectories in results:
                     store.write_chunk(rows, trajectories)
                     ran += len(rows)
                     done += len(rows)
@@ -285,14 +326,14 @@ def run_sweep(
                     if on_chunk is not None:
                         on_chunk(done)
     except KeyboardInterrupt:
-        if close is not None:
-            _quiet_close(close)
-            close = None
+        if cluster is not None:
+            cluster.abort(pending)
+            cluster = None
         store.merge()
         raise SweepInterrupted(done, total, store.dir) from None
     finally:
-        if close is not None:
-            close()
+        if cluster is not None:
+            cluster.close()
     table = store.merge()
     if plot:
         from varistiff.sweep.plot import summary_plot
@@ -319,10 +360,10 @@ def run_rows(
     with ``interrupted`` True."""
     rows: list[dict] = []
     total = study.n_cases
-    client, close = _cluster(scheduler, workers)
+    cluster, pending = _cluster(scheduler, workers), {}
     stopped = False
     try:
-        chunks = _chunks(study, list(range(total)), chunk, _n_workers(client))
+        chunks = _chunks(study, list(range(total)), chunk, _n_workers(cluster.client))
         with _SigintStops() as sigint:
 
             def stop() -> bool:
@@ -330,18 +371,18 @@ def run_rows(
 
             if progress is not None:
                 progress(0, total)
-            for chunk_rows, _ in _results(client, study, chunks, stop):
+            for chunk_rows, _ in _results(cluster.client, study, chunks, stop, pending):
                 rows += chunk_rows
                 if progress is not None:
                     progress(len(rows), total)
             stopped = stop()
     except KeyboardInterrupt:
         stopped = True
-        _quiet_close(close)
-        close = None
+        cluster.abort(pending)
+        cluster = None
     finally:
-        if close is not None:
-            close()
+        if cluster is not None:
+            cluster.close()
     return rows, stopped
 
 
@@ -358,14 +399,3 @@ def _outcome(fut) -> tuple[str, Any]:
         return "ok", fut.result()
     except (Exception, asyncio.CancelledError) as exc:  # the data died with its worker
         return "lost", exc
-
-
-def _quiet_close(close: Callable[[], None]) -> None:
-    """Closes the cluster after Ctrl-C without letting a second one, or Dask's own
-    shutdown noise, turn into a traceback."""
-    for name in ("distributed", "tornado", "asyncio"):
-        logging.getLogger(name).setLevel(logging.CRITICAL)
-    try:
-        close()
-    except (Exception, KeyboardInterrupt):
-        pass

@@ -36,6 +36,15 @@ class Options:
     controllers: tuple[tuple[str, Any], ...] = tuple(R.CONTROLLERS.items())
     sources: tuple[str, ...] | None = None
 
+    def __post_init__(self) -> None:
+        # one form per controller (a table with its kind), so that a study file written
+        # from these options reads back equal, in the same order
+        ctrls = tuple(
+            (name, {"kind": spec} if isinstance(spec, str) else dict(spec))
+            for name, spec in self.controllers
+        )
+        object.__setattr__(self, "controllers", ctrls)
+
     @property
     def names(self) -> list[str]:
         """The controllers' names (the ``controller`` column), in case-id order."""

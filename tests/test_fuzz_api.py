@@ -217,12 +217,20 @@ def _leaf_commands():
 _LEAVES = _leaf_commands()
 
 
+#: Options left out: a valid value starts a Dask LocalCluster (processes, seconds) or
+#: connects to a scheduler, beyond this in-process fuzz with its 3 s timer; their bad
+#: values are tested in tests/test_robustness_engine.py (exit 2, one line).
+_NOT_FUZZED = {("robustness", "workers"), ("robustness", "scheduler")}
+
+
 @st.composite
 def _argv(draw, leaf):
     prefix, actions = leaf
     sensible = draw(st.booleans())
     argv = list(prefix)
     for a in actions:
+        if prefix and (prefix[0], a.dest) in _NOT_FUZZED:
+            continue
         if not a.required and not draw(st.booleans()):
             continue
         if a.nargs == 0:

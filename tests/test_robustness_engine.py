@@ -268,7 +268,8 @@ def test_cli_in_process_and_workers_print_the_same_json():
 
 @pytest.mark.parametrize(
     "args",
-    [("--workers", "0"), ("--workers", "x"), ("--scheduler", " "),
+    [("--workers", "0"), ("--workers", "x"), ("--workers", "1e3"), ("--scheduler", " "),
+     ("--scheduler", "garbage"), ("--scheduler", "x://y:1"),
      ("--workers", "1", "--scheduler", "tcp://127.0.0.1:1")],
 )
 def test_cli_bad_dask_options_exit_2(args):

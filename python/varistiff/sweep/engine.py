@@ -202,7 +202,15 @@ def _cluster(scheduler: str | None, workers: int | None) -> _Cluster:
     from distributed import Client
 
     if scheduler is not None:
-        return _Cluster(Client(scheduler, timeout="20s"))
+        try:
+            return _Cluster(Client(scheduler, timeout="20s"))
+        except (ValueError, TypeError) as exc:  # not an address (OSError: no answer)
+            from varistiff.errors import ParameterError
+
+            raise ParameterError(
+                f"scheduler = {scheduler!r} is not a scheduler address ({exc}): give "
+                "tcp://HOST:PORT", "scheduler"
+            ) from None
     with _workers_ignore_sigint():
         cluster = local_cluster(workers)
     return _Cluster(Client(cluster), cluster)

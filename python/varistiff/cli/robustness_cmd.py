@@ -81,6 +81,18 @@ def _dask_options(args: argparse.Namespace) -> dict:
     return {"workers": args.workers, "scheduler": args.scheduler}
 
 
+def _case_bar(args: argparse.Namespace, dask: dict):
+    """On Dask, the sweep's bar of cases (rate, ETA) on a terminal; in this process the
+    study's own bar of simulated time (None here)."""
+    import contextlib
+
+    if not dask:
+        return contextlib.nullcontext()
+    from .sweep_cmd import _Bar
+
+    return _Bar(f"robustness {args.joint}", not args.quiet and sys.stderr.isatty())
+
+
 def add_parser(sub: argparse._SubParsersAction) -> None:
     """Registers this sub-command (its options and handler) on ``sub``."""
     p = sub.add_parser("robustness", help="Monte-Carlo robustness study under model errors")
@@ -138,16 +150,17 @@ def _run(args: argparse.Namespace) -> int:
             ctrls["state-feedback-paper"] = {"kind": "state-feedback", "design": "paper"}
         elif args.design is not None:
             ctrls["state-feedback"] = {"kind": "state-feedback", "design": args.design}
-        res = study(
-            args.joint,
-            args.cases,
-            args.seed,
-            progress=False if args.quiet else None,
-            preset=args.preset,
-            scenario=args.scenario,
-            controllers=ctrls,
-            **dask,
-        )
+        with _case_bar(args, dask) as bar:
+            res = study(
+                args.joint,
+                args.cases,
+                args.seed,
+                progress=bar if bar is not None else (False if args.quiet else None),
+                preset=args.preset,
+                scenario=args.scenario,
+                controllers=ctrls,
+                **dask,
+            )
         partial = False
     except SimulationInterrupted as exc:
         res, partial = exc.result, True

@@ -188,8 +188,8 @@ class _Cluster:
                     if pid is not None:
                         with contextlib.suppress(OSError):
                             os.kill(pid, signal.SIGKILL)
-                self.client.close(timeout=2)
-                self.local.close(timeout=2)
+                self.client.close(timeout=0.5)  # its workers are gone: nothing to wait for
+                self.local.close(timeout=1)
             else:
                 self.client.cancel(list(futures))
                 self.client.close(timeout=2)

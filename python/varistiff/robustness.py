@@ -7,7 +7,9 @@ delay and a motor torque limit; the controller keeps the nominal model. The scen
 paper's settle-then-step (Figs. 12-14) or a hard impact on the link at rest (Fig. 17);
 the preset is a parameter. Every error source can be switched on alone (``sources``), which
 is how the per-source table of docs/robustness.md is made
-(``benchmarks/robustness_sources.py``). All cases run in parallel on all cores.
+(``benchmarks/robustness_sources.py``). The cases run through the sweep engine as the
+robustness study kind (:mod:`varistiff.sweep.robustness_kind`): in this process on all
+cores by default, or on a Dask cluster.
 """
 
 from __future__ import annotations

@@ -320,3 +320,12 @@ def test_sigint_stops_a_study_on_dask_within_1s_with_the_partial_study():
     word, when, partial, done = out.split()
     assert word == "raised" and partial == "True" and 0 <= int(done) < 300
     assert float(when) - t < 1.0, f"{float(when) - t:.2f} s from SIGINT to the partial study"
+
+
+def test_sweep_with_a_scheduler_that_is_no_address_exits_2(tmp_path):
+    pytest.importorskip("distributed")
+    study = tmp_path / "s.toml"
+    study.write_text('schema_version = 1\n[system]\njoint = "qa_joint"\n')
+    out = run_cli("sweep", str(study), "--out", str(tmp_path / "o"), "--scheduler", "garbage")
+    assert out.returncode == 2 and len(out.stderr.strip().splitlines()) == 1, out.stderr
+    assert "scheduler" in out.stderr

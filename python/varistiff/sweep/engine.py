@@ -27,8 +27,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from varistiff.sweep.run import run_chunk
-from varistiff.sweep.store import Store
+from varistiff.sweep.run import case_seconds, run_chunk
 from varistiff.sweep.study import Study
 
 RESUBMIT = 3
@@ -64,21 +63,6 @@ class SweepResult:
             "out": str(self.out), "cases": self.cases, "failed": self.failed, "ran": self.ran,
             "chunks": self.chunks, "seconds": self.seconds, "workers": self.workers,
         }
-
-
-def case_seconds(study: Study) -> float:
-    """A rough cost of one case on one core (s), for the chunk size: about 1 us per
-    physics step (RK4) of a single joint, plus the metrics."""
-    s = study.base["scenario"]
-    steps = s["duration"] * s["physics_rate"]
-    if study.kind == "robustness":
-        from varistiff import robustness
-
-        steps = robustness.DURATION * 1e4
-    per_step = 1e-6
-    if study.system == "robot":
-        per_step *= 10.0
-    return steps * per_step + 2e-3
 
 
 def chunk_size(study: Study, n_missing: int, workers: int) -> int:
@@ -152,8 +136,10 @@ class _SigintStops:
 def _workers_ignore_sigint():
     """SIGINT ignored while the LocalCluster spawns its workers: an ignored signal stays
     ignored across exec, so a Ctrl-C at the terminal (sent to the whole process group)
-    reaches only this process, which closes the cluster in order, instead of printing a
-    traceback from every worker. (A Ctrl-C during the start-up itself is dropped.)"""
+    reaches only this process, which ends the cluster, instead of printing a traceback
+    from every worker. (A Ctrl-C during the start-up itself is dropped: blocking the
+    signal instead would keep it, but only for the threads that block it, and a signal
+    sent to the process goes to any thread that does not.)"""
     import signal
     import threading
 
@@ -167,22 +153,67 @@ def _workers_ignore_sigint():
         signal.signal(signal.SIGINT, old)
 
 
-def _cluster(scheduler: str | None, workers: int | None):
-    """(client, closer) for a scheduler address, or for a new LocalCluster."""
+class _Cluster:
+    """The client of a sweep and how to end it: ``close()`` in order when the work is
+    done, ``abort()`` at once on Ctrl-C (the results in flight are not wanted)."""
+
+    def __init__(self, client, local=None) -> None:
+        self.client, self.local = client, local
+
+    def close(self) -> None:
+        self.client.close()
+        if self.local is not None:
+            self.local.close()
+
+    def abort(self, futures=()) -> None:
+        """Ends the sweep's work within tens of ms (an orderly close of a LocalCluster
+        waits for its workers' running tasks, 1.6 to 2 s measured): our own LocalCluster's
+        nannies are told not to restart their workers, the worker processes are killed
+        (by their process ids), then the cluster is closed; on a cluster we only connected
+        to, our tasks are cancelled and the client closed, the workers left running.
+        Dask's shutdown messages are silenced."""
+        import os
+        import signal
+
+        for name in ("distributed", "tornado", "asyncio"):
+            logging.getLogger(name).setLevel(logging.CRITICAL)
+        try:
+            if self.local is not None:
+                for nanny in list(self.local.workers.values()):
+                    # a nanny restarts a worker that dies, unless it is closing gracefully
+                    with contextlib.suppress(Exception):
+                        nanny.close_gracefully("varistiff: interrupted")
+                    proc = getattr(getattr(nanny, "process", None), "process", None)
+                    pid = getattr(proc, "pid", None)
+                    if pid is not None:
+                        with contextlib.suppress(OSError):
+                            os.kill(pid, signal.SIGKILL)
+                self.client.close(timeout=0.5)  # its workers are gone: nothing to wait for
+                self.local.close(timeout=1)
+            else:
+                self.client.cancel(list(futures))
+                self.client.close(timeout=2)
+        except (Exception, KeyboardInterrupt):
+            pass
+
+
+def _cluster(scheduler: str | None, workers: int | None) -> _Cluster:
+    """The client for a scheduler address, or for a new LocalCluster."""
     from distributed import Client
 
     if scheduler is not None:
-        client = Client(scheduler, timeout="20s")
-        return client, client.close
+        try:
+            return _Cluster(Client(scheduler, timeout="20s"))
+        except (ValueError, TypeError) as exc:  # not an address (OSError: no answer)
+            from varistiff.errors import ParameterError
+
+            raise ParameterError(
+                f"scheduler = {scheduler!r} is not a scheduler address ({exc}): give "
+                "tcp://HOST:PORT", "scheduler"
+            ) from None
     with _workers_ignore_sigint():
         cluster = local_cluster(workers)
-    client = Client(cluster)
-
-    def close() -> None:
-        client.close()
-        cluster.close()
-
-    return client, close
+    return _Cluster(Client(cluster), cluster)
 
 
 def _n_workers(client) -> int:
@@ -195,6 +226,59 @@ def _single_case_rows(study: Study, ids: list[int], exc: BaseException) -> list[
     from varistiff.sweep.run import _fail, _row
 
     return [_fail(_row(study, study.case(i)), exc) for i in ids]
+
+
+def _chunks(study: Study, missing: list[int], chunk: int | None, n_workers: int) -> list:
+    """The missing cases, in the study's run order, as chunks of tasks."""
+    order = study.run_order(missing)
+    k = chunk or chunk_size(study, len(order), n_workers)
+    return [order[i : i + k] for i in range(0, len(order), k)]
+
+
+def _results(
+    client, study: Study, chunks: list[list[int]], stop: Callable[[], bool], pending: dict
+):
+    """Submits ``chunks`` and yields each chunk's (rows, trajectories) as it completes,
+    with the failure semantics of this module; raises KeyboardInterrupt as soon as
+    ``stop()`` (SIGINT, a cancel) says so (looked at every ``POLL`` s). ``pending``: the
+    futures not yet done (filled here)."""
+    from distributed import as_completed
+
+    def submit(ids: list[int], attempt: int = 0):
+        fut = client.submit(run_chunk, study, ids, pure=False, retries=1)
+        pending[fut] = (ids, attempt)
+        return fut
+
+    queue = as_completed([submit(c) for c in chunks])
+    while not queue.is_empty():
+        if stop():
+            raise KeyboardInterrupt
+        if not queue.has_ready():
+            time.sleep(POLL)
+            continue
+        for fut in queue.next_batch(block=False):
+            ids, attempt = pending.pop(fut)
+            state, value = _outcome(fut)
+            if state == "ok":
+                yield value
+                continue
+            if state == "lost" and attempt < RESUBMIT:  # went with a worker
+                queue.add(submit(ids, attempt + 1))
+                continue
+            if len(ids) > 1:  # raised, or killed its workers: isolate the case
+                for i in ids:
+                    queue.add(submit([i], attempt))
+                continue
+            exc = value
+            if state == "lost":
+                exc = RuntimeError(
+                    f"case {ids[0]} was lost {attempt + 1} times with its workers ({value})"
+                )
+            yield _single_case_rows(study, ids, exc), {}
+
+
+#: Seconds between two looks of the client at its futures and at SIGINT.
+POLL = 0.01
 
 
 def run_sweep(
@@ -219,7 +303,7 @@ def run_sweep(
     plot: write DIR/summary.png (see :mod:`varistiff.sweep.plot`).
     Ctrl-C raises :class:`SweepInterrupted` after writing cases.parquet of the cases done.
     """
-    from distributed import as_completed
+    from varistiff.sweep.store import Store
 
     t0 = time.monotonic()
     store = Store(out, study, resume)
@@ -230,67 +314,34 @@ def run_sweep(
     if progress is not None:
         progress(done, total)
     ran, n_chunks, n_workers = 0, 0, 0
-    client = close = None
+    cluster, pending = None, {}
     try:
         if missing:
-            client, close = _cluster(scheduler, workers)
-            n_workers = _n_workers(client)
+            cluster = _cluster(scheduler, workers)
+            n_workers = _n_workers(cluster.client)
             if progress is not None:  # the cluster is up: the rate counts from here
                 progress(done, total)
-            k = chunk or chunk_size(study, len(missing), n_workers)
-            chunks = [missing[i : i + k] for i in range(0, len(missing), k)]
+            chunks = _chunks(study, missing, chunk, n_workers)
             n_chunks = len(chunks)
-            pending: dict[Any, tuple[list[int], int]] = {}
-
-            def submit(ids: list[int], attempt: int = 0):
-                fut = client.submit(run_chunk, study, ids, pure=False, retries=1)
-                pending[fut] = (ids, attempt)
-                return fut
-
-            queue = as_completed([submit(c) for c in chunks])
             with _SigintStops() as sigint:
-                while not queue.is_empty():
-                    if sigint.hit:
-                        raise KeyboardInterrupt
-                    if not queue.has_ready():
-                        time.sleep(0.02)
-                        continue
-                    for fut in queue.next_batch(block=False):
-                        ids, attempt = pending.pop(fut)
-                        state, value = _outcome(fut)
-                        if state == "ok":
-                            rows, trajectories = value
-                        elif state == "lost" and attempt < RESUBMIT:  # went with a worker
-                            queue.add(submit(ids, attempt + 1))
-                            continue
-                        elif len(ids) > 1:  # raised, or killed its workers: isolate the case
-                            for i in ids:
-                                queue.add(submit([i], attempt))
-                            continue
-                        else:
-                            exc = value
-                            if state == "lost":
-                                exc = RuntimeError(
-                                    f"case {ids[0]} was lost {attempt + 1} times with its "
-                                    f"workers ({value})"
-                                )
-                            rows, trajectories = _single_case_rows(study, ids, exc), {}
-                        store.write_chunk(rows, trajectories)
-                        ran += len(rows)
-                        done += len(rows)
-                        if progress is not None:
-                            progress(done, total)
-                        if on_chunk is not None:
-                            on_chunk(done)
+                results = _results(cluster.client, study, chunks, lambda: sigint.hit, pending)
+                for rows, trajectories in results:
+                    store.write_chunk(rows, trajectories)
+                    ran += len(rows)
+                    done += len(rows)
+                    if progress is not None:
+                        progress(done, total)
+                    if on_chunk is not None:
+                        on_chunk(done)
     except KeyboardInterrupt:
-        if close is not None:
-            _quiet_close(close)
-            close = None
+        if cluster is not None:
+            cluster.abort(pending)
+            cluster = None
         store.merge()
         raise SweepInterrupted(done, total, store.dir) from None
     finally:
-        if close is not None:
-            close()
+        if cluster is not None:
+            cluster.close()
     table = store.merge()
     if plot:
         from varistiff.sweep.plot import summary_plot
@@ -300,6 +351,47 @@ def run_sweep(
     return SweepResult(
         store.dir, table.num_rows, failed, ran, n_chunks, time.monotonic() - t0, n_workers
     )
+
+
+def run_rows(
+    study: Study,
+    *,
+    scheduler: str | None = None,
+    workers: int | None = None,
+    chunk: int | None = None,
+    control: Any = None,
+    progress: Callable[[int, int], None] | None = None,
+) -> tuple[list[dict], bool]:
+    """Runs every case of ``study`` on Dask (as :func:`run_sweep`, without an output
+    directory) and returns (rows of the finished cases, interrupted). Ctrl-C or
+    ``control.cancel()`` stops it: the cluster is closed and the rows done are returned
+    with ``interrupted`` True."""
+    rows: list[dict] = []
+    total = study.n_cases
+    cluster, pending = _cluster(scheduler, workers), {}
+    stopped = False
+    try:
+        chunks = _chunks(study, list(range(total)), chunk, _n_workers(cluster.client))
+        with _SigintStops() as sigint:
+
+            def stop() -> bool:
+                return sigint.hit or (control is not None and control.cancelled)
+
+            if progress is not None:
+                progress(0, total)
+            for chunk_rows, _ in _results(cluster.client, study, chunks, stop, pending):
+                rows += chunk_rows
+                if progress is not None:
+                    progress(len(rows), total)
+            stopped = stop()
+    except KeyboardInterrupt:
+        stopped = True
+        cluster.abort(pending)
+        cluster = None
+    finally:
+        if cluster is not None:
+            cluster.close()
+    return rows, stopped
 
 
 def _outcome(fut) -> tuple[str, Any]:
@@ -315,14 +407,3 @@ def _outcome(fut) -> tuple[str, Any]:
         return "ok", fut.result()
     except (Exception, asyncio.CancelledError) as exc:  # the data died with its worker
         return "lost", exc
-
-
-def _quiet_close(close: Callable[[], None]) -> None:
-    """Closes the cluster after Ctrl-C without letting a second one, or Dask's own
-    shutdown noise, turn into a traceback."""
-    for name in ("distributed", "tornado", "asyncio"):
-        logging.getLogger(name).setLevel(logging.CRITICAL)
-    try:
-        close()
-    except (Exception, KeyboardInterrupt):
-        pass

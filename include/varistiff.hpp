@@ -1,12 +1,14 @@
 // Header-only C++17 RAII wrapper of the varistiff C ABI (include/varistiff.h).
 //
-// * Handle classes (Joint, Controller, Plant) are move-only and destroy their handle in
-//   the destructor.
+// * Handle classes (Joint, Controller, Plant; Robot, RobotController, RobotPlant) are
+//   move-only and destroy their handle in the destructor.
 // * Errors: everything that allocates or is not on the real-time path (create, reset,
 //   configuration, the plant) throws varistiff::Error (status and message). The
-//   real-time call Controller::step is noexcept and returns a varistiff::Status instead
-//   (an exception in a 1 kHz loop is not an option); step_or_throw is the throwing form.
-// * No call allocates after construction except the Error messages (std::string).
+//   real-time calls Controller::step and RobotController::step are noexcept and return a
+//   varistiff::Status instead (an exception in a 1 kHz loop is not an option);
+//   step_or_throw is the throwing form.
+// * No call allocates after construction except the Error messages (std::string) and the
+//   robot calls that return a std::vector (RobotPlant::state(), urdf_dof).
 //
 // Real-time contract, units and versioning: docs/embedding.md.
 #ifndef VARISTIFF_HPP
@@ -18,6 +20,7 @@
 #include <stdexcept>
 #include <string>
 #include <utility>
+#include <vector>
 
 namespace varistiff {
 
@@ -198,6 +201,191 @@ public:
 
 private:
     detail::Handle<VstPlant, vst_plant_destroy> h_;
+};
+
+// ---------------------------------------------------------------------------------------
+// Robots: a URDF's links with a VSA in every joint (docs/embedding.md, "Robots").
+
+/// The number of actuated joints of the URDF file `urdf_path` (reads the file).
+inline size_t urdf_dof(const char *urdf_path) {
+    size_t n = 0;
+    check(vst_urdf_dof(urdf_path, &n), "vst_urdf_dof");
+    return n;
+}
+
+/// A robot model: the rigid links of a URDF and one joint per actuated joint (copied).
+class Robot {
+public:
+    /// The robot of `urdf_path` with `joints` (one per actuated joint, in the URDF's tree
+    /// order; each is copied, so they need not outlive the robot).
+    Robot(const char *urdf_path, const std::vector<const Joint *> &joints,
+          VstModelKind model = VST_MODEL_FULL) {
+        std::vector<const VstJoint *> raw;
+        raw.reserve(joints.size());
+        for (const Joint *j : joints) raw.push_back(j != nullptr ? j->get() : nullptr);
+        VstRobot *p = nullptr;
+        check(vst_robot_create(urdf_path, raw.data(), raw.size(), static_cast<uint32_t>(model), &p),
+              "vst_robot_create");
+        h_ = detail::Handle<VstRobot, vst_robot_destroy>(p);
+        n_ = query_dof();
+    }
+    /// The robot of `urdf_path` with the same joint in every actuated joint.
+    static Robot uniform(const char *urdf_path, const Joint &joint,
+                         VstModelKind model = VST_MODEL_FULL) {
+        return Robot(urdf_path, std::vector<const Joint *>(urdf_dof(urdf_path), &joint), model);
+    }
+    /// The number of joints n.
+    size_t dof() const noexcept { return n_; }
+    const VstRobot *get() const noexcept { return h_.get(); }
+
+private:
+    size_t query_dof() const {
+        size_t n = 0;
+        check(vst_robot_dof(h_.get(), &n), "vst_robot_dof");
+        return n;
+    }
+    detail::Handle<VstRobot, vst_robot_destroy> h_;
+    size_t n_ = 0;
+};
+
+/// A robot state [theta, q, sigma, dtheta, dq, dsigma] (6 n values, the layout of
+/// RobotPlant) seen as the controller's measurement at time t (s). Points into `state`,
+/// which must outlive the result; allocates nothing.
+inline VstRobotMeasurement robot_measurement(double t, const double *state, size_t n) noexcept {
+    return VstRobotMeasurement{sizeof(VstRobotMeasurement), n, t, state, state + 3 * n,
+                               state + n, state + 4 * n, state + 2 * n};
+}
+
+/// The buffers a robot controller writes its command to (n values each, allocated once
+/// here so that the step allocates nothing).
+class RobotCommand {
+public:
+    explicit RobotCommand(size_t n) : tau_theta(n), sigma_d(n), theta_d(n), tau_d(n) {}
+    /// Motor torques tau_theta (N m).
+    std::vector<double> tau_theta;
+    /// Adjuster set-points sigma_d (element units).
+    std::vector<double> sigma_d;
+    /// Motor position references theta_d (rad).
+    std::vector<double> theta_d;
+    /// Desired spring torques tau_d (N m).
+    std::vector<double> tau_d;
+    size_t size() const noexcept { return tau_theta.size(); }
+    /// The C view of these buffers (valid while they are not resized).
+    VstRobotCommand view() noexcept {
+        return VstRobotCommand{sizeof(VstRobotCommand), size(), tau_theta.data(),
+                               sigma_d.data(), theta_d.data(), tau_d.data()};
+    }
+};
+
+/// A robot controller: (12) decentralised or modal, the fixed-gain or motor-PD baseline.
+class RobotController {
+public:
+    /// A controller of `kind` with the adjuster presets `sigma` (n values); `q_design`
+    /// (n values, rad; empty: zeros) is the fixed-gain design's configuration.
+    RobotController(const Robot &robot, VstRobotControllerKind kind,
+                    const std::vector<double> &sigma, const std::vector<double> &q_design = {}) {
+        if (!q_design.empty() && q_design.size() != sigma.size())
+            throw Error(VST_ERR_WRONG_SIZE, "RobotController: q_design and sigma differ in size");
+        VstRobotController *p = nullptr;
+        check(vst_robot_controller_create(robot.get(), static_cast<uint32_t>(kind), sigma.data(),
+                                          q_design.empty() ? nullptr : q_design.data(),
+                                          sigma.size(), &p),
+              "vst_robot_controller_create");
+        h_ = detail::Handle<VstRobotController, vst_robot_controller_destroy>(p);
+        n_ = sigma.size();
+    }
+    static RobotController decentralised(const Robot &robot, const std::vector<double> &sigma) {
+        return RobotController(robot, VST_ROBOT_DECENTRALISED, sigma);
+    }
+    static RobotController modal(const Robot &robot, const std::vector<double> &sigma) {
+        return RobotController(robot, VST_ROBOT_MODAL, sigma);
+    }
+    static RobotController fixed_gain(const Robot &robot, const std::vector<double> &sigma,
+                                      const std::vector<double> &q_design = {}) {
+        return RobotController(robot, VST_ROBOT_FIXED_GAIN, sigma, q_design);
+    }
+    static RobotController pd(const Robot &robot, const std::vector<double> &sigma) {
+        return RobotController(robot, VST_ROBOT_PD, sigma);
+    }
+    /// The number of joints n.
+    size_t dof() const noexcept { return n_; }
+    /// One control step from the n link references `reference` (real-time safe: no
+    /// allocation, no exception). On failure `command` is unchanged.
+    Status step(const VstRobotMeasurement &m, const VstReferenceSample *reference,
+                size_t n_reference, VstRobotCommand &command) noexcept {
+        return Status(vst_robot_controller_step(h_.get(), &m, reference, n_reference, &command));
+    }
+    /// step into `command`'s buffers (real-time safe).
+    Status step(const VstRobotMeasurement &m, const std::vector<VstReferenceSample> &reference,
+                RobotCommand &command) noexcept {
+        VstRobotCommand c = command.view();
+        return step(m, reference.data(), reference.size(), c);
+    }
+    /// step, throwing Error on failure (not for the real-time path).
+    void step_or_throw(const VstRobotMeasurement &m,
+                       const std::vector<VstReferenceSample> &reference, RobotCommand &command) {
+        VstRobotCommand c = command.view();
+        check(vst_robot_controller_step(h_.get(), &m, reference.data(), reference.size(), &c),
+              "vst_robot_controller_step");
+    }
+    /// Clears the internal state (warm starts) before a new run.
+    void reset() { check(vst_robot_controller_reset(h_.get()), "vst_robot_controller_reset"); }
+    VstRobotController *get() const noexcept { return h_.get(); }
+
+private:
+    detail::Handle<VstRobotController, vst_robot_controller_destroy> h_;
+    size_t n_ = 0;
+};
+
+/// The robot as a plant (simulation, hardware-in-the-loop tests), advanced one period of
+/// held inputs at a time.
+class RobotPlant {
+public:
+    /// Integration methods of the plant.
+    enum class Integrator : uint32_t { Rk4 = 0, SemiImplicitEuler = 1 };
+    /// The plant at `initial` = [theta, q, sigma, dtheta, dq, dsigma] (6 n values), time 0,
+    /// integrated with steps of `physics_dt` (s, > 0).
+    RobotPlant(const Robot &robot, const std::vector<double> &initial, double physics_dt = 1e-4,
+               Integrator integrator = Integrator::Rk4) {
+        VstRobotPlant *p = nullptr;
+        check(vst_robot_plant_create(robot.get(), initial.data(), initial.size(), physics_dt,
+                                     static_cast<uint32_t>(integrator), &p),
+              "vst_robot_plant_create");
+        h_ = detail::Handle<VstRobotPlant, vst_robot_plant_destroy>(p);
+        n_ = robot.dof();
+    }
+    /// Integrates `duration` s (a whole number of physics steps) with the motor torques
+    /// `tau_theta` (N m) and adjuster set-points `sigma_d` held (n values each).
+    void advance(const double *tau_theta, const double *sigma_d, size_t n, double duration) {
+        check(vst_robot_plant_advance(h_.get(), tau_theta, sigma_d, n, duration),
+              "vst_robot_plant_advance");
+    }
+    /// advance with a controller's command held.
+    void advance(const RobotCommand &c, double duration) {
+        advance(c.tau_theta.data(), c.sigma_d.data(), c.size(), duration);
+    }
+    /// The state into `state` (resized to 6 n, allocates only the first time) and the
+    /// time (s), returned.
+    double state(std::vector<double> &state) const {
+        state.resize(6 * n_);
+        double t = 0.0;
+        check(vst_robot_plant_state(h_.get(), state.data(), state.size(), &t),
+              "vst_robot_plant_state");
+        return t;
+    }
+    /// The state [theta, q, sigma, dtheta, dq, dsigma] (6 n values).
+    std::vector<double> state() const {
+        std::vector<double> s;
+        state(s);
+        return s;
+    }
+    /// The number of joints n.
+    size_t dof() const noexcept { return n_; }
+    VstRobotPlant *get() const noexcept { return h_.get(); }
+
+private:
+    detail::Handle<VstRobotPlant, vst_robot_plant_destroy> h_;
+    size_t n_ = 0;
 };
 
 /// The sample of a reference at time t.

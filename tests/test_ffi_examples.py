@@ -125,3 +125,47 @@ def test_c_robot_loop_is_the_python_robot_run(built: Path, robot_name, kind, con
     q_py = r.joint("q")[:, -1]
     assert np.max(np.abs(q_c - q_py)) < 1e-9, (q_c, q_py)
     assert "step_us p50" in out
+
+
+@pytest.mark.parametrize(
+    "robot_name, kind, controller",
+    [("arm7", "modal", "modal"), ("planar_2r", "decentralised", "state-feedback"),
+     ("planar_2r", "pd", "pd")],
+)
+def test_cpp_robot_loop_is_the_python_robot_run(built: Path, robot_name, kind, controller):
+    """examples/cpp/robot_loop (the C++ wrapper's Robot, RobotController, RobotPlant) ends
+    where vs.simulate(robot, ...) ends, to 1e-9 rad on every link."""
+    arm = vs.robot(robot_name, joints="vs_joint")
+    out = _run(ROOT / "examples" / "cpp" / "robot_loop_cpp", str(arm.urdf), "--controller",
+               kind, "--preset", "0.5", "--amplitude", "0.2", "--duration", "1.5")  # fmt: skip
+    q_cpp = np.array([float(v) for v in out.splitlines()[0].split()[1:]])
+    r = vs.simulate(arm, controller, preset=0.5, reference="step", amplitude=0.2, t0=0.2,
+                    move_duration=0.5, duration=1.5)  # fmt: skip
+    assert r.completed, r.error
+    q_py = r.joint("q")[:, -1]
+    assert q_cpp.shape == q_py.shape == (len(arm.joints),)
+    assert np.max(np.abs(q_cpp - q_py)) < 1e-9, (q_cpp, q_py)
+    assert "step_us p50" in out
+
+
+@pytest.mark.parametrize("kind", ["decentralised", "modal", "fixed", "pd"])
+def test_cpp_robot_loop_reproduces_the_c_robot_loop(built: Path, kind: str) -> None:
+    # every controller kind, the fixed-gain one too (not in vs.simulate's robot names)
+    urdf = str(vs.robot("planar_2r", joints="vs_joint").urdf)
+    args = (urdf, "--controller", kind, "--duration", "1.0")
+    cpp = ROOT / "examples" / "cpp" / "robot_loop_cpp"
+    q_c = np.array([float(v) for v in _run(built / "robot_loop", *args).split()[1:3]])
+    q_cpp = np.array([float(v) for v in _run(cpp, *args).split()[1:3]])
+    assert np.max(np.abs(q_cpp - q_c)) < 1e-9, (q_cpp, q_c)
+    assert np.max(np.abs(q_c)) > 0.1  # the arm moved
+
+
+def test_cpp_robot_loop_reports_bad_input(built: Path, tmp_path: Path) -> None:
+    # the wrapper throws varistiff::Error (status and message) on a failed create
+    exe = str(ROOT / "examples" / "cpp" / "robot_loop_cpp")
+    for args, status in [((str(tmp_path / "missing.urdf"),), "VST_ERR_INVALID_ARGUMENT"),
+                         ((str(vs.robot("planar_2r").urdf), "--joint", "nope"),
+                          "VST_ERR_UNKNOWN_NAME")]:  # fmt: skip
+        out = subprocess.run([exe, *args], capture_output=True, text=True, timeout=60)
+        assert out.returncode == 1, out.stdout
+        assert status in out.stderr and len(out.stderr.strip().splitlines()) == 1, out.stderr

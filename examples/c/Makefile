@@ -10,7 +10,7 @@ CXXFLAGS ?= -std=c++17 -O2 -Wall -Wextra -Werror -pedantic -g
 CPPFLAGS += -I$(ROOT)/include
 # static linking: the examples run from any directory without LD_LIBRARY_PATH
 LDLIBS := $(LIBDIR)/libvaristiff.a -lpthread -ldl -lm
-BINS := closed_loop error_handling rt_timing robot_loop ../cpp/closed_loop_cpp
+BINS := closed_loop error_handling rt_timing robot_loop ../cpp/closed_loop_cpp ../cpp/robot_loop_cpp
 
 # cargo first (it knows whether the library is stale), then the binaries against it
 all: lib
@@ -36,6 +36,9 @@ robot_loop: robot_loop.c $(ROOT)/include/varistiff.h $(LIBDIR)/libvaristiff.a
 ../cpp/closed_loop_cpp: ../cpp/closed_loop.cpp $(ROOT)/include/varistiff.hpp $(ROOT)/include/varistiff.h $(LIBDIR)/libvaristiff.a
 	$(CXX) $(CPPFLAGS) $(CXXFLAGS) -o $@ $< $(LDLIBS)
 
+../cpp/robot_loop_cpp: ../cpp/robot_loop.cpp $(ROOT)/include/varistiff.hpp $(ROOT)/include/varistiff.h $(LIBDIR)/libvaristiff.a
+	$(CXX) $(CPPFLAGS) $(CXXFLAGS) -o $@ $< $(LDLIBS)
+
 # The error tests under valgrind memcheck: any invalid access or leak fails.
 check: lib
 	$(MAKE) error_handling closed_loop
@@ -44,6 +47,8 @@ check: lib
 	valgrind --quiet --error-exitcode=1 --leak-check=full --errors-for-leak-kinds=definite,indirect ./closed_loop --joint vs_joint --preset 0.1 --duration 0.05 > /dev/null
 	$(MAKE) robot_loop
 	valgrind --quiet --error-exitcode=1 --leak-check=full --errors-for-leak-kinds=definite,indirect ./robot_loop $(ROOT)/python/varistiff/data/robots/planar_2r.urdf --duration 0.05 > /dev/null
+	$(MAKE) ../cpp/robot_loop_cpp
+	valgrind --quiet --error-exitcode=1 --leak-check=full --errors-for-leak-kinds=definite,indirect ../cpp/robot_loop_cpp $(ROOT)/python/varistiff/data/robots/planar_2r.urdf --duration 0.05 > /dev/null
 
 clean:
 	rm -f $(BINS)

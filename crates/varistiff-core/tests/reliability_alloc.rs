@@ -1,10 +1,7 @@
-//! Allocation-free proof of the hot paths: a counting global allocator (this test binary
-//! only) records every allocation made by the current thread while counting is switched on;
+//! Allocation-free proof of the hot paths: a counting global allocator (varistiff-test-support,
+//! installed in this test binary only) counts the current thread's allocations in a region;
 //! the control step, the gain scheduler (free and constrained, cold and warm), the element
 //! evaluations and the deflection inverse must make none.
-
-use std::alloc::{GlobalAlloc, Layout, System};
-use std::cell::Cell;
 
 use varistiff_core::catalog;
 use varistiff_core::control::{
@@ -15,51 +12,10 @@ use varistiff_core::control::{
 use varistiff_core::elastic::{CamProfile, CamRollerSpring};
 use varistiff_core::ReferenceSample;
 use varistiff_core::{preset, Controller, ElasticElement, Gains, Joint, Measurement};
-
-struct Counting;
-
-thread_local! {
-    static ON: Cell<bool> = const { Cell::new(false) };
-    static COUNT: Cell<usize> = const { Cell::new(0) };
-}
-
-fn note() {
-    // `try_with`: the allocator may run while thread-locals are being torn down.
-    let on = ON.try_with(|c| c.get()).unwrap_or(false);
-    if on {
-        let _ = COUNT.try_with(|c| c.set(c.get() + 1));
-    }
-}
-
-unsafe impl GlobalAlloc for Counting {
-    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        note();
-        System.alloc(layout)
-    }
-    unsafe fn alloc_zeroed(&self, layout: Layout) -> *mut u8 {
-        note();
-        System.alloc_zeroed(layout)
-    }
-    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
-        note();
-        System.realloc(ptr, layout, new_size)
-    }
-    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
-        System.dealloc(ptr, layout)
-    }
-}
+use varistiff_test_support::{counted, CountingAllocator};
 
 #[global_allocator]
-static GLOBAL: Counting = Counting;
-
-/// Runs `f` with counting on and returns its result and the number of allocations.
-fn counted<R>(f: impl FnOnce() -> R) -> (R, usize) {
-    COUNT.with(|c| c.set(0));
-    ON.with(|c| c.set(true));
-    let r = f();
-    ON.with(|c| c.set(false));
-    (r, COUNT.with(|c| c.get()))
-}
+static GLOBAL: CountingAllocator = CountingAllocator;
 
 /// The counter itself works: a `Vec` allocation is seen.
 #[test]

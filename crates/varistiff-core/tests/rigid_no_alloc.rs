@@ -4,31 +4,11 @@
 
 mod rigid_common;
 
-use std::alloc::{GlobalAlloc, Layout, System};
-use std::sync::atomic::{AtomicUsize, Ordering};
-
 use varistiff_core::rigid::*;
-
-struct Counting;
-
-static ALLOCS: AtomicUsize = AtomicUsize::new(0);
-
-unsafe impl GlobalAlloc for Counting {
-    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        ALLOCS.fetch_add(1, Ordering::SeqCst);
-        System.alloc(layout)
-    }
-    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
-        System.dealloc(ptr, layout)
-    }
-    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
-        ALLOCS.fetch_add(1, Ordering::SeqCst);
-        System.realloc(ptr, layout, new_size)
-    }
-}
+use varistiff_test_support::{thread_allocations, CountingAllocator};
 
 #[global_allocator]
-static GLOBAL: Counting = Counting;
+static GLOBAL: CountingAllocator = CountingAllocator;
 
 #[test]
 fn algorithms_do_not_allocate() {
@@ -40,7 +20,7 @@ fn algorithms_do_not_allocate() {
         let arm = vec![0.05; n];
         let (mut out, mut mat) = (vec![0.0; n], vec![0.0; n * n]);
         let mut sink = 0.0;
-        let before = ALLOCS.load(Ordering::SeqCst);
+        let before = thread_allocations();
         for k in 0..200 {
             let qk = &q[..];
             aba(&m, &mut d, qk, &dq, &dq, &arm, &mut out).unwrap();
@@ -54,7 +34,7 @@ fn algorithms_do_not_allocate() {
             // a failing call allocates nothing either
             assert!(crba(&m, &mut d, qk, &mut out).is_err() || n == 1);
         }
-        let after = ALLOCS.load(Ordering::SeqCst);
+        let after = thread_allocations();
         assert!(sink.is_finite());
         assert_eq!(
             after - before,

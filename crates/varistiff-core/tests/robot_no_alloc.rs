@@ -3,9 +3,6 @@
 //! one-link and a three-link robot, reduced and full models, open loop, motor PD and the
 //! decentralised and modal state feedback.
 
-use std::alloc::{GlobalAlloc, Layout, System};
-use std::cell::Cell;
-
 use varistiff_core::catalog;
 use varistiff_core::dynamics::{Dissipation, ModelKind, PlantParams};
 use varistiff_core::rigid::RigidBodyModel;
@@ -15,35 +12,10 @@ use varistiff_core::robot::{
     RobotStateFeedback,
 };
 use varistiff_core::sim::{ExternalTorque, PulseShape, Reference, SimConfig};
-
-struct Counting;
-
-thread_local! {
-    // Per thread, so that the test harness's own threads cannot disturb the count; a
-    // const-initialised thread local does not allocate on access.
-    static ALLOCS: Cell<usize> = const { Cell::new(0) };
-}
-
-fn count() {
-    ALLOCS.with(|c| c.set(c.get() + 1));
-}
-
-unsafe impl GlobalAlloc for Counting {
-    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        count();
-        System.alloc(layout)
-    }
-    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
-        System.dealloc(ptr, layout)
-    }
-    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
-        count();
-        System.realloc(ptr, layout, new_size)
-    }
-}
+use varistiff_test_support::{thread_allocations, CountingAllocator};
 
 #[global_allocator]
-static GLOBAL: Counting = Counting;
+static GLOBAL: CountingAllocator = CountingAllocator;
 
 /// A serial chain of `n` links about alternating y and x axes, 0.3 m apart.
 fn chain_urdf(n: usize) -> String {
@@ -125,9 +97,9 @@ fn allocations_of_a_run(n: usize, model: ModelKind, which: Ctrl, duration: f64) 
     };
     let mut data = RobotData::new(&robot);
     let cfg = SimConfig::with_duration(duration);
-    let before = ALLOCS.with(Cell::get);
+    let before = thread_allocations();
     let r = simulate_robot(&robot, &mut data, ctrl.as_mut(), &scen, &cfg).unwrap();
-    let after = ALLOCS.with(Cell::get);
+    let after = thread_allocations();
     assert!(r.completed(), "{:?}", r.error);
     drop(r);
     after - before

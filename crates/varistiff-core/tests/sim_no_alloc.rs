@@ -1,35 +1,15 @@
 //! The simulation step loop allocates nothing: a run of 10x the length makes exactly as
 //! many heap allocations as a short one (only the result buffers, allocated up front).
 
-use std::alloc::{GlobalAlloc, Layout, System};
-use std::sync::atomic::{AtomicUsize, Ordering};
-
 use varistiff_core::catalog;
 use varistiff_core::dynamics::{Adjuster, Dissipation, Gravity, ModelKind, Plant, PlantParams};
 use varistiff_core::sim::{
     simulate, Channels, ExternalTorque, OpenLoop, Reference, Scenario, SensorNoise, SimConfig,
 };
-
-struct Counting;
-
-static ALLOCS: AtomicUsize = AtomicUsize::new(0);
-
-unsafe impl GlobalAlloc for Counting {
-    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        ALLOCS.fetch_add(1, Ordering::SeqCst);
-        System.alloc(layout)
-    }
-    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
-        System.dealloc(ptr, layout)
-    }
-    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
-        ALLOCS.fetch_add(1, Ordering::SeqCst);
-        System.realloc(ptr, layout, new_size)
-    }
-}
+use varistiff_test_support::{thread_allocations, CountingAllocator};
 
 #[global_allocator]
-static GLOBAL: Counting = Counting;
+static GLOBAL: CountingAllocator = CountingAllocator;
 
 fn allocations_of_a_run(duration: f64) -> usize {
     let vs = catalog::vs_joint().unwrap();
@@ -76,9 +56,9 @@ fn allocations_of_a_run(duration: f64) -> usize {
         ..SimConfig::with_duration(duration)
     };
     let mut c = OpenLoop::new(2.0, 0.015).unwrap();
-    let before = ALLOCS.load(Ordering::SeqCst);
+    let before = thread_allocations();
     let r = simulate(&plant, &mut c, &scen, &cfg).unwrap();
-    let after = ALLOCS.load(Ordering::SeqCst);
+    let after = thread_allocations();
     assert!(r.completed(), "{:?}", r.error);
     drop(r);
     after - before

@@ -1,10 +1,8 @@
-//! "No allocation after create": a counting global allocator (this test binary only)
-//! records the allocations of the current thread while the ABI's step functions run:
+//! "No allocation after create": a counting global allocator (varistiff-test-support, this
+//! test binary only) counts the current thread's allocations while the ABI's step functions run:
 //! controller steps (closed form, bound-active with the bounded scheduler, adversarial and
 //! failing inputs: the error path too), plant steps and logging must make none.
 
-use std::alloc::{GlobalAlloc, Layout, System};
-use std::cell::Cell;
 use std::ptr::{null, null_mut};
 
 use varistiff::controller::*;
@@ -13,48 +11,10 @@ use varistiff::joint::*;
 use varistiff::plant::*;
 use varistiff::reference::*;
 use varistiff::types::*;
-
-struct Counting;
-
-thread_local! {
-    static ON: Cell<bool> = const { Cell::new(false) };
-    static COUNT: Cell<usize> = const { Cell::new(0) };
-}
-
-fn note() {
-    if ON.try_with(|c| c.get()).unwrap_or(false) {
-        let _ = COUNT.try_with(|c| c.set(c.get() + 1));
-    }
-}
-
-unsafe impl GlobalAlloc for Counting {
-    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        note();
-        System.alloc(layout)
-    }
-    unsafe fn alloc_zeroed(&self, layout: Layout) -> *mut u8 {
-        note();
-        System.alloc_zeroed(layout)
-    }
-    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
-        note();
-        System.realloc(ptr, layout, new_size)
-    }
-    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
-        System.dealloc(ptr, layout)
-    }
-}
+use varistiff_test_support::{counted, CountingAllocator};
 
 #[global_allocator]
-static GLOBAL: Counting = Counting;
-
-fn counted<R>(f: impl FnOnce() -> R) -> (R, usize) {
-    COUNT.with(|c| c.set(0));
-    ON.with(|c| c.set(true));
-    let r = f();
-    ON.with(|c| c.set(false));
-    (r, COUNT.with(|c| c.get()))
-}
+static GLOBAL: CountingAllocator = CountingAllocator;
 
 #[test]
 fn steps_do_not_allocate() {
@@ -170,103 +130,123 @@ fn steps_do_not_allocate() {
     }
 }
 
-/// The robot handles' step functions (every controller kind, the plant's advance and
-/// state, and the error path) make no allocation either.
+/// The robot handles' step functions (every controller kind: decentralised, modal,
+/// fixed-gain, PD; reset; the plant's advance and state; the error path) make no
+/// allocation, on a 2-link and the 7-link arm.
 #[test]
 fn robot_steps_do_not_allocate() {
+    for (urdf_name, n) in [("planar_2r", 2), ("arm7", 7)] {
+        robot_steps_of(urdf_name, n);
+    }
+}
+
+fn robot_steps_of(urdf_name: &str, n: usize) {
     use std::ffi::CString;
     use varistiff::robot::*;
-    const N: usize = 2;
     unsafe {
         let mut joint: *mut VstJoint = null_mut();
         assert_eq!(
             vst_joint_create_builtin(c"vs_joint".as_ptr(), &mut joint),
             VstStatus::VST_OK
         );
-        let urdf = CString::new(concat!(
-            env!("CARGO_MANIFEST_DIR"),
-            "/../../python/varistiff/data/robots/planar_2r.urdf"
+        let urdf = CString::new(format!(
+            "{}/../../python/varistiff/data/robots/{urdf_name}.urdf",
+            env!("CARGO_MANIFEST_DIR")
         ))
         .unwrap();
-        let joints = [joint as *const VstJoint; N];
+        let joints = vec![joint as *const VstJoint; n];
         let mut robot = null_mut();
         assert_eq!(
-            vst_robot_create(urdf.as_ptr(), joints.as_ptr(), N, 1, &mut robot),
+            vst_robot_create(urdf.as_ptr(), joints.as_ptr(), n, 1, &mut robot),
             VstStatus::VST_OK
         );
-        let sigma = [0.01, 0.02];
+        let sigma: Vec<f64> = (0..n).map(|i| 0.01 + 0.01 * (i % 2) as f64).collect();
+        let kinds = [
+            VstRobotControllerKind::VST_ROBOT_DECENTRALISED,
+            VstRobotControllerKind::VST_ROBOT_MODAL,
+            VstRobotControllerKind::VST_ROBOT_FIXED_GAIN,
+            VstRobotControllerKind::VST_ROBOT_PD,
+        ];
         let mut ctrls = [null_mut(); 4];
-        for (kind, c) in ctrls.iter_mut().enumerate() {
+        for (kind, c) in kinds.iter().zip(ctrls.iter_mut()) {
             assert_eq!(
-                vst_robot_controller_create(robot, kind as u32, sigma.as_ptr(), null(), N, c),
+                vst_robot_controller_create(robot, *kind as u32, sigma.as_ptr(), null(), n, c),
                 VstStatus::VST_OK
             );
         }
-        let mut state = [0.0; 6 * N];
-        state[2 * N..3 * N].copy_from_slice(&sigma);
+        let mut state = vec![0.0; 6 * n];
+        state[2 * n..3 * n].copy_from_slice(&sigma);
         let mut plant = null_mut();
         assert_eq!(
-            vst_robot_plant_create(robot, state.as_ptr(), 6 * N, 1e-4, 0, &mut plant),
+            vst_robot_plant_create(robot, state.as_ptr(), 6 * n, 1e-4, 0, &mut plant),
             VstStatus::VST_OK
         );
-        let (mut tau, mut sig, mut th, mut td) = ([0.0; N], [0.0; N], [0.0; N], [0.0; N]);
+        let (mut tau, mut sig, mut th, mut td) =
+            (vec![0.0; n], vec![0.0; n], vec![0.0; n], vec![0.0; n]);
         let (tau_p, sig_p) = (tau.as_mut_ptr(), sig.as_mut_ptr());
         let (th_p, td_p) = (th.as_mut_ptr(), td.as_mut_ptr());
-        let mut refs = [VstReferenceSample::default(); N];
-        let mut step = |c: *mut VstRobotController, t: f64, st: &[f64; 6 * N], q_d: f64| {
+        let mut refs = vec![VstReferenceSample::default(); n];
+        let mut step = |c: *mut VstRobotController, t: f64, st: &[f64], q_d: f64| {
             for r in refs.iter_mut() {
                 r.q = q_d;
             }
             let m = VstRobotMeasurement {
                 struct_size: std::mem::size_of::<VstRobotMeasurement>(),
-                n: N,
+                n,
                 t,
                 theta: st.as_ptr(),
-                q: st[N..].as_ptr(),
-                sigma: st[2 * N..].as_ptr(),
-                dtheta: st[3 * N..].as_ptr(),
-                dq: st[4 * N..].as_ptr(),
+                q: st[n..].as_ptr(),
+                sigma: st[2 * n..].as_ptr(),
+                dtheta: st[3 * n..].as_ptr(),
+                dq: st[4 * n..].as_ptr(),
             };
             let mut cmd = VstRobotCommand {
                 struct_size: std::mem::size_of::<VstRobotCommand>(),
-                n: N,
+                n,
                 tau_theta: tau_p,
                 sigma_d: sig_p,
                 theta_d: th_p,
                 tau_d: td_p,
             };
-            vst_robot_controller_step(c, &m, refs.as_ptr(), N, &mut cmd)
+            vst_robot_controller_step(c, &m, refs.as_ptr(), n, &mut cmd)
         };
         // warm-up outside the counted region (thread-local error buffer)
         step(ctrls[0], 0.0, &state, 0.0);
+        let mut bad = state.clone();
         let (_, n_alloc) = counted(|| {
+            for &c in &ctrls {
+                assert_eq!(vst_robot_controller_reset(c), VstStatus::VST_OK);
+            }
             for k in 0..200u32 {
                 let t = f64::from(k) * 1e-3;
                 let q_d = 0.2 * (t / 0.2).min(1.0);
+                // every kind steps; the PD (last) drives the plant
                 for &c in &ctrls {
                     assert_eq!(step(c, t, &state, q_d), VstStatus::VST_OK);
                 }
-                let mut bad = state;
-                bad[N] = f64::NAN;
-                assert_eq!(step(ctrls[1], t, &bad, q_d), VstStatus::VST_ERR_NON_FINITE);
+                bad.copy_from_slice(&state);
+                bad[n] = f64::NAN;
+                for &c in &ctrls {
+                    assert_eq!(step(c, t, &bad, q_d), VstStatus::VST_ERR_NON_FINITE);
+                }
                 assert_eq!(
-                    vst_robot_plant_advance(plant, tau_p, sig_p, N, 1e-3),
+                    vst_robot_plant_advance(plant, tau_p, sig_p, n, 1e-3),
                     VstStatus::VST_OK
                 );
                 assert_eq!(
-                    vst_robot_plant_state(plant, state.as_mut_ptr(), 6 * N, null_mut()),
+                    vst_robot_plant_state(plant, state.as_mut_ptr(), 6 * n, null_mut()),
                     VstStatus::VST_OK
                 );
             }
         });
         assert_eq!(
             n_alloc, 0,
-            "{n_alloc} allocations in the robot step functions"
+            "{urdf_name}: {n_alloc} allocations in the robot step functions"
         );
         assert!(
-            state[N + 1].abs() > 1e-3,
-            "the arm moved: q_2 = {}",
-            state[N + 1]
+            state[n..2 * n].iter().any(|q| q.abs() > 1e-3),
+            "{urdf_name}: the arm moved: q = {:?}",
+            &state[n..2 * n]
         );
         for c in ctrls.iter_mut() {
             vst_robot_controller_destroy(c);

@@ -29,6 +29,8 @@ mod state_feedback;
 mod stepper;
 
 #[cfg(test)]
+mod conditioning_tests;
+#[cfg(test)]
 mod long_run_tests;
 #[cfg(test)]
 mod tests;

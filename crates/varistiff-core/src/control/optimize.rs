@@ -199,9 +199,15 @@ where
     LmOutcome { x, cost, evals }
 }
 
+/// Relative cost decrease below which the budgeted LM with Jacobian stops.
+const STALL_REL: f64 = 1e-3;
+
 /// [`minimise_budget`] for a residual that returns its Jacobian with it
 /// (`f(x) = (r, J)`, `J[(i, j)] = dr_i/dx_j`, non-finite entries read as 0): one evaluation
-/// per trial point instead of `n + 1`, the same projected, monotone LM otherwise.
+/// per trial point instead of `n + 1`, the same projected, monotone LM otherwise, except
+/// that it stops once an accepted step lowers the cost by less than [`STALL_REL`] of it
+/// (at a constrained optimum the monotone LM otherwise spends the whole budget on
+/// improvements in the last digits).
 pub(crate) fn minimise_budget_jac<F>(
     f: F,
     x0: [f64; 4],
@@ -242,6 +248,7 @@ where
         let free = free_variables(&x, &grad, &lo, &hi, n);
         let jtj = jac.transpose() * jac;
         let mut improved = false;
+        let mut stalled = false;
         for _ in 0..8 {
             let Some(xn) = trial_point(&x, &jtj, &grad, &free, mu, n, &lo, &hi) else {
                 mu *= 10.0;
@@ -254,6 +261,7 @@ where
             let (rn, jn) = f(&xn);
             let cn = cost_of(&rn);
             if cn < cost {
+                stalled = cost - cn <= STALL_REL * cost;
                 x = xn;
                 r = rn;
                 jac = jn;
@@ -264,7 +272,7 @@ where
             }
             mu *= 4.0;
         }
-        if !improved {
+        if !improved || stalled {
             break;
         }
     }

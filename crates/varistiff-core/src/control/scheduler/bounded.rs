@@ -8,7 +8,10 @@
 //!   linked designs (stiffness specification), no cost evaluation;
 //! * at most `n` cost evaluations in all: the starts (clipped closed form, clipped warm
 //!   start, the family members that the box clips least), then projected LM from the best
-//!   start (and from the next ones while budget is left), and the final poles.
+//!   start (and from the next ones while budget is left), and the final poles. A warm step
+//!   (the scheduler has the last step's gains) skips the sub-grid starts and refines only
+//!   the best start, and every LM run stops when it stalls (`optimize::minimise_budget_jac`),
+//!   so a loop whose bounds keep binding spends a fraction of the budget per step.
 //!
 //! Every point evaluated is projected into the box, and the best one found is returned, so
 //! the gains are always inside the bounds and never worse than any start, in particular
@@ -126,6 +129,7 @@ impl GainScheduler {
         // the sub-grid member of least clipped cost, and the evaluations it took
         let mut sub_best: Option<(f64, Gains)> = None;
         let mut sub_evals = 0u32;
+        let cold = self.warm.is_none();
         // the grid frequencies once (not a pow per member) and their log distances
         let rs: [f64; BGRID_N] = core::array::from_fn(|i| grid(i, BGRID_N, GRID_LO, GRID_HI));
         let l0: [f64; BGRID_N] = core::array::from_fn(|i| sq((rs[i] / r[0]).ln()));
@@ -152,7 +156,9 @@ impl GainScheduler {
                     if d < clipped[CLIP_CANDIDATES - 1].map_or(f64::INFINITY, |(w, _)| w) {
                         insert_smallest(&mut clipped, d, g);
                     }
-                    if i % SUB == 0 && j % SUB == 0 && sub_evals + 8 < budget {
+                    // cold steps only: a warm start (the last step's optimum) is the
+                    // better start in a loop whose bounds keep binding
+                    if cold && i % SUB == 0 && j % SUB == 0 && sub_evals + 8 < budget {
                         let gc = self.bounds.clip(&g);
                         sub_evals += 1;
                         let c = self.cost_fast(plant, &gc);
@@ -205,7 +211,9 @@ impl GainScheduler {
         let dc_dx = poly_jacobian(plant, &to_g);
         let mut first = true;
         for (c0, g0) in starts.iter().flatten() {
-            if *c0 == 0.0 || left < 2 {
+            // warm steps refine the best start only: the other starts explore for a
+            // cold step, the warm start is already near the optimum
+            if *c0 == 0.0 || left < 2 || (!cold && !first) {
                 break;
             }
             let share = if first {

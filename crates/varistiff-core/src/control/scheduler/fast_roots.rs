@@ -1,5 +1,5 @@
 //! Roots of the closed-loop quartic in closed form (Ferrari: the resolvent cubic splits the
-//! quartic into two real quadratics), polished by one Newton step per root: a fixed number
+//! quartic into two real quadratics), polished by one Newton step per root (two when the first is large): a bounded number
 //! of floating-point operations, no iteration that could run long. The bounded scheduler
 //! uses it instead of the Schur iteration of [`super::super::poles::quartic_roots`]
 //! (8,300 instructions per call) to evaluate the damping cost (14) many times per step.
@@ -10,6 +10,8 @@ type C = Complex<f64>;
 
 /// Largest accepted Newton correction, relative to `|z| + 1` (scaled variable).
 const MAX_STEP: f64 = 1e-2;
+/// A first Newton correction larger than this, relative to `|z| + 1`, gets a second one.
+const SECOND_STEP: f64 = 1e-7;
 
 /// Largest real root of the monic cubic `m^3 + a m^2 + b m + c`, two Newton polishing
 /// steps (kept only when they reduce the residual).
@@ -210,7 +212,14 @@ fn scaled_roots(c: [f64; 4], scale: f64) -> Option<([C; 4], [f64; 4])> {
     };
     let mut out = [C::new(0.0, 0.0); 4];
     for (o, y) in out.iter_mut().zip(ys) {
-        let z = newton(y - a4, a, b, cc, d);
+        let z0 = y - a4;
+        let mut z = newton(z0, a, b, cc, d);
+        // The closed form can lose digits to cancellation (a proptest case: damping off by
+        // 4e-9 after one step). A large first correction means the start was far, so a
+        // second step squares its error again; at most two steps keep the cost fixed.
+        if (z - z0).norm_sqr() > SECOND_STEP * SECOND_STEP * (z.norm_sqr() + 1.0) {
+            z = newton(z, a, b, cc, d);
+        }
         if !(z.re.is_finite() && z.im.is_finite()) {
             return None;
         }

@@ -59,6 +59,7 @@ nav:
       - A custom cam joint: tutorials/custom_cam.py
       - The paper in ten minutes: tutorials/paper_in_ten_minutes.py
       - From bench measurements to a joint: tutorials/identification.py
+      - An arm with a VSA in every joint: tutorials/arm.py
   - Guide:
       - Architecture: architecture.md
       - Elastic elements: elements.md

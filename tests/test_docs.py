@@ -80,6 +80,8 @@ def test_docs_site_builds_strictly_with_executed_tutorials(tmp_path):
     assert "reproduced | state feedback dissipates the impact energy faster" in paper
     ident = (site / "tutorials" / "identification" / "index.html").read_text()
     assert "element: cam_roller" in ident
+    arm = (site / "tutorials" / "arm" / "index.html").read_text()
+    assert "total stiffness: completed True" in arm
     # the reference was generated from the docstrings
     ref = (site / "reference" / "varistiff.simulation" / "index.html").read_text()
     assert "simulate_batch" in ref and "Runs many simulations in parallel" in ref

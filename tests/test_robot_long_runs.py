@@ -148,7 +148,6 @@ def test_sigint_in_cli_robot_simulate_writes_partial_outputs_and_exits_130(tmp_p
     "extra, word",
     [
         (["--duration", "2e5", "--memory-limit", "1M"], "memory"),
-        (["--stream"], "--stream"),
         (["--memory-limit", "lots"], "--memory-limit"),
     ],
 )

@@ -171,7 +171,44 @@ def simulate_robot(
     k_tot: list[float] | None = None,
     mech_ratio: float | None = None,
     gravity_compensation: str | None = None,
+    stream: tuple[int, Callable[[dict[str, npt.NDArray[np.float64]]], Any]] | None = None,
 ) -> _RobotOutcome: ...
+class RobotController:
+    def __init__(
+        self,
+        urdf: str,
+        joints: list[Joint],
+        sigma: list[float],
+        q0: list[float],
+        controller: str,
+        *,
+        q1: list[float] | None = None,
+        t0: float = 0.0,
+        move_duration: float = 1.0,
+        kp: list[float] | None = None,
+        kd: list[float] | None = None,
+        model: str | None = None,
+        gravity: tuple[float, float, float] | None = None,
+        feed_forward: str | None = None,
+        k_tot: list[float] | None = None,
+        mech_ratio: float | None = None,
+        gravity_compensation: str | None = None,
+    ) -> None: ...
+    @property
+    def n(self) -> int: ...
+    def step(
+        self,
+        t: float,
+        theta: npt.NDArray[np.float64],
+        q: npt.NDArray[np.float64],
+        sigma: npt.NDArray[np.float64],
+        dtheta: npt.NDArray[np.float64],
+        dq: npt.NDArray[np.float64],
+    ) -> npt.NDArray[np.float64]: ...
+    @property
+    def sigma_d(self) -> list[float]: ...
+    def reset(self) -> None: ...
+
 def robot_gains(
     urdf: str,
     joints: list[Joint],

@@ -11,6 +11,13 @@ tau_m = g(q_d) + kp (theta_d - theta) + kd (dq_d - dtheta), theta_d = q_d + phi(
 is reported); MuJoCo integrates the links with its own RK4 while the motors are stepped in
 Python, so it agrees to the integration error only.
 
+The scheduled controllers (issue 11): the decentralised ("state-feedback") and the modal
+(12) at 1 kHz, RK4 at 10 kHz. On the Pinocchio and MuJoCo sides the controller is the very
+same: varistiff's controller object ``_core.RobotController`` stepped from Python with
+the measured state (``controlled_pinocchio_loop``, ``controlled_mujoco_loop``), while
+Pinocchio (``pin.aba``, RK4 in NumPy) or MuJoCo (its RK4) integrate the plant. Agreement
+with ``vs.simulate`` is checked before any time is reported.
+
 Needs the ``pin`` and ``mujoco`` packages (the ``bench`` extra); either missing is reported,
 not an error.
 """
@@ -59,12 +66,13 @@ class Case:
         self.q1 = self.q0 + amplitude
         self.t0, self.move = 0.05, 0.5
 
-    def ours(self, duration: float):
-        """Our PD run of the case over ``duration`` seconds (> 0): a
-        :class:`~varistiff.RobotResult`."""
+    def ours(self, duration: float, controller: str = "pd"):
+        """Our run of the case with ``controller`` (``"pd"``, ``"state-feedback"``,
+        ``"modal"``) over ``duration`` seconds (> 0): a :class:`~varistiff.RobotResult`."""
+        gains = dict(kp=self.kp, kd=self.kd) if controller == "pd" else {}
         return vs.simulate(
             self.robot,
-            "pd",
+            controller,
             preset=self.preset,
             reference="step",
             q0=list(self.q0),
@@ -73,8 +81,27 @@ class Case:
             move_duration=self.move,
             duration=duration,
             model="reduced",
-            kp=self.kp,
-            kd=self.kd,
+            **gains,
+        )
+
+    def controller(self, kind: str) -> Any:
+        """The controller ``kind`` that :meth:`ours` runs, as an object stepped from Python
+        (``step(t, theta, q, sigma, dtheta, dq) -> tau_theta``)."""
+        from varistiff import _core
+
+        pd = kind == "pd"
+        return _core.RobotController(
+            str(self.robot.urdf),
+            [j._core for j in self.robot.joints],
+            self.robot.sigma_from_fraction(self.preset),
+            list(self.q0),
+            kind,
+            q1=list(self.q1),
+            t0=self.t0,
+            move_duration=self.move,
+            kp=[self.kp] * self.n if pd else None,
+            kd=[self.kd] * self.n if pd else None,
+            model="reduced",
         )
 
     def spring(self, phi: np.ndarray) -> np.ndarray:
@@ -124,6 +151,77 @@ def pinocchio_loop(case: Case, duration: float) -> np.ndarray:
                 x + h / 6.0 * (a + 2 * b + 2 * c + d)
                 for x, a, b, c, d in zip((theta, q, dtheta, dq), k1, k2, k3, k4, strict=True)
             )
+    return out
+
+
+def controlled_pinocchio_loop(case: Case, duration: float, kind: str) -> np.ndarray:
+    """The plant integrated in NumPy on Pinocchio (``pin.aba``, RK4 at 10 kHz) under our
+    controller ``kind`` stepped from Python at 1 kHz; returns q at every control instant."""
+    import pinocchio as pin
+
+    model = pin.buildModelFromUrdf(str(case.robot.urdf))
+    data = model.createData()
+    ctrl = case.controller(kind)
+    n, h, sub = case.n, 1e-4, 10
+    theta, q = case.q0.copy(), case.q0.copy()
+    dtheta, dq = np.zeros(n), np.zeros(n)
+    sigma = np.full(n, case.sigma)
+    steps = int(round(duration / 1e-3))
+    out = np.empty((n, steps + 1))
+
+    def rhs(th, qq, dth, dqq, tau_m):
+        tau = case.spring(th - qq)
+        return dth, dqq, (tau_m - tau) / case.B, pin.aba(model, data, qq, dqq, tau)
+
+    for k in range(steps + 1):
+        tau_m = ctrl.step(k * 1e-3, theta, q, sigma, dtheta, dq)
+        out[:, k] = q
+        if k == steps:
+            break
+        for _ in range(sub):
+            k1 = rhs(theta, q, dtheta, dq, tau_m)
+            s = [x + 0.5 * h * d for x, d in zip((theta, q, dtheta, dq), k1, strict=True)]
+            k2 = rhs(*s, tau_m)
+            s = [x + 0.5 * h * d for x, d in zip((theta, q, dtheta, dq), k2, strict=True)]
+            k3 = rhs(*s, tau_m)
+            s = [x + h * d for x, d in zip((theta, q, dtheta, dq), k3, strict=True)]
+            k4 = rhs(*s, tau_m)
+            theta, q, dtheta, dq = (
+                x + h / 6.0 * (a + 2 * b + 2 * c + d)
+                for x, a, b, c, d in zip((theta, q, dtheta, dq), k1, k2, k3, k4, strict=True)
+            )
+    return out
+
+
+def controlled_mujoco_loop(case: Case, duration: float, kind: str) -> np.ndarray:
+    """The links in MuJoCo (its RK4 at 10 kHz), springs and motors (semi-implicit Euler)
+    from Python, under our controller ``kind`` stepped at 1 kHz; q at every control
+    instant."""
+    import mujoco
+
+    m = mujoco.MjModel.from_xml_path(str(case.robot.urdf))
+    m.opt.timestep = 1e-4
+    m.opt.integrator = mujoco.mjtIntegrator.mjINT_RK4
+    m.dof_damping[:] = 0.0
+    m.dof_armature[:] = 0.0
+    d = mujoco.MjData(m)
+    ctrl = case.controller(kind)
+    n = case.n
+    theta, dtheta = case.q0.copy(), np.zeros(n)
+    sigma = np.full(n, case.sigma)
+    steps = int(round(duration / 1e-3))
+    out = np.empty((n, steps + 1))
+    for k in range(steps + 1):
+        tau_m = ctrl.step(k * 1e-3, theta, d.qpos.copy(), sigma, dtheta, d.qvel.copy())
+        out[:, k] = d.qpos
+        if k == steps:
+            break
+        for _ in range(10):
+            tau = case.spring(theta - d.qpos)
+            d.qfrc_applied[:] = tau
+            dtheta += 1e-4 * (tau_m - tau) / case.B
+            theta += 1e-4 * dtheta
+            mujoco.mj_step(m, d)
     return out
 
 
@@ -219,7 +317,57 @@ def run(quick: bool = False, clock: str = "cpu") -> dict[str, Any]:
         )
     except ImportError as exc:
         report["mujoco"] = f"not installed: {exc}"
+    report["scheduled"] = {}
+    sched = Case(**SCHEDULED_CASE)
+    report["scheduled_case"] = SCHEDULED_CASE
+    for kind in SCHEDULED:
+        res = scheduled(sched, kind, duration, 3 if quick else 5, timer)
+        report["scheduled"][kind] = res
+        report["ok"] = bool(report.get("ok", True) and res.get("ok", True))
     return report
+
+
+#: The scheduled controllers of issue 11 timed beside the PD, and their case: a 0.1 rad
+#: move at the 50 % preset. With 0.2 rad the scheduled designs ask arm7's shoulder for
+#: more torque than the QA spring holds at 50 % (an InfeasibleError stops the run); at the
+#: stiffest preset their high gains saturate the motors (100 N m), and in saturation the
+#: loop amplifies rounding differences (Pinocchio's ABA against ours, ~1e-16) up to 5e-4 rad
+#: within 0.1 s, so no side agrees with another to rounding there.
+SCHEDULED = ("state-feedback", "modal")
+SCHEDULED_CASE = {"preset": 0.5, "amplitude": 0.1}
+
+#: Agreement of the Pinocchio loop under our controller with ``vs.simulate`` (rad): the
+#: same controller and the same RK4 on the same dynamics, so rounding only.
+AGREEMENT = 1e-8
+
+
+def scheduled(case: Case, kind: str, duration: float, repeat: int, timer) -> dict[str, Any]:
+    """One scheduled controller ``kind`` on every side: agreement first, then times."""
+    ours = case.ours(duration, kind)
+    q_ours = ours.joint("q")
+    res: dict[str, Any] = {
+        "completed": ours.completed,
+        "ours_s_per_sim_s": _best_of(lambda: case.ours(duration, kind), repeat, timer)
+        / duration,
+    }
+    loops = (("pinocchio", controlled_pinocchio_loop), ("mujoco", controlled_mujoco_loop))
+    for side, loop in loops:
+        try:
+            q = loop(case, duration, kind)
+        except ImportError as exc:
+            res[side] = f"not installed: {exc}"
+            continue
+        res[f"{side}_agreement_q"] = float(np.max(np.abs(q - q_ours)))
+        res[f"{side}_loop_s_per_sim_s"] = (
+            _best_of(lambda loop=loop: loop(case, duration, kind), 1, timer) / duration
+        )
+        res[f"ratio_{side}_over_ours"] = (
+            res[f"{side}_loop_s_per_sim_s"] / res["ours_s_per_sim_s"]
+        )
+    res["ok"] = ours.completed
+    if "pinocchio_agreement_q" in res:
+        res["ok"] = ours.completed and res["pinocchio_agreement_q"] < AGREEMENT
+    return res
 
 
 def print_report(res: dict[str, Any]) -> None:
@@ -231,13 +379,17 @@ def print_report(res: dict[str, Any]) -> None:
               f"{res['clock']} clock; {res['machine']}")
     for col in ("side", "s per simulated s", "ours faster by", "max |q - q_ours| (rad)"):
         t.add_column(col)
-    t.add_row("varistiff", f"{res['ours_s_per_sim_s']:.4f}", "1", "-")
-    for side in ("pinocchio", "mujoco"):
-        key = f"{side}_loop_s_per_sim_s"
-        if key in res:
-            t.add_row(f"{side} loop (Python)", f"{res[key]:.4f}",
-                      f"{res[f'ratio_{side}_over_ours']:.1f}x",
-                      f"{res[f'{side}_agreement_q']:.1e}")
-        else:
-            t.add_row(f"{side} loop (Python)", res.get(side, "n/a"), "-", "-")
+    blocks = [("motor PD", res)] + [
+        (kind, r) for kind, r in res.get("scheduled", {}).items()
+    ]
+    for name, r in blocks:
+        t.add_row(f"varistiff, {name}", f"{r['ours_s_per_sim_s']:.4f}", "1", "-")
+        for side in ("pinocchio", "mujoco"):
+            key = f"{side}_loop_s_per_sim_s"
+            if key in r:
+                t.add_row(f"  {side} loop (Python)", f"{r[key]:.4f}",
+                          f"{r[f'ratio_{side}_over_ours']:.1f}x",
+                          f"{r[f'{side}_agreement_q']:.1e}")
+            else:
+                t.add_row(f"  {side} loop (Python)", r.get(side, "n/a"), "-", "-")
     Console().print(t)

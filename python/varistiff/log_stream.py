@@ -3,12 +3,14 @@ each segment is appended to a CSV file (the columns and number format of
 :meth:`SimulationResult.to_csv`, written in bulk, so a streamed file equals a non-streamed
 one on the samples they share) or to a Parquet file (one row group per segment, exact
 float64; needs pyarrow, the ``parquet`` extra). Memory stays bounded by one segment for
-any duration.
+any duration. The same writers serve a robot's log: ``columns`` are then
+:func:`varistiff.robot_results.csv_columns` (CSV) or every signal (Parquet), ``names`` the
+robot's signal order, as :meth:`RobotResult.to_csv` / ``to_parquet`` write them.
 """
 
 from __future__ import annotations
 
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from pathlib import Path
 
 import numpy as np
@@ -30,19 +32,28 @@ def format_of(path: str | Path, fmt: str | None = None) -> str:
 
 
 class CsvLog:
-    """Appends segments to a CSV file (header written at open), in bulk."""
+    """Appends segments to a CSV file (header written at open), in bulk.
 
-    def __init__(self, path: str | Path) -> None:
+    columns: the columns written, in order (default: the single joint's ``COLUMNS``);
+    names: the signals of a segment in the glue's order (default: ``columns``)."""
+
+    def __init__(
+        self,
+        path: str | Path,
+        columns: Sequence[str] = COLUMNS,
+        names: Sequence[str] | None = None,
+    ) -> None:
         self.path = Path(path)
         self.path.parent.mkdir(parents=True, exist_ok=True)
-        write_csv(self.path, np.empty((len(COLUMNS), 0)), [], COLUMNS)
-        self._rows = range(len(COLUMNS))
+        write_csv(self.path, np.empty((len(columns), 0)), [], columns)
+        self._names = list(columns if names is None else names)
+        self._rows = [self._names.index(c) for c in columns]
         self.samples = 0
 
     def write(self, segment: Mapping[str, np.ndarray]) -> None:
-        """Appends one segment: a mapping of every column of ``COLUMNS`` to equal-length
+        """Appends one segment: a mapping of every signal of ``names`` to equal-length
         arrays (SI units, see docs/results.md); an empty segment writes nothing."""
-        buffer, _ = from_core(segment, COLUMNS)  # the glue's segment: its buffer, no copy
+        buffer, _ = from_core(segment, self._names)  # the glue's segment: no copy
         if buffer.shape[1]:
             self.samples += write_csv(self.path, buffer, self._rows, None, append=True)
 
@@ -51,9 +62,15 @@ class CsvLog:
 
 
 class ParquetLog:
-    """Appends segments to a Parquet file, one row group each."""
+    """Appends segments to a Parquet file, one row group each; ``columns`` and ``names``
+    as for :class:`CsvLog`."""
 
-    def __init__(self, path: str | Path) -> None:
+    def __init__(
+        self,
+        path: str | Path,
+        columns: Sequence[str] = COLUMNS,
+        names: Sequence[str] | None = None,
+    ) -> None:
         try:
             import pyarrow as pa
             import pyarrow.parquet as pq
@@ -64,16 +81,21 @@ class ParquetLog:
         self._pa = pa
         self.path = Path(path)
         self.path.parent.mkdir(parents=True, exist_ok=True)
-        schema = pa.schema([(c, pa.float64()) for c in COLUMNS])
+        self._columns = list(columns)
+        self._names = list(columns if names is None else names)
+        self._rows = [self._names.index(c) for c in columns]
+        schema = pa.schema([(c, pa.float64()) for c in self._columns])
         self._w = pq.ParquetWriter(str(self.path), schema)
         self.samples = 0
 
     def write(self, segment: Mapping[str, np.ndarray]) -> None:
-        """Appends one segment: a mapping of every column of ``COLUMNS`` to equal-length
+        """Appends one segment: a mapping of every signal of ``names`` to equal-length
         arrays (SI units, see docs/results.md); an empty segment writes nothing."""
-        buffer, _ = from_core(segment, COLUMNS)
+        buffer, _ = from_core(segment, self._names)
         if buffer.shape[1]:
-            self._w.write_table(arrow_table(buffer, COLUMNS, copy=False))
+            if self._columns != self._names:
+                buffer = buffer[self._rows]
+            self._w.write_table(arrow_table(buffer, self._columns, copy=False))
             self.samples += buffer.shape[1]
 
     def close(self) -> None:
@@ -81,6 +103,24 @@ class ParquetLog:
         self._w.close()
 
 
-def open_log(path: str | Path, fmt: str | None = None) -> CsvLog | ParquetLog:
-    """A writer for ``path`` in ``fmt`` (or the suffix's format)."""
-    return ParquetLog(path) if format_of(path, fmt) == "parquet" else CsvLog(path)
+def open_log(
+    path: str | Path,
+    fmt: str | None = None,
+    columns: Sequence[str] = COLUMNS,
+    names: Sequence[str] | None = None,
+) -> CsvLog | ParquetLog:
+    """A writer for ``path`` in ``fmt`` (or the suffix's format); ``columns`` and ``names``
+    as for :class:`CsvLog`."""
+    kind = ParquetLog if format_of(path, fmt) == "parquet" else CsvLog
+    return kind(path, columns, names)
+
+
+def open_robot_log(path: str | Path, n: int, fmt: str | None = None) -> CsvLog | ParquetLog:
+    """A writer of an n-joint robot's log: the columns of ``RobotResult.to_csv`` (CSV) or
+    every signal, as ``RobotResult.to_parquet`` (Parquet)."""
+    from varistiff.robot_results import csv_columns, signal_names
+
+    names = signal_names(n)
+    if format_of(path, fmt) == "parquet":
+        return ParquetLog(path, names, names)
+    return CsvLog(path, csv_columns(n), names)

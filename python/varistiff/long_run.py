@@ -352,22 +352,50 @@ def run_robot(
     progress: bool | None = None,
     control: Any = None,
     label: str = "simulating robot",
+    stream: Any = None,
+    n_joints: int | None = None,
+    params: dict[str, Any] | None = None,
 ) -> tuple:
-    """A robot run ``call(control)`` (``_core.simulate_robot``) after the memory check of
-    its log (samples x ``signals`` x 8 bytes), with Ctrl-C and progress, as
-    :func:`run_simulate` for one joint. Returns the core's outcome (marked interrupted
+    """A robot run ``call(control, stream)`` (``_core.simulate_robot``) after the memory
+    check of its log (samples x ``signals`` x 8 bytes), with Ctrl-C, progress and
+    streaming, as :func:`run_simulate` for one joint: ``stream`` is a path (the robot's CSV
+    or Parquet columns, see :func:`varistiff.log_stream.open_robot_log`; needs
+    ``n_joints``) or a callable receiving each segment; the last, incomplete segment goes
+    to it too and stays in the outcome. Returns the core's outcome (marked interrupted
     when SIGINT arrived)."""
     from varistiff.progress import SimulationProgress
 
     samples = log_samples(duration, control_rate, log_every)
     if samples is not None:
-        check_memory(samples, memory_limit, "simulate (robot)", signals)
+        # streamed: the core's buffer, one segment in the channel and one being written
+        check_memory(
+            min(samples, 3 * STREAM_SEGMENT) if stream is not None else samples,
+            memory_limit,
+            "simulate (robot)",
+            signals,
+        )
+    sink, close, writer = None, None, None
+    if callable(stream):
+        sink = stream
+    elif stream is not None:
+        from varistiff.log_stream import open_robot_log
+
+        writer = open_robot_log(stream, int(n_joints or 0))
+        sink, close = writer.write, writer.close
     control = control if control is not None else RunControl()
     total = periods(duration, control_rate) if samples is not None else 0
-    with SimulationProgress(control, total, control_rate, label, progress), _SigintCancels(
-        control
-    ) as sigint:
-        out = call(control)
+    try:
+        with SimulationProgress(
+            control, total, control_rate, label, progress
+        ), _SigintCancels(control) as sigint:
+            out = call(control, None if sink is None else (STREAM_SEGMENT, sink))
+            if sink is not None:
+                sink(out[0])  # the last, incomplete segment
+    finally:
+        if close is not None:
+            close()
+    if writer is not None and params is not None:
+        params["stream"] = {"path": str(writer.path), "samples": writer.samples}
     if sigint.hit and out[3] != INTERRUPTED:
         return (out[0], out[1], "interrupted at the end of the run", INTERRUPTED, out[4])
     return out

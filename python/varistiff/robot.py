@@ -191,6 +191,7 @@ def simulate_robot(
     k_tot: float | Sequence[float] | None = None,
     mech_ratio: float | None = None,
     gravity_compensation: str | None = None,
+    stream: Any = None,
 ) -> RobotResult:
     """Simulates ``robot`` (see :func:`varistiff.simulate`, which dispatches here).
 
@@ -225,6 +226,12 @@ def simulate_robot(
     against ``memory_limit`` first (a :class:`ResourceError` beyond it), Ctrl-C raises
     :class:`SimulationInterrupted` carrying the partial result, ``progress`` shows a bar
     on a terminal, ``control`` (a :class:`RunControl`) cancels from another thread.
+    ``stream``: a file path (``.csv``: the columns of :meth:`RobotResult.to_csv`;
+    ``.parquet``/``.pq``: every signal, as :meth:`RobotResult.to_parquet`, needs pyarrow)
+    or a callable receiving each segment (a dict of arrays, every signal): the log is
+    written in segments of 8192 samples as the run goes, so memory stays bounded for any
+    duration; the result then holds only the last segment and ``params["stream"]`` the
+    file and its sample count.
     """
     n = robot.n
     if controller not in ROBOT_CONTROLLERS:
@@ -283,8 +290,9 @@ def simulate_robot(
         mech_ratio=None if mech_ratio is None else float(mech_ratio),
         gravity_compensation=gravity_compensation,
     )
+    streamed: dict[str, Any] = {}
     signals, names, err, err_class, hits = long_run.run_robot(
-        lambda control: call(control=control),
+        lambda control, sink: call(control=control, stream=sink),
         duration=_CONFIG["duration"] if duration is None else duration,
         control_rate=rate,
         log_every=every,
@@ -293,6 +301,9 @@ def simulate_robot(
         progress=progress,
         control=control,
         label=f"simulating {robot.name}",
+        stream=stream,
+        n_joints=n,
+        params=streamed,
     )
     params: dict[str, Any] = {
         "robot": robot.name,
@@ -325,6 +336,7 @@ def simulate_robot(
         "k_tot": k_tot if k_tot is None or np.isscalar(k_tot) else list(k_tot),  # type: ignore[arg-type]
         "mech_ratio": mech_ratio,
         "gravity_compensation": gravity_compensation,
+        **streamed,
     }
     if err_class == long_run.INTERRUPTED:
         partial = RobotResult(

@@ -31,6 +31,11 @@ def csv_columns(n: int) -> list[str]:
     return cols + list(CSV_TOTALS)
 
 
+def signal_names(n: int) -> list[str]:
+    """Every signal of an n-joint run in the core's order (``csv_columns`` and ``W_in``)."""
+    return csv_columns(n) + ["W_in"]
+
+
 class RobotResult(Mapping[str, np.ndarray]):
     """Named signals of one robot run; ``result["q_2"]``, ``result.joint("q")`` (n x T).
 

@@ -1,7 +1,7 @@
 //! The robot step loop allocates nothing for any n: a run of 10x the length makes exactly
 //! as many heap allocations as a short one (the result buffers, reserved up front), for a
 //! one-link and a three-link robot, reduced and full models, open loop, motor PD and the
-//! decentralised and modal state feedback.
+//! decentralised and modal state feedback; and the same with the log streamed in segments.
 
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::cell::Cell;
@@ -10,11 +10,11 @@ use varistiff_core::catalog;
 use varistiff_core::dynamics::{Dissipation, ModelKind, PlantParams};
 use varistiff_core::rigid::RigidBodyModel;
 use varistiff_core::robot::{
-    joint_scheduler, modal_scheduler, simulate_robot, GainStructure, Robot, RobotController,
-    RobotData, RobotFeedbackConfig, RobotGainPolicy, RobotMotorPd, RobotOpenLoop, RobotScenario,
-    RobotStateFeedback,
+    joint_scheduler, modal_scheduler, simulate_robot, simulate_robot_streamed, GainStructure,
+    Robot, RobotController, RobotData, RobotFeedbackConfig, RobotGainPolicy, RobotMotorPd,
+    RobotOpenLoop, RobotScenario, RobotStateFeedback,
 };
-use varistiff_core::sim::{ExternalTorque, PulseShape, Reference, SimConfig};
+use varistiff_core::sim::{ExternalTorque, LogStream, PulseShape, Reference, RunHooks, SimConfig};
 
 struct Counting;
 
@@ -71,6 +71,18 @@ enum Ctrl {
 }
 
 fn allocations_of_a_run(n: usize, model: ModelKind, which: Ctrl, duration: f64) -> usize {
+    allocations_of_a_streamed_run(n, model, which, duration, None)
+}
+
+/// The allocations of a run whose log is streamed in segments of `segment` samples to a
+/// sink that only counts them (None: not streamed).
+fn allocations_of_a_streamed_run(
+    n: usize,
+    model: ModelKind,
+    which: Ctrl,
+    duration: f64,
+    segment: Option<usize>,
+) -> usize {
     let rigid = RigidBodyModel::from_urdf_str(&chain_urdf(n)).unwrap();
     let joint = catalog::vs_joint().unwrap();
     let params = PlantParams {
@@ -125,12 +137,47 @@ fn allocations_of_a_run(n: usize, model: ModelKind, which: Ctrl, duration: f64) 
     };
     let mut data = RobotData::new(&robot);
     let cfg = SimConfig::with_duration(duration);
+    let mut segments = 0usize;
+    let mut sink = |_: &varistiff_core::robot::RobotResult| {
+        segments += 1;
+        true
+    };
+    let hooks = RunHooks::default();
     let before = ALLOCS.with(Cell::get);
-    let r = simulate_robot(&robot, &mut data, ctrl.as_mut(), &scen, &cfg).unwrap();
+    let r = match segment {
+        None => simulate_robot(&robot, &mut data, ctrl.as_mut(), &scen, &cfg).unwrap(),
+        Some(len) => {
+            let stream = LogStream {
+                segment_len: len,
+                sink: &mut sink,
+            };
+            let c = ctrl.as_mut();
+            simulate_robot_streamed(&robot, &mut data, c, &scen, &cfg, &hooks, Some(stream))
+                .unwrap()
+        }
+    };
     let after = ALLOCS.with(Cell::get);
+    if let Some(len) = segment {
+        assert_eq!(
+            segments,
+            (cfg.validate().unwrap().1 + 1) / len,
+            "every full segment"
+        );
+    }
     assert!(r.completed(), "{:?}", r.error);
     drop(r);
     after - before
+}
+
+#[test]
+fn streamed_robot_step_loop_does_not_allocate() {
+    // 51 vs 501 samples in segments of 16: 3 vs 31 hand-overs, the same allocations
+    for which in [Ctrl::Pd, Ctrl::Modal] {
+        let short = allocations_of_a_streamed_run(2, ModelKind::Full, which, 0.05, Some(16));
+        let long = allocations_of_a_streamed_run(2, ModelKind::Full, which, 0.5, Some(16));
+        assert!(short > 0, "the segment buffers are allocated");
+        assert_eq!(short, long, "{which:?}");
+    }
 }
 
 #[test]

@@ -12,6 +12,7 @@ mod long_run;
 mod preset;
 mod rigid;
 mod robot;
+mod robot_controller;
 mod signal_buffer;
 mod sim;
 mod spec;
@@ -26,6 +27,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     sim::register(m)?;
     rigid::register(m)?;
     robot::register(m)?;
+    robot_controller::register(m)?;
     csv::register(m)?;
     Ok(())
 }

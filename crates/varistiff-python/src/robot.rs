@@ -8,11 +8,13 @@ use varistiff_core::control::{FeedForward, GravityCompensation};
 use varistiff_core::dynamics::{Dissipation, ModelKind, PlantParams};
 use varistiff_core::rigid::RigidBodyModel;
 use varistiff_core::robot::{
-    design_at, joint_scheduler, modal_scheduler, simulate_robot_with, GainStructure, Robot,
-    RobotController, RobotData, RobotFeedbackConfig, RobotGainPolicy, RobotMotorPd, RobotOpenLoop,
-    RobotResult, RobotScenario, RobotStateFeedback,
+    design_at, joint_scheduler, modal_scheduler, signal_names, simulate_robot_streamed,
+    GainStructure, Robot, RobotController, RobotData, RobotFeedbackConfig, RobotGainPolicy,
+    RobotMotorPd, RobotOpenLoop, RobotResult, RobotScenario, RobotStateFeedback,
 };
-use varistiff_core::sim::{ExternalTorque, Integrator, PulseShape, Reference, SimConfig};
+use varistiff_core::sim::{
+    ExternalTorque, Integrator, LogStream, PulseShape, Reference, RunHooks, SimConfig,
+};
 use varistiff_core::spec::{ControllerSpec, NoiseSpec};
 
 use crate::errors::{parameter_error, to_py, IntoPy};
@@ -79,6 +81,8 @@ fn outcome<'py>(py: Python<'py>, r: &RobotResult) -> PyResult<Outcome<'py>> {
 /// `q1`: target of a smooth point-to-point move from `t0` (s) lasting `move_duration` (s),
 /// or None to hold q0; `controller`: "pd" or "none"; `kp`, `kd`: PD gains per joint;
 /// `impact`: (joint index from 0, peak torque N m, start s, width s), a smooth pulse.
+/// `stream`: `(segment_len, callable)`, the callable receives the log in segments (a dict
+/// of arrays, every signal) as the run goes, as the single joint's (see `long_run.rs`).
 /// Returns (signals, signal names in order, error message or None, error class or None,
 /// end-stop hits).
 #[pyfunction]
@@ -86,7 +90,7 @@ fn outcome<'py>(py: Python<'py>, r: &RobotResult) -> PyResult<Outcome<'py>> {
     kp=None, kd=None, model=None, duration=None, control_rate=None, physics_rate=None,
     integrator=None, spring_damping=0.0, impact=None, gravity=None, feed_forward=None,
     noise=None, log_every=1, control=None, k_tot=None, mech_ratio=None,
-    gravity_compensation=None))]
+    gravity_compensation=None, stream=None))]
 #[allow(clippy::too_many_arguments)]
 pub fn simulate_robot<'py>(
     py: Python<'py>,
@@ -115,28 +119,12 @@ pub fn simulate_robot<'py>(
     k_tot: Option<Vec<f64>>,
     mech_ratio: Option<f64>,
     gravity_compensation: Option<&str>,
+    stream: Option<(usize, Py<PyAny>)>,
 ) -> PyResult<Outcome<'py>> {
-    let mut rigid = RigidBodyModel::from_urdf_file(urdf).map_err(crate::rigid::urdf_to_py)?;
-    if let Some(g) = gravity {
-        rigid = rigid.with_gravity(g);
-    }
-    let n = rigid.nv();
-    per_joint("joints", &vec![0.0; joints.len()], n)?;
+    let robot = robot_for(urdf, &joints, model, gravity, spring_damping)?;
+    let n = robot.n();
     per_joint("sigma", &sigma, n)?;
     per_joint("q0", &q0, n)?;
-    let params = PlantParams {
-        dissipation: Dissipation {
-            d_phi: spring_damping,
-            ..Dissipation::default()
-        },
-        ..PlantParams::new(model_kind(model)?)
-    };
-    let robot = Robot::new(
-        rigid,
-        joints.iter().map(|j| j.inner.clone()).collect(),
-        params,
-    )
-    .py()?;
 
     let mut scenario = RobotScenario::hold(&q0, &sigma);
     if let Some(q1) = &q1 {
@@ -194,22 +182,84 @@ pub fn simulate_robot<'py>(
         }
     };
 
-    let mut ctrl: Box<dyn RobotController + Send> = match controller {
-        "none" => Box::new(RobotOpenLoop::new(&robot, &sigma).py()?),
+    let options = FeedbackOptions {
+        feed_forward,
+        gravity: gravity_compensation,
+        total: k_tot.map(|k| (k, mech_ratio)),
+    };
+    let mut ctrl = controller_for(&robot, controller, &sigma, &q0, (kp, kd), options)?;
+    let mut data = RobotData::new(&robot);
+    let own = RunControl::default();
+    let ctl = control.as_deref().unwrap_or(&own);
+    let hooks = ctl.hooks();
+    let run = Run {
+        robot: &robot,
+        scenario: &scenario,
+        config: &config,
+        hooks: &hooks,
+    };
+    let (r, failure) = run_streamed(py, ctl, run, &mut data, ctrl.as_mut(), stream);
+    let mut r = r.py()?;
+    match failure {
+        Some(e) if e.is_instance_of::<PyKeyboardInterrupt>(py) => r.interrupted = true,
+        Some(e) => return Err(e),
+        None => {}
+    }
+    outcome(py, &r)
+}
+
+/// The rigid links of `urdf` (with `gravity`, m/s^2, when given) and one transmission per
+/// joint: `joints`, `model` ("full"/"reduced"), spring damping d_phi (N m s/rad).
+pub(crate) fn robot_for(
+    urdf: &str,
+    joints: &[PyRef<'_, PyJoint>],
+    model: Option<&str>,
+    gravity: Option<[f64; 3]>,
+    spring_damping: f64,
+) -> PyResult<Robot> {
+    let mut rigid = RigidBodyModel::from_urdf_file(urdf).map_err(crate::rigid::urdf_to_py)?;
+    if let Some(g) = gravity {
+        rigid = rigid.with_gravity(g);
+    }
+    per_joint("joints", &vec![0.0; joints.len()], rigid.nv())?;
+    let params = PlantParams {
+        dissipation: Dissipation {
+            d_phi: spring_damping,
+            ..Dissipation::default()
+        },
+        ..PlantParams::new(model_kind(model)?)
+    };
+    Robot::new(
+        rigid,
+        joints.iter().map(|j| j.inner.clone()).collect(),
+        params,
+    )
+    .py()
+}
+
+/// The robot controller `controller` ("none", "pd" with `(kp, kd)` per joint, default
+/// the core's, or a scheduled state feedback with `options`) at presets `sigma`; "fixed-gain"
+/// designs its gains at `q0`.
+pub(crate) fn controller_for(
+    robot: &Robot,
+    controller: &str,
+    sigma: &[f64],
+    q0: &[f64],
+    (kp, kd): (Option<Vec<f64>>, Option<Vec<f64>>),
+    options: FeedbackOptions<'_>,
+) -> PyResult<Box<dyn RobotController + Send + Sync>> {
+    let n = robot.n();
+    Ok(match controller {
+        "none" => Box::new(RobotOpenLoop::new(robot, sigma).py()?),
         "pd" => {
             let kp = kp.unwrap_or_else(|| vec![RobotMotorPd::DEFAULT_KP; n]);
             let kd = kd.unwrap_or_else(|| vec![RobotMotorPd::DEFAULT_KD; n]);
             per_joint("kp", &kp, n)?;
             per_joint("kd", &kd, n)?;
-            Box::new(RobotMotorPd::new(&robot, &kp, &kd, &sigma).py()?)
+            Box::new(RobotMotorPd::new(robot, &kp, &kd, sigma).py()?)
         }
         "state-feedback" | "modal" | "fixed-gain" => {
-            let options = FeedbackOptions {
-                feed_forward,
-                gravity: gravity_compensation,
-                total: k_tot.map(|k| (k, mech_ratio)),
-            };
-            Box::new(state_feedback(&robot, controller, &sigma, &q0, options)?)
+            Box::new(state_feedback(robot, controller, sigma, q0, options)?)
         }
         other => {
             return Err(parameter_error(
@@ -220,27 +270,63 @@ pub fn simulate_robot<'py>(
                 ),
             ))
         }
+    })
+}
+
+/// What one robot run needs besides its workspace and controller.
+struct Run<'a, 'h> {
+    robot: &'a Robot,
+    scenario: &'a RobotScenario,
+    config: &'a SimConfig,
+    hooks: &'a RunHooks<'h>,
+}
+
+/// The core on a worker thread without the GIL while this thread looks for Ctrl-C and
+/// hands each streamed segment (copied: the core reuses its buffer) to the callable, as
+/// the single joint's `long_run::run`.
+fn run_streamed(
+    py: Python<'_>,
+    ctl: &RunControl,
+    run: Run<'_, '_>,
+    data: &mut RobotData,
+    controller: &mut (dyn RobotController + Send),
+    stream: Option<(usize, Py<PyAny>)>,
+) -> (varistiff_core::Result<RobotResult>, Option<PyErr>) {
+    let (segment_len, callable) = match stream {
+        Some((n, f)) => (Some(n.max(1)), Some(f)),
+        None => (None, None),
     };
-    let mut data = RobotData::new(&robot);
-    let own = RunControl::default();
-    let ctl = control.as_deref().unwrap_or(&own);
-    let hooks = ctl.hooks();
-    // the core on a worker thread without the GIL; this thread looks for Ctrl-C
-    let (r, failure) = long_run::supervise(
+    let names = signal_names(run.robot.n());
+    let cancel = ctl.cancel_flag();
+    long_run::supervise(
         py,
-        ctl.cancel_flag(),
-        |_tx: std::sync::mpsc::SyncSender<()>| {
-            simulate_robot_with(&robot, &mut data, ctrl.as_mut(), &scenario, &config, &hooks)
+        cancel,
+        |tx| {
+            let mut sink = |seg: &RobotResult| {
+                let copy: Vec<Vec<f64>> = seg.signals().map(|(_, v)| v.to_vec()).collect();
+                tx.send(copy).is_ok() && !cancel.load(std::sync::atomic::Ordering::Relaxed)
+            };
+            let stream = segment_len.map(|n| LogStream {
+                segment_len: n,
+                sink: &mut sink,
+            });
+            let Run {
+                robot,
+                scenario,
+                config,
+                hooks,
+            } = run;
+            simulate_robot_streamed(robot, data, controller, scenario, config, hooks, stream)
         },
-        |_, ()| Ok(()),
-    );
-    let mut r = r.py()?;
-    match failure {
-        Some(e) if e.is_instance_of::<PyKeyboardInterrupt>(py) => r.interrupted = true,
-        Some(e) => return Err(e),
-        None => {}
-    }
-    outcome(py, &r)
+        |py, seg: Vec<Vec<f64>>| match &callable {
+            Some(f) => {
+                let signals = names.iter().map(String::as_str).zip(seg);
+                let d = crate::signal_buffer::signals_dict(py, signals)?;
+                f.bind(py).call1((d,)).map(|_| ())
+            }
+            None => Ok(()),
+        },
+    )
 }
 
 /// The options of the scheduled controllers beyond the structure: feed-forward
@@ -248,10 +334,10 @@ pub fn simulate_robot<'py>(
 /// stiffness, desired otherwise, as the single joint's "auto") and the total stiffness
 /// `(k_tot per joint, mech_ratio)` of (15)-(17).
 #[derive(Default)]
-struct FeedbackOptions<'a> {
-    feed_forward: Option<&'a str>,
-    gravity: Option<&'a str>,
-    total: Option<(Vec<f64>, Option<f64>)>,
+pub(crate) struct FeedbackOptions<'a> {
+    pub(crate) feed_forward: Option<&'a str>,
+    pub(crate) gravity: Option<&'a str>,
+    pub(crate) total: Option<(Vec<f64>, Option<f64>)>,
 }
 
 /// The scheduled controllers: decentralised ("state-feedback"), modal, or decentralised

@@ -1,6 +1,8 @@
 """``varistiff simulate --robot``: one robot run, written as trajectory.csv (the columns of
 :func:`varistiff.robot_results.csv_columns`; with ``--format parquet``, trajectory.parquet
-holding every signal of the result), summary.json and a plot."""
+holding every signal of the result), summary.json and a plot. With ``--stream`` the
+trajectory is written in segments as the run goes (bounded memory for any duration, the
+same columns; no plot, the result in memory holds only the last segment)."""
 
 from __future__ import annotations
 
@@ -80,8 +82,6 @@ def run_robot(args: argparse.Namespace) -> int:
             "step, hold",
             "--reference",
         )
-    if args.stream:
-        raise ParameterError("--stream is not available with --robot yet", "--stream")
     if args.memory_limit is not None:
         from varistiff.long_run import parse_bytes
 
@@ -96,6 +96,8 @@ def run_robot(args: argparse.Namespace) -> int:
         )
     out_dir = Path(args.out)
     out_dir.mkdir(parents=True, exist_ok=True)
+    fmt = getattr(args, "format", "csv")
+    traj = out_dir / f"trajectory.{'parquet' if fmt == 'parquet' else 'csv'}"
     partial = False
     try:
         result = simulate_robot(
@@ -116,19 +118,25 @@ def run_robot(args: argparse.Namespace) -> int:
             log_rate=args.log_rate,
             memory_limit=args.memory_limit,
             progress=False if args.quiet else None,
+            stream=traj if args.stream else None,
         )
     except SimulationInterrupted as exc:  # keep what was computed, then report
         result, partial = exc.result, True
-    if getattr(args, "format", "csv") == "parquet":
-        result.to_parquet(out_dir / "trajectory.parquet")
-    else:
-        result.to_csv(out_dir / "trajectory.csv")
+    streamed = result.params.get("stream")
+    if not args.stream:
+        if fmt == "parquet":
+            result.to_parquet(traj)
+        else:
+            result.to_csv(traj)
+    # the summary holds no metric computed over the log, so a streamed run's is exact
+    samples = streamed["samples"] if streamed else len(result["t"])
     summary = {
         "parameters": result.params,
         "completed": result.completed,
         "partial": partial,
         "error": result.error,
-        "samples": len(result["t"]),
+        "samples": samples,
+        "trajectory": {"path": str(traj), "streamed": bool(args.stream), "samples": samples},
     }
     (out_dir / "summary.json").write_text(dumps(summary) + "\n")
     if partial:
@@ -138,7 +146,7 @@ def run_robot(args: argparse.Namespace) -> int:
             file=sys.stderr,
         )
         return 130
-    if not args.no_plot and len(result["t"]):
+    if not args.no_plot and not args.stream and len(result["t"]):
         import matplotlib.pyplot as plt
 
         fig = result.plot(out_dir / "trajectory.png")

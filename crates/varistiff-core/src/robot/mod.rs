@@ -31,6 +31,8 @@ mod stepper;
 #[cfg(test)]
 mod long_run_tests;
 #[cfg(test)]
+mod stream_tests;
+#[cfg(test)]
 mod tests;
 #[cfg(test)]
 mod total_stiffness_tests;
@@ -42,8 +44,9 @@ pub use linear::CoupledLoop;
 /// The dense matrix type of the analysis API (nalgebra).
 pub type Matrix = nalgebra::DMatrix<f64>;
 pub use model::Robot;
+pub use result::signal_names;
 pub use result::{RobotResult, ROBOT_JOINT_SIGNALS, ROBOT_TOTAL_SIGNALS};
-pub use sim::{simulate_robot, simulate_robot_with, RobotScenario};
+pub use sim::{simulate_robot, simulate_robot_streamed, simulate_robot_with, RobotScenario};
 pub use state_feedback::{
     joint_scheduler, modal_scheduler, GainStructure, RobotFeedbackConfig, RobotGainPolicy,
     RobotStateFeedback,

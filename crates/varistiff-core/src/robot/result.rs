@@ -68,6 +68,13 @@ impl RobotResult {
         })
     }
 
+    /// Empties the signals, keeping their capacity (after a segment was streamed).
+    pub(super) fn clear_signals(&mut self) {
+        for v in &mut self.data {
+            v.clear();
+        }
+    }
+
     /// Number of joints.
     pub fn n(&self) -> usize {
         (self.names.len() - 1 - ROBOT_TOTAL_SIGNALS.len()) / ROBOT_JOINT_SIGNALS.len()

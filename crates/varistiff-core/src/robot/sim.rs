@@ -12,7 +12,7 @@ use crate::error::{finite, in_range, Result, VsaError};
 use crate::sim::runner::diverged;
 use crate::sim::sensor::Sensor;
 use crate::sim::{
-    ExternalTorque, Integrator, Reference, RunHooks, SimConfig, CHECK_EVERY_STEPS,
+    ExternalTorque, Integrator, LogStream, Reference, RunHooks, SimConfig, CHECK_EVERY_STEPS,
     CONTROL_STEP_WEIGHT,
 };
 
@@ -109,11 +109,32 @@ pub fn simulate_robot_with<C: RobotController + ?Sized>(
     config: &SimConfig,
     hooks: &RunHooks<'_>,
 ) -> Result<RobotResult> {
+    simulate_robot_streamed(robot, data, controller, scenario, config, hooks, None)
+}
+
+/// [`simulate_robot_with`] with an optional `stream` that receives the log in segments of
+/// `segment_len` samples as the run goes, as the single joint's `sim::simulate_with`: the
+/// log buffer then holds one segment (reserved up front, emptied after each hand-over, no
+/// reallocation), and the concatenated segments plus the returned remainder equal the
+/// one-piece log bit for bit (the same loop runs). A sink returning `false` stops the run
+/// with `interrupted` set.
+#[allow(clippy::too_many_arguments)]
+pub fn simulate_robot_streamed<C: RobotController + ?Sized>(
+    robot: &Robot,
+    data: &mut RobotData,
+    controller: &mut C,
+    scenario: &RobotScenario,
+    config: &SimConfig,
+    hooks: &RunHooks<'_>,
+    mut stream: Option<LogStream<'_, RobotResult>>,
+) -> Result<RobotResult> {
     let (n_sub, n_periods) = config.validate()?;
     scenario.validate(robot)?;
     let n = robot.n();
     let len = robot.state_len();
-    let mut out = RobotResult::with_capacity(n, n_periods / config.log_every + 1)?;
+    let n_log = n_periods / config.log_every + 1;
+    let segment_len = stream.as_ref().map_or(usize::MAX, |s| s.segment_len.max(1));
+    let mut out = RobotResult::with_capacity(n, n_log.min(segment_len))?;
     let mut cmd = RobotCommand::zeros(n);
     let mut reference = vec![ReferenceSample::default(); n];
     let mut sensor = RobotSensor {
@@ -142,6 +163,7 @@ pub fn simulate_robot_with<C: RobotController + ?Sized>(
         (&mut y, &mut k, &mut stage),
         (&mut out, &mut cmd, &mut reference),
         (&mut sensor, hooks, &mut reported),
+        (stream.as_mut(), segment_len),
     );
     if !out.interrupted {
         // a finished run (complete or stopped by an error) counts all its periods
@@ -161,6 +183,7 @@ type Outputs<'a> = (
     &'a mut Vec<ReferenceSample>,
 );
 type Looks<'a, 'h> = (&'a mut RobotSensor, &'a RunHooks<'h>, &'a mut usize);
+type Stream<'a, 's> = (Option<&'a mut LogStream<'s, RobotResult>>, usize);
 
 /// The measurement of every joint: the true state, or through the single joint's sensor
 /// (noise and quantisation) joint by joint into `measured` (`[theta, q, sigma, dtheta, dq]`
@@ -215,6 +238,7 @@ fn run<C: RobotController + ?Sized>(
     (y, k, stage): Buffers<'_>,
     (out, cmd, reference): Outputs<'_>,
     (sensor, hooks, reported): Looks<'_, '_>,
+    (mut stream, segment_len): Stream<'_, '_>,
 ) -> Result<()> {
     let n = robot.n();
     let h = config.physics_dt;
@@ -252,6 +276,17 @@ fn run<C: RobotController + ?Sized>(
         }
         if period % config.log_every == 0 {
             log_row(robot, data, y, t, reference, out)?;
+            if out.len() == segment_len {
+                if let Some(st) = stream.as_mut() {
+                    if !(st.sink)(out) {
+                        out.interrupted = true;
+                    }
+                }
+                out.clear_signals();
+                if out.interrupted {
+                    return Ok(());
+                }
+            }
         }
         if period == n_periods {
             return Ok(());

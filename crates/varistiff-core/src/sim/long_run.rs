@@ -46,13 +46,14 @@ impl RunHooks<'_> {
 
 /// A sink of log segments: the run hands it the buffer each time `segment_len` samples are
 /// logged, then empties the buffer (its capacity is kept: no reallocation). The samples of
-/// the last, incomplete segment stay in the returned [`SimResult`]. The sink returns
-/// `false` to stop the run (e.g. a write failed); the result is then `interrupted`.
-pub struct LogStream<'a> {
+/// the last, incomplete segment stay in the returned result (`R`: [`SimResult`] for the
+/// single joint, `robot::RobotResult` for a robot). The sink returns `false` to stop the
+/// run (e.g. a write failed); the result is then `interrupted`.
+pub struct LogStream<'a, R = SimResult> {
     /// Samples per segment (>= 1).
     pub segment_len: usize,
     /// Receives each full segment.
-    pub sink: &'a mut dyn FnMut(&SimResult) -> bool,
+    pub sink: &'a mut dyn FnMut(&R) -> bool,
 }
 
 /// Number of logged samples of a run with `config` (validated first).

@@ -202,3 +202,23 @@ def test_sigint_in_a_streamed_cli_robot_run_exits_130_with_the_partial_file(tmp_
     # here (docs/reliability.md): the 1 s bound of the plain run is
     # test_robot_long_runs.test_sigint_in_cli_robot_simulate_writes_partial_outputs_and_exits_130
     print(f"SIGINT -> exit {dt:.2f} s")
+
+
+def test_a_cancelled_streamed_run_raises_with_its_last_segment(arm):
+    control = vs.RunControl()
+    got = []
+
+    def sink(seg):
+        got.append(seg["t"].copy())
+        control.cancel()  # as Ctrl-C does: the core stops at its next look
+
+    with pytest.raises(vs.SimulationInterrupted) as info:
+        vs.simulate(arm, "pd", duration=3600.0, stream=sink, control=control)
+    r = info.value.result
+    assert r.params["interrupted"] is True and not r.completed
+    # stopped within the next segment: the first one, then the remainder (empty when the
+    # core saw the flag right as it handed the first one over: a race, either is right)
+    assert len(got) == 2 and len(got[0]) == 8192 and len(got[1]) < 8192
+    t = np.concatenate(got)
+    np.testing.assert_allclose(np.diff(t), 1e-3, rtol=1e-6)  # contiguous from t = 0
+    assert t[0] == 0.0 and r["t"].tobytes() == got[1].tobytes()

@@ -140,11 +140,10 @@ def run_robot(args: argparse.Namespace) -> int:
     }
     (out_dir / "summary.json").write_text(dumps(summary) + "\n")
     if partial:
-        t = float(result["t"][-1]) if len(result["t"]) else 0.0
-        print(
-            f"varistiff: interrupted at t = {t:g} s; partial outputs in {out_dir}",
-            file=sys.stderr,
-        )
+        # a streamed run stopped right after a segment keeps no sample in memory
+        t = result["t"]
+        where = f"at t = {float(t[-1]):g} s" if len(t) else f"after {samples} samples"
+        print(f"varistiff: interrupted {where}; partial outputs in {out_dir}", file=sys.stderr)
         return 130
     if not args.no_plot and not args.stream and len(result["t"]):
         import matplotlib.pyplot as plt

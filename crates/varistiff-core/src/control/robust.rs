@@ -20,9 +20,11 @@
 //!    command saturates in the direction of the error, and `|tau_i|` is clamped to
 //!    `INTEGRAL_LIMIT` of the motor torque limit.
 
+use super::bounds::GainBounds;
 use super::design::PoleTargets;
 use super::linear_plant::LinearPlant;
 use crate::controller::Gains;
+use crate::error::Result;
 
 /// Default pole-frequency ratios of the robust design: faster than the paper's
 /// [`super::design::DEFAULT_RATIOS`] (0.7, 1.2). `r1 r2 = 1.35 > 1` makes ks negative (link
@@ -35,6 +37,45 @@ pub const ROBUST_RATIOS: [f64; 2] = [0.9, 1.5];
 pub const INTEGRAL_RATIO: f64 = 0.25;
 /// Largest integral torque as a fraction of the motor torque limit.
 pub const INTEGRAL_LIMIT: f64 = 0.25;
+
+/// Which design of the scheduled state feedback (12): the runtime choice behind the
+/// front ends' `design = "robust" | "paper"` (docs/control.md, Sec. 9).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum Design {
+    /// The paper's targets (14) at ratios of the link frequency, its gain bounds.
+    #[default]
+    Paper,
+    /// [`ROBUST_RATIOS`], the bandwidth floor at the stiffest preset, ks free in sign.
+    Robust,
+}
+
+/// The default gain bounds of the robust design: the single joint's defaults with ks free
+/// in sign. The floor needs ks < 0 at soft presets (ks > 0 iff w1 w2 < w_ref^2,
+/// docs/control.md Sec. 2).
+pub fn robust_bounds() -> Result<GainBounds> {
+    let d = GainBounds::default();
+    let mut min = d.min();
+    min.ks = f64::NEG_INFINITY;
+    GainBounds::new(min, d.max())
+}
+
+/// The stiffness `k_phi` (N m/rad) of `el` at zero deflection at its stiffest preset: the
+/// stiffness of the bandwidth floor.
+pub fn stiffest_k_phi(el: &crate::elastic::ElasticElement) -> f64 {
+    el.eval(0.0, el.sigma_stiffest()).k_phi
+}
+
+/// The bandwidth floor `w_floor = sqrt(k_stiff / j_q)` (rad/s) of a link of inertia `j_q`
+/// (kg m^2) on a spring of stiffest stiffness `k_stiff` (N m/rad); 0 (no floor) when that
+/// is not a finite number.
+pub fn floor_frequency(k_stiff: f64, j_q: f64) -> f64 {
+    let w = (k_stiff / j_q).sqrt();
+    if w.is_finite() {
+        w
+    } else {
+        0.0
+    }
+}
 
 /// Settings of the robust design (see the module doc). `Default` is the paper's design:
 /// no floor, no integral action.

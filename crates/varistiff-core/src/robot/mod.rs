@@ -45,7 +45,7 @@ pub use model::Robot;
 pub use result::{RobotResult, ROBOT_JOINT_SIGNALS, ROBOT_TOTAL_SIGNALS};
 pub use sim::{simulate_robot, simulate_robot_with, RobotScenario};
 pub use state_feedback::{
-    joint_scheduler, modal_scheduler, GainStructure, RobotFeedbackConfig, RobotGainPolicy,
-    RobotStateFeedback,
+    joint_scheduler, modal_scheduler, scheduler_for, GainStructure, RobotFeedbackConfig,
+    RobotGainPolicy, RobotStateFeedback,
 };
 pub use stepper::RobotStepper;

@@ -17,12 +17,15 @@ use super::linear::CoupledLoop;
 use super::modal::ModalWorkspace;
 use super::model::Robot;
 use crate::control::nominal::motor_reference;
+use crate::control::robust::{
+    floor_frequency, robust_bounds, stiffest_k_phi, RobustDesign, ROBUST_RATIOS,
+};
 use crate::control::state_feedback::{
     check_inputs, check_total_stiffness, feedback_law, torque_estimate, total_stiffness_preset,
 };
 use crate::control::{
-    FeedForward, GainBounds, GainScheduler, GravityCompensation, LinearPlant, Nominal, PoleTargets,
-    ScheduleOn,
+    Design, FeedForward, GainBounds, GainScheduler, GravityCompensation, LinearPlant, Nominal,
+    PoleTargets, ScheduleOn,
 };
 use crate::controller::{Gains, Measurement, ReferenceSample};
 use crate::error::{finite, Result, VsaError};
@@ -48,22 +51,40 @@ pub enum GainStructure {
 /// gain bounds (the joint-space bounds of the single joint have no meaning for modal
 /// gains, which are in mass-normalised units; see docs/control.md).
 pub fn modal_scheduler() -> Result<GainScheduler> {
-    let g = |v: f64| Gains {
-        kp: v,
-        kd: v,
-        kt: v,
-        ks: v,
-    };
-    GainScheduler::new(
-        GainBounds::new(g(-1e15), g(1e15))?,
-        PoleTargets::default(),
-        40,
-    )
+    scheduler_for(GainStructure::Modal, Design::Paper)
 }
 
 /// The scheduler of the decentralised design: the single joint's defaults.
 pub fn joint_scheduler() -> Result<GainScheduler> {
-    GainScheduler::new(GainBounds::default(), PoleTargets::default(), 40)
+    scheduler_for(GainStructure::Decentralised, Design::Paper)
+}
+
+/// The scheduler of `structure` under `design`: the single joint's scheduler of that
+/// design (robust: [`ROBUST_RATIOS`], ks free in sign) per joint, or per mode without
+/// bounds. The robust design's bandwidth floor is applied by [`RobotStateFeedback`] each
+/// step (it depends on M(q)).
+pub fn scheduler_for(structure: GainStructure, design: Design) -> Result<GainScheduler> {
+    let d = PoleTargets::default();
+    let targets = match design {
+        Design::Paper => d,
+        Design::Robust => PoleTargets::new(d.xi(), ROBUST_RATIOS)?,
+    };
+    let bounds = match (structure, design) {
+        // The robust bounds (kp, kd >= 0, kt >= -1, ks free) are invariant under the
+        // mass normalisation of a mode, so they mean per mode what they mean per joint.
+        (_, Design::Robust) => robust_bounds()?,
+        (GainStructure::Modal, Design::Paper) => {
+            let g = |v: f64| Gains {
+                kp: v,
+                kd: v,
+                kt: v,
+                ks: v,
+            };
+            GainBounds::new(g(-1e15), g(1e15))?
+        }
+        (GainStructure::Decentralised, Design::Paper) => GainBounds::default(),
+    };
+    GainScheduler::new(bounds, targets, 40)
 }
 
 /// Settings of [`RobotStateFeedback`].
@@ -79,6 +100,10 @@ pub struct RobotFeedbackConfig {
     pub schedule_on: ScheduleOn,
     /// Intrinsic spring damping assumed in the linearisation (N m s/rad, >= 0).
     pub damping: f64,
+    /// The paper's design or the robust one's bandwidth floor (docs/control.md, Sec. 9:
+    /// joint i's floor sqrt(k_stiff,i / M_ii(q)), mode i's sqrt([T' K_stiff T]_ii)). Pair
+    /// it with the scheduler of the same design ([`scheduler_for`]).
+    pub design: Design,
 }
 
 impl Default for RobotFeedbackConfig {
@@ -91,6 +116,7 @@ impl Default for RobotFeedbackConfig {
             gravity: GravityCompensation::Desired,
             schedule_on: ScheduleOn::Measured,
             damping: 0.0,
+            design: Design::Paper,
         }
     }
 }
@@ -138,6 +164,8 @@ pub struct RobotStateFeedback {
     b: Vec<f64>,
     err: [Vec<f64>; 4],
     stiff: Vec<f64>,
+    /// k_phi at zero deflection at the stiffest preset, per joint (the robust floor).
+    k_stiff: Vec<f64>,
     /// Modal coordinates of the last step: d_i, b_i, S (n x n), P = S^-1 (n x n).
     modal_d: Vec<f64>,
     modal_b: Vec<f64>,
@@ -225,6 +253,11 @@ impl RobotStateFeedback {
                 .collect(),
             err: [z(n), z(n), z(n), z(n)],
             stiff: z(n * n),
+            k_stiff: robot
+                .transmissions()
+                .iter()
+                .map(|p| stiffest_k_phi(p.joint().element()))
+                .collect(),
             modal_d: z(n),
             modal_b: z(n),
             modal_s: z(n * n),
@@ -361,12 +394,10 @@ impl RobotStateFeedback {
                         self.dg_dq[i * n + i],
                         self.config.damping,
                     )?;
-                    let out = match &self.total {
-                        Some((k_tot, _)) => {
-                            self.schedulers[i].schedule_with_stiffness(&lin, k_tot[i])?
-                        }
-                        None => self.schedulers[i].schedule(&lin)?,
-                    };
+                    let w_floor = floor_frequency(self.k_stiff[i], self.mass[i * n + i]);
+                    let total = self.total.as_ref().map(|(k, _)| k[i]);
+                    let s = &mut self.schedulers[i];
+                    let out = schedule_floored(s, self.config.design, w_floor, &lin, total)?;
                     (out.gains, out.bounds_active)
                 }
             };
@@ -412,7 +443,10 @@ impl RobotStateFeedback {
             let i = self.modal.order[slot];
             let (d, b) = (self.modal_d[i], self.modal_b[i]);
             let lin = LinearPlant::new(b, 1.0, d, self.modal.lambda[i] - d)?;
-            let out = self.schedulers[slot].schedule(&lin)?;
+            // the mode's link frequency at the stiffest presets, mass-normalised (J_q = 1)
+            let w_floor = floor_frequency(self.modal.modal_diagonal(&self.k_stiff, i), 1.0);
+            let s = &mut self.schedulers[slot];
+            let out = schedule_floored(s, self.config.design, w_floor, &lin, None)?;
             let g = out.gains;
             // P e, R e and R K^-1 e_tau of mode i
             let (mut pe, mut ped, mut re, mut red, mut rt, mut rtd) =
@@ -479,6 +513,33 @@ impl RobotStateFeedback {
             &mut self.tau[slot],
         )
     }
+}
+
+/// One scheduling step of `scheduler` on `lin` (with the total stiffness `k_tot` when
+/// given); the robust design runs it on the targets floored at `w_floor` for this step, as
+/// the single joint's controller does, the paper's leaves them untouched.
+#[inline]
+fn schedule_floored(
+    scheduler: &mut GainScheduler,
+    design: Design,
+    w_floor: f64,
+    lin: &LinearPlant,
+    k_tot: Option<f64>,
+) -> Result<crate::control::ScheduleOutput> {
+    let base = *scheduler.targets();
+    if design == Design::Robust {
+        let robust = RobustDesign {
+            w_floor,
+            integral_ratio: 0.0,
+        };
+        scheduler.set_targets(robust.floored(&base, lin));
+    }
+    let out = match k_tot {
+        Some(k) => scheduler.schedule_with_stiffness(lin, k),
+        None => scheduler.schedule(lin),
+    };
+    scheduler.set_targets(base);
+    out
 }
 
 /// Joint `i`'s single-joint measurement.

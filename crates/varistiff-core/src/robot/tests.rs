@@ -444,3 +444,93 @@ fn constant_external_torque_deflects_the_arm_by_the_total_stiffness() {
     }
     assert!(dq[1].abs() > 1e-4, "the torque deflects the arm: {dq:?}");
 }
+
+/// Both designs (issue 14): the one-link robot's decentralised and modal controllers under
+/// design D are the single joint's "state-feedback" of design D (`ControllerSpec::build`).
+/// Holding q_d = 0 under an impact the reference is constant, so the robot's central
+/// differences of tau_d are exact and the runs agree to 1e-12; along a move to the
+/// O(eps^2) of those differences (1e-8). The robust design must differ from the paper's.
+#[test]
+fn one_link_controllers_are_the_single_joint_controller_of_either_design() {
+    use crate::control::Design;
+    use crate::robot::{scheduler_for, GainStructure};
+    use crate::spec::{ControllerSpec, DesignSpec};
+    let (m, l) = (1.5, 0.25);
+    let joint = catalog::qa_joint().unwrap();
+    let (plant, robot) = pair(ModelKind::Reduced, &joint, m, l);
+    // a soft preset: the floor is active (w_ref < w_floor)
+    let sigma = joint.element().sigma_from_fraction(0.2).unwrap();
+    let pulse = ExternalTorque::Pulse {
+        amplitude: 5.0,
+        t0: 0.1,
+        duration: 0.01,
+        shape: PulseShape::Smooth,
+    };
+    let step = Reference::SmoothStep {
+        q0: 0.0,
+        q1: 0.3,
+        t0: 0.1,
+        duration: 0.4,
+    };
+    let mut q_by_design = Vec::new();
+    for design in [DesignSpec::Paper, DesignSpec::Robust] {
+        for (reference, disturbance, tol) in [
+            (Reference::Hold { q: 0.0 }, pulse, 1e-12),
+            (step, ExternalTorque::None, 1e-8),
+        ] {
+            let spec = ControllerSpec {
+                sigma: Some(sigma),
+                design,
+                ..ControllerSpec::default()
+            };
+            let mut single_ctrl = spec.build(&joint, m * 9.81 * l).unwrap();
+            let scen = Scenario {
+                initial: State::at_rest(0.0, 0.0, sigma),
+                reference,
+                disturbance,
+            };
+            let single = simulate(&plant, &mut single_ctrl, &scen, &config(1.0)).unwrap();
+            assert!(single.completed(), "{:?}", single.error);
+            for structure in [GainStructure::Decentralised, GainStructure::Modal] {
+                let mut ctrl = RobotStateFeedback::new(
+                    &robot,
+                    scheduler_for(structure, design.design()).unwrap(),
+                    RobotGainPolicy::Scheduled,
+                    RobotFeedbackConfig {
+                        structure,
+                        design: design.design(),
+                        ..RobotFeedbackConfig::default()
+                    },
+                    &[sigma],
+                )
+                .unwrap();
+                let mut rscen = RobotScenario::hold(&[0.0], &[sigma]);
+                rscen.references[0] = reference;
+                rscen.disturbances[0] = disturbance;
+                let mut data = RobotData::new(&robot);
+                let multi =
+                    simulate_robot(&robot, &mut data, &mut ctrl, &rscen, &config(1.0)).unwrap();
+                assert!(multi.completed(), "{:?}", multi.error);
+                let tag = format!("{design:?} {structure:?} {reference:?}");
+                for (s, r) in [("q", "q_1"), ("theta", "theta_1"), ("tau_m", "tau_m_1")] {
+                    let t = if s == "tau_m" { 100.0 * tol } else { tol };
+                    assert_close(
+                        &format!("{tag} {s}"),
+                        single.signal(s).unwrap(),
+                        multi.signal(r).unwrap(),
+                        t,
+                    );
+                }
+                assert_eq!(design.design() == Design::Robust, ctrl.gains()[0].ks < 0.0);
+            }
+            if tol < 1e-9 {
+                q_by_design.push(single.signal("q").unwrap().to_vec());
+            }
+        }
+    }
+    let diff = q_by_design[0]
+        .iter()
+        .zip(&q_by_design[1])
+        .fold(0.0f64, |m, (a, b)| m.max((a - b).abs()));
+    assert!(diff > 1e-4, "the designs differ under the impact: {diff}");
+}

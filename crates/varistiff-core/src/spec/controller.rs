@@ -3,11 +3,11 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::control::robust::ROBUST_RATIOS;
+use crate::control::robust::{floor_frequency, robust_bounds, stiffest_k_phi, ROBUST_RATIOS};
 use crate::control::{
-    fixed_gains_at, ControllerConfig, FeedForward, GainBounds, GainPolicy, GainScheduler, Gravity,
-    GravityCompensation, MotorPd, PoleTargets, RobustDesign, ScheduleOn, StateFeedbackController,
-    StiffnessMode,
+    fixed_gains_at, ControllerConfig, Design, FeedForward, GainBounds, GainPolicy, GainScheduler,
+    Gravity, GravityCompensation, MotorPd, PoleTargets, RobustDesign, ScheduleOn,
+    StateFeedbackController, StiffnessMode,
 };
 use crate::controller::{Command, Controller, Gains, Measurement, ReferenceSample};
 use crate::delay::Delayed;
@@ -91,6 +91,16 @@ pub enum DesignSpec {
     /// optional integral action (`integral_ratio`, not with `k_tot`).
     #[default]
     Robust,
+}
+
+impl DesignSpec {
+    /// The runtime design.
+    pub fn design(self) -> Design {
+        match self {
+            DesignSpec::Paper => Design::Paper,
+            DesignSpec::Robust => Design::Robust,
+        }
+    }
 }
 
 /// Gain bounds of (14) on (kp, kd, kt, ks) in N m/rad, N m s/rad, 1, s; `None` keeps the
@@ -292,14 +302,7 @@ impl ControllerSpec {
                     PoleTargets::new(xi.unwrap_or(d.xi()), ratios.unwrap_or(default_ratios))?;
                 let gain_bounds = match bounds {
                     Some(b) => b.to_bounds()?,
-                    // The floor needs ks < 0 at soft presets (ks > 0 iff w1 w2 < w_ref^2,
-                    // docs/control.md Sec. 2).
-                    None if robust => {
-                        let d = GainBounds::default();
-                        let mut min = d.min();
-                        min.ks = f64::NEG_INFINITY;
-                        GainBounds::new(min, d.max())?
-                    }
+                    None if robust => robust_bounds()?,
                     None => GainBounds::default(),
                 };
                 let scheduler = GainScheduler::new(gain_bounds, targets, max_iter)?;
@@ -318,11 +321,9 @@ impl ControllerSpec {
                 };
                 cfg.damping = damping;
                 if robust {
-                    let el = joint.element();
-                    let k_stiff = el.eval(0.0, el.sigma_stiffest()).k_phi;
-                    let w_floor = (k_stiff / joint.inertias().j_q).sqrt();
+                    let k_stiff = stiffest_k_phi(joint.element());
                     cfg.robust = RobustDesign {
-                        w_floor: if w_floor.is_finite() { w_floor } else { 0.0 },
+                        w_floor: floor_frequency(k_stiff, joint.inertias().j_q),
                         integral_ratio,
                     };
                 }

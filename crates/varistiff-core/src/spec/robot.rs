@@ -5,6 +5,12 @@
 
 use serde::{Deserialize, Serialize};
 
+use super::DesignSpec;
+
+/// The robots' default design of the scheduled controllers (docs/robustness.md, "The
+/// multi-joint arms", measures both).
+pub const ROBOT_DESIGN: DesignSpec = DesignSpec::Robust;
+
 /// A robot run's scenario and controller choice.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
@@ -26,6 +32,9 @@ pub struct RobotRunSpec {
     pub impact_time: f64,
     /// Intrinsic spring damping d_phi of every joint (N m s/rad, >= 0).
     pub spring_damping: f64,
+    /// Design of the scheduled controllers ("state-feedback", "modal"): "paper" or
+    /// "robust" (docs/control.md, Sec. 9; "fixed-gain" holds the paper's gains).
+    pub design: DesignSpec,
 }
 
 impl Default for RobotRunSpec {
@@ -41,6 +50,7 @@ impl Default for RobotRunSpec {
             move_duration: 1.0,
             impact_time: 0.5,
             spring_damping: 0.0,
+            design: ROBOT_DESIGN,
         }
     }
 }

@@ -9,6 +9,7 @@ import json
 import numpy as np
 import pytest
 import varistiff as vs
+from varistiff.config import defaults
 from varistiff.robot import robot_gains
 
 from .conftest import run_cli
@@ -71,16 +72,39 @@ def test_one_link_decentralised_and_modal_equal_the_single_joint(tmp_path):
       <joint name="j" type="revolute"><parent link="base"/><child link="arm"/>
       <axis xyz="0 1 0"/></joint></robot>""")
     arm = vs.Robot.from_urdf(urdf, joints=j)
-    # the robot controllers run the paper's design of (12) (issue 14's robust design is the
-    # single joint's default)
-    paper = vs.ControllerSpec(kind="state-feedback", design="paper")
-    single = vs.simulate(j, paper, preset=0.4, reference=vs.Step(0.0, 0.3, 0.2, 0.5),
-                         gravity=vs.Gravity(mass=m, com=com, g=9.81), duration=1.5,
-                         model="reduced")
+    # each design of the robot controllers is the single joint's of the same design (issue
+    # 14; at this soft preset the robust design's floor is active)
+    runs = {}
+    for design in ("paper", "robust"):
+        spec = vs.ControllerSpec(kind="state-feedback", design=design)
+        single = vs.simulate(j, spec, preset=0.4, reference=vs.Step(0.0, 0.3, 0.2, 0.5),
+                             gravity=vs.Gravity(mass=m, com=com, g=9.81), duration=1.5,
+                             model="reduced")
+        runs[design] = single["q"]
+        for controller in ("state-feedback", "modal"):
+            r = vs.simulate(arm, controller, design=design, preset=0.4, reference="step",
+                            q1=[0.3], t0=0.2, move_duration=0.5, duration=1.5,
+                            model="reduced")
+            assert r.params["design"] == design
+            assert np.max(np.abs(r["q_1"] - single["q"])) < 1e-8, (controller, design)
+    assert np.max(np.abs(runs["paper"] - runs["robust"])) > 1e-3
+
+
+def test_robot_default_design_is_the_cores_paper_design():
+    """No design given: both scheduled controllers run the paper's design (the core's
+    spec::ROBOT_DESIGN, docs/robustness.md "The multi-joint arms"); robust is another run."""
+    arm = vs.robot("planar_2r", joints="vs_joint")
+    kw = dict(preset=0.3, reference="hold", duration=0.6, impact=(1, 20.0, 0.01),
+              impact_time=0.1, model="reduced")
+    assert defaults("robot")["design"] == "paper"
     for controller in ("state-feedback", "modal"):
-        r = vs.simulate(arm, controller, preset=0.4, reference="step", q1=[0.3], t0=0.2,
-                        move_duration=0.5, duration=1.5, model="reduced")
-        assert np.max(np.abs(r["q_1"] - single["q"])) < 1e-8, controller
+        r = vs.simulate(arm, controller, **kw)
+        same = vs.simulate(arm, controller, design="paper", **kw)
+        other = vs.simulate(arm, controller, design="robust", **kw)
+        assert np.array_equal(r["q_1"], same["q_1"]), controller
+        assert np.max(np.abs(r["q_1"] - other["q_1"])) > 1e-4, controller
+    with pytest.raises(vs.ParameterError, match="design"):
+        vs.simulate(arm, "state-feedback", design="fast", **kw)
 
 
 def test_gains_cli_prints_the_matrices_and_the_coupled_damping():

@@ -171,6 +171,11 @@ def simulate_robot(
     k_tot: list[float] | None = None,
     mech_ratio: float | None = None,
     gravity_compensation: str | None = None,
+    design: str | None = None,
+    dissipation: dict[str, Any] | None = None,
+    controller_urdf: str | None = None,
+    controller_joints: list[Joint] | None = None,
+    delay_steps: int = 0,
 ) -> _RobotOutcome: ...
 def robot_gains(
     urdf: str,
@@ -179,6 +184,7 @@ def robot_gains(
     q: list[float],
     controller: str,
     model: str | None = None,
+    design: str | None = None,
 ) -> tuple[list[list[list[float]]], list[float]]: ...
 def write_csv(
     path: str,

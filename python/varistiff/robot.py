@@ -22,7 +22,7 @@ from varistiff.joints import Joint
 from varistiff.joints import joint as builtin_joint
 from varistiff.rigid_body import RigidBody, robot_urdf
 from varistiff.robot_results import RobotResult
-from varistiff.scenario import SensorNoise
+from varistiff.scenario import Dissipation, SensorNoise
 
 JointLike = Joint | str | Path
 ROBOT_CONTROLLERS = ("state-feedback", "modal", "fixed-gain", "pd", "none")
@@ -191,6 +191,10 @@ def simulate_robot(
     k_tot: float | Sequence[float] | None = None,
     mech_ratio: float | None = None,
     gravity_compensation: str | None = None,
+    design: str = _RUN["design"],
+    dissipation: Dissipation | None = None,
+    controller_robot: Robot | None = None,
+    delay_steps: int = 0,
 ) -> RobotResult:
     """Simulates ``robot`` (see :func:`varistiff.simulate`, which dispatches here).
 
@@ -217,6 +221,18 @@ def simulate_robot(
     sigma_d,i solved from its tau_d every step; ``preset`` is then only the start.
     gravity_compensation: ``"desired"`` (g(q_d)) or ``"online"`` (g(q) measured); default
     online with ``k_tot``, desired otherwise.
+
+    design (``"state-feedback"``, ``"modal"``): ``"robust"`` or ``"paper"``, as the single
+    joint's (docs/control.md, Secs. 9-10): the robust design's bandwidth floor of joint i is
+    sqrt(k_stiff,i / M_ii(q)), k_stiff,i its spring's stiffest k_phi; of mode i
+    sqrt([T' K_stiff T]_ii). The robots' default is the paper's (the core's
+    ``spec::ROBOT_DESIGN``; measured in docs/robustness.md, "The multi-joint arms").
+    ``"fixed-gain"`` holds the paper's gains.
+
+    Model errors (robustness studies): dissipation (a :class:`varistiff.Dissipation`, every
+    joint; replaces ``spring_damping``), controller_robot (the controller's model of the
+    robot, the same joints count: e.g. other link masses or stiffness maps; default the
+    plant), delay_steps (motor torques applied 0..16 control steps late).
 
     noise: a :class:`varistiff.SensorNoise` applied to every joint's measurement (one
     seeded stream, joint by joint; the one-link robot measures as the single joint).
@@ -257,6 +273,21 @@ def simulate_robot(
     every = long_run.log_every_for(log_rate, rate, log_every)
     if noise is not None and not isinstance(noise, SensorNoise):
         raise ParameterError(f"noise = {noise!r} must be a varistiff.SensorNoise", "noise")
+    if dissipation is not None and not isinstance(dissipation, Dissipation):
+        raise ParameterError(
+            f"dissipation = {dissipation!r} must be a varistiff.Dissipation", "dissipation"
+        )
+    if controller_robot is not None and not isinstance(controller_robot, Robot):
+        raise ParameterError(
+            f"controller_robot = {controller_robot!r} must be a varistiff.Robot",
+            "controller_robot",
+        )
+    ok_delay = isinstance(delay_steps, int) and not isinstance(delay_steps, bool)
+    if not ok_delay or not 0 <= delay_steps <= 16:
+        raise ParameterError(
+            f"delay_steps = {delay_steps!r} must be an integer in [0, 16]", "delay_steps",
+            None, 0.0, 16.0,
+        )
     call = functools.partial(
         _core.simulate_robot,
         str(robot.urdf),
@@ -282,6 +313,13 @@ def simulate_robot(
         k_tot=_vector("k_tot", k_tot, n),
         mech_ratio=None if mech_ratio is None else float(mech_ratio),
         gravity_compensation=gravity_compensation,
+        design=design,
+        dissipation=None if dissipation is None else dissipation.to_dict(),
+        controller_urdf=None if controller_robot is None else str(controller_robot.urdf),
+        controller_joints=None
+        if controller_robot is None
+        else [j._core for j in controller_robot.joints],
+        delay_steps=delay_steps,
     )
     signals, names, err, err_class, hits = long_run.run_robot(
         lambda control: call(control=control),
@@ -325,6 +363,10 @@ def simulate_robot(
         "k_tot": k_tot if k_tot is None or np.isscalar(k_tot) else list(k_tot),  # type: ignore[arg-type]
         "mech_ratio": mech_ratio,
         "gravity_compensation": gravity_compensation,
+        "design": design,
+        "dissipation": None if dissipation is None else dissipation.to_dict(),
+        "controller_robot": None if controller_robot is None else str(controller_robot.urdf),
+        "delay_steps": delay_steps,
     }
     if err_class == long_run.INTERRUPTED:
         partial = RobotResult(
@@ -344,8 +386,10 @@ def robot_gains(
     q: float | Sequence[float] | None = None,
     preset: float | Sequence[float] = 1.0,
     controller: str = "state-feedback",
+    design: str = _RUN["design"],
 ) -> dict[str, Any]:
-    """The gains ``controller`` (``"state-feedback"`` or ``"modal"``) designs at rest at
+    """The gains ``controller`` (``"state-feedback"`` or ``"modal"``, of ``design``
+    ``"robust"`` or ``"paper"``) designs at rest at
     configuration ``q`` (rad, default 0), as n x n matrices in the convention
     ``tau_m = tau_ff + Kp e_theta + Kd de_theta + Kt e_tau + Ks de_tau`` (the matrix form of
     (12)), with the linearised robot (``M``, ``B``, ``K`` = diag(k_phi), ``dg_dq``) and
@@ -358,10 +402,12 @@ def robot_gains(
         robot.sigma_from_fraction(preset),
         config,
         controller,
+        design=design,
     )
     keys = ("Kp", "Kd", "Kt", "Ks", "M", "B", "K", "dg_dq")
     out: dict[str, Any] = {k: m for k, m in zip(keys, mats, strict=True)}
     out["damping"] = list(damping)
     out["q"] = config
     out["controller"] = controller
+    out["design"] = design
     return out

@@ -6,10 +6,13 @@ use crate::error::{fail, guard, Fail, VstStatus};
 use crate::handle::{self, check_size, deref, deref_mut, finite, handle, null_out, publish};
 use crate::joint::VstJoint;
 use crate::types::{VstCommand, VstGains, VstMeasurement, VstReferenceSample};
+use varistiff_core::control::robust::{
+    floor_frequency, robust_bounds, stiffest_k_phi, RobustDesign, ROBUST_RATIOS,
+};
 use varistiff_core::control::{
-    fixed_gains_at, Budget, ControllerConfig, FeedForward, GainBounds, GainPolicy, GainScheduler,
-    Gravity, GravityCompensation, MotorPd, PoleTargets, ScheduleOn, StateFeedbackController,
-    StiffnessMode, DEFAULT_EVAL_BUDGET,
+    fixed_gains_at, Budget, ControllerConfig, Design, FeedForward, GainBounds, GainPolicy,
+    GainScheduler, Gravity, GravityCompensation, MotorPd, PoleTargets, ScheduleOn,
+    StateFeedbackController, StiffnessMode, DEFAULT_EVAL_BUDGET,
 };
 use varistiff_core::{Command, Controller, Gains, Measurement, ReferenceSample};
 
@@ -41,6 +44,30 @@ pub enum VstScheduleOn {
     VST_SCHEDULE_MEASURED = 0,
     /// k_phi at the nominal (phi_d, sigma_d).
     VST_SCHEDULE_NOMINAL = 1,
+}
+
+/// Values of [`VstControllerConfig::design`] and of the robot controllers' `design`
+/// (docs/control.md, Sec. 9).
+#[repr(u32)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum VstDesign {
+    /// The paper's design of (12): the targets (14) at ratios of the link frequency.
+    VST_DESIGN_PAPER = 0,
+    /// The robust design: a bandwidth floor at the stiffest preset's link frequency (with
+    /// `ratio` and `gains_min` as set: the default fills in (0.9, 1.5) and ks free in sign).
+    VST_DESIGN_ROBUST = 1,
+}
+
+/// The core's design of a `VstDesign` value.
+pub(crate) fn design(v: u32) -> Result<Design, Fail> {
+    match v {
+        0 => Ok(Design::Paper),
+        1 => Ok(Design::Robust),
+        v => Err(fail!(
+            VstStatus::VST_ERR_INVALID_ARGUMENT,
+            "design = {v} is not a VstDesign (0, 1)"
+        )),
+    }
 }
 
 /// Configuration of the state-feedback controllers. Fill it with
@@ -82,6 +109,13 @@ pub struct VstControllerConfig {
     /// Iterations per start of the unbounded optimiser (1 to 1000; it is what the Python
     /// API uses, 40), also the iteration cap of the bounded one.
     pub max_iter: u32,
+    /// A `VstDesign` value: the bandwidth floor of the robust design on or off (default
+    /// paper, as before the choice existed; `vst_controller_config_design` fills in a
+    /// design's ratios and bounds too). The fixed-gain controller ignores it.
+    pub design: u32,
+    /// Integral action of the robust design on the link error: the integral pole over the
+    /// slower target frequency (dimensionless, 0 to 100; 0: none, the default).
+    pub integral_ratio: f64,
 }
 
 enum Inner {
@@ -104,21 +138,40 @@ fn new_handle(inner: Inner) -> VstController {
     }
 }
 
-/// Defaults of the CLI's `--controller state-feedback` for `joint`: sigma at the stiffest
-/// preset, no total stiffness, full feed-forward, gravity at q_d, scheduled on the measured
-/// stiffness, no gravity model, no damping, xi = 1/sqrt(2), ratios (0.7, 1.2), bounds
-/// kp, kd, ks >= 0, kt >= -1 without upper bounds, the bounded scheduler with its default
-/// budget, 40 iterations.
+/// Defaults of the CLI's `--controller state-feedback --design paper` for `joint`: sigma
+/// at the stiffest preset, no total stiffness, full feed-forward, gravity at q_d, scheduled
+/// on the measured stiffness, no gravity model, no damping, xi = 1/sqrt(2), ratios
+/// (0.7, 1.2), bounds kp, kd, ks >= 0, kt >= -1 without upper bounds, the bounded
+/// scheduler with its default budget, 40 iterations, the paper's design (unchanged since
+/// ABI 0.1; `vst_controller_config_design` gives the robust one, the Python API's default).
 #[no_mangle]
 pub unsafe extern "C" fn vst_controller_config_default(
     joint: *const VstJoint,
     config: *mut VstControllerConfig,
 ) -> VstStatus {
+    unsafe { vst_controller_config_design(joint, VstDesign::VST_DESIGN_PAPER as u32, config) }
+}
+
+/// The defaults of `vst_controller_config_default` for `design` (a `VstDesign` value):
+/// the paper's, or the robust design of the CLI's `--design robust` (docs/control.md
+/// Sec. 9): ratios (0.9, 1.5), ks free in sign (gains_min.ks = -inf), the bandwidth floor
+/// at the stiffest preset's link frequency, no integral action.
+#[no_mangle]
+pub unsafe extern "C" fn vst_controller_config_design(
+    joint: *const VstJoint,
+    design: u32,
+    config: *mut VstControllerConfig,
+) -> VstStatus {
     guard(|| unsafe {
         let j = handle::get(joint)?;
         let out = deref_mut(config, "config")?;
+        let robust = self::design(design)? == Design::Robust;
         let t = PoleTargets::default();
-        let b = GainBounds::default();
+        let b = if robust {
+            robust_bounds()?
+        } else {
+            GainBounds::default()
+        };
         *out = VstControllerConfig {
             struct_size: core::mem::size_of::<VstControllerConfig>(),
             sigma: j.joint.element().sigma_stiffest(),
@@ -130,11 +183,13 @@ pub unsafe extern "C" fn vst_controller_config_default(
             mgl: 0.0,
             damping: 0.0,
             xi: t.xi(),
-            ratio: t.ratio(),
+            ratio: if robust { ROBUST_RATIOS } else { t.ratio() },
             gains_min: b.min().into(),
             gains_max: b.max().into(),
             eval_budget: DEFAULT_EVAL_BUDGET,
             max_iter: 40,
+            design,
+            integral_ratio: 0.0,
         };
         Ok(())
     })
@@ -152,7 +207,10 @@ fn targets(c: &VstControllerConfig) -> Result<PoleTargets, Fail> {
     Ok(PoleTargets::new(c.xi, c.ratio)?)
 }
 
-fn core_config(c: &VstControllerConfig) -> Result<(ControllerConfig, GainScheduler), Fail> {
+fn core_config(
+    j: &VstJoint,
+    c: &VstControllerConfig,
+) -> Result<(ControllerConfig, GainScheduler), Fail> {
     let mut cfg = ControllerConfig::fixed_preset(c.sigma);
     if c.k_tot != 0.0 {
         cfg.stiffness = StiffnessMode::TotalStiffness {
@@ -191,6 +249,15 @@ fn core_config(c: &VstControllerConfig) -> Result<(ControllerConfig, GainSchedul
         }
     };
     cfg.damping = c.damping;
+    finite("integral_ratio", c.integral_ratio)?;
+    let robust = design(c.design)? == Design::Robust;
+    if !robust && c.integral_ratio != 0.0 {
+        return Err(fail!(
+            VstStatus::VST_ERR_INVALID_ARGUMENT,
+            "integral_ratio = {} needs design = VST_DESIGN_ROBUST",
+            c.integral_ratio
+        ));
+    }
     let bounds = GainBounds::new((&c.gains_min).into(), (&c.gains_max).into())?;
     let budget = if c.eval_budget == 0 {
         Budget::Unbounded
@@ -198,6 +265,14 @@ fn core_config(c: &VstControllerConfig) -> Result<(ControllerConfig, GainSchedul
         Budget::Evaluations(c.eval_budget)
     };
     let scheduler = GainScheduler::new(bounds, targets(c)?, c.max_iter)?.with_budget(budget)?;
+    if robust {
+        // as the core's spec (`ControllerSpec::build`): the floor at the stiffest preset
+        let k_stiff = stiffest_k_phi(j.joint.element());
+        cfg.robust = RobustDesign {
+            w_floor: floor_frequency(k_stiff, j.joint.inertias().j_q),
+            integral_ratio: c.integral_ratio,
+        };
+    }
     Ok((cfg, scheduler))
 }
 
@@ -207,9 +282,10 @@ fn state_feedback(
     fixed: Option<Gains>,
 ) -> Result<VstController, Fail> {
     check_size::<VstControllerConfig>(c.struct_size, "VstControllerConfig")?;
-    let (mut cfg, scheduler) = core_config(c)?;
+    let (mut cfg, scheduler) = core_config(joint, c)?;
     if let Some(g) = fixed {
         cfg.gains = GainPolicy::Fixed(g);
+        cfg.robust = RobustDesign::default();
     }
     let ctrl = StateFeedbackController::new(joint.joint.clone(), gravity(c.mgl)?, scheduler, cfg)?;
     Ok(new_handle(Inner::StateFeedback(Box::new(ctrl))))

@@ -5,17 +5,19 @@
 
 use core::ffi::{c_char, CStr};
 
+use crate::controller::VstDesign;
 use crate::error::{fail, guard, Fail, VstStatus};
 use crate::handle::{self, check_size, deref, deref_mut, finite, handle, null_out, publish};
 use crate::joint::VstJoint;
 use crate::plant::VstModelKind;
 use crate::types::VstReferenceSample;
+use varistiff_core::control::Design;
 use varistiff_core::dynamics::{ModelKind, PlantParams};
 use varistiff_core::rigid::RigidBodyModel;
 use varistiff_core::robot::{
-    design_at, joint_scheduler, modal_scheduler, GainStructure, Robot, RobotCommand,
-    RobotController, RobotFeedbackConfig, RobotGainPolicy, RobotMeasurement, RobotMotorPd,
-    RobotStateFeedback, RobotStepper,
+    design_at, scheduler_for, GainStructure, Robot, RobotCommand, RobotController,
+    RobotFeedbackConfig, RobotGainPolicy, RobotMeasurement, RobotMotorPd, RobotStateFeedback,
+    RobotStepper,
 };
 use varistiff_core::sim::{Integrator, SimConfig};
 use varistiff_core::ReferenceSample;
@@ -238,7 +240,8 @@ pub unsafe extern "C" fn vst_robot_destroy(robot: *mut *mut VstRobot) -> VstStat
 /// Creates a controller of `kind` (a `VstRobotControllerKind` value) for `robot` with the
 /// adjuster presets `sigma` (n values inside each element's range); `q_design` (n values,
 /// rad; NULL: zeros) is the configuration of the fixed-gain design, unused otherwise.
-/// Allocates (it copies the robot).
+/// The scheduled controllers run the paper's design (as before the design choice; see
+/// `vst_robot_controller_create_design`). Allocates (it copies the robot).
 #[no_mangle]
 pub unsafe extern "C" fn vst_robot_controller_create(
     robot: *const VstRobot,
@@ -248,7 +251,36 @@ pub unsafe extern "C" fn vst_robot_controller_create(
     n: usize,
     out: *mut *mut VstRobotController,
 ) -> VstStatus {
+    unsafe {
+        vst_robot_controller_create_design(
+            robot,
+            kind,
+            VstDesign::VST_DESIGN_PAPER as u32,
+            sigma,
+            q_design,
+            n,
+            out,
+        )
+    }
+}
+
+/// As `vst_robot_controller_create`, with the design of the scheduled controllers
+/// (decentralised, modal): `design` a `VstDesign` value (robust: joint i's bandwidth floor
+/// sqrt(k_stiff,i / M_ii(q)), mode i's sqrt([T' K_stiff T]_ii), docs/control.md Sec. 10;
+/// the Python API's robot default is the paper's, docs/robustness.md). The fixed-gain kind holds the paper's
+/// gains and the PD ignores it. Allocates (it copies the robot).
+#[no_mangle]
+pub unsafe extern "C" fn vst_robot_controller_create_design(
+    robot: *const VstRobot,
+    kind: u32,
+    design: u32,
+    sigma: *const f64,
+    q_design: *const f64,
+    n: usize,
+    out: *mut *mut VstRobotController,
+) -> VstStatus {
     guard(|| unsafe {
+        let design = crate::controller::design(design)?;
         null_out(out)?;
         let r = &handle::get(robot)?.robot;
         check_n("n", n, r.n())?;
@@ -259,13 +291,11 @@ pub unsafe extern "C" fn vst_robot_controller_create(
         } else {
             slice(q_design, n, "q_design")?
         };
-        let feedback = |structure, policy| -> Result<RobotStateFeedback, Fail> {
-            let scheduler = match structure {
-                GainStructure::Modal => modal_scheduler()?,
-                GainStructure::Decentralised => joint_scheduler()?,
-            };
+        let feedback = |structure, policy, design| -> Result<RobotStateFeedback, Fail> {
+            let scheduler = scheduler_for(structure, design)?;
             let config = RobotFeedbackConfig {
                 structure,
+                design,
                 ..RobotFeedbackConfig::default()
             };
             Ok(RobotStateFeedback::new(
@@ -276,13 +306,23 @@ pub unsafe extern "C" fn vst_robot_controller_create(
             0 => Box::new(feedback(
                 GainStructure::Decentralised,
                 RobotGainPolicy::Scheduled,
+                design,
             )?),
-            1 => Box::new(feedback(GainStructure::Modal, RobotGainPolicy::Scheduled)?),
+            1 => Box::new(feedback(
+                GainStructure::Modal,
+                RobotGainPolicy::Scheduled,
+                design,
+            )?),
             2 => {
-                let mut c = feedback(GainStructure::Decentralised, RobotGainPolicy::Scheduled)?;
+                let paper = Design::Paper;
+                let mut c = feedback(
+                    GainStructure::Decentralised,
+                    RobotGainPolicy::Scheduled,
+                    paper,
+                )?;
                 design_at(&mut c, q_design, sigma)?;
                 let fixed = RobotGainPolicy::Fixed(c.gains().to_vec());
-                Box::new(feedback(GainStructure::Decentralised, fixed)?)
+                Box::new(feedback(GainStructure::Decentralised, fixed, paper)?)
             }
             3 => Box::new(RobotMotorPd::new(
                 r,

@@ -6,16 +6,17 @@
 use std::ffi::CString;
 use std::ptr::{null, null_mut};
 
+use varistiff::controller::VstDesign;
 use varistiff::error::VstStatus;
 use varistiff::joint::*;
 use varistiff::robot::*;
 use varistiff::types::VstReferenceSample;
+use varistiff_core::control::Design;
 use varistiff_core::dynamics::{ModelKind, PlantParams};
 use varistiff_core::rigid::RigidBodyModel;
 use varistiff_core::robot::{
-    design_at, joint_scheduler, modal_scheduler, simulate_robot, GainStructure, Robot,
-    RobotController, RobotData, RobotFeedbackConfig, RobotGainPolicy, RobotMotorPd, RobotScenario,
-    RobotStateFeedback,
+    design_at, scheduler_for, simulate_robot, GainStructure, Robot, RobotController, RobotData,
+    RobotFeedbackConfig, RobotGainPolicy, RobotMotorPd, RobotScenario, RobotStateFeedback,
 };
 use varistiff_core::sim::{Reference, SimConfig};
 
@@ -52,14 +53,19 @@ fn core_robot() -> Robot {
     Robot::new(rigid, vec![j; N], PlantParams::new(ModelKind::Reduced)).unwrap()
 }
 
-fn core_controller(robot: &Robot, kind: u32, sigma: &[f64]) -> Box<dyn RobotController> {
+fn core_controller(
+    robot: &Robot,
+    kind: u32,
+    design: Design,
+    sigma: &[f64],
+) -> Box<dyn RobotController> {
     let feedback = |structure, policy| {
-        let s = match structure {
-            GainStructure::Modal => modal_scheduler().unwrap(),
-            GainStructure::Decentralised => joint_scheduler().unwrap(),
-        };
+        // the fixed-gain kind holds the paper's gains
+        let design = if kind == 2 { Design::Paper } else { design };
+        let s = scheduler_for(structure, design).unwrap();
         let config = RobotFeedbackConfig {
             structure,
+            design,
             ..RobotFeedbackConfig::default()
         };
         RobotStateFeedback::new(robot, s, policy, config, sigma).unwrap()
@@ -89,18 +95,29 @@ fn core_controller(robot: &Robot, kind: u32, sigma: &[f64]) -> Box<dyn RobotCont
 }
 
 /// The ABI's controller and plant in a 1 kHz loop with RK4 at 10 kHz.
+/// `design`: None for `vst_robot_controller_create`, else `..._create_design`.
 unsafe fn abi_loop(
     h: &Handles,
     kind: u32,
+    design: Option<VstDesign>,
     sigma: &[f64],
     q1: [f64; N],
     periods: usize,
 ) -> Vec<f64> {
     let mut ctrl = null_mut();
-    assert_eq!(
-        vst_robot_controller_create(h.robot, kind, sigma.as_ptr(), null(), N, &mut ctrl),
-        VstStatus::VST_OK
-    );
+    let status = match design {
+        None => vst_robot_controller_create(h.robot, kind, sigma.as_ptr(), null(), N, &mut ctrl),
+        Some(d) => vst_robot_controller_create_design(
+            h.robot,
+            kind,
+            d as u32,
+            sigma.as_ptr(),
+            null(),
+            N,
+            &mut ctrl,
+        ),
+    };
+    assert_eq!(status, VstStatus::VST_OK);
     let mut initial = [0.0; 6 * N];
     initial[2 * N..3 * N].copy_from_slice(sigma);
     let mut plant = null_mut();
@@ -169,8 +186,18 @@ fn abi_closed_loop_equals_the_core_simulator_for_every_controller() {
         let robot = core_robot();
         let sigma = [0.1, 0.2];
         let q1 = [0.3, -0.2];
-        for kind in 0..4u32 {
-            let ours = abi_loop(&h, kind, &sigma, q1, 600);
+        // the old entry point is the paper's design; the new one takes either
+        let runs = (0..4u32)
+            .map(|k| (k, None, Design::Paper))
+            .chain((0..4u32).flat_map(|k| {
+                [
+                    (k, Some(VstDesign::VST_DESIGN_PAPER), Design::Paper),
+                    (k, Some(VstDesign::VST_DESIGN_ROBUST), Design::Robust),
+                ]
+            }));
+        let mut last_q2 = Vec::new();
+        for (kind, abi_design, design) in runs {
+            let ours = abi_loop(&h, kind, abi_design, &sigma, q1, 600);
             let mut scen = RobotScenario::hold(&[0.0; N], &sigma);
             for (i, r) in scen.references.iter_mut().enumerate() {
                 *r = Reference::SmoothStep {
@@ -180,7 +207,7 @@ fn abi_closed_loop_equals_the_core_simulator_for_every_controller() {
                     duration: 0.3,
                 };
             }
-            let mut ctrl = core_controller(&robot, kind, &sigma);
+            let mut ctrl = core_controller(&robot, kind, design, &sigma);
             let mut data = RobotData::new(&robot);
             let cfg = SimConfig::with_duration(0.6);
             let r = simulate_robot(&robot, &mut data, ctrl.as_mut(), &scen, &cfg).unwrap();
@@ -196,6 +223,15 @@ fn abi_closed_loop_equals_the_core_simulator_for_every_controller() {
                 (q2.last().unwrap() - q1[1]).abs() < 0.05,
                 "kind {kind} moved"
             );
+            // the robust design of the scheduled kinds is another controller
+            if kind < 2 && design == Design::Robust {
+                let d = q2
+                    .iter()
+                    .zip(&last_q2)
+                    .fold(0.0f64, |m, (a, b): (&f64, &f64)| m.max((a - b).abs()));
+                assert!(d > 1e-6, "kind {kind}: robust = paper ({d})");
+            }
+            last_q2 = q2.to_vec();
         }
         vst_robot_destroy(&mut h.robot);
         vst_joint_destroy(&mut h.joint);

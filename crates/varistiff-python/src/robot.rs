@@ -4,16 +4,17 @@
 use pyo3::exceptions::PyKeyboardInterrupt;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
+use varistiff_core::control::Design;
 use varistiff_core::control::{FeedForward, GravityCompensation};
 use varistiff_core::dynamics::{Dissipation, ModelKind, PlantParams};
 use varistiff_core::rigid::RigidBodyModel;
 use varistiff_core::robot::{
-    design_at, joint_scheduler, modal_scheduler, simulate_robot_with, GainStructure, Robot,
-    RobotController, RobotData, RobotFeedbackConfig, RobotGainPolicy, RobotMotorPd, RobotOpenLoop,
+    design_at, scheduler_for, simulate_robot_with, GainStructure, Robot, RobotController,
+    RobotData, RobotDelayed, RobotFeedbackConfig, RobotGainPolicy, RobotMotorPd, RobotOpenLoop,
     RobotResult, RobotScenario, RobotStateFeedback,
 };
 use varistiff_core::sim::{ExternalTorque, Integrator, PulseShape, Reference, SimConfig};
-use varistiff_core::spec::{ControllerSpec, NoiseSpec};
+use varistiff_core::spec::{ControllerSpec, DesignSpec, DissipationSpec, NoiseSpec, RobotRunSpec};
 
 use crate::errors::{parameter_error, to_py, IntoPy};
 use crate::joint::PyJoint;
@@ -86,7 +87,8 @@ fn outcome<'py>(py: Python<'py>, r: &RobotResult) -> PyResult<Outcome<'py>> {
     kp=None, kd=None, model=None, duration=None, control_rate=None, physics_rate=None,
     integrator=None, spring_damping=0.0, impact=None, gravity=None, feed_forward=None,
     noise=None, log_every=1, control=None, k_tot=None, mech_ratio=None,
-    gravity_compensation=None))]
+    gravity_compensation=None, design=None, dissipation=None, controller_urdf=None,
+    controller_joints=None, delay_steps=0))]
 #[allow(clippy::too_many_arguments)]
 pub fn simulate_robot<'py>(
     py: Python<'py>,
@@ -115,6 +117,11 @@ pub fn simulate_robot<'py>(
     k_tot: Option<Vec<f64>>,
     mech_ratio: Option<f64>,
     gravity_compensation: Option<&str>,
+    design: Option<&str>,
+    dissipation: Option<Bound<'py, PyAny>>,
+    controller_urdf: Option<&str>,
+    controller_joints: Option<Vec<PyRef<'py, PyJoint>>>,
+    delay_steps: usize,
 ) -> PyResult<Outcome<'py>> {
     let mut rigid = RigidBodyModel::from_urdf_file(urdf).map_err(crate::rigid::urdf_to_py)?;
     if let Some(g) = gravity {
@@ -124,19 +131,53 @@ pub fn simulate_robot<'py>(
     per_joint("joints", &vec![0.0; joints.len()], n)?;
     per_joint("sigma", &sigma, n)?;
     per_joint("q0", &q0, n)?;
-    let params = PlantParams {
-        dissipation: Dissipation {
+    let dissipation = match dissipation {
+        Some(d) => crate::spec::parse::<DissipationSpec>(&d, "dissipation")?
+            .to_dissipation()
+            .py()?,
+        None => Dissipation {
             d_phi: spring_damping,
             ..Dissipation::default()
         },
+    };
+    let params = PlantParams {
+        dissipation,
         ..PlantParams::new(model_kind(model)?)
     };
-    let robot = Robot::new(
-        rigid,
-        joints.iter().map(|j| j.inner.clone()).collect(),
-        params,
-    )
-    .py()?;
+    // the controller's model of the robot: the plant's unless another URDF (e.g. other
+    // link masses) or other joints (e.g. another stiffness map) are given
+    let model_rigid = match controller_urdf {
+        Some(path) => {
+            let mut r = RigidBodyModel::from_urdf_file(path).map_err(crate::rigid::urdf_to_py)?;
+            if let Some(g) = gravity {
+                r = r.with_gravity(g);
+            }
+            per_joint("controller_urdf joints", &vec![0.0; r.nv()], n)?;
+            Some(r)
+        }
+        None => None,
+    };
+    let plant_joints: Vec<_> = joints.iter().map(|j| j.inner.clone()).collect();
+    let model_joints = match &controller_joints {
+        Some(js) => {
+            per_joint("controller_joints", &vec![0.0; js.len()], n)?;
+            js.iter().map(|j| j.inner.clone()).collect()
+        }
+        None => plant_joints.clone(),
+    };
+    let ctrl_robot = match (&model_rigid, &controller_joints) {
+        (None, None) => None,
+        _ => Some(
+            Robot::new(
+                model_rigid.unwrap_or_else(|| rigid.clone()),
+                model_joints,
+                params,
+            )
+            .py()?,
+        ),
+    };
+    let robot = Robot::new(rigid, plant_joints, params).py()?;
+    let model_robot = ctrl_robot.as_ref().unwrap_or(&robot);
 
     let mut scenario = RobotScenario::hold(&q0, &sigma);
     if let Some(q1) = &q1 {
@@ -195,21 +236,28 @@ pub fn simulate_robot<'py>(
     };
 
     let mut ctrl: Box<dyn RobotController + Send> = match controller {
-        "none" => Box::new(RobotOpenLoop::new(&robot, &sigma).py()?),
+        "none" => Box::new(RobotOpenLoop::new(model_robot, &sigma).py()?),
         "pd" => {
             let kp = kp.unwrap_or_else(|| vec![RobotMotorPd::DEFAULT_KP; n]);
             let kd = kd.unwrap_or_else(|| vec![RobotMotorPd::DEFAULT_KD; n]);
             per_joint("kp", &kp, n)?;
             per_joint("kd", &kd, n)?;
-            Box::new(RobotMotorPd::new(&robot, &kp, &kd, &sigma).py()?)
+            Box::new(RobotMotorPd::new(model_robot, &kp, &kd, &sigma).py()?)
         }
         "state-feedback" | "modal" | "fixed-gain" => {
             let options = FeedbackOptions {
                 feed_forward,
                 gravity: gravity_compensation,
                 total: k_tot.map(|k| (k, mech_ratio)),
+                design: parse_design(design)?,
             };
-            Box::new(state_feedback(&robot, controller, &sigma, &q0, options)?)
+            Box::new(state_feedback(
+                model_robot,
+                controller,
+                &sigma,
+                &q0,
+                options,
+            )?)
         }
         other => {
             return Err(parameter_error(
@@ -221,6 +269,7 @@ pub fn simulate_robot<'py>(
             ))
         }
     };
+    let mut ctrl = RobotDelayed::new(ctrl, n, delay_steps).py()?;
     let mut data = RobotData::new(&robot);
     let own = RunControl::default();
     let ctl = control.as_deref().unwrap_or(&own);
@@ -230,7 +279,7 @@ pub fn simulate_robot<'py>(
         py,
         ctl.cancel_flag(),
         |_tx: std::sync::mpsc::SyncSender<()>| {
-            simulate_robot_with(&robot, &mut data, ctrl.as_mut(), &scenario, &config, &hooks)
+            simulate_robot_with(&robot, &mut data, &mut ctrl, &scenario, &config, &hooks)
         },
         |_, ()| Ok(()),
     );
@@ -243,15 +292,34 @@ pub fn simulate_robot<'py>(
     outcome(py, &r)
 }
 
+/// The design of the scheduled controllers: "robust" or "paper"; None: the robots' default
+/// (`RobotRunSpec::design`).
+fn parse_design(design: Option<&str>) -> PyResult<Design> {
+    Ok(match design {
+        None => RobotRunSpec::default().design,
+        Some("robust") => DesignSpec::Robust,
+        Some("paper") => DesignSpec::Paper,
+        Some(other) => {
+            return Err(parameter_error(
+                "design",
+                format!("design = {other:?} is unknown: valid are robust, paper"),
+            ))
+        }
+    }
+    .design())
+}
+
 /// The options of the scheduled controllers beyond the structure: feed-forward
 /// ("full"/"none"), gravity compensation ("desired"/"online"; default online with a total
 /// stiffness, desired otherwise, as the single joint's "auto") and the total stiffness
-/// `(k_tot per joint, mech_ratio)` of (15)-(17).
+/// `(k_tot per joint, mech_ratio)` of (15)-(17), and the design (the paper's or the robust
+/// one; "fixed-gain" holds the paper's gains, as the single joint's does).
 #[derive(Default)]
 struct FeedbackOptions<'a> {
     feed_forward: Option<&'a str>,
     gravity: Option<&'a str>,
     total: Option<(Vec<f64>, Option<f64>)>,
+    design: Design,
 }
 
 /// The scheduled controllers: decentralised ("state-feedback"), modal, or decentralised
@@ -267,12 +335,19 @@ fn state_feedback(
         feed_forward,
         gravity,
         total,
+        design,
     } = options;
-    let (scheduler, structure) = if kind == "modal" {
-        (modal_scheduler().py()?, GainStructure::Modal)
+    let structure = if kind == "modal" {
+        GainStructure::Modal
     } else {
-        (joint_scheduler().py()?, GainStructure::Decentralised)
+        GainStructure::Decentralised
     };
+    let design = if kind == "fixed-gain" {
+        Design::Paper
+    } else {
+        design
+    };
+    let scheduler = scheduler_for(structure, design).py()?;
     let defaults = RobotFeedbackConfig::default();
     let config = RobotFeedbackConfig {
         structure,
@@ -301,6 +376,7 @@ fn state_feedback(
                 ))
             }
         },
+        design,
         ..defaults
     };
     if total.is_some() && kind != "state-feedback" {
@@ -336,7 +412,7 @@ type GainsOutcome = (Vec<Vec<Vec<f64>>>, Vec<f64>);
 /// and the damping ratios of the linearised coupled closed loop, sorted. Returns
 /// ([Kp, Kd, Kt, Ks, M, B, K, dg_dq] as n x n lists, damping).
 #[pyfunction]
-#[pyo3(signature = (urdf, joints, sigma, q, controller, model=None))]
+#[pyo3(signature = (urdf, joints, sigma, q, controller, model=None, design=None))]
 pub fn robot_gains(
     urdf: &str,
     joints: Vec<PyRef<'_, PyJoint>>,
@@ -344,6 +420,7 @@ pub fn robot_gains(
     q: Vec<f64>,
     controller: &str,
     model: Option<&str>,
+    design: Option<&str>,
 ) -> PyResult<GainsOutcome> {
     let rigid = RigidBodyModel::from_urdf_file(urdf).map_err(crate::rigid::urdf_to_py)?;
     let n = rigid.nv();
@@ -364,7 +441,11 @@ pub fn robot_gains(
             ),
         ));
     }
-    let mut c = state_feedback(&robot, controller, &sigma, &q, FeedbackOptions::default())?;
+    let options = FeedbackOptions {
+        design: parse_design(design)?,
+        ..FeedbackOptions::default()
+    };
+    let mut c = state_feedback(&robot, controller, &sigma, &q, options)?;
     let lin = design_at(&mut c, &q, &sigma).py()?;
     let rows = |m: &varistiff_core::robot::Matrix| {
         (0..m.nrows())

@@ -1,4 +1,4 @@
-"""``varistiff robustness --joint NAME --cases N [--seed S] [--preset P]
+"""``varistiff robustness --joint NAME | --robot NAME|PATH --cases N [--seed S] [--preset P]
 [--scenario step|impact] [--design robust|paper|both] [--json] [--plot FILE] [--out DIR]
 [--quiet]``. Ctrl-C prints the study over the cases that finished (marked
 partial; also in DIR/summary.json with ``--out``) and exits 130."""
@@ -54,7 +54,13 @@ def _fraction(text: str) -> float:
 def add_parser(sub: argparse._SubParsersAction) -> None:
     """Registers this sub-command (its options and handler) on ``sub``."""
     p = sub.add_parser("robustness", help="Monte-Carlo robustness study under model errors")
-    p.add_argument("--joint", required=True, help="built-in joint name or joint file (.toml)")
+    p.add_argument("--joint", default=None, help="built-in joint name or joint file (.toml)")
+    p.add_argument(
+        "--robot",
+        default=None,
+        help="instead of --joint: a built-in robot (planar_2r, arm7), URDF or robot file; "
+        "compares the robot controllers (robot_robustness_cmd)",
+    )
     p.add_argument("--cases", type=_positive_int, default=50, help="number of drawn cases")
     p.add_argument("--seed", type=_seed, default=0, help="random seed, 0 .. 2^32 - 1")
     p.add_argument(
@@ -85,6 +91,10 @@ def _run(args: argparse.Namespace) -> int:
     from varistiff.joints import builtin_joints
     from varistiff.robustness import CONTROLLERS, study
 
+    if args.robot is not None or args.joint is None:
+        from .robot_robustness_cmd import run_robot
+
+        return run_robot(args)
     if args.joint not in builtin_joints() and not looks_like_path(args.joint):
         raise ParameterError(
             f"joint = {args.joint!r} is unknown: valid names are {', '.join(builtin_joints())}",

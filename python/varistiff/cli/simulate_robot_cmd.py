@@ -116,6 +116,8 @@ def run_robot(args: argparse.Namespace) -> int:
             log_rate=args.log_rate,
             memory_limit=args.memory_limit,
             progress=False if args.quiet else None,
+            # --design: of state-feedback and modal (default: the core's robot default)
+            **({} if getattr(args, "design", None) is None else {"design": args.design}),
         )
     except SimulationInterrupted as exc:  # keep what was computed, then report
         result, partial = exc.result, True

@@ -190,3 +190,19 @@ impl RobotController for RobotMotorPd {
         Ok(())
     }
 }
+
+/// A boxed controller is a controller (front ends pick one at run time and may wrap it,
+/// e.g. in [`super::RobotDelayed`]).
+impl<C: RobotController + ?Sized> RobotController for Box<C> {
+    fn step(
+        &mut self,
+        meas: &RobotMeasurement<'_>,
+        reference: &[ReferenceSample],
+        cmd: &mut RobotCommand,
+    ) -> Result<()> {
+        (**self).step(meas, reference, cmd)
+    }
+    fn reset(&mut self) {
+        (**self).reset()
+    }
+}

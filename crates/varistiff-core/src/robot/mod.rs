@@ -18,6 +18,7 @@
 
 mod control;
 mod data;
+mod delayed;
 mod design;
 pub mod dynamics;
 mod linear;
@@ -37,6 +38,7 @@ mod total_stiffness_tests;
 
 pub use control::{RobotCommand, RobotController, RobotMeasurement, RobotMotorPd, RobotOpenLoop};
 pub use data::RobotData;
+pub use delayed::RobotDelayed;
 pub use design::design_at;
 pub use linear::CoupledLoop;
 /// The dense matrix type of the analysis API (nalgebra).

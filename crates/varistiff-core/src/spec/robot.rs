@@ -7,9 +7,13 @@ use serde::{Deserialize, Serialize};
 
 use super::DesignSpec;
 
-/// The robots' default design of the scheduled controllers (docs/robustness.md, "The
-/// multi-joint arms", measures both).
-pub const ROBOT_DESIGN: DesignSpec = DesignSpec::Robust;
+/// The robots' default design of the scheduled controllers ("state-feedback", "modal"):
+/// the paper's. Measured in docs/robustness.md ("The multi-joint arms"): on planar_2r the
+/// robust design is better in every metric but stable in fewer cases (decentralised 75 %,
+/// modal 97.5 % of the impact cases against 100 %), and on arm7 the robust modal design
+/// diverges even without model errors (its floor puts the light wrist modes near the
+/// 1 kHz control rate).
+pub const ROBOT_DESIGN: DesignSpec = DesignSpec::Paper;
 
 /// A robot run's scenario and controller choice.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -33,7 +37,8 @@ pub struct RobotRunSpec {
     /// Intrinsic spring damping d_phi of every joint (N m s/rad, >= 0).
     pub spring_damping: f64,
     /// Design of the scheduled controllers ("state-feedback", "modal"): "paper" or
-    /// "robust" (docs/control.md, Sec. 9; "fixed-gain" holds the paper's gains).
+    /// "robust" (docs/control.md, Secs. 9-10; "fixed-gain" holds the paper's gains);
+    /// default [`ROBOT_DESIGN`].
     pub design: DesignSpec,
 }
 

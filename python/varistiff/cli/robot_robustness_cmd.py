@@ -1,0 +1,86 @@
+"""The ``--robot`` branch of ``varistiff robustness``: the robot controllers' Monte-Carlo
+study (:mod:`varistiff.robot_robustness`), printed as a table or JSON with the single
+joint's keys per controller."""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+
+from rich.console import Console
+from rich.table import Table
+
+from varistiff.errors import ParameterError
+
+from ._common import dumps
+
+_KEYS = (
+    "stable_fraction",
+    "settling_time_median",
+    "settled_fraction",
+    "residual_rms_median",
+    "static_error_median",
+    "energy_decay_median",
+    "faster_than_pd_fraction",
+)
+
+
+def run_robot(args: argparse.Namespace) -> int:
+    """Runs the robot study of ``args`` (``--robot``, ``--cases``, ``--seed``,
+    ``--preset``, ``--scenario``, ``--design``, ``--json``, ``--out``)."""
+    from varistiff.robot_robustness import CONTROLLERS, study
+
+    if args.robot is None:
+        raise ParameterError("one of --joint or --robot is required", "joint")
+    if args.joint is not None:
+        raise ParameterError("--joint and --robot exclude each other: give one", "robot")
+    if args.plot is not None:
+        raise ParameterError("--plot is not available with --robot", "plot")
+    ctrls = dict(CONTROLLERS)
+    if args.design in ("robust", "paper"):
+        # one design of the scheduled controllers (default: both, as separate entries)
+        ctrls = {
+            "state-feedback": {"controller": "state-feedback", "design": args.design},
+            "modal": {"controller": "modal", "design": args.design},
+            "fixed-gain": ctrls["fixed-gain"],
+            "pd": ctrls["pd"],
+        }
+    res = study(args.robot, args.cases, args.seed, preset=args.preset,
+                scenario=args.scenario, controllers=ctrls)
+    if args.out is not None:
+        out = Path(args.out)
+        out.mkdir(parents=True, exist_ok=True)
+        (out / "summary.json").write_text(dumps({"partial": False, **res}) + "\n")
+    if args.json:
+        slim = {
+            **res,
+            "controllers": {
+                k: {m: v[m] for m in _KEYS if m in v} for k, v in res["controllers"].items()
+            },
+        }
+        print(dumps(slim))
+        return 0
+    table = Table(
+        title=f"robustness of {res['robot']} ({args.scenario}, preset {args.preset}): "
+        f"{args.cases} cases, seed {args.seed}"
+    )
+    impact = args.scenario == "impact"
+    cols = ["controller", "stable", "settled", "settling median (s)", "residual RMS median"]
+    if impact:
+        cols += ["energy decay median (s)", "2x faster than PD"]
+    for col in cols:
+        table.add_column(col)
+    for k, v in res["controllers"].items():
+        row = [
+            k,
+            f"{v['stable_fraction']:.0%}",
+            f"{v['settled_fraction']:.0%}",
+            f"{v['settling_time_median']:.3g}",
+            f"{v['residual_rms_median']:.2e}",
+        ]
+        if impact:
+            f = v.get("faster_than_pd_fraction")
+            row += [f"{v['energy_decay_median']:.3g}", "-" if f is None else f"{f:.0%}"]
+        table.add_row(*row)
+    Console().print(table)
+    return 0

@@ -1,0 +1,120 @@
+"""The robot robustness study (issue 14.3, docs/robustness.md "The multi-joint arms"):
+a seeded reduced study on planar_2r with an ordering that could fail, the drawn model
+errors (scaled link masses scale M(q)), the robot run's error options, and the CLI's
+``--robot`` branch (JSON keys; bad input exits 2 with one line)."""
+
+from __future__ import annotations
+
+import json
+import xml.etree.ElementTree as ET
+
+import numpy as np
+import pytest
+import varistiff as vs
+from varistiff import robot_robustness as rr
+from varistiff.robot import robot_gains
+
+from .conftest import run_cli
+
+CHEAP = {k: rr.CONTROLLERS[k] for k in ("modal", "modal-paper", "pd")}
+
+
+def test_reduced_impact_study_orders_modal_robust_paper_and_pd():
+    """8 seeded cases, all errors on: the robust modal design decays the impact energy at
+    least twice as fast as motor PD in most cases, and its residual is at most half the
+    paper's modal design's (docs/robustness.md: 0.05 s against 1.3 s; 3e-6 against 6e-5)."""
+    res = rr.study("planar_2r", 8, seed=1, scenario="impact", controllers=CHEAP)
+    c = res["controllers"]
+    assert c["modal"]["stable_fraction"] == 1.0
+    assert 2.0 * c["modal"]["energy_decay_median"] <= c["pd"]["energy_decay_median"]
+    assert c["modal"]["faster_than_pd_fraction"] >= 0.75
+    assert c["modal"]["residual_rms_median"] <= 0.5 * c["modal-paper"]["residual_rms_median"]
+    assert res["sources"] == sorted(rr.SOURCES)
+    again = rr.study("planar_2r", 8, seed=1, scenario="impact", controllers=CHEAP)
+    assert again == res
+
+
+def test_cases_are_per_joint_and_inside_the_ranges():
+    cases = rr.draw_cases(30, 3, 2)
+    for c in cases:
+        for f in (c.link_factor, c.j_theta_factor, c.stiffness_factor):
+            assert len(f) == 3 and all(0.7 <= x <= 1.3 for x in f)
+        assert c.delay_steps == 1
+    # joints draw independently
+    assert len({c.link_factor[0] for c in cases}) == 30
+    assert cases[0].link_factor[0] != cases[0].link_factor[1]
+    off = rr.restrict(cases[0], [])
+    assert off.link_factor == (1.0,) * 3 and off.delay_steps == 0
+    assert off.dissipation.fc_q == 0.0 and off.noise.q_quant == 0.0
+    with pytest.raises(vs.ParameterError, match="source"):
+        rr.restrict(cases[0], ["gremlins"])
+
+
+def test_scaled_urdf_scales_the_mass_matrix(tmp_path):
+    """Every link scaled by f: M(q) -> f M(q) (the rigid-body model reads the new URDF)."""
+    arm = vs.robot("planar_2r", joints="vs_joint")
+    path = rr.scaled_urdf(arm.urdf, (1.2, 1.2), tmp_path / "heavy.urdf")
+    heavy = vs.Robot(path, joints="vs_joint")
+    q = [0.3, -0.7]
+    m0 = np.asarray(robot_gains(arm, q, 0.5, "modal")["M"])
+    m1 = np.asarray(robot_gains(heavy, q, 0.5, "modal")["M"])
+    np.testing.assert_allclose(m1, 1.2 * m0, rtol=1e-12)
+    # one link only: the elbow's mass enters M_11 too, the shoulder's not M_22
+    one = vs.Robot(rr.scaled_urdf(arm.urdf, (1.0, 1.3), tmp_path / "elbow.urdf"), "vs_joint")
+    m2 = np.asarray(robot_gains(one, q, 0.5, "modal")["M"])
+    assert m2[1, 1] == pytest.approx(1.3 * m0[1, 1], rel=1e-12)
+    assert m0[0, 0] < m2[0, 0] < 1.3 * m0[0, 0]
+    assert len(ET.parse(path).getroot().findall("link")) == len(
+        ET.parse(arm.urdf).getroot().findall("link")
+    )
+
+
+def test_model_error_options_change_the_run_and_are_validated(tmp_path):
+    arm = vs.robot("planar_2r", joints="vs_joint")
+    heavy = vs.Robot(rr.scaled_urdf(arm.urdf, (1.3, 1.3), tmp_path / "h.urdf"), "vs_joint")
+    kw = dict(preset=0.5, reference="hold", q0=[0.3, -0.2], duration=1.0, model="reduced")
+    nominal = vs.simulate(arm, "pd", **kw)
+    # the plant heavier than the controller's model: gravity is under-compensated, it sags
+    wrong = vs.simulate(heavy, "pd", controller_robot=arm, **kw)
+    right = vs.simulate(heavy, "pd", **kw)
+    sag = lambda r: abs(r["q_1"][-1] - 0.3)  # noqa: E731
+    assert sag(wrong) > 10 * max(sag(right), sag(nominal), 1e-9)
+    delayed = vs.simulate(arm, "pd", delay_steps=1, impact=(1, 20.0, 0.01), impact_time=0.1,
+                          **{k: v for k, v in kw.items()})
+    prompt = vs.simulate(arm, "pd", impact=(1, 20.0, 0.01), impact_time=0.1, **kw)
+    assert delayed.joint("tau_m")[0, 0] == 0.0 and prompt.joint("tau_m")[0, 0] != 0.0
+    friction = vs.simulate(arm, "pd", dissipation=vs.Dissipation(fc_q=0.5), **kw)
+    assert not np.array_equal(friction["q_1"], nominal["q_1"])
+    for bad in (dict(delay_steps=17), dict(delay_steps=True), dict(dissipation={"b_q": 1}),
+                dict(controller_robot="planar_2r")):
+        with pytest.raises(vs.ParameterError):
+            vs.simulate(arm, "pd", **bad, **kw)
+
+
+def test_cli_robot_study_prints_the_keys_per_controller():
+    p = run_cli("robustness", "--robot", "planar_2r", "--cases", "2", "--scenario", "impact",
+                "--design", "robust", "--json")
+    assert p.returncode == 0, p.stderr
+    d = json.loads(p.stdout)
+    assert set(d["controllers"]) == {"state-feedback", "modal", "fixed-gain", "pd"}
+    for v in d["controllers"].values():
+        for key in ("stable_fraction", "settling_time_median", "residual_rms_median",
+                    "energy_decay_median"):
+            assert key in v
+
+
+@pytest.mark.parametrize(
+    "args",
+    [
+        ("--robot", "nowhere"),
+        ("--robot", "planar_2r", "--joint", "qa_joint"),
+        ("--robot", "missing.urdf"),
+        ("--robot", "planar_2r", "--preset", "2"),
+        ("--robot", "planar_2r", "--plot", "x.png"),
+        (),
+    ],
+)
+def test_cli_robot_study_bad_input_exits_2_with_one_line(args):
+    p = run_cli("robustness", *args, "--cases", "1")
+    assert p.returncode == 2, (p.returncode, p.stderr)
+    assert len(p.stderr.strip().splitlines()) == 1, p.stderr

@@ -319,6 +319,33 @@ typedef uint32_t VstRobotControllerKind;
 #endif // __cplusplus
 
 /**
+ * Values of [`VstControllerConfig::design`] and of the robot controllers' `design`
+ * (docs/control.md, Sec. 9).
+ */
+enum VstDesign
+#if defined(__cplusplus) || __STDC_VERSION__ >= 202311L
+  : uint32_t
+#endif // defined(__cplusplus) || __STDC_VERSION__ >= 202311L
+ {
+  /**
+   * The paper's design of (12): the targets (14) at ratios of the link frequency.
+   */
+  VST_DESIGN_PAPER = 0,
+  /**
+   * The robust design: a bandwidth floor at the stiffest preset's link frequency (with
+   * `ratio` and `gains_min` as set: the default fills in (0.9, 1.5) and ks free in sign).
+   */
+  VST_DESIGN_ROBUST = 1,
+};
+#ifndef __cplusplus
+#if __STDC_VERSION__ >= 202311L
+typedef enum VstDesign VstDesign;
+#else
+typedef uint32_t VstDesign;
+#endif // __STDC_VERSION__ >= 202311L
+#endif // __cplusplus
+
+/**
  * State-feedback gains of controller (12).
  */
 typedef struct VstGains {
@@ -409,6 +436,17 @@ typedef struct VstControllerConfig {
    * API uses, 40), also the iteration cap of the bounded one.
    */
   uint32_t max_iter;
+  /**
+   * A `VstDesign` value: the bandwidth floor of the robust design on or off (default
+   * paper, as before the choice existed; `vst_controller_config_design` fills in a
+   * design's ratios and bounds too). The fixed-gain controller ignores it.
+   */
+  uint32_t design;
+  /**
+   * Integral action of the robust design on the link error: the integral pole over the
+   * slower target frequency (dimensionless, 0 to 100; 0: none, the default).
+   */
+  double integral_ratio;
 } VstControllerConfig;
 
 /**
@@ -744,14 +782,25 @@ uint32_t vst_abi_version(void);
 const char *vst_version_string(void);
 
 /**
- * Defaults of the CLI's `--controller state-feedback` for `joint`: sigma at the stiffest
- * preset, no total stiffness, full feed-forward, gravity at q_d, scheduled on the measured
- * stiffness, no gravity model, no damping, xi = 1/sqrt(2), ratios (0.7, 1.2), bounds
- * kp, kd, ks >= 0, kt >= -1 without upper bounds, the bounded scheduler with its default
- * budget, 40 iterations.
+ * Defaults of the CLI's `--controller state-feedback --design paper` for `joint`: sigma
+ * at the stiffest preset, no total stiffness, full feed-forward, gravity at q_d, scheduled
+ * on the measured stiffness, no gravity model, no damping, xi = 1/sqrt(2), ratios
+ * (0.7, 1.2), bounds kp, kd, ks >= 0, kt >= -1 without upper bounds, the bounded
+ * scheduler with its default budget, 40 iterations, the paper's design (unchanged since
+ * ABI 0.1; `vst_controller_config_design` gives the robust one, the Python API's default).
  */
 enum VstStatus vst_controller_config_default(const VstJoint *joint,
                                              struct VstControllerConfig *config);
+
+/**
+ * The defaults of `vst_controller_config_default` for `design` (a `VstDesign` value):
+ * the paper's, or the robust design of the CLI's `--design robust` (docs/control.md
+ * Sec. 9): ratios (0.9, 1.5), ks free in sign (gains_min.ks = -inf), the bandwidth floor
+ * at the stiffest preset's link frequency, no integral action.
+ */
+enum VstStatus vst_controller_config_design(const VstJoint *joint,
+                                            uint32_t design,
+                                            struct VstControllerConfig *config);
 
 /**
  * Creates the paper's gain-scheduled state-feedback controller (12) for `joint` with
@@ -1009,7 +1058,8 @@ enum VstStatus vst_robot_destroy(VstRobot **robot);
  * Creates a controller of `kind` (a `VstRobotControllerKind` value) for `robot` with the
  * adjuster presets `sigma` (n values inside each element's range); `q_design` (n values,
  * rad; NULL: zeros) is the configuration of the fixed-gain design, unused otherwise.
- * Allocates (it copies the robot).
+ * The scheduled controllers run the paper's design (as before the design choice; see
+ * `vst_robot_controller_create_design`). Allocates (it copies the robot).
  */
 enum VstStatus vst_robot_controller_create(const VstRobot *robot,
                                            uint32_t kind,
@@ -1017,6 +1067,21 @@ enum VstStatus vst_robot_controller_create(const VstRobot *robot,
                                            const double *q_design,
                                            size_t n,
                                            VstRobotController **out);
+
+/**
+ * As `vst_robot_controller_create`, with the design of the scheduled controllers
+ * (decentralised, modal): `design` a `VstDesign` value (robust: joint i's bandwidth floor
+ * sqrt(k_stiff,i / M_ii(q)), mode i's sqrt([T' K_stiff T]_ii), docs/control.md Sec. 10;
+ * the Python API's robot default is the paper's, docs/robustness.md). The fixed-gain kind holds the paper's
+ * gains and the PD ignores it. Allocates (it copies the robot).
+ */
+enum VstStatus vst_robot_controller_create_design(const VstRobot *robot,
+                                                  uint32_t kind,
+                                                  uint32_t design,
+                                                  const double *sigma,
+                                                  const double *q_design,
+                                                  size_t n,
+                                                  VstRobotController **out);
 
 /**
  * One control step: the command for the period starting at `measurement->t` from the

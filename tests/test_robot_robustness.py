@@ -72,13 +72,13 @@ def test_scaled_urdf_scales_the_mass_matrix(tmp_path):
 def test_model_error_options_change_the_run_and_are_validated(tmp_path):
     arm = vs.robot("planar_2r", joints="vs_joint")
     heavy = vs.Robot(rr.scaled_urdf(arm.urdf, (1.3, 1.3), tmp_path / "h.urdf"), "vs_joint")
-    kw = dict(preset=0.5, reference="hold", q0=[0.3, -0.2], duration=1.0, model="reduced")
-    nominal = vs.simulate(arm, "pd", **kw)
+    kw = dict(preset=0.5, reference="hold", q0=[0.3, -0.2], duration=3.0, model="reduced")
+    nominal = vs.simulate(arm, "modal", **kw)
     # the plant heavier than the controller's model: gravity is under-compensated, it sags
-    wrong = vs.simulate(heavy, "pd", controller_robot=arm, **kw)
-    right = vs.simulate(heavy, "pd", **kw)
-    sag = lambda r: abs(r["q_1"][-1] - 0.3)  # noqa: E731
-    assert sag(wrong) > 10 * max(sag(right), sag(nominal), 1e-9)
+    wrong = vs.simulate(heavy, "modal", controller_robot=arm, **kw)
+    right = vs.simulate(heavy, "modal", **kw)
+    sag = lambda r: abs(np.mean(r["q_1"][-500:]) - 0.3)  # noqa: E731
+    assert sag(wrong) > 10 * max(sag(right), sag(nominal), 1e-9), (sag(wrong), sag(right))
     delayed = vs.simulate(arm, "pd", delay_steps=1, impact=(1, 20.0, 0.01), impact_time=0.1,
                           **{k: v for k, v in kw.items()})
     prompt = vs.simulate(arm, "pd", impact=(1, 20.0, 0.01), impact_time=0.1, **kw)

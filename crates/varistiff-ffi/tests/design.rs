@@ -1,7 +1,8 @@
 //! The design choice of the C ABI (issue 14): for each design, the ABI's scheduled
 //! controller made from `vst_controller_config_design` commands what the core's
 //! `ControllerSpec { design, .. }` (the Python API's controller) commands, bit for bit,
-//! along one measured trajectory at a soft preset, and the two designs differ there.
+//! along one measured trajectory at a soft preset (with the unbounded optimiser of the
+//! Python API), and the two designs differ there.
 
 use std::ptr::null_mut;
 
@@ -46,6 +47,9 @@ unsafe fn both(design: VstDesign, spec: DesignSpec) -> (Vec<f64>, Vec<f64>, f64)
         VstStatus::VST_OK
     );
     cc.sigma = sigma;
+    // the Python API's unbounded optimiser: at this soft preset the robust design runs with
+    // a gain bound active, where the real-time budget (48 evaluations) stops earlier
+    cc.eval_budget = 0;
     let mut ctrl = null_mut();
     assert_eq!(
         vst_controller_create_state_feedback(joint, &cc, &mut ctrl),

@@ -31,7 +31,8 @@ def test_reduced_impact_study_orders_modal_robust_paper_and_pd():
     assert c["modal"]["residual_rms_median"] <= 0.5 * c["modal-paper"]["residual_rms_median"]
     assert res["sources"] == sorted(rr.SOURCES)
     again = rr.study("planar_2r", 8, seed=1, scenario="impact", controllers=CHEAP)
-    assert again == res
+    # seeded: the same numbers again (NaN for the cases that never settle, hence JSON)
+    assert json.dumps(again, sort_keys=True) == json.dumps(res, sort_keys=True)
 
 
 def test_cases_are_per_joint_and_inside_the_ranges():

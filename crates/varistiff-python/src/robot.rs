@@ -235,7 +235,7 @@ pub fn simulate_robot<'py>(
         }
     };
 
-    let mut ctrl: Box<dyn RobotController + Send> = match controller {
+    let ctrl: Box<dyn RobotController + Send> = match controller {
         "none" => Box::new(RobotOpenLoop::new(model_robot, &sigma).py()?),
         "pd" => {
             let kp = kp.unwrap_or_else(|| vec![RobotMotorPd::DEFAULT_KP; n]);

@@ -22,7 +22,7 @@ pub use controller::{
     GravityCompensationSpec, ScheduleOnSpec,
 };
 pub use plant::{AdjusterSpec, DissipationSpec, GravitySpec, Model, PlantSpec};
-pub use robot::RobotRunSpec;
+pub use robot::{RobotRunSpec, ROBOT_DESIGN};
 pub use scenario::{
     DisturbanceSpec, InitialSpec, PulseShapeSpec, ReferenceSpec, ScenarioSpec, SineSpec,
 };

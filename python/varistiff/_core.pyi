@@ -172,6 +172,11 @@ def simulate_robot(
     mech_ratio: float | None = None,
     gravity_compensation: str | None = None,
     stream: tuple[int, Callable[[dict[str, npt.NDArray[np.float64]]], Any]] | None = None,
+    design: str | None = None,
+    dissipation: dict[str, Any] | None = None,
+    controller_urdf: str | None = None,
+    controller_joints: list[Joint] | None = None,
+    delay_steps: int = 0,
 ) -> _RobotOutcome: ...
 class RobotController:
     def __init__(
@@ -193,6 +198,7 @@ class RobotController:
         k_tot: list[float] | None = None,
         mech_ratio: float | None = None,
         gravity_compensation: str | None = None,
+        design: str | None = None,
     ) -> None: ...
     @property
     def n(self) -> int: ...
@@ -216,6 +222,7 @@ def robot_gains(
     q: list[float],
     controller: str,
     model: str | None = None,
+    design: str | None = None,
 ) -> tuple[list[list[list[float]]], list[float]]: ...
 def write_csv(
     path: str,

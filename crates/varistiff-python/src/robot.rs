@@ -4,18 +4,18 @@
 use pyo3::exceptions::PyKeyboardInterrupt;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
-use varistiff_core::control::{FeedForward, GravityCompensation};
+use varistiff_core::control::{Design, FeedForward, GravityCompensation};
 use varistiff_core::dynamics::{Dissipation, ModelKind, PlantParams};
 use varistiff_core::rigid::RigidBodyModel;
 use varistiff_core::robot::{
-    design_at, joint_scheduler, modal_scheduler, signal_names, simulate_robot_streamed,
-    GainStructure, Robot, RobotController, RobotData, RobotFeedbackConfig, RobotGainPolicy,
+    design_at, scheduler_for, signal_names, simulate_robot_streamed, GainStructure, Robot,
+    RobotController, RobotData, RobotDelayed, RobotFeedbackConfig, RobotGainPolicy,
     RobotMotorPd, RobotOpenLoop, RobotResult, RobotScenario, RobotStateFeedback,
 };
 use varistiff_core::sim::{
     ExternalTorque, Integrator, LogStream, PulseShape, Reference, RunHooks, SimConfig,
 };
-use varistiff_core::spec::{ControllerSpec, NoiseSpec};
+use varistiff_core::spec::{ControllerSpec, DesignSpec, DissipationSpec, NoiseSpec, RobotRunSpec};
 
 use crate::errors::{parameter_error, to_py, IntoPy};
 use crate::joint::PyJoint;
@@ -90,7 +90,8 @@ fn outcome<'py>(py: Python<'py>, r: &RobotResult) -> PyResult<Outcome<'py>> {
     kp=None, kd=None, model=None, duration=None, control_rate=None, physics_rate=None,
     integrator=None, spring_damping=0.0, impact=None, gravity=None, feed_forward=None,
     noise=None, log_every=1, control=None, k_tot=None, mech_ratio=None,
-    gravity_compensation=None, stream=None))]
+    gravity_compensation=None, stream=None, design=None, dissipation=None,
+    controller_urdf=None, controller_joints=None, delay_steps=0))]
 #[allow(clippy::too_many_arguments)]
 pub fn simulate_robot<'py>(
     py: Python<'py>,
@@ -120,11 +121,67 @@ pub fn simulate_robot<'py>(
     mech_ratio: Option<f64>,
     gravity_compensation: Option<&str>,
     stream: Option<(usize, Py<PyAny>)>,
+    design: Option<&str>,
+    dissipation: Option<Bound<'py, PyAny>>,
+    controller_urdf: Option<&str>,
+    controller_joints: Option<Vec<PyRef<'py, PyJoint>>>,
+    delay_steps: usize,
 ) -> PyResult<Outcome<'py>> {
-    let robot = robot_for(urdf, &joints, model, gravity, spring_damping)?;
-    let n = robot.n();
+    let mut rigid = RigidBodyModel::from_urdf_file(urdf).map_err(crate::rigid::urdf_to_py)?;
+    if let Some(g) = gravity {
+        rigid = rigid.with_gravity(g);
+    }
+    let n = rigid.nv();
+    per_joint("joints", &vec![0.0; joints.len()], n)?;
     per_joint("sigma", &sigma, n)?;
     per_joint("q0", &q0, n)?;
+    let dissipation = match dissipation {
+        Some(d) => crate::spec::parse::<DissipationSpec>(&d, "dissipation")?
+            .to_dissipation()
+            .py()?,
+        None => Dissipation {
+            d_phi: spring_damping,
+            ..Dissipation::default()
+        },
+    };
+    let params = PlantParams {
+        dissipation,
+        ..PlantParams::new(model_kind(model)?)
+    };
+    // the controller's model of the robot: the plant's unless another URDF (e.g. other
+    // link masses) or other joints (e.g. another stiffness map) are given
+    let model_rigid = match controller_urdf {
+        Some(path) => {
+            let mut r = RigidBodyModel::from_urdf_file(path).map_err(crate::rigid::urdf_to_py)?;
+            if let Some(g) = gravity {
+                r = r.with_gravity(g);
+            }
+            per_joint("controller_urdf joints", &vec![0.0; r.nv()], n)?;
+            Some(r)
+        }
+        None => None,
+    };
+    let plant_joints: Vec<_> = joints.iter().map(|j| j.inner.clone()).collect();
+    let model_joints = match &controller_joints {
+        Some(js) => {
+            per_joint("controller_joints", &vec![0.0; js.len()], n)?;
+            js.iter().map(|j| j.inner.clone()).collect()
+        }
+        None => plant_joints.clone(),
+    };
+    let ctrl_robot = match (&model_rigid, &controller_joints) {
+        (None, None) => None,
+        _ => Some(
+            Robot::new(
+                model_rigid.unwrap_or_else(|| rigid.clone()),
+                model_joints,
+                params,
+            )
+            .py()?,
+        ),
+    };
+    let robot = Robot::new(rigid, plant_joints, params).py()?;
+    let model_robot = ctrl_robot.as_ref().unwrap_or(&robot);
 
     let mut scenario = RobotScenario::hold(&q0, &sigma);
     if let Some(q1) = &q1 {
@@ -186,8 +243,10 @@ pub fn simulate_robot<'py>(
         feed_forward,
         gravity: gravity_compensation,
         total: k_tot.map(|k| (k, mech_ratio)),
+        design: parse_design(design)?,
     };
-    let mut ctrl = controller_for(&robot, controller, &sigma, &q0, (kp, kd), options)?;
+    let ctrl = controller_for(model_robot, controller, &sigma, &q0, (kp, kd), options)?;
+    let mut ctrl = RobotDelayed::new(ctrl, n, delay_steps).py()?;
     let mut data = RobotData::new(&robot);
     let own = RunControl::default();
     let ctl = control.as_deref().unwrap_or(&own);
@@ -198,7 +257,7 @@ pub fn simulate_robot<'py>(
         config: &config,
         hooks: &hooks,
     };
-    let (r, failure) = run_streamed(py, ctl, run, &mut data, ctrl.as_mut(), stream);
+    let (r, failure) = run_streamed(py, ctl, run, &mut data, &mut ctrl, stream);
     let mut r = r.py()?;
     match failure {
         Some(e) if e.is_instance_of::<PyKeyboardInterrupt>(py) => r.interrupted = true,
@@ -332,13 +391,33 @@ fn run_streamed(
 /// The options of the scheduled controllers beyond the structure: feed-forward
 /// ("full"/"none"), gravity compensation ("desired"/"online"; default online with a total
 /// stiffness, desired otherwise, as the single joint's "auto") and the total stiffness
-/// `(k_tot per joint, mech_ratio)` of (15)-(17).
+/// `(k_tot per joint, mech_ratio)` of (15)-(17), and the design (the paper's or the robust
+/// one; "fixed-gain" holds the paper's gains, as the single joint's does).
 #[derive(Default)]
 pub(crate) struct FeedbackOptions<'a> {
     pub(crate) feed_forward: Option<&'a str>,
     pub(crate) gravity: Option<&'a str>,
     pub(crate) total: Option<(Vec<f64>, Option<f64>)>,
+    pub(crate) design: Design,
 }
+
+/// The design of the scheduled controllers: "robust" or "paper"; None: the robots' default
+/// (`RobotRunSpec::design`).
+pub(crate) fn parse_design(design: Option<&str>) -> PyResult<Design> {
+    Ok(match design {
+        None => RobotRunSpec::default().design,
+        Some("robust") => DesignSpec::Robust,
+        Some("paper") => DesignSpec::Paper,
+        Some(other) => {
+            return Err(parameter_error(
+                "design",
+                format!("design = {other:?} is unknown: valid are robust, paper"),
+            ))
+        }
+    }
+    .design())
+}
+
 
 /// The scheduled controllers: decentralised ("state-feedback"), modal, or decentralised
 /// gains designed once at `q_design` and then held ("fixed-gain").
@@ -353,12 +432,19 @@ fn state_feedback(
         feed_forward,
         gravity,
         total,
+        design,
     } = options;
-    let (scheduler, structure) = if kind == "modal" {
-        (modal_scheduler().py()?, GainStructure::Modal)
+    let structure = if kind == "modal" {
+        GainStructure::Modal
     } else {
-        (joint_scheduler().py()?, GainStructure::Decentralised)
+        GainStructure::Decentralised
     };
+    let design = if kind == "fixed-gain" {
+        Design::Paper
+    } else {
+        design
+    };
+    let scheduler = scheduler_for(structure, design).py()?;
     let defaults = RobotFeedbackConfig::default();
     let config = RobotFeedbackConfig {
         structure,
@@ -387,6 +473,7 @@ fn state_feedback(
                 ))
             }
         },
+        design,
         ..defaults
     };
     if total.is_some() && kind != "state-feedback" {
@@ -422,7 +509,7 @@ type GainsOutcome = (Vec<Vec<Vec<f64>>>, Vec<f64>);
 /// and the damping ratios of the linearised coupled closed loop, sorted. Returns
 /// ([Kp, Kd, Kt, Ks, M, B, K, dg_dq] as n x n lists, damping).
 #[pyfunction]
-#[pyo3(signature = (urdf, joints, sigma, q, controller, model=None))]
+#[pyo3(signature = (urdf, joints, sigma, q, controller, model=None, design=None))]
 pub fn robot_gains(
     urdf: &str,
     joints: Vec<PyRef<'_, PyJoint>>,
@@ -430,6 +517,7 @@ pub fn robot_gains(
     q: Vec<f64>,
     controller: &str,
     model: Option<&str>,
+    design: Option<&str>,
 ) -> PyResult<GainsOutcome> {
     let rigid = RigidBodyModel::from_urdf_file(urdf).map_err(crate::rigid::urdf_to_py)?;
     let n = rigid.nv();
@@ -450,7 +538,11 @@ pub fn robot_gains(
             ),
         ));
     }
-    let mut c = state_feedback(&robot, controller, &sigma, &q, FeedbackOptions::default())?;
+    let options = FeedbackOptions {
+        design: parse_design(design)?,
+        ..FeedbackOptions::default()
+    };
+    let mut c = state_feedback(&robot, controller, &sigma, &q, options)?;
     let lin = design_at(&mut c, &q, &sigma).py()?;
     let rows = |m: &varistiff_core::robot::Matrix| {
         (0..m.nrows())

@@ -10,7 +10,7 @@ use varistiff_core::ReferenceSample;
 
 use crate::errors::{parameter_error, to_py};
 use crate::joint::PyJoint;
-use crate::robot::{controller_for, robot_for, FeedbackOptions};
+use crate::robot::{controller_for, parse_design, robot_for, FeedbackOptions};
 
 /// One robot controller with its reference and command buffers.
 #[pyclass(module = "varistiff._core", name = "RobotController")]
@@ -30,7 +30,7 @@ impl PyRobotController {
     #[new]
     #[pyo3(signature = (urdf, joints, sigma, q0, controller, *, q1=None, t0=0.0,
         move_duration=1.0, kp=None, kd=None, model=None, gravity=None, feed_forward=None,
-        k_tot=None, mech_ratio=None, gravity_compensation=None))]
+        k_tot=None, mech_ratio=None, gravity_compensation=None, design=None))]
     #[allow(clippy::too_many_arguments)]
     fn new(
         urdf: &str,
@@ -49,6 +49,7 @@ impl PyRobotController {
         k_tot: Option<Vec<f64>>,
         mech_ratio: Option<f64>,
         gravity_compensation: Option<&str>,
+        design: Option<&str>,
     ) -> PyResult<Self> {
         let robot = robot_for(urdf, &joints, model, gravity, 0.0)?;
         let n = robot.n();
@@ -77,6 +78,7 @@ impl PyRobotController {
             feed_forward,
             gravity: gravity_compensation,
             total: k_tot.map(|k| (k, mech_ratio)),
+            design: parse_design(design)?,
         };
         let mut ctrl = controller_for(&robot, controller, &sigma, &q0, (kp, kd), options)?;
         ctrl.reset();

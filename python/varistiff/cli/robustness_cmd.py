@@ -1,9 +1,10 @@
-"""``varistiff robustness --joint NAME --cases N [--seed S] [--preset P]
-[--scenario step|impact] [--design robust|paper|both] [--workers N | --scheduler ADDR]
-[--json] [--plot FILE] [--out DIR] [--quiet]``. The cases run through the sweep engine
-(the robustness study kind): in this process by default, on Dask with ``--workers`` or
-``--scheduler``. Ctrl-C prints the study over the cases that finished (marked partial;
-also in DIR/summary.json with ``--out``) and exits 130."""
+"""``varistiff robustness --joint NAME | --robot NAME|PATH --cases N [--seed S]
+[--preset P] [--scenario step|impact] [--design robust|paper|both]
+[--workers N | --scheduler ADDR] [--json] [--plot FILE] [--out DIR] [--quiet]``.
+A joint's cases run through the sweep engine (the robustness study kind): in this process
+by default, on Dask with ``--workers`` or ``--scheduler``; a robot's run in this process
+(``varistiff.robot_robustness``). Ctrl-C prints the study over the cases that finished
+(marked partial; also in DIR/summary.json with ``--out``) and exits 130."""
 
 from __future__ import annotations
 
@@ -96,7 +97,13 @@ def _case_bar(args: argparse.Namespace, dask: dict):
 def add_parser(sub: argparse._SubParsersAction) -> None:
     """Registers this sub-command (its options and handler) on ``sub``."""
     p = sub.add_parser("robustness", help="Monte-Carlo robustness study under model errors")
-    p.add_argument("--joint", required=True, help="built-in joint name or joint file (.toml)")
+    p.add_argument("--joint", default=None, help="built-in joint name or joint file (.toml)")
+    p.add_argument(
+        "--robot",
+        default=None,
+        help="instead of --joint: a built-in robot (planar_2r, arm7), URDF or robot file; "
+        "compares the robot controllers (robot_robustness_cmd)",
+    )
     p.add_argument("--cases", type=_positive_int, default=50, help="number of drawn cases")
     p.add_argument("--seed", type=_seed, default=0, help="random seed, 0 .. 2^32 - 1")
     p.add_argument(
@@ -134,6 +141,10 @@ def _run(args: argparse.Namespace) -> int:
     from varistiff.joints import builtin_joints
     from varistiff.robustness import CONTROLLERS, study
 
+    if args.robot is not None or args.joint is None:
+        from .robot_robustness_cmd import run_robot
+
+        return run_robot(args)
     if args.joint not in builtin_joints() and not looks_like_path(args.joint):
         raise ParameterError(
             f"joint = {args.joint!r} is unknown: valid names are {', '.join(builtin_joints())}",

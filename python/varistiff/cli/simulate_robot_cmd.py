@@ -119,6 +119,8 @@ def run_robot(args: argparse.Namespace) -> int:
             memory_limit=args.memory_limit,
             progress=False if args.quiet else None,
             stream=traj if args.stream else None,
+            # --design: of state-feedback and modal (default: the core's robot default)
+            **({} if getattr(args, "design", None) is None else {"design": args.design}),
         )
     except SimulationInterrupted as exc:  # keep what was computed, then report
         result, partial = exc.result, True

@@ -18,6 +18,7 @@
 
 mod control;
 mod data;
+mod delayed;
 mod design;
 pub mod dynamics;
 mod linear;
@@ -41,6 +42,7 @@ mod total_stiffness_tests;
 
 pub use control::{RobotCommand, RobotController, RobotMeasurement, RobotMotorPd, RobotOpenLoop};
 pub use data::RobotData;
+pub use delayed::RobotDelayed;
 pub use design::design_at;
 pub use linear::CoupledLoop;
 /// The dense matrix type of the analysis API (nalgebra).
@@ -50,7 +52,7 @@ pub use result::signal_names;
 pub use result::{RobotResult, ROBOT_JOINT_SIGNALS, ROBOT_TOTAL_SIGNALS};
 pub use sim::{simulate_robot, simulate_robot_streamed, simulate_robot_with, RobotScenario};
 pub use state_feedback::{
-    joint_scheduler, modal_scheduler, GainStructure, RobotFeedbackConfig, RobotGainPolicy,
-    RobotStateFeedback,
+    joint_scheduler, modal_scheduler, scheduler_for, GainStructure, RobotFeedbackConfig,
+    RobotGainPolicy, RobotStateFeedback,
 };
 pub use stepper::RobotStepper;

@@ -5,6 +5,16 @@
 
 use serde::{Deserialize, Serialize};
 
+use super::DesignSpec;
+
+/// The robots' default design of the scheduled controllers ("state-feedback", "modal"):
+/// the paper's. Measured in docs/robustness.md ("The multi-joint arms"): on planar_2r the
+/// robust design is better in every metric but stable in fewer cases (decentralised 75 %,
+/// modal 97.5 % of the impact cases against 100 %), and on arm7 the robust modal design
+/// diverges even without model errors (its floor puts the light wrist modes near the
+/// 1 kHz control rate).
+pub const ROBOT_DESIGN: DesignSpec = DesignSpec::Paper;
+
 /// A robot run's scenario and controller choice.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
@@ -26,6 +36,10 @@ pub struct RobotRunSpec {
     pub impact_time: f64,
     /// Intrinsic spring damping d_phi of every joint (N m s/rad, >= 0).
     pub spring_damping: f64,
+    /// Design of the scheduled controllers ("state-feedback", "modal"): "paper" or
+    /// "robust" (docs/control.md, Secs. 9-10; "fixed-gain" holds the paper's gains);
+    /// default [`ROBOT_DESIGN`].
+    pub design: DesignSpec,
 }
 
 impl Default for RobotRunSpec {
@@ -41,6 +55,7 @@ impl Default for RobotRunSpec {
             move_duration: 1.0,
             impact_time: 0.5,
             spring_damping: 0.0,
+            design: ROBOT_DESIGN,
         }
     }
 }

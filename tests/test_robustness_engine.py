@@ -162,11 +162,14 @@ def _subsequence(part: list, full: list) -> bool:
     return all(any(_same(x, y) for y in it) for x in part)
 
 
-def test_cancel_between_chunks_keeps_a_prefix_of_the_draws():
-    """control.cancel() once 6 cases are done: the chunk running then finishes, no other
-    starts; the partial study is the full study's first draws, the same for every
-    controller (draws run for all controllers together)."""
+def test_cancel_between_chunks_keeps_a_prefix_of_the_draws(monkeypatch):
+    """control.cancel() once 6 cases are done (chunks of 4): the chunk running then
+    finishes, no other starts; the partial study is the full study's first draws, the same
+    for every controller (draws run for all controllers together)."""
+    from varistiff.sweep import in_process
+
     full = R.study("qa_joint", 12, 4, progress=False)
+    monkeypatch.setattr(in_process, "chunk_size", lambda study, cores=None: 4)
     c = vs.RunControl()
 
     def progress(done, total):

@@ -9,8 +9,8 @@ use varistiff_core::dynamics::{Dissipation, ModelKind, PlantParams};
 use varistiff_core::rigid::RigidBodyModel;
 use varistiff_core::robot::{
     design_at, scheduler_for, signal_names, simulate_robot_streamed, GainStructure, Robot,
-    RobotController, RobotData, RobotDelayed, RobotFeedbackConfig, RobotGainPolicy,
-    RobotMotorPd, RobotOpenLoop, RobotResult, RobotScenario, RobotStateFeedback,
+    RobotController, RobotData, RobotDelayed, RobotFeedbackConfig, RobotGainPolicy, RobotMotorPd,
+    RobotOpenLoop, RobotResult, RobotScenario, RobotStateFeedback,
 };
 use varistiff_core::sim::{
     ExternalTorque, Integrator, LogStream, PulseShape, Reference, RunHooks, SimConfig,
@@ -417,7 +417,6 @@ pub(crate) fn parse_design(design: Option<&str>) -> PyResult<Design> {
     }
     .design())
 }
-
 
 /// The scheduled controllers: decentralised ("state-feedback"), modal, or decentralised
 /// gains designed once at `q_design` and then held ("fixed-gain").

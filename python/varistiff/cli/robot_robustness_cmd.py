@@ -36,6 +36,12 @@ def run_robot(args: argparse.Namespace) -> int:
         raise ParameterError("--joint and --robot exclude each other: give one", "robot")
     if args.plot is not None:
         raise ParameterError("--plot is not available with --robot", "plot")
+    for opt in ("workers", "scheduler"):
+        if getattr(args, opt, None) is not None:
+            raise ParameterError(
+                f"--{opt} is not available with --robot: a robot study runs in this process",
+                opt,
+            )
     ctrls = dict(CONTROLLERS)
     if args.design in ("robust", "paper"):
         # one design of the scheduled controllers (default: both, as separate entries)

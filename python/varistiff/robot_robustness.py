@@ -30,12 +30,13 @@ from varistiff.errors import ParameterError
 from varistiff.joints import Joint
 from varistiff.robot import Robot, simulate_robot
 from varistiff.robustness import (
-    ENCODER_COUNTS,
     MODEL,
     SCENARIOS,
     _check_options,
     _check_study_args,
     _median,
+    case_noise,
+    drawn_dissipation,
     faster_fraction,
     scaled_element,
 )
@@ -74,7 +75,6 @@ class RobotCase:
 def draw_cases(n_cases: int, n_joints: int, seed: int) -> list[RobotCase]:
     """``n_cases`` reproducible cases for a robot of ``n_joints`` joints from ``seed``."""
     rng = np.random.default_rng(seed)
-    quant = 2 * np.pi / ENCODER_COUNTS
 
     def per_joint() -> tuple[float, ...]:
         return tuple(float(x) for x in rng.uniform(0.7, 1.3, n_joints))
@@ -86,23 +86,8 @@ def draw_cases(n_cases: int, n_joints: int, seed: int) -> list[RobotCase]:
                 link_factor=per_joint(),
                 j_theta_factor=per_joint(),
                 stiffness_factor=per_joint(),
-                dissipation=Dissipation(
-                    d_phi=float(rng.uniform(0.0, 0.2)),
-                    b_theta=float(rng.uniform(0.0, 1.0)),
-                    fc_theta=float(rng.uniform(0.0, 0.5)),
-                    b_q=float(rng.uniform(0.0, 0.2)),
-                    fc_q=float(rng.uniform(0.0, 0.2)),
-                    v_s=1e-2,
-                ),
-                noise=SensorNoise(
-                    theta_std=1e-5,
-                    q_std=1e-5,
-                    dtheta_std=1e-3,
-                    dq_std=1e-3,
-                    theta_quant=quant,
-                    q_quant=quant,
-                    seed=seed * 100003 + i,
-                ),
+                dissipation=drawn_dissipation(rng),
+                noise=case_noise(seed, i),
                 delay_steps=1,
             )
         )

@@ -93,10 +93,36 @@ class Case:
     tau_max: float
 
 
+def drawn_dissipation(rng: np.random.Generator) -> Dissipation:
+    """The friction and damping of one case, five uniform draws from ``rng`` in a fixed
+    order (spring damping, motor viscous and Coulomb, link viscous and Coulomb)."""
+    return Dissipation(
+        d_phi=float(rng.uniform(0.0, 0.2)),
+        b_theta=float(rng.uniform(0.0, 1.0)),
+        fc_theta=float(rng.uniform(0.0, 0.5)),
+        b_q=float(rng.uniform(0.0, 0.2)),
+        fc_q=float(rng.uniform(0.0, 0.2)),
+        v_s=1e-2,
+    )
+
+
+def case_noise(seed: int, i: int) -> SensorNoise:
+    """Sensor noise and encoder quantisation of case ``i`` of the study seeded ``seed``."""
+    quant = 2 * np.pi / ENCODER_COUNTS
+    return SensorNoise(
+        theta_std=1e-5,
+        q_std=1e-5,
+        dtheta_std=1e-3,
+        dq_std=1e-3,
+        theta_quant=quant,
+        q_quant=quant,
+        seed=seed * 100003 + i,
+    )
+
+
 def draw_cases(n: int, seed: int) -> list[Case]:
     """``n`` reproducible cases from ``seed``."""
     rng = np.random.default_rng(seed)
-    quant = 2 * np.pi / ENCODER_COUNTS
     out = []
     for i in range(n):
         out.append(
@@ -104,23 +130,8 @@ def draw_cases(n: int, seed: int) -> list[Case]:
                 inertia_factor_theta=float(rng.uniform(0.7, 1.3)),
                 inertia_factor_q=float(rng.uniform(0.7, 1.3)),
                 stiffness_factor=float(rng.uniform(0.7, 1.3)),
-                dissipation=Dissipation(
-                    d_phi=float(rng.uniform(0.0, 0.2)),
-                    b_theta=float(rng.uniform(0.0, 1.0)),
-                    fc_theta=float(rng.uniform(0.0, 0.5)),
-                    b_q=float(rng.uniform(0.0, 0.2)),
-                    fc_q=float(rng.uniform(0.0, 0.2)),
-                    v_s=1e-2,
-                ),
-                noise=SensorNoise(
-                    theta_std=1e-5,
-                    q_std=1e-5,
-                    dtheta_std=1e-3,
-                    dq_std=1e-3,
-                    theta_quant=quant,
-                    q_quant=quant,
-                    seed=seed * 100003 + i,
-                ),
+                dissipation=drawn_dissipation(rng),
+                noise=case_noise(seed, i),
                 delay_steps=1,
                 tau_max=float(rng.uniform(30.0, 60.0)),
             )

@@ -7,12 +7,10 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from rich.console import Console
-from rich.table import Table
-
 from varistiff.errors import ParameterError
 
 from ._common import dumps
+from .robustness_cmd import print_table
 
 _KEYS = (
     "stable_fraction",
@@ -66,27 +64,9 @@ def run_robot(args: argparse.Namespace) -> int:
         }
         print(dumps(slim))
         return 0
-    table = Table(
-        title=f"robustness of {res['robot']} ({args.scenario}, preset {args.preset}): "
+    title = (
+        f"robustness of {res['robot']} ({args.scenario}, preset {args.preset}): "
         f"{args.cases} cases, seed {args.seed}"
     )
-    impact = args.scenario == "impact"
-    cols = ["controller", "stable", "settled", "settling median (s)", "residual RMS median"]
-    if impact:
-        cols += ["energy decay median (s)", "2x faster than PD"]
-    for col in cols:
-        table.add_column(col)
-    for k, v in res["controllers"].items():
-        row = [
-            k,
-            f"{v['stable_fraction']:.0%}",
-            f"{v['settled_fraction']:.0%}",
-            f"{v['settling_time_median']:.3g}",
-            f"{v['residual_rms_median']:.2e}",
-        ]
-        if impact:
-            f = v.get("faster_than_pd_fraction")
-            row += [f"{v['energy_decay_median']:.3g}", "-" if f is None else f"{f:.0%}"]
-        table.add_row(*row)
-    Console().print(table)
+    print_table(title, res["controllers"], args.scenario == "impact")
     return 0

@@ -224,26 +224,7 @@ def _report(args: argparse.Namespace, res) -> None:
     )
     if res.get("partial"):
         title += " (partial: interrupted)"
-    table = Table(title=title)
-    impact = res.get("scenario") == "impact"
-    cols = ["controller", "stable", "settled", "settling median (s)", "residual RMS median"]
-    if impact:
-        cols += ["energy decay median (s)", "2x faster than PD"]
-    for col in cols:
-        table.add_column(col)
-    for k, v in res["controllers"].items():
-        row = [
-            k,
-            f"{v['stable_fraction']:.0%}",
-            f"{v['settled_fraction']:.0%}",
-            f"{v['settling_time_median']:.3g}",
-            f"{v['residual_rms_median']:.2e}",
-        ]
-        if impact:
-            f = v.get("faster_than_pd_fraction")
-            row += [f"{v['energy_decay_median']:.3g}", "-" if f is None else f"{f:.0%}"]
-        table.add_row(*row)
-    Console().print(table)
+    print_table(title, res["controllers"], res.get("scenario") == "impact")
 
 
 def _plot(res, path: str) -> None:
@@ -272,3 +253,27 @@ def _plot(res, path: str) -> None:
         raise ParameterError(f"--plot = {path!r}: {exc}", "--plot") from None
     finally:
         plt.close(fig)
+
+
+def print_table(title: str, controllers: dict, impact: bool) -> None:
+    """The study's statistics per controller as a rich table on stdout (the impact scenario
+    adds the energy decay and how often it is 2x faster than motor PD)."""
+    table = Table(title=title)
+    cols = ["controller", "stable", "settled", "settling median (s)", "residual RMS median"]
+    if impact:
+        cols += ["energy decay median (s)", "2x faster than PD"]
+    for col in cols:
+        table.add_column(col)
+    for k, v in controllers.items():
+        row = [
+            k,
+            f"{v['stable_fraction']:.0%}",
+            f"{v['settled_fraction']:.0%}",
+            f"{v['settling_time_median']:.3g}",
+            f"{v['residual_rms_median']:.2e}",
+        ]
+        if impact:
+            f = v.get("faster_than_pd_fraction")
+            row += [f"{v['energy_decay_median']:.3g}", "-" if f is None else f"{f:.0%}"]
+        table.add_row(*row)
+    Console().print(table)

@@ -8,6 +8,20 @@ use crate::error::{Result, VsaError};
 /// Largest supported delay in control steps.
 pub const MAX_DELAY_STEPS: usize = 16;
 
+/// `Ok` when `steps` is a supported delay (0..=MAX_DELAY_STEPS), else a typed error naming
+/// `delay_steps` (the single joint's and the robot's delayed controllers).
+pub(crate) fn check_delay_steps(steps: usize) -> Result<()> {
+    if steps > MAX_DELAY_STEPS {
+        return Err(VsaError::OutOfRange {
+            name: "delay_steps",
+            value: steps as f64,
+            min: 0.0,
+            max: MAX_DELAY_STEPS as f64,
+        });
+    }
+    Ok(())
+}
+
 /// `inner`'s commands, applied `steps` control periods late. Until the first command comes
 /// due, the motor torque is zero and the adjuster holds the first set-point.
 #[derive(Clone, Debug)]
@@ -22,14 +36,7 @@ pub struct Delayed<C> {
 impl<C: Controller> Delayed<C> {
     /// `steps` in 0..=MAX_DELAY_STEPS (0: no delay).
     pub fn new(inner: C, steps: usize) -> Result<Self> {
-        if steps > MAX_DELAY_STEPS {
-            return Err(VsaError::OutOfRange {
-                name: "delay_steps",
-                value: steps as f64,
-                min: 0.0,
-                max: MAX_DELAY_STEPS as f64,
-            });
-        }
+        check_delay_steps(steps)?;
         Ok(Self {
             inner,
             steps,

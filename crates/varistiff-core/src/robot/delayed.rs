@@ -4,8 +4,8 @@
 
 use super::control::{RobotCommand, RobotController, RobotMeasurement};
 use crate::controller::ReferenceSample;
-use crate::delay::MAX_DELAY_STEPS;
-use crate::error::{Result, VsaError};
+use crate::delay::check_delay_steps;
+use crate::error::Result;
 
 /// `inner`'s motor torques, applied `steps` control periods late (the other command fields,
 /// set-points and logs, are the current ones). Until the first torques come due, the motor
@@ -20,16 +20,9 @@ pub struct RobotDelayed<C> {
 }
 
 impl<C: RobotController> RobotDelayed<C> {
-    /// `steps` in 0..=MAX_DELAY_STEPS (0: no delay), `n` joints.
+    /// `steps` in 0..=[`crate::delay::MAX_DELAY_STEPS`] (0: no delay), `n` joints.
     pub fn new(inner: C, n: usize, steps: usize) -> Result<Self> {
-        if steps > MAX_DELAY_STEPS {
-            return Err(VsaError::OutOfRange {
-                name: "delay_steps",
-                value: steps as f64,
-                min: 0.0,
-                max: MAX_DELAY_STEPS as f64,
-            });
-        }
+        check_delay_steps(steps)?;
         Ok(Self {
             inner,
             steps,
@@ -73,6 +66,7 @@ impl<C: RobotController> RobotController for RobotDelayed<C> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::delay::MAX_DELAY_STEPS;
 
     /// Torques tau_i = t + i, so the delay is visible.
     struct Clock;

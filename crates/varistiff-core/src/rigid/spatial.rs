@@ -215,7 +215,7 @@ impl Transform {
 
 /// A rigid body's spatial inertia in compact form: mass `m` (kg), first moment `h = m c`
 /// (kg m) and rotational inertia `a` about the frame origin (kg m^2, symmetric). It is the
-/// [`Inertia6`] with B = [h]x and C = m 1; products with it skip those blocks' zeros.
+/// [`Inertia6`] with `B = [h]x` and `C = m 1`; products with it skip those blocks' zeros.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct RigidInertia {
     /// Mass (kg).
@@ -227,7 +227,7 @@ pub struct RigidInertia {
 }
 
 impl RigidInertia {
-    /// I m: n = A w + h x v, f = w x h + m v (= [h]x' w + m v).
+    /// I m: `n = A w + h x v`, `f = w x h + m v` (= `[h]x' w + m v`).
     #[inline]
     pub fn mul(&self, m: &Motion) -> Force {
         Force {

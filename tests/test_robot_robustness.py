@@ -119,3 +119,49 @@ def test_cli_robot_study_bad_input_exits_2_with_one_line(args):
     p = run_cli("robustness", *args, "--cases", "1")
     assert p.returncode == 2, (p.returncode, p.stderr)
     assert len(p.stderr.strip().splitlines()) == 1, p.stderr
+
+
+def test_sigint_stops_the_robot_study_with_the_draws_every_controller_finished(tmp_path):
+    """Ctrl-C (issue 18): the CLI exits 130 within 1 s, writes the partial summary, and the
+    partial study holds only draws that every controller finished; from Python the study
+    raises SimulationInterrupted carrying that summary."""
+    import subprocess
+    import sys
+    import textwrap
+
+    from .test_long_runs import _interrupt
+
+    out_dir = tmp_path / "study"
+    cmd = [sys.executable, "-m", "varistiff.cli", "robustness", "--robot", "planar_2r"]
+    cmd += ["--cases", "400", "--json", "--out", str(out_dir)]
+    out, dt = _interrupt(cmd, lambda p: True, settle=4.0)
+    assert out.returncode == 130, out.stderr
+    assert len(out.stderr.strip().splitlines()) == 1 and "interrupted" in out.stderr
+    assert dt < 1.0, f"{dt:.2f} s from SIGINT to exit"
+    printed = json.loads(out.stdout)
+    summary = json.loads((out_dir / "summary.json").read_text())
+    assert printed["partial"] is True and summary["partial"] is True
+    done = summary["cases"]
+    assert 0 < done < 400 and summary["cases_requested"] == 400
+    for entry in summary["controllers"].values():
+        assert len(entry["settling_times"]) == done
+
+    code = """
+        import varistiff as vs
+        from varistiff.robot_robustness import study
+        print("ready", flush=True)
+        try:
+            study("planar_2r", 400, 0)
+        except vs.SimulationInterrupted as e:
+            print(isinstance(e, KeyboardInterrupt), e.result["cases"] > 0, flush=True)
+        """
+    lines: list[str] = []
+
+    def ready(p: subprocess.Popen) -> bool:
+        lines.append(p.stdout.readline())
+        return lines[-1].strip() == "ready"
+
+    out, dt = _interrupt([sys.executable, "-c", textwrap.dedent(code)], ready, settle=4.0)
+    assert out.returncode == 0, out.stderr
+    assert out.stdout.split() == ["True", "True"]
+    assert dt < 1.0, f"{dt:.2f} s"

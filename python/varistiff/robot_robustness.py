@@ -19,14 +19,15 @@ from __future__ import annotations
 import math
 import tempfile
 import xml.etree.ElementTree as ET
-from concurrent.futures import ThreadPoolExecutor
+from concurrent.futures import ThreadPoolExecutor, wait
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
-from varistiff.errors import ParameterError
+from varistiff._core import RunControl
+from varistiff.errors import ParameterError, SimulationInterrupted
 from varistiff.joints import Joint
 from varistiff.robot import Robot, simulate_robot
 from varistiff.robustness import (
@@ -251,9 +252,10 @@ def metrics(r, scenario: str) -> dict[str, float]:
 
 def run_case(
     nominal: Robot, c: RobotCase, ctrl: dict[str, Any], preset: float, scenario: str,
-    workdir: Path, k: int,
+    workdir: Path, k: int, control: Any = None,
 ) -> dict[str, float]:
-    """One case under one controller: the metrics of :func:`metrics`."""
+    """One case under one controller: the metrics of :func:`metrics`. ``k`` names the
+    case's URDF file in ``workdir``; ``control`` (a RunControl) can cancel the run."""
     urdf = scaled_urdf(nominal.urdf, c.link_factor, workdir / f"case{k}.urdf")
     joints = [
         _plant_joint(j, a, b)
@@ -263,7 +265,7 @@ def run_case(
     q0 = start_configuration(nominal.n)
     kw: dict[str, Any] = dict(
         preset=preset, q0=q0, model=MODEL, dissipation=c.dissipation, noise=c.noise,
-        delay_steps=c.delay_steps, controller_robot=nominal, **ctrl,
+        delay_steps=c.delay_steps, controller_robot=nominal, control=control, **ctrl,
     )
     if scenario == "impact":
         kw.update(reference="hold", duration=IMPACT_DURATION, impact_time=IMPACT_T0,
@@ -311,16 +313,6 @@ def study(
     nominal = robot if isinstance(robot, Robot) else _robot(robot)
     cases = [restrict(c, sources) for c in draw_cases(n_cases, nominal.n, seed)]
     ctrls = dict(CONTROLLERS if controllers is None else controllers)
-    with tempfile.TemporaryDirectory(prefix="varistiff-robot-study-") as tmp:
-        work = Path(tmp)
-        jobs = [(name, k, c) for name in ctrls for k, c in enumerate(cases)]
-        with ThreadPoolExecutor(max_workers=threads) as pool:
-            futures = [
-                pool.submit(run_case, nominal, c, ctrls[name], float(preset), scenario, work,
-                            k)
-                for name, k, c in jobs
-            ]
-            results = [f.result() for f in futures]
     head: dict[str, Any] = {
         "robot": nominal.name,
         "joints": [j.name for j in nominal.joints],
@@ -330,7 +322,48 @@ def study(
         "scenario": scenario,
         "sources": sorted(SOURCES if sources is None else set(sources)),
     }
-    return summarise(head, results, n_cases, list(ctrls))
+    names = list(ctrls)
+    # draw by draw, every controller of a draw together: an interrupted study compares the
+    # controllers on the same draws (as the joint's study does)
+    jobs = [(name, k, c) for k, c in enumerate(cases) for name in names]
+    control = RunControl()
+    with tempfile.TemporaryDirectory(prefix="varistiff-robot-study-") as tmp:
+        work = Path(tmp)
+        with ThreadPoolExecutor(max_workers=threads) as pool:
+            # job j's own URDF file: two controllers of one draw run at the same time
+            futures = [
+                pool.submit(run_case, nominal, c, ctrls[name], float(preset), scenario, work,
+                            j, control)
+                for j, (name, k, c) in enumerate(jobs)
+            ]
+            try:
+                flat = [f.result() for f in futures]
+            except KeyboardInterrupt:
+                control.cancel()
+                for f in futures:
+                    f.cancel()
+                wait(futures)
+                done = _complete_draws(futures, len(names))
+                part = [futures[k * len(names) + i].result()
+                        for i in range(len(names)) for k in range(done)]
+                partial = summarise({**head, "cases": done, "cases_requested": n_cases,
+                                     "partial": True}, part, done, names)
+                raise SimulationInterrupted(
+                    f"robot study interrupted after {done} of {n_cases} draws", partial
+                ) from None
+    results = [flat[k * len(names) + i] for i in range(len(names)) for k in range(n_cases)]
+    return summarise(head, results, n_cases, names)
+
+
+def _complete_draws(futures: list, per_draw: int) -> int:
+    """How many leading draws finished under every controller (no error, not cancelled)."""
+    done = 0
+    for k in range(len(futures) // per_draw):
+        group = futures[k * per_draw : (k + 1) * per_draw]
+        if not all(f.done() and not f.cancelled() and f.exception() is None for f in group):
+            break
+        done += 1
+    return done
 
 
 def summarise(

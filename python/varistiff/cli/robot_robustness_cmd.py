@@ -5,9 +5,10 @@ joint's keys per controller."""
 from __future__ import annotations
 
 import argparse
+import sys
 from pathlib import Path
 
-from varistiff.errors import ParameterError
+from varistiff.errors import ParameterError, SimulationInterrupted
 
 from ._common import dumps
 from .robustness_cmd import print_table
@@ -49,12 +50,32 @@ def run_robot(args: argparse.Namespace) -> int:
             "fixed-gain": ctrls["fixed-gain"],
             "pd": ctrls["pd"],
         }
-    res = study(args.robot, args.cases, args.seed, preset=args.preset,
-                scenario=args.scenario, controllers=ctrls)
+    try:
+        res = study(args.robot, args.cases, args.seed, preset=args.preset,
+                    scenario=args.scenario, controllers=ctrls)
+        partial = False
+    except SimulationInterrupted as exc:  # keep the draws every controller finished
+        res, partial = exc.result, True
+    res.pop("partial", None)
+    out = None
     if args.out is not None:
         out = Path(args.out)
         out.mkdir(parents=True, exist_ok=True)
-        (out / "summary.json").write_text(dumps({"partial": False, **res}) + "\n")
+        (out / "summary.json").write_text(dumps({"partial": partial, **res}) + "\n")
+    _report(args, res, partial)
+    if partial:
+        where = f"; partial outputs in {out}" if out is not None else ""
+        print(
+            f"varistiff: interrupted after {res['cases']} of {args.cases} cases per "
+            f"controller{where}",
+            file=sys.stderr,
+        )
+        return 130
+    return 0
+
+
+def _report(args: argparse.Namespace, res: dict, partial: bool) -> None:
+    """The study as JSON (the keys per controller) or as a table."""
     if args.json:
         slim = {
             **res,
@@ -62,11 +83,10 @@ def run_robot(args: argparse.Namespace) -> int:
                 k: {m: v[m] for m in _KEYS if m in v} for k, v in res["controllers"].items()
             },
         }
-        print(dumps(slim))
-        return 0
+        print(dumps({"partial": True, **slim} if partial else slim))
+        return
     title = (
         f"robustness of {res['robot']} ({args.scenario}, preset {args.preset}): "
-        f"{args.cases} cases, seed {args.seed}"
+        f"{res['cases']} cases, seed {args.seed}" + (" (partial: interrupted)" if partial else "")
     )
     print_table(title, res["controllers"], args.scenario == "impact")
-    return 0

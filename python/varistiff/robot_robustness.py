@@ -19,7 +19,8 @@ from __future__ import annotations
 import math
 import tempfile
 import xml.etree.ElementTree as ET
-from concurrent.futures import ThreadPoolExecutor, wait
+from collections.abc import Callable
+from concurrent.futures import ThreadPoolExecutor, as_completed, wait
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -296,6 +297,7 @@ def study(
     sources: Any = None,
     controllers: dict[str, dict[str, Any]] | None = None,
     threads: int = THREADS,
+    progress: Callable[[int, int], None] | None = None,
 ) -> dict[str, Any]:
     """Runs the robot study: per controller ``stable_fraction``, ``settling_time_median``,
     ``settled_fraction``, ``residual_rms_median``, ``static_error_median`` (and the
@@ -305,7 +307,10 @@ def study(
     or a :class:`Robot`; n_cases in [0, 100000]; seed in [0, 2^32 - 1]; preset a fraction
     in [0, 1]; scenario "step" or "impact"; sources the error sources left on
     (:data:`SOURCES`; None: all); controllers name -> keywords (None: :data:`CONTROLLERS`);
-    threads in [1, 64]."""
+    threads in [1, 64]; progress, when given, is called with (runs finished, runs) as each
+    case under each controller ends (the CLI's bar of cases). Ctrl-C raises
+    :class:`~varistiff.errors.SimulationInterrupted` carrying the study over the draws that
+    every controller finished."""
     _check_study_args(n_cases, seed)
     _check_options(preset, scenario)
     if not (isinstance(threads, int) and 1 <= threads <= 64):
@@ -337,6 +342,9 @@ def study(
                 for j, (name, k, c) in enumerate(jobs)
             ]
             try:
+                for finished, _ in enumerate(as_completed(futures), 1):
+                    if progress is not None:
+                        progress(finished, len(futures))
                 flat = [f.result() for f in futures]
             except KeyboardInterrupt:
                 control.cancel()

@@ -12,6 +12,7 @@ from varistiff.errors import ParameterError, SimulationInterrupted
 
 from ._common import dumps
 from .robustness_cmd import print_table
+from .sweep_cmd import _Bar
 
 _KEYS = (
     "stable_fraction",
@@ -51,8 +52,10 @@ def run_robot(args: argparse.Namespace) -> int:
             "pd": ctrls["pd"],
         }
     try:
-        res = study(args.robot, args.cases, args.seed, preset=args.preset,
-                    scenario=args.scenario, controllers=ctrls)
+        # a bar of cases (rate, ETA) on a terminal, as the sweep's
+        with _Bar(f"robustness {args.robot}", not args.quiet and sys.stderr.isatty()) as bar:
+            res = study(args.robot, args.cases, args.seed, preset=args.preset,
+                        scenario=args.scenario, controllers=ctrls, progress=bar)
         partial = False
     except SimulationInterrupted as exc:  # keep the draws every controller finished
         res, partial = exc.result, True

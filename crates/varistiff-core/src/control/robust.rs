@@ -23,6 +23,7 @@
 use super::bounds::GainBounds;
 use super::design::PoleTargets;
 use super::linear_plant::LinearPlant;
+use super::scheduler::{GainScheduler, ScheduleOutput};
 use crate::controller::Gains;
 use crate::error::Result;
 
@@ -111,6 +112,28 @@ impl RobustDesign {
         }
         let r = targets.ratio();
         PoleTargets::new(targets.xi(), [r[0] * s, r[1] * s]).unwrap_or(*targets)
+    }
+
+    /// One scheduling step of `scheduler` on `plant` (with the total stiffness `k_tot` when
+    /// given, (15)-(16)) on its targets floored for this step, which are restored after it;
+    /// returns the output and the floored targets (the integral gain's). The paper's design
+    /// ([`RobustDesign::default`]) leaves the targets untouched.
+    #[inline]
+    pub fn schedule(
+        &self,
+        scheduler: &mut GainScheduler,
+        plant: &LinearPlant,
+        k_tot: Option<f64>,
+    ) -> Result<(ScheduleOutput, PoleTargets)> {
+        let base = *scheduler.targets();
+        let targets = self.floored(&base, plant);
+        scheduler.set_targets(targets);
+        let out = match k_tot {
+            Some(k) => scheduler.schedule_with_stiffness(plant, k),
+            None => scheduler.schedule(plant),
+        };
+        scheduler.set_targets(base);
+        Ok((out?, targets))
     }
 
     /// The integral gain `k_i` (N m/(rad s)) for gains `g` on `plant` with the floored

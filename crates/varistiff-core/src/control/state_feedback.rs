@@ -366,15 +366,7 @@ impl Controller for StateFeedbackController {
                 )?;
                 // The robust design's bandwidth floor: the scheduler runs on the floored
                 // targets for this step (the paper's design leaves them untouched).
-                let paper_targets = *self.scheduler.targets();
-                let targets = robust.floored(&paper_targets, &plant);
-                self.scheduler.set_targets(targets);
-                let out = match k_tot {
-                    Some(kt) => self.scheduler.schedule_with_stiffness(&plant, kt),
-                    None => self.scheduler.schedule(&plant),
-                };
-                self.scheduler.set_targets(paper_targets);
-                let out = out?;
+                let (out, targets) = robust.schedule(&mut self.scheduler, &plant, k_tot)?;
                 // No integral action under a total-stiffness specification: it would
                 // replace the static stiffness (15) by an infinite one.
                 let ki = match k_tot {

@@ -516,8 +516,8 @@ impl RobotStateFeedback {
 }
 
 /// One scheduling step of `scheduler` on `lin` (with the total stiffness `k_tot` when
-/// given); the robust design runs it on the targets floored at `w_floor` for this step, as
-/// the single joint's controller does, the paper's leaves them untouched.
+/// given): the robust design floors the targets at `w_floor` for this step, as the single
+/// joint's controller does ([`RobustDesign::schedule`]); the paper's leaves them untouched.
 #[inline]
 fn schedule_floored(
     scheduler: &mut GainScheduler,
@@ -526,20 +526,14 @@ fn schedule_floored(
     lin: &LinearPlant,
     k_tot: Option<f64>,
 ) -> Result<crate::control::ScheduleOutput> {
-    let base = *scheduler.targets();
-    if design == Design::Robust {
-        let robust = RobustDesign {
+    let robust = match design {
+        Design::Robust => RobustDesign {
             w_floor,
             integral_ratio: 0.0,
-        };
-        scheduler.set_targets(robust.floored(&base, lin));
-    }
-    let out = match k_tot {
-        Some(k) => scheduler.schedule_with_stiffness(lin, k),
-        None => scheduler.schedule(lin),
+        },
+        Design::Paper => RobustDesign::default(),
     };
-    scheduler.set_targets(base);
-    out
+    Ok(robust.schedule(scheduler, lin, k_tot)?.0)
 }
 
 /// Joint `i`'s single-joint measurement.

@@ -352,6 +352,11 @@ def test_sigint_in_cli_robustness_writes_the_partial_study_and_exits_130(tmp_pat
     assert summary["partial"] is True
     printed = json.loads(out.stdout)
     assert printed["partial"] is True
+    import pyarrow.parquet as pq
+
+    cases = pq.read_table(out_dir / "cases.parquet").to_pandas()
+    done = {k: v["cases_finished"] for k, v in summary["controllers"].items()}
+    assert cases.groupby("controller").size().to_dict() == {k: n for k, n in done.items() if n}
     assert dt < 1.0, f"{dt:.2f} s"
 
 

@@ -269,6 +269,32 @@ def test_cli_in_process_and_workers_print_the_same_json():
         "state-feedback", "pd", "fixed-gain", "state-feedback-paper"}
 
 
+def test_cli_out_writes_the_cases_behind_the_summary(tmp_path):
+    """``robustness --out DIR``: DIR/cases.parquet holds one row per case and controller,
+    and its medians are the printed summary's."""
+    import pyarrow.parquet as pq
+
+    out_dir = tmp_path / "rb"
+    p = run_cli("robustness", "--joint", "qa_joint", "--cases", "3", "--seed", "4",
+                "--json", "--quiet", "--out", str(out_dir))
+    assert p.returncode == 0, p.stderr
+    printed = json.loads(p.stdout)
+    summary = json.loads((out_dir / "summary.json").read_text())
+    assert summary["partial"] is False and summary["controllers"].keys() == printed[
+        "controllers"].keys()
+    cases = pq.read_table(out_dir / "cases.parquet").to_pandas()
+    assert len(cases) == 3 * len(printed["controllers"])
+    assert list(cases["case_id"]) == sorted(cases["case_id"])
+    for name, stats in summary["controllers"].items():
+        for key, value in printed["controllers"][name].items():
+            assert stats[key] == value or (math.isnan(stats[key]) and math.isnan(value))
+        mine = cases[cases["controller"] == name].sort_values("draw")
+        assert list(mine["draw"]) == [0, 1, 2]
+        assert stats["stable_fraction"] == pytest.approx(mine["stable"].mean())
+        np.testing.assert_array_equal(mine["settling_time"], stats["settling_times"])
+        np.testing.assert_array_equal(mine["residual_rms"], stats["residual_rms"])
+
+
 @pytest.mark.parametrize(
     "args",
     [("--workers", "0"), ("--workers", "x"), ("--workers", "1e3"), ("--scheduler", " "),

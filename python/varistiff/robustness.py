@@ -15,6 +15,7 @@ cores by default, or on a Dask cluster.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -355,6 +356,7 @@ def study(
     controllers: dict[str, Any] | None = None,
     workers: int | None = None,
     scheduler: str | None = None,
+    cases_file: str | Path | None = None,
 ) -> dict[str, Any]:
     """Runs the study; returns per controller stable_fraction, settling_time_median,
     residual_rms_median (and the per-case values; the impact scenario adds
@@ -371,7 +373,9 @@ def study(
     cluster); the result is the same. progress: None (a bar on a terminal), False, or a
     callable ``(done, total)`` of cases. Ctrl-C (or ``control.cancel()``) raises
     :class:`SimulationInterrupted` whose ``result`` is the study over the cases that
-    finished (``"partial": True``)."""
+    finished (``"partial": True``). cases_file: also write the finished cases, one row per
+    case and controller, to this Parquet file (the columns of ``varistiff sweep``'s
+    cases.parquet), also when interrupted."""
     from varistiff.errors import SimulationInterrupted
     from varistiff.sweep import robustness_kind as RK
     from varistiff.sweep.in_process import run_rows
@@ -404,6 +408,10 @@ def study(
             sweep, scheduler=scheduler, workers=workers, control=control,
             progress=progress if callable(progress) else None,
         )
+    if cases_file is not None:
+        from varistiff.sweep.store import write_cases
+
+        write_cases(cases_file, rows, sweep)
     out: dict[str, Any] = {**head, "controllers": RK.summary(rows, sweep, partial=stopped)}
     if stopped:
         out["partial"] = True

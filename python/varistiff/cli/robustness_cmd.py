@@ -4,7 +4,8 @@
 A joint's cases run through the sweep engine (the robustness study kind): in this process
 by default, on Dask with ``--workers`` or ``--scheduler``; a robot's run in this process
 (``varistiff.robot_robustness``). Ctrl-C prints the study over the cases that finished
-(marked partial; also in DIR/summary.json with ``--out``) and exits 130."""
+(marked partial; also in DIR/summary.json with ``--out``, the finished cases in
+DIR/cases.parquet) and exits 130."""
 
 from __future__ import annotations
 
@@ -131,7 +132,10 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     )
     p.add_argument("--json", action="store_true", help="print a JSON object")
     p.add_argument("--plot", default=None, help="write a box plot of settling times (PNG)")
-    p.add_argument("--out", default=None, help="also write DIR/summary.json")
+    p.add_argument(
+        "--out", default=None,
+        help="also write DIR/summary.json (and, for a joint, DIR/cases.parquet)",
+    )
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     p.set_defaults(func=_run)
 
@@ -170,6 +174,7 @@ def _run(args: argparse.Namespace) -> int:
                 preset=args.preset,
                 scenario=args.scenario,
                 controllers=ctrls,
+                cases_file=None if out_dir is None else out_dir / "cases.parquet",
                 **dask,
             )
         partial = False

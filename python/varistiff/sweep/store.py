@@ -51,6 +51,14 @@ def schema(study: Study) -> pa.Schema:
     return pa.schema(cols)
 
 
+def write_cases(path: str | Path, rows: list[dict[str, Any]], study: Study) -> pa.Table:
+    """Writes ``rows`` (one per case) sorted by case id as a Parquet file of the
+    cases.parquet columns (:func:`schema`), atomically; returns the table."""
+    table = pa.Table.from_pylist(sorted(rows, key=lambda r: r["case_id"]), schema=schema(study))
+    _atomic_write(Path(path), lambda p: pq.write_table(table, p))
+    return table
+
+
 def _atomic_write(path: Path, write) -> None:
     tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
     write(tmp)

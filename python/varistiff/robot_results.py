@@ -11,13 +11,13 @@ its DataFrame but not in the CSV.
 
 from __future__ import annotations
 
-from collections.abc import Iterator, Mapping, Sequence
+from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
-from varistiff import signal_buffer
+from varistiff.signal_result import SignalResult
 
 JOINT_SIGNALS = ("theta", "q", "sigma", "phi", "dtheta", "dq", "tau", "k_phi", "tau_m", "q_d")
 CSV_TOTALS = ("E_kin", "E_pot", "E_diss")
@@ -36,7 +36,7 @@ def signal_names(n: int) -> list[str]:
     return csv_columns(n) + ["W_in"]
 
 
-class RobotResult(Mapping[str, np.ndarray]):
+class RobotResult(SignalResult):
     """Named signals of one robot run; ``result["q_2"]``, ``result.joint("q")`` (n x T).
 
     ``error`` is None for a complete run, else the message of what stopped it (the signals
@@ -53,35 +53,8 @@ class RobotResult(Mapping[str, np.ndarray]):
         *,
         _from_core: bool = False,
     ) -> None:
-        self.names = tuple(names)
+        super().__init__(signals, names, params, error, _from_core=_from_core)
         self.n = int(n)
-        # one (signals, samples) buffer: the glue's signals are its rows already (no copy);
-        # any other mapping is stacked into a new one
-        stack = signal_buffer.from_core if _from_core else signal_buffer.as_buffer
-        self._buffer, self._signals = stack(signals, self.names)
-        self.params: dict[str, Any] = dict(params or {})
-        self.error = error
-        self.metrics: dict[str, float] = {}
-
-    def __getitem__(self, key: str) -> np.ndarray:
-        return self._signals[key]
-
-    def __iter__(self) -> Iterator[str]:
-        return iter(self.names)
-
-    def __len__(self) -> int:
-        return len(self.names)
-
-    def __getattr__(self, key: str) -> np.ndarray:
-        signals = self.__dict__.get("_signals", {})
-        if key in signals:
-            return signals[key]
-        raise AttributeError(key)
-
-    @property
-    def completed(self) -> bool:
-        """True when the run reached its end."""
-        return self.error is None
 
     def joint(self, signal: str) -> np.ndarray:
         """One per-joint signal of every joint, shape (n, samples)."""
@@ -89,39 +62,17 @@ class RobotResult(Mapping[str, np.ndarray]):
             raise KeyError(f"{signal!r} is not a per-joint signal: {', '.join(JOINT_SIGNALS)}")
         return np.vstack([self._signals[f"{signal}_{i}"] for i in range(1, self.n + 1)])
 
-    @property
-    def buffer(self) -> np.ndarray:
-        """All signals as one float64 array (signals, samples), rows in the order of
-        ``names``; every signal is a view of one of its rows."""
-        return self._buffer
-
-    def to_pandas(self) -> Any:
-        """Every signal as a pandas DataFrame (one column per signal, one float64 block)."""
-        return signal_buffer.to_pandas(self._buffer, self.names)
-
-    def to_arrow(self) -> Any:
-        """Every signal as a ``pyarrow.Table`` (needs pyarrow, the ``arrow`` extra)."""
-        return signal_buffer.arrow_table(self._buffer, self.names)
-
-    def to_polars(self) -> Any:
-        """Every signal as a ``polars.DataFrame`` (needs the ``polars`` extra)."""
-        return signal_buffer.to_polars(self._buffer, self.names)
-
-    def to_parquet(self, path: str | Path) -> Path:
-        """Writes every signal as a Parquet file (exact float64; needs pyarrow)."""
-        return signal_buffer.to_parquet(self._buffer, self.names, path)
-
     def to_csv(self, path: str | Path) -> Path:
         """Writes the documented CSV columns (:func:`csv_columns`) in bulk, every number in
         its shortest exact form, and returns the path."""
-        path = Path(path)
-        cols = csv_columns(self.n)
-        rows = [self.names.index(c) for c in cols]
-        signal_buffer.write_csv(path, self._buffer, rows, cols)
-        return path
+        return self._write_csv(path, csv_columns(self.n))
 
     def plot(self, path: str | Path | None = None) -> Any:
         """Link angles and references, deflections, spring torques and energies."""
         from varistiff.robot_plots import plot_robot_result
 
         return plot_robot_result(self, path)
+
+    def __repr__(self) -> str:
+        status = "complete" if self.completed else f"stopped: {self.error}"
+        return f"RobotResult({self.n} joints, {self.n_samples} samples, {status})"

@@ -113,12 +113,18 @@ class Case:
         return np.arcsinh(tau * math.exp(self.b * self.sigma) / (2.0 * self.a)) / self.b
 
 
-def pinocchio_loop(case: Case, duration: float) -> np.ndarray:
-    """The plain Python loop on Pinocchio; returns q at every control instant (n x T)."""
+def _pinocchio_plant(case: Case):
+    """The Pinocchio model and data of the case's arm."""
     import pinocchio as pin
 
     model = pin.buildModelFromUrdf(str(case.robot.urdf))
-    data = model.createData()
+    return pin, model, model.createData()
+
+
+def _run_on_pinocchio(case: Case, duration: float, law, plant) -> np.ndarray:
+    """The plant integrated in NumPy on Pinocchio (``pin.aba``, RK4 at 10 kHz) under
+    ``law(t, theta, q, dtheta, dq) -> tau_m`` at 1 kHz; q at every control instant (n x T)."""
+    pin, model, data = plant
     n, h, sub = case.n, 1e-4, 10
     theta, q = case.q0.copy(), case.q0.copy()
     dtheta, dq = np.zeros(n), np.zeros(n)
@@ -130,12 +136,7 @@ def pinocchio_loop(case: Case, duration: float) -> np.ndarray:
         return dth, dqq, (tau_m - tau) / case.B, pin.aba(model, data, qq, dqq, tau)
 
     for k in range(steps + 1):
-        t = k * 1e-3
-        q_d, dq_d = smooth_step(t, case.q0, case.q1, case.t0, case.move)
-        g = pin.computeGeneralizedGravity(model, data, q_d)
-        theta_d = q_d + case.deflection(g)
-        tau_m = g + case.kp * (theta_d - theta) + case.kd * (dq_d - dtheta)
-        tau_m = np.clip(tau_m, -case.tau_max, case.tau_max)
+        tau_m = law(k * 1e-3, theta, q, dtheta, dq)
         out[:, k] = q
         if k == steps:
             break
@@ -154,42 +155,72 @@ def pinocchio_loop(case: Case, duration: float) -> np.ndarray:
     return out
 
 
+def _motor_pd(case: Case, gravity):
+    """The benchmark's motor PD with the static equivalent theta_d = q_d + phi(g(q_d)),
+    ``gravity(q_d)`` from the other library."""
+
+    def law(t, theta, q, dtheta, dq):
+        q_d, dq_d = smooth_step(t, case.q0, case.q1, case.t0, case.move)
+        g = gravity(q_d)
+        theta_d = q_d + case.deflection(g)
+        tau_m = g + case.kp * (theta_d - theta) + case.kd * (dq_d - dtheta)
+        return np.clip(tau_m, -case.tau_max, case.tau_max)
+
+    return law
+
+
+def _ours(case: Case, kind: str):
+    """Our controller ``kind`` stepped from Python, as a law."""
+    ctrl = case.controller(kind)
+    sigma = np.full(case.n, case.sigma)
+    return lambda t, theta, q, dtheta, dq: ctrl.step(t, theta, q, sigma, dtheta, dq)
+
+
+def pinocchio_loop(case: Case, duration: float) -> np.ndarray:
+    """The plain Python loop on Pinocchio; returns q at every control instant (n x T)."""
+    plant = _pinocchio_plant(case)
+    pin, model, data = plant
+    law = _motor_pd(case, lambda q_d: pin.computeGeneralizedGravity(model, data, q_d))
+    return _run_on_pinocchio(case, duration, law, plant)
+
+
 def controlled_pinocchio_loop(case: Case, duration: float, kind: str) -> np.ndarray:
     """The plant integrated in NumPy on Pinocchio (``pin.aba``, RK4 at 10 kHz) under our
     controller ``kind`` stepped from Python at 1 kHz; returns q at every control instant."""
-    import pinocchio as pin
+    return _run_on_pinocchio(case, duration, _ours(case, kind), _pinocchio_plant(case))
 
-    model = pin.buildModelFromUrdf(str(case.robot.urdf))
-    data = model.createData()
-    ctrl = case.controller(kind)
-    n, h, sub = case.n, 1e-4, 10
-    theta, q = case.q0.copy(), case.q0.copy()
-    dtheta, dq = np.zeros(n), np.zeros(n)
-    sigma = np.full(n, case.sigma)
+
+def _mujoco_plant(case: Case):
+    """The case's arm in MuJoCo (RK4 at 10 kHz, no joint damping or armature)."""
+    import mujoco
+
+    m = mujoco.MjModel.from_xml_path(str(case.robot.urdf))
+    m.opt.timestep = 1e-4
+    m.opt.integrator = mujoco.mjtIntegrator.mjINT_RK4
+    m.dof_damping[:] = 0.0
+    m.dof_armature[:] = 0.0
+    return mujoco, m, mujoco.MjData(m)
+
+
+def _run_on_mujoco(case: Case, duration: float, law, plant) -> np.ndarray:
+    """The links in MuJoCo (its RK4 at 10 kHz), springs and motors (semi-implicit Euler)
+    from Python, under ``law`` at 1 kHz; q at every control instant (n x T)."""
+    mujoco, m, d = plant
+    n = case.n
+    theta, dtheta = case.q0.copy(), np.zeros(n)
     steps = int(round(duration / 1e-3))
     out = np.empty((n, steps + 1))
-
-    def rhs(th, qq, dth, dqq, tau_m):
-        tau = case.spring(th - qq)
-        return dth, dqq, (tau_m - tau) / case.B, pin.aba(model, data, qq, dqq, tau)
-
     for k in range(steps + 1):
-        tau_m = ctrl.step(k * 1e-3, theta, q, sigma, dtheta, dq)
-        out[:, k] = q
+        tau_m = law(k * 1e-3, theta, d.qpos.copy(), dtheta, d.qvel.copy())
+        out[:, k] = d.qpos
         if k == steps:
             break
-        for _ in range(sub):
-            k1 = rhs(theta, q, dtheta, dq, tau_m)
-            s = [x + 0.5 * h * d for x, d in zip((theta, q, dtheta, dq), k1, strict=True)]
-            k2 = rhs(*s, tau_m)
-            s = [x + 0.5 * h * d for x, d in zip((theta, q, dtheta, dq), k2, strict=True)]
-            k3 = rhs(*s, tau_m)
-            s = [x + h * d for x, d in zip((theta, q, dtheta, dq), k3, strict=True)]
-            k4 = rhs(*s, tau_m)
-            theta, q, dtheta, dq = (
-                x + h / 6.0 * (a + 2 * b + 2 * c + d)
-                for x, a, b, c, d in zip((theta, q, dtheta, dq), k1, k2, k3, k4, strict=True)
-            )
+        for _ in range(10):
+            tau = case.spring(theta - d.qpos)
+            d.qfrc_applied[:] = tau
+            dtheta += 1e-4 * (tau_m - tau) / case.B
+            theta += 1e-4 * dtheta
+            mujoco.mj_step(m, d)
     return out
 
 
@@ -197,73 +228,24 @@ def controlled_mujoco_loop(case: Case, duration: float, kind: str) -> np.ndarray
     """The links in MuJoCo (its RK4 at 10 kHz), springs and motors (semi-implicit Euler)
     from Python, under our controller ``kind`` stepped at 1 kHz; q at every control
     instant."""
-    import mujoco
-
-    m = mujoco.MjModel.from_xml_path(str(case.robot.urdf))
-    m.opt.timestep = 1e-4
-    m.opt.integrator = mujoco.mjtIntegrator.mjINT_RK4
-    m.dof_damping[:] = 0.0
-    m.dof_armature[:] = 0.0
-    d = mujoco.MjData(m)
-    ctrl = case.controller(kind)
-    n = case.n
-    theta, dtheta = case.q0.copy(), np.zeros(n)
-    sigma = np.full(n, case.sigma)
-    steps = int(round(duration / 1e-3))
-    out = np.empty((n, steps + 1))
-    for k in range(steps + 1):
-        tau_m = ctrl.step(k * 1e-3, theta, d.qpos.copy(), sigma, dtheta, d.qvel.copy())
-        out[:, k] = d.qpos
-        if k == steps:
-            break
-        for _ in range(10):
-            tau = case.spring(theta - d.qpos)
-            d.qfrc_applied[:] = tau
-            dtheta += 1e-4 * (tau_m - tau) / case.B
-            theta += 1e-4 * dtheta
-            mujoco.mj_step(m, d)
-    return out
+    return _run_on_mujoco(case, duration, _ours(case, kind), _mujoco_plant(case))
 
 
 def mujoco_loop(case: Case, duration: float) -> np.ndarray:
     """The same arm in MuJoCo (links, RK4 at 10 kHz), springs and motors from Python
     (motor states by semi-implicit Euler); returns q at every control instant."""
-    import mujoco
+    plant = _mujoco_plant(case)
+    mujoco, m, d = plant
 
-    m = mujoco.MjModel.from_xml_path(str(case.robot.urdf))
-    m.opt.timestep = 1e-4
-    m.opt.integrator = mujoco.mjtIntegrator.mjINT_RK4
-    m.dof_damping[:] = 0.0
-    m.dof_armature[:] = 0.0
-    d = mujoco.MjData(m)
-    n = case.n
-    theta, dtheta = case.q0.copy(), np.zeros(n)
-    steps = int(round(duration / 1e-3))
-    out = np.empty((n, steps + 1))
-    for k in range(steps + 1):
-        t = k * 1e-3
-        q_d, dq_d = smooth_step(t, case.q0, case.q1, case.t0, case.move)
+    def gravity(q_d):  # MuJoCo's bias force at q_d and zero velocity: gravity only
         qpos, qvel = d.qpos.copy(), d.qvel.copy()
         d.qpos[:], d.qvel[:] = q_d, 0.0
         mujoco.mj_forward(m, d)
-        g = d.qfrc_bias.copy()  # at zero velocity: gravity only
+        g = d.qfrc_bias.copy()
         d.qpos[:], d.qvel[:] = qpos, qvel
-        theta_d = q_d + case.deflection(g)
-        tau_m = np.clip(
-            g + case.kp * (theta_d - theta) + case.kd * (dq_d - dtheta),
-            -case.tau_max,
-            case.tau_max,
-        )
-        out[:, k] = d.qpos
-        if k == steps:
-            break
-        for _ in range(10):
-            tau = case.spring(theta - d.qpos)
-            d.qfrc_applied[:] = tau
-            dtheta += 1e-4 * (tau_m - tau) / case.B
-            theta += 1e-4 * dtheta
-            mujoco.mj_step(m, d)
-    return out
+        return g
+
+    return _run_on_mujoco(case, duration, _motor_pd(case, gravity), plant)
 
 
 def _best_of(fn, repeat: int, clock=time.perf_counter) -> float:

@@ -7,7 +7,7 @@ import math
 
 from varistiff.jsonio import dumps
 
-__all__ = ["dumps", "finite_float", "fraction"]
+__all__ = ["bounded_int", "dumps", "finite_float", "fraction"]
 
 
 def finite_float(name: str):
@@ -31,3 +31,20 @@ def fraction(text: str) -> float:
     if not 0.0 <= value <= 1.0:
         raise argparse.ArgumentTypeError(f"preset = {value} is outside the valid range [0, 1]")
     return value
+
+
+def bounded_int(name: str, lo: int, hi: int):
+    """An argparse type that accepts only integers in [lo, hi], naming the option."""
+
+    def parse(text: str) -> int:
+        try:
+            value = int(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"{name} = {text!r} is not an integer") from None
+        if not lo <= value <= hi:
+            raise argparse.ArgumentTypeError(
+                f"{name} = {value} is outside the valid range [{lo}, {hi}]"
+            )
+        return value
+
+    return parse

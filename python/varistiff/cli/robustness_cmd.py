@@ -18,51 +18,17 @@ from rich.table import Table
 
 from varistiff.errors import ParameterError, SimulationInterrupted, VaristiffError
 
-from ._common import dumps
+from ._common import bounded_int, dumps, fraction
 
 
 def _seed(text: str) -> int:
     from varistiff.robustness import SEED_MAX
 
-    try:
-        value = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"seed = {text!r} is not an integer") from None
-    if not 0 <= value <= SEED_MAX:
-        raise argparse.ArgumentTypeError(
-            f"seed = {value} is outside the valid range [0, {SEED_MAX}]"
-        )
-    return value
+    return bounded_int("seed", 0, SEED_MAX)(text)
 
 
-def _positive_int(text: str) -> int:
-    try:
-        value = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"cases = {text!r} is not an integer") from None
-    if not 1 <= value <= 100000:
-        raise argparse.ArgumentTypeError(f"cases = {value} is outside the valid range [1, 100000]")
-    return value
-
-
-def _fraction(text: str) -> float:
-    try:
-        value = float(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"preset = {text!r} is not a number") from None
-    if not 0.0 <= value <= 1.0:
-        raise argparse.ArgumentTypeError(f"preset = {value} is outside the valid range [0, 1]")
-    return value
-
-
-def _workers(text: str) -> int:
-    try:
-        value = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"workers = {text!r} is not an integer") from None
-    if not 1 <= value <= 1024:
-        raise argparse.ArgumentTypeError(f"workers = {value} is outside the valid range [1, 1024]")
-    return value
+_cases = bounded_int("cases", 1, 100000)
+_workers = bounded_int("workers", 1, 1024)
 
 
 def _dask_options(args: argparse.Namespace) -> dict:
@@ -105,10 +71,10 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
         help="instead of --joint: a built-in robot (planar_2r, arm7), URDF or robot file; "
         "compares the robot controllers (robot_robustness_cmd)",
     )
-    p.add_argument("--cases", type=_positive_int, default=50, help="number of drawn cases")
+    p.add_argument("--cases", type=_cases, default=50, help="number of drawn cases")
     p.add_argument("--seed", type=_seed, default=0, help="random seed, 0 .. 2^32 - 1")
     p.add_argument(
-        "--preset", type=_fraction, default=0.5, help="stiffness preset fraction, 0 .. 1"
+        "--preset", type=fraction, default=0.5, help="stiffness preset fraction, 0 .. 1"
     )
     p.add_argument(
         "--scenario",

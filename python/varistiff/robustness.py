@@ -384,6 +384,8 @@ def study(
     _check_options(preset, scenario)
     if sources is not None:
         _check_sources(sources)
+    if cases_file is not None:  # pyarrow loaded now, not after a Ctrl-C
+        from varistiff.sweep.store import write_cases
     ctrls = dict(CONTROLLERS if controllers is None else controllers)
     options = RK.Options(
         scenario=scenario, preset=preset, controllers=tuple(ctrls.items()),
@@ -409,8 +411,6 @@ def study(
             progress=progress if callable(progress) else None,
         )
     if cases_file is not None:
-        from varistiff.sweep.store import write_cases
-
         write_cases(cases_file, rows, sweep)
     out: dict[str, Any] = {**head, "controllers": RK.summary(rows, sweep, partial=stopped)}
     if stopped:

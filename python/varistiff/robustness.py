@@ -384,8 +384,6 @@ def study(
     _check_options(preset, scenario)
     if sources is not None:
         _check_sources(sources)
-    if cases_file is not None:  # pyarrow loaded now, not after a Ctrl-C
-        from varistiff.sweep.store import write_cases
     ctrls = dict(CONTROLLERS if controllers is None else controllers)
     options = RK.Options(
         scenario=scenario, preset=preset, controllers=tuple(ctrls.items()),
@@ -401,6 +399,11 @@ def study(
     }
     if sources is not None:
         head["sources"] = sorted(set(sources))
+    if cases_file is not None:
+        from varistiff.sweep.store import write_cases
+
+        # an empty file first: it loads Parquet's writer now (~0.3 s), not after a Ctrl-C
+        write_cases(cases_file, [], sweep)
     if workers is None and scheduler is None:
         rows, stopped = run_rows(sweep, control=control, progress=progress)
     else:

@@ -1,17 +1,27 @@
 /*
  * Worst-case timing of vst_controller_step: N controller steps (default 10^6) across
- * presets, gravity loads, bound-active gain designs and adversarial measurements, each
- * timed with CLOCK_MONOTONIC. Prints p50, p99, p99.9 and max (us), overall and per
- * scenario. Pins itself to one core, locks its memory and asks for SCHED_FIFO where it
- * may (each reported; it runs without them, noting that the figures then include
- * preemption by other processes).
+ * presets, gravity loads, bound-active gain designs, cold steps (the controller reset before
+ * every second step) and adversarial measurements, each timed with CLOCK_MONOTONIC. Prints
+ * p50, p99, p99.9 and max (us), overall and per scenario. Pins itself to one core, locks its
+ * memory and asks for SCHED_FIFO where it may (each reported; it runs without them, noting
+ * that the figures then include preemption by other processes).
  *
- * usage: rt_timing [--steps N] [--cpu K] [--budget B]   (B = 0: the unbounded optimiser)
+ * Lockstep (--lockstep K, K >= 2; 3 is a good choice): every scenario runs K identical
+ * controller handles fed the same measurement and reference in every step. They are
+ * deterministic, so their commands must be bit-identical (checked every step: exit 1
+ * otherwise). Each copy's step is timed; the step's own time is the minimum over the K
+ * copies, since an interruption by the host (another process, the kernel, the hypervisor)
+ * rarely hits all K copies of one step. Both the raw times (copy 0, what a single handle
+ * sees) and the per-step minima are reported, with the steps of the largest minima.
+ *
+ * usage: rt_timing [--steps N] [--cpu C] [--budget B] [--lockstep K] [--fifo 1]
+ *        (B = 0: the unbounded optimiser)
  */
 #include "varistiff.h"
 
 #include <math.h>
 #include <sched.h>
+#include <stddef.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -19,7 +29,9 @@
 #include <time.h>
 #include <unistd.h>
 
-#define N_SCEN 8
+#define N_SCEN 10
+#define MAX_K 8
+#define N_WORST 5
 
 typedef struct {
     const char *name;
@@ -28,27 +40,38 @@ typedef struct {
     double mgl;         /* gravity load m g l (N m) on plant and controller */
     double bound_frac;  /* kd, ks upper bounds at this fraction of the free design (0: none) */
     int adversarial;    /* every 4th step a random, extreme measurement */
+    int cold;           /* the controller reset before every 2nd step: no warm start */
 } Scenario;
 
 static const Scenario SCEN[N_SCEN] = {
-    {"vs_joint 10%", "vs_joint", 0.1, 0.0, 0.0, 0},
-    {"vs_joint 100%", "vs_joint", 1.0, 0.0, 0.0, 0},
-    {"vs_joint 50% load 5 Nm", "vs_joint", 0.5, 5.0, 0.0, 0},
-    {"vs_joint 10% bounds 0.3", "vs_joint", 0.1, 0.0, 0.3, 0},
-    {"vs_joint 100% bounds 0.2 load", "vs_joint", 1.0, 5.0, 0.2, 0},
-    {"qa_joint 30% bounds 0.25", "qa_joint", 0.3, 2.0, 0.25, 0},
-    {"vs_joint 50% adversarial", "vs_joint", 0.5, 2.0, 0.0, 1},
-    {"qa_joint 10% bounds adversarial", "qa_joint", 0.1, 0.0, 0.3, 1},
+    {"vs_joint 10%", "vs_joint", 0.1, 0.0, 0.0, 0, 0},
+    {"vs_joint 100%", "vs_joint", 1.0, 0.0, 0.0, 0, 0},
+    {"vs_joint 50% load 5 Nm", "vs_joint", 0.5, 5.0, 0.0, 0, 0},
+    {"vs_joint 10% bounds 0.3", "vs_joint", 0.1, 0.0, 0.3, 0, 0},
+    {"vs_joint 100% bounds 0.2 load", "vs_joint", 1.0, 5.0, 0.2, 0, 0},
+    {"qa_joint 30% bounds 0.25", "qa_joint", 0.3, 2.0, 0.25, 0, 0},
+    {"vs_joint 50% adversarial", "vs_joint", 0.5, 2.0, 0.0, 1, 0},
+    {"qa_joint 10% bounds adversarial", "qa_joint", 0.1, 0.0, 0.3, 1, 0},
+    {"vs_joint 10% bounds 0.3 cold", "vs_joint", 0.1, 0.0, 0.3, 0, 1},
+    {"qa_joint 30% bounds cold advers.", "qa_joint", 0.3, 2.0, 0.25, 1, 1},
 };
 
 typedef struct {
     VstJoint *joint;
-    VstController *ctrl;
+    VstController *ctrl[MAX_K]; /* K identical copies (lockstep); ctrl[0] drives the plant */
     VstPlant *plant;
     VstCommand cmd;
     double sigma, pm;
     uint32_t k;
 } Loop;
+
+/* One of the steps with the largest per-step minimum. */
+typedef struct {
+    double min_us;
+    double us[MAX_K];
+    long step;
+    int scen, cold;
+} Worst;
 
 static uint64_t rng = 0x9e3779b97f4a7c15ull;
 static double urand(void) { /* xorshift64*, uniform in [0, 1) */
@@ -81,7 +104,7 @@ static int die(const char *what, VstStatus s) {
         if (st_ != VST_OK) return die(#call, st_);                                         \
     } while (0)
 
-static int setup(Loop *l, const Scenario *s, long budget) {
+static int setup(Loop *l, const Scenario *s, long budget, int k_copies) {
     TRY(vst_joint_create_builtin(s->joint, &l->joint));
     TRY(vst_joint_sigma_from_fraction(l->joint, s->preset, &l->sigma));
     VstControllerConfig cc;
@@ -97,7 +120,8 @@ static int setup(Loop *l, const Scenario *s, long budget) {
         cc.gains_max.kd = s->bound_frac * free_gains.kd;
         cc.gains_max.ks = s->bound_frac * free_gains.ks;
     }
-    TRY(vst_controller_create_state_feedback(l->joint, &cc, &l->ctrl));
+    for (int c = 0; c < k_copies; c++)
+        TRY(vst_controller_create_state_feedback(l->joint, &cc, &l->ctrl[c]));
     VstPlantConfig pc;
     TRY(vst_plant_config_default(&pc));
     if (s->mgl > 0.0) {
@@ -117,18 +141,58 @@ static int setup(Loop *l, const Scenario *s, long budget) {
     return 0;
 }
 
+/* Bit identity of two commands, field by field (the struct's padding is not compared). */
+static int same_command(const VstCommand *a, const VstCommand *b) {
+    return memcmp(a, b, offsetof(VstCommand, bounds_active)) == 0 &&
+           a->bounds_active == b->bounds_active;
+}
+
+static void keep_worst(Worst *w, const Worst *item) {
+    if (item->min_us <= w[N_WORST - 1].min_us) return;
+    int i = N_WORST - 1;
+    while (i > 0 && w[i - 1].min_us < item->min_us) {
+        w[i] = w[i - 1];
+        i--;
+    }
+    w[i] = *item;
+}
+
+static void print_table(const char *title, double *const per[N_SCEN], const size_t n_per[N_SCEN],
+                        double *all, long steps) {
+    printf("%s\n%-34s %9s %9s %9s %9s %9s\n", title, "scenario", "steps", "p50 us", "p99 us",
+           "p99.9 us", "max us");
+    for (int s = 0; s < N_SCEN; s++) {
+        qsort(per[s], n_per[s], sizeof(double), cmp);
+        printf("%-34s %9zu %9.3f %9.3f %9.3f %9.3f\n", SCEN[s].name, n_per[s],
+               pct(per[s], n_per[s], 0.5), pct(per[s], n_per[s], 0.99),
+               pct(per[s], n_per[s], 0.999), per[s][n_per[s] - 1]);
+    }
+    qsort(all, (size_t)steps, sizeof *all, cmp);
+    printf("%-34s %9ld %9.3f %9.3f %9.3f %9.3f\n", "all", steps, pct(all, (size_t)steps, 0.5),
+           pct(all, (size_t)steps, 0.99), pct(all, (size_t)steps, 0.999), all[steps - 1]);
+}
+
 int main(int argc, char **argv) {
     long steps = 1000000, budget = -1;
-    int cpu = -1, want_fifo = 0;
-    for (int i = 1; i + 1 < argc; i += 2) {
+    int cpu = -1, want_fifo = 0, k_copies = 1;
+    for (int i = 1; i < argc; i += 2) {
+        if (i + 1 >= argc) {
+            fprintf(stderr, "rt_timing: option %s needs a value\n", argv[i]);
+            return 2;
+        }
         if (!strcmp(argv[i], "--steps")) steps = atol(argv[i + 1]);
         else if (!strcmp(argv[i], "--cpu")) cpu = atoi(argv[i + 1]);
         else if (!strcmp(argv[i], "--budget")) budget = atol(argv[i + 1]);
         else if (!strcmp(argv[i], "--fifo")) want_fifo = atoi(argv[i + 1]);
+        else if (!strcmp(argv[i], "--lockstep")) k_copies = atoi(argv[i + 1]);
         else {
             fprintf(stderr, "rt_timing: unknown option %s\n", argv[i]);
             return 2;
         }
+    }
+    if (k_copies < 1 || k_copies > MAX_K) {
+        fprintf(stderr, "rt_timing: --lockstep %d outside 1 to %d\n", k_copies, MAX_K);
+        return 2;
     }
     if (steps < N_SCEN) steps = N_SCEN;
     long ncpu = sysconf(_SC_NPROCESSORS_ONLN);
@@ -141,24 +205,37 @@ int main(int argc, char **argv) {
     int fifo = want_fifo && sched_setscheduler(0, SCHED_FIFO, &sp) == 0;
 
     /* everything allocated before the loop; then memory is locked */
-    double *dt = malloc((size_t)steps * sizeof *dt);
-    double *per[N_SCEN];
+    double *raw = malloc((size_t)steps * sizeof *raw);  /* copy 0's time per step */
+    double *mins = malloc((size_t)steps * sizeof *mins); /* minimum over the K copies */
+    double *per_raw[N_SCEN], *per_min[N_SCEN];
     size_t n_per[N_SCEN] = {0};
-    long cap = steps / N_SCEN + 1;
-    for (int s = 0; s < N_SCEN; s++) per[s] = malloc((size_t)cap * sizeof(double));
+    long cap = steps / N_SCEN + 100;
+    for (int s = 0; s < N_SCEN; s++) {
+        per_raw[s] = malloc((size_t)cap * sizeof(double));
+        per_min[s] = malloc((size_t)cap * sizeof(double));
+    }
     Loop loops[N_SCEN];
+    memset(loops, 0, sizeof loops);
     for (int s = 0; s < N_SCEN; s++)
-        if (setup(&loops[s], &SCEN[s], budget)) return 2;
+        if (setup(&loops[s], &SCEN[s], budget, k_copies)) return 2;
     int locked = mlockall(MCL_CURRENT | MCL_FUTURE) == 0;
-    memset(dt, 0, (size_t)steps * sizeof *dt); /* touch the pages */
-    for (int s = 0; s < N_SCEN; s++) memset(per[s], 0, (size_t)cap * sizeof(double));
-    printf("rt_timing: %ld steps, cpu %d pinned %s, SCHED_FIFO %s, mlockall %s, budget %s\n",
-           steps, cpu, pinned ? "yes" : "no", fifo ? "yes" : (want_fifo ? "no (not permitted)" : "no (not asked)"),
-           locked ? "yes" : "no (not permitted)", budget < 0 ? "default" : "given");
+    memset(raw, 0, (size_t)steps * sizeof *raw); /* touch the pages */
+    memset(mins, 0, (size_t)steps * sizeof *mins);
+    for (int s = 0; s < N_SCEN; s++) {
+        memset(per_raw[s], 0, (size_t)cap * sizeof(double));
+        memset(per_min[s], 0, (size_t)cap * sizeof(double));
+    }
+    Worst worst[N_WORST];
+    memset(worst, 0, sizeof worst);
+    printf("rt_timing: %ld steps, cpu %d pinned %s, SCHED_FIFO %s, mlockall %s, budget %s, "
+           "lockstep %d\n",
+           steps, cpu, pinned ? "yes" : "no",
+           fifo ? "yes" : (want_fifo ? "no (not permitted)" : "no (not asked)"),
+           locked ? "yes" : "no (not permitted)", budget < 0 ? "default" : "given", k_copies);
 
     const VstReference ref = {VST_REFERENCE_SMOOTH_STEP, 0.0, 0.3, 0.2, 0.3, 0.0, 0.0};
     const double control_dt = 1e-3, physics_dt = 1e-4;
-    long errors = 0;
+    long errors = 0, cold_steps = 0;
     for (long i = 0; i < steps; i++) {
         /* round robin in blocks of 100 steps: each loop keeps its warm start */
         int s = (int)((i / 100) % N_SCEN);
@@ -168,6 +245,11 @@ int main(int argc, char **argv) {
             VstState s0 = {0.0, 0.0, l->sigma, 0.0, 0.0, 0.0};
             vst_plant_set_state(l->plant, &s0, 0.0);
             l->cmd.tau_theta = 0.0;
+        }
+        int cold = SCEN[s].cold && (l->k % 2 == 1);
+        if (cold) {
+            cold_steps++;
+            for (int c = 0; c < k_copies; c++) vst_controller_reset(l->ctrl[c]);
         }
         VstReferenceSample r;
         VstMeasurement m;
@@ -182,18 +264,37 @@ int main(int argc, char **argv) {
             r.q += (urand() - 0.5) * 2.0;
             r.ddq = (urand() - 0.5) * 100.0;
         }
-        VstCommand cmd;
-        struct timespec a, b;
-        clock_gettime(CLOCK_MONOTONIC, &a);
-        VstStatus st = vst_controller_step(l->ctrl, &m, &r, &cmd);
-        clock_gettime(CLOCK_MONOTONIC, &b);
-        double us = (double)(b.tv_sec - a.tv_sec) * 1e6 + (double)(b.tv_nsec - a.tv_nsec) * 1e-3;
-        dt[i] = us;
-        per[s][n_per[s]++] = us;
-        if (st != VST_OK) {
+        VstCommand cmd[MAX_K];
+        VstStatus st[MAX_K];
+        Worst w = {.min_us = INFINITY, .step = i, .scen = s, .cold = cold};
+        for (int c = 0; c < k_copies; c++) {
+            struct timespec a, b;
+            memset(&cmd[c], 0, sizeof cmd[c]);
+            clock_gettime(CLOCK_MONOTONIC, &a);
+            st[c] = vst_controller_step(l->ctrl[c], &m, &r, &cmd[c]);
+            clock_gettime(CLOCK_MONOTONIC, &b);
+            w.us[c] = (double)(b.tv_sec - a.tv_sec) * 1e6 + (double)(b.tv_nsec - a.tv_nsec) * 1e-3;
+            if (w.us[c] < w.min_us) w.min_us = w.us[c];
+        }
+        for (int c = 1; c < k_copies; c++) {
+            if (st[c] != st[0] || !same_command(&cmd[c], &cmd[0])) {
+                fprintf(stderr,
+                        "rt_timing: lockstep broken: copy %d differs from copy 0 at step %ld "
+                        "(%s): status %s vs %s, tau_theta %.17g vs %.17g\n",
+                        c, i, SCEN[s].name, vst_status_name((int32_t)st[c]),
+                        vst_status_name((int32_t)st[0]), cmd[c].tau_theta, cmd[0].tau_theta);
+                return 1;
+            }
+        }
+        raw[i] = w.us[0];
+        mins[i] = w.min_us;
+        per_raw[s][n_per[s]] = w.us[0];
+        per_min[s][n_per[s]++] = w.min_us;
+        keep_worst(worst, &w);
+        if (st[0] != VST_OK) {
             errors++;
         } else if (!adv) {
-            l->cmd = cmd;
+            l->cmd = cmd[0];
         }
         vst_plant_apply_command(l->plant, &l->cmd, 0.0);
         if (vst_plant_step(l->plant, physics_dt, 10) != VST_OK) {
@@ -202,26 +303,33 @@ int main(int argc, char **argv) {
         }
         l->k++;
     }
-    qsort(dt, (size_t)steps, sizeof *dt, cmp);
-    printf("%-34s %9s %9s %9s %9s %9s\n", "scenario", "steps", "p50 us", "p99 us", "p99.9 us",
-           "max us");
-    for (int s = 0; s < N_SCEN; s++) {
-        qsort(per[s], n_per[s], sizeof(double), cmp);
-        printf("%-34s %9zu %9.3f %9.3f %9.3f %9.3f\n", SCEN[s].name, n_per[s],
-               pct(per[s], n_per[s], 0.5), pct(per[s], n_per[s], 0.99),
-               pct(per[s], n_per[s], 0.999), per[s][n_per[s] - 1]);
+    print_table(k_copies > 1 ? "raw step times (copy 0):" : "step times:", per_raw, n_per, raw,
+                steps);
+    printf("p50 %.3f us, p99 %.3f us, p99.9 %.3f us, max %.3f us; %ld steps returned an error "
+           "code, %ld cold steps\n",
+           pct(raw, (size_t)steps, 0.5), pct(raw, (size_t)steps, 0.99),
+           pct(raw, (size_t)steps, 0.999), raw[steps - 1], errors, cold_steps);
+    if (k_copies > 1) {
+        print_table("per-step minimum over the lockstep copies:", per_min, n_per, mins, steps);
+        printf("lockstep %d: every step's %d commands bit-identical; minimum p50 %.3f us, p99 "
+               "%.3f us, p99.9 %.3f us, max %.3f us\n",
+               k_copies, k_copies, pct(mins, (size_t)steps, 0.5), pct(mins, (size_t)steps, 0.99),
+               pct(mins, (size_t)steps, 0.999), mins[steps - 1]);
+        printf("largest minima (step, scenario, cold, each copy's us):\n");
+        for (int j = 0; j < N_WORST && worst[j].min_us > 0.0; j++) {
+            printf("  %8ld %-34s %d", worst[j].step, SCEN[worst[j].scen].name, worst[j].cold);
+            for (int c = 0; c < k_copies; c++) printf(" %9.3f", worst[j].us[c]);
+            printf("\n");
+        }
     }
-    printf("%-34s %9ld %9.3f %9.3f %9.3f %9.3f\n", "all", steps, pct(dt, (size_t)steps, 0.5),
-           pct(dt, (size_t)steps, 0.99), pct(dt, (size_t)steps, 0.999), dt[steps - 1]);
-    printf("p50 %.3f us, p99 %.3f us, p99.9 %.3f us, max %.3f us; %ld steps returned an error code\n",
-           pct(dt, (size_t)steps, 0.5), pct(dt, (size_t)steps, 0.99), pct(dt, (size_t)steps, 0.999),
-           dt[steps - 1], errors);
     for (int s = 0; s < N_SCEN; s++) {
         vst_plant_destroy(&loops[s].plant);
-        vst_controller_destroy(&loops[s].ctrl);
+        for (int c = 0; c < k_copies; c++) vst_controller_destroy(&loops[s].ctrl[c]);
         vst_joint_destroy(&loops[s].joint);
-        free(per[s]);
+        free(per_raw[s]);
+        free(per_min[s]);
     }
-    free(dt);
+    free(raw);
+    free(mins);
     return 0;
 }

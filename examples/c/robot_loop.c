@@ -6,8 +6,17 @@
  * controller step is timed with CLOCK_MONOTONIC; prints the final link angles, the
  * largest |q - q_d| at the end and the step time p50 / p99 / max (us).
  *
+ * --repeat T: the step repeats every T s, alternately up to AMPLITUDE and back to 0 (the arm
+ * keeps moving through a long timing run). --lockstep K (K >= 2; 3 is a good choice): K
+ * identical controller handles get the same measurement and references every step; their
+ * commands must be bit-identical (exit 1 otherwise). Each copy's step is timed, and the
+ * minimum over the K copies is the step's own time without the host's interruptions (one
+ * rarely hits all K copies); p50 / p99 / p99.9 / max of the raw times (copy 0) and of these
+ * minima are printed. Memory is then locked where permitted (pin with taskset).
+ *
  * usage: robot_loop URDF [--joint NAME] [--controller decentralised|modal|fixed|pd]
- *                        [--preset P] [--amplitude A] [--duration T]
+ *                        [--preset P] [--amplitude A] [--duration T] [--repeat T]
+ *                        [--lockstep K]
  */
 #include "varistiff.h"
 
@@ -15,9 +24,11 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/mman.h>
 #include <time.h>
 
 #define MAX_DOF 16
+#define MAX_K 8
 
 static int check(VstStatus s, const char *what) {
     if (s != VST_OK) {
@@ -55,9 +66,34 @@ static void smooth_step(double t, double t0, double dur, double amp, VstReferenc
     r->d4q = amp * d[4] / (dur * dur * dur * dur);
 }
 
+/* The step of smooth_step repeated every `period` s, alternately up and back down. */
+static void repeated_step(double t, double period, double t0, double dur, double amp,
+                          VstReferenceSample *r) {
+    long cycle = (long)floor(t / period);
+    smooth_step(t - (double)cycle * period, t0, dur, amp, r);
+    if (cycle % 2 == 1) { /* down: amp - s(t) */
+        r->q = amp - r->q;
+        r->dq = -r->dq;
+        r->ddq = -r->ddq;
+        r->d3q = -r->d3q;
+        r->d4q = -r->d4q;
+    }
+}
+
 static int cmp(const void *a, const void *b) {
     double x = *(const double *)a, y = *(const double *)b;
     return (x > y) - (x < y);
+}
+
+static double pct(const double *sorted, size_t n, double p) {
+    size_t i = (size_t)ceil(p * (double)n) - 1;
+    return sorted[i < n ? i : n - 1];
+}
+
+/* Bit identity of copy c's command arrays with copy 0's (n values each). */
+static int same_arrays(double (*a)[MAX_DOF], double (*b)[MAX_DOF], int c, size_t n) {
+    return memcmp(a[c], a[0], n * sizeof(double)) == 0 &&
+           memcmp(b[c], b[0], n * sizeof(double)) == 0;
 }
 
 int main(int argc, char **argv) {
@@ -67,17 +103,24 @@ int main(int argc, char **argv) {
         return 2;
     }
     const char *urdf = argv[1], *joint_name = "vs_joint", *kind_name = "modal";
-    double preset = 0.5, amplitude = 0.2, duration = 1.5;
+    double preset = 0.5, amplitude = 0.2, duration = 1.5, repeat = 0.0;
+    int k_copies = 1;
     for (int i = 2; i + 1 < argc; i += 2) {
         if (!strcmp(argv[i], "--joint")) joint_name = argv[i + 1];
         else if (!strcmp(argv[i], "--controller")) kind_name = argv[i + 1];
         else if (!strcmp(argv[i], "--preset")) preset = atof(argv[i + 1]);
         else if (!strcmp(argv[i], "--amplitude")) amplitude = atof(argv[i + 1]);
         else if (!strcmp(argv[i], "--duration")) duration = atof(argv[i + 1]);
+        else if (!strcmp(argv[i], "--repeat")) repeat = atof(argv[i + 1]);
+        else if (!strcmp(argv[i], "--lockstep")) k_copies = atoi(argv[i + 1]);
         else {
             fprintf(stderr, "robot_loop: unknown option %s\n", argv[i]);
             return 2;
         }
+    }
+    if (k_copies < 1 || k_copies > MAX_K || !(repeat >= 0.0)) {
+        fprintf(stderr, "robot_loop: --lockstep in 1 to %d, --repeat >= 0\n", MAX_K);
+        return 2;
     }
     uint32_t kind = !strcmp(kind_name, "decentralised") ? VST_ROBOT_DECENTRALISED
                     : !strcmp(kind_name, "modal")       ? VST_ROBOT_MODAL
@@ -87,9 +130,9 @@ int main(int argc, char **argv) {
 
     VstJoint *joint = NULL;
     VstRobot *robot = NULL;
-    VstRobotController *ctrl = NULL;
+    VstRobotController *ctrl[MAX_K] = {NULL};
     VstRobotPlant *plant = NULL;
-    double *times = NULL;
+    double *times = NULL, *mins = NULL;
     int rc = 1;
     size_t n = 0;
     if (check(vst_joint_create_builtin(joint_name, &joint), "joint")) goto done;
@@ -105,7 +148,10 @@ int main(int argc, char **argv) {
     }
     if (check(vst_robot_dof(robot, &n), "dof")) goto done;
 
-    double sigma[MAX_DOF], state[6 * MAX_DOF] = {0}, tau[MAX_DOF], sigma_d[MAX_DOF];
+    double sigma[MAX_DOF], state[6 * MAX_DOF] = {0};
+    /* per copy: tau_theta, sigma_d, theta_d, tau_d; copy 0 drives the plant */
+    static double tau[MAX_K][MAX_DOF], sigma_d[MAX_K][MAX_DOF], theta_d[MAX_K][MAX_DOF],
+        tau_d[MAX_K][MAX_DOF];
     VstReferenceSample refs[MAX_DOF];
     double s = 0.0;
     if (check(vst_joint_sigma_from_fraction(joint, preset, &s), "preset")) goto done;
@@ -113,28 +159,62 @@ int main(int argc, char **argv) {
         sigma[i] = s;
         state[2 * n + i] = s;
     }
-    if (check(vst_robot_controller_create(robot, kind, sigma, NULL, n, &ctrl), "controller"))
-        goto done;
+    for (int c = 0; c < k_copies; ++c)
+        if (check(vst_robot_controller_create(robot, kind, sigma, NULL, n, &ctrl[c]),
+                  "controller"))
+            goto done;
     if (check(vst_robot_plant_create(robot, state, 6 * n, 1e-4, 0, &plant), "plant")) goto done;
 
     const double dt = 1e-3;
     const long periods = (long)floor(duration / dt + 1e-9);
     times = malloc(sizeof(double) * (size_t)(periods + 1));
-    if (!times) goto done;
-    VstRobotCommand cmd = {sizeof(VstRobotCommand), n, tau, sigma_d, NULL, NULL};
+    mins = malloc(sizeof(double) * (size_t)(periods + 1));
+    if (!times || !mins) goto done;
+    int locked = k_copies > 1 && mlockall(MCL_CURRENT | MCL_FUTURE) == 0;
+    memset(times, 0, sizeof(double) * (size_t)(periods + 1)); /* touch the pages */
+    memset(mins, 0, sizeof(double) * (size_t)(periods + 1));
+    VstRobotCommand cmd[MAX_K];
+    for (int c = 0; c < k_copies; ++c) {
+        VstRobotCommand cc = {sizeof(VstRobotCommand), n, tau[c], sigma_d[c], theta_d[c],
+                              tau_d[c]};
+        cmd[c] = cc;
+    }
+    double worst_us[MAX_K] = {0};
+    long worst_k = 0;
     for (long k = 0; k <= periods; ++k) {
         double t = (double)k * dt;
         if (check(vst_robot_plant_state(plant, state, 6 * n, NULL), "state")) goto done;
-        for (size_t i = 0; i < n; ++i) smooth_step(t, 0.2, 0.5, amplitude, &refs[i]);
+        for (size_t i = 0; i < n; ++i) {
+            if (repeat > 0.0) repeated_step(t, repeat, 0.2, 0.5, amplitude, &refs[i]);
+            else smooth_step(t, 0.2, 0.5, amplitude, &refs[i]);
+        }
         VstRobotMeasurement m = {sizeof(VstRobotMeasurement), n, t, state, state + 3 * n,
                                  state + n, state + 4 * n, state + 2 * n};
-        struct timespec a, b;
-        clock_gettime(CLOCK_MONOTONIC, &a);
-        VstStatus st = vst_robot_controller_step(ctrl, &m, refs, n, &cmd);
-        clock_gettime(CLOCK_MONOTONIC, &b);
-        if (check(st, "step")) goto done;
-        times[k] = (double)(b.tv_sec - a.tv_sec) * 1e6 + (double)(b.tv_nsec - a.tv_nsec) * 1e-3;
-        if (k < periods && check(vst_robot_plant_advance(plant, tau, sigma_d, n, dt), "advance"))
+        double us[MAX_K], mn = INFINITY;
+        for (int c = 0; c < k_copies; ++c) {
+            struct timespec a, b;
+            clock_gettime(CLOCK_MONOTONIC, &a);
+            VstStatus st = vst_robot_controller_step(ctrl[c], &m, refs, n, &cmd[c]);
+            clock_gettime(CLOCK_MONOTONIC, &b);
+            if (check(st, "step")) goto done;
+            us[c] = (double)(b.tv_sec - a.tv_sec) * 1e6 + (double)(b.tv_nsec - a.tv_nsec) * 1e-3;
+            mn = fmin(mn, us[c]);
+        }
+        for (int c = 1; c < k_copies; ++c) {
+            if (!same_arrays(tau, sigma_d, c, n) || !same_arrays(theta_d, tau_d, c, n)) {
+                fprintf(stderr, "robot_loop: lockstep broken: copy %d differs from copy 0 at "
+                                "step %ld\n", c, k);
+                goto done;
+            }
+        }
+        times[k] = us[0];
+        mins[k] = mn;
+        if (mn > mins[worst_k] || k == 0) {
+            worst_k = k;
+            memcpy(worst_us, us, sizeof us);
+        }
+        if (k < periods &&
+            check(vst_robot_plant_advance(plant, tau[0], sigma_d[0], n, dt), "advance"))
             goto done;
     }
     double err = 0.0;
@@ -148,11 +228,25 @@ int main(int argc, char **argv) {
     printf("step_us p50 %.2f p99 %.2f max %.2f (%s, %zu joints, %ld steps)\n",
            times[(periods + 1) / 2], times[(long)(0.99 * (double)periods)], times[periods],
            kind_name, n, periods + 1);
+    if (k_copies > 1) {
+        size_t np = (size_t)(periods + 1);
+        qsort(mins, np, sizeof(double), cmp);
+        printf("lockstep %d (mlockall %s): every step's commands bit-identical\n", k_copies,
+               locked ? "yes" : "no");
+        printf("raw     p50 %.3f p99 %.3f p99.9 %.3f max %.3f us\n", pct(times, np, 0.5),
+               pct(times, np, 0.99), pct(times, np, 0.999), times[np - 1]);
+        printf("minimum p50 %.3f p99 %.3f p99.9 %.3f max %.3f us (largest at step %ld:",
+               pct(mins, np, 0.5), pct(mins, np, 0.99), pct(mins, np, 0.999), mins[np - 1],
+               worst_k);
+        for (int c = 0; c < k_copies; ++c) printf(" %.3f", worst_us[c]);
+        printf(")\n");
+    }
     rc = 0;
 done:
     free(times);
+    free(mins);
     vst_robot_plant_destroy(&plant);
-    vst_robot_controller_destroy(&ctrl);
+    for (int c = 0; c < k_copies; ++c) vst_robot_controller_destroy(&ctrl[c]);
     vst_robot_destroy(&robot);
     vst_joint_destroy(&joint);
     return rc;

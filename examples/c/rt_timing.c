@@ -147,6 +147,13 @@ static int same_command(const VstCommand *a, const VstCommand *b) {
            a->bounds_active == b->bounds_active;
 }
 
+/* FNV-1a over bytes: a fingerprint of every command, to compare builds bit for bit. */
+static uint64_t fnv1a(uint64_t h, const void *p, size_t n) {
+    const unsigned char *b = p;
+    for (size_t i = 0; i < n; i++) h = (h ^ b[i]) * 0x100000001b3ull;
+    return h;
+}
+
 static void keep_worst(Worst *w, const Worst *item) {
     if (item->min_us <= w[N_WORST - 1].min_us) return;
     int i = N_WORST - 1;
@@ -236,6 +243,7 @@ int main(int argc, char **argv) {
     const VstReference ref = {VST_REFERENCE_SMOOTH_STEP, 0.0, 0.3, 0.2, 0.3, 0.0, 0.0};
     const double control_dt = 1e-3, physics_dt = 1e-4;
     long errors = 0, cold_steps = 0;
+    uint64_t fingerprint = 0xcbf29ce484222325ull;
     for (long i = 0; i < steps; i++) {
         /* round robin in blocks of 100 steps: each loop keeps its warm start */
         int s = (int)((i / 100) % N_SCEN);
@@ -286,6 +294,11 @@ int main(int argc, char **argv) {
                 return 1;
             }
         }
+        fingerprint = fnv1a(fingerprint, &st[0], sizeof st[0]);
+        if (st[0] == VST_OK) {
+            fingerprint = fnv1a(fingerprint, &cmd[0], offsetof(VstCommand, bounds_active));
+            fingerprint = fnv1a(fingerprint, &cmd[0].bounds_active, 1);
+        }
         raw[i] = w.us[0];
         mins[i] = w.min_us;
         per_raw[s][n_per[s]] = w.us[0];
@@ -306,9 +319,10 @@ int main(int argc, char **argv) {
     print_table(k_copies > 1 ? "raw step times (copy 0):" : "step times:", per_raw, n_per, raw,
                 steps);
     printf("p50 %.3f us, p99 %.3f us, p99.9 %.3f us, max %.3f us; %ld steps returned an error "
-           "code, %ld cold steps\n",
+           "code, %ld cold steps; commands fingerprint %016llx\n",
            pct(raw, (size_t)steps, 0.5), pct(raw, (size_t)steps, 0.99),
-           pct(raw, (size_t)steps, 0.999), raw[steps - 1], errors, cold_steps);
+           pct(raw, (size_t)steps, 0.999), raw[steps - 1], errors, cold_steps,
+           (unsigned long long)fingerprint);
     if (k_copies > 1) {
         print_table("per-step minimum over the lockstep copies:", per_min, n_per, mins, steps);
         printf("lockstep %d: every step's %d commands bit-identical; minimum p50 %.3f us, p99 "

@@ -14,8 +14,8 @@
  * rarely hits all K copies of one step. Both the raw times (copy 0, what a single handle
  * sees) and the per-step minima are reported, with the steps of the largest minima.
  *
- * usage: rt_timing [--steps N] [--cpu C] [--budget B] [--lockstep K] [--fifo 1]
- *        (B = 0: the unbounded optimiser)
+ * usage: rt_timing [--steps N] [--cpu C] [--budget B] [--lockstep K] [--fifo 1] [--only S]
+ *        (B = 0: the unbounded optimiser; S: run scenario S (0-based) alone, for profiling)
  */
 #include "varistiff.h"
 
@@ -169,6 +169,7 @@ static void print_table(const char *title, double *const per[N_SCEN], const size
     printf("%s\n%-34s %9s %9s %9s %9s %9s\n", title, "scenario", "steps", "p50 us", "p99 us",
            "p99.9 us", "max us");
     for (int s = 0; s < N_SCEN; s++) {
+        if (n_per[s] == 0) continue;
         qsort(per[s], n_per[s], sizeof(double), cmp);
         printf("%-34s %9zu %9.3f %9.3f %9.3f %9.3f\n", SCEN[s].name, n_per[s],
                pct(per[s], n_per[s], 0.5), pct(per[s], n_per[s], 0.99),
@@ -181,7 +182,7 @@ static void print_table(const char *title, double *const per[N_SCEN], const size
 
 int main(int argc, char **argv) {
     long steps = 1000000, budget = -1;
-    int cpu = -1, want_fifo = 0, k_copies = 1;
+    int cpu = -1, want_fifo = 0, k_copies = 1, only = -1;
     for (int i = 1; i < argc; i += 2) {
         if (i + 1 >= argc) {
             fprintf(stderr, "rt_timing: option %s needs a value\n", argv[i]);
@@ -192,10 +193,15 @@ int main(int argc, char **argv) {
         else if (!strcmp(argv[i], "--budget")) budget = atol(argv[i + 1]);
         else if (!strcmp(argv[i], "--fifo")) want_fifo = atoi(argv[i + 1]);
         else if (!strcmp(argv[i], "--lockstep")) k_copies = atoi(argv[i + 1]);
+        else if (!strcmp(argv[i], "--only")) only = atoi(argv[i + 1]);
         else {
             fprintf(stderr, "rt_timing: unknown option %s\n", argv[i]);
             return 2;
         }
+    }
+    if (only < -1 || only >= N_SCEN) {
+        fprintf(stderr, "rt_timing: --only %d outside 0 to %d\n", only, N_SCEN - 1);
+        return 2;
     }
     if (k_copies < 1 || k_copies > MAX_K) {
         fprintf(stderr, "rt_timing: --lockstep %d outside 1 to %d\n", k_copies, MAX_K);
@@ -216,7 +222,7 @@ int main(int argc, char **argv) {
     double *mins = malloc((size_t)steps * sizeof *mins); /* minimum over the K copies */
     double *per_raw[N_SCEN], *per_min[N_SCEN];
     size_t n_per[N_SCEN] = {0};
-    long cap = steps / N_SCEN + 100;
+    long cap = only >= 0 ? steps : steps / N_SCEN + 100;
     for (int s = 0; s < N_SCEN; s++) {
         per_raw[s] = malloc((size_t)cap * sizeof(double));
         per_min[s] = malloc((size_t)cap * sizeof(double));
@@ -246,7 +252,7 @@ int main(int argc, char **argv) {
     uint64_t fingerprint = 0xcbf29ce484222325ull;
     for (long i = 0; i < steps; i++) {
         /* round robin in blocks of 100 steps: each loop keeps its warm start */
-        int s = (int)((i / 100) % N_SCEN);
+        int s = only >= 0 ? only : (int)((i / 100) % N_SCEN);
         Loop *l = &loops[s];
         double t = (double)(l->k % 2000) * control_dt; /* a step every 2 s */
         if (l->k % 2000 == 0) {

@@ -75,6 +75,25 @@ fn trial_point(
     lo: &[f64; 4],
     hi: &[f64; 4],
 ) -> Option<[f64; 4]> {
+    trial_point_with(x, jtj, grad, free, mu, n, lo, hi, |m, rhs| {
+        m.lu().solve(rhs)
+    })
+}
+
+/// [`trial_point`] with the damped normal equations solved by `solve`.
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+fn trial_point_with<S: Fn(&Matrix4<f64>, &Vector4<f64>) -> Option<Vector4<f64>>>(
+    x: &[f64; 4],
+    jtj: &Matrix4<f64>,
+    grad: &Vector4<f64>,
+    free: &[bool; 4],
+    mu: f64,
+    n: usize,
+    lo: &[f64; 4],
+    hi: &[f64; 4],
+    solve: S,
+) -> Option<[f64; 4]> {
     let mut m = Matrix4::<f64>::identity();
     let mut rhs = Vector4::<f64>::zeros();
     for a in 0..4 {
@@ -89,7 +108,7 @@ fn trial_point(
         }
         m[(a, a)] = jtj[(a, a)] * (1.0 + mu) + mu * 1e-6;
     }
-    let step = match m.lu().solve(&rhs) {
+    let step = match solve(&m, &rhs) {
         Some(s) if s.iter().all(|v| v.is_finite()) => s,
         _ => return None,
     };
@@ -199,17 +218,64 @@ where
     LmOutcome { x, cost, evals }
 }
 
+/// Solves `m s = rhs` for the damped normal matrix `m` (symmetric positive definite unless
+/// rounding broke it) by a Cholesky factorisation of its lower triangle, a quarter of the
+/// LU's work; falls back to the LU when a pivot is not positive.
+#[allow(clippy::needless_range_loop)] // the factorisation reads like the formulas
+fn solve_spd(m: &Matrix4<f64>, rhs: &Vector4<f64>) -> Option<Vector4<f64>> {
+    let mut l = [[0.0f64; 4]; 4];
+    for j in 0..4 {
+        let mut d = m[(j, j)];
+        for k in 0..j {
+            d -= l[j][k] * l[j][k];
+        }
+        if !(d > 0.0 && d.is_finite()) {
+            return m.lu().solve(rhs);
+        }
+        let ljj = d.sqrt();
+        l[j][j] = ljj;
+        for i in j + 1..4 {
+            let mut v = m[(i, j)];
+            for k in 0..j {
+                v -= l[i][k] * l[j][k];
+            }
+            l[i][j] = v / ljj;
+        }
+    }
+    let mut y = [0.0f64; 4];
+    for i in 0..4 {
+        let mut v = rhs[i];
+        for k in 0..i {
+            v -= l[i][k] * y[k];
+        }
+        y[i] = v / l[i][i];
+    }
+    let mut s = Vector4::zeros();
+    for i in (0..4).rev() {
+        let mut v = y[i];
+        for k in i + 1..4 {
+            v -= l[k][i] * s[k];
+        }
+        s[i] = v / l[i][i];
+    }
+    Some(s)
+}
+
 /// Relative cost decrease below which the budgeted LM with Jacobian stops.
 const STALL_REL: f64 = 1e-3;
 
-/// [`minimise_budget`] for a residual that returns its Jacobian with it
-/// (`f(x) = (r, J)`, `J[(i, j)] = dr_i/dx_j`, non-finite entries read as 0): one evaluation
-/// per trial point instead of `n + 1`, the same projected, monotone LM otherwise, except
-/// that it stops once an accepted step lowers the cost by less than [`STALL_REL`] of it
-/// (at a constrained optimum the monotone LM otherwise spends the whole budget on
-/// improvements in the last digits).
-pub(crate) fn minimise_budget_jac<F>(
+/// [`minimise_budget`] for a residual with an analytic Jacobian: `f(x) = (r, s)` is one
+/// evaluation (counted), `jac(x, &s)` its Jacobian `J[(i, j)] = dr_i/dx_j` (non-finite
+/// entries read as 0) from what `f` left in `s` (e.g. the roots), computed only at accepted
+/// points where the iteration continues (rejected trial points need no Jacobian). One
+/// evaluation per trial point instead of `n + 1`, the same projected, monotone LM
+/// otherwise, except that it stops once an accepted step lowers the cost by less than
+/// [`STALL_REL`] of it (at a constrained optimum the monotone LM otherwise spends the whole
+/// budget on improvements in the last digits).
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn minimise_budget_jac<F, J, S>(
     f: F,
+    jac_of: J,
     x0: [f64; 4],
     lo: [f64; 4],
     hi: [f64; 4],
@@ -218,12 +284,13 @@ pub(crate) fn minimise_budget_jac<F>(
     max_evals: u32,
 ) -> LmOutcome
 where
-    F: Fn(&[f64; 4]) -> ([f64; 4], Matrix4<f64>),
+    F: Fn(&[f64; 4]) -> ([f64; 4], S),
+    J: Fn(&[f64; 4], &S) -> Matrix4<f64>,
 {
     let n = n.min(4);
     let mut x = x0;
     project(&mut x, &lo, &hi);
-    let (mut r, mut jac) = f(&x);
+    let (mut r, mut s) = f(&x);
     let mut evals = 1u32;
     let mut cost = cost_of(&r);
     let mut mu = 1e-2;
@@ -231,6 +298,7 @@ where
         if cost == 0.0 || cost == f64::MAX || evals >= max_evals {
             break;
         }
+        let mut jac = jac_of(&x, &s);
         for v in jac.iter_mut() {
             if !v.is_finite() {
                 *v = 0.0;
@@ -250,7 +318,8 @@ where
         let mut improved = false;
         let mut stalled = false;
         for _ in 0..8 {
-            let Some(xn) = trial_point(&x, &jtj, &grad, &free, mu, n, &lo, &hi) else {
+            let Some(xn) = trial_point_with(&x, &jtj, &grad, &free, mu, n, &lo, &hi, solve_spd)
+            else {
                 mu *= 10.0;
                 continue;
             };
@@ -258,13 +327,13 @@ where
                 break;
             }
             evals += 1;
-            let (rn, jn) = f(&xn);
+            let (rn, sn) = f(&xn);
             let cn = cost_of(&rn);
             if cn < cost {
                 stalled = cost - cn <= STALL_REL * cost;
                 x = xn;
                 r = rn;
-                jac = jn;
+                s = sn;
                 cost = cn;
                 mu = (mu / 3.0).max(1e-12);
                 improved = true;
@@ -298,6 +367,24 @@ mod tests {
     }
 
     #[test]
+    fn cholesky_solve_agrees_with_the_lu_and_falls_back_on_indefinite_matrices() {
+        let a = Matrix4::new(
+            2.0, 0.3, -1.0, 0.5, 0.1, 1.5, 0.2, -0.7, 0.0, 0.4, 3.0, 0.1, 1.2, -0.3, 0.2, 0.9,
+        );
+        let spd = a.transpose() * a + Matrix4::identity() * 1e-3;
+        let rhs = Vector4::new(1.0, -2.0, 0.5, 3.0);
+        let (c, l) = (
+            solve_spd(&spd, &rhs).unwrap(),
+            spd.lu().solve(&rhs).unwrap(),
+        );
+        assert!((c - l).norm() <= 1e-10 * l.norm(), "{c} vs {l}");
+        assert!((spd * c - rhs).norm() <= 1e-10 * rhs.norm());
+        // indefinite: the LU's answer, bit for bit
+        let ind = Matrix4::from_diagonal(&Vector4::new(1.0, -2.0, 3.0, 4.0));
+        assert_eq!(solve_spd(&ind, &rhs), ind.lu().solve(&rhs));
+    }
+
+    #[test]
     fn budget_counts_every_evaluation_and_keeps_the_best_point() {
         use core::cell::Cell;
         let f = |x: &[f64; 4]| [10.0 * (x[1] - x[0] * x[0]), 1.0 - x[0], 0.0, 0.0];
@@ -321,15 +408,21 @@ mod tests {
             }
         }
         // with its analytic Jacobian: the same optimum, the budget respected
-        let fj = |x: &[f64; 4]| {
+        let fj = |x: &[f64; 4], _: &()| {
             let mut j = Matrix4::zeros();
             j[(0, 0)] = -20.0 * x[0];
             j[(0, 1)] = 10.0;
             j[(1, 0)] = -1.0;
-            (f(x), j)
+            j
         };
         for budget in [1u32, 3, 10, 200] {
-            let out = minimise_budget_jac(fj, start, lo, hi, 2, 200, budget);
+            let calls = Cell::new(0u32);
+            let g = |x: &[f64; 4]| {
+                calls.set(calls.get() + 1);
+                (f(x), ())
+            };
+            let out = minimise_budget_jac(g, fj, start, lo, hi, 2, 200, budget);
+            assert_eq!(out.evals, calls.get());
             assert!(out.evals <= budget && out.cost <= cost_of(&f(&start)));
             if budget == 200 {
                 assert!((out.x[0] - 0.5).abs() < 1e-6 && (out.x[1] - 0.25).abs() < 1e-4);

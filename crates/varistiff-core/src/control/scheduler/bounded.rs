@@ -21,7 +21,10 @@
 // index loops over the four gains and coefficients read like the formulas
 #![allow(clippy::needless_range_loop)]
 
-use super::fast_roots::{damping_gradient, quartic_roots_fast, sorted_damping_fast};
+use super::fast_roots::{
+    damping_from_roots, damping_gradient_from_roots, quartic_roots_fast, scaled_roots,
+    sorted_damping_fast,
+};
 use super::*;
 use crate::control::optimize::minimise_budget_jac;
 use nalgebra::Matrix4;
@@ -49,29 +52,41 @@ impl GainScheduler {
         }
     }
 
-    /// Residuals of (14) at `x` and their Jacobian, for gains `to_g(x)` affine in `x`
-    /// with `dc_dx[k][j]` = d c_k / d x_j of the closed-loop polynomial (one root solve).
-    fn residual_jac<G: Fn(&[f64; 4]) -> Gains>(
+    /// Residuals of (14) at `x` for gains `to_g(x)` (one root solve, counted), and the
+    /// scaled roots and coefficients for [`Self::residual_jac`] (`None`: no roots).
+    fn residual_roots<G: Fn(&[f64; 4]) -> Gains>(
         &self,
         plant: &LinearPlant,
         to_g: &G,
-        dc_dx: &[[f64; 4]; 4],
         x: &[f64; 4],
-    ) -> ([f64; 4], Matrix4<f64>) {
+    ) -> ([f64; 4], Roots) {
         count_evaluation();
         let c = super::super::design::closed_loop_polynomial(plant, &to_g(x));
-        let mut jac = Matrix4::zeros();
-        match damping_gradient(c, plant.reference_frequency()) {
-            Some((xi, gr)) => {
-                for i in 0..4 {
-                    for j in 0..4 {
-                        jac[(i, j)] = (0..4).map(|k| gr[i][k] * dc_dx[k][j]).sum::<f64>();
-                    }
-                }
-                (self.damping_residual(&xi), jac)
-            }
-            None => ([FAIL_RESIDUAL; 4], jac),
+        match scaled_roots(c, plant.reference_frequency()) {
+            Some((z, b)) => (self.damping_residual(&damping_from_roots(&z)), Some((z, b))),
+            None => ([FAIL_RESIDUAL; 4], None),
         }
+    }
+
+    /// The Jacobian of the residuals of (14) at the point whose roots are `roots`, for
+    /// gains affine in `x` with `dc_dx[k][j]` = d c_k / d x_j of the closed-loop
+    /// polynomial: no root solve, only the root sensitivities (zero without roots).
+    fn residual_jac(
+        &self,
+        plant: &LinearPlant,
+        dc_dx: &[[f64; 4]; 4],
+        roots: &Roots,
+    ) -> Matrix4<f64> {
+        let mut jac = Matrix4::zeros();
+        if let Some((z, b)) = roots {
+            let (_, gr) = damping_gradient_from_roots(z, b, plant.reference_frequency());
+            for i in 0..4 {
+                for j in 0..4 {
+                    jac[(i, j)] = (0..4).map(|k| gr[i][k] * dc_dx[k][j]).sum::<f64>();
+                }
+            }
+        }
+        jac
     }
 
     fn cost_fast(&self, plant: &LinearPlant, g: &Gains) -> f64 {
@@ -130,10 +145,17 @@ impl GainScheduler {
         let mut sub_best: Option<(f64, Gains)> = None;
         let mut sub_evals = 0u32;
         let cold = self.warm.is_none();
-        // the grid frequencies once (not a pow per member) and their log distances
-        let rs: [f64; BGRID_N] = core::array::from_fn(|i| grid(i, BGRID_N, GRID_LO, GRID_HI));
-        let l0: [f64; BGRID_N] = core::array::from_fn(|i| sq((rs[i] / r[0]).ln()));
-        let l1: [f64; BGRID_N] = core::array::from_fn(|i| sq((rs[i] / r[1]).ln()));
+        // the grid frequencies once (geometric: one pow, not one per member) and their
+        // log distances to the target ratios (three logs, not one per frequency)
+        let q = (GRID_HI / GRID_LO).powf(1.0 / (BGRID_N - 1) as f64);
+        let (ln_lo, ln_q) = (GRID_LO.ln(), q.ln());
+        let (ln_r0, ln_r1) = (r[0].ln(), r[1].ln());
+        let mut rs = [GRID_LO; BGRID_N];
+        for i in 1..BGRID_N {
+            rs[i] = rs[i - 1] * q;
+        }
+        let l0: [f64; BGRID_N] = core::array::from_fn(|i| sq(ln_lo + i as f64 * ln_q - ln_r0));
+        let l1: [f64; BGRID_N] = core::array::from_fn(|i| sq(ln_lo + i as f64 * ln_q - ln_r1));
         for i in 0..BGRID_N {
             let r1 = rs[i];
             for j in i..BGRID_N {
@@ -223,7 +245,8 @@ impl GainScheduler {
             };
             first = false;
             let res = minimise_budget_jac(
-                |x| self.residual_jac(plant, &to_g, &dc_dx, x),
+                |x| self.residual_roots(plant, &to_g, x),
+                |_, roots| self.residual_jac(plant, &dc_dx, roots),
                 to_x(g0),
                 xlo,
                 xhi,
@@ -294,7 +317,8 @@ impl GainScheduler {
         let dc_dx = poly_jacobian(plant, &to_g);
         let x = if left >= 2 && start_cost > 0.0 {
             minimise_budget_jac(
-                |x| self.residual_jac(plant, &to_g, &dc_dx, x),
+                |x| self.residual_roots(plant, &to_g, x),
+                |_, roots| self.residual_jac(plant, &dc_dx, roots),
                 start,
                 xlo,
                 xhi,
@@ -310,6 +334,9 @@ impl GainScheduler {
         Some(self.finish_fast(plant, to_g(&x), DesignMode::Optimised, false, true))
     }
 }
+
+/// Scaled roots and coefficients of a closed-loop quartic (`fast_roots::scaled_roots`).
+type Roots = Option<([nalgebra::Complex<f64>; 4], [f64; 4])>;
 
 #[cfg(test)]
 thread_local! {
@@ -417,7 +444,7 @@ fn sort_by_cost<const K: usize>(v: &mut [Option<(f64, Gains)>; K]) {
 
 #[cfg(test)]
 mod tests {
-    use super::super::Budget;
+    use super::super::{Budget, DEFAULT_EVAL_BUDGET};
     use super::*;
     use proptest::prelude::*;
 
@@ -460,6 +487,42 @@ mod tests {
                     // the reported cost uses the closed-form roots, the warm cost Schur's
                     prop_assert!(out.cost <= wc + 1e-9, "cost {} > warm start {}", out.cost, wc);
                 }
+            }
+        }
+
+        /// Cold steps (no warm start: the first after create or reset), the worst case of
+        /// the budget: at most the budget of damping evaluations, gains in the box, never
+        /// worse than the clipped closed-form design (one of the starts).
+        #[test]
+        fn cold_steps_keep_the_budget_and_beat_the_clipped_closed_form(
+            j_theta in 0.01f64..5.0, j_q in 0.01f64..5.0, log_k in -3.0f64..6.0,
+            gfrac in -0.8f64..0.8, frac in proptest::array::uniform4(0.05f64..1.0),
+            budget in prop_oneof![Just(DEFAULT_EVAL_BUDGET), 8u32..80],
+        ) {
+            let k = 10f64.powf(log_k);
+            let plant = LinearPlant::new(j_theta, j_q, k, gfrac * k).unwrap();
+            let Ok(free) = super::super::super::design::design_gains(&plant, &PoleTargets::default())
+            else { return Ok(()) };
+            // upper bounds at fractions of the free design: the bounds bind
+            let hi = Gains {
+                kp: frac[0] * free.kp.abs().max(1e-6) * 2.0,
+                kd: frac[1] * free.kd.abs().max(1e-6),
+                kt: free.kt.max(0.0) + frac[2],
+                ks: frac[3] * free.ks.abs().max(1e-9),
+            };
+            let lo = Gains { kp: 0.0, kd: 0.0, kt: -1.0, ks: 0.0 };
+            let Ok(bounds) = GainBounds::new(lo, hi) else { return Ok(()) };
+            let mut s = GainScheduler::new(bounds, PoleTargets::default(), 40).unwrap()
+                .with_budget(Budget::Evaluations(budget)).unwrap();
+            let clipped = s.cost(&plant, &bounds.clip(&free));
+            for _ in 0..2 {
+                s.reset();
+                EVALUATIONS.with(|c| c.set(0));
+                let out = s.schedule(&plant).unwrap();
+                let used = EVALUATIONS.with(|c| c.get());
+                prop_assert!(used <= budget, "{} evaluations > budget {}", used, budget);
+                prop_assert!(bounds.contains(&out.gains), "{:?}", out.gains);
+                prop_assert!(out.cost <= clipped + 1e-9, "cost {} > clipped closed form {}", out.cost, clipped);
             }
         }
     }

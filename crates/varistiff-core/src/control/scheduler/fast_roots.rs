@@ -131,8 +131,35 @@ pub(crate) fn sorted_damping_fast(c: [f64; 4], scale: f64) -> Option<[f64; 4]> {
 /// sensitivities `dz/db_k = -z^k / p'(z)` of the scaled quartic and
 /// `dxi = (-y^2 dx + x y dy) / |z|^3` for `z = x + i y`. A root with a vanishing `p'(z)` (a
 /// double root, where the damping is not differentiable) gets a zero gradient.
+#[cfg(test)]
 pub(crate) fn damping_gradient(c: [f64; 4], scale: f64) -> Option<([f64; 4], [[f64; 4]; 4])> {
     let (z, b) = scaled_roots(c, scale)?;
+    Some(damping_gradient_from_roots(&z, &b, scale))
+}
+
+/// The sorted damping ratios of the scaled roots `z` (as [`damping_gradient`] computes
+/// them, bit for bit), without the gradient: the value of a trial point.
+pub(crate) fn damping_from_roots(z: &[C; 4]) -> [f64; 4] {
+    let mut xi = [0.0; 4];
+    for (x, z) in xi.iter_mut().zip(z) {
+        let m = (z.re * z.re + z.im * z.im).sqrt();
+        *x = if m > 0.0 && m.is_finite() {
+            -z.re / m
+        } else {
+            crate::control::poles::damping_ratio(*z)
+        };
+    }
+    insertion_sort(&mut xi, |x| *x);
+    xi
+}
+
+/// [`damping_gradient`] from the scaled roots `z` and coefficients `b` of [`scaled_roots`].
+pub(crate) fn damping_gradient_from_roots(
+    z: &[C; 4],
+    b: &[f64; 4],
+    scale: f64,
+) -> ([f64; 4], [[f64; 4]; 4]) {
+    let z = *z;
     // d b_k / d c_k = scale^-(4 - k)
     let inv = 1.0 / scale;
     let db = [inv * inv * inv * inv, inv * inv * inv, inv * inv, inv];
@@ -161,19 +188,26 @@ pub(crate) fn damping_gradient(c: [f64; 4], scale: f64) -> Option<([f64; 4], [[f
         }
         *item = (xi, g);
     }
+    insertion_sort(&mut items, |t| t.0);
+    (items.map(|t| t.0), items.map(|t| t.1))
+}
+
+/// Ascending by `key`, stable (ties keep their order; the value and the gradient paths
+/// sort alike).
+#[inline(always)]
+fn insertion_sort<T, K: Fn(&T) -> f64>(v: &mut [T; 4], key: K) {
     for i in 1..4 {
         let mut j = i;
-        while j > 0 && items[j - 1].0 > items[j].0 {
-            items.swap(j - 1, j);
+        while j > 0 && key(&v[j - 1]) > key(&v[j]) {
+            v.swap(j - 1, j);
             j -= 1;
         }
     }
-    Some((items.map(|t| t.0), items.map(|t| t.1)))
 }
 
 /// The roots of the quartic in the scaled variable `z = s / scale`, and the scaled
 /// coefficients `[b0, b1, b2, b3]`.
-fn scaled_roots(c: [f64; 4], scale: f64) -> Option<([C; 4], [f64; 4])> {
+pub(crate) fn scaled_roots(c: [f64; 4], scale: f64) -> Option<([C; 4], [f64; 4])> {
     if !(scale > 0.0 && scale.is_finite()) {
         return None;
     }
@@ -315,6 +349,11 @@ mod tests {
             let c = from_pairs([xi1, xi2], [s * 10f64.powf(lw1), s * 10f64.powf(lw1 + dw)]);
             let (xi, g) = damping_gradient(c, s).unwrap();
             prop_assert_eq!(xi, sorted_damping_fast(c, s).unwrap());
+            // the LM's split paths (value at every trial point, gradient at accepted ones)
+            // give the same numbers, bit for bit
+            let (z, b) = scaled_roots(c, s).unwrap();
+            prop_assert_eq!(damping_from_roots(&z), xi);
+            prop_assert_eq!(damping_gradient_from_roots(&z, &b, s), (xi, g));
             for k in 0..4 {
                 let h = 1e-6 * c[k].abs();
                 let (mut cp, mut cm) = (c, c);

@@ -7,14 +7,17 @@
  * that the figures then include preemption by other processes).
  *
  * Lockstep (--lockstep K, K >= 2; 3 is a good choice): every scenario runs K identical
- * controller handles fed the same measurement and reference in every step. They are
+ * controller handles fed the same sequence of measurements and references. They are
  * deterministic, so their commands must be bit-identical (checked every step: exit 1
- * otherwise). Each copy's step is timed; the step's own time is the minimum over the K
- * copies, since an interruption by the host (another process, the kernel, the hypervisor)
- * rarely hits all K copies of one step. Both the raw times (copy 0, what a single handle
- * sees) and the per-step minima are reported, with the steps of the largest minima.
+ * otherwise). Copy c replays step i at loop iteration i + c LAG (--lag, default 1000
+ * iterations, some ms apart), between the other work of the loop as copy 0 runs it. Each
+ * copy's step is timed; the step's own time is the minimum over the K copies, since an
+ * interruption or slowdown by the host (another process, the kernel, the hypervisor) rarely
+ * hits all K runs of one step so far apart. Both the raw times (copy 0, what a single
+ * handle sees) and the per-step minima are reported, with the steps of the largest minima.
  *
- * usage: rt_timing [--steps N] [--cpu C] [--budget B] [--lockstep K] [--fifo 1] [--only S]
+ * usage: rt_timing [--steps N] [--cpu C] [--budget B] [--lockstep K] [--lag L] [--fifo 1]
+ *                  [--only S]
  *        (B = 0: the unbounded optimiser; S: run scenario S (0-based) alone, for profiling)
  */
 #include "varistiff.h"
@@ -32,6 +35,7 @@
 #define N_SCEN 10
 #define MAX_K 8
 #define N_WORST 5
+#define DEFAULT_LAG 1000
 
 typedef struct {
     const char *name;
@@ -65,13 +69,14 @@ typedef struct {
     uint32_t k;
 } Loop;
 
-/* One of the steps with the largest per-step minimum. */
+/* One step's inputs and copy 0's result, kept for the lagged copies. */
 typedef struct {
-    double min_us;
-    double us[MAX_K];
-    long step;
+    VstMeasurement m;
+    VstReferenceSample r;
+    VstCommand cmd;
+    VstStatus st;
     int scen, cold;
-} Worst;
+} Record;
 
 static uint64_t rng = 0x9e3779b97f4a7c15ull;
 static double urand(void) { /* xorshift64*, uniform in [0, 1) */
@@ -154,14 +159,30 @@ static uint64_t fnv1a(uint64_t h, const void *p, size_t n) {
     return h;
 }
 
-static void keep_worst(Worst *w, const Worst *item) {
-    if (item->min_us <= w[N_WORST - 1].min_us) return;
-    int i = N_WORST - 1;
-    while (i > 0 && w[i - 1].min_us < item->min_us) {
-        w[i] = w[i - 1];
-        i--;
+/* Runs copy c of the step in `rec` (reset first for a cold step) and times it; copy 0
+ * stores its result, the others must reproduce it bit for bit (1 and a message if not). */
+static int run_copy(Loop *loops, Record *rec, int c, double *us) {
+    Loop *l = &loops[rec->scen];
+    if (rec->cold) vst_controller_reset(l->ctrl[c]);
+    VstCommand cmd;
+    memset(&cmd, 0, sizeof cmd);
+    struct timespec a, b;
+    clock_gettime(CLOCK_MONOTONIC, &a);
+    VstStatus st = vst_controller_step(l->ctrl[c], &rec->m, &rec->r, &cmd);
+    clock_gettime(CLOCK_MONOTONIC, &b);
+    *us = (double)(b.tv_sec - a.tv_sec) * 1e6 + (double)(b.tv_nsec - a.tv_nsec) * 1e-3;
+    if (c == 0) {
+        rec->st = st;
+        rec->cmd = cmd;
+    } else if (st != rec->st || !same_command(&cmd, &rec->cmd)) {
+        fprintf(stderr,
+                "rt_timing: lockstep broken: copy %d differs from copy 0 (%s): status %s vs %s, "
+                "tau_theta %.17g vs %.17g\n",
+                c, SCEN[rec->scen].name, vst_status_name((int32_t)st),
+                vst_status_name((int32_t)rec->st), cmd.tau_theta, rec->cmd.tau_theta);
+        return 1;
     }
-    w[i] = *item;
+    return 0;
 }
 
 static void print_table(const char *title, double *const per[N_SCEN], const size_t n_per[N_SCEN],
@@ -181,7 +202,7 @@ static void print_table(const char *title, double *const per[N_SCEN], const size
 }
 
 int main(int argc, char **argv) {
-    long steps = 1000000, budget = -1;
+    long steps = 1000000, budget = -1, lag = DEFAULT_LAG;
     int cpu = -1, want_fifo = 0, k_copies = 1, only = -1;
     for (int i = 1; i < argc; i += 2) {
         if (i + 1 >= argc) {
@@ -194,6 +215,7 @@ int main(int argc, char **argv) {
         else if (!strcmp(argv[i], "--fifo")) want_fifo = atoi(argv[i + 1]);
         else if (!strcmp(argv[i], "--lockstep")) k_copies = atoi(argv[i + 1]);
         else if (!strcmp(argv[i], "--only")) only = atoi(argv[i + 1]);
+        else if (!strcmp(argv[i], "--lag")) lag = atol(argv[i + 1]);
         else {
             fprintf(stderr, "rt_timing: unknown option %s\n", argv[i]);
             return 2;
@@ -201,6 +223,10 @@ int main(int argc, char **argv) {
     }
     if (only < -1 || only >= N_SCEN) {
         fprintf(stderr, "rt_timing: --only %d outside 0 to %d\n", only, N_SCEN - 1);
+        return 2;
+    }
+    if (lag < 0 || lag > 100000) {
+        fprintf(stderr, "rt_timing: --lag %ld outside 0 to 100000\n", lag);
         return 2;
     }
     if (k_copies < 1 || k_copies > MAX_K) {
@@ -218,8 +244,12 @@ int main(int argc, char **argv) {
     int fifo = want_fifo && sched_setscheduler(0, SCHED_FIFO, &sp) == 0;
 
     /* everything allocated before the loop; then memory is locked */
-    double *raw = malloc((size_t)steps * sizeof *raw);  /* copy 0's time per step */
+    double *us[MAX_K];                                   /* each copy's time per step */
+    for (int c = 0; c < k_copies; c++) us[c] = malloc((size_t)steps * sizeof(double));
     double *mins = malloc((size_t)steps * sizeof *mins); /* minimum over the K copies */
+    unsigned char *scen_of = malloc((size_t)steps), *cold_of = malloc((size_t)steps);
+    long ring_n = (long)(k_copies - 1) * lag + 1;
+    Record *ring = malloc((size_t)ring_n * sizeof *ring);
     double *per_raw[N_SCEN], *per_min[N_SCEN];
     size_t n_per[N_SCEN] = {0};
     long cap = only >= 0 ? steps : steps / N_SCEN + 100;
@@ -232,19 +262,21 @@ int main(int argc, char **argv) {
     for (int s = 0; s < N_SCEN; s++)
         if (setup(&loops[s], &SCEN[s], budget, k_copies)) return 2;
     int locked = mlockall(MCL_CURRENT | MCL_FUTURE) == 0;
-    memset(raw, 0, (size_t)steps * sizeof *raw); /* touch the pages */
-    memset(mins, 0, (size_t)steps * sizeof *mins);
+    for (int c = 0; c < k_copies; c++) memset(us[c], 0, (size_t)steps * sizeof(double));
+    memset(mins, 0, (size_t)steps * sizeof *mins); /* touch the pages */
+    memset(scen_of, 0, (size_t)steps);
+    memset(cold_of, 0, (size_t)steps);
+    memset(ring, 0, (size_t)ring_n * sizeof *ring);
     for (int s = 0; s < N_SCEN; s++) {
         memset(per_raw[s], 0, (size_t)cap * sizeof(double));
         memset(per_min[s], 0, (size_t)cap * sizeof(double));
     }
-    Worst worst[N_WORST];
-    memset(worst, 0, sizeof worst);
     printf("rt_timing: %ld steps, cpu %d pinned %s, SCHED_FIFO %s, mlockall %s, budget %s, "
-           "lockstep %d\n",
+           "lockstep %d lag %ld\n",
            steps, cpu, pinned ? "yes" : "no",
            fifo ? "yes" : (want_fifo ? "no (not permitted)" : "no (not asked)"),
-           locked ? "yes" : "no (not permitted)", budget < 0 ? "default" : "given", k_copies);
+           locked ? "yes" : "no (not permitted)", budget < 0 ? "default" : "given", k_copies,
+           lag);
 
     const VstReference ref = {VST_REFERENCE_SMOOTH_STEP, 0.0, 0.3, 0.2, 0.3, 0.0, 0.0};
     const double control_dt = 1e-3, physics_dt = 1e-4;
@@ -260,60 +292,33 @@ int main(int argc, char **argv) {
             vst_plant_set_state(l->plant, &s0, 0.0);
             l->cmd.tau_theta = 0.0;
         }
-        int cold = SCEN[s].cold && (l->k % 2 == 1);
-        if (cold) {
-            cold_steps++;
-            for (int c = 0; c < k_copies; c++) vst_controller_reset(l->ctrl[c]);
-        }
-        VstReferenceSample r;
-        VstMeasurement m;
-        vst_reference_sample(&ref, t, &r);
-        vst_plant_measure(l->plant, t, &m);
+        Record *rec = &ring[i % ring_n];
+        rec->scen = s;
+        rec->cold = SCEN[s].cold && (l->k % 2 == 1);
+        scen_of[i] = (unsigned char)s;
+        cold_of[i] = (unsigned char)rec->cold;
+        cold_steps += rec->cold;
+        vst_reference_sample(&ref, t, &rec->r);
+        vst_plant_measure(l->plant, t, &rec->m);
         int adv = SCEN[s].adversarial && (i % 4 == 3);
         if (adv) {
             /* deflection near and beyond the limit, fast motion, any preset in range */
-            m.theta = m.q + (2.2 * urand() - 1.1) * l->pm;
-            m.dtheta = (urand() - 0.5) * 200.0;
-            m.dq = (urand() - 0.5) * 200.0;
-            r.q += (urand() - 0.5) * 2.0;
-            r.ddq = (urand() - 0.5) * 100.0;
+            rec->m.theta = rec->m.q + (2.2 * urand() - 1.1) * l->pm;
+            rec->m.dtheta = (urand() - 0.5) * 200.0;
+            rec->m.dq = (urand() - 0.5) * 200.0;
+            rec->r.q += (urand() - 0.5) * 2.0;
+            rec->r.ddq = (urand() - 0.5) * 100.0;
         }
-        VstCommand cmd[MAX_K];
-        VstStatus st[MAX_K];
-        Worst w = {.min_us = INFINITY, .step = i, .scen = s, .cold = cold};
-        for (int c = 0; c < k_copies; c++) {
-            struct timespec a, b;
-            memset(&cmd[c], 0, sizeof cmd[c]);
-            clock_gettime(CLOCK_MONOTONIC, &a);
-            st[c] = vst_controller_step(l->ctrl[c], &m, &r, &cmd[c]);
-            clock_gettime(CLOCK_MONOTONIC, &b);
-            w.us[c] = (double)(b.tv_sec - a.tv_sec) * 1e6 + (double)(b.tv_nsec - a.tv_nsec) * 1e-3;
-            if (w.us[c] < w.min_us) w.min_us = w.us[c];
+        run_copy(loops, rec, 0, &us[0][i]);
+        fingerprint = fnv1a(fingerprint, &rec->st, sizeof rec->st);
+        if (rec->st == VST_OK) {
+            fingerprint = fnv1a(fingerprint, &rec->cmd, offsetof(VstCommand, bounds_active));
+            fingerprint = fnv1a(fingerprint, &rec->cmd.bounds_active, 1);
         }
-        for (int c = 1; c < k_copies; c++) {
-            if (st[c] != st[0] || !same_command(&cmd[c], &cmd[0])) {
-                fprintf(stderr,
-                        "rt_timing: lockstep broken: copy %d differs from copy 0 at step %ld "
-                        "(%s): status %s vs %s, tau_theta %.17g vs %.17g\n",
-                        c, i, SCEN[s].name, vst_status_name((int32_t)st[c]),
-                        vst_status_name((int32_t)st[0]), cmd[c].tau_theta, cmd[0].tau_theta);
-                return 1;
-            }
-        }
-        fingerprint = fnv1a(fingerprint, &st[0], sizeof st[0]);
-        if (st[0] == VST_OK) {
-            fingerprint = fnv1a(fingerprint, &cmd[0], offsetof(VstCommand, bounds_active));
-            fingerprint = fnv1a(fingerprint, &cmd[0].bounds_active, 1);
-        }
-        raw[i] = w.us[0];
-        mins[i] = w.min_us;
-        per_raw[s][n_per[s]] = w.us[0];
-        per_min[s][n_per[s]++] = w.min_us;
-        keep_worst(worst, &w);
-        if (st[0] != VST_OK) {
+        if (rec->st != VST_OK) {
             errors++;
         } else if (!adv) {
-            l->cmd = cmd[0];
+            l->cmd = rec->cmd;
         }
         vst_plant_apply_command(l->plant, &l->cmd, 0.0);
         if (vst_plant_step(l->plant, physics_dt, 10) != VST_OK) {
@@ -321,26 +326,58 @@ int main(int argc, char **argv) {
             vst_plant_set_state(l->plant, &s0, 0.0);
         }
         l->k++;
+        /* copy c replays step i - c lag (its own handles see the same sequence of inputs) */
+        for (int c = 1; c < k_copies; c++) {
+            long j = i - (long)c * lag;
+            if (j >= 0 && run_copy(loops, &ring[j % ring_n], c, &us[c][j])) return 1;
+        }
     }
-    print_table(k_copies > 1 ? "raw step times (copy 0):" : "step times:", per_raw, n_per, raw,
+    for (int c = 1; c < k_copies; c++) { /* the copies' last steps */
+        long j0 = steps - (long)c * lag;
+        for (long j = j0 < 0 ? 0 : j0; j < steps; j++)
+            if (run_copy(loops, &ring[j % ring_n], c, &us[c][j])) return 1;
+    }
+    for (long i = 0; i < steps; i++) {
+        int s = scen_of[i];
+        double mn = us[0][i];
+        for (int c = 1; c < k_copies; c++) mn = fmin(mn, us[c][i]);
+        mins[i] = mn;
+        per_raw[s][n_per[s]] = us[0][i];
+        per_min[s][n_per[s]++] = mn;
+    }
+    /* the steps of the largest minima, before the arrays are sorted */
+    long worst[N_WORST];
+    for (int j = 0; j < N_WORST; j++) worst[j] = -1;
+    for (long i = 0; i < steps; i++) {
+        for (int j = 0; j < N_WORST; j++) {
+            if (worst[j] < 0 || mins[i] > mins[worst[j]]) {
+                memmove(&worst[j + 1], &worst[j], (size_t)(N_WORST - 1 - j) * sizeof(long));
+                worst[j] = i;
+                break;
+            }
+        }
+    }
+    if (k_copies > 1) {
+        printf("largest per-step minima (step, scenario, cold, each copy's us):\n");
+        for (int j = 0; j < N_WORST && worst[j] >= 0; j++) {
+            printf("  %8ld %-34s %d", worst[j], SCEN[scen_of[worst[j]]].name, cold_of[worst[j]]);
+            for (int c = 0; c < k_copies; c++) printf(" %9.3f", us[c][worst[j]]);
+            printf("\n");
+        }
+    }
+    print_table(k_copies > 1 ? "raw step times (copy 0):" : "step times:", per_raw, n_per, us[0],
                 steps);
     printf("p50 %.3f us, p99 %.3f us, p99.9 %.3f us, max %.3f us; %ld steps returned an error "
            "code, %ld cold steps; commands fingerprint %016llx\n",
-           pct(raw, (size_t)steps, 0.5), pct(raw, (size_t)steps, 0.99),
-           pct(raw, (size_t)steps, 0.999), raw[steps - 1], errors, cold_steps,
+           pct(us[0], (size_t)steps, 0.5), pct(us[0], (size_t)steps, 0.99),
+           pct(us[0], (size_t)steps, 0.999), us[0][steps - 1], errors, cold_steps,
            (unsigned long long)fingerprint);
     if (k_copies > 1) {
         print_table("per-step minimum over the lockstep copies:", per_min, n_per, mins, steps);
-        printf("lockstep %d: every step's %d commands bit-identical; minimum p50 %.3f us, p99 "
-               "%.3f us, p99.9 %.3f us, max %.3f us\n",
-               k_copies, k_copies, pct(mins, (size_t)steps, 0.5), pct(mins, (size_t)steps, 0.99),
-               pct(mins, (size_t)steps, 0.999), mins[steps - 1]);
-        printf("largest minima (step, scenario, cold, each copy's us):\n");
-        for (int j = 0; j < N_WORST && worst[j].min_us > 0.0; j++) {
-            printf("  %8ld %-34s %d", worst[j].step, SCEN[worst[j].scen].name, worst[j].cold);
-            for (int c = 0; c < k_copies; c++) printf(" %9.3f", worst[j].us[c]);
-            printf("\n");
-        }
+        printf("lockstep %d, lag %ld: every step's %d commands bit-identical; minimum p50 %.3f "
+               "us, p99 %.3f us, p99.9 %.3f us, max %.3f us\n",
+               k_copies, lag, k_copies, pct(mins, (size_t)steps, 0.5),
+               pct(mins, (size_t)steps, 0.99), pct(mins, (size_t)steps, 0.999), mins[steps - 1]);
     }
     for (int s = 0; s < N_SCEN; s++) {
         vst_plant_destroy(&loops[s].plant);
@@ -349,7 +386,10 @@ int main(int argc, char **argv) {
         free(per_raw[s]);
         free(per_min[s]);
     }
-    free(raw);
+    for (int c = 0; c < k_copies; c++) free(us[c]);
     free(mins);
+    free(scen_of);
+    free(cold_of);
+    free(ring);
     return 0;
 }

@@ -10,3 +10,7 @@ test -f target/release/libvaristiff.a && test -f target/release/libvaristiff.so
 make -C examples/c all
 make -C examples/c check
 ./examples/c/rt_timing --steps 20000
+# lockstep smoke runs: identical handles must give bit-identical commands (exit 1 otherwise)
+./examples/c/rt_timing --steps 20000 --lockstep 3 --lag 100 > /dev/null
+./examples/c/robot_loop python/varistiff/data/robots/arm7.urdf --duration 0.5 --repeat 0.3 \
+    --lockstep 3 --lag 50 > /dev/null

@@ -8,15 +8,16 @@
  *
  * --repeat T: the step repeats every T s, alternately up to AMPLITUDE and back to 0 (the arm
  * keeps moving through a long timing run). --lockstep K (K >= 2; 3 is a good choice): K
- * identical controller handles get the same measurement and references every step; their
- * commands must be bit-identical (exit 1 otherwise). Each copy's step is timed, and the
- * minimum over the K copies is the step's own time without the host's interruptions (one
- * rarely hits all K copies); p50 / p99 / p99.9 / max of the raw times (copy 0) and of these
- * minima are printed. Memory is then locked where permitted (pin with taskset).
+ * identical controller handles get the same sequence of measurements and references, copy
+ * c replaying step k at loop iteration k + c LAG (--lag, default 1000); their commands must
+ * be bit-identical (exit 1 otherwise). Each copy's step is timed, and the minimum over the
+ * K copies is the step's own time without the host's interruptions (one rarely hits all K
+ * runs of a step, ms apart); p50 / p99 / p99.9 / max of the raw times (copy 0) and of
+ * these minima are printed. Memory is then locked where permitted (pin with taskset).
  *
  * usage: robot_loop URDF [--joint NAME] [--controller decentralised|modal|fixed|pd]
  *                        [--preset P] [--amplitude A] [--duration T] [--repeat T]
- *                        [--lockstep K]
+ *                        [--lockstep K] [--lag L]
  */
 #include "varistiff.h"
 
@@ -90,10 +91,39 @@ static double pct(const double *sorted, size_t n, double p) {
     return sorted[i < n ? i : n - 1];
 }
 
-/* Bit identity of copy c's command arrays with copy 0's (n values each). */
-static int same_arrays(double (*a)[MAX_DOF], double (*b)[MAX_DOF], int c, size_t n) {
-    return memcmp(a[c], a[0], n * sizeof(double)) == 0 &&
-           memcmp(b[c], b[0], n * sizeof(double)) == 0;
+/* One step's inputs and copy 0's command (tau_theta, sigma_d, theta_d, tau_d), kept for
+ * the lagged copies. */
+typedef struct {
+    double t;
+    double state[6 * MAX_DOF];
+    VstReferenceSample refs[MAX_DOF];
+    double out[4][MAX_DOF];
+} Record;
+
+/* Runs controller copy c on the step in `rec` and times it (us); copy 0 stores its command,
+ * the others must reproduce it bit for bit (1 and a message if not, or on an error). */
+static int replay(VstRobotController *ctrl, Record *rec, int c, size_t n, double *us) {
+    double out[4][MAX_DOF];
+    double *st = rec->state;
+    VstRobotMeasurement m = {sizeof(VstRobotMeasurement), n, rec->t, st, st + 3 * n,
+                             st + n, st + 4 * n, st + 2 * n};
+    VstRobotCommand cmd = {sizeof(VstRobotCommand), n, out[0], out[1], out[2], out[3]};
+    struct timespec a, b;
+    clock_gettime(CLOCK_MONOTONIC, &a);
+    VstStatus s = vst_robot_controller_step(ctrl, &m, rec->refs, n, &cmd);
+    clock_gettime(CLOCK_MONOTONIC, &b);
+    if (check(s, "step")) return 1;
+    *us = (double)(b.tv_sec - a.tv_sec) * 1e6 + (double)(b.tv_nsec - a.tv_nsec) * 1e-3;
+    for (int k = 0; k < 4; ++k) {
+        if (c == 0) {
+            memcpy(rec->out[k], out[k], n * sizeof(double));
+        } else if (memcmp(rec->out[k], out[k], n * sizeof(double)) != 0) {
+            fprintf(stderr, "robot_loop: lockstep broken: copy %d differs from copy 0 at t = %g\n",
+                    c, rec->t);
+            return 1;
+        }
+    }
+    return 0;
 }
 
 int main(int argc, char **argv) {
@@ -105,6 +135,7 @@ int main(int argc, char **argv) {
     const char *urdf = argv[1], *joint_name = "vs_joint", *kind_name = "modal";
     double preset = 0.5, amplitude = 0.2, duration = 1.5, repeat = 0.0;
     int k_copies = 1;
+    long lag = 1000;
     for (int i = 2; i + 1 < argc; i += 2) {
         if (!strcmp(argv[i], "--joint")) joint_name = argv[i + 1];
         else if (!strcmp(argv[i], "--controller")) kind_name = argv[i + 1];
@@ -113,13 +144,15 @@ int main(int argc, char **argv) {
         else if (!strcmp(argv[i], "--duration")) duration = atof(argv[i + 1]);
         else if (!strcmp(argv[i], "--repeat")) repeat = atof(argv[i + 1]);
         else if (!strcmp(argv[i], "--lockstep")) k_copies = atoi(argv[i + 1]);
+        else if (!strcmp(argv[i], "--lag")) lag = atol(argv[i + 1]);
         else {
             fprintf(stderr, "robot_loop: unknown option %s\n", argv[i]);
             return 2;
         }
     }
-    if (k_copies < 1 || k_copies > MAX_K || !(repeat >= 0.0)) {
-        fprintf(stderr, "robot_loop: --lockstep in 1 to %d, --repeat >= 0\n", MAX_K);
+    if (k_copies < 1 || k_copies > MAX_K || !(repeat >= 0.0) || lag < 0 || lag > 100000) {
+        fprintf(stderr, "robot_loop: --lockstep in 1 to %d, --repeat >= 0, --lag in 0 to "
+                        "100000\n", MAX_K);
         return 2;
     }
     uint32_t kind = !strcmp(kind_name, "decentralised") ? VST_ROBOT_DECENTRALISED
@@ -132,7 +165,8 @@ int main(int argc, char **argv) {
     VstRobot *robot = NULL;
     VstRobotController *ctrl[MAX_K] = {NULL};
     VstRobotPlant *plant = NULL;
-    double *times = NULL, *mins = NULL;
+    double *times = NULL, *mins = NULL, *tc[MAX_K] = {NULL};
+    Record *ring = NULL;
     int rc = 1;
     size_t n = 0;
     if (check(vst_joint_create_builtin(joint_name, &joint), "joint")) goto done;
@@ -149,10 +183,6 @@ int main(int argc, char **argv) {
     if (check(vst_robot_dof(robot, &n), "dof")) goto done;
 
     double sigma[MAX_DOF], state[6 * MAX_DOF] = {0};
-    /* per copy: tau_theta, sigma_d, theta_d, tau_d; copy 0 drives the plant */
-    static double tau[MAX_K][MAX_DOF], sigma_d[MAX_K][MAX_DOF], theta_d[MAX_K][MAX_DOF],
-        tau_d[MAX_K][MAX_DOF];
-    VstReferenceSample refs[MAX_DOF];
     double s = 0.0;
     if (check(vst_joint_sigma_from_fraction(joint, preset, &s), "preset")) goto done;
     for (size_t i = 0; i < n; ++i) {
@@ -167,56 +197,52 @@ int main(int argc, char **argv) {
 
     const double dt = 1e-3;
     const long periods = (long)floor(duration / dt + 1e-9);
-    times = malloc(sizeof(double) * (size_t)(periods + 1));
-    mins = malloc(sizeof(double) * (size_t)(periods + 1));
-    if (!times || !mins) goto done;
-    int locked = k_copies > 1 && mlockall(MCL_CURRENT | MCL_FUTURE) == 0;
-    memset(times, 0, sizeof(double) * (size_t)(periods + 1)); /* touch the pages */
-    memset(mins, 0, sizeof(double) * (size_t)(periods + 1));
-    VstRobotCommand cmd[MAX_K];
+    const long np = periods + 1, ring_n = (long)(k_copies - 1) * lag + 1;
     for (int c = 0; c < k_copies; ++c) {
-        VstRobotCommand cc = {sizeof(VstRobotCommand), n, tau[c], sigma_d[c], theta_d[c],
-                              tau_d[c]};
-        cmd[c] = cc;
+        tc[c] = malloc(sizeof(double) * (size_t)np);
+        if (!tc[c]) goto done;
     }
-    double worst_us[MAX_K] = {0};
-    long worst_k = 0;
+    times = tc[0];
+    mins = malloc(sizeof(double) * (size_t)np);
+    ring = malloc(sizeof(Record) * (size_t)ring_n);
+    if (!mins || !ring) goto done;
+    int locked = k_copies > 1 && mlockall(MCL_CURRENT | MCL_FUTURE) == 0;
+    for (int c = 0; c < k_copies; ++c) memset(tc[c], 0, sizeof(double) * (size_t)np);
+    memset(mins, 0, sizeof(double) * (size_t)np); /* touch the pages */
+    memset(ring, 0, sizeof(Record) * (size_t)ring_n);
     for (long k = 0; k <= periods; ++k) {
         double t = (double)k * dt;
         if (check(vst_robot_plant_state(plant, state, 6 * n, NULL), "state")) goto done;
+        Record *rec = &ring[k % ring_n];
+        rec->t = t;
+        memcpy(rec->state, state, sizeof(double) * 6 * n);
         for (size_t i = 0; i < n; ++i) {
-            if (repeat > 0.0) repeated_step(t, repeat, 0.2, 0.5, amplitude, &refs[i]);
-            else smooth_step(t, 0.2, 0.5, amplitude, &refs[i]);
+            if (repeat > 0.0) repeated_step(t, repeat, 0.2, 0.5, amplitude, &rec->refs[i]);
+            else smooth_step(t, 0.2, 0.5, amplitude, &rec->refs[i]);
         }
-        VstRobotMeasurement m = {sizeof(VstRobotMeasurement), n, t, state, state + 3 * n,
-                                 state + n, state + 4 * n, state + 2 * n};
-        double us[MAX_K], mn = INFINITY;
-        for (int c = 0; c < k_copies; ++c) {
-            struct timespec a, b;
-            clock_gettime(CLOCK_MONOTONIC, &a);
-            VstStatus st = vst_robot_controller_step(ctrl[c], &m, refs, n, &cmd[c]);
-            clock_gettime(CLOCK_MONOTONIC, &b);
-            if (check(st, "step")) goto done;
-            us[c] = (double)(b.tv_sec - a.tv_sec) * 1e6 + (double)(b.tv_nsec - a.tv_nsec) * 1e-3;
-            mn = fmin(mn, us[c]);
-        }
-        for (int c = 1; c < k_copies; ++c) {
-            if (!same_arrays(tau, sigma_d, c, n) || !same_arrays(theta_d, tau_d, c, n)) {
-                fprintf(stderr, "robot_loop: lockstep broken: copy %d differs from copy 0 at "
-                                "step %ld\n", c, k);
-                goto done;
-            }
-        }
-        times[k] = us[0];
-        mins[k] = mn;
-        if (mn > mins[worst_k] || k == 0) {
-            worst_k = k;
-            memcpy(worst_us, us, sizeof us);
-        }
+        if (replay(ctrl[0], rec, 0, n, &tc[0][k])) goto done;
         if (k < periods &&
-            check(vst_robot_plant_advance(plant, tau[0], sigma_d[0], n, dt), "advance"))
+            check(vst_robot_plant_advance(plant, rec->out[0], rec->out[1], n, dt), "advance"))
             goto done;
+        /* copy c replays step k - c lag: the same inputs, some ms later */
+        for (int c = 1; c < k_copies; ++c) {
+            long j = k - (long)c * lag;
+            if (j >= 0 && replay(ctrl[c], &ring[j % ring_n], c, n, &tc[c][j])) goto done;
+        }
     }
+    for (int c = 1; c < k_copies; ++c) { /* the copies' last steps */
+        long j0 = np - (long)c * lag;
+        for (long j = j0 < 0 ? 0 : j0; j < np; ++j)
+            if (replay(ctrl[c], &ring[j % ring_n], c, n, &tc[c][j])) goto done;
+    }
+    long worst_k = 0;
+    for (long k = 0; k < np; ++k) {
+        mins[k] = tc[0][k];
+        for (int c = 1; c < k_copies; ++c) mins[k] = fmin(mins[k], tc[c][k]);
+        if (mins[k] > mins[worst_k]) worst_k = k;
+    }
+    double worst_us[MAX_K];
+    for (int c = 0; c < k_copies; ++c) worst_us[c] = tc[c][worst_k];
     double err = 0.0;
     printf("q_final");
     for (size_t i = 0; i < n; ++i) {
@@ -229,22 +255,22 @@ int main(int argc, char **argv) {
            times[(periods + 1) / 2], times[(long)(0.99 * (double)periods)], times[periods],
            kind_name, n, periods + 1);
     if (k_copies > 1) {
-        size_t np = (size_t)(periods + 1);
-        qsort(mins, np, sizeof(double), cmp);
-        printf("lockstep %d (mlockall %s): every step's commands bit-identical\n", k_copies,
-               locked ? "yes" : "no");
-        printf("raw     p50 %.3f p99 %.3f p99.9 %.3f max %.3f us\n", pct(times, np, 0.5),
-               pct(times, np, 0.99), pct(times, np, 0.999), times[np - 1]);
+        qsort(mins, (size_t)np, sizeof(double), cmp);
+        printf("lockstep %d, lag %ld (mlockall %s): every step's commands bit-identical\n",
+               k_copies, lag, locked ? "yes" : "no");
+        printf("raw     p50 %.3f p99 %.3f p99.9 %.3f max %.3f us\n", pct(times, (size_t)np, 0.5),
+               pct(times, (size_t)np, 0.99), pct(times, (size_t)np, 0.999), times[np - 1]);
         printf("minimum p50 %.3f p99 %.3f p99.9 %.3f max %.3f us (largest at step %ld:",
-               pct(mins, np, 0.5), pct(mins, np, 0.99), pct(mins, np, 0.999), mins[np - 1],
-               worst_k);
+               pct(mins, (size_t)np, 0.5), pct(mins, (size_t)np, 0.99),
+               pct(mins, (size_t)np, 0.999), mins[np - 1], worst_k);
         for (int c = 0; c < k_copies; ++c) printf(" %.3f", worst_us[c]);
         printf(")\n");
     }
     rc = 0;
 done:
-    free(times);
+    for (int c = 0; c < k_copies; ++c) free(tc[c]);
     free(mins);
+    free(ring);
     vst_robot_plant_destroy(&plant);
     for (int c = 0; c < k_copies; ++c) vst_robot_controller_destroy(&ctrl[c]);
     vst_robot_destroy(&robot);

@@ -3,7 +3,7 @@
 //! [`RigidBodyData::new`]; the algorithms only overwrite it.
 
 use super::model::RigidBodyModel;
-use super::spatial::{Force, Inertia6, Motion, Transform, M3, V3};
+use super::spatial::{Force, Inertia6, Motion, RigidInertia, Transform, M3, V3};
 
 /// Workspace for one [`RigidBodyModel`] (use it only with the model it was made for;
 /// a model with another nv gives a length error).
@@ -16,6 +16,8 @@ pub struct RigidBodyData {
     pub(crate) f: Vec<Force>,
     /// Composite (CRBA) or articulated (ABA) inertia of body i's subtree.
     pub(crate) inertia: Vec<Inertia6>,
+    /// Composite rigid-body inertias in compact form (`crba_diagonal`).
+    pub(crate) rigid_c: Vec<RigidInertia>,
     /// ABA: bias force, U = I^A S, 1/D, u and the velocity-product acceleration c.
     pub(crate) bias: Vec<Force>,
     pub(crate) u_col: Vec<Force>,
@@ -38,6 +40,12 @@ pub struct RigidBodyData {
     pub(crate) world_key: Option<u64>,
     pub(crate) world_q: Vec<f64>,
     pub(crate) moments_fresh: bool,
+    /// The model instance and q of the last full evaluation of the world kinematics and
+    /// its joint sines and cosines: the base of `kinematics::update_world_near`.
+    pub(crate) trig_key: Option<u64>,
+    pub(crate) trig_q: Vec<f64>,
+    pub(crate) sin_q: Vec<f64>,
+    pub(crate) cos_q: Vec<f64>,
 }
 
 impl RigidBodyData {
@@ -50,6 +58,7 @@ impl RigidBodyData {
             a: vec![Motion::ZERO; n],
             f: vec![Force::ZERO; n],
             inertia: vec![Inertia6::ZERO; n],
+            rigid_c: vec![RigidInertia::ZERO; n],
             bias: vec![Force::ZERO; n],
             u_col: vec![Force::ZERO; n],
             d_inv: vec![0.0; n],
@@ -65,6 +74,10 @@ impl RigidBodyData {
             world_key: None,
             world_q: vec![0.0; n],
             moments_fresh: false,
+            trig_key: None,
+            trig_q: vec![0.0; n],
+            sin_q: vec![0.0; n],
+            cos_q: vec![0.0; n],
         }
     }
 

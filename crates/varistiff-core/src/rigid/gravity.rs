@@ -84,3 +84,25 @@ pub fn gravity_jacobian(
     }
     Ok(())
 }
+
+/// The diagonal of [`gravity_jacobian`], dg_i/dq_i = -g . (z_i x (z_i x u_i)) (N m/rad),
+/// into `diag` (length nv): all the decentralised design (9) needs, with the same
+/// operations as the full Jacobian's diagonal (equal bit for bit). Allocation-free.
+pub fn gravity_jacobian_diagonal(
+    m: &RigidBodyModel,
+    d: &mut RigidBodyData,
+    q: &[f64],
+    diag: &mut [f64],
+) -> Result<()> {
+    let n = m.nv();
+    check_data(m, d)?;
+    check_len("len(q)", q.len(), n)?;
+    check_len("len(diag)", diag.len(), n)?;
+    subtree_moments(m, d, q);
+    let grav = gravity_vec(m);
+    for (gi, (z, u)) in diag.iter_mut().zip(d.axis_w.iter().zip(&d.lever)) {
+        let w = z.cross(u);
+        *gi = -grav.dot(&z.cross(&w));
+    }
+    Ok(())
+}

@@ -43,39 +43,117 @@ pub(crate) fn update_transforms(m: &RigidBodyModel, d: &mut RigidBodyData, q: &[
 /// algorithms work in this frame (as Pinocchio's default does): spatial vectors and
 /// inertias of different bodies then add without transforms.
 /// Skipped when `d` already holds them for this model instance and the same q bit for
-/// bit (the results are then identical by construction).
+/// bit (the results are then identical by construction). Keeps the joint sines and
+/// cosines as the base of [`update_world_near`].
 #[inline]
 pub(crate) fn update_world(m: &RigidBodyModel, d: &mut RigidBodyData, q: &[f64]) {
+    if world_is_current(m, d, q) {
+        return;
+    }
+    d.trig_key = Some(m.instance.0);
+    for i in 0..m.nv() {
+        let (s, c) = q[i].sin_cos();
+        d.trig_q[i] = q[i];
+        d.sin_q[i] = s;
+        d.cos_q[i] = c;
+        pose_body(m, d, i, s, c);
+    }
+}
+
+/// Largest |q_i - q_base,i| (rad) for which [`update_world_near`] takes sin q_i, cos q_i
+/// from the base's by angle addition; below it the series of sin and cos of the
+/// difference are exact to rounding (the first omitted terms are below 1e-23).
+pub(crate) const NEAR_ANGLE: f64 = 1e-2;
+
+/// [`update_world`] at a q close to the last q it evaluated in full (the base): joint i's
+/// sine and cosine are sin(b + e) = sin b cos e + cos b sin e and cos(b + e) =
+/// cos b cos e - sin b sin e with e = q_i - b and short series for sin e, cos e, when
+/// |e| <= [`NEAR_ANGLE`], else `sin_cos` as usual. Within a few units of rounding of
+/// `update_world`; the base is not moved, so errors do not accumulate over chained calls.
+/// Like `update_world`, it leaves its pose as the cache for the algorithms at this q.
+#[inline]
+pub(crate) fn update_world_near(m: &RigidBodyModel, d: &mut RigidBodyData, q: &[f64]) {
+    if d.trig_key != Some(m.instance.0) {
+        update_world(m, d, q);
+        return;
+    }
+    if world_is_current(m, d, q) {
+        return;
+    }
+    for i in 0..m.nv() {
+        let e = q[i] - d.trig_q[i];
+        let (s, c) = if e.abs() <= NEAR_ANGLE {
+            let (se, ce) = small_sin_cos(e);
+            let (sb, cb) = (d.sin_q[i], d.cos_q[i]);
+            (sb * ce + cb * se, cb * ce - sb * se)
+        } else {
+            q[i].sin_cos() // also a NaN q_i (the test above is false for it)
+        };
+        pose_body(m, d, i, s, c);
+    }
+}
+
+/// sin e and cos e for |e| <= [`NEAR_ANGLE`]: Taylor series to e^7 and e^8 (the first
+/// omitted terms, e^9/9! and e^10/10!, are below 3e-24 there).
+#[inline]
+pub(crate) fn small_sin_cos(e: f64) -> (f64, f64) {
+    let e2 = e * e;
+    let s = e * (1.0 - e2 / 6.0 * (1.0 - e2 / 20.0 * (1.0 - e2 / 42.0)));
+    let c = 1.0 - e2 / 2.0 * (1.0 - e2 / 12.0 * (1.0 - e2 / 30.0 * (1.0 - e2 / 56.0)));
+    (s, c)
+}
+
+/// Whether `d` holds the world kinematics of this model instance at q (bit for bit); if
+/// not, marks them as those of q (the caller computes them) and the moments as stale.
+#[inline]
+fn world_is_current(m: &RigidBodyModel, d: &mut RigidBodyData, q: &[f64]) -> bool {
     let same_q = d
         .world_q
         .iter()
         .zip(q)
         .all(|(a, b)| a.to_bits() == b.to_bits());
     if d.world_key == Some(m.instance.0) && same_q {
-        return;
+        return true;
     }
     d.world_key = Some(m.instance.0);
     d.world_q.copy_from_slice(q);
     d.moments_fresh = false;
-    for (i, b) in m.bodies.iter().enumerate() {
-        let (s, c) = q[i].sin_cos();
-        // Joint rotation in the parent frame, from precomputed products (no matmul).
-        let local = b.rot_tree + b.tk * s + b.tk2 * (1.0 - c);
-        let (rot, pos, z) = match b.parent {
-            Some(p) => {
-                let rp = d.rot_w[p];
-                (rp * local, d.pos_w[p] + rp * b.x_tree.r, rp * b.t_axis)
-            }
-            None => (local, b.x_tree.r, b.t_axis),
-        };
-        d.rot_w[i] = rot;
-        d.pos_w[i] = pos;
-        d.axis_w[i] = z;
-        d.s_w[i] = Motion {
-            w: z,
-            v: pos.cross(&z),
-        };
-    }
+    false
+}
+
+/// Body i's world pose from sin q_i, cos q_i (its parent's done before it).
+#[inline(always)]
+fn pose_body(m: &RigidBodyModel, d: &mut RigidBodyData, i: usize, s: f64, c: f64) {
+    let b = &m.bodies[i];
+    // Joint rotation in the parent frame, from precomputed products (no matmul).
+    let local = b.rot_tree + b.tk * s + b.tk2 * (1.0 - c);
+    let (rot, pos, z) = match b.parent {
+        Some(p) => {
+            let rp = d.rot_w[p];
+            (rp * local, d.pos_w[p] + rp * b.x_tree.r, rp * b.t_axis)
+        }
+        None => (local, b.x_tree.r, b.t_axis),
+    };
+    d.rot_w[i] = rot;
+    d.pos_w[i] = pos;
+    d.axis_w[i] = z;
+    d.s_w[i] = Motion {
+        w: z,
+        v: pos.cross(&z),
+    };
+}
+
+/// The world kinematics at `q` for the algorithms called next at this same q (bit for
+/// bit), with the joint sines and cosines taken by angle addition from the last q whose
+/// kinematics were computed in full when q is within [`NEAR_ANGLE`] of it joint by joint
+/// (see `update_world_near`): for inverse dynamics at the points of a central difference,
+/// or at a measured q close to the reference. The results of those algorithms then differ
+/// from a full evaluation by rounding only. Fails only on a length mismatch.
+pub fn world_kinematics_near(m: &RigidBodyModel, d: &mut RigidBodyData, q: &[f64]) -> Result<()> {
+    check_data(m, d)?;
+    check_len("len(q)", q.len(), m.nv())?;
+    update_world_near(m, d, q);
+    Ok(())
 }
 
 /// The rigid-body inertia of body `i` in the world frame, about the world origin, from
@@ -126,6 +204,26 @@ mod tests {
             a: rot * i_com * rot.transpose() + steiner,
             b: skew(&(c * mass)),
             c: M3::identity() * mass,
+        }
+    }
+
+    /// The series sin e, cos e and the angle addition built on them are within a unit
+    /// of rounding of libm over the whole near range (and exact at e = 0).
+    #[test]
+    fn small_sin_cos_and_angle_addition_match_libm() {
+        assert_eq!(small_sin_cos(0.0), (0.0, 1.0));
+        for k in -1000..=1000 {
+            let e = NEAR_ANGLE * k as f64 / 1000.0;
+            let (s, c) = small_sin_cos(e);
+            assert!((s - e.sin()).abs() <= f64::EPSILON * e.abs(), "{e}");
+            assert!((c - e.cos()).abs() <= f64::EPSILON, "{e}");
+            for b in [-2.9, -1.0, 0.0, 1e-9, 0.4, 1.3, 3.1] {
+                let (sb, cb) = f64::sin_cos(b);
+                let (sn, cn) = (sb * c + cb * s, cb * c - sb * s);
+                let (sw, cw) = (b + e).sin_cos();
+                assert!((sn - sw).abs() <= 2.0 * f64::EPSILON, "{b} {e}");
+                assert!((cn - cw).abs() <= 2.0 * f64::EPSILON, "{b} {e}");
+            }
         }
     }
 

@@ -7,9 +7,11 @@
 //! propagate as NaN.
 //!
 //! - [`rnea`] gives M ddq + C dq + g, [`nonlinear_effects`] h = C dq + g;
-//! - [`crba`] gives M(q);
+//! - [`crba`] gives M(q), [`crba_diagonal`] its diagonal alone;
 //! - [`aba`] gives the forward dynamics, with an optional per-joint armature;
-//! - [`gravity_torque`] and [`gravity_jacobian`] give g(q) and dg/dq;
+//! - [`gravity_torque`] and [`gravity_jacobian`] give g(q) and dg/dq,
+//!   [`gravity_jacobian_diagonal`] the diagonal of dg/dq;
+//! - [`world_kinematics_near`] prepares the pose at a q close to the last one cheaply;
 //! - [`kinetic_energy`] and [`potential_energy`] give the energies.
 
 mod aba;
@@ -25,10 +27,11 @@ pub mod spatial;
 mod urdf;
 
 pub use aba::aba;
-pub use crba::crba;
+pub use crba::{crba, crba_diagonal};
 pub use data::RigidBodyData;
 pub use energy::{kinetic_energy, potential_energy};
 pub use error::UrdfError;
-pub use gravity::{gravity_jacobian, gravity_torque};
+pub use gravity::{gravity_jacobian, gravity_jacobian_diagonal, gravity_torque};
+pub use kinematics::world_kinematics_near;
 pub use model::{JointSpec, MassProperties, RigidBodyModel, DEFAULT_GRAVITY};
 pub use rnea::{nonlinear_effects, rnea};

@@ -227,6 +227,13 @@ pub struct RigidInertia {
 }
 
 impl RigidInertia {
+    /// The zero inertia.
+    pub const ZERO: RigidInertia = RigidInertia {
+        m: 0.0,
+        h: V3::new(0.0, 0.0, 0.0),
+        a: M3::new(0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0),
+    };
+
     /// I m: `n = A w + h x v`, `f = w x h + m v` (= `[h]x' w + m v`).
     #[inline]
     pub fn mul(&self, m: &Motion) -> Force {

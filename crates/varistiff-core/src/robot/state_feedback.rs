@@ -30,7 +30,10 @@ use crate::control::{
 use crate::controller::{Gains, Measurement, ReferenceSample};
 use crate::error::{finite, Result, VsaError};
 use crate::preset::deflection_for_torque;
-use crate::rigid::{crba, gravity_jacobian, gravity_torque, rnea, RigidBodyData};
+use crate::rigid::{
+    crba, crba_diagonal, gravity_jacobian, gravity_jacobian_diagonal, gravity_torque, rnea,
+    world_kinematics_near, RigidBodyData,
+};
 use nalgebra::{DMatrix, DVector};
 
 /// Virtual time step of the central differences of tau_d along the reference (s).
@@ -153,6 +156,12 @@ pub struct RobotStateFeedback {
     g_now: Vec<f64>,
     mass: Vec<f64>,
     dg_dq: Vec<f64>,
+    /// Decentralised design: the diagonals of M(q) and dg/dq(q_d) (all it computes; the
+    /// matrices above then hold only their diagonals) and the q, q_d they were taken at
+    /// (for `coupled_loop`).
+    diag: [Vec<f64>; 2],
+    q_meas: Vec<f64>,
+    q_ref: Vec<f64>,
     gains: Vec<Gains>,
     bounds_active: Vec<bool>,
     modal: ModalWorkspace,
@@ -239,6 +248,9 @@ impl RobotStateFeedback {
             g_now: z(n),
             mass: z(n * n),
             dg_dq: z(n * n),
+            diag: [z(n), z(n)],
+            q_meas: z(n),
+            q_ref: z(n),
             gains: vec![Gains::default(); n],
             bounds_active: vec![false; n],
             modal: ModalWorkspace::new(n),
@@ -363,11 +375,12 @@ impl RobotStateFeedback {
             }
         };
         let [kp, kd, kt, ks] = gains;
+        let (mass, dg_dq) = self.coupled_inputs();
         CoupledLoop {
-            mass: mat(&self.mass),
+            mass: mat(&mass),
             motor: diag(&self.b),
             stiffness: diag(&self.k_sched),
-            dg_dq: mat(&self.dg_dq),
+            dg_dq: mat(&dg_dq),
             kp,
             kd,
             kt,
@@ -491,6 +504,80 @@ impl RobotStateFeedback {
         }
     }
 
+    /// The full M(q) and dg/dq(q_d) of the last step (row-major): the step's own for the
+    /// modal design; recomputed at the step's q and q_d for the decentralised one, whose
+    /// step computes only their diagonals (the same calls as before, so equal bit for bit
+    /// to what the step used to hold).
+    fn coupled_inputs(&self) -> (Vec<f64>, Vec<f64>) {
+        if self.config.structure == GainStructure::Modal {
+            return (self.mass.clone(), self.dg_dq.clone());
+        }
+        let n = self.robot.n();
+        let model = self.robot.rigid();
+        let mut data = RigidBodyData::new(model);
+        let (mut mass, mut dg_dq) = (vec![0.0; n * n], vec![0.0; n * n]);
+        // Cannot fail: every length is the model's nv.
+        if crba(model, &mut data, &self.q_meas, &mut mass).is_err()
+            || gravity_jacobian(model, &mut data, &self.q_ref, &mut dg_dq).is_err()
+        {
+            return (self.mass.clone(), self.dg_dq.clone());
+        }
+        (mass, dg_dq)
+    }
+
+    /// The rigid-body inputs of a step: dg/dq and g at q_d, tau_d at s = 0, -EPS, +EPS
+    /// (full feed-forward), M at the measured q and g there (online compensation).
+    /// The decentralised design computes only the diagonals of M and dg/dq. The world
+    /// kinematics of q_d are computed once in full (dg/dq, g and the RNEA at s = 0, whose
+    /// curve point is q_d bit for bit); those of the curve points q_d +- EPS and of the
+    /// measured q take the joint sines and cosines of q_d by angle addition
+    /// (`world_kinematics_near`, exact to rounding), which saves their `sin_cos`.
+    fn rigid_inputs(
+        &mut self,
+        meas: &RobotMeasurement<'_>,
+        reference: &[ReferenceSample],
+    ) -> Result<()> {
+        let n = self.robot.n();
+        let decentralised = self.config.structure == GainStructure::Decentralised;
+        let model = self.robot.rigid();
+        // Gravity stiffness at q_d (as the single joint's (9)) and g(q_d).
+        if decentralised {
+            let diag_g = &mut self.diag[1];
+            gravity_jacobian_diagonal(model, &mut self.rigid, &self.q, diag_g)?;
+            for i in 0..n {
+                self.dg_dq[i * n + i] = diag_g[i];
+            }
+            self.q_ref.copy_from_slice(&self.q);
+        } else {
+            gravity_jacobian(model, &mut self.rigid, &self.q, &mut self.dg_dq)?;
+        }
+        gravity_torque(model, &mut self.rigid, &self.q, &mut self.g_d)?;
+        if self.config.feed_forward == FeedForward::Full {
+            self.desired_torque_at(reference, 0.0, 1)?;
+            self.desired_torque_at(reference, -EPS, 0)?;
+            self.desired_torque_at(reference, EPS, 2)?;
+        }
+        // Link inertia at the measured configuration: J_q,i = M_ii(q).
+        let model = self.robot.rigid();
+        world_kinematics_near(model, &mut self.rigid, meas.q)?;
+        if decentralised {
+            let diag_m = &mut self.diag[0];
+            crba_diagonal(model, &mut self.rigid, meas.q, diag_m)?;
+            for i in 0..n {
+                self.mass[i * n + i] = diag_m[i];
+            }
+            self.q_meas.copy_from_slice(meas.q);
+        } else {
+            crba(model, &mut self.rigid, meas.q, &mut self.mass)?;
+        }
+        if self.config.gravity == GravityCompensation::Online {
+            gravity_torque(model, &mut self.rigid, meas.q, &mut self.g_now)?;
+        } else {
+            self.g_now.copy_from_slice(&self.g_d);
+        }
+        Ok(())
+    }
+
     /// tau_d at virtual time `s` along the reference's Taylor curve, into `self.tau[slot]`.
     fn desired_torque_at(
         &mut self,
@@ -504,6 +591,8 @@ impl RobotStateFeedback {
             self.v[i] = r.dq + s * r.ddq + s2 * r.d3q + s3 * r.d4q;
             self.a[i] = r.ddq + s * r.d3q + s2 * r.d4q;
         }
+        // s = 0: q_d's kinematics, computed in full just before; s = +-EPS: near them.
+        world_kinematics_near(self.robot.rigid(), &mut self.rigid, &self.q)?;
         rnea(
             self.robot.rigid(),
             &mut self.rigid,
@@ -569,31 +658,7 @@ impl RobotController for RobotStateFeedback {
             self.q[i] = r.q;
         }
         let full = self.config.feed_forward == FeedForward::Full;
-        // Gravity stiffness at q_d (as the single joint's (9)) and g(q_d).
-        gravity_jacobian(
-            self.robot.rigid(),
-            &mut self.rigid,
-            &self.q,
-            &mut self.dg_dq,
-        )?;
-        gravity_torque(self.robot.rigid(), &mut self.rigid, &self.q, &mut self.g_d)?;
-        // Calls at the same q follow each other: the workspace keeps the world kinematics
-        // (and subtree moments) of its last q, so q_d's are computed once for dg/dq, g and
-        // the RNEA at s = 0 (whose curve point is q_d bit for bit), q's once for CRBA and
-        // the online g(q).
-        if full {
-            self.desired_torque_at(reference, 0.0, 1)?;
-            self.desired_torque_at(reference, -EPS, 0)?;
-            self.desired_torque_at(reference, EPS, 2)?;
-        }
-        // Link inertia at the measured configuration: J_q,i = M_ii(q).
-        crba(self.robot.rigid(), &mut self.rigid, meas.q, &mut self.mass)?;
-        let online = self.config.gravity == GravityCompensation::Online;
-        if online {
-            gravity_torque(self.robot.rigid(), &mut self.rigid, meas.q, &mut self.g_now)?;
-        } else {
-            self.g_now.copy_from_slice(&self.g_d);
-        }
+        self.rigid_inputs(meas, reference)?;
 
         for (i, r) in reference.iter().enumerate().take(n) {
             let joint = self.robot.transmissions()[i].joint();

@@ -723,3 +723,7 @@ impl RobotController for RobotStateFeedback {
         }
     }
 }
+
+#[cfg(test)]
+#[path = "state_feedback_inputs_tests.rs"]
+mod inputs_tests;

@@ -72,7 +72,7 @@ fn model_of(which: usize, vals: &[f64]) -> RigidBodyModel {
         fixed[which].clone()
     } else {
         let n = 1 + (which * 7 + (vals[0].abs() * 100.0) as usize) % 8;
-        random_tree(&vals[1..], n, which % 2 == 0)
+        random_tree(&vals[1..], n, which.is_multiple_of(2))
     }
 }
 

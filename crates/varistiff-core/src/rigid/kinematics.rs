@@ -51,9 +51,9 @@ pub(crate) fn update_world(m: &RigidBodyModel, d: &mut RigidBodyData, q: &[f64])
         return;
     }
     d.trig_key = Some(m.instance.0);
-    for i in 0..m.nv() {
-        let (s, c) = q[i].sin_cos();
-        d.trig_q[i] = q[i];
+    for (i, &qi) in q.iter().enumerate() {
+        let (s, c) = qi.sin_cos();
+        d.trig_q[i] = qi;
         d.sin_q[i] = s;
         d.cos_q[i] = c;
         pose_body(m, d, i, s, c);
@@ -80,14 +80,14 @@ pub(crate) fn update_world_near(m: &RigidBodyModel, d: &mut RigidBodyData, q: &[
     if world_is_current(m, d, q) {
         return;
     }
-    for i in 0..m.nv() {
-        let e = q[i] - d.trig_q[i];
+    for (i, &qi) in q.iter().enumerate() {
+        let e = qi - d.trig_q[i];
         let (s, c) = if e.abs() <= NEAR_ANGLE {
             let (se, ce) = small_sin_cos(e);
             let (sb, cb) = (d.sin_q[i], d.cos_q[i]);
             (sb * ce + cb * se, cb * ce - sb * se)
         } else {
-            q[i].sin_cos() // also a NaN q_i (the test above is false for it)
+            qi.sin_cos() // also a NaN q_i (the test above is false for it)
         };
         pose_body(m, d, i, s, c);
     }
@@ -145,9 +145,9 @@ fn pose_body(m: &RigidBodyModel, d: &mut RigidBodyData, i: usize, s: f64, c: f64
 
 /// The world kinematics at `q` for the algorithms called next at this same q (bit for
 /// bit), with the joint sines and cosines taken by angle addition from the last q whose
-/// kinematics were computed in full when q is within [`NEAR_ANGLE`] of it joint by joint
-/// (see `update_world_near`): for inverse dynamics at the points of a central difference,
-/// or at a measured q close to the reference. The results of those algorithms then differ
+/// kinematics were computed in full, joint by joint where q is within 1e-2 rad of it
+/// (`update_world_near`): for inverse dynamics at the points of a central difference, or
+/// at a measured q close to the reference. The results of those algorithms then differ
 /// from a full evaluation by rounding only. Fails only on a length mismatch.
 pub fn world_kinematics_near(m: &RigidBodyModel, d: &mut RigidBodyData, q: &[f64]) -> Result<()> {
     check_data(m, d)?;

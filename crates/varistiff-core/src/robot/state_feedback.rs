@@ -544,8 +544,8 @@ impl RobotStateFeedback {
         if decentralised {
             let diag_g = &mut self.diag[1];
             gravity_jacobian_diagonal(model, &mut self.rigid, &self.q, diag_g)?;
-            for i in 0..n {
-                self.dg_dq[i * n + i] = diag_g[i];
+            for (i, &g) in diag_g.iter().enumerate() {
+                self.dg_dq[i * n + i] = g;
             }
             self.q_ref.copy_from_slice(&self.q);
         } else {
@@ -563,8 +563,8 @@ impl RobotStateFeedback {
         if decentralised {
             let diag_m = &mut self.diag[0];
             crba_diagonal(model, &mut self.rigid, meas.q, diag_m)?;
-            for i in 0..n {
-                self.mass[i * n + i] = diag_m[i];
+            for (i, &m) in diag_m.iter().enumerate() {
+                self.mass[i * n + i] = m;
             }
             self.q_meas.copy_from_slice(meas.q);
         } else {

@@ -43,6 +43,8 @@ pub struct RigidBodyData {
     /// The model instance and q of the last full evaluation of the world kinematics and
     /// its joint sines and cosines: the base of `kinematics::update_world_near`.
     pub(crate) trig_key: Option<u64>,
+    /// Whether full evaluations keep that base (set by the first near evaluation).
+    pub(crate) keep_trig: bool,
     pub(crate) trig_q: Vec<f64>,
     pub(crate) sin_q: Vec<f64>,
     pub(crate) cos_q: Vec<f64>,
@@ -75,6 +77,7 @@ impl RigidBodyData {
             world_q: vec![0.0; n],
             moments_fresh: false,
             trig_key: None,
+            keep_trig: false,
             trig_q: vec![0.0; n],
             sin_q: vec![0.0; n],
             cos_q: vec![0.0; n],

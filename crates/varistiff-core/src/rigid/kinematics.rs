@@ -44,18 +44,25 @@ pub(crate) fn update_transforms(m: &RigidBodyModel, d: &mut RigidBodyData, q: &[
 /// inertias of different bodies then add without transforms.
 /// Skipped when `d` already holds them for this model instance and the same q bit for
 /// bit (the results are then identical by construction). Keeps the joint sines and
-/// cosines as the base of [`update_world_near`].
+/// cosines as the base of [`update_world_near`] once the workspace has been used with it.
 #[inline]
 pub(crate) fn update_world(m: &RigidBodyModel, d: &mut RigidBodyData, q: &[f64]) {
     if world_is_current(m, d, q) {
         return;
     }
-    d.trig_key = Some(m.instance.0);
+    // Only workspaces that have been used with `update_world_near` keep the base (the
+    // stores would cost the physics' ABA calls ~0.3 % for nothing).
+    let keep = d.keep_trig;
+    if keep {
+        d.trig_key = Some(m.instance.0);
+    }
     for (i, &qi) in q.iter().enumerate() {
         let (s, c) = qi.sin_cos();
-        d.trig_q[i] = qi;
-        d.sin_q[i] = s;
-        d.cos_q[i] = c;
+        if keep {
+            d.trig_q[i] = qi;
+            d.sin_q[i] = s;
+            d.cos_q[i] = c;
+        }
         pose_body(m, d, i, s, c);
     }
 }
@@ -73,6 +80,7 @@ pub(crate) const NEAR_ANGLE: f64 = 1e-2;
 /// Like `update_world`, it leaves its pose as the cache for the algorithms at this q.
 #[inline]
 pub(crate) fn update_world_near(m: &RigidBodyModel, d: &mut RigidBodyData, q: &[f64]) {
+    d.keep_trig = true;
     if d.trig_key != Some(m.instance.0) {
         update_world(m, d, q);
         return;

@@ -11,7 +11,7 @@ mod range;
 mod roots;
 mod solve;
 
-pub use deflection::{deflection_for_torque, torque_range_at_sigma};
+pub use deflection::{deflection_for_torque, torque_range_at_sigma, DeflectionBracket};
 pub use plot::{
     preset_curves, preset_curves_at, stiffness_envelope, CurvePoint, EnvelopePoint, PresetCurve,
 };

@@ -11,6 +11,7 @@ pub(crate) const MAX_ITER: u32 = 200;
 /// from `x0` while they stay inside the current bracket; otherwise the bracket is bisected.
 /// `r_tol` (>= 0) is the rounding level of `value`: `|r| <= r_tol` is accepted as a root
 /// (needed where `value` is numerically flat, e.g. cancellation near a tiny target).
+#[inline(always)]
 pub(crate) fn bracketed_newton(
     eval: impl Fn(f64) -> (f64, f64),
     target: f64,

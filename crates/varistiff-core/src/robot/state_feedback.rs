@@ -29,7 +29,7 @@ use crate::control::{
 };
 use crate::controller::{Gains, Measurement, ReferenceSample};
 use crate::error::{finite, Result, VsaError};
-use crate::preset::deflection_for_torque;
+use crate::preset::DeflectionBracket;
 use crate::rigid::{
     crba, crba_diagonal, gravity_jacobian, gravity_jacobian_diagonal, gravity_torque, rnea,
     world_kinematics_near, RigidBodyData,
@@ -147,6 +147,8 @@ pub struct RobotStateFeedback {
     total: Option<(Vec<f64>, f64)>,
     /// The adjuster set-points of this step.
     sigma_d: Vec<f64>,
+    /// Per joint, the inverse's bracket at the last sigma_d (kept while the preset is).
+    brackets: Vec<Option<DeflectionBracket>>,
     // workspaces
     q: Vec<f64>,
     v: Vec<f64>,
@@ -240,6 +242,7 @@ impl RobotStateFeedback {
             sigma: sigma.to_vec(),
             total: None,
             sigma_d: sigma.to_vec(),
+            brackets: vec![None; n],
             q: z(n),
             v: z(n),
             a: z(n),
@@ -674,7 +677,12 @@ impl RobotController for RobotStateFeedback {
                 None => self.sigma[i],
             };
             self.sigma_d[i] = sigma_d;
-            let phi_d = deflection_for_torque(joint.element(), tau_d, sigma_d)?;
+            let bracket = match self.brackets[i] {
+                Some(b) if b.sigma() == sigma_d => b,
+                _ => DeflectionBracket::new(joint.element(), sigma_d)?,
+            };
+            self.brackets[i] = Some(bracket);
+            let phi_d = bracket.deflection(joint.element(), tau_d)?;
             let (k_d, theta_d, dtheta_d, ddtheta_d) =
                 motor_reference(joint, r, sigma_d, phi_d, dtau_d, ddtau_d);
             self.nominal[i] = Nominal {

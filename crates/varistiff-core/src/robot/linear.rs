@@ -5,13 +5,15 @@
 //! G = dg/dq and the errors e = desired - actual (so that Delta tau_m = -Kp Delta theta - ...):
 //!
 //!   B ddtheta = tau_m - K (theta - q),        M ddq = K (theta - q) - G q,
-//!   tau_m = -Kp theta - Kd dtheta - Kt K (theta - q) - Ks K (dtheta - dq).
+//!   tau_m = -Kp theta - Kd dtheta - Kt K (theta - q) - Ks K (dtheta - dq)
+//!           [+ (I + Kt + Kp K^-1) G q with online gravity compensation].
 //!
 //! With x = (theta, q, dtheta, dq):
 //!
 //!   A = [[0, 0, I, 0],
 //!        [0, 0, 0, I],
-//!        [-B^-1 (Kp + (Kt + I) K),  B^-1 (Kt + I) K,  -B^-1 (Kd + Ks K),  B^-1 Ks K],
+//!        [-B^-1 (Kp + (Kt + I) K),  B^-1 ((Kt + I) K [+ (I + Kt + Kp K^-1) G]),
+//!                                   -B^-1 (Kd + Ks K),  B^-1 Ks K],
 //!        [M^-1 K,                   -M^-1 (K + G),    0,                  0]].
 //!
 //! For n = 1 its characteristic polynomial is the single joint's
@@ -41,6 +43,9 @@ pub struct CoupledLoop {
     pub kt: DMatrix<f64>,
     /// See `kp` (s).
     pub ks: DMatrix<f64>,
+    /// Online gravity compensation: g(q) measured in tau_d, theta_d = q_d + K^-1 tau_d and
+    /// tau_ff add (I + Kt + Kp K^-1) G Delta q to the motor torque.
+    pub online_gravity: bool,
 }
 
 impl CoupledLoop {
@@ -64,8 +69,13 @@ impl CoupledLoop {
         a.view_mut((n, 3 * n), (n, n)).copy_from(&id);
         a.view_mut((2 * n, 0), (n, n))
             .copy_from(&(-(&b_inv * (&self.kp + &kt1 * k))));
+        let mut motor_q = &kt1 * k;
+        if self.online_gravity {
+            let k_inv = inv(k, "stiffness")?;
+            motor_q += (&kt1 + &self.kp * k_inv) * &self.dg_dq;
+        }
         a.view_mut((2 * n, n), (n, n))
-            .copy_from(&(&b_inv * &kt1 * k));
+            .copy_from(&(&b_inv * motor_q));
         a.view_mut((2 * n, 2 * n), (n, n))
             .copy_from(&(-(&b_inv * (&self.kd + &self.ks * k))));
         a.view_mut((2 * n, 3 * n), (n, n))

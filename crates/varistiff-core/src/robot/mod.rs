@@ -34,6 +34,8 @@ mod conditioning_tests;
 #[cfg(test)]
 mod long_run_tests;
 #[cfg(test)]
+mod modal_bounds_tests;
+#[cfg(test)]
 mod stream_tests;
 #[cfg(test)]
 mod tests;

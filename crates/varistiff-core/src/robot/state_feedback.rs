@@ -48,8 +48,11 @@ pub enum GainStructure {
 }
 
 /// The scheduler of the modal design: the single joint's damping targets (14), without
-/// gain bounds (the joint-space bounds of the single joint have no meaning for modal
-/// gains, which are in mass-normalised units; see docs/control.md).
+/// gain bounds. The single joint's sign bounds would mean the same per mode, but measured
+/// on random configurations, presets and loads they bind in about 1 % of the cases and
+/// then cost damping (down to 0.61 on `planar_2r`) or, on `arm7` under a heavy load, left
+/// an unstable mode (docs/control.md, Sec. 8). Bounds of a scheduler passed to
+/// [`RobotStateFeedback::new`] apply per mode in joint-equivalent units.
 pub fn modal_scheduler() -> Result<GainScheduler> {
     scheduler_for(GainStructure::Modal, Design::Paper)
 }
@@ -60,8 +63,8 @@ pub fn joint_scheduler() -> Result<GainScheduler> {
 }
 
 /// The scheduler of `structure` under `design`: the single joint's scheduler of that
-/// design (robust: [`ROBUST_RATIOS`], ks free in sign) per joint, or per mode without
-/// bounds. The robust design's bandwidth floor is applied by [`RobotStateFeedback`] each
+/// design (robust: [`ROBUST_RATIOS`], ks free in sign) per joint, or per mode (the paper's
+/// modal design without bounds, see [`modal_scheduler`]). The robust design's bandwidth floor is applied by [`RobotStateFeedback`] each
 /// step (it depends on M(q)).
 pub fn scheduler_for(structure: GainStructure, design: Design) -> Result<GainScheduler> {
     let d = PoleTargets::default();
@@ -73,6 +76,8 @@ pub fn scheduler_for(structure: GainStructure, design: Design) -> Result<GainSch
         // The robust bounds (kp, kd >= 0, kt >= -1, ks free) are invariant under the
         // mass normalisation of a mode, so they mean per mode what they mean per joint.
         (_, Design::Robust) => robust_bounds()?,
+        // Measured, not assumed: the sign bounds bind in ~1 % of the random cases of
+        // robot_modal_bounds.rs and there cost damping or stability (docs/control.md).
         (GainStructure::Modal, Design::Paper) => {
             let g = |v: f64| Gains {
                 kp: v,
@@ -171,6 +176,8 @@ pub struct RobotStateFeedback {
     modal_b: Vec<f64>,
     modal_s: Vec<f64>,
     modal_p: Vec<f64>,
+    /// Joint-equivalent inertia of each mode, m_i = 1 / [T' T]_ii (kg m^2).
+    modal_m: Vec<f64>,
 }
 
 impl RobotStateFeedback {
@@ -262,6 +269,7 @@ impl RobotStateFeedback {
             modal_b: z(n),
             modal_s: z(n * n),
             modal_p: z(n * n),
+            modal_m: z(n),
         })
     }
 
@@ -337,10 +345,12 @@ impl RobotStateFeedback {
             GainStructure::Decentralised => [diag(&kp), diag(&kd), diag(&kt), diag(&ks)],
             GainStructure::Modal => {
                 // gains are stored by sorted slot; mode i = order[slot]
-                let by_mode = |v: &[f64], plus: f64| {
+                // the gains are reported in joint-equivalent units: kp, kd over m_i
+                let by_mode = |v: &[f64], plus: f64, per_inertia: bool| {
                     let mut m = vec![0.0; n];
                     for (slot, &i) in self.modal.order.iter().enumerate() {
-                        m[i] = v[slot] + plus;
+                        let scale = if per_inertia { self.modal_m[i] } else { 1.0 };
+                        m[i] = v[slot] / scale + plus;
                     }
                     diag(&m)
                 };
@@ -352,11 +362,11 @@ impl RobotStateFeedback {
                 let k_inv = diag(&self.k_sched.iter().map(|k| 1.0 / k).collect::<Vec<_>>());
                 let bsb = diag(&self.b) * &s_mat * b_inv;
                 let pr = &p_mat - &r_mat;
-                let kt1 = by_mode(&kt, 1.0);
-                let ks_m = by_mode(&ks, 0.0);
+                let kt1 = by_mode(&kt, 1.0, false);
+                let ks_m = by_mode(&ks, 0.0, false);
                 [
-                    &bsb * (by_mode(&kp, 0.0) * &p_mat + &kt1 * &d * &pr),
-                    &bsb * (by_mode(&kd, 0.0) * &p_mat + &ks_m * &d * &pr),
+                    &bsb * (by_mode(&kp, 0.0, true) * &p_mat + &kt1 * &d * &pr),
+                    &bsb * (by_mode(&kd, 0.0, true) * &p_mat + &ks_m * &d * &pr),
                     &bsb * &kt1 * &d * &r_mat * &k_inv - DMatrix::identity(n, n),
                     &bsb * &ks_m * &d * &r_mat * &k_inv,
                 ]
@@ -364,6 +374,7 @@ impl RobotStateFeedback {
         };
         let [kp, kd, kt, ks] = gains;
         CoupledLoop {
+            online_gravity: self.config.gravity == GravityCompensation::Online,
             mass: mat(&self.mass),
             motor: diag(&self.b),
             stiffness: diag(&self.k_sched),
@@ -395,10 +406,24 @@ impl RobotStateFeedback {
                         self.config.damping,
                     )?;
                     let w_floor = floor_frequency(self.k_stiff[i], self.mass[i * n + i]);
-                    let total = self.total.as_ref().map(|(k, _)| k[i]);
+                    let online = self.config.gravity == GravityCompensation::Online;
+                    let gamma = self.dg_dq[i * n + i];
+                    // Online: design the equivalent loop with g at q_d, whose static
+                    // stiffness k_tot,i - gamma plus gravity is k_tot,i (docs/control.md).
+                    let total = self.total.as_ref().map(|(k, _)| match online {
+                        true => (k[i] - gamma).max(0.0),
+                        false => k[i],
+                    });
                     let s = &mut self.schedulers[i];
                     let out = schedule_floored(s, self.config.design, w_floor, &lin, total)?;
-                    (out.gains, out.bounds_active)
+                    if online {
+                        let g = online_gravity_gains(&out.gains, self.k_sched[i], gamma);
+                        let clipped = s.bounds().clip(&g);
+                        let active = out.bounds_active || clipped != g;
+                        (clipped, active)
+                    } else {
+                        (out.gains, out.bounds_active)
+                    }
                 }
             };
             let (theta_cmd, tau) = feedback_law(
@@ -441,13 +466,16 @@ impl RobotStateFeedback {
         self.modal_coordinates();
         for slot in 0..n {
             let i = self.modal.order[slot];
-            let (d, b) = (self.modal_d[i], self.modal_b[i]);
-            let lin = LinearPlant::new(b, 1.0, d, self.modal.lambda[i] - d)?;
-            // the mode's link frequency at the stiffest presets, mass-normalised (J_q = 1)
-            let w_floor = floor_frequency(self.modal.modal_diagonal(&self.k_stiff, i), 1.0);
+            let (d, b, m) = (self.modal_d[i], self.modal_b[i], self.modal_m[i]);
+            // The mode as the single joint in joint-equivalent units (scaled by m_i, so
+            // that the bounds mean what they mean per joint; the closed loop is the same).
+            let lin = LinearPlant::new(b * m, m, d * m, (self.modal.lambda[i] - d) * m)?;
+            // the mode's link frequency at the stiffest presets
+            let k_floor = self.modal.modal_diagonal(&self.k_stiff, i) * m;
+            let w_floor = floor_frequency(k_floor, m);
             let s = &mut self.schedulers[slot];
             let out = schedule_floored(s, self.config.design, w_floor, &lin, None)?;
-            let g = out.gains;
+            let g = modal_units(&out.gains, m);
             // P e, R e and R K^-1 e_tau of mode i
             let (mut pe, mut ped, mut re, mut red, mut rt, mut rtd) =
                 (0.0, 0.0, 0.0, 0.0, 0.0, 0.0);
@@ -467,7 +495,7 @@ impl RobotStateFeedback {
             for j in 0..n {
                 cmd.tau_theta[j] += self.b[j] * self.modal_s[j * n + i] * w / b;
             }
-            self.gains[slot] = g;
+            self.gains[slot] = out.gains;
             self.bounds_active[slot] = out.bounds_active;
         }
         Ok(())
@@ -488,6 +516,7 @@ impl RobotStateFeedback {
                 b += self.b[j] * s * s;
             }
             self.modal_b[i] = b;
+            self.modal_m[i] = 1.0 / self.modal.modal_diagonal_ones(i);
         }
     }
 
@@ -540,6 +569,38 @@ fn schedule_floored(
     };
     scheduler.set_targets(base);
     out
+}
+
+/// The gains under online gravity compensation whose linearised loop equals that of
+/// `g` designed with gravity at q_d (docs/control.md, Sec. 8): with g(q) measured in tau_d,
+/// theta_d and tau_ff the motor sees an extra (1 + kt + kp / k_phi) gamma Delta q, which
+/// changes only the constant coefficient of (12)'s closed-loop quartic, from
+/// (k_phi + gamma) kp + k_phi gamma (1 + kt) to kp k_phi. Keeping A = kp + (1 + kt) k_phi
+/// (the s^2 coefficient) and matching the constant gives kp = kp' + gamma A / k_phi; kd and
+/// ks are unchanged. Exact without spring damping.
+#[inline]
+fn online_gravity_gains(g: &Gains, k_phi: f64, gamma: f64) -> Gains {
+    let a = g.kp + (1.0 + g.kt) * k_phi;
+    let kp = g.kp + gamma * a / k_phi;
+    Gains {
+        kp,
+        kd: g.kd,
+        kt: (a - kp) / k_phi - 1.0,
+        ks: g.ks,
+    }
+}
+
+/// Gains designed on a mode scaled to the joint-equivalent inertia `m` (kg m^2) in the
+/// mass-normalised units of the modal law: kp and kd over m, kt and ks unchanged (the
+/// single joint's design is invariant under a common scale of J_theta, J_q, k_phi, dg/dq).
+#[inline]
+fn modal_units(g: &Gains, m: f64) -> Gains {
+    Gains {
+        kp: g.kp / m,
+        kd: g.kd / m,
+        kt: g.kt,
+        ks: g.ks,
+    }
 }
 
 /// Joint `i`'s single-joint measurement.

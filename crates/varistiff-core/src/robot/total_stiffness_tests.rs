@@ -142,3 +142,139 @@ fn total_stiffness_inputs_are_checked() {
         .is_err());
     assert!(make(d).with_total_stiffness(&[50.0, 40.0], 3.0).is_ok());
 }
+
+/// arm7 with VS-Joints in total-stiffness mode, gravity online, at q_d = (0.3 .. -0.2),
+/// k_tot = (80 .. 40) N m/rad (as `tests/test_robot_control.py`), and its rest point:
+/// x = (theta, q, sigma, 0, 0, 0) with sigma = sigma_d(g(q_d)).
+fn arm7_rest() -> (Robot, RobotStateFeedback, Vec<f64>, Vec<f64>, Vec<f64>) {
+    use crate::controller::ReferenceSample;
+    let urdf = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../python/varistiff/data/robots/arm7.urdf"
+    );
+    let joint = catalog::vs_joint().unwrap();
+    let rigid = RigidBodyModel::from_urdf_file(urdf).unwrap();
+    let robot = Robot::new(
+        rigid.clone(),
+        vec![joint.clone(); 7],
+        PlantParams::new(ModelKind::Reduced),
+    )
+    .unwrap();
+    let n = 7;
+    let q_d: Vec<f64> = (0..n).map(|i| 0.3 - 0.5 * i as f64 / 6.0).collect();
+    let k_tot: Vec<f64> = (0..n).map(|i| 80.0 - 40.0 * i as f64 / 6.0).collect();
+    let sigma0 = vec![joint.element().sigma_stiffest(); n];
+    let config = RobotFeedbackConfig {
+        gravity: GravityCompensation::Online,
+        ..RobotFeedbackConfig::default()
+    };
+    let mut ctrl = RobotStateFeedback::new(
+        &robot,
+        joint_scheduler().unwrap(),
+        RobotGainPolicy::Scheduled,
+        config,
+        &sigma0,
+    )
+    .unwrap()
+    .with_total_stiffness(&k_tot, 3.0)
+    .unwrap();
+    let mut rd = RigidBodyData::new(&rigid);
+    let mut g = vec![0.0; n];
+    gravity_torque(&rigid, &mut rd, &q_d, &mut g).unwrap();
+    let reference: Vec<ReferenceSample> = q_d
+        .iter()
+        .map(|&q| ReferenceSample {
+            q,
+            ..ReferenceSample::default()
+        })
+        .collect();
+    let (mut x, mut sigma) = (vec![0.0; 6 * n], sigma0);
+    let mut cmd = RobotCommand::zeros(n);
+    // sigma_d depends on tau_d = g(q_d) only: two passes reach the fixed point
+    for _ in 0..2 {
+        for i in 0..n {
+            let phi = crate::preset::deflection_for_torque(joint.element(), g[i], sigma[i]);
+            x[i] = q_d[i] + phi.unwrap();
+            x[n + i] = q_d[i];
+            x[2 * n + i] = sigma[i];
+        }
+        let meas = RobotMeasurement {
+            t: 0.0,
+            theta: &x[..n],
+            q: &x[n..2 * n],
+            sigma: &x[2 * n..3 * n],
+            dtheta: &x[3 * n..4 * n],
+            dq: &x[4 * n..5 * n],
+        };
+        ctrl.reset();
+        ctrl.step(&meas, &reference, &mut cmd).unwrap();
+        sigma = cmd.sigma_d.clone();
+    }
+    (robot, ctrl, x, q_d, k_tot)
+}
+
+/// The linearised coupled loop at arm7's rest, with the online gravity term: every
+/// eigenvalue is stable; each joint alone (M, dg/dq diagonal) has exactly the target
+/// damping 1/sqrt(2) (the online-gravity gain map is exact); the coupling left by the
+/// decentralised design costs damping down to ~0.21 (a 0.52 Hz shoulder-elbow mode; before
+/// the map 0.099 at 0.68 Hz, docs/control.md Sec. 8).
+#[test]
+fn arm7_online_total_stiffness_loop_is_stable_and_each_joint_at_target_damping() {
+    let (_, mut ctrl, x, q_d, _) = arm7_rest();
+    let sigma = x[14..21].to_vec();
+    let lin = design_at(&mut ctrl, &q_d, &sigma).unwrap();
+    assert!(lin.online_gravity);
+    let ev = lin.eigenvalues().unwrap();
+    assert!(ev.iter().all(|z| z.re < 0.0), "{ev:?}");
+    let xi = lin.damping().unwrap();
+    assert!(xi[0] >= 0.2, "min damping {}", xi[0]);
+    let mut alone = lin.clone();
+    alone.mass = Matrix::from_diagonal(&lin.mass.diagonal());
+    alone.dg_dq = Matrix::from_diagonal(&lin.dg_dq.diagonal());
+    for z in alone.damping().unwrap() {
+        assert!((z - std::f64::consts::FRAC_1_SQRT_2).abs() < 1e-6, "{z}");
+    }
+    // without the map (the design on g at q_d taken as is) the same loop is less damped
+    let mut no_online = lin.clone();
+    no_online.online_gravity = false;
+    assert!(no_online.damping().unwrap()[0] > 0.0);
+}
+
+/// arm7 in total-stiffness mode with online gravity comes to rest at q_d within 1e-6 rad
+/// from a 0.01 rad shoulder offset (20 s: the slowest mode decays as exp(-0.53 t)), and a
+/// constant elbow torque deflects it by K_tot^-1 tau_ext (online gravity: no dg/dq).
+#[test]
+fn arm7_online_total_stiffness_rests_at_q_d_and_deflects_by_k_tot() {
+    let (robot, mut ctrl, x, q_d, k_tot) = arm7_rest();
+    let n = 7;
+    let sigma = x[14..21].to_vec();
+    let mut scen = RobotScenario::hold(&q_d, &sigma);
+    scen.initial = x.clone();
+    scen.initial[1] -= 0.01;
+    scen.initial[n + 1] -= 0.01;
+    let mut data = RobotData::new(&robot);
+    let r = simulate_robot(&robot, &mut data, &mut ctrl, &scen, &config(20.0)).unwrap();
+    assert!(r.completed(), "{:?}", r.error);
+    for (i, &qd) in q_d.iter().enumerate() {
+        let q = *r.signal(&format!("q_{}", i + 1)).unwrap().last().unwrap();
+        assert!((q - qd).abs() < 1e-6, "joint {i}: rests at {q}, q_d = {qd}");
+    }
+    let tau_ext = 1.5;
+    let mut scen = RobotScenario::hold(&q_d, &sigma);
+    scen.initial = x;
+    scen.disturbances[3] = ExternalTorque::Constant {
+        tau: tau_ext,
+        t0: 0.1,
+    };
+    let r = simulate_robot(&robot, &mut data, &mut ctrl, &scen, &config(12.0)).unwrap();
+    assert!(r.completed(), "{:?}", r.error);
+    let predicted = tau_ext / k_tot[3];
+    for (i, &qd) in q_d.iter().enumerate() {
+        let dq = r.signal(&format!("q_{}", i + 1)).unwrap().last().unwrap() - qd;
+        let want = if i == 3 { predicted } else { 0.0 };
+        assert!(
+            (dq - want).abs() <= 0.02 * predicted,
+            "joint {i}: deflection {dq} vs {want}"
+        );
+    }
+}

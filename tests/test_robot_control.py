@@ -120,6 +120,22 @@ def test_gains_cli_prints_the_matrices_and_the_coupled_damping():
     dec = robot_gains(vs.robot("planar_2r"), [0.3, -0.8], 0.5, "state-feedback")
     assert np.allclose(dec["Kp"], np.diag(np.diag(dec["Kp"])))  # decentralised: diagonal
     assert min(dec["damping"]) < min(d["damping"])  # and it damps the coupled loop less
+    # whether a bound changed the design, per mode / per joint (the modal design has none)
+    assert d["bounds_active"] == [False, False]
+    assert len(dec["bounds_active"]) == 2 and all(isinstance(a, bool) for a in dec["bounds_active"])
+    text = run_cli("gains", "--robot", "planar_2r", "--preset", "0.5", "--q", "0.3,-0.8")
+    assert text.returncode == 0 and "bounds active: " in text.stdout, text.stderr
+
+
+def test_gains_reports_an_active_bound_of_the_decentralised_design():
+    """A strong stabilising gravity stiffness wants kp < 0 on the shoulder of planar_2r
+    hanging down (q = 0) at a soft preset: the sign bound kp >= 0 binds there and
+    robot_gains says so; at a stiff preset it does not."""
+    arm = vs.robot("planar_2r", joints="qa_joint")
+    soft = robot_gains(arm, [0.0, 0.0], 0.1, "state-feedback", design="paper")
+    stiff = robot_gains(arm, [0.0, 0.0], 1.0, "state-feedback", design="paper")
+    assert soft["bounds_active"][0] and np.asarray(soft["Kp"])[0, 0] >= 0.0
+    assert not any(stiff["bounds_active"])
 
 
 def test_damping_reported_is_that_of_an_independent_linearisation():

@@ -223,7 +223,7 @@ def robot_gains(
     controller: str,
     model: str | None = None,
     design: str | None = None,
-) -> tuple[list[list[list[float]]], list[float]]: ...
+) -> tuple[list[list[list[float]]], list[float], list[bool]]: ...
 def write_csv(
     path: str,
     buffer: npt.NDArray[np.float64],

@@ -405,10 +405,12 @@ def robot_gains(
     configuration ``q`` (rad, default 0), as n x n matrices in the convention
     ``tau_m = tau_ff + Kp e_theta + Kd de_theta + Kt e_tau + Ks de_tau`` (the matrix form of
     (12)), with the linearised robot (``M``, ``B``, ``K`` = diag(k_phi), ``dg_dq``) and
-    ``damping``: the damping ratios of the coupled closed loop's eigenvalues, sorted."""
+    ``damping``: the damping ratios of the coupled closed loop's eigenvalues, sorted, and
+    ``bounds_active``: per joint (decentralised) or per mode in ascending modal frequency
+    (modal), whether a gain bound changed the design there (docs/control.md, Sec. 8)."""
     n = robot.n
     config = _vector("q", 0.0 if q is None else q, n)
-    mats, damping = _core.robot_gains(
+    mats, damping, active = _core.robot_gains(
         str(robot.urdf),
         [j._core for j in robot.joints],
         robot.sigma_from_fraction(preset),
@@ -419,6 +421,7 @@ def robot_gains(
     keys = ("Kp", "Kd", "Kt", "Ks", "M", "B", "K", "dg_dq")
     out: dict[str, Any] = {k: m for k, m in zip(keys, mats, strict=True)}
     out["damping"] = list(damping)
+    out["bounds_active"] = list(active)
     out["q"] = config
     out["controller"] = controller
     out["design"] = design

@@ -502,11 +502,12 @@ fn state_feedback(
     Ok(c)
 }
 
-type GainsOutcome = (Vec<Vec<Vec<f64>>>, Vec<f64>);
+type GainsOutcome = (Vec<Vec<Vec<f64>>>, Vec<f64>, Vec<bool>);
 
 /// The gains the controller designs at rest at configuration `q` (static equilibrium)
 /// and the damping ratios of the linearised coupled closed loop, sorted. Returns
-/// ([Kp, Kd, Kt, Ks, M, B, K, dg_dq] as n x n lists, damping).
+/// ([Kp, Kd, Kt, Ks, M, B, K, dg_dq] as n x n lists, damping, bounds_active per joint or
+/// per mode in ascending modal frequency).
 #[pyfunction]
 #[pyo3(signature = (urdf, joints, sigma, q, controller, model=None, design=None))]
 pub fn robot_gains(
@@ -561,6 +562,7 @@ pub fn robot_gains(
             rows(&lin.dg_dq),
         ],
         damping,
+        c.bounds_active().to_vec(),
     ))
 }
 

@@ -60,6 +60,7 @@ def _run_robot(args: argparse.Namespace) -> int:
         for row in data[key]:
             print("  " + "  ".join(f"{v:+.5g}" for v in row))
     print("damping " + ", ".join(f"{z:.4f}" for z in data["damping"]))
+    print("bounds active: " + ", ".join(str(a) for a in data["bounds_active"]))
     return 0
 
 

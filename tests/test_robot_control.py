@@ -177,8 +177,10 @@ def test_gains_cli_bad_input_exits_2(args):
 def test_total_stiffness_mode_comes_to_rest_at_q_d_with_gravity(gravity):
     """(15)-(17) on every joint, gravity compensated online (the default with k_tot) or at
     q_d: the arm rests at q_d, and every joint's sigma_d left the start preset for the one
-    its load and k_tot need. (On arm7 the online mode converges too, but slowly: a time
-    constant of ~4 s on the shoulder at these k_tot, see docs/control.md.)"""
+    its load and k_tot need. (On arm7 the online mode converges too, but slowly: a
+    shoulder-elbow mode decays as exp(-0.53 t) at these k_tot, the inertia coupling the
+    decentralised design neglects, see docs/control.md Sec. 8 and the Rust test
+    arm7_online_total_stiffness_rests_at_q_d_and_deflects_by_k_tot.)"""
     arm = vs.robot("planar_2r", joints="vs_joint")
     q1 = list(np.linspace(0.3, -0.2, arm.n))
     k_tot = list(np.linspace(80.0, 40.0, arm.n))

@@ -64,8 +64,8 @@ pub fn joint_scheduler() -> Result<GainScheduler> {
 
 /// The scheduler of `structure` under `design`: the single joint's scheduler of that
 /// design (robust: [`ROBUST_RATIOS`], ks free in sign) per joint, or per mode (the paper's
-/// modal design without bounds, see [`modal_scheduler`]). The robust design's bandwidth floor is applied by [`RobotStateFeedback`] each
-/// step (it depends on M(q)).
+/// modal design without bounds, see [`modal_scheduler`]). The robust design's bandwidth
+/// floor is applied by [`RobotStateFeedback`] each step (it depends on M(q)).
 pub fn scheduler_for(structure: GainStructure, design: Design) -> Result<GainScheduler> {
     let d = PoleTargets::default();
     let targets = match design {
@@ -77,7 +77,7 @@ pub fn scheduler_for(structure: GainStructure, design: Design) -> Result<GainSch
         // mass normalisation of a mode, so they mean per mode what they mean per joint.
         (_, Design::Robust) => robust_bounds()?,
         // Measured, not assumed: the sign bounds bind in ~1 % of the random cases of
-        // robot_modal_bounds.rs and there cost damping or stability (docs/control.md).
+        // robot/modal_bounds_tests.rs and there cost damping or stability (docs/control.md).
         (GainStructure::Modal, Design::Paper) => {
             let g = |v: f64| Gains {
                 kp: v,
@@ -278,7 +278,9 @@ impl RobotStateFeedback {
     /// (`mech_ratio` > 1) clamped to the range feasible at its tau_d, sigma_d,i from the
     /// element's inverse every step, and kp tied to kt by (16). Decentralised, scheduled
     /// gains only (a modal design has no per-joint stiffness to tie). With a small k_tot the
-    /// link is held by the springs, not the controller: use online gravity compensation.
+    /// link is held by the springs, not the controller: use online gravity compensation
+    /// (then joint i is designed for k_tot,i - [dg/dq]_ii and its gains mapped to the
+    /// online loop, `online_gravity_gains`, docs/control.md Sec. 8).
     pub fn with_total_stiffness(mut self, k_tot: &[f64], mech_ratio: f64) -> Result<Self> {
         if k_tot.len() != self.robot.n() {
             return Err(VsaError::Invalid {
@@ -579,7 +581,7 @@ fn schedule_floored(
 /// (the s^2 coefficient) and matching the constant gives kp = kp' + gamma A / k_phi; kd and
 /// ks are unchanged. Exact without spring damping.
 #[inline]
-fn online_gravity_gains(g: &Gains, k_phi: f64, gamma: f64) -> Gains {
+pub(crate) fn online_gravity_gains(g: &Gains, k_phi: f64, gamma: f64) -> Gains {
     let a = g.kp + (1.0 + g.kt) * k_phi;
     let kp = g.kp + gamma * a / k_phi;
     Gains {

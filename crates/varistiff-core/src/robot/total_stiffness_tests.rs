@@ -278,3 +278,46 @@ fn arm7_online_total_stiffness_rests_at_q_d_and_deflects_by_k_tot() {
         );
     }
 }
+
+proptest::proptest! {
+    #![proptest_config(proptest::prelude::ProptestConfig::with_cases(64))]
+
+    /// The online-gravity gain map is exact: for any one-joint plant and gains, the loop
+    /// with online gravity compensation under the mapped gains has the eigenvalues of the
+    /// loop with gravity at q_d under the original gains, and the static stiffness of the
+    /// online loop kp K / (kp + (1 + kt) K) is k_tot when the gains were tied (16) to
+    /// k_tot - gamma.
+    #[test]
+    fn online_gravity_gain_map_keeps_the_closed_loop(
+        jt in 0.05f64..2.0, jq in 0.05f64..5.0, k in 20.0f64..500.0,
+        gamma_frac in -0.4f64..0.4, kp in 0.0f64..500.0, kd in 0.0f64..30.0,
+        kt in -0.9f64..5.0, ks in 0.0f64..0.2,
+    ) {
+        use crate::control::design::stiffness_link;
+        let gamma = gamma_frac * k;
+        let one = |v: f64| Matrix::from_element(1, 1, v);
+        let designed = crate::Gains { kp, kd, kt, ks };
+        let mapped = super::state_feedback::online_gravity_gains(&designed, k, gamma);
+        let at = |g: &crate::Gains, online: bool| CoupledLoop {
+            mass: one(jq), motor: one(jt), stiffness: one(k), dg_dq: one(gamma),
+            kp: one(g.kp), kd: one(g.kd), kt: one(g.kt), ks: one(g.ks),
+            online_gravity: online,
+        };
+        let mut a = at(&designed, false).eigenvalues().unwrap();
+        let mut b = at(&mapped, true).eigenvalues().unwrap();
+        let key = |z: &nalgebra::Complex<f64>| (z.re, z.im);
+        a.sort_by(|x, y| key(x).partial_cmp(&key(y)).unwrap());
+        b.sort_by(|x, y| key(x).partial_cmp(&key(y)).unwrap());
+        let scale = a.iter().fold(1.0f64, |m, z| m.max(z.norm()));
+        for (x, y) in a.iter().zip(&b) {
+            proptest::prop_assert!((x - y).norm() <= 1e-7 * scale, "{x} vs {y}");
+        }
+        // tied to k_tot - gamma, the online loop's static stiffness is k_tot
+        let k_tot = 0.3 * k;
+        let kp_tied = stiffness_link(k, k_tot - gamma) * (1.0 + kt);
+        let tied = super::state_feedback::online_gravity_gains(
+            &crate::Gains { kp: kp_tied, ..designed }, k, gamma);
+        let stat = tied.kp * k / (tied.kp + (1.0 + tied.kt) * k);
+        proptest::prop_assert!((stat - k_tot).abs() <= 1e-9 * k_tot, "{stat} vs {k_tot}");
+    }
+}

@@ -120,6 +120,22 @@ def test_gains_cli_prints_the_matrices_and_the_coupled_damping():
     dec = robot_gains(vs.robot("planar_2r"), [0.3, -0.8], 0.5, "state-feedback")
     assert np.allclose(dec["Kp"], np.diag(np.diag(dec["Kp"])))  # decentralised: diagonal
     assert min(dec["damping"]) < min(d["damping"])  # and it damps the coupled loop less
+    # whether a bound changed the design, per mode / per joint (the modal design has none)
+    assert d["bounds_active"] == [False, False]
+    assert len(dec["bounds_active"]) == 2 and all(isinstance(a, bool) for a in dec["bounds_active"])
+    text = run_cli("gains", "--robot", "planar_2r", "--preset", "0.5", "--q", "0.3,-0.8")
+    assert text.returncode == 0 and "bounds active: " in text.stdout, text.stderr
+
+
+def test_gains_reports_an_active_bound_of_the_decentralised_design():
+    """A strong stabilising gravity stiffness wants kp < 0 on the shoulder of planar_2r
+    hanging down (q = 0) at a soft preset: the sign bound kp >= 0 binds there and
+    robot_gains says so; at a stiff preset it does not."""
+    arm = vs.robot("planar_2r", joints="qa_joint")
+    soft = robot_gains(arm, [0.0, 0.0], 0.1, "state-feedback", design="paper")
+    stiff = robot_gains(arm, [0.0, 0.0], 1.0, "state-feedback", design="paper")
+    assert soft["bounds_active"][0] and np.asarray(soft["Kp"])[0, 0] >= 0.0
+    assert not any(stiff["bounds_active"])
 
 
 def test_damping_reported_is_that_of_an_independent_linearisation():
@@ -161,8 +177,10 @@ def test_gains_cli_bad_input_exits_2(args):
 def test_total_stiffness_mode_comes_to_rest_at_q_d_with_gravity(gravity):
     """(15)-(17) on every joint, gravity compensated online (the default with k_tot) or at
     q_d: the arm rests at q_d, and every joint's sigma_d left the start preset for the one
-    its load and k_tot need. (On arm7 the online mode converges too, but slowly: a time
-    constant of ~4 s on the shoulder at these k_tot, see docs/control.md.)"""
+    its load and k_tot need. (On arm7 the online mode converges too, but slowly: a
+    shoulder-elbow mode decays as exp(-0.53 t) at these k_tot, the inertia coupling the
+    decentralised design neglects, see docs/control.md Sec. 8 and the Rust test
+    arm7_online_total_stiffness_rests_at_q_d_and_deflects_by_k_tot.)"""
     arm = vs.robot("planar_2r", joints="vs_joint")
     q1 = list(np.linspace(0.3, -0.2, arm.n))
     k_tot = list(np.linspace(80.0, 40.0, arm.n))

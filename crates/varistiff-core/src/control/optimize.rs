@@ -40,8 +40,6 @@ fn project(x: &mut [f64; 4], lo: &[f64; 4], hi: &[f64; 4]) {
     }
 }
 
-/// Minimises `|residual(x)|^2` over the box `[lo, hi]` in the first `n` variables (the
-/// others stay at `x0`). `residual` must return finite values or the cost is `f64::MAX`.
 /// The variables free to move: those not on a bound with the descent direction pointing
 /// outwards (shared by both Levenberg-Marquardt loops).
 #[inline]
@@ -122,6 +120,8 @@ fn trial_point_with<S: Fn(&Matrix4<f64>, &Vector4<f64>) -> Option<Vector4<f64>>>
     Some(xn)
 }
 
+/// Minimises `|residual(x)|^2` over the box `[lo, hi]` in the first `n` variables (the
+/// others stay at `x0`). `residual` must return finite values or the cost is `f64::MAX`.
 pub(crate) fn minimise<F>(
     residual: F,
     x0: [f64; 4],
@@ -219,46 +219,13 @@ where
 }
 
 /// Solves `m s = rhs` for the damped normal matrix `m` (symmetric positive definite unless
-/// rounding broke it) by a Cholesky factorisation of its lower triangle, a quarter of the
-/// LU's work; falls back to the LU when a pivot is not positive.
-#[allow(clippy::needless_range_loop)] // the factorisation reads like the formulas
+/// rounding broke it) by nalgebra's Cholesky factorisation (static 4 x 4: no allocation), a
+/// quarter of the LU's work; falls back to the LU when the factorisation fails.
 fn solve_spd(m: &Matrix4<f64>, rhs: &Vector4<f64>) -> Option<Vector4<f64>> {
-    let mut l = [[0.0f64; 4]; 4];
-    for j in 0..4 {
-        let mut d = m[(j, j)];
-        for k in 0..j {
-            d -= l[j][k] * l[j][k];
-        }
-        if !(d > 0.0 && d.is_finite()) {
-            return m.lu().solve(rhs);
-        }
-        let ljj = d.sqrt();
-        l[j][j] = ljj;
-        for i in j + 1..4 {
-            let mut v = m[(i, j)];
-            for k in 0..j {
-                v -= l[i][k] * l[j][k];
-            }
-            l[i][j] = v / ljj;
-        }
+    match m.cholesky() {
+        Some(c) => Some(c.solve(rhs)),
+        None => m.lu().solve(rhs),
     }
-    let mut y = [0.0f64; 4];
-    for i in 0..4 {
-        let mut v = rhs[i];
-        for k in 0..i {
-            v -= l[i][k] * y[k];
-        }
-        y[i] = v / l[i][i];
-    }
-    let mut s = Vector4::zeros();
-    for i in (0..4).rev() {
-        let mut v = y[i];
-        for k in i + 1..4 {
-            v -= l[k][i] * s[k];
-        }
-        s[i] = v / l[i][i];
-    }
-    Some(s)
 }
 
 /// Relative cost decrease below which the budgeted LM with Jacobian stops.

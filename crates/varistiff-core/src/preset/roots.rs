@@ -50,9 +50,9 @@ pub(crate) fn bracketed_newton(
         // Converged to the rounding level of the function itself, or to a residual that is
         // zero for any physical purpose (subnormal targets otherwise make the step test
         // oscillate at the subnormal spacing and never stop).
-        if r.abs() <= 4.0 * f64::EPSILON * (target.abs() + v.abs() + (dv * x).abs())
-            || r.abs() <= 1e-300
-        {
+        // (a scale that overflows, e.g. dv x near f64::MAX, says nothing: keep iterating)
+        let scale = target.abs() + v.abs() + (dv * x).abs();
+        if (scale.is_finite() && r.abs() <= 4.0 * f64::EPSILON * scale) || r.abs() <= 1e-300 {
             return Ok(x);
         }
         if r < 0.0 {

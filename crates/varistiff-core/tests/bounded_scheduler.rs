@@ -4,7 +4,8 @@
 
 use proptest::prelude::*;
 use varistiff_core::control::{
-    Budget, DesignMode, GainBounds, GainScheduler, LinearPlant, PoleTargets, DEFAULT_EVAL_BUDGET,
+    Budget, DesignMode, GainBounds, GainScheduler, LinearPlant, PoleTargets, StartGrid,
+    DEFAULT_EVAL_BUDGET,
 };
 use varistiff_core::Gains;
 
@@ -96,6 +97,166 @@ fn cost_within_5_percent_of_the_unbounded_optimiser() {
     // and case by case, after the warm start has had a few steps
     assert!(worst <= 0.10, "worst cold case {worst}");
     assert!(worst_warm <= 0.10, "worst warm case {worst_warm}");
+}
+
+/// A start table around `plant`: two `k_phi` nodes `ratio` apart with the plant's at
+/// `u` (0..1) between them in `ln k_phi`, and (with gravity) three `dg/dq` nodes
+/// `step k_phi` apart with the plant's midway between the first two.
+fn table_around(plant: &LinearPlant, ratio: f64, u: f64, step: f64) -> StartGrid {
+    let (k, dg) = (plant.k_phi(), plant.dg_dq());
+    let (dg_dq, n_g) = if dg != 0.0 {
+        ((dg - 0.5 * step * k, dg + 1.5 * step * k), 3)
+    } else {
+        ((0.0, 0.0), 1)
+    };
+    StartGrid {
+        j_theta: plant.j_theta(),
+        j_q: plant.j_q(),
+        damping: plant.damping(),
+        k_phi: (k * ratio.powf(-u), k * ratio.powf(1.0 - u)),
+        dg_dq,
+        n_k: 2,
+        n_g,
+    }
+}
+
+#[test]
+fn cold_steps_from_a_start_table_within_5_percent_of_the_unbounded_optimiser() {
+    // the ABI's spacing (START_TABLE_K_RATIO 1.2, START_TABLE_DG_STEP 0.02), the plant at
+    // five places between the nodes
+    let t = PoleTargets::default();
+    let (mut n, mut sum_u, mut sum_t, mut worst) = (0, 0.0, 0.0, 0.0f64);
+    for (plant, b) in cases() {
+        let ou = unbounded(b).schedule(&plant).unwrap();
+        if ou.mode != DesignMode::Optimised {
+            continue;
+        }
+        let clipped = unbounded(b).cost(
+            &plant,
+            &b.clip(&varistiff_core::control::design_gains(&plant, &t).unwrap()),
+        );
+        for u in [0.1, 0.3, 0.5, 0.7, 0.9] {
+            let grid = table_around(&plant, 1.2, u, 0.02);
+            let mut s = bounded(b, DEFAULT_EVAL_BUDGET)
+                .with_start_table(grid, &|_| t)
+                .unwrap();
+            for _ in 0..2 {
+                // create, then reset: both cold, the table kept
+                let cold = s.schedule(&plant).unwrap();
+                s.reset();
+                assert!(b.contains(&cold.gains), "{:?}", cold.gains);
+                assert!(cold.cost <= clipped + 1e-9, "{} > {clipped}", cold.cost);
+                n += 1;
+                sum_u += ou.cost;
+                sum_t += cold.cost;
+                worst = worst.max((cold.cost - ou.cost) / ou.cost.max(1e-3));
+            }
+            assert!(s.start_table().is_some());
+        }
+    }
+    eprintln!(
+        "{n} cold steps from a table: sum of (14) unbounded {sum_u:.4}, bounded {sum_t:.4}; \
+         worst case +{:.1} %",
+        100.0 * worst
+    );
+    assert!(n >= 200, "only {n} cases");
+    assert!(sum_t <= 1.05 * sum_u, "{sum_t} vs {sum_u}");
+    assert!(worst <= 0.10, "worst case {worst}");
+}
+
+#[test]
+fn start_table_nodes_lie_inside_the_bounds_and_reset_keeps_the_table() {
+    let t = PoleTargets::default();
+    for (plant, b) in cases().into_iter().step_by(7) {
+        let grid = StartGrid {
+            n_k: 9,
+            k_phi: (0.3 * plant.k_phi(), 3.0 * plant.k_phi()),
+            ..table_around(&plant, 1.2, 0.5, 0.05)
+        };
+        let mut s = bounded(b, DEFAULT_EVAL_BUDGET)
+            .with_start_table(grid, &|_| t)
+            .unwrap();
+        let table = s.start_table().unwrap().clone();
+        assert_eq!(table.grid(), &grid);
+        for i in 0..grid.n_k {
+            for j in 0..grid.n_g {
+                let (p, g) = table.node(i, j).unwrap();
+                assert!(b.contains(&g), "node ({i}, {j}) {g:?} outside {b:?}");
+                assert!(p.k_phi() >= grid.k_phi.0 && p.k_phi() <= grid.k_phi.1);
+            }
+        }
+        assert!(table.node(grid.n_k, 0).is_none() && table.node(0, grid.n_g).is_none());
+        s.schedule(&plant).unwrap();
+        s.reset();
+        assert_eq!(s.start_table(), Some(&table));
+        assert!(s.warm_start().is_none());
+    }
+}
+
+#[test]
+fn start_grid_with_bad_input_is_an_error() {
+    let good = StartGrid {
+        j_theta: 0.5,
+        j_q: 0.5,
+        damping: 0.0,
+        k_phi: (10.0, 100.0),
+        dg_dq: (-5.0, 5.0),
+        n_k: 8,
+        n_g: 3,
+    };
+    let t = PoleTargets::default();
+    assert!(GainScheduler::default()
+        .with_start_table(good, &|_| t)
+        .is_ok());
+    for bad in [
+        StartGrid {
+            j_theta: 0.0,
+            ..good
+        },
+        StartGrid {
+            j_q: f64::NAN,
+            ..good
+        },
+        StartGrid {
+            damping: -1.0,
+            ..good
+        },
+        StartGrid {
+            k_phi: (0.0, 100.0),
+            ..good
+        },
+        StartGrid {
+            k_phi: (100.0, 10.0),
+            ..good
+        },
+        StartGrid {
+            k_phi: (10.0, f64::INFINITY),
+            ..good
+        },
+        StartGrid {
+            dg_dq: (5.0, -5.0),
+            ..good
+        },
+        StartGrid {
+            dg_dq: (f64::NAN, 5.0),
+            ..good
+        },
+        StartGrid { n_k: 0, ..good },
+        StartGrid { n_k: 65, ..good },
+        StartGrid { n_g: 17, ..good },
+        StartGrid { n_k: 1, ..good },
+        StartGrid {
+            k_phi: (10.0, 10.0),
+            ..good
+        },
+    ] {
+        assert!(
+            GainScheduler::default()
+                .with_start_table(bad, &|_| t)
+                .is_err(),
+            "{bad:?}"
+        );
+    }
 }
 
 #[test]

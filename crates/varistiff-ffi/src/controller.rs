@@ -288,6 +288,8 @@ fn state_feedback(
         cfg.robust = RobustDesign::default();
     }
     let ctrl = StateFeedbackController::new(joint.joint.clone(), gravity(c.mgl)?, scheduler, cfg)?;
+    // the bounded scheduler's cold steps start from a table built here (docs/embedding.md)
+    let ctrl = ctrl.with_start_table()?;
     Ok(new_handle(Inner::StateFeedback(Box::new(ctrl))))
 }
 

@@ -21,7 +21,9 @@ pub use design::{
 pub use linear_plant::{LinearPlant, INPUT_NAMES, OUTPUT_NAMES, STATE_NAMES};
 pub use poles::{damping_ratio, pair_roots, quartic_roots, sorted_damping};
 pub use robust::{Design, RobustDesign};
-pub use scheduler::{Budget, DesignMode, GainScheduler, ScheduleOutput, DEFAULT_EVAL_BUDGET};
+pub use scheduler::{
+    Budget, DesignMode, GainScheduler, ScheduleOutput, StartGrid, StartTable, DEFAULT_EVAL_BUDGET,
+};
 pub mod gravity;
 
 pub use gravity::Gravity;

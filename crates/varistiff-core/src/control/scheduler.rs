@@ -92,10 +92,16 @@ pub struct GainScheduler {
     max_iter: u32,
     budget: Budget,
     warm: Option<Gains>,
+    /// The cold steps' starts (`scheduler/start_table.rs`), built at create time; kept by
+    /// `reset`.
+    table: Option<Box<StartTable>>,
 }
 
 mod bounded;
 mod fast_roots;
+mod start_table;
+
+pub use start_table::{StartGrid, StartTable, MAX_G_NODES, MAX_K_NODES};
 
 const GRID_N: usize = 25;
 const GRID_LO: f64 = 0.05;
@@ -159,6 +165,7 @@ impl Default for GainScheduler {
             max_iter: 40,
             budget: Budget::Unbounded,
             warm: None,
+            table: None,
         }
     }
 }
@@ -175,6 +182,7 @@ impl GainScheduler {
             max_iter,
             budget: Budget::Unbounded,
             warm: None,
+            table: None,
         })
     }
     /// The same scheduler with the work budget `budget` (`Evaluations(n)`: n in 8 to
@@ -185,6 +193,23 @@ impl GainScheduler {
         }
         self.budget = budget;
         Ok(self)
+    }
+    /// The same scheduler with a start table on `grid` for its cold steps (the first after
+    /// create or [`Self::reset`]): the unbounded optimiser's gains at every node, with the
+    /// pole targets `targets_at(node plant)` (`|_| *self.targets()` for fixed targets).
+    /// Allocates; costs one unbounded scheduling step per node (up to ~1 ms each where the
+    /// bounds bind). Only the bounded budget uses it; replaces any earlier table.
+    pub fn with_start_table(
+        mut self,
+        grid: StartGrid,
+        targets_at: &dyn Fn(&LinearPlant) -> PoleTargets,
+    ) -> Result<Self> {
+        self.table = Some(Box::new(StartTable::build(&self, grid, targets_at)?));
+        Ok(self)
+    }
+    /// The start table, if any.
+    pub fn start_table(&self) -> Option<&StartTable> {
+        self.table.as_deref()
     }
     /// The work budget.
     pub fn budget(&self) -> Budget {
@@ -213,7 +238,7 @@ impl GainScheduler {
             self.warm = Some(self.bounds.clip(&g));
         }
     }
-    /// Forgets the warm start.
+    /// Forgets the warm start (the start table stays: it is part of the model).
     pub fn reset(&mut self) {
         self.warm = None;
     }

@@ -447,3 +447,6 @@ impl StateFeedbackController {
 
 #[cfg(test)]
 mod tests;
+
+mod start_table;
+pub use start_table::{START_TABLE_DG_STEP, START_TABLE_K_RATIO, START_TABLE_MAX_NODES};

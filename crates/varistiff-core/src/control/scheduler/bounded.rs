@@ -41,6 +41,9 @@ const BGRID_N: usize = 13;
 /// Share of the remaining budget the first LM run may use (the rest goes to the next
 /// starts when the first converges early).
 const FIRST_RUN_SHARE: (u32, u32) = (3, 4);
+/// A cold step starts from the start table when its best table start costs at most
+/// `TRANSFER.0` times the nodes' (largest) cost plus `TRANSFER.1`.
+const TRANSFER: (f64, f64) = (1.5, 0.05);
 
 impl GainScheduler {
     /// Residuals of (14) with the closed-form roots.
@@ -144,7 +147,30 @@ impl GainScheduler {
         // the sub-grid member of least clipped cost, and the evaluations it took
         let mut sub_best: Option<(f64, Gains)> = None;
         let mut sub_evals = 0u32;
-        let cold = self.warm.is_none();
+        // A cold step with a start table starts from its nodes (evaluated here, counted)
+        // instead of exploring the sub-grid, unless the nodes' optimum did not carry over
+        // to this plant (their cost here far above theirs at the nodes: the optimum sits at
+        // a switch of the poles between real and complex that moved between the nodes).
+        let mut table_starts: [Option<(f64, Gains)>; 3] = [None; 3];
+        let mut table_evals = 0u32;
+        let mut from_table = false;
+        if let (None, Some(t)) = (&self.warm, &self.table) {
+            if let Some((st, node_cost)) = t.starts(plant, &sc) {
+                let mut best_cost = f64::INFINITY;
+                for (k, g) in st.iter().enumerate() {
+                    let g = self.bounds.clip(g);
+                    if table_starts.iter().flatten().any(|(_, s)| *s == g) {
+                        continue;
+                    }
+                    table_evals += 1;
+                    let c = self.cost_fast(plant, &g);
+                    best_cost = best_cost.min(c);
+                    table_starts[k] = Some((c, g));
+                }
+                from_table = best_cost <= TRANSFER.0 * node_cost + TRANSFER.1;
+            }
+        }
+        let cold = self.warm.is_none() && !from_table;
         // the grid frequencies once (geometric: one pow, not one per member) and their
         // log distances to the target ratios (three logs, not one per frequency)
         let q = (GRID_HI / GRID_LO).powf(1.0 / (BGRID_N - 1) as f64);
@@ -180,7 +206,8 @@ impl GainScheduler {
                     }
                     // cold steps only: a warm start (the last step's optimum) is the
                     // better start in a loop whose bounds keep binding
-                    if cold && i % SUB == 0 && j % SUB == 0 && sub_evals + 8 < budget {
+                    if cold && i % SUB == 0 && j % SUB == 0 && sub_evals + table_evals + 8 < budget
+                    {
                         let gc = self.bounds.clip(&g);
                         sub_evals += 1;
                         let c = self.cost_fast(plant, &gc);
@@ -217,9 +244,10 @@ impl GainScheduler {
             clipped[1].map(|(_, g)| self.bounds.clip(&g)),
         ];
         // one evaluation reserved for the final poles
-        let mut left = budget - 1 - sub_evals;
-        let mut starts: [Option<(f64, Gains)>; 5] = [None; 5];
-        starts[4] = sub_best;
+        let mut left = budget - 1 - sub_evals - table_evals;
+        let mut starts: [Option<(f64, Gains)>; 8] = [None; 8];
+        starts[4..7].copy_from_slice(&table_starts);
+        starts[7] = sub_best;
         for (k, g) in cands.iter().enumerate() {
             let Some(g) = *g else { continue };
             if left == 0 || starts.iter().flatten().any(|(_, s)| *s == g) {
@@ -233,8 +261,9 @@ impl GainScheduler {
         let dc_dx = poly_jacobian(plant, &to_g);
         let mut first = true;
         for (c0, g0) in starts.iter().flatten() {
-            // warm steps refine the best start only: the other starts explore for a
-            // cold step, the warm start is already near the optimum
+            // warm steps refine the best start only: the other starts explore for a cold
+            // step, the warm start is already near the optimum (a table start near the
+            // nodes' optimum)
             if *c0 == 0.0 || left < 2 || (!cold && !first) {
                 break;
             }
@@ -523,6 +552,53 @@ mod tests {
                 prop_assert!(used <= budget, "{} evaluations > budget {}", used, budget);
                 prop_assert!(bounds.contains(&out.gains), "{:?}", out.gains);
                 prop_assert!(out.cost <= clipped + 1e-9, "cost {} > clipped closed form {}", out.cost, clipped);
+            }
+        }
+
+        /// Cold steps from a start table (on a grid around the plant, or elsewhere: the
+        /// plant outside the grid): at most the budget of evaluations, table included, gains
+        /// in the box, never worse than the clipped closed form; reset keeps the table.
+        #[test]
+        fn cold_steps_from_a_start_table_keep_the_budget(
+            j_theta in 0.01f64..5.0, j_q in 0.01f64..5.0, log_k in -3.0f64..6.0,
+            gfrac in -0.8f64..0.8, frac in proptest::array::uniform4(0.05f64..1.0),
+            budget in prop_oneof![Just(DEFAULT_EVAL_BUDGET), 8u32..80],
+            lo_f in 0.1f64..2.0, span in 1.0f64..20.0, n_k in 2usize..6, n_g in 1usize..4,
+        ) {
+            let k = 10f64.powf(log_k);
+            let plant = LinearPlant::new(j_theta, j_q, k, gfrac * k).unwrap();
+            let Ok(free) = super::super::super::design::design_gains(&plant, &PoleTargets::default())
+            else { return Ok(()) };
+            let hi = Gains {
+                kp: frac[0] * free.kp.abs().max(1e-6) * 2.0,
+                kd: frac[1] * free.kd.abs().max(1e-6),
+                kt: free.kt.max(0.0) + frac[2],
+                ks: frac[3] * free.ks.abs().max(1e-9),
+            };
+            let lo = Gains { kp: 0.0, kd: 0.0, kt: -1.0, ks: 0.0 };
+            let Ok(bounds) = GainBounds::new(lo, hi) else { return Ok(()) };
+            let g0 = gfrac * k;
+            let grid = super::super::StartGrid {
+                j_theta, j_q, damping: 0.0,
+                k_phi: (lo_f * k, lo_f * k * span),
+                dg_dq: if n_g == 1 { (g0, g0) } else { (g0 - 0.1 * k, g0 + 0.2 * k) },
+                n_k, n_g,
+            };
+            let t = PoleTargets::default();
+            let mut s = GainScheduler::new(bounds, t, 40).unwrap()
+                .with_budget(Budget::Evaluations(budget)).unwrap()
+                .with_start_table(grid, &|_| t).unwrap();
+            let table = s.start_table().cloned();
+            let clipped = s.cost(&plant, &bounds.clip(&free));
+            for _ in 0..2 {
+                s.reset();
+                EVALUATIONS.with(|c| c.set(0));
+                let out = s.schedule(&plant).unwrap();
+                let used = EVALUATIONS.with(|c| c.get());
+                prop_assert!(used <= budget, "{} evaluations > budget {}", used, budget);
+                prop_assert!(bounds.contains(&out.gains), "{:?}", out.gains);
+                prop_assert!(out.cost <= clipped + 1e-9, "cost {} > clipped closed form {}", out.cost, clipped);
+                prop_assert!(s.start_table().cloned() == table);
             }
         }
     }

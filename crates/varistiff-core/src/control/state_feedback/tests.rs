@@ -70,3 +70,58 @@ fn deflection_memo_gives_identical_commands() {
         commands_with_and_without_memo(joint, config);
     }
 }
+
+/// The start table of the bounded scheduler: built for a bounded budget only, its grid
+/// covers the stiffness at the joint's presets and the gravity model's range, and reset
+/// keeps it (the cold steps after a reset start from it).
+#[test]
+fn start_table_built_for_the_bounded_budget_and_kept_by_reset() {
+    use crate::control::{Budget, GainBounds, PoleTargets};
+    let joint = catalog::by_name("vs_joint").unwrap().unwrap();
+    let sigma = joint.element().sigma_from_fraction(0.1).unwrap();
+    let k0 = joint.element().eval(0.0, sigma).k_phi;
+    let mut hi = GainBounds::default().max();
+    hi.kd = 1.0;
+    let bounds = GainBounds::new(GainBounds::default().min(), hi).unwrap();
+    let make = |budget| {
+        let s = GainScheduler::new(bounds, PoleTargets::default(), 40)
+            .unwrap()
+            .with_budget(budget)
+            .unwrap();
+        let cfg = ControllerConfig::fixed_preset(sigma);
+        StateFeedbackController::new(joint.clone(), Gravity::new(3.0).unwrap(), s, cfg)
+            .unwrap()
+            .with_start_table()
+            .unwrap()
+    };
+    assert!(make(Budget::Unbounded).scheduler().start_table().is_none());
+    let mut c = make(Budget::Evaluations(48));
+    let table = c.scheduler().start_table().unwrap().clone();
+    let grid = *table.grid();
+    assert!(
+        grid.k_phi.0 <= k0 && k0 <= grid.k_phi.1,
+        "{k0} outside {:?}",
+        grid.k_phi
+    );
+    assert_eq!(grid.dg_dq, (-3.0, 3.0));
+    assert!(grid.n_k * grid.n_g <= START_TABLE_MAX_NODES);
+    let m = Measurement {
+        t: 0.0,
+        theta: 0.01,
+        dtheta: 0.0,
+        q: 0.0,
+        dq: 0.0,
+        sigma,
+        dsigma: 0.0,
+    };
+    let r = ReferenceSample {
+        q: 0.1,
+        ..Default::default()
+    };
+    let first = c.step(&m, &r).unwrap();
+    assert!(bounds.contains(&first.gains));
+    c.reset();
+    assert_eq!(c.scheduler().start_table(), Some(&table));
+    // the cold step after the reset is the first step again, bit for bit
+    assert_eq!(c.step(&m, &r).unwrap(), first);
+}

@@ -4,7 +4,8 @@
  * every second step) and adversarial measurements, each timed with CLOCK_MONOTONIC. Prints
  * p50, p99, p99.9 and max (us), overall and per scenario. Pins itself to one core, locks its
  * memory and asks for SCHED_FIFO where it may (each reported; it runs without them, noting
- * that the figures then include preemption by other processes).
+ * that the figures then include preemption by other processes). Also prints the time of each
+ * scenario's controller create (it builds the bounded scheduler's start table).
  *
  * Lockstep (--lockstep K, K >= 2; 3 is a good choice): every scenario runs K identical
  * controller handles fed the same sequence of measurements and references. They are
@@ -66,6 +67,7 @@ typedef struct {
     VstPlant *plant;
     VstCommand cmd;
     double sigma, pm;
+    double create_ms; /* time of vst_controller_create_state_feedback (copy 0) */
     uint32_t k;
 } Loop;
 
@@ -125,7 +127,12 @@ static int setup(Loop *l, const Scenario *s, long budget, int k_copies) {
         cc.gains_max.kd = s->bound_frac * free_gains.kd;
         cc.gains_max.ks = s->bound_frac * free_gains.ks;
     }
-    for (int c = 0; c < k_copies; c++)
+    struct timespec a, b; /* create builds the bounded scheduler's start table: timed */
+    clock_gettime(CLOCK_MONOTONIC, &a);
+    TRY(vst_controller_create_state_feedback(l->joint, &cc, &l->ctrl[0]));
+    clock_gettime(CLOCK_MONOTONIC, &b);
+    l->create_ms = (double)(b.tv_sec - a.tv_sec) * 1e3 + (double)(b.tv_nsec - a.tv_nsec) * 1e-6;
+    for (int c = 1; c < k_copies; c++)
         TRY(vst_controller_create_state_feedback(l->joint, &cc, &l->ctrl[c]));
     VstPlantConfig pc;
     TRY(vst_plant_config_default(&pc));
@@ -277,6 +284,10 @@ int main(int argc, char **argv) {
            fifo ? "yes" : (want_fifo ? "no (not permitted)" : "no (not asked)"),
            locked ? "yes" : "no (not permitted)", budget < 0 ? "default" : "given", k_copies,
            lag);
+
+    printf("controller create (ms, per scenario):");
+    for (int s = 0; s < N_SCEN; s++) printf(" %.1f", loops[s].create_ms);
+    printf("\n");
 
     const VstReference ref = {VST_REFERENCE_SMOOTH_STEP, 0.0, 0.3, 0.2, 0.3, 0.0, 0.0};
     const double control_dt = 1e-3, physics_dt = 1e-4;

@@ -246,6 +246,24 @@ impl GainScheduler {
         Ok(out)
     }
 
+    /// [`Self::schedule`] for a caller that needs only the gains and whether a bound is
+    /// active (the robot's decentralised step): the same two, bit for bit, and the same
+    /// warm start, but when the closed-form design lies inside the box (the common case)
+    /// without the poles, damping ratios and cost of its [`ScheduleOutput`].
+    pub fn schedule_gains(&mut self, plant: &LinearPlant) -> Result<(Gains, bool)> {
+        if self.budget == Budget::Unbounded {
+            if let Ok(g) = super::design::design_gains(plant, &self.targets) {
+                if self.bounds.contains(&g) {
+                    let g = self.bounds.clip(&g);
+                    self.warm = Some(g);
+                    return Ok((g, self.bounds.on_bound(&g)));
+                }
+            }
+        }
+        let out = self.schedule(plant)?;
+        Ok((out.gains, out.bounds_active))
+    }
+
     /// Designs the gains for `plant` under the total-stiffness specification (15)-(16),
     /// `k_tot` (N m/rad, finite, >= 0). When `k_tot >= k_phi` or the bounds exclude every
     /// `kp = c (1 + kt)`, the free design is returned with `stiffness_met = false`.

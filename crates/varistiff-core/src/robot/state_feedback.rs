@@ -433,14 +433,14 @@ impl RobotStateFeedback {
                         false => k[i],
                     });
                     let s = &mut self.schedulers[i];
-                    let out = schedule_floored(s, self.config.design, w_floor, &lin, total)?;
+                    let (g, active) = schedule_joint(s, self.config.design, w_floor, &lin, total)?;
                     if online {
-                        let g = online_gravity_gains(&out.gains, self.k_sched[i], gamma);
+                        let g = online_gravity_gains(&g, self.k_sched[i], gamma);
                         let clipped = s.bounds().clip(&g);
-                        let active = out.bounds_active || clipped != g;
+                        let active = active || clipped != g;
                         (clipped, active)
                     } else {
-                        (out.gains, out.bounds_active)
+                        (g, active)
                     }
                 }
             };
@@ -659,6 +659,24 @@ fn schedule_floored(
     Ok(robust.schedule(scheduler, lin, k_tot)?.0)
 }
 
+/// [`schedule_floored`] for the decentralised law, which uses only the gains and whether
+/// a bound is active: the paper's design without a total stiffness (targets not floored)
+/// takes the scheduler's lean path, [`GainScheduler::schedule_gains`] (the same values).
+#[inline]
+fn schedule_joint(
+    scheduler: &mut GainScheduler,
+    design: Design,
+    w_floor: f64,
+    lin: &LinearPlant,
+    k_tot: Option<f64>,
+) -> Result<(Gains, bool)> {
+    if design == Design::Paper && k_tot.is_none() {
+        return scheduler.schedule_gains(lin);
+    }
+    let out = schedule_floored(scheduler, design, w_floor, lin, k_tot)?;
+    Ok((out.gains, out.bounds_active))
+}
+
 /// The gains under online gravity compensation whose linearised loop equals that of
 /// `g` designed with gravity at q_d (docs/control.md, Sec. 8): with g(q) measured in tau_d,
 /// theta_d and tau_ff the motor sees an extra (1 + kt + kp / k_phi) gamma Delta q, which
@@ -691,6 +709,21 @@ fn modal_units(g: &Gains, m: f64) -> Gains {
     }
 }
 
+/// A fast test that every measured and reference value of the joints is finite, without
+/// a branch per value: s * 0 is 0 for a finite sum s and NaN otherwise. A non-finite value
+/// makes its sum non-finite, so `true` means all are finite; `false` (also when a sum of
+/// finite values overflows) sends the step to `check_inputs`, which names the bad value.
+#[inline]
+fn inputs_finite(meas: &RobotMeasurement<'_>, reference: &[ReferenceSample]) -> bool {
+    let mut zero = 0.0;
+    for (i, r) in reference.iter().enumerate() {
+        let m = joint_measurement(meas, i);
+        zero += (m.theta + m.dtheta + m.q + m.dq + m.sigma) * 0.0
+            + (r.q + r.dq + r.ddq + r.d3q + r.d4q) * 0.0;
+    }
+    zero == 0.0
+}
+
 /// Joint `i`'s single-joint measurement.
 #[inline]
 fn joint_measurement(meas: &RobotMeasurement<'_>, i: usize) -> Measurement {
@@ -713,8 +746,13 @@ impl RobotController for RobotStateFeedback {
         cmd: &mut RobotCommand,
     ) -> Result<()> {
         let n = self.robot.n();
+        if !inputs_finite(meas, reference) {
+            // name the first non-finite value as the single joint does
+            for (i, r) in reference.iter().enumerate() {
+                check_inputs(&joint_measurement(meas, i), r)?;
+            }
+        }
         for (i, r) in reference.iter().enumerate() {
-            check_inputs(&joint_measurement(meas, i), r)?;
             self.q[i] = r.q;
         }
         let full = self.config.feed_forward == FeedForward::Full;

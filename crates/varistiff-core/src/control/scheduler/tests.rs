@@ -162,3 +162,36 @@ fn polynomial_agreement_guard() {
     c[1] = f64::NAN;
     assert!(!polynomials_agree(&c, &t, w));
 }
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(512))]
+
+    /// `schedule_gains` returns what `schedule` does, bit for bit, and leaves the same
+    /// warm start: inside the default bounds (closed form), against them (bounds active,
+    /// the full design), with an unbounded box and with an evaluation budget.
+    #[test]
+    fn schedule_gains_equals_schedule(
+        j_theta in 0.01f64..5.0,
+        j_q in 0.01f64..5.0,
+        k_phi in 1.0f64..5000.0,
+        gfrac in -0.9f64..0.5,
+        dfrac in 0.0f64..0.05,
+        case in 0usize..3,
+    ) {
+        let d = dfrac * (k_phi * j_q).sqrt();
+        let plant = LinearPlant::with_damping(j_theta, j_q, k_phi, gfrac * k_phi, d).unwrap();
+        let t = PoleTargets::default();
+        let bounds = if case == 1 { unbounded() } else { GainBounds::default() };
+        let mut a = GainScheduler::new(bounds, t, 40).unwrap();
+        if case == 2 {
+            a = a.with_budget(Budget::Evaluations(48)).unwrap();
+        }
+        let mut b = a.clone();
+        let out = a.schedule(&plant).unwrap();
+        let (g, active) = b.schedule_gains(&plant).unwrap();
+        let bits = |g: &Gains| [g.kp, g.kd, g.kt, g.ks].map(f64::to_bits);
+        prop_assert_eq!(bits(&g), bits(&out.gains));
+        prop_assert_eq!(active, out.bounds_active);
+        prop_assert_eq!(a.warm_start().map(|g| bits(&g)), b.warm_start().map(|g| bits(&g)));
+    }
+}

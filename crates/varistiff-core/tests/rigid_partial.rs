@@ -219,3 +219,100 @@ fn near_kinematics_follow_q_and_propagate_nan() {
     assert!(crba_diagonal(&m, &mut d, &q0, &mut short).is_err());
     assert!(gravity_jacobian_diagonal(&m, &mut d, &q0, &mut short).is_err());
 }
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(300))]
+
+    /// `rnea_near_pair` at two configurations near a full evaluation (within, at the edge
+    /// of and beyond the near range) equals `rnea` on fresh workspaces at each to rounding,
+    /// with or without a base held by the workspace, and leaves the workspace's pose as it
+    /// was (`rnea` at q0 after it is bit for bit the one before); a central second
+    /// difference from its two points equals the fresh one to the rounding it amplifies.
+    #[test]
+    fn rnea_near_pair_equals_two_fresh_rnea_to_rounding(
+        which in 0usize..8,
+        vals in proptest::collection::vec(-1.0..1.0f64, 240),
+        step in prop_oneof![Just(1e-5), Just(1e-3), Just(2e-2)],
+        first_use in proptest::bool::ANY,
+    ) {
+        let m = model_of(which, &vals);
+        let n = m.nv();
+        let q0: Vec<f64> = vals[100..100 + n].iter().map(|v| 3.0 * v).collect();
+        let pick = |at: usize, w: f64| -> Vec<f64> { vals[at..at + n].iter().map(|v| w * v).collect() };
+        let (dq, ddq) = ([pick(120, 2.0), pick(200, 1.5)], [pick(140, 1.0), pick(220, 3.0)]);
+        let q = [
+            q0.iter().zip(&vals[160..160 + n]).map(|(a, e)| a + step * e).collect::<Vec<_>>(),
+            q0.iter().zip(&vals[180..180 + n]).map(|(a, e)| a - step * e).collect::<Vec<_>>(),
+        ];
+        let mut d = RigidBodyData::new(&m);
+        let mut tau0 = vec![0.0; n];
+        if !first_use {
+            // a near evaluation first: full evaluations then keep their sines and cosines
+            world_kinematics_near(&m, &mut d, &q[0]).unwrap();
+        }
+        rnea(&m, &mut d, &q0, &dq[0], &ddq[0], &mut tau0).unwrap(); // the full evaluation
+        let (mut t0, mut t1) = (vec![0.0; n], vec![0.0; n]);
+        rnea_near_pair(
+            &m,
+            &mut d,
+            [&q[0], &q[1]],
+            [&dq[0], &dq[1]],
+            [&ddq[0], &ddq[1]],
+            [&mut t0, &mut t1],
+        )
+        .unwrap();
+        for (k, got) in [&t0, &t1].into_iter().enumerate() {
+            let mut fresh = vec![0.0; n];
+            rnea(&m, &mut RigidBodyData::new(&m), &q[k], &dq[k], &ddq[k], &mut fresh).unwrap();
+            let scale = fresh.iter().chain(&tau0).fold(1.0f64, |a, v| a.max(v.abs()));
+            let err = got.iter().zip(&fresh).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max);
+            prop_assert!(err < 1e-12 * scale, "lane {k}: {got:?} vs {fresh:?}");
+        }
+        let mut again = vec![0.0; n];
+        rnea(&m, &mut d, &q0, &dq[0], &ddq[0], &mut again).unwrap();
+        prop_assert_eq!(again.iter().map(|v| v.to_bits()).collect::<Vec<_>>(),
+            tau0.iter().map(|v| v.to_bits()).collect::<Vec<_>>());
+        // the controller's use: tau at q0 -+ h dq (velocities and accelerations alike)
+        let h = 1e-4;
+        let qs = |sgn: f64| q0.iter().zip(&dq[0]).map(|(a, v)| a + sgn * h * v).collect::<Vec<_>>();
+        let (qm, qp) = (qs(-1.0), qs(1.0));
+        rnea_near_pair(
+            &m,
+            &mut d,
+            [&qm, &qp],
+            [&dq[0], &dq[0]],
+            [&ddq[0], &ddq[0]],
+            [&mut t0, &mut t1],
+        )
+        .unwrap();
+        let (mut fm, mut fp) = (vec![0.0; n], vec![0.0; n]);
+        rnea(&m, &mut RigidBodyData::new(&m), &qm, &dq[0], &ddq[0], &mut fm).unwrap();
+        rnea(&m, &mut RigidBodyData::new(&m), &qp, &dq[0], &ddq[0], &mut fp).unwrap();
+        let scale = tau0.iter().fold(1.0f64, |a, v| a.max(v.abs()));
+        for i in 0..n {
+            let pair = (t1[i] - 2.0 * tau0[i] + t0[i]) / (h * h);
+            let fresh = (fp[i] - 2.0 * tau0[i] + fm[i]) / (h * h);
+            prop_assert!((pair - fresh).abs() < 1e-12 * scale / (h * h), "joint {i}: {pair} vs {fresh}");
+        }
+    }
+}
+
+/// Length mismatches are typed errors, and a NaN joint angle propagates to its lane only.
+#[test]
+fn rnea_near_pair_rejects_bad_lengths_and_propagates_nan() {
+    let m = rigid_common::builtin("arm7");
+    let n = m.nv();
+    let mut d = RigidBodyData::new(&m);
+    let q0: Vec<f64> = (0..n).map(|i| 0.3 * i as f64 - 0.8).collect();
+    let z = vec![0.0; n];
+    let mut tau = [vec![0.0; n], vec![0.0; n]];
+    let [a, b] = &mut tau;
+    assert!(rnea_near_pair(&m, &mut d, [&q0, &q0[..3]], [&z, &z], [&z, &z], [a, b]).is_err());
+    let mut short = vec![0.0; n - 1];
+    assert!(rnea_near_pair(&m, &mut d, [&q0, &q0], [&z, &z], [&z, &z], [a, &mut short]).is_err());
+    let mut bad = q0.clone();
+    bad[3] = f64::NAN;
+    rnea_near_pair(&m, &mut d, [&q0, &bad], [&z, &z], [&z, &z], [a, b]).unwrap();
+    assert!(a.iter().all(|v: &f64| v.is_finite()));
+    assert!(b.iter().any(|v: &f64| v.is_nan()));
+}

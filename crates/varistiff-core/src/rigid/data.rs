@@ -3,6 +3,7 @@
 //! [`RigidBodyData::new`]; the algorithms only overwrite it.
 
 use super::model::RigidBodyModel;
+use super::rnea_pair::PairBody;
 use super::spatial::{Force, Inertia6, Motion, RigidInertia, Transform, M3, V3};
 
 /// Workspace for one [`RigidBodyModel`] (use it only with the model it was made for;
@@ -48,6 +49,8 @@ pub struct RigidBodyData {
     pub(crate) trig_q: Vec<f64>,
     pub(crate) sin_q: Vec<f64>,
     pub(crate) cos_q: Vec<f64>,
+    /// Both configurations of `rnea_near_pair`, per body.
+    pub(crate) pair: Vec<PairBody>,
 }
 
 impl RigidBodyData {
@@ -81,6 +84,7 @@ impl RigidBodyData {
             trig_q: vec![0.0; n],
             sin_q: vec![0.0; n],
             cos_q: vec![0.0; n],
+            pair: vec![PairBody::default(); n],
         }
     }
 

@@ -75,8 +75,9 @@ pub(crate) const NEAR_ANGLE: f64 = 1e-2;
 /// [`update_world`] at a q close to the last q it evaluated in full (the base): joint i's
 /// sine and cosine are sin(b + e) = sin b cos e + cos b sin e and cos(b + e) =
 /// cos b cos e - sin b sin e with e = q_i - b and short series for sin e, cos e, when
-/// |e| <= [`NEAR_ANGLE`], else `sin_cos` as usual. Within a few units of rounding of
-/// `update_world`; the base is not moved, so errors do not accumulate over chained calls.
+/// |e| <= [`NEAR_ANGLE`], else `sin_cos` as usual, which then becomes joint i's base.
+/// Within a few units of rounding of `update_world`; a base is always an exact `sin_cos`
+/// (never moved by angle addition), so errors do not accumulate over chained calls.
 /// Like `update_world`, it leaves its pose as the cache for the algorithms at this q.
 #[inline]
 pub(crate) fn update_world_near(m: &RigidBodyModel, d: &mut RigidBodyData, q: &[f64]) {
@@ -95,10 +96,32 @@ pub(crate) fn update_world_near(m: &RigidBodyModel, d: &mut RigidBodyData, q: &[
             let (sb, cb) = (d.sin_q[i], d.cos_q[i]);
             (sb * ce + cb * se, cb * ce - sb * se)
         } else {
-            qi.sin_cos() // also a NaN q_i (the test above is false for it)
+            // also a NaN q_i (the test above is false for it); joint i is rebased here, so
+            // that later evaluations near q_i start from its exact sine and cosine
+            let (s, c) = qi.sin_cos();
+            (d.trig_q[i], d.sin_q[i], d.cos_q[i]) = (qi, s, c);
+            (s, c)
         };
         pose_body(m, d, i, s, c);
     }
+}
+
+/// Makes sure `d` holds a base for the near evaluations of this model: if it has none but
+/// holds a pose (computed before any near evaluation asked full ones to keep their sines
+/// and cosines), that pose's q becomes the base, its sines and cosines computed here. The
+/// pose itself is not touched. From now on full evaluations keep their base.
+#[inline]
+pub(crate) fn ensure_trig_base(m: &RigidBodyModel, d: &mut RigidBodyData) {
+    d.keep_trig = true;
+    let key = Some(m.instance.0);
+    if d.trig_key == key || d.world_key != key {
+        return;
+    }
+    d.trig_q.copy_from_slice(&d.world_q);
+    for i in 0..d.trig_q.len() {
+        (d.sin_q[i], d.cos_q[i]) = d.trig_q[i].sin_cos();
+    }
+    d.trig_key = key;
 }
 
 /// sin e and cos e for |e| <= [`NEAR_ANGLE`]: Taylor series to e^7 and e^8 (the first

@@ -11,7 +11,8 @@
 //! - [`aba`] gives the forward dynamics, with an optional per-joint armature;
 //! - [`gravity_torque`] and [`gravity_jacobian`] give g(q) and dg/dq,
 //!   [`gravity_jacobian_diagonal`] the diagonal of dg/dq;
-//! - [`world_kinematics_near`] prepares the pose at a q close to the last one cheaply;
+//! - [`world_kinematics_near`] prepares the pose at a q close to the last one cheaply,
+//!   [`rnea_near_pair`] gives `rnea` at two such q together;
 //! - [`kinetic_energy`] and [`potential_energy`] give the energies.
 
 mod aba;
@@ -23,6 +24,7 @@ mod gravity;
 mod kinematics;
 mod model;
 mod rnea;
+mod rnea_pair;
 pub mod spatial;
 mod urdf;
 
@@ -35,3 +37,4 @@ pub use gravity::{gravity_jacobian, gravity_jacobian_diagonal, gravity_torque};
 pub use kinematics::world_kinematics_near;
 pub use model::{JointSpec, MassProperties, RigidBodyModel, DEFAULT_GRAVITY};
 pub use rnea::{nonlinear_effects, rnea};
+pub use rnea_pair::rnea_near_pair;

@@ -32,7 +32,7 @@ use crate::error::{finite, Result, VsaError};
 use crate::preset::DeflectionBracket;
 use crate::rigid::{
     crba, crba_diagonal, gravity_jacobian, gravity_jacobian_diagonal, gravity_torque, rnea,
-    world_kinematics_near, RigidBodyData,
+    rnea_near_pair, world_kinematics_near, RigidBodyData,
 };
 use nalgebra::{DMatrix, DVector};
 
@@ -159,6 +159,8 @@ pub struct RobotStateFeedback {
     v: Vec<f64>,
     a: Vec<f64>,
     tau: [Vec<f64>; 3],
+    /// (q, dq, ddq) of the curve points -EPS and +EPS.
+    curve: [[Vec<f64>; 3]; 2],
     g_d: Vec<f64>,
     g_now: Vec<f64>,
     mass: Vec<f64>,
@@ -254,6 +256,7 @@ impl RobotStateFeedback {
             v: z(n),
             a: z(n),
             tau: [z(n), z(n), z(n)],
+            curve: [[z(n), z(n), z(n)], [z(n), z(n), z(n)]],
             g_d: z(n),
             g_now: z(n),
             mass: z(n * n),
@@ -562,9 +565,10 @@ impl RobotStateFeedback {
     /// The rigid-body inputs of a step: dg/dq and g at q_d, tau_d at s = 0, -EPS, +EPS
     /// (full feed-forward), M at the measured q and g there (online compensation).
     /// The decentralised design computes only the diagonals of M and dg/dq. The world
-    /// kinematics of q_d are computed once in full (dg/dq, g and the RNEA at s = 0, whose
-    /// curve point is q_d bit for bit); those of the curve points q_d +- EPS and of the
-    /// measured q take the joint sines and cosines of q_d by angle addition
+    /// kinematics of q_d are computed once (dg/dq, g and the RNEA at s = 0, whose curve
+    /// point is q_d bit for bit); those of q_d, of the curve points q_d +- EPS (both in one
+    /// pass, `rnea_near_pair`) and of the measured q take the joint sines and cosines by
+    /// angle addition from the last exact ones, joint by joint within 1e-2 rad
     /// (`world_kinematics_near`, exact to rounding), which saves their `sin_cos`.
     fn rigid_inputs(
         &mut self,
@@ -574,6 +578,8 @@ impl RobotStateFeedback {
         let n = self.robot.n();
         let decentralised = self.config.structure == GainStructure::Decentralised;
         let model = self.robot.rigid();
+        // q_d moves little from step to step: its pose near the last one's
+        world_kinematics_near(model, &mut self.rigid, &self.q)?;
         // Gravity stiffness at q_d (as the single joint's (9)) and g(q_d).
         if decentralised {
             let diag_g = &mut self.diag[1];
@@ -588,8 +594,7 @@ impl RobotStateFeedback {
         gravity_torque(model, &mut self.rigid, &self.q, &mut self.g_d)?;
         if self.config.feed_forward == FeedForward::Full {
             self.desired_torque_at(reference, 0.0, 1)?;
-            self.desired_torque_at(reference, -EPS, 0)?;
-            self.desired_torque_at(reference, EPS, 2)?;
+            self.desired_torque_near_pair(reference)?;
         }
         // Link inertia at the measured configuration: J_q,i = M_ii(q).
         let model = self.robot.rigid();
@@ -612,6 +617,29 @@ impl RobotStateFeedback {
         Ok(())
     }
 
+    /// tau_d at s = -EPS and +EPS along the reference's Taylor curve, into `self.tau[0]`
+    /// and `self.tau[2]`: both points in one pass near q_d's kinematics
+    /// ([`rnea_near_pair`], equal to two [`Self::desired_torque_at`] to rounding).
+    fn desired_torque_near_pair(&mut self, reference: &[ReferenceSample]) -> Result<()> {
+        for (k, s) in [-EPS, EPS].into_iter().enumerate() {
+            let [q, v, a] = &mut self.curve[k];
+            for (i, r) in reference.iter().enumerate() {
+                let (q, v, a) = (&mut q[i], &mut v[i], &mut a[i]);
+                (*q, *v, *a) = curve_point(r, s);
+            }
+        }
+        let [lo, hi] = &self.curve;
+        let [tau_lo, _, tau_hi] = &mut self.tau;
+        rnea_near_pair(
+            self.robot.rigid(),
+            &mut self.rigid,
+            [&lo[0], &hi[0]],
+            [&lo[1], &hi[1]],
+            [&lo[2], &hi[2]],
+            [tau_lo, tau_hi],
+        )
+    }
+
     /// tau_d at virtual time `s` along the reference's Taylor curve, into `self.tau[slot]`.
     fn desired_torque_at(
         &mut self,
@@ -620,10 +648,7 @@ impl RobotStateFeedback {
         slot: usize,
     ) -> Result<()> {
         for (i, r) in reference.iter().enumerate() {
-            let (s2, s3, s4) = (s * s / 2.0, s * s * s / 6.0, s * s * s * s / 24.0);
-            self.q[i] = r.q + s * r.dq + s2 * r.ddq + s3 * r.d3q + s4 * r.d4q;
-            self.v[i] = r.dq + s * r.ddq + s2 * r.d3q + s3 * r.d4q;
-            self.a[i] = r.ddq + s * r.d3q + s2 * r.d4q;
+            (self.q[i], self.v[i], self.a[i]) = curve_point(r, s);
         }
         // s = 0: q_d's kinematics, computed in full just before; s = +-EPS: near them.
         world_kinematics_near(self.robot.rigid(), &mut self.rigid, &self.q)?;
@@ -636,6 +661,18 @@ impl RobotStateFeedback {
             &mut self.tau[slot],
         )
     }
+}
+
+/// The reference's Taylor curve at virtual time `s` (s): (q, dq, ddq) to its 4th
+/// derivative.
+#[inline]
+fn curve_point(r: &ReferenceSample, s: f64) -> (f64, f64, f64) {
+    let (s2, s3, s4) = (s * s / 2.0, s * s * s / 6.0, s * s * s * s / 24.0);
+    (
+        r.q + s * r.dq + s2 * r.ddq + s3 * r.d3q + s4 * r.d4q,
+        r.dq + s * r.ddq + s2 * r.d3q + s3 * r.d4q,
+        r.ddq + s * r.d3q + s2 * r.d4q,
+    )
 }
 
 /// One scheduling step of `scheduler` on `lin` (with the total stiffness `k_tot` when

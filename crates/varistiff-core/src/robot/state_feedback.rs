@@ -32,7 +32,7 @@ use crate::error::{finite, Result, VsaError};
 use crate::preset::DeflectionBracket;
 use crate::rigid::{
     crba, crba_diagonal, gravity_jacobian, gravity_jacobian_diagonal, gravity_torque, rnea,
-    world_kinematics_near, RigidBodyData,
+    rnea_near_pair, world_kinematics_near, RigidBodyData,
 };
 use nalgebra::{DMatrix, DVector};
 
@@ -159,6 +159,8 @@ pub struct RobotStateFeedback {
     v: Vec<f64>,
     a: Vec<f64>,
     tau: [Vec<f64>; 3],
+    /// (q, dq, ddq) of the curve points -EPS and +EPS.
+    curve: [[Vec<f64>; 3]; 2],
     g_d: Vec<f64>,
     g_now: Vec<f64>,
     mass: Vec<f64>,
@@ -254,6 +256,7 @@ impl RobotStateFeedback {
             v: z(n),
             a: z(n),
             tau: [z(n), z(n), z(n)],
+            curve: [[z(n), z(n), z(n)], [z(n), z(n), z(n)]],
             g_d: z(n),
             g_now: z(n),
             mass: z(n * n),
@@ -433,14 +436,14 @@ impl RobotStateFeedback {
                         false => k[i],
                     });
                     let s = &mut self.schedulers[i];
-                    let out = schedule_floored(s, self.config.design, w_floor, &lin, total)?;
+                    let (g, active) = schedule_joint(s, self.config.design, w_floor, &lin, total)?;
                     if online {
-                        let g = online_gravity_gains(&out.gains, self.k_sched[i], gamma);
+                        let g = online_gravity_gains(&g, self.k_sched[i], gamma);
                         let clipped = s.bounds().clip(&g);
-                        let active = out.bounds_active || clipped != g;
+                        let active = active || clipped != g;
                         (clipped, active)
                     } else {
-                        (out.gains, out.bounds_active)
+                        (g, active)
                     }
                 }
             };
@@ -562,9 +565,10 @@ impl RobotStateFeedback {
     /// The rigid-body inputs of a step: dg/dq and g at q_d, tau_d at s = 0, -EPS, +EPS
     /// (full feed-forward), M at the measured q and g there (online compensation).
     /// The decentralised design computes only the diagonals of M and dg/dq. The world
-    /// kinematics of q_d are computed once in full (dg/dq, g and the RNEA at s = 0, whose
-    /// curve point is q_d bit for bit); those of the curve points q_d +- EPS and of the
-    /// measured q take the joint sines and cosines of q_d by angle addition
+    /// kinematics of q_d are computed once (dg/dq, g and the RNEA at s = 0, whose curve
+    /// point is q_d bit for bit); those of q_d, of the curve points q_d +- EPS (both in one
+    /// pass, `rnea_near_pair`) and of the measured q take the joint sines and cosines by
+    /// angle addition from the last exact ones, joint by joint within 1e-2 rad
     /// (`world_kinematics_near`, exact to rounding), which saves their `sin_cos`.
     fn rigid_inputs(
         &mut self,
@@ -574,6 +578,8 @@ impl RobotStateFeedback {
         let n = self.robot.n();
         let decentralised = self.config.structure == GainStructure::Decentralised;
         let model = self.robot.rigid();
+        // q_d moves little from step to step: its pose near the last one's
+        world_kinematics_near(model, &mut self.rigid, &self.q)?;
         // Gravity stiffness at q_d (as the single joint's (9)) and g(q_d).
         if decentralised {
             let diag_g = &mut self.diag[1];
@@ -588,8 +594,7 @@ impl RobotStateFeedback {
         gravity_torque(model, &mut self.rigid, &self.q, &mut self.g_d)?;
         if self.config.feed_forward == FeedForward::Full {
             self.desired_torque_at(reference, 0.0, 1)?;
-            self.desired_torque_at(reference, -EPS, 0)?;
-            self.desired_torque_at(reference, EPS, 2)?;
+            self.desired_torque_near_pair(reference)?;
         }
         // Link inertia at the measured configuration: J_q,i = M_ii(q).
         let model = self.robot.rigid();
@@ -612,6 +617,29 @@ impl RobotStateFeedback {
         Ok(())
     }
 
+    /// tau_d at s = -EPS and +EPS along the reference's Taylor curve, into `self.tau[0]`
+    /// and `self.tau[2]`: both points in one pass near q_d's kinematics
+    /// ([`rnea_near_pair`], equal to two [`Self::desired_torque_at`] to rounding).
+    fn desired_torque_near_pair(&mut self, reference: &[ReferenceSample]) -> Result<()> {
+        for (k, s) in [-EPS, EPS].into_iter().enumerate() {
+            let [q, v, a] = &mut self.curve[k];
+            for (i, r) in reference.iter().enumerate() {
+                let (q, v, a) = (&mut q[i], &mut v[i], &mut a[i]);
+                (*q, *v, *a) = curve_point(r, s);
+            }
+        }
+        let [lo, hi] = &self.curve;
+        let [tau_lo, _, tau_hi] = &mut self.tau;
+        rnea_near_pair(
+            self.robot.rigid(),
+            &mut self.rigid,
+            [&lo[0], &hi[0]],
+            [&lo[1], &hi[1]],
+            [&lo[2], &hi[2]],
+            [tau_lo, tau_hi],
+        )
+    }
+
     /// tau_d at virtual time `s` along the reference's Taylor curve, into `self.tau[slot]`.
     fn desired_torque_at(
         &mut self,
@@ -620,10 +648,7 @@ impl RobotStateFeedback {
         slot: usize,
     ) -> Result<()> {
         for (i, r) in reference.iter().enumerate() {
-            let (s2, s3, s4) = (s * s / 2.0, s * s * s / 6.0, s * s * s * s / 24.0);
-            self.q[i] = r.q + s * r.dq + s2 * r.ddq + s3 * r.d3q + s4 * r.d4q;
-            self.v[i] = r.dq + s * r.ddq + s2 * r.d3q + s3 * r.d4q;
-            self.a[i] = r.ddq + s * r.d3q + s2 * r.d4q;
+            (self.q[i], self.v[i], self.a[i]) = curve_point(r, s);
         }
         // s = 0: q_d's kinematics, computed in full just before; s = +-EPS: near them.
         world_kinematics_near(self.robot.rigid(), &mut self.rigid, &self.q)?;
@@ -636,6 +661,18 @@ impl RobotStateFeedback {
             &mut self.tau[slot],
         )
     }
+}
+
+/// The reference's Taylor curve at virtual time `s` (s): (q, dq, ddq) to its 4th
+/// derivative.
+#[inline]
+fn curve_point(r: &ReferenceSample, s: f64) -> (f64, f64, f64) {
+    let (s2, s3, s4) = (s * s / 2.0, s * s * s / 6.0, s * s * s * s / 24.0);
+    (
+        r.q + s * r.dq + s2 * r.ddq + s3 * r.d3q + s4 * r.d4q,
+        r.dq + s * r.ddq + s2 * r.d3q + s3 * r.d4q,
+        r.ddq + s * r.d3q + s2 * r.d4q,
+    )
 }
 
 /// One scheduling step of `scheduler` on `lin` (with the total stiffness `k_tot` when
@@ -657,6 +694,24 @@ fn schedule_floored(
         Design::Paper => RobustDesign::default(),
     };
     Ok(robust.schedule(scheduler, lin, k_tot)?.0)
+}
+
+/// [`schedule_floored`] for the decentralised law, which uses only the gains and whether
+/// a bound is active: the paper's design without a total stiffness (targets not floored)
+/// takes the scheduler's lean path, [`GainScheduler::schedule_gains`] (the same values).
+#[inline]
+fn schedule_joint(
+    scheduler: &mut GainScheduler,
+    design: Design,
+    w_floor: f64,
+    lin: &LinearPlant,
+    k_tot: Option<f64>,
+) -> Result<(Gains, bool)> {
+    if design == Design::Paper && k_tot.is_none() {
+        return scheduler.schedule_gains(lin);
+    }
+    let out = schedule_floored(scheduler, design, w_floor, lin, k_tot)?;
+    Ok((out.gains, out.bounds_active))
 }
 
 /// The gains under online gravity compensation whose linearised loop equals that of
@@ -691,6 +746,21 @@ fn modal_units(g: &Gains, m: f64) -> Gains {
     }
 }
 
+/// A fast test that every measured and reference value of the joints is finite, without
+/// a branch per value: s * 0 is 0 for a finite sum s and NaN otherwise. A non-finite value
+/// makes its sum non-finite, so `true` means all are finite; `false` (also when a sum of
+/// finite values overflows) sends the step to `check_inputs`, which names the bad value.
+#[inline]
+fn inputs_finite(meas: &RobotMeasurement<'_>, reference: &[ReferenceSample]) -> bool {
+    let mut zero = 0.0;
+    for (i, r) in reference.iter().enumerate() {
+        let m = joint_measurement(meas, i);
+        zero += (m.theta + m.dtheta + m.q + m.dq + m.sigma) * 0.0
+            + (r.q + r.dq + r.ddq + r.d3q + r.d4q) * 0.0;
+    }
+    zero == 0.0
+}
+
 /// Joint `i`'s single-joint measurement.
 #[inline]
 fn joint_measurement(meas: &RobotMeasurement<'_>, i: usize) -> Measurement {
@@ -713,8 +783,13 @@ impl RobotController for RobotStateFeedback {
         cmd: &mut RobotCommand,
     ) -> Result<()> {
         let n = self.robot.n();
+        if !inputs_finite(meas, reference) {
+            // name the first non-finite value as the single joint does
+            for (i, r) in reference.iter().enumerate() {
+                check_inputs(&joint_measurement(meas, i), r)?;
+            }
+        }
         for (i, r) in reference.iter().enumerate() {
-            check_inputs(&joint_measurement(meas, i), r)?;
             self.q[i] = r.q;
         }
         let full = self.config.feed_forward == FeedForward::Full;

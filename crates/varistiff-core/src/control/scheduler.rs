@@ -110,6 +110,9 @@ const LINK_GRID_N: usize = 49;
 const LINK_GRID_LO: f64 = 0.02;
 const LINK_GRID_HI: f64 = 50.0;
 const FAIL_RESIDUAL: f64 = 100.0;
+/// How far outside the box (relative to each gain's scale) a tied family member may lie
+/// and still count as inside, clipped: rounding, not design.
+const NEAR_BOX_TOL: f64 = 1e-9;
 /// Smallest `1 + kt` accepted under a stiffness specification.
 const MIN_ONE_PLUS_KT: f64 = 1e-3;
 
@@ -506,6 +509,16 @@ impl GainScheduler {
         self.finish(plant, g, DesignMode::Optimised, false, stiffness_met)
     }
 
+    /// `g` clipped into the box when no component moves by more than [`NEAR_BOX_TOL`] of
+    /// its scale (`scales`), else None.
+    fn within_rounding_of_box(&self, plant: &LinearPlant, g: &Gains) -> Option<Gains> {
+        let clipped = self.bounds.clip(g);
+        let (a, b, sc) = (to_array(g), to_array(&clipped), scales(plant));
+        (0..4)
+            .all(|i| a[i].is_finite() && (a[i] - b[i]).abs() <= NEAR_BOX_TOL * sc[i])
+            .then_some(clipped)
+    }
+
     /// Gains tied by `kp = c u`, `u = 1 + kt`, meeting the s^0, s^1, s^3 coefficients of
     /// `poly`; returns the gains and the residual of the s^2 coefficient equation.
     fn linked_gains(plant: &LinearPlant, c: f64, poly: [f64; 4]) -> Option<(Gains, f64)> {
@@ -596,9 +609,14 @@ impl GainScheduler {
                 if !matches!(best_any, Some((d, _)) if d <= dist) {
                     best_any = Some((dist, g));
                 }
-                let inside = self.bounds.contains(&g) && g.kt >= kt_lo && g.kt <= kt_hi;
+                // A member within rounding of the box counts as inside, clipped: on the
+                // tied family the member nearest the targets often sits on ks = 0 exactly
+                // when dg/dq = 0 (a joint without gravity stiffness), and rounding of
+                // k_phi must not switch the design to another member every step.
+                let near = self.within_rounding_of_box(plant, &g);
+                let inside = near.is_some_and(|g| g.kt >= kt_lo && g.kt <= kt_hi);
                 if inside && !matches!(best_in, Some((d, _)) if d <= dist) {
-                    best_in = Some((dist, g));
+                    best_in = near.map(|g| (dist, g));
                 }
             }
         }

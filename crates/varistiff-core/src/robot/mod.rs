@@ -32,6 +32,8 @@ mod stepper;
 #[cfg(test)]
 mod conditioning_tests;
 #[cfg(test)]
+mod linearisation_tests;
+#[cfg(test)]
 mod long_run_tests;
 #[cfg(test)]
 mod modal_bounds_tests;

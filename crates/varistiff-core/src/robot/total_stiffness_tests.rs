@@ -146,7 +146,7 @@ fn total_stiffness_inputs_are_checked() {
 /// arm7 with VS-Joints in total-stiffness mode, gravity online, at q_d = (0.3 .. -0.2),
 /// k_tot = (80 .. 40) N m/rad (as `tests/test_robot_control.py`), and its rest point:
 /// x = (theta, q, sigma, 0, 0, 0) with sigma = sigma_d(g(q_d)).
-fn arm7_rest() -> (Robot, RobotStateFeedback, Vec<f64>, Vec<f64>, Vec<f64>) {
+pub(super) fn arm7_rest() -> (Robot, RobotStateFeedback, Vec<f64>, Vec<f64>, Vec<f64>) {
     use crate::controller::ReferenceSample;
     let urdf = concat!(
         env!("CARGO_MANIFEST_DIR"),

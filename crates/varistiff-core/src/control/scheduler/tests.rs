@@ -195,3 +195,43 @@ proptest! {
         prop_assert_eq!(a.warm_start().map(|g| bits(&g)), b.warm_start().map(|g| bits(&g)));
     }
 }
+
+/// The tied design (15)-(16) of a joint without gravity stiffness: its family member
+/// nearest the targets has ks = 0 exactly at dg/dq = 0 (arm7's wrist in total-stiffness
+/// mode), so rounding of k_phi or of dg/dq must not switch the design between that member
+/// and another with a tenth of its kp (it did, every few steps, before members within
+/// rounding of the box counted as inside). Unbounded and budgeted alike.
+#[test]
+fn tied_design_does_not_switch_members_on_rounding_at_zero_gravity_stiffness() {
+    for budget in [Budget::Unbounded, Budget::Evaluations(48)] {
+        let mut s = GainScheduler::new(GainBounds::default(), PoleTargets::default(), 40)
+            .unwrap()
+            .with_budget(budget)
+            .unwrap();
+        let mut first: Option<Gains> = None;
+        for k in [120.0, 120.0 + 1e-12, 120.0 - 1e-12, 120.0 + 1e-9] {
+            for dg_dq in [0.0, 1e-18, -1e-18, 5.7e-19, -1e-15] {
+                s.reset();
+                let lin = LinearPlant::with_damping(0.5, 2.4e-4, k, dg_dq, 0.0).unwrap();
+                let out = s.schedule_with_stiffness(&lin, 40.0).unwrap();
+                assert!(out.stiffness_met);
+                assert!(
+                    GainBounds::default().contains(&out.gains),
+                    "{:?}",
+                    out.gains
+                );
+                let g0 = *first.get_or_insert(out.gains);
+                for (a, b) in to_array(&out.gains).iter().zip(to_array(&g0)) {
+                    assert!(
+                        (a - b).abs() <= 1e-6 * (1.0 + b.abs()),
+                        "{budget:?} k {k} dg/dq {dg_dq}: {:?} against {g0:?}",
+                        out.gains
+                    );
+                }
+                for xi in out.damping {
+                    assert!((xi - std::f64::consts::FRAC_1_SQRT_2).abs() < 1e-6, "{xi}");
+                }
+            }
+        }
+    }
+}

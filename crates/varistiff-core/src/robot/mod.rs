@@ -23,6 +23,7 @@ mod design;
 pub mod dynamics;
 mod linear;
 pub mod modal;
+mod modal_online;
 mod model;
 mod result;
 mod sim;
@@ -58,3 +59,5 @@ pub use state_feedback::{
     RobotGainPolicy, RobotStateFeedback,
 };
 pub use stepper::RobotStepper;
+#[cfg(test)]
+mod modal_online_tests;

@@ -15,6 +15,7 @@
 use super::control::{check_sigma, RobotCommand, RobotController, RobotMeasurement};
 use super::linear::CoupledLoop;
 use super::modal::ModalWorkspace;
+use super::modal_online::{gravity_error, modal_component, online_gravity_matrices};
 use super::model::Robot;
 use crate::control::nominal::motor_reference;
 use crate::control::robust::{
@@ -189,6 +190,8 @@ pub struct RobotStateFeedback {
     modal_p: Vec<f64>,
     /// Joint-equivalent inertia of each mode, m_i = 1 / [T' T]_ii (kg m^2).
     modal_m: Vec<f64>,
+    /// Online gravity: y = G (e_theta - K^-1 e_tau) of the last step (`modal_online`).
+    modal_y: Vec<f64>,
 }
 
 impl RobotStateFeedback {
@@ -285,6 +288,7 @@ impl RobotStateFeedback {
             modal_s: z(n * n),
             modal_p: z(n * n),
             modal_m: z(n),
+            modal_y: z(n),
         })
     }
 
@@ -389,10 +393,15 @@ impl RobotStateFeedback {
                 ]
             }
         };
-        let [kp, kd, kt, ks] = gains;
+        let [mut kp, kd, mut kt, ks] = gains;
         let (mass, dg_dq) = self.coupled_inputs();
+        let online = self.config.gravity == GravityCompensation::Online;
+        if online && self.config.structure == GainStructure::Modal {
+            // the gains the modal step runs under online gravity (`modal_online`)
+            (kp, kt) = online_gravity_matrices(&kp, &kt, &diag(&self.k_sched), &mat(&dg_dq));
+        }
         CoupledLoop {
-            online_gravity: self.config.gravity == GravityCompensation::Online,
+            online_gravity: online,
             mass: mat(&mass),
             motor: diag(&self.b),
             stiffness: diag(&self.k_sched),
@@ -482,6 +491,11 @@ impl RobotStateFeedback {
         }
         self.modal.decompose(&self.mass, &self.stiff)?;
         self.modal_coordinates();
+        let online = self.config.gravity == GravityCompensation::Online;
+        if online {
+            let (e, k) = (&self.err, &self.k_sched);
+            gravity_error(&self.dg_dq, &e[0], &e[2], k, &mut self.modal_y);
+        }
         for slot in 0..n {
             let i = self.modal.order[slot];
             let (d, b, m) = (self.modal_d[i], self.modal_b[i], self.modal_m[i]);
@@ -506,10 +520,15 @@ impl RobotStateFeedback {
                 rt += r * self.err[2][j] / self.k_sched[j];
                 rtd += r * self.err[3][j] / self.k_sched[j];
             }
-            let w = g.kp * pe
+            let mut w = g.kp * pe
                 + g.kd * ped
                 + (g.kt + 1.0) * d * (pe - re + rt)
                 + g.ks * d * (ped - red + rtd);
+            if online {
+                // the online loop made the designed one (`modal_online`)
+                let a = g.kp + (g.kt + 1.0) * d;
+                w += a / d * modal_component(&self.modal.t, &self.modal_y, i);
+            }
             for j in 0..n {
                 cmd.tau_theta[j] += self.b[j] * self.modal_s[j * n + i] * w / b;
             }

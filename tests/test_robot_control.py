@@ -193,6 +193,23 @@ def test_total_stiffness_mode_comes_to_rest_at_q_d_with_gravity(gravity):
     sigma = r.joint("sigma")
     assert np.all(np.abs(sigma[:, -1] - sigma[:, 0]) > 1e-4)
     with pytest.raises(vs.ParameterError, match="k_tot"):
-        vs.simulate(arm, "modal", duration=0.1, k_tot=k_tot)
+        vs.simulate(arm, "fixed-gain", duration=0.1, k_tot=k_tot)
     with pytest.raises(vs.ParameterError, match="gravity_compensation"):
         vs.simulate(arm, "state-feedback", duration=0.1, gravity_compensation="sometimes")
+
+
+def test_modal_total_stiffness_mode_rests_at_q_d_with_gravity():
+    """The modal design in total-stiffness mode (each mode tied to [T' K_tot T]_ii, gravity
+    online by default with k_tot): planar_2r rests at q_d within 1e-6 rad after a move and
+    its adjusters leave the start preset (the static stiffness is tested in the core,
+    robot/modal_total_stiffness_tests.rs)."""
+    arm = vs.robot("planar_2r", joints="vs_joint")
+    q1 = [0.3, -0.2]
+    k_tot = [80.0, 40.0]
+    r = vs.simulate(arm, "modal", preset=1.0, reference="step", q1=q1, t0=0.1,
+                    move_duration=0.6, duration=5.0, k_tot=k_tot, mech_ratio=3.0)
+    assert r.completed, r.error
+    err = np.abs(r.joint("q")[:, -1] - np.asarray(q1))
+    assert np.max(err) < 1e-6, err
+    sigma = r.joint("sigma")
+    assert np.all(np.abs(sigma[:, -1] - sigma[:, 0]) > 1e-4)

@@ -216,10 +216,13 @@ def simulate_robot(
     ddq_d) through the springs, (11) and (13) generalised) or ``"none"`` (gravity g(q_d)
     only, theta_d by (18)).
 
-    k_tot (state feedback): total-stiffness mode, (15)-(17) on every joint: joint i
+    k_tot (state feedback, modal): total-stiffness mode, (15)-(17) on every joint: joint i
     realises the total stiffness ``k_tot`` (N m/rad, > 0; one or per joint) with the
     mechanical stiffness ``mech_ratio * k_tot`` (> 1, default the single joint's 3),
-    sigma_d,i solved from its tau_d every step; ``preset`` is then only the start.
+    sigma_d,i solved from its tau_d every step; ``preset`` is then only the start. The
+    modal design ties each mode to the stiffness [T' K_tot T]_ii along its shape: its
+    static stiffness matrix is K_tot up to T' K_tot T's off-diagonal (docs/control.md,
+    Sec. 8).
     gravity_compensation: ``"desired"`` (g(q_d)) or ``"online"`` (g(q) measured); default
     online with ``k_tot``, desired otherwise.
 

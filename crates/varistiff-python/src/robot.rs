@@ -475,10 +475,12 @@ fn state_feedback(
         design,
         ..defaults
     };
-    if total.is_some() && kind != "state-feedback" {
+    if total.is_some() && !matches!(kind, "state-feedback" | "modal") {
         return Err(parameter_error(
             "k_tot",
-            format!("k_tot (total-stiffness mode) needs controller state-feedback, not {kind:?}"),
+            format!(
+                "k_tot (total-stiffness mode) needs controller state-feedback or modal, not {kind:?}"
+            ),
         ));
     }
     let mut c = RobotStateFeedback::new(

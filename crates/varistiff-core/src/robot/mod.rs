@@ -24,6 +24,7 @@ pub mod dynamics;
 mod linear;
 pub mod modal;
 mod modal_online;
+mod modal_total_stiffness;
 mod model;
 mod result;
 mod sim;
@@ -61,3 +62,5 @@ pub use state_feedback::{
 pub use stepper::RobotStepper;
 #[cfg(test)]
 mod modal_online_tests;
+#[cfg(test)]
+mod modal_total_stiffness_tests;

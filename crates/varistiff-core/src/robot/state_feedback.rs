@@ -16,6 +16,7 @@ use super::control::{check_sigma, RobotCommand, RobotController, RobotMeasuremen
 use super::linear::CoupledLoop;
 use super::modal::ModalWorkspace;
 use super::modal_online::{gravity_error, modal_component, online_gravity_matrices};
+use super::modal_total_stiffness::mode_total_stiffness;
 use super::model::Robot;
 use crate::control::nominal::motor_reference;
 use crate::control::robust::{
@@ -295,8 +296,9 @@ impl RobotStateFeedback {
     /// Total-stiffness mode, (15)-(17) per joint: joint i realises the total stiffness
     /// `k_tot[i]` (N m/rad, > 0) with the mechanical stiffness `mech_ratio * k_tot[i]`
     /// (`mech_ratio` > 1) clamped to the range feasible at its tau_d, sigma_d,i from the
-    /// element's inverse every step, and kp tied to kt by (16). Decentralised, scheduled
-    /// gains only (a modal design has no per-joint stiffness to tie). With a small k_tot the
+    /// element's inverse every step, and kp tied to kt by (16). Scheduled gains only. The
+    /// modal design ties each mode to the stiffness [T' K_tot T]_ii along its shape
+    /// (`modal_total_stiffness`, docs/control.md Sec. 8). With a small k_tot the
     /// link is held by the springs, not the controller: use online gravity compensation
     /// (then joint i is designed for k_tot,i - [dg/dq]_ii and its gains mapped to the
     /// online loop, `online_gravity_gains`, docs/control.md Sec. 8).
@@ -311,13 +313,11 @@ impl RobotStateFeedback {
         for &k in k_tot {
             check_total_stiffness(k, mech_ratio)?;
         }
-        if self.config.structure != GainStructure::Decentralised
-            || self.policy != RobotGainPolicy::Scheduled
-        {
+        if self.policy != RobotGainPolicy::Scheduled {
             return Err(VsaError::Invalid {
                 name: "k_tot",
                 value: k_tot[0],
-                valid: "a total stiffness needs the decentralised, scheduled design",
+                valid: "a total stiffness needs scheduled gains",
             });
         }
         self.total = Some((k_tot.to_vec(), mech_ratio));
@@ -505,8 +505,12 @@ impl RobotStateFeedback {
             // the mode's link frequency at the stiffest presets
             let k_floor = self.modal.modal_diagonal(&self.k_stiff, i) * m;
             let w_floor = floor_frequency(k_floor, m);
+            let total = self
+                .total
+                .as_ref()
+                .map(|(k, _)| mode_total_stiffness(&self.modal, k, i, d, online) * m);
             let s = &mut self.schedulers[slot];
-            let out = schedule_floored(s, self.config.design, w_floor, &lin, None)?;
+            let out = schedule_floored(s, self.config.design, w_floor, &lin, total)?;
             let g = modal_units(&out.gains, m);
             // P e, R e and R K^-1 e_tau of mode i
             let (mut pe, mut ped, mut re, mut red, mut rt, mut rtd) =

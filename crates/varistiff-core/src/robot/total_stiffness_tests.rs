@@ -137,9 +137,10 @@ fn total_stiffness_inputs_are_checked() {
         .with_total_stiffness(&[50.0, f64::NAN], 3.0)
         .is_err());
     assert!(make(d).with_total_stiffness(&[50.0, 40.0], 1.0).is_err());
+    // the modal design ties each mode (modal_total_stiffness_tests)
     assert!(make(GainStructure::Modal)
         .with_total_stiffness(&[50.0, 40.0], 3.0)
-        .is_err());
+        .is_ok());
     assert!(make(d).with_total_stiffness(&[50.0, 40.0], 3.0).is_ok());
 }
 

@@ -7,6 +7,7 @@ use super::modal_online_tests::{lcg, robot};
 use super::*;
 use crate::control::GravityCompensation;
 use crate::dynamics::{ModelKind, PlantParams};
+use crate::sim::SimConfig;
 use crate::VsaError;
 use nalgebra::DMatrix;
 
@@ -192,9 +193,10 @@ fn tie_feasible(lin: &CoupledLoop, k_tot: &[f64], gravity: GravityCompensation) 
 /// arm7 with VS-Joints at q_d = (0.3 .. -0.2), k_tot = (80 .. 40) N m/rad, mech_ratio 3,
 /// gravity online (the decentralised mode's case, `total_stiffness_tests`): the linearised
 /// loop has every eigenvalue at damping 1/sqrt(2) (printed: the slowest mode, and the
-/// static stiffness's distance from K_tot); in a simulation (full model) after a smooth
-/// move from q = 0 a constant 1.5 N m elbow torque deflects it by K_stat^-1 tau_ext (the
-/// design's static stiffness) within 2 %.
+/// static stiffness's distance from K_tot); in a simulation (full model) it comes to rest
+/// at q_d within 1e-6 rad after a smooth move from q = 0 (at a 5 kHz control rate), and a
+/// constant 1.5 N m elbow torque (1 kHz) deflects it by K_stat^-1 tau_ext (the design's
+/// static stiffness) within 2 %.
 #[test]
 fn arm7_modal_total_stiffness_rests_at_q_d_and_deflects_as_designed() {
     use crate::sim::{ExternalTorque, Reference};
@@ -209,12 +211,19 @@ fn arm7_modal_total_stiffness_rests_at_q_d_and_deflects_as_designed() {
         (xi[0] - std::f64::consts::FRAC_1_SQRT_2).abs() < 1e-6,
         "{xi:?}"
     );
-    let slowest = lin
-        .eigenvalues()
-        .unwrap()
-        .into_iter()
+    let ev = lin.eigenvalues().unwrap();
+    let slowest = *ev
+        .iter()
         .min_by(|a, b| a.norm().total_cmp(&b.norm()))
         .unwrap();
+    let fastest = *ev
+        .iter()
+        .max_by(|a, b| a.norm().total_cmp(&b.norm()))
+        .unwrap();
+    eprintln!(
+        "arm7 modal: fastest eigenvalue {fastest} ({:.0} rad/s)",
+        fastest.norm()
+    );
     let stat = static_stiffness(&lin);
     let kt = DMatrix::from_diagonal(&nalgebra::DVector::from_column_slice(&k_tot));
     eprintln!(
@@ -240,25 +249,22 @@ fn arm7_modal_total_stiffness_rests_at_q_d_and_deflects_as_designed() {
             duration: 0.6,
         };
     }
+    // at a 5 kHz control rate: at 1 kHz the sampling leaves a residual oscillation of
+    // ~5e-5 rad (docs/control.md Sec. 8: the fastest modes, printed above, are a few
+    // hundred rad/s)
+    let fast = SimConfig {
+        control_dt: 2e-4,
+        ..super::tests::config(10.0)
+    };
     c.reset();
-    let res = simulate_robot(
-        &plant,
-        &mut data,
-        &mut c,
-        &scen,
-        &super::tests::config(20.0),
-    )
-    .unwrap();
+    let res = simulate_robot(&plant, &mut data, &mut c, &scen, &fast).unwrap();
     assert!(res.completed(), "{:?}", res.error);
     let last =
         |res: &RobotResult, i: usize| *res.signal(&format!("q_{}", i + 1)).unwrap().last().unwrap();
-    // Not at rest to 1e-6 (measured, not asserted): a residual oscillation of ~2e-5 rad
-    // remains after 20 s (docs/control.md Sec. 8); the move itself arrives
-    let residual = (0..n)
-        .map(|i| (last(&res, i) - q_d[i]).abs())
-        .fold(0.0, f64::max);
-    eprintln!("arm7 modal total stiffness: max |q - q_d| after 20 s {residual:.2e}");
-    assert!(residual < 1e-3, "{residual}");
+    for (i, &qd) in q_d.iter().enumerate() {
+        let q = last(&res, i);
+        assert!((q - qd).abs() < 1e-6, "joint {i}: rests at {q}, q_d = {qd}");
+    }
 
     // a constant elbow torque from that rest: Delta q = K_stat^-1 tau_ext
     let tau_ext = 1.5;

@@ -40,6 +40,8 @@ enum Ctrl {
     Pd,
     Decentralised,
     Modal,
+    /// Modal, gravity online, total-stiffness mode.
+    ModalTotal,
 }
 
 fn allocations_of_a_run(n: usize, model: ModelKind, which: Ctrl, duration: f64) -> usize {
@@ -106,6 +108,22 @@ fn allocations_of_a_streamed_run(
             joint_scheduler().unwrap(),
         )),
         Ctrl::Modal => Box::new(feedback(GainStructure::Modal, modal_scheduler().unwrap())),
+        Ctrl::ModalTotal => {
+            let config = RobotFeedbackConfig {
+                structure: GainStructure::Modal,
+                gravity: varistiff_core::control::GravityCompensation::Online,
+                ..RobotFeedbackConfig::default()
+            };
+            let c = RobotStateFeedback::new(
+                &robot,
+                modal_scheduler().unwrap(),
+                RobotGainPolicy::Scheduled,
+                config,
+                &sigma,
+            )
+            .unwrap();
+            Box::new(c.with_total_stiffness(&vec![40.0; n], 3.0).unwrap())
+        }
     };
     let mut data = RobotData::new(&robot);
     let cfg = SimConfig::with_duration(duration);
@@ -156,7 +174,13 @@ fn streamed_robot_step_loop_does_not_allocate() {
 fn robot_step_loop_does_not_allocate() {
     for n in [1, 3] {
         for model in [ModelKind::Reduced, ModelKind::Full] {
-            for which in [Ctrl::Open, Ctrl::Pd, Ctrl::Decentralised, Ctrl::Modal] {
+            for which in [
+                Ctrl::Open,
+                Ctrl::Pd,
+                Ctrl::Decentralised,
+                Ctrl::Modal,
+                Ctrl::ModalTotal,
+            ] {
                 let short = allocations_of_a_run(n, model, which, 0.05);
                 let long = allocations_of_a_run(n, model, which, 0.5);
                 assert!(short > 0, "the result buffers are allocated");

@@ -510,7 +510,11 @@ impl RobotStateFeedback {
                 .as_ref()
                 .map(|(k, _)| mode_total_stiffness(&self.modal, k, i, d, online) * m);
             let s = &mut self.schedulers[slot];
-            let out = schedule_floored(s, self.config.design, w_floor, &lin, total)?;
+            // two call sites: the link-side step keeps its k_tot = None specialisation
+            let out = match total {
+                None => schedule_floored(s, self.config.design, w_floor, &lin, None)?,
+                Some(_) => schedule_floored(s, self.config.design, w_floor, &lin, total)?,
+            };
             let g = modal_units(&out.gains, m);
             // P e, R e and R K^-1 e_tau of mode i
             let (mut pe, mut ped, mut re, mut red, mut rt, mut rtd) =

@@ -23,6 +23,8 @@ mod design;
 pub mod dynamics;
 mod linear;
 pub mod modal;
+mod modal_online;
+mod modal_total_stiffness;
 mod model;
 mod result;
 mod sim;
@@ -60,3 +62,7 @@ pub use state_feedback::{
     RobotGainPolicy, RobotStateFeedback,
 };
 pub use stepper::RobotStepper;
+#[cfg(test)]
+mod modal_online_tests;
+#[cfg(test)]
+mod modal_total_stiffness_tests;

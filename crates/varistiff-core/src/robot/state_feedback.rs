@@ -15,6 +15,8 @@
 use super::control::{check_sigma, RobotCommand, RobotController, RobotMeasurement};
 use super::linear::CoupledLoop;
 use super::modal::ModalWorkspace;
+use super::modal_online::{gravity_error, modal_component, online_gravity_matrices};
+use super::modal_total_stiffness::mode_total_stiffness;
 use super::model::Robot;
 use crate::control::nominal::motor_reference;
 use crate::control::robust::{
@@ -191,6 +193,8 @@ pub struct RobotStateFeedback {
     modal_p: Vec<f64>,
     /// Joint-equivalent inertia of each mode, m_i = 1 / [T' T]_ii (kg m^2).
     modal_m: Vec<f64>,
+    /// Online gravity: y = G (e_theta - K^-1 e_tau) of the last step (`modal_online`).
+    modal_y: Vec<f64>,
 }
 
 impl RobotStateFeedback {
@@ -288,14 +292,16 @@ impl RobotStateFeedback {
             modal_s: z(n * n),
             modal_p: z(n * n),
             modal_m: z(n),
+            modal_y: z(n),
         })
     }
 
     /// Total-stiffness mode, (15)-(17) per joint: joint i realises the total stiffness
     /// `k_tot[i]` (N m/rad, > 0) with the mechanical stiffness `mech_ratio * k_tot[i]`
     /// (`mech_ratio` > 1) clamped to the range feasible at its tau_d, sigma_d,i from the
-    /// element's inverse every step, and kp tied to kt by (16). Decentralised, scheduled
-    /// gains only (a modal design has no per-joint stiffness to tie). With a small k_tot the
+    /// element's inverse every step, and kp tied to kt by (16). Scheduled gains only. The
+    /// modal design ties each mode to the stiffness [T' K_tot T]_ii along its shape
+    /// (`modal_total_stiffness`, docs/control.md Sec. 8). With a small k_tot the
     /// link is held by the springs, not the controller: use online gravity compensation
     /// (then joint i is designed for k_tot,i - [dg/dq]_ii and its gains mapped to the
     /// online loop, `online_gravity_gains`, docs/control.md Sec. 8).
@@ -310,13 +316,11 @@ impl RobotStateFeedback {
         for &k in k_tot {
             check_total_stiffness(k, mech_ratio)?;
         }
-        if self.config.structure != GainStructure::Decentralised
-            || self.policy != RobotGainPolicy::Scheduled
-        {
+        if self.policy != RobotGainPolicy::Scheduled {
             return Err(VsaError::Invalid {
                 name: "k_tot",
                 value: k_tot[0],
-                valid: "a total stiffness needs the decentralised, scheduled design",
+                valid: "a total stiffness needs scheduled gains",
             });
         }
         self.total = Some((k_tot.to_vec(), mech_ratio));
@@ -392,10 +396,15 @@ impl RobotStateFeedback {
                 ]
             }
         };
-        let [kp, kd, kt, ks] = gains;
+        let [mut kp, kd, mut kt, ks] = gains;
         let (mass, dg_dq) = self.coupled_inputs();
+        let online = self.config.gravity == GravityCompensation::Online;
+        if online && self.config.structure == GainStructure::Modal {
+            // the gains the modal step runs under online gravity (`modal_online`)
+            (kp, kt) = online_gravity_matrices(&kp, &kt, &diag(&self.k_sched), &mat(&dg_dq));
+        }
         CoupledLoop {
-            online_gravity: self.config.gravity == GravityCompensation::Online,
+            online_gravity: online,
             mass: mat(&mass),
             motor: diag(&self.b),
             stiffness: diag(&self.k_sched),
@@ -485,6 +494,11 @@ impl RobotStateFeedback {
         }
         self.modal.decompose(&self.mass, &self.stiff)?;
         self.modal_coordinates();
+        let online = self.config.gravity == GravityCompensation::Online;
+        if online {
+            let (e, k) = (&self.err, &self.k_sched);
+            gravity_error(&self.dg_dq, &e[0], &e[2], k, &mut self.modal_y);
+        }
         for slot in 0..n {
             let i = self.modal.order[slot];
             let (d, b, m) = (self.modal_d[i], self.modal_b[i], self.modal_m[i]);
@@ -494,8 +508,16 @@ impl RobotStateFeedback {
             // the mode's link frequency at the stiffest presets
             let k_floor = self.modal.modal_diagonal(&self.k_stiff, i) * m;
             let w_floor = floor_frequency(k_floor, m);
+            let total = self
+                .total
+                .as_ref()
+                .map(|(k, _)| mode_total_stiffness(&self.modal, k, i, d, online) * m);
             let s = &mut self.schedulers[slot];
-            let out = schedule_floored(s, self.config.design, w_floor, &lin, None)?;
+            // two call sites: the link-side step keeps its k_tot = None specialisation
+            let out = match total {
+                None => schedule_floored(s, self.config.design, w_floor, &lin, None)?,
+                Some(_) => schedule_floored(s, self.config.design, w_floor, &lin, total)?,
+            };
             let g = modal_units(&out.gains, m);
             // P e, R e and R K^-1 e_tau of mode i
             let (mut pe, mut ped, mut re, mut red, mut rt, mut rtd) =
@@ -509,10 +531,15 @@ impl RobotStateFeedback {
                 rt += r * self.err[2][j] / self.k_sched[j];
                 rtd += r * self.err[3][j] / self.k_sched[j];
             }
-            let w = g.kp * pe
+            let mut w = g.kp * pe
                 + g.kd * ped
                 + (g.kt + 1.0) * d * (pe - re + rt)
                 + g.ks * d * (ped - red + rtd);
+            if online {
+                // the online loop made the designed one (`modal_online`)
+                let a = g.kp + (g.kt + 1.0) * d;
+                w += a / d * modal_component(&self.modal.t, &self.modal_y, i);
+            }
             for j in 0..n {
                 cmd.tau_theta[j] += self.b[j] * self.modal_s[j * n + i] * w / b;
             }

@@ -610,9 +610,10 @@ impl GainScheduler {
                     best_any = Some((dist, g));
                 }
                 // A member within rounding of the box counts as inside, clipped: on the
-                // tied family the member nearest the targets often sits on ks = 0 exactly
-                // when dg/dq = 0 (a joint without gravity stiffness), and rounding of
-                // k_phi must not switch the design to another member every step.
+                // tied family the member nearest the targets sits on ks = 0 exactly when
+                // dg/dq = 0 at k_phi = mech_ratio k_tot (a joint without gravity stiffness
+                // in total-stiffness mode), and rounding of k_phi must not switch the
+                // design to another member every step.
                 let near = self.within_rounding_of_box(plant, &g);
                 let inside = near.is_some_and(|g| g.kt >= kt_lo && g.kt <= kt_hi);
                 if inside && !matches!(best_in, Some((d, _)) if d <= dist) {

@@ -161,8 +161,8 @@ fn arm7_total_stiffness_coupled_loop_is_the_jacobian_but_the_adjuster_path() {
 }
 
 /// The same arm from a 0.01 rad shoulder offset, 3 s under the controller at 1 kHz: the
-/// wrist's scheduled gains stay on one design branch (they switched between kp 2.7e4 and
-/// 2.5e5 about every third step before the fix).
+/// wrist's scheduled gains stay on one design branch (they switched between kp 2.5e5 and
+/// 2.7e4 about every third step before the fix).
 #[test]
 fn arm7_wrist_gains_do_not_chatter_at_rest() {
     let (robot, mut ctrl, mut x, q_d, _) = arm7_rest();
@@ -178,6 +178,7 @@ fn arm7_wrist_gains_do_not_chatter_at_rest() {
         ctrl.step(&measurement(&y, n, k as f64 * 1e-3), &reference, &mut cmd)
             .unwrap();
         kp.push(ctrl.gains()[n - 1].kp);
+
         plant
             .advance(&robot, &cmd.tau_theta, &cmd.sigma_d, config.control_dt)
             .unwrap();

@@ -232,13 +232,44 @@ fn arm7_online_total_stiffness_loop_is_stable_and_each_joint_at_target_damping()
     let mut alone = lin.clone();
     alone.mass = Matrix::from_diagonal(&lin.mass.diagonal());
     alone.dg_dq = Matrix::from_diagonal(&lin.dg_dq.diagonal());
-    for z in alone.damping().unwrap() {
-        assert!((z - std::f64::consts::FRAC_1_SQRT_2).abs() < 1e-6, "{z}");
+    // Each joint's quartic is (s^2 + sqrt2 w1 s + w1^2)(s^2 + sqrt2 w2 s + w2^2), i.e.
+    // c2 = c3^2 / 2 and c1 = c3 sqrt(c0) with real w1, w2: checked on the coefficients, as
+    // the wrist's design is a double pole pair, whose eigenvalues (and so their damping)
+    // are accurate only to ~sqrt(rounding).
+    let a = alone.state_matrix().unwrap();
+    let n = lin.mass.nrows();
+    for i in 0..n {
+        let idx = [i, n + i, 2 * n + i, 3 * n + i];
+        let block = Matrix::from_fn(4, 4, |r, c| a[(idx[r], idx[c])]);
+        let [c0, c1, c2, c3] = characteristic_quartic(&block);
+        assert!(
+            (c2 - c3 * c3 / 2.0).abs() <= 1e-9 * c2,
+            "joint {i}: {c3} {c2}"
+        );
+        assert!(
+            (c1 - c3 * c0.sqrt()).abs() <= 1e-9 * c1,
+            "joint {i}: {c3} {c1} {c0}"
+        );
+        let (u, v) = (c3 / std::f64::consts::SQRT_2, c0.sqrt());
+        assert!(u * u >= 4.0 * v * (1.0 - 1e-9), "joint {i}: complex w");
     }
     // without the map (the design on g at q_d taken as is) the same loop is less damped
     let mut no_online = lin.clone();
     no_online.online_gravity = false;
     assert!(no_online.damping().unwrap()[0] > 0.0);
+}
+
+/// The monic characteristic polynomial `[c0, c1, c2, c3]` of a 4 x 4 matrix
+/// (Faddeev-LeVerrier).
+fn characteristic_quartic(a: &Matrix) -> [f64; 4] {
+    let id = Matrix::identity(4, 4);
+    let (mut m, mut c) = (Matrix::zeros(4, 4), [0.0; 5]);
+    c[4] = 1.0;
+    for k in 1..=4 {
+        m = a * &m + &id * c[5 - k];
+        c[4 - k] = -(a * &m).trace() / k as f64;
+    }
+    [c[0], c[1], c[2], c[3]]
 }
 
 /// arm7 in total-stiffness mode with online gravity comes to rest at q_d within 1e-6 rad

@@ -141,10 +141,10 @@ fn joint_sin_cos(d: &RigidBodyData, base: bool, i: usize, qi: f64) -> (f64, f64)
 }
 
 /// `tau[k] = M(q[k]) ddq[k] + C(q[k], dq[k]) dq[k] + g(q[k])` (N m) for k = 0, 1, with the
-/// poses of q[k] by angle addition from the last full evaluation of the world kinematics
-/// in `d` where q[k] is within 1e-2 rad of it, joint by joint (as
+/// poses of `q[k]` by angle addition from the last full evaluation of the world kinematics
+/// in `d` where `q[k]` is within 1e-2 rad of it, joint by joint (as
 /// [`world_kinematics_near`](super::world_kinematics_near)). Equal to
-/// `world_kinematics_near` and [`rnea`](super::rnea) at each q[k] to rounding; `d`'s pose
+/// `world_kinematics_near` and [`rnea`](super::rnea) at each `q[k]` to rounding; `d`'s pose
 /// is left as it was. Slices of length nv; fails only on a length mismatch;
 /// allocation-free.
 pub fn rnea_near_pair(

@@ -27,6 +27,7 @@ mod modal_online;
 mod modal_total_stiffness;
 mod model;
 mod result;
+mod sampled;
 mod sim;
 mod state_feedback;
 mod stepper;
@@ -39,6 +40,8 @@ mod linearisation_tests;
 mod long_run_tests;
 #[cfg(test)]
 mod modal_bounds_tests;
+#[cfg(test)]
+mod sampled_tests;
 #[cfg(test)]
 mod stream_tests;
 #[cfg(test)]

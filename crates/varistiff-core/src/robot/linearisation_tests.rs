@@ -10,7 +10,7 @@ use crate::controller::ReferenceSample;
 use crate::sim::SimConfig;
 use nalgebra::DMatrix;
 
-fn hold(q_d: &[f64]) -> Vec<ReferenceSample> {
+pub(super) fn hold(q_d: &[f64]) -> Vec<ReferenceSample> {
     q_d.iter()
         .map(|&q| ReferenceSample {
             q,
@@ -19,7 +19,7 @@ fn hold(q_d: &[f64]) -> Vec<ReferenceSample> {
         .collect()
 }
 
-fn measurement(y: &[f64], n: usize, t: f64) -> RobotMeasurement<'_> {
+pub(super) fn measurement(y: &[f64], n: usize, t: f64) -> RobotMeasurement<'_> {
     RobotMeasurement {
         t,
         theta: &y[..n],

@@ -2,10 +2,10 @@
 //! robot advanced one control period under the controller, its continuous limit, and what
 //! it says about arm7's wrist at the stiffest preset.
 
+use super::linearisation_tests::{hold, measurement};
 use super::*;
 use crate::catalog;
 use crate::control::GravityCompensation;
-use crate::controller::ReferenceSample;
 use crate::dynamics::{ModelKind, PlantParams};
 use crate::rigid::{gravity_torque, RigidBodyData, RigidBodyModel};
 use crate::sim::SimConfig;
@@ -55,29 +55,9 @@ fn arm7_at_rest(preset: f64) -> (Robot, RobotStateFeedback, Vec<f64>, Vec<f64>) 
         x[2 * n + i] = sigma[i];
     }
     let mut cmd = RobotCommand::zeros(n);
-    ctrl.step(&measurement(&x, n), &hold(&q_d), &mut cmd)
+    ctrl.step(&measurement(&x, n, 0.0), &hold(&q_d), &mut cmd)
         .unwrap();
     (robot, ctrl, x, q_d)
-}
-
-fn hold(q_d: &[f64]) -> Vec<ReferenceSample> {
-    q_d.iter()
-        .map(|&q| ReferenceSample {
-            q,
-            ..ReferenceSample::default()
-        })
-        .collect()
-}
-
-fn measurement(y: &[f64], n: usize) -> RobotMeasurement<'_> {
-    RobotMeasurement {
-        t: 0.0,
-        theta: &y[..n],
-        q: &y[n..2 * n],
-        sigma: &y[2 * n..3 * n],
-        dtheta: &y[3 * n..4 * n],
-        dq: &y[4 * n..5 * n],
-    }
 }
 
 fn loop_at(ctrl: &mut RobotStateFeedback, x: &[f64], q_d: &[f64]) -> CoupledLoop {
@@ -103,7 +83,8 @@ fn sampled_matrix_is_one_period_of_the_nonlinear_loop() {
         y[3 * n..5 * n].copy_from_slice(&z[2 * n..]);
         let mut c = ctrl.clone();
         let mut cmd = RobotCommand::zeros(n);
-        c.step(&measurement(&y, n), &reference, &mut cmd).unwrap();
+        c.step(&measurement(&y, n, 0.0), &reference, &mut cmd)
+            .unwrap();
         let mut plant = RobotStepper::new(&robot, &y, &config).unwrap();
         plant
             .advance(&robot, &cmd.tau_theta, &cmd.sigma_d, config.control_dt)
@@ -182,7 +163,7 @@ fn residual_after_6_s(
     let (mut err, mut saturated) = (0.0f64, false);
     for k in 0..steps {
         let y = plant.state()[..6 * n].to_vec();
-        ctrl.step(&measurement(&y, n), &reference, &mut cmd)
+        ctrl.step(&measurement(&y, n, 0.0), &reference, &mut cmd)
             .unwrap();
         if k as f64 * control_dt >= 5.8 {
             for i in 0..n {

@@ -29,6 +29,7 @@ use super::design::{gains_for_polynomial, stiffness_link, target_polynomial, Pol
 use super::linear_plant::LinearPlant;
 use super::optimize::minimise;
 use super::poles::{pair_roots, quartic_roots, sort4, sorted_damping};
+use super::sampled_design::{target_poles, SampledPlant};
 use crate::controller::Gains;
 use crate::error::{finite, in_range, Result, VsaError};
 use nalgebra::Complex;
@@ -95,6 +96,9 @@ pub struct GainScheduler {
     /// The cold steps' starts (`scheduler/start_table.rs`), built at create time; kept by
     /// `reset`.
     table: Option<Box<StartTable>>,
+    /// The control period (s) of the sampling-aware closed form
+    /// ([`super::sampled_design`]); None: the paper's continuous design.
+    control_period: Option<f64>,
 }
 
 mod bounded;
@@ -169,6 +173,7 @@ impl Default for GainScheduler {
             budget: Budget::Unbounded,
             warm: None,
             table: None,
+            control_period: None,
         }
     }
 }
@@ -186,6 +191,7 @@ impl GainScheduler {
             budget: Budget::Unbounded,
             warm: None,
             table: None,
+            control_period: None,
         })
     }
     /// The same scheduler with the work budget `budget` (`Evaluations(n)`: n in 8 to
@@ -209,6 +215,20 @@ impl GainScheduler {
     ) -> Result<Self> {
         self.table = Some(Box::new(StartTable::build(&self, grid, targets_at)?));
         Ok(self)
+    }
+    /// The same scheduler designing for the loop sampled at `control_dt` (s, > 0) with its
+    /// torque held: where the sampling-aware closed form
+    /// ([`super::sampled_design::sampled_design_gains`]) lies inside the box it replaces
+    /// the continuous closed form, so that the *sampled* poles meet the targets; elsewhere
+    /// (bounds active, total-stiffness specification) the design is the continuous one.
+    pub fn with_control_period(mut self, control_dt: f64) -> Result<Self> {
+        crate::error::positive("control_dt", control_dt)?;
+        self.control_period = Some(control_dt);
+        Ok(self)
+    }
+    /// The control period of the sampling-aware design, if any (s).
+    pub fn control_period(&self) -> Option<f64> {
+        self.control_period
     }
     /// The start table, if any.
     pub fn start_table(&self) -> Option<&StartTable> {
@@ -279,7 +299,7 @@ impl GainScheduler {
     /// warm start, but when the closed-form design lies inside the box (the common case)
     /// without the poles, damping ratios and cost of its [`ScheduleOutput`].
     pub fn schedule_gains(&mut self, plant: &LinearPlant) -> Result<(Gains, bool)> {
-        if self.budget == Budget::Unbounded {
+        if self.budget == Budget::Unbounded && self.control_period.is_none() {
             if let Ok(g) = super::design::design_gains(plant, &self.targets) {
                 if self.bounds.contains(&g) {
                     let g = self.bounds.clip(&g);
@@ -414,10 +434,37 @@ impl GainScheduler {
     }
 
     fn schedule_free(&self, plant: &LinearPlant, stiffness_met: bool) -> ScheduleOutput {
+        if let Some(out) = self.sampled_closed_form(plant, stiffness_met) {
+            return out;
+        }
         match self.budget {
             Budget::Unbounded => self.schedule_free_unbounded(plant, stiffness_met),
             Budget::Evaluations(n) => self.schedule_free_bounded(plant, stiffness_met, n),
         }
+    }
+
+    /// With a control period: the sampling-aware closed form when it lies inside the box,
+    /// its poles and damping those of the sampled loop (`ln(z) / T`).
+    fn sampled_closed_form(
+        &self,
+        plant: &LinearPlant,
+        stiffness_met: bool,
+    ) -> Option<ScheduleOutput> {
+        let sampled = SampledPlant::new(plant, self.control_period?).ok()?;
+        let g = sampled
+            .gains_for_poles(target_poles(plant, &self.targets))
+            .ok()?;
+        if !self.bounds.contains(&g) {
+            return None;
+        }
+        let g = self.bounds.clip(&g);
+        Some(self.output(
+            g,
+            sampled.poles(&g),
+            DesignMode::ClosedForm,
+            true,
+            stiffness_met,
+        ))
     }
 
     fn schedule_linked(&self, plant: &LinearPlant, c: f64) -> Option<ScheduleOutput> {

@@ -5,7 +5,7 @@
 use super::linearisation_tests::{hold, measurement};
 use super::*;
 use crate::catalog;
-use crate::control::GravityCompensation;
+use crate::control::{Design, GainScheduler, GravityCompensation, DEFAULT_XI};
 use crate::dynamics::{ModelKind, PlantParams};
 use crate::rigid::{gravity_torque, RigidBodyData, RigidBodyModel};
 use crate::sim::SimConfig;
@@ -14,6 +14,19 @@ use crate::sim::SimConfig;
 /// decentralised link-side design, online gravity, at rest at q_d = (0.3 .. -0.2):
 /// the robot, the controller after one step there, the rest state, q_d.
 fn arm7_at_rest(preset: f64) -> (Robot, RobotStateFeedback, Vec<f64>, Vec<f64>) {
+    arm7_at_rest_with(
+        preset,
+        joint_scheduler().unwrap(),
+        GainStructure::Decentralised,
+    )
+}
+
+/// [`arm7_at_rest`] with the scheduler `scheduler` of gain structure `structure`.
+fn arm7_at_rest_with(
+    preset: f64,
+    scheduler: GainScheduler,
+    structure: GainStructure,
+) -> (Robot, RobotStateFeedback, Vec<f64>, Vec<f64>) {
     let urdf = concat!(
         env!("CARGO_MANIFEST_DIR"),
         "/../../python/varistiff/data/robots/arm7.urdf"
@@ -34,11 +47,12 @@ fn arm7_at_rest(preset: f64) -> (Robot, RobotStateFeedback, Vec<f64>, Vec<f64>) 
     let q_d: Vec<f64> = (0..n).map(|i| 0.3 - 0.5 * i as f64 / 6.0).collect();
     let config = RobotFeedbackConfig {
         gravity: GravityCompensation::Online,
+        structure,
         ..RobotFeedbackConfig::default()
     };
     let mut ctrl = RobotStateFeedback::new(
         &robot,
-        joint_scheduler().unwrap(),
+        scheduler,
         RobotGainPolicy::Scheduled,
         config,
         &sigma,
@@ -206,5 +220,65 @@ fn arm7_sampled_stability_at_1_and_2_khz_predicts_the_runs() {
             !sat_2k && err_2k < 1e-6,
             "preset {preset}, 2 kHz: {err_2k}, {sat_2k}"
         );
+    }
+}
+
+/// The sampling-aware design (`GainScheduler::with_control_period`) on the same arm at
+/// 1 kHz: each joint's own sampled loop is placed at the targets, and the coupled sampled
+/// loop, unstable under the continuous design at the 60 % and the stiffest preset, is
+/// stable with the damping the continuous design has in continuous time (its slowest
+/// coupled mode, 0.15 here); the nonlinear run rests at q_d without saturating.
+#[test]
+fn arm7_sampling_aware_design_is_stable_and_rests_at_1_khz() {
+    for preset in [0.6, 1.0] {
+        let scheduler = joint_scheduler()
+            .unwrap()
+            .with_control_period(1e-3)
+            .unwrap();
+        let (robot, mut ctrl, x, q_d) =
+            arm7_at_rest_with(preset, scheduler, GainStructure::Decentralised);
+        let lin = loop_at(&mut ctrl, &x, &q_d);
+        let xi = lin.sampled_damping(1e-3).unwrap();
+        let continuous = loop_at(&mut arm7_at_rest(preset).1, &x, &q_d)
+            .damping()
+            .unwrap();
+        assert!(spectral_radius(&lin, 1e-3) < 1.0, "preset {preset}");
+        assert!(
+            xi[0] >= 0.95 * continuous[0],
+            "preset {preset}: sampled {xi:?}, continuous design in continuous time {continuous:?}"
+        );
+        let (err, sat) = residual_after_6_s(&robot, &ctrl, &x, &q_d, 1e-3);
+        assert!(!sat && err < 1e-6, "preset {preset}: {err}, {sat}");
+    }
+}
+
+/// The modal design made sampling-aware per mode: at 1 kHz every eigenvalue of the coupled
+/// sampled loop is at the target damping 1/sqrt(2) (to 1e-4; the modes decouple here, B is
+/// the same on every joint) at the 60 % and the stiffest preset, where the continuous
+/// modal design's sampled loop is unstable.
+#[test]
+fn arm7_modal_sampling_aware_design_keeps_its_damping_at_1_khz() {
+    for preset in [0.6, 1.0] {
+        let modal = |dt: Option<f64>| {
+            let s = scheduler_for(GainStructure::Modal, Design::Paper).unwrap();
+            let s = match dt {
+                Some(dt) => s.with_control_period(dt).unwrap(),
+                None => s,
+            };
+            arm7_at_rest_with(preset, s, GainStructure::Modal)
+        };
+        let (_, mut cont, x, q_d) = modal(None);
+        let r_cont = spectral_radius(&loop_at(&mut cont, &x, &q_d), 1e-3);
+        let (robot, mut ctrl, x, q_d) = modal(Some(1e-3));
+        let lin = loop_at(&mut ctrl, &x, &q_d);
+        let xi = lin.sampled_damping(1e-3).unwrap();
+        assert!(r_cont > 1.0, "preset {preset}: {r_cont}");
+        let worst = xi
+            .iter()
+            .map(|x| (x - DEFAULT_XI).abs())
+            .fold(0.0, f64::max);
+        assert!(worst < 1e-4, "preset {preset}: {xi:?}");
+        let (err, sat) = residual_after_6_s(&robot, &ctrl, &x, &q_d, 1e-3);
+        assert!(!sat && err < 1e-6, "preset {preset}: {err}, {sat}");
     }
 }

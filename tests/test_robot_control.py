@@ -12,6 +12,7 @@ import varistiff as vs
 from varistiff.config import defaults
 from varistiff.robot import robot_gains
 
+from . import coupled_loop
 from .conftest import run_cli
 
 
@@ -141,22 +142,7 @@ def test_gains_reports_an_active_bound_of_the_decentralised_design():
 def test_damping_reported_is_that_of_an_independent_linearisation():
     """Rebuild the coupled closed loop from the printed matrices (numpy) and compare."""
     d = robot_gains(vs.robot("planar_2r", joints="qa_joint"), [0.2, 0.5], 0.7, "modal")
-    M, B, K, G = (np.asarray(d[k]) for k in ("M", "B", "K", "dg_dq"))
-    Kp, Kd, Kt, Ks = (np.asarray(d[k]) for k in ("Kp", "Kd", "Kt", "Ks"))
-    n, eye = 2, np.eye(2)
-    # states (theta, q, dtheta, dq); tau = K (theta - q), e = -Delta
-    A = np.zeros((4 * n, 4 * n))
-    A[0:n, 2 * n:3 * n] = eye
-    A[n:2 * n, 3 * n:] = eye
-    Bi, Mi = np.linalg.inv(B), np.linalg.inv(M)
-    A[2 * n:3 * n, 0:n] = -Bi @ (Kp + (Kt + eye) @ K)
-    A[2 * n:3 * n, n:2 * n] = Bi @ (Kt + eye) @ K
-    A[2 * n:3 * n, 2 * n:3 * n] = -Bi @ (Kd + Ks @ K)
-    A[2 * n:3 * n, 3 * n:] = Bi @ Ks @ K
-    A[3 * n:, 0:n] = Mi @ K
-    A[3 * n:, n:2 * n] = -Mi @ (K + G)
-    lam = np.linalg.eigvals(A)
-    xi = np.sort(-lam.real / np.abs(lam))
+    xi = coupled_loop.damping(np.linalg.eigvals(coupled_loop.state_matrix(d)))
     np.testing.assert_allclose(xi, d["damping"], atol=1e-8)
 
 

@@ -177,6 +177,7 @@ def simulate_robot(
     controller_urdf: str | None = None,
     controller_joints: list[Joint] | None = None,
     delay_steps: int = 0,
+    sampling_aware: bool = False,
 ) -> _RobotOutcome: ...
 class RobotController:
     def __init__(
@@ -199,6 +200,8 @@ class RobotController:
         mech_ratio: float | None = None,
         gravity_compensation: str | None = None,
         design: str | None = None,
+        control_rate: float | None = None,
+        sampling_aware: bool = False,
     ) -> None: ...
     @property
     def n(self) -> int: ...
@@ -223,7 +226,9 @@ def robot_gains(
     controller: str,
     model: str | None = None,
     design: str | None = None,
-) -> tuple[list[list[list[float]]], list[float], list[bool]]: ...
+    control_rate: float | None = None,
+    sampling_aware: bool = False,
+) -> tuple[list[list[list[float]]], list[float], list[float], list[bool]]: ...
 def write_csv(
     path: str,
     buffer: npt.NDArray[np.float64],

@@ -196,6 +196,7 @@ def simulate_robot(
     dissipation: Dissipation | None = None,
     controller_robot: Robot | None = None,
     delay_steps: int = 0,
+    sampling_aware: bool = _RUN["sampling_aware"],
 ) -> RobotResult:
     """Simulates ``robot`` (see :func:`varistiff.simulate`, which dispatches here).
 
@@ -232,6 +233,12 @@ def simulate_robot(
     sqrt([T' K_stiff T]_ii). The robots' default is the paper's (the core's
     ``spec::ROBOT_DESIGN``; measured in docs/robustness.md, "The multi-joint arms").
     ``"fixed-gain"`` holds the paper's gains.
+    sampling_aware (``"state-feedback"``, ``"modal"``, ``"fixed-gain"``): design the gains
+    for the loop sampled at ``control_rate`` with the torque held, placing the sampled
+    eigenvalues at exp(s T) of the design's targets s (docs/control.md, Sec. 8, "The
+    sampled loop"); default False, the paper's continuous design. Needed where the
+    designed poles are fast against the rate (arm7's light wrists at stiff presets and
+    1 kHz: the continuous design's sampled loop is unstable there).
 
     Model errors (robustness studies): dissipation (a :class:`varistiff.Dissipation`, every
     joint; replaces ``spring_damping``), controller_robot (the controller's model of the
@@ -330,6 +337,7 @@ def simulate_robot(
         if controller_robot is None
         else [j._core for j in controller_robot.joints],
         delay_steps=delay_steps,
+        sampling_aware=bool(sampling_aware),
     )
     streamed: dict[str, Any] = {}
     signals, names, err, err_class, hits = long_run.run_robot(
@@ -382,6 +390,7 @@ def simulate_robot(
         "dissipation": None if dissipation is None else dissipation.to_dict(),
         "controller_robot": None if controller_robot is None else str(controller_robot.urdf),
         "delay_steps": delay_steps,
+        "sampling_aware": bool(sampling_aware),
     }
     if err_class == long_run.INTERRUPTED:
         partial = RobotResult(
@@ -402,6 +411,8 @@ def robot_gains(
     preset: float | Sequence[float] = 1.0,
     controller: str = "state-feedback",
     design: str = _RUN["design"],
+    control_rate: float | None = None,
+    sampling_aware: bool = _RUN["sampling_aware"],
 ) -> dict[str, Any]:
     """The gains ``controller`` (``"state-feedback"`` or ``"modal"``, of ``design``
     ``"robust"`` or ``"paper"``) designs at rest at
@@ -410,20 +421,30 @@ def robot_gains(
     (12)), with the linearised robot (``M``, ``B``, ``K`` = diag(k_phi), ``dg_dq``) and
     ``damping``: the damping ratios of the coupled closed loop's eigenvalues, sorted, and
     ``bounds_active``: per joint (decentralised) or per mode in ascending modal frequency
-    (modal), whether a gain bound changed the design there (docs/control.md, Sec. 8)."""
+    (modal), whether a gain bound changed the design there (docs/control.md, Sec. 8).
+    ``sampled_damping``: the damping ratios of the same loop sampled at ``control_rate``
+    (Hz, > 0; default the core's) with the torque held, each eigenvalue z as the pole
+    ln(z) / T (negative: unstable). sampling_aware: the gains designed for that sampled
+    loop (see :func:`simulate_robot`)."""
     n = robot.n
     config = _vector("q", 0.0 if q is None else q, n)
-    mats, damping, active = _core.robot_gains(
+    rate = 1.0 / _CONFIG["control_dt"] if control_rate is None else float(control_rate)
+    mats, damping, sampled, active = _core.robot_gains(
         str(robot.urdf),
         [j._core for j in robot.joints],
         robot.sigma_from_fraction(preset),
         config,
         controller,
         design=design,
+        control_rate=rate,
+        sampling_aware=bool(sampling_aware),
     )
     keys = ("Kp", "Kd", "Kt", "Ks", "M", "B", "K", "dg_dq")
     out: dict[str, Any] = {k: m for k, m in zip(keys, mats, strict=True)}
     out["damping"] = list(damping)
+    out["sampled_damping"] = list(sampled)
+    out["control_rate"] = rate
+    out["sampling_aware"] = bool(sampling_aware)
     out["bounds_active"] = list(active)
     out["q"] = config
     out["controller"] = controller

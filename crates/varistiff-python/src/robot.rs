@@ -91,7 +91,7 @@ fn outcome<'py>(py: Python<'py>, r: &RobotResult) -> PyResult<Outcome<'py>> {
     integrator=None, spring_damping=0.0, impact=None, gravity=None, feed_forward=None,
     noise=None, log_every=1, control=None, k_tot=None, mech_ratio=None,
     gravity_compensation=None, stream=None, design=None, dissipation=None,
-    controller_urdf=None, controller_joints=None, delay_steps=0))]
+    controller_urdf=None, controller_joints=None, delay_steps=0, sampling_aware=false))]
 #[allow(clippy::too_many_arguments)]
 pub fn simulate_robot<'py>(
     py: Python<'py>,
@@ -126,6 +126,7 @@ pub fn simulate_robot<'py>(
     controller_urdf: Option<&str>,
     controller_joints: Option<Vec<PyRef<'py, PyJoint>>>,
     delay_steps: usize,
+    sampling_aware: bool,
 ) -> PyResult<Outcome<'py>> {
     let mut rigid = RigidBodyModel::from_urdf_file(urdf).map_err(crate::rigid::urdf_to_py)?;
     if let Some(g) = gravity {
@@ -244,6 +245,7 @@ pub fn simulate_robot<'py>(
         gravity: gravity_compensation,
         total: k_tot.map(|k| (k, mech_ratio)),
         design: parse_design(design)?,
+        control_period: sampling_aware.then_some(config.control_dt),
     };
     let ctrl = controller_for(model_robot, controller, &sigma, &q0, (kp, kd), options)?;
     let mut ctrl = RobotDelayed::new(ctrl, n, delay_steps).py()?;
@@ -399,6 +401,9 @@ pub(crate) struct FeedbackOptions<'a> {
     pub(crate) gravity: Option<&'a str>,
     pub(crate) total: Option<(Vec<f64>, Option<f64>)>,
     pub(crate) design: Design,
+    /// The control period (s) the scheduled gains are designed for (sampling-aware
+    /// design); None: the paper's continuous design.
+    pub(crate) control_period: Option<f64>,
 }
 
 /// The design of the scheduled controllers: "robust" or "paper"; None: the robots' default
@@ -432,6 +437,7 @@ fn state_feedback(
         gravity,
         total,
         design,
+        control_period,
     } = options;
     let structure = if kind == "modal" {
         GainStructure::Modal
@@ -444,6 +450,10 @@ fn state_feedback(
         design
     };
     let scheduler = scheduler_for(structure, design).py()?;
+    let scheduler = match control_period {
+        Some(dt) => scheduler.with_control_period(dt).py()?,
+        None => scheduler,
+    };
     let defaults = RobotFeedbackConfig::default();
     let config = RobotFeedbackConfig {
         structure,
@@ -504,14 +514,18 @@ fn state_feedback(
     Ok(c)
 }
 
-type GainsOutcome = (Vec<Vec<Vec<f64>>>, Vec<f64>, Vec<bool>);
+type GainsOutcome = (Vec<Vec<Vec<f64>>>, Vec<f64>, Vec<f64>, Vec<bool>);
 
 /// The gains the controller designs at rest at configuration `q` (static equilibrium)
-/// and the damping ratios of the linearised coupled closed loop, sorted. Returns
-/// ([Kp, Kd, Kt, Ks, M, B, K, dg_dq] as n x n lists, damping, bounds_active per joint or
+/// and the damping ratios of the linearised coupled closed loop, sorted, continuous and
+/// sampled at `control_rate` (Hz, > 0; default the core's) with the torque held.
+/// `sampling_aware`: the gains designed for that sampled loop. Returns ([Kp, Kd, Kt, Ks,
+/// M, B, K, dg_dq] as n x n lists, damping, sampled damping, bounds_active per joint or
 /// per mode in ascending modal frequency).
 #[pyfunction]
-#[pyo3(signature = (urdf, joints, sigma, q, controller, model=None, design=None))]
+#[pyo3(signature = (urdf, joints, sigma, q, controller, model=None, design=None,
+    control_rate=None, sampling_aware=false))]
+#[allow(clippy::too_many_arguments)]
 pub fn robot_gains(
     urdf: &str,
     joints: Vec<PyRef<'_, PyJoint>>,
@@ -520,7 +534,16 @@ pub fn robot_gains(
     controller: &str,
     model: Option<&str>,
     design: Option<&str>,
+    control_rate: Option<f64>,
+    sampling_aware: bool,
 ) -> PyResult<GainsOutcome> {
+    let control_dt = match control_rate {
+        None => SimConfig::default().control_dt,
+        Some(rate) => {
+            varistiff_core::error::positive("control_rate", rate).py()?;
+            1.0 / rate
+        }
+    };
     let rigid = RigidBodyModel::from_urdf_file(urdf).map_err(crate::rigid::urdf_to_py)?;
     let n = rigid.nv();
     per_joint("joints", &vec![0.0; joints.len()], n)?;
@@ -542,6 +565,7 @@ pub fn robot_gains(
     }
     let options = FeedbackOptions {
         design: parse_design(design)?,
+        control_period: sampling_aware.then_some(control_dt),
         ..FeedbackOptions::default()
     };
     let mut c = state_feedback(&robot, controller, &sigma, &q, options)?;
@@ -552,6 +576,7 @@ pub fn robot_gains(
             .collect::<Vec<Vec<f64>>>()
     };
     let damping = lin.damping().py()?;
+    let sampled = lin.sampled_damping(control_dt).py()?;
     Ok((
         vec![
             rows(&lin.kp),
@@ -564,6 +589,7 @@ pub fn robot_gains(
             rows(&lin.dg_dq),
         ],
         damping,
+        sampled,
         c.bounds_active().to_vec(),
     ))
 }

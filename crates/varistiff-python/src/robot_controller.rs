@@ -4,8 +4,9 @@
 //! Conversion only: the controllers are the core's.
 use numpy::{PyArray1, PyReadonlyArray1};
 use pyo3::prelude::*;
+use varistiff_core::error::positive;
 use varistiff_core::robot::{RobotCommand, RobotController, RobotMeasurement};
-use varistiff_core::sim::Reference;
+use varistiff_core::sim::{Reference, SimConfig};
 use varistiff_core::ReferenceSample;
 
 use crate::errors::{parameter_error, to_py};
@@ -27,10 +28,13 @@ impl PyRobotController {
     /// "fixed-gain", "pd", "none") for the robot of `urdf` with `joints`, presets `sigma`,
     /// start `q0` (rad) and the same options; the reference moves from `q0` to `q1` (rad)
     /// along the C4 smooth step from `t0` (s) lasting `move_duration` (s), or holds `q0`.
+    /// `sampling_aware`: the scheduled gains designed for the loop sampled at
+    /// `control_rate` (Hz, > 0; default the core's), the rate the caller steps at.
     #[new]
     #[pyo3(signature = (urdf, joints, sigma, q0, controller, *, q1=None, t0=0.0,
         move_duration=1.0, kp=None, kd=None, model=None, gravity=None, feed_forward=None,
-        k_tot=None, mech_ratio=None, gravity_compensation=None, design=None))]
+        k_tot=None, mech_ratio=None, gravity_compensation=None, design=None,
+        control_rate=None, sampling_aware=false))]
     #[allow(clippy::too_many_arguments)]
     fn new(
         urdf: &str,
@@ -50,6 +54,8 @@ impl PyRobotController {
         mech_ratio: Option<f64>,
         gravity_compensation: Option<&str>,
         design: Option<&str>,
+        control_rate: Option<f64>,
+        sampling_aware: bool,
     ) -> PyResult<Self> {
         let robot = robot_for(urdf, &joints, model, gravity, 0.0)?;
         let n = robot.n();
@@ -79,6 +85,11 @@ impl PyRobotController {
             gravity: gravity_compensation,
             total: k_tot.map(|k| (k, mech_ratio)),
             design: parse_design(design)?,
+            control_period: match (sampling_aware, control_rate) {
+                (false, _) => None,
+                (true, None) => Some(SimConfig::default().control_dt),
+                (true, Some(rate)) => Some(1.0 / positive("control_rate", rate).map_err(to_py)?),
+            },
         };
         let mut ctrl = controller_for(&robot, controller, &sigma, &q0, (kp, kd), options)?;
         ctrl.reset();

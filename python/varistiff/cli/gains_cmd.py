@@ -1,7 +1,8 @@
 """``varistiff gains --joint NAME --preset P [--torque T] [--link-inertia J] [--json]``, and
 ``varistiff gains --robot NAME|PATH --joints ... --preset P --q a,b,... --controller
-state-feedback|modal --json`` for a robot (the gain matrices at a configuration and the
-damping of the coupled closed loop)."""
+state-feedback|modal [--control-rate HZ] [--sampling-aware] --json`` for a robot (the gain
+matrices at a configuration, the damping of the coupled closed loop and of that loop sampled
+at the control rate)."""
 
 from __future__ import annotations
 
@@ -33,6 +34,18 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
         default="state-feedback",
         help="with --robot: decentralised (state-feedback) or modal design",
     )
+    p.add_argument(
+        "--control-rate",
+        type=finite_float("--control-rate"),
+        default=None,
+        help="with --robot: the rate of the sampled loop in sampled_damping (Hz; default the "
+        "core's)",
+    )
+    p.add_argument(
+        "--sampling-aware",
+        action="store_true",
+        help="with --robot: gains designed for the loop sampled at --control-rate",
+    )
     p.add_argument("--torque", type=finite_float("--torque"), default=0.0, help="N m")
     p.add_argument(
         "--link-inertia",
@@ -51,7 +64,14 @@ def _run_robot(args: argparse.Namespace) -> int:
     from .simulate_robot_cmd import _floats, joints_arg
 
     arm = robot(args.robot, joints=joints_arg(args.joints))
-    data = robot_gains(arm, _floats("--q", args.q), args.preset, args.controller)
+    data = robot_gains(
+        arm,
+        _floats("--q", args.q),
+        args.preset,
+        args.controller,
+        control_rate=args.control_rate,
+        sampling_aware=args.sampling_aware,
+    )
     if args.json:
         print(dumps(data))
         return 0
@@ -60,6 +80,10 @@ def _run_robot(args: argparse.Namespace) -> int:
         for row in data[key]:
             print("  " + "  ".join(f"{v:+.5g}" for v in row))
     print("damping " + ", ".join(f"{z:.4f}" for z in data["damping"]))
+    print(
+        f"sampled damping at {data['control_rate']:g} Hz "
+        + ", ".join(f"{z:.4f}" for z in data["sampled_damping"])
+    )
     print("bounds active: " + ", ".join(str(a) for a in data["bounds_active"]))
     return 0
 

@@ -35,6 +35,12 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
         help="with --robot: LINK:TORQUE:WIDTH, a smooth torque pulse (N m, s) on joint LINK "
         "(from 1) at t = 0.5 s",
     )
+    p.add_argument(
+        "--sampling-aware",
+        action="store_true",
+        help="with --robot: design the scheduled gains for the loop sampled at --control-rate "
+        "(default: the paper's continuous design)",
+    )
 
 
 def joints_arg(text: str | None) -> str | list[str] | None:
@@ -121,6 +127,7 @@ def run_robot(args: argparse.Namespace) -> int:
             stream=traj if args.stream else None,
             # --design: of state-feedback and modal (default: the core's robot default)
             **({} if getattr(args, "design", None) is None else {"design": args.design}),
+            sampling_aware=args.sampling_aware,
         )
     except SimulationInterrupted as exc:  # keep what was computed, then report
         result, partial = exc.result, True

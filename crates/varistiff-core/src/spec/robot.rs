@@ -40,6 +40,10 @@ pub struct RobotRunSpec {
     /// "robust" (docs/control.md, Secs. 9-10; "fixed-gain" holds the paper's gains);
     /// default [`ROBOT_DESIGN`].
     pub design: DesignSpec,
+    /// The scheduled controllers designed for the loop sampled at the control rate
+    /// (`GainScheduler::with_control_period`, docs/control.md Sec. 8) instead of the
+    /// paper's continuous design; default false (the paper's).
+    pub sampling_aware: bool,
 }
 
 impl Default for RobotRunSpec {
@@ -56,6 +60,7 @@ impl Default for RobotRunSpec {
             impact_time: 0.5,
             spring_damping: 0.0,
             design: ROBOT_DESIGN,
+            sampling_aware: false,
         }
     }
 }

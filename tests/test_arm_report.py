@@ -6,10 +6,12 @@ from __future__ import annotations
 import math
 
 import pytest
-from varistiff.paper import arm
+from varistiff.paper import arm, arm_sampling
 
 
-@pytest.mark.parametrize("scenario", [arm.point_to_point, arm.impact, arm.coupling])
+@pytest.mark.parametrize(
+    "scenario", [arm.point_to_point, arm.impact, arm.coupling, arm_sampling.sampling]
+)
 def test_arm_claims_are_reproduced(scenario):
     out = scenario()
     assert out.claims and out.figures
@@ -25,6 +27,11 @@ def test_modal_damping_along_the_moves_is_the_target_and_decentralised_is_lower(
             assert v["completed"] == 1.0
         if key.endswith(" state-feedback"):
             assert v["min_damping"] < 0.7, key
+    # the 1 kHz rate: arm7's stiff sampled loop is unstable under the continuous designs
+    # (arm_sampling.py shows the sampling-aware design), planar_2r's is not
+    for controller in ("modal", "state-feedback"):
+        assert m[f"arm7 100% {controller}"]["min_sampled_damping_1khz"] < 0.0
+        assert m[f"planar_2r 100% {controller}"]["min_sampled_damping_1khz"] > 0.0
 
 
 def test_animation_is_a_gif_with_frames(tmp_path):

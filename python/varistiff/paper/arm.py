@@ -36,17 +36,20 @@ def _single(r, i: int) -> dict[str, np.ndarray]:
     return {"t": r["t"], "q": r[f"q_{i}"], "q_d": r[f"q_d_{i}"]}
 
 
-def _min_damping_along(arm, r, preset: float, controller: str) -> float:
-    """Minimum coupled closed-loop damping at five configurations along q_d."""
+def _min_damping_along(arm, r, preset: float, controller: str) -> tuple[float, float]:
+    """Minimum coupled closed-loop damping at five configurations along q_d: continuous,
+    and sampled at the run's 1 kHz control rate (negative: unstable)."""
     if controller == "pd":
-        return float("nan")
+        return float("nan"), float("nan")
     t = r["t"]
-    worst = np.inf
+    worst, worst_sampled = np.inf, np.inf
     for tk in np.linspace(T0, T0 + MOVE, 5):
         k = min(int(np.searchsorted(t, tk)), len(t) - 1)
         q = [float(r[f"q_d_{i}"][k]) for i in range(1, arm.n + 1)]
-        worst = min(worst, min(robot_gains(arm, q, preset, controller)["damping"]))
-    return float(worst)
+        d = robot_gains(arm, q, preset, controller)
+        worst = min(worst, min(d["damping"]))
+        worst_sampled = min(worst_sampled, min(d["sampled_damping"]))
+    return float(worst), float(worst_sampled)
 
 
 def point_to_point() -> Outcome:
@@ -67,11 +70,16 @@ def point_to_point() -> Outcome:
                 ax.plot(r["t"], r[f"q_{e}"], label=c, lw=1)
                 one = _single(r, e)
                 t_end = T0 + MOVE
+                xi, xi_sampled = _min_damping_along(arm, r, preset, c)
+                last = r["t"] >= DURATION - 1.0
                 out.metrics[f"{name} {preset:.0%} {c}"] = {
                     "overshoot": metrics.overshoot(one, t_end, 0.0, amp),
                     "settling_time": metrics.settling_time(one, t_end, amp, amp),
                     "residual_rms": metrics.residual_link_oscillation(one, DURATION - 1.0),
-                    "min_damping": _min_damping_along(arm, r, preset, c),
+                    "min_damping": xi,
+                    # the wrist: where the 1 kHz rate shows (arm_sampling.py)
+                    "min_sampled_damping_1khz": xi_sampled,
+                    "wrist_ptp": float(np.ptp(r[f"q_{arm.n}"][last])),
                     "completed": float(r.completed),
                 }
             ax.plot(r["t"], r[f"q_d_{e}"], "k--", lw=0.8, label="q_d")

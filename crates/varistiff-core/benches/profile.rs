@@ -35,9 +35,11 @@ use varistiff_core::sim::{simulate, Reference, Scenario, SimConfig};
 use varistiff_core::ReferenceSample;
 use varistiff_core::{Controller, Measurement};
 
-const WORKLOADS: [&str; 11] = [
+const WORKLOADS: [&str; 13] = [
     "controller_arm7_decentralised",
     "controller_arm7_modal",
+    "controller_arm7_decentralised_sampled",
+    "controller_arm7_modal_sampled",
     "closed_loop_arm7",
     "scheduler",
     "scheduler_double",
@@ -154,9 +156,13 @@ fn run(name: &str, n: usize) -> Option<f64> {
                 black_box(r);
             }
         }
-        "controller_arm7_decentralised" | "controller_arm7_modal" => {
+        "controller_arm7_decentralised"
+        | "controller_arm7_modal"
+        | "controller_arm7_decentralised_sampled"
+        | "controller_arm7_modal_sampled" => {
             // one control step of arm7 with VS-Joints in motion (RNEA x3, CRBA, dg/dq,
-            // seven schedules; the modal step adds the decomposition)
+            // seven schedules; the modal step adds the decomposition); "_sampled": the
+            // sampling-aware design at 1 kHz (one 5x5 exponential per joint or mode)
             let urdf = concat!(
                 env!("CARGO_MANIFEST_DIR"),
                 "/../../python/varistiff/data/robots/arm7.urdf"
@@ -169,7 +175,7 @@ fn run(name: &str, n: usize) -> Option<f64> {
                 PlantParams::new(ModelKind::Reduced),
             )
             .expect("robot");
-            let modal = name.ends_with("modal");
+            let modal = name.contains("modal");
             let (structure, scheduler) = if modal {
                 (GainStructure::Modal, modal_scheduler().expect("scheduler"))
             } else {
@@ -177,6 +183,11 @@ fn run(name: &str, n: usize) -> Option<f64> {
                     GainStructure::Decentralised,
                     joint_scheduler().expect("scheduler"),
                 )
+            };
+            let scheduler = if name.ends_with("_sampled") {
+                scheduler.with_control_period(1e-3).expect("period")
+            } else {
+                scheduler
             };
             let config = RobotFeedbackConfig {
                 structure,
@@ -263,7 +274,7 @@ fn default_n(name: &str) -> usize {
     match name {
         "closed_loop" | "closed_loop_bench_joint" => 20,
         "closed_loop_arm7" => 3,
-        "controller_arm7_decentralised" | "controller_arm7_modal" => 20_000,
+        name if name.starts_with("controller_arm7") => 20_000,
         "scheduler" | "scheduler_double" | "quartic_roots" | "controller" => 20_000,
         _ => 200_000,
     }

@@ -1084,6 +1084,23 @@ enum VstStatus vst_robot_controller_create_design(const VstRobot *robot,
                                                   VstRobotController **out);
 
 /**
+ * As `vst_robot_controller_create_design`, with the scheduled gains designed for the loop
+ * sampled at `control_dt` (s, > 0: the period the caller steps at) with its torque held:
+ * the sampling-aware design (docs/control.md Sec. 8), which places the sampled
+ * eigenvalues at exp(s T) of the design's targets s. Needed where the designed poles are
+ * fast against the rate (arm7's light wrists at stiff presets and 1 kHz). Costs one 5x5
+ * matrix exponential per joint (mode) and step. Allocates (it copies the robot).
+ */
+enum VstStatus vst_robot_controller_create_sampled(const VstRobot *robot,
+                                                   uint32_t kind,
+                                                   uint32_t design,
+                                                   double control_dt,
+                                                   const double *sigma,
+                                                   const double *q_design,
+                                                   size_t n,
+                                                   VstRobotController **out);
+
+/**
  * One control step: the command for the period starting at `measurement->t` from the
  * link references `reference` (`n_reference` = n samples), written to `*command`'s arrays
  * only on success. Does not allocate, lock or make system calls. On error the arrays are

@@ -294,6 +294,23 @@ public:
         h_ = detail::Handle<VstRobotController, vst_robot_controller_destroy>(p);
         n_ = sigma.size();
     }
+    /// A scheduled controller of `kind` (decentralised, modal, fixed-gain) and `design`
+    /// whose gains are designed for the loop sampled at `control_dt` (s, > 0), the period
+    /// the caller steps at (vst_robot_controller_create_sampled).
+    static RobotController sampled(const Robot &robot, VstRobotControllerKind kind,
+                                   VstDesign design, double control_dt,
+                                   const std::vector<double> &sigma,
+                                   const std::vector<double> &q_design = {}) {
+        if (!q_design.empty() && q_design.size() != sigma.size())
+            throw Error(VST_ERR_WRONG_SIZE, "RobotController: q_design and sigma differ in size");
+        VstRobotController *p = nullptr;
+        check(vst_robot_controller_create_sampled(
+                  robot.get(), static_cast<uint32_t>(kind), static_cast<uint32_t>(design),
+                  control_dt, sigma.data(), q_design.empty() ? nullptr : q_design.data(),
+                  sigma.size(), &p),
+              "vst_robot_controller_create_sampled");
+        return RobotController(p, sigma.size());
+    }
     static RobotController decentralised(const Robot &robot, const std::vector<double> &sigma) {
         return RobotController(robot, VST_ROBOT_DECENTRALISED, sigma);
     }
@@ -333,6 +350,7 @@ public:
     VstRobotController *get() const noexcept { return h_.get(); }
 
 private:
+    RobotController(VstRobotController *p, size_t n) noexcept : h_(p), n_(n) {}
     detail::Handle<VstRobotController, vst_robot_controller_destroy> h_;
     size_t n_ = 0;
 };

@@ -160,6 +160,29 @@ def test_cpp_robot_loop_reproduces_the_c_robot_loop(built: Path, kind: str) -> N
     assert np.max(np.abs(q_c)) > 0.1  # the arm moved
 
 
+@pytest.mark.parametrize("kind, controller", [("modal", "modal"),
+                                              ("decentralised", "state-feedback")])
+def test_c_and_cpp_robot_loop_run_the_sampling_aware_design(built: Path, kind, controller):
+    """vst_robot_controller_create_sampled (C) and RobotController::sampled (C++) on arm7
+    at the stiffest preset: both end where vs.simulate(..., sampling_aware=True) ends, to
+    1e-9 rad on every link, and away from the continuous design's end (its wrist
+    limit-cycles at 1 kHz there)."""
+    arm = vs.robot("arm7", joints="vs_joint")
+    args = (str(arm.urdf), "--controller", kind, "--preset", "1.0", "--amplitude", "0.1",
+            "--duration", "1.5", "--sampling-aware", "1")  # fmt: skip
+    cpp = ROOT / "examples" / "cpp" / "robot_loop_cpp"
+    q_c, q_cpp = (np.array([float(v) for v in _run(exe, *args).splitlines()[0].split()[1:]])
+                  for exe in (built / "robot_loop", cpp))
+    kw = dict(preset=1.0, reference="step", amplitude=0.1, t0=0.2, move_duration=0.5,
+              duration=1.5)
+    aware = vs.simulate(arm, controller, sampling_aware=True, **kw)
+    plain = vs.simulate(arm, controller, **kw)
+    q_py = aware.joint("q")[:, -1]
+    assert np.max(np.abs(q_c - q_py)) < 1e-9, (q_c, q_py)
+    assert np.max(np.abs(q_cpp - q_c)) < 1e-9, (q_cpp, q_c)
+    assert np.max(np.abs(plain.joint("q")[:, -1] - q_py)) > 1e-9
+
+
 def test_cpp_robot_loop_reports_bad_input(built: Path, tmp_path: Path) -> None:
     # the wrapper throws varistiff::Error (status and message) on a failed create
     exe = str(ROOT / "examples" / "cpp" / "robot_loop_cpp")

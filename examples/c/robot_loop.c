@@ -15,9 +15,12 @@
  * runs of a step, ms apart); p50 / p99 / p99.9 / max of the raw times (copy 0) and of
  * these minima are printed. Memory is then locked where permitted (pin with taskset).
  *
+ * --sampling-aware 1: the scheduled gains designed for the 1 kHz sampled loop
+ * (vst_robot_controller_create_sampled; the paper's continuous design otherwise).
+ *
  * usage: robot_loop URDF [--joint NAME] [--controller decentralised|modal|fixed|pd]
  *                        [--preset P] [--amplitude A] [--duration T] [--repeat T]
- *                        [--lockstep K] [--lag L]
+ *                        [--lockstep K] [--lag L] [--sampling-aware 0|1]
  */
 #include "varistiff.h"
 
@@ -134,7 +137,7 @@ int main(int argc, char **argv) {
     }
     const char *urdf = argv[1], *joint_name = "vs_joint", *kind_name = "modal";
     double preset = 0.5, amplitude = 0.2, duration = 1.5, repeat = 0.0;
-    int k_copies = 1;
+    int k_copies = 1, sampling_aware = 0;
     long lag = 1000;
     for (int i = 2; i + 1 < argc; i += 2) {
         if (!strcmp(argv[i], "--joint")) joint_name = argv[i + 1];
@@ -145,6 +148,7 @@ int main(int argc, char **argv) {
         else if (!strcmp(argv[i], "--repeat")) repeat = atof(argv[i + 1]);
         else if (!strcmp(argv[i], "--lockstep")) k_copies = atoi(argv[i + 1]);
         else if (!strcmp(argv[i], "--lag")) lag = atol(argv[i + 1]);
+        else if (!strcmp(argv[i], "--sampling-aware")) sampling_aware = atoi(argv[i + 1]);
         else {
             fprintf(stderr, "robot_loop: unknown option %s\n", argv[i]);
             return 2;
@@ -189,13 +193,16 @@ int main(int argc, char **argv) {
         sigma[i] = s;
         state[2 * n + i] = s;
     }
-    for (int c = 0; c < k_copies; ++c)
-        if (check(vst_robot_controller_create(robot, kind, sigma, NULL, n, &ctrl[c]),
-                  "controller"))
-            goto done;
+    const double dt = 1e-3;
+    for (int c = 0; c < k_copies; ++c) {
+        VstStatus st = sampling_aware
+                           ? vst_robot_controller_create_sampled(robot, kind, VST_DESIGN_PAPER,
+                                                                 dt, sigma, NULL, n, &ctrl[c])
+                           : vst_robot_controller_create(robot, kind, sigma, NULL, n, &ctrl[c]);
+        if (check(st, "controller")) goto done;
+    }
     if (check(vst_robot_plant_create(robot, state, 6 * n, 1e-4, 0, &plant), "plant")) goto done;
 
-    const double dt = 1e-3;
     const long periods = (long)floor(duration / dt + 1e-9);
     const long np = periods + 1, ring_n = (long)(k_copies - 1) * lag + 1;
     for (int c = 0; c < k_copies; ++c) {

@@ -33,18 +33,21 @@ bool controller_kind(const std::string &name, VstRobotControllerKind &kind) {
 int main(int argc, char **argv) {
     if (argc < 2) {
         std::fprintf(stderr, "usage: robot_loop_cpp URDF [--joint NAME] [--controller KIND] "
-                             "[--preset P] [--amplitude A] [--duration T]\n");
+                             "[--preset P] [--amplitude A] [--duration T] "
+                             "[--sampling-aware 0|1]\n");
         return 2;
     }
     const char *urdf = argv[1];
     std::string joint_name = "vs_joint", kind_name = "modal";
     double preset = 0.5, amplitude = 0.2, duration = 1.5;
+    bool sampling_aware = false;
     for (int i = 2; i + 1 < argc; i += 2) {
         if (!std::strcmp(argv[i], "--joint")) joint_name = argv[i + 1];
         else if (!std::strcmp(argv[i], "--controller")) kind_name = argv[i + 1];
         else if (!std::strcmp(argv[i], "--preset")) preset = std::atof(argv[i + 1]);
         else if (!std::strcmp(argv[i], "--amplitude")) amplitude = std::atof(argv[i + 1]);
         else if (!std::strcmp(argv[i], "--duration")) duration = std::atof(argv[i + 1]);
+        else if (!std::strcmp(argv[i], "--sampling-aware")) sampling_aware = std::atoi(argv[i + 1]);
         else {
             std::fprintf(stderr, "robot_loop_cpp: unknown option %s\n", argv[i]);
             return 2;
@@ -60,7 +63,10 @@ int main(int argc, char **argv) {
         const auto robot = varistiff::Robot::uniform(urdf, joint);
         const size_t n = robot.dof();
         const std::vector<double> sigma(n, joint.sigma_from_fraction(preset));
-        auto ctrl = varistiff::RobotController(robot, kind, sigma);
+        // the gains designed for the 1 kHz sampled loop, or the paper's continuous design
+        auto ctrl = sampling_aware ? varistiff::RobotController::sampled(
+                                         robot, kind, VST_DESIGN_PAPER, 1e-3, sigma)
+                                   : varistiff::RobotController(robot, kind, sigma);
         std::vector<double> state(6 * n, 0.0);
         std::copy(sigma.begin(), sigma.end(), state.begin() + 2 * static_cast<long>(n));
         varistiff::RobotPlant plant(robot, state, 1e-4);

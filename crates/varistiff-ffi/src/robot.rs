@@ -279,6 +279,52 @@ pub unsafe extern "C" fn vst_robot_controller_create_design(
     n: usize,
     out: *mut *mut VstRobotController,
 ) -> VstStatus {
+    unsafe { create(robot, kind, design, None, sigma, q_design, n, out) }
+}
+
+/// As `vst_robot_controller_create_design`, with the scheduled gains designed for the loop
+/// sampled at `control_dt` (s, > 0: the period the caller steps at) with its torque held:
+/// the sampling-aware design (docs/control.md Sec. 8), which places the sampled
+/// eigenvalues at exp(s T) of the design's targets s. Needed where the designed poles are
+/// fast against the rate (arm7's light wrists at stiff presets and 1 kHz). Costs one 5x5
+/// matrix exponential per joint (mode) and step. Allocates (it copies the robot).
+#[no_mangle]
+pub unsafe extern "C" fn vst_robot_controller_create_sampled(
+    robot: *const VstRobot,
+    kind: u32,
+    design: u32,
+    control_dt: f64,
+    sigma: *const f64,
+    q_design: *const f64,
+    n: usize,
+    out: *mut *mut VstRobotController,
+) -> VstStatus {
+    unsafe {
+        create(
+            robot,
+            kind,
+            design,
+            Some(control_dt),
+            sigma,
+            q_design,
+            n,
+            out,
+        )
+    }
+}
+
+/// The controllers' one constructor: `control_period` Some for the sampling-aware design.
+#[allow(clippy::too_many_arguments)]
+unsafe fn create(
+    robot: *const VstRobot,
+    kind: u32,
+    design: u32,
+    control_period: Option<f64>,
+    sigma: *const f64,
+    q_design: *const f64,
+    n: usize,
+    out: *mut *mut VstRobotController,
+) -> VstStatus {
     guard(|| unsafe {
         let design = crate::controller::design(design)?;
         null_out(out)?;
@@ -293,6 +339,10 @@ pub unsafe extern "C" fn vst_robot_controller_create_design(
         };
         let feedback = |structure, policy, design| -> Result<RobotStateFeedback, Fail> {
             let scheduler = scheduler_for(structure, design)?;
+            let scheduler = match control_period {
+                Some(dt) => scheduler.with_control_period(dt)?,
+                None => scheduler,
+            };
             let config = RobotFeedbackConfig {
                 structure,
                 design,

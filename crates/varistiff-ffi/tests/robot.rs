@@ -53,16 +53,22 @@ fn core_robot() -> Robot {
     Robot::new(rigid, vec![j; N], PlantParams::new(ModelKind::Reduced)).unwrap()
 }
 
+/// `period`: the control period of the sampling-aware design, None: the paper's.
 fn core_controller(
     robot: &Robot,
     kind: u32,
     design: Design,
     sigma: &[f64],
+    period: Option<f64>,
 ) -> Box<dyn RobotController> {
     let feedback = |structure, policy| {
         // the fixed-gain kind holds the paper's gains
         let design = if kind == 2 { Design::Paper } else { design };
         let s = scheduler_for(structure, design).unwrap();
+        let s = match period {
+            Some(dt) => s.with_control_period(dt).unwrap(),
+            None => s,
+        };
         let config = RobotFeedbackConfig {
             structure,
             design,
@@ -95,22 +101,35 @@ fn core_controller(
 }
 
 /// The ABI's controller and plant in a 1 kHz loop with RK4 at 10 kHz.
-/// `design`: None for `vst_robot_controller_create`, else `..._create_design`.
+/// `design`: None for `vst_robot_controller_create`, else `..._create_design`, or with
+/// `period` `..._create_sampled`.
 unsafe fn abi_loop(
     h: &Handles,
     kind: u32,
-    design: Option<VstDesign>,
+    (design, period): (Option<VstDesign>, Option<f64>),
     sigma: &[f64],
     q1: [f64; N],
     periods: usize,
 ) -> Vec<f64> {
     let mut ctrl = null_mut();
-    let status = match design {
-        None => vst_robot_controller_create(h.robot, kind, sigma.as_ptr(), null(), N, &mut ctrl),
-        Some(d) => vst_robot_controller_create_design(
+    let status = match (design, period) {
+        (None, _) => {
+            vst_robot_controller_create(h.robot, kind, sigma.as_ptr(), null(), N, &mut ctrl)
+        }
+        (Some(d), None) => vst_robot_controller_create_design(
             h.robot,
             kind,
             d as u32,
+            sigma.as_ptr(),
+            null(),
+            N,
+            &mut ctrl,
+        ),
+        (Some(d), Some(dt)) => vst_robot_controller_create_sampled(
+            h.robot,
+            kind,
+            d as u32,
+            dt,
             sigma.as_ptr(),
             null(),
             N,
@@ -197,7 +216,7 @@ fn abi_closed_loop_equals_the_core_simulator_for_every_controller() {
             }));
         let mut last_q2 = Vec::new();
         for (kind, abi_design, design) in runs {
-            let ours = abi_loop(&h, kind, abi_design, &sigma, q1, 600);
+            let ours = abi_loop(&h, kind, (abi_design, None), &sigma, q1, 600);
             let mut scen = RobotScenario::hold(&[0.0; N], &sigma);
             for (i, r) in scen.references.iter_mut().enumerate() {
                 *r = Reference::SmoothStep {
@@ -207,7 +226,7 @@ fn abi_closed_loop_equals_the_core_simulator_for_every_controller() {
                     duration: 0.3,
                 };
             }
-            let mut ctrl = core_controller(&robot, kind, design, &sigma);
+            let mut ctrl = core_controller(&robot, kind, design, &sigma, None);
             let mut data = RobotData::new(&robot);
             let cfg = SimConfig::with_duration(0.6);
             let r = simulate_robot(&robot, &mut data, ctrl.as_mut(), &scen, &cfg).unwrap();
@@ -232,6 +251,81 @@ fn abi_closed_loop_equals_the_core_simulator_for_every_controller() {
                 assert!(d > 1e-6, "kind {kind}: robust = paper ({d})");
             }
             last_q2 = q2.to_vec();
+        }
+        vst_robot_destroy(&mut h.robot);
+        vst_joint_destroy(&mut h.joint);
+    }
+}
+
+/// `vst_robot_controller_create_sampled` is the core's controller with the sampling-aware
+/// design at that period (to 1e-12 along a move), differs from the continuous design, and
+/// rejects a period that is not positive and finite.
+#[test]
+fn sampled_entry_point_is_the_cores_sampling_aware_design() {
+    unsafe {
+        let mut h = make();
+        let robot = core_robot();
+        let sigma = [0.1, 0.2];
+        let q1 = [0.3, -0.2];
+        for kind in 0..3u32 {
+            let abi = (Some(VstDesign::VST_DESIGN_PAPER), Some(1e-3));
+            let ours = abi_loop(&h, kind, abi, &sigma, q1, 400);
+            let plain = abi_loop(
+                &h,
+                kind,
+                (Some(VstDesign::VST_DESIGN_PAPER), None),
+                &sigma,
+                q1,
+                400,
+            );
+            let mut scen = RobotScenario::hold(&[0.0; N], &sigma);
+            for (i, r) in scen.references.iter_mut().enumerate() {
+                *r = Reference::SmoothStep {
+                    q0: 0.0,
+                    q1: q1[i],
+                    t0: 0.05,
+                    duration: 0.3,
+                };
+            }
+            let mut ctrl = core_controller(&robot, kind, Design::Paper, &sigma, Some(1e-3));
+            let mut data = RobotData::new(&robot);
+            let r = simulate_robot(
+                &robot,
+                &mut data,
+                ctrl.as_mut(),
+                &scen,
+                &SimConfig::with_duration(0.4),
+            )
+            .unwrap();
+            let q2 = r.signal("q_2").unwrap();
+            let diff = q2
+                .iter()
+                .zip(&ours)
+                .fold(0.0f64, |m, (a, b)| m.max((a - b).abs()));
+            assert!(diff <= 1e-12, "kind {kind}: {diff}");
+            let other = plain
+                .iter()
+                .zip(&ours)
+                .fold(0.0f64, |m, (a, b)| m.max((a - b).abs()));
+            assert!(
+                other > 1e-9,
+                "kind {kind}: the sampled design changed nothing"
+            );
+        }
+        for dt in [0.0, -1e-3, f64::NAN, f64::INFINITY] {
+            let mut ctrl = null_mut();
+            let status = vst_robot_controller_create_sampled(
+                h.robot,
+                0,
+                VstDesign::VST_DESIGN_PAPER as u32,
+                dt,
+                sigma.as_ptr(),
+                null(),
+                N,
+                &mut ctrl,
+            );
+            assert_ne!(status, VstStatus::VST_OK, "{dt}");
+            assert!(ctrl.is_null());
         }
         vst_robot_destroy(&mut h.robot);
         vst_joint_destroy(&mut h.joint);

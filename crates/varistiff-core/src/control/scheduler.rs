@@ -299,7 +299,13 @@ impl GainScheduler {
     /// warm start, but when the closed-form design lies inside the box (the common case)
     /// without the poles, damping ratios and cost of its [`ScheduleOutput`].
     pub fn schedule_gains(&mut self, plant: &LinearPlant) -> Result<(Gains, bool)> {
-        if self.budget == Budget::Unbounded && self.control_period.is_none() {
+        if self.control_period.is_some() {
+            // the sampling-aware closed form, without its poles
+            if let Some((g, _)) = self.sampled_gains(plant) {
+                self.warm = Some(g);
+                return Ok((g, self.bounds.on_bound(&g)));
+            }
+        } else if self.budget == Budget::Unbounded {
             if let Ok(g) = super::design::design_gains(plant, &self.targets) {
                 if self.bounds.contains(&g) {
                     let g = self.bounds.clip(&g);
@@ -450,14 +456,7 @@ impl GainScheduler {
         plant: &LinearPlant,
         stiffness_met: bool,
     ) -> Option<ScheduleOutput> {
-        let sampled = SampledPlant::new(plant, self.control_period?).ok()?;
-        let g = sampled
-            .gains_for_poles(target_poles(plant, &self.targets))
-            .ok()?;
-        if !self.bounds.contains(&g) {
-            return None;
-        }
-        let g = self.bounds.clip(&g);
+        let (g, sampled) = self.sampled_gains(plant)?;
         Some(self.output(
             g,
             sampled.poles(&g),
@@ -465,6 +464,18 @@ impl GainScheduler {
             true,
             stiffness_met,
         ))
+    }
+
+    /// With a control period: the sampling-aware closed-form gains (clipped) and the
+    /// sampled plant, when they lie inside the box.
+    fn sampled_gains(&self, plant: &LinearPlant) -> Option<(Gains, SampledPlant)> {
+        let sampled = SampledPlant::new(plant, self.control_period?).ok()?;
+        let g = sampled
+            .gains_for_poles(target_poles(plant, &self.targets))
+            .ok()?;
+        self.bounds
+            .contains(&g)
+            .then(|| (self.bounds.clip(&g), sampled))
     }
 
     fn schedule_linked(&self, plant: &LinearPlant, c: f64) -> Option<ScheduleOutput> {

@@ -513,12 +513,8 @@ impl RobotStateFeedback {
                 .as_ref()
                 .map(|(k, _)| mode_total_stiffness(&self.modal, k, i, d, online) * m);
             let s = &mut self.schedulers[slot];
-            // two call sites: the link-side step keeps its k_tot = None specialisation
-            let out = match total {
-                None => schedule_floored(s, self.config.design, w_floor, &lin, None)?,
-                Some(_) => schedule_floored(s, self.config.design, w_floor, &lin, total)?,
-            };
-            let g = modal_units(&out.gains, m);
+            let (mode_gains, active) = schedule_joint(s, self.config.design, w_floor, &lin, total)?;
+            let g = modal_units(&mode_gains, m);
             // P e, R e and R K^-1 e_tau of mode i
             let (mut pe, mut ped, mut re, mut red, mut rt, mut rtd) =
                 (0.0, 0.0, 0.0, 0.0, 0.0, 0.0);
@@ -543,8 +539,8 @@ impl RobotStateFeedback {
             for j in 0..n {
                 cmd.tau_theta[j] += self.b[j] * self.modal_s[j * n + i] * w / b;
             }
-            self.gains[slot] = out.gains;
-            self.bounds_active[slot] = out.bounds_active;
+            self.gains[slot] = mode_gains;
+            self.bounds_active[slot] = active;
         }
         Ok(())
     }
@@ -723,9 +719,10 @@ fn schedule_floored(
     Ok(robust.schedule(scheduler, lin, k_tot)?.0)
 }
 
-/// [`schedule_floored`] for the decentralised law, which uses only the gains and whether
-/// a bound is active: the paper's design without a total stiffness (targets not floored)
-/// takes the scheduler's lean path, [`GainScheduler::schedule_gains`] (the same values).
+/// [`schedule_floored`] for the decentralised and the modal law, which use only the gains
+/// and whether a bound is active: the paper's design without a total stiffness (targets
+/// not floored) takes the scheduler's lean path, [`GainScheduler::schedule_gains`] (the
+/// same values; with a control period, the sampling-aware gains without their poles).
 #[inline]
 fn schedule_joint(
     scheduler: &mut GainScheduler,

@@ -440,8 +440,10 @@ impl GainScheduler {
     }
 
     fn schedule_free(&self, plant: &LinearPlant, stiffness_met: bool) -> ScheduleOutput {
-        if let Some(out) = self.sampled_closed_form(plant, stiffness_met) {
-            return out;
+        if self.control_period.is_some() {
+            if let Some(out) = self.sampled_closed_form(plant, stiffness_met) {
+                return out;
+            }
         }
         match self.budget {
             Budget::Unbounded => self.schedule_free_unbounded(plant, stiffness_met),
@@ -450,7 +452,9 @@ impl GainScheduler {
     }
 
     /// With a control period: the sampling-aware closed form when it lies inside the box,
-    /// its poles and damping those of the sampled loop (`ln(z) / T`).
+    /// its poles and damping those of the sampled loop (`ln(z) / T`). Out of line: the
+    /// continuous design's step stays as it was.
+    #[inline(never)]
     fn sampled_closed_form(
         &self,
         plant: &LinearPlant,

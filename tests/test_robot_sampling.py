@@ -134,3 +134,31 @@ def test_robot_controller_takes_the_sampling_aware_design():
     assert np.all(np.isfinite(t_aware)) and not np.allclose(t_plain, t_aware)
     with pytest.raises(vs.ParameterError, match="control_rate"):
         _core.RobotController(*args, sampling_aware=True, control_rate=-1.0)
+
+
+def test_one_link_sampling_aware_robot_equals_the_single_joint(tmp_path):
+    """The single joint is the one-link robot under the sampling-aware design too (both
+    robot designs, at a slow 100 Hz where it differs from the continuous one)."""
+    j = vs.joint("qa_joint")
+    m, com = 1.0, 0.3
+    urdf = tmp_path / "one.urdf"
+    i_c = j.J_q - m * com * com
+    urdf.write_text(f"""<robot name="one"><link name="base"/>
+      <link name="arm"><inertial><origin xyz="0 0 {-com}"/><mass value="{m}"/>
+      <inertia ixx="{i_c}" ixy="0" ixz="0" iyy="{i_c}" iyz="0" izz="{i_c}"/></inertial></link>
+      <joint name="j" type="revolute"><parent link="base"/><child link="arm"/>
+      <axis xyz="0 1 0"/></joint></robot>""")
+    arm = vs.Robot.from_urdf(urdf, joints=j)
+    kw = dict(preset=0.4, duration=1.5, model="reduced", control_rate=100.0)
+    single = {
+        sa: vs.simulate(j, vs.ControllerSpec(kind="state-feedback", design="paper",
+                                             sampling_aware=sa),
+                        reference=vs.Step(0.0, 0.3, 0.2, 0.5),
+                        gravity=vs.Gravity(mass=m, com=com, g=9.81), **kw)["q"]
+        for sa in (False, True)
+    }
+    for controller in ("state-feedback", "modal"):
+        r = vs.simulate(arm, controller, design="paper", sampling_aware=True, reference="step",
+                        q1=[0.3], t0=0.2, move_duration=0.5, **kw)
+        assert np.max(np.abs(r["q_1"] - single[True])) < 1e-8, controller
+    assert np.max(np.abs(single[True] - single[False])) > 1e-5

@@ -61,8 +61,11 @@ class ControllerSpec:
     action with anti-windup, docs/control.md Sec. 9) or ``"paper"`` (the paper's design (14)
     as published); used by "state-feedback" only. integral_ratio: optional integral action
     of the robust design on the link error (integral pole over the slower target frequency,
-    0..100; 0, the default: off). extra: further fields of the core's spec
-    by name (unknown names are an error).
+    0..100; 0, the default: off). sampling_aware ("state-feedback", "fixed-gain"): design
+    the gains for the loop sampled at the run's control rate with the torque held, the
+    sampled eigenvalues at exp(s T) of the design's targets s (docs/control.md Sec. 8);
+    False, the default: the paper's continuous design. extra: further fields of the core's
+    spec by name (unknown names are an error).
     """
 
     kind: str
@@ -84,6 +87,7 @@ class ControllerSpec:
     max_iter: int
     design: str
     integral_ratio: float
+    sampling_aware: bool
     extra: dict[str, Any] = field(default_factory=dict)
 
     def to_dict(self, sigma: float | None = None) -> dict[str, Any]:

@@ -104,6 +104,7 @@ CONTROLLER: dict[str, Field] = {
     "max_iter": Field("int", 1, 10_000),
     "design": Field("str", choices=("robust", "paper")),
     "integral_ratio": Field("float", 0.0, 100.0),
+    "sampling_aware": Field("bool"),
 }
 BOUNDS: dict[str, Field] = {"min": Field("quad"), "max": Field("quad")}
 

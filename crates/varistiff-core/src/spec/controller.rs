@@ -11,7 +11,7 @@ use crate::control::{
 };
 use crate::controller::{Command, Controller, Gains, Measurement, ReferenceSample};
 use crate::delay::Delayed;
-use crate::error::Result;
+use crate::error::{Result, VsaError};
 use crate::joint::Joint;
 use crate::sim::OpenLoop;
 
@@ -182,6 +182,10 @@ pub struct ControllerSpec {
     /// slower target frequency (dimensionless, 0..=100; 0: none, the default: it limit-cycles
     /// with Coulomb friction, docs/control.md Sec. 9).
     pub integral_ratio: f64,
+    /// "state-feedback", "fixed-gain": design the gains for the loop sampled at the run's
+    /// control period with the torque held (`GainScheduler::with_control_period`,
+    /// docs/control.md Sec. 8) instead of the paper's continuous design; default false.
+    pub sampling_aware: bool,
 }
 
 impl Default for ControllerSpec {
@@ -207,6 +211,7 @@ impl Default for ControllerSpec {
             max_iter: 40,
             design: DesignSpec::default(),
             integral_ratio: 0.0,
+            sampling_aware: false,
         }
     }
 }
@@ -258,8 +263,29 @@ impl ControllerSpec {
     }
 
     /// Builds the controller on `joint` (the controller's model of the joint);
-    /// `plant_mgl` is the plant's m g l, used unless `mgl` is given.
+    /// `plant_mgl` is the plant's m g l, used unless `mgl` is given. A sampling-aware spec
+    /// needs the control period: [`Self::build_at_period`].
     pub fn build(&self, joint: &Joint, plant_mgl: f64) -> Result<Delayed<AnyController>> {
+        self.build_with(joint, plant_mgl, None)
+    }
+
+    /// [`Self::build`] for a loop run every `control_dt` (s, > 0), the period of the
+    /// sampling-aware design when `sampling_aware` is set.
+    pub fn build_at_period(
+        &self,
+        joint: &Joint,
+        plant_mgl: f64,
+        control_dt: f64,
+    ) -> Result<Delayed<AnyController>> {
+        self.build_with(joint, plant_mgl, Some(control_dt))
+    }
+
+    fn build_with(
+        &self,
+        joint: &Joint,
+        plant_mgl: f64,
+        control_dt: Option<f64>,
+    ) -> Result<Delayed<AnyController>> {
         let ControllerSpec {
             kind,
             sigma: _,
@@ -281,6 +307,7 @@ impl ControllerSpec {
             max_iter,
             design,
             integral_ratio,
+            sampling_aware,
         } = *self;
         let sigma = self.sigma(joint);
         let mgl = mgl.unwrap_or(plant_mgl);
@@ -306,6 +333,17 @@ impl ControllerSpec {
                     None => GainBounds::default(),
                 };
                 let scheduler = GainScheduler::new(gain_bounds, targets, max_iter)?;
+                let scheduler = match (sampling_aware, control_dt) {
+                    (false, _) => scheduler,
+                    (true, Some(dt)) => scheduler.with_control_period(dt)?,
+                    (true, None) => {
+                        return Err(VsaError::Invalid {
+                            name: "sampling_aware",
+                            value: 1.0,
+                            valid: "needs the control period (ControllerSpec::build_at_period)",
+                        })
+                    }
+                };
                 let mut cfg = ControllerConfig::fixed_preset(sigma);
                 if let Some(k_tot) = k_tot {
                     cfg.stiffness = StiffnessMode::TotalStiffness { k_tot, mech_ratio };

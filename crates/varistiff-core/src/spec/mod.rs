@@ -81,6 +81,8 @@ impl SimSpec {
     /// The controller for `plant`, built on `model` (the controller's model of the joint,
     /// which may differ from the plant's, e.g. in a robustness study).
     pub fn controller(&self, model: &Joint, plant: &Plant) -> Result<Delayed<AnyController>> {
-        self.controller.build(model, plant.gravity().scale())
+        let control_dt = self.config.to_config()?.control_dt;
+        self.controller
+            .build_at_period(model, plant.gravity().scale(), control_dt)
     }
 }

@@ -199,3 +199,48 @@ fn every_plant_and_settings_field_reaches_the_runtime_types() {
     );
     assert_eq!(n.seed, 13);
 }
+
+/// A sampling-aware spec builds only with the control period, and then gives other gains
+/// than the continuous one (the paper's joint at 50 Hz: w_ref T ~ 0.9 rad).
+#[test]
+fn sampling_aware_spec_needs_the_period_and_changes_the_design() {
+    use crate::Controller;
+    let joint = catalog::vs_joint().unwrap();
+    let aware = ControllerSpec {
+        kind: ControllerKind::StateFeedback,
+        design: DesignSpec::Paper,
+        sampling_aware: true,
+        ..ControllerSpec::default()
+    };
+    assert!(matches!(
+        aware.build(&joint, 1.0),
+        Err(crate::VsaError::Invalid {
+            name: "sampling_aware",
+            ..
+        })
+    ));
+    assert!(aware.build_at_period(&joint, 1.0, 0.0).is_err());
+    let plain = ControllerSpec {
+        sampling_aware: false,
+        ..aware
+    };
+    let m = crate::Measurement {
+        t: 0.0,
+        theta: 0.01,
+        q: 0.0,
+        sigma: joint.element().sigma_stiffest(),
+        dtheta: 0.0,
+        dq: 0.0,
+        dsigma: 0.0,
+    };
+    let r = crate::ReferenceSample::default();
+    let tau = |spec: &ControllerSpec| {
+        let mut c = spec.build_at_period(&joint, 1.0, 0.02).unwrap();
+        c.step(&m, &r).unwrap().tau_theta
+    };
+    let (a, p) = (tau(&aware), tau(&plain));
+    assert!(a.is_finite() && (a - p).abs() > 1e-6 * p.abs(), "{a} {p}");
+    // a continuous spec is the same with or without the period
+    let mut c = plain.build(&joint, 1.0).unwrap();
+    assert_eq!(c.step(&m, &r).unwrap().tau_theta, p);
+}

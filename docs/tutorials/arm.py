@@ -127,3 +127,25 @@ ax.legend()
 fig.tight_layout()
 err = max(abs(r[f"q_{i}"][-1] - r[f"q_d_{i}"][-1]) for i in (1, 2))
 print(f"total stiffness: completed {r.completed}, final link error {err:.1e} rad")
+
+# %% [markdown]
+# ## The control rate: arm7's light wrists
+#
+# The paper's design places continuous poles; the controller runs every control period
+# and holds its torque in between. arm7's last link is light (M_77 = 2.4e-4 kg m^2), so at
+# the stiffest preset its designed poles are about one radian per 1 kHz period, and the
+# sampled loop is unstable: `robot_gains` prints `sampled_damping`, the damping of the loop
+# sampled at `control_rate` (default 1 kHz), beside the continuous `damping`. The
+# sampling-aware design (`sampling_aware=True`; CLI `--sampling-aware`) places the sampled
+# eigenvalues where the paper's targets are, and the wrist rests.
+
+# %%
+q7 = list(np.linspace(0.3, -0.2, 7))
+for aware in (False, True):
+    g = robot_gains(arm7, q=q7, preset=1.0, controller="modal", sampling_aware=aware)
+    r = vs.simulate(arm7, "modal", preset=1.0, reference="step", q1=q7, t0=0.1,
+                    move_duration=0.6, duration=3.0, sampling_aware=aware)
+    tail = r["t"] >= 2.0
+    print(f"sampling_aware={aware}: damping {min(g['damping']):.2f}, at 1 kHz "
+          f"{min(g['sampled_damping']):.2f}; wrist peak to peak in the last second "
+          f"{np.ptp(r['q_7'][tail]):.1e} rad")

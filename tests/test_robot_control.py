@@ -14,6 +14,7 @@ from varistiff.robot import robot_gains
 
 from . import coupled_loop
 from .conftest import run_cli
+from .one_link import one_link_robot
 
 
 def _energy_decay_time(r: vs.RobotResult, fraction: float = 0.05) -> float:
@@ -65,14 +66,7 @@ def test_impact_energy_dissipates_3x_faster_than_motor_pd_on_arm7(controller):
 def test_one_link_decentralised_and_modal_equal_the_single_joint(tmp_path):
     j = vs.joint("qa_joint")
     m, com = 1.0, 0.3
-    urdf = tmp_path / "one.urdf"
-    i_c = j.J_q - m * com * com
-    urdf.write_text(f"""<robot name="one"><link name="base"/>
-      <link name="arm"><inertial><origin xyz="0 0 {-com}"/><mass value="{m}"/>
-      <inertia ixx="{i_c}" ixy="0" ixz="0" iyy="{i_c}" iyz="0" izz="{i_c}"/></inertial></link>
-      <joint name="j" type="revolute"><parent link="base"/><child link="arm"/>
-      <axis xyz="0 1 0"/></joint></robot>""")
-    arm = vs.Robot.from_urdf(urdf, joints=j)
+    arm = one_link_robot(tmp_path, j, m, com)
     # each design of the robot controllers is the single joint's of the same design (issue
     # 14; at this soft preset the robust design's floor is active)
     runs = {}

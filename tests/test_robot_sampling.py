@@ -16,6 +16,7 @@ from varistiff.robot import robot_gains
 
 from . import coupled_loop
 from .conftest import run_cli
+from .one_link import one_link_robot
 
 Q7 = [0.3 - 0.5 * i / 6 for i in range(7)]
 XI = 1.0 / np.sqrt(2.0)
@@ -141,14 +142,7 @@ def test_one_link_sampling_aware_robot_equals_the_single_joint(tmp_path):
     robot designs, at a slow 100 Hz where it differs from the continuous one)."""
     j = vs.joint("qa_joint")
     m, com = 1.0, 0.3
-    urdf = tmp_path / "one.urdf"
-    i_c = j.J_q - m * com * com
-    urdf.write_text(f"""<robot name="one"><link name="base"/>
-      <link name="arm"><inertial><origin xyz="0 0 {-com}"/><mass value="{m}"/>
-      <inertia ixx="{i_c}" ixy="0" ixz="0" iyy="{i_c}" iyz="0" izz="{i_c}"/></inertial></link>
-      <joint name="j" type="revolute"><parent link="base"/><child link="arm"/>
-      <axis xyz="0 1 0"/></joint></robot>""")
-    arm = vs.Robot.from_urdf(urdf, joints=j)
+    arm = one_link_robot(tmp_path, j, m, com)
     kw = dict(preset=0.4, duration=1.5, model="reduced", control_rate=100.0)
     single = {
         sa: vs.simulate(j, vs.ControllerSpec(kind="state-feedback", design="paper",

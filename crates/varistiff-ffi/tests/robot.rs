@@ -100,6 +100,31 @@ fn core_controller(
     }
 }
 
+/// The core's robot simulator with `ctrl` along the ABI loop's move to `q1` (the smooth
+/// step from 0.05 s lasting 0.3 s) for `duration` s: the log of q_2.
+fn core_run(
+    robot: &Robot,
+    mut ctrl: Box<dyn RobotController>,
+    sigma: &[f64],
+    q1: [f64; N],
+    duration: f64,
+) -> Vec<f64> {
+    let mut scen = RobotScenario::hold(&[0.0; N], sigma);
+    for (i, r) in scen.references.iter_mut().enumerate() {
+        *r = Reference::SmoothStep {
+            q0: 0.0,
+            q1: q1[i],
+            t0: 0.05,
+            duration: 0.3,
+        };
+    }
+    let mut data = RobotData::new(robot);
+    let cfg = SimConfig::with_duration(duration);
+    let r = simulate_robot(robot, &mut data, ctrl.as_mut(), &scen, &cfg).unwrap();
+    assert!(r.completed(), "{:?}", r.error);
+    r.signal("q_2").unwrap().to_vec()
+}
+
 /// The ABI's controller and plant in a 1 kHz loop with RK4 at 10 kHz.
 /// `design`: None for `vst_robot_controller_create`, else `..._create_design`, or with
 /// `period` `..._create_sampled`.
@@ -217,21 +242,8 @@ fn abi_closed_loop_equals_the_core_simulator_for_every_controller() {
         let mut last_q2 = Vec::new();
         for (kind, abi_design, design) in runs {
             let ours = abi_loop(&h, kind, (abi_design, None), &sigma, q1, 600);
-            let mut scen = RobotScenario::hold(&[0.0; N], &sigma);
-            for (i, r) in scen.references.iter_mut().enumerate() {
-                *r = Reference::SmoothStep {
-                    q0: 0.0,
-                    q1: q1[i],
-                    t0: 0.05,
-                    duration: 0.3,
-                };
-            }
-            let mut ctrl = core_controller(&robot, kind, design, &sigma, None);
-            let mut data = RobotData::new(&robot);
-            let cfg = SimConfig::with_duration(0.6);
-            let r = simulate_robot(&robot, &mut data, ctrl.as_mut(), &scen, &cfg).unwrap();
-            assert!(r.completed(), "{kind}: {:?}", r.error);
-            let q2 = r.signal("q_2").unwrap();
+            let ctrl = core_controller(&robot, kind, design, &sigma, None);
+            let q2 = core_run(&robot, ctrl, &sigma, q1, 0.6);
             assert_eq!(q2.len(), ours.len());
             let diff = q2
                 .iter()
@@ -278,26 +290,8 @@ fn sampled_entry_point_is_the_cores_sampling_aware_design() {
                 q1,
                 400,
             );
-            let mut scen = RobotScenario::hold(&[0.0; N], &sigma);
-            for (i, r) in scen.references.iter_mut().enumerate() {
-                *r = Reference::SmoothStep {
-                    q0: 0.0,
-                    q1: q1[i],
-                    t0: 0.05,
-                    duration: 0.3,
-                };
-            }
-            let mut ctrl = core_controller(&robot, kind, Design::Paper, &sigma, Some(1e-3));
-            let mut data = RobotData::new(&robot);
-            let r = simulate_robot(
-                &robot,
-                &mut data,
-                ctrl.as_mut(),
-                &scen,
-                &SimConfig::with_duration(0.4),
-            )
-            .unwrap();
-            let q2 = r.signal("q_2").unwrap();
+            let ctrl = core_controller(&robot, kind, Design::Paper, &sigma, Some(1e-3));
+            let q2 = core_run(&robot, ctrl, &sigma, q1, 0.4);
             let diff = q2
                 .iter()
                 .zip(&ours)

@@ -82,13 +82,7 @@ pub fn target_polynomial(xi: [f64; 2], w: [f64; 2]) -> [f64; 4] {
 /// Monic closed-loop characteristic polynomial `[c0, c1, c2, c3]` (leading 1 implied) of
 /// (8)-(9) under (12) with gains `g` (formula in the module doc).
 pub fn closed_loop_polynomial(plant: &LinearPlant, g: &Gains) -> [f64; 4] {
-    let (jt, jq, k, gm, d) = (
-        plant.j_theta(),
-        plant.j_q(),
-        plant.k_phi(),
-        plant.dg_dq(),
-        plant.damping(),
-    );
+    let (jt, jq, k, gm, d) = plant.parts();
     let p = jt * jq;
     let p3 = jt * d + jq * (g.kd + k * g.ks + d);
     let p2 = jt * (k + gm) + d * g.kd + jq * (g.kp + k * (1.0 + g.kt));
@@ -100,13 +94,7 @@ pub fn closed_loop_polynomial(plant: &LinearPlant, g: &Gains) -> [f64; 4] {
 /// Gains that give the monic closed-loop polynomial `c = [c0, c1, c2, c3]` exactly.
 /// Errors only in the degenerate case `1 + gamma d^2 / (J_q K^2) ~ 0`.
 pub fn gains_for_polynomial(plant: &LinearPlant, c: [f64; 4]) -> Result<Gains> {
-    let (jt, jq, k, gm, d) = (
-        plant.j_theta(),
-        plant.j_q(),
-        plant.k_phi(),
-        plant.dg_dq(),
-        plant.damping(),
-    );
+    let (jt, jq, k, gm, d) = plant.parts();
     let p = jt * jq;
     let r0 = p * c[0] - k * gm;
     let r1 = p * c[1] - d * gm;

@@ -90,6 +90,11 @@ impl LinearPlant {
     pub fn damping(&self) -> f64 {
         self.damping
     }
+    /// `(J_theta, J_q, k_phi, dg/dq, d)`, the order of the formulas of (8)-(9).
+    #[inline]
+    pub fn parts(&self) -> (f64, f64, f64, f64, f64) {
+        (self.j_theta, self.j_q, self.k_phi, self.dg_dq, self.damping)
+    }
 
     /// Reference frequency of the pole design (rad/s): the link's natural frequency on the
     /// spring with the motor held, `sqrt((k_phi + dg/dq) / J_q)`; when gravity destabilises

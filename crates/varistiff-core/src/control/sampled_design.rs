@@ -67,13 +67,7 @@ impl SampledPlant {
     /// (`OutOfRange` on `control_dt`), or a non-finite exponential.
     pub fn new(plant: &LinearPlant, control_dt: f64) -> Result<Self> {
         positive("control_dt", control_dt)?;
-        let (jt, jq, k, gm, d) = (
-            plant.j_theta(),
-            plant.j_q(),
-            plant.k_phi(),
-            plant.dg_dq(),
-            plant.damping(),
-        );
+        let (jt, jq, k, gm, d) = plant.parts();
         let w = plant.reference_frequency();
         let t = w * control_dt;
         let w2 = w * w;

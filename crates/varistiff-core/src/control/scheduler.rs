@@ -471,7 +471,9 @@ impl GainScheduler {
     }
 
     /// With a control period: the sampling-aware closed-form gains (clipped) and the
-    /// sampled plant, when they lie inside the box.
+    /// sampled plant, when they lie inside the box. Out of line, as
+    /// [`Self::sampled_closed_form`].
+    #[inline(never)]
     fn sampled_gains(&self, plant: &LinearPlant) -> Option<(Gains, SampledPlant)> {
         let sampled = SampledPlant::new(plant, self.control_period?).ok()?;
         let g = sampled

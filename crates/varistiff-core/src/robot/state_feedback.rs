@@ -723,7 +723,8 @@ fn schedule_floored(
 /// and whether a bound is active: the paper's design without a total stiffness (targets
 /// not floored) takes the scheduler's lean path, [`GainScheduler::schedule_gains`] (the
 /// same values; with a control period, the sampling-aware gains without their poles).
-#[inline]
+// always: both steps' hot path (outlined, it costs ~26 instructions per call)
+#[inline(always)]
 fn schedule_joint(
     scheduler: &mut GainScheduler,
     design: Design,

@@ -110,8 +110,8 @@ const LINK_GRID_N: usize = 49;
 const LINK_GRID_LO: f64 = 0.02;
 const LINK_GRID_HI: f64 = 50.0;
 const FAIL_RESIDUAL: f64 = 100.0;
-/// How far outside the box (relative to each gain's scale) a tied family member may lie
-/// and still count as inside, clipped: rounding, not design.
+/// How far outside the box (relative to each gain's scale) a design may lie and still count
+/// as inside, clipped: rounding, not design ([`GainScheduler::within_rounding_of_box`]).
 const NEAR_BOX_TOL: f64 = 1e-9;
 /// Smallest `1 + kt` accepted under a stiffness specification.
 const MIN_ONE_PLUS_KT: f64 = 1e-3;
@@ -281,8 +281,12 @@ impl GainScheduler {
     pub fn schedule_gains(&mut self, plant: &LinearPlant) -> Result<(Gains, bool)> {
         if self.budget == Budget::Unbounded {
             if let Ok(g) = super::design::design_gains(plant, &self.targets) {
-                if self.bounds.contains(&g) {
-                    let g = self.bounds.clip(&g);
+                let inside = if self.bounds.contains(&g) {
+                    Some(g)
+                } else {
+                    self.closed_form_near_box(plant)
+                };
+                if let Some(g) = inside {
                     self.warm = Some(g);
                     return Ok((g, self.bounds.on_bound(&g)));
                 }
@@ -434,9 +438,13 @@ impl GainScheduler {
             if self.bounds.contains(&g) {
                 return self.finish_closed_form(plant, g, stiffness_met);
             }
+            if let Some(g) = self.closed_form_near_box(plant) {
+                return self.finish_closed_form(plant, g, stiffness_met);
+            }
         }
         // Zero-cost family over (w1, w2); remember also the clipped member of least cost
         // (14) as a start for the optimiser below.
+        let sc = scales(plant);
         let w = plant.reference_frequency();
         let r = self.targets.ratio();
         let mut best: Option<(f64, Gains)> = None;
@@ -447,7 +455,7 @@ impl GainScheduler {
                 let r2 = grid(j, GRID_N, GRID_LO, GRID_HI);
                 let poly = target_polynomial(xi, [r1 * w, r2 * w]);
                 if let Ok(g) = gains_for_polynomial(plant, poly) {
-                    if self.bounds.contains(&g) {
+                    if let Some(g) = self.within_rounding_of_box(&g, &sc) {
                         let dist = (r1 / r[0]).ln().powi(2) + (r2 / r[1]).ln().powi(2);
                         if !matches!(best, Some((d, _)) if d <= dist) {
                             best = Some((dist, g));
@@ -466,7 +474,6 @@ impl GainScheduler {
             return self.finish(plant, g, DesignMode::Family, false, stiffness_met);
         }
         // Bounded optimisation of (14).
-        let sc = scales(plant);
         let lo = to_array(&self.bounds.min());
         let hi = to_array(&self.bounds.max());
         let mut xlo = [0.0; 4];
@@ -509,14 +516,34 @@ impl GainScheduler {
         self.finish(plant, g, DesignMode::Optimised, false, stiffness_met)
     }
 
-    /// `g` clipped into the box when no component moves by more than [`NEAR_BOX_TOL`] of
-    /// its scale (`scales`), else None.
-    fn within_rounding_of_box(&self, plant: &LinearPlant, g: &Gains) -> Option<Gains> {
+    /// The rule every design of the zero-cost families (free and tied, the closed form
+    /// among them) passes to count as inside the box: `g` itself when inside, `g` clipped
+    /// into the box when no component moves by more than [`NEAR_BOX_TOL`] of its scale
+    /// `sc` (`scales`), else None. A member nearest the targets can sit exactly on a bound
+    /// (ks = 0 on the free family at `w1 w2 = w_ref^2`, on the tied one at dg/dq = 0,
+    /// docs/control.md Sec. 3 and 8), and rounding of the plant data must not switch the design
+    /// to another member every step.
+    #[inline(never)]
+    fn within_rounding_of_box(&self, g: &Gains, sc: &[f64; 4]) -> Option<Gains> {
+        if self.bounds.contains(g) {
+            return Some(*g);
+        }
         let clipped = self.bounds.clip(g);
-        let (a, b, sc) = (to_array(g), to_array(&clipped), scales(plant));
+        let (a, b) = (to_array(g), to_array(&clipped));
         (0..4)
             .all(|i| a[i].is_finite() && (a[i] - b[i]).abs() <= NEAR_BOX_TOL * sc[i])
             .then_some(clipped)
+    }
+
+    /// [`Self::within_rounding_of_box`] for the closed-form design on `plant`, once
+    /// `contains` has rejected it. The callers test `contains` first themselves and this
+    /// redesigns (a few dozen flops, before a family scan of hundreds), so that the common
+    /// case (every control step) compiles to what it did before the rule.
+    #[cold]
+    #[inline(never)]
+    fn closed_form_near_box(&self, plant: &LinearPlant) -> Option<Gains> {
+        let g = super::design::design_gains(plant, &self.targets).ok()?;
+        self.within_rounding_of_box(&g, &scales(plant))
     }
 
     /// Gains tied by `kp = c u`, `u = 1 + kt`, meeting the s^0, s^1, s^3 coefficients of
@@ -578,6 +605,7 @@ impl GainScheduler {
         let xi = self.targets.xi();
         let w = plant.reference_frequency();
         let r = self.targets.ratio();
+        let sc = scales(plant);
         let mut best_in: Option<(f64, Gains)> = None;
         let mut best_any: Option<(f64, Gains)> = None;
         for i in 0..LINK_GRID_N {
@@ -612,9 +640,8 @@ impl GainScheduler {
                 // A member within rounding of the box counts as inside, clipped: on the
                 // tied family the member nearest the targets sits on ks = 0 exactly when
                 // dg/dq = 0 at k_phi = mech_ratio k_tot (a joint without gravity stiffness
-                // in total-stiffness mode), and rounding of k_phi must not switch the
-                // design to another member every step.
-                let near = self.within_rounding_of_box(plant, &g);
+                // in total-stiffness mode).
+                let near = self.within_rounding_of_box(&g, &sc);
                 let inside = near.is_some_and(|g| g.kt >= kt_lo && g.kt <= kt_hi);
                 if inside && !matches!(best_in, Some((d, _)) if d <= dist) {
                     best_in = near.map(|g| (dist, g));

@@ -125,6 +125,9 @@ impl GainScheduler {
             if self.bounds.contains(&g) {
                 return self.finish_closed_form(plant, g, stiffness_met);
             }
+            if let Some(g) = self.closed_form_near_box(plant) {
+                return self.finish_closed_form(plant, g, stiffness_met);
+            }
         }
         let sc = scales(plant);
         let w = plant.reference_frequency();
@@ -187,7 +190,9 @@ impl GainScheduler {
             for j in i..BGRID_N {
                 let r2 = rs[j];
                 let g = aff.gains(target_polynomial(xi, [r1 * w, r2 * w]));
-                if self.bounds.contains(&g) {
+                // inside up to rounding (the chosen member is recomputed exactly below and
+                // clipped); `contains` first keeps the members inside at their old cost
+                if self.bounds.contains(&g) || self.within_rounding_of_box(&g, &sc).is_some() {
                     let dist = l0[i] + l1[j];
                     if !matches!(best, Some((d, _)) if d <= dist) {
                         best = Some((dist, (r1, r2)));

@@ -235,3 +235,83 @@ fn tied_design_does_not_switch_members_on_rounding_at_zero_gravity_stiffness() {
         }
     }
 }
+
+/// Calls `check(scheduler, plant, case)` for plants without link damping whose k_phi and
+/// dg/dq are perturbed by a few ulps and tiny values, each with a freshly reset scheduler
+/// of `targets` and the default bounds, unbounded and budgeted.
+fn on_rounded_plants(
+    targets: PoleTargets,
+    mut check: impl FnMut(&mut GainScheduler, &LinearPlant, &str),
+) {
+    for budget in [Budget::Unbounded, Budget::Evaluations(48)] {
+        let mut s = GainScheduler::new(GainBounds::default(), targets, 40)
+            .unwrap()
+            .with_budget(budget)
+            .unwrap();
+        for (jt, jq, k0) in [(0.5, 0.3, 120.0), (0.02, 2.4e-4, 35.0), (1.3, 0.7, 2500.0)] {
+            for dk in [0.0, 1.0, -1.0, 2.0, -3.0, 5.0] {
+                for dg_dq in [0.0, 1e-18, -1e-18, 5.7e-19, -1e-15] {
+                    s.reset();
+                    let k = k0 * (1.0 + dk * f64::EPSILON);
+                    let lin = LinearPlant::with_damping(jt, jq, k, dg_dq, 0.0).unwrap();
+                    let case = format!("{:?} {budget:?} {lin:?}", targets.ratio());
+                    check(&mut s, &lin, &case);
+                }
+            }
+        }
+    }
+}
+
+/// The free design's counterpart: with targets whose ratios multiply to more than 1 the
+/// closed form has ks < 0 (without link damping ks > 0 iff w1 w2 < w_ref^2, docs/control.md
+/// Sec. 2), so under ks >= 0 the free family scan runs, and its member nearest the targets
+/// lies on the grid's line `r1 r2 = 1`, where ks = 0 exactly: nodes 12 and 12 of 25 (both
+/// ratios 1) for the targets (1, 1.2), nodes 10 and 14 (0.61, 1.65; their product rounds to
+/// 1 + 4e-16) for (0.6, 2). Rounding of k_phi or dg/dq must neither switch the design to
+/// another member nor reject the nearest one. Unbounded and budgeted alike (the budgeted
+/// scan's coarser grid has the same nodes).
+#[test]
+fn free_design_does_not_switch_members_on_rounding_at_a_box_edge() {
+    let xi = crate::control::DEFAULT_XI;
+    let node = |i| grid(i, GRID_N, GRID_LO, GRID_HI);
+    for (ratio, nodes) in [
+        ([1.0, 1.2], (node(12), node(12))),
+        ([0.6, 2.0], (node(10), node(14))),
+    ] {
+        let t = PoleTargets::new([xi; 2], ratio).unwrap();
+        on_rounded_plants(t, |s, lin, case| {
+            let out = s.schedule(lin).unwrap();
+            assert_eq!(out.mode, DesignMode::Family, "{case}");
+            assert!(GainBounds::default().contains(&out.gains), "{case}");
+            // the member at the grid nodes nearest the targets
+            let w = lin.reference_frequency();
+            let poly = target_polynomial([xi; 2], [nodes.0 * w, nodes.1 * w]);
+            let want = gains_for_polynomial(lin, poly).unwrap();
+            let sc = scales(lin);
+            let (got, want_a) = (to_array(&out.gains), to_array(&want));
+            for ((a, b), s) in got.iter().zip(want_a).zip(sc) {
+                assert!(
+                    (a - b).abs() <= 1e-6 * s,
+                    "{case}: {:?} against the nearest member {want:?}",
+                    out.gains
+                );
+            }
+            assert!(out.gains.ks <= 1e-9 * sc[3], "{case}: {:?}", out.gains);
+        });
+    }
+}
+
+/// The closed form passes the same rule: targets with `r1 r2 = 1` put it on ks = 0 itself,
+/// and rounding must not send some plants to the family scan (a member at other ratios).
+#[test]
+fn closed_form_on_a_box_edge_stays_the_design() {
+    let t = PoleTargets::new([crate::control::DEFAULT_XI; 2], [0.8, 1.25]).unwrap();
+    on_rounded_plants(t, |s, lin, case| {
+        let free = crate::control::design_gains(lin, &t).unwrap();
+        let out = s.schedule(lin).unwrap();
+        let (g, _) = s.clone().schedule_gains(lin).unwrap();
+        assert_eq!(out.mode, DesignMode::ClosedForm, "{case}: {:?}", out.gains);
+        assert_eq!(out.gains, GainBounds::default().clip(&free), "{case}");
+        assert_eq!(g, out.gains, "{case}");
+    });
+}

@@ -4,31 +4,12 @@
 //! be its state matrix; and the scheduled gains must not jump between design branches
 //! from one step to the next at rest.
 
+use super::test_fixtures::{arm7, arm7_q_d, hold, measurement, online_feedback, rest_state};
 use super::total_stiffness_tests::arm7_rest;
 use super::*;
 use crate::controller::ReferenceSample;
 use crate::sim::SimConfig;
 use nalgebra::DMatrix;
-
-pub(super) fn hold(q_d: &[f64]) -> Vec<ReferenceSample> {
-    q_d.iter()
-        .map(|&q| ReferenceSample {
-            q,
-            ..ReferenceSample::default()
-        })
-        .collect()
-}
-
-pub(super) fn measurement(y: &[f64], n: usize, t: f64) -> RobotMeasurement<'_> {
-    RobotMeasurement {
-        t,
-        theta: &y[..n],
-        q: &y[n..2 * n],
-        sigma: &y[2 * n..3 * n],
-        dtheta: &y[3 * n..4 * n],
-        dq: &y[4 * n..5 * n],
-    }
-}
 
 /// d/dz of (dtheta, dq, ddtheta, ddq) at z = (theta, q, dtheta, dq) of the plant state `x`
 /// (sigma held at x's), the motor torque from a copy of `ctrl` at every z; central
@@ -99,31 +80,13 @@ fn mismatches(
 /// (`design_at`) is the loop the controller runs, entry by entry.
 #[test]
 fn arm7_link_side_coupled_loop_is_the_jacobian_of_the_running_loop() {
-    let (robot, _, x_tot, q_d, _) = arm7_rest();
+    let robot = arm7();
     let n = robot.n();
-    let joint = robot.transmissions()[0].joint().clone();
-    let sigma = vec![joint.element().sigma_stiffest(); n];
-    let config = RobotFeedbackConfig {
-        gravity: crate::control::GravityCompensation::Online,
-        ..RobotFeedbackConfig::default()
-    };
-    let mut ctrl = RobotStateFeedback::new(
-        &robot,
-        joint_scheduler().unwrap(),
-        RobotGainPolicy::Scheduled,
-        config,
-        &sigma,
-    )
-    .unwrap();
-    let mut rd = crate::rigid::RigidBodyData::new(robot.rigid());
-    let mut g = vec![0.0; n];
-    crate::rigid::gravity_torque(robot.rigid(), &mut rd, &q_d, &mut g).unwrap();
-    let mut x = x_tot;
-    for i in 0..n {
-        let phi = crate::preset::deflection_for_torque(joint.element(), g[i], sigma[i]);
-        x[i] = q_d[i] + phi.unwrap();
-        x[2 * n + i] = sigma[i];
-    }
+    let q_d = arm7_q_d(n);
+    let stiffest = robot.transmissions()[0].joint().element().sigma_stiffest();
+    let sigma = vec![stiffest; n];
+    let mut ctrl = online_feedback(&robot, &sigma);
+    let x = rest_state(&robot, &q_d, &sigma);
     let reference = hold(&q_d);
     let jac = closed_loop_jacobian(&robot, &ctrl, &x, &reference);
     let a = design_at(&mut ctrl, &q_d, &sigma)

@@ -45,6 +45,8 @@ mod sampled_tests;
 #[cfg(test)]
 mod stream_tests;
 #[cfg(test)]
+mod test_fixtures;
+#[cfg(test)]
 mod tests;
 #[cfg(test)]
 mod total_stiffness_tests;

@@ -3,6 +3,7 @@
 //! bound means per mode what it means per joint, and the one-link robot under any bounds
 //! is the single joint under the same bounds.
 
+use super::test_fixtures::{lcg, robot};
 use super::tests::{assert_close, config, pair};
 use super::*;
 use crate::catalog;
@@ -10,8 +11,7 @@ use crate::control::{
     design_gains, ControllerConfig, GainBounds, GainScheduler, Gravity as CtrlGravity, LinearPlant,
     PoleTargets, StateFeedbackController,
 };
-use crate::dynamics::{ModelKind, PlantParams, State};
-use crate::rigid::RigidBodyModel;
+use crate::dynamics::{ModelKind, State};
 use crate::sim::{simulate, ExternalTorque, PulseShape, Reference, Scenario};
 use crate::{Gains, VsaError};
 use proptest::prelude::*;
@@ -97,13 +97,6 @@ fn one_link_modal_design_under_bounds_is_the_single_joint() {
     );
 }
 
-fn urdf(name: &str) -> String {
-    format!(
-        "{}/../../python/varistiff/data/robots/{name}.urdf",
-        env!("CARGO_MANIFEST_DIR")
-    )
-}
-
 /// The modal design of `bounds` at rest at `q` (None where the springs cannot hold the arm).
 fn modal_at(
     name: &str,
@@ -113,22 +106,10 @@ fn modal_at(
     preset: f64,
     bounds: GainBounds,
 ) -> Option<(RobotStateFeedback, CoupledLoop)> {
-    let joint = if qa {
-        catalog::qa_joint().unwrap()
-    } else {
-        catalog::vs_joint().unwrap()
-    };
-    let rigid = RigidBodyModel::from_urdf_file(urdf(name))
-        .unwrap()
-        .with_gravity([0.0, 0.0, -9.81 * load]);
-    let n = rigid.nv();
-    let robot = Robot::new(
-        rigid,
-        vec![joint.clone(); n],
-        PlantParams::new(ModelKind::Reduced),
-    )
-    .unwrap();
-    let sigma = vec![joint.element().sigma_from_fraction(preset).unwrap(); n];
+    let robot = robot(name, qa, load);
+    let n = robot.n();
+    let element = robot.transmissions()[0].joint().element();
+    let sigma = vec![element.sigma_from_fraction(preset).unwrap(); n];
     let scheduler = GainScheduler::new(bounds, PoleTargets::default(), 40).unwrap();
     let config = RobotFeedbackConfig {
         structure: GainStructure::Modal,
@@ -185,13 +166,7 @@ proptest! {
 /// 1/sqrt(2) as unbounded, so keeping the design unbounded changes nothing there.
 #[test]
 fn sign_bounds_bind_rarely_on_the_modal_design() {
-    let mut seed = 11u64;
-    let mut rnd = || {
-        seed = seed
-            .wrapping_mul(6364136223846793005)
-            .wrapping_add(1442695040888963407);
-        (seed >> 11) as f64 / (1u64 << 53) as f64
-    };
+    let mut rnd = lcg(11);
     for name in ["planar_2r", "arm7"] {
         let (mut cases, mut active, mut worst_active) = (0, 0, f64::INFINITY);
         for _ in 0..300 {

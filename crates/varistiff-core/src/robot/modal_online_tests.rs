@@ -2,33 +2,10 @@
 //! measured in tau_d, theta_d and tau_ff the loop gets + (I + Kt + Kp K^-1) G dq, and the
 //! matrix-form map (`modal_online`) makes the online loop equal to the designed one.
 
+use super::test_fixtures::{arm7_q_d, full, hold, lcg, rest_state, robot};
 use super::*;
-use crate::catalog;
 use crate::control::{GainScheduler, GravityCompensation, PoleTargets};
-use crate::dynamics::{ModelKind, PlantParams};
-use crate::rigid::RigidBodyModel;
 use crate::{Gains, VsaError};
-
-pub(super) fn urdf(name: &str) -> String {
-    format!(
-        "{}/../../python/varistiff/data/robots/{name}.urdf",
-        env!("CARGO_MANIFEST_DIR")
-    )
-}
-
-/// `name` with `qa` or VS joints and gravity scaled by `load`.
-pub(super) fn robot(name: &str, qa: bool, load: f64) -> Robot {
-    let joint = if qa {
-        catalog::qa_joint().unwrap()
-    } else {
-        catalog::vs_joint().unwrap()
-    };
-    let rigid = RigidBodyModel::from_urdf_file(urdf(name))
-        .unwrap()
-        .with_gravity([0.0, 0.0, -9.81 * load]);
-    let n = rigid.nv();
-    Robot::new(rigid, vec![joint; n], PlantParams::new(ModelKind::Reduced)).unwrap()
-}
 
 /// Unbounded: the eigenvalue test is of the design, not of the bounds.
 fn wide() -> GainScheduler {
@@ -67,17 +44,6 @@ pub(super) fn modal_at(
         Ok(lin) => Some((c, lin)),
         Err(VsaError::InfeasibleTorque { .. }) => None,
         Err(e) => panic!("{e}"),
-    }
-}
-
-/// Deterministic uniform numbers in [0, 1).
-pub(super) fn lcg(seed: u64) -> impl FnMut() -> f64 {
-    let mut s = seed;
-    move || {
-        s = s
-            .wrapping_mul(6364136223846793005)
-            .wrapping_add(1442695040888963407);
-        (s >> 11) as f64 / (1u64 << 53) as f64
     }
 }
 
@@ -139,9 +105,6 @@ fn online_modal_loop_is_the_designed_loop_at_random_configurations() {
 /// tests check), online gravity term included: the step runs the analysed law.
 #[test]
 fn modal_step_linearises_to_its_coupled_loop() {
-    use crate::controller::ReferenceSample;
-    use crate::preset::deflection_for_torque;
-    use crate::rigid::{gravity_torque, RigidBodyData};
     for (name, qa, load, preset) in [("planar_2r", false, 1.0, 0.4), ("arm7", true, 1.3, 0.7)] {
         let r = robot(name, qa, load);
         let n = r.n();
@@ -149,21 +112,11 @@ fn modal_step_linearises_to_its_coupled_loop() {
         for gravity in [GravityCompensation::Online, GravityCompensation::Desired] {
             let (mut c, lin) = modal_at(&r, gravity, &q_d, preset).unwrap();
             let sigma = c.sigma().to_vec();
-            let mut g = vec![0.0; n];
-            gravity_torque(r.rigid(), &mut RigidBodyData::new(r.rigid()), &q_d, &mut g).unwrap();
-            let mut x0 = vec![0.0; 4 * n];
-            for i in 0..n {
-                let e = r.transmissions()[i].joint().element();
-                x0[i] = q_d[i] + deflection_for_torque(e, g[i], sigma[i]).unwrap();
-                x0[n + i] = q_d[i];
-            }
-            let refs: Vec<ReferenceSample> = q_d
-                .iter()
-                .map(|&q| ReferenceSample {
-                    q,
-                    ..ReferenceSample::default()
-                })
-                .collect();
+            // (theta, q) at rest, then (dtheta, dq) = 0: the loop's state order
+            let mut x0 = rest_state(&r, &q_d, &sigma);
+            x0.truncate(2 * n);
+            x0.resize(4 * n, 0.0);
+            let refs = hold(&q_d);
             let mut tau = |x: &[f64]| {
                 let meas = RobotMeasurement {
                     t: 0.0,
@@ -210,32 +163,19 @@ fn modal_step_linearises_to_its_coupled_loop() {
 /// 0.6 s move from q = 0 (the move of `tests/test_robot_control.py`).
 #[test]
 fn online_modal_controller_rests_at_q_d() {
-    use crate::preset::deflection_for_torque;
-    use crate::rigid::{gravity_torque, RigidBodyData};
     use crate::sim::Reference;
     for name in ["planar_2r", "arm7"] {
         let r = robot(name, false, 1.0);
         let n = r.n();
-        let q_d: Vec<f64> = (0..n).map(|i| 0.3 - 0.5 * i as f64 / 6.0).collect();
+        let q_d = arm7_q_d(n);
         let q0 = vec![0.0; n];
         let (mut c, _) = modal_at(&r, GravityCompensation::Online, &q0, 0.6).unwrap();
         // the plant: the full model (4), the default of `vs.simulate`
-        let r = Robot::new(
-            r.rigid().clone(),
-            r.transmissions()
-                .iter()
-                .map(|p| p.joint().clone())
-                .collect(),
-            PlantParams::new(ModelKind::Full),
-        )
-        .unwrap();
+        let r = full(&r);
         let sigma = c.sigma().to_vec();
-        let mut g = vec![0.0; n];
-        gravity_torque(r.rigid(), &mut RigidBodyData::new(r.rigid()), &q0, &mut g).unwrap();
         let mut scen = RobotScenario::hold(&q0, &sigma);
+        scen.initial = rest_state(&r, &q0, &sigma);
         for i in 0..n {
-            let e = r.transmissions()[i].joint().element();
-            scen.initial[i] = q0[i] + deflection_for_torque(e, g[i], sigma[i]).unwrap();
             scen.references[i] = Reference::SmoothStep {
                 q0: q0[i],
                 q1: q_d[i],

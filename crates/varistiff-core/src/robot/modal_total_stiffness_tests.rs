@@ -3,10 +3,9 @@
 //! matrix, is the design's T^-T diag([T' K_tot T]_ii) T^-1 (and how far that is from K_tot),
 //! the damping, a constant external torque on arm7, and the rest at q_d.
 
-use super::modal_online_tests::{lcg, robot};
+use super::test_fixtures::{arm7, arm7_k_tot, arm7_q_d, full, lcg, robot};
 use super::*;
 use crate::control::GravityCompensation;
-use crate::dynamics::{ModelKind, PlantParams};
 use crate::sim::SimConfig;
 use crate::VsaError;
 use nalgebra::DMatrix;
@@ -73,14 +72,19 @@ fn static_stiffness(lin: &CoupledLoop) -> DMatrix<f64> {
     compliance.try_inverse().unwrap()
 }
 
-/// The design's claim T^-T diag([T' K_tot T]_ii) T^-1, T the modes of (K + G, M) computed
-/// here with nalgebra.
-fn claimed_stiffness(lin: &CoupledLoop, k_tot: &[f64]) -> DMatrix<f64> {
+/// T, the modes of (K + G, M) (T' M T = I), computed here with nalgebra.
+fn modes(lin: &CoupledLoop) -> DMatrix<f64> {
     let l = lin.mass.clone().cholesky().unwrap().l();
     let l_inv = l.clone().try_inverse().unwrap();
     let s = &l_inv * (&lin.stiffness + &lin.dg_dq) * l_inv.transpose();
     let s = (&s + s.transpose()) * 0.5;
-    let t = l_inv.transpose() * s.symmetric_eigen().eigenvectors;
+    l_inv.transpose() * s.symmetric_eigen().eigenvectors
+}
+
+/// The design's claim T^-T diag([T' K_tot T]_ii) T^-1, T the modes of (K + G, M) computed
+/// here with nalgebra.
+fn claimed_stiffness(lin: &CoupledLoop, k_tot: &[f64]) -> DMatrix<f64> {
+    let t = modes(lin);
     let kt = DMatrix::from_diagonal(&nalgebra::DVector::from_column_slice(k_tot));
     let modal = t.transpose() * kt * &t;
     let t_inv = t.try_inverse().unwrap();
@@ -146,37 +150,16 @@ fn modal_total_stiffness_static_stiffness_is_the_designed_one() {
 
 /// T^-T diag(lambda_i - d_i) T^-1 with d_i = [T' K T]_ii: gravity mode by mode.
 fn claimed_gravity(lin: &CoupledLoop) -> DMatrix<f64> {
-    let l = lin.mass.clone().cholesky().unwrap().l();
-    let l_inv = l.clone().try_inverse().unwrap();
-    let s = &l_inv * (&lin.stiffness + &lin.dg_dq) * l_inv.transpose();
-    let s = (&s + s.transpose()) * 0.5;
-    let t = l_inv.transpose() * s.symmetric_eigen().eigenvectors;
+    let t = modes(lin);
     let g = t.transpose() * &lin.dg_dq * &t;
     let t_inv = t.try_inverse().unwrap();
     t_inv.transpose() * DMatrix::from_diagonal(&g.diagonal()) * t_inv
 }
 
-/// `r` on the full model (4), the plant of `vs.simulate`.
-fn full(r: &Robot) -> Robot {
-    Robot::new(
-        r.rigid().clone(),
-        r.transmissions()
-            .iter()
-            .map(|p| p.joint().clone())
-            .collect(),
-        PlantParams::new(ModelKind::Full),
-    )
-    .unwrap()
-}
-
 /// Whether every mode's tie (16) is feasible: 0 < kappa_i < d_i (else the scheduler keeps
 /// the free design or kappa_i = 0, and the mode is stiffer than asked).
 fn tie_feasible(lin: &CoupledLoop, k_tot: &[f64], gravity: GravityCompensation) -> bool {
-    let l = lin.mass.clone().cholesky().unwrap().l();
-    let l_inv = l.clone().try_inverse().unwrap();
-    let s = &l_inv * (&lin.stiffness + &lin.dg_dq) * l_inv.transpose();
-    let s = (&s + s.transpose()) * 0.5;
-    let t = l_inv.transpose() * s.symmetric_eigen().eigenvectors;
+    let t = modes(lin);
     let kt = DMatrix::from_diagonal(&nalgebra::DVector::from_column_slice(k_tot));
     let along = (t.transpose() * kt * &t).diagonal();
     let d = (t.transpose() * &lin.stiffness * &t).diagonal();
@@ -200,10 +183,10 @@ fn tie_feasible(lin: &CoupledLoop, k_tot: &[f64], gravity: GravityCompensation) 
 #[test]
 fn arm7_modal_total_stiffness_rests_at_q_d_and_deflects_as_designed() {
     use crate::sim::{ExternalTorque, Reference};
-    let r = robot("arm7", false, 1.0);
+    let r = arm7();
     let n = r.n();
-    let q_d: Vec<f64> = (0..n).map(|i| 0.3 - 0.5 * i as f64 / 6.0).collect();
-    let k_tot: Vec<f64> = (0..n).map(|i| 80.0 - 40.0 * i as f64 / 6.0).collect();
+    let q_d = arm7_q_d(n);
+    let k_tot = arm7_k_tot(n);
     let online = GravityCompensation::Online;
     let (c, lin) = modal_total_at(&r, online, &q_d, &k_tot, 3.0).unwrap();
     let xi = lin.damping().unwrap();

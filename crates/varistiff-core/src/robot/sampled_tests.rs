@@ -2,58 +2,24 @@
 //! robot advanced one control period under the controller, its continuous limit, and what
 //! it says about arm7's wrist at the stiffest preset.
 
-use super::linearisation_tests::{hold, measurement};
+use super::test_fixtures::{arm7, arm7_q_d, hold, measurement, online_feedback, rest_state};
 use super::*;
-use crate::catalog;
-use crate::control::GravityCompensation;
-use crate::dynamics::{ModelKind, PlantParams};
-use crate::rigid::{gravity_torque, RigidBodyData, RigidBodyModel};
 use crate::sim::SimConfig;
 
 /// arm7 with VS-Joints at `preset` (fraction of the adjuster range, 1 = stiffest),
 /// decentralised link-side design, online gravity, at rest at q_d = (0.3 .. -0.2):
 /// the robot, the controller after one step there, the rest state, q_d.
 fn arm7_at_rest(preset: f64) -> (Robot, RobotStateFeedback, Vec<f64>, Vec<f64>) {
-    let urdf = concat!(
-        env!("CARGO_MANIFEST_DIR"),
-        "/../../python/varistiff/data/robots/arm7.urdf"
-    );
-    let joint = catalog::vs_joint().unwrap();
-    let rigid = RigidBodyModel::from_urdf_file(urdf).unwrap();
-    let robot = Robot::new(
-        rigid.clone(),
-        vec![joint.clone(); 7],
-        PlantParams::new(ModelKind::Reduced),
-    )
-    .unwrap();
-    let n = 7;
-    let (lo, hi) = joint.element().sigma_range();
-    let s = joint.element().sigma_stiffest();
+    let robot = arm7();
+    let n = robot.n();
+    let element = robot.transmissions()[0].joint().element();
+    let (lo, hi) = element.sigma_range();
+    let s = element.sigma_stiffest();
     let soft = if s == hi { lo } else { hi };
     let sigma = vec![soft + preset * (s - soft); n];
-    let q_d: Vec<f64> = (0..n).map(|i| 0.3 - 0.5 * i as f64 / 6.0).collect();
-    let config = RobotFeedbackConfig {
-        gravity: GravityCompensation::Online,
-        ..RobotFeedbackConfig::default()
-    };
-    let mut ctrl = RobotStateFeedback::new(
-        &robot,
-        joint_scheduler().unwrap(),
-        RobotGainPolicy::Scheduled,
-        config,
-        &sigma,
-    )
-    .unwrap();
-    let mut rd = RigidBodyData::new(&rigid);
-    let mut g = vec![0.0; n];
-    gravity_torque(&rigid, &mut rd, &q_d, &mut g).unwrap();
-    let mut x = vec![0.0; 6 * n];
-    for i in 0..n {
-        let phi = crate::preset::deflection_for_torque(joint.element(), g[i], sigma[i]);
-        x[i] = q_d[i] + phi.unwrap();
-        x[n + i] = q_d[i];
-        x[2 * n + i] = sigma[i];
-    }
+    let q_d = arm7_q_d(n);
+    let mut ctrl = online_feedback(&robot, &sigma);
+    let x = rest_state(&robot, &q_d, &sigma);
     let mut cmd = RobotCommand::zeros(n);
     ctrl.step(&measurement(&x, n, 0.0), &hold(&q_d), &mut cmd)
         .unwrap();

@@ -2,72 +2,39 @@
 //! the arm rests at q_d, a constant external torque deflects each joint by
 //! tau_ext,i / k_tot,i (gravity compensated at the measured q), and sigma_d follows the load.
 
+use super::test_fixtures::{
+    arm7, arm7_k_tot, arm7_q_d, hold, measurement, online_feedback, rest_state, robot,
+};
 use super::tests::config;
 use super::*;
 use crate::catalog;
-use crate::control::GravityCompensation;
-use crate::dynamics::{ModelKind, PlantParams};
 use crate::joint::Joint;
-use crate::rigid::{gravity_torque, RigidBodyData, RigidBodyModel};
 use crate::sim::ExternalTorque;
-
-fn planar_2r(joint: &Joint) -> (RigidBodyModel, Robot) {
-    let urdf = concat!(
-        env!("CARGO_MANIFEST_DIR"),
-        "/../../python/varistiff/data/robots/planar_2r.urdf"
-    );
-    let rigid = RigidBodyModel::from_urdf_file(urdf).unwrap();
-    let robot = Robot::new(
-        rigid.clone(),
-        vec![joint.clone(); 2],
-        PlantParams::new(ModelKind::Reduced),
-    )
-    .unwrap();
-    (rigid, robot)
-}
 
 /// The controller in total-stiffness mode and a scenario starting at the loaded rest.
 fn setup(
     joint: &Joint,
     robot: &Robot,
-    rigid: &RigidBodyModel,
     q_d: [f64; 2],
     k_tot: [f64; 2],
 ) -> (RobotStateFeedback, RobotScenario) {
     let sigma = vec![joint.element().sigma_from_fraction(0.5).unwrap(); 2];
-    let config = RobotFeedbackConfig {
-        gravity: GravityCompensation::Online,
-        ..RobotFeedbackConfig::default()
-    };
-    let ctrl = RobotStateFeedback::new(
-        robot,
-        joint_scheduler().unwrap(),
-        RobotGainPolicy::Scheduled,
-        config,
-        &sigma,
-    )
-    .unwrap()
-    .with_total_stiffness(&k_tot, 3.0)
-    .unwrap();
+    let ctrl = online_feedback(robot, &sigma)
+        .with_total_stiffness(&k_tot, 3.0)
+        .unwrap();
     let mut scen = RobotScenario::hold(&q_d, &sigma);
-    let mut rd = RigidBodyData::new(rigid);
-    let mut g = [0.0; 2];
-    gravity_torque(rigid, &mut rd, &q_d, &mut g).unwrap();
-    for i in 0..2 {
-        let phi = crate::preset::deflection_for_torque(joint.element(), g[i], sigma[i]).unwrap();
-        scen.initial[i] = q_d[i] + phi;
-    }
+    scen.initial = rest_state(robot, &q_d, &sigma);
     (ctrl, scen)
 }
 
 #[test]
 fn total_stiffness_mode_rests_at_q_d_and_deflects_by_k_tot() {
     let joint = catalog::vs_joint().unwrap();
-    let (rigid, robot) = planar_2r(&joint);
+    let robot = robot("planar_2r", false, 1.0);
     let q_d = [0.4, -0.6];
     let k_tot = [60.0, 35.0];
     // at rest: the arm holds q_d under gravity
-    let (mut ctrl, mut scen) = setup(&joint, &robot, &rigid, q_d, k_tot);
+    let (mut ctrl, mut scen) = setup(&joint, &robot, q_d, k_tot);
     scen.references[0] = crate::sim::Reference::SmoothStep {
         q0: q_d[0] - 0.2,
         q1: q_d[0],
@@ -89,7 +56,7 @@ fn total_stiffness_mode_rests_at_q_d_and_deflects_by_k_tot() {
 
     // a constant torque on joint 2: Delta q_i = tau_ext,i / k_tot,i (gravity online)
     let tau_ext = 0.6;
-    let (mut ctrl, mut scen) = setup(&joint, &robot, &rigid, q_d, k_tot);
+    let (mut ctrl, mut scen) = setup(&joint, &robot, q_d, k_tot);
     scen.disturbances[1] = ExternalTorque::Constant {
         tau: tau_ext,
         t0: 0.3,
@@ -115,7 +82,7 @@ fn total_stiffness_mode_rests_at_q_d_and_deflects_by_k_tot() {
 #[test]
 fn total_stiffness_inputs_are_checked() {
     let joint = catalog::qa_joint().unwrap();
-    let (_, robot) = planar_2r(&joint);
+    let robot = robot("planar_2r", true, 1.0);
     let sigma = vec![joint.element().sigma_stiffest(); 2];
     let make = |structure| {
         RobotStateFeedback::new(
@@ -148,67 +115,23 @@ fn total_stiffness_inputs_are_checked() {
 /// k_tot = (80 .. 40) N m/rad (as `tests/test_robot_control.py`), and its rest point:
 /// x = (theta, q, sigma, 0, 0, 0) with sigma = sigma_d(g(q_d)).
 pub(super) fn arm7_rest() -> (Robot, RobotStateFeedback, Vec<f64>, Vec<f64>, Vec<f64>) {
-    use crate::controller::ReferenceSample;
-    let urdf = concat!(
-        env!("CARGO_MANIFEST_DIR"),
-        "/../../python/varistiff/data/robots/arm7.urdf"
-    );
-    let joint = catalog::vs_joint().unwrap();
-    let rigid = RigidBodyModel::from_urdf_file(urdf).unwrap();
-    let robot = Robot::new(
-        rigid.clone(),
-        vec![joint.clone(); 7],
-        PlantParams::new(ModelKind::Reduced),
-    )
-    .unwrap();
-    let n = 7;
-    let q_d: Vec<f64> = (0..n).map(|i| 0.3 - 0.5 * i as f64 / 6.0).collect();
-    let k_tot: Vec<f64> = (0..n).map(|i| 80.0 - 40.0 * i as f64 / 6.0).collect();
-    let sigma0 = vec![joint.element().sigma_stiffest(); n];
-    let config = RobotFeedbackConfig {
-        gravity: GravityCompensation::Online,
-        ..RobotFeedbackConfig::default()
-    };
-    let mut ctrl = RobotStateFeedback::new(
-        &robot,
-        joint_scheduler().unwrap(),
-        RobotGainPolicy::Scheduled,
-        config,
-        &sigma0,
-    )
-    .unwrap()
-    .with_total_stiffness(&k_tot, 3.0)
-    .unwrap();
-    let mut rd = RigidBodyData::new(&rigid);
-    let mut g = vec![0.0; n];
-    gravity_torque(&rigid, &mut rd, &q_d, &mut g).unwrap();
-    let reference: Vec<ReferenceSample> = q_d
-        .iter()
-        .map(|&q| ReferenceSample {
-            q,
-            ..ReferenceSample::default()
-        })
-        .collect();
-    let (mut x, mut sigma) = (vec![0.0; 6 * n], sigma0);
+    let robot = arm7();
+    let n = robot.n();
+    let q_d = arm7_q_d(n);
+    let k_tot = arm7_k_tot(n);
+    let mut sigma = vec![robot.transmissions()[0].joint().element().sigma_stiffest(); n];
+    let mut ctrl = online_feedback(&robot, &sigma)
+        .with_total_stiffness(&k_tot, 3.0)
+        .unwrap();
+    let reference = hold(&q_d);
+    let mut x = vec![];
     let mut cmd = RobotCommand::zeros(n);
     // sigma_d depends on tau_d = g(q_d) only: two passes reach the fixed point
     for _ in 0..2 {
-        for i in 0..n {
-            let phi = crate::preset::deflection_for_torque(joint.element(), g[i], sigma[i]);
-            x[i] = q_d[i] + phi.unwrap();
-            x[n + i] = q_d[i];
-            x[2 * n + i] = sigma[i];
-        }
-        let meas = RobotMeasurement {
-            t: 0.0,
-            theta: &x[..n],
-            q: &x[n..2 * n],
-            sigma: &x[2 * n..3 * n],
-            dtheta: &x[3 * n..4 * n],
-            dq: &x[4 * n..5 * n],
-        };
+        x = rest_state(&robot, &q_d, &sigma);
         ctrl.reset();
-        ctrl.step(&meas, &reference, &mut cmd).unwrap();
+        ctrl.step(&measurement(&x, n, 0.0), &reference, &mut cmd)
+            .unwrap();
         sigma = cmd.sigma_d.clone();
     }
     (robot, ctrl, x, q_d, k_tot)

@@ -13,11 +13,22 @@
 //! [T' K_tot T]_ii); online, the loop is the one designed at q_d (`modal_online`), so the
 //! tie absorbs gamma_i (kappa_i = [T' K_tot T]_ii - gamma_i, 0 if negative: the mode is then
 //! stiffer than asked).
+//!
+//! At q_d a mode whose gravity is more destabilising than the stiffness asked along it
+//! (kappa_i + gamma_i <= 0) has no stable tie: under kp = c (1 + kt) the constant
+//! coefficient of its closed-loop quartic is (1 + kt) d_i^2 (kappa_i + gamma_i) /
+//! (d_i - kappa_i), so every tied design has a real unstable pole (the tied family has no
+//! member, and the optimiser behind it ended on 1 + kt = 1e-3 with the pole slowed, not
+//! stable: +0.24 rad/s on arm7, docs/control.md Sec. 8). Such a mode keeps the free design
+//! instead, as for kappa_i >= d_i (the scheduler's `stiffness_met = false`): stable and
+//! stiffer than asked.
 
 use super::modal::ModalWorkspace;
 
 /// kappa_i, the stiffness (N m/rad per unit modal coordinate) mode `i` is tied to by (16):
 /// [T' K_tot T]_ii, minus gamma_i = lambda_i - d_i under online gravity, floored at 0.
+/// With gravity at q_d and kappa_i + gamma_i <= 0 (no stable tie), d_i: the scheduler then
+/// keeps the free design (k_tot >= k_phi).
 #[inline]
 pub(super) fn mode_total_stiffness(
     modal: &ModalWorkspace,
@@ -30,7 +41,9 @@ pub(super) fn mode_total_stiffness(
     let gamma = modal.lambda[i] - d;
     if online {
         (along - gamma).max(0.0)
-    } else {
+    } else if along + gamma > 0.0 {
         along
+    } else {
+        d
     }
 }

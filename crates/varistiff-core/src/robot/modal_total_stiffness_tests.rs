@@ -118,6 +118,7 @@ fn modal_total_stiffness_static_stiffness_is_the_designed_one() {
                 };
                 cases += 1;
                 let xi = lin.damping().unwrap();
+                assert!(xi[0] > 0.0, "{name} {gravity:?} q {q:?}: damping {xi:?}");
                 worst_xi = worst_xi.min(xi[0]);
                 let stat = static_stiffness(&lin);
                 let mut claim = claimed_stiffness(&lin, &k_tot);
@@ -148,6 +149,63 @@ fn modal_total_stiffness_static_stiffness_is_the_designed_one() {
     }
 }
 
+/// The random arm7 case with gravity at q_d that had an unstable mode (the first of the five
+/// of 60 in `modal_total_stiffness_static_stiffness_is_the_designed_one` before the fix):
+/// the shoulder mode's gravity stiffness gamma is more destabilising than the stiffness
+/// asked along it, so no tie (16) of that mode is stable (the tied family had no member and
+/// the optimiser behind it ended at 1 + kt = 1e-3 with a real pole at +0.24 rad/s). The
+/// mode keeps the free design: every eigenvalue at the target damping, the static stiffness
+/// positive along every mode, the asked [T' K_tot T]_ii + gamma_i along the others.
+#[test]
+fn modal_total_stiffness_at_q_d_keeps_the_free_design_where_no_tie_is_stable() {
+    let r = robot("arm7", false, 1.4587475240201904);
+    let q = [
+        0.0019357049386667935,
+        -0.24075867875202883,
+        -0.14765192798949567,
+        0.03426015190680598,
+        1.4225519965794042,
+        0.1361322351038039,
+        0.20840328108031247,
+    ];
+    let k_tot = [
+        30.327212437628273,
+        54.89286162121637,
+        64.61340808291197,
+        25.466053630379612,
+        79.1750748321654,
+        81.41708067063699,
+        95.5344890521693,
+    ];
+    let at_q_d = GravityCompensation::Desired;
+    let (_, lin) = modal_total_at(&r, at_q_d, &q, &k_tot, 3.11210224090029).unwrap();
+    assert!(!tie_feasible(&lin, &k_tot, at_q_d));
+    let xi = lin.damping().unwrap();
+    for x in &xi {
+        assert!((x - std::f64::consts::FRAC_1_SQRT_2).abs() < 1e-6, "{xi:?}");
+    }
+    let t = modes(&lin);
+    let kt = DMatrix::from_diagonal(&nalgebra::DVector::from_column_slice(&k_tot));
+    let along = (t.transpose() * kt * &t).diagonal();
+    let g = (t.transpose() * &lin.dg_dq * &t).diagonal();
+    let stat = (t.transpose() * static_stiffness(&lin) * &t).diagonal();
+    let mut free = 0;
+    for i in 0..stat.len() {
+        let asked = along[i] + g[i];
+        assert!(stat[i] > 0.0, "mode {i}: static stiffness {}", stat[i]);
+        if asked > 0.0 {
+            assert!((stat[i] - asked).abs() <= 1e-6 * along.amax(), "mode {i}");
+        } else {
+            free += 1;
+            eprintln!(
+                "mode {i}: asked {} + gamma {} = {asked}, free design {}",
+                along[i], g[i], stat[i]
+            );
+        }
+    }
+    assert_eq!(free, 1);
+}
+
 /// T^-T diag(lambda_i - d_i) T^-1 with d_i = [T' K T]_ii: gravity mode by mode.
 fn claimed_gravity(lin: &CoupledLoop) -> DMatrix<f64> {
     let t = modes(lin);
@@ -156,8 +214,9 @@ fn claimed_gravity(lin: &CoupledLoop) -> DMatrix<f64> {
     t_inv.transpose() * DMatrix::from_diagonal(&g.diagonal()) * t_inv
 }
 
-/// Whether every mode's tie (16) is feasible: 0 < kappa_i < d_i (else the scheduler keeps
-/// the free design or kappa_i = 0, and the mode is stiffer than asked).
+/// Whether every mode's tie (16) is feasible: 0 < kappa_i < d_i, and with gravity at q_d
+/// kappa_i + gamma_i > 0 (a stable tie exists; else the scheduler keeps the free design or
+/// kappa_i = 0, and the mode is stiffer than asked).
 fn tie_feasible(lin: &CoupledLoop, k_tot: &[f64], gravity: GravityCompensation) -> bool {
     let t = modes(lin);
     let kt = DMatrix::from_diagonal(&nalgebra::DVector::from_column_slice(k_tot));
@@ -165,11 +224,11 @@ fn tie_feasible(lin: &CoupledLoop, k_tot: &[f64], gravity: GravityCompensation) 
     let d = (t.transpose() * &lin.stiffness * &t).diagonal();
     let g = (t.transpose() * &lin.dg_dq * &t).diagonal();
     (0..d.len()).all(|i| {
-        let kappa = match gravity {
-            GravityCompensation::Online => along[i] - g[i],
-            GravityCompensation::Desired => along[i],
+        let (kappa, stable) = match gravity {
+            GravityCompensation::Online => (along[i] - g[i], true),
+            GravityCompensation::Desired => (along[i], along[i] + g[i] > 0.0),
         };
-        kappa > 0.0 && kappa < d[i]
+        kappa > 0.0 && kappa < d[i] && stable
     })
 }
 

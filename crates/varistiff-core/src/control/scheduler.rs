@@ -323,8 +323,9 @@ impl GainScheduler {
     }
 
     /// Designs the gains for `plant` under the total-stiffness specification (15)-(16),
-    /// `k_tot` (N m/rad, finite, >= 0). When `k_tot >= k_phi` or the bounds exclude every
-    /// `kp = c (1 + kt)`, the free design is returned with `stiffness_met = false`.
+    /// `k_tot` (N m/rad, finite, >= 0). When `k_tot >= k_phi`, when `k_tot + dg/dq <= 0`
+    /// (no tied design is stable) or when the bounds exclude every `kp = c (1 + kt)`, the
+    /// free design is returned with `stiffness_met = false`.
     pub fn schedule_with_stiffness(
         &mut self,
         plant: &LinearPlant,
@@ -339,7 +340,10 @@ impl GainScheduler {
                 max: plant.k_phi(),
             });
         }
-        let out = if k_tot < plant.k_phi() {
+        // Tied, the constant coefficient of the closed-loop quartic is
+        // (1 + kt) k_phi^2 (k_tot + dg/dq) / (k_phi - k_tot): with k_tot + dg/dq <= 0 (gravity
+        // softer than the stiffness asked) every tied design has an unstable real pole.
+        let out = if k_tot < plant.k_phi() && k_tot + plant.dg_dq() > 0.0 {
             let c = stiffness_link(plant.k_phi(), k_tot);
             match self.schedule_linked(plant, c) {
                 Some(o) => o,

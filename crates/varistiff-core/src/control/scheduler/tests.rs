@@ -315,3 +315,27 @@ fn closed_form_on_a_box_edge_stays_the_design() {
         assert_eq!(g, out.gains, "{case}");
     });
 }
+
+/// A total stiffness softer than gravity's destabilising slope (k_tot + dg/dq <= 0) has no
+/// stable tied design (the quartic's constant coefficient is (1 + kt) k_phi^2 (k_tot +
+/// dg/dq) / (k_phi - k_tot) < 0): the scheduler keeps the free design, stable, and says
+/// the stiffness is not met; just above the limit the tie holds and is stable. Unbounded
+/// and budgeted.
+#[test]
+fn total_stiffness_below_the_gravity_slope_keeps_the_free_design() {
+    let plant = LinearPlant::new(0.5, 0.143, 270.0, -30.0).unwrap();
+    for budget in [Budget::Unbounded, Budget::Evaluations(48)] {
+        let mut s = GainScheduler::default().with_budget(budget).unwrap();
+        for k_tot in [10.0, 30.0] {
+            let out = s.schedule_with_stiffness(&plant, k_tot).unwrap();
+            assert!(!out.stiffness_met, "{budget:?} k_tot {k_tot}");
+            let c0 = closed_loop_polynomial(&plant, &out.gains)[0];
+            assert!(c0 > 0.0 && out.damping[0] > 0.0, "{budget:?}: {out:?}");
+        }
+        let out = s.schedule_with_stiffness(&plant, 60.0).unwrap();
+        assert!(
+            out.stiffness_met && out.damping[0] > 0.0,
+            "{budget:?}: {out:?}"
+        );
+    }
+}

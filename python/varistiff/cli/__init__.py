@@ -77,6 +77,19 @@ def _one_line(exc: BaseException) -> str:
     return str(exc).translate(str.maketrans(_LINE_BREAKS))
 
 
+def _caused_by_interrupt(exc: BaseException) -> bool:
+    """Whether Ctrl-C is behind ``exc``: an extension module interrupted in its first import
+    (SciPy's pybind11 modules) re-raises the KeyboardInterrupt as an ImportError from it."""
+    seen: set[int] = set()
+    e: BaseException | None = exc
+    while e is not None and id(e) not in seen:
+        if isinstance(e, KeyboardInterrupt):
+            return True
+        seen.add(id(e))
+        e = e.__cause__ or e.__context__
+    return False
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     """Entry point of the console script; returns the exit status."""
     try:
@@ -102,6 +115,9 @@ def main(argv: Sequence[str] | None = None) -> int:
         print(f"varistiff: error: {_one_line(exc)}", file=sys.stderr)
         return 2
     except Exception as exc:  # a bug, not bad input: one line, status 1 (VARISTIFF_DEBUG=1: raise)
+        if _caused_by_interrupt(exc):
+            print("varistiff: interrupted", file=sys.stderr)
+            return 130
         if os.environ.get("VARISTIFF_DEBUG"):
             raise
         print(f"varistiff: internal error: {type(exc).__name__}: {_one_line(exc)}", file=sys.stderr)

@@ -37,7 +37,8 @@ use nalgebra::Complex;
 /// Which stage of the strategy produced the gains.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum DesignMode {
-    /// The closed-form pole placement (unconstrained design inside the box).
+    /// The closed-form pole placement (unconstrained design inside the box; with a control
+    /// period, the sampling-aware one).
     ClosedForm,
     /// A member of the zero-cost family found inside the box.
     Family,

@@ -4,20 +4,8 @@
 
 use super::test_fixtures::{arm7_q_d, full, hold, lcg, rest_state, robot};
 use super::*;
-use crate::control::{GainScheduler, GravityCompensation, PoleTargets};
-use crate::{Gains, VsaError};
-
-/// Unbounded: the eigenvalue test is of the design, not of the bounds.
-fn wide() -> GainScheduler {
-    let g = |v: f64| Gains {
-        kp: v,
-        kd: v,
-        kt: v,
-        ks: v,
-    };
-    let b = crate::control::GainBounds::new(g(-1e12), g(1e12)).unwrap();
-    GainScheduler::new(b, PoleTargets::default(), 40).unwrap()
-}
+use crate::control::GravityCompensation;
+use crate::VsaError;
 
 /// The modal controller with `gravity` designed at rest at `q` (None where the springs
 /// cannot hold the arm at this preset).
@@ -38,8 +26,14 @@ pub(super) fn modal_at(
         gravity,
         ..RobotFeedbackConfig::default()
     };
-    let mut c =
-        RobotStateFeedback::new(robot, wide(), RobotGainPolicy::Scheduled, config, &sigma).unwrap();
+    let mut c = RobotStateFeedback::new(
+        robot,
+        modal_scheduler().unwrap(),
+        RobotGainPolicy::Scheduled,
+        config,
+        &sigma,
+    )
+    .unwrap();
     match design_at(&mut c, &q[..n], &sigma) {
         Ok(lin) => Some((c, lin)),
         Err(VsaError::InfeasibleTorque { .. }) => None,

@@ -20,15 +20,16 @@
 //! (d_i - kappa_i), so every tied design has a real unstable pole (the tied family has no
 //! member, and the optimiser behind it ended on 1 + kt = 1e-3 with the pole slowed, not
 //! stable: +0.24 rad/s on arm7, docs/control.md Sec. 8). Such a mode keeps the free design
-//! instead, as for kappa_i >= d_i (the scheduler's `stiffness_met = false`): stable and
-//! stiffer than asked.
+//! instead (`stiffness_met = false`): stable and stiffer than asked. The rule is the
+//! scheduler's own, for every caller: `GainScheduler::schedule_with_stiffness` designs free
+//! where k_tot + dg/dq <= 0, here (kappa_i + gamma_i) m_i.
 
 use super::modal::ModalWorkspace;
 
 /// kappa_i, the stiffness (N m/rad per unit modal coordinate) mode `i` is tied to by (16):
 /// [T' K_tot T]_ii, minus gamma_i = lambda_i - d_i under online gravity, floored at 0.
-/// With gravity at q_d and kappa_i + gamma_i <= 0 (no stable tie), d_i: the scheduler then
-/// keeps the free design (k_tot >= k_phi).
+/// (With gravity at q_d and kappa_i + gamma_i <= 0, no tie is stable: the scheduler keeps
+/// the free design.)
 #[inline]
 pub(super) fn mode_total_stiffness(
     modal: &ModalWorkspace,
@@ -41,9 +42,7 @@ pub(super) fn mode_total_stiffness(
     let gamma = modal.lambda[i] - d;
     if online {
         (along - gamma).max(0.0)
-    } else if along + gamma > 0.0 {
-        along
     } else {
-        d
+        along
     }
 }

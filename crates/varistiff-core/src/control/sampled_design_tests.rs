@@ -178,6 +178,25 @@ fn scheduler_with_a_control_period_reports_the_sampled_poles_at_the_targets() {
     // schedule_gains gives the same gains (no continuous fast path with a period)
     let mut s2 = GainScheduler::default().with_control_period(dt).unwrap();
     assert_eq!(s2.schedule_gains(&plant).unwrap().0, g);
+    // outside the box (kp capped below the sampled design's): both entry points give the
+    // continuous strategy's gains, inside the box
+    let min = crate::control::GainBounds::default().min();
+    let mut max = crate::control::GainBounds::default().max();
+    max.kp = 0.5 * g.kp;
+    let bounds = crate::control::GainBounds::new(min, max).unwrap();
+    let capped = || {
+        GainScheduler::new(bounds, PoleTargets::default(), 40)
+            .unwrap()
+            .with_control_period(dt)
+            .unwrap()
+    };
+    let out = capped().schedule(&plant).unwrap();
+    assert_ne!(out.mode, crate::control::DesignMode::ClosedForm);
+    assert!(out.gains.kp <= max.kp);
+    assert_eq!(
+        capped().schedule_gains(&plant).unwrap(),
+        (out.gains, out.bounds_active)
+    );
     // without a period the scheduler is the paper's continuous one
     let mut c = GainScheduler::default();
     assert_eq!(

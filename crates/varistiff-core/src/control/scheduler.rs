@@ -301,11 +301,15 @@ impl GainScheduler {
     /// without the poles, damping ratios and cost of its [`ScheduleOutput`].
     pub fn schedule_gains(&mut self, plant: &LinearPlant) -> Result<(Gains, bool)> {
         if self.control_period.is_some() {
-            // the sampling-aware closed form, without its poles
+            // the sampling-aware closed form, without its poles; outside the box the
+            // continuous strategy, without a second exponential
             if let Some((g, _)) = self.sampled_gains(plant) {
                 self.warm = Some(g);
                 return Ok((g, self.bounds.on_bound(&g)));
             }
+            let out = self.schedule_free_continuous(plant, true);
+            self.warm = Some(out.gains);
+            return Ok((out.gains, out.bounds_active));
         } else if self.budget == Budget::Unbounded {
             if let Ok(g) = super::design::design_gains(plant, &self.targets) {
                 let inside = if self.bounds.contains(&g) {
@@ -460,6 +464,17 @@ impl GainScheduler {
         }
     }
 
+    /// [`Self::schedule_free`] without the sampled closed form, for a caller that has
+    /// already found it outside the box (no second exponential). Out of line, with its own
+    /// copy of the two-line dispatch, so that `schedule_free` compiles as before.
+    #[inline(never)]
+    fn schedule_free_continuous(&self, plant: &LinearPlant, stiffness_met: bool) -> ScheduleOutput {
+        match self.budget {
+            Budget::Unbounded => self.schedule_free_unbounded(plant, stiffness_met),
+            Budget::Evaluations(n) => self.schedule_free_bounded(plant, stiffness_met, n),
+        }
+    }
+
     /// With a control period: the sampling-aware closed form when it lies inside the box,
     /// its poles and damping those of the sampled loop (`ln(z) / T`). Out of line: the
     /// continuous design's step stays as it was.
@@ -500,6 +515,9 @@ impl GainScheduler {
         }
     }
 
+    // always: with two callers LLVM outlines it, which costs the single joint's step a
+    // ScheduleOutput copy (+0.34 % instructions per `closed_loop` run, measured)
+    #[inline(always)]
     fn schedule_free_unbounded(&self, plant: &LinearPlant, stiffness_met: bool) -> ScheduleOutput {
         let xi = self.targets.xi();
         let closed = super::design::design_gains(plant, &self.targets).ok();

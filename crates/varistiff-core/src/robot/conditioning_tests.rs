@@ -233,11 +233,17 @@ fn check_derivative(
             rnea(robot.rigid(), &mut rd, q, dq, ddq, &mut h).unwrap();
             let mut m = vec![0.0; n * n];
             crba(robot.rigid(), &mut rd, q, &mut m).unwrap();
+            // the bias forces (Coriolis, gravity) h(q, dq, 0) cancel too
+            let mut bias = vec![0.0; n];
+            rnea(robot.rigid(), &mut rd, q, dq, &vec![0.0; n], &mut bias).unwrap();
             for i in 0..n {
                 let lhs = h[i] + data.armature[i] * ddq[i];
-                // the scale of the terms that cancel: |M_i.| |ddq| and the forces
+                // the scale of the terms that cancel: |M_i.| |ddq|, the bias and the forces
                 let mddq: f64 = (0..n).map(|j| (m[i * n + j] * ddq[j]).abs()).sum();
-                let scale = mddq + data.tau_link[i].abs() + (data.armature[i] * ddq[i]).abs();
+                let scale = mddq
+                    + bias[i].abs()
+                    + data.tau_link[i].abs()
+                    + (data.armature[i] * ddq[i]).abs();
                 let res = (lhs - data.tau_link[i]).abs();
                 prop_assert!(
                     res <= 1e-8 * scale.max(1e-300),

@@ -1,19 +1,36 @@
 #!/usr/bin/env bash
-# Runs every test: Rust (core unit + property tests) and Python (pytest).
-# Installs what it needs itself, so it works on a fresh clone.
+# Runs every test: Rust (core and C ABI unit, property and integration tests, the C and C++
+# examples under valgrind), the wheel in a fresh venv, and Python (pytest on every core).
+# Installs what it needs itself (into the active Python), so it works on a fresh clone.
+#
+# The Rust code is compiled once per profile: one interpreter for every build (PYO3_PYTHON:
+# pyo3's build script, and so everything above it, is not rerun between the editable install
+# and the wheel), core and C ABI tests in one cargo invocation. Each phase prints its time;
+# pytest runs last, so that its closing line ends the log.
 set -euo pipefail
 cd "$(dirname "$0")/.."
-python3 -m pip install --quiet --disable-pip-version-check -e ".[dev]"
+PY=$(python3 -c 'import sys; print(sys.executable)')
+export PYO3_PYTHON="$PY" VARISTIFF_PYTHON="$PY"
+t_all=$SECONDS
+t=$SECONDS
+phase() { echo "=== phase $1: $((SECONDS - t)) s"; t=$SECONDS; }
+
+"$PY" -m pip install --quiet --disable-pip-version-check -e ".[dev]"
+phase "install (editable build)"
 cargo fmt --all -- --check
-cargo clippy -p varistiff-core --all-targets --quiet -- -D warnings
-cargo clippy -p varistiff-python --quiet -- -D warnings
-cargo clippy -p varistiff-ffi --all-targets --quiet -- -D warnings
-cargo test -p varistiff-core --release
-cargo test -p varistiff-ffi --release
-bash scripts/test_ffi.sh
 ruff check python tests benchmarks examples scripts docs/tutorials
+cargo clippy -p varistiff-core -p varistiff-ffi --all-targets --quiet -- -D warnings
+cargo clippy -p varistiff-python --quiet -- -D warnings
+phase "fmt, ruff, clippy"
+cargo test -p varistiff-core -p varistiff-ffi --release
+phase "cargo test"
+bash scripts/test_ffi.sh
+phase "C ABI examples, valgrind"
 # the core's API reference: every public item documented (docs/about-docs.md)
 RUSTDOCFLAGS="-D missing_docs -D warnings" cargo doc -p varistiff-core --no-deps --quiet
+phase "cargo doc"
 # the wheel in a fresh venv without Rust (the docs site is built by tests/test_docs.py)
 bash scripts/test_wheel.sh
-python3 -m pytest tests
+phase "wheel"
+echo "=== before pytest: $((SECONDS - t_all)) s"
+"$PY" -m pytest tests -n "${PYTEST_WORKERS:-auto}" -p no:cacheprovider

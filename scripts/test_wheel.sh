@@ -14,7 +14,7 @@ t0=$SECONDS
 
 # 1. Build (maturin: a dev dependency). The wheel reuses target/ (the editable install
 #    compiled the core already); the sdist only packs the sources.
-maturin build --release --quiet -o "$WORK/dist"
+maturin build --release --quiet -i "$PY" -o "$WORK/dist"  # the editable build's interpreter: no rebuild
 maturin sdist -o "$WORK/dist" > "$WORK/sdist.log" 2>&1 || { cat "$WORK/sdist.log"; exit 1; }
 WHEEL=$(ls "$WORK"/dist/varistiff-*-cp310-abi3-manylinux_*.whl)
 ls "$WORK"/dist/varistiff-*.tar.gz > /dev/null

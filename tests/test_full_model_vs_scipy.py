@@ -104,11 +104,42 @@ def test_full_model_matches_independent_scipy_integration(runs):
     assert np.all(err < 1e-7), dict(zip(NAMES, err, strict=True))
 
 
+def _reference(t_eval: np.ndarray, rtol: float) -> np.ndarray:
+    j = vs.joint("vs_joint")
+    el = j.element
+    sigma0 = el.sigma_from_fraction(0.5)
+    y0 = [0.5 * el.phi_limit(sigma0), 0.0, sigma0, 0.0, 0.3, 0.0]
+    rhs = _vs_rhs(j.params(), el.sigma_from_fraction(0.6))
+    ref = solve_ivp(rhs, (0.0, 1.0), y0, method="DOP853", rtol=rtol, atol=rtol * 1e-2,
+                    t_eval=t_eval)
+    assert ref.success
+    return ref.y
+
+
 def test_the_difference_is_rk4_truncation_error_of_order_four():
-    e10, e20 = _errors(*_run(10000.0)), _errors(*_run(20000.0))
-    ratio = e10 / e20
-    # halving the step divides a 4th-order error by ~16: the two models are the same
-    assert np.all(ratio > 10.0), dict(zip(NAMES, ratio, strict=True))
+    """Halving the step divides a 4th-order error by ~16: the two models are the same.
+
+    The order is measured only where it can be: on every state whose error at the finer
+    step is 100x above the reference's own floor, estimated as the difference of two
+    DOP853 references (rtol 1e-12 and 1e-13). At 10 and 20 kHz theta and q are at that
+    floor (~1e-13 .. 1e-12): the ratio would measure SciPy's tolerance, not our order."""
+    coarse, fine = _run(4000.0)[0], _run(8000.0)[0]
+    t = coarse["t"]
+    assert np.array_equal(fine["t"], t)  # the same control-rate samples
+    tight, loose = _reference(t, 1e-13), _reference(t, 1e-12)
+    scale = np.maximum(1.0, np.max(np.abs(tight), axis=1))
+    floor = np.max(np.abs(tight - loose), axis=1) / scale
+
+    def err(r):
+        return np.array([np.max(np.abs(r[n] - tight[i])) for i, n in enumerate(NAMES)]) / scale
+
+    e_coarse, e_fine = err(coarse), err(fine)
+    measurable = [n for i, n in enumerate(NAMES) if e_fine[i] > 100.0 * floor[i]]
+    # the adjuster and the velocities must be measurable, or the test measures nothing
+    assert {"sigma", "dtheta", "dq", "dsigma"} <= set(measurable), (measurable, floor, e_fine)
+    ratio = {n: e_coarse[i] / e_fine[i] for i, n in enumerate(NAMES) if n in measurable}
+    # order 4: 16 asymptotically (19 at this step); order 3 gives 8, order 5 gives 32
+    assert all(12.0 < r < 24.0 for r in ratio.values()), ratio
 
 
 def test_the_run_is_not_trivial(runs):

@@ -13,8 +13,12 @@ def simulate(joint: Any = None, controller: Any = None, **kwargs: Any) -> Any:
     """Simulates a joint (a :class:`varistiff.Joint`, a built-in joint name or a joint
     file; the keywords of :func:`varistiff.simulation.simulate`, whose signature this
     function reports) or a robot (a :class:`varistiff.Robot`; the keywords of
-    :func:`varistiff.robot.simulate_robot`). The default controller is
-    ``"state-feedback"`` for both: the paper's (12), on every joint of a robot. Returns a
+    :func:`varistiff.robot.simulate_robot`). The default controller is the core's: the
+    paper's (12) (``"state-feedback"``, robust design) for a joint, and (12) designed mode
+    by mode for the loop sampled at the control rate (``"modal"``, sampling-aware) for a
+    robot, so that both defaults keep their damping as sampled (tests/test_safe_defaults.py).
+    Every run reports ``params["min_sampled_damping"]`` and warns below 0.3
+    (:mod:`varistiff.sampled_loop`). Returns a
     :class:`varistiff.SimulationResult`, or a :class:`varistiff.RobotResult` with per-joint
     signals."""
     if isinstance(joint, Robot):

@@ -15,9 +15,9 @@ from typing import Any
 
 import numpy as np
 
-from varistiff import _core, long_run
+from varistiff import _core, long_run, sampled_loop
 from varistiff.config import defaults
-from varistiff.errors import ParameterError, SimulationInterrupted
+from varistiff.errors import ParameterError, SimulationInterrupted, VaristiffError
 from varistiff.joints import Joint
 from varistiff.joints import joint as builtin_joint
 from varistiff.rigid_body import RigidBody, robot_urdf
@@ -398,6 +398,8 @@ def simulate_robot(
         )
         raise SimulationInterrupted(err, partial)
     result = RobotResult(signals, names, n, params=params, error=err, _from_core=True)
+    result.params["min_sampled_damping"] = xi = _min_sampled_damping(robot, params)
+    sampled_loop.warn_if_poor(xi, f"simulate({robot.name}, {controller!r})", rate)
     if err is not None and raise_on_error:
         from varistiff import errors
 
@@ -405,17 +407,38 @@ def simulate_robot(
     return result
 
 
+def _min_sampled_damping(robot: Robot, params: dict[str, Any]) -> float | None:
+    """min_sampled_damping of a robot run (:mod:`varistiff.sampled_loop`): the run's
+    scheduled controller designed at rest at its start and target configurations, the
+    coupled loop sampled at the control rate. None for controllers without a designed loop
+    (pd, fixed-gain, none), or where no configuration has one (a preset that cannot hold
+    the arm there)."""
+    if params["controller"] not in ("state-feedback", "modal"):
+        return None
+    configs = [params["q0"]] + ([params["q1"]] if params["q1"] is not None else [])
+    worst = math.inf
+    for q in configs:
+        try:
+            d = robot_gains(robot, q, params["preset"], params["controller"],
+                            design=params["design"], control_rate=params["control_rate"],
+                            sampling_aware=params["sampling_aware"])
+        except VaristiffError:
+            continue
+        worst = min(worst, *d["sampled_damping"])
+    return None if worst == math.inf else float(worst)
+
+
 def robot_gains(
     robot: Robot,
     q: float | Sequence[float] | None = None,
     preset: float | Sequence[float] = 1.0,
-    controller: str = "state-feedback",
+    controller: str = _RUN["controller"],
     design: str = _RUN["design"],
     control_rate: float | None = None,
     sampling_aware: bool = _RUN["sampling_aware"],
 ) -> dict[str, Any]:
-    """The gains ``controller`` (``"state-feedback"`` or ``"modal"``, of ``design``
-    ``"robust"`` or ``"paper"``) designs at rest at
+    """The gains ``controller`` (``"state-feedback"`` or ``"modal"``, default the robots'
+    default, of ``design`` ``"robust"`` or ``"paper"``) designs at rest at
     configuration ``q`` (rad, default 0), as n x n matrices in the convention
     ``tau_m = tau_ff + Kp e_theta + Kd de_theta + Kt e_tau + Ks de_tau`` (the matrix form of
     (12)), with the linearised robot (``M``, ``B``, ``K`` = diag(k_phi), ``dg_dq``) and
@@ -425,7 +448,7 @@ def robot_gains(
     ``sampled_damping``: the damping ratios of the same loop sampled at ``control_rate``
     (Hz, > 0; default the core's) with the torque held, each eigenvalue z as the pole
     ln(z) / T (negative: unstable). sampling_aware: the gains designed for that sampled
-    loop (see :func:`simulate_robot`)."""
+    loop (see :func:`simulate_robot`; default the robots' default, on)."""
     n = robot.n
     config = _vector("q", 0.0 if q is None else q, n)
     rate = 1.0 / _CONFIG["control_dt"] if control_rate is None else float(control_rate)

@@ -46,10 +46,11 @@ from varistiff.scenario import Dissipation, SensorNoise
 
 #: The controllers compared: name -> keywords of :func:`varistiff.simulate` for a robot.
 CONTROLLERS: dict[str, dict[str, Any]] = {
-    "state-feedback": {"controller": "state-feedback", "design": "robust"},
-    "state-feedback-paper": {"controller": "state-feedback", "design": "paper"},
-    "modal": {"controller": "modal", "design": "robust"},
-    "modal-paper": {"controller": "modal", "design": "paper"},
+    "state-feedback": {"controller": "state-feedback", "design": "robust", "sampling_aware": False},
+    "state-feedback-paper": {"controller": "state-feedback", "design": "paper",
+                             "sampling_aware": False},
+    "modal": {"controller": "modal", "design": "robust", "sampling_aware": False},
+    "modal-paper": {"controller": "modal", "design": "paper", "sampling_aware": False},
     "fixed-gain": {"controller": "fixed-gain"},
     "pd": {"controller": "pd"},
 }

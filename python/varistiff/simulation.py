@@ -12,7 +12,7 @@ from collections.abc import Callable, Sequence
 from dataclasses import field
 from typing import Any
 
-from varistiff import long_run
+from varistiff import long_run, sampled_loop
 from varistiff import testbed as _testbed
 from varistiff.config import DEFAULTS, check_keys, core_config, defaults, plain
 from varistiff.control import GainBounds
@@ -316,7 +316,10 @@ def simulate(
         label=f"simulating {j.name}",
         params=params,
     )
-    return long_run.finish_single(out, _result, params, raise_on_error)
+    res = long_run.finish_single(out, _result, params, raise_on_error)
+    res.params["min_sampled_damping"] = xi = sampled_loop.joint_run(res, res.params)
+    sampled_loop.warn_if_poor(xi, f"simulate({j.name})", res.params["control_rate"])
+    return res
 
 
 def simulate_batch(

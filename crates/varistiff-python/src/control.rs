@@ -3,8 +3,8 @@ use numpy::PyArray2;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use varistiff_core::control::{
-    GainBounds, GainScheduler, LinearPlant, PoleTargets, ScheduleOutput, INPUT_NAMES, OUTPUT_NAMES,
-    STATE_NAMES,
+    sampled_damping, GainBounds, GainScheduler, LinearPlant, PoleTargets, ScheduleOutput,
+    INPUT_NAMES, OUTPUT_NAMES, STATE_NAMES,
 };
 use varistiff_core::Gains;
 
@@ -166,8 +166,70 @@ pub fn linearise<'py>(
     Ok(d)
 }
 
+/// The smallest damping ratio of the joint's loop (8)-(9), sampled every `control_dt` s
+/// with the torque held, over the operating points i given by the stiffness `k_phi[i]`,
+/// the gravity stiffness `dg_dq[i]` and the gains `kp[i] kd[i] kt[i] ks[i]` of (12) (all
+/// the same length); points where no finite loop exists (k_phi <= 0, non-finite gains)
+/// are skipped. None when none is left. Errors: a bad `control_dt` or inertia.
+#[pyfunction]
+#[pyo3(signature = (j_theta, j_q, k_phi, dg_dq, kp, kd, kt, ks, control_dt, damping=0.0))]
+#[allow(clippy::too_many_arguments)]
+pub fn min_sampled_damping(
+    j_theta: f64,
+    j_q: f64,
+    k_phi: Vec<f64>,
+    dg_dq: Vec<f64>,
+    kp: Vec<f64>,
+    kd: Vec<f64>,
+    kt: Vec<f64>,
+    ks: Vec<f64>,
+    control_dt: f64,
+    damping: f64,
+) -> PyResult<Option<f64>> {
+    LinearPlant::with_damping(j_theta, j_q, 1.0, 0.0, damping).py()?;
+    if !(control_dt > 0.0 && control_dt.is_finite()) {
+        return Err(varistiff_core::VsaError::OutOfRange {
+            name: "control_dt",
+            value: control_dt,
+            min: 0.0,
+            max: f64::INFINITY,
+        })
+        .py();
+    }
+    let n = k_phi.len();
+    if [dg_dq.len(), kp.len(), kd.len(), kt.len(), ks.len()]
+        .iter()
+        .any(|&l| l != n)
+    {
+        return Err(pyo3::exceptions::PyValueError::new_err(
+            "k_phi, dg_dq, kp, kd, kt, ks must have the same length",
+        ));
+    }
+    let mut worst: Option<f64> = None;
+    for i in 0..n {
+        let Ok(plant) = LinearPlant::with_damping(j_theta, j_q, k_phi[i], dg_dq[i], damping) else {
+            continue;
+        };
+        let g = Gains {
+            kp: kp[i],
+            kd: kd[i],
+            kt: kt[i],
+            ks: ks[i],
+        };
+        if let Ok(xi) = sampled_damping(&plant, &g, control_dt) {
+            worst = Some(worst.map_or(xi, |w: f64| w.min(xi)));
+        }
+    }
+    Ok(worst)
+}
+
 pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<PyGainScheduler>()?;
     m.add_function(wrap_pyfunction!(linearise, m)?)?;
+    m.add_function(wrap_pyfunction!(min_sampled_damping, m)?)?;
+    m.add(
+        "MIN_SAMPLED_DAMPING",
+        varistiff_core::control::MIN_SAMPLED_DAMPING,
+    )?;
     Ok(())
 }

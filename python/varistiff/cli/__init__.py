@@ -9,6 +9,7 @@ from __future__ import annotations
 import argparse
 import os
 import sys
+import warnings
 from collections.abc import Sequence
 
 from varistiff.errors import VaristiffError
@@ -90,11 +91,18 @@ def _caused_by_interrupt(exc: BaseException) -> bool:
     return False
 
 
+def _warning_line(message, category, *_args, **_kw) -> None:
+    """A warning as one line on stderr, ``varistiff: warning: ...`` (no source line)."""
+    print(f"varistiff: warning: {_one_line(message)}", file=sys.stderr)
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     """Entry point of the console script; returns the exit status."""
     try:
         args = build_parser().parse_args(argv)
-        return int(args.func(args) or 0)
+        with warnings.catch_warnings():
+            warnings.showwarning = _warning_line
+            return int(args.func(args) or 0)
     except UsageError as exc:
         print(_one_line(exc), file=sys.stderr)
         return 2

@@ -1,13 +1,16 @@
 """``varistiff gains --joint NAME --preset P [--torque T] [--link-inertia J] [--json]``, and
 ``varistiff gains --robot NAME|PATH --joints ... --preset P --q a,b,... --controller
-state-feedback|modal [--control-rate HZ] [--sampling-aware] --json`` for a robot (the gain
-matrices at a configuration, the damping of the coupled closed loop and of that loop sampled
-at the control rate)."""
+state-feedback|modal [--control-rate HZ] [--[no-]sampling-aware] --json`` for a robot (the
+gain matrices at a configuration, the damping of the coupled closed loop and of that loop
+sampled at the control rate). Both report ``min_sampled_damping`` and warn on stderr when it
+is below 0.3 (:mod:`varistiff.sampled_loop`)."""
 
 from __future__ import annotations
 
 import argparse
 
+from varistiff import _core, sampled_loop
+from varistiff.config import defaults
 from varistiff.control import design_gains
 from varistiff.joints import joint
 
@@ -31,20 +34,23 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     p.add_argument(
         "--controller",
         choices=("state-feedback", "modal"),
-        default="state-feedback",
-        help="with --robot: decentralised (state-feedback) or modal design",
+        default=None,
+        help="with --robot: decentralised (state-feedback) or modal design (default: the "
+        "core's robot default, modal)",
     )
     p.add_argument(
         "--control-rate",
         type=finite_float("--control-rate"),
         default=None,
-        help="with --robot: the rate of the sampled loop in sampled_damping (Hz; default the "
-        "core's)",
+        help="the rate of the sampled loop in sampled_damping / min_sampled_damping (Hz; "
+        "default the core's)",
     )
     p.add_argument(
         "--sampling-aware",
-        action="store_true",
-        help="with --robot: gains designed for the loop sampled at --control-rate",
+        action=argparse.BooleanOptionalAction,
+        default=None,
+        help="with --robot: gains designed for the loop sampled at --control-rate (default: "
+        "the core's robot default, on)",
     )
     p.add_argument("--torque", type=finite_float("--torque"), default=0.0, help="N m")
     p.add_argument(
@@ -64,14 +70,19 @@ def _run_robot(args: argparse.Namespace) -> int:
     from .simulate_robot_cmd import _floats, joints_arg
 
     arm = robot(args.robot, joints=joints_arg(args.joints))
+    run = defaults("robot")
     data = robot_gains(
         arm,
         _floats("--q", args.q),
         args.preset,
-        args.controller,
+        run["controller"] if args.controller is None else args.controller,
         control_rate=args.control_rate,
-        sampling_aware=args.sampling_aware,
+        sampling_aware=(
+            run["sampling_aware"] if args.sampling_aware is None else args.sampling_aware
+        ),
     )
+    data["min_sampled_damping"] = xi = min(data["sampled_damping"])
+    sampled_loop.warn_if_poor(xi, f"gains --robot {args.robot}", data["control_rate"])
     if args.json:
         print(dumps(data))
         return 0
@@ -97,6 +108,14 @@ def _run(args: argparse.Namespace) -> int:
         raise ParameterError("gains needs --joint NAME or --robot NAME|PATH", "--joint")
     rep = design_gains(joint(args.joint), args.preset, args.torque, args.link_inertia, args.dg_dq)
     data = rep.as_dict()
+    rate = args.control_rate
+    if rate is None:
+        rate = 1.0 / defaults("config")["control_dt"]
+    data["control_rate"] = rate
+    data["min_sampled_damping"] = xi = _core.min_sampled_damping(
+        rep.J_theta, rep.J_q, [rep.k_phi], [rep.dg_dq], [rep.kp], [rep.kd], [rep.kt], [rep.ks],
+        1.0 / rate)
+    sampled_loop.warn_if_poor(xi, f"gains --joint {args.joint}", rate)
     if args.json:
         print(dumps(data))
         return 0

@@ -48,8 +48,9 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     p.add_argument(
         "--controller",
         choices=(*CONTROLLERS, "modal"),
-        default="state-feedback",
-        help="modal: robots only (--robot)",
+        default=None,
+        help="default: the core's (state-feedback for a joint, modal for a robot); modal: "
+        "robots only (--robot)",
     )
     p.add_argument(
         "--model", choices=("reduced", "full"), default=defaults("plant")["model"]
@@ -127,6 +128,8 @@ def _run(args: argparse.Namespace) -> int:
         return simulate_robot_cmd.run_robot(args)
     if args.joint is None:
         raise ParameterError("simulate needs --joint NAME or --robot NAME|PATH", "--joint")
+    if args.controller is None:
+        args.controller = defaults("controller")["kind"]
     if args.controller == "modal":
         raise ParameterError(
             "--controller modal designs coupled gains for a robot: use it with --robot",
@@ -193,6 +196,7 @@ def _run(args: argparse.Namespace) -> int:
         "error": result.error,
         "metrics": summary_metrics(result, t_move, step) if running is None else running.result(),
         "trajectory": {"path": str(traj), "streamed": writer is not None},
+        "min_sampled_damping": result.params.get("min_sampled_damping"),
     }
     if writer is not None:
         summary["trajectory"]["samples"] = writer.samples

@@ -11,6 +11,7 @@ import json
 import sys
 from pathlib import Path
 
+from varistiff.config import defaults
 from varistiff.errors import ParameterError, SimulationInterrupted
 from varistiff.robot import robot, simulate_robot
 
@@ -37,9 +38,10 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     )
     p.add_argument(
         "--sampling-aware",
-        action="store_true",
+        action=argparse.BooleanOptionalAction,
+        default=None,
         help="with --robot: design the scheduled gains for the loop sampled at --control-rate "
-        "(default: the paper's continuous design)",
+        "(the default; --no-sampling-aware: the paper's continuous design)",
     )
 
 
@@ -108,7 +110,7 @@ def run_robot(args: argparse.Namespace) -> int:
     try:
         result = simulate_robot(
             arm,
-            args.controller,
+            defaults("robot")["controller"] if args.controller is None else args.controller,
             preset=args.preset,
             reference=args.reference,
             amplitude=args.amplitude,
@@ -127,7 +129,7 @@ def run_robot(args: argparse.Namespace) -> int:
             stream=traj if args.stream else None,
             # --design: of state-feedback and modal (default: the core's robot default)
             **({} if getattr(args, "design", None) is None else {"design": args.design}),
-            sampling_aware=args.sampling_aware,
+            **({} if args.sampling_aware is None else {"sampling_aware": args.sampling_aware}),
         )
     except SimulationInterrupted as exc:  # keep what was computed, then report
         result, partial = exc.result, True
@@ -146,6 +148,7 @@ def run_robot(args: argparse.Namespace) -> int:
         "error": result.error,
         "samples": samples,
         "trajectory": {"path": str(traj), "streamed": bool(args.stream), "samples": samples},
+        "min_sampled_damping": result.params.get("min_sampled_damping"),
     }
     (out_dir / "summary.json").write_text(dumps(summary) + "\n")
     if partial:

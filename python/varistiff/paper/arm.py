@@ -46,7 +46,7 @@ def _min_damping_along(arm, r, preset: float, controller: str) -> tuple[float, f
     for tk in np.linspace(T0, T0 + MOVE, 5):
         k = min(int(np.searchsorted(t, tk)), len(t) - 1)
         q = [float(r[f"q_d_{i}"][k]) for i in range(1, arm.n + 1)]
-        d = robot_gains(arm, q, preset, controller)
+        d = robot_gains(arm, q, preset, controller, sampling_aware=False)
         worst = min(worst, min(d["damping"]))
         worst_sampled = min(worst_sampled, min(d["sampled_damping"]))
     return float(worst), float(worst_sampled)
@@ -136,8 +136,9 @@ def point_to_point() -> Outcome:
 def _sim(arm, controller: str, preset: float, **kw):
     from varistiff.robot import simulate_robot
 
+    # the paper's continuous design (arm_sampling.py compares it with the sampling-aware one)
     args = dict(preset=preset, reference="step", amplitude=0.2, t0=T0,
-                move_duration=MOVE, duration=DURATION)
+                move_duration=MOVE, duration=DURATION, sampling_aware=False)
     args.update(kw)
     return simulate_robot(arm, controller, **args)
 
@@ -204,7 +205,8 @@ def coupling() -> Outcome:
     fig, ax = plt.subplots(figsize=(6.4, 3.6))
     width = 0.35
     for k, c in enumerate(("state-feedback", "modal")):
-        vals = [min(robot_gains(arm, q, 0.5, c)["damping"]) for q in configs.values()]
+        vals = [min(robot_gains(arm, q, 0.5, c, sampling_aware=False)["damping"])
+                for q in configs.values()]
         ax.bar(np.arange(2) + k * width, vals, width, label=c)
         for name, v in zip(configs, vals, strict=True):
             out.metrics.setdefault(name, {})[f"min_damping {c}"] = v

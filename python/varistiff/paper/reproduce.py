@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import warnings
 from collections.abc import Callable
 from pathlib import Path
 from typing import Any
@@ -10,6 +11,7 @@ from varistiff.jsonio import dumps
 from varistiff.paper import arm, arm_sampling, designs, experiments, fig10, fig15, scenarios, static
 from varistiff.paper.report import Claim, write_report
 from varistiff.paper.scenarios import Outcome
+from varistiff.sampled_loop import PoorlyDampedWarning
 
 # (label, function returning one Outcome or a list of them), in the paper's order.
 FIGURES: list[tuple[str, Callable[[], Any]]] = [
@@ -58,7 +60,11 @@ def reproduce(
     for label, fn in FIGURES:
         if progress:
             progress(label)
-        res = fn(seed=testbed_seed) if fn in SEEDED else fn()
+        # the figures run the paper's choices on purpose (PD in Fig. 14, the continuous
+        # design on the arms): their sampled damping is in the metrics, not a warning
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", PoorlyDampedWarning)
+            res = fn(seed=testbed_seed) if fn in SEEDED else fn()
         for o in res if isinstance(res, list) else [res]:
             outcomes.append(o)
             for stem, fig in o.figures.items():

@@ -11,6 +11,7 @@ pub mod linear_plant;
 mod optimize;
 pub mod poles;
 pub mod robust;
+pub mod sampled_check;
 pub mod sampled_design;
 pub mod scheduler;
 
@@ -22,6 +23,7 @@ pub use design::{
 pub use linear_plant::{LinearPlant, INPUT_NAMES, OUTPUT_NAMES, STATE_NAMES};
 pub use poles::{damping_ratio, pair_roots, quartic_roots, sorted_damping};
 pub use robust::{Design, RobustDesign};
+pub use sampled_check::{sampled_damping, MIN_SAMPLED_DAMPING};
 pub use sampled_design::{sampled_design_gains, SampledPlant};
 pub use scheduler::{
     Budget, DesignMode, GainScheduler, ScheduleOutput, StartGrid, StartTable, DEFAULT_EVAL_BUDGET,

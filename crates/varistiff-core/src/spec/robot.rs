@@ -20,7 +20,7 @@ pub const ROBOT_DESIGN: DesignSpec = DesignSpec::Paper;
 #[serde(default, deny_unknown_fields)]
 pub struct RobotRunSpec {
     /// Controller name: "state-feedback" (decentralised (12)), "modal", "fixed-gain",
-    /// "pd" or "none".
+    /// "pd" or "none"; default "modal" (the coupling designed in: docs/control.md Sec. 8).
     pub controller: String,
     /// Stiffness preset of every joint (fraction of its sigma range, 0..1, 1 = stiffest).
     pub preset: f64,
@@ -42,16 +42,21 @@ pub struct RobotRunSpec {
     pub design: DesignSpec,
     /// The scheduled controllers designed for the loop sampled at the control rate
     /// (`GainScheduler::with_control_period`, docs/control.md Sec. 8) instead of the
-    /// paper's continuous design; default false (the paper's).
+    /// paper's continuous design; default true: the paper's targets placed as the sampled
+    /// loop's eigenvalues, so that the default loop keeps its damping at the control rate
+    /// (arm7's light wrists at 1 kHz are unstable under the continuous design).
     pub sampling_aware: bool,
 }
 
 impl Default for RobotRunSpec {
-    /// State feedback at the stiffest preset; a 0.2 rad move of every joint from 0.2 s
-    /// lasting 1 s; an impact at 0.5 s; no spring damping.
+    /// The modal controller, sampling-aware, at the stiffest preset; a 0.2 rad move of
+    /// every joint from 0.2 s lasting 1 s; an impact at 0.5 s; no spring damping. The
+    /// modal, sampling-aware default is the one whose sampled loop keeps a damping of at
+    /// least 0.3 on every built-in robot and preset (tests/test_safe_defaults.py); the
+    /// decentralised design ignores the coupling and cannot (arm7 at 10 %: unstable).
     fn default() -> Self {
         Self {
-            controller: "state-feedback".into(),
+            controller: "modal".into(),
             preset: 1.0,
             reference: "step".into(),
             amplitude: 0.2,
@@ -60,7 +65,7 @@ impl Default for RobotRunSpec {
             impact_time: 0.5,
             spring_damping: 0.0,
             design: ROBOT_DESIGN,
-            sampling_aware: false,
+            sampling_aware: true,
         }
     }
 }

@@ -119,8 +119,9 @@ def test_c_robot_loop_is_the_python_robot_run(built: Path, robot_name, kind, con
     out = _run(built / "robot_loop", str(arm.urdf), "--controller", kind, "--preset", "0.5",
                "--amplitude", "0.2", "--duration", "1.5")
     q_c = np.array([float(v) for v in out.splitlines()[0].split()[1:]])
+    # the ABI's controller without a period is the continuous design
     r = vs.simulate(arm, controller, preset=0.5, reference="step", amplitude=0.2, t0=0.2,
-                    move_duration=0.5, duration=1.5)
+                    move_duration=0.5, duration=1.5, sampling_aware=False)
     assert r.completed, r.error
     q_py = r.joint("q")[:, -1]
     assert np.max(np.abs(q_c - q_py)) < 1e-9, (q_c, q_py)
@@ -139,8 +140,9 @@ def test_cpp_robot_loop_is_the_python_robot_run(built: Path, robot_name, kind, c
     out = _run(ROOT / "examples" / "cpp" / "robot_loop_cpp", str(arm.urdf), "--controller",
                kind, "--preset", "0.5", "--amplitude", "0.2", "--duration", "1.5")  # fmt: skip
     q_cpp = np.array([float(v) for v in out.splitlines()[0].split()[1:]])
+    # the ABI's controller without a period is the continuous design
     r = vs.simulate(arm, controller, preset=0.5, reference="step", amplitude=0.2, t0=0.2,
-                    move_duration=0.5, duration=1.5)  # fmt: skip
+                    move_duration=0.5, duration=1.5, sampling_aware=False)  # fmt: skip
     assert r.completed, r.error
     q_py = r.joint("q")[:, -1]
     assert q_cpp.shape == q_py.shape == (len(arm.joints),)
@@ -176,7 +178,7 @@ def test_c_and_cpp_robot_loop_run_the_sampling_aware_design(built: Path, kind, c
     kw = dict(preset=1.0, reference="step", amplitude=0.1, t0=0.2, move_duration=0.5,
               duration=1.5)
     aware = vs.simulate(arm, controller, sampling_aware=True, **kw)
-    plain = vs.simulate(arm, controller, **kw)
+    plain = vs.simulate(arm, controller, sampling_aware=False, **kw)
     q_py = aware.joint("q")[:, -1]
     assert np.max(np.abs(q_c - q_py)) < 1e-9, (q_c, q_py)
     assert np.max(np.abs(q_cpp - q_c)) < 1e-9, (q_cpp, q_c)

@@ -78,6 +78,7 @@ def test_one_link_decentralised_and_modal_equal_the_single_joint(tmp_path):
         runs[design] = single["q"]
         for controller in ("state-feedback", "modal"):
             r = vs.simulate(arm, controller, design=design, preset=0.4, reference="step",
+                            sampling_aware=False,
                             q1=[0.3], t0=0.2, move_duration=0.5, duration=1.5,
                             model="reduced")
             assert r.params["design"] == design
@@ -104,7 +105,7 @@ def test_robot_default_design_is_the_cores_paper_design():
 
 def test_gains_cli_prints_the_matrices_and_the_coupled_damping():
     p = run_cli("gains", "--robot", "planar_2r", "--joints", "vs_joint", "--preset", "0.5",
-                "--q", "0.3,-0.8", "--controller", "modal", "--json")
+                "--q", "0.3,-0.8", "--controller", "modal", "--no-sampling-aware", "--json")
     assert p.returncode == 0, p.stderr
     d = json.loads(p.stdout)
     for key in ("Kp", "Kd", "Kt", "Ks", "M", "B", "K", "dg_dq"):
@@ -112,7 +113,8 @@ def test_gains_cli_prints_the_matrices_and_the_coupled_damping():
     assert np.allclose(np.asarray(d["K"]), np.diag(np.diag(d["K"])))
     # the modal design is exact on the coupled loop: every eigenvalue at 1/sqrt(2)
     assert min(d["damping"]) > 0.707 - 1e-6
-    dec = robot_gains(vs.robot("planar_2r"), [0.3, -0.8], 0.5, "state-feedback")
+    dec = robot_gains(vs.robot("planar_2r"), [0.3, -0.8], 0.5, "state-feedback",
+                      sampling_aware=False)
     assert np.allclose(dec["Kp"], np.diag(np.diag(dec["Kp"])))  # decentralised: diagonal
     assert min(dec["damping"]) < min(d["damping"])  # and it damps the coupled loop less
     # whether a bound changed the design, per mode / per joint (the modal design has none)

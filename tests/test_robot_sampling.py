@@ -58,7 +58,7 @@ def test_sampling_aware_design_keeps_the_damping_of_the_sampled_arm_loop():
     time (limited by the coupling, not by the sampling)."""
     arm = vs.robot("arm7", joints="vs_joint")
     for controller in ("state-feedback", "modal"):
-        cont = robot_gains(arm, Q7, 1.0, controller)
+        cont = robot_gains(arm, Q7, 1.0, controller, sampling_aware=False)
         aware = robot_gains(arm, Q7, 1.0, controller, sampling_aware=True)
         assert min(cont["sampled_damping"]) < 0.0, controller
         if controller == "modal":
@@ -70,7 +70,7 @@ def test_sampling_aware_design_keeps_the_damping_of_the_sampled_arm_loop():
         assert abs(kp_a[6] - kp_c[6]) > 0.5 * abs(kp_c[6]) or controller == "modal"
     # a finer rate needs less correction: the design tends to the continuous one
     fine = robot_gains(arm, Q7, 1.0, "state-feedback", control_rate=1e5, sampling_aware=True)
-    kp = np.diag(robot_gains(arm, Q7, 1.0, "state-feedback")["Kp"])
+    kp = np.diag(robot_gains(arm, Q7, 1.0, "state-feedback", sampling_aware=False)["Kp"])
     assert np.max(np.abs(np.diag(fine["Kp"]) / kp - 1.0)) < 0.02
 
 

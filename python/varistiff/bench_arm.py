@@ -81,6 +81,7 @@ class Case:
             move_duration=self.move,
             duration=duration,
             model="reduced",
+            sampling_aware=False,  # the continuous design, as controller() steps it
             **gains,
         )
 

@@ -18,6 +18,7 @@ from __future__ import annotations
 
 import math
 import tempfile
+import warnings
 import xml.etree.ElementTree as ET
 from collections.abc import Callable
 from concurrent.futures import ThreadPoolExecutor, as_completed, wait
@@ -42,6 +43,7 @@ from varistiff.robustness import (
     faster_fraction,
     scaled_element,
 )
+from varistiff.sampled_loop import PoorlyDampedWarning
 from varistiff.scenario import Dissipation, SensorNoise
 
 #: The controllers compared: name -> keywords of :func:`varistiff.simulate` for a robot.
@@ -275,7 +277,11 @@ def run_case(
     else:
         kw.update(reference="step", amplitude=STEP_SIZE, t0=STEP_T0,
                   move_duration=STEP_DURATION, duration=DURATION)
-    return metrics(simulate_robot(plant, **kw), scenario)
+    # a study compares designs on purpose: the sampled damping is no warning here
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", PoorlyDampedWarning)
+        run = simulate_robot(plant, **kw)
+    return metrics(run, scenario)
 
 
 def _robot(name: Any) -> Robot:

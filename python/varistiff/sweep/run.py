@@ -13,6 +13,7 @@ import hashlib
 import io
 import math
 import tempfile
+import warnings
 from pathlib import Path
 from typing import Any
 
@@ -21,6 +22,7 @@ import numpy as np
 from varistiff import metrics as M
 from varistiff.config import defaults
 from varistiff.errors import VaristiffError
+from varistiff.sampled_loop import PoorlyDampedWarning
 from varistiff.sweep import fields as F
 from varistiff.sweep.study import METRICS, Case, Study, StudyError
 
@@ -255,7 +257,9 @@ def run_chunk(
                 results.append(None)
                 continue
             try:
-                results.append(_run_robot(study, cfg))
+                with warnings.catch_warnings():  # a study's cases vary designs on purpose
+                    warnings.simplefilter("ignore", PoorlyDampedWarning)
+                    results.append(_run_robot(study, cfg))
             except VaristiffError as exc:
                 _fail(row, exc)
                 results.append(None)

@@ -192,3 +192,23 @@ def test_bad_urdf_exits_2_with_one_line(file, needle):
 def test_missing_file_and_unknown_name_exit_2():
     one_line_exit_2(run_cli("robot", "show", str(BAD / "nope.urdf")), "nope.urdf")
     one_line_exit_2(run_cli("robot", "show", "no_such_robot"), "arm7")
+
+
+def test_robot_summary_has_the_joint_runs_metric_keys(tmp_path):
+    """``simulate --robot`` writes settling_time, overshoot and residual_rms as a joint run
+    does (the arm's worst joint), with every joint's value beside them."""
+    keys = {"settling_time", "overshoot", "residual_rms"}
+    joint = run_cli("simulate", "--joint", "vs_joint", "--preset", "0.5", "--duration", "2.5",
+                    "--no-plot", "--out", str(tmp_path / "j"))
+    assert joint.returncode == 0, joint.stderr
+    j = json.loads((tmp_path / "j" / "summary.json").read_text())["metrics"]
+    p = run_cli("simulate", "--robot", "planar_2r", "--preset", "0.5", "--duration", "2.5",
+                "--no-plot", "--out", str(tmp_path / "r"))
+    assert p.returncode == 0, p.stderr
+    m = json.loads((tmp_path / "r" / "summary.json").read_text())["metrics"]
+    assert keys <= set(j) and keys <= set(m), (sorted(j), sorted(m))
+    for k in keys:
+        assert len(m[f"{k}_per_joint"]) == 2
+        assert m[k] == max(m[f"{k}_per_joint"])
+    # the default, modal arm tracks its smooth move: settled and within 2 % when it ends
+    assert m["settling_time"] == 0.0 and m["overshoot"] < 0.02, m

@@ -111,7 +111,7 @@ def test_one_streamed_hour_of_planar_2r_stays_under_300_mb(tmp_path):
     pytest.importorskip("pyarrow")
     code = f"""
 import resource, varistiff as vs
-r = vs.simulate(vs.robot("{ARM}"), "state-feedback", duration=3600.0,
+r = vs.simulate(vs.robot("{ARM}"), "state-feedback", duration=3600.0, sampling_aware=False,
                 stream={str(tmp_path / "h.parquet")!r})
 hwm = [int(x.split()[1]) for x in open("/proc/self/status") if x.startswith("VmHWM")][0]
 print(r.params["stream"]["samples"], resource.getrusage(resource.RUSAGE_SELF).ru_maxrss, hwm)
@@ -133,7 +133,7 @@ print(r.params["stream"]["samples"], resource.getrusage(resource.RUSAGE_SELF).ru
 
     # the part they share: the first 30 s, against a plain run of 30 s
     head = pq.read_table(tmp_path / "h.parquet").slice(0, 30_001)
-    plain = vs.simulate(vs.robot(ARM), "state-feedback", duration=30.0)
+    plain = vs.simulate(vs.robot(ARM), "state-feedback", duration=30.0, sampling_aware=False)
     for c in plain.names:
         assert head[c].to_numpy().tobytes() == plain[c].tobytes(), c
 

@@ -187,3 +187,33 @@ def run_summary(r: Any, t_move_end: float | None, step: float | None) -> dict[st
             out["settling_time"] = settling_time(r, t_move_end, q_final, step)
             out["overshoot"] = overshoot(r, t_move_end, 0.0, q_final)
     return out
+
+
+def robot_run_summary(r: Any, t_move_end: float | None) -> dict[str, Any]:
+    """The metrics of :func:`run_summary` for a robot run ``r`` (a
+    :class:`~varistiff.RobotResult`), under the same keys: each joint's link measured as a
+    single joint's (its own step from q0_i to q1_i), the arm's figure the worst joint's
+    (``settling_time``, ``overshoot``, ``residual_rms``: the largest; nan where a joint never
+    settles), and every joint's in ``*_per_joint``. ``t_move_end`` (s): the end of the move
+    (None: a hold, no step metrics)."""
+    n = r.n_samples
+    t = np.asarray(r["t"])
+    t_end = float(t[-1]) if n else 0.0
+    out: dict[str, Any] = {"E_diss_final": float(r["E_diss"][-1]) if n else float("nan")}
+    if t_move_end is None or t_end <= t_move_end:
+        return out
+    q0, q1 = r.params.get("q0"), r.params.get("q1")
+    per: dict[str, list[float]] = {"residual_rms": [], "settling_time": [], "overshoot": []}
+    for i in range(1, r.n + 1):
+        view = {"t": t, "q": r[f"q_{i}"], "q_d": r[f"q_d_{i}"]}
+        q_final = float(view["q_d"][-1])
+        per["residual_rms"].append(residual_link_oscillation(view, t_end - 1.0))
+        if q1 is not None:
+            step = float(q1[i - 1]) - float(q0[i - 1])
+            per["settling_time"].append(settling_time(view, t_move_end, q_final, step))
+            per["overshoot"].append(overshoot(view, t_move_end, float(q0[i - 1]), q_final))
+    for key, values in per.items():
+        if values:
+            out[key] = float(np.max(values))  # nan if any joint is nan: it never settles
+            out[f"{key}_per_joint"] = values
+    return out

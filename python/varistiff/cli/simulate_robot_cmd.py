@@ -11,11 +11,16 @@ import json
 import sys
 from pathlib import Path
 
+from varistiff import metrics
 from varistiff.config import defaults
 from varistiff.errors import ParameterError, SimulationInterrupted
 from varistiff.robot import robot, simulate_robot
 
 from ._common import dumps
+
+#: The move of ``simulate --robot --reference step``: the single joint's CLI step, from
+#: 0.5 s lasting 0.5 s (``simulate_cmd._reference``).
+STEP_T0, STEP_DURATION = 0.5, 0.5
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
@@ -116,8 +121,8 @@ def run_robot(args: argparse.Namespace) -> int:
             amplitude=args.amplitude,
             q0=q0,
             q1=q1,
-            t0=0.5,  # the single joint's CLI step: from 0.5 s, lasting 0.5 s
-            move_duration=0.5,
+            t0=STEP_T0,
+            move_duration=STEP_DURATION,
             duration=args.duration,
             model=args.model,
             control_rate=args.control_rate,
@@ -147,6 +152,10 @@ def run_robot(args: argparse.Namespace) -> int:
         "partial": partial,
         "error": result.error,
         "samples": samples,
+        # the joint run's keys (docs/metrics.md), the arm's worst joint; a streamed run
+        # keeps only its last segment in memory: no metric over the log
+        "metrics": {} if args.stream else metrics.robot_run_summary(
+            result, None if args.reference == "hold" else STEP_T0 + STEP_DURATION),
         "trajectory": {"path": str(traj), "streamed": bool(args.stream), "samples": samples},
         "min_sampled_damping": result.params.get("min_sampled_damping"),
     }

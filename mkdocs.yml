@@ -66,6 +66,7 @@ nav:
       - Parameters: parameters.md
       - Dynamics: dynamics.md
       - Control: control.md
+      - Optimal control (throws): optimal-control.md
       - Results: results.md
       - Metrics: metrics.md
       - Reproducing the paper: reproduce.md

@@ -66,6 +66,8 @@ class Joint:
         j_sigma: float = 0.0,
         gear_ratio: float = 100.0,
         tau_theta_max: float = ...,
+        dtheta_max: float = ...,
+        dsigma_max: float = ...,
     ) -> None: ...
     @staticmethod
     def builtin(name: str) -> Joint: ...
@@ -74,6 +76,7 @@ class Joint:
     @property
     def element(self) -> Element: ...
     def inertias(self) -> dict[str, float]: ...
+    def limits(self) -> dict[str, float]: ...
 
 class GainScheduler:
     def __init__(

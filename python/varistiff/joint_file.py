@@ -16,7 +16,8 @@ Layout (SI units; see docs/identify.md for an example)::
                                       #   to the joint file)
     [inertias]
     J_theta = 0.5                     # kg m^2 (required), J_q (required), J_c, J_r,
-    ...                               # J_sigma, gear_ratio, tau_theta_max (optional)
+    ...                               # J_sigma, gear_ratio, tau_theta_max, dtheta_max,
+                                      # dsigma_max (optional; the limits default to none)
 
     [dissipation]                     # optional: varistiff.Dissipation's fields
     tau_f_phi = 0.05
@@ -59,6 +60,8 @@ PROFILE_KEYS: dict[str, tuple[str, ...]] = {
     "spline": ("phi_samples", "f_samples"),
 }
 INERTIA_KEYS = ("J_theta", "J_q", "J_c", "J_r", "J_sigma", "gear_ratio", "tau_theta_max")
+#: The speed limits, in the [inertias] table beside tau_theta_max (absent: the core's default).
+SPEED_KEYS = ("dtheta_max", "dsigma_max")
 _INERTIA_DEFAULTS = {"J_c": 0.0, "J_r": 0.0, "J_sigma": 0.0, "gear_ratio": 100.0}
 _DISSIPATION_KEYS = tuple(Dissipation.__dataclass_fields__)
 _TOP_KEYS = ("schema_version", "name", "element", "inertias", "dissipation")
@@ -250,13 +253,14 @@ def from_dict(
     inr = data.get("inertias")
     if not isinstance(inr, dict):
         raise ctx.fail("inertias", "is missing (a table [inertias] is required)")
-    _table(ctx, inr, "inertias", INERTIA_KEYS, "inertias.")
+    _table(ctx, inr, "inertias", INERTIA_KEYS + SPEED_KEYS, "inertias.")
     iv = {
         k: _number(ctx, inr, k, "inertias.", _INERTIA_DEFAULTS.get(k))
         if k != "tau_theta_max"
         else _number(ctx, inr, k, "inertias.", math.inf)
         for k in INERTIA_KEYS
     }
+    speed = {k: _number(ctx, inr, k, "inertias.") for k in SPEED_KEYS if k in inr}
     joint = _core_call(
         ctx,
         "inertias.",
@@ -270,6 +274,7 @@ def from_dict(
             gear_ratio=iv["gear_ratio"],
             tau_theta_max=iv["tau_theta_max"],
             name=name,
+            **speed,
         ),
     )
     diss = data.get("dissipation")
@@ -330,6 +335,8 @@ def to_dict(joint: Joint) -> dict[str, Any]:
         "element": element,
         "inertias": {k: float(inr[k]) for k in INERTIA_KEYS},
     }
+    lim = joint.limits
+    out["inertias"].update({k: float(lim[k]) for k in SPEED_KEYS})
     diss = getattr(joint, "dissipation", None)
     if diss is not None:
         d = diss.to_dict()

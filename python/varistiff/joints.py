@@ -16,6 +16,10 @@ class Joint:
     j_q: link inertia (kg m^2, > 0); j_c: circular-spline inertia (kg m^2, >= 0);
     j_r: roller inertia in its coordinate (kg, >= 0); j_sigma: adjuster inertia (>= 0);
     gear_ratio: harmonic-drive ratio n (> 0); tau_theta_max: motor torque limit (N m, > 0).
+    dtheta_max: motor speed limit, link side (rad/s, > 0); dsigma_max: adjuster speed limit
+    (sigma unit/s, > 0); None (and for tau_theta_max, inf) means none: the core's default.
+    The simulator does not enforce the speed limits; the optimal control of explosive
+    motions (:mod:`varistiff.optimal`) does.
     """
 
     def __init__(
@@ -29,9 +33,13 @@ class Joint:
         gear_ratio: float = 100.0,
         tau_theta_max: float = math.inf,
         name: str = "custom",
+        dtheta_max: float | None = None,
+        dsigma_max: float | None = None,
     ) -> None:
+        speed = {k: v for k, v in (("dtheta_max", dtheta_max), ("dsigma_max", dsigma_max))
+                 if v is not None}  # absent: the core's default
         self._core = _core.Joint(
-            element._core, j_theta, j_q, j_c, j_r, j_sigma, gear_ratio, tau_theta_max
+            element._core, j_theta, j_q, j_c, j_r, j_sigma, gear_ratio, tau_theta_max, **speed
         )
         self.name = name
         #: Dissipation read from a joint file's [dissipation] table (else None); pass it
@@ -74,6 +82,12 @@ class Joint:
     def inertias(self) -> dict[str, float]:
         """J_theta, J_q, J_c, J_r, J_sigma, gear_ratio, tau_theta_max."""
         return dict(self._core.inertias())
+
+    @property
+    def limits(self) -> dict[str, float]:
+        """The motor limits: tau_theta_max (N m), dtheta_max (rad/s), dsigma_max (sigma
+        unit/s); inf where there is none."""
+        return dict(self._core.limits())
 
     @property
     def J_theta(self) -> float:  # noqa: N802 - the paper's name

@@ -13,6 +13,17 @@ use crate::joint::{Inertias, Joint};
 /// Names of the built-in joints.
 pub const JOINT_NAMES: [&str; 5] = ["vs_joint", "qa_joint", "sea", "qbmove", "bavs"];
 
+/// Link-side motor speed limit of the DLR joints and the SEA (rad/s, assumed; the value of
+/// the bang-bang check in /work/shared/reference/next-anchors.md).
+const DLR_DTHETA_MAX: f64 = 3.0;
+/// Time the DLR adjusters take over their whole sigma range at full speed (s, assumed):
+/// dsigma_max = range / this.
+const DLR_ADJUST_TIME: f64 = 0.2;
+/// Speed limit of the two-motor joints' motors (rad/s, assumed), used for both the
+/// positioning and the co-contraction coordinate (their coupling |dtheta| + |dsigma| <=
+/// the motor limit is not modelled).
+const TWO_MOTOR_SPEED_MAX: f64 = 6.0;
+
 /// Inertias of the DLR joints (assumed): J_theta = J_q = 0.5 kg m^2, the small ones two
 /// orders lower (paper footnote 3), harmonic drive ratio 100.
 fn dlr_inertias() -> Inertias {
@@ -32,7 +43,8 @@ fn dlr_inertias() -> Inertias {
 pub fn vs_joint() -> Result<Joint> {
     let profile = CamProfile::circular_groove(0.010, 0.030)?;
     let element = CamRollerSpring::new(100_000.0, profile, 0.002, 0.030, 0.2)?;
-    Joint::new(ElasticElement::CamRoller(element), dlr_inertias(), 100.0)
+    Joint::new(ElasticElement::CamRoller(element), dlr_inertias(), 100.0)?
+        .with_speed_limits(DLR_DTHETA_MAX, 0.028 / DLR_ADJUST_TIME)
 }
 
 /// Representative DLR QA-Joint, law (19)-(20): a = 15 N m, b = 8 1/rad, sigma in
@@ -44,7 +56,8 @@ pub fn qa_joint() -> Result<Joint> {
         ElasticElement::QuasiAntagonistic(element),
         dlr_inertias(),
         100.0,
-    )
+    )?
+    .with_speed_limits(DLR_DTHETA_MAX, 0.3 / DLR_ADJUST_TIME)
 }
 
 /// A series elastic actuator with a linear spring of 300 N m/rad, deflection limit 0.3 rad,
@@ -61,7 +74,8 @@ pub fn sea() -> Result<Joint> {
             gear_ratio: 100.0,
         },
         100.0,
-    )
+    )?
+    .with_speed_limits(DLR_DTHETA_MAX, f64::INFINITY)
 }
 
 /// Two-motor inertias: with motor inertia J_m each, theta = (theta_1 + theta_2)/2 and
@@ -86,7 +100,8 @@ pub fn qbmove() -> Result<Joint> {
         ElasticElement::SinhAntagonistic(element),
         two_motor_inertias(0.0233, 0.01),
         12.0,
-    )
+    )?
+    .with_speed_limits(TWO_MOTOR_SPEED_MAX, TWO_MOTOR_SPEED_MAX)
 }
 
 /// DLR BAVS (VIACTORS toolbox defaults): kk a = 0.194 N m, kk b = 0.381 N m, ke = 8.71 1/rad,
@@ -98,7 +113,8 @@ pub fn bavs() -> Result<Joint> {
         ElasticElement::Bavs(element),
         two_motor_inertias(0.0233, 0.05),
         12.0,
-    )
+    )?
+    .with_speed_limits(TWO_MOTOR_SPEED_MAX, TWO_MOTOR_SPEED_MAX)
 }
 
 /// A built-in joint by name, or `None`.

@@ -50,12 +50,21 @@ impl Inertias {
     }
 }
 
-/// A joint: elastic element, inertias and motor torque limit.
+/// Default motor speed limit `dtheta_max` of a joint built with [`Joint::new`] (rad/s,
+/// link side): none. The built-ins set their own (`catalog`, docs/parameters.md).
+pub const DEFAULT_DTHETA_MAX: f64 = f64::INFINITY;
+/// Default adjuster speed limit `dsigma_max` of a joint built with [`Joint::new`] (sigma
+/// unit/s): none.
+pub const DEFAULT_DSIGMA_MAX: f64 = f64::INFINITY;
+
+/// A joint: elastic element, inertias and motor limits.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Joint {
     element: ElasticElement,
     inertias: Inertias,
     tau_theta_max: f64,
+    dtheta_max: f64,
+    dsigma_max: f64,
 }
 
 impl Joint {
@@ -73,6 +82,26 @@ impl Joint {
             element,
             inertias,
             tau_theta_max,
+            dtheta_max: DEFAULT_DTHETA_MAX,
+            dsigma_max: DEFAULT_DSIGMA_MAX,
+        })
+    }
+
+    /// A copy with the speed limits `dtheta_max` (the positioning motor's speed limit on
+    /// the link side, rad/s, > 0, `f64::INFINITY` for none) and `dsigma_max` (the stiffness
+    /// adjuster's speed limit, sigma unit/s, > 0, may be infinite). The simulator does not
+    /// enforce them (a motor model is the controller's business); the optimal control of
+    /// explosive motions (docs/optimal-control.md) takes them as constraints.
+    pub fn with_speed_limits(&self, dtheta_max: f64, dsigma_max: f64) -> Result<Self> {
+        for (name, v) in [("dtheta_max", dtheta_max), ("dsigma_max", dsigma_max)] {
+            if v.is_nan() || v <= 0.0 {
+                return Err(VsaError::NotPositive { name, value: v });
+            }
+        }
+        Ok(Self {
+            dtheta_max,
+            dsigma_max,
+            ..self.clone()
         })
     }
     /// The elastic element.
@@ -87,8 +116,17 @@ impl Joint {
     pub fn tau_theta_max(&self) -> f64 {
         self.tau_theta_max
     }
-    /// A copy with other inertias (validated), e.g. for a changed payload.
+    /// Motor speed limit on the link side (rad/s; infinite for none).
+    pub fn dtheta_max(&self) -> f64 {
+        self.dtheta_max
+    }
+    /// Adjuster speed limit (sigma unit/s; infinite for none).
+    pub fn dsigma_max(&self) -> f64 {
+        self.dsigma_max
+    }
+    /// A copy with other inertias (validated), e.g. for a changed payload; the limits stay.
     pub fn with_inertias(&self, inertias: Inertias) -> Result<Self> {
-        Self::new(self.element.clone(), inertias, self.tau_theta_max)
+        Self::new(self.element.clone(), inertias, self.tau_theta_max)?
+            .with_speed_limits(self.dtheta_max, self.dsigma_max)
     }
 }

@@ -16,7 +16,7 @@ pub struct PyJoint {
 #[pymethods]
 impl PyJoint {
     #[new]
-    #[pyo3(signature = (element, j_theta, j_q, j_c=0.0, j_r=0.0, j_sigma=0.0, gear_ratio=100.0, tau_theta_max=f64::INFINITY))]
+    #[pyo3(signature = (element, j_theta, j_q, j_c=0.0, j_r=0.0, j_sigma=0.0, gear_ratio=100.0, tau_theta_max=f64::INFINITY, dtheta_max=varistiff_core::joint::DEFAULT_DTHETA_MAX, dsigma_max=varistiff_core::joint::DEFAULT_DSIGMA_MAX))]
     #[allow(clippy::too_many_arguments)]
     fn new(
         element: &PyElement,
@@ -27,6 +27,8 @@ impl PyJoint {
         j_sigma: f64,
         gear_ratio: f64,
         tau_theta_max: f64,
+        dtheta_max: f64,
+        dsigma_max: f64,
     ) -> PyResult<Self> {
         let inertias = Inertias {
             j_theta,
@@ -37,7 +39,9 @@ impl PyJoint {
             gear_ratio,
         };
         Ok(Self {
-            inner: Joint::new(element.inner.clone(), inertias, tau_theta_max).py()?,
+            inner: Joint::new(element.inner.clone(), inertias, tau_theta_max)
+                .and_then(|j| j.with_speed_limits(dtheta_max, dsigma_max))
+                .py()?,
         })
     }
 
@@ -79,6 +83,15 @@ impl PyJoint {
         d.set_item("J_sigma", i.j_sigma)?;
         d.set_item("gear_ratio", i.gear_ratio)?;
         d.set_item("tau_theta_max", self.inner.tau_theta_max())?;
+        Ok(d)
+    }
+
+    /// The motor limits: tau_theta_max (N m), dtheta_max (rad/s), dsigma_max (sigma unit/s).
+    fn limits<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let d = PyDict::new(py);
+        d.set_item("tau_theta_max", self.inner.tau_theta_max())?;
+        d.set_item("dtheta_max", self.inner.dtheta_max())?;
+        d.set_item("dsigma_max", self.inner.dsigma_max())?;
         Ok(d)
     }
 }

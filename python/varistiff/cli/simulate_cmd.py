@@ -67,6 +67,13 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
         help="design of --controller state-feedback (default: the core's, robust; paper: "
         "the paper's (14) as published, what the C ABI runs)",
     )
+    p.add_argument(
+        "--commands",
+        default=None,
+        help="with --controller none: play this command file (t, tau_m, sigma_d[, sigma]; "
+        "e.g. optimize throw's commands.csv) open loop; the table sets the control rate and "
+        "the duration",
+    )
     p.add_argument("--out", required=True, help="output directory")
     p.add_argument("--no-plot", action="store_true", help="skip the plots")
     simulate_robot_cmd.add_arguments(p)
@@ -106,6 +113,48 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     p.set_defaults(func=_run)
 
 
+def _run_commands(args: argparse.Namespace) -> int:
+    """``--commands FILE``: the command table played open loop (varistiff.optimal.commands)."""
+    from varistiff.optimal.commands import read, replay
+
+    if args.controller != "none":
+        raise ParameterError(
+            f"--commands plays a command table open loop: it needs --controller none, not "
+            f"{args.controller}", "--controller")
+    if args.testbed or args.stream:
+        raise ParameterError("--commands takes neither --testbed nor --stream", "--commands")
+    read(args.commands)  # a malformed file: exit 2 before anything is written
+    out_dir = Path(args.out)
+    out_dir.mkdir(parents=True, exist_ok=True)
+    j = resolve_joint(args.joint)
+    error = None
+    try:
+        result = replay(j, args.commands, model=args.model, physics_rate=args.physics_rate)
+    except SimulationError as exc:
+        result, error = exc.partial, exc
+    traj = out_dir / f"trajectory.{'parquet' if args.format == 'parquet' else 'csv'}"
+    _write_trajectory(result, traj, args.format)
+    final = {k: float(result[k][-1]) for k in ("t", "theta", "q", "sigma", "dtheta", "dq")}
+    summary = {
+        "parameters": result.params,
+        "completed": result.completed,
+        "error": result.error,
+        "commands": str(args.commands),
+        "final": final,
+        "trajectory": {"path": str(traj), "streamed": False},
+    }
+    (out_dir / "summary.json").write_text(dumps(summary) + "\n")
+    if not args.no_plot and result.n_samples:
+        from varistiff.plots import save
+
+        save(_for_plot(result).plot(title=f"{args.joint}, commands {Path(args.commands).name}"),
+             str(out_dir / "trajectory"))
+    if error is not None:
+        raise error
+    print(json.dumps({"out": str(out_dir), "final": final}, default=str))
+    return 0
+
+
 def _reference(args):
     if args.reference == "hold":
         return Hold(0.0), None
@@ -133,6 +182,8 @@ def _run(args: argparse.Namespace) -> int:
             "--controller",
         )
     resolve_joint(args.joint)  # a bad name or joint file: exit 2 before anything is written
+    if args.commands is not None:
+        return _run_commands(args)
     if args.memory_limit is not None:
         from varistiff.long_run import parse_bytes
 

@@ -1,0 +1,214 @@
+"""The fastest throw (issue 29, docs/optimal-control.md): the CasADi element laws against
+the core, the optimum against a bang-bang family and the replay through the simulator,
+the rigid closed form, the gain of the built-in joints, and bad input from the CLI."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+
+casadi = pytest.importorskip("casadi")
+
+from varistiff import ElasticElement  # noqa: E402
+from varistiff.cli import main  # noqa: E402
+from varistiff.errors import InfeasibleError, ParameterError  # noqa: E402
+from varistiff.joints import builtin_joints, joint  # noqa: E402
+from varistiff.optimal.elements import spring_function  # noqa: E402
+from varistiff.optimal.throw import ThrowProblem  # noqa: E402
+
+#: The brief's configuration: reduced QA-Joint, 0.4 s, N = 100.
+T, N = 0.4, 100
+
+
+@pytest.fixture(scope="module")
+def qa(tmp_path_factory):
+    """`optimize throw` on the QA-Joint: (problem, summary JSON, output directory)."""
+    out = tmp_path_factory.mktemp("throw") / "opt"
+    assert main(["optimize", "throw", "--joint", "qa_joint", "--horizon", str(T),
+                 "--intervals", str(N), "--out", str(out), "--json", "--no-plot"]) == 0
+    summary = json.loads((out / "summary.json").read_text())
+    return ThrowProblem(joint("qa_joint"), horizon=T, intervals=N), summary, out
+
+
+def _elements():
+    out = [(n, joint(n).element) for n in builtin_joints()]
+    out.append(("polynomial_cam", ElasticElement.cam_roller_polynomial(
+        50_000.0, [2.0, 30.0, 0.0, 100.0], 0.001, 0.02, 0.25)))
+    return out
+
+
+@pytest.mark.parametrize("name,el", _elements(), ids=[n for n, _ in _elements()])
+def test_casadi_laws_equal_the_core(name, el):
+    """tau, and k_phi, dtau/dsigma, j_r by CasADi's AD of the law, equal the core's
+    evaluation to 1e-10 relative to each quantity's size on the domain."""
+    f = spring_function(el)
+    lo, hi = el.sigma_range
+    worst = 0.0
+    for sigma in np.linspace(lo, hi, 7):
+        m = el.phi_limit(sigma)
+        phi = np.linspace(-m, m, 41)
+        core = el.evaluate(phi, np.full_like(phi, sigma))
+        ad = [np.asarray(f(phi, np.full_like(phi, sigma))[i]).ravel() for i in range(4)]
+        for key, mine in zip(("tau", "k_phi", "dtau_dsigma", "j_r"), ad, strict=False):
+            ref = np.asarray(core[key])
+            scale = max(np.abs(ref).max(), 1e-300)
+            err = np.abs(mine - ref).max() / scale
+            worst = max(worst, err)
+            assert err <= 1e-10, (name, key, sigma, err)
+    print(f"{name}: worst relative difference {worst:.2e}")
+
+
+def test_replay_reproduces_the_optimum(qa, tmp_path):
+    """commands.csv played by `simulate --controller none --commands` (the core's
+    simulator at its default 10 kHz physics rate, the optimiser's RK4 ran at 500 Hz) gives
+    the optimiser's dq(T) within 0.5 %."""
+    p, summary, out = qa
+    sim = tmp_path / "sim"
+    assert main(["simulate", "--joint", "qa_joint", "--controller", "none", "--model",
+                 "reduced", "--commands", str(out / "commands.csv"), "--out", str(sim),
+                 "--no-plot"]) == 0
+    final = json.loads((sim / "summary.json").read_text())["final"]
+    assert final["t"] == pytest.approx(T)  # the log's last row is the state at T
+    rel = abs(final["dq"] - summary["link_speed"]) / summary["link_speed"]
+    print(f"optimiser dq(T) = {summary['link_speed']:.6f}, replay {final['dq']:.6f}, "
+          f"relative {rel:.2e}")
+    assert rel < 5e-3
+
+
+def _family_best(p: ThrowProblem, sigma0: float) -> float:
+    """The best link speed dq(T) of bang-bang motor torque with one switch (-, +) or two
+    (+, -, +) at interval boundaries, at the constant preset sigma0, the motor held at its
+    speed limit by the largest admissible torque (bisection) and members that leave
+    |phi| <= phi_max excluded: an independent RK4 of the reduced model on the core's
+    element evaluation, with the optimiser's grid and substeps."""
+    el = p.element
+    inr = p.joint.inertias
+    jt, jq = inr["J_theta"], inr["J_q"]
+    tmax, dmax = p.limits["tau_theta_max"], p.limits["dtheta_max"]
+    n, m = p.intervals, p.substeps
+    h = p.dt / m
+    pmax = el.phi_limit(sigma0)
+    signs = []
+    for k1 in range(n + 1):
+        signs.append(np.where(np.arange(n) < k1, -1.0, 1.0))
+    for k1 in range(0, n, 4):
+        for k2 in range(k1 + 4, n, 4):
+            s = np.ones(n)
+            s[k1:k2] = -1.0
+            signs.append(s)
+    S = np.array(signs)  # (B, n)
+    B = len(S)
+
+    def f(x, u):
+        # clipped: members beyond the limit are excluded below, their dynamics do not count
+        phi = np.clip(x[0] - x[1], -pmax, pmax)
+        tau = np.asarray(el.evaluate(phi, np.full(B, sigma0))["tau"])
+        return np.array([x[2], x[3], (u - tau) / jt, tau / jq])
+
+    def interval(x, u):
+        peak, phimax = np.full(B, -np.inf), np.zeros(B)
+        for _ in range(m):
+            k1 = f(x, u)
+            k2 = f(x + 0.5 * h * k1, u)
+            k3 = f(x + 0.5 * h * k2, u)
+            k4 = f(x + h * k3, u)
+            x = x + h / 6.0 * (k1 + 2 * k2 + 2 * k3 + k4)
+            peak = np.maximum(peak, np.abs(x[2]))
+            phimax = np.maximum(phimax, np.abs(x[0] - x[1]))
+        return x, peak, phimax
+
+    x = np.zeros((4, B))
+    ok = np.ones(B, dtype=bool)
+    for k in range(n):
+        s = S[:, k]
+        xn, peak, ph = interval(x, s * tmax)
+        over = peak > dmax
+        if over.any():  # the largest s*u in [-tmax, tmax] keeping the speed limit
+            lo_u, hi_u = -np.ones(B), np.ones(B)
+            for _ in range(40):
+                mid = 0.5 * (lo_u + hi_u)
+                _, pk, _ = interval(x, s * mid * tmax)
+                good = pk <= dmax
+                lo_u = np.where(good, mid, lo_u)
+                hi_u = np.where(good, hi_u, mid)
+            u = np.where(over, s * lo_u * tmax, s * tmax)
+            xn, peak, ph = interval(x, u)
+        ok &= (peak <= dmax * (1 + 1e-12)) & (ph <= pmax)
+        x = xn
+    assert ok.any()
+    return float(x[3][ok].max())
+
+
+def test_optimum_beats_the_bang_bang_family(qa):
+    p, summary, _ = qa
+    var, fix = summary["link_speed"], summary["fixed_stiffness"]
+    best = _family_best(p, fix["sigma"])
+    print(f"bang-bang family at sigma0 = {fix['sigma']:.4g}: {best:.4f} rad/s; fixed optimum "
+          f"{fix['value']:.4f}, variable optimum {var:.4f}")
+    assert var >= best * (1 - 1e-9)
+    assert fix["value"] >= best * (1 - 1e-9)
+    assert var >= fix["value"]
+
+
+def test_converged_with_small_violation(qa):
+    _, summary, _ = qa
+    assert summary["converged"]
+    assert summary["max_violation"] < 1e-6
+    assert summary["starts"]["variable"][0] >= 1 and summary["starts"]["fixed"][0] >= 1
+    assert summary["limits"] == {"tau_theta_max": 100.0, "dtheta_max": 3.0,
+                                 "dsigma_max": pytest.approx(1.5)}
+    assert summary["rigid"]["value"] == pytest.approx(3.0, rel=1e-7)
+    assert summary["gain"] == pytest.approx(summary["link_speed"] / summary["rigid"]["value"])
+    print("stiffness profile:", summary["stiffness_profile"])
+
+
+@pytest.mark.parametrize("tau_max", [100.0, 5.0])
+def test_rigid_equals_its_closed_form(tau_max):
+    """Constant maximal torque until the speed limit: min(tau T / (J_theta + J_q),
+    dtheta_max); 100 N m reaches the 3 rad/s limit, 5 N m does not (2 rad/s)."""
+    p = ThrowProblem(joint("qa_joint"), horizon=T, intervals=40,
+                     limits={"tau_theta_max": tau_max})
+    r = p.solve("rigid")
+    cf = p.rigid_closed_form()
+    assert cf == pytest.approx(min(tau_max * T / 1.0, 3.0))
+    assert r.value == pytest.approx(cf, rel=1e-7)
+
+
+@pytest.mark.parametrize("name", ["vs_joint", "qa_joint", "sea", "qbmove", "bavs"])
+def test_gain_above_one_for_the_built_ins(name):
+    """The spring pays for every built-in joint: the variable optimum beats the rigid
+    actuator with the same motor (N = 20 intervals, to keep the test fast)."""
+    p = ThrowProblem(joint(name), horizon=T, intervals=20)
+    res = p.compare()
+    var = res["variable"]
+    el = p.element
+    k = el.stiffness(np.zeros(var.x.shape[0]), var.x[:, 2])
+    print(f"{name}: link {var.value:.4g} rad/s, fixed {res['fixed'].value:.4g}, rigid "
+          f"{res['rigid'].value:.4g}, gain {res['gain']:.3g}; k_phi(0) from {k[0]:.4g} to "
+          f"{k[-1]:.4g} (min {k.min():.4g}, max {k.max():.4g})")
+    assert var.converged
+    assert res["gain"] > 1.0
+
+
+def _cli_error(capsys, argv):
+    code = main(argv)
+    err = capsys.readouterr().err
+    assert code == 2
+    assert len(err.strip().splitlines()) == 1
+    return err
+
+
+def test_bad_input_exits_2_with_one_line(capsys, tmp_path):
+    base = ["optimize", "throw", "--joint", "qa_joint", "--intervals", "10", "--json"]
+    assert "horizon" in _cli_error(capsys, [*base, "--horizon", "-0.4"])
+    assert "objective" in _cli_error(capsys, [*base, "--objective", "kick"])
+    assert "dtheta_max" in _cli_error(capsys, [*base, "--dtheta-max", "0"])
+    err = _cli_error(capsys, [*base, "--release-angle", "50"])
+    assert "infeasible" in err
+    assert capsys.readouterr().out == ""  # no result printed
+    with pytest.raises(InfeasibleError):
+        ThrowProblem(joint("qa_joint"), intervals=10, release_angle=50.0).solve("variable")
+    with pytest.raises(ParameterError):
+        ThrowProblem(joint("qa_joint"), horizon=0.0)

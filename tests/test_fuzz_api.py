@@ -315,7 +315,7 @@ def _without_unraisable(err: str) -> str:
 
 
 _IN_SUBPROCESS = {"bench", "reproduce"}  # long by design; their imports must not be cut
-_EXAMPLES = {"bench": 5, "reproduce": 5, "simulate": 100, "robustness": 40}
+_EXAMPLES = {"bench": 5, "reproduce": 5, "simulate": 100, "robustness": 40, "optimize": 10}
 
 
 @pytest.mark.parametrize("leaf", _LEAVES, ids=lambda leaf: " ".join(leaf[0]))

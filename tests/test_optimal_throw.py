@@ -15,6 +15,7 @@ from varistiff import ElasticElement  # noqa: E402
 from varistiff.cli import main  # noqa: E402
 from varistiff.errors import InfeasibleError, ParameterError  # noqa: E402
 from varistiff.joints import builtin_joints, joint  # noqa: E402
+from varistiff.optimal import commands  # noqa: E402
 from varistiff.optimal.elements import spring_function  # noqa: E402
 from varistiff.optimal.throw import ThrowProblem  # noqa: E402
 
@@ -75,6 +76,49 @@ def test_replay_reproduces_the_optimum(qa, tmp_path):
     print(f"optimiser dq(T) = {summary['link_speed']:.6f}, replay {final['dq']:.6f}, "
           f"relative {rel:.2e}")
     assert rel < 5e-3
+
+
+def test_replay_full_model(tmp_path):
+    """The same on the full model (4) of the VS-Joint (cam-roller inertia J_r j_r^2 and
+    alpha^2 J_c): replayed on the full model within 0.5 %; the reduced model's replay of
+    the same commands differs by more, so the check sees the model."""
+    p = ThrowProblem(joint("vs_joint"), horizon=T, intervals=20, model="full")
+    var = p.solve("variable")
+    n = p.intervals
+    f = tmp_path / "commands.csv"
+    commands.write(f, var.t[:n], var.u[:, 0], var.u[:, 1], var.x[:n, 2])
+    dq = {}
+    for model in ("full", "reduced"):
+        sim = tmp_path / model
+        assert main(["simulate", "--joint", "vs_joint", "--controller", "none", "--model",
+                     model, "--commands", str(f), "--out", str(sim), "--no-plot"]) == 0
+        dq[model] = json.loads((sim / "summary.json").read_text())["final"]["dq"]
+    rel = {m: abs(v - var.value) / var.value for m, v in dq.items()}
+    print(f"full model: optimiser {var.value:.6f}, replay {dq}, relative {rel}")
+    assert rel["full"] < 5e-3
+    assert rel["reduced"] > rel["full"]
+
+
+def test_speed_limits_in_joint_files(tmp_path):
+    j = joint("qa_joint")
+    assert j.limits == {"tau_theta_max": 100.0, "dtheta_max": 3.0,
+                        "dsigma_max": pytest.approx(1.5)}
+    back = type(j).from_file(_saved(j, tmp_path / "qa.toml"))
+    assert back.limits == j.limits
+    text = (tmp_path / "qa.toml").read_text().replace("dtheta_max = 3.0", "dtheta_max = -1.0")
+    (tmp_path / "bad.toml").write_text(text)
+    with pytest.raises(ParameterError, match="dtheta_max"):
+        type(j).from_file(tmp_path / "bad.toml")
+    lines = [x for x in (tmp_path / "qa.toml").read_text().splitlines()
+             if not x.startswith(("dtheta_max", "dsigma_max"))]
+    (tmp_path / "plain.toml").write_text("\n".join(lines) + "\n")
+    plain = type(j).from_file(tmp_path / "plain.toml").limits
+    assert plain["dtheta_max"] == plain["dsigma_max"] == float("inf")  # the core's default
+
+
+def _saved(j, path):
+    j.save(path)
+    return path
 
 
 def _family_best(p: ThrowProblem, sigma0: float) -> float:

@@ -130,3 +130,34 @@ impl Joint {
             .with_speed_limits(self.dtheta_max, self.dsigma_max)
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::catalog;
+
+    #[test]
+    fn speed_limits_default_to_none_and_are_validated() {
+        let qa = catalog::qa_joint().unwrap();
+        let plain = Joint::new(qa.element().clone(), *qa.inertias(), 100.0).unwrap();
+        assert_eq!(plain.dtheta_max(), DEFAULT_DTHETA_MAX);
+        assert_eq!(plain.dsigma_max(), DEFAULT_DSIGMA_MAX);
+        let j = plain.with_speed_limits(2.5, 0.7).unwrap();
+        assert_eq!((j.dtheta_max(), j.dsigma_max()), (2.5, 0.7));
+        // the limits survive a change of inertias
+        let k = j.with_inertias(*qa.inertias()).unwrap();
+        assert_eq!((k.dtheta_max(), k.dsigma_max()), (2.5, 0.7));
+        assert!(plain
+            .with_speed_limits(f64::INFINITY, f64::INFINITY)
+            .is_ok());
+        for (a, b) in [(0.0, 1.0), (1.0, -1.0), (f64::NAN, 1.0), (1.0, f64::NAN)] {
+            assert!(matches!(
+                plain.with_speed_limits(a, b),
+                Err(VsaError::NotPositive { .. })
+            ));
+        }
+        // the built-ins carry their documented (assumed) limits
+        assert_eq!(qa.dtheta_max(), 3.0);
+        assert!((qa.dsigma_max() - 1.5).abs() < 1e-12);
+    }
+}

@@ -100,6 +100,12 @@ def _run(args: argparse.Namespace) -> int:
     )
     res = problem.compare()
     var, fix, rig = res["variable"], res["fixed"], res["rigid"]
+    parts = [s for s in (var, fix, rig) if s is not None]
+    profile = stiffness_profile(problem, var)
+    if fix is not None and var.value <= fix.value * (1 + 1e-6):
+        # no gain over the best fixed preset: the schedule found is one of many optima
+        profile["note"] = ("no better than the best fixed preset: the stiffness schedule "
+                           "does not matter beyond it")
     out = {
         "joint": args.joint,
         "model": args.model,
@@ -110,22 +116,25 @@ def _run(args: argparse.Namespace) -> int:
         "link_speed": var.value,
         "preset_start": _fraction(problem, var.sigma0),
         "sigma_start": var.sigma0,
-        "stiffness_profile": stiffness_profile(problem, var),
-        "fixed_stiffness": {
+        "stiffness_profile": profile,
+        "gain_over_fixed": None if fix is None else var.value / fix.value,
+        "fixed_stiffness": None if fix is None else {
             "value": fix.value,
             "preset": _fraction(problem, fix.sigma0),
             "sigma": fix.sigma0,
         },
-        "rigid": {"value": rig.value, "closed_form": problem.rigid_closed_form()},
+        "rigid": None if rig is None else {
+            "value": rig.value, "closed_form": problem.rigid_closed_form()},
         "gain": res["gain"],
-        "gain_fixed": fix.value / rig.value,
-        "converged": bool(var.converged and fix.converged and rig.converged),
-        "max_violation": max(var.max_violation, fix.max_violation, rig.max_violation),
+        "gain_fixed": None if fix is None or rig is None else fix.value / rig.value,
+        "converged": all(s.converged for s in parts),
+        "max_violation": max(s.max_violation for s in parts),
         "limits": dict(problem.limits),
-        "starts": {"variable": [var.converged_starts, var.starts],
-                   "fixed": [fix.converged_starts, fix.starts]},
-        "solve_time": {"variable": var.solve_time, "fixed": fix.solve_time,
-                       "rigid": rig.solve_time},
+        "starts": {k: [s.converged_starts, s.starts] for k, s in
+                   (("variable", var), ("fixed", fix), ("rigid", rig)) if s is not None},
+        "solve_time": {k: s.solve_time for k, s in
+                       (("variable", var), ("fixed", fix), ("rigid", rig)) if s is not None},
+        "infeasible": [k for k, s in (("fixed", fix), ("rigid", rig)) if s is None],
     }
     if args.out is not None:
         d = Path(args.out)
@@ -136,11 +145,15 @@ def _run(args: argparse.Namespace) -> int:
     if args.json:
         print(dumps(out))
     else:
+        fixed = ("infeasible" if fix is None else
+                 f"{fix.value:.4g} rad/s at the best fixed preset "
+                 f"{out['fixed_stiffness']['preset']:.3g}")
+        rigid = "infeasible" if rig is None else f"{rig.value:.4g} rad/s"
+        gain = "none" if res["gain"] is None else f"{res['gain']:.3g}"
         print(
             f"link speed {var.value:.4g} rad/s (variable stiffness, "
-            f"{out['stiffness_profile']['description']}), {fix.value:.4g} rad/s at the best "
-            f"fixed preset {out['fixed_stiffness']['preset']:.3g}, rigid {rig.value:.4g} rad/s: "
-            f"gain {res['gain']:.3g}"
+            f"{out['stiffness_profile']['description']}); fixed stiffness {fixed}; rigid "
+            f"{rigid}; gain {gain}"
         )
     return 0
 
@@ -160,7 +173,8 @@ def _write_outputs(d: Path, problem, var, fix, rig, no_plot: bool) -> None:
         "dtheta": var.x[:, 3], "dq": var.x[:, 4], "phi": phi,
         "tau": np.asarray(ev["tau"]), "k_phi": np.asarray(ev["k_phi"]),
         "tau_m": np.append(var.u[:, 0], np.nan), "sigma_d": np.append(var.u[:, 1], np.nan),
-        "dq_fixed": fix.x[:, 4], "dq_rigid": rig.x[:, 4],
+        "dq_fixed": fix.x[:, 4] if fix is not None else np.full(n + 1, np.nan),
+        "dq_rigid": rig.x[:, 4] if rig is not None else np.full(n + 1, np.nan),
     }
     with open(d / "trajectory.csv", "w") as fh:
         fh.write(",".join(cols) + "\n")

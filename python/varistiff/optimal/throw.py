@@ -249,7 +249,7 @@ class ThrowProblem:
             other = self._solvers.get("variable") or self._solvers["fixed"]
             s = dict(other)
             s["lbg"], s["ubg"] = other["lbg"].copy(), other["ubg"].copy()
-            a, b = s["hold_rows"]
+            a, b = s["hold_rows"]  # (0, 0) without an adjuster: nothing to hold
             free = kind == "variable"
             s["lbg"][a:b] = -np.inf if free else 0.0
             s["ubg"][a:b] = np.inf if free else 0.0
@@ -279,7 +279,8 @@ class ThrowProblem:
             lbg.append(np.full(2 * n, -np.inf))
             ubg.append(np.zeros(2 * n))
         hold_rows = (0, 0)
-        if not rigid:  # sigma_d = sigma(0): equal for "fixed", free for "variable"
+        adjustable = self.sigma_range[1] > self.sigma_range[0]
+        if not rigid and adjustable:  # sigma_d = sigma(0): equal ("fixed") or free
             a = sum(len(b) for b in lbg)
             hold_rows = (a, a + n)
             g.append(ca.vec(U[1, :] - X[2, 0]))
@@ -287,7 +288,7 @@ class ThrowProblem:
             lbg.append(np.full(n, -np.inf if free else 0.0))
             ubg.append(np.full(n, np.inf if free else 0.0))
         if self.release_angle is not None:
-            g.append(X[1, n] - self.release_angle)
+            g.append(X[0 if rigid else 1, n] - self.release_angle)  # q(T)
             lbg.append(np.zeros(1))
             ubg.append(np.zeros(1))
         dmax = self.limits["dtheta_max"]
@@ -300,6 +301,9 @@ class ThrowProblem:
             "ipopt.sb": "yes",
             "print_time": False,
             "expand": True,
+            # a start whose rollout leaves an element's domain evaluates to NaN once: IPOPT
+            # backs off; the warning would break the CLI's one line on stderr
+            "show_eval_warnings": False,
             "ipopt.max_iter": 1000,
             "ipopt.tol": 1e-8,
             "ipopt.mu_strategy": "adaptive",
@@ -413,7 +417,7 @@ class ThrowProblem:
             best = min(tried, key=lambda c: c[2])
             if best[2] > FEASIBILITY_TOL:
                 raise InfeasibleError(
-                    f"the {kind} throw problem is infeasible: no start found a feasible point "
+                    f"the throw problem ({kind}) is infeasible: no start found a feasible point "
                     f"(smallest constraint violation {best[2]:.3g}, IPOPT: {best[3]})",
                     "limits", best[2],
                 )
@@ -463,15 +467,27 @@ class ThrowProblem:
 
     def compare(self) -> dict[str, Any]:
         """The designer's comparison: variable stiffness optimum, best fixed preset,
-        rigid actuator, and the gain (link speed over the rigid link speed)."""
-        rigid = self.solve("rigid")
-        fixed = self.solve("fixed")
-        variable = self.solve("variable", extra_starts=[fixed])
-        if fixed.value > variable.value:
+        rigid actuator, and the gain (link speed over the rigid link speed). Raises
+        :class:`InfeasibleError` when the variable-stiffness throw is infeasible; a fixed
+        or rigid reference that is infeasible on its own (a release angle it cannot reach)
+        is None, and so is the gain without the rigid reference."""
+        try:
+            fixed = self.solve("fixed")
+        except InfeasibleError:
+            fixed = None
+        if fixed is None:
+            variable = self.solve("variable", extra_starts=[], guesses=True)
+        else:
+            variable = self.solve("variable", extra_starts=[fixed])
+        if fixed is not None and fixed.value > variable.value:
             # the fixed optimum is a feasible point of the variable problem: never worse
             variable = Solution(
                 "variable", fixed.value, fixed.t, fixed.x, fixed.u, fixed.converged,
                 fixed.max_violation, fixed.status, variable.starts, variable.converged_starts,
                 variable.solve_time, variable.iterations, {"from": "fixed optimum"})
-        return {"variable": variable, "fixed": fixed, "rigid": rigid,
-                "gain": variable.value / rigid.value}
+        try:
+            rigid = self.solve("rigid")
+        except InfeasibleError:
+            rigid = None
+        gain = None if rigid is None else variable.value / rigid.value
+        return {"variable": variable, "fixed": fixed, "rigid": rigid, "gain": gain}

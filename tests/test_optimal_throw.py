@@ -256,3 +256,4 @@ def test_bad_input_exits_2_with_one_line(capsys, tmp_path):
         ThrowProblem(joint("qa_joint"), intervals=10, release_angle=50.0).solve("variable")
     with pytest.raises(ParameterError):
         ThrowProblem(joint("qa_joint"), horizon=0.0)
+

@@ -172,6 +172,8 @@ def _write_outputs(d: Path, problem, var, fix, rig, no_plot: bool) -> None:
         "t": var.t, "theta": var.x[:, 0], "q": var.x[:, 1], "sigma": var.x[:, 2],
         "dtheta": var.x[:, 3], "dq": var.x[:, 4], "phi": phi,
         "tau": np.asarray(ev["tau"]), "k_phi": np.asarray(ev["k_phi"]),
+        # the preset's stiffness k_phi(0, sigma(t)): the stiffness profile
+        "k_phi0": np.asarray(el.stiffness(np.zeros(n + 1), var.x[:, 2])),
         "tau_m": np.append(var.u[:, 0], np.nan), "sigma_d": np.append(var.u[:, 1], np.nan),
         "dq_fixed": fix.x[:, 4] if fix is not None else np.full(n + 1, np.nan),
         "dq_rigid": rig.x[:, 4] if rig is not None else np.full(n + 1, np.nan),
@@ -195,13 +197,15 @@ def _plot(path: Path, c: dict, problem) -> None:
     ax[0].plot(t, c["dq"], label="link dq (variable)")
     ax[0].plot(t, c["dtheta"], label="motor dtheta", ls="--")
     ax[0].plot(t, c["dq_fixed"], label="link dq (best fixed)")
-    ax[0].plot(t, c["dq_rigid"], label="rigid", ls=":")
+    ax[0].plot(t, c["dq_rigid"], label="rigid (an optimum: only dq(T) counts)", ls=":")
     ax[0].set_ylabel("speed (rad/s)")
     ax[0].legend(fontsize=8)
     ax[1].step(t, c["tau_m"], where="post")
     ax[1].set_ylabel("tau_m (N m)")
-    ax[2].plot(t, c["k_phi"])
+    ax[2].plot(t, c["k_phi"], label="k_phi(phi, sigma)")
+    ax[2].plot(t, c["k_phi0"], ls="--", label="preset k_phi(0, sigma)")
     ax[2].set_ylabel("k_phi (N m/rad)")
+    ax[2].legend(fontsize=8)
     ax[3].plot(t, c["phi"], label="phi")
     ax[3].set_ylabel("phi (rad)")
     ax[3].set_xlabel("t (s)")

@@ -7,7 +7,17 @@ from pathlib import Path
 from typing import Any
 
 from varistiff.jsonio import dumps
-from varistiff.paper import arm, arm_sampling, designs, experiments, fig10, fig15, scenarios, static
+from varistiff.paper import (
+    arm,
+    arm_sampling,
+    designs,
+    experiments,
+    explosive,
+    fig10,
+    fig15,
+    scenarios,
+    static,
+)
 from varistiff.paper.report import Claim, write_report
 from varistiff.paper.scenarios import Outcome
 
@@ -27,6 +37,7 @@ FIGURES: list[tuple[str, Callable[[], Any]]] = [
     ("Arm: impact on the arm7 elbow", arm.impact),
     ("Arm: outstretched against folded planar_2r", arm.coupling),
     ("Arm: arm7's light wrists at the 1 kHz control rate", arm_sampling.sampling),
+    ("Explosive motions: the fastest throw, VSA against fixed preset and rigid", explosive.throw),
 ]
 
 

@@ -170,6 +170,9 @@ def summary_metrics(result, t_move_end: float | None, step: float | None) -> dic
 
 def _run(args: argparse.Namespace) -> int:
     if args.robot is not None:
+        if args.commands is not None:
+            raise ParameterError("--commands is for a single joint (--joint) so far, not "
+                                 "--robot", "--commands")
         if args.testbed:
             raise ParameterError("--testbed is for a single joint (--joint), not --robot",
                                  "--testbed")

@@ -85,7 +85,7 @@ class ThrowProblem:
     objective: ``"link-speed"``; limits: overrides of the joint's ``tau_theta_max`` (N m,
     > 0, finite), ``dtheta_max`` (rad/s, > 0, may be inf), ``dsigma_max`` (sigma unit/s,
     > 0, may be inf); release_angle: q(T) (rad) required at the release, None: free;
-    substeps: RK4 steps per interval (None: interval / 1 ms rounded up).
+    substeps: RK4 steps per interval (None: interval / 2 ms rounded up).
     """
 
     def __init__(

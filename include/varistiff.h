@@ -766,6 +766,42 @@ typedef struct VstRobotCommand {
   double *tau_d;
 } VstRobotCommand;
 
+/**
+ * The transmission's forces at one state ([`vst_plant_transmission`]). The reduced model
+ * (6)-(7) per joint is then `J_theta ddtheta = f_theta` on the motor side and
+ * `f_q` (N m) acting on the link, next to the link's own inertia and gravity.
+ */
+typedef struct VstTransmission {
+  /**
+   * Must be `sizeof(VstTransmission)`.
+   */
+  size_t struct_size;
+  /**
+   * Motor-side force tau_m - F_theta - tau(phi, sigma) (N m, end stop included).
+   */
+  double f_theta;
+  /**
+   * Link-side force tau_ext - F_q + tau(phi, sigma) (N m, end stop included).
+   */
+  double f_q;
+  /**
+   * The applied (saturated) motor torque tau_m (N m).
+   */
+  double tau_m;
+  /**
+   * Motor inertia J_theta (kg m^2, link side of the gear).
+   */
+  double j_theta;
+  /**
+   * Spring (and end-stop) potential V(phi, sigma) (J).
+   */
+  double potential;
+  /**
+   * Dissipated power of the losses and the end stop (W, >= 0).
+   */
+  double power_diss;
+} VstTransmission;
+
 #ifdef __cplusplus
 extern "C" {
 #endif // __cplusplus
@@ -1158,6 +1194,19 @@ enum VstStatus vst_robot_plant_state(const VstRobotPlant *plant,
  * Destroys the plant `*plant` and sets `*plant` to NULL (NULL: no-op).
  */
 enum VstStatus vst_robot_plant_destroy(VstRobotPlant **plant);
+
+/**
+ * The transmission's forces of `plant`'s model (its own state is not used or changed) at
+ * `state` under the motor torque `tau_theta` (N m, clipped to tau_theta_max) and the
+ * external link torque `tau_ext` (N m), sigma held at `state->sigma`. The plant must use
+ * the reduced model (`VST_ERR_INVALID_ARGUMENT` otherwise: the full model couples the
+ * motor and link accelerations). `out->struct_size` must be set. No allocation.
+ */
+enum VstStatus vst_plant_transmission(const VstPlant *plant,
+                                      const struct VstState *state,
+                                      double tau_theta,
+                                      double tau_ext,
+                                      struct VstTransmission *out);
 
 #ifdef __cplusplus
 }  // extern "C"

@@ -15,6 +15,7 @@ pub mod joint;
 pub mod plant;
 pub mod reference;
 pub mod robot;
+pub mod transmission;
 pub mod types;
 
 pub use error::{vst_last_error_message, vst_status_name, VstStatus};

@@ -180,6 +180,11 @@ pub unsafe extern "C" fn vst_plant_set_state(
 }
 
 impl VstPlant {
+    /// The validated plant model (its state is not involved).
+    pub(crate) fn model(&self) -> &Plant {
+        &self.plant
+    }
+
     fn restart(&mut self) {
         let (s, t) = self.initial;
         self.state = s;

@@ -19,6 +19,7 @@ from . import (
     gains_cmd,
     identify_cmd,
     joints_cmd,
+    mujoco_cmd,
     preset_cmd,
     reproduce_cmd,
     robots_cmd,
@@ -39,6 +40,7 @@ _COMMANDS = (
     identify_cmd,
     design_cmd,
     sweep_cmd,
+    mujoco_cmd,
 )
 
 

@@ -17,5 +17,5 @@ pub use adjuster::Adjuster;
 pub use dissipation::{smooth_coulomb, Dissipation, FrictionTorques};
 pub use end_stop::{EndStop, EndStopEval};
 pub use gravity::Gravity;
-pub use plant::{ModelKind, Plant, PlantParams, SpringState};
+pub use plant::{ModelKind, Plant, PlantParams, SpringState, TransmissionForces};
 pub use state::{Energy, Inputs, State, StateDerivative};

@@ -108,7 +108,7 @@ fn lossless_torques(state: &State, sigma_dynamic: bool) -> FrictionTorques {
 /// The per-joint terms of the equations of motion that do not involve the link inertia or
 /// gravity ([`Plant::transmission`]), with the adjuster's rates and the powers.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
-pub(crate) struct TransmissionForces {
+pub struct TransmissionForces {
     /// Motor-side force tau_m - F_theta - tau_defl (N m), before the full model's c.
     pub f_theta: f64,
     /// Link-side force tau_ext - F_q + tau_defl (N m), without gravity and c.
@@ -346,13 +346,11 @@ impl Plant {
     /// The transmission's part of the equations of motion at `state` under `inputs`:
     /// everything of (4) / (6)-(7) but the link inertia and gravity. The single joint
     /// ([`Self::derivative`]) and the robot (`crate::robot`) share it, so that a one-link
-    /// robot is the single joint to rounding. Errors: `NonFinite` for a non-finite input.
+    /// robot is the single joint to rounding; the C ABI's `vst_plant_transmission` gives it
+    /// to simulators that integrate the link side themselves (the MuJoCo plugin).
+    /// Errors: `NonFinite` for a non-finite input.
     #[inline(always)]
-    pub(crate) fn transmission(
-        &self,
-        state: &State,
-        inputs: &Inputs,
-    ) -> Result<TransmissionForces> {
+    pub fn transmission(&self, state: &State, inputs: &Inputs) -> Result<TransmissionForces> {
         finite("tau_theta", inputs.tau_theta)?;
         finite("sigma_d", inputs.sigma_d)?;
         finite("tau_ext", inputs.tau_ext)?;

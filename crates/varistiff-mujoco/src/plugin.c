@@ -1,0 +1,580 @@
+/*
+ * varistiff.vsa: a MuJoCo actuator plugin (mjPLUGIN_ACTUATOR) that drives MuJoCo joints
+ * through variable stiffness actuators of the varistiff C ABI (include/varistiff.h).
+ *
+ * Per actuator the motor side lives in MuJoCo's actuator state (actdim = 2):
+ *   act = [phi, dtheta],  phi = theta - q (0: a relaxed spring wherever the link starts),
+ * integrated by MuJoCo's own integrator together with the links (RK4: one ODE), with
+ *   dphi/dt = dtheta - dq,   J_theta ddtheta = f_theta,   link torque f_q,
+ * f_theta and f_q from vst_plant_transmission (the reduced model (6)-(7), end stop and
+ * losses as varistiff's). The controller runs every n_sub physics steps with its command
+ * held (zero-order hold), as `varistiff simulate` runs it; the adjuster is ideal (sigma
+ * jumps to sigma_d). Attributes and caveats: docs/mujoco.md.
+ * SPDX-License-Identifier: MIT OR Apache-2.0
+ */
+
+#define _GNU_SOURCE
+#include <dlfcn.h>
+#include <math.h>
+#include <stdint.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include <mujoco/mujoco.h>
+
+#include "varistiff.h"
+
+#define VSP_NAME "varistiff.vsa"
+#define VSP_MAX_JOINTS 64
+#define VSP_PATH_MAX 4096
+
+/* plugin_state layout: [control index k, physics steps since the last control instant,
+   command pending (1: run the controller at the next evaluation), tau_theta[n], sigma[n]] */
+enum { ST_K = 0, ST_SUB = 1, ST_PENDING = 2, ST_HEAD = 3 };
+
+enum Controller { CTRL_NONE, CTRL_PD, CTRL_STATE_FEEDBACK, CTRL_MODAL };
+enum RefKind { REF_CTRL, REF_STEP, REF_HOLD };
+
+static const char* const kAttributes[] = {
+    "joint", "preset", "sigma", "model", "controller", "design", "robot",
+    "control_rate", "reference", "q0", "q1", "t0", "move_duration", "sampling_aware",
+};
+#define N_ATTRIBUTES ((int)(sizeof(kAttributes) / sizeof(kAttributes[0])))
+
+typedef struct Vsp {
+  int n;
+  int act_id[VSP_MAX_JOINTS];   /* actuator ids, in the robot's joint order */
+  int qadr[VSP_MAX_JOINTS];     /* the driven joints' qpos and qvel addresses */
+  int vadr[VSP_MAX_JOINTS];
+  VstJoint* joints[VSP_MAX_JOINTS];
+  VstPlant* plants[VSP_MAX_JOINTS]; /* the reduced model of each transmission */
+  VstRobot* robot;
+  VstRobotController* ctrl;
+  int controller;
+  double sigma0[VSP_MAX_JOINTS];
+  double control_dt;
+  uint32_t n_sub;
+  int ref_kind;
+  VstReference ref[VSP_MAX_JOINTS];
+  /* scratch of one evaluation */
+  double force[VSP_MAX_JOINTS];
+  double theta[VSP_MAX_JOINTS], dtheta[VSP_MAX_JOINTS], q[VSP_MAX_JOINTS];
+  double dq[VSP_MAX_JOINTS], sigma[VSP_MAX_JOINTS];
+  double tau_cmd[VSP_MAX_JOINTS], sigma_cmd[VSP_MAX_JOINTS];
+  VstReferenceSample samples[VSP_MAX_JOINTS];
+  int warned;
+} Vsp;
+
+/* ---------------------------------------------------------------- configuration -- */
+
+/* The attribute's text, NULL when absent or empty. */
+static const char* attr(const mjModel* m, int instance, const char* name) {
+  const char* v = mj_getPluginConfig(m, instance, name);
+  return (v && v[0]) ? v : NULL;
+}
+
+/* Splits `text` at spaces or commas into at most `cap` tokens of `buf` (NUL-separated). */
+static int split(const char* text, char* buf, size_t len, const char** tok, int cap) {
+  size_t i = 0;
+  int k = 0;
+  snprintf(buf, len, "%s", text);
+  while (buf[i]) {
+    while (buf[i] == ' ' || buf[i] == ',' || buf[i] == '\t' || buf[i] == '\n') buf[i++] = 0;
+    if (!buf[i]) break;
+    if (k == cap) return cap + 1;
+    tok[k++] = buf + i;
+    while (buf[i] && buf[i] != ' ' && buf[i] != ',' && buf[i] != '\t' && buf[i] != '\n') i++;
+  }
+  return k;
+}
+
+/* Reads one number or n numbers (a single value applies to every joint) of attribute
+   `name`; `fallback` when absent. Returns 0 on success, -1 after a warning naming it. */
+static int read_numbers(const mjModel* m, int instance, const char* name, int n,
+                        double fallback, double* out) {
+  const char* text = attr(m, instance, name);
+  char buf[1024];
+  const char* tok[VSP_MAX_JOINTS + 1];
+  if (!text) {
+    for (int i = 0; i < n; i++) out[i] = fallback;
+    return 0;
+  }
+  int k = split(text, buf, sizeof buf, tok, VSP_MAX_JOINTS);
+  if (k != 1 && k != n) {
+    mju_warning("%s: attribute '%s' = '%s' needs 1 or %d values (one per actuator)",
+                VSP_NAME, name, text, n);
+    return -1;
+  }
+  for (int i = 0; i < k; i++) {
+    char* end = NULL;
+    double v = strtod(tok[i], &end);
+    if (end == tok[i] || *end || !isfinite(v)) {
+      mju_warning("%s: attribute '%s' = '%s' is not a (finite) number", VSP_NAME, name,
+                  tok[i]);
+      return -1;
+    }
+    out[i] = v;
+  }
+  for (int i = k; i < n; i++) out[i] = out[0];
+  return 0;
+}
+
+/* The index of `text` in `names` (NULL-terminated), or -1 after a warning naming `name`. */
+static int read_choice(const mjModel* m, int instance, const char* name, const char* fallback,
+                       const char* const* names) {
+  const char* text = attr(m, instance, name);
+  if (!text) text = fallback;
+  for (int i = 0; names[i]; i++) {
+    if (strcmp(text, names[i]) == 0) return i;
+  }
+  char valid[256] = "";
+  for (int i = 0; names[i]; i++) {
+    strncat(valid, i ? ", " : "", sizeof valid - strlen(valid) - 1);
+    strncat(valid, names[i], sizeof valid - strlen(valid) - 1);
+  }
+  mju_warning("%s: attribute '%s' = '%s' is unknown: valid are %s", VSP_NAME, name, text,
+              valid);
+  return -1;
+}
+
+/* A warning naming the attribute and the C ABI's last error; returns -1. */
+static int vst_fail(const char* name, const char* text, VstStatus s) {
+  char msg[VST_ERROR_MESSAGE_CAPACITY];
+  vst_last_error_message(msg, sizeof msg);
+  mju_warning("%s: attribute '%s' = '%s': %s (%s)", VSP_NAME, name, text, msg,
+              vst_status_name((int32_t)s));
+  return -1;
+}
+
+/* The directory of this shared library (for the built-in robots shipped beside it). */
+static void own_dir(char* buf, size_t len) {
+  Dl_info info;
+  buf[0] = 0;
+  if (dladdr((void*)&own_dir, &info) && info.dli_fname) {
+    snprintf(buf, len, "%s", info.dli_fname);
+    char* slash = strrchr(buf, '/');
+    if (slash) *slash = 0; else buf[0] = 0;
+  }
+}
+
+/* `robot`: a URDF path, or a built-in name (robots shipped in the wheel, ../data/robots). */
+static void robot_path(const char* text, char* buf, size_t len) {
+  if (strchr(text, '/') || strstr(text, ".urdf")) {
+    snprintf(buf, len, "%s", text);
+    return;
+  }
+  char dir[VSP_PATH_MAX];
+  own_dir(dir, sizeof dir);
+  int r = snprintf(buf, len, "%s/../data/robots/%s.urdf", dir, text);
+  if (r < 0 || (size_t)r >= len) snprintf(buf, len, "%s", text); /* too long: as given */
+}
+
+/* The actuators of this instance, in actuator order. */
+static int count_actuators(const mjModel* m, int instance) {
+  int n = 0;
+  for (int i = 0; i < m->nu; i++) n += m->actuator_plugin[i] == instance;
+  return n;
+}
+
+static void vsp_free(Vsp* v) {
+  if (!v) return;
+  for (int i = 0; i < v->n; i++) {
+    vst_plant_destroy(&v->plants[i]);
+    vst_joint_destroy(&v->joints[i]);
+  }
+  vst_robot_controller_destroy(&v->ctrl);
+  vst_robot_destroy(&v->robot);
+  free(v);
+}
+
+static int read_actuators(const mjModel* m, int instance, Vsp* v) {
+  int k = 0;
+  for (int i = 0; i < m->nu; i++) {
+    if (m->actuator_plugin[i] != instance) continue;
+    if (k == VSP_MAX_JOINTS) {
+      mju_warning("%s: more than %d actuators in one instance", VSP_NAME, VSP_MAX_JOINTS);
+      return -1;
+    }
+    const char* name = mj_id2name(m, mjOBJ_ACTUATOR, i);
+    name = name ? name : "(unnamed)";
+    if (m->actuator_trntype[i] != mjTRN_JOINT) {
+      mju_warning("%s: actuator %d '%s': attribute 'joint' must name a hinge joint (the "
+                  "transmission must be a joint)", VSP_NAME, i, name);
+      return -1;
+    }
+    int j = m->actuator_trnid[2 * i];
+    if (j < 0 || m->jnt_type[j] != mjJNT_HINGE) {
+      mju_warning("%s: actuator %d '%s': attribute 'joint' must name a hinge joint",
+                  VSP_NAME, i, name);
+      return -1;
+    }
+    if (m->actuator_actnum[i] != 2) {
+      mju_warning("%s: actuator %d '%s': attribute 'actdim' = %d, must be 2 (act = [phi, "
+                  "dtheta]): add actdim=\"2\" to the actuator's plugin element",
+                  VSP_NAME, i, name, m->actuator_actnum[i]);
+      return -1;
+    }
+    const mjtNum* gear = m->actuator_gear + 6 * i;
+    if (gear[0] != 1.0) {
+      mju_warning("%s: actuator %d '%s': attribute 'gear' = %g, must be 1 (the joint's gear "
+                  "ratio belongs to the varistiff joint)", VSP_NAME, i, name, gear[0]);
+      return -1;
+    }
+    if (m->actuator_dyntype[i] != mjDYN_NONE) {
+      mju_warning("%s: actuator %d '%s': attribute 'dyntype' must be none", VSP_NAME, i, name);
+      return -1;
+    }
+    v->act_id[k] = i;
+    v->qadr[k] = m->jnt_qposadr[j];
+    v->vadr[k] = m->jnt_dofadr[j];
+    k++;
+  }
+  v->n = k;
+  if (k == 0) {
+    mju_warning("%s: instance %d drives no actuator", VSP_NAME, instance);
+    return -1;
+  }
+  return 0;
+}
+
+static int read_joints(const mjModel* m, int instance, Vsp* v) {
+  const char* text = attr(m, instance, "joint");
+  char buf[1024];
+  const char* tok[VSP_MAX_JOINTS + 1];
+  int k = split(text ? text : "vs_joint", buf, sizeof buf, tok, VSP_MAX_JOINTS);
+  if (k != 1 && k != v->n) {
+    mju_warning("%s: attribute 'joint' = '%s' needs 1 or %d names (one per actuator)",
+                VSP_NAME, text, v->n);
+    return -1;
+  }
+  VstPlantConfig pc;
+  vst_plant_config_default(&pc);
+  pc.model = VST_MODEL_REDUCED;
+  for (int i = 0; i < v->n; i++) {
+    const char* name = tok[k == 1 ? 0 : i];
+    VstStatus s = vst_joint_create_builtin(name, &v->joints[i]);
+    if (s != VST_OK) return vst_fail("joint", name, s);
+    s = vst_plant_create(v->joints[i], &pc, &v->plants[i]);
+    if (s != VST_OK) return vst_fail("joint", name, s);
+  }
+  return 0;
+}
+
+static int read_sigma(const mjModel* m, int instance, Vsp* v) {
+  double x[VSP_MAX_JOINTS];
+  const char* sig = attr(m, instance, "sigma");
+  if (sig && attr(m, instance, "preset")) {
+    mju_warning("%s: attributes 'preset' and 'sigma' exclude each other", VSP_NAME);
+    return -1;
+  }
+  if (sig) {
+    if (read_numbers(m, instance, "sigma", v->n, 0.0, x)) return -1;
+    for (int i = 0; i < v->n; i++) {
+      double lo, hi, stiff;
+      vst_joint_sigma_range(v->joints[i], &lo, &hi, &stiff);
+      if (!(x[i] >= lo && x[i] <= hi)) {
+        mju_warning("%s: attribute 'sigma' = %g (actuator %d) is outside the joint's range "
+                    "[%g, %g]", VSP_NAME, x[i], i, lo, hi);
+        return -1;
+      }
+      v->sigma0[i] = x[i];
+    }
+    return 0;
+  }
+  if (read_numbers(m, instance, "preset", v->n, 1.0, x)) return -1;
+  for (int i = 0; i < v->n; i++) {
+    if (!(x[i] >= 0.0 && x[i] <= 1.0)) {
+      mju_warning("%s: attribute 'preset' = %g (actuator %d) is out of range: valid is "
+                  "[0, 1] (1 = stiffest)", VSP_NAME, x[i], i);
+      return -1;
+    }
+    VstStatus s = vst_joint_sigma_from_fraction(v->joints[i], x[i], &v->sigma0[i]);
+    if (s != VST_OK) return vst_fail("preset", attr(m, instance, "preset"), s);
+  }
+  return 0;
+}
+
+static int read_timing(const mjModel* m, int instance, Vsp* v) {
+  double rate;
+  if (read_numbers(m, instance, "control_rate", 1, 1000.0, &rate)) return -1;
+  if (!(rate > 0.0)) {
+    mju_warning("%s: attribute 'control_rate' = %g must be > 0 (Hz)", VSP_NAME, rate);
+    return -1;
+  }
+  uint32_t periods;
+  v->control_dt = 1.0 / rate;
+  VstStatus s = vst_sim_timing(v->control_dt, m->opt.timestep, 0.0, &v->n_sub, &periods);
+  if (s != VST_OK) {
+    char text[64];
+    snprintf(text, sizeof text, "%g (timestep %g s)", rate, m->opt.timestep);
+    return vst_fail("control_rate", text, s);
+  }
+  return 0;
+}
+
+static int read_reference(const mjModel* m, int instance, Vsp* v) {
+  static const char* const kinds[] = {"ctrl", "step", "hold", NULL};
+  v->ref_kind = read_choice(m, instance, "reference", "ctrl", kinds);
+  if (v->ref_kind < 0) return -1;
+  double q0[VSP_MAX_JOINTS], q1[VSP_MAX_JOINTS], t0, move;
+  if (read_numbers(m, instance, "q0", v->n, 0.0, q0)) return -1;
+  if (read_numbers(m, instance, "q1", v->n, 0.0, q1)) return -1;
+  if (read_numbers(m, instance, "t0", 1, 0.5, &t0)) return -1;
+  if (read_numbers(m, instance, "move_duration", 1, 0.5, &move)) return -1;
+  if (v->ref_kind == REF_STEP && !attr(m, instance, "q1")) {
+    mju_warning("%s: attribute 'q1' is missing: reference 'step' needs the target (rad)",
+                VSP_NAME);
+    return -1;
+  }
+  for (int i = 0; i < v->n; i++) {
+    VstReference r = {0};
+    r.kind = v->ref_kind == REF_STEP ? VST_REFERENCE_SMOOTH_STEP : VST_REFERENCE_HOLD;
+    r.q0 = q0[i];
+    r.q1 = q1[i];
+    r.t0 = t0;
+    r.duration = move;
+    VstReferenceSample probe;
+    VstStatus s = vst_reference_sample(&r, 0.0, &probe);
+    if (s != VST_OK) return vst_fail("move_duration", attr(m, instance, "move_duration"), s);
+    v->ref[i] = r;
+  }
+  return 0;
+}
+
+static int read_controller(const mjModel* m, int instance, Vsp* v) {
+  static const char* const ctrls[] = {"none", "pd", "state-feedback", "modal", NULL};
+  static const char* const designs[] = {"paper", "robust", NULL};
+  static const char* const models[] = {"reduced", NULL};
+  static const char* const flags[] = {"false", "true", NULL};
+  if (read_choice(m, instance, "model", "reduced", models) < 0) return -1;
+  v->controller = read_choice(m, instance, "controller", "none", ctrls);
+  int design = read_choice(m, instance, "design", "paper", designs);
+  int sampled = read_choice(m, instance, "sampling_aware", "false", flags);
+  if (v->controller < 0 || design < 0 || sampled < 0) return -1;
+  const char* robot = attr(m, instance, "robot");
+  if (v->controller == CTRL_NONE) return 0;
+  if (!robot) {
+    mju_warning("%s: attribute 'robot' is missing: controller '%s' needs the robot's URDF "
+                "(a path or a built-in name) for its link model", VSP_NAME, ctrls[v->controller]);
+    return -1;
+  }
+  char path[VSP_PATH_MAX];
+  robot_path(robot, path, sizeof path);
+  size_t dof = 0;
+  VstStatus s = vst_urdf_dof(path, &dof);
+  if (s != VST_OK) return vst_fail("robot", robot, s);
+  if ((int)dof != v->n) {
+    mju_warning("%s: attribute 'robot' = '%s' has %zu joints, the instance drives %d "
+                "actuators (one per robot joint, in its order)", VSP_NAME, robot, dof, v->n);
+    return -1;
+  }
+  s = vst_robot_create(path, (const VstJoint* const*)v->joints, (size_t)v->n,
+                       VST_MODEL_REDUCED, &v->robot);
+  if (s != VST_OK) return vst_fail("robot", robot, s);
+  uint32_t kind = v->controller == CTRL_PD ? VST_ROBOT_PD
+                  : v->controller == CTRL_MODAL ? VST_ROBOT_MODAL
+                                                : VST_ROBOT_DECENTRALISED;
+  uint32_t dsg = design == 1 ? VST_DESIGN_ROBUST : VST_DESIGN_PAPER;
+  if (sampled == 1) {
+    s = vst_robot_controller_create_sampled(v->robot, kind, dsg, v->control_dt, v->sigma0,
+                                            NULL, (size_t)v->n, &v->ctrl);
+  } else {
+    s = vst_robot_controller_create_design(v->robot, kind, dsg, v->sigma0, NULL,
+                                           (size_t)v->n, &v->ctrl);
+  }
+  if (s != VST_OK) return vst_fail("controller", ctrls[v->controller], s);
+  return 0;
+}
+
+/* ---------------------------------------------------------------- callbacks -- */
+
+static int vsp_nstate(const mjModel* m, int instance) {
+  return ST_HEAD + 2 * count_actuators(m, instance);
+}
+
+static void vsp_reset(const mjModel* m, mjtNum* st, void* data, int instance) {
+  (void)m;
+  (void)instance;
+  Vsp* v = (Vsp*)data;
+  if (!v) return;
+  st[ST_K] = 0;
+  st[ST_SUB] = 0;
+  st[ST_PENDING] = 1;
+  for (int i = 0; i < v->n; i++) {
+    st[ST_HEAD + i] = 0.0;
+    st[ST_HEAD + v->n + i] = v->sigma0[i];
+  }
+  if (v->ctrl) vst_robot_controller_reset(v->ctrl);
+  v->warned = 0;
+}
+
+/* The instance's configuration, validated; NULL after a warning naming the attribute. */
+static Vsp* vsp_build(const mjModel* m, int instance) {
+  if (mj_version() != mjVERSION_HEADER) {
+    mju_warning("%s: built against MuJoCo %d, loaded into MuJoCo %d: rebuild the plugin",
+                VSP_NAME, mjVERSION_HEADER, mj_version());
+    return NULL;
+  }
+  Vsp* v = (Vsp*)calloc(1, sizeof(Vsp));
+  if (!v) return NULL;
+  if (read_actuators(m, instance, v) || read_joints(m, instance, v) ||
+      read_sigma(m, instance, v) || read_timing(m, instance, v) ||
+      read_reference(m, instance, v) || read_controller(m, instance, v)) {
+    vsp_free(v);
+    return NULL;
+  }
+  return v;
+}
+
+static int vsp_init(const mjModel* m, mjData* d, int instance) {
+  Vsp* v = vsp_build(m, instance);
+  if (!v) return -1;
+  d->plugin_data[instance] = (uintptr_t)v;
+  vsp_reset(m, d->plugin_state + m->plugin_stateadr[instance], v, instance);
+  return 0;
+}
+
+/* mj_copyData: the copy gets its own handles (the command and counters are in
+   plugin_state, which MuJoCo copies; the controllers' warm starts restart). */
+static void vsp_copy(mjData* dest, const mjModel* m, const mjData* src, int instance) {
+  (void)src;
+  if (dest->plugin_data[instance]) return;
+  Vsp* v = vsp_build(m, instance);
+  dest->plugin_data[instance] = (uintptr_t)v;
+}
+
+static void vsp_destroy(mjData* d, int instance) {
+  vsp_free((Vsp*)d->plugin_data[instance]);
+  d->plugin_data[instance] = 0;
+}
+
+static void warn_once(Vsp* v, const char* what, VstStatus s) {
+  if (v->warned) return;
+  v->warned = 1;
+  char msg[VST_ERROR_MESSAGE_CAPACITY];
+  vst_last_error_message(msg, sizeof msg);
+  mju_warning("%s: %s failed: %s (%s); the actuators hold their last command", VSP_NAME,
+              what, msg, vst_status_name((int32_t)s));
+}
+
+/* The controller at the control instant t = k * control_dt (the state of this evaluation:
+   the first of the step, when the previous step ended on a control instant). */
+static void run_controller(const mjModel* m, mjData* d, Vsp* v, mjtNum* st) {
+  int n = v->n;
+  double t = st[ST_K] * v->control_dt;
+  double* tau = st + ST_HEAD;
+  double* sigma = st + ST_HEAD + n;
+  if (v->controller == CTRL_NONE) {
+    for (int i = 0; i < n; i++) {
+      tau[i] = 0.0;
+      sigma[i] = v->sigma0[i];
+    }
+    return;
+  }
+  for (int i = 0; i < n; i++) {
+    int a = m->actuator_actadr[v->act_id[i]];
+    v->q[i] = d->qpos[v->qadr[i]];
+    v->dq[i] = d->qvel[v->vadr[i]];
+    v->theta[i] = v->q[i] + d->act[a];
+    v->dtheta[i] = d->act[a + 1];
+    v->sigma[i] = sigma[i];
+    if (v->ref_kind == REF_CTRL) {
+      VstReferenceSample r = {d->ctrl[v->act_id[i]], 0.0, 0.0, 0.0, 0.0};
+      v->samples[i] = r;
+    } else {
+      VstStatus s = vst_reference_sample(&v->ref[i], t, &v->samples[i]);
+      if (s != VST_OK) {
+        warn_once(v, "reference", s);
+        return;
+      }
+    }
+  }
+  VstRobotMeasurement meas = {sizeof(VstRobotMeasurement), (size_t)n, t, v->theta,
+                              v->dtheta, v->q, v->dq, v->sigma};
+  VstRobotCommand cmd = {sizeof(VstRobotCommand), (size_t)n, v->tau_cmd, v->sigma_cmd, NULL,
+                         NULL};
+  VstStatus s = vst_robot_controller_step(v->ctrl, &meas, v->samples, (size_t)n, &cmd);
+  if (s != VST_OK) {
+    warn_once(v, "controller step", s);
+    return;
+  }
+  for (int i = 0; i < n; i++) {
+    double lo, hi, stiff;
+    vst_joint_sigma_range(v->joints[i], &lo, &hi, &stiff);
+    tau[i] = v->tau_cmd[i];
+    sigma[i] = fmin(fmax(v->sigma_cmd[i], lo), hi); /* the ideal adjuster's clamp */
+  }
+}
+
+/* act_dot and the link torques (MuJoCo calls act_dot first, then compute). */
+static void vsp_act_dot(const mjModel* m, mjData* d, int instance) {
+  Vsp* v = (Vsp*)d->plugin_data[instance];
+  if (!v) return;
+  mjtNum* st = d->plugin_state + m->plugin_stateadr[instance];
+  int n = v->n;
+  if (st[ST_PENDING] != 0) {
+    run_controller(m, d, v, st);
+    st[ST_PENDING] = 0;
+  }
+  for (int i = 0; i < n; i++) {
+    int a = m->actuator_actadr[v->act_id[i]];
+    double q = d->qpos[v->qadr[i]], dq = d->qvel[v->vadr[i]];
+    VstState x = {q + d->act[a], q, st[ST_HEAD + n + i], d->act[a + 1], dq, 0.0};
+    VstTransmission tr = {0};
+    tr.struct_size = sizeof tr;
+    VstStatus s = vst_plant_transmission(v->plants[i], &x, st[ST_HEAD + i], 0.0, &tr);
+    if (s != VST_OK) {
+      warn_once(v, "transmission", s);
+      v->force[i] = 0.0;
+      d->act_dot[a] = 0.0;
+      d->act_dot[a + 1] = 0.0;
+      continue;
+    }
+    v->force[i] = tr.f_q;
+    d->act_dot[a] = x.dtheta - dq;
+    d->act_dot[a + 1] = tr.f_theta / tr.j_theta;
+  }
+}
+
+static void vsp_compute(const mjModel* m, mjData* d, int instance, int capability_bit) {
+  (void)capability_bit;
+  Vsp* v = (Vsp*)d->plugin_data[instance];
+  if (!v) return;
+  for (int i = 0; i < v->n; i++) d->actuator_force[v->act_id[i]] = v->force[i];
+  (void)m;
+}
+
+/* After each mj_step: count physics steps, flag the next control instant. */
+static void vsp_advance(const mjModel* m, mjData* d, int instance) {
+  Vsp* v = (Vsp*)d->plugin_data[instance];
+  if (!v) return;
+  mjtNum* st = d->plugin_state + m->plugin_stateadr[instance];
+  st[ST_SUB] += 1;
+  if (st[ST_SUB] >= v->n_sub) {
+    st[ST_SUB] = 0;
+    st[ST_K] += 1;
+    st[ST_PENDING] = 1;
+  }
+}
+
+/* Referenced from Rust so that the linker keeps this object (and its constructor). */
+int vst_mujoco_plugin_version(void) { return mjVERSION_HEADER; }
+
+mjPLUGIN_LIB_INIT(varistiff_vsa) {
+  mjpPlugin p;
+  mjp_defaultPlugin(&p);
+  p.name = VSP_NAME;
+  p.capabilityflags |= mjPLUGIN_ACTUATOR;
+  p.nattribute = N_ATTRIBUTES;
+  p.attributes = kAttributes;
+  p.nstate = vsp_nstate;
+  p.init = vsp_init;
+  p.destroy = vsp_destroy;
+  p.copy = vsp_copy;
+  p.reset = vsp_reset;
+  p.compute = vsp_compute;
+  p.advance = vsp_advance;
+  p.actuator_act_dot = vsp_act_dot;
+  mjp_registerPlugin(&p);
+}

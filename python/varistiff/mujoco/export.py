@@ -1,0 +1,273 @@
+"""From our robots to MJCF: the robot's URDF read by MuJoCo, a varistiff actuator
+(``varistiff.vsa``, one shared plugin instance) on every joint, capsule links that can
+touch things, optional boxes to hit and a floor. ``varistiff mujoco export`` writes it.
+
+MuJoCo's XML writer prints six significant digits; the inertias, frames and axes are
+written back at full precision, so the MuJoCo links are the URDF's (the agreement with
+``varistiff simulate`` is tested to 1e-4 rad, tests/test_mujoco_plugin.py).
+"""
+
+from __future__ import annotations
+
+import math
+import xml.etree.ElementTree as ET
+from collections.abc import Sequence
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+from varistiff.errors import ParameterError
+from varistiff.joints import builtin_joints
+from varistiff.robot import Robot, robot
+
+ROBOT_CONTROLLERS = ("none", "pd", "state-feedback", "modal")
+DESIGNS = ("paper", "robust")
+REFERENCES = ("ctrl", "step", "hold")
+
+
+@dataclass(frozen=True)
+class Obstacle:
+    """A fixed box: centre ``pos`` (m, world frame) and edge lengths ``size`` (m, > 0)."""
+
+    pos: tuple[float, float, float]
+    size: tuple[float, float, float]
+
+
+def parse_obstacle(text: str) -> Obstacle:
+    """``box:x,y,z:sx,sy,sz`` (centre and edge lengths, m) as an :class:`Obstacle`."""
+    parts = text.split(":")
+    try:
+        if len(parts) != 3 or parts[0] != "box":
+            raise ValueError
+        pos = tuple(float(v) for v in parts[1].split(","))
+        size = tuple(float(v) for v in parts[2].split(","))
+        if len(pos) != 3 or len(size) != 3:
+            raise ValueError
+    except ValueError:
+        raise ParameterError(
+            f"--obstacle = {text!r} is not box:x,y,z:sx,sy,sz (centre and edge lengths, m)",
+            "--obstacle",
+        ) from None
+    if not all(math.isfinite(v) for v in pos + size) or min(size) <= 0.0:
+        raise ParameterError(
+            f"--obstacle = {text!r}: the centre must be finite and the edges > 0",
+            "--obstacle",
+        )
+    return Obstacle(pos, size)  # type: ignore[arg-type]
+
+
+def _numbers(values: Any) -> str:
+    return " ".join(repr(float(v)) for v in values)
+
+
+def _per_joint(name: str, value: float | Sequence[float] | None, n: int) -> str | None:
+    if value is None:
+        return None
+    values = [float(value)] * n if isinstance(value, (int, float)) else [float(v) for v in value]
+    if len(values) not in (1, n):
+        raise ParameterError(f"{name} needs 1 or {n} values, got {len(values)}", name)
+    return _numbers(values)
+
+
+def _joint_names(arm: Robot) -> str:
+    names = []
+    for j in arm.joints:
+        name = getattr(j, "name", None)
+        if name not in builtin_joints():
+            raise ParameterError(
+                f"joint {name!r}: the MuJoCo plugin takes built-in joints only (valid: "
+                + ", ".join(builtin_joints())
+                + ")",
+                "joints",
+            )
+        names.append(name)
+    return " ".join(names) if len(set(names)) > 1 else names[0]
+
+
+def _full_precision(spec: Any, root: ET.Element) -> None:
+    """Writes the spec's bodies, inertials and joints back at full precision."""
+    bodies = {b.name: b for b in spec.bodies if b.name}
+    joints = {j.name: j for j in spec.joints if j.name}
+    for el in root.iter("body"):
+        b = bodies.get(el.get("name", ""))
+        if b is None:
+            continue
+        for attr, value in (("pos", b.pos), ("quat", b.quat)):
+            if el.get(attr) is not None:
+                el.set(attr, _numbers(value))
+        inertial = el.find("inertial")
+        if inertial is not None:
+            # the writer's eigen-decomposition (diaginertia, quat) at 6 digits, replaced
+            # by the URDF's full inertia tensor in the inertial frame
+            full = [float(v) for v in b.fullinertia]
+            inertial.set("pos", _numbers(b.ipos))
+            inertial.set("mass", repr(float(b.mass)))
+            if all(math.isfinite(v) for v in full):
+                for attr in ("quat", "diaginertia"):
+                    inertial.attrib.pop(attr, None)
+                inertial.set("fullinertia", _numbers(full))
+    for el in root.iter("joint"):
+        j = joints.get(el.get("name", ""))
+        if j is not None:
+            for attr, value in (("pos", j.pos), ("axis", j.axis)):
+                if el.get(attr) is not None:
+                    el.set(attr, _numbers(value))
+
+
+def _capsules(root: ET.Element, radius: float) -> None:
+    """A capsule per moving body from its origin to each child's origin (the last link:
+    to twice its centre of mass), so that the links can touch things. Mass 0: the links'
+    inertia stays the URDF's."""
+    for el in root.iter("body"):
+        ends = []
+        for child in el.findall("body"):
+            ends.append([float(v) for v in child.get("pos", "0 0 0").split()])
+        if not ends:
+            frames = [f for f in el.findall("frame") if f.get("pos")]
+            if frames:
+                ends.append([float(v) for v in frames[0].get("pos", "").split()])
+            else:
+                inertial = el.find("inertial")
+                if inertial is not None and inertial.get("pos"):
+                    ends.append([2.0 * float(v) for v in inertial.get("pos", "").split()])
+        for end in ends:
+            if math.hypot(*end) < 1e-9:
+                continue
+            ET.SubElement(
+                el,
+                "geom",
+                {
+                    "type": "capsule",
+                    "fromto": "0 0 0 " + _numbers(end),
+                    "size": repr(radius),
+                    "mass": "0",
+                    "rgba": "0.3 0.5 0.8 1",
+                },
+            )
+
+
+def export_mjcf(
+    robot_name_or_path: str | Path | Robot,
+    joints: Any = None,
+    controller: str = "none",
+    *,
+    preset: float | Sequence[float] = 1.0,
+    design: str = "paper",
+    control_rate: float = 1000.0,
+    timestep: float = 1e-4,
+    reference: str = "ctrl",
+    q1: float | Sequence[float] | None = None,
+    t0: float = 0.5,
+    move_duration: float = 0.5,
+    sampling_aware: bool = False,
+    obstacles: Sequence[Obstacle] = (),
+    floor: bool = False,
+    link_radius: float = 0.03,
+    gravity: bool = True,
+    path: str | Path | None = None,
+) -> str:
+    """The MJCF text of a robot (built-in name, URDF or robot file, as
+    :func:`varistiff.robot`; or a :class:`Robot`) with a varistiff actuator on every joint.
+
+    controller: ``none``, ``pd``, ``state-feedback`` or ``modal`` (the plugin runs it at
+    ``control_rate`` Hz, its command held); design ``paper``/``robust``; preset: one
+    fraction for all joints or one per joint (1 = stiffest). reference: ``ctrl`` (q_d from
+    ``data.ctrl``, derivatives 0), ``step`` (C4 smooth step from 0 to ``q1`` from ``t0``
+    lasting ``move_duration``, the CLI's) or ``hold``. timestep (s): MuJoCo's RK4 step,
+    an integer fraction of the control period (the spring is explicit in MuJoCo:
+    docs/mujoco.md gives the timestep per joint). obstacles: fixed boxes; floor: a plane
+    at the base's z minus the arm's reach. Writes the file when ``path`` is given.
+    """
+    import mujoco
+
+    if controller not in ROBOT_CONTROLLERS:
+        raise ParameterError(
+            f"controller = {controller!r} is unknown: valid are " + ", ".join(ROBOT_CONTROLLERS),
+            "controller",
+        )
+    if design not in DESIGNS:
+        raise ParameterError(f"design = {design!r}: valid are paper, robust", "design")
+    if reference not in REFERENCES:
+        raise ParameterError(f"reference = {reference!r}: valid are ctrl, step, hold", "reference")
+    if not (timestep > 0 and math.isfinite(timestep)):
+        raise ParameterError(f"timestep = {timestep} must be > 0 (s)", "timestep", timestep)
+    arm = (
+        robot_name_or_path
+        if isinstance(robot_name_or_path, Robot)
+        else robot(robot_name_or_path, joints=joints)
+    )
+    urdf = arm.urdf.resolve()
+    spec = mujoco.MjSpec.from_file(str(urdf))
+    root = ET.fromstring(spec.to_xml())
+    _full_precision(spec, root)
+    for j in root.iter("joint"):  # the plugin's torque is not clipped; no joint limits
+        for attr in ("range", "limited", "actuatorfrcrange", "actuatorfrclimited"):
+            j.attrib.pop(attr, None)
+    _capsules(root, link_radius)
+    option = ET.Element(
+        "option",
+        {"timestep": repr(float(timestep)), "integrator": "RK4"},
+    )
+    if not gravity:
+        option.set("gravity", "0 0 0")
+    root.insert(1, option)
+    world = root.find("worldbody")
+    assert world is not None
+    for k, ob in enumerate(obstacles):
+        ET.SubElement(
+            world,
+            "geom",
+            {
+                "name": f"obstacle{k}",
+                "type": "box",
+                "pos": _numbers(ob.pos),
+                "size": _numbers(s / 2.0 for s in ob.size),
+                "rgba": "0.8 0.3 0.3 1",
+            },
+        )
+    if floor:
+        ET.SubElement(
+            world,
+            "geom",
+            {"name": "floor", "type": "plane", "pos": "0 0 -2", "size": "3 3 0.1"},
+        )
+    config = {
+        "joint": _joint_names(arm),
+        "preset": _per_joint("preset", preset, arm.n),
+        "controller": controller,
+        "design": design,
+        "robot": str(urdf),
+        "control_rate": repr(float(control_rate)),
+        "reference": reference,
+        "q1": _per_joint("q1", q1, arm.n),
+        "t0": repr(float(t0)),
+        "move_duration": repr(float(move_duration)),
+        "sampling_aware": "true" if sampling_aware else "false",
+    }
+    if reference == "step" and q1 is None:
+        raise ParameterError("reference 'step' needs q1 (rad)", "q1")
+    ext = ET.Element("extension")
+    plugin = ET.SubElement(ext, "plugin", {"plugin": "varistiff.vsa"})
+    instance = ET.SubElement(plugin, "instance", {"name": "vsa"})
+    for key, value in config.items():
+        if value is not None:
+            ET.SubElement(instance, "config", {"key": key, "value": value})
+    root.insert(1, ext)
+    actuator = ET.SubElement(root, "actuator")
+    for name in arm.joint_names:
+        ET.SubElement(
+            actuator,
+            "plugin",
+            {
+                "name": f"vsa_{name}",
+                "joint": name,
+                "plugin": "varistiff.vsa",
+                "instance": "vsa",
+                "actdim": "2",
+            },
+        )
+    ET.indent(root)
+    text = ET.tostring(root, encoding="unicode") + "\n"
+    if path is not None:
+        Path(path).write_text(text)
+    return text

@@ -1,0 +1,236 @@
+"""The MuJoCo actuator plugin varistiff.vsa (crates/varistiff-mujoco, docs/mujoco.md).
+
+MuJoCo integrates the links (RK4) and, through the plugin's actuator state, the motors;
+`varistiff simulate` integrates the same reduced model (RK4, same step, same control
+instants). Without contacts the two must agree on the link angles within 1e-4 rad (they
+agree far better: the ODE is the same, only the link dynamics' arithmetic differs), and
+MuJoCo's run must conserve energy with the controller off.
+"""
+
+from __future__ import annotations
+
+import subprocess
+from pathlib import Path
+
+import numpy as np
+import pytest
+import varistiff as vs
+from varistiff.robot import robot, simulate_robot
+
+mujoco = pytest.importorskip("mujoco")
+
+ROOT = Path(__file__).resolve().parents[1]
+DT = 1e-4  # MuJoCo's RK4 step, = varistiff simulate's physics step (10 kHz)
+CONTROL_DT = 1e-3
+DURATION = 3.0
+
+
+@pytest.fixture(scope="session")
+def plugin():
+    """The plugin, built from this checkout when it is one (cargo is incremental)."""
+    import varistiff.mujoco as vmj
+
+    script = ROOT / "scripts" / "build_mujoco_plugin.sh"
+    if script.is_file() and (ROOT / "crates" / "varistiff-mujoco").is_dir():
+        import sys
+
+        subprocess.run([str(script)], check=True, env={**__import__("os").environ,
+                                                       "PYTHON": sys.executable})
+    return vmj.load()
+
+
+def _run_mujoco(xml: str, q0, duration=DURATION, energy=False):
+    m = mujoco.MjModel.from_xml_string(xml)
+    if energy:
+        m.opt.enableflags |= mujoco.mjtEnableBit.mjENBL_ENERGY
+    d = mujoco.MjData(m)
+    d.qpos[:] = q0
+    n_sub = round(CONTROL_DT / m.opt.timestep)
+    steps = round(duration / CONTROL_DT)
+    q = np.empty((steps + 1, m.nv))
+    act = np.empty((steps + 1, m.na))
+    e = np.empty((steps + 1, 2))
+    mujoco.mj_forward(m, d)
+    for k in range(steps + 1):
+        q[k] = d.qpos
+        act[k] = d.act
+        e[k] = d.energy
+        if k == steps:
+            break
+        mujoco.mj_step(m, d, nstep=n_sub)
+    return m, q, act, e
+
+
+def _model(name, joint, controller, *, q1=None, preset=1.0, reference="step"):
+    return vs.mujoco.export_mjcf(
+        name,
+        joints=joint,
+        controller=controller,
+        preset=preset,
+        reference=reference,
+        q1=q1,
+        timestep=DT,
+        control_rate=1.0 / CONTROL_DT,
+    )
+
+
+def _ours(name, joint, controller, q0, q1, preset=1.0):
+    arm = robot(name, joints=joint)
+    res = simulate_robot(
+        arm,
+        controller,
+        preset=preset,
+        reference="hold" if q1 is None else "step",
+        q0=q0,
+        q1=q1,
+        t0=0.5,  # the CLI's step (and the plugin's default)
+        move_duration=0.5,
+        duration=DURATION,
+        model="reduced",
+        control_rate=1.0 / CONTROL_DT,
+        physics_rate=1.0 / DT,
+    )
+    assert res.completed, res.error
+    return arm, res
+
+
+def _one_link_urdf(tmp_path: Path) -> Path:
+    text = (ROOT / "python/varistiff/data/robots/planar_2r.urdf").read_text()
+    start, end = text.index('  <link name="link2">'), text.index('  <link name="tip"/>')
+    text = text[:start] + text[end:]
+    start, end = text.index('  <joint name="joint2"'), text.index('  <joint name="tip_fixed"')
+    text = text[:start] + text[end:]
+    text = text.replace('<parent link="link2"/>', '<parent link="link1"/>')
+    path = tmp_path / "one_link.urdf"
+    path.write_text(text)
+    return path
+
+
+def test_plugin_path_load_and_cli(plugin, capsys):
+    from varistiff.cli import main
+
+    assert plugin == vs.mujoco.plugin_path() and plugin.is_file()
+    assert vs.mujoco.load() == plugin  # once per process, idempotent
+    assert main(["mujoco", "plugin-path"]) == 0
+    assert capsys.readouterr().out.strip() == str(plugin)
+
+
+def test_one_link_pd_agrees_with_varistiff_simulate(plugin, tmp_path):
+    urdf = _one_link_urdf(tmp_path)
+    xml = _model(str(urdf), "vs_joint", "pd", q1=0.5)
+    _, q_mj, _, _ = _run_mujoco(xml, [0.0])
+    _, res = _ours(str(urdf), "vs_joint", "pd", [0.0], [0.5])
+    err = np.max(np.abs(q_mj[:, 0] - res["q_1"]))
+    assert np.max(np.abs(res["q_1"])) > 0.4  # it moved
+    assert err < 1e-4, err
+
+
+CASES = [
+    (joint, controller)
+    for joint in ("vs_joint", "qa_joint")
+    for controller in ("none", "pd", "state-feedback")
+]
+
+
+@pytest.mark.parametrize(("joint", "controller"), CASES)
+def test_planar_2r_agrees_with_varistiff_simulate(plugin, joint, controller):
+    # controller off: released from q0 with relaxed springs; else a step from 0 to q1
+    q0, q1 = ([0.4, -0.3], None) if controller == "none" else ([0.0, 0.0], [0.4, -0.3])
+    xml = _model("planar_2r", joint, controller, q1=q1, reference="hold" if q1 is None else "step")
+    _, q_mj, act, _ = _run_mujoco(xml, q0)
+    _, res = _ours("planar_2r", joint, controller, q0, q1)
+    for i in range(2):
+        ours = res[f"q_{i + 1}"]
+        assert np.ptp(ours) > 0.1  # the joint moved
+        err = np.max(np.abs(q_mj[:, i] - ours))
+        assert err < 1e-4, (i, err)
+        # the motor side too: theta = q + phi (act[2 i])
+        err_theta = np.max(np.abs(q_mj[:, i] + act[:, 2 * i] - res[f"theta_{i + 1}"]))
+        assert err_theta < 1e-4, (i, err_theta)
+
+
+@pytest.mark.parametrize("joint", ["vs_joint", "qa_joint"])
+def test_energy_is_conserved_with_the_controller_off(plugin, joint):
+    xml = _model("planar_2r", joint, "none", reference="hold")
+    m, q, act, e = _run_mujoco(xml, [0.6, -0.5], energy=True)
+    arm = robot("planar_2r", joints=joint)
+    sigma = arm.sigma_from_fraction(1.0)
+    total = e[:, 0] + e[:, 1]
+    for i, jt in enumerate(arm.joints):
+        phi, dtheta = act[:, 2 * i], act[:, 2 * i + 1]
+        total = total + 0.5 * jt.J_theta * dtheta**2 + jt.element.potential(phi, sigma[i])
+    swing = np.ptp(e[:, 1])  # the kinetic energy exchanged
+    assert swing > 1.0
+    drift = np.max(np.abs(total - total[0]))
+    assert drift < 1e-6 * swing, (drift, swing)
+
+
+BAD = [
+    ('<config key="joint" value="no_such_joint"/>', "joint", "no_such_joint"),
+    ('<config key="preset" value="1.5"/>', "preset", "1.5"),
+    ('<config key="controller" value="pid"/>', "controller", "pid"),
+    ('<config key="controller" value="pd"/>', "robot", "missing"),
+    ('<config key="control_rate" value="3000"/>', "control_rate", "3000"),
+    ('<config key="sigma" value="0.5"/>', "sigma", "0.5"),
+    ('<config key="no_such_attribute" value="1"/>', "no_such_attribute", None),
+]
+
+
+def _one_actuator(config: str, joint: str = "hinge", actdim: int = 2) -> str:
+    return f"""
+<mujoco>
+  <option timestep="1e-4" integrator="RK4"/>
+  <extension><plugin plugin="varistiff.vsa"><instance name="vsa">{config}</instance>
+  </plugin></extension>
+  <worldbody><body><joint name="hinge" axis="0 1 0"/>
+    <geom type="capsule" fromto="0 0 0 0 0 -0.5" size="0.03" mass="2"/></body></worldbody>
+  <actuator><plugin joint="{joint}" plugin="varistiff.vsa" instance="vsa" actdim="{actdim}"/>
+  </actuator>
+</mujoco>"""
+
+
+def test_a_good_one_actuator_model_loads_and_swings(plugin):
+    m = mujoco.MjModel.from_xml_string(_one_actuator('<config key="joint" value="sea"/>'))
+    d = mujoco.MjData(m)
+    d.qpos[0] = 0.3
+    mujoco.mj_step(m, d, nstep=2000)
+    assert abs(d.qpos[0] - 0.3) > 1e-3 and np.isfinite(d.act).all()
+
+
+@pytest.mark.parametrize(("config", "attribute", "value"), BAD)
+def test_bad_attributes_fail_at_load_naming_them(plugin, config, attribute, value):
+    with pytest.raises(ValueError) as exc:
+        mujoco.MjModel.from_xml_string(_one_actuator(config))
+    text = str(exc.value)
+    assert attribute in text, text
+    if value is not None:
+        assert value in text, text
+
+
+def test_a_missing_joint_or_wrong_actdim_fails_at_load(plugin):
+    with pytest.raises(ValueError, match="no_such_hinge"):
+        mujoco.MjModel.from_xml_string(_one_actuator("", joint="no_such_hinge"))
+    with pytest.raises(ValueError, match="actdim"):
+        mujoco.MjModel.from_xml_string(_one_actuator("", actdim=1))
+
+
+@pytest.mark.parametrize("name", ["planar_2r", "arm7"])
+def test_export_keeps_the_urdf_links_exactly(name):
+    """MuJoCo's M(q) and gravity of the exported MJCF are varistiff's to rounding (the
+    writer's six digits replaced by the full inertia tensors); the capsules add no mass."""
+    import re
+
+    from varistiff.rigid_body import load_rigid_body
+
+    xml = vs.mujoco.export_mjcf(name)
+    xml = re.sub(r"<extension>.*?</extension>|<actuator>.*?</actuator>", "", xml, flags=re.S)
+    m = mujoco.MjModel.from_xml_string(xml)
+    d = mujoco.MjData(m)
+    rb = load_rigid_body(name)
+    for q in (np.zeros(m.nq), np.linspace(0.1, 0.7, m.nq), np.linspace(-1.2, 0.9, m.nq)):
+        d.qpos[:] = q
+        mujoco.mj_forward(m, d)
+        mass = np.zeros((m.nv, m.nv))
+        mujoco.mj_fullM(m, d, mass)
+        assert np.max(np.abs(mass - np.array(rb.mass_matrix(q)))) < 1e-12
+        assert np.max(np.abs(d.qfrc_bias - np.array(rb.gravity(q)))) < 1e-12

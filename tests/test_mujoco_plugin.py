@@ -258,3 +258,18 @@ def test_export_keeps_the_urdf_links_exactly(name):
         mujoco.mj_fullM(m, d, mass)
         assert np.max(np.abs(mass - np.array(rb.mass_matrix(q)))) < 1e-12
         assert np.max(np.abs(d.qfrc_bias - np.array(rb.gravity(q)))) < 1e-12
+
+
+@pytest.mark.parametrize("controller", ["state-feedback", "modal"])
+def test_contact_soft_preset_lowers_the_peak_force(plugin, controller):
+    """planar_2r's tip hits a fixed box (varistiff.mujoco.contact). Under the scheduled
+    controllers the softest usable preset (0.1: 0 cannot hold the arm against gravity)
+    decouples the motor's inertia: measured peak 122 N (state feedback) and 90 N (modal)
+    against 166 N at the stiffest preset, qa_joint. (Under the motor PD the soft preset
+    raises the peak instead: docs/mujoco.md.)"""
+    from varistiff.mujoco.contact import run_case
+
+    stiff, _ = run_case(controller, 1.0, "qa_joint", duration=0.8)
+    soft, _ = run_case(controller, 0.1, "qa_joint", duration=0.8)
+    assert stiff.first_contact < 0.5 and soft.first_contact < 0.5  # both hit the box
+    assert soft.peak_force < 0.85 * stiff.peak_force, (soft.peak_force, stiff.peak_force)

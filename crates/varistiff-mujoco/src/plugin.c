@@ -30,7 +30,9 @@
 #define VSP_PATH_MAX 4096
 
 /* plugin_state layout: [control index k, physics steps since the last control instant,
-   command pending (1: run the controller at the next evaluation), tau_theta[n], sigma[n]] */
+   command pending (1: run the controller at the next evaluation), tau_theta[n], sigma[n],
+   V[n]]: the held command, and each spring's potential (end stop included, J) at the last
+   evaluation (after mj_forward: at the current state). */
 enum { ST_K = 0, ST_SUB = 1, ST_PENDING = 2, ST_HEAD = 3 };
 
 enum Controller { CTRL_NONE, CTRL_PD, CTRL_STATE_FEEDBACK, CTRL_MODAL };
@@ -390,7 +392,7 @@ static int read_controller(const mjModel* m, int instance, Vsp* v) {
 /* ---------------------------------------------------------------- callbacks -- */
 
 static int vsp_nstate(const mjModel* m, int instance) {
-  return ST_HEAD + 2 * count_actuators(m, instance);
+  return ST_HEAD + 3 * count_actuators(m, instance);
 }
 
 static void vsp_reset(const mjModel* m, mjtNum* st, void* data, int instance) {
@@ -404,6 +406,7 @@ static void vsp_reset(const mjModel* m, mjtNum* st, void* data, int instance) {
   for (int i = 0; i < v->n; i++) {
     st[ST_HEAD + i] = 0.0;
     st[ST_HEAD + v->n + i] = v->sigma0[i];
+    st[ST_HEAD + 2 * v->n + i] = 0.0;
   }
   if (v->ctrl) vst_robot_controller_reset(v->ctrl);
   v->warned = 0;
@@ -532,6 +535,7 @@ static void vsp_act_dot(const mjModel* m, mjData* d, int instance) {
       continue;
     }
     v->force[i] = tr.f_q;
+    st[ST_HEAD + 2 * n + i] = tr.potential;
     d->act_dot[a] = x.dtheta - dq;
     d->act_dot[a + 1] = tr.f_theta / tr.j_theta;
   }

@@ -18,6 +18,7 @@ from varistiff.errors import MissingDependencyError, ResourceError
 from .export import ROBOT_CONTROLLERS, Obstacle, export_mjcf, parse_obstacle
 
 __all__ = [
+    "spring_potential",
     "PLUGIN_NAME",
     "ROBOT_CONTROLLERS",
     "Obstacle",
@@ -69,6 +70,17 @@ def _share_libmujoco(mujoco) -> None:
         ctypes.CDLL(str(libs[0]), mode=flags)
     except OSError:  # not loaded under that name yet: load it (the same file) globally
         ctypes.CDLL(str(libs[0]), mode=os.RTLD_GLOBAL)
+
+
+def spring_potential(model, data, instance: int = 0):
+    """The springs' potential energies V(phi, sigma) (end stops included, J), one per
+    actuator of plugin ``instance``, at the plugin's last evaluation (call
+    ``mujoco.mj_forward`` first for the current state). From ``data.plugin_state``, whose
+    layout is [k, sub-step, pending, tau_theta[n], sigma[n], V[n]]."""
+    adr = int(model.plugin_stateadr[instance])
+    num = int(model.plugin_statenum[instance])
+    n = (num - 3) // 3
+    return data.plugin_state[adr + 3 + 2 * n : adr + num].copy()
 
 
 def load() -> Path:

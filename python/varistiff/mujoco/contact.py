@@ -15,11 +15,12 @@ from typing import Any
 
 import numpy as np
 
+from . import spring_potential
 from .export import Obstacle, export_mjcf
 
-#: The box in planar_2r's path: link 2 reaches it at q1 about 0.6 rad.
-BOX = Obstacle(pos=(-0.75, 0.0, -0.75), size=(0.1, 0.4, 0.1))
-Q1 = (1.2, 0.0)  # the commanded move of joints 1 and 2 (rad), past the box
+#: The box in planar_2r's path: its tip reaches it at q1 about 0.36 rad.
+BOX = Obstacle(pos=(-0.40, 0.0, -0.93), size=(0.1, 0.4, 0.1))
+Q1 = (0.6, 0.0)  # the commanded move of joints 1 and 2 (rad), past the box
 
 
 @dataclass(frozen=True)
@@ -72,7 +73,6 @@ def run_case(
     box = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_GEOM, "obstacle0")
     n_sub = round(1e-3 / timestep)
     steps = round(duration / 1e-3)
-    sigma = arm.sigma_from_fraction(preset)
     t = np.arange(steps + 1) * 1e-3
     force = np.zeros(steps + 1)
     energy = np.zeros(steps + 1)
@@ -83,38 +83,33 @@ def run_case(
 
     q_goal = np.array(Q1)
     q_d = np.array([smooth_step(tk, 0.0 * q_goal, q_goal, t0, move_duration)[0] for tk in t])
-    impulse = 0.0
+    impulse, peak = 0.0, 0.0
     for k in range(steps + 1):
         mujoco.mj_forward(m, d)
-        f = 0.0
-        for c in range(d.ncon):
-            con = d.contact[c]
-            if box in (con.geom1, con.geom2):
-                mujoco.mj_contactForce(m, d, c, f6)
-                f += f6[0]
-        force[k] = f
-        e = d.energy[0] + d.energy[1]
+        force[k] = _box_force(mujoco, m, d, box, f6)
+        e = d.energy[0] + d.energy[1] + float(spring_potential(m, d).sum())
         for i, jt in enumerate(arm.joints):
-            phi, dtheta = d.act[2 * i], d.act[2 * i + 1]
-            e += 0.5 * jt.J_theta * dtheta**2 + float(jt.element.potential(phi, sigma[i]))
+            e += 0.5 * jt.J_theta * d.act[2 * i + 1] ** 2
         energy[k] = e
         err[k] = d.qpos - q_d[k]
         if k == steps:
             break
         for _ in range(n_sub):
             mujoco.mj_step(m, d)
-            # the force over the substeps, for the impulse
-            impulse += timestep * _box_force(mujoco, m, d, box, f6)
+            # every physics step: the impulse, and a peak the 1 ms log would miss
+            mujoco.mj_forward(m, d)
+            f = _box_force(mujoco, m, d, box, f6)
+            impulse += timestep * f
+            peak = max(peak, f)
     touching = np.nonzero(force > 0)[0]
     first = float(t[touching[0]]) if touching.size else float("nan")
-    after = (
-        float(np.interp(first + 0.1, t, energy)) if touching.size else float("nan")
-    )
+    energy = energy - energy[0]  # from the start, at rest (J)
+    after = float(np.interp(first + 0.1, t, energy)) if touching.size else float("nan")
     case = ContactCase(
         controller=controller,
         preset=float(preset),
         joint=joint,
-        peak_force=float(force.max()),
+        peak_force=float(max(peak, force.max())),
         impulse=impulse,
         first_contact=first,
         energy_after=after,
@@ -198,7 +193,7 @@ def _frame(joint: str, path: Path) -> str:
         xml = export_mjcf("planar_2r", joints=joint, obstacles=[BOX], floor=False)
         m = mujoco.MjModel.from_xml_string(xml)
         d = mujoco.MjData(m)
-        d.qpos[:] = (0.62, 0.0)
+        d.qpos[:] = (0.36, 0.0)  # the tip at the box
         mujoco.mj_forward(m, d)
         with mujoco.Renderer(m, 480, 640) as r:
             cam = mujoco.MjvCamera()

@@ -74,6 +74,7 @@ nav:
       - Reliability: reliability.md
       - Performance: performance.md
       - Embedding (C ABI): embedding.md
+      - MuJoCo plugin: mujoco.md
       - Packaging: packaging.md
   - API reference: reference/index.md
   - About these docs: about-docs.md

@@ -49,7 +49,6 @@ def main() -> None:
             f"7 motors {t_motor * 1e6:.1f} us, ratio {t_vsa / t_motor:.2f}"
         )
     import mujoco
-
     from varistiff.bench_arm import Case, mujoco_loop
 
     case = Case("planar_2r")

@@ -6,7 +6,6 @@ same model at 1e-5 s. Run: python benchmarks/mujoco_timestep.py"""
 from __future__ import annotations
 
 import numpy as np
-
 import varistiff.mujoco as vm
 
 JOINTS = ("vs_joint", "qa_joint", "sea", "qbmove", "bavs")

@@ -9,7 +9,9 @@ MuJoCo's run must conserve energy with the controller off.
 
 from __future__ import annotations
 
+import os
 import subprocess
+import sys
 from pathlib import Path
 
 import numpy as np
@@ -32,10 +34,8 @@ def plugin():
 
     script = ROOT / "scripts" / "build_mujoco_plugin.sh"
     if script.is_file() and (ROOT / "crates" / "varistiff-mujoco").is_dir():
-        import sys
-
-        subprocess.run([str(script)], check=True, env={**__import__("os").environ,
-                                                       "PYTHON": sys.executable})
+        env = {**os.environ, "PYTHON": sys.executable}
+        subprocess.run([str(script)], check=True, env=env)
     return vmj.load()
 
 
@@ -273,3 +273,23 @@ def test_contact_soft_preset_lowers_the_peak_force(plugin, controller):
     soft, _ = run_case(controller, 0.1, "qa_joint", duration=0.8)
     assert stiff.first_contact < 0.5 and soft.first_contact < 0.5  # both hit the box
     assert soft.peak_force < 0.85 * stiff.peak_force, (soft.peak_force, stiff.peak_force)
+
+
+def test_cli_export_writes_a_loadable_model(plugin, tmp_path, capsys):
+    from varistiff.cli import main
+
+    out = tmp_path / "model.xml"
+    argv = ["mujoco", "export", "--robot", "planar_2r", "--joints", "qa_joint,vs_joint"]
+    argv += ["--controller", "modal", "--preset", "0.5"]
+    argv += ["--obstacle", "box:-0.4,0,-0.93:0.1,0.4,0.1"]
+    assert main([*argv, "--out", str(out)]) == 0
+    m = mujoco.MjModel.from_xml_path(str(out))
+    assert m.nu == 2 and m.na == 4 and m.opt.integrator == mujoco.mjtIntegrator.mjINT_RK4
+    assert mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_GEOM, "obstacle0") >= 0
+    box = m.geom_size[mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_GEOM, "obstacle0")]
+    np.testing.assert_allclose(box, [0.05, 0.2, 0.05])  # edge lengths -> half sizes
+    capsys.readouterr()
+    assert main(["mujoco", "export", "--robot", "planar_2r", "--obstacle", "box:1,2", "--out",
+                 str(out)]) == 2
+    err = capsys.readouterr().err
+    assert len(err.strip().splitlines()) == 1 and "--obstacle" in err

@@ -1,0 +1,115 @@
+//! `vst_plant_transmission`: the reduced model's forces that the MuJoCo plugin integrates
+//! equal the plant's own derivative (J_theta ddtheta = f_theta, J_q ddq = f_q without
+//! gravity), in and beyond the deflection limit (end stop), and its errors.
+
+use std::ptr;
+use varistiff::joint::{
+    vst_joint_create_builtin, vst_joint_destroy, vst_joint_sigma_from_fraction,
+};
+use varistiff::plant::{
+    vst_plant_config_default, vst_plant_create, vst_plant_destroy, VstModelKind, VstPlantConfig,
+};
+use varistiff::transmission::{vst_plant_transmission, VstTransmission};
+use varistiff::types::VstState;
+use varistiff::VstStatus;
+use varistiff_core::dynamics::{Inputs, ModelKind, Plant, PlantParams, State};
+
+fn out() -> VstTransmission {
+    VstTransmission {
+        struct_size: std::mem::size_of::<VstTransmission>(),
+        ..Default::default()
+    }
+}
+
+#[test]
+fn forces_are_the_reduced_plants_derivative() {
+    for name in ["vs_joint\0", "qa_joint\0", "sea\0", "qbmove\0", "bavs\0"] {
+        unsafe {
+            let mut joint = ptr::null_mut();
+            assert_eq!(
+                vst_joint_create_builtin(name.as_ptr().cast(), &mut joint),
+                VstStatus::VST_OK
+            );
+            let mut cfg: VstPlantConfig = std::mem::zeroed();
+            vst_plant_config_default(&mut cfg);
+            cfg.model = VstModelKind::VST_MODEL_REDUCED as u32;
+            let mut plant = ptr::null_mut();
+            assert_eq!(vst_plant_create(joint, &cfg, &mut plant), VstStatus::VST_OK);
+            let mut sigma = 0.0;
+            vst_joint_sigma_from_fraction(joint, 0.6, &mut sigma);
+            let core = varistiff_core::catalog::by_name(name.trim_end_matches('\0'))
+                .unwrap()
+                .unwrap();
+            let j_q = core.inertias().j_q;
+            let j_theta = core.inertias().j_theta;
+            let reference = Plant::new(core, PlantParams::new(ModelKind::Reduced)).unwrap();
+            // inside the element's domain, and 0.1 rad into the end stop
+            let phi_max = reference.joint().element().phi_max(sigma);
+            for phi in [0.3 * phi_max, -0.8 * phi_max, phi_max + 0.1] {
+                let s = State {
+                    theta: 0.2 + phi,
+                    q: 0.2,
+                    sigma,
+                    dtheta: 0.7,
+                    dq: -0.4,
+                    dsigma: 0.0,
+                };
+                let x = VstState::from(&s);
+                let mut tr = out();
+                assert_eq!(
+                    vst_plant_transmission(plant, &x, 3.0, 0.5, &mut tr),
+                    VstStatus::VST_OK
+                );
+                let inputs = Inputs {
+                    tau_theta: 3.0,
+                    sigma_d: sigma,
+                    tau_ext: 0.5,
+                };
+                let d = reference.derivative(&s, &inputs).unwrap();
+                let scale = 1.0 + d.ddtheta.abs() + d.ddq.abs();
+                assert!(
+                    (tr.f_theta / tr.j_theta - d.ddtheta).abs() < 1e-12 * scale,
+                    "{name} {phi}"
+                );
+                assert!((tr.f_q / j_q - d.ddq).abs() < 1e-12 * scale, "{name} {phi}");
+                assert_eq!(tr.j_theta, j_theta);
+                assert_eq!(tr.potential, reference.energy(&s).potential);
+            }
+            vst_plant_destroy(&mut plant);
+            vst_joint_destroy(&mut joint);
+        }
+    }
+}
+
+#[test]
+fn the_full_model_and_a_wrong_size_are_refused() {
+    unsafe {
+        let mut joint = ptr::null_mut();
+        vst_joint_create_builtin(c"vs_joint".as_ptr(), &mut joint);
+        let mut cfg: VstPlantConfig = std::mem::zeroed();
+        vst_plant_config_default(&mut cfg);
+        cfg.model = VstModelKind::VST_MODEL_FULL as u32;
+        let mut plant = ptr::null_mut();
+        vst_plant_create(joint, &cfg, &mut plant);
+        let x = VstState {
+            theta: 0.0,
+            q: 0.0,
+            sigma: 0.03,
+            dtheta: 0.0,
+            dq: 0.0,
+            dsigma: 0.0,
+        };
+        let mut tr = out();
+        assert_eq!(
+            vst_plant_transmission(plant, &x, 0.0, 0.0, &mut tr),
+            VstStatus::VST_ERR_INVALID_ARGUMENT
+        );
+        tr.struct_size = 8;
+        assert_eq!(
+            vst_plant_transmission(plant, &x, 0.0, 0.0, &mut tr),
+            VstStatus::VST_ERR_WRONG_SIZE
+        );
+        vst_plant_destroy(&mut plant);
+        vst_joint_destroy(&mut joint);
+    }
+}

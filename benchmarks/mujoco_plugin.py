@@ -57,6 +57,7 @@ def main() -> None:
         "planar_2r", joints="qa_joint", controller="pd", preset=case.preset, reference="ctrl"
     )
     m = mujoco.MjModel.from_xml_string(xml)
+    m.opt.disableflags |= mujoco.mjtDisableBit.mjDSBL_CONTACT  # the loop's model has none
     d = mujoco.MjData(m)
 
     def plugin_run():
@@ -64,9 +65,14 @@ def main() -> None:
         mujoco.mj_step(m, d, nstep=10000)
 
     t_plugin = _best(plugin_run, repeat=3)
+    links = mujoco.MjModel.from_xml_path(str(case.robot.urdf))  # the loop's links alone
+    links.opt.timestep, links.opt.integrator = 1e-4, mujoco.mjtIntegrator.mjINT_RK4
+    dl = mujoco.MjData(links)
+    t_links = _best(lambda: mujoco.mj_step(links, dl, nstep=10000), repeat=3)
     print(
         f"planar_2r 1 s: plugin (pd) {t_plugin:.3f} s, MuJoCo-from-Python loop "
-        f"{t_loop:.3f} s, speed-up {t_loop / t_plugin:.1f}x"
+        f"{t_loop:.3f} s, speed-up {t_loop / t_plugin:.1f}x; MuJoCo's RK4 of the bare links "
+        f"{t_links:.3f} s (the floor of any plugin)"
     )
 
 

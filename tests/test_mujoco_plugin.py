@@ -29,11 +29,15 @@ DURATION = 3.0
 
 @pytest.fixture(scope="session")
 def plugin():
-    """The plugin, built from this checkout when it is one (cargo is incremental)."""
+    """The plugin: built from this checkout when varistiff is installed from it (editable;
+    cargo is incremental), else the installed one (a wheel ships it)."""
+    import shutil
+
     import varistiff.mujoco as vmj
 
     script = ROOT / "scripts" / "build_mujoco_plugin.sh"
-    if script.is_file() and (ROOT / "crates" / "varistiff-mujoco").is_dir():
+    from_checkout = Path(vs.__file__).resolve().is_relative_to(ROOT / "python")
+    if from_checkout and script.is_file() and shutil.which("cargo"):
         env = {**os.environ, "PYTHON": sys.executable}
         subprocess.run([str(script)], check=True, env=env)
     return vmj.load()
@@ -261,18 +265,19 @@ def test_export_keeps_the_urdf_links_exactly(name):
 
 
 @pytest.mark.parametrize("controller", ["state-feedback", "modal"])
-def test_contact_soft_preset_lowers_the_peak_force(plugin, controller):
-    """planar_2r's tip hits a fixed box (varistiff.mujoco.contact). Under the scheduled
-    controllers the softest usable preset (0.1: 0 cannot hold the arm against gravity)
-    decouples the motor's inertia: measured peak 122 N (state feedback) and 90 N (modal)
-    against 166 N at the stiffest preset, qa_joint. (Under the motor PD the soft preset
-    raises the peak instead: docs/mujoco.md.)"""
+def test_contact_soft_preset_lowers_the_impulse_on_the_box(plugin, controller):
+    """planar_2r's tip hits a fixed box (varistiff.mujoco.contact, a move the soft spring
+    can follow). Under the scheduled controllers the soft preset (0.1; 0 cannot hold the
+    arm against gravity) lowers the impulse over the 0.3 s after the impact: measured
+    1.74 N s (state feedback) and 1.85 N s (modal) against 5.82 N s at the stiffest
+    preset, qa_joint. The impact's peak (82 N) is the link's own: the same at both."""
     from varistiff.mujoco.contact import run_case
 
-    stiff, _ = run_case(controller, 1.0, "qa_joint", duration=0.8)
-    soft, _ = run_case(controller, 0.1, "qa_joint", duration=0.8)
-    assert stiff.first_contact < 0.5 and soft.first_contact < 0.5  # both hit the box
-    assert soft.peak_force < 0.85 * stiff.peak_force, (soft.peak_force, stiff.peak_force)
+    stiff, _ = run_case(controller, 1.0, "qa_joint", duration=1.05)
+    soft, _ = run_case(controller, 0.1, "qa_joint", duration=1.05)
+    assert 0.6 < stiff.first_contact < 0.75 and 0.6 < soft.first_contact < 0.75  # both hit
+    assert soft.impulse < 0.5 * stiff.impulse, (soft.impulse, stiff.impulse)
+    assert soft.peak_force < 1.01 * stiff.peak_force, (soft.peak_force, stiff.peak_force)
 
 
 def test_cli_export_writes_a_loadable_model(plugin, tmp_path, capsys):

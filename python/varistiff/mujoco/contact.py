@@ -1,9 +1,12 @@
 """The contact scenario: planar_2r swings its first joint through a fixed box placed in its
 path, under the plugin's controllers and at two presets. What it measures per case: the
-peak contact normal force (N), the impulse (N s), the energy of the arm (links, motors,
-springs) 0.1 s after the first contact and at the end (J), and the largest link error
-against q_d (rad). ``varistiff mujoco contact --out DIR`` writes contact.json, a plot of
-contact force and link error, and (where a GL context exists) a rendered frame.
+peak contact normal force (N, every physics step), the impulse over the 0.3 s after the
+first contact (N s), the mean force while pushing on the box in the last 0.5 s (N), the
+energy of the arm (links, motors, springs; from the start) 0.1 s after the first contact
+and at the end (J), and the largest link error against q_d (rad). :func:`run` with
+``out`` writes contact.json, a plot of contact force and link error, and (where a GL
+context exists) a rendered frame. The move (0.6 rad in 1 s) is one the softest preset's
+spring can follow, so that no controller step fails (a failing step holds its command).
 """
 
 from __future__ import annotations
@@ -32,6 +35,7 @@ class ContactCase:
     joint: str
     peak_force: float
     impulse: float
+    pushing_force: float
     first_contact: float
     energy_after: float
     energy_end: float
@@ -43,10 +47,10 @@ def run_case(
     preset: float,
     joint: str = "vs_joint",
     *,
-    duration: float = 1.5,
+    duration: float = 2.0,
     timestep: float = 1e-4,
     t0: float = 0.2,
-    move_duration: float = 0.5,
+    move_duration: float = 1.0,
     record: bool = False,
 ) -> tuple[ContactCase, dict[str, np.ndarray]]:
     """Runs one case in MuJoCo with the plugin (loaded by the caller); returns its figures
@@ -83,7 +87,7 @@ def run_case(
 
     q_goal = np.array(Q1)
     q_d = np.array([smooth_step(tk, 0.0 * q_goal, q_goal, t0, move_duration)[0] for tk in t])
-    impulse, peak = 0.0, 0.0
+    fine = np.zeros(steps * n_sub)  # the force at every physics step
     for k in range(steps + 1):
         mujoco.mj_forward(m, d)
         force[k] = _box_force(mujoco, m, d, box, f6)
@@ -94,23 +98,27 @@ def run_case(
         err[k] = d.qpos - q_d[k]
         if k == steps:
             break
-        for _ in range(n_sub):
+        for j in range(n_sub):
             mujoco.mj_step(m, d)
             # every physics step: the impulse, and a peak the 1 ms log would miss
             mujoco.mj_forward(m, d)
-            f = _box_force(mujoco, m, d, box, f6)
-            impulse += timestep * f
-            peak = max(peak, f)
-    touching = np.nonzero(force > 0)[0]
-    first = float(t[touching[0]]) if touching.size else float("nan")
+            fine[k * n_sub + j] = _box_force(mujoco, m, d, box, f6)
+    touching = np.nonzero(fine > 0)[0]
+    first = float((touching[0] + 1) * timestep) if touching.size else float("nan")
+    impulse = 0.0
+    if touching.size:
+        window = fine[touching[0] : touching[0] + round(0.3 / timestep)]
+        impulse = float(window.sum() * timestep)
+    pushing = float(fine[-round(0.5 / timestep) :].mean())
     energy = energy - energy[0]  # from the start, at rest (J)
     after = float(np.interp(first + 0.1, t, energy)) if touching.size else float("nan")
     case = ContactCase(
         controller=controller,
         preset=float(preset),
         joint=joint,
-        peak_force=float(max(peak, force.max())),
+        peak_force=float(fine.max()),
         impulse=impulse,
+        pushing_force=pushing,
         first_contact=first,
         energy_after=after,
         energy_end=float(energy[-1]),
@@ -135,13 +143,13 @@ def run(
         ("pd", 1.0),
         ("state-feedback", 1.0),
         ("modal", 1.0),
-        ("pd", 0.0),
-        ("state-feedback", 0.0),
-        ("modal", 0.0),
+        ("pd", 0.1),
+        ("state-feedback", 0.1),
+        ("modal", 0.1),
     ),
-    joint: str = "vs_joint",
+    joint: str = "qa_joint",
     out: str | Path | None = None,
-    duration: float = 1.5,
+    duration: float = 2.0,
 ) -> dict[str, Any]:
     """All cases; with ``out``, writes contact.json, contact.png and frame.png (or a note
     why no frame was rendered) there."""

@@ -298,3 +298,29 @@ def test_cli_export_writes_a_loadable_model(plugin, tmp_path, capsys):
                  str(out)]) == 2
     err = capsys.readouterr().err
     assert len(err.strip().splitlines()) == 1 and "--obstacle" in err
+
+
+def test_ctrl_reference_reset_and_copy(plugin):
+    """reference="ctrl": q_d is data.ctrl (a MuJoCo user's input, its derivatives 0). The
+    state feedback (12) brings the links to rest at q_d (a motor PD would leave the link
+    ringing: it damps the motor only). mj_resetData restarts the plugin (the same run
+    again, bit for bit) and a copied MjData carries on exactly as the original."""
+    xml = vs.mujoco.export_mjcf(
+        "planar_2r", joints="qa_joint", controller="state-feedback", timestep=DT
+    )
+    m = mujoco.MjModel.from_xml_string(xml)
+    d = mujoco.MjData(m)
+    d.ctrl[:] = (0.3, -0.2)
+    mujoco.mj_step(m, d, nstep=10000)
+    half = mujoco.MjData(m)
+    mujoco.mj_copyData(half, m, d)
+    mujoco.mj_step(m, d, nstep=20000)
+    assert np.max(np.abs(d.qpos - (0.3, -0.2))) < 1e-3 and np.max(np.abs(d.qvel)) < 1e-3
+    mujoco.mj_step(m, half, nstep=20000)
+    copy_q = half.qpos.copy()
+    np.testing.assert_array_equal(copy_q, d.qpos)
+    first = d.qpos.copy()
+    mujoco.mj_resetData(m, d)
+    d.ctrl[:] = (0.3, -0.2)
+    mujoco.mj_step(m, d, nstep=30000)
+    np.testing.assert_array_equal(d.qpos, first)

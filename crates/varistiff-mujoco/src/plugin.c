@@ -242,9 +242,10 @@ static int read_actuators(const mjModel* m, int instance, Vsp* v) {
 
 static int read_joints(const mjModel* m, int instance, Vsp* v) {
   const char* text = attr(m, instance, "joint");
+  if (!text) text = "vs_joint";
   char buf[1024];
   const char* tok[VSP_MAX_JOINTS + 1];
-  int k = split(text ? text : "vs_joint", buf, sizeof buf, tok, VSP_MAX_JOINTS);
+  int k = split(text, buf, sizeof buf, tok, VSP_MAX_JOINTS);
   if (k != 1 && k != v->n) {
     mju_warning("%s: attribute 'joint' = '%s' needs 1 or %d names (one per actuator)",
                 VSP_NAME, text, v->n);

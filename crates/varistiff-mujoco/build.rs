@@ -1,6 +1,6 @@
-//! Compiles the plugin layer (src/plugin.c) against MuJoCo's headers with the warnings as
-//! errors, into a static archive linked whole into the cdylib (its constructor registers
-//! the plugin). The headers: $MUJOCO_INCLUDE_DIR (the directory holding mujoco/mujoco.h),
+//! Compiles the plugin layer (src/plugin.c, C11) against MuJoCo's headers with the warnings
+//! as errors (-Wall -Wextra -Werror -pedantic), into a static archive linked whole into
+//! the cdylib (its constructor registers the plugin). The headers: $MUJOCO_INCLUDE_DIR (the directory holding mujoco/mujoco.h),
 //! else those of the `mujoco` wheel of $PYTHON (default python3): mujoco.HEADERS_DIR/..
 //! The C compiler: $CC (default cc).
 

@@ -150,10 +150,12 @@ static int vst_fail(const char* name, const char* text, VstStatus s) {
 }
 
 /* The directory of this shared library (for the built-in robots shipped beside it). */
+static const char kAnchor = 0; /* an address inside this library, for dladdr */
+
 static void own_dir(char* buf, size_t len) {
   Dl_info info;
   buf[0] = 0;
-  if (dladdr((void*)&own_dir, &info) && info.dli_fname) {
+  if (dladdr(&kAnchor, &info) && info.dli_fname) {
     snprintf(buf, len, "%s", info.dli_fname);
     char* slash = strrchr(buf, '/');
     if (slash) *slash = 0; else buf[0] = 0;

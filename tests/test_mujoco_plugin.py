@@ -27,6 +27,13 @@ CONTROL_DT = 1e-3
 DURATION = 3.0
 
 
+@pytest.fixture(autouse=True)
+def _own_directory(tmp_path, monkeypatch):
+    """MuJoCo writes run-time warnings to MUJOCO_LOG.TXT in the working directory: keep it
+    out of the checkout (and apart between xdist workers)."""
+    monkeypatch.chdir(tmp_path)
+
+
 @pytest.fixture(scope="session")
 def plugin():
     """The plugin: built from this checkout when varistiff is installed from it (editable;

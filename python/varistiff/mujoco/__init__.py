@@ -41,7 +41,7 @@ def plugin_path() -> Path:
     if not path.is_file():
         raise ResourceError(
             f"the MuJoCo plugin {path} is missing: in a source checkout build it with "
-            "scripts/build_mujoco_plugin.sh (the wheels on PyPI ship it; one built from "
+            "scripts/build_mujoco_plugin.sh before maturin build (a wheel built so ships it; one built from "
             "the sdist does not)",
             "plugin_path",
         )

@@ -41,8 +41,8 @@ def plugin_path() -> Path:
     if not path.is_file():
         raise ResourceError(
             f"the MuJoCo plugin {path} is missing: in a source checkout build it with "
-            "scripts/build_mujoco_plugin.sh before maturin build (a wheel built so ships it; one built from "
-            "the sdist does not)",
+            "scripts/build_mujoco_plugin.sh before maturin build (a wheel built so ships "
+            "it; one built from the sdist does not)",
             "plugin_path",
         )
     return path

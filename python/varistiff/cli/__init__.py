@@ -20,6 +20,7 @@ from . import (
     gains_cmd,
     identify_cmd,
     joints_cmd,
+    mujoco_cmd,
     optimize_cmd,
     preset_cmd,
     reproduce_cmd,
@@ -42,6 +43,7 @@ _COMMANDS = (
     design_cmd,
     sweep_cmd,
     optimize_cmd,
+    mujoco_cmd,
 )
 
 

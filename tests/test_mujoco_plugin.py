@@ -1,0 +1,333 @@
+"""The MuJoCo actuator plugin varistiff.vsa (crates/varistiff-mujoco, docs/mujoco.md).
+
+MuJoCo integrates the links (RK4) and, through the plugin's actuator state, the motors;
+`varistiff simulate` integrates the same reduced model (RK4, same step, same control
+instants). Without contacts the two must agree on the link angles within 1e-4 rad (they
+agree far better: the ODE is the same, only the link dynamics' arithmetic differs), and
+MuJoCo's run must conserve energy with the controller off.
+"""
+
+from __future__ import annotations
+
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+import varistiff as vs
+from varistiff.robot import robot, simulate_robot
+
+mujoco = pytest.importorskip("mujoco")
+
+ROOT = Path(__file__).resolve().parents[1]
+DT = 1e-4  # MuJoCo's RK4 step, = varistiff simulate's physics step (10 kHz)
+CONTROL_DT = 1e-3
+DURATION = 3.0
+
+
+@pytest.fixture(autouse=True)
+def _own_directory(tmp_path, monkeypatch):
+    """MuJoCo writes run-time warnings to MUJOCO_LOG.TXT in the working directory: keep it
+    out of the checkout (and apart between xdist workers)."""
+    monkeypatch.chdir(tmp_path)
+
+
+@pytest.fixture(scope="session")
+def plugin():
+    """The plugin: built from this checkout when varistiff is installed from it (editable;
+    cargo is incremental), else the installed one (a wheel ships it)."""
+    import shutil
+
+    import varistiff.mujoco as vmj
+
+    script = ROOT / "scripts" / "build_mujoco_plugin.sh"
+    from_checkout = Path(vs.__file__).resolve().is_relative_to(ROOT / "python")
+    if from_checkout and script.is_file() and shutil.which("cargo"):
+        env = {**os.environ, "PYTHON": sys.executable}
+        subprocess.run([str(script)], check=True, env=env)
+    return vmj.load()
+
+
+def _run_mujoco(xml: str, q0, duration=DURATION, energy=False):
+    m = mujoco.MjModel.from_xml_string(xml)
+    # without contacts: varistiff's arms have none (arm7's links fold into each other)
+    m.opt.disableflags |= mujoco.mjtDisableBit.mjDSBL_CONTACT
+    if energy:
+        m.opt.enableflags |= mujoco.mjtEnableBit.mjENBL_ENERGY
+    d = mujoco.MjData(m)
+    d.qpos[:] = q0
+    n_sub = round(CONTROL_DT / m.opt.timestep)
+    steps = round(duration / CONTROL_DT)
+    q = np.empty((steps + 1, m.nv))
+    act = np.empty((steps + 1, m.na))
+    e = np.empty((steps + 1, 2))
+    mujoco.mj_forward(m, d)
+    for k in range(steps + 1):
+        q[k] = d.qpos
+        act[k] = d.act
+        e[k] = d.energy
+        if k == steps:
+            break
+        mujoco.mj_step(m, d, nstep=n_sub)
+    return m, q, act, e
+
+
+def _model(name, joint, controller, *, q1=None, preset=1.0, reference="step"):
+    return vs.mujoco.export_mjcf(
+        name,
+        joints=joint,
+        controller=controller,
+        preset=preset,
+        reference=reference,
+        q1=q1,
+        timestep=DT,
+        control_rate=1.0 / CONTROL_DT,
+    )
+
+
+def _ours(name, joint, controller, q0, q1, preset=1.0, sampling_aware=False):
+    arm = robot(name, joints=joint)
+    res = simulate_robot(
+        arm,
+        controller,
+        preset=preset,
+        reference="hold" if q1 is None else "step",
+        q0=q0,
+        q1=q1,
+        t0=0.5,  # the CLI's step (and the plugin's default)
+        move_duration=0.5,
+        duration=DURATION,
+        model="reduced",
+        control_rate=1.0 / CONTROL_DT,
+        physics_rate=1.0 / DT,
+        sampling_aware=sampling_aware,
+    )
+    assert res.completed, res.error
+    return arm, res
+
+
+def _one_link_urdf(tmp_path: Path) -> Path:
+    text = (ROOT / "python/varistiff/data/robots/planar_2r.urdf").read_text()
+    start, end = text.index('  <link name="link2">'), text.index('  <link name="tip"/>')
+    text = text[:start] + text[end:]
+    start, end = text.index('  <joint name="joint2"'), text.index('  <joint name="tip_fixed"')
+    text = text[:start] + text[end:]
+    text = text.replace('<parent link="link2"/>', '<parent link="link1"/>')
+    path = tmp_path / "one_link.urdf"
+    path.write_text(text)
+    return path
+
+
+def test_plugin_path_load_and_cli(plugin, capsys):
+    from varistiff.cli import main
+
+    assert plugin == vs.mujoco.plugin_path() and plugin.is_file()
+    assert vs.mujoco.load() == plugin  # once per process, idempotent
+    assert main(["mujoco", "plugin-path"]) == 0
+    assert capsys.readouterr().out.strip() == str(plugin)
+
+
+def test_one_link_pd_agrees_with_varistiff_simulate(plugin, tmp_path):
+    urdf = _one_link_urdf(tmp_path)
+    xml = _model(str(urdf), "vs_joint", "pd", q1=0.5)
+    _, q_mj, _, _ = _run_mujoco(xml, [0.0])
+    _, res = _ours(str(urdf), "vs_joint", "pd", [0.0], [0.5])
+    err = np.max(np.abs(q_mj[:, 0] - res["q_1"]))
+    assert np.max(np.abs(res["q_1"])) > 0.4  # it moved
+    assert err < 1e-4, err
+
+
+CONTROLLERS = ("none", "pd", "state-feedback", "modal")
+CASES = [
+    (name, joint, controller)
+    for name in ("planar_2r", "arm7")
+    for joint in ("vs_joint", "qa_joint")
+    for controller in CONTROLLERS
+]
+MOVES = {  # (q0, q1): released from q0 with the controller off, else a step 0 -> q1
+    "planar_2r": ([0.4, -0.3], [0.4, -0.3]),
+    "arm7": ([0.05, -0.05, 0.05, -0.05, 0.05, -0.05, 0.05], [0.2, -0.2] * 3 + [0.2]),
+}
+
+
+@pytest.mark.parametrize(("name", "joint", "controller"), CASES)
+def test_links_agree_with_varistiff_simulate(plugin, name, joint, controller):
+    """3 s in MuJoCo (RK4, 1e-4 s) against `varistiff simulate` (reduced model, RK4 at
+    10 kHz, control at 1 kHz): measured agreement ~1e-13 rad on the links and motors.
+    arm7's scheduled designs are sampling-aware (the continuous design's sampled loop is
+    unstable at its stiff wrists, docs/control.md Sec. 8: it would amplify rounding)."""
+    start, target = MOVES[name]
+    n = len(start)
+    q0, q1 = (start, None) if controller == "none" else ([0.0] * n, target)
+    sampled = name == "arm7" and controller in ("state-feedback", "modal")
+    xml = vs.mujoco.export_mjcf(
+        name,
+        joints=joint,
+        controller=controller,
+        reference="hold" if q1 is None else "step",
+        q1=q1,
+        timestep=DT,
+        control_rate=1.0 / CONTROL_DT,
+        sampling_aware=sampled,
+    )
+    _, q_mj, act, _ = _run_mujoco(xml, q0)
+    _, res = _ours(name, joint, controller, q0, q1, sampling_aware=sampled)
+    moved = max(np.ptp(res[f"q_{i + 1}"]) for i in range(n))
+    assert moved > 0.1  # the arm moved
+    for i in range(n):
+        err = np.max(np.abs(q_mj[:, i] - res[f"q_{i + 1}"]))
+        assert err < 1e-4, (i, err)
+        # the motor side too: theta = q + phi (act[2 i])
+        err_theta = np.max(np.abs(q_mj[:, i] + act[:, 2 * i] - res[f"theta_{i + 1}"]))
+        assert err_theta < 1e-4, (i, err_theta)
+
+
+@pytest.mark.parametrize("joint", ["vs_joint", "qa_joint"])
+def test_energy_is_conserved_with_the_controller_off(plugin, joint):
+    xml = _model("planar_2r", joint, "none", reference="hold")
+    m, q, act, e = _run_mujoco(xml, [0.6, -0.5], energy=True)
+    arm = robot("planar_2r", joints=joint)
+    sigma = arm.sigma_from_fraction(1.0)
+    total = e[:, 0] + e[:, 1]
+    for i, jt in enumerate(arm.joints):
+        phi, dtheta = act[:, 2 * i], act[:, 2 * i + 1]
+        total = total + 0.5 * jt.J_theta * dtheta**2 + jt.element.potential(phi, sigma[i])
+    swing = np.ptp(e[:, 1])  # the kinetic energy exchanged
+    assert swing > 1.0
+    drift = np.max(np.abs(total - total[0]))
+    assert drift < 1e-6 * swing, (drift, swing)
+
+
+BAD = [
+    ('<config key="joint" value="no_such_joint"/>', "joint", "no_such_joint"),
+    ('<config key="preset" value="1.5"/>', "preset", "1.5"),
+    ('<config key="controller" value="pid"/>', "controller", "pid"),
+    ('<config key="controller" value="pd"/>', "robot", "missing"),
+    ('<config key="control_rate" value="3000"/>', "control_rate", "3000"),
+    ('<config key="sigma" value="0.5"/>', "sigma", "0.5"),
+    ('<config key="no_such_attribute" value="1"/>', "no_such_attribute", None),
+]
+
+
+def _one_actuator(config: str, joint: str = "hinge", actdim: int = 2) -> str:
+    return f"""
+<mujoco>
+  <option timestep="1e-4" integrator="RK4"/>
+  <extension><plugin plugin="varistiff.vsa"><instance name="vsa">{config}</instance>
+  </plugin></extension>
+  <worldbody><body><joint name="hinge" axis="0 1 0"/>
+    <geom type="capsule" fromto="0 0 0 0 0 -0.5" size="0.03" mass="2"/></body></worldbody>
+  <actuator><plugin joint="{joint}" plugin="varistiff.vsa" instance="vsa" actdim="{actdim}"/>
+  </actuator>
+</mujoco>"""
+
+
+def test_a_good_one_actuator_model_loads_and_swings(plugin):
+    m = mujoco.MjModel.from_xml_string(_one_actuator('<config key="joint" value="sea"/>'))
+    d = mujoco.MjData(m)
+    d.qpos[0] = 0.3
+    mujoco.mj_step(m, d, nstep=2000)
+    assert abs(d.qpos[0] - 0.3) > 1e-3 and np.isfinite(d.act).all()
+
+
+@pytest.mark.parametrize(("config", "attribute", "value"), BAD)
+def test_bad_attributes_fail_at_load_naming_them(plugin, config, attribute, value):
+    with pytest.raises(ValueError) as exc:
+        mujoco.MjModel.from_xml_string(_one_actuator(config))
+    text = str(exc.value)
+    assert attribute in text, text
+    if value is not None:
+        assert value in text, text
+
+
+def test_a_missing_joint_or_wrong_actdim_fails_at_load(plugin):
+    with pytest.raises(ValueError, match="no_such_hinge"):
+        mujoco.MjModel.from_xml_string(_one_actuator("", joint="no_such_hinge"))
+    with pytest.raises(ValueError, match="actdim"):
+        mujoco.MjModel.from_xml_string(_one_actuator("", actdim=1))
+
+
+@pytest.mark.parametrize("name", ["planar_2r", "arm7"])
+def test_export_keeps_the_urdf_links_exactly(name):
+    """MuJoCo's M(q) and gravity of the exported MJCF are varistiff's to rounding (the
+    writer's six digits replaced by the full inertia tensors); the capsules add no mass."""
+    import re
+
+    from varistiff.rigid_body import load_rigid_body
+
+    xml = vs.mujoco.export_mjcf(name)
+    xml = re.sub(r"<extension>.*?</extension>|<actuator>.*?</actuator>", "", xml, flags=re.S)
+    m = mujoco.MjModel.from_xml_string(xml)
+    d = mujoco.MjData(m)
+    rb = load_rigid_body(name)
+    for q in (np.zeros(m.nq), np.linspace(0.1, 0.7, m.nq), np.linspace(-1.2, 0.9, m.nq)):
+        d.qpos[:] = q
+        mujoco.mj_forward(m, d)
+        mass = np.zeros((m.nv, m.nv))
+        mujoco.mj_fullM(m, d, mass)
+        assert np.max(np.abs(mass - np.array(rb.mass_matrix(q)))) < 1e-12
+        assert np.max(np.abs(d.qfrc_bias - np.array(rb.gravity(q)))) < 1e-12
+
+
+@pytest.mark.parametrize("controller", ["state-feedback", "modal"])
+def test_contact_soft_preset_lowers_the_impulse_on_the_box(plugin, controller):
+    """planar_2r's tip hits a fixed box (varistiff.mujoco.contact, a move the soft spring
+    can follow). Under the scheduled controllers the soft preset (0.1; 0 cannot hold the
+    arm against gravity) lowers the impulse over the 0.3 s after the impact: measured
+    1.74 N s (state feedback) and 1.85 N s (modal) against 5.82 N s at the stiffest
+    preset, qa_joint. The impact's peak (82 N) is the link's own: the same at both."""
+    from varistiff.mujoco.contact import run_case
+
+    stiff, _ = run_case(controller, 1.0, "qa_joint", duration=1.05)
+    soft, _ = run_case(controller, 0.1, "qa_joint", duration=1.05)
+    assert 0.6 < stiff.first_contact < 0.75 and 0.6 < soft.first_contact < 0.75  # both hit
+    assert soft.impulse < 0.5 * stiff.impulse, (soft.impulse, stiff.impulse)
+    assert soft.peak_force < 1.01 * stiff.peak_force, (soft.peak_force, stiff.peak_force)
+
+
+def test_cli_export_writes_a_loadable_model(plugin, tmp_path, capsys):
+    from varistiff.cli import main
+
+    out = tmp_path / "model.xml"
+    argv = ["mujoco", "export", "--robot", "planar_2r", "--joints", "qa_joint,vs_joint"]
+    argv += ["--controller", "modal", "--preset", "0.5"]
+    argv += ["--obstacle", "box:-0.4,0,-0.93:0.1,0.4,0.1"]
+    assert main([*argv, "--out", str(out)]) == 0
+    m = mujoco.MjModel.from_xml_path(str(out))
+    assert m.nu == 2 and m.na == 4 and m.opt.integrator == mujoco.mjtIntegrator.mjINT_RK4
+    assert mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_GEOM, "obstacle0") >= 0
+    box = m.geom_size[mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_GEOM, "obstacle0")]
+    np.testing.assert_allclose(box, [0.05, 0.2, 0.05])  # edge lengths -> half sizes
+    capsys.readouterr()
+    assert main(["mujoco", "export", "--robot", "planar_2r", "--obstacle", "box:1,2", "--out",
+                 str(out)]) == 2
+    err = capsys.readouterr().err
+    assert len(err.strip().splitlines()) == 1 and "--obstacle" in err
+
+
+def test_ctrl_reference_reset_and_copy(plugin):
+    """reference="ctrl": q_d is data.ctrl (a MuJoCo user's input, its derivatives 0). The
+    state feedback (12) brings the links to rest at q_d (a motor PD would leave the link
+    ringing: it damps the motor only). mj_resetData restarts the plugin (the same run
+    again, bit for bit) and a copied MjData carries on exactly as the original."""
+    xml = vs.mujoco.export_mjcf(
+        "planar_2r", joints="qa_joint", controller="state-feedback", timestep=DT
+    )
+    m = mujoco.MjModel.from_xml_string(xml)
+    d = mujoco.MjData(m)
+    d.ctrl[:] = (0.3, -0.2)
+    mujoco.mj_step(m, d, nstep=10000)
+    half = mujoco.MjData(m)
+    mujoco.mj_copyData(half, m, d)
+    mujoco.mj_step(m, d, nstep=20000)
+    assert np.max(np.abs(d.qpos - (0.3, -0.2))) < 1e-3 and np.max(np.abs(d.qvel)) < 1e-3
+    mujoco.mj_step(m, half, nstep=20000)
+    copy_q = half.qpos.copy()
+    np.testing.assert_array_equal(copy_q, d.qpos)
+    first = d.qpos.copy()
+    mujoco.mj_resetData(m, d)
+    d.ctrl[:] = (0.3, -0.2)
+    mujoco.mj_step(m, d, nstep=30000)
+    np.testing.assert_array_equal(d.qpos, first)

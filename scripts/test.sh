@@ -17,9 +17,14 @@ phase() { echo "=== phase $1: $((SECONDS - t)) s"; t=$SECONDS; }
 
 "$PY" -m pip install --quiet --disable-pip-version-check -e ".[dev]"
 phase "install (editable build)"
+# the MuJoCo actuator plugin, against the installed mujoco wheel's headers (the wheel ships it)
+PYTHON="$PY" bash scripts/build_mujoco_plugin.sh
+MUJOCO_INCLUDE_DIR=$("$PY" -c 'import mujoco, os; print(os.path.dirname(mujoco.HEADERS_DIR))')
+export MUJOCO_INCLUDE_DIR
+phase "MuJoCo plugin"
 cargo fmt --all -- --check
 ruff check python tests benchmarks examples scripts docs/tutorials
-cargo clippy -p varistiff-core -p varistiff-ffi --all-targets --quiet -- -D warnings
+cargo clippy -p varistiff-core -p varistiff-ffi -p varistiff-mujoco --all-targets --quiet -- -D warnings
 cargo clippy -p varistiff-python --quiet -- -D warnings
 phase "fmt, ruff, clippy"
 cargo test -p varistiff-core -p varistiff-ffi --release

@@ -14,3 +14,6 @@ make -C examples/c check
 ./examples/c/rt_timing --steps 20000 --lockstep 3 --lag 100 > /dev/null
 ./examples/c/robot_loop python/varistiff/data/robots/arm7.urdf --duration 0.5 --repeat 0.3 \
     --lockstep 3 --lag 50 > /dev/null
+# the MuJoCo plugin under valgrind memcheck, on a short model (contacts off: valgrind cannot
+# decode an instruction of libmujoco's collision code)
+PYTHON="${VARISTIFF_PYTHON:-python3}" bash scripts/valgrind_mujoco_plugin.sh

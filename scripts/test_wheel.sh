@@ -17,6 +17,10 @@ t0=$SECONDS
 maturin build --release --quiet -i "$PY" -o "$WORK/dist"  # the editable build's interpreter: no rebuild
 maturin sdist -o "$WORK/dist" > "$WORK/sdist.log" 2>&1 || { cat "$WORK/sdist.log"; exit 1; }
 WHEEL=$(ls "$WORK"/dist/varistiff-*-cp310-abi3-manylinux_*.whl)
+# the MuJoCo plugin (scripts/build_mujoco_plugin.sh, run by scripts/test.sh) is in the wheel
+"$PY" -m zipfile -l "$WHEEL" > "$WORK/wheel.txt"
+grep -q "varistiff/mujoco/libvaristiff_mujoco.so" "$WORK/wheel.txt" \
+    || { echo "the wheel has no MuJoCo plugin (run scripts/build_mujoco_plugin.sh)" >&2; exit 1; }
 ls "$WORK"/dist/varistiff-*.tar.gz > /dev/null
 echo "wheel: $(basename "$WHEEL") (built in $((SECONDS - t0)) s)"
 

@@ -1,0 +1,108 @@
+"""The package's import graph, imports inside functions counted: no new import cycle.
+
+Five cycles predate this test (issue 25 lists them); they are named in KNOWN and may only
+shrink. A module joining a cycle, or a new cycle, fails here."""
+
+from __future__ import annotations
+
+import ast
+import sys
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1] / "python"
+
+#: The cycles on main when the test was written, each as its set of modules (to remove).
+KNOWN = [
+    {"varistiff.joint_file", "varistiff.joints"},
+    {"varistiff.robot", "varistiff.robot_file"},
+    {"varistiff.robustness", "varistiff.simulation", "varistiff.sweep.engine",
+     "varistiff.sweep.fields", "varistiff.sweep.in_process", "varistiff.sweep.plot",
+     "varistiff.sweep.robustness_kind", "varistiff.sweep.run", "varistiff.sweep.store",
+     "varistiff.sweep.study", "varistiff.testbed"},
+    {"varistiff.identification.fit", "varistiff.identification.result",
+     "varistiff.identification.torque_estimate"},
+    {"varistiff.cli.robot_robustness_cmd", "varistiff.cli.robustness_cmd"},
+]
+
+
+def _modules() -> dict[str, Path]:
+    out = {}
+    for p in ROOT.rglob("*.py"):
+        parts = p.relative_to(ROOT).with_suffix("").parts
+        name = ".".join(parts[:-1] if parts[-1] == "__init__" else parts)
+        out[name] = p
+    return out
+
+
+def _targets(node: ast.AST, module: str, mods: dict[str, Path]) -> set[str]:
+    """The package modules an import statement in ``module`` loads (a ``from P import m``
+    of a submodule m is an edge to P.m, not to the package P)."""
+    if isinstance(node, ast.Import):
+        return {a.name for a in node.names if a.name in mods}
+    assert isinstance(node, ast.ImportFrom)
+    base = node.module or ""
+    if node.level:
+        package = module.split(".")
+        if mods[module].name != "__init__.py":
+            package = package[:-1]
+        package = package[: len(package) - node.level + 1]
+        base = ".".join(package + ([node.module] if node.module else []))
+    names = [a.name for a in node.names if a.name != "_core"]  # the extension: a leaf
+    subs = {f"{base}.{n}" for n in names if f"{base}.{n}" in mods}
+    return subs | ({base} if len(subs) < len(names) and base in mods else set())
+
+
+def _cycles() -> list[set[str]]:
+    mods = _modules()
+    graph = {m: set() for m in mods}
+    for m, path in mods.items():
+        for node in ast.walk(ast.parse(path.read_text())):
+            if isinstance(node, (ast.Import, ast.ImportFrom)):
+                graph[m] |= _targets(node, m, mods) - {m}
+    # strongly connected components (Tarjan, iterative enough for this package's depth)
+    index: dict[str, int] = {}
+    low: dict[str, int] = {}
+    stack: list[str] = []
+    on: set[str] = set()
+    out: list[set[str]] = []
+
+    def visit(v: str) -> None:
+        index[v] = low[v] = len(index)
+        stack.append(v)
+        on.add(v)
+        for w in graph[v]:
+            if w not in index:
+                visit(w)
+                low[v] = min(low[v], low[w])
+            elif w in on:
+                low[v] = min(low[v], index[w])
+        if low[v] == index[v]:
+            comp = set()
+            while True:
+                w = stack.pop()
+                on.discard(w)
+                comp.add(w)
+                if w == v:
+                    break
+            if len(comp) > 1:
+                out.append(comp)
+
+    for v in graph:
+        if v not in index:
+            visit(v)
+    return out
+
+
+def test_no_new_import_cycle():
+    for cycle in _cycles():
+        assert any(cycle <= known for known in KNOWN), f"a new import cycle: {sorted(cycle)}"
+
+
+def test_the_detector_finds_a_cycle(tmp_path, monkeypatch):
+    pkg = tmp_path / "varistiff"
+    pkg.mkdir()
+    (pkg / "__init__.py").write_text("")
+    (pkg / "a.py").write_text("def f():\n    from varistiff import b\n")
+    (pkg / "b.py").write_text("from varistiff.a import f\n")
+    monkeypatch.setattr(sys.modules[__name__], "ROOT", tmp_path)
+    assert _cycles() == [{"varistiff.a", "varistiff.b"}]

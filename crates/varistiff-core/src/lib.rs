@@ -10,6 +10,7 @@ pub mod dynamics;
 pub mod elastic;
 pub mod error;
 pub mod joint;
+pub mod observer;
 pub mod preset;
 pub mod rigid;
 pub mod robot;

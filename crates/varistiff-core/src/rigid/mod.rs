@@ -13,7 +13,8 @@
 //!   [`gravity_jacobian_diagonal`] the diagonal of dg/dq;
 //! - [`world_kinematics_near`] prepares the pose at a q close to the last one cheaply,
 //!   [`rnea_near_pair`] gives `rnea` at two such q together;
-//! - [`kinetic_energy`] and [`potential_energy`] give the energies.
+//! - [`kinetic_energy`] and [`potential_energy`] give the energies;
+//! - [`momentum_and_coriolis_transpose`] gives p = M dq and C' dq (the momentum observer).
 
 mod aba;
 mod crba;
@@ -23,6 +24,7 @@ mod error;
 mod gravity;
 mod kinematics;
 mod model;
+mod momentum;
 mod rnea;
 mod rnea_pair;
 pub mod spatial;
@@ -36,5 +38,6 @@ pub use error::UrdfError;
 pub use gravity::{gravity_jacobian, gravity_jacobian_diagonal, gravity_torque};
 pub use kinematics::world_kinematics_near;
 pub use model::{JointSpec, MassProperties, RigidBodyModel, DEFAULT_GRAVITY};
+pub use momentum::momentum_and_coriolis_transpose;
 pub use rnea::{nonlinear_effects, rnea};
 pub use rnea_pair::rnea_near_pair;

@@ -75,6 +75,7 @@ pub struct Detector {
     t_prev: f64,
     started: bool,
     detection: Option<Detection>,
+    peak_ratio: f64,
 }
 
 impl Detector {
@@ -104,6 +105,7 @@ impl Detector {
             t_prev: 0.0,
             started: false,
             detection: None,
+            peak_ratio: 0.0,
         })
     }
 
@@ -137,9 +139,15 @@ impl Detector {
         self.detection
     }
 
-    /// Forgets the filters and the detection.
+    /// The largest |filtered r_i| / threshold_i since the last reset (the margin left).
+    pub fn peak_ratio(&self) -> f64 {
+        self.peak_ratio
+    }
+
+    /// Forgets the filters, the detection and the peak ratio.
     pub fn reset(&mut self) {
         self.started = false;
+        self.peak_ratio = 0.0;
         self.detection = None;
         self.filtered.fill(0.0);
     }
@@ -191,6 +199,9 @@ impl Detector {
                 }
             };
             self.filtered[i] = y;
+        }
+        for (y, t) in self.filtered.iter().zip(&self.threshold) {
+            self.peak_ratio = self.peak_ratio.max(y.abs() / t);
         }
         if self.detection.is_some() {
             return Ok(false);

@@ -25,6 +25,8 @@ typedef struct VstRobot VstRobot;
 typedef struct VstRobotController VstRobotController;
 /** A robot as a plant with its state (opaque; vst_robot_plant_create, vst_robot_plant_destroy). */
 typedef struct VstRobotPlant VstRobotPlant;
+/** A momentum observer with its collision detector (opaque; vst_observer_create, vst_observer_destroy). */
+typedef struct VstObserver VstObserver;
 
 
 /**
@@ -598,6 +600,75 @@ typedef struct VstJointParams {
 } VstJointParams;
 
 /**
+ * What a robot controller measures, per joint (arrays of `n` values). Units as in
+ * `VstMeasurement`.
+ */
+typedef struct VstRobotMeasurement {
+  /**
+   * Must be `sizeof(VstRobotMeasurement)`.
+   */
+  size_t struct_size;
+  /**
+   * Number of joints of every array (must equal the robot's).
+   */
+  size_t n;
+  /**
+   * Time (s).
+   */
+  double t;
+  /**
+   * Motor positions theta (rad, link side of the gears).
+   */
+  const double *theta;
+  /**
+   * Motor velocities (rad/s).
+   */
+  const double *dtheta;
+  /**
+   * Link positions q (rad).
+   */
+  const double *q;
+  /**
+   * Link velocities (rad/s).
+   */
+  const double *dq;
+  /**
+   * Adjuster positions sigma (element units).
+   */
+  const double *sigma;
+} VstRobotMeasurement;
+
+/**
+ * The first detection since create or reset.
+ */
+typedef struct VstDetection {
+  /**
+   * Must be `sizeof(VstDetection)`.
+   */
+  size_t struct_size;
+  /**
+   * 1 once a collision was detected, else 0 (then the fields below are 0).
+   */
+  int32_t detected;
+  /**
+   * Time of detection (s).
+   */
+  double t;
+  /**
+   * The joint (0-based) whose |r_i| / threshold_i was largest.
+   */
+  size_t joint;
+  /**
+   * Sign of that joint's residual (+1 or -1).
+   */
+  double sign;
+  /**
+   * That joint's residual then (N m).
+   */
+  double residual;
+} VstDetection;
+
+/**
  * Plant configuration (no dissipation, ideal adjuster, default end stop: the CLI's
  * `varistiff simulate` plant).
  */
@@ -695,45 +766,6 @@ typedef struct VstReference {
    */
   double edge;
 } VstReference;
-
-/**
- * What a robot controller measures, per joint (arrays of `n` values). Units as in
- * `VstMeasurement`.
- */
-typedef struct VstRobotMeasurement {
-  /**
-   * Must be `sizeof(VstRobotMeasurement)`.
-   */
-  size_t struct_size;
-  /**
-   * Number of joints of every array (must equal the robot's).
-   */
-  size_t n;
-  /**
-   * Time (s).
-   */
-  double t;
-  /**
-   * Motor positions theta (rad, link side of the gears).
-   */
-  const double *theta;
-  /**
-   * Motor velocities (rad/s).
-   */
-  const double *dtheta;
-  /**
-   * Link positions q (rad).
-   */
-  const double *q;
-  /**
-   * Link velocities (rad/s).
-   */
-  const double *dq;
-  /**
-   * Adjuster positions sigma (element units).
-   */
-  const double *sigma;
-} VstRobotMeasurement;
 
 /**
  * Where a robot controller writes its command, per joint (arrays of `n` values, written
@@ -918,6 +950,43 @@ enum VstStatus vst_joint_spring(const VstJoint *joint,
                                 double sigma,
                                 double *tau,
                                 double *k_phi);
+
+/**
+ * Creates an observer for `robot` with K_O `gain` (1/s, > 0) and `threshold` (N m, > 0,
+ * INFINITY: never) per joint, `n` values each. Allocates (it copies the robot).
+ */
+enum VstStatus vst_observer_create(const VstRobot *robot,
+                                   const double *gain,
+                                   const double *threshold,
+                                   size_t n,
+                                   VstObserver **out);
+
+/**
+ * One observer update from `measurement` (times must increase): writes the residual r
+ * (N m, `n_residual` = n values) and sets `*detected` to 1 on the step that first crosses
+ * a threshold, else 0 (`detected` may be NULL). Does not allocate.
+ */
+enum VstStatus vst_observer_step(VstObserver *observer,
+                                 const struct VstRobotMeasurement *measurement,
+                                 double *residual,
+                                 size_t n_residual,
+                                 int32_t *detected);
+
+/**
+ * The first detection since create or reset into `*detection` (its `struct_size` set by
+ * the caller).
+ */
+enum VstStatus vst_observer_detection(const VstObserver *observer, struct VstDetection *detection);
+
+/**
+ * Forgets the run: the next step is the new t = 0 (r = 0), no detection.
+ */
+enum VstStatus vst_observer_reset(VstObserver *observer);
+
+/**
+ * Destroys the observer `*observer` and sets `*observer` to NULL (NULL: no-op).
+ */
+enum VstStatus vst_observer_destroy(VstObserver **observer);
 
 /**
  * Defaults: the core's model (full), no gravity, divergence bounds 1e3 rad and 1e4 rad/s.

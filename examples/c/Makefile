@@ -10,7 +10,7 @@ CXXFLAGS ?= -std=c++17 -O2 -Wall -Wextra -Werror -pedantic -g
 CPPFLAGS += -I$(ROOT)/include
 # static linking: the examples run from any directory without LD_LIBRARY_PATH
 LDLIBS := $(LIBDIR)/libvaristiff.a -lpthread -ldl -lm
-BINS := closed_loop error_handling rt_timing robot_loop ../cpp/closed_loop_cpp ../cpp/robot_loop_cpp
+BINS := closed_loop error_handling observer_errors rt_timing robot_loop ../cpp/closed_loop_cpp ../cpp/robot_loop_cpp
 
 # cargo first (it knows whether the library is stale), then the binaries against it
 all: lib
@@ -25,6 +25,9 @@ closed_loop: closed_loop.c $(ROOT)/include/varistiff.h $(LIBDIR)/libvaristiff.a
 	$(CC) $(CPPFLAGS) $(CFLAGS) -o $@ $< $(LDLIBS)
 
 error_handling: error_handling.c $(ROOT)/include/varistiff.h $(LIBDIR)/libvaristiff.a
+	$(CC) $(CPPFLAGS) $(CFLAGS) -o $@ $< $(LDLIBS)
+
+observer_errors: observer_errors.c $(ROOT)/include/varistiff.h $(LIBDIR)/libvaristiff.a
 	$(CC) $(CPPFLAGS) $(CFLAGS) -o $@ $< $(LDLIBS)
 
 rt_timing: rt_timing.c $(ROOT)/include/varistiff.h $(LIBDIR)/libvaristiff.a
@@ -45,6 +48,8 @@ check: lib
 	./error_handling
 	valgrind --quiet --error-exitcode=1 --leak-check=full --errors-for-leak-kinds=definite,indirect ./error_handling
 	valgrind --quiet --error-exitcode=1 --leak-check=full --errors-for-leak-kinds=definite,indirect ./closed_loop --joint vs_joint --preset 0.1 --duration 0.05 > /dev/null
+	$(MAKE) observer_errors
+	valgrind --quiet --error-exitcode=1 --leak-check=full --errors-for-leak-kinds=definite,indirect ./observer_errors $(ROOT)/python/varistiff/data/robots/planar_2r.urdf > /dev/null
 	$(MAKE) robot_loop
 	valgrind --quiet --error-exitcode=1 --leak-check=full --errors-for-leak-kinds=definite,indirect ./robot_loop $(ROOT)/python/varistiff/data/robots/planar_2r.urdf --duration 0.05 > /dev/null
 	$(MAKE) ../cpp/robot_loop_cpp

@@ -12,6 +12,7 @@ pub mod controller;
 pub mod error;
 mod handle;
 pub mod joint;
+pub mod observer;
 pub mod plant;
 pub mod reference;
 pub mod robot;

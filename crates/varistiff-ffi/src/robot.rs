@@ -30,6 +30,13 @@ pub struct VstRobot {
 }
 handle!(VstRobot, 0x5653_5452_4f42_4f54, "robot");
 
+impl VstRobot {
+    /// The robot model (for the other handles built from it).
+    pub(crate) fn robot(&self) -> &Robot {
+        &self.robot
+    }
+}
+
 /// Values of `kind` in [`vst_robot_controller_create`].
 #[repr(u32)]
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]

@@ -1,0 +1,168 @@
+//! The momentum observer (collision detection) on a robot: create from a robot handle with
+//! K_O and the thresholds per joint, step once per control period with the measurement,
+//! read the residual and the first detection. Create allocates; step does not.
+
+use crate::error::{fail, guard, Fail, VstStatus};
+use crate::handle::{self, check_size, deref, deref_mut, finite, handle, null_out, publish};
+use crate::robot::{VstRobot, VstRobotMeasurement};
+use varistiff_core::observer::{Detector, MomentumObserver};
+use varistiff_core::robot::RobotMeasurement;
+
+/// A momentum observer with its detector (opaque). One thread at a time per handle.
+#[repr(C)]
+pub struct VstObserver {
+    magic: u64,
+    n: usize,
+    observer: MomentumObserver,
+    detector: Detector,
+}
+handle!(VstObserver, 0x5653_544f_4253_5256, "observer");
+
+/// The first detection since create or reset.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default)]
+pub struct VstDetection {
+    /// Must be `sizeof(VstDetection)`.
+    pub struct_size: usize,
+    /// 1 once a collision was detected, else 0 (then the fields below are 0).
+    pub detected: i32,
+    /// Time of detection (s).
+    pub t: f64,
+    /// The joint (0-based) whose |r_i| / threshold_i was largest.
+    pub joint: usize,
+    /// Sign of that joint's residual (+1 or -1).
+    pub sign: f64,
+    /// That joint's residual then (N m).
+    pub residual: f64,
+}
+
+unsafe fn read<'a>(p: *const f64, n: usize, what: &str) -> Result<&'a [f64], Fail> {
+    if p.is_null() {
+        return Err(fail!(VstStatus::VST_ERR_NULL_POINTER, "{what} is NULL"));
+    }
+    // SAFETY: non-null; the caller passes n readable values.
+    Ok(unsafe { core::slice::from_raw_parts(p, n) })
+}
+
+fn check_n(what: &str, n: usize, want: usize) -> Result<(), Fail> {
+    if n != want {
+        return Err(fail!(
+            VstStatus::VST_ERR_WRONG_SIZE,
+            "{what} = {n}, but the observer has {want} joints"
+        ));
+    }
+    Ok(())
+}
+
+/// Creates an observer for `robot` with K_O `gain` (1/s, > 0) and `threshold` (N m, > 0,
+/// INFINITY: never) per joint, `n` values each. Allocates (it copies the robot).
+#[no_mangle]
+pub unsafe extern "C" fn vst_observer_create(
+    robot: *const VstRobot,
+    gain: *const f64,
+    threshold: *const f64,
+    n: usize,
+    out: *mut *mut VstObserver,
+) -> VstStatus {
+    guard(|| unsafe {
+        null_out(out)?;
+        let r = handle::get(robot)?.robot();
+        check_n("n", n, r.n())?;
+        let observer = MomentumObserver::new(r, read(gain, n, "gain")?)?;
+        let detector = Detector::new(read(threshold, n, "threshold")?, None)?;
+        publish(
+            out,
+            VstObserver {
+                magic: <VstObserver as handle::Handle>::MAGIC,
+                n,
+                observer,
+                detector,
+            },
+        )
+    })
+}
+
+/// One observer update from `measurement` (times must increase): writes the residual r
+/// (N m, `n_residual` = n values) and sets `*detected` to 1 on the step that first crosses
+/// a threshold, else 0 (`detected` may be NULL). Does not allocate.
+#[no_mangle]
+pub unsafe extern "C" fn vst_observer_step(
+    observer: *mut VstObserver,
+    measurement: *const VstRobotMeasurement,
+    residual: *mut f64,
+    n_residual: usize,
+    detected: *mut i32,
+) -> VstStatus {
+    guard(|| unsafe {
+        let o = handle::get_mut(observer)?;
+        let m = deref(measurement, "measurement")?;
+        check_size::<VstRobotMeasurement>(m.struct_size, "VstRobotMeasurement")?;
+        let n = o.n;
+        check_n("measurement.n", m.n, n)?;
+        check_n("n_residual", n_residual, n)?;
+        if residual.is_null() {
+            return Err(fail!(VstStatus::VST_ERR_NULL_POINTER, "residual is NULL"));
+        }
+        let meas = RobotMeasurement {
+            t: finite("measurement.t", m.t)?,
+            theta: read(m.theta, n, "measurement.theta")?,
+            dtheta: read(m.dtheta, n, "measurement.dtheta")?,
+            q: read(m.q, n, "measurement.q")?,
+            dq: read(m.dq, n, "measurement.dq")?,
+            sigma: read(m.sigma, n, "measurement.sigma")?,
+        };
+        let r = o.observer.step(&meas)?;
+        let fresh = o.detector.update(meas.t, r)?;
+        core::slice::from_raw_parts_mut(residual, n).copy_from_slice(r);
+        if !detected.is_null() {
+            *detected = i32::from(fresh);
+        }
+        Ok(())
+    })
+}
+
+/// The first detection since create or reset into `*detection` (its `struct_size` set by
+/// the caller).
+#[no_mangle]
+pub unsafe extern "C" fn vst_observer_detection(
+    observer: *const VstObserver,
+    detection: *mut VstDetection,
+) -> VstStatus {
+    guard(|| unsafe {
+        let o = handle::get(observer)?;
+        let out = deref_mut(detection, "detection")?;
+        check_size::<VstDetection>(out.struct_size, "VstDetection")?;
+        *out = match o.detector.detection() {
+            Some(d) => VstDetection {
+                struct_size: out.struct_size,
+                detected: 1,
+                t: d.t,
+                joint: d.joint,
+                sign: d.sign,
+                residual: d.residual,
+            },
+            None => VstDetection {
+                struct_size: out.struct_size,
+                ..VstDetection::default()
+            },
+        };
+        Ok(())
+    })
+}
+
+/// Forgets the run: the next step is the new t = 0 (r = 0), no detection.
+#[no_mangle]
+pub unsafe extern "C" fn vst_observer_reset(observer: *mut VstObserver) -> VstStatus {
+    guard(|| unsafe {
+        let o = handle::get_mut(observer)?;
+        o.observer.reset();
+        o.detector.reset();
+        Ok(())
+    })
+}
+
+/// Destroys the observer `*observer` and sets `*observer` to NULL (NULL: no-op).
+#[no_mangle]
+pub unsafe extern "C" fn vst_observer_destroy(observer: *mut *mut VstObserver) -> VstStatus {
+    guard(|| unsafe { handle::destroy(observer) })
+}

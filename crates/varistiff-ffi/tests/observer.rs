@@ -1,0 +1,212 @@
+//! The observer of the C ABI: its residual equals the core's observed run bit for bit
+//! (fed the run's logged states), it detects a pulse, and bad inputs give error codes:
+//! NULL and destroyed handles, gain <= 0, a NaN threshold, wrong sizes.
+
+use std::ffi::CString;
+use std::ptr::{null, null_mut};
+
+use varistiff::error::VstStatus;
+use varistiff::joint::*;
+use varistiff::observer::*;
+use varistiff::robot::*;
+use varistiff_core::dynamics::{ModelKind, PlantParams};
+use varistiff_core::observer::{ObservedController, ObserverSettings, Reaction};
+use varistiff_core::rigid::RigidBodyModel;
+use varistiff_core::robot::{simulate_robot, Robot, RobotData, RobotMotorPd, RobotScenario};
+use varistiff_core::sim::{ExternalTorque, PulseShape, SimConfig};
+
+const URDF: &str = concat!(
+    env!("CARGO_MANIFEST_DIR"),
+    "/../../python/varistiff/data/robots/planar_2r.urdf"
+);
+const N: usize = 2;
+
+unsafe fn make_robot() -> (*mut VstJoint, *mut VstRobot) {
+    let mut joint = null_mut();
+    assert_eq!(
+        vst_joint_create_builtin(c"qa_joint".as_ptr(), &mut joint),
+        VstStatus::VST_OK
+    );
+    let joints = [joint as *const VstJoint; N];
+    let path = CString::new(URDF).unwrap();
+    let mut robot = null_mut();
+    assert_eq!(
+        vst_robot_create(path.as_ptr(), joints.as_ptr(), N, 0, &mut robot),
+        VstStatus::VST_OK
+    );
+    (joint, robot)
+}
+
+fn core_robot() -> Robot {
+    let rigid = RigidBodyModel::from_urdf_file(URDF).unwrap();
+    let j = varistiff_core::catalog::qa_joint().unwrap();
+    Robot::new(rigid, vec![j; N], PlantParams::new(ModelKind::Reduced)).unwrap()
+}
+
+#[test]
+fn residual_equals_the_core_bit_for_bit_and_detects_a_pulse() {
+    let robot = core_robot();
+    let sigma = [0.1; N];
+    let mut scenario = RobotScenario::hold(&[0.0; N], &sigma);
+    scenario.disturbances[1] = ExternalTorque::Pulse {
+        amplitude: 20.0,
+        t0: 0.1,
+        duration: 0.02,
+        shape: PulseShape::Rectangular,
+    };
+    let pd = RobotMotorPd::new(&robot, &[2000.0; N], &[50.0; N], &sigma).unwrap();
+    let settings = ObserverSettings {
+        gain: vec![50.0; N],
+        threshold: vec![2.0; N],
+        band: None,
+        reaction: Reaction::None,
+    };
+    let mut c = ObservedController::new(&robot, pd, &settings, 1000).unwrap();
+    let config = SimConfig::with_duration(0.3);
+    let out = simulate_robot(
+        &robot,
+        &mut RobotData::new(&robot),
+        &mut c,
+        &scenario,
+        &config,
+    )
+    .unwrap();
+    let sig = |name: &str, i: usize| out.signal(&format!("{name}_{}", i + 1)).unwrap().to_vec();
+    let cols: Vec<[Vec<f64>; 5]> = (0..N)
+        .map(|i| {
+            [
+                sig("theta", i),
+                sig("dtheta", i),
+                sig("q", i),
+                sig("dq", i),
+                sig("sigma", i),
+            ]
+        })
+        .collect();
+    unsafe {
+        let (joint, vrobot) = make_robot();
+        let mut obs = null_mut();
+        let (gain, thr) = ([50.0; N], [2.0; N]);
+        assert_eq!(
+            vst_observer_create(vrobot, gain.as_ptr(), thr.as_ptr(), N, &mut obs),
+            VstStatus::VST_OK
+        );
+        let t = out.signal("t").unwrap();
+        let mut first = None;
+        for (k, &tk) in t.iter().enumerate() {
+            let row = |b: usize| -> [f64; N] { std::array::from_fn(|i| cols[i][b][k]) };
+            let (th, dth, q, dq, s) = (row(0), row(1), row(2), row(3), row(4));
+            let m = VstRobotMeasurement {
+                struct_size: size_of::<VstRobotMeasurement>(),
+                n: N,
+                t: tk,
+                theta: th.as_ptr(),
+                dtheta: dth.as_ptr(),
+                q: q.as_ptr(),
+                dq: dq.as_ptr(),
+                sigma: s.as_ptr(),
+            };
+            let mut r = [0.0; N];
+            let mut det = 0;
+            assert_eq!(
+                vst_observer_step(obs, &m, r.as_mut_ptr(), N, &mut det),
+                VstStatus::VST_OK
+            );
+            for (ri, col) in r.iter().zip(&c.log().r) {
+                assert_eq!(ri.to_bits(), col[k].to_bits(), "step {k}");
+            }
+            if det == 1 && first.is_none() {
+                first = Some(tk);
+            }
+        }
+        let mut d = VstDetection {
+            struct_size: size_of::<VstDetection>(),
+            ..Default::default()
+        };
+        assert_eq!(vst_observer_detection(obs, &mut d), VstStatus::VST_OK);
+        let core = c.detection().unwrap();
+        assert_eq!(
+            (d.detected, d.t, d.joint, d.sign),
+            (1, core.t, core.joint, core.sign)
+        );
+        assert_eq!(first, Some(core.t));
+        assert!(d.t > 0.1 && d.t < 0.11);
+        assert_eq!(vst_observer_reset(obs), VstStatus::VST_OK);
+        assert_eq!(vst_observer_detection(obs, &mut d), VstStatus::VST_OK);
+        assert_eq!(d.detected, 0);
+        assert_eq!(vst_observer_destroy(&mut obs), VstStatus::VST_OK);
+        assert!(obs.is_null());
+        vst_robot_destroy(&mut { vrobot });
+        vst_joint_destroy(&mut { joint });
+    }
+}
+
+#[test]
+fn bad_observer_inputs_give_error_codes() {
+    unsafe {
+        let (joint, robot) = make_robot();
+        let mut obs = null_mut();
+        let (gain, thr) = ([50.0; N], [2.0; N]);
+        assert_eq!(
+            vst_observer_create(robot, [0.0; N].as_ptr(), thr.as_ptr(), N, &mut obs),
+            VstStatus::VST_ERR_OUT_OF_RANGE
+        );
+        assert!(obs.is_null());
+        assert_eq!(
+            vst_observer_create(robot, gain.as_ptr(), [f64::NAN; N].as_ptr(), N, &mut obs),
+            VstStatus::VST_ERR_NON_FINITE
+        );
+        assert_eq!(
+            vst_observer_create(robot, gain.as_ptr(), thr.as_ptr(), 3, &mut obs),
+            VstStatus::VST_ERR_WRONG_SIZE
+        );
+        assert_eq!(
+            vst_observer_create(null(), gain.as_ptr(), thr.as_ptr(), N, &mut obs),
+            VstStatus::VST_ERR_NULL_POINTER
+        );
+        assert_eq!(
+            vst_observer_create(robot, gain.as_ptr(), thr.as_ptr(), N, &mut obs),
+            VstStatus::VST_OK
+        );
+        let z = [0.0; N];
+        let m = VstRobotMeasurement {
+            struct_size: size_of::<VstRobotMeasurement>(),
+            n: N,
+            t: 0.0,
+            theta: z.as_ptr(),
+            dtheta: z.as_ptr(),
+            q: z.as_ptr(),
+            dq: z.as_ptr(),
+            sigma: [0.1; N].as_ptr(),
+        };
+        let mut r = [0.0; N];
+        assert_eq!(
+            vst_observer_step(obs, &m, r.as_mut_ptr(), 1, null_mut()),
+            VstStatus::VST_ERR_WRONG_SIZE
+        );
+        assert_eq!(
+            vst_observer_step(obs, &m, null_mut(), N, null_mut()),
+            VstStatus::VST_ERR_NULL_POINTER
+        );
+        let mut d = VstDetection::default();
+        assert_eq!(
+            vst_observer_detection(obs, &mut d),
+            VstStatus::VST_ERR_WRONG_SIZE
+        );
+        // a destroyed observer: the caller's pointer is NULL afterwards
+        assert_eq!(vst_observer_destroy(&mut obs), VstStatus::VST_OK);
+        assert_eq!(
+            vst_observer_step(obs, &m, r.as_mut_ptr(), N, null_mut()),
+            VstStatus::VST_ERR_NULL_POINTER
+        );
+        assert_eq!(vst_observer_reset(obs), VstStatus::VST_ERR_NULL_POINTER);
+        assert_eq!(vst_observer_destroy(&mut obs), VstStatus::VST_OK);
+        // a robot handle passed as an observer is not a live observer
+        assert_eq!(
+            vst_observer_reset(robot.cast()),
+            VstStatus::VST_ERR_INVALID_HANDLE
+        );
+        vst_robot_destroy(&mut { robot });
+        vst_joint_destroy(&mut { joint });
+    }
+}

@@ -1,0 +1,73 @@
+/*
+ * The observer's C ABI (vst_observer_*): a pulse-free hold gives a zero residual and no
+ * detection; NULL, destroyed and wrong-type handles, gain <= 0, a NaN threshold and wrong
+ * sizes each return their error code, never a crash. Run under valgrind memcheck by
+ * `make check`. Usage: observer_errors ROBOT.urdf (two joints, e.g. planar_2r).
+ * Exit status: 0 when every expectation holds, 1 otherwise.
+ */
+#include "varistiff.h"
+
+#include <math.h>
+#include <stdio.h>
+
+static int failures = 0;
+
+static void expect(const char *what, VstStatus got, VstStatus want) {
+    if (got != want) {
+        failures++;
+        printf("FAIL %s: got %s, want %s\n", what, vst_status_name((int32_t)got),
+               vst_status_name((int32_t)want));
+    }
+}
+
+#define EXPECT(call, want) expect(#call, (call), (want))
+#define N 2
+
+int main(int argc, char **argv) {
+    VstJoint *joint = NULL;
+    VstRobot *robot = NULL;
+    VstObserver *obs = NULL;
+    double gain[N] = {50.0, 50.0}, thr[N] = {1.0, 1.0}, bad[N] = {0.0, 50.0};
+    double nan_thr[N] = {NAN, 1.0}, zero[N] = {0.0, 0.0}, sigma[N] = {0.1, 0.1}, r[N];
+    int32_t detected = -1;
+    if (argc != 2) {
+        fprintf(stderr, "usage: observer_errors ROBOT.urdf\n");
+        return 2;
+    }
+    EXPECT(vst_joint_create_builtin("qa_joint", &joint), VST_OK);
+    const VstJoint *joints[N] = {joint, joint};
+    EXPECT(vst_robot_create(argv[1], joints, N, VST_MODEL_REDUCED, &robot), VST_OK);
+
+    EXPECT(vst_observer_create(robot, bad, thr, N, &obs), VST_ERR_OUT_OF_RANGE);
+    EXPECT(vst_observer_create(robot, gain, nan_thr, N, &obs), VST_ERR_NON_FINITE);
+    EXPECT(vst_observer_create(robot, gain, thr, 3, &obs), VST_ERR_WRONG_SIZE);
+    EXPECT(vst_observer_create(NULL, gain, thr, N, &obs), VST_ERR_NULL_POINTER);
+    EXPECT(vst_observer_create(robot, gain, thr, N, &obs), VST_OK);
+
+    VstRobotMeasurement m = {sizeof(VstRobotMeasurement), N, 0.0, zero, zero, zero, zero, sigma};
+    for (int k = 0; k < 100; k++) {
+        m.t = 1e-3 * k;
+        EXPECT(vst_observer_step(obs, &m, r, N, &detected), VST_OK);
+    }
+    if (r[0] != 0.0 || r[1] != 0.0 || detected != 0) {
+        printf("FAIL: at rest r = (%g, %g), detected %d\n", r[0], r[1], (int)detected);
+        failures++;
+    }
+    EXPECT(vst_observer_step(obs, &m, r, 1, NULL), VST_ERR_WRONG_SIZE);
+    EXPECT(vst_observer_step(obs, &m, NULL, N, NULL), VST_ERR_NULL_POINTER);
+    VstDetection d = {sizeof(VstDetection), 0, 0.0, 0, 0.0, 0.0};
+    EXPECT(vst_observer_detection(obs, &d), VST_OK);
+    if (d.detected != 0) printf("FAIL: detection at rest\n"), failures++;
+    EXPECT(vst_observer_reset((VstObserver *)(void *)robot), VST_ERR_INVALID_HANDLE);
+
+    EXPECT(vst_observer_destroy(&obs), VST_OK);
+    if (obs != NULL) printf("FAIL: destroy left the pointer\n"), failures++;
+    EXPECT(vst_observer_step(obs, &m, r, N, NULL), VST_ERR_NULL_POINTER);
+    EXPECT(vst_observer_detection(obs, &d), VST_ERR_NULL_POINTER);
+    EXPECT(vst_observer_reset(obs), VST_ERR_NULL_POINTER);
+    EXPECT(vst_observer_destroy(&obs), VST_OK); /* double destroy: a no-op */
+    EXPECT(vst_robot_destroy(&robot), VST_OK);
+    EXPECT(vst_joint_destroy(&joint), VST_OK);
+    printf("observer_errors: %d failures\n", failures);
+    return failures ? 1 : 0;
+}

@@ -70,6 +70,7 @@ nav:
       - Metrics: metrics.md
       - Reproducing the paper: reproduce.md
       - Robustness: robustness.md
+      - Safety (collisions): safety.md
       - Identification: identify.md
       - Reliability: reliability.md
       - Performance: performance.md

@@ -20,6 +20,7 @@ from varistiff.errors import (
 )
 from varistiff.joints import Joint, builtin_joints, joint
 from varistiff.long_run import RunControl
+from varistiff.observer import Observer
 from varistiff.results import SimulationResult
 from varistiff.rigid_body import RigidBody, builtin_robots, load_rigid_body, robot_urdf
 from varistiff.robot import Robot, robot
@@ -72,6 +73,7 @@ __all__ = [
     "ParameterError",
     "ResourceError",
     "RunControl",
+    "Observer",
     "SimulationInterrupted",
     "SimulationError",
     "UrdfError",

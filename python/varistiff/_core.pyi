@@ -141,7 +141,12 @@ def simulate_batch(
 ) -> tuple[list[_Outcome], bool]: ...
 
 _RobotOutcome = tuple[
-    dict[str, npt.NDArray[np.float64]], list[str], str | None, str | None, int
+    dict[str, npt.NDArray[np.float64]],
+    list[str],
+    str | None,
+    str | None,
+    int,
+    dict[str, Any] | None,
 ]
 
 def simulate_robot(
@@ -178,6 +183,9 @@ def simulate_robot(
     controller_joints: list[Joint] | None = None,
     delay_steps: int = 0,
     sampling_aware: bool = False,
+    observer_gain: float | None = None,
+    observer_threshold: float | None = None,
+    reaction: str = "none",
 ) -> _RobotOutcome: ...
 class RobotController:
     def __init__(

@@ -397,7 +397,7 @@ def run_robot(
     if writer is not None and params is not None:
         params["stream"] = {"path": str(writer.path), "samples": writer.samples}
     if sigint.hit and out[3] != INTERRUPTED:
-        return (out[0], out[1], "interrupted at the end of the run", INTERRUPTED, out[4])
+        return (out[0], out[1], "interrupted at the end of the run", INTERRUPTED, *out[4:])
     return out
 
 

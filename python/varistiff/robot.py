@@ -7,6 +7,7 @@ joint (the n-joint extension of (6)-(7), see ``docs/dynamics.md``), simulated in
 
 from __future__ import annotations
 
+import dataclasses
 import functools
 import math
 from collections.abc import Sequence
@@ -20,6 +21,7 @@ from varistiff.config import defaults
 from varistiff.errors import ParameterError, SimulationInterrupted
 from varistiff.joints import Joint
 from varistiff.joints import joint as builtin_joint
+from varistiff.observer import Observer, check_reaction
 from varistiff.rigid_body import RigidBody, robot_urdf
 from varistiff.robot_results import RobotResult
 from varistiff.scenario import Dissipation, SensorNoise
@@ -197,6 +199,8 @@ def simulate_robot(
     controller_robot: Robot | None = None,
     delay_steps: int = 0,
     sampling_aware: bool = _RUN["sampling_aware"],
+    observer: Observer | None = None,
+    reaction: str = "none",
 ) -> RobotResult:
     """Simulates ``robot`` (see :func:`varistiff.simulate`, which dispatches here).
 
@@ -244,6 +248,15 @@ def simulate_robot(
     joint; replaces ``spring_damping``), controller_robot (the controller's model of the
     robot, the same joints count: e.g. other link masses or stiffness maps; default the
     plant), delay_steps (motor torques applied 0..16 control steps late).
+
+    observer: a :class:`varistiff.Observer` (gain K_O, threshold or ``"auto"``) runs the
+    momentum observer on the controller's model of the robot (docs/safety.md); the result
+    then has the columns ``r_i`` (residual, N m) and ``tau_ext_i`` (applied external
+    torque, N m) and ``params["collision"]`` (detected, t_detect, delay after the impact's
+    start, joint from 1, sign, gain, threshold per joint). reaction: ``"none"``,
+    ``"stiffness"`` (softest presets), ``"float"`` (gravity compensation only) or
+    ``"retract"`` (references 0.1 rad along the residual), from the step after a
+    detection; only with ``observer``.
 
     noise: a :class:`varistiff.SensorNoise` applied to every joint's measurement (one
     seeded stream, joint by joint; the one-link robot measures as the single joint).
@@ -305,6 +318,11 @@ def simulate_robot(
             f"delay_steps = {delay_steps!r} must be an integer in [0, 16]", "delay_steps",
             None, 0.0, 16.0,
         )
+    if observer is not None and not isinstance(observer, Observer):
+        raise ParameterError(f"observer = {observer!r} must be a varistiff.Observer", "observer")
+    check_reaction(reaction)
+    if observer is None and reaction != "none":
+        raise ParameterError(f"reaction = {reaction!r} needs an observer", "reaction")
     call = functools.partial(
         _core.simulate_robot,
         str(robot.urdf),
@@ -338,9 +356,12 @@ def simulate_robot(
         else [j._core for j in controller_robot.joints],
         delay_steps=delay_steps,
         sampling_aware=bool(sampling_aware),
+        observer_gain=None if observer is None else float(observer.gain),
+        observer_threshold=None if observer is None else observer.core_threshold(),
+        reaction=reaction,
     )
     streamed: dict[str, Any] = {}
-    signals, names, err, err_class, hits = long_run.run_robot(
+    signals, names, err, err_class, hits, collision = long_run.run_robot(
         lambda control, sink: call(control=control, stream=sink),
         duration=_CONFIG["duration"] if duration is None else duration,
         control_rate=rate,
@@ -391,6 +412,9 @@ def simulate_robot(
         "controller_robot": None if controller_robot is None else str(controller_robot.urdf),
         "delay_steps": delay_steps,
         "sampling_aware": bool(sampling_aware),
+        "observer": None if observer is None else dataclasses.asdict(observer),
+        "reaction": reaction,
+        "collision": collision,
     }
     if err_class == long_run.INTERRUPTED:
         partial = RobotResult(

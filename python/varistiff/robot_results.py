@@ -65,7 +65,11 @@ class RobotResult(SignalResult):
     def to_csv(self, path: str | Path) -> Path:
         """Writes the documented CSV columns (:func:`csv_columns`) in bulk, every number in
         its shortest exact form, and returns the path."""
-        return self._write_csv(path, csv_columns(self.n))
+        columns = list(csv_columns(self.n))
+        # the observer's columns, when the run had one (docs/safety.md)
+        for i in range(1, self.n + 1):
+            columns += [c for c in (f"r_{i}", f"tau_ext_{i}") if c in self._signals]
+        return self._write_csv(path, columns)
 
     def plot(self, path: str | Path | None = None) -> Any:
         """Link angles and references, deflections, spring torques and energies."""

@@ -6,6 +6,7 @@ use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use varistiff_core::control::{Design, FeedForward, GravityCompensation};
 use varistiff_core::dynamics::{Dissipation, ModelKind, PlantParams};
+use varistiff_core::observer::{ObservedController, ObserverSettings, Reaction};
 use varistiff_core::rigid::RigidBodyModel;
 use varistiff_core::robot::{
     design_at, scheduler_for, signal_names, simulate_robot_streamed, GainStructure, Robot,
@@ -27,6 +28,7 @@ type Outcome<'py> = (
     Option<String>,
     Option<String>,
     u32,
+    Option<Bound<'py, PyDict>>,
 );
 
 fn model_kind(model: Option<&str>) -> PyResult<ModelKind> {
@@ -73,7 +75,72 @@ fn outcome<'py>(py: Python<'py>, r: &RobotResult) -> PyResult<Outcome<'py>> {
         }
         None => (None, None),
     };
-    Ok((d, r.names().to_vec(), msg, class, r.end_stop_hits))
+    Ok((d, r.names().to_vec(), msg, class, r.end_stop_hits, None))
+}
+
+/// The observer's outputs added to a run's outcome: the columns r_i (residual, N m) and
+/// tau_ext_i (the applied external torque at the logged state, N m) and the `collision`
+/// summary (detected, t_detect, delay after the impact's start, joint from 1, sign, gain,
+/// threshold per joint).
+fn with_observer<'py, C: RobotController>(
+    py: Python<'py>,
+    mut out: Outcome<'py>,
+    r: &RobotResult,
+    observed: &ObservedController<C>,
+    scenario: &RobotScenario,
+    log_every: usize,
+    impact_start: Option<f64>,
+) -> PyResult<Outcome<'py>> {
+    let n = scenario.disturbances.len();
+    let t = r.signal("t").unwrap_or(&[]);
+    let log = observed.log();
+    for i in 0..n {
+        let col: Vec<f64> = (0..t.len())
+            .map(|k| log.r[i].get(k * log_every).copied().unwrap_or(f64::NAN))
+            .collect();
+        let q = r.signal(&format!("q_{}", i + 1)).unwrap_or(&[]);
+        let dq = r.signal(&format!("dq_{}", i + 1)).unwrap_or(&[]);
+        let ext: Vec<f64> = (0..t.len())
+            .map(|k| scenario.disturbances[i].torque(t[k], q[k], dq[k]))
+            .collect();
+        for (name, v) in [
+            (format!("r_{}", i + 1), col),
+            (format!("tau_ext_{}", i + 1), ext),
+        ] {
+            out.0.set_item(&name, numpy::PyArray1::from_vec(py, v))?;
+            out.1.push(name);
+        }
+    }
+    let c = PyDict::new(py);
+    let det = observed.detection();
+    c.set_item("detected", det.is_some())?;
+    c.set_item("t_detect", det.map(|d| d.t))?;
+    c.set_item("delay", det.zip(impact_start).map(|(d, t0)| d.t - t0))?;
+    c.set_item("joint", det.map(|d| d.joint + 1))?;
+    c.set_item("sign", det.map(|d| d.sign))?;
+    c.set_item("gain", observed.observer().gain().to_vec())?;
+    c.set_item("threshold", observed.detector().threshold().to_vec())?;
+    out.5 = Some(c);
+    Ok(out)
+}
+
+fn reaction_for(name: &str) -> PyResult<Reaction> {
+    Ok(match name {
+        "none" => Reaction::None,
+        "stiffness" => Reaction::Stiffness,
+        "float" => Reaction::Float,
+        "retract" => Reaction::Retract {
+            distance: Reaction::DEFAULT_RETRACT,
+        },
+        other => {
+            return Err(parameter_error(
+                "reaction",
+                format!(
+                    "reaction = {other:?} is unknown: valid are none, stiffness, float, retract"
+                ),
+            ))
+        }
+    })
 }
 
 /// Runs one robot simulation. `urdf`: path of the URDF; `joints`: one per actuated joint;
@@ -91,7 +158,8 @@ fn outcome<'py>(py: Python<'py>, r: &RobotResult) -> PyResult<Outcome<'py>> {
     integrator=None, spring_damping=0.0, impact=None, gravity=None, feed_forward=None,
     noise=None, log_every=1, control=None, k_tot=None, mech_ratio=None,
     gravity_compensation=None, stream=None, design=None, dissipation=None,
-    controller_urdf=None, controller_joints=None, delay_steps=0, sampling_aware=false))]
+    controller_urdf=None, controller_joints=None, delay_steps=0, sampling_aware=false,
+    observer_gain=None, observer_threshold=None, reaction="none"))]
 #[allow(clippy::too_many_arguments)]
 pub fn simulate_robot<'py>(
     py: Python<'py>,
@@ -127,7 +195,11 @@ pub fn simulate_robot<'py>(
     controller_joints: Option<Vec<PyRef<'py, PyJoint>>>,
     delay_steps: usize,
     sampling_aware: bool,
+    observer_gain: Option<f64>,
+    observer_threshold: Option<f64>,
+    reaction: &str,
 ) -> PyResult<Outcome<'py>> {
+    let reaction = reaction_for(reaction)?;
     let mut rigid = RigidBodyModel::from_urdf_file(urdf).map_err(crate::rigid::urdf_to_py)?;
     if let Some(g) = gravity {
         rigid = rigid.with_gravity(g);
@@ -259,14 +331,49 @@ pub fn simulate_robot<'py>(
         config: &config,
         hooks: &hooks,
     };
-    let (r, failure) = run_streamed(py, ctl, run, &mut data, &mut ctrl, stream);
+    let Some(gain) = observer_gain else {
+        let (r, failure) = run_streamed(py, ctl, run, &mut data, &mut ctrl, stream);
+        let mut r = r.py()?;
+        match failure {
+            Some(e) if e.is_instance_of::<PyKeyboardInterrupt>(py) => r.interrupted = true,
+            Some(e) => return Err(e),
+            None => {}
+        }
+        return outcome(py, &r);
+    };
+    // the observer on the controller's model of the robot, the threshold given or set by
+    // a collision-free calibration run of the same scenario (docs/safety.md)
+    let settings = ObserverSettings {
+        gain: vec![gain; n],
+        threshold: vec![observer_threshold.unwrap_or(f64::INFINITY); n],
+        band: None,
+        reaction,
+    };
+    if let Some(t) = observer_threshold {
+        if t.is_nan() || t <= 0.0 {
+            return Err(parameter_error(
+                "observer_threshold",
+                format!("observer threshold = {t} N m must be > 0 (or auto)"),
+            ));
+        }
+    }
+    let steps = config.validate().py()?.1 + 1;
+    let mut observed = ObservedController::new(model_robot, ctrl, &settings, steps).py()?;
+    if observer_threshold.is_none() {
+        observed
+            .calibrate(&robot, &mut data, &scenario, &config)
+            .py()?;
+    }
+    let (r, failure) = run_streamed(py, ctl, run, &mut data, &mut observed, stream);
     let mut r = r.py()?;
     match failure {
         Some(e) if e.is_instance_of::<PyKeyboardInterrupt>(py) => r.interrupted = true,
         Some(e) => return Err(e),
         None => {}
     }
-    outcome(py, &r)
+    let out = outcome(py, &r)?;
+    let start = impact.map(|(_, _, t0, _)| t0);
+    with_observer(py, out, &r, &observed, &scenario, config.log_every, start)
 }
 
 /// The rigid links of `urdf` (with `gravity`, m/s^2, when given) and one transmission per

@@ -127,6 +127,11 @@ def _run(args: argparse.Namespace) -> int:
         return simulate_robot_cmd.run_robot(args)
     if args.joint is None:
         raise ParameterError("simulate needs --joint NAME or --robot NAME|PATH", "--joint")
+    if getattr(args, "observer", False):
+        raise ParameterError(
+            "--observer runs on a robot (--robot; a joint is the one-link robot), not --joint",
+            "--observer",
+        )
     if args.controller == "modal":
         raise ParameterError(
             "--controller modal designs coupled gains for a robot: use it with --robot",

@@ -12,6 +12,7 @@ import sys
 from pathlib import Path
 
 from varistiff.errors import ParameterError, SimulationInterrupted
+from varistiff.observer import DEFAULT_GAIN, Observer
 from varistiff.robot import robot, simulate_robot
 
 from ._common import dumps
@@ -34,6 +35,25 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
         "--impact",
         help="with --robot: LINK:TORQUE:WIDTH, a smooth torque pulse (N m, s) on joint LINK "
         "(from 1) at t = 0.5 s",
+    )
+    p.add_argument(
+        "--observer",
+        action="store_true",
+        help="with --robot: run the momentum observer (collision detection, docs/safety.md); "
+        "adds r_i and tau_ext_i to the trajectory and 'collision' to summary.json",
+    )
+    p.add_argument(
+        "--observer-gain", type=float, default=None,
+        help="with --observer: K_O (1/s, > 0; default 50)",
+    )
+    p.add_argument(
+        "--threshold", default="auto",
+        help="with --observer: detection threshold (N m, > 0) or auto (default: calibrated "
+        "on a collision-free run of the same scenario)",
+    )
+    p.add_argument(
+        "--reaction", default="none", choices=["none", "stiffness", "float", "retract"],
+        help="with --observer: the reaction from the step after a detection (default none)",
     )
     p.add_argument(
         "--sampling-aware",
@@ -78,6 +98,29 @@ def _impact(text: str | None) -> tuple[int, float, float] | None:
     return link, torque, width
 
 
+def _observer(args: argparse.Namespace) -> Observer | None:
+    """``--observer`` and its options as an :class:`Observer` (None without it)."""
+    given = args.observer_gain is not None or args.threshold != "auto" or args.reaction != "none"
+    if not args.observer:
+        if given:
+            raise ParameterError(
+                "--observer-gain, --threshold and --reaction need --observer", "--observer"
+            )
+        return None
+    if args.stream:
+        raise ParameterError("--observer does not stream: leave out --stream", "--stream")
+    threshold: float | str = args.threshold
+    if threshold != "auto":
+        try:
+            threshold = float(threshold)
+        except ValueError:
+            raise ParameterError(
+                f"--threshold = {args.threshold!r} is not a number (N m) or auto", "--threshold"
+            ) from None
+    gain = DEFAULT_GAIN if args.observer_gain is None else args.observer_gain
+    return Observer(gain=gain, threshold=threshold)
+
+
 def run_robot(args: argparse.Namespace) -> int:
     """Runs ``simulate`` for ``--robot``; nothing is written when the input is bad (the
     output directory is made just before the run). Ctrl-C writes the partial outputs,
@@ -100,6 +143,7 @@ def run_robot(args: argparse.Namespace) -> int:
         raise ParameterError(
             f"--impact joint {impact[0]} does not exist: valid are 1..{arm.n}", "--impact"
         )
+    observer = _observer(args)
     out_dir = Path(args.out)
     out_dir.mkdir(parents=True, exist_ok=True)
     fmt = getattr(args, "format", "csv")
@@ -128,6 +172,7 @@ def run_robot(args: argparse.Namespace) -> int:
             # --design: of state-feedback and modal (default: the core's robot default)
             **({} if getattr(args, "design", None) is None else {"design": args.design}),
             sampling_aware=args.sampling_aware,
+            **({} if observer is None else {"observer": observer, "reaction": args.reaction}),
         )
     except SimulationInterrupted as exc:  # keep what was computed, then report
         result, partial = exc.result, True
@@ -147,6 +192,8 @@ def run_robot(args: argparse.Namespace) -> int:
         "samples": samples,
         "trajectory": {"path": str(traj), "streamed": bool(args.stream), "samples": samples},
     }
+    if observer is not None:
+        summary["collision"] = result.params.get("collision")
     (out_dir / "summary.json").write_text(dumps(summary) + "\n")
     if partial:
         # a streamed run stopped right after a segment keeps no sample in memory

@@ -182,6 +182,11 @@ def _run(args: argparse.Namespace) -> int:
         raise ParameterError("simulate needs --joint NAME or --robot NAME|PATH", "--joint")
     if args.controller is None:
         args.controller = defaults("controller")["kind"]
+    if getattr(args, "observer", False):
+        raise ParameterError(
+            "--observer runs on a robot (--robot; a joint is the one-link robot), not --joint",
+            "--observer",
+        )
     if args.controller == "modal":
         raise ParameterError(
             "--controller modal designs coupled gains for a robot: use it with --robot",

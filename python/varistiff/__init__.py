@@ -44,6 +44,7 @@ from varistiff.scenario import (
     Wall,
 )
 from varistiff.simulation import ControllerSpec, SimSettings, simulate_batch
+from varistiff.stepping import Controller, Plant, VectorPlant
 from varistiff.testbed import TestBed
 
 # Identification and cam synthesis import SciPy: loaded on first use (PEP 562).
@@ -108,6 +109,9 @@ __all__ = [
     "Wall",
     "simulate",
     "simulate_batch",
+    "Plant",
+    "Controller",
+    "VectorPlant",
     "identify",
     "IdentifyResult",
     "design_cam",

@@ -9,13 +9,16 @@ mod element_params;
 mod errors;
 mod joint;
 mod long_run;
+mod plant;
 mod preset;
 mod rigid;
 mod robot;
 mod robot_controller;
+mod robot_plant;
 mod signal_buffer;
 mod sim;
 mod spec;
+mod vector_plant;
 
 #[pymodule]
 fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
@@ -28,6 +31,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     rigid::register(m)?;
     robot::register(m)?;
     robot_controller::register(m)?;
+    plant::register(m)?;
     csv::register(m)?;
     Ok(())
 }

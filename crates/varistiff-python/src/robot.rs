@@ -29,7 +29,7 @@ type Outcome<'py> = (
     u32,
 );
 
-fn model_kind(model: Option<&str>) -> PyResult<ModelKind> {
+pub(crate) fn model_kind(model: Option<&str>) -> PyResult<ModelKind> {
     match model {
         None => Ok(ModelKind::default()),
         Some("full") => Ok(ModelKind::Full),

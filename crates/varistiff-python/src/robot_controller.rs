@@ -110,7 +110,9 @@ impl PyRobotController {
     /// The motor torques tau_theta (N m, one per joint) for the control period starting at
     /// `t` (s), from the measured motor positions `theta` (rad), link positions `q` (rad),
     /// adjusters `sigma`, motor and link velocities `dtheta`, `dq` (rad/s); the adjuster
-    /// set-points of the same step are then in `sigma_d`.
+    /// set-points of the same step are then in `sigma_d`. `q_d`: hold these link angles
+    /// (rad) instead of the reference set at construction.
+    #[pyo3(signature = (t, theta, q, sigma, dtheta, dq, q_d=None))]
     #[allow(clippy::too_many_arguments)] // the measurement's five signals, as the core's
     fn step<'py>(
         &mut self,
@@ -121,6 +123,7 @@ impl PyRobotController {
         sigma: PyReadonlyArray1<'py, f64>,
         dtheta: PyReadonlyArray1<'py, f64>,
         dq: PyReadonlyArray1<'py, f64>,
+        q_d: Option<Vec<f64>>,
     ) -> PyResult<Bound<'py, PyArray1<f64>>> {
         let n = self.n();
         let arrays = [
@@ -133,8 +136,21 @@ impl PyRobotController {
         for (name, a) in arrays {
             lengths(name, a.as_slice()?.len(), n)?;
         }
-        for (s, r) in self.samples.iter_mut().zip(&self.references) {
-            *s = r.sample(t);
+        match &q_d {
+            Some(q_d) => {
+                lengths("q_d", q_d.len(), n)?;
+                for (s, &q) in self.samples.iter_mut().zip(q_d) {
+                    *s = ReferenceSample {
+                        q,
+                        ..ReferenceSample::default()
+                    };
+                }
+            }
+            None => {
+                for (s, r) in self.samples.iter_mut().zip(&self.references) {
+                    *s = r.sample(t);
+                }
+            }
         }
         let meas = RobotMeasurement {
             t,

@@ -137,11 +137,7 @@ pub fn simulate_robot_streamed<C: RobotController + ?Sized>(
     let mut out = RobotResult::with_capacity(n, n_log.min(segment_len))?;
     let mut cmd = RobotCommand::zeros(n);
     let mut reference = vec![ReferenceSample::default(); n];
-    let mut sensor = RobotSensor {
-        sensor: Sensor::new(config.noise),
-        noisy: config.noise.is_some(),
-        measured: vec![0.0; 5 * n],
-    };
+    let mut sensor = RobotSensor::new(config.noise, n);
     controller.reset();
     let mut reported = 0usize; // periods reported to hooks.progress
 
@@ -188,14 +184,24 @@ type Stream<'a, 's> = (Option<&'a mut LogStream<'s, RobotResult>>, usize);
 /// The measurement of every joint: the true state, or through the single joint's sensor
 /// (noise and quantisation) joint by joint into `measured` (`[theta, q, sigma, dtheta, dq]`
 /// blocks, n each).
-struct RobotSensor {
+#[derive(Clone, Debug)]
+pub(super) struct RobotSensor {
     sensor: Sensor,
     noisy: bool,
     measured: Vec<f64>,
 }
 
 impl RobotSensor {
-    fn measure<'a>(&'a mut self, t: f64, y: &'a [f64], n: usize) -> RobotMeasurement<'a> {
+    /// The sensor of `n` joints with `noise` (None: the true state).
+    pub(super) fn new(noise: Option<crate::sim::SensorNoise>, n: usize) -> Self {
+        Self {
+            sensor: Sensor::new(noise),
+            noisy: noise.is_some(),
+            measured: vec![0.0; 5 * n],
+        }
+    }
+
+    pub(super) fn measure<'a>(&'a mut self, t: f64, y: &'a [f64], n: usize) -> RobotMeasurement<'a> {
         let src: &'a [f64] = if self.noisy {
             for i in 0..n {
                 let m = self.sensor.measure(t, &joint_state(y, n, i));

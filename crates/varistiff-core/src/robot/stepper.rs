@@ -6,10 +6,11 @@
 use super::data::RobotData;
 use super::dynamics::joint_state;
 use super::model::Robot;
-use super::sim::{check_bounds, euler, rk4, RobotScenario};
+use super::control::RobotMeasurement;
+use super::sim::{check_bounds, euler, rk4, RobotScenario, RobotSensor};
 use crate::error::{finite, Result, VsaError};
 use crate::sim::runner::diverged;
-use crate::sim::{Integrator, SimConfig};
+use crate::sim::{Clock, Integrator, SimConfig};
 
 /// A robot plant with its state; `advance` integrates one period of held inputs.
 #[derive(Clone, Debug)]
@@ -21,8 +22,15 @@ pub struct RobotStepper {
     stage: Vec<f64>,
     /// The state before the current physics step, restored when the step fails.
     backup: Vec<f64>,
+    /// Time within the current advance (the physics steps' start times).
     t: f64,
+    /// The control instants' clock (the simulator's k * period).
+    clock: Clock,
     config: SimConfig,
+    /// The simulator's sensor (noise and quantisation joint by joint).
+    sensor: RobotSensor,
+    /// The state of the last reset (or of `new`).
+    initial: Vec<f64>,
 }
 
 impl RobotStepper {
@@ -51,13 +59,48 @@ impl RobotStepper {
             stage: vec![0.0; len],
             backup: vec![0.0; len],
             t: 0.0,
+            clock: Clock::default(),
             config: *config,
+            sensor: RobotSensor::new(config.noise, n),
+            initial: initial.to_vec(),
         })
+    }
+
+    /// Back to time 0 at `initial` (6 n values, validated as in `new`; None: the last
+    /// initial state), energies 0, the sensor's noise re-seeded with `seed` (None: the
+    /// configured seed).
+    pub fn reset(&mut self, robot: &Robot, initial: Option<&[f64]>, seed: Option<u64>) -> Result<()> {
+        let n = robot.n();
+        if let Some(s) = initial {
+            let mut scenario = self.scenario.clone();
+            scenario.initial = s.to_vec();
+            scenario.validate(robot)?;
+            self.initial.copy_from_slice(s);
+        }
+        if let (Some(seed), Some(noise)) = (seed, self.config.noise.as_mut()) {
+            noise.seed = seed;
+        }
+        self.sensor = RobotSensor::new(self.config.noise, n);
+        self.y.fill(0.0);
+        self.y[..6 * n].copy_from_slice(&self.initial);
+        self.t = 0.0;
+        self.clock = Clock::default();
+        Ok(())
+    }
+
+    /// What the sensors measure now (the simulator's measurement, with its noise).
+    pub fn measure(&mut self, n: usize) -> RobotMeasurement<'_> {
+        self.sensor.measure(self.clock.time(), &self.y, n)
+    }
+
+    /// The configuration (physics step, integrator, bounds, noise).
+    pub fn config(&self) -> &SimConfig {
+        &self.config
     }
 
     /// Time (s).
     pub fn time(&self) -> f64 {
-        self.t
+        self.clock.time()
     }
 
     /// The state `[theta, q, sigma, dtheta, dq, dsigma]` (6 n values), then the
@@ -108,6 +151,8 @@ impl RobotStepper {
             self.y[5 * n + i] = s.dsigma;
         }
         self.data.tau_theta.copy_from_slice(tau_theta);
+        // the physics steps start at the control instant, as the simulator's
+        self.t = self.clock.time();
         self.data.sigma_d.copy_from_slice(sigma_d);
         for _ in 0..steps as usize {
             self.backup.copy_from_slice(&self.y);
@@ -143,6 +188,7 @@ impl RobotStepper {
             }
             self.t = t_end;
         }
+        self.clock.tick(duration);
         Ok(())
     }
 }

@@ -12,6 +12,7 @@ mod reference;
 mod result;
 pub(crate) mod runner;
 pub(crate) mod sensor;
+mod stepper;
 
 #[cfg(test)]
 mod long_run_tests;
@@ -31,3 +32,4 @@ pub use open_loop::OpenLoop;
 pub use reference::Reference;
 pub use result::{Signal, SimResult, N_SIGNALS, SIGNAL_NAMES};
 pub use runner::{simulate, simulate_with};
+pub use stepper::{steps_of, Clock, JointStepper, MAX_STEPS_PER_ADVANCE};

@@ -255,7 +255,7 @@ pub(crate) fn diverged(time: f64, e: VsaError) -> VsaError {
     }
 }
 
-fn check_bounds(s: &State, config: &SimConfig, time: f64) -> Option<VsaError> {
+pub(crate) fn check_bounds(s: &State, config: &SimConfig, time: f64) -> Option<VsaError> {
     let b = &config.bounds;
     for v in s.to_array() {
         if !v.is_finite() {

@@ -9,6 +9,7 @@ use rand_distr::StandardNormal;
 use rand_pcg::Pcg64;
 
 /// A sensor with its random generator (allocation-free per sample).
+#[derive(Clone, Debug)]
 pub(crate) struct Sensor {
     noise: Option<(SensorNoise, Pcg64)>,
 }

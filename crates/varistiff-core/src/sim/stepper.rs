@@ -1,0 +1,286 @@
+//! The single joint as a plant advanced by the caller, one held command at a time (a
+//! controller outside the simulator: Python, reinforcement learning, hardware in the
+//! loop): the very arithmetic of [`super::simulate`]'s loop (set-point at the control
+//! instant, then physics steps under the held inputs with the energy integrals
+//! alongside, the same divergence checks and sensor), so that stepping it under the same
+//! controller reproduces a simulation. Allocation-free after `new`.
+
+use super::config::{Integrator, Scenario, SensorNoise, SimConfig};
+use super::disturbance::ExternalTorque;
+use super::integrator::{rk4_into, semi_implicit_euler_into, N};
+use super::runner::{check_bounds, diverged};
+use super::sensor::Sensor;
+use crate::controller::Measurement;
+use crate::dynamics::{Inputs, Plant, State};
+use crate::error::{finite, Result, VsaError};
+
+/// Largest number of physics steps of one [`JointStepper::advance`].
+pub const MAX_STEPS_PER_ADVANCE: usize = 100_000;
+
+/// A stepped plant's clock, the simulator's: advances of one period T after a start at
+/// t_0 put the control instants at t_0 + k T (not at a sum of k periods, whose rounding
+/// would differ from the simulator's k * control_dt); a new period starts a new count.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Clock {
+    base: f64,
+    period: f64,
+    count: u64,
+}
+
+impl Clock {
+    /// The time (s).
+    pub fn time(&self) -> f64 {
+        self.base + self.count as f64 * self.period
+    }
+
+    /// Moves on by one advance of `period` (s).
+    pub fn tick(&mut self, period: f64) {
+        if period != self.period {
+            self.base = self.time();
+            self.period = period;
+            self.count = 0;
+        }
+        self.count += 1;
+    }
+}
+
+/// A joint plant with its state, clock, energy integrals and sensor.
+#[derive(Clone, Debug)]
+pub struct JointStepper {
+    plant: Plant,
+    config: SimConfig,
+    disturbance: ExternalTorque,
+    initial: State,
+    sensor: Sensor,
+    state: State,
+    clock: Clock,
+    e_diss: f64,
+    w_in: f64,
+    inputs: Inputs,
+    in_stop: bool,
+    end_stop_hits: u32,
+}
+
+impl JointStepper {
+    /// At `scenario.initial`, time 0, inputs tau_theta = 0 and sigma_d = sigma; the
+    /// scenario's disturbance acts on the link (its reference is the controller's
+    /// business); `config` gives the physics step, integrator, bounds and sensor noise
+    /// (its duration and control period are not used).
+    pub fn new(plant: Plant, scenario: &Scenario, config: &SimConfig) -> Result<Self> {
+        scenario.validate(&plant)?;
+        let check = SimConfig {
+            control_dt: config.physics_dt,
+            duration: 0.0,
+            ..*config
+        };
+        check.validate()?;
+        let s = scenario.initial;
+        let mut me = Self {
+            sensor: Sensor::new(config.noise),
+            in_stop: false,
+            plant,
+            config: *config,
+            disturbance: scenario.disturbance,
+            initial: s,
+            state: s,
+            clock: Clock::default(),
+            e_diss: 0.0,
+            w_in: 0.0,
+            inputs: Inputs::default(),
+            end_stop_hits: 0,
+        };
+        me.restart();
+        Ok(me)
+    }
+
+    fn restart(&mut self) {
+        self.state = self.initial;
+        self.clock = Clock::default();
+        self.e_diss = 0.0;
+        self.w_in = 0.0;
+        self.inputs = Inputs {
+            tau_theta: 0.0,
+            sigma_d: self.initial.sigma,
+            tau_ext: 0.0,
+        };
+        self.in_stop = self.plant.end_stop_engaged(&self.state);
+        self.end_stop_hits = 0;
+    }
+
+    /// Back to time 0 at `initial` (validated as a scenario's initial state; None: the
+    /// last initial state), with the sensor's noise re-seeded with `seed` (None: the
+    /// configured seed).
+    pub fn reset(&mut self, initial: Option<State>, seed: Option<u64>) -> Result<()> {
+        if let Some(s) = initial {
+            let scenario = Scenario {
+                initial: s,
+                reference: super::Reference::Hold { q: 0.0 },
+                disturbance: ExternalTorque::None,
+            };
+            scenario.validate(&self.plant)?;
+            self.initial = s;
+        }
+        if let (Some(seed), Some(noise)) = (seed, self.config.noise.as_mut()) {
+            noise.seed = seed;
+        }
+        self.sensor = Sensor::new(self.config.noise);
+        self.restart();
+        Ok(())
+    }
+
+    /// The plant.
+    pub fn plant(&self) -> &Plant {
+        &self.plant
+    }
+
+    /// The sensor noise (with its current seed), if any.
+    pub fn noise(&self) -> Option<SensorNoise> {
+        self.config.noise
+    }
+
+    /// The physics step h (s).
+    pub fn physics_dt(&self) -> f64 {
+        self.config.physics_dt
+    }
+
+    /// Time (s).
+    pub fn time(&self) -> f64 {
+        self.clock.time()
+    }
+
+    /// The state.
+    pub fn state(&self) -> &State {
+        &self.state
+    }
+
+    /// Dissipated energy and input work since the reset (J).
+    pub fn energies(&self) -> (f64, f64) {
+        (self.e_diss, self.w_in)
+    }
+
+    /// The inputs held now (tau_ext as at the last control instant).
+    pub fn inputs(&self) -> &Inputs {
+        &self.inputs
+    }
+
+    /// End-stop engagements counted since the reset.
+    pub fn end_stop_hits(&self) -> u32 {
+        self.end_stop_hits
+    }
+
+    /// What the sensor measures now at the current time (noise drawn where configured).
+    pub fn measure(&mut self) -> Measurement {
+        let t = self.time();
+        self.sensor.measure(t, &self.state)
+    }
+
+    /// Applies the command at the current instant (the adjuster set-point `sigma_d`,
+    /// clamped to the element's range as the simulator does, whose potential change an ideal adjuster books as input work, and the held motor
+    /// torque `tau_theta`, N m, saturated inside the model) and integrates `n_steps`
+    /// physics steps over `duration` (s, a whole number, 1 to [`MAX_STEPS_PER_ADVANCE`], of
+    /// physics steps). On a divergence the state stays at the last good step (the clock
+    /// at the start of the advance) and the error names the time.
+    pub fn advance(&mut self, tau_theta: f64, sigma_d: f64, duration: f64) -> Result<()> {
+        finite("tau_theta", tau_theta)?;
+        finite("sigma_d", sigma_d)?;
+        let n_steps = steps_of(duration, self.config.physics_dt)?;
+        let plant = &self.plant;
+        let h = self.config.physics_dt;
+        let t = self.time();
+        let dist = self.disturbance;
+        self.w_in += plant.apply_setpoint(&mut self.state, sigma_d);
+        let inputs = Inputs {
+            tau_theta,
+            sigma_d,
+            tau_ext: dist.torque(t, self.state.q, self.state.dq),
+        };
+        self.inputs = inputs;
+        let sigma_dynamic = plant.sigma_is_dynamic();
+        let mut y = [0.0; N];
+        y[..6].copy_from_slice(&self.state.to_array());
+        y[6] = self.e_diss;
+        y[7] = self.w_in;
+        // the simulator's right-hand side, term for term
+        let mut rhs = |ts: f64, y: &[f64; N], o: &mut [f64; N]| -> Result<()> {
+            let s = State {
+                theta: y[0],
+                q: y[1],
+                sigma: y[2],
+                dtheta: y[3],
+                dq: y[4],
+                dsigma: y[5],
+            };
+            let inputs = Inputs {
+                tau_ext: dist.torque(ts, s.q, s.dq),
+                ..inputs
+            };
+            let d = plant.derivative(&s, &inputs)?;
+            *o = [
+                d.dtheta,
+                d.dq,
+                d.dsigma,
+                d.ddtheta,
+                d.ddq,
+                d.ddsigma,
+                d.power_diss,
+                d.power_in,
+            ];
+            Ok(())
+        };
+        let mut failed = None;
+        let mut last_good = (y[6], y[7]);
+        for i in 0..n_steps {
+            let ts = t + i as f64 * h;
+            let r = match self.config.integrator {
+                Integrator::Rk4 => rk4_into(&mut rhs, ts, h, &mut y),
+                Integrator::SemiImplicitEuler => {
+                    semi_implicit_euler_into(&mut rhs, ts, h, &mut y, sigma_dynamic)
+                }
+            };
+            let t_end = ts + h;
+            if let Err(e) = r {
+                failed = Some(diverged(t_end, e));
+                break;
+            }
+            let mut s6 = [0.0; 6];
+            s6.copy_from_slice(&y[..6]);
+            let s = State::from_array(&s6);
+            if let Some(e) = check_bounds(&s, &self.config, t_end) {
+                failed = Some(e);
+                break;
+            }
+            self.state = s;
+            last_good = (y[6], y[7]);
+            let engaged = plant.end_stop_engaged(&s);
+            if engaged && !self.in_stop {
+                self.end_stop_hits += 1;
+            }
+            self.in_stop = engaged;
+        }
+        (self.e_diss, self.w_in) = last_good;
+        match failed {
+            Some(e) => Err(e),
+            None => {
+                self.clock.tick(duration);
+                Ok(())
+            }
+        }
+    }
+}
+
+/// The number of physics steps `h` (s) in `duration` (s): a whole number from 1 to
+/// [`MAX_STEPS_PER_ADVANCE`].
+pub fn steps_of(duration: f64, h: f64) -> Result<usize> {
+    finite("duration", duration)?;
+    let steps = (duration / h).round();
+    if !(1.0..=MAX_STEPS_PER_ADVANCE as f64).contains(&steps)
+        || (steps * h - duration).abs() > 1e-9 * h * steps
+    {
+        return Err(VsaError::Invalid {
+            name: "duration",
+            value: duration,
+            valid: "a whole number (1 to 100000) of physics steps",
+        });
+    }
+    Ok(steps as usize)
+}

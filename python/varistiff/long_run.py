@@ -78,14 +78,34 @@ def _address_space_headroom() -> float:
     return max(0.0, soft - used)
 
 
+#: How long a reading of the available memory is reused (s): two files read per call
+#: were most of a short simulate()'s Python cost; memory does not change much in a second.
+MEMORY_READING_TTL = 1.0
+_reading: tuple[float, float, str] | None = None  # (monotonic time, bytes, source)
+
+
+def _read_available() -> tuple[float, str]:
+    """(available bytes, source), read at most every ``MEMORY_READING_TTL`` s."""
+    global _reading
+    import time
+
+    now = time.monotonic()
+    if _reading is None or now - _reading[0] > MEMORY_READING_TTL:
+        meminfo, headroom = _meminfo_available(), _address_space_headroom()
+        source = "ulimit -v" if headroom < meminfo else "MemAvailable"
+        _reading = (now, min(meminfo, headroom), source)
+    return _reading[1], _reading[2]
+
+
 def available_memory() -> float:
     """Memory a run may still use (bytes): MemAvailable of /proc/meminfo, or less when an
-    address-space limit (``ulimit -v``) leaves less."""
-    return min(_meminfo_available(), _address_space_headroom())
+    address-space limit (``ulimit -v``) leaves less (a reading at most
+    ``MEMORY_READING_TTL`` s old)."""
+    return _read_available()[0]
 
 
 def _available_source() -> str:
-    return "ulimit -v" if _address_space_headroom() < _meminfo_available() else "MemAvailable"
+    return _read_available()[1]
 
 
 def memory_limit(explicit: float | str | None = None) -> tuple[float, str]:

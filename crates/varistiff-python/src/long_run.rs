@@ -21,6 +21,11 @@ use crate::errors::to_py;
 /// How often the calling thread looks for signals while the core works.
 const POLL: Duration = Duration::from_millis(5);
 
+/// Runs of at most this many physics steps (a few ms of work) run on the calling thread
+/// without the GIL and without the supervising thread, whose spawn and polling were most
+/// of a short run's cost; Ctrl-C is then seen when the run returns.
+const INLINE_STEPS: usize = 20_000;
+
 /// The error class reported for a run stopped by Ctrl-C or `RunControl.cancel()`.
 pub const INTERRUPTED: &str = "SimulationInterrupted";
 
@@ -129,6 +134,15 @@ pub fn run<C: Controller + Send>(
     let own = RunControl::default();
     let ctl = control.unwrap_or(&own);
     let hooks = ctl.hooks();
+    let short = config
+        .validate()
+        .is_ok_and(|(n_sub, periods)| n_sub.saturating_mul(periods + 1) <= INLINE_STEPS);
+    if stream.is_none() && short {
+        let r = py.allow_threads(|| {
+            sim::simulate_with(plant, controller, scenario, config, &hooks, None)
+        });
+        return finish(py, r.map_err(to_py)?, None);
+    }
     let (segment_len, callable) = match stream {
         Some((n, f)) => (Some(n.max(1)), Some(f)),
         None => (None, None),

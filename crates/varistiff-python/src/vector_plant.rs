@@ -240,14 +240,19 @@ impl PyVectorPlant {
     }
 
     /// Resets the copies where `mask[i]` (None: all) to `states[i]` (`(N, 6 n)`; None:
-    /// their initial states), noise re-seeded with `seed + i` (None: configured seeds).
-    #[pyo3(signature = (states=None, seed=None, mask=None))]
+    /// their initial states), noise re-seeded with `seed + i` or `seeds[i]` (None:
+    /// configured seeds).
+    #[pyo3(signature = (states=None, seed=None, mask=None, seeds=None))]
     fn reset(
         &mut self,
         states: Option<PyReadonlyArray2<'_, f64>>,
         seed: Option<u64>,
         mask: Option<Vec<bool>>,
+        seeds: Option<Vec<u64>>,
     ) -> PyResult<()> {
+        if seeds.as_ref().is_some_and(|s| s.len() != self.copies.len()) {
+            return Err(parameter_error("seeds", "one seed per copy".into()));
+        }
         let cols = 6 * self.n;
         if let Some(s) = &states {
             self.shape("states", s.shape(), cols)?;
@@ -266,7 +271,11 @@ impl PyVectorPlant {
                 continue;
             }
             let row = rows.map(|r| &r[i * cols..(i + 1) * cols]);
-            c.reset(row, seed.map(|s| s.wrapping_add(i as u64))).py()?;
+            let own = match &seeds {
+                Some(s) => Some(s[i]),
+                None => seed.map(|s| s.wrapping_add(i as u64)),
+            };
+            c.reset(row, own).py()?;
             self.status[i] = OK;
             self.errors[i] = None;
         }

@@ -60,6 +60,7 @@ nav:
       - The paper in ten minutes: tutorials/paper_in_ten_minutes.py
       - From bench measurements to a joint: tutorials/identification.py
       - An arm with a VSA in every joint: tutorials/arm.py
+      - Stepping from Python, a Gymnasium policy: tutorials/stepping.py
   - Guide:
       - Architecture: architecture.md
       - Elastic elements: elements.md
@@ -73,6 +74,7 @@ nav:
       - Identification: identify.md
       - Reliability: reliability.md
       - Performance: performance.md
+      - Stepping from Python: stepping.md
       - Embedding (C ABI): embedding.md
       - Packaging: packaging.md
   - API reference: reference/index.md

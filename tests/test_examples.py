@@ -39,10 +39,17 @@ def _check_python_controller(out: str, cwd: Path) -> None:
     assert abs(_final(r"link angle at the end: (\S+)", out) - 0.4) < 0.02
 
 
+def _check_gym_random_policy(out: str, cwd: Path) -> None:
+    # a random policy: the episode runs to its length, the 64 arms stay finite
+    assert "Joint-v0: 500 steps" in out
+    assert "all finite: True" in out
+
+
 CHECKS = {
     "quickstart.py": _check_quickstart,
     "custom_cam.py": _check_custom_cam,
     "python_controller.py": _check_python_controller,
+    "gym_random_policy.py": _check_gym_random_policy,
 }
 
 

@@ -81,11 +81,13 @@ def test_bad_actions_are_typed_errors_and_the_state_stays_finite(bad):
 def test_a_diverging_episode_ends_terminated():
     env = gym.make("varistiff/Joint-v0", max_speed=5.0, target_range=0.1)
     env.reset(seed=1)
-    for k in range(2000):  # full torque on the free link: it runs away
+    steps = 0
+    while steps < 2000:  # full torque on the free link: it runs away
         obs, reward, terminated, truncated, info = env.step(np.array([1.0, 1.0]))
+        steps += 1
         if terminated or truncated:
             break
-    assert terminated and not truncated and k < 1999
+    assert terminated and not truncated and steps < 2000
     assert reward < -50 and np.all(np.isfinite(obs))
     venv = gym.make_vec("varistiff/Joint-v0", num_envs=2,
                         vectorization_mode="vector_entry_point", max_speed=5.0)

@@ -7,7 +7,6 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-
 import varistiff as vs
 from varistiff.errors import ParameterError, SimulationError
 

@@ -213,10 +213,110 @@ class RobotController:
         sigma: npt.NDArray[np.float64],
         dtheta: npt.NDArray[np.float64],
         dq: npt.NDArray[np.float64],
+        q_d: list[float] | None = None,
     ) -> npt.NDArray[np.float64]: ...
     @property
     def sigma_d(self) -> list[float]: ...
     def reset(self) -> None: ...
+
+# Stepped plants and controllers (crates/varistiff-python/src/plant.rs, robot_plant.rs,
+# vector_plant.rs): the core's JointStepper / RobotStepper and simulate's controllers.
+class JointPlant:
+    def __init__(self, joint: Joint, spec: dict[str, Any]) -> None: ...
+    def reset(self, state: list[float] | None = None, seed: int | None = None) -> None: ...
+    @property
+    def t(self) -> float: ...
+    @property
+    def physics_dt(self) -> float: ...
+    def state(self) -> list[float]: ...
+    def energies(self) -> tuple[float, float, int]: ...
+    def measure(self) -> list[float]: ...
+    def step(self, tau_theta: float, sigma_d: float, duration: float) -> None: ...
+
+class JointController:
+    def __init__(
+        self, joint: Joint, spec: dict[str, Any], controller_joint: Joint | None = None
+    ) -> None: ...
+    def reset(self) -> None: ...
+    def step(self, m: list[float], q_d: float | None = None) -> list[float]: ...
+
+class RobotPlant:
+    def __init__(
+        self,
+        urdf: str,
+        joints: list[Joint],
+        sigma: list[float],
+        q0: list[float],
+        *,
+        model: str | None = None,
+        gravity: tuple[float, float, float] | None = None,
+        physics_rate: float | None = None,
+        integrator: str | None = None,
+        spring_damping: float = 0.0,
+        dissipation: dict[str, Any] | None = None,
+        noise: dict[str, Any] | None = None,
+    ) -> None: ...
+    @property
+    def n(self) -> int: ...
+    @property
+    def t(self) -> float: ...
+    @property
+    def physics_dt(self) -> float: ...
+    def reset(self, state: list[float] | None = None, seed: int | None = None) -> None: ...
+    def state(self) -> npt.NDArray[np.float64]: ...
+    def measure(self) -> tuple[float, npt.NDArray[np.float64]]: ...
+    def step(
+        self,
+        tau_theta: npt.NDArray[np.float64],
+        sigma_d: npt.NDArray[np.float64],
+        duration: float,
+    ) -> None: ...
+
+class VectorPlant:
+    @staticmethod
+    def joints(
+        joints: list[Joint], specs: list[dict[str, Any]], threads: int | None = None
+    ) -> VectorPlant: ...
+    @staticmethod
+    def robots(
+        urdf: str,
+        joints: list[list[Joint]],
+        sigma: list[list[float]],
+        q0: list[list[float]],
+        *,
+        model: str | None = None,
+        gravity: tuple[float, float, float] | None = None,
+        physics_rate: float | None = None,
+        integrator: str | None = None,
+        spring_damping: float = 0.0,
+        dissipation: dict[str, Any] | None = None,
+        noise: dict[str, Any] | None = None,
+        threads: int | None = None,
+    ) -> VectorPlant: ...
+    def __len__(self) -> int: ...
+    @property
+    def n(self) -> int: ...
+    @property
+    def physics_dt(self) -> float: ...
+    def status(self) -> bytes: ...
+    def errors(self) -> list[str | None]: ...
+    def reset(
+        self,
+        states: npt.NDArray[np.float64] | None = None,
+        seed: int | None = None,
+        mask: list[bool] | None = None,
+        seeds: list[int] | None = None,
+    ) -> None: ...
+    def step(
+        self,
+        tau_theta: npt.NDArray[np.float64],
+        sigma_d: npt.NDArray[np.float64],
+        duration: float,
+        state_out: npt.NDArray[np.float64],
+        status_out: npt.NDArray[np.uint8],
+    ) -> None: ...
+    def state_into(self, out: npt.NDArray[np.float64]) -> None: ...
+    def measure_into(self, out: npt.NDArray[np.float64]) -> None: ...
 
 def robot_gains(
     urdf: str,

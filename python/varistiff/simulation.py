@@ -7,7 +7,6 @@ at 10 kHz, 3 s.
 
 from __future__ import annotations
 
-import dataclasses
 import inspect
 from collections.abc import Callable, Sequence
 from dataclasses import field
@@ -134,58 +133,7 @@ def _dt(name: str, rate: float | None, default_dt: float) -> float:
     return 1.0 / rate
 
 
-#: The last specs built, by their arguments (all hashable: configs are frozen); a run's
-#: spec conversion was a large part of a short simulate()'s cost. Bounded.
-_SPEC_CACHE: dict[tuple, tuple[dict[str, Any], dict[str, Any]]] = {}
-_SPEC_CACHE_SIZE = 64
-
-
-def _tree_copy(v: Any) -> Any:
-    """A copy of nested dicts and lists (the spec's), so that callers may mutate theirs."""
-    if isinstance(v, dict):
-        return {k: _tree_copy(x) for k, x in v.items()}
-    if isinstance(v, list):
-        return [_tree_copy(x) for x in v]
-    return v
-
-
-def _key(v: Any) -> Any:
-    """A hashable key of ``v`` that tells types apart; TypeError when there is none."""
-    if dataclasses.is_dataclass(v) and not isinstance(v, type):
-        return (type(v), tuple(_key(getattr(v, f.name)) for f in dataclasses.fields(v)))
-    if isinstance(v, dict):
-        return (dict, tuple((k, _key(x)) for k, x in v.items()))
-    if isinstance(v, (list, tuple)):
-        return (type(v), tuple(_key(x) for x in v))
-    hash(v)
-    return (type(v), v)
-
-
-def _spec(joint: Joint, controller: ControllerSpec, preset: float | None,
-          sigma: float | None, reference: Any, disturbance: Any, duration: float,
-          initial: InitialState | None, model: str, gravity: Gravity | None,
-          dissipation: Dissipation | None, adjuster: Any, control_rate: float | None,
-          physics_rate: float | None, integrator: str, noise: SensorNoise | None,
-          log_every: int) -> tuple[dict[str, Any], dict[str, Any]]:
-    """The core's spec dict and the result's params of one run (cached by the
-    arguments; values of different types, e.g. 1 and 1.0 or True, are different keys)."""
-    args = (joint, controller, preset, sigma, reference, disturbance, duration, initial,
-            model, gravity, dissipation, adjuster, control_rate, physics_rate, integrator,
-            noise, log_every)
-    try:
-        key = tuple(_key(a) for a in args)
-        hit = _SPEC_CACHE.get(key)
-    except TypeError:  # an unhashable argument (a dict in a config): no cache
-        return _build_spec(*args)
-    if hit is None:
-        hit = _build_spec(*args)
-        if len(_SPEC_CACHE) >= _SPEC_CACHE_SIZE:
-            _SPEC_CACHE.clear()
-        _SPEC_CACHE[key] = hit
-    return _tree_copy(hit[0]), _tree_copy(hit[1])
-
-
-def _build_spec(
+def _spec(
     joint: Joint,
     controller: ControllerSpec,
     preset: float | None,

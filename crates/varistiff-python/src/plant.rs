@@ -95,7 +95,13 @@ impl PyJointPlant {
     /// Holds the motor torque `tau_theta` (N m) and the adjuster set-point `sigma_d` over
     /// `duration` (s, a whole number of physics steps). A divergence raises
     /// `SimulationError` (the state stays at the last good step).
-    fn step(&mut self, py: Python<'_>, tau_theta: f64, sigma_d: f64, duration: f64) -> PyResult<()> {
+    fn step(
+        &mut self,
+        py: Python<'_>,
+        tau_theta: f64,
+        sigma_d: f64,
+        duration: f64,
+    ) -> PyResult<()> {
         let n = steps_of(duration, self.inner.physics_dt())?;
         let r = if n > 1000 {
             let inner = &mut self.inner;
@@ -158,7 +164,10 @@ impl PyJointController {
         };
         let reference = match q_d {
             Some(q) if !q.is_finite() => {
-                return Err(parameter_error("reference", format!("reference = {q} must be finite")))
+                return Err(parameter_error(
+                    "reference",
+                    format!("reference = {q} must be finite"),
+                ))
             }
             Some(q) => ReferenceSample {
                 q,
@@ -167,7 +176,10 @@ impl PyJointController {
             None => self.reference.sample(meas.t),
         };
         let c = self.ctrl.step(&meas, &reference).py()?;
-        for (name, v) in [("command tau_theta", c.tau_theta), ("command sigma_d", c.sigma_d)] {
+        for (name, v) in [
+            ("command tau_theta", c.tau_theta),
+            ("command sigma_d", c.sigma_d),
+        ] {
             varistiff_core::error::finite(name, v).py()?;
         }
         let g = c.gains;

@@ -37,7 +37,10 @@ pub(crate) fn build(a: &RobotPlantArgs<'_, '_>) -> PyResult<(Robot, SimConfig)> 
     if a.joints.len() != n {
         return Err(parameter_error(
             "joints",
-            format!("joints has {} values: the robot has {n} joints", a.joints.len()),
+            format!(
+                "joints has {} values: the robot has {n} joints",
+                a.joints.len()
+            ),
         ));
     }
     let dissipation = match a.dissipation {
@@ -53,7 +56,12 @@ pub(crate) fn build(a: &RobotPlantArgs<'_, '_>) -> PyResult<(Robot, SimConfig)> 
         dissipation,
         ..PlantParams::new(model_kind(a.model)?)
     };
-    let robot = Robot::new(rigid, a.joints.iter().map(|j| j.inner.clone()).collect(), params).py()?;
+    let robot = Robot::new(
+        rigid,
+        a.joints.iter().map(|j| j.inner.clone()).collect(),
+        params,
+    )
+    .py()?;
     let mut config = SimConfig::default();
     if let Some(spec) = a.noise {
         config.noise = Some(crate::spec::parse::<NoiseSpec>(spec, "noise")?.to_noise());
@@ -171,7 +179,10 @@ impl PyRobotPlant {
         {
             // SAFETY: freshly created, not shared
             let dst = unsafe { out.as_slice_mut().expect("contiguous") };
-            for (b, src) in [m.theta, m.q, m.sigma, m.dtheta, m.dq].into_iter().enumerate() {
+            for (b, src) in [m.theta, m.q, m.sigma, m.dtheta, m.dq]
+                .into_iter()
+                .enumerate()
+            {
                 dst[b * n..(b + 1) * n].copy_from_slice(src);
             }
         }

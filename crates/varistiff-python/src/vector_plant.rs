@@ -60,7 +60,10 @@ impl Copy {
             }
             Copy::Robot(r) => {
                 let m = r.1.measure(n);
-                for (b, src) in [m.theta, m.q, m.sigma, m.dtheta, m.dq].into_iter().enumerate() {
+                for (b, src) in [m.theta, m.q, m.sigma, m.dtheta, m.dq]
+                    .into_iter()
+                    .enumerate()
+                {
                     out[b * n..(b + 1) * n].copy_from_slice(src);
                 }
             }
@@ -94,7 +97,10 @@ pub struct PyVectorPlant {
 fn pool(threads: Option<usize>) -> PyResult<Option<rayon::ThreadPool>> {
     match threads {
         None => Ok(None),
-        Some(0) => Err(parameter_error("threads", "threads = 0 must be >= 1".into())),
+        Some(0) => Err(parameter_error(
+            "threads",
+            "threads = 0 must be >= 1".into(),
+        )),
         Some(t) => rayon::ThreadPoolBuilder::new()
             .num_threads(t)
             .build()
@@ -106,7 +112,10 @@ fn pool(threads: Option<usize>) -> PyResult<Option<rayon::ThreadPool>> {
 impl PyVectorPlant {
     fn from_copies(copies: Vec<Copy>, n: usize, threads: Option<usize>) -> PyResult<Self> {
         if copies.is_empty() {
-            return Err(parameter_error("n", "a vector plant needs >= 1 copy".into()));
+            return Err(parameter_error(
+                "n",
+                "a vector plant needs >= 1 copy".into(),
+            ));
         }
         let len = copies.len();
         Ok(Self {
@@ -301,7 +310,10 @@ impl PyVectorPlant {
         self.shape("sigma_d", sigma_d.shape(), n)?;
         self.shape("state_out", state_out.shape(), 6 * n)?;
         if status_out.shape() != [self.copies.len()] {
-            return Err(parameter_error("status_out", "status_out must have shape (N,)".into()));
+            return Err(parameter_error(
+                "status_out",
+                "status_out must have shape (N,)".into(),
+            ));
         }
         steps_of(duration, self.physics_dt())?;
         let (tau, sd) = (tau_theta.as_slice()?, sigma_d.as_slice()?);
@@ -343,7 +355,11 @@ impl PyVectorPlant {
     fn state_into(&self, mut out: PyReadwriteArray2<'_, f64>) -> PyResult<()> {
         self.shape("out", out.shape(), 6 * self.n)?;
         let n = self.n;
-        for (c, o) in self.copies.iter().zip(out.as_slice_mut()?.chunks_mut(6 * n)) {
+        for (c, o) in self
+            .copies
+            .iter()
+            .zip(out.as_slice_mut()?.chunks_mut(6 * n))
+        {
             c.write_state(o);
         }
         Ok(())
@@ -354,7 +370,11 @@ impl PyVectorPlant {
     fn measure_into(&mut self, mut out: PyReadwriteArray2<'_, f64>) -> PyResult<()> {
         self.shape("out", out.shape(), 5 * self.n)?;
         let n = self.n;
-        for (c, o) in self.copies.iter_mut().zip(out.as_slice_mut()?.chunks_mut(5 * n)) {
+        for (c, o) in self
+            .copies
+            .iter_mut()
+            .zip(out.as_slice_mut()?.chunks_mut(5 * n))
+        {
             c.write_measurement(n, o);
         }
         Ok(())

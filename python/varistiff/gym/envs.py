@@ -27,6 +27,8 @@ from varistiff.errors import ParameterError, SimulationError
 from varistiff.gym.task import Task
 from varistiff.stepping import Plant, VectorPlant
 
+_ANGLE, _RATE = 1.1e3, 1.1e4  # rad, rad/s: the core's divergence bounds and a margin
+
 DEFAULTS: dict[str, Any] = dict(
     preset_range=(0.0, 1.0), target_range=0.5, testbed=None, control_rate=500.0,
     physics_rate=None, episode_length=1000, tau_max=None, max_speed=50.0,
@@ -68,7 +70,12 @@ class _Setup:
         if o["testbed"] is not None:
             self.plant_kw["testbed"] = o["testbed"]
         n = self.task.n
-        self.observation_space = spaces.Box(-np.inf, np.inf, (7 * n,), np.float64)
+        # the plant stops beyond the core's divergence bounds (1e3 rad, 1e4 rad/s): the
+        # box holds every state it reaches, with room for sensor noise
+        one = np.ones(n)
+        high = np.concatenate([_ANGLE * one, _ANGLE * one, _RATE * one, _RATE * one,
+                               2 * _ANGLE * one, one, self.task.target_range * one])
+        self.observation_space = spaces.Box(-high, high, dtype=np.float64)
         self.action_space = spaces.Box(-1.0, 1.0, (2 * n,), np.float64)
 
 

@@ -201,7 +201,12 @@ impl RobotSensor {
         }
     }
 
-    pub(super) fn measure<'a>(&'a mut self, t: f64, y: &'a [f64], n: usize) -> RobotMeasurement<'a> {
+    pub(super) fn measure<'a>(
+        &'a mut self,
+        t: f64,
+        y: &'a [f64],
+        n: usize,
+    ) -> RobotMeasurement<'a> {
         let src: &'a [f64] = if self.noisy {
             for i in 0..n {
                 let m = self.sensor.measure(t, &joint_state(y, n, i));

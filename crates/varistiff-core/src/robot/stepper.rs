@@ -3,10 +3,10 @@
 //! checks, with the inputs held over the period. No disturbance; allocation-free after
 //! `new`.
 
+use super::control::RobotMeasurement;
 use super::data::RobotData;
 use super::dynamics::joint_state;
 use super::model::Robot;
-use super::control::RobotMeasurement;
 use super::sim::{check_bounds, euler, rk4, RobotScenario, RobotSensor};
 use crate::error::{finite, Result, VsaError};
 use crate::sim::runner::diverged;
@@ -69,7 +69,12 @@ impl RobotStepper {
     /// Back to time 0 at `initial` (6 n values, validated as in `new`; None: the last
     /// initial state), energies 0, the sensor's noise re-seeded with `seed` (None: the
     /// configured seed).
-    pub fn reset(&mut self, robot: &Robot, initial: Option<&[f64]>, seed: Option<u64>) -> Result<()> {
+    pub fn reset(
+        &mut self,
+        robot: &Robot,
+        initial: Option<&[f64]>,
+        seed: Option<u64>,
+    ) -> Result<()> {
         let n = robot.n();
         if let Some(s) = initial {
             let mut scenario = self.scenario.clone();

@@ -354,6 +354,10 @@ def _targets(res: dict) -> dict:
         from varistiff import bench_results
 
         rows.update(bench_results.targets(res["results"]))
+    if "stepping" in res:  # varistiff.bench_stepping
+        from varistiff import bench_stepping
+
+        rows.update(bench_stepping.targets(res["stepping"]))
     ops = {"<=": lambda a, b: a <= b, ">=": lambda a, b: a >= b, "<": lambda a, b: a < b}
     out = {}
     for name, (value, target, op) in rows.items():
@@ -391,6 +395,10 @@ def run(
     from varistiff import bench_results
 
     results = bench_results.run(cmp["timings"], quick=quick, clock=clock)
+    say("stepping from Python: Plant, Joint-v0, vector env, VectorPlant")
+    from varistiff import bench_stepping
+
+    stepping = bench_stepping.run(quick=quick)
     checks = dict(cmp["checks"])
     checks["batch_vs_sequential_q"] = {
         "value": batch["max_q_diff"],
@@ -428,6 +436,7 @@ def run(
         "batch": batch,
         "criterion": criterion_estimates(),
         "results": results,
+        "stepping": stepping,
     }
     res["targets"] = _targets(res)
     res["total_wall_s"] = time.perf_counter() - t_start

@@ -24,7 +24,7 @@ from gymnasium.vector import AutoresetMode, VectorEnv
 from gymnasium.vector.utils import batch_space
 
 from varistiff.errors import ParameterError, SimulationError
-from varistiff.gym.task import Task
+from varistiff.gym.task import TERMINATION_PENALTY, W_SPEED, W_TORQUE, Task
 from varistiff.stepping import Plant, VectorPlant
 
 _ANGLE, _RATE = 1.1e3, 1.1e4  # rad, rad/s: the core's divergence bounds and a margin
@@ -121,13 +121,54 @@ class VsaEnv(gym.Env):
         self._obs = np.zeros(7 * self._n)
         self._steps = 0
         self._done = True
+        self._scalar = s.kind == "joint"
+        t = self.task
+        self._tau_max, self._lo, self._hi = float(t.tau_max[0]), float(t.lo[0]), float(t.hi[0])
+        self._span = self._hi - self._lo if self._hi > self._lo else 1.0
 
     def _observe(self) -> np.ndarray:
+        if self._scalar:
+            # Joint-v0's fast path: task.observe's arithmetic on floats, operation for
+            # operation (so it equals the vector env's to the bit)
+            _t, theta, _dth, q, dq, sigma, _ds = self.plant._core.measure()
+            dtheta = _dth
+            t = self.task
+            s = 2.0 * (sigma - t.lo[0]) / self._span - 1.0
+            self._obs = np.array([q, theta, dq, dtheta, theta - q, s, self._target[0, 0]])
+            return self._obs
         m = self.plant.measure()
         row = np.concatenate([np.atleast_1d(x) for x in (m.theta, m.q, m.sigma, m.dtheta,
                                                             m.dq)]).reshape(1, -1)
         self._obs = self.task.observe(row, self._target)[0]
         return self._obs
+
+    def _step_scalar(self, action: Any):
+        """Joint-v0's step on floats: the arithmetic of Task.commands and Task.reward."""
+        a = action if (isinstance(action, np.ndarray) and action.shape == (2,)
+                       and action.dtype == np.float64) else None
+        if a is None:
+            a = self.task.check_actions(action, None)[0]
+        a0, a1 = a.tolist()
+        if not (-1.0 <= a0 <= 1.0 and -1.0 <= a1 <= 1.0):  # also False for NaN
+            self.task.check_actions(a, None)  # raises the typed error
+        t = self.task
+        tau = a0 * self._tau_max
+        sd = self._lo + (a1 + 1.0) * 0.5 * (self._hi - self._lo)
+        diverged = False
+        try:
+            self.plant._core.step(tau, sd, self.plant.control_dt)
+        except SimulationError:
+            diverged = True  # the plant keeps its last good state
+        self._steps += 1
+        _theta, q, _sigma, dtheta, dq, _ds = self.plant._core.state()
+        target = self._target[0, 0]
+        r = -((q - target) ** 2 + W_SPEED * dq**2 + W_TORQUE * a0**2)
+        terminated = diverged or abs(dq) > t.max_speed or abs(dtheta) > t.max_speed
+        if terminated:
+            r = r - TERMINATION_PENALTY
+        truncated = self._steps >= self._setup.episode_length and not terminated
+        self._done = terminated or truncated
+        return self._observe(), r, terminated, truncated, {"diverged": diverged}
 
     def reset(self, *, seed: int | None = None, options: dict | None = None):
         super().reset(seed=seed)
@@ -141,6 +182,8 @@ class VsaEnv(gym.Env):
     def step(self, action: Any):
         if self._done:
             raise ParameterError("step() after the episode ended: call reset()", "action")
+        if self._scalar:
+            return self._step_scalar(action)
         a = self.task.check_actions(action, None)
         tau, sd = self.task.commands(a)
         n = self._n

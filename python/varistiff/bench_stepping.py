@@ -116,7 +116,8 @@ def vector_plant_threads(copies: int, n: int) -> dict[str, float]:
         vp = vs.VectorPlant(arm, copies, threads=threads)
         tau = np.zeros((copies, arm.n))
         sd = vp.states[:, 2 * arm.n:3 * arm.n].copy()
-        out[threads] = _per_call(lambda vp=vp: vp.step(tau, sd), n, repeats=2, clock="wall")
+        out[threads] = _per_call(lambda vp=vp, tau=tau, sd=sd: vp.step(tau, sd), n, repeats=2,
+                                 clock="wall")
     return {"one_thread_s": out[1], "two_threads_s": out[2],
             "speedup": out[1] / out[2], "copies": copies}
 

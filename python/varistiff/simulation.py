@@ -97,10 +97,41 @@ class ControllerSpec:
                 f"controller = {self.kind!r} is unknown: valid are {', '.join(CONTROLLERS)}",
                 "controller",
             )
-        d = {k: plain(getattr(self, k)) for k in defaults("controller") if k != "sigma"}
+        # the fields' conversion once per (frozen) instance: most of a short run's spec
+        # cost; `extra` is a dict the caller may still change, so it is converted each time
+        base = self.__dict__.get("_core_fields")
+        if base is None:
+            base = {k: plain(getattr(self, k)) for k in _CONTROLLER_FIELDS}
+            object.__setattr__(self, "_core_fields", base)
+        d = {k: _copied(v) for k, v in base.items()}
         d["sigma"] = sigma
         d.update(plain(self.extra))
         return d
+
+
+def _copied(v: Any) -> Any:
+    """``v`` with its lists and dicts copied (a converted field handed to a caller)."""
+    if isinstance(v, dict):
+        return {k: _copied(x) for k, x in v.items()}
+    if isinstance(v, list):
+        return [_copied(x) for x in v]
+    return v
+
+
+#: The controller spec's fields the core parses (besides sigma), in the core's order.
+_CONTROLLER_FIELDS = tuple(k for k in defaults("controller") if k != "sigma")
+
+#: One spec per built-in controller name: ``simulate(joint, "pd")`` builds none per call.
+_SPEC_OF_KIND: dict[str, ControllerSpec] = {}
+
+
+def _spec_of_kind(kind: str) -> ControllerSpec:
+    spec = _SPEC_OF_KIND.get(kind)
+    if spec is None:
+        spec = ControllerSpec(kind=kind)
+        if kind in CONTROLLERS:  # unknown names raise later, and are not kept
+            _SPEC_OF_KIND[kind] = spec
+    return spec
 
 
 @core_config("config")
@@ -273,7 +304,7 @@ def simulate(
     if callable(controller) and not isinstance(controller, ControllerSpec):
         py_controller, controller = controller, ControllerSpec(kind="none")
     elif isinstance(controller, str):
-        controller = ControllerSpec(kind=controller)
+        controller = _spec_of_kind(controller)
     bed = _testbed.resolve(testbed)
     if bed is not None:
         if py_controller is not None:

@@ -14,29 +14,32 @@ use crate::plant::{prepare, state_of, steps_of};
 use crate::robot_plant::{build, initial, RobotPlantArgs};
 
 /// One copy: a joint or a robot (its own model: per-copy parameters).
-enum Copy {
+enum Member {
     Joint(Box<JointStepper>),
     Robot(Box<(Robot, RobotStepper)>),
 }
+
+/// Physics steps (over all copies) below which one call is stepped on the calling thread.
+const SERIAL_WORK: usize = 2_000;
 
 /// Status codes of a copy.
 const OK: u8 = 0;
 const DIVERGED: u8 = 1;
 const BAD_INPUT: u8 = 2;
 
-impl Copy {
+impl Member {
     fn physics_dt(&self) -> f64 {
         match self {
-            Copy::Joint(j) => j.physics_dt(),
-            Copy::Robot(r) => r.1.config().physics_dt,
+            Member::Joint(j) => j.physics_dt(),
+            Member::Robot(r) => r.1.config().physics_dt,
         }
     }
 
     /// Advances `steps` physics steps under the held inputs.
     fn advance(&mut self, tau: &[f64], sd: &[f64], duration: f64) -> varistiff_core::Result<()> {
         match self {
-            Copy::Joint(j) => j.advance(tau[0], sd[0], duration),
-            Copy::Robot(r) => {
+            Member::Joint(j) => j.advance(tau[0], sd[0], duration),
+            Member::Robot(r) => {
                 let (robot, s) = &mut **r;
                 s.advance(robot, tau, sd, duration)
             }
@@ -46,19 +49,19 @@ impl Copy {
     /// Writes the state blocks `[theta, q, sigma, dtheta, dq, dsigma]` (6 n values).
     fn write_state(&self, out: &mut [f64]) {
         match self {
-            Copy::Joint(j) => out.copy_from_slice(&j.state().to_array()),
-            Copy::Robot(r) => out.copy_from_slice(&r.1.state()[..out.len()]),
+            Member::Joint(j) => out.copy_from_slice(&j.state().to_array()),
+            Member::Robot(r) => out.copy_from_slice(&r.1.state()[..out.len()]),
         }
     }
 
     /// Writes the measurement blocks `[theta, q, sigma, dtheta, dq]` (5 n values).
     fn write_measurement(&mut self, n: usize, out: &mut [f64]) {
         match self {
-            Copy::Joint(j) => {
+            Member::Joint(j) => {
                 let m = j.measure();
                 out.copy_from_slice(&[m.theta, m.q, m.sigma, m.dtheta, m.dq]);
             }
-            Copy::Robot(r) => {
+            Member::Robot(r) => {
                 let m = r.1.measure(n);
                 for (b, src) in [m.theta, m.q, m.sigma, m.dtheta, m.dq]
                     .into_iter()
@@ -72,11 +75,11 @@ impl Copy {
 
     fn reset(&mut self, state: Option<&[f64]>, seed: Option<u64>) -> varistiff_core::Result<()> {
         match self {
-            Copy::Joint(j) => {
+            Member::Joint(j) => {
                 let s = state.map(|s| state_of([s[0], s[1], s[2], s[3], s[4], s[5]]));
                 j.reset(s, seed)
             }
-            Copy::Robot(r) => {
+            Member::Robot(r) => {
                 let (robot, s) = &mut **r;
                 s.reset(robot, state, seed)
             }
@@ -84,14 +87,25 @@ impl Copy {
     }
 }
 
+/// One copy's slots in a step: copy, status, error, (torques, set-points), (state row,
+/// status out).
+type Row<'a> = (
+    (
+        ((&'a mut Member, &'a mut u8), &'a mut Option<String>),
+        (&'a [f64], &'a [f64]),
+    ),
+    (&'a mut [f64], &'a mut u8),
+);
+
 /// N plants stepped together.
 #[pyclass(module = "varistiff._core", name = "VectorPlant")]
 pub struct PyVectorPlant {
-    copies: Vec<Copy>,
+    copies: Vec<Member>,
     n: usize,
     status: Vec<u8>,
     errors: Vec<Option<String>>,
     pool: Option<rayon::ThreadPool>,
+    threads: Option<usize>,
 }
 
 fn pool(threads: Option<usize>) -> PyResult<Option<rayon::ThreadPool>> {
@@ -110,7 +124,7 @@ fn pool(threads: Option<usize>) -> PyResult<Option<rayon::ThreadPool>> {
 }
 
 impl PyVectorPlant {
-    fn from_copies(copies: Vec<Copy>, n: usize, threads: Option<usize>) -> PyResult<Self> {
+    fn from_copies(copies: Vec<Member>, n: usize, threads: Option<usize>) -> PyResult<Self> {
         if copies.is_empty() {
             return Err(parameter_error(
                 "n",
@@ -124,14 +138,22 @@ impl PyVectorPlant {
             status: vec![OK; len],
             errors: vec![None; len],
             pool: pool(threads)?,
+            threads,
         })
     }
 
+    /// `f` without the GIL, in the pool (all cores, or the `threads` asked for).
     fn run<R: Send>(&self, py: Python<'_>, f: impl FnOnce() -> R + Send) -> R {
         py.allow_threads(|| match &self.pool {
             Some(p) => p.install(f),
             None => f(),
         })
+    }
+
+    /// True when the copies are stepped on the calling thread: one thread asked for, or
+    /// too little work to pay for the hand-over to the pool's threads.
+    fn serial(&self, steps: usize) -> bool {
+        self.threads == Some(1) || self.copies.len().saturating_mul(steps) < SERIAL_WORK
     }
 
     fn shape(&self, name: &str, got: &[usize], cols: usize) -> PyResult<()> {
@@ -166,7 +188,7 @@ impl PyVectorPlant {
         for (j, d) in joints.iter().zip(&specs) {
             let (_, p) = prepare(j, d)?;
             let s = JointStepper::new(p.plant, &p.scenario, &p.config).py()?;
-            copies.push(Copy::Joint(Box::new(s)));
+            copies.push(Member::Joint(Box::new(s)));
         }
         Self::from_copies(copies, 1, threads)
     }
@@ -215,7 +237,7 @@ impl PyVectorPlant {
             n = robot.n();
             let y0 = initial(n, q, sg)?;
             let s = RobotStepper::new(&robot, &y0, &config).py()?;
-            copies.push(Copy::Robot(Box::new((robot, s))));
+            copies.push(Member::Robot(Box::new((robot, s))));
         }
         Self::from_copies(copies, n, threads)
     }
@@ -315,36 +337,50 @@ impl PyVectorPlant {
                 "status_out must have shape (N,)".into(),
             ));
         }
-        steps_of(duration, self.physics_dt())?;
+        let steps = steps_of(duration, self.physics_dt())?;
+        let serial = self.serial(steps);
         let (tau, sd) = (tau_theta.as_slice()?, sigma_d.as_slice()?);
         let out = state_out.as_slice_mut()?;
         let st = status_out.as_slice_mut()?;
         let mut copies = std::mem::take(&mut self.copies);
         let mut status = std::mem::take(&mut self.status);
         let mut errors = std::mem::take(&mut self.errors);
-        self.run(py, || {
-            copies
-                .par_iter_mut()
-                .zip(status.par_iter_mut())
-                .zip(errors.par_iter_mut())
-                .zip(tau.par_chunks(n).zip(sd.par_chunks(n)))
-                .zip(out.par_chunks_mut(6 * n).zip(st.par_iter_mut()))
-                .with_min_len(8)
-                .for_each(|((((c, s), e), (t, d)), (o, so))| {
-                    if *s == OK {
-                        if let Err(err) = c.advance(t, d, duration) {
-                            *s = if matches!(err, varistiff_core::VsaError::Diverged { .. }) {
-                                DIVERGED
-                            } else {
-                                BAD_INPUT
-                            };
-                            *e = Some(err.to_string());
-                        }
-                    }
-                    c.write_state(o);
-                    *so = *s;
-                });
-        });
+        let one = |((((c, s), e), (t, d)), (o, so)): Row<'_>| {
+            if *s == OK {
+                if let Err(err) = c.advance(t, d, duration) {
+                    *s = if matches!(err, varistiff_core::VsaError::Diverged { .. }) {
+                        DIVERGED
+                    } else {
+                        BAD_INPUT
+                    };
+                    *e = Some(err.to_string());
+                }
+            }
+            c.write_state(o);
+            *so = *s;
+        };
+        if serial {
+            py.allow_threads(|| {
+                copies
+                    .iter_mut()
+                    .zip(status.iter_mut())
+                    .zip(errors.iter_mut())
+                    .zip(tau.chunks(n).zip(sd.chunks(n)))
+                    .zip(out.chunks_mut(6 * n).zip(st.iter_mut()))
+                    .for_each(one)
+            });
+        } else {
+            self.run(py, || {
+                copies
+                    .par_iter_mut()
+                    .zip(status.par_iter_mut())
+                    .zip(errors.par_iter_mut())
+                    .zip(tau.par_chunks(n).zip(sd.par_chunks(n)))
+                    .zip(out.par_chunks_mut(6 * n).zip(st.par_iter_mut()))
+                    .with_min_len(8)
+                    .for_each(one)
+            });
+        }
         self.copies = copies;
         self.status = status;
         self.errors = errors;

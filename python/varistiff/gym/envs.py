@@ -171,6 +171,8 @@ class VsaEnv(gym.Env):
         return self._observe(), r, terminated, truncated, {"diverged": diverged}
 
     def reset(self, *, seed: int | None = None, options: dict | None = None):
+        """A new episode: target and presets drawn from the (re-)seeded generator, the
+        joint at rest at q = 0; returns (observation, {"target": ...})."""
         super().reset(seed=seed)
         target, sigma, noise_seed = self.task.draw(self.np_random)
         self._target = target.reshape(1, -1)
@@ -180,6 +182,8 @@ class VsaEnv(gym.Env):
         return self._observe(), {"target": target}
 
     def step(self, action: Any):
+        """One control period under ``action`` (2 n values in [-1, 1]; else a
+        ParameterError); returns (observation, reward, terminated, truncated, info)."""
         if self._done:
             raise ParameterError("step() after the episode ended: call reset()", "action")
         if self._scalar:
@@ -203,6 +207,7 @@ class VsaEnv(gym.Env):
                 {"diverged": diverged})
 
     def render(self):
+        """An RGB frame (``render_mode="rgb_array"``), else None."""
         if self.render_mode == "rgb_array":
             return _render(self._setup, self._obs)
         return None
@@ -254,6 +259,8 @@ class VsaVectorEnv(VectorEnv):
         self._ended[mask] = False
 
     def reset(self, *, seed: int | list[int] | None = None, options: dict | None = None):
+        """Every copy starts a new episode; copy i's generator is seeded with
+        ``seed + i`` (or ``seed[i]``); returns (observations, {"target": ...})."""
         from gymnasium.utils import seeding
 
         if seed is None and self._rngs:
@@ -266,6 +273,9 @@ class VsaVectorEnv(VectorEnv):
         return self._observe(), {"target": self._target.copy()}
 
     def step(self, actions: Any):
+        """One control period of every copy under ``actions`` (``(N, 2 n)`` in [-1, 1];
+        else a ParameterError); returns batched (observations, rewards, terminated,
+        truncated, info)."""
         a = self.task.check_actions(actions, self.num_envs)
         tau, sd = self.task.commands(a)
         ended = self._ended.copy()
@@ -283,6 +293,7 @@ class VsaVectorEnv(VectorEnv):
         return self._observe(), reward, terminated, truncated, {"diverged": diverged}
 
     def render(self):
+        """Copy 0's RGB frame (``render_mode="rgb_array"``), else None."""
         if self.render_mode == "rgb_array":
             return _render(self._setup, self._observe()[0])
         return None

@@ -153,3 +153,35 @@ def test_vector_plant_threads_give_the_same_states():
         a.step(tau, a.states[:, 4:6])
         b.step(tau, b.states[:, 4:6])
     np.testing.assert_array_equal(a.states, b.states)
+
+
+def test_robot_with_sensor_noise_stepped_equals_simulate():
+    """The robot's sensor: one seeded stream, joint by joint, as the simulator's."""
+    arm = vs.robot("planar_2r")
+    noise = vs.SensorNoise(theta_std=1e-4, dtheta_std=1e-3, seed=4)  # PD reads the motors
+    r = vs.simulate(arm, "pd", duration=1.0, noise=noise)
+    plant, ctrl = vs.Plant(arm, noise=noise), vs.Controller(arm, "pd")
+    q = []
+    for k in range(1001):
+        q.append(plant.state.q)
+        cmd = ctrl.step(plant.measure())
+        if k < 1000:
+            plant.step(cmd)
+    assert np.max(np.abs(np.array(q).T - r.joint("q"))) < TOL
+    quiet = vs.simulate(arm, "pd", duration=1.0)
+    assert np.max(np.abs(quiet.joint("q") - r.joint("q"))) > 1e-6  # the noise acts
+
+
+def test_vector_plant_of_robots_with_per_copy_joints():
+    arms = [vs.robot("planar_2r", joints="vs_joint"), vs.robot("planar_2r", joints="qa_joint")]
+    vp = vs.VectorPlant(arms, preset=0.5)
+    singles = [vs.Plant(a, preset=0.5) for a in arms]
+    tau = np.array([[0.5, -0.2], [0.5, -0.2]])
+    for _ in range(30):
+        sd = vp.states[:, 4:6].copy()
+        vp.step(tau, sd)
+        for i, p in enumerate(singles):
+            p.step((tau[i], sd[i]))
+    for i, p in enumerate(singles):
+        np.testing.assert_array_equal(vp.states[i], p.state.to_array())
+    assert not np.array_equal(vp.states[0], vp.states[1])  # other joints, other motion

@@ -284,3 +284,58 @@ pub fn steps_of(duration: f64, h: f64) -> Result<usize> {
     }
     Ok(steps as usize)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::catalog;
+    use crate::sim::{simulate, ExternalTorque, OpenLoop, PulseShape, Reference, Signal};
+
+    /// Stepping the simulator's plant under the same held command, with a disturbance
+    /// that depends on time, reproduces `simulate` bit for bit: same clock, same
+    /// sub-step times, same arithmetic.
+    #[test]
+    fn stepped_open_loop_with_a_pulse_equals_simulate() {
+        let joint = catalog::vs_joint().unwrap();
+        let plant = Plant::full(joint).unwrap();
+        let sigma = plant.joint().element().sigma_range().1;
+        let scenario = Scenario {
+            initial: State::at_rest(0.0, 0.0, sigma),
+            reference: Reference::Hold { q: 0.0 },
+            disturbance: ExternalTorque::Pulse {
+                amplitude: 3.0,
+                t0: 0.05,
+                duration: 0.02,
+                shape: PulseShape::Smooth,
+            },
+        };
+        let config = SimConfig::with_duration(0.2);
+        let mut ctrl = OpenLoop::new(0.7, sigma).unwrap();
+        let r = simulate(&plant, &mut ctrl, &scenario, &config).unwrap();
+        let mut s = JointStepper::new(plant, &scenario, &config).unwrap();
+        let q = r.get(Signal::Q);
+        for (k, &qk) in q.iter().enumerate() {
+            assert_eq!(s.state().q, qk, "period {k}");
+            assert_eq!(s.time(), k as f64 * config.control_dt);
+            if k + 1 < q.len() {
+                s.advance(0.7, sigma, config.control_dt).unwrap();
+            }
+        }
+        let (e_diss, w_in) = s.energies();
+        assert_eq!(w_in, *r.get(Signal::WIn).last().unwrap());
+        assert_eq!(e_diss, *r.get(Signal::EDiss).last().unwrap());
+        assert!(q.last().unwrap().abs() > 1e-3); // the pulse moves the link
+    }
+
+    #[test]
+    fn a_duration_off_the_physics_grid_is_an_error_and_changes_nothing() {
+        let plant = Plant::full(catalog::vs_joint().unwrap()).unwrap();
+        let sigma = plant.joint().element().sigma_range().1;
+        let scenario = Scenario::hold(0.0, sigma);
+        let mut s = JointStepper::new(plant, &scenario, &SimConfig::default()).unwrap();
+        assert!(s.advance(0.1, sigma, 1.5e-4).is_err());
+        assert!(s.advance(f64::NAN, sigma, 1e-3).is_err());
+        assert_eq!(*s.state(), scenario.initial);
+        assert_eq!(s.time(), 0.0);
+    }
+}

@@ -45,6 +45,7 @@ from varistiff.scenario import (
     Wall,
 )
 from varistiff.simulation import ControllerSpec, SimSettings, simulate_batch
+from varistiff.stepping import Controller, Plant, VectorPlant
 from varistiff.testbed import TestBed
 
 # Identification and cam synthesis import SciPy: loaded on first use (PEP 562).
@@ -110,6 +111,9 @@ __all__ = [
     "Wall",
     "simulate",
     "simulate_batch",
+    "Plant",
+    "Controller",
+    "VectorPlant",
     "identify",
     "IdentifyResult",
     "design_cam",

@@ -31,7 +31,7 @@ type Outcome<'py> = (
     Option<Bound<'py, PyDict>>,
 );
 
-fn model_kind(model: Option<&str>) -> PyResult<ModelKind> {
+pub(crate) fn model_kind(model: Option<&str>) -> PyResult<ModelKind> {
     match model {
         None => Ok(ModelKind::default()),
         Some("full") => Ok(ModelKind::Full),

@@ -11,13 +11,18 @@ from varistiff.joints import builtin_joints, joint
 from ._common import dumps, finite_float
 
 
+#: Most deflections of ``joint curve`` (a curve, not a data set: 10^6 points are 24 MB).
+MAX_POINTS = 1_000_000
+
+
 def _points(text: str) -> int:
     try:
         n = int(text)
     except ValueError:
         raise argparse.ArgumentTypeError(f"--points = {text!r} is not an integer") from None
-    if n < 2:
-        raise argparse.ArgumentTypeError(f"--points = {n} is outside the valid range (>= 2)")
+    if not 2 <= n <= MAX_POINTS:
+        raise argparse.ArgumentTypeError(
+            f"--points = {n} is outside the valid range [2, {MAX_POINTS}]")
     return n
 
 
@@ -42,7 +47,7 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
         type=finite_float("--sigma"),
         help="adjuster position (m for a cam roller, else rad), within the joint's sigma range",
     )
-    cur.add_argument("--points", type=_points, default=41, help="deflections (>= 2, default 41)")
+    cur.add_argument("--points", type=_points, default=41, help=f"deflections (2..{MAX_POINTS}, default 41)")
     cur.add_argument("--json", action="store_true", help="print a JSON object")
     cur.set_defaults(func=_curve)
 

@@ -36,7 +36,7 @@ kw = dict(preset=0.5, reference=vs.Step(q1=0.4, t0=0.2, duration=0.5))
 plant = vs.Plant("vs_joint", **kw)
 ctrl = vs.Controller("vs_joint", "state-feedback", **kw)
 q = []
-for k in range(3000):
+for _k in range(3000):
     q.append(plant.state.q)
     plant.step(ctrl.step(plant.measure()))  # one control period, 1 ms
 ref = vs.simulate("vs_joint", "state-feedback", duration=3.0, **kw)

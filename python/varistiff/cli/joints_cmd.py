@@ -10,7 +10,6 @@ from varistiff.joints import builtin_joints, joint
 
 from ._common import dumps, finite_float
 
-
 #: Most deflections of ``joint curve`` (a curve, not a data set: 10^6 points are 24 MB).
 MAX_POINTS = 1_000_000
 

@@ -46,7 +46,8 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
         type=finite_float("--sigma"),
         help="adjuster position (m for a cam roller, else rad), within the joint's sigma range",
     )
-    cur.add_argument("--points", type=_points, default=41, help=f"deflections (2..{MAX_POINTS}, default 41)")
+    cur.add_argument("--points", type=_points, default=41,
+                     help=f"deflections (2..{MAX_POINTS}, default 41)")
     cur.add_argument("--json", action="store_true", help="print a JSON object")
     cur.set_defaults(func=_curve)
 

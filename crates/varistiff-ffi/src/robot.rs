@@ -19,7 +19,7 @@ use varistiff_core::robot::{
     RobotFeedbackConfig, RobotGainPolicy, RobotMeasurement, RobotMotorPd, RobotStateFeedback,
     RobotStepper,
 };
-use varistiff_core::sim::{Integrator, SimConfig};
+use varistiff_core::sim::{Integrator, SimConfig, Tolerance};
 use varistiff_core::ReferenceSample;
 
 /// A robot model (opaque): the rigid links of a URDF and one joint per actuated joint.
@@ -476,7 +476,9 @@ pub unsafe extern "C" fn vst_robot_controller_destroy(
 
 /// Creates the robot as a plant at `initial` = [theta, q, sigma, dtheta, dq, dsigma]
 /// (`n_state` = 6 n values), time 0, integrated with steps of `physics_dt` (s, > 0) by
-/// `integrator` (0: RK4, 1: semi-implicit Euler). Allocates (it copies the robot).
+/// `integrator` (0: RK4, 1: semi-implicit Euler, 2: adaptive Dormand-Prince 5(4) at the
+/// core's default tolerances, `physics_dt` then only sets the unit of `duration` in
+/// `vst_robot_plant_advance`). Allocates (it copies the robot).
 #[no_mangle]
 pub unsafe extern "C" fn vst_robot_plant_create(
     robot: *const VstRobot,
@@ -496,10 +498,11 @@ pub unsafe extern "C" fn vst_robot_plant_create(
             integrator: match integrator {
                 0 => Integrator::Rk4,
                 1 => Integrator::SemiImplicitEuler,
+                2 => Integrator::Adaptive(Tolerance::default()),
                 v => {
                     return Err(fail!(
                         VstStatus::VST_ERR_INVALID_ARGUMENT,
-                        "integrator = {v} is not 0 (RK4) or 1 (semi-implicit Euler)"
+                        "integrator = {v} is not 0 (RK4), 1 (semi-implicit Euler) or 2 (adaptive)"
                     ))
                 }
             },

@@ -25,7 +25,9 @@ const POLL: Duration = Duration::from_millis(5);
 pub const INTERRUPTED: &str = "SimulationInterrupted";
 
 /// (signals, error message or None, error class or None, end-stop hits).
-pub type Outcome<'py> = (Bound<'py, PyDict>, Option<String>, Option<String>, u32);
+/// End-stop hits, then the work: plant evaluations, accepted and rejected steps.
+pub type Counts = (u32, u64, u64, u64);
+pub type Outcome<'py> = (Bound<'py, PyDict>, Option<String>, Option<String>, Counts);
 
 /// Shared state of a run (or a batch): a cancel flag and the count of control periods done.
 /// Python reads `periods_done` for its progress bar and may `cancel()` from any thread.
@@ -234,7 +236,12 @@ fn signals_dict(py: Python<'_>, signals: Vec<Vec<f64>>) -> PyResult<Bound<'_, Py
 /// signal, each freed once copied), the dict holds row views of it.
 pub fn outcome(py: Python<'_>, f: Finished) -> PyResult<Outcome<'_>> {
     let r = f.result;
-    let hits = r.end_stop_hits;
+    let hits = (
+        r.end_stop_hits,
+        r.work.evaluations,
+        r.work.accepted,
+        r.work.rejected,
+    );
     let (msg, class) = match r.error {
         _ if f.interrupted => {
             let t = r.get(sim::Signal::T).last().copied().unwrap_or(0.0);

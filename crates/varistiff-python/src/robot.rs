@@ -13,7 +13,7 @@ use varistiff_core::robot::{
     RobotOpenLoop, RobotResult, RobotScenario, RobotStateFeedback,
 };
 use varistiff_core::sim::{
-    ExternalTorque, Integrator, LogStream, PulseShape, Reference, RunHooks, SimConfig,
+    ExternalTorque, Integrator, LogStream, PulseShape, Reference, RunHooks, SimConfig, Tolerance,
 };
 use varistiff_core::spec::{ControllerSpec, DesignSpec, DissipationSpec, NoiseSpec, RobotRunSpec};
 
@@ -26,7 +26,7 @@ type Outcome<'py> = (
     Vec<String>,
     Option<String>,
     Option<String>,
-    u32,
+    long_run::Counts,
 );
 
 fn model_kind(model: Option<&str>) -> PyResult<ModelKind> {
@@ -73,7 +73,14 @@ fn outcome<'py>(py: Python<'py>, r: &RobotResult) -> PyResult<Outcome<'py>> {
         }
         None => (None, None),
     };
-    Ok((d, r.names().to_vec(), msg, class, r.end_stop_hits))
+    let w = r.work;
+    Ok((
+        d,
+        r.names().to_vec(),
+        msg,
+        class,
+        (r.end_stop_hits, w.evaluations, w.accepted, w.rejected),
+    ))
 }
 
 /// Runs one robot simulation. `urdf`: path of the URDF; `joints`: one per actuated joint;
@@ -83,15 +90,18 @@ fn outcome<'py>(py: Python<'py>, r: &RobotResult) -> PyResult<Outcome<'py>> {
 /// `impact`: (joint index from 0, peak torque N m, start s, width s), a smooth pulse.
 /// `stream`: `(segment_len, callable)`, the callable receives the log in segments (a dict
 /// of arrays, every signal) as the run goes, as the single joint's (see `long_run.rs`).
+/// `integrator`: "rk4" (default), "euler" or "adaptive" (Dormand-Prince 5(4) with `rtol`,
+/// `atol`; None: the core's defaults).
 /// Returns (signals, signal names in order, error message or None, error class or None,
-/// end-stop hits).
+/// (end-stop hits, evaluations, accepted steps, rejected steps)).
 #[pyfunction]
 #[pyo3(signature = (urdf, joints, sigma, q0, controller, *, q1=None, t0=0.0, move_duration=1.0,
     kp=None, kd=None, model=None, duration=None, control_rate=None, physics_rate=None,
     integrator=None, spring_damping=0.0, impact=None, gravity=None, feed_forward=None,
     noise=None, log_every=1, control=None, k_tot=None, mech_ratio=None,
     gravity_compensation=None, stream=None, design=None, dissipation=None,
-    controller_urdf=None, controller_joints=None, delay_steps=0, sampling_aware=false))]
+    controller_urdf=None, controller_joints=None, delay_steps=0, sampling_aware=false,
+    rtol=None, atol=None))]
 #[allow(clippy::too_many_arguments)]
 pub fn simulate_robot<'py>(
     py: Python<'py>,
@@ -127,6 +137,8 @@ pub fn simulate_robot<'py>(
     controller_joints: Option<Vec<PyRef<'py, PyJoint>>>,
     delay_steps: usize,
     sampling_aware: bool,
+    rtol: Option<f64>,
+    atol: Option<f64>,
 ) -> PyResult<Outcome<'py>> {
     let mut rigid = RigidBodyModel::from_urdf_file(urdf).map_err(crate::rigid::urdf_to_py)?;
     if let Some(g) = gravity {
@@ -229,13 +241,19 @@ pub fn simulate_robot<'py>(
     if let Some(rate) = physics_rate {
         config.physics_dt = 1.0 / rate;
     }
+    let tol = Tolerance {
+        rtol: rtol.unwrap_or(Tolerance::default().rtol),
+        atol: atol.unwrap_or(Tolerance::default().atol),
+    };
+    tol.validate().py()?;
     config.integrator = match integrator {
         None | Some("rk4") => Integrator::Rk4,
         Some("euler") | Some("semi-implicit-euler") => Integrator::SemiImplicitEuler,
+        Some("adaptive") | Some("dopri5") => Integrator::Adaptive(tol),
         Some(other) => {
             return Err(parameter_error(
                 "integrator",
-                format!("integrator = {other:?} is unknown: valid are rk4, euler"),
+                format!("integrator = {other:?} is unknown: valid are rk4, euler, adaptive"),
             ))
         }
     };

@@ -11,7 +11,7 @@ use crate::joint::PyJoint;
 use crate::long_run::{self, RunControl};
 use crate::spec;
 
-type Outcome<'py> = (Bound<'py, PyDict>, Option<String>, Option<String>, u32);
+type Outcome<'py> = long_run::Outcome<'py>;
 
 /// The typed spec of `d` and its runtime objects for `joint`.
 fn prepare(joint: &PyJoint, d: &Bound<'_, PyDict>) -> PyResult<(SimSpec, Prepared)> {
@@ -23,7 +23,8 @@ fn prepare(joint: &PyJoint, d: &Bound<'_, PyDict>) -> PyResult<(SimSpec, Prepare
 /// Runs one simulation. `spec` holds plant, scenario, config and controller dicts;
 /// `controller_joint` is the controller's model (default: the plant's joint);
 /// `py_controller` a Python callable used instead of the built-in controllers.
-/// Returns (signals, error message or None, error class or None, end-stop hits).
+/// Returns (signals, error message or None, error class or None, (end-stop hits,
+/// evaluations, accepted steps, rejected steps)).
 /// `control`: a `RunControl` (cancel flag, progress); `stream`: `(segment_len, callable)`,
 /// the callable receives the log in segments as the run goes (see `long_run.rs`).
 #[pyfunction]

@@ -274,9 +274,15 @@ impl Plant {
     #[inline]
     #[allow(clippy::neg_cmp_op_on_partial_ord)]
     pub fn end_stop_engaged(&self, state: &State) -> bool {
-        let p = state.phi().abs() - self.joint.element().phi_max(state.sigma);
         // EndStop::eval: engaged unless p <= 0 (so also for a NaN penetration)
-        !(p <= 0.0)
+        !(self.end_stop_penetration(state) <= 0.0)
+    }
+
+    /// Penetration |phi| - phi_max(sigma) of the end stop (rad; > 0 engaged): the event
+    /// function of a contact.
+    #[inline]
+    pub fn end_stop_penetration(&self, state: &State) -> f64 {
+        state.phi().abs() - self.joint.element().phi_max(state.sigma)
     }
 
     /// Variable deflection inertia J_phi(phi) = alpha^2 J_c + J_r j_r^2 (kg m^2) and its

@@ -16,6 +16,7 @@
 //! Model/data split: [`Robot`] is immutable and validated; [`RobotData`] is the
 //! preallocated workspace that the step loop reuses (no allocation for any n).
 
+mod adaptive;
 mod control;
 mod data;
 mod delayed;

@@ -30,6 +30,8 @@ pub struct RobotResult {
     /// The stacked state `[theta, q, sigma, dtheta, dq, dsigma, E_diss, W_in]` at the last
     /// completed physics step.
     pub final_state: Vec<f64>,
+    /// Work done: plant evaluations, accepted and rejected steps.
+    pub work: crate::sim::WorkCounters,
 }
 
 /// The signal names for `n` joints: `t`, then `theta_1 ... q_d_1`, ..., then the totals.
@@ -65,6 +67,7 @@ impl RobotResult {
             end_stop_hits: 0,
             interrupted: false,
             final_state: Vec::new(),
+            work: crate::sim::WorkCounters::default(),
         })
     }
 

@@ -2,6 +2,7 @@
 //! RK4 (or semi-implicit Euler) physics at the physics rate, logging at the control rate
 //! (or a decimation of it), as the single joint's `sim::simulate`.
 
+use super::adaptive::{advance_period, RobotSystem};
 use super::control::{RobotCommand, RobotController, RobotMeasurement};
 use super::data::RobotData;
 use super::dynamics::{derivative, energy, joint_state};
@@ -9,6 +10,7 @@ use super::model::Robot;
 use super::result::RobotResult;
 use crate::controller::ReferenceSample;
 use crate::error::{finite, in_range, Result, VsaError};
+use crate::sim::adaptive::Dopri5;
 use crate::sim::runner::diverged;
 use crate::sim::sensor::Sensor;
 use crate::sim::{
@@ -245,6 +247,14 @@ fn run<C: RobotController + ?Sized>(
     let tc = config.control_dt;
     let mut in_stop: u64 = stop_mask(robot, y);
     let (physics_weight, control_weight) = step_weights(n);
+    let mut dopri = match config.integrator {
+        Integrator::Adaptive(tol) => Some(Dopri5::new(vec![0.0; y.len()], tol)),
+        _ => None,
+    };
+    let evals_per_step = match config.integrator {
+        Integrator::SemiImplicitEuler => 1,
+        _ => 4,
+    };
     let mut budget = CHECK_EVERY_STEPS as i64;
     for period in 0..=n_periods {
         let t = period as f64 * tc;
@@ -270,6 +280,7 @@ fn run<C: RobotController + ?Sized>(
         set_disturbance(data, scenario, t, y, n);
         data.tau_theta.copy_from_slice(&cmd.tau_theta);
         data.sigma_d.copy_from_slice(&cmd.sigma_d);
+        out.work.evaluations += 1;
         if let Err(e) = derivative(robot, data, y, &mut k[0]) {
             out.error = Some(diverged(t, e));
             return Ok(());
@@ -291,10 +302,38 @@ fn run<C: RobotController + ?Sized>(
         if period == n_periods {
             return Ok(());
         }
+        if let Some(dp) = dopri.as_mut() {
+            let before = dp.work;
+            let mut sys = RobotSystem::new(robot, data, scenario, config, in_stop);
+            let t_next = (period + 1) as f64 * tc;
+            let r = advance_period(&mut sys, dp, t, t_next, y, &k[0]);
+            in_stop = sys.in_stop;
+            out.end_stop_hits += sys.end_stop_hits;
+            out.work.evaluations += dp.work.evaluations - before.evaluations;
+            out.work.accepted += dp.work.accepted - before.accepted;
+            out.work.rejected += dp.work.rejected - before.rejected;
+            if let Err(e) = r {
+                out.error = Some(e);
+                return Ok(());
+            }
+            budget -= physics_weight * (dp.work.accepted - before.accepted) as i64;
+            if budget <= 0 {
+                budget = CHECK_EVERY_STEPS as i64;
+                if hooks.look(period, reported) {
+                    out.interrupted = true;
+                    return Ok(());
+                }
+            }
+            continue;
+        }
+        out.work.evaluations += (evals_per_step * n_sub) as u64;
+        out.work.accepted += n_sub as u64;
         for sub in 0..n_sub {
             let ts = t + sub as f64 * h;
             let step = match config.integrator {
-                Integrator::Rk4 => rk4(robot, data, scenario, ts, h, y, k, stage),
+                Integrator::Rk4 | Integrator::Adaptive(_) => {
+                    rk4(robot, data, scenario, ts, h, y, k, stage)
+                }
                 Integrator::SemiImplicitEuler => euler(robot, data, scenario, ts, h, y, k),
             };
             let t_end = ts + h;
@@ -323,7 +362,7 @@ fn run<C: RobotController + ?Sized>(
 }
 
 /// Bit i set when joint i's deflection is in its end stop (joints beyond 64: not counted).
-fn stop_mask(robot: &Robot, y: &[f64]) -> u64 {
+pub(super) fn stop_mask(robot: &Robot, y: &[f64]) -> u64 {
     let n = robot.n();
     let mut m = 0u64;
     for (i, plant) in robot.transmissions().iter().enumerate().take(64) {
@@ -334,7 +373,13 @@ fn stop_mask(robot: &Robot, y: &[f64]) -> u64 {
     m
 }
 
-fn set_disturbance(data: &mut RobotData, scenario: &RobotScenario, t: f64, y: &[f64], n: usize) {
+pub(super) fn set_disturbance(
+    data: &mut RobotData,
+    scenario: &RobotScenario,
+    t: f64,
+    y: &[f64],
+    n: usize,
+) {
     for (i, d) in scenario.disturbances.iter().enumerate() {
         data.tau_ext[i] = d.torque(t, y[n + i], y[4 * n + i]);
     }

@@ -3,11 +3,13 @@
 //! checks, with the inputs held over the period. No disturbance; allocation-free after
 //! `new`.
 
+use super::adaptive::RobotSystem;
 use super::data::RobotData;
 use super::dynamics::joint_state;
 use super::model::Robot;
-use super::sim::{check_bounds, euler, rk4, RobotScenario};
+use super::sim::{check_bounds, euler, rk4, stop_mask, RobotScenario};
 use crate::error::{finite, Result, VsaError};
+use crate::sim::adaptive::Dopri5;
 use crate::sim::runner::diverged;
 use crate::sim::{Integrator, SimConfig};
 
@@ -23,6 +25,8 @@ pub struct RobotStepper {
     backup: Vec<f64>,
     t: f64,
     config: SimConfig,
+    /// The adaptive integrator's workspace (its step size carries over between periods).
+    dopri: Option<Dopri5<Vec<f64>>>,
 }
 
 impl RobotStepper {
@@ -52,6 +56,13 @@ impl RobotStepper {
             backup: vec![0.0; len],
             t: 0.0,
             config: *config,
+            dopri: match config.integrator {
+                Integrator::Adaptive(tol) => {
+                    tol.validate()?;
+                    Some(Dopri5::new(vec![0.0; len], tol))
+                }
+                _ => None,
+            },
         })
     }
 
@@ -109,10 +120,26 @@ impl RobotStepper {
         }
         self.data.tau_theta.copy_from_slice(tau_theta);
         self.data.sigma_d.copy_from_slice(sigma_d);
+        if let Some(dp) = self.dopri.as_mut() {
+            // held inputs: one segment to the end of the period, the command changed
+            self.backup.copy_from_slice(&self.y);
+            dp.invalidate();
+            let in_stop = stop_mask(robot, &self.y);
+            let mut sys =
+                RobotSystem::new(robot, &mut self.data, &self.scenario, &self.config, in_stop);
+            let mut t = self.t;
+            let t_end = self.t + steps * h;
+            if let Err(e) = dp.advance(&mut sys, &mut t, t_end, &mut self.y) {
+                self.y.copy_from_slice(&self.backup);
+                return Err(e);
+            }
+            self.t = t_end;
+            return Ok(());
+        }
         for _ in 0..steps as usize {
             self.backup.copy_from_slice(&self.y);
             let step = match self.config.integrator {
-                Integrator::Rk4 => rk4(
+                Integrator::Rk4 | Integrator::Adaptive(_) => rk4(
                     robot,
                     &mut self.data,
                     &self.scenario,

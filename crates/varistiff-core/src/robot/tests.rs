@@ -534,3 +534,63 @@ fn one_link_controllers_are_the_single_joint_controller_of_either_design() {
         .fold(0.0f64, |m, (a, b)| m.max((a - b).abs()));
     assert!(diff > 1e-4, "the designs differ under the impact: {diff}");
 }
+
+/// The 2R free motion of `free_motion` integrated by `integrator` at `physics_dt`.
+fn free_motion_with(
+    robot: &Robot,
+    duration: f64,
+    integrator: crate::sim::Integrator,
+    dt: f64,
+) -> RobotResult {
+    let sigma: Vec<f64> = robot
+        .transmissions()
+        .iter()
+        .map(|p| p.joint().element().sigma_from_fraction(0.5).unwrap())
+        .collect();
+    let mut scen = RobotScenario::hold(&[0.3, -0.4], &sigma);
+    scen.initial[0] = 0.33;
+    scen.initial[1] = -0.43;
+    scen.initial[4 * 2] = 1.0;
+    let mut data = RobotData::new(robot);
+    let mut ol = RobotOpenLoop::new(robot, &sigma).unwrap();
+    let cfg = SimConfig {
+        integrator,
+        physics_dt: dt,
+        // the command is constant: a long period lets the adaptive step follow its error
+        control_dt: 0.01,
+        ..config(duration)
+    };
+    let r = simulate_robot(robot, &mut data, &mut ol, &scen, &cfg).unwrap();
+    assert!(r.completed(), "{:?}", r.error);
+    r
+}
+
+#[test]
+fn adaptive_two_link_error_shrinks_with_the_tolerance() {
+    let robot = two_link_robot(ModelKind::Full, Dissipation::default());
+    // the reference: RK4 at 100 kHz (its error ~1e-12 rad here)
+    let reference = free_motion_with(&robot, 2.0, crate::sim::Integrator::Rk4, 1e-5);
+    let mut errs = vec![];
+    for rtol in [1e-5, 1e-7, 1e-9] {
+        let tol = crate::sim::Tolerance { rtol, atol: rtol };
+        let r = free_motion_with(&robot, 2.0, crate::sim::Integrator::Adaptive(tol), 1e-4);
+        let mut err = 0.0f64;
+        for name in ["q_1", "q_2"] {
+            for (a, b) in r
+                .signal(name)
+                .unwrap()
+                .iter()
+                .zip(reference.signal(name).unwrap())
+            {
+                err = err.max((a - b).abs());
+            }
+        }
+        // far fewer evaluations than the 10 kHz RK4 default (80,000 over 2 s)
+        assert!(r.work.evaluations < 40_000, "{rtol}: {:?}", r.work);
+        errs.push(err);
+    }
+    for w in errs.windows(2) {
+        assert!(w[1] < 0.1 * w[0], "{errs:?}");
+    }
+    assert!(errs[2] < 1e-7, "{errs:?}");
+}

@@ -1,12 +1,13 @@
 //! Simulation configuration and scenario (plain, validated data).
 
+use super::adaptive::Tolerance;
 use super::disturbance::ExternalTorque;
 use super::reference::Reference;
 use crate::dynamics::{Plant, State};
 use crate::error::{finite, in_range, positive, Result, VsaError};
 
-/// Fixed-step integrator of the physics.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+/// Integrator of the physics.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub enum Integrator {
     /// Classical 4th-order Runge-Kutta (default).
     #[default]
@@ -14,6 +15,10 @@ pub enum Integrator {
     /// Semi-implicit (symplectic) Euler: velocities first, then positions with the new
     /// velocities. First order; bounded energy error for conservative joints.
     SemiImplicitEuler,
+    /// Error-controlled Dormand-Prince 5(4) with the given tolerances: steps land on
+    /// every control tick and disturbance edge, end-stop (and wall) contacts are located;
+    /// `physics_dt` is not used (see `sim::adaptive`).
+    Adaptive(Tolerance),
 }
 
 /// One value per measured channel.
@@ -200,6 +205,9 @@ impl SimConfig {
         }
         positive("max_angle", self.bounds.max_angle)?;
         positive("max_rate", self.bounds.max_rate)?;
+        if let Integrator::Adaptive(tol) = &self.integrator {
+            tol.validate()?;
+        }
         Ok((n as usize, periods as usize))
     }
 }

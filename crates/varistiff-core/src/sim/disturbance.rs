@@ -126,6 +126,25 @@ impl ExternalTorque {
         Ok(())
     }
 
+    /// The times (s) where the torque or its time derivative jumps (NaN: none): the
+    /// adaptive integrator lands a step on each.
+    pub fn edges(&self) -> [f64; 2] {
+        match *self {
+            ExternalTorque::Constant { t0, .. } | ExternalTorque::Sine { t0, .. } => [t0, f64::NAN],
+            ExternalTorque::Pulse { t0, duration, .. } => [t0, t0 + duration],
+            ExternalTorque::None | ExternalTorque::Wall { .. } => [f64::NAN; 2],
+        }
+    }
+
+    /// The wall's penetration side (q - q_wall) (rad; > 0 in contact): the event function
+    /// of a wall contact; None for the other profiles.
+    pub fn wall_penetration(&self, q: f64) -> Option<f64> {
+        match *self {
+            ExternalTorque::Wall { q_wall, side, .. } => Some(side * (q - q_wall)),
+            _ => None,
+        }
+    }
+
     /// tau_ext (N m) at time `t` (s), link angle `q` (rad) and rate `dq` (rad/s).
     #[inline]
     pub fn torque(&self, t: f64, q: f64, dq: f64) -> f64 {

@@ -2,6 +2,8 @@
 //! integrators with a physics rate separate from the control rate, the run loop with
 //! energy bookkeeping, and parallel batches. See `docs/dynamics.md`.
 
+pub(crate) mod adaptive;
+mod adaptive_joint;
 mod batch;
 mod config;
 mod disturbance;
@@ -14,10 +16,13 @@ pub(crate) mod runner;
 pub(crate) mod sensor;
 
 #[cfg(test)]
+mod adaptive_tests;
+#[cfg(test)]
 mod long_run_tests;
 #[cfg(test)]
 mod tests;
 
+pub use adaptive::{Tolerance, WorkCounters, ATOL_RANGE, MAX_ATTEMPTS_PER_SEGMENT, RTOL_RANGE};
 pub use batch::{simulate_batch, simulate_batch_with, simulate_grid, BatchCase};
 pub use config::{
     Channels, DivergenceBounds, Integrator, Scenario, SensorNoise, SimConfig, MAX_PHYSICS_STEPS,

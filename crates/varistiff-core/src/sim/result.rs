@@ -115,6 +115,8 @@ pub struct SimResult {
     /// True when the run was stopped by its [`super::RunHooks::cancel`] flag or its
     /// [`super::LogStream`] sink before its end (the signals hold what was logged).
     pub interrupted: bool,
+    /// Work done: plant evaluations, accepted and rejected steps.
+    pub work: super::WorkCounters,
 }
 
 impl SimResult {
@@ -125,6 +127,7 @@ impl SimResult {
             end_stop_hits: 0,
             final_state: State::default(),
             interrupted: false,
+            work: super::WorkCounters::default(),
         }
     }
 

@@ -1,6 +1,8 @@
 //! The simulation loop: controller at the control rate under zero-order hold, physics at
 //! the physics rate, logging at the control rate (or a decimation of it).
 
+use super::adaptive::Dopri5;
+use super::adaptive_joint::{advance_period, augmented, JointSystem};
 use super::config::{Integrator, Scenario, SimConfig};
 use super::integrator::{rk4_into, semi_implicit_euler_into, N};
 use super::long_run::{LogStream, RunHooks, CHECK_EVERY_STEPS, CONTROL_STEP_WEIGHT};
@@ -69,6 +71,14 @@ pub fn simulate_with<C: Controller + ?Sized>(
     let mut state = scenario.initial;
     let (mut e_diss, mut w_in) = (0.0f64, 0.0f64);
     let mut in_stop = plant.end_stop_engaged(&state);
+    let mut dopri = match config.integrator {
+        Integrator::Adaptive(tol) => Some(Dopri5::new([0.0; N], tol)),
+        _ => None,
+    };
+    let evals_per_step = match config.integrator {
+        Integrator::SemiImplicitEuler => 1,
+        _ => 4,
+    };
 
     for k in 0..=n_periods {
         let t = k as f64 * tc;
@@ -94,6 +104,7 @@ pub fn simulate_with<C: Controller + ?Sized>(
             sigma_d: cmd.sigma_d,
             tau_ext,
         };
+        out.work.evaluations += 1;
         let d = match plant.derivative(&state, &inputs) {
             Ok(d) => d,
             Err(e) => {
@@ -156,6 +167,49 @@ pub fn simulate_with<C: Controller + ?Sized>(
         y[..6].copy_from_slice(&state.to_array());
         y[6] = e_diss;
         y[7] = w_in;
+        if let Some(dp) = dopri.as_mut() {
+            let mut sys = JointSystem {
+                plant,
+                inputs,
+                dist,
+                config,
+                in_stop,
+                end_stop_hits: out.end_stop_hits,
+            };
+            let t_next = (k + 1) as f64 * tc;
+            let before = dp.work;
+            let r = advance_period(&mut sys, dp, t, t_next, &mut y, &augmented(&d), &mut out);
+            // the tick's derivative was counted above and reused as the first stage
+            out.work.evaluations += dp.work.evaluations - before.evaluations;
+            out.work.accepted += dp.work.accepted - before.accepted;
+            out.work.rejected += dp.work.rejected - before.rejected;
+            in_stop = sys.in_stop;
+            let mut s6 = [0.0; 6];
+            s6.copy_from_slice(&y[..6]);
+            match r {
+                Ok(steps) => {
+                    state = State::from_array(&s6);
+                    out.final_state = state;
+                    e_diss = y[6];
+                    w_in = y[7];
+                    budget -= steps as i64;
+                }
+                Err(e) => {
+                    out.error = Some(e);
+                    break;
+                }
+            }
+            if budget <= 0 {
+                budget = CHECK_EVERY_STEPS as i64;
+                if hooks.look(k, &mut reported) {
+                    out.interrupted = true;
+                    break;
+                }
+            }
+            continue;
+        }
+        out.work.evaluations += (evals_per_step * n_sub) as u64;
+        out.work.accepted += n_sub as u64;
         let mut rhs = |ts: f64, y: &[f64; N], o: &mut [f64; N]| -> Result<()> {
             let s = State {
                 theta: y[0],
@@ -186,7 +240,7 @@ pub fn simulate_with<C: Controller + ?Sized>(
         for i in 0..n_sub {
             let ts = t + i as f64 * h;
             let r = match config.integrator {
-                Integrator::Rk4 => rk4_into(&mut rhs, ts, h, &mut y),
+                Integrator::Rk4 | Integrator::Adaptive(_) => rk4_into(&mut rhs, ts, h, &mut y),
                 Integrator::SemiImplicitEuler => {
                     semi_implicit_euler_into(&mut rhs, ts, h, &mut y, sigma_dynamic)
                 }
@@ -255,7 +309,7 @@ pub(crate) fn diverged(time: f64, e: VsaError) -> VsaError {
     }
 }
 
-fn check_bounds(s: &State, config: &SimConfig, time: f64) -> Option<VsaError> {
+pub(crate) fn check_bounds(s: &State, config: &SimConfig, time: f64) -> Option<VsaError> {
     let b = &config.bounds;
     for v in s.to_array() {
         if !v.is_finite() {

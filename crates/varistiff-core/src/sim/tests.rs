@@ -234,6 +234,42 @@ fn rk4_conserves_energy_full_and_reduced_every_catalog_joint() {
 }
 
 #[test]
+fn adaptive_energy_drift_is_bounded_by_the_tolerance() {
+    // every catalog joint at its middle preset, full model: the drift of the lossless
+    // swing's energy, relative to the exchangeable energy, within the sum of the local
+    // tolerances; and it shrinks with the tolerance (measured: 30x to 70x per 100x)
+    for name in catalog::JOINT_NAMES {
+        let joint = catalog::by_name(name).unwrap().unwrap();
+        let sigma = joint.element().sigma_from_fraction(0.5).unwrap();
+        let sw = swing(&joint, ModelKind::Full, sigma);
+        let mut drifts = vec![];
+        for rtol in [1e-6, 1e-8, 1e-10] {
+            let tol = crate::sim::Tolerance { rtol, atol: rtol };
+            // the command is constant: a long control period lets the step size follow
+            // the tolerance instead of the tick
+            let cfg = SimConfig {
+                integrator: Integrator::Adaptive(tol),
+                control_dt: 0.02,
+                ..SimConfig::with_duration(sw.duration)
+            };
+            let mut c = OpenLoop::new(0.0, sigma).unwrap();
+            let r = simulate(&sw.plant, &mut c, &sw.scenario, &cfg).unwrap();
+            assert!(r.completed() && r.end_stop_hits == 0, "{:?}", r.error);
+            let e = total_energy(&r);
+            let drift = e.iter().map(|x| (x - e[0]).abs()).fold(0.0, f64::max) / sw.free_energy;
+            // a local-error controller: each accepted step adds at most ~rtol relative
+            // error to the state, ~2 rtol to a quadratic energy (measured: drift / rtol
+            // 7 to 450 at 1e-6 over 2,000 to 4,000 steps)
+            let bound = 2.0 * rtol * r.work.accepted as f64;
+            assert!(drift < bound, "{name} rtol {rtol}: drift {drift} > {bound}");
+            drifts.push(drift);
+        }
+        assert!(drifts[1] < 0.1 * drifts[0], "{name}: {drifts:?}");
+        assert!(drifts[2] < 0.1 * drifts[1], "{name}: {drifts:?}");
+    }
+}
+
+#[test]
 fn semi_implicit_euler_energy_error_is_bounded() {
     for name in catalog::JOINT_NAMES {
         let joint = catalog::by_name(name).unwrap().unwrap();

@@ -3,7 +3,7 @@
 use serde::{Deserialize, Serialize};
 
 use crate::error::Result;
-use crate::sim::{Channels, Integrator, SensorNoise, SimConfig};
+use crate::sim::{Channels, Integrator, SensorNoise, SimConfig, Tolerance};
 
 /// Fixed-step integrator of the physics (see [`Integrator`]).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
@@ -18,6 +18,9 @@ pub enum IntegratorSpec {
         alias = "symplectic"
     )]
     SemiImplicit,
+    /// Error-controlled Dormand-Prince 5(4) with `rtol`, `atol`.
+    #[serde(rename = "adaptive", alias = "dopri5")]
+    Adaptive,
 }
 
 impl Default for IntegratorSpec {
@@ -25,6 +28,7 @@ impl Default for IntegratorSpec {
         match Integrator::default() {
             Integrator::Rk4 => IntegratorSpec::Rk4,
             Integrator::SemiImplicitEuler => IntegratorSpec::SemiImplicit,
+            Integrator::Adaptive(_) => IntegratorSpec::Adaptive,
         }
     }
 }
@@ -114,6 +118,10 @@ pub struct SettingsSpec {
     pub control_dt: f64,
     /// Physics integrator.
     pub integrator: IntegratorSpec,
+    /// Relative tolerance of the adaptive integrator (-, in [1e-13, 0.1]).
+    pub rtol: f64,
+    /// Absolute tolerance of the adaptive integrator (rad, rad/s, J; in [1e-15, 1]).
+    pub atol: f64,
     /// Log every n-th control instant (>= 1).
     pub log_every: usize,
     /// Sensor noise (`None`: ideal sensors).
@@ -128,6 +136,8 @@ impl Default for SettingsSpec {
             physics_dt: d.physics_dt,
             control_dt: d.control_dt,
             integrator: IntegratorSpec::default(),
+            rtol: Tolerance::default().rtol,
+            atol: Tolerance::default().atol,
             log_every: d.log_every,
             noise: None,
         }
@@ -142,9 +152,14 @@ impl SettingsSpec {
             physics_dt,
             control_dt,
             integrator,
+            rtol,
+            atol,
             log_every,
             noise,
         } = *self;
+        // checked whatever the integrator: a bad tolerance is a mistake either way
+        let tol = Tolerance { rtol, atol };
+        tol.validate()?;
         let cfg = SimConfig {
             physics_dt,
             control_dt,
@@ -152,6 +167,7 @@ impl SettingsSpec {
             integrator: match integrator {
                 IntegratorSpec::Rk4 => Integrator::Rk4,
                 IntegratorSpec::SemiImplicit => Integrator::SemiImplicitEuler,
+                IntegratorSpec::Adaptive => Integrator::Adaptive(tol),
             },
             log_every,
             noise: noise.map(|n| n.to_noise()),

@@ -1,0 +1,122 @@
+//! The single joint's control period under the adaptive integrator: the command held,
+//! steps landing on the next control tick and on every disturbance edge inside the
+//! period, end-stop and wall contacts located as events.
+
+use super::adaptive::{Dopri5, System};
+use super::config::SimConfig;
+use super::disturbance::ExternalTorque;
+use super::integrator::N;
+use super::result::SimResult;
+use super::runner::check_bounds;
+use crate::dynamics::{Inputs, Plant, State};
+use crate::error::Result;
+
+/// The joint's augmented right-hand side with the inputs held (tau_ext follows the
+/// disturbance), its contact events and its per-step checks.
+pub(crate) struct JointSystem<'a> {
+    pub plant: &'a Plant,
+    pub inputs: Inputs,
+    pub dist: ExternalTorque,
+    pub config: &'a SimConfig,
+    pub in_stop: bool,
+    pub end_stop_hits: u32,
+}
+
+fn state_of(y: &[f64]) -> State {
+    State {
+        theta: y[0],
+        q: y[1],
+        sigma: y[2],
+        dtheta: y[3],
+        dq: y[4],
+        dsigma: y[5],
+    }
+}
+
+/// The derivative as the augmented 8-vector.
+pub(crate) fn augmented(d: &crate::dynamics::StateDerivative) -> [f64; N] {
+    [
+        d.dtheta,
+        d.dq,
+        d.dsigma,
+        d.ddtheta,
+        d.ddq,
+        d.ddsigma,
+        d.power_diss,
+        d.power_in,
+    ]
+}
+
+impl System for JointSystem<'_> {
+    fn rhs(&mut self, t: f64, y: &[f64], out: &mut [f64]) -> Result<()> {
+        let s = state_of(y);
+        let inputs = Inputs {
+            tau_ext: self.dist.torque(t, s.q, s.dq),
+            ..self.inputs
+        };
+        let d = self.plant.derivative(&s, &inputs)?;
+        out.copy_from_slice(&augmented(&d));
+        Ok(())
+    }
+
+    fn n_events(&self) -> usize {
+        if self.dist.wall_penetration(0.0).is_some() {
+            2
+        } else {
+            1
+        }
+    }
+
+    fn event(&mut self, i: usize, y: &[f64]) -> f64 {
+        if i == 0 {
+            self.plant.end_stop_penetration(&state_of(y))
+        } else {
+            self.dist.wall_penetration(y[1]).unwrap_or(-1.0)
+        }
+    }
+
+    fn accepted(&mut self, t: f64, y: &[f64]) -> Result<()> {
+        let s = state_of(y);
+        if let Some(e) = check_bounds(&s, self.config, t) {
+            return Err(e);
+        }
+        let engaged = self.plant.end_stop_engaged(&s);
+        if engaged && !self.in_stop {
+            self.end_stop_hits += 1;
+        }
+        self.in_stop = engaged;
+        Ok(())
+    }
+}
+
+/// Integrates one control period from `t` to `t_next` (the next tick) with the command
+/// held; `d_tick` is the derivative at the tick under these inputs (reused as the first
+/// stage). Returns the accepted steps; on an error the state is the last accepted one.
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn advance_period(
+    sys: &mut JointSystem<'_>,
+    dopri: &mut Dopri5<[f64; N]>,
+    t: f64,
+    t_next: f64,
+    y: &mut [f64; N],
+    d_tick: &[f64; N],
+    out: &mut SimResult,
+) -> Result<u64> {
+    let accepted0 = dopri.work.accepted;
+    dopri.set_derivative(d_tick);
+    let mut tc = t;
+    let mut edges = sys.dist.edges();
+    edges.sort_by(f64::total_cmp);
+    let r = (|| {
+        for e in edges {
+            if e > tc && e < t_next {
+                dopri.advance(sys, &mut tc, e, y)?;
+                // the torque (or its slope) jumps here
+                dopri.invalidate();
+            }
+        }
+        dopri.advance(sys, &mut tc, t_next, y)
+    })();
+    out.end_stop_hits = sys.end_stop_hits;
+    r.map(|_| dopri.work.accepted - accepted0)
+}

@@ -113,7 +113,9 @@ def stiffness_range_at_torque(element: Element, tau: float) -> tuple[float, floa
 def deflection_for_torque(element: Element, tau: float, sigma: float) -> float: ...
 def torque_range_at_sigma(element: Element, sigma: float) -> tuple[float, float]: ...
 
-_Outcome = tuple[dict[str, npt.NDArray[np.float64]], str | None, str | None, int]
+#: (end-stop hits, plant evaluations, accepted steps, rejected steps)
+_Counts = tuple[int, int, int, int]
+_Outcome = tuple[dict[str, npt.NDArray[np.float64]], str | None, str | None, _Counts]
 
 class RunControl:
     """Cancel flag and progress counter shared with a running simulation or batch."""
@@ -125,6 +127,7 @@ class RunControl:
     @property
     def periods_done(self) -> int: ...
 
+def check_tolerance(rtol: float, atol: float) -> None: ...
 def simulate(
     joint: Joint,
     spec: dict[str, Any],
@@ -141,7 +144,7 @@ def simulate_batch(
 ) -> tuple[list[_Outcome], bool]: ...
 
 _RobotOutcome = tuple[
-    dict[str, npt.NDArray[np.float64]], list[str], str | None, str | None, int
+    dict[str, npt.NDArray[np.float64]], list[str], str | None, str | None, _Counts
 ]
 
 def simulate_robot(
@@ -178,6 +181,8 @@ def simulate_robot(
     controller_joints: list[Joint] | None = None,
     delay_steps: int = 0,
     sampling_aware: bool = False,
+    rtol: float | None = None,
+    atol: float | None = None,
 ) -> _RobotOutcome: ...
 class RobotController:
     def __init__(

@@ -432,3 +432,10 @@ def finish_batch(
 def batch_memory(samples: Sequence[int | None], limit: float | str | None) -> float:
     """The memory check of a batch: the sum over its cases."""
     return check_memory(sum(s or 0 for s in samples), limit, "simulate_batch")
+
+
+def work_dict(counts: tuple) -> dict[str, int]:
+    """The work of a run from the core's counts (end-stop hits, plant evaluations,
+    accepted steps, rejected steps)."""
+    _hits, evaluations, accepted, rejected = counts
+    return {"evaluations": int(evaluations), "accepted": int(accepted), "rejected": int(rejected)}

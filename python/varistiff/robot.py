@@ -20,6 +20,7 @@ from varistiff.config import defaults
 from varistiff.errors import ParameterError, SimulationInterrupted
 from varistiff.joints import Joint
 from varistiff.joints import joint as builtin_joint
+from varistiff.long_run import work_dict
 from varistiff.rigid_body import RigidBody, robot_urdf
 from varistiff.robot_results import RobotResult
 from varistiff.scenario import Dissipation, SensorNoise
@@ -197,6 +198,8 @@ def simulate_robot(
     controller_robot: Robot | None = None,
     delay_steps: int = 0,
     sampling_aware: bool = _RUN["sampling_aware"],
+    rtol: float | None = None,
+    atol: float | None = None,
 ) -> RobotResult:
     """Simulates ``robot`` (see :func:`varistiff.simulate`, which dispatches here).
 
@@ -209,13 +212,14 @@ def simulate_robot(
     ``q1`` when given (a joint-space point-to-point move, C4-smooth, from ``t0`` s lasting
     ``move_duration`` s); ``"hold"`` holds q0. q0: start configuration (rad, default 0),
     at rest with relaxed springs. duration (s), control_rate, physics_rate (Hz), model
-    (``"full"`` or ``"reduced"``) and integrator (``"rk4"``, ``"euler"``): core defaults
-    when None. kp (N m/rad), kd (N m s/rad): PD gains, one or per joint. spring_damping:
-    viscous spring damping d_phi (N m s/rad, >= 0). impact: (joint counted from 1, peak
-    torque N m, width s), a smooth torque pulse at ``impact_time`` s. feed_forward
-    (state feedback): ``"full"`` (the default: inverse dynamics tau_d = RNEA(q_d, dq_d,
-    ddq_d) through the springs, (11) and (13) generalised) or ``"none"`` (gravity g(q_d)
-    only, theta_d by (18)).
+    (``"full"`` or ``"reduced"``) and integrator (``"rk4"``, ``"euler"``, ``"adaptive"``:
+    error-controlled Dormand-Prince 5(4) with ``rtol`` (-, in [1e-13, 0.1]) and ``atol``
+    (rad, rad/s, J; in [1e-15, 1])): core defaults when None. kp (N m/rad), kd
+    (N m s/rad): PD gains, one or per joint. spring_damping: viscous spring damping d_phi
+    (N m s/rad, >= 0). impact: (joint counted from 1, peak torque N m, width s), a smooth
+    torque pulse at ``impact_time`` s. feed_forward (state feedback): ``"full"`` (the
+    default: inverse dynamics tau_d = RNEA(q_d, dq_d, ddq_d) through the springs, (11) and
+    (13) generalised) or ``"none"`` (gravity g(q_d) only, theta_d by (18)).
 
     k_tot (state feedback, modal): total-stiffness mode, (15)-(17) on every joint: joint i
     realises the total stiffness ``k_tot`` (N m/rad, > 0; one or per joint) with the
@@ -338,9 +342,11 @@ def simulate_robot(
         else [j._core for j in controller_robot.joints],
         delay_steps=delay_steps,
         sampling_aware=bool(sampling_aware),
+        rtol=rtol,
+        atol=atol,
     )
     streamed: dict[str, Any] = {}
-    signals, names, err, err_class, hits = long_run.run_robot(
+    signals, names, err, err_class, counts = long_run.run_robot(
         lambda control, sink: call(control=control, stream=sink),
         duration=_CONFIG["duration"] if duration is None else duration,
         control_rate=rate,
@@ -373,13 +379,16 @@ def simulate_robot(
         "control_rate": control_rate,
         "physics_rate": physics_rate,
         "integrator": integrator,
+        "rtol": rtol,
+        "atol": atol,
         "kp": kp,
         "kd": kd,
         "spring_damping": spring_damping,
         "impact": list(impact) if impact else None,
         "impact_time": impact_time,
         "feed_forward": feed_forward,
-        "end_stop_hits": hits,
+        "end_stop_hits": counts[0],
+        "work": work_dict(counts),
         "noise": None if noise is None else noise.to_dict(),
         "log_every": every,
         "k_tot": k_tot if k_tot is None or np.isscalar(k_tot) else list(k_tot),  # type: ignore[arg-type]

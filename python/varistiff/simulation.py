@@ -19,6 +19,7 @@ from varistiff.control import GainBounds
 from varistiff.errors import ParameterError, SimulationError
 from varistiff.joints import Joint
 from varistiff.joints import joint as builtin_joint
+from varistiff.long_run import work_dict
 from varistiff.results import SimulationResult
 from varistiff.scenario import (
     Dissipation,
@@ -116,6 +117,8 @@ class SimSettings:
     integrator: str
     log_every: int
     noise: SensorNoise | None
+    rtol: float
+    atol: float
 
 
 def _as_joint(j: Joint | str) -> Joint:
@@ -151,6 +154,8 @@ def _spec(
     integrator: str,
     noise: SensorNoise | None,
     log_every: int,
+    rtol: float = _CONFIG["rtol"],
+    atol: float = _CONFIG["atol"],
 ) -> tuple[dict[str, Any], dict[str, Any]]:
     el = joint.element
     if dissipation is None:  # a joint file's [dissipation] table (identified friction)
@@ -162,8 +167,9 @@ def _spec(
     spec = {
         "plant": PlantOptions(model, gravity, dissipation, adjuster_from(adjuster)).to_dict(),
         "scenario": Scenario(reference or Hold(), disturbance, initial).to_dict(),
-        "config": SimSettings(duration, physics_dt, control_dt, integrator, log_every, noise)
-        .to_dict(),
+        "config": SimSettings(
+            duration, physics_dt, control_dt, integrator, log_every, noise, rtol=rtol, atol=atol
+        ).to_dict(),
         "controller": controller.to_dict(sigma),
     }
     params = {
@@ -176,6 +182,8 @@ def _spec(
         "control_rate": 1.0 / control_dt if control_rate is None else control_rate,
         "physics_rate": 1.0 / physics_dt if physics_rate is None else physics_rate,
         "integrator": integrator,
+        "rtol": rtol,
+        "atol": atol,
         "reference": spec["scenario"]["reference"],
         "disturbance": spec["scenario"]["disturbance"],
         "gravity": spec["plant"]["gravity"],
@@ -190,8 +198,8 @@ def _spec(
 
 
 def _result(outcome, params: dict[str, Any], raise_on_error: bool) -> SimulationResult:
-    signals, msg, _cls, hits = outcome
-    params = dict(params, end_stop_hits=int(hits))
+    signals, msg, _cls, counts = outcome
+    params = dict(params, end_stop_hits=int(counts[0]), work=work_dict(counts))
     res = SimulationResult(signals, params=params, error=msg, _from_core=True)
     if msg is not None and raise_on_error:
         err = SimulationError(msg, "simulation")
@@ -232,6 +240,8 @@ def simulate(
     progress: bool | None = None,
     control: Any = None,
     testbed: Any = None,
+    rtol: float = _CONFIG["rtol"],
+    atol: float = _CONFIG["atol"],
 ) -> SimulationResult:
     """Simulates ``joint`` for ``duration`` s (>= 0) and returns the named signals.
 
@@ -244,7 +254,10 @@ def simulate(
     :class:`InitialState` (None: at rest at the preset). model: ``"full"`` ((4), the default) or
     ``"reduced"`` ((6)-(7)). adjuster: an adjuster config of :mod:`varistiff.scenario` (or
     a dict with its ``kind``). control_rate, physics_rate (Hz, None: the core's 1 kHz and
-    10 kHz): the physics rate must be an integer multiple.
+    10 kHz): the physics rate must be an integer multiple. integrator: ``"rk4"`` (default,
+    fixed step), ``"semi-implicit"`` or ``"adaptive"`` (error-controlled Dormand-Prince
+    5(4) with ``rtol``, ``atol``: steps land on every control tick and disturbance edge,
+    end-stop contacts are located; ``params["work"]`` counts evaluations and steps).
     controller_joint: the controller's model of the joint, when it differs from the plant.
     dissipation: default the joint's own (``joint.dissipation``, from a joint file), else none.
     A run that diverges raises :class:`SimulationError` whose ``partial`` attribute holds the
@@ -300,6 +313,8 @@ def simulate(
         integrator,
         noise,
         long_run.log_every_for(log_rate, _control_rate(control_rate), log_every),
+        rtol,
+        atol,
     )
     if bed is not None:
         params["testbed"] = bed.describe(controller_joint)

@@ -248,7 +248,9 @@ pub fn simulate_robot<'py>(
     tol.validate().py()?;
     config.integrator = match integrator {
         None | Some("rk4") => Integrator::Rk4,
-        Some("euler") | Some("semi-implicit-euler") => Integrator::SemiImplicitEuler,
+        Some("euler") | Some("semi-implicit") | Some("semi-implicit-euler") => {
+            Integrator::SemiImplicitEuler
+        }
         Some("adaptive") | Some("dopri5") => Integrator::Adaptive(tol),
         Some(other) => {
             return Err(parameter_error(

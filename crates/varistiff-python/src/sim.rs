@@ -106,7 +106,17 @@ pub fn simulate_batch<'py>(
     Ok((outs?, stopped))
 }
 
+/// Checks the adaptive integrator's tolerances (rtol, atol) against the core's ranges:
+/// a `ParameterError` naming the value and the range, else None.
+#[pyfunction]
+pub fn check_tolerance(rtol: f64, atol: f64) -> PyResult<()> {
+    varistiff_core::sim::Tolerance { rtol, atol }
+        .validate()
+        .py()
+}
+
 pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_function(wrap_pyfunction!(check_tolerance, m)?)?;
     m.add_function(wrap_pyfunction!(simulate, m)?)?;
     m.add_function(wrap_pyfunction!(simulate_batch, m)?)?;
     m.add(

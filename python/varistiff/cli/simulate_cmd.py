@@ -13,7 +13,7 @@ import json
 import sys
 from pathlib import Path
 
-from varistiff import metrics
+from varistiff import _core, metrics
 from varistiff.config import defaults
 from varistiff.errors import ParameterError, SimulationError, SimulationInterrupted
 from varistiff.joints import joint as resolve_joint
@@ -59,6 +59,25 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     )
     p.add_argument(
         "--physics-rate", type=finite_float("--physics-rate"), default=1.0 / cfg["physics_dt"]
+    )
+    p.add_argument(
+        "--integrator",
+        choices=("rk4", "semi-implicit", "adaptive"),
+        default=cfg["integrator"],
+        help="physics integrator (adaptive: error-controlled Dormand-Prince 5(4) with "
+        "--rtol, --atol; it lands on every control tick and locates end-stop contacts)",
+    )
+    p.add_argument(
+        "--rtol",
+        type=finite_float("--rtol"),
+        default=cfg["rtol"],
+        help="relative tolerance of --integrator adaptive (in [1e-13, 0.1])",
+    )
+    p.add_argument(
+        "--atol",
+        type=finite_float("--atol"),
+        default=cfg["atol"],
+        help="absolute tolerance of --integrator adaptive (rad, rad/s, J; in [1e-15, 1])",
     )
     p.add_argument(
         "--design",
@@ -133,6 +152,7 @@ def _run(args: argparse.Namespace) -> int:
             "--controller",
         )
     resolve_joint(args.joint)  # a bad name or joint file: exit 2 before anything is written
+    _core.check_tolerance(args.rtol, args.atol)
     if args.memory_limit is not None:
         from varistiff.long_run import parse_bytes
 
@@ -154,6 +174,9 @@ def _run(args: argparse.Namespace) -> int:
         model=args.model,
         control_rate=args.control_rate,
         physics_rate=args.physics_rate,
+        integrator=args.integrator,
+        rtol=args.rtol,
+        atol=args.atol,
         log_rate=args.log_rate,
         memory_limit=args.memory_limit,
         progress=False if args.quiet else None,

@@ -82,6 +82,9 @@ def run_robot(args: argparse.Namespace) -> int:
     """Runs ``simulate`` for ``--robot``; nothing is written when the input is bad (the
     output directory is made just before the run). Ctrl-C writes the partial outputs,
     marks them ``partial`` in summary.json and exits 130."""
+    from varistiff import _core
+
+    _core.check_tolerance(args.rtol, args.atol)
     if args.reference not in ("step", "hold"):
         raise ParameterError(
             f"--reference = {args.reference!r} is not available with --robot: valid are "
@@ -120,6 +123,9 @@ def run_robot(args: argparse.Namespace) -> int:
             model=args.model,
             control_rate=args.control_rate,
             physics_rate=args.physics_rate,
+            integrator="euler" if args.integrator == "semi-implicit" else args.integrator,
+            rtol=args.rtol,
+            atol=args.atol,
             impact=impact,
             log_rate=args.log_rate,
             memory_limit=args.memory_limit,

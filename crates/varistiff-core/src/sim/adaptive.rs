@@ -9,9 +9,10 @@
 
 use crate::error::{finite, Result, VsaError};
 
-/// Relative and absolute tolerance of the adaptive integrator. The local error estimate
-/// of each accepted step satisfies, in the root mean square over the state's components,
-/// |err_i| <= atol + rtol max(|y_i|, |y_new_i|).
+/// Relative and absolute tolerance of the adaptive integrator, targets for the global
+/// error: the local error estimate of each accepted step satisfies, in the root mean
+/// square over the state's components, |err_i| <= f (atol + rtol max(|y_i|, |y_new_i|))
+/// with f = [`LOCAL_FRACTION`].
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Tolerance {
     /// Relative tolerance (-, in [1e-13, 0.1]; default 1e-6).
@@ -130,6 +131,11 @@ const E: [f64; 7] = [
     -1.0 / 40.0,
 ];
 
+/// The local error each step is held to, as a fraction of the requested tolerance: the
+/// tolerance is a target for the global error of a run (measured on a 10 s SEA pendulum
+/// swing against SciPy DOP853 at 1e-13: 16x to 25x the local tolerance without it).
+pub const LOCAL_FRACTION: f64 = 0.1;
+
 // PI controller (Hairer's DOPRI5 constants).
 const BETA: f64 = 0.04;
 const EXPO1: f64 = 0.2 - BETA * 0.75;
@@ -162,7 +168,8 @@ pub(crate) struct Dopri5<S> {
     fsal: bool,
     /// Work done so far.
     pub(crate) work: WorkCounters,
-    pub(crate) tol: Tolerance,
+    /// The local tolerance (the requested one times [`LOCAL_FRACTION`]).
+    tol: Tolerance,
 }
 
 impl<S: AsRef<[f64]> + AsMut<[f64]> + Clone> Dopri5<S> {
@@ -176,7 +183,10 @@ impl<S: AsRef<[f64]> + AsMut<[f64]> + Clone> Dopri5<S> {
             err_old: 1e-4,
             fsal: false,
             work: WorkCounters::default(),
-            tol,
+            tol: Tolerance {
+                rtol: tol.rtol * LOCAL_FRACTION,
+                atol: tol.atol * LOCAL_FRACTION,
+            },
         }
     }
 }

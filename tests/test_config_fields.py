@@ -225,6 +225,8 @@ def test_every_simulate_keyword_reaches_the_core():
         control_rate=500.0,
         physics_rate=5000.0,
         integrator="semi-implicit",
+        rtol=1e-7,
+        atol=1e-9,
         log_every=2,
         reference=vs.Hold(0.25),
         disturbance=vs.ConstantTorque(1.0),

@@ -594,3 +594,45 @@ fn adaptive_two_link_error_shrinks_with_the_tolerance() {
     }
     assert!(errs[2] < 1e-7, "{errs:?}");
 }
+
+#[test]
+fn adaptive_stepper_matches_a_fine_rk4_stepper() {
+    // the C ABI's robot plant: periods of held inputs, adaptive against RK4 at 100 kHz
+    use crate::sim::{Integrator, Tolerance};
+    let robot = two_link_robot(ModelKind::Full, Dissipation::default());
+    let sigma: Vec<f64> = robot
+        .transmissions()
+        .iter()
+        .map(|p| p.joint().element().sigma_from_fraction(0.5).unwrap())
+        .collect();
+    let mut init = RobotScenario::hold(&[0.3, -0.4], &sigma).initial;
+    init[0] = 0.33;
+    init[4 * 2] = 1.0;
+    let mk = |integrator, physics_dt| {
+        let cfg = SimConfig {
+            integrator,
+            physics_dt,
+            ..SimConfig::default()
+        };
+        super::stepper::RobotStepper::new(&robot, &init, &cfg).unwrap()
+    };
+    let tol = Tolerance {
+        rtol: 1e-9,
+        atol: 1e-9,
+    };
+    let mut ada = mk(Integrator::Adaptive(tol), 1e-4);
+    let mut fine = mk(Integrator::Rk4, 1e-5);
+    let mut worst = 0.0f64;
+    for k in 0..500 {
+        // a torque that changes every period
+        let tau = [0.2 * ((k % 7) as f64 - 3.0), -0.1 * ((k % 5) as f64 - 2.0)];
+        ada.advance(&robot, &tau, &sigma, 1e-3).unwrap();
+        fine.advance(&robot, &tau, &sigma, 1e-3).unwrap();
+        // (the fixed stepper sums its steps: its clock carries rounding)
+        assert!((ada.time() - fine.time()).abs() < 1e-12);
+        for i in 0..4 {
+            worst = worst.max((ada.state()[i] - fine.state()[i]).abs());
+        }
+    }
+    assert!(worst < 1e-8, "{worst}");
+}

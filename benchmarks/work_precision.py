@@ -1,7 +1,7 @@
 """Work-precision measurements of the adaptive integrator against the fixed-step RK4
 default (issue 31): largest error of q over the run (at every control tick) against a
-reference, and the wall time per simulated second (best of 3; arm7: one run). The reference is RK4 at 1 MHz (single joint) or
-200 kHz (arm7), landing on the same control ticks.
+reference, and the wall time per simulated second (best of 3; arm7: one run). The
+reference is RK4 at 1 MHz (single joint) or 200 kHz (arm7), on the same control ticks.
 
     python benchmarks/work_precision.py [--quick]
 """

@@ -116,7 +116,9 @@ def stiffness_range_at_torque(element: Element, tau: float) -> tuple[float, floa
 def deflection_for_torque(element: Element, tau: float, sigma: float) -> float: ...
 def torque_range_at_sigma(element: Element, sigma: float) -> tuple[float, float]: ...
 
-_Outcome = tuple[dict[str, npt.NDArray[np.float64]], str | None, str | None, int]
+#: (end-stop hits, plant evaluations, accepted steps, rejected steps)
+_Counts = tuple[int, int, int, int]
+_Outcome = tuple[dict[str, npt.NDArray[np.float64]], str | None, str | None, _Counts]
 
 class RunControl:
     """Cancel flag and progress counter shared with a running simulation or batch."""
@@ -128,6 +130,7 @@ class RunControl:
     @property
     def periods_done(self) -> int: ...
 
+def check_tolerance(rtol: float, atol: float) -> None: ...
 def simulate(
     joint: Joint,
     spec: dict[str, Any],
@@ -148,7 +151,7 @@ _RobotOutcome = tuple[
     list[str],
     str | None,
     str | None,
-    int,
+    _Counts,
     dict[str, Any] | None,
 ]
 
@@ -189,6 +192,8 @@ def simulate_robot(
     observer_gain: float | None = None,
     observer_threshold: float | None = None,
     reaction: str = "none",
+    rtol: float | None = None,
+    atol: float | None = None,
 ) -> _RobotOutcome: ...
 class RobotController:
     def __init__(

@@ -3,12 +3,14 @@
 //! checks, with the inputs held over the period. No disturbance; allocation-free after
 //! `new`.
 
+use super::adaptive::RobotSystem;
 use super::control::RobotMeasurement;
 use super::data::RobotData;
 use super::dynamics::joint_state;
 use super::model::Robot;
-use super::sim::{check_bounds, euler, rk4, RobotScenario, RobotSensor};
+use super::sim::{check_bounds, euler, rk4, stop_mask, RobotScenario, RobotSensor};
 use crate::error::{finite, Result, VsaError};
+use crate::sim::adaptive::Dopri5;
 use crate::sim::runner::diverged;
 use crate::sim::{Clock, Integrator, SimConfig};
 
@@ -31,6 +33,8 @@ pub struct RobotStepper {
     sensor: RobotSensor,
     /// The state of the last reset (or of `new`).
     initial: Vec<f64>,
+    /// The adaptive integrator's workspace (its step size carries over between periods).
+    dopri: Option<Dopri5<Vec<f64>>>,
 }
 
 impl RobotStepper {
@@ -63,6 +67,13 @@ impl RobotStepper {
             config: *config,
             sensor: RobotSensor::new(config.noise, n),
             initial: initial.to_vec(),
+            dopri: match config.integrator {
+                Integrator::Adaptive(tol) => {
+                    tol.validate()?;
+                    Some(Dopri5::new(vec![0.0; len], tol))
+                }
+                _ => None,
+            },
         })
     }
 
@@ -159,10 +170,26 @@ impl RobotStepper {
         // the physics steps start at the control instant, as the simulator's
         self.t = self.clock.time();
         self.data.sigma_d.copy_from_slice(sigma_d);
+        if let Some(dp) = self.dopri.as_mut() {
+            // held inputs: one segment to the end of the period, the command changed
+            self.backup.copy_from_slice(&self.y);
+            dp.invalidate();
+            let in_stop = stop_mask(robot, &self.y);
+            let mut sys =
+                RobotSystem::new(robot, &mut self.data, &self.scenario, &self.config, in_stop);
+            let mut t = self.t;
+            let t_end = self.t + steps * h;
+            if let Err(e) = dp.advance(&mut sys, &mut t, t_end, &mut self.y) {
+                self.y.copy_from_slice(&self.backup);
+                return Err(e);
+            }
+            self.t = t_end;
+            return Ok(());
+        }
         for _ in 0..steps as usize {
             self.backup.copy_from_slice(&self.y);
             let step = match self.config.integrator {
-                Integrator::Rk4 => rk4(
+                Integrator::Rk4 | Integrator::Adaptive(_) => rk4(
                     robot,
                     &mut self.data,
                     &self.scenario,

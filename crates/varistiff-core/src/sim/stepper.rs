@@ -74,6 +74,14 @@ impl JointStepper {
             ..*config
         };
         check.validate()?;
+        if let Integrator::Adaptive(_) = config.integrator {
+            // a stepped plant advances by whole physics steps; the adaptive pair is for runs
+            return Err(VsaError::Invalid {
+                name: "integrator",
+                value: 2.0,
+                valid: "rk4 or semi-implicit for a stepped plant (adaptive: simulate)",
+            });
+        }
         let s = scenario.initial;
         let mut me = Self {
             sensor: Sensor::new(config.noise),
@@ -232,7 +240,8 @@ impl JointStepper {
         for i in 0..n_steps {
             let ts = t + i as f64 * h;
             let r = match self.config.integrator {
-                Integrator::Rk4 => rk4_into(&mut rhs, ts, h, &mut y),
+                // (adaptive is refused by `new`)
+                Integrator::Rk4 | Integrator::Adaptive(_) => rk4_into(&mut rhs, ts, h, &mut y),
                 Integrator::SemiImplicitEuler => {
                     semi_implicit_euler_into(&mut rhs, ts, h, &mut y, sigma_dynamic)
                 }

@@ -184,6 +184,7 @@ impl RobotStepper {
                 return Err(e);
             }
             self.t = t_end;
+            self.clock.tick(duration);
             return Ok(());
         }
         for _ in 0..steps as usize {

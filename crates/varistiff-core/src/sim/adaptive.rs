@@ -12,7 +12,7 @@ use crate::error::{finite, Result, VsaError};
 /// Relative and absolute tolerance of the adaptive integrator, targets for the global
 /// error: the local error estimate of each accepted step satisfies, in the root mean
 /// square over the state's components, |err_i| <= f (atol + rtol max(|y_i|, |y_new_i|))
-/// with f = [`LOCAL_FRACTION`].
+/// with f = `LOCAL_FRACTION`.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Tolerance {
     /// Relative tolerance (-, in [1e-13, 0.1]; default 1e-6).
@@ -168,7 +168,7 @@ pub(crate) struct Dopri5<S> {
     fsal: bool,
     /// Work done so far.
     pub(crate) work: WorkCounters,
-    /// The local tolerance (the requested one times [`LOCAL_FRACTION`]).
+    /// The local tolerance (the requested one times `LOCAL_FRACTION`).
     tol: Tolerance,
 }
 

@@ -59,9 +59,15 @@ def test_every_example_is_run_by_a_test():
     tests = Path(__file__).resolve().parent
     assert all((tests / t).is_file() for t in OWN_TEST.values())
 
+#: Examples of an optional extra: skipped where it is not installed (the wheel's smoke test
+#: installs the wheel's own dependencies only).
+NEEDS = {"gym_random_policy.py": "gymnasium"}
+
 
 @pytest.mark.parametrize("name", sorted(CHECKS))
 def test_example_runs(name, tmp_path):
+    if name in NEEDS:
+        pytest.importorskip(NEEDS[name])
     env = {**os.environ, "MPLBACKEND": "Agg"}
     p = subprocess.run(
         [sys.executable, str(EXAMPLES / name)],

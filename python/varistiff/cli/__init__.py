@@ -8,7 +8,9 @@ from __future__ import annotations
 
 import argparse
 import os
+import signal
 import sys
+import threading
 import warnings
 from collections.abc import Sequence
 
@@ -100,8 +102,34 @@ def _warning_line(message, category, *_args, **_kw) -> None:
     print(f"varistiff: warning: {_one_line(message)}", file=sys.stderr)
 
 
+class _Sigint:
+    """Whether Ctrl-C arrived during this call of :func:`main`."""
+
+    seen = False
+
+
+def _on_sigint(_signum, _frame) -> None:
+    # Python's own default (raise KeyboardInterrupt), remembered: an extension interrupted
+    # inside its C code may turn it into another error (matplotlib: "Invalid affine
+    # transformation matrix"), which is then an interrupt too, not an internal error
+    _Sigint.seen = True
+    raise KeyboardInterrupt
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     """Entry point of the console script; returns the exit status."""
+    _Sigint.seen = False
+    previous = None
+    if threading.current_thread() is threading.main_thread():
+        previous = signal.signal(signal.SIGINT, _on_sigint)
+    try:
+        return _main(argv)
+    finally:
+        if previous is not None:
+            signal.signal(signal.SIGINT, previous)
+
+
+def _main(argv: Sequence[str] | None) -> int:
     try:
         args = build_parser().parse_args(argv)
         with warnings.catch_warnings():
@@ -127,7 +155,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         print(f"varistiff: error: {_one_line(exc)}", file=sys.stderr)
         return 2
     except Exception as exc:  # a bug, not bad input: one line, status 1 (VARISTIFF_DEBUG=1: raise)
-        if _caused_by_interrupt(exc):
+        if _caused_by_interrupt(exc) or _Sigint.seen:
             print("varistiff: interrupted", file=sys.stderr)
             return 130
         if os.environ.get("VARISTIFF_DEBUG"):

@@ -47,16 +47,31 @@ pub(crate) fn augmented(d: &crate::dynamics::StateDerivative) -> [f64; N] {
     ]
 }
 
+/// The joint's augmented right-hand side (state, E_diss, W_in) at time `t` with the
+/// command `inputs` held and tau_ext from the disturbance `dist`: the one every joint
+/// integrator steps (the runner's fixed steps, the stepped plant, the adaptive pair).
+#[inline]
+pub(crate) fn joint_rhs(
+    plant: &Plant,
+    dist: &ExternalTorque,
+    inputs: &Inputs,
+    t: f64,
+    y: &[f64],
+    out: &mut [f64],
+) -> Result<()> {
+    let s = state_of(y);
+    let inputs = Inputs {
+        tau_ext: dist.torque(t, s.q, s.dq),
+        ..*inputs
+    };
+    let d = plant.derivative(&s, &inputs)?;
+    out.copy_from_slice(&augmented(&d));
+    Ok(())
+}
+
 impl System for JointSystem<'_> {
     fn rhs(&mut self, t: f64, y: &[f64], out: &mut [f64]) -> Result<()> {
-        let s = state_of(y);
-        let inputs = Inputs {
-            tau_ext: self.dist.torque(t, s.q, s.dq),
-            ..self.inputs
-        };
-        let d = self.plant.derivative(&s, &inputs)?;
-        out.copy_from_slice(&augmented(&d));
-        Ok(())
+        joint_rhs(self.plant, &self.dist, &self.inputs, t, y, out)
     }
 
     fn n_events(&self) -> usize {

@@ -2,7 +2,7 @@
 //! the physics rate, logging at the control rate (or a decimation of it).
 
 use super::adaptive::Dopri5;
-use super::adaptive_joint::{advance_period, augmented, JointSystem};
+use super::adaptive_joint::{advance_period, augmented, joint_rhs, JointSystem};
 use super::config::{Integrator, Scenario, SimConfig};
 use super::integrator::{rk4_into, semi_implicit_euler_into, N};
 use super::long_run::{LogStream, RunHooks, CHECK_EVERY_STEPS, CONTROL_STEP_WEIGHT};
@@ -211,30 +211,7 @@ pub fn simulate_with<C: Controller + ?Sized>(
         out.work.evaluations += (evals_per_step * n_sub) as u64;
         out.work.accepted += n_sub as u64;
         let mut rhs = |ts: f64, y: &[f64; N], o: &mut [f64; N]| -> Result<()> {
-            let s = State {
-                theta: y[0],
-                q: y[1],
-                sigma: y[2],
-                dtheta: y[3],
-                dq: y[4],
-                dsigma: y[5],
-            };
-            let inputs = Inputs {
-                tau_ext: dist.torque(ts, s.q, s.dq),
-                ..inputs
-            };
-            let d = plant.derivative(&s, &inputs)?;
-            *o = [
-                d.dtheta,
-                d.dq,
-                d.dsigma,
-                d.ddtheta,
-                d.ddq,
-                d.ddsigma,
-                d.power_diss,
-                d.power_in,
-            ];
-            Ok(())
+            joint_rhs(plant, &dist, &inputs, ts, y, o)
         };
         let mut failed = None;
         for i in 0..n_sub {

@@ -5,6 +5,7 @@
 //! alongside, the same divergence checks and sensor), so that stepping it under the same
 //! controller reproduces a simulation. Allocation-free after `new`.
 
+use super::adaptive_joint::joint_rhs;
 use super::config::{Integrator, Scenario, SensorNoise, SimConfig};
 use super::disturbance::ExternalTorque;
 use super::integrator::{rk4_into, semi_implicit_euler_into, N};
@@ -208,32 +209,9 @@ impl JointStepper {
         y[..6].copy_from_slice(&self.state.to_array());
         y[6] = self.e_diss;
         y[7] = self.w_in;
-        // the simulator's right-hand side, term for term
+        // the simulator's right-hand side
         let mut rhs = |ts: f64, y: &[f64; N], o: &mut [f64; N]| -> Result<()> {
-            let s = State {
-                theta: y[0],
-                q: y[1],
-                sigma: y[2],
-                dtheta: y[3],
-                dq: y[4],
-                dsigma: y[5],
-            };
-            let inputs = Inputs {
-                tau_ext: dist.torque(ts, s.q, s.dq),
-                ..inputs
-            };
-            let d = plant.derivative(&s, &inputs)?;
-            *o = [
-                d.dtheta,
-                d.dq,
-                d.dsigma,
-                d.ddtheta,
-                d.ddq,
-                d.ddsigma,
-                d.power_diss,
-                d.power_in,
-            ];
-            Ok(())
+            joint_rhs(plant, &dist, &inputs, ts, y, o)
         };
         let mut failed = None;
         let mut last_good = (y[6], y[7]);

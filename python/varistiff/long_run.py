@@ -18,6 +18,7 @@ from typing import Any
 
 from varistiff import _core
 from varistiff.errors import ParameterError, ResourceError, SimulationInterrupted
+from varistiff.interrupts import FirstSigintStops
 
 RunControl = _core.RunControl
 
@@ -225,37 +226,9 @@ def periods(duration: float, control_rate: float) -> int:
 INTERRUPTED = "SimulationInterrupted"  # the error class of an interrupted core outcome
 
 
-class _SigintCancels:
-    """While a run goes, the first SIGINT cancels it (``control.cancel()``) instead of
-    raising KeyboardInterrupt wherever Python happens to be, e.g. half-way through writing
-    a streamed segment; a second SIGINT raises at once. Only on the main thread (the only
-    one that receives signals); elsewhere the glue's own signal look applies."""
-
-    def __init__(self, control: Any) -> None:
-        self.control, self.hit, self._old = control, False, None
-
-    def _handler(self, signum, frame) -> None:
-        if self.hit:
-            raise KeyboardInterrupt
-        self.hit = True
-        self.control.cancel()
-
-    def __enter__(self):
-        import signal
-        import threading
-
-        if threading.current_thread() is threading.main_thread():
-            old = signal.getsignal(signal.SIGINT)
-            if old is signal.default_int_handler:  # leave a user's own handler alone
-                self._old = old
-                signal.signal(signal.SIGINT, self._handler)
-        return self
-
-    def __exit__(self, *exc) -> None:
-        if self._old is not None:
-            import signal
-
-            signal.signal(signal.SIGINT, self._old)
+def _SigintCancels(control: Any) -> FirstSigintStops:
+    """The first SIGINT cancels the run (``control.cancel()``); a second raises."""
+    return FirstSigintStops(control.cancel)
 
 
 def _interrupted(out: tuple, hit: bool) -> tuple:
@@ -307,9 +280,10 @@ def run_simulate(
     control = control if control is not None else RunControl()
     total = periods(cfg["duration"], rate) if samples is not None else 0
     try:
-        with SimulationProgress(control, total, rate, label, progress), _SigintCancels(
-            control
-        ) as sigint:
+        with (
+            SimulationProgress(control, total, rate, label, progress),
+            _SigintCancels(control) as sigint,
+        ):
             out = _core.simulate(
                 core_joint,
                 spec,
@@ -354,9 +328,10 @@ def run_batch(
             rate = r
     batch_memory(counts, memory_limit)
     control = control if control is not None else RunControl()
-    with SimulationProgress(control, total, rate, label, progress), _SigintCancels(
-        control
-    ) as sigint:
+    with (
+        SimulationProgress(control, total, rate, label, progress),
+        _SigintCancels(control) as sigint,
+    ):
         outs, stopped = _core.simulate_batch(joints, specs, controller_joints, control)
     return outs, stopped or sigint.hit
 
@@ -405,9 +380,10 @@ def run_robot(
     control = control if control is not None else RunControl()
     total = periods(duration, control_rate) if samples is not None else 0
     try:
-        with SimulationProgress(
-            control, total, control_rate, label, progress
-        ), _SigintCancels(control) as sigint:
+        with (
+            SimulationProgress(control, total, control_rate, label, progress),
+            _SigintCancels(control) as sigint,
+        ):
             out = call(control, None if sink is None else (STREAM_SEGMENT, sink))
             if sink is not None:
                 sink(out[0])  # the last, incomplete segment

@@ -14,6 +14,7 @@ import threading
 import warnings
 from collections.abc import Sequence
 
+from varistiff import interrupts
 from varistiff.errors import VaristiffError
 
 from . import (
@@ -102,26 +103,12 @@ def _warning_line(message, category, *_args, **_kw) -> None:
     print(f"varistiff: warning: {_one_line(message)}", file=sys.stderr)
 
 
-class _Sigint:
-    """Whether Ctrl-C arrived during this call of :func:`main`."""
-
-    seen = False
-
-
-def _on_sigint(_signum, _frame) -> None:
-    # Python's own default (raise KeyboardInterrupt), remembered: an extension interrupted
-    # inside its C code may turn it into another error (matplotlib: "Invalid affine
-    # transformation matrix"), which is then an interrupt too, not an internal error
-    _Sigint.seen = True
-    raise KeyboardInterrupt
-
-
 def main(argv: Sequence[str] | None = None) -> int:
     """Entry point of the console script; returns the exit status."""
-    _Sigint.seen = False
+    interrupts.reset()
     previous = None
     if threading.current_thread() is threading.main_thread():
-        previous = signal.signal(signal.SIGINT, _on_sigint)
+        previous = signal.signal(signal.SIGINT, interrupts.remembering_handler)
     try:
         return _main(argv)
     finally:
@@ -155,7 +142,7 @@ def _main(argv: Sequence[str] | None) -> int:
         print(f"varistiff: error: {_one_line(exc)}", file=sys.stderr)
         return 2
     except Exception as exc:  # a bug, not bad input: one line, status 1 (VARISTIFF_DEBUG=1: raise)
-        if _caused_by_interrupt(exc) or _Sigint.seen:
+        if _caused_by_interrupt(exc) or interrupts.Seen.flag:
             print("varistiff: interrupted", file=sys.stderr)
             return 130
         if os.environ.get("VARISTIFF_DEBUG"):

@@ -27,6 +27,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+from varistiff.interrupts import FirstSigintStops
 from varistiff.sweep.run import case_seconds, run_chunk
 from varistiff.sweep.study import Study
 
@@ -60,8 +61,13 @@ class SweepResult:
     def to_dict(self) -> dict[str, Any]:
         """The summary as plain JSON-able values (counts, seconds, paths as strings)."""
         return {
-            "out": str(self.out), "cases": self.cases, "failed": self.failed, "ran": self.ran,
-            "chunks": self.chunks, "seconds": self.seconds, "workers": self.workers,
+            "out": str(self.out),
+            "cases": self.cases,
+            "failed": self.failed,
+            "ran": self.ran,
+            "chunks": self.chunks,
+            "seconds": self.seconds,
+            "workers": self.workers,
         }
 
 
@@ -102,34 +108,7 @@ def local_cluster(workers: int | None = None):
         )
 
 
-class _SigintStops:
-    """While the sweep waits for its tasks, SIGINT sets ``hit`` (checked between chunks)
-    instead of raising KeyboardInterrupt wherever Python happens to be, e.g. inside a
-    Dask finalizer that would swallow it; a second SIGINT raises at once. Main thread
-    only, and only over Python's default handler."""
-
-    def __init__(self) -> None:
-        self.hit, self._old = False, None
-
-    def _handler(self, signum, frame) -> None:
-        if self.hit:
-            raise KeyboardInterrupt
-        self.hit = True
-
-    def __enter__(self):
-        import signal
-        import threading
-
-        if threading.current_thread() is threading.main_thread():
-            if signal.getsignal(signal.SIGINT) is signal.default_int_handler:
-                self._old = signal.signal(signal.SIGINT, self._handler)
-        return self
-
-    def __exit__(self, *exc) -> None:
-        if self._old is not None:
-            import signal
-
-            signal.signal(signal.SIGINT, self._old)
+_SigintStops = FirstSigintStops  # SIGINT sets ``hit``, checked between chunks
 
 
 @contextlib.contextmanager
@@ -209,7 +188,8 @@ def _cluster(scheduler: str | None, workers: int | None) -> _Cluster:
 
             raise ParameterError(
                 f"scheduler = {scheduler!r} is not a scheduler address ({exc}): give "
-                "tcp://HOST:PORT", "scheduler"
+                "tcp://HOST:PORT",
+                "scheduler",
             ) from None
     with _workers_ignore_sigint():
         cluster = local_cluster(workers)

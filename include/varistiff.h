@@ -39,7 +39,7 @@ typedef struct VstObserver VstObserver;
 /**
  * ABI minor version (additions).
  */
-#define VST_ABI_VERSION_MINOR 1
+#define VST_ABI_VERSION_MINOR 2
 
 /**
  * ABI patch version.
@@ -440,7 +440,7 @@ typedef struct VstControllerConfig {
   uint32_t max_iter;
   /**
    * A `VstDesign` value: the bandwidth floor of the robust design on or off (default
-   * paper, as before the choice existed; `vst_controller_config_design` fills in a
+   * robust, the core's, since ABI 0.2; `vst_controller_config_design` fills in a
    * design's ratios and bounds too). The fixed-gain controller ignores it.
    */
   uint32_t design;
@@ -845,17 +845,17 @@ extern "C" {
 uint32_t vst_abi_version(void);
 
 /**
- * The library's version string, e.g. "0.1.0" (static, NUL-terminated).
+ * The library's version string, e.g. "0.2.0" (static, NUL-terminated).
  */
 const char *vst_version_string(void);
 
 /**
- * Defaults of the CLI's `--controller state-feedback --design paper` for `joint`: sigma
- * at the stiffest preset, no total stiffness, full feed-forward, gravity at q_d, scheduled
- * on the measured stiffness, no gravity model, no damping, xi = 1/sqrt(2), ratios
- * (0.7, 1.2), bounds kp, kd, ks >= 0, kt >= -1 without upper bounds, the bounded
- * scheduler with its default budget, 40 iterations, the paper's design (unchanged since
- * ABI 0.1; `vst_controller_config_design` gives the robust one, the Python API's default).
+ * Defaults of the CLI's `--controller state-feedback` for `joint`: sigma at the stiffest
+ * preset, no total stiffness, full feed-forward, gravity at q_d, scheduled on the measured
+ * stiffness, no gravity model, no damping, xi = 1/sqrt(2), the bounded scheduler with its
+ * default budget, 40 iterations, and the core's default design (`DesignSpec::default()`,
+ * the robust one since ABI 0.2, as Python and the CLI; before, the paper's): its ratios and
+ * bounds as `vst_controller_config_design` fills them in.
  */
 enum VstStatus vst_controller_config_default(const VstJoint *joint,
                                              struct VstControllerConfig *config);

@@ -114,7 +114,8 @@ public:
         check(vst_joint_sigma_from_fraction(h_.get(), fraction, &s), "vst_joint_sigma_from_fraction");
         return s;
     }
-    /// The CLI's default controller configuration for this joint.
+    /// The ABI's default controller configuration for this joint (the CLI's, with the
+    /// bounded scheduler budget of a real-time loop; eval_budget = 0: the CLI's optimiser).
     VstControllerConfig default_controller_config() const {
         VstControllerConfig c{};
         check(vst_controller_config_default(h_.get(), &c), "vst_controller_config_default");

@@ -51,14 +51,16 @@ def _csv(text: str) -> tuple[list[str], np.ndarray]:
 ARGS = ("--joint", "vs_joint", "--preset", "0.1", "--duration", "3")
 
 
-def test_c_closed_loop_agrees_with_the_cli(built: Path, tmp_path: Path) -> None:
-    cli = run_cli(
-        "simulate", *ARGS, "--reference", "step", "--controller", "state-feedback",
-        "--design", "paper", "--out", str(tmp_path), "--no-plot",
-    )  # fmt: skip
+@pytest.mark.parametrize("design", [None, "paper"])
+def test_c_closed_loop_agrees_with_the_cli(built: Path, tmp_path: Path, design) -> None:
+    # None: neither the C example nor the CLI names a design, each takes its default (the
+    # core's); the two must then be the same run
+    pick = () if design is None else ("--design", design)
+    cli = run_cli("simulate", *ARGS, "--reference", "step", *pick, "--out", str(tmp_path),
+                  "--no-plot")  # fmt: skip
     assert cli.returncode == 0, cli.stderr
     py_header, py = _csv((tmp_path / "trajectory.csv").read_text())
-    c_header, c = _csv(_run(built / "closed_loop", *ARGS))
+    c_header, c = _csv(_run(built / "closed_loop", *ARGS, *pick))
     assert c_header == py_header
     assert c.shape == py.shape == (3001, len(py_header))
     q = py_header.index("q")
@@ -69,21 +71,33 @@ def test_c_closed_loop_agrees_with_the_cli(built: Path, tmp_path: Path) -> None:
     assert abs(c[-1, q] - 0.5) < 1e-3 and np.max(np.abs(np.diff(c[:, q]))) > 0
 
 
+def test_the_c_default_design_is_not_the_papers(built: Path) -> None:
+    # the two designs differ on this scenario, so the default run above tells them apart
+    header, default = _csv(_run(built / "closed_loop", *ARGS))
+    paper = _csv(_run(built / "closed_loop", *ARGS, "--design", "paper"))[1]
+    q = header.index("q")
+    assert np.max(np.abs(default[:, q] - paper[:, q])) > 1e-4
+
+
 def test_c_closed_loop_is_the_python_run_at_full_precision(built: Path) -> None:
-    # the C ABI runs the paper's design (the library's default is the robust one, issue 14)
     res = simulate("vs_joint", vs.ControllerSpec(kind="state-feedback", design="paper"),
                    preset=0.1, reference=Step(0.0, 0.5, 0.5, 0.5), duration=3.0)  # fmt: skip
-    header, c = _csv(_run(built / "closed_loop", *ARGS))
+    header, c = _csv(_run(built / "closed_loop", *ARGS, "--design", "paper"))
     for name in ("q", "theta", "tau_m", "kp", "ks", "E_pot", "E_kin"):
         col = c[:, header.index(name)]
         assert np.max(np.abs(col - res[name])) <= 1e-12 * max(1.0, np.max(np.abs(col))), name
 
 
-def test_unbounded_budget_gives_the_same_run(built: Path) -> None:
-    # this scenario's design is always the closed form: the budget does not change it
-    a = _run(built / "closed_loop", *ARGS)
-    b = _run(built / "closed_loop", *ARGS, "--budget", "0")
-    assert a == b
+def test_the_abi_default_budget_stays_near_the_unbounded_run(built: Path) -> None:
+    # the ABI's default budget (a bounded worst case per step) against the CLI's unbounded
+    # optimiser (the example's default): the bounds bind on this scenario, so the runs
+    # differ, but the bounded one still follows the step
+    header, free = _csv(_run(built / "closed_loop", *ARGS))
+    bounded = _csv(_run(built / "closed_loop", *ARGS, "--budget", "48"))[1]
+    q = header.index("q")
+    gap = np.max(np.abs(bounded[:, q] - free[:, q]))
+    assert 0.0 < gap < 0.01 * 0.5
+    assert abs(bounded[-1, q] - 0.5) < 1e-3
 
 
 def test_cpp_wrapper_example_reproduces_the_c_example(built: Path) -> None:
@@ -107,8 +121,11 @@ def test_closed_loop_reports_bad_input(built: Path) -> None:
 
 @pytest.mark.parametrize(
     "robot_name, kind, controller",
-    [("arm7", "modal", "modal"), ("planar_2r", "decentralised", "state-feedback"),
-     ("planar_2r", "pd", "pd")],
+    [
+        ("arm7", "modal", "modal"),
+        ("planar_2r", "decentralised", "state-feedback"),
+        ("planar_2r", "pd", "pd"),
+    ],
 )
 def test_c_robot_loop_is_the_python_robot_run(built: Path, robot_name, kind, controller):
     """examples/c/robot_loop (robot, controller and plant through the ABI) ends where
@@ -116,12 +133,31 @@ def test_c_robot_loop_is_the_python_robot_run(built: Path, robot_name, kind, con
     import varistiff as vs
 
     arm = vs.robot(robot_name, joints="vs_joint")
-    out = _run(built / "robot_loop", str(arm.urdf), "--controller", kind, "--preset", "0.5",
-               "--amplitude", "0.2", "--duration", "1.5")
+    out = _run(
+        built / "robot_loop",
+        str(arm.urdf),
+        "--controller",
+        kind,
+        "--preset",
+        "0.5",
+        "--amplitude",
+        "0.2",
+        "--duration",
+        "1.5",
+    )
     q_c = np.array([float(v) for v in out.splitlines()[0].split()[1:]])
     # the ABI's controller without a period is the continuous design
-    r = vs.simulate(arm, controller, preset=0.5, reference="step", amplitude=0.2, t0=0.2,
-                    move_duration=0.5, duration=1.5, sampling_aware=False)
+    r = vs.simulate(
+        arm,
+        controller,
+        preset=0.5,
+        reference="step",
+        amplitude=0.2,
+        t0=0.2,
+        move_duration=0.5,
+        duration=1.5,
+        sampling_aware=False,
+    )
     assert r.completed, r.error
     q_py = r.joint("q")[:, -1]
     assert np.max(np.abs(q_c - q_py)) < 1e-9, (q_c, q_py)
@@ -130,8 +166,11 @@ def test_c_robot_loop_is_the_python_robot_run(built: Path, robot_name, kind, con
 
 @pytest.mark.parametrize(
     "robot_name, kind, controller",
-    [("arm7", "modal", "modal"), ("planar_2r", "decentralised", "state-feedback"),
-     ("planar_2r", "pd", "pd")],
+    [
+        ("arm7", "modal", "modal"),
+        ("planar_2r", "decentralised", "state-feedback"),
+        ("planar_2r", "pd", "pd"),
+    ],
 )
 def test_cpp_robot_loop_is_the_python_robot_run(built: Path, robot_name, kind, controller):
     """examples/cpp/robot_loop (the C++ wrapper's Robot, RobotController, RobotPlant) ends
@@ -162,8 +201,9 @@ def test_cpp_robot_loop_reproduces_the_c_robot_loop(built: Path, kind: str) -> N
     assert np.max(np.abs(q_c)) > 0.1  # the arm moved
 
 
-@pytest.mark.parametrize("kind, controller", [("modal", "modal"),
-                                              ("decentralised", "state-feedback")])
+@pytest.mark.parametrize(
+    "kind, controller", [("modal", "modal"), ("decentralised", "state-feedback")]
+)
 def test_c_and_cpp_robot_loop_run_the_sampling_aware_design(built: Path, kind, controller):
     """vst_robot_controller_create_sampled (C) and RobotController::sampled (C++) on arm7
     at the stiffest preset: both end where vs.simulate(..., sampling_aware=True) ends, to
@@ -173,10 +213,11 @@ def test_c_and_cpp_robot_loop_run_the_sampling_aware_design(built: Path, kind, c
     args = (str(arm.urdf), "--controller", kind, "--preset", "1.0", "--amplitude", "0.1",
             "--duration", "1.5", "--sampling-aware", "1")  # fmt: skip
     cpp = ROOT / "examples" / "cpp" / "robot_loop_cpp"
-    q_c, q_cpp = (np.array([float(v) for v in _run(exe, *args).splitlines()[0].split()[1:]])
-                  for exe in (built / "robot_loop", cpp))
-    kw = dict(preset=1.0, reference="step", amplitude=0.1, t0=0.2, move_duration=0.5,
-              duration=1.5)
+    q_c, q_cpp = (
+        np.array([float(v) for v in _run(exe, *args).splitlines()[0].split()[1:]])
+        for exe in (built / "robot_loop", cpp)
+    )
+    kw = dict(preset=1.0, reference="step", amplitude=0.1, t0=0.2, move_duration=0.5, duration=1.5)
     aware = vs.simulate(arm, controller, sampling_aware=True, **kw)
     plain = vs.simulate(arm, controller, sampling_aware=False, **kw)
     q_py = aware.joint("q")[:, -1]

@@ -7,7 +7,10 @@
  *
  * usage: closed_loop --joint NAME [--preset P] [--duration S] [--amplitude RAD]
  *                    [--control-rate HZ] [--physics-rate HZ] [--model reduced|full]
- *                    [--budget N]   (N scheduler evaluations per step; 0 = unbounded)
+ *                    [--design paper|robust] (default: the ABI's, the CLI's: robust)
+ *                    [--budget N]   (N scheduler evaluations per step; 0 = unbounded, the
+ *                                    CLI's optimiser and this example's default; the ABI's
+ *                                    default is the bounded budget of a real-time loop)
  */
 #include "varistiff.h"
 
@@ -40,7 +43,8 @@ int main(int argc, char **argv) {
     const char *model = "full"; /* the core's default model, as varistiff simulate's */
     double preset = 1.0, duration = 3.0, amplitude = 0.5;
     double control_rate = 1000.0, physics_rate = 10000.0;
-    long budget = -1;
+    long budget = 0; /* the CLI's (unbounded) optimiser, so that the runs are the same */
+    const char *design = NULL; /* NULL: the ABI's default, the CLI's (robust) */
     for (int i = 1; i < argc; i++) {
         const char *a = argv[i];
         const char *v = i + 1 < argc ? argv[i + 1] : NULL;
@@ -56,6 +60,7 @@ int main(int argc, char **argv) {
         else if (!strcmp(a, "--physics-rate")) physics_rate = atof(v);
         else if (!strcmp(a, "--model")) model = v;
         else if (!strcmp(a, "--budget")) budget = atol(v);
+        else if (!strcmp(a, "--design")) design = v;
         else {
             fprintf(stderr, "closed_loop: unknown option %s\n", a);
             return 2;
@@ -83,7 +88,16 @@ int main(int argc, char **argv) {
     double sigma;
     CHECK(vst_joint_sigma_from_fraction(joint, preset, &sigma));
     VstControllerConfig cc;
-    CHECK(vst_controller_config_default(joint, &cc));
+    if (design == NULL) {
+        CHECK(vst_controller_config_default(joint, &cc));
+    } else if (!strcmp(design, "paper") || !strcmp(design, "robust")) {
+        VstDesign d = strcmp(design, "paper") ? VST_DESIGN_ROBUST : VST_DESIGN_PAPER;
+        CHECK(vst_controller_config_design(joint, (uint32_t)d, &cc));
+    } else {
+        fprintf(stderr, "closed_loop: --design %s is not paper or robust\n", design);
+        rc = 2;
+        goto done;
+    }
     cc.sigma = sigma;
     if (budget >= 0) cc.eval_budget = (uint32_t)budget;
     CHECK(vst_controller_create_state_feedback(joint, &cc, &ctrl));

@@ -115,7 +115,8 @@ static int setup(Loop *l, const Scenario *s, long budget, int k_copies) {
     TRY(vst_joint_create_builtin(s->joint, &l->joint));
     TRY(vst_joint_sigma_from_fraction(l->joint, s->preset, &l->sigma));
     VstControllerConfig cc;
-    TRY(vst_controller_config_default(l->joint, &cc));
+    /* the paper's design (its kd, ks > 0: the bound scenarios cap them) */
+    TRY(vst_controller_config_design(l->joint, VST_DESIGN_PAPER, &cc));
     cc.sigma = l->sigma;
     cc.mgl = s->mgl;
     if (budget >= 0) cc.eval_budget = (uint32_t)budget;

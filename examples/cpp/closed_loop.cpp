@@ -30,6 +30,7 @@ int main(int argc, char **argv) {
         const double sigma = joint.sigma_from_fraction(preset);
         auto config = joint.default_controller_config();
         config.sigma = sigma;
+        config.eval_budget = 0;  // the CLI's unbounded optimiser, as the C example's default
         auto ctrl = varistiff::Controller::state_feedback(joint, config);
         varistiff::Plant plant(joint, varistiff::Plant::default_config());
         plant.set_state(VstState{0.0, 0.0, sigma, 0.0, 0.0, 0.0}, 0.0);

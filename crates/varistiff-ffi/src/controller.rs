@@ -14,6 +14,7 @@ use varistiff_core::control::{
     GainScheduler, Gravity, GravityCompensation, MotorPd, PoleTargets, ScheduleOn,
     StateFeedbackController, StiffnessMode, DEFAULT_EVAL_BUDGET,
 };
+use varistiff_core::spec::DesignSpec;
 use varistiff_core::{Command, Controller, Gains, Measurement, ReferenceSample};
 
 /// Values of [`VstControllerConfig::feed_forward`].
@@ -110,7 +111,7 @@ pub struct VstControllerConfig {
     /// API uses, 40), also the iteration cap of the bounded one.
     pub max_iter: u32,
     /// A `VstDesign` value: the bandwidth floor of the robust design on or off (default
-    /// paper, as before the choice existed; `vst_controller_config_design` fills in a
+    /// robust, the core's, since ABI 0.2; `vst_controller_config_design` fills in a
     /// design's ratios and bounds too). The fixed-gain controller ignores it.
     pub design: u32,
     /// Integral action of the robust design on the link error: the integral pole over the
@@ -138,18 +139,22 @@ fn new_handle(inner: Inner) -> VstController {
     }
 }
 
-/// Defaults of the CLI's `--controller state-feedback --design paper` for `joint`: sigma
-/// at the stiffest preset, no total stiffness, full feed-forward, gravity at q_d, scheduled
-/// on the measured stiffness, no gravity model, no damping, xi = 1/sqrt(2), ratios
-/// (0.7, 1.2), bounds kp, kd, ks >= 0, kt >= -1 without upper bounds, the bounded
-/// scheduler with its default budget, 40 iterations, the paper's design (unchanged since
-/// ABI 0.1; `vst_controller_config_design` gives the robust one, the Python API's default).
+/// Defaults of the CLI's `--controller state-feedback` for `joint`: sigma at the stiffest
+/// preset, no total stiffness, full feed-forward, gravity at q_d, scheduled on the measured
+/// stiffness, no gravity model, no damping, xi = 1/sqrt(2), the bounded scheduler with its
+/// default budget, 40 iterations, and the core's default design (`DesignSpec::default()`,
+/// the robust one since ABI 0.2, as Python and the CLI; before, the paper's): its ratios and
+/// bounds as `vst_controller_config_design` fills them in.
 #[no_mangle]
 pub unsafe extern "C" fn vst_controller_config_default(
     joint: *const VstJoint,
     config: *mut VstControllerConfig,
 ) -> VstStatus {
-    unsafe { vst_controller_config_design(joint, VstDesign::VST_DESIGN_PAPER as u32, config) }
+    let design = match DesignSpec::default() {
+        DesignSpec::Paper => VstDesign::VST_DESIGN_PAPER,
+        DesignSpec::Robust => VstDesign::VST_DESIGN_ROBUST,
+    };
+    unsafe { vst_controller_config_design(joint, design as u32, config) }
 }
 
 /// The defaults of `vst_controller_config_default` for `design` (a `VstDesign` value):

@@ -140,7 +140,8 @@ fn bad_design_values_are_error_codes() {
             vst_controller_config_default(joint, &mut cc),
             VstStatus::VST_OK
         );
-        assert_eq!(cc.design, VstDesign::VST_DESIGN_PAPER as u32);
+        // the core's default design, the Python API's and the CLI's (since ABI 0.2)
+        assert_eq!(cc.design, VstDesign::VST_DESIGN_ROBUST as u32);
         cc.design = 2;
         let mut ctrl = null_mut();
         assert_eq!(

@@ -32,7 +32,8 @@ fn steps_do_not_allocate() {
         );
         let mut cc = std::mem::zeroed::<VstControllerConfig>();
         assert_eq!(
-            vst_controller_config_default(joint, &mut cc),
+            // the paper's design: its kd, ks > 0, so capping them makes the bounds active
+            vst_controller_config_design(joint, VstDesign::VST_DESIGN_PAPER as u32, &mut cc),
             VstStatus::VST_OK
         );
         cc.sigma = sigma;

@@ -80,27 +80,51 @@ def test_model_error_options_change_the_run_and_are_validated(tmp_path):
     right = vs.simulate(heavy, "modal", **kw)
     sag = lambda r: abs(np.mean(r["q_1"][-500:]) - 0.3)  # noqa: E731
     assert sag(wrong) > 10 * max(sag(right), sag(nominal), 1e-9), (sag(wrong), sag(right))
-    delayed = vs.simulate(arm, "pd", delay_steps=1, impact=(1, 20.0, 0.01), impact_time=0.1,
-                          **{k: v for k, v in kw.items()})
+    delayed = vs.simulate(
+        arm,
+        "pd",
+        delay_steps=1,
+        impact=(1, 20.0, 0.01),
+        impact_time=0.1,
+        **{k: v for k, v in kw.items()},
+    )
     prompt = vs.simulate(arm, "pd", impact=(1, 20.0, 0.01), impact_time=0.1, **kw)
     assert delayed.joint("tau_m")[0, 0] == 0.0 and prompt.joint("tau_m")[0, 0] != 0.0
     friction = vs.simulate(arm, "pd", dissipation=vs.Dissipation(fc_q=0.5), **kw)
     assert not np.array_equal(friction["q_1"], nominal["q_1"])
-    for bad in (dict(delay_steps=17), dict(delay_steps=True), dict(dissipation={"b_q": 1}),
-                dict(controller_robot="planar_2r")):
+    for bad in (
+        dict(delay_steps=17),
+        dict(delay_steps=True),
+        dict(dissipation={"b_q": 1}),
+        dict(controller_robot="planar_2r"),
+    ):
         with pytest.raises(vs.ParameterError):
             vs.simulate(arm, "pd", **bad, **kw)
 
 
 def test_cli_robot_study_prints_the_keys_per_controller():
-    p = run_cli("robustness", "--robot", "planar_2r", "--cases", "2", "--scenario", "impact",
-                "--design", "robust", "--json")
+    p = run_cli(
+        "robustness",
+        "--robot",
+        "planar_2r",
+        "--cases",
+        "2",
+        "--scenario",
+        "impact",
+        "--design",
+        "robust",
+        "--json",
+    )
     assert p.returncode == 0, p.stderr
     d = json.loads(p.stdout)
     assert set(d["controllers"]) == {"state-feedback", "modal", "fixed-gain", "pd"}
     for v in d["controllers"].values():
-        for key in ("stable_fraction", "settling_time_median", "residual_rms_median",
-                    "energy_decay_median"):
+        for key in (
+            "stable_fraction",
+            "settling_time_median",
+            "residual_rms_median",
+            "energy_decay_median",
+        ):
             assert key in v
 
 
@@ -122,8 +146,9 @@ def test_cli_robot_study_bad_input_exits_2_with_one_line(args):
 
 
 def test_sigint_stops_the_robot_study_with_the_draws_every_controller_finished(tmp_path):
-    """Ctrl-C (issue 18): the CLI exits 130 within 1 s, writes the partial summary, and the
-    partial study holds only draws that every controller finished; from Python the study
+    """Ctrl-C (issue 18): the CLI exits 130 within 1 s, writes the partial summary and the
+    finished cases (cases.parquet), each controller's finished draws (the draws run
+    draw by draw, so the controllers differ by one draw at most); from Python the study
     raises SimulationInterrupted carrying that summary."""
     import subprocess
     import sys
@@ -141,10 +166,16 @@ def test_sigint_stops_the_robot_study_with_the_draws_every_controller_finished(t
     printed = json.loads(out.stdout)
     summary = json.loads((out_dir / "summary.json").read_text())
     assert printed["partial"] is True and summary["partial"] is True
-    done = summary["cases"]
-    assert 0 < done < 400 and summary["cases_requested"] == 400
-    for entry in summary["controllers"].values():
-        assert len(entry["settling_times"]) == done
+    done = {k: v["cases_finished"] for k, v in summary["controllers"].items()}
+    # draw by draw, every controller of a draw together: the counts differ by one at most
+    assert 0 < min(done.values()) and max(done.values()) < 400 and summary["cases"] == 400
+    assert max(done.values()) - min(done.values()) <= 1
+    for name, entry in summary["controllers"].items():
+        assert len(entry["settling_times"]) == len(entry["residual_rms"]) == done[name]
+    import pyarrow.parquet as pq
+
+    cases = pq.read_table(out_dir / "cases.parquet").to_pandas()
+    assert cases.groupby("controller").size().to_dict() == done
 
     code = """
         import varistiff as vs
@@ -153,7 +184,8 @@ def test_sigint_stops_the_robot_study_with_the_draws_every_controller_finished(t
         try:
             study("planar_2r", 400, 0)
         except vs.SimulationInterrupted as e:
-            print(isinstance(e, KeyboardInterrupt), e.result["cases"] > 0, flush=True)
+            done = min(v["cases_finished"] for v in e.result["controllers"].values())
+            print(isinstance(e, KeyboardInterrupt), 0 < done < 400, flush=True)
         """
     lines: list[str] = []
 

@@ -22,16 +22,15 @@ def _window(r: Any, t0: float | None, t1: float | None) -> np.ndarray:
     return m
 
 
-def settling_time(
-    r: Any, t_step: float, q_final: float, step_size: float, band: float = 0.02, t_end=None
-) -> float:
-    """2 % settling time: time after ``t_step`` from which |q - q_final| stays within
-    ``band * |step_size|`` until ``t_end`` (s). ``nan`` if it never settles."""
-    m = _window(r, t_step, t_end)
-    t = np.asarray(r["t"])[m]
-    err = np.abs(np.asarray(r["q"])[m] - q_final)
-    tol = band * abs(step_size)
-    outside = np.nonzero(err > tol)[0]
+def settling_after(t: Any, err: Any, t_from: float, tol: float, t_end=None) -> float:
+    """Time after ``t_from`` from which ``|err|`` stays within ``tol`` until ``t_end``
+    (s; None: the end): 0 if it is never outside, ``nan`` if it is outside at the end or
+    the window holds no sample. ``t``, ``err``: samples of the same length. The settling
+    of every metric here (a single joint, a robot's worst joint, a robustness case)."""
+    t = np.asarray(t)
+    m = _window({"t": t}, t_from, t_end)
+    t = t[m]
+    outside = np.nonzero(np.abs(np.asarray(err)[m]) > tol)[0]
     if len(t) == 0:
         return float("nan")
     if len(outside) == 0:
@@ -39,7 +38,16 @@ def settling_time(
     last = outside[-1]
     if last == len(t) - 1:
         return float("nan")
-    return float(t[last + 1] - t_step)
+    return float(t[last + 1] - t_from)
+
+
+def settling_time(
+    r: Any, t_step: float, q_final: float, step_size: float, band: float = 0.02, t_end=None
+) -> float:
+    """2 % settling time: time after ``t_step`` from which |q - q_final| stays within
+    ``band * |step_size|`` until ``t_end`` (s). ``nan`` if it never settles."""
+    err = np.asarray(r["q"]) - q_final
+    return settling_after(r["t"], err, t_step, band * abs(step_size), t_end)
 
 
 def overshoot(r: Any, t_step: float, q_start: float, q_final: float, t_end=None) -> float:
@@ -54,23 +62,26 @@ def overshoot(r: Any, t_step: float, q_start: float, q_final: float, t_end=None)
     return float(max(0.0, np.max((q - q_final) * np.sign(size))) / abs(size))
 
 
+def deviation_rms(x: Any, axis: int | None = None) -> float:
+    """RMS of ``x``'s deviation from its mean (over ``axis``; None: all of ``x``), over
+    every element: the residual oscillation of a signal (``nan`` for no sample)."""
+    x = np.asarray(x)
+    if x.size == 0:
+        return float("nan")
+    mean = np.mean(x) if axis is None else np.mean(x, axis=axis, keepdims=True)
+    return float(np.sqrt(np.mean((x - mean) ** 2)))
+
+
 def residual_rms(r: Any, t0: float, t1: float | None = None, signal: str = "q") -> float:
     """RMS of a signal's deviation from its mean over [t0, t1]: the residual oscillation
     after a move (rad for q)."""
-    m = _window(r, t0, t1)
-    x = np.asarray(r[signal])[m]
-    if len(x) == 0:
-        return float("nan")
-    return float(np.sqrt(np.mean((x - np.mean(x)) ** 2)))
+    return deviation_rms(np.asarray(r[signal])[_window(r, t0, t1)])
 
 
 def residual_link_oscillation(r: Any, t0: float, t1: float | None = None) -> float:
     """RMS of the link's deviation from the desired link position over [t0, t1] (rad)."""
     m = _window(r, t0, t1)
-    e = np.asarray(r["q"])[m] - np.asarray(r["q_d"])[m]
-    if len(e) == 0:
-        return float("nan")
-    return float(np.sqrt(np.mean((e - np.mean(e)) ** 2)))
+    return deviation_rms(np.asarray(r["q"])[m] - np.asarray(r["q_d"])[m])
 
 
 def energy_decay_time(r: Any, t_impact: float, fraction: float = 0.05) -> float:

@@ -10,47 +10,64 @@ motor and link and spring damping; Gaussian sensor noise and encoder quantisatio
 joint (one seeded stream); one control step of delay. Not drawn: the motor torque limit
 (the robot plant has no limit of its own, the controller clamps to its model's). The
 scenario is a move of every joint by :data:`STEP_SIZE` from a loaded configuration, or a
-hard impact on :data:`IMPACT_JOINT` at rest. Cases run on a few threads (the core releases
-the GIL).
+hard impact on :data:`IMPACT_JOINT` at rest.
+
+This module is the robot's physics of the robustness study kind (how one case is
+simulated and measured, :data:`PHYSICS`, registered in :mod:`varistiff.sweep.kinds`) and
+its :func:`study`. The cases run through the sweep engine on the same code path as the
+single joint's (:mod:`varistiff.sweep.robustness_kind`): in this process by default (a
+chunk's cases on a few threads, the core releases the GIL), or on a Dask cluster.
 """
 
 from __future__ import annotations
 
+import functools
+import json
 import math
+import os
 import tempfile
 import warnings
 import xml.etree.ElementTree as ET
-from collections.abc import Callable
-from concurrent.futures import ThreadPoolExecutor, as_completed, wait
-from dataclasses import dataclass
+from concurrent.futures import ThreadPoolExecutor
+from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
-from varistiff._core import RunControl
-from varistiff.errors import ParameterError, SimulationInterrupted
+from varistiff import joint_file
+from varistiff import metrics as M
+from varistiff.errors import ParameterError, SimulationInterrupted, VaristiffError
 from varistiff.joints import Joint
-from varistiff.robot import Robot, simulate_robot
-from varistiff.robustness import (
-    MODEL,
-    SCENARIOS,
-    _check_options,
-    _check_study_args,
-    _median,
+from varistiff.model_errors import (
     case_noise,
+    check_sources,
     drawn_dissipation,
-    faster_fraction,
+    restricted_dissipation,
+    restricted_noise,
     scaled_element,
 )
+from varistiff.robot import Robot, simulate_robot
+from varistiff.robot import robot as load_robot
+from varistiff.robot_file import looks_like_robot_file
 from varistiff.sampled_loop import PoorlyDampedWarning
 from varistiff.scenario import Dissipation, SensorNoise
+from varistiff.sweep import fields as F
+from varistiff.sweep import kinds
+from varistiff.sweep import robustness_kind as RK
+from varistiff.sweep.robustness_kind import SCENARIOS
+from varistiff.sweep.run import joint_of, urdf_file
 
+#: The single joint study's plant model (the reduced model (6)-(7)).
+MODEL = "reduced"
 #: The controllers compared: name -> keywords of :func:`varistiff.simulate` for a robot.
 CONTROLLERS: dict[str, dict[str, Any]] = {
     "state-feedback": {"controller": "state-feedback", "design": "robust", "sampling_aware": False},
-    "state-feedback-paper": {"controller": "state-feedback", "design": "paper",
-                             "sampling_aware": False},
+    "state-feedback-paper": {
+        "controller": "state-feedback",
+        "design": "paper",
+        "sampling_aware": False,
+    },
     "modal": {"controller": "modal", "design": "robust", "sampling_aware": False},
     "modal-paper": {"controller": "modal", "design": "paper", "sampling_aware": False},
     "fixed-gain": {"controller": "fixed-gain"},
@@ -146,40 +163,15 @@ def restrict(c: RobotCase, sources: Any) -> RobotCase:
     None for all) left on."""
     if sources is None:
         return c
-    from dataclasses import replace
-
-    on = set(sources)
-    bad = sorted(on - set(SOURCES))
-    if bad:
-        raise ParameterError(
-            f"source = {bad[0]!r} is unknown: valid are {', '.join(SOURCES)}", "sources"
-        )
-    d, nz = c.dissipation, c.noise
+    on = check_sources(sources, SOURCES)
     ones = tuple(1.0 for _ in c.link_factor)
-    fric, coul, noisy, quant = ("friction" in on, "coulomb" in on, "noise" in on,
-                                "quantisation" in on)
     return replace(
         c,
         link_factor=c.link_factor if "inertia" in on else ones,
         j_theta_factor=c.j_theta_factor if "inertia" in on else ones,
         stiffness_factor=c.stiffness_factor if "stiffness" in on else ones,
-        dissipation=Dissipation(
-            d_phi=d.d_phi if fric else 0.0,
-            b_theta=d.b_theta if fric else 0.0,
-            fc_theta=d.fc_theta if coul else 0.0,
-            b_q=d.b_q if fric else 0.0,
-            fc_q=d.fc_q if coul else 0.0,
-            v_s=d.v_s,
-        ),
-        noise=SensorNoise(
-            theta_std=nz.theta_std if noisy else 0.0,
-            q_std=nz.q_std if noisy else 0.0,
-            dtheta_std=nz.dtheta_std if noisy else 0.0,
-            dq_std=nz.dq_std if noisy else 0.0,
-            theta_quant=nz.theta_quant if quant else 0.0,
-            q_quant=nz.q_quant if quant else 0.0,
-            seed=nz.seed,
-        ),
+        dissipation=restricted_dissipation(c.dissipation, on),
+        noise=restricted_noise(c.noise, on),
         delay_steps=c.delay_steps if "delay" in on else 0,
     )
 
@@ -199,16 +191,6 @@ def _deviation(r, last: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     return np.max(np.abs(e - final[:, None]), axis=0), final
 
 
-def _settling(t: np.ndarray, err: np.ndarray, t_from: float, tol: float) -> float:
-    after = t >= t_from
-    outside = np.nonzero(err[after] > tol)[0]
-    if len(outside) == 0:
-        return 0.0
-    if outside[-1] == np.count_nonzero(after) - 1:
-        return float("nan")
-    return float(t[after][outside[-1] + 1] - t_from)
-
-
 def metrics(r, scenario: str) -> dict[str, float]:
     """``stable`` (completed, finite, the static error below half the step and the worst
     joint's oscillation about it in the last second below half the step (the impact: its
@@ -216,8 +198,6 @@ def metrics(r, scenario: str) -> dict[str, float]:
     final value, s), ``residual_rms`` (last second, every joint's deviation from its mean,
     rad), ``static_error`` (the worst joint's mean error in the last second, rad) and, for
     the impact, ``energy_decay`` (time to 5 % of the peak energy, s)."""
-    from varistiff.metrics import energy_decay_time
-
     nan = float("nan")
     out = {"stable": False, "settling_time": nan, "residual_rms": nan, "static_error": nan}
     if scenario == "impact":
@@ -246,20 +226,40 @@ def metrics(r, scenario: str) -> dict[str, float]:
     out["static_error"] = static
     if finite:
         e = r.joint("q")[:, last] - r.joint("q_d")[:, last]
-        out["residual_rms"] = float(np.sqrt(np.mean((e - final[:, None]) ** 2)))
+        out["residual_rms"] = M.deviation_rms(e, axis=1)
     if stable:
-        out["settling_time"] = _settling(t, dev, t_from, 0.02 * scale)
+        out["settling_time"] = M.settling_after(t, dev, t_from, 0.02 * scale)
         if scenario == "impact":
-            out["energy_decay"] = energy_decay_time(r, IMPACT_T0)
+            out["energy_decay"] = M.energy_decay_time(r, IMPACT_T0)
     return out
 
 
 def run_case(
-    nominal: Robot, c: RobotCase, ctrl: dict[str, Any], preset: float, scenario: str,
-    workdir: Path, k: int, control: Any = None,
+    nominal: Robot,
+    c: RobotCase,
+    ctrl: dict[str, Any],
+    preset: float,
+    scenario: str,
+    workdir: Path,
+    k: int,
+    control: Any = None,
 ) -> dict[str, float]:
     """One case under one controller: the metrics of :func:`metrics`. ``k`` names the
     case's URDF file in ``workdir``; ``control`` (a RunControl) can cancel the run."""
+    return metrics(simulate_case(nominal, c, ctrl, preset, scenario, workdir, k, control), scenario)
+
+
+def simulate_case(
+    nominal: Robot,
+    c: RobotCase,
+    ctrl: dict[str, Any],
+    preset: float,
+    scenario: str,
+    workdir: Path,
+    k: int,
+    control: Any = None,
+):
+    """The run (a :class:`~varistiff.RobotResult`) of :func:`run_case`."""
     urdf = scaled_urdf(nominal.urdf, c.link_factor, workdir / f"case{k}.urdf")
     joints = [
         _plant_joint(j, a, b)
@@ -268,30 +268,182 @@ def run_case(
     plant = Robot(urdf, joints=joints)
     q0 = start_configuration(nominal.n)
     kw: dict[str, Any] = dict(
-        preset=preset, q0=q0, model=MODEL, dissipation=c.dissipation, noise=c.noise,
-        delay_steps=c.delay_steps, controller_robot=nominal, control=control, **ctrl,
+        preset=preset,
+        q0=q0,
+        model=MODEL,
+        dissipation=c.dissipation,
+        noise=c.noise,
+        delay_steps=c.delay_steps,
+        controller_robot=nominal,
+        control=control,
+        **ctrl,
     )
     if scenario == "impact":
-        kw.update(reference="hold", duration=IMPACT_DURATION, impact_time=IMPACT_T0,
-                  impact=(IMPACT_JOINT, IMPACT_AMPLITUDE, IMPACT_WIDTH))
+        kw.update(
+            reference="hold",
+            duration=IMPACT_DURATION,
+            impact_time=IMPACT_T0,
+            impact=(IMPACT_JOINT, IMPACT_AMPLITUDE, IMPACT_WIDTH),
+        )
     else:
-        kw.update(reference="step", amplitude=STEP_SIZE, t0=STEP_T0,
-                  move_duration=STEP_DURATION, duration=DURATION)
+        kw.update(
+            reference="step",
+            amplitude=STEP_SIZE,
+            t0=STEP_T0,
+            move_duration=STEP_DURATION,
+            duration=DURATION,
+        )
     # a study compares designs on purpose: the sampled damping is no warning here
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", PoorlyDampedWarning)
-        run = simulate_robot(plant, **kw)
-    return metrics(run, scenario)
+        return simulate_robot(plant, **kw)
 
 
 def _robot(name: Any) -> Robot:
     """A built-in robot or URDF (every joint :data:`JOINTS`), or a robot file (its joints)."""
-    from varistiff.robot import robot as load_robot
-    from varistiff.robot_file import looks_like_robot_file
-
     if looks_like_robot_file(name):
         return load_robot(name)
     return load_robot(name, joints=JOINTS)
+
+
+def design_controllers(design: str | None) -> dict[str, dict[str, Any]]:
+    """The controllers of ``varistiff robustness --robot --design``: "robust" or "paper"
+    one design of the scheduled controllers (state-feedback, modal) beside fixed-gain and
+    pd; None or "both" both designs as separate entries (:data:`CONTROLLERS`)."""
+    if design not in ("robust", "paper"):
+        return dict(CONTROLLERS)
+    return {
+        "state-feedback": {"controller": "state-feedback", "design": design},
+        "modal": {"controller": "modal", "design": design},
+        "fixed-gain": CONTROLLERS["fixed-gain"],
+        "pd": CONTROLLERS["pd"],
+    }
+
+
+@functools.lru_cache(maxsize=8)
+def _nominal(urdf_text: str, joints_json: str) -> Robot:
+    tables = json.loads(joints_json)  # one joint's tables (every joint), or one per joint
+    joints = joint_of(tables) if isinstance(tables, dict) else [joint_of(t) for t in tables]
+    return Robot(urdf_file(urdf_text), joints=joints)
+
+
+def nominal_robot(study) -> Robot:
+    """The nominal robot of a robustness study (built once per worker and study): its
+    URDF text, and its joints (the options' per-joint tables, or the study's joint in
+    every joint)."""
+    tables = list(study.robustness.joints) or study.joint_tables
+    return _nominal(study.robot_urdf, json.dumps(tables, sort_keys=True))
+
+
+@functools.lru_cache(maxsize=8)
+def _draws(n: int, n_joints: int, seed: int, sources: tuple[str, ...] | None) -> list:
+    return [restrict(c, sources) for c in draw_cases(n, n_joints, seed)]
+
+
+def _threads() -> int:
+    try:
+        return max(1, int(os.environ.get("RAYON_NUM_THREADS", "")))
+    except ValueError:
+        return os.cpu_count() or 1
+
+
+_NAN_METRICS = ("stable", "settling_time", "residual_rms", "static_error", "energy_decay")
+
+
+@dataclass(frozen=True)
+class RobotPhysics:
+    """How a robustness case of a robot is simulated and measured (the physics of
+    :mod:`varistiff.sweep.robustness_kind` on a robot): each case one
+    :func:`simulate_robot` (:func:`simulate_case`), a chunk's cases on the core's
+    threads (``RAYON_NUM_THREADS``, default every core, as the joint's batch; a Dask
+    LocalCluster's worker gets its share of the cores), measured by :func:`metrics`."""
+
+    controllers = CONTROLLERS
+    sources = SOURCES
+    extra_metrics: tuple[str, ...] = ("static_error",)
+    controller_fields = {
+        "controller": F.Field("str", choices=("state-feedback", "modal", "fixed-gain", "pd")),
+        "design": F.Field("str", choices=("robust", "paper")),
+        "sampling_aware": F.Field("bool"),
+    }
+    controller_kind_key = "controller"
+    controller_kinds = ("state-feedback", "modal", "fixed-gain", "pd")
+
+    def duration(self, scenario: str) -> float:
+        """Simulated seconds of one case."""
+        return IMPACT_DURATION if scenario == "impact" else DURATION
+
+    def named_controller(self, name: str) -> dict[str, Any]:
+        """The keywords of a study file's ``name = "<one of CONTROLLERS>"`` entry."""
+        return dict(CONTROLLERS[name])
+
+    def run_cases(self, study, cases, control=None):
+        """(:class:`~varistiff.sweep.robustness_kind.Outcome` or None (not finished) per
+        case, interrupted) of the study's ``cases``; a case whose run raises records its
+        error."""
+        opts = study.robustness
+        nominal = nominal_robot(study)
+        draws = _draws(study.draws, nominal.n, study.seed, opts.sources)
+        ctrls = dict(opts.controllers)
+        outcomes: list = []
+        stopped = False
+        # the filter for every thread of the pool (each thread's own catch_warnings
+        # would restore the filters of another one's start while it runs)
+        with (
+            warnings.catch_warnings(),
+            tempfile.TemporaryDirectory(prefix="varistiff-robot-study-") as tmp,
+        ):
+            warnings.simplefilter("ignore", PoorlyDampedWarning)
+            with ThreadPoolExecutor(max_workers=max(1, min(_threads(), len(cases)))) as pool:
+                # each case its own URDF file: two controllers of a draw run at once
+                futures = [
+                    pool.submit(
+                        simulate_case,
+                        nominal,
+                        draws[c.values["draw"]],
+                        ctrls[c.values["controller"]],
+                        float(opts.preset),
+                        opts.scenario,
+                        Path(tmp),
+                        c.case_id,
+                        control,
+                    )
+                    for c in cases
+                ]
+                for f in futures:
+                    try:
+                        r = f.result()
+                    except SimulationInterrupted:
+                        outcomes.append(None)
+                        stopped = True
+                        continue
+                    except VaristiffError as exc:
+                        nan = dict.fromkeys(_NAN_METRICS, math.nan)
+                        outcomes.append(
+                            RK.Outcome(
+                                {**nan, "stable": False}, False, str(exc), type(exc).__name__
+                            )
+                        )
+                        continue
+                    outcomes.append(
+                        RK.Outcome(metrics(r, opts.scenario), bool(r.completed), r.error, result=r)
+                    )
+        return outcomes, stopped
+
+
+#: The robot's physics, registered for the robustness kind.
+PHYSICS = RobotPhysics()
+kinds.register_physics(RK.KIND, "robot", PHYSICS)
+
+
+def robot_study_of(nominal: Robot, n_cases: int, seed: int, options: RK.Options):
+    """The robustness study (:func:`varistiff.sweep.robustness_kind.study_of`) of
+    ``nominal``: its URDF text and joints travel with the study (a Dask worker needs no
+    access to the files)."""
+    urdf = Path(nominal.urdf).read_text(encoding="utf-8")
+    tables = [joint_file.to_dict(j) for j in nominal.joints]
+    options = replace(options, system="robot", joints=tuple(tables))
+    return RK.study_of("robot", nominal.name, tables[0], n_cases, seed, options, urdf)
 
 
 def study(
@@ -304,7 +456,11 @@ def study(
     sources: Any = None,
     controllers: dict[str, dict[str, Any]] | None = None,
     threads: int = THREADS,
-    progress: Callable[[int, int], None] | None = None,
+    progress: Any = None,
+    control: Any = None,
+    workers: int | None = None,
+    scheduler: str | None = None,
+    cases_file: str | Path | None = None,
 ) -> dict[str, Any]:
     """Runs the robot study: per controller ``stable_fraction``, ``settling_time_median``,
     ``settled_fraction``, ``residual_rms_median``, ``static_error_median`` (and the
@@ -314,17 +470,36 @@ def study(
     or a :class:`Robot`; n_cases in [0, 100000]; seed in [0, 2^32 - 1]; preset a fraction
     in [0, 1]; scenario "step" or "impact"; sources the error sources left on
     (:data:`SOURCES`; None: all); controllers name -> keywords (None: :data:`CONTROLLERS`);
-    threads in [1, 64]; progress, when given, is called with (runs finished, runs) as each
-    case under each controller ends (the CLI's bar of cases). Ctrl-C raises
-    :class:`~varistiff.errors.SimulationInterrupted` carrying the study over the draws that
-    every controller finished."""
-    _check_study_args(n_cases, seed)
-    _check_options(preset, scenario)
+    threads in [1, 64] (kept for callers of the earlier API: a chunk's cases now run on
+    the core's threads, see :class:`RobotPhysics`).
+
+    The cases run as the robustness study kind of the sweep engine, on the single joint's
+    code path (:func:`varistiff.sweep.robustness_kind.run_study`): in this process by
+    default, or on Dask with ``workers`` (a LocalCluster of that many processes) or
+    ``scheduler`` (``tcp://HOST:PORT``); the result is the same. progress: None (a bar on
+    a terminal), False, or a callable ``(done, total)`` of cases. Ctrl-C (or
+    ``control.cancel()``) raises :class:`~varistiff.errors.SimulationInterrupted` whose
+    ``result`` is the study over the cases that finished (``"partial": True``, each
+    controller's ``cases_finished``; the draws run draw by draw, every controller of a
+    draw together). cases_file: also write the finished cases, one row per case and
+    controller, to this Parquet file (the columns of ``varistiff sweep``'s
+    cases.parquet), also when interrupted."""
+    RK.check_study_args(n_cases, seed)
+    RK.check_options(preset, scenario)
     if not (isinstance(threads, int) and 1 <= threads <= 64):
         raise ParameterError(f"threads = {threads!r} must be an integer in [1, 64]", "threads")
+    if sources is not None:
+        check_sources(sources, SOURCES)
     nominal = robot if isinstance(robot, Robot) else _robot(robot)
-    cases = [restrict(c, sources) for c in draw_cases(n_cases, nominal.n, seed)]
     ctrls = dict(CONTROLLERS if controllers is None else controllers)
+    options = RK.Options(
+        scenario=scenario,
+        preset=float(preset),
+        controllers=tuple(ctrls.items()),
+        sources=None if sources is None else tuple(sorted(set(sources))),
+        system="robot",
+    )
+    sweep = robot_study_of(nominal, n_cases, seed, options)
     head: dict[str, Any] = {
         "robot": nominal.name,
         "joints": [j.name for j in nominal.joints],
@@ -334,89 +509,24 @@ def study(
         "scenario": scenario,
         "sources": sorted(SOURCES if sources is None else set(sources)),
     }
-    names = list(ctrls)
-    # draw by draw, every controller of a draw together: an interrupted study compares the
-    # controllers on the same draws (as the joint's study does)
-    jobs = [(name, k, c) for k, c in enumerate(cases) for name in names]
-    control = RunControl()
-    with tempfile.TemporaryDirectory(prefix="varistiff-robot-study-") as tmp:
-        work = Path(tmp)
-        with ThreadPoolExecutor(max_workers=threads) as pool:
-            # job j's own URDF file: two controllers of one draw run at the same time
-            futures = [
-                pool.submit(run_case, nominal, c, ctrls[name], float(preset), scenario, work,
-                            j, control)
-                for j, (name, k, c) in enumerate(jobs)
-            ]
-            try:
-                for finished, _ in enumerate(as_completed(futures), 1):
-                    if progress is not None:
-                        progress(finished, len(futures))
-                flat = [f.result() for f in futures]
-            except KeyboardInterrupt:
-                control.cancel()
-                for f in futures:
-                    f.cancel()
-                wait(futures)
-                done = _complete_draws(futures, len(names))
-                part = [futures[k * len(names) + i].result()
-                        for i in range(len(names)) for k in range(done)]
-                partial = summarise({**head, "cases": done, "cases_requested": n_cases,
-                                     "partial": True}, part, done, names)
-                raise SimulationInterrupted(
-                    f"robot study interrupted after {done} of {n_cases} draws", partial
-                ) from None
-    results = [flat[k * len(names) + i] for i in range(len(names)) for k in range(n_cases)]
-    return summarise(head, results, n_cases, names)
+    return RK.run_study(
+        sweep,
+        head,
+        workers=workers,
+        scheduler=scheduler,
+        control=control,
+        progress=progress,
+        cases_file=cases_file,
+    )
 
 
-def _complete_draws(futures: list, per_draw: int) -> int:
-    """How many leading draws finished under every controller (no error, not cancelled)."""
-    done = 0
-    for k in range(len(futures) // per_draw):
-        group = futures[k * per_draw : (k + 1) * per_draw]
-        if not all(f.done() and not f.cancelled() and f.exception() is None for f in group):
-            break
-        done += 1
-    return done
-
-
-def summarise(
-    head: dict[str, Any], results: list[dict[str, float]], n_cases: int, names: list[str]
-) -> dict[str, Any]:
-    """Per-controller statistics: ``results`` holds ``n_cases`` metrics per controller of
-    ``names``, in order."""
-    impact = head.get("scenario") == "impact"
-    out: dict[str, Any] = {**head, "controllers": {}}
-    decay: dict[str, np.ndarray] = {}
-    for k, name in enumerate(names):
-        ms = results[k * n_cases : (k + 1) * n_cases]
-        ts = np.array([m["settling_time"] for m in ms], float)
-        rr = np.array([m["residual_rms"] for m in ms], float)
-        stable = np.array([m["stable"] for m in ms], bool)
-        n = len(ms)
-        entry: dict[str, Any] = {
-            "stable_fraction": float(np.mean(stable)) if n else math.nan,
-            "settling_time_median": _median(ts),
-            "settled_fraction": float(np.mean(np.isfinite(ts))) if n else math.nan,
-            "residual_rms_median": _median(rr),
-            "static_error_median": _median(np.array([m["static_error"] for m in ms], float)),
-            "settling_times": ts.tolist(),
-            "residual_rms": rr.tolist(),
-        }
-        if impact:
-            ed = np.array([m["energy_decay"] for m in ms], float)
-            entry["energy_decay_median"] = _median(ed)
-            entry["energy_decays"] = ed.tolist()
-            decay[name] = ed
-        out["controllers"][name] = entry
-    if "pd" in decay:
-        for name, ed in decay.items():
-            if name != "pd":
-                out["controllers"][name]["faster_than_pd_fraction"] = faster_fraction(
-                    ed, decay["pd"]
-                )
-    return out
-
-
-__all__ = ["CONTROLLERS", "SCENARIOS", "SOURCES", "RobotCase", "draw_cases", "study"]
+__all__ = [
+    "CONTROLLERS",
+    "PHYSICS",
+    "SCENARIOS",
+    "SOURCES",
+    "RobotCase",
+    "design_controllers",
+    "draw_cases",
+    "study",
+]

@@ -7,31 +7,52 @@ delay and a motor torque limit; the controller keeps the nominal model. The scen
 paper's settle-then-step (Figs. 12-14) or a hard impact on the link at rest (Fig. 17);
 the preset is a parameter. Every error source can be switched on alone (``sources``), which
 is how the per-source table of docs/robustness.md is made
-(``benchmarks/robustness_sources.py``). The cases run through the sweep engine as the
-robustness study kind (:mod:`varistiff.sweep.robustness_kind`): in this process on all
-cores by default, or on a Dask cluster.
+(``benchmarks/robustness_sources.py``).
+
+This module is the single joint's physics of the robustness study kind (how one case is
+simulated and measured, :data:`PHYSICS`, registered in :mod:`varistiff.sweep.kinds`) and
+its :func:`study`. The cases run through the sweep engine on the same code path as the
+robot's (:mod:`varistiff.robot_robustness`, :mod:`varistiff.sweep.robustness_kind`): in
+this process on all cores by default, or on a Dask cluster.
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+import functools
+from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 import numpy.ma  # noqa: F401 (nanmedian loads it lazily: here, so a Ctrl-C summary is quick)
 
-from varistiff.elements import ElasticElement
+from varistiff import joint_file
+from varistiff import metrics as M
+from varistiff.errors import SimulationInterrupted
 from varistiff.joints import Joint
-from varistiff.scenario import Dissipation, InitialState, SensorNoise, Step
-from varistiff.simulation import ControllerSpec
+from varistiff.joints import joint as resolve_joint
+from varistiff.model_errors import (
+    ENCODER_COUNTS,
+    case_noise,
+    check_sources,
+    drawn_dissipation,
+    restricted_dissipation,
+    restricted_noise,
+    scaled_element,
+)
+from varistiff.scenario import Dissipation, InitialState, Pulse, SensorNoise, Step
+from varistiff.simulation import ControllerSpec, simulate_batch
+from varistiff.sweep import fields as F
+from varistiff.sweep import kinds
+from varistiff.sweep import robustness_kind as RK
+from varistiff.sweep.robustness_kind import SCENARIOS, SEED_MAX, faster_fraction, statistics
+from varistiff.sweep.run import joint_of
 
 CONTROLLERS = {"state-feedback": "state-feedback", "pd": "pd", "fixed-gain": "fixed-gain"}
 STEP_SIZE, STEP_T0, STEP_DURATION, DURATION = 0.3, 1.5, 1.0, 5.0
-PRESET = 0.5
-#: Scenarios: the paper's settle-then-step, or a hard impact on the link at rest (Fig. 17:
-#: a 40 N m, 10 ms smooth torque pulse at IMPACT_T0).
-SCENARIOS = ("step", "impact")
+PRESET = RK.PRESET
+#: Scenarios (:data:`SCENARIOS`): the paper's settle-then-step, or a hard impact on the
+#: link at rest (Fig. 17: a 40 N m, 10 ms smooth torque pulse at IMPACT_T0).
 IMPACT_AMPLITUDE, IMPACT_WIDTH, IMPACT_T0, IMPACT_DURATION = 40.0, 0.01, 0.5, 4.0
 #: Error sources that :func:`restrict` can switch on one at a time ("friction" is the
 #: viscous friction and spring damping, "saturation" the drawn motor torque limit).
@@ -48,37 +69,6 @@ SOURCES = (
 # The study (and its table in docs/robustness.md) runs on the reduced model (6)-(7), the
 # paper's design model; the library's default is the full model (4).
 MODEL = "reduced"
-ENCODER_COUNTS = 2**18  # per revolution: quantisation step 2 pi / 2^18 rad
-
-
-def scaled_element(el: ElasticElement, factor: float) -> ElasticElement:
-    """The element with its torque (and stiffness) map scaled by ``factor`` (> 0)."""
-    p = el.params()
-    lo, hi = el.sigma_range
-    kind = el.kind
-    if kind == "cam_roller" and p["profile"] == "circular_groove":
-        return ElasticElement.cam_roller_circular(
-            factor * p["k"], p["rho"], p["radius"], lo, hi, el.phi_limit(lo)
-        )
-    if kind == "cam_roller" and p["profile"] == "polynomial":
-        return ElasticElement.cam_roller_polynomial(
-            factor * p["k"], tuple(p["coeffs"]), lo, hi, el.phi_limit(lo)
-        )
-    if kind == "cam_roller" and p["profile"] == "spline":
-        return ElasticElement.cam_roller_spline(
-            factor * p["k"], p["phi_samples"], p["f_samples"], lo, hi, el.phi_limit(lo)
-        )
-    if kind == "quasi_antagonistic":
-        return ElasticElement.quasi_antagonistic(factor * p["a"], p["b"], lo, hi, el.phi_limit(lo))
-    if kind == "linear":
-        return ElasticElement.linear(factor * p["k"], el.phi_max)
-    if kind == "sinh_antagonistic":
-        return ElasticElement.sinh_antagonistic(factor * p["k"], p["a"], hi, p["deflection_limit"])
-    if kind == "bavs":
-        return ElasticElement.bavs(
-            factor * p["ka"], factor * p["kb"], p["ke"], hi, p["deflection_limit"]
-        )
-    raise ValueError(f"scaling of element kind {kind!r} is not supported")
 
 
 @dataclass(frozen=True)
@@ -92,33 +82,6 @@ class Case:
     noise: SensorNoise
     delay_steps: int
     tau_max: float
-
-
-def drawn_dissipation(rng: np.random.Generator) -> Dissipation:
-    """The friction and damping of one case, five uniform draws from ``rng`` in a fixed
-    order (spring damping, motor viscous and Coulomb, link viscous and Coulomb)."""
-    return Dissipation(
-        d_phi=float(rng.uniform(0.0, 0.2)),
-        b_theta=float(rng.uniform(0.0, 1.0)),
-        fc_theta=float(rng.uniform(0.0, 0.5)),
-        b_q=float(rng.uniform(0.0, 0.2)),
-        fc_q=float(rng.uniform(0.0, 0.2)),
-        v_s=1e-2,
-    )
-
-
-def case_noise(seed: int, i: int) -> SensorNoise:
-    """Sensor noise and encoder quantisation of case ``i`` of the study seeded ``seed``."""
-    quant = 2 * np.pi / ENCODER_COUNTS
-    return SensorNoise(
-        theta_std=1e-5,
-        q_std=1e-5,
-        dtheta_std=1e-3,
-        dq_std=1e-3,
-        theta_quant=quant,
-        q_quant=quant,
-        seed=seed * 100003 + i,
-    )
 
 
 def draw_cases(n: int, seed: int) -> list[Case]:
@@ -147,50 +110,21 @@ def restrict(c: Case, sources: Any) -> Case:
     limit)."""
     if sources is None:
         return c
-    from dataclasses import replace
-
     on = _check_sources(sources)
-    d, n = c.dissipation, c.noise
-    dis = Dissipation(
-        d_phi=d.d_phi if "friction" in on else 0.0,
-        b_theta=d.b_theta if "friction" in on else 0.0,
-        fc_theta=d.fc_theta if "coulomb" in on else 0.0,
-        b_q=d.b_q if "friction" in on else 0.0,
-        fc_q=d.fc_q if "coulomb" in on else 0.0,
-        v_s=d.v_s,
-    )
-    noisy, quant = "noise" in on, "quantisation" in on
-    noise = SensorNoise(
-        theta_std=n.theta_std if noisy else 0.0,
-        q_std=n.q_std if noisy else 0.0,
-        dtheta_std=n.dtheta_std if noisy else 0.0,
-        dq_std=n.dq_std if noisy else 0.0,
-        theta_quant=n.theta_quant if quant else 0.0,
-        q_quant=n.q_quant if quant else 0.0,
-        seed=n.seed,
-    )
     return replace(
         c,
         inertia_factor_theta=c.inertia_factor_theta if "inertia" in on else 1.0,
         inertia_factor_q=c.inertia_factor_q if "inertia" in on else 1.0,
         stiffness_factor=c.stiffness_factor if "stiffness" in on else 1.0,
-        dissipation=dis,
-        noise=noise,
+        dissipation=restricted_dissipation(c.dissipation, on),
+        noise=restricted_noise(c.noise, on),
         delay_steps=c.delay_steps if "delay" in on else 0,
         tau_max=c.tau_max if "saturation" in on else float("nan"),
     )
 
 
 def _check_sources(sources: Any) -> set[str]:
-    from varistiff.errors import ParameterError
-
-    on = set(sources)
-    bad = sorted(on - set(SOURCES))
-    if bad:
-        raise ParameterError(
-            f"source = {bad[0]!r} is unknown: valid are {', '.join(SOURCES)}", "sources"
-        )
-    return on
+    return check_sources(sources, SOURCES)
 
 
 def _plant(nominal: Joint, c: Case) -> Joint:
@@ -209,6 +143,10 @@ def _plant(nominal: Joint, c: Case) -> Joint:
 
 
 def _metrics(r) -> dict[str, float]:
+    """Metrics of the step scenario: ``stable`` (completed, finite, the link within half
+    the step of its reference in the last second), ``settling_time`` (into 2 % of the step
+    after the move, s; :func:`varistiff.metrics.settling_after`) and ``residual_rms``
+    (last second, rad)."""
     t, q, q_d = r["t"], r["q"], r["q_d"]
     if r.n_samples == 0:
         return {"stable": False, "settling_time": float("nan"), "residual_rms": float("nan")}
@@ -221,23 +159,12 @@ def _metrics(r) -> dict[str, float]:
         and t[-1] >= DURATION - 1e-9
         and np.max(np.abs(err[last])) < 0.5 * STEP_SIZE
     )
+    nan = float("nan")
     return {
         "stable": stable,
-        "settling_time": _settling(t, err, t_end, 0.02 * STEP_SIZE) if stable else float("nan"),
-        "residual_rms": float(np.sqrt(np.mean((err[last] - np.mean(err[last])) ** 2))),
+        "settling_time": M.settling_after(t, err, t_end, 0.02 * STEP_SIZE) if stable else nan,
+        "residual_rms": M.deviation_rms(err[last]),
     }
-
-
-def _settling(t: np.ndarray, err: np.ndarray, t_from: float, tol: float) -> float:
-    """Time after ``t_from`` from which |err| stays within ``tol`` (0 if always; nan if
-    it is outside at the end)."""
-    after = t >= t_from
-    outside = np.nonzero(np.abs(err[after]) > tol)[0]
-    if len(outside) == 0:
-        return 0.0
-    if outside[-1] == np.count_nonzero(after) - 1:
-        return float("nan")
-    return float(t[after][outside[-1] + 1] - t_from)
 
 
 def impact_metrics(r) -> dict[str, float]:
@@ -245,8 +172,6 @@ def impact_metrics(r) -> dict[str, float]:
     half the peak excursion in the last second), ``settling_time`` (into 2 % of the peak
     excursion |q - q_d| after the impact, s), ``residual_rms`` (last second, rad) and
     ``energy_decay`` (time to 5 % of the peak oscillation energy, s; nan if never)."""
-    from varistiff.metrics import energy_decay_time
-
     nan = float("nan")
     if r.n_samples == 0:
         return {"stable": False, "settling_time": nan, "residual_rms": nan, "energy_decay": nan}
@@ -263,37 +188,15 @@ def impact_metrics(r) -> dict[str, float]:
     )
     return {
         "stable": stable,
-        "settling_time": _settling(t, err, IMPACT_T0, 0.02 * peak) if stable else nan,
-        "residual_rms": float(np.sqrt(np.mean((err[last] - np.mean(err[last])) ** 2))),
-        "energy_decay": energy_decay_time(r, IMPACT_T0) if stable else nan,
+        "settling_time": M.settling_after(t, err, IMPACT_T0, 0.02 * peak) if stable else nan,
+        "residual_rms": M.deviation_rms(err[last]),
+        "energy_decay": M.energy_decay_time(r, IMPACT_T0) if stable else nan,
     }
 
 
-SEED_MAX = 2**32 - 1
-
-
-def _check_study_args(n_cases: Any, seed: Any) -> None:
-    from varistiff.errors import ParameterError
-
-    for name, v, hi in (("n_cases", n_cases, 100_000), ("seed", seed, SEED_MAX)):
-        if isinstance(v, bool) or not isinstance(v, (int, np.integer)) or not 0 <= v <= hi:
-            raise ParameterError(
-                f"{name} = {v!r} must be an integer in [0, {hi}]", name, None, 0.0, float(hi)
-            )
-
-
-def _check_options(preset: Any, scenario: Any) -> None:
-    from varistiff.errors import ParameterError
-
-    if scenario not in SCENARIOS:
-        raise ParameterError(
-            f"scenario = {scenario!r} is unknown: valid are {', '.join(SCENARIOS)}", "scenario"
-        )
-    ok = isinstance(preset, (int, float, np.floating)) and not isinstance(preset, bool)
-    if not ok or not 0.0 <= float(preset) <= 1.0:
-        raise ParameterError(
-            f"preset = {preset!r} must be a number in [0, 1]", "preset", None, 0.0, 1.0
-        )
+# the checks of a study's arguments (shared with the robot's study)
+_check_study_args = RK.check_study_args
+_check_options = RK.check_options
 
 
 def _controller_spec(ctrl: Any, delay_steps: int) -> ControllerSpec:
@@ -316,8 +219,6 @@ def case_run(
     """The :func:`simulate_batch` case of one drawn case ``c`` under ``controller`` (a kind
     name or a dict of :class:`ControllerSpec` fields) at ``preset`` (fraction in [0, 1])
     in ``scenario`` (``"step"`` or ``"impact"``)."""
-    from varistiff.scenario import Pulse
-
     sigma = nominal.element.sigma_from_fraction(preset)
     run = dict(
         joint=_plant(nominal, c),
@@ -343,6 +244,87 @@ def case_run(
     return run
 
 
+def design_controllers(design: str | None) -> dict[str, Any]:
+    """The controllers of ``varistiff robustness --design``: None the core's design
+    (robust), "robust" or "paper" that design of state-feedback, "both" the paper's
+    design added as state-feedback-paper."""
+    ctrls: dict[str, Any] = dict(CONTROLLERS)
+    if design == "both":
+        ctrls["state-feedback-paper"] = {"kind": "state-feedback", "design": "paper"}
+    elif design is not None:
+        ctrls["state-feedback"] = {"kind": "state-feedback", "design": design}
+    return ctrls
+
+
+@functools.lru_cache(maxsize=8)
+def _draws(n: int, seed: int, sources: tuple[str, ...] | None) -> list[Case]:
+    return [restrict(c, sources) for c in draw_cases(n, seed)]
+
+
+@dataclass(frozen=True)
+class JointPhysics:
+    """How a robustness case of a single joint is simulated and measured (the physics of
+    :mod:`varistiff.sweep.robustness_kind` on a joint): a chunk's cases in one
+    ``simulate_batch`` (the core's parallel batch), measured by :func:`_metrics` or
+    :func:`impact_metrics`."""
+
+    controllers = CONTROLLERS
+    sources = SOURCES
+    extra_metrics: tuple[str, ...] = ()
+    controller_fields = F.CONTROLLER
+    controller_kind_key = "kind"
+    controller_kinds = tuple(CONTROLLERS)
+
+    def duration(self, scenario: str) -> float:
+        """Simulated seconds of one case."""
+        return IMPACT_DURATION if scenario == "impact" else DURATION
+
+    def named_controller(self, name: str) -> Any:
+        """The controller of a study file's ``name = "kind"`` entry."""
+        return name
+
+    def joint_tables(self, joint: str) -> dict[str, Any]:
+        """The joint-file tables of ``joint`` (a built-in name or a joint file)."""
+        return joint_file.to_dict(resolve_joint(joint))
+
+    def run_cases(self, study, cases, control=None):
+        """(:class:`~varistiff.sweep.robustness_kind.Outcome` or None (not finished) per
+        case, interrupted) of the study's ``cases``; a configuration the core rejects
+        raises its VaristiffError."""
+        opts = study.robustness
+        nominal = joint_of(study.joint_tables)
+        draws = _draws(study.draws, study.seed, opts.sources)
+        ctrls = dict(opts.controllers)
+        entries = [
+            case_run(
+                nominal,
+                draws[c.values["draw"]],
+                ctrls[c.values["controller"]],
+                preset=opts.preset,
+                scenario=opts.scenario,
+            )
+            for c in cases
+        ]
+        stopped = False
+        try:
+            results = simulate_batch(entries, raise_on_error=False, progress=False, control=control)
+        except SimulationInterrupted as exc:
+            results, stopped = exc.result, True
+        measure = impact_metrics if opts.scenario == "impact" else _metrics
+        outcomes = [
+            None
+            if r.params.get("interrupted")
+            else RK.Outcome(measure(r), bool(r.completed), r.error, result=r)
+            for r in results
+        ]
+        return outcomes, stopped
+
+
+#: The single joint's physics, registered for the robustness kind.
+PHYSICS = JointPhysics()
+kinds.register_physics(RK.KIND, "joint", PHYSICS)
+
+
 def study(
     joint_name: str,
     n_cases: int,
@@ -366,8 +348,9 @@ def study(
     error sources left on (:data:`SOURCES`, None: all), controllers name -> kind or dict of
     :class:`ControllerSpec` fields (None: :data:`CONTROLLERS`).
 
-    The cases run as the robustness study kind of the sweep engine
-    (:mod:`varistiff.sweep.robustness_kind`): in this process by default (chunks of the
+    The cases run as the robustness study kind of the sweep engine, on the robot's
+    code path (:func:`varistiff.sweep.robustness_kind.run_study`): in this process by
+    default (chunks of the
     core's parallel batch on all cores), or on Dask with ``workers`` (a LocalCluster of
     that many processes, 1..1024) or ``scheduler`` (``tcp://HOST:PORT`` of a running
     cluster); the result is the same. progress: None (a bar on a terminal), False, or a
@@ -376,18 +359,17 @@ def study(
     finished (``"partial": True``). cases_file: also write the finished cases, one row per
     case and controller, to this Parquet file (the columns of ``varistiff sweep``'s
     cases.parquet), also when interrupted."""
-    from varistiff.errors import SimulationInterrupted
-    from varistiff.sweep import robustness_kind as RK
-    from varistiff.sweep.in_process import run_rows
-
     _check_study_args(n_cases, seed)
     _check_options(preset, scenario)
     if sources is not None:
         _check_sources(sources)
     ctrls = dict(CONTROLLERS if controllers is None else controllers)
     options = RK.Options(
-        scenario=scenario, preset=preset, controllers=tuple(ctrls.items()),
+        scenario=scenario,
+        preset=preset,
+        controllers=tuple(ctrls.items()),
         sources=None if sources is None else tuple(sorted(set(sources))),
+        system="joint",
     )
     sweep = RK.robustness_study(joint_name, n_cases, seed, options)
     head = {
@@ -399,72 +381,15 @@ def study(
     }
     if sources is not None:
         head["sources"] = sorted(set(sources))
-    if cases_file is not None:
-        from varistiff.sweep.store import write_cases
-
-        # an empty file first: it loads Parquet's writer now (~0.3 s), not after a Ctrl-C
-        write_cases(cases_file, [], sweep)
-    if workers is None and scheduler is None:
-        rows, stopped = run_rows(sweep, control=control, progress=progress)
-    else:
-        from varistiff.sweep.engine import run_rows as run_on_dask
-
-        rows, stopped = run_on_dask(
-            sweep, scheduler=scheduler, workers=workers, control=control,
-            progress=progress if callable(progress) else None,
-        )
-    if cases_file is not None:
-        write_cases(cases_file, rows, sweep)
-    out: dict[str, Any] = {**head, "controllers": RK.summary(rows, sweep, partial=stopped)}
-    if stopped:
-        out["partial"] = True
-        done = min((v["cases_finished"] for v in out["controllers"].values()), default=0)
-        raise SimulationInterrupted(
-            f"robustness study interrupted: {done} of {n_cases} cases per controller finished",
-            out,
-        )
-    return out
-
-
-def _median(x: np.ndarray) -> float:
-    return float(np.nanmedian(x)) if np.any(np.isfinite(x)) else float("nan")
-
-
-def statistics(
-    per: dict[str, list[dict[str, Any]]], impact: bool, partial: bool = False
-) -> dict[str, dict[str, Any]]:
-    """Per-controller statistics: ``per`` maps each controller's name to the metrics of its
-    finished cases (dicts of ``stable``, ``settling_time``, ``residual_rms`` and, for the
-    impact scenario, ``energy_decay``), in draw order."""
-    out: dict[str, Any] = {}
-    decay: dict[str, np.ndarray] = {}
-    for ctrl, ms in per.items():
-        n = len(ms)
-        ts = np.array([m["settling_time"] for m in ms])
-        rr = np.array([m["residual_rms"] for m in ms])
-        stable = np.array([m["stable"] for m in ms])
-        entry = {
-            "stable_fraction": float(np.mean(stable)) if n else float("nan"),
-            "settling_time_median": _median(ts),
-            "settled_fraction": float(np.mean(np.isfinite(ts))) if n else float("nan"),
-            "residual_rms_median": _median(rr),
-            "settling_times": ts.tolist(),
-            "residual_rms": rr.tolist(),
-        }
-        if impact:
-            ed = np.array([m["energy_decay"] for m in ms])
-            entry["energy_decay_median"] = _median(ed)
-            entry["energy_decays"] = ed.tolist()
-            if not partial:
-                decay[ctrl] = ed
-        if partial:
-            entry["cases_finished"] = n
-        out[ctrl] = entry
-    if "pd" in decay:
-        for ctrl, ed in decay.items():
-            if ctrl != "pd":
-                out[ctrl]["faster_than_pd_fraction"] = faster_fraction(ed, decay["pd"])
-    return out
+    return RK.run_study(
+        sweep,
+        head,
+        workers=workers,
+        scheduler=scheduler,
+        control=control,
+        progress=progress,
+        cases_file=cases_file,
+    )
 
 
 def summarise(
@@ -491,19 +416,24 @@ def summarise(
     return out
 
 
-def faster_fraction(t: np.ndarray, t_ref: np.ndarray, factor: float = 2.0) -> float:
-    """Fraction of cases whose energy decay ``t`` is at least ``factor`` times faster than
-    ``t_ref`` of the same case (a finite ``t`` against a reference that never decays
-    counts as faster; a ``t`` that never decays never does)."""
-    t, t_ref = np.asarray(t, float), np.asarray(t_ref, float)
-    if len(t) == 0:
-        return float("nan")
-    ok = np.isfinite(t) & (~np.isfinite(t_ref) | (factor * t <= t_ref))
-    return float(np.mean(ok))
-
-
-def _summary(
-    head: dict[str, Any], results: list, n_cases: int, partial: bool = False
-) -> dict[str, Any]:
-    """The summary over :data:`CONTROLLERS` (kept for callers of the earlier API)."""
-    return summarise(head, results, n_cases, list(CONTROLLERS), partial)
+__all__ = [
+    "CONTROLLERS",
+    "ENCODER_COUNTS",
+    "PHYSICS",
+    "SCENARIOS",
+    "SEED_MAX",
+    "SOURCES",
+    "Case",
+    "case_noise",
+    "case_run",
+    "design_controllers",
+    "draw_cases",
+    "drawn_dissipation",
+    "faster_fraction",
+    "impact_metrics",
+    "restrict",
+    "scaled_element",
+    "statistics",
+    "study",
+    "summarise",
+]

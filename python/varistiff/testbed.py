@@ -17,6 +17,7 @@ The pieces are the core's own options (``SensorNoise``, ``Dissipation``, ``delay
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from dataclasses import asdict, dataclass
 from typing import Any
@@ -25,6 +26,7 @@ import numpy as np
 
 from varistiff.errors import ParameterError
 from varistiff.joints import Joint
+from varistiff.model_errors import scaled_element
 from varistiff.scenario import Dissipation, SensorNoise
 
 
@@ -80,9 +82,16 @@ class TestBed:
             _check_int(name, getattr(self, name), 1, 2**40)
         _check_int("delay_steps", self.delay_steps, 0, 16)
         _check_int("seed", self.seed, 0, 2**32 - 1)
-        for name in ("position_noise", "dtheta_std", "dq_std", "motor_coulomb",
-                     "motor_viscous", "compliance_friction", "compliance_damping_ratio",
-                     "link_coulomb"):
+        for name in (
+            "position_noise",
+            "dtheta_std",
+            "dq_std",
+            "motor_coulomb",
+            "motor_viscous",
+            "compliance_friction",
+            "compliance_damping_ratio",
+            "link_coulomb",
+        ):
             _check_float(name, getattr(self, name), 0.0, math.inf)
         _check_float("v_s", self.v_s, 0.0, math.inf, strict=True)
         for name in ("j_theta_tol", "j_q_tol", "stiffness_tol"):
@@ -96,8 +105,10 @@ class TestBed:
     def resolution(self, joint: Joint) -> tuple[float, float]:
         """The encoder steps (rad) of theta and q on ``joint``."""
         n = joint.inertias["gear_ratio"]
-        return (2 * math.pi / (self.motor_encoder_counts * max(n, 1.0)),
-                2 * math.pi / self.link_encoder_counts)
+        return (
+            2 * math.pi / (self.motor_encoder_counts * max(n, 1.0)),
+            2 * math.pi / self.link_encoder_counts,
+        )
 
     def factors(self) -> dict[str, float]:
         """The drawn mismatch factors (plant / nominal) of J_theta, J_q and the torque map."""
@@ -141,8 +152,6 @@ class TestBed:
 
     def plant(self, joint: Joint) -> Joint:
         """The bench's joint: ``joint`` with the drawn mismatch."""
-        from varistiff.robustness import scaled_element
-
         f = self.factors()
         i = joint.inertias
         return Joint(
@@ -196,10 +205,9 @@ def apply(bed: TestBed, joint: Joint, controller: Any, given: dict[str, Any]) ->
     if controller.delay_steps != 0 or "delay_steps" in controller.extra:
         raise ParameterError(
             "the controller's delay_steps and testbed are both given: the test bed sets "
-            "the delay itself", "delay_steps",
+            "the delay itself",
+            "delay_steps",
         )
-    import dataclasses
-
     return {
         "joint": bed.plant(joint),
         "controller_joint": joint,
@@ -214,17 +222,24 @@ def _check_int(name: str, v: Any, lo: int, hi: int) -> None:
     if isinstance(v, bool) or not isinstance(v, (int, np.integer)) or not lo <= v <= hi:
         raise ParameterError(
             f"testbed {name} = {v!r} must be an integer in [{lo}, {hi}]",
-            f"testbed.{name}", None, float(lo), float(hi),
+            f"testbed.{name}",
+            None,
+            float(lo),
+            float(hi),
         )
 
 
-def _check_float(name: str, v: Any, lo: float, hi: float, strict: bool = False,
-                 strict_hi: bool = False) -> None:
+def _check_float(
+    name: str, v: Any, lo: float, hi: float, strict: bool = False, strict_hi: bool = False
+) -> None:
     ok = isinstance(v, (int, float, np.floating)) and not isinstance(v, bool) and math.isfinite(v)
     ok = ok and (v > lo if strict else v >= lo) and (v < hi if strict_hi else v <= hi)
     if not ok:
         raise ParameterError(
             f"testbed {name} = {v!r} must be a finite number in {'(' if strict else '['}"
             f"{lo:g}, {hi:g}{')' if strict_hi else ']'}",
-            f"testbed.{name}", None, lo, hi,
+            f"testbed.{name}",
+            None,
+            lo,
+            hi,
         )

@@ -1,11 +1,13 @@
 """``varistiff robustness --joint NAME | --robot NAME|PATH --cases N [--seed S]
 [--preset P] [--scenario step|impact] [--design robust|paper|both]
 [--workers N | --scheduler ADDR] [--json] [--plot FILE] [--out DIR] [--quiet]``.
-A joint's cases run through the sweep engine (the robustness study kind): in this process
-by default, on Dask with ``--workers`` or ``--scheduler``; a robot's run in this process
-(``varistiff.robot_robustness``). Ctrl-C prints the study over the cases that finished
-(marked partial; also in DIR/summary.json with ``--out``, the finished cases in
-DIR/cases.parquet) and exits 130."""
+A joint's cases and a robot's run through the sweep engine on one code path (the
+robustness study kind, :mod:`varistiff.sweep.robustness_kind`; the physics of a case are
+``varistiff.robustness``'s or ``varistiff.robot_robustness``'s): in this process by
+default, on Dask with ``--workers`` or ``--scheduler``. ``--out DIR`` writes
+DIR/summary.json and DIR/cases.parquet (one row per case, the columns of ``varistiff
+sweep``'s). Ctrl-C prints the study over the cases that finished (marked partial; also in
+DIR/summary.json and DIR/cases.parquet with ``--out``) and exits 130."""
 
 from __future__ import annotations
 
@@ -16,15 +18,29 @@ from pathlib import Path
 from rich.console import Console
 from rich.table import Table
 
+from varistiff import robot_robustness, robustness
 from varistiff.errors import ParameterError, SimulationInterrupted, VaristiffError
+from varistiff.joint_file import looks_like_path
+from varistiff.joints import builtin_joints
+from varistiff.plots import _mpl
 
 from ._common import bounded_int, dumps, fraction
+from .sweep_cmd import _Bar
+
+#: The statistics per controller that --json prints (those the study has).
+_KEYS = (
+    "stable_fraction",
+    "settling_time_median",
+    "settled_fraction",
+    "residual_rms_median",
+    "static_error_median",
+    "energy_decay_median",
+    "faster_than_pd_fraction",
+)
 
 
 def _seed(text: str) -> int:
-    from varistiff.robustness import SEED_MAX
-
-    return bounded_int("seed", 0, SEED_MAX)(text)
+    return bounded_int("seed", 0, robustness.SEED_MAX)(text)
 
 
 _cases = bounded_int("cases", 1, 100000)
@@ -49,16 +65,14 @@ def _dask_options(args: argparse.Namespace) -> dict:
     return {"workers": args.workers, "scheduler": args.scheduler}
 
 
-def _case_bar(args: argparse.Namespace, dask: dict):
+def _case_bar(args: argparse.Namespace, dask: dict, label: str):
     """On Dask, the sweep's bar of cases (rate, ETA) on a terminal; in this process the
     study's own bar of simulated time (None here)."""
     import contextlib
 
     if not dask:
         return contextlib.nullcontext()
-    from .sweep_cmd import _Bar
-
-    return _Bar(f"robustness {args.joint}", not args.quiet and sys.stderr.isatty())
+    return _Bar(f"robustness {label}", not args.quiet and sys.stderr.isatty())
 
 
 def add_parser(sub: argparse._SubParsersAction) -> None:
@@ -69,13 +83,11 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
         "--robot",
         default=None,
         help="instead of --joint: a built-in robot (planar_2r, arm7), URDF or robot file; "
-        "compares the robot controllers (robot_robustness_cmd)",
+        "compares the robot controllers (varistiff.robot_robustness)",
     )
     p.add_argument("--cases", type=_cases, default=50, help="number of drawn cases")
     p.add_argument("--seed", type=_seed, default=0, help="random seed, 0 .. 2^32 - 1")
-    p.add_argument(
-        "--preset", type=fraction, default=0.5, help="stiffness preset fraction, 0 .. 1"
-    )
+    p.add_argument("--preset", type=fraction, default=0.5, help="stiffness preset fraction, 0 .. 1")
     p.add_argument(
         "--scenario",
         choices=("step", "impact"),
@@ -90,56 +102,58 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
         "design added as state-feedback-paper)",
     )
     p.add_argument(
-        "--workers", type=_workers, default=None,
+        "--workers",
+        type=_workers,
+        default=None,
         help="run on a Dask LocalCluster of N worker processes (default: in this process)",
     )
-    p.add_argument(
-        "--scheduler", default=None, help="run on the Dask cluster at tcp://HOST:PORT"
-    )
+    p.add_argument("--scheduler", default=None, help="run on the Dask cluster at tcp://HOST:PORT")
     p.add_argument("--json", action="store_true", help="print a JSON object")
     p.add_argument("--plot", default=None, help="write a box plot of settling times (PNG)")
     p.add_argument(
-        "--out", default=None,
-        help="also write DIR/summary.json (and, for a joint, DIR/cases.parquet)",
+        "--out",
+        default=None,
+        help="also write DIR/summary.json and DIR/cases.parquet (one row per case)",
     )
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     p.set_defaults(func=_run)
 
 
-def _run(args: argparse.Namespace) -> int:
-    from varistiff.joint_file import looks_like_path
-    from varistiff.joints import builtin_joints
-    from varistiff.robustness import CONTROLLERS, study
-
-    if args.robot is not None or args.joint is None:
-        from .robot_robustness_cmd import run_robot
-
-        return run_robot(args)
+def _system(args: argparse.Namespace):
+    """(the study function, its label) of ``--joint`` or ``--robot``, checked."""
+    if args.robot is None and args.joint is None:
+        raise ParameterError("one of --joint or --robot is required", "joint")
+    if args.robot is not None and args.joint is not None:
+        raise ParameterError("--joint and --robot exclude each other: give one", "robot")
+    if args.robot is not None:
+        if args.plot is not None:
+            raise ParameterError("--plot is not available with --robot", "plot")
+        return robot_robustness, args.robot
     if args.joint not in builtin_joints() and not looks_like_path(args.joint):
         raise ParameterError(
             f"joint = {args.joint!r} is unknown: valid names are {', '.join(builtin_joints())}",
             "joint",
         )
+    return robustness, args.joint
+
+
+def _run(args: argparse.Namespace) -> int:
+    physics, label = _system(args)
     dask = _dask_options(args)
     out_dir = None
     if args.out is not None:
         out_dir = Path(args.out)
         out_dir.mkdir(parents=True, exist_ok=True)
     try:
-        ctrls = dict(CONTROLLERS)
-        if args.design == "both":
-            ctrls["state-feedback-paper"] = {"kind": "state-feedback", "design": "paper"}
-        elif args.design is not None:
-            ctrls["state-feedback"] = {"kind": "state-feedback", "design": args.design}
-        with _case_bar(args, dask) as bar:
-            res = study(
-                args.joint,
+        with _case_bar(args, dask, label) as bar:
+            res = physics.study(
+                label,
                 args.cases,
                 args.seed,
                 progress=bar if bar is not None else (False if args.quiet else None),
                 preset=args.preset,
                 scenario=args.scenario,
-                controllers=ctrls,
+                controllers=physics.design_controllers(args.design),
                 cases_file=None if out_dir is None else out_dir / "cases.parquet",
                 **dask,
             )
@@ -154,8 +168,8 @@ def _run(args: argparse.Namespace) -> int:
         _plot(res, args.plot)
     if out_dir is not None:
         (out_dir / "summary.json").write_text(dumps({"partial": partial, **res}) + "\n")
+    _report(args, res, label)
     if partial:
-        _report(args, res)
         done = min(v["cases_finished"] for v in res["controllers"].values())
         where = f"; partial outputs in {out_dir}" if out_dir is not None else ""
         print(
@@ -163,34 +177,21 @@ def _run(args: argparse.Namespace) -> int:
             file=sys.stderr,
         )
         return 130
-    _report(args, res)
     return 0
 
 
-def _report(args: argparse.Namespace, res) -> None:
+def _report(args: argparse.Namespace, res, label: str) -> None:
     if args.json:
         slim = {
             **res,
             "controllers": {
-                k: {
-                    m: v[m]
-                    for m in (
-                        "stable_fraction",
-                        "settling_time_median",
-                        "settled_fraction",
-                        "residual_rms_median",
-                        "energy_decay_median",
-                        "faster_than_pd_fraction",
-                    )
-                    if m in v
-                }
-                for k, v in res["controllers"].items()
+                k: {m: v[m] for m in _KEYS if m in v} for k, v in res["controllers"].items()
             },
         }
         print(dumps(slim))
         return
     title = (
-        f"robustness of {args.joint} ({args.scenario}, preset {args.preset}): "
+        f"robustness of {res.get('robot', label)} ({args.scenario}, preset {args.preset}): "
         f"{args.cases} cases, seed {args.seed}"
     )
     if res.get("partial"):
@@ -200,8 +201,6 @@ def _report(args: argparse.Namespace, res) -> None:
 
 def _plot(res, path: str) -> None:
     import numpy as np
-
-    from varistiff.plots import _mpl
 
     plt = _mpl()
     fig, axes = plt.subplots(1, 2, figsize=(3.0 + 1.6 * len(res["controllers"]), 4.0))

@@ -9,6 +9,7 @@ import json
 import sys
 
 from varistiff.errors import ParameterError, VaristiffError
+from varistiff.sweep import SweepInterrupted, load_study, run_sweep
 
 
 def _count(name: str, hi: int):
@@ -35,12 +36,16 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
         "--scheduler", default=None, help="tcp://HOST:PORT of a dask scheduler (default: local)"
     )
     p.add_argument(
-        "--workers", type=_count("--workers", 1024), default=2,
+        "--workers",
+        type=_count("--workers", 1024),
+        default=2,
         help="local worker processes (without --scheduler)",
     )
     p.add_argument("--resume", action="store_true", help="run only the cases missing in --out")
     p.add_argument(
-        "--chunk-size", type=_count("--chunk-size", 100_000), default=None,
+        "--chunk-size",
+        type=_count("--chunk-size", 100_000),
+        default=None,
         help="cases per task (default: sized so that a task takes about 0.25 s)",
     )
     p.add_argument("--quiet", action="store_true", help="no progress bar")
@@ -67,9 +72,15 @@ class _Bar:
             )
 
             self.bar = Progress(
-                TextColumn("{task.description}"), BarColumn(), MofNCompleteColumn(),
-                TaskProgressColumn(), TextColumn("{task.fields[rate]}"), TextColumn("ETA"),
-                TimeRemainingColumn(), console=Console(stderr=True), transient=True,
+                TextColumn("{task.description}"),
+                BarColumn(),
+                MofNCompleteColumn(),
+                TaskProgressColumn(),
+                TextColumn("{task.fields[rate]}"),
+                TextColumn("ETA"),
+                TimeRemainingColumn(),
+                console=Console(stderr=True),
+                transient=True,
             )
             self.bar.__enter__()
         return self
@@ -103,8 +114,6 @@ def _run(args: argparse.Namespace) -> int:
             f"varistiff sweep needs dask.distributed and pyarrow ({exc}): "
             "pip install 'varistiff[sweep]'"
         ) from None
-    from varistiff.sweep import SweepInterrupted, load_study, run_sweep
-
     study = load_study(args.study)
     if args.scheduler is not None and not args.scheduler.strip():
         raise ParameterError("--scheduler is empty: give tcp://HOST:PORT", "--scheduler")
@@ -112,8 +121,13 @@ def _run(args: argparse.Namespace) -> int:
     try:
         with _Bar(f"sweep {study.name}", enabled) as bar:
             res = run_sweep(
-                study, args.out, scheduler=args.scheduler, workers=args.workers,
-                resume=args.resume, chunk=args.chunk_size, progress=bar,
+                study,
+                args.out,
+                scheduler=args.scheduler,
+                workers=args.workers,
+                resume=args.resume,
+                chunk=args.chunk_size,
+                progress=bar,
             )
     except SweepInterrupted as exc:
         print(

@@ -27,8 +27,11 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+from varistiff.errors import ParameterError
 from varistiff.interrupts import FirstSigintStops
-from varistiff.sweep.run import case_seconds, run_chunk
+from varistiff.sweep.plot import summary_plot
+from varistiff.sweep.run import _fail, _row, case_seconds, run_chunk
+from varistiff.sweep.store import Store
 from varistiff.sweep.study import Study
 
 RESUBMIT = 3
@@ -184,8 +187,6 @@ def _cluster(scheduler: str | None, workers: int | None) -> _Cluster:
         try:
             return _Cluster(Client(scheduler, timeout="20s"))
         except (ValueError, TypeError) as exc:  # not an address (OSError: no answer)
-            from varistiff.errors import ParameterError
-
             raise ParameterError(
                 f"scheduler = {scheduler!r} is not a scheduler address ({exc}): give "
                 "tcp://HOST:PORT",
@@ -203,8 +204,6 @@ def _n_workers(client) -> int:
 
 def _single_case_rows(study: Study, ids: list[int], exc: BaseException) -> list[dict]:
     """Rows of cases whose task raised (a bug, not a case's typed error)."""
-    from varistiff.sweep.run import _fail, _row
-
     return [_fail(_row(study, study.case(i)), exc) for i in ids]
 
 
@@ -283,8 +282,6 @@ def run_sweep(
     plot: write DIR/summary.png (see :mod:`varistiff.sweep.plot`).
     Ctrl-C raises :class:`SweepInterrupted` after writing cases.parquet of the cases done.
     """
-    from varistiff.sweep.store import Store
-
     t0 = time.monotonic()
     store = Store(out, study, resume)
     total = study.n_cases
@@ -324,8 +321,6 @@ def run_sweep(
             cluster.close()
     table = store.merge()
     if plot:
-        from varistiff.sweep.plot import summary_plot
-
         summary_plot(study, table, store.dir / "summary.png")
     failed = sum(e is not None for e in table["error_class"].to_pylist())
     return SweepResult(

@@ -17,6 +17,8 @@ from collections.abc import Callable
 from typing import Any
 
 from varistiff.errors import SimulationInterrupted
+from varistiff.long_run import RunControl, _SigintCancels
+from varistiff.progress import SimulationProgress
 from varistiff.sweep.run import ChunkInterrupted, case_seconds, run_chunk
 from varistiff.sweep.study import Study
 
@@ -43,9 +45,6 @@ def run_rows(
     interrupted). Ctrl-C (SIGINT on the main thread) or ``control.cancel()`` stops the
     running chunk and keeps its finished cases. progress: None (a bar of simulated time on
     a terminal for runs beyond 2 s), False, or a callable ``(done, total)`` of cases."""
-    from varistiff.long_run import RunControl, _SigintCancels
-    from varistiff.progress import SimulationProgress
-
     control = control if control is not None else RunControl()
     ids = study.run_order(range(study.n_cases))
     k = chunk or chunk_size(study)
@@ -54,9 +53,10 @@ def run_rows(
     periods = round(study_seconds(study) * 1000.0) * len(ids)  # at 1 kHz (robustness)
     rows: list[dict] = []
     stopped = False
-    with SimulationProgress(control, periods, 1000.0, study.name, bar), _SigintCancels(
-        control
-    ) as sigint:
+    with (
+        SimulationProgress(control, periods, 1000.0, study.name, bar),
+        _SigintCancels(control) as sigint,
+    ):
         for a in range(0, len(ids), k):
             if control.cancelled:
                 stopped = True
@@ -78,6 +78,6 @@ def run_rows(
 
 def study_seconds(study: Study) -> float:
     """Simulated seconds of one case (for the progress bar)."""
-    if study.kind == "robustness":
+    if study.kind != "simulate":
         return study.robustness.case_seconds()
     return float(study.base["scenario"]["duration"])

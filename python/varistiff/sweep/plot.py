@@ -7,6 +7,7 @@ from pathlib import Path
 
 import numpy as np
 
+from varistiff.plots import _mpl
 from varistiff.sweep.study import Study
 
 
@@ -17,8 +18,6 @@ def _numeric(col) -> bool:
 def summary_plot(study: Study, table, path: str | Path) -> Path | None:
     """Writes the summary plot of ``table`` (cases.parquet) to ``path``; None when no
     swept field is a number or a category (nothing to plot against)."""
-    from varistiff.plots import _mpl
-
     df = table.to_pandas() if hasattr(table, "to_pandas") else table
     metric = study.metric
     axes_fields = [p for p, _ in study.grid] or [d.path for d in study.draws_spec]

@@ -1,47 +1,86 @@
-"""The robustness study (:mod:`varistiff.robustness`, docs/robustness.md) as a study kind:
-the one code path of its cases, for ``varistiff robustness`` (in this process or on Dask)
-and ``varistiff sweep`` alike.
+"""The Monte-Carlo robustness study (docs/robustness.md) as a study kind of the sweep
+engine: the one code path of its cases for a single joint and a robot alike, for
+``varistiff robustness`` (in this process or on Dask) and ``varistiff sweep``.
 
-Its cases are the Monte-Carlo draws times the controllers: case id = controller index x
-draws + draw index. Each case is built by :func:`varistiff.robustness.case_run` and
-measured by robustness.py's own metrics, in any scenario (step, impact), at any preset,
-for any controllers (the command's state-feedback, pd, fixed-gain, and the paper's design
-beside or instead of the robust one) and error sources. :func:`summary` turns the rows
-into the command's per-controller statistics.
+Its cases are the drawn sets of model errors times the controllers: case id = controller
+index x draws + draw index; they run draw by draw, every controller of a draw together.
+How one case is simulated and measured is the system's physics, registered in
+:mod:`varistiff.sweep.kinds` (the single joint's :mod:`varistiff.robustness`, the robot's
+:mod:`varistiff.robot_robustness`): ``controllers`` (the default set), ``sources``,
+``extra_metrics`` (metrics beyond :data:`METRICS`), ``duration(scenario)`` (simulated
+seconds of a case), ``named_controller(name)`` and ``controller_fields`` (the study file's
+controller entries), and ``run_cases(study, cases, control)`` -> (one
+:class:`Outcome` or None (not finished) per case, interrupted). Everything else here,
+the rows, the statistics (:func:`summary`) and the run in this process or on Dask
+(:func:`run_study`), is the same for both.
 """
 
 from __future__ import annotations
 
-import functools
+import dataclasses
 import math
 from dataclasses import dataclass
+from importlib import resources
 from typing import Any
 
-from varistiff import robustness as R
-from varistiff.errors import SimulationInterrupted, VaristiffError
+import numpy as np
 
-#: Metrics of every robustness case; the impact scenario adds ``energy_decay``.
+from varistiff.errors import ParameterError, SimulationInterrupted, VaristiffError
+from varistiff.sweep import engine, in_process, kinds, store
+from varistiff.sweep import fields as F
+from varistiff.sweep import study as S
+from varistiff.sweep.run import ChunkInterrupted
+
+KIND = "robustness"
+#: Metrics of every robustness case; the physics may add some (a robot's
+#: ``static_error``), the impact scenario adds ``energy_decay``.
 METRICS = ("stable", "settling_time", "residual_rms")
+SCENARIOS = ("step", "impact")
+PRESET = 0.5
+SEED_MAX = 2**32 - 1
+
+
+def physics(system: str) -> Any:
+    """The physics of a robustness case on ``system`` (``"joint"`` or ``"robot"``)."""
+    return kinds.physics(KIND, system)
+
+
+@dataclass(frozen=True)
+class Outcome:
+    """One finished case: its ``metrics`` (``stable`` and the kind's metrics), whether the
+    run ``completed``, its ``error`` (None, or the message of ``error_class``) and the
+    run ``result`` (for its trajectory)."""
+
+    metrics: dict[str, Any]
+    completed: bool
+    error: str | None = None
+    error_class: str = "SimulationError"
+    result: Any = None
 
 
 @dataclass(frozen=True)
 class Options:
     """What a robustness study runs: ``scenario`` ("step" or "impact"), ``preset``
-    (fraction of the sigma range, [0, 1]), ``controllers`` ((name, kind or dict of
-    :class:`~varistiff.ControllerSpec` fields) pairs, in order), ``sources`` (the error
-    sources left on, :data:`varistiff.robustness.SOURCES`; None: all)."""
+    (fraction of the sigma range, [0, 1]), ``controllers`` ((name, spec) pairs in order:
+    a joint's kind or dict of :class:`~varistiff.ControllerSpec` fields, a robot's
+    keywords of :func:`varistiff.simulate`; empty: the system's default set), ``sources``
+    (the error sources left on; None: all), ``system`` ("joint" or "robot", whose physics
+    runs the cases) and ``joints`` (a robot's joints as joint-file tables, one per joint;
+    empty: every joint the study's joint)."""
 
     scenario: str = "step"
-    preset: float = R.PRESET
-    controllers: tuple[tuple[str, Any], ...] = tuple(R.CONTROLLERS.items())
+    preset: float = PRESET
+    controllers: tuple[tuple[str, Any], ...] = ()
     sources: tuple[str, ...] | None = None
+    system: str = "joint"
+    joints: tuple[Any, ...] = dataclasses.field(default=(), compare=False, repr=False)
 
     def __post_init__(self) -> None:
+        ctrls = self.controllers or tuple(physics(self.system).controllers.items())
         # one form per controller (a table with its kind), so that a study file written
         # from these options reads back equal, in the same order
         ctrls = tuple(
-            (name, {"kind": spec} if isinstance(spec, str) else dict(spec))
-            for name, spec in self.controllers
+            (name, {"kind": spec} if isinstance(spec, str) else dict(spec)) for name, spec in ctrls
         )
         object.__setattr__(self, "controllers", ctrls)
 
@@ -53,11 +92,21 @@ class Options:
     @property
     def metrics(self) -> tuple[str, ...]:
         """The metric columns of its cases."""
-        return (*METRICS, "energy_decay") if self.scenario == "impact" else METRICS
+        out = (*METRICS, *physics(self.system).extra_metrics)
+        return (*out, "energy_decay") if self.scenario == "impact" else out
 
     def case_seconds(self) -> float:
         """The simulated duration of one case (s)."""
-        return R.IMPACT_DURATION if self.scenario == "impact" else R.DURATION
+        return physics(self.system).duration(self.scenario)
+
+    def run_order(self, draws: int, ids) -> list[int]:
+        """``ids`` draw by draw, every controller of a draw together, so that an
+        interrupted study compares the controllers on the same draws."""
+        return sorted(ids, key=lambda i: (i % draws, i // draws))
+
+    def run_chunk(self, study, case_ids, make_row, fail, trajectory, control=None):
+        """Rows (and trajectories) of cases ``case_ids`` (:func:`run_robustness_chunk`)."""
+        return run_robustness_chunk(study, case_ids, make_row, fail, trajectory, control)
 
     def to_dict(self) -> dict[str, Any]:
         """The [robustness] table of a study file."""
@@ -68,61 +117,97 @@ class Options:
         return out
 
 
-@functools.lru_cache(maxsize=8)
-def _draws(n: int, seed: int, sources: tuple[str, ...] | None) -> list:
-    return [R.restrict(c, sources) for c in R.draw_cases(n, seed)]
-
-
 def run_order(study, ids) -> list[int]:
-    """``ids`` in the order to run them: draw by draw, every controller of a draw
-    together, so that an interrupted study compares the controllers on the same draws."""
-    return sorted(ids, key=lambda i: (i % study.draws, i // study.draws))
+    """``ids`` in the order to run them (:meth:`Options.run_order`)."""
+    return study.robustness.run_order(study.draws, ids)
 
 
 def run_robustness_chunk(study, case_ids, make_row, fail, trajectory, control=None):
-    """Rows (and trajectories) of robustness cases ``case_ids``: one ``simulate_batch``.
-    Ctrl-C (or ``control.cancel()``) raises :class:`~varistiff.sweep.run.ChunkInterrupted`
+    """Rows (and trajectories) of robustness cases ``case_ids``, simulated by the
+    system's physics. Ctrl-C (or ``control.cancel()``) raises :class:`ChunkInterrupted`
     with the rows of the cases that finished."""
-    from varistiff.simulation import simulate_batch
-    from varistiff.sweep.run import ChunkInterrupted, _joint_of
-
     opts: Options = study.robustness
-    nominal = _joint_of(study.joint_tables)
-    draws = _draws(study.draws, study.seed, opts.sources)
-    ctrls = dict(opts.controllers)
     cases = [study.case(i) for i in case_ids]
     rows = [make_row(study, c) for c in cases]
-    entries = [
-        R.case_run(
-            nominal, draws[c.values["draw"]], ctrls[c.values["controller"]],
-            preset=opts.preset, scenario=opts.scenario,
-        )
-        for c in cases
-    ]
-    trajectories: dict[int, bytes] = {}
-    stopped = None
     try:
-        results = simulate_batch(entries, raise_on_error=False, progress=False, control=control)
-    except SimulationInterrupted as exc:
-        results, stopped = exc.result, exc
-    except VaristiffError as exc:
-        return [fail(r, exc) for r in rows], trajectories
-    measure = R.impact_metrics if opts.scenario == "impact" else R._metrics
+        outcomes, stopped = physics(study.system).run_cases(study, cases, control)
+    except VaristiffError as exc:  # the chunk's configuration: every case records it
+        return [fail(r, exc) for r in rows], {}
+    trajectories: dict[int, bytes] = {}
     done = []
-    for row, r in zip(rows, results, strict=True):
-        if r.params.get("interrupted"):  # not finished: not a case of the partial study
+    for row, o in zip(rows, outcomes, strict=True):
+        if o is None:  # not finished: not a case of the partial study
             continue
-        m = measure(r)
-        row.update({k: m[k] for k in opts.metrics}, completed=bool(r.completed))
+        m = o.metrics
+        row.update({k: m[k] for k in opts.metrics}, completed=bool(o.completed))
         row["stable"] = 1.0 if m["stable"] else 0.0
-        if r.error is not None:  # kept in the statistics, as the robustness command does
-            row.update(error=r.error.replace("\n", " "), error_class="SimulationError")
-        if study.trajectories:
-            trajectories[row["case_id"]] = trajectory(r)
+        if o.error is not None:  # kept in the statistics, as the robustness command does
+            row.update(error=o.error.replace("\n", " "), error_class=o.error_class)
+        if study.trajectories and o.result is not None:
+            trajectories[row["case_id"]] = trajectory(o.result)
         done.append(row)
-    if stopped is not None:
+    if stopped:
         raise ChunkInterrupted(done, trajectories)
     return done, trajectories
+
+
+# Statistics ------------------------------------------------------------------------------
+def median(x: np.ndarray) -> float:
+    """The median of the finite values (nan if there is none)."""
+    return float(np.nanmedian(x)) if np.any(np.isfinite(x)) else float("nan")
+
+
+def faster_fraction(t: np.ndarray, t_ref: np.ndarray, factor: float = 2.0) -> float:
+    """Fraction of cases whose energy decay ``t`` is at least ``factor`` times faster than
+    ``t_ref`` of the same case (a finite ``t`` against a reference that never decays
+    counts as faster; a ``t`` that never decays never does)."""
+    t, t_ref = np.asarray(t, float), np.asarray(t_ref, float)
+    if len(t) == 0:
+        return float("nan")
+    ok = np.isfinite(t) & (~np.isfinite(t_ref) | (factor * t <= t_ref))
+    return float(np.mean(ok))
+
+
+def statistics(
+    per: dict[str, list[dict[str, Any]]],
+    impact: bool,
+    partial: bool = False,
+    extra: tuple[str, ...] = (),
+) -> dict[str, dict[str, Any]]:
+    """Per-controller statistics: ``per`` maps each controller's name to the metrics of its
+    finished cases (dicts of ``stable``, ``settling_time``, ``residual_rms``, the
+    ``extra`` metrics (each reported as its median) and, for the impact scenario,
+    ``energy_decay``), in draw order."""
+    out: dict[str, Any] = {}
+    decay: dict[str, np.ndarray] = {}
+    for ctrl, ms in per.items():
+        n = len(ms)
+        ts = np.array([m["settling_time"] for m in ms], float)
+        rr = np.array([m["residual_rms"] for m in ms], float)
+        stable = np.array([m["stable"] for m in ms], bool)
+        entry = {
+            "stable_fraction": float(np.mean(stable)) if n else float("nan"),
+            "settling_time_median": median(ts),
+            "settled_fraction": float(np.mean(np.isfinite(ts))) if n else float("nan"),
+            "residual_rms_median": median(rr),
+        }
+        for k in extra:
+            entry[f"{k}_median"] = median(np.array([m[k] for m in ms], float))
+        entry.update(settling_times=ts.tolist(), residual_rms=rr.tolist())
+        if impact:
+            ed = np.array([m["energy_decay"] for m in ms], float)
+            entry["energy_decay_median"] = median(ed)
+            entry["energy_decays"] = ed.tolist()
+            if not partial:
+                decay[ctrl] = ed
+        if partial:
+            entry["cases_finished"] = n
+        out[ctrl] = entry
+    if "pd" in decay:
+        for ctrl, ed in decay.items():
+            if ctrl != "pd":
+                out[ctrl]["faster_than_pd_fraction"] = faster_fraction(ed, decay["pd"])
+    return out
 
 
 def _rows_of(table) -> list[dict[str, Any]]:
@@ -132,63 +217,207 @@ def _rows_of(table) -> list[dict[str, Any]]:
     return df.to_dict("records")
 
 
+#: cases.parquet columns that are no metric.
+_NOT_METRICS = ("case_id", "seed", "controller", "draw", "completed", "error", "error_class")
+
+
 def summary(table, study=None, partial: bool = False) -> dict[str, dict[str, Any]]:
     """Per-controller statistics of robustness cases (rows as dicts, or a pyarrow table or
-    pandas frame of cases.parquet), as :func:`varistiff.robustness.study` reports them:
-    over each controller's finished draws in draw order. ``study``: gives the controllers'
-    order and the scenario (None: read from the rows). A case whose configuration failed
-    (an error other than a run's SimulationError) raises it as a VaristiffError."""
+    pandas frame of cases.parquet), as ``varistiff robustness`` reports them: over each
+    controller's finished draws in draw order. ``study``: gives the controllers' order,
+    the scenario and the metrics (None: read from the rows). A case whose configuration
+    failed (an error other than a run's SimulationError) raises it as a VaristiffError."""
     rows = sorted(_rows_of(table), key=lambda r: r["case_id"])
     for r in rows:
         if r.get("error_class") not in (None, "SimulationError") and not _isnan(r["error_class"]):
             raise VaristiffError(f"robustness case {r['case_id']}: {r['error']}")
     if study is not None:
-        names, impact = study.robustness.names, study.robustness.scenario == "impact"
+        names, metrics = study.robustness.names, study.robustness.metrics
     else:
         names = list(dict.fromkeys(r["controller"] for r in rows))
-        impact = bool(rows) and "energy_decay" in rows[0]
+        metrics = tuple(k for k in rows[0] if k not in _NOT_METRICS) if rows else METRICS
+    impact = "energy_decay" in metrics
+    extra = tuple(k for k in metrics if k not in (*METRICS, "energy_decay"))
     per: dict[str, list[dict[str, Any]]] = {n: [] for n in names}
     for r in sorted(rows, key=lambda r: r["draw"]):
         per[r["controller"]].append(
-            {"stable": r["stable"] == 1.0, **{k: r[k] for k in METRICS[1:]},
-             **({"energy_decay": r["energy_decay"]} if impact else {})}
+            {"stable": r["stable"] == 1.0, **{k: r[k] for k in metrics if k != "stable"}}
         )
-    return R.statistics(per, impact, partial)
+    return statistics(per, impact, partial, extra)
 
 
 def _isnan(x: Any) -> bool:
     return isinstance(x, float) and math.isnan(x)
 
 
+# Checks and the study file ---------------------------------------------------------------
+def check_study_args(n_cases: Any, seed: Any) -> None:
+    """n_cases in [0, 100000] and seed in [0, 2^32 - 1], integers (ParameterError)."""
+    for name, v, hi in (("n_cases", n_cases, 100_000), ("seed", seed, SEED_MAX)):
+        if isinstance(v, bool) or not isinstance(v, (int, np.integer)) or not 0 <= v <= hi:
+            raise ParameterError(
+                f"{name} = {v!r} must be an integer in [0, {hi}]", name, None, 0.0, float(hi)
+            )
+
+
+def check_options(preset: Any, scenario: Any) -> None:
+    """scenario one of :data:`SCENARIOS`, preset a number in [0, 1] (ParameterError)."""
+    if scenario not in SCENARIOS:
+        raise ParameterError(
+            f"scenario = {scenario!r} is unknown: valid are {', '.join(SCENARIOS)}", "scenario"
+        )
+    ok = isinstance(preset, (int, float, np.floating)) and not isinstance(preset, bool)
+    if not ok or not 0.0 <= float(preset) <= 1.0:
+        raise ParameterError(
+            f"preset = {preset!r} must be a number in [0, 1]", "preset", None, 0.0, 1.0
+        )
+
+
+def parse_options(ctx, data: dict, system: str) -> Options:
+    """The [robustness] table of a study file: scenario, preset, sources and controllers
+    (name = a controller of the system's default set, or a table of its fields), all
+    optional (docs/sweeps.md)."""
+    ph = physics(system)
+    tab = S._table(ctx, data, "robustness")
+    S._keys(ctx, tab, ("scenario", "preset", "sources", "controllers"), "robustness")
+    kw: dict[str, Any] = {"system": system}
+    if "scenario" in tab:
+        kw["scenario"] = S._checked(
+            ctx, "robustness.scenario", F.Field("str", choices=SCENARIOS), tab["scenario"]
+        )
+    if "preset" in tab:
+        kw["preset"] = S._checked(ctx, "robustness.preset", F.SCENARIO["preset"], tab["preset"])
+    if "sources" in tab:
+        src = tab["sources"]
+        if not isinstance(src, list):
+            raise ctx.fail("robustness.sources", "has the wrong type: an array of names", src)
+        f = F.Field("str", choices=ph.sources)
+        kw["sources"] = tuple(sorted({S._checked(ctx, "robustness.sources", f, x) for x in src}))
+    if "controllers" in tab:
+        ctrls = S._table(ctx, tab, "controllers")
+        if not ctrls:
+            raise ctx.fail("robustness.controllers", "is empty: name at least one controller")
+        fields, kind_key = ph.controller_fields, ph.controller_kind_key
+        names = F.Field("str", choices=tuple(ph.controllers))
+        out = []
+        for name, spec in ctrls.items():
+            key = f"robustness.controllers.{name}"
+            if isinstance(spec, dict):
+                S._keys(ctx, spec, tuple(fields), key)
+                if kind_key not in spec:
+                    raise ctx.fail(
+                        f"{key}.{kind_key}", "is missing (a controller kind is required)"
+                    )
+                spec = {k: S._checked(ctx, f"{key}.{k}", fields[k], v) for k, v in spec.items()}
+                spec.update({k: tuple(v) for k, v in spec.items() if isinstance(v, list)})
+                kinds_f = F.Field("str", choices=ph.controller_kinds)
+                S._checked(ctx, f"{key}.{kind_key}", kinds_f, spec[kind_key])
+            else:
+                spec = ph.named_controller(S._checked(ctx, key, names, spec))
+            out.append((name, spec))
+        kw["controllers"] = tuple(out)
+    return Options(**kw)
+
+
+kinds.register_kind(KIND, parse_options)
+
+
 def study_file():
     """The shipped robustness study file (``varistiff/data/studies/robustness.toml``)."""
-    from importlib import resources
-
     return resources.files("varistiff") / "data" / "studies" / "robustness.toml"
 
 
-def robustness_study(
-    joint: str, n_cases: int, seed: int = 0, options: Options | None = None
-):
+def study_of(
+    system: str,
+    label: str,
+    joint_tables: dict[str, Any],
+    n_cases: int,
+    seed: int,
+    options: Options,
+    robot_urdf: str | None = None,
+) -> S.Study:
+    """The shipped robustness study with its system (``system`` "joint" or "robot",
+    ``label`` its name, the joint's tables and a robot's URDF text), draws, seed and
+    options replaced."""
+    s = dataclasses.replace(
+        S.load(study_file()),
+        system=system,
+        joint_tables=joint_tables,
+        robot_urdf=robot_urdf,
+        system_label=label,
+        draws=n_cases,
+        seed=seed,
+        robustness=options,
+    )
+    return dataclasses.replace(s, text=S.dumps(s))
+
+
+def robustness_study(joint: str, n_cases: int, seed: int = 0, options: Options | None = None):
     """The shipped robustness study with its joint (built-in name or joint file), draws,
     seed and options replaced: what ``varistiff robustness --joint J --cases N --seed S``
     (with its ``--preset``, ``--scenario``, ``--design``) runs."""
-    import dataclasses
-
-    from varistiff.sweep.study import dumps, load
-
-    s = dataclasses.replace(
-        load(study_file()), joint_tables=_joint_tables(joint), system_label=joint,
-        draws=n_cases, seed=seed, robustness=options or Options(),
+    return study_of(
+        "joint", joint, physics("joint").joint_tables(joint), n_cases, seed, options or Options()
     )
-    return dataclasses.replace(s, text=dumps(s))
 
 
-def _joint_tables(joint: str) -> dict[str, Any]:
-    from varistiff import joint_file
-    from varistiff.joints import joint as resolve_joint
+# The run -----------------------------------------------------------------------------------
+def run_study(
+    study: S.Study,
+    head: dict[str, Any],
+    *,
+    workers: int | None = None,
+    scheduler: str | None = None,
+    control: Any = None,
+    progress: Any = None,
+    cases_file: Any = None,
+) -> dict[str, Any]:
+    """Runs robustness ``study`` (a joint's or a robot's) and returns ``head`` with its
+    per-controller statistics (:func:`summary`) under ``controllers``: in this process by
+    default (:func:`varistiff.sweep.in_process.run_rows`), or on Dask with ``workers`` (a
+    LocalCluster of that many processes) or ``scheduler`` (``tcp://HOST:PORT``); the
+    result is the same. progress: None (a bar on a terminal), False, or a callable
+    ``(done, total)`` of cases. Ctrl-C (or ``control.cancel()``) raises
+    :class:`SimulationInterrupted` whose ``result`` is the study over the cases that
+    finished (``"partial": True``). cases_file: also write the finished cases, one row per
+    case and controller, to this Parquet file (the columns of ``varistiff sweep``'s
+    cases.parquet), also when interrupted."""
+    if cases_file is not None:
+        # an empty file first: it loads Parquet's writer now (~0.3 s), not after a Ctrl-C
+        store.write_cases(cases_file, [], study)
+    if workers is None and scheduler is None:
+        rows, stopped = in_process.run_rows(study, control=control, progress=progress)
+    else:
+        rows, stopped = engine.run_rows(
+            study,
+            scheduler=scheduler,
+            workers=workers,
+            control=control,
+            progress=progress if callable(progress) else None,
+        )
+    if cases_file is not None:
+        store.write_cases(cases_file, rows, study)
+    out: dict[str, Any] = {**head, "controllers": summary(rows, study, partial=stopped)}
+    if stopped:
+        out["partial"] = True
+        done = min((v["cases_finished"] for v in out["controllers"].values()), default=0)
+        raise SimulationInterrupted(
+            f"robustness study interrupted: {done} of {study.draws} cases per controller finished",
+            out,
+        )
+    return out
 
-    return joint_file.to_dict(resolve_joint(joint))
 
-
-__all__ = ["METRICS", "Options", "robustness_study", "run_order", "summary", "study_file"]
+__all__ = [
+    "METRICS",
+    "Options",
+    "Outcome",
+    "faster_fraction",
+    "robustness_study",
+    "run_order",
+    "run_study",
+    "statistics",
+    "study_file",
+    "study_of",
+    "summary",
+]

@@ -11,6 +11,7 @@ import copy
 import functools
 import hashlib
 import io
+import json
 import math
 import tempfile
 import warnings
@@ -19,10 +20,15 @@ from typing import Any
 
 import numpy as np
 
+from varistiff import joint_file
 from varistiff import metrics as M
 from varistiff.config import defaults
-from varistiff.errors import VaristiffError
+from varistiff.control import GainBounds
+from varistiff.errors import SimulationError, VaristiffError
+from varistiff.robot import Robot, simulate_robot
 from varistiff.sampled_loop import PoorlyDampedWarning
+from varistiff.scenario import Dissipation, Hold, Ramp, Step
+from varistiff.simulation import ControllerSpec, simulate_batch
 from varistiff.sweep import fields as F
 from varistiff.sweep.study import METRICS, Case, Study, StudyError
 
@@ -74,23 +80,15 @@ def case_config(study: Study, case: Case) -> dict[str, Any]:
 
 @functools.lru_cache(maxsize=64)
 def _joint(tables_json: str):
-    import json
-
-    from varistiff import joint_file
-
     return joint_file.from_dict(json.loads(tables_json), source="study joint")
 
 
-def _joint_of(tables: dict):
-    import json
-
+def joint_of(tables: dict):
+    """The joint of joint-file ``tables`` (built once per worker and tables)."""
     return _joint(json.dumps(tables, sort_keys=True))
 
 
 def _controller(c: dict[str, Any]):
-    from varistiff.control import GainBounds
-    from varistiff.simulation import ControllerSpec
-
     c = dict(c)
     if "bounds" in c:
         c["bounds"] = GainBounds(**{k: tuple(v) for k, v in c["bounds"].items()})
@@ -101,8 +99,6 @@ def _controller(c: dict[str, Any]):
 
 
 def _reference(s: dict[str, Any]):
-    from varistiff.scenario import Hold, Ramp, Step
-
     if s["reference"] == "hold":
         return Hold(0.0)
     cls = Step if s["reference"] == "step" else Ramp
@@ -111,11 +107,9 @@ def _reference(s: dict[str, Any]):
 
 def joint_kwargs(cfg: dict[str, Any]) -> dict[str, Any]:
     """The :func:`varistiff.simulate_batch` case of a single-joint configuration."""
-    from varistiff.scenario import Dissipation
-
     s = cfg["scenario"]
     return dict(
-        joint=_joint_of(cfg["joint"]),
+        joint=joint_of(cfg["joint"]),
         controller=_controller(cfg["controller"]),
         preset=s["preset"],
         reference=_reference(s),
@@ -158,7 +152,7 @@ def _robot_metrics(r, s: dict[str, Any]) -> dict[str, float]:
 
 
 @functools.lru_cache(maxsize=8)
-def _urdf_file(text: str) -> str:
+def urdf_file(text: str) -> str:
     """The URDF text in a file of this worker (workers need no access to the client's
     files)."""
     digest = hashlib.sha256(text.encode()).hexdigest()[:16]
@@ -171,16 +165,23 @@ def _urdf_file(text: str) -> str:
 
 
 def _run_robot(study: Study, cfg: dict[str, Any]):
-    from varistiff.robot import Robot, simulate_robot
-
-    robot = Robot(_urdf_file(study.robot_urdf), _joint_of(cfg["joint"]))
+    robot = Robot(urdf_file(study.robot_urdf), joint_of(cfg["joint"]))
     s, c = cfg["scenario"], cfg["controller"]
-    robot_fields = {"kind", "kp", "kd", "feed_forward", "k_tot", "mech_ratio",
-                    "gravity_compensation"}
+    robot_fields = {
+        "kind",
+        "kp",
+        "kd",
+        "feed_forward",
+        "k_tot",
+        "mech_ratio",
+        "gravity_compensation",
+    }
     unsupported = sorted(set(c) - robot_fields)
     if unsupported:
-        raise StudyError(f"controller.{unsupported[0]} is not available for robots",
-                         f"controller.{unsupported[0]}")
+        raise StudyError(
+            f"controller.{unsupported[0]} is not available for robots",
+            f"controller.{unsupported[0]}",
+        )
     return simulate_robot(
         robot,
         c.get("kind", defaults("robot")["controller"]),
@@ -201,7 +202,8 @@ def _run_robot(study: Study, cfg: dict[str, Any]):
         k_tot=c.get("k_tot"),
         mech_ratio=c.get("mech_ratio"),
         # the single joint's "auto" is the robot's default (online with k_tot)
-        gravity_compensation=None if c.get("gravity_compensation") == "auto"
+        gravity_compensation=None
+        if c.get("gravity_compensation") == "auto"
         else c.get("gravity_compensation"),
         raise_on_error=True,
     )
@@ -221,7 +223,7 @@ def _fail(row: dict[str, Any], exc: BaseException) -> dict[str, Any]:
 
 
 def _trajectory(result) -> bytes:
-    import pyarrow as pa
+    import pyarrow as pa  # optional (varistiff[sweep]): imported on first use
     import pyarrow.parquet as pq
 
     table = pa.table({c: np.asarray(result[c]) for c in result})
@@ -236,10 +238,8 @@ def run_chunk(
     """Runs the cases ``case_ids`` of ``study``; returns their rows and, when the study
     asks for them, their trajectories as parquet bytes by case id. ``control``: a
     ``RunControl`` that stops a robustness chunk (:class:`ChunkInterrupted`)."""
-    if study.kind == "robustness":
-        from varistiff.sweep.robustness_kind import run_robustness_chunk
-
-        return run_robustness_chunk(study, case_ids, _row, _fail, _trajectory, control)
+    if study.kind != "simulate":  # a registered kind (varistiff.sweep.kinds) runs its own
+        return study.robustness.run_chunk(study, case_ids, _row, _fail, _trajectory, control)
     cases = [study.case(i) for i in case_ids]
     rows = [_row(study, c) for c in cases]
     trajectories: dict[int, bytes] = {}
@@ -281,8 +281,6 @@ def run_chunk(
 
 
 def _error_of(r) -> VaristiffError:
-    from varistiff.errors import SimulationError
-
     return SimulationError(r.error, "simulation")
 
 
@@ -290,8 +288,6 @@ def _run_joint_batch(rows: list[dict], cfgs: list[dict | None]) -> list:
     """One ``simulate_batch`` over the chunk's valid cases. A case whose configuration the
     core rejects makes the whole batch fail before it runs; then each case runs alone so
     that only that case records the error."""
-    from varistiff.simulation import simulate_batch
-
     results: list = [None] * len(cfgs)
     kws = {}
     for i, cfg in enumerate(cfgs):

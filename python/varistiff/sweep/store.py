@@ -19,28 +19,36 @@ import os
 from pathlib import Path
 from typing import Any
 
-import pyarrow as pa
-import pyarrow.parquet as pq
-
 from varistiff.sweep import fields as F
 from varistiff.sweep.study import Study, StudyError
 
-_TYPES = {
-    "float": pa.float64(), "int": pa.int64(), "str": pa.string(), "bool": pa.bool_(),
-    "pair": pa.list_(pa.float64()), "quad": pa.list_(pa.float64()),
-}
+# pyarrow (an optional dependency, ``varistiff[sweep]``) is imported on first use
 
 
-def schema(study: Study) -> pa.Schema:
-    """The columns of cases.parquet: case_id, the swept fields, seed, the metrics,
-    completed, error, error_class."""
+def _type(pa, kind: str):
+    types = {
+        "float": pa.float64(),
+        "int": pa.int64(),
+        "str": pa.string(),
+        "bool": pa.bool_(),
+        "pair": pa.list_(pa.float64()),
+        "quad": pa.list_(pa.float64()),
+    }
+    return types[kind]
+
+
+def schema(study: Study):
+    """The columns of cases.parquet (a ``pyarrow.Schema``): case_id, the swept fields,
+    seed, the metrics, completed, error, error_class."""
+    import pyarrow as pa
+
     cols = [pa.field("case_id", pa.int64(), nullable=False)]
     if study.kind == "robustness":
         cols += [pa.field("controller", pa.string()), pa.field("draw", pa.int64())]
     else:
         for path in study.swept:
             f = F.lookup(path, study.joint_tables)
-            cols.append(pa.field(path, _TYPES[f.kind if f is not None else "float"]))
+            cols.append(pa.field(path, _type(pa, f.kind if f is not None else "float")))
     cols.append(pa.field("seed", pa.int64()))
     cols += [pa.field(m, pa.float64()) for m in study.metrics]
     cols += [
@@ -51,9 +59,12 @@ def schema(study: Study) -> pa.Schema:
     return pa.schema(cols)
 
 
-def write_cases(path: str | Path, rows: list[dict[str, Any]], study: Study) -> pa.Table:
+def write_cases(path: str | Path, rows: list[dict[str, Any]], study: Study):
     """Writes ``rows`` (one per case) sorted by case id as a Parquet file of the
-    cases.parquet columns (:func:`schema`), atomically; returns the table."""
+    cases.parquet columns (:func:`schema`), atomically; returns the (pyarrow) table."""
+    import pyarrow as pa
+    import pyarrow.parquet as pq
+
     table = pa.Table.from_pylist(sorted(rows, key=lambda r: r["case_id"]), schema=schema(study))
     _atomic_write(Path(path), lambda p: pq.write_table(table, p))
     return table
@@ -108,6 +119,8 @@ class Store:
 
     def done_ids(self) -> set[int]:
         """The case ids of the finished chunks."""
+        import pyarrow.parquet as pq
+
         done: set[int] = set()
         for p in self._part_files():
             done.update(pq.read_table(p, columns=["case_id"])["case_id"].to_pylist())
@@ -115,6 +128,9 @@ class Store:
 
     def write_chunk(self, rows: list[dict[str, Any]], trajectories: dict[int, bytes]) -> None:
         """Writes a finished chunk (its trajectories first, then its part)."""
+        import pyarrow as pa
+        import pyarrow.parquet as pq
+
         for case_id, data in trajectories.items():
             _atomic_write(
                 self.trajectories / f"case-{case_id:08d}.parquet",
@@ -125,8 +141,12 @@ class Store:
         name = f"part-{min(ids):08d}-{max(ids):08d}.parquet"
         _atomic_write(self.parts / name, lambda p: pq.write_table(table, p))
 
-    def merge(self) -> pa.Table:
-        """All finished rows, one per case id, sorted, written to cases.parquet."""
+    def merge(self):
+        """All finished rows, one per case id, sorted, written to cases.parquet (a
+        pyarrow table)."""
+        import pyarrow as pa
+        import pyarrow.parquet as pq
+
         tables = [pq.read_table(p, schema=self.schema) for p in self._part_files()]
         table = pa.concat_tables(tables) if tables else self.schema.empty_table()
         table = table.sort_by("case_id")

@@ -49,10 +49,14 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
+import tomli_w
 
-from varistiff import toml_file
+from varistiff import joint_file, toml_file
 from varistiff.errors import ParameterError, VaristiffError
+from varistiff.joints import joint as resolve_joint
+from varistiff.rigid_body import robot_urdf
 from varistiff.sweep import fields as F
+from varistiff.sweep import kinds
 
 SCHEMA_VERSION = 1
 KINDS = ("simulate", "robustness")
@@ -60,13 +64,27 @@ SEED_MAX = 2**32 - 1
 MAX_CASES = 1_000_000
 DISTRIBUTIONS = ("uniform", "normal", "integers", "choice")
 _TOP = (
-    "schema_version", "name", "kind", "system", "scenario", "controller", "dissipation",
-    "grid", "random", "output", "robustness",
+    "schema_version",
+    "name",
+    "kind",
+    "system",
+    "scenario",
+    "controller",
+    "dissipation",
+    "grid",
+    "random",
+    "output",
+    "robustness",
 )
 METRICS = {
     "joint": (
-        "settling_time", "overshoot", "residual_rms", "stiffness_variation",
-        "bounds_active_fraction", "achieved_damping", "E_diss_final",
+        "settling_time",
+        "overshoot",
+        "residual_rms",
+        "stiffness_variation",
+        "bounds_active_fraction",
+        "achieved_damping",
+        "E_diss_final",
     ),
     "robot": ("settling_time", "overshoot", "residual_rms", "tracking_rms_max"),
     "robustness": ("stable", "settling_time", "residual_rms"),
@@ -144,9 +162,7 @@ class Study:
         """Case ids in the order to run them (robustness: draw by draw, all controllers of
         a draw together; otherwise as given)."""
         if self.kind == "robustness":
-            from varistiff.sweep.robustness_kind import run_order
-
-            return run_order(self, ids)
+            return self.robustness.run_order(self.draws, ids)
         return list(ids)
 
     def case(self, case_id: int) -> Case:
@@ -172,10 +188,16 @@ class Study:
         """A hash of everything that decides the cases' results (for --resume)."""
         blob = json.dumps(
             {
-                "kind": self.kind, "joint": self.joint_tables, "urdf": self.robot_urdf,
-                "base": self.base, "grid": self.grid, "seed": self.seed, "draws": self.draws,
+                "kind": self.kind,
+                "joint": self.joint_tables,
+                "urdf": self.robot_urdf,
+                "base": self.base,
+                "grid": self.grid,
+                "seed": self.seed,
+                "draws": self.draws,
                 "random": [(d.path, d.dist, d.args) for d in self.draws_spec],
-                "trajectories": self.trajectories, "metrics": self.metrics,
+                "trajectories": self.trajectories,
+                "metrics": self.metrics,
                 **({"robustness": self.robustness.to_dict()} if self.robustness else {}),
             },
             sort_keys=True,
@@ -285,9 +307,6 @@ def _flatten(node: dict, prefix: str, leaf) -> dict[str, Any]:
 
 
 def _resolve_system(ctx: _Ctx, sysd: dict, base_dir: Path | None):
-    from varistiff import joint_file
-    from varistiff.joints import joint as resolve_joint
-
     _keys(ctx, sysd, ("joint", "robot", "joints"), "system")
     if ("joint" in sysd) == ("robot" in sysd):
         raise ctx.fail("system", "must name exactly one of joint or robot")
@@ -307,8 +326,6 @@ def _resolve_system(ctx: _Ctx, sysd: dict, base_dir: Path | None):
         if "joints" in sysd:
             raise ctx.fail("system.joints", "is for a robot: give system.robot")
         return "joint", sysd["joint"], load_joint("system.joint", sysd["joint"]), None
-    from varistiff.rigid_body import robot_urdf
-
     name = sysd["robot"]
     if not isinstance(name, str):
         raise ctx.fail("system.robot", "has the wrong type: a robot name or URDF path", name)
@@ -369,8 +386,11 @@ def _random(ctx: _Ctx, data: dict, joint_tables, robustness: bool):
         raise ctx.fail("random.params", "has the wrong type: a table is required")
     # a table is a draw when it names a distribution or holds no further tables
     flat = _flatten(
-        params, "", lambda v: any(k in DISTRIBUTIONS for k in v)
-        or not any(isinstance(x, dict) for x in v.values())
+        params,
+        "",
+        lambda v: (
+            any(k in DISTRIBUTIONS for k in v) or not any(isinstance(x, dict) for x in v.values())
+        ),
     )
     out = []
     for path, spec in flat.items():
@@ -407,51 +427,6 @@ def _random(ctx: _Ctx, data: dict, joint_tables, robustness: bool):
     return seed, draws, tuple(out)
 
 
-def _robustness(ctx: _Ctx, data: dict):
-    """The [robustness] table: scenario, preset, sources and controllers (name = kind, or
-    a table of ControllerSpec fields), all optional (docs/sweeps.md)."""
-    from varistiff import robustness as R
-    from varistiff.sweep.robustness_kind import Options
-
-    tab = _table(ctx, data, "robustness")
-    _keys(ctx, tab, ("scenario", "preset", "sources", "controllers"), "robustness")
-    kw: dict[str, Any] = {}
-    if "scenario" in tab:
-        kw["scenario"] = _checked(
-            ctx, "robustness.scenario", F.Field("str", choices=R.SCENARIOS), tab["scenario"]
-        )
-    if "preset" in tab:
-        kw["preset"] = _checked(ctx, "robustness.preset", F.SCENARIO["preset"], tab["preset"])
-    if "sources" in tab:
-        src = tab["sources"]
-        if not isinstance(src, list):
-            raise ctx.fail("robustness.sources", "has the wrong type: an array of names", src)
-        f = F.Field("str", choices=R.SOURCES)
-        kw["sources"] = tuple(sorted({_checked(ctx, "robustness.sources", f, x) for x in src}))
-    if "controllers" in tab:
-        ctrls = _table(ctx, tab, "controllers")
-        if not ctrls:
-            raise ctx.fail("robustness.controllers", "is empty: name at least one controller")
-        kinds = F.Field("str", choices=tuple(R.CONTROLLERS))
-        out = []
-        for name, spec in ctrls.items():
-            key = f"robustness.controllers.{name}"
-            if isinstance(spec, dict):
-                _keys(ctx, spec, tuple(F.CONTROLLER), key)
-                if "kind" not in spec:
-                    raise ctx.fail(f"{key}.kind", "is missing (a controller kind is required)")
-                spec = {
-                    k: _checked(ctx, f"{key}.{k}", F.CONTROLLER[k], v) for k, v in spec.items()
-                }
-                spec.update({k: tuple(v) for k, v in spec.items() if isinstance(v, list)})
-                _checked(ctx, f"{key}.kind", kinds, spec["kind"])
-            else:
-                spec = _checked(ctx, key, kinds, spec)
-            out.append((name, spec))
-        kw["controllers"] = tuple(out)
-    return Options(**kw)
-
-
 def from_dict(data: dict, source: str, text: str = "", base_dir: Path | None = None) -> Study:
     """A :class:`Study` from the parsed tables of a study file."""
     ctx = _Ctx(source, text)
@@ -470,13 +445,12 @@ def from_dict(data: dict, source: str, text: str = "", base_dir: Path | None = N
         ctx, _table(ctx, data, "system", required=True), base_dir
     )
     if robustness:
-        if system != "joint":
-            raise ctx.fail("system.robot", "is not supported by a robustness study: give a joint")
         for k in ("scenario", "controller", "dissipation", "grid"):
             if k in data:
                 raise ctx.fail(
-                    k, "is not used by a robustness study (set its scenario, preset, "
-                    "controllers and sources in [robustness])"
+                    k,
+                    "is not used by a robustness study (set its scenario, preset, "
+                    "controllers and sources in [robustness])",
                 )
     elif "robustness" in data:
         raise ctx.fail("robustness", 'is for kind = "robustness" only')
@@ -495,13 +469,26 @@ def from_dict(data: dict, source: str, text: str = "", base_dir: Path | None = N
     trajectories = _checked(
         ctx, "output.trajectories", F.Field("bool"), out.get("trajectories", False)
     )
-    options = _robustness(ctx, data) if robustness else None
+    # a kind's own table, parsed by the kind (varistiff.sweep.kinds)
+    options = kinds.parser(kind)(ctx, data, system) if robustness else None
     metric_f = F.Field("str", choices=options.metrics if robustness else METRICS[system])
     metric = _checked(ctx, "output.metric", metric_f, out.get("metric", "settling_time"))
     study = Study(
-        name=name, kind=kind, source=source, system=system, system_label=label,
-        joint_tables=joint_tables, robot_urdf=urdf, base=base, grid=grid, draws_spec=dspec,
-        draws=draws, seed=seed, trajectories=trajectories, metric=metric, robustness=options,
+        name=name,
+        kind=kind,
+        source=source,
+        system=system,
+        system_label=label,
+        joint_tables=joint_tables,
+        robot_urdf=urdf,
+        base=base,
+        grid=grid,
+        draws_spec=dspec,
+        draws=draws,
+        seed=seed,
+        trajectories=trajectories,
+        metric=metric,
+        robustness=options,
         text=text,
     )
     if study.n_cases > MAX_CASES:
@@ -544,8 +531,6 @@ def to_dict(study: Study) -> dict[str, Any]:
 
 def dumps(study: Study) -> str:
     """The study file text of ``study``."""
-    import tomli_w
-
     return tomli_w.dumps(to_dict(study))
 
 

@@ -13,14 +13,10 @@ ROOT = Path(__file__).resolve().parents[1] / "python"
 
 #: The cycles on main when the test was written, each as its set of modules (to remove).
 KNOWN = [
-    {"varistiff.joint_file", "varistiff.joints"},
-    {"varistiff.robot", "varistiff.robot_file"},
     {"varistiff.robustness", "varistiff.simulation", "varistiff.sweep.engine",
      "varistiff.sweep.fields", "varistiff.sweep.in_process", "varistiff.sweep.plot",
      "varistiff.sweep.robustness_kind", "varistiff.sweep.run", "varistiff.sweep.store",
      "varistiff.sweep.study", "varistiff.testbed"},
-    {"varistiff.identification.fit", "varistiff.identification.result",
-     "varistiff.identification.torque_estimate"},
     {"varistiff.cli.robot_robustness_cmd", "varistiff.cli.robustness_cmd"},
 ]
 

@@ -10,9 +10,9 @@ from varistiff.identification.torque_estimate import (
     deflection_error_std,
     estimate_errors,
     quantise,
-    study,
     tau_hat,
 )
+from varistiff.identification.torque_study import study
 
 J = vs.joint("vs_joint")
 EL = J.element
@@ -91,7 +91,7 @@ def test_result_tau_hat_is_the_identified_element_torque():
 
 def test_closed_loop_with_identified_model_matches_true_model_under_friction_and_quantisation():
     from varistiff.identification import identify
-    from varistiff.identification.torque_estimate import closed_loop_study
+    from varistiff.identification.torque_study import closed_loop_study
 
     sig = [EL.sigma_from_fraction(f) for f in (0.2, 0.5, 0.9)]
     bench = simulate_loops(J, sig, tau_f_phi=0.005 * PEAK, v_s=V_S, noise=0.001 * PEAK,

@@ -5,7 +5,7 @@ from __future__ import annotations
 import math
 from typing import Any
 
-from varistiff import _core
+from varistiff import _core, joint_toml
 from varistiff.elements import ElasticElement
 
 
@@ -57,21 +57,15 @@ class Joint:
     @classmethod
     def from_file(cls, path: Any) -> Joint:
         """A joint from a TOML joint file (see :mod:`varistiff.joint_file`)."""
-        from varistiff import joint_file
-
-        return joint_file.load(path)
+        return joint_toml.load(cls, path)
 
     def to_toml(self) -> str:
         """The joint as joint-file text; ``Joint.from_file`` reads it back exactly."""
-        from varistiff import joint_file
-
-        return joint_file.dumps(self)
+        return joint_toml.dumps(self)
 
     def save(self, path: Any) -> None:
         """Writes the joint as a TOML joint file."""
-        from varistiff import joint_file
-
-        joint_file.save(self, path)
+        joint_toml.save(self, path)
 
     @property
     def element(self) -> ElasticElement:
@@ -123,8 +117,6 @@ def builtin_joints() -> list[str]:
 def joint(name: str) -> Joint:
     """A built-in joint by name, e.g. ``joint("vs_joint")``, or a joint file's path
     (``joint("my_joint.toml")``)."""
-    from varistiff import joint_file
-
-    if name not in builtin_joints() and joint_file.looks_like_path(name):
-        return joint_file.load(name)
+    if name not in builtin_joints() and joint_toml.looks_like_path(name):
+        return joint_toml.load(Joint, name)
     return Joint._wrap(_core.Joint.builtin(name), name)

@@ -16,7 +16,7 @@ from typing import Any
 
 import numpy as np
 
-from varistiff import _core, long_run, sampled_loop
+from varistiff import _core, long_run, robot_toml, sampled_loop
 from varistiff.config import defaults
 from varistiff.errors import ParameterError, SimulationInterrupted, VaristiffError
 from varistiff.joints import Joint
@@ -83,21 +83,15 @@ class Robot:
     @classmethod
     def from_file(cls, path: str | Path) -> Robot:
         """A robot from a TOML robot file (see :mod:`varistiff.robot_file`)."""
-        from varistiff import robot_file
-
-        return robot_file.load(path)
+        return robot_toml.load(cls, path)
 
     def to_toml(self) -> str:
         """The robot as robot-file text; ``Robot.from_file`` reads it back exactly."""
-        from varistiff import robot_file
-
-        return robot_file.dumps(self)
+        return robot_toml.dumps(self)
 
     def save(self, path: str | Path) -> None:
         """Writes the robot as a TOML robot file at ``path``."""
-        from varistiff import robot_file
-
-        robot_file.save(self, path)
+        robot_toml.save(self, path)
 
     @property
     def name(self) -> str:
@@ -142,10 +136,8 @@ def robot(
     (``.toml``, see :mod:`varistiff.robot_file`), with ``joints`` (see :class:`Robot`;
     default: the robot file's joints, else ``"vs_joint"``; given with a robot file, they
     replace the file's)."""
-    from varistiff import robot_file
-
-    if robot_file.looks_like_robot_file(name_or_path):
-        arm = robot_file.load(name_or_path)
+    if robot_toml.looks_like_robot_file(name_or_path):
+        arm = robot_toml.load(Robot, name_or_path)
         return arm if joints is None else Robot(arm.urdf, joints)
     return Robot(robot_urdf(name_or_path), "vs_joint" if joints is None else joints)
 

@@ -9,6 +9,10 @@ import numpy as np
 import pandas as pd
 
 from varistiff.elements import ElasticElement
+from varistiff.joints import Joint, joint
+from varistiff.scenario import Dissipation
+
+from .torque_estimate import tau_hat
 
 #: Built-in joints whose inertias a joint file borrows by kind (static torque data do not
 #: determine inertias).
@@ -122,8 +126,6 @@ class IdentifyResult:
     def tau_hat(self, phi: Any, sigma: Any) -> np.ndarray:
         """Torque from a measured deflection with the identified element (N m): the
         estimate that replaces a torque sensor (see ``torque_estimate.tau_hat``)."""
-        from .torque_estimate import tau_hat
-
         return tau_hat(self.element, phi, sigma)
 
     # Joint files -----------------------------------------------------------------------
@@ -131,9 +133,6 @@ class IdentifyResult:
         """A :class:`~varistiff.joints.Joint` with the identified element, the inertias of
         ``inertias_from`` (a Joint, a built-in name or a joint file; default: the built-in
         joint of the same kind) and the identified friction as its ``dissipation``."""
-        from varistiff.joints import Joint, joint
-        from varistiff.scenario import Dissipation
-
         src = inertias_from if inertias_from is not None else INERTIAS_FROM[self.kind]
         ref = joint(src) if isinstance(src, str) else src
         i = ref.inertias

@@ -16,7 +16,7 @@ from typing import Any
 
 import numpy as np
 
-from varistiff import _core, long_run, robot_toml, sampled_loop
+from varistiff import _core, errors, long_run, robot_toml, sampled_loop
 from varistiff.config import defaults
 from varistiff.errors import ParameterError, SimulationInterrupted, VaristiffError
 from varistiff.joints import Joint
@@ -268,35 +268,98 @@ def simulate_robot(
     duration; the result then holds only the last segment and ``params["stream"]`` the
     file and its sample count.
     """
-    n = robot.n
-    if controller not in ROBOT_CONTROLLERS:
-        raise ParameterError(
-            f"controller = {controller!r} is not available for robots: valid are "
-            + ", ".join(ROBOT_CONTROLLERS),
-            "controller",
+    a = dict(locals())  # the arguments by name, for the helpers below
+    run = _RobotRun.checked(a)
+    streamed: dict[str, Any] = {}
+    signals, names, err, err_class, counts, collision = long_run.run_robot(
+        _core_call(a, run),
+        duration=_CONFIG["duration"] if duration is None else duration,
+        control_rate=run.rate,
+        log_every=run.every,
+        signals=1 + 10 * run.n + 4,
+        memory_limit=memory_limit,
+        progress=progress,
+        control=control,
+        label=f"simulating {robot.name}",
+        stream=stream,
+        n_joints=run.n,
+        params=streamed,
+    )
+    params = _run_params(a, run, counts, streamed, collision)
+    if err_class == long_run.INTERRUPTED:
+        partial = RobotResult(
+            signals, names, run.n, params=dict(params, interrupted=True), error=err,
+            _from_core=True,
         )
-    if reference not in ROBOT_REFERENCES:
-        raise ParameterError(
-            f"reference = {reference!r} is unknown for robots: valid are "
-            + ", ".join(ROBOT_REFERENCES),
-            "reference",
-        )
-    start = _vector("q0", 0.0 if q0 is None else q0, n)
-    assert start is not None
-    target = _vector("q1", q1, n)
-    if reference == "step" and target is None:
-        target = [q + float(amplitude) for q in start]
-    if reference == "hold":
-        target = None
-    sigma = robot.sigma_from_fraction(preset)
-    core_impact = None
-    if impact is not None:
-        link, torque, width = impact
-        if not 1 <= int(link) <= n:
-            raise ParameterError(f"impact joint {link} does not exist: valid are 1..{n}", "impact")
-        core_impact = (int(link) - 1, float(torque), float(impact_time), float(width))
-    rate = 1.0 / _CONFIG["control_dt"] if control_rate is None else control_rate
-    every = long_run.log_every_for(log_rate, rate, log_every)
+        raise SimulationInterrupted(err, partial)
+    result = RobotResult(signals, names, run.n, params=params, error=err, _from_core=True)
+    result.params["min_sampled_damping"] = xi = _min_sampled_damping(robot, params)
+    sampled_loop.warn_if_poor(xi, f"simulate({robot.name}, {controller!r})", run.rate)
+    if err is not None and raise_on_error:
+        raise getattr(errors, err_class or "SimulationError", errors.SimulationError)(err)
+    return result
+
+
+@dataclasses.dataclass(frozen=True)
+class _RobotRun:
+    """What :func:`simulate_robot` derives from its arguments before the run: the joint
+    count, start and target configurations, adjuster positions, the core's impact tuple,
+    the control rate (Hz) and the log decimation."""
+
+    n: int
+    start: list[float]
+    target: list[float] | None
+    sigma: list[float]
+    impact: tuple[int, float, float, float] | None
+    rate: float
+    every: int
+
+    @classmethod
+    def checked(cls, a: dict[str, Any]) -> _RobotRun:
+        """The derived values of :func:`simulate_robot`'s arguments ``a`` (by name), each
+        argument checked first (a :class:`ParameterError` naming it)."""
+        robot, controller, reference = a["robot"], a["controller"], a["reference"]
+        n = robot.n
+        if controller not in ROBOT_CONTROLLERS:
+            raise ParameterError(
+                f"controller = {controller!r} is not available for robots: valid are "
+                + ", ".join(ROBOT_CONTROLLERS),
+                "controller",
+            )
+        if reference not in ROBOT_REFERENCES:
+            raise ParameterError(
+                f"reference = {reference!r} is unknown for robots: valid are "
+                + ", ".join(ROBOT_REFERENCES),
+                "reference",
+            )
+        start = _vector("q0", 0.0 if a["q0"] is None else a["q0"], n)
+        assert start is not None
+        target = _vector("q1", a["q1"], n)
+        if reference == "step" and target is None:
+            target = [q + float(a["amplitude"]) for q in start]
+        if reference == "hold":
+            target = None
+        sigma = robot.sigma_from_fraction(a["preset"])
+        core_impact = None
+        if a["impact"] is not None:
+            link, torque, width = a["impact"]
+            if not 1 <= int(link) <= n:
+                raise ParameterError(
+                    f"impact joint {link} does not exist: valid are 1..{n}", "impact"
+                )
+            core_impact = (int(link) - 1, float(torque), float(a["impact_time"]), float(width))
+        control_rate = a["control_rate"]
+        rate = 1.0 / _CONFIG["control_dt"] if control_rate is None else control_rate
+        every = long_run.log_every_for(a["log_rate"], rate, a["log_every"])
+        _check_model_errors(a)
+        return cls(n, start, target, sigma, core_impact, rate, every)
+
+
+def _check_model_errors(a: dict[str, Any]) -> None:
+    """Checks :func:`simulate_robot`'s noise, model-error and observer arguments."""
+    noise, dissipation = a["noise"], a["dissipation"]
+    controller_robot, delay_steps = a["controller_robot"], a["delay_steps"]
+    observer, reaction = a["observer"], a["reaction"]
     if noise is not None and not isinstance(noise, SensorNoise):
         raise ParameterError(f"noise = {noise!r} must be a varistiff.SensorNoise", "noise")
     if dissipation is not None and not isinstance(dissipation, Dissipation):
@@ -319,117 +382,108 @@ def simulate_robot(
     check_reaction(reaction)
     if observer is None and reaction != "none":
         raise ParameterError(f"reaction = {reaction!r} needs an observer", "reaction")
+
+
+def _core_call(a: dict[str, Any], run: _RobotRun):
+    """The core's robot run for :func:`simulate_robot`'s arguments ``a``, as the
+    ``(control, sink)`` callable :func:`varistiff.long_run.run_robot` takes."""
+    robot, n = a["robot"], run.n
+    noise, dissipation, observer = a["noise"], a["dissipation"], a["observer"]
+    controller_robot, mech_ratio = a["controller_robot"], a["mech_ratio"]
     call = functools.partial(
         _core.simulate_robot,
         str(robot.urdf),
         [j._core for j in robot.joints],
-        sigma,
-        start,
-        controller,
-        q1=target,
-        t0=float(t0),
-        move_duration=float(move_duration),
-        kp=_vector("kp", kp, n),
-        kd=_vector("kd", kd, n),
-        model=model,
-        duration=duration,
-        control_rate=control_rate,
-        physics_rate=physics_rate,
-        integrator=integrator,
-        spring_damping=float(spring_damping),
-        impact=core_impact,
-        feed_forward=feed_forward,
+        run.sigma,
+        run.start,
+        a["controller"],
+        q1=run.target,
+        t0=float(a["t0"]),
+        move_duration=float(a["move_duration"]),
+        kp=_vector("kp", a["kp"], n),
+        kd=_vector("kd", a["kd"], n),
+        model=a["model"],
+        duration=a["duration"],
+        control_rate=a["control_rate"],
+        physics_rate=a["physics_rate"],
+        integrator=a["integrator"],
+        spring_damping=float(a["spring_damping"]),
+        impact=run.impact,
+        feed_forward=a["feed_forward"],
         noise=None if noise is None else noise.to_dict(),
-        log_every=every,
-        k_tot=_vector("k_tot", k_tot, n),
+        log_every=run.every,
+        k_tot=_vector("k_tot", a["k_tot"], n),
         mech_ratio=None if mech_ratio is None else float(mech_ratio),
-        gravity_compensation=gravity_compensation,
-        design=design,
+        gravity_compensation=a["gravity_compensation"],
+        design=a["design"],
         dissipation=None if dissipation is None else dissipation.to_dict(),
         controller_urdf=None if controller_robot is None else str(controller_robot.urdf),
         controller_joints=None
         if controller_robot is None
         else [j._core for j in controller_robot.joints],
-        delay_steps=delay_steps,
-        sampling_aware=bool(sampling_aware),
+        delay_steps=a["delay_steps"],
+        sampling_aware=bool(a["sampling_aware"]),
         observer_gain=None if observer is None else float(observer.gain),
         observer_threshold=None if observer is None else observer.core_threshold(),
-        reaction=reaction,
-        rtol=rtol,
-        atol=atol,
+        reaction=a["reaction"],
+        rtol=a["rtol"],
+        atol=a["atol"],
     )
-    streamed: dict[str, Any] = {}
-    signals, names, err, err_class, counts, collision = long_run.run_robot(
-        lambda control, sink: call(control=control, stream=sink),
-        duration=_CONFIG["duration"] if duration is None else duration,
-        control_rate=rate,
-        log_every=every,
-        signals=1 + 10 * n + 4,
-        memory_limit=memory_limit,
-        progress=progress,
-        control=control,
-        label=f"simulating {robot.name}",
-        stream=stream,
-        n_joints=n,
-        params=streamed,
-    )
-    params: dict[str, Any] = {
+    return lambda control, sink: call(control=control, stream=sink)
+
+
+def _run_params(
+    a: dict[str, Any], run: _RobotRun, counts: Any, streamed: dict[str, Any], collision: Any
+) -> dict[str, Any]:
+    """A robot run's ``params``: :func:`simulate_robot`'s arguments ``a``, what it derived
+    (``run``), the core's counters, the stream's entries and the observer's collision."""
+    robot, preset, k_tot = a["robot"], a["preset"], a["k_tot"]
+    noise, dissipation, observer = a["noise"], a["dissipation"], a["observer"]
+    controller_robot = a["controller_robot"]
+    return {
         "robot": robot.name,
         "urdf": str(robot.urdf),
-        "n": n,
+        "n": run.n,
         "joint_names": robot.joint_names,
         "joints": [j.name for j in robot.joints],
-        "controller": controller,
+        "controller": a["controller"],
         "preset": preset if np.isscalar(preset) else list(preset),  # type: ignore[arg-type]
-        "sigma": sigma,
-        "reference": reference,
-        "q0": start,
-        "q1": target,
-        "t0": t0,
-        "move_duration": move_duration,
-        "duration": duration,
-        "model": model,
-        "control_rate": control_rate,
-        "physics_rate": physics_rate,
-        "integrator": integrator,
-        "rtol": rtol,
-        "atol": atol,
-        "kp": kp,
-        "kd": kd,
-        "spring_damping": spring_damping,
-        "impact": list(impact) if impact else None,
-        "impact_time": impact_time,
-        "feed_forward": feed_forward,
+        "sigma": run.sigma,
+        "reference": a["reference"],
+        "q0": run.start,
+        "q1": run.target,
+        "t0": a["t0"],
+        "move_duration": a["move_duration"],
+        "duration": a["duration"],
+        "model": a["model"],
+        "control_rate": a["control_rate"],
+        "physics_rate": a["physics_rate"],
+        "integrator": a["integrator"],
+        "rtol": a["rtol"],
+        "atol": a["atol"],
+        "kp": a["kp"],
+        "kd": a["kd"],
+        "spring_damping": a["spring_damping"],
+        "impact": list(a["impact"]) if a["impact"] else None,
+        "impact_time": a["impact_time"],
+        "feed_forward": a["feed_forward"],
         "end_stop_hits": counts[0],
         "work": work_dict(counts),
         "noise": None if noise is None else noise.to_dict(),
-        "log_every": every,
+        "log_every": run.every,
         "k_tot": k_tot if k_tot is None or np.isscalar(k_tot) else list(k_tot),  # type: ignore[arg-type]
-        "mech_ratio": mech_ratio,
-        "gravity_compensation": gravity_compensation,
+        "mech_ratio": a["mech_ratio"],
+        "gravity_compensation": a["gravity_compensation"],
         **streamed,
-        "design": design,
+        "design": a["design"],
         "dissipation": None if dissipation is None else dissipation.to_dict(),
         "controller_robot": None if controller_robot is None else str(controller_robot.urdf),
-        "delay_steps": delay_steps,
-        "sampling_aware": bool(sampling_aware),
+        "delay_steps": a["delay_steps"],
+        "sampling_aware": bool(a["sampling_aware"]),
         "observer": None if observer is None else dataclasses.asdict(observer),
-        "reaction": reaction,
+        "reaction": a["reaction"],
         "collision": collision,
     }
-    if err_class == long_run.INTERRUPTED:
-        partial = RobotResult(
-            signals, names, n, params=dict(params, interrupted=True), error=err, _from_core=True
-        )
-        raise SimulationInterrupted(err, partial)
-    result = RobotResult(signals, names, n, params=params, error=err, _from_core=True)
-    result.params["min_sampled_damping"] = xi = _min_sampled_damping(robot, params)
-    sampled_loop.warn_if_poor(xi, f"simulate({robot.name}, {controller!r})", rate)
-    if err is not None and raise_on_error:
-        from varistiff import errors
-
-        raise getattr(errors, err_class or "SimulationError", errors.SimulationError)(err)
-    return result
 
 
 def _min_sampled_damping(robot: Robot, params: dict[str, Any]) -> float | None:

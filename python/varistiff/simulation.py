@@ -326,42 +326,19 @@ def simulate(
             dissipation=dissipation, noise=noise, controller_joint=controller_joint))
         j, controller_joint, controller = tb["joint"], tb["controller_joint"], tb["controller"]
         dissipation, noise, model = tb["dissipation"], tb["noise"], tb["model"]
+    every = long_run.log_every_for(log_rate, _control_rate(control_rate), log_every)
     spec, params = _spec(
-        j,
-        controller,
-        preset,
-        sigma,
-        reference,
-        disturbance,
-        duration,
-        initial,
-        model,
-        gravity,
-        dissipation,
-        adjuster,
-        control_rate,
-        physics_rate,
-        integrator,
-        noise,
-        long_run.log_every_for(log_rate, _control_rate(control_rate), log_every),
-        rtol,
-        atol,
-    )
+        j, controller, preset, sigma, reference, disturbance, duration, initial, model,
+        gravity, dissipation, adjuster, control_rate, physics_rate, integrator, noise, every,
+        rtol, atol,
+    )  # fmt: skip
     if bed is not None:
         params["testbed"] = bed.describe(controller_joint)
     cj = None if controller_joint is None else controller_joint._core
     out = long_run.run_simulate(
-        j._core,
-        spec,
-        cj,
-        py_controller,
-        memory_limit=memory_limit,
-        stream=stream,
-        progress=progress,
-        control=control,
-        label=f"simulating {j.name}",
-        params=params,
-    )
+        j._core, spec, cj, py_controller, memory_limit=memory_limit, stream=stream,
+        progress=progress, control=control, label=f"simulating {j.name}", params=params,
+    )  # fmt: skip
     res = long_run.finish_single(out, _result, params, raise_on_error)
     res.params["min_sampled_damping"] = xi = sampled_loop.joint_run(res, res.params)
     sampled_loop.warn_if_poor(xi, f"simulate({j.name})", res.params["control_rate"])

@@ -146,6 +146,53 @@ def _capsules(root: ET.Element, radius: float) -> None:
             )
 
 
+def _add_geoms(world: ET.Element, obstacles: Sequence[Obstacle], floor: bool) -> None:
+    """The fixed obstacle boxes and the floor plane of :func:`export_mjcf`'s world."""
+    for k, ob in enumerate(obstacles):
+        ET.SubElement(
+            world,
+            "geom",
+            {
+                "name": f"obstacle{k}",
+                "type": "box",
+                "pos": _numbers(ob.pos),
+                "size": _numbers(s / 2.0 for s in ob.size),
+                "rgba": "0.8 0.3 0.3 1",
+            },
+        )
+    if floor:
+        ET.SubElement(
+            world,
+            "geom",
+            {"name": "floor", "type": "plane", "pos": "0 0 -2", "size": "3 3 0.1"},
+        )
+
+
+def _add_plugin(root: ET.Element, joint_names: Sequence[str], config: dict[str, Any]) -> None:
+    """The varistiff plugin instance (its ``config``, None values left out) as the model's
+    second element, and one plugin actuator per joint (``actdim`` 2: theta and sigma)."""
+    ext = ET.Element("extension")
+    plugin = ET.SubElement(ext, "plugin", {"plugin": "varistiff.vsa"})
+    instance = ET.SubElement(plugin, "instance", {"name": "vsa"})
+    for key, value in config.items():
+        if value is not None:
+            ET.SubElement(instance, "config", {"key": key, "value": value})
+    root.insert(1, ext)
+    actuator = ET.SubElement(root, "actuator")
+    for name in joint_names:
+        ET.SubElement(
+            actuator,
+            "plugin",
+            {
+                "name": f"vsa_{name}",
+                "joint": name,
+                "plugin": "varistiff.vsa",
+                "instance": "vsa",
+                "actdim": "2",
+            },
+        )
+
+
 def export_mjcf(
     robot_name_or_path: str | Path | Robot,
     joints: Any = None,
@@ -213,24 +260,7 @@ def export_mjcf(
     root.insert(1, option)
     world = root.find("worldbody")
     assert world is not None
-    for k, ob in enumerate(obstacles):
-        ET.SubElement(
-            world,
-            "geom",
-            {
-                "name": f"obstacle{k}",
-                "type": "box",
-                "pos": _numbers(ob.pos),
-                "size": _numbers(s / 2.0 for s in ob.size),
-                "rgba": "0.8 0.3 0.3 1",
-            },
-        )
-    if floor:
-        ET.SubElement(
-            world,
-            "geom",
-            {"name": "floor", "type": "plane", "pos": "0 0 -2", "size": "3 3 0.1"},
-        )
+    _add_geoms(world, obstacles, floor)
     config = {
         "joint": _joint_names(arm),
         "preset": _per_joint("preset", preset, arm.n),
@@ -246,26 +276,7 @@ def export_mjcf(
     }
     if reference == "step" and q1 is None:
         raise ParameterError("reference 'step' needs q1 (rad)", "q1")
-    ext = ET.Element("extension")
-    plugin = ET.SubElement(ext, "plugin", {"plugin": "varistiff.vsa"})
-    instance = ET.SubElement(plugin, "instance", {"name": "vsa"})
-    for key, value in config.items():
-        if value is not None:
-            ET.SubElement(instance, "config", {"key": key, "value": value})
-    root.insert(1, ext)
-    actuator = ET.SubElement(root, "actuator")
-    for name in arm.joint_names:
-        ET.SubElement(
-            actuator,
-            "plugin",
-            {
-                "name": f"vsa_{name}",
-                "joint": name,
-                "plugin": "varistiff.vsa",
-                "instance": "vsa",
-                "actdim": "2",
-            },
-        )
+    _add_plugin(root, arm.joint_names, config)
     ET.indent(root)
     text = ET.tostring(root, encoding="unicode") + "\n"
     if path is not None:

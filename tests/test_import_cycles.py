@@ -102,3 +102,45 @@ def test_the_detector_finds_a_cycle(tmp_path, monkeypatch):
     (pkg / "b.py").write_text("from varistiff.a import f\n")
     monkeypatch.setattr(sys.modules[__name__], "ROOT", tmp_path)
     assert _cycles() == [{"varistiff.a", "varistiff.b"}]
+
+
+#: Imports of the package's own modules inside functions (issue 25): what remains is for
+#: optional heavy dependencies (gymnasium, SciPy/pandas kept out of the CLI's start) and
+#: the robustness/sweep modules' own. May only shrink.
+INNER_IMPORT_BUDGET = 54
+
+
+def _inner_own_imports(root: Path) -> list[str]:
+    """``file:line`` of each import of varistiff's own modules nested in a function."""
+    out = set()
+    for p in sorted((root / "varistiff").rglob("*.py")):
+        for f in ast.walk(ast.parse(p.read_text())):
+            if not isinstance(f, (ast.FunctionDef, ast.AsyncFunctionDef)):
+                continue
+            for n in ast.walk(f):
+                own = (isinstance(n, ast.ImportFrom) and (
+                    n.level > 0 or (n.module or "").startswith("varistiff"))) or (
+                    isinstance(n, ast.Import) and any(
+                        a.name.split(".")[0] == "varistiff" for a in n.names))
+                if own:
+                    out.add(f"{p.relative_to(root)}:{n.lineno}")
+    return sorted(out)
+
+
+def test_inner_imports_of_own_modules_stay_within_the_budget():
+    found = _inner_own_imports(ROOT)
+    assert len(found) <= INNER_IMPORT_BUDGET, (
+        f"{len(found)} imports of varistiff modules inside functions (budget "
+        f"{INNER_IMPORT_BUDGET}); move them to module top:\n" + "\n".join(found)
+    )
+
+
+def test_the_inner_import_count_sees_nested_imports(tmp_path):
+    pkg = tmp_path / "varistiff"
+    pkg.mkdir()
+    (pkg / "a.py").write_text(
+        "import varistiff.b\n\ndef f():\n    from . import b\n    import varistiff.c\n"
+        "    def g():\n        from varistiff.b import x\n    import numpy\n"
+    )
+    assert _inner_own_imports(tmp_path) == ["varistiff/a.py:4", "varistiff/a.py:5",
+                                            "varistiff/a.py:7"]

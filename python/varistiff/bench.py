@@ -40,8 +40,10 @@ from typing import Any
 import numpy as np
 
 import varistiff as vs
+from varistiff import _core, bench_results, bench_stepping
 from varistiff.control import GainBounds, Scheduler
 from varistiff.errors import VaristiffError
+from varistiff.simulation import _BATCH_DEFAULTS, _spec
 
 #: Targets of the performance work (docs/performance.md).
 TARGETS = {
@@ -194,9 +196,6 @@ def python_overhead(sc, n: int) -> dict:
     res = vs.simulate(joint, ctrl, **case)
     ok_len = res.n_samples == 1 and res.error is None
     t_sim = _median_per_call(lambda: vs.simulate(joint, ctrl, **case), n)
-    from varistiff import _core
-    from varistiff.simulation import _BATCH_DEFAULTS, _spec
-
     # the spec simulate() builds for this case: simulate's defaults, then the case
     spec, _ = _spec(joint, ctrl, **{**_BATCH_DEFAULTS, **case})
     t_core = _median_per_call(lambda: _core.simulate(joint._core, spec, None, None), n)
@@ -351,12 +350,8 @@ def _targets(res: dict) -> dict:
         ),
     }
     if "results" in res:  # exports and the CLI end to end (varistiff.bench_results)
-        from varistiff import bench_results
-
         rows.update(bench_results.targets(res["results"]))
     if "stepping" in res:  # varistiff.bench_stepping
-        from varistiff import bench_stepping
-
         rows.update(bench_stepping.targets(res["stepping"]))
     ops = {"<=": lambda a, b: a <= b, ">=": lambda a, b: a >= b, "<": lambda a, b: a < b}
     out = {}
@@ -392,12 +387,8 @@ def run(
     say("batch speed-up")
     batch = batch_speedup(sc, 32 if quick else 64, 0.5 if quick else 1.0, 1 if quick else 3)
     say("results: exports of a 60 s run and the CLI end to end")
-    from varistiff import bench_results
-
     results = bench_results.run(cmp["timings"], quick=quick, clock=clock)
     say("stepping from Python: Plant, Joint-v0, vector env, VectorPlant")
-    from varistiff import bench_stepping
-
     stepping = bench_stepping.run(quick=quick)
     checks = dict(cmp["checks"])
     checks["batch_vs_sequential_q"] = {

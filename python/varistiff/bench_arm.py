@@ -32,6 +32,7 @@ from typing import Any
 import numpy as np
 
 import varistiff as vs
+from varistiff import _core
 
 STEP_COEFFS = (126.0, -420.0, 540.0, -315.0, 70.0)  # u^5 .. u^9 of the C4 smooth step
 
@@ -88,8 +89,6 @@ class Case:
     def controller(self, kind: str) -> Any:
         """The controller ``kind`` that :meth:`ours` runs, as an object stepped from Python
         (``step(t, theta, q, sigma, dtheta, dq) -> tau_theta``)."""
-        from varistiff import _core
-
         pd = kind == "pd"
         return _core.RobotController(
             str(self.robot.urdf),

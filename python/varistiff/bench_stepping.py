@@ -62,7 +62,7 @@ def gym_steps(n: int, n_vec: int) -> dict[str, float | None]:
     try:
         import gymnasium as gym
 
-        import varistiff.gym  # noqa: F401
+        import varistiff.gym  # noqa: F401 - here: it imports gymnasium, optional
     except ImportError:
         return {"joint_env_step_s": None, "mujoco_pendulum_step_s": None,
                 "vector_env_step_s": None, "vector_env_speedup": None}

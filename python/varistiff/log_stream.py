@@ -17,6 +17,7 @@ import numpy as np
 
 from varistiff.errors import ParameterError
 from varistiff.results import COLUMNS
+from varistiff.robot_results import csv_columns, signal_names
 from varistiff.signal_buffer import arrow_table, from_core, write_csv
 
 FORMATS = ("csv", "parquet")
@@ -118,8 +119,6 @@ def open_log(
 def open_robot_log(path: str | Path, n: int, fmt: str | None = None) -> CsvLog | ParquetLog:
     """A writer of an n-joint robot's log: the columns of ``RobotResult.to_csv`` (CSV) or
     every signal, as ``RobotResult.to_parquet`` (Parquet)."""
-    from varistiff.robot_results import csv_columns, signal_names
-
     names = signal_names(n)
     if format_of(path, fmt) == "parquet":
         return ParquetLog(path, names, names)

@@ -19,6 +19,8 @@ from typing import Any
 from varistiff import _core
 from varistiff.errors import ParameterError, ResourceError, SimulationInterrupted
 from varistiff.interrupts import FirstSigintStops
+from varistiff.log_stream import open_log, open_robot_log
+from varistiff.progress import SimulationProgress
 
 RunControl = _core.RunControl
 
@@ -245,8 +247,6 @@ def _stream_sink(stream: Any):
         return None, None, None
     if callable(stream):
         return stream, None, None
-    from varistiff.log_stream import open_log
-
     writer = open_log(stream)
     return writer.write, writer.close, writer
 
@@ -266,8 +266,6 @@ def run_simulate(
 ) -> tuple:
     """``_core.simulate`` after the memory check, with Ctrl-C, progress and streaming. A
     streamed run hands its last samples to the stream too; the outcome keeps them."""
-    from varistiff.progress import SimulationProgress
-
     cfg = spec["config"]
     rate = 1.0 / cfg["control_dt"]
     samples = log_samples(cfg["duration"], rate, cfg["log_every"])
@@ -315,8 +313,6 @@ def run_batch(
 ) -> tuple[list, bool]:
     """``_core.simulate_batch`` after the memory check (sum over the cases), with Ctrl-C
     and progress. Returns (outcomes, stopped)."""
-    from varistiff.progress import SimulationProgress
-
     counts, total, rate = [], 0, 1000.0
     for spec in specs:
         cfg = spec["config"]
@@ -358,8 +354,6 @@ def run_robot(
     ``n_joints``) or a callable receiving each segment; the last, incomplete segment goes
     to it too and stays in the outcome. Returns the core's outcome (marked interrupted
     when SIGINT arrived)."""
-    from varistiff.progress import SimulationProgress
-
     samples = log_samples(duration, control_rate, log_every)
     if samples is not None:
         # streamed: the core's buffer, one segment in the channel and one being written
@@ -373,8 +367,6 @@ def run_robot(
     if callable(stream):
         sink = stream
     elif stream is not None:
-        from varistiff.log_stream import open_robot_log
-
         writer = open_robot_log(stream, int(n_joints or 0))
         sink, close = writer.write, writer.close
     control = control if control is not None else RunControl()

@@ -11,6 +11,7 @@ import numpy as np
 
 from varistiff import _core
 from varistiff.elements import ElasticElement
+from varistiff.errors import InfeasibleError
 from varistiff.joints import Joint
 
 
@@ -54,8 +55,6 @@ def envelope(obj: Joint | ElasticElement, torques: Any) -> dict[str, np.ndarray]
     taus = np.asarray(torques, dtype=float).ravel()
     lo = np.full_like(taus, np.nan)
     hi = np.full_like(taus, np.nan)
-    from varistiff.errors import InfeasibleError
-
     for i, t in enumerate(taus):
         try:
             lo[i], hi[i] = stiffness_range(obj, t)

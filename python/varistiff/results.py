@@ -14,6 +14,7 @@ from typing import Any
 import numpy as np
 
 from varistiff import _core
+from varistiff.plots import plot_result
 from varistiff.signal_result import SignalResult
 
 #: Signal names in storage order, owned by the core.
@@ -46,8 +47,6 @@ class SimulationResult(SignalResult):
 
     def plot(self, title: str | None = None, axes=None):
         """Position, velocity, torque and stiffness panels, like the paper's Fig. 12."""
-        from varistiff.plots import plot_result
-
         return plot_result(self, title=title, axes=axes)
 
     def __repr__(self) -> str:

@@ -5,6 +5,8 @@ from __future__ import annotations
 from pathlib import Path
 from typing import Any
 
+from varistiff.decimate import envelope_indices
+
 
 class _Decimated(dict):
     """The samples ``idx`` of a robot result, with its ``n`` and ``params``."""
@@ -21,8 +23,6 @@ def plot_robot_result(result: Any, path: str | Path | None = None) -> Any:
 
     matplotlib.use("Agg", force=False)
     import matplotlib.pyplot as plt
-
-    from varistiff.decimate import envelope_indices
 
     drawn = [f"{s}_{i}" for s in ("q", "q_d", "phi", "tau") for i in range(1, result.n + 1)]
     drawn += ["E_kin", "E_pot", "E_diss"]

@@ -17,6 +17,7 @@ from typing import Any
 
 import numpy as np
 
+from varistiff.robot_plots import plot_robot_result
 from varistiff.signal_result import SignalResult
 
 JOINT_SIGNALS = ("theta", "q", "sigma", "phi", "dtheta", "dq", "tau", "k_phi", "tau_m", "q_d")
@@ -73,8 +74,6 @@ class RobotResult(SignalResult):
 
     def plot(self, path: str | Path | None = None) -> Any:
         """Link angles and references, deflections, spring torques and energies."""
-        from varistiff.robot_plots import plot_robot_result
-
         return plot_robot_result(self, path)
 
     def __repr__(self) -> str:

@@ -14,7 +14,7 @@ import threading
 import warnings
 from collections.abc import Sequence
 
-from varistiff import interrupts
+from varistiff import __version__, interrupts
 from varistiff.errors import VaristiffError
 
 from . import (
@@ -63,8 +63,6 @@ class _Parser(argparse.ArgumentParser):
 
 def build_parser() -> argparse.ArgumentParser:
     """The ``varistiff`` argument parser with every sub-command registered."""
-    from varistiff import __version__
-
     parser = _Parser(prog="varistiff", description="Variable stiffness actuator toolkit.")
     # the one version, from the workspace Cargo.toml (compiled into the extension)
     parser.add_argument("--version", action="version", version=f"varistiff {__version__}")

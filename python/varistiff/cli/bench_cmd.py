@@ -10,6 +10,8 @@ from __future__ import annotations
 import argparse
 import sys
 
+from varistiff import bench, bench_arm
+
 from ._common import dumps
 
 
@@ -44,8 +46,6 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
 def _run(args: argparse.Namespace) -> int:
     from rich.console import Console
 
-    from varistiff import bench
-
     err = Console(stderr=True)
     bench.import_compare()  # before any output: one line and exit 2 outside a clone
 
@@ -55,8 +55,6 @@ def _run(args: argparse.Namespace) -> int:
 
     res = bench.run(quick=args.quick, clock=args.clock, progress=progress)
     if not args.no_arm:
-        from varistiff import bench_arm
-
         progress("arm7 against Pinocchio and MuJoCo loops")
         res["arm"] = bench_arm.run(quick=args.quick, clock=args.clock)
         res["ok"] = bool(res["ok"] and res["arm"].get("ok", True))

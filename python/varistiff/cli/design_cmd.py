@@ -33,7 +33,7 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
 
 
 def _run(args: argparse.Namespace) -> int:
-    from varistiff.identification.cam_design import design_cam
+    from varistiff.identification.cam_design import design_cam  # here: SciPy; CLI starts without
 
     d = design_cam(args.target, args.spring_rate, args.preload, travel=args.travel,
                    cam_radius=args.cam_radius, roller_radius=args.roller_radius)

@@ -12,9 +12,12 @@ import argparse
 from varistiff import _core, sampled_loop
 from varistiff.config import defaults
 from varistiff.control import design_gains
+from varistiff.errors import ParameterError
 from varistiff.joints import joint
+from varistiff.robot import robot, robot_gains
 
 from ._common import dumps, finite_float, fraction
+from .simulate_robot_cmd import _floats, joints_arg
 
 
 def add_parser(sub: argparse._SubParsersAction) -> None:
@@ -65,10 +68,6 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
 
 
 def _run_robot(args: argparse.Namespace) -> int:
-    from varistiff.robot import robot, robot_gains
-
-    from .simulate_robot_cmd import _floats, joints_arg
-
     arm = robot(args.robot, joints=joints_arg(args.joints))
     run = defaults("robot")
     data = robot_gains(
@@ -103,8 +102,6 @@ def _run(args: argparse.Namespace) -> int:
     if args.robot is not None:
         return _run_robot(args)
     if args.joint is None:
-        from varistiff.errors import ParameterError
-
         raise ParameterError("gains needs --joint NAME or --robot NAME|PATH", "--joint")
     rep = design_gains(joint(args.joint), args.preset, args.torque, args.link_inertia, args.dg_dq)
     data = rep.as_dict()

@@ -4,13 +4,13 @@ from __future__ import annotations
 
 import argparse
 
+from varistiff.identification.models import KINDS
+
 from ._common import dumps, finite_float
 
 
 def add_parser(sub: argparse._SubParsersAction) -> None:
     """Registers this sub-command (its options and handler) on ``sub``."""
-    from varistiff.identification.models import KINDS
-
     p = sub.add_parser("identify", help="identify an elastic element (and friction) from data")
     p.add_argument("data", help="CSV with columns phi, sigma, tau (optionally dphi or t)")
     p.add_argument("--element", choices=(*KINDS, "auto"), default="auto")
@@ -34,7 +34,7 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
 
 
 def _run(args: argparse.Namespace) -> int:
-    from varistiff.identification import identify
+    from varistiff.identification import identify  # here: SciPy; the CLI starts without it
 
     res = identify(
         args.data,

@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import argparse
 
+from varistiff.joint_curve import curve
 from varistiff.joints import builtin_joints, joint
 
 from ._common import dumps, finite_float
@@ -74,8 +75,6 @@ def _show(args: argparse.Namespace) -> int:
 
 
 def _curve(args: argparse.Namespace) -> int:
-    from varistiff.joint_curve import curve
-
     c = curve(joint(args.joint), args.sigma, args.points)
     if args.json:
         print(dumps(c))

@@ -8,6 +8,7 @@ from __future__ import annotations
 import argparse
 
 from varistiff.errors import ParameterError
+from varistiff.mujoco import export_mjcf, parse_obstacle, plugin_path
 
 from .simulate_robot_cmd import _floats, joints_arg
 
@@ -51,15 +52,11 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
 
 
 def _plugin_path(args: argparse.Namespace) -> int:
-    from varistiff.mujoco import plugin_path
-
     print(plugin_path())
     return 0
 
 
 def _export(args: argparse.Namespace) -> int:
-    from varistiff.mujoco import export_mjcf, parse_obstacle
-
     obstacles = [parse_obstacle(t) for t in args.obstacle]
     preset = _floats("--preset", args.preset)
     q1 = _floats("--q1", args.q1)

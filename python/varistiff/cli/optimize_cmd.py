@@ -13,14 +13,15 @@ from pathlib import Path
 import numpy as np
 
 from varistiff.errors import ParameterError
+from varistiff.joints import joint as resolve_joint
+from varistiff.optimal import commands
+from varistiff.optimal.throw import MODELS, OBJECTIVES, ThrowProblem
 
 from ._common import dumps, finite_float
 
 
 def add_parser(sub: argparse._SubParsersAction) -> None:
     """Registers this sub-command (its options and handler) on ``sub``."""
-    from varistiff.optimal.throw import MODELS, OBJECTIVES
-
     p = sub.add_parser("optimize", help="optimal control of explosive motions (throw)")
     osub = p.add_subparsers(dest="problem", required=True, parser_class=type(p))
     t = osub.add_parser("throw", help="maximal link speed at the horizon (docs/optimal-control.md)")
@@ -80,9 +81,6 @@ def stiffness_profile(problem, sol) -> dict:
 
 
 def _run(args: argparse.Namespace) -> int:
-    from varistiff.joints import joint as resolve_joint
-    from varistiff.optimal.throw import ThrowProblem
-
     if args.robot is not None:
         raise ParameterError(
             "optimize throw --robot is not implemented yet: use --joint", "--robot")
@@ -159,8 +157,6 @@ def _run(args: argparse.Namespace) -> int:
 
 
 def _write_outputs(d: Path, problem, var, fix, rig, no_plot: bool) -> None:
-    from varistiff.optimal import commands
-
     n = problem.intervals
     commands.write(d / "commands.csv", var.t[:n], var.u[:, 0], var.u[:, 1], var.x[:n, 2])
     el = problem.element

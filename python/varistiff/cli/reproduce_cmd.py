@@ -23,7 +23,7 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
 
 
 def _run(args: argparse.Namespace) -> int:
-    from varistiff.paper.reproduce import FIGURES, reproduce
+    from varistiff.paper.reproduce import FIGURES, reproduce  # here: pandas; CLI starts without
 
     # wide enough for the tables when the output is not a terminal (a log, a pipe)
     console = Console(stderr=False, width=None if sys.stdout.isatty() else 130)

@@ -17,8 +17,11 @@ import math
 
 from varistiff.errors import ParameterError
 from varistiff.rigid_body import builtin_robots, load_rigid_body
+from varistiff.robot import robot
+from varistiff.robot_file import load, looks_like_robot_file
 
 from ._common import dumps
+from .simulate_robot_cmd import joints_arg
 
 
 def _vector(option: str):
@@ -96,18 +99,12 @@ def _list(args: argparse.Namespace) -> int:
 
 def _body(name_or_path: str):
     """The rigid body of ``--robot``-like input (a robot file: its URDF)."""
-    from varistiff.robot_file import load, looks_like_robot_file
-
     if looks_like_robot_file(name_or_path):
         return load(name_or_path).rigid_body
     return load_rigid_body(name_or_path)
 
 
 def _show(args: argparse.Namespace) -> int:
-    from varistiff.robot import robot
-
-    from .simulate_robot_cmd import joints_arg
-
     arm = robot(args.robot, joints=joints_arg(args.joints))
     if args.toml:
         print(arm.to_toml(), end="")

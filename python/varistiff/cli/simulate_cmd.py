@@ -15,10 +15,18 @@ from pathlib import Path
 
 from varistiff import _core, metrics
 from varistiff.config import defaults
+from varistiff.decimate import envelope_indices
 from varistiff.errors import ParameterError, SimulationError, SimulationInterrupted
 from varistiff.joints import joint as resolve_joint
+from varistiff.log_stream import open_log
+from varistiff.long_run import log_every_for, log_samples, parse_bytes
+from varistiff.optimal.commands import read, replay
+from varistiff.plots import save
+from varistiff.results import SimulationResult
 from varistiff.scenario import Hold, Ramp, Step
-from varistiff.simulation import CONTROLLERS, simulate
+from varistiff.simulation import CONTROLLERS, ControllerSpec, simulate
+from varistiff.stream_metrics import RunningMetrics
+from varistiff.testbed import TestBed
 
 from . import simulate_robot_cmd
 from ._common import dumps, finite_float, fraction
@@ -135,8 +143,6 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
 
 def _run_commands(args: argparse.Namespace) -> int:
     """``--commands FILE``: the command table played open loop (varistiff.optimal.commands)."""
-    from varistiff.optimal.commands import read, replay
-
     if args.controller != "none":
         raise ParameterError(
             f"--commands plays a command table open loop: it needs --controller none, not "
@@ -165,8 +171,6 @@ def _run_commands(args: argparse.Namespace) -> int:
     }
     (out_dir / "summary.json").write_text(dumps(summary) + "\n")
     if not args.no_plot and result.n_samples:
-        from varistiff.plots import save
-
         save(_for_plot(result).plot(title=f"{args.joint}, commands {Path(args.commands).name}"),
              str(out_dir / "trajectory"))
     if error is not None:
@@ -216,8 +220,6 @@ def _run(args: argparse.Namespace) -> int:
     if args.commands is not None:
         return _run_commands(args)
     if args.memory_limit is not None:
-        from varistiff.long_run import parse_bytes
-
         parse_bytes(args.memory_limit, "--memory-limit")
     out_dir = Path(args.out)
     out_dir.mkdir(parents=True, exist_ok=True)
@@ -226,8 +228,6 @@ def _run(args: argparse.Namespace) -> int:
     traj = out_dir / f"trajectory.{'parquet' if args.format == 'parquet' else 'csv'}"
     error, partial, running, writer = None, False, None, None
     if args.stream:
-        from varistiff.log_stream import open_log
-
         writer = open_log(traj, args.format)
     kw = dict(
         preset=args.preset,
@@ -244,8 +244,6 @@ def _run(args: argparse.Namespace) -> int:
         progress=False if args.quiet else None,
     )
     if args.testbed:
-        from varistiff.testbed import TestBed
-
         kw["testbed"] = TestBed(seed=args.testbed_seed)
     if writer is not None:
         running = _running_metrics(args, t_move, step)
@@ -258,8 +256,6 @@ def _run(args: argparse.Namespace) -> int:
     try:
         controller = args.controller
         if args.design is not None:
-            from varistiff.simulation import ControllerSpec
-
             controller = ControllerSpec(kind=args.controller, design=args.design)
         result = simulate(args.joint, controller, **kw)
     except SimulationError as exc:  # keep what was computed, then report
@@ -292,8 +288,6 @@ def _run(args: argparse.Namespace) -> int:
         )
         return 130
     if not args.no_plot and result.n_samples:
-        from varistiff.plots import save
-
         save(
             _for_plot(result).plot(
                 title=f"{args.joint}, {args.controller}, preset {args.preset:g}"
@@ -321,22 +315,14 @@ def _write_trajectory(result, path: Path, fmt: str) -> None:
 def _for_plot(result):
     """The result, or its min/max envelope when it is long (plots stay fast and still show
     every spike; see varistiff.decimate)."""
-    from varistiff.decimate import envelope_indices
-
     idx = envelope_indices([result[c] for c in PLOT_SIGNALS])
     if len(idx) == result.n_samples:
         return result
-    from varistiff.results import SimulationResult
-
     return SimulationResult({c: result[c][idx] for c in result}, result.params, result.error)
 
 
 def _running_metrics(args, t_move, step):
-    from varistiff.joints import joint
-    from varistiff.long_run import log_every_for, log_samples
-    from varistiff.stream_metrics import RunningMetrics
-
-    j = joint(args.joint)
+    j = resolve_joint(args.joint)
     k = log_every_for(args.log_rate, args.control_rate, 1)
     n = log_samples(args.duration, args.control_rate, k) or 0
     return RunningMetrics(

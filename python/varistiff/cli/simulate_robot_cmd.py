@@ -11,9 +11,10 @@ import json
 import sys
 from pathlib import Path
 
-from varistiff import metrics
+from varistiff import _core, metrics
 from varistiff.config import defaults
-from varistiff.errors import ParameterError, SimulationInterrupted
+from varistiff.errors import ParameterError, SimulationError, SimulationInterrupted
+from varistiff.long_run import parse_bytes
 from varistiff.observer import DEFAULT_GAIN, Observer
 from varistiff.robot import robot, simulate_robot
 
@@ -132,8 +133,6 @@ def run_robot(args: argparse.Namespace) -> int:
     """Runs ``simulate`` for ``--robot``; nothing is written when the input is bad (the
     output directory is made just before the run). Ctrl-C writes the partial outputs,
     marks them ``partial`` in summary.json and exits 130."""
-    from varistiff import _core
-
     _core.check_tolerance(args.rtol, args.atol)
     if args.reference not in ("step", "hold"):
         raise ParameterError(
@@ -142,8 +141,6 @@ def run_robot(args: argparse.Namespace) -> int:
             "--reference",
         )
     if args.memory_limit is not None:
-        from varistiff.long_run import parse_bytes
-
         parse_bytes(args.memory_limit, "--memory-limit")
     arm = robot(args.robot, joints=joints_arg(args.joints))
     q0 = _floats("--q0", args.q0)
@@ -226,8 +223,6 @@ def run_robot(args: argparse.Namespace) -> int:
         fig.savefig(out_dir / "trajectory.svg")
         plt.close(fig)
     if result.error is not None:
-        from varistiff.errors import SimulationError
-
         raise SimulationError(result.error)
     print(json.dumps({"out": str(out_dir), "completed": result.completed}))
     return 0

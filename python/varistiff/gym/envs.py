@@ -23,6 +23,7 @@ from gymnasium import spaces
 from gymnasium.vector import AutoresetMode, VectorEnv
 from gymnasium.vector.utils import batch_space
 
+import varistiff as vs
 from varistiff.errors import ParameterError, SimulationError
 from varistiff.gym.task import TERMINATION_PENALTY, W_SPEED, W_TORQUE, Task
 from varistiff.stepping import Plant, VectorPlant
@@ -36,8 +37,6 @@ DEFAULTS: dict[str, Any] = dict(
 
 
 def _system(kind: str, joint: Any, robot: Any):
-    import varistiff as vs
-
     if kind == "joint":
         if isinstance(joint, (str, Path)) and str(joint).endswith(".toml"):
             return vs.Joint.from_file(joint)

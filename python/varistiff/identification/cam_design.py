@@ -21,8 +21,10 @@ from scipy.interpolate import CubicSpline
 
 from varistiff.elements import ElasticElement
 from varistiff.errors import InfeasibleError, ParameterError
+from varistiff.joints import Joint, joint
 
 from .data import read_table
+from .stiffness_design import design_for_stiffness_range
 
 N_KNOTS = 97
 
@@ -62,8 +64,6 @@ class CamDesign:
 
     def joint(self, inertias_from: Any = "vs_joint", name: str = "designed_cam"):
         """A joint with the designed element and the inertias of ``inertias_from``."""
-        from varistiff.joints import Joint, joint
-
         ref = joint(inertias_from) if isinstance(inertias_from, str) else inertias_from
         i = ref.inertias
         return Joint(self.element, i["J_theta"], i["J_q"], i["J_c"], i["J_r"], i["J_sigma"],
@@ -222,8 +222,6 @@ def _is_stiffness_target(target: Any) -> bool:
 
 
 def _stiffness_design(target, k, preload, travel, cam_radius, roller_radius) -> CamDesign:
-    from .stiffness_design import design_for_stiffness_range
-
     df = read_table(target, required=("tau", "k_min", "k_max"), optional=(), what="target")
     if len(df) != 1:
         raise ParameterError(

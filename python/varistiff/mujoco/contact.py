@@ -18,7 +18,10 @@ from typing import Any
 
 import numpy as np
 
-from . import spring_potential
+from varistiff.bench_arm import smooth_step
+from varistiff.robot import robot
+
+from . import load, spring_potential
 from .export import Obstacle, export_mjcf
 
 #: The box in planar_2r's path: its tip reaches it at q1 about 0.36 rad.
@@ -57,8 +60,6 @@ def run_case(
     and, with ``record``, the time series (t, contact force, link errors)."""
     import mujoco
 
-    from varistiff.robot import robot
-
     arm = robot("planar_2r", joints=joint)
     xml = export_mjcf(
         arm,
@@ -83,8 +84,6 @@ def run_case(
     err = np.zeros((steps + 1, arm.n))
     f6 = np.zeros(6)
     # the step reference, to measure the link error against
-    from varistiff.bench_arm import smooth_step
-
     q_goal = np.array(Q1)
     q_d = np.array([smooth_step(tk, 0.0 * q_goal, q_goal, t0, move_duration)[0] for tk in t])
     fine = np.zeros(steps * n_sub)  # the force at every physics step
@@ -153,8 +152,6 @@ def run(
 ) -> dict[str, Any]:
     """All cases; with ``out``, writes contact.json, contact.png and frame.png (or a note
     why no frame was rendered) there."""
-    from . import load
-
     load()
     results, series = [], {}
     for controller, preset in cases:

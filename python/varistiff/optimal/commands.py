@@ -17,7 +17,10 @@ from typing import Any
 
 import numpy as np
 
+from varistiff.config import defaults
 from varistiff.errors import ParameterError
+from varistiff.scenario import KinematicAdjuster
+from varistiff.simulation import simulate
 
 COLUMNS = ("t", "tau_m", "sigma_d", "sigma")
 
@@ -107,10 +110,6 @@ def replay(joint: Any, path: str | Path, model: str = "reduced",
     ``sigma`` (else ``sigma_d``). physics_rate: Hz (None: the core's default, 10 kHz),
     rounded to the nearest integer multiple of the table's control rate (at least 1).
     """
-    from varistiff.config import defaults
-    from varistiff.scenario import KinematicAdjuster
-    from varistiff.simulation import simulate
-
     table = read(path)
     n = len(table["t"])
     dt = float(table["t"][1] - table["t"][0])

@@ -11,6 +11,7 @@ from __future__ import annotations
 from typing import Any
 
 from varistiff.errors import ParameterError
+from varistiff.optimal import require_casadi
 
 #: Element kinds (and cam profiles) with a CasADi expression.
 SUPPORTED = ("quasi_antagonistic", "linear", "sinh_antagonistic", "bavs", "cam_roller")
@@ -18,8 +19,6 @@ SUPPORTED_PROFILES = ("circular_groove", "polynomial")
 
 
 def _casadi():
-    from varistiff.optimal import require_casadi
-
     return require_casadi()
 
 

@@ -18,7 +18,8 @@ import numpy as np
 from varistiff import metrics
 from varistiff.paper.report import Claim
 from varistiff.paper.scenarios import Outcome
-from varistiff.robot import robot, robot_gains
+from varistiff.plots import _mpl
+from varistiff.robot import robot, robot_gains, simulate_robot
 
 CONTROLLERS = ("state-feedback", "modal", "pd")
 T0, MOVE, DURATION = 0.2, 0.6, 3.0
@@ -54,8 +55,6 @@ def _min_damping_along(arm, r, preset: float, controller: str) -> tuple[float, f
 
 def point_to_point() -> Outcome:
     """planar_2r and arm7, presets 1.0 and 0.1, three controllers."""
-    from varistiff.plots import _mpl
-
     plt = _mpl()
     out = Outcome("arm_p2p")
     fig, axes = plt.subplots(2, 2, figsize=(9, 6), sharex=True)
@@ -134,8 +133,6 @@ def point_to_point() -> Outcome:
 
 
 def _sim(arm, controller: str, preset: float, **kw):
-    from varistiff.robot import simulate_robot
-
     # the paper's continuous design (arm_sampling.py compares it with the sampling-aware one)
     args = dict(preset=preset, reference="step", amplitude=0.2, t0=T0,
                 move_duration=MOVE, duration=DURATION, sampling_aware=False)
@@ -145,8 +142,6 @@ def _sim(arm, controller: str, preset: float, **kw):
 
 def impact() -> Outcome:
     """Fig. 17 on an arm: a 30 N m, 10 ms pulse on the arm7 elbow."""
-    from varistiff.plots import _mpl
-
     plt = _mpl()
     arm = robot("arm7", joints="vs_joint")
     runs = {
@@ -196,8 +191,6 @@ def _decay(r, fraction: float = 0.05) -> float:
 
 def coupling() -> Outcome:
     """Outstretched against folded planar_2r: the coupled damping of both designs."""
-    from varistiff.plots import _mpl
-
     plt = _mpl()
     arm = robot("planar_2r", joints="vs_joint")
     configs = {"outstretched": [0.3, 0.0], "folded": [0.3, -2.2]}
@@ -238,8 +231,6 @@ def coupling() -> Outcome:
 def animation(out_dir) -> str:
     """A GIF of planar_2r's point-to-point move under modal state feedback; returns its path."""
     from matplotlib.animation import FuncAnimation, PillowWriter
-
-    from varistiff.plots import _mpl
 
     plt = _mpl()
     arm = robot("planar_2r", joints="vs_joint")

@@ -11,6 +11,7 @@ import numpy as np
 
 from varistiff.paper.report import Claim
 from varistiff.paper.scenarios import Outcome
+from varistiff.plots import _mpl
 from varistiff.robot import robot, robot_gains, simulate_robot
 
 #: The move of the case (rad): the point-to-point move of the robot tests, 1 kHz control.
@@ -24,8 +25,6 @@ DURATION, WINDOW = 4.0, 1.0
 def sampling() -> Outcome:
     """arm7 at 1 kHz, presets 60 % and 100 %: sampled-loop damping at q1 and the wrist
     in the last second of the move, both designs, decentralised and modal."""
-    from varistiff.plots import _mpl
-
     plt = _mpl()
     arm = robot("arm7", joints="vs_joint")
     limit = float(arm.joints[-1].inertias["tau_theta_max"])

@@ -12,6 +12,7 @@ from varistiff import metrics
 from varistiff.joints import joint
 from varistiff.paper import scenarios as sc
 from varistiff.paper.report import Claim
+from varistiff.plots import _mpl
 from varistiff.scenario import Pulse, Step
 from varistiff.simulation import ControllerSpec, simulate
 
@@ -48,8 +49,6 @@ def impact(design: str):
 def compare() -> sc.Outcome:
     """Both designs on the nominal scenarios: metrics, one figure, and the claims that the
     robust design is no worse than the paper's (settling, overshoot, residual, impact)."""
-    from varistiff.plots import _mpl
-
     out = sc.Outcome("designs")
     plt = _mpl()
     fig, axes = plt.subplots(1, 3, figsize=(13.0, 3.6))

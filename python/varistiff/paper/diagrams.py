@@ -9,6 +9,7 @@ from typing import Any
 import numpy as np
 
 from varistiff.joints import Joint
+from varistiff.plots import _mpl
 from varistiff.presets import stiffness_range
 
 
@@ -38,8 +39,6 @@ def preset_curves(joint: Joint, n_sigma: int = 6, n_phi: int = 201) -> list[dict
 def torque_stiffness_figure(joint: Joint, title: str, tau_d: float | None = None):
     """Torque/stiffness diagram parameterised over sigma (Figs. 8 and 11). With ``tau_d``,
     the feasible stiffness interval at that torque is marked (Fig. 11)."""
-    from varistiff.plots import _mpl
-
     plt = _mpl()
     fig, ax = plt.subplots(figsize=(6.4, 4.4))
     unit = "m" if joint.element.kind == "cam_roller" else "rad"
@@ -71,8 +70,6 @@ def torque_stiffness_figure(joint: Joint, title: str, tau_d: float | None = None
 
 def deflection_torque_figure(joint: Joint, title: str):
     """Deflection/torque diagram parameterised over sigma (Fig. 9)."""
-    from varistiff.plots import _mpl
-
     plt = _mpl()
     fig, ax = plt.subplots(figsize=(6.4, 4.4))
     unit = "m" if joint.element.kind == "cam_roller" else "rad"

@@ -13,6 +13,7 @@ import numpy as np
 from varistiff.paper import scenarios
 from varistiff.paper.report import Claim
 from varistiff.paper.scenarios import FIG16_LABEL, FIG16_REFERENCE, Outcome
+from varistiff.plots import _mpl
 from varistiff.testbed import TestBed
 
 TESTBED_SEED = 0  # the seed of the bench's mismatch draw and sensor noise
@@ -55,8 +56,6 @@ def fig16(seed: int = TESTBED_SEED) -> Outcome:
     tb = bed(seed)
     ideal = scenarios.fig16_runs()
     test = scenarios.fig16_runs(testbed=tb)
-    from varistiff.plots import _mpl
-
     plt = _mpl()
     fig, axes = plt.subplots(2, 1, figsize=(6.8, 6.4), sharex=True)
     for i, p in enumerate(scenarios.FIG16_PRESETS):
@@ -110,8 +109,6 @@ def fig17(seed: int = TESTBED_SEED) -> Outcome:
     kinds = {"motor PD": "pd", "state feedback": "state-feedback"}
     ideal = {lab: scenarios.impact(k) for lab, k in kinds.items()}
     test = {lab: scenarios.impact(k, testbed=tb) for lab, k in kinds.items()}
-    from varistiff.plots import _mpl
-
     plt = _mpl()
     fig, axes = plt.subplots(3, 1, figsize=(6.8, 7.6), sharex=True)
     for i, lab in enumerate(kinds):

@@ -8,8 +8,12 @@ from __future__ import annotations
 
 import numpy as np
 
+from varistiff.joints import joint
+from varistiff.optimal import require_casadi
+from varistiff.optimal.throw import ThrowProblem
 from varistiff.paper.report import Claim
 from varistiff.paper.scenarios import Outcome
+from varistiff.plots import _mpl
 
 JOINTS = ("vs_joint", "qa_joint", "qbmove")
 HORIZON, INTERVALS = 0.4, 30
@@ -22,16 +26,10 @@ def throw() -> Outcome:
     and on the QA-Joint the optimum reaches at least the notes' bang-bang 7.4 rad/s."""
     out = Outcome("explosive")
     try:
-        from varistiff.optimal import require_casadi
-
         require_casadi()
     except ImportError:
         out.metrics["skipped"] = {"reason": 1.0}
         return out
-    from varistiff.joints import joint
-    from varistiff.optimal.throw import ThrowProblem
-    from varistiff.plots import _mpl
-
     plt = _mpl()
     fig, axes = plt.subplots(2, 1, figsize=(6.4, 5.6), sharex=True)
     for name in JOINTS:

@@ -11,6 +11,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 from varistiff.paper.scenarios import Outcome
+from varistiff.plots import _mpl
 
 
 @dataclass(frozen=True)
@@ -95,8 +96,6 @@ W, H = 3.0, 1.0  # block size (diagram units)
 def figure():
     """The block diagram as a matplotlib Figure."""
     from matplotlib.patches import FancyBboxPatch
-
-    from varistiff.plots import _mpl
 
     plt = _mpl()
     fig, ax = plt.subplots(figsize=(13.0, 6.4))

@@ -22,9 +22,11 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
+from varistiff.identification import identify
 from varistiff.joints import joint as builtin_joint
 from varistiff.paper.report import Claim
 from varistiff.paper.scenarios import Outcome
+from varistiff.plots import _mpl
 from varistiff.scenario import Hold, SineTorque
 from varistiff.simulation import ControllerSpec, simulate
 from varistiff.testbed import TestBed
@@ -88,8 +90,6 @@ def _encoder(x: np.ndarray, step: float, std: float, rng) -> np.ndarray:
 def evaluate(df: pd.DataFrame, bed: TestBed) -> tuple[Any, dict[str, Any]]:
     """Identifies the element and friction from the bench data; returns the result and
     the identified parameters against the true ones."""
-    from varistiff.identification import identify
-
     j = builtin_joint("vs_joint")
     el = j.element
     diss = bed.dissipation(j)
@@ -136,8 +136,6 @@ def evaluate(df: pd.DataFrame, bed: TestBed) -> tuple[Any, dict[str, Any]]:
 def figure(df: pd.DataFrame, res: Any):
     """Measured torque against measured deflection at each preset, the model's curve
     with its hysteresis band, and a zoom on one reversal with the dead zone marked."""
-    from varistiff.plots import _mpl
-
     plt = _mpl()
     j = builtin_joint("vs_joint")
     el = j.element

@@ -21,7 +21,9 @@ from varistiff.paper import (
 )
 from varistiff.paper.report import Claim, write_report
 from varistiff.paper.scenarios import Outcome
+from varistiff.plots import save
 from varistiff.sampled_loop import PoorlyDampedWarning
+from varistiff.testbed import TestBed
 
 # (label, function returning one Outcome or a list of them), in the paper's order.
 FIGURES: list[tuple[str, Callable[[], Any]]] = [
@@ -59,11 +61,7 @@ def reproduce(
     """Runs every figure; returns {"summary": ..., "claims": [...], "files": [...],
     "report": path}. ``testbed_seed``: the seed of the test bed of Figs. 15-17 (an
     integer in [0, 2^32 - 1])."""
-    from varistiff.testbed import TestBed
-
     TestBed(seed=testbed_seed)  # a bad seed fails before anything runs
-    from varistiff.plots import save
-
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     outcomes: list[Outcome] = []

@@ -14,6 +14,7 @@ import numpy as np
 from varistiff import metrics
 from varistiff.joints import joint
 from varistiff.paper.report import Claim
+from varistiff.plots import _mpl, plot_result
 from varistiff.scenario import InitialState, Pulse, RectVelocity, Step
 from varistiff.simulation import ControllerSpec, simulate
 
@@ -85,8 +86,6 @@ def step_metrics(r) -> dict[str, float]:
 
 
 def _two_column_figure(results: list[tuple[str, Any]], title: str):
-    from varistiff.plots import _mpl, plot_result
-
     plt = _mpl()
     fig, axes = plt.subplots(
         4, len(results), figsize=(5.2 * len(results), 8.4), sharex=True, squeeze=False
@@ -242,8 +241,6 @@ def fig16() -> Outcome:
     """Fig. 16: VS-Joint on a rectangular velocity profile, small and maximal stiffness."""
     out = Outcome("fig16")
     runs = fig16_runs()
-    from varistiff.plots import _mpl
-
     plt = _mpl()
     fig, axes = plt.subplots(2, 1, figsize=(6.4, 6.0), sharex=True)
     for p, r in runs.items():
@@ -316,8 +313,6 @@ def fig17_claim(m: dict[str, dict[str, float]], where: str = "") -> Claim:
 def fig17() -> Outcome:
     """Fig. 17: QA-Joint hard impact, motor PD vs state feedback, energy over time."""
     runs = {"motor PD": impact("pd"), "state feedback": impact("state-feedback")}
-    from varistiff.plots import _mpl
-
     plt = _mpl()
     fig, axes = plt.subplots(3, 1, figsize=(6.4, 7.2), sharex=True)
     for lab, r in runs.items():

@@ -20,7 +20,7 @@ from varistiff.errors import ParameterError
 from varistiff.joints import Joint
 from varistiff.robot import _RUN, Robot, _vector
 from varistiff.robot import ROBOT_CONTROLLERS as _ROBOT_CONTROLLERS
-from varistiff.simulation import _CONFIG, _dt
+from varistiff.simulation import _CONFIG, _KIND, _dt
 from varistiff.stepping.setup import as_system, joint_setup, robot_plant_args
 from varistiff.stepping.types import Command, JointState, Measurement, RobotState
 
@@ -206,8 +206,6 @@ class Controller:
             self._core = _robot_controller(self.system, kind or _RUN["controller"], kw)
             self.n = self.system.n
         else:
-            from varistiff.simulation import _KIND
-
             plant_joint, cj, _ctrl, spec, _dt_ = joint_setup(self.system, kind or _KIND, kw)
             self._core = _core.JointController(
                 plant_joint._core, spec, None if cj is None else cj._core

@@ -4,8 +4,6 @@ from __future__ import annotations
 
 from typing import Any
 
-import numpy as np
-
 
 def _mpl():
     import matplotlib
@@ -66,10 +64,3 @@ def save(fig, path_without_suffix: str) -> list[str]:
         paths.append(p)
     _mpl().close(fig)
     return paths
-
-
-def finite_or_nan(a: Any) -> np.ndarray:
-    """Array copy with non-finite values as NaN (matplotlib leaves gaps there)."""
-    out = np.asarray(a, dtype=float).copy()
-    out[~np.isfinite(out)] = np.nan
-    return out

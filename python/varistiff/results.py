@@ -27,7 +27,7 @@ class SimulationResult(SignalResult):
 
     ``error`` is None for a complete run, or the message of the error that stopped it
     (the signals then hold what was computed until then). ``params`` records every
-    parameter used; ``metrics`` is filled by :func:`varistiff.metrics.compute`.
+    parameter used.
     """
 
     def __init__(

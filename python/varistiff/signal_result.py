@@ -23,7 +23,7 @@ class SignalResult(Mapping[str, np.ndarray]):
 
     ``error`` is None for a complete run, or the message of the error that stopped it
     (the signals then hold what was computed until then). ``params`` records every
-    parameter used; ``metrics`` is filled by :func:`varistiff.metrics.compute`.
+    parameter used.
     """
 
     def __init__(
@@ -42,7 +42,6 @@ class SignalResult(Mapping[str, np.ndarray]):
         self._buffer, self._signals = stack(signals, self.names)
         self.params: dict[str, Any] = dict(params or {})
         self.error = error
-        self.metrics: dict[str, float] = {}
 
     # Mapping protocol -------------------------------------------------------------------
     def __getitem__(self, key: str) -> np.ndarray:

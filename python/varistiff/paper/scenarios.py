@@ -333,8 +333,3 @@ def fig17() -> Outcome:
     out.metrics = fig17_metrics(runs)
     out.claims.append(fig17_claim(out.metrics))
     return out
-
-
-def all_dynamic() -> list[Outcome]:
-    """Every simulated figure."""
-    return [fig12_13("vs_joint", "fig12"), fig12_13("qa_joint", "fig13"), fig14(), fig16(), fig17()]

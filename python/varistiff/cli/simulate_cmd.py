@@ -49,6 +49,16 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
         default=0.5,
         help="step size (rad) or ramp rate (rad/s)",
     )
+    _add_run_arguments(p)
+    p.add_argument("--out", required=True, help="output directory")
+    p.add_argument("--no-plot", action="store_true", help="skip the plots")
+    simulate_robot_cmd.add_arguments(p)
+    _add_long_run_arguments(p)
+    p.set_defaults(func=_run)
+
+
+def _add_run_arguments(p: argparse.ArgumentParser) -> None:
+    """The run's options: duration, controller, model, rates, integrator, design, commands."""
     cfg = defaults("config")
     p.add_argument(
         "--duration", type=finite_float("--duration"), default=cfg["duration"], help="s"
@@ -102,9 +112,10 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
         "e.g. optimize throw's commands.csv) open loop; the table sets the control rate and "
         "the duration",
     )
-    p.add_argument("--out", required=True, help="output directory")
-    p.add_argument("--no-plot", action="store_true", help="skip the plots")
-    simulate_robot_cmd.add_arguments(p)
+
+
+def _add_long_run_arguments(p: argparse.ArgumentParser) -> None:
+    """Long runs and the test bed: log rate, streaming, format, memory limit, quiet."""
     p.add_argument(
         "--log-rate",
         type=finite_float("--log-rate"),
@@ -138,7 +149,6 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     p.add_argument(
         "--testbed-seed", type=int, default=0, help="seed of the test bed (with --testbed)"
     )
-    p.set_defaults(func=_run)
 
 
 def _run_commands(args: argparse.Namespace) -> int:

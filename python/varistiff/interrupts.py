@@ -19,6 +19,7 @@ class Seen:
 
 
 def reset() -> None:
+    """Forgets an earlier SIGINT (the CLI calls it at the start of each command)."""
     Seen.flag = False
 
 

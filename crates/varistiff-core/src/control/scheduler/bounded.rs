@@ -8,7 +8,8 @@
 //!   linked designs (stiffness specification), no cost evaluation;
 //! * at most `n` cost evaluations in all: the starts (clipped closed form, clipped warm
 //!   start, the family members that the box clips least), then projected LM from the best
-//!   start (and from the next ones while budget is left), and the final poles. A warm step
+//!   start (and from the next ones while budget is left), and the final poles (of the
+//!   best start too, where the optimum's are worse). A warm step
 //!   (the scheduler has the last step's gains) skips the sub-grid starts and refines only
 //!   the best start, and every LM run stops when it stalls (`optimize::minimise_budget_jac`),
 //!   so a loop whose bounds keep binding spends a fraction of the budget per step.
@@ -248,8 +249,10 @@ impl GainScheduler {
             clipped[0].map(|(_, g)| self.bounds.clip(&g)),
             clipped[1].map(|(_, g)| self.bounds.clip(&g)),
         ];
-        // one evaluation reserved for the final poles
-        let mut left = budget - 1 - sub_evals - table_evals;
+        // two evaluations reserved: the final poles, and those of the best start where the
+        // optimum's are worse (LM can end on a pole at s = 0, kp = 0 and kt = -1 both at
+        // their bounds, whose damping the two root solvers see differently)
+        let mut left = budget - 2 - sub_evals - table_evals;
         let mut starts: [Option<(f64, Gains)>; 8] = [None; 8];
         starts[4..7].copy_from_slice(&table_starts);
         starts[7] = sub_best;
@@ -293,7 +296,14 @@ impl GainScheduler {
                 result = (res.cost, self.bounds.clip(&to_g(&res.x)));
             }
         }
-        self.finish_fast(plant, result.1, DesignMode::Optimised, false, stiffness_met)
+        let best_start = starts[0];
+        let out = self.finish_fast(plant, result.1, DesignMode::Optimised, false, stiffness_met);
+        match best_start {
+            Some((c, g)) if out.cost > c + 1e-9 && g != result.1 => {
+                self.finish_fast(plant, g, DesignMode::Optimised, false, stiffness_met)
+            }
+            _ => out,
+        }
     }
 
     pub(super) fn schedule_linked_bounded(

@@ -345,6 +345,9 @@ mod tests {
             xi1 in 0.05f64..0.95, xi2 in 0.05f64..0.95,
             lw1 in -1.0f64..1.0, dw in 0.2f64..1.0, lscale in -2.0f64..2.0,
         ) {
+            // two pairs of equal damping swap places in the sorted damping under the
+            // differences' step: the sorted damping has a kink there, no derivative
+            prop_assume!((xi1 - xi2).abs() > 1e-3);
             let s = 10f64.powf(lscale);
             let c = from_pairs([xi1, xi2], [s * 10f64.powf(lw1), s * 10f64.powf(lw1 + dw)]);
             let (xi, g) = damping_gradient(c, s).unwrap();

@@ -38,4 +38,4 @@ phase "cargo doc"
 bash scripts/test_wheel.sh
 phase "wheel"
 echo "=== before pytest: $((SECONDS - t_all)) s"
-"$PY" -m pytest tests -n "${PYTEST_WORKERS:-auto}" -p no:cacheprovider
+"$PY" -m pytest tests -n "${PYTEST_WORKERS:-auto}" -p no:cacheprovider --durations=30

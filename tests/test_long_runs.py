@@ -23,6 +23,9 @@ from varistiff.stream_metrics import RunningMetrics
 
 ULIMIT_KB = 3_000_000  # 3 GB of address space: far below the 39 GB of a 2e5 s log
 
+#: Bytes of one logged sample: every column of trajectory.csv as a float64.
+ROW_BYTES = len(COLUMNS) * 8
+
 
 def _python(code: str, ulimit_kb: int | None = None, **kw) -> subprocess.CompletedProcess:
     cmd = [sys.executable, "-c", textwrap.dedent(code)]
@@ -38,11 +41,11 @@ def test_memory_estimate_is_samples_times_signals_times_8():
     r = vs.simulate("qa_joint", duration=0.5, log_every=3)
     n = long_run.log_samples(0.5, 1000.0, 3)
     assert n == r.n_samples == 167
-    assert long_run.check_memory(n, None) == n * 26 * 8
+    assert long_run.check_memory(n, None) == n * ROW_BYTES
     with pytest.raises(vs.ResourceError) as e:
-        vs.simulate("qa_joint", duration=0.5, log_every=3, memory_limit=n * 26 * 8 - 1)
-    assert e.value.value == n * 26 * 8 and e.value.valid_max == n * 26 * 8 - 1
-    vs.simulate("qa_joint", duration=0.5, log_every=3, memory_limit=n * 26 * 8)  # fits
+        vs.simulate("qa_joint", duration=0.5, log_every=3, memory_limit=n * ROW_BYTES - 1)
+    assert e.value.value == n * ROW_BYTES and e.value.valid_max == n * ROW_BYTES - 1
+    vs.simulate("qa_joint", duration=0.5, log_every=3, memory_limit=n * ROW_BYTES)  # fits
 
 
 def test_memory_limit_from_argument_environment_and_default(monkeypatch):
@@ -63,7 +66,7 @@ def test_memory_limit_from_argument_environment_and_default(monkeypatch):
 
 
 def test_a_batch_checks_the_sum_of_its_cases():
-    one = long_run.log_samples(1.0, 1000.0, 1) * 26 * 8
+    one = long_run.log_samples(1.0, 1000.0, 1) * ROW_BYTES
     cases = [dict(joint="qa_joint", duration=1.0)] * 3
     with pytest.raises(vs.ResourceError, match="simulate_batch"):
         vs.simulate_batch(cases, memory_limit=3 * one - 1)

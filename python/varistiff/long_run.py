@@ -24,7 +24,7 @@ from varistiff.progress import SimulationProgress
 
 RunControl = _core.RunControl
 
-N_SIGNALS = 26  # varistiff-core sim::N_SIGNALS (the 26 of results.COLUMNS)
+N_SIGNALS = len(_core.SIGNAL_NAMES)  # the core's signal table (sim::N_SIGNALS)
 BYTES_PER_SAMPLE = N_SIGNALS * 8
 DEFAULT_FRACTION = 0.5  # of the available memory
 ENV_LIMIT = "VARISTIFF_MEMORY_LIMIT"

@@ -191,7 +191,7 @@ def test_cpp_robot_loop_is_the_python_robot_run(built: Path, robot_name, kind, c
 
 @pytest.mark.parametrize("kind", ["decentralised", "modal", "fixed", "pd"])
 def test_cpp_robot_loop_reproduces_the_c_robot_loop(built: Path, kind: str) -> None:
-    # every controller kind, the fixed-gain one too (not in vs.simulate's robot names)
+    # every controller kind of the C ABI, the fixed-gain one included
     urdf = str(vs.robot("planar_2r", joints="vs_joint").urdf)
     args = (urdf, "--controller", kind, "--duration", "1.0")
     cpp = ROOT / "examples" / "cpp" / "robot_loop_cpp"

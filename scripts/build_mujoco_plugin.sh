@@ -11,10 +11,11 @@ if [[ -z "${MUJOCO_INCLUDE_DIR:-}" ]]; then
     MUJOCO_INCLUDE_DIR=$("$PY" -c 'import mujoco, os; print(os.path.dirname(mujoco.HEADERS_DIR))')
 fi
 export MUJOCO_INCLUDE_DIR
-cargo build -p varistiff-mujoco --release --quiet
+PROFILE=${VARISTIFF_PROFILE:-release}  # scripts/test.sh builds everything in one profile
+cargo build -p varistiff-mujoco --profile "$PROFILE" --quiet
 dest=python/varistiff/mujoco/libvaristiff_mujoco.so
 # copy then rename: a concurrent reader (pytest -n 2) never sees half a file
 tmp=$(mktemp "$dest.XXXXXX")
-cp target/release/libvaristiff_mujoco.so "$tmp"
+cp "target/$PROFILE/libvaristiff_mujoco.so" "$tmp"
 chmod 755 "$tmp"
 mv -f "$tmp" "$dest"

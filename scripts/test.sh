@@ -11,6 +11,11 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 PY=$(python3 -c 'import sys; print(sys.executable)')
 export PYO3_PYTHON="$PY" VARISTIFF_PYTHON="$PY"
+# One cargo profile for every build here (Cargo.toml: release's optimisation without its LTO
+# and single codegen unit): the editable install, the tests, the C ABI, the plugin and the
+# smoke wheel share one compiled core. The release wheel itself is built by maturin --release.
+export VARISTIFF_PROFILE=${VARISTIFF_PROFILE:-ci-test}
+export MATURIN_PEP517_ARGS="--profile $VARISTIFF_PROFILE"
 t_all=$SECONDS
 t=$SECONDS
 phase() { echo "=== phase $1: $((SECONDS - t)) s"; t=$SECONDS; }
@@ -27,7 +32,7 @@ ruff check python tests benchmarks examples scripts docs/tutorials
 cargo clippy -p varistiff-core -p varistiff-ffi -p varistiff-mujoco --all-targets --quiet -- -D warnings
 cargo clippy -p varistiff-python --quiet -- -D warnings
 phase "fmt, ruff, clippy"
-cargo test -p varistiff-core -p varistiff-ffi --release
+cargo test -p varistiff-core -p varistiff-ffi --profile "$VARISTIFF_PROFILE"
 phase "cargo test"
 bash scripts/test_ffi.sh
 phase "C ABI examples, valgrind"

@@ -5,8 +5,9 @@
 # Needs gcc, g++, make and valgrind.
 set -euo pipefail
 cd "$(dirname "$0")/.."
-cargo build -p varistiff-ffi --release --quiet
-test -f target/release/libvaristiff.a && test -f target/release/libvaristiff.so
+PROFILE=${VARISTIFF_PROFILE:-release}  # scripts/test.sh builds everything in one profile
+cargo build -p varistiff-ffi --profile "$PROFILE" --quiet
+test -f "target/$PROFILE/libvaristiff.a" && test -f "target/$PROFILE/libvaristiff.so"
 make -C examples/c all
 make -C examples/c check
 ./examples/c/rt_timing --steps 20000

@@ -14,7 +14,8 @@ t0=$SECONDS
 
 # 1. Build (maturin: a dev dependency). The wheel reuses target/ (the editable install
 #    compiled the core already); the sdist only packs the sources.
-maturin build --release --quiet -i "$PY" -o "$WORK/dist"  # the editable build's interpreter: no rebuild
+# the editable build's interpreter and profile (VARISTIFF_PROFILE, scripts/test.sh): no rebuild
+maturin build --profile "${VARISTIFF_PROFILE:-release}" --quiet -i "$PY" -o "$WORK/dist"
 maturin sdist -o "$WORK/dist" > "$WORK/sdist.log" 2>&1 || { cat "$WORK/sdist.log"; exit 1; }
 WHEEL=$(ls "$WORK"/dist/varistiff-*-cp310-abi3-manylinux_*.whl)
 # the MuJoCo plugin (scripts/build_mujoco_plugin.sh, run by scripts/test.sh) is in the wheel

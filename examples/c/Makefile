@@ -1,7 +1,9 @@
 # Builds the C examples and tests against the varistiff static library
-# (cargo build -p varistiff-ffi --release first; `make -C examples/c` does it).
+# (cargo build -p varistiff-ffi --release first; `make -C examples/c` does it; PROFILE or
+# VARISTIFF_PROFILE picks another cargo profile).
 ROOT := $(abspath ../..)
-PROFILE ?= release
+# the cargo profile (scripts/test.sh sets VARISTIFF_PROFILE to build everything once)
+PROFILE ?= $(or $(VARISTIFF_PROFILE),release)
 LIBDIR := $(ROOT)/target/$(PROFILE)
 CC = gcc
 CXX = g++
@@ -19,7 +21,7 @@ all: lib
 bins: $(BINS)
 
 lib:
-	cd $(ROOT) && cargo build -p varistiff-ffi --$(PROFILE) --quiet
+	cd $(ROOT) && cargo build -p varistiff-ffi --profile $(PROFILE) --quiet
 
 closed_loop: closed_loop.c $(ROOT)/include/varistiff.h $(LIBDIR)/libvaristiff.a
 	$(CC) $(CPPFLAGS) $(CFLAGS) -o $@ $< $(LDLIBS)

@@ -9,6 +9,12 @@ import pytest
 import varistiff as vs
 
 
+def pytest_collection_modifyitems(config, items):
+    """The tests marked ``slow`` (tens of seconds each) first, in their order: pytest-xdist
+    then spreads them over its workers at the start instead of leaving one for the end."""
+    items.sort(key=lambda item: item.get_closest_marker("slow") is None)
+
+
 @pytest.fixture(params=vs.builtin_joints())
 def builtin_joint(request):
     """Each built-in joint in turn."""

@@ -12,6 +12,8 @@ import subprocess
 import sys
 from pathlib import Path
 
+import pytest
+
 ROOT = Path(__file__).resolve().parents[1]
 PACKAGE = ROOT / "python" / "varistiff"
 
@@ -56,6 +58,7 @@ def test_every_public_name_has_a_docstring():
     assert not missing, "public names without a docstring:\n" + "\n".join(missing)
 
 
+@pytest.mark.slow
 def test_docs_site_builds_strictly_with_executed_tutorials(tmp_path):
     site = tmp_path / "site"
     # nbconvert's templates live in the base interpreter's share/jupyter: a venv made with

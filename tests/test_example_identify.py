@@ -7,11 +7,13 @@ import subprocess
 import sys
 from pathlib import Path
 
+import pytest
 import varistiff as vs
 
 EXAMPLE = Path(__file__).resolve().parents[1] / "examples" / "identify_joint.py"
 
 
+@pytest.mark.slow
 def test_identify_joint_example(tmp_path):
     p = subprocess.run([sys.executable, str(EXAMPLE), str(tmp_path)], capture_output=True,
                        text=True, timeout=600)

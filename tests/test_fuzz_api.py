@@ -117,6 +117,7 @@ ARG_TEXT = st.text(
 )
 
 
+@pytest.mark.slow
 @settings(max_examples=25, deadline=None)
 @given(
     cmd=st.sampled_from(["preset", "gains"]),
@@ -318,6 +319,7 @@ _IN_SUBPROCESS = {"bench", "reproduce"}  # long by design; their imports must no
 _EXAMPLES = {"bench": 5, "reproduce": 5, "simulate": 100, "robustness": 40, "optimize": 10}
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("leaf", _LEAVES, ids=lambda leaf: " ".join(leaf[0]))
 def test_cli_fuzz_every_subcommand_every_option(leaf, tmp_path):
     import os

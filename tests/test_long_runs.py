@@ -191,6 +191,7 @@ def test_streamed_metrics_equal_the_whole_log_metrics():
             assert got[k] == v or (math.isnan(got[k]) and math.isnan(v)), k
 
 
+@pytest.mark.slow
 def test_one_streamed_hour_stays_under_300_mb_and_equals_the_plain_run(tmp_path):
     pytest.importorskip("pyarrow")
     code = f"""

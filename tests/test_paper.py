@@ -46,6 +46,7 @@ def test_fig12_metrics_in_detail():
     assert lo["settling_time_initial"] > 1.5 * hi["settling_time_initial"]
 
 
+@pytest.mark.slow
 def test_reproduce_writes_every_promised_file(tmp_path):
     out = run_cli("reproduce", "--out", str(tmp_path))
     assert out.returncode == 0, out.stderr

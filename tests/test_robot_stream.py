@@ -107,6 +107,7 @@ def test_a_failing_robot_writer_stops_the_run_and_its_error_propagates(arm):
     assert calls == [8192]
 
 
+@pytest.mark.slow
 def test_one_streamed_hour_of_planar_2r_stays_under_300_mb(tmp_path):
     pytest.importorskip("pyarrow")
     code = f"""

@@ -22,8 +22,15 @@ IMPACT_T, WIDTH = 0.3, 0.02
 def _run(**kw):
     arm = vs.robot("planar_2r")
     return vs.simulate(
-        arm, "pd", reference="hold", q0=[0.3, -0.2], impact=(2, 20.0, WIDTH),
-        impact_time=IMPACT_T, duration=0.5, model="reduced", **kw,
+        arm,
+        "pd",
+        reference="hold",
+        q0=[0.3, -0.2],
+        impact=(2, 20.0, WIDTH),
+        impact_time=IMPACT_T,
+        duration=0.5,
+        model="reduced",
+        **kw,
     )
 
 
@@ -75,9 +82,24 @@ def test_bad_observer_settings_are_parameter_errors():
 
 
 def _cli(tmp_path, *extra):
-    cmd = [sys.executable, "-m", "varistiff.cli", "simulate", "--robot", "planar_2r",
-           "--controller", "pd", "--reference", "hold", "--duration", "0.8",
-           "--out", str(tmp_path / "o"), "--no-plot", *extra]
+    cmd = [
+        sys.executable,
+        "-m",
+        "varistiff.cli",
+        "simulate",
+        "--robot",
+        "planar_2r",
+        "--controller",
+        "pd",
+        "--reference",
+        "hold",
+        "--duration",
+        "0.8",
+        "--out",
+        str(tmp_path / "o"),
+        "--no-plot",
+        *extra,
+    ]
     return subprocess.run(cmd, capture_output=True, text=True, timeout=120)
 
 
@@ -108,3 +130,37 @@ def test_cli_bad_observer_settings_exit_2_with_one_line(tmp_path, extra, word):
     out = _cli(tmp_path, *extra)
     assert out.returncode == 2, out.stderr
     assert len(out.stderr.strip().splitlines()) == 1 and word in out.stderr, out.stderr
+
+
+def _joint_cli(tmp_path, *extra):
+    cmd = [sys.executable, "-m", "varistiff.cli", "simulate", "--joint", "qa_joint",
+           "--reference", "hold", "--duration", "0.8", "--out", str(tmp_path / "j"),
+           "--no-plot", "--observer", *extra]  # fmt: skip
+    return subprocess.run(cmd, capture_output=True, text=True, timeout=120)
+
+
+def test_cli_joint_observer_runs_the_one_link_robot_and_detects_the_impact(tmp_path):
+    # the joint as the one-link robot: a hit at 0.4 s is found within 10 ms, on joint 1
+    out = _joint_cli(tmp_path, "--impact", "1:2:0.02")
+    assert out.returncode == 0, out.stderr
+    summary = json.loads((tmp_path / "j" / "summary.json").read_text())
+    assert summary["parameters"]["joints"] == ["qa_joint"]
+    assert summary["parameters"]["urdf"].endswith("one_link.urdf")
+    c = summary["collision"]
+    assert c["detected"] and c["joint"] == 1 and 0.0 <= c["delay"] <= 0.01
+    # no hit, nothing detected
+    quiet = _joint_cli(tmp_path)
+    assert quiet.returncode == 0, quiet.stderr
+    assert not json.loads((tmp_path / "j" / "summary.json").read_text())["collision"]["detected"]
+
+
+def test_the_one_link_robot_has_the_joints_link_inertia(tmp_path):
+    j = vs.joint("vs_joint")
+    arm = vs.one_link_robot(j, tmp_path / "one.urdf")
+    assert arm.n == 1
+    m = np.asarray(arm.rigid_body.mass_matrix([0.3]))
+    assert m.shape == (1, 1) and abs(m[0, 0] - j.J_q) <= 1e-12 * j.J_q
+    with pytest.raises(ParameterError, match="com"):
+        vs.one_link_robot(j, tmp_path / "bad.urdf", mass=1.0, com=10.0)
+    with pytest.raises(ParameterError, match="mass"):
+        vs.one_link_robot(j, tmp_path / "bad.urdf", mass=0.0)

@@ -23,7 +23,7 @@ from varistiff.long_run import RunControl
 from varistiff.observer import Observer
 from varistiff.results import SimulationResult
 from varistiff.rigid_body import RigidBody, builtin_robots, load_rigid_body, robot_urdf
-from varistiff.robot import Robot, robot
+from varistiff.robot import Robot, one_link_robot, robot
 from varistiff.robot_results import RobotResult
 from varistiff.scenario import (
     ConstantTorque,
@@ -86,6 +86,7 @@ __all__ = [
     "builtin_joints",
     "joint",
     "robot",
+    "one_link_robot",
     "ConstantTorque",
     "ControllerSpec",
     "Dissipation",

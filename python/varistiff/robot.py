@@ -142,6 +142,32 @@ def robot(
     return Robot(robot_urdf(name_or_path), "vs_joint" if joints is None else joints)
 
 
+def one_link_robot(
+    joint: JointLike, path: str | Path, mass: float = 1.0, com: float = 0.0
+) -> Robot:
+    """The single joint as the one-link robot: a link of the joint's own link inertia J_q
+    about the axis, of ``mass`` (kg, > 0) with its centre ``com`` (m, >= 0, with
+    ``mass * com**2 < J_q``) below the axis (gravity m g com sin q; 0: none), written as a
+    URDF to ``path`` (a file; it must stay while the robot is used)."""
+    j = builtin_joint(joint) if not isinstance(joint, Joint) else joint
+    if not (math.isfinite(mass) and mass > 0.0):
+        raise ParameterError(f"mass = {mass!r} kg must be > 0", "mass", value=mass)
+    i_c = j.J_q - mass * com * com
+    if not (math.isfinite(com) and com >= 0.0 and i_c > 0.0):
+        raise ParameterError(
+            f"com = {com!r} m must be >= 0 with mass * com^2 < J_q = {j.J_q} kg m^2",
+            "com", value=com,
+        )  # fmt: skip
+    path = Path(path)
+    path.write_text(f"""<robot name="one_link"><link name="base"/>
+  <link name="arm"><inertial><origin xyz="0 0 {-com!r}"/><mass value="{mass!r}"/>
+    <inertia ixx="{i_c!r}" ixy="0" ixz="0" iyy="{i_c!r}" iyz="0" izz="{i_c!r}"/></inertial></link>
+  <joint name="j" type="revolute"><parent link="base"/><child link="arm"/>
+    <axis xyz="0 1 0"/></joint></robot>
+""")
+    return Robot.from_urdf(path, joints=j)
+
+
 def _vector(name: str, v: float | Sequence[float] | None, n: int) -> list[float] | None:
     if v is None:
         return None

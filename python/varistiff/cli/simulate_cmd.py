@@ -23,6 +23,7 @@ from varistiff.long_run import log_every_for, log_samples, parse_bytes
 from varistiff.optimal.commands import read, replay
 from varistiff.plots import save
 from varistiff.results import SimulationResult
+from varistiff.robot import one_link_robot
 from varistiff.scenario import Hold, Ramp, Step
 from varistiff.simulation import CONTROLLERS, ControllerSpec, simulate
 from varistiff.stream_metrics import RunningMetrics
@@ -202,6 +203,21 @@ def summary_metrics(result, t_move_end: float | None, step: float | None) -> dic
     return metrics.run_summary(result, t_move_end, step)
 
 
+def _run_one_link(args: argparse.Namespace) -> int:
+    """``--joint J --observer``: the joint as the one-link robot (no gravity), whose URDF
+    is written to the output directory, run as ``--robot`` (the observer is the robot's)."""
+    if args.commands is not None or args.testbed:
+        raise ParameterError("--observer runs the joint as the one-link robot: without "
+                             "--commands or --testbed", "--observer")  # fmt: skip
+    joint = resolve_joint(args.joint)
+    out_dir = Path(args.out)
+    out_dir.mkdir(parents=True, exist_ok=True)
+    args.robot = str(out_dir / "one_link.urdf")
+    one_link_robot(joint, args.robot)
+    args.joints = args.joint
+    return simulate_robot_cmd.run_robot(args)
+
+
 def _run(args: argparse.Namespace) -> int:
     if args.robot is not None:
         if args.commands is not None:
@@ -213,13 +229,10 @@ def _run(args: argparse.Namespace) -> int:
         return simulate_robot_cmd.run_robot(args)
     if args.joint is None:
         raise ParameterError("simulate needs --joint NAME or --robot NAME|PATH", "--joint")
+    if getattr(args, "observer", False):
+        return _run_one_link(args)  # no --controller: the robots' default
     if args.controller is None:
         args.controller = defaults("controller")["kind"]
-    if getattr(args, "observer", False):
-        raise ParameterError(
-            "--observer runs on a robot (--robot; a joint is the one-link robot), not --joint",
-            "--observer",
-        )
     if args.controller == "modal":
         raise ParameterError(
             "--controller modal designs coupled gains for a robot: use it with --robot",

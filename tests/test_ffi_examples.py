@@ -93,7 +93,7 @@ def test_the_abi_default_budget_stays_near_the_unbounded_run(built: Path) -> Non
     # optimiser (the example's default): the bounds bind on this scenario, so the runs
     # differ, but the bounded one still follows the step
     header, free = _csv(_run(built / "closed_loop", *ARGS))
-    bounded = _csv(_run(built / "closed_loop", *ARGS, "--budget", "48"))[1]
+    bounded = _csv(_run(built / "closed_loop", *ARGS, "--budget", "-1"))[1]  # the ABI's
     q = header.index("q")
     gap = np.max(np.abs(bounded[:, q] - free[:, q]))
     assert 0.0 < gap < 0.01 * 0.5

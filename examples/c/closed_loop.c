@@ -9,8 +9,8 @@
  *                    [--control-rate HZ] [--physics-rate HZ] [--model reduced|full]
  *                    [--design paper|robust] (default: the ABI's, the CLI's: robust)
  *                    [--budget N]   (N scheduler evaluations per step; 0 = unbounded, the
- *                                    CLI's optimiser and this example's default; the ABI's
- *                                    default is the bounded budget of a real-time loop)
+ *                                    CLI's optimiser and this example's default; -1 = the
+ *                                    ABI's default, the bounded budget of a real-time loop)
  */
 #include "varistiff.h"
 

@@ -228,11 +228,6 @@ def periods(duration: float, control_rate: float) -> int:
 INTERRUPTED = "SimulationInterrupted"  # the error class of an interrupted core outcome
 
 
-def _SigintCancels(control: Any) -> FirstSigintStops:
-    """The first SIGINT cancels the run (``control.cancel()``); a second raises."""
-    return FirstSigintStops(control.cancel)
-
-
 def _interrupted(out: tuple, hit: bool) -> tuple:
     """The outcome marked interrupted when SIGINT arrived although the run finished."""
     if hit and out[2] != INTERRUPTED:
@@ -280,7 +275,7 @@ def run_simulate(
     try:
         with (
             SimulationProgress(control, total, rate, label, progress),
-            _SigintCancels(control) as sigint,
+            FirstSigintStops(control.cancel) as sigint,
         ):
             out = _core.simulate(
                 core_joint,
@@ -326,7 +321,7 @@ def run_batch(
     control = control if control is not None else RunControl()
     with (
         SimulationProgress(control, total, rate, label, progress),
-        _SigintCancels(control) as sigint,
+        FirstSigintStops(control.cancel) as sigint,
     ):
         outs, stopped = _core.simulate_batch(joints, specs, controller_joints, control)
     return outs, stopped or sigint.hit
@@ -374,7 +369,7 @@ def run_robot(
     try:
         with (
             SimulationProgress(control, total, control_rate, label, progress),
-            _SigintCancels(control) as sigint,
+            FirstSigintStops(control.cancel) as sigint,
         ):
             out = call(control, None if sink is None else (STREAM_SEGMENT, sink))
             if sink is not None:

@@ -234,21 +234,6 @@ def metrics(r, scenario: str) -> dict[str, float]:
     return out
 
 
-def run_case(
-    nominal: Robot,
-    c: RobotCase,
-    ctrl: dict[str, Any],
-    preset: float,
-    scenario: str,
-    workdir: Path,
-    k: int,
-    control: Any = None,
-) -> dict[str, float]:
-    """One case under one controller: the metrics of :func:`metrics`. ``k`` names the
-    case's URDF file in ``workdir``; ``control`` (a RunControl) can cancel the run."""
-    return metrics(simulate_case(nominal, c, ctrl, preset, scenario, workdir, k, control), scenario)
-
-
 def simulate_case(
     nominal: Robot,
     c: RobotCase,
@@ -259,7 +244,10 @@ def simulate_case(
     k: int,
     control: Any = None,
 ):
-    """The run (a :class:`~varistiff.RobotResult`) of :func:`run_case`."""
+    """The run (a :class:`~varistiff.RobotResult`) of one case under one controller
+    (measured by :func:`metrics`). ``k`` names the case's URDF file in ``workdir``;
+    ``control`` (a RunControl) can cancel the run. The caller ignores the sampled-damping
+    warning (a study compares designs on purpose) around its whole thread pool."""
     urdf = scaled_urdf(nominal.urdf, c.link_factor, workdir / f"case{k}.urdf")
     joints = [
         _plant_joint(j, a, b)
@@ -293,10 +281,7 @@ def simulate_case(
             move_duration=STEP_DURATION,
             duration=DURATION,
         )
-    # a study compares designs on purpose: the sampled damping is no warning here
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore", PoorlyDampedWarning)
-        return simulate_robot(plant, **kw)
+    return simulate_robot(plant, **kw)
 
 
 def _robot(name: Any) -> Robot:

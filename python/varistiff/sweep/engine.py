@@ -111,9 +111,6 @@ def local_cluster(workers: int | None = None):
         )
 
 
-_SigintStops = FirstSigintStops  # SIGINT sets ``hit``, checked between chunks
-
-
 @contextlib.contextmanager
 def _workers_ignore_sigint():
     """SIGINT ignored while the LocalCluster spawns its workers: an ignored signal stays
@@ -300,7 +297,7 @@ def run_sweep(
                 progress(done, total)
             chunks = _chunks(study, missing, chunk, n_workers)
             n_chunks = len(chunks)
-            with _SigintStops() as sigint:
+            with FirstSigintStops() as sigint:  # ``hit``: checked between chunks
                 results = _results(cluster.client, study, chunks, lambda: sigint.hit, pending)
                 for rows, trajectories in results:
                     store.write_chunk(rows, trajectories)
@@ -347,7 +344,7 @@ def run_rows(
     stopped = False
     try:
         chunks = _chunks(study, list(range(total)), chunk, _n_workers(cluster.client))
-        with _SigintStops() as sigint:
+        with FirstSigintStops() as sigint:  # ``hit``: checked between chunks
 
             def stop() -> bool:
                 return sigint.hit or (control is not None and control.cancelled)

@@ -17,7 +17,8 @@ from collections.abc import Callable
 from typing import Any
 
 from varistiff.errors import SimulationInterrupted
-from varistiff.long_run import RunControl, _SigintCancels
+from varistiff.interrupts import FirstSigintStops
+from varistiff.long_run import RunControl
 from varistiff.progress import SimulationProgress
 from varistiff.sweep.run import ChunkInterrupted, case_seconds, run_chunk
 from varistiff.sweep.study import Study
@@ -55,7 +56,7 @@ def run_rows(
     stopped = False
     with (
         SimulationProgress(control, periods, 1000.0, study.name, bar),
-        _SigintCancels(control) as sigint,
+        FirstSigintStops(control.cancel) as sigint,
     ):
         for a in range(0, len(ids), k):
             if control.cancelled:

@@ -5,8 +5,11 @@
 #
 # The Rust code is compiled once per profile: one interpreter for every build (PYO3_PYTHON:
 # pyo3's build script, and so everything above it, is not rerun between the editable install
-# and the wheel), core and C ABI tests in one cargo invocation. Each phase prints its time;
-# pytest runs last, so that its closing line ends the log.
+# and the wheel), core and C ABI tests in one cargo invocation. Work that leaves a core idle
+# runs beside work that does not: pip installs the dependencies (disk, one core) while cargo
+# compiles the tests; the wheel's venv and the C examples under valgrind run while cargo runs
+# its tests (their long property tests use one core). Each phase prints its time, background
+# jobs theirs; pytest runs last, so that its closing line ends the log.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 PY=$(python3 -c 'import sys; print(sys.executable)')
@@ -16,31 +19,83 @@ export PYO3_PYTHON="$PY" VARISTIFF_PYTHON="$PY"
 # smoke wheel share one compiled core. The release wheel itself is built by maturin --release.
 export VARISTIFF_PROFILE=${VARISTIFF_PROFILE:-ci-test}
 export MATURIN_PEP517_ARGS="--profile $VARISTIFF_PROFILE"
+PIP=("$PY" -m pip install --quiet --disable-pip-version-check)
+LOGS=$(mktemp -d "${TMPDIR:-/tmp}/varistiff-test.XXXXXX")
+declare -A JOBS=()
+kill_tree() {
+    local child
+    for child in $(pgrep -P "$1"); do kill_tree "$child"; done
+    kill "$1" 2> /dev/null || true
+}
+stop_jobs() {  # on failure or Ctrl-C: no background job outlives the run
+    for pid in "${JOBS[@]}"; do kill_tree "$pid"; done
+    rm -rf "$LOGS"
+}
+trap stop_jobs EXIT
 t_all=$SECONDS
 t=$SECONDS
 phase() { echo "=== phase $1: $((SECONDS - t)) s"; t=$SECONDS; }
+# start NAME CMD...: CMD in the background, its output kept for `join NAME`
+start() {
+    local name=$1
+    shift
+    (
+        s=$SECONDS
+        if "$@"; then rc=0; else rc=$?; fi
+        echo "=== background $name: $((SECONDS - s)) s"
+        exit $rc
+    ) > "$LOGS/$name.log" 2>&1 &
+    JOBS[$name]=$!
+}
+# join NAME: waits for it and prints its output; its failure fails the run
+join() {
+    local name=$1 rc=0
+    wait "${JOBS[$name]}" || rc=$?
+    unset "JOBS[$name]"
+    cat "$LOGS/$name.log"
+    if [[ $rc -ne 0 ]]; then echo "test.sh: $name failed (exit $rc)" >&2; exit "$rc"; fi
+}
 
-"$PY" -m pip install --quiet --disable-pip-version-check -e ".[dev]"
-phase "install (editable build)"
-# the MuJoCo actuator plugin, against the installed mujoco wheel's headers (the wheel ships it)
+# 1. The Python dependencies beside the Rust tests' compilation and the lints of the crates
+#    that need no Python package. Without tomllib (Python 3.10) one plain install instead.
+if python3 scripts/requirements.py dev > "$LOGS/requirements.txt"; then
+    start dependencies "${PIP[@]}" -r "$LOGS/requirements.txt"
+else
+    "${PIP[@]}" -e ".[dev]"
+fi
+cargo fmt --all -- --check
+cargo test -p varistiff-core -p varistiff-ffi --profile "$VARISTIFF_PROFILE" --no-run --quiet
+cargo clippy -p varistiff-core -p varistiff-ffi --all-targets --quiet -- -D warnings
+phase "cargo test build, fmt, clippy (core, C ABI)"
+if [[ -n "${JOBS[dependencies]:-}" ]]; then
+    join dependencies
+    phase "waiting for pip"
+    # the dependencies (maturin among them) are there: no isolated build env to set up
+    "${PIP[@]}" --no-deps --no-build-isolation -e .
+fi
+phase "editable build"
+
+# 2. What needs the Python packages: ruff, the MuJoCo plugin (the mujoco wheel's headers).
+ruff check python tests benchmarks examples scripts docs/tutorials
 PYTHON="$PY" bash scripts/build_mujoco_plugin.sh
 MUJOCO_INCLUDE_DIR=$("$PY" -c 'import mujoco, os; print(os.path.dirname(mujoco.HEADERS_DIR))')
 export MUJOCO_INCLUDE_DIR
-phase "MuJoCo plugin"
-cargo fmt --all -- --check
-ruff check python tests benchmarks examples scripts docs/tutorials
-cargo clippy -p varistiff-core -p varistiff-ffi -p varistiff-mujoco --all-targets --quiet -- -D warnings
+cargo clippy -p varistiff-mujoco --all-targets --quiet -- -D warnings
 cargo clippy -p varistiff-python --quiet -- -D warnings
-phase "fmt, ruff, clippy"
+cargo build -p varistiff-ffi --profile "$VARISTIFF_PROFILE" --quiet
+phase "ruff, MuJoCo plugin, clippy (plugin, Python glue)"
+
+# 3. The Rust tests, with the wheel's venv and the C examples beside them.
+start "C ABI examples, valgrind" bash scripts/test_ffi.sh
+start "wheel" bash scripts/test_wheel.sh
 cargo test -p varistiff-core -p varistiff-ffi --profile "$VARISTIFF_PROFILE"
-phase "cargo test"
-bash scripts/test_ffi.sh
-phase "C ABI examples, valgrind"
+phase "cargo test (run)"
 # the core's API reference: every public item documented (docs/about-docs.md)
 RUSTDOCFLAGS="-D missing_docs -D warnings" cargo doc -p varistiff-core --no-deps --quiet
 phase "cargo doc"
+join "C ABI examples, valgrind"
 # the wheel in a fresh venv without Rust (the docs site is built by tests/test_docs.py)
-bash scripts/test_wheel.sh
-phase "wheel"
+join "wheel"
+phase "waiting for the C examples and the wheel"
 echo "=== before pytest: $((SECONDS - t_all)) s"
 "$PY" -m pytest tests -n "${PYTEST_WORKERS:-auto}" -p no:cacheprovider --durations=30

@@ -110,10 +110,12 @@ def test_a_failing_robot_writer_stops_the_run_and_its_error_propagates(arm):
 @pytest.mark.slow
 def test_one_streamed_hour_of_planar_2r_stays_under_300_mb(tmp_path):
     pytest.importorskip("pyarrow")
+    # the memory bound is the stream's, whatever the integrator: the adaptive one simulates
+    # the hour at a third of RK4's work (the plain run below uses the same)
     code = f"""
 import resource, varistiff as vs
 r = vs.simulate(vs.robot("{ARM}"), "state-feedback", duration=3600.0, sampling_aware=False,
-                stream={str(tmp_path / "h.parquet")!r})
+                integrator="adaptive", stream={str(tmp_path / "h.parquet")!r})
 hwm = [int(x.split()[1]) for x in open("/proc/self/status") if x.startswith("VmHWM")][0]
 print(r.params["stream"]["samples"], resource.getrusage(resource.RUSAGE_SELF).ru_maxrss, hwm)
 """
@@ -134,7 +136,9 @@ print(r.params["stream"]["samples"], resource.getrusage(resource.RUSAGE_SELF).ru
 
     # the part they share: the first 30 s, against a plain run of 30 s
     head = pq.read_table(tmp_path / "h.parquet").slice(0, 30_001)
-    plain = vs.simulate(vs.robot(ARM), "state-feedback", duration=30.0, sampling_aware=False)
+    plain = vs.simulate(
+        vs.robot(ARM), "state-feedback", duration=30.0, sampling_aware=False, integrator="adaptive"
+    )
     for c in plain.names:
         assert head[c].to_numpy().tobytes() == plain[c].tobytes(), c
 

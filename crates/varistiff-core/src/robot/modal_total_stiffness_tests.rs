@@ -294,18 +294,24 @@ fn arm7_modal_total_stiffness_rests_at_q_d_and_deflects_as_designed() {
     // at a 5 kHz control rate: at 1 kHz the sampling leaves a residual oscillation of
     // ~5e-5 rad (docs/control.md Sec. 8: the fastest modes, printed above, are a few
     // hundred rad/s)
+    // 5 s: the slowest mode (printed above, ~4.7 1/s) has decayed by exp(-20) after the move
     let fast = SimConfig {
         control_dt: 2e-4,
-        ..super::tests::config(10.0)
+        ..super::tests::config(5.0)
     };
     c.reset();
     let res = simulate_robot(&plant, &mut data, &mut c, &scen, &fast).unwrap();
     assert!(res.completed(), "{:?}", res.error);
     let last =
         |res: &RobotResult, i: usize| *res.signal(&format!("q_{}", i + 1)).unwrap().last().unwrap();
-    for (i, &qd) in q_d.iter().enumerate() {
-        let q = last(&res, i);
-        assert!((q - qd).abs() < 1e-6, "joint {i}: rests at {q}, q_d = {qd}");
+    let rest: Vec<f64> = (0..n).map(|i| last(&res, i) - q_d[i]).collect();
+    eprintln!("rest error {rest:?}");
+    for (i, &e) in rest.iter().enumerate() {
+        assert!(
+            e.abs() < 1e-6,
+            "joint {i}: rests {e} rad off q_d = {}",
+            q_d[i]
+        );
     }
 
     // a constant elbow torque from that rest: Delta q = K_stat^-1 tau_ext
@@ -328,7 +334,7 @@ fn arm7_modal_total_stiffness_rests_at_q_d_and_deflects_as_designed() {
         &mut data,
         &mut c,
         &scen2,
-        &super::tests::config(10.0),
+        &super::tests::config(5.0),
     )
     .unwrap();
     assert!(res2.completed(), "{:?}", res2.error);

@@ -6,7 +6,7 @@
 Prints the machine, the best-of-``repeat`` time per call of each function (process CPU
 time, as ``varistiff bench``: steadier than wall time on shared cores) and the ratio
 Pinocchio / ours (> 1: ours is faster). Both sides pay a Python call and numpy in/out;
-the Rust core alone is timed by ``cargo bench -p varistiff-core --bench rigid``.
+the Rust core alone is timed by ``cargo bench -p varistiff-bench --bench rigid``.
 """
 
 from __future__ import annotations

@@ -19,7 +19,8 @@ export PYO3_PYTHON="$PY" VARISTIFF_PYTHON="$PY"
 # smoke wheel share one compiled core. The release wheel itself is built by maturin --release.
 export VARISTIFF_PROFILE=${VARISTIFF_PROFILE:-ci-test}
 export MATURIN_PEP517_ARGS="--profile $VARISTIFF_PROFILE"
-PIP=("$PY" -m pip install --quiet --disable-pip-version-check)
+# --no-compile: Python compiles what is imported when it is imported, not all of 1.8 GB
+PIP=("$PY" -m pip install --quiet --disable-pip-version-check --no-compile)
 LOGS=$(mktemp -d "${TMPDIR:-/tmp}/varistiff-test.XXXXXX")
 declare -A JOBS=()
 kill_tree() {
@@ -65,7 +66,7 @@ else
 fi
 cargo fmt --all -- --check
 cargo test -p varistiff-core -p varistiff-ffi --profile "$VARISTIFF_PROFILE" --no-run --quiet
-cargo clippy -p varistiff-core -p varistiff-ffi --all-targets --quiet -- -D warnings
+cargo clippy -p varistiff-core -p varistiff-ffi -p varistiff-bench --all-targets --quiet -- -D warnings
 phase "cargo test build, fmt, clippy (core, C ABI)"
 if [[ -n "${JOBS[dependencies]:-}" ]]; then
     join dependencies

@@ -302,7 +302,7 @@ def _cores() -> int | None:
 
 
 def criterion_estimates(root: Path | None = None) -> dict:
-    """Median times (s) of the last ``cargo bench -p varistiff-core`` run, read from
+    """Median times (s) of the last ``cargo bench -p varistiff-bench`` run, read from
     ``target/criterion`` (empty when the Rust benches have not been run)."""
     root = root or next((r for r in _candidate_roots() if (r / "benchmarks").is_dir()), None)
     out: dict[str, float] = {}
@@ -531,7 +531,7 @@ def print_report(res: dict, console=None) -> None:
         con.print(t)
 
     if res["criterion"]:
-        t = Table(title="Rust core (last `cargo bench -p varistiff-core`, median)")
+        t = Table(title="Rust core (last `cargo bench -p varistiff-bench`, median)")
         t.add_column("bench")
         t.add_column("time")
         for k, v in res["criterion"].items():

@@ -95,11 +95,16 @@ fn build_element(kind: u8, p: [f64; 6]) -> Option<ElasticElement> {
     }
 }
 
-fn catalog_joints() -> Vec<Joint> {
-    catalog::JOINT_NAMES
-        .iter()
-        .map(|n| catalog::by_name(n).unwrap().unwrap())
-        .collect()
+/// The catalog joints, built once: their constructors check each element's stiffness on a
+/// grid, which cost more than the properties drawn on them.
+fn catalog_joints() -> &'static [Joint] {
+    static JOINTS: std::sync::OnceLock<Vec<Joint>> = std::sync::OnceLock::new();
+    JOINTS.get_or_init(|| {
+        catalog::JOINT_NAMES
+            .iter()
+            .map(|n| catalog::by_name(n).unwrap().unwrap())
+            .collect()
+    })
 }
 
 /// The Ok outputs of the inverses are finite, in range and round-trip; errors are typed.

@@ -2,7 +2,7 @@
 //! cachegrind) or time whole processes (`perf stat`, `/usr/bin/time`): unlike criterion the
 //! amount of work is known, so counts divide into per-step figures.
 //!
-//!     cargo bench -p varistiff-core --bench profile                 # all, a short run each
+//!     cargo bench -p varistiff-bench --bench profile                 # all, a short run each
 //!     target/release/deps/profile-<hash> rk4_reduced 100000         # one workload, n times
 //!     valgrind --tool=callgrind target/release/deps/profile-<hash> scheduler 1000
 //!

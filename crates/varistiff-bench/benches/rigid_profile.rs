@@ -1,7 +1,7 @@
 //! Fixed-work runs of the rigid-body algorithms on `arm7`, for instruction counters
 //! (callgrind) and whole-process timers, like `benches/profile.rs`:
 //!
-//!     cargo bench -p varistiff-core --bench rigid_profile            # all, 100,000 calls each
+//!     cargo bench -p varistiff-bench --bench rigid_profile            # all, 100,000 calls each
 //!     valgrind --tool=callgrind target/release/deps/rigid_profile-<hash> aba 10000
 //!
 //! Workloads: `none` (start-up only, to subtract), `aba`, `rnea`, `crba`,

@@ -15,7 +15,7 @@
 //! * `batch/*`: 10,000 short scenarios (0.03 s) with `simulate_batch` (rayon, all cores)
 //!   and the same cases one after the other.
 //!
-//! Budget: the whole `cargo bench -p varistiff-core` stays under ~3 minutes.
+//! Budget: the whole `cargo bench -p varistiff-bench` stays under ~3 minutes.
 
 mod common;
 

@@ -7,6 +7,9 @@ default handler or over :func:`remembering_handler` (the CLI's), never over a us
 
 from __future__ import annotations
 
+# _signal: the C functions under the signal module, whose wrappers turn every handler into
+# an enum (15 us of a 1 ms run's call, docs/performance.md); the handlers are the same
+import _signal
 import signal
 import threading
 from collections.abc import Callable
@@ -53,10 +56,10 @@ class FirstSigintStops:
 
     def __enter__(self) -> FirstSigintStops:
         if threading.current_thread() is threading.main_thread():
-            if _replaceable(signal.getsignal(signal.SIGINT)):
-                self._old = signal.signal(signal.SIGINT, self._handler)
+            if _replaceable(_signal.getsignal(_signal.SIGINT)):
+                self._old = _signal.signal(_signal.SIGINT, self._handler)
         return self
 
     def __exit__(self, *exc) -> None:
         if self._old is not None:
-            signal.signal(signal.SIGINT, self._old)
+            _signal.signal(_signal.SIGINT, self._old)

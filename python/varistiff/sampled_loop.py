@@ -40,7 +40,10 @@ def joint_run(signals: Any, params: dict[str, Any]) -> float | None:
     t = np.asarray(signals["t"])
     if t.size == 0:
         return None
-    idx = np.unique(np.linspace(0, t.size - 1, min(POINTS, t.size)).astype(int))
+    if t.size <= POINTS:  # every sample (what the spacing below gives, without its cost)
+        idx = slice(None)
+    else:
+        idx = np.unique(np.linspace(0, t.size - 1, POINTS).astype(int))
     grav = params.get("gravity") or {}
     mgl = ctrl.get("mgl")
     if mgl is None:

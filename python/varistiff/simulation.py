@@ -167,6 +167,22 @@ def _dt(name: str, rate: float | None, default_dt: float) -> float:
     return 1.0 / rate
 
 
+#: The core dicts of the configs a short run builds the same way each time (defaults,
+#: scalar settings), by a key of their arguments; each call gets its own copy.
+_CONVERTED: dict[tuple, dict[str, Any]] = {}
+
+
+def _converted(key: tuple, make: Callable[[], Any]) -> dict[str, Any]:
+    """``make().to_dict()``, converted once per ``key`` (at most 256 kept). The key holds
+    the arguments' reprs, so that 1 and 1.0, or 0.0 and -0.0, stay apart."""
+    d = _CONVERTED.get(key)
+    if d is None:
+        d = make().to_dict()
+        if len(_CONVERTED) < 256:
+            _CONVERTED[key] = d
+    return _copied(d)
+
+
 def _spec(
     joint: Joint,
     controller: ControllerSpec,
@@ -195,12 +211,26 @@ def _spec(
         sigma = el.sigma_from_fraction(1.0 if preset is None else preset)
     control_dt = _dt("control_rate", control_rate, _CONFIG["control_dt"])
     physics_dt = _dt("physics_rate", physics_rate, _CONFIG["physics_dt"])
+    if gravity is None and dissipation is None and adjuster is None:
+        plant = _converted(("plant", repr(model)), lambda: PlantOptions(model, None, None, None))
+    else:
+        plant = PlantOptions(model, gravity, dissipation, adjuster_from(adjuster)).to_dict()
+    if reference is None and disturbance is None and initial is None:
+        scenario = _converted(("scenario",), lambda: Scenario(Hold(), None, None))
+    else:
+        scenario = Scenario(reference or Hold(), disturbance, initial).to_dict()
+    settings = (duration, physics_dt, control_dt, integrator, log_every, rtol, atol)
+    if noise is None and all(isinstance(v, (int, float, str)) for v in settings):
+        config = _converted(
+            ("config", *map(repr, settings)),
+            lambda: SimSettings(*settings[:5], None, *settings[5:]),
+        )
+    else:
+        config = SimSettings(*settings[:5], noise, *settings[5:]).to_dict()
     spec = {
-        "plant": PlantOptions(model, gravity, dissipation, adjuster_from(adjuster)).to_dict(),
-        "scenario": Scenario(reference or Hold(), disturbance, initial).to_dict(),
-        "config": SimSettings(
-            duration, physics_dt, control_dt, integrator, log_every, noise, rtol=rtol, atol=atol
-        ).to_dict(),
+        "plant": plant,
+        "scenario": scenario,
+        "config": config,
         "controller": controller.to_dict(sigma),
     }
     params = {

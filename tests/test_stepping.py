@@ -37,6 +37,21 @@ def test_joint_stepped_for_3_s_equals_simulate(kind):
     assert plant.t == pytest.approx(3.0, abs=1e-12)
 
 
+def test_joint_stepped_on_the_adaptive_integrator_equals_simulate():
+    """The error-controlled pair steps a period at a time as the simulator's run does (its
+    step-size memory kept over the periods): the same run, to rounding."""
+    kw = dict(preset=0.5, reference=vs.Step(q1=0.4, t0=0.2, duration=0.5),
+              integrator="adaptive", rtol=1e-8, atol=1e-10)
+    r = vs.simulate("vs_joint", "state-feedback", duration=3.0, **kw)
+    assert r.params["work"]["accepted"] < 2 * 3000  # the pair, not RK4's 30,000 steps
+    plant = vs.Plant("vs_joint", **kw)
+    ctrl = vs.Controller("vs_joint", "state-feedback", **kw)
+    q, theta = _step_joint(plant, ctrl, 3000)
+    assert np.max(np.abs(r["q"])) > 0.3
+    assert np.max(np.abs(q - r["q"])) < TOL
+    assert np.max(np.abs(theta - r["theta"])) < TOL
+
+
 def test_joint_with_noise_and_testbed_equals_simulate():
     """The sensor's seeded noise and the test bed's plant, delay and friction as well."""
     kw = dict(testbed=True, reference=vs.Step(q1=0.3, t0=0.1, duration=0.3))

@@ -15,7 +15,7 @@ from varistiff.simulation import ControllerSpec
 #: ``simulate``'s keywords that shape a joint's plant and controller.
 JOINT_KEYWORDS = ("preset", "sigma", "reference", "disturbance", "initial", "model",
                   "gravity", "dissipation", "adjuster", "control_rate", "physics_rate",
-                  "integrator", "noise", "testbed", "controller_joint")
+                  "integrator", "rtol", "atol", "noise", "testbed", "controller_joint")
 
 
 def as_system(system: Any) -> Joint | Robot:

@@ -6,7 +6,6 @@ use super::adaptive::{Dopri5, System};
 use super::config::SimConfig;
 use super::disturbance::ExternalTorque;
 use super::integrator::N;
-use super::result::SimResult;
 use super::runner::check_bounds;
 use crate::dynamics::{Inputs, Plant, State};
 use crate::error::Result;
@@ -107,7 +106,7 @@ impl System for JointSystem<'_> {
 /// Integrates one control period from `t` to `t_next` (the next tick) with the command
 /// held; `d_tick` is the derivative at the tick under these inputs (reused as the first
 /// stage). Returns the accepted steps; on an error the state is the last accepted one.
-#[allow(clippy::too_many_arguments)]
+/// The end-stop count is `sys.end_stop_hits`.
 pub(crate) fn advance_period(
     sys: &mut JointSystem<'_>,
     dopri: &mut Dopri5<[f64; N]>,
@@ -115,7 +114,6 @@ pub(crate) fn advance_period(
     t_next: f64,
     y: &mut [f64; N],
     d_tick: &[f64; N],
-    out: &mut SimResult,
 ) -> Result<u64> {
     let accepted0 = dopri.work.accepted;
     dopri.set_derivative(d_tick);
@@ -132,6 +130,5 @@ pub(crate) fn advance_period(
         }
         dopri.advance(sys, &mut tc, t_next, y)
     })();
-    out.end_stop_hits = sys.end_stop_hits;
     r.map(|_| dopri.work.accepted - accepted0)
 }

@@ -178,7 +178,8 @@ pub fn simulate_with<C: Controller + ?Sized>(
             };
             let t_next = (k + 1) as f64 * tc;
             let before = dp.work;
-            let r = advance_period(&mut sys, dp, t, t_next, &mut y, &augmented(&d), &mut out);
+            let r = advance_period(&mut sys, dp, t, t_next, &mut y, &augmented(&d));
+            out.end_stop_hits = sys.end_stop_hits;
             // the tick's derivative was counted above and reused as the first stage
             out.work.evaluations += dp.work.evaluations - before.evaluations;
             out.work.accepted += dp.work.accepted - before.accepted;

@@ -5,7 +5,8 @@
 //! alongside, the same divergence checks and sensor), so that stepping it under the same
 //! controller reproduces a simulation. Allocation-free after `new`.
 
-use super::adaptive_joint::joint_rhs;
+use super::adaptive::{Dopri5, WorkCounters};
+use super::adaptive_joint::{advance_period, joint_rhs, JointSystem};
 use super::config::{Integrator, Scenario, SensorNoise, SimConfig};
 use super::disturbance::ExternalTorque;
 use super::integrator::{rk4_into, semi_implicit_euler_into, N};
@@ -60,6 +61,9 @@ pub struct JointStepper {
     inputs: Inputs,
     in_stop: bool,
     end_stop_hits: u32,
+    /// The adaptive pair's workspace and step-size memory (`Integrator::Adaptive`), as the
+    /// simulator keeps it over a run: fresh at every reset.
+    dopri: Option<Dopri5<[f64; N]>>,
 }
 
 impl JointStepper {
@@ -75,14 +79,6 @@ impl JointStepper {
             ..*config
         };
         check.validate()?;
-        if let Integrator::Adaptive(_) = config.integrator {
-            // a stepped plant advances by whole physics steps; the adaptive pair is for runs
-            return Err(VsaError::Invalid {
-                name: "integrator",
-                value: 2.0,
-                valid: "rk4 or semi-implicit for a stepped plant (adaptive: simulate)",
-            });
-        }
         let s = scenario.initial;
         let mut me = Self {
             sensor: Sensor::new(config.noise),
@@ -97,6 +93,7 @@ impl JointStepper {
             w_in: 0.0,
             inputs: Inputs::default(),
             end_stop_hits: 0,
+            dopri: None,
         };
         me.restart();
         Ok(me)
@@ -114,6 +111,15 @@ impl JointStepper {
         };
         self.in_stop = self.plant.end_stop_engaged(&self.state);
         self.end_stop_hits = 0;
+        self.dopri = match self.config.integrator {
+            Integrator::Adaptive(tol) => Some(Dopri5::new([0.0; N], tol)),
+            _ => None,
+        };
+    }
+
+    /// The adaptive integrator's work since the reset (None for the fixed-step ones).
+    pub fn work(&self) -> Option<WorkCounters> {
+        self.dopri.as_ref().map(|d| d.work)
     }
 
     /// Back to time 0 at `initial` (validated as a scenario's initial state; None: the
@@ -192,6 +198,9 @@ impl JointStepper {
     pub fn advance(&mut self, tau_theta: f64, sigma_d: f64, duration: f64) -> Result<()> {
         finite("tau_theta", tau_theta)?;
         finite("sigma_d", sigma_d)?;
+        if self.dopri.is_some() {
+            return self.advance_adaptive(tau_theta, sigma_d, duration);
+        }
         let n_steps = steps_of(duration, self.config.physics_dt)?;
         let plant = &self.plant;
         let h = self.config.physics_dt;
@@ -255,6 +264,65 @@ impl JointStepper {
     }
 }
 
+impl JointStepper {
+    /// [`Self::advance`] under `Integrator::Adaptive`: the simulator's control period with
+    /// the adaptive pair (steps landing on the end of `duration` and on the disturbance's
+    /// edges inside it, contacts located as events). `duration`: s, > 0 and at most
+    /// [`MAX_STEPS_PER_ADVANCE`] physics steps long.
+    fn advance_adaptive(&mut self, tau_theta: f64, sigma_d: f64, duration: f64) -> Result<()> {
+        let longest = MAX_STEPS_PER_ADVANCE as f64 * self.config.physics_dt;
+        if !(duration > 0.0 && duration <= longest) {
+            return Err(VsaError::Invalid {
+                name: "duration",
+                value: duration,
+                valid: "> 0 s and at most 100000 physics steps (adaptive integrator)",
+            });
+        }
+        let t = self.time();
+        let mut clock = self.clock;
+        clock.tick(duration);
+        let t_next = clock.time();
+        let dist = self.disturbance;
+        self.w_in += self.plant.apply_setpoint(&mut self.state, sigma_d);
+        let inputs = Inputs {
+            tau_theta,
+            sigma_d,
+            tau_ext: dist.torque(t, self.state.q, self.state.dq),
+        };
+        self.inputs = inputs;
+        let mut y = [0.0; N];
+        y[..6].copy_from_slice(&self.state.to_array());
+        y[6] = self.e_diss;
+        y[7] = self.w_in;
+        // the first stage: the tick's derivative under the new inputs, as the simulator's
+        let mut d_tick = [0.0; N];
+        joint_rhs(&self.plant, &dist, &inputs, t, &y, &mut d_tick)?;
+        let mut sys = JointSystem {
+            plant: &self.plant,
+            inputs,
+            dist,
+            config: &self.config,
+            in_stop: self.in_stop,
+            end_stop_hits: self.end_stop_hits,
+        };
+        let dopri = self.dopri.as_mut().ok_or(VsaError::Invalid {
+            name: "integrator",
+            value: 2.0,
+            valid: "adaptive (its workspace is made at the reset)",
+        })?;
+        let r = advance_period(&mut sys, dopri, t, t_next, &mut y, &d_tick);
+        (self.in_stop, self.end_stop_hits) = (sys.in_stop, sys.end_stop_hits);
+        // y is the last accepted step's end, also on an error
+        let mut s6 = [0.0; 6];
+        s6.copy_from_slice(&y[..6]);
+        self.state = State::from_array(&s6);
+        (self.e_diss, self.w_in) = (y[6], y[7]);
+        r?;
+        self.clock = clock;
+        Ok(())
+    }
+}
+
 /// The number of physics steps `h` (s) in `duration` (s): a whole number from 1 to
 /// [`MAX_STEPS_PER_ADVANCE`].
 pub fn steps_of(duration: f64, h: f64) -> Result<usize> {
@@ -312,6 +380,54 @@ mod tests {
         assert_eq!(w_in, *r.get(Signal::WIn).last().unwrap());
         assert_eq!(e_diss, *r.get(Signal::EDiss).last().unwrap());
         assert!(q.last().unwrap().abs() > 1e-3); // the pulse moves the link
+    }
+
+    /// The same under the adaptive integrator: the stepped plant keeps the pair's step-size
+    /// memory over the periods as the simulator does, lands on the same ticks and pulse
+    /// edges, and so reproduces `simulate` bit for bit, with the same work.
+    #[test]
+    fn stepped_adaptive_open_loop_with_a_pulse_equals_simulate() {
+        use crate::sim::Tolerance;
+        let plant = Plant::full(catalog::vs_joint().unwrap()).unwrap();
+        let sigma = plant.joint().element().sigma_range().1;
+        let scenario = Scenario {
+            initial: State::at_rest(0.0, 0.0, sigma),
+            reference: Reference::Hold { q: 0.0 },
+            disturbance: ExternalTorque::Pulse {
+                amplitude: 3.0,
+                t0: 0.0503, // edges off the ticks
+                duration: 0.0201,
+                shape: PulseShape::Rectangular,
+            },
+        };
+        let config = SimConfig {
+            integrator: Integrator::Adaptive(Tolerance {
+                rtol: 1e-8,
+                atol: 1e-10,
+            }),
+            ..SimConfig::with_duration(0.2)
+        };
+        let mut ctrl = OpenLoop::new(0.7, sigma).unwrap();
+        let r = simulate(&plant, &mut ctrl, &scenario, &config).unwrap();
+        let mut s = JointStepper::new(plant, &scenario, &config).unwrap();
+        let q = r.get(Signal::Q);
+        for (k, &qk) in q.iter().enumerate() {
+            assert_eq!(s.state().q, qk, "period {k}");
+            if k + 1 < q.len() {
+                s.advance(0.7, sigma, config.control_dt).unwrap();
+            }
+        }
+        let (e_diss, w_in) = s.energies();
+        assert_eq!(w_in, *r.get(Signal::WIn).last().unwrap());
+        assert_eq!(e_diss, *r.get(Signal::EDiss).last().unwrap());
+        let work = s.work().unwrap();
+        assert_eq!(work.accepted, r.work.accepted);
+        assert!(work.accepted < 2 * q.len() as u64, "{work:?}"); // ~one step per period
+        assert!(q.last().unwrap().abs() > 1e-3);
+        // a period not on the physics grid is fine here; a non-positive one is an error
+        s.advance(0.7, sigma, 1.5e-4).unwrap();
+        assert!(s.advance(0.7, sigma, 0.0).is_err());
+        assert!(s.advance(0.7, sigma, f64::NAN).is_err());
     }
 
     #[test]

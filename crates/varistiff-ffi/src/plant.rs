@@ -1,7 +1,7 @@
 //! Plant handles for simulation and hardware-in-the-loop tests: the core's validated
 //! `Plant` with its state, integrated exactly as `varistiff_core::sim::simulate` does it
-//! (the set-point applied at the control instant, then RK4 steps under the held inputs,
-//! with the dissipated energy and the input work integrated alongside).
+//! (the set-point applied at the control instant, then the core's RK4 steps under the held
+//! inputs, `sim::rk4_held_step`, with the dissipated energy and the input work alongside).
 
 use crate::error::{fail, guard, Fail, VstStatus};
 use crate::handle::{self, check_size, deref, deref_mut, finite, handle, null_out, publish};
@@ -9,7 +9,7 @@ use crate::joint::VstJoint;
 use crate::types::{VstCommand, VstMeasurement, VstState};
 use core::ffi::c_char;
 use varistiff_core::dynamics::{Gravity, Inputs, ModelKind, Plant, PlantParams, State};
-use varistiff_core::sim::{DivergenceBounds, SimConfig, N_SIGNALS};
+use varistiff_core::sim::{rk4_held_step, DivergenceBounds, SimConfig, N_SIGNALS};
 use varistiff_core::VsaError;
 
 /// Values of [`VstPlantConfig::model`].
@@ -286,53 +286,6 @@ fn diverged(e: VsaError) -> Fail {
     )
 }
 
-/// One RK4 step of size `h` from `t` of the augmented state
-/// `[theta, q, sigma, dtheta, dq, dsigma, E_diss, W_in]`, the arithmetic of the core's
-/// integrator (`sim/integrator.rs`), in the same order.
-fn rk4(plant: &Plant, inputs: &Inputs, h: f64, y: &mut [f64; 8]) -> Result<(), VsaError> {
-    let f = |y: &[f64; 8], o: &mut [f64; 8]| -> Result<(), VsaError> {
-        let s = State {
-            theta: y[0],
-            q: y[1],
-            sigma: y[2],
-            dtheta: y[3],
-            dq: y[4],
-            dsigma: y[5],
-        };
-        let d = plant.derivative(&s, inputs)?;
-        *o = [
-            d.dtheta,
-            d.dq,
-            d.dsigma,
-            d.ddtheta,
-            d.ddq,
-            d.ddsigma,
-            d.power_diss,
-            d.power_in,
-        ];
-        Ok(())
-    };
-    let (mut k1, mut k2, mut k3, mut k4) = ([0.0; 8], [0.0; 8], [0.0; 8], [0.0; 8]);
-    f(y, &mut k1)?;
-    let mut tmp = [0.0; 8];
-    for i in 0..8 {
-        tmp[i] = y[i] + 0.5 * h * k1[i];
-    }
-    f(&tmp, &mut k2)?;
-    for i in 0..8 {
-        tmp[i] = y[i] + 0.5 * h * k2[i];
-    }
-    f(&tmp, &mut k3)?;
-    for i in 0..8 {
-        tmp[i] = y[i] + h * k3[i];
-    }
-    f(&tmp, &mut k4)?;
-    for i in 0..8 {
-        y[i] += h / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]);
-    }
-    Ok(())
-}
-
 /// Integrates `n_steps` RK4 steps of size `h` (s, > 0) under the held inputs (the
 /// simulator's physics steps of one control period: h = 1/physics rate, n_steps = physics
 /// rate / control rate). Stops at the first step whose result is non-finite or beyond the
@@ -353,7 +306,7 @@ pub unsafe extern "C" fn vst_plant_step(plant: *mut VstPlant, h: f64, n_steps: u
         y[7] = p.w_in;
         let t0 = p.t;
         for i in 0..n_steps {
-            rk4(&p.plant, &p.inputs, h, &mut y).map_err(diverged)?;
+            rk4_held_step(&p.plant, &p.inputs, h, &mut y).map_err(diverged)?;
             let mut s6 = [0.0; 6];
             s6.copy_from_slice(&y[..6]);
             let s = State::from_array(&s6);

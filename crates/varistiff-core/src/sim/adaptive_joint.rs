@@ -21,7 +21,7 @@ pub(crate) struct JointSystem<'a> {
     pub end_stop_hits: u32,
 }
 
-fn state_of(y: &[f64]) -> State {
+pub(crate) fn state_of(y: &[f64]) -> State {
     State {
         theta: y[0],
         q: y[1],

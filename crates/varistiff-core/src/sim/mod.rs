@@ -37,4 +37,4 @@ pub use open_loop::OpenLoop;
 pub use reference::Reference;
 pub use result::{Signal, SimResult, N_SIGNALS, SIGNAL_NAMES};
 pub use runner::{simulate, simulate_with};
-pub use stepper::{steps_of, Clock, JointStepper, MAX_STEPS_PER_ADVANCE};
+pub use stepper::{rk4_held_step, steps_of, Clock, JointStepper, MAX_STEPS_PER_ADVANCE};

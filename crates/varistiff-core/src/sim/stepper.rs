@@ -6,7 +6,7 @@
 //! controller reproduces a simulation. Allocation-free after `new`.
 
 use super::adaptive::{Dopri5, WorkCounters};
-use super::adaptive_joint::{advance_period, joint_rhs, JointSystem};
+use super::adaptive_joint::{advance_period, augmented, joint_rhs, state_of, JointSystem};
 use super::config::{Integrator, Scenario, SensorNoise, SimConfig};
 use super::disturbance::ExternalTorque;
 use super::integrator::{rk4_into, semi_implicit_euler_into, N};
@@ -321,6 +321,17 @@ impl JointStepper {
         self.clock = clock;
         Ok(())
     }
+}
+
+/// One RK4 step of size `h` (s) of the joint's augmented state `y` = (theta, q, sigma,
+/// dtheta, dq, dsigma, E_diss, W_in) with `inputs` held, tau_ext included: the
+/// simulator's arithmetic, for steppers outside this crate (the C ABI's plant).
+pub fn rk4_held_step(plant: &Plant, inputs: &Inputs, h: f64, y: &mut [f64; N]) -> Result<()> {
+    let mut rhs = |_t: f64, y: &[f64; N], o: &mut [f64; N]| -> Result<()> {
+        *o = augmented(&plant.derivative(&state_of(y), inputs)?);
+        Ok(())
+    };
+    rk4_into(&mut rhs, 0.0, h, y)
 }
 
 /// The number of physics steps `h` (s) in `duration` (s): a whole number from 1 to

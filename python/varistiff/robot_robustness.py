@@ -446,6 +446,7 @@ def study(
     workers: int | None = None,
     scheduler: str | None = None,
     cases_file: str | Path | None = None,
+    reactions: Any = None,
 ) -> dict[str, Any]:
     """Runs the robot study: per controller ``stable_fraction``, ``settling_time_median``,
     ``settled_fraction``, ``residual_rms_median``, ``static_error_median`` (and the
@@ -453,8 +454,11 @@ def study(
     ``faster_than_pd_fraction``, the share of cases decaying at least 2x faster than motor
     PD). robot: a built-in robot name, a URDF (every joint :data:`JOINTS`), a robot file,
     or a :class:`Robot`; n_cases in [0, 100000]; seed in [0, 2^32 - 1]; preset a fraction
-    in [0, 1]; scenario "step" or "impact"; sources the error sources left on
-    (:data:`SOURCES`; None: all); controllers name -> keywords (None: :data:`CONTROLLERS`);
+    in [0, 1]; scenario "step", "impact" or "collision" (as the joint's,
+    :func:`varistiff.robustness.study`, with ``reactions``: ``collision`` and
+    ``reactions`` instead of ``controllers``); sources the error sources left on
+    (:data:`SOURCES`; None: all); controllers name -> keywords (None: :data:`CONTROLLERS`;
+    the collision scenario: one, default motor PD);
     threads in [1, 64] (kept for callers of the earlier API: a chunk's cases now run on
     the core's threads, see :class:`RobotPhysics`).
 
@@ -476,13 +480,15 @@ def study(
     if sources is not None:
         check_sources(sources, SOURCES)
     nominal = robot if isinstance(robot, Robot) else _robot(robot)
-    ctrls = dict(CONTROLLERS if controllers is None else controllers)
+    collision = scenario == "collision"
+    ctrls = dict(CONTROLLERS if controllers is None and not collision else controllers or {})
     options = RK.Options(
         scenario=scenario,
         preset=float(preset),
         controllers=tuple(ctrls.items()),
         sources=None if sources is None else tuple(sorted(set(sources))),
         system="robot",
+        **({"reactions": RK.check_reactions(reactions)} if reactions is not None else {}),
     )
     sweep = robot_study_of(nominal, n_cases, seed, options)
     head: dict[str, Any] = {
@@ -494,6 +500,8 @@ def study(
         "scenario": scenario,
         "sources": sorted(SOURCES if sources is None else set(sources)),
     }
+    if collision:
+        head["reactions"] = options.names
     return RK.run_study(
         sweep,
         head,

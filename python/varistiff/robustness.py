@@ -339,14 +339,24 @@ def study(
     workers: int | None = None,
     scheduler: str | None = None,
     cases_file: str | Path | None = None,
+    reactions: Any = None,
 ) -> dict[str, Any]:
     """Runs the study; returns per controller stable_fraction, settling_time_median,
     residual_rms_median (and the per-case values; the impact scenario adds
     energy_decay_median and, when "pd" is among the controllers, the fraction of cases
     decaying at least twice as fast as motor PD). n_cases in [0, 100000], seed in
-    [0, 2^32 - 1], preset a fraction in [0, 1], scenario "step" or "impact", sources the
-    error sources left on (:data:`SOURCES`, None: all), controllers name -> kind or dict of
-    :class:`ControllerSpec` fields (None: :data:`CONTROLLERS`).
+    [0, 2^32 - 1], preset a fraction in [0, 1], scenario "step", "impact" or "collision",
+    sources the error sources left on (:data:`SOURCES`, None: all), controllers name ->
+    kind or dict of :class:`ControllerSpec` fields (None: :data:`CONTROLLERS`; the
+    collision scenario: one, default motor PD).
+
+    The collision scenario (docs/safety.md, :mod:`varistiff.collision_study`) runs the
+    joint as the one-link robot with the collision observer, one case per draw and
+    reaction (``reactions``: a subset of :data:`varistiff.observer.REACTIONS`, None: all);
+    it returns ``collision`` (detection rates and delays per impact amplitude, the
+    smallest impact detected in 99 % of cases, false positives per hour) and
+    ``reactions`` (peak spring torque, link excursion and path deviation per reaction)
+    instead of ``controllers``.
 
     The cases run as the robustness study kind of the sweep engine, on the robot's
     code path (:func:`varistiff.sweep.robustness_kind.run_study`): in this process by
@@ -363,13 +373,15 @@ def study(
     _check_options(preset, scenario)
     if sources is not None:
         _check_sources(sources)
-    ctrls = dict(CONTROLLERS if controllers is None else controllers)
+    collision = scenario == "collision"
+    ctrls = dict(CONTROLLERS if controllers is None and not collision else controllers or {})
     options = RK.Options(
         scenario=scenario,
         preset=preset,
         controllers=tuple(ctrls.items()),
         sources=None if sources is None else tuple(sorted(set(sources))),
         system="joint",
+        **({"reactions": RK.check_reactions(reactions)} if reactions is not None else {}),
     )
     sweep = RK.robustness_study(joint_name, n_cases, seed, options)
     head = {
@@ -381,6 +393,8 @@ def study(
     }
     if sources is not None:
         head["sources"] = sorted(set(sources))
+    if collision:
+        head["reactions"] = options.names
     return RK.run_study(
         sweep,
         head,

@@ -1,12 +1,16 @@
 """``varistiff robustness --joint NAME | --robot NAME|PATH --cases N [--seed S]
-[--preset P] [--scenario step|impact] [--design robust|paper|both]
-[--workers N | --scheduler ADDR] [--json] [--plot FILE] [--out DIR] [--quiet]``.
+[--preset P] [--scenario step|impact|collision] [--design robust|paper|both]
+[--reactions LIST] [--workers N | --scheduler ADDR] [--json] [--plot FILE] [--out DIR]
+[--quiet]``.
 A joint's cases and a robot's run through the sweep engine on one code path (the
 robustness study kind, :mod:`varistiff.sweep.robustness_kind`; the physics of a case are
 ``varistiff.robustness``'s or ``varistiff.robot_robustness``'s): in this process by
 default, on Dask with ``--workers`` or ``--scheduler``. ``--out DIR`` writes
 DIR/summary.json and DIR/cases.parquet (one row per case, the columns of ``varistiff
-sweep``'s). Ctrl-C prints the study over the cases that finished (marked partial; also in
+sweep``'s). ``--scenario collision`` is the collision study of docs/safety.md
+(:mod:`varistiff.collision_study`): one controller (motor PD), its case axis the
+reactions (``--reactions``, default all; cases.parquet's ``controller`` column).
+Ctrl-C prints the study over the cases that finished (marked partial; also in
 DIR/summary.json and DIR/cases.parquet with ``--out``) and exits 130."""
 
 from __future__ import annotations
@@ -22,7 +26,9 @@ from varistiff import robot_robustness, robustness
 from varistiff.errors import ParameterError, SimulationInterrupted, VaristiffError
 from varistiff.joint_file import looks_like_path
 from varistiff.joints import builtin_joints
+from varistiff.observer import REACTIONS
 from varistiff.plots import _mpl
+from varistiff.sweep.robustness_kind import SCENARIOS, check_reactions
 
 from ._common import bounded_int, dumps, fraction
 from .sweep_cmd import _Bar
@@ -90,9 +96,17 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--preset", type=fraction, default=0.5, help="stiffness preset fraction, 0 .. 1")
     p.add_argument(
         "--scenario",
-        choices=("step", "impact"),
+        choices=SCENARIOS,
         default="step",
-        help="settle-then-step, or a hard impact on the link at rest (adds energy decay)",
+        help="settle-then-step, a hard impact on the link at rest (adds energy decay), or "
+        "the collision study (docs/safety.md: detection, false positives, reactions)",
+    )
+    p.add_argument(
+        "--reactions",
+        default=None,
+        help="with --scenario collision: the reactions compared, comma-separated, of "
+        + ", ".join(REACTIONS)
+        + " (default: all)",
     )
     p.add_argument(
         "--design",
@@ -137,8 +151,27 @@ def _system(args: argparse.Namespace):
     return robustness, args.joint
 
 
+def _collision_options(args: argparse.Namespace) -> dict:
+    """The study's ``controllers`` and ``reactions`` for the scenario, checked."""
+    if args.scenario != "collision":
+        if args.reactions is not None:
+            raise ParameterError("--reactions is for --scenario collision only", "--reactions")
+        return {}
+    if args.design is not None:
+        raise ParameterError(
+            "--design is not used by --scenario collision (it runs motor PD)", "--design"
+        )
+    if args.plot is not None:
+        raise ParameterError("--plot is not available with --scenario collision", "--plot")
+    reactions = None
+    if args.reactions is not None:
+        reactions = check_reactions([r.strip() for r in args.reactions.split(",")])
+    return {"controllers": None, "reactions": reactions}
+
+
 def _run(args: argparse.Namespace) -> int:
     physics, label = _system(args)
+    collision = _collision_options(args)
     dask = _dask_options(args)
     out_dir = None
     if args.out is not None:
@@ -153,8 +186,8 @@ def _run(args: argparse.Namespace) -> int:
                 progress=bar if bar is not None else (False if args.quiet else None),
                 preset=args.preset,
                 scenario=args.scenario,
-                controllers=physics.design_controllers(args.design),
                 cases_file=None if out_dir is None else out_dir / "cases.parquet",
+                **({"controllers": physics.design_controllers(args.design)} | collision),
                 **dask,
             )
         partial = False
@@ -170,10 +203,11 @@ def _run(args: argparse.Namespace) -> int:
         (out_dir / "summary.json").write_text(dumps({"partial": partial, **res}) + "\n")
     _report(args, res, label)
     if partial:
-        done = min(v["cases_finished"] for v in res["controllers"].values())
+        axis = "reaction" if "reactions" in res and "controllers" not in res else "controller"
+        done = min(v["cases_finished"] for v in res[f"{axis}s"].values())
         where = f"; partial outputs in {out_dir}" if out_dir is not None else ""
         print(
-            f"varistiff: interrupted after {done} of {args.cases} cases per controller{where}",
+            f"varistiff: interrupted after {done} of {args.cases} cases per {axis}{where}",
             file=sys.stderr,
         )
         return 130
@@ -181,6 +215,12 @@ def _run(args: argparse.Namespace) -> int:
 
 
 def _report(args: argparse.Namespace, res, label: str) -> None:
+    if args.scenario == "collision":
+        if args.json:
+            print(dumps(res))
+        else:
+            print_collision(res, label, args)
+        return
     if args.json:
         slim = {
             **res,
@@ -247,3 +287,58 @@ def print_table(title: str, controllers: dict, impact: bool) -> None:
             row += [f"{v['energy_decay_median']:.3g}", "-" if f is None else f"{f:.0%}"]
         table.add_row(*row)
     Console().print(table)
+
+
+def _ms(x) -> str:
+    return "-" if x is None else f"{1e3 * x:.1f}"
+
+
+def print_collision(res, label: str, args: argparse.Namespace) -> None:
+    """The collision study's figures as rich tables on stdout: detection per impact
+    amplitude, then the reactions."""
+    c = res["collision"]
+    title = (
+        f"collision study of {res.get('robot', label)} (preset {args.preset}): "
+        f"{args.cases} draws x {len(res['reactions'])} reactions, seed {args.seed}"
+    )
+    if res.get("partial"):
+        title += " (partial: interrupted)"
+    table = Table(title=title)
+    for col in ("impact (N m, 20 ms)", "cases", "detected", "delay median (ms)", "worst (ms)"):
+        table.add_column(col)
+    for v in c["amplitudes"].values():
+        table.add_row(
+            f"{v['amplitude']:g}",
+            str(v["cases"]),
+            f"{v['detected_fraction']:.0%}",
+            _ms(v["delay_median"]),
+            _ms(v["delay_worst"]),
+        )
+    console = Console()
+    console.print(table)
+    smallest = c["smallest_detected"]
+    fph = c["false_positives_per_hour"]
+    console.print(
+        f"smallest impact detected in >= 99 %: "
+        f"{'none' if smallest is None else f'{smallest:g} N m'}; delay median "
+        f"{_ms(c['delay_median'])} ms, worst {_ms(c['delay_worst'])} ms; false positives: "
+        f"{c['false_positives']:g} in {c['free_seconds']:.0f} s of collision-free motion "
+        f"({'-' if fph is None else f'{fph:.3g}'} per hour)"
+    )
+    rt = Table(title="after the detection, per reaction (median / worst)")
+    for col in ("reaction", "peak spring torque (N m)", "link excursion (rad)",
+                "path deviation (rad)"):  # fmt: skip
+        rt.add_column(col)
+
+    def pair(v, key: str, f: str) -> str:
+        med, worst = v[f"{key}_median"], v[f"{key}_worst"]
+        return "-" if med is None else f"{med:{f}} / {worst:{f}}"
+
+    for name, v in res["reactions"].items():
+        rt.add_row(
+            name,
+            pair(v, "peak_spring_torque", ".3g"),
+            pair(v, "link_excursion", ".3f"),
+            pair(v, "path_deviation", ".3f"),
+        )
+    console.print(rt)

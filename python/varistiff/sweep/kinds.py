@@ -25,6 +25,8 @@ BUILTIN: dict[str, str] = {"robustness": "varistiff.sweep.robustness_kind"}
 BUILTIN_PHYSICS: dict[tuple[str, str], str] = {
     ("robustness", "joint"): "varistiff.robustness",
     ("robustness", "robot"): "varistiff.robot_robustness",
+    ("robustness.collision", "joint"): "varistiff.collision_study",
+    ("robustness.collision", "robot"): "varistiff.collision_study",
 }
 
 _PARSERS: dict[str, Any] = {}

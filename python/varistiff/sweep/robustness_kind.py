@@ -13,6 +13,12 @@ controller entries), and ``run_cases(study, cases, control)`` -> (one
 :class:`Outcome` or None (not finished) per case, interrupted). Everything else here,
 the rows, the statistics (:func:`summary`) and the run in this process or on Dask
 (:func:`run_study`), is the same for both.
+
+The collision scenario (docs/safety.md, "The study") has its own physics, registered as
+:data:`COLLISION_KIND` for each system (:mod:`varistiff.collision_study`): its case axis is
+the reactions (:attr:`Options.names`; the ``controller`` column of its rows holds the
+reaction), it runs one controller, and its physics give its metrics and statistics
+(``summary(rows, study, partial)``).
 """
 
 from __future__ import annotations
@@ -26,6 +32,7 @@ from typing import Any
 import numpy as np
 
 from varistiff.errors import ParameterError, SimulationInterrupted, VaristiffError
+from varistiff.observer import REACTIONS
 from varistiff.sweep import engine, in_process, kinds, store
 from varistiff.sweep import fields as F
 from varistiff.sweep import study as S
@@ -35,14 +42,36 @@ KIND = "robustness"
 #: Metrics of every robustness case; the physics may add some (a robot's
 #: ``static_error``), the impact scenario adds ``energy_decay``.
 METRICS = ("stable", "settling_time", "residual_rms")
-SCENARIOS = ("step", "impact")
+SCENARIOS = ("step", "impact", "collision")
+#: The physics key of the collision scenario in :mod:`varistiff.sweep.kinds`.
+COLLISION_KIND = "robustness.collision"
 PRESET = 0.5
 SEED_MAX = 2**32 - 1
 
 
-def physics(system: str) -> Any:
-    """The physics of a robustness case on ``system`` (``"joint"`` or ``"robot"``)."""
-    return kinds.physics(KIND, system)
+def physics(system: str, scenario: str = "step") -> Any:
+    """The physics of a robustness case on ``system`` (``"joint"`` or ``"robot"``) in
+    ``scenario`` (the collision scenario has its own)."""
+    return kinds.physics(COLLISION_KIND if scenario == "collision" else KIND, system)
+
+
+def check_reactions(reactions: Any) -> tuple[str, ...]:
+    """``reactions`` as a tuple: a non-empty sequence of distinct names of
+    :data:`~varistiff.observer.REACTIONS` (else a :class:`ParameterError`)."""
+    if isinstance(reactions, str) or not reactions:
+        raise ParameterError(
+            f"reactions = {reactions!r} must be a non-empty list of: " + ", ".join(REACTIONS),
+            "reactions",
+        )
+    out = tuple(reactions)
+    for r in out:
+        if r not in REACTIONS:
+            raise ParameterError(
+                f"reaction = {r!r} is unknown: valid are " + ", ".join(REACTIONS), "reactions"
+            )
+    if len(set(out)) != len(out):
+        raise ParameterError(f"reactions = {list(out)!r} names a reaction twice", "reactions")
+    return out
 
 
 @dataclass(frozen=True)
@@ -60,13 +89,15 @@ class Outcome:
 
 @dataclass(frozen=True)
 class Options:
-    """What a robustness study runs: ``scenario`` ("step" or "impact"), ``preset``
+    """What a robustness study runs: ``scenario`` ("step", "impact" or "collision"), ``preset``
     (fraction of the sigma range, [0, 1]), ``controllers`` ((name, spec) pairs in order:
     a joint's kind or dict of :class:`~varistiff.ControllerSpec` fields, a robot's
     keywords of :func:`varistiff.simulate`; empty: the system's default set), ``sources``
     (the error sources left on; None: all), ``system`` ("joint" or "robot", whose physics
-    runs the cases) and ``joints`` (a robot's joints as joint-file tables, one per joint;
-    empty: every joint the study's joint)."""
+    runs the cases), ``joints`` (a robot's joints as joint-file tables, one per joint;
+    empty: every joint the study's joint) and ``reactions`` (the collision scenario's
+    case axis, a subset of :data:`~varistiff.observer.REACTIONS` in order; its one
+    controller defaults to the collision physics' motor PD)."""
 
     scenario: str = "step"
     preset: float = PRESET
@@ -74,30 +105,50 @@ class Options:
     sources: tuple[str, ...] | None = None
     system: str = "joint"
     joints: tuple[Any, ...] = dataclasses.field(default=(), compare=False, repr=False)
+    reactions: tuple[str, ...] = REACTIONS
 
     def __post_init__(self) -> None:
-        ctrls = self.controllers or tuple(physics(self.system).controllers.items())
+        ph = physics(self.system, self.scenario)
+        ctrls = self.controllers or tuple(ph.controllers.items())
         # one form per controller (a table with its kind), so that a study file written
         # from these options reads back equal, in the same order
         ctrls = tuple(
             (name, {"kind": spec} if isinstance(spec, str) else dict(spec)) for name, spec in ctrls
         )
         object.__setattr__(self, "controllers", ctrls)
+        object.__setattr__(self, "reactions", check_reactions(self.reactions))
+        if self.scenario == "collision" and len(ctrls) != 1:
+            raise ParameterError(
+                f"the collision scenario runs one controller: {len(ctrls)} given "
+                f"({', '.join(n for n, _ in ctrls)})",
+                "controllers",
+            )
 
     @property
     def names(self) -> list[str]:
-        """The controllers' names (the ``controller`` column), in case-id order."""
+        """The case axis (the ``controller`` column), in case-id order: the controllers'
+        names, or the collision scenario's reactions."""
+        if self.scenario == "collision":
+            return list(self.reactions)
         return [n for n, _ in self.controllers]
 
     @property
     def metrics(self) -> tuple[str, ...]:
         """The metric columns of its cases."""
-        out = (*METRICS, *physics(self.system).extra_metrics)
+        ph = physics(self.system, self.scenario)
+        if self.scenario == "collision":
+            return tuple(ph.metrics)
+        out = (*METRICS, *ph.extra_metrics)
         return (*out, "energy_decay") if self.scenario == "impact" else out
+
+    @property
+    def default_metric(self) -> str:
+        """The metric of a study file's ``output.metric`` when it names none."""
+        return "delay" if self.scenario == "collision" else "settling_time"
 
     def case_seconds(self) -> float:
         """The simulated duration of one case (s)."""
-        return physics(self.system).duration(self.scenario)
+        return physics(self.system, self.scenario).duration(self.scenario)
 
     def run_order(self, draws: int, ids) -> list[int]:
         """``ids`` draw by draw, every controller of a draw together, so that an
@@ -114,6 +165,8 @@ class Options:
         if self.sources is not None:
             out["sources"] = list(self.sources)
         out["controllers"] = dict(self.controllers)
+        if self.scenario == "collision":
+            out["reactions"] = list(self.reactions)
         return out
 
 
@@ -130,7 +183,7 @@ def run_robustness_chunk(study, case_ids, make_row, fail, trajectory, control=No
     cases = [study.case(i) for i in case_ids]
     rows = [make_row(study, c) for c in cases]
     try:
-        outcomes, stopped = physics(study.system).run_cases(study, cases, control)
+        outcomes, stopped = physics(study.system, opts.scenario).run_cases(study, cases, control)
     except VaristiffError as exc:  # the chunk's configuration: every case records it
         return [fail(r, exc) for r in rows], {}
     trajectories: dict[int, bytes] = {}
@@ -276,15 +329,27 @@ def check_options(preset: Any, scenario: Any) -> None:
 def parse_options(ctx, data: dict, system: str) -> Options:
     """The [robustness] table of a study file: scenario, preset, sources and controllers
     (name = a controller of the system's default set, or a table of its fields), all
-    optional (docs/sweeps.md)."""
-    ph = physics(system)
+    optional (docs/sweeps.md); the collision scenario's ``reactions`` (an array of
+    :data:`~varistiff.observer.REACTIONS`) and its one controller."""
     tab = S._table(ctx, data, "robustness")
-    S._keys(ctx, tab, ("scenario", "preset", "sources", "controllers"), "robustness")
+    keys = ("scenario", "preset", "sources", "controllers", "reactions")
+    S._keys(ctx, tab, keys, "robustness")
     kw: dict[str, Any] = {"system": system}
     if "scenario" in tab:
         kw["scenario"] = S._checked(
             ctx, "robustness.scenario", F.Field("str", choices=SCENARIOS), tab["scenario"]
         )
+    ph = physics(system, kw.get("scenario", "step"))
+    if "reactions" in tab:
+        if kw.get("scenario") != "collision":
+            raise ctx.fail("robustness.reactions", 'is for scenario = "collision" only')
+        rs = tab["reactions"]
+        if not isinstance(rs, list) or not rs:
+            raise ctx.fail("robustness.reactions", "has the wrong type: an array of names", rs)
+        f = F.Field("str", choices=REACTIONS)
+        kw["reactions"] = tuple(S._checked(ctx, "robustness.reactions", f, x) for x in rs)
+        if len(set(kw["reactions"])) != len(rs):
+            raise ctx.fail("robustness.reactions", "names a reaction twice", rs)
     if "preset" in tab:
         kw["preset"] = S._checked(ctx, "robustness.preset", F.SCENARIO["preset"], tab["preset"])
     if "sources" in tab:
@@ -316,6 +381,9 @@ def parse_options(ctx, data: dict, system: str) -> Options:
                 spec = ph.named_controller(S._checked(ctx, key, names, spec))
             out.append((name, spec))
         kw["controllers"] = tuple(out)
+        if kw.get("scenario") == "collision" and len(out) != 1:
+            raise ctx.fail("robustness.controllers", "names more than one controller: the "
+                           "collision scenario runs one")  # fmt: skip
     return Options(**kw)
 
 
@@ -348,6 +416,7 @@ def study_of(
         draws=n_cases,
         seed=seed,
         robustness=options,
+        metric=options.default_metric,
     )
     return dataclasses.replace(s, text=S.dumps(s))
 
@@ -397,21 +466,29 @@ def run_study(
         )
     if cases_file is not None:
         store.write_cases(cases_file, rows, study)
-    out: dict[str, Any] = {**head, "controllers": summary(rows, study, partial=stopped)}
+    opts = study.robustness
+    if opts.scenario == "collision":
+        stats = physics(study.system, opts.scenario).summary(rows, study, partial=stopped)
+    else:
+        stats = {"controllers": summary(rows, study, partial=stopped)}
+    out: dict[str, Any] = {**head, **stats}
     if stopped:
         out["partial"] = True
-        done = min((v["cases_finished"] for v in out["controllers"].values()), default=0)
+        done = min((sum(r["controller"] == n for r in rows) for n in opts.names), default=0)
+        axis = "reaction" if opts.scenario == "collision" else "controller"
         raise SimulationInterrupted(
-            f"robustness study interrupted: {done} of {study.draws} cases per controller finished",
+            f"robustness study interrupted: {done} of {study.draws} cases per {axis} finished",
             out,
         )
     return out
 
 
 __all__ = [
+    "COLLISION_KIND",
     "METRICS",
     "Options",
     "Outcome",
+    "check_reactions",
     "faster_fraction",
     "robustness_study",
     "run_order",

@@ -139,9 +139,10 @@ class Study:
 
     @property
     def n_cases(self) -> int:
-        """Number of cases: grid points x random draws (x controllers for robustness)."""
+        """Number of cases: grid points x random draws (x controllers, or the collision
+        scenario's reactions, for robustness)."""
         if self.kind == "robustness":
-            return len(self.robustness.controllers) * self.draws
+            return len(self.robustness.names) * self.draws
         return math.prod(len(v) for _, v in self.grid) * self.draws
 
     @property
@@ -472,7 +473,8 @@ def from_dict(data: dict, source: str, text: str = "", base_dir: Path | None = N
     # a kind's own table, parsed by the kind (varistiff.sweep.kinds)
     options = kinds.parser(kind)(ctx, data, system) if robustness else None
     metric_f = F.Field("str", choices=options.metrics if robustness else METRICS[system])
-    metric = _checked(ctx, "output.metric", metric_f, out.get("metric", "settling_time"))
+    default_metric = options.default_metric if robustness else "settling_time"
+    metric = _checked(ctx, "output.metric", metric_f, out.get("metric", default_metric))
     study = Study(
         name=name,
         kind=kind,

@@ -11,6 +11,7 @@ from varistiff.jsonio import dumps
 from varistiff.paper import (
     arm,
     arm_sampling,
+    collision,
     designs,
     experiments,
     explosive,
@@ -42,11 +43,12 @@ FIGURES: list[tuple[str, Callable[[], Any]]] = [
     ("Arm: outstretched against folded planar_2r", arm.coupling),
     ("Arm: arm7's light wrists at the 1 kHz control rate", arm_sampling.sampling),
     ("Explosive motions: the fastest throw, VSA against fixed preset and rigid", explosive.throw),
+    ("Safety: a detected collision and the reactions side by side", collision.collision),
 ]
 
 
 #: The experiments run on the test bed (Figs. 15-17): they take the bench's seed.
-SEEDED = (fig15.fig15, experiments.fig16, experiments.fig17)
+SEEDED = (fig15.fig15, experiments.fig16, experiments.fig17, collision.collision)
 
 
 #: The last step after FIGURES (the steps are ``len(FIGURES) + 1``).

@@ -1,0 +1,184 @@
+"""The collision study (docs/safety.md, "The study"): ``varistiff robustness ...
+--scenario collision`` on the sweep engine, from Python and the CLI, for the joint (the
+one-link robot) and a robot. A reduced study's figures are consistent: large impacts are
+detected in every case within a bound, no false positives at the auto threshold, the
+reactions change what they should; in-process equals two Dask workers; bad options exit
+2 with one line; the report's plot of a detected collision and the reactions."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pandas.testing as pdt
+import pytest
+import varistiff as vs
+from varistiff import collision_study as CS
+from varistiff import robot_robustness, robustness
+from varistiff.errors import ParameterError
+from varistiff.jsonio import dumps
+from varistiff.observer import REACTIONS
+from varistiff.paper import collision as report_collision
+from varistiff.sweep import in_process, loads_study
+from varistiff.sweep import robustness_kind as RK
+
+from .conftest import run_cli
+
+#: A draw per amplitude of CS.AMPLITUDES: the reduced study.
+DRAWS, SEED = 6, 3
+
+
+def _frame(path):
+    import pyarrow.parquet as pq
+
+    return pq.read_table(path).to_pandas()
+
+
+@pytest.fixture(scope="module")
+def joint_study():
+    return robustness.study("vs_joint", DRAWS, SEED, scenario="collision", progress=False)
+
+
+def test_the_joint_study_detects_large_impacts_fast_and_raises_no_false_alarm(joint_study):
+    res = joint_study
+    assert res["scenario"] == "collision" and res["reactions"] == list(REACTIONS)
+    assert "controllers" not in res
+    c = res["collision"]
+    assert c["draws"] == DRAWS and set(c["amplitudes"]) == {f"{a:g}" for a in CS.AMPLITUDES}
+    for a in ("10", "20"):
+        v = c["amplitudes"][a]
+        assert v["cases"] == 1 and v["detected_fraction"] == 1.0, (a, v)
+        assert 0.0 <= v["delay_worst"] <= 0.010, (a, v)
+    assert 0.0 <= c["delay_median"] <= c["delay_worst"] <= CS.WIDTH
+    assert c["smallest_detected"] is not None and c["smallest_detected"] <= 10.0
+    # the auto threshold: no detection in any collision-free run (one per case)
+    assert c["false_positives"] == 0.0 and c["false_positives_per_hour"] == 0.0
+    assert c["free_seconds"] == pytest.approx(DRAWS * 4 * CS.FREE_DURATION)
+    assert 0.0 < c["free_peak_ratio_max"] < 1.0
+    assert set(res["reactions"]) == set(REACTIONS)
+
+
+def test_the_reactions_change_what_they_should(joint_study):
+    r = joint_study["reactions"]
+    # retract and float leave the planned move; none and stiffness keep following it
+    for name in ("float", "retract"):
+        assert r[name]["path_deviation_median"] > 2.0 * r["none"]["path_deviation_median"], r
+    assert r["none"]["peak_spring_torque_over_none_median"] == pytest.approx(1.0)
+    # softening lowers the peak spring torque after the detection
+    assert r["stiffness"]["peak_spring_torque_over_none_median"] < 1.0, r
+
+
+def test_the_cli_study_writes_cases_parquet_behind_its_summary(tmp_path):
+    out = tmp_path / "c"
+    args = ("robustness", "--joint", "vs_joint", "--cases", "2", "--seed", "1")
+    p = run_cli(*args, "--scenario", "collision", "--reactions", "none,float", "--json",
+                "--quiet", "--out", str(out))  # fmt: skip
+    assert p.returncode == 0, p.stderr
+    printed = json.loads(p.stdout)
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["partial"] is False and summary["collision"] == printed["collision"]
+    cases = _frame(out / "cases.parquet")
+    assert list(cases["case_id"]) == list(range(4))
+    assert list(cases["controller"]) == ["none", "none", "float", "float"]
+    assert set(CS.METRICS) <= set(cases.columns) and cases["error"].isna().all()
+    # each draw's impact and detection are the same under every reaction
+    for col in ("impact_amplitude", "impact_time", "threshold", "detected", "delay"):
+        a = cases[cases["controller"] == "none"][col].to_numpy()
+        b = cases[cases["controller"] == "float"][col].to_numpy()
+        np.testing.assert_array_equal(a, b)
+    again = CS.summarise(cases.to_dict("records"), ["none", "float"])
+    assert json.loads(dumps(again)) == {k: summary[k] for k in ("collision", "reactions")}
+    table = run_cli(*args, "--scenario", "collision", "--reactions", "none", "--quiet")
+    assert table.returncode == 0, table.stderr
+    assert "smallest impact detected" in table.stdout and "per hour" in table.stdout
+
+
+@pytest.mark.slow
+def test_two_dask_workers_give_the_in_process_cases(tmp_path):
+    pytest.importorskip("distributed")
+    args = ("robustness", "--joint", "vs_joint", "--cases", "2", "--seed", "5",
+            "--scenario", "collision", "--json", "--quiet")  # fmt: skip
+    here = run_cli(*args, "--out", str(tmp_path / "here"))
+    dask = run_cli(*args, "--workers", "2", "--out", str(tmp_path / "dask"))
+    assert here.returncode == 0 and dask.returncode == 0, (here.stderr, dask.stderr)
+    assert dask.stdout == here.stdout
+    pdt.assert_frame_equal(
+        _frame(tmp_path / "here" / "cases.parquet"), _frame(tmp_path / "dask" / "cases.parquet")
+    )
+
+
+@pytest.mark.slow
+def test_a_robot_study_runs_on_the_same_path():
+    res = robot_robustness.study(
+        "planar_2r", 2, 0, scenario="collision", reactions=["none", "stiffness"], progress=False
+    )
+    assert res["robot"] == "planar_2r" and list(res["reactions"]) == ["none", "stiffness"]
+    c = res["collision"]
+    assert c["draws"] == 2 and c["false_positives"] == 0.0
+    assert c["free_seconds"] == pytest.approx(2 * 2 * CS.FREE_DURATION)
+
+
+def test_a_collision_study_file_reads_back_and_runs_as_the_study():
+    opts = RK.Options(scenario="collision", reactions=("none", "retract"))
+    study = RK.robustness_study("vs_joint", 1, 2, opts)
+    again = loads_study(study.text, "c.toml")
+    assert again.robustness == study.robustness and again.metric == "delay"
+    assert again.n_cases == 2 and again.case(1).values == {"controller": "retract", "draw": 0}
+    rows, stopped = in_process.run_rows(again, progress=False)
+    assert not stopped and len(rows) == 2
+    got = CS.summarise(rows, again.robustness.names)
+    want = robustness.study(
+        "vs_joint", 1, 2, scenario="collision", reactions=["none", "retract"], progress=False
+    )
+    assert json.dumps(got, sort_keys=True, default=str) == json.dumps(
+        {k: want[k] for k in ("collision", "reactions")}, sort_keys=True, default=str
+    )
+
+
+def test_bad_study_files_and_options_are_parameter_errors():
+    base = 'schema_version = 1\nkind = "robustness"\n[system]\njoint = "vs_joint"\n'
+    base += "[random]\ndraws = 1\n[robustness]\n"
+    with pytest.raises(vs.ParameterError, match="robustness.reactions"):
+        loads_study(base + 'reactions = ["none"]\n', "c.toml")
+    with pytest.raises(vs.ParameterError, match="robustness.reactions"):
+        loads_study(base + 'scenario = "collision"\nreactions = ["panic"]\n', "c.toml")
+    with pytest.raises(vs.ParameterError, match="one"):
+        loads_study(
+            base + 'scenario = "collision"\n[robustness.controllers]\npd = "pd"\n'
+            'sf = "state-feedback"\n',
+            "c.toml",
+        )
+    with pytest.raises(ParameterError, match="reaction"):
+        RK.Options(scenario="collision", reactions=("none", "none"))
+    with pytest.raises(ParameterError, match="reaction"):
+        robustness.study("vs_joint", 1, scenario="collision", reactions=["wobble"])
+
+
+@pytest.mark.parametrize(
+    ("extra", "word"),
+    [
+        (("--reactions", "none"), "--reactions"),
+        (("--scenario", "collision", "--reactions", "none,panic"), "panic"),
+        (("--scenario", "collision", "--reactions", ""), "reactions"),
+        (("--scenario", "collision", "--design", "paper"), "--design"),
+        (("--scenario", "collision", "--plot", "x.png"), "--plot"),
+    ],
+)
+def test_bad_cli_options_exit_2_with_one_line(extra, word):
+    p = run_cli("robustness", "--joint", "vs_joint", "--cases", "1", *extra)
+    assert p.returncode == 2, (p.returncode, p.stderr)
+    lines = p.stderr.strip().splitlines()
+    assert len(lines) == 1 and word in lines[0], p.stderr
+
+
+def test_the_report_plots_a_detected_collision_and_the_reactions():
+    out = report_collision.collision()
+    assert out.claims and all(c.reproduced for c in out.claims), out.claims
+    d = out.metrics["detection"]
+    assert d["detected"] == 1.0 and 0.0 <= d["delay"] <= report_collision.DELAY_BOUND
+    fig = out.figures["safety_collision"]
+    axes = fig.get_axes()
+    assert len(axes) == 3
+    labels = [t.get_text() for t in axes[1].get_legend().get_texts()]
+    assert labels == list(REACTIONS)
+    assert any("detected" in t.get_text() for t in axes[0].get_legend().get_texts())

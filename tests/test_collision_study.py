@@ -25,7 +25,7 @@ from varistiff.sweep import robustness_kind as RK
 from .conftest import run_cli
 
 #: A draw per amplitude of CS.AMPLITUDES: the reduced study.
-DRAWS, SEED = 6, 3
+DRAWS, SEED = 7, 3
 
 
 def _frame(path):
@@ -41,11 +41,11 @@ def joint_study():
 
 def test_the_joint_study_detects_large_impacts_fast_and_raises_no_false_alarm(joint_study):
     res = joint_study
-    assert res["scenario"] == "collision" and res["reactions"] == list(REACTIONS)
+    assert res["scenario"] == "collision" and list(res["reactions"]) == list(REACTIONS)
     assert "controllers" not in res
     c = res["collision"]
     assert c["draws"] == DRAWS and set(c["amplitudes"]) == {f"{a:g}" for a in CS.AMPLITUDES}
-    for a in ("10", "20"):
+    for a in ("10", "20", "50"):
         v = c["amplitudes"][a]
         assert v["cases"] == 1 and v["detected_fraction"] == 1.0, (a, v)
         assert 0.0 <= v["delay_worst"] <= 0.010, (a, v)
@@ -59,13 +59,17 @@ def test_the_joint_study_detects_large_impacts_fast_and_raises_no_false_alarm(jo
 
 
 def test_the_reactions_change_what_they_should(joint_study):
+    """During a move (docs/safety.md, "The study"): retract and float leave the planned
+    path, none keeps to it; the softest preset lets the link lag further behind it; float
+    (motor torque at gravity only) lowers the peak spring torque after the detection."""
     r = joint_study["reactions"]
-    # retract and float leave the planned move; none and stiffness keep following it
     for name in ("float", "retract"):
         assert r[name]["path_deviation_median"] > 2.0 * r["none"]["path_deviation_median"], r
+    assert r["stiffness"]["path_deviation_median"] > r["none"]["path_deviation_median"], r
     assert r["none"]["peak_spring_torque_over_none_median"] == pytest.approx(1.0)
-    # softening lowers the peak spring torque after the detection
-    assert r["stiffness"]["peak_spring_torque_over_none_median"] < 1.0, r
+    assert r["float"]["peak_spring_torque_over_none_median"] < 1.0, r
+    # the retract's reference jumps to a hold at speed: a larger peak than none's
+    assert r["retract"]["peak_spring_torque_over_none_median"] > 1.0, r
 
 
 def test_the_cli_study_writes_cases_parquet_behind_its_summary(tmp_path):
@@ -107,7 +111,6 @@ def test_two_dask_workers_give_the_in_process_cases(tmp_path):
     )
 
 
-@pytest.mark.slow
 def test_a_robot_study_runs_on_the_same_path():
     res = robot_robustness.study(
         "planar_2r", 2, 0, scenario="collision", reactions=["none", "stiffness"], progress=False
@@ -119,8 +122,10 @@ def test_a_robot_study_runs_on_the_same_path():
 
 
 def test_a_collision_study_file_reads_back_and_runs_as_the_study():
-    opts = RK.Options(scenario="collision", reactions=("none", "retract"))
+    """The other scenarios' drawn errors (``errors = "robustness"``) in a study file."""
+    opts = RK.Options(scenario="collision", reactions=("none", "retract"), errors="robustness")
     study = RK.robustness_study("vs_joint", 1, 2, opts)
+    assert 'errors = "robustness"' in study.text
     again = loads_study(study.text, "c.toml")
     assert again.robustness == study.robustness and again.metric == "delay"
     assert again.n_cases == 2 and again.case(1).values == {"controller": "retract", "draw": 0}
@@ -128,7 +133,13 @@ def test_a_collision_study_file_reads_back_and_runs_as_the_study():
     assert not stopped and len(rows) == 2
     got = CS.summarise(rows, again.robustness.names)
     want = robustness.study(
-        "vs_joint", 1, 2, scenario="collision", reactions=["none", "retract"], progress=False
+        "vs_joint",
+        1,
+        2,
+        scenario="collision",
+        reactions=["none", "retract"],
+        errors="robustness",
+        progress=False,
     )
     assert json.dumps(got, sort_keys=True, default=str) == json.dumps(
         {k: want[k] for k in ("collision", "reactions")}, sort_keys=True, default=str
@@ -152,6 +163,10 @@ def test_bad_study_files_and_options_are_parameter_errors():
         RK.Options(scenario="collision", reactions=("none", "none"))
     with pytest.raises(ParameterError, match="reaction"):
         robustness.study("vs_joint", 1, scenario="collision", reactions=["wobble"])
+    with pytest.raises(ParameterError, match="sources"):
+        robustness.study("vs_joint", 1, scenario="collision", sources=["noise"])
+    with pytest.raises(vs.ParameterError, match="robustness.errors"):
+        loads_study(base + 'errors = "testbed"\n', "c.toml")
 
 
 @pytest.mark.parametrize(
@@ -159,7 +174,8 @@ def test_bad_study_files_and_options_are_parameter_errors():
     [
         (("--reactions", "none"), "--reactions"),
         (("--scenario", "collision", "--reactions", "none,panic"), "panic"),
-        (("--scenario", "collision", "--reactions", ""), "reactions"),
+        (("--scenario", "collision", "--reactions", ""), "reaction"),
+        (("--errors", "robustness"), "--errors"),
         (("--scenario", "collision", "--design", "paper"), "--design"),
         (("--scenario", "collision", "--plot", "x.png"), "--plot"),
     ],

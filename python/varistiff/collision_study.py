@@ -3,19 +3,26 @@
 for a single joint (as the one-link robot, :func:`varistiff.one_link_robot`) and for a
 robot, registered in :mod:`varistiff.sweep.kinds`.
 
-The case axis. A study has ``draws`` drawn sets of model errors (the other scenarios'
-draws: :func:`varistiff.robustness.draw_cases` for a joint,
-:func:`varistiff.robot_robustness.draw_cases` for a robot) times the reactions of
+The case axis. A study has ``draws`` drawn sets of model errors times the reactions of
 :data:`varistiff.observer.REACTIONS` (or the options' subset): the case with id
 ``k * draws + i`` is draw ``i`` under reaction ``k``, and cases.parquet's ``controller``
 column holds the reaction. The controller is one (default motor PD, :data:`CONTROLLER`).
+
+The model errors (the options' ``errors``): ``"testbed"`` (the default) draws a test
+bench per case and joint (:func:`testbeds`: :class:`varistiff.TestBed`'s mismatch of
+J_theta, J_q and the torque map within its tolerances, its friction, quantised noisy
+encoders, one step of delay and the full model as the plant), as the Rust study of
+docs/safety.md; ``"robustness"`` takes the other scenarios' draws
+(:func:`varistiff.robustness.draw_cases` for a joint,
+:func:`varistiff.robot_robustness.draw_cases` for a robot: inertias and the stiffness map
++-30 %, drawn friction, the reduced model), with their ``sources``.
 
 One case (draw i, reaction r) runs, on the drawn plant with the nominal model in the
 controller and the observer (gain :data:`GAIN`):
 
 1. the impact run: a move of every joint by :data:`MOVE` rad in :data:`MOVE_TIME` s from
    :data:`MOVE_T0` s at the study's preset, and a smooth (1 - cos) torque pulse of peak
-   ``AMPLITUDES[i % 6]`` N m, :data:`WIDTH` s long, of random sign at a random start in
+   ``AMPLITUDES[i % 7]`` N m, :data:`WIDTH` s long, of random sign at a random start in
    :data:`IMPACT_WINDOW` s on a random joint (drawn from the study's seed and i, the same
    for every reaction), with reaction r. Its threshold is automatic (the core's rule,
    docs/safety.md) from a collision-free calibration run of the same move with another
@@ -46,7 +53,12 @@ import numpy as np
 
 from varistiff import robot_robustness as RR
 from varistiff import robustness as RB
-from varistiff.errors import ParameterError, SimulationInterrupted, VaristiffError
+from varistiff.errors import (
+    ParameterError,
+    SimulationError,
+    SimulationInterrupted,
+    VaristiffError,
+)
 from varistiff.observer import DEFAULT_GAIN, REACTIONS, Observer
 from varistiff.robot import Robot, one_link_robot, simulate_robot
 from varistiff.sampled_loop import PoorlyDampedWarning
@@ -54,11 +66,12 @@ from varistiff.scenario import SensorNoise
 from varistiff.sweep import kinds
 from varistiff.sweep import robustness_kind as RK
 from varistiff.sweep.run import joint_of
+from varistiff.testbed import TestBed
 
 #: The kind key of the collision scenario's physics in :mod:`varistiff.sweep.kinds`.
 KIND = RK.COLLISION_KIND
 #: Peak torques of the impacts (N m): draw i gets ``AMPLITUDES[i % len(AMPLITUDES)]``.
-AMPLITUDES = (1.0, 2.0, 3.0, 5.0, 10.0, 20.0)
+AMPLITUDES = (1.0, 2.0, 3.0, 5.0, 10.0, 20.0, 50.0)
 #: Width of the smooth impact pulse (s).
 WIDTH = 0.02
 #: The impact run's move: every joint by MOVE (rad) in MOVE_TIME (s) from MOVE_T0 (s),
@@ -119,12 +132,23 @@ class Impact:
 
 def draw_impact(seed: int, draw: int, n_joints: int) -> Impact:
     """The impact of draw ``draw`` of a study seeded ``seed`` on a system of ``n_joints``
-    joints: the amplitude ``AMPLITUDES[draw % 6]``, sign, start and joint drawn."""
+    joints: the amplitude ``AMPLITUDES[draw % 7]``, sign, start and joint drawn."""
     rng = np.random.default_rng(np.random.SeedSequence([seed, draw, 0xC0111]))
     t0 = float(rng.uniform(*IMPACT_WINDOW))
     sign = -1.0 if rng.uniform() < 0.5 else 1.0
     joint = int(rng.integers(1, n_joints, endpoint=True))
     return Impact(joint, sign * AMPLITUDES[draw % len(AMPLITUDES)], t0)
+
+
+def testbeds(seed: int, draw: int, n_joints: int) -> list[TestBed]:
+    """The test benches of draw ``draw`` of a study seeded ``seed``, one per joint
+    (:class:`varistiff.TestBed` with its default settings and its own seed: its drawn
+    J_theta, J_q and torque-map mismatch; its friction and damping, sensors, delay and
+    full-model plant). A robot takes its dissipation, sensors and delay from the first."""
+    return [
+        TestBed(seed=int(np.random.SeedSequence([seed, draw, k, 0x7E57]).generate_state(1)[0]))
+        for k in range(n_joints)
+    ]
 
 
 def _seed(noise: SensorNoise, *path: int) -> int:
@@ -161,8 +185,10 @@ def _motion(s: _Setup, preset: float, move_time: float, duration: float) -> dict
     )
 
 
-# thresholds of calibration runs, by (study digest, draw, run): the same in every chunk
+# thresholds of calibration runs, by (study digest, draw, run): the same in every chunk;
+# a key's lock makes the reactions of a draw running at once share one calibration
 _THRESHOLDS: dict[tuple[str, int, str], float] = {}
+_KEY_LOCKS: dict[tuple[str, int, str], threading.Lock] = {}
 _LOCK = threading.Lock()
 
 
@@ -170,19 +196,23 @@ def _threshold(key: tuple[str, int, str], s: _Setup, motion: dict[str, Any], see
     """The automatic threshold (N m; the largest joint's) of a collision-free calibration
     run of ``motion`` with noise seed ``seed``: the core's rule (docs/safety.md) on it."""
     with _LOCK:
-        if key in _THRESHOLDS:
-            return _THRESHOLDS[key]
-    r = simulate_robot(
-        s.plant,
-        **motion,
-        noise=_reseeded(s.noise, seed),
-        observer=Observer(GAIN, "auto"),
-        log_every=int(round(motion["duration"] * 1000.0)),  # only its summary is used
-    )
-    thr = float(max(r.params["collision"]["threshold"]))
-    with _LOCK:
         if len(_THRESHOLDS) > 4096:
             _THRESHOLDS.clear()
+            _KEY_LOCKS.clear()
+        lock = _KEY_LOCKS.setdefault(key, threading.Lock())
+    with lock:
+        if key in _THRESHOLDS:
+            return _THRESHOLDS[key]
+        r = simulate_robot(
+            s.plant,
+            **motion,
+            noise=_reseeded(s.noise, seed),
+            observer=Observer(GAIN, "auto"),
+            log_every=int(round(motion["duration"] * 1000.0)),  # only its summary is used
+        )
+        if r.error is not None:
+            raise SimulationError(f"calibration run: {r.error}")
+        thr = float(max(r.params["collision"]["threshold"]))
         _THRESHOLDS[key] = thr
     return thr
 
@@ -207,7 +237,7 @@ def measure(imp, free, impact: Impact, threshold: float, free_threshold: float) 
         and c["sign"] == sign
     )
     out = {
-        "stable": bool(imp.completed and finite),
+        "stable": bool(imp.completed and finite and free.completed),
         "impact_amplitude": abs(impact.amplitude),
         "impact_sign": sign,
         "impact_joint": float(j),
@@ -306,12 +336,38 @@ class CollisionPhysics:
 
     def _nominal_and_draws(self, study, tmp: Path):
         opts = study.robustness
+        testbed = opts.errors == "testbed"
         if self.system == "joint":
             joint = joint_of(study.joint_tables)
             nominal = one_link_robot(joint, tmp / "nominal.urdf")
-            return nominal, joint, RB._draws(study.draws, study.seed, opts.sources)
+            draws = None if testbed else RB._draws(study.draws, study.seed, opts.sources)
+            return nominal, joint, draws
         nominal = RR.nominal_robot(study)
-        return nominal, None, RR._draws(study.draws, nominal.n, study.seed, opts.sources)
+        draws = None if testbed else RR._draws(study.draws, nominal.n, study.seed, opts.sources)
+        return nominal, None, draws
+
+    def _testbed_setup(self, study, nominal: Robot, joint, i: int, ctrl, tmp, k, control):
+        """The case of draw ``i`` on the test bed (:func:`testbeds`)."""
+        beds = testbeds(study.seed, i, nominal.n)
+        first = joint if self.system == "joint" else nominal.joints[0]
+        if self.system == "joint":
+            plant = one_link_robot(beds[0].plant(joint), tmp / f"case{k}.urdf")
+            q0 = [0.0]
+        else:
+            factors = tuple(b.factors()["J_q"] for b in beds)
+            urdf = RR.scaled_urdf(nominal.urdf, factors, tmp / f"case{k}.urdf")
+            joints = [b.plant(j) for b, j in zip(beds, nominal.joints, strict=True)]
+            plant = Robot(urdf, joints=joints)
+            q0 = RR.start_configuration(nominal.n)
+        kw = dict(
+            model=beds[0].model,
+            dissipation=beds[0].dissipation(first),
+            delay_steps=beds[0].delay_steps,
+            controller_robot=nominal,
+            control=control,
+            **ctrl,
+        )
+        return _Setup(plant, kw, beds[0].noise(first), q0)
 
     def _setup(self, nominal: Robot, joint, c, ctrl: dict, tmp: Path, k: int, control) -> _Setup:
         if self.system == "joint":
@@ -338,7 +394,8 @@ class CollisionPhysics:
         return _Setup(plant, kw, c.noise, q0)
 
     def run_case(self, study, setup: _Setup, draw: int, reaction: str, digest: str) -> dict:
-        """The metrics of draw ``draw`` under ``reaction`` (:func:`measure`)."""
+        """The metrics of draw ``draw`` under ``reaction`` (:func:`measure`) and the
+        error of its runs (None: none)."""
         opts = study.robustness
         impact = draw_impact(study.seed, draw, setup.plant.n)
         move = _motion(setup, float(opts.preset), MOVE_TIME, DURATION)
@@ -363,7 +420,7 @@ class CollisionPhysics:
             observer=Observer(GAIN, free_thr),
             reaction=reaction,
         )
-        return measure(imp, free, impact, thr, free_thr)
+        return measure(imp, free, impact, thr, free_thr), imp.error or free.error
 
     def run_cases(self, study, cases, control=None):
         """(:class:`~varistiff.sweep.robustness_kind.Outcome` or None (not finished) per
@@ -383,8 +440,11 @@ class CollisionPhysics:
             nominal, joint, draws = self._nominal_and_draws(study, tmp)
 
             def one(case):
-                i = case.values["draw"]
-                s = self._setup(nominal, joint, draws[i], ctrl, tmp, case.case_id, control)
+                i, k = case.values["draw"], case.case_id
+                if draws is None:
+                    s = self._testbed_setup(study, nominal, joint, i, ctrl, tmp, k, control)
+                else:
+                    s = self._setup(nominal, joint, draws[i], ctrl, tmp, k, control)
                 return self.run_case(study, s, i, case.values["controller"], digest)
 
             with ThreadPoolExecutor(max_workers=max(1, min(_threads(), len(cases)))) as pool:
@@ -403,7 +463,8 @@ class CollisionPhysics:
                                        type(exc).__name__)
                         )  # fmt: skip
                         continue
-                    outcomes.append(RK.Outcome(m, bool(m["stable"])))
+                    m, err = m
+                    outcomes.append(RK.Outcome(m, bool(m["stable"]), err))
         return outcomes, stopped
 
     def summary(self, rows: list[dict], study, partial: bool = False) -> dict[str, Any]:
@@ -432,8 +493,14 @@ def summarise(rows: list[dict], reactions: list[str], partial: bool = False) -> 
     ``reactions``, per reaction over its detected cases the median and worst peak spring
     torque (N m), link excursion and path deviation (rad), and the median of the peak
     spring torque over ``none``'s in the same draw (when ``none`` is a reaction). Each
-    draw's detection is its first finished reaction's (the same under every reaction)."""
+    draw's detection is its first finished reaction's (the same under every reaction). A
+    case whose configuration failed (an error other than a run's SimulationError) raises
+    it as a VaristiffError."""
     rows = sorted(rows, key=lambda r: r["case_id"])
+    for r in rows:
+        cls = r.get("error_class")
+        if isinstance(cls, str) and cls != "SimulationError":
+            raise VaristiffError(f"collision case {r['case_id']}: {r['error']}")
     by_draw: dict[int, dict] = {}
     for r in rows:
         by_draw.setdefault(int(r["draw"]), r)

@@ -447,6 +447,7 @@ def study(
     scheduler: str | None = None,
     cases_file: str | Path | None = None,
     reactions: Any = None,
+    errors: str | None = None,
 ) -> dict[str, Any]:
     """Runs the robot study: per controller ``stable_fraction``, ``settling_time_median``,
     ``settled_fraction``, ``residual_rms_median``, ``static_error_median`` (and the
@@ -489,6 +490,7 @@ def study(
         sources=None if sources is None else tuple(sorted(set(sources))),
         system="robot",
         **({"reactions": RK.check_reactions(reactions)} if reactions is not None else {}),
+        **({"errors": errors} if errors is not None else {}),
     )
     sweep = robot_study_of(nominal, n_cases, seed, options)
     head: dict[str, Any] = {
@@ -500,8 +502,6 @@ def study(
         "scenario": scenario,
         "sources": sorted(SOURCES if sources is None else set(sources)),
     }
-    if collision:
-        head["reactions"] = options.names
     return RK.run_study(
         sweep,
         head,

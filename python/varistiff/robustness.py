@@ -340,6 +340,7 @@ def study(
     scheduler: str | None = None,
     cases_file: str | Path | None = None,
     reactions: Any = None,
+    errors: str | None = None,
 ) -> dict[str, Any]:
     """Runs the study; returns per controller stable_fraction, settling_time_median,
     residual_rms_median (and the per-case values; the impact scenario adds
@@ -352,7 +353,9 @@ def study(
 
     The collision scenario (docs/safety.md, :mod:`varistiff.collision_study`) runs the
     joint as the one-link robot with the collision observer, one case per draw and
-    reaction (``reactions``: a subset of :data:`varistiff.observer.REACTIONS`, None: all);
+    reaction (``reactions``: a subset of :data:`varistiff.observer.REACTIONS`, None: all),
+    with ``errors`` "testbed" (None: the default, a drawn test bench per case) or
+    "robustness" (this study's drawn errors, with ``sources``);
     it returns ``collision`` (detection rates and delays per impact amplitude, the
     smallest impact detected in 99 % of cases, false positives per hour) and
     ``reactions`` (peak spring torque, link excursion and path deviation per reaction)
@@ -382,6 +385,7 @@ def study(
         sources=None if sources is None else tuple(sorted(set(sources))),
         system="joint",
         **({"reactions": RK.check_reactions(reactions)} if reactions is not None else {}),
+        **({"errors": errors} if errors is not None else {}),
     )
     sweep = RK.robustness_study(joint_name, n_cases, seed, options)
     head = {
@@ -393,8 +397,6 @@ def study(
     }
     if sources is not None:
         head["sources"] = sorted(set(sources))
-    if collision:
-        head["reactions"] = options.names
     return RK.run_study(
         sweep,
         head,

@@ -1,7 +1,7 @@
 """``varistiff robustness --joint NAME | --robot NAME|PATH --cases N [--seed S]
 [--preset P] [--scenario step|impact|collision] [--design robust|paper|both]
-[--reactions LIST] [--workers N | --scheduler ADDR] [--json] [--plot FILE] [--out DIR]
-[--quiet]``.
+[--reactions LIST] [--errors testbed|robustness] [--workers N | --scheduler ADDR]
+[--json] [--plot FILE] [--out DIR] [--quiet]``.
 A joint's cases and a robot's run through the sweep engine on one code path (the
 robustness study kind, :mod:`varistiff.sweep.robustness_kind`; the physics of a case are
 ``varistiff.robustness``'s or ``varistiff.robot_robustness``'s): in this process by
@@ -9,7 +9,9 @@ default, on Dask with ``--workers`` or ``--scheduler``. ``--out DIR`` writes
 DIR/summary.json and DIR/cases.parquet (one row per case, the columns of ``varistiff
 sweep``'s). ``--scenario collision`` is the collision study of docs/safety.md
 (:mod:`varistiff.collision_study`): one controller (motor PD), its case axis the
-reactions (``--reactions``, default all; cases.parquet's ``controller`` column).
+reactions (``--reactions``, default all; cases.parquet's ``controller`` column), its
+model errors a drawn test bench per case or (``--errors robustness``) the other
+scenarios' draws.
 Ctrl-C prints the study over the cases that finished (marked partial; also in
 DIR/summary.json and DIR/cases.parquet with ``--out``) and exits 130."""
 
@@ -28,7 +30,7 @@ from varistiff.joint_file import looks_like_path
 from varistiff.joints import builtin_joints
 from varistiff.observer import REACTIONS
 from varistiff.plots import _mpl
-from varistiff.sweep.robustness_kind import SCENARIOS, check_reactions
+from varistiff.sweep.robustness_kind import COLLISION_ERRORS, SCENARIOS, check_reactions
 
 from ._common import bounded_int, dumps, fraction
 from .sweep_cmd import _Bar
@@ -109,6 +111,13 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
         + " (default: all)",
     )
     p.add_argument(
+        "--errors",
+        choices=COLLISION_ERRORS,
+        default=None,
+        help="with --scenario collision: the model errors, a drawn test bench per case "
+        "(default) or the other scenarios' drawn errors",
+    )
+    p.add_argument(
         "--design",
         choices=("robust", "paper", "both"),
         default=None,
@@ -154,8 +163,9 @@ def _system(args: argparse.Namespace):
 def _collision_options(args: argparse.Namespace) -> dict:
     """The study's ``controllers`` and ``reactions`` for the scenario, checked."""
     if args.scenario != "collision":
-        if args.reactions is not None:
-            raise ParameterError("--reactions is for --scenario collision only", "--reactions")
+        for flag in ("reactions", "errors"):
+            if getattr(args, flag) is not None:
+                raise ParameterError(f"--{flag} is for --scenario collision only", f"--{flag}")
         return {}
     if args.design is not None:
         raise ParameterError(
@@ -166,7 +176,7 @@ def _collision_options(args: argparse.Namespace) -> dict:
     reactions = None
     if args.reactions is not None:
         reactions = check_reactions([r.strip() for r in args.reactions.split(",")])
-    return {"controllers": None, "reactions": reactions}
+    return {"controllers": None, "reactions": reactions, "errors": args.errors}
 
 
 def _run(args: argparse.Namespace) -> int:

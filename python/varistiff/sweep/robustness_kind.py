@@ -45,6 +45,9 @@ METRICS = ("stable", "settling_time", "residual_rms")
 SCENARIOS = ("step", "impact", "collision")
 #: The physics key of the collision scenario in :mod:`varistiff.sweep.kinds`.
 COLLISION_KIND = "robustness.collision"
+#: The collision scenario's model errors (the first the default): a drawn test bench per
+#: case, or the other scenarios' drawn errors (:mod:`varistiff.collision_study`).
+COLLISION_ERRORS = ("testbed", "robustness")
 PRESET = 0.5
 SEED_MAX = 2**32 - 1
 
@@ -95,9 +98,11 @@ class Options:
     keywords of :func:`varistiff.simulate`; empty: the system's default set), ``sources``
     (the error sources left on; None: all), ``system`` ("joint" or "robot", whose physics
     runs the cases), ``joints`` (a robot's joints as joint-file tables, one per joint;
-    empty: every joint the study's joint) and ``reactions`` (the collision scenario's
+    empty: every joint the study's joint), ``reactions`` (the collision scenario's
     case axis, a subset of :data:`~varistiff.observer.REACTIONS` in order; its one
-    controller defaults to the collision physics' motor PD)."""
+    controller defaults to the collision physics' motor PD) and ``errors`` (the collision
+    scenario's model errors, one of :data:`COLLISION_ERRORS`; ``sources`` only with
+    "robustness")."""
 
     scenario: str = "step"
     preset: float = PRESET
@@ -106,6 +111,7 @@ class Options:
     system: str = "joint"
     joints: tuple[Any, ...] = dataclasses.field(default=(), compare=False, repr=False)
     reactions: tuple[str, ...] = REACTIONS
+    errors: str = COLLISION_ERRORS[0]
 
     def __post_init__(self) -> None:
         ph = physics(self.system, self.scenario)
@@ -122,6 +128,16 @@ class Options:
                 f"the collision scenario runs one controller: {len(ctrls)} given "
                 f"({', '.join(n for n, _ in ctrls)})",
                 "controllers",
+            )
+        if self.errors not in COLLISION_ERRORS:
+            raise ParameterError(
+                f"errors = {self.errors!r} is unknown: valid are {', '.join(COLLISION_ERRORS)}",
+                "errors",
+            )
+        if self.scenario == "collision" and self.errors == "testbed" and self.sources:
+            raise ParameterError(
+                "sources are for errors = 'robustness': the test bed has its own errors",
+                "sources",
             )
 
     @property
@@ -167,6 +183,7 @@ class Options:
         out["controllers"] = dict(self.controllers)
         if self.scenario == "collision":
             out["reactions"] = list(self.reactions)
+            out["errors"] = self.errors
         return out
 
 
@@ -332,7 +349,7 @@ def parse_options(ctx, data: dict, system: str) -> Options:
     optional (docs/sweeps.md); the collision scenario's ``reactions`` (an array of
     :data:`~varistiff.observer.REACTIONS`) and its one controller."""
     tab = S._table(ctx, data, "robustness")
-    keys = ("scenario", "preset", "sources", "controllers", "reactions")
+    keys = ("scenario", "preset", "sources", "controllers", "reactions", "errors")
     S._keys(ctx, tab, keys, "robustness")
     kw: dict[str, Any] = {"system": system}
     if "scenario" in tab:
@@ -350,6 +367,11 @@ def parse_options(ctx, data: dict, system: str) -> Options:
         kw["reactions"] = tuple(S._checked(ctx, "robustness.reactions", f, x) for x in rs)
         if len(set(kw["reactions"])) != len(rs):
             raise ctx.fail("robustness.reactions", "names a reaction twice", rs)
+    if "errors" in tab:
+        if kw.get("scenario") != "collision":
+            raise ctx.fail("robustness.errors", 'is for scenario = "collision" only')
+        f = F.Field("str", choices=COLLISION_ERRORS)
+        kw["errors"] = S._checked(ctx, "robustness.errors", f, tab["errors"])
     if "preset" in tab:
         kw["preset"] = S._checked(ctx, "robustness.preset", F.SCENARIO["preset"], tab["preset"])
     if "sources" in tab:
@@ -484,6 +506,7 @@ def run_study(
 
 
 __all__ = [
+    "COLLISION_ERRORS",
     "COLLISION_KIND",
     "METRICS",
     "Options",

@@ -61,12 +61,14 @@ def test_reproduce_writes_every_promised_file(tmp_path):
         "fig14_qa_joint_pd",
         "fig16_vs_joint_velocity",
         "fig17_qa_joint_impact",
+        "safety_collision",
     ):
         for suffix in (".png", ".svg"):
             assert (tmp_path / f"{stem}{suffix}").stat().st_size > 1000, stem
     summary = json.loads((tmp_path / "summary.json").read_text())
     assert {"fig12", "fig13", "fig14", "fig16", "fig17", "fig8", "fig11", "claims"} <= set(summary)
     assert {"fig10", "fig15"} <= set(summary)
+    assert summary["safety"]["detection"]["detected"] == 1.0
     for fig in ("fig16", "fig17"):
         assert summary[fig]["testbed"]["seed"] == 0
     assert summary["fig16"]["testbed"]["100% preset"]["velocity_overshoot"] < 0.10

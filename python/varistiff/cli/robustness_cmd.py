@@ -336,7 +336,7 @@ def print_collision(res, label: str, args: argparse.Namespace) -> None:
         f"({'-' if fph is None else f'{fph:.3g}'} per hour)"
     )
     rt = Table(title="after the detection, per reaction (median / worst)")
-    for col in ("reaction", "peak spring torque (N m)", "link excursion (rad)",
+    for col in ("reaction", "peak spring torque (N m)", "over none's", "link excursion (rad)",
                 "path deviation (rad)"):  # fmt: skip
         rt.add_column(col)
 
@@ -345,9 +345,11 @@ def print_collision(res, label: str, args: argparse.Namespace) -> None:
         return "-" if med is None else f"{med:{f}} / {worst:{f}}"
 
     for name, v in res["reactions"].items():
+        ratio = v.get("peak_spring_torque_over_none_median")
         rt.add_row(
             name,
             pair(v, "peak_spring_torque", ".3g"),
+            "-" if ratio is None else f"{ratio:.2f}",
             pair(v, "link_excursion", ".3f"),
             pair(v, "path_deviation", ".3f"),
         )

@@ -9,7 +9,7 @@ The case axis. A study has ``draws`` drawn sets of model errors times the reacti
 column holds the reaction. The controller is one (default motor PD, :data:`CONTROLLER`).
 
 The model errors (the options' ``errors``): ``"testbed"`` (the default) draws a test
-bench per case and joint (:func:`testbeds`: :class:`varistiff.TestBed`'s mismatch of
+bench per draw and joint (:func:`testbeds`: :class:`varistiff.TestBed`'s mismatch of
 J_theta, J_q and the torque map within its tolerances, its friction, quantised noisy
 encoders, one step of delay and the full model as the plant), as the Rust study of
 docs/safety.md; ``"robustness"`` takes the other scenarios' draws
@@ -40,7 +40,6 @@ calibration's per-joint thresholds.
 from __future__ import annotations
 
 import math
-import os
 import tempfile
 import threading
 import warnings
@@ -88,8 +87,8 @@ GAIN = DEFAULT_GAIN
 CONTROLLER = "pd"
 #: The share of cases an impact must be detected in to count as "detected" (-).
 DETECTED_SHARE = 0.99
-#: The columns of a case (cases.parquet): ``stable`` (the impact run completed and
-#: finite), ``impact_amplitude`` (N m, peak), ``impact_sign``, ``impact_joint`` (from 1),
+#: The columns of a case (cases.parquet): ``stable`` (both runs completed, the impact
+#: run finite), ``impact_amplitude`` (N m, peak), ``impact_sign``, ``impact_joint`` (from 1),
 #: ``impact_time`` (s), ``threshold`` (N m), ``detected`` (1: at or after the impact's
 #: start, on its joint, with its sign), ``delay`` (s after the start; nan if not),
 #: ``peak_spring_torque`` (N m, the impact joint's largest |tau| from the detection on),
@@ -117,7 +116,6 @@ METRICS = (
 #: The controller kinds of a joint's study entry (its ``kind``), each run as the robots'
 #: controller of that name on the one-link robot.
 JOINT_KINDS = ("pd", "state-feedback", "fixed-gain")
-THREADS_ENV = "RAYON_NUM_THREADS"
 
 
 @dataclass(frozen=True)
@@ -297,13 +295,6 @@ def _controller(system: str, spec: dict[str, Any]) -> dict[str, Any]:
     return out
 
 
-def _threads() -> int:
-    try:
-        return max(1, int(os.environ.get(THREADS_ENV, "")))
-    except ValueError:
-        return os.cpu_count() or 1
-
-
 class CollisionPhysics:
     """How a collision case is simulated and measured on ``system`` ("joint" or
     "robot"): each case its calibration runs (shared by the reactions of a draw in one
@@ -447,7 +438,7 @@ class CollisionPhysics:
                     s = self._setup(nominal, joint, draws[i], ctrl, tmp, k, control)
                 return self.run_case(study, s, i, case.values["controller"], digest)
 
-            with ThreadPoolExecutor(max_workers=max(1, min(_threads(), len(cases)))) as pool:
+            with ThreadPoolExecutor(max_workers=max(1, min(RR._threads(), len(cases)))) as pool:
                 futures = [pool.submit(one, c) for c in cases]
                 for f in futures:
                     try:

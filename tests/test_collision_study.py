@@ -198,3 +198,26 @@ def test_the_report_plots_a_detected_collision_and_the_reactions():
     labels = [t.get_text() for t in axes[1].get_legend().get_texts()]
     assert labels == list(REACTIONS)
     assert any("detected" in t.get_text() for t in axes[0].get_legend().get_texts())
+
+
+@pytest.mark.slow
+def test_varistiff_sweep_runs_a_collision_study_file(tmp_path):
+    """``varistiff sweep`` (a LocalCluster) runs a study file of the collision scenario:
+    its cases.parquet is the study's, and summary.png plots the delay per reaction."""
+    pytest.importorskip("distributed")
+    study = tmp_path / "collision.toml"
+    study.write_text(
+        'schema_version = 1\nkind = "robustness"\n[system]\njoint = "vs_joint"\n'
+        '[random]\nseed = 1\ndraws = 2\n[robustness]\nscenario = "collision"\n'
+        'reactions = ["none", "float"]\n'
+    )
+    p = run_cli("sweep", str(study), "--out", str(tmp_path / "out"))
+    assert p.returncode == 0, p.stderr
+    cases = _frame(tmp_path / "out" / "cases.parquet")
+    assert list(cases["controller"]) == ["none", "none", "float", "float"]
+    assert (tmp_path / "out" / "summary.png").stat().st_size > 1000
+    want = robustness.study(
+        "vs_joint", 2, 1, scenario="collision", reactions=["none", "float"], progress=False
+    )
+    got = CS.summarise(cases.to_dict("records"), ["none", "float"])
+    assert json.loads(dumps(got)) == json.loads(dumps({k: want[k] for k in got}))

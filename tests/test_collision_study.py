@@ -221,3 +221,21 @@ def test_varistiff_sweep_runs_a_collision_study_file(tmp_path):
     )
     got = CS.summarise(cases.to_dict("records"), ["none", "float"])
     assert json.loads(dumps(got)) == json.loads(dumps({k: want[k] for k in got}))
+
+
+def test_a_cancelled_study_keeps_the_draws_every_reaction_finished():
+    """``control.cancel()`` mid-study raises SimulationInterrupted with the partial figures:
+    the draws run draw by draw, so every reaction has the same finished draws (+-1)."""
+    import threading
+
+    from varistiff.long_run import RunControl
+
+    control = RunControl()
+    threading.Timer(3.0, control.cancel).start()
+    with pytest.raises(vs.SimulationInterrupted) as info:
+        robustness.study("vs_joint", 400, 0, scenario="collision", progress=False,
+                         control=control)  # fmt: skip
+    res = info.value.result
+    done = [v["cases_finished"] for v in res["reactions"].values()]
+    assert res["partial"] is True and 0 < min(done) and max(done) - min(done) <= 1
+    assert max(done) < 400 and res["collision"]["draws"] == max(done)

@@ -464,7 +464,8 @@ def run_study(
     cases_file: Any = None,
 ) -> dict[str, Any]:
     """Runs robustness ``study`` (a joint's or a robot's) and returns ``head`` with its
-    per-controller statistics (:func:`summary`) under ``controllers``: in this process by
+    per-controller statistics (:func:`summary`) under ``controllers`` (the collision
+    scenario: its physics' ``collision`` and ``reactions`` instead): in this process by
     default (:func:`varistiff.sweep.in_process.run_rows`), or on Dask with ``workers`` (a
     LocalCluster of that many processes) or ``scheduler`` (``tcp://HOST:PORT``); the
     result is the same. progress: None (a bar on a terminal), False, or a callable

@@ -2,11 +2,13 @@
 move detected by the momentum observer from the spring's own torque, and the four
 reactions side by side.
 
-The joint (VS-Joint) runs as the one-link robot, with the test bed's sensors (quantised,
-noisy encoders and velocities, :class:`varistiff.TestBed`), one control step of delay and
-motor PD, through the collision study's move (:mod:`varistiff.collision_study`: 0.6 rad
-in 1 s from t = 1 s). A smooth 20 ms impact of :data:`AMPLITUDE` N m hits the link at
-:data:`IMPACT_T0` s; the threshold is automatic (a collision-free calibration run).
+The joint (VS-Joint) runs as the one-link robot on the test bench of
+:class:`varistiff.TestBed` (its drawn mismatch, friction, quantised noisy encoders, one
+control step of delay, the full model as the plant; the controller and the observer keep
+the nominal joint), under motor PD, through the collision study's move
+(:mod:`varistiff.collision_study`: 0.6 rad in 1 s from t = 1 s). A smooth 20 ms impact
+of :data:`AMPLITUDE` N m hits the link at :data:`IMPACT_T0` s; the threshold is automatic
+(a collision-free calibration run).
 """
 
 from __future__ import annotations
@@ -29,18 +31,24 @@ from varistiff.testbed import TestBed
 JOINT = "vs_joint"
 #: The impact (peak N m, start s) and the preset of the runs.
 AMPLITUDE, IMPACT_T0, PRESET = 10.0, 1.4, 1.0
-#: The detection delay the claim allows (s).
-DELAY_BOUND = 0.010
+#: The detection delay the claim allows (s): the collision study's worst at 10 N m is
+#: 11.2 ms (docs/safety.md).
+DELAY_BOUND = 0.015
 
 
 def runs(seed: int = 0) -> dict[str, Any]:
-    """The runs of the section: one per reaction (:data:`REACTIONS`), each a RobotResult
-    with the observer's columns (r_1, tau_ext_1) and ``params["collision"]``."""
+    """The runs of the section on the test bench seeded ``seed`` (an integer in
+    [0, 2^32 - 1]): one per reaction (:data:`REACTIONS`), each a RobotResult with the
+    observer's columns (r_1, tau_ext_1) and ``params["collision"]``."""
     j = joint(JOINT)
     bed = TestBed(seed=seed)
     with tempfile.TemporaryDirectory(prefix="varistiff-report-collision-") as tmp:
-        arm = one_link_robot(j, Path(tmp) / "one_link.urdf")
+        nominal = one_link_robot(j, Path(tmp) / "nominal.urdf")
+        plant = one_link_robot(bed.plant(j), Path(tmp) / "plant.urdf")
         kw = dict(
+            model=bed.model,
+            dissipation=bed.dissipation(j),
+            controller_robot=nominal,
             preset=PRESET,
             q0=[0.0],
             q1=[CS.MOVE],
@@ -53,7 +61,7 @@ def runs(seed: int = 0) -> dict[str, Any]:
             impact_time=IMPACT_T0,
             observer=Observer(CS.GAIN, "auto"),
         )
-        return {r: simulate_robot(arm, CS.CONTROLLER, reaction=r, **kw) for r in REACTIONS}
+        return {r: simulate_robot(plant, CS.CONTROLLER, reaction=r, **kw) for r in REACTIONS}
 
 
 def plot(results: dict[str, Any], impact_time: float):

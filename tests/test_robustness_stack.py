@@ -174,7 +174,12 @@ pd = { controller = "pd" }
 
 
 _ENGINE = ("engine", "fields", "in_process", "kinds", "plot", "run", "store", "study")
-_KINDS = {"varistiff.robustness", "varistiff.robot_robustness", "varistiff.sweep.robustness_kind"}
+_KINDS = {
+    "varistiff.robustness",
+    "varistiff.robot_robustness",
+    "varistiff.sweep.robustness_kind",
+    "varistiff.collision_study",
+}
 
 
 def _imports(path: Path) -> set[str]:

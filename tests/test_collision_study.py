@@ -132,6 +132,7 @@ def test_a_collision_study_file_reads_back_and_runs_as_the_study():
     rows, stopped = in_process.run_rows(again, progress=False)
     assert not stopped and len(rows) == 2
     got = CS.summarise(rows, again.robustness.names)
+    assert RK.summary(rows, again) == got
     want = robustness.study(
         "vs_joint",
         1,

@@ -134,7 +134,7 @@ class Options:
                 f"errors = {self.errors!r} is unknown: valid are {', '.join(COLLISION_ERRORS)}",
                 "errors",
             )
-        if self.scenario == "collision" and self.errors == "testbed" and self.sources:
+        if self.scenario == "collision" and self.errors == "testbed" and self.sources is not None:
             raise ParameterError(
                 "sources are for errors = 'robustness': the test bed has its own errors",
                 "sources",
@@ -296,7 +296,11 @@ def summary(table, study=None, partial: bool = False) -> dict[str, dict[str, Any
     pandas frame of cases.parquet), as ``varistiff robustness`` reports them: over each
     controller's finished draws in draw order. ``study``: gives the controllers' order,
     the scenario and the metrics (None: read from the rows). A case whose configuration
-    failed (an error other than a run's SimulationError) raises it as a VaristiffError."""
+    failed (an error other than a run's SimulationError) raises it as a VaristiffError.
+    A collision study's: its physics' figures (``collision`` and ``reactions``)."""
+    if study is not None and study.robustness.scenario == "collision":
+        ph = physics(study.system, "collision")
+        return ph.summary(_rows_of(table), study, partial=partial)
     rows = sorted(_rows_of(table), key=lambda r: r["case_id"])
     for r in rows:
         if r.get("error_class") not in (None, "SimulationError") and not _isnan(r["error_class"]):

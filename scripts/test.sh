@@ -19,8 +19,10 @@ export PYO3_PYTHON="$PY" VARISTIFF_PYTHON="$PY"
 # smoke wheel share one compiled core. The release wheel itself is built by maturin --release.
 export VARISTIFF_PROFILE=${VARISTIFF_PROFILE:-ci-test}
 export MATURIN_PEP517_ARGS="--profile $VARISTIFF_PROFILE"
-# --no-compile: Python compiles what is imported when it is imported, not all of 1.8 GB
-PIP=("$PY" -m pip install --quiet --disable-pip-version-check --no-compile)
+# pip byte-compiles what it installs: keep it. Where PYTHONDONTWRITEBYTECODE is set (this
+# machine's environment) Python never caches what it compiles, so without pip's .pyc files
+# every process of the tests would compile numpy, scipy, pandas, matplotlib anew.
+PIP=("$PY" -m pip install --quiet --disable-pip-version-check)
 LOGS=$(mktemp -d "${TMPDIR:-/tmp}/varistiff-test.XXXXXX")
 declare -A JOBS=()
 kill_tree() {

@@ -47,7 +47,7 @@ if run bash -c 'command -v cargo || command -v rustc'; then
     echo "cargo or rustc still on PATH" >&2; exit 1
 fi
 VPY="$WORK/venv/bin/python"
-run "$VPY" -m pip install --quiet --disable-pip-version-check --no-compile "$WHEEL" "pytest>=8"
+run "$VPY" -m pip install --quiet --disable-pip-version-check "$WHEEL" "pytest>=8"
 run "$VPY" - <<'EOF'
 import sys, varistiff
 assert varistiff.__file__.startswith(sys.prefix), varistiff.__file__  # the wheel, not the tree

@@ -76,6 +76,9 @@ if [[ -n "${JOBS[dependencies]:-}" ]]; then
     # the dependencies (maturin among them) are there: no isolated build env to set up
     "${PIP[@]}" --no-deps --no-build-isolation -e .
 fi
+# the package's own .pyc files, once: with PYTHONDONTWRITEBYTECODE set Python would compile
+# varistiff anew in each of the hundreds of processes the tests start (0.1 s of CPU each)
+"$PY" -m compileall -q -j 0 python/varistiff benchmarks
 phase "editable build"
 
 # 2. What needs the Python packages: ruff, the MuJoCo plugin (the mujoco wheel's headers).

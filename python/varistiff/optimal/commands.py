@@ -19,25 +19,40 @@ import numpy as np
 
 from varistiff.config import defaults
 from varistiff.errors import ParameterError
+from varistiff.presets import deflection_for_torque
 from varistiff.scenario import KinematicAdjuster
 from varistiff.simulation import simulate
+from varistiff.stepping.plant import Plant
 
 COLUMNS = ("t", "tau_m", "sigma_d", "sigma")
 
 
 def write(path: str | Path, t: np.ndarray, tau_m: np.ndarray, sigma_d: np.ndarray,
-          sigma: np.ndarray) -> None:
-    """Writes a command file (full precision, ``repr`` of each float)."""
+          sigma: np.ndarray, suffixes: list[str] | None = None) -> None:
+    """Writes a command file (full precision, ``repr`` of each float). A joint's columns
+    are 1-D arrays; a robot's N x n arrays with ``suffixes`` ``["_1", ..., "_n"]``
+    (columns ``tau_m_i``, then ``sigma_d_i``, then ``sigma_i``)."""
+    cols = [np.asarray(a, dtype=float) for a in (tau_m, sigma_d, sigma)]
+    cols = [a[:, None] if a.ndim == 1 else a for a in cols]
+    sfx = [""] if suffixes is None else list(suffixes)
+    if any(a.shape[1] != len(sfx) for a in cols):
+        raise ParameterError(f"commands: {len(sfx)} suffixes for {cols[0].shape[1]} joints",
+                             "suffixes")
+    head = ["t"] + [f"{c}{s}" for c in COLUMNS[1:] for s in sfx]
     with open(path, "w", newline="") as fh:
         w = csv.writer(fh)
-        w.writerow(COLUMNS)
-        for row in zip(t, tau_m, sigma_d, sigma, strict=False):
+        w.writerow(head)
+        for k, tk in enumerate(t):
+            row = [tk] + [a[k, i] for a in cols for i in range(len(sfx))]
             w.writerow([repr(float(v)) for v in row])
 
 
-def read(path: str | Path) -> dict[str, np.ndarray]:
+def read(path: str | Path, n: int | None = None) -> dict[str, np.ndarray]:
     """A command file's columns; a :class:`ParameterError` naming the file, row and
-    column for anything malformed (missing columns, non-numbers, non-uniform t)."""
+    column for anything malformed (missing columns, non-numbers, non-uniform t).
+    n: None for a joint's file (``tau_m``, ``sigma_d``); the joint count of a robot's
+    (``tau_m_1`` .. ``tau_m_n``, ``sigma_d_1`` ..; optional ``sigma_1`` ..), whose
+    ``tau_m``, ``sigma_d`` (and ``sigma``) are then returned as N x n arrays."""
     p = Path(path)
     try:
         text = p.read_text(encoding="utf-8")
@@ -48,10 +63,15 @@ def read(path: str | Path) -> dict[str, np.ndarray]:
     if not rows:
         raise ParameterError(f"commands file {p} is empty", "commands")
     head = [h.strip() for h in rows[0]]
-    for need in ("t", "tau_m", "sigma_d"):
+    if n is None:
+        needed, shape = ["t", "tau_m", "sigma_d"], "t, tau_m, sigma_d[, sigma]"
+    else:
+        needed = ["t"] + [f"{c}_{i}" for c in ("tau_m", "sigma_d") for i in range(1, n + 1)]
+        shape = f"t, tau_m_1..tau_m_{n}, sigma_d_1..sigma_d_{n}[, sigma_1..sigma_{n}]"
+    for need in needed:
         if need not in head:
             raise ParameterError(
-                f"commands file {p} has no column {need!r} (columns: t, tau_m, sigma_d[, sigma])",
+                f"commands file {p} has no column {need!r} (columns: {shape})",
                 "commands",
             )
     cols: dict[str, list[float]] = {h: [] for h in head}
@@ -82,6 +102,11 @@ def read(path: str | Path) -> dict[str, np.ndarray]:
     if t[0] != 0.0 or dt <= 0.0 or np.max(np.abs(np.diff(t) - dt)) > 1e-9 * max(1.0, t[-1]):
         raise ParameterError(f"commands file {p}: t must start at 0 and be uniformly spaced",
                              "commands")
+    if n is not None:
+        for c in ("tau_m", "sigma_d", "sigma"):
+            names = [f"{c}_{i}" for i in range(1, n + 1)]
+            if all(k in out for k in names):
+                out[c] = np.column_stack([out[k] for k in names])
     return out
 
 
@@ -141,3 +166,50 @@ def replay(joint: Any, path: str | Path, model: str = "reduced",
         physics_rate=physics_rate,
         progress=progress,
     )
+
+
+def replay_robot(robot: Any, path: str | Path, model: str = "reduced",
+                 physics_rate: float | None = None, q0: Any = None) -> dict[str, Any]:
+    """Plays the robot command file at ``path`` open loop on ``robot`` through the core's
+    robot plant (:class:`varistiff.stepping.Plant`: the plant, integrator and adjuster that
+    ``simulate`` runs, stepped one table row at a time) and returns the nodes: ``t``
+    (N + 1, s) and ``theta``, ``q``, ``sigma``, ``dtheta``, ``dq`` ((N + 1) x n).
+
+    The adjusters are the robot plant's (the kinematic law, default time constant, no rate
+    limit); the start is at rest at ``q0`` (rad, default 0) with the presets at the first
+    ``sigma_i`` (else ``sigma_d_i``) and the motors where the springs hold gravity there.
+    physics_rate: Hz (None: the core's default), rounded to an integer multiple of the
+    table's control rate.
+    """
+    n = robot.n
+    table = read(path, n)
+    rows = len(table["t"])
+    dt = float(table["t"][1] - table["t"][0])
+    sigma0 = np.asarray(table["sigma"][0] if "sigma" in table else table["sigma_d"][0], float)
+    for i, j in enumerate(robot.joints):
+        lo, hi = j.element.sigma_range
+        if not lo <= sigma0[i] <= hi:
+            raise ParameterError(
+                f"commands: the preset sigma_{i + 1} = {sigma0[i]} at t = 0 is outside joint "
+                f"{i + 1}'s sigma range [{lo}, {hi}]", "sigma", sigma0[i], lo, hi)
+    q = np.zeros(n) if q0 is None else np.broadcast_to(np.asarray(q0, float), (n,)).copy()
+    grav = np.asarray(robot.rigid_body.gravity(q), float)
+    theta = q + np.array([deflection_for_torque(j, float(g), float(s)) if g != 0.0 else 0.0
+                          for j, g, s in zip(robot.joints, grav, sigma0, strict=True)])
+    control_rate = 1.0 / dt
+    if physics_rate is None:
+        physics_rate = 1.0 / defaults("config")["physics_dt"]
+    if not math.isfinite(physics_rate) or physics_rate <= 0.0:
+        raise ParameterError(f"physics_rate = {physics_rate} must be > 0 (Hz)", "physics_rate")
+    physics_rate = max(1, round(physics_rate / control_rate)) * control_rate
+    plant = Plant(robot, model=model, physics_rate=physics_rate, control_rate=control_rate,
+                  q0=list(q))
+    plant.reset(np.concatenate([theta, q, sigma0, np.zeros(3 * n)]))
+    states = [plant.state]
+    for k in range(rows):
+        plant.step((table["tau_m"][k], table["sigma_d"][k]), dt)
+        states.append(plant.state)
+    out: dict[str, Any] = {"t": np.array([s.t for s in states])}
+    for name in ("theta", "q", "sigma", "dtheta", "dq"):
+        out[name] = np.array([getattr(s, name) for s in states])
+    return out

@@ -1,22 +1,37 @@
 """The fastest throw: the optimal control problem of docs/optimal-control.md.
 
-On a joint (the core's reduced model (6) or full model (4), no gravity, no losses), find
-the motor torque tau_m and the adjuster set-point sigma_d, piecewise constant over N
-intervals of the horizon T, and the preset sigma(0) (free: the adjuster is set before the
-throw), that maximise the link speed dq(T), starting at rest, subject to
+On a joint, or on a robot with a VSA in every joint (the core's reduced model (6)-(7) or
+full model (4) per joint, no losses), find the motor torques tau_m and the adjuster
+set-points sigma_d, piecewise constant over N intervals of the horizon T, and the presets
+sigma(0) (free: the adjusters are set before the throw), that maximise the objective at T,
+starting at rest, subject to
 
-* |tau_m| <= tau_theta_max, sigma_d in the sigma range;
-* |dtheta| <= dtheta_max and |phi| <= phi_max(sigma) at every integration substep;
-* the adjuster as the simulator's kinematic law, dsigma = v tanh((sigma_d - sigma)/(v T_a))
-  with v = dsigma_max (so |dsigma| <= dsigma_max holds by construction) and T_a the core's
-  default time constant.
+* |tau_m,i| <= tau_theta_max,i, sigma_d,i in the sigma range;
+* |dtheta_i| <= dtheta_max,i and |phi_i| <= phi_max,i(sigma_i) at every integration
+  substep;
+* the adjuster as the simulator's kinematic law: for a joint dsigma = v tanh((sigma_d -
+  sigma)/(v T_a)) with v = dsigma_max (the joint simulator's rate-limited adjuster, so
+  |dsigma| <= dsigma_max by construction); for a robot the robot plant's law dsigma =
+  (sigma_d - sigma)/T_a (no rate limit in the core's robot plant) with |sigma_d - sigma| <=
+  dsigma_max T_a at every node, which bounds |dsigma| by dsigma_max over the interval.
+  T_a is the core's default time constant.
+
+A joint is the one-link robot of its own link inertia J_q (no gravity): both share this
+one problem; the link side is a :mod:`.links` model (constant inertia, or a URDF's rigid
+links M(q) ddq + h(q, dq) = tau as CasADi expressions). Objectives: ``link-speed`` (the
+joint's dq(T); a robot's dq_k(T) of one joint k, default the last), ``tip-speed`` (robot:
+the tip's velocity along a direction d, default the base's +x) and ``distance`` (robot:
+where a ball released from the tip at T lands, measured from the base along the
+horizontal direction d, on the floor z = ``ground``, default the tip's height at the
+start).
 
 Multiple shooting, with each interval integrated by M classical RK4 substeps (the
 simulator's integrator), solved by IPOPT with exact first and second derivatives from
-CasADi's algorithmic differentiation of the element laws (:mod:`.elements`). Three
-problems answer the designer's question: ``variable`` (the above), ``fixed`` (sigma_d held
-at the free preset sigma(0): the best fixed stiffness, optimised over the preset) and
-``rigid`` (the link stiffly attached to the same motor, inertia J_theta + J_q).
+CasADi's algorithmic differentiation of the element laws (:mod:`.elements`) and of the link
+dynamics. Three problems answer the designer's question: ``variable`` (the above),
+``fixed`` (sigma_d held at the free presets sigma(0): the best fixed stiffness, optimised
+over the presets) and ``rigid`` (the links stiffly attached to the same motors: motor
+inertia J_theta added to the link side).
 """
 
 from __future__ import annotations
@@ -32,22 +47,27 @@ from varistiff.config import defaults
 from varistiff.errors import ConvergenceError, InfeasibleError, ParameterError
 from varistiff.optimal import elements as ca_elements
 from varistiff.optimal import require_casadi
+from varistiff.optimal.links import ConstantInertia, UrdfChain
+from varistiff.presets import deflection_for_torque
+from varistiff.robot import Robot
 
 OBJECTIVES = ("link-speed", "tip-speed", "distance")
-#: Objectives implemented for a single joint.
+#: Objectives implemented for a single joint (it has no geometry: no tip, no range).
 JOINT_OBJECTIVES = ("link-speed",)
 MODELS = ("reduced", "full")
 #: Largest integration substep (s): intervals are split into ceil(dt / this) RK4 steps.
 MAX_SUBSTEP = 2e-3
 #: A solution is converged when IPOPT succeeds and no constraint is violated by more.
 FEASIBILITY_TOL = 1e-6
+LIMIT_KEYS = ("tau_theta_max", "dtheta_max", "dsigma_max")
 
 
 @dataclass
 class Solution:
     """One solved problem. ``t`` (N + 1 nodes, s); ``x`` (N + 1 rows of theta, q, sigma,
-    dtheta, dq; rigid: theta = q, sigma = nan); ``u`` (N rows of tau_m (N m), sigma_d);
-    ``value``: dq(T) (rad/s)."""
+    dtheta, dq, each a block of n joints; rigid: theta = q, sigma = nan); ``u`` (N rows of
+    tau_m (N m), sigma_d, blocks of n); ``value``: the objective at T (link-speed rad/s,
+    tip-speed m/s, distance m)."""
 
     kind: str
     value: float
@@ -64,9 +84,29 @@ class Solution:
     extra: dict[str, Any] = field(default_factory=dict)
 
     @property
+    def n(self) -> int:
+        """Number of joints."""
+        return self.x.shape[1] // 5
+
+    def block(self, name: str) -> np.ndarray:
+        """The (N + 1) x n block ``name`` of the states (theta, q, sigma, dtheta, dq) or the
+        N x n block of the controls (tau_m, sigma_d)."""
+        n = self.n
+        if name in ("tau_m", "sigma_d"):
+            i = ("tau_m", "sigma_d").index(name)
+            return self.u[:, i * n:(i + 1) * n]
+        i = ("theta", "q", "sigma", "dtheta", "dq").index(name)
+        return self.x[:, i * n:(i + 1) * n]
+
+    @property
     def sigma0(self) -> float:
-        """The preset at the start (sigma unit)."""
-        return float(self.x[0, 2])
+        """The first joint's preset at the start (sigma unit)."""
+        return float(self.x[0, 2 * self.n])
+
+    @property
+    def sigma_start(self) -> np.ndarray:
+        """The presets at the start, one per joint (sigma unit)."""
+        return self.block("sigma")[0].copy()
 
 
 def _check(name: str, value: float, lo: float, hi: float, open_lo: bool = True) -> float:
@@ -78,19 +118,39 @@ def _check(name: str, value: float, lo: float, hi: float, open_lo: bool = True) 
     return v
 
 
+def _vector3(name: str, v: Any) -> np.ndarray:
+    try:
+        a = np.asarray(v, dtype=float).ravel()
+    except (TypeError, ValueError):
+        raise ParameterError(f"{name} = {v!r} must be three numbers", name) from None
+    if a.shape != (3,) or not np.all(np.isfinite(a)) or np.linalg.norm(a) == 0.0:
+        raise ParameterError(f"{name} = {v!r} must be three finite numbers, not all 0", name)
+    return a / np.linalg.norm(a)
+
+
 class ThrowProblem:
-    """The throw on ``joint`` (a :class:`~varistiff.joints.Joint`).
+    """The throw on ``system``: a :class:`~varistiff.joints.Joint` or a
+    :class:`~varistiff.robot.Robot`.
 
     horizon: T (s, in (0, 10]); intervals: N (2..2000); model: ``"reduced"`` or ``"full"``;
-    objective: ``"link-speed"``; limits: overrides of the joint's ``tau_theta_max`` (N m,
-    > 0, finite), ``dtheta_max`` (rad/s, > 0, may be inf), ``dsigma_max`` (sigma unit/s,
-    > 0, may be inf); release_angle: q(T) (rad) required at the release, None: free;
+    objective: ``"link-speed"``, ``"tip-speed"`` or ``"distance"`` (the last two for a
+    robot); limits: overrides of every joint's ``tau_theta_max`` (N m, > 0, finite),
+    ``dtheta_max`` (rad/s, > 0, may be inf), ``dsigma_max`` (sigma unit/s, > 0, may be
+    inf); release_angle (joint): q(T) (rad) required at the release, None: free;
     substeps: RK4 steps per interval (None: interval / 2 ms rounded up).
+
+    Robot only: link: the joint k (1..n, default n) whose dq_k(T) is ``link-speed``;
+    direction: the unit vector d (base frame, default (1, 0, 0)) of ``tip-speed`` (d . v)
+    and of ``distance`` (horizontal: its vertical part is removed); ground: the floor's
+    height z (m) for ``distance`` (default the tip's height at the start; the release must
+    be at or above it); q0: the start configuration (rad, one or n values, default 0), at
+    rest with the springs holding gravity; tip: the end-effector link (default the URDF's
+    outermost link, see :class:`.links.UrdfChain`).
     """
 
     def __init__(
         self,
-        joint: Any,
+        system: Any,
         horizon: float = 0.4,
         intervals: int = 100,
         model: str = "reduced",
@@ -98,13 +158,20 @@ class ThrowProblem:
         limits: dict[str, float] | None = None,
         release_angle: float | None = None,
         substeps: int | None = None,
+        *,
+        link: int | None = None,
+        direction: Any = None,
+        ground: float | None = None,
+        q0: Any = None,
+        tip: str | None = None,
     ) -> None:
         if objective not in OBJECTIVES:
             raise ParameterError(
                 f"objective = {objective!r} is unknown: valid are {', '.join(OBJECTIVES)}",
                 "objective",
             )
-        if objective not in JOINT_OBJECTIVES:
+        self.is_robot = isinstance(system, Robot)
+        if not self.is_robot and objective not in JOINT_OBJECTIVES:
             raise ParameterError(
                 f"objective = {objective!r} is not implemented for a joint yet: valid is "
                 f"{', '.join(JOINT_OBJECTIVES)}",
@@ -114,7 +181,6 @@ class ThrowProblem:
             raise ParameterError(
                 f"model = {model!r} is unknown: valid are {', '.join(MODELS)}", "model"
             )
-        self.joint = joint
         self.horizon = _check("horizon", horizon, 0.0, 10.0)
         if isinstance(intervals, bool) or int(intervals) != intervals or not 2 <= intervals <= 2000:
             raise ParameterError(
@@ -124,21 +190,31 @@ class ThrowProblem:
         self.intervals = int(intervals)
         self.model = model
         self.objective = objective
-        lim = dict(joint.limits)
-        for k, v in (limits or {}).items():
-            if k not in lim:
-                raise ParameterError(f"limit {k!r} is unknown: valid are {', '.join(lim)}", k)
-            if v is not None:
-                lim[k] = float(v)
-        for k, v in lim.items():
-            if math.isnan(v) or v <= 0.0:
-                raise ParameterError(f"{k} = {v} is outside the valid range (0, inf]", k, v, 0.0)
-        if not math.isfinite(lim["tau_theta_max"]):
-            raise ParameterError(
-                "tau_theta_max = inf: the throw needs a finite motor torque limit",
-                "tau_theta_max", lim["tau_theta_max"],
-            )
-        self.limits = lim
+        if self.is_robot:
+            self.robot: Robot | None = system
+            self.joint = None
+            self.joints = tuple(system.joints)
+            self.links: Any = UrdfChain(system.urdf, tip=tip,
+                                        gravity=tuple(system.rigid_body.gravity_vector))
+            if release_angle is not None:
+                raise ParameterError("release_angle is for a single joint (--joint) so far",
+                                     "release_angle")
+        else:
+            for name, v in (("link", link), ("direction", direction), ("ground", ground),
+                            ("q0", q0), ("tip", tip)):
+                if v is not None:
+                    raise ParameterError(f"{name} is for a robot (--robot): a single joint has "
+                                         "no geometry", name)
+            self.robot = None
+            self.joint = system
+            self.joints = (system,)
+            self.links = ConstantInertia(system.inertias["J_q"])
+        self.n = len(self.joints)
+        self._lim = self._limits(limits)
+        # the JSON's ``limits``: numbers for a joint, one value per joint for a robot
+        self.limits: dict[str, Any] = (
+            {k: float(v[0]) for k, v in self._lim.items()} if not self.is_robot
+            else {k: [float(x) for x in v] for k, v in self._lim.items()})
         self.release_angle = (
             None if release_angle is None else _check("release_angle", release_angle, -1e3, 1e3,
                                                       open_lo=False)
@@ -148,13 +224,79 @@ class ThrowProblem:
             1, math.ceil(dt / MAX_SUBSTEP - 1e-9))
         if not 1 <= self.substeps <= 1000:
             raise ParameterError(f"substeps = {substeps} is outside [1, 1000]", "substeps")
-        el = joint.element
-        ca_elements.check_supported(el)
-        self.element = el
-        self.sigma_range = tuple(float(s) for s in el.sigma_range)
+        self.elements = [j.element for j in self.joints]
+        for el in self.elements:
+            ca_elements.check_supported(el)
+        self.element = self.elements[0]
+        self.sigma_ranges = [tuple(float(s) for s in el.sigma_range) for el in self.elements]
+        self.sigma_range = self.sigma_ranges[0]
+        self._adjustable = np.array([hi > lo for lo, hi in self.sigma_ranges])
+        self._lo = np.array([lo for lo, _ in self.sigma_ranges])
+        self._w = np.array([hi - lo if hi > lo else 1.0 for lo, hi in self.sigma_ranges])
         self.adjuster_time_constant = float(defaults("adjuster", "kinematic")["time_constant"])
+        #: the joint's simulator limits the adjuster's rate itself; the robot plant does not
+        self.rate_limited_adjuster = not self.is_robot
+        self._robot_options(link, direction, ground, q0)
         self._solvers: dict[str, Any] = {}
-        self._spring: Any = None
+        self._springs: list[Any] | None = None
+        self._objective_fn: Any = None
+
+    def _limits(self, limits: dict[str, float] | None) -> dict[str, np.ndarray]:
+        lim = {k: np.array([float(j.limits[k]) for j in self.joints]) for k in LIMIT_KEYS}
+        for k, v in (limits or {}).items():
+            if k not in lim:
+                raise ParameterError(f"limit {k!r} is unknown: valid are {', '.join(lim)}", k)
+            if v is not None:
+                lim[k] = np.full(len(self.joints), float(v))
+        for k, v in lim.items():
+            for x in v:
+                if math.isnan(x) or x <= 0.0:
+                    raise ParameterError(f"{k} = {x} is outside the valid range (0, inf]", k, x,
+                                         0.0)
+        if not np.all(np.isfinite(lim["tau_theta_max"])):
+            raise ParameterError(
+                "tau_theta_max = inf: the throw needs a finite motor torque limit",
+                "tau_theta_max", math.inf,
+            )
+        return lim
+
+    def _robot_options(self, link, direction, ground, q0) -> None:
+        n = self.n
+        self.link = n if link is None else link
+        if isinstance(self.link, bool) or int(self.link) != self.link or not 1 <= self.link <= n:
+            raise ParameterError(f"link = {link} is outside the valid range [1, {n}]", "link",
+                                 link, 1, n)
+        self.link = int(self.link)
+        if q0 is None:
+            self.q0 = np.zeros(n)
+        else:
+            a = np.atleast_1d(np.asarray(q0, dtype=float))
+            a = np.full(n, a[0]) if a.size == 1 else a
+            if a.shape != (n,) or not np.all(np.isfinite(a)) or np.any(np.abs(a) > 100.0):
+                raise ParameterError(f"q0 = {q0!r} must be one or {n} finite angles (rad, |q0| "
+                                     "<= 100)", "q0")
+            self.q0 = a
+        self.direction = _vector3("direction", (1.0, 0.0, 0.0) if direction is None else direction)
+        self.g_start = np.asarray(self.links.gravity_torque(self.q0), dtype=float)
+        self.ground = None
+        if self.objective == "distance":
+            g = self.links.gravity
+            gn = float(np.linalg.norm(g))
+            if gn == 0.0:
+                raise ParameterError("distance needs gravity: the robot has none", "objective")
+            up = -g / gn
+            d = self.direction - float(self.direction @ up) * up
+            if np.linalg.norm(d) < 1e-9:
+                raise ParameterError(f"direction = {direction!r} is vertical: distance needs a "
+                                     "horizontal direction", "direction")
+            self.direction = d / np.linalg.norm(d)
+            self._up, self._g = up, gn
+            ca = require_casadi()
+            z0 = float(np.asarray(ca.evalf(self.links.tip(ca, ca.DM(self.q0)))).ravel() @ up)
+            self.ground = z0 if ground is None else _check("ground", ground, -1e3, 1e3,
+                                                         open_lo=False)
+        elif ground is not None:
+            raise ParameterError("ground is for the distance objective", "ground")
 
     # ---------------------------------------------------------------- model
     @property
@@ -162,57 +304,121 @@ class ThrowProblem:
         """Interval length T / N (s): the control period of the replay."""
         return self.horizon / self.intervals
 
-    def _sigma_scale(self) -> tuple[float, float]:
-        lo, hi = self.sigma_range
-        return lo, (hi - lo) if hi > lo else 1.0
+    def _sigma_scale(self) -> tuple[np.ndarray, np.ndarray]:
+        """sigma = lo + w z per joint (z in [0, 1] over the range)."""
+        return self._lo, self._w
 
     def rhs(self, ca: Any, x: Any, u: Any) -> Any:
-        """dx/dt of the joint, x = (theta, q, z, dtheta, dq) with sigma = lo + w z,
+        """dx/dt, x = (theta, q, z, dtheta, dq) in blocks of n with sigma = lo + w z,
         u = (tau_m, z_d) (the core's plant, docs/optimal-control.md)."""
-        inr = self.joint.inertias
-        jt, jq = inr["J_theta"], inr["J_q"]
+        n = self.n
         lo, w = self._sigma_scale()
-        theta, q, z, dtheta, dq = (x[i] for i in range(5))
-        tau_m, zd = u[0], u[1]
-        sigma = lo + w * z
-        phi = theta - q
-        if self._spring is None:
-            self._spring = ca_elements.spring_function(self.element)
-        tau, _, _, j_r, dj_r = self._spring(phi, sigma)
-        e = w * (zd - z)
-        v, ta = self.limits["dsigma_max"], self.adjuster_time_constant
-        dsigma = v * ca.tanh(e / (v * ta)) if math.isfinite(v) else e / ta
-        if self.model == "reduced":
-            ddtheta = (tau_m - tau) / jt
-            ddq = tau / jq
-        else:
-            alpha = inr["gear_ratio"] / (inr["gear_ratio"] + 1.0)
-            jr_in = inr["J_r"]
-            jphi = alpha * alpha * inr["J_c"] + jr_in * j_r * j_r
-            dphi = dtheta - dq
-            c = 0.5 * (2.0 * jr_in * j_r * dj_r) * dphi * dphi
-            f_theta = tau_m - tau - c
-            f_q = tau + c
-            det = jt * jq + jphi * (jt + jq)
-            ddtheta = ((jq + jphi) * f_theta + jphi * f_q) / det
-            ddq = (jphi * f_theta + (jt + jphi) * f_q) / det
-        return ca.vertcat(dtheta, dq, dsigma / w, ddtheta, ddq)
+        if self._springs is None:
+            self._springs = [ca_elements.spring_function(el) for el in self.elements]
+        theta, q, z, dtheta, dq = (x[i * n:(i + 1) * n] for i in range(5))
+        tau_m, zd = u[:n], u[n:2 * n]
+        ta = self.adjuster_time_constant
+        f_theta, f_q, arm, coupling, dz = [], [], [], [], []
+        full = self.model == "full"
+        for i, j in enumerate(self.joints):
+            inr = j.inertias
+            b = inr["J_theta"]
+            sigma = lo[i] + w[i] * z[i]
+            tau, _, _, j_r, dj_r = self._springs[i](theta[i] - q[i], sigma)
+            e = w[i] * (zd[i] - z[i])
+            v = self._lim["dsigma_max"][i]
+            if self.rate_limited_adjuster and math.isfinite(v):
+                dsigma = v * ca.tanh(e / (v * ta))
+            else:
+                dsigma = e / ta
+            dz.append(dsigma / w[i])
+            if full:
+                alpha = inr["gear_ratio"] / (inr["gear_ratio"] + 1.0)
+                jphi = alpha * alpha * inr["J_c"] + inr["J_r"] * j_r * j_r
+                dphi = dtheta[i] - dq[i]
+                c = inr["J_r"] * j_r * dj_r * dphi * dphi
+                ft = tau_m[i] - tau - c
+                a = b + jphi
+                f_theta.append(ft / a)
+                coupling.append(jphi / a)
+                arm.append(jphi * b / a)
+                f_q.append(tau + c + jphi * ft / a)
+            else:
+                f_theta.append((tau_m[i] - tau) / b)
+                f_q.append(tau)
+        ddq = self.links.forward(ca, q, dq, ca.vertcat(*f_q), ca.vertcat(*arm) if full else None)
+        ddtheta = [f_theta[i] + (coupling[i] * ddq[i] if full else 0.0) for i in range(n)]
+        return ca.vertcat(dtheta, dq, ca.vertcat(*dz), ca.vertcat(*ddtheta), ddq)
+
+    def _rigid_rhs(self, ca: Any, x: Any, tau_m: Any) -> Any:
+        """The rigid actuator: q = theta, (M(q) + diag(J_theta)) ddq + h = tau_m."""
+        n = self.n
+        q, dq = x[:n], x[n:]
+        b = ca.DM([j.inertias["J_theta"] for j in self.joints])
+        return ca.vertcat(dq, self.links.forward(ca, q, dq, tau_m, b))
+
+    def objective_expr(self, ca: Any, q: Any, dq: Any) -> tuple[Any, list[Any]]:
+        """The objective at the release state (q, dq) as a CasADi expression, and the
+        expressions that must be >= 0 there (distance: the release above the floor)."""
+        if self.objective == "link-speed":
+            return dq[self.link - 1], []
+        p = self.links.tip(ca, q)
+        v = ca.jtimes(p, q, dq)
+        d = ca.DM(self.direction)
+        if self.objective == "tip-speed":
+            return ca.dot(d, v), []
+        up = ca.DM(self._up)
+        h = ca.dot(up, p) - self.ground
+        vz = ca.dot(up, v)
+        g = self._g
+        # flight time to the floor, h >= 0; 1e-12 keeps the square root differentiable
+        t_land = (vz + ca.sqrt(vz * vz + 2.0 * g * h + 1e-12)) / g
+        return ca.dot(d, p) + ca.dot(d, v) * t_land, [h]
+
+    def objective_value(self, q: np.ndarray, dq: np.ndarray) -> dict[str, Any]:
+        """The objective (and, for a robot, the tip's position and velocity) at (q, dq)."""
+        ca = require_casadi()
+        if self._objective_fn is None:
+            qs, vs = ca.SX.sym("q", self.n), ca.SX.sym("dq", self.n)
+            val, _ = self.objective_expr(ca, qs, vs)
+            outs = [val]
+            if self.is_robot:
+                p = self.links.tip(ca, qs)
+                outs += [p, ca.jtimes(p, qs, vs)]
+            self._objective_fn = ca.Function("objective", [qs, vs], outs)
+        r = self._objective_fn(np.asarray(q, float), np.asarray(dq, float))
+        r = r if isinstance(r, (list, tuple)) else [r]
+        out: dict[str, Any] = {"value": float(r[0])}
+        if self.is_robot:
+            out["tip_position"] = np.asarray(r[1]).ravel().tolist()
+            out["tip_velocity"] = np.asarray(r[2]).ravel().tolist()
+        return out
+
+    def _reference_scale(self) -> float:
+        """A typical size of the objective, to scale the NLP's cost to about 1."""
+        dmax = self._lim["dtheta_max"]
+        vref = float(np.min(dmax)) if np.all(np.isfinite(dmax)) else 1.0
+        if self.objective == "link-speed":
+            k = self.link - 1
+            return float(dmax[k]) if math.isfinite(dmax[k]) else 1.0
+        ca = require_casadi()
+        reach = float(np.linalg.norm(np.asarray(ca.evalf(self.links.tip(ca, ca.DM(self.q0))))))
+        vt = vref * max(reach, 0.1)
+        return vt if self.objective == "tip-speed" else max(vt * vt / 9.81, 0.1)
 
     def _step_function(self, ca: Any, rigid: bool) -> Any:
         """One interval: M RK4 substeps. Returns (x_next, path) with path <= 0 holding
         the deflection and motor-speed constraints at every substep end."""
-        nx = 2 if rigid else 5
-        x, u = ca.SX.sym("x", nx), ca.SX.sym("u", 1 if rigid else 2)
-        tmax = self.limits["tau_theta_max"]
-        dmax = self.limits["dtheta_max"]
-        inr = self.joint.inertias
+        n = self.n
+        nx = 2 * n if rigid else 5 * n
+        x, u = ca.SX.sym("x", nx), ca.SX.sym("u", n if rigid else 2 * n)
+        tmax = ca.DM(self._lim["tau_theta_max"])
+        dmax = self._lim["dtheta_max"]
         if rigid:
-            j = inr["J_theta"] + inr["J_q"]
-
             def f(xx):
-                return ca.vertcat(xx[1], tmax * u[0] / j)
+                return self._rigid_rhs(ca, xx, tmax * u)
         else:
-            uu = ca.vertcat(tmax * u[0], u[1])
+            uu = ca.vertcat(tmax * u[:n], u[n:])
 
             def f(xx):
                 return self.rhs(ca, xx, uu)
@@ -220,28 +426,29 @@ class ThrowProblem:
         lo, w = self._sigma_scale()
         path = []
         xk = x
-        for i in range(self.substeps):
+        for s in range(self.substeps):
             k1 = f(xk)
             k2 = f(xk + 0.5 * h * k1)
             k3 = f(xk + 0.5 * h * k2)
             k4 = f(xk + h * k3)
             xk = xk + h / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4)
-            if i == self.substeps - 1:
+            if s == self.substeps - 1:
                 break  # the interval's end is the next node: bounded there, in the NLP
-            if rigid:
-                speed = xk[1]
-            else:
-                speed = xk[3]
-                phi = xk[0] - xk[1]
-                pmax = ca_elements.phi_max_expr(self.element, lo + w * xk[2])
-                path += [phi - pmax, -phi - pmax]
-            if math.isfinite(dmax):
-                path += [speed / dmax - 1.0, -speed / dmax - 1.0]
+            for i in range(n):
+                if rigid:
+                    speed = xk[n + i]
+                else:
+                    speed = xk[3 * n + i]
+                    phi = xk[i] - xk[n + i]
+                    pmax = ca_elements.phi_max_expr(self.elements[i], lo[i] + w[i] * xk[2 * n + i])
+                    path += [phi - pmax, -phi - pmax]
+                if math.isfinite(dmax[i]):
+                    path += [speed / dmax[i] - 1.0, -speed / dmax[i] - 1.0]
         return ca.Function("F", [x, u], [xk, ca.vertcat(*path) if path else ca.SX(0, 1)])
 
     def _solver(self, kind: str) -> dict[str, Any]:
         """The NLP of ``kind``; "variable" and "fixed" share one solver and differ in the
-        bounds of the constraint sigma_d = sigma(0) (free, or equal)."""
+        bounds of the constraints sigma_d,i = sigma_i(0) (free, or equal)."""
         if kind in self._solvers:
             return self._solvers[kind]
         if kind in ("variable", "fixed") and ("variable" in self._solvers or
@@ -257,45 +464,74 @@ class ThrowProblem:
             return s
         ca = require_casadi()
         rigid = kind == "rigid"
-        n = self.intervals
-        nx, nu = (2, 1) if rigid else (5, 2)
+        N, n = self.intervals, self.n
+        nx, nu = (2 * n, n) if rigid else (5 * n, 2 * n)
         F = self._step_function(ca, rigid)
-        X = ca.MX.sym("X", nx, n + 1)
-        U = ca.MX.sym("U", nu, n)
-        xn, path = F.map(n)(X[:, :n], U)
+        X = ca.MX.sym("X", nx, N + 1)
+        U = ca.MX.sym("U", nu, N)
+        xn, path = F.map(N)(X[:, :N], U)
         g = [ca.vec(xn - X[:, 1:])]
-        lbg = [np.zeros(nx * n)]
-        ubg = [np.zeros(nx * n)]
-        npath = path.shape[0] * n
+        lbg = [np.zeros(nx * N)]
+        ubg = [np.zeros(nx * N)]
+        npath = path.shape[0] * N
         if npath:
             g.append(ca.vec(path))
             lbg.append(np.full(npath, -np.inf))
             ubg.append(np.zeros(npath))
-        if not rigid:  # the deflection limit at the nodes (linear in the states)
-            lo, wz = self._sigma_scale()
-            phi = X[0, 1:] - X[1, 1:]
-            pmax = ca_elements.phi_max_expr(self.element, lo + wz * X[2, 1:])
-            g.append(ca.vec(ca.vertcat(phi - pmax, -phi - pmax)))
-            lbg.append(np.full(2 * n, -np.inf))
-            ubg.append(np.zeros(2 * n))
+        lo, wz = self._sigma_scale()
+        first = 0 if self.is_robot else 1  # a joint starts at phi = 0; a robot where g(q0) says
+        if not rigid:  # the deflection limit at the nodes
+            for i in range(n):
+                phi = X[i, first:] - X[n + i, first:]
+                sig = lo[i] + wz[i] * X[2 * n + i, first:]
+                pmax = ca_elements.phi_max_expr(self.elements[i], sig)
+                g.append(ca.vec(ca.vertcat(phi - pmax, -phi - pmax)))
+                lbg.append(np.full(2 * (N + 1 - first), -np.inf))
+                ubg.append(np.zeros(2 * (N + 1 - first)))
+        if not rigid and self.is_robot:
+            # the start at rest: the springs hold gravity, tau_i(phi_i(0), sigma_i(0)) = g_i(q0)
+            assert self._springs is not None  # built with the step function
+            for i in range(n):
+                tau0 = self._springs[i](X[i, 0] - X[n + i, 0], lo[i] + wz[i] * X[2 * n + i, 0])[0]
+                g.append(tau0 - self.g_start[i])
+                lbg.append(np.zeros(1))
+                ubg.append(np.zeros(1))
+            # the robot plant's adjuster: |sigma_d - sigma| <= dsigma_max T_a at each node
+            for i in range(n):
+                v = self._lim["dsigma_max"][i]
+                if self._adjustable[i] and math.isfinite(v):
+                    e = v * self.adjuster_time_constant / wz[i]
+                    g.append(ca.vec(U[n + i, :] - X[2 * n + i, :N]))
+                    lbg.append(np.full(N, -e))
+                    ubg.append(np.full(N, e))
         hold_rows = (0, 0)
-        adjustable = self.sigma_range[1] > self.sigma_range[0]
-        if not rigid and adjustable:  # sigma_d = sigma(0): equal ("fixed") or free
+        adj = [i for i in range(n) if self._adjustable[i]]
+        if not rigid and adj:  # sigma_d = sigma(0): equal ("fixed") or free
             a = sum(len(b) for b in lbg)
-            hold_rows = (a, a + n)
-            g.append(ca.vec(U[1, :] - X[2, 0]))
+            hold_rows = (a, a + N * len(adj))
+            for i in adj:
+                g.append(ca.vec(U[n + i, :] - X[2 * n + i, 0]))
             free = kind == "variable"
-            lbg.append(np.full(n, -np.inf if free else 0.0))
-            ubg.append(np.full(n, np.inf if free else 0.0))
+            lbg.append(np.full(N * len(adj), -np.inf if free else 0.0))
+            ubg.append(np.full(N * len(adj), np.inf if free else 0.0))
         if self.release_angle is not None:
-            g.append(X[0 if rigid else 1, n] - self.release_angle)  # q(T)
+            g.append(X[0 if rigid else 1, N] - self.release_angle)  # q(T)
             lbg.append(np.zeros(1))
             ubg.append(np.zeros(1))
-        dmax = self.limits["dtheta_max"]
-        vref = dmax if math.isfinite(dmax) else 1.0
-        speed = X[nx - 1, n]
+        qs = 0 if rigid else n
+        dqs = n if rigid else 4 * n
+        # the objective as a function of symbols (CasADi differentiates w.r.t. symbols only)
+        q_s, dq_s = ca.SX.sym("q", n), ca.SX.sym("dq", n)
+        val_s, above_s = self.objective_expr(ca, q_s, dq_s)
+        obj = ca.Function("objective", [q_s, dq_s], [val_s, ca.vertcat(*above_s)])
+        value, above = obj(X[qs:qs + n, N], X[dqs:dqs + n, N])
+        if above.shape[0]:
+            g.append(above)
+            lbg.append(np.zeros(above.shape[0]))
+            ubg.append(np.full(above.shape[0], np.inf))
+        vref = self._reference_scale()
         w = ca.vertcat(ca.vec(X), ca.vec(U))
-        nlp = {"x": w, "f": -speed / vref, "g": ca.vertcat(*g)}
+        nlp = {"x": w, "f": -value / vref, "g": ca.vertcat(*g)}
         opts = {
             "ipopt.print_level": 0,
             "ipopt.sb": "yes",
@@ -310,20 +546,30 @@ class ThrowProblem:
             "ipopt.constr_viol_tol": 1e-9,
         }
         solver = ca.nlpsol(f"throw_{kind}", "ipopt", nlp, opts)
-        # bounds: start at rest (the preset free), controls in range
-        lbX = np.full((nx, n + 1), -np.inf)
-        ubX = np.full((nx, n + 1), np.inf)
+        # bounds: start at rest (the presets free), controls in range
+        lbX = np.full((nx, N + 1), -np.inf)
+        ubX = np.full((nx, N + 1), np.inf)
         lbX[:, 0] = ubX[:, 0] = 0.0
-        if math.isfinite(dmax):  # the motor speed limit at the nodes
-            spd = 1 if rigid else 3
-            lbX[spd, 1:], ubX[spd, 1:] = -dmax, dmax
+        lbX[qs:qs + n, 0] = ubX[qs:qs + n, 0] = self.q0
         if not rigid:
-            z_hi = 1.0 if self.sigma_range[1] > self.sigma_range[0] else 0.0
-            lbX[2, :], ubX[2, :] = 0.0, z_hi
-        lbU = np.full((nu, n), -1.0)
-        ubU = np.full((nu, n), 1.0)
+            if self.is_robot:  # the motors where the springs hold gravity (a constraint)
+                lbX[:n, 0], ubX[:n, 0] = -np.inf, np.inf
+            else:
+                lbX[:n, 0] = ubX[:n, 0] = self.q0
+        dmax = self._lim["dtheta_max"]
+        spd = n if rigid else 3 * n
+        for i in range(n):  # the motor speed limits at the nodes
+            if math.isfinite(dmax[i]):
+                lbX[spd + i, 1:], ubX[spd + i, 1:] = -dmax[i], dmax[i]
+        z_hi = self._adjustable.astype(float)
         if not rigid:
-            lbU[1, :], ubU[1, :] = 0.0, z_hi
+            lbX[2 * n:3 * n, :] = 0.0
+            ubX[2 * n:3 * n, :] = z_hi[:, None]
+        lbU = np.full((nu, N), -1.0)
+        ubU = np.full((nu, N), 1.0)
+        if not rigid:
+            lbU[n:, :] = 0.0
+            ubU[n:, :] = z_hi[:, None]
         s = {
             "solver": solver,
             "F": F,
@@ -334,44 +580,80 @@ class ThrowProblem:
             "lbg": np.concatenate(lbg),
             "ubg": np.concatenate(ubg),
             "hold_rows": hold_rows,
+            "vref": vref,
         }
         self._solvers[kind] = s
         return s
 
     # ---------------------------------------------------------------- guesses
-    def rollout(self, kind: str, u: np.ndarray, z0: float = 0.0) -> np.ndarray:
-        """States at the nodes (nx x (N + 1), scaled) under scaled controls ``u``."""
+    def rollout(self, kind: str, u: np.ndarray, z0: Any = 0.0,
+                theta0: np.ndarray | None = None) -> np.ndarray:
+        """States at the nodes (nx x (N + 1), scaled) under scaled controls ``u``, from
+        rest at q0 (presets z0, motors at theta0, default q0)."""
         s = self._solver(kind)
+        n = self.n
         x = np.zeros((s["nx"], self.intervals + 1))
-        if kind != "rigid":
-            x[2, 0] = z0
+        if kind == "rigid":
+            x[:n, 0] = self.q0
+        else:
+            x[:n, 0] = self.q0 if theta0 is None else theta0
+            x[n:2 * n, 0] = self.q0
+            x[2 * n:3 * n, 0] = z0
         for k in range(self.intervals):
             xn, _ = s["F"](x[:, k], u[:, k])
             x[:, k + 1] = np.asarray(xn).ravel()
         return x
 
+    def _throw_signs(self) -> np.ndarray:
+        """Per joint, the sign of the motion that throws along the objective at q0."""
+        if self.objective == "link-speed" or not self.is_robot:
+            return np.ones(self.n)
+        ca = require_casadi()
+        q = ca.SX.sym("q", self.n)
+        jac = ca.Function("J", [q], [ca.jacobian(self.links.tip(ca, q), q)])
+        d = np.asarray(jac(self.q0)).T @ self.direction
+        return np.where(d < 0.0, -1.0, 1.0)
+
     def _guesses(self, kind: str) -> list[tuple[np.ndarray, np.ndarray]]:
-        n = self.intervals
-        t = (np.arange(n) + 0.5) / n
+        N, n = self.intervals, self.n
+        t = (np.arange(N) + 0.5) / N
         out = []
-        z_hi = 1.0 if self.sigma_range[1] > self.sigma_range[0] else 0.0
+        tmax = self._lim["tau_theta_max"]
+        sign = self._throw_signs()
+        hold = self.g_start / tmax  # the motor torques that hold gravity at q0 (scaled)
         if kind == "rigid":
-            u = np.ones((1, n))
-            return [(self.rollout(kind, u), u)]
+            for u in (np.tile((hold + sign)[:, None], (1, N)),
+                      hold[:, None] + sign[:, None] * np.where(t < 0.25, -1.0, 1.0)):
+                u = np.clip(u, -1.0, 1.0)
+                out.append((self.rollout(kind, u), u))
+            return out if self.is_robot else out[:1]
         # wind up, then throw: half the horizon each way, at an amplitude whose static
         # deflection stays well inside the limit (a rollout leaving the element's domain
-        # would start IPOPT from NaN)
-        presets = ((0.0, 0.5, 1.0) if kind == "fixed" else (0.5,)) if z_hi else (0.0,)
+        # would start IPOPT from NaN: then halved)
+        z_hi = self._adjustable.astype(float)
+        presets = (0.0, 0.5, 1.0) if kind == "fixed" else (0.5,)
+        if not self._adjustable.any():
+            presets = (0.0,)
         lo, w = self._sigma_scale()
-        tmax = self.limits["tau_theta_max"]
-        for z0 in presets:
-            sigma0 = lo + w * z0 * z_hi
-            edge = abs(float(self.element.torque(self.element.phi_limit(sigma0), sigma0)))
-            amp = min(0.3, 0.5 * edge / tmax)
-            u = np.zeros((2, n))
-            u[0] = np.where(t < 0.5, -amp, amp)
-            u[1] = z0 * z_hi
-            out.append((self.rollout(kind, u, z0 * z_hi), u))
+        for zp in presets:
+            z0 = zp * z_hi
+            sigma0 = lo + w * z0
+            amp = np.empty(n)
+            theta0 = self.q0.copy()
+            for i, el in enumerate(self.elements):
+                edge = abs(float(el.torque(el.phi_limit(sigma0[i]), sigma0[i])))
+                amp[i] = min(0.3, 0.5 * edge / tmax[i])
+                if self.is_robot and self.g_start[i] != 0.0:
+                    theta0[i] += deflection_for_torque(el, float(self.g_start[i]), sigma0[i])
+            for _ in range(6):
+                u = np.zeros((2 * n, N))
+                u[:n] = hold[:, None] + (sign * amp)[:, None] * np.where(t < 0.5, -1.0, 1.0)
+                u[n:] = z0[:, None]
+                x = self.rollout(kind, u, z0, theta0)
+                if np.all(np.isfinite(x)):
+                    break
+                amp *= 0.5
+            out.append((x, u))
         return out
 
     # ---------------------------------------------------------------- solve
@@ -390,7 +672,7 @@ class ThrowProblem:
         if kind not in ("variable", "fixed", "rigid"):
             raise ParameterError(f"kind = {kind!r} is unknown", "kind")
         s = self._solver(kind)
-        n = self.intervals
+        N = self.intervals
         starts = self._guesses(kind) if guesses else []
         for sol in extra_starts or []:
             starts.append(self._scaled(sol))
@@ -405,7 +687,7 @@ class ThrowProblem:
             w = np.asarray(r["x"]).ravel()
             g = np.asarray(r["g"]).ravel()
             viol = self._violation(s, w, g)
-            value = -float(r["f"])
+            value = -float(r["f"]) * s["vref"]
             conv = bool(st["success"]) and viol <= FEASIBILITY_TOL
             ok += conv
             tried.append((conv, value, viol, st["return_status"], w, st.get("iter_count", 0)))
@@ -427,47 +709,55 @@ class ThrowProblem:
             )
         conv, value, viol, status, w, _ = best
         nx, nu = s["nx"], s["nu"]
-        X = w[: nx * (n + 1)].reshape((nx, n + 1), order="F")
-        U = w[nx * (n + 1):].reshape((nu, n), order="F")
+        X = w[: nx * (N + 1)].reshape((nx, N + 1), order="F")
+        U = w[nx * (N + 1):].reshape((nu, N), order="F")
         return self._physical(kind, X, U, conv, viol, status, len(starts), ok, elapsed, iters)
 
     def _physical(self, kind, X, U, conv, viol, status, starts, ok, elapsed, iters) -> Solution:
-        n = self.intervals
-        tmax = self.limits["tau_theta_max"]
+        N, n = self.intervals, self.n
+        tmax = self._lim["tau_theta_max"]
         lo, w = self._sigma_scale()
-        t = np.linspace(0.0, self.horizon, n + 1)
+        t = np.linspace(0.0, self.horizon, N + 1)
         if kind == "rigid":
-            x = np.column_stack([X[0], X[0], np.full(n + 1, np.nan), X[1], X[1]])
-            u = np.column_stack([tmax * U[0], np.full(n, np.nan)])
+            q, dq = X[:n].T, X[n:].T
+            x = np.hstack([q, q, np.full((N + 1, n), np.nan), dq, dq])
+            u = np.hstack([np.clip(tmax * U.T, -tmax, tmax), np.full((N, n), np.nan)])
         else:
             # IPOPT may relax the bounds by its tolerance (1e-8): clipped back into range
-            s_lo, s_hi = self.sigma_range
-            sig = np.clip(lo + w * X[2], s_lo, s_hi)
-            x = np.column_stack([X[0], X[1], sig, X[3], X[4]])
-            u = np.column_stack([np.clip(tmax * U[0], -tmax, tmax),
-                                 np.clip(lo + w * U[1], s_lo, s_hi)])
-        vmax = float(x[-1, 4])
-        return Solution(kind, vmax, t, x, u, conv, viol, status, starts, ok, elapsed, iters)
+            s_lo = np.array([a for a, _ in self.sigma_ranges])
+            s_hi = np.array([b for _, b in self.sigma_ranges])
+            sig = np.clip(lo + w * X[2 * n:3 * n].T, s_lo, s_hi)
+            x = np.hstack([X[:n].T, X[n:2 * n].T, sig, X[3 * n:4 * n].T, X[4 * n:].T])
+            u = np.hstack([np.clip(tmax * U[:n].T, -tmax, tmax),
+                           np.clip(lo + w * U[n:].T, s_lo, s_hi)])
+        ev = self.objective_value(x[-1, n:2 * n], x[-1, 4 * n:])
+        extra = {k: v for k, v in ev.items() if k != "value"}
+        extra["link_speeds"] = x[-1, 4 * n:].tolist()
+        return Solution(kind, ev["value"], t, x, u, conv, viol, status, starts, ok, elapsed, iters,
+                        extra)
 
     def _scaled(self, sol: Solution) -> tuple[np.ndarray, np.ndarray]:
+        n = self.n
         lo, w = self._sigma_scale()
         x = sol.x.T.copy()
-        x[2] = (x[2] - lo) / w
+        x[2 * n:3 * n] = (x[2 * n:3 * n] - lo[:, None]) / w[:, None]
         u = sol.u.T.copy()
-        u[0] /= self.limits["tau_theta_max"]
-        u[1] = (u[1] - lo) / w
+        u[:n] /= self._lim["tau_theta_max"][:, None]
+        u[n:] = (u[n:] - lo[:, None]) / w[:, None]
         return x, u
 
-    def rigid_closed_form(self) -> float:
-        """dq(T) of the rigid actuator: maximal torque until the speed limit,
-        min(tau_theta_max T / (J_theta + J_q), dtheta_max) (rad/s)."""
+    def rigid_closed_form(self) -> float | None:
+        """dq(T) of the rigid joint: maximal torque until the speed limit,
+        min(tau_theta_max T / (J_theta + J_q), dtheta_max) (rad/s); None for a robot."""
+        if self.is_robot:
+            return None
         inr = self.joint.inertias
         j = inr["J_theta"] + inr["J_q"]
         return min(self.limits["tau_theta_max"] * self.horizon / j, self.limits["dtheta_max"])
 
     def compare(self) -> dict[str, Any]:
         """The designer's comparison: variable stiffness optimum, best fixed preset,
-        rigid actuator, and the gain (link speed over the rigid link speed). Raises
+        rigid actuator, and the gain (the objective over the rigid actuator's). Raises
         :class:`InfeasibleError` when the variable-stiffness throw is infeasible; a fixed
         or rigid reference that is infeasible on its own (a release angle it cannot reach)
         is None, and so is the gain without the rigid reference."""
@@ -484,10 +774,11 @@ class ThrowProblem:
             variable = Solution(
                 "variable", fixed.value, fixed.t, fixed.x, fixed.u, fixed.converged,
                 fixed.max_violation, fixed.status, variable.starts, variable.converged_starts,
-                variable.solve_time, variable.iterations, {"from": "fixed optimum"})
+                variable.solve_time, variable.iterations,
+                dict(fixed.extra, **{"from": "fixed optimum"}))
         try:
             rigid = self.solve("rigid")
         except InfeasibleError:
             rigid = None
-        gain = None if rigid is None else variable.value / rigid.value
+        gain = None if rigid is None or rigid.value <= 0.0 else variable.value / rigid.value
         return {"variable": variable, "fixed": fixed, "rigid": rigid, "gain": gain}

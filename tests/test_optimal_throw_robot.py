@@ -163,6 +163,14 @@ def test_replay_through_the_core_plant(throw2r):
     rel = abs(got - s["tip_speed"]) / s["tip_speed"]
     print(f"optimiser {s['tip_speed']:.6f} m/s, replay {got:.6f}, relative {rel:.2e}")
     assert rel < 5e-3
+    # the same through the CLI: simulate --robot --controller none --commands
+    sim = out.parent / "replay"
+    assert main(["simulate", "--robot", "planar_2r", "--controller", "none", "--model",
+                 "reduced", "--commands", str(out / "commands.csv"), "--out", str(sim)]) == 0
+    final = json.loads((sim / "summary.json").read_text())["final"]
+    assert final["t"] == pytest.approx(T)
+    cli = p.objective_value(np.array(final["q"]), np.array(final["dq"]))["value"]
+    assert cli == pytest.approx(got, rel=1e-12)
 
 
 def _family_best(p: ThrowProblem, sigma: np.ndarray) -> float:
@@ -264,7 +272,7 @@ def _cli_error(capsys, argv):
     return err
 
 
-def test_bad_robot_input_exits_2_with_one_line(capsys):
+def test_bad_robot_input_exits_2_with_one_line(capsys, tmp_path):
     base = ["optimize", "throw", "--robot", "planar_2r", "--intervals", "10", "--json"]
     assert "objective" in _cli_error(capsys, [*base, "--objective", "kick"])
     assert "horizon" in _cli_error(capsys, [*base, "--horizon", "-1"])
@@ -279,6 +287,10 @@ def test_bad_robot_input_exits_2_with_one_line(capsys):
     assert "--robot" in _cli_error(capsys, ["optimize", "throw", "--joint", "qa_joint",
                                             "--direction", "1,0,0"])
     assert "dtheta_max" in _cli_error(capsys, [*base, "--dtheta-max", "-3"])
+    sim = ["simulate", "--robot", "planar_2r", "--commands", str(tmp_path / "missing.csv"),
+           "--out", str(tmp_path / "x")]
+    assert "controller" in _cli_error(capsys, [*sim, "--controller", "pd"])
+    assert "missing.csv" in _cli_error(capsys, [*sim, "--controller", "none"])
     assert capsys.readouterr().out == ""
     with pytest.raises(ParameterError, match="tip"):
         ThrowProblem(vs.robot("planar_2r"), objective="tip-speed", tip="base")

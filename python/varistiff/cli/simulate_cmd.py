@@ -220,12 +220,11 @@ def _run_one_link(args: argparse.Namespace) -> int:
 
 def _run(args: argparse.Namespace) -> int:
     if args.robot is not None:
-        if args.commands is not None:
-            raise ParameterError("--commands is for a single joint (--joint) so far, not "
-                                 "--robot", "--commands")
         if args.testbed:
             raise ParameterError("--testbed is for a single joint (--joint), not --robot",
                                  "--testbed")
+        if args.commands is not None:
+            return simulate_robot_cmd.run_commands(args)
         return simulate_robot_cmd.run_robot(args)
     if args.joint is None:
         raise ParameterError("simulate needs --joint NAME or --robot NAME|PATH", "--joint")

@@ -16,6 +16,8 @@ from varistiff.config import defaults
 from varistiff.errors import ParameterError, SimulationError, SimulationInterrupted
 from varistiff.long_run import parse_bytes
 from varistiff.observer import DEFAULT_GAIN, Observer
+from varistiff.optimal.commands import read as read_commands
+from varistiff.optimal.commands import replay_robot
 from varistiff.robot import robot, simulate_robot
 
 from ._common import dumps
@@ -127,6 +129,42 @@ def _observer(args: argparse.Namespace) -> Observer | None:
             ) from None
     gain = DEFAULT_GAIN if args.observer_gain is None else args.observer_gain
     return Observer(gain=gain, threshold=threshold)
+
+
+def run_commands(args: argparse.Namespace) -> int:
+    """``--robot R --controller none --commands FILE``: the robot command table (columns
+    ``t``, ``tau_m_i``, ``sigma_d_i``[, ``sigma_i``], e.g. optimize throw's commands.csv)
+    played open loop on the core's robot plant (:func:`varistiff.optimal.commands.
+    replay_robot`); writes trajectory.csv (the nodes) and summary.json (``final``)."""
+    if args.controller != "none":
+        raise ParameterError(
+            f"--commands plays a command table open loop: it needs --controller none, not "
+            f"{args.controller}", "--controller")
+    if args.stream or args.observer or args.impact or args.q1:
+        raise ParameterError("--commands takes none of --stream, --observer, --impact, --q1",
+                             "--commands")
+    arm = robot(args.robot, joints=joints_arg(args.joints))
+    q0 = _floats("--q0", args.q0)
+    read_commands(args.commands, arm.n)  # a malformed file: exit 2 before anything is written
+    out_dir = Path(args.out)
+    out_dir.mkdir(parents=True, exist_ok=True)
+    rep = replay_robot(arm, args.commands, model=args.model or "reduced",
+                       physics_rate=args.physics_rate, q0=q0)
+    names = ("theta", "q", "sigma", "dtheta", "dq")
+    with open(out_dir / "trajectory.csv", "w") as fh:
+        cols = ["t"] + [f"{k}_{i}" for k in names for i in range(1, arm.n + 1)]
+        fh.write(",".join(cols) + "\n")
+        for r in range(len(rep["t"])):
+            row = [rep["t"][r]] + [v for k in names for v in rep[k][r]]
+            fh.write(",".join(repr(float(v)) for v in row) + "\n")
+    final = {"t": float(rep["t"][-1])}
+    final.update({k: [float(v) for v in rep[k][-1]] for k in names})
+    summary = {"robot": arm.name, "joints": [j.name for j in arm.joints],
+               "commands": str(args.commands), "model": args.model or "reduced",
+               "final": final, "trajectory": {"path": str(out_dir / "trajectory.csv")}}
+    (out_dir / "summary.json").write_text(dumps(summary) + "\n")
+    print(json.dumps({"out": str(out_dir), "final": final}))
+    return 0
 
 
 def run_robot(args: argparse.Namespace) -> int:

@@ -7,6 +7,7 @@ and the CLI's JSON and bad input."""
 from __future__ import annotations
 
 import csv
+import itertools
 import json
 import time
 
@@ -175,43 +176,50 @@ def test_replay_through_the_core_plant(throw2r):
 
 def _family_best(p: ThrowProblem, sigma: np.ndarray) -> float:
     """The best tip speed of bang-bang motor torques at the constant presets ``sigma``:
-    every motor winds up against the throw direction until a switch interval, then throws,
-    at full torque scaled down by bisection where that would pass 98 % of the motor speed
-    limit, members leaving |phi| <= 0.98 phi_max excluded; simulated on the core's robot
-    plant (RK4 at 500 Hz), independent of the CasADi model."""
+    each motor i winds up against the throw direction (or, second pattern, with it) at the
+    full torque tau_theta_max until its own switch interval k_i (every 10th
+    interval), then throws at the same torque; where an interval would pass 98 % of the motor speed limit or of the
+    deflection limit at its end, its torque is scaled by the largest factor in [-1, 1] that
+    keeps both (bisection); members where none does are excluded. Simulated on the core's robot plant (RK4 at 500
+    Hz), independent of the CasADi model."""
     n = p.n
     tmax, dmax = p._lim["tau_theta_max"], p._lim["dtheta_max"]
     sign = p._throw_signs()
     pmax = np.array([el.phi_limit(s) for el, s in zip(p.elements, sigma, strict=True)])
     plant = Plant(p.robot, physics_rate=500.0, integrator="rk4")
-    best = -np.inf
-    for k1 in range(0, p.intervals + 1, 5):
-        for pattern in (sign, sign * np.array([1.0] + [-1.0] * (n - 1))):
-            y = np.concatenate([np.zeros(2 * n), sigma, np.zeros(3 * n)])
-            ok = True
-            for k in range(p.intervals):
-                direction = pattern * (-1.0 if k < k1 else 1.0)
+    best, members = -np.inf, 0
 
-                def run(a, y=y, direction=direction):
-                    plant.reset(y)
-                    plant.step((a * direction * tmax, sigma), p.dt)
-                    st = plant.state
-                    return st, np.all(np.abs(st.dtheta) <= 0.98 * dmax)
+    def run(y, tau):
+        plant.reset(y)
+        plant.step((tau, sigma), p.dt)
+        st = plant.state
+        return st, bool(np.all(np.abs(st.dtheta) <= 0.98 * dmax)
+                        and np.all(np.abs(st.theta - st.q) <= 0.98 * pmax))
 
-                st, good = run(1.0)
-                if not good:
-                    lo_a, hi_a = 0.0, 1.0
-                    for _ in range(12):
-                        mid = 0.5 * (lo_a + hi_a)
-                        lo_a, hi_a = (mid, hi_a) if run(mid)[1] else (lo_a, mid)
-                    st, good = run(lo_a)
-                if not good or np.any(np.abs(st.theta - st.q) > 0.98 * pmax):
-                    ok = False
-                    break
-                y = np.concatenate([st.theta, st.q, st.sigma, st.dtheta, st.dq, st.dsigma])
-            if ok:
-                best = max(best, p.objective_value(st.q, st.dq)["value"])
-    assert np.isfinite(best)
+    grid = range(0, p.intervals + 1, 10)
+    for amp in (1.0,):
+        for switch in itertools.product(grid, repeat=n):
+            for pattern in (sign, -sign):
+                y = np.concatenate([np.zeros(2 * n), sigma, np.zeros(3 * n)])
+                ok = True
+                for k in range(p.intervals):
+                    tau = amp * tmax * pattern * np.where(k < np.array(switch), -1.0, 1.0)
+                    st, good = run(y, tau)
+                    if not good:
+                        lo_a, hi_a = -1.0, 1.0
+                        for _ in range(14):
+                            mid = 0.5 * (lo_a + hi_a)
+                            lo_a, hi_a = (mid, hi_a) if run(y, mid * tau)[1] else (lo_a, mid)
+                        st, good = run(y, lo_a * tau)
+                    if not good:
+                        ok = False
+                        break
+                    y = np.concatenate([st.theta, st.q, st.sigma, st.dtheta, st.dq, st.dsigma])
+                if ok:
+                    members += 1
+                    best = max(best, p.objective_value(st.q, st.dq)["value"])
+    print(f"{members} feasible members")
+    assert members > 0
     return best
 
 
@@ -234,7 +242,7 @@ def test_rigid_case(throw2r):
     p, s, _, _ = throw2r
     rigid = s["rigid"]["value"]
     assert s["rigid"]["closed_form"] is None
-    assert rigid <= 3.0 * (1.0 + 0.5) + 1e-9
+    assert rigid <= 3.0 * (1.0 + 0.5) * (1 + 1e-8)  # IPOPT's bound tolerance
     sol = p.solve("rigid")
     assert sol.converged and sol.value == pytest.approx(rigid, rel=1e-6)
     # the motors at their speed limit at the release: a rigid throw is speed-limited

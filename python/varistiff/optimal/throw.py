@@ -414,14 +414,18 @@ class ThrowProblem:
         x, u = ca.SX.sym("x", nx), ca.SX.sym("u", n if rigid else 2 * n)
         tmax = ca.DM(self._lim["tau_theta_max"])
         dmax = self._lim["dtheta_max"]
+        # dx/dt once, as a function with its common subexpressions shared (ca.cse, CasADi
+        # >= 3.6), inlined into the RK4 stages
+        xs, us = ca.SX.sym("xs", nx), ca.SX.sym("us", u.shape[0])
         if rigid:
-            def f(xx):
-                return self._rigid_rhs(ca, xx, tmax * u)
+            dx = self._rigid_rhs(ca, xs, tmax * us)
         else:
-            uu = ca.vertcat(tmax * u[:n], u[n:])
+            dx = self.rhs(ca, xs, ca.vertcat(tmax * us[:n], us[n:]))
+        cse = getattr(ca, "cse", None)
+        fr = ca.Function("rhs", [xs, us], [cse(dx) if cse is not None else dx])
 
-            def f(xx):
-                return self.rhs(ca, xx, uu)
+        def f(xx):
+            return fr(xx, u)
         h = self.dt / self.substeps
         lo, w = self._sigma_scale()
         path = []
@@ -536,7 +540,9 @@ class ThrowProblem:
             "ipopt.print_level": 0,
             "ipopt.sb": "yes",
             "print_time": False,
-            "expand": True,
+            # a joint's NLP expanded to SX (faster iterations); a robot's kept as MX calls of
+            # the interval function (0.2 s to build instead of 9 s, iterations 25 % slower)
+            "expand": not self.is_robot,
             # a start whose rollout leaves an element's domain evaluates to NaN once: IPOPT
             # backs off; the warning would break the CLI's one line on stderr
             "show_eval_warnings": False,

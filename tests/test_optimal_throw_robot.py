@@ -176,12 +176,12 @@ def test_replay_through_the_core_plant(throw2r):
 
 def _family_best(p: ThrowProblem, sigma: np.ndarray) -> float:
     """The best tip speed of bang-bang motor torques at the constant presets ``sigma``:
-    each motor i winds up against the throw direction (or, second pattern, with it) at the
-    full torque tau_theta_max until its own switch interval k_i (every 10th
-    interval), then throws at the same torque; where an interval would pass 98 % of the motor speed limit or of the
-    deflection limit at its end, its torque is scaled by the largest factor in [-1, 1] that
-    keeps both (bisection); members where none does are excluded. Simulated on the core's robot plant (RK4 at 500
-    Hz), independent of the CasADi model."""
+    each motor i winds up against the throw direction (or, second pattern, with it) at
+    full torque until its own switch interval k_i (every 10th interval), then throws at
+    full torque; where an interval would pass 98 % of the motor speed limit or of the
+    deflection limit at its end, its torque is scaled by the largest factor in [-1, 1]
+    that keeps both (bisection); members where none does are excluded. Simulated on the
+    core's robot plant (RK4 at 500 Hz), independent of the CasADi model."""
     n = p.n
     tmax, dmax = p._lim["tau_theta_max"], p._lim["dtheta_max"]
     sign = p._throw_signs()

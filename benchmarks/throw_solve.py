@@ -1,6 +1,7 @@
 """Speed of the throw's optimal control (issue 29; docs/optimal-control.md).
 
-    python -m benchmarks.throw_solve [--joint qa_joint] [--intervals 100] [--repeats 3] [--json F]
+    python -m benchmarks.throw_solve [--joint qa_joint | --robot planar_2r [--objective O]]
+        [--intervals 100] [--repeats 3] [--json F]
 
 Measures, for one joint at N intervals over 0.4 s (reduced model): the NLP's construction
 (CasADi expansion and derivative generation), one IPOPT solve of the variable-stiffness
@@ -25,14 +26,19 @@ def _timed(fn):
     return out, time.perf_counter() - w, time.process_time() - c
 
 
-def run(joint_name: str, intervals: int, repeats: int) -> dict:
+def run(joint_name: str, intervals: int, repeats: int, robot_name: str | None = None,
+        objective: str = "link-speed") -> dict:
     from varistiff.joints import joint
     from varistiff.optimal.throw import ThrowProblem
+    from varistiff.robot import robot
+
+    def system():
+        return joint(joint_name) if robot_name is None else robot(robot_name)
 
     rows: dict[str, list[tuple[float, float]]] = {}
     values: dict[str, float] = {}
     for _ in range(repeats):
-        p = ThrowProblem(joint(joint_name), horizon=0.4, intervals=intervals)
+        p = ThrowProblem(system(), horizon=0.4, intervals=intervals, objective=objective)
         _, w, c = _timed(lambda p=p: p._solver("variable"))
         rows.setdefault("build", []).append((w, c))
         cold, w, c = _timed(lambda p=p: p.solve("variable"))
@@ -41,7 +47,7 @@ def run(joint_name: str, intervals: int, repeats: int) -> dict:
         warm, w, c = _timed(
             lambda p=p, f=fixed: p.solve("variable", extra_starts=[f], guesses=False))
         rows.setdefault("solve_variable_from_fixed", []).append((w, c))
-        p2 = ThrowProblem(joint(joint_name), horizon=0.4, intervals=intervals)
+        p2 = ThrowProblem(system(), horizon=0.4, intervals=intervals, objective=objective)
         res, w, c = _timed(p2.compare)
         rows.setdefault("compare_all", []).append((w, c))
         values = {"variable_default_start": cold.value, "variable_from_fixed": warm.value,
@@ -49,7 +55,8 @@ def run(joint_name: str, intervals: int, repeats: int) -> dict:
                   "gain": res["gain"], "iterations_default_start": cold.iterations,
                   "iterations_from_fixed": warm.iterations}
     out = {
-        "joint": joint_name,
+        "system": joint_name if robot_name is None else robot_name,
+        "objective": objective,
         "intervals": intervals,
         "repeats": repeats,
         "load_average": os.getloadavg(),
@@ -64,11 +71,13 @@ def run(joint_name: str, intervals: int, repeats: int) -> dict:
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--joint", default="qa_joint")
+    ap.add_argument("--robot", default=None, help="a robot instead of the joint")
+    ap.add_argument("--objective", default="link-speed")
     ap.add_argument("--intervals", type=int, default=100)
     ap.add_argument("--repeats", type=int, default=3)
     ap.add_argument("--json", default=None)
     a = ap.parse_args()
-    out = run(a.joint, a.intervals, a.repeats)
+    out = run(a.joint, a.intervals, a.repeats, a.robot, a.objective)
     text = json.dumps(out, indent=2)
     print(text)
     if a.json:

@@ -5,7 +5,9 @@ A command file has a header and one row per control interval: ``t`` (s, the inte
 start; uniform spacing from 0), ``tau_m`` (N m), ``sigma_d`` (the adjuster set-point,
 element unit) and optionally ``sigma`` (the adjuster position at t; its first value is the
 preset at the start, else the first ``sigma_d``). Each row is held for one interval (zero-
-order hold), the simulator's own hold of a controller's command.
+order hold), the simulator's own hold of a controller's command. A robot's file has the
+columns per joint, suffixed from 1: ``tau_m_1`` .. ``tau_m_n``, ``sigma_d_1`` .., optionally
+``sigma_1`` ..; :func:`replay_robot` plays it on the core's robot plant.
 """
 
 from __future__ import annotations

@@ -106,6 +106,7 @@ class ConstantInertia:
         return np.zeros(1)
 
     def tip(self, ca: Any, q: Any) -> Any:  # pragma: no cover - guarded by the problem
+        """None: a :class:`ParameterError` (a single joint has no tip)."""
         raise ParameterError("a single joint has no tip: use link-speed", "objective")
 
 

@@ -34,10 +34,19 @@ def _dynamics(name):
     ch = UrdfChain(robot_urdf(name))
     n = ch.n
     q, dq, ddq = (casadi.SX.sym(s, n) for s in ("q", "dq", "ddq"))
-    f = casadi.Function("f", [q, dq, ddq], [
-        ch.mass_matrix(casadi, q), ch.bias(casadi, q, dq), ch.rnea(casadi, q, dq, ddq),
-        ch.rnea(casadi, q, casadi.DM.zeros(n), casadi.DM.zeros(n)),
-        ch.forward(casadi, q, dq, ddq), ch.tip(casadi, q), casadi.jtimes(ch.tip(casadi, q), q, dq)])
+    f = casadi.Function(
+        "f",
+        [q, dq, ddq],
+        [
+            ch.mass_matrix(casadi, q),
+            ch.bias(casadi, q, dq),
+            ch.rnea(casadi, q, dq, ddq),
+            ch.rnea(casadi, q, casadi.DM.zeros(n), casadi.DM.zeros(n)),
+            ch.forward(casadi, q, dq, ddq),
+            ch.tip(casadi, q),
+            casadi.jtimes(ch.tip(casadi, q), q, dq),
+        ],
+    )
     return ch, f
 
 
@@ -53,9 +62,13 @@ def test_casadi_dynamics_equal_the_core(name):
     for _ in range(25):
         q, dq, ddq = rng.uniform(-3.0, 3.0, (3, ch.n))
         m, h, tau, g, acc, _, _ = (np.asarray(v) for v in f(q, dq, ddq))
-        pairs = [(m, body.mass_matrix(q)), (h.ravel(), body.nonlinear_effects(q, dq)),
-                 (tau.ravel(), body.rnea(q, dq, ddq)), (g.ravel(), body.gravity(q)),
-                 (acc.ravel(), body.aba(q, dq, ddq))]
+        pairs = [
+            (m, body.mass_matrix(q)),
+            (h.ravel(), body.nonlinear_effects(q, dq)),
+            (tau.ravel(), body.rnea(q, dq, ddq)),
+            (g.ravel(), body.gravity(q)),
+            (acc.ravel(), body.aba(q, dq, ddq)),
+        ]
         for mine, core in pairs:
             err = np.abs(mine - core).max() / max(1.0, np.abs(core).max())
             worst = max(worst, err)
@@ -98,16 +111,19 @@ def test_one_interval_equals_the_core_plant(model):
     for _ in range(5):
         q = rng.uniform(-1.0, 1.0, n)
         sig = np.array([rng.uniform(*r) for r in p.sigma_ranges])
-        phi = np.array([0.5 * el.phi_limit(s) * rng.uniform(-1, 1)
-                        for el, s in zip(p.elements, sig, strict=True)])
+        phi = np.array(
+            [
+                0.5 * el.phi_limit(s) * rng.uniform(-1, 1)
+                for el, s in zip(p.elements, sig, strict=True)
+            ]
+        )
         dth, dq = rng.uniform(-2.0, 2.0, (2, n))
         tau = rng.uniform(-0.5, 0.5, n) * p._lim["tau_theta_max"]
         sd = np.array([rng.uniform(*r) for r in p.sigma_ranges])
         x = np.concatenate([q + phi, q, (sig - lo) / w, dth, dq])
         u = np.concatenate([tau / p._lim["tau_theta_max"], (sd - lo) / w])
         mine = np.asarray(F(x, u)[0]).ravel()
-        plant = Plant(arm, model=model, physics_rate=1.0 / (p.dt / p.substeps),
-                      integrator="rk4")
+        plant = Plant(arm, model=model, physics_rate=1.0 / (p.dt / p.substeps), integrator="rk4")
         plant.reset(np.concatenate([q + phi, q, sig, dth, dq, np.zeros(n)]))
         plant.step((tau, sd), p.dt)
         s = plant.state
@@ -121,9 +137,27 @@ def throw2r(tmp_path_factory):
     (problem, summary JSON, output directory, wall time)."""
     out = tmp_path_factory.mktemp("throw_robot") / "opt"
     t0 = time.perf_counter()
-    assert main(["optimize", "throw", "--robot", "planar_2r", "--objective", "tip-speed",
-                 "--horizon", str(T), "--intervals", str(N), "--out", str(out), "--json",
-                 "--no-plot"]) == 0
+    assert (
+        main(
+            [
+                "optimize",
+                "throw",
+                "--robot",
+                "planar_2r",
+                "--objective",
+                "tip-speed",
+                "--horizon",
+                str(T),
+                "--intervals",
+                str(N),
+                "--out",
+                str(out),
+                "--json",
+                "--no-plot",
+            ]
+        )
+        == 0
+    )
     wall = time.perf_counter() - t0
     summary = json.loads((out / "summary.json").read_text())
     p = ThrowProblem(vs.robot("planar_2r"), horizon=T, intervals=N, objective="tip-speed")
@@ -133,13 +167,26 @@ def throw2r(tmp_path_factory):
 @pytest.mark.slow
 def test_tip_speed_gain_above_one(throw2r):
     p, s, out, wall = throw2r
-    print(f"planar_2r tip-speed: variable {s['tip_speed']:.4f} m/s, fixed "
-          f"{s['fixed_stiffness']['value']:.4f} (preset {s['fixed_stiffness']['preset']}), "
-          f"rigid {s['rigid']['value']:.4f}, gain {s['gain']:.3f}; profiles "
-          f"{[x['description'] for x in s['stiffness_profile']]}; solve times "
-          f"{s['solve_time']}, starts {s['starts']}, whole command {wall:.1f} s")
-    for key in ("tip_speed", "value", "fixed_stiffness", "rigid", "gain", "converged",
-                "max_violation", "limits", "link_speeds", "tip", "stiffness_profile"):
+    print(
+        f"planar_2r tip-speed: variable {s['tip_speed']:.4f} m/s, fixed "
+        f"{s['fixed_stiffness']['value']:.4f} (preset {s['fixed_stiffness']['preset']}), "
+        f"rigid {s['rigid']['value']:.4f}, gain {s['gain']:.3f}; profiles "
+        f"{[x['description'] for x in s['stiffness_profile']]}; solve times "
+        f"{s['solve_time']}, starts {s['starts']}, whole command {wall:.1f} s"
+    )
+    for key in (
+        "tip_speed",
+        "value",
+        "fixed_stiffness",
+        "rigid",
+        "gain",
+        "converged",
+        "max_violation",
+        "limits",
+        "link_speeds",
+        "tip",
+        "stiffness_profile",
+    ):
         assert key in s
     assert set(s["limits"]) == {"tau_theta_max", "dtheta_max", "dsigma_max"}
     assert s["limits"]["dtheta_max"] == [3.0, 3.0]
@@ -166,8 +213,24 @@ def test_replay_through_the_core_plant(throw2r):
     assert rel < 5e-3
     # the same through the CLI: simulate --robot --controller none --commands
     sim = out.parent / "replay"
-    assert main(["simulate", "--robot", "planar_2r", "--controller", "none", "--model",
-                 "reduced", "--commands", str(out / "commands.csv"), "--out", str(sim)]) == 0
+    assert (
+        main(
+            [
+                "simulate",
+                "--robot",
+                "planar_2r",
+                "--controller",
+                "none",
+                "--model",
+                "reduced",
+                "--commands",
+                str(out / "commands.csv"),
+                "--out",
+                str(sim),
+            ]
+        )
+        == 0
+    )
     final = json.loads((sim / "summary.json").read_text())["final"]
     assert final["t"] == pytest.approx(T)
     cli = p.objective_value(np.array(final["q"]), np.array(final["dq"]))["value"]
@@ -193,8 +256,10 @@ def _family_best(p: ThrowProblem, sigma: np.ndarray) -> float:
         plant.reset(y)
         plant.step((tau, sigma), p.dt)
         st = plant.state
-        return st, bool(np.all(np.abs(st.dtheta) <= 0.98 * dmax)
-                        and np.all(np.abs(st.theta - st.q) <= 0.98 * pmax))
+        return st, bool(
+            np.all(np.abs(st.dtheta) <= 0.98 * dmax)
+            and np.all(np.abs(st.theta - st.q) <= 0.98 * pmax)
+        )
 
     grid = range(0, p.intervals + 1, 10)
     for amp in (1.0,):
@@ -228,8 +293,10 @@ def test_optimum_beats_a_bang_bang_family(throw2r):
     p, s, _, _ = throw2r
     sigma = np.asarray(s["fixed_stiffness"]["sigma"])
     best = _family_best(p, sigma)
-    print(f"bang-bang family at sigma = {sigma}: {best:.4f} m/s; fixed optimum "
-          f"{s['fixed_stiffness']['value']:.4f}, variable {s['tip_speed']:.4f}")
+    print(
+        f"bang-bang family at sigma = {sigma}: {best:.4f} m/s; fixed optimum "
+        f"{s['fixed_stiffness']['value']:.4f}, variable {s['tip_speed']:.4f}"
+    )
     assert s["fixed_stiffness"]["value"] >= best * (1 - 1e-6)
     assert s["tip_speed"] >= best * (1 - 1e-6)
 
@@ -259,9 +326,11 @@ def test_distance_and_link_speed_objectives():
         p = ThrowProblem(arm, horizon=T, intervals=20, objective=objective)
         res = p.compare()
         var = res["variable"]
-        print(f"{objective}: {var.value:.4f}, fixed {res['fixed'].value:.4f}, rigid "
-              f"{res['rigid'].value:.4f}, gain {res['gain']:.3f}, link speeds "
-              f"{var.extra['link_speeds']}")
+        print(
+            f"{objective}: {var.value:.4f}, fixed {res['fixed'].value:.4f}, rigid "
+            f"{res['rigid'].value:.4f}, gain {res['gain']:.3f}, link speeds "
+            f"{var.extra['link_speeds']}"
+        )
         assert var.converged and var.max_violation < 1e-6
         assert res["gain"] > 1.0
         if objective == "distance":
@@ -285,18 +354,27 @@ def test_bad_robot_input_exits_2_with_one_line(capsys, tmp_path):
     assert "objective" in _cli_error(capsys, [*base, "--objective", "kick"])
     assert "horizon" in _cli_error(capsys, [*base, "--horizon", "-1"])
     assert "link" in _cli_error(capsys, [*base, "--link", "3"])
-    assert "direction" in _cli_error(capsys, [*base, "--objective", "distance",
-                                              "--direction", "0,0,1"])
+    assert "direction" in _cli_error(
+        capsys, [*base, "--objective", "distance", "--direction", "0,0,1"]
+    )
     assert "direction" in _cli_error(capsys, [*base, "--direction", "1,x,0"])
     assert "release_angle" in _cli_error(capsys, [*base, "--release-angle", "1"])
     assert "ground" in _cli_error(capsys, [*base, "--ground", "0"])  # tip-speed: no floor
     assert "joints" in _cli_error(capsys, [*base, "--joints", "qa_joint,sea,sea"])
     assert "robot" in _cli_error(capsys, [*base, "--joint", "qa_joint"])
-    assert "--robot" in _cli_error(capsys, ["optimize", "throw", "--joint", "qa_joint",
-                                            "--direction", "1,0,0"])
+    assert "--robot" in _cli_error(
+        capsys, ["optimize", "throw", "--joint", "qa_joint", "--direction", "1,0,0"]
+    )
     assert "dtheta_max" in _cli_error(capsys, [*base, "--dtheta-max", "-3"])
-    sim = ["simulate", "--robot", "planar_2r", "--commands", str(tmp_path / "missing.csv"),
-           "--out", str(tmp_path / "x")]
+    sim = [
+        "simulate",
+        "--robot",
+        "planar_2r",
+        "--commands",
+        str(tmp_path / "missing.csv"),
+        "--out",
+        str(tmp_path / "x"),
+    ]
     assert "controller" in _cli_error(capsys, [*sim, "--controller", "pd"])
     assert "missing.csv" in _cli_error(capsys, [*sim, "--controller", "none"])
     assert capsys.readouterr().out == ""

@@ -38,18 +38,32 @@ def _floats(text: str | None, default: tuple[float, ...], what: str) -> np.ndarr
     try:
         v = np.array([float(x) for x in text.split()], dtype=float)
     except ValueError:
-        raise UrdfError(f"{what}: {text!r} is not a list of numbers", element=what,
-                        problem="not a number", kind="number") from None
+        raise UrdfError(
+            f"{what}: {text!r} is not a list of numbers",
+            element=what,
+            problem="not a number",
+            kind="number",
+        ) from None
     if v.shape != (len(default),) or not np.all(np.isfinite(v)):
-        raise UrdfError(f"{what}: {text!r} must be {len(default)} finite numbers",
-                        element=what, problem="not finite", kind="number")
+        raise UrdfError(
+            f"{what}: {text!r} must be {len(default)} finite numbers",
+            element=what,
+            problem="not finite",
+            kind="number",
+        )
     return v
 
 
 def rpy_matrix(r: float, p: float, y: float) -> np.ndarray:
     """The URDF rotation Rz(yaw) Ry(pitch) Rx(roll)."""
-    cr, sr, cp, sp, cy, sy = (math.cos(r), math.sin(r), math.cos(p), math.sin(p),
-                              math.cos(y), math.sin(y))
+    cr, sr, cp, sp, cy, sy = (
+        math.cos(r),
+        math.sin(r),
+        math.cos(p),
+        math.sin(p),
+        math.cos(y),
+        math.sin(y),
+    )
     rx = np.array([[1, 0, 0], [0, cr, -sr], [0, sr, cr]])
     ry = np.array([[cp, 0, sp], [0, 1, 0], [-sp, 0, cp]])
     rz = np.array([[cy, -sy, 0], [sy, cy, 0], [0, 0, 1]])
@@ -118,13 +132,18 @@ class UrdfChain:
     planar_2r the ``tip`` link 0.5 m beyond joint2); gravity: m/s^2 in the base frame.
     """
 
-    def __init__(self, path: str | os.PathLike[str], tip: str | None = None,
-                 gravity: tuple[float, float, float] = GRAVITY) -> None:
+    def __init__(
+        self,
+        path: str | os.PathLike[str],
+        tip: str | None = None,
+        gravity: tuple[float, float, float] = GRAVITY,
+    ) -> None:
         try:
             root = ET.parse(os.fspath(path)).getroot()
         except (OSError, ET.ParseError) as exc:
-            raise UrdfError(f"file '{path}': {exc}", element=str(path), problem=str(exc),
-                            kind="file") from None
+            raise UrdfError(
+                f"file '{path}': {exc}", element=str(path), problem=str(exc), kind="file"
+            ) from None
         self.name = root.get("name", "")
         links = [lk.get("name", "") for lk in root.findall("link")]
         inertials = {lk.get("name", ""): lk.find("inertial") for lk in root.findall("link")}
@@ -135,18 +154,27 @@ class UrdfChain:
             p = j.find("parent").get("link") if j.find("parent") is not None else None
             c = j.find("child").get("link") if j.find("child") is not None else None
             if p not in children or c not in children:
-                raise UrdfError(f"joint {j.get('name')!r}: unknown link", element=j.get("name"),
-                                problem="unknown link", kind="link")
+                raise UrdfError(
+                    f"joint {j.get('name')!r}: unknown link",
+                    element=j.get("name"),
+                    problem="unknown link",
+                    kind="link",
+                )
             parent_of[c] = j
             children[p].append(j)
         roots = [lk for lk in links if lk not in parent_of]
         if len(roots) != 1:
-            raise UrdfError(f"URDF {path}: {len(roots)} root links, expected one",
-                            element=str(path), problem="not a tree", kind="tree")
+            raise UrdfError(
+                f"URDF {path}: {len(roots)} root links, expected one",
+                element=str(path),
+                problem="not a tree",
+                kind="tree",
+            )
         self.bodies: list[Body] = []
         # link -> (moving body index or None for the base, pose of the link in that body)
         placed: dict[str, tuple[int | None, np.ndarray, np.ndarray]] = {
-            roots[0]: (None, np.eye(3), np.zeros(3))}
+            roots[0]: (None, np.eye(3), np.zeros(3))
+        }
         depth = {roots[0]: 0}
         stack = list(reversed(children[roots[0]]))
         while stack:
@@ -164,15 +192,19 @@ class UrdfChain:
                 ax = j.find("axis")
                 axis = _floats(None if ax is None else ax.get("xyz"), (1.0, 0.0, 0.0), name)
                 if np.linalg.norm(axis) == 0.0:
-                    raise UrdfError(f"joint {name!r}: zero axis", element=name,
-                                    problem="zero axis", kind="axis")
+                    raise UrdfError(
+                        f"joint {name!r}: zero axis", element=name, problem="zero axis", kind="axis"
+                    )
                 self.bodies.append(Body(name, body, rot, pos, axis / np.linalg.norm(axis)))
                 placed[c] = (len(self.bodies) - 1, np.eye(3), np.zeros(3))
                 depth[c] = depth[p] + 1
             else:
-                raise UrdfError(f"joint {name!r}: type {kind!r} is not supported (revolute, "
-                                "continuous, fixed)", element=name, problem="unsupported",
-                                kind="joint_type")
+                raise UrdfError(
+                    f"joint {name!r}: type {kind!r} is not supported (revolute, continuous, fixed)",
+                    element=name,
+                    problem="unsupported",
+                    kind="joint_type",
+                )
             stack.extend(reversed(children[c]))
         # mass properties, accumulated about each body's origin in its frame
         acc = [[0.0, np.zeros(3), np.zeros((3, 3))] for _ in self.bodies]
@@ -184,10 +216,17 @@ class UrdfChain:
             m_el = inr.find("mass")
             mass = float(m_el.get("value", "0")) if m_el is not None else 0.0
             i_el = inr.find("inertia")
-            g = {k: float(i_el.get(k, "0")) if i_el is not None else 0.0
-                 for k in ("ixx", "ixy", "ixz", "iyy", "iyz", "izz")}
-            i_in = np.array([[g["ixx"], g["ixy"], g["ixz"]], [g["ixy"], g["iyy"], g["iyz"]],
-                             [g["ixz"], g["iyz"], g["izz"]]])
+            g = {
+                k: float(i_el.get(k, "0")) if i_el is not None else 0.0
+                for k in ("ixx", "ixy", "ixz", "iyy", "iyz", "izz")
+            }
+            i_in = np.array(
+                [
+                    [g["ixx"], g["ixy"], g["ixz"]],
+                    [g["ixy"], g["iyy"], g["iyz"]],
+                    [g["ixz"], g["iyz"], g["izz"]],
+                ]
+            )
             ro, po = _origin(inr.find("origin"), lk)
             fr, fp = rot @ ro, pos + rot @ po
             a = acc[body]
@@ -208,16 +247,20 @@ class UrdfChain:
             tip = [lk for lk in links if depth.get(lk) == deepest][-1]
         if tip not in placed or placed[tip][0] is None:
             moving = [lk for lk in links if lk in placed and placed[lk][0] is not None]
-            raise ParameterError(f"tip = {tip!r} is not a moving link of {self.name!r}: valid "
-                                 f"are {', '.join(moving)}", "tip")
+            raise ParameterError(
+                f"tip = {tip!r} is not a moving link of {self.name!r}: valid "
+                f"are {', '.join(moving)}",
+                "tip",
+            )
         self.tip_link = tip
         self._tip = placed[tip]
 
     # ------------------------------------------------------------------ kinematics
     def _rotation(self, ca: Any, axis: np.ndarray, angle: Any) -> Any:
         """Rodrigues: the rotation by ``angle`` about the unit ``axis`` (CasADi)."""
-        k = ca.DM(np.array([[0, -axis[2], axis[1]], [axis[2], 0, -axis[0]],
-                            [-axis[1], axis[0], 0]]))
+        k = ca.DM(
+            np.array([[0, -axis[2], axis[1]], [axis[2], 0, -axis[0]], [-axis[1], axis[0], 0]])
+        )
         return ca.DM.eye(3) + ca.sin(angle) * k + (1.0 - ca.cos(angle)) * (k @ k)
 
     def frames(self, ca: Any, q: Any) -> list[tuple[Any, Any]]:

@@ -58,6 +58,9 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
                    "(rad; default 0)")
     t.add_argument("--tip", default=None,
                    help="with --robot: the end-effector link (default the URDF's outermost)")
+    t.add_argument("--deflection-margin", type=finite_float("--deflection-margin"),
+                   default=None, help="keep |phi| <= (1 - margin) phi_max (default 0 for a "
+                   "joint, 0.005 for a robot: the plant's end stop sits at phi_max)")
     t.add_argument("--json", action="store_true", help="print the result as JSON")
     t.add_argument("--out", default=None, help="output directory (commands, trajectory, plot)")
     t.add_argument("--no-plot", action="store_true", help="skip the plot")
@@ -117,7 +120,8 @@ def _problem(args: argparse.Namespace) -> ThrowProblem:
     limits = {"tau_theta_max": args.tau_max, "dtheta_max": args.dtheta_max,
               "dsigma_max": args.dsigma_max}
     common = dict(horizon=args.horizon, intervals=args.intervals, model=args.model,
-                  objective=args.objective, limits=limits, release_angle=args.release_angle)
+                  objective=args.objective, limits=limits, release_angle=args.release_angle,
+                  deflection_margin=args.deflection_margin)
     if args.robot is None:
         for opt in ("joints", "link", "direction", "ground", "q0", "tip"):
             if getattr(args, opt) is not None:
@@ -159,6 +163,7 @@ def summarise(problem: ThrowProblem, res: dict) -> dict:
         "horizon": problem.horizon,
         "intervals": problem.intervals,
         "substeps": problem.substeps,
+        "deflection_margin": problem.deflection_margin,
         key: var.value,
         "value": var.value,
         "preset_start": _per_joint(problem, fractions),

@@ -146,6 +146,12 @@ class ThrowProblem:
     be at or above it); q0: the start configuration (rad, one or n values, default 0), at
     rest with the springs holding gravity; tip: the end-effector link (default the URDF's
     outermost link, see :class:`.links.UrdfChain`).
+
+    deflection_margin: the optimiser keeps |phi| <= (1 - margin) phi_max (-, in [0, 0.5);
+    default 0 for a joint, 0.005 for a robot): the core's plant has a stiff end stop just
+    beyond phi_max, which an optimum riding the limit touches between the substep ends in
+    a 10 kHz replay (on planar_2r 0.3 % off the optimiser's value without the margin,
+    3e-6 with it).
     """
 
     def __init__(
@@ -164,6 +170,7 @@ class ThrowProblem:
         ground: float | None = None,
         q0: Any = None,
         tip: str | None = None,
+        deflection_margin: float | None = None,
     ) -> None:
         if objective not in OBJECTIVES:
             raise ParameterError(
@@ -237,6 +244,9 @@ class ThrowProblem:
         #: the joint's simulator limits the adjuster's rate itself; the robot plant does not
         self.rate_limited_adjuster = not self.is_robot
         self._robot_options(link, direction, ground, q0)
+        margin = (0.005 if self.is_robot else 0.0) if deflection_margin is None else \
+            deflection_margin
+        self.deflection_margin = _check("deflection_margin", margin, 0.0, 0.4999, open_lo=False)
         self._solvers: dict[str, Any] = {}
         self._springs: list[Any] | None = None
         self._objective_fn: Any = None
@@ -350,6 +360,10 @@ class ThrowProblem:
         ddtheta = [f_theta[i] + (coupling[i] * ddq[i] if full else 0.0) for i in range(n)]
         return ca.vertcat(dtheta, dq, ca.vertcat(*dz), ca.vertcat(*ddtheta), ddq)
 
+    def _phi_bound(self, i: int, sigma: Any) -> Any:
+        """The deflection bound of joint i the optimiser keeps: (1 - margin) phi_max."""
+        return (1.0 - self.deflection_margin) * ca_elements.phi_max_expr(self.elements[i], sigma)
+
     def _rigid_rhs(self, ca: Any, x: Any, tau_m: Any) -> Any:
         """The rigid actuator: q = theta, (M(q) + diag(J_theta)) ddq + h = tau_m."""
         n = self.n
@@ -444,7 +458,7 @@ class ThrowProblem:
                 else:
                     speed = xk[3 * n + i]
                     phi = xk[i] - xk[n + i]
-                    pmax = ca_elements.phi_max_expr(self.elements[i], lo[i] + w[i] * xk[2 * n + i])
+                    pmax = self._phi_bound(i, lo[i] + w[i] * xk[2 * n + i])
                     path += [phi - pmax, -phi - pmax]
                 if math.isfinite(dmax[i]):
                     path += [speed / dmax[i] - 1.0, -speed / dmax[i] - 1.0]
@@ -488,7 +502,7 @@ class ThrowProblem:
             for i in range(n):
                 phi = X[i, first:] - X[n + i, first:]
                 sig = lo[i] + wz[i] * X[2 * n + i, first:]
-                pmax = ca_elements.phi_max_expr(self.elements[i], sig)
+                pmax = self._phi_bound(i, sig)
                 g.append(ca.vec(ca.vertcat(phi - pmax, -phi - pmax)))
                 lbg.append(np.full(2 * (N + 1 - first), -np.inf))
                 ubg.append(np.zeros(2 * (N + 1 - first)))

@@ -26,7 +26,8 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     """Registers this sub-command (its options and handler) on ``sub``."""
     p = sub.add_parser("optimize", help="optimal control of explosive motions (throw)")
     osub = p.add_subparsers(dest="problem", required=True, parser_class=type(p))
-    t = osub.add_parser("throw", help="maximal link speed at the horizon (docs/optimal-control.md)")
+    t = osub.add_parser("throw", help="the fastest throw: link or tip speed, or range, at the "
+                        "horizon (docs/optimal-control.md)")
     t.add_argument("--joint", help="built-in joint name or joint file (.toml)")
     t.add_argument("--robot", help="built-in robot name, URDF file or robot file (.toml)")
     t.add_argument("--joints", help="with --robot: one joint for all joints, or a "

@@ -366,6 +366,8 @@ def test_bad_robot_input_exits_2_with_one_line(capsys, tmp_path):
         capsys, ["optimize", "throw", "--joint", "qa_joint", "--direction", "1,0,0"]
     )
     assert "dtheta_max" in _cli_error(capsys, [*base, "--dtheta-max", "-3"])
+    err = _cli_error(capsys, [*base, "--joints", "qbmove", "--q0", "1.5"])
+    assert "infeasible" in err and "joint 1" in err  # the springs cannot hold the arm there
     sim = [
         "simulate",
         "--robot",
@@ -380,3 +382,33 @@ def test_bad_robot_input_exits_2_with_one_line(capsys, tmp_path):
     assert capsys.readouterr().out == ""
     with pytest.raises(ParameterError, match="tip"):
         ThrowProblem(vs.robot("planar_2r"), objective="tip-speed", tip="base")
+
+
+@pytest.mark.slow
+def test_start_against_gravity(tmp_path):
+    """From rest at q0 = (0.3, 0.2) rad the springs hold gravity at the start (tau_i(phi_i,
+    sigma_i) = g_i(q0)), and the replay from the same rest state on the core's plant
+    reproduces the fixed-stiffness optimum (N = 20) within 0.5 %."""
+    q0 = [0.3, 0.2]
+    p = ThrowProblem(vs.robot("planar_2r"), horizon=T, intervals=20, objective="tip-speed", q0=q0)
+    sol = p.solve("fixed")
+    assert sol.converged
+    phi0 = sol.block("theta")[0] - sol.block("q")[0]
+    tau0 = [
+        float(el.torque(f, s)) for el, f, s in zip(p.elements, phi0, sol.sigma_start, strict=True)
+    ]
+    assert tau0 == pytest.approx(load_rigid_body("planar_2r").gravity(q0), rel=1e-8)
+    n = p.intervals
+    f = tmp_path / "commands.csv"
+    commands.write(
+        f,
+        sol.t[:n],
+        sol.block("tau_m"),
+        sol.block("sigma_d"),
+        sol.block("sigma")[:n],
+        suffixes=["_1", "_2"],
+    )
+    rep = commands.replay_robot(p.robot, f, model="reduced", q0=q0)
+    got = p.objective_value(rep["q"][-1], rep["dq"][-1])["value"]
+    print(f"q0 = {q0}: optimiser {sol.value:.6f} m/s, replay {got:.6f}")
+    assert got == pytest.approx(sol.value, rel=5e-3)

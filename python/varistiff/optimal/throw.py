@@ -247,6 +247,7 @@ class ThrowProblem:
         margin = (0.005 if self.is_robot else 0.0) if deflection_margin is None else \
             deflection_margin
         self.deflection_margin = _check("deflection_margin", margin, 0.0, 0.4999, open_lo=False)
+        self._check_start_holds()
         self._solvers: dict[str, Any] = {}
         self._springs: list[Any] | None = None
         self._objective_fn: Any = None
@@ -307,6 +308,22 @@ class ThrowProblem:
                                                          open_lo=False)
         elif ground is not None:
             raise ParameterError("ground is for the distance objective", "ground")
+
+    def _check_start_holds(self) -> None:
+        """An :class:`InfeasibleError` when some joint's spring cannot hold gravity at q0 at
+        any preset (11 presets over the range, the deflection inside its bound)."""
+        for i, el in enumerate(self.elements):
+            g = float(self.g_start[i])
+            if g == 0.0:
+                continue
+            lo, hi = self.sigma_ranges[i]
+            best = max(abs(float(el.torque((1.0 - self.deflection_margin) * el.phi_limit(s),
+                                           s))) for s in np.linspace(lo, hi, 11))
+            if abs(g) > 1.1 * best:  # a margin for a maximum between the presets
+                raise InfeasibleError(
+                    f"the throw problem is infeasible: at q0 = {self.q0.tolist()} joint {i + 1} "
+                    f"must hold g = {g:.4g} N m, its spring gives at most {best:.4g} N m",
+                    "q0", abs(g), None, best)
 
     # ---------------------------------------------------------------- model
     @property
@@ -385,8 +402,9 @@ class ThrowProblem:
         h = ca.dot(up, p) - self.ground
         vz = ca.dot(up, v)
         g = self._g
-        # flight time to the floor, h >= 0; 1e-12 keeps the square root differentiable
-        t_land = (vz + ca.sqrt(vz * vz + 2.0 * g * h + 1e-12)) / g
+        # flight time to the floor, h >= 0 (a constraint); 1e-12 keeps the square root
+        # differentiable, fmax keeps it real where the constraint is still violated
+        t_land = (vz + ca.sqrt(ca.fmax(vz * vz + 2.0 * g * h, 0.0) + 1e-12)) / g
         return ca.dot(d, p) + ca.dot(d, v) * t_land, [h]
 
     def objective_value(self, q: np.ndarray, dq: np.ndarray) -> dict[str, Any]:
@@ -664,7 +682,10 @@ class ThrowProblem:
                 edge = abs(float(el.torque(el.phi_limit(sigma0[i]), sigma0[i])))
                 amp[i] = min(0.3, 0.5 * edge / tmax[i])
                 if self.is_robot and self.g_start[i] != 0.0:
-                    theta0[i] += deflection_for_torque(el, float(self.g_start[i]), sigma0[i])
+                    try:
+                        theta0[i] += deflection_for_torque(el, float(self.g_start[i]), sigma0[i])
+                    except InfeasibleError:  # not at this preset: start at the limit
+                        theta0[i] += math.copysign(el.phi_limit(sigma0[i]), self.g_start[i])
             for _ in range(6):
                 u = np.zeros((2 * n, N))
                 u[:n] = hold[:, None] + (sign * amp)[:, None] * np.where(t < 0.5, -1.0, 1.0)
@@ -678,6 +699,8 @@ class ThrowProblem:
 
     # ---------------------------------------------------------------- solve
     def _violation(self, s: dict[str, Any], w: np.ndarray, g: np.ndarray) -> float:
+        if not (np.all(np.isfinite(w)) and np.all(np.isfinite(g))):
+            return math.inf  # IPOPT stopped at an invalid number: nothing feasible here
         vx = np.maximum(s["lbx"] - w, 0.0).max(initial=0.0)
         vx = max(vx, np.maximum(w - s["ubx"], 0.0).max(initial=0.0))
         vg = np.maximum(s["lbg"] - g, 0.0).max(initial=0.0)

@@ -25,8 +25,9 @@ from varistiff.optimal.throw import ThrowProblem  # noqa: E402
 from varistiff.rigid_body import load_rigid_body, robot_urdf  # noqa: E402
 from varistiff.stepping import Plant  # noqa: E402
 
-#: The issue's benchmark configuration: planar_2r, 0.4 s, N = 100.
-T, N = 0.4, 100
+#: planar_2r over 0.4 s on 30 intervals, as the report's joints: the issue's N = 100 solve
+#: is timed by benchmarks/throw_solve.py, never by a test.
+T, N = 0.4, 30
 ROBOTS = ("planar_2r", "arm7")
 
 
@@ -133,7 +134,7 @@ def test_one_interval_equals_the_core_plant(model):
 
 @pytest.fixture(scope="module")
 def throw2r(tmp_path_factory):
-    """`optimize throw --robot planar_2r --objective tip-speed` at N = 100, timed:
+    """`optimize throw --robot planar_2r --objective tip-speed` at N intervals, timed:
     (problem, summary JSON, output directory, wall time)."""
     out = tmp_path_factory.mktemp("throw_robot") / "opt"
     t0 = time.perf_counter()

@@ -155,3 +155,61 @@ def simulate_scheduled(
     if isinstance(design, SlsqpScheduler):
         rec["designer"] = {"calls": design.calls, "fails": design.fails}
     return rec
+
+
+def simulate_scheduled_passive(
+    scenario: Scenario | None = None,
+    *,
+    integrator: str = "RK4",
+    timestep: float = 1e-4,
+    designer: str | Callable = "analytic",
+) -> dict:
+    """As ``simulate_scheduled``, but the spring is a passive force of MuJoCo's own step
+    (``mjcb_passive``, a Python callback MuJoCo calls at every evaluation of the
+    dynamics): with ``integrator="RK4"`` the spring is inside MuJoCo's RK4 (fourth order),
+    with ``"implicitfast"`` or ``"Euler"`` it is explicit (first order: MuJoCo's implicit
+    step does not see a callback's stiffness). The motor command of controller (12) is
+    held over each control period (``qfrc_applied``), recomputed at 1 kHz.
+
+    Returns arrays t, q, theta at the control instants, ``wall_s``, ``wall_per_sim_s``,
+    ``callbacks`` (spring evaluations).
+    """
+    sc = scenario or Scenario()
+    j = sc.joint
+    design = make_designer(sc, designer)
+    m, d = _model(sc, timestep)
+    m.opt.integrator = getattr(mujoco.mjtIntegrator, f"mjINT_{integrator.upper()}")
+    n, sub = _steps(sc, timestep)
+    nrec = n // sub + 1
+    rec = {k: np.empty(nrec) for k in ("t", "theta", "q", "dtheta", "dq", "u")}
+    sig, k_s, rho, R = j.sigma, j.k_s, j.rho, j.R
+    calls = [0]
+
+    def passive(_m, dd) -> None:
+        tau = spring(dd.qpos[0] - dd.qpos[1], sig, k_s, rho, R)[0]
+        dd.qfrc_passive[0] -= tau
+        dd.qfrc_passive[1] += tau
+        calls[0] += 1
+
+    qpos, qvel, frc = d.qpos, d.qvel, d.qfrc_applied
+    step = mujoco.mj_step
+    previous = mujoco.get_mjcb_passive()
+    mujoco.set_mjcb_passive(passive)
+    try:
+        t_wall = time.perf_counter()
+        for k in range(nrec):
+            t = k * sc.dt_control
+            x = (qpos[0], qpos[1], qvel[0], qvel[1])
+            u = control_law(x, t, sc, design)[0]
+            rec["t"][k] = t
+            rec["theta"][k], rec["q"][k], rec["dtheta"][k], rec["dq"][k] = x
+            rec["u"][k] = u
+            if k == nrec - 1:
+                break
+            frc[0] = u
+            step(m, d, nstep=sub)
+        wall = time.perf_counter() - t_wall
+    finally:
+        mujoco.set_mjcb_passive(previous)
+    rec.update(wall_s=wall, wall_per_sim_s=wall / sc.duration, callbacks=calls[0])
+    return rec

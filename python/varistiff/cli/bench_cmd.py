@@ -1,5 +1,6 @@
-"""``varistiff bench [--json] [--quick] [--clock cpu|wall]``: varistiff against the SciPy,
-python-control and MuJoCo baselines of ``benchmarks/`` (run from the root of a clone).
+"""``varistiff bench [--json] [--quick] [--clock cpu|wall] [--precision]``: varistiff against
+the SciPy, python-control and MuJoCo baselines of ``benchmarks/`` (run from the root of a
+clone). ``--precision``: the work-precision benchmark instead (:mod:`varistiff.bench_precision`).
 
 Agreement checks come first; the exit status is 1 when one fails (the timings are still
 printed, flagged). ``--json`` prints the whole result as one JSON object on stdout.
@@ -10,7 +11,8 @@ from __future__ import annotations
 import argparse
 import sys
 
-from varistiff import bench, bench_arm
+from varistiff import bench, bench_arm, bench_precision
+from varistiff.errors import ParameterError
 
 from ._common import dumps
 
@@ -40,6 +42,13 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
         action="store_true",
         help="skip the arm benchmark (arm7 with VSA joints against Pinocchio and MuJoCo loops)",
     )
+    p.add_argument(
+        "--precision",
+        action="store_true",
+        help="the work-precision benchmark instead: error against a reference and cost per "
+        "simulated second of our RK4 and adaptive integrators, SciPy DOP853/Radau/LSODA and "
+        "MuJoCo, with the ratios at equal error (--quick: ~30 s)",
+    )
     p.set_defaults(func=_run)
 
 
@@ -47,12 +56,24 @@ def _run(args: argparse.Namespace) -> int:
     from rich.console import Console
 
     err = Console(stderr=True)
+    if args.precision and args.no_arm:
+        raise ParameterError(
+            "--no-arm belongs to the default bench; --precision runs its own cases", "no_arm"
+        )
     bench.import_compare()  # before any output: one line and exit 2 outside a clone
 
     def progress(msg: str) -> None:
         if not args.json:
             err.print(f"[dim]{msg}...[/]")
 
+    if args.precision:
+        res = bench_precision.run(quick=args.quick, clock=args.clock, progress=progress)
+        if args.json:
+            print(dumps(res))
+        else:
+            bench_precision.print_report(res)
+        sys.stdout.flush()
+        return 0
     res = bench.run(quick=args.quick, clock=args.clock, progress=progress)
     if not args.no_arm:
         progress("arm7 against Pinocchio and MuJoCo loops")

@@ -338,6 +338,8 @@ def ratios(cases: dict) -> dict:
             _is("mujoco implicitfast"), _is("ours"), 0.0, None)
         add(f"single joint {p} % step: default rk4 10 kHz / ours adaptive (<= 1e-8 rad)", c,
             default, _is("ours adaptive"), 1e-8, 3.0 if main else None)
+        add(f"single joint {p} % step: default rk4 10 kHz / ours, any integrator (<= 1e-8 rad)",
+            c, default, _is("ours"), 1e-8, None)
     add("single joint free oscillation: SciPy DOP853 / ours at equal error (<= 1e-8 rad)",
         "joint_free", _is("scipy DOP853"), _is("ours"), 1e-8, None)
     add("planar_2r free swing: SciPy DOP853 / ours at equal error (<= 1e-8 rad)",
@@ -348,6 +350,8 @@ def ratios(cases: dict) -> dict:
         default, _is("ours adaptive"), 1e-6, None)
     add("arm7 move: default rk4 10 kHz / ours adaptive (<= 1e-6 rad)", "arm7_move", default,
         _is("ours adaptive"), 1e-6, 4.0)
+    add("arm7 move: default rk4 10 kHz / ours, any integrator (<= 1e-6 rad)", "arm7_move",
+        default, _is("ours"), 1e-6, None)
     return out
 
 

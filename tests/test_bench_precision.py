@@ -35,6 +35,12 @@ def _cli(*args: str) -> subprocess.CompletedProcess:
                           capture_output=True, text=True, timeout=300, cwd=ROOT)
 
 
+def _baselines_on_path() -> None:
+    """``benchmarks.baselines`` importable (without ``benchmarks.compare``'s imports)."""
+    if str(ROOT) not in sys.path:
+        sys.path.insert(0, str(ROOT))
+
+
 @pytest.fixture(scope="module")
 def quick_json() -> dict:
     p = _cli("--precision", "--quick", "--json")
@@ -76,8 +82,9 @@ def test_quick_json_has_every_section_and_ratio(quick_json):
 def test_errors_shrink_with_the_tolerance_on_the_joint():
     """A physics check: the joint released from 0.2 rad with the controller off, logged at
     10 Hz so the tolerance sets the step."""
-    bench.import_compare()
-    case = bench_precision.joint_free(quick=True, repeats=1, say=lambda _m: None)
+    _baselines_on_path()
+    case = bench_precision.joint_free(quick=True, repeats=1, say=lambda _m: None,
+                                      scipy_runs=[("DOP853", t) for t in (1e-5, 1e-7, 1e-9)])
     for family in ("ours adaptive", "scipy DOP853"):
         rows = sorted((r for r in case["rows"] if r["family"] == family),
                       key=lambda r: -float(r["setting"].split()[-1]))
@@ -93,8 +100,9 @@ def test_errors_shrink_with_the_tolerance_on_the_joint():
 
 def test_errors_shrink_with_the_tolerance_on_the_2r_free_swing():
     pytest.importorskip("pinocchio")
-    bench.import_compare()
-    case = bench_precision.planar_2r_free(quick=True, repeats=1, say=lambda _m: None)
+    _baselines_on_path()
+    case = bench_precision.planar_2r_free(quick=True, repeats=1, say=lambda _m: None,
+                                          scipy_runs=[("DOP853", 1e-7)])
     rows = sorted((r for r in case["rows"] if r["family"] == "ours adaptive"),
                   key=lambda r: -float(r["setting"].split()[-1]))
     errs = [r["error"] for r in rows]

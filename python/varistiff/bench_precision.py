@@ -172,7 +172,9 @@ def joint_step(preset: float, quick: bool, repeats: int, say) -> dict:
     }
 
 
-def joint_free(quick: bool, repeats: int, say) -> dict:
+def joint_free(quick: bool, repeats: int, say, scipy_runs=None) -> dict:
+    """The open-loop joint case; ``scipy_runs``: (method, tol) pairs instead of the
+    defaults."""
     from benchmarks.baselines import free_swing
     from benchmarks.baselines.model import Joint
 
@@ -193,8 +195,9 @@ def joint_free(quick: bool, repeats: int, say) -> dict:
     tols = (1e-5, 1e-7, 1e-9) if quick else (1e-5, 1e-7, 1e-9, 1e-11)
     rows = _ours_rows(ours, 0, q_ref, duration,
                       _ours_settings(quick, rates=(10000.0, 1000.0), tols=tols), repeats)
-    runs = [("DOP853", t) for t in tols] + ([("Radau", 1e-7), ("LSODA", 1e-7)] if quick else [
-        ("Radau", 1e-6), ("Radau", 1e-9), ("LSODA", 1e-6), ("LSODA", 1e-9)])
+    runs = scipy_runs or [("DOP853", t) for t in tols] + (
+        [("Radau", 1e-7), ("LSODA", 1e-7)] if quick else
+        [("Radau", 1e-6), ("Radau", 1e-9), ("LSODA", 1e-6), ("LSODA", 1e-9)])
     for method, tol in runs:
         q, cost, nfev = free_swing.joint_free(bj, phi0, t_eval, method, tol, tol, _now)
         rows.append(_row(f"scipy {method}", f"{method} tol {tol:g}", _err(q, q_ref), cost,
@@ -208,7 +211,8 @@ def joint_free(quick: bool, repeats: int, say) -> dict:
     }
 
 
-def planar_2r_free(quick: bool, repeats: int, say) -> dict:
+def planar_2r_free(quick: bool, repeats: int, say, scipy_runs=None) -> dict:
+    """The 2R free swing; ``scipy_runs``: (method, tol) pairs instead of the defaults."""
     from benchmarks.baselines import free_swing
 
     say("planar_2r, controller off, free swing")
@@ -238,9 +242,10 @@ def planar_2r_free(quick: bool, repeats: int, say) -> dict:
     tols = (1e-5, 1e-7, 1e-9) if quick else (1e-5, 1e-7, 1e-9, 1e-11)
     rows = _ours_rows(ours, 2, q_ref, duration,
                       _ours_settings(quick, rates=(10000.0, 1000.0), tols=tols), repeats)
-    runs = [("DOP853", 1e-7), ("Radau", 1e-7), ("LSODA", 1e-7)] if quick else [
-        ("DOP853", 1e-5), ("DOP853", 1e-7), ("DOP853", 1e-9), ("Radau", 1e-6),
-        ("Radau", 1e-9), ("LSODA", 1e-6), ("LSODA", 1e-9)]
+    runs = scipy_runs or (
+        [("DOP853", 1e-7), ("Radau", 1e-7), ("LSODA", 1e-7)] if quick else
+        [("DOP853", 1e-5), ("DOP853", 1e-7), ("DOP853", 1e-9), ("Radau", 1e-6),
+         ("Radau", 1e-9), ("LSODA", 1e-6), ("LSODA", 1e-9)])
     for method, tol in runs:
         q, cost, nfev = free_swing.planar_2r_free(str(robot.urdf), float(p["k"]),
                                                   float(p["J_theta"]), q0, t_eval, method,

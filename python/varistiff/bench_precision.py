@@ -480,3 +480,58 @@ def print_report(res: dict, console=None) -> None:
                   escape(f"{v['other']} / {v['ours']}"), goal, met)
     con.print(t)
     con.print(f"total {res['total_wall_s']:.1f} s")
+
+
+_STYLE = {  # family: (colour, marker)
+    "ours rk4": ("tab:blue", "o"),
+    "ours adaptive": ("tab:green", "s"),
+    "scipy DOP853": ("tab:red", "^"),
+    "scipy Radau": ("tab:purple", "v"),
+    "scipy LSODA": ("tab:pink", "<"),
+    "mujoco RK4": ("tab:orange", "D"),
+    "mujoco implicitfast": ("tab:brown", "x"),
+    "mujoco Euler": ("tab:gray", "+"),
+}
+
+
+def figure(res: dict):
+    """The work-precision diagram of :func:`run`'s result: per case, error (max over the
+    ticks) against cost per simulated second, log-log, one marker per run (errors below
+    1e-16 drawn at 1e-16). Returns a matplotlib Figure."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    cases = [(k, c) for k, c in res["cases"].items() if c.get("rows")]
+    ncol = 3
+    nrow = -(-len(cases) // ncol)
+    fig, axes = plt.subplots(nrow, ncol, figsize=(4.2 * ncol, 3.4 * nrow), squeeze=False)
+    seen: dict[str, Any] = {}
+    for ax, (name, c) in zip(axes.flat, cases, strict=False):
+        fams: dict[str, list] = {}
+        for r in c["rows"]:
+            fams.setdefault(r["family"], []).append(r)
+        for fam, rows in fams.items():
+            rows = sorted(rows, key=lambda r: (-r["error"], r["cost_per_sim_s"]))
+            colour, marker = _STYLE.get(fam, ("black", "."))
+            (h,) = ax.plot([r["cost_per_sim_s"] for r in rows],
+                           [max(r["error"], 1e-16) for r in rows], marker=marker, color=colour,
+                           linestyle="-" if fam.startswith("ours") else ":", label=fam)
+            seen.setdefault(fam, h)
+        ax.set_xscale("log")
+        ax.set_yscale("log")
+        ax.set_title(name, fontsize=10)
+        ax.set_xlabel("CPU s per simulated s" if res["settings"]["clock"] == "cpu"
+                      else "wall s per simulated s")
+        ax.set_ylabel("max |q - q_ref| (rad)")
+        ax.grid(True, which="major", alpha=0.3)
+    for ax in list(axes.flat)[len(cases):]:
+        ax.axis("off")
+    m = res["machine"]
+    fig.legend(list(seen.values()), list(seen), loc="lower center", ncol=min(len(seen), 8),
+               fontsize=8)
+    fig.suptitle(f"work precision (varistiff {m['varistiff']}, {m['cores_usable']} cores, "
+                 f"load average {m['loadavg_1min']:.1f})", fontsize=11)
+    fig.tight_layout(rect=(0, 0.06, 1, 0.96))
+    return fig

@@ -49,6 +49,11 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
         "simulated second of our RK4 and adaptive integrators, SciPy DOP853/Radau/LSODA and "
         "MuJoCo, with the ratios at equal error (--quick: ~30 s)",
     )
+    p.add_argument(
+        "--plot",
+        metavar="FILE",
+        help="with --precision: also write the work-precision diagram (PNG, SVG or PDF)",
+    )
     p.set_defaults(func=_run)
 
 
@@ -60,6 +65,8 @@ def _run(args: argparse.Namespace) -> int:
         raise ParameterError(
             "--no-arm belongs to the default bench; --precision runs its own cases", "no_arm"
         )
+    if args.plot and not args.precision:
+        raise ParameterError("--plot needs --precision (the work-precision diagram)", "plot")
     bench.import_compare()  # before any output: one line and exit 2 outside a clone
 
     def progress(msg: str) -> None:
@@ -72,6 +79,8 @@ def _run(args: argparse.Namespace) -> int:
             print(dumps(res))
         else:
             bench_precision.print_report(res)
+        if args.plot:
+            bench_precision.figure(res).savefig(args.plot, dpi=110)
         sys.stdout.flush()
         return 0
     res = bench.run(quick=args.quick, clock=args.clock, progress=progress)

@@ -74,6 +74,8 @@ def test_quick_json_has_every_section_and_ratio(quick_json):
         assert v["met"] in (True, False, None)
         if v["target"] is not None and v["value"] is not None:
             assert v["met"] is (v["value"] >= v["target"])
+    fig = bench_precision.figure(quick_json)  # the diagram draws every case
+    assert sum(1 for ax in fig.axes if ax.lines) == len(CASES)
     # the references agree with the independent checks far below the errors compared
     for name in ("joint_step_100", "joint_step_10", "planar_2r_move", "arm7_move"):
         assert quick_json["cases"][name]["reference_check"]["value"] < 1e-10, name
@@ -134,7 +136,7 @@ def test_equal_error_takes_the_cheapest_run_at_or_below_the_target():
 
 @pytest.mark.parametrize(
     "args", [["--precision", "--no-arm"], ["--precision", "--clock", "bogus"],
-             ["--precision", "--quick", "extra"]]
+             ["--precision", "--quick", "extra"], ["--plot", "wp.png"]]
 )
 def test_bad_option_combinations_exit_2_with_one_line(args, capsys):
     with pytest.raises(SystemExit) as exc:  # argparse errors exit; ours return 2

@@ -114,6 +114,8 @@ def _ours_rows(run: Callable[..., Any], n: int, ref: np.ndarray, duration: float
 
 # ---------- cases --------------------------------------------------------------------------
 def joint_step(preset: float, quick: bool, repeats: int, say) -> dict:
+    """The closed-loop joint case at ``preset`` (fraction of the sigma range): our rows,
+    SciPy per control period, MuJoCo from Python, against SciPy DOP853 at 1e-13."""
     from benchmarks.baselines import mujoco_joint, scipy_closed_loop
     from benchmarks.baselines.model import Joint, Scenario
 
@@ -267,6 +269,8 @@ def planar_2r_free(quick: bool, repeats: int, say, scipy_runs=None) -> dict:
 
 
 def robot_move(name: str, quick: bool, repeats: int, say) -> dict:
+    """The step move of robot ``name`` (default joints and controller): our rows against
+    our adaptive integrator at 1e-12, cross-checked with our RK4 at 20-50 kHz."""
     say(f"{name}, step move: reference (ours adaptive at 1e-12)")
     duration = {"planar_2r": (1.5, 3.0), "arm7": (2.0, 10.0)}[name][0 if quick else 1]
     robot = vs.robot(name)

@@ -452,8 +452,8 @@ def print_report(res: dict, console=None) -> None:
     m = res["machine"]
     con.print(
         f"[bold]machine[/]: {m['cpu']}, {m['cores_logical']} logical cores "
-        f"({m['cores_usable']} usable), load average {m['loadavg_1min']:.2f} "
-        f"(end {m['loadavg_1min_end']:.2f}); {res['settings']['clock']} clock; Python "
+        f"({m['cores_usable']} usable), load average {m['loadavg_1min'] or 0:.2f} "
+        f"(end {m['loadavg_1min_end'] or 0:.2f}); {res['settings']['clock']} clock; Python "
         f"{m['python']}, scipy {m['scipy']}, mujoco {m['mujoco']}, varistiff {m['varistiff']}"
     )
     for name, c in res["cases"].items():
@@ -536,6 +536,6 @@ def figure(res: dict):
     fig.legend(list(seen.values()), list(seen), loc="lower center", ncol=min(len(seen), 8),
                fontsize=8)
     fig.suptitle(f"work precision (varistiff {m['varistiff']}, {m['cores_usable']} cores, "
-                 f"load average {m['loadavg_1min']:.1f})", fontsize=11)
+                 f"load average {m['loadavg_1min'] or 0:.1f})", fontsize=11)
     fig.tight_layout(rect=(0, 0.06, 1, 0.96))
     return fig

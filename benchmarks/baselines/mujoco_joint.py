@@ -13,6 +13,8 @@ Euler integrator advances the state.
 ``simulate_pd``: motor PD u = kp (q_d - theta) - kd theta', recomputed every 10 kHz step.
 ``simulate_scheduled``: controller (12) with per-step gain design, recomputed every 10th step
 (1 kHz ZOH), exactly the law of ``scipy_closed_loop.control_law``.
+``simulate_scheduled_passive``: the same controller with the spring inside MuJoCo's step
+(``mjcb_passive``), so MuJoCo's RK4 integrates it to fourth order.
 """
 
 from __future__ import annotations

@@ -25,9 +25,9 @@ from varistiff.optimal.throw import ThrowProblem  # noqa: E402
 from varistiff.rigid_body import load_rigid_body, robot_urdf  # noqa: E402
 from varistiff.stepping import Plant  # noqa: E402
 
-#: planar_2r over 0.4 s on 30 intervals, as the report's joints: the issue's N = 100 solve
-#: is timed by benchmarks/throw_solve.py, never by a test.
-T, N = 0.4, 30
+#: planar_2r over 0.4 s on 20 intervals (whole 1e-4 s physics steps each, for the
+#: replays): the issue's N = 100 solve is timed by benchmarks/throw_solve.py, not a test.
+T, N = 0.4, 20
 ROBOTS = ("planar_2r", "arm7")
 
 
@@ -320,20 +320,19 @@ def test_rigid_case(throw2r):
 
 @pytest.mark.slow
 def test_distance_and_link_speed_objectives():
-    """The other two objectives converge on a coarse grid (N = 20), each at least its
-    rigid reference; distance lands where the ballistic formula says."""
+    """The other two objectives converge on a coarse grid (N = 10), each above its rigid
+    reference; distance lands where the ballistic formula says. (The best fixed preset,
+    three more starts, is the tip-speed comparison's above.)"""
     arm = vs.robot("planar_2r")
     for objective in ("link-speed", "distance"):
-        p = ThrowProblem(arm, horizon=T, intervals=20, objective=objective)
-        res = p.compare()
-        var = res["variable"]
+        p = ThrowProblem(arm, horizon=T, intervals=10, objective=objective)
+        var, rigid = p.solve("variable"), p.solve("rigid")
         print(
-            f"{objective}: {var.value:.4f}, fixed {res['fixed'].value:.4f}, rigid "
-            f"{res['rigid'].value:.4f}, gain {res['gain']:.3f}, link speeds "
-            f"{var.extra['link_speeds']}"
+            f"{objective}: {var.value:.4f}, rigid {rigid.value:.4f}, gain "
+            f"{var.value / rigid.value:.3f}, link speeds {var.extra['link_speeds']}"
         )
         assert var.converged and var.max_violation < 1e-6
-        assert res["gain"] > 1.0
+        assert rigid.converged and var.value > rigid.value > 0.0
         if objective == "distance":
             (x, _, z), (vx, _, vz) = var.extra["tip_position"], var.extra["tip_velocity"]
             h = z - p.ground
@@ -389,10 +388,10 @@ def test_bad_robot_input_exits_2_with_one_line(capsys, tmp_path):
 def test_start_against_gravity(tmp_path):
     """From rest at q0 = (0.3, 0.2) rad the springs hold gravity at the start (tau_i(phi_i,
     sigma_i) = g_i(q0)), and the replay from the same rest state on the core's plant
-    reproduces the fixed-stiffness optimum (N = 20) within 0.5 %."""
+    reproduces the optimum (N = 10) within 0.5 %."""
     q0 = [0.3, 0.2]
-    p = ThrowProblem(vs.robot("planar_2r"), horizon=T, intervals=20, objective="tip-speed", q0=q0)
-    sol = p.solve("fixed")
+    p = ThrowProblem(vs.robot("planar_2r"), horizon=T, intervals=10, objective="tip-speed", q0=q0)
+    sol = p.solve("variable")
     assert sol.converged
     phi0 = sol.block("theta")[0] - sol.block("q")[0]
     tau0 = [

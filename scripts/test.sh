@@ -104,4 +104,6 @@ join "C ABI examples, valgrind"
 join "wheel"
 phase "waiting for the C examples and the wheel"
 echo "=== before pytest: $((SECONDS - t_all)) s"
-"$PY" -m pytest tests -n "${PYTEST_WORKERS:-auto}" -p no:cacheprovider --durations=30
+# loadgroup: a module marked xdist_group (a costly module-scoped fixture) runs on one worker
+"$PY" -m pytest tests -n "${PYTEST_WORKERS:-auto}" --dist loadgroup -p no:cacheprovider \
+    --durations=30

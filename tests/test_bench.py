@@ -10,6 +10,10 @@ from pathlib import Path
 
 import pytest
 
+# one xdist worker runs this module (scripts/test.sh: --dist loadgroup), so that its
+# module-scoped fixture is computed once, not once per worker
+pytestmark = pytest.mark.xdist_group("test_bench")
+
 ROOT = Path(__file__).resolve().parents[1]
 
 for mod in ("scipy", "control", "mujoco"):

@@ -20,6 +20,10 @@ for mod in ("scipy", "mujoco"):
 from varistiff import bench, bench_precision  # noqa: E402
 from varistiff.cli import main  # noqa: E402
 
+# one xdist worker runs this module (scripts/test.sh: --dist loadgroup), so that its
+# module-scoped fixture is computed once, not once per worker
+pytestmark = pytest.mark.xdist_group("test_bench_precision")
+
 CASES = ("joint_step_100", "joint_step_10", "joint_free", "planar_2r_free", "planar_2r_move",
          "arm7_move")
 TARGETS = (

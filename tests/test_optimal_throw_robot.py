@@ -25,6 +25,10 @@ from varistiff.optimal.throw import ThrowProblem  # noqa: E402
 from varistiff.rigid_body import load_rigid_body, robot_urdf  # noqa: E402
 from varistiff.stepping import Plant  # noqa: E402
 
+# one xdist worker runs this module (scripts/test.sh: --dist loadgroup), so that its
+# module-scoped fixture is computed once, not once per worker
+pytestmark = pytest.mark.xdist_group("test_optimal_throw_robot")
+
 #: planar_2r over 0.4 s on 20 intervals (whole 1e-4 s physics steps each, for the
 #: replays): the issue's N = 100 solve is timed by benchmarks/throw_solve.py, not a test.
 T, N = 0.4, 20

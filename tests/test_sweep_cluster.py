@@ -22,6 +22,10 @@ from varistiff.sweep import robustness_kind as RK
 
 from .sweep_cluster import DaskCluster, kill_group, sweep_process, wait_for_parts
 
+# one xdist worker runs this module (scripts/test.sh: --dist loadgroup), so that its
+# module-scoped fixture is computed once, not once per worker
+pytestmark = pytest.mark.xdist_group("test_sweep_cluster")
+
 pytest.importorskip("distributed")
 
 # 36 cases of 12 s each (~1 s of simulation on one core in all): long enough to be

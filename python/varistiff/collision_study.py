@@ -55,7 +55,6 @@ from varistiff import robustness as RB
 from varistiff.errors import (
     ParameterError,
     SimulationError,
-    SimulationInterrupted,
     VaristiffError,
 )
 from varistiff.observer import DEFAULT_GAIN, REACTIONS, Observer
@@ -420,8 +419,6 @@ class CollisionPhysics:
         opts = study.robustness
         digest = study.digest()
         ctrl = _controller(self.system, dict(opts.controllers)[opts.controllers[0][0]])
-        outcomes: list = []
-        stopped = False
         with (
             warnings.catch_warnings(),
             tempfile.TemporaryDirectory(prefix="varistiff-collision-") as tmpdir,
@@ -440,23 +437,9 @@ class CollisionPhysics:
 
             with ThreadPoolExecutor(max_workers=max(1, min(RR._threads(), len(cases)))) as pool:
                 futures = [pool.submit(one, c) for c in cases]
-                for f in futures:
-                    try:
-                        m = f.result()
-                    except SimulationInterrupted:
-                        outcomes.append(None)
-                        stopped = True
-                        continue
-                    except VaristiffError as exc:
-                        nan = dict.fromkeys(METRICS, math.nan)
-                        outcomes.append(
-                            RK.Outcome({**nan, "stable": False}, False, str(exc),
-                                       type(exc).__name__)
-                        )  # fmt: skip
-                        continue
-                    m, err = m
-                    outcomes.append(RK.Outcome(m, bool(m["stable"]), err))
-        return outcomes, stopped
+                return RR.collect_outcomes(
+                    futures, METRICS, lambda r: RK.Outcome(r[0], bool(r[0]["stable"]), r[1])
+                )
 
     def summary(self, rows: list[dict], study, partial: bool = False) -> dict[str, Any]:
         """The study's figures from its case rows (:func:`summarise`)."""

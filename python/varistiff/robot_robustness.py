@@ -370,8 +370,6 @@ class RobotPhysics:
         nominal = nominal_robot(study)
         draws = _draws(study.draws, nominal.n, study.seed, opts.sources)
         ctrls = dict(opts.controllers)
-        outcomes: list = []
-        stopped = False
         # the filter for every thread of the pool (each thread's own catch_warnings
         # would restore the filters of another one's start while it runs)
         with (
@@ -395,25 +393,37 @@ class RobotPhysics:
                     )
                     for c in cases
                 ]
-                for f in futures:
-                    try:
-                        r = f.result()
-                    except SimulationInterrupted:
-                        outcomes.append(None)
-                        stopped = True
-                        continue
-                    except VaristiffError as exc:
-                        nan = dict.fromkeys(_NAN_METRICS, math.nan)
-                        outcomes.append(
-                            RK.Outcome(
-                                {**nan, "stable": False}, False, str(exc), type(exc).__name__
-                            )
-                        )
-                        continue
-                    outcomes.append(
-                        RK.Outcome(metrics(r, opts.scenario), bool(r.completed), r.error, result=r)
-                    )
-        return outcomes, stopped
+                return collect_outcomes(
+                    futures,
+                    _NAN_METRICS,
+                    lambda r: RK.Outcome(
+                        metrics(r, opts.scenario), bool(r.completed), r.error, result=r
+                    ),
+                )
+
+
+def collect_outcomes(futures, nan_metrics, outcome) -> tuple[list, bool]:
+    """(outcome per future, in order, and whether any was interrupted) of a pool's cases:
+    ``outcome(result)`` for a finished one, None for an interrupted one, and a failed
+    :class:`~varistiff.sweep.robustness_kind.Outcome` (``nan_metrics`` NaN) naming the
+    error of one whose run raised."""
+    outcomes: list = []
+    stopped = False
+    for f in futures:
+        try:
+            r = f.result()
+        except SimulationInterrupted:
+            outcomes.append(None)
+            stopped = True
+            continue
+        except VaristiffError as exc:
+            nan = dict.fromkeys(nan_metrics, math.nan)
+            outcomes.append(
+                RK.Outcome({**nan, "stable": False}, False, str(exc), type(exc).__name__)
+            )
+            continue
+        outcomes.append(outcome(r))
+    return outcomes, stopped
 
 
 #: The robot's physics, registered for the robustness kind.

@@ -198,26 +198,17 @@ impl JointStepper {
     pub fn advance(&mut self, tau_theta: f64, sigma_d: f64, duration: f64) -> Result<()> {
         finite("tau_theta", tau_theta)?;
         finite("sigma_d", sigma_d)?;
-        if self.dopri.is_some() {
-            return self.advance_adaptive(tau_theta, sigma_d, duration);
+        if let Some(mut dopri) = self.dopri.take() {
+            let r = self.advance_adaptive(&mut dopri, tau_theta, sigma_d, duration);
+            self.dopri = Some(dopri);
+            return r;
         }
         let n_steps = steps_of(duration, self.config.physics_dt)?;
+        let (t, inputs, mut y) = self.apply_command(tau_theta, sigma_d);
         let plant = &self.plant;
         let h = self.config.physics_dt;
-        let t = self.time();
         let dist = self.disturbance;
-        self.w_in += plant.apply_setpoint(&mut self.state, sigma_d);
-        let inputs = Inputs {
-            tau_theta,
-            sigma_d,
-            tau_ext: dist.torque(t, self.state.q, self.state.dq),
-        };
-        self.inputs = inputs;
         let sigma_dynamic = plant.sigma_is_dynamic();
-        let mut y = [0.0; N];
-        y[..6].copy_from_slice(&self.state.to_array());
-        y[6] = self.e_diss;
-        y[7] = self.w_in;
         // the simulator's right-hand side
         let mut rhs = |ts: f64, y: &[f64; N], o: &mut [f64; N]| -> Result<()> {
             joint_rhs(plant, &dist, &inputs, ts, y, o)
@@ -265,11 +256,35 @@ impl JointStepper {
 }
 
 impl JointStepper {
-    /// [`Self::advance`] under `Integrator::Adaptive`: the simulator's control period with
-    /// the adaptive pair (steps landing on the end of `duration` and on the disturbance's
-    /// edges inside it, contacts located as events). `duration`: s, > 0 and at most
-    /// [`MAX_STEPS_PER_ADVANCE`] physics steps long.
-    fn advance_adaptive(&mut self, tau_theta: f64, sigma_d: f64, duration: f64) -> Result<()> {
+    /// The command at the current instant, as the simulator applies it: the adjuster's
+    /// set-point (its potential change booked as input work) and the held inputs, tau_ext
+    /// from the disturbance now. Returns the time, the inputs and the augmented state.
+    fn apply_command(&mut self, tau_theta: f64, sigma_d: f64) -> (f64, Inputs, [f64; N]) {
+        let t = self.time();
+        self.w_in += self.plant.apply_setpoint(&mut self.state, sigma_d);
+        self.inputs = Inputs {
+            tau_theta,
+            sigma_d,
+            tau_ext: self.disturbance.torque(t, self.state.q, self.state.dq),
+        };
+        let mut y = [0.0; N];
+        y[..6].copy_from_slice(&self.state.to_array());
+        y[6] = self.e_diss;
+        y[7] = self.w_in;
+        (t, self.inputs, y)
+    }
+
+    /// [`Self::advance`] under `Integrator::Adaptive` with the pair's workspace `dopri`:
+    /// the simulator's control period (steps landing on the end of `duration` and on the
+    /// disturbance's edges inside it, contacts located as events). `duration`: s, > 0 and
+    /// at most [`MAX_STEPS_PER_ADVANCE`] physics steps long.
+    fn advance_adaptive(
+        &mut self,
+        dopri: &mut Dopri5<[f64; N]>,
+        tau_theta: f64,
+        sigma_d: f64,
+        duration: f64,
+    ) -> Result<()> {
         let longest = MAX_STEPS_PER_ADVANCE as f64 * self.config.physics_dt;
         if !(duration > 0.0 && duration <= longest) {
             return Err(VsaError::Invalid {
@@ -278,22 +293,11 @@ impl JointStepper {
                 valid: "> 0 s and at most 100000 physics steps (adaptive integrator)",
             });
         }
-        let t = self.time();
         let mut clock = self.clock;
         clock.tick(duration);
         let t_next = clock.time();
+        let (t, inputs, mut y) = self.apply_command(tau_theta, sigma_d);
         let dist = self.disturbance;
-        self.w_in += self.plant.apply_setpoint(&mut self.state, sigma_d);
-        let inputs = Inputs {
-            tau_theta,
-            sigma_d,
-            tau_ext: dist.torque(t, self.state.q, self.state.dq),
-        };
-        self.inputs = inputs;
-        let mut y = [0.0; N];
-        y[..6].copy_from_slice(&self.state.to_array());
-        y[6] = self.e_diss;
-        y[7] = self.w_in;
         // the first stage: the tick's derivative under the new inputs, as the simulator's
         let mut d_tick = [0.0; N];
         joint_rhs(&self.plant, &dist, &inputs, t, &y, &mut d_tick)?;
@@ -305,11 +309,6 @@ impl JointStepper {
             in_stop: self.in_stop,
             end_stop_hits: self.end_stop_hits,
         };
-        let dopri = self.dopri.as_mut().ok_or(VsaError::Invalid {
-            name: "integrator",
-            value: 2.0,
-            valid: "adaptive (its workspace is made at the reset)",
-        })?;
         let r = advance_period(&mut sys, dopri, t, t_next, &mut y, &d_tick);
         (self.in_stop, self.end_stop_hits) = (sys.in_stop, sys.end_stop_hits);
         // y is the last accepted step's end, also on an error

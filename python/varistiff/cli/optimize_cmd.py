@@ -8,6 +8,7 @@ Writes DIR/commands.csv (replay it with ``varistiff simulate --controller none
 from __future__ import annotations
 
 import argparse
+import inspect
 from pathlib import Path
 
 import numpy as np
@@ -21,6 +22,9 @@ from varistiff.robot import robot
 from ._common import dumps, finite_float
 from .simulate_robot_cmd import joints_arg
 
+#: The problem's own defaults (horizon, intervals, model, objective): read, not repeated.
+_DEFAULT = {k: v.default for k, v in inspect.signature(ThrowProblem).parameters.items()}
+
 
 def add_parser(sub: argparse._SubParsersAction) -> None:
     """Registers this sub-command (its options and handler) on ``sub``."""
@@ -32,11 +36,14 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     t.add_argument("--robot", help="built-in robot name, URDF file or robot file (.toml)")
     t.add_argument("--joints", help="with --robot: one joint for all joints, or a "
                    "comma-separated list, one per joint (default the robot's, else vs_joint)")
-    t.add_argument("--horizon", type=finite_float("--horizon"), default=0.4, help="T (s)")
+    t.add_argument("--horizon", type=finite_float("--horizon"), default=_DEFAULT["horizon"],
+                   help="T (s)")
     # free text, checked by the problem: an unknown objective is one line, exit 2
-    t.add_argument("--objective", default="link-speed", help=f"one of {', '.join(OBJECTIVES)}")
-    t.add_argument("--model", default="reduced", help=f"one of {', '.join(MODELS)}")
-    t.add_argument("--intervals", type=int, default=100, help="N, piecewise constant controls")
+    t.add_argument("--objective", default=_DEFAULT["objective"],
+                   help=f"one of {', '.join(OBJECTIVES)}")
+    t.add_argument("--model", default=_DEFAULT["model"], help=f"one of {', '.join(MODELS)}")
+    t.add_argument("--intervals", type=int, default=_DEFAULT["intervals"],
+                   help="N, piecewise constant controls")
     t.add_argument("--tau-max", type=finite_float("--tau-max"), default=None,
                    help="motor torque limit (N m; default the joint's tau_theta_max)")
     t.add_argument("--dtheta-max", type=float, default=None,

@@ -178,3 +178,30 @@ def test_total_stiffness_mode_holds_the_link_and_gives_k_tot_against_a_load():
     loaded = vs.simulate("qa_joint", spec, disturbance=vs.ConstantTorque(tau_ext, t0=1.0), **common)
     deflection = loaded.q[-1] - free.q[-1]
     assert deflection == pytest.approx(tau_ext / k_tot, rel=0.01)
+
+
+def test_the_converted_default_configs_are_each_runs_own():
+    """A short run's default plant, scenario and settings dicts are converted once
+    (simulation._converted); a caller that edits a run's params changes no later run, and
+    settings equal as numbers but not as values (1 and 1.0 s, 0.0 and -0.0) stay apart."""
+    from varistiff.simulation import _converted
+
+    a = vs.simulate("vs_joint", "pd", duration=0.002)
+    a.params["reference"]["q"] = 99.0
+    b = vs.simulate("vs_joint", "pd", duration=0.002)
+    assert b.params["reference"] == {"kind": "hold", "q": 0.0}
+    assert np.array_equal(a["q"], b["q"])
+    one, one_f = _converted(("t", repr(1)), lambda: _Dict(1)), _converted(
+        ("t", repr(1.0)), lambda: _Dict(1.0))
+    assert type(one["v"]) is int and type(one_f["v"]) is float
+    z, nz = _converted(("t", repr(0.0)), lambda: _Dict(0.0)), _converted(
+        ("t", repr(-0.0)), lambda: _Dict(-0.0))
+    assert np.copysign(1.0, z["v"]) == 1.0 and np.copysign(1.0, nz["v"]) == -1.0
+
+
+class _Dict:
+    def __init__(self, v):
+        self.v = v
+
+    def to_dict(self):
+        return {"v": self.v}

@@ -331,3 +331,61 @@ def test_ctrl_reference_reset_and_copy(plugin):
     d.ctrl[:] = (0.3, -0.2)
     mujoco.mj_step(m, d, nstep=30000)
     np.testing.assert_array_equal(d.qpos, first)
+
+
+def test_arm7_contact_soft_preset_lowers_the_impulse_on_the_box(plugin):
+    """arm7 turns its base joint so that its bent wrist hits a box (contact.SCENARIOS):
+    under the sampling-aware state feedback the soft preset (0.3, the softest at which
+    the decentralised design still holds the upright arm against gravity with vs_joint)
+    lowers the impulse over the 0.3 s after the impact: measured 2.98 N s against 7.98 N s
+    at the stiffest preset; the first peak (39 N) is the wrist's own inertia stopping."""
+    from varistiff.mujoco.contact import run_case
+
+    stiff, _ = run_case("state-feedback", 1.0, robot_name="arm7", duration=1.05)
+    soft, _ = run_case("state-feedback", 0.3, robot_name="arm7", duration=1.05)
+    assert stiff.robot == "arm7" and stiff.joint == "vs_joint"
+    assert 0.7 < stiff.first_contact < 0.75 and 0.7 < soft.first_contact < 0.75  # both hit
+    assert soft.impulse < 0.5 * stiff.impulse, (soft.impulse, stiff.impulse)
+    assert soft.peak_force < 1.05 * stiff.peak_force, (soft.peak_force, stiff.peak_force)
+
+
+def test_cli_contact_writes_the_report_plot_and_frame(plugin, tmp_path, capsys):
+    """`varistiff mujoco contact`: contact.json (the cases), contact.png and frame.png, or
+    the reason no frame was rendered (no GL context), in contact.json and on stdout."""
+    import json
+
+    from varistiff.cli import main
+
+    out = tmp_path / "contact"
+    argv = ["mujoco", "contact", "--robot", "planar_2r", "--presets", "1", "--duration", "1.05"]
+    assert main([*argv, "--out", str(out), "--json"]) == 0
+    report = json.loads(capsys.readouterr().out)
+    saved = json.loads((out / "contact.json").read_text())
+    assert report["cases"] == saved["cases"]
+    assert [c["controller"] for c in report["cases"]] == ["pd", "state-feedback", "modal"]
+    assert report["robot"] == "planar_2r" and report["joint"] == "qa_joint"
+    assert all(c["peak_force"] > 10.0 for c in report["cases"])  # every case hit the box
+    assert (out / "contact.png").stat().st_size > 1000
+    frame = report["frame"]
+    assert frame == str(out / "frame.png") or frame.startswith("not rendered"), frame
+    if not frame.startswith("not rendered"):
+        assert (out / "frame.png").stat().st_size > 1000
+
+
+@pytest.mark.parametrize(
+    ("argv", "option"),
+    [
+        (["--robot", "arm8"], "robot"),
+        (["--duration", "0.5"], "--duration"),
+        (["--duration", "x"], "--duration"),
+        (["--joints", "no_such_joint"], "no_such_joint"),
+        (["--joints", "qa_joint,qa_joint,qa_joint"], "joints"),
+        (["--presets", "1,1.5"], "--presets"),
+    ],
+)
+def test_cli_contact_bad_input_exits_2_with_one_line(argv, option, capsys):
+    from varistiff.cli import main
+
+    assert main(["mujoco", "contact", *argv]) == 2
+    err = capsys.readouterr().err
+    assert len(err.strip().splitlines()) == 1 and option in err, err

@@ -13,7 +13,9 @@ import ctypes
 import os
 from pathlib import Path
 
-from varistiff.errors import MissingDependencyError, ResourceError
+import numpy as np
+
+from varistiff.errors import MissingDependencyError, ParameterError, ResourceError
 
 from .export import ROBOT_CONTROLLERS, Obstacle, export_mjcf, parse_obstacle
 
@@ -26,6 +28,7 @@ __all__ = [
     "load",
     "parse_obstacle",
     "plugin_path",
+    "start_at",
 ]
 
 PLUGIN_NAME = "varistiff.vsa"
@@ -82,6 +85,57 @@ def spring_potential(model, data, instance: int = 0):
     num = int(model.plugin_statenum[instance])
     n = (num - 3) // 3
     return data.plugin_state[adr + 3 + 2 * n : adr + num].copy()
+
+
+def _actuators(model, instance: int) -> list[int]:
+    return [i for i in range(model.nu) if int(model.actuator_plugin[i]) == instance]
+
+
+def start_at(model, data, q0, joints, instance: int = 0) -> None:
+    """Puts the joints driven by plugin ``instance`` at rest at ``q0`` (rad, one per
+    actuator in actuator order), each spring deflected to hold gravity there (MuJoCo's
+    bias force at rest, ``mj_rne``, inverted at the adjuster's preset held in
+    ``data.plugin_state``): a start at equilibrium instead of relaxed springs that let
+    the arm sag. ``joints``: the :class:`varistiff.Joint` of each actuator (or a
+    :class:`varistiff.Robot`). Call
+    at time 0, after ``mujoco.MjData`` or ``mj_resetData``: it ends with ``mj_forward``,
+    whose evaluation runs the controller's first step on this state. The rest of ``data``
+    is left as it is."""
+    import mujoco
+
+    from varistiff.presets import deflection_for_torque
+
+    joints = list(getattr(joints, "joints", joints))
+    acts = _actuators(model, instance)
+    q0 = [float(v) for v in (q0 if hasattr(q0, "__len__") else [q0] * len(acts))]
+    if len(q0) != len(acts) or len(joints) != len(acts):
+        raise ParameterError(
+            f"start_at: instance {instance} drives {len(acts)} actuators, given "
+            f"{len(q0)} angles and {len(joints)} joints",
+            "q0",
+        )
+    for a, q in zip(acts, q0, strict=True):
+        j = int(model.actuator_trnid[a, 0])
+        data.qpos[model.jnt_qposadr[j]] = q
+        data.qvel[model.jnt_dofadr[j]] = 0.0
+    # gravity at rest without mj_forward (which would run the plugin's controller on the
+    # springs before their preload)
+    mujoco.mj_kinematics(model, data)
+    mujoco.mj_comPos(model, data)
+    mujoco.mj_comVel(model, data)
+    gravity = np.zeros(model.nv)
+    mujoco.mj_rne(model, data, 0, gravity)
+    adr = int(model.plugin_stateadr[instance])
+    n = len(acts)
+    sigma = data.plugin_state[adr + 3 + n : adr + 3 + 2 * n]
+    for i, (a, joint) in enumerate(zip(acts, joints, strict=True)):
+        j = int(model.actuator_trnid[a, 0])
+        g = float(gravity[model.jnt_dofadr[j]])
+        act = int(model.actuator_actadr[a])
+        data.act[act] = deflection_for_torque(joint, g, float(sigma[i]))
+        data.act[act + 1] = 0.0
+    data.plugin_state[adr + 2] = 1  # the controller's next evaluation: on this state
+    mujoco.mj_forward(model, data)
 
 
 def load() -> Path:

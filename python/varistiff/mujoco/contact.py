@@ -1,16 +1,29 @@
-"""The contact scenario: planar_2r swings its first joint through a fixed box placed in its
-path, under the plugin's controllers and at two presets. What it measures per case: the
-peak contact normal force (N, every physics step), the impulse over the 0.3 s after the
-first contact (N s), the mean force while pushing on the box in the last 0.5 s (N), the
-energy of the arm (links, motors, springs; from the start) 0.1 s after the first contact
-and at the end (J), and the largest link error against q_d (rad). :func:`run` with
-``out`` writes contact.json, a plot of contact force and link error, and (where a GL
-context exists) a rendered frame. The move (0.6 rad in 1 s) is one the softest preset's
-spring can follow, so that no controller step fails (a failing step holds its command).
+"""The contact scenario: a robot moves a joint through a fixed box placed in its path,
+under the plugin's controllers and at two presets (docs/mujoco.md, "Contacts").
+
+* ``planar_2r`` swings its first joint from 0 to 0.6 rad (from 0.2 s, lasting 1 s); its
+  tip reaches the box at about 0.36 rad.
+* ``arm7`` starts at rest in a pose with its forearm leant and its wrist bent back
+  horizontal, q0 = (0, 0, 0, -0.3, 0, 1.25, 0) (every spring preloaded to hold gravity there,
+  :func:`varistiff.mujoco.start_at`), and turns its base joint a1 from 0 to 0.9 rad (from
+  0.2 s, lasting 1 s); the wrist sweeps into the box at about 0.5 rad. Its scheduled
+  designs are sampling-aware (the continuous design's sampled loop is unstable at arm7's
+  stiff wrists, docs/control.md Sec. 8).
+
+What it measures per case: the peak contact normal force (N, every physics step), the
+impulse over the 0.3 s after the first contact (N s), the mean force while pushing on the
+box in the last 0.5 s (N), the energy of the arm (links, motors, springs; from the start)
+0.1 s after the first contact and at the end (J), and the largest link error against q_d
+(rad). :func:`run` with ``out`` writes contact.json, a plot of contact force and link
+error, and (where a GL context exists) a rendered frame. Each move is one the softest
+preset's springs can follow, so that no controller step fails (a failing step holds its
+command).
 """
 
 from __future__ import annotations
 
+import json
+import os
 from collections.abc import Sequence
 from dataclasses import asdict, dataclass
 from pathlib import Path
@@ -19,14 +32,83 @@ from typing import Any
 import numpy as np
 
 from varistiff.bench_arm import smooth_step
+from varistiff.errors import ParameterError
 from varistiff.robot import robot
 
-from . import load, spring_potential
+from . import load, spring_potential, start_at
 from .export import Obstacle, export_mjcf
+
+
+@dataclass(frozen=True)
+class Scenario:
+    """One robot's contact scenario: the box, the start q0 (at rest, springs holding
+    gravity) and the step reference to q1 from t0 lasting ``move_duration`` (s), the
+    joint that moves into the box (``moving``, from 0), the presets compared (stiffest,
+    softest), whether the scheduled designs are sampling-aware, and the rendered frame
+    (the pose at the box, the camera's lookat, distance, azimuth and elevation)."""
+
+    robot: str
+    box: Obstacle
+    q0: tuple[float, ...]
+    q1: tuple[float, ...]
+    moving: int
+    t0: float = 0.2
+    move_duration: float = 1.0
+    joint: str = "qa_joint"
+    presets: tuple[float, float] = (1.0, 0.1)
+    sampling_aware: bool = False
+    frame_pose: tuple[float, ...] = ()
+    camera: tuple[tuple[float, float, float], float, float, float] = ((0, 0, 0), 2.0, 90, 0)
+
 
 #: The box in planar_2r's path: its tip reaches it at q1 about 0.36 rad.
 BOX = Obstacle(pos=(-0.40, 0.0, -0.93), size=(0.1, 0.4, 0.1))
 Q1 = (0.6, 0.0)  # the commanded move of joints 1 and 2 (rad), past the box
+
+#: arm7's start: forearm leant by a4, wrist bent back horizontal by a6 (gravity at most
+#: 5.3 N m on a joint, which the softest preset's springs hold).
+ARM7_Q0 = (0.0, 0.0, 0.0, -0.3, 0.0, 1.25, 0.0)
+#: the box beside arm7's wrist: its face y = -0.15 m, the wrist's capsules reach it at
+#: a1 about 0.5 rad; wide and tall enough that a soft arm pushed aside keeps touching it.
+ARM7_BOX = Obstacle(pos=(-0.05, -0.3, 1.15), size=(0.7, 0.3, 0.5))
+
+SCENARIOS: dict[str, Scenario] = {
+    "planar_2r": Scenario(
+        robot="planar_2r",
+        box=BOX,
+        q0=(0.0, 0.0),
+        q1=Q1,
+        moving=0,
+        frame_pose=(0.36, 0.0),
+        camera=((-0.4, 0.0, -0.5), 2.2, 90.0, 0.0),
+    ),
+    "arm7": Scenario(
+        robot="arm7",
+        box=ARM7_BOX,
+        q0=ARM7_Q0,
+        q1=(0.9,) + ARM7_Q0[1:],
+        moving=0,
+        joint="vs_joint",
+        presets=(1.0, 0.3),
+        sampling_aware=True,
+        frame_pose=(0.5,) + ARM7_Q0[1:],
+        camera=((-0.1, -0.1, 0.75), 1.8, -120.0, -20.0),
+    ),
+}
+
+CONTROLLERS = ("pd", "state-feedback", "modal")
+
+
+def scenario(name: str) -> Scenario:
+    """The scenario of robot ``name`` (planar_2r, arm7); a :class:`ParameterError` naming
+    the valid ones otherwise."""
+    try:
+        return SCENARIOS[name]
+    except KeyError:
+        raise ParameterError(
+            f"robot = {name!r} has no contact scenario: valid are " + ", ".join(SCENARIOS),
+            "robot",
+        ) from None
 
 
 @dataclass(frozen=True)
@@ -43,38 +125,63 @@ class ContactCase:
     energy_after: float
     energy_end: float
     max_link_error: float
+    robot: str = "planar_2r"
+
+
+def model_xml(
+    controller: str,
+    preset: float,
+    joint: Any = None,
+    *,
+    robot_name: str = "planar_2r",
+    timestep: float = 1e-4,
+    **options: Any,
+) -> str:
+    """The scenario's MJCF (its box, reference and design) for one case; ``options`` go
+    to :func:`export_mjcf` (e.g. ``dynamics``)."""
+    sc = scenario(robot_name)
+    return export_mjcf(
+        robot(sc.robot, joints=sc.joint if joint is None else joint),
+        controller=controller,
+        preset=preset,
+        reference="step",
+        q0=list(sc.q0),
+        q1=list(sc.q1),
+        t0=sc.t0,
+        move_duration=sc.move_duration,
+        timestep=timestep,
+        obstacles=[sc.box],
+        sampling_aware=sc.sampling_aware and controller in ("state-feedback", "modal"),
+        **options,
+    )
 
 
 def run_case(
     controller: str,
     preset: float,
-    joint: str = "vs_joint",
+    joint: Any = None,
     *,
+    robot_name: str = "planar_2r",
     duration: float = 2.0,
     timestep: float = 1e-4,
-    t0: float = 0.2,
-    move_duration: float = 1.0,
     record: bool = False,
+    **options: Any,
 ) -> tuple[ContactCase, dict[str, np.ndarray]]:
     """Runs one case in MuJoCo with the plugin (loaded by the caller); returns its figures
-    and, with ``record``, the time series (t, contact force, link errors)."""
+    and, with ``record``, the time series (t, contact force, energy, link errors).
+    joint: one for all joints or one per joint (default: the scenario's)."""
     import mujoco
 
-    arm = robot("planar_2r", joints=joint)
-    xml = export_mjcf(
-        arm,
-        controller=controller,
-        preset=preset,
-        reference="step",
-        q1=list(Q1),
-        t0=t0,
-        move_duration=move_duration,
-        timestep=timestep,
-        obstacles=[BOX],
+    sc = scenario(robot_name)
+    joint = sc.joint if joint is None else joint
+    arm = robot(sc.robot, joints=joint)
+    xml = model_xml(
+        controller, preset, joint, robot_name=robot_name, timestep=timestep, **options
     )
     m = mujoco.MjModel.from_xml_string(xml)
     m.opt.enableflags |= mujoco.mjtEnableBit.mjENBL_ENERGY
     d = mujoco.MjData(m)
+    start_at(m, d, sc.q0, arm)
     box = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_GEOM, "obstacle0")
     n_sub = round(1e-3 / timestep)
     steps = round(duration / 1e-3)
@@ -84,15 +191,16 @@ def run_case(
     err = np.zeros((steps + 1, arm.n))
     f6 = np.zeros(6)
     # the step reference, to measure the link error against
-    q_goal = np.array(Q1)
-    q_d = np.array([smooth_step(tk, 0.0 * q_goal, q_goal, t0, move_duration)[0] for tk in t])
+    q_start, q_goal = np.array(sc.q0), np.array(sc.q1)
+    q_d = np.array([smooth_step(tk, q_start, q_goal, sc.t0, sc.move_duration)[0] for tk in t])
+    j_theta = [jt.J_theta for jt in arm.joints]
     fine = np.zeros(steps * n_sub)  # the force at every physics step
     for k in range(steps + 1):
         mujoco.mj_forward(m, d)
         force[k] = _box_force(mujoco, m, d, box, f6)
         e = d.energy[0] + d.energy[1] + float(spring_potential(m, d).sum())
-        for i, jt in enumerate(arm.joints):
-            e += 0.5 * jt.J_theta * d.act[2 * i + 1] ** 2
+        for i in range(arm.n):
+            e += 0.5 * j_theta[i] * d.act[2 * i + 1] ** 2
         energy[k] = e
         err[k] = d.qpos - q_d[k]
         if k == steps:
@@ -114,7 +222,7 @@ def run_case(
     case = ContactCase(
         controller=controller,
         preset=float(preset),
-        joint=joint,
+        joint=joint if isinstance(joint, str) else ",".join(joint),
         peak_force=float(fine.max()),
         impulse=impulse,
         pushing_force=pushing,
@@ -122,6 +230,7 @@ def run_case(
         energy_after=after,
         energy_end=float(energy[-1]),
         max_link_error=float(np.max(np.abs(err))),
+        robot=sc.robot,
     )
     series = {"t": t, "force": force, "energy": energy, "error": err} if record else {}
     return case, series
@@ -137,40 +246,62 @@ def _box_force(mujoco, m, d, box: int, f6: np.ndarray) -> float:
     return f
 
 
+def default_cases(
+    robot_name: str = "planar_2r", presets: Sequence[float] | None = None
+) -> list[tuple[str, float]]:
+    """Every controller at each preset (default: the scenario's stiffest, then its
+    softest)."""
+    presets = scenario(robot_name).presets if presets is None else presets
+    return [(c, float(p)) for p in presets for c in CONTROLLERS]
+
+
 def run(
-    cases: Sequence[tuple[str, float]] = (
-        ("pd", 1.0),
-        ("state-feedback", 1.0),
-        ("modal", 1.0),
-        ("pd", 0.1),
-        ("state-feedback", 0.1),
-        ("modal", 0.1),
-    ),
-    joint: str = "qa_joint",
+    cases: Sequence[tuple[str, float]] | None = None,
+    joint: Any = None,
     out: str | Path | None = None,
     duration: float = 2.0,
+    robot_name: str = "planar_2r",
 ) -> dict[str, Any]:
-    """All cases; with ``out``, writes contact.json, contact.png and frame.png (or a note
-    why no frame was rendered) there."""
+    """All cases (default: :func:`default_cases`) with ``joint`` (default: the
+    scenario's); with ``out``, writes contact.json, contact.png and frame.png (or a note
+    why no frame was rendered, also in contact.json's "frame") there."""
+    sc = scenario(robot_name)
+    joint = sc.joint if joint is None else joint
     load()
+    cases = default_cases(robot_name) if cases is None else list(cases)
     results, series = [], {}
     for controller, preset in cases:
-        case, s = run_case(controller, preset, joint, duration=duration, record=out is not None)
+        case, s = run_case(
+            controller,
+            preset,
+            joint,
+            robot_name=robot_name,
+            duration=duration,
+            record=out is not None,
+        )
         results.append(asdict(case))
         series[(controller, preset)] = s
-    report: dict[str, Any] = {"joint": joint, "box": asdict(BOX), "q1": Q1, "cases": results}
+    report: dict[str, Any] = {
+        "robot": sc.robot,
+        "joint": joint,
+        "duration": duration,
+        "box": asdict(sc.box),
+        "q0": sc.q0,
+        "q1": sc.q1,
+        "t0": sc.t0,
+        "move_duration": sc.move_duration,
+        "cases": results,
+    }
     if out is not None:
         out = Path(out)
         out.mkdir(parents=True, exist_ok=True)
-        _plot(series, out / "contact.png")
-        report["frame"] = _frame(joint, out / "frame.png")
-        import json
-
+        _plot(series, out / "contact.png", sc)
+        report["frame"] = render_frame(joint, out / "frame.png", robot_name)
         (out / "contact.json").write_text(json.dumps(report, indent=2) + "\n")
     return report
 
 
-def _plot(series: dict, path: Path) -> None:
+def _plot(series: dict, path: Path, sc: Scenario) -> None:
     import matplotlib
 
     matplotlib.use("Agg")
@@ -180,35 +311,77 @@ def _plot(series: dict, path: Path) -> None:
     for (controller, preset), s in series.items():
         label = f"{controller}, preset {preset:g}"
         a.plot(s["t"], s["force"], label=label)
-        b.plot(s["t"], s["error"][:, 0], label=label)
+        b.plot(s["t"], s["error"][:, sc.moving], label=label)
     a.set_ylabel("contact force (N)")
-    b.set_ylabel("link 1 error q - q_d (rad)")
+    b.set_ylabel(f"joint {sc.moving + 1} error q - q_d (rad)")
     b.set_xlabel("t (s)")
+    a.set_title(f"{sc.robot} through a box")
     a.legend(fontsize=7)
     fig.tight_layout()
     fig.savefig(path, dpi=120)
     plt.close(fig)
 
 
-def _frame(joint: str, path: Path) -> str:
-    """Renders the arm against the box offscreen; returns the file, or why not."""
+def render_frame(joint: Any, path: str | Path, robot_name: str = "planar_2r") -> str:
+    """Renders the arm against the box offscreen (``mujoco.Renderer``) into ``path``;
+    returns the file written, or a line saying why not (no GL context). It renders in a
+    child process, because a GL library that cannot make a context may abort the process
+    that tries; the child uses the caller's ``MUJOCO_GL``, else ``egl`` (Debian's
+    libegl1 with Mesa's drivers; ``osmesa`` needs libosmesa6)."""
+    import subprocess
+    import sys
+
+    import varistiff
+
+    env = dict(os.environ)
+    env.setdefault("MUJOCO_GL", "egl")
+    package_root = str(Path(varistiff.__file__).resolve().parents[1])
+    env["PYTHONPATH"] = os.pathsep.join(filter(None, [package_root, env.get("PYTHONPATH")]))
+    code = (
+        "import json, sys; from varistiff.mujoco.contact import _render; "
+        "print(_render(json.loads(sys.argv[1]), sys.argv[2], sys.argv[3]))"
+    )
+    argv = [sys.executable, "-c", code, json.dumps(joint), str(path), robot_name]
+    try:
+        done = subprocess.run(argv, env=env, capture_output=True, text=True, timeout=120)
+    except (OSError, subprocess.TimeoutExpired) as exc:
+        return f"not rendered: {type(exc).__name__}: {exc}"
+    if done.returncode != 0:
+        lines = [ln for ln in (done.stderr or "").splitlines() if ln.strip()]
+        last = lines[-1] if lines else "no message"
+        return (
+            f"not rendered: the renderer's process (MUJOCO_GL={env['MUJOCO_GL']}) exited "
+            f"with status {done.returncode}: {last}"
+        )
+    return done.stdout.strip().splitlines()[-1] if done.stdout.strip() else "not rendered"
+
+
+def _render(joint: Any, path: str, robot_name: str) -> str:
+    """:func:`render_frame`'s work, in the process that calls it."""
+    sc = scenario(robot_name)
     try:
         import mujoco
 
-        xml = export_mjcf("planar_2r", joints=joint, obstacles=[BOX], floor=False)
+        load()
+        xml = export_mjcf(sc.robot, joints=joint, obstacles=[sc.box], floor=False)
         m = mujoco.MjModel.from_xml_string(xml)
         d = mujoco.MjData(m)
-        d.qpos[:] = (0.36, 0.0)  # the tip at the box
+        d.qpos[:] = sc.frame_pose  # the arm at the box
         mujoco.mj_forward(m, d)
         with mujoco.Renderer(m, 480, 640) as r:
             cam = mujoco.MjvCamera()
-            cam.lookat[:] = (-0.4, 0.0, -0.5)
-            cam.distance, cam.azimuth, cam.elevation = 2.2, 90.0, 0.0
+            lookat, cam.distance, cam.azimuth, cam.elevation = sc.camera
+            cam.lookat[:] = lookat
             r.update_scene(d, camera=cam)
             pixels = r.render()
+        import matplotlib
+
+        matplotlib.use("Agg")
         import matplotlib.pyplot as plt
 
         plt.imsave(path, pixels)
         return str(path)
     except Exception as exc:  # no GL context (EGL/OSMesa) on this machine
-        return f"not rendered: {type(exc).__name__}: {exc}"
+        msg = " ".join(str(exc).split())
+        gl = os.environ.get("MUJOCO_GL", "")
+        return f"not rendered (MUJOCO_GL={gl}): {type(exc).__name__}: {msg}"

@@ -203,6 +203,7 @@ def export_mjcf(
     control_rate: float = 1000.0,
     timestep: float = 1e-4,
     reference: str = "ctrl",
+    q0: float | Sequence[float] | None = None,
     q1: float | Sequence[float] | None = None,
     t0: float = 0.5,
     move_duration: float = 0.5,
@@ -219,8 +220,10 @@ def export_mjcf(
     controller: ``none``, ``pd``, ``state-feedback`` or ``modal`` (the plugin runs it at
     ``control_rate`` Hz, its command held); design ``paper``/``robust``; preset: one
     fraction for all joints or one per joint (1 = stiffest). reference: ``ctrl`` (q_d from
-    ``data.ctrl``, derivatives 0), ``step`` (C4 smooth step from 0 to ``q1`` from ``t0``
-    lasting ``move_duration``, the CLI's) or ``hold``. timestep (s): MuJoCo's RK4 step,
+    ``data.ctrl``, derivatives 0), ``step`` (C4 smooth step from ``q0`` (default 0) to
+    ``q1`` from ``t0`` lasting ``move_duration``, the CLI's) or ``hold`` (at ``q0``). The
+    reference's ``q0`` is not the model's start: set ``data.qpos`` (and ``data.act``)
+    for that, e.g. with :func:`varistiff.mujoco.start_at`. timestep (s): MuJoCo's RK4 step,
     an integer fraction of the control period (the spring is explicit in MuJoCo:
     docs/mujoco.md gives the timestep per joint). obstacles: fixed boxes; floor: a plane
     at the base's z minus the arm's reach. Writes the file when ``path`` is given.
@@ -269,6 +272,7 @@ def export_mjcf(
         "robot": str(urdf),
         "control_rate": repr(float(control_rate)),
         "reference": reference,
+        "q0": _per_joint("q0", q0, arm.n),
         "q1": _per_joint("q1", q1, arm.n),
         "t0": repr(float(t0)),
         "move_duration": repr(float(move_duration)),

@@ -799,6 +799,47 @@ typedef struct VstRobotCommand {
 } VstRobotCommand;
 
 /**
+ * The rigid-body terms of one control step given from outside (e.g. by a physics engine
+ * from its own model of the links: MuJoCo's `mj_fullM` and `mj_rne`), for
+ * [`vst_robot_controller_step_dynamics`]: pointers to row-major n x n matrices and
+ * n-vectors, in the convention `M(q) ddq + C(q, dq) dq + g(q) = tau`.
+ */
+typedef struct VstRobotDynamics {
+  /**
+   * Must be `sizeof(VstRobotDynamics)`.
+   */
+  size_t struct_size;
+  /**
+   * Number of joints (must equal the robot's).
+   */
+  size_t n;
+  /**
+   * M(q) at the measured q (n x n, kg m^2).
+   */
+  const double *mass;
+  /**
+   * g(q_d), the generalised gravity at the reference (n, N m).
+   */
+  const double *gravity;
+  /**
+   * dg/dq at q_d (n x n, element [i * n + j] = dg_i/dq_j, N m/rad).
+   */
+  const double *gravity_jacobian;
+  /**
+   * tau_d = M(q_d) ddq_d + C(q_d, dq_d) dq_d + g(q_d) (n, N m).
+   */
+  const double *tau_d;
+  /**
+   * The first time derivative of tau_d along the reference (n, N m/s).
+   */
+  const double *dtau_d;
+  /**
+   * The second time derivative of tau_d along the reference (n, N m/s^2).
+   */
+  const double *ddtau_d;
+} VstRobotDynamics;
+
+/**
  * The transmission's forces at one state ([`vst_plant_transmission`]). The reduced model
  * (6)-(7) per joint is then `J_theta ddtheta = f_theta` on the motor side and
  * `f_q` (N m) acting on the link, next to the link's own inertia and gravity.
@@ -1216,6 +1257,22 @@ enum VstStatus vst_robot_controller_step(VstRobotController *controller,
                                          const struct VstReferenceSample *reference,
                                          size_t n_reference,
                                          struct VstRobotCommand *command);
+
+/**
+ * As [`vst_robot_controller_step`], with the rigid-body terms of this step given in
+ * `*dynamics` instead of computed from the robot's URDF model (e.g. taken from a physics
+ * engine's own model of the links). Every kind takes them: the scheduled and fixed-gain
+ * state feedback use all (gravity compensated at q_d), the PD uses `gravity` only (the
+ * others must still be valid, e.g. zeros). Every length and value is checked
+ * (`VST_ERR_WRONG_SIZE`, `VST_ERR_NON_FINITE`, `VST_ERR_NULL_POINTER`); on error nothing is
+ * written. Does not allocate, lock or make system calls.
+ */
+enum VstStatus vst_robot_controller_step_dynamics(VstRobotController *controller,
+                                                  const struct VstRobotMeasurement *measurement,
+                                                  const struct VstReferenceSample *reference,
+                                                  size_t n_reference,
+                                                  const struct VstRobotDynamics *dynamics,
+                                                  struct VstRobotCommand *command);
 
 /**
  * Clears the controller's internal state (warm starts) before a new run.

@@ -339,6 +339,15 @@ public:
         VstRobotCommand c = command.view();
         return step(m, reference.data(), reference.size(), c);
     }
+    /// step with the rigid-body terms of this step given (`dynamics`: M(q), g(q_d),
+    /// dg/dq(q_d), tau_d and its derivatives, e.g. from a physics engine's own model of
+    /// the links; vst_robot_controller_step_dynamics). Real-time safe.
+    Status step(const VstRobotMeasurement &m, const VstReferenceSample *reference,
+                size_t n_reference, const VstRobotDynamics &dynamics,
+                VstRobotCommand &command) noexcept {
+        return Status(vst_robot_controller_step_dynamics(h_.get(), &m, reference, n_reference,
+                                                         &dynamics, &command));
+    }
     /// step, throwing Error on failure (not for the real-time path).
     void step_or_throw(const VstRobotMeasurement &m,
                        const std::vector<VstReferenceSample> &reference, RobotCommand &command) {

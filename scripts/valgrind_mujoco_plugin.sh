@@ -1,8 +1,9 @@
 #!/usr/bin/env bash
 # The MuJoCo plugin natively under valgrind memcheck: a C driver
 # (crates/varistiff-mujoco/tests/run_model.c, -Wall -Wextra -Werror) loads the plugin and
-# an exported planar_2r MJCF (state-feedback, 0.05 s of a 0.5 s move), steps it, copies and resets the data
-# and frees everything; any invalid access or definite leak fails. Needs gcc, valgrind and
+# exported planar_2r MJCFs (state-feedback, 0.05 s of a 0.5 s move; and the modal controller
+# on MuJoCo's own dynamics, dynamics="mujoco", with its scratch data), steps each, copies and
+# resets the data and frees everything; any invalid access or definite leak fails. Needs gcc, valgrind and
 # the mujoco package of $PYTHON (default python3); builds the plugin first.
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -14,15 +15,21 @@ WORK=$(mktemp -d "${TMPDIR:-/tmp}/varistiff-mjvg.XXXXXX")
 trap 'rm -rf "$WORK"' EXIT
 gcc -std=c11 -O1 -g -Wall -Wextra -Werror -pedantic -I "$MJ/include" \
     crates/varistiff-mujoco/tests/run_model.c "$LIB" -Wl,-rpath,"$MJ" -o "$WORK/run_model"
-"$PY" - "$WORK/model.xml" <<'PYEOF'
+"$PY" - "$WORK/model.xml" "$WORK/model_mujoco.xml" <<'PYEOF'
 import sys
 import varistiff.mujoco as vm
-xml = vm.export_mjcf("planar_2r", controller="state-feedback", reference="step", q1=[0.3, -0.2],
-                     t0=0.0, move_duration=0.5)
-# contacts off: valgrind does not decode an instruction of libmujoco's collision code
-# (SIGILL in mj_collision), which is MuJoCo's, not the plugin's
-xml = xml.replace('integrator="RK4" />', 'integrator="RK4"><flag contact="disable" /></option>')
-open(sys.argv[1], "w").write(xml)
+for path, options in zip(
+    sys.argv[1:],
+    [{"controller": "state-feedback"}, {"controller": "modal", "dynamics": "mujoco"}],
+):
+    xml = vm.export_mjcf("planar_2r", reference="step", q1=[0.3, -0.2], t0=0.0,
+                         move_duration=0.5, **options)
+    # contacts off: valgrind does not decode an instruction of libmujoco's collision code
+    # (SIGILL in mj_collision), which is MuJoCo's, not the plugin's
+    xml = xml.replace('integrator="RK4" />', 'integrator="RK4"><flag contact="disable" /></option>')
+    open(path, "w").write(xml)
 PYEOF
-valgrind --quiet --error-exitcode=1 --leak-check=full --errors-for-leak-kinds=definite \
-    "$WORK/run_model" python/varistiff/mujoco/libvaristiff_mujoco.so "$WORK/model.xml" 500
+for model in model.xml model_mujoco.xml; do
+    valgrind --quiet --error-exitcode=1 --leak-check=full --errors-for-leak-kinds=definite \
+        "$WORK/run_model" python/varistiff/mujoco/libvaristiff_mujoco.so "$WORK/$model" 500
+done

@@ -208,6 +208,7 @@ BAD = [
     ('<config key="control_rate" value="3000"/>', "control_rate", "3000"),
     ('<config key="sigma" value="0.5"/>', "sigma", "0.5"),
     ('<config key="no_such_attribute" value="1"/>', "no_such_attribute", None),
+    ('<config key="dynamics" value="pinocchio"/>', "dynamics", "pinocchio"),
 ]
 
 
@@ -307,13 +308,16 @@ def test_cli_export_writes_a_loadable_model(plugin, tmp_path, capsys):
     assert len(err.strip().splitlines()) == 1 and "--obstacle" in err
 
 
-def test_ctrl_reference_reset_and_copy(plugin):
+@pytest.mark.parametrize("dynamics", ["robot", "mujoco"])
+def test_ctrl_reference_reset_and_copy(plugin, dynamics):
     """reference="ctrl": q_d is data.ctrl (a MuJoCo user's input, its derivatives 0). The
     state feedback (12) brings the links to rest at q_d (a motor PD would leave the link
     ringing: it damps the motor only). mj_resetData restarts the plugin (the same run
-    again, bit for bit) and a copied MjData carries on exactly as the original."""
+    again, bit for bit) and a copied MjData carries on exactly as the original (with
+    dynamics="mujoco", on its own scratch data)."""
     xml = vs.mujoco.export_mjcf(
-        "planar_2r", joints="qa_joint", controller="state-feedback", timestep=DT
+        "planar_2r", joints="qa_joint", controller="state-feedback", timestep=DT,
+        dynamics=dynamics,
     )
     m = mujoco.MjModel.from_xml_string(xml)
     d = mujoco.MjData(m)
@@ -389,3 +393,81 @@ def test_cli_contact_bad_input_exits_2_with_one_line(argv, option, capsys):
     assert main(["mujoco", "contact", *argv]) == 2
     err = capsys.readouterr().err
     assert len(err.strip().splitlines()) == 1 and option in err, err
+
+
+def _steps(xml: str, duration: float, payload: bool = False) -> np.ndarray:
+    """The link angles every 1 ms of a run without contacts (``payload``: 0.5 kg at
+    planar_2r's tip, in the MJCF only)."""
+    if payload:
+        tip = '<frame pos="0 0 -0.5" />'
+        assert tip in xml
+        xml = xml.replace(
+            tip,
+            tip + '<body name="payload" pos="0 0 -0.5"><inertial pos="0 0 0" mass="0.5" '
+            'diaginertia="1e-4 1e-4 1e-4" /></body>',
+        )
+    m = mujoco.MjModel.from_xml_string(xml)
+    m.opt.disableflags |= mujoco.mjtDisableBit.mjDSBL_CONTACT
+    d = mujoco.MjData(m)
+    q = []
+    for _ in range(round(duration / CONTROL_DT)):
+        mujoco.mj_step(m, d, nstep=round(CONTROL_DT / DT))
+        q.append(d.qpos.copy())
+    return np.array(q)
+
+
+@pytest.mark.parametrize(
+    ("name", "controller"),
+    [
+        ("planar_2r", "pd"),
+        ("planar_2r", "state-feedback"),
+        ("planar_2r", "modal"),
+        ("arm7", "state-feedback"),
+        ("arm7", "modal"),
+    ],
+)
+def test_dynamics_mujoco_runs_as_the_urdf_model_on_the_export(plugin, name, controller):
+    """dynamics="mujoco": the controllers take M(q) (mj_fullM), g(q_d), dg/dq(q_d) and
+    tau_d along the reference (mj_rne on a scratch mjData) from MuJoCo. The export's links
+    are the URDF's (to 1e-15), so the run is the URDF model's: measured 5e-16 (pd) to
+    8e-12 rad (arm7 modal; dg/dq by fourth-order differences)."""
+    start, target = MOVES[name]
+    runs = {}
+    for dynamics in ("robot", "mujoco"):
+        xml = vs.mujoco.export_mjcf(
+            name,
+            joints="qa_joint",
+            controller=controller,
+            reference="step",
+            q1=target,
+            timestep=DT,
+            sampling_aware=name == "arm7",
+            dynamics=dynamics,
+        )
+        runs[dynamics] = _steps(xml, 1.5)
+    assert np.ptp(runs["robot"]) > 0.3  # it moved
+    err = np.max(np.abs(runs["robot"] - runs["mujoco"]))
+    assert err < 1e-9, err
+
+
+@pytest.mark.parametrize("controller", ["state-feedback", "modal"])
+def test_dynamics_mujoco_holds_a_payload_the_urdf_lacks(plugin, controller):
+    """A 0.5 kg payload at planar_2r's tip in the MJCF only: on the URDF's dynamics the
+    state feedback compensates the wrong gravity and rests 0.016 rad off q_d (no integral
+    action); on MuJoCo's (dynamics="mujoco") it rests at q_d (measured 1e-7 rad)."""
+    q1 = [0.4, -0.3]
+    err = {}
+    for dynamics in ("robot", "mujoco"):
+        xml = vs.mujoco.export_mjcf(
+            "planar_2r",
+            joints="qa_joint",
+            controller=controller,
+            reference="step",
+            q1=q1,
+            timestep=DT,
+            dynamics=dynamics,
+        )
+        q = _steps(xml, 3.0, payload=True)
+        err[dynamics] = np.max(np.abs(q[-1] - q1))
+    assert err["robot"] > 5e-3, err
+    assert err["mujoco"] < 1e-5, err

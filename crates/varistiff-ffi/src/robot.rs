@@ -15,7 +15,7 @@ use varistiff_core::control::Design;
 use varistiff_core::dynamics::{ModelKind, PlantParams};
 use varistiff_core::rigid::RigidBodyModel;
 use varistiff_core::robot::{
-    design_at, scheduler_for, GainStructure, Robot, RobotCommand, RobotController,
+    design_at, scheduler_for, GainStructure, RigidTerms, Robot, RobotCommand, RobotController,
     RobotFeedbackConfig, RobotGainPolicy, RobotMeasurement, RobotMotorPd, RobotStateFeedback,
     RobotStepper,
 };
@@ -92,6 +92,31 @@ pub struct VstRobotCommand {
     pub theta_d: *mut f64,
     /// Desired spring torques tau_d (N m), or NULL.
     pub tau_d: *mut f64,
+}
+
+/// The rigid-body terms of one control step given from outside (e.g. by a physics engine
+/// from its own model of the links: MuJoCo's `mj_fullM` and `mj_rne`), for
+/// [`vst_robot_controller_step_dynamics`]: pointers to row-major n x n matrices and
+/// n-vectors, in the convention `M(q) ddq + C(q, dq) dq + g(q) = tau`.
+#[repr(C)]
+#[derive(Clone, Copy, Debug)]
+pub struct VstRobotDynamics {
+    /// Must be `sizeof(VstRobotDynamics)`.
+    pub struct_size: usize,
+    /// Number of joints (must equal the robot's).
+    pub n: usize,
+    /// M(q) at the measured q (n x n, kg m^2).
+    pub mass: *const f64,
+    /// g(q_d), the generalised gravity at the reference (n, N m).
+    pub gravity: *const f64,
+    /// dg/dq at q_d (n x n, element [i * n + j] = dg_i/dq_j, N m/rad).
+    pub gravity_jacobian: *const f64,
+    /// tau_d = M(q_d) ddq_d + C(q_d, dq_d) dq_d + g(q_d) (n, N m).
+    pub tau_d: *const f64,
+    /// The first time derivative of tau_d along the reference (n, N m/s).
+    pub dtau_d: *const f64,
+    /// The second time derivative of tau_d along the reference (n, N m/s^2).
+    pub ddtau_d: *const f64,
 }
 
 /// A robot controller (opaque). One thread at a time per handle.
@@ -420,6 +445,27 @@ pub unsafe extern "C" fn vst_robot_controller_step(
     command: *mut VstRobotCommand,
 ) -> VstStatus {
     guard(|| unsafe {
+        step_inner(
+            controller,
+            measurement,
+            reference,
+            n_reference,
+            None,
+            command,
+        )
+    })
+}
+
+/// The robot controller steps' one body: `terms` Some for the given rigid-body terms.
+unsafe fn step_inner(
+    controller: *mut VstRobotController,
+    measurement: *const VstRobotMeasurement,
+    reference: *const VstReferenceSample,
+    n_reference: usize,
+    terms: Option<&RigidTerms<'_>>,
+    command: *mut VstRobotCommand,
+) -> Result<(), Fail> {
+    unsafe {
         let c = handle::get_mut(controller)?;
         let m = deref(measurement, "measurement")?;
         let out = deref(command, "command")?;
@@ -449,7 +495,12 @@ pub unsafe extern "C" fn vst_robot_controller_step(
         };
         let tau = slice_mut(out.tau_theta, n, "command.tau_theta")?;
         let sig = slice_mut(out.sigma_d, n, "command.sigma_d")?;
-        c.inner.step(&meas, &c.reference, &mut c.command)?;
+        match terms {
+            None => c.inner.step(&meas, &c.reference, &mut c.command)?,
+            Some(terms) => c
+                .inner
+                .step_with_terms(&meas, &c.reference, terms, &mut c.command)?,
+        }
         tau.copy_from_slice(&c.command.tau_theta);
         sig.copy_from_slice(&c.command.sigma_d);
         if !out.theta_d.is_null() {
@@ -459,6 +510,46 @@ pub unsafe extern "C" fn vst_robot_controller_step(
             slice_mut(out.tau_d, n, "command.tau_d")?.copy_from_slice(&c.command.tau_d);
         }
         Ok(())
+    }
+}
+
+/// As [`vst_robot_controller_step`], with the rigid-body terms of this step given in
+/// `*dynamics` instead of computed from the robot's URDF model (e.g. taken from a physics
+/// engine's own model of the links). Every kind takes them: the scheduled and fixed-gain
+/// state feedback use all (gravity compensated at q_d), the PD uses `gravity` only (the
+/// others must still be valid, e.g. zeros). Every length and value is checked
+/// (`VST_ERR_WRONG_SIZE`, `VST_ERR_NON_FINITE`, `VST_ERR_NULL_POINTER`); on error nothing is
+/// written. Does not allocate, lock or make system calls.
+#[no_mangle]
+pub unsafe extern "C" fn vst_robot_controller_step_dynamics(
+    controller: *mut VstRobotController,
+    measurement: *const VstRobotMeasurement,
+    reference: *const VstReferenceSample,
+    n_reference: usize,
+    dynamics: *const VstRobotDynamics,
+    command: *mut VstRobotCommand,
+) -> VstStatus {
+    guard(|| unsafe {
+        let n = handle::get(controller)?.n;
+        let dy = deref(dynamics, "dynamics")?;
+        check_size::<VstRobotDynamics>(dy.struct_size, "VstRobotDynamics")?;
+        check_n("dynamics.n", dy.n, n)?;
+        let terms = RigidTerms {
+            mass: slice(dy.mass, n * n, "dynamics.mass")?,
+            gravity: slice(dy.gravity, n, "dynamics.gravity")?,
+            gravity_jacobian: slice(dy.gravity_jacobian, n * n, "dynamics.gravity_jacobian")?,
+            tau_d: slice(dy.tau_d, n, "dynamics.tau_d")?,
+            dtau_d: slice(dy.dtau_d, n, "dynamics.dtau_d")?,
+            ddtau_d: slice(dy.ddtau_d, n, "dynamics.ddtau_d")?,
+        };
+        step_inner(
+            controller,
+            measurement,
+            reference,
+            n_reference,
+            Some(&terms),
+            command,
+        )
     })
 }
 

@@ -132,7 +132,7 @@ fn steps_do_not_allocate() {
 }
 
 /// The robot handles' step functions (every controller kind: decentralised, modal,
-/// fixed-gain, PD; reset; the plant's advance and state; the error path) make no
+/// fixed-gain, PD; with the rigid-body terms given too; reset; the plant's advance and state; the error path) make no
 /// allocation, on a 2-link and the 7-link arm.
 #[test]
 fn robot_steps_do_not_allocate() {
@@ -211,6 +211,49 @@ fn robot_steps_of(urdf_name: &str, n: usize) {
             };
             vst_robot_controller_step(c, &m, refs.as_ptr(), n, &mut cmd)
         };
+        // rigid-body terms given from outside (vst_robot_controller_step_dynamics): the
+        // URDF's at rest, held (their values do not matter here)
+        let model =
+            varistiff_core::rigid::RigidBodyModel::from_urdf_file(urdf.to_str().unwrap()).unwrap();
+        let mut rb = varistiff_core::rigid::RigidBodyData::new(&model);
+        let (mut mass, mut grav) = (vec![0.0; n * n], vec![0.0; n]);
+        let zeros = vec![0.0; n];
+        varistiff_core::rigid::crba(&model, &mut rb, &zeros, &mut mass).unwrap();
+        varistiff_core::rigid::gravity_torque(&model, &mut rb, &zeros, &mut grav).unwrap();
+        let jac = vec![0.0; n * n];
+        let dynamics = VstRobotDynamics {
+            struct_size: std::mem::size_of::<VstRobotDynamics>(),
+            n,
+            mass: mass.as_ptr(),
+            gravity: grav.as_ptr(),
+            gravity_jacobian: jac.as_ptr(),
+            tau_d: grav.as_ptr(),
+            dtau_d: zeros.as_ptr(),
+            ddtau_d: zeros.as_ptr(),
+        };
+        let step_dynamics = |c: *mut VstRobotController, t: f64, st: &[f64]| {
+            let m = VstRobotMeasurement {
+                struct_size: std::mem::size_of::<VstRobotMeasurement>(),
+                n,
+                t,
+                theta: st.as_ptr(),
+                q: st[n..].as_ptr(),
+                sigma: st[2 * n..].as_ptr(),
+                dtheta: st[3 * n..].as_ptr(),
+                dq: st[4 * n..].as_ptr(),
+            };
+            let refs = [VstReferenceSample::default(); 8];
+            let (mut tau, mut sig) = ([0.0; 8], [0.0; 8]);
+            let mut cmd = VstRobotCommand {
+                struct_size: std::mem::size_of::<VstRobotCommand>(),
+                n,
+                tau_theta: tau.as_mut_ptr(),
+                sigma_d: sig.as_mut_ptr(),
+                theta_d: null_mut(),
+                tau_d: null_mut(),
+            };
+            vst_robot_controller_step_dynamics(c, &m, refs.as_ptr(), n, &dynamics, &mut cmd)
+        };
         // warm-up outside the counted region (thread-local error buffer)
         step(ctrls[0], 0.0, &state, 0.0);
         let mut bad = state.clone();
@@ -229,6 +272,8 @@ fn robot_steps_of(urdf_name: &str, n: usize) {
                 bad[n] = f64::NAN;
                 for &c in &ctrls {
                     assert_eq!(step(c, t, &bad, q_d), VstStatus::VST_ERR_NON_FINITE);
+                    assert_eq!(step_dynamics(c, t, &state), VstStatus::VST_OK);
+                    assert_eq!(step_dynamics(c, t, &bad), VstStatus::VST_ERR_NON_FINITE);
                 }
                 assert_eq!(
                     vst_robot_plant_advance(plant, tau_p, sig_p, n, 1e-3),

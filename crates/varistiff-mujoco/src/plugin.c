@@ -36,11 +36,24 @@
 enum { ST_K = 0, ST_SUB = 1, ST_PENDING = 2, ST_HEAD = 3 };
 
 enum Controller { CTRL_NONE, CTRL_PD, CTRL_STATE_FEEDBACK, CTRL_MODAL };
+enum Dynamics { DYN_ROBOT, DYN_MUJOCO };
+
+/* The virtual time step of the controllers' central differences of tau_d along the
+   reference (s): the core's (robot/state_feedback.rs), so that dynamics="mujoco" takes
+   the derivatives the controller would form itself. */
+#define VSP_TAU_EPS 1e-4
+/* The step of the fourth-order central differences of g(q) that give dg/dq (rad). */
+#define VSP_GRAVITY_STEP 1e-3
+
+/* Set while this thread builds a plugin's scratch mjData: mj_makeData then calls this
+   plugin's init again for the scratch, which must not build (and recurse). */
+static _Thread_local int g_scratch = 0;
 enum RefKind { REF_CTRL, REF_STEP, REF_HOLD };
 
 static const char* const kAttributes[] = {
     "joint", "preset", "sigma", "model", "controller", "design", "robot",
     "control_rate", "reference", "q0", "q1", "t0", "move_duration", "sampling_aware",
+    "dynamics",
 };
 #define N_ATTRIBUTES ((int)(sizeof(kAttributes) / sizeof(kAttributes[0])))
 
@@ -66,6 +79,16 @@ typedef struct Vsp {
   double tau_cmd[VSP_MAX_JOINTS], sigma_cmd[VSP_MAX_JOINTS];
   VstReferenceSample samples[VSP_MAX_JOINTS];
   int warned;
+  /* dynamics="mujoco": the rigid-body terms from MuJoCo (mj_fullM, mj_rne on a scratch
+     mjData at the reference) instead of the robot's URDF model */
+  int dynamics;
+  mjData* scratch;
+  mjtNum* full_m;  /* nv x nv */
+  mjtNum* rne_out; /* nv */
+  double mass[VSP_MAX_JOINTS * VSP_MAX_JOINTS], jac[VSP_MAX_JOINTS * VSP_MAX_JOINTS];
+  double grav[VSP_MAX_JOINTS], tau3[3][VSP_MAX_JOINTS], dtau[VSP_MAX_JOINTS];
+  double ddtau[VSP_MAX_JOINTS], gp[VSP_MAX_JOINTS], gm[VSP_MAX_JOINTS];
+  double qs[VSP_MAX_JOINTS], vs[VSP_MAX_JOINTS], as[VSP_MAX_JOINTS];
 } Vsp;
 
 /* ---------------------------------------------------------------- configuration -- */
@@ -189,6 +212,9 @@ static void vsp_free(Vsp* v) {
   }
   vst_robot_controller_destroy(&v->ctrl);
   vst_robot_destroy(&v->robot);
+  if (v->scratch) mj_deleteData(v->scratch);
+  free(v->full_m);
+  free(v->rne_out);
   free(v);
 }
 
@@ -347,16 +373,35 @@ static int read_reference(const mjModel* m, int instance, Vsp* v) {
   return 0;
 }
 
+/* dynamics="mujoco": the scratch mjData the reference's terms are evaluated on, and the
+   buffers of mj_fullM and mj_rne. */
+static int make_scratch(const mjModel* m, Vsp* v) {
+  g_scratch = 1;
+  v->scratch = mj_makeData(m);
+  g_scratch = 0;
+  size_t nv = m->nv > 0 ? (size_t)m->nv : 1;
+  v->full_m = (mjtNum*)malloc(nv * nv * sizeof(mjtNum));
+  v->rne_out = (mjtNum*)malloc(nv * sizeof(mjtNum));
+  if (!v->scratch || !v->full_m || !v->rne_out) {
+    mju_warning("%s: attribute 'dynamics' = 'mujoco': out of memory for its scratch data",
+                VSP_NAME);
+    return -1;
+  }
+  return 0;
+}
+
 static int read_controller(const mjModel* m, int instance, Vsp* v) {
   static const char* const ctrls[] = {"none", "pd", "state-feedback", "modal", NULL};
   static const char* const designs[] = {"paper", "robust", NULL};
   static const char* const models[] = {"reduced", NULL};
   static const char* const flags[] = {"false", "true", NULL};
+  static const char* const dynamics[] = {"robot", "mujoco", NULL};
   if (read_choice(m, instance, "model", "reduced", models) < 0) return -1;
   v->controller = read_choice(m, instance, "controller", "none", ctrls);
   int design = read_choice(m, instance, "design", "paper", designs);
   int sampled = read_choice(m, instance, "sampling_aware", "false", flags);
-  if (v->controller < 0 || design < 0 || sampled < 0) return -1;
+  v->dynamics = read_choice(m, instance, "dynamics", "robot", dynamics);
+  if (v->controller < 0 || design < 0 || sampled < 0 || v->dynamics < 0) return -1;
   const char* robot = attr(m, instance, "robot");
   if (v->controller == CTRL_NONE) return 0;
   if (!robot) {
@@ -389,6 +434,7 @@ static int read_controller(const mjModel* m, int instance, Vsp* v) {
                                            (size_t)v->n, &v->ctrl);
   }
   if (s != VST_OK) return vst_fail("controller", ctrls[v->controller], s);
+  if (v->dynamics == DYN_MUJOCO) return make_scratch(m, v);
   return 0;
 }
 
@@ -434,6 +480,10 @@ static Vsp* vsp_build(const mjModel* m, int instance) {
 }
 
 static int vsp_init(const mjModel* m, mjData* d, int instance) {
+  if (g_scratch) { /* a scratch mjData of this plugin: no actuators run on it */
+    d->plugin_data[instance] = 0;
+    return 0;
+  }
   Vsp* v = vsp_build(m, instance);
   if (!v) return -1;
   d->plugin_data[instance] = (uintptr_t)v;
@@ -462,6 +512,92 @@ static void warn_once(Vsp* v, const char* what, VstStatus s) {
   vst_last_error_message(msg, sizeof msg);
   mju_warning("%s: %s failed: %s (%s); the actuators hold their last command", VSP_NAME,
               what, msg, vst_status_name((int32_t)s));
+}
+
+/* dynamics="mujoco": the driven joints' entries of mj_rne (M(q) qacc + c(q, qvel)) on
+   the scratch data at (qs, vs, as), the other joints as the scratch holds them (the
+   measured positions, at rest). */
+static void rne_at(const mjModel* m, Vsp* v, const double* q, const double* dq,
+                   const double* ddq, double* out) {
+  mjData* s = v->scratch;
+  for (int i = 0; i < v->n; i++) {
+    s->qpos[v->qadr[i]] = q[i];
+    s->qvel[v->vadr[i]] = dq ? dq[i] : 0.0;
+    s->qacc[v->vadr[i]] = ddq ? ddq[i] : 0.0;
+  }
+  mj_kinematics(m, s);
+  mj_comPos(m, s);
+  mj_comVel(m, s);
+  mj_rne(m, s, 1, v->rne_out);
+  for (int i = 0; i < v->n; i++) out[i] = v->rne_out[v->vadr[i]];
+}
+
+/* dynamics="mujoco": MuJoCo's rigid-body terms of this control step into the VstRobotDynamics
+   buffers: M(q) from mj_fullM at the measured state (d's qM, computed before the
+   actuators), and on the scratch data g(q_d), dg/dq(q_d) (fourth-order central
+   differences of g, symmetrised) and tau_d at the reference's Taylor curve points -EPS,
+   0, +EPS with its derivatives by the central differences the controller forms itself.
+   The PD uses g(q_d) only. */
+static void mujoco_terms(const mjModel* m, mjData* d, Vsp* v) {
+  int n = v->n, nv = m->nv;
+  mjData* s = v->scratch;
+  mj_fullM(m, d, v->full_m);
+  for (int i = 0; i < n; i++) {
+    for (int j = 0; j < n; j++) v->mass[i * n + j] = v->full_m[v->vadr[i] * nv + v->vadr[j]];
+  }
+  mju_copy(s->qpos, d->qpos, m->nq);
+  mju_zero(s->qvel, nv);
+  mju_zero(s->qacc, nv);
+  if (m->nmocap) {
+    mju_copy(s->mocap_pos, d->mocap_pos, 3 * m->nmocap);
+    mju_copy(s->mocap_quat, d->mocap_quat, 4 * m->nmocap);
+  }
+  for (int i = 0; i < n; i++) v->qs[i] = v->samples[i].q;
+  rne_at(m, v, v->qs, NULL, NULL, v->grav);
+  if (v->controller == CTRL_PD) {
+    for (int i = 0; i < n; i++) {
+      for (int j = 0; j < n; j++) v->jac[i * n + j] = 0.0;
+      v->tau3[1][i] = v->grav[i];
+      v->dtau[i] = v->ddtau[i] = 0.0;
+    }
+    return;
+  }
+  const double h = VSP_GRAVITY_STEP;
+  for (int j = 0; j < n; j++) { /* column j: (8 (g(+h) - g(-h)) - (g(+2h) - g(-2h))) / 12h */
+    for (int i = 0; i < n; i++) v->jac[i * n + j] = 0.0;
+    static const double kSteps[2] = {1.0, 2.0}, kWeights[2] = {8.0, -1.0};
+    for (int k = 0; k < 2; k++) {
+      v->qs[j] = v->samples[j].q + kSteps[k] * h;
+      rne_at(m, v, v->qs, NULL, NULL, v->gp);
+      v->qs[j] = v->samples[j].q - kSteps[k] * h;
+      rne_at(m, v, v->qs, NULL, NULL, v->gm);
+      v->qs[j] = v->samples[j].q;
+      for (int i = 0; i < n; i++) v->jac[i * n + j] += kWeights[k] * (v->gp[i] - v->gm[i]);
+    }
+    for (int i = 0; i < n; i++) v->jac[i * n + j] /= 12.0 * h;
+  }
+  for (int i = 0; i < n; i++) { /* dg/dq is symmetric (a Hessian of the potential) */
+    for (int j = i + 1; j < n; j++) {
+      double a = 0.5 * (v->jac[i * n + j] + v->jac[j * n + i]);
+      v->jac[i * n + j] = v->jac[j * n + i] = a;
+    }
+  }
+  for (int k = 0; k < 3; k++) { /* the reference's Taylor curve at s = -EPS, 0, +EPS */
+    double e = (k - 1) * VSP_TAU_EPS, e2 = e * e / 2.0, e3 = e * e * e / 6.0;
+    double e4 = e * e * e * e / 24.0;
+    for (int i = 0; i < n; i++) {
+      const VstReferenceSample* r = &v->samples[i];
+      v->qs[i] = r->q + e * r->dq + e2 * r->ddq + e3 * r->d3q + e4 * r->d4q;
+      v->vs[i] = r->dq + e * r->ddq + e2 * r->d3q + e3 * r->d4q;
+      v->as[i] = r->ddq + e * r->d3q + e2 * r->d4q;
+    }
+    rne_at(m, v, v->qs, v->vs, v->as, v->tau3[k]);
+  }
+  for (int i = 0; i < n; i++) {
+    double lo = v->tau3[0][i], z = v->tau3[1][i], hi = v->tau3[2][i];
+    v->dtau[i] = (hi - lo) / (2.0 * VSP_TAU_EPS);
+    v->ddtau[i] = (hi - 2.0 * z + lo) / (VSP_TAU_EPS * VSP_TAU_EPS);
+  }
 }
 
 /* The controller at the control instant t = k * control_dt (the state of this evaluation:
@@ -500,7 +636,15 @@ static void run_controller(const mjModel* m, mjData* d, Vsp* v, mjtNum* st) {
                               v->dtheta, v->q, v->dq, v->sigma};
   VstRobotCommand cmd = {sizeof(VstRobotCommand), (size_t)n, v->tau_cmd, v->sigma_cmd, NULL,
                          NULL};
-  VstStatus s = vst_robot_controller_step(v->ctrl, &meas, v->samples, (size_t)n, &cmd);
+  VstStatus s;
+  if (v->dynamics == DYN_MUJOCO) {
+    mujoco_terms(m, d, v);
+    VstRobotDynamics dyn = {sizeof(VstRobotDynamics), (size_t)n, v->mass, v->grav, v->jac,
+                            v->tau3[1], v->dtau, v->ddtau};
+    s = vst_robot_controller_step_dynamics(v->ctrl, &meas, v->samples, (size_t)n, &dyn, &cmd);
+  } else {
+    s = vst_robot_controller_step(v->ctrl, &meas, v->samples, (size_t)n, &cmd);
+  }
   if (s != VST_OK) {
     warn_once(v, "controller step", s);
     return;

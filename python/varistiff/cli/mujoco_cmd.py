@@ -39,6 +39,13 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
         help="run by the plugin at --control-rate (default none)",
     )
     e.add_argument("--design", default="paper", choices=("paper", "robust"))
+    e.add_argument(
+        "--dynamics",
+        default="robot",
+        choices=("robot", "mujoco"),
+        help="the controllers' M(q) and gravity: the robot's URDF model (default) or "
+        "MuJoCo's own (mj_fullM, mj_rne)",
+    )
     e.add_argument("--preset", default="1", help="preset fraction(s) a or a,b,... (1 stiffest)")
     e.add_argument("--control-rate", type=float, default=1000.0, help="Hz (default 1000)")
     e.add_argument("--timestep", type=float, default=1e-4, help="MuJoCo's RK4 step (s)")
@@ -114,6 +121,7 @@ def _export(args: argparse.Namespace) -> int:
         controller=args.controller,
         preset=preset,
         design=args.design,
+        dynamics=args.dynamics,
         control_rate=args.control_rate,
         timestep=args.timestep,
         reference=args.reference,

@@ -23,6 +23,7 @@ from varistiff.robot import Robot, robot
 ROBOT_CONTROLLERS = ("none", "pd", "state-feedback", "modal")
 DESIGNS = ("paper", "robust")
 REFERENCES = ("ctrl", "step", "hold")
+DYNAMICS = ("robot", "mujoco")
 
 
 @dataclass(frozen=True)
@@ -208,6 +209,7 @@ def export_mjcf(
     t0: float = 0.5,
     move_duration: float = 0.5,
     sampling_aware: bool = False,
+    dynamics: str = "robot",
     obstacles: Sequence[Obstacle] = (),
     floor: bool = False,
     link_radius: float = 0.03,
@@ -225,8 +227,11 @@ def export_mjcf(
     reference's ``q0`` is not the model's start: set ``data.qpos`` (and ``data.act``)
     for that, e.g. with :func:`varistiff.mujoco.start_at`. timestep (s): MuJoCo's RK4 step,
     an integer fraction of the control period (the spring is explicit in MuJoCo:
-    docs/mujoco.md gives the timestep per joint). obstacles: fixed boxes; floor: a plane
-    at the base's z minus the arm's reach. Writes the file when ``path`` is given.
+    docs/mujoco.md gives the timestep per joint). dynamics: where the controllers take
+    M(q), gravity and the reference's rigid-body torque from, ``robot`` (the robot's URDF
+    model) or ``mujoco`` (MuJoCo's ``mj_fullM`` and ``mj_rne`` on the model itself).
+    obstacles: fixed boxes; floor: a plane at z = -2 m. Writes the file when ``path`` is
+    given.
     """
     import mujoco
 
@@ -239,6 +244,8 @@ def export_mjcf(
         raise ParameterError(f"design = {design!r}: valid are paper, robust", "design")
     if reference not in REFERENCES:
         raise ParameterError(f"reference = {reference!r}: valid are ctrl, step, hold", "reference")
+    if dynamics not in DYNAMICS:
+        raise ParameterError(f"dynamics = {dynamics!r}: valid are robot, mujoco", "dynamics")
     if not (timestep > 0 and math.isfinite(timestep)):
         raise ParameterError(f"timestep = {timestep} must be > 0 (s)", "timestep", timestep)
     arm = (
@@ -277,6 +284,7 @@ def export_mjcf(
         "t0": repr(float(t0)),
         "move_duration": repr(float(move_duration)),
         "sampling_aware": "true" if sampling_aware else "false",
+        "dynamics": dynamics,
     }
     if reference == "step" and q1 is None:
         raise ParameterError("reference 'step' needs q1 (rad)", "q1")

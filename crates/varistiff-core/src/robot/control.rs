@@ -50,6 +50,53 @@ impl RobotCommand {
     }
 }
 
+/// The rigid-body terms a robot controller takes from outside (e.g. a physics engine's own
+/// model of the links, MuJoCo's `mj_fullM` and `mj_rne`) instead of computing them from
+/// its URDF model: [`RobotController::step_with_terms`]. Matrices row-major n x n, vectors
+/// n. The convention is the robot's, `M(q) ddq + C(q, dq) dq + g(q) = tau`.
+#[derive(Clone, Copy, Debug)]
+pub struct RigidTerms<'a> {
+    /// M(q) at the measured configuration (kg m^2).
+    pub mass: &'a [f64],
+    /// g(q_d), the generalised gravity at the reference (N m).
+    pub gravity: &'a [f64],
+    /// dg/dq at q_d, `[i * n + j] = dg_i/dq_j` (N m/rad).
+    pub gravity_jacobian: &'a [f64],
+    /// tau_d = M(q_d) ddq_d + C(q_d, dq_d) dq_d + g(q_d) (N m).
+    pub tau_d: &'a [f64],
+    /// d tau_d/dt along the reference (N m/s).
+    pub dtau_d: &'a [f64],
+    /// d^2 tau_d/dt^2 along the reference (N m/s^2).
+    pub ddtau_d: &'a [f64],
+}
+
+impl RigidTerms<'_> {
+    /// Every length against `n` joints and every value finite.
+    pub fn check(&self, n: usize) -> Result<()> {
+        let fields: [(&'static str, &[f64], usize); 6] = [
+            ("mass", self.mass, n * n),
+            ("gravity", self.gravity, n),
+            ("gravity_jacobian", self.gravity_jacobian, n * n),
+            ("tau_d", self.tau_d, n),
+            ("dtau_d", self.dtau_d, n),
+            ("ddtau_d", self.ddtau_d, n),
+        ];
+        for (name, values, len) in fields {
+            if values.len() != len {
+                return Err(VsaError::Invalid {
+                    name,
+                    value: values.len() as f64,
+                    valid: "n values per vector, n x n per matrix (n = the robot's joints)",
+                });
+            }
+            for &v in values {
+                finite(name, v)?;
+            }
+        }
+        Ok(())
+    }
+}
+
 /// A robot controller run at a fixed control period.
 pub trait RobotController {
     /// Writes the command for the period starting at `meas.t` into `cmd`; `reference`
@@ -60,6 +107,24 @@ pub trait RobotController {
         reference: &[ReferenceSample],
         cmd: &mut RobotCommand,
     ) -> Result<()>;
+    /// As [`Self::step`], with the rigid-body terms given (`terms`, checked) instead of
+    /// computed from the controller's own model of the links. Controllers that use no
+    /// rigid-body term ignore them; the default is an error (the controller cannot take
+    /// them).
+    fn step_with_terms(
+        &mut self,
+        meas: &RobotMeasurement<'_>,
+        reference: &[ReferenceSample],
+        terms: &RigidTerms<'_>,
+        cmd: &mut RobotCommand,
+    ) -> Result<()> {
+        let _ = (meas, reference, terms, cmd);
+        Err(VsaError::Invalid {
+            name: "terms",
+            value: 0.0,
+            valid: "this controller computes its own rigid-body terms (use step)",
+        })
+    }
     /// Clears internal state before a new run.
     fn reset(&mut self) {}
 }
@@ -97,6 +162,17 @@ impl RobotOpenLoop {
 }
 
 impl RobotController for RobotOpenLoop {
+    fn step_with_terms(
+        &mut self,
+        meas: &RobotMeasurement<'_>,
+        reference: &[ReferenceSample],
+        terms: &RigidTerms<'_>,
+        cmd: &mut RobotCommand,
+    ) -> Result<()> {
+        terms.check(self.sigma.len())?;
+        self.step(meas, reference, cmd)
+    }
+
     fn step(
         &mut self,
         _meas: &RobotMeasurement<'_>,
@@ -162,17 +238,14 @@ impl RobotMotorPd {
     }
 }
 
-impl RobotController for RobotMotorPd {
-    fn step(
+impl RobotMotorPd {
+    /// The law on g(q_d) in `self.g`.
+    fn law(
         &mut self,
         meas: &RobotMeasurement<'_>,
         reference: &[ReferenceSample],
         cmd: &mut RobotCommand,
     ) -> Result<()> {
-        for (qd, r) in self.q_d.iter_mut().zip(reference) {
-            *qd = finite("q_d", r.q)?;
-        }
-        gravity_torque(self.robot.rigid(), &mut self.rigid, &self.q_d, &mut self.g)?;
         for (i, plant) in self.robot.transmissions().iter().enumerate() {
             let joint = plant.joint();
             let g = self.g[i];
@@ -191,6 +264,37 @@ impl RobotController for RobotMotorPd {
     }
 }
 
+impl RobotController for RobotMotorPd {
+    fn step(
+        &mut self,
+        meas: &RobotMeasurement<'_>,
+        reference: &[ReferenceSample],
+        cmd: &mut RobotCommand,
+    ) -> Result<()> {
+        for (qd, r) in self.q_d.iter_mut().zip(reference) {
+            *qd = finite("q_d", r.q)?;
+        }
+        gravity_torque(self.robot.rigid(), &mut self.rigid, &self.q_d, &mut self.g)?;
+        self.law(meas, reference, cmd)
+    }
+
+    /// g(q_d) from `terms.gravity` (the PD uses no other term).
+    fn step_with_terms(
+        &mut self,
+        meas: &RobotMeasurement<'_>,
+        reference: &[ReferenceSample],
+        terms: &RigidTerms<'_>,
+        cmd: &mut RobotCommand,
+    ) -> Result<()> {
+        terms.check(self.robot.n())?;
+        for r in reference {
+            finite("q_d", r.q)?;
+        }
+        self.g.copy_from_slice(terms.gravity);
+        self.law(meas, reference, cmd)
+    }
+}
+
 /// A boxed controller is a controller (front ends pick one at run time and may wrap it,
 /// e.g. in [`super::RobotDelayed`]).
 impl<C: RobotController + ?Sized> RobotController for Box<C> {
@@ -201,6 +305,15 @@ impl<C: RobotController + ?Sized> RobotController for Box<C> {
         cmd: &mut RobotCommand,
     ) -> Result<()> {
         (**self).step(meas, reference, cmd)
+    }
+    fn step_with_terms(
+        &mut self,
+        meas: &RobotMeasurement<'_>,
+        reference: &[ReferenceSample],
+        terms: &RigidTerms<'_>,
+        cmd: &mut RobotCommand,
+    ) -> Result<()> {
+        (**self).step_with_terms(meas, reference, terms, cmd)
     }
     fn reset(&mut self) {
         (**self).reset()

@@ -2,7 +2,7 @@
 //! robot's counterpart of [`crate::delay::Delayed`] (robustness studies). Allocation-free
 //! in `step`: the pending torques live in a ring allocated once.
 
-use super::control::{RobotCommand, RobotController, RobotMeasurement};
+use super::control::{RigidTerms, RobotCommand, RobotController, RobotMeasurement};
 use crate::controller::ReferenceSample;
 use crate::delay::check_delay_steps;
 use crate::error::Result;
@@ -33,14 +33,9 @@ impl<C: RobotController> RobotDelayed<C> {
     }
 }
 
-impl<C: RobotController> RobotController for RobotDelayed<C> {
-    fn step(
-        &mut self,
-        meas: &RobotMeasurement<'_>,
-        reference: &[ReferenceSample],
-        cmd: &mut RobotCommand,
-    ) -> Result<()> {
-        self.inner.step(meas, reference, cmd)?;
+impl<C: RobotController> RobotDelayed<C> {
+    /// Swaps the command's torques for those due now.
+    fn delay(&mut self, cmd: &mut RobotCommand) -> Result<()> {
         if self.steps == 0 {
             return Ok(());
         }
@@ -54,6 +49,29 @@ impl<C: RobotController> RobotController for RobotDelayed<C> {
         self.head = (self.head + 1) % self.steps;
         self.filled = (self.filled + 1).min(self.steps);
         Ok(())
+    }
+}
+
+impl<C: RobotController> RobotController for RobotDelayed<C> {
+    fn step(
+        &mut self,
+        meas: &RobotMeasurement<'_>,
+        reference: &[ReferenceSample],
+        cmd: &mut RobotCommand,
+    ) -> Result<()> {
+        self.inner.step(meas, reference, cmd)?;
+        self.delay(cmd)
+    }
+
+    fn step_with_terms(
+        &mut self,
+        meas: &RobotMeasurement<'_>,
+        reference: &[ReferenceSample],
+        terms: &RigidTerms<'_>,
+        cmd: &mut RobotCommand,
+    ) -> Result<()> {
+        self.inner.step_with_terms(meas, reference, terms, cmd)?;
+        self.delay(cmd)
     }
 
     fn reset(&mut self) {

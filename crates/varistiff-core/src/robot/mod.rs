@@ -52,7 +52,9 @@ mod tests;
 #[cfg(test)]
 mod total_stiffness_tests;
 
-pub use control::{RobotCommand, RobotController, RobotMeasurement, RobotMotorPd, RobotOpenLoop};
+pub use control::{
+    RigidTerms, RobotCommand, RobotController, RobotMeasurement, RobotMotorPd, RobotOpenLoop,
+};
 pub use data::RobotData;
 pub use delayed::RobotDelayed;
 pub use design::design_at;

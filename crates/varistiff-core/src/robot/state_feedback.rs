@@ -12,7 +12,7 @@
 //! so central differences in s give the exact first and second time derivatives up to
 //! O(eps^2) (eps = 1e-4 s: relative error ~1e-8, far below the model errors).
 
-use super::control::{check_sigma, RobotCommand, RobotController, RobotMeasurement};
+use super::control::{check_sigma, RigidTerms, RobotCommand, RobotController, RobotMeasurement};
 use super::linear::CoupledLoop;
 use super::modal::ModalWorkspace;
 use super::modal_online::{gravity_error, modal_component, online_gravity_matrices};
@@ -195,6 +195,11 @@ pub struct RobotStateFeedback {
     modal_m: Vec<f64>,
     /// Online gravity: y = G (e_theta - K^-1 e_tau) of the last step (`modal_online`).
     modal_y: Vec<f64>,
+    /// Whether the last step took its rigid-body terms from outside
+    /// ([`RobotController::step_with_terms`]): then `mass` and `dg_dq` hold the full
+    /// matrices given, `tau[1]` tau_d and `tau_rates` its first and second derivatives.
+    external: bool,
+    tau_rates: [Vec<f64>; 2],
 }
 
 impl RobotStateFeedback {
@@ -293,6 +298,8 @@ impl RobotStateFeedback {
             modal_p: z(n * n),
             modal_m: z(n),
             modal_y: z(n),
+            external: false,
+            tau_rates: [z(n), z(n)],
         })
     }
 
@@ -565,11 +572,11 @@ impl RobotStateFeedback {
     }
 
     /// The full M(q) and dg/dq(q_d) of the last step (row-major): the step's own for the
-    /// modal design; recomputed at the step's q and q_d for the decentralised one, whose
+    /// modal design and for terms given from outside; recomputed at the step's q and q_d for the decentralised one, whose
     /// step computes only their diagonals (the same calls as before, so equal bit for bit
     /// to what the step used to hold).
     fn coupled_inputs(&self) -> (Vec<f64>, Vec<f64>) {
-        if self.config.structure == GainStructure::Modal {
+        if self.config.structure == GainStructure::Modal || self.external {
             return (self.mass.clone(), self.dg_dq.clone());
         }
         let n = self.robot.n();
@@ -638,6 +645,19 @@ impl RobotStateFeedback {
             self.g_now.copy_from_slice(&self.g_d);
         }
         Ok(())
+    }
+
+    /// The rigid-body inputs of a step given from outside (checked by the caller): M(q),
+    /// dg/dq and g at q_d, tau_d and its two time derivatives; g at q_d also stands for
+    /// g(q) (gravity compensation at q_d).
+    fn external_inputs(&mut self, terms: &RigidTerms<'_>) {
+        self.mass.copy_from_slice(terms.mass);
+        self.dg_dq.copy_from_slice(terms.gravity_jacobian);
+        self.g_d.copy_from_slice(terms.gravity);
+        self.g_now.copy_from_slice(terms.gravity);
+        self.tau[1].copy_from_slice(terms.tau_d);
+        self.tau_rates[0].copy_from_slice(terms.dtau_d);
+        self.tau_rates[1].copy_from_slice(terms.ddtau_d);
     }
 
     /// tau_d at s = -EPS and +EPS along the reference's Taylor curve, into `self.tau[0]`
@@ -800,14 +820,9 @@ fn joint_measurement(meas: &RobotMeasurement<'_>, i: usize) -> Measurement {
     }
 }
 
-impl RobotController for RobotStateFeedback {
-    fn step(
-        &mut self,
-        meas: &RobotMeasurement<'_>,
-        reference: &[ReferenceSample],
-        cmd: &mut RobotCommand,
-    ) -> Result<()> {
-        let n = self.robot.n();
+impl RobotStateFeedback {
+    /// The step's checks of the measurement and reference; q_d into `self.q`.
+    fn begin(&mut self, meas: &RobotMeasurement<'_>, reference: &[ReferenceSample]) -> Result<()> {
         if !inputs_finite(meas, reference) {
             // name the first non-finite value as the single joint does
             for (i, r) in reference.iter().enumerate() {
@@ -817,13 +832,24 @@ impl RobotController for RobotStateFeedback {
         for (i, r) in reference.iter().enumerate() {
             self.q[i] = r.q;
         }
-        let full = self.config.feed_forward == FeedForward::Full;
-        self.rigid_inputs(meas, reference)?;
+        Ok(())
+    }
 
+    /// (12) on the rigid-body inputs of this step (own or given).
+    fn law(
+        &mut self,
+        meas: &RobotMeasurement<'_>,
+        reference: &[ReferenceSample],
+        cmd: &mut RobotCommand,
+    ) -> Result<()> {
+        let n = self.robot.n();
+        let full = self.config.feed_forward == FeedForward::Full;
         for (i, r) in reference.iter().enumerate().take(n) {
             let joint = self.robot.transmissions()[i].joint();
             // (13) generalised: rigid-body torque along q_d, gravity where configured.
-            let (tau_d, dtau_d, ddtau_d) = if full {
+            let (tau_d, dtau_d, ddtau_d) = if full && self.external {
+                (self.tau[1][i], self.tau_rates[0][i], self.tau_rates[1][i])
+            } else if full {
                 let (m, z, p) = (self.tau[0][i], self.tau[1][i], self.tau[2][i]);
                 (
                     z - self.g_d[i] + self.g_now[i],
@@ -880,6 +906,43 @@ impl RobotController for RobotStateFeedback {
             cmd.tau_d[i] = self.nominal[i].tau_d;
         }
         Ok(())
+    }
+}
+
+impl RobotController for RobotStateFeedback {
+    fn step(
+        &mut self,
+        meas: &RobotMeasurement<'_>,
+        reference: &[ReferenceSample],
+        cmd: &mut RobotCommand,
+    ) -> Result<()> {
+        self.begin(meas, reference)?;
+        self.external = false;
+        self.rigid_inputs(meas, reference)?;
+        self.law(meas, reference, cmd)
+    }
+
+    /// M(q), g(q_d), dg/dq(q_d) and tau_d with its derivatives from `terms`; gravity is
+    /// compensated at q_d (online compensation, which needs g(q), is not available here).
+    fn step_with_terms(
+        &mut self,
+        meas: &RobotMeasurement<'_>,
+        reference: &[ReferenceSample],
+        terms: &RigidTerms<'_>,
+        cmd: &mut RobotCommand,
+    ) -> Result<()> {
+        terms.check(self.robot.n())?;
+        if self.config.gravity == GravityCompensation::Online {
+            return Err(VsaError::Invalid {
+                name: "terms",
+                value: 0.0,
+                valid: "online gravity compensation needs g(q): step with the robot's own terms",
+            });
+        }
+        self.begin(meas, reference)?;
+        self.external = true;
+        self.external_inputs(terms);
+        self.law(meas, reference, cmd)
     }
 
     fn reset(&mut self) {

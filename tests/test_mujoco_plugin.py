@@ -471,3 +471,111 @@ def test_dynamics_mujoco_holds_a_payload_the_urdf_lacks(plugin, controller):
         err[dynamics] = np.max(np.abs(q[-1] - q1))
     assert err["robot"] > 5e-3, err
     assert err["mujoco"] < 1e-5, err
+
+
+def _renamed_joint_file(tmp_path: Path, name: str, extra: str = "") -> Path:
+    """A joint file with the built-in ``name``'s parameters under another name (so that
+    the exporter resolves it into numbers), plus ``extra`` TOML."""
+    from varistiff.joints import joint
+
+    path = tmp_path / f"mine_{name}.toml"
+    text = joint(name).to_toml().replace(f'name = "{name}"', 'name = "mine"')
+    path.write_text(text + extra)
+    return path
+
+
+@pytest.mark.parametrize("name", ["vs_joint", "qa_joint"])
+def test_a_joint_file_equal_to_a_builtin_gives_the_same_run(plugin, tmp_path, name):
+    """The plugin reads no files: the exporter resolves a joint file into the attributes
+    element, element_params, inertias, tau_theta_max (the C ABI's VstJointParams), from
+    which the plugin builds the same joint as the built-in: the same run, bit for bit. A
+    file that is a built-in unchanged exports as its name."""
+    from varistiff.joints import joint
+
+    path = _renamed_joint_file(tmp_path, name)
+    config = vs.mujoco.joint_config([str(path), str(path)])
+    assert set(config) == {"element", "element_params", "inertias", "tau_theta_max"}
+    same = tmp_path / f"{name}.toml"
+    joint(name).save(same)
+    assert vs.mujoco.joint_config([str(same)]) == {"joint": name}
+    runs = []
+    for joints in (name, str(path)):
+        xml = vs.mujoco.export_mjcf(
+            "planar_2r", joints=joints, controller="state-feedback", reference="step",
+            q1=[0.3, -0.2], timestep=DT,
+        )
+        assert ('key="element"' in xml) == (joints != name)
+        runs.append(_steps(xml, 1.5))
+    assert np.ptp(runs[0]) > 0.2
+    np.testing.assert_array_equal(runs[0], runs[1])
+
+
+def test_joint_config_refuses_what_the_plugin_cannot_model(tmp_path):
+    from varistiff.elements import ElasticElement
+    from varistiff.errors import ParameterError
+    from varistiff.joints import Joint
+
+    lossy = _renamed_joint_file(tmp_path, "qa_joint", "\n[dissipation]\ntau_f_phi = 0.05\n")
+    with pytest.raises(ParameterError, match="dissipation"):
+        vs.mujoco.joint_config([str(lossy)])
+    cam = ElasticElement.cam_roller_polynomial(1e5, (0.1, 0.0, 0.0, 0.0), 0.002, 0.03, 0.2)
+    with pytest.raises(ParameterError, match="circular_groove"):
+        vs.mujoco.joint_config([Joint(cam, 0.5, 0.5, name="poly")])
+
+
+PARAMS = (
+    '<config key="element" value="linear"/><config key="element_params" '
+    'value="300 0.3 0 0 0 0"/><config key="inertias" value="0.5 0.5 0 0 0 100"/>'
+)
+BAD_JOINTS = [
+    ('<config key="joint" value="my_joint.toml"/>', "joint", "varistiff mujoco export"),
+    ('<config key="joint" value="sea"/>' + PARAMS, "exclude", "element"),
+    ('<config key="element" value="spring"/><config key="element_params" value="1 1 0 0 0 0"/>'
+     '<config key="inertias" value="0.5 0.5 0 0 0 100"/>', "element", "spring"),
+    ('<config key="element" value="linear"/><config key="inertias" value="0.5 0.5 0 0 0 1"/>',
+     "element_params", "missing"),
+    (PARAMS.replace("300 0.3 0 0 0 0", "300 0.3"), "element_params", "6 or"),
+    (PARAMS.replace("300 0.3", "-300 0.3"), "element", "linear"),
+    (PARAMS + '<config key="tau_theta_max" value="-1"/>', "element", "tau_theta_max"),
+]
+
+
+@pytest.mark.parametrize(("config", "attribute", "detail"), BAD_JOINTS)
+def test_bad_joint_parameters_fail_at_load_naming_them(plugin, config, attribute, detail):
+    with pytest.raises(ValueError) as exc:
+        mujoco.MjModel.from_xml_string(_one_actuator(config))
+    text = str(exc.value)
+    assert attribute in text and detail in text, text
+
+
+def test_joint_parameters_model_loads_and_runs_as_the_builtin(plugin):
+    """A hand-written joint from parameters (the sea's numbers) swings as the built-in."""
+    runs = []
+    for config in ('<config key="joint" value="sea"/>',
+                   PARAMS + '<config key="tau_theta_max" value="100"/>'):
+        m = mujoco.MjModel.from_xml_string(_one_actuator(config))
+        d = mujoco.MjData(m)
+        d.qpos[0] = 0.3
+        mujoco.mj_step(m, d, nstep=2000)
+        runs.append(d.qpos.copy())
+    assert abs(runs[0][0] - 0.3) > 1e-3
+    np.testing.assert_array_equal(runs[0], runs[1])
+
+
+def test_cli_export_resolves_a_joint_file(plugin, tmp_path, capsys):
+    from varistiff.cli import main
+
+    path = _renamed_joint_file(tmp_path, "qa_joint")
+    out = tmp_path / "model.xml"
+    argv = ["mujoco", "export", "--robot", "planar_2r", "--joints", f"{path},vs_joint"]
+    assert main([*argv, "--controller", "pd", "--out", str(out)]) == 0
+    text = out.read_text()
+    assert 'value="quasi_antagonistic cam_roller"' in text
+    m = mujoco.MjModel.from_xml_path(str(out))
+    assert m.nu == 2
+    capsys.readouterr()
+    lossy = _renamed_joint_file(tmp_path, "sea", "\n[dissipation]\nd_phi = 0.1\n")
+    assert main(["mujoco", "export", "--robot", "planar_2r", "--joints", str(lossy), "--out",
+                 str(out)]) == 2
+    err = capsys.readouterr().err
+    assert len(err.strip().splitlines()) == 1 and "dissipation" in err, err

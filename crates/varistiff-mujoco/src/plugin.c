@@ -53,7 +53,7 @@ enum RefKind { REF_CTRL, REF_STEP, REF_HOLD };
 static const char* const kAttributes[] = {
     "joint", "preset", "sigma", "model", "controller", "design", "robot",
     "control_rate", "reference", "q0", "q1", "t0", "move_duration", "sampling_aware",
-    "dynamics",
+    "dynamics", "element", "element_params", "inertias", "tau_theta_max",
 };
 #define N_ATTRIBUTES ((int)(sizeof(kAttributes) / sizeof(kAttributes[0])))
 
@@ -114,35 +114,61 @@ static int split(const char* text, char* buf, size_t len, const char** tok, int 
   return k;
 }
 
+/* The most values one attribute holds: 6 per actuator (element_params, inertias). */
+#define VSP_MAX_VALUES (6 * VSP_MAX_JOINTS)
+
+/* Reads `per` numbers for every one of n actuators of attribute `name`: `per` values
+   (applied to every actuator) or `per * n` (actuator by actuator); `fallback` for all when
+   absent. Infinite values only with `allow_inf` (positive infinity: "inf"). Returns 0 on
+   success, -1 after a warning naming the attribute. */
+static int read_values(const mjModel* m, int instance, const char* name, int n, int per,
+                       double fallback, int allow_inf, double* out) {
+  const char* text = attr(m, instance, name);
+  const char* tok[VSP_MAX_VALUES + 1];
+  if (!text) {
+    for (int i = 0; i < per * n; i++) out[i] = fallback;
+    return 0;
+  }
+  size_t len = strlen(text) + 1;
+  char* buf = (char*)malloc(len);
+  if (!buf) {
+    mju_warning("%s: attribute '%s': out of memory", VSP_NAME, name);
+    return -1;
+  }
+  int k = split(text, buf, len, tok, VSP_MAX_VALUES);
+  int rc = 0;
+  if (k != per && k != per * n) {
+    if (per == 1) {
+      mju_warning("%s: attribute '%s' = '%s' needs 1 or %d values (one per actuator)",
+                  VSP_NAME, name, text, n);
+    } else {
+      mju_warning("%s: attribute '%s' = '%s' needs %d or %d values (%d per actuator)",
+                  VSP_NAME, name, text, per, per * n, per);
+    }
+    rc = -1;
+  }
+  for (int i = 0; rc == 0 && i < k; i++) {
+    char* end = NULL;
+    double v = strtod(tok[i], &end);
+    int ok = end != tok[i] && !*end && (isfinite(v) || (allow_inf && v > 0.0));
+    if (!ok) {
+      mju_warning("%s: attribute '%s' = '%s' is not a (finite) number", VSP_NAME, name,
+                  tok[i]);
+      rc = -1;
+      break;
+    }
+    out[i] = v;
+  }
+  for (int i = k; rc == 0 && i < per * n; i++) out[i] = out[i % per];
+  free(buf);
+  return rc;
+}
+
 /* Reads one number or n numbers (a single value applies to every joint) of attribute
    `name`; `fallback` when absent. Returns 0 on success, -1 after a warning naming it. */
 static int read_numbers(const mjModel* m, int instance, const char* name, int n,
                         double fallback, double* out) {
-  const char* text = attr(m, instance, name);
-  char buf[1024];
-  const char* tok[VSP_MAX_JOINTS + 1];
-  if (!text) {
-    for (int i = 0; i < n; i++) out[i] = fallback;
-    return 0;
-  }
-  int k = split(text, buf, sizeof buf, tok, VSP_MAX_JOINTS);
-  if (k != 1 && k != n) {
-    mju_warning("%s: attribute '%s' = '%s' needs 1 or %d values (one per actuator)",
-                VSP_NAME, name, text, n);
-    return -1;
-  }
-  for (int i = 0; i < k; i++) {
-    char* end = NULL;
-    double v = strtod(tok[i], &end);
-    if (end == tok[i] || *end || !isfinite(v)) {
-      mju_warning("%s: attribute '%s' = '%s' is not a (finite) number", VSP_NAME, name,
-                  tok[i]);
-      return -1;
-    }
-    out[i] = v;
-  }
-  for (int i = k; i < n; i++) out[i] = out[0];
-  return 0;
+  return read_values(m, instance, name, n, 1, fallback, 0, out);
 }
 
 /* The index of `text` in `names` (NULL-terminated), or -1 after a warning naming `name`. */
@@ -268,26 +294,105 @@ static int read_actuators(const mjModel* m, int instance, Vsp* v) {
   return 0;
 }
 
-static int read_joints(const mjModel* m, int instance, Vsp* v) {
-  const char* text = attr(m, instance, "joint");
-  if (!text) text = "vs_joint";
+/* The joints from parameters (element, element_params, inertias, tau_theta_max: the C
+   ABI's VstJointParams per actuator), e.g. a joint file resolved by varistiff mujoco
+   export. */
+static int read_joint_params(const mjModel* m, int instance, Vsp* v) {
+  static const char* const kinds[] = {"linear", "cam_roller", "quasi_antagonistic",
+                                      "sinh_antagonistic", "bavs", NULL};
+  static const uint32_t codes[] = {VST_ELEMENT_LINEAR, VST_ELEMENT_CAM_ROLLER_CIRCULAR,
+                                   VST_ELEMENT_QUASI_ANTAGONISTIC,
+                                   VST_ELEMENT_SINH_ANTAGONISTIC, VST_ELEMENT_BAVS};
+  const char* text = attr(m, instance, "element");
   char buf[1024];
   const char* tok[VSP_MAX_JOINTS + 1];
   int k = split(text, buf, sizeof buf, tok, VSP_MAX_JOINTS);
   if (k != 1 && k != v->n) {
-    mju_warning("%s: attribute 'joint' = '%s' needs 1 or %d names (one per actuator)",
+    mju_warning("%s: attribute 'element' = '%s' needs 1 or %d kinds (one per actuator)",
                 VSP_NAME, text, v->n);
+    return -1;
+  }
+  for (int i = 0; i < 2; i++) {
+    const char* need = i ? "inertias" : "element_params";
+    if (!attr(m, instance, need)) {
+      mju_warning("%s: attribute '%s' is missing: attribute 'element' needs element_params "
+                  "(6 per actuator) and inertias (J_theta J_q J_c J_r J_sigma gear_ratio)",
+                  VSP_NAME, need);
+      return -1;
+    }
+  }
+  double params[VSP_MAX_VALUES], inertias[VSP_MAX_VALUES];
+  double tau_max[VSP_MAX_JOINTS];
+  if (read_values(m, instance, "element_params", v->n, 6, 0.0, 0, params) ||
+      read_values(m, instance, "inertias", v->n, 6, 0.0, 0, inertias) ||
+      read_values(m, instance, "tau_theta_max", v->n, 1, INFINITY, 1, tau_max)) {
+    return -1;
+  }
+  for (int i = 0; i < v->n; i++) {
+    const char* name = tok[k == 1 ? 0 : i];
+    int kind = -1;
+    for (int j = 0; kinds[j]; j++) {
+      if (strcmp(name, kinds[j]) == 0) kind = j;
+    }
+    if (kind < 0) {
+      mju_warning("%s: attribute 'element' = '%s' is unknown: valid are linear, cam_roller "
+                  "(a circular groove), quasi_antagonistic, sinh_antagonistic, bavs",
+                  VSP_NAME, name);
+      return -1;
+    }
+    const double* in = inertias + 6 * i;
+    VstJointParams p = {sizeof(VstJointParams), codes[kind], {0}, {in[0], in[1], in[2], in[3],
+                        in[4], in[5]}, tau_max[i]};
+    for (int j = 0; j < 6; j++) p.element_params[j] = params[6 * i + j];
+    VstStatus s = vst_joint_create(&p, &v->joints[i]);
+    if (s != VST_OK) {
+      char what[64];
+      snprintf(what, sizeof what, "%s (actuator %d)", name, i);
+      return vst_fail("element", what, s);
+    }
+  }
+  return 0;
+}
+
+static int read_joints(const mjModel* m, int instance, Vsp* v) {
+  const char* text = attr(m, instance, "joint");
+  if (text && attr(m, instance, "element")) {
+    mju_warning("%s: attributes 'joint' and 'element' exclude each other (a built-in joint "
+                "or one from parameters)", VSP_NAME);
     return -1;
   }
   VstPlantConfig pc;
   vst_plant_config_default(&pc);
   pc.model = VST_MODEL_REDUCED;
+  if (attr(m, instance, "element")) {
+    if (read_joint_params(m, instance, v)) return -1;
+  } else {
+    if (!text) text = "vs_joint";
+    char buf[1024];
+    const char* tok[VSP_MAX_JOINTS + 1];
+    int k = split(text, buf, sizeof buf, tok, VSP_MAX_JOINTS);
+    if (k != 1 && k != v->n) {
+      mju_warning("%s: attribute 'joint' = '%s' needs 1 or %d names (one per actuator)",
+                  VSP_NAME, text, v->n);
+      return -1;
+    }
+    for (int i = 0; i < v->n; i++) {
+      const char* name = tok[k == 1 ? 0 : i];
+      size_t len = strlen(name);
+      if (strchr(name, '/') || (len > 5 && strcmp(name + len - 5, ".toml") == 0)) {
+        mju_warning("%s: attribute 'joint' = '%s': the plugin takes built-in joint names; "
+                    "a joint file is resolved into the attributes element, element_params, "
+                    "inertias and tau_theta_max by `varistiff mujoco export --joints FILE` "
+                    "(or varistiff.mujoco.joint_config)", VSP_NAME, name);
+        return -1;
+      }
+      VstStatus s = vst_joint_create_builtin(name, &v->joints[i]);
+      if (s != VST_OK) return vst_fail("joint", name, s);
+    }
+  }
   for (int i = 0; i < v->n; i++) {
-    const char* name = tok[k == 1 ? 0 : i];
-    VstStatus s = vst_joint_create_builtin(name, &v->joints[i]);
-    if (s != VST_OK) return vst_fail("joint", name, s);
-    s = vst_plant_create(v->joints[i], &pc, &v->plants[i]);
-    if (s != VST_OK) return vst_fail("joint", name, s);
+    VstStatus s = vst_plant_create(v->joints[i], &pc, &v->plants[i]);
+    if (s != VST_OK) return vst_fail("joint", "(plant)", s);
   }
   return 0;
 }

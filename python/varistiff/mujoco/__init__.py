@@ -17,7 +17,7 @@ import numpy as np
 
 from varistiff.errors import MissingDependencyError, ParameterError, ResourceError
 
-from .export import ROBOT_CONTROLLERS, Obstacle, export_mjcf, parse_obstacle
+from .export import ROBOT_CONTROLLERS, Obstacle, export_mjcf, joint_config, parse_obstacle
 
 __all__ = [
     "spring_potential",
@@ -25,6 +25,7 @@ __all__ = [
     "ROBOT_CONTROLLERS",
     "Obstacle",
     "export_mjcf",
+    "joint_config",
     "load",
     "parse_obstacle",
     "plugin_path",

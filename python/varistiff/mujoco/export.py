@@ -16,8 +16,9 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+from varistiff import joint_toml
 from varistiff.errors import ParameterError
-from varistiff.joints import builtin_joints
+from varistiff.joints import builtin_joints, joint
 from varistiff.robot import Robot, robot
 
 ROBOT_CONTROLLERS = ("none", "pd", "state-feedback", "modal")
@@ -70,19 +71,86 @@ def _per_joint(name: str, value: float | Sequence[float] | None, n: int) -> str 
     return _numbers(values)
 
 
-def _joint_names(arm: Robot) -> str:
-    names = []
-    for j in arm.joints:
-        name = getattr(j, "name", None)
-        if name not in builtin_joints():
+#: The element parameters of the plugin's ``element_params`` (the C ABI's
+#: ``VstJointParams.element_params``) per element kind, in order.
+ELEMENT_PARAMS: dict[str, tuple[str, ...]] = {
+    "linear": ("k", "phi_max"),
+    "cam_roller": ("k", "rho", "radius", "sigma_min", "sigma_max", "phi_max"),
+    "quasi_antagonistic": ("a", "b", "sigma_min", "sigma_max", "phi_max"),
+    "sinh_antagonistic": ("k", "a", "sigma_max", "deflection_limit"),
+    "bavs": ("ka", "kb", "ke", "sigma_max", "deflection_limit"),
+}
+_INERTIAS = ("J_theta", "J_q", "J_c", "J_r", "J_sigma", "gear_ratio")
+
+
+def _tables(j: Any) -> dict[str, Any]:
+    """A joint's element and inertia tables of its joint file (no name, no dissipation)."""
+    data = joint_toml.to_dict(j)
+    return {"element": data["element"], "inertias": data["inertias"]}
+
+
+def _is_builtin(j: Any) -> bool:
+    """Whether ``j`` is a built-in joint unchanged (its name and every parameter)."""
+    name = getattr(j, "name", None)
+    return name in builtin_joints() and _tables(j) == _tables(joint(name))
+
+
+def _joint_params(j: Any, where: str) -> tuple[str, list[float], list[float], float]:
+    """(element kind, element_params (6), inertias (6), tau_theta_max) of ``j``."""
+    diss = getattr(j, "dissipation", None)
+    losses = {} if diss is None else diss.to_dict()
+    losses.pop("v_s", None)  # the Coulomb smoothing velocity, no loss itself
+    if any(float(v) != 0.0 for v in losses.values()):
+        raise ParameterError(
+            f"{where}: the MuJoCo plugin models no losses (the joint's [dissipation] table)",
+            "joints",
+        )
+    tables = _tables(j)
+    element = tables["element"]
+    kind = element["kind"]
+    values = dict(element)
+    if kind == "cam_roller":
+        profile = element["profile"]
+        if profile["kind"] != "circular_groove":
             raise ParameterError(
-                f"joint {name!r}: the MuJoCo plugin takes built-in joints only (valid: "
-                + ", ".join(builtin_joints())
-                + ")",
+                f"{where}: the MuJoCo plugin takes cam profiles of kind circular_groove only "
+                f"(the C ABI's VstJointParams), not {profile['kind']!r}",
                 "joints",
             )
-        names.append(name)
-    return " ".join(names) if len(set(names)) > 1 else names[0]
+        values.update(rho=profile["rho"], radius=profile["radius"])
+    params = [float(values[k]) for k in ELEMENT_PARAMS[kind]]
+    inertias = tables["inertias"]
+    return (
+        kind,
+        params + [0.0] * (6 - len(params)),
+        [float(inertias[k]) for k in _INERTIAS],
+        float(inertias["tau_theta_max"]),
+    )
+
+
+def joint_config(joints: Sequence[Any]) -> dict[str, str]:
+    """The plugin's joint attributes for ``joints`` (one :class:`varistiff.Joint` per
+    actuator, e.g. ``robot.joints``; or built-in names and joint-file paths): ``joint``
+    (built-in names) when every joint is an unchanged built-in, else ``element``,
+    ``element_params``, ``inertias`` and ``tau_theta_max`` for all (the C ABI's
+    ``VstJointParams`` per actuator: a joint file resolved into numbers, the plugin reads
+    no files). Joints the plugin cannot model are a :class:`ParameterError`: a cam
+    profile other than the circular groove, losses ([dissipation])."""
+    js = [joint(j) if isinstance(j, str) else j for j in joints]
+    if not js:
+        raise ParameterError("joint_config needs at least one joint", "joints")
+    if all(_is_builtin(j) for j in js):
+        names = [j.name for j in js]
+        return {"joint": " ".join(names) if len(set(names)) > 1 else names[0]}
+    rows = [
+        _joint_params(j, f"joint {i + 1} ({getattr(j, 'name', '?')})") for i, j in enumerate(js)
+    ]
+    return {
+        "element": " ".join(r[0] for r in rows),
+        "element_params": " ".join(_numbers(r[1]) for r in rows),
+        "inertias": " ".join(_numbers(r[2]) for r in rows),
+        "tau_theta_max": " ".join(repr(r[3]) for r in rows),
+    }
 
 
 def _full_precision(spec: Any, root: ET.Element) -> None:
@@ -272,7 +340,7 @@ def export_mjcf(
     assert world is not None
     _add_geoms(world, obstacles, floor)
     config = {
-        "joint": _joint_names(arm),
+        **joint_config(arm.joints),
         "preset": _per_joint("preset", preset, arm.n),
         "controller": controller,
         "design": design,

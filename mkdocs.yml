@@ -61,6 +61,7 @@ nav:
       - From bench measurements to a joint: tutorials/identification.py
       - An arm with a VSA in every joint: tutorials/arm.py
       - Stepping from Python, a Gymnasium policy: tutorials/stepping.py
+      - VSA joints in MuJoCo, against a box: tutorials/mujoco_contact.py
   - Guide:
       - Architecture: architecture.md
       - Elastic elements: elements.md

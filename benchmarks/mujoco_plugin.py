@@ -1,5 +1,6 @@
 """The plugin's cost (docs/mujoco.md): one mj_step of arm7 with 7 varistiff actuators
-(controller none and state-feedback) against 7 plain motor actuators, RK4 at 1e-4 s; and
+(controller none, state-feedback and modal, on the URDF's and on MuJoCo's dynamics) against
+7 plain motor actuators, RK4 at 1e-4 s; and
 planar_2r for 1 s of simulated time, the plugin (pd) against the MuJoCo-from-Python loop of
 `varistiff bench` (bench_arm.mujoco_loop). Figures are printed, never asserted.
 Run: python benchmarks/mujoco_plugin.py"""
@@ -39,13 +40,24 @@ def main() -> None:
     motors = "".join(f'<motor joint="a{i}"/>' for i in range(1, 8))
     plain = re.sub(r"<actuator>.*?</actuator>", f"<actuator>{motors}</actuator>", plain, flags=re.S)
     t_motor = step_cost(plain)
-    for controller in ("none", "state-feedback"):
+    for controller, dynamics in (
+        ("none", "robot"),
+        ("state-feedback", "robot"),
+        ("state-feedback", "mujoco"),
+        ("modal", "robot"),
+        ("modal", "mujoco"),
+    ):
         xml = vm.export_mjcf(
-            "arm7", joints="qa_joint", controller=controller, sampling_aware=controller != "none"
+            "arm7",
+            joints="qa_joint",
+            controller=controller,
+            sampling_aware=controller != "none",
+            dynamics=dynamics,
         )
         t_vsa = step_cost(xml)
+        label = controller if controller == "none" else f"{controller}, dynamics={dynamics}"
         print(
-            f"arm7 mj_step (RK4): 7 varistiff actuators ({controller}) {t_vsa * 1e6:.1f} us, "
+            f"arm7 mj_step (RK4): 7 varistiff actuators ({label}) {t_vsa * 1e6:.1f} us, "
             f"7 motors {t_motor * 1e6:.1f} us, ratio {t_vsa / t_motor:.2f}"
         )
     import mujoco

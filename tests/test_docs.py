@@ -85,6 +85,8 @@ def test_docs_site_builds_strictly_with_executed_tutorials(tmp_path):
     assert "element: cam_roller" in ident
     arm = (site / "tutorials" / "arm" / "index.html").read_text()
     assert "total stiffness: completed True" in arm
+    mj = (site / "tutorials" / "mujoco_contact" / "index.html").read_text()
+    assert "impulse over 0.3 s 1.74 N s" in mj
     # the reference was generated from the docstrings
     ref = (site / "reference" / "varistiff.simulation" / "index.html").read_text()
     assert "simulate_batch" in ref and "Runs many simulations in parallel" in ref

@@ -33,6 +33,7 @@ import numpy as np
 
 from varistiff.bench_arm import smooth_step
 from varistiff.errors import ParameterError
+from varistiff.jsonio import dumps
 from varistiff.robot import robot
 
 from . import load, spring_potential, start_at
@@ -297,7 +298,7 @@ def run(
         out.mkdir(parents=True, exist_ok=True)
         _plot(series, out / "contact.png", sc)
         report["frame"] = render_frame(joint, out / "frame.png", robot_name)
-        (out / "contact.json").write_text(json.dumps(report, indent=2) + "\n")
+        (out / "contact.json").write_text(dumps(report) + "\n")
     return report
 
 

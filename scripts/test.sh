@@ -93,6 +93,8 @@ phase "ruff, MuJoCo plugin, clippy (plugin, Python glue)"
 
 # 3. The Rust tests, with the wheel's venv and the C examples beside them.
 start "C ABI examples, valgrind" bash scripts/test_ffi.sh
+# the wheel runs the main job; tests/test_paper.py checks that run's files (not a second run)
+export VARISTIFF_WHEEL_REPRODUCE="$LOGS/wheel-reproduce"
 start "wheel" bash scripts/test_wheel.sh
 cargo test -p varistiff-core -p varistiff-ffi --profile "$VARISTIFF_PROFILE"
 phase "cargo test (run)"

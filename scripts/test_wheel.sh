@@ -58,9 +58,14 @@ echo "venv with the wheel and its dependencies: $((SECONDS - t0)) s"
 # 4. The main job, from a directory outside the checkout.
 cd "$WORK"
 run varistiff --version
-COLUMNS=200 run varistiff reproduce --out "$WORK/reproduce" > "$WORK/reproduce.log" 2>&1
+# scripts/test.sh keeps the output (VARISTIFF_WHEEL_REPRODUCE): tests/test_paper.py then checks
+# this run's files instead of running the main job a second time
+OUT=${VARISTIFF_WHEEL_REPRODUCE:-$WORK/reproduce}
+COLUMNS=200 run varistiff reproduce --out "$OUT" > "$WORK/reproduce.log" 2>&1 \
+    || { cat "$WORK/reproduce.log"; exit 1; }
+cp "$WORK/reproduce.log" "$OUT/stdout.txt"
 grep -o '[0-9]*/[0-9]* claims reproduced' "$WORK/reproduce.log"
-test -s "$WORK/reproduce/report.html" && test -s "$WORK/reproduce/summary.json"
+test -s "$OUT/report.html" && test -s "$OUT/summary.json"
 # bench needs the baselines of a source checkout: outside one, exit 2 and one line.
 set +e
 run varistiff bench --quick > "$WORK/bench.out" 2> "$WORK/bench.err"

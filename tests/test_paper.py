@@ -4,6 +4,8 @@ reproduce command's promised files."""
 from __future__ import annotations
 
 import json
+import os
+from pathlib import Path
 
 import pytest
 from varistiff.paper import scenarios, static
@@ -46,10 +48,22 @@ def test_fig12_metrics_in_detail():
     assert lo["settling_time_initial"] > 1.5 * hi["settling_time_initial"]
 
 
-@pytest.mark.slow
-def test_reproduce_writes_every_promised_file(tmp_path):
+def _reproduced(tmp_path: Path) -> tuple[Path, str]:
+    """The main job's output directory and stdout. In scripts/test.sh the wheel smoke test
+    has just run ``varistiff reproduce`` from the installed wheel and kept its output
+    (``VARISTIFF_WHEEL_REPRODUCE``): that run is checked, rather than a second one of the
+    same command; run alone, this runs it."""
+    kept = os.environ.get("VARISTIFF_WHEEL_REPRODUCE")
+    if kept and (Path(kept) / "stdout.txt").is_file():
+        return Path(kept), (Path(kept) / "stdout.txt").read_text()
     out = run_cli("reproduce", "--out", str(tmp_path))
     assert out.returncode == 0, out.stderr
+    return tmp_path, out.stdout
+
+
+@pytest.mark.slow
+def test_reproduce_writes_every_promised_file(tmp_path):
+    tmp_path, stdout = _reproduced(tmp_path)
     for stem in (
         "fig8_vs_joint_torque_stiffness",
         "fig10_controller_structure",
@@ -77,4 +91,4 @@ def test_reproduce_writes_every_promised_file(tmp_path):
     html = (tmp_path / "report.html").read_text()
     assert html.count("data:image/png;base64,") >= 8
     assert "NOT reproduced" not in html
-    assert "report.html" in out.stdout
+    assert "report.html" in stdout

@@ -22,6 +22,10 @@ export MATURIN_PEP517_ARGS="--profile $VARISTIFF_PROFILE"
 # pip byte-compiles what it installs: keep it. Where PYTHONDONTWRITEBYTECODE is set (this
 # machine's environment) Python never caches what it compiles, so without pip's .pyc files
 # every process of the tests would compile numpy, scipy, pandas, matplotlib anew.
+# Every phase keeps both cores busy with its own jobs (cargo, pytest's one worker per core):
+# OpenBLAS's threads would only spin against them. Measured: identify's least squares took
+# 16 s of CPU with two BLAS threads against 7 s with one, on a loaded machine.
+export OPENBLAS_NUM_THREADS=${OPENBLAS_NUM_THREADS:-1} OMP_NUM_THREADS=${OMP_NUM_THREADS:-1}
 PIP=("$PY" -m pip install --quiet --disable-pip-version-check)
 LOGS=$(mktemp -d "${TMPDIR:-/tmp}/varistiff-test.XXXXXX")
 declare -A JOBS=()

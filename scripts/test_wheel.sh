@@ -42,12 +42,17 @@ for d in "${dirs[@]}"; do
     [[ -z "$d" || -e "$d/cargo" || -e "$d/rustc" ]] && continue
     CLEAN_PATH="$CLEAN_PATH:$d"
 done
-run() { env -u CARGO_HOME -u RUSTUP_HOME -u VIRTUAL_ENV -u PYTHONPATH PATH="$CLEAN_PATH" "$@"; }
+# PYTHONDONTWRITEBYTECODE unset (some machines set it): pip installs without compiling every
+# module of the dependencies (18 s of CPU), and Python caches only what the runs import
+run() {
+    env -u CARGO_HOME -u RUSTUP_HOME -u VIRTUAL_ENV -u PYTHONPATH -u PYTHONDONTWRITEBYTECODE \
+        PATH="$CLEAN_PATH" "$@"
+}
 if run bash -c 'command -v cargo || command -v rustc'; then
     echo "cargo or rustc still on PATH" >&2; exit 1
 fi
 VPY="$WORK/venv/bin/python"
-run "$VPY" -m pip install --quiet --disable-pip-version-check "$WHEEL" "pytest>=8"
+run "$VPY" -m pip install --quiet --no-compile --disable-pip-version-check "$WHEEL" "pytest>=8"
 run "$VPY" - <<'EOF'
 import sys, varistiff
 assert varistiff.__file__.startswith(sys.prefix), varistiff.__file__  # the wheel, not the tree

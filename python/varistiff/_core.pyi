@@ -190,10 +190,12 @@ def simulate_robot(
     delay_steps: int = 0,
     sampling_aware: bool = False,
     observer_gain: float | None = None,
-    observer_threshold: float | None = None,
+    observer_threshold: float | list[float] | None = None,
+    observer_band: tuple[float, float] | None = None,
     reaction: str = "none",
     rtol: float | None = None,
     atol: float | None = None,
+    disturbances: list[tuple[int, dict[str, Any]]] | None = None,
 ) -> _RobotOutcome: ...
 class RobotController:
     def __init__(

@@ -116,10 +116,14 @@ def open_log(
     return kind(path, columns, names)
 
 
-def open_robot_log(path: str | Path, n: int, fmt: str | None = None) -> CsvLog | ParquetLog:
+def open_robot_log(
+    path: str | Path, n: int, fmt: str | None = None, extra: Sequence[str] = ()
+) -> CsvLog | ParquetLog:
     """A writer of an n-joint robot's log: the columns of ``RobotResult.to_csv`` (CSV) or
-    every signal, as ``RobotResult.to_parquet`` (Parquet)."""
-    names = signal_names(n)
+    every signal, as ``RobotResult.to_parquet`` (Parquet); ``extra``: the segments' signals
+    after the robot's (the observer's, :func:`varistiff.robot_results.observer_columns`),
+    written after its columns in both."""
+    names = signal_names(n) + list(extra)
     if format_of(path, fmt) == "parquet":
         return ParquetLog(path, names, names)
-    return CsvLog(path, csv_columns(n), names)
+    return CsvLog(path, csv_columns(n) + list(extra), names)

@@ -341,12 +341,14 @@ def run_robot(
     stream: Any = None,
     n_joints: int | None = None,
     params: dict[str, Any] | None = None,
+    extra_columns: Sequence[str] = (),
 ) -> tuple:
     """A robot run ``call(control, stream)`` (``_core.simulate_robot``) after the memory
     check of its log (samples x ``signals`` x 8 bytes), with Ctrl-C, progress and
     streaming, as :func:`run_simulate` for one joint: ``stream`` is a path (the robot's CSV
     or Parquet columns, see :func:`varistiff.log_stream.open_robot_log`; needs
-    ``n_joints``) or a callable receiving each segment; the last, incomplete segment goes
+    ``n_joints``; ``extra_columns``: the observer's, after the robot's) or a callable
+    receiving each segment; the last, incomplete segment goes
     to it too and stays in the outcome. Returns the core's outcome (marked interrupted
     when SIGINT arrived)."""
     samples = log_samples(duration, control_rate, log_every)
@@ -362,7 +364,7 @@ def run_robot(
     if callable(stream):
         sink = stream
     elif stream is not None:
-        writer = open_robot_log(stream, int(n_joints or 0))
+        writer = open_robot_log(stream, int(n_joints or 0), extra=extra_columns)
         sink, close = writer.write, writer.close
     control = control if control is not None else RunControl()
     total = periods(duration, control_rate) if samples is not None else 0

@@ -10,7 +10,7 @@ from __future__ import annotations
 import dataclasses
 import functools
 import math
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
@@ -24,7 +24,7 @@ from varistiff.joints import joint as builtin_joint
 from varistiff.long_run import work_dict
 from varistiff.observer import Observer, check_reaction
 from varistiff.rigid_body import RigidBody, robot_urdf
-from varistiff.robot_results import RobotResult
+from varistiff.robot_results import RobotResult, observer_columns
 from varistiff.scenario import Dissipation, SensorNoise
 
 JointLike = Joint | str | Path
@@ -222,6 +222,7 @@ def simulate_robot(
     reaction: str = "none",
     rtol: float | None = None,
     atol: float | None = None,
+    disturbance: Mapping[int, Any] | None = None,
 ) -> RobotResult:
     """Simulates ``robot`` (see :func:`varistiff.simulate`, which dispatches here).
 
@@ -278,7 +279,16 @@ def simulate_robot(
     start, joint from 1, sign, gain, threshold per joint). reaction: ``"none"``,
     ``"stiffness"`` (softest presets), ``"float"`` (gravity compensation only) or
     ``"retract"`` (references 0.1 rad along the residual), from the step after a
-    detection; only with ``observer``.
+    detection; only with ``observer``. With ``Observer(band=...)`` the result also has
+    ``r_bp_i`` (the band-passed residual the threshold sees, N m). ``collision`` gives
+    ``contact_start`` (s): the impact's start, else the first logged sample of non-zero
+    external torque (a wall), and ``delay`` after it; ``peak_ratio`` is the largest
+    |r_i| / threshold_i of the run.
+
+    disturbance: ``{joint counted from 1: disturbance}``, an external torque on those
+    links: a :class:`varistiff.Wall` (a stiff obstacle, the clamping contact), a
+    :class:`varistiff.Pulse`, :class:`varistiff.ConstantTorque` or
+    :class:`varistiff.SineTorque`; a joint may not have both this and ``impact``.
 
     noise: a :class:`varistiff.SensorNoise` applied to every joint's measurement (one
     seeded stream, joint by joint; the one-link robot measures as the single joint).
@@ -289,7 +299,8 @@ def simulate_robot(
     on a terminal, ``control`` (a :class:`RunControl`) cancels from another thread.
     ``stream``: a file path (``.csv``: the columns of :meth:`RobotResult.to_csv`;
     ``.parquet``/``.pq``: every signal, as :meth:`RobotResult.to_parquet`, needs pyarrow)
-    or a callable receiving each segment (a dict of arrays, every signal): the log is
+    or a callable receiving each segment (a dict of arrays, every signal, the observer's
+    columns included when there is one): the log is
     written in segments of 8192 samples as the run goes, so memory stays bounded for any
     duration; the result then holds only the last segment and ``params["stream"]`` the
     file and its sample count.
@@ -310,6 +321,7 @@ def simulate_robot(
         stream=stream,
         n_joints=run.n,
         params=streamed,
+        extra_columns=observer_columns(run.n, observer),
     )
     params = _run_params(a, run, counts, streamed, collision)
     if err_class == long_run.INTERRUPTED:
@@ -386,6 +398,23 @@ def _check_model_errors(a: dict[str, Any]) -> None:
     noise, dissipation = a["noise"], a["dissipation"]
     controller_robot, delay_steps = a["controller_robot"], a["delay_steps"]
     observer, reaction = a["observer"], a["reaction"]
+    n = a["robot"].n
+    if observer is not None and isinstance(observer, Observer):
+        observer.core_threshold(n)
+    for joint, d in (a["disturbance"] or {}).items():
+        if not (isinstance(joint, int) and 1 <= joint <= n):
+            raise ParameterError(
+                f"disturbance joint {joint!r} does not exist: valid are 1..{n}", "disturbance"
+            )
+        if not hasattr(d, "to_dict") or getattr(d, "core_section", None) != "disturbance":
+            raise ParameterError(
+                f"disturbance on joint {joint} = {d!r} must be a varistiff.Wall, Pulse, "
+                "ConstantTorque or SineTorque", "disturbance",
+            )
+        if a["impact"] is not None and int(a["impact"][0]) == joint:
+            raise ParameterError(
+                f"joint {joint} has both an impact and a disturbance: give one", "disturbance"
+            )
     if noise is not None and not isinstance(noise, SensorNoise):
         raise ParameterError(f"noise = {noise!r} must be a varistiff.SensorNoise", "noise")
     if dissipation is not None and not isinstance(dissipation, Dissipation):
@@ -450,10 +479,14 @@ def _core_call(a: dict[str, Any], run: _RobotRun):
         delay_steps=a["delay_steps"],
         sampling_aware=bool(a["sampling_aware"]),
         observer_gain=None if observer is None else float(observer.gain),
-        observer_threshold=None if observer is None else observer.core_threshold(),
+        observer_threshold=None if observer is None else observer.core_threshold(n),
+        observer_band=None if observer is None else observer.band,
         reaction=a["reaction"],
         rtol=a["rtol"],
         atol=a["atol"],
+        disturbances=None
+        if not a["disturbance"]
+        else [(int(j) - 1, d.to_dict()) for j, d in sorted(a["disturbance"].items())],
     )
     return lambda control, sink: call(control=control, stream=sink)
 
@@ -508,6 +541,9 @@ def _run_params(
         "sampling_aware": bool(a["sampling_aware"]),
         "observer": None if observer is None else dataclasses.asdict(observer),
         "reaction": a["reaction"],
+        "disturbance": None
+        if not a["disturbance"]
+        else {int(j): d.to_dict() for j, d in sorted(a["disturbance"].items())},
         "collision": collision,
     }
 

@@ -37,6 +37,17 @@ def signal_names(n: int) -> list[str]:
     return csv_columns(n) + ["W_in"]
 
 
+def observer_columns(n: int, observer: Any = None) -> list[str]:
+    """The observer's columns of an n-joint run with ``observer`` (a
+    :class:`varistiff.Observer`; None: none), in the core's order: per joint ``r_i``
+    (residual, N m), ``tau_ext_i`` (applied external torque, N m) and, with a band-pass,
+    ``r_bp_i`` (the band-passed residual, N m)."""
+    if observer is None:
+        return []
+    kinds = ("r", "tau_ext") + (("r_bp",) if observer.band is not None else ())
+    return [f"{k}_{i}" for i in range(1, n + 1) for k in kinds]
+
+
 class RobotResult(SignalResult):
     """Named signals of one robot run; ``result["q_2"]``, ``result.joint("q")`` (n x T).
 
@@ -69,7 +80,7 @@ class RobotResult(SignalResult):
         columns = list(csv_columns(self.n))
         # the observer's columns, when the run had one (docs/safety.md)
         for i in range(1, self.n + 1):
-            columns += [c for c in (f"r_{i}", f"tau_ext_{i}") if c in self._signals]
+            columns += [c for c in (f"r_{i}", f"tau_ext_{i}", f"r_bp_{i}") if c in self._signals]
         return self._write_csv(path, columns)
 
     def plot(self, path: str | Path | None = None) -> Any:

@@ -5,18 +5,21 @@ use pyo3::exceptions::PyKeyboardInterrupt;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use varistiff_core::control::{Design, FeedForward, GravityCompensation};
+use varistiff_core::controller::ReferenceSample;
 use varistiff_core::dynamics::{Dissipation, ModelKind, PlantParams};
-use varistiff_core::observer::{ObservedController, ObserverSettings, Reaction};
+use varistiff_core::observer::{BandPass, ObservedController, ObserverSettings, Reaction};
 use varistiff_core::rigid::RigidBodyModel;
 use varistiff_core::robot::{
     design_at, scheduler_for, signal_names, simulate_robot_streamed, GainStructure, Robot,
-    RobotController, RobotData, RobotDelayed, RobotFeedbackConfig, RobotGainPolicy, RobotMotorPd,
-    RobotOpenLoop, RobotResult, RobotScenario, RobotStateFeedback,
+    RobotCommand, RobotController, RobotData, RobotDelayed, RobotFeedbackConfig, RobotGainPolicy,
+    RobotMeasurement, RobotMotorPd, RobotOpenLoop, RobotResult, RobotScenario, RobotStateFeedback,
 };
 use varistiff_core::sim::{
     ExternalTorque, Integrator, LogStream, PulseShape, Reference, RunHooks, SimConfig, Tolerance,
 };
-use varistiff_core::spec::{ControllerSpec, DesignSpec, DissipationSpec, NoiseSpec, RobotRunSpec};
+use varistiff_core::spec::{
+    ControllerSpec, DesignSpec, DissipationSpec, DisturbanceSpec, NoiseSpec, RobotRunSpec,
+};
 
 use crate::errors::{parameter_error, to_py, IntoPy};
 use crate::joint::PyJoint;
@@ -86,10 +89,78 @@ fn outcome<'py>(py: Python<'py>, r: &RobotResult) -> PyResult<Outcome<'py>> {
     ))
 }
 
-/// The observer's outputs added to a run's outcome: the columns r_i (residual, N m) and
-/// tau_ext_i (the applied external torque at the logged state, N m) and the `collision`
-/// summary (detected, t_detect, delay after the impact's start, joint from 1, sign, gain,
-/// threshold per joint).
+/// Named columns of a log (name, values).
+type Columns = Vec<(String, Vec<f64>)>;
+
+/// The observer's columns of `rows` logged rows: r_i (residual, N m) and tau_ext_i (the
+/// applied external torque at the logged state, N m) per joint, and r_bp_i (the residual
+/// after the band-pass, N m) with a band-pass. `r(i, k)` / `bp(i, k)`: the residual of
+/// joint i at row k; `t`, `q`, `dq` the rows' time and link state.
+fn observer_columns(
+    scenario: &RobotScenario,
+    band: bool,
+    (t, q, dq): (&[f64], &[&[f64]], &[&[f64]]),
+    r: impl Fn(usize, usize) -> f64,
+    bp: impl Fn(usize, usize) -> f64,
+) -> Columns {
+    let mut out = Vec::new();
+    for (i, d) in scenario.disturbances.iter().enumerate() {
+        let col: Vec<f64> = (0..t.len()).map(|k| r(i, k)).collect();
+        let ext: Vec<f64> = (0..t.len())
+            .map(|k| d.torque(t[k], q[i][k], dq[i][k]))
+            .collect();
+        out.push((format!("r_{}", i + 1), col));
+        out.push((format!("tau_ext_{}", i + 1), ext));
+        if band {
+            out.push((
+                format!("r_bp_{}", i + 1),
+                (0..t.len()).map(|k| bp(i, k)).collect(),
+            ));
+        }
+    }
+    out
+}
+
+/// The names of [`observer_columns`] for `n` joints.
+fn observer_names(n: usize, band: bool) -> Vec<String> {
+    let mut out = Vec::new();
+    for i in 1..=n {
+        out.push(format!("r_{i}"));
+        out.push(format!("tau_ext_{i}"));
+        if band {
+            out.push(format!("r_bp_{i}"));
+        }
+    }
+    out
+}
+
+/// The first time in `t` at which a tau_ext column of `cols` (name, values) is not zero.
+fn first_contact(t: &[f64], cols: &[(String, Vec<f64>)]) -> Option<f64> {
+    cols.iter()
+        .filter(|(name, _)| name.starts_with("tau_ext_"))
+        .filter_map(|(_, v)| v.iter().position(|&x| x != 0.0))
+        .min()
+        .and_then(|k| t.get(k).copied())
+}
+
+/// A run's time and link state, joint by joint (empty where missing).
+fn link_state(r: &RobotResult) -> (&[f64], Vec<&[f64]>, Vec<&[f64]>) {
+    let n = r.n();
+    let get = |s: &str| r.signal(s).unwrap_or(&[]);
+    (
+        get("t"),
+        (1..=n).map(|i| get(&format!("q_{i}"))).collect(),
+        (1..=n).map(|i| get(&format!("dq_{i}"))).collect(),
+    )
+}
+
+/// The observer's outputs added to a run's outcome: its columns ([`observer_columns`], from
+/// `cols` when the run was streamed, else from the observer's log) and the `collision`
+/// summary (detected, t_detect, delay after the contact's start, joint from 1, sign, gain,
+/// threshold per joint, band). The contact starts at `impact_start` (a pulse's start),
+/// else at the first logged sample of non-zero external torque (`contact`, found in the
+/// streamed segments, or in this log).
+#[allow(clippy::too_many_arguments)]
 fn with_observer<'py, C: RobotController>(
     py: Python<'py>,
     mut out: Outcome<'py>,
@@ -98,38 +169,134 @@ fn with_observer<'py, C: RobotController>(
     scenario: &RobotScenario,
     log_every: usize,
     impact_start: Option<f64>,
+    streamed: Option<(Columns, Option<f64>)>,
 ) -> PyResult<Outcome<'py>> {
-    let n = scenario.disturbances.len();
-    let t = r.signal("t").unwrap_or(&[]);
-    let log = observed.log();
-    for i in 0..n {
-        let col: Vec<f64> = (0..t.len())
-            .map(|k| log.r[i].get(k * log_every).copied().unwrap_or(f64::NAN))
-            .collect();
-        let q = r.signal(&format!("q_{}", i + 1)).unwrap_or(&[]);
-        let dq = r.signal(&format!("dq_{}", i + 1)).unwrap_or(&[]);
-        let ext: Vec<f64> = (0..t.len())
-            .map(|k| scenario.disturbances[i].torque(t[k], q[k], dq[k]))
-            .collect();
-        for (name, v) in [
-            (format!("r_{}", i + 1), col),
-            (format!("tau_ext_{}", i + 1), ext),
-        ] {
-            out.0.set_item(&name, numpy::PyArray1::from_vec(py, v))?;
-            out.1.push(name);
+    let band = observed.detector().band();
+    let (t, q, dq) = link_state(r);
+    let (cols, contact) = match streamed {
+        Some(s) => s,
+        None => {
+            let log = observed.log();
+            let at = |c: &[Vec<f64>], i: usize, k: usize| {
+                c.get(i)
+                    .and_then(|c| c.get(k * log_every))
+                    .copied()
+                    .unwrap_or(f64::NAN)
+            };
+            let cols = observer_columns(
+                scenario,
+                band.is_some(),
+                (t, &q, &dq),
+                |i, k| at(&log.r, i, k),
+                |i, k| at(&log.filtered, i, k),
+            );
+            let contact = first_contact(t, &cols);
+            (cols, contact)
         }
+    };
+    for (name, v) in cols {
+        out.0.set_item(&name, numpy::PyArray1::from_vec(py, v))?;
+        out.1.push(name);
     }
     let c = PyDict::new(py);
     let det = observed.detection();
     c.set_item("detected", det.is_some())?;
     c.set_item("t_detect", det.map(|d| d.t))?;
-    c.set_item("delay", det.zip(impact_start).map(|(d, t0)| d.t - t0))?;
+    let start = impact_start.or(contact);
+    c.set_item("contact_start", start)?;
+    c.set_item("delay", det.zip(start).map(|(d, t0)| d.t - t0))?;
     c.set_item("joint", det.map(|d| d.joint + 1))?;
     c.set_item("sign", det.map(|d| d.sign))?;
     c.set_item("gain", observed.observer().gain().to_vec())?;
     c.set_item("threshold", observed.detector().threshold().to_vec())?;
+    c.set_item("band", band.map(|b| (b.low_hz, b.high_hz)))?;
+    c.set_item("peak_ratio", observed.detector().peak_ratio())?;
     out.5 = Some(c);
     Ok(out)
+}
+
+/// The observer's residual, sampled at the logged rows of a streamed run: a controller
+/// that steps `inner` and keeps r (and the band-passed r) of every `every`-th control step
+/// in `rows`, which the stream's sink drains segment by segment (the controller and the
+/// sink run on the same worker thread; the lock is never contended).
+struct ResidualTap<'a, C> {
+    inner: &'a mut ObservedController<C>,
+    every: usize,
+    count: usize,
+    rows: std::sync::Arc<std::sync::Mutex<TapRows>>,
+}
+
+/// The residual rows a [`ResidualTap`] kept and not yet handed on, and the first contact
+/// time found in the segments handed on so far.
+#[derive(Default)]
+struct TapRows {
+    r: Vec<Vec<f64>>,
+    bp: Vec<Vec<f64>>,
+    contact: Option<f64>,
+}
+
+impl TapRows {
+    /// The observer's columns of the `rows` logged rows of a segment (the oldest kept
+    /// residual rows, then dropped) and the first contact time among them.
+    fn take(
+        &mut self,
+        scenario: &RobotScenario,
+        band: bool,
+        state: (&[f64], &[&[f64]], &[&[f64]]),
+    ) -> Columns {
+        let rows = state.0.len();
+        let at = |c: &[Vec<f64>], i: usize, k: usize| {
+            c.get(i).and_then(|c| c.get(k)).copied().unwrap_or(f64::NAN)
+        };
+        let cols = observer_columns(
+            scenario,
+            band,
+            state,
+            |i, k| at(&self.r, i, k),
+            |i, k| at(&self.bp, i, k),
+        );
+        for c in self.r.iter_mut().chain(self.bp.iter_mut()) {
+            c.drain(..rows.min(c.len()));
+        }
+        if self.contact.is_none() {
+            self.contact = first_contact(state.0, &cols);
+        }
+        cols
+    }
+}
+
+impl<C: RobotController> RobotController for ResidualTap<'_, C> {
+    fn step(
+        &mut self,
+        meas: &RobotMeasurement<'_>,
+        reference: &[ReferenceSample],
+        cmd: &mut RobotCommand,
+    ) -> varistiff_core::Result<()> {
+        self.inner.step(meas, reference, cmd)?;
+        if self.count.is_multiple_of(self.every) {
+            let mut rows = self.rows.lock().unwrap_or_else(|e| e.into_inner());
+            let TapRows { r, bp, .. } = &mut *rows;
+            for (c, &v) in r.iter_mut().zip(self.inner.observer().residual()) {
+                c.push(v);
+            }
+            for (c, &v) in bp.iter_mut().zip(self.inner.detector().filtered()) {
+                c.push(v);
+            }
+        }
+        self.count += 1;
+        Ok(())
+    }
+
+    fn reset(&mut self) {
+        self.inner.reset();
+        self.count = 0;
+        let mut rows = self.rows.lock().unwrap_or_else(|e| e.into_inner());
+        let TapRows { r, bp, contact } = &mut *rows;
+        for c in r.iter_mut().chain(bp.iter_mut()) {
+            c.clear();
+        }
+        *contact = None;
+    }
 }
 
 fn reaction_for(name: &str) -> PyResult<Reaction> {
@@ -160,6 +327,11 @@ fn reaction_for(name: &str) -> PyResult<Reaction> {
 /// of arrays, every signal) as the run goes, as the single joint's (see `long_run.rs`).
 /// `integrator`: "rk4" (default), "euler" or "adaptive" (Dormand-Prince 5(4) with `rtol`,
 /// `atol`; None: the core's defaults).
+/// `observer_gain` (1/s) runs the momentum observer with `observer_threshold` (N m, one or
+/// per joint; None: calibrated), `observer_band` ((low_hz, high_hz), the detector's
+/// band-pass; None: none) and `reaction`. `disturbances`: (joint index from 0, a
+/// disturbance spec dict, e.g. `{"kind": "wall", ...}`) on other joints than the impact's.
+/// A streamed observer run hands the observer's columns on in every segment.
 /// Returns (signals, signal names in order, error message or None, error class or None,
 /// (end-stop hits, evaluations, accepted steps, rejected steps)).
 #[pyfunction]
@@ -169,7 +341,8 @@ fn reaction_for(name: &str) -> PyResult<Reaction> {
     noise=None, log_every=1, control=None, k_tot=None, mech_ratio=None,
     gravity_compensation=None, stream=None, design=None, dissipation=None,
     controller_urdf=None, controller_joints=None, delay_steps=0, sampling_aware=false,
-    observer_gain=None, observer_threshold=None, reaction="none", rtol=None, atol=None))]
+    observer_gain=None, observer_threshold=None, observer_band=None, reaction="none",
+    rtol=None, atol=None, disturbances=None))]
 #[allow(clippy::too_many_arguments)]
 pub fn simulate_robot<'py>(
     py: Python<'py>,
@@ -206,10 +379,12 @@ pub fn simulate_robot<'py>(
     delay_steps: usize,
     sampling_aware: bool,
     observer_gain: Option<f64>,
-    observer_threshold: Option<f64>,
+    observer_threshold: Option<Thresholds>,
+    observer_band: Option<(f64, f64)>,
     reaction: &str,
     rtol: Option<f64>,
     atol: Option<f64>,
+    disturbances: Option<Vec<(usize, Bound<'py, PyAny>)>>,
 ) -> PyResult<Outcome<'py>> {
     let reaction = reaction_for(reaction)?;
     let mut rigid = RigidBodyModel::from_urdf_file(urdf).map_err(crate::rigid::urdf_to_py)?;
@@ -297,6 +472,20 @@ pub fn simulate_robot<'py>(
             shape: PulseShape::Smooth,
         };
     }
+    for (joint, spec) in disturbances.unwrap_or_default() {
+        if joint >= n || scenario.disturbances[joint] != ExternalTorque::None {
+            return Err(parameter_error(
+                "disturbances",
+                format!(
+                    "disturbance on joint {}: valid are joints 1..{n}, one disturbance each \
+                     (the impact's included)",
+                    joint + 1
+                ),
+            ));
+        }
+        let d = crate::spec::parse::<DisturbanceSpec>(&spec, "disturbance")?;
+        scenario.disturbances[joint] = d.to_torque().py()?;
+    }
 
     let defaults = SimConfig::default();
     let mut config = SimConfig {
@@ -352,7 +541,7 @@ pub fn simulate_robot<'py>(
         hooks: &hooks,
     };
     let Some(gain) = observer_gain else {
-        let (r, failure) = run_streamed(py, ctl, run, &mut data, &mut ctrl, stream);
+        let (r, failure) = run_streamed(py, ctl, run, &mut data, &mut ctrl, stream, None);
         let mut r = r.py()?;
         match failure {
             Some(e) if e.is_instance_of::<PyKeyboardInterrupt>(py) => r.interrupted = true,
@@ -363,13 +552,15 @@ pub fn simulate_robot<'py>(
     };
     // the observer on the controller's model of the robot, the threshold given or set by
     // a collision-free calibration run of the same scenario (docs/safety.md)
-    let settings = ObserverSettings {
-        gain: vec![gain; n],
-        threshold: vec![observer_threshold.unwrap_or(f64::INFINITY); n],
-        band: None,
-        reaction,
+    let threshold = match &observer_threshold {
+        None => None,
+        Some(Thresholds::One(t)) => Some(vec![*t; n]),
+        Some(Thresholds::PerJoint(t)) => {
+            per_joint("observer_threshold", t, n)?;
+            Some(t.clone())
+        }
     };
-    if let Some(t) = observer_threshold {
+    for &t in threshold.iter().flatten() {
         if t.is_nan() || t <= 0.0 {
             return Err(parameter_error(
                 "observer_threshold",
@@ -377,23 +568,100 @@ pub fn simulate_robot<'py>(
             ));
         }
     }
+    let band = observer_band.map(|(low_hz, high_hz)| BandPass { low_hz, high_hz });
+    let settings = ObserverSettings {
+        gain: vec![gain; n],
+        threshold: threshold.clone().unwrap_or_else(|| vec![f64::INFINITY; n]),
+        band,
+        reaction,
+    };
     let steps = config.validate().py()?.1 + 1;
-    let mut observed = ObservedController::new(model_robot, ctrl, &settings, steps).py()?;
-    if observer_threshold.is_none() {
+    // a streamed run keeps the residual of one segment (the tap's), not the whole run's
+    let capacity = if stream.is_some() { 0 } else { steps };
+    let mut observed = ObservedController::new(model_robot, ctrl, &settings, capacity).py()?;
+    if threshold.is_none() {
         observed
             .calibrate(&robot, &mut data, &scenario, &config)
             .py()?;
     }
-    let (r, failure) = run_streamed(py, ctl, run, &mut data, &mut observed, stream);
+    let start = impact.map(|(_, _, t0, _)| t0);
+    let Some((segment_len, _)) = stream.as_ref().map(|(k, f)| (*k, f)) else {
+        let (r, failure) = run_streamed(py, ctl, run, &mut data, &mut observed, None, None);
+        let r = finished(py, r, failure)?;
+        let out = outcome(py, &r)?;
+        return with_observer(
+            py,
+            out,
+            &r,
+            &observed,
+            &scenario,
+            config.log_every,
+            start,
+            None,
+        );
+    };
+    let reserve = |m: usize| {
+        (0..n)
+            .map(|_| Vec::with_capacity(segment_len.max(1) + 1))
+            .take(m)
+            .collect::<Vec<Vec<f64>>>()
+    };
+    let rows = std::sync::Arc::new(std::sync::Mutex::new(TapRows {
+        r: reserve(n),
+        bp: reserve(if band.is_some() { n } else { 0 }),
+        contact: None,
+    }));
+    let mut tap = ResidualTap {
+        inner: &mut observed,
+        every: config.log_every.max(1),
+        count: 0,
+        rows: rows.clone(),
+    };
+    let shared = Some((&*rows, band.is_some()));
+    let (r, failure) = run_streamed(py, ctl, run, &mut data, &mut tap, stream, shared);
+    drop(tap);
+    let r = finished(py, r, failure)?;
+    let out = outcome(py, &r)?;
+    let (t, q, dq) = link_state(&r);
+    let mut kept = rows.lock().unwrap_or_else(|e| e.into_inner());
+    let cols = kept.take(&scenario, band.is_some(), (t, &q, &dq));
+    let contact = kept.contact;
+    drop(kept);
+    let streamed = Some((cols, contact));
+    with_observer(
+        py,
+        out,
+        &r,
+        &observed,
+        &scenario,
+        config.log_every,
+        start,
+        streamed,
+    )
+}
+
+/// The observer's thresholds from Python: one for every joint, or one per joint (N m).
+#[derive(FromPyObject)]
+pub enum Thresholds {
+    /// One threshold for every joint.
+    One(f64),
+    /// One threshold per joint.
+    PerJoint(Vec<f64>),
+}
+
+/// A run's result, marked interrupted on Ctrl-C; another failure is raised.
+fn finished(
+    py: Python<'_>,
+    r: varistiff_core::Result<RobotResult>,
+    failure: Option<PyErr>,
+) -> PyResult<RobotResult> {
     let mut r = r.py()?;
     match failure {
         Some(e) if e.is_instance_of::<PyKeyboardInterrupt>(py) => r.interrupted = true,
         Some(e) => return Err(e),
         None => {}
     }
-    let out = outcome(py, &r)?;
-    let start = impact.map(|(_, _, t0, _)| t0);
-    with_observer(py, out, &r, &observed, &scenario, config.log_every, start)
+    Ok(r)
 }
 
 /// The rigid links of `urdf` (with `gravity`, m/s^2, when given) and one transmission per
@@ -479,19 +747,30 @@ fn run_streamed(
     data: &mut RobotData,
     controller: &mut (dyn RobotController + Send),
     stream: Option<(usize, Py<PyAny>)>,
+    tap: Option<(&std::sync::Mutex<TapRows>, bool)>,
 ) -> (varistiff_core::Result<RobotResult>, Option<PyErr>) {
     let (segment_len, callable) = match stream {
         Some((n, f)) => (Some(n.max(1)), Some(f)),
         None => (None, None),
     };
-    let names = signal_names(run.robot.n());
+    let mut names = signal_names(run.robot.n());
+    if let Some((_, band)) = tap {
+        names.extend(observer_names(run.robot.n(), band));
+    }
     let cancel = ctl.cancel_flag();
+    let scenario = run.scenario;
     long_run::supervise(
         py,
         cancel,
         |tx| {
             let mut sink = |seg: &RobotResult| {
-                let copy: Vec<Vec<f64>> = seg.signals().map(|(_, v)| v.to_vec()).collect();
+                let mut copy: Vec<Vec<f64>> = seg.signals().map(|(_, v)| v.to_vec()).collect();
+                if let Some((rows, band)) = tap {
+                    let (t, q, dq) = link_state(seg);
+                    let mut rows = rows.lock().unwrap_or_else(|e| e.into_inner());
+                    let cols = rows.take(scenario, band, (t, &q, &dq));
+                    copy.extend(cols.into_iter().map(|(_, v)| v));
+                }
                 tx.send(copy).is_ok() && !cancel.load(std::sync::atomic::Ordering::Relaxed)
             };
             let stream = segment_len.map(|n| LogStream {

@@ -57,8 +57,13 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     )
     p.add_argument(
         "--threshold", default="auto",
-        help="with --observer: detection threshold (N m, > 0) or auto (default: calibrated "
-        "on a collision-free run of the same scenario)",
+        help="with --observer: detection threshold (N m, > 0), one per joint T1,T2,..., or "
+        "auto (default: calibrated per joint on a collision-free run of the same scenario)",
+    )
+    p.add_argument(
+        "--band", default=None, metavar="LOW:HIGH",
+        help="with --observer: a first-order band-pass on the residual before the threshold "
+        "(Hz; LOW >= 0, 0: no high-pass; HIGH > LOW, inf: no low-pass); adds r_bp_i",
     )
     p.add_argument(
         "--reaction", default="none", choices=["none", "stiffness", "float", "retract"],
@@ -110,25 +115,41 @@ def _impact(text: str | None) -> tuple[int, float, float] | None:
 
 def _observer(args: argparse.Namespace) -> Observer | None:
     """``--observer`` and its options as an :class:`Observer` (None without it)."""
-    given = args.observer_gain is not None or args.threshold != "auto" or args.reaction != "none"
+    band_text = getattr(args, "band", None)
+    given = (
+        args.observer_gain is not None
+        or args.threshold != "auto"
+        or args.reaction != "none"
+        or band_text is not None
+    )
     if not args.observer:
         if given:
             raise ParameterError(
-                "--observer-gain, --threshold and --reaction need --observer", "--observer"
+                "--observer-gain, --threshold, --band and --reaction need --observer",
+                "--observer",
             )
         return None
-    if args.stream:
-        raise ParameterError("--observer does not stream: leave out --stream", "--stream")
-    threshold: float | str = args.threshold
+    threshold: float | str | list[float] = args.threshold
     if threshold != "auto":
         try:
-            threshold = float(threshold)
+            values = [float(v) for v in args.threshold.split(",")]
         except ValueError:
             raise ParameterError(
-                f"--threshold = {args.threshold!r} is not a number (N m) or auto", "--threshold"
+                f"--threshold = {args.threshold!r} is not a number (N m), a list T1,T2,... "
+                "or auto", "--threshold",
             ) from None
+        threshold = values[0] if len(values) == 1 else values
+    band = None
+    if band_text is not None:
+        try:
+            low, high = (float(v) for v in band_text.split(":"))
+        except ValueError:
+            raise ParameterError(
+                f"--band = {band_text!r} is not LOW:HIGH (Hz, e.g. 0.5:20 or 1:inf)", "--band"
+            ) from None
+        band = (low, high)
     gain = DEFAULT_GAIN if args.observer_gain is None else args.observer_gain
-    return Observer(gain=gain, threshold=threshold)
+    return Observer(gain=gain, threshold=threshold, band=band)
 
 
 def run_commands(args: argparse.Namespace) -> int:

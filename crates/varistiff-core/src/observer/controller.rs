@@ -80,6 +80,9 @@ pub struct ResidualLog {
     pub t: Vec<f64>,
     /// r_i at those instants (N m), one column per joint.
     pub r: Vec<Vec<f64>>,
+    /// r_i after the band-pass at those instants (N m), one column per joint; empty
+    /// without a band-pass.
+    pub filtered: Vec<Vec<f64>>,
 }
 
 /// `inner` under the momentum observer (see the module docs).
@@ -125,6 +128,11 @@ impl<C: RobotController> ObservedController<C> {
             let mut c = Vec::new();
             reserve(&mut c, log_capacity)?;
             log.r.push(c);
+            if settings.band.is_some() {
+                let mut c = Vec::new();
+                reserve(&mut c, log_capacity)?;
+                log.filtered.push(c);
+            }
         }
         Ok(Self {
             inner,
@@ -237,6 +245,9 @@ impl<C: RobotController> RobotController for ObservedController<C> {
             for (c, &v) in self.log.r.iter_mut().zip(r) {
                 c.push(v);
             }
+            for (c, &v) in self.log.filtered.iter_mut().zip(self.detector.filtered()) {
+                c.push(v);
+            }
         }
         match (self.reacting, self.reaction) {
             (false, _) | (true, Reaction::None) => self.inner.step(meas, reference, cmd)?,
@@ -277,7 +288,7 @@ impl<C: RobotController> RobotController for ObservedController<C> {
         self.detector.reset();
         self.reacting = false;
         self.log.t.clear();
-        for c in &mut self.log.r {
+        for c in self.log.r.iter_mut().chain(self.log.filtered.iter_mut()) {
             c.clear();
         }
     }

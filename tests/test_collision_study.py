@@ -179,6 +179,8 @@ def test_bad_study_files_and_options_are_parameter_errors():
         (("--errors", "robustness"), "--errors"),
         (("--scenario", "collision", "--design", "paper"), "--design"),
         (("--scenario", "collision", "--plot", "x.png"), "--plot"),
+        (("--contact", "wall"), "--contact"),
+        (("--scenario", "collision", "--band", "5:1"), "band"),
     ],
 )
 def test_bad_cli_options_exit_2_with_one_line(extra, word):
@@ -240,3 +242,55 @@ def test_a_cancelled_study_keeps_the_draws_every_reaction_finished():
     done = [v["cases_finished"] for v in res["reactions"].values()]
     assert res["partial"] is True and 0 < min(done) and max(done) - min(done) <= 1
     assert max(done) < 400 and res["collision"]["draws"] == max(done)
+
+
+def test_a_wall_study_detects_the_clamping_contact_and_float_releases_it():
+    """``contact = "wall"``: a wall across the move (one draw per stiffness of
+    CS.WALL_STIFFNESS) is detected soon after the contact starts, pushing back (sign -1);
+    float (motor torque at gravity only) lets the spring relax, none keeps pressing."""
+    n = len(CS.WALL_STIFFNESS)
+    res = robustness.study("vs_joint", n, SEED, scenario="collision", contact="wall",
+                           reactions=["none", "float"], progress=False)  # fmt: skip
+    c = res["collision"]
+    assert c["contact"] == "wall" and set(c["amplitudes"]) == {f"{k:g}" for k in CS.WALL_STIFFNESS}
+    for v in c["amplitudes"].values():
+        assert v["detected_fraction"] == 1.0 and 0.0 <= v["delay_worst"] <= 0.010, v
+    assert c["false_positives"] == 0.0
+    r = res["reactions"]
+    assert r["none"]["clamp_torque_median"] > 5.0, r
+    assert r["float"]["clamp_torque_over_none_median"] < 0.5, r
+    # the contact starts during the move, where the drawn wall is
+    for draw in range(n):
+        wall = CS.draw_wall(SEED, draw, [0.0])
+        assert wall.amplitude == -CS.WALL_STIFFNESS[draw] and wall.joint == 1
+        assert CS.WALL_AT[0] * CS.MOVE <= wall.wall <= CS.WALL_AT[1] * CS.MOVE
+
+
+def test_contact_and_band_options_read_back_and_reach_the_observer():
+    opts = RK.Options(scenario="collision", reactions=("none",), contact="wall",
+                      band=(5.0, float("inf")))  # fmt: skip
+    study = RK.robustness_study("vs_joint", 1, 2, opts)
+    assert 'contact = "wall"' in study.text and "band" in study.text
+    again = loads_study(study.text, "c.toml")
+    assert again.robustness == study.robustness
+    # the defaults stay out of the file (the digests of earlier studies are kept)
+    plain = RK.robustness_study("vs_joint", 1, 2, RK.Options(scenario="collision"))
+    assert "contact" not in plain.text and "band" not in plain.text
+    banded = robustness.study("vs_joint", 1, 2, scenario="collision", reactions=["none"],
+                              band=(5.0, float("inf")), progress=False)  # fmt: skip
+    raw = robustness.study("vs_joint", 1, 2, scenario="collision", reactions=["none"],
+                           progress=False)  # fmt: skip
+    assert banded["collision"]["band"] == [5.0, float("inf")] and raw["collision"]["band"] is None
+    assert banded["collision"]["threshold_median"] != raw["collision"]["threshold_median"]
+    with pytest.raises(ParameterError, match="contact"):
+        RK.Options(scenario="collision", contact="bump")
+    with pytest.raises(ParameterError, match="band"):
+        RK.Options(scenario="collision", band=(5.0, 1.0))
+    with pytest.raises(ParameterError, match="collision"):
+        RK.Options(scenario="step", contact="wall")
+    base = 'schema_version = 1\nkind = "robustness"\n[system]\njoint = "vs_joint"\n'
+    base += '[random]\ndraws = 1\n[robustness]\nscenario = "collision"\n'
+    with pytest.raises(vs.ParameterError, match="robustness.band"):
+        loads_study(base + "band = [5.0]\n", "c.toml")
+    with pytest.raises(vs.ParameterError, match="robustness.contact"):
+        loads_study(base + 'contact = "bump"\n', "c.toml")

@@ -31,10 +31,16 @@ controller and the observer (gain :data:`GAIN`):
    ``FREE_MOTIONS[i % 6]``) for :data:`FREE_DURATION` s with yet another noise seed (one
    per reaction), at the threshold of its own calibration run (a third noise seed).
 
+With the options' ``contact = "wall"`` the impact is a wall instead (:func:`draw_wall`):
+a one-sided spring-damper of stiffness ``WALL_STIFFNESS[i % 4]`` N m/rad (its amplitude
+axis) across the drawn joint's path, at a drawn fraction :data:`WALL_AT` of the move, so
+the link runs into it and the motor keeps pressing: the clamping contact. The contact
+starts at the first sample of non-zero wall torque (``collision.contact_start``).
+
 The detection of the impact run is the same under every reaction (a reaction acts only
 from the step after it); the statistics take it from each draw's first finished reaction.
-A robot's observer gets one threshold for all joints from Python, the largest of the
-calibration's per-joint thresholds.
+Each joint's threshold is its own (the calibration's per-joint thresholds); the options'
+``band`` band-passes the residual of every run (calibrations included).
 """
 
 from __future__ import annotations
@@ -60,7 +66,7 @@ from varistiff.errors import (
 from varistiff.observer import DEFAULT_GAIN, REACTIONS, Observer
 from varistiff.robot import Robot, one_link_robot, simulate_robot
 from varistiff.sampled_loop import PoorlyDampedWarning
-from varistiff.scenario import SensorNoise
+from varistiff.scenario import SensorNoise, Wall
 from varistiff.sweep import kinds
 from varistiff.sweep import robustness_kind as RK
 from varistiff.sweep.run import joint_of
@@ -80,6 +86,13 @@ IMPACT_WINDOW = (1.1, 1.8)
 #: ``FREE_MOTIONS[i % len(FREE_MOTIONS)]``, FREE_DURATION (s) long (the move from MOVE_T0).
 FREE_MOTIONS = ((0.4, 0.3), (0.4, 1.0), (1.0, 0.3), (1.0, 1.0), (2.5, 0.3), (2.5, 1.0))
 FREE_DURATION = 4.0
+#: The wall contact: stiffness (N m/rad) of draw i ``WALL_STIFFNESS[i % 4]``, contact
+#: damping WALL_DAMPING (N m s/rad), its position q0 + u MOVE with u uniform in WALL_AT.
+WALL_STIFFNESS = (300.0, 1e3, 3e3, 1e4)
+WALL_DAMPING = 5.0
+WALL_AT = (0.3, 0.7)
+#: The window at the end of the impact run over which ``clamp_torque`` is taken (s).
+CLAMP_WINDOW = 0.5
 #: The observer gain K_O (1/s).
 GAIN = DEFAULT_GAIN
 #: The controller of the study (name -> the system's spec): motor PD, as docs/safety.md.
@@ -88,14 +101,18 @@ CONTROLLER = "pd"
 DETECTED_SHARE = 0.99
 #: The columns of a case (cases.parquet): ``stable`` (both runs completed, the impact
 #: run finite), ``impact_amplitude`` (N m, peak), ``impact_sign``, ``impact_joint`` (from 1),
-#: ``impact_time`` (s), ``threshold`` (N m), ``detected`` (1: at or after the impact's
+#: ``impact_time`` (s; a wall's: its contact start, nan if never touched), ``threshold``
+#: (N m, the impact joint's), ``detected`` (1: at or after the impact's
 #: start, on its joint, with its sign), ``delay`` (s after the start; nan if not),
 #: ``peak_spring_torque`` (N m, the impact joint's largest |tau| from the detection on),
 #: ``link_excursion`` (rad, the largest |q - q(t_detect)| of that joint from then on, as
 #: docs/safety.md's reactions table), ``path_deviation`` (rad, the largest |q - q_d| from
-#: then on: the distance from the planned path), ``false_positives`` (detections in the
+#: then on: the distance from the planned path), ``clamp_torque`` (N m, the impact
+#: joint's largest |tau| over the impact run's last CLAMP_WINDOW s: what a wall still
+#: holds; detected cases only, as the three before), ``false_positives`` (detections in the
 #: collision-free run: 0 or 1), ``free_seconds`` (s) and ``free_peak_ratio`` (the largest
-#: |r_i| / threshold of the collision-free run, -).
+#: |r_i| / threshold_i of the collision-free run after the band-pass, -). A wall's
+#: ``impact_amplitude`` is its stiffness (N m/rad) and its sign -1 (it pushes back).
 METRICS = (
     "stable",
     "impact_amplitude",
@@ -108,6 +125,7 @@ METRICS = (
     "peak_spring_torque",
     "link_excursion",
     "path_deviation",
+    "clamp_torque",
     "false_positives",
     "free_seconds",
     "free_peak_ratio",
@@ -119,12 +137,23 @@ JOINT_KINDS = ("pd", "state-feedback", "fixed-gain")
 
 @dataclass(frozen=True)
 class Impact:
-    """The impact of one draw: ``joint`` (from 1), ``amplitude`` (N m, signed) and start
-    ``t0`` (s)."""
+    """The impact of one draw: ``joint`` (from 1), ``amplitude`` (N m, signed; a wall's
+    stiffness N m/rad, negative: it pushes back) and start ``t0`` (s; a wall's: nan, its
+    contact start comes from the run). ``wall``: the wall's position (rad), None for a
+    pulse."""
 
     joint: int
     amplitude: float
     t0: float
+    wall: float | None = None
+
+    def keywords(self) -> dict[str, Any]:
+        """The :func:`simulate_robot` keywords of this impact."""
+        if self.wall is None:
+            return {"impact": (self.joint, self.amplitude, WIDTH), "impact_time": self.t0}
+        wall = Wall(q_wall=self.wall, stiffness=abs(self.amplitude), damping=WALL_DAMPING,
+                    side=1.0)  # fmt: skip
+        return {"disturbance": {self.joint: wall}}
 
 
 def draw_impact(seed: int, draw: int, n_joints: int) -> Impact:
@@ -135,6 +164,17 @@ def draw_impact(seed: int, draw: int, n_joints: int) -> Impact:
     sign = -1.0 if rng.uniform() < 0.5 else 1.0
     joint = int(rng.integers(1, n_joints, endpoint=True))
     return Impact(joint, sign * AMPLITUDES[draw % len(AMPLITUDES)], t0)
+
+
+def draw_wall(seed: int, draw: int, q0: list[float]) -> Impact:
+    """The wall of draw ``draw`` of a study seeded ``seed`` on a system starting at ``q0``
+    (each joint moves by +MOVE): stiffness ``WALL_STIFFNESS[draw % 4]``, on a drawn joint
+    at q0 + u MOVE (u uniform in :data:`WALL_AT`), blocking q beyond it."""
+    rng = np.random.default_rng(np.random.SeedSequence([seed, draw, 0x3A11]))
+    u = float(rng.uniform(*WALL_AT))
+    joint = int(rng.integers(1, len(q0), endpoint=True))
+    k = WALL_STIFFNESS[draw % len(WALL_STIFFNESS)]
+    return Impact(joint, -k, math.nan, q0[joint - 1] + u * MOVE)
 
 
 def testbeds(seed: int, draw: int, n_joints: int) -> list[TestBed]:
@@ -184,14 +224,17 @@ def _motion(s: _Setup, preset: float, move_time: float, duration: float) -> dict
 
 # thresholds of calibration runs, by (study digest, draw, run): the same in every chunk;
 # a key's lock makes the reactions of a draw running at once share one calibration
-_THRESHOLDS: dict[tuple[str, int, str], float] = {}
+_THRESHOLDS: dict[tuple[str, int, str], list[float]] = {}
 _KEY_LOCKS: dict[tuple[str, int, str], threading.Lock] = {}
 _LOCK = threading.Lock()
 
 
-def _threshold(key: tuple[str, int, str], s: _Setup, motion: dict[str, Any], seed: int) -> float:
-    """The automatic threshold (N m; the largest joint's) of a collision-free calibration
-    run of ``motion`` with noise seed ``seed``: the core's rule (docs/safety.md) on it."""
+def _threshold(
+    key: tuple[str, int, str], s: _Setup, motion: dict[str, Any], seed: int, band=None
+) -> list[float]:
+    """The automatic thresholds (N m, per joint) of a collision-free calibration run of
+    ``motion`` with noise seed ``seed`` and the observer's ``band``: the core's rule
+    (docs/safety.md) on it."""
     with _LOCK:
         if len(_THRESHOLDS) > 4096:
             _THRESHOLDS.clear()
@@ -204,12 +247,12 @@ def _threshold(key: tuple[str, int, str], s: _Setup, motion: dict[str, Any], see
             s.plant,
             **motion,
             noise=_reseeded(s.noise, seed),
-            observer=Observer(GAIN, "auto"),
+            observer=Observer(GAIN, "auto", band),
             log_every=int(round(motion["duration"] * 1000.0)),  # only its summary is used
         )
         if r.error is not None:
             raise SimulationError(f"calibration run: {r.error}")
-        thr = float(max(r.params["collision"]["threshold"]))
+        thr = [float(x) for x in r.params["collision"]["threshold"]]
         _THRESHOLDS[key] = thr
     return thr
 
@@ -218,34 +261,44 @@ def _after(t: np.ndarray, t_from: float) -> np.ndarray:
     return np.asarray(t) >= t_from - 1e-12
 
 
-def measure(imp, free, impact: Impact, threshold: float, free_threshold: float) -> dict:
+def measure(imp, free, impact: Impact, threshold, free_threshold=None) -> dict:
     """The metrics (:data:`METRICS`) of one case from its impact run ``imp`` and
-    collision-free run ``free`` (RobotResults with the observer's columns)."""
+    collision-free run ``free`` (RobotResults with the observer's columns); ``threshold``:
+    the impact run's, per joint (or one number); ``free_threshold`` is not used (the
+    free run's detector gives its |r_i| / threshold_i)."""
     nan = math.nan
     c = imp.params["collision"] or {}
     t = np.asarray(imp["t"])
     j = impact.joint
+    t0 = impact.t0
+    if impact.wall is not None:  # the wall's contact starts where the run touched it
+        t0 = nan if c.get("contact_start") is None else float(c["contact_start"])
     finite = bool(len(t) and np.all(np.isfinite(imp[f"q_{j}"])))
     sign = math.copysign(1.0, impact.amplitude)
     hit = bool(
         c.get("detected")
-        and c["t_detect"] >= impact.t0 - 1e-12
+        and c["t_detect"] >= t0 - 1e-12
         and c["joint"] == j
         and c["sign"] == sign
     )
+    thr = threshold if np.isscalar(threshold) else threshold[j - 1]
     out = {
         "stable": bool(imp.completed and finite and free.completed),
         "impact_amplitude": abs(impact.amplitude),
         "impact_sign": sign,
         "impact_joint": float(j),
-        "impact_time": impact.t0,
-        "threshold": threshold,
+        "impact_time": t0,
+        "threshold": float(thr),
         "detected": 1.0 if hit else 0.0,
-        "delay": float(c["t_detect"] - impact.t0) if hit else nan,
+        "delay": float(c["t_detect"] - t0) if hit else nan,
         "peak_spring_torque": nan,
         "link_excursion": nan,
         "path_deviation": nan,
+        "clamp_torque": nan,
     }
+    if hit and finite:
+        late = t >= t[-1] - CLAMP_WINDOW - 1e-12
+        out["clamp_torque"] = float(np.max(np.abs(np.asarray(imp[f"tau_{j}"])[late])))
     if hit and finite:
         after = _after(t, c["t_detect"])
         q, q_d = np.asarray(imp[f"q_{j}"])[after], np.asarray(imp[f"q_d_{j}"])[after]
@@ -254,12 +307,7 @@ def measure(imp, free, impact: Impact, threshold: float, free_threshold: float) 
         out["path_deviation"] = float(np.max(np.abs(q - q_d)))
     fc = free.params["collision"] or {}
     tf = np.asarray(free["t"])
-    ratio = (
-        max(float(np.max(np.abs(np.asarray(free[f"r_{i + 1}"])))) for i in range(free.n))
-        / free_threshold
-        if len(tf)
-        else nan
-    )
+    ratio = float(fc["peak_ratio"]) if len(tf) and "peak_ratio" in fc else nan
     out.update(
         false_positives=1.0 if fc.get("detected") else 0.0,
         free_seconds=float(tf[-1]) if len(tf) else 0.0,
@@ -387,27 +435,31 @@ class CollisionPhysics:
         """The metrics of draw ``draw`` under ``reaction`` (:func:`measure`) and the
         error of its runs (None: none)."""
         opts = study.robustness
-        impact = draw_impact(study.seed, draw, setup.plant.n)
+        band = opts.band
+        if opts.contact == "wall":
+            impact = draw_wall(study.seed, draw, setup.q0)
+        else:
+            impact = draw_impact(study.seed, draw, setup.plant.n)
         move = _motion(setup, float(opts.preset), MOVE_TIME, DURATION)
-        thr = _threshold((digest, draw, "impact"), setup, move, _seed(setup.noise, 1))
+        thr = _threshold((digest, draw, "impact"), setup, move, _seed(setup.noise, 1), band)
         imp = simulate_robot(
             setup.plant,
             **move,
             noise=setup.noise,
-            impact=(impact.joint, impact.amplitude, WIDTH),
-            impact_time=impact.t0,
-            observer=Observer(GAIN, thr),
+            **impact.keywords(),
+            observer=Observer(GAIN, thr, band),
             reaction=reaction,
         )
         move_time, preset = FREE_MOTIONS[draw % len(FREE_MOTIONS)]
         free_move = _motion(setup, preset, move_time, FREE_DURATION)
-        free_thr = _threshold((digest, draw, "free"), setup, free_move, _seed(setup.noise, 2))
+        free_key = (digest, draw, "free")
+        free_thr = _threshold(free_key, setup, free_move, _seed(setup.noise, 2), band)
         k = opts.names.index(reaction)
         free = simulate_robot(
             setup.plant,
             **free_move,
             noise=_reseeded(setup.noise, _seed(setup.noise, 3, k)),
-            observer=Observer(GAIN, free_thr),
+            observer=Observer(GAIN, free_thr, band),
             reaction=reaction,
         )
         return measure(imp, free, impact, thr, free_thr), imp.error or free.error
@@ -443,7 +495,8 @@ class CollisionPhysics:
 
     def summary(self, rows: list[dict], study, partial: bool = False) -> dict[str, Any]:
         """The study's figures from its case rows (:func:`summarise`)."""
-        return summarise(rows, study.robustness.names, partial)
+        opts = study.robustness
+        return summarise(rows, opts.names, partial, contact=opts.contact, band=opts.band)
 
 
 def _finite(x) -> np.ndarray:
@@ -456,7 +509,13 @@ def _stat(x, how) -> float | None:
     return float(how(a)) if len(a) else None
 
 
-def summarise(rows: list[dict], reactions: list[str], partial: bool = False) -> dict[str, Any]:
+def summarise(
+    rows: list[dict],
+    reactions: list[str],
+    partial: bool = False,
+    contact: str = "pulse",
+    band: tuple[float, float] | None = None,
+) -> dict[str, Any]:
     """The collision study's figures from its case rows (dicts of cases.parquet's
     columns): under ``collision``, per impact amplitude the cases, the detected fraction
     and the delay's median and worst (s, over the detected), the same delays over every
@@ -465,8 +524,10 @@ def summarise(rows: list[dict], reactions: list[str], partial: bool = False) -> 
     none), the median threshold, and the false positives, seconds and false positives per
     hour of collision-free motion with the largest |r| / threshold seen there; under
     ``reactions``, per reaction over its detected cases the median and worst peak spring
-    torque (N m), link excursion and path deviation (rad), and the median of the peak
-    spring torque over ``none``'s in the same draw (when ``none`` is a reaction). Each
+    torque (N m), link excursion and path deviation (rad) and clamp torque (N m), and the
+    medians of the peak spring torque and the clamp torque over ``none``'s in the same
+    draw (when ``none`` is a reaction). ``contact`` and ``band``: the study's (recorded;
+    a wall's amplitudes are its stiffnesses, N m/rad). Each
     draw's detection is its first finished reaction's (the same under every reaction). A
     case whose configuration failed (an error other than a run's SimulationError) raises
     it as a VaristiffError."""
@@ -500,6 +561,8 @@ def summarise(rows: list[dict], reactions: list[str], partial: bool = False) -> 
     seconds = float(np.nansum([r["free_seconds"] for r in rows]))
     collision = {
         **describe(),
+        "contact": contact,
+        "band": None if band is None else list(band),
         "draws": len(first),
         "amplitudes": amps,
         "delay_median": _stat(delays, np.median),
@@ -516,7 +579,7 @@ def summarise(rows: list[dict], reactions: list[str], partial: bool = False) -> 
     for name in reactions:
         mine = [r for r in rows if r["controller"] == name]
         entry: dict[str, Any] = {"cases": len(mine)}
-        for m in ("peak_spring_torque", "link_excursion", "path_deviation"):
+        for m in ("peak_spring_torque", "link_excursion", "path_deviation", "clamp_torque"):
             vals = [r[m] for r in mine]
             entry[f"{m}_median"] = _stat(vals, np.median)
             entry[f"{m}_worst"] = _stat(vals, np.max)
@@ -527,6 +590,13 @@ def summarise(rows: list[dict], reactions: list[str], partial: bool = False) -> 
                 if int(r["draw"]) in none and none[int(r["draw"])] > 0
             ]
             entry["peak_spring_torque_over_none_median"] = _stat(ratio, np.median)
+            clamp = {int(r["draw"]): r["clamp_torque"] for r in rows if r["controller"] == "none"}
+            ratio = [
+                r["clamp_torque"] / clamp[int(r["draw"])]
+                for r in mine
+                if r["detected"] == 1.0 and clamp.get(int(r["draw"]), 0) > 0
+            ]
+            entry["clamp_torque_over_none_median"] = _stat(ratio, np.median)
         if partial:
             entry["cases_finished"] = len(mine)
         out[name] = entry
@@ -550,6 +620,9 @@ def describe() -> dict[str, Any]:
         "free_motions": [list(m) for m in FREE_MOTIONS],
         "free_duration": FREE_DURATION,
         "gain": GAIN,
+        "wall_stiffness": list(WALL_STIFFNESS),
+        "wall_at": list(WALL_AT),
+        "clamp_window": CLAMP_WINDOW,
     }
 
 
@@ -561,6 +634,7 @@ __all__ = [
     "Impact",
     "describe",
     "draw_impact",
+    "draw_wall",
     "measure",
     "summarise",
 ]

@@ -458,6 +458,8 @@ def study(
     cases_file: str | Path | None = None,
     reactions: Any = None,
     errors: str | None = None,
+    contact: str | None = None,
+    band: tuple[float, float] | None = None,
 ) -> dict[str, Any]:
     """Runs the robot study: per controller ``stable_fraction``, ``settling_time_median``,
     ``settled_fraction``, ``residual_rms_median``, ``static_error_median`` (and the
@@ -466,7 +468,8 @@ def study(
     PD). robot: a built-in robot name, a URDF (every joint :data:`JOINTS`), a robot file,
     or a :class:`Robot`; n_cases in [0, 100000]; seed in [0, 2^32 - 1]; preset a fraction
     in [0, 1]; scenario "step", "impact" or "collision" (as the joint's,
-    :func:`varistiff.robustness.study`, with ``reactions``: ``collision`` and
+    :func:`varistiff.robustness.study`, with ``reactions``, ``errors``, ``contact`` and
+    ``band``: ``collision`` and
     ``reactions`` instead of ``controllers``); sources the error sources left on
     (:data:`SOURCES`; None: all); controllers name -> keywords (None: :data:`CONTROLLERS`;
     the collision scenario: one, default motor PD);
@@ -501,6 +504,8 @@ def study(
         system="robot",
         **({"reactions": RK.check_reactions(reactions)} if reactions is not None else {}),
         **({"errors": errors} if errors is not None else {}),
+        **({"contact": contact} if contact is not None else {}),
+        **({"band": band} if band is not None else {}),
     )
     sweep = robot_study_of(nominal, n_cases, seed, options)
     head: dict[str, Any] = {

@@ -341,6 +341,8 @@ def study(
     cases_file: str | Path | None = None,
     reactions: Any = None,
     errors: str | None = None,
+    contact: str | None = None,
+    band: tuple[float, float] | None = None,
 ) -> dict[str, Any]:
     """Runs the study; returns per controller stable_fraction, settling_time_median,
     residual_rms_median (and the per-case values; the impact scenario adds
@@ -355,7 +357,10 @@ def study(
     joint as the one-link robot with the collision observer, one case per draw and
     reaction (``reactions``: a subset of :data:`varistiff.observer.REACTIONS`, None: all),
     with ``errors`` "testbed" (None: the default, a drawn test bench per case) or
-    "robustness" (this study's drawn errors, with ``sources``);
+    "robustness" (this study's drawn errors, with ``sources``), ``contact`` "pulse" (None:
+    the default, a torque pulse during the move) or "wall" (a wall in the move's way, the
+    clamping contact) and ``band`` (the observer's band-pass ``(low_hz, high_hz)``, Hz;
+    None: none);
     it returns ``collision`` (detection rates and delays per impact amplitude, the
     smallest impact detected in 99 % of cases, false positives per hour) and
     ``reactions`` (peak spring torque, link excursion and path deviation per reaction)
@@ -386,6 +391,8 @@ def study(
         system="joint",
         **({"reactions": RK.check_reactions(reactions)} if reactions is not None else {}),
         **({"errors": errors} if errors is not None else {}),
+        **({"contact": contact} if contact is not None else {}),
+        **({"band": band} if band is not None else {}),
     )
     sweep = RK.robustness_study(joint_name, n_cases, seed, options)
     head = {

@@ -1,6 +1,7 @@
 """``varistiff robustness --joint NAME | --robot NAME|PATH --cases N [--seed S]
 [--preset P] [--scenario step|impact|collision] [--design robust|paper|both]
-[--reactions LIST] [--errors testbed|robustness] [--workers N | --scheduler ADDR]
+[--reactions LIST] [--errors testbed|robustness] [--contact pulse|wall] [--band LOW:HIGH]
+[--workers N | --scheduler ADDR]
 [--json] [--plot FILE] [--out DIR] [--quiet]``.
 A joint's cases and a robot's run through the sweep engine on one code path (the
 robustness study kind, :mod:`varistiff.sweep.robustness_kind`; the physics of a case are
@@ -11,7 +12,8 @@ sweep``'s). ``--scenario collision`` is the collision study of docs/safety.md
 (:mod:`varistiff.collision_study`): one controller (motor PD), its case axis the
 reactions (``--reactions``, default all; cases.parquet's ``controller`` column), its
 model errors a drawn test bench per case or (``--errors robustness``) the other
-scenarios' draws.
+scenarios' draws, its contact a torque pulse or (``--contact wall``) a wall in the move's
+way, its observer with ``--band`` band-passed.
 Ctrl-C prints the study over the cases that finished (marked partial; also in
 DIR/summary.json and DIR/cases.parquet with ``--out``) and exits 130."""
 
@@ -28,9 +30,14 @@ from varistiff import robot_robustness, robustness
 from varistiff.errors import ParameterError, SimulationInterrupted, VaristiffError
 from varistiff.joint_file import looks_like_path
 from varistiff.joints import builtin_joints
-from varistiff.observer import REACTIONS
+from varistiff.observer import REACTIONS, Observer
 from varistiff.plots import _mpl
-from varistiff.sweep.robustness_kind import COLLISION_ERRORS, SCENARIOS, check_reactions
+from varistiff.sweep.robustness_kind import (
+    COLLISION_CONTACTS,
+    COLLISION_ERRORS,
+    SCENARIOS,
+    check_reactions,
+)
 
 from ._common import bounded_int, dumps, fraction
 from .sweep_cmd import _Bar
@@ -118,6 +125,20 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
         "(default) or the other scenarios' drawn errors",
     )
     p.add_argument(
+        "--contact",
+        choices=COLLISION_CONTACTS,
+        default=None,
+        help="with --scenario collision: a torque pulse during the move (default) or a wall "
+        "in the move's way (the clamping contact; its amplitude axis is the wall's stiffness)",
+    )
+    p.add_argument(
+        "--band",
+        default=None,
+        metavar="LOW:HIGH",
+        help="with --scenario collision: the observer's band-pass on the residual (Hz; LOW >= "
+        "0, HIGH > LOW or inf; default none)",
+    )
+    p.add_argument(
         "--design",
         choices=("robust", "paper", "both"),
         default=None,
@@ -163,7 +184,7 @@ def _system(args: argparse.Namespace):
 def _collision_options(args: argparse.Namespace) -> dict:
     """The study's ``controllers`` and ``reactions`` for the scenario, checked."""
     if args.scenario != "collision":
-        for flag in ("reactions", "errors"):
+        for flag in ("reactions", "errors", "contact", "band"):
             if getattr(args, flag) is not None:
                 raise ParameterError(f"--{flag} is for --scenario collision only", f"--{flag}")
         return {}
@@ -176,7 +197,17 @@ def _collision_options(args: argparse.Namespace) -> dict:
     reactions = None
     if args.reactions is not None:
         reactions = check_reactions([r.strip() for r in args.reactions.split(",")])
-    return {"controllers": None, "reactions": reactions, "errors": args.errors}
+    band = None
+    if args.band is not None:
+        try:
+            low, high = (float(v) for v in args.band.split(":"))
+        except ValueError:
+            raise ParameterError(
+                f"--band = {args.band!r} is not LOW:HIGH (Hz, e.g. 5:inf)", "--band"
+            ) from None
+        band = Observer(band=(low, high)).band
+    return {"controllers": None, "reactions": reactions, "errors": args.errors,
+            "contact": args.contact, "band": band}  # fmt: skip
 
 
 def _run(args: argparse.Namespace) -> int:
@@ -314,7 +345,9 @@ def print_collision(res, label: str, args: argparse.Namespace) -> None:
     if res.get("partial"):
         title += " (partial: interrupted)"
     table = Table(title=title)
-    for col in ("impact (N m, 20 ms)", "cases", "detected", "delay median (ms)", "worst (ms)"):
+    wall = c.get("contact") == "wall"
+    first = "wall stiffness (N m/rad)" if wall else "impact (N m, 20 ms)"
+    for col in (first, "cases", "detected", "delay median (ms)", "worst (ms)"):
         table.add_column(col)
     for v in c["amplitudes"].values():
         table.add_row(
@@ -330,14 +363,15 @@ def print_collision(res, label: str, args: argparse.Namespace) -> None:
     fph = c["false_positives_per_hour"]
     console.print(
         f"smallest impact detected in >= 99 %: "
-        f"{'none' if smallest is None else f'{smallest:g} N m'}; delay median "
+        f"{'none' if smallest is None else f'{smallest:g} ' + ('N m/rad' if wall else 'N m')}"
+        "; delay median "
         f"{_ms(c['delay_median'])} ms, worst {_ms(c['delay_worst'])} ms; false positives: "
         f"{c['false_positives']:g} in {c['free_seconds']:.0f} s of collision-free motion "
         f"({'-' if fph is None else f'{fph:.3g}'} per hour)"
     )
     rt = Table(title="after the detection, per reaction (median / worst)")
     for col in ("reaction", "peak spring torque (N m)", "over none's", "link excursion (rad)",
-                "path deviation (rad)"):  # fmt: skip
+                "path deviation (rad)", "clamp torque (N m)", "over none's"):  # fmt: skip
         rt.add_column(col)
 
     def pair(v, key: str, f: str) -> str:
@@ -352,5 +386,8 @@ def print_collision(res, label: str, args: argparse.Namespace) -> None:
             "-" if ratio is None else f"{ratio:.2f}",
             pair(v, "link_excursion", ".3f"),
             pair(v, "path_deviation", ".3f"),
+            pair(v, "clamp_torque", ".3g"),
+            "-" if v.get("clamp_torque_over_none_median") is None
+            else f"{v['clamp_torque_over_none_median']:.2f}",
         )
     console.print(rt)

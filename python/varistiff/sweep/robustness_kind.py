@@ -32,7 +32,7 @@ from typing import Any
 import numpy as np
 
 from varistiff.errors import ParameterError, SimulationInterrupted, VaristiffError
-from varistiff.observer import REACTIONS
+from varistiff.observer import REACTIONS, Observer
 from varistiff.sweep import engine, in_process, kinds, store
 from varistiff.sweep import fields as F
 from varistiff.sweep import study as S
@@ -48,6 +48,9 @@ COLLISION_KIND = "robustness.collision"
 #: The collision scenario's model errors (the first the default): a drawn test bench per
 #: case, or the other scenarios' drawn errors (:mod:`varistiff.collision_study`).
 COLLISION_ERRORS = ("testbed", "robustness")
+#: The collision scenario's contacts (the first the default): a torque pulse during the
+#: move, or a wall in the move's way (a clamping contact; :mod:`varistiff.collision_study`).
+COLLISION_CONTACTS = ("pulse", "wall")
 PRESET = 0.5
 SEED_MAX = 2**32 - 1
 
@@ -100,9 +103,11 @@ class Options:
     runs the cases), ``joints`` (a robot's joints as joint-file tables, one per joint;
     empty: every joint the study's joint), ``reactions`` (the collision scenario's
     case axis, a subset of :data:`~varistiff.observer.REACTIONS` in order; its one
-    controller defaults to the collision physics' motor PD) and ``errors`` (the collision
+    controller defaults to the collision physics' motor PD), ``errors`` (the collision
     scenario's model errors, one of :data:`COLLISION_ERRORS`; ``sources`` only with
-    "robustness")."""
+    "robustness"), ``contact`` (the collision scenario's contact, one of
+    :data:`COLLISION_CONTACTS`) and ``band`` (the observer's band-pass ``(low_hz,
+    high_hz)`` in the collision scenario, see :class:`varistiff.Observer`; None: none)."""
 
     scenario: str = "step"
     preset: float = PRESET
@@ -112,6 +117,8 @@ class Options:
     joints: tuple[Any, ...] = dataclasses.field(default=(), compare=False, repr=False)
     reactions: tuple[str, ...] = REACTIONS
     errors: str = COLLISION_ERRORS[0]
+    contact: str = COLLISION_CONTACTS[0]
+    band: tuple[float, float] | None = None
 
     def __post_init__(self) -> None:
         ph = physics(self.system, self.scenario)
@@ -134,6 +141,16 @@ class Options:
                 f"errors = {self.errors!r} is unknown: valid are {', '.join(COLLISION_ERRORS)}",
                 "errors",
             )
+        if self.contact not in COLLISION_CONTACTS:
+            raise ParameterError(
+                f"contact = {self.contact!r} is unknown: valid are "
+                + ", ".join(COLLISION_CONTACTS),
+                "contact",
+            )
+        if self.band is not None:
+            object.__setattr__(self, "band", Observer(band=self.band).band)
+        if self.scenario != "collision" and (self.band is not None or self.contact != "pulse"):
+            raise ParameterError("contact and band are for scenario = 'collision' only", "band")
         if self.scenario == "collision" and self.errors == "testbed" and self.sources is not None:
             raise ParameterError(
                 "sources are for errors = 'robustness': the test bed has its own errors",
@@ -184,6 +201,11 @@ class Options:
         if self.scenario == "collision":
             out["reactions"] = list(self.reactions)
             out["errors"] = self.errors
+            # the defaults unwritten: the digests of the studies before these keys stay
+            if self.contact != COLLISION_CONTACTS[0]:
+                out["contact"] = self.contact
+            if self.band is not None:
+                out["band"] = list(self.band)
         return out
 
 
@@ -353,7 +375,8 @@ def parse_options(ctx, data: dict, system: str) -> Options:
     optional (docs/sweeps.md); the collision scenario's ``reactions`` (an array of
     :data:`~varistiff.observer.REACTIONS`) and its one controller."""
     tab = S._table(ctx, data, "robustness")
-    keys = ("scenario", "preset", "sources", "controllers", "reactions", "errors")
+    keys = ("scenario", "preset", "sources", "controllers", "reactions", "errors", "contact",
+            "band")
     S._keys(ctx, tab, keys, "robustness")
     kw: dict[str, Any] = {"system": system}
     if "scenario" in tab:
@@ -376,6 +399,23 @@ def parse_options(ctx, data: dict, system: str) -> Options:
             raise ctx.fail("robustness.errors", 'is for scenario = "collision" only')
         f = F.Field("str", choices=COLLISION_ERRORS)
         kw["errors"] = S._checked(ctx, "robustness.errors", f, tab["errors"])
+    if "contact" in tab:
+        if kw.get("scenario") != "collision":
+            raise ctx.fail("robustness.contact", 'is for scenario = "collision" only')
+        f = F.Field("str", choices=COLLISION_CONTACTS)
+        kw["contact"] = S._checked(ctx, "robustness.contact", f, tab["contact"])
+    if "band" in tab:
+        if kw.get("scenario") != "collision":
+            raise ctx.fail("robustness.band", 'is for scenario = "collision" only')
+        b = tab["band"]
+        ok = isinstance(b, list) and len(b) == 2
+        ok = ok and all(isinstance(x, (int, float)) and not isinstance(x, bool) for x in b)
+        if not ok:
+            raise ctx.fail("robustness.band", "has the wrong type: [low_hz, high_hz]", b)
+        try:
+            kw["band"] = Observer(band=tuple(float(x) for x in b)).band
+        except ParameterError as e:
+            raise ctx.fail("robustness.band", str(e), b) from None
     if "preset" in tab:
         kw["preset"] = S._checked(ctx, "robustness.preset", F.SCENARIO["preset"], tab["preset"])
     if "sources" in tab:

@@ -47,24 +47,37 @@ fn observer_and_detector_steps_allocate_nothing() {
     }
 }
 
-fn allocations_of_an_observed_run(duration: f64) -> usize {
+fn allocations_of_an_observed_run(duration: f64, band: Option<BandPass>) -> usize {
     let robot = robot("planar_2r");
     let s = sigma(&robot, 0.6);
     let mut scenario = rest(&robot, &[0.3, -0.2], &s);
     scenario.disturbances[0] = pulse(20.0, 0.05, 0.02);
     let config = SimConfig::with_duration(duration);
-    let mut c = observed(&robot, &s, 50.0, 2.0, Reaction::Float, 20_000);
+    let mut c = observed_with_band(&robot, &s, (50.0, 2.0), Reaction::Float, 20_000, band);
     let mut data = RobotData::new(&robot);
     let (out, allocs) = counted(|| simulate_robot(&robot, &mut data, &mut c, &scenario, &config));
     assert!(out.unwrap().error.is_none());
     assert!(c.detection().is_some());
+    // with a band-pass the log keeps the filtered residual beside r, step for step
+    let log = c.log();
+    let expect = if band.is_some() { robot.n() } else { 0 };
+    assert_eq!(log.filtered.len(), expect);
+    for col in log.r.iter().chain(&log.filtered) {
+        assert_eq!(col.len(), log.t.len());
+    }
     allocs
 }
 
 #[test]
 fn an_observed_run_allocates_nothing_per_step() {
-    assert_eq!(
-        allocations_of_an_observed_run(0.1),
-        allocations_of_an_observed_run(1.0)
-    );
+    let band = BandPass {
+        low_hz: 1.0,
+        high_hz: 100.0,
+    };
+    for b in [None, Some(band)] {
+        assert_eq!(
+            allocations_of_an_observed_run(0.1, b),
+            allocations_of_an_observed_run(1.0, b)
+        );
+    }
 }

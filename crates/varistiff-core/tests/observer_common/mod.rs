@@ -84,11 +84,23 @@ pub fn observed(
     reaction: Reaction,
     steps: usize,
 ) -> ObservedController<RobotMotorPd> {
+    observed_with_band(robot, sigma, (gain, threshold), reaction, steps, None)
+}
+
+/// [`observed`] with an optional band-pass on the residual.
+pub fn observed_with_band(
+    robot: &Robot,
+    sigma: &[f64],
+    (gain, threshold): (f64, f64),
+    reaction: Reaction,
+    steps: usize,
+    band: Option<varistiff_core::observer::BandPass>,
+) -> ObservedController<RobotMotorPd> {
     let n = robot.n();
     let settings = ObserverSettings {
         gain: vec![gain; n],
         threshold: vec![threshold; n],
-        band: None,
+        band,
         reaction,
     };
     ObservedController::new(robot, motor_pd(robot, sigma), &settings, steps).unwrap()

@@ -124,6 +124,8 @@ def test_cli_observer_writes_residual_columns_and_the_collision(tmp_path):
         (["--observer", "--threshold", "nan"], "threshold"),
         (["--observer", "--threshold", "lots"], "--threshold"),
         (["--threshold", "2"], "--observer"),
+        (["--observer", "--band", "5:1"], "band"),
+        (["--wall", "1:0.2:5e3:2"], "--wall"),
     ],
 )
 def test_cli_bad_observer_settings_exit_2_with_one_line(tmp_path, extra, word):

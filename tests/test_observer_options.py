@@ -165,3 +165,20 @@ def test_cli_per_joint_threshold_band_and_stream(tmp_path):
     c = json.loads((tmp_path / "o" / "summary.json").read_text())["collision"]
     assert c["threshold"] == [1e9, 2.0] and c["band"][0] == 0.5
     assert c["detected"] and c["joint"] == 2 and 0 <= c["delay"] <= 0.01
+
+
+def test_cli_wall_is_a_clamping_contact_the_observer_detects(tmp_path):
+    out = subprocess.run(
+        [sys.executable, "-m", "varistiff.cli", "simulate", "--robot", "planar_2r",
+         "--controller", "pd", "--q1", "0.35,0", "--duration", "1.2", "--no-plot",
+         "--out", str(tmp_path / "w"), "--wall", "1:0.25:5e3", "--observer", "--threshold",
+         "3"],
+        capture_output=True, text=True, timeout=120,
+    )  # fmt: skip
+    assert out.returncode == 0, out.stderr
+    summary = json.loads((tmp_path / "w" / "summary.json").read_text())
+    assert summary["parameters"]["disturbance"]["1"]["q_wall"] == 0.25
+    c = summary["collision"]
+    # the move (0.5 s from t = 0.5 s) reaches 0.25 rad after its middle
+    assert 0.75 < c["contact_start"] < 1.0 and c["joint"] == 1 and c["sign"] == -1.0
+    assert 0 <= c["delay"] < 0.01

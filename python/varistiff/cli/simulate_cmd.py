@@ -230,6 +230,9 @@ def _run(args: argparse.Namespace) -> int:
         raise ParameterError("simulate needs --joint NAME or --robot NAME|PATH", "--joint")
     if getattr(args, "observer", False):
         return _run_one_link(args)  # no --controller: the robots' default
+    if getattr(args, "wall", None) is not None:
+        raise ParameterError("--wall is for --robot, or --joint with --observer (the one-link "
+                             "robot)", "--wall")  # fmt: skip
     if args.controller is None:
         args.controller = defaults("controller")["kind"]
     if args.controller == "modal":

@@ -19,6 +19,7 @@ from varistiff.observer import DEFAULT_GAIN, Observer
 from varistiff.optimal.commands import read as read_commands
 from varistiff.optimal.commands import replay_robot
 from varistiff.robot import robot, simulate_robot
+from varistiff.scenario import Wall
 
 from ._common import dumps
 
@@ -44,6 +45,13 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
         "--impact",
         help="with --robot: LINK:TORQUE:WIDTH, a smooth torque pulse (N m, s) on joint LINK "
         "(from 1) at t = 0.5 s",
+    )
+    p.add_argument(
+        "--wall",
+        metavar="LINK:Q_WALL[:STIFFNESS[:SIDE]]",
+        help="with --robot: a wall on joint LINK (from 1) at Q_WALL rad, of STIFFNESS N m/rad "
+        "(> 0, default the core's) blocking q beyond it on SIDE (+1: q > Q_WALL, default; -1: "
+        "q < Q_WALL): a clamping contact",
     )
     p.add_argument(
         "--observer",
@@ -113,6 +121,33 @@ def _impact(text: str | None) -> tuple[int, float, float] | None:
     return link, torque, width
 
 
+def _wall(text: str | None, n: int) -> dict[int, Wall] | None:
+    """``--wall LINK:Q_WALL[:STIFFNESS[:SIDE]]`` as simulate's ``disturbance``."""
+    if text is None:
+        return None
+    parts = text.split(":")
+    try:
+        if not 2 <= len(parts) <= 4:
+            raise ValueError
+        link, q_wall = int(parts[0]), float(parts[1])
+        rest = [float(v) for v in parts[2:]]
+    except ValueError:
+        raise ParameterError(
+            f"--wall = {text!r} is not LINK:Q_WALL[:STIFFNESS[:SIDE]] (e.g. 1:0.25:5e3)",
+            "--wall",
+        ) from None
+    if not 1 <= link <= n:
+        raise ParameterError(f"--wall joint {link} does not exist: valid are 1..{n}", "--wall")
+    kw: dict[str, float] = {"q_wall": q_wall}
+    if rest:
+        kw["stiffness"] = rest[0]
+    if len(rest) > 1:
+        if rest[1] not in (1.0, -1.0):
+            raise ParameterError(f"--wall side = {rest[1]:g} must be +1 or -1", "--wall")
+        kw["side"] = rest[1]
+    return {link: Wall(**kw)}
+
+
 def _observer(args: argparse.Namespace) -> Observer | None:
     """``--observer`` and its options as an :class:`Observer` (None without it)."""
     band_text = getattr(args, "band", None)
@@ -161,9 +196,9 @@ def run_commands(args: argparse.Namespace) -> int:
         raise ParameterError(
             f"--commands plays a command table open loop: it needs --controller none, not "
             f"{args.controller}", "--controller")
-    if args.stream or args.observer or args.impact or args.q1:
-        raise ParameterError("--commands takes none of --stream, --observer, --impact, --q1",
-                             "--commands")
+    if args.stream or args.observer or args.impact or args.q1 or getattr(args, "wall", None):
+        raise ParameterError("--commands takes none of --stream, --observer, --impact, --q1, "
+                             "--wall", "--commands")
     arm = robot(args.robot, joints=joints_arg(args.joints))
     q0 = _floats("--q0", args.q0)
     read_commands(args.commands, arm.n)  # a malformed file: exit 2 before anything is written
@@ -210,6 +245,7 @@ def run_robot(args: argparse.Namespace) -> int:
             f"--impact joint {impact[0]} does not exist: valid are 1..{arm.n}", "--impact"
         )
     observer = _observer(args)
+    wall = _wall(getattr(args, "wall", None), arm.n)
     out_dir = Path(args.out)
     out_dir.mkdir(parents=True, exist_ok=True)
     fmt = getattr(args, "format", "csv")
@@ -242,6 +278,7 @@ def run_robot(args: argparse.Namespace) -> int:
             **({} if getattr(args, "design", None) is None else {"design": args.design}),
             **({} if args.sampling_aware is None else {"sampling_aware": args.sampling_aware}),
             **({} if observer is None else {"observer": observer, "reaction": args.reaction}),
+            **({} if wall is None else {"disturbance": wall}),
         )
     except SimulationInterrupted as exc:  # keep what was computed, then report
         result, partial = exc.result, True

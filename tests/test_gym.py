@@ -105,3 +105,48 @@ def test_render_gives_an_rgb_frame():
     frame = env.render()
     assert frame.ndim == 3 and frame.shape[2] == 3 and frame.dtype == np.uint8
     assert frame.std() > 0
+
+
+@pytest.mark.parametrize("joint", ["vs_joint", "qa_joint"])
+def test_the_position_action_servos_the_motor_and_leaves_the_link_mode_to_the_policy(joint):
+    # action 0 = the target as a motor position reference, the stiffest preset: the motor
+    # PD (the core's pd gains) holds theta at theta_d, and the link swings about it on the
+    # spring, lightly damped (the paper's Fig. 14: motor PD does not damp the link)
+    env = gym.make("varistiff/Joint-v0", action="position", joint=joint,
+                   preset_range=(1.0, 1.0))
+    check = env.unwrapped
+    obs, info = env.reset(seed=3)
+    target = float(info["target"][0])
+    a = np.array([target / check.task.position_range, 1.0])
+    rows = np.array([env.step(a)[0] for _ in range(1000)])  # 2 s at 500 Hz
+    q, theta = rows[-500:, 0], rows[-500:, 1]
+    assert abs(theta.mean() - target) < 2e-3  # the servo
+    assert abs(q.mean() - target) < 0.05  # the link swings about the motor...
+    assert np.ptp(q) > 0.05  # ...undamped by the motor PD
+
+
+def test_the_position_action_vector_env_equals_single_envs_and_passes_the_checker():
+    from gymnasium.utils.env_checker import check_env
+
+    check_env(gym.make("varistiff/Joint-v0", action="position", episode_length=50).unwrapped,
+              skip_render_check=True)
+    n = 3
+    venv = gym.make_vec("varistiff/Arm-v0", num_envs=n, vectorization_mode="vector_entry_point",
+                        action="position")
+    singles = [gym.make("varistiff/Arm-v0", action="position") for _ in range(n)]
+    venv.reset(seed=2)
+    for i, e in enumerate(singles):
+        e.reset(seed=2 + i)
+    rng = np.random.default_rng(1)
+    for _ in range(10):
+        acts = rng.uniform(-1, 1, (n, *venv.single_action_space.shape))
+        obs, rew, *_ = venv.step(acts)
+        for i, e in enumerate(singles):
+            o, r, *_ = e.step(acts[i])
+            np.testing.assert_array_equal(o, obs[i])
+            assert r == rew[i]
+
+
+def test_an_unknown_action_kind_is_a_typed_error():
+    with pytest.raises(ParameterError, match="action = 'velocity'"):
+        gym.make("varistiff/Joint-v0", action="velocity")

@@ -9,7 +9,10 @@ targets drawn in [-range, range]), ``testbed`` (Joint-v0: ``True`` or a
 :class:`varistiff.TestBed`, the bench's plant, sensors and friction), ``control_rate``
 (Hz, one env step), ``physics_rate`` (Hz), ``episode_length`` (steps, then
 ``truncated``), ``tau_max`` (N m, the torque of action 1), ``max_speed`` (rad/s, beyond it
-``terminated``), ``render_mode="rgb_array"`` (a matplotlib frame).
+``terminated``), ``action`` (``"torque"``, or ``"position"``: motor position references
+under the core's motor PD, :mod:`varistiff.gym.task`), ``position_range`` (rad, the
+reference of action 1; default twice ``target_range``), ``render_mode="rgb_array"`` (a
+matplotlib frame).
 """
 
 from __future__ import annotations
@@ -33,6 +36,7 @@ _ANGLE, _RATE = 1.1e3, 1.1e4  # rad, rad/s: the core's divergence bounds and a m
 DEFAULTS: dict[str, Any] = dict(
     preset_range=(0.0, 1.0), target_range=0.5, testbed=None, control_rate=500.0,
     physics_rate=None, episode_length=1000, tau_max=None, max_speed=50.0,
+    action="torque", position_range=None,
 )
 
 
@@ -57,7 +61,8 @@ class _Setup:
         self.system = _system(kind, joint, robot)
         joints = [self.system] if kind == "joint" else list(self.system.joints)
         self.task = Task(joints, target_range=o["target_range"], preset_range=o["preset_range"],
-                         tau_max=o["tau_max"], max_speed=o["max_speed"])
+                         tau_max=o["tau_max"], max_speed=o["max_speed"],
+                         action=o["action"], position_range=o["position_range"])
         length = o["episode_length"]
         if not isinstance(length, int) or isinstance(length, bool) or length < 1:
             raise ParameterError(f"episode_length = {length!r} must be an integer >= 1",
@@ -120,7 +125,8 @@ class VsaEnv(gym.Env):
         self._obs = np.zeros(7 * self._n)
         self._steps = 0
         self._done = True
-        self._scalar = s.kind == "joint"
+        self._scalar = s.kind == "joint" and s.task.action == "torque"
+        self._measured = np.zeros((1, 5 * self._n))
         t = self.task
         self._tau_max, self._lo, self._hi = float(t.tau_max[0]), float(t.lo[0]), float(t.hi[0])
         self._span = self._hi - self._lo if self._hi > self._lo else 1.0
@@ -138,6 +144,7 @@ class VsaEnv(gym.Env):
         m = self.plant.measure()
         row = np.concatenate([np.atleast_1d(x) for x in (m.theta, m.q, m.sigma, m.dtheta,
                                                             m.dq)]).reshape(1, -1)
+        self._measured = row  # what the next action is chosen on (the position action)
         self._obs = self.task.observe(row, self._target)[0]
         return self._obs
 
@@ -188,7 +195,7 @@ class VsaEnv(gym.Env):
         if self._scalar:
             return self._step_scalar(action)
         a = self.task.check_actions(action, None)
-        tau, sd = self.task.commands(a)
+        tau, sd = self.task.commands(a, self._measured)
         n = self._n
         diverged = False
         try:
@@ -240,9 +247,11 @@ class VsaVectorEnv(VectorEnv):
         self._steps = np.zeros(self.num_envs, dtype=np.int64)
         self._ended = np.zeros(self.num_envs, dtype=bool)
         self._rngs: list[np.random.Generator] = []
+        self._measured = np.zeros((self.num_envs, 5 * n))
 
     def _observe(self) -> np.ndarray:
-        return self.task.observe(self.plant.measure(), self._target)
+        self._measured = self.plant.measure()  # what the next actions are chosen on
+        return self.task.observe(self._measured, self._target)
 
     def _reset_copies(self, mask: np.ndarray) -> None:
         states = self.plant.states.copy()
@@ -276,7 +285,7 @@ class VsaVectorEnv(VectorEnv):
         else a ParameterError); returns batched (observations, rewards, terminated,
         truncated, info)."""
         a = self.task.check_actions(actions, self.num_envs)
-        tau, sd = self.task.commands(a)
+        tau, sd = self.task.commands(a, self._measured)
         ended = self._ended.copy()
         states = self.plant.step(tau, sd)
         diverged = self.plant.status != 0

@@ -2,11 +2,17 @@
 single environment is N = 1), so that the vector environment and N single ones compute
 the same numbers.
 
-Per joint i (n joints): the action's first n entries are motor torques tau_theta,i =
-a_i tau_max,i, the next n adjuster commands sigma_d,i = lo_i + (a_{n+i} + 1) / 2
-(hi_i - lo_i) (each a in [-1, 1]). The observation is the measurement's link angles q,
-motor angles theta (rad), their velocities dq, dtheta (rad/s), deflections phi = theta -
-q (rad), adjusters normalised to [-1, 1] and the target angles q* (rad): 7 n values.
+Per joint i (n joints), each a in [-1, 1]: the action's first n entries are motor torques
+tau_theta,i = a_i tau_max,i (``action="torque"``), or motor position references
+theta_d,i = a_i position_range (``action="position"``, rad), which the motor PD of the
+core's ``pd`` controller tracks at the control rate, tau_theta,i = clip(kp (theta_d,i -
+theta_i) - kd dtheta_i, -tau_max,i, tau_max,i) on the measured motor angle and speed
+(kp, kd: the core's defaults, N m/rad and N m s/rad; no gravity or load feed-forward:
+the spring deflects under load, as with a position servo). The next n entries are
+adjuster commands sigma_d,i = lo_i + (a_{n+i} + 1) / 2 (hi_i - lo_i). The observation is
+the measurement's link angles q, motor angles theta (rad), their velocities dq, dtheta
+(rad/s), deflections phi = theta - q (rad), adjusters normalised to [-1, 1] and the target
+angles q* (rad): 7 n values.
 
 Reward per step: -( sum_i (q_i - q*_i)^2 + 0.01 sum_i dq_i^2 + 0.001 sum_i a_i^2 ) with
 a_i the normalised torque actions (rad^2, (rad/s)^2, dimensionless; larger is better, 0 at
@@ -22,6 +28,7 @@ from typing import Any
 
 import numpy as np
 
+from varistiff.config import defaults
 from varistiff.errors import ParameterError
 
 #: Reward added at a terminating divergence.
@@ -30,14 +37,23 @@ TERMINATION_PENALTY = 100.0
 W_SPEED, W_TORQUE = 0.01, 0.001
 #: Motor torque scale (N m) of joints without a finite limit.
 DEFAULT_TAU_MAX = 20.0
+#: The action kinds: motor torques, or motor position references under the motor PD.
+ACTIONS = ("torque", "position")
 
 
 class Task:
     """Scales, bounds and the reward of the task for the joints ``joints`` (n)."""
 
     def __init__(self, joints: list[Any], *, target_range: float, preset_range: tuple,
-                 tau_max: float | None, max_speed: float):
+                 tau_max: float | None, max_speed: float, action: str = "torque",
+                 position_range: float | None = None):
         self.n = len(joints)
+        if action not in ACTIONS:
+            raise ParameterError(
+                f"action = {action!r} is unknown: valid are {', '.join(ACTIONS)}", "action")
+        self.action = action
+        pd = defaults("controller")
+        self.kp, self.kd = float(pd["kp"]), float(pd["kd"])
         lims = [j.params().get("tau_theta_max", math.inf) for j in joints]
         if tau_max is not None:
             _positive("tau_max", tau_max)
@@ -49,6 +65,10 @@ class Task:
         self.elements = [j.element for j in joints]
         _positive("target_range", target_range)
         self.target_range = float(target_range)
+        if position_range is None:
+            position_range = 2.0 * self.target_range
+        _positive("position_range", position_range)
+        self.position_range = float(position_range)
         lo, hi = (float(x) for x in preset_range)
         if not 0.0 <= lo <= hi <= 1.0:
             raise ParameterError(
@@ -74,10 +94,18 @@ class Task:
                 f"action = {worst} is outside [-1, 1]", "action", worst, -1.0, 1.0)
         return arr.reshape(-1, 2 * self.n)
 
-    def commands(self, a: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """Motor torques and adjuster set-points of the actions ``(N, 2 n)``."""
+    def commands(self, a: np.ndarray, m: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Motor torques and adjuster set-points of the actions ``(N, 2 n)``, given the
+        measurements ``(N, 5 n)`` the actions were chosen on (blocks theta, q, sigma,
+        dtheta, dq; the position action's motor PD acts on them)."""
         n = self.n
-        tau = a[:, :n] * self.tau_max
+        if self.action == "torque":
+            tau = a[:, :n] * self.tau_max
+        else:
+            theta_d = a[:, :n] * self.position_range
+            theta, dtheta = m[:, :n], m[:, 3 * n:4 * n]
+            tau = np.clip(self.kp * (theta_d - theta) - self.kd * dtheta,
+                          -self.tau_max, self.tau_max)
         sd = self.lo + (a[:, n:] + 1.0) * 0.5 * (self.hi - self.lo)
         return tau, sd
 

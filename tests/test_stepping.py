@@ -187,6 +187,27 @@ def test_robot_with_sensor_noise_stepped_equals_simulate():
     assert np.max(np.abs(quiet.joint("q") - r.joint("q"))) > 1e-6  # the noise acts
 
 
+def test_robot_controller_with_a_delay_stepped_equals_simulate():
+    """delay_steps: the stepped controller's torques come out as late as simulate's."""
+    arm = vs.robot("planar_2r")
+    runs = {}
+    for delay in (0, 3):
+        r = vs.simulate(arm, "state-feedback", duration=1.0, delay_steps=delay)
+        plant = vs.Plant(arm)
+        ctrl = vs.Controller(arm, "state-feedback", delay_steps=delay)
+        q = []
+        for k in range(1001):
+            q.append(plant.state.q)
+            cmd = ctrl.step(plant.measure())
+            if k < 1000:
+                plant.step(cmd)
+        assert np.max(np.abs(np.array(q).T - r.joint("q"))) < TOL
+        runs[delay] = r.joint("q")
+    assert np.max(np.abs(runs[3] - runs[0])) > 1e-4  # the delay acts
+    with pytest.raises(ParameterError, match="delay_steps = 17"):
+        vs.Controller(arm, "state-feedback", delay_steps=17)
+
+
 def test_vector_plant_of_robots_with_per_copy_joints():
     arms = [vs.robot("planar_2r", joints="vs_joint"), vs.robot("planar_2r", joints="qa_joint")]
     vp = vs.VectorPlant(arms, preset=0.5)

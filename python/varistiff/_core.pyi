@@ -220,6 +220,7 @@ class RobotController:
         design: str | None = None,
         control_rate: float | None = None,
         sampling_aware: bool = False,
+        delay_steps: int = 0,
     ) -> None: ...
     @property
     def n(self) -> int: ...

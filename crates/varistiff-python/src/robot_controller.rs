@@ -5,7 +5,7 @@
 use numpy::{PyArray1, PyReadonlyArray1};
 use pyo3::prelude::*;
 use varistiff_core::error::positive;
-use varistiff_core::robot::{RobotCommand, RobotController, RobotMeasurement};
+use varistiff_core::robot::{RobotCommand, RobotController, RobotDelayed, RobotMeasurement};
 use varistiff_core::sim::{Reference, SimConfig};
 use varistiff_core::ReferenceSample;
 
@@ -30,11 +30,12 @@ impl PyRobotController {
     /// along the C4 smooth step from `t0` (s) lasting `move_duration` (s), or holds `q0`.
     /// `sampling_aware`: the scheduled gains designed for the loop sampled at
     /// `control_rate` (Hz, > 0; default the core's), the rate the caller steps at.
+    /// `delay_steps`: the torques come out 0..16 steps late, as in `simulate_robot`.
     #[new]
     #[pyo3(signature = (urdf, joints, sigma, q0, controller, *, q1=None, t0=0.0,
         move_duration=1.0, kp=None, kd=None, model=None, gravity=None, feed_forward=None,
         k_tot=None, mech_ratio=None, gravity_compensation=None, design=None,
-        control_rate=None, sampling_aware=false))]
+        control_rate=None, sampling_aware=false, delay_steps=0))]
     #[allow(clippy::too_many_arguments)]
     fn new(
         urdf: &str,
@@ -56,6 +57,7 @@ impl PyRobotController {
         design: Option<&str>,
         control_rate: Option<f64>,
         sampling_aware: bool,
+        delay_steps: usize,
     ) -> PyResult<Self> {
         let robot = robot_for(urdf, &joints, model, gravity, 0.0)?;
         let n = robot.n();
@@ -91,10 +93,12 @@ impl PyRobotController {
                 (true, Some(rate)) => Some(1.0 / positive("control_rate", rate).map_err(to_py)?),
             },
         };
-        let mut ctrl = controller_for(&robot, controller, &sigma, &q0, (kp, kd), options)?;
+        let ctrl = controller_for(&robot, controller, &sigma, &q0, (kp, kd), options)?;
+        // wrapped as simulate_robot wraps it (with no delay too), so the torques are its own
+        let mut ctrl = RobotDelayed::new(ctrl, n, delay_steps).map_err(to_py)?;
         ctrl.reset();
         Ok(Self {
-            ctrl,
+            ctrl: Box::new(ctrl),
             references,
             samples: vec![ReferenceSample::default(); n],
             cmd: RobotCommand::zeros(n),

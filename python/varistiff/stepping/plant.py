@@ -196,7 +196,8 @@ class Controller:
     ``controller_joint``, ``testbed``, ...; for a robot ``preset``, ``reference``
     (``"step"``/``"hold"``), ``amplitude``, ``q0``, ``q1``, ``t0``, ``move_duration``,
     ``kp``, ``kd``, ``model``, ``feed_forward``, ``k_tot``, ``mech_ratio``,
-    ``gravity_compensation``, ``design``, ``control_rate``, ``sampling_aware``.
+    ``gravity_compensation``, ``design``, ``control_rate``, ``sampling_aware``,
+    ``delay_steps`` (the torques applied 0..16 control steps late, as in ``simulate``).
     """
 
     def __init__(self, system: Any, kind: Any = None, **kw: Any):
@@ -244,7 +245,7 @@ def _robot_controller(robot: Robot, kind: str, kw: dict[str, Any]):
     """``_core.RobotController`` as ``simulate_robot`` builds its controller."""
     valid = ("preset", "reference", "amplitude", "q0", "q1", "t0", "move_duration", "kp",
              "kd", "model", "feed_forward", "k_tot", "mech_ratio", "gravity_compensation",
-             "design", "control_rate", "sampling_aware")
+             "design", "control_rate", "sampling_aware", "delay_steps")
     unknown = sorted(set(kw) - set(valid))
     if unknown:
         raise ParameterError(
@@ -278,4 +279,12 @@ def _robot_controller(robot: Robot, kind: str, kw: dict[str, Any]):
         gravity_compensation=kw.get("gravity_compensation"),
         design=kw.get("design", _RUN["design"]), control_rate=kw.get("control_rate"),
         sampling_aware=bool(kw.get("sampling_aware", _RUN["sampling_aware"])),
+        delay_steps=_delay_steps(kw.get("delay_steps", 0)),
     )
+
+
+def _delay_steps(v: Any) -> int:
+    if isinstance(v, bool) or not isinstance(v, (int, np.integer)) or not 0 <= v <= 16:
+        raise ParameterError(f"delay_steps = {v!r} must be an integer in [0, 16]",
+                             "delay_steps", v if isinstance(v, (int, float)) else None, 0, 16)
+    return int(v)

@@ -1015,6 +1015,21 @@ enum VstStatus vst_observer_step(VstObserver *observer,
 enum VstStatus vst_observer_detection(const VstObserver *observer, struct VstDetection *detection);
 
 /**
+ * Sets the band-pass the thresholds act on (docs/safety.md): a first-order high-pass at
+ * `low_hz` (Hz, >= 0; 0 = none) and a low-pass at `high_hz` (Hz, > low_hz; INFINITY =
+ * none), Tustin at the step's interval. `low_hz = 0` and `high_hz = INFINITY` remove it.
+ * Forgets the detection and the filter's memory, as `vst_observer_reset` does for the
+ * detector. Allocates: call it before a run, not in the control loop.
+ */
+enum VstStatus vst_observer_set_band(VstObserver *observer, double low_hz, double high_hz);
+
+/**
+ * The residual of the last step after the band-pass (N m, `n` values into `filtered`);
+ * without a band-pass the residual itself. Does not allocate.
+ */
+enum VstStatus vst_observer_filtered(const VstObserver *observer, double *filtered, size_t n);
+
+/**
  * Forgets the run: the next step is the new t = 0 (r = 0), no detection.
  */
 enum VstStatus vst_observer_reset(VstObserver *observer);

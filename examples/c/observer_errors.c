@@ -1,7 +1,8 @@
 /*
  * The observer's C ABI (vst_observer_*): a pulse-free hold gives a zero residual and no
- * detection; NULL, destroyed and wrong-type handles, gain <= 0, a NaN threshold and wrong
- * sizes each return their error code, never a crash. Run under valgrind memcheck by
+ * detection, also through a band-pass; NULL, destroyed and wrong-type handles, gain <= 0, a
+ * NaN threshold, bad band-pass corners and wrong sizes each return their error code,
+ * never a crash. Run under valgrind memcheck by
  * `make check`. Usage: observer_errors ROBOT.urdf (two joints, e.g. planar_2r).
  * Exit status: 0 when every expectation holds, 1 otherwise.
  */
@@ -60,11 +61,30 @@ int main(int argc, char **argv) {
     if (d.detected != 0) printf("FAIL: detection at rest\n"), failures++;
     EXPECT(vst_observer_reset((VstObserver *)(void *)robot), VST_ERR_INVALID_HANDLE);
 
+    /* the band-pass: at rest the filtered residual is zero too; bad corners are refused */
+    double f[N] = {1.0, 1.0};
+    EXPECT(vst_observer_set_band(obs, 5.0, 100.0), VST_OK);
+    for (int k = 1; k <= 20; k++) {
+        m.t = 0.099 + 1e-3 * k; /* the observer's clock goes on */
+        EXPECT(vst_observer_step(obs, &m, r, N, NULL), VST_OK);
+    }
+    EXPECT(vst_observer_filtered(obs, f, N), VST_OK);
+    if (f[0] != 0.0 || f[1] != 0.0) printf("FAIL: filtered at rest (%g, %g)\n", f[0], f[1]), failures++;
+    EXPECT(vst_observer_set_band(obs, -1.0, 10.0), VST_ERR_OUT_OF_RANGE);
+    EXPECT(vst_observer_set_band(obs, 10.0, 5.0), VST_ERR_OUT_OF_RANGE);
+    EXPECT(vst_observer_set_band(obs, NAN, 10.0), VST_ERR_OUT_OF_RANGE);
+    EXPECT(vst_observer_filtered(obs, NULL, N), VST_ERR_NULL_POINTER);
+    EXPECT(vst_observer_filtered(obs, f, 1), VST_ERR_WRONG_SIZE);
+    EXPECT(vst_observer_set_band((VstObserver *)(void *)robot, 1.0, 10.0), VST_ERR_INVALID_HANDLE);
+    EXPECT(vst_observer_set_band(obs, 0.0, INFINITY), VST_OK); /* removes it */
+
     EXPECT(vst_observer_destroy(&obs), VST_OK);
     if (obs != NULL) printf("FAIL: destroy left the pointer\n"), failures++;
     EXPECT(vst_observer_step(obs, &m, r, N, NULL), VST_ERR_NULL_POINTER);
     EXPECT(vst_observer_detection(obs, &d), VST_ERR_NULL_POINTER);
     EXPECT(vst_observer_reset(obs), VST_ERR_NULL_POINTER);
+    EXPECT(vst_observer_set_band(obs, 1.0, 10.0), VST_ERR_NULL_POINTER);
+    EXPECT(vst_observer_filtered(obs, f, N), VST_ERR_NULL_POINTER);
     EXPECT(vst_observer_destroy(&obs), VST_OK); /* double destroy: a no-op */
     EXPECT(vst_robot_destroy(&robot), VST_OK);
     EXPECT(vst_joint_destroy(&joint), VST_OK);

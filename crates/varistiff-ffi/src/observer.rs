@@ -1,11 +1,13 @@
 //! The momentum observer (collision detection) on a robot: create from a robot handle with
 //! K_O and the thresholds per joint, step once per control period with the measurement,
-//! read the residual and the first detection. Create allocates; step does not.
+//! read the residual and the first detection. An optional band-pass on the residual
+//! (`vst_observer_set_band`) separates a collision from slow model error and from noise.
+//! Create and set_band allocate; step does not.
 
 use crate::error::{fail, guard, Fail, VstStatus};
 use crate::handle::{self, check_size, deref, deref_mut, finite, handle, null_out, publish};
 use crate::robot::{VstRobot, VstRobotMeasurement};
-use varistiff_core::observer::{Detector, MomentumObserver};
+use varistiff_core::observer::{BandPass, Detector, MomentumObserver};
 use varistiff_core::robot::RobotMeasurement;
 
 /// A momentum observer with its detector (opaque). One thread at a time per handle.
@@ -146,6 +148,46 @@ pub unsafe extern "C" fn vst_observer_detection(
                 ..VstDetection::default()
             },
         };
+        Ok(())
+    })
+}
+
+/// Sets the band-pass the thresholds act on (docs/safety.md): a first-order high-pass at
+/// `low_hz` (Hz, >= 0; 0 = none) and a low-pass at `high_hz` (Hz, > low_hz; INFINITY =
+/// none), Tustin at the step's interval. `low_hz = 0` and `high_hz = INFINITY` remove it.
+/// Forgets the detection and the filter's memory, as `vst_observer_reset` does for the
+/// detector. Allocates: call it before a run, not in the control loop.
+#[no_mangle]
+pub unsafe extern "C" fn vst_observer_set_band(
+    observer: *mut VstObserver,
+    low_hz: f64,
+    high_hz: f64,
+) -> VstStatus {
+    guard(|| unsafe {
+        let o = handle::get_mut(observer)?;
+        let band = BandPass { low_hz, high_hz };
+        band.validate()?;
+        let none = low_hz == 0.0 && high_hz == f64::INFINITY;
+        o.detector = Detector::new(o.detector.threshold(), (!none).then_some(band))?;
+        Ok(())
+    })
+}
+
+/// The residual of the last step after the band-pass (N m, `n` values into `filtered`);
+/// without a band-pass the residual itself. Does not allocate.
+#[no_mangle]
+pub unsafe extern "C" fn vst_observer_filtered(
+    observer: *const VstObserver,
+    filtered: *mut f64,
+    n: usize,
+) -> VstStatus {
+    guard(|| unsafe {
+        let o = handle::get(observer)?;
+        check_n("n", n, o.n)?;
+        if filtered.is_null() {
+            return Err(fail!(VstStatus::VST_ERR_NULL_POINTER, "filtered is NULL"));
+        }
+        core::slice::from_raw_parts_mut(filtered, n).copy_from_slice(o.detector.filtered());
         Ok(())
     })
 }

@@ -141,6 +141,130 @@ fn residual_equals_the_core_bit_for_bit_and_detects_a_pulse() {
     }
 }
 
+/// With a 5 Hz high-pass and a 100 Hz low-pass set through the ABI, the filtered residual
+/// and the detection equal the core's observed run with the same band, bit for bit, and
+/// the filter changes the residual the thresholds see.
+#[test]
+fn band_pass_equals_the_core_bit_for_bit() {
+    use varistiff_core::observer::BandPass;
+    let robot = core_robot();
+    let sigma = [0.1; N];
+    let mut scenario = RobotScenario::hold(&[0.0; N], &sigma);
+    scenario.disturbances[0] = ExternalTorque::Pulse {
+        amplitude: 10.0,
+        t0: 0.1,
+        duration: 0.02,
+        shape: PulseShape::Rectangular,
+    };
+    let pd = RobotMotorPd::new(&robot, &[2000.0; N], &[50.0; N], &sigma).unwrap();
+    let band = BandPass {
+        low_hz: 5.0,
+        high_hz: 100.0,
+    };
+    let settings = ObserverSettings {
+        gain: vec![50.0; N],
+        threshold: vec![2.0; N],
+        band: Some(band),
+        reaction: Reaction::None,
+    };
+    let mut c = ObservedController::new(&robot, pd, &settings, 1000).unwrap();
+    let out = simulate_robot(
+        &robot,
+        &mut RobotData::new(&robot),
+        &mut c,
+        &scenario,
+        &SimConfig::with_duration(0.2),
+    )
+    .unwrap();
+    let sig = |name: &str, i: usize| out.signal(&format!("{name}_{}", i + 1)).unwrap().to_vec();
+    let names = ["theta", "dtheta", "q", "dq", "sigma"];
+    let cols: Vec<Vec<Vec<f64>>> = (0..N)
+        .map(|i| names.iter().map(|n| sig(n, i)).collect())
+        .collect();
+    unsafe {
+        let (joint, vrobot) = make_robot();
+        let mut obs = null_mut();
+        let (gain, thr) = ([50.0; N], [2.0; N]);
+        assert_eq!(
+            vst_observer_create(vrobot, gain.as_ptr(), thr.as_ptr(), N, &mut obs),
+            VstStatus::VST_OK
+        );
+        assert_eq!(
+            vst_observer_set_band(obs, band.low_hz, band.high_hz),
+            VstStatus::VST_OK
+        );
+        let mut differs = false;
+        for (k, &tk) in out.signal("t").unwrap().iter().enumerate() {
+            let row = |b: usize| -> [f64; N] { std::array::from_fn(|i| cols[i][b][k]) };
+            let (th, dth, q, dq, s) = (row(0), row(1), row(2), row(3), row(4));
+            let m = VstRobotMeasurement {
+                struct_size: size_of::<VstRobotMeasurement>(),
+                n: N,
+                t: tk,
+                theta: th.as_ptr(),
+                dtheta: dth.as_ptr(),
+                q: q.as_ptr(),
+                dq: dq.as_ptr(),
+                sigma: s.as_ptr(),
+            };
+            let (mut r, mut f) = ([0.0; N], [0.0; N]);
+            assert_eq!(
+                vst_observer_step(obs, &m, r.as_mut_ptr(), N, null_mut()),
+                VstStatus::VST_OK
+            );
+            assert_eq!(
+                vst_observer_filtered(obs, f.as_mut_ptr(), N),
+                VstStatus::VST_OK
+            );
+            for i in 0..N {
+                assert_eq!(f[i].to_bits(), c.log().filtered[i][k].to_bits(), "step {k}");
+                differs |= (f[i] - r[i]).abs() > 1e-3;
+            }
+        }
+        assert!(differs, "the band-pass left the residual unchanged");
+        let mut d = VstDetection {
+            struct_size: size_of::<VstDetection>(),
+            ..Default::default()
+        };
+        assert_eq!(vst_observer_detection(obs, &mut d), VstStatus::VST_OK);
+        let core = c.detection().unwrap();
+        assert_eq!((d.detected, d.t, d.joint), (1, core.t, core.joint));
+        // bad corners, a NULL buffer, a wrong size; 0 and INFINITY remove the band
+        for (lo, hi) in [
+            (-1.0, 10.0),
+            (10.0, 10.0),
+            (f64::NAN, 10.0),
+            (1.0, f64::NAN),
+        ] {
+            assert_ne!(
+                vst_observer_set_band(obs, lo, hi),
+                VstStatus::VST_OK,
+                "{lo} {hi}"
+            );
+        }
+        let mut f = [0.0; N];
+        assert_eq!(
+            vst_observer_filtered(obs, null_mut(), N),
+            VstStatus::VST_ERR_NULL_POINTER
+        );
+        assert_eq!(
+            vst_observer_filtered(obs, f.as_mut_ptr(), 1),
+            VstStatus::VST_ERR_WRONG_SIZE
+        );
+        assert_eq!(
+            vst_observer_set_band(obs, 0.0, f64::INFINITY),
+            VstStatus::VST_OK
+        );
+        assert_eq!(vst_observer_destroy(&mut obs), VstStatus::VST_OK);
+        assert_eq!(
+            vst_observer_set_band(obs, 1.0, 10.0),
+            VstStatus::VST_ERR_NULL_POINTER
+        );
+        vst_robot_destroy(&mut { vrobot });
+        vst_joint_destroy(&mut { joint });
+    }
+}
+
 #[test]
 fn bad_observer_inputs_give_error_codes() {
     unsafe {

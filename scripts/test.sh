@@ -22,6 +22,10 @@ export MATURIN_PEP517_ARGS="--profile $VARISTIFF_PROFILE"
 # pip byte-compiles what it installs: keep it. Where PYTHONDONTWRITEBYTECODE is set (this
 # machine's environment) Python never caches what it compiles, so without pip's .pyc files
 # every process of the tests would compile numpy, scipy, pandas, matplotlib anew.
+# Every phase keeps both cores busy with its own jobs (cargo, pytest's one worker per core):
+# OpenBLAS's threads would only spin against them. Measured: identify's least squares took
+# 16 s of CPU with two BLAS threads against 7 s with one, on a loaded machine.
+export OPENBLAS_NUM_THREADS=${OPENBLAS_NUM_THREADS:-1} OMP_NUM_THREADS=${OMP_NUM_THREADS:-1}
 PIP=("$PY" -m pip install --quiet --disable-pip-version-check)
 LOGS=$(mktemp -d "${TMPDIR:-/tmp}/varistiff-test.XXXXXX")
 declare -A JOBS=()
@@ -93,6 +97,8 @@ phase "ruff, MuJoCo plugin, clippy (plugin, Python glue)"
 
 # 3. The Rust tests, with the wheel's venv and the C examples beside them.
 start "C ABI examples, valgrind" bash scripts/test_ffi.sh
+# the wheel runs the main job; tests/test_paper.py checks that run's files (not a second run)
+export VARISTIFF_WHEEL_REPRODUCE="$LOGS/wheel-reproduce"
 start "wheel" bash scripts/test_wheel.sh
 cargo test -p varistiff-core -p varistiff-ffi --profile "$VARISTIFF_PROFILE"
 phase "cargo test (run)"

@@ -42,12 +42,17 @@ for d in "${dirs[@]}"; do
     [[ -z "$d" || -e "$d/cargo" || -e "$d/rustc" ]] && continue
     CLEAN_PATH="$CLEAN_PATH:$d"
 done
-run() { env -u CARGO_HOME -u RUSTUP_HOME -u VIRTUAL_ENV -u PYTHONPATH PATH="$CLEAN_PATH" "$@"; }
+# PYTHONDONTWRITEBYTECODE unset (some machines set it): pip installs without compiling every
+# module of the dependencies (18 s of CPU), and Python caches only what the runs import
+run() {
+    env -u CARGO_HOME -u RUSTUP_HOME -u VIRTUAL_ENV -u PYTHONPATH -u PYTHONDONTWRITEBYTECODE \
+        PATH="$CLEAN_PATH" "$@"
+}
 if run bash -c 'command -v cargo || command -v rustc'; then
     echo "cargo or rustc still on PATH" >&2; exit 1
 fi
 VPY="$WORK/venv/bin/python"
-run "$VPY" -m pip install --quiet --disable-pip-version-check "$WHEEL" "pytest>=8"
+run "$VPY" -m pip install --quiet --no-compile --disable-pip-version-check "$WHEEL" "pytest>=8"
 run "$VPY" - <<'EOF'
 import sys, varistiff
 assert varistiff.__file__.startswith(sys.prefix), varistiff.__file__  # the wheel, not the tree
@@ -58,9 +63,14 @@ echo "venv with the wheel and its dependencies: $((SECONDS - t0)) s"
 # 4. The main job, from a directory outside the checkout.
 cd "$WORK"
 run varistiff --version
-COLUMNS=200 run varistiff reproduce --out "$WORK/reproduce" > "$WORK/reproduce.log" 2>&1
+# scripts/test.sh keeps the output (VARISTIFF_WHEEL_REPRODUCE): tests/test_paper.py then checks
+# this run's files instead of running the main job a second time
+OUT=${VARISTIFF_WHEEL_REPRODUCE:-$WORK/reproduce}
+COLUMNS=200 run varistiff reproduce --out "$OUT" > "$WORK/reproduce.log" 2>&1 \
+    || { cat "$WORK/reproduce.log"; exit 1; }
+cp "$WORK/reproduce.log" "$OUT/stdout.txt"
 grep -o '[0-9]*/[0-9]* claims reproduced' "$WORK/reproduce.log"
-test -s "$WORK/reproduce/report.html" && test -s "$WORK/reproduce/summary.json"
+test -s "$OUT/report.html" && test -s "$OUT/summary.json"
 # bench needs the baselines of a source checkout: outside one, exit 2 and one line.
 set +e
 run varistiff bench --quick > "$WORK/bench.out" 2> "$WORK/bench.err"

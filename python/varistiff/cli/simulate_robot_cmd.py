@@ -19,6 +19,7 @@ from varistiff.observer import DEFAULT_GAIN, Observer
 from varistiff.optimal.commands import read as read_commands
 from varistiff.optimal.commands import replay_robot
 from varistiff.robot import robot, simulate_robot
+from varistiff.scenario import Wall
 
 from ._common import dumps
 
@@ -46,6 +47,13 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
         "(from 1) at t = 0.5 s",
     )
     p.add_argument(
+        "--wall",
+        metavar="LINK:Q_WALL[:STIFFNESS[:SIDE]]",
+        help="with --robot: a wall on joint LINK (from 1) at Q_WALL rad, of STIFFNESS N m/rad "
+        "(> 0, default the core's) blocking q beyond it on SIDE (+1: q > Q_WALL, default; -1: "
+        "q < Q_WALL): a clamping contact",
+    )
+    p.add_argument(
         "--observer",
         action="store_true",
         help="with --robot: run the momentum observer (collision detection, docs/safety.md); "
@@ -57,8 +65,13 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     )
     p.add_argument(
         "--threshold", default="auto",
-        help="with --observer: detection threshold (N m, > 0) or auto (default: calibrated "
-        "on a collision-free run of the same scenario)",
+        help="with --observer: detection threshold (N m, > 0), one per joint T1,T2,..., or "
+        "auto (default: calibrated per joint on a collision-free run of the same scenario)",
+    )
+    p.add_argument(
+        "--band", default=None, metavar="LOW:HIGH",
+        help="with --observer: a first-order band-pass on the residual before the threshold "
+        "(Hz; LOW >= 0, 0: no high-pass; HIGH > LOW, inf: no low-pass); adds r_bp_i",
     )
     p.add_argument(
         "--reaction", default="none", choices=["none", "stiffness", "float", "retract"],
@@ -108,27 +121,70 @@ def _impact(text: str | None) -> tuple[int, float, float] | None:
     return link, torque, width
 
 
+def _wall(text: str | None, n: int) -> dict[int, Wall] | None:
+    """``--wall LINK:Q_WALL[:STIFFNESS[:SIDE]]`` as simulate's ``disturbance``."""
+    if text is None:
+        return None
+    parts = text.split(":")
+    try:
+        if not 2 <= len(parts) <= 4:
+            raise ValueError
+        link, q_wall = int(parts[0]), float(parts[1])
+        rest = [float(v) for v in parts[2:]]
+    except ValueError:
+        raise ParameterError(
+            f"--wall = {text!r} is not LINK:Q_WALL[:STIFFNESS[:SIDE]] (e.g. 1:0.25:5e3)",
+            "--wall",
+        ) from None
+    if not 1 <= link <= n:
+        raise ParameterError(f"--wall joint {link} does not exist: valid are 1..{n}", "--wall")
+    kw: dict[str, float] = {"q_wall": q_wall}
+    if rest:
+        kw["stiffness"] = rest[0]
+    if len(rest) > 1:
+        if rest[1] not in (1.0, -1.0):
+            raise ParameterError(f"--wall side = {rest[1]:g} must be +1 or -1", "--wall")
+        kw["side"] = rest[1]
+    return {link: Wall(**kw)}
+
+
 def _observer(args: argparse.Namespace) -> Observer | None:
     """``--observer`` and its options as an :class:`Observer` (None without it)."""
-    given = args.observer_gain is not None or args.threshold != "auto" or args.reaction != "none"
+    band_text = getattr(args, "band", None)
+    given = (
+        args.observer_gain is not None
+        or args.threshold != "auto"
+        or args.reaction != "none"
+        or band_text is not None
+    )
     if not args.observer:
         if given:
             raise ParameterError(
-                "--observer-gain, --threshold and --reaction need --observer", "--observer"
+                "--observer-gain, --threshold, --band and --reaction need --observer",
+                "--observer",
             )
         return None
-    if args.stream:
-        raise ParameterError("--observer does not stream: leave out --stream", "--stream")
-    threshold: float | str = args.threshold
+    threshold: float | str | list[float] = args.threshold
     if threshold != "auto":
         try:
-            threshold = float(threshold)
+            values = [float(v) for v in args.threshold.split(",")]
         except ValueError:
             raise ParameterError(
-                f"--threshold = {args.threshold!r} is not a number (N m) or auto", "--threshold"
+                f"--threshold = {args.threshold!r} is not a number (N m), a list T1,T2,... "
+                "or auto", "--threshold",
             ) from None
+        threshold = values[0] if len(values) == 1 else values
+    band = None
+    if band_text is not None:
+        try:
+            low, high = (float(v) for v in band_text.split(":"))
+        except ValueError:
+            raise ParameterError(
+                f"--band = {band_text!r} is not LOW:HIGH (Hz, e.g. 0.5:20 or 1:inf)", "--band"
+            ) from None
+        band = (low, high)
     gain = DEFAULT_GAIN if args.observer_gain is None else args.observer_gain
-    return Observer(gain=gain, threshold=threshold)
+    return Observer(gain=gain, threshold=threshold, band=band)
 
 
 def run_commands(args: argparse.Namespace) -> int:
@@ -140,9 +196,9 @@ def run_commands(args: argparse.Namespace) -> int:
         raise ParameterError(
             f"--commands plays a command table open loop: it needs --controller none, not "
             f"{args.controller}", "--controller")
-    if args.stream or args.observer or args.impact or args.q1:
-        raise ParameterError("--commands takes none of --stream, --observer, --impact, --q1",
-                             "--commands")
+    if args.stream or args.observer or args.impact or args.q1 or getattr(args, "wall", None):
+        raise ParameterError("--commands takes none of --stream, --observer, --impact, --q1, "
+                             "--wall", "--commands")
     arm = robot(args.robot, joints=joints_arg(args.joints))
     q0 = _floats("--q0", args.q0)
     read_commands(args.commands, arm.n)  # a malformed file: exit 2 before anything is written
@@ -189,6 +245,7 @@ def run_robot(args: argparse.Namespace) -> int:
             f"--impact joint {impact[0]} does not exist: valid are 1..{arm.n}", "--impact"
         )
     observer = _observer(args)
+    wall = _wall(getattr(args, "wall", None), arm.n)
     out_dir = Path(args.out)
     out_dir.mkdir(parents=True, exist_ok=True)
     fmt = getattr(args, "format", "csv")
@@ -221,6 +278,7 @@ def run_robot(args: argparse.Namespace) -> int:
             **({} if getattr(args, "design", None) is None else {"design": args.design}),
             **({} if args.sampling_aware is None else {"sampling_aware": args.sampling_aware}),
             **({} if observer is None else {"observer": observer, "reaction": args.reaction}),
+            **({} if wall is None else {"disturbance": wall}),
         )
     except SimulationInterrupted as exc:  # keep what was computed, then report
         result, partial = exc.result, True

@@ -345,6 +345,30 @@ def test_distance_and_link_speed_objectives():
             assert h >= -1e-9
 
 
+def test_release_angle_is_the_elevation_of_the_tip_velocity():
+    """A robot's release angle a fixes the launch angle of the ball: at the optimum and at
+    the rigid reference, the tip's velocity at T points a above the horizontal (and
+    forwards). The free optimum throws almost flat (-0.07 rad), so a = 0.6 rad is active.
+    Coarse on purpose (N = 10 of 3 RK4 substeps, one start each)."""
+    a = 0.6
+    p = ThrowProblem(
+        vs.robot("planar_2r"),
+        horizon=T,
+        intervals=10,
+        substeps=3,
+        objective="tip-speed",
+        release_angle=a,
+    )
+    var, rigid = p.solve("variable", max_guesses=1), p.solve("rigid", max_guesses=1)
+    for sol in (var, rigid):
+        assert sol.converged and sol.max_violation < 1e-6
+        vx, vy, vz = sol.extra["tip_velocity"]
+        assert np.arctan2(vz, vx) == pytest.approx(a, abs=1e-7)
+        assert sol.extra["release_elevation"] == pytest.approx(a, abs=1e-7)
+        assert vx > 0.0 and abs(vy) < 1e-12
+    assert var.value > rigid.value > 0.0
+
+
 def _cli_error(capsys, argv):
     code = main(argv)
     err = capsys.readouterr().err
@@ -362,7 +386,10 @@ def test_bad_robot_input_exits_2_with_one_line(capsys, tmp_path):
         capsys, [*base, "--objective", "distance", "--direction", "0,0,1"]
     )
     assert "direction" in _cli_error(capsys, [*base, "--direction", "1,x,0"])
-    assert "release_angle" in _cli_error(capsys, [*base, "--release-angle", "1"])
+    assert "release_angle" in _cli_error(capsys, [*base, "--release-angle", "1.6"])
+    assert "direction" in _cli_error(
+        capsys, [*base, "--release-angle", "0.5", "--direction", "0,0,1"]
+    )
     assert "ground" in _cli_error(capsys, [*base, "--ground", "0"])  # tip-speed: no floor
     assert "joints" in _cli_error(capsys, [*base, "--joints", "qa_joint,sea,sea"])
     assert "robot" in _cli_error(capsys, [*base, "--joint", "qa_joint"])

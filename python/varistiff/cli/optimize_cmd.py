@@ -16,7 +16,8 @@ import numpy as np
 from varistiff.errors import ParameterError
 from varistiff.joints import joint as resolve_joint
 from varistiff.optimal import commands
-from varistiff.optimal.throw import MODELS, OBJECTIVES, ThrowProblem
+from varistiff.optimal.throw import MODELS, OBJECTIVES, ThrowProblem, stiffness_profile
+from varistiff.optimal.throw import preset_fraction as _fraction
 from varistiff.robot import robot
 
 from ._common import dumps, finite_float
@@ -51,7 +52,9 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     t.add_argument("--dsigma-max", type=float, default=None,
                    help="adjuster speed limit (sigma unit/s; default the joint's dsigma_max)")
     t.add_argument("--release-angle", type=finite_float("--release-angle"), default=None,
-                   help="link angle q(T) required at the release (rad; default free; --joint)")
+                   help="the release's angle at T (rad; default free): --joint the link "
+                   "angle q(T); --robot the elevation of the tip's velocity above the "
+                   "horizontal, in (-pi/2, pi/2), in the vertical plane of --direction")
     t.add_argument("--link", type=int, default=None,
                    help="with --robot, link-speed: the joint k (1..n, default n) whose dq_k(T) "
                    "is maximised")
@@ -73,39 +76,6 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     t.add_argument("--out", default=None, help="output directory (commands, trajectory, plot)")
     t.add_argument("--no-plot", action="store_true", help="skip the plot")
     t.set_defaults(func=_run)
-
-
-def _fraction(el, sigma: float) -> float:
-    """The preset fraction of ``sigma`` on element ``el`` (1 = stiffest, 0 = softest)."""
-    soft, stiff = el.sigma_from_fraction(0.0), el.sigma_from_fraction(1.0)
-    return 1.0 if stiff == soft else float((sigma - soft) / (stiff - soft))
-
-
-def stiffness_profile(problem, sol, i: int = 0) -> dict:
-    """k_phi(0, sigma_i(t)) of joint ``i`` (from 0) along the optimum: start, end,
-    extremes, and a description."""
-    el = problem.elements[i]
-    sig = sol.block("sigma")[:, i]
-    k = np.asarray(el.stiffness(np.zeros_like(sig), sig))
-    k0, k1 = float(k[0]), float(k[-1])
-    rel = (k1 - k0) / max(k0, 1e-300)
-    if abs(rel) < 0.05 and (k.max() - k.min()) < 0.05 * k0:
-        desc = "constant stiffness"
-    elif rel > 0.05:
-        desc = "soft first, then stiff"
-    elif rel < -0.05:
-        desc = "stiff first, then soft"
-    else:
-        desc = "stiffness changed and returned"
-    return {
-        "description": desc,
-        "k_phi0_start": k0,
-        "k_phi0_end": k1,
-        "k_phi0_min": float(k.min()),
-        "k_phi0_max": float(k.max()),
-        "preset_start": _fraction(el, float(sig[0])),
-        "preset_end": _fraction(el, float(sig[-1])),
-    }
 
 
 def _floats(option: str, text: str | None) -> list[float] | None:
@@ -172,6 +142,7 @@ def summarise(problem: ThrowProblem, res: dict) -> dict:
         "intervals": problem.intervals,
         "substeps": problem.substeps,
         "deflection_margin": problem.deflection_margin,
+        "release_angle": problem.release_angle,
         key: var.value,
         "value": var.value,
         "preset_start": _per_joint(problem, fractions),
@@ -202,7 +173,8 @@ def summarise(problem: ThrowProblem, res: dict) -> dict:
         out.update({
             "link_speeds": var.extra["link_speeds"],
             "tip": {"link": problem.links.tip_link, "position": var.extra["tip_position"],
-                    "velocity": var.extra["tip_velocity"]},
+                    "velocity": var.extra["tip_velocity"],
+                    "elevation": var.extra["release_elevation"]},
             "link": problem.link,
             "direction": problem.direction.tolist(),
             "ground": problem.ground,

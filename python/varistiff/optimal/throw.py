@@ -136,7 +136,13 @@ class ThrowProblem:
     objective: ``"link-speed"``, ``"tip-speed"`` or ``"distance"`` (the last two for a
     robot); limits: overrides of every joint's ``tau_theta_max`` (N m, > 0, finite),
     ``dtheta_max`` (rad/s, > 0, may be inf), ``dsigma_max`` (sigma unit/s, > 0, may be
-    inf); release_angle (joint): q(T) (rad) required at the release, None: free;
+    inf); release_angle: the release's angle required at T, None: free: for a joint the
+    link angle q(T) (rad, [-1000, 1000]); for a robot the elevation of the tip's velocity
+    at T above the horizontal (rad, (-pi/2, pi/2); the launch angle of the ball),
+    measured in the vertical plane through the horizontal part of ``direction``
+    (d_h . v) sin(a) = (up . v) cos(a), (d_h . v) cos(a) + (up . v) sin(a) >= 0, the
+    velocity's part across that plane free; "up" is against gravity (the base's +z
+    without gravity);
     substeps: RK4 steps per interval (None: interval / 2 ms rounded up).
 
     Robot only: link: the joint k (1..n, default n) whose dq_k(T) is ``link-speed``;
@@ -152,6 +158,9 @@ class ThrowProblem:
     beyond phi_max, which an optimum riding the limit touches between the substep ends in
     a 10 kHz replay (on planar_2r 0.3 % off the optimiser's value without the margin,
     3e-6 with it).
+
+    solver_options: IPOPT options over the defaults, keys ``"ipopt.NAME"`` (e.g.
+    ``{"ipopt.max_iter": 200}``); a solve that stops early is not converged.
     """
 
     def __init__(
@@ -171,6 +180,7 @@ class ThrowProblem:
         q0: Any = None,
         tip: str | None = None,
         deflection_margin: float | None = None,
+        solver_options: dict[str, Any] | None = None,
     ) -> None:
         if objective not in OBJECTIVES:
             raise ParameterError(
@@ -203,9 +213,6 @@ class ThrowProblem:
             self.joints = tuple(system.joints)
             self.links: Any = UrdfChain(system.urdf, tip=tip,
                                         gravity=tuple(system.rigid_body.gravity_vector))
-            if release_angle is not None:
-                raise ParameterError("release_angle is for a single joint (--joint) so far",
-                                     "release_angle")
         else:
             for name, v in (("link", link), ("direction", direction), ("ground", ground),
                             ("q0", q0), ("tip", tip)):
@@ -222,10 +229,19 @@ class ThrowProblem:
         self.limits: dict[str, Any] = (
             {k: float(v[0]) for k, v in self._lim.items()} if not self.is_robot
             else {k: [float(x) for x in v] for k, v in self._lim.items()})
-        self.release_angle = (
-            None if release_angle is None else _check("release_angle", release_angle, -1e3, 1e3,
-                                                      open_lo=False)
-        )
+        if release_angle is None:
+            self.release_angle = None
+        elif self.is_robot:  # the elevation of the tip's velocity: inside (-pi/2, pi/2)
+            a = float(release_angle)
+            if not math.isfinite(a) or abs(a) >= 0.5 * math.pi:
+                raise ParameterError(
+                    f"release_angle = {release_angle} is outside the valid range (-pi/2, pi/2) "
+                    "(rad: the elevation of the tip's velocity)", "release_angle", a,
+                    -0.5 * math.pi, 0.5 * math.pi)
+            self.release_angle = a
+        else:
+            self.release_angle = _check("release_angle", release_angle, -1e3, 1e3,
+                                        open_lo=False)
         dt = self.horizon / self.intervals
         self.substeps = int(substeps) if substeps is not None else max(
             1, math.ceil(dt / MAX_SUBSTEP - 1e-9))
@@ -248,6 +264,11 @@ class ThrowProblem:
             deflection_margin
         self.deflection_margin = _check("deflection_margin", margin, 0.0, 0.4999, open_lo=False)
         self._check_start_holds()
+        self.solver_options = dict(solver_options or {})
+        for k in self.solver_options:
+            if not isinstance(k, str) or not k.startswith("ipopt."):
+                raise ParameterError(f"solver_options: {k!r} is not an IPOPT option "
+                                     "('ipopt.NAME')", "solver_options")
         self._solvers: dict[str, Any] = {}
         self._springs: list[Any] | None = None
         self._objective_fn: Any = None
@@ -289,6 +310,16 @@ class ThrowProblem:
             self.q0 = a
         self.direction = _vector3("direction", (1.0, 0.0, 0.0) if direction is None else direction)
         self.g_start = np.asarray(self.links.gravity_torque(self.q0), dtype=float)
+        # the vertical and the horizontal part of d: the frame of the release's elevation
+        self._vertical, self._horizontal = None, None
+        if self.is_robot:
+            g = np.asarray(self.links.gravity, dtype=float)
+            gn = float(np.linalg.norm(g))
+            up = -g / gn if gn > 0.0 else np.array([0.0, 0.0, 1.0])
+            dh = self.direction - float(self.direction @ up) * up
+            self._vertical = up
+            if np.linalg.norm(dh) >= 1e-9:
+                self._horizontal = dh / np.linalg.norm(dh)
         self.ground = None
         if self.objective == "distance":
             g = self.links.gravity
@@ -308,6 +339,9 @@ class ThrowProblem:
                                                          open_lo=False)
         elif ground is not None:
             raise ParameterError("ground is for the distance objective", "ground")
+        if self.is_robot and self._horizontal is None and self.release_angle is not None:
+            raise ParameterError(f"direction = {direction!r} is vertical: the release angle is "
+                                 "measured from its horizontal part", "direction")
 
     def _check_start_holds(self) -> None:
         """An :class:`InfeasibleError` when some joint's spring cannot hold gravity at q0 at
@@ -407,6 +441,25 @@ class ThrowProblem:
         t_land = (vz + ca.sqrt(ca.fmax(vz * vz + 2.0 * g * h, 0.0) + 1e-12)) / g
         return ca.dot(d, p) + ca.dot(d, v) * t_land, [h]
 
+    def release_expr(self, ca: Any, q: Any, dq: Any) -> tuple[Any, Any]:
+        """The robot's release angle a at (q, dq) as two expressions: (d_h . v) sin(a) -
+        (up . v) cos(a) (= 0: the tip's velocity v at elevation a) and (d_h . v) cos(a) +
+        (up . v) sin(a) (>= 0: forwards, not backwards)."""
+        v = ca.jtimes(self.links.tip(ca, q), q, dq)
+        vh = ca.dot(ca.DM(self._horizontal), v)
+        vz = ca.dot(ca.DM(self._vertical), v)
+        s, c = math.sin(self.release_angle), math.cos(self.release_angle)
+        return vh * s - vz * c, vh * c + vz * s
+
+    def release_elevation(self, velocity: Any) -> float | None:
+        """The elevation (rad) of a robot's tip velocity above the horizontal, in the
+        vertical plane through the horizontal part of the direction d (None for a joint
+        or a vertical d)."""
+        if not self.is_robot or self._horizontal is None:
+            return None
+        v = np.asarray(velocity, dtype=float)
+        return float(math.atan2(float(v @ self._vertical), float(v @ self._horizontal)))
+
     def objective_value(self, q: np.ndarray, dq: np.ndarray) -> dict[str, Any]:
         """The objective (and, for a robot, the tip's position and velocity) at (q, dq)."""
         ca = require_casadi()
@@ -424,6 +477,7 @@ class ThrowProblem:
         if self.is_robot:
             out["tip_position"] = np.asarray(r[1]).ravel().tolist()
             out["tip_velocity"] = np.asarray(r[2]).ravel().tolist()
+            out["release_elevation"] = self.release_elevation(out["tip_velocity"])
         return out
 
     def _reference_scale(self) -> float:
@@ -550,12 +604,20 @@ class ThrowProblem:
             free = kind == "variable"
             lbg.append(np.full(N * len(adj), -np.inf if free else 0.0))
             ubg.append(np.full(N * len(adj), np.inf if free else 0.0))
-        if self.release_angle is not None:
-            g.append(X[0 if rigid else 1, N] - self.release_angle)  # q(T)
-            lbg.append(np.zeros(1))
-            ubg.append(np.zeros(1))
         qs = 0 if rigid else n
         dqs = n if rigid else 4 * n
+        if self.release_angle is not None and not self.is_robot:
+            g.append(X[qs, N] - self.release_angle)  # q(T)
+            lbg.append(np.zeros(1))
+            ubg.append(np.zeros(1))
+        elif self.release_angle is not None:  # the elevation of the tip's velocity at T
+            q_s, dq_s = ca.SX.sym("q", n), ca.SX.sym("dq", n)
+            along, across = self.release_expr(ca, q_s, dq_s)
+            rel = ca.Function("release", [q_s, dq_s], [along, across])
+            e_along, e_across = rel(X[qs:qs + n, N], X[dqs:dqs + n, N])
+            g += [e_along, e_across]
+            lbg += [np.zeros(1), np.zeros(1)]
+            ubg += [np.zeros(1), np.full(1, np.inf)]
         # the objective as a function of symbols (CasADi differentiates w.r.t. symbols only)
         q_s, dq_s = ca.SX.sym("q", n), ca.SX.sym("dq", n)
         val_s, above_s = self.objective_expr(ca, q_s, dq_s)
@@ -583,6 +645,7 @@ class ThrowProblem:
             "ipopt.mu_strategy": "adaptive",
             "ipopt.constr_viol_tol": 1e-9,
         }
+        opts.update(self.solver_options)
         solver = ca.nlpsol(f"throw_{kind}", "ipopt", nlp, opts)
         # bounds: start at rest (the presets free), controls in range
         lbX = np.full((nx, N + 1), -np.inf)
@@ -708,15 +771,22 @@ class ThrowProblem:
         return float(max(vx, vg))
 
     def solve(self, kind: str = "variable", extra_starts: list[Solution] | None = None,
-              guesses: bool = True) -> Solution:
+              guesses: bool = True, max_guesses: int | None = None) -> Solution:
         """Solves ``kind`` ("variable", "fixed" or "rigid") from several starts and returns
-        the best converged solution. Raises :class:`InfeasibleError` when no start finds a
-        feasible point, :class:`ConvergenceError` when feasible starts do not converge."""
+        the best converged solution. ``max_guesses``: use only the first so many of the
+        built-in starts (>= 1; None: all). Raises :class:`InfeasibleError` when no start
+        finds a feasible point, :class:`ConvergenceError` when feasible starts do not
+        converge."""
         if kind not in ("variable", "fixed", "rigid"):
             raise ParameterError(f"kind = {kind!r} is unknown", "kind")
+        if max_guesses is not None and (isinstance(max_guesses, bool) or int(max_guesses) < 1):
+            raise ParameterError(f"max_guesses = {max_guesses} must be >= 1", "max_guesses",
+                                 max_guesses, 1)
         s = self._solver(kind)
         N = self.intervals
         starts = self._guesses(kind) if guesses else []
+        if max_guesses is not None:
+            starts = starts[:int(max_guesses)]
         for sol in extra_starts or []:
             starts.append(self._scaled(sol))
         t0 = time.perf_counter()
@@ -825,3 +895,36 @@ class ThrowProblem:
             rigid = None
         gain = None if rigid is None or rigid.value <= 0.0 else variable.value / rigid.value
         return {"variable": variable, "fixed": fixed, "rigid": rigid, "gain": gain}
+
+
+def preset_fraction(el: Any, sigma: float) -> float:
+    """The preset fraction of ``sigma`` on element ``el`` (1 = stiffest, 0 = softest)."""
+    soft, stiff = el.sigma_from_fraction(0.0), el.sigma_from_fraction(1.0)
+    return 1.0 if stiff == soft else float((sigma - soft) / (stiff - soft))
+
+
+def stiffness_profile(problem: ThrowProblem, sol: Solution, i: int = 0) -> dict[str, Any]:
+    """k_phi(0, sigma_i(t)) of joint ``i`` (from 0) along the optimum: start, end,
+    extremes, and a description."""
+    el = problem.elements[i]
+    sig = sol.block("sigma")[:, i]
+    k = np.asarray(el.stiffness(np.zeros_like(sig), sig))
+    k0, k1 = float(k[0]), float(k[-1])
+    rel = (k1 - k0) / max(k0, 1e-300)
+    if abs(rel) < 0.05 and (k.max() - k.min()) < 0.05 * k0:
+        desc = "constant stiffness"
+    elif rel > 0.05:
+        desc = "soft first, then stiff"
+    elif rel < -0.05:
+        desc = "stiff first, then soft"
+    else:
+        desc = "stiffness changed and returned"
+    return {
+        "description": desc,
+        "k_phi0_start": k0,
+        "k_phi0_end": k1,
+        "k_phi0_min": float(k.min()),
+        "k_phi0_max": float(k.max()),
+        "preset_start": preset_fraction(el, float(sig[0])),
+        "preset_end": preset_fraction(el, float(sig[-1])),
+    }

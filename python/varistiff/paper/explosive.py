@@ -1,7 +1,15 @@
 """The report's "Explosive motions" section (beyond the paper; docs/optimal-control.md):
 the fastest throw of vs_joint, qa_joint and qbmove over 0.4 s by optimal control, against
-the best fixed preset and a rigid actuator with the same motor, and the optimal stiffness
-profiles. Needs CasADi (the extra ``optimal``); without it the section is skipped.
+the best fixed preset and a rigid actuator with the same motor, and of the robot
+planar_2r (tip speed, vs_joint in both joints) against the rigid arm, with the optimal
+stiffness profiles. Needs CasADi (the extra ``optimal``); without it the section is
+skipped.
+
+The robot's solve is kept to a few seconds: N = 20 intervals of 5 RK4 substeps (4 ms)
+and one start for the variable and the rigid problem, no fixed-preset problem (the
+comparison of `varistiff optimize throw` solves it from 3 + 2 + 2 starts). Its gain is
+within a few per cent of the N = 100 optimum of benchmarks/throw_solve.py
+(docs/optimal-control.md, "Results on planar_2r").
 """
 
 from __future__ import annotations
@@ -10,13 +18,18 @@ import numpy as np
 
 from varistiff.joints import joint
 from varistiff.optimal import require_casadi
-from varistiff.optimal.throw import ThrowProblem
+from varistiff.optimal.throw import ThrowProblem, stiffness_profile
 from varistiff.paper.report import Claim
 from varistiff.paper.scenarios import Outcome
 from varistiff.plots import _mpl
+from varistiff.robot import robot
 
 JOINTS = ("vs_joint", "qa_joint", "qbmove")
 HORIZON, INTERVALS = 0.4, 30
+#: The robot of the section, its objective, and its transcription (intervals, RK4
+#: substeps per interval): about 4 s of CPU from one start.
+ROBOT, ROBOT_OBJECTIVE = "planar_2r", "tip-speed"
+ROBOT_INTERVALS, ROBOT_SUBSTEPS = 20, 5
 #: The bang-bang check of the reference notes on the reduced QA-Joint (rad/s).
 BANG_BANG_QA = 7.4
 
@@ -75,4 +88,60 @@ def throw() -> Outcome:
         ax.legend(fontsize="x-small")
     fig.tight_layout()
     out.figures["explosive_throw"] = fig
+    _robot_throw(out, plt)
     return out
+
+
+def _robot_throw(out: Outcome, plt) -> None:
+    """planar_2r's fastest tip speed against the rigid arm with the same motors: metrics,
+    the claim gain > 1, and the figure of the tip speed and the stiffness profiles."""
+    p = ThrowProblem(robot(ROBOT), horizon=HORIZON, intervals=ROBOT_INTERVALS,
+                     objective=ROBOT_OBJECTIVE, substeps=ROBOT_SUBSTEPS)
+    var = p.solve("variable", max_guesses=1)
+    rig = p.solve("rigid", max_guesses=1)
+    gain = var.value / rig.value
+    profiles = [stiffness_profile(p, var, i) for i in range(p.n)]
+    joints = [j.name for j in p.joints]
+    out.metrics[ROBOT] = {
+        "objective": ROBOT_OBJECTIVE,
+        "joints": joints,
+        "intervals": p.intervals,
+        "substeps": p.substeps,
+        "tip_speed": var.value,
+        "rigid_tip_speed": rig.value,
+        "gain": gain,
+        "link_speeds": var.extra["link_speeds"],
+        "converged": bool(var.converged and rig.converged),
+        "max_violation": max(var.max_violation, rig.max_violation),
+        "stiffness_profile": profiles,
+    }
+    out.claims.append(Claim(
+        "Explosive motions",
+        f"{ROBOT} ({', '.join(joints)}): the springs let the tip move faster than the rigid "
+        "arm with the same motors (gain > 1 in tip speed along +x)",
+        f"gain {gain:.3g} ({var.value:.3g} against {rig.value:.3g} m/s; stiffness "
+        + "; ".join(f"joint {i + 1} {pr['description']}" for i, pr in enumerate(profiles))
+        + ")",
+        bool(gain > 1.0 and var.converged and rig.converged),
+    ))
+    tip_var = [p.objective_value(var.x[k, p.n:2 * p.n], var.x[k, 4 * p.n:])["value"]
+               for k in range(len(var.t))]
+    tip_rig = [p.objective_value(rig.x[k, p.n:2 * p.n], rig.x[k, 4 * p.n:])["value"]
+               for k in range(len(rig.t))]
+    fig, axes = plt.subplots(2, 1, figsize=(6.4, 5.6), sharex=True)
+    axes[0].plot(var.t, tip_var, label=f"variable stiffness (gain {gain:.2f})")
+    axes[0].plot(rig.t, tip_rig, ls=":", label="rigid arm, same motors")
+    axes[0].set_ylabel("tip speed along +x (m/s)")
+    axes[0].set_title(f"{ROBOT}, fastest tip speed, {HORIZON} s, reduced model, N = "
+                      f"{p.intervals}", fontsize="small")
+    sig = var.block("sigma")
+    for i, el in enumerate(p.elements):
+        k = np.asarray(el.stiffness(np.zeros(len(var.t)), sig[:, i]))
+        axes[1].plot(var.t, k, label=f"joint {i + 1} ({joints[i]})")
+    axes[1].set_ylabel("k_phi(0, sigma_i) (N m/rad)")
+    axes[1].set_xlabel("time (s)")
+    for ax in axes:
+        ax.grid(True, alpha=0.3)
+        ax.legend(fontsize="x-small")
+    fig.tight_layout()
+    out.figures["explosive_throw_planar_2r"] = fig

@@ -2,6 +2,8 @@
 
     python -m benchmarks.throw_solve [--joint qa_joint | --robot planar_2r [--objective O]]
         [--intervals 100] [--repeats 3] [--json F]
+    python -m benchmarks.throw_solve --robot arm7 --objective tip-speed --intervals 10 \
+        --quick [--substeps M] [--max-iter K]
 
 Measures, for one joint at N intervals over 0.4 s (reduced model): the NLP's construction
 (CasADi expansion and derivative generation), one IPOPT solve of the variable-stiffness
@@ -9,6 +11,11 @@ problem from the default start, the same from the fixed-stiffness optimum (the w
 the comparison uses), and the whole comparison (`ThrowProblem.compare`: fixed, variable,
 rigid, every start). Wall and CPU time (this process) and the load average, since the
 machine is shared. Not asserted by any test (target: one solve <= 2 s).
+
+``--quick``: one solve of the variable problem and one of the rigid problem, each from the
+first built-in start only (as the reproduce report's robot), with the NLP's build time,
+IPOPT's iterations, status, time in the Hessian and the Jacobian, the constraint violation
+and the gain; for robots too large for the whole comparison (arm7).
 """
 
 from __future__ import annotations
@@ -68,6 +75,43 @@ def run(joint_name: str, intervals: int, repeats: int, robot_name: str | None = 
     return out
 
 
+def quick(system_name: str, robot_name: str | None, objective: str, intervals: int,
+          substeps: int | None, max_iter: int | None, horizon: float = 0.4) -> dict:
+    """One variable and one rigid solve, one start each (see the module's docstring)."""
+    from varistiff.joints import joint
+    from varistiff.optimal.throw import ThrowProblem, stiffness_profile
+    from varistiff.robot import robot
+
+    system = joint(system_name) if robot_name is None else robot(robot_name)
+    opts = {} if max_iter is None else {"ipopt.max_iter": max_iter}
+    p = ThrowProblem(system, horizon=horizon, intervals=intervals, objective=objective,
+                     substeps=substeps, solver_options=opts)
+    out: dict = {"system": system_name if robot_name is None else robot_name,
+                 "objective": objective, "horizon": horizon, "intervals": intervals,
+                 "substeps": p.substeps, "n": p.n}
+    for kind in ("variable", "rigid"):
+        _, w, c = _timed(lambda k=kind: p._solver(k))
+        out[f"build_{kind}"] = {"wall_s": w, "cpu_s": c}
+        sol, w, c = _timed(lambda k=kind: p.solve(k, max_guesses=1))
+        st = p._solver(kind)["solver"].stats()
+        out[kind] = {
+            "value": sol.value, "converged": sol.converged, "status": sol.status,
+            "max_violation": sol.max_violation, "iterations": sol.iterations,
+            "wall_s": w, "cpu_s": c,
+            "t_wall_hess_s": st.get("t_wall_nlp_hess_l"),
+            "t_wall_jac_g_s": st.get("t_wall_nlp_jac_g"),
+            "link_speeds": sol.extra.get("link_speeds"),
+        }
+        if kind == "variable":
+            out[kind]["stiffness_profile"] = [stiffness_profile(p, sol, i) for i in range(p.n)]
+        print(f"{kind}: {out[kind]['value']:.4g} converged {sol.converged} "
+              f"({sol.status}, {sol.iterations} iterations, {w:.1f} s wall)", flush=True)
+    rv = out["rigid"]["value"]
+    out["gain"] = out["variable"]["value"] / rv if rv > 0 else None
+    out["load_average"] = os.getloadavg()
+    return out
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--joint", default="qa_joint")
@@ -76,8 +120,18 @@ def main() -> None:
     ap.add_argument("--intervals", type=int, default=100)
     ap.add_argument("--repeats", type=int, default=3)
     ap.add_argument("--json", default=None)
+    ap.add_argument("--quick", action="store_true",
+                    help="one variable and one rigid solve from one start each")
+    ap.add_argument("--substeps", type=int, default=None,
+                    help="RK4 substeps per interval (default: interval / 2 ms)")
+    ap.add_argument("--max-iter", type=int, default=None, help="IPOPT's iteration limit")
+    ap.add_argument("--horizon", type=float, default=0.4)
     a = ap.parse_args()
-    out = run(a.joint, a.intervals, a.repeats, a.robot, a.objective)
+    if a.quick:
+        out = quick(a.joint, a.robot, a.objective, a.intervals, a.substeps, a.max_iter,
+                    a.horizon)
+    else:
+        out = run(a.joint, a.intervals, a.repeats, a.robot, a.objective)
     text = json.dumps(out, indent=2)
     print(text)
     if a.json:

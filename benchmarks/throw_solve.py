@@ -76,14 +76,19 @@ def run(joint_name: str, intervals: int, repeats: int, robot_name: str | None = 
 
 
 def quick(system_name: str, robot_name: str | None, objective: str, intervals: int,
-          substeps: int | None, max_iter: int | None, horizon: float = 0.4) -> dict:
-    """One variable and one rigid solve, one start each (see the module's docstring)."""
+          substeps: int | None, max_iter: int | None, horizon: float = 0.4,
+          print_level: int = 0) -> dict:
+    """One variable and one rigid solve, one start each (see the module's docstring). A
+    solve that fails (no convergence, infeasible) is reported with its message."""
+    from varistiff.errors import ConvergenceError, InfeasibleError
     from varistiff.joints import joint
     from varistiff.optimal.throw import ThrowProblem, stiffness_profile
     from varistiff.robot import robot
 
     system = joint(system_name) if robot_name is None else robot(robot_name)
     opts = {} if max_iter is None else {"ipopt.max_iter": max_iter}
+    if print_level:
+        opts["ipopt.print_level"] = print_level
     p = ThrowProblem(system, horizon=horizon, intervals=intervals, objective=objective,
                      substeps=substeps, solver_options=opts)
     out: dict = {"system": system_name if robot_name is None else robot_name,
@@ -92,7 +97,17 @@ def quick(system_name: str, robot_name: str | None, objective: str, intervals: i
     for kind in ("variable", "rigid"):
         _, w, c = _timed(lambda k=kind: p._solver(k))
         out[f"build_{kind}"] = {"wall_s": w, "cpu_s": c}
-        sol, w, c = _timed(lambda k=kind: p.solve(k, max_guesses=1))
+        w0, c0 = time.perf_counter(), time.process_time()
+        try:
+            sol = p.solve(kind, max_guesses=1)
+        except (ConvergenceError, InfeasibleError) as exc:
+            st = p._solver(kind)["solver"].stats()
+            out[kind] = {"failed": str(exc), "status": st.get("return_status"),
+                         "iterations": st.get("iter_count"),
+                         "wall_s": time.perf_counter() - w0, "cpu_s": time.process_time() - c0}
+            print(f"{kind}: {exc}", flush=True)
+            continue
+        w, c = time.perf_counter() - w0, time.process_time() - c0
         st = p._solver(kind)["solver"].stats()
         out[kind] = {
             "value": sol.value, "converged": sol.converged, "status": sol.status,
@@ -106,8 +121,8 @@ def quick(system_name: str, robot_name: str | None, objective: str, intervals: i
             out[kind]["stiffness_profile"] = [stiffness_profile(p, sol, i) for i in range(p.n)]
         print(f"{kind}: {out[kind]['value']:.4g} converged {sol.converged} "
               f"({sol.status}, {sol.iterations} iterations, {w:.1f} s wall)", flush=True)
-    rv = out["rigid"]["value"]
-    out["gain"] = out["variable"]["value"] / rv if rv > 0 else None
+    rv, vv = out["rigid"].get("value"), out["variable"].get("value")
+    out["gain"] = vv / rv if rv and vv is not None else None
     out["load_average"] = os.getloadavg()
     return out
 
@@ -126,10 +141,11 @@ def main() -> None:
                     help="RK4 substeps per interval (default: interval / 2 ms)")
     ap.add_argument("--max-iter", type=int, default=None, help="IPOPT's iteration limit")
     ap.add_argument("--horizon", type=float, default=0.4)
+    ap.add_argument("--print-level", type=int, default=0, help="IPOPT's print level (--quick)")
     a = ap.parse_args()
     if a.quick:
         out = quick(a.joint, a.robot, a.objective, a.intervals, a.substeps, a.max_iter,
-                    a.horizon)
+                    a.horizon, a.print_level)
     else:
         out = run(a.joint, a.intervals, a.repeats, a.robot, a.objective)
     text = json.dumps(out, indent=2)

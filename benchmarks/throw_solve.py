@@ -77,12 +77,17 @@ def run(joint_name: str, intervals: int, repeats: int, robot_name: str | None = 
 
 def quick(system_name: str, robot_name: str | None, objective: str, intervals: int,
           substeps: int | None, max_iter: int | None, horizon: float = 0.4,
-          print_level: int = 0) -> dict:
+          print_level: int = 0, amplitude: float | None = None) -> dict:
     """One variable and one rigid solve, one start each (see the module's docstring). A
-    solve that fails (no convergence, infeasible) is reported with its message."""
+    solve that fails (no convergence, infeasible) is reported with its message.
+    ``amplitude``: instead of the built-in first start of the variable problem, the
+    wind-up-then-throw torque at this fraction of tau_theta_max (signed along the throw,
+    the presets at mid-range), rolled out (on arm7 the built-in start's rollout is far
+    outside the motor speed limits)."""
+    import numpy as np
     from varistiff.errors import ConvergenceError, InfeasibleError
     from varistiff.joints import joint
-    from varistiff.optimal.throw import ThrowProblem, stiffness_profile
+    from varistiff.optimal.throw import Solution, ThrowProblem, stiffness_profile
     from varistiff.robot import robot
 
     system = joint(system_name) if robot_name is None else robot(robot_name)
@@ -98,8 +103,26 @@ def quick(system_name: str, robot_name: str | None, objective: str, intervals: i
         _, w, c = _timed(lambda k=kind: p._solver(k))
         out[f"build_{kind}"] = {"wall_s": w, "cpu_s": c}
         w0, c0 = time.perf_counter(), time.process_time()
+        extra = None
+        if kind == "variable" and amplitude is not None:
+            n, N = p.n, p.intervals
+            t = (np.arange(N) + 0.5) / N
+            us = np.zeros((2 * n, N))
+            us[:n] = (amplitude * p._throw_signs())[:, None] * np.where(t < 0.5, -1.0, 1.0)
+            us[n:] = 0.5 * p._adjustable[:, None]
+            xs = p.rollout(kind, us, 0.5 * p._adjustable)
+            lo, wz = p._sigma_scale()
+            x = xs.copy()
+            x[2 * n:3 * n] = lo[:, None] + wz[:, None] * xs[2 * n:3 * n]
+            uu = us.copy()
+            uu[:n] *= p._lim["tau_theta_max"][:, None]
+            uu[n:] = lo[:, None] + wz[:, None] * us[n:]
+            extra = [Solution("variable", float("nan"), np.linspace(0, p.horizon, N + 1), x.T,
+                              uu.T, False, float("nan"), "", 0, 0, 0.0)]
+            out["start_amplitude"] = amplitude
         try:
-            sol = p.solve(kind, max_guesses=1)
+            sol = (p.solve(kind, extra_starts=extra, guesses=False) if extra else
+                   p.solve(kind, max_guesses=1))
         except (ConvergenceError, InfeasibleError) as exc:
             st = p._solver(kind)["solver"].stats()
             out[kind] = {"failed": str(exc), "status": st.get("return_status"),
@@ -142,10 +165,12 @@ def main() -> None:
     ap.add_argument("--max-iter", type=int, default=None, help="IPOPT's iteration limit")
     ap.add_argument("--horizon", type=float, default=0.4)
     ap.add_argument("--print-level", type=int, default=0, help="IPOPT's print level (--quick)")
+    ap.add_argument("--amplitude", type=float, default=None,
+                    help="--quick: the variable start's torque, fraction of tau_theta_max")
     a = ap.parse_args()
     if a.quick:
         out = quick(a.joint, a.robot, a.objective, a.intervals, a.substeps, a.max_iter,
-                    a.horizon, a.print_level)
+                    a.horizon, a.print_level, a.amplitude)
     else:
         out = run(a.joint, a.intervals, a.repeats, a.robot, a.objective)
     text = json.dumps(out, indent=2)

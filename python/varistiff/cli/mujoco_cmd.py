@@ -13,7 +13,8 @@ import math
 from pathlib import Path
 
 from varistiff.errors import ParameterError
-from varistiff.mujoco import export_mjcf, parse_obstacle, plugin_path
+from varistiff.mujoco import contact, export_mjcf, parse_obstacle, plugin_path
+from varistiff.robot import robot
 
 from ._common import dumps
 from .simulate_robot_cmd import _floats, joints_arg
@@ -162,9 +163,6 @@ def _duration(text: str) -> float:
 
 
 def _contact(args: argparse.Namespace) -> int:
-    from varistiff.mujoco import contact
-    from varistiff.robot import robot
-
     sc = contact.scenario(args.robot)
     duration = _duration(args.duration)
     joints = sc.joint if args.joints is None else joints_arg(args.joints)

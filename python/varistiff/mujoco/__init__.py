@@ -16,6 +16,7 @@ from pathlib import Path
 import numpy as np
 
 from varistiff.errors import MissingDependencyError, ParameterError, ResourceError
+from varistiff.presets import deflection_for_torque
 
 from .export import ROBOT_CONTROLLERS, Obstacle, export_mjcf, joint_config, parse_obstacle
 
@@ -103,8 +104,6 @@ def start_at(model, data, q0, joints, instance: int = 0) -> None:
     whose evaluation runs the controller's first step on this state. The rest of ``data``
     is left as it is."""
     import mujoco
-
-    from varistiff.presets import deflection_for_torque
 
     joints = list(getattr(joints, "joints", joints))
     acts = _actuators(model, instance)

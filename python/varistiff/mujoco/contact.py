@@ -332,11 +332,9 @@ def render_frame(joint: Any, path: str | Path, robot_name: str = "planar_2r") ->
     import subprocess
     import sys
 
-    import varistiff
-
     env = dict(os.environ)
     env.setdefault("MUJOCO_GL", "egl")
-    package_root = str(Path(varistiff.__file__).resolve().parents[1])
+    package_root = str(Path(__file__).resolve().parents[2])  # the dir holding varistiff/
     env["PYTHONPATH"] = os.pathsep.join(filter(None, [package_root, env.get("PYTHONPATH")]))
     code = (
         "import json, sys; from varistiff.mujoco.contact import _render; "

@@ -316,7 +316,10 @@ def _without_unraisable(err: str) -> str:
 
 
 _IN_SUBPROCESS = {"bench", "reproduce"}  # long by design; their imports must not be cut
-_EXAMPLES = {"bench": 5, "reproduce": 5, "simulate": 100, "robustness": 40, "optimize": 10}
+_EXAMPLES = {
+    "bench": 5, "reproduce": 5, "simulate": 100, "robustness": 40, "optimize": 10,
+    "mujoco": 10,  # contact runs MuJoCo for seconds: each example ends at its time box
+}
 
 
 @pytest.mark.slow

@@ -283,11 +283,14 @@ def _run_subprocess(argv, seconds):
     import subprocess
     import sys
 
+    from .test_long_runs import default_sigint
+
     p = subprocess.Popen(
         [sys.executable, "-m", "varistiff.cli", *argv],
         stdout=subprocess.DEVNULL,
         stderr=subprocess.PIPE,
         text=True,
+        preexec_fn=default_sigint,
     )
     try:
         _, err = p.communicate(timeout=seconds)

@@ -262,19 +262,35 @@ _SIGINT_PY = {
 }
 
 
+def default_sigint() -> None:
+    """In the child: SIGINT and SIGQUIT at their defaults, as a shell starts a program. A
+    child inherits ignored signals, and a pytest worker has them ignored for a moment
+    whenever some thread of it runs C's system() (an orphan of a failed run showed SigIgn
+    with exactly SIGINT, SIGQUIT, SIGPIPE and SIGXFSZ); the child would then never see the
+    Ctrl-C the test sends."""
+    signal.signal(signal.SIGINT, signal.SIG_DFL)
+    signal.signal(signal.SIGQUIT, signal.SIG_DFL)
+
+
 def _interrupt(cmd: list[str], ready, settle: float = 0.5) -> tuple:
     """Starts ``cmd``, waits until ``ready(proc)``, sends SIGINT; returns the completed process
-    and the seconds from the signal to its exit."""
-    p = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
-    t0 = time.monotonic()
-    while not ready(p):
-        assert p.poll() is None, p.communicate()
-        assert time.monotonic() - t0 < 120
-        time.sleep(0.05)
-    time.sleep(settle)  # well inside the run (a study first builds its cases)
-    t = time.monotonic()
-    p.send_signal(signal.SIGINT)
-    out, err = p.communicate(timeout=30)
+    and the seconds from the signal to its exit. The child never outlives the test."""
+    p = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                         preexec_fn=default_sigint)
+    try:
+        t0 = time.monotonic()
+        while not ready(p):
+            assert p.poll() is None, p.communicate()
+            assert time.monotonic() - t0 < 120
+            time.sleep(0.05)
+        time.sleep(settle)  # well inside the run (a study first builds its cases)
+        t = time.monotonic()
+        p.send_signal(signal.SIGINT)
+        out, err = p.communicate(timeout=30)
+    finally:
+        if p.poll() is None:
+            p.kill()
+            p.communicate()
     return subprocess.CompletedProcess(cmd, p.returncode, out, err), time.monotonic() - t
 
 

@@ -26,7 +26,12 @@ def curve(joint: Joint, sigma: float, points: int = 41) -> dict[str, Any]:
     sigma = float(sigma)
     if not math.isfinite(sigma):
         raise ParameterError(f"sigma = {sigma} must be finite", "sigma", value=sigma)
-    limit = joint.element.phi_limit(sigma)  # checks sigma against the element's range
+    lo, hi = joint.element.sigma_range
+    if not lo <= sigma <= hi:  # before any arithmetic on it (phi_limit does not check)
+        raise ParameterError(
+            f"sigma = {sigma:g} is outside the valid range [{lo:g}, {hi:g}]", "sigma",
+            sigma, lo, hi)
+    limit = joint.element.phi_limit(sigma)
     phi = np.linspace(-limit, limit, int(points))
     ev = joint.element.evaluate(phi, sigma)
     return {

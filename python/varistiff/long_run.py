@@ -136,9 +136,10 @@ def log_samples(duration: Any, control_rate: Any, log_every: Any) -> int | None:
         return None
     if not (math.isfinite(d) and d >= 0 and math.isfinite(rate) and rate > 0 and k >= 1):
         return None
-    periods = math.floor(d / (1.0 / rate) + 1e-9)
-    if periods > 1e9:
+    exact = d / (1.0 / rate)
+    if not exact < 1e9:  # also an overflow to infinity (d near the largest float)
         return None  # beyond the core's bound: its typed error says so
+    periods = math.floor(exact + 1e-9)
     return periods // k + 1
 
 

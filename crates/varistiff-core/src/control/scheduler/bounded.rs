@@ -528,8 +528,12 @@ mod tests {
                 prop_assert!(bounds.contains(&out.gains), "{:?}", out.gains);
                 prop_assert!(out.cost.is_finite() && out.damping.iter().all(|x| x.is_finite()));
                 if let (Some(wc), 0 | 2) = (warm_cost, step) {
-                    // the reported cost uses the closed-form roots, the warm cost Schur's
-                    prop_assert!(out.cost <= wc + 1e-9, "cost {} > warm start {}", out.cost, wc);
+                    // both costs from one evaluator (Schur's): the reported cost uses the
+                    // closed-form roots, which near a double root differ from Schur's by
+                    // ~sqrt(eps) (a found case: 2.2e-8 at cost 2, gains boxed to kp = kd =
+                    // kt = 0), so comparing the two measured the solvers, not the step
+                    let got = s.cost(&plant, &out.gains);
+                    prop_assert!(got <= wc + 1e-9, "cost {} > warm start {}", got, wc);
                 }
             }
         }

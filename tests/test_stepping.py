@@ -61,6 +61,18 @@ def test_joint_with_noise_and_testbed_equals_simulate():
     assert np.max(np.abs(q - r["q"])) < TOL
 
 
+def _step_robot(plant, ctrl, steps: int) -> np.ndarray:
+    """The link angles (n, steps + 1) of a robot plant stepped under ctrl, one control
+    period per step, sampled at each control instant as simulate logs them."""
+    q = []
+    for k in range(steps + 1):
+        q.append(plant.state.q)
+        cmd = ctrl.step(plant.measure())
+        if k < steps:
+            plant.step(cmd)
+    return np.array(q).T
+
+
 def test_arm7_stepped_for_3_s_equals_simulate():
     arm = vs.robot("arm7")
     kw = dict(sampling_aware=True)  # arm7's stiff wrists need it at 1 kHz
@@ -176,13 +188,7 @@ def test_robot_with_sensor_noise_stepped_equals_simulate():
     noise = vs.SensorNoise(theta_std=1e-4, dtheta_std=1e-3, seed=4)  # PD reads the motors
     r = vs.simulate(arm, "pd", duration=1.0, noise=noise)
     plant, ctrl = vs.Plant(arm, noise=noise), vs.Controller(arm, "pd")
-    q = []
-    for k in range(1001):
-        q.append(plant.state.q)
-        cmd = ctrl.step(plant.measure())
-        if k < 1000:
-            plant.step(cmd)
-    assert np.max(np.abs(np.array(q).T - r.joint("q"))) < TOL
+    assert np.max(np.abs(_step_robot(plant, ctrl, 1000) - r.joint("q"))) < TOL
     quiet = vs.simulate(arm, "pd", duration=1.0)
     assert np.max(np.abs(quiet.joint("q") - r.joint("q"))) > 1e-6  # the noise acts
 
@@ -195,13 +201,7 @@ def test_robot_controller_with_a_delay_stepped_equals_simulate():
         r = vs.simulate(arm, "state-feedback", duration=1.0, delay_steps=delay)
         plant = vs.Plant(arm)
         ctrl = vs.Controller(arm, "state-feedback", delay_steps=delay)
-        q = []
-        for k in range(1001):
-            q.append(plant.state.q)
-            cmd = ctrl.step(plant.measure())
-            if k < 1000:
-                plant.step(cmd)
-        assert np.max(np.abs(np.array(q).T - r.joint("q"))) < TOL
+        assert np.max(np.abs(_step_robot(plant, ctrl, 1000) - r.joint("q"))) < TOL
         runs[delay] = r.joint("q")
     assert np.max(np.abs(runs[3] - runs[0])) > 1e-4  # the delay acts
     with pytest.raises(ParameterError, match="delay_steps = 17"):

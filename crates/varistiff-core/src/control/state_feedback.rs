@@ -9,7 +9,7 @@ use super::scheduler::GainScheduler;
 use crate::controller::{Command, Controller, Gains, Measurement, ReferenceSample};
 use crate::error::{finite, in_range, positive, Result, VsaError};
 use crate::joint::Joint;
-use crate::preset::{solve_preset, stiffness_range_at_torque};
+use crate::preset::solve_preset_in_range;
 
 /// How the stiffness adjuster set-point sigma_d is chosen.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -245,18 +245,19 @@ pub(crate) fn total_stiffness_preset(
     k_tot: f64,
     mech_ratio: f64,
 ) -> Result<f64> {
-    let (kmin, kmax) = stiffness_range_at_torque(el, tau_d)?;
-    let k_d = (mech_ratio * k_tot).clamp(kmin, kmax);
-    if k_d <= k_tot {
-        return Err(VsaError::InfeasibleStiffness {
-            torque: tau_d,
-            stiffness: k_tot,
-            k_min: kmin,
-            k_max: kmax,
-        });
-    }
-    let p = solve_preset(el, tau_d, k_d)?;
-    // solve_preset returns sigma in range; the clamp guards the set-point sent to the
+    let p = solve_preset_in_range(el, tau_d, |kmin, kmax| {
+        let k_d = (mech_ratio * k_tot).clamp(kmin, kmax);
+        if k_d <= k_tot {
+            return Err(VsaError::InfeasibleStiffness {
+                torque: tau_d,
+                stiffness: k_tot,
+                k_min: kmin,
+                k_max: kmax,
+            });
+        }
+        Ok(k_d)
+    })?;
+    // the preset's sigma is in range; the clamp guards the set-point sent to the
     // adjuster against any rounding beyond the ends.
     let (lo, hi) = el.sigma_range();
     Ok(finite("sigma_d", p.sigma)?.clamp(lo, hi))

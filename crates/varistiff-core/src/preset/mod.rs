@@ -16,4 +16,5 @@ pub use plot::{
     preset_curves, preset_curves_at, stiffness_envelope, CurvePoint, EnvelopePoint, PresetCurve,
 };
 pub use range::{stiffness_range_at_torque, torque_limits};
+pub(crate) use solve::solve_preset_in_range;
 pub use solve::{solve_preset, Preset, LINEAR_STIFFNESS_TOL};

@@ -16,7 +16,7 @@
 //! - k_d, bracketed by the scan of [`super::range`] (which handles a non-monotone k(sigma)).
 
 use super::deflection::{deflection_unchecked, EDGE_TOL};
-use super::range::{qa_sigma_limit, scan, stiffness_at, stiffness_range_at_torque};
+use super::range::{qa_sigma_limit, scan, stiffness_at, stiffness_range_at_torque, Scan};
 use super::roots::brent;
 use crate::elastic::ElasticElement;
 use crate::error::{finite, positive, Result, VsaError};
@@ -82,6 +82,49 @@ pub fn solve_preset(element: &ElasticElement, tau_d: f64, k_d: f64) -> Result<Pr
     }
 }
 
+/// [`solve_preset`] with the stiffness chosen from the interval feasible at `tau_d`:
+/// k_d = `pick(k_min, k_max)`. The same result as [`stiffness_range_at_torque`] then
+/// [`solve_preset`], with one scan of the sigma range instead of two: the total-stiffness
+/// preset (15)-(17) runs this every control step, per joint.
+pub(crate) fn solve_preset_in_range(
+    element: &ElasticElement,
+    tau_d: f64,
+    pick: impl FnOnce(f64, f64) -> Result<f64>,
+) -> Result<Preset> {
+    if matches!(
+        element,
+        ElasticElement::Linear(_) | ElasticElement::QuasiAntagonistic(_)
+    ) {
+        // closed forms: no scan to share
+        let (k_min, k_max) = stiffness_range_at_torque(element, tau_d)?;
+        return solve_preset(element, tau_d, pick(k_min, k_max)?);
+    }
+    finite("tau", tau_d)?;
+    let sc = scan(element, tau_d)?;
+    if sc.nodes().is_empty() {
+        return Err(infeasible_torque(element, tau_d));
+    }
+    let (k_min, k_max) = sc.k_range();
+    let k_d = pick(k_min, k_max)?;
+    positive("k_d", k_d)?;
+    let infeasible = |k_min: f64, k_max: f64| VsaError::InfeasibleStiffness {
+        torque: tau_d,
+        stiffness: k_d,
+        k_min,
+        k_max,
+    };
+    from_scan(element, &sc, tau_d, k_d, infeasible)
+}
+
+fn infeasible_torque(element: &ElasticElement, tau_d: f64) -> VsaError {
+    let (t_lo, t_hi) = super::range::torque_limits(element);
+    VsaError::InfeasibleTorque {
+        torque: tau_d,
+        tau_min: t_lo,
+        tau_max: t_hi,
+    }
+}
+
 fn generic(
     element: &ElasticElement,
     tau_d: f64,
@@ -89,14 +132,19 @@ fn generic(
     infeasible: impl Fn(f64, f64) -> VsaError,
 ) -> Result<Preset> {
     let sc = scan(element, tau_d)?;
+    from_scan(element, &sc, tau_d, k_d, infeasible)
+}
+
+fn from_scan(
+    element: &ElasticElement,
+    sc: &Scan,
+    tau_d: f64,
+    k_d: f64,
+    infeasible: impl Fn(f64, f64) -> VsaError,
+) -> Result<Preset> {
     let nodes = sc.nodes();
     if nodes.is_empty() {
-        let (t_lo, t_hi) = super::range::torque_limits(element);
-        return Err(VsaError::InfeasibleTorque {
-            torque: tau_d,
-            tau_min: t_lo,
-            tau_max: t_hi,
-        });
+        return Err(infeasible_torque(element, tau_d));
     }
     let (k_min, k_max) = sc.k_range();
     let tol = EDGE_TOL * k_max.abs();
@@ -144,4 +192,48 @@ fn finish(element: &ElasticElement, tau_d: f64, sigma: f64) -> Result<Preset> {
         Err(e) => return Err(e),
     };
     Ok(Preset { sigma, phi })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::catalog;
+    use crate::preset::range::torque_limits;
+
+    /// One scan serves both steps: the result, or the error, is the two-step one, bit for bit,
+    /// for every catalog element over its whole torque range and beyond, at stiffness picks
+    /// inside, at the ends of and outside the feasible interval.
+    #[test]
+    fn in_range_solve_is_range_then_solve_bit_for_bit() {
+        let (mut solved, mut refused) = (0, 0);
+        for name in catalog::JOINT_NAMES {
+            let joint = catalog::by_name(name).unwrap().unwrap();
+            let el = joint.element();
+            let (t_lo, t_hi) = torque_limits(el);
+            for i in 0..=40 {
+                let tau = 1.1 * (t_lo + (t_hi - t_lo) * i as f64 / 40.0);
+                for w in [-0.1, 0.0, 0.3, 1.0, 1.2] {
+                    let pick = |a: f64, b: f64| a + w * (b - a);
+                    let two_step = stiffness_range_at_torque(el, tau)
+                        .and_then(|(a, b)| solve_preset(el, tau, pick(a, b)));
+                    let one_scan = solve_preset_in_range(el, tau, |a, b| Ok(pick(a, b)));
+                    let bits = |r: &Result<Preset>| match r {
+                        Ok(p) => Ok((p.sigma.to_bits(), p.phi.to_bits())),
+                        Err(e) => Err(format!("{e:?}")),
+                    };
+                    assert_eq!(bits(&one_scan), bits(&two_step), "{name} tau {tau} w {w}");
+                    if one_scan.is_ok() {
+                        solved += 1;
+                    } else {
+                        refused += 1;
+                    }
+                }
+            }
+        }
+        // both paths are exercised: solutions and each kind of refusal
+        assert!(
+            solved > 500 && refused > 100,
+            "{solved} solved, {refused} refused"
+        );
+    }
 }

@@ -3,6 +3,9 @@
 from __future__ import annotations
 
 import json
+import signal
+import subprocess
+import sys
 
 import varistiff as vs
 
@@ -44,3 +47,23 @@ def test_unknown_command_exits_2_with_one_line():
     out = run_cli("frobnicate")
     assert out.returncode == 2
     assert len(out.stderr.strip().splitlines()) == 1
+
+
+def test_a_reader_that_closes_the_pipe_ends_the_cli_quietly():
+    """`varistiff joint curve ... | head -1`: no error line, the status of SIGPIPE (141)."""
+    cmd = [sys.executable, "-m", "varistiff.cli", "joint", "curve", "vs_joint"]
+    # 200,000 rows are far more than a pipe buffers: the CLI is still writing when we close
+    proc = subprocess.Popen(
+        [*cmd, "--sigma", "0.01", "--points", "200000"],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
+    try:
+        assert proc.stdout.readline().startswith("# vs_joint")
+        proc.stdout.close()
+        stderr = proc.stderr.read()
+        assert proc.wait(timeout=120) == 128 + signal.SIGPIPE
+    finally:
+        proc.kill()
+    assert stderr == ""

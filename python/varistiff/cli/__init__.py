@@ -108,10 +108,25 @@ def main(argv: Sequence[str] | None = None) -> int:
     if threading.current_thread() is threading.main_thread():
         previous = signal.signal(signal.SIGINT, interrupts.remembering_handler)
     try:
-        return _main(argv)
+        status = _main(argv)
+        try:  # a reader that closed the pipe (`| head`) shows here, not at interpreter exit
+            sys.stdout.flush()
+        except BrokenPipeError:
+            return _reader_gone()
+        return status
     finally:
         if previous is not None:
             signal.signal(signal.SIGINT, previous)
+
+
+def _reader_gone() -> int:
+    """stdout's reader closed the pipe (`varistiff ... | head`): stop quietly with the status
+    of a process ended by SIGPIPE, as other Unix tools do, and send what Python still flushes
+    at exit to /dev/null."""
+    devnull = os.open(os.devnull, os.O_WRONLY)
+    os.dup2(devnull, sys.stdout.fileno())
+    os.close(devnull)
+    return 128 + signal.SIGPIPE
 
 
 def _main(argv: Sequence[str] | None) -> int:
@@ -136,6 +151,8 @@ def _main(argv: Sequence[str] | None) -> int:
             file=sys.stderr,
         )
         return 2
+    except BrokenPipeError:
+        return _reader_gone()
     except OSError as exc:  # an output path that cannot be written: bad input, one line
         print(f"varistiff: error: {_one_line(exc)}", file=sys.stderr)
         return 2

@@ -1,7 +1,7 @@
 //! Every analytic derivative of every element against finite differences of the level
 //! below, V(phi) - V(0) against the Simpson integral of tau, and the QA identity.
 
-mod elastic_common;
+use crate::elastic_common;
 use elastic_common::{all_elements, sampled_profile};
 use varistiff_core::elastic::{ElasticElement, ElasticEval};
 

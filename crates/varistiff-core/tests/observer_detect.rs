@@ -2,7 +2,7 @@
 //! is detected within 10 ms at the automatic threshold (sensor noise on), on the right
 //! joint with the right sign; each reaction changes what it should.
 
-mod observer_common;
+use crate::observer_common;
 
 use observer_common::*;
 use varistiff_core::dynamics::{ModelKind, PlantParams};

@@ -4,7 +4,7 @@
 //! delay), moves of 0.6 rad at three speeds and two presets, each threshold calibrated on
 //! its own collision-free run (another noise seed), then 10 runs of 10 s per case.
 
-mod observer_common;
+use crate::observer_common;
 
 use observer_common::*;
 use varistiff_core::catalog;

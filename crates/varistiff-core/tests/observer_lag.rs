@@ -3,7 +3,7 @@
 //! joint, to 1 % of the pulse's peak, on planar_2r, arm7 and the joint (one-link robot),
 //! while the arm moves through a 0.3 rad step on every joint (C' dq and g(q) vary).
 
-mod observer_common;
+use crate::observer_common;
 
 use observer_common::*;
 use varistiff_core::observer::Reaction;

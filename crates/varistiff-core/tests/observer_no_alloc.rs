@@ -2,16 +2,13 @@
 //! and a whole observed run that detects and reacts make as many allocations for 10x the
 //! length as for a short one (the buffers reserved up front).
 
-mod observer_common;
+use crate::observer_common;
 
 use observer_common::*;
 use varistiff_core::observer::{BandPass, Detector, MomentumObserver, Reaction};
 use varistiff_core::robot::{simulate_robot, RobotData, RobotMeasurement};
 use varistiff_core::sim::SimConfig;
-use varistiff_test_support::{counted, CountingAllocator};
-
-#[global_allocator]
-static GLOBAL: CountingAllocator = CountingAllocator;
+use varistiff_test_support::counted;
 
 #[test]
 fn observer_and_detector_steps_allocate_nothing() {

@@ -1,7 +1,7 @@
 //! Round trips of the inverse maps over the whole feasible envelope of every element:
 //! (sigma, phi) -> (tau, k) -> solve_preset -> (sigma', phi') -> (tau', k') == (tau, k).
 
-mod elastic_common;
+use crate::elastic_common;
 use elastic_common::all_elements;
 use proptest::prelude::*;
 use varistiff_core::elastic::ElasticElement;

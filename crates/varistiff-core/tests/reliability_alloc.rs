@@ -12,10 +12,7 @@ use varistiff_core::control::{
 use varistiff_core::elastic::{CamProfile, CamRollerSpring};
 use varistiff_core::ReferenceSample;
 use varistiff_core::{preset, Controller, ElasticElement, Gains, Joint, Measurement};
-use varistiff_test_support::{counted, CountingAllocator};
-
-#[global_allocator]
-static GLOBAL: CountingAllocator = CountingAllocator;
+use varistiff_test_support::counted;
 
 /// The counter itself works: a `Vec` allocation is seen.
 #[test]

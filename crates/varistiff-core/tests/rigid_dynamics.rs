@@ -2,7 +2,7 @@
 //! against CRBA + solve, RNEA against M ddq + h, dg/dq and g = dV/dq against finite
 //! differences, kinetic energy against 1/2 dq' M dq, the one-link pendulum.
 
-mod rigid_common;
+use crate::rigid_common;
 
 use nalgebra::{DMatrix, DVector};
 use rigid_common::*;

@@ -3,7 +3,7 @@
 //! (C' dq = dT/dq) and against dM/dt dq - C dq (the definition through dM/dt = C + C',
 //! dM/dt along dq by a central difference of CRBA, C dq = h(q, dq) - g(q)).
 
-mod rigid_common;
+use crate::rigid_common;
 
 use rigid_common::*;
 use varistiff_core::rigid::{

@@ -2,13 +2,10 @@
 //! allocations across many calls of aba, rnea, crba, gravity_torque, gravity_jacobian,
 //! nonlinear_effects and the energies (only loading the model and the workspace allocate).
 
-mod rigid_common;
+use crate::rigid_common;
 
 use varistiff_core::rigid::*;
-use varistiff_test_support::{thread_allocations, CountingAllocator};
-
-#[global_allocator]
-static GLOBAL: CountingAllocator = CountingAllocator;
+use varistiff_test_support::thread_allocations;
 
 #[test]
 fn algorithms_do_not_allocate() {

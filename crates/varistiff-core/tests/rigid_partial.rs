@@ -4,7 +4,7 @@
 //! at a q close to the last full evaluation equal fresh evaluations to rounding, on the
 //! built-in robots, the test URDFs and random kinematic trees.
 
-mod rigid_common;
+use crate::rigid_common;
 
 use proptest::prelude::*;
 use varistiff_core::rigid::*;

@@ -1,7 +1,7 @@
 //! Property tests: the algorithms never panic, for any finite or non-finite q, dq, tau;
 //! finite inputs give finite outputs, and non-finite ones propagate (no hidden clamping).
 
-mod rigid_common;
+use crate::rigid_common;
 
 use proptest::prelude::*;
 use varistiff_core::rigid::*;

@@ -1,6 +1,6 @@
 //! Every bad URDF gives its own typed UrdfError naming the element and the problem.
 
-mod rigid_common;
+use crate::rigid_common;
 
 use rigid_common::data_dir;
 use varistiff_core::rigid::{RigidBodyModel, UrdfError};

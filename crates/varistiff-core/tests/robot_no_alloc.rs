@@ -12,10 +12,7 @@ use varistiff_core::robot::{
     RobotOpenLoop, RobotScenario, RobotStateFeedback,
 };
 use varistiff_core::sim::{ExternalTorque, LogStream, PulseShape, Reference, RunHooks, SimConfig};
-use varistiff_test_support::{thread_allocations, CountingAllocator};
-
-#[global_allocator]
-static GLOBAL: CountingAllocator = CountingAllocator;
+use varistiff_test_support::thread_allocations;
 
 /// A serial chain of `n` links about alternating y and x axes, 0.3 m apart.
 fn chain_urdf(n: usize) -> String {

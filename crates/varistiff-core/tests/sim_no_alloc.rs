@@ -6,10 +6,7 @@ use varistiff_core::dynamics::{Adjuster, Dissipation, Gravity, ModelKind, Plant,
 use varistiff_core::sim::{
     simulate, Channels, ExternalTorque, OpenLoop, Reference, Scenario, SensorNoise, SimConfig,
 };
-use varistiff_test_support::{thread_allocations, CountingAllocator};
-
-#[global_allocator]
-static GLOBAL: CountingAllocator = CountingAllocator;
+use varistiff_test_support::thread_allocations;
 
 fn allocations_of_a_run(duration: f64) -> usize {
     let vs = catalog::vs_joint().unwrap();

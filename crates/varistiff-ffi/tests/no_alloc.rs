@@ -11,10 +11,7 @@ use varistiff::joint::*;
 use varistiff::plant::*;
 use varistiff::reference::*;
 use varistiff::types::*;
-use varistiff_test_support::{counted, CountingAllocator};
-
-#[global_allocator]
-static GLOBAL: CountingAllocator = CountingAllocator;
+use varistiff_test_support::counted;
 
 #[test]
 fn steps_do_not_allocate() {

@@ -1,0 +1,20 @@
+//! The C ABI's integration tests (the header's freshness check is its own binary, `--test header`).
+//!
+//! One binary for every integration test of the crate (`autotests = false` in Cargo.toml):
+//! each file of tests/ is a module here. One link and one compilation of the shared
+//! generic code instead of one per file (a cold `cargo test` build spent about a third of
+//! its time on ~30 test binaries). Run one file's tests with `cargo test --test suite FILE::`.
+//!
+//! The allocation tests' counting allocator is the binary's global allocator: it counts
+//! per thread, so the tests running beside them stay out of their counts.
+
+#[global_allocator]
+static GLOBAL: varistiff_test_support::CountingAllocator =
+    varistiff_test_support::CountingAllocator;
+
+mod design;
+mod no_alloc;
+mod observer;
+mod robot;
+mod robot_dynamics;
+mod transmission;

@@ -1071,6 +1071,25 @@ enum VstStatus vst_observer_set_band(VstObserver *observer, double low_hz, doubl
 enum VstStatus vst_observer_filtered(const VstObserver *observer, double *filtered, size_t n);
 
 /**
+ * The robot model's g(q) at the last step's measured q (N m, `n` values into `gravity`;
+ * zero before the first step): the motor torque of the `float` reaction (gravity
+ * compensation only, docs/safety.md). Does not allocate.
+ */
+enum VstStatus vst_observer_gravity(const VstObserver *observer, double *gravity, size_t n);
+
+/**
+ * The automatic threshold (N m, `n` values into `threshold`) by the core's documented
+ * rule, max(6 rms, 1.5 peak, 0.05 N m) per joint of the filtered residual (after the
+ * band-pass), from every step since create, reset or `vst_observer_set_band`: step the
+ * observer through a collision-free calibration run of the motion, then read the
+ * thresholds the same motion with contacts should use (docs/safety.md). Does not
+ * allocate.
+ */
+enum VstStatus vst_observer_auto_threshold(const VstObserver *observer,
+                                           double *threshold,
+                                           size_t n);
+
+/**
  * Forgets the run: the next step is the new t = 0 (r = 0), no detection.
  */
 enum VstStatus vst_observer_reset(VstObserver *observer);

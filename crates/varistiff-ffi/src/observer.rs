@@ -7,7 +7,9 @@
 use crate::error::{fail, guard, Fail, VstStatus};
 use crate::handle::{self, check_size, deref, deref_mut, finite, handle, null_out, publish};
 use crate::robot::{VstRobot, VstRobotMeasurement};
-use varistiff_core::observer::{BandPass, Detector, MomentumObserver};
+use varistiff_core::observer::{
+    auto_threshold, BandPass, Detector, MomentumObserver, ResidualStats,
+};
 use varistiff_core::robot::RobotMeasurement;
 
 /// A momentum observer with its detector (opaque). One thread at a time per handle.
@@ -17,6 +19,9 @@ pub struct VstObserver {
     n: usize,
     observer: MomentumObserver,
     detector: Detector,
+    /// RMS and peak of the filtered residual since create, reset or set_band (for
+    /// `vst_observer_auto_threshold`).
+    stats: ResidualStats,
 }
 handle!(VstObserver, 0x5653_544f_4253_5256, "observer");
 
@@ -79,6 +84,7 @@ pub unsafe extern "C" fn vst_observer_create(
                 n,
                 observer,
                 detector,
+                stats: ResidualStats::new(n),
             },
         )
     })
@@ -115,6 +121,7 @@ pub unsafe extern "C" fn vst_observer_step(
         };
         let r = o.observer.step(&meas)?;
         let fresh = o.detector.update(meas.t, r)?;
+        o.stats.add(o.detector.filtered());
         core::slice::from_raw_parts_mut(residual, n).copy_from_slice(r);
         if !detected.is_null() {
             *detected = i32::from(fresh);
@@ -169,6 +176,7 @@ pub unsafe extern "C" fn vst_observer_set_band(
         band.validate()?;
         let none = low_hz == 0.0 && high_hz == f64::INFINITY;
         o.detector = Detector::new(o.detector.threshold(), (!none).then_some(band))?;
+        o.stats = ResidualStats::new(o.n);
         Ok(())
     })
 }
@@ -192,6 +200,49 @@ pub unsafe extern "C" fn vst_observer_filtered(
     })
 }
 
+/// The robot model's g(q) at the last step's measured q (N m, `n` values into `gravity`;
+/// zero before the first step): the motor torque of the `float` reaction (gravity
+/// compensation only, docs/safety.md). Does not allocate.
+#[no_mangle]
+pub unsafe extern "C" fn vst_observer_gravity(
+    observer: *const VstObserver,
+    gravity: *mut f64,
+    n: usize,
+) -> VstStatus {
+    guard(|| unsafe {
+        let o = handle::get(observer)?;
+        check_n("n", n, o.n)?;
+        if gravity.is_null() {
+            return Err(fail!(VstStatus::VST_ERR_NULL_POINTER, "gravity is NULL"));
+        }
+        core::slice::from_raw_parts_mut(gravity, n).copy_from_slice(o.observer.gravity());
+        Ok(())
+    })
+}
+
+/// The automatic threshold (N m, `n` values into `threshold`) by the core's documented
+/// rule, max(6 rms, 1.5 peak, 0.05 N m) per joint of the filtered residual (after the
+/// band-pass), from every step since create, reset or `vst_observer_set_band`: step the
+/// observer through a collision-free calibration run of the motion, then read the
+/// thresholds the same motion with contacts should use (docs/safety.md). Does not
+/// allocate.
+#[no_mangle]
+pub unsafe extern "C" fn vst_observer_auto_threshold(
+    observer: *const VstObserver,
+    threshold: *mut f64,
+    n: usize,
+) -> VstStatus {
+    guard(|| unsafe {
+        let o = handle::get(observer)?;
+        check_n("n", n, o.n)?;
+        if threshold.is_null() {
+            return Err(fail!(VstStatus::VST_ERR_NULL_POINTER, "threshold is NULL"));
+        }
+        auto_threshold(&o.stats, core::slice::from_raw_parts_mut(threshold, n));
+        Ok(())
+    })
+}
+
 /// Forgets the run: the next step is the new t = 0 (r = 0), no detection.
 #[no_mangle]
 pub unsafe extern "C" fn vst_observer_reset(observer: *mut VstObserver) -> VstStatus {
@@ -199,6 +250,7 @@ pub unsafe extern "C" fn vst_observer_reset(observer: *mut VstObserver) -> VstSt
         let o = handle::get_mut(observer)?;
         o.observer.reset();
         o.detector.reset();
+        o.stats.clear();
         Ok(())
     })
 }

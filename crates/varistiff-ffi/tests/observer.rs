@@ -131,6 +131,31 @@ fn residual_equals_the_core_bit_for_bit_and_detects_a_pulse() {
         );
         assert_eq!(first, Some(core.t));
         assert!(d.t > 0.1 && d.t < 0.11);
+        // g(q) at the last measured q, the float reaction's motor torque: the core's
+        let mut g = [0.0; N];
+        assert_eq!(
+            vst_observer_gravity(obs, g.as_mut_ptr(), N),
+            VstStatus::VST_OK
+        );
+        for (a, b) in g.iter().zip(c.observer().gravity()) {
+            assert_eq!(a.to_bits(), b.to_bits());
+        }
+        assert!(
+            g.iter().any(|v| v.abs() > 1e-2),
+            "the pulse swung the arm: {g:?}"
+        );
+        assert_eq!(
+            vst_observer_gravity(obs, null_mut(), N),
+            VstStatus::VST_ERR_NULL_POINTER
+        );
+        assert_eq!(
+            vst_observer_gravity(obs, g.as_mut_ptr(), 1),
+            VstStatus::VST_ERR_WRONG_SIZE
+        );
+        assert_eq!(
+            vst_observer_gravity(null(), g.as_mut_ptr(), N),
+            VstStatus::VST_ERR_NULL_POINTER
+        );
         assert_eq!(vst_observer_reset(obs), VstStatus::VST_OK);
         assert_eq!(vst_observer_detection(obs, &mut d), VstStatus::VST_OK);
         assert_eq!(d.detected, 0);
@@ -229,6 +254,37 @@ fn band_pass_equals_the_core_bit_for_bit() {
         assert_eq!(vst_observer_detection(obs, &mut d), VstStatus::VST_OK);
         let core = c.detection().unwrap();
         assert_eq!((d.detected, d.t, d.joint), (1, core.t, core.joint));
+        // the automatic threshold: the core's rule on the filtered residual of every step
+        let mut stats = varistiff_core::observer::ResidualStats::new(N);
+        for k in 0..c.log().t.len() {
+            stats.add(&[c.log().filtered[0][k], c.log().filtered[1][k]]);
+        }
+        let mut want = [0.0; N];
+        varistiff_core::observer::auto_threshold(&stats, &mut want);
+        let mut auto = [0.0; N];
+        assert_eq!(
+            vst_observer_auto_threshold(obs, auto.as_mut_ptr(), N),
+            VstStatus::VST_OK
+        );
+        assert_eq!(auto.map(f64::to_bits), want.map(f64::to_bits));
+        assert!(
+            auto[0] > varistiff_core::observer::detect::THRESHOLD_FLOOR,
+            "{auto:?}"
+        );
+        assert_eq!(
+            vst_observer_auto_threshold(obs, null_mut(), N),
+            VstStatus::VST_ERR_NULL_POINTER
+        );
+        assert_eq!(
+            vst_observer_auto_threshold(obs, auto.as_mut_ptr(), 3),
+            VstStatus::VST_ERR_WRONG_SIZE
+        );
+        assert_eq!(vst_observer_reset(obs), VstStatus::VST_OK);
+        assert_eq!(
+            vst_observer_auto_threshold(obs, auto.as_mut_ptr(), N),
+            VstStatus::VST_OK
+        );
+        assert_eq!(auto, [varistiff_core::observer::detect::THRESHOLD_FLOOR; N]);
         // bad corners, a NULL buffer, a wrong size; 0 and INFINITY remove the band
         for (lo, hi) in [
             (-1.0, 10.0),

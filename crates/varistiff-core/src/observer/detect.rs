@@ -264,6 +264,12 @@ impl ResidualStats {
     pub fn count(&self) -> usize {
         self.count
     }
+    /// Forgets every sample (no allocation).
+    pub fn clear(&mut self) {
+        self.sum_sq.fill(0.0);
+        self.peak.fill(0.0);
+        self.count = 0;
+    }
 }
 
 /// The documented threshold rule (module docs) from calibration statistics.

@@ -31,9 +31,22 @@
 
 /* plugin_state layout: [control index k, physics steps since the last control instant,
    command pending (1: run the controller at the next evaluation), tau_theta[n], sigma[n],
-   V[n]]: the held command, and each spring's potential (end stop included, J) at the last
-   evaluation (after mj_forward: at the current state). */
+   V[n], r[n], r_filtered[n], threshold_auto[n], detected, t_detect, joint, sign,
+   r_detect]: the held command, each spring's potential (end stop included, J) at the last
+   evaluation (after mj_forward: at the current state), and the collision observer's
+   block (zero without one; docs/safety.md): its residual r and band-passed residual at
+   the last control instant (N m), the automatic threshold of the run so far (N m, the
+   core's rule: a collision-free run calibrates it), and the first detection (detected 1,
+   its time (s), joint (0-based), sign and residual (N m)). */
 enum { ST_K = 0, ST_SUB = 1, ST_PENDING = 2, ST_HEAD = 3 };
+/* The observer block's offsets for n actuators. */
+#define ST_R(n) (ST_HEAD + 3 * (n))
+#define ST_RF(n) (ST_HEAD + 4 * (n))
+#define ST_AUTO(n) (ST_HEAD + 5 * (n))
+#define ST_DET(n) (ST_HEAD + 6 * (n))
+#define ST_DET_LEN 5
+
+enum Reaction { REACT_NONE, REACT_STIFFNESS, REACT_FLOAT };
 
 enum Controller { CTRL_NONE, CTRL_PD, CTRL_STATE_FEEDBACK, CTRL_MODAL };
 enum Dynamics { DYN_ROBOT, DYN_MUJOCO };
@@ -54,6 +67,7 @@ static const char* const kAttributes[] = {
     "joint", "preset", "sigma", "model", "controller", "design", "robot",
     "control_rate", "reference", "q0", "q1", "t0", "move_duration", "sampling_aware",
     "dynamics", "element", "element_params", "inertias", "tau_theta_max",
+    "observer_gain", "observer_threshold", "observer_band", "reaction",
 };
 #define N_ATTRIBUTES ((int)(sizeof(kAttributes) / sizeof(kAttributes[0])))
 
@@ -67,6 +81,13 @@ typedef struct Vsp {
   VstRobot* robot;
   VstRobotController* ctrl;
   int controller;
+  /* the collision observer (observer_gain given), its reaction, the softest presets
+     (reaction "stiffness"), the last control index it stepped on (-1: none yet) */
+  VstObserver* obs;
+  int reaction;
+  double softest[VSP_MAX_JOINTS];
+  double obs_k;
+  double residual[VSP_MAX_JOINTS], obs_gravity[VSP_MAX_JOINTS];
   double sigma0[VSP_MAX_JOINTS];
   double control_dt;
   uint32_t n_sub;
@@ -237,6 +258,7 @@ static void vsp_free(Vsp* v) {
     vst_joint_destroy(&v->joints[i]);
   }
   vst_robot_controller_destroy(&v->ctrl);
+  vst_observer_destroy(&v->obs);
   vst_robot_destroy(&v->robot);
   if (v->scratch) mj_deleteData(v->scratch);
   free(v->full_m);
@@ -495,23 +517,14 @@ static int make_scratch(const mjModel* m, Vsp* v) {
   return 0;
 }
 
-static int read_controller(const mjModel* m, int instance, Vsp* v) {
-  static const char* const ctrls[] = {"none", "pd", "state-feedback", "modal", NULL};
-  static const char* const designs[] = {"paper", "robust", NULL};
-  static const char* const models[] = {"reduced", NULL};
-  static const char* const flags[] = {"false", "true", NULL};
-  static const char* const dynamics[] = {"robot", "mujoco", NULL};
-  if (read_choice(m, instance, "model", "reduced", models) < 0) return -1;
-  v->controller = read_choice(m, instance, "controller", "none", ctrls);
-  int design = read_choice(m, instance, "design", "paper", designs);
-  int sampled = read_choice(m, instance, "sampling_aware", "false", flags);
-  v->dynamics = read_choice(m, instance, "dynamics", "robot", dynamics);
-  if (v->controller < 0 || design < 0 || sampled < 0 || v->dynamics < 0) return -1;
+/* The robot's link model (attribute 'robot'), once: `who` (the controller or the
+   observer) needs it. Returns 0, or -1 after a warning naming the attribute. */
+static int make_robot(const mjModel* m, int instance, Vsp* v, const char* who) {
+  if (v->robot) return 0;
   const char* robot = attr(m, instance, "robot");
-  if (v->controller == CTRL_NONE) return 0;
   if (!robot) {
-    mju_warning("%s: attribute 'robot' is missing: controller '%s' needs the robot's URDF "
-                "(a path or a built-in name) for its link model", VSP_NAME, ctrls[v->controller]);
+    mju_warning("%s: attribute 'robot' is missing: %s needs the robot's URDF (a path or a "
+                "built-in name) for its link model", VSP_NAME, who);
     return -1;
   }
   char path[VSP_PATH_MAX];
@@ -527,6 +540,26 @@ static int read_controller(const mjModel* m, int instance, Vsp* v) {
   s = vst_robot_create(path, (const VstJoint* const*)v->joints, (size_t)v->n,
                        VST_MODEL_REDUCED, &v->robot);
   if (s != VST_OK) return vst_fail("robot", robot, s);
+  return 0;
+}
+
+static int read_controller(const mjModel* m, int instance, Vsp* v) {
+  static const char* const ctrls[] = {"none", "pd", "state-feedback", "modal", NULL};
+  static const char* const designs[] = {"paper", "robust", NULL};
+  static const char* const models[] = {"reduced", NULL};
+  static const char* const flags[] = {"false", "true", NULL};
+  static const char* const dynamics[] = {"robot", "mujoco", NULL};
+  if (read_choice(m, instance, "model", "reduced", models) < 0) return -1;
+  v->controller = read_choice(m, instance, "controller", "none", ctrls);
+  int design = read_choice(m, instance, "design", "paper", designs);
+  int sampled = read_choice(m, instance, "sampling_aware", "false", flags);
+  v->dynamics = read_choice(m, instance, "dynamics", "robot", dynamics);
+  if (v->controller < 0 || design < 0 || sampled < 0 || v->dynamics < 0) return -1;
+  if (v->controller == CTRL_NONE) return 0;
+  char who[64];
+  snprintf(who, sizeof who, "controller '%s'", ctrls[v->controller]);
+  if (make_robot(m, instance, v, who)) return -1;
+  VstStatus s;
   uint32_t kind = v->controller == CTRL_PD ? VST_ROBOT_PD
                   : v->controller == CTRL_MODAL ? VST_ROBOT_MODAL
                                                 : VST_ROBOT_DECENTRALISED;
@@ -543,10 +576,66 @@ static int read_controller(const mjModel* m, int instance, Vsp* v) {
   return 0;
 }
 
+/* The collision observer (docs/safety.md): observer_gain K_O (1/s, > 0; one or one per
+   actuator; absent: no observer), observer_threshold (N m, > 0 or inf: never; default
+   inf, observe only), observer_band "low_hz high_hz" (a band-pass on r before the
+   thresholds; high_hz inf: no low-pass) and reaction (none, stiffness: the softest
+   presets, float: motor torque g(q) only; from the control step after a detection).
+   It takes the robot's link model (attribute 'robot'), the measured q, dq and the
+   spring torque from the measured deflection through the element, never MuJoCo's
+   contact forces. */
+static int read_observer(const mjModel* m, int instance, Vsp* v) {
+  static const char* const reactions[] = {"none", "stiffness", "float", NULL};
+  static const char* const needs[] = {"observer_threshold", "observer_band", "reaction"};
+  if (!attr(m, instance, "observer_gain")) {
+    for (int i = 0; i < 3; i++) {
+      if (attr(m, instance, needs[i])) {
+        mju_warning("%s: attribute '%s' needs the observer: give observer_gain (K_O, 1/s)",
+                    VSP_NAME, needs[i]);
+        return -1;
+      }
+    }
+    return 0;
+  }
+  v->reaction = read_choice(m, instance, "reaction", "none", reactions);
+  if (v->reaction < 0) return -1;
+  double gain[VSP_MAX_JOINTS], thr[VSP_MAX_JOINTS], band[2] = {0.0, INFINITY};
+  if (read_numbers(m, instance, "observer_gain", v->n, 0.0, gain) ||
+      read_values(m, instance, "observer_threshold", v->n, 1, INFINITY, 1, thr)) {
+    return -1;
+  }
+  for (int i = 0; i < v->n; i++) {
+    if (!(gain[i] > 0.0)) {
+      mju_warning("%s: attribute 'observer_gain' = %g (actuator %d) must be > 0 (1/s)",
+                  VSP_NAME, gain[i], i);
+      return -1;
+    }
+    if (!(thr[i] > 0.0)) {
+      mju_warning("%s: attribute 'observer_threshold' = %g (actuator %d) must be > 0 (N m; "
+                  "inf: never)", VSP_NAME, thr[i], i);
+      return -1;
+    }
+  }
+  const char* band_text = attr(m, instance, "observer_band");
+  if (band_text && read_values(m, instance, "observer_band", 1, 2, 0.0, 1, band)) return -1;
+  if (make_robot(m, instance, v, "the observer (observer_gain)")) return -1;
+  VstStatus s = vst_observer_create(v->robot, gain, thr, (size_t)v->n, &v->obs);
+  if (s != VST_OK) return vst_fail("observer_gain", attr(m, instance, "observer_gain"), s);
+  if (band_text) {
+    s = vst_observer_set_band(v->obs, band[0], band[1]);
+    if (s != VST_OK) return vst_fail("observer_band", band_text, s);
+  }
+  for (int i = 0; i < v->n; i++) {
+    s = vst_joint_sigma_from_fraction(v->joints[i], 0.0, &v->softest[i]);
+    if (s != VST_OK) return vst_fail("reaction", "stiffness", s);
+  }
+  return 0;
+}
+
 /* ---------------------------------------------------------------- callbacks -- */
 
 static int vsp_nstate(const mjModel* m, int instance) {
-  return ST_HEAD + 3 * count_actuators(m, instance);
+  return ST_DET(count_actuators(m, instance)) + ST_DET_LEN;
 }
 
 static void vsp_reset(const mjModel* m, mjtNum* st, void* data, int instance) {
@@ -562,7 +651,10 @@ static void vsp_reset(const mjModel* m, mjtNum* st, void* data, int instance) {
     st[ST_HEAD + v->n + i] = v->sigma0[i];
     st[ST_HEAD + 2 * v->n + i] = 0.0;
   }
+  for (int i = ST_R(v->n); i < ST_DET(v->n) + ST_DET_LEN; i++) st[i] = 0.0;
   if (v->ctrl) vst_robot_controller_reset(v->ctrl);
+  if (v->obs) vst_observer_reset(v->obs);
+  v->obs_k = -1.0;
   v->warned = 0;
 }
 
@@ -577,7 +669,8 @@ static Vsp* vsp_build(const mjModel* m, int instance) {
   if (!v) return NULL;
   if (read_actuators(m, instance, v) || read_joints(m, instance, v) ||
       read_sigma(m, instance, v) || read_timing(m, instance, v) ||
-      read_reference(m, instance, v) || read_controller(m, instance, v)) {
+      read_reference(m, instance, v) || read_controller(m, instance, v) ||
+      read_observer(m, instance, v)) {
     vsp_free(v);
     return NULL;
   }
@@ -602,6 +695,7 @@ static void vsp_copy(mjData* dest, const mjModel* m, const mjData* src, int inst
   (void)src;
   if (dest->plugin_data[instance]) return;
   Vsp* v = vsp_build(m, instance);
+  if (v) v->obs_k = -1.0; /* the copy's observer starts afresh at its next control instant */
   dest->plugin_data[instance] = (uintptr_t)v;
 }
 
@@ -705,14 +799,94 @@ static void mujoco_terms(const mjModel* m, mjData* d, Vsp* v) {
   }
 }
 
+/* The controller's command at t on `meas` into plugin_state; 0, or -1 after a warning
+   (the command is then held). */
+static int run_control_law(const mjModel* m, mjData* d, Vsp* v, mjtNum* st,
+                           const VstRobotMeasurement* meas, double t) {
+  int n = v->n;
+  double* tau = st + ST_HEAD;
+  double* sigma = st + ST_HEAD + n;
+  for (int i = 0; i < n; i++) {
+    if (v->ref_kind == REF_CTRL) {
+      VstReferenceSample r = {d->ctrl[v->act_id[i]], 0.0, 0.0, 0.0, 0.0};
+      v->samples[i] = r;
+    } else {
+      VstStatus s = vst_reference_sample(&v->ref[i], t, &v->samples[i]);
+      if (s != VST_OK) {
+        warn_once(v, "reference", s);
+        return -1;
+      }
+    }
+  }
+  VstRobotCommand cmd = {sizeof(VstRobotCommand), (size_t)n, v->tau_cmd, v->sigma_cmd, NULL,
+                         NULL};
+  VstStatus s;
+  if (v->dynamics == DYN_MUJOCO) {
+    mujoco_terms(m, d, v);
+    VstRobotDynamics dyn = {sizeof(VstRobotDynamics), (size_t)n, v->mass, v->grav, v->jac,
+                            v->tau3[1], v->dtau, v->ddtau};
+    s = vst_robot_controller_step_dynamics(v->ctrl, meas, v->samples, (size_t)n, &dyn, &cmd);
+  } else {
+    s = vst_robot_controller_step(v->ctrl, meas, v->samples, (size_t)n, &cmd);
+  }
+  if (s != VST_OK) {
+    warn_once(v, "controller step", s);
+    return -1;
+  }
+  for (int i = 0; i < n; i++) {
+    double lo, hi, stiff;
+    vst_joint_sigma_range(v->joints[i], &lo, &hi, &stiff);
+    tau[i] = v->tau_cmd[i];
+    sigma[i] = fmin(fmax(v->sigma_cmd[i], lo), hi); /* the ideal adjuster's clamp */
+  }
+  return 0;
+}
+
+/* The collision observer's step at the control instant k on `meas` (a later instant than
+   its last, else it restarts: mj_resetData, start_at, a copy): the residual, band-passed
+   residual and automatic threshold into plugin_state, and the first detection. Returns
+   1 on the step that first crosses a threshold, else 0. */
+static int observe(Vsp* v, mjtNum* st, const VstRobotMeasurement* meas) {
+  int n = v->n;
+  if (st[ST_K] <= v->obs_k) {
+    vst_observer_reset(v->obs);
+    for (int i = ST_R(n); i < ST_DET(n) + ST_DET_LEN; i++) st[i] = 0.0;
+  }
+  v->obs_k = st[ST_K];
+  int32_t fresh = 0;
+  VstStatus s = vst_observer_step(v->obs, meas, v->residual, (size_t)n, &fresh);
+  if (s != VST_OK) {
+    warn_once(v, "observer step", s);
+    return 0;
+  }
+  for (int i = 0; i < n; i++) st[ST_R(n) + i] = v->residual[i];
+  vst_observer_filtered(v->obs, st + ST_RF(n), (size_t)n);
+  vst_observer_auto_threshold(v->obs, st + ST_AUTO(n), (size_t)n);
+  vst_observer_gravity(v->obs, v->obs_gravity, (size_t)n);
+  if (fresh && st[ST_DET(n)] == 0.0) { /* the first (a copy's observer may detect again) */
+    VstDetection det = {0};
+    det.struct_size = sizeof det;
+    vst_observer_detection(v->obs, &det);
+    mjtNum* out = st + ST_DET(n);
+    out[0] = 1.0;
+    out[1] = det.t;
+    out[2] = (double)det.joint;
+    out[3] = det.sign;
+    out[4] = det.residual;
+  }
+  return fresh != 0;
+}
+
 /* The controller at the control instant t = k * control_dt (the state of this evaluation:
-   the first of the step, when the previous step ended on a control instant). */
+   the first of the step, when the previous step ended on a control instant), after the
+   observer; after a detection at an earlier instant its reaction replaces part of the
+   command (the core's ObservedController: from the control step after the detection). */
 static void run_controller(const mjModel* m, mjData* d, Vsp* v, mjtNum* st) {
   int n = v->n;
   double t = st[ST_K] * v->control_dt;
   double* tau = st + ST_HEAD;
   double* sigma = st + ST_HEAD + n;
-  if (v->controller == CTRL_NONE) {
+  if (v->controller == CTRL_NONE && !v->obs) {
     for (int i = 0; i < n; i++) {
       tau[i] = 0.0;
       sigma[i] = v->sigma0[i];
@@ -726,39 +900,28 @@ static void run_controller(const mjModel* m, mjData* d, Vsp* v, mjtNum* st) {
     v->theta[i] = v->q[i] + d->act[a];
     v->dtheta[i] = d->act[a + 1];
     v->sigma[i] = sigma[i];
-    if (v->ref_kind == REF_CTRL) {
-      VstReferenceSample r = {d->ctrl[v->act_id[i]], 0.0, 0.0, 0.0, 0.0};
-      v->samples[i] = r;
-    } else {
-      VstStatus s = vst_reference_sample(&v->ref[i], t, &v->samples[i]);
-      if (s != VST_OK) {
-        warn_once(v, "reference", s);
-        return;
-      }
-    }
   }
   VstRobotMeasurement meas = {sizeof(VstRobotMeasurement), (size_t)n, t, v->theta,
                               v->dtheta, v->q, v->dq, v->sigma};
-  VstRobotCommand cmd = {sizeof(VstRobotCommand), (size_t)n, v->tau_cmd, v->sigma_cmd, NULL,
-                         NULL};
-  VstStatus s;
-  if (v->dynamics == DYN_MUJOCO) {
-    mujoco_terms(m, d, v);
-    VstRobotDynamics dyn = {sizeof(VstRobotDynamics), (size_t)n, v->mass, v->grav, v->jac,
-                            v->tau3[1], v->dtau, v->ddtau};
-    s = vst_robot_controller_step_dynamics(v->ctrl, &meas, v->samples, (size_t)n, &dyn, &cmd);
-  } else {
-    s = vst_robot_controller_step(v->ctrl, &meas, v->samples, (size_t)n, &cmd);
+  int reacting = 0;
+  if (v->obs) {
+    /* a detection at an earlier instant (this one's reacts from the next) */
+    reacting = st[ST_DET(n)] != 0.0 && st[ST_K] > v->obs_k;
+    int fresh = observe(v, st, &meas);
+    reacting = reacting && !fresh;
   }
-  if (s != VST_OK) {
-    warn_once(v, "controller step", s);
-    return;
+  if (v->controller == CTRL_NONE) {
+    for (int i = 0; i < n; i++) {
+      tau[i] = 0.0;
+      sigma[i] = v->sigma0[i];
+    }
+  } else if (run_control_law(m, d, v, st, &meas, t)) {
+    return; /* failed: the command is held (warned once) */
   }
+  if (!reacting) return;
   for (int i = 0; i < n; i++) {
-    double lo, hi, stiff;
-    vst_joint_sigma_range(v->joints[i], &lo, &hi, &stiff);
-    tau[i] = v->tau_cmd[i];
-    sigma[i] = fmin(fmax(v->sigma_cmd[i], lo), hi); /* the ideal adjuster's clamp */
+    if (v->reaction == REACT_STIFFNESS) sigma[i] = v->softest[i];
+    if (v->reaction == REACT_FLOAT) tau[i] = v->obs_gravity[i]; /* saturated by the plant */
   }
 }
 

@@ -2,9 +2,11 @@
 ``mujoco.mj_loadPluginLibrary`` or MuJoCo's ``simulate --plugin``), ``varistiff mujoco
 export --robot NAME|PATH --out model.xml [...]`` (an MJCF of the robot with a varistiff
 actuator on every joint) and ``varistiff mujoco contact [--robot planar_2r|arm7]
-[--joints J] [--out DIR] [--duration T] [--json]`` (the contact scenario: the arm moves
-through a box under motor PD, state feedback and the modal controller at the stiffest and
-the softest preset; docs/mujoco.md)."""
+[--joints J] [--out DIR] [--duration T] [--observer [--observer-gain K] [--threshold
+T|auto] [--band LOW:HIGH] [--reaction none|stiffness|float]] [--json]`` (the contact
+scenario: the arm moves through a box under motor PD, state feedback and the modal
+controller at the stiffest and the softest preset, optionally with the plugin's collision
+observer; docs/mujoco.md)."""
 
 from __future__ import annotations
 
@@ -17,7 +19,7 @@ from varistiff.mujoco import contact, export_mjcf, parse_obstacle, plugin_path
 from varistiff.robot import robot
 
 from ._common import dumps
-from .simulate_robot_cmd import _floats, joints_arg
+from .simulate_robot_cmd import _floats, _observer, joints_arg
 
 #: The shortest contact run: the box is hit at about 0.74 s and the impulse is taken
 #: over the 0.3 s after.
@@ -99,6 +101,32 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
         help="write DIR/contact.json, DIR/contact.png (contact force and link error) and "
         "DIR/frame.png (a rendered frame; MUJOCO_GL, default egl)",
     )
+    c.add_argument(
+        "--observer",
+        action="store_true",
+        help="run the plugin's momentum observer in every case (collision detection from "
+        "the spring's torque, docs/safety.md): 'collision' in each case of contact.json, "
+        "with the delay after MuJoCo's first contact",
+    )
+    c.add_argument(
+        "--observer-gain", type=float, default=None,
+        help="with --observer: K_O (1/s, > 0; default 50)",
+    )
+    c.add_argument(
+        "--threshold", default="auto",
+        help="with --observer: detection threshold (N m, > 0), one per joint T1,T2,..., or "
+        "auto (default: calibrated per case on the same run without the box)",
+    )
+    c.add_argument(
+        "--band", default=None, metavar="LOW:HIGH",
+        help="with --observer: a first-order band-pass on the residual before the threshold "
+        "(Hz; LOW >= 0, 0: no high-pass; HIGH > LOW, inf: no low-pass)",
+    )
+    c.add_argument(
+        "--reaction", default="none", choices=["none", "stiffness", "float"],
+        help="with --observer: the plugin's reaction from the control step after a "
+        "detection (default none; stiffness: the softest presets, float: motor torque g(q))",
+    )
     c.add_argument("--json", action="store_true", help="print a JSON object")
     c.set_defaults(func=_contact)
 
@@ -173,6 +201,9 @@ def _contact(args: argparse.Namespace) -> int:
             f"--presets = {args.presets!r}: every preset must be in [0, 1] (1 = stiffest)",
             "--presets",
         )
+    observer = _observer(args)
+    if observer is not None:
+        observer.core_threshold(robot(sc.robot, joints=joints).n)  # one per joint
     _need_mujoco("contact")
     if args.out is not None:
         Path(args.out).mkdir(parents=True, exist_ok=True)
@@ -182,6 +213,8 @@ def _contact(args: argparse.Namespace) -> int:
         out=args.out,
         duration=duration,
         robot_name=sc.robot,
+        observer=observer,
+        reaction=args.reaction,
     )
     if args.json:
         print(dumps(report))
@@ -190,9 +223,11 @@ def _contact(args: argparse.Namespace) -> int:
     print(f"{sc.robot} through a box ({label}, {duration:g} s):")
     head = ("controller", "preset", "peak N", "impulse N s", "pushing N", "E after J")
     head += ("max err rad",)
+    if observer is not None:
+        head += ("detect delay ms", "r error N m")
     print("  ".join(f"{h:>14s}" for h in head))
     for case in report["cases"]:
-        row = (
+        row: tuple[str, ...] = (
             case["controller"],
             f"{case['preset']:g}",
             f"{case['peak_force']:.1f}",
@@ -201,6 +236,13 @@ def _contact(args: argparse.Namespace) -> int:
             f"{case['energy_after']:.3g}",
             f"{case['max_link_error']:.3g}",
         )
+        col = case.get("collision")
+        if col is not None:
+            delay = col["delay"]
+            row += (
+                "none" if delay is None else f"{1e3 * delay:.1f}",
+                f"{max(col['residual_error']):.3g}",
+            )
         print("  ".join(f"{v:>14s}" for v in row))
     if args.out is not None:
         print(f"wrote {Path(args.out) / 'contact.json'}, {Path(args.out) / 'contact.png'}")

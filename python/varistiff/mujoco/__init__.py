@@ -28,6 +28,7 @@ __all__ = [
     "export_mjcf",
     "joint_config",
     "load",
+    "observer_state",
     "parse_obstacle",
     "plugin_path",
     "start_at",
@@ -82,11 +83,36 @@ def spring_potential(model, data, instance: int = 0):
     """The springs' potential energies V(phi, sigma) (end stops included, J), one per
     actuator of plugin ``instance``, at the plugin's last evaluation (call
     ``mujoco.mj_forward`` first for the current state). From ``data.plugin_state``, whose
-    layout is [k, sub-step, pending, tau_theta[n], sigma[n], V[n]]."""
+    layout is [k, sub-step, pending, tau_theta[n], sigma[n], V[n], the observer's block
+    (:func:`observer_state`)]."""
     adr = int(model.plugin_stateadr[instance])
-    num = int(model.plugin_statenum[instance])
-    n = (num - 3) // 3
-    return data.plugin_state[adr + 3 + 2 * n : adr + num].copy()
+    n = len(_actuators(model, instance))
+    return data.plugin_state[adr + 3 + 2 * n : adr + 3 + 3 * n].copy()
+
+
+def observer_state(model, data, instance: int = 0) -> dict:
+    """The plugin's collision observer (attribute ``observer_gain``; docs/safety.md) at
+    its last control instant, from ``data.plugin_state``: ``r`` and ``r_filtered`` (the
+    residual and the band-passed residual, N m, one per actuator), ``threshold_auto``
+    (the core's automatic threshold of the residual so far, N m: read it at the end of a
+    collision-free calibration run), and the first detection ``detected`` (bool),
+    ``t_detect`` (s), ``joint`` (0-based), ``sign`` and ``r_detect`` (N m); zeros
+    without an observer."""
+    adr = int(model.plugin_stateadr[instance])
+    n = len(_actuators(model, instance))
+    st = data.plugin_state[adr : adr + int(model.plugin_statenum[instance])]
+    head = 3 + 3 * n
+    det = st[head + 3 * n : head + 3 * n + 5]
+    return {
+        "r": st[head : head + n].copy(),
+        "r_filtered": st[head + n : head + 2 * n].copy(),
+        "threshold_auto": st[head + 2 * n : head + 3 * n].copy(),
+        "detected": bool(det[0] != 0.0),
+        "t_detect": float(det[1]) if det[0] else None,
+        "joint": int(det[2]) if det[0] else None,
+        "sign": float(det[3]) if det[0] else None,
+        "r_detect": float(det[4]) if det[0] else None,
+    }
 
 
 def _actuators(model, instance: int) -> list[int]:

@@ -23,6 +23,7 @@ command).
 from __future__ import annotations
 
 import json
+import math
 import os
 from collections.abc import Sequence
 from dataclasses import asdict, dataclass
@@ -34,10 +35,11 @@ import numpy as np
 from varistiff.bench_arm import smooth_step
 from varistiff.errors import ParameterError
 from varistiff.jsonio import dumps
+from varistiff.observer import Observer
 from varistiff.robot import robot
 
-from . import load, spring_potential, start_at
-from .export import Obstacle, export_mjcf
+from . import load, observer_state, spring_potential, start_at
+from .export import PLUGIN_REACTIONS, Obstacle, export_mjcf
 
 
 @dataclass(frozen=True)
@@ -127,6 +129,7 @@ class ContactCase:
     energy_end: float
     max_link_error: float
     robot: str = "planar_2r"
+    collision: dict[str, Any] | None = None
 
 
 def model_xml(
@@ -136,10 +139,12 @@ def model_xml(
     *,
     robot_name: str = "planar_2r",
     timestep: float = 1e-4,
+    box: bool = True,
     **options: Any,
 ) -> str:
-    """The scenario's MJCF (its box, reference and design) for one case; ``options`` go
-    to :func:`export_mjcf` (e.g. ``dynamics``)."""
+    """The scenario's MJCF (its box unless ``box`` is false, reference and design) for
+    one case; ``options`` go to :func:`export_mjcf` (e.g. ``dynamics``, ``observer``,
+    ``reaction``)."""
     sc = scenario(robot_name)
     return export_mjcf(
         robot(sc.robot, joints=sc.joint if joint is None else joint),
@@ -151,7 +156,7 @@ def model_xml(
         t0=sc.t0,
         move_duration=sc.move_duration,
         timestep=timestep,
-        obstacles=[sc.box],
+        obstacles=[sc.box] if box else [],
         sampling_aware=sc.sampling_aware and controller in ("state-feedback", "modal"),
         **options,
     )
@@ -166,51 +171,59 @@ def run_case(
     duration: float = 2.0,
     timestep: float = 1e-4,
     record: bool = False,
+    observer: Observer | None = None,
+    reaction: str = "none",
+    box: bool = True,
     **options: Any,
 ) -> tuple[ContactCase, dict[str, np.ndarray]]:
     """Runs one case in MuJoCo with the plugin (loaded by the caller); returns its figures
-    and, with ``record``, the time series (t, contact force, energy, link errors).
-    joint: one for all joints or one per joint (default: the scenario's)."""
-    import mujoco
+    and, with ``record``, the time series every 1 ms (t, contact force, energy, link
+    errors, q, the motor command tau_theta; with an observer also r, r_filtered and
+    MuJoCo's external joint torque tau_ext) and tau_ext_fine at every physics step.
+    joint: one for all joints or one per joint (default: the scenario's).
 
+    observer: a :class:`varistiff.Observer` run by the plugin at the control rate on
+    what a robot measures (link q and dq, the spring torque from the measured deflection
+    through the element, the robot model's M(q), C and g(q); never MuJoCo's contact
+    forces), with ``reaction`` (none, stiffness, float) from the control step after a
+    detection. A threshold ``"auto"`` is calibrated first: the same case without the
+    box, the core's rule on its residual (:func:`calibrate`). The case's ``collision``
+    then holds the detection against MuJoCo's first contact (:func:`collision_summary`).
+    box: false runs the scenario without its box (a collision-free run)."""
     sc = scenario(robot_name)
     joint = sc.joint if joint is None else joint
-    arm = robot(sc.robot, joints=joint)
-    xml = model_xml(
-        controller, preset, joint, robot_name=robot_name, timestep=timestep, **options
+    threshold_rule = "given"
+    if observer is not None and observer.core_threshold() is None:
+        threshold_rule = "auto"
+        observer = Observer(
+            gain=observer.gain,
+            threshold=tuple(
+                calibrate(
+                    controller,
+                    preset,
+                    joint,
+                    observer=observer,
+                    robot_name=robot_name,
+                    duration=duration,
+                    timestep=timestep,
+                    **options,
+                )
+            ),
+            band=observer.band,
+        )
+    run = _simulate(
+        controller,
+        preset,
+        joint,
+        robot_name=robot_name,
+        duration=duration,
+        timestep=timestep,
+        observer=observer,
+        reaction=reaction,
+        box=box,
+        **options,
     )
-    m = mujoco.MjModel.from_xml_string(xml)
-    m.opt.enableflags |= mujoco.mjtEnableBit.mjENBL_ENERGY
-    d = mujoco.MjData(m)
-    start_at(m, d, sc.q0, arm)
-    box = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_GEOM, "obstacle0")
-    n_sub = round(1e-3 / timestep)
-    steps = round(duration / 1e-3)
-    t = np.arange(steps + 1) * 1e-3
-    force = np.zeros(steps + 1)
-    energy = np.zeros(steps + 1)
-    err = np.zeros((steps + 1, arm.n))
-    f6 = np.zeros(6)
-    # the step reference, to measure the link error against
-    q_start, q_goal = np.array(sc.q0), np.array(sc.q1)
-    q_d = np.array([smooth_step(tk, q_start, q_goal, sc.t0, sc.move_duration)[0] for tk in t])
-    j_theta = [jt.J_theta for jt in arm.joints]
-    fine = np.zeros(steps * n_sub)  # the force at every physics step
-    for k in range(steps + 1):
-        mujoco.mj_forward(m, d)
-        force[k] = _box_force(mujoco, m, d, box, f6)
-        e = d.energy[0] + d.energy[1] + float(spring_potential(m, d).sum())
-        for i in range(arm.n):
-            e += 0.5 * j_theta[i] * d.act[2 * i + 1] ** 2
-        energy[k] = e
-        err[k] = d.qpos - q_d[k]
-        if k == steps:
-            break
-        for j in range(n_sub):
-            mujoco.mj_step(m, d)
-            # every physics step: the impulse, and a peak the 1 ms log would miss
-            mujoco.mj_forward(m, d)
-            fine[k * n_sub + j] = _box_force(mujoco, m, d, box, f6)
+    fine, energy, err, t = run["force_fine"], run["energy"], run["error"], run["t"]
     touching = np.nonzero(fine > 0)[0]
     first = float((touching[0] + 1) * timestep) if touching.size else float("nan")
     impulse = 0.0
@@ -220,6 +233,10 @@ def run_case(
     pushing = float(fine[-round(0.5 / timestep) :].mean())
     energy = energy - energy[0]  # from the start, at rest (J)
     after = float(np.interp(first + 0.1, t, energy)) if touching.size else float("nan")
+    collision = None
+    if observer is not None:
+        collision = collision_summary(run, observer, reaction, first, timestep)
+        collision["threshold_rule"] = threshold_rule
     case = ContactCase(
         controller=controller,
         preset=float(preset),
@@ -232,9 +249,201 @@ def run_case(
         energy_end=float(energy[-1]),
         max_link_error=float(np.max(np.abs(err))),
         robot=sc.robot,
+        collision=collision,
     )
-    series = {"t": t, "force": force, "energy": energy, "error": err} if record else {}
+    keep = ("t", "force", "error", "q", "tau_theta", "r", "r_filtered", "tau_ext")
+    keep += ("tau_ext_fine",)
+    series = {k: run[k] for k in keep if k in run} if record else {}
+    if record:
+        series["energy"] = energy
     return case, series
+
+
+def calibrate(
+    controller: str,
+    preset: float,
+    joint: Any = None,
+    *,
+    observer: Observer,
+    robot_name: str = "planar_2r",
+    duration: float = 2.0,
+    timestep: float = 1e-4,
+    **options: Any,
+) -> list[float]:
+    """The automatic thresholds (N m, one per joint) of ``observer`` for one case: the
+    case without its box (collision-free, no reaction) with the plugin's observer at
+    these settings, and the core's rule max(6 rms, 1.5 peak, 0.05 N m) of its
+    (band-passed) residual, as the plugin reports it at the end (docs/safety.md)."""
+    free = Observer(gain=observer.gain, threshold=math.inf, band=observer.band)
+    run = _simulate(
+        controller,
+        preset,
+        joint,
+        robot_name=robot_name,
+        duration=duration,
+        timestep=timestep,
+        observer=free,
+        box=False,
+        **options,
+    )
+    return [float(v) for v in run["threshold_auto"]]
+
+
+def collision_summary(
+    run: dict[str, Any], observer: Observer, reaction: str, first_contact: float, timestep: float
+) -> dict[str, Any]:
+    """The observer's detection against MuJoCo's first contact (``first_contact``, s: the
+    first physics step with a normal force on the box, the ground truth), as
+    ``varistiff simulate --observer`` reports it: detected, t_detect (s), contact_start,
+    delay (s after the first contact), joint (from 1), sign, gain (1/s per joint),
+    threshold (N m per joint), band, reaction, peak_ratio (the largest |r_filtered_i| /
+    threshold_i) and the residual against MuJoCo's external joint torque (J' f of the
+    contacts, ``qfrc_constraint``): tau_ext_peak (N m per joint, every physics step) and
+    residual_error, max |r - lag(tau_ext)| (N m per joint), with lag the first-order lag
+    1/(1 + s/K_O) the residual follows on an exact model, applied exactly to the
+    physics-step torque held over each step."""
+    det = run["detection"]
+    n = run["r"].shape[1]
+    threshold = np.broadcast_to(np.asarray(observer.core_threshold(n), float), (n,))
+    lagged = lag(run["tau_ext_fine"], observer.gain, timestep, run["n_sub"])
+    contact = None if math.isnan(first_contact) else first_contact
+    t_detect = det["t_detect"]
+    return {
+        "detected": det["detected"],
+        "t_detect": t_detect,
+        "contact_start": contact,
+        "delay": None if t_detect is None or contact is None else t_detect - contact,
+        "joint": None if det["joint"] is None else det["joint"] + 1,
+        "sign": det["sign"],
+        "gain": [float(observer.gain)] * n,
+        "threshold": [float(v) for v in threshold],
+        "band": None if observer.band is None else list(observer.band),
+        "reaction": reaction,
+        "peak_ratio": float(np.max(np.abs(run["r_filtered"]) / threshold)),
+        "tau_ext_peak": [float(v) for v in np.abs(run["tau_ext_fine"]).max(axis=0)],
+        "residual_error": [float(v) for v in np.abs(run["r"] - lagged).max(axis=0)],
+    }
+
+
+def lag(tau_fine: np.ndarray, gain: float, timestep: float, n_sub: int) -> np.ndarray:
+    """The first-order lag 1/(1 + s/gain) of the torque ``tau_fine`` (row i: at the end
+    of physics step i, held over the next step; zero over the first), exact for that
+    piecewise-constant input, sampled at every ``n_sub``-th step from t = 0 (the control
+    instants)."""
+    a = -math.expm1(-gain * timestep)
+    y = np.zeros(tau_fine.shape[1])
+    out = [y.copy()]
+    held = np.zeros_like(y)
+    for i, f in enumerate(tau_fine):
+        y = y + a * (held - y)
+        held = f
+        if (i + 1) % n_sub == 0:
+            out.append(y.copy())
+    return np.array(out[: len(tau_fine) // n_sub + 1])
+
+
+def _simulate(
+    controller: str,
+    preset: float,
+    joint: Any,
+    *,
+    robot_name: str,
+    duration: float,
+    timestep: float,
+    observer: Observer | None = None,
+    reaction: str = "none",
+    box: bool = True,
+    **options: Any,
+) -> dict[str, Any]:
+    """One run's raw series (module docstring), every 1 ms and every physics step."""
+    import mujoco
+
+    sc = scenario(robot_name)
+    arm = robot(sc.robot, joints=joint)
+    if reaction not in PLUGIN_REACTIONS:
+        raise ParameterError(
+            f"reaction = {reaction!r}: valid in MuJoCo are " + ", ".join(PLUGIN_REACTIONS),
+            "reaction",
+        )
+    xml = model_xml(
+        controller,
+        preset,
+        joint,
+        robot_name=robot_name,
+        timestep=timestep,
+        box=box,
+        **({} if observer is None else {"observer": observer, "reaction": reaction}),
+        **options,
+    )
+    m = mujoco.MjModel.from_xml_string(xml)
+    m.opt.enableflags |= mujoco.mjtEnableBit.mjENBL_ENERGY
+    d = mujoco.MjData(m)
+    start_at(m, d, sc.q0, arm)
+    box_id = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_GEOM, "obstacle0")
+    dofs = [int(m.jnt_dofadr[m.actuator_trnid[a, 0]]) for a in range(arm.n)]
+    adr = int(m.plugin_stateadr[0])
+    n_sub = round(1e-3 / timestep)
+    steps = round(duration / 1e-3)
+    t = np.arange(steps + 1) * 1e-3
+    force = np.zeros(steps + 1)
+    energy = np.zeros(steps + 1)
+    err = np.zeros((steps + 1, arm.n))
+    r = np.zeros((steps + 1, arm.n))
+    rf = np.zeros((steps + 1, arm.n))
+    tau_ext = np.zeros((steps + 1, arm.n))
+    tau_theta = np.zeros((steps + 1, arm.n))
+    qs = np.zeros((steps + 1, arm.n))
+    qadr = [int(m.jnt_qposadr[m.actuator_trnid[a, 0]]) for a in range(arm.n)]
+    f6 = np.zeros(6)
+    # the step reference, to measure the link error against
+    q_start, q_goal = np.array(sc.q0), np.array(sc.q1)
+    q_d = np.array([smooth_step(tk, q_start, q_goal, sc.t0, sc.move_duration)[0] for tk in t])
+    j_theta = [jt.J_theta for jt in arm.joints]
+    fine = np.zeros(steps * n_sub)  # the force at every physics step
+    tau_fine = np.zeros((steps * n_sub, arm.n))  # MuJoCo's J' f at every physics step
+    obs: dict[str, Any] = {}
+    for k in range(steps + 1):
+        mujoco.mj_forward(m, d)  # at a control instant: the controller and observer run
+        force[k] = _box_force(mujoco, m, d, box_id, f6)
+        e = d.energy[0] + d.energy[1] + float(spring_potential(m, d).sum())
+        for i in range(arm.n):
+            e += 0.5 * j_theta[i] * d.act[2 * i + 1] ** 2
+        energy[k] = e
+        qs[k] = d.qpos[qadr]
+        err[k] = qs[k] - q_d[k]
+        tau_ext[k] = d.qfrc_constraint[dofs]
+        tau_theta[k] = d.plugin_state[adr + 3 : adr + 3 + arm.n]
+        if observer is not None:
+            obs = observer_state(m, d)
+            r[k], rf[k] = obs["r"], obs["r_filtered"]
+        if k == steps:
+            break
+        for j in range(n_sub):
+            mujoco.mj_step(m, d)
+            # every physics step: the impulse, and a peak the 1 ms log would miss
+            mujoco.mj_forward(m, d)
+            fine[k * n_sub + j] = _box_force(mujoco, m, d, box_id, f6)
+            tau_fine[k * n_sub + j] = d.qfrc_constraint[dofs]
+    out: dict[str, Any] = {
+        "t": t,
+        "force": force,
+        "force_fine": fine,
+        "energy": energy,
+        "error": err,
+        "q": qs,
+        "tau_theta": tau_theta,
+        "n_sub": n_sub,
+    }
+    if observer is not None:
+        out.update(
+            r=r,
+            r_filtered=rf,
+            tau_ext=tau_ext,
+            tau_ext_fine=tau_fine,
+            threshold_auto=obs["threshold_auto"],
+            detection={k: obs[k] for k in ("detected", "t_detect", "joint", "sign")},
+        )
+    return out
 
 
 def _box_force(mujoco, m, d, box: int, f6: np.ndarray) -> float:
@@ -262,10 +471,14 @@ def run(
     out: str | Path | None = None,
     duration: float = 2.0,
     robot_name: str = "planar_2r",
+    observer: Observer | None = None,
+    reaction: str = "none",
 ) -> dict[str, Any]:
     """All cases (default: :func:`default_cases`) with ``joint`` (default: the
     scenario's); with ``out``, writes contact.json, contact.png and frame.png (or a note
-    why no frame was rendered, also in contact.json's "frame") there."""
+    why no frame was rendered, also in contact.json's "frame") there. With ``observer``
+    (and ``reaction``) every case runs the plugin's collision observer
+    (:func:`run_case`) and gains ``collision``."""
     sc = scenario(robot_name)
     joint = sc.joint if joint is None else joint
     load()
@@ -279,6 +492,8 @@ def run(
             robot_name=robot_name,
             duration=duration,
             record=out is not None,
+            observer=observer,
+            reaction=reaction,
         )
         results.append(asdict(case))
         series[(controller, preset)] = s
@@ -291,6 +506,8 @@ def run(
         "q1": sc.q1,
         "t0": sc.t0,
         "move_duration": sc.move_duration,
+        "observer": None if observer is None else asdict(observer),
+        "reaction": reaction if observer is not None else None,
         "cases": results,
     }
     if out is not None:
@@ -308,14 +525,24 @@ def _plot(series: dict, path: Path, sc: Scenario) -> None:
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    fig, (a, b) = plt.subplots(2, 1, sharex=True, figsize=(7, 5))
+    observed = any("r" in s for s in series.values())
+    fig, axes = plt.subplots(
+        3 if observed else 2, 1, sharex=True, figsize=(7, 7 if observed else 5)
+    )
+    a, b = axes[0], axes[1]
     for (controller, preset), s in series.items():
         label = f"{controller}, preset {preset:g}"
-        a.plot(s["t"], s["force"], label=label)
+        line = a.plot(s["t"], s["force"], label=label)[0]
         b.plot(s["t"], s["error"][:, sc.moving], label=label)
+        if observed and "r" in s:
+            c = axes[2]
+            c.plot(s["t"], s["r"][:, sc.moving], color=line.get_color())
+            c.plot(s["t"], s["tau_ext"][:, sc.moving], ":", color=line.get_color())
     a.set_ylabel("contact force (N)")
     b.set_ylabel(f"joint {sc.moving + 1} error q - q_d (rad)")
-    b.set_xlabel("t (s)")
+    if observed:
+        axes[2].set_ylabel(f"joint {sc.moving + 1}: r (solid), tau_ext (dotted) (N m)")
+    axes[-1].set_xlabel("t (s)")
     a.set_title(f"{sc.robot} through a box")
     a.legend(fontsize=7)
     fig.tight_layout()

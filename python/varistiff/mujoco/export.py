@@ -262,6 +262,39 @@ def _add_plugin(root: ET.Element, joint_names: Sequence[str], config: dict[str, 
         )
 
 
+#: The reactions the plugin applies (the core's, without retract).
+PLUGIN_REACTIONS = ("none", "stiffness", "float")
+
+
+def _observer_config(observer: Any, reaction: str, n: int) -> dict[str, str | None]:
+    """The plugin's observer attributes (observer_gain, observer_threshold,
+    observer_band, reaction) of a :class:`varistiff.Observer`, None for none."""
+    if reaction not in PLUGIN_REACTIONS:
+        raise ParameterError(
+            f"reaction = {reaction!r} is not one the MuJoCo plugin applies: valid are "
+            + ", ".join(PLUGIN_REACTIONS),
+            "reaction",
+        )
+    if observer is None:
+        if reaction != "none":
+            raise ParameterError(f"reaction = {reaction!r} needs an observer", "reaction")
+        return {}
+    threshold = observer.core_threshold(n)
+    if threshold is None:
+        raise ParameterError(
+            "observer threshold = 'auto' needs a calibration run (varistiff.mujoco.contact "
+            "performs one): give the thresholds in N m",
+            "observer.threshold",
+        )
+    band = observer.band
+    return {
+        "observer_gain": repr(float(observer.gain)),
+        "observer_threshold": _per_joint("observer_threshold", threshold, n),
+        "observer_band": None if band is None else _numbers(band),
+        "reaction": reaction,
+    }
+
+
 def export_mjcf(
     robot_name_or_path: str | Path | Robot,
     joints: Any = None,
@@ -278,6 +311,8 @@ def export_mjcf(
     move_duration: float = 0.5,
     sampling_aware: bool = False,
     dynamics: str = "robot",
+    observer: Any = None,
+    reaction: str = "none",
     obstacles: Sequence[Obstacle] = (),
     floor: bool = False,
     link_radius: float = 0.03,
@@ -298,6 +333,11 @@ def export_mjcf(
     docs/mujoco.md gives the timestep per joint). dynamics: where the controllers take
     M(q), gravity and the reference's rigid-body torque from, ``robot`` (the robot's URDF
     model) or ``mujoco`` (MuJoCo's ``mj_fullM`` and ``mj_rne`` on the model itself).
+    observer: a :class:`varistiff.Observer` (gain K_O, numeric thresholds, band) run by
+    the plugin at the control rate, or None (docs/safety.md, "In MuJoCo"); ``"auto"``
+    thresholds need a calibration run, which :mod:`varistiff.mujoco.contact` performs.
+    reaction (with an observer): ``none``, ``stiffness`` (the softest presets) or
+    ``float`` (motor torque g(q) only), from the control step after a detection.
     obstacles: fixed boxes; floor: a plane at z = -2 m. Writes the file when ``path`` is
     given.
     """
@@ -354,6 +394,7 @@ def export_mjcf(
         "sampling_aware": "true" if sampling_aware else "false",
         "dynamics": dynamics,
     }
+    config.update(_observer_config(observer, reaction, arm.n))
     if reference == "step" and q1 is None:
         raise ParameterError("reference 'step' needs q1 (rad)", "q1")
     _add_plugin(root, arm.joint_names, config)

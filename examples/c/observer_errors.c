@@ -2,6 +2,7 @@
  * The observer's C ABI (vst_observer_*): a pulse-free hold gives a zero residual and no
  * detection, also through a band-pass; NULL, destroyed and wrong-type handles, gain <= 0, a
  * NaN threshold, bad band-pass corners and wrong sizes each return their error code,
+ * and the automatic threshold of a zero residual is the rule's floor (0.05 N m),
  * never a crash. Run under valgrind memcheck by
  * `make check`. Usage: observer_errors ROBOT.urdf (two joints, e.g. planar_2r).
  * Exit status: 0 when every expectation holds, 1 otherwise.
@@ -78,6 +79,22 @@ int main(int argc, char **argv) {
     EXPECT(vst_observer_set_band((VstObserver *)(void *)robot, 1.0, 10.0), VST_ERR_INVALID_HANDLE);
     EXPECT(vst_observer_set_band(obs, 0.0, INFINITY), VST_OK); /* removes it */
 
+    /* the automatic threshold after a collision-free (here: resting) run, and g(q) */
+    double a[N] = {0.0, 0.0}, g[N] = {1.0, 1.0};
+    for (int k = 1; k <= 20; k++) {
+        m.t = 0.2 + 1e-3 * k;
+        EXPECT(vst_observer_step(obs, &m, r, N, NULL), VST_OK);
+    }
+    EXPECT(vst_observer_auto_threshold(obs, a, N), VST_OK);
+    if (a[0] != 0.05 || a[1] != 0.05) printf("FAIL: auto threshold at rest (%g, %g)\n", a[0], a[1]), failures++;
+    EXPECT(vst_observer_gravity(obs, g, N), VST_OK);
+    if (!isfinite(g[0]) || !isfinite(g[1])) printf("FAIL: gravity not finite\n"), failures++;
+    EXPECT(vst_observer_auto_threshold(obs, NULL, N), VST_ERR_NULL_POINTER);
+    EXPECT(vst_observer_auto_threshold(obs, a, 1), VST_ERR_WRONG_SIZE);
+    EXPECT(vst_observer_gravity(obs, NULL, N), VST_ERR_NULL_POINTER);
+    EXPECT(vst_observer_gravity(obs, g, 3), VST_ERR_WRONG_SIZE);
+    EXPECT(vst_observer_gravity((VstObserver *)(void *)robot, g, N), VST_ERR_INVALID_HANDLE);
+
     EXPECT(vst_observer_destroy(&obs), VST_OK);
     if (obs != NULL) printf("FAIL: destroy left the pointer\n"), failures++;
     EXPECT(vst_observer_step(obs, &m, r, N, NULL), VST_ERR_NULL_POINTER);
@@ -85,6 +102,8 @@ int main(int argc, char **argv) {
     EXPECT(vst_observer_reset(obs), VST_ERR_NULL_POINTER);
     EXPECT(vst_observer_set_band(obs, 1.0, 10.0), VST_ERR_NULL_POINTER);
     EXPECT(vst_observer_filtered(obs, f, N), VST_ERR_NULL_POINTER);
+    EXPECT(vst_observer_auto_threshold(obs, a, N), VST_ERR_NULL_POINTER);
+    EXPECT(vst_observer_gravity(obs, g, N), VST_ERR_NULL_POINTER);
     EXPECT(vst_observer_destroy(&obs), VST_OK); /* double destroy: a no-op */
     EXPECT(vst_robot_destroy(&robot), VST_OK);
     EXPECT(vst_joint_destroy(&joint), VST_OK);

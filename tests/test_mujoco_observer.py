@@ -77,9 +77,11 @@ def test_observer_residual_is_mujocos_contact_torque_through_the_lag_of_gain_k(h
     so its error against the exact lag of the true J' f is the trapezoid's on the lagged
     signal: per step at most T^2/8 of the variation of y' = K (tau - y), which sums to
     T^2/8 * 2K * TV(tau), and reaches r through K s/(s + K) with a gain up to K: at most
-    (K T)^2/4 * TV(tau_ext). The tolerance is twice that, plus the residual's level
-    before the contact (the model error, 2e-5 N m). Lags of gain K/2 and 2K miss by more
-    than 5 tolerances: the test sees the gain."""
+    (K T)^2/4 * TV(tau_ext). The tolerance is twice that (the margin covers the same
+    rule's error on b = tau_J + C' dq - g, which K does not set, and MuJoCo's RK4), plus
+    the residual's level before the contact (the model error, 2e-5 N m). Measured 0.043
+    N m on joint 1 against a tolerance of 0.16 N m; lags of gain K/2 and 2K miss by 7.7
+    and 8.8 N m, more than 5 tolerances: the test sees the gain."""
     case, s = hit
     r, tau_fine = s["r"], s["tau_ext_fine"]
     first = round(case.first_contact / T)  # the control instant at or after the contact

@@ -19,6 +19,7 @@ from typing import Any
 from varistiff import joint_toml
 from varistiff.errors import ParameterError
 from varistiff.joints import builtin_joints, joint
+from varistiff.observer import Observer
 from varistiff.robot import Robot, robot
 
 ROBOT_CONTROLLERS = ("none", "pd", "state-feedback", "modal")
@@ -279,6 +280,10 @@ def _observer_config(observer: Any, reaction: str, n: int) -> dict[str, str | No
         if reaction != "none":
             raise ParameterError(f"reaction = {reaction!r} needs an observer", "reaction")
         return {}
+    if not isinstance(observer, Observer):
+        raise ParameterError(
+            f"observer = {observer!r} must be a varistiff.Observer or None", "observer"
+        )
     threshold = observer.core_threshold(n)
     if threshold is None:
         raise ParameterError(

@@ -98,6 +98,35 @@ def test_observer_residual_is_mujocos_contact_torque_through_the_lag_of_gain_k(h
     assert np.allclose(case.collision["residual_error"], err, rtol=1e-9, atol=1e-12)
 
 
+def test_arm7_detects_the_box_and_its_residual_is_the_lagged_contact_torque(plugin):  # noqa: F811
+    """arm7 (7 joints in 3-D, vs_joint): its base joint sweeps the bent wrist into a box.
+    Detected at the floor threshold (0.05 N m; without the box the residual stays under
+    5e-6 N m) within 2 control periods of the first contact (measured 0.8 ms), with the
+    base joint's residual opposing its motion; on every joint the residual is the exact
+    lag of MuJoCo's J' f within the tolerance above (measured at most 0.35 of it)."""
+    from varistiff.mujoco.contact import run_case
+
+    case, s = run_case(
+        "state-feedback",
+        1.0,
+        robot_name="arm7",
+        duration=1.05,
+        observer=vs.Observer(gain=K, threshold=0.05),
+        record=True,
+    )
+    c = case.collision
+    assert c["detected"] and 0.0 <= c["delay"] <= 2 * T + 1e-12, c
+    k = round(c["t_detect"] / T)
+    assert s["r"][k, 0] < 0.0  # the box stops the base joint's sweep (dq_1 > 0)
+    r, tau_fine = s["r"], s["tau_ext_fine"]
+    first = round(case.first_contact / T)
+    tv = np.abs(np.diff(tau_fine, axis=0)).sum(axis=0) + np.abs(tau_fine[0])
+    tol = 2 * (K * T) ** 2 / 4 * tv + np.abs(r[: first - 1]).max(axis=0)
+    err = np.abs(r - _lag(tau_fine, K)).max(axis=0)
+    assert np.all(err <= tol), (err, tol)
+    assert np.abs(tau_fine[:, :5]).max(axis=0).min() > 5.0  # five joints feel the box
+
+
 @pytest.mark.parametrize("controller", ["state-feedback", "pd"])
 def test_no_detection_without_the_box(plugin, controller):  # noqa: F811
     """The same swing without the box at the rule's floor threshold, 0.05 N m: no

@@ -53,6 +53,13 @@ typedef struct VstObserver VstObserver;
 #define VST_ERROR_MESSAGE_CAPACITY 512
 
 /**
+ * The default distance of the `retract` reaction (rad): every link reference moves by at
+ * most this much, along the residual at detection (the core's
+ * `Reaction::DEFAULT_RETRACT`, checked by a test).
+ */
+#define VST_RETRACT_DISTANCE 0.1
+
+/**
  * Number of logged signals of `vst_plant_log_row` (the columns of `trajectory.csv`).
  */
 #define VST_N_SIGNALS 26

@@ -190,6 +190,34 @@ def test_float_reaction_commands_gravity_only_and_lets_go_of_the_box(plugin, hit
     assert case.pushing_force < 0.05 * held.pushing_force, (case.pushing_force, held)
 
 
+def test_retract_reaction_holds_the_reference_back_along_the_residual(plugin, hit):  # noqa: F811
+    """reaction="retract" (state feedback, 2 N m): from the control step after the
+    detection the reference is held at q + 0.1 rad r_filtered / max abs(r_filtered), from
+    the q and residual at the detection (the core's rule), away from the box: the arm
+    settles there (measured 8e-4 rad off after 0.8 s) and no longer pushes on it (0 N
+    against 18.6 N without a reaction)."""
+    from varistiff.mujoco.contact import run_case
+
+    case, s = run_case(
+        "state-feedback",
+        1.0,
+        "qa_joint",
+        duration=DURATION,
+        observer=vs.Observer(gain=K, threshold=2.0),
+        reaction="retract",
+        record=True,
+    )
+    c = case.collision
+    assert c["detected"] and c["reaction"] == "retract"
+    k = round(c["t_detect"] / T)
+    rf = s["r_filtered"][k]
+    target = s["q"][k] + 0.1 * rf / np.abs(rf).max()
+    assert target[0] < s["q"][k][0] - 0.05  # back, away from the box (it stopped q_1 > 0)
+    assert np.abs(s["q"][-1] - target).max() < 2e-3, (s["q"][-1], target)
+    held, _ = hit
+    assert case.pushing_force < 0.05 * held.pushing_force, (case.pushing_force, held)
+
+
 def test_cli_contact_observer_reports_the_detection(plugin, capsys):  # noqa: F811
     """``varistiff mujoco contact --observer``: every case's collision in the JSON, each
     detected within 2 ms of MuJoCo's first contact."""
@@ -216,7 +244,7 @@ def test_cli_contact_observer_reports_the_detection(plugin, capsys):  # noqa: F8
         (["--observer", "--threshold", "1,2,3"], "threshold"),
         (["--observer", "--band", "5"], "--band"),
         (["--threshold", "1"], "--observer"),
-        (["--observer", "--reaction", "retract"], "--reaction"),
+        (["--observer", "--reaction", "fly"], "--reaction"),
     ],
 )
 def test_cli_contact_bad_observer_options_exit_2_with_one_line(argv, option, capsys):
@@ -256,10 +284,17 @@ def test_plugin_rejects_bad_observer_attributes(plugin):  # noqa: F811
         ("observer_threshold", "1 2 3"),
         ("observer_band", "5"),
         ("observer_band", "10 5"),
-        ("reaction", "retract"),
+        ("reaction", "fly"),
+        ("retract_distance", "0.1"),  # without reaction retract
     ]:
         with pytest.raises(ValueError, match=key):
             mujoco.MjModel.from_xml_string(_with_config(xml, key, bad))
+    retract = _with_config(xml, "reaction", "retract")
+    mujoco.MjModel.from_xml_string(_with_config(retract, "retract_distance", "0.2"))
+    with pytest.raises(ValueError, match="retract_distance"):
+        mujoco.MjModel.from_xml_string(_with_config(retract, "retract_distance", "-1"))
+    with pytest.raises(ValueError, match="needs a controller"):
+        mujoco.MjModel.from_xml_string(_with_config(retract, "controller", "none"))
     plain = export_mjcf("planar_2r", controller="pd")
     with pytest.raises(ValueError, match="observer_gain"):
         mujoco.MjModel.from_xml_string(_with_config(plain, "reaction", "float"))

@@ -12,6 +12,11 @@ use varistiff_core::observer::{
 };
 use varistiff_core::robot::RobotMeasurement;
 
+/// The default distance of the `retract` reaction (rad): every link reference moves by at
+/// most this much, along the residual at detection (the core's
+/// `Reaction::DEFAULT_RETRACT`, checked by a test).
+pub const VST_RETRACT_DISTANCE: f64 = 0.1;
+
 /// A momentum observer with its detector (opaque). One thread at a time per handle.
 #[repr(C)]
 pub struct VstObserver {

@@ -390,3 +390,11 @@ fn bad_observer_inputs_give_error_codes() {
         vst_joint_destroy(&mut { joint });
     }
 }
+
+#[test]
+fn retract_distance_is_the_cores_default() {
+    assert_eq!(
+        VST_RETRACT_DISTANCE.to_bits(),
+        Reaction::DEFAULT_RETRACT.to_bits()
+    );
+}

@@ -32,12 +32,13 @@
 /* plugin_state layout: [control index k, physics steps since the last control instant,
    command pending (1: run the controller at the next evaluation), tau_theta[n], sigma[n],
    V[n], r[n], r_filtered[n], threshold_auto[n], detected, t_detect, joint, sign,
-   r_detect]: the held command, each spring's potential (end stop included, J) at the last
+   r_detect, q_retract[n]]: the held command, each spring's potential (end stop included, J) at the last
    evaluation (after mj_forward: at the current state), and the collision observer's
    block (zero without one; docs/safety.md): its residual r and band-passed residual at
    the last control instant (N m), the automatic threshold of the run so far (N m, the
-   core's rule: a collision-free run calibrates it), and the first detection (detected 1,
-   its time (s), joint (0-based), sign and residual (N m)). */
+   core's rule: a collision-free run calibrates it), the first detection (detected 1,
+   its time (s), joint (0-based), sign and residual (N m)) and the held reference of the
+   retract reaction (rad). */
 enum { ST_K = 0, ST_SUB = 1, ST_PENDING = 2, ST_HEAD = 3 };
 /* The observer block's offsets for n actuators. */
 #define ST_R(n) (ST_HEAD + 3 * (n))
@@ -45,8 +46,9 @@ enum { ST_K = 0, ST_SUB = 1, ST_PENDING = 2, ST_HEAD = 3 };
 #define ST_AUTO(n) (ST_HEAD + 5 * (n))
 #define ST_DET(n) (ST_HEAD + 6 * (n))
 #define ST_DET_LEN 5
+#define ST_RETRACT(n) (ST_DET(n) + ST_DET_LEN)
 
-enum Reaction { REACT_NONE, REACT_STIFFNESS, REACT_FLOAT };
+enum Reaction { REACT_NONE, REACT_STIFFNESS, REACT_FLOAT, REACT_RETRACT };
 
 enum Controller { CTRL_NONE, CTRL_PD, CTRL_STATE_FEEDBACK, CTRL_MODAL };
 enum Dynamics { DYN_ROBOT, DYN_MUJOCO };
@@ -67,7 +69,7 @@ static const char* const kAttributes[] = {
     "joint", "preset", "sigma", "model", "controller", "design", "robot",
     "control_rate", "reference", "q0", "q1", "t0", "move_duration", "sampling_aware",
     "dynamics", "element", "element_params", "inertias", "tau_theta_max",
-    "observer_gain", "observer_threshold", "observer_band", "reaction",
+    "observer_gain", "observer_threshold", "observer_band", "reaction", "retract_distance",
 };
 #define N_ATTRIBUTES ((int)(sizeof(kAttributes) / sizeof(kAttributes[0])))
 
@@ -85,6 +87,7 @@ typedef struct Vsp {
      (reaction "stiffness"), the last control index it stepped on (-1: none yet) */
   VstObserver* obs;
   int reaction;
+  double retract_distance;
   double softest[VSP_MAX_JOINTS];
   double obs_k;
   double residual[VSP_MAX_JOINTS], obs_gravity[VSP_MAX_JOINTS];
@@ -580,15 +583,18 @@ static int read_controller(const mjModel* m, int instance, Vsp* v) {
    actuator; absent: no observer), observer_threshold (N m, > 0 or inf: never; default
    inf, observe only), observer_band "low_hz high_hz" (a band-pass on r before the
    thresholds; high_hz inf: no low-pass) and reaction (none, stiffness: the softest
-   presets, float: motor torque g(q) only; from the control step after a detection).
+   presets, float: motor torque g(q) only, retract: every link reference held at
+   retract_distance (rad, > 0; default VST_RETRACT_DISTANCE) times r / max |r| past the
+   q at detection, away from the obstacle; from the control step after a detection).
    It takes the robot's link model (attribute 'robot'), the measured q, dq and the
    spring torque from the measured deflection through the element, never MuJoCo's
    contact forces. */
 static int read_observer(const mjModel* m, int instance, Vsp* v) {
-  static const char* const reactions[] = {"none", "stiffness", "float", NULL};
-  static const char* const needs[] = {"observer_threshold", "observer_band", "reaction"};
+  static const char* const reactions[] = {"none", "stiffness", "float", "retract", NULL};
+  static const char* const needs[] = {"observer_threshold", "observer_band", "reaction",
+                                      "retract_distance"};
   if (!attr(m, instance, "observer_gain")) {
-    for (int i = 0; i < 3; i++) {
+    for (int i = 0; i < 4; i++) {
       if (attr(m, instance, needs[i])) {
         mju_warning("%s: attribute '%s' needs the observer: give observer_gain (K_O, 1/s)",
                     VSP_NAME, needs[i]);
@@ -599,6 +605,24 @@ static int read_observer(const mjModel* m, int instance, Vsp* v) {
   }
   v->reaction = read_choice(m, instance, "reaction", "none", reactions);
   if (v->reaction < 0) return -1;
+  if (read_numbers(m, instance, "retract_distance", 1, VST_RETRACT_DISTANCE,
+                   &v->retract_distance)) {
+    return -1;
+  }
+  if (!(v->retract_distance > 0.0)) {
+    mju_warning("%s: attribute 'retract_distance' = %g must be > 0 (rad)", VSP_NAME,
+                v->retract_distance);
+    return -1;
+  }
+  if (attr(m, instance, "retract_distance") && v->reaction != REACT_RETRACT) {
+    mju_warning("%s: attribute 'retract_distance' needs reaction 'retract'", VSP_NAME);
+    return -1;
+  }
+  if (v->reaction == REACT_RETRACT && v->controller == CTRL_NONE) {
+    mju_warning("%s: attribute 'reaction' = 'retract' needs a controller to follow the "
+                "retracted reference (controller 'none' has none)", VSP_NAME);
+    return -1;
+  }
   double gain[VSP_MAX_JOINTS], thr[VSP_MAX_JOINTS], band[2] = {0.0, INFINITY};
   if (read_numbers(m, instance, "observer_gain", v->n, 0.0, gain) ||
       read_values(m, instance, "observer_threshold", v->n, 1, INFINITY, 1, thr)) {
@@ -635,7 +659,8 @@ static int read_observer(const mjModel* m, int instance, Vsp* v) {
 /* ---------------------------------------------------------------- callbacks -- */
 
 static int vsp_nstate(const mjModel* m, int instance) {
-  return ST_DET(count_actuators(m, instance)) + ST_DET_LEN;
+  int n = count_actuators(m, instance);
+  return ST_RETRACT(n) + n;
 }
 
 static void vsp_reset(const mjModel* m, mjtNum* st, void* data, int instance) {
@@ -651,7 +676,7 @@ static void vsp_reset(const mjModel* m, mjtNum* st, void* data, int instance) {
     st[ST_HEAD + v->n + i] = v->sigma0[i];
     st[ST_HEAD + 2 * v->n + i] = 0.0;
   }
-  for (int i = ST_R(v->n); i < ST_DET(v->n) + ST_DET_LEN; i++) st[i] = 0.0;
+  for (int i = ST_R(v->n); i < ST_RETRACT(v->n) + v->n; i++) st[i] = 0.0;
   if (v->ctrl) vst_robot_controller_reset(v->ctrl);
   if (v->obs) vst_observer_reset(v->obs);
   v->obs_k = -1.0;
@@ -799,15 +824,18 @@ static void mujoco_terms(const mjModel* m, mjData* d, Vsp* v) {
   }
 }
 
-/* The controller's command at t on `meas` into plugin_state; 0, or -1 after a warning
-   (the command is then held). */
+/* The controller's command at t on `meas` into plugin_state, on the reference (or on the
+   held q `hold`, when not NULL); 0, or -1 after a warning (the command is then held). */
 static int run_control_law(const mjModel* m, mjData* d, Vsp* v, mjtNum* st,
-                           const VstRobotMeasurement* meas, double t) {
+                           const VstRobotMeasurement* meas, double t, const double* hold) {
   int n = v->n;
   double* tau = st + ST_HEAD;
   double* sigma = st + ST_HEAD + n;
   for (int i = 0; i < n; i++) {
-    if (v->ref_kind == REF_CTRL) {
+    if (hold) { /* the retract reaction's reference, held */
+      VstReferenceSample r = {hold[i], 0.0, 0.0, 0.0, 0.0};
+      v->samples[i] = r;
+    } else if (v->ref_kind == REF_CTRL) {
       VstReferenceSample r = {d->ctrl[v->act_id[i]], 0.0, 0.0, 0.0, 0.0};
       v->samples[i] = r;
     } else {
@@ -850,7 +878,7 @@ static int observe(Vsp* v, mjtNum* st, const VstRobotMeasurement* meas) {
   int n = v->n;
   if (st[ST_K] <= v->obs_k) {
     vst_observer_reset(v->obs);
-    for (int i = ST_R(n); i < ST_DET(n) + ST_DET_LEN; i++) st[i] = 0.0;
+    for (int i = ST_R(n); i < ST_RETRACT(n) + n; i++) st[i] = 0.0;
   }
   v->obs_k = st[ST_K];
   int32_t fresh = 0;
@@ -873,6 +901,14 @@ static int observe(Vsp* v, mjtNum* st, const VstRobotMeasurement* meas) {
     out[2] = (double)det.joint;
     out[3] = det.sign;
     out[4] = det.residual;
+    /* retract: away from the obstacle along the filtered residual (the core's rule) */
+    const mjtNum* rf = st + ST_RF(n);
+    double scale = 0.0;
+    for (int i = 0; i < n; i++) scale = fmax(scale, fabs(rf[i]));
+    for (int i = 0; i < n; i++) {
+      st[ST_RETRACT(n) + i] =
+          meas->q[i] + (scale > 0.0 ? v->retract_distance * rf[i] / scale : 0.0);
+    }
   }
   return fresh != 0;
 }
@@ -915,7 +951,9 @@ static void run_controller(const mjModel* m, mjData* d, Vsp* v, mjtNum* st) {
       tau[i] = 0.0;
       sigma[i] = v->sigma0[i];
     }
-  } else if (run_control_law(m, d, v, st, &meas, t)) {
+  } else if (run_control_law(m, d, v, st, &meas, t,
+                             reacting && v->reaction == REACT_RETRACT ? st + ST_RETRACT(n)
+                                                                      : NULL)) {
     return; /* failed: the command is held (warned once) */
   }
   if (!reacting) return;

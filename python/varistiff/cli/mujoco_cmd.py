@@ -3,7 +3,7 @@
 export --robot NAME|PATH --out model.xml [...]`` (an MJCF of the robot with a varistiff
 actuator on every joint) and ``varistiff mujoco contact [--robot planar_2r|arm7]
 [--joints J] [--out DIR] [--duration T] [--observer [--observer-gain K] [--threshold
-T|auto] [--band LOW:HIGH] [--reaction none|stiffness|float]] [--json]`` (the contact
+T|auto] [--band LOW:HIGH] [--reaction none|stiffness|float|retract]] [--json]`` (the contact
 scenario: the arm moves through a box under motor PD, state feedback and the modal
 controller at the stiffest and the softest preset, optionally with the plugin's collision
 observer; docs/mujoco.md)."""
@@ -123,9 +123,10 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
         "(Hz; LOW >= 0, 0: no high-pass; HIGH > LOW, inf: no low-pass)",
     )
     c.add_argument(
-        "--reaction", default="none", choices=["none", "stiffness", "float"],
+        "--reaction", default="none", choices=["none", "stiffness", "float", "retract"],
         help="with --observer: the plugin's reaction from the control step after a "
-        "detection (default none; stiffness: the softest presets, float: motor torque g(q))",
+        "detection (default none; stiffness: the softest presets, float: motor torque "
+        "g(q), retract: the reference held 0.1 rad back along the residual)",
     )
     c.add_argument("--json", action="store_true", help="print a JSON object")
     c.set_defaults(func=_contact)

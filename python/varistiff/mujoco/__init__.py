@@ -96,8 +96,9 @@ def observer_state(model, data, instance: int = 0) -> dict:
     residual and the band-passed residual, N m, one per actuator), ``threshold_auto``
     (the core's automatic threshold of the residual so far, N m: read it at the end of a
     collision-free calibration run), and the first detection ``detected`` (bool),
-    ``t_detect`` (s), ``joint`` (0-based), ``sign`` and ``r_detect`` (N m); zeros
-    without an observer."""
+    ``t_detect`` (s), ``joint`` (0-based), ``sign`` and ``r_detect`` (N m), and
+    ``q_retract`` (rad, the retract reaction's held reference, set at the detection);
+    zeros without an observer."""
     adr = int(model.plugin_stateadr[instance])
     n = len(_actuators(model, instance))
     st = data.plugin_state[adr : adr + int(model.plugin_statenum[instance])]
@@ -112,6 +113,7 @@ def observer_state(model, data, instance: int = 0) -> dict:
         "joint": int(det[2]) if det[0] else None,
         "sign": float(det[3]) if det[0] else None,
         "r_detect": float(det[4]) if det[0] else None,
+        "q_retract": st[head + 3 * n + 5 : head + 4 * n + 5].copy(),
     }
 
 

@@ -185,8 +185,8 @@ def run_case(
     observer: a :class:`varistiff.Observer` run by the plugin at the control rate on
     what a robot measures (link q and dq, the spring torque from the measured deflection
     through the element, the robot model's M(q), C and g(q); never MuJoCo's contact
-    forces), with ``reaction`` (none, stiffness, float) from the control step after a
-    detection. A threshold ``"auto"`` is calibrated first: the same case without the
+    forces), with ``reaction`` (none, stiffness, float, retract) from the control step
+    after a detection. A threshold ``"auto"`` is calibrated first: the same case without the
     box, the core's rule on its residual (:func:`calibrate`). The case's ``collision``
     then holds the detection against MuJoCo's first contact (:func:`collision_summary`).
     box: false runs the scenario without its box (a collision-free run)."""

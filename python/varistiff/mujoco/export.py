@@ -263,8 +263,9 @@ def _add_plugin(root: ET.Element, joint_names: Sequence[str], config: dict[str, 
         )
 
 
-#: The reactions the plugin applies (the core's, without retract).
-PLUGIN_REACTIONS = ("none", "stiffness", "float")
+#: The reactions the plugin applies (the core's; retract at the core's default distance
+#: unless the MJCF's ``retract_distance`` says otherwise).
+PLUGIN_REACTIONS = ("none", "stiffness", "float", "retract")
 
 
 def _observer_config(observer: Any, reaction: str, n: int) -> dict[str, str | None]:
@@ -341,8 +342,10 @@ def export_mjcf(
     observer: a :class:`varistiff.Observer` (gain K_O, numeric thresholds, band) run by
     the plugin at the control rate, or None (docs/safety.md, "In MuJoCo"); ``"auto"``
     thresholds need a calibration run, which :mod:`varistiff.mujoco.contact` performs.
-    reaction (with an observer): ``none``, ``stiffness`` (the softest presets) or
-    ``float`` (motor torque g(q) only), from the control step after a detection.
+    reaction (with an observer): ``none``, ``stiffness`` (the softest presets),
+    ``float`` (motor torque g(q) only) or ``retract`` (every link reference held 0.1 rad
+    times r / max abs(r) past the q at detection; a controller other than ``none``), from
+    the control step after a detection.
     obstacles: fixed boxes; floor: a plane at z = -2 m. Writes the file when ``path`` is
     given.
     """

@@ -1,7 +1,7 @@
 //! The robot as a plant advanced one control period at a time by the caller (hardware in
 //! the loop, a controller outside this library, the C ABI): the simulator's integrator and
-//! checks, with the inputs held over the period. No disturbance; allocation-free after
-//! `new`.
+//! checks, with the inputs held over the period, and the scenario's external torques
+//! where set ([`RobotStepper::set_disturbances`]); allocation-free after `new`.
 
 use super::adaptive::RobotSystem;
 use super::control::RobotMeasurement;
@@ -12,7 +12,7 @@ use super::sim::{check_bounds, euler, rk4, stop_mask, RobotScenario, RobotSensor
 use crate::error::{finite, Result, VsaError};
 use crate::sim::adaptive::Dopri5;
 use crate::sim::runner::diverged;
-use crate::sim::{Clock, Integrator, SimConfig};
+use crate::sim::{Clock, ExternalTorque, Integrator, SimConfig};
 
 /// A robot plant with its state; `advance` integrates one period of held inputs.
 #[derive(Clone, Debug)]
@@ -102,6 +102,33 @@ impl RobotStepper {
         self.t = 0.0;
         self.clock = Clock::default();
         Ok(())
+    }
+
+    /// The external torque on each link (one per joint, validated as a scenario's), as
+    /// `simulate_robot`'s scenario applies it: evaluated at the physics stages' times on
+    /// the plant's clock (an impact, a wall). None everywhere by default.
+    pub fn set_disturbances(
+        &mut self,
+        robot: &Robot,
+        disturbances: &[ExternalTorque],
+    ) -> Result<()> {
+        let mut scenario = self.scenario.clone();
+        if disturbances.len() != robot.n() {
+            return Err(VsaError::Invalid {
+                name: "disturbances",
+                value: disturbances.len() as f64,
+                valid: "one external torque per joint",
+            });
+        }
+        scenario.disturbances.copy_from_slice(disturbances);
+        scenario.validate(robot)?;
+        self.scenario = scenario;
+        Ok(())
+    }
+
+    /// The external torques set by [`Self::set_disturbances`], one per joint.
+    pub fn disturbances(&self) -> &[ExternalTorque] {
+        &self.scenario.disturbances
     }
 
     /// What the sensors measure now (the simulator's measurement, with its noise).

@@ -636,3 +636,56 @@ fn adaptive_stepper_matches_a_fine_rk4_stepper() {
     }
     assert!(worst < 1e-8, "{worst}");
 }
+
+#[test]
+fn stepper_with_a_disturbance_matches_simulate_robot() {
+    // an impact on link 2 under the motor PD: the stepped plant applies the scenario's
+    // external torque as the simulator does, so the runs agree to rounding
+    let robot = two_link_robot(ModelKind::Reduced, Dissipation::default());
+    let sigma: Vec<f64> = robot
+        .transmissions()
+        .iter()
+        .map(|p| p.joint().element().sigma_from_fraction(0.5).unwrap())
+        .collect();
+    let mut scenario = RobotScenario::hold(&[0.3, -0.2], &sigma);
+    scenario.disturbances[1] = ExternalTorque::Pulse {
+        amplitude: 5.0,
+        t0: 0.1,
+        duration: 0.02,
+        shape: PulseShape::Smooth,
+    };
+    let config = SimConfig {
+        duration: 0.3,
+        ..SimConfig::default()
+    };
+    let mk = || RobotMotorPd::new(&robot, &[200.0, 200.0], &[5.0, 5.0], &sigma).unwrap();
+    let mut data = RobotData::new(&robot);
+    let r = simulate_robot(&robot, &mut data, &mut mk(), &scenario, &config).unwrap();
+    assert!(r.completed());
+    let mut stepper =
+        super::stepper::RobotStepper::new(&robot, &scenario.initial, &config).unwrap();
+    assert!(stepper
+        .set_disturbances(&robot, &[ExternalTorque::None])
+        .is_err());
+    stepper
+        .set_disturbances(&robot, &scenario.disturbances)
+        .unwrap();
+    let (mut ctrl, mut cmd) = (mk(), RobotCommand::zeros(2));
+    let refs: Vec<_> = scenario.references.iter().map(|r| r.sample(0.0)).collect();
+    let q2 = r.signal("q_2").unwrap();
+    let (mut worst, mut moved) = (0.0f64, 0.0f64);
+    for (k, &q) in q2.iter().enumerate() {
+        worst = worst.max((stepper.state()[3] - q).abs());
+        moved = moved.max((q + 0.2).abs());
+        if k + 1 == q2.len() {
+            break;
+        }
+        let m = stepper.measure(2);
+        ctrl.step(&m, &refs, &mut cmd).unwrap();
+        stepper
+            .advance(&robot, &cmd.tau_theta, &cmd.sigma_d, config.control_dt)
+            .unwrap();
+    }
+    assert!(worst < 1e-12, "{worst}");
+    assert!(moved > 1e-3, "the impact moves the link: {moved}");
+}

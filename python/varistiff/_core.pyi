@@ -7,6 +7,7 @@ import numpy as np
 import numpy.typing as npt
 
 __version__: str
+OBSERVER_DEFAULT_GAIN: float
 
 class Element:
     @staticmethod
@@ -221,9 +222,28 @@ class RobotController:
         control_rate: float | None = None,
         sampling_aware: bool = False,
         delay_steps: int = 0,
+        observer_gain: float | None = None,
+        observer_threshold: list[float] | None = None,
+        observer_band: tuple[float, float] | None = None,
+        reaction: str = "none",
     ) -> None: ...
     @property
     def n(self) -> int: ...
+    @property
+    def has_observer(self) -> bool: ...
+    @property
+    def residual(self) -> list[float] | None: ...
+    @property
+    def residual_filtered(self) -> list[float] | None: ...
+    @property
+    def spring_torque(self) -> list[float] | None: ...
+    @property
+    def observer_threshold(self) -> list[float] | None: ...
+    @property
+    def detection(self) -> tuple[float, int, float, float] | None: ...
+    @property
+    def peak_ratio(self) -> float: ...
+    def auto_threshold(self) -> list[float] | None: ...
     def step(
         self,
         t: float,
@@ -274,6 +294,8 @@ class RobotPlant:
         spring_damping: float = 0.0,
         dissipation: dict[str, Any] | None = None,
         noise: dict[str, Any] | None = None,
+        impact: tuple[int, float, float, float] | None = None,
+        disturbances: list[tuple[int, dict[str, Any]]] | None = None,
     ) -> None: ...
     @property
     def n(self) -> int: ...

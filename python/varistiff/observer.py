@@ -11,6 +11,7 @@ from typing import Any
 
 import numpy as np
 
+from varistiff import _core
 from varistiff.errors import ParameterError
 
 #: The reactions, applied from the control step after a detection.
@@ -18,7 +19,7 @@ REACTIONS = ("none", "stiffness", "float", "retract")
 
 #: The observer gain K_O used when none is given (1/s), the core's
 #: ``ObserverSettings::DEFAULT_GAIN``.
-DEFAULT_GAIN = 50.0
+DEFAULT_GAIN = float(_core.OBSERVER_DEFAULT_GAIN)
 
 
 def _number(x: Any) -> bool:

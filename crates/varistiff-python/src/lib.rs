@@ -23,6 +23,11 @@ mod vector_plant;
 #[pymodule]
 fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
+    // the observer's default K_O (1/s), for varistiff.Observer
+    m.add(
+        "OBSERVER_DEFAULT_GAIN",
+        varistiff_core::observer::ObserverSettings::DEFAULT_GAIN,
+    )?;
     m.add_class::<elastic::PyElement>()?;
     m.add_class::<joint::PyJoint>()?;
     preset::register(m)?;

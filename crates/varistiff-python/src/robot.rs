@@ -299,7 +299,7 @@ impl<C: RobotController> RobotController for ResidualTap<'_, C> {
     }
 }
 
-fn reaction_for(name: &str) -> PyResult<Reaction> {
+pub(crate) fn reaction_for(name: &str) -> PyResult<Reaction> {
     Ok(match name {
         "none" => Reaction::None,
         "stiffness" => Reaction::Stiffness,
@@ -455,37 +455,7 @@ pub fn simulate_robot<'py>(
             };
         }
     }
-    if let Some((joint, amplitude, start, width)) = impact {
-        if joint >= n {
-            return Err(parameter_error(
-                "impact",
-                format!(
-                    "impact joint {} does not exist: valid are 1..{n}",
-                    joint + 1
-                ),
-            ));
-        }
-        scenario.disturbances[joint] = ExternalTorque::Pulse {
-            amplitude,
-            t0: start,
-            duration: width,
-            shape: PulseShape::Smooth,
-        };
-    }
-    for (joint, spec) in disturbances.unwrap_or_default() {
-        if joint >= n || scenario.disturbances[joint] != ExternalTorque::None {
-            return Err(parameter_error(
-                "disturbances",
-                format!(
-                    "disturbance on joint {}: valid are joints 1..{n}, one disturbance each \
-                     (the impact's included)",
-                    joint + 1
-                ),
-            ));
-        }
-        let d = crate::spec::parse::<DisturbanceSpec>(&spec, "disturbance")?;
-        scenario.disturbances[joint] = d.to_torque().py()?;
-    }
+    scenario.disturbances = external_torques(n, impact, disturbances)?;
 
     let defaults = SimConfig::default();
     let mut config = SimConfig {
@@ -638,6 +608,49 @@ pub fn simulate_robot<'py>(
         start,
         streamed,
     )
+}
+
+/// The external torque on each of `n` links of `simulate_robot`'s `impact` ((joint from 0,
+/// peak N m, start s, width s): a smooth pulse) and `disturbances` ((joint from 0, a
+/// disturbance's dict), one per joint at most, the impact's included).
+pub(crate) fn external_torques<'py>(
+    n: usize,
+    impact: Option<(usize, f64, f64, f64)>,
+    disturbances: Option<Vec<(usize, Bound<'py, PyAny>)>>,
+) -> PyResult<Vec<ExternalTorque>> {
+    let mut out = vec![ExternalTorque::None; n];
+    if let Some((joint, amplitude, start, width)) = impact {
+        if joint >= n {
+            return Err(parameter_error(
+                "impact",
+                format!(
+                    "impact joint {} does not exist: valid are 1..{n}",
+                    joint + 1
+                ),
+            ));
+        }
+        out[joint] = ExternalTorque::Pulse {
+            amplitude,
+            t0: start,
+            duration: width,
+            shape: PulseShape::Smooth,
+        };
+    }
+    for (joint, spec) in disturbances.unwrap_or_default() {
+        if joint >= n || out[joint] != ExternalTorque::None {
+            return Err(parameter_error(
+                "disturbances",
+                format!(
+                    "disturbance on joint {}: valid are joints 1..{n}, one disturbance each \
+                     (the impact's included)",
+                    joint + 1
+                ),
+            ));
+        }
+        let d = crate::spec::parse::<DisturbanceSpec>(&spec, "disturbance")?;
+        out[joint] = d.to_torque().py()?;
+    }
+    Ok(out)
 }
 
 /// The observer's thresholds from Python: one for every joint, or one per joint (N m).

@@ -5,18 +5,48 @@
 use numpy::{PyArray1, PyReadonlyArray1};
 use pyo3::prelude::*;
 use varistiff_core::error::positive;
+use varistiff_core::observer::{
+    auto_threshold, BandPass, ObservedController, ObserverSettings, Reaction, ResidualStats,
+};
 use varistiff_core::robot::{RobotCommand, RobotController, RobotDelayed, RobotMeasurement};
 use varistiff_core::sim::{Reference, SimConfig};
 use varistiff_core::ReferenceSample;
 
 use crate::errors::{parameter_error, to_py};
 use crate::joint::PyJoint;
-use crate::robot::{controller_for, parse_design, robot_for, FeedbackOptions};
+use crate::robot::{controller_for, parse_design, reaction_for, robot_for, FeedbackOptions};
+
+type Delayed = RobotDelayed<Box<dyn RobotController + Send + Sync>>;
+
+/// The controller as `simulate_robot` wraps it: delayed, and watched by the momentum
+/// observer when one is given.
+enum Wrapped {
+    Plain(Delayed),
+    Observed(Box<ObservedController<Delayed>>),
+}
+
+impl Wrapped {
+    fn get(&mut self) -> &mut dyn RobotController {
+        match self {
+            Wrapped::Plain(c) => c,
+            Wrapped::Observed(c) => &mut **c,
+        }
+    }
+    fn observed(&self) -> Option<&ObservedController<Delayed>> {
+        match self {
+            Wrapped::Plain(_) => None,
+            Wrapped::Observed(c) => Some(c),
+        }
+    }
+}
 
 /// One robot controller with its reference and command buffers.
 #[pyclass(module = "varistiff._core", name = "RobotController")]
 pub struct PyRobotController {
-    ctrl: Box<dyn RobotController + Send + Sync>,
+    ctrl: Wrapped,
+    /// The filtered residual's RMS and peak since the reset (with an observer), for the
+    /// automatic threshold of a collision-free calibration run.
+    stats: Option<ResidualStats>,
     references: Vec<Reference>,
     samples: Vec<ReferenceSample>,
     cmd: RobotCommand,
@@ -31,11 +61,16 @@ impl PyRobotController {
     /// `sampling_aware`: the scheduled gains designed for the loop sampled at
     /// `control_rate` (Hz, > 0; default the core's), the rate the caller steps at.
     /// `delay_steps`: the torques come out 0..16 steps late, as in `simulate_robot`.
+    /// `observer_gain` (K_O, 1/s, > 0) runs the momentum observer on this robot model at
+    /// every step, as `simulate_robot`'s, with `observer_threshold` (N m, > 0, one per
+    /// joint; infinite: never), `observer_band` ((low_hz, high_hz) or None) and `reaction`
+    /// ("none", "stiffness", "float", "retract"), applied from the step after a detection.
     #[new]
     #[pyo3(signature = (urdf, joints, sigma, q0, controller, *, q1=None, t0=0.0,
         move_duration=1.0, kp=None, kd=None, model=None, gravity=None, feed_forward=None,
         k_tot=None, mech_ratio=None, gravity_compensation=None, design=None,
-        control_rate=None, sampling_aware=false, delay_steps=0))]
+        control_rate=None, sampling_aware=false, delay_steps=0, observer_gain=None,
+        observer_threshold=None, observer_band=None, reaction="none"))]
     #[allow(clippy::too_many_arguments)]
     fn new(
         urdf: &str,
@@ -58,7 +93,12 @@ impl PyRobotController {
         control_rate: Option<f64>,
         sampling_aware: bool,
         delay_steps: usize,
+        observer_gain: Option<f64>,
+        observer_threshold: Option<Vec<f64>>,
+        observer_band: Option<(f64, f64)>,
+        reaction: &str,
     ) -> PyResult<Self> {
+        let reaction = reaction_for(reaction)?;
         let robot = robot_for(urdf, &joints, model, gravity, 0.0)?;
         let n = robot.n();
         for (name, v) in [("sigma", &sigma), ("q0", &q0)] {
@@ -95,10 +135,41 @@ impl PyRobotController {
         };
         let ctrl = controller_for(&robot, controller, &sigma, &q0, (kp, kd), options)?;
         // wrapped as simulate_robot wraps it (with no delay too), so the torques are its own
-        let mut ctrl = RobotDelayed::new(ctrl, n, delay_steps).map_err(to_py)?;
-        ctrl.reset();
+        let delayed = RobotDelayed::new(ctrl, n, delay_steps).map_err(to_py)?;
+        let mut ctrl = match observer_gain {
+            None => {
+                if reaction != Reaction::None {
+                    return Err(parameter_error(
+                        "reaction",
+                        format!("reaction = {:?} needs an observer", reaction.name()),
+                    ));
+                }
+                Wrapped::Plain(delayed)
+            }
+            Some(gain) => {
+                let threshold = observer_threshold.ok_or_else(|| {
+                    parameter_error(
+                        "observer_threshold",
+                        "a stepped observer needs its thresholds (N m, > 0, one per joint)"
+                            .to_string(),
+                    )
+                })?;
+                lengths("observer_threshold", threshold.len(), n)?;
+                let settings = ObserverSettings {
+                    gain: vec![gain; n],
+                    threshold,
+                    band: observer_band.map(|(low_hz, high_hz)| BandPass { low_hz, high_hz }),
+                    reaction,
+                };
+                // no residual log: the caller reads the residual at every step
+                let observed = ObservedController::new(&robot, delayed, &settings, 0);
+                Wrapped::Observed(Box::new(observed.map_err(to_py)?))
+            }
+        };
+        ctrl.get().reset();
         Ok(Self {
-            ctrl: Box::new(ctrl),
+            stats: ctrl.observed().map(|_| ResidualStats::new(n)),
+            ctrl,
             references,
             samples: vec![ReferenceSample::default(); n],
             cmd: RobotCommand::zeros(n),
@@ -165,8 +236,12 @@ impl PyRobotController {
             sigma: sigma.as_slice()?,
         };
         self.ctrl
+            .get()
             .step(&meas, &self.samples, &mut self.cmd)
             .map_err(to_py)?;
+        if let (Some(s), Some(o)) = (self.stats.as_mut(), self.ctrl.observed()) {
+            s.add(o.detector().filtered());
+        }
         Ok(PyArray1::from_slice(py, &self.cmd.tau_theta))
     }
 
@@ -176,9 +251,80 @@ impl PyRobotController {
         self.cmd.sigma_d.clone()
     }
 
-    /// Clears the controller's memory (its scheduler's warm start) for a new run.
+    /// Clears the controller's memory (its scheduler's warm start, the delay line, the
+    /// observer's integral, filters and detection) for a new run.
     fn reset(&mut self) {
-        self.ctrl.reset();
+        self.ctrl.get().reset();
+        if let Some(s) = self.stats.as_mut() {
+            s.clear();
+        }
+    }
+
+    /// The automatic thresholds (N m, one per joint) by the core's rule, max(6 rms, 1.5
+    /// peak, 0.05 N m) of the filtered residual over every step since the reset: step a
+    /// collision-free calibration run (threshold infinite, reaction none), then use these
+    /// for the same motion with contacts, as `simulate`'s "auto" and
+    /// `vst_observer_auto_threshold` do. None without an observer.
+    fn auto_threshold(&self) -> Option<Vec<f64>> {
+        let stats = self.stats.as_ref()?;
+        let mut t = vec![0.0; self.n()];
+        auto_threshold(stats, &mut t);
+        Some(t)
+    }
+
+    /// Whether the momentum observer runs.
+    #[getter]
+    fn has_observer(&self) -> bool {
+        self.ctrl.observed().is_some()
+    }
+
+    /// The observer's residual r at the last step (N m, one per joint), None without one.
+    #[getter]
+    fn residual(&self) -> Option<Vec<f64>> {
+        self.ctrl
+            .observed()
+            .map(|o| o.observer().residual().to_vec())
+    }
+
+    /// The residual after the band-pass at the last step (N m, one per joint; r itself
+    /// without a band-pass), None without an observer.
+    #[getter]
+    fn residual_filtered(&self) -> Option<Vec<f64>> {
+        self.ctrl
+            .observed()
+            .map(|o| o.detector().filtered().to_vec())
+    }
+
+    /// The spring torques tau_J the observer used at the last step (N m, one per joint).
+    #[getter]
+    fn spring_torque(&self) -> Option<Vec<f64>> {
+        self.ctrl
+            .observed()
+            .map(|o| o.observer().spring_torque().to_vec())
+    }
+
+    /// The thresholds (N m, one per joint), None without an observer.
+    #[getter]
+    fn observer_threshold(&self) -> Option<Vec<f64>> {
+        self.ctrl
+            .observed()
+            .map(|o| o.detector().threshold().to_vec())
+    }
+
+    /// The first detection since the reset: (t s, joint from 0, sign +1/-1, filtered
+    /// residual N m), or None.
+    #[getter]
+    fn detection(&self) -> Option<(f64, usize, f64, f64)> {
+        let d = self.ctrl.observed()?.detection()?;
+        Some((d.t, d.joint, d.sign, d.residual))
+    }
+
+    /// The largest |filtered r_i| / threshold_i since the reset (0 without an observer).
+    #[getter]
+    fn peak_ratio(&self) -> f64 {
+        self.ctrl
+            .observed()
+            .map_or(0.0, |o| o.detector().peak_ratio())
     }
 }
 

@@ -106,10 +106,13 @@ pub struct PyRobotPlant {
 impl PyRobotPlant {
     /// The plant of `simulate_robot` for `urdf` with `joints`, at rest at `q0` (rad) with
     /// adjusters at `sigma`; `noise`, `dissipation`: the dicts of `SensorNoise`,
-    /// `Dissipation`.
+    /// `Dissipation`; `impact`, `disturbances`: the external torques on the links, as
+    /// `simulate_robot`'s (an impact (joint from 0, peak N m, start s, width s), a list of
+    /// (joint from 0, a disturbance's dict)).
     #[new]
     #[pyo3(signature = (urdf, joints, sigma, q0, *, model=None, gravity=None,
-        physics_rate=None, integrator=None, spring_damping=0.0, dissipation=None, noise=None))]
+        physics_rate=None, integrator=None, spring_damping=0.0, dissipation=None, noise=None,
+        impact=None, disturbances=None))]
     #[allow(clippy::too_many_arguments)]
     fn new<'py>(
         urdf: &str,
@@ -123,6 +126,8 @@ impl PyRobotPlant {
         spring_damping: f64,
         dissipation: Option<Bound<'py, PyAny>>,
         noise: Option<Bound<'py, PyAny>>,
+        impact: Option<(usize, f64, f64, f64)>,
+        disturbances: Option<Vec<(usize, Bound<'py, PyAny>)>>,
     ) -> PyResult<Self> {
         let (robot, config) = build(&RobotPlantArgs {
             urdf,
@@ -136,7 +141,9 @@ impl PyRobotPlant {
             noise: noise.as_ref(),
         })?;
         let y0 = initial(robot.n(), &q0, &sigma)?;
-        let inner = RobotStepper::new(&robot, &y0, &config).py()?;
+        let mut inner = RobotStepper::new(&robot, &y0, &config).py()?;
+        let torques = crate::robot::external_torques(robot.n(), impact, disturbances)?;
+        inner.set_disturbances(&robot, &torques).py()?;
         Ok(Self { robot, inner })
     }
 

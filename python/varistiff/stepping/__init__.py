@@ -2,8 +2,8 @@
 :class:`VectorPlant` (N copies at once on all cores). See docs/stepping.md."""
 
 from varistiff.stepping.plant import Controller, Plant
-from varistiff.stepping.types import Command, JointState, Measurement, RobotState
+from varistiff.stepping.types import Command, Detection, JointState, Measurement, RobotState
 from varistiff.stepping.vector import VectorPlant
 
-__all__ = ["Command", "Controller", "JointState", "Measurement", "Plant", "RobotState",
+__all__ = ["Command", "Controller", "Detection", "JointState", "Measurement", "Plant", "RobotState",
            "VectorPlant"]

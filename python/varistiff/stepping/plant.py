@@ -18,11 +18,12 @@ import numpy as np
 from varistiff import _core
 from varistiff.errors import ParameterError
 from varistiff.joints import Joint
+from varistiff.observer import Observer, check_reaction
 from varistiff.robot import _RUN, Robot, _vector
 from varistiff.robot import ROBOT_CONTROLLERS as _ROBOT_CONTROLLERS
 from varistiff.simulation import _CONFIG, _KIND, _dt
 from varistiff.stepping.setup import as_system, joint_setup, robot_plant_args
-from varistiff.stepping.types import Command, JointState, Measurement, RobotState
+from varistiff.stepping.types import Command, Detection, JointState, Measurement, RobotState
 
 _INFO = ("theta_d", "tau_d", "kp", "kd", "kt", "ks", "bounds_active")
 
@@ -48,7 +49,10 @@ class Plant:
     ``integrator``, ``noise`` (a :class:`varistiff.SensorNoise`), ``testbed`` (``True`` or a
     :class:`varistiff.TestBed`: the bench's plant); for a robot ``preset``, ``q0`` (rad),
     ``model``, ``physics_rate``, ``control_rate``, ``integrator``, ``spring_damping``,
-    ``dissipation``, ``noise``. ``control_rate`` only sets the default ``duration`` of
+    ``dissipation``, ``noise``, and the external torques ``impact`` ((joint from 1, peak
+    N m, width s), a smooth pulse at ``impact_time`` s) and ``disturbance`` (``{joint from
+    1: a varistiff.Wall, Pulse, ConstantTorque or SineTorque}``), applied as
+    ``simulate``'s. ``control_rate`` only sets the default ``duration`` of
     :meth:`step` (one control period). log: keep the last ``log`` steps (an int >= 1;
     None: no log) in :attr:`log`.
     """
@@ -197,7 +201,22 @@ class Controller:
     (``"step"``/``"hold"``), ``amplitude``, ``q0``, ``q1``, ``t0``, ``move_duration``,
     ``kp``, ``kd``, ``model``, ``feed_forward``, ``k_tot``, ``mech_ratio``,
     ``gravity_compensation``, ``design``, ``control_rate``, ``sampling_aware``,
-    ``delay_steps`` (the torques applied 0..16 control steps late, as in ``simulate``).
+    ``delay_steps`` (the torques applied 0..16 control steps late, as in ``simulate``),
+    ``observer`` and ``reaction`` (below).
+
+    observer (robots; a joint as :func:`varistiff.one_link_robot`): a
+    :class:`varistiff.Observer` with its ``threshold`` given (N m, > 0, one or one per
+    joint, ``math.inf``: never; for ``"auto"`` step a calibration run and read
+    :meth:`auto_threshold`) runs the
+    core's momentum observer at every :meth:`step`, on this controller's model of the
+    robot and on the measurement alone (the spring torque from the measured deflection
+    and adjuster, docs/safety.md), as ``simulate(..., observer=...)`` does: the same
+    measurements give the same residual, detection and commands. Read
+    :attr:`residual`, :attr:`residual_filtered` and :attr:`detection` after a step.
+    reaction: ``"none"``, ``"stiffness"`` (the softest presets), ``"float"`` (motor torque
+    g(q) at the measured q, the motor PD off) or ``"retract"`` (the references moved 0.1
+    rad along the residual, held), applied from the step after the detecting one (that
+    step's command is the controller's own); only with ``observer``.
     """
 
     def __init__(self, system: Any, kind: Any = None, **kw: Any):
@@ -207,6 +226,12 @@ class Controller:
             self._core = _robot_controller(self.system, kind or _RUN["controller"], kw)
             self.n = self.system.n
         else:
+            for name in ("observer", "reaction"):
+                if name in kw:
+                    raise ParameterError(
+                        f"{name} is available for robots: step a joint as the one-link "
+                        "robot, varistiff.one_link_robot(joint, path), as simulate does",
+                        name)
             plant_joint, cj, _ctrl, spec, _dt_ = joint_setup(self.system, kind or _KIND, kw)
             self._core = _core.JointController(
                 plant_joint._core, spec, None if cj is None else cj._core
@@ -214,8 +239,66 @@ class Controller:
             self.n = 1
 
     def reset(self) -> None:
-        """Clears the controller's memory (warm starts, integrators, delays)."""
+        """Clears the controller's memory (warm starts, integrators, delays; the
+        observer's integral, band-pass and detection)."""
         self._core.reset()
+
+    # the observer ------------------------------------------------------------------------
+    @property
+    def has_observer(self) -> bool:
+        """Whether the momentum observer runs (``observer=`` given)."""
+        return self.is_robot and bool(self._core.has_observer)
+
+    @property
+    def residual(self) -> np.ndarray | None:
+        """The observer's residual r at the last step (N m, one per joint; tau_ext through
+        a first-order lag of gain K_O on an exact model), None without an observer."""
+        r = self._core.residual if self.is_robot else None
+        return None if r is None else np.asarray(r)
+
+    @property
+    def residual_filtered(self) -> np.ndarray | None:
+        """The residual the thresholds see at the last step: band-passed where
+        ``Observer(band=...)``, else r (N m, one per joint); None without an observer."""
+        r = self._core.residual_filtered if self.is_robot else None
+        return None if r is None else np.asarray(r)
+
+    @property
+    def spring_torque(self) -> np.ndarray | None:
+        """The spring torques tau_J the observer used at the last step (N m, one per
+        joint, from the measured deflection and adjuster), None without an observer."""
+        r = self._core.spring_torque if self.is_robot else None
+        return None if r is None else np.asarray(r)
+
+    @property
+    def threshold(self) -> np.ndarray | None:
+        """The detection thresholds (N m, one per joint), None without an observer."""
+        r = self._core.observer_threshold if self.is_robot else None
+        return None if r is None else np.asarray(r)
+
+    @property
+    def detection(self) -> Detection | None:
+        """The first :class:`Detection` since the reset (time, joint from 1, sign), or
+        None; the reaction acts from the step after ``detection.t``."""
+        d = self._core.detection if self.is_robot else None
+        return None if d is None else Detection(float(d[0]), int(d[1]) + 1, float(d[2]),
+                                                float(d[3]))
+
+    def auto_threshold(self) -> np.ndarray | None:
+        """The automatic thresholds (N m, one per joint) by the core's rule, max(6 rms,
+        1.5 peak, 0.05 N m) of the (band-passed) residual over every step since the reset
+        (docs/safety.md): step a collision-free calibration run of the motion with
+        ``Observer(threshold=math.inf)`` and ``reaction="none"``, then give these to the
+        controller of the same motion with contacts, as ``simulate``'s ``"auto"`` does
+        (and ``vst_observer_auto_threshold``). None without an observer."""
+        t = self._core.auto_threshold() if self.is_robot else None
+        return None if t is None else np.asarray(t)
+
+    @property
+    def peak_ratio(self) -> float:
+        """The largest |r_i| / threshold_i (band-passed) since the reset (0 without an
+        observer): the margin left before a detection."""
+        return float(self._core.peak_ratio) if self.is_robot else 0.0
 
     def step(self, measurement: Measurement, reference: Any = None) -> Command:
         """The command for the control period starting at ``measurement.t``: for the
@@ -245,7 +328,8 @@ def _robot_controller(robot: Robot, kind: str, kw: dict[str, Any]):
     """``_core.RobotController`` as ``simulate_robot`` builds its controller."""
     valid = ("preset", "reference", "amplitude", "q0", "q1", "t0", "move_duration", "kp",
              "kd", "model", "feed_forward", "k_tot", "mech_ratio", "gravity_compensation",
-             "design", "control_rate", "sampling_aware", "delay_steps")
+             "design", "control_rate", "sampling_aware", "delay_steps", "observer",
+             "reaction")
     unknown = sorted(set(kw) - set(valid))
     if unknown:
         raise ParameterError(
@@ -268,6 +352,19 @@ def _robot_controller(robot: Robot, kind: str, kw: dict[str, Any]):
             f"reference = {reference!r} is unknown for robots: valid are step, hold",
             "reference")
     k_tot, mech = kw.get("k_tot"), kw.get("mech_ratio")
+    observer, reaction = kw.get("observer"), check_reaction(kw.get("reaction", "none"))
+    if observer is not None and not isinstance(observer, Observer):
+        raise ParameterError(f"observer = {observer!r} must be a varistiff.Observer", "observer")
+    if observer is None and reaction != "none":
+        raise ParameterError(f"reaction = {reaction!r} needs an observer", "reaction")
+    threshold = None if observer is None else observer.core_threshold(n)
+    if observer is not None and threshold is None:
+        raise ParameterError(
+            "observer threshold = 'auto' needs a collision-free calibration run: step one "
+            "with Observer(threshold=math.inf) and give its Controller.auto_threshold() "
+            "(N m, > 0, per joint)", "observer.threshold")
+    if isinstance(threshold, float):
+        threshold = [threshold] * n
     return _core.RobotController(
         str(robot.urdf), [j._core for j in robot.joints],
         robot.sigma_from_fraction(kw.get("preset", _RUN["preset"])), start, kind,
@@ -280,6 +377,10 @@ def _robot_controller(robot: Robot, kind: str, kw: dict[str, Any]):
         design=kw.get("design", _RUN["design"]), control_rate=kw.get("control_rate"),
         sampling_aware=bool(kw.get("sampling_aware", _RUN["sampling_aware"])),
         delay_steps=_delay_steps(kw.get("delay_steps", 0)),
+        observer_gain=None if observer is None else float(observer.gain),
+        observer_threshold=threshold,
+        observer_band=None if observer is None else observer.band,
+        reaction=reaction,
     )
 
 

@@ -62,7 +62,8 @@ def joint_setup(joint: Joint, controller: Any, kw: dict[str, Any]):
 
 #: ``simulate_robot``'s keywords that shape a robot's plant.
 ROBOT_PLANT_KEYWORDS = ("preset", "q0", "model", "physics_rate", "integrator",
-                        "spring_damping", "dissipation", "noise", "control_rate")
+                        "spring_damping", "dissipation", "noise", "control_rate", "impact",
+                        "impact_time", "disturbance")
 
 
 def robot_plant_args(robot: Robot, kw: dict[str, Any]) -> dict[str, Any]:
@@ -79,6 +80,7 @@ def robot_plant_args(robot: Robot, kw: dict[str, Any]) -> dict[str, Any]:
     n = robot.n
     q0 = _vector("q0", 0.0 if kw.get("q0") is None else kw["q0"], n)
     dissipation, noise = kw.get("dissipation"), kw.get("noise")
+    impact, disturbance = _external_torques(robot, kw)
     return dict(
         urdf=str(robot.urdf),
         joints=[j._core for j in robot.joints],
@@ -90,4 +92,29 @@ def robot_plant_args(robot: Robot, kw: dict[str, Any]) -> dict[str, Any]:
         spring_damping=float(kw.get("spring_damping", 0.0)),
         dissipation=None if dissipation is None else dissipation.to_dict(),
         noise=None if noise is None else noise.to_dict(),
+        impact=impact,
+        disturbances=disturbance,
     )
+
+
+def _external_torques(robot: Robot, kw: dict[str, Any]):
+    """The core's ``impact`` tuple and ``disturbances`` list of ``simulate(robot, impact=,
+    impact_time=, disturbance=)``, checked as ``simulate`` checks them."""
+    from varistiff.robot import _RUN, _check_model_errors
+
+    n = robot.n
+    impact, disturbance = kw.get("impact"), kw.get("disturbance")
+    _check_model_errors(dict(
+        noise=None, dissipation=None, controller_robot=None, delay_steps=0, observer=None,
+        reaction="none", robot=robot, disturbance=disturbance, impact=impact))
+    core_impact = None
+    if impact is not None:
+        link, torque, width = impact
+        if not 1 <= int(link) <= n:
+            raise ParameterError(f"impact joint {link} does not exist: valid are 1..{n}",
+                                 "impact")
+        core_impact = (int(link) - 1, float(torque),
+                       float(kw.get("impact_time", _RUN["impact_time"])), float(width))
+    dists = None if not disturbance else [
+        (int(j) - 1, d.to_dict()) for j, d in sorted(disturbance.items())]
+    return core_impact, dists

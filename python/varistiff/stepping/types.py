@@ -96,3 +96,17 @@ class Command:
     tau_theta: Any
     sigma_d: Any
     info: dict[str, float] | None = None
+
+
+@dataclass(frozen=True)
+class Detection:
+    """A collision detected by a stepped controller's observer: the time ``t`` (s) of the
+    first measurement whose |r_i| (band-passed where set) exceeds its threshold, the
+    ``joint`` (counted from 1, as ``simulate``'s ``params["collision"]["joint"]``) whose
+    |r_i| / threshold_i is largest then, the ``sign`` (+1 or -1) of its residual and that
+    ``residual`` (N m). The reaction applies from the next control step."""
+
+    t: float
+    joint: int
+    sign: float
+    residual: float

@@ -49,6 +49,11 @@ class VectorPlant:
         presets = self._presets(preset, count)
         if self.is_robot:
             self.control_dt = _dt("control_rate", kw.get("control_rate"), _CONFIG["control_dt"])
+            for name in ("impact", "impact_time", "disturbance"):
+                if name in kw:
+                    raise ParameterError(
+                        f"{name} is available on a single robot Plant, not a VectorPlant",
+                        name)
             first = robot_plant_args(systems[0], dict(kw, preset=presets[0]))
             urdf = first["urdf"]
             joints, sigma, q0 = [], [], []
@@ -60,7 +65,8 @@ class VectorPlant:
                 sigma.append(a["sigma"])
                 q0.append(a["q0"])
             shared = {k: v for k, v in first.items() if k not in ("urdf", "joints", "sigma",
-                                                                   "q0")}
+                                                                   "q0", "impact",
+                                                                   "disturbances")}
             self._core = _core.VectorPlant.robots(urdf, joints, sigma, q0, threads=threads,
                                                   **shared)
             self.n = systems[0].n

@@ -218,3 +218,9 @@ def test_stepped_calibration_gives_simulates_auto_thresholds():
     assert np.all(ctrl.auto_threshold() == 0.05)  # nothing seen since the reset: the floor
     with pytest.raises(ParameterError, match="single robot Plant"):
         vs.VectorPlant(arm, 2, impact=(1, 1.0, 0.01))
+    # the observer integrates over time: a measurement must come after the last one
+    ctrl = vs.Controller(arm, "pd", observer=vs.Observer(threshold=1.0))
+    m = vs.Plant(arm).measure()
+    ctrl.step(m)
+    with pytest.raises(ParameterError, match="must increase"):
+        ctrl.step(m)

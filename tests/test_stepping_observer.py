@@ -224,3 +224,16 @@ def test_stepped_calibration_gives_simulates_auto_thresholds():
     ctrl.step(m)
     with pytest.raises(ParameterError, match="must increase"):
         ctrl.step(m)
+
+
+def test_stepped_band_pass_equals_simulates():
+    """Observer(band=...): the stepped filtered residual is simulate's r_bp_i."""
+    arm, kind, plant_kw, ctrl_kw = _planar()
+    obs = vs.Observer(threshold=2.0, band=(2.0, 40.0))
+    res = _simulated(arm, kind, plant_kw, ctrl_kw, obs, "stiffness", 0.45)
+    got, ctrl = _step(arm, kind, plant_kw, ctrl_kw, 450, observer=obs, reaction="stiffness")
+    for i in range(arm.n):
+        bp = np.asarray(res[f"r_bp_{i + 1}"])
+        assert np.max(np.abs(got["r_f"][:, i] - bp)) <= TOL * max(1.0, np.max(np.abs(bp)))
+        assert np.max(np.abs(got["r_f"][:, i] - got["r"][:, i])) > 0.1 * np.max(np.abs(bp))
+    assert ctrl.detection.t == res.params["collision"]["t_detect"]

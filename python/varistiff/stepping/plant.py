@@ -215,8 +215,9 @@ class Controller:
     :attr:`residual`, :attr:`residual_filtered` and :attr:`detection` after a step.
     reaction: ``"none"``, ``"stiffness"`` (the softest presets), ``"float"`` (motor torque
     g(q) at the measured q, the motor PD off) or ``"retract"`` (the references moved 0.1
-    rad along the residual, held), applied from the step after the detecting one (that
-    step's command is the controller's own); only with ``observer``.
+    rad along the residual, held; it replaces a ``reference`` given to :meth:`step`),
+    applied from the step after the detecting one (that step's command is the
+    controller's own); only with ``observer``. The measurements must come in time order.
     """
 
     def __init__(self, system: Any, kind: Any = None, **kw: Any):

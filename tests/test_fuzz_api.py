@@ -14,8 +14,6 @@ from hypothesis import strategies as st
 from varistiff.control import GainBounds, Scheduler
 from varistiff.presets import preset, stiffness_range
 
-from .conftest import run_cli
-
 ANY = st.floats(allow_nan=True, allow_infinity=True)
 WIDE = st.one_of(ANY, st.floats(-1e6, 1e6), st.sampled_from([0.0, -0.0, 1e-300, -1e-300, 1e300]))
 
@@ -129,11 +127,14 @@ def test_cli_never_prints_a_traceback(cmd, a, b):
         args = ["preset", "--joint", "qa_joint", "--torque", a, "--stiffness", b]
     else:
         args = ["gains", "--joint", "vs_joint", "--preset", a, "--torque", b]
-    out = run_cli(*args)
-    assert out.returncode in (0, 2), out.stderr
-    assert "Traceback" not in out.stderr
-    if out.returncode == 2:
-        assert len(out.stderr.strip().splitlines()) == 1, out.stderr
+    # in-process (the CLI's main prints what a user sees; the subprocess start cost 0.5 s
+    # per example): the timer only guards against a hang
+    rc, err, fired = _run_main(args, 60.0)
+    assert not fired, args
+    assert rc in (0, 2), err
+    assert "Traceback" not in err
+    if rc == 2:
+        assert len(err.strip().splitlines()) == 1, err
 
 
 # --- every sub-command, every option, arbitrary values (issue 18) ---------------------------
@@ -320,7 +321,11 @@ def _without_unraisable(err: str) -> str:
 
 _IN_SUBPROCESS = {"bench", "reproduce"}  # long by design; their imports must not be cut
 _EXAMPLES = {
-    "bench": 5, "reproduce": 5, "simulate": 100, "robustness": 40, "optimize": 10,
+    "bench": 5,
+    "reproduce": 5,
+    "simulate": 100,
+    "robustness": 40,
+    "optimize": 10,
     "mujoco": 10,  # contact runs MuJoCo for seconds: each example ends at its time box
 }
 

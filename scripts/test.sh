@@ -5,7 +5,10 @@
 #
 # The Rust code is compiled once per profile: one interpreter for every build (PYO3_PYTHON:
 # pyo3's build script, and so everything above it, is not rerun between the editable install
-# and the wheel), core and C ABI tests in one cargo invocation. Work that leaves a core idle
+# and the wheel), core and C ABI tests in one cargo invocation, and one feature set for the
+# core's dependencies in every build (crates/varistiff-core/Cargo.toml), so that the tests,
+# the extension, the C ABI and the plugin link one compiled core. The integration tests are
+# one binary per crate (tests/suite.rs). Work that leaves a core idle
 # runs beside work that does not: pip installs the dependencies (disk, one core) while cargo
 # compiles the tests; the wheel's venv and the C examples under valgrind run while cargo runs
 # its tests (their long property tests use one core). Each phase prints its time, background

@@ -43,12 +43,7 @@ pub const LINEAR_STIFFNESS_TOL: f64 = 1e-9;
 pub fn solve_preset(element: &ElasticElement, tau_d: f64, k_d: f64) -> Result<Preset> {
     finite("tau_d", tau_d)?;
     positive("k_d", k_d)?;
-    let infeasible = |k_min: f64, k_max: f64| VsaError::InfeasibleStiffness {
-        torque: tau_d,
-        stiffness: k_d,
-        k_min,
-        k_max,
-    };
+    let infeasible = |k_min, k_max| infeasible_stiffness(tau_d, k_d, k_min, k_max);
     let (lo, hi) = element.sigma_range();
     match element {
         ElasticElement::Linear(e) => {
@@ -78,7 +73,7 @@ pub fn solve_preset(element: &ElasticElement, tau_d: f64, k_d: f64) -> Result<Pr
             let phi = deflection_unchecked(element, tau_d, sigma)?;
             Ok(Preset { sigma, phi })
         }
-        _ => generic(element, tau_d, k_d, infeasible),
+        _ => from_scan(element, &scan(element, tau_d)?, tau_d, k_d),
     }
 }
 
@@ -107,13 +102,16 @@ pub(crate) fn solve_preset_in_range(
     let (k_min, k_max) = sc.k_range();
     let k_d = pick(k_min, k_max)?;
     positive("k_d", k_d)?;
-    let infeasible = |k_min: f64, k_max: f64| VsaError::InfeasibleStiffness {
+    from_scan(element, &sc, tau_d, k_d)
+}
+
+fn infeasible_stiffness(tau_d: f64, k_d: f64, k_min: f64, k_max: f64) -> VsaError {
+    VsaError::InfeasibleStiffness {
         torque: tau_d,
         stiffness: k_d,
         k_min,
         k_max,
-    };
-    from_scan(element, &sc, tau_d, k_d, infeasible)
+    }
 }
 
 fn infeasible_torque(element: &ElasticElement, tau_d: f64) -> VsaError {
@@ -125,23 +123,8 @@ fn infeasible_torque(element: &ElasticElement, tau_d: f64) -> VsaError {
     }
 }
 
-fn generic(
-    element: &ElasticElement,
-    tau_d: f64,
-    k_d: f64,
-    infeasible: impl Fn(f64, f64) -> VsaError,
-) -> Result<Preset> {
-    let sc = scan(element, tau_d)?;
-    from_scan(element, &sc, tau_d, k_d, infeasible)
-}
-
-fn from_scan(
-    element: &ElasticElement,
-    sc: &Scan,
-    tau_d: f64,
-    k_d: f64,
-    infeasible: impl Fn(f64, f64) -> VsaError,
-) -> Result<Preset> {
+/// The generic solve on a scan of the sigma range at `tau_d`.
+fn from_scan(element: &ElasticElement, sc: &Scan, tau_d: f64, k_d: f64) -> Result<Preset> {
     let nodes = sc.nodes();
     if nodes.is_empty() {
         return Err(infeasible_torque(element, tau_d));
@@ -149,7 +132,7 @@ fn from_scan(
     let (k_min, k_max) = sc.k_range();
     let tol = EDGE_TOL * k_max.abs();
     if k_d < k_min - tol || k_d > k_max + tol {
-        return Err(infeasible(k_min, k_max));
+        return Err(infeasible_stiffness(tau_d, k_d, k_min, k_max));
     }
     let (lo, hi) = element.sigma_range();
     let xtol = 1e-15 * (hi - lo).max(lo.abs()).max(hi.abs());

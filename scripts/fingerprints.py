@@ -46,6 +46,9 @@ def fingerprints() -> dict[str, str]:
 
 
 def main(argv: list[str]) -> int:
+    if len(argv) != 3 or argv[1] not in ("write", "check"):
+        print("usage: python scripts/fingerprints.py write|check FILE", file=sys.stderr)
+        return 2
     mode, path = argv[1], argv[2]
     got = fingerprints()
     if mode == "write":

@@ -13,7 +13,7 @@ casadi = pytest.importorskip("casadi")
 
 from varistiff import ElasticElement  # noqa: E402
 from varistiff.cli import main  # noqa: E402
-from varistiff.errors import InfeasibleError, ParameterError  # noqa: E402
+from varistiff.errors import ConvergenceError, InfeasibleError, ParameterError  # noqa: E402
 from varistiff.joints import builtin_joints, joint  # noqa: E402
 from varistiff.optimal import commands  # noqa: E402
 from varistiff.optimal.elements import spring_function  # noqa: E402
@@ -252,8 +252,28 @@ def test_bad_input_exits_2_with_one_line(capsys, tmp_path):
     err = _cli_error(capsys, [*base, "--release-angle", "50"])
     assert "infeasible" in err
     assert capsys.readouterr().out == ""  # no result printed
-    with pytest.raises(InfeasibleError):
+    with pytest.raises(InfeasibleError, match="Infeasible_Problem_Detected"):
         ThrowProblem(joint("qa_joint"), intervals=10, release_angle=50.0).solve("variable")
     with pytest.raises(ParameterError):
         ThrowProblem(joint("qa_joint"), horizon=0.0)
 
+
+
+def test_iteration_limit_is_a_convergence_error(capsys):
+    """IPOPT stopped by its iteration limit proves nothing about feasibility: a
+    ConvergenceError naming the status and the iterations (one per start), not an
+    InfeasibleError; from the CLI exit 2 and one line, no result."""
+    p = ThrowProblem(joint("qa_joint"), intervals=10, solver_options={"ipopt.max_iter": 1})
+    with pytest.raises(ConvergenceError) as info:
+        p.solve("variable", max_guesses=1)
+    err = info.value
+    assert not isinstance(err, InfeasibleError)
+    assert err.status == "Maximum_Iterations_Exceeded"
+    assert err.iterations == 1
+    assert "Maximum_Iterations_Exceeded" in str(err) and "1 IPOPT iterations" in str(err)
+    base = ["optimize", "throw", "--joint", "qa_joint", "--intervals", "10", "--json"]
+    line = _cli_error(capsys, [*base, "--max-iter", "1"])
+    assert "did not converge" in line and "Maximum_Iterations_Exceeded" in line
+    assert "infeasible" not in line
+    assert capsys.readouterr().out == ""
+    assert "max-iter" in _cli_error(capsys, [*base, "--max-iter", "0"])

@@ -39,7 +39,28 @@ class InfeasibleError(VaristiffError):
 
 
 class ConvergenceError(VaristiffError):
-    """A numerical iteration did not converge within its budget."""
+    """A numerical iteration did not converge within its budget.
+
+    For an external solver (the throw's IPOPT), ``status`` is its return status (e.g.
+    ``"Maximum_Iterations_Exceeded"``) and ``iterations`` the iterations it took (over all
+    starts); both None for the core's own iterations. ``value`` is the smallest constraint
+    violation reached, where there is one.
+    """
+
+    def __init__(
+        self,
+        message: str,
+        parameter: str | None = None,
+        value: float | None = None,
+        valid_min: float | None = None,
+        valid_max: float | None = None,
+        *,
+        status: str | None = None,
+        iterations: int | None = None,
+    ) -> None:
+        super().__init__(message, parameter, value, valid_min, valid_max)
+        self.status = status
+        self.iterations = iterations
 
 
 class SimulationError(VaristiffError):

@@ -16,7 +16,7 @@ import numpy as np
 from varistiff.errors import ParameterError
 from varistiff.joints import joint as resolve_joint
 from varistiff.optimal import commands
-from varistiff.optimal.throw import MODELS, OBJECTIVES, ThrowProblem, stiffness_profile
+from varistiff.optimal.throw import MAX_ITER, MODELS, OBJECTIVES, ThrowProblem, stiffness_profile
 from varistiff.optimal.throw import preset_fraction as _fraction
 from varistiff.robot import robot
 
@@ -72,6 +72,9 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     t.add_argument("--deflection-margin", type=finite_float("--deflection-margin"),
                    default=None, help="keep |phi| <= (1 - margin) phi_max (default 0 for a "
                    "joint, 0.005 for a robot: the plant's end stop sits at phi_max)")
+    t.add_argument("--max-iter", type=int, default=None,
+                   help=f"IPOPT's iteration limit per start (>= 1, default {MAX_ITER}); a "
+                   "solve that reaches it is not converged: exit 2")
     t.add_argument("--json", action="store_true", help="print the result as JSON")
     t.add_argument("--out", default=None, help="output directory (commands, trajectory, plot)")
     t.add_argument("--no-plot", action="store_true", help="skip the plot")
@@ -95,11 +98,16 @@ def _problem(args: argparse.Namespace) -> ThrowProblem:
     if args.horizon <= 0.0:
         raise ParameterError(f"--horizon = {args.horizon} must be > 0 (s)", "--horizon",
                              args.horizon, 0.0)
+    if args.max_iter is not None and args.max_iter < 1:
+        raise ParameterError(f"--max-iter = {args.max_iter} must be >= 1", "--max-iter",
+                             args.max_iter, 1)
     limits = {"tau_theta_max": args.tau_max, "dtheta_max": args.dtheta_max,
               "dsigma_max": args.dsigma_max}
     common = dict(horizon=args.horizon, intervals=args.intervals, model=args.model,
                   objective=args.objective, limits=limits, release_angle=args.release_angle,
-                  deflection_margin=args.deflection_margin)
+                  deflection_margin=args.deflection_margin,
+                  solver_options=None if args.max_iter is None else
+                  {"ipopt.max_iter": args.max_iter})
     if args.robot is None:
         for opt in ("joints", "link", "direction", "ground", "q0", "tip"):
             if getattr(args, opt) is not None:

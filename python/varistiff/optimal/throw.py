@@ -59,7 +59,12 @@ MODELS = ("reduced", "full")
 MAX_SUBSTEP = 2e-3
 #: A solution is converged when IPOPT succeeds and no constraint is violated by more.
 FEASIBILITY_TOL = 1e-6
+#: IPOPT's iteration limit per start (``solver_options={"ipopt.max_iter": K}``, ``--max-iter``).
+MAX_ITER = 1000
 LIMIT_KEYS = ("tau_theta_max", "dtheta_max", "dsigma_max")
+#: IPOPT's return status for a (locally) proven infeasible problem: the only one that makes
+#: an unsolved throw an :class:`InfeasibleError` (others are a :class:`ConvergenceError`).
+INFEASIBLE_STATUS = "Infeasible_Problem_Detected"
 
 
 @dataclass
@@ -640,7 +645,7 @@ class ThrowProblem:
             # a start whose rollout leaves an element's domain evaluates to NaN once: IPOPT
             # backs off; the warning would break the CLI's one line on stderr
             "show_eval_warnings": False,
-            "ipopt.max_iter": 1000,
+            "ipopt.max_iter": MAX_ITER,
             "ipopt.tol": 1e-8,
             "ipopt.mu_strategy": "adaptive",
             "ipopt.constr_viol_tol": 1e-9,
@@ -774,9 +779,12 @@ class ThrowProblem:
               guesses: bool = True, max_guesses: int | None = None) -> Solution:
         """Solves ``kind`` ("variable", "fixed" or "rigid") from several starts and returns
         the best converged solution. ``max_guesses``: use only the first so many of the
-        built-in starts (>= 1; None: all). Raises :class:`InfeasibleError` when no start
-        finds a feasible point, :class:`ConvergenceError` when feasible starts do not
-        converge."""
+        built-in starts (>= 1; None: all). When no start converges: raises
+        :class:`InfeasibleError` when IPOPT detected an infeasible problem
+        (``Infeasible_Problem_Detected``) and no start found a feasible point, else
+        :class:`ConvergenceError` (its ``status``: IPOPT's return status of the start
+        closest to feasible, ``iterations``: IPOPT's iterations over all starts; e.g. an
+        iteration limit ``ipopt.max_iter`` reached)."""
         if kind not in ("variable", "fixed", "rigid"):
             raise ParameterError(f"kind = {kind!r} is unknown", "kind")
         if max_guesses is not None and (isinstance(max_guesses, bool) or int(max_guesses) < 1):
@@ -809,22 +817,37 @@ class ThrowProblem:
         if conv_runs:
             best = max(conv_runs, key=lambda c: c[1])
         else:
-            best = min(tried, key=lambda c: c[2])
-            if best[2] > FEASIBILITY_TOL:
-                raise InfeasibleError(
-                    f"the throw problem ({kind}) is infeasible: no start found a feasible point "
-                    f"(smallest constraint violation {best[2]:.3g}, IPOPT: {best[3]})",
-                    "limits", best[2],
-                )
-            raise ConvergenceError(
-                f"the {kind} throw problem did not converge from any start (IPOPT: {best[3]})",
-                kind,
-            )
+            self._raise_unsolved(kind, tried, iters)
         conv, value, viol, status, w, _ = best
         nx, nu = s["nx"], s["nu"]
         X = w[: nx * (N + 1)].reshape((nx, N + 1), order="F")
         U = w[nx * (N + 1):].reshape((nu, N), order="F")
         return self._physical(kind, X, U, conv, viol, status, len(starts), ok, elapsed, iters)
+
+    @staticmethod
+    def _raise_unsolved(kind: str, tried: list[tuple], iters: int) -> None:
+        """No start converged: an :class:`InfeasibleError` when IPOPT proved (locally) that
+        no feasible point is near (``Infeasible_Problem_Detected``) and no start found one,
+        else a :class:`ConvergenceError` naming IPOPT's statuses and the iterations (an
+        iteration limit, a restoration failure or an invalid number prove nothing)."""
+        best = min(tried, key=lambda c: c[2])  # the start closest to feasible
+        statuses = sorted({c[3] for c in tried})
+        feasible = best[2] <= FEASIBILITY_TOL
+        if not feasible and INFEASIBLE_STATUS in statuses:
+            raise InfeasibleError(
+                f"the throw problem ({kind}) is infeasible: IPOPT detected an infeasible "
+                f"problem and no start found a feasible point (smallest constraint violation "
+                f"{best[2]:.3g}; IPOPT: {', '.join(statuses)})",
+                "limits", best[2],
+            )
+        where = ("a feasible point was found" if feasible else
+                 f"smallest constraint violation {best[2]:.3g}")
+        raise ConvergenceError(
+            f"the {kind} throw problem did not converge from any of {len(tried)} start(s) "
+            f"in {iters} IPOPT iterations (IPOPT: {', '.join(statuses)}; {where}): "
+            "not a result; raise the iteration limit or give a better start",
+            kind, best[2], status=best[3], iterations=iters,
+        )
 
     def _physical(self, kind, X, U, conv, viol, status, starts, ok, elapsed, iters) -> Solution:
         N, n = self.intervals, self.n

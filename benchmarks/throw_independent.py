@@ -3,7 +3,7 @@ CasADi model written without our derivatives: our solve at least as fast, and th
 optimum within 1 %"; docs/optimal-control.md, "An independent model").
 
     python -m benchmarks.throw_independent [--system qa_joint|planar_2r] [--intervals N]
-        [--substeps M] [--json F]
+        [--substeps M] [--no-cross] [--json F]
 
 The independent model is written here by hand from the joint's and the URDF's parameters,
 without ``varistiff.optimal`` (neither its element laws ``elements.py`` nor its link
@@ -27,7 +27,8 @@ the adjuster law, the start at rest with free presets; planar_2r: the adjuster b
 |sigma_d - sigma| <= dsigma_max T_a at the nodes and the 0.5 % deflection margin), in
 physical units, written as one SX graph (CasADi's AD for the derivatives, IPOPT with the
 same options). Both solves start from the same point: ``ThrowProblem``'s first start.
-Reports both optima, their relative difference and the solve times (wall and CPU).
+Reports both optima, their relative difference and the solve times (wall and CPU), and
+per IPOPT iteration the CPU and IPOPT's time in the Hessian and the constraint Jacobian.
 """
 
 from __future__ import annotations
@@ -194,6 +195,7 @@ class Independent:
         r = self.solver(x0=w0, lbx=self.lbx, ubx=self.ubx, lbg=self.lbg, ubg=self.ubg)
         wall, cpu = time.perf_counter() - t0, time.process_time() - c0
         st = self.solver.stats()
+        self.last_stats = st
         w = np.asarray(r["x"]).ravel()
         g = np.asarray(r["g"]).ravel()
         viol = max(np.maximum(self.lbx - w, 0).max(), np.maximum(w - self.ubx, 0).max(),
@@ -204,7 +206,17 @@ class Independent:
         return {"value": float(self.value(w)), "converged": bool(st["success"]),
                 "status": st["return_status"], "iterations": int(st["iter_count"]),
                 "max_violation": float(viol), "wall_s": wall, "cpu_s": cpu,
+                **per_iteration(st, cpu),
                 "sigma_start": X[2 * self.n:3 * self.n, 0].tolist(), "x": X, "u": U}
+
+
+def per_iteration(st: dict, cpu: float) -> dict:
+    """CPU per IPOPT iteration and IPOPT's CPU in the Hessian and the constraint Jacobian
+    per iteration (ms), from the solver's statistics."""
+    it = max(int(st.get("iter_count", 0)), 1)
+    return {"cpu_ms_per_iteration": 1e3 * cpu / it,
+            "hess_ms_per_iteration": 1e3 * st.get("t_proc_nlp_hess_l", math.nan) / it,
+            "jac_g_ms_per_iteration": 1e3 * st.get("t_proc_nlp_jac_g", math.nan) / it}
 
 
 def ours(system: str, intervals: int, substeps: int, horizon: float = 0.4):
@@ -249,6 +261,7 @@ def compare(system: str, intervals: int, substeps: int | None = None,
     w0, c0 = time.perf_counter(), time.process_time()
     mine = p.solve("variable", max_guesses=1)
     ours_wall, ours_cpu = time.perf_counter() - w0, time.process_time() - c0
+    ours_stats = p._solver("variable")["solver"].stats()
     ind = Independent(system, intervals, p.substeps, p.horizon, scaled)
     other = ind.solve(*first_start(p))
     crossed = {}
@@ -266,6 +279,7 @@ def compare(system: str, intervals: int, substeps: int | None = None,
         "ours": {"value": mine.value, "converged": mine.converged,
                  "iterations": mine.iterations, "max_violation": mine.max_violation,
                  "wall_s": ours_wall, "cpu_s": ours_cpu, "build_wall_s": build_ours,
+                 **per_iteration(ours_stats, ours_cpu),
                  "sigma_start": mine.sigma_start.tolist()},
         "independent": dict(other, build_wall_s=ind.build_time, scaled=scaled),
         "relative_difference": (mine.value - other["value"]) / abs(other["value"]),
@@ -282,8 +296,10 @@ def main() -> None:
     ap.add_argument("--json", default=None)
     ap.add_argument("--unscaled", action="store_true",
                     help="the independent model's unknowns in physical units")
+    ap.add_argument("--no-cross", action="store_true",
+                    help="skip the solves of each model from the other's optimum")
     a = ap.parse_args()
-    out = compare(a.system, a.intervals, a.substeps, not a.unscaled)
+    out = compare(a.system, a.intervals, a.substeps, not a.unscaled, cross=not a.no_cross)
     text = json.dumps(out, indent=2)
     print(text)
     if a.json:

@@ -282,63 +282,191 @@ class UrdfChain:
         return p + r @ ca.DM(pos)
 
     # ------------------------------------------------------------------ dynamics
-    def rnea(self, ca: Any, q: Any, dq: Any, ddq: Any, gravity: bool = True) -> Any:
-        """Inverse dynamics tau = M(q) ddq + h(q, dq) (N m), h with gravity when
-        ``gravity``: Newton-Euler in world coordinates, moments about each joint origin."""
-        fr = self.frames(ca, q)
+    # The dynamics in body coordinates (each body's vectors in its own joint frame), with
+    # numbers kept as Python floats: a zero or a unit factor (an axis along a coordinate
+    # axis, a centre of mass on one, a diagonal inertia, a body at rest in M(q)'s columns)
+    # emits no operation, and M(q) depends on the relative angles only. On planar_2r this
+    # is about half the world-coordinate recursion's instructions.
+    def _joint_rotation(self, ca: Any, i: int, angle: Any) -> list[list[Any]]:
+        """^pR_i: body i's axes in its parent's frame, the fixed placement times the
+        rotation by ``angle`` about the unit axis, as a 3 x 3 list (floats where constant):
+        R = c (I - a a') + s [a]x + a a'."""
+        a = self.bodies[i].axis
+        c, sn = ca.cos(angle), ca.sin(angle)
+        k = np.array([[0.0, -a[2], a[1]], [a[2], 0.0, -a[0]], [-a[1], a[0], 0.0]])
+        aa = np.outer(a, a)
+        rj = [[_add(_add(_mul(float(np.eye(3)[r, col] - aa[r, col]), c),
+                         _mul(float(k[r, col]), sn)), float(aa[r, col]))
+               for col in range(3)] for r in range(3)]
+        return _matmat(self.bodies[i].rot, rj)
+
+    def _recursion(self, ca: Any, rots: list[Any], dq: list[Any], ddq: list[Any],
+                   gravity: bool, want: list[int] | None = None) -> list[Any]:
+        """Newton-Euler in body coordinates: joint torques (moments about each joint's
+        axis at its origin) for the rotations ``rots`` (^pR_i), speeds and accelerations
+        (lists, floats where constant); only the joints in ``want`` (default all)."""
         n = self.n
-        g = ca.DM(self.gravity if gravity else np.zeros(3))
-        w, dw, ao, axes = [], [], [], []
-        force, moment = [None] * n, [None] * n
+        w: list[Any] = [None] * n
+        dw: list[Any] = [None] * n
+        ao: list[Any] = [None] * n
+        f: list[Any] = [None] * n
+        m: list[Any] = [None] * n
+        g0 = [-float(x) for x in self.gravity] if gravity else [0.0, 0.0, 0.0]
         for i, b in enumerate(self.bodies):
-            r, o = fr[i]
-            a = r @ ca.DM(b.axis)  # the axis is unmoved by its own rotation
+            e = _transpose(rots[i])  # parent frame -> body i
             if b.parent is None:
-                wp, dwp, aop, op = ca.DM.zeros(3), ca.DM.zeros(3), -g, ca.DM.zeros(3)
+                wp, dwp, aop = [0.0] * 3, [0.0] * 3, g0
             else:
-                wp, dwp, aop, op = w[b.parent], dw[b.parent], ao[b.parent], fr[b.parent][1]
-            wi = wp + a * dq[i]
-            dwi = dwp + a * ddq[i] + ca.cross(wp, a * dq[i])
-            rr = o - op
-            aoi = aop + ca.cross(dwp, rr) + ca.cross(wp, ca.cross(wp, rr))
-            rc = r @ ca.DM(b.com)
-            ac = aoi + ca.cross(dwi, rc) + ca.cross(wi, ca.cross(wi, rc))
-            inr = r @ ca.DM(b.inertia) @ r.T
-            f = b.mass * ac
-            m = inr @ dwi + ca.cross(wi, inr @ wi) + ca.cross(rc, f)
-            w.append(wi)
-            dw.append(dwi)
-            ao.append(aoi)
-            axes.append(a)
-            force[i], moment[i] = f, m
-        tau = [None] * n
+                wp, dwp, aop = w[b.parent], dw[b.parent], ao[b.parent]
+            ax = [float(x) for x in b.axis]
+            pos = [float(x) for x in b.pos]
+            wpi = _matvec(e, wp)
+            wi = _vadd(wpi, _vscale(dq[i], ax))
+            dwi = _vadd(_vadd(_matvec(e, dwp), _vscale(ddq[i], ax)),
+                        _cross(wpi, _vscale(dq[i], ax)))
+            aoi = _matvec(e, _vadd(aop, _vadd(_cross(dwp, pos), _cross(wp, _cross(wp, pos)))))
+            c = [float(x) for x in b.com]
+            inr = [[float(x) for x in row] for row in b.inertia]
+            ac = _vadd(aoi, _vadd(_cross(dwi, c), _cross(wi, _cross(wi, c))))
+            fi = _vscale(b.mass, ac)
+            mi = _vadd(_vadd(_matvec(inr, dwi), _cross(wi, _matvec(inr, wi))), _cross(c, fi))
+            w[i], dw[i], ao[i], f[i], m[i] = wi, dwi, aoi, fi, mi
+        tau: list[Any] = [0.0] * n
+        want_set = set(range(n)) if want is None else set(want)
         for i in reversed(range(n)):
-            tau[i] = ca.dot(axes[i], moment[i])
+            if i in want_set:
+                tau[i] = _dot([float(x) for x in self.bodies[i].axis], m[i])
             p = self.bodies[i].parent
             if p is not None:
-                force[p] = force[p] + force[i]
-                moment[p] = moment[p] + moment[i] + ca.cross(fr[i][1] - fr[p][1], force[i])
+                r = rots[i]  # body i -> parent
+                fp = _matvec(r, f[i])
+                pos = [float(x) for x in self.bodies[i].pos]
+                f[p] = _vadd(f[p], fp)
+                m[p] = _vadd(m[p], _vadd(_matvec(r, m[i]), _cross(pos, fp)))
+        return tau
+
+    def _scalars(self, ca: Any, v: Any) -> list[Any]:
+        """The n entries of ``v`` as a list, numbers as floats (their zeros emit nothing)."""
+        if isinstance(v, (int, float, np.ndarray, list, tuple)) or isinstance(v, ca.DM):
+            return [float(x) for x in np.asarray(ca.DM(v) if isinstance(v, ca.DM) else v,
+                                                 dtype=float).ravel()]
+        out = []
+        for i in range(self.n):
+            x = v[i]
+            out.append(float(x) if x.is_constant() else x)
+        return out
+
+    def _rotations(self, ca: Any, q: Any) -> list[Any]:
+        qs = self._scalars(ca, q)
+        return [self._joint_rotation(ca, i, qs[i]) for i in range(self.n)]
+
+    def rnea(self, ca: Any, q: Any, dq: Any, ddq: Any, gravity: bool = True) -> Any:
+        """Inverse dynamics tau = M(q) ddq + h(q, dq) (N m), h with gravity when
+        ``gravity``: Newton-Euler in body coordinates, moments about each joint origin."""
+        tau = self._recursion(ca, self._rotations(ca, q), self._scalars(ca, dq),
+                              self._scalars(ca, ddq), gravity)
         return ca.vertcat(*tau)
 
-    def mass_matrix(self, ca: Any, q: Any) -> Any:
-        """M(q) (kg m^2): the RNEA's columns under unit accelerations, no velocity, no
-        gravity (symmetrised: the two halves agree to rounding)."""
+    def _mass_entries(self, ca: Any, rots: list[Any]) -> list[list[Any]]:
+        """M(q) as an n x n list by the composite-rigid-body algorithm in body coordinates
+        (Featherstone, 6.2): each subtree's mass, first moment h and inertia about its
+        root joint's origin, then per joint i the force and moment of a unit acceleration
+        about its axis, a x h and I_o a, carried to the ancestors j: M_ij = a_j . moment.
+        Only the entries on and above the diagonal are computed, mirrored below it."""
         n = self.n
-        zero = ca.DM.zeros(n)
-        cols = [self.rnea(ca, q, zero, ca.DM(np.eye(n)[:, j]), gravity=False) for j in range(n)]
-        m = ca.horzcat(*cols)
-        return 0.5 * (m + m.T)
+        comp = []
+        for b in self.bodies:
+            c = np.asarray(b.com, dtype=float)
+            i_o = b.inertia + _skew_steiner(b.mass, c)
+            comp.append([float(b.mass), [float(x) for x in b.mass * c],
+                         [[float(x) for x in row] for row in i_o]])
+        for i in reversed(range(n)):
+            p = self.bodies[i].parent
+            if p is None:
+                continue
+            m, h, i_o = comp[i]
+            r = rots[i]
+            pos = [float(x) for x in self.bodies[i].pos]
+            rh = _matvec(r, h)
+            rir = _matmat(_matmat(r, i_o), _transpose(r))
+            # about the parent's origin: + (2 pos.h) E - h pos' - pos h' + m (|pos|^2 E - pos pos')
+            ph = _dot(pos, rh)
+            pp = float(np.dot(pos, pos))
+            for a_ in range(3):
+                for b_ in range(3):
+                    e = 1.0 if a_ == b_ else 0.0
+                    shift = _add(_add(_mul(2.0 * e, ph), _mul(-pos[b_], rh[a_])),
+                                 _add(_mul(-pos[a_], rh[b_]), m * (pp * e - pos[a_] * pos[b_])))
+                    rir[a_][b_] = _add(rir[a_][b_], shift)
+            cp = comp[p]
+            cp[0] += m
+            cp[1] = _vadd(cp[1], _vadd(rh, [m * x for x in pos]))
+            cp[2] = [[_add(cp[2][a_][b_], rir[a_][b_]) for b_ in range(3)] for a_ in range(3)]
+        out: list[list[Any]] = [[0.0] * n for _ in range(n)]
+        for i in range(n):
+            ax = [float(x) for x in self.bodies[i].axis]
+            _m, h, i_o = comp[i]
+            force, moment = _cross(ax, h), _matvec(i_o, ax)
+            out[i][i] = _dot(ax, moment)
+            j = i
+            while self.bodies[j].parent is not None:
+                r = rots[j]
+                pos = [float(x) for x in self.bodies[j].pos]
+                force = _matvec(r, force)
+                moment = _vadd(_matvec(r, moment), _cross(pos, force))
+                j = self.bodies[j].parent
+                out[j][i] = out[i][j] = _dot([float(x) for x in self.bodies[j].axis], moment)
+        return out
+
+    def mass_matrix(self, ca: Any, q: Any) -> Any:
+        """M(q) (kg m^2): the composite-rigid-body algorithm (the upper triangle,
+        mirrored)."""
+        e = self._mass_entries(ca, self._rotations(ca, q))
+        return ca.vertcat(*[ca.horzcat(*row) for row in e])
 
     def bias(self, ca: Any, q: Any, dq: Any) -> Any:
         """h(q, dq) = C(q, dq) dq + g(q) (N m)."""
         return self.rnea(ca, q, dq, ca.DM.zeros(self.n), gravity=True)
 
     def forward(self, ca: Any, q: Any, dq: Any, tau: Any, armature: Any = None) -> Any:
-        """ddq = (M(q) + diag(armature))^-1 (tau - h(q, dq)) (rad/s^2)."""
-        m = self.mass_matrix(ca, q)
+        """ddq = (M(q) + diag(armature))^-1 (tau - h(q, dq)) (rad/s^2), by the tree's
+        L' D L factorisation of M (Featherstone, Rigid Body Dynamics Algorithms, 6.5: no
+        fill-in, no pivoting: M is positive definite)."""
+        n = self.n
+        rots = self._rotations(ca, q)
+        h = self._recursion(ca, rots, self._scalars(ca, dq), [0.0] * n, True)
+        mm = self._mass_entries(ca, rots)
         if armature is not None:
-            m = m + ca.diag(armature)
-        return ca.solve(m, tau - self.bias(ca, q, dq))
+            arm = self._scalars(ca, armature)
+            for i in range(n):
+                mm[i][i] = _add(mm[i][i], arm[i])
+        ts = self._scalars(ca, tau)
+        b = [_add(ts[i], _mul(-1.0, h[i])) for i in range(n)]
+        parent = [bd.parent for bd in self.bodies]
+        # factorise in place: mm[k][k] -> D_k, mm[k][i] (i an ancestor of k) -> L_ki
+        for k in reversed(range(n)):
+            i = parent[k]
+            while i is not None:
+                a = _div(mm[k][i], mm[k][k])
+                j = i
+                while j is not None:
+                    mm[i][j] = _add(mm[i][j], _mul(-1.0, _mul(a, mm[k][j])))
+                    j = parent[j]
+                mm[k][i] = a
+                i = parent[i]
+        # L' y = b (leaves first), then D z = y, then L x = z (root first)
+        for k in reversed(range(n)):
+            i = parent[k]
+            while i is not None:
+                b[i] = _add(b[i], _mul(-1.0, _mul(mm[k][i], b[k])))
+                i = parent[i]
+        x = [_div(b[k], mm[k][k]) for k in range(n)]
+        for k in range(n):
+            i = parent[k]
+            while i is not None:
+                x[k] = _add(x[k], _mul(-1.0, _mul(mm[k][i], x[i])))
+                i = parent[i]
+        return ca.vertcat(*x)
 
     def gravity_torque(self, q: np.ndarray) -> np.ndarray:
         """g(q) (N m) as numbers."""
@@ -346,3 +474,75 @@ class UrdfChain:
         qs = ca.DM(np.asarray(q, dtype=float))
         g = self.rnea(ca, qs, ca.DM.zeros(self.n), ca.DM.zeros(self.n), gravity=True)
         return np.asarray(ca.evalf(g)).ravel()
+
+
+# ---------------------------------------------------------------------- scalar algebra
+# Vectors and matrices as Python lists whose entries are floats (constants) or CasADi
+# scalars: a zero or unit factor emits no operation.
+def _num(x: Any) -> bool:
+    return isinstance(x, (int, float))
+
+
+def _mul(a: Any, b: Any) -> Any:
+    if _num(a) and _num(b):
+        return float(a) * float(b)
+    if _num(a):
+        a, b = b, a
+    if _num(b):
+        if b == 0.0:
+            return 0.0
+        if b == 1.0:
+            return a
+        if b == -1.0:
+            return -a
+    return a * b
+
+
+def _add(a: Any, b: Any) -> Any:
+    if _num(a) and _num(b):
+        return float(a) + float(b)
+    if _num(a) and a == 0.0:
+        return b
+    if _num(b) and b == 0.0:
+        return a
+    return a + b
+
+
+def _div(a: Any, b: Any) -> Any:
+    if _num(a) and a == 0.0:
+        return 0.0
+    return a / b
+
+
+def _dot(a: list[Any], b: list[Any]) -> Any:
+    out: Any = 0.0
+    for x, y in zip(a, b, strict=True):
+        out = _add(out, _mul(x, y))
+    return out
+
+
+def _vadd(a: list[Any], b: list[Any]) -> list[Any]:
+    return [_add(x, y) for x, y in zip(a, b, strict=True)]
+
+
+def _vscale(k: Any, v: list[Any]) -> list[Any]:
+    return [_mul(k, x) for x in v]
+
+
+def _cross(a: list[Any], b: list[Any]) -> list[Any]:
+    return [_add(_mul(a[1], b[2]), _mul(-1.0, _mul(a[2], b[1]))),
+            _add(_mul(a[2], b[0]), _mul(-1.0, _mul(a[0], b[2]))),
+            _add(_mul(a[0], b[1]), _mul(-1.0, _mul(a[1], b[0])))]
+
+
+def _matvec(m: Any, v: list[Any]) -> list[Any]:
+    return [_dot([m[r][c] for c in range(3)], v) for r in range(3)]
+
+
+def _matmat(a: Any, b: Any) -> list[list[Any]]:
+    return [[_dot([a[r][k] for k in range(3)], [b[k][c] for k in range(3)]) for c in range(3)]
+            for r in range(3)]
+
+
+def _transpose(m: list[list[Any]]) -> list[list[Any]]:
+    return [[m[c][r] for c in range(3)] for r in range(3)]

@@ -375,29 +375,30 @@ class ThrowProblem:
         return self._lo, self._w
 
     def rhs(self, ca: Any, x: Any, u: Any) -> Any:
-        """dx/dt, x = (theta, q, z, dtheta, dq) in blocks of n with sigma = lo + w z,
-        u = (tau_m, z_d) (the core's plant, docs/optimal-control.md)."""
+        """dx/dt, x = (theta, q, sigma, dtheta, dq) in blocks of n, u = (tau_m, sigma_d),
+        in physical units (the core's plant, docs/optimal-control.md). The NLP's unknowns
+        are scaled (sigma = lo + w z, tau_m = tau_theta_max u): :meth:`_step_function`
+        scales once per interval, RK4 being invariant under the affine change."""
         n = self.n
-        lo, w = self._sigma_scale()
         if self._springs is None:
             self._springs = [ca_elements.spring_function(el) for el in self.elements]
-        theta, q, z, dtheta, dq = (x[i * n:(i + 1) * n] for i in range(5))
-        tau_m, zd = u[:n], u[n:2 * n]
+        theta, q, sig, dtheta, dq = (x[i * n:(i + 1) * n] for i in range(5))
+        tau_m, sd = u[:n], u[n:2 * n]
         ta = self.adjuster_time_constant
         f_theta, f_q, arm, coupling, dz = [], [], [], [], []
         full = self.model == "full"
         for i, j in enumerate(self.joints):
             inr = j.inertias
             b = inr["J_theta"]
-            sigma = lo[i] + w[i] * z[i]
+            sigma = sig[i]
             tau, _, _, j_r, dj_r = self._springs[i](theta[i] - q[i], sigma)
-            e = w[i] * (zd[i] - z[i])
+            e = sd[i] - sigma
             v = self._lim["dsigma_max"][i]
             if self.rate_limited_adjuster and math.isfinite(v):
-                dsigma = v * ca.tanh(e / (v * ta))
+                dsigma = v * ca.tanh(e * (1.0 / (v * ta)))
             else:
-                dsigma = e / ta
-            dz.append(dsigma / w[i])
+                dsigma = e * (1.0 / ta)
+            dz.append(dsigma)
             if full:
                 alpha = inr["gear_ratio"] / (inr["gear_ratio"] + 1.0)
                 jphi = alpha * alpha * inr["J_c"] + inr["J_r"] * j_r * j_r
@@ -498,29 +499,37 @@ class ThrowProblem:
         return vt if self.objective == "tip-speed" else max(vt * vt / 9.81, 0.1)
 
     def _step_function(self, ca: Any, rigid: bool) -> Any:
-        """One interval: M RK4 substeps. Returns (x_next, path) with path <= 0 holding
-        the deflection and motor-speed constraints at every substep end."""
+        """One interval: M RK4 substeps in physical units from the scaled node x and
+        controls u. Returns (x_next, path), x_next scaled; the path rows hold the
+        deflection and motor-speed constraints at every substep end inside the interval,
+        <= 0 (two rows per two-sided bound: one row with both bounds is the same
+        constraint set, but IPOPT's iterates differ and may end in another local optimum:
+        on planar_2r at N = 100 13.1433 m/s instead of 13.1506)."""
         n = self.n
         nx = 2 * n if rigid else 5 * n
         x, u = ca.SX.sym("x", nx), ca.SX.sym("u", n if rigid else 2 * n)
         tmax = ca.DM(self._lim["tau_theta_max"])
         dmax = self._lim["dtheta_max"]
+        lo, w = self._sigma_scale()
+        lo_dm, w_dm = ca.DM(lo), ca.DM(w)
         # dx/dt once, as a function with its common subexpressions shared (ca.cse, CasADi
         # >= 3.6), inlined into the RK4 stages
         xs, us = ca.SX.sym("xs", nx), ca.SX.sym("us", u.shape[0])
         if rigid:
-            dx = self._rigid_rhs(ca, xs, tmax * us)
+            dx = self._rigid_rhs(ca, xs, us)
+            x0, u0 = x, tmax * u
         else:
-            dx = self.rhs(ca, xs, ca.vertcat(tmax * us[:n], us[n:]))
+            dx = self.rhs(ca, xs, us)
+            x0 = ca.vertcat(x[:2 * n], lo_dm + w_dm * x[2 * n:3 * n], x[3 * n:])
+            u0 = ca.vertcat(tmax * u[:n], lo_dm + w_dm * u[n:])
         cse = getattr(ca, "cse", None)
         fr = ca.Function("rhs", [xs, us], [cse(dx) if cse is not None else dx])
 
         def f(xx):
-            return fr(xx, u)
+            return fr(xx, u0)
         h = self.dt / self.substeps
-        lo, w = self._sigma_scale()
         path = []
-        xk = x
+        xk = x0
         for s in range(self.substeps):
             k1 = f(xk)
             k2 = f(xk + 0.5 * h * k1)
@@ -535,11 +544,76 @@ class ThrowProblem:
                 else:
                     speed = xk[3 * n + i]
                     phi = xk[i] - xk[n + i]
-                    pmax = self._phi_bound(i, lo[i] + w[i] * xk[2 * n + i])
+                    pmax = self._phi_bound(i, xk[2 * n + i])
                     path += [phi - pmax, -phi - pmax]
                 if math.isfinite(dmax[i]):
                     path += [speed / dmax[i] - 1.0, -speed / dmax[i] - 1.0]
-        return ca.Function("F", [x, u], [xk, ca.vertcat(*path) if path else ca.SX(0, 1)])
+        xn = xk if rigid else ca.vertcat(xk[:2 * n], (xk[2 * n:3 * n] - lo_dm) / w_dm,
+                                         xk[3 * n:])
+        return ca.Function("F", [x, u], [xn, ca.vertcat(*path) if path else ca.SX(0, 1)])
+
+    def _interval_derivatives(self, ca: Any, F: Any, X: Any, U: Any, w: Any,
+                              g_map: Any, g_rest: list[Any], f: Any) -> dict[str, Any]:
+        """IPOPT's constraint Jacobian and Hessian of the Lagrangian, exact, with the
+        intervals' parts from one SX function each (the interval's Jacobian and its
+        Hessian of lam' (x_next, path), by CasADi's AD on the interval's SX graph, then
+        mapped over the N intervals) and the rest (the few constraints at the nodes, the
+        objective) by CasADi's AD on the MX graph. The same derivatives as CasADi's own on
+        the whole graph, which through the map's MX calls cost three times as much per
+        iteration (docs/optimal-control.md, "Speed")."""
+        N = self.intervals
+        nx, nu = X.shape[0], U.shape[0]
+        xs, us = ca.SX.sym("x", nx), ca.SX.sym("u", nu)
+        xn, path = F(xs, us)
+        out = ca.vertcat(xn, path)
+        no = out.shape[0]
+        wb = ca.vertcat(xs, us)
+        jb = ca.jacobian(out, wb)
+        lam = ca.SX.sym("lam", no)
+        hb = ca.triu(ca.hessian(ca.dot(lam, out), wb)[0])
+        cse = getattr(ca, "cse", lambda e: e)
+        jf = ca.Function("interval_jac", [xs, us], [cse(jb)]).map(N)
+        hf = ca.Function("interval_hess", [xs, us, lam], [cse(hb)]).map(N)
+        nw = w.shape[0]
+
+        def col(c: np.ndarray, k: np.ndarray) -> np.ndarray:  # block column -> w's index
+            return np.where(c < nx, k * nx + c, nx * (N + 1) + k * nu + (c - nx))
+
+        ks = np.arange(N)
+        # the Jacobian of the map's rows (interval k: rows k no .. (k + 1) no - 1, its
+        # continuity, then its path rows): the intervals' blocks and -I on the next node
+        jr, jc = (np.asarray(v) for v in jb.sparsity().get_triplet())
+        rows = np.concatenate([(ks[:, None] * no + jr[None, :]).ravel(),
+                               (ks[:, None] * no + np.arange(nx)[None, :]).ravel()])
+        cols = np.concatenate([col(jc[None, :], ks[:, None]).ravel(),
+                               ((ks[:, None] + 1) * nx + np.arange(nx)[None, :]).ravel()])
+        vals = ca.vertcat(jf(X[:, :N], U).nz[:], ca.DM.ones(N * nx) * -1.0)
+        nmap = N * no
+        j_map = self._assemble(ca, nmap, nw, rows, cols, vals)
+        gm, gr = g_map, ca.vertcat(*g_rest)
+        p = ca.MX.sym("p", 0, 1)
+        jac = ca.vertcat(j_map, ca.jacobian(gr, w))
+        jac_g = ca.Function("nlp_jac_g", [w, p], [ca.vertcat(gm, gr), jac])
+        # the Hessian: the intervals' blocks (upper triangles stay upper: every x column
+        # of w precedes every u column) plus the rest's
+        lam_f = ca.MX.sym("lam_f")
+        lam_g = ca.MX.sym("lam_g", nmap + gr.shape[0])
+        lam_blocks = ca.reshape(lam_g[:nmap], no, N)
+        hr, hc = (np.asarray(v) for v in hb.sparsity().get_triplet())
+        h_map = self._assemble(ca, nw, nw, col(hr[None, :], ks[:, None]).ravel(),
+                               col(hc[None, :], ks[:, None]).ravel(),
+                               hf(X[:, :N], U, lam_blocks).nz[:])
+        h_rest = ca.triu(ca.hessian(lam_f * f + ca.dot(lam_g[nmap:], gr), w)[0])
+        hess = ca.Function("nlp_hess_l", [w, p, lam_f, lam_g], [h_map + h_rest])
+        return {"jac_g": jac_g, "hess_lag": hess}
+
+    @staticmethod
+    def _assemble(ca: Any, nrow: int, ncol: int, rows: np.ndarray, cols: np.ndarray,
+                  vals: Any) -> Any:
+        """The sparse MX matrix with the nonzeros ``vals`` at (rows, cols), no duplicates."""
+        order = np.lexsort((rows, cols))
+        sp = ca.Sparsity.triplet(nrow, ncol, rows[order].tolist(), cols[order].tolist())
+        return ca.MX(sp, vals[order.tolist()])
 
     def _solver(self, kind: str) -> dict[str, Any]:
         """The NLP of ``kind``; "variable" and "fixed" share one solver and differ in the
@@ -565,14 +639,19 @@ class ThrowProblem:
         X = ca.MX.sym("X", nx, N + 1)
         U = ca.MX.sym("U", nu, N)
         xn, path = F.map(N)(X[:, :N], U)
-        g = [ca.vec(xn - X[:, 1:])]
-        lbg = [np.zeros(nx * N)]
-        ubg = [np.zeros(nx * N)]
         npath = path.shape[0] * N
-        if npath:
-            g.append(ca.vec(path))
-            lbg.append(np.full(npath, -np.inf))
-            ubg.append(np.zeros(npath))
+        if self.is_robot:  # interval by interval: continuity, then the path rows
+            g = [ca.vec(ca.vertcat(xn - X[:, 1:], path))]
+            lbg = [np.tile(np.concatenate([np.zeros(nx), np.full(path.shape[0], -np.inf)]), N)]
+            ubg = [np.zeros((nx + path.shape[0]) * N)]
+        else:
+            g = [ca.vec(xn - X[:, 1:])]
+            lbg = [np.zeros(nx * N)]
+            ubg = [np.zeros(nx * N)]
+            if npath:
+                g.append(ca.vec(path))
+                lbg.append(np.full(npath, -np.inf))
+                ubg.append(np.zeros(npath))
         lo, wz = self._sigma_scale()
         first = 0 if self.is_robot else 1  # a joint starts at phi = 0; a robot where g(q0) says
         if not rigid:  # the deflection limit at the nodes
@@ -639,8 +718,9 @@ class ThrowProblem:
             "ipopt.print_level": 0,
             "ipopt.sb": "yes",
             "print_time": False,
-            # a joint's NLP expanded to SX (faster iterations); a robot's kept as MX calls of
-            # the interval function (0.2 s to build instead of 9 s, iterations 25 % slower)
+            # a joint's NLP expanded to SX; a robot's kept as MX calls of the interval
+            # function (0.2 s to build instead of 9 s) with the interval's own derivatives
+            # (below)
             "expand": not self.is_robot,
             # a start whose rollout leaves an element's domain evaluates to NaN once: IPOPT
             # backs off; the warning would break the CLI's one line on stderr
@@ -650,6 +730,8 @@ class ThrowProblem:
             "ipopt.mu_strategy": "adaptive",
             "ipopt.constr_viol_tol": 1e-9,
         }
+        if self.is_robot:
+            opts.update(self._interval_derivatives(ca, F, X, U, w, g[0], g[1:], -value / vref))
         opts.update(self.solver_options)
         solver = ca.nlpsol(f"throw_{kind}", "ipopt", nlp, opts)
         # bounds: start at rest (the presets free), controls in range

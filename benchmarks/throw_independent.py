@@ -3,7 +3,7 @@ CasADi model written without our derivatives: our solve at least as fast, and th
 optimum within 1 %"; docs/optimal-control.md, "An independent model").
 
     python -m benchmarks.throw_independent [--system qa_joint|planar_2r] [--intervals N]
-        [--substeps M] [--no-cross] [--json F]
+        [--substeps M] [--paired] [--no-cross] [--json F]
 
 The independent model is written here by hand from the joint's and the URDF's parameters,
 without ``varistiff.optimal`` (neither its element laws ``elements.py`` nor its link
@@ -90,7 +90,7 @@ class Independent:
     of n; controls (tau_m, sigma_d)."""
 
     def __init__(self, system: str, intervals: int, substeps: int, horizon: float = 0.4,
-                 scaled: bool = True):
+                 scaled: bool = True, paired: bool = False):
         import casadi as ca
         import varistiff as vs  # the joints' parameters only (not their laws)
 
@@ -138,6 +138,13 @@ class Independent:
             lbg.extend([lo_] * e.numel())
             ubg.extend([hi_] * e.numel())
 
+        def limit(e, lim):  # |e| <= lim: one row, or two as ThrowProblem writes it
+            if not paired:
+                bound(e, -lim, lim)
+                return
+            for i in range(e.numel()):
+                bound(ca.vertcat(e[i] - lim, -e[i] - lim), -math.inf, 0.0)
+
         for k in range(N):
             xk = X[:, k]
             for s in range(M):
@@ -147,12 +154,12 @@ class Independent:
                 k4 = f(xk + h * k3, U[:, k])
                 xk = xk + h / 6.0 * (k1 + 2 * k2 + 2 * k3 + k4)
                 if s < M - 1:  # inside the interval: deflection and motor speed
-                    bound(xk[:n] - xk[n:2 * n], -pmax, pmax)
-                    bound(xk[3 * n:4 * n], -dmax, dmax)
+                    limit(xk[:n] - xk[n:2 * n], pmax)
+                    limit(xk[3 * n:4 * n], dmax)
             bound(xk - X[:, k + 1], 0.0, 0.0)
         first = 0 if self.robot else 1
         for k in range(first, N + 1):
-            bound(X[:n, k] - X[n:2 * n, k], -pmax, pmax)
+            limit(X[:n, k] - X[n:2 * n, k], pmax)
         if self.robot:
             for k in range(N):
                 bound(U[n:, k] - X[2 * n:3 * n, k], -vmax * T_A, vmax * T_A)
@@ -250,7 +257,7 @@ def as_solution(p, x: np.ndarray, u: np.ndarray):
 
 
 def compare(system: str, intervals: int, substeps: int | None = None,
-            scaled: bool = True, cross: bool = True) -> dict:
+            scaled: bool = True, cross: bool = True, paired: bool = False) -> dict:
     """Both solves from the same start: values, their difference, times; with ``cross``
     each model also started from the other's optimum (where the two optima differ: is
     each a local optimum of the other model?)."""
@@ -262,7 +269,7 @@ def compare(system: str, intervals: int, substeps: int | None = None,
     mine = p.solve("variable", max_guesses=1)
     ours_wall, ours_cpu = time.perf_counter() - w0, time.process_time() - c0
     ours_stats = p._solver("variable")["solver"].stats()
-    ind = Independent(system, intervals, p.substeps, p.horizon, scaled)
+    ind = Independent(system, intervals, p.substeps, p.horizon, scaled, paired)
     other = ind.solve(*first_start(p))
     crossed = {}
     if cross:
@@ -280,8 +287,10 @@ def compare(system: str, intervals: int, substeps: int | None = None,
                  "iterations": mine.iterations, "max_violation": mine.max_violation,
                  "wall_s": ours_wall, "cpu_s": ours_cpu, "build_wall_s": build_ours,
                  **per_iteration(ours_stats, ours_cpu),
-                 "sigma_start": mine.sigma_start.tolist()},
-        "independent": dict(other, build_wall_s=ind.build_time, scaled=scaled),
+                 "sigma_start": mine.sigma_start.tolist(),
+                 "rows": int(p._solver("variable")["lbg"].size)},
+        "independent": dict(other, build_wall_s=ind.build_time, scaled=scaled, paired=paired,
+                            rows=int(ind.lbg.size)),
         "relative_difference": (mine.value - other["value"]) / abs(other["value"]),
         "cross": crossed,
         "load_average": os.getloadavg(),
@@ -296,10 +305,14 @@ def main() -> None:
     ap.add_argument("--json", default=None)
     ap.add_argument("--unscaled", action="store_true",
                     help="the independent model's unknowns in physical units")
+    ap.add_argument("--paired", action="store_true",
+                    help="the independent model's two-sided path and node bounds as two "
+                    "one-sided rows each, as ThrowProblem writes them (the same NLP rows)")
     ap.add_argument("--no-cross", action="store_true",
                     help="skip the solves of each model from the other's optimum")
     a = ap.parse_args()
-    out = compare(a.system, a.intervals, a.substeps, not a.unscaled, cross=not a.no_cross)
+    out = compare(a.system, a.intervals, a.substeps, not a.unscaled, cross=not a.no_cross,
+                  paired=a.paired)
     text = json.dumps(out, indent=2)
     print(text)
     if a.json:

@@ -59,6 +59,9 @@ MODELS = ("reduced", "full")
 MAX_SUBSTEP = 2e-3
 #: A solution is converged when IPOPT succeeds and no constraint is violated by more.
 FEASIBILITY_TOL = 1e-6
+#: The interval's Jacobian and Hessian get their common subexpressions shared (ca.cse) up
+#: to this many SX nodes (planar_2r's Hessian: 3e4; arm7's: 2e6, where it would take 23 s).
+CSE_MAX_NODES = 200_000
 #: IPOPT's iteration limit per start (``solver_options={"ipopt.max_iter": K}``, ``--max-iter``).
 MAX_ITER = 1000
 LIMIT_KEYS = ("tau_theta_max", "dtheta_max", "dsigma_max")
@@ -572,8 +575,11 @@ class ThrowProblem:
         lam = ca.SX.sym("lam", no)
         hb = ca.triu(ca.hessian(ca.dot(lam, out), wb)[0])
         cse = getattr(ca, "cse", lambda e: e)
-        jf = ca.Function("interval_jac", [xs, us], [cse(jb)]).map(N)
-        hf = ca.Function("interval_hess", [xs, us, lam], [cse(hb)]).map(N)
+
+        def shared(e: Any) -> Any:  # ca.cse: 3 % fewer instructions, but 23 s on arm7's H
+            return cse(e) if ca.n_nodes(e) <= CSE_MAX_NODES else e
+        jf = ca.Function("interval_jac", [xs, us], [shared(jb)]).map(N)
+        hf = ca.Function("interval_hess", [xs, us, lam], [shared(hb)]).map(N)
         nw = w.shape[0]
 
         def col(c: np.ndarray, k: np.ndarray) -> np.ndarray:  # block column -> w's index

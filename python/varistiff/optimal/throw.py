@@ -736,8 +736,10 @@ class ThrowProblem:
             "ipopt.mu_strategy": "adaptive",
             "ipopt.constr_viol_tol": 1e-9,
         }
+        derivatives = {}
         if self.is_robot:
-            opts.update(self._interval_derivatives(ca, F, X, U, w, g[0], g[1:], -value / vref))
+            derivatives = self._interval_derivatives(ca, F, X, U, w, g[0], g[1:], -value / vref)
+            opts.update(derivatives)
         opts.update(self.solver_options)
         solver = ca.nlpsol(f"throw_{kind}", "ipopt", nlp, opts)
         # bounds: start at rest (the presets free), controls in range
@@ -775,6 +777,8 @@ class ThrowProblem:
             "ubg": np.concatenate(ubg),
             "hold_rows": hold_rows,
             "vref": vref,
+            "nlp": nlp,  # for tests: the derivatives against CasADi's own
+            "derivatives": derivatives,
         }
         self._solvers[kind] = s
         return s

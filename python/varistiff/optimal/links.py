@@ -9,10 +9,13 @@ Two link models share one interface (:meth:`forward`, :meth:`tip`):
   read here in Python with the core's conventions (``crates/varistiff-core/src/rigid/
   urdf.rs``: joint order depth first in document order, rpy = Rz Ry Rx, axis normalised,
   gravity 9.81 m/s^2 along the base's -z). The dynamics is a Newton-Euler recursion (RNEA)
-  in world coordinates, the mass matrix its columns (CRBA by unit accelerations), so that
-  CasADi differentiates them exactly. ``tests/test_optimal_throw_robot.py`` checks M(q),
-  h(q, dq), g(q) and the RNEA against the core's :class:`varistiff.rigid_body.RigidBody`
-  to 1e-10, and the tip's position and velocity against Pinocchio.
+  in body coordinates, the mass matrix by the composite-rigid-body algorithm and the
+  forward dynamics by the tree's L' D L factorisation (Featherstone, Rigid Body Dynamics
+  Algorithms, 2008), written with constants as numbers so that zero and unit factors emit
+  no operation; CasADi differentiates them exactly. ``tests/test_optimal_throw_robot.py``
+  checks M(q), h(q, dq), g(q) and the RNEA against the core's
+  :class:`varistiff.rigid_body.RigidBody` to 1e-10, and the tip's position and velocity
+  against Pinocchio.
 """
 
 from __future__ import annotations

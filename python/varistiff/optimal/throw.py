@@ -556,7 +556,7 @@ class ThrowProblem:
         return ca.Function("F", [x, u], [xn, ca.vertcat(*path) if path else ca.SX(0, 1)])
 
     def _interval_derivatives(self, ca: Any, F: Any, X: Any, U: Any, w: Any,
-                              g_map: Any, g_rest: list[Any], f: Any) -> dict[str, Any]:
+                              g_rest: list[Any], f: Any) -> dict[str, Any]:
         """IPOPT's constraint Jacobian and Hessian of the Lagrangian, exact, with the
         intervals' parts from one SX function each (the interval's Jacobian and its
         Hessian of lam' (x_next, path), by CasADi's AD on the interval's SX graph, then
@@ -576,10 +576,11 @@ class ThrowProblem:
         hb = ca.triu(ca.hessian(ca.dot(lam, out), wb)[0])
         cse = getattr(ca, "cse", lambda e: e)
 
-        def shared(e: Any) -> Any:  # ca.cse: 3 % fewer instructions, but 23 s on arm7's H
-            return cse(e) if ca.n_nodes(e) <= CSE_MAX_NODES else e
-        jf = ca.Function("interval_jac", [xs, us], [shared(jb)]).map(N)
-        hf = ca.Function("interval_hess", [xs, us, lam], [shared(hb)]).map(N)
+        def shared(e: list[Any]) -> list[Any]:  # ca.cse: 3 % fewer, but 23 s on arm7's H
+            return cse(e) if sum(ca.n_nodes(x) for x in e) <= CSE_MAX_NODES else e
+        # the interval's values with its Jacobian: one graph (IPOPT asks for g with it)
+        jf = ca.Function("interval_jac", [xs, us], shared([out, jb])).map(N)
+        hf = ca.Function("interval_hess", [xs, us, lam], shared([hb])).map(N)
         nw = w.shape[0]
 
         def col(c: np.ndarray, k: np.ndarray) -> np.ndarray:  # block column -> w's index
@@ -593,13 +594,15 @@ class ThrowProblem:
                                (ks[:, None] * no + np.arange(nx)[None, :]).ravel()])
         cols = np.concatenate([col(jc[None, :], ks[:, None]).ravel(),
                                ((ks[:, None] + 1) * nx + np.arange(nx)[None, :]).ravel()])
-        vals = ca.vertcat(jf(X[:, :N], U).nz[:], ca.DM.ones(N * nx) * -1.0)
+        outs, jnz = jf(X[:, :N], U)
+        vals = ca.vertcat(jnz.nz[:], ca.DM.ones(N * nx) * -1.0)
         nmap = N * no
         j_map = self._assemble(ca, nmap, nw, rows, cols, vals)
-        gm, gr = g_map, ca.vertcat(*g_rest)
+        gr = ca.vertcat(*g_rest)
         p = ca.MX.sym("p", 0, 1)
         jac = ca.vertcat(j_map, ca.jacobian(gr, w))
-        jac_g = ca.Function("nlp_jac_g", [w, p], [ca.vertcat(gm, gr), jac])
+        g_int = ca.vec(outs - ca.vertcat(X[:, 1:], ca.MX.zeros(no - nx, N)))  # the NLP's g[0]
+        jac_g = ca.Function("nlp_jac_g", [w, p], [ca.vertcat(g_int, gr), jac])
         # the Hessian: the intervals' blocks (upper triangles stay upper: every x column
         # of w precedes every u column) plus the rest's
         lam_f = ca.MX.sym("lam_f")
@@ -738,7 +741,8 @@ class ThrowProblem:
         }
         derivatives = {}
         if self.is_robot:
-            derivatives = self._interval_derivatives(ca, F, X, U, w, g[0], g[1:], -value / vref)
+            # g[0]: the intervals' rows, rebuilt there from the interval's own values
+            derivatives = self._interval_derivatives(ca, F, X, U, w, g[1:], -value / vref)
             opts.update(derivatives)
         opts.update(self.solver_options)
         solver = ca.nlpsol(f"throw_{kind}", "ipopt", nlp, opts)

@@ -3,7 +3,7 @@ CasADi model written without our derivatives: our solve at least as fast, and th
 optimum within 1 %"; docs/optimal-control.md, "An independent model").
 
     python -m benchmarks.throw_independent [--system qa_joint|planar_2r] [--intervals N]
-        [--substeps M] [--paired] [--no-cross] [--json F]
+        [--substeps M] [--paired] [--no-cross] [--rounds K] [--json F]
 
 The independent model is written here by hand from the joint's and the URDF's parameters,
 without ``varistiff.optimal`` (neither its element laws ``elements.py`` nor its link
@@ -37,6 +37,7 @@ import argparse
 import json
 import math
 import os
+import statistics
 import time
 
 import numpy as np
@@ -310,9 +311,27 @@ def main() -> None:
                     "one-sided rows each, as ThrowProblem writes them (the same NLP rows)")
     ap.add_argument("--no-cross", action="store_true",
                     help="skip the solves of each model from the other's optimum")
+    ap.add_argument("--rounds", type=int, default=1,
+                    help="repeat both solves K times in this process (the cross solves in the "
+                    "first round only) and report the medians per iteration: on a shared "
+                    "machine one round's figures move by 10 to 20 %%")
     a = ap.parse_args()
     out = compare(a.system, a.intervals, a.substeps, not a.unscaled, cross=not a.no_cross,
                   paired=a.paired)
+    if a.rounds > 1:
+        runs = [out] + [compare(a.system, a.intervals, a.substeps, not a.unscaled, cross=False,
+                                paired=a.paired) for _ in range(a.rounds - 1)]
+        key = "cpu_ms_per_iteration"
+        mine = [r["ours"][key] for r in runs]
+        theirs = [r["independent"][key] for r in runs]
+        out["rounds"] = {
+            "ours_ms_per_iteration": mine, "independent_ms_per_iteration": theirs,
+            "ours_median": statistics.median(mine),
+            "independent_median": statistics.median(theirs),
+            "ratio_median": statistics.median(m / t for m, t in zip(mine, theirs, strict=True)),
+            "ours_cpu_s": [r["ours"]["cpu_s"] for r in runs],
+            "independent_cpu_s": [r["independent"]["cpu_s"] for r in runs],
+        }
     text = json.dumps(out, indent=2)
     print(text)
     if a.json:

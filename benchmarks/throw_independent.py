@@ -3,7 +3,7 @@ CasADi model written without our derivatives: our solve at least as fast, and th
 optimum within 1 %"; docs/optimal-control.md, "An independent model").
 
     python -m benchmarks.throw_independent [--system qa_joint|planar_2r] [--intervals N]
-        [--substeps M] [--json F]
+        [--substeps M] [--paired] [--no-cross] [--rounds K] [--json F]
 
 The independent model is written here by hand from the joint's and the URDF's parameters,
 without ``varistiff.optimal`` (neither its element laws ``elements.py`` nor its link
@@ -27,7 +27,8 @@ the adjuster law, the start at rest with free presets; planar_2r: the adjuster b
 |sigma_d - sigma| <= dsigma_max T_a at the nodes and the 0.5 % deflection margin), in
 physical units, written as one SX graph (CasADi's AD for the derivatives, IPOPT with the
 same options). Both solves start from the same point: ``ThrowProblem``'s first start.
-Reports both optima, their relative difference and the solve times (wall and CPU).
+Reports both optima, their relative difference and the solve times (wall and CPU), and
+per IPOPT iteration the CPU and IPOPT's time in the Hessian and the constraint Jacobian.
 """
 
 from __future__ import annotations
@@ -36,6 +37,7 @@ import argparse
 import json
 import math
 import os
+import statistics
 import time
 
 import numpy as np
@@ -89,7 +91,7 @@ class Independent:
     of n; controls (tau_m, sigma_d)."""
 
     def __init__(self, system: str, intervals: int, substeps: int, horizon: float = 0.4,
-                 scaled: bool = True):
+                 scaled: bool = True, paired: bool = False):
         import casadi as ca
         import varistiff as vs  # the joints' parameters only (not their laws)
 
@@ -137,6 +139,13 @@ class Independent:
             lbg.extend([lo_] * e.numel())
             ubg.extend([hi_] * e.numel())
 
+        def limit(e, lim):  # |e| <= lim: one row, or two as ThrowProblem writes it
+            if not paired:
+                bound(e, -lim, lim)
+                return
+            for i in range(e.numel()):
+                bound(ca.vertcat(e[i] - lim, -e[i] - lim), -math.inf, 0.0)
+
         for k in range(N):
             xk = X[:, k]
             for s in range(M):
@@ -146,12 +155,12 @@ class Independent:
                 k4 = f(xk + h * k3, U[:, k])
                 xk = xk + h / 6.0 * (k1 + 2 * k2 + 2 * k3 + k4)
                 if s < M - 1:  # inside the interval: deflection and motor speed
-                    bound(xk[:n] - xk[n:2 * n], -pmax, pmax)
-                    bound(xk[3 * n:4 * n], -dmax, dmax)
+                    limit(xk[:n] - xk[n:2 * n], pmax)
+                    limit(xk[3 * n:4 * n], dmax)
             bound(xk - X[:, k + 1], 0.0, 0.0)
         first = 0 if self.robot else 1
         for k in range(first, N + 1):
-            bound(X[:n, k] - X[n:2 * n, k], -pmax, pmax)
+            limit(X[:n, k] - X[n:2 * n, k], pmax)
         if self.robot:
             for k in range(N):
                 bound(U[n:, k] - X[2 * n:3 * n, k], -vmax * T_A, vmax * T_A)
@@ -194,6 +203,7 @@ class Independent:
         r = self.solver(x0=w0, lbx=self.lbx, ubx=self.ubx, lbg=self.lbg, ubg=self.ubg)
         wall, cpu = time.perf_counter() - t0, time.process_time() - c0
         st = self.solver.stats()
+        self.last_stats = st
         w = np.asarray(r["x"]).ravel()
         g = np.asarray(r["g"]).ravel()
         viol = max(np.maximum(self.lbx - w, 0).max(), np.maximum(w - self.ubx, 0).max(),
@@ -204,7 +214,17 @@ class Independent:
         return {"value": float(self.value(w)), "converged": bool(st["success"]),
                 "status": st["return_status"], "iterations": int(st["iter_count"]),
                 "max_violation": float(viol), "wall_s": wall, "cpu_s": cpu,
+                **per_iteration(st, cpu),
                 "sigma_start": X[2 * self.n:3 * self.n, 0].tolist(), "x": X, "u": U}
+
+
+def per_iteration(st: dict, cpu: float) -> dict:
+    """CPU per IPOPT iteration and IPOPT's CPU in the Hessian and the constraint Jacobian
+    per iteration (ms), from the solver's statistics."""
+    it = max(int(st.get("iter_count", 0)), 1)
+    return {"cpu_ms_per_iteration": 1e3 * cpu / it,
+            "hess_ms_per_iteration": 1e3 * st.get("t_proc_nlp_hess_l", math.nan) / it,
+            "jac_g_ms_per_iteration": 1e3 * st.get("t_proc_nlp_jac_g", math.nan) / it}
 
 
 def ours(system: str, intervals: int, substeps: int, horizon: float = 0.4):
@@ -238,7 +258,7 @@ def as_solution(p, x: np.ndarray, u: np.ndarray):
 
 
 def compare(system: str, intervals: int, substeps: int | None = None,
-            scaled: bool = True, cross: bool = True) -> dict:
+            scaled: bool = True, cross: bool = True, paired: bool = False) -> dict:
     """Both solves from the same start: values, their difference, times; with ``cross``
     each model also started from the other's optimum (where the two optima differ: is
     each a local optimum of the other model?)."""
@@ -249,7 +269,8 @@ def compare(system: str, intervals: int, substeps: int | None = None,
     w0, c0 = time.perf_counter(), time.process_time()
     mine = p.solve("variable", max_guesses=1)
     ours_wall, ours_cpu = time.perf_counter() - w0, time.process_time() - c0
-    ind = Independent(system, intervals, p.substeps, p.horizon, scaled)
+    ours_stats = p._solver("variable")["solver"].stats()
+    ind = Independent(system, intervals, p.substeps, p.horizon, scaled, paired)
     other = ind.solve(*first_start(p))
     crossed = {}
     if cross:
@@ -266,8 +287,11 @@ def compare(system: str, intervals: int, substeps: int | None = None,
         "ours": {"value": mine.value, "converged": mine.converged,
                  "iterations": mine.iterations, "max_violation": mine.max_violation,
                  "wall_s": ours_wall, "cpu_s": ours_cpu, "build_wall_s": build_ours,
-                 "sigma_start": mine.sigma_start.tolist()},
-        "independent": dict(other, build_wall_s=ind.build_time, scaled=scaled),
+                 **per_iteration(ours_stats, ours_cpu),
+                 "sigma_start": mine.sigma_start.tolist(),
+                 "rows": int(p._solver("variable")["lbg"].size)},
+        "independent": dict(other, build_wall_s=ind.build_time, scaled=scaled, paired=paired,
+                            rows=int(ind.lbg.size)),
         "relative_difference": (mine.value - other["value"]) / abs(other["value"]),
         "cross": crossed,
         "load_average": os.getloadavg(),
@@ -282,8 +306,32 @@ def main() -> None:
     ap.add_argument("--json", default=None)
     ap.add_argument("--unscaled", action="store_true",
                     help="the independent model's unknowns in physical units")
+    ap.add_argument("--paired", action="store_true",
+                    help="the independent model's two-sided path and node bounds as two "
+                    "one-sided rows each, as ThrowProblem writes them (the same NLP rows)")
+    ap.add_argument("--no-cross", action="store_true",
+                    help="skip the solves of each model from the other's optimum")
+    ap.add_argument("--rounds", type=int, default=1,
+                    help="repeat both solves K times in this process (the cross solves in the "
+                    "first round only) and report the medians per iteration: on a shared "
+                    "machine one round's figures move by 10 to 20 %%")
     a = ap.parse_args()
-    out = compare(a.system, a.intervals, a.substeps, not a.unscaled)
+    out = compare(a.system, a.intervals, a.substeps, not a.unscaled, cross=not a.no_cross,
+                  paired=a.paired)
+    if a.rounds > 1:
+        runs = [out] + [compare(a.system, a.intervals, a.substeps, not a.unscaled, cross=False,
+                                paired=a.paired) for _ in range(a.rounds - 1)]
+        key = "cpu_ms_per_iteration"
+        mine = [r["ours"][key] for r in runs]
+        theirs = [r["independent"][key] for r in runs]
+        out["rounds"] = {
+            "ours_ms_per_iteration": mine, "independent_ms_per_iteration": theirs,
+            "ours_median": statistics.median(mine),
+            "independent_median": statistics.median(theirs),
+            "ratio_median": statistics.median(m / t for m, t in zip(mine, theirs, strict=True)),
+            "ours_cpu_s": [r["ours"]["cpu_s"] for r in runs],
+            "independent_cpu_s": [r["independent"]["cpu_s"] for r in runs],
+        }
     text = json.dumps(out, indent=2)
     print(text)
     if a.json:

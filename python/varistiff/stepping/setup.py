@@ -9,7 +9,7 @@ from varistiff import simulation
 from varistiff import testbed as _testbed
 from varistiff.errors import ParameterError
 from varistiff.joints import Joint
-from varistiff.robot import Robot, _vector
+from varistiff.robot import _RUN, Robot, _check_model_errors, _vector
 from varistiff.simulation import ControllerSpec
 
 #: ``simulate``'s keywords that shape a joint's plant and controller.
@@ -100,8 +100,6 @@ def robot_plant_args(robot: Robot, kw: dict[str, Any]) -> dict[str, Any]:
 def _external_torques(robot: Robot, kw: dict[str, Any]):
     """The core's ``impact`` tuple and ``disturbances`` list of ``simulate(robot, impact=,
     impact_time=, disturbance=)``, checked as ``simulate`` checks them."""
-    from varistiff.robot import _RUN, _check_model_errors
-
     n = robot.n
     impact, disturbance = kw.get("impact"), kw.get("disturbance")
     _check_model_errors(dict(

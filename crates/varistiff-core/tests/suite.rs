@@ -27,6 +27,7 @@ mod observer_detect;
 mod observer_false_positives;
 mod observer_lag;
 mod observer_no_alloc;
+mod observer_torque;
 mod preset_roundtrip;
 mod reliability_alloc;
 mod reliability_limits;

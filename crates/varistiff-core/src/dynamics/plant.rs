@@ -239,6 +239,25 @@ impl Plant {
         self.spring_inline(state)
     }
 
+    /// The joint torque the spring applies to the link at `state` (N m): the element's
+    /// torque, the end stop's (with its damping) and the deflection damping, as
+    /// [`Self::transmission`] applies them (its tau_defl), what an ideal joint-torque
+    /// sensor between spring and link reads.
+    pub fn joint_torque(&self, state: &State) -> f64 {
+        let sp = self.spring_inline(state);
+        let fr = if self.lossless {
+            lossless_torques(state, self.sigma_is_dynamic())
+        } else {
+            self.params.dissipation.torques(
+                state.dtheta,
+                state.dq,
+                state.dsigma,
+                self.sigma_is_dynamic(),
+            )
+        };
+        sp.element.tau + sp.stop.tau + fr.phi
+    }
+
     /// [`Self::spring`], always inlined (the derivative's hot path: the result stays in
     /// registers instead of being returned through memory).
     #[inline(always)]

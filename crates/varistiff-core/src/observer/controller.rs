@@ -53,6 +53,39 @@ impl Reaction {
     }
 }
 
+/// Where the observer's tau_J comes from (issue 30 item 1).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum TorqueSource {
+    /// The spring torque from the measured deflection and adjuster through the nominal
+    /// element and end stop (no torque sensor; paper Sec. V.B).
+    #[default]
+    Deflection,
+    /// A joint-torque sensor: the robot simulator's plant joint torque
+    /// ([`crate::dynamics::Plant::joint_torque`] at the true state: the true element, end
+    /// stop and deflection damping), written through
+    /// [`RobotController::joint_torque_sensor`] before each step. The test bed's sensor
+    /// noise has no torque channel, so the reading is exact.
+    Sensor,
+}
+
+impl TorqueSource {
+    /// Its name: deflection or sensor.
+    pub fn name(&self) -> &'static str {
+        match self {
+            TorqueSource::Deflection => "deflection",
+            TorqueSource::Sensor => "sensor",
+        }
+    }
+    /// Parses a name of [`Self::name`].
+    pub fn parse(s: &str) -> Option<Self> {
+        match s {
+            "deflection" => Some(TorqueSource::Deflection),
+            "sensor" => Some(TorqueSource::Sensor),
+            _ => None,
+        }
+    }
+}
+
 /// Observer settings: K_O and the thresholds per joint, an optional band-pass, the reaction.
 #[derive(Clone, Debug, PartialEq)]
 pub struct ObserverSettings {
@@ -98,6 +131,8 @@ pub struct ObservedController<C> {
     retract: Vec<ReferenceSample>,
     log: ResidualLog,
     stats: Option<ResidualStats>,
+    torque: TorqueSource,
+    tau_sensor: Vec<f64>,
 }
 
 impl<C: RobotController> ObservedController<C> {
@@ -149,6 +184,8 @@ impl<C: RobotController> ObservedController<C> {
             retract: vec![ReferenceSample::default(); n],
             log,
             stats: None,
+            torque: TorqueSource::Deflection,
+            tau_sensor: vec![0.0; n],
         })
     }
 
@@ -171,6 +208,19 @@ impl<C: RobotController> ObservedController<C> {
     /// The adjuster preset the `stiffness` reaction commands, per joint.
     pub fn softest(&self) -> &[f64] {
         &self.softest
+    }
+    /// Sets where tau_J comes from (default [`TorqueSource::Deflection`]).
+    pub fn set_torque_source(&mut self, torque: TorqueSource) {
+        self.torque = torque;
+    }
+    /// [`Self::set_torque_source`], by value.
+    pub fn with_torque_source(mut self, torque: TorqueSource) -> Self {
+        self.torque = torque;
+        self
+    }
+    /// Where tau_J comes from.
+    pub fn torque_source(&self) -> TorqueSource {
+        self.torque
     }
     /// The wrapped controller.
     pub fn inner(&self) -> &C {
@@ -235,7 +285,10 @@ impl<C: RobotController> RobotController for ObservedController<C> {
         reference: &[ReferenceSample],
         cmd: &mut RobotCommand,
     ) -> Result<()> {
-        let r = self.observer.step(meas)?;
+        let r = match self.torque {
+            TorqueSource::Deflection => self.observer.step(meas)?,
+            TorqueSource::Sensor => self.observer.step_with_torque(meas, &self.tau_sensor)?,
+        };
         let fresh = self.detector.update(meas.t, r)?;
         if let Some(s) = self.stats.as_mut() {
             s.add(self.detector.filtered());
@@ -280,6 +333,13 @@ impl<C: RobotController> RobotController for ObservedController<C> {
             }
         }
         Ok(())
+    }
+
+    fn joint_torque_sensor(&mut self) -> Option<&mut [f64]> {
+        match self.torque {
+            TorqueSource::Deflection => None,
+            TorqueSource::Sensor => Some(&mut self.tau_sensor),
+        }
     }
 
     fn reset(&mut self) {

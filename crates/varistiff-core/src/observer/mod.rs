@@ -8,6 +8,8 @@ mod controller;
 pub mod detect;
 mod momentum;
 
-pub use controller::{softest_preset, ObservedController, ObserverSettings, Reaction, ResidualLog};
+pub use controller::{
+    softest_preset, ObservedController, ObserverSettings, Reaction, ResidualLog, TorqueSource,
+};
 pub use detect::{auto_threshold, BandPass, Detection, Detector, ResidualStats};
 pub use momentum::MomentumObserver;

@@ -104,10 +104,47 @@ impl MomentumObserver {
         self.integral.fill(0.0);
     }
 
-    /// One observer update from the measurement at `meas.t`; returns the residual.
-    /// Errors: a non-finite measurement or result, a time not after the previous one.
+    /// One observer update from the measurement at `meas.t`, tau_J from the measured
+    /// deflection and adjuster through the nominal element and end stop; returns the
+    /// residual. Errors: a non-finite measurement or result, a time not after the previous
+    /// one.
     pub fn step(&mut self, meas: &RobotMeasurement<'_>) -> Result<&[f64]> {
-        let n = self.n();
+        self.rigid_terms(meas)?;
+        for (i, plant) in self.robot.transmissions().iter().enumerate() {
+            let sp = plant.spring(&measured_state(meas, i)?);
+            self.tau_j[i] = sp.element.tau + sp.stop.tau;
+        }
+        self.integrate(meas.t)
+    }
+
+    /// [`Self::step`] with tau_J measured: `tau_measured` is the joint torque per joint
+    /// (N m, finite, n long), e.g. a joint-torque sensor's, used instead of the element's
+    /// torque at the measured deflection; the rest of the update is the same. Fed the
+    /// element's torque at the measured state it equals [`Self::step`] bit for bit.
+    /// Errors: a wrong length or a non-finite torque (typed, naming the parameter), and
+    /// those of [`Self::step`].
+    pub fn step_with_torque(
+        &mut self,
+        meas: &RobotMeasurement<'_>,
+        tau_measured: &[f64],
+    ) -> Result<&[f64]> {
+        if tau_measured.len() != self.n() {
+            return Err(VsaError::Invalid {
+                name: "measured joint torque",
+                value: tau_measured.len() as f64,
+                valid: "one joint torque (N m) per joint",
+            });
+        }
+        self.rigid_terms(meas)?;
+        for (i, (tau_j, &tau)) in self.tau_j.iter_mut().zip(tau_measured).enumerate() {
+            measured_state(meas, i)?;
+            *tau_j = finite("measured joint torque", tau)?;
+        }
+        self.integrate(meas.t)
+    }
+
+    /// p = M(q) dq, C(q, dq)' dq and g(q) at the measured state.
+    fn rigid_terms(&mut self, meas: &RobotMeasurement<'_>) -> Result<()> {
         let rigid = self.robot.rigid();
         momentum_and_coriolis_transpose(
             rigid,
@@ -117,22 +154,15 @@ impl MomentumObserver {
             &mut self.p,
             &mut self.ct_dq,
         )?;
-        gravity_torque(rigid, &mut self.rigid, meas.q, &mut self.g)?;
-        for (i, plant) in self.robot.transmissions().iter().enumerate() {
-            let st = crate::dynamics::State {
-                theta: finite("theta", meas.theta[i])?,
-                q: finite("q", meas.q[i])?,
-                sigma: finite("sigma", meas.sigma[i])?,
-                dtheta: finite("dtheta", meas.dtheta[i])?,
-                dq: finite("dq", meas.dq[i])?,
-                dsigma: 0.0,
-            };
-            let sp = plant.spring(&st);
-            self.tau_j[i] = sp.element.tau + sp.stop.tau;
-        }
+        gravity_torque(rigid, &mut self.rigid, meas.q, &mut self.g)
+    }
+
+    /// The discrete update of the module docs at time `t` from p, C' dq, g and tau_J.
+    fn integrate(&mut self, t: f64) -> Result<&[f64]> {
+        let n = self.n();
         if !self.started {
             self.started = true;
-            self.t_prev = meas.t;
+            self.t_prev = t;
             for i in 0..n {
                 self.p0[i] = self.p[i];
                 self.integral[i] = 0.0;
@@ -141,7 +171,7 @@ impl MomentumObserver {
             }
             return Ok(&self.r);
         }
-        let dt = meas.t - self.t_prev;
+        let dt = t - self.t_prev;
         if !(dt > 0.0 && dt.is_finite()) {
             return Err(VsaError::Invalid {
                 name: "observer time step",
@@ -149,7 +179,7 @@ impl MomentumObserver {
                 valid: "measurement times must increase",
             });
         }
-        self.t_prev = meas.t;
+        self.t_prev = t;
         let h = 0.5 * dt;
         for i in 0..n {
             let k = self.gain[i];
@@ -162,4 +192,16 @@ impl MomentumObserver {
         }
         Ok(&self.r)
     }
+}
+
+/// Joint `i`'s measured state, every channel checked finite (dsigma: 0, not measured).
+fn measured_state(meas: &RobotMeasurement<'_>, i: usize) -> Result<crate::dynamics::State> {
+    Ok(crate::dynamics::State {
+        theta: finite("theta", meas.theta[i])?,
+        q: finite("q", meas.q[i])?,
+        sigma: finite("sigma", meas.sigma[i])?,
+        dtheta: finite("dtheta", meas.dtheta[i])?,
+        dq: finite("dq", meas.dq[i])?,
+        dsigma: 0.0,
+    })
 }

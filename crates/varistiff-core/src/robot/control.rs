@@ -107,6 +107,13 @@ pub trait RobotController {
         reference: &[ReferenceSample],
         cmd: &mut RobotCommand,
     ) -> Result<()>;
+    /// The buffer of a joint-torque sensor (n long, N m) when the controller reads one:
+    /// the robot simulator writes the plant's true joint torque
+    /// ([`crate::dynamics::Plant::joint_torque`] at the true state) there before each
+    /// [`Self::step`]. Default: `None` (no sensor, nothing written).
+    fn joint_torque_sensor(&mut self) -> Option<&mut [f64]> {
+        None
+    }
     /// As [`Self::step`], with the rigid-body terms given (`terms`, checked) instead of
     /// computed from the controller's own model of the links. Controllers that use no
     /// rigid-body term ignore them; the default is an error (the controller cannot take

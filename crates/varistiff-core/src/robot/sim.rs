@@ -272,6 +272,12 @@ fn run<C: RobotController + ?Sized>(
         for (r, reference_i) in reference.iter_mut().zip(&scenario.references) {
             *r = reference_i.sample(t);
         }
+        if let Some(tau) = controller.joint_torque_sensor() {
+            // a joint-torque sensor reads the true spring torque (no noise channel)
+            for (i, (plant, v)) in robot.transmissions().iter().zip(tau).enumerate() {
+                *v = plant.joint_torque(&joint_state(y, n, i));
+            }
+        }
         let meas = sensor.measure(t, y, n);
         budget -= control_weight;
         if let Err(e) = controller

@@ -1048,13 +1048,29 @@ enum VstStatus vst_observer_create(const VstRobot *robot,
 /**
  * One observer update from `measurement` (times must increase): writes the residual r
  * (N m, `n_residual` = n values) and sets `*detected` to 1 on the step that first crosses
- * a threshold, else 0 (`detected` may be NULL). Does not allocate.
+ * a threshold, else 0 (`detected` may be NULL). tau_J is the spring torque from the
+ * measured deflection and adjuster through the element. Does not allocate.
  */
 enum VstStatus vst_observer_step(VstObserver *observer,
                                  const struct VstRobotMeasurement *measurement,
                                  double *residual,
                                  size_t n_residual,
                                  int32_t *detected);
+
+/**
+ * [`vst_observer_step`] with tau_J measured: `tau_measured` holds the joint torque per
+ * joint (N m, finite, `n_tau` = n values), e.g. a joint-torque sensor's, used instead of
+ * the element's torque at the measured deflection; the rest of the update is the same.
+ * Errors: `VST_ERR_NULL_POINTER` for a NULL `tau_measured`, `VST_ERR_WRONG_SIZE` for
+ * `n_tau` != n, `VST_ERR_NON_FINITE` for a non-finite torque. Does not allocate.
+ */
+enum VstStatus vst_observer_step_torque(VstObserver *observer,
+                                        const struct VstRobotMeasurement *measurement,
+                                        const double *tau_measured,
+                                        size_t n_tau,
+                                        double *residual,
+                                        size_t n_residual,
+                                        int32_t *detected);
 
 /**
  * The first detection since create or reset into `*detection` (its `struct_size` set by

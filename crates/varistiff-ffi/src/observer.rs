@@ -97,7 +97,8 @@ pub unsafe extern "C" fn vst_observer_create(
 
 /// One observer update from `measurement` (times must increase): writes the residual r
 /// (N m, `n_residual` = n values) and sets `*detected` to 1 on the step that first crosses
-/// a threshold, else 0 (`detected` may be NULL). Does not allocate.
+/// a threshold, else 0 (`detected` may be NULL). tau_J is the spring torque from the
+/// measured deflection and adjuster through the element. Does not allocate.
 #[no_mangle]
 pub unsafe extern "C" fn vst_observer_step(
     observer: *mut VstObserver,
@@ -106,7 +107,48 @@ pub unsafe extern "C" fn vst_observer_step(
     n_residual: usize,
     detected: *mut i32,
 ) -> VstStatus {
+    guard(|| unsafe { step(observer, measurement, None, residual, n_residual, detected) })
+}
+
+/// [`vst_observer_step`] with tau_J measured: `tau_measured` holds the joint torque per
+/// joint (N m, finite, `n_tau` = n values), e.g. a joint-torque sensor's, used instead of
+/// the element's torque at the measured deflection; the rest of the update is the same.
+/// Errors: `VST_ERR_NULL_POINTER` for a NULL `tau_measured`, `VST_ERR_WRONG_SIZE` for
+/// `n_tau` != n, `VST_ERR_NON_FINITE` for a non-finite torque. Does not allocate.
+#[no_mangle]
+pub unsafe extern "C" fn vst_observer_step_torque(
+    observer: *mut VstObserver,
+    measurement: *const VstRobotMeasurement,
+    tau_measured: *const f64,
+    n_tau: usize,
+    residual: *mut f64,
+    n_residual: usize,
+    detected: *mut i32,
+) -> VstStatus {
     guard(|| unsafe {
+        let n = handle::get(observer)?.n;
+        check_n("n_tau", n_tau, n)?;
+        let tau = read(tau_measured, n, "tau_measured")?;
+        step(
+            observer,
+            measurement,
+            Some(tau),
+            residual,
+            n_residual,
+            detected,
+        )
+    })
+}
+
+unsafe fn step(
+    observer: *mut VstObserver,
+    measurement: *const VstRobotMeasurement,
+    tau: Option<&[f64]>,
+    residual: *mut f64,
+    n_residual: usize,
+    detected: *mut i32,
+) -> Result<(), Fail> {
+    unsafe {
         let o = handle::get_mut(observer)?;
         let m = deref(measurement, "measurement")?;
         check_size::<VstRobotMeasurement>(m.struct_size, "VstRobotMeasurement")?;
@@ -124,7 +166,10 @@ pub unsafe extern "C" fn vst_observer_step(
             dq: read(m.dq, n, "measurement.dq")?,
             sigma: read(m.sigma, n, "measurement.sigma")?,
         };
-        let r = o.observer.step(&meas)?;
+        let r = match tau {
+            None => o.observer.step(&meas)?,
+            Some(tau) => o.observer.step_with_torque(&meas, tau)?,
+        };
         let fresh = o.detector.update(meas.t, r)?;
         o.stats.add(o.detector.filtered());
         core::slice::from_raw_parts_mut(residual, n).copy_from_slice(r);
@@ -132,7 +177,7 @@ pub unsafe extern "C" fn vst_observer_step(
             *detected = i32::from(fresh);
         }
         Ok(())
-    })
+    }
 }
 
 /// The first detection since create or reset into `*detection` (its `struct_size` set by

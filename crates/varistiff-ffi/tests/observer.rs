@@ -398,3 +398,109 @@ fn retract_distance_is_the_cores_default() {
         Reaction::DEFAULT_RETRACT.to_bits()
     );
 }
+
+/// `vst_observer_step_torque` fed the element's torque at the measured state equals
+/// `vst_observer_step` bit for bit; NULL, wrong sizes, NaN and a destroyed observer give
+/// their error codes.
+#[test]
+fn step_torque_equals_step_fed_the_element_torque_and_checks_its_input() {
+    let robot_c = core_robot();
+    unsafe {
+        let (joint, robot) = make_robot();
+        let (gain, thr) = ([50.0; N], [f64::INFINITY; N]);
+        let (mut a, mut b) = (null_mut(), null_mut());
+        for o in [&mut a, &mut b] {
+            assert_eq!(
+                vst_observer_create(robot, gain.as_ptr(), thr.as_ptr(), N, o),
+                VstStatus::VST_OK
+            );
+        }
+        let sigma = [0.1, 0.2];
+        for k in 0..50 {
+            let t = k as f64 * 1e-3;
+            let q = [0.3 * (3.0 * t).sin(), 0.1 - 0.4 * t];
+            let th = [q[0] + 0.04 * (5.0 * t).cos(), q[1] - 0.02];
+            let (dq, dth) = ([0.9 * (3.0 * t).cos(), -0.4], [0.2, -0.4]);
+            let m = VstRobotMeasurement {
+                struct_size: size_of::<VstRobotMeasurement>(),
+                n: N,
+                t,
+                theta: th.as_ptr(),
+                dtheta: dth.as_ptr(),
+                q: q.as_ptr(),
+                dq: dq.as_ptr(),
+                sigma: sigma.as_ptr(),
+            };
+            let tau: [f64; N] = std::array::from_fn(|i| {
+                let sp = robot_c.transmissions()[i].spring(&varistiff_core::dynamics::State {
+                    theta: th[i],
+                    q: q[i],
+                    sigma: sigma[i],
+                    dtheta: dth[i],
+                    dq: dq[i],
+                    dsigma: 0.0,
+                });
+                sp.element.tau + sp.stop.tau
+            });
+            let (mut ra, mut rb) = ([0.0; N], [0.0; N]);
+            assert_eq!(
+                vst_observer_step(a, &m, ra.as_mut_ptr(), N, null_mut()),
+                VstStatus::VST_OK
+            );
+            assert_eq!(
+                vst_observer_step_torque(b, &m, tau.as_ptr(), N, rb.as_mut_ptr(), N, null_mut()),
+                VstStatus::VST_OK
+            );
+            assert_eq!(ra.map(f64::to_bits), rb.map(f64::to_bits), "step {k}");
+            if k == 49 {
+                assert!(ra.iter().any(|r| r.abs() > 1e-3), "{ra:?}");
+                let mut r = [0.0; N];
+                let step = |tau: *const f64, n_tau: usize, r: &mut [f64; N]| {
+                    vst_observer_step_torque(b, &m, tau, n_tau, r.as_mut_ptr(), N, null_mut())
+                };
+                assert_eq!(step(null(), N, &mut r), VstStatus::VST_ERR_NULL_POINTER);
+                assert_eq!(step(tau.as_ptr(), 1, &mut r), VstStatus::VST_ERR_WRONG_SIZE);
+                assert_eq!(
+                    step([0.0, f64::NAN].as_ptr(), N, &mut r),
+                    VstStatus::VST_ERR_NON_FINITE
+                );
+                assert_eq!(
+                    vst_observer_step_torque(b, &m, tau.as_ptr(), N, null_mut(), N, null_mut()),
+                    VstStatus::VST_ERR_NULL_POINTER
+                );
+            }
+        }
+        assert_eq!(vst_observer_destroy(&mut b), VstStatus::VST_OK);
+        let z = [0.0; N];
+        let m = VstRobotMeasurement {
+            struct_size: size_of::<VstRobotMeasurement>(),
+            n: N,
+            t: 1.0,
+            theta: z.as_ptr(),
+            dtheta: z.as_ptr(),
+            q: z.as_ptr(),
+            dq: z.as_ptr(),
+            sigma: sigma.as_ptr(),
+        };
+        let mut r = [0.0; N];
+        assert_eq!(
+            vst_observer_step_torque(b, &m, z.as_ptr(), N, r.as_mut_ptr(), N, null_mut()),
+            VstStatus::VST_ERR_NULL_POINTER
+        );
+        assert_eq!(
+            vst_observer_step_torque(
+                robot.cast(),
+                &m,
+                z.as_ptr(),
+                N,
+                r.as_mut_ptr(),
+                N,
+                null_mut()
+            ),
+            VstStatus::VST_ERR_INVALID_HANDLE
+        );
+        vst_observer_destroy(&mut a);
+        vst_robot_destroy(&mut { robot });
+        vst_joint_destroy(&mut { joint });
+    }
+}

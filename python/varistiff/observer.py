@@ -14,6 +14,10 @@ import numpy as np
 from varistiff import _core
 from varistiff.errors import ParameterError
 
+#: Where the observer's tau_J comes from: the measured deflection through the model's
+#: element (no torque sensor), or a joint-torque sensor (the plant's true spring torque).
+TORQUE_SOURCES = ("deflection", "sensor")
+
 #: The reactions, applied from the control step after a detection.
 REACTIONS = ("none", "stiffness", "float", "retract")
 
@@ -35,11 +39,17 @@ class Observer:
     of its (band-passed) residual. band: ``(low_hz, high_hz)``, a first-order band-pass on
     the residual before the threshold (Hz; low_hz >= 0 and finite, 0: no high-pass;
     high_hz > low_hz, ``math.inf``: no low-pass), or None (the default): the raw residual.
-    The high-pass takes out slow model error during fast motion (docs/safety.md)."""
+    The high-pass takes out slow model error during fast motion (docs/safety.md).
+    torque: the observer's spring torque tau_J, ``"deflection"`` (the default: the
+    measured deflection and adjuster through the controller's model of the element) or
+    ``"sensor"`` (a joint-torque sensor: the plant's true spring torque, element, end stop
+    and spring damping at the true state; the test bed's noise has no torque channel, so
+    it reads exactly). The sensor takes the element's model error out of the residual."""
 
     gain: float = DEFAULT_GAIN
     threshold: float | str | tuple[float, ...] = "auto"
     band: tuple[float, float] | None = None
+    torque: str = "deflection"
 
     def __post_init__(self) -> None:
         g = self.gain
@@ -50,6 +60,11 @@ class Observer:
             )
         self._check_threshold()
         self._check_band()
+        if not (isinstance(self.torque, str) and self.torque in TORQUE_SOURCES):
+            raise ParameterError(
+                f"observer torque = {self.torque!r} is unknown: valid are "
+                + ", ".join(TORQUE_SOURCES), "observer.torque",
+            )
 
     def _check_threshold(self) -> None:
         t = self.threshold
@@ -116,3 +131,14 @@ def check_reaction(reaction: str) -> str:
             f"reaction = {reaction!r} is unknown: valid are " + ", ".join(REACTIONS), "reaction"
         )
     return reaction
+
+
+def require_deflection(observer: Observer | None, where: str) -> None:
+    """A :class:`ParameterError` unless ``observer`` is None or takes tau_J from the
+    deflection: ``where`` (a front end without the plant's true state) has no torque
+    sensor to simulate."""
+    if observer is not None and observer.torque != "deflection":
+        raise ParameterError(
+            f"observer torque = {observer.torque!r} needs the simulated plant's spring "
+            f"torque: {where} supports only 'deflection'", "observer.torque",
+        )

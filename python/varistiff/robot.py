@@ -481,6 +481,7 @@ def _core_call(a: dict[str, Any], run: _RobotRun):
         observer_gain=None if observer is None else float(observer.gain),
         observer_threshold=None if observer is None else observer.core_threshold(n),
         observer_band=None if observer is None else observer.band,
+        observer_torque="deflection" if observer is None else observer.torque,
         reaction=a["reaction"],
         rtol=a["rtol"],
         atol=a["atol"],

@@ -7,7 +7,9 @@ use pyo3::types::PyDict;
 use varistiff_core::control::{Design, FeedForward, GravityCompensation};
 use varistiff_core::controller::ReferenceSample;
 use varistiff_core::dynamics::{Dissipation, ModelKind, PlantParams};
-use varistiff_core::observer::{BandPass, ObservedController, ObserverSettings, Reaction};
+use varistiff_core::observer::{
+    BandPass, ObservedController, ObserverSettings, Reaction, TorqueSource,
+};
 use varistiff_core::rigid::RigidBodyModel;
 use varistiff_core::robot::{
     design_at, scheduler_for, signal_names, simulate_robot_streamed, GainStructure, Robot,
@@ -208,6 +210,7 @@ fn with_observer<'py, C: RobotController>(
     c.set_item("joint", det.map(|d| d.joint + 1))?;
     c.set_item("sign", det.map(|d| d.sign))?;
     c.set_item("gain", observed.observer().gain().to_vec())?;
+    c.set_item("torque", observed.torque_source().name())?;
     c.set_item("threshold", observed.detector().threshold().to_vec())?;
     c.set_item("band", band.map(|b| (b.low_hz, b.high_hz)))?;
     c.set_item("peak_ratio", observed.detector().peak_ratio())?;
@@ -287,6 +290,10 @@ impl<C: RobotController> RobotController for ResidualTap<'_, C> {
         Ok(())
     }
 
+    fn joint_torque_sensor(&mut self) -> Option<&mut [f64]> {
+        self.inner.joint_torque_sensor()
+    }
+
     fn reset(&mut self) {
         self.inner.reset();
         self.count = 0;
@@ -329,7 +336,9 @@ pub(crate) fn reaction_for(name: &str) -> PyResult<Reaction> {
 /// `atol`; None: the core's defaults).
 /// `observer_gain` (1/s) runs the momentum observer with `observer_threshold` (N m, one or
 /// per joint; None: calibrated), `observer_band` ((low_hz, high_hz), the detector's
-/// band-pass; None: none) and `reaction`. `disturbances`: (joint index from 0, a
+/// band-pass; None: none) and `reaction`; `observer_torque`: the observer's tau_J,
+/// "deflection" (default: the measured deflection through the model's element) or
+/// "sensor" (a joint-torque sensor: the plant's true spring torque). `disturbances`: (joint index from 0, a
 /// disturbance spec dict, e.g. `{"kind": "wall", ...}`) on other joints than the impact's.
 /// A streamed observer run hands the observer's columns on in every segment.
 /// Returns (signals, signal names in order, error message or None, error class or None,
@@ -342,7 +351,7 @@ pub(crate) fn reaction_for(name: &str) -> PyResult<Reaction> {
     gravity_compensation=None, stream=None, design=None, dissipation=None,
     controller_urdf=None, controller_joints=None, delay_steps=0, sampling_aware=false,
     observer_gain=None, observer_threshold=None, observer_band=None, reaction="none",
-    rtol=None, atol=None, disturbances=None))]
+    observer_torque="deflection", rtol=None, atol=None, disturbances=None))]
 #[allow(clippy::too_many_arguments)]
 pub fn simulate_robot<'py>(
     py: Python<'py>,
@@ -382,11 +391,18 @@ pub fn simulate_robot<'py>(
     observer_threshold: Option<Thresholds>,
     observer_band: Option<(f64, f64)>,
     reaction: &str,
+    observer_torque: &str,
     rtol: Option<f64>,
     atol: Option<f64>,
     disturbances: Option<Vec<(usize, Bound<'py, PyAny>)>>,
 ) -> PyResult<Outcome<'py>> {
     let reaction = reaction_for(reaction)?;
+    let torque = TorqueSource::parse(observer_torque).ok_or_else(|| {
+        parameter_error(
+            "observer_torque",
+            format!("observer_torque = {observer_torque:?} must be 'deflection' or 'sensor'"),
+        )
+    })?;
     let mut rigid = RigidBodyModel::from_urdf_file(urdf).map_err(crate::rigid::urdf_to_py)?;
     if let Some(g) = gravity {
         rigid = rigid.with_gravity(g);
@@ -548,7 +564,9 @@ pub fn simulate_robot<'py>(
     let steps = config.validate().py()?.1 + 1;
     // a streamed run keeps the residual of one segment (the tap's), not the whole run's
     let capacity = if stream.is_some() { 0 } else { steps };
-    let mut observed = ObservedController::new(model_robot, ctrl, &settings, capacity).py()?;
+    let mut observed = ObservedController::new(model_robot, ctrl, &settings, capacity)
+        .py()?
+        .with_torque_source(torque);
     if threshold.is_none() {
         observed
             .calibrate(&robot, &mut data, &scenario, &config)

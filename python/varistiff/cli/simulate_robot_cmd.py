@@ -64,6 +64,12 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
         help="with --observer: K_O (1/s, > 0; default 50)",
     )
     p.add_argument(
+        "--observer-torque", default="deflection", choices=["deflection", "sensor"],
+        help="with --observer: the observer's spring torque tau_J, from the measured "
+        "deflection through the model's element (default) or a simulated joint-torque "
+        "sensor (the plant's true spring torque, docs/safety.md)",
+    )
+    p.add_argument(
         "--threshold", default="auto",
         help="with --observer: detection threshold (N m, > 0), one per joint T1,T2,..., or "
         "auto (default: calibrated per joint on a collision-free run of the same scenario)",
@@ -151,8 +157,10 @@ def _wall(text: str | None, n: int) -> dict[int, Wall] | None:
 def _observer(args: argparse.Namespace) -> Observer | None:
     """``--observer`` and its options as an :class:`Observer` (None without it)."""
     band_text = getattr(args, "band", None)
+    torque = getattr(args, "observer_torque", "deflection")
     given = (
         args.observer_gain is not None
+        or torque != "deflection"
         or args.threshold != "auto"
         or args.reaction != "none"
         or band_text is not None
@@ -160,7 +168,8 @@ def _observer(args: argparse.Namespace) -> Observer | None:
     if not args.observer:
         if given:
             raise ParameterError(
-                "--observer-gain, --threshold, --band and --reaction need --observer",
+                "--observer-gain, --observer-torque, --threshold, --band and --reaction "
+                "need --observer",
                 "--observer",
             )
         return None
@@ -184,7 +193,7 @@ def _observer(args: argparse.Namespace) -> Observer | None:
             ) from None
         band = (low, high)
     gain = DEFAULT_GAIN if args.observer_gain is None else args.observer_gain
-    return Observer(gain=gain, threshold=threshold, band=band)
+    return Observer(gain=gain, threshold=threshold, band=band, torque=torque)
 
 
 def run_commands(args: argparse.Namespace) -> int:

@@ -19,7 +19,7 @@ from typing import Any
 from varistiff import joint_toml
 from varistiff.errors import ParameterError
 from varistiff.joints import builtin_joints, joint
-from varistiff.observer import Observer
+from varistiff.observer import Observer, require_deflection
 from varistiff.robot import Robot, robot
 
 ROBOT_CONTROLLERS = ("none", "pd", "state-feedback", "modal")
@@ -285,6 +285,7 @@ def _observer_config(observer: Any, reaction: str, n: int) -> dict[str, str | No
         raise ParameterError(
             f"observer = {observer!r} must be a varistiff.Observer or None", "observer"
         )
+    require_deflection(observer, "the MuJoCo plugin")
     threshold = observer.core_threshold(n)
     if threshold is None:
         raise ParameterError(

@@ -18,7 +18,7 @@ import numpy as np
 from varistiff import _core
 from varistiff.errors import ParameterError
 from varistiff.joints import Joint
-from varistiff.observer import Observer, check_reaction
+from varistiff.observer import Observer, check_reaction, require_deflection
 from varistiff.robot import _RUN, Robot, _vector
 from varistiff.robot import ROBOT_CONTROLLERS as _ROBOT_CONTROLLERS
 from varistiff.simulation import _CONFIG, _KIND, _dt
@@ -356,6 +356,7 @@ def _robot_controller(robot: Robot, kind: str, kw: dict[str, Any]):
     observer, reaction = kw.get("observer"), check_reaction(kw.get("reaction", "none"))
     if observer is not None and not isinstance(observer, Observer):
         raise ParameterError(f"observer = {observer!r} must be a varistiff.Observer", "observer")
+    require_deflection(observer, "the stepping API")
     if observer is None and reaction != "none":
         raise ParameterError(f"reaction = {reaction!r} needs an observer", "reaction")
     threshold = None if observer is None else observer.core_threshold(n)

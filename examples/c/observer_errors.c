@@ -3,6 +3,8 @@
  * detection, also through a band-pass; NULL, destroyed and wrong-type handles, gain <= 0, a
  * NaN threshold, bad band-pass corners and wrong sizes each return their error code,
  * and the automatic threshold of a zero residual is the rule's floor (0.05 N m),
+ * vst_observer_step_torque fed the element's zero torque at rest keeps r zero, and a
+ * NULL, short or NaN measured torque returns its error code,
  * never a crash. Run under valgrind memcheck by
  * `make check`. Usage: observer_errors ROBOT.urdf (two joints, e.g. planar_2r).
  * Exit status: 0 when every expectation holds, 1 otherwise.
@@ -57,6 +59,23 @@ int main(int argc, char **argv) {
     }
     EXPECT(vst_observer_step(obs, &m, r, 1, NULL), VST_ERR_WRONG_SIZE);
     EXPECT(vst_observer_step(obs, &m, NULL, N, NULL), VST_ERR_NULL_POINTER);
+
+    /* a measured joint torque: at rest with zero deflection it is the element's, 0 */
+    double nan_tau[N] = {0.0, NAN};
+    m.t = 0.0995;
+    EXPECT(vst_observer_step_torque(obs, &m, zero, N, r, N, &detected), VST_OK);
+    if (r[0] != 0.0 || r[1] != 0.0 || detected != 0) {
+        printf("FAIL: measured torque at rest r = (%g, %g)\n", r[0], r[1]);
+        failures++;
+    }
+    m.t = 0.0996;
+    EXPECT(vst_observer_step_torque(obs, &m, NULL, N, r, N, NULL), VST_ERR_NULL_POINTER);
+    EXPECT(vst_observer_step_torque(obs, &m, zero, 1, r, N, NULL), VST_ERR_WRONG_SIZE);
+    EXPECT(vst_observer_step_torque(obs, &m, zero, N, r, 3, NULL), VST_ERR_WRONG_SIZE);
+    EXPECT(vst_observer_step_torque(obs, &m, nan_tau, N, r, N, NULL), VST_ERR_NON_FINITE);
+    EXPECT(vst_observer_step_torque(obs, &m, zero, N, NULL, N, NULL), VST_ERR_NULL_POINTER);
+    EXPECT(vst_observer_step_torque((VstObserver *)(void *)robot, &m, zero, N, r, N, NULL),
+           VST_ERR_INVALID_HANDLE);
     VstDetection d = {sizeof(VstDetection), 0, 0.0, 0, 0.0, 0.0};
     EXPECT(vst_observer_detection(obs, &d), VST_OK);
     if (d.detected != 0) printf("FAIL: detection at rest\n"), failures++;
@@ -98,6 +117,7 @@ int main(int argc, char **argv) {
     EXPECT(vst_observer_destroy(&obs), VST_OK);
     if (obs != NULL) printf("FAIL: destroy left the pointer\n"), failures++;
     EXPECT(vst_observer_step(obs, &m, r, N, NULL), VST_ERR_NULL_POINTER);
+    EXPECT(vst_observer_step_torque(obs, &m, zero, N, r, N, NULL), VST_ERR_NULL_POINTER);
     EXPECT(vst_observer_detection(obs, &d), VST_ERR_NULL_POINTER);
     EXPECT(vst_observer_reset(obs), VST_ERR_NULL_POINTER);
     EXPECT(vst_observer_set_band(obs, 1.0, 10.0), VST_ERR_NULL_POINTER);

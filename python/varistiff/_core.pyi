@@ -194,6 +194,7 @@ def simulate_robot(
     observer_threshold: float | list[float] | None = None,
     observer_band: tuple[float, float] | None = None,
     reaction: str = "none",
+    observer_torque: str = "deflection",
     rtol: float | None = None,
     atol: float | None = None,
     disturbances: list[tuple[int, dict[str, Any]]] | None = None,

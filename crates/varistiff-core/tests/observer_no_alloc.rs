@@ -1,11 +1,12 @@
 //! The observer allocates nothing per step: its update, the detector's (with a band-pass)
 //! and a whole observed run that detects and reacts make as many allocations for 10x the
-//! length as for a short one (the buffers reserved up front).
+//! length as for a short one (the buffers reserved up front); the same with tau_J measured
+//! (`step_with_torque`, the simulated joint-torque sensor).
 
 use crate::observer_common;
 
 use observer_common::*;
-use varistiff_core::observer::{BandPass, Detector, MomentumObserver, Reaction};
+use varistiff_core::observer::{BandPass, Detector, MomentumObserver, Reaction, TorqueSource};
 use varistiff_core::robot::{simulate_robot, RobotData, RobotMeasurement};
 use varistiff_core::sim::SimConfig;
 use varistiff_test_support::counted;
@@ -16,6 +17,8 @@ fn observer_and_detector_steps_allocate_nothing() {
         let robot = robot(name);
         let n = robot.n();
         let mut obs = MomentumObserver::new(&robot, &vec![50.0; n]).unwrap();
+        let mut measured = obs.clone();
+        let tau = vec![1.5; n];
         let band = BandPass {
             low_hz: 0.5,
             high_hz: 40.0,
@@ -36,6 +39,7 @@ fn observer_and_detector_steps_allocate_nothing() {
                     dtheta: &y[3 * n..4 * n],
                     dq: &y[4 * n..5 * n],
                 };
+                measured.step_with_torque(&meas, &tau).unwrap();
                 let r = obs.step(&meas).unwrap();
                 det.update(t, r).unwrap();
             }
@@ -44,13 +48,18 @@ fn observer_and_detector_steps_allocate_nothing() {
     }
 }
 
-fn allocations_of_an_observed_run(duration: f64, band: Option<BandPass>) -> usize {
+fn allocations_of_an_observed_run(
+    duration: f64,
+    band: Option<BandPass>,
+    torque: TorqueSource,
+) -> usize {
     let robot = robot("planar_2r");
     let s = sigma(&robot, 0.6);
     let mut scenario = rest(&robot, &[0.3, -0.2], &s);
     scenario.disturbances[0] = pulse(20.0, 0.05, 0.02);
     let config = SimConfig::with_duration(duration);
-    let mut c = observed_with_band(&robot, &s, (50.0, 2.0), Reaction::Float, 20_000, band);
+    let mut c = observed_with_band(&robot, &s, (50.0, 2.0), Reaction::Float, 20_000, band)
+        .with_torque_source(torque);
     let mut data = RobotData::new(&robot);
     let (out, allocs) = counted(|| simulate_robot(&robot, &mut data, &mut c, &scenario, &config));
     assert!(out.unwrap().error.is_none());
@@ -72,9 +81,11 @@ fn an_observed_run_allocates_nothing_per_step() {
         high_hz: 100.0,
     };
     for b in [None, Some(band)] {
-        assert_eq!(
-            allocations_of_an_observed_run(0.1, b),
-            allocations_of_an_observed_run(1.0, b)
-        );
+        for torque in [TorqueSource::Deflection, TorqueSource::Sensor] {
+            assert_eq!(
+                allocations_of_an_observed_run(0.1, b, torque),
+                allocations_of_an_observed_run(1.0, b, torque)
+            );
+        }
     }
 }

@@ -251,6 +251,41 @@ fn robot_steps_of(urdf_name: &str, n: usize) {
             };
             vst_robot_controller_step_dynamics(c, &m, refs.as_ptr(), n, &dynamics, &mut cmd)
         };
+        // the observer, tau_J from the deflection and measured (vst_observer_step_torque)
+        let (gain, thr) = (vec![50.0; n], vec![f64::INFINITY; n]);
+        let (mut obs, mut obs_tau) = (null_mut(), null_mut());
+        for o in [&mut obs, &mut obs_tau] {
+            assert_eq!(
+                varistiff::observer::vst_observer_create(robot, gain.as_ptr(), thr.as_ptr(), n, o),
+                VstStatus::VST_OK
+            );
+        }
+        let tau_meas = vec![1.0; n];
+        let mut resid = vec![0.0; n];
+        let mut observe = |t: f64, st: &[f64]| {
+            let m = VstRobotMeasurement {
+                struct_size: std::mem::size_of::<VstRobotMeasurement>(),
+                n,
+                t,
+                theta: st.as_ptr(),
+                q: st[n..].as_ptr(),
+                sigma: st[2 * n..].as_ptr(),
+                dtheta: st[3 * n..].as_ptr(),
+                dq: st[4 * n..].as_ptr(),
+            };
+            let r = resid.as_mut_ptr();
+            let a = varistiff::observer::vst_observer_step(obs, &m, r, n, null_mut());
+            let b = varistiff::observer::vst_observer_step_torque(
+                obs_tau,
+                &m,
+                tau_meas.as_ptr(),
+                n,
+                r,
+                n,
+                null_mut(),
+            );
+            (a, b)
+        };
         // warm-up outside the counted region (thread-local error buffer)
         step(ctrls[0], 0.0, &state, 0.0);
         let mut bad = state.clone();
@@ -265,6 +300,7 @@ fn robot_steps_of(urdf_name: &str, n: usize) {
                 for &c in &ctrls {
                     assert_eq!(step(c, t, &state, q_d), VstStatus::VST_OK);
                 }
+                assert_eq!(observe(t, &state), (VstStatus::VST_OK, VstStatus::VST_OK));
                 bad.copy_from_slice(&state);
                 bad[n] = f64::NAN;
                 for &c in &ctrls {
@@ -295,6 +331,9 @@ fn robot_steps_of(urdf_name: &str, n: usize) {
             vst_robot_controller_destroy(c);
         }
         vst_robot_plant_destroy(&mut plant);
+        drop(observe);
+        varistiff::observer::vst_observer_destroy(&mut obs);
+        varistiff::observer::vst_observer_destroy(&mut obs_tau);
         vst_robot_destroy(&mut robot);
         vst_joint_destroy(&mut joint);
     }

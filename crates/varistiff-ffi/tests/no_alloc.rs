@@ -331,7 +331,6 @@ fn robot_steps_of(urdf_name: &str, n: usize) {
             vst_robot_controller_destroy(c);
         }
         vst_robot_plant_destroy(&mut plant);
-        drop(observe);
         varistiff::observer::vst_observer_destroy(&mut obs);
         varistiff::observer::vst_observer_destroy(&mut obs_tau);
         vst_robot_destroy(&mut robot);

@@ -10,7 +10,7 @@ use crate::observer_common;
 
 use observer_common::*;
 use varistiff_core::catalog;
-use varistiff_core::dynamics::{ModelKind, PlantParams, State};
+use varistiff_core::dynamics::{Dissipation, Inputs, ModelKind, Plant, PlantParams, State};
 use varistiff_core::elastic::{CamProfile, CamRollerSpring, ElasticElement};
 use varistiff_core::error::VsaError;
 use varistiff_core::joint::Joint;
@@ -186,4 +186,82 @@ fn a_bad_measured_torque_is_a_typed_error() {
     }
     // the observer is still usable and starts at r = 0
     assert_eq!(o.step_with_torque(&m, &[0.0, 0.0]).unwrap(), &[0.0, 0.0]);
+}
+
+/// Spring damping and friction, motor friction, no link friction: the link-side force of
+/// the plant is then its joint torque alone (tau_ext = 0).
+fn spring_losses() -> Dissipation {
+    Dissipation {
+        d_phi: 0.4,
+        tau_f_phi: 0.3,
+        b_theta: 0.2,
+        fc_theta: 0.5,
+        v_s: 1e-3,
+        ..Dissipation::default()
+    }
+}
+
+#[test]
+fn the_joint_torque_is_the_link_side_force_the_plant_applies() {
+    // oracle: Plant::transmission's f_q = tau_ext - F_q + tau_defl with tau_ext = F_q = 0,
+    // inside the deflection limit and in the end stop (|phi| > 0.2 rad), moving both ways
+    let params = PlantParams {
+        dissipation: spring_losses(),
+        ..PlantParams::new(ModelKind::Full)
+    };
+    let plant = Plant::new(catalog::vs_joint().unwrap(), params).unwrap();
+    let mut engaged = 0;
+    for (phi, dphi) in [
+        (0.05, 0.3),
+        (-0.12, -2.0),
+        (0.0, 0.0),
+        (0.21, 0.5),
+        (-0.23, 1.5),
+    ] {
+        let s = State {
+            theta: 0.3 + phi,
+            q: 0.3,
+            sigma: 0.02,
+            dtheta: 0.7 + dphi,
+            dq: 0.7,
+            dsigma: 0.0,
+        };
+        let inputs = Inputs {
+            tau_theta: 3.0,
+            sigma_d: s.sigma,
+            tau_ext: 0.0,
+        };
+        let f_q = plant.transmission(&s, &inputs).unwrap().f_q;
+        let tau = plant.joint_torque(&s);
+        assert_eq!(tau.to_bits(), f_q.to_bits(), "phi {phi}, dphi {dphi}");
+        let sp = plant.spring(&s);
+        engaged += usize::from(sp.stop.engaged);
+        if dphi != 0.0 {
+            // the damping is in it: not the element and stop alone
+            assert!(
+                (tau - sp.element.tau - sp.stop.tau).abs() > 0.1,
+                "phi {phi}"
+            );
+        }
+    }
+    assert_eq!(engaged, 2);
+}
+
+#[test]
+fn the_sensor_reads_the_springs_damping_the_deflection_path_misses() {
+    // the plant's spring has damping and friction the observer's (lossless) model lacks
+    let model = robot("planar_2r");
+    let rigid = RigidBodyModel::from_urdf_file(urdf("planar_2r")).unwrap();
+    let params = PlantParams {
+        dissipation: spring_losses(),
+        ..PlantParams::new(ModelKind::Reduced)
+    };
+    let plant = Robot::new(rigid, vec![catalog::vs_joint().unwrap(); 2], params).unwrap();
+    let (e_d, _) = run(&model, &plant, TorqueSource::Deflection);
+    let (e_s, _) = run(&model, &plant, TorqueSource::Sensor);
+    eprintln!(
+        "spring damping 0.4 N m s/rad, friction 0.3 N m: deflection {e_d:.3}, sensor {e_s:.3} N m"
+    );
+    assert!(e_s < 0.2, "sensor lag error {e_s} N m");
+    assert!(e_d > 5.0 * e_s, "deflection {e_d} vs sensor {e_s} N m");
 }

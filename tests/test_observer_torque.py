@@ -100,3 +100,18 @@ def test_cli_observer_torque_sensor_runs_and_bad_values_exit_2(tmp_path):
                              capture_output=True, text=True, timeout=120)  # fmt: skip
         assert out.returncode == 2, out.stderr
         assert len(out.stderr.strip().splitlines()) == 1 and "observer" in out.stderr
+
+
+def test_front_ends_without_the_plants_state_refuse_the_sensor():
+    from varistiff.mujoco import export_mjcf
+
+    sensor = vs.Observer(threshold=1.0, torque="sensor")
+    with pytest.raises(ParameterError, match="MuJoCo plugin") as e:
+        export_mjcf("planar_2r", controller="pd", observer=sensor)
+    assert e.value.parameter == "observer.torque"
+    with pytest.raises(ParameterError, match="stepping API"):
+        vs.Controller(vs.robot("planar_2r"), "pd", observer=sensor)
+    # the default still goes through both
+    plain = vs.Observer(threshold=1.0)
+    assert "observer_gain" in export_mjcf("planar_2r", controller="pd", observer=plain)
+    vs.Controller(vs.robot("planar_2r"), "pd", observer=plain)

@@ -10,6 +10,8 @@
 //!
 //! tau_J is the spring torque from the measured deflection phi = theta - q and adjuster
 //! sigma through the nominal element (and end stop): no torque sensor (paper, Sec. V.B).
+//! Where a joint torque is measured, [`MomentumObserver::step_with_torque`] takes it as
+//! tau_J instead; the rest of the update is shared.
 //! Friction, the full model's deflection inertia and noise are model error and show in r.
 //!
 //! Discretisation (stated, because r is logged and thresholded): with the samples k at the

@@ -109,6 +109,11 @@ def test_front_ends_without_the_plants_state_refuse_the_sensor():
     with pytest.raises(ParameterError, match="MuJoCo plugin") as e:
         export_mjcf("planar_2r", controller="pd", observer=sensor)
     assert e.value.parameter == "observer.torque"
+    from varistiff.mujoco import contact
+
+    for run in (contact.run_case, contact.calibrate):
+        with pytest.raises(ParameterError, match="MuJoCo plugin"):
+            run("pd", 0.5, observer=sensor)
     with pytest.raises(ParameterError, match="stepping API"):
         vs.Controller(vs.robot("planar_2r"), "pd", observer=sensor)
     # the default still goes through both

@@ -35,7 +35,7 @@ import numpy as np
 from varistiff.bench_arm import smooth_step
 from varistiff.errors import ParameterError
 from varistiff.jsonio import dumps
-from varistiff.observer import Observer
+from varistiff.observer import Observer, require_deflection
 from varistiff.robot import robot
 
 from . import load, observer_state, spring_potential, start_at
@@ -190,6 +190,7 @@ def run_case(
     box, the core's rule on its residual (:func:`calibrate`). The case's ``collision``
     then holds the detection against MuJoCo's first contact (:func:`collision_summary`).
     box: false runs the scenario without its box (a collision-free run)."""
+    require_deflection(observer, "the MuJoCo plugin")
     sc = scenario(robot_name)
     joint = sc.joint if joint is None else joint
     threshold_rule = "given"
@@ -274,6 +275,7 @@ def calibrate(
     case without its box (collision-free, no reaction) with the plugin's observer at
     these settings, and the core's rule max(6 rms, 1.5 peak, 0.05 N m) of its
     (band-passed) residual, as the plugin reports it at the end (docs/safety.md)."""
+    require_deflection(observer, "the MuJoCo plugin")
     free = Observer(gain=observer.gain, threshold=math.inf, band=observer.band)
     run = _simulate(
         controller,

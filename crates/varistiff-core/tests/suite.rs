@@ -42,3 +42,8 @@ mod robot_control_damping;
 mod robot_no_alloc;
 mod sim_friction_hysteresis;
 mod sim_no_alloc;
+
+#[test]
+fn every_test_file_is_a_module_of_the_suite() {
+    varistiff_test_support::assert_every_test_file_is_in_the_suite(env!("CARGO_MANIFEST_DIR"), &[]);
+}

@@ -18,3 +18,11 @@ mod observer;
 mod robot;
 mod robot_dynamics;
 mod transmission;
+
+#[test]
+fn every_test_file_is_a_module_of_the_suite() {
+    varistiff_test_support::assert_every_test_file_is_in_the_suite(
+        env!("CARGO_MANIFEST_DIR"),
+        &["header"],
+    );
+}

@@ -65,3 +65,34 @@ pub fn counted<R>(f: impl FnOnce() -> R) -> (R, usize) {
     let r = f();
     (r, thread_allocations() - before)
 }
+
+/// Asserts that every `tests/*.rs` file of the crate at `manifest_dir` is a module of its
+/// one integration-test binary, `tests/suite.rs` (`autotests = false`: cargo builds no
+/// other file, so a new test file missing there would never run), except the files in
+/// `own_binaries`, which Cargo.toml declares as their own `[[test]]`.
+pub fn assert_every_test_file_is_in_the_suite(manifest_dir: &str, own_binaries: &[&str]) {
+    let dir = std::path::Path::new(manifest_dir).join("tests");
+    let suite = std::fs::read_to_string(dir.join("suite.rs")).expect("tests/suite.rs");
+    let declared: Vec<&str> = suite
+        .lines()
+        .filter_map(|l| l.strip_prefix("mod ")?.strip_suffix(';'))
+        .collect();
+    let mut missing = Vec::new();
+    for entry in std::fs::read_dir(&dir).expect("tests/") {
+        let path = entry.expect("a tests/ entry").path();
+        if path.extension().and_then(|e| e.to_str()) != Some("rs") {
+            continue;
+        }
+        let stem = path
+            .file_stem()
+            .and_then(|s| s.to_str())
+            .unwrap_or_default();
+        if stem != "suite" && !own_binaries.contains(&stem) && !declared.contains(&stem) {
+            missing.push(stem.to_string());
+        }
+    }
+    assert!(
+        missing.is_empty(),
+        "add `mod NAME;` to tests/suite.rs for {missing:?}"
+    );
+}

@@ -164,6 +164,32 @@ def test_c_robot_loop_is_the_python_robot_run(built: Path, robot_name, kind, con
     assert "step_us p50" in out
 
 
+def test_c_robot_loop_times_the_observer_and_its_residual_is_pythons(built: Path) -> None:
+    """The collision observer in the C real-time loop (robot_loop --observer): it changes no
+    command (the same final links, bit for bit), each step is timed, a collision-free move
+    detects nothing, and the largest residual is the one of vs.simulate's observer on the
+    same run."""
+    arm = vs.robot("arm7", joints="vs_joint")
+    args = (str(arm.urdf), "--controller", "modal", "--preset", "0.5", "--amplitude", "0.2",
+            "--duration", "1.5")  # fmt: skip
+    plain = _run(built / "robot_loop", *args)
+    observed = _run(built / "robot_loop", *args, "--observer", "50", "--threshold", "1")
+    assert observed.splitlines()[0] == plain.splitlines()[0]
+    line = next(ln for ln in observed.splitlines() if ln.startswith("observer_us"))
+    words = line.split()
+    p50, p99, worst = float(words[2]), float(words[4]), float(words[6])
+    assert 0.0 < p50 <= p99 <= worst
+    assert line.endswith("detected no"), line
+    r_c = float(words[words.index("max_abs_residual") + 1])
+    r = vs.simulate(arm, "modal", preset=0.5, reference="step", amplitude=0.2, t0=0.2,
+                    move_duration=0.5, duration=1.5, sampling_aware=False,
+                    observer=vs.Observer(gain=50.0, threshold=1.0))  # fmt: skip
+    assert r.completed, r.error
+    r_py = max(float(np.max(np.abs(r[f"r_{i + 1}"]))) for i in range(arm.n))
+    assert r_py > 1e-6  # a residual to compare: the full model's motor-link coupling
+    assert abs(r_c - r_py) <= 1e-6 * r_py + 1e-9, (r_c, r_py)
+
+
 @pytest.mark.parametrize(
     "robot_name, kind, controller",
     [

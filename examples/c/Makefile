@@ -53,7 +53,7 @@ check: lib
 	$(MAKE) observer_errors
 	valgrind --quiet --error-exitcode=1 --leak-check=full --errors-for-leak-kinds=definite,indirect ./observer_errors $(ROOT)/python/varistiff/data/robots/planar_2r.urdf > /dev/null
 	$(MAKE) robot_loop
-	valgrind --quiet --error-exitcode=1 --leak-check=full --errors-for-leak-kinds=definite,indirect ./robot_loop $(ROOT)/python/varistiff/data/robots/planar_2r.urdf --duration 0.05 > /dev/null
+	valgrind --quiet --error-exitcode=1 --leak-check=full --errors-for-leak-kinds=definite,indirect ./robot_loop $(ROOT)/python/varistiff/data/robots/planar_2r.urdf --duration 0.05 --observer 50 > /dev/null
 	$(MAKE) ../cpp/robot_loop_cpp
 	valgrind --quiet --error-exitcode=1 --leak-check=full --errors-for-leak-kinds=definite,indirect ../cpp/robot_loop_cpp $(ROOT)/python/varistiff/data/robots/planar_2r.urdf --duration 0.05 > /dev/null
 

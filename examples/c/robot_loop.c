@@ -18,9 +18,15 @@
  * --sampling-aware 1: the scheduled gains designed for the 1 kHz sampled loop
  * (vst_robot_controller_create_sampled; the paper's continuous design otherwise).
  *
+ * --observer K: the collision observer (vst_observer_*, gain K 1/s, threshold --threshold T
+ * N m, default 1) steps on every control tick's measurement before the controller, as a
+ * real-time loop would run it; each observer step is timed too, and the largest |r| and
+ * the detection (none on a collision-free move) are printed. It changes no command.
+ *
  * usage: robot_loop URDF [--joint NAME] [--controller decentralised|modal|fixed|pd]
  *                        [--preset P] [--amplitude A] [--duration T] [--repeat T]
  *                        [--lockstep K] [--lag L] [--sampling-aware 0|1]
+ *                        [--observer K] [--threshold T]
  */
 #include "varistiff.h"
 
@@ -129,6 +135,26 @@ static int replay(VstRobotController *ctrl, Record *rec, int c, size_t n, double
     return 0;
 }
 
+/* One observer step on the measurement in `rec`, timed (us); keeps the largest |r| and the
+ * step of the first detection. */
+static int observe(VstObserver *obs, const Record *rec, size_t n, double *us, double *r_max,
+                   long *detected_at, long k) {
+    const double *st = rec->state;
+    VstRobotMeasurement m = {sizeof(VstRobotMeasurement), n, rec->t, st, st + 3 * n,
+                             st + n, st + 4 * n, st + 2 * n};
+    double r[MAX_DOF];
+    int32_t detected = 0;
+    struct timespec a, b;
+    clock_gettime(CLOCK_MONOTONIC, &a);
+    VstStatus s = vst_observer_step(obs, &m, r, n, &detected);
+    clock_gettime(CLOCK_MONOTONIC, &b);
+    if (check(s, "observer step")) return 1;
+    *us = (double)(b.tv_sec - a.tv_sec) * 1e6 + (double)(b.tv_nsec - a.tv_nsec) * 1e-3;
+    for (size_t i = 0; i < n; ++i) *r_max = fmax(*r_max, fabs(r[i]));
+    if (detected && *detected_at < 0) *detected_at = k;
+    return 0;
+}
+
 int main(int argc, char **argv) {
     if (argc < 2) {
         fprintf(stderr, "usage: robot_loop URDF [--joint NAME] [--controller KIND] "
@@ -137,6 +163,7 @@ int main(int argc, char **argv) {
     }
     const char *urdf = argv[1], *joint_name = "vs_joint", *kind_name = "modal";
     double preset = 0.5, amplitude = 0.2, duration = 1.5, repeat = 0.0;
+    double observer_gain = 0.0, observer_threshold = 1.0; /* gain 0: no observer */
     int k_copies = 1, sampling_aware = 0;
     long lag = 1000;
     for (int i = 2; i + 1 < argc; i += 2) {
@@ -149,10 +176,16 @@ int main(int argc, char **argv) {
         else if (!strcmp(argv[i], "--lockstep")) k_copies = atoi(argv[i + 1]);
         else if (!strcmp(argv[i], "--lag")) lag = atol(argv[i + 1]);
         else if (!strcmp(argv[i], "--sampling-aware")) sampling_aware = atoi(argv[i + 1]);
+        else if (!strcmp(argv[i], "--observer")) observer_gain = atof(argv[i + 1]);
+        else if (!strcmp(argv[i], "--threshold")) observer_threshold = atof(argv[i + 1]);
         else {
             fprintf(stderr, "robot_loop: unknown option %s\n", argv[i]);
             return 2;
         }
+    }
+    if (!(observer_gain >= 0.0) || !(observer_threshold > 0.0)) {
+        fprintf(stderr, "robot_loop: --observer >= 0 (1/s), --threshold > 0 (N m)\n");
+        return 2;
     }
     if (k_copies < 1 || k_copies > MAX_K || !(repeat >= 0.0) || lag < 0 || lag > 100000) {
         fprintf(stderr, "robot_loop: --lockstep in 1 to %d, --repeat >= 0, --lag in 0 to "
@@ -169,7 +202,10 @@ int main(int argc, char **argv) {
     VstRobot *robot = NULL;
     VstRobotController *ctrl[MAX_K] = {NULL};
     VstRobotPlant *plant = NULL;
-    double *times = NULL, *mins = NULL, *tc[MAX_K] = {NULL};
+    VstObserver *observer = NULL;
+    double *times = NULL, *mins = NULL, *tc[MAX_K] = {NULL}, *otimes = NULL;
+    double r_max = 0.0;
+    long detected_at = -1;
     Record *ring = NULL;
     int rc = 1;
     size_t n = 0;
@@ -202,6 +238,14 @@ int main(int argc, char **argv) {
         if (check(st, "controller")) goto done;
     }
     if (check(vst_robot_plant_create(robot, state, 6 * n, 1e-4, 0, &plant), "plant")) goto done;
+    if (observer_gain > 0.0) {
+        double gain[MAX_DOF], thr[MAX_DOF];
+        for (size_t i = 0; i < n; ++i) {
+            gain[i] = observer_gain;
+            thr[i] = observer_threshold;
+        }
+        if (check(vst_observer_create(robot, gain, thr, n, &observer), "observer")) goto done;
+    }
 
     const long periods = (long)floor(duration / dt + 1e-9);
     const long np = periods + 1, ring_n = (long)(k_copies - 1) * lag + 1;
@@ -211,11 +255,13 @@ int main(int argc, char **argv) {
     }
     times = tc[0];
     mins = malloc(sizeof(double) * (size_t)np);
+    otimes = malloc(sizeof(double) * (size_t)np);
     ring = malloc(sizeof(Record) * (size_t)ring_n);
-    if (!mins || !ring) goto done;
+    if (!mins || !otimes || !ring) goto done;
     int locked = k_copies > 1 && mlockall(MCL_CURRENT | MCL_FUTURE) == 0;
     for (int c = 0; c < k_copies; ++c) memset(tc[c], 0, sizeof(double) * (size_t)np);
     memset(mins, 0, sizeof(double) * (size_t)np); /* touch the pages */
+    memset(otimes, 0, sizeof(double) * (size_t)np);
     memset(ring, 0, sizeof(Record) * (size_t)ring_n);
     for (long k = 0; k <= periods; ++k) {
         double t = (double)k * dt;
@@ -227,6 +273,8 @@ int main(int argc, char **argv) {
             if (repeat > 0.0) repeated_step(t, repeat, 0.2, 0.5, amplitude, &rec->refs[i]);
             else smooth_step(t, 0.2, 0.5, amplitude, &rec->refs[i]);
         }
+        if (observer && observe(observer, rec, n, &otimes[k], &r_max, &detected_at, k))
+            goto done;
         if (replay(ctrl[0], rec, 0, n, &tc[0][k])) goto done;
         if (k < periods &&
             check(vst_robot_plant_advance(plant, rec->out[0], rec->out[1], n, dt), "advance"))
@@ -261,6 +309,15 @@ int main(int argc, char **argv) {
     printf("step_us p50 %.2f p99 %.2f max %.2f (%s, %zu joints, %ld steps)\n",
            times[(periods + 1) / 2], times[(long)(0.99 * (double)periods)], times[periods],
            kind_name, n, periods + 1);
+    if (observer) {
+        qsort(otimes, (size_t)np, sizeof(double), cmp);
+        printf("observer_us p50 %.2f p99 %.2f max %.2f (gain %g 1/s, threshold %g N m); "
+               "max_abs_residual %.12e N m; detected %s",
+               pct(otimes, (size_t)np, 0.5), pct(otimes, (size_t)np, 0.99), otimes[np - 1],
+               observer_gain, observer_threshold, r_max, detected_at < 0 ? "no" : "at step");
+        if (detected_at >= 0) printf(" %ld", detected_at);
+        printf("\n");
+    }
     if (k_copies > 1) {
         qsort(mins, (size_t)np, sizeof(double), cmp);
         printf("lockstep %d, lag %ld (mlockall %s): every step's commands bit-identical\n",
@@ -277,7 +334,9 @@ int main(int argc, char **argv) {
 done:
     for (int c = 0; c < k_copies; ++c) free(tc[c]);
     free(mins);
+    free(otimes);
     free(ring);
+    vst_observer_destroy(&observer);
     vst_robot_plant_destroy(&plant);
     for (int c = 0; c < k_copies; ++c) vst_robot_controller_destroy(&ctrl[c]);
     vst_robot_destroy(&robot);

@@ -102,7 +102,7 @@ def test_cli_observer_torque_sensor_runs_and_bad_values_exit_2(tmp_path):
         assert len(out.stderr.strip().splitlines()) == 1 and "observer" in out.stderr
 
 
-def test_front_ends_without_the_plants_state_refuse_the_sensor():
+def test_the_mujoco_front_ends_refuse_the_sensor():
     from varistiff.mujoco import export_mjcf
 
     sensor = vs.Observer(threshold=1.0, torque="sensor")
@@ -114,9 +114,7 @@ def test_front_ends_without_the_plants_state_refuse_the_sensor():
     for run in (contact.run_case, contact.calibrate):
         with pytest.raises(ParameterError, match="MuJoCo plugin"):
             run("pd", 0.5, observer=sensor)
-    with pytest.raises(ParameterError, match="stepping API"):
-        vs.Controller(vs.robot("planar_2r"), "pd", observer=sensor)
-    # the default still goes through both
+    # the default still goes through (the stepping API takes the sensor: the caller gives
+    # the measured torques, tests/test_stepping_observer.py)
     plain = vs.Observer(threshold=1.0)
     assert "observer_gain" in export_mjcf("planar_2r", controller="pd", observer=plain)
-    vs.Controller(vs.robot("planar_2r"), "pd", observer=plain)

@@ -237,3 +237,39 @@ def test_stepped_band_pass_equals_simulates():
         assert np.max(np.abs(got["r_f"][:, i] - bp)) <= TOL * max(1.0, np.max(np.abs(bp)))
         assert np.max(np.abs(got["r_f"][:, i] - got["r"][:, i])) > 0.1 * np.max(np.abs(bp))
     assert ctrl.detection.t == res.params["collision"]["t_detect"]
+
+
+def test_a_stepped_torque_sensor_observer_is_simulates(tmp_path):
+    """Observer(torque="sensor") in the stepping API: fed the plant's joint-torque reading
+    (Plant.joint_torque) at each step, the residual is simulate's sensor-fed one; with the
+    spring damping in the plant only, it differs from the deflection path's by far more
+    than rounding (the sensor reads the damping, the element model does not)."""
+    arm, kind, plant_kw, ctrl_kw = _planar()
+    plant_kw = dict(plant_kw, spring_damping=0.5)
+    obs = vs.Observer(gain=50.0, threshold=math.inf, torque="sensor")
+    duration, periods = 0.45, 450
+    res = _simulated(arm, kind, plant_kw, ctrl_kw, obs, "none", duration)
+    plant, ctrl = vs.Plant(arm, **plant_kw), vs.Controller(arm, kind, **ctrl_kw, observer=obs)
+    deflection = vs.Controller(arm, kind, **ctrl_kw,
+                               observer=vs.Observer(gain=50.0, threshold=math.inf))
+    r, r_defl = [], []
+    for k in range(periods + 1):
+        m = plant.measure()
+        cmd = ctrl.step(m, joint_torque=plant.joint_torque())
+        deflection.step(m)
+        r.append(ctrl.residual)
+        r_defl.append(deflection.residual)
+        if k < periods:
+            plant.step(cmd)
+    r, r_defl = np.array(r), np.array(r_defl)
+    want = np.column_stack([res[f"r_{i + 1}"] for i in range(arm.n)])
+    peak = np.max(np.abs(want))
+    assert peak > 1.0  # the 20 N m pulse, lagged
+    assert np.max(np.abs(r - want)) <= TOL * peak
+    assert np.max(np.abs(r - r_defl)) > 1e3 * TOL * peak
+    # the sensor is required by, and only for, a sensor-fed observer
+    for bad, kw in ((ctrl, {}), (deflection, dict(joint_torque=plant.joint_torque())),
+                    (ctrl, dict(joint_torque=[1.0]))):
+        with pytest.raises(ParameterError, match="torque") as e:
+            bad.step(plant.measure(), **kw)
+        assert e.value.parameter == "joint_torque", e.value

@@ -7,6 +7,7 @@ use pyo3::prelude::*;
 use varistiff_core::error::positive;
 use varistiff_core::observer::{
     auto_threshold, BandPass, ObservedController, ObserverSettings, Reaction, ResidualStats,
+    TorqueSource,
 };
 use varistiff_core::robot::{RobotCommand, RobotController, RobotDelayed, RobotMeasurement};
 use varistiff_core::sim::{Reference, SimConfig};
@@ -70,7 +71,8 @@ impl PyRobotController {
         move_duration=1.0, kp=None, kd=None, model=None, gravity=None, feed_forward=None,
         k_tot=None, mech_ratio=None, gravity_compensation=None, design=None,
         control_rate=None, sampling_aware=false, delay_steps=0, observer_gain=None,
-        observer_threshold=None, observer_band=None, reaction="none"))]
+        observer_threshold=None, observer_band=None, reaction="none",
+        observer_torque="deflection"))]
     #[allow(clippy::too_many_arguments)]
     fn new(
         urdf: &str,
@@ -97,7 +99,14 @@ impl PyRobotController {
         observer_threshold: Option<Vec<f64>>,
         observer_band: Option<(f64, f64)>,
         reaction: &str,
+        observer_torque: &str,
     ) -> PyResult<Self> {
+        let torque = TorqueSource::parse(observer_torque).ok_or_else(|| {
+            parameter_error(
+                "observer_torque",
+                format!("observer_torque = {observer_torque:?} must be 'deflection' or 'sensor'"),
+            )
+        })?;
         let reaction = reaction_for(reaction)?;
         let robot = robot_for(urdf, &joints, model, gravity, 0.0)?;
         let n = robot.n();
@@ -162,8 +171,10 @@ impl PyRobotController {
                     reaction,
                 };
                 // no residual log: the caller reads the residual at every step
-                let observed = ObservedController::new(&robot, delayed, &settings, 0);
-                Wrapped::Observed(Box::new(observed.map_err(to_py)?))
+                let observed = ObservedController::new(&robot, delayed, &settings, 0)
+                    .map_err(to_py)?
+                    .with_torque_source(torque);
+                Wrapped::Observed(Box::new(observed))
             }
         };
         ctrl.get().reset();
@@ -186,8 +197,10 @@ impl PyRobotController {
     /// `t` (s), from the measured motor positions `theta` (rad), link positions `q` (rad),
     /// adjusters `sigma`, motor and link velocities `dtheta`, `dq` (rad/s); the adjuster
     /// set-points of the same step are then in `sigma_d`. `q_d`: hold these link angles
-    /// (rad) instead of the reference set at construction.
-    #[pyo3(signature = (t, theta, q, sigma, dtheta, dq, q_d=None))]
+    /// (rad) instead of the reference set at construction. `joint_torque`: the measured
+    /// joint torques (N m, one per joint), required by and only for an observer built with
+    /// `observer_torque="sensor"`.
+    #[pyo3(signature = (t, theta, q, sigma, dtheta, dq, q_d=None, joint_torque=None))]
     #[allow(clippy::too_many_arguments)] // the measurement's five signals, as the core's
     fn step<'py>(
         &mut self,
@@ -199,8 +212,32 @@ impl PyRobotController {
         dtheta: PyReadonlyArray1<'py, f64>,
         dq: PyReadonlyArray1<'py, f64>,
         q_d: Option<Vec<f64>>,
+        joint_torque: Option<PyReadonlyArray1<'py, f64>>,
     ) -> PyResult<Bound<'py, PyArray1<f64>>> {
         let n = self.n();
+        match (self.ctrl.get().joint_torque_sensor(), &joint_torque) {
+            (Some(slot), Some(tau)) => {
+                let tau = tau.as_slice()?;
+                lengths("joint_torque", tau.len(), n)?;
+                slot.copy_from_slice(tau);
+            }
+            (Some(_), None) => {
+                return Err(parameter_error(
+                    "joint_torque",
+                    "the observer reads a joint-torque sensor (torque=\"sensor\"): give the \
+                     measured joint torques (N m, one per joint)"
+                        .to_string(),
+                ))
+            }
+            (None, Some(_)) => {
+                return Err(parameter_error(
+                    "joint_torque",
+                    "only an observer with torque=\"sensor\" reads measured joint torques"
+                        .to_string(),
+                ))
+            }
+            (None, None) => {}
+        }
         let arrays = [
             ("theta", &theta),
             ("q", &q),

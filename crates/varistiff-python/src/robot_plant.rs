@@ -178,6 +178,14 @@ impl PyRobotPlant {
         PyArray1::from_slice(py, self.inner.state())
     }
 
+    /// What an ideal joint-torque sensor reads now (N m, one per joint): each spring's
+    /// torque on its link, as `simulate_robot` feeds an observer with `torque="sensor"`.
+    fn joint_torque<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        let mut out = vec![0.0; self.robot.n()];
+        self.inner.joint_torques(&self.robot, &mut out).py()?;
+        Ok(PyArray1::from_slice(py, &out))
+    }
+
     /// `(t, [theta, q, sigma, dtheta, dq] blocks, 5 n values)` as the sensors measure now.
     fn measure<'py>(&mut self, py: Python<'py>) -> (f64, Bound<'py, PyArray1<f64>>) {
         let n = self.robot.n();

@@ -18,7 +18,7 @@ import numpy as np
 from varistiff import _core
 from varistiff.errors import ParameterError
 from varistiff.joints import Joint
-from varistiff.observer import Observer, check_reaction, require_deflection
+from varistiff.observer import Observer, check_reaction
 from varistiff.robot import _RUN, Robot, _vector
 from varistiff.robot import ROBOT_CONTROLLERS as _ROBOT_CONTROLLERS
 from varistiff.simulation import _CONFIG, _KIND, _dt
@@ -136,6 +136,16 @@ class Plant:
         object.__setattr__(meas, "_raw", raw)
         return meas
 
+    def joint_torque(self) -> np.ndarray:
+        """What an ideal joint-torque sensor between each spring and its link reads now
+        (N m, one per joint; a robot only): the plant's own spring torque, for a
+        :class:`Controller` whose observer has ``torque="sensor"``."""
+        if not self.is_robot:
+            raise ParameterError(
+                "joint_torque: a joint's plant has no torque-sensor reading; step the joint "
+                "as the one-link robot (vs.one_link_robot)", "joint_torque")
+        return np.asarray(self._core.joint_torque())
+
     # stepping ---------------------------------------------------------------------------
     def step(self, command: Any, duration: float | None = None) -> None:
         """Holds ``command`` (a :class:`Command` or ``(tau_theta, sigma_d)``: motor torque
@@ -210,7 +220,8 @@ class Controller:
     :meth:`auto_threshold`) runs the
     core's momentum observer at every :meth:`step`, on this controller's model of the
     robot and on the measurement alone (the spring torque from the measured deflection
-    and adjuster, docs/safety.md), as ``simulate(..., observer=...)`` does: the same
+    and adjuster, or with ``torque="sensor"`` the joint torques given to :meth:`step`,
+    docs/safety.md), as ``simulate(..., observer=...)`` does: the same
     measurements give the same residual, detection and commands. Read
     :attr:`residual`, :attr:`residual_filtered` and :attr:`detection` after a step.
     reaction: ``"none"``, ``"stiffness"`` (the softest presets), ``"float"`` (motor torque
@@ -301,10 +312,14 @@ class Controller:
         observer): the margin left before a detection."""
         return float(self._core.peak_ratio) if self.is_robot else 0.0
 
-    def step(self, measurement: Measurement, reference: Any = None) -> Command:
+    def step(self, measurement: Measurement, reference: Any = None,
+             joint_torque: Any = None) -> Command:
         """The command for the control period starting at ``measurement.t``: for the
         reference set at construction sampled at that time (``reference`` None), or
-        holding the link angle(s) ``reference`` (rad; one per joint for a robot)."""
+        holding the link angle(s) ``reference`` (rad; one per joint for a robot).
+        ``joint_torque``: the measured joint torques (N m, one per joint) at that time,
+        required by and only for an observer with ``torque="sensor"`` (from a real
+        sensor, or :meth:`Plant.joint_torque`)."""
         if not isinstance(measurement, Measurement):
             raise ParameterError(
                 f"measurement = {measurement!r} must be a varistiff.stepping.Measurement",
@@ -312,10 +327,16 @@ class Controller:
         m = measurement
         if self.is_robot:
             q_d = None if reference is None else _vector("reference", reference, self.n)
+            tau_j = (None if joint_torque is None
+                     else np.ascontiguousarray(_vector("joint_torque", joint_torque, self.n)))
             tau = self._core.step(float(m.t), *(np.ascontiguousarray(a, dtype=float) for a in
                                                 (m.theta, m.q, m.sigma, m.dtheta, m.dq)),
-                                  q_d=q_d)
+                                  q_d=q_d, joint_torque=tau_j)
             return Command(tau, np.asarray(self._core.sigma_d))
+        if joint_torque is not None:
+            raise ParameterError(
+                "joint_torque: a joint's controller has no observer; step the joint as the "
+                "one-link robot (vs.one_link_robot)", "joint_torque")
         raw = getattr(m, "_raw", None)
         if raw is None:
             raw = [_finite_float(k, getattr(m, k)) for k in
@@ -356,7 +377,6 @@ def _robot_controller(robot: Robot, kind: str, kw: dict[str, Any]):
     observer, reaction = kw.get("observer"), check_reaction(kw.get("reaction", "none"))
     if observer is not None and not isinstance(observer, Observer):
         raise ParameterError(f"observer = {observer!r} must be a varistiff.Observer", "observer")
-    require_deflection(observer, "the stepping API")
     if observer is None and reaction != "none":
         raise ParameterError(f"reaction = {reaction!r} needs an observer", "reaction")
     threshold = None if observer is None else observer.core_threshold(n)
@@ -383,6 +403,7 @@ def _robot_controller(robot: Robot, kind: str, kw: dict[str, Any]):
         observer_threshold=threshold,
         observer_band=None if observer is None else observer.band,
         reaction=reaction,
+        observer_torque="deflection" if observer is None else observer.torque,
     )
 
 

@@ -136,6 +136,24 @@ impl RobotStepper {
         self.sensor.measure(self.clock.time(), &self.y, n)
     }
 
+    /// What an ideal joint-torque sensor between each spring and its link reads now (N m,
+    /// one per joint, into `out`): the plant's own spring torque, as `simulate_robot` feeds
+    /// an observer with `TorqueSource::Sensor`. Errors: `out` not n long.
+    pub fn joint_torques(&self, robot: &Robot, out: &mut [f64]) -> Result<()> {
+        let n = robot.n();
+        if out.len() != n {
+            return Err(VsaError::Invalid {
+                name: "joint torques",
+                value: out.len() as f64,
+                valid: "one per joint",
+            });
+        }
+        for (i, (plant, v)) in robot.transmissions().iter().zip(out).enumerate() {
+            *v = plant.joint_torque(&joint_state(&self.y, n, i));
+        }
+        Ok(())
+    }
+
     /// The configuration (physics step, integrator, bounds, noise).
     pub fn config(&self) -> &SimConfig {
         &self.config

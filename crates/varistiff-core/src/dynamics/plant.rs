@@ -245,7 +245,15 @@ impl Plant {
     /// sensor between spring and link reads.
     pub fn joint_torque(&self, state: &State) -> f64 {
         let sp = self.spring_inline(state);
-        let fr = if self.lossless {
+        let fr = self.friction_inline(state);
+        sp.element.tau + sp.stop.tau + fr.phi
+    }
+
+    /// The dissipation torques at `state` (the lossless plant's exact zeros otherwise),
+    /// always inlined as [`Self::spring_inline`] is.
+    #[inline(always)]
+    fn friction_inline(&self, state: &State) -> FrictionTorques {
+        if self.lossless {
             lossless_torques(state, self.sigma_is_dynamic())
         } else {
             self.params.dissipation.torques(
@@ -254,8 +262,7 @@ impl Plant {
                 state.dsigma,
                 self.sigma_is_dynamic(),
             )
-        };
-        sp.element.tau + sp.stop.tau + fr.phi
+        }
     }
 
     /// [`Self::spring`], always inlined (the derivative's hot path: the result stays in
@@ -381,16 +388,7 @@ impl Plant {
         finite("tau_ext", inputs.tau_ext)?;
         let inr = self.joint.inertias();
         let sp = self.spring_inline(state);
-        let fr = if self.lossless {
-            lossless_torques(state, self.sigma_is_dynamic())
-        } else {
-            self.params.dissipation.torques(
-                state.dtheta,
-                state.dq,
-                state.dsigma,
-                self.sigma_is_dynamic(),
-            )
-        };
+        let fr = self.friction_inline(state);
         let tmax = self.joint.tau_theta_max();
         let tau_m = inputs.tau_theta.clamp(-tmax, tmax);
         let tau_defl = sp.element.tau + sp.stop.tau + fr.phi;

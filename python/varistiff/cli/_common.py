@@ -5,6 +5,7 @@ from __future__ import annotations
 import argparse
 import math
 
+from varistiff.errors import ParameterError
 from varistiff.jsonio import dumps
 
 __all__ = ["bounded_int", "dumps", "finite_float", "fraction"]
@@ -48,3 +49,17 @@ def bounded_int(name: str, lo: int, hi: int):
         return value
 
     return parse
+
+
+def band(text: str | None) -> tuple[float, float] | None:
+    """``--band LOW:HIGH`` (Hz) as the observer's band-pass ``(low, high)``, None without it;
+    the values' ranges are the :class:`varistiff.Observer`'s to check."""
+    if text is None:
+        return None
+    try:
+        low, high = (float(v) for v in text.split(":"))
+    except ValueError:
+        raise ParameterError(
+            f"--band = {text!r} is not LOW:HIGH (Hz, e.g. 0.5:20 or 5:inf)", "--band"
+        ) from None
+    return (low, high)

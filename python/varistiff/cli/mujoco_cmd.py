@@ -19,7 +19,7 @@ from varistiff.mujoco import contact, export_mjcf, parse_obstacle, plugin_path
 from varistiff.robot import robot
 
 from ._common import dumps
-from .simulate_robot_cmd import _floats, _observer, joints_arg
+from .simulate_robot_cmd import _floats, _observer, add_observer_options, joints_arg
 
 #: The shortest contact run: the box is hit at about 0.74 s and the impulse is taken
 #: over the 0.3 s after.
@@ -108,26 +108,9 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
         "the spring's torque, docs/safety.md): 'collision' in each case of contact.json, "
         "with the delay after MuJoCo's first contact",
     )
-    c.add_argument(
-        "--observer-gain", type=float, default=None,
-        help="with --observer: K_O (1/s, > 0; default 50)",
-    )
-    c.add_argument(
-        "--threshold", default="auto",
-        help="with --observer: detection threshold (N m, > 0), one per joint T1,T2,..., or "
-        "auto (default: calibrated per case on the same run without the box)",
-    )
-    c.add_argument(
-        "--band", default=None, metavar="LOW:HIGH",
-        help="with --observer: a first-order band-pass on the residual before the threshold "
-        "(Hz; LOW >= 0, 0: no high-pass; HIGH > LOW, inf: no low-pass)",
-    )
-    c.add_argument(
-        "--reaction", default="none", choices=["none", "stiffness", "float", "retract"],
-        help="with --observer: the plugin's reaction from the control step after a "
-        "detection (default none; stiffness: the softest presets, float: motor torque "
-        "g(q), retract: the reference held 0.1 rad back along the residual)",
-    )
+    # no --observer-torque: the plugin has no spring-torque reading of its own
+    add_observer_options(c, sensor=False, auto="calibrated per case on the same run without "
+                         "the box")
     c.add_argument("--json", action="store_true", help="print a JSON object")
     c.set_defaults(func=_contact)
 

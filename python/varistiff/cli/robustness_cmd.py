@@ -39,7 +39,7 @@ from varistiff.sweep.robustness_kind import (
     check_reactions,
 )
 
-from ._common import bounded_int, dumps, fraction
+from ._common import band, bounded_int, dumps, fraction
 from .sweep_cmd import _Bar
 
 #: The statistics per controller that --json prints (those the study has).
@@ -197,17 +197,11 @@ def _collision_options(args: argparse.Namespace) -> dict:
     reactions = None
     if args.reactions is not None:
         reactions = check_reactions([r.strip() for r in args.reactions.split(",")])
-    band = None
-    if args.band is not None:
-        try:
-            low, high = (float(v) for v in args.band.split(":"))
-        except ValueError:
-            raise ParameterError(
-                f"--band = {args.band!r} is not LOW:HIGH (Hz, e.g. 5:inf)", "--band"
-            ) from None
-        band = Observer(band=(low, high)).band
+    pass_band = band(args.band)
+    if pass_band is not None:
+        pass_band = Observer(band=pass_band).band  # checked as the observer checks it
     return {"controllers": None, "reactions": reactions, "errors": args.errors,
-            "contact": args.contact, "band": band}  # fmt: skip
+            "contact": args.contact, "band": pass_band}  # fmt: skip
 
 
 def _run(args: argparse.Namespace) -> int:

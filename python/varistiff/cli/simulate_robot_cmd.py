@@ -15,13 +15,13 @@ from varistiff import _core, metrics
 from varistiff.config import defaults
 from varistiff.errors import ParameterError, SimulationError, SimulationInterrupted
 from varistiff.long_run import parse_bytes
-from varistiff.observer import DEFAULT_GAIN, Observer
+from varistiff.observer import DEFAULT_GAIN, REACTIONS, TORQUE_SOURCES, Observer
 from varistiff.optimal.commands import read as read_commands
 from varistiff.optimal.commands import replay_robot
 from varistiff.robot import robot, simulate_robot
 from varistiff.scenario import Wall
 
-from ._common import dumps
+from ._common import band, dumps
 
 #: The move of ``simulate --robot --reference step``: the single joint's CLI step, from
 #: 0.5 s lasting 0.5 s (``simulate_cmd._reference``).
@@ -59,29 +59,10 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
         help="with --robot: run the momentum observer (collision detection, docs/safety.md); "
         "adds r_i and tau_ext_i to the trajectory and 'collision' to summary.json",
     )
-    p.add_argument(
-        "--observer-gain", type=float, default=None,
-        help="with --observer: K_O (1/s, > 0; default 50)",
-    )
-    p.add_argument(
-        "--observer-torque", default="deflection", choices=["deflection", "sensor"],
-        help="with --observer: the observer's spring torque tau_J, from the measured "
-        "deflection through the model's element (default) or a simulated joint-torque "
-        "sensor (the plant's true spring torque, docs/safety.md)",
-    )
-    p.add_argument(
-        "--threshold", default="auto",
-        help="with --observer: detection threshold (N m, > 0), one per joint T1,T2,..., or "
-        "auto (default: calibrated per joint on a collision-free run of the same scenario)",
-    )
-    p.add_argument(
-        "--band", default=None, metavar="LOW:HIGH",
-        help="with --observer: a first-order band-pass on the residual before the threshold "
-        "(Hz; LOW >= 0, 0: no high-pass; HIGH > LOW, inf: no low-pass); adds r_bp_i",
-    )
-    p.add_argument(
-        "--reaction", default="none", choices=["none", "stiffness", "float", "retract"],
-        help="with --observer: the reaction from the step after a detection (default none)",
+    add_observer_options(
+        p, sensor=True,
+        auto="calibrated per joint on a collision-free run of the same scenario",
+        band_note="; adds r_bp_i",
     )
     p.add_argument(
         "--sampling-aware",
@@ -154,6 +135,42 @@ def _wall(text: str | None, n: int) -> dict[int, Wall] | None:
     return {link: Wall(**kw)}
 
 
+def add_observer_options(
+    p: argparse.ArgumentParser, *, sensor: bool, auto: str, band_note: str = ""
+) -> None:
+    """The options of ``--observer`` (which each command adds with its own help): the gain,
+    the torque source (``sensor``: where the plant's spring torque is known), the
+    threshold (``auto``: how the command calibrates it), the band-pass and the reaction.
+    Their defaults are the library's (:class:`varistiff.Observer`, :data:`REACTIONS`)."""
+    p.add_argument(
+        "--observer-gain", type=float, default=None,
+        help=f"with --observer: K_O (1/s, > 0; default {DEFAULT_GAIN:g})",
+    )
+    if sensor:
+        p.add_argument(
+            "--observer-torque", default=TORQUE_SOURCES[0], choices=TORQUE_SOURCES,
+            help="with --observer: the observer's spring torque tau_J, from the measured "
+            "deflection through the model's element (default) or a simulated joint-torque "
+            "sensor (the plant's true spring torque, docs/safety.md)",
+        )
+    p.add_argument(
+        "--threshold", default="auto",
+        help="with --observer: detection threshold (N m, > 0), one per joint T1,T2,..., or "
+        f"auto (default: {auto})",
+    )
+    p.add_argument(
+        "--band", default=None, metavar="LOW:HIGH",
+        help="with --observer: a first-order band-pass on the residual before the threshold "
+        f"(Hz; LOW >= 0, 0: no high-pass; HIGH > LOW, inf: no low-pass){band_note}",
+    )
+    p.add_argument(
+        "--reaction", default=REACTIONS[0], choices=REACTIONS,
+        help="with --observer: the reaction from the control step after a detection "
+        "(default none; stiffness: the softest presets, float: motor torque g(q), retract: "
+        "the reference held 0.1 rad back along the residual)",
+    )
+
+
 def _observer(args: argparse.Namespace) -> Observer | None:
     """``--observer`` and its options as an :class:`Observer` (None without it)."""
     band_text = getattr(args, "band", None)
@@ -183,17 +200,8 @@ def _observer(args: argparse.Namespace) -> Observer | None:
                 "or auto", "--threshold",
             ) from None
         threshold = values[0] if len(values) == 1 else values
-    band = None
-    if band_text is not None:
-        try:
-            low, high = (float(v) for v in band_text.split(":"))
-        except ValueError:
-            raise ParameterError(
-                f"--band = {band_text!r} is not LOW:HIGH (Hz, e.g. 0.5:20 or 1:inf)", "--band"
-            ) from None
-        band = (low, high)
     gain = DEFAULT_GAIN if args.observer_gain is None else args.observer_gain
-    return Observer(gain=gain, threshold=threshold, band=band, torque=torque)
+    return Observer(gain=gain, threshold=threshold, band=band(band_text), torque=torque)
 
 
 def run_commands(args: argparse.Namespace) -> int:

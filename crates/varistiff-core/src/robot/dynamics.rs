@@ -26,6 +26,16 @@ use crate::dynamics::{Inputs, ModelKind, State};
 use crate::error::{finite, Result, VsaError};
 use crate::rigid::{aba, kinetic_energy, potential_energy};
 
+/// What an ideal joint-torque sensor between each spring and its link reads at the stacked
+/// state `y` (N m, into `out`, one per joint): each transmission's
+/// [`crate::dynamics::Plant::joint_torque`].
+pub(super) fn joint_torques(robot: &Robot, y: &[f64], out: &mut [f64]) {
+    let n = robot.n();
+    for (i, (plant, v)) in robot.transmissions().iter().zip(out).enumerate() {
+        *v = plant.joint_torque(&joint_state(y, n, i));
+    }
+}
+
 /// Joint `i`'s state out of the stacked state `y` (blocks of n).
 #[inline(always)]
 pub(super) fn joint_state(y: &[f64], n: usize, i: usize) -> State {

@@ -274,9 +274,7 @@ fn run<C: RobotController + ?Sized>(
         }
         if let Some(tau) = controller.joint_torque_sensor() {
             // a joint-torque sensor reads the true spring torque (no noise channel)
-            for (i, (plant, v)) in robot.transmissions().iter().zip(tau).enumerate() {
-                *v = plant.joint_torque(&joint_state(y, n, i));
-            }
+            super::dynamics::joint_torques(robot, y, tau);
         }
         let meas = sensor.measure(t, y, n);
         budget -= control_weight;

@@ -148,9 +148,7 @@ impl RobotStepper {
                 valid: "one per joint",
             });
         }
-        for (i, (plant, v)) in robot.transmissions().iter().zip(out).enumerate() {
-            *v = plant.joint_torque(&joint_state(&self.y, n, i));
-        }
+        super::dynamics::joint_torques(robot, &self.y, out);
         Ok(())
     }
 

@@ -882,6 +882,52 @@ typedef struct VstTransmission {
   double power_diss;
 } VstTransmission;
 
+/**
+ * The full model (4) of one transmission in momentum form ([`vst_plant_momentum_form`]):
+ * for a simulator whose motor-side rates are evaluated before the link acceleration (the
+ * MuJoCo plugin). The motor's state is its momentum p_theta = (J_theta + J_phi) dtheta -
+ * J_phi dq, with dp_theta/dt = `dp_theta`; the link carries the armature `armature` and
+ * the force `link_force` (docs/mujoco.md, "The full model").
+ */
+typedef struct VstMomentumForm {
+  /**
+   * Must be `sizeof(VstMomentumForm)`.
+   */
+  size_t struct_size;
+  /**
+   * Motor velocity dtheta = (p_theta + J_phi dq) / (J_theta + J_phi) (rad/s).
+   */
+  double dtheta;
+  /**
+   * dp_theta/dt = f_theta + c, c = 1/2 J_phi'(phi) dphi^2 (N m).
+   */
+  double dp_theta;
+  /**
+   * Force on the link f_q + c + J_phi (f_theta - c) / (J_theta + J_phi) (N m).
+   */
+  double link_force;
+  /**
+   * Armature a = J_phi J_theta / (J_theta + J_phi) of the link (kg m^2, >= 0).
+   */
+  double armature;
+  /**
+   * Deflection inertia J_phi(phi) (kg m^2).
+   */
+  double j_phi;
+  /**
+   * The applied (saturated) motor torque tau_m (N m).
+   */
+  double tau_m;
+  /**
+   * Spring (and end-stop) potential V(phi, sigma) (J).
+   */
+  double potential;
+  /**
+   * Dissipated power of the losses and the end stop (W, >= 0).
+   */
+  double power_diss;
+} VstMomentumForm;
+
 #ifdef __cplusplus
 extern "C" {
 #endif // __cplusplus
@@ -1392,6 +1438,29 @@ enum VstStatus vst_plant_transmission(const VstPlant *plant,
                                       double tau_theta,
                                       double tau_ext,
                                       struct VstTransmission *out);
+
+/**
+ * The transmission of `plant` (either model; the reduced model has J_phi = 0) in
+ * momentum form at `state` (its `dtheta` is not used) with motor momentum `p_theta`
+ * (N m s) under the motor torque `tau_theta` (N m, clipped to tau_theta_max) and the
+ * external link torque `tau_ext` (N m), sigma held at `state->sigma`.
+ * `out->struct_size` must be set. No allocation.
+ */
+enum VstStatus vst_plant_momentum_form(const VstPlant *plant,
+                                       const struct VstState *state,
+                                       double p_theta,
+                                       double tau_theta,
+                                       double tau_ext,
+                                       struct VstMomentumForm *out);
+
+/**
+ * The motor momentum p_theta = (J_theta + J_phi) dtheta - J_phi dq of `plant` at `state`
+ * (N m s; J_theta dtheta for the reduced model) into `out`: the actuator state of a
+ * start with the motor moving.
+ */
+enum VstStatus vst_plant_motor_momentum(const VstPlant *plant,
+                                        const struct VstState *state,
+                                        double *out);
 
 #ifdef __cplusplus
 }  // extern "C"

@@ -209,6 +209,7 @@ BAD = [
     ('<config key="sigma" value="0.5"/>', "sigma", "0.5"),
     ('<config key="no_such_attribute" value="1"/>', "no_such_attribute", None),
     ('<config key="dynamics" value="pinocchio"/>', "dynamics", "pinocchio"),
+    ('<config key="model" value="exact"/>', "model", "exact"),
 ]
 
 

@@ -79,3 +79,101 @@ pub unsafe extern "C" fn vst_plant_transmission(
         Ok(())
     })
 }
+
+/// The full model (4) of one transmission in momentum form ([`vst_plant_momentum_form`]):
+/// for a simulator whose motor-side rates are evaluated before the link acceleration (the
+/// MuJoCo plugin). The motor's state is its momentum p_theta = (J_theta + J_phi) dtheta -
+/// J_phi dq, with dp_theta/dt = `dp_theta`; the link carries the armature `armature` and
+/// the force `link_force` (docs/mujoco.md, "The full model").
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct VstMomentumForm {
+    /// Must be `sizeof(VstMomentumForm)`.
+    pub struct_size: usize,
+    /// Motor velocity dtheta = (p_theta + J_phi dq) / (J_theta + J_phi) (rad/s).
+    pub dtheta: f64,
+    /// dp_theta/dt = f_theta + c, c = 1/2 J_phi'(phi) dphi^2 (N m).
+    pub dp_theta: f64,
+    /// Force on the link f_q + c + J_phi (f_theta - c) / (J_theta + J_phi) (N m).
+    pub link_force: f64,
+    /// Armature a = J_phi J_theta / (J_theta + J_phi) of the link (kg m^2, >= 0).
+    pub armature: f64,
+    /// Deflection inertia J_phi(phi) (kg m^2).
+    pub j_phi: f64,
+    /// The applied (saturated) motor torque tau_m (N m).
+    pub tau_m: f64,
+    /// Spring (and end-stop) potential V(phi, sigma) (J).
+    pub potential: f64,
+    /// Dissipated power of the losses and the end stop (W, >= 0).
+    pub power_diss: f64,
+}
+
+/// The transmission of `plant` (either model; the reduced model has J_phi = 0) in
+/// momentum form at `state` (its `dtheta` is not used) with motor momentum `p_theta`
+/// (N m s) under the motor torque `tau_theta` (N m, clipped to tau_theta_max) and the
+/// external link torque `tau_ext` (N m), sigma held at `state->sigma`.
+/// `out->struct_size` must be set. No allocation.
+#[no_mangle]
+pub unsafe extern "C" fn vst_plant_momentum_form(
+    plant: *const VstPlant,
+    state: *const VstState,
+    p_theta: f64,
+    tau_theta: f64,
+    tau_ext: f64,
+    out: *mut VstMomentumForm,
+) -> VstStatus {
+    guard(|| unsafe {
+        let p = handle::get(plant)?.model();
+        let s: State = deref(state, "state")?.into();
+        let o = deref_mut(out, "out")?;
+        check_size::<VstMomentumForm>(o.struct_size, "VstMomentumForm")?;
+        for (n, v) in ["theta", "q", "sigma", "dq"]
+            .iter()
+            .zip([s.theta, s.q, s.sigma, s.dq])
+        {
+            finite(n, v)?;
+        }
+        let inputs = Inputs {
+            tau_theta,
+            sigma_d: s.sigma,
+            tau_ext,
+        };
+        let m = p.momentum_form(&s, p_theta, &inputs)?;
+        *o = VstMomentumForm {
+            struct_size: o.struct_size,
+            dtheta: finite("dtheta", m.dtheta)?,
+            dp_theta: finite("dp_theta", m.dp_theta)?,
+            link_force: finite("link_force", m.link_force)?,
+            armature: m.armature,
+            j_phi: m.j_phi,
+            tau_m: m.tau_m,
+            potential: finite("potential", p.energy(&s).potential)?,
+            power_diss: m.power_diss,
+        };
+        Ok(())
+    })
+}
+
+/// The motor momentum p_theta = (J_theta + J_phi) dtheta - J_phi dq of `plant` at `state`
+/// (N m s; J_theta dtheta for the reduced model) into `out`: the actuator state of a
+/// start with the motor moving.
+#[no_mangle]
+pub unsafe extern "C" fn vst_plant_motor_momentum(
+    plant: *const VstPlant,
+    state: *const VstState,
+    out: *mut f64,
+) -> VstStatus {
+    guard(|| unsafe {
+        let p = handle::get(plant)?.model();
+        let s: State = deref(state, "state")?.into();
+        let o = deref_mut(out, "out")?;
+        for (n, v) in ["theta", "q", "sigma", "dtheta", "dq"]
+            .iter()
+            .zip(s.to_array())
+        {
+            finite(n, v)?;
+        }
+        *o = finite("p_theta", p.motor_momentum(&s))?;
+        Ok(())
+    })
+}

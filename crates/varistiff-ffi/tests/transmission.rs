@@ -113,3 +113,77 @@ fn the_full_model_and_a_wrong_size_are_refused() {
         vst_joint_destroy(&mut joint);
     }
 }
+
+/// The momentum form over the C ABI is the core's (`Plant::momentum_form`, whose physics
+/// test is in the core), for both models; `vst_plant_motor_momentum` is its inverse.
+#[test]
+fn momentum_form_is_the_cores_for_both_models() {
+    use varistiff::transmission::{
+        vst_plant_momentum_form, vst_plant_motor_momentum, VstMomentumForm,
+    };
+    for (model, kind) in [
+        (VstModelKind::VST_MODEL_FULL, ModelKind::Full),
+        (VstModelKind::VST_MODEL_REDUCED, ModelKind::Reduced),
+    ] {
+        unsafe {
+            let mut joint = ptr::null_mut();
+            vst_joint_create_builtin(c"vs_joint".as_ptr(), &mut joint);
+            let mut cfg: VstPlantConfig = std::mem::zeroed();
+            vst_plant_config_default(&mut cfg);
+            cfg.model = model as u32;
+            let mut plant = ptr::null_mut();
+            assert_eq!(vst_plant_create(joint, &cfg, &mut plant), VstStatus::VST_OK);
+            let core = varistiff_core::catalog::by_name("vs_joint")
+                .unwrap()
+                .unwrap();
+            let reference = Plant::new(core, PlantParams::new(kind)).unwrap();
+            let s = State {
+                theta: 0.31,
+                q: 0.2,
+                sigma: 0.02,
+                dtheta: 0.7,
+                dq: -0.4,
+                dsigma: 0.0,
+            };
+            let x = VstState::from(&s);
+            let mut p = 0.0;
+            assert_eq!(
+                vst_plant_motor_momentum(plant, &x, &mut p),
+                VstStatus::VST_OK
+            );
+            assert_eq!(p, reference.motor_momentum(&s));
+            let mut m = VstMomentumForm {
+                struct_size: std::mem::size_of::<VstMomentumForm>(),
+                ..Default::default()
+            };
+            assert_eq!(
+                vst_plant_momentum_form(plant, &x, p, 3.0, 0.5, &mut m),
+                VstStatus::VST_OK
+            );
+            let inputs = Inputs {
+                tau_theta: 3.0,
+                sigma_d: s.sigma,
+                tau_ext: 0.5,
+            };
+            let want = reference.momentum_form(&s, p, &inputs).unwrap();
+            assert_eq!(
+                (m.dtheta, m.dp_theta, m.link_force, m.armature),
+                (want.dtheta, want.dp_theta, want.link_force, want.armature)
+            );
+            assert!((m.dtheta - s.dtheta).abs() < 1e-14);
+            assert_eq!(m.potential, reference.energy(&s).potential);
+            m.struct_size = 8;
+            assert_eq!(
+                vst_plant_momentum_form(plant, &x, p, 3.0, 0.5, &mut m),
+                VstStatus::VST_ERR_WRONG_SIZE
+            );
+            m.struct_size = std::mem::size_of::<VstMomentumForm>();
+            assert_eq!(
+                vst_plant_momentum_form(plant, &x, f64::NAN, 3.0, 0.5, &mut m),
+                VstStatus::VST_ERR_NON_FINITE
+            );
+            vst_plant_destroy(&mut plant);
+            vst_joint_destroy(&mut joint);
+        }
+    }
+}

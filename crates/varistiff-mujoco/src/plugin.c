@@ -2,12 +2,17 @@
  * varistiff.vsa: a MuJoCo actuator plugin (mjPLUGIN_ACTUATOR) that drives MuJoCo joints
  * through variable stiffness actuators of the varistiff C ABI (include/varistiff.h).
  *
- * Per actuator the motor side lives in MuJoCo's actuator state (actdim = 2):
+ * Per actuator the motor side lives in MuJoCo's actuator state (actdim = 2), integrated by
+ * MuJoCo's own integrator together with the links (RK4: one ODE). Reduced model (6)-(7):
  *   act = [phi, dtheta],  phi = theta - q (0: a relaxed spring wherever the link starts),
- * integrated by MuJoCo's own integrator together with the links (RK4: one ODE), with
  *   dphi/dt = dtheta - dq,   J_theta ddtheta = f_theta,   link torque f_q,
- * f_theta and f_q from vst_plant_transmission (the reduced model (6)-(7), end stop and
- * losses as varistiff's). The controller runs every n_sub physics steps with its command
+ * f_theta and f_q from vst_plant_transmission (end stop and losses as varistiff's). Full
+ * model (4), model="full": act = [phi, p_theta] with the motor's momentum
+ * p_theta = (J_theta + J_phi) dtheta - J_phi dq, whose rate f_theta + c needs no link
+ * acceleration (vst_plant_momentum_form); the link carries the armature
+ * a = J_phi J_theta / (J_theta + J_phi) (the joint's MJCF armature; the difference of a(phi)
+ * from it is applied explicitly on the last qacc) and the force f_q + c + J_phi (f_theta -
+ * c) / (J_theta + J_phi). The controller runs every n_sub physics steps with its command
  * held (zero-order hold), as `varistiff simulate` runs it; the adjuster is ideal (sigma
  * jumps to sigma_d). Attributes and caveats: docs/mujoco.md.
  * SPDX-License-Identifier: MIT OR Apache-2.0
@@ -79,7 +84,9 @@ typedef struct Vsp {
   int qadr[VSP_MAX_JOINTS];     /* the driven joints' qpos and qvel addresses */
   int vadr[VSP_MAX_JOINTS];
   VstJoint* joints[VSP_MAX_JOINTS];
-  VstPlant* plants[VSP_MAX_JOINTS]; /* the reduced model of each transmission */
+  VstPlant* plants[VSP_MAX_JOINTS]; /* each transmission, of the model below */
+  int full;                         /* model="full": act[1] is the motor momentum */
+  double armature[VSP_MAX_JOINTS];  /* the driven joints' MJCF armature (model="full") */
   VstRobot* robot;
   VstRobotController* ctrl;
   int controller;
@@ -386,9 +393,13 @@ static int read_joints(const mjModel* m, int instance, Vsp* v) {
                 "or one from parameters)", VSP_NAME);
     return -1;
   }
+  static const char* const models[] = {"reduced", "full", NULL};
+  v->full = read_choice(m, instance, "model", "reduced", models);
+  if (v->full < 0) return -1;
   VstPlantConfig pc;
   vst_plant_config_default(&pc);
-  pc.model = VST_MODEL_REDUCED;
+  pc.model = v->full ? VST_MODEL_FULL : VST_MODEL_REDUCED;
+  for (int i = 0; i < v->n; i++) v->armature[i] = m->dof_armature[v->vadr[i]];
   if (attr(m, instance, "element")) {
     if (read_joint_params(m, instance, v)) return -1;
   } else {
@@ -541,7 +552,7 @@ static int make_robot(const mjModel* m, int instance, Vsp* v, const char* who) {
     return -1;
   }
   s = vst_robot_create(path, (const VstJoint* const*)v->joints, (size_t)v->n,
-                       VST_MODEL_REDUCED, &v->robot);
+                       v->full ? VST_MODEL_FULL : VST_MODEL_REDUCED, &v->robot);
   if (s != VST_OK) return vst_fail("robot", robot, s);
   return 0;
 }
@@ -549,10 +560,8 @@ static int make_robot(const mjModel* m, int instance, Vsp* v, const char* who) {
 static int read_controller(const mjModel* m, int instance, Vsp* v) {
   static const char* const ctrls[] = {"none", "pd", "state-feedback", "modal", NULL};
   static const char* const designs[] = {"paper", "robust", NULL};
-  static const char* const models[] = {"reduced", NULL};
   static const char* const flags[] = {"false", "true", NULL};
   static const char* const dynamics[] = {"robot", "mujoco", NULL};
-  if (read_choice(m, instance, "model", "reduced", models) < 0) return -1;
   v->controller = read_choice(m, instance, "controller", "none", ctrls);
   int design = read_choice(m, instance, "design", "paper", designs);
   int sampled = read_choice(m, instance, "sampling_aware", "false", flags);
@@ -768,6 +777,8 @@ static void mujoco_terms(const mjModel* m, mjData* d, Vsp* v) {
   mj_fullM(m, d, v->full_m);
   for (int i = 0; i < n; i++) {
     for (int j = 0; j < n; j++) v->mass[i * n + j] = v->full_m[v->vadr[i] * nv + v->vadr[j]];
+    /* model="full": the armature is the transmission's (its J_phi), not the link's */
+    if (v->full) v->mass[i * n + i] -= v->armature[i];
   }
   mju_copy(s->qpos, d->qpos, m->nq);
   mju_zero(s->qvel, nv);
@@ -936,6 +947,17 @@ static void run_controller(const mjModel* m, mjData* d, Vsp* v, mjtNum* st) {
     v->theta[i] = v->q[i] + d->act[a];
     v->dtheta[i] = d->act[a + 1];
     v->sigma[i] = sigma[i];
+    if (v->full) { /* act[1] is the motor momentum: dtheta from the momentum form */
+      VstState x = {v->theta[i], v->q[i], sigma[i], 0.0, v->dq[i], 0.0};
+      VstMomentumForm f = {0};
+      f.struct_size = sizeof f;
+      VstStatus s = vst_plant_momentum_form(v->plants[i], &x, d->act[a + 1], tau[i], 0.0, &f);
+      if (s != VST_OK) {
+        warn_once(v, "momentum form", s);
+        return;
+      }
+      v->dtheta[i] = f.dtheta;
+    }
   }
   VstRobotMeasurement meas = {sizeof(VstRobotMeasurement), (size_t)n, t, v->theta,
                               v->dtheta, v->q, v->dq, v->sigma};
@@ -963,6 +985,33 @@ static void run_controller(const mjModel* m, mjData* d, Vsp* v, mjtNum* st) {
   }
 }
 
+/* model="full": act_dot = [dtheta - dq, f_theta + c] and the link force in momentum form
+   (vst_plant_momentum_form). MuJoCo applies the joint's armature; the part of a(phi) it
+   does not (a cam's roller varies J_phi with phi) acts on the last computed qacc. */
+static void full_act_dot(const mjModel* m, mjData* d, Vsp* v, mjtNum* st) {
+  int n = v->n;
+  for (int i = 0; i < n; i++) {
+    int a = m->actuator_actadr[v->act_id[i]];
+    double q = d->qpos[v->qadr[i]], dq = d->qvel[v->vadr[i]];
+    VstState x = {q + d->act[a], q, st[ST_HEAD + n + i], 0.0, dq, 0.0};
+    VstMomentumForm f = {0};
+    f.struct_size = sizeof f;
+    VstStatus s = vst_plant_momentum_form(v->plants[i], &x, d->act[a + 1], st[ST_HEAD + i], 0.0,
+                                          &f);
+    if (s != VST_OK) {
+      warn_once(v, "transmission", s);
+      v->force[i] = 0.0;
+      d->act_dot[a] = 0.0;
+      d->act_dot[a + 1] = 0.0;
+      continue;
+    }
+    v->force[i] = f.link_force - (f.armature - v->armature[i]) * d->qacc[v->vadr[i]];
+    st[ST_HEAD + 2 * n + i] = f.potential;
+    d->act_dot[a] = f.dtheta - dq;
+    d->act_dot[a + 1] = f.dp_theta;
+  }
+}
+
 /* act_dot and the link torques (MuJoCo calls act_dot first, then compute). */
 static void vsp_act_dot(const mjModel* m, mjData* d, int instance) {
   Vsp* v = (Vsp*)d->plugin_data[instance];
@@ -972,6 +1021,10 @@ static void vsp_act_dot(const mjModel* m, mjData* d, int instance) {
   if (st[ST_PENDING] != 0) {
     run_controller(m, d, v, st);
     st[ST_PENDING] = 0;
+  }
+  if (v->full) {
+    full_act_dot(m, d, v, st);
+    return;
   }
   for (int i = 0; i < n; i++) {
     int a = m->actuator_actadr[v->act_id[i]];

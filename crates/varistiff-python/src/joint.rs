@@ -94,4 +94,27 @@ impl PyJoint {
         d.set_item("dsigma_max", self.inner.dsigma_max())?;
         Ok(d)
     }
+
+    /// The armature a = J_phi J_theta / (J_theta + J_phi) (kg m^2) that the full model (4)
+    /// adds to the link at deflection `phi` (rad) and adjuster `sigma` (the element's unit):
+    /// theta's acceleration eliminated (docs/dynamics.md, "Full model (4), per joint").
+    /// The MuJoCo exporter writes it as the joint's armature.
+    fn deflection_armature(&self, phi: f64, sigma: f64) -> PyResult<f64> {
+        use varistiff_core::dynamics::{Inputs, ModelKind, Plant, PlantParams, State};
+        let plant = Plant::new(self.inner.clone(), PlantParams::new(ModelKind::Full)).py()?;
+        let s = State {
+            theta: phi,
+            q: 0.0,
+            sigma,
+            dtheta: 0.0,
+            dq: 0.0,
+            dsigma: 0.0,
+        };
+        let rest = Inputs {
+            tau_theta: 0.0,
+            sigma_d: sigma,
+            tau_ext: 0.0,
+        };
+        Ok(plant.momentum_form(&s, 0.0, &rest).py()?.armature)
+    }
 }

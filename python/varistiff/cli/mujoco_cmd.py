@@ -49,6 +49,13 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
         help="the controllers' M(q) and gravity: the robot's URDF model (default) or "
         "MuJoCo's own (mj_fullM, mj_rne)",
     )
+    e.add_argument(
+        "--model",
+        default="reduced",
+        choices=("reduced", "full"),
+        help="the transmission's equations: reduced (6)-(7) (default) or full (4), with the "
+        "deflection armature on each joint (docs/mujoco.md)",
+    )
     e.add_argument("--preset", default="1", help="preset fraction(s) a or a,b,... (1 stiffest)")
     e.add_argument("--control-rate", type=float, default=1000.0, help="Hz (default 1000)")
     e.add_argument("--timestep", type=float, default=1e-4, help="MuJoCo's RK4 step (s)")
@@ -135,6 +142,7 @@ def _export(args: argparse.Namespace) -> int:
         preset=preset,
         design=args.design,
         dynamics=args.dynamics,
+        model=args.model,
         control_rate=args.control_rate,
         timestep=args.timestep,
         reference=args.reference,

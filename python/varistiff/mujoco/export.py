@@ -26,6 +26,7 @@ ROBOT_CONTROLLERS = ("none", "pd", "state-feedback", "modal")
 DESIGNS = ("paper", "robust")
 REFERENCES = ("ctrl", "step", "hold")
 DYNAMICS = ("robot", "mujoco")
+MODELS = ("reduced", "full")
 
 
 @dataclass(frozen=True)
@@ -184,6 +185,16 @@ def _full_precision(spec: Any, root: ET.Element) -> None:
                     el.set(attr, _numbers(value))
 
 
+def _deflection_armatures(root: ET.Element, arm: Robot, preset: Any) -> None:
+    """The full model's armature a = J_phi J_theta / (J_theta + J_phi) of each driven joint
+    at rest (phi = 0, the preset's sigma), as the joint's MJCF ``armature``: MuJoCo adds it
+    to the link, the plugin applies the rest of a(phi) explicitly."""
+    sigma = arm.sigma_from_fraction(preset)
+    by_name = {el.get("name"): el for el in root.iter("joint")}
+    for name, j, s in zip(arm.joint_names, arm.joints, sigma, strict=True):
+        by_name[name].set("armature", repr(float(j._core.deflection_armature(0.0, float(s)))))
+
+
 def _capsules(root: ET.Element, radius: float) -> None:
     """A capsule per moving body from its origin to each child's origin (the last link:
     to twice its centre of mass), so that the links can touch things. Mass 0: the links'
@@ -318,6 +329,7 @@ def export_mjcf(
     move_duration: float = 0.5,
     sampling_aware: bool = False,
     dynamics: str = "robot",
+    model: str = "reduced",
     observer: Any = None,
     reaction: str = "none",
     obstacles: Sequence[Obstacle] = (),
@@ -340,6 +352,9 @@ def export_mjcf(
     docs/mujoco.md gives the timestep per joint). dynamics: where the controllers take
     M(q), gravity and the reference's rigid-body torque from, ``robot`` (the robot's URDF
     model) or ``mujoco`` (MuJoCo's ``mj_fullM`` and ``mj_rne`` on the model itself).
+    model: the transmission's model, ``reduced`` ((6)-(7)) or ``full`` ((4): the motor's
+    momentum as actuator state, and each joint's ``armature`` set to the deflection
+    armature J_phi J_theta / (J_theta + J_phi) at rest; docs/mujoco.md).
     observer: a :class:`varistiff.Observer` (gain K_O, numeric thresholds, band) run by
     the plugin at the control rate, or None (docs/safety.md, "In MuJoCo"); ``"auto"``
     thresholds need a calibration run, which :mod:`varistiff.mujoco.contact` performs.
@@ -363,6 +378,8 @@ def export_mjcf(
         raise ParameterError(f"reference = {reference!r}: valid are ctrl, step, hold", "reference")
     if dynamics not in DYNAMICS:
         raise ParameterError(f"dynamics = {dynamics!r}: valid are robot, mujoco", "dynamics")
+    if model not in MODELS:
+        raise ParameterError(f"model = {model!r}: valid are reduced, full", "model")
     if not (timestep > 0 and math.isfinite(timestep)):
         raise ParameterError(f"timestep = {timestep} must be > 0 (s)", "timestep", timestep)
     arm = (
@@ -378,6 +395,8 @@ def export_mjcf(
         for attr in ("range", "limited", "actuatorfrcrange", "actuatorfrclimited"):
             j.attrib.pop(attr, None)
     _capsules(root, link_radius)
+    if model == "full":
+        _deflection_armatures(root, arm, preset)
     option = ET.Element(
         "option",
         {"timestep": repr(float(timestep)), "integrator": "RK4"},
@@ -402,6 +421,7 @@ def export_mjcf(
         "move_duration": repr(float(move_duration)),
         "sampling_aware": "true" if sampling_aware else "false",
         "dynamics": dynamics,
+        "model": model,
     }
     config.update(_observer_config(observer, reaction, arm.n))
     if reference == "step" and q1 is None:

@@ -7,6 +7,7 @@ mod dissipation;
 mod end_stop;
 mod generic_form;
 mod gravity;
+mod momentum_form;
 mod plant;
 mod state;
 
@@ -17,5 +18,6 @@ pub use adjuster::Adjuster;
 pub use dissipation::{smooth_coulomb, Dissipation, FrictionTorques};
 pub use end_stop::{EndStop, EndStopEval};
 pub use gravity::Gravity;
+pub use momentum_form::MomentumForm;
 pub use plant::{ModelKind, Plant, PlantParams, SpringState, TransmissionForces};
 pub use state::{Energy, Inputs, State, StateDerivative};

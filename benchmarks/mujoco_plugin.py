@@ -61,7 +61,7 @@ def main() -> None:
             f"7 motors {t_motor * 1e6:.1f} us, ratio {t_vsa / t_motor:.2f}"
         )
     import mujoco
-    from varistiff.bench_arm import Case, mujoco_loop
+    from varistiff.bench.arm import Case, mujoco_loop
 
     case = Case("planar_2r")
     t_loop = _best(lambda: mujoco_loop(case, 1.0), repeat=1)

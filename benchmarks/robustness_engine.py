@@ -5,9 +5,9 @@
 The same seeded study (qa_joint, step, 50 % preset, the three controllers) four ways:
 
 - ``one_batch``: the implementation before the engine: every case in one
-  ``simulate_batch`` (:func:`varistiff.robustness.case_run`), then the metrics and
-  :func:`varistiff.robustness.summarise`;
-- ``in_process``: :func:`varistiff.robustness.study`'s default, the engine's chunks in this
+  ``simulate_batch`` (:func:`varistiff.studies.robustness.case_run`), then the metrics and
+  :func:`varistiff.studies.robustness.summarise`;
+- ``in_process``: :func:`varistiff.studies.robustness.study`'s default, the engine's chunks in this
   process (:mod:`varistiff.sweep.in_process`, chunk of ``CHUNK_SECONDS`` x cores);
 - ``in_process_chunk_X``: the same with other target chunk times (s), to choose the default;
 - ``dask``: ``study(..., workers=W)``: a LocalCluster started, the chunks run on it, closed
@@ -28,9 +28,9 @@ import time
 
 
 def _one_batch(n: int, seed: int) -> dict:
-    from varistiff import robustness as R
-    from varistiff.joints import joint
-    from varistiff.simulation import simulate_batch
+    from varistiff.model.joints import joint
+    from varistiff.sim.joint import simulate_batch
+    from varistiff.studies import robustness as R
 
     nominal = joint("qa_joint")
     cases = R.draw_cases(n, seed)
@@ -41,7 +41,7 @@ def _one_batch(n: int, seed: int) -> dict:
 
 
 def _engine(n: int, seed: int, chunk_seconds: float | None = None, workers=None) -> dict:
-    from varistiff import robustness as R
+    from varistiff.studies import robustness as R
     from varistiff.sweep import in_process
 
     old = in_process.CHUNK_SECONDS
@@ -60,7 +60,7 @@ def _timed(fn):
 
 
 def main(argv=None) -> dict:
-    from varistiff.jsonio import dumps
+    from varistiff.files.jsonio import dumps
 
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--cases", type=int, default=20)

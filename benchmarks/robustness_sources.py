@@ -1,6 +1,6 @@
 """What each error source of the robustness study costs (issue 14; docs/robustness.md).
 
-Turns on one error source at a time (``varistiff.robustness.SOURCES``), then none and all,
+Turns on one error source at a time (``varistiff.studies.robustness.SOURCES``), then none and all,
 at presets 0.1, 0.5 and 1.0, for the scheduled state feedback in both designs ("paper" and
 the default "robust") and the fixed-gain baseline (gains designed once at the stiffest
 preset), and writes the residual-RMS table between the markers of docs/robustness.md:
@@ -38,7 +38,7 @@ ROWS = ("none",) + (
 
 def measure(joint: str, preset: float, row: str, n_cases: int, seed: int) -> dict:
     """The study of one table cell group: ``row`` is a source name, "none" or "all"."""
-    from varistiff.robustness import study
+    from varistiff.studies.robustness import study
 
     sources = None if row == "all" else ([] if row == "none" else [row])
     return study(

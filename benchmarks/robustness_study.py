@@ -36,7 +36,7 @@ KEYS = (
 
 def run(n_cases: int, seed: int) -> dict:
     """{joint: {scenario: {preset: {controller: metrics}}}}."""
-    from varistiff.robustness import study
+    from varistiff.studies.robustness import study
 
     out: dict = {}
     for joint in JOINTS:

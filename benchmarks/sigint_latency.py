@@ -45,7 +45,7 @@ _SETTLE = {"simulate": 0.5, "simulate_batch": 0.5, "robustness": 1.0, "robustnes
 def _python(what: str) -> list[str]:
     code = f"""
         import sys, time, varistiff as vs
-        from varistiff.robustness import study
+        from varistiff.studies.robustness import study
         said = []
         def ready(done, total):
             if done and not said:

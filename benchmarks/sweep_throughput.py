@@ -92,7 +92,7 @@ def main(argv=None) -> int:
                     help="time the dask runs without the summary plot")
     args = ap.parse_args(argv)
 
-    from varistiff.simulation import simulate_batch
+    from varistiff.sim.joint import simulate_batch
     from varistiff.sweep import loads_study, run_sweep
     from varistiff.sweep.engine import local_cluster
     from varistiff.sweep.run import case_config, joint_kwargs, run_chunk

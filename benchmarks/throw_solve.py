@@ -35,9 +35,9 @@ def _timed(fn):
 
 def run(joint_name: str, intervals: int, repeats: int, robot_name: str | None = None,
         objective: str = "link-speed") -> dict:
-    from varistiff.joints import joint
+    from varistiff.model.joints import joint
     from varistiff.optimal.throw import ThrowProblem
-    from varistiff.robot import robot
+    from varistiff.sim.robot import robot
 
     def system():
         return joint(joint_name) if robot_name is None else robot(robot_name)
@@ -86,9 +86,9 @@ def quick(system_name: str, robot_name: str | None, objective: str, intervals: i
     outside the motor speed limits)."""
     import numpy as np
     from varistiff.errors import ConvergenceError, InfeasibleError
-    from varistiff.joints import joint
+    from varistiff.model.joints import joint
     from varistiff.optimal.throw import Solution, ThrowProblem, stiffness_profile
-    from varistiff.robot import robot
+    from varistiff.sim.robot import robot
 
     system = joint(system_name) if robot_name is None else robot(robot_name)
     opts = {} if max_iter is None else {"ipopt.max_iter": max_iter}

@@ -13,7 +13,7 @@ import time
 
 import numpy as np
 import varistiff as vs
-from varistiff.scenario import Step
+from varistiff.model.scenario import Step
 
 
 def _best(f, n=3):

@@ -1,7 +1,7 @@
 """Quick start: a built-in joint, its stiffness, a preset, a simulation and its plot."""
 
 import varistiff as vs
-from varistiff.presets import preset, stiffness_range
+from varistiff.model.presets import preset, stiffness_range
 
 joint = vs.joint("vs_joint")
 el = joint.element

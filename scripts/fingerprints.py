@@ -18,7 +18,7 @@ import warnings
 
 import numpy as np
 import varistiff as vs
-from varistiff.simulation import ControllerSpec
+from varistiff.sim.joint import ControllerSpec
 
 
 def runs():
@@ -39,7 +39,7 @@ def fingerprints() -> dict[str, str]:
     out = {}
     for key, r in runs():
         h = hashlib.sha256()
-        for col in vs.results.COLUMNS:
+        for col in vs.results.joint.COLUMNS:
             h.update(np.ascontiguousarray(r[col], dtype=np.float64).tobytes())
         out[key] = h.hexdigest()
     return out

@@ -14,7 +14,7 @@ import numpy as np
 import pytest
 import varistiff as vs
 from scipy.integrate import solve_ivp
-from varistiff.scenario import Gravity, InitialState, Pulse
+from varistiff.model.scenario import Gravity, InitialState, Pulse
 
 K, J_THETA, J_Q = 300.0, 0.5, 0.5  # the catalog's "sea" joint (checked below)
 MASS, COM = 1.0, 0.2

@@ -91,7 +91,7 @@ def test_timings_and_ratios_are_positive_and_paired(quick_json):
 
 
 def test_missing_benchmarks_package_is_a_one_line_error(tmp_path, monkeypatch):
-    from varistiff import bench
+    from varistiff.bench import baselines as bench
 
     monkeypatch.setattr(bench, "_candidate_roots", lambda: [tmp_path])
     with pytest.raises(bench.BenchmarksNotFound) as err:
@@ -100,7 +100,7 @@ def test_missing_benchmarks_package_is_a_one_line_error(tmp_path, monkeypatch):
 
 
 def test_ours_refuses_a_reference_it_cannot_represent():
-    from varistiff import bench
+    from varistiff.bench import baselines as bench
 
     bench.import_compare()
     from benchmarks.baselines.model import Scenario

@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 import varistiff as vs
 from varistiff import _core
-from varistiff.bench_arm import (
+from varistiff.bench.arm import (
     AGREEMENT,
     SCHEDULED_CASE,
     Case,

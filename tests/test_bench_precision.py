@@ -17,7 +17,8 @@ ROOT = Path(__file__).resolve().parents[1]
 for mod in ("scipy", "mujoco"):
     pytest.importorskip(mod)
 
-from varistiff import bench, bench_precision  # noqa: E402
+from varistiff.bench import baselines as bench  # noqa: E402
+from varistiff.bench import precision as bench_precision  # noqa: E402
 from varistiff.cli import main  # noqa: E402
 
 # one xdist worker runs this module (scripts/test.sh: --dist loadgroup), so that its

@@ -14,7 +14,7 @@ import pytest
 import varistiff as vs
 from varistiff import _core
 from varistiff.cli import build_parser
-from varistiff.results import COLUMNS
+from varistiff.results.joint import COLUMNS
 
 ROOT = Path(__file__).resolve().parents[1]
 PACKAGE = ROOT / "python" / "varistiff"
@@ -178,7 +178,7 @@ def test_fixed_gains_are_designed_on_the_controllers_model_not_the_plant():
     """The gains of "fixed-gain" used to be designed on the simulated plant's element even
     when the controller had its own model (``controller_joint``): a leak of the true plant
     into the controller, which changed the robustness study's fixed-gain results."""
-    from varistiff.robustness import scaled_element
+    from varistiff.studies.robustness import scaled_element
 
     nominal = vs.joint("qa_joint")
     i = nominal.inertias

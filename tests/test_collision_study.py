@@ -13,12 +13,12 @@ import numpy as np
 import pandas.testing as pdt
 import pytest
 import varistiff as vs
-from varistiff import collision_study as CS
-from varistiff import robot_robustness, robustness
 from varistiff.errors import ParameterError
-from varistiff.jsonio import dumps
-from varistiff.observer import REACTIONS
+from varistiff.files.jsonio import dumps
+from varistiff.model.observer import REACTIONS
 from varistiff.paper import collision as report_collision
+from varistiff.studies import collision as CS
+from varistiff.studies import robot_robustness, robustness
 from varistiff.sweep import in_process, loads_study
 from varistiff.sweep import robustness_kind as RK
 
@@ -231,7 +231,7 @@ def test_a_cancelled_study_keeps_the_draws_every_reaction_finished():
     the draws run draw by draw, so every reaction has the same finished draws (+-1)."""
     import threading
 
-    from varistiff.long_run import RunControl
+    from varistiff.sim.long_run import RunControl
 
     control = RunControl()
     threading.Timer(3.0, control.cancel).start()

@@ -10,9 +10,11 @@ import math
 import numpy as np
 import pytest
 import varistiff as vs
-from varistiff import _core, control, scenario, simulation
-from varistiff.config import DEFAULTS, UnknownFieldError, defaults, plain
-from varistiff.simulation import _spec
+from varistiff import _core
+from varistiff.model import control, scenario
+from varistiff.model.config import DEFAULTS, UnknownFieldError, defaults, plain
+from varistiff.sim import joint as simulation
+from varistiff.sim.joint import _spec
 
 #: Every typed configuration class of the Python API.
 CONFIGS = [
@@ -124,7 +126,7 @@ def test_every_field_changed_alone_reaches_the_core(cls):
     names = [n for n in names if n not in PYTHON_ONLY.get(cls.__name__, set())]
     for name in names:
         if name == "bounds":
-            value = vs.control.GainBounds(min=(1.0, 2.0, -0.5, 0.0))
+            value = vs.model.control.GainBounds(min=(1.0, 2.0, -0.5, 0.0))
             want = {"min": [1.0, 2.0, -0.5, 0.0], "max": None}
         else:
             value = _other(name, getattr(base, name))
@@ -161,7 +163,7 @@ def _full_spec():
     j = vs.joint("vs_joint")
     spec, _ = _spec(
         j,
-        vs.ControllerSpec(bounds=vs.control.GainBounds()),
+        vs.ControllerSpec(bounds=vs.model.control.GainBounds()),
         1.0,
         None,
         vs.Step(),
@@ -286,7 +288,7 @@ def _base_kw():
         ("state-feedback", "feed_forward", "none"),
         ("state-feedback", "schedule_on", "nominal"),
         ("state-feedback", "gravity_compensation", "online"),
-        ("state-feedback", "bounds", vs.control.GainBounds(max=(50.0, 5.0, 1.0, 0.01))),
+        ("state-feedback", "bounds", vs.model.control.GainBounds(max=(50.0, 5.0, 1.0, 0.01))),
         ("fixed-gain", "design_preset", 0.2),
     ],
 )
@@ -316,7 +318,7 @@ def test_mech_ratio_and_max_iter_reach_the_controller():
     base = run(k_tot=150.0)
     assert not np.array_equal(base.kp, run(k_tot=150.0, mech_ratio=1.5).kp)
     # with tight bounds (14) is solved iteratively, so the iteration budget matters
-    tight = vs.control.GainBounds(max=(5.0, 0.5, 0.5, 0.001))
+    tight = vs.model.control.GainBounds(max=(5.0, 0.5, 0.5, 0.001))
     assert not np.array_equal(run(bounds=tight).kp, run(bounds=tight, max_iter=1).kp)
 
 

@@ -10,8 +10,8 @@ import pytest
 import varistiff as vs
 from hypothesis import given, settings
 from hypothesis import strategies as st
-from varistiff.control import GainBounds, Scheduler, design_gains, linearise
-from varistiff.metrics import closed_loop_damping
+from varistiff.model.control import GainBounds, Scheduler, design_gains, linearise
+from varistiff.results.metrics import closed_loop_damping
 
 from .conftest import run_cli
 

@@ -88,7 +88,7 @@ def test_docs_site_builds_strictly_with_executed_tutorials(tmp_path):
     mj = (site / "tutorials" / "mujoco_contact" / "index.html").read_text()
     assert "impulse over 0.3 s 1.74 N s" in mj
     # the reference was generated from the docstrings
-    ref = (site / "reference" / "varistiff.simulation" / "index.html").read_text()
+    ref = (site / "reference" / "varistiff.sim.joint" / "index.html").read_text()
     assert "simulate_batch" in ref and "Runs many simulations in parallel" in ref
     # one reference page per public module
     for mod in _api_pages().public_modules():

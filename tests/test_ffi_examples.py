@@ -13,7 +13,7 @@ import numpy as np
 import pytest
 import varistiff as vs
 from varistiff import simulate
-from varistiff.scenario import Step
+from varistiff.model.scenario import Step
 
 from .conftest import run_cli
 

@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 import varistiff as vs
 from scipy.integrate import solve_ivp
-from varistiff.simulation import ControllerSpec
+from varistiff.sim.joint import ControllerSpec
 
 TAU_MOTOR = 2.0  # N m, constant motor torque (open loop)
 ADJ_KP, ADJ_KD = 2000.0, 10.0  # adjuster PD servo, with load compensation

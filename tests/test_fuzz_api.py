@@ -11,8 +11,8 @@ import pytest
 import varistiff as vs
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
-from varistiff.control import GainBounds, Scheduler
-from varistiff.presets import preset, stiffness_range
+from varistiff.model.control import GainBounds, Scheduler
+from varistiff.model.presets import preset, stiffness_range
 
 ANY = st.floats(allow_nan=True, allow_infinity=True)
 WIDE = st.one_of(ANY, st.floats(-1e6, 1e6), st.sampled_from([0.0, -0.0, 1e-300, -1e-300, 1e300]))
@@ -338,10 +338,10 @@ def test_cli_fuzz_every_subcommand_every_option(leaf, tmp_path):
     # imports done here, so that the timer never cuts one half-way (a module left
     # half-initialised would break the next examples, an artefact of running in-process)
     import matplotlib.pyplot  # noqa: F401
-    import varistiff.log_stream  # noqa: F401
-    import varistiff.plots  # noqa: F401
-    import varistiff.robustness  # noqa: F401
-    import varistiff.stream_metrics  # noqa: F401
+    import varistiff.results.plots  # noqa: F401
+    import varistiff.sim.log_stream  # noqa: F401
+    import varistiff.sim.stream_metrics  # noqa: F401
+    import varistiff.studies.robustness  # noqa: F401
 
     name = leaf[0][0]
     run = _run_subprocess if name in _IN_SUBPROCESS else _run_main

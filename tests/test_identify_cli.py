@@ -180,7 +180,7 @@ def test_designing_for_the_vs_joint_curve_gives_back_its_circular_groove():
 def test_stiffness_range_design_round_trip_through_the_core_preset_solver(tmp_path, tau_n,
                                                                           k_lo, k_hi):
     from varistiff.identification.stiffness_design import _layout
-    from varistiff.presets import stiffness_range
+    from varistiff.model.presets import stiffness_range
 
     target = tmp_path / "range.csv"
     pd.DataFrame({"tau": [tau_n], "k_min": [k_lo], "k_max": [k_hi]}).to_csv(target, index=False)

@@ -9,9 +9,9 @@ import numpy as np
 import pytest
 import tomli_w
 import varistiff as vs
-from varistiff import joint_file
 from varistiff.cli import main
 from varistiff.errors import ParameterError
+from varistiff.files import joint_file
 
 QA = """schema_version = 1
 name = "qa_test"

@@ -16,10 +16,10 @@ import time
 import numpy as np
 import pytest
 import varistiff as vs
-from varistiff import long_run
 from varistiff.cli.simulate_cmd import summary_metrics
-from varistiff.results import COLUMNS
-from varistiff.stream_metrics import RunningMetrics
+from varistiff.results.joint import COLUMNS
+from varistiff.sim import long_run
+from varistiff.sim.stream_metrics import RunningMetrics
 
 ULIMIT_KB = 3_000_000  # 3 GB of address space: far below the 39 GB of a 2e5 s log
 
@@ -298,7 +298,7 @@ def _interrupt(cmd: list[str], ready, settle: float = 0.5) -> tuple:
 def test_sigint_stops_python_runs_within_1s_with_the_partial_result(what):
     code = f"""
         import sys, varistiff as vs
-        from varistiff.robustness import study
+        from varistiff.studies.robustness import study
         print("ready", flush=True)
         try:
             {_SIGINT_PY[what]}
@@ -381,7 +381,7 @@ def test_sigint_in_cli_robustness_writes_the_partial_study_and_exits_130(tmp_pat
 
 
 def test_progress_bar_only_on_a_terminal_and_not_with_quiet():
-    from varistiff.progress import SimulationProgress
+    from varistiff.sim.progress import SimulationProgress
 
     c = vs.RunControl()
     assert not SimulationProgress(c, 100, 1000.0, enabled=None).enabled or os.isatty(2)

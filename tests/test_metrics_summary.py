@@ -9,8 +9,8 @@ import math
 import numpy as np
 import pytest
 import varistiff as vs
-from varistiff import metrics as M
 from varistiff.cli.simulate_cmd import summary_metrics
+from varistiff.results import metrics as M
 from varistiff.sweep.run import joint_metrics
 
 

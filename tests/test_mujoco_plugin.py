@@ -17,7 +17,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 import varistiff as vs
-from varistiff.robot import robot, simulate_robot
+from varistiff.sim.robot import robot, simulate_robot
 
 mujoco = pytest.importorskip("mujoco")
 
@@ -256,7 +256,7 @@ def test_export_keeps_the_urdf_links_exactly(name):
     writer's six digits replaced by the full inertia tensors); the capsules add no mass."""
     import re
 
-    from varistiff.rigid_body import load_rigid_body
+    from varistiff.model.rigid_body import load_rigid_body
 
     xml = vs.mujoco.export_mjcf(name)
     xml = re.sub(r"<extension>.*?</extension>|<actuator>.*?</actuator>", "", xml, flags=re.S)
@@ -476,7 +476,7 @@ def test_dynamics_mujoco_holds_a_payload_the_urdf_lacks(plugin, controller):
 def _renamed_joint_file(tmp_path: Path, name: str, extra: str = "") -> Path:
     """A joint file with the built-in ``name``'s parameters under another name (so that
     the exporter resolves it into numbers), plus ``extra`` TOML."""
-    from varistiff.joints import joint
+    from varistiff.model.joints import joint
 
     path = tmp_path / f"mine_{name}.toml"
     text = joint(name).to_toml().replace(f'name = "{name}"', 'name = "mine"')
@@ -490,7 +490,7 @@ def test_a_joint_file_equal_to_a_builtin_gives_the_same_run(plugin, tmp_path, na
     element, element_params, inertias, tau_theta_max (the C ABI's VstJointParams), from
     which the plugin builds the same joint as the built-in: the same run, bit for bit. A
     file that is a built-in unchanged exports as its name."""
-    from varistiff.joints import joint
+    from varistiff.model.joints import joint
 
     path = _renamed_joint_file(tmp_path, name)
     config = vs.mujoco.joint_config([str(path), str(path)])
@@ -511,9 +511,9 @@ def test_a_joint_file_equal_to_a_builtin_gives_the_same_run(plugin, tmp_path, na
 
 
 def test_joint_config_refuses_what_the_plugin_cannot_model(tmp_path):
-    from varistiff.elements import ElasticElement
     from varistiff.errors import ParameterError
-    from varistiff.joints import Joint
+    from varistiff.model.elements import ElasticElement
+    from varistiff.model.joints import Joint
 
     lossy = _renamed_joint_file(tmp_path, "qa_joint", "\n[dissipation]\ntau_f_phi = 0.05\n")
     with pytest.raises(ParameterError, match="dissipation"):

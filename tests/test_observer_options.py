@@ -14,9 +14,9 @@ import numpy as np
 import pytest
 import varistiff as vs
 from scipy import signal
-from varistiff import long_run
-from varistiff import robot_robustness as RR
 from varistiff.errors import ParameterError
+from varistiff.sim import long_run
+from varistiff.studies import robot_robustness as RR
 
 IMPACT_T, WIDTH = 0.3, 0.02
 

@@ -15,8 +15,8 @@ import numpy as np
 import pytest
 import varistiff as vs
 from varistiff.errors import ParameterError
-from varistiff.joints import Joint
-from varistiff.model_errors import scaled_element
+from varistiff.model.joints import Joint
+from varistiff.model.model_errors import scaled_element
 
 IMPACT_T, WIDTH, GAIN = 0.3, 0.02, 50.0
 

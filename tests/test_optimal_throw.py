@@ -14,7 +14,7 @@ casadi = pytest.importorskip("casadi")
 from varistiff import ElasticElement  # noqa: E402
 from varistiff.cli import main  # noqa: E402
 from varistiff.errors import ConvergenceError, InfeasibleError, ParameterError  # noqa: E402
-from varistiff.joints import builtin_joints, joint  # noqa: E402
+from varistiff.model.joints import builtin_joints, joint  # noqa: E402
 from varistiff.optimal import commands  # noqa: E402
 from varistiff.optimal.elements import spring_function  # noqa: E402
 from varistiff.optimal.throw import ThrowProblem  # noqa: E402

@@ -19,10 +19,10 @@ casadi = pytest.importorskip("casadi")
 import varistiff as vs  # noqa: E402
 from varistiff.cli import main  # noqa: E402
 from varistiff.errors import ParameterError  # noqa: E402
+from varistiff.model.rigid_body import load_rigid_body, robot_urdf  # noqa: E402
 from varistiff.optimal import commands  # noqa: E402
 from varistiff.optimal.links import UrdfChain  # noqa: E402
 from varistiff.optimal.throw import ThrowProblem  # noqa: E402
-from varistiff.rigid_body import load_rigid_body, robot_urdf  # noqa: E402
 from varistiff.stepping import Plant  # noqa: E402
 
 # one xdist worker runs this module (scripts/test.sh: --dist loadgroup), so that its

@@ -9,7 +9,7 @@ import pytest
 import varistiff as vs
 from hypothesis import assume, given, settings
 from hypothesis import strategies as st
-from varistiff.presets import deflection_for_torque, envelope, preset, stiffness_range
+from varistiff.model.presets import deflection_for_torque, envelope, preset, stiffness_range
 
 from .conftest import run_cli
 

@@ -11,11 +11,11 @@ import numpy as np
 import pandas as pd
 import pytest
 import varistiff as vs
-from varistiff import signal_buffer
-from varistiff.decimate import envelope_indices
 from varistiff.errors import MissingDependencyError, ParameterError
-from varistiff.results import COLUMNS, SimulationResult
-from varistiff.robot_results import csv_columns
+from varistiff.results import signal_buffer
+from varistiff.results.decimate import envelope_indices
+from varistiff.results.joint import COLUMNS, SimulationResult
+from varistiff.results.robot import csv_columns
 
 from .conftest import run_cli
 
@@ -174,7 +174,7 @@ def test_simulated_csv_round_trips_bit_for_bit(result, robot_result, tmp_path):
 
 
 def test_streamed_csv_segments_equal_the_whole_file(tmp_path):
-    from varistiff.log_stream import CsvLog
+    from varistiff.sim.log_stream import CsvLog
 
     r = _edge_result()
     log = CsvLog(tmp_path / "seg.csv")
@@ -254,7 +254,7 @@ def test_cli_robot_format_parquet_holds_every_signal(tmp_path):
 
 
 def test_bench_results_section_reports_the_measures_and_ratios():
-    from varistiff import bench_results
+    from varistiff.bench import results as bench_results
 
     base = {"scipy_closed_loop[slsqp]": {"per_sim_s": 2.0}}
     res = bench_results.run(base, quick=True)

@@ -39,7 +39,7 @@ def test_builtin_robots_are_package_data():
 
 
 def test_the_module_is_not_shadowed_by_a_function():
-    from varistiff import rigid_body
+    from varistiff.model import rigid_body
 
     assert rigid_body.builtin_robots() == vs.builtin_robots()
     assert vs.RigidBody is rigid_body.RigidBody

@@ -9,8 +9,8 @@ import json
 import numpy as np
 import pytest
 import varistiff as vs
-from varistiff.config import defaults
-from varistiff.robot import robot_gains
+from varistiff.model.config import defaults
+from varistiff.sim.robot import robot_gains
 
 from . import coupled_loop
 from .conftest import run_cli

@@ -11,9 +11,9 @@ import sys
 import numpy as np
 import pytest
 import varistiff as vs
-from varistiff import robot_file, toml_file
 from varistiff.cli import main
 from varistiff.errors import ParameterError, UrdfError
+from varistiff.files import robot_file, toml_file
 
 from .conftest import run_cli
 

@@ -12,7 +12,7 @@ import threading
 import numpy as np
 import pytest
 import varistiff as vs
-from varistiff import long_run
+from varistiff.sim import long_run
 
 from .test_long_runs import ULIMIT_KB, _interrupt, _python
 

@@ -11,8 +11,8 @@ import xml.etree.ElementTree as ET
 import numpy as np
 import pytest
 import varistiff as vs
-from varistiff import robot_robustness as rr
-from varistiff.robot import robot_gains
+from varistiff.sim.robot import robot_gains
+from varistiff.studies import robot_robustness as rr
 
 from .conftest import run_cli
 
@@ -179,7 +179,7 @@ def test_sigint_stops_the_robot_study_with_the_draws_every_controller_finished(t
 
     code = """
         import varistiff as vs
-        from varistiff.robot_robustness import study
+        from varistiff.studies.robot_robustness import study
         print("ready", flush=True)
         try:
             study("planar_2r", 400, 0)

@@ -12,7 +12,7 @@ import numpy as np
 import pytest
 import varistiff as vs
 from scipy.integrate import solve_ivp
-from varistiff.robot import robot_gains
+from varistiff.sim.robot import robot_gains
 
 from . import coupled_loop
 from .conftest import run_cli

@@ -10,7 +10,7 @@ import numpy as np
 import pandas as pd
 import pytest
 import varistiff as vs
-from varistiff.robot_results import csv_columns
+from varistiff.results.robot import csv_columns
 
 from .conftest import run_cli
 
@@ -87,7 +87,7 @@ def test_one_link_robot_from_urdf_equals_the_single_joint(tmp_path, joint_name, 
 @pytest.mark.parametrize("name", ["planar_2r", "arm7"])
 def test_rollout_matches_an_independent_numpy_pinocchio_loop(name):
     pytest.importorskip("pinocchio")
-    from varistiff.bench_arm import Case, pinocchio_loop
+    from varistiff.bench.arm import Case, pinocchio_loop
 
     case = Case(name, preset=0.5, amplitude=0.2)
     ours = case.ours(0.8).joint("q")

@@ -13,8 +13,8 @@ import sys
 import numpy as np
 import pytest
 import varistiff as vs
-from varistiff import long_run
-from varistiff.robot_results import csv_columns, signal_names
+from varistiff.results.robot import csv_columns, signal_names
+from varistiff.sim import long_run
 
 from .test_long_runs import _interrupt
 

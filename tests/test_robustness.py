@@ -6,7 +6,7 @@ import json
 
 import pytest
 import varistiff as vs
-from varistiff.robustness import draw_cases, scaled_element, study
+from varistiff.studies.robustness import draw_cases, scaled_element, study
 
 from .conftest import run_cli
 
@@ -56,7 +56,7 @@ def test_cli_bad_input_exits_2(args):
 
 # --- issue 14: presets, scenarios, error sources, the robust design ------------------------
 
-from varistiff.robustness import SOURCES, faster_fraction, restrict  # noqa: E402
+from varistiff.studies.robustness import SOURCES, faster_fraction, restrict  # noqa: E402
 
 _ORDER_CASES = 40
 
@@ -164,7 +164,7 @@ def test_paper_design_is_bit_identical_to_the_default_before_issue_14():
     import platform
 
     import numpy as np
-    from varistiff.scenario import Dissipation, SensorNoise, Step
+    from varistiff.model.scenario import Dissipation, SensorNoise, Step
 
     if platform.machine() != "x86_64" or platform.system() != "Linux":
         pytest.skip("hash recorded on x86_64 Linux")
@@ -217,7 +217,7 @@ def test_integral_action_removes_the_static_error_the_compliance_leaves():
     tau_ext / k_tot (15) (+ gravity); the robust design's optional integral action brings it
     back to q_d; the bandwidth floor alone makes the error smaller than the paper's (stiffer
     controller at the soft preset)."""
-    from varistiff.scenario import ConstantTorque
+    from varistiff.model.scenario import ConstantTorque
 
     def final_error(**kw):
         r = vs.simulate(

@@ -12,9 +12,9 @@ import threading
 import numpy as np
 import pytest
 import varistiff as vs
-from varistiff import robustness as R
-from varistiff.joints import joint
-from varistiff.jsonio import dumps
+from varistiff.files.jsonio import dumps
+from varistiff.model.joints import joint
+from varistiff.studies import robustness as R
 from varistiff.sweep import loads_study
 from varistiff.sweep import robustness_kind as RK
 
@@ -319,7 +319,7 @@ def test_sigint_stops_a_study_on_dask_within_1s_with_the_partial_study():
     pytest.importorskip("distributed")
     code = textwrap.dedent("""
         import time, varistiff as vs
-        from varistiff.robustness import study
+        from varistiff.studies.robustness import study
         said = []
         def ready(done, total):
             if done and not said:

@@ -14,9 +14,9 @@ import numpy as np
 import pandas.testing as pdt
 import pytest
 import varistiff as vs
-from varistiff import metrics as M
-from varistiff import robot_robustness as rr
-from varistiff.jsonio import dumps
+from varistiff.files.jsonio import dumps
+from varistiff.results import metrics as M
+from varistiff.studies import robot_robustness as rr
 from varistiff.sweep import engine, in_process, loads_study
 from varistiff.sweep import robustness_kind as RK
 
@@ -175,10 +175,10 @@ pd = { controller = "pd" }
 
 _ENGINE = ("engine", "fields", "in_process", "kinds", "plot", "run", "store", "study")
 _KINDS = {
-    "varistiff.robustness",
-    "varistiff.robot_robustness",
+    "varistiff.studies.robustness",
+    "varistiff.studies.robot_robustness",
     "varistiff.sweep.robustness_kind",
-    "varistiff.collision_study",
+    "varistiff.studies.collision",
 }
 
 
@@ -200,8 +200,10 @@ def test_the_engine_imports_no_study_kind(module):
 
 
 def test_settling_and_residual_have_one_home():
-    """No robustness module keeps its own settling or residual: they use metrics.py's."""
-    for name in ("robustness.py", "robot_robustness.py", "sweep/robustness_kind.py"):
+    """No robustness module keeps its own settling or residual: they use results/metrics.py's."""
+    for name in (
+        "studies/robustness.py", "studies/robot_robustness.py", "sweep/robustness_kind.py"
+    ):
         tree = ast.parse((ROOT / name).read_text())
         defs = {n.name for n in ast.walk(tree) if isinstance(n, ast.FunctionDef)}
         assert not defs & {"_settling", "settling_time", "residual_rms"}, name

@@ -11,11 +11,11 @@ import warnings
 import numpy as np
 import pytest
 import varistiff as vs
-from varistiff.config import defaults
 from varistiff.errors import InfeasibleError
-from varistiff.rigid_body import builtin_robots
-from varistiff.robot import robot_gains
-from varistiff.sampled_loop import MIN_SAMPLED_DAMPING, PoorlyDampedWarning
+from varistiff.model.config import defaults
+from varistiff.model.rigid_body import builtin_robots
+from varistiff.sim.robot import robot_gains
+from varistiff.sim.sampled_loop import MIN_SAMPLED_DAMPING, PoorlyDampedWarning
 
 from .conftest import run_cli
 

@@ -10,7 +10,7 @@ import numpy as np
 import pandas as pd
 import pytest
 import varistiff as vs
-from varistiff.results import COLUMNS
+from varistiff.results.joint import COLUMNS
 
 from .conftest import run_cli
 
@@ -184,7 +184,7 @@ def test_the_converted_default_configs_are_each_runs_own():
     """A short run's default plant, scenario and settings dicts are converted once
     (simulation._converted); a caller that edits a run's params changes no later run, and
     settings equal as numbers but not as values (1 and 1.0 s, 0.0 and -0.0) stay apart."""
-    from varistiff.simulation import _converted
+    from varistiff.sim.joint import _converted
 
     a = vs.simulate("vs_joint", "pd", duration=0.002)
     a.params["reference"]["q"] = 99.0

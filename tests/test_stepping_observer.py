@@ -14,7 +14,7 @@ import pytest
 import varistiff as vs
 from varistiff import _core
 from varistiff.errors import ParameterError
-from varistiff.rigid_body import load_rigid_body
+from varistiff.model.rigid_body import load_rigid_body
 
 TOL = 1e-12  # the same arithmetic on the same measurements: rounding only
 IMPACT_T, WIDTH = 0.3, 0.02

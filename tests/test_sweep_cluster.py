@@ -2,7 +2,7 @@
 and a scheduler + workers started here give the same cases.parquet byte for byte; nothing
 is lost when the sweep process is killed (``--resume`` completes it) or a worker dies; a
 failing case records its typed error; the robustness study run by the engine equals
-``varistiff.robustness.study``. Every cluster is ended by its test or fixture."""
+``varistiff.studies.robustness.study``. Every cluster is ended by its test or fixture."""
 
 from __future__ import annotations
 
@@ -16,7 +16,7 @@ import pandas as pd
 import pyarrow.parquet as pq
 import pytest
 import varistiff as vs
-from varistiff import robustness
+from varistiff.studies import robustness
 from varistiff.sweep import loads_study, run_sweep
 from varistiff.sweep import robustness_kind as RK
 
@@ -250,7 +250,7 @@ def test_robustness_study_equals_robustness_command(cluster, tmp_path):
 
 
 def test_robot_sweep_equals_direct_runs(cluster, tmp_path):
-    from varistiff.robot import robot, simulate_robot
+    from varistiff.sim.robot import robot, simulate_robot
     from varistiff.sweep.run import _robot_metrics
 
     s = loads_study(

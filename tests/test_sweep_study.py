@@ -7,8 +7,8 @@ import math
 
 import pytest
 import varistiff as vs
-from varistiff import joint_file
 from varistiff.cli import main
+from varistiff.files import joint_file
 from varistiff.sweep import StudyError, load_study, loads_study
 from varistiff.sweep import study as S
 from varistiff.sweep.robustness_kind import robustness_study, study_file
@@ -263,7 +263,7 @@ def test_out_dir_holding_a_sweep(tmp_path, capsys):
 def test_a_robot_study_sweeps_the_total_stiffness():
     """controller.k_tot (and gravity_compensation) of a robot study reach the run: each
     case's metrics equal a direct run with that k_tot, and the cases differ."""
-    from varistiff.robot import robot, simulate_robot
+    from varistiff.sim.robot import robot, simulate_robot
     from varistiff.sweep.run import _robot_metrics, run_chunk
 
     s = loads_study(

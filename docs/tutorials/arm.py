@@ -22,7 +22,7 @@
 import matplotlib.pyplot as plt
 import numpy as np
 import varistiff as vs
-from varistiff.robot import robot_gains
+from varistiff.sim.robot import robot_gains
 
 # %% [markdown]
 # ## Two arms

@@ -47,7 +47,7 @@ next(iter(fig8.values()))
 # at every control step (gain scheduling). The gains at a preset:
 
 # %%
-from varistiff.control import design_gains  # noqa: E402
+from varistiff.model.control import design_gains  # noqa: E402
 
 j = vs.joint("vs_joint")
 for frac in (1.0, 0.1):

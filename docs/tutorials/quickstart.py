@@ -21,7 +21,7 @@
 # %%
 import numpy as np
 import varistiff as vs
-from varistiff.presets import preset, stiffness_range
+from varistiff.model.presets import preset, stiffness_range
 
 print("varistiff", vs.__version__)
 print("built-in joints:", vs.builtin_joints())

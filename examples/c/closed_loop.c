@@ -35,7 +35,7 @@ static int fail(const char *what, VstStatus s) {
     } while (0)
 
 /* The columns of trajectory.csv are every logged signal, in the core's order
- * (vst_signal_name; python/varistiff/results.py COLUMNS reads the same list).
+ * (vst_signal_name; python/varistiff/results/joint.py COLUMNS reads the same list).
  * tests/test_ffi_examples.py checks the header. */
 
 int main(int argc, char **argv) {

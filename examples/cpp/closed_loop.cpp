@@ -11,7 +11,7 @@
 #include <string>
 
 // The columns of trajectory.csv are every logged signal in the core's order
-// (varistiff::signal_names; python/varistiff/results.py COLUMNS reads the same list).
+// (varistiff::signal_names; python/varistiff/results/joint.py COLUMNS reads the same list).
 
 int main(int argc, char **argv) {
     std::string joint_name;

@@ -105,8 +105,8 @@ class MissingDependencyError(VaristiffError, ImportError):
 class SimulationInterrupted(KeyboardInterrupt):
     """A run stopped by Ctrl-C (SIGINT) or ``RunControl.cancel()``. ``result`` (also
     ``partial_result``) holds what was computed until then: a
-    :class:`~varistiff.results.SimulationResult`, a list of them for a batch, or the
-    partial study of :func:`varistiff.robustness.study`."""
+    :class:`~varistiff.results.joint.SimulationResult`, a list of them for a batch, or the
+    partial study of :func:`varistiff.studies.robustness.study`."""
 
     def __init__(self, message: str, result=None) -> None:
         super().__init__(message)

@@ -1,6 +1,6 @@
 //! The collision study of docs/safety.md on the test-bed joint (one link, full model, J_q
 //! 10 % above the observer's nominal, the test bed's friction, quantised noisy encoders,
-//! one step of delay; python/varistiff/testbed.py defaults) and, for the reactions, on
+//! one step of delay; python/varistiff/sim/testbed.py defaults) and, for the reactions, on
 //! planar_2r pushing into a wall. Prints the figures; `cargo run --release --example
 //! collision_study` (about a minute on one core).
 

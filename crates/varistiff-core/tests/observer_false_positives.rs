@@ -25,7 +25,7 @@ fn one_link(j_q: f64, model: ModelKind, dissipation: Dissipation) -> Robot {
     Robot::new(rigid, vec![catalog::vs_joint().unwrap()], params).unwrap()
 }
 
-/// The test bed's friction (python/varistiff/testbed.py defaults) on the VS-Joint.
+/// The test bed's friction (python/varistiff/sim/testbed.py defaults) on the VS-Joint.
 fn testbed_friction(tmax: f64) -> Dissipation {
     Dissipation {
         d_phi: 0.05,

@@ -1,6 +1,6 @@
 //! Signals to numpy: one C-contiguous (signals x samples) float64 buffer, filled with one
 //! memcpy per signal, and a dict of its rows as views. Python keeps the buffer
-//! (`varistiff.signal_buffer`), so a DataFrame, an Arrow table or a CSV file are built from
+//! (`varistiff.results.signal_buffer`), so a DataFrame, an Arrow table or a CSV file are built from
 //! it in bulk, never element by element.
 use numpy::{PyArray2, PyArrayMethods};
 use pyo3::prelude::*;

@@ -14,8 +14,9 @@ import threading
 import warnings
 from collections.abc import Sequence
 
-from varistiff import __version__, interrupts
+from varistiff import __version__
 from varistiff.errors import VaristiffError
+from varistiff.sim import interrupts
 
 from . import (
     bench_cmd,

@@ -6,7 +6,7 @@ import argparse
 import math
 
 from varistiff.errors import ParameterError
-from varistiff.jsonio import dumps
+from varistiff.files.jsonio import dumps
 
 __all__ = ["bounded_int", "dumps", "finite_float", "fraction"]
 

@@ -1,6 +1,6 @@
 """``varistiff bench [--json] [--quick] [--clock cpu|wall] [--precision]``: varistiff against
 the SciPy, python-control and MuJoCo baselines of ``benchmarks/`` (run from the root of a
-clone). ``--precision``: the work-precision benchmark instead (:mod:`varistiff.bench_precision`).
+clone). ``--precision``: the work-precision benchmark instead (:mod:`varistiff.bench.precision`).
 
 Agreement checks come first; the exit status is 1 when one fails (the timings are still
 printed, flagged). ``--json`` prints the whole result as one JSON object on stdout.
@@ -11,7 +11,9 @@ from __future__ import annotations
 import argparse
 import sys
 
-from varistiff import bench, bench_arm, bench_precision
+from varistiff.bench import arm as bench_arm
+from varistiff.bench import baselines as bench
+from varistiff.bench import precision as bench_precision
 from varistiff.errors import ParameterError
 
 from ._common import dumps

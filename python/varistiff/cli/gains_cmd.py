@@ -3,18 +3,19 @@
 state-feedback|modal [--control-rate HZ] [--[no-]sampling-aware] --json`` for a robot (the
 gain matrices at a configuration, the damping of the coupled closed loop and of that loop
 sampled at the control rate). Both report ``min_sampled_damping`` and warn on stderr when it
-is below 0.3 (:mod:`varistiff.sampled_loop`)."""
+is below 0.3 (:mod:`varistiff.sim.sampled_loop`)."""
 
 from __future__ import annotations
 
 import argparse
 
-from varistiff import _core, sampled_loop
-from varistiff.config import defaults
-from varistiff.control import design_gains
+from varistiff import _core
 from varistiff.errors import ParameterError
-from varistiff.joints import joint
-from varistiff.robot import robot, robot_gains
+from varistiff.model.config import defaults
+from varistiff.model.control import design_gains
+from varistiff.model.joints import joint
+from varistiff.sim import sampled_loop
+from varistiff.sim.robot import robot, robot_gains
 
 from ._common import dumps, finite_float, fraction
 from .simulate_robot_cmd import _floats, joints_arg

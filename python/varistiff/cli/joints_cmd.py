@@ -6,8 +6,8 @@ from __future__ import annotations
 
 import argparse
 
-from varistiff.joint_curve import curve
-from varistiff.joints import builtin_joints, joint
+from varistiff.model.joint_curve import curve
+from varistiff.model.joints import builtin_joints, joint
 
 from ._common import dumps, finite_float
 

@@ -16,7 +16,7 @@ from pathlib import Path
 
 from varistiff.errors import ParameterError
 from varistiff.mujoco import contact, export_mjcf, parse_obstacle, plugin_path
-from varistiff.robot import robot
+from varistiff.sim.robot import robot
 
 from ._common import dumps
 from .simulate_robot_cmd import _floats, _observer, add_observer_options, joints_arg

@@ -14,11 +14,11 @@ from pathlib import Path
 import numpy as np
 
 from varistiff.errors import ParameterError
-from varistiff.joints import joint as resolve_joint
+from varistiff.model.joints import joint as resolve_joint
 from varistiff.optimal import commands
 from varistiff.optimal.throw import MAX_ITER, MODELS, OBJECTIVES, ThrowProblem, stiffness_profile
 from varistiff.optimal.throw import preset_fraction as _fraction
-from varistiff.robot import robot
+from varistiff.sim.robot import robot
 
 from ._common import dumps, finite_float
 from .simulate_robot_cmd import joints_arg

@@ -4,8 +4,8 @@ from __future__ import annotations
 
 import argparse
 
-from varistiff.joints import joint
-from varistiff.presets import preset
+from varistiff.model.joints import joint
+from varistiff.model.presets import preset
 
 from ._common import dumps, finite_float
 

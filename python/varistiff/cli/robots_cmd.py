@@ -16,9 +16,9 @@ import argparse
 import math
 
 from varistiff.errors import ParameterError
-from varistiff.rigid_body import builtin_robots, load_rigid_body
-from varistiff.robot import robot
-from varistiff.robot_file import load, looks_like_robot_file
+from varistiff.files.robot_file import load, looks_like_robot_file
+from varistiff.model.rigid_body import builtin_robots, load_rigid_body
+from varistiff.sim.robot import robot
 
 from ._common import dumps
 from .simulate_robot_cmd import joints_arg

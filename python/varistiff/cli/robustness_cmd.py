@@ -5,11 +5,11 @@
 [--json] [--plot FILE] [--out DIR] [--quiet]``.
 A joint's cases and a robot's run through the sweep engine on one code path (the
 robustness study kind, :mod:`varistiff.sweep.robustness_kind`; the physics of a case are
-``varistiff.robustness``'s or ``varistiff.robot_robustness``'s): in this process by
+``varistiff.studies.robustness``'s or ``varistiff.studies.robot_robustness``'s): in this process by
 default, on Dask with ``--workers`` or ``--scheduler``. ``--out DIR`` writes
 DIR/summary.json and DIR/cases.parquet (one row per case, the columns of ``varistiff
 sweep``'s). ``--scenario collision`` is the collision study of docs/safety.md
-(:mod:`varistiff.collision_study`): one controller (motor PD), its case axis the
+(:mod:`varistiff.studies.collision`): one controller (motor PD), its case axis the
 reactions (``--reactions``, default all; cases.parquet's ``controller`` column), its
 model errors a drawn test bench per case or (``--errors robustness``) the other
 scenarios' draws, its contact a torque pulse or (``--contact wall``) a wall in the move's
@@ -26,12 +26,12 @@ from pathlib import Path
 from rich.console import Console
 from rich.table import Table
 
-from varistiff import robot_robustness, robustness
 from varistiff.errors import ParameterError, SimulationInterrupted, VaristiffError
-from varistiff.joint_file import looks_like_path
-from varistiff.joints import builtin_joints
-from varistiff.observer import REACTIONS, Observer
-from varistiff.plots import _mpl
+from varistiff.files.joint_file import looks_like_path
+from varistiff.model.joints import builtin_joints
+from varistiff.model.observer import REACTIONS, Observer
+from varistiff.results.plots import _mpl
+from varistiff.studies import robot_robustness, robustness
 from varistiff.sweep.robustness_kind import (
     COLLISION_CONTACTS,
     COLLISION_ERRORS,
@@ -98,7 +98,7 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
         "--robot",
         default=None,
         help="instead of --joint: a built-in robot (planar_2r, arm7), URDF or robot file; "
-        "compares the robot controllers (varistiff.robot_robustness)",
+        "compares the robot controllers (varistiff.studies.robot_robustness)",
     )
     p.add_argument("--cases", type=_cases, default=50, help="number of drawn cases")
     p.add_argument("--seed", type=_seed, default=0, help="random seed, 0 .. 2^32 - 1")

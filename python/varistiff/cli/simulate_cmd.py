@@ -13,21 +13,22 @@ import json
 import sys
 from pathlib import Path
 
-from varistiff import _core, metrics
-from varistiff.config import defaults
-from varistiff.decimate import envelope_indices
+from varistiff import _core
 from varistiff.errors import ParameterError, SimulationError, SimulationInterrupted
-from varistiff.joints import joint as resolve_joint
-from varistiff.log_stream import open_log
-from varistiff.long_run import log_every_for, log_samples, parse_bytes
+from varistiff.model.config import defaults
+from varistiff.model.joints import joint as resolve_joint
+from varistiff.model.scenario import Hold, Ramp, Step
 from varistiff.optimal.commands import read, replay
-from varistiff.plots import save
-from varistiff.results import SimulationResult
-from varistiff.robot import one_link_robot
-from varistiff.scenario import Hold, Ramp, Step
-from varistiff.simulation import CONTROLLERS, ControllerSpec, simulate
-from varistiff.stream_metrics import RunningMetrics
-from varistiff.testbed import TestBed
+from varistiff.results import metrics
+from varistiff.results.decimate import envelope_indices
+from varistiff.results.joint import SimulationResult
+from varistiff.results.plots import save
+from varistiff.sim.joint import CONTROLLERS, ControllerSpec, simulate
+from varistiff.sim.log_stream import open_log
+from varistiff.sim.long_run import log_every_for, log_samples, parse_bytes
+from varistiff.sim.robot import one_link_robot
+from varistiff.sim.stream_metrics import RunningMetrics
+from varistiff.sim.testbed import TestBed
 
 from . import simulate_robot_cmd
 from ._common import dumps, finite_float, fraction
@@ -339,7 +340,7 @@ def _write_trajectory(result, path: Path, fmt: str) -> None:
 
 def _for_plot(result):
     """The result, or its min/max envelope when it is long (plots stay fast and still show
-    every spike; see varistiff.decimate)."""
+    every spike; see varistiff.results.decimate)."""
     idx = envelope_indices([result[c] for c in PLOT_SIGNALS])
     if len(idx) == result.n_samples:
         return result

@@ -1,5 +1,5 @@
 """``varistiff simulate --robot``: one robot run, written as trajectory.csv (the columns of
-:func:`varistiff.robot_results.csv_columns`; with ``--format parquet``, trajectory.parquet
+:func:`varistiff.results.robot.csv_columns`; with ``--format parquet``, trajectory.parquet
 holding every signal of the result), summary.json and a plot. With ``--stream`` the
 trajectory is written in segments as the run goes (bounded memory for any duration, the
 same columns; no plot, the result in memory holds only the last segment)."""
@@ -11,15 +11,16 @@ import json
 import sys
 from pathlib import Path
 
-from varistiff import _core, metrics
-from varistiff.config import defaults
+from varistiff import _core
 from varistiff.errors import ParameterError, SimulationError, SimulationInterrupted
-from varistiff.long_run import parse_bytes
-from varistiff.observer import DEFAULT_GAIN, REACTIONS, TORQUE_SOURCES, Observer
+from varistiff.model.config import defaults
+from varistiff.model.observer import DEFAULT_GAIN, REACTIONS, TORQUE_SOURCES, Observer
+from varistiff.model.scenario import Wall
 from varistiff.optimal.commands import read as read_commands
 from varistiff.optimal.commands import replay_robot
-from varistiff.robot import robot, simulate_robot
-from varistiff.scenario import Wall
+from varistiff.results import metrics
+from varistiff.sim.long_run import parse_bytes
+from varistiff.sim.robot import robot, simulate_robot
 
 from ._common import band, dumps
 

@@ -28,8 +28,8 @@ from typing import Any
 
 import numpy as np
 
-from varistiff.config import defaults
 from varistiff.errors import ParameterError
+from varistiff.model.config import defaults
 
 #: Reward added at a terminating divergence.
 TERMINATION_PENALTY = 100.0

@@ -19,9 +19,9 @@ from typing import Any
 import numpy as np
 from scipy.interpolate import CubicSpline
 
-from varistiff.elements import ElasticElement
 from varistiff.errors import InfeasibleError, ParameterError
-from varistiff.joints import Joint, joint
+from varistiff.model.elements import ElasticElement
+from varistiff.model.joints import Joint, joint
 
 from .data import read_table
 from .stiffness_design import design_for_stiffness_range

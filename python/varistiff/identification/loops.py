@@ -14,8 +14,8 @@ from dataclasses import dataclass
 import numpy as np
 import pandas as pd
 
-from varistiff.scenario import Dissipation, InitialState
-from varistiff.simulation import simulate
+from varistiff.model.scenario import Dissipation, InitialState
+from varistiff.sim.joint import simulate
 
 
 @dataclass(frozen=True)

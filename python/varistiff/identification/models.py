@@ -16,8 +16,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from varistiff.elements import ElasticElement
 from varistiff.errors import ParameterError
+from varistiff.model.elements import ElasticElement
 
 KINDS = ("quasi_antagonistic", "sinh_antagonistic", "linear", "bavs", "cam_roller")
 #: Kinds whose parameters cannot be separated from data at one sigma (structurally

@@ -8,9 +8,9 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
-from varistiff.elements import ElasticElement
-from varistiff.joints import Joint, joint
-from varistiff.scenario import Dissipation
+from varistiff.model.elements import ElasticElement
+from varistiff.model.joints import Joint, joint
+from varistiff.model.scenario import Dissipation
 
 from .torque_estimate import tau_hat
 
@@ -130,7 +130,7 @@ class IdentifyResult:
 
     # Joint files -----------------------------------------------------------------------
     def joint(self, inertias_from: Any = None, name: str | None = None):
-        """A :class:`~varistiff.joints.Joint` with the identified element, the inertias of
+        """A :class:`~varistiff.model.joints.Joint` with the identified element, the inertias of
         ``inertias_from`` (a Joint, a built-in name or a joint file; default: the built-in
         joint of the same kind) and the identified friction as its ``dissipation``."""
         src = inertias_from if inertias_from is not None else INERTIAS_FROM[self.kind]

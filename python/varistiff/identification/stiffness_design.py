@@ -17,8 +17,8 @@ from __future__ import annotations
 import numpy as np
 from scipy.optimize import brentq, minimize_scalar
 
-from varistiff.elements import ElasticElement
 from varistiff.errors import InfeasibleError, ParameterError
+from varistiff.model.elements import ElasticElement
 
 #: deflection limit as a multiple of the deflection at tau_n on the softest preset
 PHI_MARGIN = 1.05

@@ -21,7 +21,7 @@ from typing import Any
 
 import numpy as np
 
-from varistiff.elements import ElasticElement
+from varistiff.model.elements import ElasticElement
 
 
 def tau_hat(element: ElasticElement, phi: Any, sigma: Any) -> np.ndarray:

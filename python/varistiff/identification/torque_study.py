@@ -10,9 +10,9 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
-from varistiff.joints import joint as get_joint
-from varistiff.scenario import Dissipation, SensorNoise, Step
-from varistiff.simulation import ControllerSpec, simulate
+from varistiff.model.joints import joint as get_joint
+from varistiff.model.scenario import Dissipation, SensorNoise, Step
+from varistiff.sim.joint import ControllerSpec, simulate
 
 from .fit import identify
 from .loops import loop_rate, simulate_loops

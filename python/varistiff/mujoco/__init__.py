@@ -16,7 +16,7 @@ from pathlib import Path
 import numpy as np
 
 from varistiff.errors import MissingDependencyError, ParameterError, ResourceError
-from varistiff.presets import deflection_for_torque
+from varistiff.model.presets import deflection_for_torque
 
 from .export import ROBOT_CONTROLLERS, Obstacle, export_mjcf, joint_config, parse_obstacle
 

@@ -32,11 +32,11 @@ from typing import Any
 
 import numpy as np
 
-from varistiff.bench_arm import smooth_step
+from varistiff.bench.arm import smooth_step
 from varistiff.errors import ParameterError
-from varistiff.jsonio import dumps
-from varistiff.observer import Observer, require_deflection
-from varistiff.robot import robot
+from varistiff.files.jsonio import dumps
+from varistiff.model.observer import Observer, require_deflection
+from varistiff.sim.robot import robot
 
 from . import load, observer_state, spring_potential, start_at
 from .export import PLUGIN_REACTIONS, Obstacle, export_mjcf

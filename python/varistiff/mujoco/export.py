@@ -16,11 +16,11 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from varistiff import joint_toml
 from varistiff.errors import ParameterError
-from varistiff.joints import builtin_joints, joint
-from varistiff.observer import Observer, require_deflection
-from varistiff.robot import Robot, robot
+from varistiff.files import joint_toml
+from varistiff.model.joints import builtin_joints, joint
+from varistiff.model.observer import Observer, require_deflection
+from varistiff.sim.robot import Robot, robot
 
 ROBOT_CONTROLLERS = ("none", "pd", "state-feedback", "modal")
 DESIGNS = ("paper", "robust")
@@ -327,7 +327,7 @@ def export_mjcf(
     path: str | Path | None = None,
 ) -> str:
     """The MJCF text of a robot (built-in name, URDF or robot file, as
-    :func:`varistiff.robot`; or a :class:`Robot`) with a varistiff actuator on every joint.
+    :func:`varistiff.sim.robot`; or a :class:`Robot`) with a varistiff actuator on every joint.
 
     controller: ``none``, ``pd``, ``state-feedback`` or ``modal`` (the plugin runs it at
     ``control_rate`` Hz, its command held); design ``paper``/``robust``; preset: one

@@ -19,11 +19,11 @@ from typing import Any
 
 import numpy as np
 
-from varistiff.config import defaults
 from varistiff.errors import ParameterError
-from varistiff.presets import deflection_for_torque
-from varistiff.scenario import KinematicAdjuster
-from varistiff.simulation import simulate
+from varistiff.model.config import defaults
+from varistiff.model.presets import deflection_for_torque
+from varistiff.model.scenario import KinematicAdjuster
+from varistiff.sim.joint import simulate
 from varistiff.stepping.plant import Plant
 
 COLUMNS = ("t", "tau_m", "sigma_d", "sigma")
@@ -129,7 +129,7 @@ class CommandTable:
 def replay(joint: Any, path: str | Path, model: str = "reduced",
            physics_rate: float | None = None, progress: bool | None = False) -> Any:
     """Plays the command file at ``path`` open loop on ``joint`` through the core's
-    simulator and returns its :class:`~varistiff.results.SimulationResult`.
+    simulator and returns its :class:`~varistiff.results.joint.SimulationResult`.
 
     The control period is the table's spacing, the duration its length; the adjuster is
     the core's kinematic law with the default time constant and ``rate_max`` the joint's

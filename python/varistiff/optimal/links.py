@@ -14,7 +14,7 @@ Two link models share one interface (:meth:`forward`, :meth:`tip`):
   Algorithms, 2008), written with constants as numbers so that zero and unit factors emit
   no operation; CasADi differentiates them exactly. ``tests/test_optimal_throw_robot.py``
   checks M(q), h(q, dq), g(q) and the RNEA against the core's
-  :class:`varistiff.rigid_body.RigidBody` to 1e-10, and the tip's position and velocity
+  :class:`varistiff.model.rigid_body.RigidBody` to 1e-10, and the tip's position and velocity
   against Pinocchio.
 """
 

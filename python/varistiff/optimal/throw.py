@@ -43,13 +43,13 @@ from typing import Any
 
 import numpy as np
 
-from varistiff.config import defaults
 from varistiff.errors import ConvergenceError, InfeasibleError, ParameterError
+from varistiff.model.config import defaults
+from varistiff.model.presets import deflection_for_torque
 from varistiff.optimal import elements as ca_elements
 from varistiff.optimal import require_casadi
 from varistiff.optimal.links import ConstantInertia, UrdfChain
-from varistiff.presets import deflection_for_torque
-from varistiff.robot import Robot
+from varistiff.sim.robot import Robot
 
 OBJECTIVES = ("link-speed", "tip-speed", "distance")
 #: Objectives implemented for a single joint (it has no geometry: no tip, no range).
@@ -137,8 +137,8 @@ def _vector3(name: str, v: Any) -> np.ndarray:
 
 
 class ThrowProblem:
-    """The throw on ``system``: a :class:`~varistiff.joints.Joint` or a
-    :class:`~varistiff.robot.Robot`.
+    """The throw on ``system``: a :class:`~varistiff.model.joints.Joint` or a
+    :class:`~varistiff.sim.robot.Robot`.
 
     horizon: T (s, in (0, 10]); intervals: N (2..2000); model: ``"reduced"`` or ``"full"``;
     objective: ``"link-speed"``, ``"tip-speed"`` or ``"distance"`` (the last two for a

@@ -15,11 +15,11 @@ from __future__ import annotations
 
 import numpy as np
 
-from varistiff import metrics
 from varistiff.paper.report import Claim
 from varistiff.paper.scenarios import Outcome
-from varistiff.plots import _mpl
-from varistiff.robot import robot, robot_gains, simulate_robot
+from varistiff.results import metrics
+from varistiff.results.plots import _mpl
+from varistiff.sim.robot import robot, robot_gains, simulate_robot
 
 CONTROLLERS = ("state-feedback", "modal", "pd")
 T0, MOVE, DURATION = 0.2, 0.6, 3.0

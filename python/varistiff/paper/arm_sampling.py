@@ -11,8 +11,8 @@ import numpy as np
 
 from varistiff.paper.report import Claim
 from varistiff.paper.scenarios import Outcome
-from varistiff.plots import _mpl
-from varistiff.robot import robot, robot_gains, simulate_robot
+from varistiff.results.plots import _mpl
+from varistiff.sim.robot import robot, robot_gains, simulate_robot
 
 #: The move of the case (rad): the point-to-point move of the robot tests, 1 kHz control.
 Q1 = [0.3 - 0.5 * i / 6 for i in range(7)]

@@ -6,7 +6,7 @@ The joint (VS-Joint) runs as the one-link robot on the test bench of
 :class:`varistiff.TestBed` (its drawn mismatch, friction, quantised noisy encoders, one
 control step of delay, the full model as the plant; the controller and the observer keep
 the nominal joint), under motor PD, through the collision study's move
-(:mod:`varistiff.collision_study`: 0.6 rad in 1 s from t = 1 s). A smooth 20 ms impact
+(:mod:`varistiff.studies.collision`: 0.6 rad in 1 s from t = 1 s). A smooth 20 ms impact
 of :data:`AMPLITUDE` N m hits the link at :data:`IMPACT_T0` s; the threshold is automatic
 (a collision-free calibration run).
 """
@@ -19,14 +19,14 @@ from typing import Any
 
 import numpy as np
 
-from varistiff import collision_study as CS
-from varistiff.joints import joint
-from varistiff.observer import REACTIONS, Observer
+from varistiff.model.joints import joint
+from varistiff.model.observer import REACTIONS, Observer
 from varistiff.paper.report import Claim
 from varistiff.paper.scenarios import Outcome
-from varistiff.plots import _mpl
-from varistiff.robot import one_link_robot, simulate_robot
-from varistiff.testbed import TestBed
+from varistiff.results.plots import _mpl
+from varistiff.sim.robot import one_link_robot, simulate_robot
+from varistiff.sim.testbed import TestBed
+from varistiff.studies import collision as CS
 
 JOINT = "vs_joint"
 #: The impact (peak N m, start s) and the preset of the runs.

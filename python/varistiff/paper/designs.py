@@ -8,13 +8,13 @@ from typing import Any
 
 import numpy as np
 
-from varistiff import metrics
-from varistiff.joints import joint
+from varistiff.model.joints import joint
+from varistiff.model.scenario import Pulse, Step
 from varistiff.paper import scenarios as sc
 from varistiff.paper.report import Claim
-from varistiff.plots import _mpl
-from varistiff.scenario import Pulse, Step
-from varistiff.simulation import ControllerSpec, simulate
+from varistiff.results import metrics
+from varistiff.results.plots import _mpl
+from varistiff.sim.joint import ControllerSpec, simulate
 
 DESIGNS = ("paper", "robust")
 JOINTS = ("vs_joint", "qa_joint")

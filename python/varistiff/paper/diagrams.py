@@ -8,9 +8,9 @@ from typing import Any
 
 import numpy as np
 
-from varistiff.joints import Joint
-from varistiff.plots import _mpl
-from varistiff.presets import stiffness_range
+from varistiff.model.joints import Joint
+from varistiff.model.presets import stiffness_range
+from varistiff.results.plots import _mpl
 
 
 def preset_curves(joint: Joint, n_sigma: int = 6, n_phi: int = 201) -> list[dict[str, Any]]:

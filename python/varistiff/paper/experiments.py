@@ -1,5 +1,5 @@
 """Figs. 16 and 17 as the experiments they are: each run on the test bed
-(:mod:`varistiff.testbed`, seeded) beside the ideal simulation, the claims checked on both.
+(:mod:`varistiff.sim.testbed`, seeded) beside the ideal simulation, the claims checked on both.
 
 Plots: test-bed curves solid, ideal ones dashed, in the same colour per case.
 """
@@ -13,8 +13,8 @@ import numpy as np
 from varistiff.paper import scenarios
 from varistiff.paper.report import Claim
 from varistiff.paper.scenarios import FIG16_LABEL, FIG16_REFERENCE, Outcome
-from varistiff.plots import _mpl
-from varistiff.testbed import TestBed
+from varistiff.results.plots import _mpl
+from varistiff.sim.testbed import TestBed
 
 TESTBED_SEED = 0  # the seed of the bench's mismatch draw and sensor noise
 #: Fig. 16 "independent of the stiffness": the two presets' link velocities differ by less

@@ -16,13 +16,13 @@ from __future__ import annotations
 
 import numpy as np
 
-from varistiff.joints import joint
+from varistiff.model.joints import joint
 from varistiff.optimal import require_casadi
 from varistiff.optimal.throw import ThrowProblem, stiffness_profile
 from varistiff.paper.report import Claim
 from varistiff.paper.scenarios import Outcome
-from varistiff.plots import _mpl
-from varistiff.robot import robot
+from varistiff.results.plots import _mpl
+from varistiff.sim.robot import robot
 
 JOINTS = ("vs_joint", "qa_joint", "qbmove")
 HORIZON, INTERVALS = 0.4, 30

@@ -11,7 +11,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 from varistiff.paper.scenarios import Outcome
-from varistiff.plots import _mpl
+from varistiff.results.plots import _mpl
 
 
 @dataclass(frozen=True)

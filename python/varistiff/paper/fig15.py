@@ -1,9 +1,9 @@
 """Fig. 15: evaluation of the model of the mechanical compliance (Sec. V.B), as a simulated
 bench measurement, and the identification that recovers the model from it.
 
-The bench: the VS-Joint with the test bed's friction (:mod:`varistiff.testbed`), the motor
+The bench: the VS-Joint with the test bed's friction (:mod:`varistiff.sim.testbed`), the motor
 held by its position controller (motor PD, hold 0), the link loaded and unloaded slowly by
-a loading device (a sinusoidal external torque, :class:`~varistiff.scenario.SineTorque`,
+a loading device (a sinusoidal external torque, :class:`~varistiff.model.scenario.SineTorque`,
 one period of ``PERIOD`` s and a quarter more; the first quarter, the run-in from rest in
 which the link rings on the spring, is discarded, leaving one full loop with both branches
 at both signs). Measured: the deflection from the test bed's quantised, noisy
@@ -23,13 +23,13 @@ import numpy as np
 import pandas as pd
 
 from varistiff.identification import identify
-from varistiff.joints import joint as builtin_joint
+from varistiff.model.joints import joint as builtin_joint
+from varistiff.model.scenario import Hold, SineTorque
 from varistiff.paper.report import Claim
 from varistiff.paper.scenarios import Outcome
-from varistiff.plots import _mpl
-from varistiff.scenario import Hold, SineTorque
-from varistiff.simulation import ControllerSpec, simulate
-from varistiff.testbed import TestBed
+from varistiff.results.plots import _mpl
+from varistiff.sim.joint import ControllerSpec, simulate
+from varistiff.sim.testbed import TestBed
 
 PRESETS = (0.1, 0.5, 1.0)  # three presets: the cam roller needs several (docs/identify.md)
 PERIOD = 20.0  # s: one load cycle, ~100x the link's period on the spring (quasi-static)

@@ -7,7 +7,7 @@ from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
-from varistiff.jsonio import dumps
+from varistiff.files.jsonio import dumps
 from varistiff.paper import (
     arm,
     arm_sampling,
@@ -22,9 +22,9 @@ from varistiff.paper import (
 )
 from varistiff.paper.report import Claim, write_report
 from varistiff.paper.scenarios import Outcome
-from varistiff.plots import save
-from varistiff.sampled_loop import PoorlyDampedWarning
-from varistiff.testbed import TestBed
+from varistiff.results.plots import save
+from varistiff.sim.sampled_loop import PoorlyDampedWarning
+from varistiff.sim.testbed import TestBed
 
 # (label, function returning one Outcome or a list of them), in the paper's order.
 FIGURES: list[tuple[str, Callable[[], Any]]] = [

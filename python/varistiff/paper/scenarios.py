@@ -11,12 +11,12 @@ from typing import Any
 
 import numpy as np
 
-from varistiff import metrics
-from varistiff.joints import joint
+from varistiff.model.joints import joint
+from varistiff.model.scenario import InitialState, Pulse, RectVelocity, Step
 from varistiff.paper.report import Claim
-from varistiff.plots import _mpl, plot_result
-from varistiff.scenario import InitialState, Pulse, RectVelocity, Step
-from varistiff.simulation import ControllerSpec, simulate
+from varistiff.results import metrics
+from varistiff.results.plots import _mpl, plot_result
+from varistiff.sim.joint import ControllerSpec, simulate
 
 # Scenario constants (documented in docs/reproduce.md).
 STEP_T0 = 2.0  # s: the position step starts after the settling phase

@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from varistiff.joints import joint
+from varistiff.model.joints import joint
 from varistiff.paper.diagrams import (
     deflection_torque_figure,
     diagram_metrics,

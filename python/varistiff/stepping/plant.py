@@ -17,11 +17,11 @@ import numpy as np
 
 from varistiff import _core
 from varistiff.errors import ParameterError
-from varistiff.joints import Joint
-from varistiff.observer import Observer, check_reaction
-from varistiff.robot import _RUN, Robot, _vector
-from varistiff.robot import ROBOT_CONTROLLERS as _ROBOT_CONTROLLERS
-from varistiff.simulation import _CONFIG, _KIND, _dt
+from varistiff.model.joints import Joint
+from varistiff.model.observer import Observer, check_reaction
+from varistiff.sim.joint import _CONFIG, _KIND, _dt
+from varistiff.sim.robot import _RUN, Robot, _vector
+from varistiff.sim.robot import ROBOT_CONTROLLERS as _ROBOT_CONTROLLERS
 from varistiff.stepping.setup import as_system, joint_setup, robot_plant_args
 from varistiff.stepping.types import Command, Detection, JointState, Measurement, RobotState
 

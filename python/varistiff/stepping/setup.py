@@ -5,12 +5,12 @@ from __future__ import annotations
 
 from typing import Any
 
-from varistiff import simulation
-from varistiff import testbed as _testbed
 from varistiff.errors import ParameterError
-from varistiff.joints import Joint
-from varistiff.robot import _RUN, Robot, _check_model_errors, _vector
-from varistiff.simulation import ControllerSpec
+from varistiff.model.joints import Joint
+from varistiff.sim import joint as simulation
+from varistiff.sim import testbed as _testbed
+from varistiff.sim.joint import ControllerSpec
+from varistiff.sim.robot import _RUN, Robot, _check_model_errors, _vector
 
 #: ``simulate``'s keywords that shape a joint's plant and controller.
 JOINT_KEYWORDS = ("preset", "sigma", "reference", "disturbance", "initial", "model",

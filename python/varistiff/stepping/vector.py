@@ -12,8 +12,8 @@ import numpy as np
 
 from varistiff import _core
 from varistiff.errors import ParameterError
-from varistiff.robot import _RUN, Robot
-from varistiff.simulation import _CONFIG, _dt
+from varistiff.sim.joint import _CONFIG, _dt
+from varistiff.sim.robot import _RUN, Robot
 from varistiff.stepping.setup import as_system, joint_setup, robot_plant_args
 
 

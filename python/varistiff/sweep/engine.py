@@ -28,7 +28,7 @@ from pathlib import Path
 from typing import Any
 
 from varistiff.errors import ParameterError
-from varistiff.interrupts import FirstSigintStops
+from varistiff.sim.interrupts import FirstSigintStops
 from varistiff.sweep.plot import summary_plot
 from varistiff.sweep.run import _fail, _row, case_seconds, run_chunk
 from varistiff.sweep.store import Store

@@ -3,7 +3,7 @@
 A field is named by its path in the study: ``scenario.preset``, ``controller.damping``,
 ``dissipation.d_phi``, ``controller.bounds.max`` or, for a joint parameter, a numeric leaf
 of the joint-file tables (``joint.inertias.J_q``, ``joint.element.a``, see
-:mod:`varistiff.joint_file`). Ranges here are the study's static checks; what depends on
+:mod:`varistiff.files.joint_file`). Ranges here are the study's static checks; what depends on
 the joint (a feasible preset, a stable gain) is checked by the core when a case runs, and
 a failure there is that case's error, not the study's.
 """
@@ -14,9 +14,9 @@ import math
 from dataclasses import dataclass
 from typing import Any
 
-from varistiff.config import defaults
-from varistiff.scenario import Dissipation
-from varistiff.simulation import CONTROLLERS
+from varistiff.model.config import defaults
+from varistiff.model.scenario import Dissipation
+from varistiff.sim.joint import CONTROLLERS
 
 INF = math.inf
 

@@ -17,9 +17,9 @@ from collections.abc import Callable
 from typing import Any
 
 from varistiff.errors import SimulationInterrupted
-from varistiff.interrupts import FirstSigintStops
-from varistiff.long_run import RunControl
-from varistiff.progress import SimulationProgress
+from varistiff.sim.interrupts import FirstSigintStops
+from varistiff.sim.long_run import RunControl
+from varistiff.sim.progress import SimulationProgress
 from varistiff.sweep.run import ChunkInterrupted, case_seconds, run_chunk
 from varistiff.sweep.study import Study
 

@@ -23,10 +23,10 @@ from typing import Any, Protocol
 #: Module of each built-in kind, and of the physics of each (kind, system).
 BUILTIN: dict[str, str] = {"robustness": "varistiff.sweep.robustness_kind"}
 BUILTIN_PHYSICS: dict[tuple[str, str], str] = {
-    ("robustness", "joint"): "varistiff.robustness",
-    ("robustness", "robot"): "varistiff.robot_robustness",
-    ("robustness.collision", "joint"): "varistiff.collision_study",
-    ("robustness.collision", "robot"): "varistiff.collision_study",
+    ("robustness", "joint"): "varistiff.studies.robustness",
+    ("robustness", "robot"): "varistiff.studies.robot_robustness",
+    ("robustness.collision", "joint"): "varistiff.studies.collision",
+    ("robustness.collision", "robot"): "varistiff.studies.collision",
 }
 
 _PARSERS: dict[str, Any] = {}

@@ -7,7 +7,7 @@ from pathlib import Path
 
 import numpy as np
 
-from varistiff.plots import _mpl
+from varistiff.results.plots import _mpl
 from varistiff.sweep.study import Study
 
 

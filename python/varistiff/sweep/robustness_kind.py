@@ -5,8 +5,8 @@ engine: the one code path of its cases for a single joint and a robot alike, for
 Its cases are the drawn sets of model errors times the controllers: case id = controller
 index x draws + draw index; they run draw by draw, every controller of a draw together.
 How one case is simulated and measured is the system's physics, registered in
-:mod:`varistiff.sweep.kinds` (the single joint's :mod:`varistiff.robustness`, the robot's
-:mod:`varistiff.robot_robustness`): ``controllers`` (the default set), ``sources``,
+:mod:`varistiff.sweep.kinds` (the single joint's :mod:`varistiff.studies.robustness`, the robot's
+:mod:`varistiff.studies.robot_robustness`): ``controllers`` (the default set), ``sources``,
 ``extra_metrics`` (metrics beyond :data:`METRICS`), ``duration(scenario)`` (simulated
 seconds of a case), ``named_controller(name)`` and ``controller_fields`` (the study file's
 controller entries), and ``run_cases(study, cases, control)`` -> (one
@@ -15,7 +15,7 @@ the rows, the statistics (:func:`summary`) and the run in this process or on Das
 (:func:`run_study`), is the same for both.
 
 The collision scenario (docs/safety.md, "The study") has its own physics, registered as
-:data:`COLLISION_KIND` for each system (:mod:`varistiff.collision_study`): its case axis is
+:data:`COLLISION_KIND` for each system (:mod:`varistiff.studies.collision`): its case axis is
 the reactions (:attr:`Options.names`; the ``controller`` column of its rows holds the
 reaction), it runs one controller, and its physics give its metrics and statistics
 (``summary(rows, study, partial)``).
@@ -32,7 +32,7 @@ from typing import Any
 import numpy as np
 
 from varistiff.errors import ParameterError, SimulationInterrupted, VaristiffError
-from varistiff.observer import REACTIONS, Observer
+from varistiff.model.observer import REACTIONS, Observer
 from varistiff.sweep import engine, in_process, kinds, store
 from varistiff.sweep import fields as F
 from varistiff.sweep import study as S
@@ -46,10 +46,10 @@ SCENARIOS = ("step", "impact", "collision")
 #: The physics key of the collision scenario in :mod:`varistiff.sweep.kinds`.
 COLLISION_KIND = "robustness.collision"
 #: The collision scenario's model errors (the first the default): a drawn test bench per
-#: case, or the other scenarios' drawn errors (:mod:`varistiff.collision_study`).
+#: case, or the other scenarios' drawn errors (:mod:`varistiff.studies.collision`).
 COLLISION_ERRORS = ("testbed", "robustness")
 #: The collision scenario's contacts (the first the default): a torque pulse during the
-#: move, or a wall in the move's way (a clamping contact; :mod:`varistiff.collision_study`).
+#: move, or a wall in the move's way (a clamping contact; :mod:`varistiff.studies.collision`).
 COLLISION_CONTACTS = ("pulse", "wall")
 PRESET = 0.5
 SEED_MAX = 2**32 - 1
@@ -63,7 +63,7 @@ def physics(system: str, scenario: str = "step") -> Any:
 
 def check_reactions(reactions: Any) -> tuple[str, ...]:
     """``reactions`` as a tuple: a non-empty sequence of distinct names of
-    :data:`~varistiff.observer.REACTIONS` (else a :class:`ParameterError`)."""
+    :data:`~varistiff.model.observer.REACTIONS` (else a :class:`ParameterError`)."""
     if isinstance(reactions, str) or not reactions:
         raise ParameterError(
             f"reactions = {reactions!r} must be a non-empty list of: " + ", ".join(REACTIONS),
@@ -102,7 +102,7 @@ class Options:
     (the error sources left on; None: all), ``system`` ("joint" or "robot", whose physics
     runs the cases), ``joints`` (a robot's joints as joint-file tables, one per joint;
     empty: every joint the study's joint), ``reactions`` (the collision scenario's
-    case axis, a subset of :data:`~varistiff.observer.REACTIONS` in order; its one
+    case axis, a subset of :data:`~varistiff.model.observer.REACTIONS` in order; its one
     controller defaults to the collision physics' motor PD), ``errors`` (the collision
     scenario's model errors, one of :data:`COLLISION_ERRORS`; ``sources`` only with
     "robustness"), ``contact`` (the collision scenario's contact, one of
@@ -373,7 +373,7 @@ def parse_options(ctx, data: dict, system: str) -> Options:
     """The [robustness] table of a study file: scenario, preset, sources and controllers
     (name = a controller of the system's default set, or a table of its fields), all
     optional (docs/sweeps.md); the collision scenario's ``reactions`` (an array of
-    :data:`~varistiff.observer.REACTIONS`) and its one controller."""
+    :data:`~varistiff.model.observer.REACTIONS`) and its one controller."""
     tab = S._table(ctx, data, "robustness")
     keys = ("scenario", "preset", "sources", "controllers", "reactions", "errors", "contact",
             "band")

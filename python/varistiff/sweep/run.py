@@ -20,15 +20,15 @@ from typing import Any
 
 import numpy as np
 
-from varistiff import joint_file
-from varistiff import metrics as M
-from varistiff.config import defaults
-from varistiff.control import GainBounds
 from varistiff.errors import SimulationError, VaristiffError
-from varistiff.robot import Robot, simulate_robot
-from varistiff.sampled_loop import PoorlyDampedWarning
-from varistiff.scenario import Dissipation, Hold, Ramp, Step
-from varistiff.simulation import ControllerSpec, simulate_batch
+from varistiff.files import joint_file
+from varistiff.model.config import defaults
+from varistiff.model.control import GainBounds
+from varistiff.model.scenario import Dissipation, Hold, Ramp, Step
+from varistiff.results import metrics as M
+from varistiff.sim.joint import ControllerSpec, simulate_batch
+from varistiff.sim.robot import Robot, simulate_robot
+from varistiff.sim.sampled_loop import PoorlyDampedWarning
 from varistiff.sweep import fields as F
 from varistiff.sweep.study import METRICS, Case, Study, StudyError
 

@@ -51,10 +51,10 @@ from typing import Any
 import numpy as np
 import tomli_w
 
-from varistiff import joint_file, toml_file
 from varistiff.errors import ParameterError, VaristiffError
-from varistiff.joints import joint as resolve_joint
-from varistiff.rigid_body import robot_urdf
+from varistiff.files import joint_file, toml_file
+from varistiff.model.joints import joint as resolve_joint
+from varistiff.model.rigid_body import robot_urdf
 from varistiff.sweep import fields as F
 from varistiff.sweep import kinds
 

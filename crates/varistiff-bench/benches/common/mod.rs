@@ -18,7 +18,7 @@ pub fn vs_joint() -> (Joint, f64) {
     (joint, sigma)
 }
 
-/// The joint and scheduler of `benchmarks/` (python/varistiff/bench.py): circular-groove
+/// The joint and scheduler of `benchmarks/` (python/varistiff/bench/baselines.py): circular-groove
 /// cam roller k_s = 60000 N/m, rho = 6 mm, R = 20 mm, sigma = 10 mm, J = 0.5 / 0.5 kg m^2,
 /// both pole pairs at 0.9 sqrt(K/J_q) with damping 0.707 (a double pair), gain box of the
 /// baselines.

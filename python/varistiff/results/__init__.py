@@ -1,0 +1,11 @@
+"""Results: the joint's ``SimulationResult`` (``joint``) and the robot's ``RobotResult``
+(``robot``), the signal buffer and exports they share, metrics, decimation and plots.
+
+The package also answers for the former module ``varistiff.results`` (before the layout by
+layer, issue 25): ``from varistiff.results import SimulationResult, COLUMNS`` still works."""
+
+from importlib import import_module
+
+
+def __getattr__(name: str):
+    return getattr(import_module("varistiff.results.joint"), name)

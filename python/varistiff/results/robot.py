@@ -1,0 +1,92 @@
+"""The result of a robot simulation: named per-joint signals, like the single joint's
+:class:`varistiff.results.joint.SimulationResult`.
+
+Signals (SI units), joint i counted from 1 (the CSV columns, in this order):
+``t``; per joint ``theta_i q_i sigma_i phi_i dtheta_i dq_i tau_i k_phi_i tau_m_i q_d_i``
+(motor and link angle, adjuster, deflection, velocities, spring torque, stiffness, applied
+motor torque, link reference); then ``E_kin E_pot E_diss`` (J; E_pot is the springs plus
+gravity, zero gravity potential at q = 0). ``W_in`` (input work, J) is in the result and
+its DataFrame but not in the CSV.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from varistiff.results.robot_plots import plot_robot_result
+from varistiff.results.signal_result import SignalResult
+
+JOINT_SIGNALS = ("theta", "q", "sigma", "phi", "dtheta", "dq", "tau", "k_phi", "tau_m", "q_d")
+CSV_TOTALS = ("E_kin", "E_pot", "E_diss")
+
+
+def csv_columns(n: int) -> list[str]:
+    """The CSV header of an n-joint run."""
+    cols = ["t"]
+    for i in range(1, n + 1):
+        cols += [f"{s}_{i}" for s in JOINT_SIGNALS]
+    return cols + list(CSV_TOTALS)
+
+
+def signal_names(n: int) -> list[str]:
+    """Every signal of an n-joint run in the core's order (``csv_columns`` and ``W_in``)."""
+    return csv_columns(n) + ["W_in"]
+
+
+def observer_columns(n: int, observer: Any = None) -> list[str]:
+    """The observer's columns of an n-joint run with ``observer`` (a
+    :class:`varistiff.Observer`; None: none), in the core's order: per joint ``r_i``
+    (residual, N m), ``tau_ext_i`` (applied external torque, N m) and, with a band-pass,
+    ``r_bp_i`` (the band-passed residual, N m)."""
+    if observer is None:
+        return []
+    kinds = ("r", "tau_ext") + (("r_bp",) if observer.band is not None else ())
+    return [f"{k}_{i}" for i in range(1, n + 1) for k in kinds]
+
+
+class RobotResult(SignalResult):
+    """Named signals of one robot run; ``result["q_2"]``, ``result.joint("q")`` (n x T).
+
+    ``error`` is None for a complete run, else the message of what stopped it (the signals
+    hold what was computed until then). ``params`` records every parameter used.
+    """
+
+    def __init__(
+        self,
+        signals: Mapping[str, np.ndarray],
+        names: Sequence[str],
+        n: int,
+        params: dict[str, Any] | None = None,
+        error: str | None = None,
+        *,
+        _from_core: bool = False,
+    ) -> None:
+        super().__init__(signals, names, params, error, _from_core=_from_core)
+        self.n = int(n)
+
+    def joint(self, signal: str) -> np.ndarray:
+        """One per-joint signal of every joint, shape (n, samples)."""
+        if signal not in JOINT_SIGNALS:
+            raise KeyError(f"{signal!r} is not a per-joint signal: {', '.join(JOINT_SIGNALS)}")
+        return np.vstack([self._signals[f"{signal}_{i}"] for i in range(1, self.n + 1)])
+
+    def to_csv(self, path: str | Path) -> Path:
+        """Writes the documented CSV columns (:func:`csv_columns`) in bulk, every number in
+        its shortest exact form, and returns the path."""
+        columns = list(csv_columns(self.n))
+        # the observer's columns, when the run had one (docs/safety.md)
+        for i in range(1, self.n + 1):
+            columns += [c for c in (f"r_{i}", f"tau_ext_{i}", f"r_bp_{i}") if c in self._signals]
+        return self._write_csv(path, columns)
+
+    def plot(self, path: str | Path | None = None) -> Any:
+        """Link angles and references, deflections, spring torques and energies."""
+        return plot_robot_result(self, path)
+
+    def __repr__(self) -> str:
+        status = "complete" if self.completed else f"stopped: {self.error}"
+        return f"RobotResult({self.n} joints, {self.n_samples} samples, {status})"

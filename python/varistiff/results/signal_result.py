@@ -1,0 +1,106 @@
+"""The part every result object shares: named signals over time held as one
+``(signals, samples)`` float64 buffer, with the Mapping protocol (``result["q"]``),
+attribute access (``result.q``) and the exports to pandas, Arrow, polars and Parquet.
+
+:class:`varistiff.results.joint.SimulationResult` (one joint) and
+:class:`varistiff.results.robot.RobotResult` (a robot) add their own signal names, CSV
+columns and plots.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterator, Mapping, Sequence
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from varistiff.results import signal_buffer
+
+
+class SignalResult(Mapping[str, np.ndarray]):
+    """Named signals of one run, in the order of ``names``.
+
+    ``error`` is None for a complete run, or the message of the error that stopped it
+    (the signals then hold what was computed until then). ``params`` records every
+    parameter used.
+    """
+
+    def __init__(
+        self,
+        signals: Mapping[str, np.ndarray],
+        names: Sequence[str],
+        params: dict[str, Any] | None = None,
+        error: str | None = None,
+        *,
+        _from_core: bool = False,
+    ) -> None:
+        self.names: tuple[str, ...] = tuple(names)
+        # one (signals, samples) buffer: the glue's signals are its rows already (no copy);
+        # any other mapping is stacked into a new one
+        stack = signal_buffer.from_core if _from_core else signal_buffer.as_buffer
+        self._buffer, self._signals = stack(signals, self.names)
+        self.params: dict[str, Any] = dict(params or {})
+        self.error = error
+
+    # Mapping protocol -------------------------------------------------------------------
+    def __getitem__(self, key: str) -> np.ndarray:
+        return self._signals[key]
+
+    def __iter__(self) -> Iterator[str]:
+        return iter(self.names)
+
+    def __len__(self) -> int:
+        return len(self.names)
+
+    def __getattr__(self, key: str) -> np.ndarray:
+        signals = self.__dict__.get("_signals")
+        if signals is not None and key in signals:
+            return signals[key]
+        raise AttributeError(key)
+
+    @property
+    def n_samples(self) -> int:
+        """Number of logged samples."""
+        return len(self._signals["t"])
+
+    @property
+    def completed(self) -> bool:
+        """True when the run reached its end time without an error."""
+        return self.error is None
+
+    # Export -----------------------------------------------------------------------------
+    @property
+    def buffer(self) -> np.ndarray:
+        """All signals as one float64 array of shape (signals, samples), rows in the order
+        of ``names``; every signal is a view of one of its rows (no copy)."""
+        return self._buffer
+
+    def to_pandas(self) -> Any:
+        """A pandas DataFrame with one column per signal, indexed by sample (one copy of
+        the buffer, a single float64 block)."""
+        return signal_buffer.to_pandas(self._buffer, self.names)
+
+    def to_arrow(self) -> Any:
+        """A ``pyarrow.Table``, one float64 column per signal (needs pyarrow, the ``arrow``
+        extra; :class:`~varistiff.errors.MissingDependencyError` otherwise)."""
+        return signal_buffer.arrow_table(self._buffer, self.names)
+
+    def to_polars(self) -> Any:
+        """A ``polars.DataFrame``, one Float64 column per signal (needs polars and pyarrow,
+        the ``polars`` extra; :class:`~varistiff.errors.MissingDependencyError` otherwise)."""
+        return signal_buffer.to_polars(self._buffer, self.names)
+
+    def to_parquet(self, path: str | Path) -> Path:
+        """Writes every signal as a Parquet file, columns ``names``, exact float64 (needs
+        pyarrow)."""
+        return signal_buffer.to_parquet(self._buffer, self.names, path)
+
+    def _write_csv(self, path: str | Path, columns: Sequence[str]) -> Path:
+        """Writes ``columns`` (a subset of ``names``, in this order) as CSV in bulk, every
+        number in its shortest exact form (reads back bit for bit)."""
+        path = Path(path)
+        path.parent.mkdir(parents=True, exist_ok=True)
+        rows = [self.names.index(c) for c in columns]
+        signal_buffer.write_csv(path, self._buffer, rows, columns)
+        return path

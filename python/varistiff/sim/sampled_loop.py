@@ -1,0 +1,76 @@
+"""The damping of a run's loop *as sampled* at its control rate, with the torque held
+(docs/control.md, "The sampled loop"): the figure ``min_sampled_damping`` that every run
+carries in ``params`` (and ``summary.json``), and the :class:`PoorlyDampedWarning` when it
+is below ``MIN_SAMPLED_DAMPING`` (0.3) or negative (unstable).
+
+The continuous analysis can call a loop fine that the controller, run every control period,
+makes poorly damped or unstable: a light link at a stiff preset against a 1 kHz rate. For
+the joint the check reads the gains (12) the controller actually used from the log, at up to
+``POINTS`` samples; for a robot it designs the run's controller at its start and target
+configurations (the coupled loop, :func:`varistiff.sim.robot.robot_gains`). Controllers without
+a designed loop (``none``; for robots ``pd`` and ``fixed-gain``) have no figure (None).
+"""
+
+from __future__ import annotations
+
+import warnings
+from typing import Any
+
+import numpy as np
+
+from varistiff import _core
+
+#: Damping ratio below which a run warns (the core's ``MIN_SAMPLED_DAMPING``).
+MIN_SAMPLED_DAMPING: float = float(_core.MIN_SAMPLED_DAMPING)
+#: Log samples the joint's check reads at most (evenly spaced, the last one included).
+POINTS = 200
+
+
+class PoorlyDampedWarning(UserWarning):
+    """The loop as sampled at the run's control rate is poorly damped or unstable."""
+
+
+def joint_run(signals: Any, params: dict[str, Any]) -> float | None:
+    """min_sampled_damping of a joint run: its logged gains, stiffness and q_d at up to
+    :data:`POINTS` samples, on the controller's linearised joint (8)-(9) sampled at the
+    control period. None for open loop or an empty log."""
+    ctrl = params.get("controller") or {}
+    if ctrl.get("kind") == "none":
+        return None
+    t = np.asarray(signals["t"])
+    if t.size == 0:
+        return None
+    if t.size <= POINTS:  # every sample (what the spacing below gives, without its cost)
+        idx = slice(None)
+    else:
+        idx = np.unique(np.linspace(0, t.size - 1, POINTS).astype(int))
+    grav = params.get("gravity") or {}
+    mgl = ctrl.get("mgl")
+    if mgl is None:
+        mgl = float(grav.get("mass", 0.0)) * float(grav.get("g", 9.81)) * float(
+            grav.get("com", 0.0))
+    q_d = np.asarray(signals["q_d"])[idx]
+    value = _core.min_sampled_damping(
+        float(params["J_theta"]),
+        float(params["J_q"]),
+        np.asarray(signals["k_phi"])[idx].tolist(),
+        (mgl * np.cos(q_d)).tolist(),
+        *[np.asarray(signals[k])[idx].tolist() for k in ("kp", "kd", "kt", "ks")],
+        1.0 / float(params["control_rate"]),
+        float(ctrl.get("damping", 0.0)),
+    )
+    return None if value is None else float(value)
+
+
+def warn_if_poor(value: float | None, what: str, rate: float) -> None:
+    """A :class:`PoorlyDampedWarning` when ``value`` is below :data:`MIN_SAMPLED_DAMPING`."""
+    if value is None or value >= MIN_SAMPLED_DAMPING:
+        return
+    state = "unstable" if value < 0.0 else "poorly damped"
+    warnings.warn(
+        f"{what}: the loop sampled at {rate:g} Hz is {state} (min_sampled_damping = "
+        f"{value:.3f} < {MIN_SAMPLED_DAMPING}); a faster control rate, the sampling-aware "
+        "design or the modal controller (robots) damps it",
+        PoorlyDampedWarning,
+        stacklevel=4,
+    )

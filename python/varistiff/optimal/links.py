@@ -103,6 +103,48 @@ def _skew_steiner(m: float, c: np.ndarray) -> np.ndarray:
     return m * (float(c @ c) * np.eye(3) - np.outer(c, c))
 
 
+def _mass_properties(
+    bodies: list[Body],
+    links: list[str],
+    inertials: dict[str, ET.Element | None],
+    placed: dict[str, tuple[int | None, np.ndarray, np.ndarray]],
+) -> None:
+    """Sets each body's mass (kg), centre of mass (m, in its frame) and inertia about it
+    (kg m^2) from the inertials of the links ``placed`` on it (URDF links of zero mass or
+    without an inertial add nothing)."""
+    # mass properties, accumulated about each body's origin in its frame
+    acc = [[0.0, np.zeros(3), np.zeros((3, 3))] for _ in bodies]
+    for lk in links:
+        body, rot, pos = placed[lk]
+        inr = inertials[lk]
+        if body is None or inr is None:
+            continue
+        m_el = inr.find("mass")
+        mass = float(m_el.get("value", "0")) if m_el is not None else 0.0
+        i_el = inr.find("inertia")
+        g = {
+            k: float(i_el.get(k, "0")) if i_el is not None else 0.0
+            for k in ("ixx", "ixy", "ixz", "iyy", "iyz", "izz")
+        }
+        i_in = np.array(
+            [
+                [g["ixx"], g["ixy"], g["ixz"]],
+                [g["ixy"], g["iyy"], g["iyz"]],
+                [g["ixz"], g["iyz"], g["izz"]],
+            ]
+        )
+        ro, po = _origin(inr.find("origin"), lk)
+        fr, fp = rot @ ro, pos + rot @ po
+        a = acc[body]
+        a[0] += mass
+        a[1] = a[1] + mass * fp
+        a[2] = a[2] + fr @ i_in @ fr.T + _skew_steiner(mass, fp)
+    for b, (m, first, i_o) in zip(bodies, acc, strict=True):
+        b.mass = m
+        b.com = first / m if m > 0.0 else np.zeros(3)
+        b.inertia = i_o - _skew_steiner(m, b.com)
+
+
 class ConstantInertia:
     """The single joint's link: J_q ddq = tau (kg m^2, > 0), no gravity, no geometry."""
 
@@ -209,37 +251,7 @@ class UrdfChain:
                     kind="joint_type",
                 )
             stack.extend(reversed(children[c]))
-        # mass properties, accumulated about each body's origin in its frame
-        acc = [[0.0, np.zeros(3), np.zeros((3, 3))] for _ in self.bodies]
-        for lk in links:
-            body, rot, pos = placed[lk]
-            inr = inertials[lk]
-            if body is None or inr is None:
-                continue
-            m_el = inr.find("mass")
-            mass = float(m_el.get("value", "0")) if m_el is not None else 0.0
-            i_el = inr.find("inertia")
-            g = {
-                k: float(i_el.get(k, "0")) if i_el is not None else 0.0
-                for k in ("ixx", "ixy", "ixz", "iyy", "iyz", "izz")
-            }
-            i_in = np.array(
-                [
-                    [g["ixx"], g["ixy"], g["ixz"]],
-                    [g["ixy"], g["iyy"], g["iyz"]],
-                    [g["ixz"], g["iyz"], g["izz"]],
-                ]
-            )
-            ro, po = _origin(inr.find("origin"), lk)
-            fr, fp = rot @ ro, pos + rot @ po
-            a = acc[body]
-            a[0] += mass
-            a[1] = a[1] + mass * fp
-            a[2] = a[2] + fr @ i_in @ fr.T + _skew_steiner(mass, fp)
-        for b, (m, first, i_o) in zip(self.bodies, acc, strict=True):
-            b.mass = m
-            b.com = first / m if m > 0.0 else np.zeros(3)
-            b.inertia = i_o - _skew_steiner(m, b.com)
+        _mass_properties(self.bodies, links, inertials, placed)
         self.n = len(self.bodies)
         if self.n == 0:
             raise ParameterError(f"robot {self.name!r} has no revolute joint", "robot")

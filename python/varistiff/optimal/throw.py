@@ -631,15 +631,7 @@ class ThrowProblem:
             return self._solvers[kind]
         if kind in ("variable", "fixed") and ("variable" in self._solvers or
                                               "fixed" in self._solvers):
-            other = self._solvers.get("variable") or self._solvers["fixed"]
-            s = dict(other)
-            s["lbg"], s["ubg"] = other["lbg"].copy(), other["ubg"].copy()
-            a, b = s["hold_rows"]  # (0, 0) without an adjuster: nothing to hold
-            free = kind == "variable"
-            s["lbg"][a:b] = -np.inf if free else 0.0
-            s["ubg"][a:b] = np.inf if free else 0.0
-            self._solvers[kind] = s
-            return s
+            return self._shared_solver(kind)
         ca = require_casadi()
         rigid = kind == "rigid"
         N, n = self.intervals, self.n
@@ -647,6 +639,58 @@ class ThrowProblem:
         F = self._step_function(ca, rigid)
         X = ca.MX.sym("X", nx, N + 1)
         U = ca.MX.sym("U", nu, N)
+        g, lbg, ubg = self._dynamics_rows(ca, F, X, U, rigid)
+        hold_rows = self._hold_rows(ca, kind, X, U, g, lbg, ubg)
+        value = self._end_rows(ca, X, rigid, g, lbg, ubg)
+        vref = self._reference_scale()
+        w = ca.vertcat(ca.vec(X), ca.vec(U))
+        nlp = {"x": w, "f": -value / vref, "g": ca.vertcat(*g)}
+        opts = self._ipopt_options()
+        derivatives = {}
+        if self.is_robot:
+            # g[0]: the intervals' rows, rebuilt there from the interval's own values
+            derivatives = self._interval_derivatives(ca, F, X, U, w, g[1:], -value / vref)
+            opts.update(derivatives)
+        opts.update(self.solver_options)
+        solver = ca.nlpsol(f"throw_{kind}", "ipopt", nlp, opts)
+        lbx, ubx = self._variable_bounds(rigid, nx, nu)
+        s = {
+            "solver": solver,
+            "F": F,
+            "nx": nx,
+            "nu": nu,
+            "lbx": lbx,
+            "ubx": ubx,
+            "lbg": np.concatenate(lbg),
+            "ubg": np.concatenate(ubg),
+            "hold_rows": hold_rows,
+            "vref": vref,
+            "nlp": nlp,  # for tests: the derivatives against CasADi's own
+            "derivatives": derivatives,
+        }
+        self._solvers[kind] = s
+        return s
+
+    def _shared_solver(self, kind: str) -> dict[str, Any]:
+        """"variable" or "fixed" from the other's solver: the same NLP, the hold rows'
+        bounds free or zero."""
+        other = self._solvers.get("variable") or self._solvers["fixed"]
+        s = dict(other)
+        s["lbg"], s["ubg"] = other["lbg"].copy(), other["ubg"].copy()
+        a, b = s["hold_rows"]  # (0, 0) without an adjuster: nothing to hold
+        free = kind == "variable"
+        s["lbg"][a:b] = -np.inf if free else 0.0
+        s["ubg"][a:b] = np.inf if free else 0.0
+        self._solvers[kind] = s
+        return s
+
+    def _dynamics_rows(self, ca: Any, F: Any, X: Any, U: Any,
+                       rigid: bool) -> tuple[list[Any], list[np.ndarray], list[np.ndarray]]:
+        """The constraint rows g and their bounds: continuity and the path of every
+        interval, the deflection limit at the nodes and, for a robot, the start at rest and
+        the adjuster's rate."""
+        N, n = self.intervals, self.n
+        nx = X.shape[0]
         xn, path = F.map(N)(X[:, :N], U)
         npath = path.shape[0] * N
         if self.is_robot:  # interval by interval: continuity, then the path rows
@@ -687,6 +731,14 @@ class ThrowProblem:
                     g.append(ca.vec(U[n + i, :] - X[2 * n + i, :N]))
                     lbg.append(np.full(N, -e))
                     ubg.append(np.full(N, e))
+        return g, lbg, ubg
+
+    def _hold_rows(self, ca: Any, kind: str, X: Any, U: Any, g: list[Any],
+                   lbg: list[np.ndarray], ubg: list[np.ndarray]) -> tuple[int, int]:
+        """Appends the rows sigma_d,i = sigma_i(0) (equal for "fixed", free for
+        "variable") and returns their range in g ((0, 0): no adjuster)."""
+        N, n = self.intervals, self.n
+        rigid = kind == "rigid"
         hold_rows = (0, 0)
         adj = [i for i in range(n) if self._adjustable[i]]
         if not rigid and adj:  # sigma_d = sigma(0): equal ("fixed") or free
@@ -697,6 +749,13 @@ class ThrowProblem:
             free = kind == "variable"
             lbg.append(np.full(N * len(adj), -np.inf if free else 0.0))
             ubg.append(np.full(N * len(adj), np.inf if free else 0.0))
+        return hold_rows
+
+    def _end_rows(self, ca: Any, X: Any, rigid: bool, g: list[Any], lbg: list[np.ndarray],
+                  ubg: list[np.ndarray]) -> Any:
+        """Appends the rows at the release (its angle, and the objective's own
+        constraints) and returns the objective's value at T."""
+        N, n = self.intervals, self.n
         qs = 0 if rigid else n
         dqs = n if rigid else 4 * n
         if self.release_angle is not None and not self.is_robot:
@@ -720,10 +779,11 @@ class ThrowProblem:
             g.append(above)
             lbg.append(np.zeros(above.shape[0]))
             ubg.append(np.full(above.shape[0], np.inf))
-        vref = self._reference_scale()
-        w = ca.vertcat(ca.vec(X), ca.vec(U))
-        nlp = {"x": w, "f": -value / vref, "g": ca.vertcat(*g)}
-        opts = {
+        return value
+
+    def _ipopt_options(self) -> dict[str, Any]:
+        """IPOPT's and CasADi's options of every throw NLP."""
+        return {
             "ipopt.print_level": 0,
             "ipopt.sb": "yes",
             "print_time": False,
@@ -739,14 +799,12 @@ class ThrowProblem:
             "ipopt.mu_strategy": "adaptive",
             "ipopt.constr_viol_tol": 1e-9,
         }
-        derivatives = {}
-        if self.is_robot:
-            # g[0]: the intervals' rows, rebuilt there from the interval's own values
-            derivatives = self._interval_derivatives(ca, F, X, U, w, g[1:], -value / vref)
-            opts.update(derivatives)
-        opts.update(self.solver_options)
-        solver = ca.nlpsol(f"throw_{kind}", "ipopt", nlp, opts)
-        # bounds: start at rest (the presets free), controls in range
+
+    def _variable_bounds(self, rigid: bool, nx: int, nu: int) -> tuple[np.ndarray, np.ndarray]:
+        """The bounds of the NLP's variables (X then U, column by column): the start at
+        rest (the presets free), the motor speed limits, the controls in range."""
+        N, n = self.intervals, self.n
+        qs = 0 if rigid else n
         lbX = np.full((nx, N + 1), -np.inf)
         ubX = np.full((nx, N + 1), np.inf)
         lbX[:, 0] = ubX[:, 0] = 0.0
@@ -770,22 +828,8 @@ class ThrowProblem:
         if not rigid:
             lbU[n:, :] = 0.0
             ubU[n:, :] = z_hi[:, None]
-        s = {
-            "solver": solver,
-            "F": F,
-            "nx": nx,
-            "nu": nu,
-            "lbx": np.concatenate([lbX.ravel(order="F"), lbU.ravel(order="F")]),
-            "ubx": np.concatenate([ubX.ravel(order="F"), ubU.ravel(order="F")]),
-            "lbg": np.concatenate(lbg),
-            "ubg": np.concatenate(ubg),
-            "hold_rows": hold_rows,
-            "vref": vref,
-            "nlp": nlp,  # for tests: the derivatives against CasADi's own
-            "derivatives": derivatives,
-        }
-        self._solvers[kind] = s
-        return s
+        return (np.concatenate([lbX.ravel(order="F"), lbU.ravel(order="F")]),
+                np.concatenate([ubX.ravel(order="F"), ubU.ravel(order="F")]))
 
     # ---------------------------------------------------------------- guesses
     def rollout(self, kind: str, u: np.ndarray, z0: Any = 0.0,

@@ -230,31 +230,28 @@ def simulate_robot(
 
     controller: ``"state-feedback"`` (the paper's (12) on every joint, scheduled on k_phi,i,
     M_ii(q), dg_i/dq_i), ``"modal"`` ((12) designed mode by mode and coupled back, see
-    docs/control.md), ``"fixed-gain"`` (the decentralised gains designed once at q0),
-    ``"pd"`` (decentralised motor PD with gravity through the springs) or ``"none"``
-    (zero motor torque). preset: stiffness preset per joint (fraction, 1 =
-    stiffest). reference: ``"step"`` moves every joint by ``amplitude`` (rad) from q0, or to
-    ``q1`` when given (a joint-space point-to-point move, C4-smooth, from ``t0`` s lasting
-    ``move_duration`` s); ``"hold"`` holds q0. q0: start configuration (rad, default 0),
-    at rest with relaxed springs. duration (s), control_rate, physics_rate (Hz), model
-    (``"full"`` or ``"reduced"``) and integrator (``"rk4"``, ``"euler"``, ``"adaptive"``:
-    error-controlled Dormand-Prince 5(4) with ``rtol`` (-, in [1e-13, 0.1]) and ``atol``
-    (rad, rad/s, J; in [1e-15, 1])): core defaults when None. kp (N m/rad), kd
-    (N m s/rad): PD gains, one or per joint. spring_damping: viscous spring damping d_phi
-    (N m s/rad, >= 0). impact: (joint counted from 1, peak torque N m, width s), a smooth
-    torque pulse at ``impact_time`` s. feed_forward (state feedback): ``"full"`` (the
-    default: inverse dynamics tau_d = RNEA(q_d, dq_d, ddq_d) through the springs, (11) and
-    (13) generalised) or ``"none"`` (gravity g(q_d) only, theta_d by (18)).
+    docs/control.md), ``"fixed-gain"`` (the decentralised gains designed once at q0), ``"pd"``
+    (decentralised motor PD with gravity through the springs) or ``"none"`` (zero motor torque).
+    preset: stiffness preset per joint (fraction, 1 = stiffest). reference: ``"step"`` moves
+    every joint by ``amplitude`` (rad) from q0, or to ``q1`` when given (a joint-space
+    point-to-point move, C4-smooth, from ``t0`` s lasting ``move_duration`` s); ``"hold"`` holds
+    q0. q0: start configuration (rad, default 0), at rest with relaxed springs. duration (s),
+    control_rate, physics_rate (Hz), model (``"full"`` or ``"reduced"``) and integrator
+    (``"rk4"``, ``"euler"``, ``"adaptive"``: error-controlled Dormand-Prince 5(4) with ``rtol``
+    (-, in [1e-13, 0.1]) and ``atol`` (rad, rad/s, J; in [1e-15, 1])): core defaults when None.
+    kp (N m/rad), kd (N m s/rad): PD gains, one or per joint. spring_damping: viscous spring
+    damping d_phi (N m s/rad, >= 0). impact: (joint counted from 1, peak torque N m, width s), a
+    smooth torque pulse at ``impact_time`` s. feed_forward (state feedback): ``"full"`` (the
+    default: inverse dynamics tau_d = RNEA(q_d, dq_d, ddq_d) through the springs, (11) and (13)
+    generalised) or ``"none"`` (gravity g(q_d) only, theta_d by (18)).
 
     k_tot (state feedback, modal): total-stiffness mode, (15)-(17) on every joint: joint i
-    realises the total stiffness ``k_tot`` (N m/rad, > 0; one or per joint) with the
-    mechanical stiffness ``mech_ratio * k_tot`` (> 1, default the single joint's 3),
-    sigma_d,i solved from its tau_d every step; ``preset`` is then only the start. The
-    modal design ties each mode to the stiffness [T' K_tot T]_ii along its shape: its
-    static stiffness matrix is K_tot up to T' K_tot T's off-diagonal (docs/control.md,
-    Sec. 8).
-    gravity_compensation: ``"desired"`` (g(q_d)) or ``"online"`` (g(q) measured); default
-    online with ``k_tot``, desired otherwise.
+    realises the total stiffness ``k_tot`` (N m/rad, > 0; one or per joint) with the mechanical
+    stiffness ``mech_ratio * k_tot`` (> 1, default the single joint's 3), sigma_d,i solved from
+    its tau_d every step; ``preset`` is then only the start. The modal design ties each mode to
+    the stiffness [T' K_tot T]_ii along its shape: its static stiffness matrix is K_tot up to
+    T' K_tot T's off-diagonal (docs/control.md, Sec. 8). gravity_compensation: ``"desired"``
+    (g(q_d)) or ``"online"`` (g(q) measured); default online with ``k_tot``, desired otherwise.
 
     design (``"state-feedback"``, ``"modal"``): ``"robust"`` or ``"paper"``, as the single
     joint's (docs/control.md, Secs. 9-10): the robust design's bandwidth floor of joint i is
@@ -262,53 +259,56 @@ def simulate_robot(
     sqrt([T' K_stiff T]_ii). The robots' default is the paper's (the core's
     ``spec::ROBOT_DESIGN``; measured in docs/robustness.md, "The multi-joint arms").
     ``"fixed-gain"`` holds the paper's gains.
-    sampling_aware (``"state-feedback"``, ``"modal"``, ``"fixed-gain"``): design the gains
-    for the loop sampled at ``control_rate`` with the torque held, placing the sampled
-    eigenvalues at exp(s T) of the design's targets s (docs/control.md, Sec. 8, "The
-    sampled loop"); default False, the paper's continuous design. Needed where the
-    designed poles are fast against the rate (arm7's light wrists at stiff presets and
-    1 kHz: the continuous design's sampled loop is unstable there).
+    sampling_aware (``"state-feedback"``, ``"modal"``, ``"fixed-gain"``): design the gains for
+    the loop sampled at ``control_rate`` with the torque held, placing the sampled eigenvalues
+    at exp(s T) of the design's targets s (docs/control.md, Sec. 8, "The sampled loop"); default
+    False, the paper's continuous design. Needed where the designed poles are fast against the
+    rate (arm7's light wrists at stiff presets and 1 kHz: the continuous design's sampled loop
+    is unstable there).
 
     Model errors (robustness studies): dissipation (a :class:`varistiff.Dissipation`, every
-    joint; replaces ``spring_damping``), controller_robot (the controller's model of the
-    robot, the same joints count: e.g. other link masses or stiffness maps; default the
-    plant), delay_steps (motor torques applied 0..16 control steps late).
+    joint; replaces ``spring_damping``), controller_robot (the controller's model of the robot,
+    the same joints count: e.g. other link masses or stiffness maps; default the plant),
+    delay_steps (motor torques applied 0..16 control steps late).
 
     observer: a :class:`varistiff.Observer` (gain K_O, threshold or ``"auto"``) runs the
-    momentum observer on the controller's model of the robot (docs/safety.md); the result
-    then has the columns ``r_i`` (residual, N m) and ``tau_ext_i`` (applied external
-    torque, N m) and ``params["collision"]`` (detected, t_detect, delay after the impact's
-    start, joint from 1, sign, gain, threshold per joint). reaction: ``"none"``,
-    ``"stiffness"`` (softest presets), ``"float"`` (gravity compensation only) or
-    ``"retract"`` (references 0.1 rad along the residual), from the step after a
-    detection; only with ``observer``. With ``Observer(band=...)`` the result also has
-    ``r_bp_i`` (the band-passed residual the threshold sees, N m). ``collision`` gives
-    ``contact_start`` (s): the impact's start, else the first logged sample of non-zero
-    external torque (a wall), and ``delay`` after it; ``peak_ratio`` is the largest
-    |r_i| / threshold_i of the run.
+    momentum observer on the controller's model of the robot; the result then has the columns
+    ``r_i`` (residual, N m), ``tau_ext_i`` (applied external torque, N m) and, with
+    ``Observer(band=...)``, ``r_bp_i`` (the band-passed residual the threshold sees, N m), and
+    ``params["collision"]`` (detection, its delay after the contact's start, the thresholds, the
+    peak |r_i| / threshold_i: the keys in docs/safety.md, "Using it"). reaction: ``"none"``,
+    ``"stiffness"`` (softest presets), ``"float"`` (gravity compensation only) or ``"retract"``
+    (references 0.1 rad along the residual), from the step after a detection; only with
+    ``observer``.
 
-    disturbance: ``{joint counted from 1: disturbance}``, an external torque on those
-    links: a :class:`varistiff.Wall` (a stiff obstacle, the clamping contact), a
+    disturbance: ``{joint counted from 1: disturbance}``, an external torque on those links: a
+    :class:`varistiff.Wall` (a stiff obstacle, the clamping contact), a
     :class:`varistiff.Pulse`, :class:`varistiff.ConstantTorque` or
     :class:`varistiff.SineTorque`; a joint may not have both this and ``impact``.
 
-    noise: a :class:`varistiff.SensorNoise` applied to every joint's measurement (one
-    seeded stream, joint by joint; the one-link robot measures as the single joint).
-    Long runs as for one joint (docs/reliability.md): ``log_every`` / ``log_rate`` (Hz)
-    decimate the log, its memory (samples x (10 n + 5) signals x 8 bytes) is checked
-    against ``memory_limit`` first (a :class:`ResourceError` beyond it), Ctrl-C raises
-    :class:`SimulationInterrupted` carrying the partial result, ``progress`` shows a bar
-    on a terminal, ``control`` (a :class:`RunControl`) cancels from another thread.
-    ``stream``: a file path (``.csv``: the columns of :meth:`RobotResult.to_csv`;
-    ``.parquet``/``.pq``: every signal, as :meth:`RobotResult.to_parquet`, needs pyarrow)
-    or a callable receiving each segment (a dict of arrays, every signal, the observer's
-    columns included when there is one): the log is
-    written in segments of 8192 samples as the run goes, so memory stays bounded for any
-    duration; the result then holds only the last segment and ``params["stream"]`` the
-    file and its sample count.
+    noise: a :class:`varistiff.SensorNoise` applied to every joint's measurement (one seeded
+    stream, joint by joint; the one-link robot measures as the single joint). Long runs:
+    ``log_every``, ``log_rate``, ``memory_limit``, ``progress``, ``control`` and ``stream`` as
+    for one joint (:func:`varistiff.sim.joint.simulate`, docs/reliability.md); the log holds
+    10 n + 5 signals (8 bytes a sample), a streamed ``.csv`` the columns of
+    :meth:`RobotResult.to_csv`, ``.parquet``/``.pq`` every signal, a callable's segments every
+    signal and the observer's columns when there is one.
     """
     a = dict(locals())  # the arguments by name, for the helpers below
     run = _RobotRun.checked(a)
+    result, params, err, err_class = _run(a, run)
+    result.params["min_sampled_damping"] = xi = _min_sampled_damping(robot, params)
+    sampled_loop.warn_if_poor(xi, f"simulate({robot.name}, {controller!r})", run.rate)
+    if err is not None and raise_on_error:
+        raise getattr(errors, err_class or "SimulationError", errors.SimulationError)(err)
+    return result
+
+
+def _run(a: dict[str, Any], run: _RobotRun) -> tuple[RobotResult, dict[str, Any], Any, Any]:
+    """The core's run of :func:`simulate_robot`'s arguments ``a``: the result, its params,
+    the error (None or its message) and the error's class name. An interrupted run raises
+    :class:`SimulationInterrupted` carrying the partial result."""
+    duration, observer = a["duration"], a["observer"]
     streamed: dict[str, Any] = {}
     signals, names, err, err_class, counts, collision = long_run.run_robot(
         _core_call(a, run),
@@ -316,11 +316,11 @@ def simulate_robot(
         control_rate=run.rate,
         log_every=run.every,
         signals=1 + 10 * run.n + 4,
-        memory_limit=memory_limit,
-        progress=progress,
-        control=control,
-        label=f"simulating {robot.name}",
-        stream=stream,
+        memory_limit=a["memory_limit"],
+        progress=a["progress"],
+        control=a["control"],
+        label=f"simulating {a['robot'].name}",
+        stream=a["stream"],
         n_joints=run.n,
         params=streamed,
         extra_columns=observer_columns(run.n, observer),
@@ -333,11 +333,7 @@ def simulate_robot(
         )
         raise SimulationInterrupted(err, partial)
     result = RobotResult(signals, names, run.n, params=params, error=err, _from_core=True)
-    result.params["min_sampled_damping"] = xi = _min_sampled_damping(robot, params)
-    sampled_loop.warn_if_poor(xi, f"simulate({robot.name}, {controller!r})", run.rate)
-    if err is not None and raise_on_error:
-        raise getattr(errors, err_class or "SimulationError", errors.SimulationError)(err)
-    return result
+    return result, params, err, err_class
 
 
 @dataclasses.dataclass(frozen=True)

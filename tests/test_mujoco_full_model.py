@@ -14,7 +14,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 import varistiff as vs
-from varistiff.robot import robot, simulate_robot
+from varistiff.sim.robot import robot, simulate_robot
 
 from tests.test_mujoco_plugin import _own_directory, plugin  # noqa: F401 (fixtures)
 

@@ -201,12 +201,20 @@ def test_robot_summary_has_the_joint_runs_metric_keys(tmp_path):
     joint = run_cli("simulate", "--joint", "vs_joint", "--preset", "0.5", "--duration", "2.5",
                     "--no-plot", "--out", str(tmp_path / "j"))
     assert joint.returncode == 0, joint.stderr
-    j = json.loads((tmp_path / "j" / "summary.json").read_text())["metrics"]
+    j_summary = json.loads((tmp_path / "j" / "summary.json").read_text())
+    j = j_summary["metrics"]
     p = run_cli("simulate", "--robot", "planar_2r", "--preset", "0.5", "--duration", "2.5",
                 "--no-plot", "--out", str(tmp_path / "r"))
     assert p.returncode == 0, p.stderr
-    m = json.loads((tmp_path / "r" / "summary.json").read_text())["metrics"]
+    r_summary = json.loads((tmp_path / "r" / "summary.json").read_text())
+    m = r_summary["metrics"]
     assert keys <= set(j) and keys <= set(m), (sorted(j), sorted(m))
+    # one path (cli/simulate_run.py): the same summary and stdout keys for both
+    assert set(j_summary) == set(r_summary), sorted(set(j_summary) ^ set(r_summary))
+    assert set(j_summary["trajectory"]) == set(r_summary["trajectory"])
+    assert j_summary["samples"] == r_summary["samples"] == 2501
+    for out, metric_keys in ((joint.stdout, j), (p.stdout, m)):
+        assert set(json.loads(out)) == {"out", "completed", *metric_keys}
     for k in keys:
         assert len(m[f"{k}_per_joint"]) == 2
         assert m[k] == max(m[f"{k}_per_joint"])

@@ -10,11 +10,10 @@ from __future__ import annotations
 
 import argparse
 import json
-import sys
 from pathlib import Path
 
 from varistiff import _core
-from varistiff.errors import ParameterError, SimulationError, SimulationInterrupted
+from varistiff.errors import ParameterError, SimulationError
 from varistiff.model.config import defaults
 from varistiff.model.joints import joint as resolve_joint
 from varistiff.model.scenario import Hold, Ramp, Step
@@ -23,7 +22,7 @@ from varistiff.results import metrics
 from varistiff.results.decimate import envelope_indices
 from varistiff.results.joint import SimulationResult
 from varistiff.results.plots import save
-from varistiff.sim.joint import CONTROLLERS, ControllerSpec, simulate
+from varistiff.sim.joint import CONTROLLERS, ControllerSpec
 from varistiff.sim.log_stream import open_log
 from varistiff.sim.long_run import log_every_for, log_samples, parse_bytes
 from varistiff.sim.robot import one_link_robot
@@ -32,6 +31,7 @@ from varistiff.sim.testbed import TestBed
 
 from . import simulate_robot_cmd
 from ._common import dumps, finite_float, fraction
+from .simulate_run import RunCase, execute, write_trajectory
 
 
 def add_parser(sub: argparse._SubParsersAction) -> None:
@@ -171,7 +171,7 @@ def _run_commands(args: argparse.Namespace) -> int:
     except SimulationError as exc:
         result, error = exc.partial, exc
     traj = out_dir / f"trajectory.{'parquet' if args.format == 'parquet' else 'csv'}"
-    _write_trajectory(result, traj, args.format)
+    write_trajectory(result, traj, args.format)
     final = {k: float(result[k][-1]) for k in ("t", "theta", "q", "sigma", "dtheta", "dq")}
     summary = {
         "parameters": result.params,
@@ -216,19 +216,25 @@ def _run_one_link(args: argparse.Namespace) -> int:
     args.robot = str(out_dir / "one_link.urdf")
     one_link_robot(joint, args.robot)
     args.joints = args.joint
-    return simulate_robot_cmd.run_robot(args)
+    return execute(args, simulate_robot_cmd.robot_case(args))
 
 
 def _run(args: argparse.Namespace) -> int:
+    """One path for a joint and a robot (:mod:`.simulate_run`): each builds its case from
+    the options that describe its scenario; the commands' open-loop tables differ in
+    their files (a joint's and a robot's columns)."""
+    if args.robot is None and args.joint is None:
+        raise ParameterError("simulate needs --joint NAME or --robot NAME|PATH", "--joint")
+    _core.check_tolerance(args.rtol, args.atol)
+    if args.memory_limit is not None:
+        parse_bytes(args.memory_limit, "--memory-limit")
     if args.robot is not None:
         if args.testbed:
             raise ParameterError("--testbed is for a single joint (--joint), not --robot",
-                                 "--testbed")
+                                 "--testbed")  # fmt: skip
         if args.commands is not None:
             return simulate_robot_cmd.run_commands(args)
-        return simulate_robot_cmd.run_robot(args)
-    if args.joint is None:
-        raise ParameterError("simulate needs --joint NAME or --robot NAME|PATH", "--joint")
+        return execute(args, simulate_robot_cmd.robot_case(args))
     if getattr(args, "observer", False):
         return _run_one_link(args)  # no --controller: the robots' default
     if getattr(args, "wall", None) is not None:
@@ -241,101 +247,58 @@ def _run(args: argparse.Namespace) -> int:
             "--controller modal designs coupled gains for a robot: use it with --robot",
             "--controller",
         )
-    resolve_joint(args.joint)  # a bad name or joint file: exit 2 before anything is written
-    _core.check_tolerance(args.rtol, args.atol)
+    j = resolve_joint(args.joint)  # a bad name or joint file: exit 2 before anything is written
     if args.commands is not None:
         return _run_commands(args)
-    if args.memory_limit is not None:
-        parse_bytes(args.memory_limit, "--memory-limit")
-    out_dir = Path(args.out)
-    out_dir.mkdir(parents=True, exist_ok=True)
+    return execute(args, _joint_case(args, j))
+
+
+def _joint_case(args: argparse.Namespace, j) -> RunCase:
+    """A joint's run: the reference of ``--reference``/``--amplitude``, the test bed, the
+    design; metrics from the log, or on the fly when streamed."""
     reference, t_move = _reference(args)
     step = args.amplitude if args.reference == "step" else None
-    traj = out_dir / f"trajectory.{'parquet' if args.format == 'parquet' else 'csv'}"
-    error, partial, running, writer = None, False, None, None
-    if args.stream:
-        writer = open_log(traj, args.format)
-    kw = dict(
-        preset=args.preset,
-        reference=reference,
-        duration=args.duration,
-        model=args.model,
-        control_rate=args.control_rate,
-        physics_rate=args.physics_rate,
-        integrator=args.integrator,
-        rtol=args.rtol,
-        atol=args.atol,
-        log_rate=args.log_rate,
-        memory_limit=args.memory_limit,
-        progress=False if args.quiet else None,
-    )
+    kw: dict = dict(preset=args.preset, reference=reference, integrator=args.integrator)
     if args.testbed:
         kw["testbed"] = TestBed(seed=args.testbed_seed)
-    if writer is not None:
+    controller = args.controller
+    if args.design is not None:
+        controller = ControllerSpec(kind=args.controller, design=args.design)
+
+    def stream(traj: Path):
+        writer = open_log(traj, args.format)
         running = _running_metrics(args, t_move, step)
 
         def sink(seg):
             writer.write(seg)
             running.update(seg)
 
-        kw["stream"] = sink
-    try:
-        controller = args.controller
-        if args.design is not None:
-            controller = ControllerSpec(kind=args.controller, design=args.design)
-        result = simulate(args.joint, controller, **kw)
-    except SimulationError as exc:  # keep what was computed, then report
-        result, error = exc.partial, exc
-    except SimulationInterrupted as exc:
-        result, partial = exc.result, True
-    finally:
-        if writer is not None:
+        def close(result):
             writer.close()
-    if writer is None:
-        _write_trajectory(result, traj, args.format)
-    summary = {
-        "parameters": result.params,
-        "completed": result.completed,
-        "partial": partial,
-        "error": result.error,
-        "metrics": summary_metrics(result, t_move, step) if running is None else running.result(),
-        "trajectory": {"path": str(traj), "streamed": writer is not None},
-        "min_sampled_damping": result.params.get("min_sampled_damping"),
-    }
-    if writer is not None:
-        summary["trajectory"]["samples"] = writer.samples
-        summary["metrics_note"] = "streamed: achieved_damping is approximate (docs/reliability.md)"
-    (out_dir / "summary.json").write_text(dumps(summary) + "\n")
-    if partial:
-        t = float(result["t"][-1]) if result.n_samples else 0.0
-        print(
-            f"varistiff: interrupted at t = {t:g} s; partial outputs in {out_dir}",
-            file=sys.stderr,
-        )
-        return 130
-    if not args.no_plot and result.n_samples:
-        save(
-            _for_plot(result).plot(
-                title=f"{args.joint}, {args.controller}, preset {args.preset:g}"
-            ),
-            str(out_dir / "trajectory"),
-        )
-    if error is not None:
-        raise error
-    print(json.dumps({"out": str(out_dir), **summary["metrics"]}, default=str))
-    return 0
+            return running.result(), writer.samples
+
+        return sink, close
+
+    def extra(result) -> dict:
+        if not args.stream:
+            return {}
+        return {"metrics_note": "streamed: achieved_damping is approximate "
+                                "(docs/reliability.md)"}  # fmt: skip
+
+    return RunCase(
+        system=j,
+        controller=controller,
+        kwargs=kw,
+        title=f"{args.joint}, {args.controller}, preset {args.preset:g}",
+        metrics=lambda result: summary_metrics(result, t_move, step),
+        stream=stream,
+        plot=lambda result, title: _for_plot(result).plot(title=title),
+        extra=extra,
+    )
 
 
 #: Signals drawn by ``SimulationResult.plot`` (the decimation keeps their extremes).
 PLOT_SIGNALS = ("theta", "q", "q_d", "dtheta", "dq", "tau", "k_phi")
-
-
-def _write_trajectory(result, path: Path, fmt: str) -> None:
-    """``result.to_csv`` or ``result.to_parquet``: in bulk, from the result's buffer."""
-    if fmt == "parquet":
-        result.to_parquet(path)
-    else:
-        result.to_csv(path)
 
 
 def _for_plot(result):

@@ -1,28 +1,28 @@
-"""``varistiff simulate --robot``: one robot run, written as trajectory.csv (the columns of
-:func:`varistiff.results.robot.csv_columns`; with ``--format parquet``, trajectory.parquet
-holding every signal of the result), summary.json and a plot. With ``--stream`` the
-trajectory is written in segments as the run goes (bounded memory for any duration, the
-same columns; no plot, the result in memory holds only the last segment)."""
+"""``varistiff simulate --robot``: the robot's options and its case of the one run path
+(:mod:`.simulate_run`: trajectory.csv with the columns of
+:func:`varistiff.results.robot.csv_columns`, or with ``--format parquet`` trajectory.parquet
+holding every signal of the result; summary.json with a joint run's keys; a plot). With
+``--stream`` the trajectory is written in segments as the run goes (bounded memory for any
+duration, the same columns; no plot, the result in memory holds only the last segment).
+The command tables of ``--commands`` (open loop, a robot's columns) are here too."""
 
 from __future__ import annotations
 
 import argparse
 import json
-import sys
 from pathlib import Path
 
-from varistiff import _core
-from varistiff.errors import ParameterError, SimulationError, SimulationInterrupted
+from varistiff.errors import ParameterError
 from varistiff.model.config import defaults
 from varistiff.model.observer import DEFAULT_GAIN, REACTIONS, TORQUE_SOURCES, Observer
 from varistiff.model.scenario import Wall
 from varistiff.optimal.commands import read as read_commands
 from varistiff.optimal.commands import replay_robot
 from varistiff.results import metrics
-from varistiff.sim.long_run import parse_bytes
-from varistiff.sim.robot import robot, simulate_robot
+from varistiff.sim.robot import robot
 
 from ._common import band, dumps
+from .simulate_run import RunCase
 
 #: The move of ``simulate --robot --reference step``: the single joint's CLI step, from
 #: 0.5 s lasting 0.5 s (``simulate_cmd._reference``).
@@ -241,22 +241,18 @@ def run_commands(args: argparse.Namespace) -> int:
     return 0
 
 
-def run_robot(args: argparse.Namespace) -> int:
-    """Runs ``simulate`` for ``--robot``; nothing is written when the input is bad (the
-    output directory is made just before the run). Ctrl-C writes the partial outputs,
-    marks them ``partial`` in summary.json and exits 130."""
-    _core.check_tolerance(args.rtol, args.atol)
+def robot_case(args: argparse.Namespace) -> RunCase:
+    """A robot's run (:class:`.simulate_run.RunCase`): the per-joint move of
+    ``--reference``/``--q0``/``--q1``, ``--impact``, ``--wall``, the observer and the
+    sampling-aware design; metrics are the worst joint's (none over a streamed log, of
+    which only the last segment stays in memory)."""
     if args.reference not in ("step", "hold"):
         raise ParameterError(
             f"--reference = {args.reference!r} is not available with --robot: valid are "
             "step, hold",
             "--reference",
         )
-    if args.memory_limit is not None:
-        parse_bytes(args.memory_limit, "--memory-limit")
     arm = robot(args.robot, joints=joints_arg(args.joints))
-    q0 = _floats("--q0", args.q0)
-    q1 = _floats("--q1", args.q1)
     impact = _impact(args.impact)
     if impact is not None and not 1 <= impact[0] <= arm.n:
         raise ParameterError(
@@ -264,79 +260,36 @@ def run_robot(args: argparse.Namespace) -> int:
         )
     observer = _observer(args)
     wall = _wall(getattr(args, "wall", None), arm.n)
-    out_dir = Path(args.out)
-    out_dir.mkdir(parents=True, exist_ok=True)
-    fmt = getattr(args, "format", "csv")
-    traj = out_dir / f"trajectory.{'parquet' if fmt == 'parquet' else 'csv'}"
-    partial = False
-    try:
-        result = simulate_robot(
-            arm,
-            defaults("robot")["controller"] if args.controller is None else args.controller,
-            preset=args.preset,
-            reference=args.reference,
-            amplitude=args.amplitude,
-            q0=q0,
-            q1=q1,
-            t0=STEP_T0,
-            move_duration=STEP_DURATION,
-            duration=args.duration,
-            model=args.model,
-            control_rate=args.control_rate,
-            physics_rate=args.physics_rate,
-            integrator="euler" if args.integrator == "semi-implicit" else args.integrator,
-            rtol=args.rtol,
-            atol=args.atol,
-            impact=impact,
-            log_rate=args.log_rate,
-            memory_limit=args.memory_limit,
-            progress=False if args.quiet else None,
-            stream=traj if args.stream else None,
-            # --design: of state-feedback and modal (default: the core's robot default)
-            **({} if getattr(args, "design", None) is None else {"design": args.design}),
-            **({} if args.sampling_aware is None else {"sampling_aware": args.sampling_aware}),
-            **({} if observer is None else {"observer": observer, "reaction": args.reaction}),
-            **({} if wall is None else {"disturbance": wall}),
-        )
-    except SimulationInterrupted as exc:  # keep what was computed, then report
-        result, partial = exc.result, True
-    streamed = result.params.get("stream")
-    if not args.stream:
-        if fmt == "parquet":
-            result.to_parquet(traj)
-        else:
-            result.to_csv(traj)
-    # the summary holds no metric computed over the log, so a streamed run's is exact
-    samples = streamed["samples"] if streamed else len(result["t"])
-    summary = {
-        "parameters": result.params,
-        "completed": result.completed,
-        "partial": partial,
-        "error": result.error,
-        "samples": samples,
-        # the joint run's keys (docs/metrics.md), the arm's worst joint; a streamed run
-        # keeps only its last segment in memory: no metric over the log
-        "metrics": {} if args.stream else metrics.robot_run_summary(
-            result, None if args.reference == "hold" else STEP_T0 + STEP_DURATION),
-        "trajectory": {"path": str(traj), "streamed": bool(args.stream), "samples": samples},
-        "min_sampled_damping": result.params.get("min_sampled_damping"),
-    }
-    if observer is not None:
-        summary["collision"] = result.params.get("collision")
-    (out_dir / "summary.json").write_text(dumps(summary) + "\n")
-    if partial:
-        # a streamed run stopped right after a segment keeps no sample in memory
-        t = result["t"]
-        where = f"at t = {float(t[-1]):g} s" if len(t) else f"after {samples} samples"
-        print(f"varistiff: interrupted {where}; partial outputs in {out_dir}", file=sys.stderr)
-        return 130
-    if not args.no_plot and not args.stream and len(result["t"]):
-        import matplotlib.pyplot as plt
+    kw = dict(
+        preset=args.preset,
+        reference=args.reference,
+        amplitude=args.amplitude,
+        q0=_floats("--q0", args.q0),
+        q1=_floats("--q1", args.q1),
+        t0=STEP_T0,
+        move_duration=STEP_DURATION,
+        integrator="euler" if args.integrator == "semi-implicit" else args.integrator,
+        impact=impact,
+        # --design: of state-feedback and modal (default: the core's robot default)
+        **({} if getattr(args, "design", None) is None else {"design": args.design}),
+        **({} if args.sampling_aware is None else {"sampling_aware": args.sampling_aware}),
+        **({} if observer is None else {"observer": observer, "reaction": args.reaction}),
+        **({} if wall is None else {"disturbance": wall}),
+    )
+    t_move = None if args.reference == "hold" else STEP_T0 + STEP_DURATION
 
-        fig = result.plot(out_dir / "trajectory.png")
-        fig.savefig(out_dir / "trajectory.svg")
-        plt.close(fig)
-    if result.error is not None:
-        raise SimulationError(result.error)
-    print(json.dumps({"out": str(out_dir), "completed": result.completed}))
-    return 0
+    def stream(traj: Path):
+        # the core writes the file; the summary holds no metric over the log
+        return traj, lambda result: (None, result.params["stream"]["samples"])
+
+    return RunCase(
+        system=arm,
+        controller=defaults("robot")["controller"] if args.controller is None else args.controller,
+        kwargs=kw,
+        title=f"{arm.name}, preset {args.preset:g}",
+        metrics=lambda result: metrics.robot_run_summary(result, t_move),
+        stream=stream,
+        plot=lambda result, title: result.plot(),
+        extra=lambda result: {} if observer is None else {
+            "collision": result.params.get("collision")},
+    )

@@ -82,6 +82,16 @@ def test_one_link_robot_from_urdf_equals_the_single_joint(tmp_path, joint_name, 
     for a, b in [("q", "q_1"), ("theta", "theta_1"), ("tau", "tau_1"), ("E_pot", "E_pot")]:
         scale = max(1.0, float(np.max(np.abs(single[a]))))
         assert np.max(np.abs(single[a] - robot[b])) <= 1e-12 * scale, a
+    # the one naming rule: the joint's result read as a robot's (x_1, joint(x))
+    assert single.n == robot.n == 1
+    for x in ("q", "theta", "phi", "dq", "tau", "k_phi", "q_d"):
+        assert single[f"{x}_1"] is single[x]
+        scale = max(1.0, float(np.max(np.abs(single[x]))))
+        assert single.joint(x).shape == robot.joint(x).shape == (1, single.n_samples)
+        assert np.max(np.abs(single.joint(x) - robot.joint(x))) <= 1e-12 * scale, x
+    assert set(robot.per_joint_signals) <= set(single.per_joint_signals)
+    with pytest.raises(KeyError, match="not a per-joint signal"):
+        single.joint("E_kin")
 
 
 @pytest.mark.parametrize("name", ["planar_2r", "arm7"])

@@ -68,12 +68,6 @@ class RobotResult(SignalResult):
         super().__init__(signals, names, params, error, _from_core=_from_core)
         self.n = int(n)
 
-    def joint(self, signal: str) -> np.ndarray:
-        """One per-joint signal of every joint, shape (n, samples)."""
-        if signal not in JOINT_SIGNALS:
-            raise KeyError(f"{signal!r} is not a per-joint signal: {', '.join(JOINT_SIGNALS)}")
-        return np.vstack([self._signals[f"{signal}_{i}"] for i in range(1, self.n + 1)])
-
     def to_csv(self, path: str | Path) -> Path:
         """Writes the documented CSV columns (:func:`csv_columns`) in bulk, every number in
         its shortest exact form, and returns the path."""

@@ -5,6 +5,12 @@ attribute access (``result.q``) and the exports to pandas, Arrow, polars and Par
 :class:`varistiff.results.joint.SimulationResult` (one joint) and
 :class:`varistiff.results.robot.RobotResult` (a robot) add their own signal names, CSV
 columns and plots.
+
+One naming rule for both: the per-joint signal ``x`` of joint i (counted from 1) is
+``x_i``, and ``result.joint("x")`` stacks them, shape (n, samples). A single joint is the
+one-joint case: its ``x`` is also ``x_1`` (the same array, no copy), so code written for a
+robot reads a joint's result unchanged. Totals (``t``, ``E_kin``, ``E_pot``, ``E_diss``,
+``W_in``) have no index.
 """
 
 from __future__ import annotations
@@ -17,6 +23,9 @@ import numpy as np
 
 from varistiff.results import signal_buffer
 
+#: The signals of the whole run, not of a joint (no index).
+TOTALS = frozenset({"t", "E_kin", "E_pot", "E_diss", "W_in"})
+
 
 class SignalResult(Mapping[str, np.ndarray]):
     """Named signals of one run, in the order of ``names``.
@@ -25,6 +34,9 @@ class SignalResult(Mapping[str, np.ndarray]):
     (the signals then hold what was computed until then). ``params`` records every
     parameter used.
     """
+
+    #: Number of joints (1: a single joint; a robot's result sets its own).
+    n: int = 1
 
     def __init__(
         self,
@@ -45,7 +57,28 @@ class SignalResult(Mapping[str, np.ndarray]):
 
     # Mapping protocol -------------------------------------------------------------------
     def __getitem__(self, key: str) -> np.ndarray:
-        return self._signals[key]
+        try:
+            return self._signals[key]
+        except KeyError:
+            # the one-joint case of the naming rule: x_1 is x
+            if self.n == 1 and key.endswith("_1") and key[:-2] in self._signals:
+                return self._signals[key[:-2]]
+            raise
+
+    def joint(self, signal: str) -> np.ndarray:
+        """The per-joint signal ``signal`` (e.g. ``"q"``) of every joint, shape
+        (n, samples): rows ``signal_1`` .. ``signal_n``."""
+        if signal not in self.per_joint_signals:
+            raise KeyError(f"{signal!r} is not a per-joint signal: "
+                           + ", ".join(self.per_joint_signals))  # fmt: skip
+        return np.vstack([self[f"{signal}_{i}"] for i in range(1, self.n + 1)])
+
+    @property
+    def per_joint_signals(self) -> tuple[str, ...]:
+        """The names ``x`` of the per-joint signals ``x_i``, in storage order."""
+        if self.n == 1 and not any(k.endswith("_1") for k in self.names):
+            return tuple(k for k in self.names if k not in TOTALS)
+        return tuple(k[:-2] for k in self.names if k.endswith("_1"))
 
     def __iter__(self) -> Iterator[str]:
         return iter(self.names)

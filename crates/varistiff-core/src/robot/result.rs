@@ -1,18 +1,7 @@
 //! The robot simulation's result: named per-joint signals over time.
 
 use crate::error::{Result, VsaError};
-
-/// The per-joint signals, in storage order; joint i (counted from 1) gets the suffix `_i`.
-/// Units: theta, q, phi, q_d rad; dtheta, dq rad/s; sigma the element's unit; tau, tau_m
-/// N m; k_phi N m/rad.
-pub const ROBOT_JOINT_SIGNALS: [&str; 10] = [
-    "theta", "q", "sigma", "phi", "dtheta", "dq", "tau", "k_phi", "tau_m", "q_d",
-];
-
-/// The whole-robot signals after the per-joint ones: kinetic energy, potential energy
-/// (springs, end stops and gravity, zero gravity potential at q = 0), dissipated energy
-/// and input work since t = 0 (J).
-pub const ROBOT_TOTAL_SIGNALS: [&str; 4] = ["E_kin", "E_pot", "E_diss", "W_in"];
+pub use crate::signals::{ROBOT_JOINT_SIGNALS, ROBOT_TOTAL_SIGNALS};
 
 /// The outcome of one robot run. `error` is `Some` when the run stopped early; the signals
 /// then hold every sample logged before the stop.

@@ -10,6 +10,9 @@ use super::model::Robot;
 use super::result::RobotResult;
 use crate::controller::ReferenceSample;
 use crate::error::{finite, in_range, Result, VsaError};
+use crate::signals::{
+    robot_joint_row, robot_total_row, RobotJointSample, RobotTotalSample, ROBOT_JOINT,
+};
 use crate::sim::adaptive::Dopri5;
 use crate::sim::runner::diverged;
 use crate::sim::sensor::Sensor;
@@ -479,30 +482,30 @@ fn log_row(
     let (kin, pot) = energy(robot, data, y)?;
     let cols = &mut out.data;
     cols[0].push(t);
+    let per_joint = ROBOT_JOINT.len();
     for (i, plant) in robot.transmissions().iter().enumerate() {
-        let b = 1 + 10 * i;
-        let st = joint_state(y, n, i);
-        let sp = plant.spring(&st);
-        // dV/dtheta: element and end-stop spring, as the single joint logs it
-        let tau = plant.potential_gradient_with(&st, &sp)[0];
-        let values = [
-            y[i],
-            y[n + i],
-            y[2 * n + i],
-            y[i] - y[n + i],
-            y[3 * n + i],
-            y[4 * n + i],
-            tau,
-            sp.element.k_phi,
-            data.tau_m[i],
-            reference[i].q,
-        ];
+        let b = 1 + per_joint * i;
+        let state = joint_state(y, n, i);
+        let spring = plant.spring(&state);
+        let values = robot_joint_row(&RobotJointSample {
+            plant,
+            state: &state,
+            spring: &spring,
+            tau_m: data.tau_m[i],
+            q_d: reference[i].q,
+        });
         for (c, v) in values.into_iter().enumerate() {
             cols[b + c].push(v);
         }
     }
-    let b = 1 + 10 * n;
-    for (c, v) in [kin, pot, y[6 * n], y[6 * n + 1]].into_iter().enumerate() {
+    let totals = robot_total_row(&RobotTotalSample {
+        kinetic: kin,
+        potential: pot,
+        e_diss: y[6 * n],
+        w_in: y[6 * n + 1],
+    });
+    let b = 1 + per_joint * n;
+    for (c, v) in totals.into_iter().enumerate() {
         cols[b + c].push(v);
     }
     Ok(())

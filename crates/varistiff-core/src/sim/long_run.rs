@@ -6,8 +6,9 @@
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 
 use super::config::SimConfig;
-use super::result::{SimResult, N_SIGNALS};
+use super::result::SimResult;
 use crate::error::{Result, VsaError};
+use crate::signals::N_SIGNALS;
 
 /// Units of work between two looks at the [`RunHooks`]: a physics step counts 1, a
 /// controller step [`CONTROL_STEP_WEIGHT`]. A look is a few instructions; between two looks

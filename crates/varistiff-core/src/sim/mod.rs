@@ -23,6 +23,7 @@ mod long_run_tests;
 #[cfg(test)]
 mod tests;
 
+pub use crate::signals::{Signal, N_SIGNALS, SIGNAL_NAMES};
 pub use adaptive::{Tolerance, WorkCounters, ATOL_RANGE, MAX_ATTEMPTS_PER_SEGMENT, RTOL_RANGE};
 pub use batch::{simulate_batch, simulate_batch_with, simulate_grid, BatchCase};
 pub use config::{
@@ -35,6 +36,6 @@ pub use long_run::{
 };
 pub use open_loop::OpenLoop;
 pub use reference::Reference;
-pub use result::{Signal, SimResult, N_SIGNALS, SIGNAL_NAMES};
+pub use result::SimResult;
 pub use runner::{simulate, simulate_with};
 pub use stepper::{rk4_held_step, steps_of, Clock, JointStepper, MAX_STEPS_PER_ADVANCE};

@@ -6,11 +6,12 @@ use super::adaptive_joint::{advance_period, augmented, joint_rhs, JointSystem};
 use super::config::{Integrator, Scenario, SimConfig};
 use super::integrator::{rk4_into, semi_implicit_euler_into, N};
 use super::long_run::{LogStream, RunHooks, CHECK_EVERY_STEPS, CONTROL_STEP_WEIGHT};
-use super::result::{SimResult, N_SIGNALS};
+use super::result::SimResult;
 use super::sensor::Sensor;
 use crate::controller::{Command, Controller};
 use crate::dynamics::{Inputs, Plant, State};
 use crate::error::{finite, Result, VsaError};
+use crate::signals::{joint_row, JointSample};
 
 /// Simulates `plant` under `controller` for `scenario`.
 ///
@@ -113,39 +114,17 @@ pub fn simulate_with<C: Controller + ?Sized>(
             }
         };
         if k % config.log_every == 0 {
-            // one spring evaluation for k_phi, the energy and dV/dtheta
-            let sp = plant.spring(&state);
-            let en = plant.energy_with(&state, &sp);
-            let g = cmd.gains;
-            let row: [f64; N_SIGNALS] = [
+            out.push(&joint_row(&JointSample {
                 t,
-                state.theta,
-                state.q,
-                state.sigma,
-                state.phi(),
-                state.dtheta,
-                state.dq,
-                state.dsigma,
-                plant.potential_gradient_with(&state, &sp)[0],
-                sp.element.k_phi,
-                d.tau_m,
-                d.tau_sigma,
+                plant,
+                state: &state,
+                derivative: &d,
+                command: &cmd,
+                q_d: reference.q,
                 tau_ext,
-                reference.q,
-                cmd.theta_d,
-                cmd.sigma_d,
-                cmd.tau_d,
-                en.kinetic,
-                en.potential,
                 e_diss,
                 w_in,
-                g.kp,
-                g.kd,
-                g.kt,
-                g.ks,
-                if cmd.bounds_active { 1.0 } else { 0.0 },
-            ];
-            out.push(&row);
+            }));
             if out.len() == segment_len {
                 if let Some(st) = stream.as_mut() {
                     if !(st.sink)(&out) {

@@ -60,11 +60,6 @@ typedef struct VstObserver VstObserver;
 #define VST_RETRACT_DISTANCE 0.1
 
 /**
- * Number of logged signals of `vst_plant_log_row` (the columns of `trajectory.csv`).
- */
-#define VST_N_SIGNALS 26
-
-/**
  * Result of every `vst_*` function that can fail. 0 is success.
  */
 typedef enum VstStatus {
@@ -1232,10 +1227,11 @@ enum VstStatus vst_plant_step(VstPlant *plant, double h, uint32_t n_steps);
 /**
  * Writes the row the simulator logs at the control instant `t` (s, the first column;
  * the simulator uses k * control period) into `row` (`len` must be
- * `VST_N_SIGNALS`), in the column order of `trajectory.csv` (`vst_signal_name`): the
- * state, spring torque and stiffness, the motor torque and adjuster torque under the held
- * inputs, tau_ext, `q_d`, the command's theta_d, sigma_d, tau_d and gains, the energies.
- * Call it after `vst_plant_apply_command` with the same command, as the simulator does.
+ * `vst_signal_count()`), in the column order of `trajectory.csv` (`vst_signal_name`,
+ * `vst_signal_unit`): the core's row function of its signal table, from the state, the
+ * derivative under the held inputs, tau_ext, `q_d`, the command (theta_d, sigma_d, tau_d,
+ * gains) and the energy integrals. Call it after `vst_plant_apply_command` with the same
+ * command, as the simulator does.
  */
 enum VstStatus vst_plant_log_row(const VstPlant *plant,
                                  double t,
@@ -1245,15 +1241,28 @@ enum VstStatus vst_plant_log_row(const VstPlant *plant,
                                  size_t len);
 
 /**
- * Number of logged signals (`VST_N_SIGNALS`).
+ * Number of logged signals: the length of `vst_plant_log_row`'s row, the columns of
+ * `trajectory.csv` (the core's signal table, `crates/varistiff-core/src/signals.rs`).
  */
 size_t vst_signal_count(void);
 
 /**
  * Static NUL-terminated name of signal `i` (the `trajectory.csv` column), NULL when
- * `i >= VST_N_SIGNALS`.
+ * `i >= vst_signal_count()`.
  */
 const char *vst_signal_name(size_t i);
+
+/**
+ * Static NUL-terminated unit of signal `i` (SI; "-" for a ratio or a flag; sigma's is
+ * "m or rad", the element's), NULL when `i >= vst_signal_count()`.
+ */
+const char *vst_signal_unit(size_t i);
+
+/**
+ * Static NUL-terminated one-line description of signal `i`, NULL when
+ * `i >= vst_signal_count()`.
+ */
+const char *vst_signal_description(size_t i);
 
 /**
  * The simulator's timing for a run of `duration` (s, >= 0) at `control_dt` and

@@ -193,9 +193,16 @@ public:
         check(vst_plant_apply_command(h_.get(), &c, tau_ext), "vst_plant_apply_command");
     }
     void step(double h, uint32_t n_steps) { check(vst_plant_step(h_.get(), h, n_steps), "vst_plant_step"); }
-    std::array<double, VST_N_SIGNALS> log_row(double t, const VstCommand &c, double q_d) const {
-        std::array<double, VST_N_SIGNALS> row{};
+    /// The logged row into `row`, resized to vst_signal_count() (allocates on the first
+    /// call only: reuse `row` in a real-time loop).
+    void log_row(double t, const VstCommand &c, double q_d, std::vector<double> &row) const {
+        row.resize(vst_signal_count());
         check(vst_plant_log_row(h_.get(), t, &c, q_d, row.data(), row.size()), "vst_plant_log_row");
+    }
+    /// The logged row, vst_signal_count() values in the order of signal_names().
+    std::vector<double> log_row(double t, const VstCommand &c, double q_d) const {
+        std::vector<double> row;
+        log_row(t, c, q_d, row);
         return row;
     }
     VstPlant *get() const noexcept { return h_.get(); }
@@ -423,11 +430,18 @@ inline VstReferenceSample sample(const VstReference &r, double t) {
     return s;
 }
 
-/// The trajectory.csv column names.
-inline std::array<const char *, VST_N_SIGNALS> signal_names() {
-    std::array<const char *, VST_N_SIGNALS> n{};
+/// The trajectory.csv column names (vst_signal_count() of them, the core's signal table).
+inline std::vector<const char *> signal_names() {
+    std::vector<const char *> n(vst_signal_count());
     for (size_t i = 0; i < n.size(); i++) n[i] = vst_signal_name(i);
     return n;
+}
+
+/// The signals' units, in the order of signal_names().
+inline std::vector<const char *> signal_units() {
+    std::vector<const char *> u(vst_signal_count());
+    for (size_t i = 0; i < u.size(); i++) u[i] = vst_signal_unit(i);
+    return u;
 }
 
 }  // namespace varistiff

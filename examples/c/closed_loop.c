@@ -81,7 +81,10 @@ int main(int argc, char **argv) {
     VstJoint *joint = NULL;
     VstController *ctrl = NULL;
     VstPlant *plant = NULL;
-    double row[VST_N_SIGNALS];
+    /* one logged row: vst_signal_count() doubles (the core's signal table) */
+    const size_t n_signals = vst_signal_count();
+    double *row = malloc(n_signals * sizeof *row);
+    if (row == NULL) return 1;
 
     CHECK(vst_joint_create_builtin(joint_name, &joint));
     /* the CLI's preset -> sigma mapping and its default controller */
@@ -116,7 +119,7 @@ int main(int argc, char **argv) {
     uint32_t n_sub, n_periods;
     CHECK(vst_sim_timing(control_dt, physics_dt, duration, &n_sub, &n_periods));
 
-    for (size_t c = 0; c < VST_N_SIGNALS; c++) printf("%s%s", c ? "," : "", vst_signal_name(c));
+    for (size_t c = 0; c < n_signals; c++) printf("%s%s", c ? "," : "", vst_signal_name(c));
     printf("\n");
     for (uint32_t k = 0; k <= n_periods; k++) {
         double t = (double)k * control_dt;
@@ -127,14 +130,15 @@ int main(int argc, char **argv) {
         CHECK(vst_plant_measure(plant, t, &m));
         CHECK(vst_controller_step(ctrl, &m, &r, &cmd));
         CHECK(vst_plant_apply_command(plant, &cmd, 0.0));
-        CHECK(vst_plant_log_row(plant, t, &cmd, r.q, row, VST_N_SIGNALS));
-        for (size_t c = 0; c < VST_N_SIGNALS; c++) printf("%s%.17g", c ? "," : "", row[c]);
+        CHECK(vst_plant_log_row(plant, t, &cmd, r.q, row, n_signals));
+        for (size_t c = 0; c < n_signals; c++) printf("%s%.17g", c ? "," : "", row[c]);
         printf("\n");
         if (k == n_periods) break;
         CHECK(vst_plant_step(plant, physics_dt, n_sub));
     }
 
 done:
+    free(row);
     vst_plant_destroy(&plant);
     vst_controller_destroy(&ctrl);
     vst_joint_destroy(&joint);

@@ -9,6 +9,7 @@
 
 #include <math.h>
 #include <stdio.h>
+#include <stdlib.h>
 #include <string.h>
 
 static int failures = 0;
@@ -51,7 +52,10 @@ int main(void) {
     VstReferenceSample r = {0.0, 0.0, 0.0, 0.0, 0.0};
     VstCommand cmd;
     VstState st;
-    double t, sigma, row[VST_N_SIGNALS];
+    double t, sigma;
+    const size_t n_signals = vst_signal_count(); /* the length of a logged row */
+    double *row = malloc(n_signals * sizeof *row);
+    if (row == NULL) return 1;
     const double nan = NAN, inf = INFINITY;
 
     /* creation */
@@ -188,11 +192,48 @@ int main(void) {
     EXPECT(vst_plant_step(plant, 0.0, 10), VST_ERR_OUT_OF_RANGE);
     EXPECT(vst_plant_step(plant, nan, 10), VST_ERR_OUT_OF_RANGE);
     EXPECT(vst_plant_step(plant, 1e-4, 10), VST_OK);
-    EXPECT(vst_plant_log_row(plant, 0.0, &cmd, 0.0, row, VST_N_SIGNALS - 1), VST_ERR_WRONG_SIZE);
-    EXPECT(vst_plant_log_row(plant, 0.0, &cmd, 0.0, NULL, VST_N_SIGNALS), VST_ERR_NULL_POINTER);
-    EXPECT(vst_plant_log_row(plant, 0.0, &cmd, 0.0, row, VST_N_SIGNALS), VST_OK);
+    EXPECT(vst_plant_log_row(plant, 0.0, &cmd, 0.0, row, n_signals - 1), VST_ERR_WRONG_SIZE);
+    EXPECT(vst_plant_log_row(plant, 0.0, &cmd, 0.0, row, n_signals + 1), VST_ERR_WRONG_SIZE);
+    EXPECT(vst_plant_log_row(plant, 0.0, &cmd, 0.0, NULL, n_signals), VST_ERR_NULL_POINTER);
+    EXPECT(vst_plant_log_row(plant, 0.5, &cmd, 0.25, row, n_signals), VST_OK);
     EXPECT(vst_plant_get_state(plant, &st, NULL), VST_ERR_NULL_POINTER);
     EXPECT(vst_plant_get_state(plant, &st, &t), VST_OK);
+    /* the row's columns are the named signals: time, state, reference and command */
+    {
+        const struct {
+            const char *name;
+            double value;
+        } want[] = {{"t", 0.5},           {"theta", st.theta},      {"q", st.q},
+                    {"sigma", st.sigma}, {"phi", st.theta - st.q}, {"dq", st.dq},
+                    {"q_d", 0.25},        {"sigma_d", cmd.sigma_d}, {"kp", cmd.gains.kp}};
+        size_t found = 0;
+        for (size_t c = 0; c < n_signals; c++) {
+            const char *name = vst_signal_name(c), *unit = vst_signal_unit(c);
+            const char *what = vst_signal_description(c);
+            checks++;
+            if (name == NULL || unit == NULL || what == NULL || !*name || !*unit || !*what) {
+                printf("FAIL: signal %zu has no name, unit or description\n", c);
+                failures++;
+                continue;
+            }
+            for (size_t w = 0; w < sizeof want / sizeof want[0]; w++) {
+                if (strcmp(name, want[w].name)) continue;
+                found++;
+                checks++;
+                if (row[c] != want[w].value) {
+                    printf("FAIL: column %s = %.17g, expected %.17g\n", name, row[c],
+                           want[w].value);
+                    failures++;
+                }
+            }
+        }
+        checks++;
+        if (found != sizeof want / sizeof want[0]) printf("FAIL: %zu columns found\n", found), failures++;
+        checks++;
+        if (vst_signal_name(n_signals) != NULL || vst_signal_unit(n_signals) != NULL ||
+            vst_signal_description(n_signals) != NULL)
+            printf("FAIL: a signal past the count\n"), failures++;
+    }
     /* a huge torque diverges: an error code, the last good state kept */
     cmd.tau_theta = 1e300;
     EXPECT(vst_plant_apply_command(plant, &cmd, 1e300), VST_OK);
@@ -252,6 +293,7 @@ int main(void) {
     checks++;
     if (strcmp(vst_status_name(12345), "unknown") != 0) printf("FAIL: status name\n"), failures++;
 
+    free(row);
     printf("%d checks, %d failures\n", checks, failures);
     return failures ? 1 : 0;
 }

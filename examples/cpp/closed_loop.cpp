@@ -42,6 +42,7 @@ int main(int argc, char **argv) {
         const auto names = varistiff::signal_names();
         for (size_t c = 0; c < names.size(); c++) std::printf("%s%s", c ? "," : "", names[c]);
         std::printf("\n");
+        std::vector<double> row;  // sized once by the first log_row, then reused
         for (uint32_t k = 0; k <= n_periods; k++) {
             const double t = static_cast<double>(k) * control_dt;
             const auto r = varistiff::sample(ref, t);
@@ -51,7 +52,7 @@ int main(int argc, char **argv) {
                 return 2;
             }
             plant.apply(cmd);
-            const auto row = plant.log_row(t, cmd, r.q);
+            plant.log_row(t, cmd, r.q, row);
             for (size_t c = 0; c < row.size(); c++) std::printf("%s%.17g", c ? "," : "", row[c]);
             std::printf("\n");
             if (k == n_periods) break;

@@ -9,7 +9,9 @@ use crate::joint::VstJoint;
 use crate::types::{VstCommand, VstMeasurement, VstState};
 use core::ffi::c_char;
 use varistiff_core::dynamics::{Gravity, Inputs, ModelKind, Plant, PlantParams, State};
-use varistiff_core::sim::{rk4_held_step, DivergenceBounds, SimConfig, N_SIGNALS};
+use varistiff_core::signals::{joint_row, JointSample, N_SIGNALS, SIGNALS};
+use varistiff_core::sim::{rk4_held_step, DivergenceBounds, SimConfig};
+use varistiff_core::Command;
 use varistiff_core::VsaError;
 
 /// Values of [`VstPlantConfig::model`].
@@ -21,10 +23,6 @@ pub enum VstModelKind {
     /// Full model (4) (the core's default, as `varistiff simulate`'s).
     VST_MODEL_FULL = 1,
 }
-
-/// Number of logged signals of `vst_plant_log_row` (the columns of `trajectory.csv`).
-pub const VST_N_SIGNALS: usize = 26;
-const _: () = assert!(VST_N_SIGNALS == N_SIGNALS);
 
 /// Plant configuration (no dissipation, ideal adjuster, default end stop: the CLI's
 /// `varistiff simulate` plant).
@@ -347,10 +345,11 @@ fn check_bounds(s: &State, b: &DivergenceBounds) -> Result<(), Fail> {
 
 /// Writes the row the simulator logs at the control instant `t` (s, the first column;
 /// the simulator uses k * control period) into `row` (`len` must be
-/// `VST_N_SIGNALS`), in the column order of `trajectory.csv` (`vst_signal_name`): the
-/// state, spring torque and stiffness, the motor torque and adjuster torque under the held
-/// inputs, tau_ext, `q_d`, the command's theta_d, sigma_d, tau_d and gains, the energies.
-/// Call it after `vst_plant_apply_command` with the same command, as the simulator does.
+/// `vst_signal_count()`), in the column order of `trajectory.csv` (`vst_signal_name`,
+/// `vst_signal_unit`): the core's row function of its signal table, from the state, the
+/// derivative under the held inputs, tau_ext, `q_d`, the command (theta_d, sigma_d, tau_d,
+/// gains) and the energy integrals. Call it after `vst_plant_apply_command` with the same
+/// command, as the simulator does.
 #[no_mangle]
 pub unsafe extern "C" fn vst_plant_log_row(
     plant: *const VstPlant,
@@ -369,87 +368,58 @@ pub unsafe extern "C" fn vst_plant_log_row(
         if len != N_SIGNALS {
             return Err(fail!(
                 VstStatus::VST_ERR_WRONG_SIZE,
-                "row length {len}, expected {N_SIGNALS}"
+                "row length {len}, expected vst_signal_count() = {N_SIGNALS}"
             ));
         }
-        let st = &p.state;
-        let d = p.plant.derivative(st, &p.inputs).map_err(diverged)?;
-        let sp = p.plant.spring(st);
-        let en = p.plant.energy(st);
-        let g = cmd.gains;
-        let values: [f64; N_SIGNALS] = [
+        let d = p.plant.derivative(&p.state, &p.inputs).map_err(diverged)?;
+        let values = joint_row(&JointSample {
             t,
-            st.theta,
-            st.q,
-            st.sigma,
-            st.phi(),
-            st.dtheta,
-            st.dq,
-            st.dsigma,
-            p.plant.potential_gradient(st)[0],
-            sp.element.k_phi,
-            d.tau_m,
-            d.tau_sigma,
-            p.inputs.tau_ext,
+            plant: &p.plant,
+            state: &p.state,
+            derivative: &d,
+            command: &Command::from(cmd),
             q_d,
-            cmd.theta_d,
-            cmd.sigma_d,
-            cmd.tau_d,
-            en.kinetic,
-            en.potential,
-            p.e_diss,
-            p.w_in,
-            g.kp,
-            g.kd,
-            g.kt,
-            g.ks,
-            if cmd.bounds_active != 0 { 1.0 } else { 0.0 },
-        ];
+            tau_ext: p.inputs.tau_ext,
+            e_diss: p.e_diss,
+            w_in: p.w_in,
+        });
         core::ptr::copy_nonoverlapping(values.as_ptr(), row, N_SIGNALS);
         Ok(())
     })
 }
 
-const NAMES: [&core::ffi::CStr; N_SIGNALS] = [
-    c"t",
-    c"theta",
-    c"q",
-    c"sigma",
-    c"phi",
-    c"dtheta",
-    c"dq",
-    c"dsigma",
-    c"tau",
-    c"k_phi",
-    c"tau_m",
-    c"tau_sigma",
-    c"tau_ext",
-    c"q_d",
-    c"theta_d",
-    c"sigma_d",
-    c"tau_d",
-    c"E_kin",
-    c"E_pot",
-    c"E_diss",
-    c"W_in",
-    c"kp",
-    c"kd",
-    c"kt",
-    c"ks",
-    c"bounds_active",
-];
-
-/// Number of logged signals (`VST_N_SIGNALS`).
+/// Number of logged signals: the length of `vst_plant_log_row`'s row, the columns of
+/// `trajectory.csv` (the core's signal table, `crates/varistiff-core/src/signals.rs`).
 #[no_mangle]
 pub extern "C" fn vst_signal_count() -> usize {
     N_SIGNALS
 }
 
 /// Static NUL-terminated name of signal `i` (the `trajectory.csv` column), NULL when
-/// `i >= VST_N_SIGNALS`.
+/// `i >= vst_signal_count()`.
 #[no_mangle]
 pub extern "C" fn vst_signal_name(i: usize) -> *const c_char {
-    NAMES.get(i).map_or(core::ptr::null(), |n| n.as_ptr())
+    SIGNALS
+        .get(i)
+        .map_or(core::ptr::null(), |s| s.c_name.as_ptr())
+}
+
+/// Static NUL-terminated unit of signal `i` (SI; "-" for a ratio or a flag; sigma's is
+/// "m or rad", the element's), NULL when `i >= vst_signal_count()`.
+#[no_mangle]
+pub extern "C" fn vst_signal_unit(i: usize) -> *const c_char {
+    SIGNALS
+        .get(i)
+        .map_or(core::ptr::null(), |s| s.c_unit.as_ptr())
+}
+
+/// Static NUL-terminated one-line description of signal `i`, NULL when
+/// `i >= vst_signal_count()`.
+#[no_mangle]
+pub extern "C" fn vst_signal_description(i: usize) -> *const c_char {
+    SIGNALS
+        .get(i)
+        .map_or(core::ptr::null(), |s| s.c_description.as_ptr())
 }
 
 /// The simulator's timing for a run of `duration` (s, >= 0) at `control_dt` and
@@ -488,14 +458,4 @@ pub unsafe extern "C" fn vst_sim_timing(
         *deref_mut(n_periods, "n_periods")? = periods;
         Ok(())
     })
-}
-
-#[cfg(test)]
-mod tests {
-    #[test]
-    fn signal_names_match_the_core() {
-        for (i, n) in varistiff_core::sim::SIGNAL_NAMES.iter().enumerate() {
-            assert_eq!(super::NAMES[i].to_str().unwrap(), *n);
-        }
-    }
 }

@@ -73,7 +73,7 @@ fn steps_do_not_allocate() {
             duration: 1.0,
             ..VstReference::default()
         };
-        let mut row = [0.0; VST_N_SIGNALS];
+        let mut row = vec![0.0; vst_signal_count()];
         // one warm-up call per function outside the counted region (thread-local setup)
         let mut r = VstReferenceSample::default();
         let mut m = VstMeasurement::default();

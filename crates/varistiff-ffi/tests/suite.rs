@@ -17,6 +17,7 @@ mod no_alloc;
 mod observer;
 mod robot;
 mod robot_dynamics;
+mod signals;
 mod transmission;
 
 #[test]

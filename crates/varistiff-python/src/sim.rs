@@ -1,7 +1,9 @@
 //! Python wrappers of the simulator: one run, or a batch in parallel on all cores.
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
+use pyo3::types::PyTuple;
 use varistiff_core::delay::Delayed;
+use varistiff_core::signals::{ROBOT_JOINT_SIGNALS, ROBOT_TOTAL_SIGNALS, SIGNALS};
 use varistiff_core::sim::{BatchCase, SIGNAL_NAMES};
 use varistiff_core::spec::{AnyController, Prepared, SimSpec};
 
@@ -119,9 +121,19 @@ pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(check_tolerance, m)?)?;
     m.add_function(wrap_pyfunction!(simulate, m)?)?;
     m.add_function(wrap_pyfunction!(simulate_batch, m)?)?;
+    // the core's signal table (varistiff_core::signals): names, and (name, unit,
+    // description) per signal; a robot's per-joint and whole-robot lists
+    let py = m.py();
+    m.add("SIGNAL_NAMES", PyTuple::new(py, SIGNAL_NAMES)?)?;
+    let info = SIGNALS.iter().map(|s| (s.name, s.unit, s.description));
+    m.add("SIGNALS", PyTuple::new(py, info)?)?;
     m.add(
-        "SIGNAL_NAMES",
-        pyo3::types::PyTuple::new(m.py(), SIGNAL_NAMES)?,
+        "ROBOT_JOINT_SIGNALS",
+        PyTuple::new(py, ROBOT_JOINT_SIGNALS)?,
+    )?;
+    m.add(
+        "ROBOT_TOTAL_SIGNALS",
+        PyTuple::new(py, ROBOT_TOTAL_SIGNALS)?,
     )?;
     spec::register(m)?;
     m.add_class::<RunControl>()?;

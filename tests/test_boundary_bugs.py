@@ -14,7 +14,7 @@ import pytest
 import varistiff as vs
 from varistiff import _core
 from varistiff.cli import build_parser
-from varistiff.results.joint import COLUMNS
+from varistiff.results.joint import COLUMNS, UNITS
 
 ROOT = Path(__file__).resolve().parents[1]
 PACKAGE = ROOT / "python" / "varistiff"
@@ -55,11 +55,13 @@ def test_smooth_pulse_is_the_documented_raised_cosine():
 
 
 def test_the_signal_names_are_the_cores():
-    src = (ROOT / "crates/varistiff-core/src/sim/result.rs").read_text()
-    block = re.search(r"SIGNAL_NAMES: \[&str; N_SIGNALS\] = \[(.*?)\];", src, re.S).group(1)
-    rust = tuple(re.findall(r'"([^"]+)"', block))
-    assert len(rust) == int(re.search(r"N_SIGNALS: usize = (\d+);", src).group(1))
+    # the table's lines: `Variant "name" ["unit"] "description"` in signals.rs
+    src = (ROOT / "crates/varistiff-core/src/signals.rs").read_text()
+    block = src[src.index("signal_table! {") :]
+    rust = tuple(re.findall(r'^    [A-Z]\w* "([^"]+)" \["', block, re.M))
     assert COLUMNS == rust == tuple(_core.SIGNAL_NAMES)
+    assert tuple(n for n, _, _ in _core.SIGNALS) == COLUMNS
+    assert set(UNITS) == set(COLUMNS) and UNITS["k_phi"] == "N m/rad"
     r = vs.simulate("vs_joint", duration=0.01)
     assert tuple(r) == COLUMNS and len(r) == len(rust)
     for name in ("sigma_d", "tau_d", "W_in"):  # the three Python used to drop

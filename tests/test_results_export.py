@@ -266,3 +266,17 @@ def test_bench_results_section_reports_the_measures_and_ratios():
     assert ratio == 2.0 / (res["cli_end_to_end_s"] / 60.0)
     rows = bench_results.targets(res)
     assert all(v[0] is not None for v in rows.values())
+
+
+def test_arrow_and_parquet_carry_the_cores_units(result, robot_result, tmp_path):
+    pytest.importorskip("pyarrow.parquet")
+    import pyarrow.parquet as pq
+    from varistiff import _core
+
+    units = {name: unit for name, unit, _ in _core.SIGNALS}
+    for res in (result, robot_result):
+        path = res.to_parquet(tmp_path / f"{len(res.names)}.parquet")
+        for table in (res.to_arrow(), pq.read_table(path)):
+            for field in table.schema:
+                base = field.name if field.name in units else field.name.rsplit("_", 1)[0]
+                assert field.metadata == {b"unit": units[base].encode()}, field.name

@@ -1,5 +1,5 @@
 """Benchmark of getting results out (issue 13, fast results): ``to_pandas`` and the other
-exports of a 60 s ``qa_joint`` run (60,001 samples x 26 signals), and the CLI end to end,
+exports of a 60 s ``qa_joint`` run (60,001 samples x every signal), and the CLI end to end,
 ``varistiff simulate --joint qa_joint --duration 60 --no-plot`` in a fresh interpreter with
 the CSV written, against the SciPy closed loop of ``benchmarks/`` per simulated second.
 
@@ -23,6 +23,7 @@ from typing import Any
 import numpy as np
 
 import varistiff as vs
+from varistiff.results.joint import COLUMNS
 
 #: The CLI run of the end-to-end target (``--out`` is added).
 CLI_ARGS = ("simulate", "--joint", "qa_joint", "--duration", "60", "--no-plot", "--quiet")
@@ -100,7 +101,7 @@ def targets(res: dict) -> dict:
     """The target rows of ``varistiff bench`` for these measures."""
     key = f"{BASELINES[0]} / CLI end to end"
     return {
-        "to_pandas, 60,001 samples x 26 signals": (
+        f"to_pandas, 60,001 samples x {len(COLUMNS)} signals": (
             res.get("to_pandas_s"),
             TARGETS["to_pandas_s"],
             "<=",

@@ -1,8 +1,8 @@
 """Simulation results: named signals over time, like python-control's TimeResponseData.
 
-The signals and their order are the core's (``SIGNAL_NAMES`` in
-``crates/varistiff-core/src/sim/result.rs``, read here as ``_core.SIGNAL_NAMES``); this
-order is the CSV header, see docs/results.md for units and meanings.
+The signals, their order, units and meanings are the core's table
+(``crates/varistiff-core/src/signals.rs``, read here as ``_core.SIGNALS``); this order is
+the CSV header. docs/results.md lists them.
 """
 
 from __future__ import annotations
@@ -15,10 +15,13 @@ import numpy as np
 
 from varistiff import _core
 from varistiff.results.plots import plot_result
+from varistiff.results.signal_buffer import UNITS as UNITS
 from varistiff.results.signal_result import SignalResult
 
 #: Signal names in storage order, owned by the core.
-COLUMNS: tuple[str, ...] = tuple(_core.SIGNAL_NAMES)
+COLUMNS: tuple[str, ...] = tuple(name for name, _, _ in _core.SIGNALS)
+#: Each signal's one-line description, from the core's table (units: ``UNITS``).
+DESCRIPTIONS: dict[str, str] = {name: what for name, _, what in _core.SIGNALS}
 
 
 class SimulationResult(SignalResult):

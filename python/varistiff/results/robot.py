@@ -1,12 +1,13 @@
 """The result of a robot simulation: named per-joint signals, like the single joint's
 :class:`varistiff.results.joint.SimulationResult`.
 
-Signals (SI units), joint i counted from 1 (the CSV columns, in this order):
-``t``; per joint ``theta_i q_i sigma_i phi_i dtheta_i dq_i tau_i k_phi_i tau_m_i q_d_i``
-(motor and link angle, adjuster, deflection, velocities, spring torque, stiffness, applied
-motor torque, link reference); then ``E_kin E_pot E_diss`` (J; E_pot is the springs plus
-gravity, zero gravity potential at q = 0). ``W_in`` (input work, J) is in the result and
-its DataFrame but not in the CSV.
+Signals (SI units), joint i counted from 1 (the CSV columns, in this order): ``t``; per
+joint ``<s>_i`` for each ``s`` of :data:`JOINT_SIGNALS` (motor and link angle, adjuster,
+deflection, velocities, spring torque, stiffness, applied motor torque, link reference);
+then :data:`CSV_TOTALS` (J; E_pot is the springs plus gravity, zero gravity potential at
+q = 0). Both lists are the core's (``ROBOT_JOINT``, ``ROBOT_TOTAL`` in
+``crates/varistiff-core/src/signals.rs``), units and meanings those of the single joint's
+table. ``W_in`` (input work, J) is in the result and its DataFrame but not in the CSV.
 """
 
 from __future__ import annotations
@@ -17,11 +18,16 @@ from typing import Any
 
 import numpy as np
 
+from varistiff import _core
 from varistiff.results.robot_plots import plot_robot_result
 from varistiff.results.signal_result import SignalResult
 
-JOINT_SIGNALS = ("theta", "q", "sigma", "phi", "dtheta", "dq", "tau", "k_phi", "tau_m", "q_d")
-CSV_TOTALS = ("E_kin", "E_pot", "E_diss")
+#: The per-joint signals, in the core's order (each ``<s>_<i>`` for joint i from 1).
+JOINT_SIGNALS: tuple[str, ...] = tuple(_core.ROBOT_JOINT_SIGNALS)
+#: The whole-robot signals after the per-joint ones (the core's order).
+TOTAL_SIGNALS: tuple[str, ...] = tuple(_core.ROBOT_TOTAL_SIGNALS)
+#: The totals in the CSV: all but the input work.
+CSV_TOTALS: tuple[str, ...] = tuple(s for s in TOTAL_SIGNALS if s != "W_in")
 
 
 def csv_columns(n: int) -> list[str]:
@@ -33,8 +39,12 @@ def csv_columns(n: int) -> list[str]:
 
 
 def signal_names(n: int) -> list[str]:
-    """Every signal of an n-joint run in the core's order (``csv_columns`` and ``W_in``)."""
-    return csv_columns(n) + ["W_in"]
+    """Every signal of an n-joint run in the core's order (the core's
+    ``robot::signal_names``)."""
+    cols = ["t"]
+    for i in range(1, n + 1):
+        cols += [f"{s}_{i}" for s in JOINT_SIGNALS]
+    return cols + list(TOTAL_SIGNALS)
 
 
 def observer_columns(n: int, observer: Any = None) -> list[str]:

@@ -24,6 +24,32 @@ import numpy as np
 from varistiff import _core
 from varistiff.errors import MissingDependencyError
 
+#: The unit of every signal of the core's table (``_core.SIGNALS``:
+#: ``crates/varistiff-core/src/signals.rs``), by name.
+UNITS: dict[str, str] = {name: unit for name, unit, _ in _core.SIGNALS}
+_PER_JOINT = frozenset(_core.ROBOT_JOINT_SIGNALS)
+
+
+def unit_of(name: str) -> str | None:
+    """The unit of signal ``name`` from the core's table: a single joint's column, or a
+    robot's per-joint ``<signal>_<i>`` (joint i from 1) or total; None for a column the
+    table does not hold (e.g. an observer's)."""
+    if name in UNITS:
+        return UNITS[name]
+    base, _, index = name.rpartition("_")
+    return UNITS[base] if base in _PER_JOINT and index.isdigit() else None
+
+
+def arrow_schema(names: Sequence[str]) -> Any:
+    """The pyarrow schema of a signal table: one ``double`` field per name, with the
+    core's unit as the field's ``unit`` metadata where it has one (kept in Parquet)."""
+    pa = _need("pyarrow", "arrow")
+    fields = []
+    for c in names:
+        unit = unit_of(c)
+        fields.append(pa.field(c, pa.float64(), metadata=None if unit is None else {"unit": unit}))
+    return pa.schema(fields)
+
 
 def from_core(
     signals: Mapping[str, Any], names: Sequence[str]
@@ -92,11 +118,12 @@ def to_pandas(buffer: np.ndarray, names: Sequence[str]) -> Any:
 
 
 def arrow_table(buffer: np.ndarray, names: Sequence[str], copy: bool = True) -> Any:
-    """A pyarrow Table of the rows of ``buffer``; ``copy=False`` shares the buffer's memory
-    (for a table that is written out at once)."""
+    """A pyarrow Table of the rows of ``buffer`` (schema :func:`arrow_schema`: the units
+    as field metadata); ``copy=False`` shares the buffer's memory (for a table that is
+    written out at once)."""
     pa = _need("pyarrow", "arrow")
     data = buffer.copy() if copy else buffer
-    return pa.Table.from_arrays([pa.array(row) for row in data], names=list(names))
+    return pa.Table.from_arrays([pa.array(row) for row in data], schema=arrow_schema(names))
 
 
 def to_polars(buffer: np.ndarray, names: Sequence[str]) -> Any:

@@ -326,7 +326,7 @@ def simulate(
 
     Long runs (docs/reliability.md): ``log_every`` (integer >= 1) logs every k-th control
     step, or ``log_rate`` (Hz, dividing the control rate) sets k = control_rate / log_rate.
-    Before the run, the log's memory (samples x 26 signals x 8 bytes) is checked against
+    Before the run, the log's memory (samples x ``len(COLUMNS)`` x 8 bytes) is checked against
     ``memory_limit`` (bytes or "2G"; default ``VARISTIFF_MEMORY_LIMIT``, else half the
     available memory): beyond it a :class:`ResourceError`. ``stream``: a file path (``.csv``,
     or ``.parquet`` with pyarrow) or a callable receiving the log in segments (dicts of

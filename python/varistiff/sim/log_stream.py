@@ -18,7 +18,7 @@ import numpy as np
 from varistiff.errors import ParameterError
 from varistiff.results.joint import COLUMNS
 from varistiff.results.robot import csv_columns, signal_names
-from varistiff.results.signal_buffer import arrow_table, from_core, write_csv
+from varistiff.results.signal_buffer import arrow_schema, arrow_table, from_core, write_csv
 
 FORMATS = ("csv", "parquet")
 
@@ -85,8 +85,7 @@ class ParquetLog:
         self._columns = list(columns)
         self._names = list(columns if names is None else names)
         self._rows = [self._names.index(c) for c in columns]
-        schema = pa.schema([(c, pa.float64()) for c in self._columns])
-        self._w = pq.ParquetWriter(str(self.path), schema)
+        self._w = pq.ParquetWriter(str(self.path), arrow_schema(self._columns))
         self.samples = 0
 
     def write(self, segment: Mapping[str, np.ndarray]) -> None:

@@ -93,7 +93,8 @@ def test_huge_duration_under_ulimit_is_a_typed_error_and_the_interpreter_survive
     )
     assert out.returncode == 0, out.stderr
     lines = out.stdout.split("\n")
-    assert lines[0] == "ResourceError memory 41600000208.0", out.stdout
+    samples = 200_000_001  # 2e5 s at 1 kHz, both ends
+    assert lines[0] == f"ResourceError memory {float(samples * ROW_BYTES)}", out.stdout
     assert lines[1].startswith("ResourceError memory"), out.stdout
     assert lines[2] == "ResourceError memory", out.stdout
     assert lines[3] == "True"

@@ -39,7 +39,7 @@ typedef struct VstObserver VstObserver;
 /**
  * ABI minor version (additions).
  */
-#define VST_ABI_VERSION_MINOR 2
+#define VST_ABI_VERSION_MINOR 3
 
 /**
  * ABI patch version.
@@ -934,7 +934,7 @@ extern "C" {
 uint32_t vst_abi_version(void);
 
 /**
- * The library's version string, e.g. "0.2.0" (static, NUL-terminated).
+ * The library's version string, e.g. "0.3.0" (static, NUL-terminated).
  */
 const char *vst_version_string(void);
 

@@ -26,7 +26,7 @@ pub use error::{vst_last_error_message, vst_status_name, VstStatus};
 /// is the major ABI version (Cargo's compatibility rule).
 pub const VST_ABI_VERSION_MAJOR: u32 = 0;
 /// ABI minor version (additions).
-pub const VST_ABI_VERSION_MINOR: u32 = 2;
+pub const VST_ABI_VERSION_MINOR: u32 = 3;
 /// ABI patch version.
 pub const VST_ABI_VERSION_PATCH: u32 = 0;
 
@@ -53,7 +53,7 @@ pub extern "C" fn vst_abi_version() -> u32 {
     VST_ABI_VERSION_MAJOR * 10000 + VST_ABI_VERSION_MINOR * 100 + VST_ABI_VERSION_PATCH
 }
 
-/// The library's version string, e.g. "0.2.0" (static, NUL-terminated).
+/// The library's version string, e.g. "0.3.0" (static, NUL-terminated).
 #[no_mangle]
 pub extern "C" fn vst_version_string() -> *const core::ffi::c_char {
     concat!(env!("CARGO_PKG_VERSION"), "\0").as_ptr().cast()

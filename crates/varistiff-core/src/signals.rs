@@ -1,18 +1,20 @@
 //! The logged signals: one table of name, unit, meaning and value per column.
 //!
-//! **To add a signal, add one line to [`signal_table!`]'s invocation below** (and, for a
-//! robot, to `robot_joint_row`'s or `robot_total_row`'s list). Everything else reads
-//! this table: the [`Signal`] enum, [`SIGNAL_NAMES`], [`N_SIGNALS`], [`SIGNALS`] (units and
-//! descriptions), the simulator's logged row ([`joint_row`], `sim::simulate`), the C ABI
-//! (`vst_signal_count`, `vst_signal_name`, `vst_signal_unit`, `vst_signal_description`,
-//! `vst_plant_log_row`), the Python glue (`_core.SIGNALS`, `_core.SIGNAL_NAMES`, the
-//! signal buffer, CSV and Parquet), Python's `COLUMNS`, and the column table of
-//! `docs/results.md` (written by the test `signals::tests::the_results_doc_lists_the_table`:
-//! `VARISTIFF_BLESS=1 cargo test -p varistiff-core --lib signals::` rewrites it).
+//! **To add a signal, add one line to the `signal_table!` invocation below** (a robot's:
+//! a line in the `ROBOT_JOINT` or `ROBOT_TOTAL` list of `robot_table!`). Everything else
+//! reads this table: the [`Signal`] enum, [`SIGNAL_NAMES`], [`N_SIGNALS`], [`SIGNALS`]
+//! (units and descriptions), the simulator's logged row ([`joint_row`], `sim::simulate`),
+//! the C ABI (`vst_signal_count`, `vst_signal_name`, `vst_signal_unit`,
+//! `vst_signal_description`, `vst_plant_log_row`), the Python glue (`_core.SIGNALS`,
+//! `_core.SIGNAL_NAMES`, the signal buffer, CSV and Parquet), Python's `COLUMNS` and
+//! `UNITS`, and the column table of `docs/results.md`, which the test
+//! `signals_tests::the_results_doc_lists_the_table` checks and
+//! `VARISTIFF_BLESS=1 cargo test -p varistiff-core --lib signals_tests::` rewrites.
 //!
-//! A value is an expression of the [`JointSample`] `p` (the simulator's values at a logged
-//! control instant). A signal that needs a quantity not in the sample adds a field there
-//! and sets it in its two producers, `sim::runner` and the C ABI's `vst_plant_log_row`.
+//! A value is an expression of `p`: the fields of the [`JointSample`] (the simulator's
+//! values at a logged control instant) plus `p.spring` (`plant.spring(state)`) and
+//! `p.energy`. A signal that needs a quantity not in the sample adds a field there and
+//! sets it in its two producers, `sim::runner` and the C ABI's `vst_plant_log_row`.
 
 use core::ffi::CStr;
 

@@ -280,12 +280,22 @@ pub const ROBOT_TOTAL_SIGNALS: [&str; ROBOT_TOTAL.len()] = names(ROBOT_TOTAL);
 
 /// The column table of `docs/results.md` (one row per signal: name, unit, meaning).
 pub fn markdown_table() -> String {
+    rows(SIGNALS.iter().map(|i| (i.name.to_string(), i)))
+}
+
+/// The robot's column table of `docs/results.md`: the per-joint signals as `name_i`, then
+/// the totals.
+pub fn robot_markdown_table() -> String {
+    let per_joint = ROBOT_JOINT
+        .iter()
+        .map(|s| (format!("{}_i", s.name()), s.info()));
+    rows(per_joint.chain(ROBOT_TOTAL.iter().map(|s| (s.name().to_string(), s.info()))))
+}
+
+fn rows<'a>(rows: impl Iterator<Item = (String, &'a SignalInfo)>) -> String {
     let mut s = String::from("| column | unit | meaning |\n|---|---|---|\n");
-    for i in SIGNALS {
-        s.push_str(&format!(
-            "| `{}` | {} | {} |\n",
-            i.name, i.unit, i.description
-        ));
+    for (name, i) in rows {
+        s.push_str(&format!("| `{name}` | {} | {} |\n", i.unit, i.description));
     }
     s
 }

@@ -32,25 +32,36 @@ fn the_table_is_consistent() {
     assert_eq!(ROBOT_TOTAL_SIGNALS, ["E_kin", "E_pot", "E_diss", "W_in"]);
 }
 
-/// The text between the markers of `docs/results.md` is [`markdown_table`];
-/// `VARISTIFF_BLESS=1` rewrites it.
+/// The text between each pair of markers of `docs/results.md` is its table
+/// ([`markdown_table`], [`robot_markdown_table`]); `VARISTIFF_BLESS=1` rewrites it.
 #[test]
 fn the_results_doc_lists_the_table() {
-    const BEGIN: &str =
-        "<!-- signals: begin (generated from crates/varistiff-core/src/signals.rs) -->\n";
-    const END: &str = "<!-- signals: end -->\n";
     let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../docs/results.md");
-    let doc = std::fs::read_to_string(&path).expect("docs/results.md");
-    let a = doc.find(BEGIN).expect("the begin marker") + BEGIN.len();
-    let b = doc[a..].find(END).expect("the end marker") + a;
-    let table = markdown_table();
-    if std::env::var_os("VARISTIFF_BLESS").is_some() && doc[a..b] != table {
-        std::fs::write(&path, format!("{}{table}{}", &doc[..a], &doc[b..])).expect("write");
+    let mut doc = std::fs::read_to_string(&path).expect("docs/results.md");
+    let mut stale = Vec::new();
+    let tables = [
+        ("signals", markdown_table()),
+        ("robot signals", robot_markdown_table()),
+    ];
+    for (what, table) in tables {
+        let begin = format!(
+            "<!-- {what}: begin (generated from crates/varistiff-core/src/signals.rs) -->\n"
+        );
+        let end = format!("<!-- {what}: end -->\n");
+        let a = doc.find(&begin).expect("a begin marker") + begin.len();
+        let b = doc[a..].find(&end).expect("an end marker") + a;
+        if doc[a..b] != table {
+            stale.push(what);
+            doc.replace_range(a..b, &table);
+        }
+    }
+    if std::env::var_os("VARISTIFF_BLESS").is_some() && !stale.is_empty() {
+        std::fs::write(&path, doc).expect("write docs/results.md");
         return;
     }
     assert!(
-        doc[a..b] == table,
-        "docs/results.md's signal table differs from the core's: rewrite it with \
+        stale.is_empty(),
+        "docs/results.md's {stale:?} table differs from the core's: rewrite it with \
          VARISTIFF_BLESS=1 cargo test -p varistiff-core --lib signals_tests::"
     );
 }

@@ -257,6 +257,24 @@ def _best_of(fn, repeat: int, clock=time.perf_counter) -> float:
     return best
 
 
+def _against(report: dict[str, Any], name: str, loop, case: Case, duration: float,
+             q_ours: np.ndarray, timer) -> None:
+    """Adds the baseline ``loop``'s agreement with our q (rad, max over the run), its cost
+    per simulated second and its ratio to ours to ``report`` under ``name``; or, when its
+    package is missing, ``report[name]`` saying so."""
+    try:
+        q = loop(case, duration)
+        report[f"{name}_agreement_q"] = float(np.max(np.abs(q - q_ours)))
+        report[f"{name}_loop_s_per_sim_s"] = (
+            _best_of(lambda: loop(case, duration), 1, timer) / duration
+        )
+        report[f"ratio_{name}_over_ours"] = (
+            report[f"{name}_loop_s_per_sim_s"] / report["ours_s_per_sim_s"]
+        )
+    except ImportError as exc:
+        report[name] = f"not installed: {exc}"
+
+
 def run(quick: bool = False, clock: str = "cpu") -> dict[str, Any]:
     """Times one simulated second (``quick``: 0.2 s) on every side; JSON-able result.
     ``clock``: ``"cpu"`` (process CPU time, robust when other jobs share the cores) or
@@ -276,29 +294,10 @@ def run(quick: bool = False, clock: str = "cpu") -> dict[str, Any]:
         "ours_s_per_sim_s": _best_of(lambda: case.ours(duration), 3 if quick else 5, timer)
         / duration,
     }
-    try:
-        q_pin = pinocchio_loop(case, duration)
-        report["pinocchio_agreement_q"] = float(np.max(np.abs(q_pin - q_ours)))
+    for name, loop in (("pinocchio", pinocchio_loop), ("mujoco", mujoco_loop)):
+        _against(report, name, loop, case, duration, q_ours, timer)
+    if "pinocchio_agreement_q" in report:
         report["ok"] = report["pinocchio_agreement_q"] < 1e-8
-        report["pinocchio_loop_s_per_sim_s"] = (
-            _best_of(lambda: pinocchio_loop(case, duration), 1, timer) / duration
-        )
-        report["ratio_pinocchio_over_ours"] = (
-            report["pinocchio_loop_s_per_sim_s"] / report["ours_s_per_sim_s"]
-        )
-    except ImportError as exc:
-        report["pinocchio"] = f"not installed: {exc}"
-    try:
-        q_mj = mujoco_loop(case, duration)
-        report["mujoco_agreement_q"] = float(np.max(np.abs(q_mj - q_ours)))
-        report["mujoco_loop_s_per_sim_s"] = (
-            _best_of(lambda: mujoco_loop(case, duration), 1, timer) / duration
-        )
-        report["ratio_mujoco_over_ours"] = (
-            report["mujoco_loop_s_per_sim_s"] / report["ours_s_per_sim_s"]
-        )
-    except ImportError as exc:
-        report["mujoco"] = f"not installed: {exc}"
     report["scheduled"] = {}
     sched = Case(**SCHEDULED_CASE)
     report["scheduled_case"] = SCHEDULED_CASE

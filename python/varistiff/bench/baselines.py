@@ -451,20 +451,34 @@ def fmt_time(s: float | None) -> str:
     return f"{s * 1e9:.3g} ns"
 
 
+def machine_text(m: dict[str, Any]) -> str:
+    """The start of a report's machine line: the CPU and its logical and usable cores."""
+    return (f"[bold]machine[/]: {m['cpu']}, {m['cores_logical']} logical cores "
+            f"({m['cores_usable']} usable)")
+
+
+def report_console(console, machine_line: str):
+    """``console`` (default: a new stdout console, at least 120 columns) with a report's
+    ``machine_line`` printed."""
+    from rich.console import Console
+
+    con = console or Console(width=max(Console().width, 120))
+    con.print(machine_line)
+    return con
+
+
 def print_report(res: dict, console=None) -> None:
     """Prints the result of :func:`run` as rich tables (checks, timings, ratios, targets)
     on ``console`` (default: a new stdout console)."""
-    from rich.console import Console
     from rich.markup import escape
     from rich.table import Table
 
-    con = console or Console(width=max(Console().width, 120))
     m = res["machine"]
-    con.print(
-        f"[bold]machine[/]: {m['cpu']}, {m['cores_logical']} logical cores "
-        f"({m['cores_usable']} usable), load average {m.get('loadavg_1min', 0):.2f}; "
+    con = report_console(
+        console,
+        f"{machine_text(m)}, load average {m.get('loadavg_1min', 0):.2f}; "
         f"Python {m['python']}, numpy {m['numpy']}, scipy {m['scipy']}, control "
-        f"{m['control']}, mujoco {m['mujoco']}, varistiff {m['varistiff']}"
+        f"{m['control']}, mujoco {m['mujoco']}, varistiff {m['varistiff']}",
     )
     import_compare().print_agreement(con, res)
 

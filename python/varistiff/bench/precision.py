@@ -444,17 +444,15 @@ def _e(x: float | None) -> str:
 
 def print_report(res: dict, console=None) -> None:
     """Prints the result of :func:`run` as rich tables."""
-    from rich.console import Console
     from rich.markup import escape
     from rich.table import Table
 
-    con = console or Console(width=max(Console().width, 120))
     m = res["machine"]
-    con.print(
-        f"[bold]machine[/]: {m['cpu']}, {m['cores_logical']} logical cores "
-        f"({m['cores_usable']} usable), load average {m['loadavg_1min'] or 0:.2f} "
+    con = bench.report_console(
+        console,
+        f"{bench.machine_text(m)}, load average {m['loadavg_1min'] or 0:.2f} "
         f"(end {m['loadavg_1min_end'] or 0:.2f}); {res['settings']['clock']} clock; Python "
-        f"{m['python']}, scipy {m['scipy']}, mujoco {m['mujoco']}, varistiff {m['varistiff']}"
+        f"{m['python']}, scipy {m['scipy']}, mujoco {m['mujoco']}, varistiff {m['varistiff']}",
     )
     for name, c in res["cases"].items():
         t = Table(title=f"{name}: {escape(c['description'])}")

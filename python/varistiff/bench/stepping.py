@@ -55,6 +55,20 @@ def plant_step(n: int) -> float:
     return _per_call(lambda: p.step(cmd), n)
 
 
+def _env_stepper(gym, env_id: str, action_size: int, done_index: int):
+    """A call that steps the (unwrapped) environment ``env_id`` with zero actions, resetting
+    it when entry ``done_index`` of ``step``'s return says the episode ended."""
+    env = gym.make(env_id).unwrapped
+    env.reset(seed=0)
+    a = np.zeros(action_size)
+
+    def step():
+        if env.step(a)[done_index]:
+            env.reset()
+
+    return step
+
+
 def gym_steps(n: int, n_vec: int) -> dict[str, float | None]:
     """Joint-v0 ``env.step`` (s), MuJoCo ``InvertedPendulum-v5`` ``env.step`` (s), and
     the vector env of ``n_vec`` joints per step (s) and its speed-up in steps per
@@ -66,26 +80,11 @@ def gym_steps(n: int, n_vec: int) -> dict[str, float | None]:
     except ImportError:
         return {"joint_env_step_s": None, "mujoco_pendulum_step_s": None,
                 "vector_env_step_s": None, "vector_env_speedup": None}
-    env = gym.make("varistiff/Joint-v0").unwrapped
-    env.reset(seed=0)
-    a = np.zeros(2)
-
-    def joint_step():
-        if env.step(a)[3]:
-            env.reset()
-
+    joint_step = _env_stepper(gym, "varistiff/Joint-v0", 2, 3)  # ends when truncated
     t_joint = _per_call(joint_step, n)
     t_mujoco = None
-    try:
-        pend = gym.make("InvertedPendulum-v5").unwrapped
-        pend.reset(seed=0)
-        b = np.zeros(1)
-
-        def pend_step():
-            if pend.step(b)[2]:
-                pend.reset()
-
-        t_mujoco = _per_call(pend_step, n)
+    try:  # ends when terminated
+        t_mujoco = _per_call(_env_stepper(gym, "InvertedPendulum-v5", 1, 2), n)
     except Exception:  # MuJoCo's environments not installed  # noqa: BLE001
         t_mujoco = None
     venv = gym.make_vec("varistiff/Joint-v0", num_envs=n_vec,

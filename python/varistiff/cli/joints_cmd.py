@@ -9,21 +9,13 @@ import argparse
 from varistiff.model.joint_curve import curve
 from varistiff.model.joints import builtin_joints, joint
 
-from ._common import dumps, finite_float
+from ._common import bounded_int, dumps, finite_float
 
 #: Most deflections of ``joint curve`` (a curve, not a data set: 10^6 points are 24 MB).
 MAX_POINTS = 1_000_000
 
 
-def _points(text: str) -> int:
-    try:
-        n = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"--points = {text!r} is not an integer") from None
-    if not 2 <= n <= MAX_POINTS:
-        raise argparse.ArgumentTypeError(
-            f"--points = {n} is outside the valid range [2, {MAX_POINTS}]")
-    return n
+_points = bounded_int("--points", 2, MAX_POINTS)
 
 
 def add_parser(sub: argparse._SubParsersAction) -> None:

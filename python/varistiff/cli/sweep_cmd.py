@@ -11,20 +11,7 @@ import sys
 from varistiff.errors import ParameterError, VaristiffError
 from varistiff.sweep import SweepInterrupted, load_study, run_sweep
 
-
-def _count(name: str, hi: int):
-    def parse(text: str) -> int:
-        try:
-            value = int(text)
-        except ValueError:
-            raise argparse.ArgumentTypeError(f"{name} = {text!r} is not an integer") from None
-        if not 1 <= value <= hi:
-            raise argparse.ArgumentTypeError(
-                f"{name} = {value} is outside the valid range [1, {hi}]"
-            )
-        return value
-
-    return parse
+from ._common import bounded_int
 
 
 def add_parser(sub: argparse._SubParsersAction) -> None:
@@ -37,14 +24,14 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     )
     p.add_argument(
         "--workers",
-        type=_count("--workers", 1024),
+        type=bounded_int("--workers", 1, 1024),
         default=2,
         help="local worker processes (without --scheduler)",
     )
     p.add_argument("--resume", action="store_true", help="run only the cases missing in --out")
     p.add_argument(
         "--chunk-size",
-        type=_count("--chunk-size", 100_000),
+        type=bounded_int("--chunk-size", 1, 100_000),
         default=None,
         help="cases per task (default: sized so that a task takes about 0.25 s)",
     )

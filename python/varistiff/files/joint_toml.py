@@ -250,18 +250,7 @@ def from_dict(
     joint = _core_call(
         ctx,
         "inertias.",
-        lambda: cls(
-            element,
-            j_theta=iv["J_theta"],
-            j_q=iv["J_q"],
-            j_c=iv["J_c"],
-            j_r=iv["J_r"],
-            j_sigma=iv["J_sigma"],
-            gear_ratio=iv["gear_ratio"],
-            tau_theta_max=iv["tau_theta_max"],
-            name=name,
-            **speed,
-        ),
+        lambda: cls.from_inertias(element, iv, name, **speed),
     )
     diss = data.get("dissipation")
     if diss is not None:

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+from collections.abc import Mapping
 from typing import Any
 
 from varistiff import _core
@@ -46,6 +47,28 @@ class Joint:
         #: Dissipation read from a joint file's [dissipation] table (else None); pass it
         #: to ``simulate(..., dissipation=joint.dissipation)``.
         self.dissipation = None
+
+    @classmethod
+    def from_inertias(
+        cls, element: ElasticElement, inertias: Mapping[str, float], name: str = "custom",
+        **limits: float,
+    ) -> Joint:
+        """A joint of ``element`` with ``inertias`` named as :attr:`inertias` names them
+        (J_theta, J_q, J_c, J_r, J_sigma, gear_ratio, tau_theta_max; units as in
+        :class:`Joint`); ``limits``: ``dtheta_max``, ``dsigma_max`` (absent: the core's)."""
+        i = inertias
+        return cls(
+            element,
+            j_theta=i["J_theta"],
+            j_q=i["J_q"],
+            j_c=i["J_c"],
+            j_r=i["J_r"],
+            j_sigma=i["J_sigma"],
+            gear_ratio=i["gear_ratio"],
+            tau_theta_max=i["tau_theta_max"],
+            name=name,
+            **limits,
+        )
 
     @classmethod
     def _wrap(cls, core: Any, name: str) -> Joint:

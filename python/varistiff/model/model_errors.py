@@ -12,6 +12,7 @@ import numpy as np
 
 from varistiff.errors import ParameterError
 from varistiff.model.elements import ElasticElement
+from varistiff.model.joints import Joint
 from varistiff.model.scenario import Dissipation, SensorNoise
 
 ENCODER_COUNTS = 2**18  # per revolution: quantisation step 2 pi / 2^18 rad
@@ -45,6 +46,25 @@ def scaled_element(el: ElasticElement, factor: float) -> ElasticElement:
             factor * p["ka"], factor * p["kb"], p["ke"], hi, p["deflection_limit"]
         )
     raise ValueError(f"scaling of element kind {kind!r} is not supported")
+
+
+def perturbed_joint(
+    joint: Joint,
+    name: str,
+    stiffness: float = 1.0,
+    j_theta: float = 1.0,
+    j_q: float = 1.0,
+    tau_theta_max: float | None = None,
+) -> Joint:
+    """``joint`` with a case's model errors, named ``name``: its element's torque map scaled
+    by ``stiffness`` (> 0), J_theta and J_q by the factors ``j_theta`` and ``j_q`` (> 0),
+    the motor torque limit ``tau_theta_max`` (N m, > 0) when given; the other inertias and
+    the gear ratio as they are, the speed limits the core's defaults."""
+    i = joint.inertias
+    i.update(J_theta=i["J_theta"] * j_theta, J_q=i["J_q"] * j_q)
+    if tau_theta_max is not None:
+        i["tau_theta_max"] = tau_theta_max
+    return Joint.from_inertias(scaled_element(joint.element, stiffness), i, name)
 
 
 def drawn_dissipation(rng: np.random.Generator) -> Dissipation:
@@ -85,16 +105,17 @@ def check_sources(sources: Iterable[str], valid: tuple[str, ...]) -> set[str]:
     return on
 
 
+def _kept(obj: object, on: bool, names: tuple[str, ...]) -> dict[str, float]:
+    """The fields ``names`` of ``obj`` as they are when ``on``, else 0."""
+    return {k: getattr(obj, k) if on else 0.0 for k in names}
+
+
 def restricted_dissipation(d: Dissipation, on: set[str]) -> Dissipation:
     """``d`` with the viscous friction and spring damping only if "friction" is ``on``,
     the Coulomb friction only if "coulomb" is."""
-    fric, coul = "friction" in on, "coulomb" in on
     return Dissipation(
-        d_phi=d.d_phi if fric else 0.0,
-        b_theta=d.b_theta if fric else 0.0,
-        fc_theta=d.fc_theta if coul else 0.0,
-        b_q=d.b_q if fric else 0.0,
-        fc_q=d.fc_q if coul else 0.0,
+        **_kept(d, "friction" in on, ("d_phi", "b_theta", "b_q")),
+        **_kept(d, "coulomb" in on, ("fc_theta", "fc_q")),
         v_s=d.v_s,
     )
 
@@ -102,13 +123,8 @@ def restricted_dissipation(d: Dissipation, on: set[str]) -> Dissipation:
 def restricted_noise(n: SensorNoise, on: set[str]) -> SensorNoise:
     """``n`` with its Gaussian noise only if "noise" is ``on``, its quantisation only if
     "quantisation" is."""
-    noisy, quant = "noise" in on, "quantisation" in on
     return SensorNoise(
-        theta_std=n.theta_std if noisy else 0.0,
-        q_std=n.q_std if noisy else 0.0,
-        dtheta_std=n.dtheta_std if noisy else 0.0,
-        dq_std=n.dq_std if noisy else 0.0,
-        theta_quant=n.theta_quant if quant else 0.0,
-        q_quant=n.q_quant if quant else 0.0,
+        **_kept(n, "noise" in on, ("theta_std", "q_std", "dtheta_std", "dq_std")),
+        **_kept(n, "quantisation" in on, ("theta_quant", "q_quant")),
         seed=n.seed,
     )

@@ -193,36 +193,14 @@ def run_case(
     require_deflection(observer, "the MuJoCo plugin")
     sc = scenario(robot_name)
     joint = sc.joint if joint is None else joint
+    same = dict(robot_name=robot_name, duration=duration, timestep=timestep, **options)
     threshold_rule = "given"
     if observer is not None and observer.core_threshold() is None:
         threshold_rule = "auto"
-        observer = Observer(
-            gain=observer.gain,
-            threshold=tuple(
-                calibrate(
-                    controller,
-                    preset,
-                    joint,
-                    observer=observer,
-                    robot_name=robot_name,
-                    duration=duration,
-                    timestep=timestep,
-                    **options,
-                )
-            ),
-            band=observer.band,
-        )
+        auto = calibrate(controller, preset, joint, observer=observer, **same)
+        observer = Observer(gain=observer.gain, threshold=tuple(auto), band=observer.band)
     run = _simulate(
-        controller,
-        preset,
-        joint,
-        robot_name=robot_name,
-        duration=duration,
-        timestep=timestep,
-        observer=observer,
-        reaction=reaction,
-        box=box,
-        **options,
+        controller, preset, joint, observer=observer, reaction=reaction, box=box, **same
     )
     fine, energy, err, t = run["force_fine"], run["energy"], run["error"], run["t"]
     touching = np.nonzero(fine > 0)[0]

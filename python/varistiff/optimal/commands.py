@@ -126,6 +126,17 @@ class CommandTable:
         return self.tau[k], self.sigma_d[k]
 
 
+def _physics_rate(physics_rate: float | None, control_rate: float) -> float:
+    """The replay's physics rate (Hz): ``physics_rate`` (None: the core's default) rounded to
+    the nearest integer multiple of ``control_rate`` (at least 1), since the simulator needs
+    an integer number of physics steps per control period."""
+    if physics_rate is None:
+        physics_rate = 1.0 / defaults("config")["physics_dt"]
+    if not math.isfinite(physics_rate) or physics_rate <= 0.0:
+        raise ParameterError(f"physics_rate = {physics_rate} must be > 0 (Hz)", "physics_rate")
+    return max(1, round(physics_rate / control_rate)) * control_rate
+
+
 def replay(joint: Any, path: str | Path, model: str = "reduced",
            physics_rate: float | None = None, progress: bool | None = False) -> Any:
     """Plays the command file at ``path`` open loop on ``joint`` through the core's
@@ -147,12 +158,7 @@ def replay(joint: Any, path: str | Path, model: str = "reduced",
             f"commands: the preset sigma = {sigma0} at t = 0 is outside the joint's sigma "
             f"range [{lo}, {hi}]", "sigma", sigma0, lo, hi)
     control_rate = 1.0 / dt
-    if physics_rate is None:
-        physics_rate = 1.0 / defaults("config")["physics_dt"]
-    if not math.isfinite(physics_rate) or physics_rate <= 0.0:
-        raise ParameterError(f"physics_rate = {physics_rate} must be > 0 (Hz)", "physics_rate")
-    # the simulator needs an integer number of physics steps per control period
-    physics_rate = max(1, round(physics_rate / control_rate)) * control_rate
+    physics_rate = _physics_rate(physics_rate, control_rate)
     adj = KinematicAdjuster(
         time_constant=defaults("adjuster", "kinematic")["time_constant"],
         rate_max=joint.limits["dsigma_max"],
@@ -199,11 +205,7 @@ def replay_robot(robot: Any, path: str | Path, model: str = "reduced",
     theta = q + np.array([deflection_for_torque(j, float(g), float(s)) if g != 0.0 else 0.0
                           for j, g, s in zip(robot.joints, grav, sigma0, strict=True)])
     control_rate = 1.0 / dt
-    if physics_rate is None:
-        physics_rate = 1.0 / defaults("config")["physics_dt"]
-    if not math.isfinite(physics_rate) or physics_rate <= 0.0:
-        raise ParameterError(f"physics_rate = {physics_rate} must be > 0 (Hz)", "physics_rate")
-    physics_rate = max(1, round(physics_rate / control_rate)) * control_rate
+    physics_rate = _physics_rate(physics_rate, control_rate)
     plant = Plant(robot, model=model, physics_rate=physics_rate, control_rate=control_rate,
                   q0=list(q))
     plant.reset(np.concatenate([theta, q, sigma0, np.zeros(3 * n)]))

@@ -18,7 +18,7 @@ import numpy as np
 from varistiff.paper.report import Claim
 from varistiff.paper.scenarios import Outcome
 from varistiff.results import metrics
-from varistiff.results.plots import _mpl
+from varistiff.results.plots import _mpl, finish_stacked
 from varistiff.sim.robot import robot, robot_gains, simulate_robot
 
 CONTROLLERS = ("state-feedback", "modal", "pd")
@@ -155,14 +155,8 @@ def impact() -> Outcome:
         axes[0].plot(r["t"], r["q_4"], label=c, lw=1)
         axes[1].plot(r["t"], e, label=c, lw=1)
         out.metrics[c] = {"energy_decay_time": _decay(r)}
-    axes[0].set_ylabel("elbow angle (rad)")
-    axes[1].set_ylabel("energy above rest (J)")
-    axes[1].set_xlabel("time (s)")
-    for a in axes:
-        a.grid(True, alpha=0.3)
-        a.legend(fontsize="x-small")
-    axes[0].set_title("arm7: hard impact on the elbow (30 N m, 10 ms)")
-    fig.tight_layout()
+    finish_stacked(fig, axes, ("elbow angle (rad)", "energy above rest (J)"),
+                   "arm7: hard impact on the elbow (30 N m, 10 ms)")
     out.figures["arm_impact"] = fig
     sf, pd = out.metrics["state-feedback"]["energy_decay_time"], out.metrics["pd"][
         "energy_decay_time"

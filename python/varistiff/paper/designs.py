@@ -13,7 +13,7 @@ from varistiff.model.scenario import Pulse, Step
 from varistiff.paper import scenarios as sc
 from varistiff.paper.report import Claim
 from varistiff.results import metrics
-from varistiff.results.plots import _mpl
+from varistiff.results.plots import _mpl, style_axes
 from varistiff.sim.joint import ControllerSpec, simulate
 
 DESIGNS = ("paper", "robust")
@@ -81,9 +81,7 @@ def compare() -> sc.Outcome:
     axes[2].set_title("qa_joint: hard impact (Fig. 17)")
     axes[2].set_xlabel("time (s)")
     axes[2].set_ylabel("mechanical energy (J)")
-    for a in axes:
-        a.grid(True, alpha=0.3)
-        a.legend(fontsize="x-small")
+    style_axes(axes)
     fig.tight_layout()
     out.figures["designs_paper_vs_robust"] = fig
     out.metrics = m

@@ -36,18 +36,35 @@ def preset_curves(joint: Joint, n_sigma: int = 6, n_phi: int = 201) -> list[dict
     return out
 
 
-def torque_stiffness_figure(joint: Joint, title: str, tau_d: float | None = None):
-    """Torque/stiffness diagram parameterised over sigma (Figs. 8 and 11). With ``tau_d``,
-    the feasible stiffness interval at that torque is marked (Fig. 11)."""
+def _preset_figure(joint: Joint, signal: str):
+    """A figure with one curve of ``signal`` (``"k_phi"`` or ``"phi"``) over the joint
+    torque per preset of :func:`preset_curves`."""
     plt = _mpl()
     fig, ax = plt.subplots(figsize=(6.4, 4.4))
     unit = "m" if joint.element.kind == "cam_roller" else "rad"
     for c in preset_curves(joint):
         ax.plot(
             c["tau"],
-            c["k_phi"],
+            c[signal],
             label=f"$\\sigma$ = {c['sigma']:.4g} {unit} ({100 * c['fraction']:.0f} %)",
         )
+    return fig, ax
+
+
+def _finish(fig, ax, ylabel: str, title: str):
+    ax.set_xlabel(r"joint torque $\tau$ (N m)")
+    ax.set_ylabel(ylabel)
+    ax.set_title(title)
+    ax.grid(True, alpha=0.3)
+    ax.legend(fontsize="x-small", loc="best")
+    fig.tight_layout()
+    return fig
+
+
+def torque_stiffness_figure(joint: Joint, title: str, tau_d: float | None = None):
+    """Torque/stiffness diagram parameterised over sigma (Figs. 8 and 11). With ``tau_d``,
+    the feasible stiffness interval at that torque is marked (Fig. 11)."""
+    fig, ax = _preset_figure(joint, "k_phi")
     if tau_d is not None:
         k_lo, k_hi = stiffness_range(joint, tau_d)
         ax.plot(
@@ -59,33 +76,13 @@ def torque_stiffness_figure(joint: Joint, title: str, tau_d: float | None = None
             label=f"feasible $k_\\phi$ at $\\tau_d$ = {tau_d:g} N m",
         )
         ax.axvline(tau_d, color="k", ls=":", lw=0.8)
-    ax.set_xlabel(r"joint torque $\tau$ (N m)")
-    ax.set_ylabel(r"stiffness $k_\phi$ (N m/rad)")
-    ax.set_title(title)
-    ax.grid(True, alpha=0.3)
-    ax.legend(fontsize="x-small", loc="best")
-    fig.tight_layout()
-    return fig
+    return _finish(fig, ax, r"stiffness $k_\phi$ (N m/rad)", title)
 
 
 def deflection_torque_figure(joint: Joint, title: str):
     """Deflection/torque diagram parameterised over sigma (Fig. 9)."""
-    plt = _mpl()
-    fig, ax = plt.subplots(figsize=(6.4, 4.4))
-    unit = "m" if joint.element.kind == "cam_roller" else "rad"
-    for c in preset_curves(joint):
-        ax.plot(
-            c["tau"],
-            c["phi"],
-            label=f"$\\sigma$ = {c['sigma']:.4g} {unit} ({100 * c['fraction']:.0f} %)",
-        )
-    ax.set_xlabel(r"joint torque $\tau$ (N m)")
-    ax.set_ylabel(r"deflection $\phi$ (rad)")
-    ax.set_title(title)
-    ax.grid(True, alpha=0.3)
-    ax.legend(fontsize="x-small", loc="best")
-    fig.tight_layout()
-    return fig
+    fig, ax = _preset_figure(joint, "phi")
+    return _finish(fig, ax, r"deflection $\phi$ (rad)", title)
 
 
 def diagram_metrics(joint: Joint, tau_d: float) -> dict[str, float]:

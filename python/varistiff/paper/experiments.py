@@ -13,7 +13,7 @@ import numpy as np
 from varistiff.paper import scenarios
 from varistiff.paper.report import Claim
 from varistiff.paper.scenarios import FIG16_LABEL, FIG16_REFERENCE, Outcome
-from varistiff.results.plots import _mpl
+from varistiff.results.plots import _mpl, finish_stacked
 from varistiff.sim.testbed import TestBed
 
 TESTBED_SEED = 0  # the seed of the bench's mismatch draw and sensor noise
@@ -26,12 +26,6 @@ REST_WINDOW = 0.5  # s: the last part of a Fig. 16 run, with the link at rest
 def bed(seed: int = TESTBED_SEED) -> TestBed:
     """The test bed of the experiments."""
     return TestBed(seed=seed)
-
-
-def _style(ax_list):
-    for a in ax_list:
-        a.grid(True, alpha=0.3)
-        a.legend(fontsize="x-small")
 
 
 def velocity_difference(runs: dict[float, Any]) -> float:
@@ -67,13 +61,9 @@ def fig16(seed: int = TESTBED_SEED) -> Outcome:
         axes[1].plot(ideal[p]["t"], ideal[p]["tau"], c, ls="--", lw=1.0, label=f"ideal, {lab}")
     axes[0].plot(ideal[1.0]["t"], np.gradient(ideal[1.0]["q_d"], ideal[1.0]["t"]), "k:",
                  lw=0.8, label="desired velocity")
-    axes[0].set_ylabel("link velocity (rad/s)")
-    axes[1].set_ylabel("spring torque (N m)")
-    axes[1].set_xlabel("time (s)")
-    _style(axes)
-    axes[0].set_title(f"vs_joint, rectangular velocity profile: test bed (solid, seed {seed}) "
-                      "and ideal (dashed)", fontsize="small")
-    fig.tight_layout()
+    finish_stacked(fig, axes, ("link velocity (rad/s)", "spring torque (N m)"),
+                   f"vs_joint, rectangular velocity profile: test bed (solid, seed {seed}) "
+                   "and ideal (dashed)", "small")
     out = Outcome("fig16")
     out.figures["fig16_vs_joint_velocity"] = fig
     out.metrics = scenarios.fig16_metrics(ideal)
@@ -119,14 +109,9 @@ def fig17(seed: int = TESTBED_SEED) -> Outcome:
             axes[1].plot(r["t"], r["tau"], c, ls=ls, lw=1.0, label=f"{where}, {lab}")
             axes[2].plot(r["t"], r["E_kin"] + r["E_pot"], c, ls=ls, lw=1.0,
                          label=f"{where}, {lab}")
-    axes[0].set_ylabel("link position (rad)")
-    axes[1].set_ylabel("spring torque (N m)")
-    axes[2].set_ylabel("mechanical energy (J)")
-    axes[2].set_xlabel("time (s)")
-    _style(axes)
-    axes[0].set_title(f"qa_joint, hard impact (40 N m, 10 ms): test bed (solid, seed {seed}) "
-                      "and ideal (dashed)", fontsize="small")
-    fig.tight_layout()
+    finish_stacked(fig, axes, scenarios.FIG17_LABELS,
+                   f"qa_joint, hard impact (40 N m, 10 ms): test bed (solid, seed {seed}) "
+                   "and ideal (dashed)", "small")
     out = Outcome("fig17")
     out.figures["fig17_qa_joint_impact"] = fig
     out.metrics = scenarios.fig17_metrics(ideal)

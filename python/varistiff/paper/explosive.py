@@ -21,7 +21,7 @@ from varistiff.optimal import require_casadi
 from varistiff.optimal.throw import ThrowProblem, stiffness_profile
 from varistiff.paper.report import Claim
 from varistiff.paper.scenarios import Outcome
-from varistiff.results.plots import _mpl
+from varistiff.results.plots import _mpl, style_axes
 from varistiff.sim.robot import robot
 
 JOINTS = ("vs_joint", "qa_joint", "qbmove")
@@ -83,9 +83,7 @@ def throw() -> Outcome:
     axes[0].set_title("fastest throw, 0.4 s, reduced model", fontsize="small")
     axes[1].set_ylabel("k_phi(0, sigma) / max")
     axes[1].set_xlabel("time (s)")
-    for ax in axes:
-        ax.grid(True, alpha=0.3)
-        ax.legend(fontsize="x-small")
+    style_axes(axes)
     fig.tight_layout()
     out.figures["explosive_throw"] = fig
     _robot_throw(out, plt)
@@ -140,8 +138,6 @@ def _robot_throw(out: Outcome, plt) -> None:
         axes[1].plot(var.t, k, label=f"joint {i + 1} ({joints[i]})")
     axes[1].set_ylabel("k_phi(0, sigma_i) (N m/rad)")
     axes[1].set_xlabel("time (s)")
-    for ax in axes:
-        ax.grid(True, alpha=0.3)
-        ax.legend(fontsize="x-small")
+    style_axes(axes)
     fig.tight_layout()
     out.figures["explosive_throw_planar_2r"] = fig

@@ -15,7 +15,7 @@ from varistiff.model.joints import joint
 from varistiff.model.scenario import InitialState, Pulse, RectVelocity, Step
 from varistiff.paper.report import Claim
 from varistiff.results import metrics
-from varistiff.results.plots import _mpl, plot_result
+from varistiff.results.plots import _mpl, finish_stacked, plot_result
 from varistiff.sim.joint import ControllerSpec, simulate
 
 # Scenario constants (documented in docs/reproduce.md).
@@ -193,6 +193,8 @@ def fig14() -> Outcome:
 FIG16_REFERENCE = RectVelocity(q0=0.0, velocity=1.0, t0=0.5, duration=1.5, edge=0.3)
 FIG16_DURATION = 4.0  # s
 FIG16_PRESETS = (1.0, 0.1)  # maximal and small stiffness
+#: The panels of Fig. 17 (and its test-bed version), top to bottom.
+FIG17_LABELS = ("link position (rad)", "spring torque (N m)", "mechanical energy (J)")
 FIG16_LABEL = {1.0: "maximal stiffness", 0.1: "small stiffness (10 %)"}
 
 
@@ -254,14 +256,8 @@ def fig16() -> Outcome:
         lw=0.8,
         label="desired velocity",
     )
-    axes[0].set_ylabel("velocity (rad/s)")
-    axes[1].set_ylabel("torque (N m)")
-    axes[1].set_xlabel("time (s)")
-    for a in axes:
-        a.grid(True, alpha=0.3)
-        a.legend(fontsize="x-small")
-    axes[0].set_title("vs_joint: rectangular velocity profile, state feedback (12)")
-    fig.tight_layout()
+    finish_stacked(fig, axes, ("velocity (rad/s)", "torque (N m)"),
+                   "vs_joint: rectangular velocity profile, state feedback (12)")
     out.figures["fig16_vs_joint_velocity"] = fig
     out.metrics = fig16_metrics(runs)
     out.claims.append(fig16_overshoot_claim(out.metrics))
@@ -319,15 +315,8 @@ def fig17() -> Outcome:
         axes[0].plot(r["t"], r["q"], label=lab)
         axes[1].plot(r["t"], r["tau"], label=lab)
         axes[2].plot(r["t"], r["E_kin"] + r["E_pot"], label=lab)
-    axes[0].set_ylabel("link position (rad)")
-    axes[1].set_ylabel("spring torque (N m)")
-    axes[2].set_ylabel("mechanical energy (J)")
-    axes[2].set_xlabel("time (s)")
-    for a in axes:
-        a.grid(True, alpha=0.3)
-        a.legend(fontsize="x-small")
-    axes[0].set_title("qa_joint: hard impact on the link (40 N m, 10 ms pulse)")
-    fig.tight_layout()
+    finish_stacked(fig, axes, FIG17_LABELS,
+                   "qa_joint: hard impact on the link (40 N m, 10 ms pulse)")
     out = Outcome("fig17")
     out.figures["fig17_qa_joint_impact"] = fig
     out.metrics = fig17_metrics(runs)

@@ -23,11 +23,8 @@ COLUMNS: tuple[str, ...] = tuple(_core.SIGNAL_NAMES)
 
 class SimulationResult(SignalResult):
     """Named signals of one run; ``result["q"]`` or ``result.q``, in the order of
-    :data:`COLUMNS`.
-
-    ``error`` is None for a complete run, or the message of the error that stopped it
-    (the signals then hold what was computed until then). ``params`` records every
-    parameter used.
+    :data:`COLUMNS`; ``error`` and ``params`` as for
+    :class:`~varistiff.results.signal_result.SignalResult`.
     """
 
     def __init__(

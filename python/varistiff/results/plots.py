@@ -18,6 +18,27 @@ def _mpl():
     return plt
 
 
+def style_axes(axes, legend: bool = True) -> None:
+    """The figures' common look: a light grid on every axis of ``axes`` and, with
+    ``legend``, a small legend."""
+    for a in axes:
+        a.grid(True, alpha=0.3)
+        if legend:
+            a.legend(fontsize="x-small")
+
+
+def finish_stacked(fig, axes, ylabels, title: str, title_size: str | None = None) -> None:
+    """Finishes a figure of panels stacked over one time axis: the y label of each panel of
+    ``axes`` from ``ylabels``, "time (s)" under the last, :func:`style_axes`, ``title``
+    over the first (``title_size``: its font size) and the layout tightened."""
+    for a, label in zip(axes, ylabels, strict=True):
+        a.set_ylabel(label)
+    axes[-1].set_xlabel("time (s)")
+    style_axes(axes)
+    axes[0].set_title(title, **({} if title_size is None else {"fontsize": title_size}))
+    fig.tight_layout()
+
+
 def plot_result(result: Any, title: str | None = None, axes=None):
     """Four panels: (a) motor and link position, (b) velocities, (c) spring torque,
     (d) stiffness. Returns the matplotlib Figure."""

@@ -32,11 +32,9 @@ def format_of(path: str | Path, fmt: str | None = None) -> str:
     return fmt
 
 
-class CsvLog:
-    """Appends segments to a CSV file (header written at open), in bulk.
-
-    columns: the columns written, in order (default: the single joint's ``COLUMNS``);
-    names: the signals of a segment in the glue's order (default: ``columns``)."""
+class _SegmentLog:
+    """A file that a run's log segments are appended to (``columns`` and ``names``: see
+    :class:`CsvLog`)."""
 
     def __init__(
         self,
@@ -46,32 +44,47 @@ class CsvLog:
     ) -> None:
         self.path = Path(path)
         self.path.parent.mkdir(parents=True, exist_ok=True)
-        write_csv(self.path, np.empty((len(columns), 0)), [], columns)
+        self._columns = list(columns)
         self._names = list(columns if names is None else names)
         self._rows = [self._names.index(c) for c in columns]
         self.samples = 0
+        self._open()
 
     def write(self, segment: Mapping[str, np.ndarray]) -> None:
         """Appends one segment: a mapping of every signal of ``names`` to equal-length
         arrays (SI units, see docs/results.md); an empty segment writes nothing."""
         buffer, _ = from_core(segment, self._names)  # the glue's segment: no copy
         if buffer.shape[1]:
-            self.samples += write_csv(self.path, buffer, self._rows, None, append=True)
+            self.samples += self._append(buffer)
+
+    def _open(self) -> None:
+        raise NotImplementedError
+
+    def _append(self, buffer: np.ndarray) -> int:
+        raise NotImplementedError
+
+
+class CsvLog(_SegmentLog):
+    """Appends segments to a CSV file (header written at open), in bulk.
+
+    columns: the columns written, in order (default: the single joint's ``COLUMNS``);
+    names: the signals of a segment in the glue's order (default: ``columns``)."""
+
+    def _open(self) -> None:
+        write_csv(self.path, np.empty((len(self._columns), 0)), [], self._columns)
+
+    def _append(self, buffer: np.ndarray) -> int:
+        return write_csv(self.path, buffer, self._rows, None, append=True)
 
     def close(self) -> None:
         """Nothing to flush: every segment is written and closed at once."""
 
 
-class ParquetLog:
+class ParquetLog(_SegmentLog):
     """Appends segments to a Parquet file, one row group each; ``columns`` and ``names``
     as for :class:`CsvLog`."""
 
-    def __init__(
-        self,
-        path: str | Path,
-        columns: Sequence[str] = COLUMNS,
-        names: Sequence[str] | None = None,
-    ) -> None:
+    def _open(self) -> None:
         try:
             import pyarrow as pa
             import pyarrow.parquet as pq
@@ -80,24 +93,14 @@ class ParquetLog:
                 "format = 'parquet' needs pyarrow: pip install 'varistiff[parquet]'", "format"
             ) from None
         self._pa = pa
-        self.path = Path(path)
-        self.path.parent.mkdir(parents=True, exist_ok=True)
-        self._columns = list(columns)
-        self._names = list(columns if names is None else names)
-        self._rows = [self._names.index(c) for c in columns]
         schema = pa.schema([(c, pa.float64()) for c in self._columns])
         self._w = pq.ParquetWriter(str(self.path), schema)
-        self.samples = 0
 
-    def write(self, segment: Mapping[str, np.ndarray]) -> None:
-        """Appends one segment: a mapping of every signal of ``names`` to equal-length
-        arrays (SI units, see docs/results.md); an empty segment writes nothing."""
-        buffer, _ = from_core(segment, self._names)
-        if buffer.shape[1]:
-            if self._columns != self._names:
-                buffer = buffer[self._rows]
-            self._w.write_table(arrow_table(buffer, self._columns, copy=False))
-            self.samples += buffer.shape[1]
+    def _append(self, buffer: np.ndarray) -> int:
+        if self._columns != self._names:
+            buffer = buffer[self._rows]
+        self._w.write_table(arrow_table(buffer, self._columns, copy=False))
+        return buffer.shape[1]
 
     def close(self) -> None:
         """Flushes and closes the file."""

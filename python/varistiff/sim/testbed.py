@@ -26,7 +26,7 @@ import numpy as np
 
 from varistiff.errors import ParameterError
 from varistiff.model.joints import Joint
-from varistiff.model.model_errors import scaled_element
+from varistiff.model.model_errors import perturbed_joint
 from varistiff.model.scenario import Dissipation, SensorNoise
 
 
@@ -153,17 +153,8 @@ class TestBed:
     def plant(self, joint: Joint) -> Joint:
         """The bench's joint: ``joint`` with the drawn mismatch."""
         f = self.factors()
-        i = joint.inertias
-        return Joint(
-            scaled_element(joint.element, f["stiffness"]),
-            j_theta=i["J_theta"] * f["J_theta"],
-            j_q=i["J_q"] * f["J_q"],
-            j_c=i["J_c"],
-            j_r=i["J_r"],
-            j_sigma=i["J_sigma"],
-            gear_ratio=i["gear_ratio"],
-            tau_theta_max=i["tau_theta_max"],
-            name=f"{joint.name}-testbed",
+        return perturbed_joint(
+            joint, f"{joint.name}-testbed", f["stiffness"], f["J_theta"], f["J_q"]
         )
 
     def describe(self, joint: Joint) -> dict[str, Any]:

@@ -43,9 +43,9 @@ from varistiff.model.model_errors import (
     case_noise,
     check_sources,
     drawn_dissipation,
+    perturbed_joint,
     restricted_dissipation,
     restricted_noise,
-    scaled_element,
 )
 from varistiff.model.scenario import Dissipation, SensorNoise
 from varistiff.results import metrics as M
@@ -144,18 +144,7 @@ def scaled_urdf(urdf: Path, factors: tuple[float, ...], out: Path) -> Path:
 
 
 def _plant_joint(j: Joint, j_theta: float, stiffness: float) -> Joint:
-    i = j.inertias
-    return Joint(
-        scaled_element(j.element, stiffness),
-        j_theta=i["J_theta"] * j_theta,
-        j_q=i["J_q"],
-        j_c=i["J_c"],
-        j_r=i["J_r"],
-        j_sigma=i["J_sigma"],
-        gear_ratio=i["gear_ratio"],
-        tau_theta_max=i["tau_theta_max"],
-        name=f"{j.name}-perturbed",
-    )
+    return perturbed_joint(j, f"{j.name}-perturbed", stiffness, j_theta)
 
 
 def restrict(c: RobotCase, sources: Any) -> RobotCase:

@@ -35,6 +35,7 @@ from varistiff.model.model_errors import (
     case_noise,
     check_sources,
     drawn_dissipation,
+    perturbed_joint,
     restricted_dissipation,
     restricted_noise,
     scaled_element,
@@ -128,17 +129,9 @@ def _check_sources(sources: Any) -> set[str]:
 
 
 def _plant(nominal: Joint, c: Case) -> Joint:
-    i = nominal.inertias
-    return Joint(
-        scaled_element(nominal.element, c.stiffness_factor),
-        j_theta=i["J_theta"] * c.inertia_factor_theta,
-        j_q=i["J_q"] * c.inertia_factor_q,
-        j_c=i["J_c"],
-        j_r=i["J_r"],
-        j_sigma=i["J_sigma"],
-        gear_ratio=i["gear_ratio"],
-        tau_theta_max=i["tau_theta_max"] if np.isnan(c.tau_max) else c.tau_max,
-        name=f"{nominal.name}-perturbed",
+    return perturbed_joint(
+        nominal, f"{nominal.name}-perturbed", c.stiffness_factor, c.inertia_factor_theta,
+        c.inertia_factor_q, None if np.isnan(c.tau_max) else c.tau_max,
     )
 
 

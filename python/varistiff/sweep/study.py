@@ -358,8 +358,13 @@ def _section(ctx: _Ctx, data: dict, name: str, spec: dict[str, F.Field]) -> dict
     return out
 
 
-def _no_field(ctx: _Ctx, key: str, joint_tables) -> StudyError:
-    return ctx.fail(key, "names no field: valid are " + ", ".join(F.valid_paths(joint_tables)))
+def _field(ctx: _Ctx, key: str, path: str, joint_tables):
+    """The field at ``path`` of a study's ``key`` (else a :class:`StudyError` naming the
+    valid paths)."""
+    f = F.lookup(path, joint_tables)
+    if f is None:
+        raise ctx.fail(key, "names no field: valid are " + ", ".join(F.valid_paths(joint_tables)))
+    return f
 
 
 def _grid(ctx: _Ctx, data: dict, joint_tables) -> tuple[tuple[str, tuple], ...]:
@@ -367,9 +372,7 @@ def _grid(ctx: _Ctx, data: dict, joint_tables) -> tuple[tuple[str, tuple], ...]:
     out = []
     for path, values in flat.items():
         key = f"grid.{path}"
-        f = F.lookup(path, joint_tables)
-        if f is None:
-            raise _no_field(ctx, key, joint_tables)
+        f = _field(ctx, key, path, joint_tables)
         if not isinstance(values, list) or not values:
             raise ctx.fail(key, "has the wrong type: a non-empty array of values is required")
         out.append((path, tuple(_checked(ctx, key, f, v) for v in values)))
@@ -396,9 +399,7 @@ def _random(ctx: _Ctx, data: dict, joint_tables, robustness: bool):
     out = []
     for path, spec in flat.items():
         key = f"random.params.{path}"
-        f = F.lookup(path, joint_tables)
-        if f is None:
-            raise _no_field(ctx, key, joint_tables)
+        f = _field(ctx, key, path, joint_tables)
         if not isinstance(spec, dict) or len(spec) != 1 or next(iter(spec)) not in DISTRIBUTIONS:
             raise ctx.fail(
                 key, "has the wrong type: a table with one of " + ", ".join(DISTRIBUTIONS)

@@ -26,11 +26,8 @@ DESCRIPTIONS: dict[str, str] = {name: what for name, _, what in _core.SIGNALS}
 
 class SimulationResult(SignalResult):
     """Named signals of one run; ``result["q"]`` or ``result.q``, in the order of
-    :data:`COLUMNS`.
-
-    ``error`` is None for a complete run, or the message of the error that stopped it
-    (the signals then hold what was computed until then). ``params`` records every
-    parameter used.
+    :data:`COLUMNS`; ``error`` and ``params`` as for
+    :class:`~varistiff.results.signal_result.SignalResult`.
     """
 
     def __init__(

@@ -985,6 +985,14 @@ static void run_controller(const mjModel* m, mjData* d, Vsp* v, mjtNum* st) {
   }
 }
 
+/* Actuator i (act address a): its link force, held until compute, and act_dot. */
+static void actuate(Vsp* v, mjData* d, int a, int i, double force, double dphi,
+                    double dmotor) {
+  v->force[i] = force;
+  d->act_dot[a] = dphi;
+  d->act_dot[a + 1] = dmotor;
+}
+
 /* model="full": act_dot = [dtheta - dq, f_theta + c] and the link force in momentum form
    (vst_plant_momentum_form). MuJoCo applies the joint's armature; the part of a(phi) it
    does not (a cam's roller varies J_phi with phi) acts on the last computed qacc. */
@@ -998,17 +1006,14 @@ static void full_act_dot(const mjModel* m, mjData* d, Vsp* v, mjtNum* st) {
     f.struct_size = sizeof f;
     VstStatus s = vst_plant_momentum_form(v->plants[i], &x, d->act[a + 1], st[ST_HEAD + i], 0.0,
                                           &f);
-    if (s != VST_OK) {
+    if (s != VST_OK) { /* warned once; this actuator rests */
       warn_once(v, "transmission", s);
-      v->force[i] = 0.0;
-      d->act_dot[a] = 0.0;
-      d->act_dot[a + 1] = 0.0;
+      actuate(v, d, a, i, 0.0, 0.0, 0.0);
       continue;
     }
-    v->force[i] = f.link_force - (f.armature - v->armature[i]) * d->qacc[v->vadr[i]];
     st[ST_HEAD + 2 * n + i] = f.potential;
-    d->act_dot[a] = f.dtheta - dq;
-    d->act_dot[a + 1] = f.dp_theta;
+    actuate(v, d, a, i, f.link_force - (f.armature - v->armature[i]) * d->qacc[v->vadr[i]],
+            f.dtheta - dq, f.dp_theta);
   }
 }
 
@@ -1033,17 +1038,13 @@ static void vsp_act_dot(const mjModel* m, mjData* d, int instance) {
     VstTransmission tr = {0};
     tr.struct_size = sizeof tr;
     VstStatus s = vst_plant_transmission(v->plants[i], &x, st[ST_HEAD + i], 0.0, &tr);
-    if (s != VST_OK) {
+    if (s != VST_OK) { /* warned once; this actuator rests */
       warn_once(v, "transmission", s);
-      v->force[i] = 0.0;
-      d->act_dot[a] = 0.0;
-      d->act_dot[a + 1] = 0.0;
+      actuate(v, d, a, i, 0.0, 0.0, 0.0);
       continue;
     }
-    v->force[i] = tr.f_q;
     st[ST_HEAD + 2 * n + i] = tr.potential;
-    d->act_dot[a] = x.dtheta - dq;
-    d->act_dot[a + 1] = tr.f_theta / tr.j_theta;
+    actuate(v, d, a, i, tr.f_q, x.dtheta - dq, tr.f_theta / tr.j_theta);
   }
 }
 

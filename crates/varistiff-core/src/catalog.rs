@@ -1,14 +1,14 @@
 //! Built-in parameter sets. The DLR tables are not available: the VS-Joint and QA-Joint sets
 //! are representative (tuned so that the paper's qualitative facts hold, see the tests);
 //! qbmove and BAVS use the VIACTORS toolbox defaults. Every number's provenance is in
-//! docs/parameters.md.
+//! docs/parameters.md. The elements' values are the defaults of their kinds' specs
+//! (`crate::spec::ElementSpec`, `spec/element.rs`), the one place they live.
 
-use crate::elastic::{
-    Bavs, CamProfile, CamRollerSpring, ElasticElement, LinearSpring, QuasiAntagonistic,
-    SinhAntagonistic,
-};
 use crate::error::Result;
 use crate::joint::{Inertias, Joint};
+use crate::spec::{
+    BavsSpec, CamRollerSpec, ElementSpec, LinearSpec, QuasiAntagonisticSpec, SinhAntagonisticSpec,
+};
 
 /// Names of the built-in joints.
 pub const JOINT_NAMES: [&str; 5] = ["vs_joint", "qa_joint", "sea", "qbmove", "bavs"];
@@ -41,9 +41,8 @@ fn dlr_inertias() -> Inertias {
 /// spring 100 kN/m, preload 2..30 mm, deflection limit 0.2 rad. k_phi(0) = 270 N m/rad at
 /// 100 % preset, 43 N m/rad at 10 %; max torque about 72 N m.
 pub fn vs_joint() -> Result<Joint> {
-    let profile = CamProfile::circular_groove(0.010, 0.030)?;
-    let element = CamRollerSpring::new(100_000.0, profile, 0.002, 0.030, 0.2)?;
-    Joint::new(ElasticElement::CamRoller(element), dlr_inertias(), 100.0)?
+    let element = ElementSpec::CamRoller(CamRollerSpec::default()).build()?;
+    Joint::new(element, dlr_inertias(), 100.0)?
         .with_speed_limits(DLR_DTHETA_MAX, 0.028 / DLR_ADJUST_TIME)
 }
 
@@ -51,20 +50,16 @@ pub fn vs_joint() -> Result<Joint> {
 /// [0, 0.3] rad (0 stiffest), deflection limit 0.2 rad. k_phi(0) = 240 N m/rad at 100 %
 /// preset, 28 N m/rad at 10 %; max torque about 71 N m.
 pub fn qa_joint() -> Result<Joint> {
-    let element = QuasiAntagonistic::new(15.0, 8.0, 0.0, 0.3, 0.2)?;
-    Joint::new(
-        ElasticElement::QuasiAntagonistic(element),
-        dlr_inertias(),
-        100.0,
-    )?
-    .with_speed_limits(DLR_DTHETA_MAX, 0.3 / DLR_ADJUST_TIME)
+    let element = ElementSpec::QuasiAntagonistic(QuasiAntagonisticSpec::default()).build()?;
+    Joint::new(element, dlr_inertias(), 100.0)?
+        .with_speed_limits(DLR_DTHETA_MAX, 0.3 / DLR_ADJUST_TIME)
 }
 
 /// A series elastic actuator with a linear spring of 300 N m/rad, deflection limit 0.3 rad,
 /// on the same (assumed) inertias as the DLR joints but without the small bodies.
 pub fn sea() -> Result<Joint> {
     Joint::new(
-        ElasticElement::Linear(LinearSpring::new(300.0, 0.3)?),
+        ElementSpec::Linear(LinearSpec::default()).build()?,
         Inertias {
             j_theta: 0.5,
             j_q: 0.5,
@@ -95,26 +90,18 @@ fn two_motor_inertias(j_m: f64, j_q: f64) -> Inertias {
 /// limit 0.8 rad, co-contraction up to 0.6 rad (assumed), motor inertia 0.0233 kg m^2, max
 /// torque 6 N m per motor (tau_theta = tau_1 + tau_2 up to 12 N m).
 pub fn qbmove() -> Result<Joint> {
-    let element = SinhAntagonistic::new(0.0019, 8.9992, 0.6, 0.8)?;
-    Joint::new(
-        ElasticElement::SinhAntagonistic(element),
-        two_motor_inertias(0.0233, 0.01),
-        12.0,
-    )?
-    .with_speed_limits(TWO_MOTOR_SPEED_MAX, TWO_MOTOR_SPEED_MAX)
+    let element = ElementSpec::SinhAntagonistic(SinhAntagonisticSpec::default()).build()?;
+    Joint::new(element, two_motor_inertias(0.0233, 0.01), 12.0)?
+        .with_speed_limits(TWO_MOTOR_SPEED_MAX, TWO_MOTOR_SPEED_MAX)
 }
 
 /// DLR BAVS (VIACTORS toolbox defaults): kk a = 0.194 N m, kk b = 0.381 N m, ke = 8.71 1/rad,
 /// spring deflection limit 0.27 rad, co-contraction up to 0.17 rad (assumed), motor inertia
 /// 0.0233 kg m^2.
 pub fn bavs() -> Result<Joint> {
-    let element = Bavs::new(0.194, 0.381, 8.71, 0.17, 0.27)?;
-    Joint::new(
-        ElasticElement::Bavs(element),
-        two_motor_inertias(0.0233, 0.05),
-        12.0,
-    )?
-    .with_speed_limits(TWO_MOTOR_SPEED_MAX, TWO_MOTOR_SPEED_MAX)
+    let element = ElementSpec::Bavs(BavsSpec::default()).build()?;
+    Joint::new(element, two_motor_inertias(0.0233, 0.05), 12.0)?
+        .with_speed_limits(TWO_MOTOR_SPEED_MAX, TWO_MOTOR_SPEED_MAX)
 }
 
 /// A built-in joint by name, or `None`.

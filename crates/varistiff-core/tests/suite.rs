@@ -23,6 +23,7 @@ mod control_robust;
 mod control_scheduler;
 mod elastic_derivatives;
 mod elastic_errors;
+mod element_spec;
 mod observer_detect;
 mod observer_false_positives;
 mod observer_lag;

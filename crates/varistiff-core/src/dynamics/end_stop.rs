@@ -111,26 +111,6 @@ impl EndStop {
     }
 }
 
-/// Derivative of the deflection limit `phi_max(sigma)` of `element` with respect to sigma
-/// (rad per sigma unit): 0 for the single-spring elements (constant limit), `-sign(sigma)`
-/// for the two-motor antagonistic ones (`limit - |sigma|`; at sigma = 0, the lower end of
-/// their range, the right derivative -1). Needed for dV/dsigma inside the stop.
-#[inline]
-pub(crate) fn dphi_max_dsigma(element: &ElasticElement, sigma: f64) -> f64 {
-    match element {
-        ElasticElement::SinhAntagonistic(_) | ElasticElement::Bavs(_) => {
-            if sigma < 0.0 {
-                1.0
-            } else {
-                -1.0
-            }
-        }
-        ElasticElement::CamRoller(_)
-        | ElasticElement::QuasiAntagonistic(_)
-        | ElasticElement::Linear(_) => 0.0,
-    }
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -171,7 +151,7 @@ mod tests {
                 // one-sided differences inside the range
                 let (a, b) = if f < 1.0 { (s, s + h) } else { (s - h, s) };
                 let fd = (el.phi_max(b) - el.phi_max(a)) / (b - a);
-                let d = dphi_max_dsigma(el, s);
+                let d = el.dphi_max_dsigma(s);
                 assert!((fd - d).abs() < 1e-6, "{name} sigma {s}: {fd} vs {d}");
             }
         }

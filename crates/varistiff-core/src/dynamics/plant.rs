@@ -21,7 +21,7 @@
 
 use super::adjuster::Adjuster;
 use super::dissipation::{Dissipation, FrictionTorques};
-use super::end_stop::{dphi_max_dsigma, EndStop, EndStopEval};
+use super::end_stop::{EndStop, EndStopEval};
 use super::gravity::Gravity;
 use super::state::{Energy, Inputs, State, StateDerivative};
 use crate::elastic::ElasticEval;
@@ -283,7 +283,7 @@ impl Plant {
             // p = |phi| - m(sigma): dV_el/dsigma + dtau/dsigma ext + m' p (k_phi(phi_c) - k_s)
             // (the last term is 0 unless the limit moves with sigma, as for the two-motor
             // elements, m = limit - |sigma|).
-            let dm = dphi_max_dsigma(el, state.sigma);
+            let dm = el.dphi_max_dsigma(state.sigma);
             let p = phi.abs() - phi_max;
             element.dv_dsigma +=
                 element.dtau_dsigma * ext + dm * p * (element.k_phi - self.end_stop.stiffness);

@@ -188,6 +188,26 @@ impl ElasticElement {
         }
     }
 
+    /// Derivative of the deflection limit [`Self::phi_max`] with respect to sigma (rad per
+    /// sigma unit): 0 for the single-spring elements (constant limit), `-sign(sigma)` for
+    /// the two-motor antagonistic ones (`limit - |sigma|`; at sigma = 0, the lower end of
+    /// their range, the right derivative -1). Needed for dV/dsigma inside the end stop.
+    #[inline]
+    pub fn dphi_max_dsigma(&self, sigma: f64) -> f64 {
+        match self {
+            ElasticElement::SinhAntagonistic(_) | ElasticElement::Bavs(_) => {
+                if sigma < 0.0 {
+                    1.0
+                } else {
+                    -1.0
+                }
+            }
+            ElasticElement::CamRoller(_)
+            | ElasticElement::QuasiAntagonistic(_)
+            | ElasticElement::Linear(_) => 0.0,
+        }
+    }
+
     /// The largest deflection limit over the sigma range (rad).
     pub fn phi_max_overall(&self) -> f64 {
         let (lo, hi) = self.sigma_range();

@@ -9,6 +9,7 @@
 //! field added here and forgotten in the conversion is a compile error.
 
 mod controller;
+mod element;
 mod plant;
 mod robot;
 mod scenario;
@@ -20,6 +21,10 @@ mod tests;
 pub use controller::{
     AnyController, BoundsSpec, ControllerKind, ControllerSpec, DesignSpec, FeedForwardSpec,
     GravityCompensationSpec, ScheduleOnSpec,
+};
+pub use element::{
+    kind_info, BavsSpec, CamProfileSpec, CamRollerSpec, ElementSpec, KindInfo, LinearSpec,
+    ParamInfo, QuasiAntagonisticSpec, SinhAntagonisticSpec, CAM_PROFILES, ELEMENT_KINDS,
 };
 pub use plant::{AdjusterSpec, DissipationSpec, GravitySpec, Model, PlantSpec};
 pub use robot::{RobotRunSpec, ROBOT_DESIGN};

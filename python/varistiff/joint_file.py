@@ -6,8 +6,9 @@ Layout (SI units; see docs/identify.md for an example)::
     name = "my_joint"                 # optional
 
     [element]
-    kind = "quasi_antagonistic"       # or cam_roller, linear, sinh_antagonistic, bavs
-    a = 0.5                           # the kind's own parameters (see KIND_KEYS)
+    kind = "quasi_antagonistic"       # an element kind: varistiff.elements.KINDS
+    a = 0.5                           # the kind's own parameters (the core's element
+                                      # spec, see KIND_KEYS and docs/elements.md)
     ...
     [element.profile]                 # cam_roller only
     kind = "spline"                   # circular_groove (rho, radius), polynomial (coeffs),

@@ -14,10 +14,9 @@ import math
 from pathlib import Path
 from typing import Any, TypeVar
 
-import numpy as np
-
 from varistiff import toml_file
-from varistiff.elements import ElasticElement
+from varistiff.config import UnknownFieldError
+from varistiff.elements import PARAMS, PROFILE_PARAMS, ElasticElement, check_spec
 from varistiff.errors import ParameterError, VaristiffError
 from varistiff.scenario import Dissipation
 from varistiff.toml_lines import line_of
@@ -27,19 +26,12 @@ J = TypeVar("J")
 
 SCHEMA_VERSION = 1
 
-#: Required element keys of each kind (the cam profile is its own table).
+#: Required element keys of each kind (the cam profile is its own table): the core's
+#: element spec (``varistiff_core::spec::ElementSpec``), read through ``elements.PARAMS``.
 KIND_KEYS: dict[str, tuple[str, ...]] = {
-    "cam_roller": ("k", "sigma_min", "sigma_max", "phi_max"),
-    "quasi_antagonistic": ("a", "b", "sigma_min", "sigma_max", "phi_max"),
-    "linear": ("k", "phi_max"),
-    "sinh_antagonistic": ("k", "a", "sigma_max", "deflection_limit"),
-    "bavs": ("ka", "kb", "ke", "sigma_max", "deflection_limit"),
+    kind: tuple(k for k in keys if k != "profile") for kind, keys in PARAMS.items()
 }
-PROFILE_KEYS: dict[str, tuple[str, ...]] = {
-    "circular_groove": ("rho", "radius"),
-    "polynomial": ("coeffs",),
-    "spline": ("phi_samples", "f_samples"),
-}
+PROFILE_KEYS: dict[str, tuple[str, ...]] = dict(PROFILE_PARAMS)
 INERTIA_KEYS = ("J_theta", "J_q", "J_c", "J_r", "J_sigma", "gear_ratio", "tau_theta_max")
 #: The speed limits, in the [inertias] table beside tau_theta_max (absent: the core's default).
 SPEED_KEYS = ("dtheta_max", "dsigma_max")
@@ -66,10 +58,16 @@ class _Ctx:
         line = line_of(self.text, key)
         return self.source if line is None else f"{self.source}, line {line}"
 
-    def fail(self, key: str, msg: str, value: Any = None, lo=None, hi=None) -> ParameterError:
+    def fail(
+        self, key: str, msg: str, value: Any = None, lo=None, hi=None, cls=ParameterError
+    ) -> ParameterError:
         v = value if isinstance(value, (int, float)) and not isinstance(value, bool) else None
         full = f"{self.prefix}{key}"
-        return ParameterError(f"{self.where(full)}: {full} {msg}", full, v, lo, hi)
+        return cls(f"{self.where(full)}: {full} {msg}", full, v, lo, hi)
+
+    def spec_fail(self, key: str, msg: str, value: Any, unknown: bool) -> ParameterError:
+        """:meth:`fail` as :func:`varistiff.elements.check_spec` calls it."""
+        return self.fail(key, msg, value, cls=UnknownFieldError if unknown else ParameterError)
 
 
 def _table(ctx: _Ctx, data: dict, key: str, allowed: tuple[str, ...], where: str) -> None:
@@ -91,18 +89,6 @@ def _number(ctx: _Ctx, data: dict, key: str, where: str, default: float | None =
     if isinstance(v, bool) or not isinstance(v, (int, float)):
         raise ctx.fail(full, f"= {v!r} has the wrong type: a number is required")
     return float(v)
-
-
-def _array(ctx: _Ctx, data: dict, key: str, where: str) -> list[float]:
-    full = f"{where}{key}"
-    if key not in data:
-        raise ctx.fail(full, "is missing (an array of numbers is required)")
-    v = data[key]
-    if not isinstance(v, list) or any(
-        isinstance(x, bool) or not isinstance(x, (int, float)) for x in v
-    ):
-        raise ctx.fail(full, f"= {v!r} has the wrong type: an array of numbers is required")
-    return [float(x) for x in v]
 
 
 def _read_samples_csv(ctx: _Ctx, rel: Any) -> tuple[list[float], list[float]]:
@@ -153,59 +139,18 @@ def _core_call(ctx: _Ctx, where: str, build):
 
 
 def _element(ctx: _Ctx, data: Any) -> ElasticElement:
+    """The [element] table: the core's element spec, with a spline profile's ``csv``
+    samples read in first (the one key the file format adds)."""
     w = "element."
     if not isinstance(data, dict):
         raise ctx.fail("element", "is missing (a table [element] is required)")
-    kind = data.get("kind")
-    if kind not in KIND_KEYS:
-        raise ctx.fail(
-            "element.kind", f"= {kind!r} is unknown: valid kinds are {', '.join(KIND_KEYS)}"
-        )
-    keys = KIND_KEYS[kind]
-    extra = ("profile",) if kind == "cam_roller" else ()
-    _table(ctx, data, "element", ("kind", *keys, *extra), w)
-    v = {k: _number(ctx, data, k, w) for k in keys}
-    if kind == "quasi_antagonistic":
-        return _core_call(ctx, w, lambda: ElasticElement.quasi_antagonistic(**v))
-    if kind == "linear":
-        return _core_call(ctx, w, lambda: ElasticElement.linear(**v))
-    if kind == "sinh_antagonistic":
-        return _core_call(ctx, w, lambda: ElasticElement.sinh_antagonistic(**v))
-    if kind == "bavs":
-        return _core_call(ctx, w, lambda: ElasticElement.bavs(**v))
-    # cam_roller
     prof = data.get("profile")
-    pw = "element.profile."
-    if not isinstance(prof, dict):
-        raise ctx.fail("element.profile", "is missing (a table [element.profile] is required)")
-    pkind = prof.get("kind")
-    if pkind not in PROFILE_KEYS:
-        raise ctx.fail(
-            "element.profile.kind",
-            f"= {pkind!r} is unknown: valid kinds are {', '.join(PROFILE_KEYS)}",
-        )
-    rest = (v["sigma_min"], v["sigma_max"], v["phi_max"])
-    if pkind == "circular_groove":
-        _table(ctx, prof, "profile", ("kind", "rho", "radius"), pw)
-        rho, radius = _number(ctx, prof, "rho", pw), _number(ctx, prof, "radius", pw)
-        return _core_call(
-            ctx, w, lambda: ElasticElement.cam_roller_circular(v["k"], rho, radius, *rest)
-        )
-    if pkind == "polynomial":
-        _table(ctx, prof, "profile", ("kind", "coeffs"), pw)
-        c = _array(ctx, prof, "coeffs", pw)
-        if len(c) != 4:
-            raise ctx.fail(f"{pw}coeffs", f"has {len(c)} entries: exactly 4 (c2, c4, c6, c8)")
-        return _core_call(
-            ctx, w, lambda: ElasticElement.cam_roller_polynomial(v["k"], tuple(c), *rest)
-        )
-    if "csv" in prof:
-        _table(ctx, prof, "profile", ("kind", "csv"), pw)
+    if isinstance(prof, dict) and prof.get("kind") == "spline" and "csv" in prof:
+        _table(ctx, prof, "profile", ("kind", "csv"), "element.profile.")
         phi, f = _read_samples_csv(ctx, prof["csv"])
-    else:
-        _table(ctx, prof, "profile", ("kind", "phi_samples", "f_samples", "csv"), pw)
-        phi, f = _array(ctx, prof, "phi_samples", pw), _array(ctx, prof, "f_samples", pw)
-    return _core_call(ctx, w, lambda: ElasticElement.cam_roller_spline(v["k"], phi, f, *rest))
+        data = {**data, "profile": {"kind": "spline", "phi_samples": phi, "f_samples": f}}
+    spec = check_spec(data, w, ctx.spec_fail)
+    return _core_call(ctx, w, lambda: ElasticElement.from_spec(spec))
 
 
 def from_dict(
@@ -292,28 +237,7 @@ def load(cls: type[J], path: str | Path) -> J:
 
 def to_dict(joint: Any) -> dict[str, Any]:
     """The TOML tables of a joint file for ``joint`` (a Joint; exact round trip)."""
-    el = joint.element
-    ep = el.params()
-    kind = ep.pop("kind")
-    lo, hi = el.sigma_range
-    element: dict[str, Any] = {"kind": kind}
-    for key in KIND_KEYS[kind]:
-        if key in ep:
-            element[key] = float(ep[key])
-        elif key == "sigma_min":
-            element[key] = float(lo)
-        elif key == "sigma_max":
-            element[key] = float(hi)
-        elif key == "phi_max":
-            element[key] = float(el.phi_max)
-    if kind == "cam_roller":
-        pk = ep["profile"]
-        prof: dict[str, Any] = {"kind": pk}
-        for key in PROFILE_KEYS[pk]:
-            val = ep[key]
-            scalar = key in ("rho", "radius")
-            prof[key] = float(val) if scalar else [float(x) for x in np.ravel(val)]
-        element["profile"] = prof
+    element = joint.element.spec()
     inr = joint.inertias
     out: dict[str, Any] = {
         "schema_version": SCHEMA_VERSION,

@@ -10,7 +10,7 @@ from collections.abc import Iterable
 
 import numpy as np
 
-from varistiff.elements import ElasticElement
+from varistiff.elements import TORQUE_SCALES, ElasticElement
 from varistiff.errors import ParameterError
 from varistiff.scenario import Dissipation, SensorNoise
 
@@ -18,33 +18,13 @@ ENCODER_COUNTS = 2**18  # per revolution: quantisation step 2 pi / 2^18 rad
 
 
 def scaled_element(el: ElasticElement, factor: float) -> ElasticElement:
-    """The element with its torque (and stiffness) map scaled by ``factor`` (> 0)."""
-    p = el.params()
-    lo, hi = el.sigma_range
-    kind = el.kind
-    if kind == "cam_roller" and p["profile"] == "circular_groove":
-        return ElasticElement.cam_roller_circular(
-            factor * p["k"], p["rho"], p["radius"], lo, hi, el.phi_limit(lo)
-        )
-    if kind == "cam_roller" and p["profile"] == "polynomial":
-        return ElasticElement.cam_roller_polynomial(
-            factor * p["k"], tuple(p["coeffs"]), lo, hi, el.phi_limit(lo)
-        )
-    if kind == "cam_roller" and p["profile"] == "spline":
-        return ElasticElement.cam_roller_spline(
-            factor * p["k"], p["phi_samples"], p["f_samples"], lo, hi, el.phi_limit(lo)
-        )
-    if kind == "quasi_antagonistic":
-        return ElasticElement.quasi_antagonistic(factor * p["a"], p["b"], lo, hi, el.phi_limit(lo))
-    if kind == "linear":
-        return ElasticElement.linear(factor * p["k"], el.phi_max)
-    if kind == "sinh_antagonistic":
-        return ElasticElement.sinh_antagonistic(factor * p["k"], p["a"], hi, p["deflection_limit"])
-    if kind == "bavs":
-        return ElasticElement.bavs(
-            factor * p["ka"], factor * p["kb"], p["ke"], hi, p["deflection_limit"]
-        )
-    raise ValueError(f"scaling of element kind {kind!r} is not supported")
+    """The element with its torque (and stiffness) map scaled by ``factor`` (> 0): its
+    spec with every torque-scale parameter (the core's listing, ``TORQUE_SCALES``)
+    multiplied by ``factor``."""
+    spec = el.spec()
+    for name in TORQUE_SCALES[spec["kind"]]:
+        spec[name] = factor * spec[name]
+    return ElasticElement.from_spec(spec)
 
 
 def drawn_dissipation(rng: np.random.Generator) -> Dissipation:

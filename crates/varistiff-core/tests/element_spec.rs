@@ -55,3 +55,35 @@ fn a_spec_survives_serialisation_and_rejects_a_perturbed_parameter() {
         assert_eq!(err.parameter(), first, "{name}: {err}");
     }
 }
+
+#[test]
+fn the_torque_scales_scale_torque_stiffness_and_potential() {
+    for (name, e) in all_elements() {
+        let info = ELEMENT_KINDS.iter().find(|k| k.kind == e.kind()).unwrap();
+        let mut json = serde_json::to_value(e.spec()).unwrap();
+        let mut n = 0;
+        for p in info.params.iter().filter(|p| p.torque_scale) {
+            json[p.name] = serde_json::json!(json[p.name].as_f64().unwrap() * 2.0);
+            n += 1;
+        }
+        assert!(n > 0, "{name}: no torque scale");
+        let scaled: ElementSpec = serde_json::from_value(json).unwrap();
+        let scaled = scaled.build().unwrap();
+        let (lo, hi) = e.sigma_range();
+        let sigma = 0.5 * (lo + hi);
+        for f in [-0.8, 0.3, 0.9] {
+            let phi = f * e.phi_max(sigma);
+            let (a, b) = (e.eval(phi, sigma), scaled.eval(phi, sigma));
+            for (x, y) in [
+                (a.tau, b.tau),
+                (a.k_phi, b.k_phi),
+                (a.potential, b.potential),
+            ] {
+                assert!(
+                    (y - 2.0 * x).abs() <= 1e-12 * x.abs().max(1e-300),
+                    "{name}: {x} {y}"
+                );
+            }
+        }
+    }
+}

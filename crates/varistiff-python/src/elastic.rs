@@ -2,10 +2,8 @@
 use numpy::{PyArray1, PyReadonlyArray1};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
-use varistiff_core::elastic::{
-    Bavs, CamProfile, CamRollerSpring, ElasticElement, LinearSpring, QuasiAntagonistic,
-    SinhAntagonistic,
-};
+use varistiff_core::elastic::ElasticElement;
+use varistiff_core::spec::{ElementSpec, CAM_PROFILES, ELEMENT_KINDS};
 
 use crate::errors::IntoPy;
 
@@ -18,88 +16,20 @@ pub struct PyElement {
 
 #[pymethods]
 impl PyElement {
+    /// The element of a spec dict (`ElementSpec`: `kind` and that kind's parameters, a
+    /// cam-roller's `profile` a dict with its own `kind`). A key error names its path
+    /// (`element.profile.rho`); a parameter out of range is the core's typed error.
     #[staticmethod]
-    fn cam_roller_circular(
-        k: f64,
-        rho: f64,
-        radius: f64,
-        sigma_min: f64,
-        sigma_max: f64,
-        phi_max: f64,
-    ) -> PyResult<Self> {
-        let profile = CamProfile::circular_groove(rho, radius).py()?;
-        let e = CamRollerSpring::new(k, profile, sigma_min, sigma_max, phi_max).py()?;
+    fn from_spec(spec: &Bound<'_, PyAny>) -> PyResult<Self> {
+        let s: ElementSpec = crate::spec::parse(spec, "element")?;
         Ok(Self {
-            inner: ElasticElement::CamRoller(e),
+            inner: s.build().py()?,
         })
     }
 
-    #[staticmethod]
-    fn cam_roller_polynomial(
-        k: f64,
-        coeffs: [f64; 4],
-        sigma_min: f64,
-        sigma_max: f64,
-        phi_max: f64,
-    ) -> PyResult<Self> {
-        let profile = CamProfile::polynomial(coeffs).py()?;
-        let e = CamRollerSpring::new(k, profile, sigma_min, sigma_max, phi_max).py()?;
-        Ok(Self {
-            inner: ElasticElement::CamRoller(e),
-        })
-    }
-
-    #[staticmethod]
-    fn cam_roller_spline(
-        k: f64,
-        phi_samples: Vec<f64>,
-        f_samples: Vec<f64>,
-        sigma_min: f64,
-        sigma_max: f64,
-        phi_max: f64,
-    ) -> PyResult<Self> {
-        let profile = CamProfile::from_samples(&phi_samples, &f_samples).py()?;
-        let e = CamRollerSpring::new(k, profile, sigma_min, sigma_max, phi_max).py()?;
-        Ok(Self {
-            inner: ElasticElement::CamRoller(e),
-        })
-    }
-
-    #[staticmethod]
-    fn sinh_antagonistic(k: f64, a: f64, sigma_max: f64, deflection_limit: f64) -> PyResult<Self> {
-        let e = SinhAntagonistic::new(k, a, sigma_max, deflection_limit).py()?;
-        Ok(Self {
-            inner: ElasticElement::SinhAntagonistic(e),
-        })
-    }
-
-    #[staticmethod]
-    fn bavs(ka: f64, kb: f64, ke: f64, sigma_max: f64, deflection_limit: f64) -> PyResult<Self> {
-        let e = Bavs::new(ka, kb, ke, sigma_max, deflection_limit).py()?;
-        Ok(Self {
-            inner: ElasticElement::Bavs(e),
-        })
-    }
-
-    #[staticmethod]
-    fn quasi_antagonistic(
-        a: f64,
-        b: f64,
-        sigma_min: f64,
-        sigma_max: f64,
-        phi_max: f64,
-    ) -> PyResult<Self> {
-        let e = QuasiAntagonistic::new(a, b, sigma_min, sigma_max, phi_max).py()?;
-        Ok(Self {
-            inner: ElasticElement::QuasiAntagonistic(e),
-        })
-    }
-
-    #[staticmethod]
-    fn linear(k: f64, phi_max: f64) -> PyResult<Self> {
-        Ok(Self {
-            inner: ElasticElement::Linear(LinearSpring::new(k, phi_max).py()?),
-        })
+    /// The element's spec as a dict: `from_spec(spec())` is this element, bit for bit.
+    fn spec<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        crate::spec::to_py(py, &self.inner.spec())
     }
 
     #[getter]
@@ -128,14 +58,6 @@ impl PyElement {
 
     fn sigma_from_fraction(&self, fraction: f64) -> PyResult<f64> {
         self.inner.sigma_from_fraction(fraction).py()
-    }
-
-    /// The element's own parameters, by name.
-    fn params<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
-        let d = PyDict::new(py);
-        d.set_item("kind", self.inner.kind())?;
-        crate::element_params::fill(&self.inner, &d)?;
-        Ok(d)
     }
 
     /// Evaluates at flat arrays phi, sigma of equal length (checked: every point must be in
@@ -193,4 +115,21 @@ impl PyElement {
     fn __repr__(&self) -> String {
         format!("Element({})", self.inner.kind())
     }
+}
+
+/// The element kinds and cam profiles with their parameters (name, unit, valid range,
+/// doc, shape) and each kind's default spec (the built-in joint's element):
+/// `{"kinds": [...], "profiles": [...], "defaults": {kind: spec}}`.
+#[pyfunction]
+pub fn element_kinds(py: Python<'_>) -> PyResult<Bound<'_, PyDict>> {
+    let d = PyDict::new(py);
+    d.set_item("kinds", crate::spec::to_py(py, &ELEMENT_KINDS)?)?;
+    d.set_item("profiles", crate::spec::to_py(py, &CAM_PROFILES)?)?;
+    let defaults = PyDict::new(py);
+    for k in ELEMENT_KINDS {
+        let spec = ElementSpec::default_of(k.kind).py()?;
+        defaults.set_item(k.kind, crate::spec::to_py(py, &spec)?)?;
+    }
+    d.set_item("defaults", defaults)?;
+    Ok(d)
 }

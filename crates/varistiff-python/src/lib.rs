@@ -5,7 +5,6 @@ mod control;
 mod controllers;
 mod csv;
 mod elastic;
-mod element_params;
 mod errors;
 mod joint;
 mod long_run;
@@ -29,6 +28,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
         varistiff_core::observer::ObserverSettings::DEFAULT_GAIN,
     )?;
     m.add_class::<elastic::PyElement>()?;
+    m.add_function(wrap_pyfunction!(elastic::element_kinds, m)?)?;
     m.add_class::<joint::PyJoint>()?;
     preset::register(m)?;
     control::register(m)?;

@@ -27,9 +27,10 @@ pub fn parse<T: DeserializeOwned>(obj: &Bound<'_, PyAny>, what: &str) -> PyResul
         } else {
             format!("{what}.{path}")
         };
-        // Name the unknown key itself, where the path stops at its parent.
+        // Name the unknown or missing key itself, where the path stops at its parent.
         if let Some(key) = inner
             .strip_prefix("unknown field `")
+            .or_else(|| inner.strip_prefix("missing field `"))
             .and_then(|r| r.split('`').next())
         {
             if !parameter.ends_with(&format!(".{key}")) {

@@ -2,8 +2,8 @@
 
 Each family maps a free vector ``x`` (what the optimiser moves, with box bounds that keep
 the element valid) onto the element's physical parameters by a *linear* map ``p = T x``
-(so the covariance of ``p`` is ``T cov(x) T^T``) and builds the element through the
-existing constructors: every torque the fit sees is evaluated by the Rust core.
+(so the covariance of ``p`` is ``T cov(x) T^T``) and builds the element from its spec
+(``ElasticElement.from_spec``): every torque the fit sees is evaluated by the Rust core.
 
 Initial guesses use variable projection: the torque of every family is linear in its
 scale parameters once the exponent (or the cam shape) is fixed, so a 1-D grid over the
@@ -49,26 +49,11 @@ class Family:
     def build(self, x: np.ndarray) -> ElasticElement:
         """The elastic element of this family at the scaled parameters ``x`` (within
         ``ranges``)."""
-        p = dict(zip(self.names, self.physical(x), strict=True))
-        r = self.ranges
-        if self.kind == "linear":
-            return ElasticElement.linear(p["k"], r["phi_max"])
-        if self.kind == "quasi_antagonistic":
-            return ElasticElement.quasi_antagonistic(
-                p["a"], p["b"], r["sigma_min"], r["sigma_max"], r["phi_max"]
-            )
-        if self.kind == "sinh_antagonistic":
-            return ElasticElement.sinh_antagonistic(
-                p["k"], p["a"], r["sigma_max"], r["deflection_limit"]
-            )
-        if self.kind == "bavs":
-            return ElasticElement.bavs(
-                p["ka"], p["kb"], p["ke"], r["sigma_max"], r["deflection_limit"]
-            )
-        f = np.concatenate([[0.0], [p[n] for n in self.names[1:]]])
-        return ElasticElement.cam_roller_spline(
-            p["k"], self.knots, f, r["sigma_min"], r["sigma_max"], r["phi_max"]
-        )
+        p: dict = dict(zip(self.names, self.physical(x), strict=True))
+        if self.knots is not None:  # cam roller: the free lifts f1..fn at knots[1:]
+            f = np.concatenate([[0.0], [p.pop(n) for n in self.names[1:]]])
+            p["profile"] = {"kind": "spline", "phi_samples": self.knots, "f_samples": f}
+        return ElasticElement.from_spec({"kind": self.kind, **p, **self.ranges})
 
     def sigma_eval(self, sigma: np.ndarray) -> np.ndarray:
         """The sigma at which the element is evaluated (a linear spring has only 0)."""

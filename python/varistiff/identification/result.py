@@ -9,20 +9,16 @@ import numpy as np
 import pandas as pd
 
 from varistiff.elements import ElasticElement
-from varistiff.joints import Joint, joint
+from varistiff.joints import Joint, builtin_joints, joint
 from varistiff.scenario import Dissipation
 
 from .torque_estimate import tau_hat
 
-#: Built-in joints whose inertias a joint file borrows by kind (static torque data do not
-#: determine inertias).
-INERTIAS_FROM = {
-    "cam_roller": "vs_joint",
-    "quasi_antagonistic": "qa_joint",
-    "linear": "sea",
-    "sinh_antagonistic": "qbmove",
-    "bavs": "bavs",
-}
+
+def inertias_from_kind(kind: str) -> str:
+    """The built-in joint whose inertias a joint file of element kind ``kind`` borrows
+    (static torque data do not determine inertias): the first built-in joint of that kind."""
+    return next(n for n in builtin_joints() if joint(n).element.kind == kind)
 
 
 @dataclass
@@ -133,7 +129,7 @@ class IdentifyResult:
         """A :class:`~varistiff.joints.Joint` with the identified element, the inertias of
         ``inertias_from`` (a Joint, a built-in name or a joint file; default: the built-in
         joint of the same kind) and the identified friction as its ``dissipation``."""
-        src = inertias_from if inertias_from is not None else INERTIAS_FROM[self.kind]
+        src = inertias_from if inertias_from is not None else inertias_from_kind(self.kind)
         ref = joint(src) if isinstance(src, str) else src
         i = ref.inertias
         j = Joint(self.element, i["J_theta"], i["J_q"], i["J_c"], i["J_r"], i["J_sigma"],

@@ -397,8 +397,11 @@ pub struct ParamInfo {
     pub valid: &'static str,
     /// What it is.
     pub doc: &'static str,
-    /// The value's shape: `number`, `array[4]` or `array` (a list of numbers).
+    /// The value's shape: `number`, `array[4]` or `array` (a list of numbers), `table`.
     pub shape: &'static str,
+    /// A torque scale: the torque, stiffness and potential are proportional to it (the
+    /// parameters a scaled stiffness map multiplies, e.g. a robustness study's model error).
+    pub torque_scale: bool,
 }
 
 /// An element kind (or a cam profile): its name, law and parameters, in the order of the
@@ -427,6 +430,20 @@ const fn p(
         valid,
         doc,
         shape: "number",
+        torque_scale: false,
+    }
+}
+
+/// A torque-scale parameter (see [`ParamInfo::torque_scale`]).
+const fn scale(
+    name: &'static str,
+    unit: &'static str,
+    valid: &'static str,
+    doc: &'static str,
+) -> ParamInfo {
+    ParamInfo {
+        torque_scale: true,
+        ..p(name, unit, valid, doc)
     }
 }
 
@@ -439,7 +456,7 @@ pub const ELEMENT_KINDS: [KindInfo; 5] = [
               eqs. (3), (7), (10); sigma is the spring preload, larger is stiffer",
         sigma_unit: "m",
         params: &[
-            p("k", "N/m", "> 0", "spring rate"),
+            scale("k", "N/m", "> 0", "spring rate"),
             p(
                 "sigma_min",
                 "m",
@@ -459,6 +476,7 @@ pub const ELEMENT_KINDS: [KindInfo; 5] = [
                 valid: "a table with kind = circular_groove, polynomial or spline",
                 doc: "the cam lift f(phi)",
                 shape: "table",
+                torque_scale: false,
             },
         ],
     },
@@ -468,7 +486,7 @@ pub const ELEMENT_KINDS: [KindInfo; 5] = [
               tau = 2 a e^(-b sigma) sinh(b phi), eqs. (19)-(20); larger sigma is softer",
         sigma_unit: "rad",
         params: &[
-            p("a", "N m", "> 0", "torque scale"),
+            scale("a", "N m", "> 0", "torque scale"),
             p("b", "1/rad", "> 0", "exponent"),
             p(
                 "sigma_min",
@@ -490,7 +508,7 @@ pub const ELEMENT_KINDS: [KindInfo; 5] = [
         doc: "linear spring (series elastic actuator): tau = k phi; no adjuster (sigma = 0)",
         sigma_unit: "",
         params: &[
-            p("k", "N m/rad", "> 0", "stiffness"),
+            scale("k", "N m/rad", "> 0", "stiffness"),
             p("phi_max", "rad", "> 0", "deflection limit"),
         ],
     },
@@ -500,7 +518,7 @@ pub const ELEMENT_KINDS: [KindInfo; 5] = [
               tau = 2 k sinh(a phi) cosh(a sigma); sigma is the co-contraction in [0, sigma_max]",
         sigma_unit: "rad",
         params: &[
-            p("k", "N m", "> 0", "torque scale of one spring"),
+            scale("k", "N m", "> 0", "torque scale of one spring"),
             p("a", "1/rad", "> 0", "exponent"),
             p(
                 "sigma_max",
@@ -523,8 +541,8 @@ pub const ELEMENT_KINDS: [KindInfo; 5] = [
               co-contraction in [0, sigma_max]",
         sigma_unit: "rad",
         params: &[
-            p("ka", "N m", "> 0", "torque scale kk a"),
-            p("kb", "N m", ">= ka", "torque scale kk b"),
+            scale("ka", "N m", "> 0", "torque scale kk a"),
+            scale("kb", "N m", ">= ka", "torque scale kk b"),
             p("ke", "1/rad", "> 0", "exponent"),
             p(
                 "sigma_max",
@@ -568,6 +586,7 @@ pub const CAM_PROFILES: [KindInfo; 3] = [
             valid: "c2 > 0, c4, c6, c8 >= 0",
             doc: "[c2, c4, c6, c8]",
             shape: "array[4]",
+            torque_scale: false,
         }],
     },
     KindInfo {
@@ -581,6 +600,7 @@ pub const CAM_PROFILES: [KindInfo; 3] = [
                 valid: "at least 4, strictly increasing from 0, the last >= phi_max",
                 doc: "sample deflections",
                 shape: "array",
+                torque_scale: false,
             },
             ParamInfo {
                 name: "f_samples",
@@ -588,6 +608,7 @@ pub const CAM_PROFILES: [KindInfo; 3] = [
                 valid: "f(0) = 0, non-decreasing, as many as phi_samples",
                 doc: "cam lift at the samples",
                 shape: "array",
+                torque_scale: false,
             },
         ],
     },

@@ -6,9 +6,10 @@ model at 1e-5 s (RK4). Run: python benchmarks/mujoco_timestep.py [RK4|Euler|impl
 from __future__ import annotations
 
 import numpy as np
+import varistiff as vs
 import varistiff.mujoco as vm
 
-JOINTS = ("vs_joint", "qa_joint", "sea", "qbmove", "bavs")
+JOINTS = tuple(vs.builtin_joints())
 STEPS = (1e-5, 5e-5, 1e-4, 2e-4, 2.5e-4, 5e-4, 1e-3)
 
 

@@ -39,7 +39,7 @@ typedef struct VstObserver VstObserver;
 /**
  * ABI minor version (additions).
  */
-#define VST_ABI_VERSION_MINOR 2
+#define VST_ABI_VERSION_MINOR 3
 
 /**
  * ABI patch version.
@@ -120,7 +120,10 @@ typedef enum VstStatus {
 } VstStatus;
 
 /**
- * An elastic element kind of [`VstJointParams`] (values of its `element` field).
+ * An elastic element kind of [`VstJointParams`] (values of its `element` field): a fixed
+ * parameter layout for five kinds, kept for existing callers and built through the core's
+ * element spec. Every kind (and every cam profile) is available from a spec text with
+ * [`vst_joint_create_from_spec`], which needs no new value here for a new kind.
  */
 enum VstElementKind
 #if defined(__cplusplus) || __STDC_VERSION__ >= 202311L
@@ -994,11 +997,28 @@ size_t vst_last_error_message(char *buf, size_t len);
 const char *vst_status_name(int32_t status);
 
 /**
- * Creates a built-in joint of the core catalog by its NUL-terminated `name` ("vs_joint",
- * "qa_joint", "sea", "qbmove", "bavs"). On success `*out` is the new handle; on failure
+ * Creates a joint whose elastic element is the NUL-terminated TOML text `element_spec`:
+ * the `[element]` table of a joint file (docs/elements.md), e.g.
+ * `kind = "quasi_antagonistic"\na = 15.0\nb = 8.0\nsigma_min = 0.0\nsigma_max = 0.3\n
+ * phi_max = 0.2`; a cam roller's profile is a `[profile]` table with its own
+ * `kind` (`circular_groove`, `polynomial`, `spline`). Every element kind of the core is
+ * available without a C struct of its own. A missing or unknown key, a wrong type or an
+ * unknown kind is `VST_ERR_INVALID_ARGUMENT` naming it; a value out of range the core's
+ * typed error. `inertias` and `tau_theta_max` (N m, > 0) as in [`VstJointParams`].
+ * Allocates.
+ */
+enum VstStatus vst_joint_create_from_spec(const char *element_spec,
+                                          const struct VstInertias *inertias,
+                                          double tau_theta_max,
+                                          VstJoint **out);
+
+/**
+ * Creates a built-in joint of the core catalog by its NUL-terminated `name` (e.g.
+ * "vs_joint"; `varistiff joints` lists them, an unknown name's error too). On success `*out` is the new handle; on failure
  * `*out` is NULL. Allocates.
  */
-enum VstStatus vst_joint_create_builtin(const char *name, VstJoint **out);
+enum VstStatus vst_joint_create_builtin(const char *name,
+                                        VstJoint **out);
 
 /**
  * Creates a joint from `params` (validated by the core constructors). Allocates.

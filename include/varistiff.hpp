@@ -95,7 +95,7 @@ private:
 /// A joint model: built in (core catalog) or from parameters.
 class Joint {
 public:
-    /// A built-in joint: "vs_joint", "qa_joint", "sea", "qbmove", "bavs".
+    /// A built-in joint by name (the core catalog's, e.g. "vs_joint"; `varistiff joints`).
     static Joint builtin(const char *name) {
         VstJoint *p = nullptr;
         check(vst_joint_create_builtin(name, &p), "vst_joint_create_builtin");
@@ -106,6 +106,15 @@ public:
         params.struct_size = sizeof params;
         VstJoint *p = nullptr;
         check(vst_joint_create(&params, &p), "vst_joint_create");
+        return Joint(p);
+    }
+    /// A joint whose elastic element is a spec text (TOML: the [element] table of a joint
+    /// file, e.g. "kind = \"linear\"\nk = 300.0\nphi_max = 0.3"): any element kind.
+    static Joint from_spec(const char *element_spec, const VstInertias &inertias,
+                           double tau_theta_max) {
+        VstJoint *p = nullptr;
+        check(vst_joint_create_from_spec(element_spec, &inertias, tau_theta_max, &p),
+              "vst_joint_create_from_spec");
         return Joint(p);
     }
     /// sigma of a preset fraction in [0, 1] (1 = stiffest).

@@ -3,9 +3,10 @@
 //! a panic inside the core, or an `Ok` output that is non-finite / out of its bounds.
 
 use varistiff_core::catalog;
-use varistiff_core::elastic::{
-    Bavs, CamProfile, CamRollerSpring, ElasticEval, LinearSpring, QuasiAntagonistic,
-    SinhAntagonistic,
+use varistiff_core::elastic::ElasticEval;
+use varistiff_core::spec::{
+    BavsSpec, CamProfileSpec, CamRollerSpec, ElementSpec, LinearSpec, QuasiAntagonisticSpec,
+    SinhAntagonisticSpec,
 };
 use varistiff_core::{ElasticElement, Joint};
 
@@ -71,33 +72,57 @@ pub fn lerp(a: f64, b: f64, u: f64) -> f64 {
     ((1.0 - u) * a + u * b).clamp(a, b)
 }
 
-/// An element from arbitrary parameters (`None` when the constructor rejects them).
+/// An element from arbitrary parameters, built through its [`ElementSpec`] (`None` when
+/// the spec is rejected). The slots of `p` per kind are fixed, so a corpus input keeps its
+/// meaning.
 pub fn build_element(kind: u8, p: [f64; 6]) -> Option<ElasticElement> {
+    element_spec(kind, p).build().ok()
+}
+
+/// The spec of [`build_element`]: kind `kind % 6` (a cam-roller twice, with a circular and
+/// a polynomial profile) and its parameters from the slots of `p`.
+pub fn element_spec(kind: u8, p: [f64; 6]) -> ElementSpec {
+    let cam = |profile| {
+        ElementSpec::CamRoller(CamRollerSpec {
+            k: p[0],
+            sigma_min: p[1],
+            sigma_max: p[2],
+            phi_max: p[3],
+            profile,
+        })
+    };
     match kind % 6 {
-        0 => LinearSpring::new(p[0], p[1])
-            .ok()
-            .map(ElasticElement::Linear),
-        1 => QuasiAntagonistic::new(p[0], p[1], p[2], p[3], p[4])
-            .ok()
-            .map(ElasticElement::QuasiAntagonistic),
-        2 => SinhAntagonistic::new(p[0], p[1], p[2], p[3])
-            .ok()
-            .map(ElasticElement::SinhAntagonistic),
-        3 => Bavs::new(p[0], p[1], p[2], p[3], p[4])
-            .ok()
-            .map(ElasticElement::Bavs),
-        4 => {
-            let prof = CamProfile::circular_groove(p[5], p[4]).ok()?;
-            CamRollerSpring::new(p[0], prof, p[1], p[2], p[3])
-                .ok()
-                .map(ElasticElement::CamRoller)
-        }
-        _ => {
-            let prof = CamProfile::polynomial([p[5], p[4].abs(), 0.0, 0.0]).ok()?;
-            CamRollerSpring::new(p[0], prof, p[1], p[2], p[3])
-                .ok()
-                .map(ElasticElement::CamRoller)
-        }
+        0 => ElementSpec::Linear(LinearSpec {
+            k: p[0],
+            phi_max: p[1],
+        }),
+        1 => ElementSpec::QuasiAntagonistic(QuasiAntagonisticSpec {
+            a: p[0],
+            b: p[1],
+            sigma_min: p[2],
+            sigma_max: p[3],
+            phi_max: p[4],
+        }),
+        2 => ElementSpec::SinhAntagonistic(SinhAntagonisticSpec {
+            k: p[0],
+            a: p[1],
+            sigma_max: p[2],
+            deflection_limit: p[3],
+        }),
+        3 => ElementSpec::Bavs(BavsSpec {
+            ka: p[0],
+            kb: p[1],
+            ke: p[2],
+            sigma_max: p[3],
+            deflection_limit: p[4],
+        }),
+        4 => cam(CamProfileSpec::CircularGroove {
+            rho: p[5],
+            radius: p[4],
+        }),
+        _ => cam(CamProfileSpec::Polynomial {
+            coeffs: [p[5], p[4].abs(), 0.0, 0.0],
+        }),
     }
 }
 

@@ -1,16 +1,21 @@
-//! Joint handles: a built-in joint of the core catalog, or one described by its
-//! parameters. A joint is an immutable model; controllers and plants copy it at create
+//! Joint handles: a built-in joint of the core catalog, one whose element is a spec text
+//! (TOML, the core's `ElementSpec`: any element kind, no C struct per kind), or one
+//! described by the fixed parameter layout of [`VstJointParams`] (built through the spec). A joint is an immutable model; controllers and plants copy it at create
 //! time, so it may be destroyed right after.
 
 use crate::error::{fail, guard, Fail, VstStatus};
 use crate::handle::{self, check_size, deref, deref_mut, handle, null_out, publish};
 use core::ffi::{c_char, CStr};
-use varistiff_core::elastic::{
-    Bavs, CamProfile, CamRollerSpring, LinearSpring, QuasiAntagonistic, SinhAntagonistic,
+use varistiff_core::spec::{
+    BavsSpec, CamProfileSpec, CamRollerSpec, ElementSpec, KindInfo, LinearSpec,
+    QuasiAntagonisticSpec, SinhAntagonisticSpec, CAM_PROFILES, ELEMENT_KINDS,
 };
 use varistiff_core::{catalog, ElasticElement, Inertias, Joint};
 
-/// An elastic element kind of [`VstJointParams`] (values of its `element` field).
+/// An elastic element kind of [`VstJointParams`] (values of its `element` field): a fixed
+/// parameter layout for five kinds, kept for existing callers and built through the core's
+/// element spec. Every kind (and every cam profile) is available from a spec text with
+/// [`vst_joint_create_from_spec`], which needs no new value here for a new kind.
 #[repr(u32)]
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum VstElementKind {
@@ -71,30 +76,194 @@ pub struct VstJoint {
 }
 handle!(VstJoint, 0x5653_544a_4f49_4e54, "joint");
 
-fn element_from(kind: u32, p: &[f64; 6]) -> Result<ElasticElement, Fail> {
-    let e = match kind {
-        0 => ElasticElement::Linear(LinearSpring::new(p[0], p[1])?),
-        1 => {
-            let profile = CamProfile::circular_groove(p[1], p[2])?;
-            ElasticElement::CamRoller(CamRollerSpring::new(p[0], profile, p[3], p[4], p[5])?)
-        }
-        2 => {
-            ElasticElement::QuasiAntagonistic(QuasiAntagonistic::new(p[0], p[1], p[2], p[3], p[4])?)
-        }
-        3 => ElasticElement::SinhAntagonistic(SinhAntagonistic::new(p[0], p[1], p[2], p[3])?),
-        4 => ElasticElement::Bavs(Bavs::new(p[0], p[1], p[2], p[3], p[4])?),
+/// The spec of a [`VstJointParams`] element: kind code and parameter slots as documented
+/// on [`VstElementKind`].
+fn spec_from(kind: u32, p: &[f64; 6]) -> Result<ElementSpec, Fail> {
+    Ok(match kind {
+        0 => ElementSpec::Linear(LinearSpec {
+            k: p[0],
+            phi_max: p[1],
+        }),
+        1 => ElementSpec::CamRoller(CamRollerSpec {
+            k: p[0],
+            sigma_min: p[3],
+            sigma_max: p[4],
+            phi_max: p[5],
+            profile: CamProfileSpec::CircularGroove {
+                rho: p[1],
+                radius: p[2],
+            },
+        }),
+        2 => ElementSpec::QuasiAntagonistic(QuasiAntagonisticSpec {
+            a: p[0],
+            b: p[1],
+            sigma_min: p[2],
+            sigma_max: p[3],
+            phi_max: p[4],
+        }),
+        3 => ElementSpec::SinhAntagonistic(SinhAntagonisticSpec {
+            k: p[0],
+            a: p[1],
+            sigma_max: p[2],
+            deflection_limit: p[3],
+        }),
+        4 => ElementSpec::Bavs(BavsSpec {
+            ka: p[0],
+            kb: p[1],
+            ke: p[2],
+            sigma_max: p[3],
+            deflection_limit: p[4],
+        }),
         k => {
             return Err(fail!(
                 VstStatus::VST_ERR_INVALID_ARGUMENT,
                 "element = {k} is not a VstElementKind (0..=4)"
             ))
         }
-    };
-    Ok(e)
+    })
 }
 
-/// Creates a built-in joint of the core catalog by its NUL-terminated `name` ("vs_joint",
-/// "qa_joint", "sea", "qbmove", "bavs"). On success `*out` is the new handle; on failure
+fn element_from(kind: u32, p: &[f64; 6]) -> Result<ElasticElement, Fail> {
+    Ok(spec_from(kind, p)?.build()?)
+}
+
+/// The 1-based line of `text` where `key` is assigned (its first `key =`), if any.
+fn line_of(text: &str, key: &str) -> Option<usize> {
+    text.lines()
+        .position(|l| {
+            l.trim_start()
+                .strip_prefix(key)
+                .is_some_and(|r| r.trim_start().starts_with('='))
+        })
+        .map(|i| i + 1)
+}
+
+/// Checks that every parameter of `table`'s kind listed as a number (the core's
+/// `ELEMENT_KINDS` / `CAM_PROFILES`) is one, naming the key and its line: the spans of
+/// the TOML parser do not reach inside the tagged spec.
+fn check_numbers(text: &str, table: &toml::Table, kinds: &[KindInfo]) -> Result<(), Fail> {
+    let kind = table.get("kind").and_then(|k| k.as_str()).unwrap_or("");
+    let Some(info) = kinds.iter().find(|k| k.kind == kind) else {
+        return Ok(()); // an unknown kind is the spec's own error, listing the valid ones
+    };
+    for p in info.params {
+        let Some(v) = table.get(p.name) else { continue };
+        let ok = match p.shape {
+            "number" => v.is_integer() || v.is_float(),
+            "table" => v.is_table(),
+            _ => v
+                .as_array()
+                .is_some_and(|a| a.iter().all(|x| x.is_integer() || x.is_float())),
+        };
+        if !ok {
+            let l = line_of(text, p.name).unwrap_or(0);
+            let v = match v {
+                toml::Value::String(s) => format!("{s:?}"),
+                toml::Value::Boolean(b) => b.to_string(),
+                other => format!("a {}", other.type_str()),
+            };
+            return Err(fail!(
+                VstStatus::VST_ERR_INVALID_ARGUMENT,
+                "element spec, line {l}: {} = {v} has the wrong type: {} required",
+                p.name,
+                if p.shape == "number" {
+                    "a number is"
+                } else if p.shape == "table" {
+                    "a table is"
+                } else {
+                    "an array of numbers is"
+                }
+            ));
+        }
+    }
+    Ok(())
+}
+
+/// The element spec in the TOML text `text`; errors are one line naming the key (and the
+/// line of a syntax error).
+fn parse_spec(text: &str) -> Result<ElementSpec, Fail> {
+    let one_line = |e: toml::de::Error| e.message().trim().replace('\n', " ");
+    let table: toml::Table = toml::from_str(text).map_err(|e| {
+        let l = e.span().map_or(0, |s| {
+            text[..s.start.min(text.len())].matches('\n').count() + 1
+        });
+        fail!(
+            VstStatus::VST_ERR_INVALID_ARGUMENT,
+            "element spec, line {l}: {}",
+            one_line(e)
+        )
+    })?;
+    check_numbers(text, &table, &ELEMENT_KINDS)?;
+    if let Some(prof) = table.get("profile").and_then(|p| p.as_table()) {
+        check_numbers(text, prof, &CAM_PROFILES)?;
+    }
+    table.try_into::<ElementSpec>().map_err(|e| {
+        fail!(
+            VstStatus::VST_ERR_INVALID_ARGUMENT,
+            "element spec: {}",
+            one_line(e)
+        )
+    })
+}
+
+fn inertias_from(i: &VstInertias) -> Inertias {
+    Inertias {
+        j_theta: i.j_theta,
+        j_q: i.j_q,
+        j_c: i.j_c,
+        j_r: i.j_r,
+        j_sigma: i.j_sigma,
+        gear_ratio: i.gear_ratio,
+    }
+}
+
+fn publish_joint(out: *mut *mut VstJoint, joint: Joint) -> Result<(), Fail> {
+    // SAFETY: `out` was checked by `null_out` in every caller.
+    unsafe {
+        publish(
+            out,
+            VstJoint {
+                magic: <VstJoint as handle::Handle>::MAGIC,
+                joint,
+            },
+        )
+    }
+}
+
+/// Creates a joint whose elastic element is the NUL-terminated TOML text `element_spec`:
+/// the `[element]` table of a joint file (docs/elements.md), e.g.
+/// `kind = "quasi_antagonistic"\na = 15.0\nb = 8.0\nsigma_min = 0.0\nsigma_max = 0.3\n
+/// phi_max = 0.2`; a cam roller's profile is a `[profile]` table with its own
+/// `kind` (`circular_groove`, `polynomial`, `spline`). Every element kind of the core is
+/// available without a C struct of its own. A missing or unknown key, a wrong type or an
+/// unknown kind is `VST_ERR_INVALID_ARGUMENT` naming it; a value out of range the core's
+/// typed error. `inertias` and `tau_theta_max` (N m, > 0) as in [`VstJointParams`].
+/// Allocates.
+#[no_mangle]
+pub unsafe extern "C" fn vst_joint_create_from_spec(
+    element_spec: *const c_char,
+    inertias: *const VstInertias,
+    tau_theta_max: f64,
+    out: *mut *mut VstJoint,
+) -> VstStatus {
+    guard(|| unsafe {
+        null_out(out)?;
+        let text = deref(element_spec, "element_spec")?;
+        let text = CStr::from_ptr(text).to_str().map_err(|_| {
+            fail!(
+                VstStatus::VST_ERR_INVALID_ARGUMENT,
+                "element_spec is not UTF-8"
+            )
+        })?;
+        let i = deref(inertias, "inertias")?;
+        let element = parse_spec(text)?.build()?;
+        let joint = Joint::new(element, inertias_from(i), tau_theta_max)?;
+        publish_joint(out, joint)
+    })
+}
+
+/// Creates a built-in joint of the core catalog by its NUL-terminated `name` (e.g.
+/// "vs_joint"; `varistiff joints` lists them, an unknown name's error too). On success `*out` is the new handle; on failure
 /// `*out` is NULL. Allocates.
 #[no_mangle]
 pub unsafe extern "C" fn vst_joint_create_builtin(
@@ -114,13 +283,7 @@ pub unsafe extern "C" fn vst_joint_create_builtin(
                 catalog::JOINT_NAMES.join(", ")
             )
         })??;
-        publish(
-            out,
-            VstJoint {
-                magic: <VstJoint as handle::Handle>::MAGIC,
-                joint,
-            },
-        )
+        publish_joint(out, joint)
     })
 }
 
@@ -135,23 +298,8 @@ pub unsafe extern "C" fn vst_joint_create(
         let p = deref(params, "params")?;
         check_size::<VstJointParams>(p.struct_size, "VstJointParams")?;
         let element = element_from(p.element, &p.element_params)?;
-        let i = p.inertias;
-        let inertias = Inertias {
-            j_theta: i.j_theta,
-            j_q: i.j_q,
-            j_c: i.j_c,
-            j_r: i.j_r,
-            j_sigma: i.j_sigma,
-            gear_ratio: i.gear_ratio,
-        };
-        let joint = Joint::new(element, inertias, p.tau_theta_max)?;
-        publish(
-            out,
-            VstJoint {
-                magic: <VstJoint as handle::Handle>::MAGIC,
-                joint,
-            },
-        )
+        let joint = Joint::new(element, inertias_from(&p.inertias), p.tau_theta_max)?;
+        publish_joint(out, joint)
     })
 }
 

@@ -26,7 +26,7 @@ pub use error::{vst_last_error_message, vst_status_name, VstStatus};
 /// is the major ABI version (Cargo's compatibility rule).
 pub const VST_ABI_VERSION_MAJOR: u32 = 0;
 /// ABI minor version (additions).
-pub const VST_ABI_VERSION_MINOR: u32 = 2;
+pub const VST_ABI_VERSION_MINOR: u32 = 3;
 /// ABI patch version.
 pub const VST_ABI_VERSION_PATCH: u32 = 0;
 

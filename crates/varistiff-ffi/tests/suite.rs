@@ -13,6 +13,7 @@ static GLOBAL: varistiff_test_support::CountingAllocator =
     varistiff_test_support::CountingAllocator;
 
 mod design;
+mod element_spec;
 mod no_alloc;
 mod observer;
 mod robot;

@@ -22,10 +22,8 @@ pub use controller::{
     AnyController, BoundsSpec, ControllerKind, ControllerSpec, DesignSpec, FeedForwardSpec,
     GravityCompensationSpec, ScheduleOnSpec,
 };
-pub use element::{
-    kind_info, BavsSpec, CamProfileSpec, CamRollerSpec, ElementSpec, KindInfo, LinearSpec,
-    ParamInfo, QuasiAntagonisticSpec, SinhAntagonisticSpec, CAM_PROFILES, ELEMENT_KINDS,
-};
+// every item of the element spec (a new kind's spec type needs no line here)
+pub use element::*;
 pub use plant::{AdjusterSpec, DissipationSpec, GravitySpec, Model, PlantSpec};
 pub use robot::{RobotRunSpec, ROBOT_DESIGN};
 pub use scenario::{

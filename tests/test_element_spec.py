@@ -11,10 +11,10 @@ from pathlib import Path
 import numpy as np
 import pytest
 import varistiff as vs
-from varistiff import elements
-from varistiff.config import UnknownFieldError
 from varistiff.errors import ParameterError
-from varistiff.model_errors import scaled_element
+from varistiff.model import elements
+from varistiff.model.config import UnknownFieldError
+from varistiff.model.model_errors import scaled_element
 
 DOCS = Path(__file__).resolve().parents[1] / "docs" / "elements.md"
 
@@ -143,5 +143,5 @@ def test_docs_table_of_kinds_is_the_cores_listing():
     table = elements.kinds_table()
     assert table in DOCS.read_text(), (
         "docs/elements.md: the element-kind table is stale; paste the output of "
-        "python -c 'import varistiff.elements as e; print(e.kinds_table(), end=\"\")'"
+        "python -c 'import varistiff.model.elements as e; print(e.kinds_table(), end=\"\")'"
     )

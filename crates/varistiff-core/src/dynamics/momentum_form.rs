@@ -97,7 +97,7 @@ mod tests {
     /// dtheta is the inverse of `motor_momentum`.
     #[test]
     fn momentum_form_is_the_full_models_derivative() {
-        for name in ["vs_joint", "qa_joint", "sea", "qbmove", "bavs"] {
+        for name in catalog::JOINT_NAMES {
             let joint = catalog::by_name(name).unwrap().unwrap();
             // a heavy roller, so that c = 1/2 J_phi' dphi^2 is far above the tolerance
             let mut inr = *joint.inertias();

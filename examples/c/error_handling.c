@@ -79,6 +79,22 @@ int main(void) {
     EXPECT(vst_joint_create(&jp, &joint2), VST_ERR_OUT_OF_RANGE);
     jp.inertias.j_q = 0.5;
     EXPECT(vst_joint_create(&jp, &joint2), VST_OK);
+    /* a joint from its element spec text (TOML, any kind) */
+    VstJoint *joint3 = NULL;
+    const VstInertias in3 = {0.5, 0.5, 0.0, 0.0, 0.0, 100.0};
+    EXPECT(vst_joint_create_from_spec(NULL, &in3, 100.0, &joint3), VST_ERR_NULL_POINTER);
+    EXPECT(vst_joint_create_from_spec("kind = \"linear\"\nk = 300.0\n", &in3, 100.0, &joint3),
+           VST_ERR_INVALID_ARGUMENT); /* phi_max missing */
+    EXPECT(vst_joint_create_from_spec("kind = [", &in3, 100.0, &joint3),
+           VST_ERR_INVALID_ARGUMENT); /* not TOML */
+    EXPECT(vst_joint_create_from_spec("kind = \"linear\"\nk = -1.0\nphi_max = 0.3\n", &in3,
+                                      100.0, &joint3),
+           VST_ERR_OUT_OF_RANGE);
+    if (joint3 != NULL) printf("FAIL: *out not NULL after a failed create\n"), failures++;
+    EXPECT(vst_joint_create_from_spec("kind = \"linear\"\nk = 300.0\nphi_max = 0.3\n", &in3,
+                                      100.0, &joint3),
+           VST_OK);
+    EXPECT(vst_joint_destroy(&joint3), VST_OK);
     EXPECT(vst_joint_sigma_from_fraction(joint, 1.5, &sigma), VST_ERR_OUT_OF_RANGE);
     EXPECT(vst_joint_sigma_from_fraction(joint, nan, &sigma), VST_ERR_NON_FINITE);
     EXPECT(vst_joint_sigma_from_fraction(joint, 0.1, NULL), VST_ERR_NULL_POINTER);

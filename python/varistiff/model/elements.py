@@ -7,6 +7,7 @@ raise :class:`~varistiff.errors.ParameterError`.
 
 from __future__ import annotations
 
+import copy
 from collections.abc import Callable, Mapping
 from typing import Any
 
@@ -63,8 +64,6 @@ def element_kinds() -> dict[str, Any]:
     """The core's element kinds and cam profiles with their parameters (name, unit, valid
     range, doc, shape) and each kind's default spec: ``{"kinds": [...], "profiles":
     [...], "defaults": {kind: spec}}``."""
-    import copy
-
     return copy.deepcopy(_LISTING)
 
 

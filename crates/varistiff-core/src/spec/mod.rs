@@ -9,6 +9,7 @@
 //! field added here and forgotten in the conversion is a compile error.
 
 mod controller;
+mod element;
 mod plant;
 mod robot;
 mod scenario;
@@ -21,6 +22,8 @@ pub use controller::{
     AnyController, BoundsSpec, ControllerKind, ControllerSpec, DesignSpec, FeedForwardSpec,
     GravityCompensationSpec, ScheduleOnSpec,
 };
+// every item of the element spec (a new kind's spec type needs no line here)
+pub use element::*;
 pub use plant::{AdjusterSpec, DissipationSpec, GravitySpec, Model, PlantSpec};
 pub use robot::{RobotRunSpec, ROBOT_DESIGN};
 pub use scenario::{

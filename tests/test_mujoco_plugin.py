@@ -488,14 +488,14 @@ def _renamed_joint_file(tmp_path: Path, name: str, extra: str = "") -> Path:
 @pytest.mark.parametrize("name", ["vs_joint", "qa_joint"])
 def test_a_joint_file_equal_to_a_builtin_gives_the_same_run(plugin, tmp_path, name):
     """The plugin reads no files: the exporter resolves a joint file into the attributes
-    element, element_params, inertias, tau_theta_max (the C ABI's VstJointParams), from
-    which the plugin builds the same joint as the built-in: the same run, bit for bit. A
-    file that is a built-in unchanged exports as its name."""
+    element_spec (its [element] table as TOML), inertias, tau_theta_max, from which the
+    plugin builds the same joint as the built-in: the same run, bit for bit. A file that is
+    a built-in unchanged exports as its name."""
     from varistiff.model.joints import joint
 
     path = _renamed_joint_file(tmp_path, name)
     config = vs.mujoco.joint_config([str(path), str(path)])
-    assert set(config) == {"element", "element_params", "inertias", "tau_theta_max"}
+    assert set(config) == {"element_spec", "inertias", "tau_theta_max"}
     same = tmp_path / f"{name}.toml"
     joint(name).save(same)
     assert vs.mujoco.joint_config([str(same)]) == {"joint": name}
@@ -505,23 +505,54 @@ def test_a_joint_file_equal_to_a_builtin_gives_the_same_run(plugin, tmp_path, na
             "planar_2r", joints=joints, controller="state-feedback", reference="step",
             q1=[0.3, -0.2], timestep=DT,
         )
-        assert ('key="element"' in xml) == (joints != name)
+        assert ('key="element_spec"' in xml) == (joints != name)
         runs.append(_steps(xml, 1.5))
     assert np.ptp(runs[0]) > 0.2
     np.testing.assert_array_equal(runs[0], runs[1])
 
 
 def test_joint_config_refuses_what_the_plugin_cannot_model(tmp_path):
+    import varistiff.mujoco  # noqa: F401 (vs.mujoco, without the plugin fixture)
     from varistiff.errors import ParameterError
-    from varistiff.model.elements import ElasticElement
-    from varistiff.model.joints import Joint
 
     lossy = _renamed_joint_file(tmp_path, "qa_joint", "\n[dissipation]\ntau_f_phi = 0.05\n")
     with pytest.raises(ParameterError, match="dissipation"):
         vs.mujoco.joint_config([str(lossy)])
-    cam = ElasticElement.cam_roller_polynomial(1e5, (0.1, 0.0, 0.0, 0.0), 0.002, 0.03, 0.2)
-    with pytest.raises(ParameterError, match="circular_groove"):
-        vs.mujoco.joint_config([Joint(cam, 0.5, 0.5, name="poly")])
+
+
+def test_polynomial_and_spline_cams_agree_with_varistiff_simulate(plugin):
+    """Any element of the core reaches the plugin as its spec (element_spec): planar_2r
+    with a polynomial cam on joint 1 and a spline cam on joint 2 (the lift of vs_joint's
+    circular groove, sampled) swings in MuJoCo as in `simulate_robot` (reduced model, the
+    same RK4 steps): to rounding, as the built-in joints (< 1e-9 rad; measured ~1e-13)."""
+    from varistiff.model.elements import ElasticElement
+    from varistiff.model.joints import Joint
+
+    base = vs.joint("vs_joint")
+    lo, hi = base.element.sigma_range
+    phi = np.linspace(0.0, 0.25, 26)
+    p = base.element.params()
+    rho, radius, k, pm = p["rho"], p["radius"], p["k"], base.element.phi_max
+    lift = rho - np.sqrt(rho**2 - (radius * phi) ** 2)  # a circular groove's lift, sampled
+    poly = ElasticElement.cam_roller_polynomial(k, (0.5 * radius**2 / rho, 0.0, 0.0, 0.0),
+                                                lo, hi, pm)  # fmt: skip
+    spline = ElasticElement.cam_roller_spline(k, phi, lift, lo, hi, pm)
+    i = base.inertias
+    joints = [Joint(e, i["J_theta"], i["J_q"], i["J_c"], i["J_r"], i["J_sigma"],
+                    i["gear_ratio"], name=n) for e, n in ((poly, "poly"), (spline, "spline"))]
+    arm = robot("planar_2r", joints=joints)
+    xml = vs.mujoco.export_mjcf(arm, controller="none", reference="hold", timestep=DT,
+                                control_rate=1.0 / CONTROL_DT, preset=0.5)  # fmt: skip
+    assert 'key="element_spec"' in xml and "spline" in xml and "polynomial" in xml
+    start = [0.4, -0.3]
+    _, q_mj, act, _ = _run_mujoco(xml, start, duration=1.0)
+    res = simulate_robot(arm, "none", preset=0.5, reference="hold", q0=start, duration=1.0,
+                         model="reduced", control_rate=1.0 / CONTROL_DT, physics_rate=1.0 / DT)
+    assert res.completed, res.error
+    assert max(np.ptp(res[f"phi_{j}"]) for j in (1, 2)) > 1e-3  # the springs work
+    for j in range(2):
+        err = np.max(np.abs(q_mj[:, j] - res[f"q_{j + 1}"]))
+        assert err < 1e-9, (j, err)
 
 
 PARAMS = (
@@ -538,6 +569,14 @@ BAD_JOINTS = [
     (PARAMS.replace("300 0.3 0 0 0 0", "300 0.3"), "element_params", "6 or"),
     (PARAMS.replace("300 0.3", "-300 0.3"), "element", "linear"),
     (PARAMS + '<config key="tau_theta_max" value="-1"/>', "element", "tau_theta_max"),
+    ('<config key="element_spec" value="kind = &quot;spring&quot;"/>'
+     '<config key="inertias" value="0.5 0.5 0 0 0 100"/>', "element_spec", "spring"),
+    ('<config key="element_spec" value="kind = &quot;linear&quot;"/>', "inertias", "missing"),
+    ('<config key="element_spec" value="kind = &quot;linear&quot;&#10;k = 300.0&#10;phi_max = '
+     '0.3;kind = &quot;linear&quot;"/><config key="inertias" value="0.5 0.5 0 0 0 100"/>',
+     "element_spec", "1 or 1"),
+    ('<config key="element_spec" value="kind = &quot;linear&quot;"/><config key="joint" '
+     'value="sea"/>', "element_spec", "excludes"),
 ]
 
 
@@ -571,7 +610,7 @@ def test_cli_export_resolves_a_joint_file(plugin, tmp_path, capsys):
     argv = ["mujoco", "export", "--robot", "planar_2r", "--joints", f"{path},vs_joint"]
     assert main([*argv, "--controller", "pd", "--out", str(out)]) == 0
     text = out.read_text()
-    assert 'value="quasi_antagonistic cam_roller"' in text
+    assert 'key="element_spec"' in text and "quasi_antagonistic" in text
     m = mujoco.MjModel.from_xml_path(str(out))
     assert m.nu == 2
     capsys.readouterr()

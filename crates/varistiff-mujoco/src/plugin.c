@@ -73,7 +73,7 @@ enum RefKind { REF_CTRL, REF_STEP, REF_HOLD };
 static const char* const kAttributes[] = {
     "joint", "preset", "sigma", "model", "controller", "design", "robot",
     "control_rate", "reference", "q0", "q1", "t0", "move_duration", "sampling_aware",
-    "dynamics", "element", "element_params", "inertias", "tau_theta_max",
+    "dynamics", "element", "element_params", "element_spec", "inertias", "tau_theta_max",
     "observer_gain", "observer_threshold", "observer_band", "reaction", "retract_distance",
 };
 #define N_ATTRIBUTES ((int)(sizeof(kAttributes) / sizeof(kAttributes[0])))
@@ -329,6 +329,58 @@ static int read_actuators(const mjModel* m, int instance, Vsp* v) {
 /* The joints from parameters (element, element_params, inertias, tau_theta_max: the C
    ABI's VstJointParams per actuator), e.g. a joint file resolved by varistiff mujoco
    export. */
+/* Attribute 'element_spec': each actuator's element as the TOML text of a joint file's
+   [element] table (docs/elements.md: any kind of the core, cam profiles polynomial and
+   spline included), one for all or one per actuator separated by ';' (TOML has no ';'
+   outside strings); with 'inertias' (6 per actuator) and 'tau_theta_max'. */
+static int read_joint_specs(const mjModel* m, int instance, Vsp* v) {
+  const char* text = attr(m, instance, "element_spec");
+  if (!attr(m, instance, "inertias")) {
+    mju_warning("%s: attribute 'inertias' is missing: attribute 'element_spec' needs inertias "
+                "(J_theta J_q J_c J_r J_sigma gear_ratio, or 6 per actuator)", VSP_NAME);
+    return -1;
+  }
+  double inertias[VSP_MAX_VALUES], tau_max[VSP_MAX_JOINTS];
+  if (read_values(m, instance, "inertias", v->n, 6, 0.0, 0, inertias) ||
+      read_values(m, instance, "tau_theta_max", v->n, 1, INFINITY, 1, tau_max)) {
+    return -1;
+  }
+  size_t len = strlen(text) + 1;
+  char* buf = (char*)malloc(len);
+  if (!buf) {
+    mju_warning("%s: attribute 'element_spec': out of memory", VSP_NAME);
+    return -1;
+  }
+  memcpy(buf, text, len);
+  const char* spec[VSP_MAX_JOINTS];
+  int k = 0;
+  for (char* part = buf; part && k <= v->n; k++) {
+    char* next = strchr(part, ';');
+    if (next) *next++ = 0;
+    if (k < v->n) spec[k] = part;
+    part = next;
+  }
+  int rc = 0;
+  if (k != 1 && k != v->n) {
+    mju_warning("%s: attribute 'element_spec' holds %d specs: give 1 or %d (one per actuator, "
+                "separated by ';')", VSP_NAME, k, v->n);
+    rc = -1;
+  }
+  for (int i = 0; rc == 0 && i < v->n; i++) {
+    const double* in = inertias + 6 * i;
+    VstInertias inr = {in[0], in[1], in[2], in[3], in[4], in[5]};
+    VstStatus s = vst_joint_create_from_spec(spec[k == 1 ? 0 : i], &inr, tau_max[i],
+                                             &v->joints[i]);
+    if (s != VST_OK) {
+      char what[64];
+      snprintf(what, sizeof what, "(actuator %d)", i);
+      rc = vst_fail("element_spec", what, s);
+    }
+  }
+  free(buf);
+  return rc;
+}
+
 static int read_joint_params(const mjModel* m, int instance, Vsp* v) {
   static const char* const kinds[] = {"linear", "cam_roller", "quasi_antagonistic",
                                       "sinh_antagonistic", "bavs", NULL};
@@ -400,7 +452,13 @@ static int read_joints(const mjModel* m, int instance, Vsp* v) {
   vst_plant_config_default(&pc);
   pc.model = v->full ? VST_MODEL_FULL : VST_MODEL_REDUCED;
   for (int i = 0; i < v->n; i++) v->armature[i] = m->dof_armature[v->vadr[i]];
-  if (attr(m, instance, "element")) {
+  if (attr(m, instance, "element_spec")) {
+    if (attr(m, instance, "element") || text) {
+      mju_warning("%s: attribute 'element_spec' excludes 'element' and 'joint'", VSP_NAME);
+      return -1;
+    }
+    if (read_joint_specs(m, instance, v)) return -1;
+  } else if (attr(m, instance, "element")) {
     if (read_joint_params(m, instance, v)) return -1;
   } else {
     if (!text) text = "vs_joint";

@@ -16,6 +16,8 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+import tomli_w
+
 from varistiff.errors import ParameterError
 from varistiff.files import joint_toml
 from varistiff.model.joints import builtin_joints, joint
@@ -73,15 +75,6 @@ def _per_joint(name: str, value: float | Sequence[float] | None, n: int) -> str 
     return _numbers(values)
 
 
-#: The element parameters of the plugin's ``element_params`` (the C ABI's
-#: ``VstJointParams.element_params``) per element kind, in order.
-ELEMENT_PARAMS: dict[str, tuple[str, ...]] = {
-    "linear": ("k", "phi_max"),
-    "cam_roller": ("k", "rho", "radius", "sigma_min", "sigma_max", "phi_max"),
-    "quasi_antagonistic": ("a", "b", "sigma_min", "sigma_max", "phi_max"),
-    "sinh_antagonistic": ("k", "a", "sigma_max", "deflection_limit"),
-    "bavs": ("ka", "kb", "ke", "sigma_max", "deflection_limit"),
-}
 _INERTIAS = ("J_theta", "J_q", "J_c", "J_r", "J_sigma", "gear_ratio")
 
 
@@ -97,8 +90,10 @@ def _is_builtin(j: Any) -> bool:
     return name in builtin_joints() and _tables(j) == _tables(joint(name))
 
 
-def _joint_params(j: Any, where: str) -> tuple[str, list[float], list[float], float]:
-    """(element kind, element_params (6), inertias (6), tau_theta_max) of ``j``."""
+def _joint_spec(j: Any, where: str) -> tuple[str, list[float], float]:
+    """(element spec as the TOML of its joint file's [element] table, inertias (6),
+    tau_theta_max) of ``j``: any element kind of the core (the C ABI's
+    ``vst_joint_create_from_spec``)."""
     diss = getattr(j, "dissipation", None)
     losses = {} if diss is None else diss.to_dict()
     losses.pop("v_s", None)  # the Coulomb smoothing velocity, no loss itself
@@ -108,23 +103,9 @@ def _joint_params(j: Any, where: str) -> tuple[str, list[float], list[float], fl
             "joints",
         )
     tables = _tables(j)
-    element = tables["element"]
-    kind = element["kind"]
-    values = dict(element)
-    if kind == "cam_roller":
-        profile = element["profile"]
-        if profile["kind"] != "circular_groove":
-            raise ParameterError(
-                f"{where}: the MuJoCo plugin takes cam profiles of kind circular_groove only "
-                f"(the C ABI's VstJointParams), not {profile['kind']!r}",
-                "joints",
-            )
-        values.update(rho=profile["rho"], radius=profile["radius"])
-    params = [float(values[k]) for k in ELEMENT_PARAMS[kind]]
     inertias = tables["inertias"]
     return (
-        kind,
-        params + [0.0] * (6 - len(params)),
+        tomli_w.dumps(tables["element"]),
         [float(inertias[k]) for k in _INERTIAS],
         float(inertias["tau_theta_max"]),
     )
@@ -133,11 +114,10 @@ def _joint_params(j: Any, where: str) -> tuple[str, list[float], list[float], fl
 def joint_config(joints: Sequence[Any]) -> dict[str, str]:
     """The plugin's joint attributes for ``joints`` (one :class:`varistiff.Joint` per
     actuator, e.g. ``robot.joints``; or built-in names and joint-file paths): ``joint``
-    (built-in names) when every joint is an unchanged built-in, else ``element``,
-    ``element_params``, ``inertias`` and ``tau_theta_max`` for all (the C ABI's
-    ``VstJointParams`` per actuator: a joint file resolved into numbers, the plugin reads
-    no files). Joints the plugin cannot model are a :class:`ParameterError`: a cam
-    profile other than the circular groove, losses ([dissipation])."""
+    (built-in names) when every joint is an unchanged built-in, else ``element_spec`` (each
+    joint's [element] table as TOML, separated by ';'), ``inertias`` and ``tau_theta_max``
+    for all: a joint file resolved into its numbers, the plugin reads no files. Joints the
+    plugin cannot model are a :class:`ParameterError`: losses ([dissipation])."""
     js = [joint(j) if isinstance(j, str) else j for j in joints]
     if not js:
         raise ParameterError("joint_config needs at least one joint", "joints")
@@ -145,13 +125,12 @@ def joint_config(joints: Sequence[Any]) -> dict[str, str]:
         names = [j.name for j in js]
         return {"joint": " ".join(names) if len(set(names)) > 1 else names[0]}
     rows = [
-        _joint_params(j, f"joint {i + 1} ({getattr(j, 'name', '?')})") for i, j in enumerate(js)
+        _joint_spec(j, f"joint {i + 1} ({getattr(j, 'name', '?')})") for i, j in enumerate(js)
     ]
     return {
-        "element": " ".join(r[0] for r in rows),
-        "element_params": " ".join(_numbers(r[1]) for r in rows),
-        "inertias": " ".join(_numbers(r[2]) for r in rows),
-        "tau_theta_max": " ".join(repr(r[3]) for r in rows),
+        "element_spec": ";".join(r[0] for r in rows),
+        "inertias": " ".join(_numbers(r[1]) for r in rows),
+        "tau_theta_max": " ".join(repr(r[2]) for r in rows),
     }
 
 

@@ -14,6 +14,8 @@ from hypothesis import strategies as st
 from varistiff.model.control import GainBounds, Scheduler
 from varistiff.model.presets import preset, stiffness_range
 
+from tests.child_signals import default_sigint
+
 ANY = st.floats(allow_nan=True, allow_infinity=True)
 WIDE = st.one_of(ANY, st.floats(-1e6, 1e6), st.sampled_from([0.0, -0.0, 1e-300, -1e-300, 1e300]))
 
@@ -283,8 +285,6 @@ def _run_subprocess(argv, seconds):
     import signal
     import subprocess
     import sys
-
-    from .test_long_runs import default_sigint
 
     p = subprocess.Popen(
         [sys.executable, "-m", "varistiff.cli", *argv],

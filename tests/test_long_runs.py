@@ -21,6 +21,8 @@ from varistiff.results.joint import COLUMNS
 from varistiff.sim import long_run
 from varistiff.sim.stream_metrics import RunningMetrics
 
+from tests.child_signals import default_sigint
+
 ULIMIT_KB = 3_000_000  # 3 GB of address space: far below the 39 GB of a 2e5 s log
 
 #: Bytes of one logged sample: every column of trajectory.csv as a float64.
@@ -263,14 +265,6 @@ _SIGINT_PY = {
 }
 
 
-def default_sigint() -> None:
-    """In the child: SIGINT and SIGQUIT at their defaults, as a shell starts a program. A
-    child inherits ignored signals, and a pytest worker has them ignored for a moment
-    whenever some thread of it runs C's system() (an orphan of a failed run showed SigIgn
-    with exactly SIGINT, SIGQUIT, SIGPIPE and SIGXFSZ); the child would then never see the
-    Ctrl-C the test sends."""
-    signal.signal(signal.SIGINT, signal.SIG_DFL)
-    signal.signal(signal.SIGQUIT, signal.SIG_DFL)
 
 
 def _interrupt(cmd: list[str], ready, settle: float = 0.5) -> tuple:

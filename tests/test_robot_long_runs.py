@@ -113,7 +113,8 @@ def test_sigint_stops_a_python_robot_run_within_1s_with_the_partial_result():
         try:
             vs.simulate(arm, "modal", duration=1e5, log_rate=10.0)
         except vs.SimulationInterrupted as e:
-            print(type(e.result).__name__, isinstance(e, KeyboardInterrupt), flush=True)
+            r = e.result
+            print(isinstance(r, vs.RobotResult), r.n, isinstance(e, KeyboardInterrupt), flush=True)
             print(len(e.result["t"]), e.result.completed)
         """
     lines = []
@@ -124,7 +125,7 @@ def test_sigint_stops_a_python_robot_run_within_1s_with_the_partial_result():
 
     out, dt = _interrupt([sys.executable, "-c", textwrap.dedent(code)], ready)
     assert out.returncode == 0, out.stderr
-    assert out.stdout.split("\n")[0] == "RobotResult True"
+    assert out.stdout.split("\n")[0] == "True 2 True"  # planar_2r's two joints
     samples, completed = out.stdout.split("\n")[1].split()
     assert int(samples) > 1 and completed == "False"
     assert dt < 1.0, f"{dt:.2f} s from SIGINT to exit"

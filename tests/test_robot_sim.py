@@ -118,7 +118,7 @@ def test_result_object_exports_and_plots(tmp_path):
     back = pd.read_csv(path)
     assert list(back.columns) == csv_columns(2)
     np.testing.assert_array_equal(back["q_1"].to_numpy(), r["q_1"])
-    fig = r.plot(tmp_path / "p.png")
+    fig = r.plot(path=tmp_path / "p.png")
     assert (tmp_path / "p.png").stat().st_size > 1000 and fig is not None
 
 

@@ -1,5 +1,6 @@
-"""Results: the joint's ``SimulationResult`` (``joint``) and the robot's ``RobotResult``
-(``robot``), the signal buffer and exports they share, metrics, decimation and plots.
+"""Results: ``SimulationResult`` (``joint``), the one result type of a joint's and a robot's
+run (``RobotResult``, in ``robot``, is the same class), the signal buffer and exports,
+metrics, decimation and plots.
 
 The package also answers for the former module ``varistiff.results`` (before the layout by
 layer, issue 25): ``from varistiff.results import SimulationResult, COLUMNS`` still works."""

@@ -12,15 +12,10 @@ table. ``W_in`` (input work, J) is in the result and its DataFrame but not in th
 
 from __future__ import annotations
 
-from collections.abc import Mapping, Sequence
-from pathlib import Path
 from typing import Any
 
-import numpy as np
-
 from varistiff import _core
-from varistiff.results.robot_plots import plot_robot_result
-from varistiff.results.signal_result import SignalResult
+from varistiff.results.joint import SimulationResult
 
 #: The per-joint signals, in the core's order (each ``<s>_<i>`` for joint i from 1).
 JOINT_SIGNALS: tuple[str, ...] = tuple(_core.ROBOT_JOINT_SIGNALS)
@@ -58,39 +53,5 @@ def observer_columns(n: int, observer: Any = None) -> list[str]:
     return [f"{k}_{i}" for i in range(1, n + 1) for k in kinds]
 
 
-class RobotResult(SignalResult):
-    """Named signals of one robot run; ``result["q_2"]``, ``result.joint("q")`` (n x T).
-
-    ``error`` is None for a complete run, else the message of what stopped it (the signals
-    hold what was computed until then). ``params`` records every parameter used.
-    """
-
-    def __init__(
-        self,
-        signals: Mapping[str, np.ndarray],
-        names: Sequence[str],
-        n: int,
-        params: dict[str, Any] | None = None,
-        error: str | None = None,
-        *,
-        _from_core: bool = False,
-    ) -> None:
-        super().__init__(signals, names, params, error, _from_core=_from_core)
-        self.n = int(n)
-
-    def to_csv(self, path: str | Path) -> Path:
-        """Writes the documented CSV columns (:func:`csv_columns`) in bulk, every number in
-        its shortest exact form, and returns the path."""
-        columns = list(csv_columns(self.n))
-        # the observer's columns, when the run had one (docs/safety.md)
-        for i in range(1, self.n + 1):
-            columns += [c for c in (f"r_{i}", f"tau_ext_{i}", f"r_bp_{i}") if c in self._signals]
-        return self._write_csv(path, columns)
-
-    def plot(self, path: str | Path | None = None) -> Any:
-        """Link angles and references, deflections, spring torques and energies."""
-        return plot_robot_result(self, path)
-
-    def __repr__(self) -> str:
-        status = "complete" if self.completed else f"stopped: {self.error}"
-        return f"RobotResult({self.n} joints, {self.n_samples} samples, {status})"
+#: A robot's result is the one result type (:class:`SimulationResult`, with its n joints).
+RobotResult = SimulationResult

@@ -2,9 +2,8 @@
 ``(signals, samples)`` float64 buffer, with the Mapping protocol (``result["q"]``),
 attribute access (``result.q``) and the exports to pandas, Arrow, polars and Parquet.
 
-:class:`varistiff.results.joint.SimulationResult` (one joint) and
-:class:`varistiff.results.robot.RobotResult` (a robot) add their own signal names, CSV
-columns and plots.
+:class:`varistiff.results.joint.SimulationResult` (the one result type of a joint's and a
+robot's run; ``RobotResult`` is the same class) adds the CSV columns and the plots.
 
 One naming rule for both: the per-joint signal ``x`` of joint i (counted from 1) is
 ``x_i``, and ``result.joint("x")`` stacks them, shape (n, samples). A single joint is the

@@ -25,7 +25,7 @@ from varistiff.model.joints import joint as builtin_joint
 from varistiff.model.observer import Observer, check_reaction
 from varistiff.model.rigid_body import RigidBody, robot_urdf
 from varistiff.model.scenario import Dissipation, SensorNoise
-from varistiff.results.robot import RobotResult, observer_columns
+from varistiff.results.robot import RobotResult, csv_columns, observer_columns
 from varistiff.sim import long_run, sampled_loop
 from varistiff.sim.long_run import work_dict
 
@@ -328,11 +328,12 @@ def _run(a: dict[str, Any], run: _RobotRun) -> tuple[RobotResult, dict[str, Any]
     params = _run_params(a, run, counts, streamed, collision)
     if err_class == long_run.INTERRUPTED:
         partial = RobotResult(
-            signals, names, run.n, params=dict(params, interrupted=True), error=err,
-            _from_core=True,
-        )
+            signals, dict(params, interrupted=True), err, names=names, n=run.n,
+            csv=csv_columns(run.n), _from_core=True,
+        )  # fmt: skip
         raise SimulationInterrupted(err, partial)
-    result = RobotResult(signals, names, run.n, params=params, error=err, _from_core=True)
+    result = RobotResult(signals, params, err, names=names, n=run.n, csv=csv_columns(run.n),
+                         _from_core=True)  # fmt: skip
     return result, params, err, err_class
 
 

@@ -322,6 +322,9 @@ impl<C: RobotController + ?Sized> RobotController for Box<C> {
     ) -> Result<()> {
         (**self).step_with_terms(meas, reference, terms, cmd)
     }
+    fn joint_torque_sensor(&mut self) -> Option<&mut [f64]> {
+        (**self).joint_torque_sensor()
+    }
     fn reset(&mut self) {
         (**self).reset()
     }

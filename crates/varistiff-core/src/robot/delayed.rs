@@ -74,6 +74,10 @@ impl<C: RobotController> RobotController for RobotDelayed<C> {
         self.delay(cmd)
     }
 
+    fn joint_torque_sensor(&mut self) -> Option<&mut [f64]> {
+        self.inner.joint_torque_sensor()
+    }
+
     fn reset(&mut self) {
         self.inner.reset();
         self.filled = 0;

@@ -1,5 +1,5 @@
 //! The typed configuration a front end (Python, a C ABI, a config file) hands the core:
-//! plant, scenario, simulation settings and controller, each with its one set of defaults
+//! plant, scenario, simulation settings and controller (a joint's and a robot's), each with its one set of defaults
 //! (`Default` here, derived from the runtime types' own defaults where they have them).
 //!
 //! Every type is plain data with `serde` support: unknown fields are rejected
@@ -25,7 +25,7 @@ pub use controller::{
 // every item of the element spec (a new kind's spec type needs no line here)
 pub use element::*;
 pub use plant::{AdjusterSpec, DissipationSpec, GravitySpec, Model, PlantSpec};
-pub use robot::{RobotRunSpec, ROBOT_DESIGN};
+pub use robot::{RobotControllerKind, RobotControllerSpec, RobotRunSpec, ROBOT_DESIGN};
 pub use scenario::{
     DisturbanceSpec, InitialSpec, PulseShapeSpec, ReferenceSpec, ScenarioSpec, SineSpec,
 };

@@ -244,3 +244,176 @@ fn sampling_aware_spec_needs_the_period_and_changes_the_design() {
     let mut c = plain.build(&joint, 1.0).unwrap();
     assert_eq!(c.step(&m, &r).unwrap().tau_theta, p);
 }
+
+/// planar_2r with VS-Joints, reduced model, and its stiffest presets.
+fn planar_2r() -> (crate::robot::Robot, Vec<f64>) {
+    let path = format!(
+        "{}/../../python/varistiff/data/robots/planar_2r.urdf",
+        env!("CARGO_MANIFEST_DIR")
+    );
+    let rigid = crate::rigid::RigidBodyModel::from_urdf_file(path).unwrap();
+    let joint = catalog::vs_joint().unwrap();
+    let sigma = vec![joint.element().sigma_stiffest(); 2];
+    let params = crate::dynamics::PlantParams::new(crate::dynamics::ModelKind::Reduced);
+    (
+        crate::robot::Robot::new(rigid, vec![joint; 2], params).unwrap(),
+        sigma,
+    )
+}
+
+#[test]
+fn robot_controller_kinds_keep_their_names_and_an_unknown_one_lists_the_valid_ones() {
+    for kind in RobotControllerKind::ALL {
+        let name = serde_json::to_string(&kind).unwrap();
+        let back: RobotControllerKind = serde_json::from_str(&name).unwrap();
+        assert_eq!(back, kind);
+        let run: RobotRunSpec =
+            serde_json::from_str(&format!(r#"{{"controller": {name}}}"#)).unwrap();
+        assert_eq!(run.controller, kind);
+    }
+    let names: Vec<String> = RobotControllerKind::ALL
+        .iter()
+        .map(|k| serde_json::to_string(k).unwrap().replace('"', ""))
+        .collect();
+    assert_eq!(
+        names,
+        ["state-feedback", "modal", "fixed-gain", "pd", "none"]
+    );
+    let err = serde_json::from_str::<RobotControllerSpec>(r#"{"kind": "fixed_gain"}"#)
+        .unwrap_err()
+        .to_string();
+    for name in &names {
+        assert!(err.contains(name.as_str()), "{err}");
+    }
+    assert!(serde_json::from_str::<RobotControllerSpec>(r#"{"kp2": [1.0]}"#).is_err());
+    assert_eq!(
+        serde_json::from_str::<RobotControllerSpec>("{}").unwrap(),
+        RobotControllerSpec::default()
+    );
+    assert_eq!(
+        RobotRunSpec::default().controller,
+        RobotControllerSpec::default().kind
+    );
+}
+
+/// "fixed-gain" holds the paper's decentralised gains designed at q_design, whatever the
+/// design asked for; "state-feedback" designs them anew at another configuration (M(q)
+/// and g(q) change along planar_2r's elbow).
+#[test]
+fn fixed_gain_holds_the_paper_gains_of_its_design_configuration() {
+    let (robot, sigma) = planar_2r();
+    let dt = 1e-3;
+    let (q0, q1) = ([0.0, 0.0], [0.8, 1.2]);
+    let spec = |kind| RobotControllerSpec {
+        kind,
+        design: DesignSpec::Robust,
+        sampling_aware: false,
+        ..RobotControllerSpec::default()
+    };
+    let paper = RobotControllerSpec {
+        design: DesignSpec::Paper,
+        ..spec(RobotControllerKind::StateFeedback)
+    };
+    let mut sf = paper.state_feedback(&robot, &sigma, &q0, dt).unwrap();
+    crate::robot::design_at(&mut sf, &q0, &sigma).unwrap();
+    let at_q0 = sf.gains().to_vec();
+    crate::robot::design_at(&mut sf, &q1, &sigma).unwrap();
+    assert_ne!(sf.gains(), &at_q0[..]);
+    let mut fg = spec(RobotControllerKind::FixedGain)
+        .state_feedback(&robot, &sigma, &q0, dt)
+        .unwrap();
+    crate::robot::design_at(&mut fg, &q1, &sigma).unwrap();
+    assert_eq!(fg.gains(), &at_q0[..]);
+    // the robust design is another design
+    let mut robust = spec(RobotControllerKind::StateFeedback)
+        .state_feedback(&robot, &sigma, &q0, dt)
+        .unwrap();
+    crate::robot::design_at(&mut robust, &q0, &sigma).unwrap();
+    assert_ne!(robust.gains(), &at_q0[..]);
+}
+
+#[test]
+fn robot_controller_spec_errors_name_the_field() {
+    let (robot, sigma) = planar_2r();
+    let q0 = [0.0; 2];
+    let name = |spec: RobotControllerSpec| match spec.build(&robot, &sigma, &q0, 1e-3) {
+        Err(crate::VsaError::Invalid { name, .. } | crate::VsaError::OutOfRange { name, .. }) => {
+            name
+        }
+        Err(e) => panic!("{e}"),
+        Ok(_) => "built",
+    };
+    let of = RobotControllerSpec::of_kind;
+    let k_tot = Some(vec![50.0; 2]);
+    let fixed = RobotControllerSpec {
+        k_tot: k_tot.clone(),
+        ..of(RobotControllerKind::FixedGain)
+    };
+    assert_eq!(name(fixed), "k_tot");
+    let short = RobotControllerSpec {
+        k_tot: Some(vec![50.0]),
+        ..of(RobotControllerKind::Modal)
+    };
+    assert_eq!(name(short), "k_tot");
+    let kp = RobotControllerSpec {
+        kp: Some(vec![1.0; 3]),
+        ..of(RobotControllerKind::Pd)
+    };
+    assert_eq!(name(kp), "kp");
+    let late = RobotControllerSpec {
+        delay_steps: 17,
+        ..of(RobotControllerKind::Pd)
+    };
+    assert_eq!(name(late), "delay_steps");
+    assert_eq!(name(of(RobotControllerKind::None)), "built");
+    let pd = of(RobotControllerKind::Pd);
+    assert!(pd.state_feedback(&robot, &sigma, &q0, 1e-3).is_err());
+    let ok = RobotControllerSpec {
+        k_tot,
+        ..of(RobotControllerKind::StateFeedback)
+    };
+    assert_eq!(name(ok), "built");
+}
+
+/// The built controller's torques come `delay_steps` control steps late (zero before),
+/// the other command fields on time; the undelayed PD holds the arm's gravity at rest.
+#[test]
+fn built_robot_controllers_carry_the_delay() {
+    use crate::robot::{RobotCommand, RobotMeasurement};
+    let (robot, sigma) = planar_2r();
+    let q = [0.3, -0.4];
+    let z = [0.0; 2];
+    let reference = [0.3, -0.4].map(|q| crate::ReferenceSample {
+        q,
+        ..crate::ReferenceSample::default()
+    });
+    let meas = |t| RobotMeasurement {
+        t,
+        theta: &q,
+        dtheta: &z,
+        q: &q,
+        dq: &z,
+        sigma: &sigma,
+    };
+    let run = |delay_steps| {
+        let spec = RobotControllerSpec {
+            delay_steps,
+            ..RobotControllerSpec::of_kind(RobotControllerKind::Pd)
+        };
+        let mut c = spec.build(&robot, &sigma, &q, 1e-3).unwrap();
+        let mut cmd = RobotCommand::zeros(2);
+        (0..4)
+            .map(|k| {
+                c.step(&meas(k as f64 * 1e-3), &reference, &mut cmd)
+                    .unwrap();
+                cmd.clone()
+            })
+            .collect::<Vec<_>>()
+    };
+    let (now, late) = (run(0), run(2));
+    assert!(now[0].tau_theta.iter().any(|&t| t.abs() > 1e-3));
+    assert_eq!(late[0].tau_theta, vec![0.0; 2]);
+    assert_eq!(late[1].tau_theta, vec![0.0; 2]);
+    assert_eq!(late[2].tau_theta, now[0].tau_theta);
+    assert_eq!(late[0].theta_d, now[0].theta_d);
+}

@@ -125,16 +125,18 @@ def test_robot_controller_takes_the_sampling_aware_design():
 
     arm = vs.robot("planar_2r", joints="vs_joint")
     sigma = arm.sigma_from_fraction(1.0)
-    args = (str(arm.urdf), [j._core for j in arm.joints], sigma, [0.0, 0.0], "state-feedback")
-    plain = _core.RobotController(*args)
-    aware = _core.RobotController(*args, sampling_aware=True, control_rate=200.0)
+    args = (str(arm.urdf), [j._core for j in arm.joints], sigma, [0.0, 0.0])
+    spec = {"kind": "state-feedback", "sampling_aware": False}
+    plain = _core.RobotController(*args, spec)
+    aware_spec = dict(spec, sampling_aware=True)
+    aware = _core.RobotController(*args, aware_spec, control_rate=200.0)
     x = np.array([0.01, -0.02])
     zero = np.zeros(2)
     t_plain = plain.step(0.0, x, zero, np.asarray(sigma), zero, zero)
     t_aware = aware.step(0.0, x, zero, np.asarray(sigma), zero, zero)
     assert np.all(np.isfinite(t_aware)) and not np.allclose(t_plain, t_aware)
     with pytest.raises(vs.ParameterError, match="control_rate"):
-        _core.RobotController(*args, sampling_aware=True, control_rate=-1.0)
+        _core.RobotController(*args, aware_spec, control_rate=-1.0)
 
 
 def test_one_link_sampling_aware_robot_equals_the_single_joint(tmp_path):

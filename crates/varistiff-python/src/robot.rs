@@ -4,7 +4,6 @@
 use pyo3::exceptions::PyKeyboardInterrupt;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
-use varistiff_core::control::{Design, FeedForward, GravityCompensation};
 use varistiff_core::controller::ReferenceSample;
 use varistiff_core::dynamics::{Dissipation, ModelKind, PlantParams};
 use varistiff_core::observer::{
@@ -12,15 +11,14 @@ use varistiff_core::observer::{
 };
 use varistiff_core::rigid::RigidBodyModel;
 use varistiff_core::robot::{
-    design_at, scheduler_for, signal_names, simulate_robot_streamed, GainStructure, Robot,
-    RobotCommand, RobotController, RobotData, RobotDelayed, RobotFeedbackConfig, RobotGainPolicy,
-    RobotMeasurement, RobotMotorPd, RobotOpenLoop, RobotResult, RobotScenario, RobotStateFeedback,
+    design_at, signal_names, simulate_robot_streamed, Robot, RobotCommand, RobotController,
+    RobotData, RobotMeasurement, RobotResult, RobotScenario,
 };
 use varistiff_core::sim::{
     ExternalTorque, Integrator, LogStream, PulseShape, Reference, RunHooks, SimConfig, Tolerance,
 };
 use varistiff_core::spec::{
-    ControllerSpec, DesignSpec, DissipationSpec, DisturbanceSpec, NoiseSpec, RobotRunSpec,
+    DissipationSpec, DisturbanceSpec, NoiseSpec, RobotControllerKind, RobotControllerSpec,
 };
 
 use crate::errors::{parameter_error, to_py, IntoPy};
@@ -328,7 +326,8 @@ pub(crate) fn reaction_for(name: &str) -> PyResult<Reaction> {
 /// Runs one robot simulation. `urdf`: path of the URDF; `joints`: one per actuated joint;
 /// `sigma`: adjuster presets; `q0`: start configuration (at rest, springs relaxed);
 /// `q1`: target of a smooth point-to-point move from `t0` (s) lasting `move_duration` (s),
-/// or None to hold q0; `controller`: "pd" or "none"; `kp`, `kd`: PD gains per joint;
+/// or None to hold q0; `controller`: the core's `RobotControllerSpec` as a dict (or a
+/// kind's name, the other fields at their defaults), see [`controller_spec`];
 /// `impact`: (joint index from 0, peak torque N m, start s, width s), a smooth pulse.
 /// `stream`: `(segment_len, callable)`, the callable receives the log in segments (a dict
 /// of arrays, every signal) as the run goes, as the single joint's (see `long_run.rs`).
@@ -345,12 +344,10 @@ pub(crate) fn reaction_for(name: &str) -> PyResult<Reaction> {
 /// (end-stop hits, evaluations, accepted steps, rejected steps)).
 #[pyfunction]
 #[pyo3(signature = (urdf, joints, sigma, q0, controller, *, q1=None, t0=0.0, move_duration=1.0,
-    kp=None, kd=None, model=None, duration=None, control_rate=None, physics_rate=None,
-    integrator=None, spring_damping=0.0, impact=None, gravity=None, feed_forward=None,
-    noise=None, log_every=1, control=None, k_tot=None, mech_ratio=None,
-    gravity_compensation=None, stream=None, design=None, dissipation=None,
-    controller_urdf=None, controller_joints=None, delay_steps=0, sampling_aware=false,
-    observer_gain=None, observer_threshold=None, observer_band=None, reaction="none",
+    model=None, duration=None, control_rate=None, physics_rate=None,
+    integrator=None, spring_damping=0.0, impact=None, gravity=None,
+    noise=None, log_every=1, control=None, stream=None, dissipation=None,
+    controller_urdf=None, controller_joints=None, observer_gain=None, observer_threshold=None, observer_band=None, reaction="none",
     observer_torque="deflection", rtol=None, atol=None, disturbances=None))]
 #[allow(clippy::too_many_arguments)]
 pub fn simulate_robot<'py>(
@@ -359,12 +356,10 @@ pub fn simulate_robot<'py>(
     joints: Vec<PyRef<'py, PyJoint>>,
     sigma: Vec<f64>,
     q0: Vec<f64>,
-    controller: &str,
+    controller: Bound<'py, PyAny>,
     q1: Option<Vec<f64>>,
     t0: f64,
     move_duration: f64,
-    kp: Option<Vec<f64>>,
-    kd: Option<Vec<f64>>,
     model: Option<&str>,
     duration: Option<f64>,
     control_rate: Option<f64>,
@@ -373,20 +368,13 @@ pub fn simulate_robot<'py>(
     spring_damping: f64,
     impact: Option<(usize, f64, f64, f64)>,
     gravity: Option<[f64; 3]>,
-    feed_forward: Option<&str>,
     noise: Option<Bound<'py, PyAny>>,
     log_every: usize,
     control: Option<PyRef<'py, RunControl>>,
-    k_tot: Option<Vec<f64>>,
-    mech_ratio: Option<f64>,
-    gravity_compensation: Option<&str>,
     stream: Option<(usize, Py<PyAny>)>,
-    design: Option<&str>,
     dissipation: Option<Bound<'py, PyAny>>,
     controller_urdf: Option<&str>,
     controller_joints: Option<Vec<PyRef<'py, PyJoint>>>,
-    delay_steps: usize,
-    sampling_aware: bool,
     observer_gain: Option<f64>,
     observer_threshold: Option<Thresholds>,
     observer_band: Option<(f64, f64)>,
@@ -396,6 +384,7 @@ pub fn simulate_robot<'py>(
     atol: Option<f64>,
     disturbances: Option<Vec<(usize, Bound<'py, PyAny>)>>,
 ) -> PyResult<Outcome<'py>> {
+    let spec = controller_spec(&controller)?;
     let reaction = reaction_for(reaction)?;
     let torque = TorqueSource::parse(observer_torque).ok_or_else(|| {
         parameter_error(
@@ -507,15 +496,9 @@ pub fn simulate_robot<'py>(
         }
     };
 
-    let options = FeedbackOptions {
-        feed_forward,
-        gravity: gravity_compensation,
-        total: k_tot.map(|k| (k, mech_ratio)),
-        design: parse_design(design)?,
-        control_period: sampling_aware.then_some(config.control_dt),
-    };
-    let ctrl = controller_for(model_robot, controller, &sigma, &q0, (kp, kd), options)?;
-    let mut ctrl = RobotDelayed::new(ctrl, n, delay_steps).py()?;
+    let mut ctrl = spec
+        .build(model_robot, &sigma, &q0, config.control_dt)
+        .py()?;
     let mut data = RobotData::new(&robot);
     let own = RunControl::default();
     let ctl = control.as_deref().unwrap_or(&own);
@@ -724,40 +707,15 @@ pub(crate) fn robot_for(
     .py()
 }
 
-/// The robot controller `controller` ("none", "pd" with `(kp, kd)` per joint, default
-/// the core's, or a scheduled state feedback with `options`) at presets `sigma`; "fixed-gain"
-/// designs its gains at `q0`.
-pub(crate) fn controller_for(
-    robot: &Robot,
-    controller: &str,
-    sigma: &[f64],
-    q0: &[f64],
-    (kp, kd): (Option<Vec<f64>>, Option<Vec<f64>>),
-    options: FeedbackOptions<'_>,
-) -> PyResult<Box<dyn RobotController + Send + Sync>> {
-    let n = robot.n();
-    Ok(match controller {
-        "none" => Box::new(RobotOpenLoop::new(robot, sigma).py()?),
-        "pd" => {
-            let kp = kp.unwrap_or_else(|| vec![RobotMotorPd::DEFAULT_KP; n]);
-            let kd = kd.unwrap_or_else(|| vec![RobotMotorPd::DEFAULT_KD; n]);
-            per_joint("kp", &kp, n)?;
-            per_joint("kd", &kd, n)?;
-            Box::new(RobotMotorPd::new(robot, &kp, &kd, sigma).py()?)
-        }
-        "state-feedback" | "modal" | "fixed-gain" => {
-            Box::new(state_feedback(robot, controller, sigma, q0, options)?)
-        }
-        other => {
-            return Err(parameter_error(
-                "controller",
-                format!(
-                    "controller = {other:?} is not available for robots: valid are \
-                     state-feedback, modal, fixed-gain, pd, none"
-                ),
-            ))
-        }
-    })
+/// The robot controller spec of `obj`: a dict of the core's `RobotControllerSpec` (an
+/// unknown key or kind is a `ParameterError` naming it and listing the valid ones), or a
+/// kind's name with every other field at the core's default.
+pub(crate) fn controller_spec(obj: &Bound<'_, PyAny>) -> PyResult<RobotControllerSpec> {
+    if obj.is_instance_of::<pyo3::types::PyString>() {
+        let kind = crate::spec::parse::<RobotControllerKind>(obj, "controller")?;
+        return Ok(RobotControllerSpec::of_kind(kind));
+    }
+    crate::spec::parse(obj, "controller")
 }
 
 /// What one robot run needs besides its workspace and controller.
@@ -827,153 +785,27 @@ fn run_streamed(
     )
 }
 
-/// The options of the scheduled controllers beyond the structure: feed-forward
-/// ("full"/"none"), gravity compensation ("desired"/"online"; default online with a total
-/// stiffness, desired otherwise, as the single joint's "auto") and the total stiffness
-/// `(k_tot per joint, mech_ratio)` of (15)-(17), and the design (the paper's or the robust
-/// one; "fixed-gain" holds the paper's gains, as the single joint's does).
-#[derive(Default)]
-pub(crate) struct FeedbackOptions<'a> {
-    pub(crate) feed_forward: Option<&'a str>,
-    pub(crate) gravity: Option<&'a str>,
-    pub(crate) total: Option<(Vec<f64>, Option<f64>)>,
-    pub(crate) design: Design,
-    /// The control period (s) the scheduled gains are designed for (sampling-aware
-    /// design); None: the paper's continuous design.
-    pub(crate) control_period: Option<f64>,
-}
-
-/// The design of the scheduled controllers: "robust" or "paper"; None: the robots' default
-/// (`RobotRunSpec::design`).
-pub(crate) fn parse_design(design: Option<&str>) -> PyResult<Design> {
-    Ok(match design {
-        None => RobotRunSpec::default().design,
-        Some("robust") => DesignSpec::Robust,
-        Some("paper") => DesignSpec::Paper,
-        Some(other) => {
-            return Err(parameter_error(
-                "design",
-                format!("design = {other:?} is unknown: valid are robust, paper"),
-            ))
-        }
-    }
-    .design())
-}
-
-/// The scheduled controllers: decentralised ("state-feedback"), modal, or decentralised
-/// gains designed once at `q_design` and then held ("fixed-gain").
-fn state_feedback(
-    robot: &Robot,
-    kind: &str,
-    sigma: &[f64],
-    q_design: &[f64],
-    options: FeedbackOptions<'_>,
-) -> PyResult<RobotStateFeedback> {
-    let FeedbackOptions {
-        feed_forward,
-        gravity,
-        total,
-        design,
-        control_period,
-    } = options;
-    let structure = if kind == "modal" {
-        GainStructure::Modal
-    } else {
-        GainStructure::Decentralised
-    };
-    let design = if kind == "fixed-gain" {
-        Design::Paper
-    } else {
-        design
-    };
-    let scheduler = scheduler_for(structure, design).py()?;
-    let scheduler = match control_period {
-        Some(dt) => scheduler.with_control_period(dt).py()?,
-        None => scheduler,
-    };
-    let defaults = RobotFeedbackConfig::default();
-    let config = RobotFeedbackConfig {
-        structure,
-        feed_forward: match feed_forward {
-            None => defaults.feed_forward,
-            Some("full") => FeedForward::Full,
-            Some("none") => FeedForward::None,
-            Some(other) => {
-                return Err(parameter_error(
-                    "feed_forward",
-                    format!("feed_forward = {other:?} is unknown: valid are full, none"),
-                ))
-            }
-        },
-        gravity: match gravity {
-            None if total.is_some() => GravityCompensation::Online,
-            None => defaults.gravity,
-            Some("desired") => GravityCompensation::Desired,
-            Some("online") => GravityCompensation::Online,
-            Some(other) => {
-                return Err(parameter_error(
-                    "gravity_compensation",
-                    format!(
-                        "gravity_compensation = {other:?} is unknown: valid are desired, online"
-                    ),
-                ))
-            }
-        },
-        design,
-        ..defaults
-    };
-    if total.is_some() && !matches!(kind, "state-feedback" | "modal") {
-        return Err(parameter_error(
-            "k_tot",
-            format!(
-                "k_tot (total-stiffness mode) needs controller state-feedback or modal, not {kind:?}"
-            ),
-        ));
-    }
-    let mut c = RobotStateFeedback::new(
-        robot,
-        scheduler.clone(),
-        RobotGainPolicy::Scheduled,
-        config,
-        sigma,
-    )
-    .py()?;
-    if kind == "fixed-gain" {
-        design_at(&mut c, q_design, sigma).py()?;
-        let fixed = RobotGainPolicy::Fixed(c.gains().to_vec());
-        c = RobotStateFeedback::new(robot, scheduler, fixed, config, sigma).py()?;
-    }
-    if let Some((k_tot, ratio)) = total {
-        per_joint("k_tot", &k_tot, robot.n())?;
-        let ratio = ratio.unwrap_or(ControllerSpec::default().mech_ratio);
-        c = c.with_total_stiffness(&k_tot, ratio).py()?;
-    }
-    Ok(c)
-}
-
 type GainsOutcome = (Vec<Vec<Vec<f64>>>, Vec<f64>, Vec<f64>, Vec<bool>);
 
 /// The gains the controller designs at rest at configuration `q` (static equilibrium)
 /// and the damping ratios of the linearised coupled closed loop, sorted, continuous and
 /// sampled at `control_rate` (Hz, > 0; default the core's) with the torque held.
-/// `sampling_aware`: the gains designed for that sampled loop. Returns ([Kp, Kd, Kt, Ks,
+/// `controller`: a scheduled kind's spec (dict or name, as `simulate_robot`'s; its
+/// `sampling_aware`: the gains designed for that sampled loop). Returns ([Kp, Kd, Kt, Ks,
 /// M, B, K, dg_dq] as n x n lists, damping, sampled damping, bounds_active per joint or
 /// per mode in ascending modal frequency).
 #[pyfunction]
-#[pyo3(signature = (urdf, joints, sigma, q, controller, model=None, design=None,
-    control_rate=None, sampling_aware=false))]
-#[allow(clippy::too_many_arguments)]
+#[pyo3(signature = (urdf, joints, sigma, q, controller, model=None, control_rate=None))]
 pub fn robot_gains(
     urdf: &str,
     joints: Vec<PyRef<'_, PyJoint>>,
     sigma: Vec<f64>,
     q: Vec<f64>,
-    controller: &str,
+    controller: Bound<'_, PyAny>,
     model: Option<&str>,
-    design: Option<&str>,
     control_rate: Option<f64>,
-    sampling_aware: bool,
 ) -> PyResult<GainsOutcome> {
+    let spec = controller_spec(&controller)?;
     let control_dt = match control_rate {
         None => SimConfig::default().control_dt,
         Some(rate) => {
@@ -992,20 +824,22 @@ pub fn robot_gains(
         PlantParams::new(model_kind(model)?),
     )
     .py()?;
-    if !matches!(controller, "state-feedback" | "modal") {
+    if !spec.kind.is_scheduled() {
+        let valid: Vec<String> = RobotControllerKind::ALL
+            .iter()
+            .filter(|k| k.is_scheduled())
+            .map(|k| crate::spec::to_py(controller.py(), k)?.extract())
+            .collect::<PyResult<_>>()?;
+        let name: String = crate::spec::to_py(controller.py(), &spec.kind)?.extract()?;
         return Err(parameter_error(
             "controller",
             format!(
-                "controller = {controller:?} has no gain design: valid are state-feedback, modal"
+                "controller = {name:?} has no gain design: valid are {}",
+                valid.join(", ")
             ),
         ));
     }
-    let options = FeedbackOptions {
-        design: parse_design(design)?,
-        control_period: sampling_aware.then_some(control_dt),
-        ..FeedbackOptions::default()
-    };
-    let mut c = state_feedback(&robot, controller, &sigma, &q, options)?;
+    let mut c = spec.state_feedback(&robot, &sigma, &q, control_dt).py()?;
     let lin = design_at(&mut c, &q, &sigma).py()?;
     let rows = |m: &varistiff_core::robot::Matrix| {
         (0..m.nrows())

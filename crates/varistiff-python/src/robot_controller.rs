@@ -9,15 +9,16 @@ use varistiff_core::observer::{
     auto_threshold, BandPass, ObservedController, ObserverSettings, Reaction, ResidualStats,
     TorqueSource,
 };
-use varistiff_core::robot::{RobotCommand, RobotController, RobotDelayed, RobotMeasurement};
+use varistiff_core::robot::{RobotCommand, RobotController, RobotMeasurement};
 use varistiff_core::sim::{Reference, SimConfig};
 use varistiff_core::ReferenceSample;
 
 use crate::errors::{parameter_error, to_py};
 use crate::joint::PyJoint;
-use crate::robot::{controller_for, parse_design, reaction_for, robot_for, FeedbackOptions};
+use crate::robot::{controller_spec, reaction_for, robot_for};
 
-type Delayed = RobotDelayed<Box<dyn RobotController + Send + Sync>>;
+/// The core factory's controller (its delay included).
+type Delayed = Box<dyn RobotController + Send + Sync>;
 
 /// The controller as `simulate_robot` wraps it: delayed, and watched by the momentum
 /// observer when one is given.
@@ -55,22 +56,20 @@ pub struct PyRobotController {
 
 #[pymethods]
 impl PyRobotController {
-    /// The controller `controller` of `simulate_robot` ("state-feedback", "modal",
-    /// "fixed-gain", "pd", "none") for the robot of `urdf` with `joints`, presets `sigma`,
-    /// start `q0` (rad) and the same options; the reference moves from `q0` to `q1` (rad)
-    /// along the C4 smooth step from `t0` (s) lasting `move_duration` (s), or holds `q0`.
-    /// `sampling_aware`: the scheduled gains designed for the loop sampled at
-    /// `control_rate` (Hz, > 0; default the core's), the rate the caller steps at.
-    /// `delay_steps`: the torques come out 0..16 steps late, as in `simulate_robot`.
+    /// The controller of `simulate_robot` (`controller`: the core's `RobotControllerSpec`
+    /// as a dict, or a kind's name) for the robot of `urdf` with `joints`, presets `sigma`,
+    /// start `q0` (rad); the reference moves from `q0` to `q1` (rad) along the C4 smooth
+    /// step from `t0` (s) lasting `move_duration` (s), or holds `q0`. A sampling-aware
+    /// spec designs the scheduled gains for the loop sampled at `control_rate` (Hz, > 0;
+    /// default the core's), the rate the caller steps at; its `delay_steps` delay the
+    /// torques as in `simulate_robot`.
     /// `observer_gain` (K_O, 1/s, > 0) runs the momentum observer on this robot model at
     /// every step, as `simulate_robot`'s, with `observer_threshold` (N m, > 0, one per
     /// joint; infinite: never), `observer_band` ((low_hz, high_hz) or None) and `reaction`
     /// ("none", "stiffness", "float", "retract"), applied from the step after a detection.
     #[new]
     #[pyo3(signature = (urdf, joints, sigma, q0, controller, *, q1=None, t0=0.0,
-        move_duration=1.0, kp=None, kd=None, model=None, gravity=None, feed_forward=None,
-        k_tot=None, mech_ratio=None, gravity_compensation=None, design=None,
-        control_rate=None, sampling_aware=false, delay_steps=0, observer_gain=None,
+        move_duration=1.0, model=None, gravity=None, control_rate=None, observer_gain=None,
         observer_threshold=None, observer_band=None, reaction="none",
         observer_torque="deflection"))]
     #[allow(clippy::too_many_arguments)]
@@ -79,28 +78,20 @@ impl PyRobotController {
         joints: Vec<PyRef<'_, PyJoint>>,
         sigma: Vec<f64>,
         q0: Vec<f64>,
-        controller: &str,
+        controller: Bound<'_, PyAny>,
         q1: Option<Vec<f64>>,
         t0: f64,
         move_duration: f64,
-        kp: Option<Vec<f64>>,
-        kd: Option<Vec<f64>>,
         model: Option<&str>,
         gravity: Option<[f64; 3]>,
-        feed_forward: Option<&str>,
-        k_tot: Option<Vec<f64>>,
-        mech_ratio: Option<f64>,
-        gravity_compensation: Option<&str>,
-        design: Option<&str>,
         control_rate: Option<f64>,
-        sampling_aware: bool,
-        delay_steps: usize,
         observer_gain: Option<f64>,
         observer_threshold: Option<Vec<f64>>,
         observer_band: Option<(f64, f64)>,
         reaction: &str,
         observer_torque: &str,
     ) -> PyResult<Self> {
+        let spec = controller_spec(&controller)?;
         let torque = TorqueSource::parse(observer_torque).ok_or_else(|| {
             parameter_error(
                 "observer_torque",
@@ -131,20 +122,12 @@ impl PyRobotController {
         for r in &references {
             r.validate().map_err(to_py)?;
         }
-        let options = FeedbackOptions {
-            feed_forward,
-            gravity: gravity_compensation,
-            total: k_tot.map(|k| (k, mech_ratio)),
-            design: parse_design(design)?,
-            control_period: match (sampling_aware, control_rate) {
-                (false, _) => None,
-                (true, None) => Some(SimConfig::default().control_dt),
-                (true, Some(rate)) => Some(1.0 / positive("control_rate", rate).map_err(to_py)?),
-            },
+        let control_dt = match control_rate {
+            None => SimConfig::default().control_dt,
+            Some(rate) => 1.0 / positive("control_rate", rate).map_err(to_py)?,
         };
-        let ctrl = controller_for(&robot, controller, &sigma, &q0, (kp, kd), options)?;
-        // wrapped as simulate_robot wraps it (with no delay too), so the torques are its own
-        let delayed = RobotDelayed::new(ctrl, n, delay_steps).map_err(to_py)?;
+        // delayed as simulate_robot's (with no delay too), so the torques are its own
+        let delayed = spec.build(&robot, &sigma, &q0, control_dt).map_err(to_py)?;
         let mut ctrl = match observer_gain {
             None => {
                 if reaction != Reaction::None {

@@ -9,8 +9,8 @@ use serde::de::DeserializeOwned;
 use serde::Serialize;
 use varistiff_core::spec::{
     AdjusterSpec, BoundsSpec, ControllerKind, ControllerSpec, DissipationSpec, DisturbanceSpec,
-    GravitySpec, InitialSpec, NoiseSpec, PlantSpec, ReferenceSpec, ScenarioSpec, SettingsSpec,
-    SimSpec,
+    GravitySpec, InitialSpec, NoiseSpec, PlantSpec, ReferenceSpec, RobotControllerKind,
+    RobotControllerSpec, ScenarioSpec, SettingsSpec, SimSpec,
 };
 
 use crate::errors::parameter_error;
@@ -53,7 +53,7 @@ pub fn sim_spec(d: &Bound<'_, PyDict>) -> PyResult<SimSpec> {
 
 /// Parses one section (`"spec"`, `"plant"`, `"scenario"`, `"config"`, `"controller"`,
 /// `"reference"`, `"disturbance"`, `"initial"`, `"gravity"`, `"dissipation"`,
-/// `"adjuster"`, `"noise"`, `"bounds"`) and returns it as the core holds it, every field filled in:
+/// `"adjuster"`, `"noise"`, `"bounds"`, `"robot_controller"`) and returns it as the core holds it, every field filled in:
 /// the echo that lets the tests check that each Python field reaches the core.
 #[pyfunction]
 pub fn parse_config<'py>(
@@ -80,18 +80,24 @@ pub fn parse_config<'py>(
         "adjuster" => echo!(AdjusterSpec),
         "noise" => echo!(NoiseSpec),
         "bounds" => echo!(BoundsSpec),
+        "robot_controller" => echo!(RobotControllerSpec),
         s => Err(parameter_error(
             "section",
             format!(
                 "section = {s:?} is unknown: spec, plant, scenario, config, controller, \
-                 reference, disturbance, initial, gravity, dissipation, adjuster, noise, bounds"
+                 reference, disturbance, initial, gravity, dissipation, adjuster, noise, bounds, \
+                 robot_controller"
             ),
         )),
     }
 }
 
 /// The core's defaults of every configuration, by section (and by kind for the tagged
-/// ones): the single source of the Python configs' default values.
+/// ones): the single source of the Python configs' default values. The robot
+/// controllers: `robot_controller` (the spec's defaults), `robot_controller_kinds` (every
+/// kind's name) and `robot_controller_properties` (by name: `scheduled`, the gains
+/// designed every step, which takes `design` and `k_tot`; `structure`, "decentralised",
+/// "modal" or None for a kind that is not the state feedback (12)).
 #[pyfunction]
 pub fn config_defaults(py: Python<'_>) -> PyResult<Bound<'_, PyDict>> {
     let d = PyDict::new(py);
@@ -113,6 +119,28 @@ pub fn config_defaults(py: Python<'_>) -> PyResult<Bound<'_, PyDict>> {
         "robot",
         to_py(py, &varistiff_core::spec::RobotRunSpec::default())?,
     )?;
+    d.set_item(
+        "robot_controller",
+        to_py(py, &RobotControllerSpec::default())?,
+    )?;
+    d.set_item(
+        "robot_controller_kinds",
+        to_py(py, &RobotControllerKind::ALL)?,
+    )?;
+    let props = PyDict::new(py);
+    for kind in RobotControllerKind::ALL {
+        let p = PyDict::new(py);
+        p.set_item("scheduled", kind.is_scheduled())?;
+        p.set_item(
+            "structure",
+            kind.structure().map(|s| match s {
+                varistiff_core::robot::GainStructure::Decentralised => "decentralised",
+                varistiff_core::robot::GainStructure::Modal => "modal",
+            }),
+        )?;
+        props.set_item(to_py(py, &kind)?, p)?;
+    }
+    d.set_item("robot_controller_properties", props)?;
     Ok(d)
 }
 

@@ -33,6 +33,7 @@ import numpy as np
 
 import varistiff as vs
 from varistiff import _core
+from varistiff.sim.robot import controller_spec
 
 STEP_COEFFS = (126.0, -420.0, 540.0, -315.0, 70.0)  # u^5 .. u^9 of the C4 smooth step
 
@@ -95,12 +96,14 @@ class Case:
             [j._core for j in self.robot.joints],
             self.robot.sigma_from_fraction(self.preset),
             list(self.q0),
-            kind,
+            controller_spec(kind, {
+                "kp": [self.kp] * self.n if pd else None,
+                "kd": [self.kd] * self.n if pd else None,
+                "sampling_aware": False,  # the continuous design, as ours() runs it
+            }, self.n),
             q1=list(self.q1),
             t0=self.t0,
             move_duration=self.move,
-            kp=[self.kp] * self.n if pd else None,
-            kd=[self.kd] * self.n if pd else None,
             model="reduced",
         )
 

@@ -19,7 +19,7 @@ import numpy as np
 from varistiff import _core, errors
 from varistiff.errors import ParameterError, SimulationInterrupted, VaristiffError
 from varistiff.files import robot_toml
-from varistiff.model.config import defaults
+from varistiff.model.config import DEFAULTS, defaults
 from varistiff.model.joints import Joint
 from varistiff.model.joints import joint as builtin_joint
 from varistiff.model.observer import Observer, check_reaction
@@ -30,7 +30,18 @@ from varistiff.sim import long_run, sampled_loop
 from varistiff.sim.long_run import work_dict
 
 JointLike = Joint | str | Path
-ROBOT_CONTROLLERS = ("state-feedback", "modal", "fixed-gain", "pd", "none")
+#: The robot controllers' names (the core's ``spec::RobotControllerKind``).
+ROBOT_CONTROLLERS: tuple[str, ...] = tuple(DEFAULTS["robot_controller_kinds"])
+#: Per robot controller name: ``scheduled`` (gains designed every step: takes ``design``
+#: and ``k_tot``, has a designed loop) and ``structure`` (``"decentralised"``,
+#: ``"modal"``, None: not the state feedback (12)), from the core.
+ROBOT_CONTROLLER_PROPERTIES: dict[str, dict[str, Any]] = dict(
+    DEFAULTS["robot_controller_properties"]
+)
+#: The robot controllers whose gains are designed every step (gain scheduling (14)).
+SCHEDULED_ROBOT_CONTROLLERS: tuple[str, ...] = tuple(
+    k for k in ROBOT_CONTROLLERS if ROBOT_CONTROLLER_PROPERTIES[k]["scheduled"]
+)
 ROBOT_REFERENCES = ("step", "hold")
 _CONFIG = defaults("config")
 #: A robot run's defaults (controller, preset, move, impact time), from the core's
@@ -437,24 +448,39 @@ def _check_model_errors(a: dict[str, Any]) -> None:
         raise ParameterError(f"reaction = {reaction!r} needs an observer", "reaction")
 
 
+def controller_spec(kind: str, kw: Mapping[str, Any], n: int) -> dict[str, Any]:
+    """The core's ``RobotControllerSpec`` (a dict) of the robot controller ``kind`` with the
+    keywords ``kw`` of :func:`simulate_robot` (``kp``, ``kd``, ``feed_forward``,
+    ``gravity_compensation``, ``k_tot``, ``mech_ratio``, ``design``, ``sampling_aware``,
+    ``delay_steps``) for ``n`` joints; a keyword that is None or missing takes the core's
+    default."""
+    spec: dict[str, Any] = {"kind": kind}
+    for name in ("kp", "kd", "k_tot"):
+        spec[name] = _vector(name, kw.get(name), n)
+    for name in ("feed_forward", "gravity_compensation", "design", "delay_steps"):
+        spec[name] = kw.get(name)
+    mech, aware = kw.get("mech_ratio"), kw.get("sampling_aware")
+    spec["mech_ratio"] = None if mech is None else float(mech)
+    spec["sampling_aware"] = None if aware is None else bool(aware)
+    return {k: v for k, v in spec.items() if v is not None}
+
+
 def _core_call(a: dict[str, Any], run: _RobotRun):
     """The core's robot run for :func:`simulate_robot`'s arguments ``a``, as the
     ``(control, sink)`` callable :func:`varistiff.sim.long_run.run_robot` takes."""
     robot, n = a["robot"], run.n
     noise, dissipation, observer = a["noise"], a["dissipation"], a["observer"]
-    controller_robot, mech_ratio = a["controller_robot"], a["mech_ratio"]
+    controller_robot = a["controller_robot"]
     call = functools.partial(
         _core.simulate_robot,
         str(robot.urdf),
         [j._core for j in robot.joints],
         run.sigma,
         run.start,
-        a["controller"],
+        controller_spec(a["controller"], a, n),
         q1=run.target,
         t0=float(a["t0"]),
         move_duration=float(a["move_duration"]),
-        kp=_vector("kp", a["kp"], n),
-        kd=_vector("kd", a["kd"], n),
         model=a["model"],
         duration=a["duration"],
         control_rate=a["control_rate"],
@@ -462,20 +488,13 @@ def _core_call(a: dict[str, Any], run: _RobotRun):
         integrator=a["integrator"],
         spring_damping=float(a["spring_damping"]),
         impact=run.impact,
-        feed_forward=a["feed_forward"],
         noise=None if noise is None else noise.to_dict(),
         log_every=run.every,
-        k_tot=_vector("k_tot", a["k_tot"], n),
-        mech_ratio=None if mech_ratio is None else float(mech_ratio),
-        gravity_compensation=a["gravity_compensation"],
-        design=a["design"],
         dissipation=None if dissipation is None else dissipation.to_dict(),
         controller_urdf=None if controller_robot is None else str(controller_robot.urdf),
         controller_joints=None
         if controller_robot is None
         else [j._core for j in controller_robot.joints],
-        delay_steps=a["delay_steps"],
-        sampling_aware=bool(a["sampling_aware"]),
         observer_gain=None if observer is None else float(observer.gain),
         observer_threshold=None if observer is None else observer.core_threshold(n),
         observer_band=None if observer is None else observer.band,
@@ -553,7 +572,7 @@ def _min_sampled_damping(robot: Robot, params: dict[str, Any]) -> float | None:
     coupled loop sampled at the control rate. None for controllers without a designed loop
     (pd, fixed-gain, none), or where no configuration has one (a preset that cannot hold
     the arm there)."""
-    if params["controller"] not in ("state-feedback", "modal"):
+    if params["controller"] not in SCHEDULED_ROBOT_CONTROLLERS:
         return None
     configs = [params["q0"]] + ([params["q1"]] if params["q1"] is not None else [])
     worst = math.inf
@@ -597,10 +616,8 @@ def robot_gains(
         [j._core for j in robot.joints],
         robot.sigma_from_fraction(preset),
         config,
-        controller,
-        design=design,
+        controller_spec(controller, {"design": design, "sampling_aware": sampling_aware}, n),
         control_rate=rate,
-        sampling_aware=bool(sampling_aware),
     )
     keys = ("Kp", "Kd", "Kt", "Ks", "M", "B", "K", "dg_dq")
     out: dict[str, Any] = {k: m for k, m in zip(keys, mats, strict=True)}

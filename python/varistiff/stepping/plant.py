@@ -20,7 +20,7 @@ from varistiff.errors import ParameterError
 from varistiff.model.joints import Joint
 from varistiff.model.observer import Observer, check_reaction
 from varistiff.sim.joint import _CONFIG, _KIND, _dt
-from varistiff.sim.robot import _RUN, Robot, _vector
+from varistiff.sim.robot import _RUN, Robot, _vector, controller_spec
 from varistiff.sim.robot import ROBOT_CONTROLLERS as _ROBOT_CONTROLLERS
 from varistiff.stepping.setup import as_system, joint_setup, robot_plant_args
 from varistiff.stepping.types import Command, Detection, JointState, Measurement, RobotState
@@ -373,7 +373,6 @@ def _robot_controller(robot: Robot, kind: str, kw: dict[str, Any]):
         raise ParameterError(
             f"reference = {reference!r} is unknown for robots: valid are step, hold",
             "reference")
-    k_tot, mech = kw.get("k_tot"), kw.get("mech_ratio")
     observer, reaction = kw.get("observer"), check_reaction(kw.get("reaction", "none"))
     if observer is not None and not isinstance(observer, Observer):
         raise ParameterError(f"observer = {observer!r} must be a varistiff.Observer", "observer")
@@ -389,16 +388,11 @@ def _robot_controller(robot: Robot, kind: str, kw: dict[str, Any]):
         threshold = [threshold] * n
     return _core.RobotController(
         str(robot.urdf), [j._core for j in robot.joints],
-        robot.sigma_from_fraction(kw.get("preset", _RUN["preset"])), start, kind,
+        robot.sigma_from_fraction(kw.get("preset", _RUN["preset"])), start,
+        controller_spec(kind, dict(kw, delay_steps=_delay_steps(kw.get("delay_steps", 0))), n),
         q1=target, t0=float(kw.get("t0", _RUN["t0"])),
         move_duration=float(kw.get("move_duration", _RUN["move_duration"])),
-        kp=_vector("kp", kw.get("kp"), n), kd=_vector("kd", kw.get("kd"), n),
-        model=kw.get("model"), feed_forward=kw.get("feed_forward"),
-        k_tot=_vector("k_tot", k_tot, n), mech_ratio=None if mech is None else float(mech),
-        gravity_compensation=kw.get("gravity_compensation"),
-        design=kw.get("design", _RUN["design"]), control_rate=kw.get("control_rate"),
-        sampling_aware=bool(kw.get("sampling_aware", _RUN["sampling_aware"])),
-        delay_steps=_delay_steps(kw.get("delay_steps", 0)),
+        model=kw.get("model"), control_rate=kw.get("control_rate"),
         observer_gain=None if observer is None else float(observer.gain),
         observer_threshold=threshold,
         observer_band=None if observer is None else observer.band,

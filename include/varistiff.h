@@ -292,7 +292,8 @@ typedef uint32_t VstReferenceKind;
 #endif // __cplusplus
 
 /**
- * Values of `kind` in [`vst_robot_controller_create`].
+ * Values of `kind` in [`vst_robot_controller_create`]: the core's robot controller kinds
+ * (`RobotControllerKind`), one to one.
  */
 enum VstRobotControllerKind
 #if defined(__cplusplus) || __STDC_VERSION__ >= 202311L
@@ -316,6 +317,11 @@ enum VstRobotControllerKind
    * Motor PD per joint with gravity through the springs (kp 2000 N m/rad, kd 50 N m s/rad).
    */
   VST_ROBOT_PD = 3,
+  /**
+   * Zero motor torque, the adjusters held at their presets (the CLI's `none`; since ABI
+   * 0.2, an addition).
+   */
+  VST_ROBOT_NONE = 4,
 };
 #ifndef __cplusplus
 #if __STDC_VERSION__ >= 202311L

@@ -341,6 +341,10 @@ public:
     static RobotController pd(const Robot &robot, const std::vector<double> &sigma) {
         return RobotController(robot, VST_ROBOT_PD, sigma);
     }
+    /// Zero motor torque, the adjusters held at `sigma` (VST_ROBOT_NONE).
+    static RobotController none(const Robot &robot, const std::vector<double> &sigma) {
+        return RobotController(robot, VST_ROBOT_NONE, sigma);
+    }
     /// The number of joints n.
     size_t dof() const noexcept { return n_; }
     /// One control step from the n link references `reference` (real-time safe: no

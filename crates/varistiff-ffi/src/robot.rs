@@ -15,11 +15,10 @@ use varistiff_core::control::Design;
 use varistiff_core::dynamics::{ModelKind, PlantParams};
 use varistiff_core::rigid::RigidBodyModel;
 use varistiff_core::robot::{
-    design_at, scheduler_for, GainStructure, RigidTerms, Robot, RobotCommand, RobotController,
-    RobotFeedbackConfig, RobotGainPolicy, RobotMeasurement, RobotMotorPd, RobotStateFeedback,
-    RobotStepper,
+    RigidTerms, Robot, RobotCommand, RobotController, RobotMeasurement, RobotStepper,
 };
 use varistiff_core::sim::{Integrator, SimConfig, Tolerance};
+use varistiff_core::spec::{DesignSpec, RobotControllerKind, RobotControllerSpec};
 use varistiff_core::ReferenceSample;
 
 /// A robot model (opaque): the rigid links of a URDF and one joint per actuated joint.
@@ -37,7 +36,8 @@ impl VstRobot {
     }
 }
 
-/// Values of `kind` in [`vst_robot_controller_create`].
+/// Values of `kind` in [`vst_robot_controller_create`]: the core's robot controller kinds
+/// (`RobotControllerKind`), one to one.
 #[repr(u32)]
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum VstRobotControllerKind {
@@ -50,6 +50,42 @@ pub enum VstRobotControllerKind {
     VST_ROBOT_FIXED_GAIN = 2,
     /// Motor PD per joint with gravity through the springs (kp 2000 N m/rad, kd 50 N m s/rad).
     VST_ROBOT_PD = 3,
+    /// Zero motor torque, the adjusters held at their presets (the CLI's `none`; since ABI
+    /// 0.2, an addition).
+    VST_ROBOT_NONE = 4,
+}
+
+impl From<VstRobotControllerKind> for RobotControllerKind {
+    fn from(k: VstRobotControllerKind) -> Self {
+        match k {
+            VstRobotControllerKind::VST_ROBOT_DECENTRALISED => RobotControllerKind::StateFeedback,
+            VstRobotControllerKind::VST_ROBOT_MODAL => RobotControllerKind::Modal,
+            VstRobotControllerKind::VST_ROBOT_FIXED_GAIN => RobotControllerKind::FixedGain,
+            VstRobotControllerKind::VST_ROBOT_PD => RobotControllerKind::Pd,
+            VstRobotControllerKind::VST_ROBOT_NONE => RobotControllerKind::None,
+        }
+    }
+}
+
+/// Every [`VstRobotControllerKind`], at the index of its value.
+const KINDS: [VstRobotControllerKind; RobotControllerKind::ALL.len()] = [
+    VstRobotControllerKind::VST_ROBOT_DECENTRALISED,
+    VstRobotControllerKind::VST_ROBOT_MODAL,
+    VstRobotControllerKind::VST_ROBOT_FIXED_GAIN,
+    VstRobotControllerKind::VST_ROBOT_PD,
+    VstRobotControllerKind::VST_ROBOT_NONE,
+];
+
+/// The core kind of a `VstRobotControllerKind` value.
+fn controller_kind(v: u32) -> Result<RobotControllerKind, Fail> {
+    match KINDS.get(v as usize) {
+        Some(&k) if k as u32 == v => Ok(k.into()),
+        _ => Err(fail!(
+            VstStatus::VST_ERR_INVALID_ARGUMENT,
+            "kind = {v} is not a VstRobotControllerKind (0 to {})",
+            KINDS.len() - 1
+        )),
+    }
 }
 
 /// What a robot controller measures, per joint (arrays of `n` values). Units as in
@@ -358,7 +394,11 @@ unsafe fn create(
     out: *mut *mut VstRobotController,
 ) -> VstStatus {
     guard(|| unsafe {
-        let design = crate::controller::design(design)?;
+        let design = match crate::controller::design(design)? {
+            Design::Paper => DesignSpec::Paper,
+            Design::Robust => DesignSpec::Robust,
+        };
+        let kind = controller_kind(kind)?;
         null_out(out)?;
         let r = &handle::get(robot)?.robot;
         check_n("n", n, r.n())?;
@@ -369,56 +409,16 @@ unsafe fn create(
         } else {
             slice(q_design, n, "q_design")?
         };
-        let feedback = |structure, policy, design| -> Result<RobotStateFeedback, Fail> {
-            let scheduler = scheduler_for(structure, design)?;
-            let scheduler = match control_period {
-                Some(dt) => scheduler.with_control_period(dt)?,
-                None => scheduler,
-            };
-            let config = RobotFeedbackConfig {
-                structure,
-                design,
-                ..RobotFeedbackConfig::default()
-            };
-            Ok(RobotStateFeedback::new(
-                r, scheduler, policy, config, sigma,
-            )?)
+        // the core's factory: the C ABI's defaults are the spec's except the design and
+        // the sampling-aware design, which the caller chooses
+        let spec = RobotControllerSpec {
+            kind,
+            design,
+            sampling_aware: control_period.is_some(),
+            ..RobotControllerSpec::default()
         };
-        let inner: Box<dyn RobotController + Send> = match kind {
-            0 => Box::new(feedback(
-                GainStructure::Decentralised,
-                RobotGainPolicy::Scheduled,
-                design,
-            )?),
-            1 => Box::new(feedback(
-                GainStructure::Modal,
-                RobotGainPolicy::Scheduled,
-                design,
-            )?),
-            2 => {
-                let paper = Design::Paper;
-                let mut c = feedback(
-                    GainStructure::Decentralised,
-                    RobotGainPolicy::Scheduled,
-                    paper,
-                )?;
-                design_at(&mut c, q_design, sigma)?;
-                let fixed = RobotGainPolicy::Fixed(c.gains().to_vec());
-                Box::new(feedback(GainStructure::Decentralised, fixed, paper)?)
-            }
-            3 => Box::new(RobotMotorPd::new(
-                r,
-                &vec![RobotMotorPd::DEFAULT_KP; n],
-                &vec![RobotMotorPd::DEFAULT_KD; n],
-                sigma,
-            )?),
-            v => {
-                return Err(fail!(
-                    VstStatus::VST_ERR_INVALID_ARGUMENT,
-                    "kind = {v} is not a VstRobotControllerKind (0 to 3)"
-                ))
-            }
-        };
+        let control_dt = control_period.unwrap_or(SimConfig::default().control_dt);
+        let inner = spec.build(r, sigma, q_design, control_dt)?;
         publish(
             out,
             VstRobotController {

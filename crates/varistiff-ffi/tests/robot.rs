@@ -16,7 +16,8 @@ use varistiff_core::dynamics::{ModelKind, PlantParams};
 use varistiff_core::rigid::RigidBodyModel;
 use varistiff_core::robot::{
     design_at, scheduler_for, simulate_robot, GainStructure, Robot, RobotController, RobotData,
-    RobotFeedbackConfig, RobotGainPolicy, RobotMotorPd, RobotScenario, RobotStateFeedback,
+    RobotFeedbackConfig, RobotGainPolicy, RobotMotorPd, RobotOpenLoop, RobotScenario,
+    RobotStateFeedback,
 };
 use varistiff_core::sim::{Reference, SimConfig};
 
@@ -88,6 +89,7 @@ fn core_controller(
             let fixed = RobotGainPolicy::Fixed(c.gains().to_vec());
             Box::new(feedback(GainStructure::Decentralised, fixed))
         }
+        4 => Box::new(RobotOpenLoop::new(robot, sigma).unwrap()),
         _ => Box::new(
             RobotMotorPd::new(
                 robot,
@@ -231,9 +233,9 @@ fn abi_closed_loop_equals_the_core_simulator_for_every_controller() {
         let sigma = [0.1, 0.2];
         let q1 = [0.3, -0.2];
         // the old entry point is the paper's design; the new one takes either
-        let runs = (0..4u32)
+        let runs = (0..5u32)
             .map(|k| (k, None, Design::Paper))
-            .chain((0..4u32).flat_map(|k| {
+            .chain((0..5u32).flat_map(|k| {
                 [
                     (k, Some(VstDesign::VST_DESIGN_PAPER), Design::Paper),
                     (k, Some(VstDesign::VST_DESIGN_ROBUST), Design::Robust),
@@ -250,10 +252,9 @@ fn abi_closed_loop_equals_the_core_simulator_for_every_controller() {
                 .zip(&ours)
                 .fold(0.0f64, |m, (a, b)| m.max((a - b).abs()));
             assert!(diff <= 1e-12, "kind {kind}: max |q_2 diff| = {diff}");
-            assert!(
-                (q2.last().unwrap() - q1[1]).abs() < 0.05,
-                "kind {kind} moved"
-            );
+            // zero torque (kind 4) does not follow the move
+            let moved = (q2.last().unwrap() - q1[1]).abs() < 0.05;
+            assert_eq!(moved, kind != 4, "kind {kind} moved: {moved}");
             // the robust design of the scheduled kinds is another controller
             if kind < 2 && design == Design::Robust {
                 let d = q2

@@ -4,9 +4,9 @@
 //! [`super::GainPolicy::Fixed`] and gains from [`fixed_gains_at`].
 
 use super::design::{design_gains, PoleTargets};
-use super::gravity::Gravity;
 use super::linear_plant::LinearPlant;
 use crate::controller::{Command, Controller, Gains, Measurement, ReferenceSample};
+use crate::dynamics::Gravity;
 use crate::error::{finite, in_range, Result};
 use crate::joint::Joint;
 use crate::preset::deflection_for_torque;

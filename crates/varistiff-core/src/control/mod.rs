@@ -15,6 +15,9 @@ pub mod sampled_check;
 pub mod sampled_design;
 pub mod scheduler;
 
+/// The gravity load g(q) = m g l sin q: the plant's type ([`crate::dynamics::Gravity`]),
+/// a controller's model built by [`Gravity::new`] from m g l.
+pub use crate::dynamics::Gravity;
 pub use bounds::GainBounds;
 pub use design::{
     closed_loop_polynomial, design_gains, gains_for_polynomial, kp_for_total_stiffness,
@@ -28,9 +31,6 @@ pub use sampled_design::{sampled_design_gains, SampledPlant};
 pub use scheduler::{
     Budget, DesignMode, GainScheduler, ScheduleOutput, StartGrid, StartTable, DEFAULT_EVAL_BUDGET,
 };
-pub mod gravity;
-
-pub use gravity::Gravity;
 pub mod baseline;
 pub mod nominal;
 pub mod state_feedback;

@@ -3,8 +3,8 @@
 //! derivatives by the chain rule (dphi/dtau = 1/k_phi, d2phi/dtau2 = -k_phi' / k_phi^3),
 //! and the feed-forward (11).
 
-use super::gravity::Gravity;
 use crate::controller::ReferenceSample;
+use crate::dynamics::Gravity;
 use crate::error::Result;
 use crate::joint::Joint;
 use crate::preset::deflection_for_torque;
@@ -66,9 +66,9 @@ pub(crate) fn nominal_at(
     let jq = joint.inertias().j_q;
     let jt = joint.inertias().j_theta;
     let tau_d = desired_torque(joint, r, g_now);
-    let dtau_d = jq * r.d3q + gravity.stiffness(r.q) * r.dq;
+    let dtau_d = jq * r.d3q + gravity.dtorque_dq(r.q) * r.dq;
     let ddtau_d =
-        jq * r.d4q + gravity.curvature(r.q) * r.dq * r.dq + gravity.stiffness(r.q) * r.ddq;
+        jq * r.d4q + gravity.d2torque_dq2(r.q) * r.dq * r.dq + gravity.dtorque_dq(r.q) * r.ddq;
     let (k, theta_d, dtheta_d, ddtheta_d) =
         motor_reference(joint, r, sigma_d, phi_d, dtau_d, ddtau_d);
     let tau_ff = jt * ddtheta_d + jq * r.ddq + g_now;

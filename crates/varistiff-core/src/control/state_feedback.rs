@@ -1,12 +1,12 @@
 //! Controller (12) with feed-forward (11), desired torque (13), gains scheduled every step
 //! and the stiffness/position presets (15)-(18).
 
-use super::gravity::Gravity;
 use super::linear_plant::LinearPlant;
 use super::nominal::{desired_torque, nominal, nominal_at, Nominal};
 use super::robust::{RobustDesign, INTEGRAL_LIMIT};
 use super::scheduler::GainScheduler;
 use crate::controller::{Command, Controller, Gains, Measurement, ReferenceSample};
+use crate::dynamics::Gravity;
 use crate::error::{finite, in_range, positive, Result, VsaError};
 use crate::joint::Joint;
 use crate::preset::solve_preset_in_range;
@@ -362,7 +362,7 @@ impl Controller for StateFeedbackController {
                     inert.j_theta,
                     inert.j_q,
                     k_sched,
-                    self.gravity.stiffness(r.q),
+                    self.gravity.dtorque_dq(r.q),
                     self.config.damping,
                 )?;
                 // The robust design's bandwidth floor: the scheduler runs on the floored

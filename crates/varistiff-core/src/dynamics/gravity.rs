@@ -7,6 +7,11 @@
 //! g(q) enters the reduced model (6) as `J_q qddot + g(q) = tau + tau_ext` (the sign printed
 //! in the paper's (6) is inconsistent with its (9) and (11); this is the Lagrangian form) and
 //! dg/dq the linearisation (9).
+//!
+//! One type for the plant's load and a controller's model of it (`crate::control` re-exports
+//! it): the plant is usually given as a pendulum (m, l, g), a controller's model as the
+//! one number it needs, m g l ([`Gravity::new`], any sign), which may differ from the
+//! plant's (a robustness study's model error).
 
 use crate::error::{finite, Result, VsaError};
 
@@ -26,6 +31,11 @@ pub enum Gravity {
         /// Gravitational acceleration (m/s^2, >= 0).
         g: f64,
     },
+    /// The load through its product m g l alone (N m, finite, any sign).
+    Lumped {
+        /// m g l (N m).
+        mgl: f64,
+    },
 }
 
 impl Gravity {
@@ -36,8 +46,23 @@ impl Gravity {
         Ok(gr)
     }
 
-    /// Checks that every parameter is finite and >= 0.
+    /// The load `mgl` = m g l (N m, finite, any sign; 0: no load), as a controller's model
+    /// holds it.
+    pub fn new(mgl: f64) -> Result<Self> {
+        finite("mgl", mgl)?;
+        Ok(Gravity::Lumped { mgl })
+    }
+
+    /// No load, as a controller's model (m g l = 0).
+    pub fn none() -> Self {
+        Gravity::Lumped { mgl: 0.0 }
+    }
+
+    /// Checks that every parameter is finite (and, for a pendulum, >= 0).
     pub fn validate(&self) -> Result<()> {
+        if let Gravity::Lumped { mgl } = *self {
+            finite("mgl", mgl)?;
+        }
         if let Gravity::Pendulum { m, l, g } = *self {
             for (name, v) in [("m", m), ("l", l), ("g", g)] {
                 finite(name, v)?;
@@ -59,7 +84,14 @@ impl Gravity {
         match *self {
             Gravity::None => 0.0,
             Gravity::Pendulum { m, l, g } => m * g * l,
+            Gravity::Lumped { mgl } => mgl,
         }
+    }
+
+    /// m g l (N m), the same as [`Self::scale`].
+    #[inline]
+    pub fn mgl(&self) -> f64 {
+        self.scale()
     }
 
     /// Gravity potential V_grav(q) = m g l (1 - cos q) (J); `q` in rad.
@@ -69,7 +101,7 @@ impl Gravity {
             // `0 * q`, not a plain 0: a non-finite q still gives NaN, as m g l (1 - cos q)
             // did, so a state that left the domain is still reported (same in `torque`).
             Gravity::None => 0.0 * q,
-            Gravity::Pendulum { .. } => self.scale() * (1.0 - q.cos()),
+            Gravity::Pendulum { .. } | Gravity::Lumped { .. } => self.scale() * (1.0 - q.cos()),
         }
     }
 
@@ -78,7 +110,7 @@ impl Gravity {
     pub fn torque(&self, q: f64) -> f64 {
         match *self {
             Gravity::None => 0.0 * q,
-            Gravity::Pendulum { .. } => self.scale() * q.sin(),
+            Gravity::Pendulum { .. } | Gravity::Lumped { .. } => self.scale() * q.sin(),
         }
     }
 
@@ -87,7 +119,16 @@ impl Gravity {
     pub fn dtorque_dq(&self, q: f64) -> f64 {
         match *self {
             Gravity::None => 0.0 * q,
-            Gravity::Pendulum { .. } => self.scale() * q.cos(),
+            Gravity::Pendulum { .. } | Gravity::Lumped { .. } => self.scale() * q.cos(),
+        }
+    }
+
+    /// d2g/dq2 = -m g l sin q (N m/rad^2), for the derivatives of (13) along a reference.
+    #[inline]
+    pub fn d2torque_dq2(&self, q: f64) -> f64 {
+        match *self {
+            Gravity::None => 0.0 * q,
+            Gravity::Pendulum { .. } | Gravity::Lumped { .. } => -self.scale() * q.sin(),
         }
     }
 }
@@ -115,6 +156,25 @@ mod tests {
         }
         assert_eq!(Gravity::None.potential(-2.5), 0.0);
         assert_eq!(Gravity::None.dtorque_dq(0.3), 0.0);
+    }
+
+    /// The lumped load (a controller's model) is the pendulum of the same m g l, of any
+    /// sign, with d2g/dq2 the derivative of dg/dq.
+    #[test]
+    fn lumped_load_is_the_pendulum_of_its_mgl() {
+        let p = Gravity::pendulum(2.0, 0.3, 9.81).unwrap();
+        let g = Gravity::new(p.scale()).unwrap();
+        let h = 1e-6;
+        for &q in &[-2.0, -0.4, 0.0, 0.7, 3.0] {
+            assert_eq!(g.torque(q), p.torque(q));
+            assert_eq!(g.potential(q), p.potential(q));
+            let fd = (g.dtorque_dq(q + h) - g.dtorque_dq(q - h)) / (2.0 * h);
+            assert!((fd - g.d2torque_dq2(q)).abs() < 1e-7);
+            assert_eq!(Gravity::new(-3.7).unwrap().torque(q), -3.7 * q.sin());
+            assert_eq!(Gravity::none().torque(q), 0.0 * q.sin());
+        }
+        assert!(Gravity::new(f64::NAN).is_err());
+        assert!(Gravity::Lumped { mgl: f64::INFINITY }.validate().is_err());
     }
 
     #[test]

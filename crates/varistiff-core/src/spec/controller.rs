@@ -222,7 +222,7 @@ pub enum AnyController {
     /// Scheduled or fixed-gain state feedback (12).
     StateFeedback(Box<StateFeedbackController>),
     /// Motor PD.
-    MotorPd(MotorPd),
+    MotorPd(Box<MotorPd>),
     /// Open loop.
     OpenLoop(OpenLoop),
 }
@@ -318,9 +318,13 @@ impl ControllerSpec {
         };
         let c = match kind {
             ControllerKind::None => AnyController::OpenLoop(OpenLoop::new(tau, sigma)?),
-            ControllerKind::Pd => {
-                AnyController::MotorPd(MotorPd::new(joint.clone(), gravity, kp, kd, sigma)?)
-            }
+            ControllerKind::Pd => AnyController::MotorPd(Box::new(MotorPd::new(
+                joint.clone(),
+                gravity,
+                kp,
+                kd,
+                sigma,
+            )?)),
             ControllerKind::StateFeedback | ControllerKind::FixedGain => {
                 let robust = kind == ControllerKind::StateFeedback && design == DesignSpec::Robust;
                 let d = PoleTargets::default();

@@ -184,7 +184,7 @@ def test_modal_total_stiffness_mode_rests_at_q_d_with_gravity():
     """The modal design in total-stiffness mode (each mode tied to [T' K_tot T]_ii, gravity
     online by default with k_tot): planar_2r rests at q_d within 1e-6 rad after a move and
     its adjusters leave the start preset (the static stiffness is tested in the core,
-    robot/modal_total_stiffness_tests.rs)."""
+    robot/tests/modal_total_stiffness.rs)."""
     arm = vs.robot("planar_2r", joints="vs_joint")
     q1 = [0.3, -0.2]
     k_tot = [80.0, 40.0]

@@ -59,7 +59,7 @@ enum Controller { CTRL_NONE, CTRL_PD, CTRL_STATE_FEEDBACK, CTRL_MODAL };
 enum Dynamics { DYN_ROBOT, DYN_MUJOCO };
 
 /* The virtual time step of the controllers' central differences of tau_d along the
-   reference (s): the core's (robot/state_feedback.rs), so that dynamics="mujoco" takes
+   reference (s): the core's (control/robot/state_feedback.rs), so that dynamics="mujoco" takes
    the derivatives the controller would form itself. */
 #define VSP_TAU_EPS 1e-4
 /* The step of the fourth-order central differences of g(q) that give dg/dq (rad). */

@@ -1,6 +1,7 @@
 //! The paper's controller (Section IV): linearisation (8)-(10), gain scheduling for (14),
 //! state-feedback controller (12) with feed-forward (11) and desired torque (13), stiffness
-//! and position presets (15)-(18), and baseline controllers. See `docs/control.md`.
+//! and position presets (15)-(18), and baseline controllers; the same on n joints in
+//! [`robot`]. See `docs/control.md`.
 
 // `!(x > y)` is used on purpose: it is also true for NaN, which must take the safe branch.
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
@@ -33,6 +34,7 @@ pub use scheduler::{
 };
 pub mod baseline;
 pub mod nominal;
+pub mod robot;
 pub mod state_feedback;
 
 pub use baseline::{fixed_gains_at, MotorPd};

@@ -29,5 +29,4 @@ pub fn sampled_damping(plant: &LinearPlant, g: &Gains, control_dt: f64) -> Resul
 }
 
 #[cfg(test)]
-#[path = "sampled_check_tests.rs"]
 mod tests;

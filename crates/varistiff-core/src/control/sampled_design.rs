@@ -285,5 +285,4 @@ pub fn target_poles(plant: &LinearPlant, targets: &PoleTargets) -> [Complex<f64>
 }
 
 #[cfg(test)]
-#[path = "sampled_design_tests.rs"]
 mod tests;

@@ -17,60 +17,28 @@
 //! preallocated workspace that the step loop reuses (no allocation for any n).
 
 mod adaptive;
-mod control;
 mod data;
-mod delayed;
-mod design;
 pub mod dynamics;
-mod linear;
-pub mod modal;
-mod modal_online;
-mod modal_total_stiffness;
 mod model;
 mod result;
-mod sampled;
 mod sim;
-mod state_feedback;
 mod stepper;
 
 #[cfg(test)]
-mod conditioning_tests;
-#[cfg(test)]
-mod linearisation_tests;
-#[cfg(test)]
-mod long_run_tests;
-#[cfg(test)]
-mod modal_bounds_tests;
-#[cfg(test)]
-mod sampled_tests;
-#[cfg(test)]
-mod stream_tests;
-#[cfg(test)]
-mod test_fixtures;
-#[cfg(test)]
 mod tests;
-#[cfg(test)]
-mod total_stiffness_tests;
 
-pub use control::{
-    RigidTerms, RobotCommand, RobotController, RobotMeasurement, RobotMotorPd, RobotOpenLoop,
+// The robot controllers live in `crate::control::robot`; re-exported here so that a
+// robot's whole API is one path (`varistiff_core::robot::*`).
+pub use crate::control::robot::{
+    design_at, joint_scheduler, modal, modal_scheduler, scheduler_for, CoupledLoop, GainStructure,
+    RigidTerms, RobotCommand, RobotController, RobotDelayed, RobotFeedbackConfig, RobotGainPolicy,
+    RobotMeasurement, RobotMotorPd, RobotOpenLoop, RobotStateFeedback,
 };
 pub use data::RobotData;
-pub use delayed::RobotDelayed;
-pub use design::design_at;
-pub use linear::CoupledLoop;
 /// The dense matrix type of the analysis API (nalgebra).
 pub type Matrix = nalgebra::DMatrix<f64>;
 pub use model::Robot;
 pub use result::signal_names;
 pub use result::{RobotResult, ROBOT_JOINT_SIGNALS, ROBOT_TOTAL_SIGNALS};
 pub use sim::{simulate_robot, simulate_robot_streamed, simulate_robot_with, RobotScenario};
-pub use state_feedback::{
-    joint_scheduler, modal_scheduler, scheduler_for, GainStructure, RobotFeedbackConfig,
-    RobotGainPolicy, RobotStateFeedback,
-};
 pub use stepper::RobotStepper;
-#[cfg(test)]
-mod modal_online_tests;
-#[cfg(test)]
-mod modal_total_stiffness_tests;

@@ -3,11 +3,11 @@
 //! (or a decimation of it), as the single joint's `sim::simulate`.
 
 use super::adaptive::{advance_period, RobotSystem};
-use super::control::{RobotCommand, RobotController, RobotMeasurement};
 use super::data::RobotData;
 use super::dynamics::{derivative, energy, joint_state};
 use super::model::Robot;
 use super::result::RobotResult;
+use crate::control::robot::{RobotCommand, RobotController, RobotMeasurement};
 use crate::controller::ReferenceSample;
 use crate::error::{finite, in_range, Result, VsaError};
 use crate::signals::{

@@ -4,11 +4,11 @@
 //! where set ([`RobotStepper::set_disturbances`]); allocation-free after `new`.
 
 use super::adaptive::RobotSystem;
-use super::control::RobotMeasurement;
 use super::data::RobotData;
 use super::dynamics::joint_state;
 use super::model::Robot;
 use super::sim::{check_bounds, euler, rk4, stop_mask, RobotScenario, RobotSensor};
+use crate::control::robot::RobotMeasurement;
 use crate::error::{finite, Result, VsaError};
 use crate::sim::adaptive::Dopri5;
 use crate::sim::runner::diverged;

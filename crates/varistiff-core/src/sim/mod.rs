@@ -17,10 +17,6 @@ pub(crate) mod sensor;
 mod stepper;
 
 #[cfg(test)]
-mod adaptive_tests;
-#[cfg(test)]
-mod long_run_tests;
-#[cfg(test)]
 mod tests;
 
 pub use crate::signals::{Signal, N_SIGNALS, SIGNAL_NAMES};

@@ -5,11 +5,11 @@
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 use std::time::{Duration, Instant};
 
-use super::*;
 use crate::catalog;
 use crate::controller::{Command, Controller, Measurement, ReferenceSample};
 use crate::dynamics::Plant;
 use crate::error::{Result, VsaError};
+use crate::sim::*;
 
 #[derive(Clone)]
 struct Pd;

@@ -1,6 +1,9 @@
 //! Simulation tests: energy conservation and power balance, full -> reduced convergence,
 //! batch determinism, typed errors, divergence with partial results.
 
+mod adaptive;
+mod long_run;
+
 use super::*;
 use crate::catalog;
 use crate::controller::{Command, Controller, Gains, Measurement, ReferenceSample};

@@ -1,8 +1,8 @@
 //! The robot runner's streamed log: the segments handed to a sink, plus the returned
 //! remainder, equal the one-piece log bit for bit, and a sink that refuses stops the run.
 
-use super::tests::{config, two_link_robot};
 use super::*;
+use super::{config, two_link_robot};
 use crate::dynamics::{Dissipation, ModelKind};
 use crate::sim::{Channels, LogStream, Reference, RunHooks, SensorNoise, SimConfig};
 

@@ -4,8 +4,8 @@
 
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 
-use super::tests::{assert_close, config, pair, two_link_robot};
 use super::*;
+use super::{assert_close, config, pair, two_link_robot};
 use crate::catalog;
 use crate::control::{Gravity as PdGravity, MotorPd};
 use crate::dynamics::{Dissipation, ModelKind, State};

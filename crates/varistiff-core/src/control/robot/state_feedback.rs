@@ -12,12 +12,11 @@
 //! so central differences in s give the exact first and second time derivatives up to
 //! O(eps^2) (eps = 1e-4 s: relative error ~1e-8, far below the model errors).
 
-use super::control::{check_sigma, RigidTerms, RobotCommand, RobotController, RobotMeasurement};
+use super::controller::{check_sigma, RigidTerms, RobotCommand, RobotController, RobotMeasurement};
 use super::linear::CoupledLoop;
 use super::modal::ModalWorkspace;
 use super::modal_online::{gravity_error, modal_component, online_gravity_matrices};
 use super::modal_total_stiffness::mode_total_stiffness;
-use super::model::Robot;
 use crate::control::nominal::motor_reference;
 use crate::control::robust::{
     floor_frequency, robust_bounds, stiffest_k_phi, RobustDesign, ROBUST_RATIOS,
@@ -36,6 +35,7 @@ use crate::rigid::{
     crba, crba_diagonal, gravity_jacobian, gravity_jacobian_diagonal, gravity_torque, rnea,
     rnea_near_pair, world_kinematics_near, RigidBodyData,
 };
+use crate::robot::Robot;
 use nalgebra::{DMatrix, DVector};
 
 /// Virtual time step of the central differences of tau_d along the reference (s).
@@ -82,7 +82,7 @@ pub fn scheduler_for(structure: GainStructure, design: Design) -> Result<GainSch
         // mass normalisation of a mode, so they mean per mode what they mean per joint.
         (_, Design::Robust) => robust_bounds()?,
         // Measured, not assumed: the sign bounds bind in ~1 % of the random cases of
-        // robot/modal_bounds_tests.rs and there cost damping or stability (docs/control.md).
+        // robot/tests/modal_bounds.rs and there cost damping or stability (docs/control.md).
         (GainStructure::Modal, Design::Paper) => {
             let g = |v: f64| Gains {
                 kp: v,
@@ -953,5 +953,4 @@ impl RobotController for RobotStateFeedback {
 }
 
 #[cfg(test)]
-#[path = "state_feedback_inputs_tests.rs"]
-mod inputs_tests;
+mod tests;

@@ -2,11 +2,11 @@
 //! and the baselines: zero torque and a decentralised motor PD with gravity through the
 //! springs. Controllers write into a preallocated [`RobotCommand`]: no allocation in `step`.
 
-use super::model::Robot;
 use crate::controller::ReferenceSample;
 use crate::error::{finite, in_range, Result, VsaError};
 use crate::preset::deflection_for_torque;
 use crate::rigid::{gravity_torque, RigidBodyData};
+use crate::robot::Robot;
 
 /// What a robot controller measures at one control instant; every slice is n long.
 #[derive(Clone, Copy, Debug)]

@@ -1,7 +1,7 @@
 //! The gain design of a robot controller at a static configuration: what `varistiff gains
 //! --robot` prints, and what the eigenvalue tests check.
 
-use super::control::{RobotCommand, RobotController, RobotMeasurement};
+use super::controller::{RobotCommand, RobotController, RobotMeasurement};
 use super::linear::CoupledLoop;
 use super::state_feedback::RobotStateFeedback;
 use crate::controller::ReferenceSample;

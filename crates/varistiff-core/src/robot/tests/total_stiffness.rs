@@ -2,10 +2,10 @@
 //! the arm rests at q_d, a constant external torque deflects each joint by
 //! tau_ext,i / k_tot,i (gravity compensated at the measured q), and sigma_d follows the load.
 
-use super::test_fixtures::{
+use super::config;
+use super::fixtures::{
     arm7, arm7_k_tot, arm7_q_d, hold, measurement, online_feedback, rest_state, robot,
 };
-use super::tests::config;
 use super::*;
 use crate::catalog;
 use crate::joint::Joint;
@@ -252,7 +252,7 @@ proptest::proptest! {
         let gamma = gamma_frac * k;
         let one = |v: f64| Matrix::from_element(1, 1, v);
         let designed = crate::Gains { kp, kd, kt, ks };
-        let mapped = super::state_feedback::online_gravity_gains(&designed, k, gamma);
+        let mapped = crate::control::robot::state_feedback::online_gravity_gains(&designed, k, gamma);
         let at = |g: &crate::Gains, online: bool| CoupledLoop {
             mass: one(jq), motor: one(jt), stiffness: one(k), dg_dq: one(gamma),
             kp: one(g.kp), kd: one(g.kd), kt: one(g.kt), ks: one(g.ks),
@@ -270,7 +270,7 @@ proptest::proptest! {
         // tied to k_tot - gamma, the online loop's static stiffness is k_tot
         let k_tot = 0.3 * k;
         let kp_tied = stiffness_link(k, k_tot - gamma) * (1.0 + kt);
-        let tied = super::state_feedback::online_gravity_gains(
+        let tied = crate::control::robot::state_feedback::online_gravity_gains(
             &crate::Gains { kp: kp_tied, ..designed }, k, gamma);
         let stat = tied.kp * k / (tied.kp + (1.0 + tied.kt) * k);
         proptest::prop_assert!((stat - k_tot).abs() <= 1e-9 * k_tot, "{stat} vs {k_tot}");

@@ -7,7 +7,6 @@
 
 use proptest::prelude::*;
 
-use super::dynamics::{derivative, set_inputs};
 use super::*;
 use crate::catalog;
 use crate::controller::ReferenceSample;
@@ -16,6 +15,7 @@ use crate::elastic::{ElasticElement, LinearSpring};
 use crate::error::VsaError;
 use crate::joint::Joint;
 use crate::rigid::{crba, rnea, RigidBodyModel};
+use crate::robot::dynamics::{derivative, set_inputs};
 
 /// One link of a serial chain: mass (kg), inertia about its centre of mass (kg m^2, the
 /// same about every axis), axis about y (true) or x.

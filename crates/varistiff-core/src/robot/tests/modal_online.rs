@@ -2,7 +2,7 @@
 //! measured in tau_d, theta_d and tau_ff the loop gets + (I + Kt + Kp K^-1) G dq, and the
 //! matrix-form map (`modal_online`) makes the online loop equal to the designed one.
 
-use super::test_fixtures::{arm7_q_d, full, hold, lcg, rest_state, robot};
+use super::fixtures::{arm7_q_d, full, hold, lcg, rest_state, robot};
 use super::*;
 use crate::control::GravityCompensation;
 use crate::VsaError;
@@ -179,7 +179,7 @@ fn online_modal_controller_rests_at_q_d() {
         }
         c.reset();
         let mut data = RobotData::new(&r);
-        let res = simulate_robot(&r, &mut data, &mut c, &scen, &super::tests::config(6.0)).unwrap();
+        let res = simulate_robot(&r, &mut data, &mut c, &scen, &super::config(6.0)).unwrap();
         assert!(res.completed(), "{name}: {:?}", res.error);
         for (i, &qd) in q_d.iter().enumerate() {
             let q = *res.signal(&format!("q_{}", i + 1)).unwrap().last().unwrap();

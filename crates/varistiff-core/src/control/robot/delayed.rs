@@ -2,7 +2,7 @@
 //! robot's counterpart of [`crate::delay::Delayed`] (robustness studies). Allocation-free
 //! in `step`: the pending torques live in a ring allocated once.
 
-use super::control::{RigidTerms, RobotCommand, RobotController, RobotMeasurement};
+use super::controller::{RigidTerms, RobotCommand, RobotController, RobotMeasurement};
 use crate::controller::ReferenceSample;
 use crate::delay::check_delay_steps;
 use crate::error::Result;

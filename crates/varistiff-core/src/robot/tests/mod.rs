@@ -1,6 +1,17 @@
 //! Physics tests of the robot: the one-link robot is the single joint, energy is
 //! conserved without losses and accounted for with them.
 
+mod conditioning;
+mod fixtures;
+mod linearisation;
+mod long_run;
+mod modal_bounds;
+mod modal_online;
+mod modal_total_stiffness;
+mod sampled;
+mod stream;
+mod total_stiffness;
+
 use super::*;
 use crate::catalog;
 use crate::control::{Gravity as PdGravity, MotorPd};
@@ -614,7 +625,7 @@ fn adaptive_stepper_matches_a_fine_rk4_stepper() {
             physics_dt,
             ..SimConfig::default()
         };
-        super::stepper::RobotStepper::new(&robot, &init, &cfg).unwrap()
+        crate::robot::RobotStepper::new(&robot, &init, &cfg).unwrap()
     };
     let tol = Tolerance {
         rtol: 1e-9,
@@ -662,8 +673,7 @@ fn stepper_with_a_disturbance_matches_simulate_robot() {
     let mut data = RobotData::new(&robot);
     let r = simulate_robot(&robot, &mut data, &mut mk(), &scenario, &config).unwrap();
     assert!(r.completed());
-    let mut stepper =
-        super::stepper::RobotStepper::new(&robot, &scenario.initial, &config).unwrap();
+    let mut stepper = crate::robot::RobotStepper::new(&robot, &scenario.initial, &config).unwrap();
     assert!(stepper
         .set_disturbances(&robot, &[ExternalTorque::None])
         .is_err());

@@ -2,13 +2,13 @@
 //! tolerance, exact landing, event location, a collapsing step, and on the joint:
 //! energy, control ticks and end-stop contacts.
 
-use super::adaptive::{Dopri5, System, Tolerance};
-use super::adaptive_joint::JointSystem;
-use super::*;
 use crate::catalog;
 use crate::controller::{Command, Controller, Gains, Measurement, ReferenceSample};
 use crate::dynamics::{Inputs, ModelKind, Plant, PlantParams, State};
 use crate::error::{Result, VsaError};
+use crate::sim::adaptive::{Dopri5, System, Tolerance};
+use crate::sim::adaptive_joint::JointSystem;
+use crate::sim::*;
 
 /// x'' = -x in slots 0, 1, with an event at x = 0.5 and the accepted times recorded.
 struct Oscillator {

@@ -3,7 +3,7 @@
 //! matrix, is the design's T^-T diag([T' K_tot T]_ii) T^-1 (and how far that is from K_tot),
 //! the damping, a constant external torque on arm7, and the rest at q_d.
 
-use super::test_fixtures::{arm7, arm7_k_tot, arm7_q_d, full, lcg, robot};
+use super::fixtures::{arm7, arm7_k_tot, arm7_q_d, full, lcg, robot};
 use super::*;
 use crate::control::GravityCompensation;
 use crate::sim::SimConfig;
@@ -297,7 +297,7 @@ fn arm7_modal_total_stiffness_rests_at_q_d_and_deflects_as_designed() {
     // 5 s: the slowest mode (printed above, ~4.7 1/s) has decayed by exp(-20) after the move
     let fast = SimConfig {
         control_dt: 2e-4,
-        ..super::tests::config(5.0)
+        ..super::config(5.0)
     };
     c.reset();
     let res = simulate_robot(&plant, &mut data, &mut c, &scen, &fast).unwrap();
@@ -329,14 +329,7 @@ fn arm7_modal_total_stiffness_rests_at_q_d_and_deflects_as_designed() {
         tau: tau_ext,
         t0: 0.1,
     };
-    let res2 = simulate_robot(
-        &plant,
-        &mut data,
-        &mut c,
-        &scen2,
-        &super::tests::config(5.0),
-    )
-    .unwrap();
+    let res2 = simulate_robot(&plant, &mut data, &mut c, &scen2, &super::config(5.0)).unwrap();
     assert!(res2.completed(), "{:?}", res2.error);
     let mut e = nalgebra::DVector::zeros(n);
     e[3] = tau_ext;
@@ -380,7 +373,7 @@ fn planar_2r_modal_total_stiffness_rests_at_q_d() {
     }
     c.reset();
     let mut data = RobotData::new(&plant);
-    let res = simulate_robot(&plant, &mut data, &mut c, &scen, &super::tests::config(6.0)).unwrap();
+    let res = simulate_robot(&plant, &mut data, &mut c, &scen, &super::config(6.0)).unwrap();
     assert!(res.completed(), "{:?}", res.error);
     for (i, &qd) in q_d.iter().enumerate() {
         let q = *res.signal(&format!("q_{}", i + 1)).unwrap().last().unwrap();

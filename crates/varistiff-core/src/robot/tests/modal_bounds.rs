@@ -3,9 +3,9 @@
 //! bound means per mode what it means per joint, and the one-link robot under any bounds
 //! is the single joint under the same bounds.
 
-use super::test_fixtures::{lcg, robot};
-use super::tests::{assert_close, config, pair};
+use super::fixtures::{lcg, robot};
 use super::*;
+use super::{assert_close, config, pair};
 use crate::catalog;
 use crate::control::{
     design_gains, ControllerConfig, GainBounds, GainScheduler, Gravity as CtrlGravity, LinearPlant,

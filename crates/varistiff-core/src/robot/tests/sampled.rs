@@ -2,7 +2,7 @@
 //! robot advanced one control period under the controller, its continuous limit, and what
 //! it says about arm7's wrist at the stiffest preset.
 
-use super::test_fixtures::{arm7, arm7_q_d, hold, measurement, online_feedback_with, rest_state};
+use super::fixtures::{arm7, arm7_q_d, hold, measurement, online_feedback_with, rest_state};
 use super::*;
 use crate::control::{Design, GainScheduler, DEFAULT_XI};
 use crate::sim::SimConfig;

@@ -4,8 +4,8 @@
 //! be its state matrix; and the scheduled gains must not jump between design branches
 //! from one step to the next at rest.
 
-use super::test_fixtures::{arm7, arm7_q_d, hold, measurement, online_feedback, rest_state};
-use super::total_stiffness_tests::arm7_rest;
+use super::fixtures::{arm7, arm7_q_d, hold, measurement, online_feedback, rest_state};
+use super::total_stiffness::arm7_rest;
 use super::*;
 use crate::controller::ReferenceSample;
 use crate::sim::SimConfig;

@@ -95,7 +95,8 @@ pub fn parse_config<'py>(
 /// The core's defaults of every configuration, by section (and by kind for the tagged
 /// ones): the single source of the Python configs' default values. The robot
 /// controllers: `robot_controller` (the spec's defaults), `robot_controller_kinds` (every
-/// kind's name) and `robot_controller_properties` (by name: `scheduled`, the gains
+/// kind's name) and `robot_controller_properties` (by name: `feedback`, whether it feeds
+/// the measurement back; `scheduled`, the gains
 /// designed every step, which takes `design` and `k_tot`; `structure`, "decentralised",
 /// "modal" or None for a kind that is not the state feedback (12)).
 #[pyfunction]
@@ -131,6 +132,7 @@ pub fn config_defaults(py: Python<'_>) -> PyResult<Bound<'_, PyDict>> {
     for kind in RobotControllerKind::ALL {
         let p = PyDict::new(py);
         p.set_item("scheduled", kind.is_scheduled())?;
+        p.set_item("feedback", kind.has_feedback())?;
         p.set_item(
             "structure",
             kind.structure().map(|s| match s {

@@ -32,7 +32,8 @@ from varistiff.sim.long_run import work_dict
 JointLike = Joint | str | Path
 #: The robot controllers' names (the core's ``spec::RobotControllerKind``).
 ROBOT_CONTROLLERS: tuple[str, ...] = tuple(DEFAULTS["robot_controller_kinds"])
-#: Per robot controller name: ``scheduled`` (gains designed every step: takes ``design``
+#: Per robot controller name: ``feedback`` (False for zero torque), ``scheduled`` (gains
+#: designed every step: takes ``design``
 #: and ``k_tot``, has a designed loop) and ``structure`` (``"decentralised"``,
 #: ``"modal"``, None: not the state feedback (12)), from the core.
 ROBOT_CONTROLLER_PROPERTIES: dict[str, dict[str, Any]] = dict(

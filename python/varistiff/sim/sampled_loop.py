@@ -8,7 +8,8 @@ makes poorly damped or unstable: a light link at a stiff preset against a 1 kHz 
 the joint the check reads the gains (12) the controller actually used from the log, at up to
 ``POINTS`` samples; for a robot it designs the run's controller at its start and target
 configurations (the coupled loop, :func:`varistiff.sim.robot.robot_gains`). Controllers without
-a designed loop (``none``; for robots ``pd`` and ``fixed-gain``) have no figure (None).
+a designed loop (``none``; for robots every kind not in
+:data:`varistiff.sim.robot.SCHEDULED_ROBOT_CONTROLLERS`, the core's) have no figure (None).
 """
 
 from __future__ import annotations

@@ -204,8 +204,9 @@ class Controller:
     ``varistiff.simulate(system, kind, **kw)`` runs, with its reference.
 
     system: a joint (or name) or a robot. kind: a joint's controller name or
-    :class:`varistiff.ControllerSpec`, or a robot's ``"state-feedback"``, ``"modal"``,
-    ``"fixed-gain"``, ``"pd"``, ``"none"``. The keywords are ``simulate``'s: for a joint
+    :class:`varistiff.ControllerSpec`, or a robot's controller name (one of
+    :data:`varistiff.sim.robot.ROBOT_CONTROLLERS`, the core's kinds). The keywords are
+    ``simulate``'s: for a joint
     ``preset``, ``sigma``, ``reference``, ``model``, ``gravity``, ``control_rate``,
     ``controller_joint``, ``testbed``, ...; for a robot ``preset``, ``reference``
     (``"step"``/``"hold"``), ``amplitude``, ``q0``, ``q1``, ``t0``, ``move_duration``,

@@ -132,7 +132,7 @@ METRICS = (
 )
 #: The controller kinds of a joint's study entry (its ``kind``), each run as the robots'
 #: controller of that name on the one-link robot.
-JOINT_KINDS = ("pd", "state-feedback", "fixed-gain")
+JOINT_KINDS: tuple[str, ...] = tuple(k for k in RB.CONTROLLERS if k in RR.CONTROLLER_KINDS)
 
 
 @dataclass(frozen=True)

@@ -49,7 +49,13 @@ from varistiff.model.model_errors import (
 )
 from varistiff.model.scenario import Dissipation, SensorNoise
 from varistiff.results import metrics as M
-from varistiff.sim.robot import Robot, simulate_robot
+from varistiff.sim.robot import (
+    ROBOT_CONTROLLER_PROPERTIES,
+    ROBOT_CONTROLLERS,
+    SCHEDULED_ROBOT_CONTROLLERS,
+    Robot,
+    simulate_robot,
+)
 from varistiff.sim.robot import robot as load_robot
 from varistiff.sim.sampled_loop import PoorlyDampedWarning
 from varistiff.sweep import fields as F
@@ -60,19 +66,31 @@ from varistiff.sweep.run import joint_of, urdf_file
 
 #: The single joint study's plant model (the reduced model (6)-(7)).
 MODEL = "reduced"
-#: The controllers compared: name -> keywords of :func:`varistiff.simulate` for a robot.
-CONTROLLERS: dict[str, dict[str, Any]] = {
-    "state-feedback": {"controller": "state-feedback", "design": "robust", "sampling_aware": False},
-    "state-feedback-paper": {
-        "controller": "state-feedback",
-        "design": "paper",
-        "sampling_aware": False,
-    },
-    "modal": {"controller": "modal", "design": "robust", "sampling_aware": False},
-    "modal-paper": {"controller": "modal", "design": "paper", "sampling_aware": False},
-    "fixed-gain": {"controller": "fixed-gain"},
-    "pd": {"controller": "pd"},
-}
+#: The study's robot controller kinds: every robot controller with feedback (the core's
+#: kinds and properties, :data:`varistiff.robot.ROBOT_CONTROLLERS`).
+CONTROLLER_KINDS: tuple[str, ...] = tuple(
+    k for k in ROBOT_CONTROLLERS if ROBOT_CONTROLLER_PROPERTIES[k]["feedback"]
+)
+
+
+def _entries(designs: tuple[str, ...], extra: dict[str, Any]) -> dict[str, dict[str, Any]]:
+    """The study's controller entries: each kind once, a scheduled kind once per design of
+    ``designs`` (the first under the kind's name, the others as ``kind-design``), its
+    keywords ``extra`` added."""
+    out: dict[str, dict[str, Any]] = {}
+    for k in CONTROLLER_KINDS:
+        if k not in SCHEDULED_ROBOT_CONTROLLERS:
+            out[k] = {"controller": k}
+            continue
+        for i, d in enumerate(designs):
+            out[k if i == 0 else f"{k}-{d}"] = {"controller": k, "design": d, **extra}
+    return out
+
+
+#: The controllers compared: name -> keywords of :func:`varistiff.simulate` for a robot
+#: (the scheduled kinds under both designs, continuous: "state-feedback" robust,
+#: "state-feedback-paper", "modal", "modal-paper"; the others once).
+CONTROLLERS: dict[str, dict[str, Any]] = _entries(("robust", "paper"), {"sampling_aware": False})
 #: Error sources drawn (see the module doc).
 SOURCES = ("coulomb", "friction", "quantisation", "noise", "delay", "inertia", "stiffness")
 STEP_SIZE, STEP_T0, STEP_DURATION, DURATION = 0.2, 0.5, 1.0, 4.0
@@ -282,16 +300,11 @@ def _robot(name: Any) -> Robot:
 
 def design_controllers(design: str | None) -> dict[str, dict[str, Any]]:
     """The controllers of ``varistiff robustness --robot --design``: "robust" or "paper"
-    one design of the scheduled controllers (state-feedback, modal) beside fixed-gain and
-    pd; None or "both" both designs as separate entries (:data:`CONTROLLERS`)."""
+    one design of the scheduled controllers beside the others; None or "both" both
+    designs as separate entries (:data:`CONTROLLERS`)."""
     if design not in ("robust", "paper"):
         return dict(CONTROLLERS)
-    return {
-        "state-feedback": {"controller": "state-feedback", "design": design},
-        "modal": {"controller": "modal", "design": design},
-        "fixed-gain": CONTROLLERS["fixed-gain"],
-        "pd": CONTROLLERS["pd"],
-    }
+    return _entries((design,), {})
 
 
 @functools.lru_cache(maxsize=8)
@@ -336,12 +349,12 @@ class RobotPhysics:
     sources = SOURCES
     extra_metrics: tuple[str, ...] = ("static_error",)
     controller_fields = {
-        "controller": F.Field("str", choices=("state-feedback", "modal", "fixed-gain", "pd")),
+        "controller": F.Field("str", choices=CONTROLLER_KINDS),
         "design": F.Field("str", choices=("robust", "paper")),
         "sampling_aware": F.Field("bool"),
     }
     controller_kind_key = "controller"
-    controller_kinds = ("state-feedback", "modal", "fixed-gain", "pd")
+    controller_kinds = CONTROLLER_KINDS
 
     def duration(self, scenario: str) -> float:
         """Simulated seconds of one case."""

@@ -42,6 +42,7 @@ from varistiff.model.model_errors import (
 )
 from varistiff.model.scenario import Dissipation, InitialState, Pulse, SensorNoise, Step
 from varistiff.results import metrics as M
+from varistiff.sim.joint import CONTROLLERS as JOINT_CONTROLLERS
 from varistiff.sim.joint import ControllerSpec, simulate_batch
 from varistiff.sweep import fields as F
 from varistiff.sweep import kinds
@@ -49,7 +50,9 @@ from varistiff.sweep import robustness_kind as RK
 from varistiff.sweep.robustness_kind import SCENARIOS, SEED_MAX, faster_fraction, statistics
 from varistiff.sweep.run import joint_of
 
-CONTROLLERS = {"state-feedback": "state-feedback", "pd": "pd", "fixed-gain": "fixed-gain"}
+#: The controllers compared: every joint controller of the core with feedback (all but the
+#: open loop "none"), name -> kind.
+CONTROLLERS = {k: k for k in JOINT_CONTROLLERS if k != "none"}
 STEP_SIZE, STEP_T0, STEP_DURATION, DURATION = 0.3, 1.5, 1.0, 5.0
 PRESET = RK.PRESET
 #: Scenarios (:data:`SCENARIOS`): the paper's settle-then-step, or a hard impact on the

@@ -71,6 +71,11 @@ impl RobotControllerKind {
         }
     }
 
+    /// Whether the kind feeds the measurement back (every kind but the zero torque "none").
+    pub fn has_feedback(self) -> bool {
+        self != RobotControllerKind::None
+    }
+
     /// Whether the gains are designed every control step (gain scheduling (14)): such a
     /// kind takes `design` and `k_tot`, and has a designed loop to analyse (`gains
     /// --robot`, the sampled damping check).

@@ -33,7 +33,7 @@ import numpy as np
 
 import varistiff as vs
 from varistiff import _core
-from varistiff.sim.robot import controller_spec
+from varistiff.sim.robot import SCHEDULED_ROBOT_CONTROLLERS, controller_spec
 
 STEP_COEFFS = (126.0, -420.0, 540.0, -315.0, 70.0)  # u^5 .. u^9 of the C4 smooth step
 
@@ -317,7 +317,8 @@ def run(quick: bool = False, clock: str = "cpu") -> dict[str, Any]:
 #: stiffest preset their high gains saturate the motors (100 N m), and in saturation the
 #: loop amplifies rounding differences (Pinocchio's ABA against ours, ~1e-16) up to 5e-4 rad
 #: within 0.1 s, so no side agrees with another to rounding there.
-SCHEDULED = ("state-feedback", "modal")
+#: The scheduled robot controllers (the core's kinds whose gains are designed every step).
+SCHEDULED = SCHEDULED_ROBOT_CONTROLLERS
 SCHEDULED_CASE = {"preset": 0.5, "amplitude": 0.1}
 
 #: Agreement of the Pinocchio loop under our controller with ``vs.simulate`` (rad): the

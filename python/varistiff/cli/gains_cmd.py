@@ -15,7 +15,7 @@ from varistiff.model.config import defaults
 from varistiff.model.control import design_gains
 from varistiff.model.joints import joint
 from varistiff.sim import sampled_loop
-from varistiff.sim.robot import robot, robot_gains
+from varistiff.sim.robot import SCHEDULED_ROBOT_CONTROLLERS, robot, robot_gains
 
 from ._common import dumps, finite_float, fraction
 from .simulate_robot_cmd import _floats, joints_arg
@@ -37,7 +37,7 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--q", help="with --robot: configuration a,b,... (rad; default 0)")
     p.add_argument(
         "--controller",
-        choices=("state-feedback", "modal"),
+        choices=SCHEDULED_ROBOT_CONTROLLERS,
         default=None,
         help="with --robot: decentralised (state-feedback) or modal design (default: the "
         "core's robot default, modal)",

@@ -36,7 +36,7 @@ from varistiff.bench.arm import smooth_step
 from varistiff.errors import ParameterError
 from varistiff.files.jsonio import dumps
 from varistiff.model.observer import Observer, require_deflection
-from varistiff.sim.robot import robot
+from varistiff.sim.robot import SCHEDULED_ROBOT_CONTROLLERS, robot
 
 from . import load, observer_state, spring_potential, start_at
 from .export import PLUGIN_REACTIONS, Obstacle, export_mjcf
@@ -157,7 +157,7 @@ def model_xml(
         move_duration=sc.move_duration,
         timestep=timestep,
         obstacles=[sc.box] if box else [],
-        sampling_aware=sc.sampling_aware and controller in ("state-feedback", "modal"),
+        sampling_aware=sc.sampling_aware and controller in SCHEDULED_ROBOT_CONTROLLERS,
         **options,
     )
 

@@ -195,3 +195,32 @@ def test_modal_total_stiffness_mode_rests_at_q_d_with_gravity():
     assert np.max(err) < 1e-6, err
     sigma = r.joint("sigma")
     assert np.all(np.abs(sigma[:, -1] - sigma[:, 0]) > 1e-4)
+
+
+def test_robot_controller_kinds_come_from_the_core():
+    """The robot controller names are the core's (``RobotControllerKind``): an unknown one
+    is an error listing every valid one, at the Python API and in the core's spec; the spec
+    parsed from nothing is the core's default; exactly the scheduled kinds have a gain
+    design."""
+    from varistiff import _core
+    from varistiff.sim import robot as R
+
+    names = list(_core.config_defaults()["robot_controller_kinds"])
+    assert names == list(R.ROBOT_CONTROLLERS) and defaults("robot")["controller"] in names
+    arm = vs.robot("planar_2r")
+    for call in (lambda: vs.simulate(arm, "fixed_gain", duration=0.01),
+                 lambda: _core.parse_config("robot_controller", {"kind": "fixed_gain"})):
+        with pytest.raises(vs.ParameterError) as e:
+            call()
+        assert all(n in str(e.value) for n in names), str(e.value)
+    echo = _core.parse_config("robot_controller", {})
+    assert echo == defaults("robot_controller")
+    with pytest.raises(vs.ParameterError, match="kpp"):
+        _core.parse_config("robot_controller", {"kpp": [1.0, 1.0]})
+    for name in names:
+        if name in R.SCHEDULED_ROBOT_CONTROLLERS:
+            g = robot_gains(arm, [0.2, 0.3], 0.8, name, sampling_aware=False)
+            assert min(g["damping"]) > 0.0, (name, g["damping"])  # a stable coupled loop
+        else:
+            with pytest.raises(vs.ParameterError, match="no gain design"):
+                robot_gains(arm, [0.2, 0.3], 0.8, name)

@@ -15,8 +15,6 @@ pub mod preset;
 pub mod rigid;
 pub mod robot;
 pub mod signals;
-#[cfg(test)]
-mod signals_tests;
 pub mod sim;
 pub mod spec;
 

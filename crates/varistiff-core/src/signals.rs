@@ -8,8 +8,8 @@
 //! `vst_signal_description`, `vst_plant_log_row`), the Python glue (`_core.SIGNALS`,
 //! `_core.SIGNAL_NAMES`, the signal buffer, CSV and Parquet), Python's `COLUMNS` and
 //! `UNITS`, and the column table of `docs/results.md`, which the test
-//! `signals_tests::the_results_doc_lists_the_table` checks and
-//! `VARISTIFF_BLESS=1 cargo test -p varistiff-core --lib signals_tests::` rewrites.
+//! `signals::tests::the_results_doc_lists_the_table` checks and
+//! `VARISTIFF_BLESS=1 cargo test -p varistiff-core --lib signals::tests::` rewrites.
 //!
 //! A value is an expression of `p`: the fields of the [`JointSample`] (the simulator's
 //! values at a logged control instant) plus `p.spring` (`plant.spring(state)`) and
@@ -299,3 +299,6 @@ fn rows<'a>(rows: impl Iterator<Item = (String, &'a SignalInfo)>) -> String {
     }
     s
 }
+
+#[cfg(test)]
+mod tests;

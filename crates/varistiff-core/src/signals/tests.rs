@@ -62,6 +62,6 @@ fn the_results_doc_lists_the_table() {
     assert!(
         stale.is_empty(),
         "docs/results.md's {stale:?} table differs from the core's: rewrite it with \
-         VARISTIFF_BLESS=1 cargo test -p varistiff-core --lib signals_tests::"
+         VARISTIFF_BLESS=1 cargo test -p varistiff-core --lib signals::tests::"
     );
 }

@@ -1,6 +1,7 @@
 //! The paper's controller (Section IV): linearisation (8)-(10), gain scheduling for (14),
 //! state-feedback controller (12) with feed-forward (11) and desired torque (13), stiffness
-//! and position presets (15)-(18), and baseline controllers. See `docs/control.md`.
+//! and position presets (15)-(18), and baseline controllers; the same on n joints in
+//! [`robot`]. See `docs/control.md`.
 
 // `!(x > y)` is used on purpose: it is also true for NaN, which must take the safe branch.
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
@@ -15,6 +16,9 @@ pub mod sampled_check;
 pub mod sampled_design;
 pub mod scheduler;
 
+/// The gravity load g(q) = m g l sin q: the plant's type ([`crate::dynamics::Gravity`]),
+/// a controller's model built by [`Gravity::new`] from m g l.
+pub use crate::dynamics::Gravity;
 pub use bounds::GainBounds;
 pub use design::{
     closed_loop_polynomial, design_gains, gains_for_polynomial, kp_for_total_stiffness,
@@ -28,11 +32,9 @@ pub use sampled_design::{sampled_design_gains, SampledPlant};
 pub use scheduler::{
     Budget, DesignMode, GainScheduler, ScheduleOutput, StartGrid, StartTable, DEFAULT_EVAL_BUDGET,
 };
-pub mod gravity;
-
-pub use gravity::Gravity;
 pub mod baseline;
 pub mod nominal;
+pub mod robot;
 pub mod state_feedback;
 
 pub use baseline::{fixed_gains_at, MotorPd};

@@ -2,7 +2,7 @@
 //! robot's counterpart of [`crate::delay::Delayed`] (robustness studies). Allocation-free
 //! in `step`: the pending torques live in a ring allocated once.
 
-use super::control::{RigidTerms, RobotCommand, RobotController, RobotMeasurement};
+use super::controller::{RigidTerms, RobotCommand, RobotController, RobotMeasurement};
 use crate::controller::ReferenceSample;
 use crate::delay::check_delay_steps;
 use crate::error::Result;
@@ -72,6 +72,10 @@ impl<C: RobotController> RobotController for RobotDelayed<C> {
     ) -> Result<()> {
         self.inner.step_with_terms(meas, reference, terms, cmd)?;
         self.delay(cmd)
+    }
+
+    fn joint_torque_sensor(&mut self) -> Option<&mut [f64]> {
+        self.inner.joint_torque_sensor()
     }
 
     fn reset(&mut self) {

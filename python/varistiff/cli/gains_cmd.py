@@ -68,7 +68,9 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     p.set_defaults(func=_run)
 
 
-def _run_robot(args: argparse.Namespace) -> int:
+def _robot_case(args: argparse.Namespace) -> tuple[dict, str, list[str]]:
+    """A robot's gains at ``--q``: the gain matrices, M, B, K, dg/dq, the damping of the
+    coupled loop and of that loop sampled at the control rate."""
     arm = robot(args.robot, joints=joints_arg(args.joints))
     run = defaults("robot")
     data = robot_gains(
@@ -81,46 +83,47 @@ def _run_robot(args: argparse.Namespace) -> int:
             run["sampling_aware"] if args.sampling_aware is None else args.sampling_aware
         ),
     )
-    data["min_sampled_damping"] = xi = min(data["sampled_damping"])
-    sampled_loop.warn_if_poor(xi, f"gains --robot {args.robot}", data["control_rate"])
-    if args.json:
-        print(dumps(data))
-        return 0
+    data["min_sampled_damping"] = min(data["sampled_damping"])
+    lines = []
     for key in ("Kp", "Kd", "Kt", "Ks", "M", "B", "K", "dg_dq"):
-        print(f"{key} =")
-        for row in data[key]:
-            print("  " + "  ".join(f"{v:+.5g}" for v in row))
-    print("damping " + ", ".join(f"{z:.4f}" for z in data["damping"]))
-    print(
-        f"sampled damping at {data['control_rate']:g} Hz "
-        + ", ".join(f"{z:.4f}" for z in data["sampled_damping"])
-    )
-    print("bounds active: " + ", ".join(str(a) for a in data["bounds_active"]))
-    return 0
+        lines.append(f"{key} =")
+        lines += ["  " + "  ".join(f"{v:+.5g}" for v in row) for row in data[key]]
+    lines.append("damping " + ", ".join(f"{z:.4f}" for z in data["damping"]))
+    lines.append(f"sampled damping at {data['control_rate']:g} Hz "
+                 + ", ".join(f"{z:.4f}" for z in data["sampled_damping"]))  # fmt: skip
+    lines.append("bounds active: " + ", ".join(str(a) for a in data["bounds_active"]))
+    return data, f"gains --robot {args.robot}", lines
 
 
-def _run(args: argparse.Namespace) -> int:
-    if args.robot is not None:
-        return _run_robot(args)
-    if args.joint is None:
-        raise ParameterError("gains needs --joint NAME or --robot NAME|PATH", "--joint")
+def _joint_case(args: argparse.Namespace) -> tuple[dict, str, list[str]]:
+    """A joint's gains (12) at the operating point ``--torque``, ``--link-inertia``,
+    ``--dg-dq``: gains, poles, damping, and the loop sampled at the control rate."""
     rep = design_gains(joint(args.joint), args.preset, args.torque, args.link_inertia, args.dg_dq)
     data = rep.as_dict()
     rate = args.control_rate
     if rate is None:
         rate = 1.0 / defaults("config")["control_dt"]
     data["control_rate"] = rate
-    data["min_sampled_damping"] = xi = _core.min_sampled_damping(
+    data["min_sampled_damping"] = _core.min_sampled_damping(
         rep.J_theta, rep.J_q, [rep.k_phi], [rep.dg_dq], [rep.kp], [rep.kd], [rep.kt], [rep.ks],
-        1.0 / rate)
-    sampled_loop.warn_if_poor(xi, f"gains --joint {args.joint}", rate)
-    if args.json:
-        print(dumps(data))
-        return 0
-    print(f"k_phi = {rep.k_phi:.6g} N m/rad   J_theta = {rep.J_theta:g}   J_q = {rep.J_q:g}")
-    print(f"kp = {rep.kp:.6g}  kd = {rep.kd:.6g}  kt = {rep.kt:.6g}  ks = {rep.ks:.6g}")
-    for re, im in rep.poles:
-        print(f"pole {re:+.4g} {im:+.4g}j")
-    print("damping " + ", ".join(f"{z:.4f}" for z in rep.damping))
-    print(f"bounds active: {rep.bounds_active}")
+        1.0 / rate)  # fmt: skip
+    lines = [
+        f"k_phi = {rep.k_phi:.6g} N m/rad   J_theta = {rep.J_theta:g}   J_q = {rep.J_q:g}",
+        f"kp = {rep.kp:.6g}  kd = {rep.kd:.6g}  kt = {rep.kt:.6g}  ks = {rep.ks:.6g}",
+        *(f"pole {re:+.4g} {im:+.4g}j" for re, im in rep.poles),
+        "damping " + ", ".join(f"{z:.4f}" for z in rep.damping),
+        f"bounds active: {rep.bounds_active}",
+    ]
+    return data, f"gains --joint {args.joint}", lines
+
+
+def _run(args: argparse.Namespace) -> int:
+    """One path for a joint and a robot: each computes its design (a joint's scalar gains
+    at an operating point, a robot's gain matrices at a configuration); the sampled-loop
+    check, the warning and the output are shared."""
+    if args.robot is None and args.joint is None:
+        raise ParameterError("gains needs --joint NAME or --robot NAME|PATH", "--joint")
+    data, label, lines = (_robot_case if args.robot is not None else _joint_case)(args)
+    sampled_loop.warn_if_poor(data["min_sampled_damping"], label, data["control_rate"])
+    print(dumps(data) if args.json else "\n".join(lines))
     return 0

@@ -115,49 +115,6 @@ typedef enum VstStatus {
 } VstStatus;
 
 /**
- * An elastic element kind of [`VstJointParams`] (values of its `element` field): a fixed
- * parameter layout for five kinds, kept for existing callers and built through the core's
- * element spec. Every kind (and every cam profile) is available from a spec text with
- * [`vst_joint_create_from_spec`], which needs no new value here for a new kind.
- */
-enum VstElementKind
-#if defined(__cplusplus) || __STDC_VERSION__ >= 202311L
-  : uint32_t
-#endif // defined(__cplusplus) || __STDC_VERSION__ >= 202311L
- {
-  /**
-   * Linear spring: params [k (N m/rad, > 0), phi_max (rad, > 0)]; sigma is unused (0).
-   */
-  VST_ELEMENT_LINEAR = 0,
-  /**
-   * Cam roller with a circular-groove cam (VS-Joint): params [k (N/m), rho (m),
-   * contact radius (m), sigma_min (m), sigma_max (m), phi_max (rad)].
-   */
-  VST_ELEMENT_CAM_ROLLER_CIRCULAR = 1,
-  /**
-   * Quasi-antagonistic (19)-(20): params [a (N m), b (1/rad), sigma_min (rad),
-   * sigma_max (rad), phi_max (rad)].
-   */
-  VST_ELEMENT_QUASI_ANTAGONISTIC = 2,
-  /**
-   * Antagonistic sinh springs (qbmove): params [k (N m), a (1/rad), sigma_max (rad),
-   * deflection limit (rad)].
-   */
-  VST_ELEMENT_SINH_ANTAGONISTIC = 3,
-  /**
-   * BAVS: params [ka (N m), kb (N m), ke (1/rad), sigma_max (rad), deflection limit (rad)].
-   */
-  VST_ELEMENT_BAVS = 4,
-};
-#ifndef __cplusplus
-#if __STDC_VERSION__ >= 202311L
-typedef enum VstElementKind VstElementKind;
-#else
-typedef uint32_t VstElementKind;
-#endif // __STDC_VERSION__ >= 202311L
-#endif // __cplusplus
-
-/**
  * Values of [`VstControllerConfig::feed_forward`].
  */
 enum VstFeedForward
@@ -583,32 +540,6 @@ typedef struct VstInertias {
    */
   double gear_ratio;
 } VstInertias;
-
-/**
- * A joint described by its parameters.
- */
-typedef struct VstJointParams {
-  /**
-   * Must be `sizeof(VstJointParams)`.
-   */
-  size_t struct_size;
-  /**
-   * A `VstElementKind` value.
-   */
-  uint32_t element;
-  /**
-   * The element's parameters, in the order of its `VstElementKind` (unused ones 0).
-   */
-  double element_params[6];
-  /**
-   * Inertias.
-   */
-  struct VstInertias inertias;
-  /**
-   * Motor torque limit tau_theta_max (N m, > 0).
-   */
-  double tau_theta_max;
-} VstJointParams;
 
 /**
  * What a robot controller measures, per joint (arrays of `n` values). Units as in
@@ -1051,7 +982,7 @@ const char *vst_status_name(int32_t status);
  * `kind` (`circular_groove`, `polynomial`, `spline`). Every element kind of the core is
  * available without a C struct of its own. A missing or unknown key, a wrong type or an
  * unknown kind is `VST_ERR_INVALID_ARGUMENT` naming it; a value out of range the core's
- * typed error. `inertias` and `tau_theta_max` (N m, > 0) as in [`VstJointParams`].
+ * typed error. `inertias`: the joint's inertias; `tau_theta_max`: the motor torque limit (N m, > 0).
  * Allocates.
  */
 enum VstStatus vst_joint_create_from_spec(const char *element_spec,
@@ -1066,11 +997,6 @@ enum VstStatus vst_joint_create_from_spec(const char *element_spec,
  */
 enum VstStatus vst_joint_create_builtin(const char *name,
                                         VstJoint **out);
-
-/**
- * Creates a joint from `params` (validated by the core constructors). Allocates.
- */
-enum VstStatus vst_joint_create(const struct VstJointParams *params, VstJoint **out);
 
 /**
  * Destroys the joint `*joint` and sets `*joint` to NULL (`*joint` NULL: no-op).

@@ -92,20 +92,13 @@ private:
 };
 }  // namespace detail
 
-/// A joint model: built in (core catalog) or from parameters.
+/// A joint model: built in (core catalog) or from its element spec text.
 class Joint {
 public:
     /// A built-in joint by name (the core catalog's, e.g. "vs_joint"; `varistiff joints`).
     static Joint builtin(const char *name) {
         VstJoint *p = nullptr;
         check(vst_joint_create_builtin(name, &p), "vst_joint_create_builtin");
-        return Joint(p);
-    }
-    /// A joint from its parameters (struct_size is set here).
-    static Joint from_params(VstJointParams params) {
-        params.struct_size = sizeof params;
-        VstJoint *p = nullptr;
-        check(vst_joint_create(&params, &p), "vst_joint_create");
         return Joint(p);
     }
     /// A joint whose elastic element is a spec text (TOML: the [element] table of a joint

@@ -555,28 +555,22 @@ def test_polynomial_and_spline_cams_agree_with_varistiff_simulate(plugin):
         assert err < 1e-9, (j, err)
 
 
+SPEC = "kind = &quot;linear&quot;&#10;k = 300.0&#10;phi_max = 0.3"  # sea's element
 PARAMS = (
-    '<config key="element" value="linear"/><config key="element_params" '
-    'value="300 0.3 0 0 0 0"/><config key="inertias" value="0.5 0.5 0 0 0 100"/>'
+    f'<config key="element_spec" value="{SPEC}"/>'
+    '<config key="inertias" value="0.5 0.5 0 0 0 100"/>'
 )
 BAD_JOINTS = [
     ('<config key="joint" value="my_joint.toml"/>', "joint", "varistiff mujoco export"),
-    ('<config key="joint" value="sea"/>' + PARAMS, "exclude", "element"),
-    ('<config key="element" value="spring"/><config key="element_params" value="1 1 0 0 0 0"/>'
-     '<config key="inertias" value="0.5 0.5 0 0 0 100"/>', "element", "spring"),
-    ('<config key="element" value="linear"/><config key="inertias" value="0.5 0.5 0 0 0 1"/>',
-     "element_params", "missing"),
-    (PARAMS.replace("300 0.3 0 0 0 0", "300 0.3"), "element_params", "6 or"),
-    (PARAMS.replace("300 0.3", "-300 0.3"), "element", "linear"),
-    (PARAMS + '<config key="tau_theta_max" value="-1"/>', "element", "tau_theta_max"),
+    ('<config key="joint" value="sea"/>' + PARAMS, "exclude", "element_spec"),
     ('<config key="element_spec" value="kind = &quot;spring&quot;"/>'
      '<config key="inertias" value="0.5 0.5 0 0 0 100"/>', "element_spec", "spring"),
-    ('<config key="element_spec" value="kind = &quot;linear&quot;"/>', "inertias", "missing"),
-    ('<config key="element_spec" value="kind = &quot;linear&quot;&#10;k = 300.0&#10;phi_max = '
-     '0.3;kind = &quot;linear&quot;"/><config key="inertias" value="0.5 0.5 0 0 0 100"/>',
-     "element_spec", "1 or 1"),
-    ('<config key="element_spec" value="kind = &quot;linear&quot;"/><config key="joint" '
-     'value="sea"/>', "element_spec", "excludes"),
+    (f'<config key="element_spec" value="{SPEC}"/>', "inertias", "missing"),
+    (PARAMS.replace('value="0.5 0.5 0 0 0 100"', 'value="0.5 0.5 0 0"'), "inertias", "6 or"),
+    (PARAMS.replace("k = 300.0", "k = -300.0"), "element_spec", "k"),
+    (PARAMS + '<config key="tau_theta_max" value="-1"/>', "element_spec", "tau_theta_max"),
+    (f'<config key="element_spec" value="{SPEC};{SPEC}"/>'
+     '<config key="inertias" value="0.5 0.5 0 0 0 100"/>', "element_spec", "1 or 1"),
 ]
 
 

@@ -64,25 +64,6 @@ int main(void) {
     EXPECT(vst_joint_create_builtin("no_such_joint", &joint), VST_ERR_UNKNOWN_NAME);
     if (joint != NULL) printf("FAIL: *out not NULL after a failed create\n"), failures++;
     EXPECT(vst_joint_create_builtin("vs_joint", &joint), VST_OK);
-    EXPECT(vst_joint_create(NULL, &joint2), VST_ERR_NULL_POINTER);
-    VstJointParams jp;
-    memset(&jp, 0, sizeof jp);
-    jp.struct_size = sizeof jp - 8;
-    EXPECT(vst_joint_create(&jp, &joint2), VST_ERR_WRONG_SIZE);
-    jp.struct_size = sizeof jp;
-    jp.element = 99;
-    EXPECT(vst_joint_create(&jp, &joint2), VST_ERR_INVALID_ARGUMENT);
-    jp.element = VST_ELEMENT_LINEAR;
-    jp.element_params[0] = 300.0;
-    jp.element_params[1] = nan;
-    jp.inertias = (VstInertias){0.5, 0.5, 0.0, 0.0, 0.0, 100.0};
-    jp.tau_theta_max = 100.0;
-    EXPECT(vst_joint_create(&jp, &joint2), VST_ERR_NON_FINITE);
-    jp.element_params[1] = 0.3;
-    jp.inertias.j_q = -1.0;
-    EXPECT(vst_joint_create(&jp, &joint2), VST_ERR_OUT_OF_RANGE);
-    jp.inertias.j_q = 0.5;
-    EXPECT(vst_joint_create(&jp, &joint2), VST_OK);
     /* a joint from its element spec text (TOML, any kind) */
     VstJoint *joint3 = NULL;
     const VstInertias in3 = {0.5, 0.5, 0.0, 0.0, 0.0, 100.0};
@@ -95,6 +76,17 @@ int main(void) {
                                       100.0, &joint3),
            VST_ERR_OUT_OF_RANGE);
     if (joint3 != NULL) printf("FAIL: *out not NULL after a failed create\n"), failures++;
+    VstInertias bad_in = in3;
+    bad_in.j_q = -1.0;
+    EXPECT(vst_joint_create_from_spec("kind = \"linear\"\nk = 300.0\nphi_max = 0.3\n", &bad_in,
+                                      100.0, &joint3),
+           VST_ERR_OUT_OF_RANGE); /* J_q < 0 */
+    EXPECT(vst_joint_create_from_spec("kind = \"linear\"\nk = 300.0\nphi_max = 0.3\n", &in3,
+                                      nan, &joint3),
+           VST_ERR_OUT_OF_RANGE); /* tau_theta_max = NaN: must be > 0 */
+    EXPECT(vst_joint_create_from_spec("kind = \"linear\"\nk = 300.0\nphi_max = 0.3\n", &in3,
+                                      100.0, &joint2),
+           VST_OK);
     EXPECT(vst_joint_create_from_spec("kind = \"linear\"\nk = 300.0\nphi_max = 0.3\n", &in3,
                                       100.0, &joint3),
            VST_OK);

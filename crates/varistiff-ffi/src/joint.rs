@@ -1,38 +1,13 @@
-//! Joint handles: a built-in joint of the core catalog, one whose element is a spec text
-//! (TOML, the core's `ElementSpec`: any element kind, no C struct per kind), or one
-//! described by the fixed parameter layout of [`VstJointParams`] (built through the spec). A joint is an immutable model; controllers and plants copy it at create
-//! time, so it may be destroyed right after.
+//! Joint handles: a built-in joint of the core catalog, or one whose element is a spec
+//! text (TOML, the core's `ElementSpec`: any element kind, no C struct per kind). A joint is
+//! an immutable model; controllers and plants copy it at create time, so it may be
+//! destroyed right after.
 
 use crate::error::{fail, guard, Fail, VstStatus};
-use crate::handle::{self, check_size, deref, deref_mut, handle, null_out, publish};
+use crate::handle::{self, deref, deref_mut, handle, null_out, publish};
 use core::ffi::{c_char, CStr};
-use varistiff_core::spec::{
-    BavsSpec, CamProfileSpec, CamRollerSpec, ElementSpec, KindInfo, LinearSpec,
-    QuasiAntagonisticSpec, SinhAntagonisticSpec, CAM_PROFILES, ELEMENT_KINDS,
-};
-use varistiff_core::{catalog, ElasticElement, Inertias, Joint};
-
-/// An elastic element kind of [`VstJointParams`] (values of its `element` field): a fixed
-/// parameter layout for five kinds, kept for existing callers and built through the core's
-/// element spec. Every kind (and every cam profile) is available from a spec text with
-/// [`vst_joint_create_from_spec`], which needs no new value here for a new kind.
-#[repr(u32)]
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum VstElementKind {
-    /// Linear spring: params [k (N m/rad, > 0), phi_max (rad, > 0)]; sigma is unused (0).
-    VST_ELEMENT_LINEAR = 0,
-    /// Cam roller with a circular-groove cam (VS-Joint): params [k (N/m), rho (m),
-    /// contact radius (m), sigma_min (m), sigma_max (m), phi_max (rad)].
-    VST_ELEMENT_CAM_ROLLER_CIRCULAR = 1,
-    /// Quasi-antagonistic (19)-(20): params [a (N m), b (1/rad), sigma_min (rad),
-    /// sigma_max (rad), phi_max (rad)].
-    VST_ELEMENT_QUASI_ANTAGONISTIC = 2,
-    /// Antagonistic sinh springs (qbmove): params [k (N m), a (1/rad), sigma_max (rad),
-    /// deflection limit (rad)].
-    VST_ELEMENT_SINH_ANTAGONISTIC = 3,
-    /// BAVS: params [ka (N m), kb (N m), ke (1/rad), sigma_max (rad), deflection limit (rad)].
-    VST_ELEMENT_BAVS = 4,
-}
+use varistiff_core::spec::{ElementSpec, KindInfo, CAM_PROFILES, ELEMENT_KINDS};
+use varistiff_core::{catalog, Inertias, Joint};
 
 /// Inertias of the joint (kg m^2, link side of the gear; gear ratio dimensionless).
 #[repr(C)]
@@ -52,22 +27,6 @@ pub struct VstInertias {
     pub gear_ratio: f64,
 }
 
-/// A joint described by its parameters.
-#[repr(C)]
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct VstJointParams {
-    /// Must be `sizeof(VstJointParams)`.
-    pub struct_size: usize,
-    /// A `VstElementKind` value.
-    pub element: u32,
-    /// The element's parameters, in the order of its `VstElementKind` (unused ones 0).
-    pub element_params: [f64; 6],
-    /// Inertias.
-    pub inertias: VstInertias,
-    /// Motor torque limit tau_theta_max (N m, > 0).
-    pub tau_theta_max: f64,
-}
-
 /// A joint model (opaque).
 #[repr(C)]
 pub struct VstJoint {
@@ -75,57 +34,6 @@ pub struct VstJoint {
     pub(crate) joint: Joint,
 }
 handle!(VstJoint, 0x5653_544a_4f49_4e54, "joint");
-
-/// The spec of a [`VstJointParams`] element: kind code and parameter slots as documented
-/// on [`VstElementKind`].
-fn spec_from(kind: u32, p: &[f64; 6]) -> Result<ElementSpec, Fail> {
-    Ok(match kind {
-        0 => ElementSpec::Linear(LinearSpec {
-            k: p[0],
-            phi_max: p[1],
-        }),
-        1 => ElementSpec::CamRoller(CamRollerSpec {
-            k: p[0],
-            sigma_min: p[3],
-            sigma_max: p[4],
-            phi_max: p[5],
-            profile: CamProfileSpec::CircularGroove {
-                rho: p[1],
-                radius: p[2],
-            },
-        }),
-        2 => ElementSpec::QuasiAntagonistic(QuasiAntagonisticSpec {
-            a: p[0],
-            b: p[1],
-            sigma_min: p[2],
-            sigma_max: p[3],
-            phi_max: p[4],
-        }),
-        3 => ElementSpec::SinhAntagonistic(SinhAntagonisticSpec {
-            k: p[0],
-            a: p[1],
-            sigma_max: p[2],
-            deflection_limit: p[3],
-        }),
-        4 => ElementSpec::Bavs(BavsSpec {
-            ka: p[0],
-            kb: p[1],
-            ke: p[2],
-            sigma_max: p[3],
-            deflection_limit: p[4],
-        }),
-        k => {
-            return Err(fail!(
-                VstStatus::VST_ERR_INVALID_ARGUMENT,
-                "element = {k} is not a VstElementKind (0..=4)"
-            ))
-        }
-    })
-}
-
-fn element_from(kind: u32, p: &[f64; 6]) -> Result<ElasticElement, Fail> {
-    Ok(spec_from(kind, p)?.build()?)
-}
 
 /// The 1-based line of `text` where `key` is assigned (its first `key =`), if any.
 fn line_of(text: &str, key: &str) -> Option<usize> {
@@ -237,7 +145,7 @@ fn publish_joint(out: *mut *mut VstJoint, joint: Joint) -> Result<(), Fail> {
 /// `kind` (`circular_groove`, `polynomial`, `spline`). Every element kind of the core is
 /// available without a C struct of its own. A missing or unknown key, a wrong type or an
 /// unknown kind is `VST_ERR_INVALID_ARGUMENT` naming it; a value out of range the core's
-/// typed error. `inertias` and `tau_theta_max` (N m, > 0) as in [`VstJointParams`].
+/// typed error. `inertias`: the joint's inertias; `tau_theta_max`: the motor torque limit (N m, > 0).
 /// Allocates.
 #[no_mangle]
 pub unsafe extern "C" fn vst_joint_create_from_spec(
@@ -283,22 +191,6 @@ pub unsafe extern "C" fn vst_joint_create_builtin(
                 catalog::JOINT_NAMES.join(", ")
             )
         })??;
-        publish_joint(out, joint)
-    })
-}
-
-/// Creates a joint from `params` (validated by the core constructors). Allocates.
-#[no_mangle]
-pub unsafe extern "C" fn vst_joint_create(
-    params: *const VstJointParams,
-    out: *mut *mut VstJoint,
-) -> VstStatus {
-    guard(|| unsafe {
-        null_out(out)?;
-        let p = deref(params, "params")?;
-        check_size::<VstJointParams>(p.struct_size, "VstJointParams")?;
-        let element = element_from(p.element, &p.element_params)?;
-        let joint = Joint::new(element, inertias_from(&p.inertias), p.tau_theta_max)?;
         publish_joint(out, joint)
     })
 }

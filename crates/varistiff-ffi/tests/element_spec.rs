@@ -1,13 +1,11 @@
 //! `vst_joint_create_from_spec`: every element kind from its TOML spec text is the core's
-//! element bit for bit, the per-kind `vst_joint_create` goes through the same spec, and
-//! malformed texts are typed errors naming the key.
+//! element bit for bit, and malformed texts are typed errors naming the key.
 
 use std::ffi::CString;
 use std::ptr;
 use varistiff::error::vst_last_error_message;
 use varistiff::joint::{
-    vst_joint_create, vst_joint_create_from_spec, vst_joint_destroy, vst_joint_spring, VstInertias,
-    VstJoint, VstJointParams,
+    vst_joint_create_from_spec, vst_joint_destroy, vst_joint_spring, VstInertias, VstJoint,
 };
 use varistiff::VstStatus;
 use varistiff_core::catalog;
@@ -154,29 +152,6 @@ fn every_kind_from_its_spec_text_is_the_cores_element() {
         assert_same_spring(j, &e, &name);
         unsafe { vst_joint_destroy(&mut j) };
     }
-}
-
-#[test]
-fn the_fixed_layout_builds_through_the_same_spec() {
-    // VST_ELEMENT_BAVS (4) with the catalog's parameters
-    let b = catalog::bavs().unwrap();
-    let ElementSpec::Bavs(s) = b.element().spec() else {
-        unreachable!()
-    };
-    let params = VstJointParams {
-        struct_size: std::mem::size_of::<VstJointParams>(),
-        element: 4,
-        element_params: [s.ka, s.kb, s.ke, s.sigma_max, s.deflection_limit, 0.0],
-        inertias: inertias(),
-        tau_theta_max: 12.0,
-    };
-    let mut j = ptr::null_mut();
-    assert_eq!(
-        unsafe { vst_joint_create(&params, &mut j) },
-        VstStatus::VST_OK
-    );
-    assert_same_spring(j, b.element(), "fixed layout");
-    unsafe { vst_joint_destroy(&mut j) };
 }
 
 #[test]

@@ -73,7 +73,7 @@ enum RefKind { REF_CTRL, REF_STEP, REF_HOLD };
 static const char* const kAttributes[] = {
     "joint", "preset", "sigma", "model", "controller", "design", "robot",
     "control_rate", "reference", "q0", "q1", "t0", "move_duration", "sampling_aware",
-    "dynamics", "element", "element_params", "element_spec", "inertias", "tau_theta_max",
+    "dynamics", "element_spec", "inertias", "tau_theta_max",
     "observer_gain", "observer_threshold", "observer_band", "reaction", "retract_distance",
 };
 #define N_ATTRIBUTES ((int)(sizeof(kAttributes) / sizeof(kAttributes[0])))
@@ -145,7 +145,7 @@ static int split(const char* text, char* buf, size_t len, const char** tok, int 
   return k;
 }
 
-/* The most values one attribute holds: 6 per actuator (element_params, inertias). */
+/* The most values one attribute holds: 6 per actuator (inertias). */
 #define VSP_MAX_VALUES (6 * VSP_MAX_JOINTS)
 
 /* Reads `per` numbers for every one of n actuators of attribute `name`: `per` values
@@ -326,10 +326,8 @@ static int read_actuators(const mjModel* m, int instance, Vsp* v) {
   return 0;
 }
 
-/* The joints from parameters (element, element_params, inertias, tau_theta_max: the C
-   ABI's VstJointParams per actuator), e.g. a joint file resolved by varistiff mujoco
-   export. */
-/* Attribute 'element_spec': each actuator's element as the TOML text of a joint file's
+/* Attribute 'element_spec' (e.g. a joint file resolved by varistiff mujoco export): each
+   actuator's element as the TOML text of a joint file's
    [element] table (docs/elements.md: any kind of the core, cam profiles polynomial and
    spline included), one for all or one per actuator separated by ';' (TOML has no ';'
    outside strings); with 'inertias' (6 per actuator) and 'tau_theta_max'. */
@@ -381,70 +379,8 @@ static int read_joint_specs(const mjModel* m, int instance, Vsp* v) {
   return rc;
 }
 
-static int read_joint_params(const mjModel* m, int instance, Vsp* v) {
-  static const char* const kinds[] = {"linear", "cam_roller", "quasi_antagonistic",
-                                      "sinh_antagonistic", "bavs", NULL};
-  static const uint32_t codes[] = {VST_ELEMENT_LINEAR, VST_ELEMENT_CAM_ROLLER_CIRCULAR,
-                                   VST_ELEMENT_QUASI_ANTAGONISTIC,
-                                   VST_ELEMENT_SINH_ANTAGONISTIC, VST_ELEMENT_BAVS};
-  const char* text = attr(m, instance, "element");
-  char buf[1024];
-  const char* tok[VSP_MAX_JOINTS + 1];
-  int k = split(text, buf, sizeof buf, tok, VSP_MAX_JOINTS);
-  if (k != 1 && k != v->n) {
-    mju_warning("%s: attribute 'element' = '%s' needs 1 or %d kinds (one per actuator)",
-                VSP_NAME, text, v->n);
-    return -1;
-  }
-  for (int i = 0; i < 2; i++) {
-    const char* need = i ? "inertias" : "element_params";
-    if (!attr(m, instance, need)) {
-      mju_warning("%s: attribute '%s' is missing: attribute 'element' needs element_params "
-                  "(6 per actuator) and inertias (J_theta J_q J_c J_r J_sigma gear_ratio)",
-                  VSP_NAME, need);
-      return -1;
-    }
-  }
-  double params[VSP_MAX_VALUES], inertias[VSP_MAX_VALUES];
-  double tau_max[VSP_MAX_JOINTS];
-  if (read_values(m, instance, "element_params", v->n, 6, 0.0, 0, params) ||
-      read_values(m, instance, "inertias", v->n, 6, 0.0, 0, inertias) ||
-      read_values(m, instance, "tau_theta_max", v->n, 1, INFINITY, 1, tau_max)) {
-    return -1;
-  }
-  for (int i = 0; i < v->n; i++) {
-    const char* name = tok[k == 1 ? 0 : i];
-    int kind = -1;
-    for (int j = 0; kinds[j]; j++) {
-      if (strcmp(name, kinds[j]) == 0) kind = j;
-    }
-    if (kind < 0) {
-      mju_warning("%s: attribute 'element' = '%s' is unknown: valid are linear, cam_roller "
-                  "(a circular groove), quasi_antagonistic, sinh_antagonistic, bavs",
-                  VSP_NAME, name);
-      return -1;
-    }
-    const double* in = inertias + 6 * i;
-    VstJointParams p = {sizeof(VstJointParams), codes[kind], {0}, {in[0], in[1], in[2], in[3],
-                        in[4], in[5]}, tau_max[i]};
-    for (int j = 0; j < 6; j++) p.element_params[j] = params[6 * i + j];
-    VstStatus s = vst_joint_create(&p, &v->joints[i]);
-    if (s != VST_OK) {
-      char what[64];
-      snprintf(what, sizeof what, "%s (actuator %d)", name, i);
-      return vst_fail("element", what, s);
-    }
-  }
-  return 0;
-}
-
 static int read_joints(const mjModel* m, int instance, Vsp* v) {
   const char* text = attr(m, instance, "joint");
-  if (text && attr(m, instance, "element")) {
-    mju_warning("%s: attributes 'joint' and 'element' exclude each other (a built-in joint "
-                "or one from parameters)", VSP_NAME);
-    return -1;
-  }
   static const char* const models[] = {"reduced", "full", NULL};
   v->full = read_choice(m, instance, "model", "reduced", models);
   if (v->full < 0) return -1;
@@ -453,13 +389,12 @@ static int read_joints(const mjModel* m, int instance, Vsp* v) {
   pc.model = v->full ? VST_MODEL_FULL : VST_MODEL_REDUCED;
   for (int i = 0; i < v->n; i++) v->armature[i] = m->dof_armature[v->vadr[i]];
   if (attr(m, instance, "element_spec")) {
-    if (attr(m, instance, "element") || text) {
-      mju_warning("%s: attribute 'element_spec' excludes 'element' and 'joint'", VSP_NAME);
+    if (text) {
+      mju_warning("%s: attributes 'element_spec' and 'joint' exclude each other (a joint "
+                  "from its element spec or a built-in one)", VSP_NAME);
       return -1;
     }
     if (read_joint_specs(m, instance, v)) return -1;
-  } else if (attr(m, instance, "element")) {
-    if (read_joint_params(m, instance, v)) return -1;
   } else {
     if (!text) text = "vs_joint";
     char buf[1024];
@@ -475,7 +410,7 @@ static int read_joints(const mjModel* m, int instance, Vsp* v) {
       size_t len = strlen(name);
       if (strchr(name, '/') || (len > 5 && strcmp(name + len - 5, ".toml") == 0)) {
         mju_warning("%s: attribute 'joint' = '%s': the plugin takes built-in joint names; "
-                    "a joint file is resolved into the attributes element, element_params, "
+                    "a joint file is resolved into the attributes element_spec, "
                     "inertias and tau_theta_max by `varistiff mujoco export --joints FILE` "
                     "(or varistiff.mujoco.joint_config)", VSP_NAME, name);
         return -1;

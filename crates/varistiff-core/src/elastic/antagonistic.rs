@@ -1,4 +1,5 @@
-//! Shared validation and mapping of the two-motor antagonistic elements (qbmove, BAVS).
+//! Shared validation and mapping of the two-motor antagonistic elements (qbmove's sinh
+//! springs and the bidirectional antagonistic springs).
 //!
 //! Two motors theta_1, theta_2 (rad, link side) act through one spring each on the link q.
 //! The generic structure of the paper, eq. (5), is reached by the change of coordinates

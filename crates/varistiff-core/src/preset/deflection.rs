@@ -168,32 +168,6 @@ mod subnormal_tests {
     }
 
     #[test]
-    fn torques_near_overflow_round_trip() {
-        // fuzz find (preset_inverse): k_phi phi overflowed the Newton's convergence scale
-        // to inf, which accepted the first iterate (-phi_max) for an interior torque
-        let b = crate::elastic::Bavs::new(
-            1.2158712750006302,
-            1.823163722454718,
-            0.9333333333307658,
-            733.3333333333333,
-            753.2587949008683,
-        )
-        .unwrap();
-        let el = ElasticElement::Bavs(b);
-        let sigma = 1.437908496732026e2;
-        let (t_lo, t_hi) = torque_range_at_sigma(&el, sigma).unwrap();
-        for f in [-0.9, -0.6079, -0.3, 0.3, 0.6079, 0.9] {
-            let tau = f * t_hi.max(-t_lo);
-            let phi = deflection_for_torque(&el, tau, sigma).unwrap();
-            let back = el.eval(phi, sigma).tau;
-            assert!(
-                (back - tau).abs() <= 1e-9 * tau.abs(),
-                "{tau:e}: back {back:e}"
-            );
-        }
-    }
-
-    #[test]
     fn a_kept_bracket_gives_the_inverse_bit_for_bit_and_its_errors() {
         for name in catalog::JOINT_NAMES {
             let joint = catalog::by_name(name).unwrap().unwrap();

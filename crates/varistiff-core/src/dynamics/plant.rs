@@ -140,6 +140,10 @@ pub struct Plant {
     pub(super) alpha2_jc: f64,
     /// `params.dissipation.is_none()`, cached for the derivative's hot path.
     pub(super) lossless: bool,
+    /// m g l of `params.gravity` (N m), None without a load: the derivative's g(q) as one
+    /// product, the same bits as `Gravity::torque` (a match over the gravity enum there
+    /// cost the closed-loop run 2 % of its instructions in register spills).
+    pub(super) mgl: Option<f64>,
 }
 
 impl Plant {
@@ -183,6 +187,10 @@ impl Plant {
         let plant = Self {
             alpha2_jc: alpha * alpha * inr.j_c,
             lossless: params.dissipation.is_none(),
+            mgl: match params.gravity {
+                Gravity::None => None,
+                g => Some(g.scale()),
+            },
             joint,
             params,
             end_stop,
@@ -442,7 +450,11 @@ impl Plant {
         let inr = self.joint.inertias();
         let tr = self.transmission(state, inputs)?;
         let mut f_theta = tr.f_theta;
-        let mut f_q = tr.f_q - self.params.gravity.torque(state.q);
+        let g_q = match self.mgl {
+            None => 0.0 * state.q,
+            Some(mgl) => mgl * state.q.sin(),
+        };
+        let mut f_q = tr.f_q - g_q;
         let (ddtheta, ddq) = match self.params.model {
             ModelKind::Reduced => (f_theta / inr.j_theta, f_q / inr.j_q),
             ModelKind::Full => {

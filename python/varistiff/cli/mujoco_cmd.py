@@ -15,6 +15,7 @@ import math
 from pathlib import Path
 
 from varistiff.errors import ParameterError
+from varistiff.model.config import defaults
 from varistiff.mujoco import contact, export_mjcf, parse_obstacle, plugin_path
 from varistiff.sim.robot import robot
 
@@ -41,7 +42,10 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
         choices=("none", "pd", "state-feedback", "modal"),
         help="run by the plugin at --control-rate (default none)",
     )
-    e.add_argument("--design", default="paper", choices=("paper", "robust"))
+    e.add_argument(
+        "--design", default=defaults("robot")["design"], choices=("paper", "robust"),
+        help="design of (12) (default: the core's robot default, paper)",
+    )
     e.add_argument(
         "--dynamics",
         default="robot",
@@ -57,8 +61,15 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
         "deflection armature on each joint (docs/mujoco.md)",
     )
     e.add_argument("--preset", default="1", help="preset fraction(s) a or a,b,... (1 stiffest)")
-    e.add_argument("--control-rate", type=float, default=1000.0, help="Hz (default 1000)")
-    e.add_argument("--timestep", type=float, default=1e-4, help="MuJoCo's RK4 step (s)")
+    cfg = defaults("config")
+    e.add_argument(
+        "--control-rate", type=float, default=1.0 / cfg["control_dt"],
+        help="Hz (default: the core's, 1000)",
+    )
+    e.add_argument(
+        "--timestep", type=float, default=cfg["physics_dt"],
+        help="MuJoCo's RK4 step (s; default: the core's physics step, 1e-4)",
+    )
     e.add_argument(
         "--reference",
         default="ctrl",

@@ -20,10 +20,13 @@ import tomli_w
 
 from varistiff.errors import ParameterError
 from varistiff.files import joint_toml
+from varistiff.model.config import defaults
 from varistiff.model.joints import builtin_joints, joint
 from varistiff.model.observer import Observer, require_deflection
 from varistiff.sim.robot import Robot, robot
 
+#: The core's defaults (the robots' design, the control rate and physics step), read once.
+_ROBOT, _CONFIG = defaults("robot"), defaults("config")
 ROBOT_CONTROLLERS = ("none", "pd", "state-feedback", "modal")
 DESIGNS = ("paper", "robust")
 REFERENCES = ("ctrl", "step", "hold")
@@ -298,9 +301,9 @@ def export_mjcf(
     controller: str = "none",
     *,
     preset: float | Sequence[float] = 1.0,
-    design: str = "paper",
-    control_rate: float = 1000.0,
-    timestep: float = 1e-4,
+    design: str = _ROBOT["design"],
+    control_rate: float = 1.0 / _CONFIG["control_dt"],
+    timestep: float = _CONFIG["physics_dt"],
     reference: str = "ctrl",
     q0: float | Sequence[float] | None = None,
     q1: float | Sequence[float] | None = None,

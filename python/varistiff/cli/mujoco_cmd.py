@@ -11,6 +11,7 @@ observer; docs/mujoco.md)."""
 from __future__ import annotations
 
 import argparse
+import inspect
 import math
 from pathlib import Path
 
@@ -55,7 +56,7 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     )
     e.add_argument(
         "--model",
-        default="reduced",
+        default=inspect.signature(export_mjcf).parameters["model"].default,
         choices=("reduced", "full"),
         help="the transmission's equations: reduced (6)-(7) (default) or full (4), with the "
         "deflection armature on each joint (docs/mujoco.md)",

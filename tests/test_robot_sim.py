@@ -85,7 +85,7 @@ def test_one_link_robot_from_urdf_equals_the_single_joint(tmp_path, joint_name, 
     # the one naming rule: the joint's result read as a robot's (x_1, joint(x))
     assert single.n == robot.n == 1
     for x in ("q", "theta", "phi", "dq", "tau", "k_phi", "q_d"):
-        assert single[f"{x}_1"] is single[x]
+        assert single[f"{x}_1"] is single[x] is getattr(single, f"{x}_1")
         scale = max(1.0, float(np.max(np.abs(single[x]))))
         assert single.joint(x).shape == robot.joint(x).shape == (1, single.n_samples)
         assert np.max(np.abs(single.joint(x) - robot.joint(x))) <= 1e-12 * scale, x

@@ -86,9 +86,11 @@ class SignalResult(Mapping[str, np.ndarray]):
         return len(self.names)
 
     def __getattr__(self, key: str) -> np.ndarray:
-        signals = self.__dict__.get("_signals")
-        if signals is not None and key in signals:
-            return signals[key]
+        if self.__dict__.get("_signals") is not None:
+            try:
+                return self[key]  # the naming rule too: a joint's ``q_1``
+            except KeyError:
+                pass
         raise AttributeError(key)
 
     @property

@@ -228,7 +228,7 @@ enum VstReferenceKind
   VST_REFERENCE_HOLD = 0,
   /**
    * The C4 smooth step from q0 to q1 starting at t0 taking `duration` (the CLI's
-   * `--reference step`: q0 = 0, q1 = amplitude, t0 = 0.5 s, duration 0.5 s).
+   * `--reference step` is `vst_reference_default`'s with q1 = amplitude).
    */
   VST_REFERENCE_SMOOTH_STEP = 1,
   /**
@@ -1235,6 +1235,14 @@ enum VstStatus vst_sim_timing(double control_dt,
 enum VstStatus vst_reference_sample(const struct VstReference *reference,
                                     double t,
                                     struct VstReferenceSample *sample);
+
+/**
+ * The core's default reference of `kind` (a `VstReferenceKind` value): the step and ramp
+ * of `varistiff simulate --reference step|ramp` (its `--amplitude` is q1, the ramp's
+ * rate), the paper's Fig. 16 profile, a hold at 0. The front ends' move timing lives
+ * there once (`StepSpec::default()`); build references from it rather than from literals.
+ */
+enum VstStatus vst_reference_default(uint32_t kind, struct VstReference *reference);
 
 /**
  * The number of actuated joints of the URDF file `urdf_path` into `*n`: the number of

@@ -113,8 +113,10 @@ int main(int argc, char **argv) {
     VstState s0 = {0.0, 0.0, sigma, 0.0, 0.0, 0.0};
     CHECK(vst_plant_set_state(plant, &s0, 0.0));
 
-    /* the CLI's --reference step: smooth step 0 -> amplitude from 0.5 s taking 0.5 s */
-    VstReference ref = {VST_REFERENCE_SMOOTH_STEP, 0.0, amplitude, 0.5, 0.5, 0.0, 0.0};
+    /* the CLI's --reference step: the core's default step, 0 -> amplitude */
+    VstReference ref;
+    CHECK(vst_reference_default(VST_REFERENCE_SMOOTH_STEP, &ref));
+    ref.q1 = amplitude;
     double control_dt = 1.0 / control_rate, physics_dt = 1.0 / physics_rate;
     uint32_t n_sub, n_periods;
     CHECK(vst_sim_timing(control_dt, physics_dt, duration, &n_sub, &n_periods));

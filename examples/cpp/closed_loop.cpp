@@ -34,7 +34,9 @@ int main(int argc, char **argv) {
         auto ctrl = varistiff::Controller::state_feedback(joint, config);
         varistiff::Plant plant(joint, varistiff::Plant::default_config());
         plant.set_state(VstState{0.0, 0.0, sigma, 0.0, 0.0, 0.0}, 0.0);
-        const VstReference ref{VST_REFERENCE_SMOOTH_STEP, 0.0, 0.5, 0.5, 0.5, 0.0, 0.0};
+        VstReference ref{};  // the core's default step (the CLI's), 0 -> 0.5 rad
+        varistiff::check(vst_reference_default(VST_REFERENCE_SMOOTH_STEP, &ref),
+                         "vst_reference_default");
         const double control_dt = 1.0 / 1000.0, physics_dt = 1.0 / 10000.0;
         uint32_t n_sub = 0, n_periods = 0;
         varistiff::check(vst_sim_timing(control_dt, physics_dt, duration, &n_sub, &n_periods),

@@ -138,8 +138,8 @@ def simulate_robot(
     controller: dict[str, Any] | str,
     *,
     q1: list[float] | None = None,
-    t0: float = 0.0,
-    move_duration: float = 1.0,
+    t0: float | None = None,  # None: the core's move timing (RobotRunSpec)
+    move_duration: float | None = None,
     model: str | None = None,
     duration: float | None = None,
     control_rate: float | None = None,
@@ -174,8 +174,8 @@ class RobotController:
         controller: dict[str, Any] | str,
         *,
         q1: list[float] | None = None,
-        t0: float = 0.0,
-        move_duration: float = 1.0,
+        t0: float | None = None,  # None: the core's move timing (RobotRunSpec)
+        move_duration: float | None = None,
         model: str | None = None,
         gravity: tuple[float, float, float] | None = None,
         control_rate: float | None = None,

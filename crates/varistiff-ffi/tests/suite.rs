@@ -16,6 +16,7 @@ mod design;
 mod element_spec;
 mod no_alloc;
 mod observer;
+mod reference;
 mod robot;
 mod robot_dynamics;
 mod signals;

@@ -325,8 +325,8 @@ pub(crate) fn reaction_for(name: &str) -> PyResult<Reaction> {
 
 /// Runs one robot simulation. `urdf`: path of the URDF; `joints`: one per actuated joint;
 /// `sigma`: adjuster presets; `q0`: start configuration (at rest, springs relaxed);
-/// `q1`: target of a smooth point-to-point move from `t0` (s) lasting `move_duration` (s),
-/// or None to hold q0; `controller`: the core's `RobotControllerSpec` as a dict (or a
+/// `q1`: target of a smooth point-to-point move from `t0` (s) lasting `move_duration` (s)
+/// (None: the core's move timing, `RobotRunSpec::default()`), or None to hold q0; `controller`: the core's `RobotControllerSpec` as a dict (or a
 /// kind's name, the other fields at their defaults), see [`controller_spec`];
 /// `impact`: (joint index from 0, peak torque N m, start s, width s), a smooth pulse.
 /// `stream`: `(segment_len, callable)`, the callable receives the log in segments (a dict
@@ -343,7 +343,7 @@ pub(crate) fn reaction_for(name: &str) -> PyResult<Reaction> {
 /// Returns (signals, signal names in order, error message or None, error class or None,
 /// (end-stop hits, evaluations, accepted steps, rejected steps)).
 #[pyfunction]
-#[pyo3(signature = (urdf, joints, sigma, q0, controller, *, q1=None, t0=0.0, move_duration=1.0,
+#[pyo3(signature = (urdf, joints, sigma, q0, controller, *, q1=None, t0=None, move_duration=None,
     model=None, duration=None, control_rate=None, physics_rate=None,
     integrator=None, spring_damping=0.0, impact=None, gravity=None,
     noise=None, log_every=1, control=None, stream=None, dissipation=None,
@@ -358,8 +358,8 @@ pub fn simulate_robot<'py>(
     q0: Vec<f64>,
     controller: Bound<'py, PyAny>,
     q1: Option<Vec<f64>>,
-    t0: f64,
-    move_duration: f64,
+    t0: Option<f64>,
+    move_duration: Option<f64>,
     model: Option<&str>,
     duration: Option<f64>,
     control_rate: Option<f64>,
@@ -449,6 +449,7 @@ pub fn simulate_robot<'py>(
     let model_robot = ctrl_robot.as_ref().unwrap_or(&robot);
 
     let mut scenario = RobotScenario::hold(&q0, &sigma);
+    let (t0, move_duration) = move_timing(t0, move_duration);
     if let Some(q1) = &q1 {
         per_joint("q1", q1, n)?;
         for (i, r) in scenario.references.iter_mut().enumerate() {
@@ -869,4 +870,11 @@ pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(simulate_robot, m)?)?;
     m.add_function(wrap_pyfunction!(robot_gains, m)?)?;
     Ok(())
+}
+
+/// `t0` and `move_duration` (s), each defaulting to the core's robot move
+/// (`RobotRunSpec::default()`, the single joint's step timing).
+pub(crate) fn move_timing(t0: Option<f64>, move_duration: Option<f64>) -> (f64, f64) {
+    let d = varistiff_core::spec::RobotRunSpec::default();
+    (t0.unwrap_or(d.t0), move_duration.unwrap_or(d.move_duration))
 }

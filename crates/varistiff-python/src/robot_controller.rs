@@ -59,7 +59,7 @@ impl PyRobotController {
     /// The controller of `simulate_robot` (`controller`: the core's `RobotControllerSpec`
     /// as a dict, or a kind's name) for the robot of `urdf` with `joints`, presets `sigma`,
     /// start `q0` (rad); the reference moves from `q0` to `q1` (rad) along the C4 smooth
-    /// step from `t0` (s) lasting `move_duration` (s), or holds `q0`. A sampling-aware
+    /// step from `t0` (s) lasting `move_duration` (s) (None: the core's move timing), or holds `q0`. A sampling-aware
     /// spec designs the scheduled gains for the loop sampled at `control_rate` (Hz, > 0;
     /// default the core's), the rate the caller steps at; its `delay_steps` delay the
     /// torques as in `simulate_robot`.
@@ -68,8 +68,8 @@ impl PyRobotController {
     /// joint; infinite: never), `observer_band` ((low_hz, high_hz) or None) and `reaction`
     /// ("none", "stiffness", "float", "retract"), applied from the step after a detection.
     #[new]
-    #[pyo3(signature = (urdf, joints, sigma, q0, controller, *, q1=None, t0=0.0,
-        move_duration=1.0, model=None, gravity=None, control_rate=None, observer_gain=None,
+    #[pyo3(signature = (urdf, joints, sigma, q0, controller, *, q1=None, t0=None,
+        move_duration=None, model=None, gravity=None, control_rate=None, observer_gain=None,
         observer_threshold=None, observer_band=None, reaction="none",
         observer_torque="deflection"))]
     #[allow(clippy::too_many_arguments)]
@@ -80,8 +80,8 @@ impl PyRobotController {
         q0: Vec<f64>,
         controller: Bound<'_, PyAny>,
         q1: Option<Vec<f64>>,
-        t0: f64,
-        move_duration: f64,
+        t0: Option<f64>,
+        move_duration: Option<f64>,
         model: Option<&str>,
         gravity: Option<[f64; 3]>,
         control_rate: Option<f64>,
@@ -104,6 +104,7 @@ impl PyRobotController {
         for (name, v) in [("sigma", &sigma), ("q0", &q0)] {
             lengths(name, v.len(), n)?;
         }
+        let (t0, move_duration) = crate::robot::move_timing(t0, move_duration);
         let references: Vec<Reference> = match &q1 {
             None => q0.iter().map(|&q| Reference::Hold { q }).collect(),
             Some(q1) => {

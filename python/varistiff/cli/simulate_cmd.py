@@ -192,11 +192,14 @@ def _run_commands(args: argparse.Namespace) -> int:
 
 
 def _reference(args):
+    # the core's default step and ramp timing (the C ABI's vst_reference_default)
     if args.reference == "hold":
         return Hold(0.0), None
     if args.reference == "ramp":
-        return Ramp(0.0, args.amplitude, 0.5, 1.0), 0.5 + 1.0
-    return Step(0.0, args.amplitude, 0.5, 0.5), 1.0
+        d = defaults("reference", "ramp")
+        return Ramp(0.0, args.amplitude, d["t0"], d["duration"]), d["t0"] + d["duration"]
+    d = defaults("reference", "step")
+    return Step(0.0, args.amplitude, d["t0"], d["duration"]), d["t0"] + d["duration"]
 
 
 def summary_metrics(result, t_move_end: float | None, step: float | None) -> dict[str, float]:

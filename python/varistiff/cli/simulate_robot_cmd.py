@@ -26,7 +26,8 @@ from .simulate_run import RunCase
 
 #: The move of ``simulate --robot --reference step``: the single joint's CLI step, from
 #: 0.5 s lasting 0.5 s (``simulate_cmd._reference``).
-STEP_T0, STEP_DURATION = 0.5, 0.5
+#: The move of ``--reference step``: the core's (the single joint's step timing).
+STEP_T0, STEP_DURATION = defaults("robot")["t0"], defaults("robot")["move_duration"]
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:

@@ -27,7 +27,8 @@ pub use element::*;
 pub use plant::{AdjusterSpec, DissipationSpec, GravitySpec, Model, PlantSpec};
 pub use robot::{RobotControllerKind, RobotControllerSpec, RobotRunSpec, ROBOT_DESIGN};
 pub use scenario::{
-    DisturbanceSpec, InitialSpec, PulseShapeSpec, ReferenceSpec, ScenarioSpec, SineSpec,
+    DisturbanceSpec, InitialSpec, PulseShapeSpec, RampSpec, ReferenceSpec, ScenarioSpec, SineSpec,
+    StepSpec,
 };
 pub use settings::{IntegratorSpec, NoiseSpec, SettingsSpec};
 

@@ -10,7 +10,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use super::{ControllerSpec, DesignSpec, FeedForwardSpec, GravityCompensationSpec};
+use super::{ControllerSpec, DesignSpec, FeedForwardSpec, GravityCompensationSpec, StepSpec};
 use crate::control::{Design, FeedForward, GravityCompensation};
 use crate::error::{Result, VsaError};
 use crate::robot::{
@@ -303,20 +303,22 @@ pub struct RobotRunSpec {
 
 impl Default for RobotRunSpec {
     /// The modal controller, sampling-aware, at the stiffest preset; a 0.2 rad move of
-    /// every joint from 0.2 s lasting 1 s; an impact at 0.5 s; no spring damping. The
+    /// every joint with the single joint's step timing ([`StepSpec::default`]: from 0.5 s
+    /// lasting 0.5 s); an impact at 0.5 s; no spring damping. The
     /// modal, sampling-aware default is the one whose sampled loop keeps a damping of at
     /// least 0.3 on every built-in robot and preset (tests/test_safe_defaults.py); the
     /// decentralised design ignores the coupling and cannot (arm7 at 10 %: unstable).
     /// The controller's defaults are [`RobotControllerSpec::default`]'s.
     fn default() -> Self {
         let c = RobotControllerSpec::default();
+        let step = StepSpec::default();
         Self {
             controller: c.kind,
             preset: 1.0,
             reference: "step".into(),
             amplitude: 0.2,
-            t0: 0.2,
-            move_duration: 1.0,
+            t0: step.t0,
+            move_duration: step.duration,
             impact_time: 0.5,
             spring_damping: 0.0,
             design: c.design,

@@ -29,12 +29,15 @@ pub struct StepSpec {
 }
 
 impl Default for StepSpec {
+    /// The front ends' step move, defined here once: 0 -> 0.5 rad from 0.5 s lasting
+    /// 0.5 s (`varistiff simulate --reference step`, a sweep's and a robot run's move,
+    /// the MuJoCo export's, the C ABI's `vst_reference_default`).
     fn default() -> Self {
         Self {
             q0: 0.0,
             q1: 0.5,
             t0: 0.5,
-            duration: 0.3,
+            duration: 0.5,
         }
     }
 }
@@ -54,12 +57,14 @@ pub struct RampSpec {
 }
 
 impl Default for RampSpec {
+    /// The front ends' ramp (`varistiff simulate --reference ramp`): 1 rad/s from 0.5 s
+    /// for 1 s.
     fn default() -> Self {
         Self {
             q0: 0.0,
             rate: 1.0,
             t0: 0.5,
-            duration: 0.5,
+            duration: 1.0,
         }
     }
 }

@@ -1,7 +1,7 @@
 /*
- * varistiff C ABI: joints, the paper's gain-scheduled state-feedback controller (12), the
- * PD and fixed-gain baselines, and the plant, for real-time loops and hardware-in-the-loop
- * tests. Real-time contract, units and versioning: docs/embedding.md.
+ * varistiff C ABI: joints, the paper's gain-scheduled state-feedback controller (12) and
+ * every built-in controller from the core's specs, robots, observers and the plant, for
+ * real-time loops and hardware-in-the-loop tests. Real-time contract, units and versioning: docs/embedding.md.
  * SPDX-License-Identifier: MIT OR Apache-2.0
  */
 
@@ -21,7 +21,7 @@ typedef struct VstController VstController;
 typedef struct VstPlant VstPlant;
 /** A robot model: URDF links, one joint each (opaque; vst_robot_create, vst_robot_destroy). */
 typedef struct VstRobot VstRobot;
-/** A robot controller (opaque; vst_robot_controller_create, vst_robot_controller_destroy). */
+/** A robot controller (opaque; vst_robot_controller_create_from_spec, vst_robot_controller_destroy). */
 typedef struct VstRobotController VstRobotController;
 /** A robot as a plant with its state (opaque; vst_robot_plant_create, vst_robot_plant_destroy). */
 typedef struct VstRobotPlant VstRobotPlant;
@@ -249,48 +249,8 @@ typedef uint32_t VstReferenceKind;
 #endif // __cplusplus
 
 /**
- * Values of `kind` in [`vst_robot_controller_create`]: the core's robot controller kinds
- * (`RobotControllerKind`), one to one.
- */
-enum VstRobotControllerKind
-#if defined(__cplusplus) || __STDC_VERSION__ >= 202311L
-  : uint32_t
-#endif // defined(__cplusplus) || __STDC_VERSION__ >= 202311L
- {
-  /**
-   * (12) on every joint, scheduled on k_phi,i, M_ii(q), [dg/dq]_ii (the CLI's
-   * `state-feedback`).
-   */
-  VST_ROBOT_DECENTRALISED = 0,
-  /**
-   * (12) mode by mode of (K_phi + dg/dq, M(q)), coupled back (the CLI's `modal`).
-   */
-  VST_ROBOT_MODAL = 1,
-  /**
-   * The decentralised gains designed once at rest at `q_design` and held.
-   */
-  VST_ROBOT_FIXED_GAIN = 2,
-  /**
-   * Motor PD per joint with gravity through the springs (kp 2000 N m/rad, kd 50 N m s/rad).
-   */
-  VST_ROBOT_PD = 3,
-  /**
-   * Zero motor torque, the adjusters held at their presets (the CLI's `none`; since ABI
-   * 0.2, an addition).
-   */
-  VST_ROBOT_NONE = 4,
-};
-#ifndef __cplusplus
-#if __STDC_VERSION__ >= 202311L
-typedef enum VstRobotControllerKind VstRobotControllerKind;
-#else
-typedef uint32_t VstRobotControllerKind;
-#endif // __STDC_VERSION__ >= 202311L
-#endif // __cplusplus
-
-/**
- * Values of [`VstControllerConfig::design`] and of the robot controllers' `design`
- * (docs/control.md, Sec. 9).
+ * Values of [`VstControllerConfig::design`] (docs/control.md, Sec. 9; a spec's `design`
+ * is its name, `"paper"` or `"robust"`).
  */
 enum VstDesign
 #if defined(__cplusplus) || __STDC_VERSION__ >= 202311L
@@ -409,7 +369,7 @@ typedef struct VstControllerConfig {
   /**
    * A `VstDesign` value: the bandwidth floor of the robust design on or off (default
    * robust, the core's, since ABI 0.2; `vst_controller_config_design` fills in a
-   * design's ratios and bounds too). The fixed-gain controller ignores it.
+   * design's ratios and bounds too).
    */
   uint32_t design;
   /**
@@ -908,25 +868,35 @@ enum VstStatus vst_controller_create_state_feedback(const VstJoint *joint,
                                                     VstController **out);
 
 /**
- * Creates the fixed-gain baseline: controller (12) with the constant `gains` (e.g. from
- * `vst_design_fixed_gains`); `config` as for the scheduled controller (its bounds and
- * budget are unused). Allocates.
+ * Creates any built-in controller from the NUL-terminated TOML text `spec`: the core's
+ * controller spec, the `[controller]` table of a joint file and the Python API's
+ * `ControllerSpec` (docs/control.md), e.g. `kind = "pd"\nkp = 800.0`. Every key is optional
+ * and takes the core's default, so `""` is the core's default controller (the robust
+ * scheduled state feedback (12) at the stiffest preset). `mgl` (N m) is the controller's
+ * gravity model when the spec gives none (0: none). `control_dt` (s, > 0) is the period the
+ * caller steps at, used by the sampling-aware design (`sampling_aware = true`). A new
+ * controller kind of the core needs no C change. Its steps are those of the core's
+ * controller, bit for bit (the Python API's unbounded gain optimiser, not the real-time
+ * budget of `VstControllerConfig`). A syntax error, an unknown key or kind, or a wrong type
+ * is `VST_ERR_INVALID_ARGUMENT` naming it; a value out of range the core's typed error.
+ * Allocates.
  */
-enum VstStatus vst_controller_create_fixed_gain(const VstJoint *joint,
-                                                const struct VstControllerConfig *config,
-                                                const struct VstGains *gains,
-                                                VstController **out);
+enum VstStatus vst_controller_create_from_spec(const VstJoint *joint,
+                                               const char *spec,
+                                               double mgl,
+                                               double control_dt,
+                                               VstController **out);
 
 /**
- * The closed-form gains at one operating point, stiffness `k_phi` (N m/rad, > 0) and
- * gravity stiffness `dg_dq` (N m/rad), with the pole targets of `config` (the fixed-gain
- * baseline's design).
+ * The closed-form gains of (12) at one operating point, stiffness `k_phi` (N m/rad, > 0)
+ * and gravity stiffness `dg_dq` (N m/rad), with the pole targets of `config` and no gain
+ * bounds (what a held-gain controller holds; e.g. a reference for bounds).
  */
-enum VstStatus vst_design_fixed_gains(const VstJoint *joint,
-                                      const struct VstControllerConfig *config,
-                                      double k_phi,
-                                      double dg_dq,
-                                      struct VstGains *gains);
+enum VstStatus vst_design_gains_at(const VstJoint *joint,
+                                   const struct VstControllerConfig *config,
+                                   double k_phi,
+                                   double dg_dq,
+                                   struct VstGains *gains);
 
 /**
  * Creates the motor PD baseline (paper Fig. 14): `kp` (N m/rad, >= 0), `kd` (N m s/rad,
@@ -1273,50 +1243,25 @@ enum VstStatus vst_robot_dof(const VstRobot *robot, size_t *n);
 enum VstStatus vst_robot_destroy(VstRobot **robot);
 
 /**
- * Creates a controller of `kind` (a `VstRobotControllerKind` value) for `robot` with the
- * adjuster presets `sigma` (n values inside each element's range); `q_design` (n values,
- * rad; NULL: zeros) is the configuration of the fixed-gain design, unused otherwise.
- * The scheduled controllers run the paper's design (as before the design choice; see
- * `vst_robot_controller_create_design`). Allocates (it copies the robot).
+ * Creates any robot controller of the core from the NUL-terminated TOML text `spec`: the
+ * core's robot controller spec (`RobotControllerSpec`; the Python API's and the CLI's, the
+ * `[controller]` table of a robot file), e.g. `kind = "pd"\nkp = [800.0, 800.0]` or
+ * `kind = "state-feedback"\ndesign = "robust"`. Every key is optional and takes the core's
+ * default, so `""` is the core's robot default (the modal controller (12) of the paper's
+ * design, sampling-aware). `sigma`: the adjuster presets (n values inside each element's
+ * range); `q_design` (n values, rad; NULL: zeros): the configuration at which a held-gain
+ * kind designs its gains, unused otherwise; `control_dt` (s, > 0): the period the caller
+ * steps at, used by the sampling-aware design (docs/control.md Sec. 8). A new robot
+ * controller kind of the core needs no C change. A syntax error, an unknown key or kind,
+ * or a wrong type is `VST_ERR_INVALID_ARGUMENT` naming it. Allocates (it copies the robot).
  */
-enum VstStatus vst_robot_controller_create(const VstRobot *robot,
-                                           uint32_t kind,
-                                           const double *sigma,
-                                           const double *q_design,
-                                           size_t n,
-                                           VstRobotController **out);
-
-/**
- * As `vst_robot_controller_create`, with the design of the scheduled controllers
- * (decentralised, modal): `design` a `VstDesign` value (robust: joint i's bandwidth floor
- * sqrt(k_stiff,i / M_ii(q)), mode i's sqrt([T' K_stiff T]_ii), docs/control.md Sec. 10;
- * the Python API's robot default is the paper's, docs/robustness.md). The fixed-gain kind holds the paper's
- * gains and the PD ignores it. Allocates (it copies the robot).
- */
-enum VstStatus vst_robot_controller_create_design(const VstRobot *robot,
-                                                  uint32_t kind,
-                                                  uint32_t design,
-                                                  const double *sigma,
-                                                  const double *q_design,
-                                                  size_t n,
-                                                  VstRobotController **out);
-
-/**
- * As `vst_robot_controller_create_design`, with the scheduled gains designed for the loop
- * sampled at `control_dt` (s, > 0: the period the caller steps at) with its torque held:
- * the sampling-aware design (docs/control.md Sec. 8), which places the sampled
- * eigenvalues at exp(s T) of the design's targets s. Needed where the designed poles are
- * fast against the rate (arm7's light wrists at stiff presets and 1 kHz). Costs one 5x5
- * matrix exponential per joint (mode) and step. Allocates (it copies the robot).
- */
-enum VstStatus vst_robot_controller_create_sampled(const VstRobot *robot,
-                                                   uint32_t kind,
-                                                   uint32_t design,
-                                                   double control_dt,
-                                                   const double *sigma,
-                                                   const double *q_design,
-                                                   size_t n,
-                                                   VstRobotController **out);
+enum VstStatus vst_robot_controller_create_from_spec(const VstRobot *robot,
+                                                     const char *spec,
+                                                     const double *sigma,
+                                                     const double *q_design,
+                                                     size_t n,
+                                                     double control_dt,
+                                                     VstRobotController **out);
 
 /**
  * One control step: the command for the period starting at `measurement->t` from the
@@ -1333,7 +1278,7 @@ enum VstStatus vst_robot_controller_step(VstRobotController *controller,
 /**
  * As [`vst_robot_controller_step`], with the rigid-body terms of this step given in
  * `*dynamics` instead of computed from the robot's URDF model (e.g. taken from a physics
- * engine's own model of the links). Every kind takes them: the scheduled and fixed-gain
+ * engine's own model of the links). Every kind takes them: the scheduled and held-gain
  * state feedback use all (gravity compensated at q_d), the PD uses `gravity` only (the
  * others must still be valid, e.g. zeros). Every length and value is checked
  * (`VST_ERR_WRONG_SIZE`, `VST_ERR_NON_FINITE`, `VST_ERR_NULL_POINTER`); on error nothing is

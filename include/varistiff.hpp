@@ -130,7 +130,8 @@ private:
     detail::Handle<VstJoint, vst_joint_destroy> h_;
 };
 
-/// A controller: scheduled state feedback (12), fixed-gain or motor PD baseline.
+/// A controller: any kind of the core's controller spec (from_spec), or the real-time
+/// configurations of the scheduled state feedback (12) and the motor PD baseline.
 class Controller {
 public:
     static Controller state_feedback(const Joint &joint, const VstControllerConfig &config) {
@@ -139,11 +140,14 @@ public:
               "vst_controller_create_state_feedback");
         return Controller(p);
     }
-    static Controller fixed_gain(const Joint &joint, const VstControllerConfig &config,
-                                 const VstGains &gains) {
+    /// Any built-in controller from the core's controller spec as TOML text (e.g.
+    /// `kind = "pd"\nkp = 800.0`), with the gravity model `mgl` (N m) and the period
+    /// `control_dt` (s) the caller steps at (vst_controller_create_from_spec).
+    static Controller from_spec(const Joint &joint, const std::string &spec, double mgl,
+                                double control_dt) {
         VstController *p = nullptr;
-        check(vst_controller_create_fixed_gain(joint.get(), &config, &gains, &p),
-              "vst_controller_create_fixed_gain");
+        check(vst_controller_create_from_spec(joint.get(), spec.c_str(), mgl, control_dt, &p),
+              "vst_controller_create_from_spec");
         return Controller(p);
     }
     static Controller pd(const Joint &joint, double mgl, double kp, double kd, double sigma) {
@@ -287,56 +291,25 @@ public:
     }
 };
 
-/// A robot controller: (12) decentralised or modal, the fixed-gain or motor-PD baseline.
+/// A robot controller: any kind of the core's robot controller spec.
 class RobotController {
 public:
-    /// A controller of `kind` with the adjuster presets `sigma` (n values); `q_design`
-    /// (n values, rad; empty: zeros) is the fixed-gain design's configuration.
-    RobotController(const Robot &robot, VstRobotControllerKind kind,
-                    const std::vector<double> &sigma, const std::vector<double> &q_design = {}) {
+    /// The controller of the robot controller spec `spec` (TOML text, e.g.
+    /// `kind = "pd"`; "" is the core's default) with the adjuster presets `sigma` (n
+    /// values), stepped every `control_dt` (s, > 0; the sampling-aware design's period);
+    /// `q_design` (n values, rad; empty: zeros) is where a held-gain kind designs its
+    /// gains (vst_robot_controller_create_from_spec).
+    RobotController(const Robot &robot, const std::string &spec, const std::vector<double> &sigma,
+                    double control_dt, const std::vector<double> &q_design = {}) {
         if (!q_design.empty() && q_design.size() != sigma.size())
             throw Error(VST_ERR_WRONG_SIZE, "RobotController: q_design and sigma differ in size");
         VstRobotController *p = nullptr;
-        check(vst_robot_controller_create(robot.get(), static_cast<uint32_t>(kind), sigma.data(),
-                                          q_design.empty() ? nullptr : q_design.data(),
-                                          sigma.size(), &p),
-              "vst_robot_controller_create");
+        check(vst_robot_controller_create_from_spec(
+                  robot.get(), spec.c_str(), sigma.data(),
+                  q_design.empty() ? nullptr : q_design.data(), sigma.size(), control_dt, &p),
+              "vst_robot_controller_create_from_spec");
         h_ = detail::Handle<VstRobotController, vst_robot_controller_destroy>(p);
         n_ = sigma.size();
-    }
-    /// A scheduled controller of `kind` (decentralised, modal, fixed-gain) and `design`
-    /// whose gains are designed for the loop sampled at `control_dt` (s, > 0), the period
-    /// the caller steps at (vst_robot_controller_create_sampled).
-    static RobotController sampled(const Robot &robot, VstRobotControllerKind kind,
-                                   VstDesign design, double control_dt,
-                                   const std::vector<double> &sigma,
-                                   const std::vector<double> &q_design = {}) {
-        if (!q_design.empty() && q_design.size() != sigma.size())
-            throw Error(VST_ERR_WRONG_SIZE, "RobotController: q_design and sigma differ in size");
-        VstRobotController *p = nullptr;
-        check(vst_robot_controller_create_sampled(
-                  robot.get(), static_cast<uint32_t>(kind), static_cast<uint32_t>(design),
-                  control_dt, sigma.data(), q_design.empty() ? nullptr : q_design.data(),
-                  sigma.size(), &p),
-              "vst_robot_controller_create_sampled");
-        return RobotController(p, sigma.size());
-    }
-    static RobotController decentralised(const Robot &robot, const std::vector<double> &sigma) {
-        return RobotController(robot, VST_ROBOT_DECENTRALISED, sigma);
-    }
-    static RobotController modal(const Robot &robot, const std::vector<double> &sigma) {
-        return RobotController(robot, VST_ROBOT_MODAL, sigma);
-    }
-    static RobotController fixed_gain(const Robot &robot, const std::vector<double> &sigma,
-                                      const std::vector<double> &q_design = {}) {
-        return RobotController(robot, VST_ROBOT_FIXED_GAIN, sigma, q_design);
-    }
-    static RobotController pd(const Robot &robot, const std::vector<double> &sigma) {
-        return RobotController(robot, VST_ROBOT_PD, sigma);
-    }
-    /// Zero motor torque, the adjusters held at `sigma` (VST_ROBOT_NONE).
-    static RobotController none(const Robot &robot, const std::vector<double> &sigma) {
-        return RobotController(robot, VST_ROBOT_NONE, sigma);
     }
     /// The number of joints n.
     size_t dof() const noexcept { return n_; }
@@ -373,7 +346,6 @@ public:
     VstRobotController *get() const noexcept { return h_.get(); }
 
 private:
-    RobotController(VstRobotController *p, size_t n) noexcept : h_(p), n_(n) {}
     detail::Handle<VstRobotController, vst_robot_controller_destroy> h_;
     size_t n_ = 0;
 };

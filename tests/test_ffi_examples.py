@@ -123,7 +123,7 @@ def test_closed_loop_reports_bad_input(built: Path) -> None:
     "robot_name, kind, controller",
     [
         ("arm7", "modal", "modal"),
-        ("planar_2r", "decentralised", "state-feedback"),
+        ("planar_2r", "state-feedback", "state-feedback"),
         ("planar_2r", "pd", "pd"),
     ],
 )
@@ -194,7 +194,7 @@ def test_c_robot_loop_times_the_observer_and_its_residual_is_pythons(built: Path
     "robot_name, kind, controller",
     [
         ("arm7", "modal", "modal"),
-        ("planar_2r", "decentralised", "state-feedback"),
+        ("planar_2r", "state-feedback", "state-feedback"),
         ("planar_2r", "pd", "pd"),
     ],
 )
@@ -215,9 +215,9 @@ def test_cpp_robot_loop_is_the_python_robot_run(built: Path, robot_name, kind, c
     assert "step_us p50" in out
 
 
-@pytest.mark.parametrize("kind", ["decentralised", "modal", "fixed", "pd"])
+@pytest.mark.parametrize("kind", ["state-feedback", "modal", "fixed-gain", "pd"])
 def test_cpp_robot_loop_reproduces_the_c_robot_loop(built: Path, kind: str) -> None:
-    # every controller kind of the C ABI, the fixed-gain one included
+    # every robot controller kind of the core, through the C ABI's one spec entry point
     urdf = str(vs.robot("planar_2r", joints="vs_joint").urdf)
     args = (urdf, "--controller", kind, "--duration", "1.0")
     cpp = ROOT / "examples" / "cpp" / "robot_loop_cpp"
@@ -228,10 +228,10 @@ def test_cpp_robot_loop_reproduces_the_c_robot_loop(built: Path, kind: str) -> N
 
 
 @pytest.mark.parametrize(
-    "kind, controller", [("modal", "modal"), ("decentralised", "state-feedback")]
+    "kind, controller", [("modal", "modal"), ("state-feedback", "state-feedback")]
 )
 def test_c_and_cpp_robot_loop_run_the_sampling_aware_design(built: Path, kind, controller):
-    """vst_robot_controller_create_sampled (C) and RobotController::sampled (C++) on arm7
+    """the spec's sampling_aware = true (C and C++) on arm7
     at the stiffest preset: both end where vs.simulate(..., sampling_aware=True) ends, to
     1e-9 rad on every link, and away from the continuous design's end (its wrist
     limit-cycles at 1 kHz there)."""

@@ -1,7 +1,7 @@
 /*
  * An arm with a VSA in every joint through the C ABI: the robot from a URDF, its
- * controller (decentralised or modal state feedback (12), fixed-gain or PD) and the robot
- * as a plant, in a 1 kHz loop with RK4 at 10 kHz. Every joint moves by AMPLITUDE rad
+ * controller (any robot controller kind of the core, by its name: the spec text
+ * `kind = "..."` of vst_robot_controller_create_from_spec) and the robot as a plant, in a 1 kHz loop with RK4 at 10 kHz. Every joint moves by AMPLITUDE rad
  * (a C4-smooth step from 0.2 s lasting 0.5 s, built here from its polynomial). Each
  * controller step is timed with CLOCK_MONOTONIC; prints the final link angles, the
  * largest |q - q_d| at the end and the step time p50 / p99 / max (us).
@@ -15,15 +15,15 @@
  * runs of a step, ms apart); p50 / p99 / p99.9 / max of the raw times (copy 0) and of
  * these minima are printed. Memory is then locked where permitted (pin with taskset).
  *
- * --sampling-aware 1: the scheduled gains designed for the 1 kHz sampled loop
- * (vst_robot_controller_create_sampled; the paper's continuous design otherwise).
+ * --sampling-aware 1: the scheduled gains designed for the 1 kHz sampled loop (the spec's
+ * `sampling_aware = true`; the paper's continuous design otherwise).
  *
  * --observer K: the collision observer (vst_observer_*, gain K 1/s, threshold --threshold T
  * N m, default 1) steps on every control tick's measurement before the controller, as a
  * real-time loop would run it; each observer step is timed too, and the largest |r| and
  * the detection (none on a collision-free move) are printed. It changes no command.
  *
- * usage: robot_loop URDF [--joint NAME] [--controller decentralised|modal|fixed|pd]
+ * usage: robot_loop URDF [--joint NAME] [--controller KIND (default modal)]
  *                        [--preset P] [--amplitude A] [--duration T] [--repeat T]
  *                        [--lockstep K] [--lag L] [--sampling-aware 0|1]
  *                        [--observer K] [--threshold T]
@@ -192,11 +192,13 @@ int main(int argc, char **argv) {
                         "100000\n", MAX_K);
         return 2;
     }
-    uint32_t kind = !strcmp(kind_name, "decentralised") ? VST_ROBOT_DECENTRALISED
-                    : !strcmp(kind_name, "modal")       ? VST_ROBOT_MODAL
-                    : !strcmp(kind_name, "fixed")       ? VST_ROBOT_FIXED_GAIN
-                    : !strcmp(kind_name, "pd")          ? VST_ROBOT_PD
-                                                        : 99u;
+    /* the controller's spec: its kind by name, the paper's design */
+    char spec[128];
+    if (snprintf(spec, sizeof spec, "kind = \"%s\"\ndesign = \"paper\"\nsampling_aware = %s\n",
+                 kind_name, sampling_aware ? "true" : "false") >= (int)sizeof spec) {
+        fprintf(stderr, "robot_loop: --controller %s is too long\n", kind_name);
+        return 2;
+    }
 
     VstJoint *joint = NULL;
     VstRobot *robot = NULL;
@@ -231,10 +233,8 @@ int main(int argc, char **argv) {
     }
     const double dt = 1e-3;
     for (int c = 0; c < k_copies; ++c) {
-        VstStatus st = sampling_aware
-                           ? vst_robot_controller_create_sampled(robot, kind, VST_DESIGN_PAPER,
-                                                                 dt, sigma, NULL, n, &ctrl[c])
-                           : vst_robot_controller_create(robot, kind, sigma, NULL, n, &ctrl[c]);
+        VstStatus st = vst_robot_controller_create_from_spec(robot, spec, sigma, NULL, n, dt,
+                                                             &ctrl[c]);
         if (check(st, "controller")) goto done;
     }
     if (check(vst_robot_plant_create(robot, state, 6 * n, 1e-4, 0, &plant), "plant")) goto done;

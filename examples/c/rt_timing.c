@@ -124,7 +124,7 @@ static int setup(Loop *l, const Scenario *s, long budget, int k_copies) {
         double tau, k;
         TRY(vst_joint_spring(l->joint, 0.0, l->sigma, &tau, &k));
         VstGains free_gains;
-        TRY(vst_design_fixed_gains(l->joint, &cc, k, 0.0, &free_gains));
+        TRY(vst_design_gains_at(l->joint, &cc, k, 0.0, &free_gains));
         cc.gains_max.kd = s->bound_frac * free_gains.kd;
         cc.gains_max.ks = s->bound_frac * free_gains.ks;
     }

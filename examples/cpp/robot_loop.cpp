@@ -4,7 +4,7 @@
 // 0.5 s. Prints the final link angles, the largest |q - q_d| at the end and the controller
 // step time p50 / p99 / max (us), as the C example does.
 //
-// usage: robot_loop_cpp URDF [--joint NAME] [--controller decentralised|modal|fixed|pd]
+// usage: robot_loop_cpp URDF [--joint NAME] [--controller KIND (a core kind, default modal)]
 //                            [--preset P] [--amplitude A] [--duration T]
 #include "varistiff.hpp"
 
@@ -16,19 +16,6 @@
 #include <cstring>
 #include <string>
 #include <vector>
-
-namespace {
-
-bool controller_kind(const std::string &name, VstRobotControllerKind &kind) {
-    if (name == "decentralised") kind = VST_ROBOT_DECENTRALISED;
-    else if (name == "modal") kind = VST_ROBOT_MODAL;
-    else if (name == "fixed") kind = VST_ROBOT_FIXED_GAIN;
-    else if (name == "pd") kind = VST_ROBOT_PD;
-    else return false;
-    return true;
-}
-
-}  // namespace
 
 int main(int argc, char **argv) {
     if (argc < 2) {
@@ -53,20 +40,15 @@ int main(int argc, char **argv) {
             return 2;
         }
     }
-    VstRobotControllerKind kind{};
-    if (!controller_kind(kind_name, kind)) {
-        std::fprintf(stderr, "robot_loop_cpp: unknown controller %s\n", kind_name.c_str());
-        return 2;
-    }
     try {
         const auto joint = varistiff::Joint::builtin(joint_name.c_str());
         const auto robot = varistiff::Robot::uniform(urdf, joint);
         const size_t n = robot.dof();
         const std::vector<double> sigma(n, joint.sigma_from_fraction(preset));
         // the gains designed for the 1 kHz sampled loop, or the paper's continuous design
-        auto ctrl = sampling_aware ? varistiff::RobotController::sampled(
-                                         robot, kind, VST_DESIGN_PAPER, 1e-3, sigma)
-                                   : varistiff::RobotController(robot, kind, sigma);
+        const std::string spec = "kind = \"" + kind_name + "\"\ndesign = \"paper\"\n" +
+                                 "sampling_aware = " + (sampling_aware ? "true" : "false");
+        varistiff::RobotController ctrl(robot, spec, sigma, 1e-3);
         std::vector<double> state(6 * n, 0.0);
         std::copy(sigma.begin(), sigma.end(), state.begin() + 2 * static_cast<long>(n));
         varistiff::RobotPlant plant(robot, state, 1e-4);

@@ -5,7 +5,7 @@
 
 use varistiff_core::catalog;
 use varistiff_core::control::{
-    fixed_gains_at, ControllerConfig, FeedForward, GainPolicy, GainScheduler, Gravity,
+    gains_at, ControllerConfig, FeedForward, GainPolicy, GainScheduler, Gravity,
     GravityCompensation, MotorPd, PoleTargets, ScheduleOn, StateFeedbackController, StiffnessMode,
 };
 use varistiff_core::{Command, Controller, Joint, Measurement, ReferenceSample};
@@ -348,7 +348,7 @@ fn constant_gains_designed_at_high_stiffness_damp_worse_at_low_stiffness() {
     let stiff = el.sigma_from_fraction(1.0).unwrap();
     let soft = el.sigma_from_fraction(0.1).unwrap();
     let k_high = el.eval(0.0, stiff).k_phi;
-    let fixed = fixed_gains_at(&joint, k_high, 0.0, &PoleTargets::default()).unwrap();
+    let fixed = gains_at(&joint, k_high, 0.0, &PoleTargets::default()).unwrap();
     let (q1, t_step, t_end) = (0.3, 0.5, 4.0);
     let x0 = rest_at(&joint, grav, 0.0, soft);
     let mut cfg = ControllerConfig::fixed_preset(soft);

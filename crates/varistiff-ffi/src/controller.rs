@@ -1,21 +1,26 @@
-//! Controller handles: the scheduled state-feedback controller (12), the fixed-gain
-//! baseline ((12) with constant gains) and the motor PD baseline. Create allocates (it
-//! copies the joint); step, reset and destroy's checks do not allocate.
+//! Controller handles: any built-in controller from the core's controller spec
+//! (`vst_controller_create_from_spec`, the Python API's controllers), and the
+//! real-time configurations of the scheduled state feedback (12) and the motor PD baseline.
+//! Create allocates (it copies the joint); step, reset and destroy's checks do not allocate.
 
 use crate::error::{fail, guard, Fail, VstStatus};
 use crate::handle::{self, check_size, deref, deref_mut, finite, handle, null_out, publish};
 use crate::joint::VstJoint;
 use crate::types::{VstCommand, VstGains, VstMeasurement, VstReferenceSample};
+use core::ffi::c_char;
 use varistiff_core::control::robust::{
     floor_frequency, robust_bounds, stiffest_k_phi, RobustDesign, ROBUST_RATIOS,
 };
 use varistiff_core::control::{
-    fixed_gains_at, Budget, ControllerConfig, Design, FeedForward, GainBounds, GainPolicy,
-    GainScheduler, Gravity, GravityCompensation, MotorPd, PoleTargets, ScheduleOn,
-    StateFeedbackController, StiffnessMode, DEFAULT_EVAL_BUDGET,
+    gains_at, Budget, ControllerConfig, Design, FeedForward, GainBounds, GainScheduler, Gravity,
+    GravityCompensation, MotorPd, PoleTargets, ScheduleOn, StateFeedbackController, StiffnessMode,
+    DEFAULT_EVAL_BUDGET,
 };
-use varistiff_core::spec::DesignSpec;
-use varistiff_core::{Command, Controller, Gains, Measurement, ReferenceSample};
+
+use crate::spec_text;
+use varistiff_core::delay::Delayed;
+use varistiff_core::spec::{AnyController, ControllerSpec, DesignSpec};
+use varistiff_core::{Command, Controller, Measurement, ReferenceSample};
 
 /// Values of [`VstControllerConfig::feed_forward`].
 #[repr(u32)]
@@ -47,8 +52,8 @@ pub enum VstScheduleOn {
     VST_SCHEDULE_NOMINAL = 1,
 }
 
-/// Values of [`VstControllerConfig::design`] and of the robot controllers' `design`
-/// (docs/control.md, Sec. 9).
+/// Values of [`VstControllerConfig::design`] (docs/control.md, Sec. 9; a spec's `design`
+/// is its name, `"paper"` or `"robust"`).
 #[repr(u32)]
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum VstDesign {
@@ -112,7 +117,7 @@ pub struct VstControllerConfig {
     pub max_iter: u32,
     /// A `VstDesign` value: the bandwidth floor of the robust design on or off (default
     /// robust, the core's, since ABI 0.2; `vst_controller_config_design` fills in a
-    /// design's ratios and bounds too). The fixed-gain controller ignores it.
+    /// design's ratios and bounds too).
     pub design: u32,
     /// Integral action of the robust design on the link error: the integral pole over the
     /// slower target frequency (dimensionless, 0 to 100; 0: none, the default).
@@ -122,6 +127,8 @@ pub struct VstControllerConfig {
 enum Inner {
     StateFeedback(Box<StateFeedbackController>),
     MotorPd(Box<MotorPd>),
+    /// Built by the core's one factory from a spec.
+    Spec(Box<Delayed<AnyController>>),
 }
 
 /// A controller (opaque). One thread at a time per handle.
@@ -281,17 +288,9 @@ fn core_config(
     Ok((cfg, scheduler))
 }
 
-fn state_feedback(
-    joint: &VstJoint,
-    c: &VstControllerConfig,
-    fixed: Option<Gains>,
-) -> Result<VstController, Fail> {
+fn state_feedback(joint: &VstJoint, c: &VstControllerConfig) -> Result<VstController, Fail> {
     check_size::<VstControllerConfig>(c.struct_size, "VstControllerConfig")?;
-    let (mut cfg, scheduler) = core_config(joint, c)?;
-    if let Some(g) = fixed {
-        cfg.gains = GainPolicy::Fixed(g);
-        cfg.robust = RobustDesign::default();
-    }
+    let (cfg, scheduler) = core_config(joint, c)?;
     let ctrl = StateFeedbackController::new(joint.joint.clone(), gravity(c.mgl)?, scheduler, cfg)?;
     // the bounded scheduler's cold steps start from a table built here (docs/embedding.md)
     let ctrl = ctrl.with_start_table()?;
@@ -310,34 +309,55 @@ pub unsafe extern "C" fn vst_controller_create_state_feedback(
         null_out(out)?;
         let j = handle::get(joint)?;
         let c = deref(config, "config")?;
-        publish(out, state_feedback(j, c, None)?)
+        publish(out, state_feedback(j, c)?)
     })
 }
 
-/// Creates the fixed-gain baseline: controller (12) with the constant `gains` (e.g. from
-/// `vst_design_fixed_gains`); `config` as for the scheduled controller (its bounds and
-/// budget are unused). Allocates.
+/// Creates any built-in controller from the NUL-terminated TOML text `spec`: the core's
+/// controller spec, the `[controller]` table of a joint file and the Python API's
+/// `ControllerSpec` (docs/control.md), e.g. `kind = "pd"\nkp = 800.0`. Every key is optional
+/// and takes the core's default, so `""` is the core's default controller (the robust
+/// scheduled state feedback (12) at the stiffest preset). `mgl` (N m) is the controller's
+/// gravity model when the spec gives none (0: none). `control_dt` (s, > 0) is the period the
+/// caller steps at, used by the sampling-aware design (`sampling_aware = true`). A new
+/// controller kind of the core needs no C change. Its steps are those of the core's
+/// controller, bit for bit (the Python API's unbounded gain optimiser, not the real-time
+/// budget of `VstControllerConfig`). A syntax error, an unknown key or kind, or a wrong type
+/// is `VST_ERR_INVALID_ARGUMENT` naming it; a value out of range the core's typed error.
+/// Allocates.
 #[no_mangle]
-pub unsafe extern "C" fn vst_controller_create_fixed_gain(
+pub unsafe extern "C" fn vst_controller_create_from_spec(
     joint: *const VstJoint,
-    config: *const VstControllerConfig,
-    gains: *const VstGains,
+    spec: *const c_char,
+    mgl: f64,
+    control_dt: f64,
     out: *mut *mut VstController,
 ) -> VstStatus {
     guard(|| unsafe {
         null_out(out)?;
         let j = handle::get(joint)?;
-        let c = deref(config, "config")?;
-        let g = deref(gains, "gains")?;
-        publish(out, state_feedback(j, c, Some(g.into()))?)
+        let text = spec_text::text(spec, "spec")?;
+        let spec: ControllerSpec = spec_text::typed(
+            spec_text::table(text, "controller spec")?,
+            "controller spec",
+        )?;
+        finite("mgl", mgl)?;
+        if !(control_dt.is_finite() && control_dt > 0.0) {
+            return Err(fail!(
+                VstStatus::VST_ERR_OUT_OF_RANGE,
+                "control_dt = {control_dt} s must be finite and > 0"
+            ));
+        }
+        let c = spec.build_at_period(&j.joint, mgl, control_dt)?;
+        publish(out, new_handle(Inner::Spec(Box::new(c))))
     })
 }
 
-/// The closed-form gains at one operating point, stiffness `k_phi` (N m/rad, > 0) and
-/// gravity stiffness `dg_dq` (N m/rad), with the pole targets of `config` (the fixed-gain
-/// baseline's design).
+/// The closed-form gains of (12) at one operating point, stiffness `k_phi` (N m/rad, > 0)
+/// and gravity stiffness `dg_dq` (N m/rad), with the pole targets of `config` and no gain
+/// bounds (what a held-gain controller holds; e.g. a reference for bounds).
 #[no_mangle]
-pub unsafe extern "C" fn vst_design_fixed_gains(
+pub unsafe extern "C" fn vst_design_gains_at(
     joint: *const VstJoint,
     config: *const VstControllerConfig,
     k_phi: f64,
@@ -349,7 +369,7 @@ pub unsafe extern "C" fn vst_design_fixed_gains(
         let c = deref(config, "config")?;
         check_size::<VstControllerConfig>(c.struct_size, "VstControllerConfig")?;
         let out = deref_mut(gains, "gains")?;
-        *out = fixed_gains_at(&j.joint, k_phi, dg_dq, &targets(c)?)?.into();
+        *out = gains_at(&j.joint, k_phi, dg_dq, &targets(c)?)?.into();
         Ok(())
     })
 }
@@ -423,6 +443,7 @@ pub unsafe extern "C" fn vst_controller_step(
         let cmd: Command = match &mut c.inner {
             Inner::StateFeedback(s) => s.step(&m, &r)?,
             Inner::MotorPd(p) => p.step(&m, &r)?,
+            Inner::Spec(c) => c.step(&m, &r)?,
         };
         *out = (&cmd).into();
         Ok(())
@@ -437,6 +458,7 @@ pub unsafe extern "C" fn vst_controller_reset(controller: *mut VstController) ->
         match &mut c.inner {
             Inner::StateFeedback(s) => s.reset(),
             Inner::MotorPd(p) => p.reset(),
+            Inner::Spec(c) => c.reset(),
         }
         Ok(())
     })

@@ -5,6 +5,7 @@
 
 use crate::error::{fail, guard, Fail, VstStatus};
 use crate::handle::{self, deref, deref_mut, handle, null_out, publish};
+use crate::spec_text;
 use core::ffi::{c_char, CStr};
 use varistiff_core::spec::{ElementSpec, KindInfo, CAM_PROFILES, ELEMENT_KINDS};
 use varistiff_core::{catalog, Inertias, Joint};
@@ -90,28 +91,12 @@ fn check_numbers(text: &str, table: &toml::Table, kinds: &[KindInfo]) -> Result<
 /// The element spec in the TOML text `text`; errors are one line naming the key (and the
 /// line of a syntax error).
 fn parse_spec(text: &str) -> Result<ElementSpec, Fail> {
-    let one_line = |e: toml::de::Error| e.message().trim().replace('\n', " ");
-    let table: toml::Table = toml::from_str(text).map_err(|e| {
-        let l = e.span().map_or(0, |s| {
-            text[..s.start.min(text.len())].matches('\n').count() + 1
-        });
-        fail!(
-            VstStatus::VST_ERR_INVALID_ARGUMENT,
-            "element spec, line {l}: {}",
-            one_line(e)
-        )
-    })?;
+    let table = spec_text::table(text, "element spec")?;
     check_numbers(text, &table, &ELEMENT_KINDS)?;
     if let Some(prof) = table.get("profile").and_then(|p| p.as_table()) {
         check_numbers(text, prof, &CAM_PROFILES)?;
     }
-    table.try_into::<ElementSpec>().map_err(|e| {
-        fail!(
-            VstStatus::VST_ERR_INVALID_ARGUMENT,
-            "element spec: {}",
-            one_line(e)
-        )
-    })
+    spec_text::typed(table, "element spec")
 }
 
 fn inertias_from(i: &VstInertias) -> Inertias {
@@ -156,13 +141,7 @@ pub unsafe extern "C" fn vst_joint_create_from_spec(
 ) -> VstStatus {
     guard(|| unsafe {
         null_out(out)?;
-        let text = deref(element_spec, "element_spec")?;
-        let text = CStr::from_ptr(text).to_str().map_err(|_| {
-            fail!(
-                VstStatus::VST_ERR_INVALID_ARGUMENT,
-                "element_spec is not UTF-8"
-            )
-        })?;
+        let text = spec_text::text(element_spec, "element_spec")?;
         let i = deref(inertias, "inertias")?;
         let element = parse_spec(text)?.build()?;
         let joint = Joint::new(element, inertias_from(i), tau_theta_max)?;

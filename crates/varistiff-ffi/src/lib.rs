@@ -16,6 +16,7 @@ pub mod observer;
 pub mod plant;
 pub mod reference;
 pub mod robot;
+mod spec_text;
 pub mod transmission;
 pub mod types;
 

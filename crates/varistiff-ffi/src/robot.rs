@@ -1,24 +1,24 @@
-//! Robot handles: a URDF's links with one VSA joint each, its controllers (the paper's (12)
-//! decentralised or modal, the fixed-gain and motor-PD baselines) and the robot as a plant.
+//! Robot handles: a URDF's links with one VSA joint each, its controllers (any kind of the
+//! core's robot controller spec: the paper's (12) decentralised or modal, the baselines)
+//! and the robot as a plant.
 //! Arrays cross as pointer + length (n = the robot's joints, 6 n for a state); create
 //! allocates, step and advance do not.
 
 use core::ffi::{c_char, CStr};
 
-use crate::controller::VstDesign;
 use crate::error::{fail, guard, Fail, VstStatus};
 use crate::handle::{self, check_size, deref, deref_mut, finite, handle, null_out, publish};
 use crate::joint::VstJoint;
 use crate::plant::VstModelKind;
+use crate::spec_text;
 use crate::types::VstReferenceSample;
-use varistiff_core::control::Design;
 use varistiff_core::dynamics::{ModelKind, PlantParams};
 use varistiff_core::rigid::RigidBodyModel;
 use varistiff_core::robot::{
     RigidTerms, Robot, RobotCommand, RobotController, RobotMeasurement, RobotStepper,
 };
 use varistiff_core::sim::{Integrator, SimConfig, Tolerance};
-use varistiff_core::spec::{DesignSpec, RobotControllerKind, RobotControllerSpec};
+use varistiff_core::spec::RobotControllerSpec;
 use varistiff_core::ReferenceSample;
 
 /// A robot model (opaque): the rigid links of a URDF and one joint per actuated joint.
@@ -33,58 +33,6 @@ impl VstRobot {
     /// The robot model (for the other handles built from it).
     pub(crate) fn robot(&self) -> &Robot {
         &self.robot
-    }
-}
-
-/// Values of `kind` in [`vst_robot_controller_create`]: the core's robot controller kinds
-/// (`RobotControllerKind`), one to one.
-#[repr(u32)]
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum VstRobotControllerKind {
-    /// (12) on every joint, scheduled on k_phi,i, M_ii(q), [dg/dq]_ii (the CLI's
-    /// `state-feedback`).
-    VST_ROBOT_DECENTRALISED = 0,
-    /// (12) mode by mode of (K_phi + dg/dq, M(q)), coupled back (the CLI's `modal`).
-    VST_ROBOT_MODAL = 1,
-    /// The decentralised gains designed once at rest at `q_design` and held.
-    VST_ROBOT_FIXED_GAIN = 2,
-    /// Motor PD per joint with gravity through the springs (kp 2000 N m/rad, kd 50 N m s/rad).
-    VST_ROBOT_PD = 3,
-    /// Zero motor torque, the adjusters held at their presets (the CLI's `none`; since ABI
-    /// 0.2, an addition).
-    VST_ROBOT_NONE = 4,
-}
-
-impl From<VstRobotControllerKind> for RobotControllerKind {
-    fn from(k: VstRobotControllerKind) -> Self {
-        match k {
-            VstRobotControllerKind::VST_ROBOT_DECENTRALISED => RobotControllerKind::StateFeedback,
-            VstRobotControllerKind::VST_ROBOT_MODAL => RobotControllerKind::Modal,
-            VstRobotControllerKind::VST_ROBOT_FIXED_GAIN => RobotControllerKind::FixedGain,
-            VstRobotControllerKind::VST_ROBOT_PD => RobotControllerKind::Pd,
-            VstRobotControllerKind::VST_ROBOT_NONE => RobotControllerKind::None,
-        }
-    }
-}
-
-/// Every [`VstRobotControllerKind`], at the index of its value.
-const KINDS: [VstRobotControllerKind; RobotControllerKind::ALL.len()] = [
-    VstRobotControllerKind::VST_ROBOT_DECENTRALISED,
-    VstRobotControllerKind::VST_ROBOT_MODAL,
-    VstRobotControllerKind::VST_ROBOT_FIXED_GAIN,
-    VstRobotControllerKind::VST_ROBOT_PD,
-    VstRobotControllerKind::VST_ROBOT_NONE,
-];
-
-/// The core kind of a `VstRobotControllerKind` value.
-fn controller_kind(v: u32) -> Result<RobotControllerKind, Fail> {
-    match KINDS.get(v as usize) {
-        Some(&k) if k as u32 == v => Ok(k.into()),
-        _ => Err(fail!(
-            VstStatus::VST_ERR_INVALID_ARGUMENT,
-            "kind = {v} is not a VstRobotControllerKind (0 to {})",
-            KINDS.len() - 1
-        )),
     }
 }
 
@@ -305,101 +253,40 @@ pub unsafe extern "C" fn vst_robot_destroy(robot: *mut *mut VstRobot) -> VstStat
     guard(|| unsafe { handle::destroy(robot) })
 }
 
-/// Creates a controller of `kind` (a `VstRobotControllerKind` value) for `robot` with the
-/// adjuster presets `sigma` (n values inside each element's range); `q_design` (n values,
-/// rad; NULL: zeros) is the configuration of the fixed-gain design, unused otherwise.
-/// The scheduled controllers run the paper's design (as before the design choice; see
-/// `vst_robot_controller_create_design`). Allocates (it copies the robot).
+/// Creates any robot controller of the core from the NUL-terminated TOML text `spec`: the
+/// core's robot controller spec (`RobotControllerSpec`; the Python API's and the CLI's, the
+/// `[controller]` table of a robot file), e.g. `kind = "pd"\nkp = [800.0, 800.0]` or
+/// `kind = "state-feedback"\ndesign = "robust"`. Every key is optional and takes the core's
+/// default, so `""` is the core's robot default (the modal controller (12) of the paper's
+/// design, sampling-aware). `sigma`: the adjuster presets (n values inside each element's
+/// range); `q_design` (n values, rad; NULL: zeros): the configuration at which a held-gain
+/// kind designs its gains, unused otherwise; `control_dt` (s, > 0): the period the caller
+/// steps at, used by the sampling-aware design (docs/control.md Sec. 8). A new robot
+/// controller kind of the core needs no C change. A syntax error, an unknown key or kind,
+/// or a wrong type is `VST_ERR_INVALID_ARGUMENT` naming it. Allocates (it copies the robot).
 #[no_mangle]
-pub unsafe extern "C" fn vst_robot_controller_create(
+pub unsafe extern "C" fn vst_robot_controller_create_from_spec(
     robot: *const VstRobot,
-    kind: u32,
+    spec: *const c_char,
     sigma: *const f64,
     q_design: *const f64,
     n: usize,
-    out: *mut *mut VstRobotController,
-) -> VstStatus {
-    unsafe {
-        vst_robot_controller_create_design(
-            robot,
-            kind,
-            VstDesign::VST_DESIGN_PAPER as u32,
-            sigma,
-            q_design,
-            n,
-            out,
-        )
-    }
-}
-
-/// As `vst_robot_controller_create`, with the design of the scheduled controllers
-/// (decentralised, modal): `design` a `VstDesign` value (robust: joint i's bandwidth floor
-/// sqrt(k_stiff,i / M_ii(q)), mode i's sqrt([T' K_stiff T]_ii), docs/control.md Sec. 10;
-/// the Python API's robot default is the paper's, docs/robustness.md). The fixed-gain kind holds the paper's
-/// gains and the PD ignores it. Allocates (it copies the robot).
-#[no_mangle]
-pub unsafe extern "C" fn vst_robot_controller_create_design(
-    robot: *const VstRobot,
-    kind: u32,
-    design: u32,
-    sigma: *const f64,
-    q_design: *const f64,
-    n: usize,
-    out: *mut *mut VstRobotController,
-) -> VstStatus {
-    unsafe { create(robot, kind, design, None, sigma, q_design, n, out) }
-}
-
-/// As `vst_robot_controller_create_design`, with the scheduled gains designed for the loop
-/// sampled at `control_dt` (s, > 0: the period the caller steps at) with its torque held:
-/// the sampling-aware design (docs/control.md Sec. 8), which places the sampled
-/// eigenvalues at exp(s T) of the design's targets s. Needed where the designed poles are
-/// fast against the rate (arm7's light wrists at stiff presets and 1 kHz). Costs one 5x5
-/// matrix exponential per joint (mode) and step. Allocates (it copies the robot).
-#[no_mangle]
-pub unsafe extern "C" fn vst_robot_controller_create_sampled(
-    robot: *const VstRobot,
-    kind: u32,
-    design: u32,
     control_dt: f64,
-    sigma: *const f64,
-    q_design: *const f64,
-    n: usize,
-    out: *mut *mut VstRobotController,
-) -> VstStatus {
-    unsafe {
-        create(
-            robot,
-            kind,
-            design,
-            Some(control_dt),
-            sigma,
-            q_design,
-            n,
-            out,
-        )
-    }
-}
-
-/// The controllers' one constructor: `control_period` Some for the sampling-aware design.
-#[allow(clippy::too_many_arguments)]
-unsafe fn create(
-    robot: *const VstRobot,
-    kind: u32,
-    design: u32,
-    control_period: Option<f64>,
-    sigma: *const f64,
-    q_design: *const f64,
-    n: usize,
     out: *mut *mut VstRobotController,
 ) -> VstStatus {
     guard(|| unsafe {
-        let design = match crate::controller::design(design)? {
-            Design::Paper => DesignSpec::Paper,
-            Design::Robust => DesignSpec::Robust,
-        };
-        let kind = controller_kind(kind)?;
         null_out(out)?;
+        let text = spec_text::text(spec, "spec")?;
+        let spec: RobotControllerSpec = spec_text::typed(
+            spec_text::table(text, "robot controller spec")?,
+            "robot controller spec",
+        )?;
+        if !(control_dt.is_finite() && control_dt > 0.0) {
+            return Err(fail!(
+                VstStatus::VST_ERR_OUT_OF_RANGE,
+                "control_dt = {control_dt} s must be finite and > 0"
+            ));
+        }
         let r = &handle::get(robot)?.robot;
         check_n("n", n, r.n())?;
         let sigma = slice(sigma, n, "sigma")?;
@@ -409,15 +296,6 @@ unsafe fn create(
         } else {
             slice(q_design, n, "q_design")?
         };
-        // the core's factory: the C ABI's defaults are the spec's except the design and
-        // the sampling-aware design, which the caller chooses
-        let spec = RobotControllerSpec {
-            kind,
-            design,
-            sampling_aware: control_period.is_some(),
-            ..RobotControllerSpec::default()
-        };
-        let control_dt = control_period.unwrap_or(SimConfig::default().control_dt);
         let inner = spec.build(r, sigma, q_design, control_dt)?;
         publish(
             out,
@@ -515,7 +393,7 @@ unsafe fn step_inner(
 
 /// As [`vst_robot_controller_step`], with the rigid-body terms of this step given in
 /// `*dynamics` instead of computed from the robot's URDF model (e.g. taken from a physics
-/// engine's own model of the links). Every kind takes them: the scheduled and fixed-gain
+/// engine's own model of the links). Every kind takes them: the scheduled and held-gain
 /// state feedback use all (gravity compensated at q_d), the PD uses `gravity` only (the
 /// others must still be valid, e.g. zeros). Every length and value is checked
 /// (`VST_ERR_WRONG_SIZE`, `VST_ERR_NON_FINITE`, `VST_ERR_NULL_POINTER`); on error nothing is

@@ -10,6 +10,8 @@ use varistiff::error::VstStatus;
 use varistiff::joint::*;
 use varistiff::plant::*;
 use varistiff::reference::*;
+
+use crate::robot::{create_controller, KIND_DECENTRALISED, KIND_HELD, KIND_MODAL, KIND_PD};
 use varistiff::types::*;
 use varistiff_test_support::counted;
 
@@ -47,7 +49,7 @@ fn steps_do_not_allocate() {
         );
         let mut g = VstGains::default();
         assert_eq!(
-            vst_design_fixed_gains(joint, &cc, k, 0.0, &mut g),
+            vst_design_gains_at(joint, &cc, k, 0.0, &mut g),
             VstStatus::VST_OK
         );
         cc.gains_max.kd = 0.3 * g.kd;
@@ -159,16 +161,11 @@ fn robot_steps_of(urdf_name: &str, n: usize) {
             VstStatus::VST_OK
         );
         let sigma: Vec<f64> = (0..n).map(|i| 0.01 + 0.01 * (i % 2) as f64).collect();
-        let kinds = [
-            VstRobotControllerKind::VST_ROBOT_DECENTRALISED,
-            VstRobotControllerKind::VST_ROBOT_MODAL,
-            VstRobotControllerKind::VST_ROBOT_FIXED_GAIN,
-            VstRobotControllerKind::VST_ROBOT_PD,
-        ];
+        let kinds = [KIND_DECENTRALISED, KIND_MODAL, KIND_HELD, KIND_PD];
         let mut ctrls = [null_mut(); 4];
         for (kind, c) in kinds.iter().zip(ctrls.iter_mut()) {
             assert_eq!(
-                vst_robot_controller_create(robot, *kind as u32, sigma.as_ptr(), null(), n, c),
+                create_controller(robot, *kind, None, None, sigma.as_ptr(), null(), n, c),
                 VstStatus::VST_OK
             );
         }

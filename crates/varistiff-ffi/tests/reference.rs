@@ -1,11 +1,11 @@
 //! `vst_reference_default`: the core's default references, read through the C ABI, so that
 //! a C loop and the CLI move alike without writing the timing twice.
 
-use varistiff_core::sim::Reference;
-use varistiff_core::spec::ReferenceSpec;
 use varistiff::error::VstStatus;
 use varistiff::reference::*;
 use varistiff::types::VstReferenceSample;
+use varistiff_core::sim::Reference;
+use varistiff_core::spec::ReferenceSpec;
 
 fn sample(r: &VstReference, t: f64) -> VstReferenceSample {
     let mut s = VstReferenceSample::default();

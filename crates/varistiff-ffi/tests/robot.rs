@@ -20,6 +20,60 @@ use varistiff_core::robot::{
     RobotStateFeedback,
 };
 use varistiff_core::sim::{Reference, SimConfig};
+use varistiff_core::spec::RobotControllerKind;
+
+/// The robot controller kinds of the core, by their index in `RobotControllerKind::ALL`
+/// (the order of the C ABI's former kind enum).
+pub(crate) const KIND_DECENTRALISED: u32 = 0;
+pub(crate) const KIND_MODAL: u32 = 1;
+pub(crate) const KIND_HELD: u32 = 2;
+pub(crate) const KIND_PD: u32 = 3;
+
+/// `vst_robot_controller_create_from_spec` with the spec of kind `kind` (an index of
+/// `RobotControllerKind::ALL`; another value: an unknown kind's name), `design` (a
+/// `VstDesign` value; None: the paper's) and, with `period`, the sampling-aware design at
+/// that period (None: the continuous design, stepped at 1 ms).
+#[allow(clippy::too_many_arguments)]
+pub(crate) unsafe fn create_controller(
+    robot: *const VstRobot,
+    kind: u32,
+    design: Option<u32>,
+    period: Option<f64>,
+    sigma: *const f64,
+    q_design: *const f64,
+    n: usize,
+    out: *mut *mut VstRobotController,
+) -> VstStatus {
+    let name = match RobotControllerKind::ALL.get(kind as usize) {
+        Some(k) => toml::Value::try_from(k)
+            .unwrap()
+            .as_str()
+            .unwrap()
+            .to_owned(),
+        None => format!("kind-{kind}"),
+    };
+    let design = match design.unwrap_or(VstDesign::VST_DESIGN_PAPER as u32) {
+        0 => "paper",
+        1 => "robust",
+        d => panic!("design {d}"),
+    };
+    let spec = CString::new(format!(
+        "kind = \"{name}\"\ndesign = \"{design}\"\nsampling_aware = {}\n",
+        period.is_some()
+    ))
+    .unwrap();
+    unsafe {
+        vst_robot_controller_create_from_spec(
+            robot,
+            spec.as_ptr(),
+            sigma,
+            q_design,
+            n,
+            period.unwrap_or(1e-3),
+            out,
+        )
+    }
+}
 
 const URDF: &str = concat!(
     env!("CARGO_MANIFEST_DIR"),
@@ -140,23 +194,31 @@ unsafe fn abi_loop(
 ) -> Vec<f64> {
     let mut ctrl = null_mut();
     let status = match (design, period) {
-        (None, _) => {
-            vst_robot_controller_create(h.robot, kind, sigma.as_ptr(), null(), N, &mut ctrl)
-        }
-        (Some(d), None) => vst_robot_controller_create_design(
+        (None, _) => create_controller(
             h.robot,
             kind,
-            d as u32,
+            None,
+            None,
             sigma.as_ptr(),
             null(),
             N,
             &mut ctrl,
         ),
-        (Some(d), Some(dt)) => vst_robot_controller_create_sampled(
+        (Some(d), None) => create_controller(
             h.robot,
             kind,
-            d as u32,
-            dt,
+            Some(d as u32),
+            None,
+            sigma.as_ptr(),
+            null(),
+            N,
+            &mut ctrl,
+        ),
+        (Some(d), Some(dt)) => create_controller(
+            h.robot,
+            kind,
+            Some(d as u32),
+            Some(dt),
             sigma.as_ptr(),
             null(),
             N,
@@ -309,11 +371,11 @@ fn sampled_entry_point_is_the_cores_sampling_aware_design() {
         }
         for dt in [0.0, -1e-3, f64::NAN, f64::INFINITY] {
             let mut ctrl = null_mut();
-            let status = vst_robot_controller_create_sampled(
+            let status = create_controller(
                 h.robot,
                 0,
-                VstDesign::VST_DESIGN_PAPER as u32,
-                dt,
+                Some(VstDesign::VST_DESIGN_PAPER as u32),
+                Some(dt),
                 sigma.as_ptr(),
                 null(),
                 N,
@@ -339,20 +401,20 @@ fn bad_inputs_are_error_codes() {
         let mut ctrl = null_mut();
         // creation: NULL, wrong n, NaN, unknown kind, a missing URDF, wrong joint count
         assert_eq!(
-            vst_robot_controller_create(null(), 0, sigma.as_ptr(), null(), N, &mut ctrl),
+            create_controller(null(), 0, None, None, sigma.as_ptr(), null(), N, &mut ctrl),
             VST_ERR_NULL_POINTER
         );
         assert_eq!(
-            vst_robot_controller_create(h.robot, 0, sigma.as_ptr(), null(), 3, &mut ctrl),
+            create_controller(h.robot, 0, None, None, sigma.as_ptr(), null(), 3, &mut ctrl),
             VST_ERR_WRONG_SIZE
         );
         let nan = [f64::NAN, 0.1];
         assert_eq!(
-            vst_robot_controller_create(h.robot, 0, nan.as_ptr(), null(), N, &mut ctrl),
+            create_controller(h.robot, 0, None, None, nan.as_ptr(), null(), N, &mut ctrl),
             VST_ERR_NON_FINITE
         );
         assert_eq!(
-            vst_robot_controller_create(h.robot, 9, sigma.as_ptr(), null(), N, &mut ctrl),
+            create_controller(h.robot, 9, None, None, sigma.as_ptr(), null(), N, &mut ctrl),
             VST_ERR_INVALID_ARGUMENT
         );
         let joints = [h.joint as *const VstJoint; N];
@@ -370,7 +432,7 @@ fn bad_inputs_are_error_codes() {
         assert!(other.is_null());
         // steps: NaN measurement, wrong sizes, NULL arrays, wrong struct size
         assert_eq!(
-            vst_robot_controller_create(h.robot, 1, sigma.as_ptr(), null(), N, &mut ctrl),
+            create_controller(h.robot, 1, None, None, sigma.as_ptr(), null(), N, &mut ctrl),
             VST_OK
         );
         let state = [0.0, 0.0, 0.0, 0.0, 0.1, 0.2, 0.0, 0.0, 0.0, 0.0];

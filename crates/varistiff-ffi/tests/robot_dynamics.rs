@@ -12,6 +12,8 @@ use std::ptr::{null, null_mut};
 use varistiff::error::VstStatus;
 use varistiff::joint::*;
 use varistiff::robot::*;
+
+use crate::robot::{create_controller, KIND_DECENTRALISED, KIND_HELD, KIND_MODAL, KIND_PD};
 use varistiff::types::VstReferenceSample;
 use varistiff_core::rigid::RigidBodyModel;
 use varistiff_core::rigid::{crba, gravity_jacobian, gravity_torque, rnea, RigidBodyData};
@@ -134,14 +136,23 @@ unsafe fn closed_loop(
     periods: usize,
 ) -> Vec<f64> {
     let mut ctrl = null_mut();
-    let status = if kind == VstRobotControllerKind::VST_ROBOT_PD as u32 {
-        vst_robot_controller_create(robot, kind, sigma.as_ptr(), null(), n, &mut ctrl)
-    } else {
-        vst_robot_controller_create_sampled(
+    let status = if kind == KIND_PD {
+        create_controller(
             robot,
             kind,
-            0,
-            1e-3,
+            None,
+            None,
+            sigma.as_ptr(),
+            null(),
+            n,
+            &mut ctrl,
+        )
+    } else {
+        create_controller(
+            robot,
+            kind,
+            Some(0),
+            Some(1e-3),
             sigma.as_ptr(),
             null(),
             n,
@@ -213,12 +224,7 @@ unsafe fn closed_loop(
 
 #[test]
 fn given_the_robots_own_terms_the_loop_is_the_step_loop() {
-    let kinds = [
-        VstRobotControllerKind::VST_ROBOT_DECENTRALISED,
-        VstRobotControllerKind::VST_ROBOT_MODAL,
-        VstRobotControllerKind::VST_ROBOT_FIXED_GAIN,
-        VstRobotControllerKind::VST_ROBOT_PD,
-    ];
+    let kinds = [KIND_DECENTRALISED, KIND_MODAL, KIND_HELD, KIND_PD];
     for (name, joint) in [("planar_2r", c"qa_joint"), ("arm7", c"vs_joint")] {
         unsafe {
             let (mut j, mut r, n) = robot(name, joint);
@@ -229,9 +235,9 @@ fn given_the_robots_own_terms_the_loop_is_the_step_loop() {
             );
             let sigma = vec![stiff; n];
             for kind in kinds {
-                let own = closed_loop(r, n, kind as u32, &sigma, None, 400);
+                let own = closed_loop(r, n, kind, &sigma, None, 400);
                 let mut terms = Terms::new(name);
-                let given = closed_loop(r, n, kind as u32, &sigma, Some(&mut terms), 400);
+                let given = closed_loop(r, n, kind, &sigma, Some(&mut terms), 400);
                 let moved = own.iter().fold(0.0f64, |a, q| a.max(q.abs()));
                 assert!(moved > 0.15, "{name} {kind:?}: the arm moved ({moved})");
                 let err = own
@@ -255,7 +261,7 @@ fn bad_terms_are_error_codes_and_write_nothing() {
         let sigma = vec![0.0; n];
         let mut ctrl = null_mut();
         assert_eq!(
-            vst_robot_controller_create(r, 1, sigma.as_ptr(), null(), n, &mut ctrl),
+            create_controller(r, 1, None, None, sigma.as_ptr(), null(), n, &mut ctrl),
             VST_OK
         );
         let state = vec![0.0; 6 * n];

@@ -556,26 +556,26 @@ static int read_controller(const mjModel* m, int instance, Vsp* v) {
   static const char* const flags[] = {"false", "true", NULL};
   static const char* const dynamics[] = {"robot", "mujoco", NULL};
   v->controller = read_choice(m, instance, "controller", "none", ctrls);
-  int design = read_choice(m, instance, "design", "paper", designs);
-  int sampled = read_choice(m, instance, "sampling_aware", "false", flags);
   v->dynamics = read_choice(m, instance, "dynamics", "robot", dynamics);
-  if (v->controller < 0 || design < 0 || sampled < 0 || v->dynamics < 0) return -1;
+  if (v->controller < 0 || v->dynamics < 0) return -1;
+  /* design and sampling_aware: checked here, and left to the core's robot controller spec
+     (its defaults) when absent */
+  const char* design = attr(m, instance, "design");
+  const char* sampled = attr(m, instance, "sampling_aware");
+  if ((design && read_choice(m, instance, "design", NULL, designs) < 0) ||
+      (sampled && read_choice(m, instance, "sampling_aware", NULL, flags) < 0))
+    return -1;
   if (v->controller == CTRL_NONE) return 0;
   char who[64];
   snprintf(who, sizeof who, "controller '%s'", ctrls[v->controller]);
   if (make_robot(m, instance, v, who)) return -1;
-  VstStatus s;
-  uint32_t kind = v->controller == CTRL_PD ? VST_ROBOT_PD
-                  : v->controller == CTRL_MODAL ? VST_ROBOT_MODAL
-                                                : VST_ROBOT_DECENTRALISED;
-  uint32_t dsg = design == 1 ? VST_DESIGN_ROBUST : VST_DESIGN_PAPER;
-  if (sampled == 1) {
-    s = vst_robot_controller_create_sampled(v->robot, kind, dsg, v->control_dt, v->sigma0,
-                                            NULL, (size_t)v->n, &v->ctrl);
-  } else {
-    s = vst_robot_controller_create_design(v->robot, kind, dsg, v->sigma0, NULL,
-                                           (size_t)v->n, &v->ctrl);
-  }
+  char spec[160];
+  int len = snprintf(spec, sizeof spec, "kind = \"%s\"\n", ctrls[v->controller]);
+  if (design) len += snprintf(spec + len, sizeof spec - (size_t)len, "design = \"%s\"\n", design);
+  if (sampled)
+    snprintf(spec + len, sizeof spec - (size_t)len, "sampling_aware = %s\n", sampled);
+  VstStatus s = vst_robot_controller_create_from_spec(v->robot, spec, v->sigma0, NULL,
+                                                      (size_t)v->n, v->control_dt, &v->ctrl);
   if (s != VST_OK) return vst_fail("controller", ctrls[v->controller], s);
   if (v->dynamics == DYN_MUJOCO) return make_scratch(m, v);
   return 0;

@@ -309,7 +309,7 @@ def export_mjcf(
     q1: float | Sequence[float] | None = None,
     t0: float = _ROBOT["t0"],
     move_duration: float = _ROBOT["move_duration"],
-    sampling_aware: bool = False,
+    sampling_aware: bool = _ROBOT["sampling_aware"],
     dynamics: str = "robot",
     model: str = "reduced",
     observer: Any = None,

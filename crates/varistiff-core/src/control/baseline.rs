@@ -1,7 +1,7 @@
 //! Baseline controllers for comparison: the motor-side PD of the paper's Fig. 14 (no
 //! vibration damping). The other baseline, state feedback with constant gains designed at
 //! one stiffness, is [`super::StateFeedbackController`] with
-//! [`super::GainPolicy::Fixed`] and gains from [`fixed_gains_at`].
+//! [`super::GainPolicy::Fixed`] and gains from [`gains_at`].
 
 use super::design::{design_gains, PoleTargets};
 use super::linear_plant::LinearPlant;
@@ -73,13 +73,8 @@ impl Controller for MotorPd {
 }
 
 /// Gains of the closed-form design at one operating point: stiffness `k_phi`, gravity
-/// stiffness `dg_dq` of `joint` (for the constant-gain baseline).
-pub fn fixed_gains_at(
-    joint: &Joint,
-    k_phi: f64,
-    dg_dq: f64,
-    targets: &PoleTargets,
-) -> Result<Gains> {
+/// stiffness `dg_dq` of `joint`, no gain bounds (what the held-gain baseline holds).
+pub fn gains_at(joint: &Joint, k_phi: f64, dg_dq: f64, targets: &PoleTargets) -> Result<Gains> {
     let i = joint.inertias();
     design_gains(&LinearPlant::new(i.j_theta, i.j_q, k_phi, dg_dq)?, targets)
 }

@@ -37,7 +37,7 @@ pub mod nominal;
 pub mod robot;
 pub mod state_feedback;
 
-pub use baseline::{fixed_gains_at, MotorPd};
+pub use baseline::{gains_at, MotorPd};
 pub use nominal::Nominal;
 pub use state_feedback::{
     ControllerConfig, FeedForward, GainPolicy, GravityCompensation, ScheduleOn,

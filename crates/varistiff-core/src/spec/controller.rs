@@ -5,7 +5,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::control::robust::{floor_frequency, robust_bounds, stiffest_k_phi, ROBUST_RATIOS};
 use crate::control::{
-    fixed_gains_at, ControllerConfig, Design, FeedForward, GainBounds, GainPolicy, GainScheduler,
+    gains_at, ControllerConfig, Design, FeedForward, GainBounds, GainPolicy, GainScheduler,
     Gravity, GravityCompensation, MotorPd, PoleTargets, RobustDesign, ScheduleOn,
     StateFeedbackController, StiffnessMode,
 };
@@ -372,7 +372,7 @@ impl ControllerSpec {
                 if kind == ControllerKind::FixedGain {
                     let el = joint.element();
                     let k_design = el.eval(0.0, el.sigma_from_fraction(design_preset)?).k_phi;
-                    cfg.gains = GainPolicy::Fixed(fixed_gains_at(joint, k_design, 0.0, &targets)?);
+                    cfg.gains = GainPolicy::Fixed(gains_at(joint, k_design, 0.0, &targets)?);
                 }
                 AnyController::StateFeedback(Box::new(StateFeedbackController::new(
                     joint.clone(),

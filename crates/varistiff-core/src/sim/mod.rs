@@ -34,4 +34,4 @@ pub use open_loop::OpenLoop;
 pub use reference::Reference;
 pub use result::SimResult;
 pub use runner::{simulate, simulate_with};
-pub use stepper::{rk4_held_step, steps_of, Clock, JointStepper, MAX_STEPS_PER_ADVANCE};
+pub use stepper::{steps_of, Clock, JointStepper, MAX_STEPS_PER_ADVANCE};

@@ -6,7 +6,7 @@
 //! controller reproduces a simulation. Allocation-free after `new`.
 
 use super::adaptive::{Dopri5, WorkCounters};
-use super::adaptive_joint::{advance_period, augmented, joint_rhs, state_of, JointSystem};
+use super::adaptive_joint::{advance_period, joint_rhs, JointSystem};
 use super::config::{Integrator, Scenario, SensorNoise, SimConfig};
 use super::disturbance::ExternalTorque;
 use super::integrator::{rk4_into, semi_implicit_euler_into, N};
@@ -30,6 +30,14 @@ pub struct Clock {
 }
 
 impl Clock {
+    /// A clock starting at `t0` (s).
+    pub fn starting_at(t0: f64) -> Self {
+        Self {
+            base: t0,
+            ..Self::default()
+        }
+    }
+
     /// The time (s).
     pub fn time(&self) -> f64 {
         self.base + self.count as f64 * self.period
@@ -53,12 +61,17 @@ pub struct JointStepper {
     config: SimConfig,
     disturbance: ExternalTorque,
     initial: State,
+    /// The time of the initial state (s; 0 unless [`JointStepper::reset_at`] set it).
+    t0: f64,
     sensor: Sensor,
     state: State,
     clock: Clock,
     e_diss: f64,
     w_in: f64,
     inputs: Inputs,
+    /// The external torque acting over the current period: the disturbance, or a torque
+    /// given with the command and held ([`JointStepper::apply`]).
+    acting: ExternalTorque,
     in_stop: bool,
     end_stop_hits: u32,
     /// The adaptive pair's workspace and step-size memory (`Integrator::Adaptive`), as the
@@ -87,11 +100,13 @@ impl JointStepper {
             config: *config,
             disturbance: scenario.disturbance,
             initial: s,
+            t0: 0.0,
             state: s,
             clock: Clock::default(),
             e_diss: 0.0,
             w_in: 0.0,
             inputs: Inputs::default(),
+            acting: scenario.disturbance,
             end_stop_hits: 0,
             dopri: None,
         };
@@ -101,7 +116,7 @@ impl JointStepper {
 
     fn restart(&mut self) {
         self.state = self.initial;
-        self.clock = Clock::default();
+        self.clock = Clock::starting_at(self.t0);
         self.e_diss = 0.0;
         self.w_in = 0.0;
         self.inputs = Inputs {
@@ -109,6 +124,7 @@ impl JointStepper {
             sigma_d: self.initial.sigma,
             tau_ext: 0.0,
         };
+        self.acting = self.disturbance;
         self.in_stop = self.plant.end_stop_engaged(&self.state);
         self.end_stop_hits = 0;
         self.dopri = match self.config.integrator {
@@ -126,6 +142,14 @@ impl JointStepper {
     /// last initial state), with the sensor's noise re-seeded with `seed` (None: the
     /// configured seed).
     pub fn reset(&mut self, initial: Option<State>, seed: Option<u64>) -> Result<()> {
+        self.reset_at(initial, seed, 0.0)
+    }
+
+    /// As [`Self::reset`], with the clock starting at `t0` (s, finite) instead of 0 (the
+    /// C ABI's `vst_plant_set_state`); a later reset goes back to this time only through
+    /// [`Self::start_time`].
+    pub fn reset_at(&mut self, initial: Option<State>, seed: Option<u64>, t0: f64) -> Result<()> {
+        finite("t0", t0)?;
         if let Some(s) = initial {
             let scenario = Scenario {
                 initial: s,
@@ -138,9 +162,15 @@ impl JointStepper {
         if let (Some(seed), Some(noise)) = (seed, self.config.noise.as_mut()) {
             noise.seed = seed;
         }
+        self.t0 = t0;
         self.sensor = Sensor::new(self.config.noise);
         self.restart();
         Ok(())
+    }
+
+    /// The time of the initial state (s): 0, or the `t0` of the last [`Self::reset_at`].
+    pub fn start_time(&self) -> f64 {
+        self.t0
     }
 
     /// The plant.
@@ -198,16 +228,112 @@ impl JointStepper {
     pub fn advance(&mut self, tau_theta: f64, sigma_d: f64, duration: f64) -> Result<()> {
         finite("tau_theta", tau_theta)?;
         finite("sigma_d", sigma_d)?;
+        let h = self.config.physics_dt;
+        let n_steps = if self.dopri.is_some() {
+            adaptive_period(duration, h)?;
+            0
+        } else {
+            steps_of(duration, h)?
+        };
+        self.command(tau_theta, sigma_d, None);
+        self.run(h, n_steps, duration)
+    }
+
+    /// Applies a command at the current instant, as [`Self::advance`] does before it
+    /// integrates: the adjuster set-point `sigma_d` (its potential change booked as input
+    /// work) and the held motor torque `tau_theta` (N m); `tau_ext` (N m) Some: an external
+    /// link torque held over the period in place of the disturbance's (the C ABI's plant,
+    /// whose caller gives it), None: the disturbance's. [`Self::integrate`] then advances.
+    pub fn apply(&mut self, tau_theta: f64, sigma_d: f64, tau_ext: Option<f64>) -> Result<()> {
+        finite("tau_theta", tau_theta)?;
+        finite("sigma_d", sigma_d)?;
+        if let Some(tau) = tau_ext {
+            finite("tau_ext", tau)?;
+        }
+        self.command(tau_theta, sigma_d, tau_ext);
+        Ok(())
+    }
+
+    /// Integrates the inputs held since the last command (or reset) over `n_steps` physics
+    /// steps of `h` (s, finite and > 0): the fixed-step integrators take exactly these
+    /// steps (sub-step times t + i h), the adaptive one integrates the period n_steps h to
+    /// the next tick (at most [`MAX_STEPS_PER_ADVANCE`] steps of `h`). The clock advances
+    /// by the period n_steps h (none for 0 steps). On a divergence as [`Self::advance`].
+    pub fn integrate(&mut self, h: f64, n_steps: usize) -> Result<()> {
+        if !(h > 0.0 && h.is_finite()) {
+            return Err(VsaError::Invalid {
+                name: "h",
+                value: h,
+                valid: "finite and > 0 s",
+            });
+        }
+        if n_steps == 0 {
+            return Ok(());
+        }
+        let duration = n_steps as f64 * h;
+        if self.dopri.is_some() {
+            adaptive_period(duration, h)?;
+        }
+        self.run(h, n_steps, duration)
+    }
+}
+
+/// Checks the period `duration` (s) of an adaptive advance: > 0 and at most
+/// [`MAX_STEPS_PER_ADVANCE`] physics steps `h` (s) long.
+fn adaptive_period(duration: f64, h: f64) -> Result<()> {
+    let longest = MAX_STEPS_PER_ADVANCE as f64 * h;
+    if !(duration > 0.0 && duration <= longest) {
+        return Err(VsaError::Invalid {
+            name: "duration",
+            value: duration,
+            valid: "> 0 s and at most 100000 physics steps (adaptive integrator)",
+        });
+    }
+    Ok(())
+}
+
+impl JointStepper {
+    /// The command at the current instant, as the simulator applies it: the adjuster's
+    /// set-point (its potential change booked as input work) and the held inputs, tau_ext
+    /// from the disturbance now (or `tau_ext` held over the period).
+    fn command(&mut self, tau_theta: f64, sigma_d: f64, tau_ext: Option<f64>) {
+        let t = self.time();
+        self.w_in += self.plant.apply_setpoint(&mut self.state, sigma_d);
+        self.acting = match tau_ext {
+            // a constant from this instant on: the same torque at every sub-step, no edge
+            // inside the period
+            Some(tau) => ExternalTorque::Constant { tau, t0: t },
+            None => self.disturbance,
+        };
+        self.inputs = Inputs {
+            tau_theta,
+            sigma_d,
+            tau_ext: self.acting.torque(t, self.state.q, self.state.dq),
+        };
+    }
+
+    /// The augmented state (state, E_diss, W_in).
+    fn augmented_state(&self) -> [f64; N] {
+        let mut y = [0.0; N];
+        y[..6].copy_from_slice(&self.state.to_array());
+        y[6] = self.e_diss;
+        y[7] = self.w_in;
+        y
+    }
+
+    /// One period under the held inputs: `n_steps` fixed steps of `h`, or the adaptive
+    /// pair over `duration` (s), the clock then ticking by `duration`.
+    fn run(&mut self, h: f64, n_steps: usize, duration: f64) -> Result<()> {
         if let Some(mut dopri) = self.dopri.take() {
-            let r = self.advance_adaptive(&mut dopri, tau_theta, sigma_d, duration);
+            let r = self.run_adaptive(&mut dopri, duration);
             self.dopri = Some(dopri);
             return r;
         }
-        let n_steps = steps_of(duration, self.config.physics_dt)?;
-        let (t, inputs, mut y) = self.apply_command(tau_theta, sigma_d);
+        let t = self.time();
+        let inputs = self.inputs;
+        let mut y = self.augmented_state();
         let plant = &self.plant;
-        let h = self.config.physics_dt;
-        let dist = self.disturbance;
+        let dist = self.acting;
         let sigma_dynamic = plant.sigma_is_dynamic();
         // the simulator's right-hand side
         let mut rhs = |ts: f64, y: &[f64; N], o: &mut [f64; N]| -> Result<()> {
@@ -218,7 +344,7 @@ impl JointStepper {
         for i in 0..n_steps {
             let ts = t + i as f64 * h;
             let r = match self.config.integrator {
-                // (adaptive is refused by `new`)
+                // (adaptive is run by `run_adaptive`)
                 Integrator::Rk4 | Integrator::Adaptive(_) => rk4_into(&mut rhs, ts, h, &mut y),
                 Integrator::SemiImplicitEuler => {
                     semi_implicit_euler_into(&mut rhs, ts, h, &mut y, sigma_dynamic)
@@ -253,51 +379,18 @@ impl JointStepper {
             }
         }
     }
-}
 
-impl JointStepper {
-    /// The command at the current instant, as the simulator applies it: the adjuster's
-    /// set-point (its potential change booked as input work) and the held inputs, tau_ext
-    /// from the disturbance now. Returns the time, the inputs and the augmented state.
-    fn apply_command(&mut self, tau_theta: f64, sigma_d: f64) -> (f64, Inputs, [f64; N]) {
-        let t = self.time();
-        self.w_in += self.plant.apply_setpoint(&mut self.state, sigma_d);
-        self.inputs = Inputs {
-            tau_theta,
-            sigma_d,
-            tau_ext: self.disturbance.torque(t, self.state.q, self.state.dq),
-        };
-        let mut y = [0.0; N];
-        y[..6].copy_from_slice(&self.state.to_array());
-        y[6] = self.e_diss;
-        y[7] = self.w_in;
-        (t, self.inputs, y)
-    }
-
-    /// [`Self::advance`] under `Integrator::Adaptive` with the pair's workspace `dopri`:
+    /// [`Self::run`] under `Integrator::Adaptive` with the pair's workspace `dopri`:
     /// the simulator's control period (steps landing on the end of `duration` and on the
-    /// disturbance's edges inside it, contacts located as events). `duration`: s, > 0 and
-    /// at most [`MAX_STEPS_PER_ADVANCE`] physics steps long.
-    fn advance_adaptive(
-        &mut self,
-        dopri: &mut Dopri5<[f64; N]>,
-        tau_theta: f64,
-        sigma_d: f64,
-        duration: f64,
-    ) -> Result<()> {
-        let longest = MAX_STEPS_PER_ADVANCE as f64 * self.config.physics_dt;
-        if !(duration > 0.0 && duration <= longest) {
-            return Err(VsaError::Invalid {
-                name: "duration",
-                value: duration,
-                valid: "> 0 s and at most 100000 physics steps (adaptive integrator)",
-            });
-        }
+    /// disturbance's edges inside it, contacts located as events).
+    fn run_adaptive(&mut self, dopri: &mut Dopri5<[f64; N]>, duration: f64) -> Result<()> {
         let mut clock = self.clock;
         clock.tick(duration);
         let t_next = clock.time();
-        let (t, inputs, mut y) = self.apply_command(tau_theta, sigma_d);
-        let dist = self.disturbance;
+        let t = self.time();
+        let inputs = self.inputs;
+        let mut y = self.augmented_state();
+        let dist = self.acting;
         // the first stage: the tick's derivative under the new inputs, as the simulator's
         let mut d_tick = [0.0; N];
         joint_rhs(&self.plant, &dist, &inputs, t, &y, &mut d_tick)?;
@@ -320,17 +413,6 @@ impl JointStepper {
         self.clock = clock;
         Ok(())
     }
-}
-
-/// One RK4 step of size `h` (s) of the joint's augmented state `y` = (theta, q, sigma,
-/// dtheta, dq, dsigma, E_diss, W_in) with `inputs` held, tau_ext included: the
-/// simulator's arithmetic, for steppers outside this crate (the C ABI's plant).
-pub fn rk4_held_step(plant: &Plant, inputs: &Inputs, h: f64, y: &mut [f64; N]) -> Result<()> {
-    let mut rhs = |_t: f64, y: &[f64; N], o: &mut [f64; N]| -> Result<()> {
-        *o = augmented(&plant.derivative(&state_of(y), inputs)?);
-        Ok(())
-    };
-    rk4_into(&mut rhs, 0.0, h, y)
 }
 
 /// The number of physics steps `h` (s) in `duration` (s): a whole number from 1 to

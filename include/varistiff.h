@@ -276,6 +276,41 @@ typedef uint32_t VstDesign;
 #endif // __cplusplus
 
 /**
+ * Values of [`VstPlantConfig::integrator`] (since ABI 0.4): the core's integrators
+ * (`sim::Integrator`), numbered as `vst_robot_plant_create`'s `integrator`.
+ */
+enum VstIntegrator
+#if defined(__cplusplus) || __STDC_VERSION__ >= 202311L
+  : uint32_t
+#endif // defined(__cplusplus) || __STDC_VERSION__ >= 202311L
+ {
+  /**
+   * Classical 4th-order Runge-Kutta, `n_steps` steps of `h` per `vst_plant_step` (the
+   * core's default).
+   */
+  VST_INTEGRATOR_RK4 = 0,
+  /**
+   * Semi-implicit (symplectic) Euler, `n_steps` steps of `h`: first order.
+   */
+  VST_INTEGRATOR_SEMI_IMPLICIT_EULER = 1,
+  /**
+   * Error-controlled Dormand-Prince 5(4) at `rtol`, `atol`: one `vst_plant_step` is one
+   * held period of `n_steps * h` s, its steps chosen by the error estimate (landing on the
+   * period's end; end-stop contacts located as events); bit-identical to
+   * `varistiff simulate --integrator adaptive` (docs/performance.md, "Error-controlled
+   * integration").
+   */
+  VST_INTEGRATOR_ADAPTIVE = 2,
+};
+#ifndef __cplusplus
+#if __STDC_VERSION__ >= 202311L
+typedef enum VstIntegrator VstIntegrator;
+#else
+typedef uint32_t VstIntegrator;
+#endif // __STDC_VERSION__ >= 202311L
+#endif // __cplusplus
+
+/**
  * State-feedback gains of controller (12).
  */
 typedef struct VstGains {
@@ -576,7 +611,8 @@ typedef struct VstDetection {
  */
 typedef struct VstPlantConfig {
   /**
-   * Must be `sizeof(VstPlantConfig)`.
+   * Must be `sizeof(VstPlantConfig)` (or 56, the size of ABI 0.3's struct, which ended
+   * at `max_rate`: the fields after it then take their defaults).
    */
   size_t struct_size;
   /**
@@ -603,6 +639,20 @@ typedef struct VstPlantConfig {
    * Largest |dtheta|, |dq| before the run counts as diverged (rad/s, > 0; default 1e4).
    */
   double max_rate;
+  /**
+   * A `VstIntegrator` value (since ABI 0.4; default: the core's, RK4).
+   */
+  uint32_t integrator;
+  /**
+   * Relative tolerance of the adaptive integrator (-, in [1e-13, 0.1]; default: the
+   * core's, 1e-6). Checked whatever the integrator, as the Python settings' are.
+   */
+  double rtol;
+  /**
+   * Absolute tolerance of the adaptive integrator (rad, rad/s, J; in [1e-15, 1];
+   * default: the core's, 1e-8). Checked whatever the integrator.
+   */
+  double atol;
 } VstPlantConfig;
 
 /**
@@ -1086,22 +1136,29 @@ enum VstStatus vst_observer_reset(VstObserver *observer);
 enum VstStatus vst_observer_destroy(VstObserver **observer);
 
 /**
- * Defaults: the core's model (full), no gravity, divergence bounds 1e3 rad and 1e4 rad/s.
+ * Defaults: the core's model (full) and integrator (RK4) with the adaptive integrator's
+ * default tolerances (rtol 1e-6, atol 1e-8), no gravity, divergence bounds 1e3 rad and
+ * 1e4 rad/s.
  */
 enum VstStatus vst_plant_config_default(struct VstPlantConfig *config);
 
 /**
  * Creates a plant of `joint`, at rest at theta = q = 0 with sigma at the stiffest preset,
- * t = 0. Allocates.
+ * t = 0. `config->struct_size` must be `sizeof(VstPlantConfig)` (or ABI 0.3's size:
+ * `integrator`, `rtol`, `atol` then take their defaults). A bad `model` or `integrator`
+ * is `VST_ERR_INVALID_ARGUMENT`; `rtol`, `atol` NaN or infinite `VST_ERR_NON_FINITE`,
+ * outside their ranges (or `max_angle`, `max_rate` <= 0) `VST_ERR_OUT_OF_RANGE`.
+ * Allocates.
  */
 enum VstStatus vst_plant_create(const VstJoint *joint,
                                 const struct VstPlantConfig *config,
                                 VstPlant **out);
 
 /**
- * Sets the state and the time `t` (s); the energy integrals restart at 0 and the held
- * inputs become tau_theta = 0, sigma_d = sigma, tau_ext = 0. The state must be finite,
- * sigma inside the joint's range and |phi| within the element's domain.
+ * Sets the state and the time `t` (s); the energy integrals, the end-stop count and the
+ * adaptive integrator's step-size memory restart and the held inputs become
+ * tau_theta = 0, sigma_d = sigma, tau_ext = 0. The state must be finite, sigma inside the
+ * joint's range and |phi| within the element's deflection limit (`VST_ERR_OUT_OF_RANGE`).
  */
 enum VstStatus vst_plant_set_state(VstPlant *plant, const struct VstState *state, double t);
 
@@ -1111,12 +1168,15 @@ enum VstStatus vst_plant_set_state(VstPlant *plant, const struct VstState *state
 enum VstStatus vst_plant_destroy(VstPlant **plant);
 
 /**
- * Back to the state and time of the last `vst_plant_set_state` (or of create).
+ * Back to the state and time of the last `vst_plant_set_state` (or of create), as
+ * `vst_plant_set_state` restarts.
  */
 enum VstStatus vst_plant_reset(VstPlant *plant);
 
 /**
- * The current state and time.
+ * The current state and time: the simulator's clock, t_0 + k T after k steps of the
+ * same period T = n_steps h since `vst_plant_set_state(.., t_0)` (a new period starts a
+ * new count from the time reached).
  */
 enum VstStatus vst_plant_get_state(const VstPlant *plant, struct VstState *state, double *t);
 
@@ -1139,10 +1199,14 @@ enum VstStatus vst_plant_apply_command(VstPlant *plant,
                                        double tau_ext);
 
 /**
- * Integrates `n_steps` RK4 steps of size `h` (s, > 0) under the held inputs (the
- * simulator's physics steps of one control period: h = 1/physics rate, n_steps = physics
- * rate / control rate). Stops at the first step whose result is non-finite or beyond the
- * divergence bounds (`VST_ERR_DIVERGED`), keeping the last good state. No allocation.
+ * Integrates one held period of `n_steps * h` s under the held inputs (the simulator's
+ * physics steps of one control period: h = 1/physics rate, n_steps = physics rate /
+ * control rate), `h` s finite and > 0 (`VST_ERR_OUT_OF_RANGE`). RK4 and semi-implicit
+ * Euler take `n_steps` steps of `h`; the adaptive integrator steps the period as the
+ * simulator's control period (at most 100000 steps of `h`, else `VST_ERR_INVALID_ARGUMENT`).
+ * `n_steps` = 0 does nothing. Stops at the first step whose result is non-finite or beyond
+ * the divergence bounds (`VST_ERR_DIVERGED`), keeping the last good state and energies;
+ * the time then stays at the start of the period. No allocation.
  */
 enum VstStatus vst_plant_step(VstPlant *plant, double h, uint32_t n_steps);
 

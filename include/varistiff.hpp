@@ -175,9 +175,12 @@ private:
     detail::Handle<VstController, vst_controller_destroy> h_;
 };
 
-/// The plant for simulation and hardware-in-the-loop tests.
+/// The plant for simulation and hardware-in-the-loop tests (the core's stepped joint plant).
 class Plant {
 public:
+    /// The plant of `joint` with `config` (from default_config(); since ABI 0.4 its
+    /// `integrator` = VST_INTEGRATOR_RK4 / _SEMI_IMPLICIT_EULER / _ADAPTIVE with `rtol`,
+    /// `atol` chooses the integrator: one step() is one held period of n_steps h).
     Plant(const Joint &joint, VstPlantConfig config) {
         config.struct_size = sizeof config;
         VstPlant *p = nullptr;
@@ -355,9 +358,10 @@ private:
 class RobotPlant {
 public:
     /// Integration methods of the plant.
-    enum class Integrator : uint32_t { Rk4 = 0, SemiImplicitEuler = 1 };
+    enum class Integrator : uint32_t { Rk4 = 0, SemiImplicitEuler = 1, Adaptive = 2 };
     /// The plant at `initial` = [theta, q, sigma, dtheta, dq, dsigma] (6 n values), time 0,
-    /// integrated with steps of `physics_dt` (s, > 0).
+    /// integrated with steps of `physics_dt` (s, > 0), or by the adaptive pair at the
+    /// core's default tolerances (`physics_dt` then the unit of `duration` only).
     RobotPlant(const Robot &robot, const std::vector<double> &initial, double physics_dt = 1e-4,
                Integrator integrator = Integrator::Rk4) {
         VstRobotPlant *p = nullptr;

@@ -88,6 +88,24 @@ def test_c_closed_loop_is_the_python_run_at_full_precision(built: Path) -> None:
         assert np.max(np.abs(col - res[name])) <= 1e-12 * max(1.0, np.max(np.abs(col))), name
 
 
+def test_c_adaptive_closed_loop_is_the_python_run(built: Path) -> None:
+    # the ABI's joint plant with the adaptive pair (VstPlantConfig.integrator, rtol, atol)
+    # is simulate's with the same integrator: one vst_plant_step per control period
+    tol = {"rtol": 1e-8, "atol": 1e-10}
+    res = simulate("vs_joint", vs.ControllerSpec(kind="state-feedback", design="paper"),
+                   preset=0.1, reference=Step(0.0, 0.5, 0.5, 0.5), duration=3.0,
+                   integrator="adaptive", **tol)  # fmt: skip
+    picks = ("--integrator", "adaptive", "--rtol", str(tol["rtol"]), "--atol", str(tol["atol"]))
+    header, c = _csv(_run(built / "closed_loop", *ARGS, "--design", "paper", *picks))
+    for name in ("q", "theta", "tau_m", "kp", "ks", "E_pot", "E_kin", "E_diss", "W_in"):
+        col = c[:, header.index(name)]
+        assert np.max(np.abs(col - res[name])) <= 1e-12 * max(1.0, np.max(np.abs(col))), name
+    # the integrator reached the plant: RK4's run is another (near) trajectory
+    rk4 = _csv(_run(built / "closed_loop", *ARGS, "--design", "paper"))[1]
+    q = header.index("q")
+    assert 0.0 < np.max(np.abs(rk4[:, q] - c[:, q])) < 1e-7
+
+
 def test_the_abi_default_budget_stays_near_the_unbounded_run(built: Path) -> None:
     # the ABI's default budget (a bounded worst case per step) against the CLI's unbounded
     # optimiser (the example's default): the bounds bind on this scenario, so the runs

@@ -50,6 +50,8 @@ check: lib
 	./error_handling
 	valgrind --quiet --error-exitcode=1 --leak-check=full --errors-for-leak-kinds=definite,indirect ./error_handling
 	valgrind --quiet --error-exitcode=1 --leak-check=full --errors-for-leak-kinds=definite,indirect ./closed_loop --joint vs_joint --preset 0.1 --duration 0.05 > /dev/null
+	valgrind --quiet --error-exitcode=1 --leak-check=full --errors-for-leak-kinds=definite,indirect ./closed_loop --joint vs_joint --preset 0.1 --duration 0.05 --integrator adaptive --rtol 1e-8 > /dev/null
+	! ./closed_loop --joint vs_joint --duration 0.01 --integrator adaptive --rtol nan > /dev/null 2>&1
 	$(MAKE) observer_errors
 	valgrind --quiet --error-exitcode=1 --leak-check=full --errors-for-leak-kinds=definite,indirect ./observer_errors $(ROOT)/python/varistiff/data/robots/planar_2r.urdf > /dev/null
 	$(MAKE) robot_loop

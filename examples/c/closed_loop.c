@@ -3,7 +3,7 @@
  * varistiff C ABI, in the loop `varistiff simulate` runs: at each control instant
  * k * control_dt the plant is measured, the controller steps, the command is applied
  * (zero-order hold) and the row of trajectory.csv (its columns) is written to stdout; then the plant
- * integrates one control period of RK4 physics steps.
+ * integrates one control period (RK4 physics steps, or the integrator chosen).
  *
  * usage: closed_loop --joint NAME [--preset P] [--duration S] [--amplitude RAD]
  *                    [--control-rate HZ] [--physics-rate HZ] [--model reduced|full]
@@ -11,6 +11,10 @@
  *                    [--budget N]   (N scheduler evaluations per step; 0 = unbounded, the
  *                                    CLI's optimiser and this example's default; -1 = the
  *                                    ABI's default, the bounded budget of a real-time loop)
+ *                    [--integrator rk4|semi-implicit|adaptive] [--rtol R] [--atol A]
+ *                                   (default: the ABI's, the CLI's: RK4; the adaptive
+ *                                    Dormand-Prince pair at the tolerances R, A, default the
+ *                                    ABI's: one vst_plant_step per control period)
  */
 #include "varistiff.h"
 
@@ -45,6 +49,8 @@ int main(int argc, char **argv) {
     double control_rate = 1000.0, physics_rate = 10000.0;
     long budget = 0; /* the CLI's (unbounded) optimiser, so that the runs are the same */
     const char *design = NULL; /* NULL: the ABI's default, the CLI's (robust) */
+    const char *integrator = NULL; /* NULL: the ABI's default, the CLI's (RK4) */
+    const char *rtol_arg = NULL, *atol_arg = NULL; /* NULL: the ABI's defaults */
     for (int i = 1; i < argc; i++) {
         const char *a = argv[i];
         const char *v = i + 1 < argc ? argv[i + 1] : NULL;
@@ -61,6 +67,9 @@ int main(int argc, char **argv) {
         else if (!strcmp(a, "--model")) model = v;
         else if (!strcmp(a, "--budget")) budget = atol(v);
         else if (!strcmp(a, "--design")) design = v;
+        else if (!strcmp(a, "--integrator")) integrator = v;
+        else if (!strcmp(a, "--rtol")) rtol_arg = v;
+        else if (!strcmp(a, "--atol")) atol_arg = v;
         else {
             fprintf(stderr, "closed_loop: unknown option %s\n", a);
             return 2;
@@ -108,6 +117,21 @@ int main(int argc, char **argv) {
     VstPlantConfig pc;
     CHECK(vst_plant_config_default(&pc));
     pc.model = strcmp(model, "full") ? VST_MODEL_REDUCED : VST_MODEL_FULL;
+    if (integrator != NULL) {
+        if (!strcmp(integrator, "rk4")) pc.integrator = VST_INTEGRATOR_RK4;
+        else if (!strcmp(integrator, "semi-implicit"))
+            pc.integrator = VST_INTEGRATOR_SEMI_IMPLICIT_EULER;
+        else if (!strcmp(integrator, "adaptive")) pc.integrator = VST_INTEGRATOR_ADAPTIVE;
+        else {
+            fprintf(stderr, "closed_loop: --integrator %s is not rk4, semi-implicit or adaptive\n",
+                    integrator);
+            rc = 2;
+            goto done;
+        }
+    }
+    /* the tolerances are checked by vst_plant_create (a typed error naming them) */
+    if (rtol_arg != NULL) pc.rtol = atof(rtol_arg);
+    if (atol_arg != NULL) pc.atol = atof(atol_arg);
     CHECK(vst_plant_create(joint, &pc, &plant));
     /* the CLI's initial state: at rest at theta = q = 0 with the preset */
     VstState s0 = {0.0, 0.0, sigma, 0.0, 0.0, 0.0};

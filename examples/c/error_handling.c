@@ -131,6 +131,34 @@ int main(void) {
     pc.max_rate = nan;
     EXPECT(vst_plant_create(joint, &pc, &plant), VST_ERR_OUT_OF_RANGE);
     pc.max_rate = 1e4;
+    /* the integrator and its tolerances (ABI 0.4), checked whatever the integrator */
+    pc.integrator = 3;
+    EXPECT(vst_plant_create(joint, &pc, &plant), VST_ERR_INVALID_ARGUMENT);
+    pc.integrator = VST_INTEGRATOR_ADAPTIVE;
+    pc.rtol = nan;
+    EXPECT(vst_plant_create(joint, &pc, &plant), VST_ERR_NON_FINITE);
+    pc.rtol = 0.0;
+    EXPECT(vst_plant_create(joint, &pc, &plant), VST_ERR_OUT_OF_RANGE);
+    pc.rtol = 1e-8;
+    pc.atol = -1e-9;
+    EXPECT(vst_plant_create(joint, &pc, &plant), VST_ERR_OUT_OF_RANGE);
+    pc.atol = inf;
+    EXPECT(vst_plant_create(joint, &pc, &plant), VST_ERR_NON_FINITE);
+    pc.atol = 1e-10;
+    {
+        VstPlant *adaptive = NULL;
+        EXPECT(vst_plant_create(joint, &pc, &adaptive), VST_OK);
+        EXPECT(vst_plant_step(adaptive, 1e-4, 200000), VST_ERR_INVALID_ARGUMENT);
+        EXPECT(vst_plant_step(adaptive, 1e-4, 10), VST_OK);
+        EXPECT(vst_plant_destroy(&adaptive), VST_OK);
+        /* a caller built against ABI 0.3 declares its struct's size, 56 bytes (up to
+           max_rate): the library reads no further and takes the defaults for the rest */
+        pc.struct_size = 56;
+        pc.integrator = 99;
+        EXPECT(vst_plant_create(joint, &pc, &adaptive), VST_OK);
+        EXPECT(vst_plant_destroy(&adaptive), VST_OK);
+    }
+    EXPECT(vst_plant_config_default(&pc), VST_OK);
     EXPECT(vst_plant_create(joint, &pc, &plant), VST_OK);
 
     /* control steps: NULLs, NaN and inf in every field */

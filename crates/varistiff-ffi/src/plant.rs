@@ -1,18 +1,21 @@
-//! Plant handles for simulation and hardware-in-the-loop tests: the core's validated
-//! `Plant` with its state, integrated exactly as `varistiff_core::sim::simulate` does it
-//! (the set-point applied at the control instant, then the core's RK4 steps under the held
-//! inputs, `sim::rk4_held_step`, with the dissipated energy and the input work alongside).
+//! Plant handles for simulation and hardware-in-the-loop tests: the core's
+//! `sim::JointStepper` (the stepped plant of Python's `vs.Plant`: state, clock, energy
+//! integrals, end-stop count, integrators), driven as `varistiff_core::sim::simulate`
+//! drives it (the set-point applied at the control instant, then the physics steps under
+//! the held inputs, RK4, semi-implicit Euler or the adaptive Dormand-Prince pair).
 
 use crate::error::{fail, guard, Fail, VstStatus};
-use crate::handle::{self, check_size, deref, deref_mut, finite, handle, null_out, publish};
+use crate::handle::{self, deref, deref_mut, finite, handle, null_out, publish};
 use crate::joint::VstJoint;
 use crate::types::{VstCommand, VstMeasurement, VstState};
 use core::ffi::c_char;
-use varistiff_core::dynamics::{Gravity, Inputs, ModelKind, Plant, PlantParams, State};
+use varistiff_core::dynamics::{Gravity, ModelKind, Plant, PlantParams, State};
 use varistiff_core::signals::{joint_row, JointSample, N_SIGNALS, SIGNALS};
-use varistiff_core::sim::{rk4_held_step, DivergenceBounds, SimConfig};
+use varistiff_core::sim::{
+    DivergenceBounds, ExternalTorque, Integrator, JointStepper, Reference, Scenario, SimConfig,
+    Tolerance,
+};
 use varistiff_core::Command;
-use varistiff_core::VsaError;
 
 /// Values of [`VstPlantConfig::model`].
 #[repr(u32)]
@@ -24,12 +27,31 @@ pub enum VstModelKind {
     VST_MODEL_FULL = 1,
 }
 
+/// Values of [`VstPlantConfig::integrator`] (since ABI 0.4): the core's integrators
+/// (`sim::Integrator`), numbered as `vst_robot_plant_create`'s `integrator`.
+#[repr(u32)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum VstIntegrator {
+    /// Classical 4th-order Runge-Kutta, `n_steps` steps of `h` per `vst_plant_step` (the
+    /// core's default).
+    VST_INTEGRATOR_RK4 = 0,
+    /// Semi-implicit (symplectic) Euler, `n_steps` steps of `h`: first order.
+    VST_INTEGRATOR_SEMI_IMPLICIT_EULER = 1,
+    /// Error-controlled Dormand-Prince 5(4) at `rtol`, `atol`: one `vst_plant_step` is one
+    /// held period of `n_steps * h` s, its steps chosen by the error estimate (landing on the
+    /// period's end; end-stop contacts located as events); bit-identical to
+    /// `varistiff simulate --integrator adaptive` (docs/performance.md, "Error-controlled
+    /// integration").
+    VST_INTEGRATOR_ADAPTIVE = 2,
+}
+
 /// Plant configuration (no dissipation, ideal adjuster, default end stop: the CLI's
 /// `varistiff simulate` plant).
 #[repr(C)]
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct VstPlantConfig {
-    /// Must be `sizeof(VstPlantConfig)`.
+    /// Must be `sizeof(VstPlantConfig)` (or 56, the size of ABI 0.3's struct, which ended
+    /// at `max_rate`: the fields after it then take their defaults).
     pub struct_size: usize,
     /// A `VstModelKind` value.
     pub model: u32,
@@ -43,46 +65,149 @@ pub struct VstPlantConfig {
     pub max_angle: f64,
     /// Largest |dtheta|, |dq| before the run counts as diverged (rad/s, > 0; default 1e4).
     pub max_rate: f64,
+    /// A `VstIntegrator` value (since ABI 0.4; default: the core's, RK4).
+    pub integrator: u32,
+    /// Relative tolerance of the adaptive integrator (-, in [1e-13, 0.1]; default: the
+    /// core's, 1e-6). Checked whatever the integrator, as the Python settings' are.
+    pub rtol: f64,
+    /// Absolute tolerance of the adaptive integrator (rad, rad/s, J; in [1e-15, 1];
+    /// default: the core's, 1e-8). Checked whatever the integrator.
+    pub atol: f64,
 }
 
-/// A plant with its state (opaque). One thread at a time per handle.
+/// ABI 0.3's `VstPlantConfig`: the prefix of today's up to `max_rate`, accepted by
+/// `vst_plant_create` (its `struct_size`, 56) so that callers built against 0.3 keep working.
+#[repr(C)]
+#[derive(Clone, Copy)]
+struct VstPlantConfigV03 {
+    struct_size: usize,
+    model: u32,
+    gravity_mass: f64,
+    gravity_com: f64,
+    gravity_g: f64,
+    max_angle: f64,
+    max_rate: f64,
+}
+
+/// `struct_size` of ABI 0.3's `VstPlantConfig`.
+const VST_PLANT_CONFIG_SIZE_V03: usize = core::mem::size_of::<VstPlantConfigV03>();
+// the size the header of 0.3 gave (the documented value)
+const _: () = assert!(VST_PLANT_CONFIG_SIZE_V03 == 56);
+
+/// A plant with its state (opaque): the core's stepped joint plant. One thread at a time
+/// per handle.
 #[repr(C)]
 pub struct VstPlant {
     magic: u64,
-    plant: Plant,
-    bounds: DivergenceBounds,
-    state: State,
-    initial: (State, f64),
-    t: f64,
-    e_diss: f64,
-    w_in: f64,
-    inputs: Inputs,
+    stepper: JointStepper,
 }
 handle!(VstPlant, 0x5653_5450_4c41_4e54, "plant");
 
-/// Defaults: the core's model (full), no gravity, divergence bounds 1e3 rad and 1e4 rad/s.
+/// The `VstIntegrator` value and the tolerances of a core integrator (the fixed-step ones
+/// with the core's default tolerances).
+fn integrator_value(i: Integrator) -> (u32, Tolerance) {
+    match i {
+        Integrator::Rk4 => (
+            VstIntegrator::VST_INTEGRATOR_RK4 as u32,
+            Tolerance::default(),
+        ),
+        Integrator::SemiImplicitEuler => (
+            VstIntegrator::VST_INTEGRATOR_SEMI_IMPLICIT_EULER as u32,
+            Tolerance::default(),
+        ),
+        Integrator::Adaptive(tol) => (VstIntegrator::VST_INTEGRATOR_ADAPTIVE as u32, tol),
+    }
+}
+
+/// The core integrator of a `VstIntegrator` value with the tolerances `tol` (validated
+/// whatever the integrator).
+fn integrator_of(v: u32, tol: Tolerance) -> Result<Integrator, Fail> {
+    tol.validate()?;
+    Ok(match v {
+        0 => Integrator::Rk4,
+        1 => Integrator::SemiImplicitEuler,
+        2 => Integrator::Adaptive(tol),
+        v => {
+            return Err(fail!(
+                VstStatus::VST_ERR_INVALID_ARGUMENT,
+                "integrator = {v} is not a VstIntegrator (0 RK4, 1 semi-implicit Euler, 2 adaptive)"
+            ))
+        }
+    })
+}
+
+/// The defaults (the core's `SimConfig::default()`, `ModelKind::default()`).
+fn default_config() -> VstPlantConfig {
+    let d = SimConfig::default();
+    let (integrator, tol) = integrator_value(d.integrator);
+    VstPlantConfig {
+        struct_size: core::mem::size_of::<VstPlantConfig>(),
+        model: match ModelKind::default() {
+            ModelKind::Full => VstModelKind::VST_MODEL_FULL as u32,
+            ModelKind::Reduced => VstModelKind::VST_MODEL_REDUCED as u32,
+        },
+        gravity_mass: 0.0,
+        gravity_com: 0.0,
+        gravity_g: 9.81,
+        max_angle: d.bounds.max_angle,
+        max_rate: d.bounds.max_rate,
+        integrator,
+        rtol: tol.rtol,
+        atol: tol.atol,
+    }
+}
+
+/// The caller's configuration: today's struct, or ABI 0.3's (by its `struct_size`) with
+/// the fields it lacks at their defaults.
+unsafe fn read_config(config: *const VstPlantConfig) -> Result<VstPlantConfig, Fail> {
+    if config.is_null() {
+        return Err(fail!(VstStatus::VST_ERR_NULL_POINTER, "config is NULL"));
+    }
+    // SAFETY: non-null; every layout begins with `struct_size` (a usize).
+    let size = unsafe { *config.cast::<usize>() };
+    let want = core::mem::size_of::<VstPlantConfig>();
+    if size == want {
+        // SAFETY: the caller declares the whole struct.
+        return Ok(unsafe { *config });
+    }
+    if size == VST_PLANT_CONFIG_SIZE_V03 {
+        // SAFETY: the caller declares 0.3's struct, the prefix of today's.
+        let o = unsafe { *config.cast::<VstPlantConfigV03>() };
+        return Ok(VstPlantConfig {
+            struct_size: want,
+            model: o.model,
+            gravity_mass: o.gravity_mass,
+            gravity_com: o.gravity_com,
+            gravity_g: o.gravity_g,
+            max_angle: o.max_angle,
+            max_rate: o.max_rate,
+            ..default_config()
+        });
+    }
+    Err(fail!(
+        VstStatus::VST_ERR_WRONG_SIZE,
+        "VstPlantConfig.struct_size = {size}, expected {want} (or {VST_PLANT_CONFIG_SIZE_V03}, \
+         ABI 0.3's; header and library differ?)"
+    ))
+}
+
+/// Defaults: the core's model (full) and integrator (RK4) with the adaptive integrator's
+/// default tolerances (rtol 1e-6, atol 1e-8), no gravity, divergence bounds 1e3 rad and
+/// 1e4 rad/s.
 #[no_mangle]
 pub unsafe extern "C" fn vst_plant_config_default(config: *mut VstPlantConfig) -> VstStatus {
     guard(|| unsafe {
-        let b = DivergenceBounds::default();
-        *deref_mut(config, "config")? = VstPlantConfig {
-            struct_size: core::mem::size_of::<VstPlantConfig>(),
-            model: match ModelKind::default() {
-                ModelKind::Full => VstModelKind::VST_MODEL_FULL as u32,
-                ModelKind::Reduced => VstModelKind::VST_MODEL_REDUCED as u32,
-            },
-            gravity_mass: 0.0,
-            gravity_com: 0.0,
-            gravity_g: 9.81,
-            max_angle: b.max_angle,
-            max_rate: b.max_rate,
-        };
+        *deref_mut(config, "config")? = default_config();
         Ok(())
     })
 }
 
 /// Creates a plant of `joint`, at rest at theta = q = 0 with sigma at the stiffest preset,
-/// t = 0. Allocates.
+/// t = 0. `config->struct_size` must be `sizeof(VstPlantConfig)` (or ABI 0.3's size:
+/// `integrator`, `rtol`, `atol` then take their defaults). A bad `model` or `integrator`
+/// is `VST_ERR_INVALID_ARGUMENT`; `rtol`, `atol` NaN or infinite `VST_ERR_NON_FINITE`,
+/// outside their ranges (or `max_angle`, `max_rate` <= 0) `VST_ERR_OUT_OF_RANGE`.
+/// Allocates.
 #[no_mangle]
 pub unsafe extern "C" fn vst_plant_create(
     joint: *const VstJoint,
@@ -92,8 +217,7 @@ pub unsafe extern "C" fn vst_plant_create(
     guard(|| unsafe {
         null_out(out)?;
         let j = handle::get(joint)?;
-        let c = deref(config, "config")?;
-        check_size::<VstPlantConfig>(c.struct_size, "VstPlantConfig")?;
+        let c = read_config(config)?;
         let model = match c.model {
             0 => ModelKind::Reduced,
             1 => ModelKind::Full,
@@ -117,6 +241,13 @@ pub unsafe extern "C" fn vst_plant_create(
                 ));
             }
         }
+        let integrator = integrator_of(
+            c.integrator,
+            Tolerance {
+                rtol: c.rtol,
+                atol: c.atol,
+            },
+        )?;
         let plant = Plant::new(
             j.joint.clone(),
             PlantParams {
@@ -124,34 +255,36 @@ pub unsafe extern "C" fn vst_plant_create(
                 ..PlantParams::new(model)
             },
         )?;
-        let s0 = State::at_rest(0.0, 0.0, j.joint.element().sigma_stiffest());
+        let scenario = Scenario {
+            initial: State::at_rest(0.0, 0.0, j.joint.element().sigma_stiffest()),
+            reference: Reference::Hold { q: 0.0 },
+            // tau_ext comes with each command (vst_plant_apply_command)
+            disturbance: ExternalTorque::None,
+        };
+        // the physics step is each vst_plant_step's h; the config's only passes validation
+        let config = SimConfig {
+            integrator,
+            bounds: DivergenceBounds {
+                max_angle: c.max_angle,
+                max_rate: c.max_rate,
+            },
+            ..SimConfig::default()
+        };
+        let stepper = JointStepper::new(plant, &scenario, &config)?;
         publish(
             out,
             VstPlant {
                 magic: <VstPlant as handle::Handle>::MAGIC,
-                plant,
-                bounds: DivergenceBounds {
-                    max_angle: c.max_angle,
-                    max_rate: c.max_rate,
-                },
-                state: s0,
-                initial: (s0, 0.0),
-                t: 0.0,
-                e_diss: 0.0,
-                w_in: 0.0,
-                inputs: Inputs {
-                    tau_theta: 0.0,
-                    sigma_d: s0.sigma,
-                    tau_ext: 0.0,
-                },
+                stepper,
             },
         )
     })
 }
 
-/// Sets the state and the time `t` (s); the energy integrals restart at 0 and the held
-/// inputs become tau_theta = 0, sigma_d = sigma, tau_ext = 0. The state must be finite,
-/// sigma inside the joint's range and |phi| within the element's domain.
+/// Sets the state and the time `t` (s); the energy integrals, the end-stop count and the
+/// adaptive integrator's step-size memory restart and the held inputs become
+/// tau_theta = 0, sigma_d = sigma, tau_ext = 0. The state must be finite, sigma inside the
+/// joint's range and |phi| within the element's deflection limit (`VST_ERR_OUT_OF_RANGE`).
 #[no_mangle]
 pub unsafe extern "C" fn vst_plant_set_state(
     plant: *mut VstPlant,
@@ -168,11 +301,9 @@ pub unsafe extern "C" fn vst_plant_set_state(
         {
             finite(n, v)?;
         }
-        let (lo, hi) = p.plant.joint().element().sigma_range();
+        let (lo, hi) = p.stepper.plant().joint().element().sigma_range();
         varistiff_core::error::in_range("sigma", s.sigma, lo, hi)?;
-        p.state = s;
-        p.initial = (s, t);
-        p.restart();
+        p.stepper.reset_at(Some(s), None, t)?;
         Ok(())
     })
 }
@@ -180,20 +311,7 @@ pub unsafe extern "C" fn vst_plant_set_state(
 impl VstPlant {
     /// The validated plant model (its state is not involved).
     pub(crate) fn model(&self) -> &Plant {
-        &self.plant
-    }
-
-    fn restart(&mut self) {
-        let (s, t) = self.initial;
-        self.state = s;
-        self.t = t;
-        self.e_diss = 0.0;
-        self.w_in = 0.0;
-        self.inputs = Inputs {
-            tau_theta: 0.0,
-            sigma_d: s.sigma,
-            tau_ext: 0.0,
-        };
+        self.stepper.plant()
     }
 }
 
@@ -203,16 +321,21 @@ pub unsafe extern "C" fn vst_plant_destroy(plant: *mut *mut VstPlant) -> VstStat
     guard(|| unsafe { handle::destroy(plant) })
 }
 
-/// Back to the state and time of the last `vst_plant_set_state` (or of create).
+/// Back to the state and time of the last `vst_plant_set_state` (or of create), as
+/// `vst_plant_set_state` restarts.
 #[no_mangle]
 pub unsafe extern "C" fn vst_plant_reset(plant: *mut VstPlant) -> VstStatus {
     guard(|| unsafe {
-        handle::get_mut(plant)?.restart();
+        let p = handle::get_mut(plant)?;
+        let t0 = p.stepper.start_time();
+        p.stepper.reset_at(None, None, t0)?;
         Ok(())
     })
 }
 
-/// The current state and time.
+/// The current state and time: the simulator's clock, t_0 + k T after k steps of the
+/// same period T = n_steps h since `vst_plant_set_state(.., t_0)` (a new period starts a
+/// new count from the time reached).
 #[no_mangle]
 pub unsafe extern "C" fn vst_plant_get_state(
     plant: *const VstPlant,
@@ -221,8 +344,8 @@ pub unsafe extern "C" fn vst_plant_get_state(
 ) -> VstStatus {
     guard(|| unsafe {
         let p = handle::get(plant)?;
-        *deref_mut(state, "state")? = (&p.state).into();
-        *deref_mut(t, "t")? = p.t;
+        *deref_mut(state, "state")? = p.stepper.state().into();
+        *deref_mut(t, "t")? = p.stepper.time();
         Ok(())
     })
 }
@@ -237,7 +360,7 @@ pub unsafe extern "C" fn vst_plant_measure(
 ) -> VstStatus {
     guard(|| unsafe {
         let p = handle::get(plant)?;
-        let s = &p.state;
+        let s = p.stepper.state();
         *deref_mut(measurement, "measurement")? = VstMeasurement {
             t,
             theta: s.theta,
@@ -267,27 +390,19 @@ pub unsafe extern "C" fn vst_plant_apply_command(
         finite("command.tau_theta", c.tau_theta)?;
         finite("command.sigma_d", c.sigma_d)?;
         finite("tau_ext", tau_ext)?;
-        p.w_in += p.plant.apply_setpoint(&mut p.state, c.sigma_d);
-        p.inputs = Inputs {
-            tau_theta: c.tau_theta,
-            sigma_d: c.sigma_d,
-            tau_ext,
-        };
+        p.stepper.apply(c.tau_theta, c.sigma_d, Some(tau_ext))?;
         Ok(())
     })
 }
 
-fn diverged(e: VsaError) -> Fail {
-    fail!(
-        VstStatus::VST_ERR_DIVERGED,
-        "the plant left its domain: {e}"
-    )
-}
-
-/// Integrates `n_steps` RK4 steps of size `h` (s, > 0) under the held inputs (the
-/// simulator's physics steps of one control period: h = 1/physics rate, n_steps = physics
-/// rate / control rate). Stops at the first step whose result is non-finite or beyond the
-/// divergence bounds (`VST_ERR_DIVERGED`), keeping the last good state. No allocation.
+/// Integrates one held period of `n_steps * h` s under the held inputs (the simulator's
+/// physics steps of one control period: h = 1/physics rate, n_steps = physics rate /
+/// control rate), `h` s finite and > 0 (`VST_ERR_OUT_OF_RANGE`). RK4 and semi-implicit
+/// Euler take `n_steps` steps of `h`; the adaptive integrator steps the period as the
+/// simulator's control period (at most 100000 steps of `h`, else `VST_ERR_INVALID_ARGUMENT`).
+/// `n_steps` = 0 does nothing. Stops at the first step whose result is non-finite or beyond
+/// the divergence bounds (`VST_ERR_DIVERGED`), keeping the last good state and energies;
+/// the time then stays at the start of the period. No allocation.
 #[no_mangle]
 pub unsafe extern "C" fn vst_plant_step(plant: *mut VstPlant, h: f64, n_steps: u32) -> VstStatus {
     guard(|| unsafe {
@@ -298,49 +413,9 @@ pub unsafe extern "C" fn vst_plant_step(plant: *mut VstPlant, h: f64, n_steps: u
                 "h = {h} must be finite and > 0"
             ));
         }
-        let mut y = [0.0; 8];
-        y[..6].copy_from_slice(&p.state.to_array());
-        y[6] = p.e_diss;
-        y[7] = p.w_in;
-        let t0 = p.t;
-        for i in 0..n_steps {
-            rk4_held_step(&p.plant, &p.inputs, h, &mut y).map_err(diverged)?;
-            let mut s6 = [0.0; 6];
-            s6.copy_from_slice(&y[..6]);
-            let s = State::from_array(&s6);
-            check_bounds(&s, &p.bounds)?;
-            p.state = s;
-            p.e_diss = y[6];
-            p.w_in = y[7];
-            p.t = t0 + f64::from(i + 1) * h;
-        }
+        p.stepper.integrate(h, n_steps as usize)?;
         Ok(())
     })
-}
-
-fn check_bounds(s: &State, b: &DivergenceBounds) -> Result<(), Fail> {
-    for v in s.to_array() {
-        if !v.is_finite() {
-            return Err(fail!(VstStatus::VST_ERR_DIVERGED, "non-finite state {v}"));
-        }
-    }
-    for v in [s.theta, s.q] {
-        if v.abs() > b.max_angle {
-            return Err(fail!(
-                VstStatus::VST_ERR_DIVERGED,
-                "|theta| or |q| = {v} beyond max_angle"
-            ));
-        }
-    }
-    for v in [s.dtheta, s.dq] {
-        if v.abs() > b.max_rate {
-            return Err(fail!(
-                VstStatus::VST_ERR_DIVERGED,
-                "|dtheta| or |dq| = {v} beyond max_rate"
-            ));
-        }
-    }
-    Ok(())
 }
 
 /// Writes the row the simulator logs at the control instant `t` (s, the first column;
@@ -371,17 +446,27 @@ pub unsafe extern "C" fn vst_plant_log_row(
                 "row length {len}, expected vst_signal_count() = {N_SIGNALS}"
             ));
         }
-        let d = p.plant.derivative(&p.state, &p.inputs).map_err(diverged)?;
+        let st = &p.stepper;
+        let d = st
+            .plant()
+            .derivative(st.state(), st.inputs())
+            .map_err(|e| {
+                fail!(
+                    VstStatus::VST_ERR_DIVERGED,
+                    "the plant left its domain: {e}"
+                )
+            })?;
+        let (e_diss, w_in) = st.energies();
         let values = joint_row(&JointSample {
             t,
-            plant: &p.plant,
-            state: &p.state,
+            plant: st.plant(),
+            state: st.state(),
             derivative: &d,
             command: &Command::from(cmd),
             q_d,
-            tau_ext: p.inputs.tau_ext,
-            e_diss: p.e_diss,
-            w_in: p.w_in,
+            tau_ext: st.inputs().tau_ext,
+            e_diss,
+            w_in,
         });
         core::ptr::copy_nonoverlapping(values.as_ptr(), row, N_SIGNALS);
         Ok(())

@@ -17,6 +17,7 @@ mod design;
 mod element_spec;
 mod no_alloc;
 mod observer;
+mod plant_integrator;
 mod reference;
 mod robot;
 mod robot_dynamics;

@@ -401,8 +401,9 @@ pub unsafe extern "C" fn vst_plant_apply_command(
 /// Euler take `n_steps` steps of `h`; the adaptive integrator steps the period as the
 /// simulator's control period (at most 100000 steps of `h`, else `VST_ERR_INVALID_ARGUMENT`).
 /// `n_steps` = 0 does nothing. Stops at the first step whose result is non-finite or beyond
-/// the divergence bounds (`VST_ERR_DIVERGED`), keeping the last good state and energies;
-/// the time then stays at the start of the period. No allocation.
+/// the divergence bounds (`VST_ERR_DIVERGED`), keeping the last good state and energies
+/// (the adaptive pair: the accepted step that crossed a bound, as the core's stepper keeps
+/// it); the time then stays at the start of the period. No allocation.
 #[no_mangle]
 pub unsafe extern "C" fn vst_plant_step(plant: *mut VstPlant, h: f64, n_steps: u32) -> VstStatus {
     guard(|| unsafe {

@@ -504,3 +504,77 @@ fn adaptive_steps_do_not_allocate() {
         vst_joint_destroy(&mut joint);
     }
 }
+
+/// A divergence stops the period: RK4 keeps the last good step (within the bounds), the
+/// adaptive pair the accepted step that crossed the bound (as the core's stepper and
+/// `simulate` do); the time stays at the start of the failed period. A state beyond the
+/// element's deflection limit is refused by set_state.
+#[test]
+fn a_divergence_keeps_the_last_good_step_and_a_bad_state_is_refused() {
+    unsafe {
+        let joint = builtin(c"vs_joint");
+        for integrator in [
+            VstIntegrator::VST_INTEGRATOR_RK4,
+            VstIntegrator::VST_INTEGRATOR_ADAPTIVE,
+        ] {
+            let mut cfg: VstPlantConfig = std::mem::zeroed();
+            vst_plant_config_default(&mut cfg);
+            cfg.integrator = integrator as u32;
+            cfg.max_rate = 0.5;
+            let mut p = ptr::null_mut();
+            assert_eq!(vst_plant_create(joint, &cfg, &mut p), VstStatus::VST_OK);
+            let s0 = VstState {
+                sigma: 0.03,
+                ..VstState::default()
+            };
+            assert_eq!(vst_plant_set_state(p, &s0, 0.0), VstStatus::VST_OK);
+            let cmd = VstCommand {
+                tau_theta: 50.0,
+                sigma_d: 0.03,
+                ..VstCommand::default()
+            };
+            let (mut s, mut t) = (VstState::default(), 0.0);
+            let mut status = VstStatus::VST_OK;
+            let mut k = 0;
+            while status == VstStatus::VST_OK && k < 1000 {
+                vst_plant_get_state(p, &mut s, &mut t);
+                assert_eq!(vst_plant_apply_command(p, &cmd, 0.0), VstStatus::VST_OK);
+                status = vst_plant_step(p, 1e-4, 100);
+                k += 1;
+            }
+            assert_eq!(status, VstStatus::VST_ERR_DIVERGED, "{integrator:?}");
+            assert!(message().contains("max_rate"), "{}", message());
+            let (mut s_end, mut t_end) = (VstState::default(), 0.0);
+            vst_plant_get_state(p, &mut s_end, &mut t_end);
+            assert_eq!(
+                t_end, t,
+                "the clock stays at the start of the failed period"
+            );
+            if integrator == VstIntegrator::VST_INTEGRATOR_RK4 {
+                assert!(
+                    s_end.dtheta.abs() <= 0.5 && s_end.dq.abs() <= 0.5,
+                    "{s_end:?}"
+                );
+                // 100 steps of 0.1 ms: the good ones before the failing one are kept
+                assert!(s_end.dtheta.abs() > s.dtheta.abs(), "{s:?} {s_end:?}");
+            } else {
+                // the core's adaptive stepper keeps the accepted step that crossed the
+                // bound (sim::adaptive checks it after accepting): finite, just beyond
+                assert!(
+                    s_end.dtheta.abs() > 0.5 && s_end.dtheta.is_finite(),
+                    "{s_end:?}"
+                );
+            }
+            // far beyond the deflection limit
+            let bad = VstState { theta: 10.0, ..s0 };
+            assert_eq!(
+                vst_plant_set_state(p, &bad, 0.0),
+                VstStatus::VST_ERR_OUT_OF_RANGE
+            );
+            assert!(message().contains("phi"), "{}", message());
+            vst_plant_destroy(&mut p);
+        }
+        let mut joint = joint;
+        vst_joint_destroy(&mut joint);
+    }
+}

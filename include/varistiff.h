@@ -276,7 +276,7 @@ typedef uint32_t VstDesign;
 #endif // __cplusplus
 
 /**
- * Values of [`VstPlantConfig::integrator`] (since ABI 0.4): the core's integrators
+ * Values of [`VstPlantConfig::integrator`] (since ABI 0.3): the core's integrators
  * (`sim::Integrator`), numbered as `vst_robot_plant_create`'s `integrator`.
  */
 enum VstIntegrator
@@ -611,7 +611,7 @@ typedef struct VstDetection {
  */
 typedef struct VstPlantConfig {
   /**
-   * Must be `sizeof(VstPlantConfig)` (or 56, the size of ABI 0.3's struct, which ended
+   * Must be `sizeof(VstPlantConfig)` (or 56, the size of ABI 0.2's struct, which ended
    * at `max_rate`: the fields after it then take their defaults).
    */
   size_t struct_size;
@@ -640,7 +640,7 @@ typedef struct VstPlantConfig {
    */
   double max_rate;
   /**
-   * A `VstIntegrator` value (since ABI 0.4; default: the core's, RK4).
+   * A `VstIntegrator` value (since ABI 0.3; default: the core's, RK4).
    */
   uint32_t integrator;
   /**
@@ -1144,7 +1144,7 @@ enum VstStatus vst_plant_config_default(struct VstPlantConfig *config);
 
 /**
  * Creates a plant of `joint`, at rest at theta = q = 0 with sigma at the stiffest preset,
- * t = 0. `config->struct_size` must be `sizeof(VstPlantConfig)` (or ABI 0.3's size:
+ * t = 0. `config->struct_size` must be `sizeof(VstPlantConfig)` (or ABI 0.2's size:
  * `integrator`, `rtol`, `atol` then take their defaults). A bad `model` or `integrator`
  * is `VST_ERR_INVALID_ARGUMENT`; `rtol`, `atol` NaN or infinite `VST_ERR_NON_FINITE`,
  * outside their ranges (or `max_angle`, `max_rate` <= 0) `VST_ERR_OUT_OF_RANGE`.

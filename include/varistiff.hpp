@@ -178,7 +178,7 @@ private:
 /// The plant for simulation and hardware-in-the-loop tests (the core's stepped joint plant).
 class Plant {
 public:
-    /// The plant of `joint` with `config` (from default_config(); since ABI 0.4 its
+    /// The plant of `joint` with `config` (from default_config(); since ABI 0.3 its
     /// `integrator` = VST_INTEGRATOR_RK4 / _SEMI_IMPLICIT_EULER / _ADAPTIVE with `rtol`,
     /// `atol` chooses the integrator: one step() is one held period of n_steps h).
     Plant(const Joint &joint, VstPlantConfig config) {

@@ -131,7 +131,7 @@ int main(void) {
     pc.max_rate = nan;
     EXPECT(vst_plant_create(joint, &pc, &plant), VST_ERR_OUT_OF_RANGE);
     pc.max_rate = 1e4;
-    /* the integrator and its tolerances (ABI 0.4), checked whatever the integrator */
+    /* the integrator and its tolerances (ABI 0.3), checked whatever the integrator */
     pc.integrator = 3;
     EXPECT(vst_plant_create(joint, &pc, &plant), VST_ERR_INVALID_ARGUMENT);
     pc.integrator = VST_INTEGRATOR_ADAPTIVE;

@@ -27,7 +27,7 @@ pub enum VstModelKind {
     VST_MODEL_FULL = 1,
 }
 
-/// Values of [`VstPlantConfig::integrator`] (since ABI 0.4): the core's integrators
+/// Values of [`VstPlantConfig::integrator`] (since ABI 0.3): the core's integrators
 /// (`sim::Integrator`), numbered as `vst_robot_plant_create`'s `integrator`.
 #[repr(u32)]
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -50,7 +50,7 @@ pub enum VstIntegrator {
 #[repr(C)]
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct VstPlantConfig {
-    /// Must be `sizeof(VstPlantConfig)` (or 56, the size of ABI 0.3's struct, which ended
+    /// Must be `sizeof(VstPlantConfig)` (or 56, the size of ABI 0.2's struct, which ended
     /// at `max_rate`: the fields after it then take their defaults).
     pub struct_size: usize,
     /// A `VstModelKind` value.
@@ -65,7 +65,7 @@ pub struct VstPlantConfig {
     pub max_angle: f64,
     /// Largest |dtheta|, |dq| before the run counts as diverged (rad/s, > 0; default 1e4).
     pub max_rate: f64,
-    /// A `VstIntegrator` value (since ABI 0.4; default: the core's, RK4).
+    /// A `VstIntegrator` value (since ABI 0.3; default: the core's, RK4).
     pub integrator: u32,
     /// Relative tolerance of the adaptive integrator (-, in [1e-13, 0.1]; default: the
     /// core's, 1e-6). Checked whatever the integrator, as the Python settings' are.
@@ -75,11 +75,11 @@ pub struct VstPlantConfig {
     pub atol: f64,
 }
 
-/// ABI 0.3's `VstPlantConfig`: the prefix of today's up to `max_rate`, accepted by
-/// `vst_plant_create` (its `struct_size`, 56) so that callers built against 0.3 keep working.
+/// ABI 0.2's `VstPlantConfig`: the prefix of today's up to `max_rate`, accepted by
+/// `vst_plant_create` (its `struct_size`, 56) so that callers built against 0.2 keep working.
 #[repr(C)]
 #[derive(Clone, Copy)]
-struct VstPlantConfigV03 {
+struct VstPlantConfigV02 {
     struct_size: usize,
     model: u32,
     gravity_mass: f64,
@@ -89,10 +89,10 @@ struct VstPlantConfigV03 {
     max_rate: f64,
 }
 
-/// `struct_size` of ABI 0.3's `VstPlantConfig`.
-const VST_PLANT_CONFIG_SIZE_V03: usize = core::mem::size_of::<VstPlantConfigV03>();
-// the size the header of 0.3 gave (the documented value)
-const _: () = assert!(VST_PLANT_CONFIG_SIZE_V03 == 56);
+/// `struct_size` of ABI 0.2's `VstPlantConfig`.
+const VST_PLANT_CONFIG_SIZE_V02: usize = core::mem::size_of::<VstPlantConfigV02>();
+// the size the header of 0.2 gave (the documented value)
+const _: () = assert!(VST_PLANT_CONFIG_SIZE_V02 == 56);
 
 /// A plant with its state (opaque): the core's stepped joint plant. One thread at a time
 /// per handle.
@@ -157,7 +157,7 @@ fn default_config() -> VstPlantConfig {
     }
 }
 
-/// The caller's configuration: today's struct, or ABI 0.3's (by its `struct_size`) with
+/// The caller's configuration: today's struct, or ABI 0.2's (by its `struct_size`) with
 /// the fields it lacks at their defaults.
 unsafe fn read_config(config: *const VstPlantConfig) -> Result<VstPlantConfig, Fail> {
     if config.is_null() {
@@ -170,9 +170,9 @@ unsafe fn read_config(config: *const VstPlantConfig) -> Result<VstPlantConfig, F
         // SAFETY: the caller declares the whole struct.
         return Ok(unsafe { *config });
     }
-    if size == VST_PLANT_CONFIG_SIZE_V03 {
-        // SAFETY: the caller declares 0.3's struct, the prefix of today's.
-        let o = unsafe { *config.cast::<VstPlantConfigV03>() };
+    if size == VST_PLANT_CONFIG_SIZE_V02 {
+        // SAFETY: the caller declares 0.2's struct, the prefix of today's.
+        let o = unsafe { *config.cast::<VstPlantConfigV02>() };
         return Ok(VstPlantConfig {
             struct_size: want,
             model: o.model,
@@ -186,8 +186,8 @@ unsafe fn read_config(config: *const VstPlantConfig) -> Result<VstPlantConfig, F
     }
     Err(fail!(
         VstStatus::VST_ERR_WRONG_SIZE,
-        "VstPlantConfig.struct_size = {size}, expected {want} (or {VST_PLANT_CONFIG_SIZE_V03}, \
-         ABI 0.3's; header and library differ?)"
+        "VstPlantConfig.struct_size = {size}, expected {want} (or {VST_PLANT_CONFIG_SIZE_V02}, \
+         ABI 0.2's; header and library differ?)"
     ))
 }
 
@@ -203,7 +203,7 @@ pub unsafe extern "C" fn vst_plant_config_default(config: *mut VstPlantConfig) -
 }
 
 /// Creates a plant of `joint`, at rest at theta = q = 0 with sigma at the stiffest preset,
-/// t = 0. `config->struct_size` must be `sizeof(VstPlantConfig)` (or ABI 0.3's size:
+/// t = 0. `config->struct_size` must be `sizeof(VstPlantConfig)` (or ABI 0.2's size:
 /// `integrator`, `rtol`, `atol` then take their defaults). A bad `model` or `integrator`
 /// is `VST_ERR_INVALID_ARGUMENT`; `rtol`, `atol` NaN or infinite `VST_ERR_NON_FINITE`,
 /// outside their ranges (or `max_angle`, `max_rate` <= 0) `VST_ERR_OUT_OF_RANGE`.

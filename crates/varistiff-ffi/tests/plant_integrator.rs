@@ -3,7 +3,7 @@
 //! given, the plant stepped through the ABI in the simulator's loop under the CLI's default
 //! controller logs the rows of the core's `simulate` with the same integrator, bit for bit;
 //! bad integrator values and tolerances are typed status codes, and a caller built
-//! against ABI 0.3's smaller `VstPlantConfig` still gets a plant (the defaults' RK4).
+//! against ABI 0.2's smaller `VstPlantConfig` still gets a plant (the defaults' RK4).
 
 use std::ffi::CStr;
 use std::ptr;
@@ -295,7 +295,7 @@ fn bad_integrators_and_tolerances_are_typed_errors() {
     }
 }
 
-/// ABI 0.3's struct: the prefix of today's up to `max_rate`, 56 bytes
+/// ABI 0.2's struct: the prefix of today's up to `max_rate`, 56 bytes
 #[repr(C)]
 struct ConfigV03 {
     struct_size: usize,

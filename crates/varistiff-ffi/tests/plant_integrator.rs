@@ -505,9 +505,9 @@ fn adaptive_steps_do_not_allocate() {
     }
 }
 
-/// A divergence stops the period: RK4 keeps the last good step (within the bounds), the
-/// adaptive pair the accepted step that crossed the bound (as the core's stepper and
-/// `simulate` do); the time stays at the start of the failed period. A state beyond the
+/// A divergence stops the period: both integrators keep the last good step (within the
+/// bounds, past the period's start), as the core's stepper and `simulate` do; the time
+/// stays at the start of the failed period. A state beyond the
 /// element's deflection limit is refused by set_state.
 #[test]
 fn a_divergence_keeps_the_last_good_step_and_a_bad_state_is_refused() {
@@ -550,21 +550,15 @@ fn a_divergence_keeps_the_last_good_step_and_a_bad_state_is_refused() {
                 t_end, t,
                 "the clock stays at the start of the failed period"
             );
-            if integrator == VstIntegrator::VST_INTEGRATOR_RK4 {
-                assert!(
-                    s_end.dtheta.abs() <= 0.5 && s_end.dq.abs() <= 0.5,
-                    "{s_end:?}"
-                );
-                // 100 steps of 0.1 ms: the good ones before the failing one are kept
-                assert!(s_end.dtheta.abs() > s.dtheta.abs(), "{s:?} {s_end:?}");
-            } else {
-                // the core's adaptive stepper keeps the accepted step that crossed the
-                // bound (sim::adaptive checks it after accepting): finite, just beyond
-                assert!(
-                    s_end.dtheta.abs() > 0.5 && s_end.dtheta.is_finite(),
-                    "{s_end:?}"
-                );
-            }
+            assert!(
+                s_end.dtheta.abs() <= 0.5 && s_end.dq.abs() <= 0.5,
+                "{integrator:?}: {s_end:?}"
+            );
+            // the good steps of the failing period before the bad one are kept
+            assert!(
+                s_end.dtheta.abs() > s.dtheta.abs(),
+                "{integrator:?}: {s:?} {s_end:?}"
+            );
             // far beyond the deflection limit
             let bad = VstState { theta: 10.0, ..s0 };
             assert_eq!(

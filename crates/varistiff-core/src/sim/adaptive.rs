@@ -87,7 +87,8 @@ pub(crate) trait System {
     fn event(&mut self, _i: usize, _y: &[f64]) -> f64 {
         0.0
     }
-    /// Called with every accepted step's end; an error stops the integration.
+    /// Called with every accepted step's end before it is taken; an error stops the
+    /// integration with the state and time still at the step's start (the last good step).
     fn accepted(&mut self, _t: f64, _y: &[f64]) -> Result<()> {
         Ok(())
     }
@@ -391,6 +392,9 @@ impl<S: AsRef<[f64]> + AsMut<[f64]>> Dopri5<S> {
                         self.fsal = false;
                     }
                 }
+                // checked before the step is taken: a step that crosses a divergence
+                // bound leaves `y` and `t` at the last good step (as RK4's loop does)
+                sys.accepted(t_next, self.y_new.as_ref())?;
                 core::mem::swap(y, &mut self.y_new);
                 if self.fsal {
                     let (k0, rest) = self.k.split_at_mut(1);
@@ -399,7 +403,6 @@ impl<S: AsRef<[f64]> + AsMut<[f64]>> Dopri5<S> {
                 self.work.accepted += 1;
                 *t = t_next;
                 mask = event_mask(sys, n_ev, y.as_ref());
-                sys.accepted(*t, y.as_ref())?;
                 // a step shortened to land or at an event keeps the natural step size
                 self.h = if h_step < self.h && h_new >= h_step {
                     h_new.max(self.h)

@@ -1369,8 +1369,8 @@ enum VstStatus vst_robot_controller_destroy(VstRobotController **controller);
 /**
  * Creates the robot as a plant at `initial` = [theta, q, sigma, dtheta, dq, dsigma]
  * (`n_state` = 6 n values), time 0, integrated with steps of `physics_dt` (s, > 0) by
- * `integrator` (0: RK4, 1: semi-implicit Euler, 2: adaptive Dormand-Prince 5(4) at the
- * core's default tolerances, `physics_dt` then only sets the unit of `duration` in
+ * `integrator` (a `VstIntegrator` value: RK4, semi-implicit Euler, or the adaptive
+ * Dormand-Prince 5(4) at the core's default tolerances, `physics_dt` then only sets the unit of `duration` in
  * `vst_robot_plant_advance`). Allocates (it copies the robot).
  */
 enum VstStatus vst_robot_plant_create(const VstRobot *robot,

@@ -121,7 +121,7 @@ fn integrator_value(i: Integrator) -> (u32, Tolerance) {
 
 /// The core integrator of a `VstIntegrator` value with the tolerances `tol` (validated
 /// whatever the integrator).
-fn integrator_of(v: u32, tol: Tolerance) -> Result<Integrator, Fail> {
+pub(crate) fn integrator_of(v: u32, tol: Tolerance) -> Result<Integrator, Fail> {
     tol.validate()?;
     Ok(match v {
         0 => Integrator::Rk4,

@@ -17,7 +17,7 @@ use varistiff_core::rigid::RigidBodyModel;
 use varistiff_core::robot::{
     RigidTerms, Robot, RobotCommand, RobotController, RobotMeasurement, RobotStepper,
 };
-use varistiff_core::sim::{Integrator, SimConfig, Tolerance};
+use varistiff_core::sim::{SimConfig, Tolerance};
 use varistiff_core::spec::RobotControllerSpec;
 use varistiff_core::ReferenceSample;
 
@@ -452,8 +452,8 @@ pub unsafe extern "C" fn vst_robot_controller_destroy(
 
 /// Creates the robot as a plant at `initial` = [theta, q, sigma, dtheta, dq, dsigma]
 /// (`n_state` = 6 n values), time 0, integrated with steps of `physics_dt` (s, > 0) by
-/// `integrator` (0: RK4, 1: semi-implicit Euler, 2: adaptive Dormand-Prince 5(4) at the
-/// core's default tolerances, `physics_dt` then only sets the unit of `duration` in
+/// `integrator` (a `VstIntegrator` value: RK4, semi-implicit Euler, or the adaptive
+/// Dormand-Prince 5(4) at the core's default tolerances, `physics_dt` then only sets the unit of `duration` in
 /// `vst_robot_plant_advance`). Allocates (it copies the robot).
 #[no_mangle]
 pub unsafe extern "C" fn vst_robot_plant_create(
@@ -471,17 +471,7 @@ pub unsafe extern "C" fn vst_robot_plant_create(
         let initial = slice(initial, n_state, "initial")?;
         let config = SimConfig {
             physics_dt: finite("physics_dt", physics_dt)?,
-            integrator: match integrator {
-                0 => Integrator::Rk4,
-                1 => Integrator::SemiImplicitEuler,
-                2 => Integrator::Adaptive(Tolerance::default()),
-                v => {
-                    return Err(fail!(
-                        VstStatus::VST_ERR_INVALID_ARGUMENT,
-                        "integrator = {v} is not 0 (RK4), 1 (semi-implicit Euler) or 2 (adaptive)"
-                    ))
-                }
-            },
+            integrator: crate::plant::integrator_of(integrator, Tolerance::default())?,
             ..SimConfig::default()
         };
         let stepper = RobotStepper::new(r, initial, &config)?;

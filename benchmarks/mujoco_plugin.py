@@ -2,7 +2,10 @@
 (controller none, state-feedback and modal, on the URDF's and on MuJoCo's dynamics) against
 7 plain motor actuators, RK4 at 1e-4 s; and
 planar_2r for 1 s of simulated time, the plugin (pd) against the MuJoCo-from-Python loop of
-`varistiff bench` (bench_arm.mujoco_loop). Figures are printed, never asserted.
+`varistiff bench` (bench_arm.mujoco_loop): at the loop's own timestep, and at equal accuracy
+(both runs' largest link error at the 1 kHz ticks against `vs.simulate` of the same case,
+RK4 at 10 kHz, the plugin at each timestep that divides the control period; the cheapest
+plugin run at or below the loop's error). Figures are printed, never asserted.
 Run: python benchmarks/mujoco_plugin.py"""
 
 from __future__ import annotations
@@ -13,12 +16,12 @@ import time
 import varistiff.mujoco as vm
 
 
-def _best(fn, repeat=5) -> float:
+def _best(fn, repeat=5, clock=time.perf_counter) -> float:
     best = float("inf")
     for _ in range(repeat):
-        t = time.perf_counter()
+        t = clock()
         fn()
-        best = min(best, time.perf_counter() - t)
+        best = min(best, clock() - t)
     return best
 
 
@@ -86,6 +89,65 @@ def main() -> None:
         f"{t_loop:.3f} s, speed-up {t_loop / t_plugin:.1f}x; MuJoCo's RK4 of the bare links "
         f"{t_links:.3f} s (the floor of any plugin)"
     )
+    equal_accuracy(case, t_loop)
+
+
+def plugin_ticks(case, timestep: float, duration: float):
+    """The case's run (planar_2r, its QA joints, preset, motor PD and step move) through
+    the plugin at MuJoCo's RK4 of ``timestep`` (s, dividing 1 ms): q at every 1 kHz tick
+    (n x T), and the CPU seconds of the same run in one ``mj_step`` call."""
+    import mujoco
+    import numpy as np
+
+    xml = vm.export_mjcf(
+        "planar_2r", joints="qa_joint", controller="pd", preset=case.preset,
+        reference="step", q0=list(case.q0), q1=list(case.q1), t0=case.t0,
+        move_duration=case.move, timestep=timestep,
+    )  # fmt: skip
+    m = mujoco.MjModel.from_xml_string(xml)
+    m.opt.disableflags |= mujoco.mjtDisableBit.mjDSBL_CONTACT
+    d = mujoco.MjData(m)
+    sub, ticks = round(1e-3 / timestep), round(duration / 1e-3)
+    out = np.empty((case.n, ticks + 1))
+
+    mujoco.mj_resetData(m, d)
+    for k in range(ticks + 1):
+        out[:, k] = d.qpos
+        if k < ticks:
+            mujoco.mj_step(m, d, nstep=sub)
+
+    def run():  # the same steps in one call, as a MuJoCo user runs them
+        mujoco.mj_resetData(m, d)
+        mujoco.mj_step(m, d, nstep=sub * ticks)
+
+    return out, _best(run, repeat=3, clock=time.process_time)
+
+
+def equal_accuracy(case, t_loop_wall: float, duration: float = 1.0) -> None:
+    """The loop against the plugin at equal error (rad, max over the ticks and links)
+    against our RK4 at 10 kHz of the same case (CPU time on both sides)."""
+    import numpy as np
+    from varistiff.bench.arm import mujoco_loop
+
+    q_ref = case.ours(duration).joint("q")
+    q_loop = mujoco_loop(case, duration)
+    err_loop = float(np.max(np.abs(q_loop - q_ref)))
+    t_loop = _best(lambda: mujoco_loop(case, duration), repeat=3, clock=time.process_time)
+    print(f"  the loop (RK4 links, Euler springs at 0.1 ms): error {err_loop:.2e} rad, "
+          f"{t_loop:.3f} s CPU")  # fmt: skip
+    best = None
+    for h in (1e-4, 2e-4, 2.5e-4, 5e-4, 1e-3):
+        q, t = plugin_ticks(case, h, duration)
+        err = float(np.max(np.abs(q - q_ref))) if np.all(np.isfinite(q)) else float("inf")
+        print(f"  plugin RK4 {h * 1e3:.2f} ms: error {err:.2e} rad, {t:.4f} s CPU, "
+              f"{t_loop / t:.1f}x")  # fmt: skip
+        if err <= err_loop and (best is None or t < best[1]):
+            best = (h, t, err)
+    if best is None:
+        print("  no plugin run reached the loop's error")
+    else:
+        print(f"  at equal accuracy (plugin {best[0] * 1e3:.2f} ms, {best[2]:.2e} rad <= "
+              f"{err_loop:.2e}): {t_loop / best[1]:.1f}x the loop")  # fmt: skip
 
 
 if __name__ == "__main__":

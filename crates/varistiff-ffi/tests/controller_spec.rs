@@ -10,28 +10,15 @@ use std::ptr::{null, null_mut};
 use varistiff::controller::*;
 use varistiff::error::{vst_last_error_message, VstStatus};
 use varistiff::joint::*;
-use varistiff::types::{VstCommand, VstMeasurement, VstReferenceSample};
+use varistiff::types::{VstCommand, VstReferenceSample};
+
+use crate::design::{measurement, vst_measurement};
 use varistiff_core::sim::Reference;
 use varistiff_core::spec::ControllerSpec;
-use varistiff_core::{Controller, Measurement};
+use varistiff_core::Controller;
 
 const MGL: f64 = 1.5;
 const DT: f64 = 1e-3;
-
-/// A smooth made-up trajectory around a 0.3 rad step (the controller only sees it).
-fn measurement(t: f64, sigma: f64) -> Measurement {
-    let q = 0.3 * (1.0 - (-4.0 * t).exp()) + 0.01 * (7.0 * t).sin();
-    let dq = 1.2 * (-4.0 * t).exp() + 0.07 * (7.0 * t).cos();
-    Measurement {
-        t,
-        theta: q + 0.02 + 0.003 * (5.0 * t).cos(),
-        dtheta: dq - 0.015 * (5.0 * t).sin(),
-        q,
-        dq,
-        sigma,
-        dsigma: 0.0,
-    }
-}
 
 fn last_error() -> String {
     let mut buf = [0u8; 512];
@@ -73,15 +60,7 @@ unsafe fn both(text: &str) -> (Vec<[f64; 2]>, Vec<[f64; 2]>) {
         let t = f64::from(k) * DT;
         let m = measurement(t, sigma);
         let r = reference.sample(t);
-        let vm = VstMeasurement {
-            t: m.t,
-            theta: m.theta,
-            dtheta: m.dtheta,
-            q: m.q,
-            dq: m.dq,
-            sigma: m.sigma,
-            dsigma: m.dsigma,
-        };
+        let vm = vst_measurement(&m);
         let vr: VstReferenceSample = r.into();
         let mut cmd = VstCommand::default();
         assert_eq!(

@@ -15,7 +15,7 @@ use varistiff_core::spec::{ControllerSpec, DesignSpec};
 use varistiff_core::{Controller, Measurement};
 
 /// A smooth made-up trajectory around a 0.3 rad step (the controller only sees it).
-fn measurement(t: f64, sigma: f64) -> Measurement {
+pub(crate) fn measurement(t: f64, sigma: f64) -> Measurement {
     let q = 0.3 * (1.0 - (-4.0 * t).exp()) + 0.01 * (7.0 * t).sin();
     let dq = 1.2 * (-4.0 * t).exp() + 0.07 * (7.0 * t).cos();
     Measurement {
@@ -26,6 +26,19 @@ fn measurement(t: f64, sigma: f64) -> Measurement {
         dq,
         sigma,
         dsigma: 0.0,
+    }
+}
+
+/// `m` in the C layout.
+pub(crate) fn vst_measurement(m: &Measurement) -> VstMeasurement {
+    VstMeasurement {
+        t: m.t,
+        theta: m.theta,
+        dtheta: m.dtheta,
+        q: m.q,
+        dq: m.dq,
+        sigma: m.sigma,
+        dsigma: m.dsigma,
     }
 }
 
@@ -74,15 +87,7 @@ unsafe fn both(design: VstDesign, spec: DesignSpec) -> (Vec<f64>, Vec<f64>, f64)
         let t = f64::from(k) * 1e-3;
         let m = measurement(t, sigma);
         let r = reference.sample(t);
-        let vm = VstMeasurement {
-            t: m.t,
-            theta: m.theta,
-            dtheta: m.dtheta,
-            q: m.q,
-            dq: m.dq,
-            sigma: m.sigma,
-            dsigma: m.dsigma,
-        };
+        let vm = vst_measurement(&m);
         let vr: VstReferenceSample = r.into();
         let mut cmd = VstCommand::default();
         assert_eq!(

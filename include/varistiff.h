@@ -1252,6 +1252,13 @@ const char *vst_signal_unit(size_t i);
 const char *vst_signal_description(size_t i);
 
 /**
+ * The core's default control period `*control_dt` and physics step `*physics_dt` (s):
+ * the rates of `varistiff simulate`, Python's `simulate` and `VstPlantConfig`'s runs.
+ * Either pointer may be NULL.
+ */
+enum VstStatus vst_sim_defaults(double *control_dt, double *physics_dt);
+
+/**
  * The simulator's timing for a run of `duration` (s, >= 0) at `control_dt` and
  * `physics_dt` (s, > 0; control_dt an integer multiple): physics steps per control period
  * `*n_sub` and control periods `*n_periods` (the run has n_periods + 1 control instants,

@@ -44,9 +44,9 @@ static int fail(const char *what, VstStatus s) {
 
 int main(int argc, char **argv) {
     const char *joint_name = NULL;
-    const char *model = "full"; /* the core's default model, as varistiff simulate's */
+    const char *model = NULL; /* NULL: the core's default model, as varistiff simulate's */
     double preset = 1.0, duration = 3.0, amplitude = 0.5;
-    double control_rate = 1000.0, physics_rate = 10000.0;
+    double control_rate = 0.0, physics_rate = 0.0; /* 0: the core's (vst_sim_defaults) */
     long budget = 0; /* the CLI's (unbounded) optimiser, so that the runs are the same */
     const char *design = NULL; /* NULL: the ABI's default, the CLI's (robust) */
     const char *integrator = NULL; /* NULL: the ABI's default, the CLI's (RK4) */
@@ -116,7 +116,7 @@ int main(int argc, char **argv) {
 
     VstPlantConfig pc;
     CHECK(vst_plant_config_default(&pc));
-    pc.model = strcmp(model, "full") ? VST_MODEL_REDUCED : VST_MODEL_FULL;
+    if (model) pc.model = strcmp(model, "full") ? VST_MODEL_REDUCED : VST_MODEL_FULL;
     if (integrator != NULL) {
         if (!strcmp(integrator, "rk4")) pc.integrator = VST_INTEGRATOR_RK4;
         else if (!strcmp(integrator, "semi-implicit"))
@@ -141,7 +141,10 @@ int main(int argc, char **argv) {
     VstReference ref;
     CHECK(vst_reference_default(VST_REFERENCE_SMOOTH_STEP, &ref));
     ref.q1 = amplitude;
-    double control_dt = 1.0 / control_rate, physics_dt = 1.0 / physics_rate;
+    double control_dt, physics_dt; /* the core's rates unless given */
+    CHECK(vst_sim_defaults(&control_dt, &physics_dt));
+    if (control_rate != 0.0) control_dt = 1.0 / control_rate;
+    if (physics_rate != 0.0) physics_dt = 1.0 / physics_rate;
     uint32_t n_sub, n_periods;
     CHECK(vst_sim_timing(control_dt, physics_dt, duration, &n_sub, &n_periods));
 

@@ -508,6 +508,23 @@ pub extern "C" fn vst_signal_description(i: usize) -> *const c_char {
         .map_or(core::ptr::null(), |s| s.c_description.as_ptr())
 }
 
+/// The core's default control period `*control_dt` and physics step `*physics_dt` (s):
+/// the rates of `varistiff simulate`, Python's `simulate` and `VstPlantConfig`'s runs.
+/// Either pointer may be NULL.
+#[no_mangle]
+pub unsafe extern "C" fn vst_sim_defaults(control_dt: *mut f64, physics_dt: *mut f64) -> VstStatus {
+    guard(|| unsafe {
+        let d = SimConfig::default();
+        if let Some(c) = control_dt.as_mut() {
+            *c = d.control_dt;
+        }
+        if let Some(p) = physics_dt.as_mut() {
+            *p = d.physics_dt;
+        }
+        Ok(())
+    })
+}
+
 /// The simulator's timing for a run of `duration` (s, >= 0) at `control_dt` and
 /// `physics_dt` (s, > 0; control_dt an integer multiple): physics steps per control period
 /// `*n_sub` and control periods `*n_periods` (the run has n_periods + 1 control instants,

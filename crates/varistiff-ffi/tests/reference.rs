@@ -1,5 +1,5 @@
-//! `vst_reference_default`: the core's default references, read through the C ABI, so that
-//! a C loop and the CLI move alike without writing the timing twice.
+//! `vst_reference_default` and `vst_sim_defaults`: the core's default references and rates,
+//! read through the C ABI, so that a C loop and the CLI run alike without writing them twice.
 
 use varistiff::error::VstStatus;
 use varistiff::reference::*;
@@ -58,5 +58,23 @@ fn a_bad_kind_or_null_is_an_error() {
     assert_eq!(
         unsafe { vst_reference_default(0, core::ptr::null_mut()) },
         VstStatus::VST_ERR_NULL_POINTER
+    );
+}
+
+#[test]
+fn the_default_rates_are_the_cores() {
+    use varistiff::plant::vst_sim_defaults;
+    let (mut c, mut p) = (0.0, 0.0);
+    assert_eq!(
+        unsafe { vst_sim_defaults(&mut c, &mut p) },
+        VstStatus::VST_OK
+    );
+    let d = varistiff_core::sim::SimConfig::default();
+    assert_eq!((c, p), (d.control_dt, d.physics_dt));
+    assert!(c > 0.0 && p > 0.0 && c >= p);
+    // NULL: that one is not wanted
+    assert_eq!(
+        unsafe { vst_sim_defaults(core::ptr::null_mut(), &mut p) },
+        VstStatus::VST_OK
     );
 }

@@ -246,10 +246,28 @@ fn signals_dict(py: Python<'_>, signals: Vec<Vec<f64>>) -> PyResult<Bound<'_, Py
     crate::signal_buffer::signals_dict(py, sim::SIGNAL_NAMES.iter().copied().zip(signals))
 }
 
-/// The outcome tuple of a finished run; the log goes into one numpy buffer (a memcpy per
-/// signal, each freed once copied), the dict holds row views of it.
-pub fn outcome(py: Python<'_>, f: Finished) -> PyResult<Outcome<'_>> {
-    let r = f.result;
+/// (the log as one (signals x samples) buffer, error message, error class, counts).
+pub type BufferOutcome<'py> = (
+    Bound<'py, numpy::PyArray2<f64>>,
+    Option<String>,
+    Option<String>,
+    Counts,
+);
+
+/// The outcome of a finished run as [`outcome`] gives it, with the log as the buffer
+/// itself (rows in the order of `SIGNAL_NAMES`) rather than a dict of its row views.
+pub fn outcome_buffer(py: Python<'_>, f: Finished) -> PyResult<BufferOutcome<'_>> {
+    let (msg, class, hits) = outcome_parts(py, &f)?;
+    let buffer = crate::signal_buffer::signals_buffer(py, f.result.into_signals().into_iter())?;
+    Ok((buffer, msg, class, hits))
+}
+
+/// The error message, error class and counts of a finished run.
+fn outcome_parts(
+    py: Python<'_>,
+    f: &Finished,
+) -> PyResult<(Option<String>, Option<String>, Counts)> {
+    let r = &f.result;
     let hits = (
         r.end_stop_hits,
         r.work.evaluations,
@@ -273,5 +291,12 @@ pub fn outcome(py: Python<'_>, f: Finished) -> PyResult<Outcome<'_>> {
         }
         None => (None, None),
     };
-    Ok((signals_dict(py, r.into_signals())?, msg, class, hits))
+    Ok((msg, class, hits))
+}
+
+/// The outcome tuple of a finished run; the log goes into one numpy buffer (a memcpy per
+/// signal, each freed once copied), the dict holds row views of it.
+pub fn outcome(py: Python<'_>, f: Finished) -> PyResult<Outcome<'_>> {
+    let (msg, class, hits) = outcome_parts(py, &f)?;
+    Ok((signals_dict(py, f.result.into_signals())?, msg, class, hits))
 }

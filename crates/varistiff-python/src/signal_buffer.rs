@@ -17,15 +17,43 @@ where
     N: pyo3::IntoPyObject<'py>,
     V: AsRef<[f64]>,
 {
+    let mut names = Vec::with_capacity(signals.len());
+    let buffer = fill(
+        py,
+        signals.map(|(name, v)| {
+            names.push(name);
+            v
+        }),
+    )?;
+    let d = PyDict::new(py);
+    for (i, name) in names.into_iter().enumerate() {
+        d.set_item(name, buffer.get_item(i)?)?;
+    }
+    Ok(d)
+}
+
+/// The one (signals x samples) buffer holding `signals` (all of equal length) in their
+/// order, with no dict of views: the caller indexes its rows.
+pub fn signals_buffer<'py, V: AsRef<[f64]>>(
+    py: Python<'py>,
+    signals: impl ExactSizeIterator<Item = V>,
+) -> PyResult<Bound<'py, PyArray2<f64>>> {
+    fill(py, signals)
+}
+
+/// A new C-contiguous buffer, one row per signal, each signal freed once copied.
+fn fill<'py, V: AsRef<[f64]>>(
+    py: Python<'py>,
+    signals: impl ExactSizeIterator<Item = V>,
+) -> PyResult<Bound<'py, PyArray2<f64>>> {
     let rows = signals.len();
     let mut signals = signals.peekable();
-    let n = signals.peek().map_or(0, |(_, v)| v.as_ref().len());
+    let n = signals.peek().map_or(0, |v| v.as_ref().len());
     let buffer = PyArray2::<f64>::zeros(py, [rows, n], false);
-    let mut names = Vec::with_capacity(rows);
     {
         let mut rw = buffer.readwrite();
         let flat = rw.as_slice_mut()?;
-        for (i, (name, values)) in signals.enumerate() {
+        for (i, values) in signals.enumerate() {
             let v = values.as_ref();
             if v.len() != n {
                 return Err(crate::errors::parameter_error(
@@ -34,12 +62,7 @@ where
                 ));
             }
             flat[i * n..(i + 1) * n].copy_from_slice(v);
-            names.push(name);
         } // each signal's Vec is dropped here, once copied
     }
-    let d = PyDict::new(py);
-    for (i, name) in names.into_iter().enumerate() {
-        d.set_item(name, buffer.get_item(i)?)?;
-    }
-    Ok(d)
+    Ok(buffer)
 }

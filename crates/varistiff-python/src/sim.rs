@@ -22,6 +22,23 @@ fn prepare(joint: &PyJoint, d: &Bound<'_, PyDict>) -> PyResult<(SimSpec, Prepare
     Ok((spec, prepared))
 }
 
+/// A run's spec parsed once (`parse_spec`): `simulate` takes it instead of the dict, so a
+/// caller running the same spec again skips the dict's conversion (most of a short run's
+/// fixed cost in the glue). Immutable; the runtime objects are still built per run.
+#[pyclass(module = "varistiff._core", frozen, name = "ParsedSpec")]
+pub struct ParsedSpec {
+    spec: SimSpec,
+}
+
+/// The spec dict `spec` (as `simulate` takes it) parsed into the core's typed spec; the
+/// same errors as `simulate` gives for the dict.
+#[pyfunction]
+pub fn parse_spec(spec: &Bound<'_, PyDict>) -> PyResult<ParsedSpec> {
+    Ok(ParsedSpec {
+        spec: spec::sim_spec(spec)?,
+    })
+}
+
 /// Runs one simulation. `spec` holds plant, scenario, config and controller dicts;
 /// `controller_joint` is the controller's model (default: the plant's joint);
 /// `py_controller` a Python callable used instead of the built-in controllers.
@@ -29,18 +46,39 @@ fn prepare(joint: &PyJoint, d: &Bound<'_, PyDict>) -> PyResult<(SimSpec, Prepare
 /// evaluations, accepted steps, rejected steps)).
 /// `control`: a `RunControl` (cancel flag, progress); `stream`: `(segment_len, callable)`,
 /// the callable receives the log in segments as the run goes (see `long_run.rs`).
+/// `spec` may also be a `ParsedSpec` (`parse_spec`). `buffer=True`: the signals come back
+/// as the one (signals x samples) float64 array, rows in the order of `SIGNAL_NAMES`,
+/// instead of the dict of its row views (whose views cost more than the run of a 1 ms
+/// simulation).
 #[pyfunction]
-#[pyo3(signature = (joint, spec, controller_joint=None, py_controller=None, control=None, stream=None))]
+#[pyo3(signature = (joint, spec, controller_joint=None, py_controller=None, control=None, stream=None, buffer=false))]
+#[allow(clippy::too_many_arguments)]
 pub fn simulate<'py>(
     py: Python<'py>,
     joint: &PyJoint,
-    spec: &Bound<'py, PyDict>,
+    spec: &Bound<'py, PyAny>,
     controller_joint: Option<&PyJoint>,
     py_controller: Option<Py<PyAny>>,
     control: Option<PyRef<'py, RunControl>>,
     stream: Option<(usize, Py<PyAny>)>,
-) -> PyResult<Outcome<'py>> {
-    let (s, p) = prepare(joint, spec)?;
+    buffer: bool,
+) -> PyResult<RunOutcome<'py>> {
+    let parsed;
+    let s: &SimSpec = match spec.downcast::<ParsedSpec>() {
+        Ok(h) => &h.get().spec,
+        Err(_) => {
+            parsed = spec::sim_spec(spec.downcast::<PyDict>()?)?;
+            &parsed
+        }
+    };
+    let p = s.prepare(&joint.inner).py()?;
+    let outcome = |r| -> PyResult<RunOutcome<'py>> {
+        if buffer {
+            long_run::outcome_buffer(py, r).map(RunOutcome::Buffer)
+        } else {
+            long_run::outcome(py, r).map(RunOutcome::Dict)
+        }
+    };
     let model = controller_joint.unwrap_or(joint);
     if let Some(callable) = py_controller {
         let mut c = PyCallableController {
@@ -50,12 +88,19 @@ pub fn simulate<'py>(
         };
         let ctl = control.as_deref();
         let r = long_run::run_callable(py, &p.plant, &mut c, &p.scenario, &p.config, ctl)?;
-        return long_run::outcome(py, r);
+        return outcome(r);
     }
     let mut c = s.controller(&model.inner, &p.plant).py()?;
     let ctl = control.as_deref();
     let r = long_run::run(py, &p.plant, &mut c, &p.scenario, &p.config, ctl, stream)?;
-    long_run::outcome(py, r)
+    outcome(r)
+}
+
+/// `simulate`'s outcome: the signals as a dict of row views, or as the buffer.
+#[derive(pyo3::IntoPyObject)]
+pub enum RunOutcome<'py> {
+    Dict(Outcome<'py>),
+    Buffer(long_run::BufferOutcome<'py>),
 }
 
 /// Runs many simulations in parallel (rayon); `joints`, `specs` (and `controller_joints`)
@@ -120,6 +165,8 @@ pub fn check_tolerance(rtol: f64, atol: f64) -> PyResult<()> {
 pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(check_tolerance, m)?)?;
     m.add_function(wrap_pyfunction!(simulate, m)?)?;
+    m.add_function(wrap_pyfunction!(parse_spec, m)?)?;
+    m.add_class::<ParsedSpec>()?;
     m.add_function(wrap_pyfunction!(simulate_batch, m)?)?;
     // the core's signal table (varistiff_core::signals): names, and (name, unit,
     // description) per signal; a robot's per-joint and whole-robot lists

@@ -48,8 +48,11 @@ class SimulationResult(SignalResult):
         n: int = 1,
         csv: Sequence[str] | None = None,
         _from_core: bool = False,
+        _params_base: dict[str, Any] | None = None,
     ) -> None:
-        super().__init__(signals, names, params, error, _from_core=_from_core)
+        super().__init__(
+            signals, names, params, error, _from_core=_from_core, _params_base=_params_base
+        )
         self.n = int(n)
         self._csv = tuple(self.names if csv is None else csv)
 

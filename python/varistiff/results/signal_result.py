@@ -26,6 +26,45 @@ from varistiff.results import signal_buffer
 TOTALS = frozenset({"t", "E_kin", "E_pot", "E_diss", "W_in"})
 
 
+def copy_plain(v: Any) -> Any:
+    """``v`` (plain data: dicts, lists, scalars) with its dicts and lists copied."""
+    if isinstance(v, dict):
+        return {k: copy_plain(x) for k, x in v.items()}
+    if isinstance(v, list):
+        return [copy_plain(x) for x in v]
+    return v
+
+
+class RowViews(Mapping[str, np.ndarray]):
+    """``{name: row view}`` of a (signals, samples) buffer, each view made on its first
+    access and then kept (``result.q is result.q``): a short run's result makes none it is
+    not asked for. ``index`` maps each name to its row."""
+
+    __slots__ = ("_buffer", "_index", "_views")
+
+    def __init__(self, buffer: np.ndarray, index: Mapping[str, int]) -> None:
+        self._buffer, self._index = buffer, index
+        self._views: dict[str, np.ndarray] = {}
+
+    def __getitem__(self, key: str) -> np.ndarray:
+        v = self._views.get(key)
+        if v is None:
+            v = self._views[key] = self._buffer[self._index[key]]
+        return v
+
+    def __contains__(self, key: object) -> bool:
+        return key in self._index
+
+    def __iter__(self) -> Iterator[str]:
+        return iter(self._index)
+
+    def __len__(self) -> int:
+        return len(self._index)
+
+    def __reduce__(self):
+        return (RowViews, (self._buffer, dict(self._index)))
+
+
 class SignalResult(Mapping[str, np.ndarray]):
     """Named signals of one run, in the order of ``names``.
 
@@ -45,14 +84,54 @@ class SignalResult(Mapping[str, np.ndarray]):
         error: str | None = None,
         *,
         _from_core: bool = False,
+        _params_base: dict[str, Any] | None = None,
     ) -> None:
         self.names: tuple[str, ...] = tuple(names)
-        # one (signals, samples) buffer: the glue's signals are its rows already (no copy);
-        # any other mapping is stacked into a new one
-        stack = signal_buffer.from_core if _from_core else signal_buffer.as_buffer
-        self._buffer, self._signals = stack(signals, self.names)
-        self.params: dict[str, Any] = dict(params or {})
+        if _from_core and isinstance(signals, np.ndarray):
+            # the glue's buffer itself (rows in the order of names): views made on access
+            self._buffer = signals
+            self._signals = RowViews(signals, _row_index(self.names))
+        else:
+            # one (signals, samples) buffer: the glue's signals are its rows already (no
+            # copy); any other mapping is stacked into a new one
+            stack = signal_buffer.from_core if _from_core else signal_buffer.as_buffer
+            self._buffer, self._signals = stack(signals, self.names)
+        if _params_base is None:
+            self._params: dict[str, Any] | None = dict(params or {})
+        else:  # a run's shared parameters, copied on first access (see `params`)
+            self._params, self._params_base = None, _params_base
+            self._params_extra = dict(params or {})
         self.error = error
+
+    @property
+    def params(self) -> dict[str, Any]:
+        """Every parameter used (plain data). A run's shared part (the same for every run
+        of the same arguments) is copied into this result's own dict on first access."""
+        p = self._params
+        if p is None:
+            p = copy_plain(self._params_base)
+            p.update(self._params_extra)
+            self._params, self._params_base, self._params_extra = p, None, None
+        return p
+
+    @params.setter
+    def params(self, value: dict[str, Any]) -> None:
+        self._params = value
+
+    def _param(self, key: str) -> Any:
+        """``params[key]`` without copying the shared part (for the run's own checks; the
+        value must not be changed)."""
+        if self._params is not None:
+            return self._params[key]
+        extra = self._params_extra
+        return extra[key] if key in extra else self._params_base[key]
+
+    def _set_param(self, key: str, value: Any) -> None:
+        """``params[key] = value`` without copying the shared part."""
+        if self._params is not None:
+            self._params[key] = value
+        else:
+            self._params_extra[key] = value
 
     # Mapping protocol -------------------------------------------------------------------
     def __getitem__(self, key: str) -> np.ndarray:
@@ -96,7 +175,7 @@ class SignalResult(Mapping[str, np.ndarray]):
     @property
     def n_samples(self) -> int:
         """Number of logged samples."""
-        return len(self._signals["t"])
+        return len(self["t"])
 
     @property
     def completed(self) -> bool:
@@ -138,3 +217,16 @@ class SignalResult(Mapping[str, np.ndarray]):
         rows = [self.names.index(c) for c in columns]
         signal_buffer.write_csv(path, self._buffer, rows, columns)
         return path
+
+
+_ROW_INDEX: dict[tuple[str, ...], dict[str, int]] = {}
+
+
+def _row_index(names: tuple[str, ...]) -> dict[str, int]:
+    """``{name: row}`` of ``names``, kept per distinct tuple of names."""
+    index = _ROW_INDEX.get(names)
+    if index is None:
+        index = {c: i for i, c in enumerate(names)}
+        if len(_ROW_INDEX) < 64:
+            _ROW_INDEX[names] = index
+    return index

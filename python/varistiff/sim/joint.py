@@ -12,6 +12,7 @@ from collections.abc import Callable, Sequence
 from dataclasses import field
 from typing import Any
 
+from varistiff import _core
 from varistiff.errors import ParameterError, SimulationError
 from varistiff.model.config import DEFAULTS, check_keys, core_config, defaults, plain
 from varistiff.model.control import GainBounds
@@ -28,6 +29,7 @@ from varistiff.model.scenario import (
     adjuster_from,
 )
 from varistiff.results.joint import SimulationResult
+from varistiff.results.signal_result import copy_plain
 from varistiff.sim import long_run, sampled_loop
 from varistiff.sim import testbed as _testbed
 from varistiff.sim.long_run import work_dict
@@ -110,13 +112,8 @@ class ControllerSpec:
         return d
 
 
-def _copied(v: Any) -> Any:
-    """``v`` with its lists and dicts copied (a converted field handed to a caller)."""
-    if isinstance(v, dict):
-        return {k: _copied(x) for k, x in v.items()}
-    if isinstance(v, list):
-        return [_copied(x) for x in v]
-    return v
+#: ``v`` with its lists and dicts copied (a converted field handed to a caller).
+_copied = copy_plain
 
 
 #: The controller spec's fields the core parses (besides sigma), in the core's order.
@@ -181,6 +178,60 @@ def _converted(key: tuple, make: Callable[[], Any]) -> dict[str, Any]:
         if len(_CONVERTED) < 256:
             _CONVERTED[key] = d
     return _copied(d)
+
+
+#: Types of the arguments a cached spec's key holds (by repr: 1 and 1.0 stay apart).
+_SCALARS = (float, int, str, bool, type(None))
+#: At most this many (joint, controller, settings) sets keep their converted spec.
+SPEC_CACHE_SIZE = 256
+
+
+class _CachedSpec:
+    """A run's converted spec and its shared params, for one set of arguments; the
+    objects it was made from (kept alive, so that their ids stay theirs) to check a hit."""
+
+    __slots__ = ("joint", "core", "name", "controller", "spec", "parsed", "params")
+
+    def __init__(self, joint, controller, spec, params) -> None:
+        self.joint, self.core, self.name = joint, joint._core, joint.name
+        self.controller = controller
+        self.spec, self.params = spec, params
+        self.parsed = _core.parse_spec(spec)  # the glue's typed spec: no dict per run
+
+
+#: Converted specs by (joint id, controller id, settings reprs) (:func:`_cached_spec`).
+_SPECS: dict[tuple, _CachedSpec] = {}
+
+
+def _cached_spec(joint: Joint, controller: ControllerSpec, scalars: tuple, make):
+    """The :class:`_CachedSpec` of a run whose optional configs are all None, made by
+    ``make()`` (``_spec``'s (spec, params)) once per distinct joint object (and its name),
+    controller object and ``scalars`` (preset, sigma, duration, model, control_rate,
+    physics_rate, integrator, log_every, rtol, atol); None when an argument is not a
+    plain scalar or the joint carries its own dissipation or the controller ``extra``
+    fields (a dict the caller may change): then ``_spec`` converts per call. Spec and
+    params are never handed out: the core reads the parsed spec, a result copies the
+    params on first access."""
+    if joint.dissipation is not None or controller.extra:
+        return None
+    if not all(type(v) in _SCALARS for v in scalars):
+        return None
+    key = (id(joint), id(controller), *map(repr, scalars))
+    hit = _SPECS.get(key)
+    if (
+        hit is not None
+        and hit.joint is joint
+        and hit.core is joint._core
+        and hit.name == joint.name
+        and hit.controller is controller
+    ):
+        return hit
+    spec, params = make()
+    entry = _CachedSpec(joint, controller, spec, params)
+    if len(_SPECS) >= SPEC_CACHE_SIZE:
+        del _SPECS[next(iter(_SPECS))]  # the oldest
+    _SPECS[key] = entry
+    return entry
 
 
 def _spec(
@@ -258,10 +309,15 @@ def _spec(
     return spec, params
 
 
-def _result(outcome, params: dict[str, Any], raise_on_error: bool) -> SimulationResult:
+def _result(
+    outcome, params: dict[str, Any], raise_on_error: bool, base: dict[str, Any] | None = None
+) -> SimulationResult:
+    """The result of a core outcome; ``base``: the run's shared params (copied on first
+    access), ``params`` then its own entries after them."""
     signals, msg, _cls, counts = outcome
     params = dict(params, end_stop_hits=int(counts[0]), work=work_dict(counts))
-    res = SimulationResult(signals, params=params, error=msg, _from_core=True)
+    res = SimulationResult(signals, params=params, error=msg, _from_core=True,
+                           _params_base=base)  # fmt: skip
     if msg is not None and raise_on_error:
         err = SimulationError(msg, "simulation")
         err.partial = res
@@ -357,21 +413,38 @@ def simulate(
         j, controller_joint, controller = tb["joint"], tb["controller_joint"], tb["controller"]
         dissipation, noise, model = tb["dissipation"], tb["noise"], tb["model"]
     every = long_run.log_every_for(log_rate, _control_rate(control_rate), log_every)
-    spec, params = _spec(
-        j, controller, preset, sigma, reference, disturbance, duration, initial, model,
-        gravity, dissipation, adjuster, control_rate, physics_rate, integrator, noise, every,
-        rtol, atol,
-    )  # fmt: skip
+
+    def make() -> tuple[dict[str, Any], dict[str, Any]]:
+        return _spec(
+            j, controller, preset, sigma, reference, disturbance, duration, initial, model,
+            gravity, dissipation, adjuster, control_rate, physics_rate, integrator, noise,
+            every, rtol, atol,
+        )  # fmt: skip
+
+    cached = None
+    if bed is None and all(v is None for v in (
+            reference, disturbance, initial, gravity, dissipation, adjuster, noise)):
+        cached = _cached_spec(j, controller, (
+            preset, sigma, duration, model, control_rate, physics_rate, integrator, every,
+            rtol, atol), make)  # fmt: skip
+    if cached is not None:  # the shared params, copied by the result on first access
+        spec, base, parsed, params = cached.spec, cached.params, cached.parsed, {}
+    else:
+        (spec, base), parsed, params = make(), None, {}
     if bed is not None:
         params["testbed"] = bed.describe(controller_joint)
     cj = None if controller_joint is None else controller_joint._core
     out = long_run.run_simulate(
         j._core, spec, cj, py_controller, memory_limit=memory_limit, stream=stream,
         progress=progress, control=control, label=f"simulating {j.name}", params=params,
+        parsed=parsed, buffer=stream is None,
     )  # fmt: skip
-    res = long_run.finish_single(out, _result, params, raise_on_error)
-    res.params["min_sampled_damping"] = xi = sampled_loop.joint_run(res, res.params)
-    sampled_loop.warn_if_poor(xi, f"simulate({j.name})", res.params["control_rate"])
+    res = long_run.finish_single(
+        out, lambda o, p, r: _result(o, p, r, base), params, raise_on_error
+    )
+    xi = sampled_loop.joint_run(res, base)  # its verdict kept per distinct input
+    res._set_param("min_sampled_damping", xi)
+    sampled_loop.warn_if_poor(xi, f"simulate({j.name})", base["control_rate"])
     return res
 
 

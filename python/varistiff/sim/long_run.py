@@ -13,6 +13,7 @@ from __future__ import annotations
 import math
 import os
 import resource
+import time
 from collections.abc import Callable, Sequence
 from typing import Any
 
@@ -90,8 +91,6 @@ _reading: tuple[float, float, str] | None = None  # (monotonic time, bytes, sour
 def _read_available() -> tuple[float, str]:
     """(available bytes, source), read at most every ``MEMORY_READING_TTL`` s."""
     global _reading
-    import time
-
     now = time.monotonic()
     if _reading is None or now - _reading[0] > MEMORY_READING_TTL:
         meminfo, headroom = _meminfo_available(), _address_space_headroom()
@@ -157,6 +156,9 @@ def check_memory(
     """Raises :class:`ResourceError` when ``samples`` logged samples of ``signals`` float64
     signals each need more than the limit; returns the estimate (bytes)."""
     need = float(samples) * signals * 8
+    if limit is None and ENV_LIMIT not in os.environ:  # the default: no source text built
+        if need <= DEFAULT_FRACTION * available_memory():
+            return need
     lim, source = memory_limit(limit)
     if need > lim:
         raise ResourceError(
@@ -259,9 +261,13 @@ def run_simulate(
     control: Any = None,
     label: str = "simulating",
     params: dict[str, Any] | None = None,
+    parsed: Any = None,
+    buffer: bool = False,
 ) -> tuple:
     """``_core.simulate`` after the memory check, with Ctrl-C, progress and streaming. A
-    streamed run hands its last samples to the stream too; the outcome keeps them."""
+    streamed run hands its last samples to the stream too; the outcome keeps them.
+    ``parsed``: ``spec`` as ``_core.parse_spec`` parsed it (the core then reads it, not the
+    dict); ``buffer``: the outcome's signals as the one buffer (``_core.simulate``)."""
     cfg = spec["config"]
     rate = 1.0 / cfg["control_dt"]
     samples = log_samples(cfg["duration"], rate, cfg["log_every"])
@@ -280,11 +286,12 @@ def run_simulate(
         ):
             out = _core.simulate(
                 core_joint,
-                spec,
+                spec if parsed is None else parsed,
                 controller_joint,
                 py_controller,
                 control,
                 None if sink is None else (STREAM_SEGMENT, sink),
+                buffer,
             )
             if sink is not None:
                 sink(out[0])  # the last, incomplete segment

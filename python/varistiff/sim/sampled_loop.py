@@ -14,12 +14,14 @@ a designed loop (``none``; for robots every kind not in
 
 from __future__ import annotations
 
+import struct
 import warnings
 from typing import Any
 
 import numpy as np
 
 from varistiff import _core
+from varistiff.results.joint import COLUMNS
 
 #: Damping ratio below which a run warns (the core's ``MIN_SAMPLED_DAMPING``).
 MIN_SAMPLED_DAMPING: float = float(_core.MIN_SAMPLED_DAMPING)
@@ -31,36 +33,71 @@ class PoorlyDampedWarning(UserWarning):
     """The loop as sampled at the run's control rate is poorly damped or unstable."""
 
 
+#: The signals the joint's check reads, in this order, and their rows in a joint's buffer.
+_READ = ("k_phi", "q_d", "kp", "kd", "kt", "ks")
+_ROWS = [COLUMNS.index(k) for k in _READ]
+
+#: Verdicts by their exact inputs (:func:`joint_run`); at most ``VERDICT_CACHE_SIZE``.
+_VERDICTS: dict[bytes, float | None] = {}
+VERDICT_CACHE_SIZE = 1024
+
+
 def joint_run(signals: Any, params: dict[str, Any]) -> float | None:
     """min_sampled_damping of a joint run: its logged gains, stiffness and q_d at up to
     :data:`POINTS` samples, on the controller's linearised joint (8)-(9) sampled at the
-    control period. None for open loop or an empty log."""
+    control period. None for open loop or an empty log.
+
+    The figure is a function of exactly these inputs (the samples read, J_theta, J_q,
+    m g l, the control period and the assumed damping): it is computed once per distinct
+    set of them, bit for bit, and kept (a short run repeated with the same arguments logs
+    the same samples, so it reads the verdict back; any other sample is another key).
+    """
     ctrl = params.get("controller") or {}
     if ctrl.get("kind") == "none":
         return None
-    t = np.asarray(signals["t"])
-    if t.size == 0:
-        return None
-    if t.size <= POINTS:  # every sample (what the spacing below gives, without its cost)
-        idx = slice(None)
+    buffer = getattr(signals, "buffer", None)
+    if getattr(signals, "names", None) is COLUMNS and isinstance(buffer, np.ndarray):
+        rows = buffer[_ROWS]  # a joint's result: one (6, samples) copy of its rows
     else:
-        idx = np.unique(np.linspace(0, t.size - 1, POINTS).astype(int))
+        rows = np.array([np.asarray(signals[k], dtype=float) for k in _READ])
+    n = rows.shape[1]
+    if n == 0:
+        return None
+    if n > POINTS:  # evenly spaced, the last one included
+        rows = rows[:, np.unique(np.linspace(0, n - 1, POINTS).astype(int))]
     grav = params.get("gravity") or {}
     mgl = ctrl.get("mgl")
     if mgl is None:
         mgl = float(grav.get("mass", 0.0)) * float(grav.get("g", 9.81)) * float(
             grav.get("com", 0.0))
-    q_d = np.asarray(signals["q_d"])[idx]
-    value = _core.min_sampled_damping(
+    scalars = (
         float(params["J_theta"]),
         float(params["J_q"]),
-        np.asarray(signals["k_phi"])[idx].tolist(),
-        (mgl * np.cos(q_d)).tolist(),
-        *[np.asarray(signals[k])[idx].tolist() for k in ("kp", "kd", "kt", "ks")],
+        float(mgl),
         1.0 / float(params["control_rate"]),
         float(ctrl.get("damping", 0.0)),
     )
-    return None if value is None else float(value)
+    key = struct.pack("<5d", *scalars) + np.ascontiguousarray(rows).tobytes()
+    if key in _VERDICTS:
+        return _VERDICTS[key]
+    k_phi, q_d, kp, kd, kt, ks = rows
+    value = _core.min_sampled_damping(
+        scalars[0],
+        scalars[1],
+        k_phi.tolist(),
+        (mgl * np.cos(q_d)).tolist(),
+        kp.tolist(),
+        kd.tolist(),
+        kt.tolist(),
+        ks.tolist(),
+        scalars[3],
+        scalars[4],
+    )
+    value = None if value is None else float(value)
+    if len(_VERDICTS) >= VERDICT_CACHE_SIZE:
+        del _VERDICTS[next(iter(_VERDICTS))]  # the oldest
+    _VERDICTS[key] = value
+    return value
 
 
 def warn_if_poor(value: float | None, what: str, rate: float) -> None:

@@ -94,6 +94,8 @@ def torque_range_at_sigma(element: Element, sigma: float) -> tuple[float, float]
 #: (end-stop hits, plant evaluations, accepted steps, rejected steps)
 _Counts = tuple[int, int, int, int]
 _Outcome = tuple[dict[str, npt.NDArray[np.float64]], str | None, str | None, _Counts]
+# simulate(..., buffer=True): the log as one (signals x samples) array, rows SIGNAL_NAMES
+_BufferOutcome = tuple[npt.NDArray[np.float64], str | None, str | None, _Counts]
 
 class RunControl:
     """Cancel flag and progress counter shared with a running simulation or batch."""
@@ -106,14 +108,22 @@ class RunControl:
     def periods_done(self) -> int: ...
 
 def check_tolerance(rtol: float, atol: float) -> None: ...
+class ParsedSpec:
+    """A run's spec parsed once (parse_spec); simulate takes it instead of the dict."""
+
+def parse_spec(spec: dict[str, Any]) -> ParsedSpec: ...
+
+INLINE_STEPS: int  # physics steps up to which simulate runs on the calling thread
+
 def simulate(
     joint: Joint,
-    spec: dict[str, Any],
+    spec: dict[str, Any] | ParsedSpec,
     controller_joint: Joint | None = None,
     py_controller: Callable[[dict[str, float], dict[str, float]], Any] | None = None,
     control: RunControl | None = None,
     stream: tuple[int, Callable[[dict[str, npt.NDArray[np.float64]]], Any]] | None = None,
-) -> _Outcome: ...
+    buffer: bool = False,
+) -> _Outcome | _BufferOutcome: ...
 def simulate_batch(
     joints: list[Joint],
     specs: list[dict[str, Any]],

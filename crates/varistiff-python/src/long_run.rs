@@ -24,7 +24,7 @@ const POLL: Duration = Duration::from_millis(5);
 /// Runs of at most this many physics steps (a few ms of work) run on the calling thread
 /// without the GIL and without the supervising thread, whose spawn and polling were most
 /// of a short run's cost; Ctrl-C is then seen when the run returns.
-const INLINE_STEPS: usize = 20_000;
+pub const INLINE_STEPS: usize = 20_000;
 
 /// The error class reported for a run stopped by Ctrl-C or `RunControl.cancel()`.
 pub const INTERRUPTED: &str = "SimulationInterrupted";

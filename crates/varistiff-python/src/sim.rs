@@ -167,6 +167,8 @@ pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(simulate, m)?)?;
     m.add_function(wrap_pyfunction!(parse_spec, m)?)?;
     m.add_class::<ParsedSpec>()?;
+    // physics steps up to which a run runs on the calling thread (long_run.rs)
+    m.add("INLINE_STEPS", long_run::INLINE_STEPS)?;
     m.add_function(wrap_pyfunction!(simulate_batch, m)?)?;
     // the core's signal table (varistiff_core::signals): names, and (name, unit,
     // description) per signal; a robot's per-joint and whole-robot lists

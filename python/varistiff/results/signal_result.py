@@ -220,13 +220,18 @@ class SignalResult(Mapping[str, np.ndarray]):
 
 
 _ROW_INDEX: dict[tuple[str, ...], dict[str, int]] = {}
+_LAST_INDEX: list = [None]  # (names, index) of the last call: a joint's COLUMNS, mostly
 
 
 def _row_index(names: tuple[str, ...]) -> dict[str, int]:
     """``{name: row}`` of ``names``, kept per distinct tuple of names."""
+    last = _LAST_INDEX[0]
+    if last is not None and last[0] is names:
+        return last[1]
     index = _ROW_INDEX.get(names)
     if index is None:
         index = {c: i for i, c in enumerate(names)}
         if len(_ROW_INDEX) < 64:
             _ROW_INDEX[names] = index
+    _LAST_INDEX[0] = (names, index)
     return index

@@ -180,26 +180,29 @@ def _converted(key: tuple, make: Callable[[], Any]) -> dict[str, Any]:
     return _copied(d)
 
 
-#: Types of the arguments a cached spec's key holds (by repr: 1 and 1.0 stay apart).
-_SCALARS = (float, int, str, bool, type(None))
+#: Types of the arguments a cached spec's key holds (exactly these: 1 and 1.0, True and 1
+#: stay apart by their types; a zero float by its repr, so that 0.0 and -0.0 do too).
+_SCALARS = frozenset((float, int, str, bool, type(None)))
 #: At most this many (joint, controller, settings) sets keep their converted spec.
 SPEC_CACHE_SIZE = 256
 
 
 class _CachedSpec:
     """A run's converted spec and its shared params, for one set of arguments; the
-    objects it was made from (kept alive, so that their ids stay theirs) to check a hit."""
+    objects it was made from (kept alive, so that their ids stay theirs) to check a hit;
+    ``verdicts``: the sampled-damping check's verdicts of these params by log."""
 
-    __slots__ = ("joint", "core", "name", "controller", "spec", "parsed", "params")
+    __slots__ = ("joint", "core", "name", "controller", "spec", "parsed", "params", "verdicts")
 
     def __init__(self, joint, controller, spec, params) -> None:
         self.joint, self.core, self.name = joint, joint._core, joint.name
         self.controller = controller
         self.spec, self.params = spec, params
         self.parsed = _core.parse_spec(spec)  # the glue's typed spec: no dict per run
+        self.verdicts: dict[bytes, float | None] = {}
 
 
-#: Converted specs by (joint id, controller id, settings reprs) (:func:`_cached_spec`).
+#: Converted specs by (joint id, controller id, settings) (:func:`_cached_spec`).
 _SPECS: dict[tuple, _CachedSpec] = {}
 
 
@@ -207,16 +210,19 @@ def _cached_spec(joint: Joint, controller: ControllerSpec, scalars: tuple, make)
     """The :class:`_CachedSpec` of a run whose optional configs are all None, made by
     ``make()`` (``_spec``'s (spec, params)) once per distinct joint object (and its name),
     controller object and ``scalars`` (preset, sigma, duration, model, control_rate,
-    physics_rate, integrator, log_every, rtol, atol); None when an argument is not a
-    plain scalar or the joint carries its own dissipation or the controller ``extra``
-    fields (a dict the caller may change): then ``_spec`` converts per call. Spec and
-    params are never handed out: the core reads the parsed spec, a result copies the
-    params on first access."""
+    physics_rate, integrator, log_every, rtol, atol; by value and type); None when an
+    argument is not a plain scalar or the joint carries its own dissipation or the
+    controller ``extra`` fields (a dict the caller may change): then ``_spec`` converts
+    per call. Spec and params are never handed out: the core reads the parsed spec, a
+    result copies the params on first access."""
     if joint.dissipation is not None or controller.extra:
         return None
-    if not all(type(v) in _SCALARS for v in scalars):
+    types = tuple(map(type, scalars))
+    if not _SCALARS.issuperset(types):
         return None
-    key = (id(joint), id(controller), *map(repr, scalars))
+    if 0.0 in scalars:  # 0.0 == -0.0: these by their reprs
+        scalars = tuple(map(repr, scalars))
+    key = (id(joint), id(controller), scalars, types)
     hit = _SPECS.get(key)
     if (
         hit is not None
@@ -422,15 +428,16 @@ def simulate(
         )  # fmt: skip
 
     cached = None
-    if bed is None and all(v is None for v in (
+    if bed is None and not isinstance(joint, str) and all(v is None for v in (
             reference, disturbance, initial, gravity, dissipation, adjuster, noise)):
         cached = _cached_spec(j, controller, (
             preset, sigma, duration, model, control_rate, physics_rate, integrator, every,
             rtol, atol), make)  # fmt: skip
     if cached is not None:  # the shared params, copied by the result on first access
-        spec, base, parsed, params = cached.spec, cached.params, cached.parsed, {}
+        spec, base, parsed, verdicts = cached.spec, cached.params, cached.parsed, cached.verdicts
     else:
-        (spec, base), parsed, params = make(), None, {}
+        (spec, base), parsed, verdicts = make(), None, None
+    params: dict[str, Any] = {}
     if bed is not None:
         params["testbed"] = bed.describe(controller_joint)
     cj = None if controller_joint is None else controller_joint._core
@@ -442,7 +449,7 @@ def simulate(
     res = long_run.finish_single(
         out, lambda o, p, r: _result(o, p, r, base), params, raise_on_error
     )
-    xi = sampled_loop.joint_run(res, base)  # its verdict kept per distinct input
+    xi = sampled_loop.joint_run(res, base, verdicts)  # its verdict kept per distinct input
     res._set_param("min_sampled_damping", xi)
     sampled_loop.warn_if_poor(xi, f"simulate({j.name})", base["control_rate"])
     return res

@@ -249,6 +249,16 @@ def _stream_sink(stream: Any):
     return writer.write, writer.close, writer
 
 
+def _inline(cfg: dict[str, Any], total: int) -> bool:
+    """Whether the glue runs a built-in controller's run of ``total`` control periods on
+    the calling thread (at most ``_core.INLINE_STEPS`` physics steps: a few ms)."""
+    try:
+        n_sub = round(float(cfg["control_dt"]) / float(cfg["physics_dt"]))
+    except (KeyError, TypeError, ValueError, ZeroDivisionError, OverflowError):
+        return False
+    return 0 < total and (total + 1) * n_sub <= _core.INLINE_STEPS
+
+
 def run_simulate(
     core_joint: Any,
     spec: dict[str, Any],
@@ -279,6 +289,10 @@ def run_simulate(
     sink, close, writer = _stream_sink(stream)
     control = control if control is not None else RunControl()
     total = periods(cfg["duration"], rate) if samples is not None else 0
+    if progress is None and sink is None and py_controller is None and _inline(cfg, total):
+        # the glue runs it on this thread within milliseconds: a bar (shown after 0.5 s at
+        # the earliest) never would be, and asking whether stderr is a terminal costs more
+        progress = False
     try:
         with (
             SimulationProgress(control, total, rate, label, progress),

@@ -39,10 +39,16 @@ _ROWS = [COLUMNS.index(k) for k in _READ]
 
 #: Verdicts by their exact inputs (:func:`joint_run`); at most ``VERDICT_CACHE_SIZE``.
 _VERDICTS: dict[bytes, float | None] = {}
-VERDICT_CACHE_SIZE = 1024
+VERDICT_CACHE_SIZE = 256
+#: Logs of at most this many numbers key a ``memo`` whole (:func:`joint_run`), which keeps
+#: at most ``MEMO_SIZE`` of them (4 KB each).
+_WHOLE = 512
+MEMO_SIZE = 16
 
 
-def joint_run(signals: Any, params: dict[str, Any]) -> float | None:
+def joint_run(
+    signals: Any, params: dict[str, Any], memo: dict[bytes, float | None] | None = None
+) -> float | None:
     """min_sampled_damping of a joint run: its logged gains, stiffness and q_d at up to
     :data:`POINTS` samples, on the controller's linearised joint (8)-(9) sampled at the
     control period. None for open loop or an empty log.
@@ -51,12 +57,26 @@ def joint_run(signals: Any, params: dict[str, Any]) -> float | None:
     m g l, the control period and the assumed damping): it is computed once per distinct
     set of them, bit for bit, and kept (a short run repeated with the same arguments logs
     the same samples, so it reads the verdict back; any other sample is another key).
+    ``memo``: the verdicts of runs of this very ``params`` object, which the caller keeps
+    unchanged (then only the log keys them: a short log by all its signals); default: the
+    module's, keyed by the scalar inputs too.
     """
     ctrl = params.get("controller") or {}
     if ctrl.get("kind") == "none":
         return None
     buffer = getattr(signals, "buffer", None)
-    if getattr(signals, "names", None) is COLUMNS and isinstance(buffer, np.ndarray):
+    joint_buffer = getattr(signals, "names", None) is COLUMNS and isinstance(buffer, np.ndarray)
+    if memo is not None and joint_buffer and buffer.size <= _WHOLE:
+        # a short log: the key is all of it (one call), the inputs read only when new
+        key = b"B" + buffer.tobytes()
+        if key in memo:
+            return memo[key]
+        value = joint_run(signals, params)
+        if len(memo) >= MEMO_SIZE:
+            del memo[next(iter(memo))]
+        memo[key] = value
+        return value
+    if joint_buffer:
         rows = buffer[_ROWS]  # a joint's result: one (6, samples) copy of its rows
     else:
         rows = np.array([np.asarray(signals[k], dtype=float) for k in _READ])

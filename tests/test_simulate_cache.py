@@ -1,0 +1,173 @@
+"""The per-call caches of ``vs.simulate`` (issue 27, docs/performance.md): a run repeated
+with the same arguments reuses its converted spec and its sampled-damping verdict, and
+gives the same result, bit for bit, as a run that converts everything anew; any changed
+argument, joint or controller object gets its own conversion; the safety warning comes on
+every call; a result's params and signals stay its own."""
+
+from __future__ import annotations
+
+import dataclasses
+import pickle
+import warnings
+
+import numpy as np
+import pytest
+import varistiff as vs
+from varistiff import _core
+from varistiff.sim import joint as sim_joint
+from varistiff.sim import sampled_loop
+
+D = 0.005  # s: a few control periods
+
+
+@pytest.fixture(autouse=True)
+def _empty_caches():
+    sim_joint._SPECS.clear()
+    sampled_loop._VERDICTS.clear()
+    yield
+    sim_joint._SPECS.clear()
+    sampled_loop._VERDICTS.clear()
+
+
+def _uncached(j, controller="state-feedback", **kw):
+    """The run with every cache bypassed: a controller with ``extra`` fields is never
+    cached (its dict may change), and an empty ``extra`` changes no field."""
+    spec = controller if isinstance(controller, vs.ControllerSpec) else sim_joint.ControllerSpec(
+        kind=controller)
+    spec = dataclasses.replace(spec, extra={"kind": spec.kind})
+    sampled_loop._VERDICTS.clear()
+    r = vs.simulate(j, spec, **kw)
+    assert not sim_joint._SPECS or all(e.controller is not spec
+                                       for e in sim_joint._SPECS.values())
+    return r
+
+
+def test_a_repeated_run_reuses_its_spec_and_equals_an_uncached_run_bit_for_bit():
+    j = vs.joint("vs_joint")
+    a = vs.simulate(j, "state-feedback", duration=D)
+    assert len(sim_joint._SPECS) == 1
+    b = vs.simulate(j, "state-feedback", duration=D)
+    assert len(sim_joint._SPECS) == 1  # the same entry
+    c = _uncached(j, duration=D)
+    for r in (b, c):
+        assert np.array_equal(a.buffer, r.buffer)
+        assert r.params == a.params
+    # the reference the whole run is judged by: the link settles to q = 0 from rest
+    assert a.completed and np.all(np.isfinite(a.buffer))
+
+
+@pytest.mark.parametrize("change", [
+    dict(duration=2 * D), dict(preset=0.5), dict(sigma=None, preset=0.0),
+    dict(control_rate=2000.0), dict(physics_rate=20000.0), dict(model="reduced"),
+    dict(integrator="semi-implicit"), dict(log_every=2),
+])
+def test_a_changed_argument_gets_its_own_conversion(change):
+    j = vs.joint("vs_joint")
+    base = dict(duration=D, preset=1.0)
+    a = vs.simulate(j, **base)
+    b = vs.simulate(j, **{**base, **change})
+    assert len(sim_joint._SPECS) == 2
+    ref = _uncached(j, **{**base, **change})
+    assert np.array_equal(b.buffer, ref.buffer) and b.params == ref.params
+    for k, v in change.items():
+        if k in b.params and v is not None:
+            assert b.params[k] == v
+    # a joint held at rest may log the same signals; the changed argument shows
+    assert b.params != a.params or b.buffer.shape != a.buffer.shape
+
+
+def test_int_and_float_and_signed_zero_arguments_are_told_apart():
+    j = vs.joint("vs_joint")
+    vs.simulate(j, duration=D, preset=1.0)
+    vs.simulate(j, duration=D, preset=1)
+    vs.simulate(j, duration=D, preset=0.0)
+    vs.simulate(j, duration=D, preset=-0.0)
+    assert len(sim_joint._SPECS) == 4
+    r = vs.simulate(j, duration=D, preset=1)
+    assert type(r.params["preset"]) is int and len(sim_joint._SPECS) == 4
+
+
+def test_another_joint_object_or_name_or_controller_object_gets_a_new_conversion():
+    j1, j2 = vs.joint("vs_joint"), vs.joint("vs_joint")
+    a = vs.simulate(j1, duration=D)
+    b = vs.simulate(j2, duration=D)  # equal parameters, another object
+    assert len(sim_joint._SPECS) == 2 and np.array_equal(a.buffer, b.buffer)
+    other = vs.joint("qa_joint")
+    c = vs.simulate(other, duration=D)
+    assert c.params["joint"] == other.params() != a.params["joint"]
+    j1.name = "renamed"
+    assert vs.simulate(j1, duration=D).params["joint"]["name"] == "renamed"
+    pd1 = vs.ControllerSpec(kind="pd", kp=50.0, kd=1.0)
+    pd2 = vs.ControllerSpec(kind="pd", kp=80.0, kd=1.0)
+    r1, r2 = vs.simulate(j2, pd1, duration=D), vs.simulate(j2, pd2, duration=D)
+    assert r1.params["controller"]["kp"] == 50.0 and r2.params["controller"]["kp"] == 80.0
+    assert np.array_equal(r2.buffer, _uncached(j2, pd2, duration=D).buffer)
+
+
+def test_a_result_params_are_its_own():
+    j = vs.joint("vs_joint")
+    a = vs.simulate(j, duration=D)
+    a.params["controller"]["kp"] = -1.0
+    a.params["joint"]["name"] = "changed"
+    a.params["extra"] = 1
+    b = vs.simulate(j, duration=D)
+    assert b.params["controller"]["kp"] != -1.0 and b.params["joint"]["name"] == "vs_joint"
+    assert "extra" not in b.params
+    assert b.params["min_sampled_damping"] == a.params["min_sampled_damping"]
+    assert list(b.params)[-3:] == ["end_stop_hits", "work", "min_sampled_damping"]
+
+
+def test_the_sampled_damping_warning_comes_on_every_call_and_its_verdict_follows_the_rate():
+    j = vs.joint("vs_joint")
+    seen = []
+    for _ in range(3):  # the poorly damped PD loop (Fig. 14's controller) at 1 kHz
+        with pytest.warns(sampled_loop.PoorlyDampedWarning):
+            seen.append(vs.simulate(j, "pd", duration=D).params["min_sampled_damping"])
+    assert seen[0] == seen[1] == seen[2] < sampled_loop.MIN_SAMPLED_DAMPING
+    fast = vs.simulate(j, "pd", duration=D, control_rate=10_000.0, physics_rate=100_000.0)
+    xi = fast.params["min_sampled_damping"]
+    assert xi != seen[0]  # another period, another verdict (not the cached one)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", sampled_loop.PoorlyDampedWarning)
+        vs.simulate(j, "state-feedback", duration=D)  # well damped: no warning, twice
+        vs.simulate(j, "state-feedback", duration=D)
+
+
+def test_the_memoised_verdict_equals_the_direct_computation():
+    j = vs.joint("vs_joint")
+    for kind, d in (("pd", D), ("state-feedback", 0.3), ("fixed-gain", 0.3)):
+        r = vs.simulate(j, kind, duration=d)
+        p = r.params
+        n = r.n_samples
+        idx = (slice(None) if n <= sampled_loop.POINTS
+               else np.unique(np.linspace(0, n - 1, sampled_loop.POINTS).astype(int)))
+        g = p["gravity"] or {}
+        mgl = p["controller"]["mgl"]
+        if mgl is None:
+            mgl = g.get("mass", 0.0) * g.get("g", 9.81) * g.get("com", 0.0)
+        direct = _core.min_sampled_damping(
+            p["J_theta"], p["J_q"], r.k_phi[idx].tolist(), (mgl * np.cos(r.q_d[idx])).tolist(),
+            *[r[k][idx].tolist() for k in ("kp", "kd", "kt", "ks")],
+            1.0 / p["control_rate"], p["controller"]["damping"])
+        assert p["min_sampled_damping"] == direct
+        sampled_loop._VERDICTS.clear()
+        assert sampled_loop.joint_run(r, p) == direct  # computed again
+        assert sampled_loop.joint_run(r, p, {}) == direct
+        assert sampled_loop.joint_run(dict(r), p) == direct  # a plain mapping too
+
+
+def test_the_result_signals_are_row_views_made_once_and_pickle():
+    r = vs.simulate(vs.joint("vs_joint"), duration=D)
+    assert r.q is r.q is r["q"] is r.q_1
+    assert r.q.base is r.buffer and r.buffer.shape == (len(r.names), r.n_samples)
+    assert set(r) == set(r.names) and "q" in r and "nope" not in r
+    back = pickle.loads(pickle.dumps(r))
+    assert np.array_equal(back.buffer, r.buffer) and back.params == r.params
+    assert back.q.base is back.buffer
+    np.testing.assert_array_equal(r.to_pandas()["q"].to_numpy(), r.q)
+
+
+def test_a_string_joint_is_not_cached_and_gives_the_same_result():
+    a = vs.simulate("vs_joint", duration=D)
+    assert not sim_joint._SPECS
+    assert np.array_equal(a.buffer, vs.simulate(vs.joint("vs_joint"), duration=D).buffer)

@@ -171,3 +171,26 @@ def test_a_string_joint_is_not_cached_and_gives_the_same_result():
     a = vs.simulate("vs_joint", duration=D)
     assert not sim_joint._SPECS
     assert np.array_equal(a.buffer, vs.simulate(vs.joint("vs_joint"), duration=D).buffer)
+
+
+def test_the_cache_keeps_no_joint_alive_and_a_dead_one_is_a_miss():
+    import gc
+    import weakref
+
+    j = vs.joint("vs_joint")
+    vs.simulate(j, duration=D)
+    ref = weakref.ref(j)
+    del j
+    gc.collect()
+    assert ref() is None  # the entry holds weak references only
+    for name in ("qa_joint", "vs_joint", "qa_joint"):  # a reused id must not hit
+        k = vs.joint(name)
+        assert vs.simulate(k, duration=D).params["joint"] == k.params()
+        del k
+        gc.collect()
+
+
+def test_a_python_controller_is_not_cached():
+    j = vs.joint("vs_joint")
+    r = vs.simulate(j, lambda m, ref: 0.0, duration=D)
+    assert not sim_joint._SPECS and r.completed and r.params["min_sampled_damping"] is None

@@ -118,14 +118,6 @@ class SignalResult(Mapping[str, np.ndarray]):
     def params(self, value: dict[str, Any]) -> None:
         self._params = value
 
-    def _param(self, key: str) -> Any:
-        """``params[key]`` without copying the shared part (for the run's own checks; the
-        value must not be changed)."""
-        if self._params is not None:
-            return self._params[key]
-        extra = self._params_extra
-        return extra[key] if key in extra else self._params_base[key]
-
     def _set_param(self, key: str, value: Any) -> None:
         """``params[key] = value`` without copying the shared part."""
         if self._params is not None:

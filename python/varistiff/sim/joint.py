@@ -8,6 +8,7 @@ at 10 kHz, 3 s.
 from __future__ import annotations
 
 import inspect
+import weakref
 from collections.abc import Callable, Sequence
 from dataclasses import field
 from typing import Any
@@ -33,6 +34,7 @@ from varistiff.results.signal_result import copy_plain
 from varistiff.sim import long_run, sampled_loop
 from varistiff.sim import testbed as _testbed
 from varistiff.sim.long_run import work_dict
+from varistiff.sim.sampled_loop import evict_oldest
 
 #: The built-in controllers' names (the core's ``ControllerKind``).
 CONTROLLERS: tuple[str, ...] = tuple(DEFAULTS["controller_kinds"])
@@ -188,15 +190,16 @@ SPEC_CACHE_SIZE = 256
 
 
 class _CachedSpec:
-    """A run's converted spec and its shared params, for one set of arguments; the
-    objects it was made from (kept alive, so that their ids stay theirs) to check a hit;
+    """A run's converted spec and its shared params, for one set of arguments; weak
+    references to the joint and controller it was made from (their ids are in the key; a
+    dead reference is a miss) and the joint's core object and name, to check a hit;
     ``verdicts``: the sampled-damping check's verdicts of these params by log."""
 
     __slots__ = ("joint", "core", "name", "controller", "spec", "parsed", "params", "verdicts")
 
     def __init__(self, joint, controller, spec, params) -> None:
-        self.joint, self.core, self.name = joint, joint._core, joint.name
-        self.controller = controller
+        self.joint, self.core, self.name = weakref.ref(joint), joint._core, joint.name
+        self.controller = weakref.ref(controller)
         self.spec, self.params = spec, params
         self.parsed = _core.parse_spec(spec)  # the glue's typed spec: no dict per run
         self.verdicts: dict[bytes, float | None] = {}
@@ -215,7 +218,7 @@ def _cached_spec(joint: Joint, controller: ControllerSpec, scalars: tuple, make)
     controller ``extra`` fields (a dict the caller may change): then ``_spec`` converts
     per call. Spec and params are never handed out: the core reads the parsed spec, a
     result copies the params on first access."""
-    if joint.dissipation is not None or controller.extra:
+    if getattr(joint, "dissipation", None) is not None or controller.extra:
         return None
     types = tuple(map(type, scalars))
     if not _SCALARS.issuperset(types):
@@ -226,16 +229,19 @@ def _cached_spec(joint: Joint, controller: ControllerSpec, scalars: tuple, make)
     hit = _SPECS.get(key)
     if (
         hit is not None
-        and hit.joint is joint
+        and hit.joint() is joint
         and hit.core is joint._core
         and hit.name == joint.name
-        and hit.controller is controller
+        and hit.controller() is controller
     ):
         return hit
-    spec, params = make()
-    entry = _CachedSpec(joint, controller, spec, params)
-    if len(_SPECS) >= SPEC_CACHE_SIZE:
-        del _SPECS[next(iter(_SPECS))]  # the oldest
+    try:
+        entry = _CachedSpec(joint, controller, *make())
+    except TypeError as e:  # an object without weak references: converted per call
+        if "weak reference" not in str(e):
+            raise
+        return None
+    evict_oldest(_SPECS, SPEC_CACHE_SIZE - 1)
     _SPECS[key] = entry
     return entry
 
@@ -428,8 +434,9 @@ def simulate(
         )  # fmt: skip
 
     cached = None
-    if bed is None and not isinstance(joint, str) and all(v is None for v in (
-            reference, disturbance, initial, gravity, dissipation, adjuster, noise)):
+    if bed is None and py_controller is None and not isinstance(joint, str) and all(
+            v is None for v in (
+                reference, disturbance, initial, gravity, dissipation, adjuster, noise)):
         cached = _cached_spec(j, controller, (
             preset, sigma, duration, model, control_rate, physics_rate, integrator, every,
             rtol, atol), make)  # fmt: skip

@@ -46,6 +46,16 @@ _WHOLE = 512
 MEMO_SIZE = 16
 
 
+def evict_oldest(cache: dict, keep: int) -> None:
+    """Drops the oldest entries of ``cache`` until at most ``keep`` remain (tolerating
+    another thread changing it meanwhile: a cache entry lost is only a miss)."""
+    while len(cache) > keep:
+        try:
+            del cache[next(iter(cache))]
+        except (KeyError, RuntimeError, StopIteration):
+            return
+
+
 def joint_run(
     signals: Any, params: dict[str, Any], memo: dict[bytes, float | None] | None = None
 ) -> float | None:
@@ -72,8 +82,7 @@ def joint_run(
         if key in memo:
             return memo[key]
         value = joint_run(signals, params)
-        if len(memo) >= MEMO_SIZE:
-            del memo[next(iter(memo))]
+        evict_oldest(memo, MEMO_SIZE - 1)
         memo[key] = value
         return value
     if joint_buffer:
@@ -114,8 +123,7 @@ def joint_run(
         scalars[4],
     )
     value = None if value is None else float(value)
-    if len(_VERDICTS) >= VERDICT_CACHE_SIZE:
-        del _VERDICTS[next(iter(_VERDICTS))]  # the oldest
+    evict_oldest(_VERDICTS, VERDICT_CACHE_SIZE - 1)
     _VERDICTS[key] = value
     return value
 

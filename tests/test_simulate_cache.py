@@ -194,3 +194,11 @@ def test_a_python_controller_is_not_cached():
     j = vs.joint("vs_joint")
     r = vs.simulate(j, lambda m, ref: 0.0, duration=D)
     assert not sim_joint._SPECS and r.completed and r.params["min_sampled_damping"] is None
+
+
+def test_a_spec_the_core_rejects_is_not_cached_and_fails_as_before():
+    j = vs.joint("vs_joint")
+    for _ in range(2):
+        with pytest.raises(vs.errors.ParameterError, match="integrator"):
+            vs.simulate(j, duration=D, integrator="euler")
+    assert not sim_joint._SPECS

@@ -235,11 +235,12 @@ def _cached_spec(joint: Joint, controller: ControllerSpec, scalars: tuple, make)
         and hit.controller() is controller
     ):
         return hit
+    spec, params = make()
     try:
-        entry = _CachedSpec(joint, controller, *make())
-    except TypeError as e:  # an object without weak references: converted per call
-        if "weak reference" not in str(e):
-            raise
+        entry = _CachedSpec(joint, controller, spec, params)
+    except (TypeError, ValueError):
+        # an object without weak references, or a spec the core rejects: not cached, so
+        # the run converts per call and fails as it always did (its checks in their order)
         return None
     evict_oldest(_SPECS, SPEC_CACHE_SIZE - 1)
     _SPECS[key] = entry

@@ -202,3 +202,19 @@ def test_a_spec_the_core_rejects_is_not_cached_and_fails_as_before():
         with pytest.raises(vs.errors.ParameterError, match="integrator"):
             vs.simulate(j, duration=D, integrator="euler")
     assert not sim_joint._SPECS
+
+
+def test_the_glue_takes_a_parsed_spec_and_hands_the_log_as_one_buffer():
+    j = vs.joint("vs_joint")
+    spec, _ = sim_joint._spec(
+        j, sim_joint.ControllerSpec(kind="state-feedback"), 1.0, None, vs.Step(0.0, 0.2, 0.0),
+        None, 0.02, None, "full", None, None, None, None, None, "rk4", None, 1)
+    a = _core.simulate(j._core, spec, None, None)
+    b = _core.simulate(j._core, _core.parse_spec(spec), None, None, None, None, True)
+    assert isinstance(b[0], np.ndarray) and b[0].shape == (len(_core.SIGNAL_NAMES), 21)
+    assert b[0].flags.c_contiguous and a[1:] == b[1:]
+    for i, name in enumerate(_core.SIGNAL_NAMES):
+        assert np.array_equal(a[0][name], b[0][i])
+    assert np.ptp(b[0][_core.SIGNAL_NAMES.index("q")]) > 0  # it moved: a real comparison
+    with pytest.raises(vs.errors.ParameterError, match="spec.config.nope"):
+        _core.parse_spec({**spec, "config": {**spec["config"], "nope": 1}})

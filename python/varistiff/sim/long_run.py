@@ -13,6 +13,7 @@ from __future__ import annotations
 import math
 import os
 import resource
+import time
 from collections.abc import Callable, Sequence
 from typing import Any
 
@@ -90,8 +91,6 @@ _reading: tuple[float, float, str] | None = None  # (monotonic time, bytes, sour
 def _read_available() -> tuple[float, str]:
     """(available bytes, source), read at most every ``MEMORY_READING_TTL`` s."""
     global _reading
-    import time
-
     now = time.monotonic()
     if _reading is None or now - _reading[0] > MEMORY_READING_TTL:
         meminfo, headroom = _meminfo_available(), _address_space_headroom()
@@ -157,6 +156,9 @@ def check_memory(
     """Raises :class:`ResourceError` when ``samples`` logged samples of ``signals`` float64
     signals each need more than the limit; returns the estimate (bytes)."""
     need = float(samples) * signals * 8
+    if limit is None and ENV_LIMIT not in os.environ:  # the default: no source text built
+        if need <= DEFAULT_FRACTION * available_memory():
+            return need
     lim, source = memory_limit(limit)
     if need > lim:
         raise ResourceError(
@@ -247,6 +249,16 @@ def _stream_sink(stream: Any):
     return writer.write, writer.close, writer
 
 
+def _inline(cfg: dict[str, Any], total: int) -> bool:
+    """Whether the glue runs a built-in controller's run of ``total`` control periods on
+    the calling thread (at most ``_core.INLINE_STEPS`` physics steps: a few ms)."""
+    try:
+        n_sub = round(float(cfg["control_dt"]) / float(cfg["physics_dt"]))
+    except (KeyError, TypeError, ValueError, ZeroDivisionError, OverflowError):
+        return False
+    return 0 < total and (total + 1) * n_sub <= _core.INLINE_STEPS
+
+
 def run_simulate(
     core_joint: Any,
     spec: dict[str, Any],
@@ -259,9 +271,13 @@ def run_simulate(
     control: Any = None,
     label: str = "simulating",
     params: dict[str, Any] | None = None,
+    parsed: Any = None,
+    buffer: bool = False,
 ) -> tuple:
     """``_core.simulate`` after the memory check, with Ctrl-C, progress and streaming. A
-    streamed run hands its last samples to the stream too; the outcome keeps them."""
+    streamed run hands its last samples to the stream too; the outcome keeps them.
+    ``parsed``: ``spec`` as ``_core.parse_spec`` parsed it (the core then reads it, not the
+    dict); ``buffer``: the outcome's signals as the one buffer (``_core.simulate``)."""
     cfg = spec["config"]
     rate = 1.0 / cfg["control_dt"]
     samples = log_samples(cfg["duration"], rate, cfg["log_every"])
@@ -273,6 +289,10 @@ def run_simulate(
     sink, close, writer = _stream_sink(stream)
     control = control if control is not None else RunControl()
     total = periods(cfg["duration"], rate) if samples is not None else 0
+    if progress is None and sink is None and py_controller is None and _inline(cfg, total):
+        # the glue runs it on this thread within milliseconds: a bar (shown after 0.5 s at
+        # the earliest) never would be, and asking whether stderr is a terminal costs more
+        progress = False
     try:
         with (
             SimulationProgress(control, total, rate, label, progress),
@@ -280,11 +300,12 @@ def run_simulate(
         ):
             out = _core.simulate(
                 core_joint,
-                spec,
+                spec if parsed is None else parsed,
                 controller_joint,
                 py_controller,
                 control,
                 None if sink is None else (STREAM_SEGMENT, sink),
+                buffer,
             )
             if sink is not None:
                 sink(out[0])  # the last, incomplete segment

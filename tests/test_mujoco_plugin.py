@@ -2,8 +2,8 @@
 
 MuJoCo integrates the links (RK4) and, through the plugin's actuator state, the motors;
 `varistiff simulate` integrates the same reduced model (RK4, same step, same control
-instants). Without contacts the two must agree on the link angles within 1e-4 rad (they
-agree far better: the ODE is the same, only the link dynamics' arithmetic differs), and
+instants). Without contacts the two must agree on the link angles to rounding (< 1e-9
+rad: the ODE is the same, only the link dynamics' arithmetic differs), and
 MuJoCo's run must conserve energy with the controller off.
 """
 
@@ -136,7 +136,7 @@ def test_one_link_pd_agrees_with_varistiff_simulate(plugin, tmp_path):
     _, res = _ours(str(urdf), "vs_joint", "pd", [0.0], [0.5])
     err = np.max(np.abs(q_mj[:, 0] - res["q_1"]))
     assert np.max(np.abs(res["q_1"])) > 0.4  # it moved
-    assert err < 1e-4, err
+    assert err < 1e-9, err  # the same ODE: measured 3e-15 rad
 
 
 CONTROLLERS = ("none", "pd", "state-feedback", "modal")
@@ -155,7 +155,8 @@ MOVES = {  # (q0, q1): released from q0 with the controller off, else a step 0 -
 @pytest.mark.parametrize(("name", "joint", "controller"), CASES)
 def test_links_agree_with_varistiff_simulate(plugin, name, joint, controller):
     """3 s in MuJoCo (RK4, 1e-4 s) against `varistiff simulate` (reduced model, RK4 at
-    10 kHz, control at 1 kHz): measured agreement ~1e-13 rad on the links and motors.
+    10 kHz, control at 1 kHz), the same design on both sides: measured agreement 3e-15 to
+    5e-13 rad on the links and motors (the same ODE; only MuJoCo's link arithmetic differs).
     arm7's scheduled designs are sampling-aware (the continuous design's sampled loop is
     unstable at its stiff wrists, docs/control.md Sec. 8: it would amplify rounding)."""
     start, target = MOVES[name]
@@ -178,10 +179,59 @@ def test_links_agree_with_varistiff_simulate(plugin, name, joint, controller):
     assert moved > 0.1  # the arm moved
     for i in range(n):
         err = np.max(np.abs(q_mj[:, i] - res[f"q_{i + 1}"]))
-        assert err < 1e-4, (i, err)
+        assert err < 1e-9, (i, err)
         # the motor side too: theta = q + phi (act[2 i])
         err_theta = np.max(np.abs(q_mj[:, i] + act[:, 2 * i] - res[f"theta_{i + 1}"]))
-        assert err_theta < 1e-4, (i, err_theta)
+        assert err_theta < 1e-9, (i, err_theta)
+
+
+def _step_move(xml: str, sampling_aware: bool | None, timestep: float, duration: float):
+    """planar_2r (vs_joint) under the state feedback, 0 -> (0.4, -0.3) from 0.5 s lasting
+    0.5 s, in MuJoCo (``xml``) and in `simulate_robot` (``sampling_aware`` None: its
+    default): the largest link-angle difference (rad)."""
+    _, q_mj, _, _ = _run_mujoco(xml, [0.0, 0.0], duration=duration)
+    kw = {} if sampling_aware is None else {"sampling_aware": sampling_aware}
+    res = simulate_robot(
+        robot("planar_2r", joints="vs_joint"), "state-feedback", reference="step",
+        q0=[0.0, 0.0], q1=[0.4, -0.3], t0=0.5, move_duration=0.5, duration=duration,
+        model="reduced", control_rate=1.0 / CONTROL_DT, physics_rate=1.0 / timestep, **kw,
+    )  # fmt: skip
+    assert res.completed, res.error
+    assert np.ptp(res["q_1"]) > 0.39  # it moved
+    return max(np.max(np.abs(q_mj[:, i] - res[f"q_{i + 1}"])) for i in range(2))
+
+
+@pytest.mark.filterwarnings("ignore::varistiff.sim.sampled_loop.PoorlyDampedWarning")
+def test_the_export_and_simulate_robot_default_to_the_same_design(plugin):
+    """The gap of 7e-6 to 8e-6 rad once measured between this move in the plugin and in
+    `simulate_robot` at any timestep (docs/mujoco.md, "Agreement") was a set-up
+    difference: the export's and the plugin's default design of (12) was the continuous
+    one, `simulate_robot`'s the core's sampling-aware one (the robots' default). The
+    defaults are now the core's on every side: the export's default, an MJCF without the
+    attribute and `simulate_robot`'s default run the same loop (measured 1e-13 to 3e-13
+    rad at a 1 ms step); the continuous design stays 7.2e-6 rad from the sampling-aware
+    one whatever the step (1 ms and 0.1 ms), and agrees with the continuous
+    `simulate_robot` to rounding: the designs differ, not the model."""
+    from varistiff.model.config import defaults
+
+    dt, duration = 1e-3, 1.2  # the largest gap is at 0.94 s, in the move
+    common = dict(joints="vs_joint", controller="state-feedback", reference="step",
+                  q1=[0.4, -0.3], t0=0.5, move_duration=0.5, control_rate=1.0 / CONTROL_DT)
+    xml = vs.mujoco.export_mjcf("planar_2r", timestep=dt, **common)
+    aware = defaults("robot")["sampling_aware"]
+    line = f'<config key="sampling_aware" value="{str(aware).lower()}" />'
+    assert line in xml  # the export writes the core's default
+    assert _step_move(xml, None, dt, duration) < 1e-9
+    # the plugin's own default when the attribute is absent is the core's too
+    bare = _run_mujoco(xml.replace(line, ""), [0.0, 0.0], duration=duration)[1]
+    np.testing.assert_array_equal(bare, _run_mujoco(xml, [0.0, 0.0], duration=duration)[1])
+    # the other design: the former gap against simulate_robot's default, at either step
+    for step in (dt, DT):
+        other = vs.mujoco.export_mjcf("planar_2r", timestep=step, sampling_aware=not aware,
+                                      **common)  # fmt: skip
+        gap = _step_move(other, None, step, duration)
+        assert 1e-6 < gap < 1e-4, (step, gap)
+    assert _step_move(other, not aware, DT, duration) < 1e-9
 
 
 @pytest.mark.parametrize("joint", ["vs_joint", "qa_joint"])
@@ -302,6 +352,9 @@ def test_cli_export_writes_a_loadable_model(plugin, tmp_path, capsys):
     assert mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_GEOM, "obstacle0") >= 0
     box = m.geom_size[mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_GEOM, "obstacle0")]
     np.testing.assert_allclose(box, [0.05, 0.2, 0.05])  # edge lengths -> half sizes
+    assert '<config key="sampling_aware" value="true" />' in out.read_text()  # the core's
+    assert main([*argv, "--no-sampling-aware", "--out", str(out)]) == 0
+    assert '<config key="sampling_aware" value="false" />' in out.read_text()
     capsys.readouterr()
     assert main(["mujoco", "export", "--robot", "planar_2r", "--obstacle", "box:1,2", "--out",
                  str(out)]) == 2

@@ -557,7 +557,10 @@ static int read_controller(const mjModel* m, int instance, Vsp* v) {
   static const char* const dynamics[] = {"robot", "mujoco", NULL};
   v->controller = read_choice(m, instance, "controller", "none", ctrls);
   int design = read_choice(m, instance, "design", "paper", designs);
-  int sampled = read_choice(m, instance, "sampling_aware", "false", flags);
+  /* absent: the robots' default of the core (spec::RobotRunSpec, sampling-aware), so that a
+     model without the attribute runs simulate_robot's default loop (tests/test_mujoco_plugin.py
+     checks the two agree) */
+  int sampled = read_choice(m, instance, "sampling_aware", "true", flags);
   v->dynamics = read_choice(m, instance, "dynamics", "robot", dynamics);
   if (v->controller < 0 || design < 0 || sampled < 0 || v->dynamics < 0) return -1;
   if (v->controller == CTRL_NONE) return 0;

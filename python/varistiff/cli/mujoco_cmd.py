@@ -48,6 +48,14 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
         help="design of (12) (default: the core's robot default, paper)",
     )
     e.add_argument(
+        "--sampling-aware",
+        action=argparse.BooleanOptionalAction,
+        default=None,
+        help="design the scheduled gains for the loop sampled at --control-rate (default: the "
+        "core's robot default, on, as varistiff simulate --robot; --no-sampling-aware: the "
+        "paper's continuous design)",
+    )
+    e.add_argument(
         "--dynamics",
         default="robot",
         choices=("robot", "mujoco"),
@@ -164,6 +172,7 @@ def _export(args: argparse.Namespace) -> int:
         floor=args.floor,
         gravity=not args.no_gravity,
         path=args.out,
+        **({} if args.sampling_aware is None else {"sampling_aware": args.sampling_aware}),
     )
     print(args.out)
     return 0

@@ -4,7 +4,7 @@ touch things, optional boxes to hit and a floor. ``varistiff mujoco export`` wri
 
 MuJoCo's XML writer prints six significant digits; the inertias, frames and axes are
 written back at full precision, so the MuJoCo links are the URDF's (the agreement with
-``varistiff simulate`` is tested to 1e-4 rad, tests/test_mujoco_plugin.py).
+``varistiff simulate`` is tested to 1e-9 rad, tests/test_mujoco_plugin.py).
 """
 
 from __future__ import annotations
@@ -309,7 +309,7 @@ def export_mjcf(
     q1: float | Sequence[float] | None = None,
     t0: float = 0.5,
     move_duration: float = 0.5,
-    sampling_aware: bool = False,
+    sampling_aware: bool = _ROBOT["sampling_aware"],
     dynamics: str = "robot",
     model: str = "reduced",
     observer: Any = None,
@@ -324,7 +324,10 @@ def export_mjcf(
     :func:`varistiff.sim.robot`; or a :class:`Robot`) with a varistiff actuator on every joint.
 
     controller: ``none``, ``pd``, ``state-feedback`` or ``modal`` (the plugin runs it at
-    ``control_rate`` Hz, its command held); design ``paper``/``robust``; preset: one
+    ``control_rate`` Hz, its command held); design ``paper``/``robust``; sampling_aware:
+    the scheduled gains designed for the loop sampled at ``control_rate`` (default the
+    core's robot default, on, as :func:`varistiff.simulate_robot`'s: the same default on
+    both sides runs the same loop; False: the paper's continuous design); preset: one
     fraction for all joints or one per joint (1 = stiffest). reference: ``ctrl`` (q_d from
     ``data.ctrl``, derivatives 0), ``step`` (C4 smooth step from ``q0`` (default 0) to
     ``q1`` from ``t0`` lasting ``move_duration``, the CLI's) or ``hold`` (at ``q0``). The

@@ -1423,6 +1423,18 @@ enum VstStatus vst_plant_motor_momentum(const VstPlant *plant,
                                         const struct VstState *state,
                                         double *out);
 
+/**
+ * The motor velocity dtheta = (p_theta + J_phi dq) / (J_theta + J_phi) of `plant` at
+ * `state` (its `dtheta` is not used) with motor momentum `p_theta` (N m s) into `out`
+ * (rad/s): the inverse of [`vst_plant_motor_momentum`], the `dtheta` of
+ * [`vst_plant_momentum_form`] without its forces (for a controller's measurement; one
+ * element evaluation, none for the reduced model: p_theta / J_theta). No allocation.
+ */
+enum VstStatus vst_plant_motor_velocity(const VstPlant *plant,
+                                        const struct VstState *state,
+                                        double p_theta,
+                                        double *out);
+
 #ifdef __cplusplus
 }  // extern "C"
 #endif  // __cplusplus

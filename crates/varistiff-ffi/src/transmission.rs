@@ -65,8 +65,8 @@ pub unsafe extern "C" fn vst_plant_transmission(
             sigma_d: s.sigma,
             tau_ext,
         };
-        let tr = p.transmission(&s, &inputs)?;
-        let pot = p.energy(&s).potential;
+        // one spring evaluation for the forces and the potential
+        let (tr, pot) = p.transmission_and_potential(&s, &inputs)?;
         *o = VstTransmission {
             struct_size: o.struct_size,
             f_theta: finite("f_theta", tr.f_theta)?,
@@ -147,7 +147,7 @@ pub unsafe extern "C" fn vst_plant_momentum_form(
             armature: m.armature,
             j_phi: m.j_phi,
             tau_m: m.tau_m,
-            potential: finite("potential", p.energy(&s).potential)?,
+            potential: finite("potential", m.potential)?,
             power_diss: m.power_diss,
         };
         Ok(())
@@ -174,6 +174,33 @@ pub unsafe extern "C" fn vst_plant_motor_momentum(
             finite(n, v)?;
         }
         *o = finite("p_theta", p.motor_momentum(&s))?;
+        Ok(())
+    })
+}
+
+/// The motor velocity dtheta = (p_theta + J_phi dq) / (J_theta + J_phi) of `plant` at
+/// `state` (its `dtheta` is not used) with motor momentum `p_theta` (N m s) into `out`
+/// (rad/s): the inverse of [`vst_plant_motor_momentum`], the `dtheta` of
+/// [`vst_plant_momentum_form`] without its forces (for a controller's measurement; one
+/// element evaluation, none for the reduced model: p_theta / J_theta). No allocation.
+#[no_mangle]
+pub unsafe extern "C" fn vst_plant_motor_velocity(
+    plant: *const VstPlant,
+    state: *const VstState,
+    p_theta: f64,
+    out: *mut f64,
+) -> VstStatus {
+    guard(|| unsafe {
+        let p = handle::get(plant)?.model();
+        let s: State = deref(state, "state")?.into();
+        let o = deref_mut(out, "out")?;
+        for (n, v) in ["theta", "q", "sigma", "dq", "p_theta"]
+            .iter()
+            .zip([s.theta, s.q, s.sigma, s.dq, p_theta])
+        {
+            finite(n, v)?;
+        }
+        *o = finite("dtheta", p.motor_velocity(&s, p_theta))?;
         Ok(())
     })
 }

@@ -119,7 +119,8 @@ fn the_full_model_and_a_wrong_size_are_refused() {
 #[test]
 fn momentum_form_is_the_cores_for_both_models() {
     use varistiff::transmission::{
-        vst_plant_momentum_form, vst_plant_motor_momentum, VstMomentumForm,
+        vst_plant_momentum_form, vst_plant_motor_momentum, vst_plant_motor_velocity,
+        VstMomentumForm,
     };
     for (model, kind) in [
         (VstModelKind::VST_MODEL_FULL, ModelKind::Full),
@@ -172,6 +173,21 @@ fn momentum_form_is_the_cores_for_both_models() {
             );
             assert!((m.dtheta - s.dtheta).abs() < 1e-14);
             assert_eq!(m.potential, reference.energy(&s).potential);
+            // the motor velocity alone: the momentum form's dtheta, without the forces
+            let mut v = f64::NAN;
+            assert_eq!(
+                vst_plant_motor_velocity(plant, &x, p, &mut v),
+                VstStatus::VST_OK
+            );
+            assert_eq!(v.to_bits(), m.dtheta.to_bits());
+            assert_eq!(
+                vst_plant_motor_velocity(plant, &x, f64::INFINITY, &mut v),
+                VstStatus::VST_ERR_NON_FINITE
+            );
+            assert_eq!(
+                vst_plant_motor_velocity(plant, &x, p, ptr::null_mut()),
+                VstStatus::VST_ERR_NULL_POINTER
+            );
             m.struct_size = 8;
             assert_eq!(
                 vst_plant_momentum_form(plant, &x, p, 3.0, 0.5, &mut m),

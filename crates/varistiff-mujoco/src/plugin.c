@@ -943,16 +943,13 @@ static void run_controller(const mjModel* m, mjData* d, Vsp* v, mjtNum* st) {
     v->theta[i] = v->q[i] + d->act[a];
     v->dtheta[i] = d->act[a + 1];
     v->sigma[i] = sigma[i];
-    if (v->full) { /* act[1] is the motor momentum: dtheta from the momentum form */
+    if (v->full) { /* act[1] is the motor momentum: dtheta from it (no forces needed) */
       VstState x = {v->theta[i], v->q[i], sigma[i], 0.0, v->dq[i], 0.0};
-      VstMomentumForm f = {0};
-      f.struct_size = sizeof f;
-      VstStatus s = vst_plant_momentum_form(v->plants[i], &x, d->act[a + 1], tau[i], 0.0, &f);
+      VstStatus s = vst_plant_motor_velocity(v->plants[i], &x, d->act[a + 1], &v->dtheta[i]);
       if (s != VST_OK) {
-        warn_once(v, "momentum form", s);
+        warn_once(v, "motor velocity", s);
         return;
       }
-      v->dtheta[i] = f.dtheta;
     }
   }
   VstRobotMeasurement meas = {sizeof(VstRobotMeasurement), (size_t)n, t, v->theta,

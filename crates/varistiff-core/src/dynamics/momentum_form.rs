@@ -23,6 +23,7 @@
 
 use super::plant::Plant;
 use super::state::{Inputs, State};
+use super::ModelKind;
 use crate::error::Result;
 
 /// The terms of [`Plant::momentum_form`].
@@ -43,6 +44,8 @@ pub struct MomentumForm {
     pub tau_m: f64,
     /// Dissipated power of the losses and the end stop (W, >= 0).
     pub power_diss: f64,
+    /// Potential energy of [`Plant::energy`] at the state (J: spring, end stop, gravity).
+    pub potential: f64,
 }
 
 impl Plant {
@@ -54,11 +57,25 @@ impl Plant {
         (b + jphi) * state.dtheta - jphi * state.dq
     }
 
+    /// Motor velocity dtheta = (p_theta + J_phi dq) / (J_theta + J_phi) of the motor
+    /// momentum `p_theta` (N m s) at `state` (its `dtheta` is not used; rad/s): the inverse
+    /// of [`Self::motor_momentum`], [`MomentumForm::dtheta`] without the forces (one
+    /// element evaluation; none for the reduced model, p_theta / J_theta).
+    pub fn motor_velocity(&self, state: &State, p_theta: f64) -> f64 {
+        let b = self.joint.inertias().j_theta;
+        let jphi = match self.model() {
+            ModelKind::Reduced => 0.0,
+            ModelKind::Full => self.j_phi(&self.spring(state)).0,
+        };
+        (p_theta + jphi * state.dq) / (b + jphi)
+    }
+
     /// The transmission's terms of the full model (4) in momentum form (module docs) at
     /// `state` (its `dtheta` is not used: the motor velocity follows from `p_theta`, N m s)
     /// under `inputs`, sigma held at `state.sigma`. For the reduced model J_phi = c = 0,
-    /// so dtheta = p_theta / J_theta and the link force is f_q. Errors: `NonFinite` for
-    /// a non-finite input.
+    /// so dtheta = p_theta / J_theta and the link force is f_q. One spring evaluation:
+    /// J_phi and the forces share it (only the end stop's damping is evaluated again, at
+    /// the motor velocity found). Errors: `NonFinite` for a non-finite input.
     pub fn momentum_form(
         &self,
         state: &State,
@@ -67,13 +84,15 @@ impl Plant {
     ) -> Result<MomentumForm> {
         crate::error::finite("p_theta", p_theta)?;
         let b = self.joint.inertias().j_theta;
-        let (jphi, _) = self.j_phi(&self.spring(state));
+        let mut sp = self.spring(state);
+        let (jphi, _) = self.j_phi(&sp);
         let total = b + jphi;
         let st = State {
             dtheta: (p_theta + jphi * state.dq) / total,
             ..*state
         };
-        let tr = self.transmission(&st, inputs)?;
+        self.respring_stop(&st, &mut sp); // = self.spring(&st): the stop's damping at st's dphi
+        let tr = self.transmission_with(&st, inputs, &sp)?;
         Ok(MomentumForm {
             dtheta: st.dtheta,
             dp_theta: tr.f_theta + tr.c,
@@ -82,12 +101,14 @@ impl Plant {
             j_phi: jphi,
             tau_m: tr.tau_m,
             power_diss: tr.power_diss,
+            potential: self.potential_with(&st, &sp),
         })
     }
 }
 
 #[cfg(test)]
 mod tests {
+    use super::MomentumForm;
     use crate::catalog;
     use crate::dynamics::{Inputs, ModelKind, Plant, PlantParams, State};
 
@@ -165,6 +186,72 @@ mod tests {
                 );
                 assert!(m.armature >= 0.0 && m.armature <= m.j_phi);
                 assert!(name != "vs_joint" || m.armature > 0.0, "vs_joint couples");
+            }
+        }
+    }
+
+    /// One spring evaluation gives what the momentum form was before (J_phi from a spring
+    /// evaluation at `state`, then `transmission` at the motor velocity found, and
+    /// `energy` for the potential) bit for bit, with the end stop engaged and damped (its
+    /// damping the one term that depends on the motor velocity) and within the limit;
+    /// `motor_velocity` is its dtheta and inverts `motor_momentum`.
+    #[test]
+    fn momentum_form_with_one_spring_evaluation_is_the_two_evaluation_form() {
+        for model in [ModelKind::Full, ModelKind::Reduced] {
+            for name in catalog::JOINT_NAMES {
+                let joint = catalog::by_name(name).unwrap().unwrap();
+                let b = joint.inertias().j_theta;
+                let plant = Plant::new(joint, PlantParams::new(model)).unwrap();
+                assert!(plant.end_stop().damping > 0.0, "{name}: a damped stop");
+                let (lo, hi) = plant.joint().element().sigma_range();
+                let sigma = 0.3 * lo + 0.7 * hi;
+                let phi_max = plant.joint().element().phi_max(sigma);
+                // within the limit, and into the stop by 0.2 % and 2 % of it (both sides)
+                for phi in [0.5 * phi_max, 1.002 * phi_max, -1.02 * phi_max] {
+                    let s = State {
+                        theta: -0.3 + phi,
+                        q: -0.3,
+                        sigma,
+                        dtheta: 11.0, // not used: the motor velocity comes from p_theta
+                        dq: 0.8,
+                        dsigma: 0.0,
+                    };
+                    let inputs = Inputs {
+                        tau_theta: -2.0,
+                        sigma_d: sigma,
+                        tau_ext: 0.3,
+                    };
+                    let p_theta = 1.5 * b;
+                    let m = plant.momentum_form(&s, p_theta, &inputs).unwrap();
+                    // the former form: two spring evaluations and the energy's
+                    let (jphi, _) = plant.j_phi(&plant.spring(&s));
+                    let st = State {
+                        dtheta: (p_theta + jphi * s.dq) / (b + jphi),
+                        ..s
+                    };
+                    assert!(plant.end_stop_engaged(&st) == (phi.abs() > phi_max));
+                    let tr = plant.transmission(&st, &inputs).unwrap();
+                    let total = b + jphi;
+                    let want = MomentumForm {
+                        dtheta: st.dtheta,
+                        dp_theta: tr.f_theta + tr.c,
+                        link_force: tr.f_q + tr.c + jphi * (tr.f_theta - tr.c) / total,
+                        armature: jphi * b / total,
+                        j_phi: jphi,
+                        tau_m: tr.tau_m,
+                        power_diss: tr.power_diss,
+                        potential: plant.energy(&s).potential,
+                    };
+                    assert_eq!(m, want, "{name} {model:?} phi {phi}");
+                    if phi.abs() > phi_max && model == ModelKind::Full {
+                        // the stop's damping works at the motor velocity, not at s.dtheta
+                        assert!(m.power_diss > 0.0, "{name}: a damped stop dissipates");
+                    }
+                    let v = plant.motor_velocity(&s, p_theta);
+                    assert_eq!(v.to_bits(), m.dtheta.to_bits(), "{name}");
+                    let back = plant.motor_momentum(&State { dtheta: v, ..s });
+                    assert!((back - p_theta).abs() <= 1e-15 * p_theta.abs(), "{name}");
+                }
             }
         }
     }

@@ -146,6 +146,15 @@ pub struct Plant {
     pub(super) mgl: Option<f64>,
 }
 
+/// The transmission's inputs must be finite (`NonFinite` naming the first that is not).
+#[inline(always)]
+fn check_inputs(inputs: &Inputs) -> Result<()> {
+    finite("tau_theta", inputs.tau_theta)?;
+    finite("sigma_d", inputs.sigma_d)?;
+    finite("tau_ext", inputs.tau_ext)?;
+    Ok(())
+}
+
 impl Plant {
     /// Validates `params` against `joint`: gravity, dissipation, adjuster and end stop
     /// parameters; a PD-servo adjuster needs the full model and J_sigma > 0
@@ -356,9 +365,26 @@ impl Plant {
         }
         Energy {
             kinetic: 0.5 * kin,
-            potential: sp.element.potential
-                + sp.stop.potential
-                + self.params.gravity.potential(state.q),
+            potential: self.potential_with(state, sp),
+        }
+    }
+
+    /// The potential energy of [`Self::energy`] (J: spring, end stop and gravity) from the
+    /// spring evaluation `sp = self.spring(state)` at hand (it does not depend on the rates,
+    /// so the end stop's `sp.stop` may be evaluated at any dphi).
+    #[inline(always)]
+    pub(crate) fn potential_with(&self, state: &State, sp: &SpringState) -> f64 {
+        sp.element.potential + sp.stop.potential + self.params.gravity.potential(state.q)
+    }
+
+    /// The end stop re-evaluated in `sp` at `state`'s rate dphi, the only part of a spring
+    /// evaluation that depends on a rate (its damping): `sp` of another state with the
+    /// same theta, q and sigma becomes `self.spring(state)` bit for bit, without
+    /// evaluating the element again.
+    #[inline(always)]
+    pub(crate) fn respring_stop(&self, state: &State, sp: &mut SpringState) {
+        if sp.stop.engaged {
+            sp.stop = self.end_stop.eval(state.phi(), state.dphi(), sp.phi_max);
         }
     }
 
@@ -391,11 +417,44 @@ impl Plant {
     /// Errors: `NonFinite` for a non-finite input.
     #[inline(always)]
     pub fn transmission(&self, state: &State, inputs: &Inputs) -> Result<TransmissionForces> {
-        finite("tau_theta", inputs.tau_theta)?;
-        finite("sigma_d", inputs.sigma_d)?;
-        finite("tau_ext", inputs.tau_ext)?;
-        let inr = self.joint.inertias();
+        check_inputs(inputs)?;
         let sp = self.spring_inline(state);
+        Ok(self.forces(state, inputs, &sp))
+    }
+
+    /// [`Self::transmission`] and the potential of [`Self::energy`] (J) at `state` from one
+    /// spring evaluation (the C ABI's `vst_plant_transmission`, which reports both).
+    pub fn transmission_and_potential(
+        &self,
+        state: &State,
+        inputs: &Inputs,
+    ) -> Result<(TransmissionForces, f64)> {
+        check_inputs(inputs)?;
+        let sp = self.spring_inline(state);
+        Ok((
+            self.forces(state, inputs, &sp),
+            self.potential_with(state, &sp),
+        ))
+    }
+
+    /// [`Self::transmission`] from the spring evaluation `sp = self.spring(state)` at hand
+    /// (the momentum form evaluates the spring once for J_phi and the forces).
+    #[inline(always)]
+    pub(crate) fn transmission_with(
+        &self,
+        state: &State,
+        inputs: &Inputs,
+        sp: &SpringState,
+    ) -> Result<TransmissionForces> {
+        check_inputs(inputs)?;
+        Ok(self.forces(state, inputs, sp))
+    }
+
+    /// The transmission's forces at `state` from the spring evaluation `sp` at `state`,
+    /// `inputs` checked finite by the caller.
+    #[inline(always)]
+    fn forces(&self, state: &State, inputs: &Inputs, sp: &SpringState) -> TransmissionForces {
+        let inr = self.joint.inertias();
         let fr = self.friction_inline(state);
         let tmax = self.joint.tau_theta_max();
         let tau_m = inputs.tau_theta.clamp(-tmax, tmax);
@@ -405,7 +464,7 @@ impl Plant {
         let (jphi, c) = match self.params.model {
             ModelKind::Reduced => (0.0, 0.0),
             ModelKind::Full => {
-                let (jphi, djphi) = self.j_phi(&sp);
+                let (jphi, djphi) = self.j_phi(sp);
                 let dphi = state.dphi();
                 (jphi, 0.5 * djphi * dphi * dphi)
             }
@@ -426,7 +485,7 @@ impl Plant {
                 (state.dsigma, (ts - dvs - fr.sigma) / inr.j_sigma, ts)
             }
         };
-        Ok(TransmissionForces {
+        TransmissionForces {
             f_theta,
             f_q,
             j_phi: jphi,
@@ -437,7 +496,7 @@ impl Plant {
             tau_sigma,
             power_diss: fr.power + sp.stop.power,
             power_in: tau_m * state.dtheta + inputs.tau_ext * state.dq + tau_sigma * dsigma,
-        })
+        }
     }
 
     /// State derivative of the plant at `state` under `inputs` (held constant), the

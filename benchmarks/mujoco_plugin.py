@@ -4,8 +4,9 @@
 planar_2r for 1 s of simulated time, the plugin (pd) against the MuJoCo-from-Python loop of
 `varistiff bench` (bench_arm.mujoco_loop): at the loop's own timestep, and at equal accuracy
 (both runs' largest link error at the 1 kHz ticks against `vs.simulate` of the same case,
-RK4 at 10 kHz, the plugin at each timestep that divides the control period; the cheapest
-plugin run at or below the loop's error). Figures are printed, never asserted.
+RK4 at 10 kHz; the plugin under MuJoCo's RK4, Euler and implicitfast at timesteps that
+divide the control period; the cheapest plugin run at or below the loop's error). Figures
+are printed, never asserted.
 Run: python benchmarks/mujoco_plugin.py"""
 
 from __future__ import annotations
@@ -92,9 +93,10 @@ def main() -> None:
     equal_accuracy(case, t_loop)
 
 
-def plugin_ticks(case, timestep: float, duration: float):
+def plugin_ticks(case, timestep: float, duration: float, integrator: str = "RK4"):
     """The case's run (planar_2r, its QA joints, preset, motor PD and step move) through
-    the plugin at MuJoCo's RK4 of ``timestep`` (s, dividing 1 ms): q at every 1 kHz tick
+    the plugin at MuJoCo's ``integrator`` (``RK4``, ``EULER``, ``IMPLICITFAST``) of
+    ``timestep`` (s, dividing 1 ms): q at every 1 kHz tick
     (n x T), and the CPU seconds of the same run in one ``mj_step`` call."""
     import mujoco
     import numpy as np
@@ -106,6 +108,7 @@ def plugin_ticks(case, timestep: float, duration: float):
     )  # fmt: skip
     m = mujoco.MjModel.from_xml_string(xml)
     m.opt.disableflags |= mujoco.mjtDisableBit.mjDSBL_CONTACT
+    m.opt.integrator = getattr(mujoco.mjtIntegrator, f"mjINT_{integrator}")
     d = mujoco.MjData(m)
     sub, ticks = round(1e-3 / timestep), round(duration / 1e-3)
     out = np.empty((case.n, ticks + 1))
@@ -136,17 +139,19 @@ def equal_accuracy(case, t_loop_wall: float, duration: float = 1.0) -> None:
     print(f"  the loop (RK4 links, Euler springs at 0.1 ms): error {err_loop:.2e} rad, "
           f"{t_loop:.3f} s CPU")  # fmt: skip
     best = None
-    for h in (1e-4, 2e-4, 2.5e-4, 5e-4, 1e-3):
-        q, t = plugin_ticks(case, h, duration)
+    for integrator, h in [("RK4", h) for h in (1e-4, 2e-4, 2.5e-4, 5e-4, 1e-3)] + [
+        (i, h) for i in ("EULER", "IMPLICITFAST") for h in (1e-4, 2.5e-4, 5e-4, 1e-3)
+    ]:
+        q, t = plugin_ticks(case, h, duration, integrator)
         err = float(np.max(np.abs(q - q_ref))) if np.all(np.isfinite(q)) else float("inf")
-        print(f"  plugin RK4 {h * 1e3:.2f} ms: error {err:.2e} rad, {t:.4f} s CPU, "
+        print(f"  plugin {integrator} {h * 1e3:.2f} ms: error {err:.2e} rad, {t:.4f} s CPU, "
               f"{t_loop / t:.1f}x")  # fmt: skip
         if err <= err_loop and (best is None or t < best[1]):
-            best = (h, t, err)
+            best = (f"{integrator} {h * 1e3:.2f} ms", t, err)
     if best is None:
         print("  no plugin run reached the loop's error")
     else:
-        print(f"  at equal accuracy (plugin {best[0] * 1e3:.2f} ms, {best[2]:.2e} rad <= "
+        print(f"  at equal accuracy (plugin {best[0]}, {best[2]:.2e} rad <= "
               f"{err_loop:.2e}): {t_loop / best[1]:.1f}x the loop")  # fmt: skip
 
 

@@ -352,19 +352,15 @@ def export_mjcf(
     """
     import mujoco
 
-    if controller not in ROBOT_CONTROLLERS:
-        raise ParameterError(
-            f"controller = {controller!r} is unknown: valid are " + ", ".join(ROBOT_CONTROLLERS),
-            "controller",
-        )
-    if design not in DESIGNS:
-        raise ParameterError(f"design = {design!r}: valid are paper, robust", "design")
-    if reference not in REFERENCES:
-        raise ParameterError(f"reference = {reference!r}: valid are ctrl, step, hold", "reference")
-    if dynamics not in DYNAMICS:
-        raise ParameterError(f"dynamics = {dynamics!r}: valid are robot, mujoco", "dynamics")
-    if model not in MODELS:
-        raise ParameterError(f"model = {model!r}: valid are reduced, full", "model")
+    for name, value, valid in (
+        ("controller", controller, ROBOT_CONTROLLERS),
+        ("design", design, DESIGNS),
+        ("reference", reference, REFERENCES),
+        ("dynamics", dynamics, DYNAMICS),
+        ("model", model, MODELS),
+    ):
+        if value not in valid:
+            raise ParameterError(f"{name} = {value!r}: valid are " + ", ".join(valid), name)
     if not (timestep > 0 and math.isfinite(timestep)):
         raise ParameterError(f"timestep = {timestep} must be > 0 (s)", "timestep", timestep)
     arm = (

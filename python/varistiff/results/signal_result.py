@@ -116,6 +116,7 @@ class SignalResult(Mapping[str, np.ndarray]):
 
     @params.setter
     def params(self, value: dict[str, Any]) -> None:
+        """Replaces every parameter with ``value`` (plain data)."""
         self._params = value
 
     def _set_param(self, key: str, value: Any) -> None:

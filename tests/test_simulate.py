@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import json
 import math
+import re
 
 import numpy as np
 import pandas as pd
@@ -160,6 +161,38 @@ def test_diverging_run_raises_with_the_partial_result():
     assert part is not None and 0 < part.n_samples < 5001
     assert not part.completed and "t =" in str(info.value)
     assert np.all(np.isfinite(part.q))
+
+
+def _named_state(message: str) -> tuple[float, float, dict[str, list[float]]]:
+    """The stop's time, the named state's time and its values from a divergence message."""
+    m = re.search(r"stopped at t = (\S+) s: .*; state at t = (\S+) s: (.*)$", message)
+    assert m, message
+    values = {}
+    for name, text in re.findall(r"(theta|q|dtheta|dq) = \[?([^\]a-z]*?)\]? rad", m[3]):
+        values[name] = [float(x) for x in text.split(",")]
+    return float(m[1]), float(m[2]), values
+
+
+def test_an_adaptive_divergence_names_the_time_and_the_state():
+    """Issue 31: a failed adaptive run names the time and the state it stopped at (theta,
+    q, dtheta, dq; per joint for a robot), the last good step, from the log's last tick on
+    and within the bounds the check enforces."""
+    def destabilising(meas, ref):
+        return 5000.0 * meas["theta"] + 200.0 * meas["dtheta"]  # positive feedback
+
+    with pytest.raises(vs.SimulationError) as info:
+        vs.simulate("sea", destabilising, duration=5.0, integrator="adaptive",
+                    initial=vs.InitialState(theta=0.01))  # fmt: skip
+    robot = vs.simulate(vs.robot("planar_2r"), "none", duration=1.0, integrator="adaptive",
+                        impact=(2, 1e7, 0.01))  # fmt: skip
+    for message, part, n in ((str(info.value), info.value.partial, 1), (robot.error, robot, 2)):
+        t_stop, t_state, values = _named_state(message)
+        assert sorted(values) == ["dq", "dtheta", "q", "theta"], message
+        assert all(len(v) == n and np.all(np.isfinite(v)) for v in values.values()), message
+        # the last good step: after the last logged tick, not after the stop, in bounds
+        assert part["t"][-1] <= t_state <= t_stop, message
+        assert max(abs(x) for x in values["dtheta"] + values["dq"]) <= 1e4, message
+        assert max(abs(x) for x in values["theta"] + values["q"]) <= 1e3, message
 
 
 def test_total_stiffness_mode_holds_the_link_and_gives_k_tot_against_a_load():

@@ -99,6 +99,26 @@ impl fmt::Display for Num {
     }
 }
 
+/// Six significant digits for a state in an error message (plain for ordinary
+/// magnitudes, scientific for tiny or huge ones); built only when a failure is reported.
+pub(crate) struct Short(pub(crate) f64);
+
+impl fmt::Display for Short {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        let v = self.0;
+        let a = v.abs();
+        if v == 0.0 || !v.is_finite() {
+            write!(f, "{v}")
+        } else if (1e-4..1e6).contains(&a) {
+            // digits after the point for six significant ones
+            let decimals = (5 - a.log10().floor() as i32).clamp(0, 9) as usize;
+            write!(f, "{v:.decimals$}")
+        } else {
+            write!(f, "{v:.5e}")
+        }
+    }
+}
+
 impl VsaError {
     /// The name of the parameter or quantity the error is about.
     pub fn parameter(&self) -> &'static str {

@@ -287,7 +287,7 @@ fn outcome_parts(
         Some(e) => {
             let err = to_py(e);
             let class = err.get_type(py).name()?.to_string();
-            (Some(e.to_string()), Some(class))
+            (r.failure_message(), Some(class))
         }
         None => (None, None),
     };

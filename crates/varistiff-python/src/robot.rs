@@ -72,7 +72,7 @@ fn outcome<'py>(py: Python<'py>, r: &RobotResult) -> PyResult<Outcome<'py>> {
         Some(e) => {
             let err = to_py(e);
             (
-                Some(e.to_string()),
+                r.failure_message(),
                 Some(err.get_type(py).name()?.to_string()),
             )
         }

@@ -1,6 +1,6 @@
 //! The robot simulation's result: named per-joint signals over time.
 
-use crate::error::{Result, VsaError};
+use crate::error::{Result, Short, VsaError};
 pub use crate::signals::{ROBOT_JOINT_SIGNALS, ROBOT_TOTAL_SIGNALS};
 
 /// The outcome of one robot run. `error` is `Some` when the run stopped early; the signals
@@ -19,6 +19,8 @@ pub struct RobotResult {
     /// The stacked state `[theta, q, sigma, dtheta, dq, dsigma, E_diss, W_in]` at the last
     /// completed physics step.
     pub final_state: Vec<f64>,
+    /// The time of `final_state` (s).
+    pub final_time: f64,
     /// Work done: plant evaluations, accepted and rejected steps.
     pub work: crate::sim::WorkCounters,
 }
@@ -56,6 +58,7 @@ impl RobotResult {
             end_stop_hits: 0,
             interrupted: false,
             final_state: Vec::new(),
+            final_time: 0.0,
             work: crate::sim::WorkCounters::default(),
         })
     }
@@ -100,5 +103,41 @@ impl RobotResult {
     /// True when the run reached its end (no error, not interrupted).
     pub fn completed(&self) -> bool {
         self.error.is_none() && !self.interrupted
+    }
+
+    /// The error's message, and for a divergence (`VsaError::Diverged`: a collapsed step,
+    /// a non-finite state, a bound) the state it left, per joint, with its time:
+    /// `final_state` at `final_time`, the adaptive integrator's last good step (a
+    /// collapse's own time), or the fixed-step state that failed the bound check.
+    /// Built (and allocated) only here, when the failure is reported, never in the loop.
+    pub fn failure_message(&self) -> Option<String> {
+        use core::fmt::Write as _;
+        let e = self.error?;
+        let n = self.n();
+        if !matches!(e, VsaError::Diverged { .. }) || self.final_state.len() < 6 * n {
+            return Some(e.to_string());
+        }
+        let mut msg = format!("{e}; state at t = {} s:", self.final_time);
+        // blocks of the stacked state [theta, q, sigma, dtheta, dq, dsigma, ...]
+        for (k, (name, block, unit)) in [
+            ("theta", 0, "rad"),
+            ("q", 1, "rad"),
+            ("dtheta", 3, "rad/s"),
+            ("dq", 4, "rad/s"),
+        ]
+        .into_iter()
+        .enumerate()
+        {
+            let sep = if k == 0 { " " } else { ", " };
+            let _ = write!(msg, "{sep}{name} = [");
+            for (i, v) in self.final_state[block * n..(block + 1) * n]
+                .iter()
+                .enumerate()
+            {
+                let _ = write!(msg, "{}{}", if i == 0 { "" } else { ", " }, Short(*v));
+            }
+            let _ = write!(msg, "] {unit}");
+        }
+        Some(msg)
     }
 }

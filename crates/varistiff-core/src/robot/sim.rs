@@ -272,6 +272,7 @@ fn run<C: RobotController + ?Sized>(
     let mut budget = CHECK_EVERY_STEPS as i64;
     for period in 0..=n_periods {
         let t = period as f64 * tc;
+        out.final_time = t;
         for (r, reference_i) in reference.iter_mut().zip(&scenario.references) {
             *r = reference_i.sample(t);
         }
@@ -331,6 +332,8 @@ fn run<C: RobotController + ?Sized>(
             out.work.accepted += dp.work.accepted - before.accepted;
             out.work.rejected += dp.work.rejected - before.rejected;
             if let Err(e) = r {
+                // `y` is at the last good step
+                out.final_time = dp.t_good;
                 out.error = Some(e);
                 return Ok(());
             }
@@ -356,10 +359,14 @@ fn run<C: RobotController + ?Sized>(
             };
             let t_end = ts + h;
             if let Err(e) = step {
+                // a failed evaluation leaves `y` at the step's start
+                out.final_time = ts;
                 out.error = Some(diverged(t_end, e));
                 return Ok(());
             }
             if let Some(e) = check_bounds(&y[..6 * n], n, config, t_end) {
+                // `y` is the state that failed the check
+                out.final_time = t_end;
                 out.error = Some(e);
                 return Ok(());
             }

@@ -169,6 +169,8 @@ pub(crate) struct Dopri5<S> {
     fsal: bool,
     /// Work done so far.
     pub(crate) work: WorkCounters,
+    /// Time of the last accepted step (s): where `advance` leaves the state on an error.
+    pub(crate) t_good: f64,
     /// The local tolerance (the requested one times `LOCAL_FRACTION`).
     tol: Tolerance,
 }
@@ -184,6 +186,7 @@ impl<S: AsRef<[f64]> + AsMut<[f64]> + Clone> Dopri5<S> {
             err_old: 1e-4,
             fsal: false,
             work: WorkCounters::default(),
+            t_good: 0.0,
             tol: Tolerance {
                 rtol: tol.rtol * LOCAL_FRACTION,
                 atol: tol.atol * LOCAL_FRACTION,
@@ -327,6 +330,7 @@ impl<S: AsRef<[f64]> + AsMut<[f64]>> Dopri5<S> {
         let mut mask = event_mask(sys, n_ev, y.as_ref());
         let mut attempts = 0u64;
         let mut last_rejected = false;
+        self.t_good = *t;
         while *t < t_end {
             if !self.fsal {
                 self.work.evaluations += 1;
@@ -402,6 +406,7 @@ impl<S: AsRef<[f64]> + AsMut<[f64]>> Dopri5<S> {
                 }
                 self.work.accepted += 1;
                 *t = t_next;
+                self.t_good = t_next;
                 mask = event_mask(sys, n_ev, y.as_ref());
                 // a step shortened to land or at an event keeps the natural step size
                 self.h = if h_step < self.h && h_new >= h_step {

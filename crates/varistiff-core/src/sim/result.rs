@@ -1,7 +1,7 @@
 //! Simulation results: named signals over time, kept even when a run stops early.
 
 use crate::dynamics::State;
-use crate::error::VsaError;
+use crate::error::{Short, VsaError};
 use crate::signals::{Signal, N_SIGNALS, SIGNAL_NAMES};
 
 /// The outcome of one run. `error` is `Some` when the run stopped early (divergence or a
@@ -15,6 +15,8 @@ pub struct SimResult {
     pub end_stop_hits: u32,
     /// The state at the last completed physics step.
     pub final_state: State,
+    /// The time of `final_state` (s).
+    pub final_time: f64,
     /// True when the run was stopped by its [`super::RunHooks::cancel`] flag or its
     /// [`super::LogStream`] sink before its end (the signals hold what was logged).
     pub interrupted: bool,
@@ -29,6 +31,7 @@ impl SimResult {
             error: None,
             end_stop_hits: 0,
             final_state: State::default(),
+            final_time: 0.0,
             interrupted: false,
             work: super::WorkCounters::default(),
         }
@@ -100,5 +103,26 @@ impl SimResult {
     /// True when the run reached its end.
     pub fn completed(&self) -> bool {
         self.error.is_none() && !self.interrupted
+    }
+
+    /// The error's message, and for a divergence (`VsaError::Diverged`: a collapsed step,
+    /// a non-finite state, a bound) the state it left with its time: `final_state` at
+    /// `final_time`, the last good step (a collapse's own time; a bound is found at the
+    /// end of the step after it).
+    /// Built (and allocated) only here, when the failure is reported, never in the loop.
+    pub fn failure_message(&self) -> Option<String> {
+        let e = self.error?;
+        if !matches!(e, VsaError::Diverged { .. }) {
+            return Some(e.to_string());
+        }
+        let s = &self.final_state;
+        Some(format!(
+            "{e}; state at t = {} s: theta = {} rad, q = {} rad, dtheta = {} rad/s, dq = {} rad/s",
+            self.final_time,
+            Short(s.theta),
+            Short(s.q),
+            Short(s.dtheta),
+            Short(s.dq)
+        ))
     }
 }

@@ -138,6 +138,7 @@ pub fn simulate_with<C: Controller + ?Sized>(
             }
         }
         out.final_state = state;
+        out.final_time = t;
         if k == n_periods {
             break;
         }
@@ -170,11 +171,16 @@ pub fn simulate_with<C: Controller + ?Sized>(
                 Ok(steps) => {
                     state = State::from_array(&s6);
                     out.final_state = state;
+                    out.final_time = t_next;
                     e_diss = y[6];
                     w_in = y[7];
                     budget -= steps as i64;
                 }
                 Err(e) => {
+                    // the adaptive integrator left `y` at its last good step (the error's
+                    // time): the state a failure message names
+                    out.final_state = State::from_array(&s6);
+                    out.final_time = dp.t_good;
                     out.error = Some(e);
                     break;
                 }
@@ -216,6 +222,7 @@ pub fn simulate_with<C: Controller + ?Sized>(
             }
             state = s;
             out.final_state = s;
+            out.final_time = t_end;
             let engaged = plant.end_stop_engaged(&state);
             if engaged && !in_stop {
                 out.end_stop_hits += 1;

@@ -699,3 +699,88 @@ fn stepper_with_a_disturbance_matches_simulate_robot() {
     assert!(worst < 1e-12, "{worst}");
     assert!(moved > 1e-3, "the impact moves the link: {moved}");
 }
+
+#[test]
+fn an_adaptive_divergence_names_the_time_and_every_joints_state() {
+    let robot = two_link_robot(ModelKind::Full, Dissipation::default());
+    let tol = crate::sim::Tolerance {
+        rtol: 1e-10,
+        atol: 1e-10,
+    };
+    let free = free_motion_with(&robot, 1.0, crate::sim::Integrator::Adaptive(tol), 1e-4);
+    // a bound below the free motion's fastest logged rate: the run must stop on it
+    let mut fastest = 0.0f64;
+    for name in ["dtheta_1", "dtheta_2", "dq_1", "dq_2"] {
+        for v in free.signal(name).unwrap() {
+            fastest = fastest.max(v.abs());
+        }
+    }
+    let bound = 0.9 * fastest;
+    let sigma: Vec<f64> = robot
+        .transmissions()
+        .iter()
+        .map(|p| p.joint().element().sigma_from_fraction(0.5).unwrap())
+        .collect();
+    let mut scen = RobotScenario::hold(&[0.3, -0.4], &sigma);
+    scen.initial[0] = 0.33;
+    scen.initial[1] = -0.43;
+    scen.initial[4 * 2] = 1.0;
+    let mut data = RobotData::new(&robot);
+    let mut ol = RobotOpenLoop::new(&robot, &sigma).unwrap();
+    let mut cfg = SimConfig {
+        integrator: crate::sim::Integrator::Adaptive(tol),
+        control_dt: 0.01,
+        ..config(1.0)
+    };
+    cfg.bounds.max_rate = bound;
+    let r = simulate_robot(&robot, &mut data, &mut ol, &scen, &cfg).unwrap();
+    let time = match r.error {
+        Some(crate::error::VsaError::Diverged { time, .. }) => time,
+        other => panic!("{other:?}"),
+    };
+    assert!(time > 0.0 && time < 1.0, "{time}");
+    // the state at the stop is the last good step: within the bound, and on the lossless
+    // trajectory (its energy is the start's)
+    let y = &r.final_state;
+    for v in &y[3 * 2..5 * 2] {
+        assert!(v.abs() <= bound, "{v} > {bound}");
+    }
+    let (kin0, pot0) = dynamics::energy(&robot, &mut data, &scen_initial(&scen)).unwrap();
+    let (kin, pot) = dynamics::energy(&robot, &mut data, y).unwrap();
+    let scale = kin0.abs() + pot0.abs();
+    assert!(
+        (kin + pot - kin0 - pot0).abs() < 1e-6 * scale,
+        "{kin} + {pot} vs {kin0} + {pot0}"
+    );
+    assert!(
+        r.final_time > 0.0 && r.final_time < time,
+        "{} {time}",
+        r.final_time
+    );
+    let msg = r.failure_message().unwrap();
+    assert!(msg.contains(&format!("stopped at t = {time} s")), "{msg}");
+    assert!(
+        msg.contains(&format!("state at t = {} s:", r.final_time)),
+        "{msg}"
+    );
+    for (name, block, unit) in [
+        ("theta", 0, "rad"),
+        ("q", 1, "rad"),
+        ("dtheta", 3, "rad/s"),
+        ("dq", 4, "rad/s"),
+    ] {
+        let values: Vec<String> = y[block * 2..(block + 1) * 2]
+            .iter()
+            .map(|v| crate::error::Short(*v).to_string())
+            .collect();
+        let part = format!("{name} = [{}] {unit}", values.join(", "));
+        assert!(msg.contains(&part), "{part:?} not in {msg}");
+    }
+}
+
+/// The stacked state (with E_diss = W_in = 0) a scenario starts from.
+fn scen_initial(scen: &RobotScenario) -> Vec<f64> {
+    let mut y = scen.initial.clone();
+    y.extend([0.0, 0.0]);
+    y
+}

@@ -271,3 +271,67 @@ fn end_stop_contacts_are_located_within_1e_9_s() {
     }
     assert!(checked >= 2, "{checked}");
 }
+
+#[test]
+fn a_divergence_names_the_time_and_the_state_at_the_last_good_step() {
+    // the lossless joint released from a 0.1 rad deflection, motor torque off; a rate
+    // bound below the free oscillation's peak stops it mid-swing
+    let joint = catalog::by_name("vs_joint").unwrap().unwrap();
+    let sigma = joint.element().sigma_from_fraction(1.0).unwrap();
+    let plant = Plant::new(joint, PlantParams::new(ModelKind::Full)).unwrap();
+    let mut scenario = Scenario::hold(0.0, sigma);
+    scenario.initial.theta = 0.1;
+    let run = |max_rate: f64| {
+        let mut cfg = SimConfig {
+            integrator: Integrator::Adaptive(tol(1e-10)),
+            duration: 0.5,
+            // nothing changes at a tick: the step follows its error, not the ticks
+            control_dt: 0.05,
+            ..SimConfig::default()
+        };
+        cfg.bounds.max_rate = max_rate;
+        let mut c = OpenLoop::new(0.0, sigma).unwrap();
+        simulate(&plant, &mut c, &scenario, &cfg).unwrap()
+    };
+    let free = run(1e4);
+    assert!(free.completed(), "{:?}", free.error);
+    let peak = free
+        .get(Signal::Dtheta)
+        .iter()
+        .chain(free.get(Signal::Dq))
+        .fold(0.0f64, |m, v| m.max(v.abs()));
+    let bound = 0.9 * peak;
+    let r = run(bound);
+    let time = match r.error {
+        Some(VsaError::Diverged { time, .. }) => time,
+        other => panic!("{other:?}"),
+    };
+    // found at the end of the step that crossed the bound, after the last good one
+    let (s, t_good) = (r.final_state, r.final_time);
+    assert!(
+        t_good > 0.0 && t_good < time && time < 0.5,
+        "{t_good} {time}"
+    );
+    // the last good step: within the bound, moving, and on the lossless trajectory
+    assert!(s.dtheta.abs().max(s.dq.abs()) <= bound, "{s:?}");
+    assert!(s.dtheta.abs().max(s.dq.abs()) > 0.5 * bound, "{s:?}");
+    let e0 = plant.energy(&scenario.initial);
+    let e = plant.energy(&s);
+    let (total0, total) = (e0.kinetic + e0.potential, e.kinetic + e.potential);
+    assert!(
+        (total - total0).abs() < 1e-6 * total0,
+        "{total} vs {total0}"
+    );
+    let msg = r.failure_message().unwrap();
+    assert!(msg.contains(&format!("stopped at t = {time} s")), "{msg}");
+    assert!(msg.contains(&format!("state at t = {t_good} s:")), "{msg}");
+    for (name, v, unit) in [
+        ("theta", s.theta, "rad"),
+        ("q", s.q, "rad"),
+        ("dtheta", s.dtheta, "rad/s"),
+        ("dq", s.dq, "rad/s"),
+    ] {
+        let part = format!(" {name} = {} {unit}", crate::error::Short(v));
+        assert!(msg.contains(&part), "{part:?} not in {msg}");
+    }
+}

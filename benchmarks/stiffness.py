@@ -15,7 +15,8 @@ limited by stability?"). Figures printed, never asserted.
    controller off (``"none"``), the swing at the default 1 kHz tick and at a 1 Hz tick
    (nothing changes at a tick when the controller is off; the tick no longer caps the
    step). Printed: accepted and rejected steps, evaluations, the mean accepted step
-   (10 s / accepted) and h |lambda_max|, CPU ms per simulated second, end-stop contacts
+   (10 s / accepted) and the largest (``params["work"]["h_max"]``), each times
+   |lambda_max|, CPU ms per simulated second, end-stop contacts
    (their location counts its trial steps as rejected), and the evaluations the step's
    accuracy alone would need: the tight tolerances' count scaled by (tol / tol_ref)^(-1/5)
    (a 5th-order step grows as tol^(1/5) where stability does not bind), at least one step
@@ -145,7 +146,7 @@ def runs(fastest: dict, quick: bool) -> None:
                 print(f"\n{name}, {model} model, {case} ({controller}), preset 100 %, "
                       f"{duration:g} s; |lambda|_max {lam:.0f} rad/s")  # fmt: skip
                 print("   tol    accepted rejected  rej%   evals   mean h (s)  h|lam|  "
-                      "ms/sim-s  stops  accuracy-only evals")  # fmt: skip
+                      "max h (s)  h|lam|  ms/sim-s  stops  accuracy-only evals")  # fmt: skip
                 rows = []
                 for tol in tols:
                     t = time.process_time()
@@ -164,7 +165,8 @@ def runs(fastest: dict, quick: bool) -> None:
                     floor = 7 * duration * (rate or 1000.0)
                     ideal = max(ref_w["evaluations"] * (tol / ref_tol) ** (-0.2), floor)
                     print(f"  {tol:6.0e} {w['accepted']:9d} {w['rejected']:8d} {rej:5.1%} "
-                          f"{w['evaluations']:8d} {h:11.3e} {h * lam:7.2f} {cpu:9.2f} {stops:5d}"
+                          f"{w['evaluations']:8d} {h:11.3e} {h * lam:7.2f} {w['h_max']:10.3e} "
+                          f"{w['h_max'] * lam:6.2f} {cpu:9.2f} {stops:5d}"
                           f"  {ideal:8.0f} ({w['evaluations'] / ideal:.2f}x)"
                           + (f"  ERROR {err}" if err else ""))  # fmt: skip
 
@@ -179,7 +181,8 @@ def contact(quick: bool) -> None:
     for model in ("full", "reduced"):
         print(f"\narm7, {model} model, move with the wrist in its end stop from 2 s, "
               f"{duration:g} s")  # fmt: skip
-        print("   run          accepted rejected    evals   mean h (s)  ms/sim-s  stops  error")
+        print("   run          accepted rejected    evals   mean h (s)  max h (s)  ms/sim-s  stops"
+              "  error")  # fmt: skip
         for tol in (1e-3, 1e-6, 1e-9, None):
             kw = {"integrator": "adaptive", "rtol": tol, "atol": tol} if tol else {}
             t = time.process_time()
@@ -189,7 +192,8 @@ def contact(quick: bool) -> None:
             w = r.params["work"]
             label = f"adaptive {tol:.0e}" if tol else "rk4 10 kHz"
             print(f"  {label:14s} {w['accepted']:8d} {w['rejected']:8d} {w['evaluations']:8d} "
-                  f"{duration / w['accepted']:11.3e} {cpu:9.1f} {r.params['end_stop_hits']:5d}  "
+                  f"{duration / w['accepted']:11.3e} {w['h_max']:10.3e} {cpu:9.1f} "
+                  f"{r.params['end_stop_hits']:5d}  "
                   f"{(r.error or '-')[:90]}")  # fmt: skip
 
 

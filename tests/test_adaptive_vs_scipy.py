@@ -146,4 +146,7 @@ def test_summary_reports_the_work(target, tmp_path):
     work = summary["parameters"]["work"]
     assert work["accepted"] >= 200  # one step per control period at least
     assert work["evaluations"] >= 6 * work["accepted"]
+    # the largest step is at least the mean one and at most the control period (steps
+    # land on every tick)
+    assert 0.2 / work["accepted"] <= work["h_max"] <= 1e-3 * (1 + 1e-12), work
     assert summary["parameters"]["integrator"] == "adaptive"

@@ -91,8 +91,8 @@ def stiffness_range_at_torque(element: Element, tau: float) -> tuple[float, floa
 def deflection_for_torque(element: Element, tau: float, sigma: float) -> float: ...
 def torque_range_at_sigma(element: Element, sigma: float) -> tuple[float, float]: ...
 
-#: (end-stop hits, plant evaluations, accepted steps, rejected steps)
-_Counts = tuple[int, int, int, int]
+#: (end-stop hits, plant evaluations, accepted steps, rejected steps, largest step in s)
+_Counts = tuple[int, int, int, int, float]
 _Outcome = tuple[dict[str, npt.NDArray[np.float64]], str | None, str | None, _Counts]
 # simulate(..., buffer=True): the log as one (signals x samples) array, rows SIGNAL_NAMES
 _BufferOutcome = tuple[npt.NDArray[np.float64], str | None, str | None, _Counts]

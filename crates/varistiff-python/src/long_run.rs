@@ -31,7 +31,7 @@ pub const INTERRUPTED: &str = "SimulationInterrupted";
 
 /// (signals, error message or None, error class or None, end-stop hits).
 /// End-stop hits, then the work: plant evaluations, accepted and rejected steps.
-pub type Counts = (u32, u64, u64, u64);
+pub type Counts = (u32, u64, u64, u64, f64);
 pub type Outcome<'py> = (Bound<'py, PyDict>, Option<String>, Option<String>, Counts);
 
 /// Shared state of a run (or a batch): a cancel flag and the count of control periods done.
@@ -273,6 +273,7 @@ fn outcome_parts(
         r.work.evaluations,
         r.work.accepted,
         r.work.rejected,
+        r.work.h_max,
     );
     let (msg, class) = match r.error {
         _ if f.interrupted => {

@@ -84,7 +84,13 @@ fn outcome<'py>(py: Python<'py>, r: &RobotResult) -> PyResult<Outcome<'py>> {
         r.names().to_vec(),
         msg,
         class,
-        (r.end_stop_hits, w.evaluations, w.accepted, w.rejected),
+        (
+            r.end_stop_hits,
+            w.evaluations,
+            w.accepted,
+            w.rejected,
+            w.h_max,
+        ),
         None,
     ))
 }

@@ -387,7 +387,8 @@ def simulate(
     10 kHz): the physics rate must be an integer multiple. integrator: ``"rk4"`` (default,
     fixed step), ``"semi-implicit"`` or ``"adaptive"`` (error-controlled Dormand-Prince
     5(4) with ``rtol``, ``atol``: steps land on every control tick and disturbance edge,
-    end-stop contacts are located; ``params["work"]`` counts evaluations and steps).
+    end-stop contacts are located; ``params["work"]`` counts evaluations, accepted and
+    rejected steps, and gives the largest accepted step ``h_max`` in s).
     controller_joint: the controller's model of the joint, when it differs from the plant.
     dissipation: default the joint's own (``joint.dissipation``, from a joint file), else none.
     A run that diverges raises :class:`SimulationError` whose ``partial`` attribute holds the

@@ -441,8 +441,9 @@ def batch_memory(samples: Sequence[int | None], limit: float | str | None) -> fl
     return check_memory(sum(s or 0 for s in samples), limit, "simulate_batch")
 
 
-def work_dict(counts: tuple) -> dict[str, int]:
+def work_dict(counts: tuple) -> dict[str, int | float]:
     """The work of a run from the core's counts (end-stop hits, plant evaluations,
-    accepted steps, rejected steps)."""
-    _hits, evaluations, accepted, rejected = counts
-    return {"evaluations": int(evaluations), "accepted": int(accepted), "rejected": int(rejected)}
+    accepted steps, rejected steps, the largest accepted step in s)."""
+    _hits, evaluations, accepted, rejected, h_max = counts
+    return {"evaluations": int(evaluations), "accepted": int(accepted),
+            "rejected": int(rejected), "h_max": float(h_max)}  # fmt: skip

@@ -331,6 +331,7 @@ fn run<C: RobotController + ?Sized>(
             out.work.evaluations += dp.work.evaluations - before.evaluations;
             out.work.accepted += dp.work.accepted - before.accepted;
             out.work.rejected += dp.work.rejected - before.rejected;
+            out.work.h_max = dp.work.h_max;
             if let Err(e) = r {
                 // `y` is at the last good step
                 out.final_time = dp.t_good;
@@ -349,6 +350,7 @@ fn run<C: RobotController + ?Sized>(
         }
         out.work.evaluations += (evals_per_step * n_sub) as u64;
         out.work.accepted += n_sub as u64;
+        out.work.h_max = h;
         for sub in 0..n_sub {
             let ts = t + sub as f64 * h;
             let step = match config.integrator {

@@ -58,8 +58,9 @@ impl Tolerance {
 }
 
 /// Work done by an integration: right-hand-side evaluations, accepted and rejected steps
-/// (a fixed-step run rejects none; event location counts its trial steps as rejected).
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+/// (a fixed-step run rejects none; event location counts its trial steps as rejected),
+/// and the largest accepted step.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct WorkCounters {
     /// Right-hand-side (plant derivative) evaluations, including one per control tick.
     pub evaluations: u64,
@@ -67,6 +68,8 @@ pub struct WorkCounters {
     pub accepted: u64,
     /// Rejected steps (error too large, a failed evaluation, event-location trials).
     pub rejected: u64,
+    /// Largest accepted step (s; 0 before the first; a fixed-step run: its step).
+    pub h_max: f64,
 }
 
 /// Largest number of attempted steps between two landing times: a step size that keeps
@@ -405,6 +408,7 @@ impl<S: AsRef<[f64]> + AsMut<[f64]>> Dopri5<S> {
                     k0[0].as_mut().copy_from_slice(rest[5].as_ref());
                 }
                 self.work.accepted += 1;
+                self.work.h_max = self.work.h_max.max(h_step);
                 *t = t_next;
                 self.t_good = t_next;
                 mask = event_mask(sys, n_ev, y.as_ref());

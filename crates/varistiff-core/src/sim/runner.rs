@@ -164,6 +164,7 @@ pub fn simulate_with<C: Controller + ?Sized>(
             out.work.evaluations += dp.work.evaluations - before.evaluations;
             out.work.accepted += dp.work.accepted - before.accepted;
             out.work.rejected += dp.work.rejected - before.rejected;
+            out.work.h_max = dp.work.h_max;
             in_stop = sys.in_stop;
             let mut s6 = [0.0; 6];
             s6.copy_from_slice(&y[..6]);
@@ -196,6 +197,7 @@ pub fn simulate_with<C: Controller + ?Sized>(
         }
         out.work.evaluations += (evals_per_step * n_sub) as u64;
         out.work.accepted += n_sub as u64;
+        out.work.h_max = h;
         let mut rhs = |ts: f64, y: &[f64; N], o: &mut [f64; N]| -> Result<()> {
             joint_rhs(plant, &dist, &inputs, ts, y, o)
         };

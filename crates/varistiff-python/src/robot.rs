@@ -72,7 +72,7 @@ fn outcome<'py>(py: Python<'py>, r: &RobotResult) -> PyResult<Outcome<'py>> {
         Some(e) => {
             let err = to_py(e);
             (
-                Some(e.to_string()),
+                r.failure_message(),
                 Some(err.get_type(py).name()?.to_string()),
             )
         }
@@ -84,7 +84,13 @@ fn outcome<'py>(py: Python<'py>, r: &RobotResult) -> PyResult<Outcome<'py>> {
         r.names().to_vec(),
         msg,
         class,
-        (r.end_stop_hits, w.evaluations, w.accepted, w.rejected),
+        (
+            r.end_stop_hits,
+            w.evaluations,
+            w.accepted,
+            w.rejected,
+            w.h_max,
+        ),
         None,
     ))
 }

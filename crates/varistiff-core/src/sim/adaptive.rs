@@ -58,8 +58,9 @@ impl Tolerance {
 }
 
 /// Work done by an integration: right-hand-side evaluations, accepted and rejected steps
-/// (a fixed-step run rejects none; event location counts its trial steps as rejected).
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+/// (a fixed-step run rejects none; event location counts its trial steps as rejected),
+/// and the largest accepted step.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct WorkCounters {
     /// Right-hand-side (plant derivative) evaluations, including one per control tick.
     pub evaluations: u64,
@@ -67,6 +68,8 @@ pub struct WorkCounters {
     pub accepted: u64,
     /// Rejected steps (error too large, a failed evaluation, event-location trials).
     pub rejected: u64,
+    /// Largest accepted step (s; 0 before the first; a fixed-step run: its step).
+    pub h_max: f64,
 }
 
 /// Largest number of attempted steps between two landing times: a step size that keeps
@@ -169,6 +172,8 @@ pub(crate) struct Dopri5<S> {
     fsal: bool,
     /// Work done so far.
     pub(crate) work: WorkCounters,
+    /// Time of the last accepted step (s): where `advance` leaves the state on an error.
+    pub(crate) t_good: f64,
     /// The local tolerance (the requested one times `LOCAL_FRACTION`).
     tol: Tolerance,
 }
@@ -184,6 +189,7 @@ impl<S: AsRef<[f64]> + AsMut<[f64]> + Clone> Dopri5<S> {
             err_old: 1e-4,
             fsal: false,
             work: WorkCounters::default(),
+            t_good: 0.0,
             tol: Tolerance {
                 rtol: tol.rtol * LOCAL_FRACTION,
                 atol: tol.atol * LOCAL_FRACTION,
@@ -327,6 +333,7 @@ impl<S: AsRef<[f64]> + AsMut<[f64]>> Dopri5<S> {
         let mut mask = event_mask(sys, n_ev, y.as_ref());
         let mut attempts = 0u64;
         let mut last_rejected = false;
+        self.t_good = *t;
         while *t < t_end {
             if !self.fsal {
                 self.work.evaluations += 1;
@@ -401,7 +408,9 @@ impl<S: AsRef<[f64]> + AsMut<[f64]>> Dopri5<S> {
                     k0[0].as_mut().copy_from_slice(rest[5].as_ref());
                 }
                 self.work.accepted += 1;
+                self.work.h_max = self.work.h_max.max(h_step);
                 *t = t_next;
+                self.t_good = t_next;
                 mask = event_mask(sys, n_ev, y.as_ref());
                 // a step shortened to land or at an event keeps the natural step size
                 self.h = if h_step < self.h && h_new >= h_step {

@@ -138,6 +138,7 @@ pub fn simulate_with<C: Controller + ?Sized>(
             }
         }
         out.final_state = state;
+        out.final_time = t;
         if k == n_periods {
             break;
         }
@@ -163,6 +164,7 @@ pub fn simulate_with<C: Controller + ?Sized>(
             out.work.evaluations += dp.work.evaluations - before.evaluations;
             out.work.accepted += dp.work.accepted - before.accepted;
             out.work.rejected += dp.work.rejected - before.rejected;
+            out.work.h_max = dp.work.h_max;
             in_stop = sys.in_stop;
             let mut s6 = [0.0; 6];
             s6.copy_from_slice(&y[..6]);
@@ -170,11 +172,16 @@ pub fn simulate_with<C: Controller + ?Sized>(
                 Ok(steps) => {
                     state = State::from_array(&s6);
                     out.final_state = state;
+                    out.final_time = t_next;
                     e_diss = y[6];
                     w_in = y[7];
                     budget -= steps as i64;
                 }
                 Err(e) => {
+                    // the adaptive integrator left `y` at its last good step (the error's
+                    // time): the state a failure message names
+                    out.final_state = State::from_array(&s6);
+                    out.final_time = dp.t_good;
                     out.error = Some(e);
                     break;
                 }
@@ -190,6 +197,7 @@ pub fn simulate_with<C: Controller + ?Sized>(
         }
         out.work.evaluations += (evals_per_step * n_sub) as u64;
         out.work.accepted += n_sub as u64;
+        out.work.h_max = h;
         let mut rhs = |ts: f64, y: &[f64; N], o: &mut [f64; N]| -> Result<()> {
             joint_rhs(plant, &dist, &inputs, ts, y, o)
         };
@@ -216,6 +224,7 @@ pub fn simulate_with<C: Controller + ?Sized>(
             }
             state = s;
             out.final_state = s;
+            out.final_time = t_end;
             let engaged = plant.end_stop_engaged(&state);
             if engaged && !in_stop {
                 out.end_stop_hits += 1;

@@ -1,9 +1,9 @@
 //! The robot model: rigid-body links plus one VSA transmission per joint.
 
-use crate::dynamics::{ModelKind, Plant, PlantParams};
+use crate::dynamics::{EndStop, ModelKind, Plant, PlantParams};
 use crate::error::{Result, VsaError};
 use crate::joint::Joint;
-use crate::rigid::{potential_energy, RigidBodyData, RigidBodyModel};
+use crate::rigid::{crba_diagonal, potential_energy, RigidBodyData, RigidBodyModel};
 
 /// A robot: a rigid-body tree whose every actuated joint is driven through a VSA.
 /// Immutable once built; the state lives in [`super::RobotData`].
@@ -30,7 +30,9 @@ impl Robot {
 
     /// A robot whose joints have each their own plant parameters (dissipation, adjuster,
     /// end stop). Every joint must use the same [`ModelKind`] (`VsaError::Invalid` naming
-    /// "model").
+    /// "model"). A joint without an end stop of its own gets the default stop
+    /// ([`EndStop::default_for`]) critically damped for its link's inertia M_ii at q = 0
+    /// (with its motor's J_theta), not for the joint's own `J_q`.
     pub fn with_params(rigid: RigidBodyModel, joints: Vec<(Joint, PlantParams)>) -> Result<Self> {
         if joints.len() != rigid.nv() {
             return Err(VsaError::Invalid {
@@ -40,8 +42,12 @@ impl Robot {
             });
         }
         let model = joints.first().map_or(ModelKind::Reduced, |(_, p)| p.model);
+        let mut data = RigidBodyData::new(&rigid);
+        let zeros = vec![0.0; rigid.nv()];
+        let mut m_ii = vec![0.0; rigid.nv()];
+        crba_diagonal(&rigid, &mut data, &zeros, &mut m_ii)?;
         let mut transmissions = Vec::with_capacity(joints.len());
-        for (joint, params) in joints {
+        for ((joint, mut params), &m_link) in joints.into_iter().zip(&m_ii) {
             if params.gravity.scale() != 0.0 {
                 return Err(VsaError::Invalid {
                     name: "gravity",
@@ -56,10 +62,19 @@ impl Robot {
                     valid: "every joint of a robot must use the same model (full or reduced)",
                 });
             }
+            if params.end_stop.is_none() {
+                // the default stop is critically damped for the deflection's inertia; in a
+                // robot the link's is M_ii, not the joint's own J_q (arm7's wrist: 2.4e-4
+                // against 0.25 kg m^2, a 32x overdamped stop whose fast mode, -4.6e5 1/s,
+                // RK4 at 10 kHz cannot integrate). M_ii at q = 0: the stop is fixed.
+                let j_theta = joint.inertias().j_theta;
+                let j_red = j_theta * m_link / (j_theta + m_link);
+                if j_red.is_finite() && j_red > 0.0 {
+                    params.end_stop = Some(EndStop::default_for(joint.element(), j_red));
+                }
+            }
             transmissions.push(Plant::new(joint, params)?);
         }
-        let mut data = RigidBodyData::new(&rigid);
-        let zeros = vec![0.0; rigid.nv()];
         let v_grav_zero = potential_energy(&rigid, &mut data, &zeros)?;
         Ok(Self {
             rigid,

@@ -784,3 +784,47 @@ fn scen_initial(scen: &RobotScenario) -> Vec<f64> {
     y.extend([0.0, 0.0]);
     y
 }
+
+/// A robot joint's default end stop is critically damped for its own link (M_ii at q = 0,
+/// with its motor): the contact mode's damping ratio d / (2 sqrt(k j_red)) is 1 there, not
+/// the single joint's J_q's (arm7's wrist: about 1/32 of that inertia).
+#[test]
+fn default_end_stops_are_critically_damped_for_each_link() {
+    use crate::rigid::{crba_diagonal, RigidBodyData};
+    let arm = fixtures::arm7();
+    let n = arm.n();
+    let mut data = RigidBodyData::new(arm.rigid());
+    let mut m_ii = vec![0.0; n];
+    crba_diagonal(arm.rigid(), &mut data, &vec![0.0; n], &mut m_ii).unwrap();
+    for (i, p) in arm.transmissions().iter().enumerate() {
+        let j_theta = p.joint().inertias().j_theta;
+        let j_red = j_theta * m_ii[i] / (j_theta + m_ii[i]);
+        let s = p.end_stop();
+        let zeta = s.damping / (2.0 * (s.stiffness * j_red).sqrt());
+        assert!(
+            (zeta - 1.0).abs() < 1e-12,
+            "joint {i}: damping ratio {zeta}"
+        );
+        // the joint's own J_q would have given another stop where the link differs
+        let own = p.joint().inertias();
+        let j_own = j_theta * own.j_q / (j_theta + own.j_q);
+        if (j_own / j_red - 1.0).abs() > 0.1 {
+            let zeta_own = s.damping / (2.0 * (s.stiffness * j_own).sqrt());
+            assert!((zeta_own - 1.0).abs() > 0.05, "joint {i}");
+        }
+    }
+    // a stop given by the caller is kept as it is
+    let given = crate::dynamics::EndStop::new(1e4, 3.0, 1e-3).unwrap();
+    let mut params = PlantParams::new(ModelKind::Reduced);
+    params.end_stop = Some(given);
+    let joints = arm
+        .transmissions()
+        .iter()
+        .map(|p| (p.joint().clone(), params))
+        .collect();
+    let custom = Robot::with_params(arm.rigid().clone(), joints).unwrap();
+    assert!(custom
+        .transmissions()
+        .iter()
+        .all(|p| *p.end_stop() == given));
+}

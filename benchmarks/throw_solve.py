@@ -82,8 +82,8 @@ def quick(system_name: str, robot_name: str | None, objective: str, intervals: i
     solve that fails (no convergence, infeasible) is reported with its message.
     ``amplitude``: instead of the built-in first start of the variable problem, the
     wind-up-then-throw torque at this fraction of tau_theta_max (signed along the throw,
-    the presets at mid-range), rolled out (on arm7 the built-in start's rollout is far
-    outside the motor speed limits)."""
+    the presets at mid-range), rolled out (the built-in start's amplitude is capped so
+    that its rollout stays inside the motor speed and deflection limits)."""
     import numpy as np
     from varistiff.errors import ConvergenceError, InfeasibleError
     from varistiff.model.joints import joint

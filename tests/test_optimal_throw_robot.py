@@ -476,3 +476,46 @@ def test_interval_derivatives_equal_casadis_own():
             a, b = np.asarray(casadi.densify(mine)), np.asarray(casadi.densify(ref))
             assert a.shape == b.shape
             assert np.abs(a - b).max() <= 1e-9 * max(np.abs(b).max(), 1.0), (model, a.shape)
+
+
+@pytest.mark.parametrize("name", ROBOTS)
+def test_built_in_starts_inside_the_motor_limits(name):
+    """The built-in starts of the variable and fixed problems (wind up, then throw) are
+    rollouts inside the motor speed limit |dtheta| <= dtheta_max and the deflection limit
+    |phi| <= (1 - margin) phi_max(sigma) at every node and substep (the NLP's own model,
+    no solve). Without the cap (the static deflection bound alone) arm7's motors leave
+    the limit: IPOPT started far from feasible there (docs/optimal-control.md)."""
+    p = ThrowProblem(vs.robot(name), horizon=T, intervals=N, objective="tip-speed")
+    n = p.n
+    dmax = np.array(p.limits["dtheta_max"])[:, None]
+    lo, w = p._sigma_scale()
+    for kind in ("variable", "fixed"):
+        starts = p._guesses(kind)
+        assert len(starts) == (1 if kind == "variable" else 3)
+        for x, u in starts:
+            x2, path = p._rollout(kind, u, x[2 * n:3 * n, 0], x[:n, 0])
+            assert np.array_equal(x2, x)  # the start is its own rollout
+            assert np.all(np.abs(x[3 * n:4 * n]) <= dmax), (kind, np.abs(x[3 * n:]).max(1))
+            sigma = lo[:, None] + w[:, None] * x[2 * n:3 * n]
+            bound = (1.0 - p.deflection_margin) * np.array(
+                [[el.phi_limit(s) for s in row] for el, row in zip(p.elements, sigma,
+                                                                  strict=True)])
+            assert np.all(np.abs(x[:n] - x[n:2 * n]) <= bound)
+            assert np.all(path <= 0.0)  # the substeps inside the intervals
+            assert np.all(p.start_excess(kind, x, path) <= 1.0)
+    if name == "arm7":
+        # the variable start's wind-up at the amplitude of the static deflection bound
+        # alone, min(0.3, half the torque at phi_max / tau_theta_max): outside the limit
+        x, u = p._guesses("variable")[0]
+        tmax = np.array(p.limits["tau_theta_max"])
+        sig0 = lo + w * x[2 * n:3 * n, 0]
+        edge = np.array([abs(el.torque(el.phi_limit(s), s)) for el, s in
+                         zip(p.elements, sig0, strict=True)])
+        amp = np.minimum(0.3, 0.5 * edge / tmax)
+        t = (np.arange(N) + 0.5) / N
+        wide = u.copy()
+        wide[:n] = (p.g_start / tmax)[:, None] + (p._throw_signs() * amp)[:, None] * np.where(
+            t < 0.5, -1.0, 1.0)
+        xw, pw = p._rollout("variable", wide, x[2 * n:3 * n, 0], x[:n, 0])
+        assert np.abs(xw[3 * n:4 * n]).max() > 2.0 * dmax.max()
+        assert np.nanmax(p.start_excess("variable", xw, pw)) > 2.0

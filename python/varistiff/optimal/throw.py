@@ -64,6 +64,9 @@ FEASIBILITY_TOL = 1e-6
 CSE_MAX_NODES = 200_000
 #: IPOPT's iteration limit per start (``solver_options={"ipopt.max_iter": K}``, ``--max-iter``).
 MAX_ITER = 1000
+#: The built-in starts' amplitude is capped or halved at most this many times (its
+#: rollout outside the limits, or not finite): the last rollout is the start.
+START_HALVINGS = 10
 LIMIT_KEYS = ("tau_theta_max", "dtheta_max", "dsigma_max")
 #: IPOPT's return status for a (locally) proven infeasible problem: the only one that makes
 #: an unsolved throw an :class:`InfeasibleError` (others are a :class:`ConvergenceError`).
@@ -278,6 +281,7 @@ class ThrowProblem:
                 raise ParameterError(f"solver_options: {k!r} is not an IPOPT option "
                                      "('ipopt.NAME')", "solver_options")
         self._solvers: dict[str, Any] = {}
+        self._steps: dict[bool, Any] = {}  # the interval functions F, by rigid
         self._springs: list[Any] | None = None
         self._objective_fn: Any = None
 
@@ -636,7 +640,7 @@ class ThrowProblem:
         rigid = kind == "rigid"
         N, n = self.intervals, self.n
         nx, nu = (2 * n, n) if rigid else (5 * n, 2 * n)
-        F = self._step_function(ca, rigid)
+        F = self._step(rigid)
         X = ca.MX.sym("X", nx, N + 1)
         U = ca.MX.sym("U", nu, N)
         g, lbg, ubg = self._dynamics_rows(ca, F, X, U, rigid)
@@ -832,23 +836,74 @@ class ThrowProblem:
                 np.concatenate([ubX.ravel(order="F"), ubU.ravel(order="F")]))
 
     # ---------------------------------------------------------------- guesses
+    def _step(self, rigid: bool) -> Any:
+        """The interval function F of :meth:`_step_function` (built once): the rollouts
+        of the starts need it without the NLP's derivatives."""
+        if rigid not in self._steps:
+            self._steps[rigid] = self._step_function(require_casadi(), rigid)
+        return self._steps[rigid]
+
     def rollout(self, kind: str, u: np.ndarray, z0: Any = 0.0,
                 theta0: np.ndarray | None = None) -> np.ndarray:
         """States at the nodes (nx x (N + 1), scaled) under scaled controls ``u``, from
         rest at q0 (presets z0, motors at theta0, default q0)."""
-        s = self._solver(kind)
+        return self._rollout(kind, u, z0, theta0)[0]
+
+    def _rollout(self, kind: str, u: np.ndarray, z0: Any = 0.0,
+                 theta0: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
+        """:meth:`rollout` and the path rows of every interval (columns; <= 0 inside the
+        deflection and motor-speed limits, see :meth:`_step_function`)."""
+        rigid = kind == "rigid"
+        F = self._step(rigid)
         n = self.n
-        x = np.zeros((s["nx"], self.intervals + 1))
-        if kind == "rigid":
+        x = np.zeros((2 * n if rigid else 5 * n, self.intervals + 1))
+        if rigid:
             x[:n, 0] = self.q0
         else:
             x[:n, 0] = self.q0 if theta0 is None else theta0
             x[n:2 * n, 0] = self.q0
             x[2 * n:3 * n, 0] = z0
+        paths = []
         for k in range(self.intervals):
-            xn, _ = s["F"](x[:, k], u[:, k])
+            xn, path = F(x[:, k], u[:, k])
             x[:, k + 1] = np.asarray(xn).ravel()
-        return x
+            paths.append(np.asarray(path).ravel())
+        return x, np.column_stack(paths)
+
+    def start_excess(self, kind: str, x: np.ndarray, path: np.ndarray) -> np.ndarray:
+        """Per joint, how far a rollout (:meth:`_rollout`, not rigid) goes towards the
+        limits the NLP imposes: the largest of |dtheta_i| / dtheta_max,i and |phi_i| /
+        ((1 - margin) phi_max,i(sigma_i)) over the nodes after the start and the substeps
+        (1: at a limit; > 1: outside; nan: the rollout left the element's domain)."""
+        n = self.n
+        dmax = self._lim["dtheta_max"]
+        lo, w = self._sigma_scale()
+        out = np.zeros(n)
+        # the path rows per substep: (phi - b, -phi - b) and, if finite, (dtheta / dmax - 1,
+        # -dtheta / dmax - 1) per joint, b the deflection bound (see _step_function)
+        rows = [i for i in range(n) for _ in range(2 + 2 * math.isfinite(dmax[i]))]
+        kinds = [r for i in range(n)
+                 for r in ("phi",) * 2 + ("speed",) * (2 * math.isfinite(dmax[i]))]
+        per = len(rows)
+        for i, el in enumerate(self.elements):
+            speed = np.abs(x[3 * n + i, 1:]) / dmax[i] if math.isfinite(dmax[i]) else [0.0]
+            sig = lo[i] + w[i] * x[2 * n + i, 1:]
+            bound = (1.0 - self.deflection_margin) * np.array(
+                [el.phi_limit(float(s)) if math.isfinite(s) else math.nan for s in sig])
+            phi = np.abs(x[i, 1:] - x[n + i, 1:]) / bound
+            sub = [0.0]
+            for r in range(per if path.size else 0):
+                if rows[r] != i:
+                    continue
+                v = path[r::per].ravel()
+                if kinds[r] == "speed":
+                    sub.append(float(np.max(v)) + 1.0)  # |dtheta| / dmax at the substeps
+                else:  # phi - b, -phi - b <= 0: the ratio |phi| / b from the nodes' b
+                    b = float(np.nanmin(bound)) if np.isfinite(bound).any() else math.nan
+                    sub.append(float(np.max(v)) / b + 1.0 if b > 0.0 else math.nan)
+            vals = np.concatenate([np.atleast_1d(speed), phi, sub])
+            out[i] = math.nan if not np.all(np.isfinite(vals)) else float(np.max(vals))
+        return out
 
     def _throw_signs(self) -> np.ndarray:
         """Per joint, the sign of the motion that throws along the objective at q0."""
@@ -875,7 +930,18 @@ class ThrowProblem:
             return out if self.is_robot else out[:1]
         # wind up, then throw: half the horizon each way, at an amplitude whose static
         # deflection stays well inside the limit (a rollout leaving the element's domain
-        # would start IPOPT from NaN: then halved)
+        # would start IPOPT from NaN: then halved). A start whose rollout leaves the motor
+        # speed or deflection limits starts IPOPT far from feasible (arm7 at the planar
+        # amplitude: motors at 10.8 rad/s against 3, docs/optimal-control.md), so the
+        # joints outside get their amplitude capped: J_theta ddtheta = tau_m - tau, and
+        # the spring's torque tau opposes the motor while it winds up, so the scaled
+        # amplitude a held over half the horizon gives at most |dtheta| <= a tau_theta_max
+        # (T/2) / J_theta: the cap a <= dtheta_max J_theta / (tau_theta_max T/2), applied
+        # to the joints outside. Where the rollout is still outside with every such joint
+        # at or below its cap (the spring returning its energy, a joint driven by its
+        # neighbours' motion), all amplitudes are halved. Starts inside are not changed.
+        inertia = np.array([j.inertias["J_theta"] for j in self.joints])
+        cap = self._lim["dtheta_max"] * inertia / (tmax * 0.5 * self.horizon)
         z_hi = self._adjustable.astype(float)
         presets = (0.0, 0.5, 1.0) if kind == "fixed" else (0.5,)
         if not self._adjustable.any():
@@ -894,14 +960,22 @@ class ThrowProblem:
                         theta0[i] += deflection_for_torque(el, float(self.g_start[i]), sigma0[i])
                     except InfeasibleError:  # not at this preset: start at the limit
                         theta0[i] += math.copysign(el.phi_limit(sigma0[i]), self.g_start[i])
-            for _ in range(6):
+            for _ in range(START_HALVINGS):
                 u = np.zeros((2 * n, N))
                 u[:n] = hold[:, None] + (sign * amp)[:, None] * np.where(t < 0.5, -1.0, 1.0)
                 u[n:] = z0[:, None]
-                x = self.rollout(kind, u, z0, theta0)
-                if np.all(np.isfinite(x)):
+                x, path = self._rollout(kind, u, z0, theta0)
+                if not np.all(np.isfinite(x)):
+                    amp *= 0.5
+                    continue
+                over = ~(self.start_excess(kind, x, path) <= 1.0)  # nan: outside too
+                if not over.any():
                     break
-                amp *= 0.5
+                above = over & (amp > cap)
+                if above.any():
+                    amp[above] = cap[above]
+                else:  # below the caps: halved everywhere (the links' coupling)
+                    amp *= 0.5
             out.append((x, u))
         return out
 

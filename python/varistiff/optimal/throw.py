@@ -932,7 +932,7 @@ class ThrowProblem:
         # deflection stays well inside the limit (a rollout leaving the element's domain
         # would start IPOPT from NaN: then halved). A start whose rollout leaves the motor
         # speed or deflection limits starts IPOPT far from feasible (arm7 at the planar
-        # amplitude: motors at 10.8 rad/s against 3, docs/optimal-control.md), so the
+        # amplitude: motors at 8 to 12 rad/s against 3, docs/optimal-control.md), so the
         # joints outside get their amplitude capped: J_theta ddtheta = tau_m - tau, and
         # the spring's torque tau opposes the motor while it winds up, so the scaled
         # amplitude a held over half the horizon gives at most |dtheta| <= a tau_theta_max

@@ -202,6 +202,7 @@ pub fn simulate_with<C: Controller + ?Sized>(
             joint_rhs(plant, &dist, &inputs, ts, y, o)
         };
         let mut failed = None;
+        let mut t_good = t;
         for i in 0..n_sub {
             let ts = t + i as f64 * h;
             let r = match config.integrator {
@@ -223,8 +224,7 @@ pub fn simulate_with<C: Controller + ?Sized>(
                 break;
             }
             state = s;
-            out.final_state = s;
-            out.final_time = t_end;
+            t_good = t_end;
             let engaged = plant.end_stop_engaged(&state);
             if engaged && !in_stop {
                 out.end_stop_hits += 1;
@@ -239,6 +239,9 @@ pub fn simulate_with<C: Controller + ?Sized>(
                 }
             }
         }
+        // the last good step, once per period (not a store per physics step)
+        out.final_state = state;
+        out.final_time = t_good;
         e_diss = y[6];
         w_in = y[7];
         if let Some(e) = failed {

@@ -5,6 +5,8 @@ plant's copies equal single plants; bad input is a typed error."""
 
 from __future__ import annotations
 
+import re
+
 import numpy as np
 import pytest
 import varistiff as vs
@@ -91,6 +93,21 @@ def test_arm7_stepped_for_3_s_equals_simulate():
     assert np.max(np.abs(q - r.joint("q"))) < TOL
 
 
+def test_robot_stepped_on_the_adaptive_integrator_equals_simulate():
+    """A robot plant takes the adaptive pair and its tolerances as simulate does (issue
+    31): planar_2r stepped period by period is simulate's adaptive run, to rounding."""
+    arm = vs.robot("planar_2r")
+    kw = dict(integrator="adaptive", rtol=1e-8, atol=1e-10)
+    r = vs.simulate(arm, "state-feedback", duration=1.0, **kw)
+    assert r.error is None and r.params["work"]["accepted"] < 2 * 1000  # not RK4's 10,000
+    plant, ctrl = vs.Plant(arm, **kw), vs.Controller(arm, "state-feedback")
+    q = _step_robot(plant, ctrl, 1000)
+    assert np.max(np.abs(r.joint("q"))) > 0.1
+    assert np.max(np.abs(q - r.joint("q"))) < TOL
+    with pytest.raises(ParameterError, match="rtol"):
+        vs.Plant(arm, integrator="adaptive", rtol=-1.0)
+
+
 def test_state_is_typed_and_reset_restores_it():
     plant = vs.Plant("vs_joint", preset=0.3, log=5)
     s0 = plant.state
@@ -136,6 +153,42 @@ def test_bad_input_is_a_typed_error_and_divergence_keeps_the_last_state():
         for _ in range(5000):  # the full torque on the free link
             bang.step((100.0, sigma))
     assert np.all(np.isfinite(bang.state.to_array()))
+
+
+def _named_state(message: str) -> tuple[float, np.ndarray]:
+    """The time and the (theta, q, dtheta, dq) blocks a divergence message names."""
+    m = re.search(r"; state at t = (\S+) s: (.*)$", message)
+    assert m, message
+    blocks = re.findall(r"(theta|q|dtheta|dq) = \[?([^\]a-z]*?)\]? rad", m[2])
+    assert [b[0] for b in blocks] == ["theta", "q", "dtheta", "dq"], message
+    return float(m[1]), np.array([[float(x) for x in b[1].split(",")] for b in blocks])
+
+
+@pytest.mark.parametrize("integrator", ["rk4", "adaptive"])
+def test_a_stepped_plants_divergence_names_the_state_it_kept(integrator):
+    """Issue 31: a stepped plant's divergence (joint, robot, a vector's copy) names the
+    state it was left at, its last good step, and that state's time, inside the failed
+    period, as a failed run's message does."""
+    for model, tau in (("vs_joint", 100.0), (vs.robot("planar_2r"), np.array([0.0, 60.0]))):
+        plant = vs.Plant(model, integrator=integrator)
+        sd = plant.state.to_array().reshape(6, -1)[2].copy()
+        command = (tau, sd[0] if np.ndim(tau) == 0 else sd)
+        with pytest.raises(SimulationError) as info:
+            for _ in range(20000):
+                t_start = plant.t
+                plant.step(command)
+        t_state, named = _named_state(str(info.value))
+        blocks = plant.state.to_array().reshape(6, -1)[[0, 1, 3, 4]]
+        np.testing.assert_allclose(named, blocks, rtol=1e-5, atol=1e-9)
+        assert t_start <= t_state <= t_start + 1e-3 + 1e-12, (t_start, str(info.value))
+    vp = vs.VectorPlant([vs.joint("vs_joint")] * 2, preset=0.5, integrator=integrator)
+    sigma = vp.states[0, 2]
+    for _ in range(20000):
+        vp.step(np.array([0.3, 100.0]), np.full(2, sigma))
+        if vp.status[1]:
+            break
+    _, named = _named_state(vp.errors()[1])
+    np.testing.assert_allclose(named[:, 0], vp.states[1, [0, 1, 3, 4]], rtol=1e-5, atol=1e-9)
 
 
 def test_vector_plant_copy_equals_a_single_plant():

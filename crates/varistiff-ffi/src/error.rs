@@ -117,6 +117,16 @@ impl From<VsaError> for Fail {
     }
 }
 
+impl Fail {
+    /// The status of `e` with the message `msg` in its place (e.g. a stepper's failure
+    /// with the state it stopped at), written into the buffer without allocating.
+    pub(crate) fn with_message(e: VsaError, msg: impl core::fmt::Display) -> Self {
+        let fail = Fail::from(e);
+        set_message(format_args!("{msg}"));
+        fail
+    }
+}
+
 /// Runs `f`, catching panics; clears the message on success.
 pub(crate) fn guard<F: FnOnce() -> Result<(), Fail>>(f: F) -> VstStatus {
     match catch_unwind(AssertUnwindSafe(f)) {

@@ -414,8 +414,9 @@ pub unsafe extern "C" fn vst_plant_step(plant: *mut VstPlant, h: f64, n_steps: u
                 "h = {h} must be finite and > 0"
             ));
         }
-        p.stepper.integrate(h, n_steps as usize)?;
-        Ok(())
+        p.stepper
+            .integrate(h, n_steps as usize)
+            .map_err(|e| Fail::with_message(e, p.stepper.failure(&e)))
     })
 }
 

@@ -502,7 +502,9 @@ pub unsafe extern "C" fn vst_robot_plant_advance(
         check_n("n", n, p.robot.n())?;
         let tau = slice(tau_theta, n, "tau_theta")?;
         let sig = slice(sigma_d, n, "sigma_d")?;
-        p.stepper.advance(&p.robot, tau, sig, duration)?;
+        p.stepper
+            .advance(&p.robot, tau, sig, duration)
+            .map_err(|e| Fail::with_message(e, p.stepper.failure(&e)))?;
         Ok(())
     })
 }

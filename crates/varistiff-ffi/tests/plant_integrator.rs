@@ -19,6 +19,28 @@ use varistiff_core::sim::{
     ATOL_RANGE, RTOL_RANGE,
 };
 use varistiff_core::spec::ControllerSpec;
+use varistiff_test_support::counted;
+
+/// The time and (theta, q, dtheta, dq) a divergence message names after "state at t =".
+fn named_state(msg: &str) -> (f64, [f64; 4]) {
+    let rest = &msg[msg.find("state at t = ").expect(msg) + "state at t = ".len()..];
+    let number = |s: &str| -> f64 {
+        let end = s
+            .find(|c: char| !(c.is_ascii_digit() || "+-.e".contains(c)))
+            .unwrap_or(s.len());
+        s[..end].parse().expect(msg)
+    };
+    let t = number(rest);
+    let mut v = [0.0; 4];
+    for (i, name) in ["theta = ", "q = ", "dtheta = ", "dq = "]
+        .iter()
+        .enumerate()
+    {
+        let at = rest.find(&format!(" {name}")).expect(msg) + name.len() + 1;
+        v[i] = number(&rest[at..]);
+    }
+    (t, v)
+}
 
 fn message() -> String {
     let mut buf = [0 as core::ffi::c_char; 512];
@@ -507,7 +529,9 @@ fn adaptive_steps_do_not_allocate() {
 
 /// A divergence stops the period: both integrators keep the last good step (within the
 /// bounds, past the period's start), as the core's stepper and `simulate` do; the time
-/// stays at the start of the failed period. A state beyond the
+/// stays at the start of the failed period. The message names that state (theta, q,
+/// dtheta, dq, to the six digits it prints) and its time, inside the failed period, and
+/// the failing step allocates nothing. A state beyond the
 /// element's deflection limit is refused by set_state.
 #[test]
 fn a_divergence_keeps_the_last_good_step_and_a_bad_state_is_refused() {
@@ -536,16 +560,30 @@ fn a_divergence_keeps_the_last_good_step_and_a_bad_state_is_refused() {
             let (mut s, mut t) = (VstState::default(), 0.0);
             let mut status = VstStatus::VST_OK;
             let mut k = 0;
+            let mut n_alloc = 0;
             while status == VstStatus::VST_OK && k < 1000 {
                 vst_plant_get_state(p, &mut s, &mut t);
                 assert_eq!(vst_plant_apply_command(p, &cmd, 0.0), VstStatus::VST_OK);
-                status = vst_plant_step(p, 1e-4, 100);
+                (status, n_alloc) = counted(|| vst_plant_step(p, 1e-4, 100));
                 k += 1;
             }
             assert_eq!(status, VstStatus::VST_ERR_DIVERGED, "{integrator:?}");
-            assert!(message().contains("max_rate"), "{}", message());
+            assert_eq!(n_alloc, 0, "{integrator:?}: the failing step allocated");
+            let msg = message();
+            assert!(msg.contains("max_rate"), "{msg}");
             let (mut s_end, mut t_end) = (VstState::default(), 0.0);
             vst_plant_get_state(p, &mut s_end, &mut t_end);
+            let (t_state, named) = named_state(&msg);
+            assert!(t <= t_state && t_state < t + 1e-2, "{integrator:?}: {msg}");
+            for (v, x) in named
+                .iter()
+                .zip([s_end.theta, s_end.q, s_end.dtheta, s_end.dq])
+            {
+                assert!(
+                    (v - x).abs() <= 1e-5 * x.abs().max(1e-4),
+                    "{integrator:?}: {msg}"
+                );
+            }
             assert_eq!(
                 t_end, t,
                 "the clock stays at the start of the failed period"

@@ -31,7 +31,12 @@ pub fn parameter_error(parameter: &str, msg: String) -> PyErr {
 
 /// Converts a core error to the matching Python exception.
 pub fn to_py(err: VsaError) -> PyErr {
-    let msg = err.to_string();
+    to_py_with(err, err.to_string())
+}
+
+/// Converts a core error to the matching Python exception with the message `msg` (e.g. a
+/// stepper's failure, with the state it stopped at).
+pub fn to_py_with(err: VsaError, msg: String) -> PyErr {
     let (value, lo, hi): (Option<f64>, Option<f64>, Option<f64>) = match err {
         VsaError::NonFinite { value, .. } => (Some(value), None, None),
         VsaError::OutOfRange {

@@ -9,7 +9,7 @@ use varistiff_core::sim::{JointStepper, Reference};
 use varistiff_core::spec::{AnyController, Prepared, SimSpec};
 use varistiff_core::{Controller, Measurement, ReferenceSample};
 
-use crate::errors::{parameter_error, IntoPy};
+use crate::errors::{parameter_error, to_py_with, IntoPy};
 use crate::joint::PyJoint;
 use crate::spec;
 
@@ -109,7 +109,7 @@ impl PyJointPlant {
         } else {
             self.inner.advance(tau_theta, sigma_d, duration)
         };
-        r.py()
+        r.map_err(|e| to_py_with(e, self.inner.failure(&e).to_string()))
     }
 }
 

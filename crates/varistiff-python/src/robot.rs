@@ -14,9 +14,7 @@ use varistiff_core::robot::{
     design_at, signal_names, simulate_robot_streamed, Robot, RobotCommand, RobotController,
     RobotData, RobotMeasurement, RobotResult, RobotScenario,
 };
-use varistiff_core::sim::{
-    ExternalTorque, Integrator, LogStream, PulseShape, Reference, RunHooks, SimConfig, Tolerance,
-};
+use varistiff_core::sim::{ExternalTorque, LogStream, PulseShape, Reference, RunHooks, SimConfig};
 use varistiff_core::spec::{
     DissipationSpec, DisturbanceSpec, NoiseSpec, RobotControllerKind, RobotControllerSpec,
 };
@@ -484,24 +482,7 @@ pub fn simulate_robot<'py>(
     if let Some(rate) = physics_rate {
         config.physics_dt = 1.0 / rate;
     }
-    let tol = Tolerance {
-        rtol: rtol.unwrap_or(Tolerance::default().rtol),
-        atol: atol.unwrap_or(Tolerance::default().atol),
-    };
-    tol.validate().py()?;
-    config.integrator = match integrator {
-        None | Some("rk4") => Integrator::Rk4,
-        Some("euler") | Some("semi-implicit") | Some("semi-implicit-euler") => {
-            Integrator::SemiImplicitEuler
-        }
-        Some("adaptive") | Some("dopri5") => Integrator::Adaptive(tol),
-        Some(other) => {
-            return Err(parameter_error(
-                "integrator",
-                format!("integrator = {other:?} is unknown: valid are rk4, euler, adaptive"),
-            ))
-        }
-    };
+    config.integrator = crate::robot_plant::integrator(integrator, rtol, atol)?;
 
     let mut ctrl = spec
         .build(model_robot, &sigma, &q0, config.control_dt)

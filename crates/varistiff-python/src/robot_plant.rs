@@ -6,10 +6,10 @@ use pyo3::prelude::*;
 use varistiff_core::dynamics::{Dissipation, PlantParams};
 use varistiff_core::rigid::RigidBodyModel;
 use varistiff_core::robot::{Robot, RobotScenario, RobotStepper};
-use varistiff_core::sim::{Integrator, SimConfig};
-use varistiff_core::spec::{DissipationSpec, NoiseSpec};
+use varistiff_core::sim::{Integrator, SimConfig, Tolerance};
+use varistiff_core::spec::{DissipationSpec, IntegratorSpec, NoiseSpec};
 
-use crate::errors::{parameter_error, IntoPy};
+use crate::errors::{parameter_error, to_py_with, IntoPy};
 use crate::joint::PyJoint;
 use crate::plant::steps_of;
 use crate::robot::model_kind;
@@ -22,6 +22,8 @@ pub(crate) struct RobotPlantArgs<'a, 'py> {
     pub gravity: Option<[f64; 3]>,
     pub physics_rate: Option<f64>,
     pub integrator: Option<&'a str>,
+    pub rtol: Option<f64>,
+    pub atol: Option<f64>,
     pub spring_damping: f64,
     pub dissipation: Option<&'a Bound<'py, PyAny>>,
     pub noise: Option<&'a Bound<'py, PyAny>>,
@@ -69,17 +71,37 @@ pub(crate) fn build(a: &RobotPlantArgs<'_, '_>) -> PyResult<(Robot, SimConfig)> 
     if let Some(rate) = a.physics_rate {
         config.physics_dt = 1.0 / varistiff_core::error::positive("physics_rate", rate).py()?;
     }
-    config.integrator = match a.integrator {
-        None | Some("rk4") => Integrator::Rk4,
-        Some("euler") | Some("semi-implicit-euler") => Integrator::SemiImplicitEuler,
-        Some(other) => {
-            return Err(parameter_error(
-                "integrator",
-                format!("integrator = {other:?} is unknown: valid are rk4, euler"),
-            ))
-        }
-    };
+    config.integrator = integrator(a.integrator, a.rtol, a.atol)?;
     Ok((robot, config))
+}
+
+/// The integrator named `name` (the core's names; None: the default) with the adaptive
+/// pair's tolerances `rtol`, `atol` (None: the core's defaults), checked whatever the
+/// integrator, as a spec's.
+pub(crate) fn integrator(
+    name: Option<&str>,
+    rtol: Option<f64>,
+    atol: Option<f64>,
+) -> PyResult<Integrator> {
+    let d = Tolerance::default();
+    let tol = Tolerance {
+        rtol: rtol.unwrap_or(d.rtol),
+        atol: atol.unwrap_or(d.atol),
+    };
+    tol.validate().py()?;
+    let spec = match name {
+        None => IntegratorSpec::default(),
+        Some(n) => IntegratorSpec::from_name(n).ok_or_else(|| {
+            parameter_error(
+                "integrator",
+                format!(
+                    "integrator = {n:?} is unknown: valid are {}",
+                    IntegratorSpec::NAMES
+                ),
+            )
+        })?,
+    };
+    Ok(spec.to_integrator(tol))
 }
 
 /// The initial state at rest at `q0` with adjusters at `sigma` (as `simulate_robot`'s).
@@ -111,8 +133,8 @@ impl PyRobotPlant {
     /// (joint from 0, a disturbance's dict)).
     #[new]
     #[pyo3(signature = (urdf, joints, sigma, q0, *, model=None, gravity=None,
-        physics_rate=None, integrator=None, spring_damping=0.0, dissipation=None, noise=None,
-        impact=None, disturbances=None))]
+        physics_rate=None, integrator=None, rtol=None, atol=None, spring_damping=0.0,
+        dissipation=None, noise=None, impact=None, disturbances=None))]
     #[allow(clippy::too_many_arguments)]
     fn new<'py>(
         urdf: &str,
@@ -123,6 +145,8 @@ impl PyRobotPlant {
         gravity: Option<[f64; 3]>,
         physics_rate: Option<f64>,
         integrator: Option<&str>,
+        rtol: Option<f64>,
+        atol: Option<f64>,
         spring_damping: f64,
         dissipation: Option<Bound<'py, PyAny>>,
         noise: Option<Bound<'py, PyAny>>,
@@ -136,6 +160,8 @@ impl PyRobotPlant {
             gravity,
             physics_rate,
             integrator,
+            rtol,
+            atol,
             spring_damping,
             dissipation: dissipation.as_ref(),
             noise: noise.as_ref(),
@@ -222,7 +248,7 @@ impl PyRobotPlant {
         } else {
             inner.advance(robot, tau, sd, duration)
         };
-        r.py()
+        r.map_err(|e| to_py_with(e, inner.failure(&e).to_string()))
     }
 }
 

@@ -46,6 +46,14 @@ impl Member {
         }
     }
 
+    /// The error `err` its last advance returned, with the state it stopped at.
+    fn failure(&self, err: &varistiff_core::VsaError) -> String {
+        match self {
+            Member::Joint(j) => j.failure(err).to_string(),
+            Member::Robot(r) => r.1.failure(err).to_string(),
+        }
+    }
+
     /// Writes the state blocks `[theta, q, sigma, dtheta, dq, dsigma]` (6 n values).
     fn write_state(&self, out: &mut [f64]) {
         match self {
@@ -197,8 +205,8 @@ impl PyVectorPlant {
     /// and start `q0[i]` (the other arguments as `RobotPlant`'s, shared).
     #[staticmethod]
     #[pyo3(signature = (urdf, joints, sigma, q0, *, model=None, gravity=None,
-        physics_rate=None, integrator=None, spring_damping=0.0, dissipation=None, noise=None,
-        threads=None))]
+        physics_rate=None, integrator=None, rtol=None, atol=None, spring_damping=0.0,
+        dissipation=None, noise=None, threads=None))]
     #[allow(clippy::too_many_arguments)]
     fn robots<'py>(
         urdf: &str,
@@ -209,6 +217,8 @@ impl PyVectorPlant {
         gravity: Option<[f64; 3]>,
         physics_rate: Option<f64>,
         integrator: Option<&str>,
+        rtol: Option<f64>,
+        atol: Option<f64>,
         spring_damping: f64,
         dissipation: Option<Bound<'py, PyAny>>,
         noise: Option<Bound<'py, PyAny>>,
@@ -230,6 +240,8 @@ impl PyVectorPlant {
                 gravity,
                 physics_rate,
                 integrator,
+                rtol,
+                atol,
                 spring_damping,
                 dissipation: dissipation.as_ref(),
                 noise: noise.as_ref(),
@@ -353,7 +365,7 @@ impl PyVectorPlant {
                     } else {
                         BAD_INPUT
                     };
-                    *e = Some(err.to_string());
+                    *e = Some(c.failure(&err));
                 }
             }
             c.write_state(o);

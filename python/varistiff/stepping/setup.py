@@ -61,8 +61,8 @@ def joint_setup(joint: Joint, controller: Any, kw: dict[str, Any]):
 
 
 #: ``simulate_robot``'s keywords that shape a robot's plant.
-ROBOT_PLANT_KEYWORDS = ("preset", "q0", "model", "physics_rate", "integrator",
-                        "spring_damping", "dissipation", "noise", "control_rate", "impact",
+ROBOT_PLANT_KEYWORDS = ("preset", "q0", "model", "physics_rate", "integrator", "rtol",
+                        "atol", "spring_damping", "dissipation", "noise", "control_rate", "impact",
                         "impact_time", "disturbance")
 
 
@@ -89,6 +89,8 @@ def robot_plant_args(robot: Robot, kw: dict[str, Any]) -> dict[str, Any]:
         model=kw.get("model"),
         physics_rate=kw.get("physics_rate"),
         integrator=kw.get("integrator"),
+        rtol=kw.get("rtol"),
+        atol=kw.get("atol"),
         spring_damping=float(kw.get("spring_damping", 0.0)),
         dissipation=None if dissipation is None else dissipation.to_dict(),
         noise=None if noise is None else noise.to_dict(),

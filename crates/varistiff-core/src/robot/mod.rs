@@ -39,6 +39,6 @@ pub use data::RobotData;
 pub type Matrix = nalgebra::DMatrix<f64>;
 pub use model::Robot;
 pub use result::signal_names;
-pub use result::{RobotResult, ROBOT_JOINT_SIGNALS, ROBOT_TOTAL_SIGNALS};
+pub use result::{RobotFailure, RobotResult, ROBOT_JOINT_SIGNALS, ROBOT_TOTAL_SIGNALS};
 pub use sim::{simulate_robot, simulate_robot_streamed, simulate_robot_with, RobotScenario};
 pub use stepper::RobotStepper;

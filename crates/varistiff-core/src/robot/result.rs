@@ -111,13 +111,46 @@ impl RobotResult {
     /// collapse's own time), or the fixed-step state that failed the bound check.
     /// Built (and allocated) only here, when the failure is reported, never in the loop.
     pub fn failure_message(&self) -> Option<String> {
-        use core::fmt::Write as _;
-        let e = self.error?;
-        let n = self.n();
-        if !matches!(e, VsaError::Diverged { .. }) || self.final_state.len() < 6 * n {
-            return Some(e.to_string());
+        let e = self.error.as_ref()?;
+        Some(RobotFailure::new(e, self.final_time, &self.final_state, self.n()).to_string())
+    }
+}
+
+/// An error, and for a divergence (`VsaError::Diverged`) the robot's state it left, per
+/// joint, with its time, as one line: the message of a failed run
+/// ([`RobotResult::failure_message`]) and of a failed stepped plant
+/// ([`super::RobotStepper::failure`]). Formatting writes into the caller's sink (no
+/// allocation, for the C ABI's fixed buffer).
+#[derive(Clone, Copy, Debug)]
+pub struct RobotFailure<'a> {
+    error: &'a VsaError,
+    time: f64,
+    /// The stacked state `[theta, q, sigma, dtheta, dq, dsigma]` (6 n values, or more).
+    state: &'a [f64],
+    n: usize,
+}
+
+impl<'a> RobotFailure<'a> {
+    /// `error`, with the stacked `state` of `n` joints at `time` (s) named when it is a
+    /// divergence (and `state` holds 6 n values).
+    pub fn new(error: &'a VsaError, time: f64, state: &'a [f64], n: usize) -> Self {
+        Self {
+            error,
+            time,
+            state,
+            n,
         }
-        let mut msg = format!("{e}; state at t = {} s:", self.final_time);
+    }
+}
+
+impl core::fmt::Display for RobotFailure<'_> {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        write!(f, "{}", self.error)?;
+        let n = self.n;
+        if !matches!(self.error, VsaError::Diverged { .. }) || self.state.len() < 6 * n {
+            return Ok(());
+        }
+        write!(f, "; state at t = {} s:", self.time)?;
         // blocks of the stacked state [theta, q, sigma, dtheta, dq, dsigma, ...]
         for (k, (name, block, unit)) in [
             ("theta", 0, "rad"),
@@ -129,15 +162,12 @@ impl RobotResult {
         .enumerate()
         {
             let sep = if k == 0 { " " } else { ", " };
-            let _ = write!(msg, "{sep}{name} = [");
-            for (i, v) in self.final_state[block * n..(block + 1) * n]
-                .iter()
-                .enumerate()
-            {
-                let _ = write!(msg, "{}{}", if i == 0 { "" } else { ", " }, Short(*v));
+            write!(f, "{sep}{name} = [")?;
+            for (i, v) in self.state[block * n..(block + 1) * n].iter().enumerate() {
+                write!(f, "{}{}", if i == 0 { "" } else { ", " }, Short(*v))?;
             }
-            let _ = write!(msg, "] {unit}");
+            write!(f, "] {unit}")?;
         }
-        Some(msg)
+        Ok(())
     }
 }

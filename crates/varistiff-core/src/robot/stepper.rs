@@ -168,6 +168,15 @@ impl RobotStepper {
         &self.y
     }
 
+    /// The error `error` that [`Self::advance`] returned, as one line with, for a
+    /// divergence, the state the robot was left at (its last good step, per joint) and
+    /// that state's time, as a failed run's [`super::RobotResult::failure_message`].
+    /// Nothing is allocated: format it into any sink.
+    pub fn failure<'a>(&'a self, error: &'a VsaError) -> super::RobotFailure<'a> {
+        let n = (self.y.len() - 2) / 6;
+        super::RobotFailure::new(error, self.t, &self.y, n)
+    }
+
     /// Integrates `duration` s (a whole number of physics steps, >= 1, at most 100,000)
     /// with the motor torques `tau_theta` (N m, before saturation) and adjuster set-points
     /// `sigma_d` held. On a divergence the state is left at the last good step and the

@@ -32,6 +32,6 @@ pub use long_run::{
 };
 pub use open_loop::OpenLoop;
 pub use reference::Reference;
-pub use result::SimResult;
+pub use result::{JointFailure, SimResult};
 pub use runner::{simulate, simulate_with};
 pub use stepper::{steps_of, Clock, JointStepper, MAX_STEPS_PER_ADVANCE};

@@ -1,6 +1,8 @@
 //! Simulation results: named signals over time, kept even when a run stops early.
 
 use crate::dynamics::State;
+use core::fmt;
+
 use crate::error::{Short, VsaError};
 use crate::signals::{Signal, N_SIGNALS, SIGNAL_NAMES};
 
@@ -111,18 +113,44 @@ impl SimResult {
     /// end of the step after it).
     /// Built (and allocated) only here, when the failure is reported, never in the loop.
     pub fn failure_message(&self) -> Option<String> {
-        let e = self.error?;
-        if !matches!(e, VsaError::Diverged { .. }) {
-            return Some(e.to_string());
+        let e = self.error.as_ref()?;
+        Some(JointFailure::new(e, self.final_time, &self.final_state).to_string())
+    }
+}
+
+/// An error, and for a divergence (`VsaError::Diverged`) the joint's state it left with its
+/// time, as one line: the message of a failed run ([`SimResult::failure_message`]) and of a
+/// failed stepped plant ([`super::JointStepper::failure`]). Formatting writes into the
+/// caller's sink, so the C ABI writes it into its fixed buffer without allocating.
+#[derive(Clone, Copy, Debug)]
+pub struct JointFailure<'a> {
+    error: &'a VsaError,
+    time: f64,
+    state: &'a State,
+}
+
+impl<'a> JointFailure<'a> {
+    /// `error`, with `state` at `time` (s) named when it is a divergence.
+    pub fn new(error: &'a VsaError, time: f64, state: &'a State) -> Self {
+        Self { error, time, state }
+    }
+}
+
+impl fmt::Display for JointFailure<'_> {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "{}", self.error)?;
+        if !matches!(self.error, VsaError::Diverged { .. }) {
+            return Ok(());
         }
-        let s = &self.final_state;
-        Some(format!(
-            "{e}; state at t = {} s: theta = {} rad, q = {} rad, dtheta = {} rad/s, dq = {} rad/s",
-            self.final_time,
+        let s = self.state;
+        write!(
+            f,
+            "; state at t = {} s: theta = {} rad, q = {} rad, dtheta = {} rad/s, dq = {} rad/s",
+            self.time,
             Short(s.theta),
             Short(s.q),
             Short(s.dtheta),
             Short(s.dq)
-        ))
+        )
     }
 }

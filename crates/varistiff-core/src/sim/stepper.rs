@@ -77,6 +77,9 @@ pub struct JointStepper {
     /// The adaptive pair's workspace and step-size memory (`Integrator::Adaptive`), as the
     /// simulator keeps it over a run: fresh at every reset.
     dopri: Option<Dopri5<[f64; N]>>,
+    /// The time of `state` after a failed period (s): its last good step's, set only on
+    /// a failure, for [`JointStepper::failure`].
+    t_good: f64,
 }
 
 impl JointStepper {
@@ -94,6 +97,7 @@ impl JointStepper {
         check.validate()?;
         let s = scenario.initial;
         let mut me = Self {
+            t_good: 0.0,
             sensor: Sensor::new(config.noise),
             in_stop: false,
             plant,
@@ -278,6 +282,16 @@ impl JointStepper {
     }
 }
 
+impl JointStepper {
+    /// The error `error` that [`Self::advance`] or [`Self::integrate`] returned, as one
+    /// line with, for a divergence, the state the plant was left at (its last good step)
+    /// and that state's time, as a failed run's [`super::SimResult::failure_message`].
+    /// Nothing is allocated: format it into any sink.
+    pub fn failure<'a>(&'a self, error: &'a VsaError) -> super::JointFailure<'a> {
+        super::JointFailure::new(error, self.t_good, &self.state)
+    }
+}
+
 /// Checks the period `duration` (s) of an adaptive advance: > 0 and at most
 /// [`MAX_STEPS_PER_ADVANCE`] physics steps `h` (s) long.
 fn adaptive_period(duration: f64, h: f64) -> Result<()> {
@@ -353,6 +367,7 @@ impl JointStepper {
             let t_end = ts + h;
             if let Err(e) = r {
                 failed = Some(diverged(t_end, e));
+                self.t_good = ts;
                 break;
             }
             let mut s6 = [0.0; 6];
@@ -360,6 +375,7 @@ impl JointStepper {
             let s = State::from_array(&s6);
             if let Some(e) = check_bounds(&s, &self.config, t_end) {
                 failed = Some(e);
+                self.t_good = ts;
                 break;
             }
             self.state = s;
@@ -409,6 +425,9 @@ impl JointStepper {
         s6.copy_from_slice(&y[..6]);
         self.state = State::from_array(&s6);
         (self.e_diss, self.w_in) = (y[6], y[7]);
+        if r.is_err() {
+            self.t_good = dopri.t_good;
+        }
         r?;
         self.clock = clock;
         Ok(())

@@ -15,12 +15,35 @@ pub enum IntegratorSpec {
     #[serde(
         rename = "semi-implicit",
         alias = "semi_implicit",
-        alias = "symplectic"
+        alias = "symplectic",
+        alias = "semi-implicit-euler",
+        alias = "euler"
     )]
     SemiImplicit,
     /// Error-controlled Dormand-Prince 5(4) with `rtol`, `atol`.
     #[serde(rename = "adaptive", alias = "dopri5")]
     Adaptive,
+}
+
+impl IntegratorSpec {
+    /// The names [`Self::from_name`] takes, as an error message lists them.
+    pub const NAMES: &'static str = "rk4, semi-implicit (euler, symplectic), adaptive (dopri5)";
+
+    /// The integrator of this name (a spec's `integrator` key; see [`Self::NAMES`]), or
+    /// `None` for an unknown name.
+    pub fn from_name(name: &str) -> Option<Self> {
+        use serde::de::value::{Error, StrDeserializer};
+        Self::deserialize(StrDeserializer::<Error>::new(name)).ok()
+    }
+
+    /// The integrator, with the adaptive pair's tolerances `tol`.
+    pub fn to_integrator(self, tol: Tolerance) -> Integrator {
+        match self {
+            IntegratorSpec::Rk4 => Integrator::Rk4,
+            IntegratorSpec::SemiImplicit => Integrator::SemiImplicitEuler,
+            IntegratorSpec::Adaptive => Integrator::Adaptive(tol),
+        }
+    }
 }
 
 impl Default for IntegratorSpec {
@@ -164,11 +187,7 @@ impl SettingsSpec {
             physics_dt,
             control_dt,
             duration,
-            integrator: match integrator {
-                IntegratorSpec::Rk4 => Integrator::Rk4,
-                IntegratorSpec::SemiImplicit => Integrator::SemiImplicitEuler,
-                IntegratorSpec::Adaptive => Integrator::Adaptive(tol),
-            },
+            integrator: integrator.to_integrator(tol),
             log_every,
             noise: noise.map(|n| n.to_noise()),
             ..SimConfig::default()

@@ -792,6 +792,45 @@ typedef struct VstRobotDynamics {
 } VstRobotDynamics;
 
 /**
+ * How a robot plant integrates (`vst_robot_plant_create_with_config`): the physics step,
+ * the integrator with its tolerances and the divergence bounds, the fields of the core's
+ * `SimConfig` a plant uses. `vst_robot_plant_config_default` fills in the core's defaults.
+ */
+typedef struct VstRobotPlantConfig {
+  /**
+   * Must be `sizeof(VstRobotPlantConfig)`.
+   */
+  size_t struct_size;
+  /**
+   * Physics step (s, > 0; default: the core's, 1e-4): RK4's and semi-implicit Euler's
+   * step; for the adaptive pair only the unit of `duration` in `vst_robot_plant_advance`.
+   */
+  double physics_dt;
+  /**
+   * A `VstIntegrator` value (default: the core's, RK4).
+   */
+  uint32_t integrator;
+  /**
+   * Relative tolerance of the adaptive integrator (-, in [1e-13, 0.1]; default 1e-6).
+   * Checked whatever the integrator.
+   */
+  double rtol;
+  /**
+   * Absolute tolerance of the adaptive integrator (rad, rad/s, J; in [1e-15, 1];
+   * default 1e-8). Checked whatever the integrator.
+   */
+  double atol;
+  /**
+   * Largest |theta|, |q| before a step counts as diverged (rad, > 0; default 1e3).
+   */
+  double max_angle;
+  /**
+   * Largest |dtheta|, |dq| before a step counts as diverged (rad/s, > 0; default 1e4).
+   */
+  double max_rate;
+} VstRobotPlantConfig;
+
+/**
  * The transmission's forces at one state ([`vst_plant_transmission`]). The reduced model
  * (6)-(7) per joint is then `J_theta ddtheta = f_theta` on the motor side and
  * `f_q` (N m) acting on the link, next to the link's own inertia and gravity.
@@ -1374,11 +1413,34 @@ enum VstStatus vst_robot_controller_reset(VstRobotController *controller);
 enum VstStatus vst_robot_controller_destroy(VstRobotController **controller);
 
 /**
+ * Fills `*config` with the core's defaults: its physics step (1e-4 s) and integrator
+ * (RK4), the adaptive integrator's tolerances (rtol 1e-6, atol 1e-8), divergence bounds
+ * 1e3 rad and 1e4 rad/s.
+ */
+enum VstStatus vst_robot_plant_config_default(struct VstRobotPlantConfig *config);
+
+/**
+ * Creates the robot as a plant at `initial` = [theta, q, sigma, dtheta, dq, dsigma]
+ * (`n_state` = 6 n values), time 0, integrated as `config` says (its `struct_size` must
+ * be `sizeof(VstRobotPlantConfig)`, else `VST_ERR_WRONG_SIZE`). A bad `integrator` is
+ * `VST_ERR_INVALID_ARGUMENT`; `rtol`, `atol` NaN or infinite `VST_ERR_NON_FINITE`,
+ * outside their ranges (or `physics_dt`, `max_angle`, `max_rate` <= 0)
+ * `VST_ERR_OUT_OF_RANGE`. Allocates (it copies the robot).
+ */
+enum VstStatus vst_robot_plant_create_with_config(const VstRobot *robot,
+                                                  const double *initial,
+                                                  size_t n_state,
+                                                  const struct VstRobotPlantConfig *config,
+                                                  VstRobotPlant **out);
+
+/**
  * Creates the robot as a plant at `initial` = [theta, q, sigma, dtheta, dq, dsigma]
  * (`n_state` = 6 n values), time 0, integrated with steps of `physics_dt` (s, > 0) by
  * `integrator` (a `VstIntegrator` value: RK4, semi-implicit Euler, or the adaptive
- * Dormand-Prince 5(4) at the core's default tolerances, `physics_dt` then only sets the unit of `duration` in
- * `vst_robot_plant_advance`). Allocates (it copies the robot).
+ * Dormand-Prince 5(4) at the core's default tolerances, `physics_dt` then only sets the
+ * unit of `duration` in `vst_robot_plant_advance`), the other settings at the core's
+ * defaults: `vst_robot_plant_create_with_config` with those two fields set. Allocates
+ * (it copies the robot).
  */
 enum VstStatus vst_robot_plant_create(const VstRobot *robot,
                                       const double *initial,

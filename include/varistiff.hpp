@@ -371,6 +371,24 @@ public:
         h_ = detail::Handle<VstRobotPlant, vst_robot_plant_destroy>(p);
         n_ = robot.dof();
     }
+    /// The plant at `initial` (6 n values), time 0, integrated as `config` says (its
+    /// physics step, integrator and tolerances, divergence bounds; start from
+    /// `RobotPlant::default_config()`, the core's defaults).
+    RobotPlant(const Robot &robot, const std::vector<double> &initial,
+               const VstRobotPlantConfig &config) {
+        VstRobotPlant *p = nullptr;
+        check(vst_robot_plant_create_with_config(robot.get(), initial.data(), initial.size(),
+                                                 &config, &p),
+              "vst_robot_plant_create_with_config");
+        h_ = detail::Handle<VstRobotPlant, vst_robot_plant_destroy>(p);
+        n_ = robot.dof();
+    }
+    /// The core's plant settings (`vst_robot_plant_config_default`).
+    static VstRobotPlantConfig default_config() {
+        VstRobotPlantConfig c{};
+        check(vst_robot_plant_config_default(&c), "vst_robot_plant_config_default");
+        return c;
+    }
     /// Integrates `duration` s (a whole number of physics steps) with the motor torques
     /// `tau_theta` (N m) and adjuster set-points `sigma_d` held (n values each).
     void advance(const double *tau_theta, const double *sigma_d, size_t n, double duration) {

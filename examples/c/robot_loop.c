@@ -231,13 +231,19 @@ int main(int argc, char **argv) {
         sigma[i] = s;
         state[2 * n + i] = s;
     }
-    const double dt = 1e-3;
+    /* the core's rates and plant settings (control 1 kHz, RK4 at 10 kHz) */
+    double dt = 0.0, physics_dt = 0.0;
+    if (check(vst_sim_defaults(&dt, &physics_dt), "defaults")) goto done;
+    VstRobotPlantConfig plant_config;
+    if (check(vst_robot_plant_config_default(&plant_config), "plant config")) goto done;
     for (int c = 0; c < k_copies; ++c) {
         VstStatus st = vst_robot_controller_create_from_spec(robot, spec, sigma, NULL, n, dt,
                                                              &ctrl[c]);
         if (check(st, "controller")) goto done;
     }
-    if (check(vst_robot_plant_create(robot, state, 6 * n, 1e-4, 0, &plant), "plant")) goto done;
+    if (check(vst_robot_plant_create_with_config(robot, state, 6 * n, &plant_config, &plant),
+              "plant"))
+        goto done;
     if (observer_gain > 0.0) {
         double gain[MAX_DOF], thr[MAX_DOF];
         for (size_t i = 0; i < n; ++i) {

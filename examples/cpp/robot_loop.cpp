@@ -51,7 +51,7 @@ int main(int argc, char **argv) {
         varistiff::RobotController ctrl(robot, spec, sigma, 1e-3);
         std::vector<double> state(6 * n, 0.0);
         std::copy(sigma.begin(), sigma.end(), state.begin() + 2 * static_cast<long>(n));
-        varistiff::RobotPlant plant(robot, state, 1e-4);
+        varistiff::RobotPlant plant(robot, state, varistiff::RobotPlant::default_config());
 
         // the same reference in every joint: the library's C4 smooth step
         const VstReference ref{VST_REFERENCE_SMOOTH_STEP, 0.0, amplitude, 0.2, 0.5, 0.0, 0.0};

@@ -105,7 +105,7 @@ handle!(VstPlant, 0x5653_5450_4c41_4e54, "plant");
 
 /// The `VstIntegrator` value and the tolerances of a core integrator (the fixed-step ones
 /// with the core's default tolerances).
-fn integrator_value(i: Integrator) -> (u32, Tolerance) {
+pub(crate) fn integrator_value(i: Integrator) -> (u32, Tolerance) {
     match i {
         Integrator::Rk4 => (
             VstIntegrator::VST_INTEGRATOR_RK4 as u32,

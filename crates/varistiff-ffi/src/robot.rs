@@ -450,11 +450,88 @@ pub unsafe extern "C" fn vst_robot_controller_destroy(
     guard(|| unsafe { handle::destroy(controller) })
 }
 
+/// How a robot plant integrates (`vst_robot_plant_create_with_config`): the physics step,
+/// the integrator with its tolerances and the divergence bounds, the fields of the core's
+/// `SimConfig` a plant uses. `vst_robot_plant_config_default` fills in the core's defaults.
+#[repr(C)]
+#[derive(Clone, Copy, Debug)]
+pub struct VstRobotPlantConfig {
+    /// Must be `sizeof(VstRobotPlantConfig)`.
+    pub struct_size: usize,
+    /// Physics step (s, > 0; default: the core's, 1e-4): RK4's and semi-implicit Euler's
+    /// step; for the adaptive pair only the unit of `duration` in `vst_robot_plant_advance`.
+    pub physics_dt: f64,
+    /// A `VstIntegrator` value (default: the core's, RK4).
+    pub integrator: u32,
+    /// Relative tolerance of the adaptive integrator (-, in [1e-13, 0.1]; default 1e-6).
+    /// Checked whatever the integrator.
+    pub rtol: f64,
+    /// Absolute tolerance of the adaptive integrator (rad, rad/s, J; in [1e-15, 1];
+    /// default 1e-8). Checked whatever the integrator.
+    pub atol: f64,
+    /// Largest |theta|, |q| before a step counts as diverged (rad, > 0; default 1e3).
+    pub max_angle: f64,
+    /// Largest |dtheta|, |dq| before a step counts as diverged (rad/s, > 0; default 1e4).
+    pub max_rate: f64,
+}
+
+/// The core's defaults (`SimConfig::default()`, `Tolerance::default()`).
+fn default_plant_config() -> VstRobotPlantConfig {
+    let d = SimConfig::default();
+    let (integrator, tol) = crate::plant::integrator_value(d.integrator);
+    VstRobotPlantConfig {
+        struct_size: core::mem::size_of::<VstRobotPlantConfig>(),
+        physics_dt: d.physics_dt,
+        integrator,
+        rtol: tol.rtol,
+        atol: tol.atol,
+        max_angle: d.bounds.max_angle,
+        max_rate: d.bounds.max_rate,
+    }
+}
+
+/// Fills `*config` with the core's defaults: its physics step (1e-4 s) and integrator
+/// (RK4), the adaptive integrator's tolerances (rtol 1e-6, atol 1e-8), divergence bounds
+/// 1e3 rad and 1e4 rad/s.
+#[no_mangle]
+pub unsafe extern "C" fn vst_robot_plant_config_default(
+    config: *mut VstRobotPlantConfig,
+) -> VstStatus {
+    guard(|| unsafe {
+        *deref_mut(config, "config")? = default_plant_config();
+        Ok(())
+    })
+}
+
+/// Creates the robot as a plant at `initial` = [theta, q, sigma, dtheta, dq, dsigma]
+/// (`n_state` = 6 n values), time 0, integrated as `config` says (its `struct_size` must
+/// be `sizeof(VstRobotPlantConfig)`, else `VST_ERR_WRONG_SIZE`). A bad `integrator` is
+/// `VST_ERR_INVALID_ARGUMENT`; `rtol`, `atol` NaN or infinite `VST_ERR_NON_FINITE`,
+/// outside their ranges (or `physics_dt`, `max_angle`, `max_rate` <= 0)
+/// `VST_ERR_OUT_OF_RANGE`. Allocates (it copies the robot).
+#[no_mangle]
+pub unsafe extern "C" fn vst_robot_plant_create_with_config(
+    robot: *const VstRobot,
+    initial: *const f64,
+    n_state: usize,
+    config: *const VstRobotPlantConfig,
+    out: *mut *mut VstRobotPlant,
+) -> VstStatus {
+    guard(|| unsafe {
+        null_out(out)?;
+        let c = *deref(config, "config")?;
+        check_size::<VstRobotPlantConfig>(c.struct_size, "VstRobotPlantConfig")?;
+        create_plant(robot, initial, n_state, &c, out)
+    })
+}
+
 /// Creates the robot as a plant at `initial` = [theta, q, sigma, dtheta, dq, dsigma]
 /// (`n_state` = 6 n values), time 0, integrated with steps of `physics_dt` (s, > 0) by
 /// `integrator` (a `VstIntegrator` value: RK4, semi-implicit Euler, or the adaptive
-/// Dormand-Prince 5(4) at the core's default tolerances, `physics_dt` then only sets the unit of `duration` in
-/// `vst_robot_plant_advance`). Allocates (it copies the robot).
+/// Dormand-Prince 5(4) at the core's default tolerances, `physics_dt` then only sets the
+/// unit of `duration` in `vst_robot_plant_advance`), the other settings at the core's
+/// defaults: `vst_robot_plant_create_with_config` with those two fields set. Allocates
+/// (it copies the robot).
 #[no_mangle]
 pub unsafe extern "C" fn vst_robot_plant_create(
     robot: *const VstRobot,
@@ -466,14 +543,48 @@ pub unsafe extern "C" fn vst_robot_plant_create(
 ) -> VstStatus {
     guard(|| unsafe {
         null_out(out)?;
+        let c = VstRobotPlantConfig {
+            physics_dt,
+            integrator,
+            ..default_plant_config()
+        };
+        create_plant(robot, initial, n_state, &c, out)
+    })
+}
+
+/// The plant of `config` (checked) at `initial`, published into `*out`.
+unsafe fn create_plant(
+    robot: *const VstRobot,
+    initial: *const f64,
+    n_state: usize,
+    c: &VstRobotPlantConfig,
+    out: *mut *mut VstRobotPlant,
+) -> Result<(), Fail> {
+    unsafe {
         let r = &handle::get(robot)?.robot;
         check_state_len(n_state, r.n())?;
         let initial = slice(initial, n_state, "initial")?;
-        let config = SimConfig {
-            physics_dt: finite("physics_dt", physics_dt)?,
-            integrator: crate::plant::integrator_of(integrator, Tolerance::default())?,
+        let mut config = SimConfig {
+            physics_dt: finite("physics_dt", c.physics_dt)?,
+            integrator: crate::plant::integrator_of(
+                c.integrator,
+                Tolerance {
+                    rtol: c.rtol,
+                    atol: c.atol,
+                },
+            )?,
             ..SimConfig::default()
         };
+        for (name, v) in [("max_angle", c.max_angle), ("max_rate", c.max_rate)] {
+            if v.is_nan() || v <= 0.0 {
+                return Err(fail!(
+                    VstStatus::VST_ERR_OUT_OF_RANGE,
+                    "{name} = {v} must be > 0"
+                ));
+            }
+        }
+        config.bounds.max_angle = c.max_angle;
+        config.bounds.max_rate = c.max_rate;
         let stepper = RobotStepper::new(r, initial, &config)?;
         publish(
             out,
@@ -483,7 +594,7 @@ pub unsafe extern "C" fn vst_robot_plant_create(
                 stepper,
             },
         )
-    })
+    }
 }
 
 /// Integrates `duration` s (a whole number of physics steps) with the motor torques

@@ -21,6 +21,7 @@ mod plant_integrator;
 mod reference;
 mod robot;
 mod robot_dynamics;
+mod robot_plant_config;
 mod signals;
 mod transmission;
 

@@ -11,7 +11,7 @@ import pytest
 
 casadi = pytest.importorskip("casadi")
 
-from varistiff import ElasticElement  # noqa: E402
+from varistiff import ElasticElement, Joint  # noqa: E402
 from varistiff.cli import main  # noqa: E402
 from varistiff.errors import ConvergenceError, InfeasibleError, ParameterError  # noqa: E402
 from varistiff.model.joints import builtin_joints, joint  # noqa: E402
@@ -37,6 +37,11 @@ def _elements():
     out = [(n, joint(n).element) for n in builtin_joints()]
     out.append(("polynomial_cam", ElasticElement.cam_roller_polynomial(
         50_000.0, [2.0, 30.0, 0.0, 100.0], 0.001, 0.02, 0.25)))
+    # a spline through samples of a lift with curvature at 0 (k_phi(0) = k sigma f''(0))
+    # and unevenly spaced knots
+    phi_s = np.array([0.0, 0.03, 0.07, 0.1, 0.16, 0.22, 0.3])
+    out.append(("spline_cam", ElasticElement.cam_roller_spline(
+        50_000.0, phi_s, 0.02 * phi_s**2 + 0.05 * phi_s**4, 0.001, 0.02, 0.28)))
     return out
 
 
@@ -51,8 +56,9 @@ def test_casadi_laws_equal_the_core(name, el):
         m = el.phi_limit(sigma)
         phi = np.linspace(-m, m, 41)
         core = el.evaluate(phi, np.full_like(phi, sigma))
-        ad = [np.asarray(f(phi, np.full_like(phi, sigma))[i]).ravel() for i in range(4)]
-        for key, mine in zip(("tau", "k_phi", "dtau_dsigma", "j_r"), ad, strict=False):
+        ad = [np.asarray(f(phi, np.full_like(phi, sigma))[i]).ravel() for i in range(5)]
+        keys = ("tau", "k_phi", "dtau_dsigma", "j_r", "dj_r_dphi")
+        for key, mine in zip(keys, ad, strict=True):
             ref = np.asarray(core[key])
             scale = max(np.abs(ref).max(), 1e-300)
             err = np.abs(mine - ref).max() / scale
@@ -97,6 +103,33 @@ def test_replay_full_model(tmp_path):
     print(f"full model: optimiser {var.value:.6f}, replay {dq}, relative {rel}")
     assert rel["full"] < 5e-3
     assert rel["reduced"] > rel["full"]
+
+
+def test_a_spline_cam_joint_throws_and_replays(tmp_path):
+    """A cam given by samples (a spline: a model as data) is a throw problem too: its
+    CasADi lift is the core's spline piece by piece, so the optimum, a joint file and the
+    replay through the core's simulator agree within 0.5 %, and the elastic joint beats
+    the rigid one under the motor's speed limit."""
+    phi = np.linspace(0.0, 0.3, 13)
+    el = ElasticElement.cam_roller_spline(50_000.0, phi, 0.02 * phi**2 + 0.3 * phi**4,
+                                          0.002, 0.03, 0.25)
+    j = Joint(el, j_theta=0.5, j_q=0.05, tau_theta_max=100.0, dtheta_max=3.0,
+              dsigma_max=0.05, name="spline_cam")
+    p = ThrowProblem(j, horizon=T, intervals=20)
+    var = p.solve("variable", max_guesses=1)
+    rigid = p.solve("rigid")
+    assert var.converged and var.max_violation < 1e-6
+    assert var.value > 1.05 * rigid.value, (var.value, rigid.value)
+    n = p.intervals
+    f = tmp_path / "commands.csv"
+    commands.write(f, var.t[:n], var.u[:, 0], var.u[:, 1], var.x[:n, 2])
+    sim = tmp_path / "sim"
+    assert main(["simulate", "--joint", str(_saved(j, tmp_path / "cam.toml")), "--controller",
+                 "none", "--model", "reduced", "--commands", str(f), "--out", str(sim),
+                 "--no-plot"]) == 0
+    dq = json.loads((sim / "summary.json").read_text())["final"]["dq"]
+    print(f"spline cam: optimiser {var.value:.6f}, replay {dq:.6f}, rigid {rigid.value:.4f}")
+    assert abs(dq - var.value) / var.value < 5e-3
 
 
 def test_speed_limits_in_joint_files(tmp_path):

@@ -2,7 +2,7 @@
 use numpy::{PyArray1, PyReadonlyArray1};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
-use varistiff_core::elastic::ElasticElement;
+use varistiff_core::elastic::{CamProfile, ElasticElement};
 use varistiff_core::spec::{ElementSpec, CAM_PROFILES, ELEMENT_KINDS};
 
 use crate::errors::IntoPy;
@@ -30,6 +30,22 @@ impl PyElement {
     /// The element's spec as a dict: `from_spec(spec())` is this element, bit for bit.
     fn spec<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
         crate::spec::to_py(py, &self.inner.spec())
+    }
+
+    /// A spline cam's knots (rad), lift values (m) and knot curvatures (m/rad^2), the
+    /// spline's own pieces; None for any other element or profile.
+    fn cam_spline(&self) -> Option<(Vec<f64>, Vec<f64>, Vec<f64>)> {
+        match &self.inner {
+            ElasticElement::CamRoller(c) => match c.profile() {
+                CamProfile::Spline(s) => Some((
+                    s.knots().to_vec(),
+                    s.values().to_vec(),
+                    s.curvatures().to_vec(),
+                )),
+                _ => None,
+            },
+            _ => None,
+        }
     }
 
     #[getter]

@@ -363,6 +363,12 @@ class ElasticElement:
             out.update(prof)
         return out
 
+    def cam_spline(self) -> tuple[list[float], list[float], list[float]] | None:
+        """A spline cam's pieces, as the core holds them: the knots phi_i (rad), the lift
+        values f_i (m) and the knot curvatures f''(phi_i) (m/rad^2), which define the
+        cubic on each interval (docs/elements.md); None for any other element."""
+        return self._core.cam_spline()
+
     # Evaluation --------------------------------------------------------------------------
     def evaluate(self, phi: Any, sigma: Any) -> dict[str, np.ndarray]:
         """Potential and derivatives at (phi, sigma): keys potential (J), tau (N m),

@@ -10,20 +10,43 @@ from __future__ import annotations
 
 from typing import Any
 
+import numpy as np
+
 from varistiff.errors import ParameterError
 from varistiff.optimal import require_casadi
 
 #: Element kinds (and cam profiles) with a CasADi expression.
 SUPPORTED = ("quasi_antagonistic", "linear", "sinh_antagonistic", "bavs", "cam_roller")
-SUPPORTED_PROFILES = ("circular_groove", "polynomial")
+SUPPORTED_PROFILES = ("circular_groove", "polynomial", "spline")
 
 
 def _casadi():
     return require_casadi()
 
 
+def _spline_lift(ca: Any, element: Any, phi: Any) -> Any:
+    """The even cubic spline of spline.rs from the core's own pieces (knots x_i, values
+    y_i, knot curvatures m_i), at x = |phi|: on [x_i, x_{i+1}] (the last piece beyond the
+    last knot, as the core's) in powers of t = x - x_i, f = y_i + s_i t + m_i t^2 / 2 +
+    (m_{i+1} - m_i) t^3 / (6 h_i), s_i = (y_{i+1} - y_i) / h_i - h_i (2 m_i + m_{i+1}) / 6,
+    the same cubic as the core's form in a = (x_{i+1} - x) / h, b = (x - x_i) / h. The
+    piece's coefficients are selected by ``pw_const`` (steps in x, derivative 0), so the
+    graph holds one cubic. |phi| is a branch, not ``fabs``: its derivative is +-1
+    everywhere, so AD gives f''(0) = m_0 at phi = 0, where ``fabs``'s zero derivative would
+    drop it from k_phi."""
+    x_k, y, m = (np.asarray(v, dtype=float) for v in element.cam_spline())
+    h = np.diff(x_k)
+    c = [y[:-1], (y[1:] - y[:-1]) / h - h * (2.0 * m[:-1] + m[1:]) / 6.0, m[:-1] / 2.0,
+         (m[1:] - m[:-1]) / (6.0 * h)]
+    x = ca.if_else(phi >= 0, phi, -phi)
+    breaks = ca.DM(x_k[1:-1])
+    x0, c0, c1, c2, c3 = (ca.pw_const(x, breaks, ca.DM(v)) for v in (x_k[:-1], *c))
+    t = x - x0
+    return c0 + t * (c1 + t * (c2 + t * c3))
+
+
 def _lift(ca: Any, p: dict[str, Any], phi: Any) -> Any:
-    """Cam lift f(phi) (m) of cam_profile.rs."""
+    """Cam lift f(phi) (m) of cam_profile.rs (the analytic profiles)."""
     if p["profile"] == "circular_groove":
         rho, r = p["rho"], p["radius"]
         return rho - ca.sqrt(rho * rho - (r * phi) ** 2)
@@ -75,7 +98,7 @@ def torque_expr(element: Any, phi: Any, sigma: Any) -> tuple[Any, Any]:
                 f"{', '.join(SUPPORTED_PROFILES)}",
                 "profile",
             )
-        f = _lift(ca, p, phi)
+        f = _spline_lift(ca, element, phi) if p["profile"] == "spline" else _lift(ca, p, phi)
         df = ca.jacobian(f, phi)
         return p["k"] * (sigma + f) * df, df
     raise ParameterError(

@@ -109,6 +109,13 @@ impl SplineProfile {
         &self.values
     }
 
+    /// The second derivatives m_i at the knots (m/rad^2): with the knots and values they
+    /// define the spline on each interval (the optimal control problem's CasADi lift is
+    /// built from them).
+    pub fn curvatures(&self) -> &[f64] {
+        &self.curv
+    }
+
     /// Index i of the interval [phi_i, phi_{i+1}] holding x >= 0 (clamped to the last one).
     #[inline]
     fn interval(&self, x: f64) -> usize {

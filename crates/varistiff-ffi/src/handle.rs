@@ -151,6 +151,7 @@ pub(crate) fn check_size<T>(declared: usize, what: &str) -> Result<(), Fail> {
 }
 
 /// A finite value, or `VST_ERR_NON_FINITE` naming `what`.
+#[inline]
 pub(crate) fn finite(what: &str, v: f64) -> Result<f64, Fail> {
     if v.is_finite() {
         Ok(v)
@@ -160,4 +161,18 @@ pub(crate) fn finite(what: &str, v: f64) -> Result<f64, Fail> {
             "{what} = {v} is not finite"
         ))
     }
+}
+
+/// Every value of `values` finite, or `VST_ERR_NON_FINITE` naming the first that is not
+/// (`names[i]` for `values[i]`): one pass over the values on the hot path (the MuJoCo
+/// plugin's transmission, called per actuator and RK4 stage), the names only on failure.
+#[inline]
+pub(crate) fn all_finite<const N: usize>(names: [&str; N], values: [f64; N]) -> Result<(), Fail> {
+    if values.iter().all(|v| v.is_finite()) {
+        return Ok(());
+    }
+    for (n, v) in names.iter().zip(values) {
+        finite(n, v)?;
+    }
+    Ok(())
 }

@@ -3,7 +3,7 @@
 //! terms the single joint and the robot integrate, with the plant's losses and end stop.
 
 use crate::error::{fail, guard, VstStatus};
-use crate::handle::{self, check_size, deref, deref_mut, finite};
+use crate::handle::{self, all_finite, check_size, deref, deref_mut, finite};
 use crate::plant::VstPlant;
 use crate::types::VstState;
 use varistiff_core::dynamics::{Inputs, ModelKind, State};
@@ -54,12 +54,10 @@ pub unsafe extern "C" fn vst_plant_transmission(
                 "vst_plant_transmission needs a plant of the reduced model (VST_MODEL_REDUCED)"
             ));
         }
-        for (n, v) in ["theta", "q", "sigma", "dtheta", "dq"]
-            .iter()
-            .zip(s.to_array())
-        {
-            finite(n, v)?;
-        }
+        all_finite(
+            ["theta", "q", "sigma", "dtheta", "dq"],
+            [s.theta, s.q, s.sigma, s.dtheta, s.dq],
+        )?;
         let inputs = Inputs {
             tau_theta,
             sigma_d: s.sigma,
@@ -67,13 +65,14 @@ pub unsafe extern "C" fn vst_plant_transmission(
         };
         // one spring evaluation for the forces and the potential
         let (tr, pot) = p.transmission_and_potential(&s, &inputs)?;
+        all_finite(["f_theta", "f_q", "potential"], [tr.f_theta, tr.f_q, pot])?;
         *o = VstTransmission {
             struct_size: o.struct_size,
-            f_theta: finite("f_theta", tr.f_theta)?,
-            f_q: finite("f_q", tr.f_q)?,
+            f_theta: tr.f_theta,
+            f_q: tr.f_q,
             tau_m: tr.tau_m,
             j_theta: p.joint().inertias().j_theta,
-            potential: finite("potential", pot)?,
+            potential: pot,
             power_diss: tr.power_diss,
         };
         Ok(())
@@ -127,27 +126,26 @@ pub unsafe extern "C" fn vst_plant_momentum_form(
         let s: State = deref(state, "state")?.into();
         let o = deref_mut(out, "out")?;
         check_size::<VstMomentumForm>(o.struct_size, "VstMomentumForm")?;
-        for (n, v) in ["theta", "q", "sigma", "dq"]
-            .iter()
-            .zip([s.theta, s.q, s.sigma, s.dq])
-        {
-            finite(n, v)?;
-        }
+        all_finite(["theta", "q", "sigma", "dq"], [s.theta, s.q, s.sigma, s.dq])?;
         let inputs = Inputs {
             tau_theta,
             sigma_d: s.sigma,
             tau_ext,
         };
         let m = p.momentum_form(&s, p_theta, &inputs)?;
+        all_finite(
+            ["dtheta", "dp_theta", "link_force", "potential"],
+            [m.dtheta, m.dp_theta, m.link_force, m.potential],
+        )?;
         *o = VstMomentumForm {
             struct_size: o.struct_size,
-            dtheta: finite("dtheta", m.dtheta)?,
-            dp_theta: finite("dp_theta", m.dp_theta)?,
-            link_force: finite("link_force", m.link_force)?,
+            dtheta: m.dtheta,
+            dp_theta: m.dp_theta,
+            link_force: m.link_force,
             armature: m.armature,
             j_phi: m.j_phi,
             tau_m: m.tau_m,
-            potential: finite("potential", m.potential)?,
+            potential: m.potential,
             power_diss: m.power_diss,
         };
         Ok(())

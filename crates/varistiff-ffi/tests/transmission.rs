@@ -114,6 +114,62 @@ fn the_full_model_and_a_wrong_size_are_refused() {
     }
 }
 
+/// A non-finite state is refused naming the first non-finite field, in the state's order
+/// (the one-pass check of the hot path looks at the names only after a failure).
+#[test]
+fn a_non_finite_state_is_named() {
+    use std::ffi::CStr;
+    use varistiff::error::vst_last_error_message;
+    unsafe {
+        let mut joint = ptr::null_mut();
+        vst_joint_create_builtin(c"qa_joint".as_ptr(), &mut joint);
+        let mut cfg: VstPlantConfig = std::mem::zeroed();
+        vst_plant_config_default(&mut cfg);
+        cfg.model = VstModelKind::VST_MODEL_REDUCED as u32;
+        let mut plant = ptr::null_mut();
+        vst_plant_create(joint, &cfg, &mut plant);
+        let mut sigma = 0.0;
+        vst_joint_sigma_from_fraction(joint, 0.5, &mut sigma);
+        let ok = VstState {
+            theta: 0.01,
+            q: 0.0,
+            sigma,
+            dtheta: 0.1,
+            dq: 0.2,
+            dsigma: 0.0,
+        };
+        let mut tr = out();
+        assert_eq!(
+            vst_plant_transmission(plant, &ok, 1.0, 0.0, &mut tr),
+            VstStatus::VST_OK
+        );
+        // (the name reported, theta, dtheta, dq)
+        let nan = f64::NAN;
+        for (name, theta, dtheta, dq) in [
+            ("dq", ok.theta, ok.dtheta, nan),
+            ("dtheta", ok.theta, f64::INFINITY, nan),
+            ("theta", nan, ok.dtheta, nan),
+        ] {
+            let x = VstState {
+                theta,
+                dtheta,
+                dq,
+                ..ok
+            };
+            assert_eq!(
+                vst_plant_transmission(plant, &x, 1.0, 0.0, &mut tr),
+                VstStatus::VST_ERR_NON_FINITE
+            );
+            let mut buf = [0 as core::ffi::c_char; 256];
+            vst_last_error_message(buf.as_mut_ptr(), buf.len());
+            let msg = CStr::from_ptr(buf.as_ptr()).to_string_lossy().into_owned();
+            assert!(msg.starts_with(&format!("{name} = ")), "{msg}");
+        }
+        vst_plant_destroy(&mut plant);
+        vst_joint_destroy(&mut joint);
+    }
+}
+
 /// The momentum form over the C ABI is the core's (`Plant::momentum_form`, whose physics
 /// test is in the core), for both models; `vst_plant_motor_momentum` is its inverse.
 #[test]

@@ -99,6 +99,9 @@ typedef struct Vsp {
   double obs_k;
   double residual[VSP_MAX_JOINTS], obs_gravity[VSP_MAX_JOINTS];
   double sigma0[VSP_MAX_JOINTS];
+  /* each joint's sigma range, read once at init: the ideal adjuster's clamp of every
+     control step */
+  double sigma_lo[VSP_MAX_JOINTS], sigma_hi[VSP_MAX_JOINTS];
   double control_dt;
   uint32_t n_sub;
   int ref_kind;
@@ -428,6 +431,11 @@ static int read_joints(const mjModel* m, int instance, Vsp* v) {
 
 static int read_sigma(const mjModel* m, int instance, Vsp* v) {
   double x[VSP_MAX_JOINTS];
+  for (int i = 0; i < v->n; i++) {
+    double stiff;
+    VstStatus s = vst_joint_sigma_range(v->joints[i], &v->sigma_lo[i], &v->sigma_hi[i], &stiff);
+    if (s != VST_OK) return vst_fail("joint", "(sigma range)", s);
+  }
   const char* sig = attr(m, instance, "sigma");
   if (sig && attr(m, instance, "preset")) {
     mju_warning("%s: attributes 'preset' and 'sigma' exclude each other", VSP_NAME);
@@ -436,8 +444,7 @@ static int read_sigma(const mjModel* m, int instance, Vsp* v) {
   if (sig) {
     if (read_numbers(m, instance, "sigma", v->n, 0.0, x)) return -1;
     for (int i = 0; i < v->n; i++) {
-      double lo, hi, stiff;
-      vst_joint_sigma_range(v->joints[i], &lo, &hi, &stiff);
+      double lo = v->sigma_lo[i], hi = v->sigma_hi[i];
       if (!(x[i] >= lo && x[i] <= hi)) {
         mju_warning("%s: attribute 'sigma' = %g (actuator %d) is outside the joint's range "
                     "[%g, %g]", VSP_NAME, x[i], i, lo, hi);
@@ -865,11 +872,9 @@ static int run_control_law(const mjModel* m, mjData* d, Vsp* v, mjtNum* st,
     warn_once(v, "controller step", s);
     return -1;
   }
-  for (int i = 0; i < n; i++) {
-    double lo, hi, stiff;
-    vst_joint_sigma_range(v->joints[i], &lo, &hi, &stiff);
+  for (int i = 0; i < n; i++) { /* the ideal adjuster's clamp to the range read at init */
     tau[i] = v->tau_cmd[i];
-    sigma[i] = fmin(fmax(v->sigma_cmd[i], lo), hi); /* the ideal adjuster's clamp */
+    sigma[i] = fmin(fmax(v->sigma_cmd[i], v->sigma_lo[i]), v->sigma_hi[i]);
   }
   return 0;
 }

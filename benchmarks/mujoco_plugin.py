@@ -5,8 +5,10 @@ planar_2r for 1 s of simulated time, the plugin (pd) against the MuJoCo-from-Pyt
 `varistiff bench` (bench_arm.mujoco_loop): at the loop's own timestep, and at equal accuracy
 (both runs' largest link error at the 1 kHz ticks against `vs.simulate` of the same case,
 RK4 at 10 kHz; the plugin under MuJoCo's RK4, Euler and implicitfast at timesteps that
-divide the control period; the cheapest plugin run at or below the loop's error). Figures
-are printed, never asserted.
+divide the control period; the cheapest plugin run at or below the loop's error). The
+plugin side runs the export as it is (planar_2r's: contacts, constraint solver and passive
+forces off, none of which it can use; docs/mujoco.md); the loop's model is the URDF's, as a
+user loads it. Figures are printed, never asserted.
 Run: python benchmarks/mujoco_plugin.py"""
 
 from __future__ import annotations
@@ -72,8 +74,7 @@ def main() -> None:
     xml = vm.export_mjcf(
         "planar_2r", joints="qa_joint", controller="pd", preset=case.preset, reference="ctrl"
     )
-    m = mujoco.MjModel.from_xml_string(xml)
-    m.opt.disableflags |= mujoco.mjtDisableBit.mjDSBL_CONTACT  # the loop's model has none
+    m = mujoco.MjModel.from_xml_string(xml)  # the export disables contacts (none can occur)
     d = mujoco.MjData(m)
 
     def plugin_run():
@@ -90,6 +91,8 @@ def main() -> None:
         f"{t_loop:.3f} s, speed-up {t_loop / t_plugin:.1f}x; MuJoCo's RK4 of the bare links "
         f"{t_links:.3f} s (the floor of any plugin)"
     )
+    flags = re.search(r"<flag [^>]*>", xml)
+    print(f"  the export's flags: {flags.group(0) if flags else 'none'} (docs/mujoco.md)")
     equal_accuracy(case, t_loop)
 
 
@@ -106,8 +109,7 @@ def plugin_ticks(case, timestep: float, duration: float, integrator: str = "RK4"
         reference="step", q0=list(case.q0), q1=list(case.q1), t0=case.t0,
         move_duration=case.move, timestep=timestep,
     )  # fmt: skip
-    m = mujoco.MjModel.from_xml_string(xml)
-    m.opt.disableflags |= mujoco.mjtDisableBit.mjDSBL_CONTACT
+    m = mujoco.MjModel.from_xml_string(xml)  # as exported: the stages it cannot use are off
     m.opt.integrator = getattr(mujoco.mjtIntegrator, f"mjINT_{integrator}")
     d = mujoco.MjData(m)
     sub, ticks = round(1e-3 / timestep), round(duration / 1e-3)

@@ -37,8 +37,9 @@ for path, options in zip(
     xml = vm.export_mjcf("planar_2r", reference="step", q1=[0.3, -0.2], t0=0.0,
                          move_duration=0.5, **options)
     # contacts off: valgrind does not decode an instruction of libmujoco's collision code
-    # (SIGILL in mj_collision), which is MuJoCo's, not the plugin's
-    xml = xml.replace('integrator="RK4" />', 'integrator="RK4"><flag contact="disable" /></option>')
+    # (SIGILL in mj_collision), which is MuJoCo's, not the plugin's; the export disables
+    # them itself (planar_2r's links cannot touch without an obstacle)
+    assert 'contact="disable"' in xml, "the export no longer disables planar_2r's contacts"
     open(path, "w").write(xml)
 PYEOF
 for model in model.xml model_mujoco.xml model_observer.xml model_retract.xml model_full.xml; do

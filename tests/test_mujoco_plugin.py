@@ -666,3 +666,67 @@ def test_cli_export_resolves_a_joint_file(plugin, tmp_path, capsys):
                  str(out)]) == 2
     err = capsys.readouterr().err
     assert len(err.strip().splitlines()) == 1 and "dissipation" in err, err
+
+
+def _flags(xml: str) -> str:
+    import re
+
+    found = re.search(r"<flag ([^>]*)/>", xml)
+    return found.group(1).strip() if found else ""
+
+
+def test_export_prunes_only_stages_the_model_cannot_use():
+    """export_mjcf disables contacts only when no two geoms can touch in any pose (MuJoCo
+    must then find none in random poses of the unpruned model), the constraint solver and
+    the passive forces only with them; an obstacle, a floor, arm7's folding links or
+    prune=False keep everything on."""
+    import re
+
+    from varistiff.mujoco.export import Obstacle, unused_stages
+
+    box = Obstacle((-0.4, 0.0, -0.93), (0.1, 0.4, 0.1))
+    assert _flags(vs.mujoco.export_mjcf("planar_2r")) == (
+        'contact="disable" constraint="disable" spring="disable" damper="disable"'
+    )
+    assert _flags(vs.mujoco.export_mjcf("planar_2r", prune=False)) == ""
+    assert _flags(vs.mujoco.export_mjcf("planar_2r", obstacles=[box])) == ""
+    assert _flags(vs.mujoco.export_mjcf("planar_2r", floor=True)) == ""
+    rng = np.random.default_rng(7)
+    for name in ("planar_2r", "arm7"):
+        xml = vs.mujoco.export_mjcf(name, prune=False)
+        xml = re.sub(r"<extension>.*?</extension>|<actuator>.*?</actuator>", "", xml, flags=re.S)
+        m = mujoco.MjModel.from_xml_string(xml)
+        d = mujoco.MjData(m)
+        touched = 0
+        for _ in range(400):
+            d.qpos[:] = rng.uniform(-np.pi, np.pi, m.nq)
+            mujoco.mj_forward(m, d)
+            touched = max(touched, d.ncon)
+        pruned = unused_stages(xml)
+        assert (touched > 0) == (pruned == {}), (name, touched, pruned)
+        # a joint damper keeps the passive forces; a joint limit the constraint solver
+        damped = xml.replace('<joint name="joint1"', '<joint name="joint1" damping="0.1"')
+        limited = xml.replace('<joint name="joint1"', '<joint name="joint1" range="-1 1"')
+        if name == "planar_2r":
+            assert set(unused_stages(damped)) == {"contact", "constraint"}
+            assert set(unused_stages(limited)) == {"contact", "spring", "damper"}
+
+
+def test_pruned_export_steps_as_the_unpruned(plugin):
+    """The stages the export disables change nothing: planar_2r's pd move at RK4 1 ms,
+    pruned and not, gives the same qpos and actuator state to the last bit."""
+    runs = []
+    for prune in (True, False):
+        xml = vs.mujoco.export_mjcf(
+            "planar_2r", joints="qa_joint", controller="pd", preset=0.5, reference="step",
+            q1=[0.2, 0.2], t0=0.05, move_duration=0.3, timestep=1e-3, prune=prune,
+        )  # fmt: skip
+        m = mujoco.MjModel.from_xml_string(xml)
+        d = mujoco.MjData(m)
+        out = []
+        for _ in range(40):
+            mujoco.mj_step(m, d, nstep=10)
+            out.append(np.concatenate([d.qpos, d.qvel, d.act]))
+        runs.append(np.array(out))
+    assert np.abs(runs[0][-1, :2]).max() > 0.1  # it moved
+    assert np.array_equal(runs[0], runs[1])

@@ -95,6 +95,12 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     )
     e.add_argument("--floor", action="store_true", help="add a floor plane at z = -2 m")
     e.add_argument("--no-gravity", action="store_true", help="gravity off")
+    e.add_argument(
+        "--no-prune",
+        action="store_true",
+        help="keep every MuJoCo stage on (default: the stages the model cannot use are "
+        "disabled, e.g. contacts when no two geoms can touch; docs/mujoco.md)",
+    )
     e.add_argument("--out", required=True, help="the MJCF file to write")
     e.set_defaults(func=_export)
     c = msub.add_parser(
@@ -171,6 +177,7 @@ def _export(args: argparse.Namespace) -> int:
         obstacles=obstacles,
         floor=args.floor,
         gravity=not args.no_gravity,
+        prune=not args.no_prune,
         path=args.out,
         **({} if args.sampling_aware is None else {"sampling_aware": args.sampling_aware}),
     )

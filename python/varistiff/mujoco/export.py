@@ -231,6 +231,62 @@ def _add_geoms(world: ET.Element, obstacles: Sequence[Obstacle], floor: bool) ->
         )
 
 
+def _geoms_can_touch(m: Any) -> bool:
+    """Whether any two geoms of the compiled model ``m`` can ever make a contact: an explicit
+    ``<pair>``, or two geoms on different (welded) bodies whose contype and conaffinity
+    match and that MuJoCo's parent filter does not exclude (a body and its parent, neither
+    the world). Their distance is not looked at: "can touch" in some pose."""
+    import mujoco
+
+    if m.npair:
+        return True
+    parent_filter = not m.opt.disableflags & mujoco.mjtDisableBit.mjDSBL_FILTERPARENT
+    weld = m.body_weldid
+    for g1 in range(m.ngeom):
+        for g2 in range(g1 + 1, m.ngeom):
+            t1, a1 = m.geom_contype[g1], m.geom_conaffinity[g1]
+            t2, a2 = m.geom_contype[g2], m.geom_conaffinity[g2]
+            if not (t1 & a2 or t2 & a1):
+                continue
+            w1, w2 = weld[m.geom_bodyid[g1]], weld[m.geom_bodyid[g2]]
+            if w1 == w2:
+                continue
+            p1, p2 = weld[m.body_parentid[w1]], weld[m.body_parentid[w2]]
+            if parent_filter and w1 and w2 and (w1 == p2 or w2 == p1):
+                continue
+            return True
+    return False
+
+
+def unused_stages(xml: str) -> dict[str, str]:
+    """The MuJoCo flags (``<option><flag>`` attributes, "disable") of the stages the model
+    of ``xml`` (links and geoms, no plugin) cannot use, so that disabling them changes
+    none of its physics; none unless no two geoms can touch (:func:`_geoms_can_touch`),
+    then ``contact``; with no tendon or flex also ``constraint`` when nothing else makes a
+    constraint (no equality, joint limit or friction loss) and ``spring`` and ``damper``
+    (which together skip all of ``mj_passive``) when no joint has stiffness or damping and
+    there is no gravity compensation or fluid. docs/mujoco.md, "What the export disables"."""
+    import mujoco
+
+    m = mujoco.MjModel.from_xml_string(xml)
+    if _geoms_can_touch(m):
+        return {}
+    flags = {"contact": "disable"}
+    if m.ntendon or m.nflex:
+        return flags
+    if not (m.neq or m.jnt_limited.any() or m.dof_frictionloss.any()):
+        flags["constraint"] = "disable"
+    if not (
+        m.jnt_stiffness.any()
+        or m.dof_damping.any()
+        or m.body_gravcomp.any()
+        or m.opt.density
+        or m.opt.viscosity
+    ):
+        flags["spring"] = flags["damper"] = "disable"
+    return flags
+
+
 def _add_plugin(root: ET.Element, joint_names: Sequence[str], config: dict[str, Any]) -> None:
     """The varistiff plugin instance (its ``config``, None values left out) as the model's
     second element, and one plugin actuator per joint (``actdim`` 2: theta and sigma)."""
@@ -318,6 +374,7 @@ def export_mjcf(
     floor: bool = False,
     link_radius: float = 0.03,
     gravity: bool = True,
+    prune: bool = True,
     path: str | Path | None = None,
 ) -> str:
     """The MJCF text of a robot (built-in name, URDF or robot file, as
@@ -347,8 +404,12 @@ def export_mjcf(
     ``float`` (motor torque g(q) only) or ``retract`` (every link reference held 0.1 rad
     times r / max abs(r) past the q at detection; a controller other than ``none``), from
     the control step after a detection.
-    obstacles: fixed boxes; floor: a plane at z = -2 m. Writes the file when ``path`` is
-    given.
+    obstacles: fixed boxes; floor: a plane at z = -2 m. prune: disable the MuJoCo stages
+    the model cannot use, which changes none of its physics (:func:`unused_stages`:
+    contacts when no two geoms can touch, e.g. planar_2r without obstacle or floor; the
+    constraint solver when nothing else constrains; the passive forces when there are
+    none); False when geoms, limits or damping are to be added to the MJCF afterwards.
+    Writes the file when ``path`` is given.
     """
     import mujoco
 
@@ -388,6 +449,10 @@ def export_mjcf(
     world = root.find("worldbody")
     assert world is not None
     _add_geoms(world, obstacles, floor)
+    if prune:
+        flags = unused_stages(ET.tostring(root, encoding="unicode"))
+        if flags:
+            ET.SubElement(option, "flag", flags)
     config = {
         **joint_config(arm.joints),
         "preset": _per_joint("preset", preset, arm.n),

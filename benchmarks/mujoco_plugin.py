@@ -88,12 +88,13 @@ def main() -> None:
     t_links = _best(lambda: mujoco.mj_step(links, dl, nstep=10000), repeat=3)
     print(
         f"planar_2r 1 s: plugin (pd) {t_plugin:.3f} s, MuJoCo-from-Python loop "
-        f"{t_loop:.3f} s, speed-up {t_loop / t_plugin:.1f}x; MuJoCo's RK4 of the bare links "
-        f"{t_links:.3f} s (the floor of any plugin)"
+        f"{t_loop:.3f} s, speed-up {t_loop / t_plugin:.1f}x; MuJoCo's RK4 of the loop's bare "
+        f"links (the URDF's model, every stage on) {t_links:.3f} s"
     )
     flags = re.search(r"<flag [^>]*>", xml)
     print(f"  the export's flags: {flags.group(0) if flags else 'none'} (docs/mujoco.md)")
     equal_accuracy(case, t_loop)
+    without_timer(case)
 
 
 def plugin_ticks(case, timestep: float, duration: float, integrator: str = "RK4"):
@@ -155,6 +156,36 @@ def equal_accuracy(case, t_loop_wall: float, duration: float = 1.0) -> None:
     else:
         print(f"  at equal accuracy (plugin {best[0]}, {best[2]:.2e} rad <= "
               f"{err_loop:.2e}): {t_loop / best[1]:.1f}x the loop")  # fmt: skip
+
+
+def without_timer(case, duration: float = 1.0) -> None:
+    """The equal-accuracy pair again with MuJoCo's timer callback off on both sides: in a
+    Python process the mujoco bindings set libmujoco's ``mjcb_time`` (its profiler's clock,
+    read at every stage of every evaluation), which a C program does not have; restored
+    after. What it costs each side, not a setting of the comparison above."""
+    import ctypes
+    import os
+
+    import mujoco
+    from varistiff.bench.arm import mujoco_loop
+
+    lib = ctypes.CDLL(
+        os.path.join(os.path.dirname(mujoco.__file__), f"libmujoco.so.{mujoco.__version__}"),
+        mode=ctypes.RTLD_GLOBAL | os.RTLD_NOLOAD,
+    )
+    cb = ctypes.c_void_p.in_dll(lib, "mjcb_time")
+    saved = cb.value
+    if saved is None:
+        print("  (no mjcb_time set in this process)")
+        return
+    try:
+        cb.value = None
+        t_loop = _best(lambda: mujoco_loop(case, duration), repeat=3, clock=time.process_time)
+        _, t = plugin_ticks(case, 1e-3, duration)
+    finally:
+        cb.value = saved
+    print(f"  MuJoCo's timer callback (mjcb_time) off on both sides: the loop {t_loop:.3f} s "
+          f"CPU, the plugin RK4 1.00 ms {t:.4f} s CPU, {t_loop / t:.1f}x")  # fmt: skip
 
 
 if __name__ == "__main__":

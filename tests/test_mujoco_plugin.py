@@ -675,7 +675,7 @@ def _flags(xml: str) -> str:
     return found.group(1).strip() if found else ""
 
 
-def test_export_prunes_only_stages_the_model_cannot_use():
+def test_export_prunes_only_stages_the_model_cannot_use(tmp_path):
     """export_mjcf disables contacts only when no two geoms can touch in any pose (MuJoCo
     must then find none in random poses of the unpruned model), the constraint solver and
     the passive forces only with them; an obstacle, a floor, arm7's folding links or
@@ -691,6 +691,13 @@ def test_export_prunes_only_stages_the_model_cannot_use():
     assert _flags(vs.mujoco.export_mjcf("planar_2r", prune=False)) == ""
     assert _flags(vs.mujoco.export_mjcf("planar_2r", obstacles=[box])) == ""
     assert _flags(vs.mujoco.export_mjcf("planar_2r", floor=True)) == ""
+    assert _flags(vs.mujoco.export_mjcf("arm7")) == ""
+    from varistiff.cli import main
+
+    for extra, pruned in (([], True), (["--no-prune"], False)):
+        out = tmp_path / "model.xml"
+        assert main(["mujoco", "export", "--robot", "planar_2r", "--out", str(out), *extra]) == 0
+        assert ('contact="disable"' in _flags(out.read_text())) == pruned
     rng = np.random.default_rng(7)
     for name in ("planar_2r", "arm7"):
         xml = vs.mujoco.export_mjcf(name, prune=False)

@@ -717,6 +717,9 @@ def test_export_prunes_only_stages_the_model_cannot_use(tmp_path):
         if name == "planar_2r":
             assert set(unused_stages(damped)) == {"contact", "constraint"}
             assert set(unused_stages(limited)) == {"contact", "spring", "damper"}
+            asset = '<asset><mesh file="nowhere.stl"/></asset>'
+            mesh = xml.replace("<worldbody>", asset + "<worldbody>")
+            assert unused_stages(mesh) == {}  # not compiled: nothing disabled
 
 
 def test_pruned_export_steps_as_the_unpruned(plugin):

@@ -265,10 +265,15 @@ def unused_stages(xml: str) -> dict[str, str]:
     then ``contact``; with no tendon or flex also ``constraint`` when nothing else makes a
     constraint (no equality, joint limit or friction loss) and ``spring`` and ``damper``
     (which together skip all of ``mj_passive``) when no joint has stiffness or damping and
-    there is no gravity compensation or fluid. docs/mujoco.md, "What the export disables"."""
+    there is no gravity compensation or fluid; none when ``xml`` does not compile on its
+    own (e.g. mesh files found only beside the URDF). docs/mujoco.md, "What the export
+    disables"."""
     import mujoco
 
-    m = mujoco.MjModel.from_xml_string(xml)
+    try:
+        m = mujoco.MjModel.from_xml_string(xml)
+    except ValueError:  # e.g. meshes the text alone does not locate: disable nothing
+        return {}
     if _geoms_can_touch(m):
         return {}
     flags = {"contact": "disable"}

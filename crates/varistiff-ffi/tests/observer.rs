@@ -2,7 +2,6 @@
 //! (fed the run's logged states), it detects a pulse, and bad inputs give error codes:
 //! NULL and destroyed handles, gain <= 0, a NaN threshold, wrong sizes.
 
-use std::ffi::CString;
 use std::ptr::{null, null_mut};
 
 use varistiff::error::VstStatus;
@@ -15,26 +14,11 @@ use varistiff_core::rigid::RigidBodyModel;
 use varistiff_core::robot::{simulate_robot, Robot, RobotData, RobotMotorPd, RobotScenario};
 use varistiff_core::sim::{ExternalTorque, PulseShape, SimConfig};
 
-const URDF: &str = concat!(
-    env!("CARGO_MANIFEST_DIR"),
-    "/../../python/varistiff/data/robots/planar_2r.urdf"
-);
+use crate::common::PLANAR_2R as URDF;
 const N: usize = 2;
 
 unsafe fn make_robot() -> (*mut VstJoint, *mut VstRobot) {
-    let mut joint = null_mut();
-    assert_eq!(
-        vst_joint_create_builtin(c"qa_joint".as_ptr(), &mut joint),
-        VstStatus::VST_OK
-    );
-    let joints = [joint as *const VstJoint; N];
-    let path = CString::new(URDF).unwrap();
-    let mut robot = null_mut();
-    assert_eq!(
-        vst_robot_create(path.as_ptr(), joints.as_ptr(), N, 0, &mut robot),
-        VstStatus::VST_OK
-    );
-    (joint, robot)
+    unsafe { crate::common::planar_2r_qa() }
 }
 
 fn core_robot() -> Robot {

@@ -10,7 +10,7 @@ use std::ptr;
 use varistiff::joint::{vst_joint_create_builtin, vst_joint_destroy, VstJoint};
 use varistiff::plant::*;
 use varistiff::types::{VstCommand, VstMeasurement, VstState};
-use varistiff::{vst_last_error_message, VstStatus};
+use varistiff::VstStatus;
 use varistiff_core::controller::{Controller, Measurement};
 use varistiff_core::dynamics::{ModelKind, Plant, PlantParams, State};
 use varistiff_core::signals::SIGNALS;
@@ -42,13 +42,7 @@ fn named_state(msg: &str) -> (f64, [f64; 4]) {
     (t, v)
 }
 
-fn message() -> String {
-    let mut buf = [0 as core::ffi::c_char; 512];
-    unsafe { vst_last_error_message(buf.as_mut_ptr(), buf.len()) };
-    unsafe { CStr::from_ptr(buf.as_ptr()) }
-        .to_string_lossy()
-        .into_owned()
-}
+use crate::common::last_message as message;
 
 unsafe fn builtin(name: &CStr) -> *mut VstJoint {
     let mut joint = ptr::null_mut();

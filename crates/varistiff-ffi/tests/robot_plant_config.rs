@@ -4,10 +4,9 @@
 //! bit, and the tolerances are used (another tolerance gives another run); bad fields are
 //! status codes; a divergence names the state it kept.
 
-use std::ffi::{CStr, CString};
 use std::ptr::null_mut;
 
-use varistiff::error::{vst_last_error_message, VstStatus};
+use varistiff::error::VstStatus;
 use varistiff::joint::*;
 use varistiff::plant::VstIntegrator;
 use varistiff::robot::*;
@@ -16,29 +15,8 @@ use varistiff_core::rigid::RigidBodyModel;
 use varistiff_core::robot::{Robot, RobotStepper};
 use varistiff_core::sim::{Integrator, SimConfig, Tolerance};
 
-const URDF: &str = concat!(
-    env!("CARGO_MANIFEST_DIR"),
-    "/../../python/varistiff/data/robots/planar_2r.urdf"
-);
+use crate::common::{last_message, PLANAR_2R as URDF};
 const N: usize = 2;
-
-unsafe fn abi_robot() -> (*mut VstJoint, *mut VstRobot) {
-    let mut joint = null_mut();
-    let mut robot = null_mut();
-    unsafe {
-        assert_eq!(
-            vst_joint_create_builtin(c"qa_joint".as_ptr(), &mut joint),
-            VstStatus::VST_OK
-        );
-        let joints = [joint as *const VstJoint; N];
-        let path = CString::new(URDF).unwrap();
-        assert_eq!(
-            vst_robot_create(path.as_ptr(), joints.as_ptr(), N, 0, &mut robot),
-            VstStatus::VST_OK
-        );
-    }
-    (joint, robot)
-}
 
 fn core_robot() -> Robot {
     let rigid = RigidBodyModel::from_urdf_file(URDF).unwrap();
@@ -60,14 +38,6 @@ fn initial(robot: &Robot) -> Vec<f64> {
     y
 }
 
-fn message() -> String {
-    let mut buf = [0 as core::ffi::c_char; 512];
-    unsafe { vst_last_error_message(buf.as_mut_ptr(), buf.len()) };
-    unsafe { CStr::from_ptr(buf.as_ptr()) }
-        .to_string_lossy()
-        .into_owned()
-}
-
 /// The states after each of `periods` 1 ms periods, stepped through the ABI.
 unsafe fn abi_run(
     robot: *mut VstRobot,
@@ -82,7 +52,7 @@ unsafe fn abi_run(
             vst_robot_plant_create_with_config(robot, y0.as_ptr(), y0.len(), cfg, &mut plant),
             VstStatus::VST_OK,
             "{}",
-            message()
+            last_message()
         );
         let mut s = vec![0.0; 6 * N];
         let sigma = [y0[2 * N], y0[2 * N + 1]];
@@ -123,7 +93,7 @@ fn an_adaptive_plant_at_given_tolerances_steps_as_the_cores_stepper() {
     let core = core_robot();
     let y0 = initial(&core);
     unsafe {
-        let (mut joint, mut robot) = abi_robot();
+        let (mut joint, mut robot) = crate::common::planar_2r_qa();
         let mut cfg: VstRobotPlantConfig = std::mem::zeroed();
         vst_robot_plant_config_default(&mut cfg);
         cfg.integrator = VstIntegrator::VST_INTEGRATOR_ADAPTIVE as u32;
@@ -173,7 +143,7 @@ fn bad_fields_are_status_codes_and_a_divergence_names_the_state() {
     let core = core_robot();
     let y0 = initial(&core);
     unsafe {
-        let (mut joint, mut robot) = abi_robot();
+        let (mut joint, mut robot) = crate::common::planar_2r_qa();
         let mut plant = null_mut();
         let mut base: VstRobotPlantConfig = std::mem::zeroed();
         vst_robot_plant_config_default(&mut base);
@@ -227,8 +197,8 @@ fn bad_fields_are_status_codes_and_a_divergence_names_the_state() {
                 "max_rate",
             ),
         ] {
-            assert_eq!(create(&c, &mut plant), want, "{word}: {}", message());
-            assert!(message().contains(word), "{word}: {}", message());
+            assert_eq!(create(&c, &mut plant), want, "{word}: {}", last_message());
+            assert!(last_message().contains(word), "{word}: {}", last_message());
             assert!(plant.is_null());
         }
         assert_eq!(
@@ -261,7 +231,7 @@ fn bad_fields_are_status_codes_and_a_divergence_names_the_state() {
                 k += 1;
             }
             assert_eq!(status, VstStatus::VST_ERR_DIVERGED, "{integrator:?}");
-            let msg = message(); // before the next call, which clears it
+            let msg = last_message(); // before the next call, which clears it
             let (mut s, mut t) = (vec![0.0; 6 * N], 0.0);
             vst_robot_plant_state(plant, s.as_mut_ptr(), s.len(), &mut t);
             assert!(msg.contains("max_rate"), "{msg}");

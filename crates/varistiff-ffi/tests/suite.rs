@@ -12,6 +12,7 @@
 static GLOBAL: varistiff_test_support::CountingAllocator =
     varistiff_test_support::CountingAllocator;
 
+mod common;
 mod controller_spec;
 mod design;
 mod element_spec;

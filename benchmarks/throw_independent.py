@@ -2,7 +2,7 @@
 CasADi model written without our derivatives: our solve at least as fast, and the same
 optimum within 1 %"; docs/optimal-control.md, "An independent model").
 
-    python -m benchmarks.throw_independent [--system qa_joint|planar_2r] [--intervals N]
+    python -m benchmarks.throw_independent [--system qa_joint|vs_joint|planar_2r] [--intervals N]
         [--substeps M] [--paired] [--no-cross] [--rounds K] [--json F]
 
 The independent model is written here by hand from the joint's and the URDF's parameters,
@@ -28,7 +28,8 @@ the adjuster law, the start at rest with free presets; planar_2r: the adjuster b
 physical units, written as one SX graph (CasADi's AD for the derivatives, IPOPT with the
 same options). Both solves start from the same point: ``ThrowProblem``'s first start.
 Reports both optima, their relative difference and the solve times (wall and CPU), and
-per IPOPT iteration the CPU and IPOPT's time in the Hessian and the constraint Jacobian.
+per IPOPT iteration the CPU, the CPU in the Hessian, the constraint Jacobian and the
+constraints, and the rest (IPOPT's own linear algebra and CasADi's overhead).
 """
 
 from __future__ import annotations
@@ -86,9 +87,9 @@ def planar_2r_tip_vx(ca, q, dq):
 
 
 class Independent:
-    """The variable-stiffness throw of ``system`` ("qa_joint" or "planar_2r" with vs_joint
-    in both joints), written by hand. States per node (theta, q, sigma, dtheta, dq), blocks
-    of n; controls (tau_m, sigma_d)."""
+    """The variable-stiffness throw of ``system`` ("qa_joint", "vs_joint" or "planar_2r"
+    with vs_joint in both joints), written by hand. States per node (theta, q, sigma,
+    dtheta, dq), blocks of n; controls (tau_m, sigma_d)."""
 
     def __init__(self, system: str, intervals: int, substeps: int, horizon: float = 0.4,
                  scaled: bool = True, paired: bool = False):
@@ -219,12 +220,17 @@ class Independent:
 
 
 def per_iteration(st: dict, cpu: float) -> dict:
-    """CPU per IPOPT iteration and IPOPT's CPU in the Hessian and the constraint Jacobian
-    per iteration (ms), from the solver's statistics."""
+    """CPU per IPOPT iteration and the CPU per iteration in the Hessian, the constraint
+    Jacobian and the constraints, and the rest (ms), from the solver's statistics."""
     it = max(int(st.get("iter_count", 0)), 1)
-    return {"cpu_ms_per_iteration": 1e3 * cpu / it,
-            "hess_ms_per_iteration": 1e3 * st.get("t_proc_nlp_hess_l", math.nan) / it,
-            "jac_g_ms_per_iteration": 1e3 * st.get("t_proc_nlp_jac_g", math.nan) / it}
+    out = {"cpu_ms_per_iteration": 1e3 * cpu / it}
+    rest = out["cpu_ms_per_iteration"]
+    for key, fn in (("hess", "nlp_hess_l"), ("jac_g", "nlp_jac_g"), ("g", "nlp_g"),
+                    ("f", "nlp_f"), ("grad_f", "nlp_grad_f")):
+        out[f"{key}_ms_per_iteration"] = v = 1e3 * st.get(f"t_proc_{fn}", math.nan) / it
+        rest -= v if math.isfinite(v) else 0.0
+    out["rest_ms_per_iteration"] = rest
+    return out
 
 
 def ours(system: str, intervals: int, substeps: int, horizon: float = 0.4):
@@ -300,7 +306,8 @@ def compare(system: str, intervals: int, substeps: int | None = None,
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--system", default="planar_2r", choices=("qa_joint", "planar_2r"))
+    ap.add_argument("--system", default="planar_2r",
+                    choices=("qa_joint", "vs_joint", "planar_2r"))
     ap.add_argument("--intervals", type=int, default=100)
     ap.add_argument("--substeps", type=int, default=None)
     ap.add_argument("--json", default=None)

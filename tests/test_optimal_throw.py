@@ -241,6 +241,82 @@ def test_converged_with_small_violation(qa):
     print("stiffness profile:", summary["stiffness_profile"])
 
 
+@pytest.mark.parametrize("name", ["qa_joint", "qbmove"])
+def test_joint_derivatives_equal_casadis_own(name):
+    """A joint's NLP (expanded to SX) gets IPOPT's constraint Jacobian and Hessian of
+    the Lagrangian from the interval's own SX derivatives mapped over the intervals: they
+    equal CasADi's AD of the whole NLP (to 1e-9 relative) at a point off the rollout with
+    random multipliers, for the variable, fixed and rigid problems, with 8 substeps (path
+    rows inside the intervals). QA-Joint (constant deflection limit): one row per
+    two-sided path bound, the node unknowns in phi; qbmove (the limit depends on sigma):
+    the two-row form of the robots."""
+    p = ThrowProblem(joint(name), horizon=0.06, intervals=4, release_angle=0.01)
+    assert p.substeps == 8
+    rng = np.random.default_rng(3)
+    rows = {}
+    for kind in ("variable", "fixed", "rigid"):
+        s = p._solver(kind)
+        nlp, d = s["nlp"], s["derivatives"]
+        x0, u0 = p._guesses(kind)[0]
+        w0 = np.concatenate([x0.ravel(order="F"), u0.ravel(order="F")])
+        w0 = w0 + 1e-3 * rng.standard_normal(w0.size)
+        lam_g = rng.standard_normal(s["lbg"].size)
+        w, g, f = nlp["x"], nlp["g"], nlp["f"]
+        lf = casadi.MX.sym("lf")
+        lg = casadi.MX.sym("lg", g.shape[0])
+        ref_j = casadi.Function("j", [w], [casadi.jacobian(g, w)])
+        ref_h = casadi.Function("h", [w, lf, lg],
+                                [casadi.triu(casadi.hessian(lf * f + casadi.dot(lg, g), w)[0])])
+        p0 = casadi.DM(0, 1)
+        gj, mine_j = d["jac_g"](w0, p0)
+        assert np.allclose(np.asarray(gj).ravel(), np.asarray(casadi.Function(
+            "g", [w], [g])(w0)).ravel(), rtol=0, atol=1e-12)
+        mine_h = d["hess_lag"](w0, p0, 0.7, lam_g)
+        for mine, ref in ((mine_j, ref_j(w0)), (mine_h, ref_h(w0, 0.7, lam_g))):
+            a, b = np.asarray(casadi.densify(mine)), np.asarray(casadi.densify(ref))
+            assert a.shape == b.shape
+            assert np.abs(a - b).max() <= 1e-9 * max(np.abs(b).max(), 1.0), (kind, a.shape)
+        rows[kind] = s["lbg"].size
+    # per interval 5 continuity rows and, at each of the 7 inner substeps, the deflection
+    # and the motor speed (one row each, or two); the deflection at the 4 nodes after the
+    # start (QA-Joint: bounds of the unknowns phi, no rows; qbmove: two rows each); the
+    # release angle; sigma_d = sigma(0) at each interval (QA-Joint: in "fixed" only; qbmove:
+    # in both, free in "variable")
+    if name == "qa_joint":
+        assert rows["variable"] == 4 * (5 + 7 * 2) + 1
+        assert rows["fixed"] == rows["variable"] + 4
+        assert rows["rigid"] == 4 * (2 + 7) + 1
+    else:
+        assert rows["variable"] == rows["fixed"] == 4 * (5 + 7 * 4) + 4 * 2 + 1 + 4
+        assert rows["rigid"] == 4 * (2 + 7 * 2) + 1
+
+
+@pytest.mark.parametrize("name", ["qa_joint", "vs_joint"])
+def test_one_row_nlp_has_the_two_row_optimum(name, monkeypatch):
+    """The joint's NLP (one row per two-sided path bound, phi in the node unknowns, no
+    free rows: half the rows) is the same problem as the robots' two-row form: from the
+    same start both reach the same optimum (to 1e-6 relative; IPOPT's iterates differ, and
+    so do the optimal controls: the optimum is not unique), and the solution is returned
+    in the model's states (theta = phi + q): the rollout of its controls from its start
+    is its states, its deflection inside the bound."""
+    sols, rows, problems = [], [], []
+    for one in (True, False):
+        monkeypatch.setattr(ThrowProblem, "_one_row", property(lambda s, one=one: one))
+        p = ThrowProblem(joint(name), horizon=T, intervals=10)
+        sols.append(p.solve("variable", max_guesses=1))
+        rows.append(p._solver("variable")["lbg"].size)
+        problems.append(p)
+    assert rows[0] < 0.55 * rows[1]
+    a, b = sols
+    assert a.converged and b.converged
+    assert a.value == pytest.approx(b.value, rel=1e-6)
+    p = problems[0]
+    x, u = p._scaled(a)
+    assert np.allclose(p.rollout("variable", u, x[2, 0], x[:1, 0]), x, rtol=0, atol=1e-7)
+    phi = a.block("theta") - a.block("q")
+    assert np.abs(phi).max() <= joint(name).element.phi_max * (1 + 1e-7)
+
+
 @pytest.mark.parametrize("tau_max", [100.0, 5.0])
 def test_rigid_equals_its_closed_form(tau_max):
     """Constant maximal torque until the speed limit: min(tau T / (J_theta + J_q),

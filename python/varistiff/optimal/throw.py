@@ -281,7 +281,8 @@ class ThrowProblem:
                 raise ParameterError(f"solver_options: {k!r} is not an IPOPT option "
                                      "('ipopt.NAME')", "solver_options")
         self._solvers: dict[str, Any] = {}
-        self._steps: dict[bool, Any] = {}  # the interval functions F, by rigid
+        self._steps: dict[tuple[bool, bool], Any] = {}  # the interval functions F, by
+        # (rigid, one_row)
         self._springs: list[Any] | None = None
         self._objective_fn: Any = None
 
@@ -428,6 +429,69 @@ class ThrowProblem:
         """The deflection bound of joint i the optimiser keeps: (1 - margin) phi_max."""
         return (1.0 - self.deflection_margin) * ca_elements.phi_max_expr(self.elements[i], sigma)
 
+    def _constant_phi_bound(self, i: int) -> float | None:
+        """Joint i's deflection bound (1 - margin) phi_max (rad) when it does not depend
+        on sigma (QA-Joint, VS-Joint, linear), else None (the two-motor elements)."""
+        ca = require_casadi()
+        sigma = ca.SX.sym("sigma")
+        b = self._phi_bound(i, sigma)
+        if ca.depends_on(b, sigma):
+            return None
+        return float(ca.Function("b", [sigma], [b])(0.0))
+
+    @property
+    def _one_row(self) -> bool:
+        """A joint's NLP with a constant deflection bound (QA-Joint, VS-Joint, SEA) writes
+        each two-sided path bound as one row with both bounds, the deflection at the
+        nodes as a bound of its unknowns (:meth:`_phi_nodes`), and has no free rows:
+        IPOPT's KKT system is then smaller than the hand-written model's
+        (docs/optimal-control.md, "Speed"). A robot's and a two-motor element's joint
+        (phi_max(sigma)) keep the two one-sided rows and the shared variable and fixed
+        NLP (one row ends planar_2r in another local optimum, see :meth:`_step_function`;
+        on qbmove the variable solve from the first start ends 0.5 % off)."""
+        return not self.is_robot and all(self._constant_phi_bound(i) is not None
+                                         for i in range(self.n))
+
+    def _phi_nodes(self, rigid: bool) -> bool:
+        """The NLP's node unknowns hold the deflection phi = theta - q in place of theta
+        (a joint's variable and fixed problems with a constant deflection bound): the
+        bound at the nodes is then a bound of the unknowns, not a row of g."""
+        return not rigid and self._one_row
+
+    def _to_nodes(self, x: np.ndarray, rigid: bool, back: bool = False) -> np.ndarray:
+        """States (nx x (N + 1), scaled) to the NLP's node unknowns (:meth:`_phi_nodes`:
+        theta replaced by phi = theta - q), or ``back``."""
+        if not self._phi_nodes(rigid):
+            return x
+        n = self.n
+        x = np.array(x, dtype=float, copy=True)
+        x[:n] += x[n:2 * n] if back else -x[n:2 * n]
+        return x
+
+    def _node_step(self, ca: Any, F: Any) -> Any:
+        """F on the NLP's node unknowns with phi in place of theta (:meth:`_phi_nodes`)."""
+        n = self.n
+        xp, u = ca.SX.sym("x", F.size1_in(0)), ca.SX.sym("u", F.size1_in(1))
+        xn, path = F(ca.vertcat(xp[:n] + xp[n:2 * n], xp[n:]), u)
+        xn = ca.vertcat(xn[:n] - xn[n:2 * n], xn[n:])
+        return ca.Function("F_nodes", [xp, u], [xn, path])
+
+    def _path_bounds(self, rigid: bool, one_row: bool) -> tuple[np.ndarray, np.ndarray]:
+        """The bounds of one interval's path rows of :meth:`_step_function`, in its order
+        (substep, joint, deflection then motor speed)."""
+        dmax = self._lim["dtheta_max"]
+        lb, ub = [], []
+        for _ in range(self.substeps - 1):
+            for i in range(self.n):
+                if not rigid:
+                    b = self._constant_phi_bound(i) if one_row else None
+                    lb += [-b] if b is not None else [-math.inf] * 2
+                    ub += [b] if b is not None else [0.0] * 2
+                if math.isfinite(dmax[i]):
+                    lb += [-1.0] if one_row else [-math.inf] * 2
+                    ub += [1.0] if one_row else [0.0] * 2
+        return np.array(lb), np.array(ub)
+
     def _rigid_rhs(self, ca: Any, x: Any, tau_m: Any) -> Any:
         """The rigid actuator: q = theta, (M(q) + diag(J_theta)) ddq + h = tau_m."""
         n = self.n
@@ -505,13 +569,15 @@ class ThrowProblem:
         vt = vref * max(reach, 0.1)
         return vt if self.objective == "tip-speed" else max(vt * vt / 9.81, 0.1)
 
-    def _step_function(self, ca: Any, rigid: bool) -> Any:
+    def _step_function(self, ca: Any, rigid: bool, one_row: bool = False) -> Any:
         """One interval: M RK4 substeps in physical units from the scaled node x and
         controls u. Returns (x_next, path), x_next scaled; the path rows hold the
         deflection and motor-speed constraints at every substep end inside the interval,
         <= 0 (two rows per two-sided bound: one row with both bounds is the same
         constraint set, but IPOPT's iterates differ and may end in another local optimum:
-        on planar_2r at N = 100 13.1433 m/s instead of 13.1506)."""
+        on planar_2r at N = 100 13.1433 m/s instead of 13.1506). ``one_row`` (a joint's
+        NLP, :meth:`_one_row`): one row per two-sided bound with a constant width, phi in
+        [-b, b] and dtheta / dtheta_max in [-1, 1] (bounds from :meth:`_path_bounds`)."""
         n = self.n
         nx = 2 * n if rigid else 5 * n
         x, u = ca.SX.sym("x", nx), ca.SX.sym("u", n if rigid else 2 * n)
@@ -551,10 +617,14 @@ class ThrowProblem:
                 else:
                     speed = xk[3 * n + i]
                     phi = xk[i] - xk[n + i]
-                    pmax = self._phi_bound(i, xk[2 * n + i])
-                    path += [phi - pmax, -phi - pmax]
+                    if one_row and self._constant_phi_bound(i) is not None:
+                        path.append(phi)
+                    else:
+                        pmax = self._phi_bound(i, xk[2 * n + i])
+                        path += [phi - pmax, -phi - pmax]
                 if math.isfinite(dmax[i]):
-                    path += [speed / dmax[i] - 1.0, -speed / dmax[i] - 1.0]
+                    path += ([speed / dmax[i]] if one_row else
+                             [speed / dmax[i] - 1.0, -speed / dmax[i] - 1.0])
         xn = xk if rigid else ca.vertcat(xk[:2 * n], (xk[2 * n:3 * n] - lo_dm) / w_dm,
                                          xk[3 * n:])
         return ca.Function("F", [x, u], [xn, ca.vertcat(*path) if path else ca.SX(0, 1)])
@@ -567,7 +637,9 @@ class ThrowProblem:
         mapped over the N intervals) and the rest (the few constraints at the nodes, the
         objective) by CasADi's AD on the MX graph. The same derivatives as CasADi's own on
         the whole graph, which through the map's MX calls cost three times as much per
-        iteration (docs/optimal-control.md, "Speed")."""
+        iteration (docs/optimal-control.md, "Speed"). A joint's (its NLP expanded to SX)
+        are expanded too: 10 % fewer instructions than CasADi's own AD of the expanded NLP
+        (the interval's common subexpressions shared), and 0.3 s to build instead of 0.4."""
         N = self.intervals
         nx, nu = X.shape[0], U.shape[0]
         xs, us = ca.SX.sym("x", nx), ca.SX.sym("u", nu)
@@ -618,6 +690,8 @@ class ThrowProblem:
                                hf(X[:, :N], U, lam_blocks).nz[:])
         h_rest = ca.triu(ca.hessian(lam_f * f + ca.dot(lam_g[nmap:], gr), w)[0])
         hess = ca.Function("nlp_hess_l", [w, p, lam_f, lam_g], [h_map + h_rest])
+        if not self.is_robot:  # a joint's NLP is expanded to SX: its derivatives too
+            jac_g, hess = jac_g.expand(), hess.expand()
         return {"jac_g": jac_g, "hess_lag": hess}
 
     @staticmethod
@@ -629,18 +703,21 @@ class ThrowProblem:
         return ca.MX(sp, vals[order.tolist()])
 
     def _solver(self, kind: str) -> dict[str, Any]:
-        """The NLP of ``kind``; "variable" and "fixed" share one solver and differ in the
-        bounds of the constraints sigma_d,i = sigma_i(0) (free, or equal)."""
+        """The NLP of ``kind``. A robot's "variable" and "fixed" share one solver and
+        differ in the bounds of the constraints sigma_d,i = sigma_i(0) (free, or equal); a
+        joint's "variable" has its own, without those rows (free rows cost IPOPT time)."""
         if kind in self._solvers:
             return self._solvers[kind]
-        if kind in ("variable", "fixed") and ("variable" in self._solvers or
-                                              "fixed" in self._solvers):
+        if kind in ("variable", "fixed") and not self._one_row and (
+                "variable" in self._solvers or "fixed" in self._solvers):
             return self._shared_solver(kind)
         ca = require_casadi()
         rigid = kind == "rigid"
         N, n = self.intervals, self.n
         nx, nu = (2 * n, n) if rigid else (5 * n, 2 * n)
-        F = self._step(rigid)
+        F = self._step(rigid, self._one_row)
+        if self._phi_nodes(rigid):
+            F = self._node_step(ca, F)
         X = ca.MX.sym("X", nx, N + 1)
         U = ca.MX.sym("U", nu, N)
         g, lbg, ubg = self._dynamics_rows(ca, F, X, U, rigid)
@@ -650,11 +727,9 @@ class ThrowProblem:
         w = ca.vertcat(ca.vec(X), ca.vec(U))
         nlp = {"x": w, "f": -value / vref, "g": ca.vertcat(*g)}
         opts = self._ipopt_options()
-        derivatives = {}
-        if self.is_robot:
-            # g[0]: the intervals' rows, rebuilt there from the interval's own values
-            derivatives = self._interval_derivatives(ca, F, X, U, w, g[1:], -value / vref)
-            opts.update(derivatives)
+        # g[0]: the intervals' rows, rebuilt there from the interval's own values
+        derivatives = self._interval_derivatives(ca, F, X, U, w, g[1:], -value / vref)
+        opts.update(derivatives)
         opts.update(self.solver_options)
         solver = ca.nlpsol(f"throw_{kind}", "ipopt", nlp, opts)
         lbx, ubx = self._variable_bounds(rigid, nx, nu)
@@ -696,29 +771,29 @@ class ThrowProblem:
         N, n = self.intervals, self.n
         nx = X.shape[0]
         xn, path = F.map(N)(X[:, :N], U)
-        npath = path.shape[0] * N
-        if self.is_robot:  # interval by interval: continuity, then the path rows
-            g = [ca.vec(ca.vertcat(xn - X[:, 1:], path))]
-            lbg = [np.tile(np.concatenate([np.zeros(nx), np.full(path.shape[0], -np.inf)]), N)]
-            ubg = [np.zeros((nx + path.shape[0]) * N)]
-        else:
-            g = [ca.vec(xn - X[:, 1:])]
-            lbg = [np.zeros(nx * N)]
-            ubg = [np.zeros(nx * N)]
-            if npath:
-                g.append(ca.vec(path))
-                lbg.append(np.full(npath, -np.inf))
-                ubg.append(np.zeros(npath))
+        # interval by interval: continuity, then the path rows (g[0]: the rows whose
+        # derivatives :meth:`_interval_derivatives` builds from the interval's own)
+        g = [ca.vec(ca.vertcat(xn - X[:, 1:], path))]
+        plb, pub = self._path_bounds(rigid, self._one_row)
+        lbg = [np.tile(np.concatenate([np.zeros(nx), plb]), N)]
+        ubg = [np.tile(np.concatenate([np.zeros(nx), pub]), N)]
         lo, wz = self._sigma_scale()
         first = 0 if self.is_robot else 1  # a joint starts at phi = 0; a robot where g(q0) says
-        if not rigid:  # the deflection limit at the nodes
+        if not rigid and not self._phi_nodes(rigid):  # the deflection limit at the nodes
             for i in range(n):
                 phi = X[i, first:] - X[n + i, first:]
+                m = N + 1 - first
+                b = self._constant_phi_bound(i) if self._one_row else None
+                if b is not None:  # one row: -b <= phi <= b
+                    g.append(ca.vec(phi))
+                    lbg.append(np.full(m, -b))
+                    ubg.append(np.full(m, b))
+                    continue
                 sig = lo[i] + wz[i] * X[2 * n + i, first:]
                 pmax = self._phi_bound(i, sig)
                 g.append(ca.vec(ca.vertcat(phi - pmax, -phi - pmax)))
-                lbg.append(np.full(2 * (N + 1 - first), -np.inf))
-                ubg.append(np.zeros(2 * (N + 1 - first)))
+                lbg.append(np.full(2 * m, -np.inf))
+                ubg.append(np.zeros(2 * m))
         if not rigid and self.is_robot:
             # the start at rest: the springs hold gravity, tau_i(phi_i(0), sigma_i(0)) = g_i(q0)
             assert self._springs is not None  # built with the step function
@@ -745,6 +820,8 @@ class ThrowProblem:
         rigid = kind == "rigid"
         hold_rows = (0, 0)
         adj = [i for i in range(n) if self._adjustable[i]]
+        if self._one_row and kind == "variable":
+            adj = []  # a joint's variable problem has its own NLP: no free rows
         if not rigid and adj:  # sigma_d = sigma(0): equal ("fixed") or free
             a = sum(len(b) for b in lbg)
             hold_rows = (a, a + N * len(adj))
@@ -792,8 +869,8 @@ class ThrowProblem:
             "ipopt.sb": "yes",
             "print_time": False,
             # a joint's NLP expanded to SX; a robot's kept as MX calls of the interval
-            # function (0.2 s to build instead of 9 s) with the interval's own derivatives
-            # (below)
+            # function (0.2 s to build instead of 9 s); both with the interval's own
+            # derivatives (_interval_derivatives)
             "expand": not self.is_robot,
             # a start whose rollout leaves an element's domain evaluates to NaN once: IPOPT
             # backs off; the warning would break the CLI's one line on stderr
@@ -816,6 +893,10 @@ class ThrowProblem:
         if not rigid:
             if self.is_robot:  # the motors where the springs hold gravity (a constraint)
                 lbX[:n, 0], ubX[:n, 0] = -np.inf, np.inf
+            elif self._phi_nodes(rigid):  # phi(0) = 0, |phi| <= b at the other nodes
+                lbX[:n, 0] = ubX[:n, 0] = 0.0
+                b = np.array([self._constant_phi_bound(i) for i in range(n)])
+                lbX[:n, 1:], ubX[:n, 1:] = -b[:, None], b[:, None]
             else:
                 lbX[:n, 0] = ubX[:n, 0] = self.q0
         dmax = self._lim["dtheta_max"]
@@ -836,12 +917,12 @@ class ThrowProblem:
                 np.concatenate([ubX.ravel(order="F"), ubU.ravel(order="F")]))
 
     # ---------------------------------------------------------------- guesses
-    def _step(self, rigid: bool) -> Any:
+    def _step(self, rigid: bool, one_row: bool = False) -> Any:
         """The interval function F of :meth:`_step_function` (built once): the rollouts
-        of the starts need it without the NLP's derivatives."""
-        if rigid not in self._steps:
-            self._steps[rigid] = self._step_function(require_casadi(), rigid)
-        return self._steps[rigid]
+        of the starts need it (two-row path) without the NLP's derivatives."""
+        if (rigid, one_row) not in self._steps:
+            self._steps[rigid, one_row] = self._step_function(require_casadi(), rigid, one_row)
+        return self._steps[rigid, one_row]
 
     def rollout(self, kind: str, u: np.ndarray, z0: Any = 0.0,
                 theta0: np.ndarray | None = None) -> np.ndarray:
@@ -1015,6 +1096,7 @@ class ThrowProblem:
         best, tried, ok = None, [], 0
         iters = 0
         for x0, u0 in starts:
+            x0 = self._to_nodes(x0, kind == "rigid")
             w0 = np.concatenate([x0.ravel(order="F"), u0.ravel(order="F")])
             r = s["solver"](x0=w0, lbx=s["lbx"], ubx=s["ubx"], lbg=s["lbg"], ubg=s["ubg"])
             st = s["solver"].stats()
@@ -1034,7 +1116,8 @@ class ThrowProblem:
             self._raise_unsolved(kind, tried, iters)
         conv, value, viol, status, w, _ = best
         nx, nu = s["nx"], s["nu"]
-        X = w[: nx * (N + 1)].reshape((nx, N + 1), order="F")
+        X = self._to_nodes(w[: nx * (N + 1)].reshape((nx, N + 1), order="F"), kind == "rigid",
+                           back=True)
         U = w[nx * (N + 1):].reshape((nu, N), order="F")
         return self._physical(kind, X, U, conv, viol, status, len(starts), ok, elapsed, iters)
 

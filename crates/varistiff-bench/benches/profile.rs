@@ -12,7 +12,11 @@
 //! `quartic_roots` (one eigenvalue computation of the closed-loop quartic),
 //! `scheduler_double` (the scheduler with both pole pairs at 0.9 w_ref, as in `benchmarks/`),
 //! `closed_loop_bench_joint` (one simulated second of the `benchmarks/` joint and step),
-//! `closed_loop_arm7` (one simulated second of `arm7` with VS-Joints, motor PD, RK4 10 kHz).
+//! `closed_loop_arm7` (one simulated second of `arm7` with VS-Joints, motor PD, RK4 10 kHz),
+//! `closed_loop_arm7_modal` / `_modal_rk4` (one simulated second of `vs.simulate(arm7,
+//! reference="step", amplitude=0.3)`: the default joints at the stiffest preset, the
+//! default robot controller (modal, sampling-aware at 1 kHz), full model, the move
+//! 0 -> 0.3 rad from t0 = 0.2 s over 0.5 s; adaptive at rtol = atol = 1e-6 / RK4 10 kHz).
 
 mod common;
 
@@ -31,11 +35,14 @@ use varistiff_core::robot::{
     RobotController, RobotData, RobotFeedbackConfig, RobotGainPolicy, RobotMeasurement,
     RobotMotorPd, RobotScenario, RobotStateFeedback,
 };
-use varistiff_core::sim::{simulate, Reference, Scenario, SimConfig};
+use varistiff_core::sim::{simulate, Integrator, Reference, Scenario, SimConfig, Tolerance};
+use varistiff_core::spec::RobotControllerSpec;
 use varistiff_core::ReferenceSample;
 use varistiff_core::{Controller, Measurement};
 
-const WORKLOADS: [&str; 13] = [
+const WORKLOADS: [&str; 15] = [
+    "closed_loop_arm7_modal",
+    "closed_loop_arm7_modal_rk4",
     "controller_arm7_decentralised",
     "controller_arm7_modal",
     "controller_arm7_decentralised_sampled",
@@ -230,6 +237,48 @@ fn run(name: &str, n: usize) -> Option<f64> {
                 black_box(&cmd);
             }
         }
+        "closed_loop_arm7_modal" | "closed_loop_arm7_modal_rk4" => {
+            let urdf = concat!(
+                env!("CARGO_MANIFEST_DIR"),
+                "/../../python/varistiff/data/robots/arm7.urdf"
+            );
+            let rigid = RigidBodyModel::from_urdf_file(urdf).expect("arm7");
+            let dof = rigid.nv();
+            let robot = Robot::new(
+                rigid,
+                vec![joint.clone(); dof],
+                PlantParams::new(ModelKind::Full),
+            )
+            .expect("robot");
+            let sig = vec![sigma; dof];
+            let q0 = vec![0.0; dof];
+            let mut scen = RobotScenario::hold(&q0, &sig);
+            for r in scen.references.iter_mut() {
+                *r = Reference::SmoothStep {
+                    q0: 0.0,
+                    q1: 0.3,
+                    t0: 0.2,
+                    duration: 0.5,
+                };
+            }
+            let mut cfg = SimConfig::with_duration(1.0);
+            if name == "closed_loop_arm7_modal" {
+                cfg.integrator = Integrator::Adaptive(Tolerance {
+                    rtol: 1e-6,
+                    atol: 1e-6,
+                });
+            }
+            let mut c = RobotControllerSpec::default()
+                .build(&robot, &sig, &q0, cfg.control_dt)
+                .expect("controller");
+            let mut data = RobotData::new(&robot);
+            for _ in 0..n {
+                let r = simulate_robot(&robot, &mut data, &mut *c, black_box(&scen), &cfg)
+                    .expect("run");
+                assert!(r.completed(), "{:?}", r.error);
+                black_box(r);
+            }
+        }
         "closed_loop_arm7" => {
             // one simulated second of arm7 with VS-Joints, motor PD at 1 kHz, RK4 at 10 kHz
             let urdf = concat!(
@@ -273,7 +322,7 @@ fn run(name: &str, n: usize) -> Option<f64> {
 fn default_n(name: &str) -> usize {
     match name {
         "closed_loop" | "closed_loop_bench_joint" => 20,
-        "closed_loop_arm7" => 3,
+        "closed_loop_arm7" | "closed_loop_arm7_modal" | "closed_loop_arm7_modal_rk4" => 3,
         name if name.starts_with("controller_arm7") => 20_000,
         "scheduler" | "scheduler_double" | "quartic_roots" | "controller" => 20_000,
         _ => 200_000,

@@ -103,16 +103,21 @@ impl SampledPlant {
                 max: control_dt * MAX_SCALED_NORM / norm,
             });
         }
-        let mut aug = Matrix5::<f64>::zeros();
-        aug.fixed_view_mut::<4, 4>(0, 0).copy_from(&(a * t));
-        aug[(1, 4)] = b2 * t;
-        let e = aug.exp();
-        let mut psi = e.fixed_view::<4, 4>(0, 0).into_owned();
-        for i in 0..4 {
-            psi[(i, i)] -= 1.0;
-        }
-        let psi = psi / t;
-        let gamma: Vector4<f64> = e.fixed_view::<4, 1>(0, 4).into_owned() / t;
+        let (psi, gamma) = match undamped_exponential(&a, b2, t) {
+            Some(pg) => pg,
+            None => {
+                let mut aug = Matrix5::<f64>::zeros();
+                aug.fixed_view_mut::<4, 4>(0, 0).copy_from(&(a * t));
+                aug[(1, 4)] = b2 * t;
+                let e = aug.exp();
+                let mut psi = e.fixed_view::<4, 4>(0, 0).into_owned();
+                for i in 0..4 {
+                    psi[(i, i)] -= 1.0;
+                }
+                let gamma: Vector4<f64> = e.fixed_view::<4, 1>(0, 4).into_owned() / t;
+                (psi / t, gamma)
+            }
+        };
         // Faddeev-LeVerrier: B_3 = I, B_{i-1} = Psi B_i + c_i I, c_{i-1} = -tr(Psi B_{i-1}) / (4 - i + 1).
         let mut open = [0.0; 4];
         let mut rows = Matrix4::<f64>::zeros();
@@ -234,6 +239,156 @@ impl SampledPlant {
             })
         }
     }
+}
+
+/// 2 x 2 matrices (row-major) for [`undamped_exponential`].
+type M2 = [[f64; 2]; 2];
+
+#[inline(always)]
+fn mul2(a: &M2, b: &M2) -> M2 {
+    [
+        [
+            a[0][0] * b[0][0] + a[0][1] * b[1][0],
+            a[0][0] * b[0][1] + a[0][1] * b[1][1],
+        ],
+        [
+            a[1][0] * b[0][0] + a[1][1] * b[1][0],
+            a[1][0] * b[0][1] + a[1][1] * b[1][1],
+        ],
+    ]
+}
+
+/// `c I + y m`, the step of a Horner scheme in the 2 x 2 matrix y.
+#[inline(always)]
+fn horner2(y: &M2, m: &M2, c: f64) -> M2 {
+    let p = mul2(y, m);
+    [[p[0][0] + c, p[0][1]], [p[1][0], p[1][1] + c]]
+}
+
+/// Largest scaled `|K| t^2` (infinity norm) of the undamped exponential: 4^8 / 4, i.e.
+/// at most eight doublings; beyond it (periods of many plant oscillations) nalgebra's
+/// general exponential.
+const UNDAMPED_MAX: f64 = 16384.0;
+
+/// `(Psi, gamma) = ((exp(A t) - I) / t, int_0^t exp(A s) ds b / t)` of the scaled joint
+/// matrix `a` without damping (rows 0 and 2 the rate identities, no rate terms in rows 1
+/// and 3) and the input `b = b2 e_1`, in closed form, or None when `a` has damping (or
+/// `t` is not finite and positive, or the norm exceeds [`UNDAMPED_MAX`]).
+///
+/// Undamped, the joint is `x'' = -K x` in x = (theta, q) (v = x' = (theta', q')), so with
+/// the commuting matrix functions of K, C(s) = cos(sqrt(K) s) and S(s) = sin(sqrt(K) s) /
+/// sqrt(K) (entire in K: `C = sum (-K s^2)^i / (2i)!`, `S = s sum (-K s^2)^i / (2i+1)!`):
+///
+/// ```text
+/// exp(A s) = [[C, S], [-K S, C]],  int_0^t exp(A s) ds (0, b) = (W b, S(t) b),
+/// W = int_0^t S = K^-1 (I - C(t)) = 2 S(t/2)^2.
+/// ```
+///
+/// Evaluated at h = t / 2^j with `|K| h^2 <= 1/4` by the two series to their 8th terms
+/// (truncation below 1e-17 relatively), E = C - I kept apart from I (no cancellation in
+/// Psi), then doubled j times: `E(2h) = 2 E (E + 2 I)`, `S(2h) = 2 S (I + E)`. The 2 x 2
+/// algebra is ~40 times cheaper than the 5 x 5 Pade exponential it replaces here and agrees
+/// with it to rounding (`tests.rs`).
+fn undamped_exponential(a: &Matrix4<f64>, b2: f64, t: f64) -> Option<(Matrix4<f64>, Vector4<f64>)> {
+    let undamped = a[(1, 1)] == 0.0 && a[(1, 3)] == 0.0 && a[(3, 1)] == 0.0 && a[(3, 3)] == 0.0;
+    if !(undamped && t > 0.0 && t.is_finite()) {
+        return None;
+    }
+    // K: x'' = -K x
+    let k: M2 = [[-a[(1, 0)], -a[(1, 2)]], [-a[(3, 0)], -a[(3, 2)]]];
+    let norm = (k[0][0].abs() + k[0][1].abs()).max(k[1][0].abs() + k[1][1].abs()) * t * t;
+    if !(norm <= UNDAMPED_MAX) {
+        return None;
+    }
+    let mut j = 1u32;
+    let mut scaled = norm / 4.0;
+    while scaled > 0.25 {
+        scaled /= 4.0;
+        j += 1;
+    }
+    let h = t / f64::from(1u32 << j);
+    let h2 = h * h;
+    let y: M2 = [
+        [-k[0][0] * h2, -k[0][1] * h2],
+        [-k[1][0] * h2, -k[1][1] * h2],
+    ];
+    // 1 / (2i)! and 1 / (2i + 1)!, i = 0..=8
+    const EVEN: [f64; 9] = [
+        1.0,
+        1.0 / 2.0,
+        1.0 / 24.0,
+        1.0 / 720.0,
+        1.0 / 40_320.0,
+        1.0 / 3_628_800.0,
+        1.0 / 479_001_600.0,
+        1.0 / 87_178_291_200.0,
+        1.0 / 20_922_789_888_000.0,
+    ];
+    const ODD: [f64; 9] = [
+        1.0,
+        1.0 / 6.0,
+        1.0 / 120.0,
+        1.0 / 5_040.0,
+        1.0 / 362_880.0,
+        1.0 / 39_916_800.0,
+        1.0 / 6_227_020_800.0,
+        1.0 / 1_307_674_368_000.0,
+        1.0 / 355_687_428_096_000.0,
+    ];
+    // E = y (1/2! + y (1/4! + ... + y / 16!)), S / h = 1 + y (1/3! + ... + y / 17!)
+    let mut e: M2 = [[EVEN[8], 0.0], [0.0, EVEN[8]]];
+    let mut s: M2 = [[ODD[8], 0.0], [0.0, ODD[8]]];
+    for i in (1..8).rev() {
+        e = horner2(&y, &e, EVEN[i]);
+        s = horner2(&y, &s, ODD[i]);
+    }
+    let e0 = mul2(&y, &e);
+    let s0 = horner2(&y, &s, ODD[0]);
+    let (mut e, mut s) = (
+        e0,
+        [[s0[0][0] * h, s0[0][1] * h], [s0[1][0] * h, s0[1][1] * h]],
+    );
+    let mut w: M2 = [[0.0; 2]; 2];
+    for r in 0..j {
+        if r + 1 == j {
+            // W(t) = 2 S(t/2)^2
+            let s2 = mul2(&s, &s);
+            w = [
+                [2.0 * s2[0][0], 2.0 * s2[0][1]],
+                [2.0 * s2[1][0], 2.0 * s2[1][1]],
+            ];
+        }
+        let e_plus_2 = [[e[0][0] + 2.0, e[0][1]], [e[1][0], e[1][1] + 2.0]];
+        let e_plus_1 = [[e[0][0] + 1.0, e[0][1]], [e[1][0], e[1][1] + 1.0]];
+        let ee = mul2(&e, &e_plus_2);
+        let ss = mul2(&s, &e_plus_1);
+        e = [
+            [2.0 * ee[0][0], 2.0 * ee[0][1]],
+            [2.0 * ee[1][0], 2.0 * ee[1][1]],
+        ];
+        s = [
+            [2.0 * ss[0][0], 2.0 * ss[0][1]],
+            [2.0 * ss[1][0], 2.0 * ss[1][1]],
+        ];
+    }
+    let ks = mul2(&k, &s);
+    // state order (theta, theta', q, q'): x_a at 2a, v_a at 2a + 1
+    let mut psi = Matrix4::<f64>::zeros();
+    for ra in 0..2 {
+        for cb in 0..2 {
+            psi[(2 * ra, 2 * cb)] = e[ra][cb] / t;
+            psi[(2 * ra, 2 * cb + 1)] = s[ra][cb] / t;
+            psi[(2 * ra + 1, 2 * cb)] = -ks[ra][cb] / t;
+            psi[(2 * ra + 1, 2 * cb + 1)] = e[ra][cb] / t;
+        }
+    }
+    let gamma = Vector4::new(
+        w[0][0] * b2 / t,
+        s[0][0] * b2 / t,
+        w[1][0] * b2 / t,
+        s[1][0] * b2 / t,
+    );
+    Some((psi, gamma))
 }
 
 /// `(exp(s t) - 1) / t` for a scaled pole s and scaled period t, without cancellation.

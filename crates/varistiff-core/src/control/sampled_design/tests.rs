@@ -245,3 +245,73 @@ proptest! {
         }
     }
 }
+
+/// nalgebra's 5 x 5 Pade exponential of the scaled `[[A t, b t], [0, 0]]`, as
+/// `SampledPlant::new` computed it before the undamped closed form.
+fn pade_psi_gamma(a: &Matrix4<f64>, b2: f64, t: f64) -> (Matrix4<f64>, Vector4<f64>) {
+    let mut aug = Matrix5::<f64>::zeros();
+    aug.fixed_view_mut::<4, 4>(0, 0).copy_from(&(a * t));
+    aug[(1, 4)] = b2 * t;
+    let e = aug.exp();
+    let mut psi = e.fixed_view::<4, 4>(0, 0).into_owned();
+    for i in 0..4 {
+        psi[(i, i)] -= 1.0;
+    }
+    (psi / t, e.fixed_view::<4, 1>(0, 4).into_owned() / t)
+}
+
+/// The scaled undamped joint matrix of `SampledPlant::new`.
+fn scaled_undamped(jt: f64, jq: f64, k: f64, gm: f64, w: f64) -> (Matrix4<f64>, f64) {
+    let w2 = w * w;
+    #[rustfmt::skip]
+    let a = Matrix4::new(
+        0.0, 1.0, 0.0, 0.0,
+        -k / (jt * w2), -0.0, k / (jt * w2), 0.0,
+        0.0, 0.0, 0.0, 1.0,
+        k / (jq * w2), 0.0, -(k + gm) / (jq * w2), -0.0,
+    );
+    (a, 1.0 / (jt * w2))
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(200))]
+    /// The undamped closed form (2 x 2 matrix functions of K, doubled) is the 5 x 5 Pade
+    /// exponential to rounding, over inertia ratios, gravity stiffness of either sign
+    /// (K indefinite: cosh, sinh) and scaled periods from 1e-4 to 30 (up to 8 doublings).
+    #[test]
+    fn undamped_closed_form_is_the_pade_exponential(
+        jt in 0.05f64..20.0, jq in 0.05f64..20.0, k in 1.0f64..1e4,
+        gm_ratio in -0.5f64..2.0, log_t in -4.0f64..1.5,
+    ) {
+        let gm = gm_ratio * k;
+        let w = (k / jq).sqrt();
+        let t = 10f64.powf(log_t);
+        let (a, b2) = scaled_undamped(jt, jq, k, gm, w);
+        let kn = (a[(1, 0)].abs() + a[(1, 2)].abs()).max(a[(3, 0)].abs() + a[(3, 2)].abs());
+        let Some((psi, gamma)) = undamped_exponential(&a, b2, t) else {
+            // only beyond eight doublings
+            prop_assert!(kn * t * t > UNDAMPED_MAX, "{kn} {t}");
+            return Ok(());
+        };
+        let (psi_p, gamma_p) = pade_psi_gamma(&a, b2, t);
+        // Psi = (Phi - I) / t: Pade's rounding of Phi (~1e-16 |Phi|) over t, plus its own
+        let scale = (a.abs().max() + b2) * (1.0 + (a.abs().max() * t).exp()) ;
+        let tol = 1e-14 * scale * (1.0 + 1.0 / t);
+        prop_assert!((psi - psi_p).abs().max() <= tol, "psi {} vs {}", psi, psi_p);
+        prop_assert!((gamma - gamma_p).abs().max() <= tol, "gamma {} vs {}", gamma, gamma_p);
+    }
+}
+
+#[test]
+fn damped_or_out_of_range_joints_take_the_pade_exponential() {
+    let (mut a, b2) = scaled_undamped(1.0, 0.5, 100.0, 10.0, (100.0f64 / 0.5).sqrt());
+    assert!(undamped_exponential(&a, b2, 0.5).is_some());
+    assert!(undamped_exponential(&a, b2, 0.0).is_none());
+    assert!(undamped_exponential(&a, b2, f64::NAN).is_none());
+    assert!(undamped_exponential(&a, b2, 1e3).is_none()); // |K| t^2 beyond 4^7
+    a[(1, 1)] = -0.01; // spring damping
+    assert!(undamped_exponential(&a, b2, 0.5).is_none());
+    // and the plant with damping still builds (the Pade path)
+    let p = LinearPlant::with_damping(1.0, 0.5, 100.0, 10.0, 0.1).unwrap();
+    assert!(SampledPlant::new(&p, 1e-3).is_ok());
+}

@@ -177,6 +177,27 @@ fn jacobi(a: &mut [f64], v: &mut [f64], n: usize) -> Result<()> {
     for i in 0..n {
         v[i * n + i] = 1.0;
     }
+    if jacobi_sweeps(a, v, n, MAX_SWEEPS)? {
+        return Ok(());
+    }
+    Err(VsaError::NoConvergence {
+        what: "Jacobi eigenvalue sweeps",
+        iterations: MAX_SWEEPS as u32,
+        residual: f64::NAN,
+    })
+}
+
+/// At most `max_sweeps` cyclic Jacobi sweeps on the symmetric `a`, the rotations
+/// accumulated onto the columns of `v`; `Ok(true)` when the off-diagonal norm fell to
+/// 1e-15 of the norm of `a`.
+///
+/// Each rotation J (c, s at p < q, t = s / c the smaller root of t^2 + 2 theta t - 1 = 0,
+/// theta = (a_qq - a_pp) / (2 a_pq)) annihilates a_pq of A' = J' A J: a'_pp = a_pp - t a_pq,
+/// a'_qq = a_qq + t a_pq, a'_pq = 0 and, for k != p, q, a'_kp = c a_kp - s a_kq,
+/// a'_kq = s a_kp + c a_kq (Golub and Van Loan, Sec. 8.5). A is symmetric, so rows p and
+/// q (contiguous) carry those values and the columns are copied from them; V is rotated
+/// as its transpose (rows, contiguous): n-long loops without index arithmetic.
+fn jacobi_sweeps(a: &mut [f64], v: &mut [f64], n: usize, max_sweeps: usize) -> Result<bool> {
     let norm: f64 = a.iter().map(|x| x * x).sum::<f64>().sqrt();
     if !norm.is_finite() {
         return Err(VsaError::NonFinite {
@@ -184,14 +205,22 @@ fn jacobi(a: &mut [f64], v: &mut [f64], n: usize) -> Result<()> {
             value: norm,
         });
     }
-    for _ in 0..MAX_SWEEPS {
-        let off: f64 = (0..n)
-            .flat_map(|i| (0..n).filter(move |&j| j != i).map(move |j| (i, j)))
-            .map(|(i, j)| a[i * n + j] * a[i * n + j])
-            .sum::<f64>()
-            .sqrt();
+    transpose_in_place(v, n);
+    let mut converged = false;
+    for sweep in 0..=max_sweeps {
+        let mut off2 = 0.0;
+        for i in 0..n {
+            for x in &a[i * n + i + 1..(i + 1) * n] {
+                off2 += x * x;
+            }
+        }
+        let off = (2.0 * off2).sqrt();
         if off <= 1e-15 * norm || off == 0.0 {
-            return Ok(());
+            converged = true;
+            break;
+        }
+        if sweep == max_sweeps {
+            break;
         }
         for p in 0..n {
             for q in p + 1..n {
@@ -199,37 +228,41 @@ fn jacobi(a: &mut [f64], v: &mut [f64], n: usize) -> Result<()> {
                 if apq == 0.0 {
                     continue;
                 }
-                let theta = (a[q * n + q] - a[p * n + p]) / (2.0 * apq);
+                let (app, aqq) = (a[p * n + p], a[q * n + q]);
+                let theta = (aqq - app) / (2.0 * apq);
                 let t = theta.signum() / (theta.abs() + (theta * theta + 1.0).sqrt());
                 let t = if theta == 0.0 { 1.0 } else { t };
                 let c = 1.0 / (t * t + 1.0).sqrt();
                 let s = t * c;
+                rotate_rows(a, n, p, q, c, s);
+                a[p * n + p] = app - t * apq;
+                a[q * n + q] = aqq + t * apq;
+                a[p * n + q] = 0.0;
+                a[q * n + p] = 0.0;
                 for k in 0..n {
-                    let akp = a[k * n + p];
-                    let akq = a[k * n + q];
-                    a[k * n + p] = c * akp - s * akq;
-                    a[k * n + q] = s * akp + c * akq;
+                    if k != p && k != q {
+                        a[k * n + p] = a[p * n + k];
+                        a[k * n + q] = a[q * n + k];
+                    }
                 }
-                for k in 0..n {
-                    let apk = a[p * n + k];
-                    let aqk = a[q * n + k];
-                    a[p * n + k] = c * apk - s * aqk;
-                    a[q * n + k] = s * apk + c * aqk;
-                }
-                for k in 0..n {
-                    let vkp = v[k * n + p];
-                    let vkq = v[k * n + q];
-                    v[k * n + p] = c * vkp - s * vkq;
-                    v[k * n + q] = s * vkp + c * vkq;
-                }
+                rotate_rows(v, n, p, q, c, s);
             }
         }
     }
-    Err(VsaError::NoConvergence {
-        what: "Jacobi eigenvalue sweeps",
-        iterations: MAX_SWEEPS as u32,
-        residual: f64::NAN,
-    })
+    transpose_in_place(v, n);
+    Ok(converged)
+}
+
+/// Rows p < q of the row-major n x n `m`: (r_p, r_q) := (c r_p - s r_q, s r_p + c r_q).
+#[inline(always)]
+fn rotate_rows(m: &mut [f64], n: usize, p: usize, q: usize, c: f64, s: f64) {
+    let (lo, hi) = m.split_at_mut(q * n);
+    let (rp, rq) = (&mut lo[p * n..(p + 1) * n], &mut hi[..n]);
+    for (x, y) in rp.iter_mut().zip(rq.iter_mut()) {
+        let (xp, xq) = (*x, *y);
+        *x = c * xp - s * xq;
+        *y = s * xp + c * xq;
+    }
 }
 
 #[cfg(test)]
@@ -239,7 +272,12 @@ mod tests {
 
     #[test]
     fn decomposition_diagonalises_mass_and_stiffness() {
-        let n = 4;
+        for n in [4, 7] {
+            decomposition_diagonalises(n);
+        }
+    }
+
+    fn decomposition_diagonalises(n: usize) {
         // a random SPD M and a symmetric K
         let mut seed = 7u64;
         let mut rnd = || {

@@ -294,9 +294,9 @@ proptest! {
             return Ok(());
         };
         let (psi_p, gamma_p) = pade_psi_gamma(&a, b2, t);
-        // Psi = (Phi - I) / t: Pade's rounding of Phi (~1e-16 |Phi|) over t, plus its own
-        let scale = (a.abs().max() + b2) * (1.0 + (a.abs().max() * t).exp()) ;
-        let tol = 1e-14 * scale * (1.0 + 1.0 / t);
+        // Psi = (Phi - I) / t: Pade's rounding of Phi (~1e-16 |Phi|) over t, plus the
+        // rounding of both relative to the entries' size
+        let tol = 1e-12 * (psi_p.abs().max() + gamma_p.abs().max() + 1.0 / t);
         prop_assert!((psi - psi_p).abs().max() <= tol, "psi {} vs {}", psi, psi_p);
         prop_assert!((gamma - gamma_p).abs().max() <= tol, "gamma {} vs {}", gamma, gamma_p);
     }

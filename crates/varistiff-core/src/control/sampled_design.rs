@@ -207,7 +207,15 @@ impl SampledPlant {
     pub fn gains_for_poles(&self, s: [Complex<f64>; 4]) -> Result<Gains> {
         let t = self.w_ref * self.period;
         // Monic polynomial of the four scaled delta roots (exp(s T) - 1) / T.
-        let roots = s.map(|s| delta_root(s / self.w_ref, t));
+        // a conjugate pair maps to a conjugate pair (delta_root(conj s) = conj
+        // delta_root(s): cos is even, sin odd): one evaluation per pair
+        let root = |s: Complex<f64>| delta_root(s / self.w_ref, t);
+        let roots = if s[1] == s[0].conj() && s[3] == s[2].conj() {
+            let (a, b) = (root(s[0]), root(s[2]));
+            [a, a.conj(), b, b.conj()]
+        } else {
+            s.map(root)
+        };
         let target = monic_from_roots(&roots);
         let rhs = Vector4::new(
             target[0] - self.open[0],

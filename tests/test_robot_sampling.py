@@ -85,9 +85,11 @@ def test_wrist_rests_at_1_khz_with_the_sampling_aware_design(controller):
     runs = {sa: vs.simulate(arm, controller, sampling_aware=sa, **kw) for sa in (False, True)}
     limit = float(arm.joints[6].inertias["tau_theta_max"])
     last = {sa: r["t"] >= 3.0 for sa, r in runs.items()}
-    ptp = {sa: np.ptp(r["q_7"][last[sa]]) for sa, r in runs.items()}
+    # the wrist's speed swing: a limit cycle's is ~0.2 rad/s whatever the rounding (its
+    # angle swing, 2e-5 to 1e-4 rad, is chaotic and moves with the last bit); at rest ~1e-9
+    ptp = {sa: np.ptp(r["dq_7"][last[sa]]) for sa, r in runs.items()}
     tau = {sa: np.max(np.abs(r["tau_m_7"][last[sa]])) for sa, r in runs.items()}
-    assert ptp[False] > 1e-5 and ptp[True] < 1e-9, ptp
+    assert ptp[False] > 1e-2 and ptp[True] < 1e-6, ptp
     assert tau[False] >= limit * (1 - 1e-12) and tau[True] < 0.5 * limit, (tau, limit)
     assert runs[True].params["sampling_aware"] is True
 

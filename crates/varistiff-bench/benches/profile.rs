@@ -12,6 +12,8 @@
 //! `quartic_roots` (one eigenvalue computation of the closed-loop quartic),
 //! `scheduler_double` (the scheduler with both pole pairs at 0.9 w_ref, as in `benchmarks/`),
 //! `closed_loop_bench_joint` (one simulated second of the `benchmarks/` joint and step),
+//! `closed_loop_adaptive`, `closed_loop_bench_joint_adaptive` (the same under the adaptive
+//! integrator at 1e-6), `closed_loop_bench_joint_rk4_1k` (RK4 at 1 kHz),
 //! `closed_loop_arm7` (one simulated second of `arm7` with VS-Joints, motor PD, RK4 10 kHz).
 
 mod common;
@@ -31,11 +33,14 @@ use varistiff_core::robot::{
     RobotController, RobotData, RobotFeedbackConfig, RobotGainPolicy, RobotMeasurement,
     RobotMotorPd, RobotScenario, RobotStateFeedback,
 };
-use varistiff_core::sim::{simulate, Reference, Scenario, SimConfig};
+use varistiff_core::sim::{simulate, Integrator, Reference, Scenario, SimConfig, Tolerance};
 use varistiff_core::ReferenceSample;
 use varistiff_core::{Controller, Measurement};
 
-const WORKLOADS: [&str; 13] = [
+const WORKLOADS: [&str; 16] = [
+    "closed_loop_adaptive",
+    "closed_loop_bench_joint_adaptive",
+    "closed_loop_bench_joint_rk4_1k",
     "controller_arm7_decentralised",
     "controller_arm7_modal",
     "controller_arm7_decentralised_sampled",
@@ -94,10 +99,19 @@ fn run(name: &str, n: usize) -> Option<f64> {
                 let _ = black_box(s.schedule(black_box(&lin)));
             }
         }
-        "closed_loop_bench_joint" => {
+        "closed_loop_bench_joint"
+        | "closed_loop_bench_joint_adaptive"
+        | "closed_loop_bench_joint_rk4_1k" => {
             let (bj, _, _) = common::bench_joint();
             let plant = Plant::reduced(bj).expect("plant");
-            let cfg = SimConfig::with_duration(1.0);
+            let cfg = match name {
+                "closed_loop_bench_joint_adaptive" => adaptive_config(),
+                "closed_loop_bench_joint_rk4_1k" => SimConfig {
+                    physics_dt: 1e-3,
+                    ..SimConfig::with_duration(1.0)
+                },
+                _ => SimConfig::with_duration(1.0),
+            };
             let mut c = bench_controller();
             let sc = bench_step();
             for _ in 0..n {
@@ -146,9 +160,13 @@ fn run(name: &str, n: usize) -> Option<f64> {
                 ));
             }
         }
-        "closed_loop" => {
+        "closed_loop" | "closed_loop_adaptive" => {
             let plant = Plant::reduced(joint.clone()).expect("plant");
-            let cfg = SimConfig::with_duration(1.0);
+            let cfg = if name == "closed_loop" {
+                SimConfig::with_duration(1.0)
+            } else {
+                adaptive_config()
+            };
             let mut c = controller(&joint, sigma);
             for _ in 0..n {
                 let r = simulate(&plant, &mut c, black_box(&scen), &cfg).expect("simulate");
@@ -270,9 +288,21 @@ fn run(name: &str, n: usize) -> Option<f64> {
     Some(t0.elapsed().as_secs_f64() / n as f64)
 }
 
+/// One simulated second at the default rates under the adaptive integrator at
+/// rtol = atol = 1e-6 (one step per 1 kHz control period on these closed loops).
+fn adaptive_config() -> SimConfig {
+    SimConfig {
+        integrator: Integrator::Adaptive(Tolerance {
+            rtol: 1e-6,
+            atol: 1e-6,
+        }),
+        ..SimConfig::with_duration(1.0)
+    }
+}
+
 fn default_n(name: &str) -> usize {
     match name {
-        "closed_loop" | "closed_loop_bench_joint" => 20,
+        name if name.starts_with("closed_loop") && name != "closed_loop_arm7" => 20,
         "closed_loop_arm7" => 3,
         name if name.starts_with("controller_arm7") => 20_000,
         "scheduler" | "scheduler_double" | "quartic_roots" | "controller" => 20_000,

@@ -323,6 +323,21 @@ pub(crate) fn feedback_law(
 
 /// Every measured and reference value finite (`VsaError::NonFinite` naming it).
 pub(crate) fn check_inputs(m: &Measurement, r: &ReferenceSample) -> Result<()> {
+    // the common case in one branch (x * 0 is 0 for every finite x, NaN otherwise, and a
+    // sum of zeros never overflows); otherwise the first non-finite value is named
+    let zero = m.theta * 0.0
+        + m.dtheta * 0.0
+        + m.q * 0.0
+        + m.dq * 0.0
+        + m.sigma * 0.0
+        + r.q * 0.0
+        + r.dq * 0.0
+        + r.ddq * 0.0
+        + r.d3q * 0.0
+        + r.d4q * 0.0;
+    if zero == 0.0 {
+        return Ok(());
+    }
     for (n, v) in [
         ("theta", m.theta),
         ("dtheta", m.dtheta),

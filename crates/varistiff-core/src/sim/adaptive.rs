@@ -95,6 +95,11 @@ pub(crate) trait System {
     fn accepted(&mut self, _t: f64, _y: &[f64]) -> Result<()> {
         Ok(())
     }
+    /// [`Self::accepted`] given `events`, the event mask at `y` (bit i set when event
+    /// function i is positive or NaN), for a system whose check reads its own events.
+    fn accepted_at(&mut self, t: f64, y: &[f64], _events: u64) -> Result<()> {
+        self.accepted(t, y)
+    }
 }
 
 // Dormand-Prince 5(4) (Hairer, Norsett, Wanner, Solving ODE I, Table 5.2).
@@ -168,6 +173,9 @@ pub(crate) struct Dopri5<S> {
     h: f64,
     /// Previous accepted error (PI controller's memory).
     err_old: f64,
+    /// `err_old^BETA`, kept with it (recomputed only when `err_old` changes: an error below
+    /// 1e-4, the floor, costs no second `powf`).
+    err_old_beta: f64,
     /// `k[0]` holds f at the current (t, y).
     fsal: bool,
     /// Work done so far.
@@ -187,6 +195,7 @@ impl<S: AsRef<[f64]> + AsMut<[f64]> + Clone> Dopri5<S> {
             stage: zero,
             h: 0.0,
             err_old: 1e-4,
+            err_old_beta: 1e-4f64.powf(BETA),
             fsal: false,
             work: WorkCounters::default(),
             t_good: 0.0,
@@ -211,12 +220,34 @@ impl<S: AsRef<[f64]> + AsMut<[f64]>> Dopri5<S> {
         self.fsal = true;
     }
 
-    fn norm_sk(&self, y0: &[f64], y1: &[f64], i: usize) -> f64 {
-        self.tol.atol + self.tol.rtol * y0[i].abs().max(y1[i].abs())
+    /// Stage `s` (1..=5) of a step of size `h` from `y`: `k[s]` = f(ts, y + h sum_j
+    /// row_j k_j).
+    #[inline(always)]
+    fn eval_stage<Sys: System + ?Sized, const M: usize>(
+        &mut self,
+        sys: &mut Sys,
+        s: usize,
+        row: &[f64; M],
+        ts: f64,
+        h: f64,
+        y: &[f64],
+    ) -> Result<()> {
+        let (done, rest) = self.k.split_at_mut(s);
+        combine(self.stage.as_mut(), y, h, done, row);
+        self.work.evaluations += 1;
+        match rest.first_mut() {
+            Some(ks) => sys.rhs(ts, self.stage.as_ref(), ks.as_mut()),
+            None => Ok(()),
+        }
     }
 
     /// One DOPRI5 step of size `h` from `(t, y)` with `k[0]` = f(t, y): writes `y_new`,
     /// `k[6]` = f(t + h, y_new) and returns the scaled RMS error estimate.
+    ///
+    /// Each linear combination runs stage by stage over whole vectors (zipped slices: no
+    /// index checks, vectorised), in the same floating-point order per component as the
+    /// textbook loop `acc = 0; acc += a_j k_j[i]` (the results are those of that loop, bit
+    /// for bit).
     fn trial<Sys: System + ?Sized>(
         &mut self,
         sys: &mut Sys,
@@ -226,44 +257,31 @@ impl<S: AsRef<[f64]> + AsMut<[f64]>> Dopri5<S> {
     ) -> Result<f64> {
         let n = y.len();
         let t_end = just_before(t + h);
-        let rows: [&[f64]; 5] = [&A2, &A3, &A4, &A5, &A6];
-        for (s, row) in rows.iter().enumerate() {
-            let st = self.stage.as_mut();
-            for i in 0..n {
-                let mut acc = 0.0;
-                for (j, a) in row.iter().enumerate() {
-                    acc += a * self.k[j].as_ref()[i];
-                }
-                st[i] = y[i] + h * acc;
-            }
-            let ts = if C[s + 1] >= 1.0 {
-                t_end
-            } else {
-                t + C[s + 1] * h
-            };
-            self.work.evaluations += 1;
-            sys.rhs(ts, self.stage.as_ref(), self.k[s + 1].as_mut())?;
-        }
+        self.eval_stage(sys, 1, &A2, t + C[1] * h, h, y)?;
+        self.eval_stage(sys, 2, &A3, t + C[2] * h, h, y)?;
+        self.eval_stage(sys, 3, &A4, t + C[3] * h, h, y)?;
+        self.eval_stage(sys, 4, &A5, t + C[4] * h, h, y)?;
+        // c = 1: the inputs just before the step's end
+        self.eval_stage(sys, 5, &A6, t_end, h, y)?;
         {
-            let yn = self.y_new.as_mut();
-            for i in 0..n {
-                let mut acc = 0.0;
-                for (j, b) in B.iter().enumerate() {
-                    acc += b * self.k[j].as_ref()[i];
-                }
-                yn[i] = y[i] + h * acc;
-            }
+            let (done, _) = self.k.split_at_mut(6);
+            combine(self.y_new.as_mut(), y, h, done, &B);
         }
         self.work.evaluations += 1;
         sys.rhs(t_end, self.y_new.as_ref(), self.k[6].as_mut())?;
-        let mut sum = 0.0;
-        for i in 0..n {
-            let mut e = 0.0;
-            for (j, c) in E.iter().enumerate() {
-                e += c * self.k[j].as_ref()[i];
+        // e = sum_j E_j k_j, in the stage buffer (free after the last stage)
+        let e = self.stage.as_mut();
+        e.fill(0.0);
+        for (kj, c) in self.k.iter().zip(E.iter()) {
+            for (ei, kji) in e.iter_mut().zip(kj.as_ref()) {
+                *ei += c * kji;
             }
-            let sk = self.norm_sk(y, self.y_new.as_ref(), i);
-            let r = h * e / sk;
+        }
+        let (atol, rtol) = (self.tol.atol, self.tol.rtol);
+        let mut sum = 0.0;
+        for ((y0, y1), ei) in y.iter().zip(self.y_new.as_ref()).zip(self.stage.as_ref()) {
+            let sk = atol + rtol * y0.abs().max(y1.abs());
+            let r = h * ei / sk;
             sum += r * r;
         }
         let err = (sum / n.max(1) as f64).sqrt();
@@ -378,20 +396,27 @@ impl<S: AsRef<[f64]> + AsMut<[f64]>> Dopri5<S> {
                     continue;
                 }
             };
-            let fac11 = err.powf(EXPO1);
+            // (0^EXPO1 = 0: an exact step, e.g. at rest, costs no powf)
+            let fac11 = if err == 0.0 { 0.0 } else { err.powf(EXPO1) };
             if err <= 1.0 {
-                let mut fac = fac11 / self.err_old.powf(BETA);
+                let mut fac = fac11 / self.err_old_beta;
                 fac = (fac / SAFE).clamp(1.0 / FAC_MAX, 1.0 / FAC_MIN);
                 let mut h_new = h / fac;
                 if last_rejected {
                     h_new = h_new.min(h);
                 }
-                self.err_old = err.max(1e-4);
+                let err_old = err.max(1e-4);
+                if err_old != self.err_old {
+                    self.err_old = err_old;
+                    self.err_old_beta = err_old.powf(BETA);
+                }
                 let mut h_step = h;
                 let mut t_next = if landing { t_end } else { *t + h };
-                let new_mask = event_mask(sys, n_ev, self.y_new.as_ref());
+                let mut new_mask = event_mask(sys, n_ev, self.y_new.as_ref());
                 if new_mask != mask {
                     let s = self.locate(sys, *t, h, y.as_ref(), mask, n_ev)?;
+                    // `y_new` is now the located step's end
+                    new_mask = event_mask(sys, n_ev, self.y_new.as_ref());
                     if s < h {
                         h_step = s;
                         t_next = *t + s;
@@ -401,7 +426,7 @@ impl<S: AsRef<[f64]> + AsMut<[f64]>> Dopri5<S> {
                 }
                 // checked before the step is taken: a step that crosses a divergence
                 // bound leaves `y` and `t` at the last good step (as RK4's loop does)
-                sys.accepted(t_next, self.y_new.as_ref())?;
+                sys.accepted_at(t_next, self.y_new.as_ref(), new_mask)?;
                 core::mem::swap(y, &mut self.y_new);
                 if self.fsal {
                     let (k0, rest) = self.k.split_at_mut(1);
@@ -411,7 +436,8 @@ impl<S: AsRef<[f64]> + AsMut<[f64]>> Dopri5<S> {
                 self.work.h_max = self.work.h_max.max(h_step);
                 *t = t_next;
                 self.t_good = t_next;
-                mask = event_mask(sys, n_ev, y.as_ref());
+                // the events at the new `y` (= the `y_new` just masked)
+                mask = new_mask;
                 // a step shortened to land or at an event keeps the natural step size
                 self.h = if h_step < self.h && h_new >= h_step {
                     h_new.max(self.h)
@@ -501,6 +527,26 @@ impl<S: AsRef<[f64]> + AsMut<[f64]>> Dopri5<S> {
         // second event within the same 1e-12 s is taken with it
         self.trial(sys, t, hi, y)?;
         Ok(hi)
+    }
+}
+
+/// `out = y + h sum_j row_j k_j`, the sum accumulated from 0 in j order per component.
+#[inline(always)]
+fn combine<S: AsRef<[f64]>, const M: usize>(
+    out: &mut [f64],
+    y: &[f64],
+    h: f64,
+    k: &[S],
+    row: &[f64; M],
+) {
+    out.fill(0.0);
+    for (kj, a) in k.iter().zip(row) {
+        for (o, kji) in out.iter_mut().zip(kj.as_ref()) {
+            *o += a * kji;
+        }
+    }
+    for (o, yi) in out.iter_mut().zip(y) {
+        *o = yi + h * *o;
     }
 }
 

@@ -90,17 +90,46 @@ impl System for JointSystem<'_> {
     }
 
     fn accepted(&mut self, t: f64, y: &[f64]) -> Result<()> {
+        let engaged = self.plant.end_stop_engaged(&state_of(y));
+        self.accepted_with(t, y, engaged)
+    }
+
+    fn accepted_at(&mut self, t: f64, y: &[f64], events: u64) -> Result<()> {
+        // event 0 is the end stop's penetration: its bit is `end_stop_engaged`
+        self.accepted_with(t, y, events & 1 != 0)
+    }
+}
+
+impl JointSystem<'_> {
+    /// [`System::accepted`] with the end stop's engagement at `y` known.
+    #[inline]
+    fn accepted_with(&mut self, t: f64, y: &[f64], engaged: bool) -> Result<()> {
         let s = state_of(y);
-        if let Some(e) = check_bounds(&s, self.config, t) {
-            return Err(e);
+        if !within_bounds(&s, self.config) {
+            if let Some(e) = check_bounds(&s, self.config, t) {
+                return Err(e);
+            }
         }
-        let engaged = self.plant.end_stop_engaged(&s);
         if engaged && !self.in_stop {
             self.end_stop_hits += 1;
         }
         self.in_stop = engaged;
         Ok(())
     }
+}
+
+/// True when `s` is finite and within `config.bounds`: [`check_bounds`] would find nothing
+/// (its fast path, one branch; on false `check_bounds` names the first violation).
+#[inline]
+fn within_bounds(s: &State, config: &SimConfig) -> bool {
+    let b = &config.bounds;
+    let ok = |v: f64, max: f64| v.is_finite() & (v.abs() <= max);
+    ok(s.theta, b.max_angle)
+        & ok(s.q, b.max_angle)
+        & ok(s.dtheta, b.max_rate)
+        & ok(s.dq, b.max_rate)
+        & s.sigma.is_finite()
+        & s.dsigma.is_finite()
 }
 
 /// Integrates one control period from `t` to `t_next` (the next tick) with the command
@@ -118,8 +147,13 @@ pub(crate) fn advance_period(
     let accepted0 = dopri.work.accepted;
     dopri.set_derivative(d_tick);
     let mut tc = t;
-    let mut edges = sys.dist.edges();
-    edges.sort_by(f64::total_cmp);
+    // the two edges in total order (NaN, none, last), without a sort call
+    let [a, b] = sys.dist.edges();
+    let edges = if b.total_cmp(&a).is_lt() {
+        [b, a]
+    } else {
+        [a, b]
+    };
     let r = (|| {
         for e in edges {
             if e > tc && e < t_next {

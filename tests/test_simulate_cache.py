@@ -87,6 +87,45 @@ def test_int_and_float_and_signed_zero_arguments_are_told_apart():
     assert type(r.params["preset"]) is int and len(sim_joint._SPECS) == 4
 
 
+def test_a_scalar_reference_is_cached_by_value_and_equals_an_uncached_run():
+    j = vs.joint("vs_joint")
+    step = vs.Step(q0=0.0, q1=0.3, t0=0.001, duration=0.002)
+    a = vs.simulate(j, reference=step, duration=D)
+    b = vs.simulate(j, reference=dataclasses.replace(step), duration=D)  # equal, another object
+    assert len(sim_joint._SPECS) == 1
+    ref = _uncached(j, reference=step, duration=D)
+    for r in (a, b):
+        assert np.array_equal(r.buffer, ref.buffer) and r.params == ref.params
+    # the run took this step: q_d goes from q0 to q1 within the run
+    assert a["q_d"][0] == 0.0 and a["q_d"][-1] == pytest.approx(0.3)
+    # another value, a signed zero, another reference type and no reference: own entries
+    vs.simulate(j, reference=dataclasses.replace(step, q1=0.2), duration=D)
+    vs.simulate(j, reference=dataclasses.replace(step, q0=-0.0), duration=D)
+    ramp = vs.Ramp(q0=0.0, rate=0.3, t0=0.001, duration=0.002)
+    c = vs.simulate(j, reference=ramp, duration=D)
+    vs.simulate(j, duration=D)
+    assert len(sim_joint._SPECS) == 5
+    assert c.params["reference"]["kind"] == "ramp"
+    assert np.array_equal(c.buffer, _uncached(j, reference=ramp, duration=D).buffer)
+
+
+def test_a_reference_holding_arrays_is_not_cached():
+    assert sim_joint._scalar_config_key(None) == ()
+    assert sim_joint._scalar_config_key(vs.Step(0.0, 0.1, 0.0, 0.1))[1:] == (0.0, 0.1, 0.0, 0.1)
+
+    @dataclasses.dataclass(frozen=True)
+    class Holder:
+        q: tuple
+
+    @dataclasses.dataclass
+    class Mutable:
+        q: float
+
+    assert sim_joint._scalar_config_key(Holder((0.0, 1.0))) is None
+    assert sim_joint._scalar_config_key(Mutable(0.0)) is None
+    assert sim_joint._scalar_config_key({"kind": "step"}) is None
+
+
 def test_another_joint_object_or_name_or_controller_object_gets_a_new_conversion():
     j1, j2 = vs.joint("vs_joint"), vs.joint("vs_joint")
     a = vs.simulate(j1, duration=D)

@@ -7,6 +7,7 @@ at 10 kHz, 3 s.
 
 from __future__ import annotations
 
+import dataclasses
 import inspect
 import weakref
 from collections.abc import Callable, Sequence
@@ -205,15 +206,33 @@ class _CachedSpec:
         self.verdicts: dict[bytes, float | None] = {}
 
 
+def _scalar_config_key(obj: Any) -> tuple | None:
+    """The part of a cached spec's key for an optional config ``obj`` (a reference): ``()``
+    for None; for a frozen dataclass whose fields are all plain scalars (``vs.Step``,
+    ``vs.Ramp``, ...) its class's full name and its field values (by value: two equal
+    references share a spec); None (not cached) for anything else."""
+    if obj is None:
+        return ()
+    params = getattr(type(obj), "__dataclass_params__", None)
+    if params is None or not params.frozen:
+        return None
+    values = tuple(getattr(obj, f.name) for f in dataclasses.fields(obj))
+    if not _SCALARS.issuperset(map(type, values)):
+        return None
+    cls = type(obj)
+    return (f"{cls.__module__}.{cls.__qualname__}", *values)
+
+
 #: Converted specs by (joint id, controller id, settings) (:func:`_cached_spec`).
 _SPECS: dict[tuple, _CachedSpec] = {}
 
 
 def _cached_spec(joint: Joint, controller: ControllerSpec, scalars: tuple, make):
-    """The :class:`_CachedSpec` of a run whose optional configs are all None, made by
-    ``make()`` (``_spec``'s (spec, params)) once per distinct joint object (and its name),
-    controller object and ``scalars`` (preset, sigma, duration, model, control_rate,
-    physics_rate, integrator, log_every, rtol, atol; by value and type); None when an
+    """The :class:`_CachedSpec` of a run whose optional configs are all None but for a
+    reference of plain scalars, made by ``make()`` (``_spec``'s (spec, params)) once per
+    distinct joint object (and its name), controller object and ``scalars`` (preset,
+    sigma, duration, model, control_rate, physics_rate, integrator, log_every, rtol, atol,
+    then the reference's :func:`_scalar_config_key`; by value and type); None when an
     argument is not a plain scalar or the joint carries its own dissipation or the
     controller ``extra`` fields (a dict the caller may change): then ``_spec`` converts
     per call. Spec and params are never handed out: the core reads the parsed spec, a
@@ -436,12 +455,13 @@ def simulate(
         )  # fmt: skip
 
     cached = None
-    if bed is None and py_controller is None and not isinstance(joint, str) and all(
-            v is None for v in (
-                reference, disturbance, initial, gravity, dissipation, adjuster, noise)):
+    ref_key = _scalar_config_key(reference)
+    if bed is None and py_controller is None and not isinstance(joint, str) and (
+            ref_key is not None) and all(v is None for v in (
+                disturbance, initial, gravity, dissipation, adjuster, noise)):
         cached = _cached_spec(j, controller, (
             preset, sigma, duration, model, control_rate, physics_rate, integrator, every,
-            rtol, atol), make)  # fmt: skip
+            rtol, atol, *ref_key), make)  # fmt: skip
     if cached is not None:  # the shared params, copied by the result on first access
         spec, base, parsed, verdicts = cached.spec, cached.params, cached.parsed, cached.verdicts
     else:

@@ -14,6 +14,7 @@ a designed loop (``none``; for robots every kind not in
 
 from __future__ import annotations
 
+import functools
 import struct
 import warnings
 from typing import Any
@@ -56,6 +57,20 @@ def evict_oldest(cache: dict, keep: int) -> None:
             return
 
 
+@functools.lru_cache(maxsize=64)
+def _spaced(n: int) -> np.ndarray:
+    """:data:`POINTS` sorted distinct indices of ``n`` > ``POINTS`` samples, evenly spaced,
+    the first and the last included: ``np.unique`` of the truncated ``linspace`` (whose
+    spacing (n - 1) / (POINTS - 1) > 1 already makes them distinct: ``np.unique`` only
+    where they are not). Kept per ``n``, read-only (a run repeated with the same log length
+    costs ~0.1 us here instead of ~90 us)."""
+    idx = np.linspace(0, n - 1, POINTS).astype(int)
+    if np.any(idx[1:] <= idx[:-1]):
+        idx = np.unique(idx)
+    idx.flags.writeable = False
+    return idx
+
+
 def joint_run(
     signals: Any, params: dict[str, Any], memo: dict[bytes, float | None] | None = None
 ) -> float | None:
@@ -93,7 +108,7 @@ def joint_run(
     if n == 0:
         return None
     if n > POINTS:  # evenly spaced, the last one included
-        rows = rows[:, np.unique(np.linspace(0, n - 1, POINTS).astype(int))]
+        rows = rows[:, _spaced(n)]
     grav = params.get("gravity") or {}
     mgl = ctrl.get("mgl")
     if mgl is None:

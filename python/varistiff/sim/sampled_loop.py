@@ -37,6 +37,8 @@ class PoorlyDampedWarning(UserWarning):
 #: The signals the joint's check reads, in this order, and their rows in a joint's buffer.
 _READ = ("k_phi", "q_d", "kp", "kd", "kt", "ks")
 _ROWS = [COLUMNS.index(k) for k in _READ]
+#: The same as a column, to pick rows and samples in one indexing (broadcast).
+_ROW_INDEX = np.array(_ROWS)[:, None]
 
 #: Verdicts by their exact inputs (:func:`joint_run`); at most ``VERDICT_CACHE_SIZE``.
 _VERDICTS: dict[bytes, float | None] = {}
@@ -101,14 +103,16 @@ def joint_run(
         memo[key] = value
         return value
     if joint_buffer:
-        rows = buffer[_ROWS]  # a joint's result: one (6, samples) copy of its rows
+        # a joint's result: one copy of the samples read, (6, <= POINTS)
+        n = buffer.shape[1]
+        rows = buffer[_ROWS] if n <= POINTS else buffer[_ROW_INDEX, _spaced(n)]
     else:
         rows = np.array([np.asarray(signals[k], dtype=float) for k in _READ])
-    n = rows.shape[1]
+        n = rows.shape[1]
+        if n > POINTS:  # evenly spaced, the last one included
+            rows = rows[:, _spaced(n)]
     if n == 0:
         return None
-    if n > POINTS:  # evenly spaced, the last one included
-        rows = rows[:, _spaced(n)]
     grav = params.get("gravity") or {}
     mgl = ctrl.get("mgl")
     if mgl is None:

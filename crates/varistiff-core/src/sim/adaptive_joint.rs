@@ -21,6 +21,7 @@ pub(crate) struct JointSystem<'a> {
     pub end_stop_hits: u32,
 }
 
+#[inline]
 pub(crate) fn state_of(y: &[f64]) -> State {
     State {
         theta: y[0],
@@ -81,6 +82,7 @@ impl System for JointSystem<'_> {
         }
     }
 
+    #[inline]
     fn event(&mut self, i: usize, y: &[f64]) -> f64 {
         if i == 0 {
             self.plant.end_stop_penetration(&state_of(y))
@@ -94,6 +96,7 @@ impl System for JointSystem<'_> {
         self.accepted_with(t, y, engaged)
     }
 
+    #[inline]
     fn accepted_at(&mut self, t: f64, y: &[f64], events: u64) -> Result<()> {
         // event 0 is the end stop's penetration: its bit is `end_stop_engaged`
         self.accepted_with(t, y, events & 1 != 0)

@@ -85,8 +85,16 @@ macro_rules! signal_table {
         #[inline(always)]
         pub fn joint_row(sample: &JointSample<'_>) -> [f64; N_SIGNALS] {
             let spring = sample.plant.spring(sample.state);
-            let energy = sample.plant.energy_with(sample.state, &spring);
-            let point = Point { s: sample, spring: &spring, energy: &energy };
+            joint_row_with(sample, &spring)
+        }
+
+        /// [`joint_row`] from the spring evaluation at hand, `spring` =
+        /// `sample.plant.spring(sample.state)` (the simulator's, from its tick's
+        /// derivative).
+        #[inline(always)]
+        pub fn joint_row_with(sample: &JointSample<'_>, spring: &SpringState) -> [f64; N_SIGNALS] {
+            let energy = sample.plant.energy_with(sample.state, spring);
+            let point = Point { s: sample, spring, energy: &energy };
             [$( { let $p = &point; $value }, )*]
         }
     };

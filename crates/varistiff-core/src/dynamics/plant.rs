@@ -506,8 +506,28 @@ impl Plant {
     /// input or a non-finite result (e.g. a deflection outside the element's domain).
     #[inline]
     pub fn derivative(&self, state: &State, inputs: &Inputs) -> Result<StateDerivative> {
-        let inr = self.joint.inertias();
         let tr = self.transmission(state, inputs)?;
+        self.derivative_from(state, &tr)
+    }
+
+    /// [`Self::derivative`] and the spring evaluation it used, `self.spring(state)` bit for
+    /// bit: the simulator's control tick logs both (one spring evaluation, not two).
+    #[inline]
+    pub(crate) fn derivative_and_spring(
+        &self,
+        state: &State,
+        inputs: &Inputs,
+    ) -> Result<(StateDerivative, SpringState)> {
+        check_inputs(inputs)?;
+        let sp = self.spring_inline(state);
+        let tr = self.forces(state, inputs, &sp);
+        Ok((self.derivative_from(state, &tr)?, sp))
+    }
+
+    /// The state derivative from the transmission's forces `tr` at `state`.
+    #[inline(always)]
+    fn derivative_from(&self, state: &State, tr: &TransmissionForces) -> Result<StateDerivative> {
+        let inr = self.joint.inertias();
         let mut f_theta = tr.f_theta;
         let g_q = match self.mgl {
             None => 0.0 * state.q,

@@ -11,7 +11,7 @@ use super::sensor::Sensor;
 use crate::controller::{Command, Controller};
 use crate::dynamics::{Inputs, Plant, State};
 use crate::error::{finite, Result, VsaError};
-use crate::signals::{joint_row, JointSample};
+use crate::signals::{joint_row_with, JointSample};
 
 /// Simulates `plant` under `controller` for `scenario`.
 ///
@@ -106,25 +106,29 @@ pub fn simulate_with<C: Controller + ?Sized>(
             tau_ext,
         };
         out.work.evaluations += 1;
-        let d = match plant.derivative(&state, &inputs) {
-            Ok(d) => d,
+        // the tick's derivative and its spring evaluation, which the log reads too
+        let (d, spring) = match plant.derivative_and_spring(&state, &inputs) {
+            Ok(ds) => ds,
             Err(e) => {
                 out.error = Some(diverged(t, e));
                 break;
             }
         };
         if k % config.log_every == 0 {
-            out.push(&joint_row(&JointSample {
-                t,
-                plant,
-                state: &state,
-                derivative: &d,
-                command: &cmd,
-                q_d: reference.q,
-                tau_ext,
-                e_diss,
-                w_in,
-            }));
+            out.push(&joint_row_with(
+                &JointSample {
+                    t,
+                    plant,
+                    state: &state,
+                    derivative: &d,
+                    command: &cmd,
+                    q_d: reference.q,
+                    tau_ext,
+                    e_diss,
+                    w_in,
+                },
+                &spring,
+            ));
             if out.len() == segment_len {
                 if let Some(st) = stream.as_mut() {
                     if !(st.sink)(&out) {

@@ -126,6 +126,24 @@ def test_a_reference_holding_arrays_is_not_cached():
     assert sim_joint._scalar_config_key({"kind": "step"}) is None
 
 
+def test_the_sampled_check_reads_the_evenly_spaced_samples_of_np_unique():
+    # the kept indices are those of np.unique(linspace) (distinct, sorted, both ends)
+    for n in (sampled_loop.POINTS + 1, 201, 202, 399, 400, 401, 3001, 10**6 + 7):
+        idx = sampled_loop._spaced(n)
+        ref = np.unique(np.linspace(0, n - 1, sampled_loop.POINTS).astype(int))
+        assert idx.dtype == ref.dtype and np.array_equal(idx, ref)
+        assert idx[0] == 0 and idx[-1] == n - 1 and not idx.flags.writeable
+    # and the verdict read through them equals one from the rows picked by hand
+    r = vs.simulate(vs.joint("vs_joint"), duration=0.5)
+    assert r.buffer.shape[1] > sampled_loop.POINTS
+    sampled_loop._VERDICTS.clear()
+    rows = {k: np.asarray(r[k])[sampled_loop._spaced(r.buffer.shape[1])]
+            for k in sampled_loop._READ}
+    direct = sampled_loop.joint_run(rows, r.params)
+    sampled_loop._VERDICTS.clear()
+    assert sampled_loop.joint_run(r, r.params) == direct == r.params["min_sampled_damping"]
+
+
 def test_another_joint_object_or_name_or_controller_object_gets_a_new_conversion():
     j1, j2 = vs.joint("vs_joint"), vs.joint("vs_joint")
     a = vs.simulate(j1, duration=D)

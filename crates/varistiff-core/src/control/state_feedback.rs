@@ -380,16 +380,25 @@ impl Controller for StateFeedbackController {
                     self.gravity.dtorque_dq(r.q),
                     self.config.damping,
                 )?;
-                // The robust design's bandwidth floor: the scheduler runs on the floored
-                // targets for this step (the paper's design leaves them untouched).
-                let (out, targets) = robust.schedule(&mut self.scheduler, &plant, k_tot)?;
-                // No integral action under a total-stiffness specification: it would
-                // replace the static stiffness (15) by an infinite one.
-                let ki = match k_tot {
-                    Some(_) => 0.0,
-                    None => robust.integral_gain(&out.gains, &plant, &targets),
-                };
-                (out.gains, out.bounds_active, ki)
+                if robust.is_paper() && k_tot.is_none() {
+                    // The paper's design without a total stiffness uses only the gains and
+                    // whether a bound is active: the scheduler's lean path (the same values
+                    // and warm start, without the poles and damping of a ScheduleOutput),
+                    // as the robot's decentralised step. No integral action.
+                    let (g, active) = self.scheduler.schedule_gains(&plant)?;
+                    (g, active, 0.0)
+                } else {
+                    // The robust design's bandwidth floor: the scheduler runs on the floored
+                    // targets for this step (the paper's design leaves them untouched).
+                    let (out, targets) = robust.schedule(&mut self.scheduler, &plant, k_tot)?;
+                    // No integral action under a total-stiffness specification: it would
+                    // replace the static stiffness (15) by an infinite one.
+                    let ki = match k_tot {
+                        Some(_) => 0.0,
+                        None => robust.integral_gain(&out.gains, &plant, &targets),
+                    };
+                    (out.gains, out.bounds_active, ki)
+                }
             }
         };
         let (theta_d, tau) = feedback_law(

@@ -6,7 +6,9 @@ on the same right-hand side called from Python, and MuJoCo from Python (RK4,
 
 Error: the largest |q - q_ref| over every logged tick and every link (rad); the error at
 the end is given beside it. Cost: CPU (or wall, ``clock``) seconds per simulated second,
-the best of ``repeats`` runs for ours, one run for the baselines.
+the best of ``repeats`` runs for ours (and of up to ``MAX_REPEATS`` while they take less
+than ``REPEAT_BUDGET`` s of that clock in all: the cheap runs, a few ms each, are the ones a
+burst of load on a shared machine distorts), one run for the baselines.
 
 Cases (the baselines' Python models live in ``benchmarks/baselines`` of a source checkout):
 
@@ -77,12 +79,22 @@ def _err(q: np.ndarray, ref: np.ndarray) -> np.ndarray:
     return np.abs(q - ref)
 
 
+#: With more than one repeat, ours repeat up to this many times ...
+MAX_REPEATS = 20
+#: ... while their runs took less than this in all (s of the benchmark's clock).
+REPEAT_BUDGET = 0.25
+
+
 def _best(fn: Callable[[], Any], repeats: int) -> tuple[float, Any]:
-    best, out = np.inf, None
-    for _ in range(repeats):
+    """The least cost of ``repeats`` runs of ``fn`` (with ``repeats`` > 1: of up to
+    :data:`MAX_REPEATS` while the runs so far took less than :data:`REPEAT_BUDGET`) and
+    the last run's output."""
+    best, out, spent, n = np.inf, None, 0.0, 0
+    while n < repeats or (repeats > 1 and n < MAX_REPEATS and spent < REPEAT_BUDGET):
         t0 = _now()
         out = fn()
-        best = min(best, _now() - t0)
+        dt = _now() - t0
+        best, spent, n = min(best, dt), spent + dt, n + 1
     return best, out
 
 
@@ -420,6 +432,8 @@ def run(quick: bool = False, clock: str = "cpu",
             "quick": quick,
             "clock": clock,
             "repeats_ours": repeats,
+            "repeats_ours_max": MAX_REPEATS if repeats > 1 else repeats,
+            "repeat_budget_s": REPEAT_BUDGET if repeats > 1 else 0.0,
             "repeats_baselines": 1,
             "error": "max over the logged ticks and the links of |q - q_ref| (rad); "
             "error_end: at the last tick",

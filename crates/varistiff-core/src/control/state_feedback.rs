@@ -115,6 +115,10 @@ pub struct StateFeedbackController {
     /// while tau_d and sigma_d repeat bit for bit (e.g. the reference at rest), which
     /// skips the root solve and gives the identical phi_d. Cleared by `reset`.
     deflection_memo: Option<(f64, f64, f64)>,
+    /// The last nominal values at the memoised deflection and the bits of what they are a
+    /// function of (the reference sample, sigma_d, g(q) used, phi_d): reused while these
+    /// repeat bit for bit (a constant reference), the same values. Cleared by `reset`.
+    nominal_memo: Option<([u64; 8], Nominal)>,
     /// Integral torque of the robust design (N m) and the time of the last step (s).
     integral: f64,
     t_prev: Option<f64>,
@@ -159,6 +163,7 @@ impl StateFeedbackController {
             scheduler,
             config,
             deflection_memo: None,
+            nominal_memo: None,
             integral: 0.0,
             t_prev: None,
         })
@@ -210,10 +215,15 @@ impl StateFeedbackController {
         let (sigma_d, _) = self.preset(td)?;
         if let Some((t, s, phi_d)) = self.deflection_memo {
             if t.to_bits() == td.to_bits() && s.to_bits() == sigma_d.to_bits() {
-                return Ok((
-                    nominal_at(&self.joint, &self.gravity, r, sigma_d, g_now, phi_d),
-                    sigma_d,
-                ));
+                let key = [r.q, r.dq, r.ddq, r.d3q, r.d4q, sigma_d, g_now, phi_d].map(f64::to_bits);
+                if let Some((k, nom)) = self.nominal_memo {
+                    if k == key {
+                        return Ok((nom, sigma_d));
+                    }
+                }
+                let nom = nominal_at(&self.joint, &self.gravity, r, sigma_d, g_now, phi_d);
+                self.nominal_memo = Some((key, nom));
+                return Ok((nom, sigma_d));
             }
         }
         let nom = nominal(&self.joint, &self.gravity, r, sigma_d, g_now)?;
@@ -433,6 +443,7 @@ impl Controller for StateFeedbackController {
     fn reset(&mut self) {
         self.scheduler.reset();
         self.deflection_memo = None;
+        self.nominal_memo = None;
         self.integral = 0.0;
         self.t_prev = None;
     }

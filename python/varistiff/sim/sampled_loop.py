@@ -14,6 +14,7 @@ a designed loop (``none``; for robots every kind not in
 
 from __future__ import annotations
 
+import functools
 import struct
 import warnings
 from typing import Any
@@ -36,6 +37,8 @@ class PoorlyDampedWarning(UserWarning):
 #: The signals the joint's check reads, in this order, and their rows in a joint's buffer.
 _READ = ("k_phi", "q_d", "kp", "kd", "kt", "ks")
 _ROWS = [COLUMNS.index(k) for k in _READ]
+#: The same as a column, to pick rows and samples in one indexing (broadcast).
+_ROW_INDEX = np.array(_ROWS)[:, None]
 
 #: Verdicts by their exact inputs (:func:`joint_run`); at most ``VERDICT_CACHE_SIZE``.
 _VERDICTS: dict[bytes, float | None] = {}
@@ -54,6 +57,20 @@ def evict_oldest(cache: dict, keep: int) -> None:
             del cache[next(iter(cache))]
         except (KeyError, RuntimeError, StopIteration):
             return
+
+
+@functools.lru_cache(maxsize=64)
+def _spaced(n: int) -> np.ndarray:
+    """:data:`POINTS` sorted distinct indices of ``n`` > ``POINTS`` samples, evenly spaced,
+    the first and the last included: ``np.unique`` of the truncated ``linspace`` (whose
+    spacing (n - 1) / (POINTS - 1) > 1 already makes them distinct: ``np.unique`` only
+    where they are not). Kept per ``n``, read-only (a run repeated with the same log length
+    costs ~0.1 us here instead of ~90 us)."""
+    idx = np.linspace(0, n - 1, POINTS).astype(int)
+    if np.any(idx[1:] <= idx[:-1]):
+        idx = np.unique(idx)
+    idx.flags.writeable = False
+    return idx
 
 
 def joint_run(
@@ -86,14 +103,16 @@ def joint_run(
         memo[key] = value
         return value
     if joint_buffer:
-        rows = buffer[_ROWS]  # a joint's result: one (6, samples) copy of its rows
+        # a joint's result: one copy of the samples read, (6, <= POINTS)
+        n = buffer.shape[1]
+        rows = buffer[_ROWS] if n <= POINTS else buffer[_ROW_INDEX, _spaced(n)]
     else:
         rows = np.array([np.asarray(signals[k], dtype=float) for k in _READ])
-    n = rows.shape[1]
+        n = rows.shape[1]
+        if n > POINTS:  # evenly spaced, the last one included
+            rows = rows[:, _spaced(n)]
     if n == 0:
         return None
-    if n > POINTS:  # evenly spaced, the last one included
-        rows = rows[:, np.unique(np.linspace(0, n - 1, POINTS).astype(int))]
     grav = params.get("gravity") or {}
     mgl = ctrl.get("mgl")
     if mgl is None:

@@ -115,6 +115,10 @@ pub struct StateFeedbackController {
     /// while tau_d and sigma_d repeat bit for bit (e.g. the reference at rest), which
     /// skips the root solve and gives the identical phi_d. Cleared by `reset`.
     deflection_memo: Option<(f64, f64, f64)>,
+    /// The last nominal values at the memoised deflection and the bits of what they are a
+    /// function of (the reference sample, sigma_d, g(q) used, phi_d): reused while these
+    /// repeat bit for bit (a constant reference), the same values. Cleared by `reset`.
+    nominal_memo: Option<([u64; 8], Nominal)>,
     /// Integral torque of the robust design (N m) and the time of the last step (s).
     integral: f64,
     t_prev: Option<f64>,
@@ -159,6 +163,7 @@ impl StateFeedbackController {
             scheduler,
             config,
             deflection_memo: None,
+            nominal_memo: None,
             integral: 0.0,
             t_prev: None,
         })
@@ -210,10 +215,15 @@ impl StateFeedbackController {
         let (sigma_d, _) = self.preset(td)?;
         if let Some((t, s, phi_d)) = self.deflection_memo {
             if t.to_bits() == td.to_bits() && s.to_bits() == sigma_d.to_bits() {
-                return Ok((
-                    nominal_at(&self.joint, &self.gravity, r, sigma_d, g_now, phi_d),
-                    sigma_d,
-                ));
+                let key = [r.q, r.dq, r.ddq, r.d3q, r.d4q, sigma_d, g_now, phi_d].map(f64::to_bits);
+                if let Some((k, nom)) = self.nominal_memo {
+                    if k == key {
+                        return Ok((nom, sigma_d));
+                    }
+                }
+                let nom = nominal_at(&self.joint, &self.gravity, r, sigma_d, g_now, phi_d);
+                self.nominal_memo = Some((key, nom));
+                return Ok((nom, sigma_d));
             }
         }
         let nom = nominal(&self.joint, &self.gravity, r, sigma_d, g_now)?;
@@ -323,6 +333,21 @@ pub(crate) fn feedback_law(
 
 /// Every measured and reference value finite (`VsaError::NonFinite` naming it).
 pub(crate) fn check_inputs(m: &Measurement, r: &ReferenceSample) -> Result<()> {
+    // the common case in one branch (x * 0 is 0 for every finite x, NaN otherwise, and a
+    // sum of zeros never overflows); otherwise the first non-finite value is named
+    let zero = m.theta * 0.0
+        + m.dtheta * 0.0
+        + m.q * 0.0
+        + m.dq * 0.0
+        + m.sigma * 0.0
+        + r.q * 0.0
+        + r.dq * 0.0
+        + r.ddq * 0.0
+        + r.d3q * 0.0
+        + r.d4q * 0.0;
+    if zero == 0.0 {
+        return Ok(());
+    }
     for (n, v) in [
         ("theta", m.theta),
         ("dtheta", m.dtheta),
@@ -365,16 +390,25 @@ impl Controller for StateFeedbackController {
                     self.gravity.dtorque_dq(r.q),
                     self.config.damping,
                 )?;
-                // The robust design's bandwidth floor: the scheduler runs on the floored
-                // targets for this step (the paper's design leaves them untouched).
-                let (out, targets) = robust.schedule(&mut self.scheduler, &plant, k_tot)?;
-                // No integral action under a total-stiffness specification: it would
-                // replace the static stiffness (15) by an infinite one.
-                let ki = match k_tot {
-                    Some(_) => 0.0,
-                    None => robust.integral_gain(&out.gains, &plant, &targets),
-                };
-                (out.gains, out.bounds_active, ki)
+                if robust.is_paper() && k_tot.is_none() {
+                    // The paper's design without a total stiffness uses only the gains and
+                    // whether a bound is active: the scheduler's lean path (the same values
+                    // and warm start, without the poles and damping of a ScheduleOutput),
+                    // as the robot's decentralised step. No integral action.
+                    let (g, active) = self.scheduler.schedule_gains(&plant)?;
+                    (g, active, 0.0)
+                } else {
+                    // The robust design's bandwidth floor: the scheduler runs on the floored
+                    // targets for this step (the paper's design leaves them untouched).
+                    let (out, targets) = robust.schedule(&mut self.scheduler, &plant, k_tot)?;
+                    // No integral action under a total-stiffness specification: it would
+                    // replace the static stiffness (15) by an infinite one.
+                    let ki = match k_tot {
+                        Some(_) => 0.0,
+                        None => robust.integral_gain(&out.gains, &plant, &targets),
+                    };
+                    (out.gains, out.bounds_active, ki)
+                }
             }
         };
         let (theta_d, tau) = feedback_law(
@@ -409,6 +443,7 @@ impl Controller for StateFeedbackController {
     fn reset(&mut self) {
         self.scheduler.reset();
         self.deflection_memo = None;
+        self.nominal_memo = None;
         self.integral = 0.0;
         self.t_prev = None;
     }

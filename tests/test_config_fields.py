@@ -208,7 +208,7 @@ def test_the_simulator_rejects_an_unknown_key_at_every_level():
 
 def test_an_unknown_enum_value_lists_the_valid_ones():
     j, spec = _full_spec()
-    spec["config"]["integrator"] = "euler"
+    spec["config"]["integrator"] = "midpoint"
     with pytest.raises(vs.ParameterError, match="rk4.*semi-implicit") as info:
         _core.simulate(j._core, spec, None, None)
     assert info.value.parameter == "spec.config.integrator"

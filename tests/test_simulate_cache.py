@@ -257,7 +257,7 @@ def test_a_spec_the_core_rejects_is_not_cached_and_fails_as_before():
     j = vs.joint("vs_joint")
     for _ in range(2):
         with pytest.raises(vs.errors.ParameterError, match="integrator"):
-            vs.simulate(j, duration=D, integrator="euler")
+            vs.simulate(j, duration=D, integrator="midpoint")
     assert not sim_joint._SPECS
 
 

@@ -335,7 +335,7 @@ pub(crate) fn reaction_for(name: &str) -> PyResult<Reaction> {
 /// `impact`: (joint index from 0, peak torque N m, start s, width s), a smooth pulse.
 /// `stream`: `(segment_len, callable)`, the callable receives the log in segments (a dict
 /// of arrays, every signal) as the run goes, as the single joint's (see `long_run.rs`).
-/// `integrator`: "rk4" (default), "euler" or "adaptive" (Dormand-Prince 5(4) with `rtol`,
+/// `integrator`: "rk4" (default), "semi-implicit" (or "euler") or "adaptive" (Dormand-Prince 5(4) with `rtol`,
 /// `atol`; None: the core's defaults).
 /// `observer_gain` (1/s) runs the momentum observer with `observer_threshold` (N m, one or
 /// per joint; None: calibrated), `observer_band` ((low_hz, high_hz), the detector's

@@ -269,7 +269,7 @@ def robot_case(args: argparse.Namespace) -> RunCase:
         q1=_floats("--q1", args.q1),
         t0=STEP_T0,
         move_duration=STEP_DURATION,
-        integrator="euler" if args.integrator == "semi-implicit" else args.integrator,
+        integrator=args.integrator,  # the core's names (IntegratorSpec::from_name)
         impact=impact,
         # --design: of state-feedback and modal (default: the core's robot default)
         **({} if getattr(args, "design", None) is None else {"design": args.design}),

@@ -249,8 +249,9 @@ def simulate_robot(
     point-to-point move, C4-smooth, from ``t0`` s lasting ``move_duration`` s); ``"hold"`` holds
     q0. q0: start configuration (rad, default 0), at rest with relaxed springs. duration (s),
     control_rate, physics_rate (Hz), model (``"full"`` or ``"reduced"``) and integrator
-    (``"rk4"``, ``"euler"``, ``"adaptive"``: error-controlled Dormand-Prince 5(4) with ``rtol``
-    (-, in [1e-13, 0.1]) and ``atol`` (rad, rad/s, J; in [1e-15, 1])): core defaults when None.
+    (``"rk4"``, ``"semi-implicit"`` or ``"euler"``, ``"adaptive"``: error-controlled
+    Dormand-Prince 5(4) with ``rtol`` (-, in [1e-13, 0.1]) and ``atol`` (rad, rad/s, J; in
+    [1e-15, 1])): core defaults when None.
     kp (N m/rad), kd (N m s/rad): PD gains, one or per joint. spring_damping: viscous spring
     damping d_phi (N m s/rad, >= 0). impact: (joint counted from 1, peak torque N m, width s), a
     smooth torque pulse at ``impact_time`` s. feed_forward (state feedback): ``"full"`` (the

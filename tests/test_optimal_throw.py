@@ -19,6 +19,8 @@ from varistiff.optimal import commands  # noqa: E402
 from varistiff.optimal.elements import spring_function  # noqa: E402
 from varistiff.optimal.throw import ThrowProblem  # noqa: E402
 
+from .nlp_derivatives import check_against_casadis_own  # noqa: E402
+
 #: The brief's configuration: reduced QA-Joint, 0.4 s, N = 100.
 T, N = 0.4, 100
 
@@ -255,28 +257,7 @@ def test_joint_derivatives_equal_casadis_own(name):
     rng = np.random.default_rng(3)
     rows = {}
     for kind in ("variable", "fixed", "rigid"):
-        s = p._solver(kind)
-        nlp, d = s["nlp"], s["derivatives"]
-        x0, u0 = p._guesses(kind)[0]
-        w0 = np.concatenate([x0.ravel(order="F"), u0.ravel(order="F")])
-        w0 = w0 + 1e-3 * rng.standard_normal(w0.size)
-        lam_g = rng.standard_normal(s["lbg"].size)
-        w, g, f = nlp["x"], nlp["g"], nlp["f"]
-        lf = casadi.MX.sym("lf")
-        lg = casadi.MX.sym("lg", g.shape[0])
-        ref_j = casadi.Function("j", [w], [casadi.jacobian(g, w)])
-        ref_h = casadi.Function("h", [w, lf, lg],
-                                [casadi.triu(casadi.hessian(lf * f + casadi.dot(lg, g), w)[0])])
-        p0 = casadi.DM(0, 1)
-        gj, mine_j = d["jac_g"](w0, p0)
-        assert np.allclose(np.asarray(gj).ravel(), np.asarray(casadi.Function(
-            "g", [w], [g])(w0)).ravel(), rtol=0, atol=1e-12)
-        mine_h = d["hess_lag"](w0, p0, 0.7, lam_g)
-        for mine, ref in ((mine_j, ref_j(w0)), (mine_h, ref_h(w0, 0.7, lam_g))):
-            a, b = np.asarray(casadi.densify(mine)), np.asarray(casadi.densify(ref))
-            assert a.shape == b.shape
-            assert np.abs(a - b).max() <= 1e-9 * max(np.abs(b).max(), 1.0), (kind, a.shape)
-        rows[kind] = s["lbg"].size
+        rows[kind] = check_against_casadis_own(p, kind, rng)
     # per interval 5 continuity rows and, at each of the 7 inner substeps, the deflection
     # and the motor speed (one row each, or two); the deflection at the 4 nodes after the
     # start (QA-Joint: bounds of the unknowns phi, no rows; qbmove: two rows each); the

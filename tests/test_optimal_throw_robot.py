@@ -25,6 +25,8 @@ from varistiff.optimal.links import UrdfChain  # noqa: E402
 from varistiff.optimal.throw import ThrowProblem  # noqa: E402
 from varistiff.stepping import Plant  # noqa: E402
 
+from .nlp_derivatives import check_against_casadis_own  # noqa: E402
+
 # one xdist worker runs this module (scripts/test.sh: --dist loadgroup), so that its
 # module-scoped fixture is computed once, not once per worker
 pytestmark = pytest.mark.xdist_group("test_optimal_throw_robot")
@@ -455,27 +457,7 @@ def test_interval_derivatives_equal_casadis_own():
     for model in ("reduced", "full"):
         p = ThrowProblem(arm, horizon=0.2, intervals=4, model=model, objective="tip-speed",
                          release_angle=0.3)
-        s = p._solver("variable")
-        nlp, d = s["nlp"], s["derivatives"]
-        x0, u0 = p._guesses("variable")[0]
-        w0 = np.concatenate([x0.ravel(order="F"), u0.ravel(order="F")])
-        w0 = w0 + 1e-3 * rng.standard_normal(w0.size)
-        lam_g = rng.standard_normal(s["lbg"].size)
-        w, g, f = nlp["x"], nlp["g"], nlp["f"]
-        lf = casadi.MX.sym("lf")
-        lg = casadi.MX.sym("lg", g.shape[0])
-        ref_j = casadi.Function("j", [w], [casadi.jacobian(g, w)])
-        ref_h = casadi.Function("h", [w, lf, lg],
-                                [casadi.triu(casadi.hessian(lf * f + casadi.dot(lg, g), w)[0])])
-        p0 = casadi.DM(0, 1)
-        gj, mine_j = d["jac_g"](w0, p0)
-        assert np.allclose(np.asarray(gj).ravel(), np.asarray(casadi.Function(
-            "g", [w], [g])(w0)).ravel(), rtol=0, atol=1e-12)
-        mine_h = d["hess_lag"](w0, p0, 0.7, lam_g)
-        for mine, ref in ((mine_j, ref_j(w0)), (mine_h, ref_h(w0, 0.7, lam_g))):
-            a, b = np.asarray(casadi.densify(mine)), np.asarray(casadi.densify(ref))
-            assert a.shape == b.shape
-            assert np.abs(a - b).max() <= 1e-9 * max(np.abs(b).max(), 1.0), (model, a.shape)
+        check_against_casadis_own(p, "variable", rng)
 
 
 @pytest.mark.parametrize("name", ROBOTS)

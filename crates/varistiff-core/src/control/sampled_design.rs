@@ -103,21 +103,8 @@ impl SampledPlant {
                 max: control_dt * MAX_SCALED_NORM / norm,
             });
         }
-        let (psi, gamma) = match undamped_exponential(&a, b2, t) {
-            Some(pg) => pg,
-            None => {
-                let mut aug = Matrix5::<f64>::zeros();
-                aug.fixed_view_mut::<4, 4>(0, 0).copy_from(&(a * t));
-                aug[(1, 4)] = b2 * t;
-                let e = aug.exp();
-                let mut psi = e.fixed_view::<4, 4>(0, 0).into_owned();
-                for i in 0..4 {
-                    psi[(i, i)] -= 1.0;
-                }
-                let gamma: Vector4<f64> = e.fixed_view::<4, 1>(0, 4).into_owned() / t;
-                (psi / t, gamma)
-            }
-        };
+        let (psi, gamma) =
+            undamped_exponential(&a, b2, t).unwrap_or_else(|| pade_exponential(&a, b2, t));
         // Faddeev-LeVerrier: B_3 = I, B_{i-1} = Psi B_i + c_i I, c_{i-1} = -tr(Psi B_{i-1}) / (4 - i + 1).
         let mut open = [0.0; 4];
         let mut rows = Matrix4::<f64>::zeros();
@@ -277,6 +264,22 @@ fn horner2(y: &M2, m: &M2, c: f64) -> M2 {
 /// at most eight doublings; beyond it (periods of many plant oscillations) nalgebra's
 /// general exponential.
 const UNDAMPED_MAX: f64 = 16384.0;
+
+/// (Psi, Gamma) of the period `t` (s) by nalgebra's 5 x 5 Pade exponential of the scaled
+/// `[[A t, b t], [0, 0]]`, b = (0, `b2`, 0, 0): Psi = (e^(A t) - I) / t, Gamma = the
+/// integral of e^(A s) b over the period / t. The path of damped joints (and the tests'
+/// reference for the undamped closed form).
+pub(super) fn pade_exponential(a: &Matrix4<f64>, b2: f64, t: f64) -> (Matrix4<f64>, Vector4<f64>) {
+    let mut aug = Matrix5::<f64>::zeros();
+    aug.fixed_view_mut::<4, 4>(0, 0).copy_from(&(a * t));
+    aug[(1, 4)] = b2 * t;
+    let e = aug.exp();
+    let mut psi = e.fixed_view::<4, 4>(0, 0).into_owned();
+    for i in 0..4 {
+        psi[(i, i)] -= 1.0;
+    }
+    (psi / t, e.fixed_view::<4, 1>(0, 4).into_owned() / t)
+}
 
 /// `(Psi, gamma) = ((exp(A t) - I) / t, int_0^t exp(A s) ds b / t)` of the scaled joint
 /// matrix `a` without damping (rows 0 and 2 the rate identities, no rate terms in rows 1

@@ -246,20 +246,6 @@ proptest! {
     }
 }
 
-/// nalgebra's 5 x 5 Pade exponential of the scaled `[[A t, b t], [0, 0]]`, as
-/// `SampledPlant::new` computed it before the undamped closed form.
-fn pade_psi_gamma(a: &Matrix4<f64>, b2: f64, t: f64) -> (Matrix4<f64>, Vector4<f64>) {
-    let mut aug = Matrix5::<f64>::zeros();
-    aug.fixed_view_mut::<4, 4>(0, 0).copy_from(&(a * t));
-    aug[(1, 4)] = b2 * t;
-    let e = aug.exp();
-    let mut psi = e.fixed_view::<4, 4>(0, 0).into_owned();
-    for i in 0..4 {
-        psi[(i, i)] -= 1.0;
-    }
-    (psi / t, e.fixed_view::<4, 1>(0, 4).into_owned() / t)
-}
-
 /// The scaled undamped joint matrix of `SampledPlant::new`.
 fn scaled_undamped(jt: f64, jq: f64, k: f64, gm: f64, w: f64) -> (Matrix4<f64>, f64) {
     let w2 = w * w;
@@ -293,7 +279,7 @@ proptest! {
             prop_assert!(kn * t * t > UNDAMPED_MAX, "{kn} {t}");
             return Ok(());
         };
-        let (psi_p, gamma_p) = pade_psi_gamma(&a, b2, t);
+        let (psi_p, gamma_p) = super::pade_exponential(&a, b2, t);
         // Psi = (Phi - I) / t: Pade's rounding of Phi (~1e-16 |Phi|) over t, plus the
         // rounding of both relative to the entries' size
         let tol = 1e-12 * (psi_p.abs().max() + gamma_p.abs().max() + 1.0 / t);

@@ -31,6 +31,7 @@ use varistiff_core::control::{
     PoleTargets,
 };
 use varistiff_core::dynamics::{Inputs, ModelKind, Plant, PlantParams, State};
+use varistiff_core::joint::Joint;
 use varistiff_core::rigid::RigidBodyModel;
 use varistiff_core::robot::{
     joint_scheduler, modal_scheduler, simulate_robot, GainStructure, Robot, RobotCommand,
@@ -62,6 +63,17 @@ const WORKLOADS: [&str; 18] = [
     "rk4_full",
     "closed_loop",
 ];
+
+/// arm7 with `joint` on every link, `model` (4) full or (6) reduced.
+fn arm7(joint: &Joint, model: ModelKind) -> Robot {
+    let urdf = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../python/varistiff/data/robots/arm7.urdf"
+    );
+    let rigid = RigidBodyModel::from_urdf_file(urdf).expect("arm7");
+    let dof = rigid.nv();
+    Robot::new(rigid, vec![joint.clone(); dof], PlantParams::new(model)).expect("robot")
+}
 
 /// Runs `name` `n` times; returns the wall time per run (s).
 fn run(name: &str, n: usize) -> Option<f64> {
@@ -188,18 +200,8 @@ fn run(name: &str, n: usize) -> Option<f64> {
             // one control step of arm7 with VS-Joints in motion (RNEA x3, CRBA, dg/dq,
             // seven schedules; the modal step adds the decomposition); "_sampled": the
             // sampling-aware design at 1 kHz (one 5x5 exponential per joint or mode)
-            let urdf = concat!(
-                env!("CARGO_MANIFEST_DIR"),
-                "/../../python/varistiff/data/robots/arm7.urdf"
-            );
-            let rigid = RigidBodyModel::from_urdf_file(urdf).expect("arm7");
-            let dof = rigid.nv();
-            let robot = Robot::new(
-                rigid,
-                vec![joint.clone(); dof],
-                PlantParams::new(ModelKind::Reduced),
-            )
-            .expect("robot");
+            let robot = arm7(&joint, ModelKind::Reduced);
+            let dof = robot.n();
             let modal = name.contains("modal");
             let (structure, scheduler) = if modal {
                 (GainStructure::Modal, modal_scheduler().expect("scheduler"))
@@ -256,18 +258,8 @@ fn run(name: &str, n: usize) -> Option<f64> {
             }
         }
         "closed_loop_arm7_modal" | "closed_loop_arm7_modal_rk4" => {
-            let urdf = concat!(
-                env!("CARGO_MANIFEST_DIR"),
-                "/../../python/varistiff/data/robots/arm7.urdf"
-            );
-            let rigid = RigidBodyModel::from_urdf_file(urdf).expect("arm7");
-            let dof = rigid.nv();
-            let robot = Robot::new(
-                rigid,
-                vec![joint.clone(); dof],
-                PlantParams::new(ModelKind::Full),
-            )
-            .expect("robot");
+            let robot = arm7(&joint, ModelKind::Full);
+            let dof = robot.n();
             let sig = vec![sigma; dof];
             let q0 = vec![0.0; dof];
             let mut scen = RobotScenario::hold(&q0, &sig);
@@ -299,18 +291,8 @@ fn run(name: &str, n: usize) -> Option<f64> {
         }
         "closed_loop_arm7" => {
             // one simulated second of arm7 with VS-Joints, motor PD at 1 kHz, RK4 at 10 kHz
-            let urdf = concat!(
-                env!("CARGO_MANIFEST_DIR"),
-                "/../../python/varistiff/data/robots/arm7.urdf"
-            );
-            let rigid = RigidBodyModel::from_urdf_file(urdf).expect("arm7");
-            let dof = rigid.nv();
-            let robot = Robot::new(
-                rigid,
-                vec![joint.clone(); dof],
-                PlantParams::new(ModelKind::Reduced),
-            )
-            .expect("robot");
+            let robot = arm7(&joint, ModelKind::Reduced);
+            let dof = robot.n();
             let sig = vec![sigma; dof];
             let mut scen = RobotScenario::hold(&vec![0.0; dof], &sig);
             for r in scen.references.iter_mut() {

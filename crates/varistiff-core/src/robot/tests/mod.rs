@@ -211,17 +211,23 @@ pub(super) fn two_link_robot(model: ModelKind, dissipation: Dissipation) -> Robo
     .unwrap()
 }
 
-fn free_motion(robot: &Robot, duration: f64) -> RobotResult {
+/// The adjusters at half range and the free-motion start of a two-link arm: deflected
+/// springs and moving links, so energy flows between springs, links and motors.
+fn free_motion_start(robot: &Robot) -> (Vec<f64>, RobotScenario) {
     let sigma: Vec<f64> = robot
         .transmissions()
         .iter()
         .map(|p| p.joint().element().sigma_from_fraction(0.5).unwrap())
         .collect();
     let mut scen = RobotScenario::hold(&[0.3, -0.4], &sigma);
-    // deflected springs and moving links: energy flows between springs, links, motors
     scen.initial[0] = 0.33;
     scen.initial[1] = -0.43;
     scen.initial[4 * 2] = 1.0;
+    (sigma, scen)
+}
+
+fn free_motion(robot: &Robot, duration: f64) -> RobotResult {
+    let (sigma, scen) = free_motion_start(robot);
     let mut data = RobotData::new(robot);
     let mut ol = RobotOpenLoop::new(robot, &sigma).unwrap();
     let r = simulate_robot(robot, &mut data, &mut ol, &scen, &config(duration)).unwrap();
@@ -716,15 +722,7 @@ fn an_adaptive_divergence_names_the_time_and_every_joints_state() {
         }
     }
     let bound = 0.9 * fastest;
-    let sigma: Vec<f64> = robot
-        .transmissions()
-        .iter()
-        .map(|p| p.joint().element().sigma_from_fraction(0.5).unwrap())
-        .collect();
-    let mut scen = RobotScenario::hold(&[0.3, -0.4], &sigma);
-    scen.initial[0] = 0.33;
-    scen.initial[1] = -0.43;
-    scen.initial[4 * 2] = 1.0;
+    let (sigma, scen) = free_motion_start(&robot);
     let mut data = RobotData::new(&robot);
     let mut ol = RobotOpenLoop::new(&robot, &sigma).unwrap();
     let mut cfg = SimConfig {

@@ -417,9 +417,20 @@ impl Plant {
     /// Errors: `NonFinite` for a non-finite input.
     #[inline(always)]
     pub fn transmission(&self, state: &State, inputs: &Inputs) -> Result<TransmissionForces> {
+        Ok(self.transmission_and_spring(state, inputs)?.0)
+    }
+
+    /// [`Self::transmission`] and the spring evaluation it used (`self.spring(state)` bit
+    /// for bit), for the callers that also report the spring or its potential.
+    #[inline(always)]
+    fn transmission_and_spring(
+        &self,
+        state: &State,
+        inputs: &Inputs,
+    ) -> Result<(TransmissionForces, SpringState)> {
         check_inputs(inputs)?;
         let sp = self.spring_inline(state);
-        Ok(self.forces(state, inputs, &sp))
+        Ok((self.forces(state, inputs, &sp), sp))
     }
 
     /// [`Self::transmission`] and the potential of [`Self::energy`] (J) at `state` from one
@@ -429,12 +440,8 @@ impl Plant {
         state: &State,
         inputs: &Inputs,
     ) -> Result<(TransmissionForces, f64)> {
-        check_inputs(inputs)?;
-        let sp = self.spring_inline(state);
-        Ok((
-            self.forces(state, inputs, &sp),
-            self.potential_with(state, &sp),
-        ))
+        let (tr, sp) = self.transmission_and_spring(state, inputs)?;
+        Ok((tr, self.potential_with(state, &sp)))
     }
 
     /// [`Self::transmission`] from the spring evaluation `sp = self.spring(state)` at hand
@@ -518,9 +525,7 @@ impl Plant {
         state: &State,
         inputs: &Inputs,
     ) -> Result<(StateDerivative, SpringState)> {
-        check_inputs(inputs)?;
-        let sp = self.spring_inline(state);
-        let tr = self.forces(state, inputs, &sp);
+        let (tr, sp) = self.transmission_and_spring(state, inputs)?;
         Ok((self.derivative_from(state, &tr)?, sp))
     }
 

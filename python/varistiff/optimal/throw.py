@@ -39,6 +39,7 @@ from __future__ import annotations
 import math
 import time
 from dataclasses import dataclass, field
+from functools import cached_property
 from typing import Any
 
 import numpy as np
@@ -432,12 +433,20 @@ class ThrowProblem:
     def _constant_phi_bound(self, i: int) -> float | None:
         """Joint i's deflection bound (1 - margin) phi_max (rad) when it does not depend
         on sigma (QA-Joint, VS-Joint, linear), else None (the two-motor elements)."""
+        return self._constant_phi_bounds[i]
+
+    @cached_property
+    def _constant_phi_bounds(self) -> tuple[float | None, ...]:
+        """:meth:`_constant_phi_bound` of every joint, found once (the NLP's build asks
+        for it per substep and joint)."""
         ca = require_casadi()
         sigma = ca.SX.sym("sigma")
-        b = self._phi_bound(i, sigma)
-        if ca.depends_on(b, sigma):
-            return None
-        return float(ca.Function("b", [sigma], [b])(0.0))
+        out: list[float | None] = []
+        for i in range(self.n):
+            b = self._phi_bound(i, sigma)
+            out.append(None if ca.depends_on(b, sigma)
+                       else float(ca.Function("b", [sigma], [b])(0.0)))
+        return tuple(out)
 
     @property
     def _one_row(self) -> bool:
